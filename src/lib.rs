@@ -1,5 +1,17 @@
-//! foresight: predicts human navigation goals (Bruckschen et al.) and places robots.
+//! foresight: predicts where people in a building walk to (Bruckschen et al., "Predicting
+//! Human Navigation Goals based on Bayesian Inference and Activity Regions") and tells
+//! assistance robots where to wait for them.
+//!
+//! # Layout
+//! - [`core`]: the method, pure (no I/O): geometry, occupancy grid, distance fields and the
+//!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
+//!   placement (Eq. 9).
+//! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
+pub mod core;
+
 pub mod proto {
-    //! Wire types generated from `proto/foresight/v1/*.proto`.
+    //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).
+    //! Core types are not wire types: conversions are written by hand at the boundary.
     include!(concat!(env!("OUT_DIR"), "/foresight.v1.rs"));
 }

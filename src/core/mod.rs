@@ -1,0 +1,4 @@
+//! The prediction core: map, semantic objects, activity regions, interaction model,
+//! distance fields, belief and placement. Pure: no files, no network, no clocks.
+pub mod geometry;
+pub mod objects;
