@@ -3,11 +3,7 @@
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(
-    name = "foresight",
-    version,
-    about = "Predicts human navigation goals and places assistance robots"
-)]
+#[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,

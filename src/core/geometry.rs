@@ -52,10 +52,7 @@ pub struct Aabb {
 
 impl Aabb {
     pub fn empty() -> Self {
-        Self {
-            min: Point2::new(f64::INFINITY, f64::INFINITY),
-            max: Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY),
-        }
+        Self { min: Point2::new(f64::INFINITY, f64::INFINITY), max: Point2::new(f64::NEG_INFINITY, f64::NEG_INFINITY) }
     }
     pub fn include(&mut self, p: Point2<f64>) {
         self.min = Point2::new(self.min.x.min(p.x), self.min.y.min(p.y));
@@ -88,8 +85,7 @@ impl Footprint {
     pub fn corners(&self) -> [Point2<f64>; 4] {
         let r = Rotation2::new(self.yaw);
         let (hw, hd) = (self.width / 2.0, self.depth / 2.0);
-        [(-hw, -hd), (hw, -hd), (hw, hd), (-hw, hd)]
-            .map(|(x, y)| self.center + r * Vector2::new(x, y))
+        [(-hw, -hd), (hw, -hd), (hw, hd), (-hw, hd)].map(|(x, y)| self.center + r * Vector2::new(x, y))
     }
 
     pub fn aabb(&self) -> Aabb {
@@ -106,12 +102,8 @@ impl Footprint {
     pub fn overlaps(&self, other: &Footprint) -> bool {
         let a = self.corners();
         let b = other.corners();
-        let axes = [
-            self.yaw,
-            self.yaw + std::f64::consts::FRAC_PI_2,
-            other.yaw,
-            other.yaw + std::f64::consts::FRAC_PI_2,
-        ];
+        let axes =
+            [self.yaw, self.yaw + std::f64::consts::FRAC_PI_2, other.yaw, other.yaw + std::f64::consts::FRAC_PI_2];
         const EPS: f64 = 1e-9;
         axes.iter().all(|&t| {
             let axis = Vector2::new(t.cos(), t.sin());
@@ -126,9 +118,7 @@ fn project(points: &[Point2<f64>; 4], axis: &Vector2<f64>) -> (f64, f64) {
     points
         .iter()
         .map(|p| p.coords.dot(axis))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        })
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
 }
 
 #[cfg(test)]
@@ -137,12 +127,7 @@ mod tests {
     use std::f64::consts::{FRAC_PI_4, PI};
 
     fn fp(x: f64, y: f64, yaw: f64, w: f64, d: f64) -> Footprint {
-        Footprint {
-            center: Point2::new(x, y),
-            yaw,
-            width: w,
-            depth: d,
-        }
+        Footprint { center: Point2::new(x, y), yaw, width: w, depth: d }
     }
 
     #[test]

@@ -32,11 +32,7 @@ pub enum ObjectError {
     #[error("object `{id}`: field `{field}` is not a finite number")]
     NotFinite { id: String, field: &'static str },
     #[error("object `{id}`: field `{field}` is negative ({value})")]
-    NegativeSize {
-        id: String,
-        field: &'static str,
-        value: f64,
-    },
+    NegativeSize { id: String, field: &'static str, value: f64 },
     #[error("object `{id}`: z_range [{lo}, {hi}] has bottom above top")]
     InvertedZRange { id: String, lo: f64, hi: f64 },
     #[error("object `{id}`: centre ({x:.3}, {y:.3}) is outside the map")]
@@ -48,10 +44,7 @@ pub enum ObjectError {
 }
 
 /// Checks ids, numbers and sizes; `inside` tells whether a point lies on the map.
-pub fn validate_objects(
-    objects: &[SemanticObject],
-    inside: impl Fn(Point2<f64>) -> bool,
-) -> Result<(), ObjectError> {
+pub fn validate_objects(objects: &[SemanticObject], inside: impl Fn(Point2<f64>) -> bool) -> Result<(), ObjectError> {
     let mut seen = std::collections::HashSet::new();
     for (i, o) in objects.iter().enumerate() {
         if o.id.is_empty() {
@@ -77,36 +70,21 @@ pub fn validate_objects(
         }
         for (field, v) in fields {
             if !v.is_finite() {
-                return Err(ObjectError::NotFinite {
-                    id: o.id.clone(),
-                    field,
-                });
+                return Err(ObjectError::NotFinite { id: o.id.clone(), field });
             }
         }
         for (field, v) in [("size.width", f.width), ("size.depth", f.depth)] {
             if v < 0.0 {
-                return Err(ObjectError::NegativeSize {
-                    id: o.id.clone(),
-                    field,
-                    value: v,
-                });
+                return Err(ObjectError::NegativeSize { id: o.id.clone(), field, value: v });
             }
         }
         if let Some((lo, hi)) = o.z_range {
             if lo > hi {
-                return Err(ObjectError::InvertedZRange {
-                    id: o.id.clone(),
-                    lo,
-                    hi,
-                });
+                return Err(ObjectError::InvertedZRange { id: o.id.clone(), lo, hi });
             }
         }
         if !inside(f.center) {
-            return Err(ObjectError::OutsideMap {
-                id: o.id.clone(),
-                x: f.center.x,
-                y: f.center.y,
-            });
+            return Err(ObjectError::OutsideMap { id: o.id.clone(), x: f.center.x, y: f.center.y });
         }
     }
     Ok(())
