@@ -1,4 +1,7 @@
 //! The prediction core: map, semantic objects, activity regions, interaction model,
 //! distance fields, belief and placement. Pure: no files, no network, no clocks.
+pub mod astar;
+pub mod field;
 pub mod geometry;
+pub mod grid;
 pub mod objects;
