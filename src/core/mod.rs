@@ -5,3 +5,4 @@ pub mod field;
 pub mod geometry;
 pub mod grid;
 pub mod objects;
+pub mod regions;
