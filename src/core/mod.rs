@@ -4,5 +4,6 @@ pub mod astar;
 pub mod field;
 pub mod geometry;
 pub mod grid;
+pub mod model;
 pub mod objects;
 pub mod regions;
