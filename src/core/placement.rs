@@ -1,0 +1,211 @@
+//! Foresighted placement (method.md §5, the intended reading of Eq. 9), for several
+//! robots and several people.
+//!
+//! Eq. (9): C(X, S) = ∞ if dist(X, X_h) < 1.5 m, else Σ_i P(R_i | S) · dist(X, X_{R_i}).
+//! With several robots, targets are chosen greedily so that the expected distance from
+//! the *nearest* robot to each person's goal, E[min over robots], summed over people, is
+//! smallest; two robots therefore never get the same place, and a second robot goes where
+//! it covers goals the first one does not.
+
+use nalgebra::Point2;
+
+/// Parameters of placement.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlacementSettings {
+    /// Spacing of the candidate grid, metres.
+    pub grid_step_m: f64,
+    /// No robot within this distance of any person, metres.
+    pub exclusion_radius_m: f64,
+}
+
+impl Default for PlacementSettings {
+    fn default() -> Self {
+        Self { grid_step_m: 0.75, exclusion_radius_m: 1.5 }
+    }
+}
+
+/// One person's predicted goals: position, and (goal index, probability) pairs; goal
+/// indices refer to the distance function's goals (the regions).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PersonGoals {
+    pub position: Point2<f64>,
+    pub goals: Vec<(usize, f64)>,
+}
+
+/// A robot's assigned target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotTarget {
+    /// Index into the candidate list.
+    pub candidate: usize,
+    pub target: Point2<f64>,
+    /// Σ over the people it serves of Σ_i P(R_i | S) · dist(target, X_{R_i}) (Eq. 9).
+    pub expected_distance_m: f64,
+    /// Indices of the people for whom this robot is the nearest in expectation.
+    pub people: Vec<usize>,
+}
+
+/// Eq. (9) for one candidate and one person: `None` stands for ∞ (too close to the person).
+pub fn placement_cost(
+    candidate: Point2<f64>,
+    person: &PersonGoals,
+    exclusion_radius_m: f64,
+    dist: impl Fn(Point2<f64>, usize) -> f64,
+) -> Option<f64> {
+    if nalgebra::distance(&candidate, &person.position) < exclusion_radius_m {
+        return None;
+    }
+    Some(person.goals.iter().map(|&(g, p)| p * dist(candidate, g)).sum())
+}
+
+/// Chooses a target for each robot (same order as `robots`; `None` when no admissible
+/// candidate is left). `dist(x, goal)` is the distance from a candidate to a goal:
+/// Euclidean in the paper, geodesic as an option.
+pub fn place_robots(
+    candidates: &[Point2<f64>],
+    people: &[PersonGoals],
+    robots: &[Point2<f64>],
+    settings: &PlacementSettings,
+    dist: impl Fn(Point2<f64>, usize) -> f64,
+) -> Vec<Option<RobotTarget>> {
+    // admissible[c] = candidate c is outside every person's exclusion disc.
+    let admissible: Vec<usize> = (0..candidates.len())
+        .filter(|&c| people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m))
+        .collect();
+    // Per person and goal, the distance from every admissible candidate, computed once.
+    let goal_dist: Vec<Vec<Vec<f64>>> = people
+        .iter()
+        .map(|p| p.goals.iter().map(|&(g, _)| admissible.iter().map(|&c| dist(candidates[c], g)).collect()).collect())
+        .collect();
+    // best[p][k] = distance from the nearest chosen target to goal k of person p.
+    let mut best: Vec<Vec<f64>> = people.iter().map(|p| vec![f64::INFINITY; p.goals.len()]).collect();
+    let mut chosen: Vec<usize> = Vec::new(); // positions in `admissible`
+    for _ in robots {
+        let mut pick: Option<(f64, usize)> = None;
+        for a in 0..admissible.len() {
+            if chosen.contains(&a) {
+                continue;
+            }
+            let mut objective = 0.0;
+            for (pi, person) in people.iter().enumerate() {
+                for (k, &(_, prob)) in person.goals.iter().enumerate() {
+                    objective += prob * best[pi][k].min(goal_dist[pi][k][a]);
+                }
+            }
+            if pick.is_none_or(|(o, _)| objective < o - 1e-12) {
+                pick = Some((objective, a));
+            }
+        }
+        let Some((_, a)) = pick else { break };
+        chosen.push(a);
+        for (pi, person) in people.iter().enumerate() {
+            for k in 0..person.goals.len() {
+                best[pi][k] = best[pi][k].min(goal_dist[pi][k][a]);
+            }
+        }
+    }
+    // Which target serves whom: the one with the smallest expected distance to the person's goals.
+    let expected = |pi: usize, a: usize| -> f64 {
+        people[pi].goals.iter().enumerate().map(|(k, &(_, p))| p * goal_dist[pi][k][a]).sum()
+    };
+    let mut served: Vec<(Vec<usize>, f64)> = vec![(Vec::new(), 0.0); chosen.len()];
+    for pi in 0..people.len() {
+        let best_target =
+            (0..chosen.len()).min_by(|&x, &y| expected(pi, chosen[x]).total_cmp(&expected(pi, chosen[y])));
+        if let Some(t) = best_target {
+            served[t].0.push(pi);
+            served[t].1 += expected(pi, chosen[t]);
+        }
+    }
+    // Assign targets to robots: repeatedly the closest remaining robot–target pair, so a
+    // robot keeps going where it already heads when the targets barely change.
+    let mut result: Vec<Option<RobotTarget>> = vec![None; robots.len()];
+    let mut free_targets: Vec<usize> = (0..chosen.len()).collect();
+    let mut free_robots: Vec<usize> = (0..robots.len()).collect();
+    while !free_targets.is_empty() && !free_robots.is_empty() {
+        let mut best_pair = (f64::INFINITY, 0, 0);
+        for (ri, &r) in free_robots.iter().enumerate() {
+            for (ti, &t) in free_targets.iter().enumerate() {
+                let d = nalgebra::distance(&robots[r], &candidates[admissible[chosen[t]]]);
+                if d < best_pair.0 {
+                    best_pair = (d, ri, ti);
+                }
+            }
+        }
+        let (_, ri, ti) = best_pair;
+        let (r, t) = (free_robots.swap_remove(ri), free_targets.swap_remove(ti));
+        let c = admissible[chosen[t]];
+        result[r] = Some(RobotTarget {
+            candidate: c,
+            target: candidates[c],
+            expected_distance_m: served[t].1,
+            people: served[t].0.clone(),
+        });
+    }
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_candidates(n: usize) -> Vec<Point2<f64>> {
+        (0..n).map(|i| Point2::new(i as f64, 0.0)).collect()
+    }
+
+    #[test]
+    fn eq9_by_hand_and_exclusion() {
+        let goals = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0)];
+        let person = PersonGoals { position: Point2::new(5.0, 0.0), goals: vec![(0, 0.25), (1, 0.75)] };
+        let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
+        // At x = 8: 0.25·8 + 0.75·2 = 3.5.
+        assert_eq!(placement_cost(Point2::new(8.0, 0.0), &person, 1.5, d), Some(3.5));
+        // 1.4 m from the person: infinite.
+        assert_eq!(placement_cost(Point2::new(6.4, 0.0), &person, 1.5, d), None);
+    }
+
+    #[test]
+    fn single_robot_goes_to_the_weighted_optimum() {
+        // Candidates 0..=10 on a line, goals at 0 (p 0.25) and 10 (p 0.75): the cost
+        // 0.25x + 0.75(10−x) falls with x, so the optimum is x = 10 — unless the person
+        // stands there: then the nearest admissible point, 8 (|8−10| = 2 ≥ 1.5; 9 is 1 m away).
+        let goals = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0)];
+        let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
+        let c = line_candidates(11);
+        let s = PlacementSettings::default();
+        let far = PersonGoals { position: Point2::new(3.0, 5.0), goals: vec![(0, 0.25), (1, 0.75)] };
+        let t = place_robots(&c, &[far], &[Point2::new(0.0, 0.0)], &s, d);
+        assert_eq!(t[0].as_ref().unwrap().target, Point2::new(10.0, 0.0));
+        assert!((t[0].as_ref().unwrap().expected_distance_m - 2.5).abs() < 1e-12);
+        let near = PersonGoals { position: Point2::new(10.0, 0.0), goals: vec![(0, 0.25), (1, 0.75)] };
+        let t = place_robots(&c, &[near], &[Point2::new(0.0, 0.0)], &s, d);
+        assert_eq!(t[0].as_ref().unwrap().target, Point2::new(8.0, 0.0));
+    }
+
+    #[test]
+    fn two_robots_cover_two_goals() {
+        // Equal goals at both ends: one robot alone sits anywhere (cost 5 everywhere), the
+        // second one must take the other end, so that E[min] = 0.
+        let goals = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0)];
+        let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
+        let c = line_candidates(11);
+        let person = PersonGoals { position: Point2::new(5.0, 8.0), goals: vec![(0, 0.5), (1, 0.5)] };
+        let robots = [Point2::new(1.0, 0.0), Point2::new(9.0, 0.0)];
+        let t = place_robots(&c, &[person], &robots, &PlacementSettings::default(), d);
+        let a = t[0].as_ref().unwrap().target;
+        let b = t[1].as_ref().unwrap().target;
+        assert_ne!(a, b);
+        let mut ends = [a.x, b.x];
+        ends.sort_by(f64::total_cmp);
+        assert_eq!(ends, [0.0, 10.0]);
+        // And each robot took the end nearer to it.
+        assert_eq!(a.x, 0.0);
+    }
+
+    #[test]
+    fn no_admissible_candidate() {
+        let c = line_candidates(3);
+        let person = PersonGoals { position: Point2::new(1.0, 0.0), goals: vec![(0, 1.0)] };
+        let t = place_robots(&c, &[person], &[Point2::origin()], &PlacementSettings::default(), |_, _| 1.0);
+        assert_eq!(t, vec![None]);
+    }
+}
