@@ -9,6 +9,7 @@
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
+pub mod files;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

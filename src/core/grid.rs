@@ -46,8 +46,16 @@ pub enum GridError {
 }
 
 /// The eight moves: (dx, dy, diagonal).
-pub const MOVES: [(i64, i64, bool); 8] =
-    [(1, 0, false), (-1, 0, false), (0, 1, false), (0, -1, false), (1, 1, true), (1, -1, true), (-1, 1, true), (-1, -1, true)];
+pub const MOVES: [(i64, i64, bool); 8] = [
+    (1, 0, false),
+    (-1, 0, false),
+    (0, 1, false),
+    (0, -1, false),
+    (1, 1, true),
+    (1, -1, true),
+    (-1, 1, true),
+    (-1, -1, true),
+];
 
 impl OccupancyGrid {
     /// Builds the grid from cell states (bottom row first): occupied and unknown cells are
@@ -220,8 +228,10 @@ fn inflate(width: usize, height: usize, blocked: &[bool], radius_cells: f64) -> 
     let mut free: Vec<bool> = blocked.iter().map(|b| !b).collect();
     let r = radius_cells.floor() as i64;
     let r2 = radius_cells * radius_cells + 1e-9;
-    let disc: Vec<(i64, i64)> =
-        (-r..=r).flat_map(|dy| (-r..=r).map(move |dx| (dx, dy))).filter(|&(dx, dy)| (dx * dx + dy * dy) as f64 <= r2).collect();
+    let disc: Vec<(i64, i64)> = (-r..=r)
+        .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
+        .filter(|&(dx, dy)| (dx * dx + dy * dy) as f64 <= r2)
+        .collect();
     if disc.len() <= 1 {
         return free;
     }
@@ -233,7 +243,11 @@ fn inflate(width: usize, height: usize, blocked: &[bool], radius_cells: f64) -> 
             // Interior obstacle cells inflate nothing new: skip those whose 4 neighbours are blocked.
             let is_edge = [(1i64, 0i64), (-1, 0), (0, 1), (0, -1)].iter().any(|&(dx, dy)| {
                 let (c, r) = (col as i64 + dx, row as i64 + dy);
-                c >= 0 && r >= 0 && (c as usize) < width && (r as usize) < height && !blocked[r as usize * width + c as usize]
+                c >= 0
+                    && r >= 0
+                    && (c as usize) < width
+                    && (r as usize) < height
+                    && !blocked[r as usize * width + c as usize]
             });
             if !is_edge {
                 continue;

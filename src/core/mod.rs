@@ -9,3 +9,4 @@ pub mod model;
 pub mod objects;
 pub mod placement;
 pub mod regions;
+pub mod scenario;

@@ -170,7 +170,11 @@ pub fn regional_prior_unobserved(
 pub fn object_prior(model: &InteractionModel, classes: &[&str], last: Option<usize>) -> Vec<f64> {
     match last {
         Some(l) => normalized(
-            classes.iter().enumerate().map(|(i, c)| if i == l { 0.0 } else { model.transition(classes[l], c) }).collect(),
+            classes
+                .iter()
+                .enumerate()
+                .map(|(i, c)| if i == l { 0.0 } else { model.transition(classes[l], c) })
+                .collect(),
         ),
         None => {
             let mut sum = vec![0.0; classes.len()];
@@ -281,7 +285,8 @@ mod tests {
         let m = InteractionModel::new(&c, 0.0, []).unwrap();
         let two_chairs = region(1, &["chair"]); // classes are unique already: {chair}
         let table = region(2, &["table"]);
-        let p = regional_prior_given_last(&m, &[region(0, &["bed"]), two_chairs, table], RegionId(0), Default::default());
+        let p =
+            regional_prior_given_last(&m, &[region(0, &["bed"]), two_chairs, table], RegionId(0), Default::default());
         assert!((p[1] - p[2]).abs() < 1e-12);
     }
 }

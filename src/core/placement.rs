@@ -69,7 +69,9 @@ pub fn place_robots(
 ) -> Vec<Option<RobotTarget>> {
     // admissible[c] = candidate c is outside every person's exclusion disc.
     let admissible: Vec<usize> = (0..candidates.len())
-        .filter(|&c| people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m))
+        .filter(|&c| {
+            people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m)
+        })
         .collect();
     // Per person and goal, the distance from every admissible candidate, computed once.
     let goal_dist: Vec<Vec<Vec<f64>>> = people

@@ -137,7 +137,8 @@ fn overlap_components(objects: &[SemanticObject], z_gap_fraction: f64) -> Vec<Ve
         let bi = objects[i].aabb();
         for j in i + 1..n {
             let bj = objects[j].aabb();
-            let boxes_touch = bi.min.x <= bj.max.x && bj.min.x <= bi.max.x && bi.min.y <= bj.max.y && bj.min.y <= bi.max.y;
+            let boxes_touch =
+                bi.min.x <= bj.max.x && bj.min.x <= bi.max.x && bi.min.y <= bj.max.y && bj.min.y <= bi.max.y;
             if boxes_touch && objects_overlap(&objects[i], &objects[j], z_gap_fraction) {
                 let (a, b) = (find(&mut parent, i), find(&mut parent, j));
                 parent[a.max(b)] = a.min(b);
@@ -210,9 +211,10 @@ mod tests {
     #[test]
     fn chair_at_1_9_m_merges_and_at_2_1_m_does_not() {
         // Table and chair are small (0.1 m) so the bbox centres are the object centres.
-        check(&[obj("a_table", "table", 0.0, 0.0, 0.0, 0.1, 0.1), obj("b_chair", "chair", 1.9, 0.0, 0.0, 0.1, 0.1)], &[&[
-            "a_table", "b_chair",
-        ]]);
+        check(
+            &[obj("a_table", "table", 0.0, 0.0, 0.0, 0.1, 0.1), obj("b_chair", "chair", 1.9, 0.0, 0.0, 0.1, 0.1)],
+            &[&["a_table", "b_chair"]],
+        );
         check(
             &[obj("a_table", "table", 0.0, 0.0, 0.0, 0.1, 0.1), obj("b_chair", "chair", 2.1, 0.0, 0.0, 0.1, 0.1)],
             &[&["a_table"], &["b_chair"]],

@@ -1,0 +1,273 @@
+//! A scenario: map, objects, regions, model and distance fields, validated and built once.
+//! After [`Scenario::build`] every query is a lookup that cannot fail.
+
+use super::belief::{Belief, PathObservation};
+use super::field::{DistanceField, FreeIndex};
+use super::geometry::{angle_difference, Pose};
+use super::grid::{Cell, OccupancyGrid};
+use super::model::{regional_prior_given_last, regional_prior_unobserved, InteractionModel, PriorSettings};
+use super::objects::{validate_objects, ObjectError, SemanticObject};
+use super::placement::{place_robots, PersonGoals, PlacementSettings, RobotTarget};
+use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
+use nalgebra::Point2;
+
+/// How distances for placement are measured (Eq. 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlacementMetric {
+    #[default]
+    Euclidean,
+    /// Through free space, using the regions' distance fields.
+    Geodesic,
+}
+
+/// Every tunable of the method, with the paper's values as defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub regions: RegionSettings,
+    pub prior: PriorSettings,
+    pub placement: PlacementSettings,
+    pub placement_metric: PlacementMetric,
+    /// θ_opt looks this far along the path (1.0 m; one cell reproduces the paper literally).
+    pub lookahead_m: f64,
+    /// A person inside an inflated cell is moved to the nearest free cell within this.
+    pub start_search_radius_m: f64,
+    /// A region's goal cell is the free cell nearest its centre within this.
+    pub goal_search_radius_m: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            regions: RegionSettings::default(),
+            prior: PriorSettings::default(),
+            placement: PlacementSettings::default(),
+            placement_metric: PlacementMetric::Euclidean,
+            lookahead_m: 1.0,
+            start_search_radius_m: 1.0,
+            goal_search_radius_m: 5.0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ScenarioError {
+    #[error(transparent)]
+    Object(#[from] ObjectError),
+    #[error("the map has no objects: there is nothing to predict")]
+    NoObjects,
+}
+
+/// The static world the predictor reasons about.
+#[derive(Debug)]
+pub struct Scenario {
+    pub grid: OccupancyGrid,
+    pub objects: Vec<SemanticObject>,
+    pub regions: Vec<ActivityRegion>,
+    pub model: InteractionModel,
+    pub settings: Settings,
+    index: FreeIndex,
+    /// Per region: its goal cell's distance field; `None` when no free cell lies near X_R.
+    fields: Vec<Option<DistanceField>>,
+    /// Region of each object.
+    object_region: Vec<RegionId>,
+    /// Eq. (4) prior, and Eq. (1) prior per last region, computed once.
+    prior_unobserved: Vec<f64>,
+    prior_given_last: Vec<Vec<f64>>,
+    candidates: Vec<Point2<f64>>,
+}
+
+impl Scenario {
+    /// Validates the objects, identifies regions and builds one distance field per region
+    /// (in parallel). `model` must already hold the scenario's classes in its vocabulary.
+    pub fn build(
+        grid: OccupancyGrid,
+        objects: Vec<SemanticObject>,
+        model: InteractionModel,
+        settings: Settings,
+    ) -> Result<Self, ScenarioError> {
+        validate_objects(&objects, |p| grid.contains(p))?;
+        if objects.is_empty() {
+            return Err(ScenarioError::NoObjects);
+        }
+        let index = FreeIndex::new(&grid);
+        let geodesic = |a: Point2<f64>, b: Point2<f64>| {
+            let ca = grid.nearest_free(a, settings.goal_search_radius_m)?;
+            let cb = grid.nearest_free(b, settings.goal_search_radius_m)?;
+            super::astar::astar(&grid, ca, cb).map(|(d, _)| d)
+        };
+        let regions = identify_regions(&objects, &settings.regions, geodesic);
+        let goals: Vec<Option<Cell>> =
+            regions.iter().map(|r| grid.nearest_free(r.center, settings.goal_search_radius_m)).collect();
+        let fields = build_fields(&grid, &index, &goals);
+        let mut object_region = vec![RegionId(0); objects.len()];
+        for r in &regions {
+            for &o in &r.objects {
+                object_region[o] = r.id;
+            }
+        }
+        let prior_unobserved = regional_prior_unobserved(&model, &regions, settings.prior);
+        let prior_given_last =
+            regions.iter().map(|r| regional_prior_given_last(&model, &regions, r.id, settings.prior)).collect();
+        let candidates = placement_candidates(&grid, settings.placement.grid_step_m);
+        Ok(Self {
+            grid,
+            objects,
+            regions,
+            model,
+            settings,
+            index,
+            fields,
+            object_region,
+            prior_unobserved,
+            prior_given_last,
+            candidates,
+        })
+    }
+
+    pub fn region(&self, id: RegionId) -> &ActivityRegion {
+        &self.regions[id.index()]
+    }
+
+    pub fn object(&self, id: &str) -> Option<(usize, &SemanticObject)> {
+        self.objects.iter().enumerate().find(|(_, o)| o.id == id)
+    }
+
+    pub fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
+        self.object(object_id).map(|(i, _)| self.object_region[i])
+    }
+
+    pub fn region_of_object_index(&self, object: usize) -> RegionId {
+        self.object_region[object]
+    }
+
+    /// The nearest object of `class` whose centre is within `within_m` of `p`.
+    pub fn nearest_object_of_class(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<&SemanticObject> {
+        self.objects
+            .iter()
+            .filter(|o| o.class == class)
+            .map(|o| (nalgebra::distance(&o.center(), &p), o))
+            .filter(|(d, _)| *d <= within_m)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, o)| o)
+    }
+
+    /// The prior over regions: Eq. (1) given the last region, Eq. (4) without one.
+    pub fn prior(&self, last: Option<RegionId>) -> &[f64] {
+        match last {
+            Some(r) => &self.prior_given_last[r.index()],
+            None => &self.prior_unobserved,
+        }
+    }
+
+    /// The cell a person at `p` is planned from: the cell containing `p`, or the nearest
+    /// free cell within the start search radius (§8).
+    pub fn start_cell(&self, p: Point2<f64>) -> Option<Cell> {
+        self.grid.nearest_free(p, self.settings.start_search_radius_m)
+    }
+
+    /// L and Δa for one region: lookups in its distance field (§4, §8).
+    pub fn observe_region(&self, pose: &Pose, start: Option<Cell>, region: RegionId) -> Option<PathObservation> {
+        let start = start?;
+        let field = self.fields[region.index()].as_ref()?;
+        let length_m = field.distance(&self.index, start)?;
+        let heading_error_rad = if start == field.goal() {
+            0.0
+        } else {
+            let target = field.lookahead_point(&self.grid, &self.index, start, self.settings.lookahead_m)?;
+            let theta_opt = (target.y - pose.y).atan2(target.x - pose.x);
+            angle_difference(pose.theta, theta_opt)
+        };
+        Some(PathObservation { length_m, heading_error_rad })
+    }
+
+    /// L and Δa for every region.
+    pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
+        let start = self.start_cell(pose.position());
+        self.regions.iter().map(|r| self.observe_region(pose, start, r.id)).collect()
+    }
+
+    /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.
+    pub fn belief(&self, pose: &Pose, last_region: Option<RegionId>) -> Belief {
+        Belief::from_parts(self.prior(last_region), &self.observe(pose))
+    }
+
+    /// The distance field of a region, if its goal cell exists.
+    pub fn field(&self, region: RegionId) -> Option<&DistanceField> {
+        self.fields[region.index()].as_ref()
+    }
+
+    pub fn free_index(&self) -> &FreeIndex {
+        &self.index
+    }
+
+    /// Candidate robot positions: free cells of the placement grid (§5).
+    pub fn placement_candidates(&self) -> &[Point2<f64>] {
+        &self.candidates
+    }
+
+    /// Distance from a point to a region's centre, by the configured placement metric.
+    pub fn placement_distance(&self, x: Point2<f64>, region: usize) -> f64 {
+        let r = &self.regions[region];
+        match self.settings.placement_metric {
+            PlacementMetric::Euclidean => nalgebra::distance(&x, &r.center),
+            PlacementMetric::Geodesic => self
+                .grid
+                .cell_at(x)
+                .and_then(|c| self.fields[region].as_ref()?.distance(&self.index, c))
+                .unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Coordinated placement of `robots` for the people whose beliefs are given (§5).
+    pub fn place(&self, people: &[(Point2<f64>, &Belief)], robots: &[Point2<f64>]) -> Vec<Option<RobotTarget>> {
+        let goals: Vec<PersonGoals> = people
+            .iter()
+            .map(|(p, b)| PersonGoals {
+                position: *p,
+                goals: b
+                    .regions
+                    .iter()
+                    .filter(|r| r.probability > 0.0)
+                    .map(|r| (r.region.index(), r.probability))
+                    .collect(),
+            })
+            .collect();
+        place_robots(&self.candidates, &goals, robots, &self.settings.placement, |x, g| self.placement_distance(x, g))
+    }
+}
+
+/// One distance field per goal cell, built on all cores: the fields are independent.
+fn build_fields(grid: &OccupancyGrid, index: &FreeIndex, goals: &[Option<Cell>]) -> Vec<Option<DistanceField>> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(goals.len().max(1));
+    let mut out: Vec<Option<DistanceField>> = vec![None; goals.len()];
+    let chunk = goals.len().div_ceil(threads).max(1);
+    std::thread::scope(|s| {
+        for (goal_chunk, out_chunk) in goals.chunks(chunk).zip(out.chunks_mut(chunk)) {
+            s.spawn(move || {
+                for (g, o) in goal_chunk.iter().zip(out_chunk.iter_mut()) {
+                    *o = g.map(|g| DistanceField::compute(grid, index, g));
+                }
+            });
+        }
+    });
+    out
+}
+
+/// Centres of the cells of a `step`-metre grid laid over the map whose fine cell is free.
+fn placement_candidates(grid: &OccupancyGrid, step: f64) -> Vec<Point2<f64>> {
+    let (lo, hi) = grid.bounds();
+    let mut out = Vec::new();
+    let mut y = lo.y + step / 2.0;
+    while y < hi.y {
+        let mut x = lo.x + step / 2.0;
+        while x < hi.x {
+            let p = Point2::new(x, y);
+            if grid.cell_at(p).is_some_and(|c| grid.is_free(c)) {
+                out.push(p);
+            }
+            x += step;
+        }
+        y += step;
+    }
+    out
+}

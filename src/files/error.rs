@@ -1,0 +1,31 @@
+//! Errors of reading input files: each names the file and, where it can, the line,
+//! field or object.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum LoadError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
+    #[error("{}: line {line}: {message}", path.display())]
+    Line { path: PathBuf, line: u64, message: String },
+}
+
+impl LoadError {
+    pub fn invalid(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::Invalid { path: path.into(), message: message.into() }
+    }
+    pub fn line(path: impl Into<PathBuf>, line: u64, message: impl Into<String>) -> Self {
+        Self::Line { path: path.into(), line, message: message.into() }
+    }
+    pub fn read(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Self::Read { path: path.into(), source }
+    }
+}
+
+/// Reads a whole file, naming it on failure.
+pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
+    std::fs::read(path).map_err(|e| LoadError::read(path, e))
+}

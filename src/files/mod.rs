@@ -1,0 +1,10 @@
+//! The one module that touches the file system: loaders that turn files into validated
+//! core types, with errors that name the file and the line, field or object.
+pub mod csv_tables;
+pub mod error;
+pub mod map;
+pub mod objects;
+pub mod scenario;
+
+pub use error::LoadError;
+pub use scenario::{load_scenario, LoadOptions, Loaded, ModelSource};
