@@ -10,6 +10,7 @@
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
 pub mod files;
+pub mod render;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

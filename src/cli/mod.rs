@@ -2,6 +2,11 @@
 
 use clap::{Parser, Subcommand};
 
+mod common;
+pub mod predict;
+pub mod regions;
+pub mod render;
+
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
 pub struct Cli {
@@ -10,8 +15,19 @@ pub struct Cli {
 }
 
 #[derive(Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// The activity regions of a scenario.
+    Regions(regions::Args),
+    /// One belief over the next navigation goal, with per-region details.
+    Predict(predict::Args),
+    /// An SVG picture of the map, objects, regions and belief.
+    Render(render::Args),
+}
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Regions(a) => regions::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Render(a) => render::run(a),
+    }
 }

@@ -1,0 +1,59 @@
+//! Arguments shared by the commands that read a scenario, and their parsing.
+
+use anyhow::{bail, Context};
+use foresight::core::geometry::Pose;
+use foresight::core::regions::RegionId;
+use foresight::core::scenario::Scenario;
+use foresight::files::{load_scenario, LoadOptions, Loaded};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioArgs {
+    /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv.
+    pub dir: PathBuf,
+    /// Interaction model counts (from,to,count); default: the scenario's own, else the built-in one.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Add-α smoothing of the model counts.
+    #[arg(long, default_value_t = 1.0)]
+    pub alpha: f64,
+}
+
+impl ScenarioArgs {
+    pub fn load(&self) -> anyhow::Result<Loaded> {
+        let options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        Ok(load_scenario(&self.dir, &options)?)
+    }
+}
+
+/// Parses `X,Y,THETA` and checks that the position is on the map.
+pub fn parse_pose(text: &str, scenario: &Scenario) -> anyhow::Result<Pose> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("--pose `{text}`: expected three numbers X,Y,THETA");
+    }
+    let nums: Vec<f64> = parts
+        .iter()
+        .map(|p| p.parse::<f64>().with_context(|| format!("--pose `{text}`: `{p}` is not a number")))
+        .collect::<Result<_, _>>()?;
+    let pose = Pose::new(nums[0], nums[1], nums[2]);
+    if !pose.is_finite() {
+        bail!("--pose `{text}`: numbers must be finite");
+    }
+    if !scenario.grid.contains(pose.position()) {
+        let (lo, hi) = scenario.grid.bounds();
+        bail!("--pose `{text}`: ({}, {}) is outside the map [{:.2}, {:.2}]×[{:.2}, {:.2}]", pose.x, pose.y, lo.x, hi.x, lo.y, hi.y);
+    }
+    Ok(pose)
+}
+
+/// Resolves `--last-object ID` to its region.
+pub fn last_region(object: Option<&str>, scenario: &Scenario) -> anyhow::Result<Option<RegionId>> {
+    match object {
+        None => Ok(None),
+        Some(id) => match scenario.region_of_object(id) {
+            Some(r) => Ok(Some(r)),
+            None => bail!("--last-object `{id}`: no such object in objects.yaml"),
+        },
+    }
+}
