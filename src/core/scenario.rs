@@ -271,3 +271,109 @@ fn placement_candidates(grid: &OccupancyGrid, step: f64) -> Vec<Point2<f64>> {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::geometry::Footprint;
+    use crate::core::grid::CellState;
+    use crate::core::model::TransitionCounts;
+    use std::f64::consts::PI;
+
+    /// A free 10.5 m × 1.5 m corridor (0.5 m cells, no inflation) with three point-like
+    /// objects on its centre line: a bed at x = 0.25, a table at 5.25, a toilet at 10.25.
+    /// Model (α = 0): bed → toilet 1, bed → table 3; toilet → bed 1; table → bed 1, table → toilet 1.
+    fn corridor() -> Scenario {
+        let states = vec![CellState::Free; 21 * 3];
+        let grid = OccupancyGrid::new(21, 3, 0.5, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
+        let obj = |id: &str, class: &str, x: f64| SemanticObject {
+            id: id.into(),
+            class: class.into(),
+            footprint: Footprint { center: Point2::new(x, 0.75), yaw: 0.0, width: 0.1, depth: 0.1 },
+            z_range: None,
+        };
+        let objects = vec![obj("a_bed", "bed", 0.25), obj("b_toilet", "toilet", 10.25), obj("c_table", "table", 5.25)];
+        let mut c = TransitionCounts::new();
+        c.add("bed", "toilet", 1);
+        c.add("bed", "table", 3);
+        c.add("toilet", "bed", 1);
+        c.add("table", "bed", 1);
+        c.add("table", "toilet", 1);
+        let model = InteractionModel::new(&c, 0.0, []).unwrap();
+        Scenario::build(grid, objects, model, Settings::default()).unwrap()
+    }
+
+    #[test]
+    fn three_regions_by_hand() {
+        let s = corridor();
+        assert_eq!(s.regions.len(), 3);
+        let (bed, toilet, table) = (RegionId(0), RegionId(1), RegionId(2));
+        // Person at x = 2.75 (column 5) facing +x. Goal cells: columns 0, 20, 10.
+        // L: bed 5 cells = 2.5 m, toilet 15 cells = 7.5 m, table 5 cells = 2.5 m.
+        // θ_opt 1 m ahead: bed lies behind (Δa = π), toilet and table ahead (Δa = 0).
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let obs = s.observe(&pose);
+        let l: Vec<f64> = obs.iter().map(|o| o.unwrap().length_m).collect();
+        assert!((l[0] - 2.5).abs() < 1e-6 && (l[1] - 7.5).abs() < 1e-6 && (l[2] - 2.5).abs() < 1e-6);
+        assert!((obs[0].unwrap().heading_error_rad - PI).abs() < 1e-9);
+        assert!(obs[1].unwrap().heading_error_rad.abs() < 1e-9);
+        // Eq. 6: bed 1/3.5 · 1/(π+1), toilet 1/8.5, table 1/3.5.
+        let lik = [1.0 / 3.5 / (PI + 1.0), 1.0 / 8.5, 1.0 / 3.5];
+
+        // Eq. 7, last = bed: prior toilet 1/4, table 3/4 (bed excluded).
+        // Posterior ∝ (1/4)/8.5 = 1/34 and (3/4)/3.5 = 3/14 → 14/116 = 7/58 and 51/58.
+        let b = s.belief(&pose, Some(bed));
+        assert_eq!(b.regions[0].probability, 0.0);
+        assert!((b.regions[toilet.index()].probability - 7.0 / 58.0).abs() < 1e-6);
+        assert!((b.regions[table.index()].probability - 51.0 / 58.0).abs() < 1e-6);
+        assert_eq!(b.most_likely(), Some(table));
+
+        // Eq. 4: from bed [0, 1/4, 3/4], from toilet [1, 0, 0], from table [1/2, 1/2, 0]
+        // → sum [1.5, 0.75, 0.75] / 3 = [1/2, 1/4, 1/4].
+        let prior = s.prior(None);
+        assert!((prior[0] - 0.5).abs() < 1e-12 && (prior[1] - 0.25).abs() < 1e-12 && (prior[2] - 0.25).abs() < 1e-12);
+        // Eq. 8: posterior ∝ prior · likelihood.
+        let raw = [0.5 * lik[0], 0.25 * lik[1], 0.25 * lik[2]];
+        let eta: f64 = raw.iter().sum();
+        let b = s.belief(&pose, None);
+        for i in 0..3 {
+            assert!((b.regions[i].probability - raw[i] / eta).abs() < 1e-6, "region {i}");
+            assert!((b.regions[i].likelihood - lik[i]).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn placement_goes_to_the_belief_weighted_optimum() {
+        let s = corridor();
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let b = s.belief(&pose, Some(RegionId(0)));
+        // P(table at 5.25) = 51/58, P(toilet at 10.25) = 7/58: the weighted median is the
+        // table; candidates sit at 0.375 + 0.75k. x = 4.875 and 5.625 are both 0.375 m from
+        // the table but 5.625 is nearer the toilet; y = 0.375 and 1.125 tie: lower first.
+        let t = s.place(&[(pose.position(), &b)], &[Point2::new(0.375, 0.375)]);
+        let t = t[0].as_ref().unwrap();
+        assert!((t.target - Point2::new(5.625, 0.375)).norm() < 1e-9, "{:?}", t.target);
+        // Nobody inside 1.5 m of the person even if the belief sits on the person.
+        let near = s.belief(&Pose::new(5.25, 0.75, 0.0), Some(RegionId(0)));
+        let t = s.place(&[(Point2::new(5.25, 0.75), &near)], &[Point2::origin()]);
+        assert!(nalgebra::distance(&t[0].as_ref().unwrap().target, &Point2::new(5.25, 0.75)) >= 1.5);
+    }
+
+    #[test]
+    fn person_inside_a_wall_is_unreachable() {
+        // A 3×1 map whose middle is a wall: the person on the left end reaches no region on the right.
+        let states = [CellState::Free, CellState::Occupied, CellState::Free];
+        let grid = OccupancyGrid::new(3, 1, 1.0, Point2::origin(), &states, 0.0).unwrap();
+        let o = SemanticObject {
+            id: "t".into(),
+            class: "table".into(),
+            footprint: Footprint { center: Point2::new(2.5, 0.5), yaw: 0.0, width: 0.1, depth: 0.1 },
+            z_range: None,
+        };
+        let model = InteractionModel::new(&TransitionCounts::new(), 1.0, ["table"]).unwrap();
+        let s = Scenario::build(grid, vec![o], model, Settings::default()).unwrap();
+        let b = s.belief(&Pose::new(0.5, 0.5, 0.0), None);
+        assert!(!b.reachable);
+        assert_eq!(b.regions[0].path_length_m, None);
+    }
+}
