@@ -1,0 +1,3 @@
+//! One integration-test binary (one link), ripgrep style: every suite is a module.
+mod cli;
+mod util;
