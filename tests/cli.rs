@@ -26,7 +26,8 @@ fn regions_json_has_the_interfaces_shape() {
 fn predict_json_ranks_regions_and_reports_paths() {
     let d = scenario_dir();
     // Standing left of the wall, facing up towards the door, after using the table.
-    let o = foresight(&["predict", &path_str(d.path()), "--pose", "1.5,2.0,1.57", "--last-object", "table_1", "--json"]);
+    let o =
+        foresight(&["predict", &path_str(d.path()), "--pose", "1.5,2.0,1.57", "--last-object", "table_1", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert_eq!(v["last_region"], 1);

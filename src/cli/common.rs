@@ -42,7 +42,15 @@ pub fn parse_pose(text: &str, scenario: &Scenario) -> anyhow::Result<Pose> {
     }
     if !scenario.grid.contains(pose.position()) {
         let (lo, hi) = scenario.grid.bounds();
-        bail!("--pose `{text}`: ({}, {}) is outside the map [{:.2}, {:.2}]×[{:.2}, {:.2}]", pose.x, pose.y, lo.x, hi.x, lo.y, hi.y);
+        bail!(
+            "--pose `{text}`: ({}, {}) is outside the map [{:.2}, {:.2}]×[{:.2}, {:.2}]",
+            pose.x,
+            pose.y,
+            lo.x,
+            hi.x,
+            lo.y,
+            hi.y
+        );
     }
     Ok(pose)
 }

@@ -61,7 +61,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !belief.reachable {
         println!("no candidate region is reachable from ({:.2}, {:.2})", pose.x, pose.y);
     }
-    println!("{:>3}  {:>11}  {:>8}  {:>10}  {:>8}  {:>9}  classes", "id", "probability", "prior", "likelihood", "L [m]", "Δa [rad]");
+    println!(
+        "{:>3}  {:>11}  {:>8}  {:>10}  {:>8}  {:>9}  classes",
+        "id", "probability", "prior", "likelihood", "L [m]", "Δa [rad]"
+    );
     let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
     for r in belief.ranked() {
         println!(

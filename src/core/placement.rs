@@ -83,6 +83,7 @@ pub fn place_robots(
     let mut chosen: Vec<usize> = Vec::new(); // positions in `admissible`
     for _ in robots {
         let mut pick: Option<(f64, usize)> = None;
+        #[allow(clippy::needless_range_loop)] // `a` indexes three nested tables at once
         for a in 0..admissible.len() {
             if chosen.contains(&a) {
                 continue;
