@@ -7,7 +7,9 @@
 //!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - [`bench`]: the measuring code of `foresight bench` (issue 5), no I/O.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
+pub mod bench;
 pub mod core;
 pub mod files;
 pub mod render;

@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench;
 mod common;
 pub mod predict;
 pub mod regions;
@@ -16,6 +17,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
+    Bench(bench::Args),
     /// The activity regions of a scenario.
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
@@ -26,6 +29,7 @@ pub enum Command {
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Bench(a) => bench::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),

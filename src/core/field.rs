@@ -152,6 +152,16 @@ impl DistanceField {
         Some(grid.center(c))
     }
 
+    /// Whether this field needed wide storage.
+    pub fn is_wide(&self) -> bool {
+        false
+    }
+
+    /// Largest difference between [`Self::distance`] and the exact path cost, metres.
+    pub fn tolerance_m(&self) -> f64 {
+        1e-4
+    }
+
     /// Bytes held by this field (for the memory figures of the benchmarks).
     pub fn heap_bytes(&self) -> usize {
         self.dist.len() * std::mem::size_of::<f32>()

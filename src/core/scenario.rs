@@ -196,6 +196,12 @@ impl Scenario {
         self.fields[region.index()].as_ref()
     }
 
+    /// The largest error of any field's lengths against the exact path cost, metres
+    /// (see [`DistanceField::tolerance_m`]).
+    pub fn field_tolerance_m(&self) -> f64 {
+        self.fields.iter().flatten().map(DistanceField::tolerance_m).fold(0.0, f64::max)
+    }
+
     pub fn free_index(&self) -> &FreeIndex {
         &self.index
     }

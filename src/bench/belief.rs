@@ -1,0 +1,135 @@
+//! Part 1: one belief update, (a) by distance-field lookups ([`Scenario::belief`]) and
+//! (b) the paper's way, one forward A* per region per update, on the same poses.
+
+use super::{median, BeliefUpdateReport};
+use crate::core::astar::astar;
+use crate::core::belief::{Belief, PathObservation};
+use crate::core::geometry::{angle_difference, Pose};
+use crate::core::grid::Cell;
+use crate::core::regions::RegionId;
+use crate::core::scenario::Scenario;
+use rand::{Rng, SeedableRng};
+use std::time::{Duration, Instant};
+
+/// `n` poses on free cells (uniform over the free cells) with uniform headings, from a
+/// fixed seed: the same people for every method and every run.
+pub fn random_poses(scenario: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
+    let free: Vec<Cell> = scenario.grid.free_cells().collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let p = scenario.grid.center(free[rng.random_range(0..free.len())]);
+            Pose::new(p.x, p.y, rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+        })
+        .collect()
+}
+
+/// L and Δa for every region by forward A* from the person's cell to each region's goal
+/// cell, θ_opt by walking the A* path with the same look-ahead rule as
+/// [`crate::core::field::DistanceField::lookahead_point`] (§8).
+pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObservation>> {
+    let start = scenario.start_cell(pose.position());
+    let grid = &scenario.grid;
+    (0..scenario.regions.len())
+        .map(|r| {
+            let start = start?;
+            let goal = scenario.field(RegionId(r as u32))?.goal();
+            let (length_m, path) = astar(grid, start, goal)?;
+            let heading_error_rad = if start == goal {
+                0.0
+            } else {
+                let mut walked = 0.0;
+                let mut k = 0;
+                while walked + 1e-9 < scenario.settings.lookahead_m && k + 1 < path.len() {
+                    walked += nalgebra::distance(&grid.center(path[k]), &grid.center(path[k + 1]));
+                    k += 1;
+                }
+                let target = grid.center(path[k]);
+                angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
+            };
+            Some(PathObservation { length_m, heading_error_rad })
+        })
+        .collect()
+}
+
+/// The paper's belief update: A* per region, then Eq. 6 and 8 as in [`Scenario::belief`].
+pub fn belief_by_astar(scenario: &Scenario, pose: &Pose) -> Belief {
+    Belief::from_parts(scenario.prior(None), &observe_by_astar(scenario, pose))
+}
+
+/// Times both methods on `poses`. (b) runs over as many poses as fit in `astar_budget`
+/// (at least `min_astar_poses`); (a) over the same poses, `field_reps` times each, so the
+/// ratio compares the same updates. Lengths are compared for every pose (b) ran.
+pub fn bench_belief_update(
+    map: &str,
+    scenario: &Scenario,
+    poses: &[Pose],
+    field_reps: usize,
+    astar_budget: Duration,
+    min_astar_poses: usize,
+) -> BeliefUpdateReport {
+    let mut astar_ns = Vec::new();
+    let mut astar_beliefs = Vec::new();
+    let t0 = Instant::now();
+    for (i, pose) in poses.iter().enumerate() {
+        if i >= min_astar_poses && t0.elapsed() > astar_budget {
+            break;
+        }
+        let t = Instant::now();
+        let b = std::hint::black_box(belief_by_astar(scenario, pose));
+        astar_ns.push(t.elapsed().as_nanos() as f64);
+        astar_beliefs.push(b);
+    }
+    let used = &poses[..astar_beliefs.len()];
+    let mut field_ns = Vec::new();
+    let mut field_beliefs = Vec::new();
+    for rep in 0..field_reps.max(1) {
+        for pose in used {
+            let t = Instant::now();
+            let b = std::hint::black_box(scenario.belief(pose, None));
+            field_ns.push(t.elapsed().as_nanos() as f64);
+            if rep == 0 {
+                field_beliefs.push(b);
+            }
+        }
+    }
+    let tolerance = scenario.field_tolerance_m();
+    let mut max_diff: f64 = 0.0;
+    let mut agree = true;
+    let mut heading_diffs = 0usize;
+    let mut compared = 0usize;
+    for (a, b) in field_beliefs.iter().zip(&astar_beliefs) {
+        for (ra, rb) in a.regions.iter().zip(&b.regions) {
+            match (ra.path_length_m, rb.path_length_m) {
+                (None, None) => {}
+                (Some(x), Some(y)) => {
+                    compared += 1;
+                    max_diff = max_diff.max((x - y).abs());
+                    agree &= (x - y).abs() <= tolerance;
+                    // Equal-length paths may bend differently: θ_opt is then allowed to differ.
+                    if (ra.heading_error_rad.unwrap() - rb.heading_error_rad.unwrap()).abs() > 1e-6 {
+                        heading_diffs += 1;
+                    }
+                }
+                _ => agree = false,
+            }
+        }
+    }
+    let field = median(&mut field_ns);
+    let astar = median(&mut astar_ns);
+    BeliefUpdateReport {
+        map: map.to_string(),
+        cells: scenario.grid.len(),
+        free_cells: scenario.free_index().free_count(),
+        regions: scenario.regions.len(),
+        poses: used.len(),
+        field_ns: field,
+        astar_ns: astar,
+        ratio: astar / field,
+        lengths_agree: agree,
+        paths_compared: compared,
+        max_length_diff_m: max_diff,
+        length_tolerance_m: tolerance,
+        heading_differs_fraction: if compared == 0 { 0.0 } else { heading_diffs as f64 / compared as f64 },
+    }
+}

@@ -1,0 +1,54 @@
+//! Part 2: time and memory to build every distance field of a large floor.
+
+use super::floor::{generate, FloorSpec};
+use super::{median, scenario_from_floor, BenchError, FieldBuildReport};
+use crate::core::regions::RegionId;
+use crate::core::scenario::Settings;
+use std::time::Instant;
+
+/// Builds the scenario of `spec` `runs` times (fields eager, on every core) and reports
+/// the median time, the bytes the fields hold, and the growth of resident memory over
+/// the first build as read by `rss_bytes` (the harness reads `/proc`; the library does not).
+pub fn bench_field_build(
+    map: &str,
+    spec: &FloorSpec,
+    runs: usize,
+    rss_bytes: &dyn Fn() -> Option<u64>,
+) -> Result<FieldBuildReport, BenchError> {
+    let floor = generate(spec)?;
+    let mut seconds = Vec::new();
+    let mut report = None;
+    for run in 0..runs.max(1) {
+        let f = floor.clone();
+        let before = rss_bytes();
+        let t = Instant::now();
+        let s = scenario_from_floor(f, Settings::default())?;
+        seconds.push(t.elapsed().as_secs_f64());
+        if run == 0 {
+            let after = rss_bytes();
+            let free = s.free_index().free_count();
+            let regions = s.regions.len();
+            let fields: Vec<_> = (0..regions).filter_map(|r| s.field(RegionId(r as u32))).collect();
+            let bytes: usize = fields.iter().map(|f| f.heap_bytes()).sum();
+            let denom = (free * regions) as f64;
+            report = Some(FieldBuildReport {
+                map: map.to_string(),
+                cells: s.grid.len(),
+                free_cells: free,
+                regions,
+                threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+                seconds: 0.0,
+                runs: 0,
+                bytes_per_free_cell_per_region: bytes as f64 / denom,
+                wide_fields: fields.iter().filter(|f| f.is_wide()).count(),
+                rss_bytes_per_free_cell_per_region: before.zip(after).map(|(b, a)| a.saturating_sub(b) as f64 / denom),
+                rss_mb_after: after.map(|a| a as f64 / 1e6),
+            });
+        }
+        drop(s);
+    }
+    let mut report = report.expect("at least one run");
+    report.runs = seconds.len();
+    report.seconds = median(&mut seconds);
+    Ok(report)
+}

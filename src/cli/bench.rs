@@ -1,0 +1,167 @@
+//! `foresight bench [--quick] [--json FILE]`: the benchmarks of issue 5 (see BENCHMARKS.md).
+//!
+//! The measuring lives in `foresight::bench`; this file picks the sizes, reads the machine
+//! description and resident memory from `/proc`, prints a summary and writes the JSON.
+
+use anyhow::Context;
+use foresight::bench::floor::FloorSpec;
+use foresight::bench::{belief, build, placement, scenario_for, BeliefUpdateReport};
+use foresight::core::scenario::Settings;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Small maps and few repetitions: a smoke run (seconds, also in a debug build).
+    #[arg(long)]
+    pub quick: bool,
+    /// Write the results as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Run only these parts (default: all); for profiling one of them.
+    #[arg(long, value_enum)]
+    pub part: Vec<Part>,
+    /// Side of the large square floor in metres (the issue's 10,000 m² is 100).
+    #[arg(long, default_value_t = 100.0)]
+    pub side: f64,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    Belief,
+    Build,
+    Placement,
+}
+
+/// Resident set size of this process, from `/proc/self/status` (`VmRSS`).
+fn rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+fn machine() -> serde_json::Value {
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let model = cpuinfo
+        .lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split(':').nth(1))
+        .map(|s| s.trim().to_string())
+        .unwrap_or_else(|| "unknown".into());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    json!({
+        "cores": cores,
+        "cpu_model": model,
+        "os": std::env::consts::OS,
+        "arch": std::env::consts::ARCH,
+        "debug_build": cfg!(debug_assertions),
+    })
+}
+
+struct Sizes {
+    /// (name, floor) for part 1.
+    belief: Vec<(&'static str, FloorSpec)>,
+    belief_poses: usize,
+    field_reps: usize,
+    astar_budget: Duration,
+    build: (&'static str, FloorSpec),
+    build_runs: usize,
+    placement: (&'static str, FloorSpec),
+    placement_people: usize,
+    placement_budget: Duration,
+}
+
+fn sizes(quick: bool, side: f64) -> Sizes {
+    if quick {
+        Sizes {
+            belief: vec![("demo-like 150 m²", FloorSpec::demo_like()), ("floor 400 m²", FloorSpec::building(20.0, 12))],
+            belief_poses: 4,
+            field_reps: 2,
+            astar_budget: Duration::from_millis(200),
+            build: ("floor 400 m²", FloorSpec::building(20.0, 8)),
+            build_runs: 1,
+            placement: ("floor 400 m²", FloorSpec::building(20.0, 12)),
+            placement_people: 5,
+            placement_budget: Duration::from_millis(50),
+        }
+    } else {
+        let big: &'static str = Box::leak(format!("floor {:.0} m²", side * side).into_boxed_str());
+        Sizes {
+            belief: vec![
+                ("demo-like 150 m²", FloorSpec::demo_like()),
+                (big, FloorSpec::building(side, 100)),
+                (big, FloorSpec::building(side, 500)),
+            ],
+            belief_poses: 200,
+            field_reps: 5,
+            astar_budget: Duration::from_secs(20),
+            build: (big, FloorSpec::building(side, 200)),
+            build_runs: 3,
+            placement: (big, FloorSpec::building(side, 100)),
+            placement_people: 100,
+            placement_budget: Duration::from_secs(3),
+        }
+    }
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let sz = sizes(args.quick, args.side);
+    let machine = machine();
+    eprintln!("machine: {machine}");
+
+    let want = |p: Part| args.part.is_empty() || args.part.contains(&p);
+    let mut belief_rows: Vec<BeliefUpdateReport> = Vec::new();
+    for (name, spec) in sz.belief.iter().filter(|_| want(Part::Belief)) {
+        let s = scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?;
+        let poses = belief::random_poses(&s, sz.belief_poses, 1);
+        let row = belief::bench_belief_update(name, &s, &poses, sz.field_reps, sz.astar_budget, 3);
+        eprintln!(
+            "belief update  {name:>18}  {:>4} regions  field {:>12.0} ns  A* {:>14.0} ns  ratio {:>9.1}  lengths agree: {} (max diff {:.2e} m over {} paths)",
+            row.regions, row.field_ns, row.astar_ns, row.ratio, row.lengths_agree, row.max_length_diff_m, row.paths_compared
+        );
+        belief_rows.push(row);
+    }
+
+    let (name, spec) = &sz.build;
+    let fb =
+        if want(Part::Build) { Some(build::bench_field_build(name, spec, sz.build_runs, &rss_bytes)?) } else { None };
+    if let Some(fb) = &fb {
+        eprintln!(
+        "field build    {name:>18}  {:>4} regions  {} free cells  {:.2} s (median of {})  {:.3} B/free cell/region held, RSS growth {:?} B/free cell/region, {} wide fields",
+        fb.regions, fb.free_cells, fb.seconds, fb.runs, fb.bytes_per_free_cell_per_region, fb.rss_bytes_per_free_cell_per_region, fb.wide_fields
+    );
+    }
+
+    let (name, spec) = &sz.placement;
+    let mut rows = Vec::new();
+    if want(Part::Placement) {
+        let s = scenario_for(spec, Settings::default())?;
+        rows = placement::bench_placement(name, &s, sz.placement_people, &[1, 10, 100], sz.placement_budget, 3);
+    }
+    for r in &rows {
+        eprintln!(
+            "placement      {name:>18}  {:>4} regions  {:>4} people  {:>4} robots  {} candidates  {:.2} ms (median of {})",
+            r.regions, r.people, r.robots, r.candidates, r.ms, r.runs
+        );
+    }
+
+    let doc = json!({
+        "machine": machine,
+        "quick": args.quick,
+        "belief_update": belief_rows,
+        "field_build": fb,
+        "placement": rows,
+        "rss_mb_peak_end": rss_bytes().map(|b| b as f64 / 1e6),
+    });
+    let text = serde_json::to_string_pretty(&doc)?;
+    match &args.json {
+        Some(path) => std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))?,
+        None => println!("{text}"),
+    }
+    if belief_rows.iter().any(|r| !r.lengths_agree) {
+        anyhow::bail!("distance fields and A* disagree on a path length (see the JSON)");
+    }
+    Ok(())
+}
