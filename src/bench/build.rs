@@ -1,29 +1,36 @@
 //! Part 2: time and memory to build every distance field of a large floor.
 
 use super::floor::{generate, FloorSpec};
-use super::{median, scenario_from_floor, BenchError, FieldBuildReport};
+use super::{median, scenario_from_floor, BenchError, FieldBuildReport, Probes};
 use crate::core::regions::RegionId;
 use crate::core::scenario::Settings;
 use std::time::Instant;
 
 /// Builds the scenario of `spec` `runs` times (fields eager, on every core) and reports
 /// the median time, the bytes the fields hold, and the growth of resident memory over
-/// the first build as read by `rss_bytes` (the harness reads `/proc`; the library does not).
+/// the first build as read by `probes.rss_bytes`, and the process CPU time the builds
+/// took by `probes.cpu_seconds` (the harness reads `/proc`; the library does not).
 pub fn bench_field_build(
     map: &str,
     spec: &FloorSpec,
     runs: usize,
-    rss_bytes: &dyn Fn() -> Option<u64>,
+    probes: &Probes,
 ) -> Result<FieldBuildReport, BenchError> {
+    let rss_bytes = &probes.rss_bytes;
     let floor = generate(spec)?;
     let mut seconds = Vec::new();
+    let mut cpu = Vec::new();
     let mut report = None;
     for run in 0..runs.max(1) {
         let f = floor.clone();
         let before = rss_bytes();
+        let cpu0 = (probes.cpu_seconds)();
         let t = Instant::now();
         let s = scenario_from_floor(f, Settings::default())?;
         seconds.push(t.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (cpu0, (probes.cpu_seconds)()) {
+            cpu.push(b - a);
+        }
         if run == 0 {
             let after = rss_bytes();
             let free = s.free_index().free_count();
@@ -38,6 +45,7 @@ pub fn bench_field_build(
                 regions,
                 threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
                 seconds: 0.0,
+                cpu_seconds: None,
                 runs: 0,
                 bytes_per_free_cell_per_region: bytes as f64 / denom,
                 wide_fields: fields.iter().filter(|f| f.is_wide()).count(),
@@ -50,5 +58,6 @@ pub fn bench_field_build(
     let mut report = report.expect("at least one run");
     report.runs = seconds.len();
     report.seconds = median(&mut seconds);
+    report.cpu_seconds = (!cpu.is_empty()).then(|| median(&mut cpu));
     Ok(report)
 }

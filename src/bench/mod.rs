@@ -76,8 +76,12 @@ pub struct FieldBuildReport {
     pub free_cells: usize,
     pub regions: usize,
     pub threads: usize,
-    /// Median wall-clock seconds of building every field.
+    /// Median wall-clock seconds of building the scenario (all fields, eagerly, on
+    /// `threads` threads; region identification and priors are milliseconds of it).
     pub seconds: f64,
+    /// Median CPU seconds (all threads) of one build: on a shared machine, `cpu_seconds /
+    /// threads` is what the build takes with the cores to itself.
+    pub cpu_seconds: Option<f64>,
     pub runs: usize,
     /// Bytes the fields hold / (free cells × regions).
     pub bytes_per_free_cell_per_region: f64,
@@ -87,6 +91,20 @@ pub struct FieldBuildReport {
     /// when the harness cannot read it.
     pub rss_bytes_per_free_cell_per_region: Option<f64>,
     pub rss_mb_after: Option<f64>,
+}
+
+/// What the harness can read about this process that the library cannot (it does no
+/// I/O): resident set size in bytes and CPU time (user + system) in seconds.
+pub struct Probes {
+    pub rss_bytes: Box<dyn Fn() -> Option<u64>>,
+    pub cpu_seconds: Box<dyn Fn() -> Option<f64>>,
+}
+
+impl Probes {
+    /// Probes that know nothing (a harness without `/proc`).
+    pub fn none() -> Self {
+        Self { rss_bytes: Box::new(|| None), cpu_seconds: Box::new(|| None) }
+    }
 }
 
 /// Part 6, one line.

@@ -5,7 +5,7 @@
 
 use anyhow::Context;
 use foresight::bench::floor::FloorSpec;
-use foresight::bench::{belief, build, placement, scenario_for, BeliefUpdateReport};
+use foresight::bench::{belief, build, placement, scenario_for, BeliefUpdateReport, Probes};
 use foresight::core::scenario::Settings;
 use serde_json::json;
 use std::path::PathBuf;
@@ -40,6 +40,20 @@ fn rss_bytes() -> Option<u64> {
     let line = s.lines().find(|l| l.starts_with("VmRSS:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// CPU time (user + system, all threads) of this process, from `/proc/self/stat`.
+fn cpu_seconds() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name (which is in parentheses and may contain spaces).
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let (utime, stime): (f64, f64) = (f.get(11)?.parse().ok()?, f.get(12)?.parse().ok()?);
+    Some((utime + stime) / 100.0) // USER_HZ is 100 on Linux
+}
+
+fn probes() -> Probes {
+    Probes { rss_bytes: Box::new(rss_bytes), cpu_seconds: Box::new(cpu_seconds) }
 }
 
 fn machine() -> serde_json::Value {
@@ -126,11 +140,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let (name, spec) = &sz.build;
     let fb =
-        if want(Part::Build) { Some(build::bench_field_build(name, spec, sz.build_runs, &rss_bytes)?) } else { None };
+        if want(Part::Build) { Some(build::bench_field_build(name, spec, sz.build_runs, &probes())?) } else { None };
     if let Some(fb) = &fb {
         eprintln!(
-        "field build    {name:>18}  {:>4} regions  {} free cells  {:.2} s (median of {})  {:.3} B/free cell/region held, RSS growth {:?} B/free cell/region, {} wide fields",
-        fb.regions, fb.free_cells, fb.seconds, fb.runs, fb.bytes_per_free_cell_per_region, fb.rss_bytes_per_free_cell_per_region, fb.wide_fields
+        "field build    {name:>18}  {:>4} regions  {} free cells  {:.2} s (median of {}; CPU {:.2} s)  {:.3} B/free cell/region held, RSS growth {:?} B/free cell/region, {} wide fields",
+        fb.regions, fb.free_cells, fb.seconds, fb.runs, fb.cpu_seconds.unwrap_or(f64::NAN), fb.bytes_per_free_cell_per_region, fb.rss_bytes_per_free_cell_per_region, fb.wide_fields
     );
     }
 

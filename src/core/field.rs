@@ -5,17 +5,62 @@
 //! is symmetric), so the distance *to* the goal from every cell equals the distance *from*
 //! the goal: one Dijkstra from the goal answers every start cell. [`super::astar`] is the
 //! per-query reference these fields are tested against.
+//!
+//! # Storage: 16-bit fixed point, checked, with a 32-bit fallback
+//!
+//! A building-scale site holds hundreds of fields over millions of free cells (10,000 m²
+//! at 0.05 m ≈ 3.2 M free cells; 200 regions), so the bytes per free cell per field decide
+//! whether the site fits in memory. A field stores, per free cell only, the path length in
+//! units of `resolution / K`, `K = 2^k`, as a `u16`; `k` is chosen per field as the largest
+//! in [`MIN_SCALE_BITS`]..=[`MAX_SCALE_BITS`] for which the field's longest finite path
+//! fits below the `u16::MAX` "unreachable" marker. A field whose range does not fit even
+//! at `K = 2^MIN_SCALE_BITS` (longer than 8191 cells, 409 m at 0.05 m) is stored as `u32`
+//! instead: values are never wrapped or clamped.
+//!
+//! Why fixed point and not exact (straight, diagonal) move counts: an exact length
+//! `s + d·√2` needs both counts, about `2·log2(L)` bits (≥ 24 bits for 5000-cell paths),
+//! more than 16; and the quantisation error is bounded and tiny. Dijkstra itself runs in
+//! `f64` (exact up to float rounding); only the stored value is rounded, to the nearest
+//! unit, so `|distance − exact| ≤ resolution / (2K)` ([`DistanceField::tolerance_m`]):
+//! at most `resolution / 16` (3.1 mm at 0.05 m), usually far less (a 100 m × 100 m floor
+//! gets `K = 8`, a 150 m² flat `K = 64`, 0.4 mm). Against L in Eq. 6, `(L + 1)^-1`, that
+//! is a relative error below 0.4 %; it never changes which cells are reachable.
+//!
+//! Following the field ([`DistanceField::next_step`]) picks the neighbour minimising move
+//! cost + stored remainder. Each step can then overshoot the exact shortest path by at
+//! most twice the tolerance (once for the chosen neighbour, once for the true successor),
+//! so a followed path of `n` steps costs at most `L + 2·n·tolerance`; the stored values
+//! still strictly decrease along it (the chosen `u(n) + move ≤ u(c) + 1` and a move is
+//! at least `K ≥ 8` units), so it never loops.
+//!
+//! # Dijkstra with two FIFO queues
+//!
+//! There are only two move costs, 1 and √2 cells. Dijkstra settles cells in
+//! non-decreasing distance, so the keys `d + 1` pushed after each settlement are
+//! non-decreasing too, and so are the keys `d + √2`: one FIFO queue per move cost is
+//! already sorted, and the next cell to settle is the smaller of the two queue fronts.
+//! That replaces the binary heap's O(log n) pops (a third of the build time in the
+//! profile, see BENCHMARKS.md) by O(1) ones, and the search is still exact Dijkstra.
+//! Moves are precomputed once per scenario as an 8-bit mask per cell ([`FreeIndex`]),
+//! so the inner loop does no division and no corner test.
 
-use super::grid::{Cell, OccupancyGrid};
+use super::grid::{Cell, OccupancyGrid, MOVES};
 use nalgebra::Point2;
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+
+/// Smallest and largest `k` of the fixed-point unit `resolution / 2^k` (see module docs).
+pub const MIN_SCALE_BITS: u32 = 3;
+pub const MAX_SCALE_BITS: u32 = 12;
 
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
-/// for walls and furniture. Shared by all fields of a scenario.
+/// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
+/// corner rule applied) so that searches need no bounds or corner tests. Shared by all
+/// fields of a scenario: computed once, 5 bytes per grid cell.
 #[derive(Debug, Clone)]
 pub struct FreeIndex {
     compact: Vec<u32>,
+    moves: Vec<u8>,
+    free: usize,
+    width: usize,
 }
 
 const NOT_FREE: u32 = u32::MAX;
@@ -23,7 +68,7 @@ const NOT_FREE: u32 = u32::MAX;
 impl FreeIndex {
     pub fn new(grid: &OccupancyGrid) -> Self {
         let mut next = 0u32;
-        let compact = (0..grid.len())
+        let compact: Vec<u32> = (0..grid.len())
             .map(|c| {
                 if grid.is_free(c) {
                     next += 1;
@@ -33,81 +78,207 @@ impl FreeIndex {
                 }
             })
             .collect();
-        Self { compact }
+        let (w, h) = (grid.width() as i64, grid.height() as i64);
+        let free_at =
+            |col: i64, row: i64| col >= 0 && row >= 0 && col < w && row < h && grid.is_free((row * w + col) as usize);
+        let mut moves = vec![0u8; grid.len()];
+        for row in 0..h {
+            for col in 0..w {
+                if !free_at(col, row) {
+                    continue;
+                }
+                let mut mask = 0u8;
+                for (i, &(dx, dy, diagonal)) in MOVES.iter().enumerate() {
+                    // §8: a diagonal move needs both cells it cuts past to be free.
+                    let legal = free_at(col + dx, row + dy)
+                        && (!diagonal || (free_at(col + dx, row) && free_at(col, row + dy)));
+                    mask |= u8::from(legal) << i;
+                }
+                moves[(row * w + col) as usize] = mask;
+            }
+        }
+        Self { compact, moves, free: next as usize, width: grid.width() }
     }
     pub fn get(&self, c: Cell) -> Option<usize> {
         let i = self.compact[c];
         (i != NOT_FREE).then_some(i as usize)
     }
     pub fn free_count(&self) -> usize {
-        self.compact.iter().filter(|&&i| i != NOT_FREE).count()
+        self.free
+    }
+
+    /// Grid-index offsets of the eight moves, in [`MOVES`] order.
+    fn deltas(&self) -> [isize; 8] {
+        let w = self.width as isize;
+        MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * w)
+    }
+
+    /// Legal moves from `c` as (neighbour, move index), in [`MOVES`] order.
+    fn moves(&self, c: Cell) -> impl Iterator<Item = (Cell, usize)> + '_ {
+        let deltas = self.deltas();
+        let mut mask = self.moves[c];
+        std::iter::from_fn(move || {
+            if mask == 0 {
+                return None;
+            }
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            Some(((c as isize + deltas[i]) as Cell, i))
+        })
     }
 }
 
-/// Geodesic distance in metres from every free cell to one goal cell.
+/// Per-free-cell lengths in fixed-point units (see the module docs).
+#[derive(Debug, Clone)]
+enum Storage {
+    Narrow(Box<[u16]>),
+    Wide(Box<[u32]>),
+}
+
+const NARROW_UNREACHABLE: u16 = u16::MAX;
+const WIDE_UNREACHABLE: u32 = u32::MAX;
+
+/// Geodesic distance from every free cell to one goal cell.
 #[derive(Debug, Clone)]
 pub struct DistanceField {
     goal: Cell,
-    /// Per free cell (see [`FreeIndex`]); `f32::INFINITY` where the goal is unreachable.
-    dist: Vec<f32>,
+    /// Metres per stored unit: `resolution / 2^k`.
+    unit_m: f64,
+    /// Units per straight move (`2^k`); a diagonal move is `√2` times that.
+    units_per_cell: f64,
+    storage: Storage,
 }
 
-/// Orders non-negative floats by their bit pattern (valid for finite values ≥ 0).
-fn key(d: f64) -> Reverse<u64> {
-    Reverse(d.to_bits())
+/// The two-FIFO-queue Dijkstra of the module docs, in cell units (moves cost 1 and √2),
+/// over grid indices; returns the distance of every grid cell (∞ where unreachable) and
+/// the longest finite one.
+///
+/// Queue entries are bare cell ids (4 bytes, not key + id): a queue front's priority is
+/// its cell's current tentative distance, which is at most the key it was queued with and
+/// at most every later key in that queue; so the smaller of the two fronts is the
+/// smallest tentative distance of any unsettled cell, and settling it is a Dijkstra step.
+/// A cell queued twice is skipped the second time (`settled`).
+fn dijkstra_cells(index: &FreeIndex, cells: usize, goal: Cell) -> (Vec<f64>, f64) {
+    let mut dist = vec![f64::INFINITY; cells];
+    let mut settled = vec![false; cells];
+    let deltas = index.deltas();
+    let costs: [f64; 8] = MOVES.map(|(_, _, diagonal)| if diagonal { std::f64::consts::SQRT_2 } else { 1.0 });
+    // FIFO queues as vectors read from a moving head: every cell is queued at most 8
+    // times, in practice about twice, and nothing is ever removed from the back.
+    let mut straight: Vec<u32> = Vec::with_capacity(cells / 2);
+    let mut diagonal: Vec<u32> = Vec::with_capacity(cells / 2);
+    let (mut hs, mut hd) = (0usize, 0usize);
+    let mut longest = 0.0;
+    dist[goal] = 0.0;
+    straight.push(goal as u32);
+    loop {
+        // The smaller front of the two queues; ties to the straight queue.
+        let c = match (straight.get(hs), diagonal.get(hd)) {
+            (Some(&a), Some(&b)) if dist[a as usize] <= dist[b as usize] => {
+                hs += 1;
+                a
+            }
+            (_, Some(&b)) => {
+                hd += 1;
+                b
+            }
+            (Some(&a), None) => {
+                hs += 1;
+                a
+            }
+            (None, None) => break,
+        } as usize;
+        if settled[c] {
+            continue;
+        }
+        settled[c] = true;
+        let d = dist[c];
+        longest = d; // settled in non-decreasing order: the last one is the farthest
+        let mut mask = index.moves[c];
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let n = (c as isize + deltas[i]) as usize;
+            let nd = d + costs[i];
+            if nd < dist[n] {
+                dist[n] = nd;
+                if i < 4 {
+                    straight.push(n as u32);
+                } else {
+                    diagonal.push(n as u32);
+                }
+            }
+        }
+    }
+    (dist, longest)
 }
 
 impl DistanceField {
     /// Dijkstra from `goal` over the free cells of `grid`. `goal` must be free.
     pub fn compute(grid: &OccupancyGrid, index: &FreeIndex, goal: Cell) -> Self {
         assert!(grid.is_free(goal), "distance field goal must be a free cell");
-        let mut dist64 = vec![f64::INFINITY; index.free_count()];
-        let mut heap = BinaryHeap::new();
-        dist64[index.get(goal).expect("free")] = 0.0;
-        heap.push((key(0.0), goal));
-        while let Some((Reverse(bits), c)) = heap.pop() {
-            let d = f64::from_bits(bits);
-            if d > dist64[index.get(c).expect("free")] {
-                continue;
+        let (dist, longest) = dijkstra_cells(index, grid.len(), goal);
+        let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
+        let free_values = || grid.free_cells().map(|c| dist[c]);
+        let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
+        let (bits, storage) = match narrow_bits {
+            Some(bits) => {
+                let k = f64::from(1u32 << bits);
+                let v = free_values()
+                    .map(|d| if d.is_finite() { (d * k).round() as u16 } else { NARROW_UNREACHABLE })
+                    .collect();
+                (bits, Storage::Narrow(v))
             }
-            for (n, cost) in grid.neighbors(c) {
-                let ni = index.get(n).expect("neighbours are free");
-                let nd = d + cost;
-                if nd < dist64[ni] {
-                    dist64[ni] = nd;
-                    heap.push((key(nd), n));
-                }
+            None => {
+                let bits = (0..=MAX_SCALE_BITS)
+                    .rev()
+                    .find(|&b| fits(b, WIDE_UNREACHABLE))
+                    .expect("a path of 2^32 cells needs a grid of more than 2^31 cells");
+                let k = f64::from(1u32 << bits);
+                let v = free_values()
+                    .map(|d| if d.is_finite() { (d * k).round() as u32 } else { WIDE_UNREACHABLE })
+                    .collect();
+                (bits, Storage::Wide(v))
             }
-        }
-        Self { goal, dist: dist64.into_iter().map(|d| d as f32).collect() }
+        };
+        let units_per_cell = f64::from(1u32 << bits);
+        Self { goal, unit_m: grid.resolution() / units_per_cell, units_per_cell, storage }
     }
 
     pub fn goal(&self) -> Cell {
         self.goal
     }
 
+    /// The stored length of free cell number `i`, in units; `None` when unreachable.
+    fn units(&self, i: usize) -> Option<u32> {
+        match &self.storage {
+            Storage::Narrow(v) => Some(v[i]).filter(|&u| u != NARROW_UNREACHABLE).map(u32::from),
+            Storage::Wide(v) => Some(v[i]).filter(|&u| u != WIDE_UNREACHABLE),
+        }
+    }
+
     /// Path length L in metres from `c` to the goal; `None` when `c` is blocked or the goal
-    /// is unreachable from it.
+    /// is unreachable from it. Within [`Self::tolerance_m`] of the exact path cost.
     pub fn distance(&self, index: &FreeIndex, c: Cell) -> Option<f64> {
-        let d = self.dist[index.get(c)?];
-        d.is_finite().then_some(d as f64)
+        self.units(index.get(c)?).map(|u| f64::from(u) * self.unit_m)
     }
 
     /// The next cell on a shortest path from `c` to the goal: the neighbour minimising
     /// move cost + remaining distance (first in move order on ties). `None` at the goal
-    /// or when unreachable.
-    pub fn next_step(&self, grid: &OccupancyGrid, index: &FreeIndex, c: Cell) -> Option<Cell> {
+    /// or when unreachable. Uses the grid's move table in `index`; `grid` is the grid the
+    /// field was computed on.
+    pub fn next_step(&self, _grid: &OccupancyGrid, index: &FreeIndex, c: Cell) -> Option<Cell> {
         if c == self.goal {
             return None;
         }
-        self.distance(index, c)?;
+        self.units(index.get(c)?)?;
+        let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
         let mut best: Option<(f64, Cell)> = None;
-        for (n, cost) in grid.neighbors(c) {
-            if let Some(d) = self.distance(index, n) {
-                let total = cost + d;
-                if best.is_none_or(|(b, _)| total < b - 1e-9) {
-                    best = Some((total, n));
-                }
+        for (n, i) in index.moves(c) {
+            let Some(u) = self.units(index.compact[n] as usize) else { continue };
+            let total = f64::from(u) + if i < 4 { self.units_per_cell } else { diagonal };
+            if best.is_none_or(|(b, _)| total < b) {
+                best = Some((total, n));
             }
         }
         best.map(|(_, n)| n)
@@ -122,7 +293,7 @@ impl DistanceField {
             path.push(n);
             c = n;
             if path.len() > grid.len() {
-                unreachable!("a shortest path never revisits a cell");
+                unreachable!("stored lengths strictly decrease along a followed path");
             }
         }
         Some(path)
@@ -140,10 +311,12 @@ impl DistanceField {
         let mut c = start;
         let mut walked = 0.0;
         self.distance(index, start)?;
+        let (straight, diagonal) = (grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2);
         while walked + 1e-9 < lookahead {
             match self.next_step(grid, index, c) {
                 Some(n) => {
-                    walked += nalgebra::distance(&grid.center(c), &grid.center(n));
+                    let (cc, nc) = (grid.col_row(c), grid.col_row(n));
+                    walked += if cc.0 != nc.0 && cc.1 != nc.1 { diagonal } else { straight };
                     c = n;
                 }
                 None => break,
@@ -152,19 +325,23 @@ impl DistanceField {
         Some(grid.center(c))
     }
 
-    /// Whether this field needed wide storage.
-    pub fn is_wide(&self) -> bool {
-        false
+    /// Largest difference between [`Self::distance`] and the exact shortest path cost,
+    /// metres: half a stored unit (see the module docs).
+    pub fn tolerance_m(&self) -> f64 {
+        self.unit_m / 2.0
     }
 
-    /// Largest difference between [`Self::distance`] and the exact path cost, metres.
-    pub fn tolerance_m(&self) -> f64 {
-        1e-4
+    /// Whether this field needed the 32-bit storage (its range does not fit 16 bits).
+    pub fn is_wide(&self) -> bool {
+        matches!(self.storage, Storage::Wide(_))
     }
 
     /// Bytes held by this field (for the memory figures of the benchmarks).
     pub fn heap_bytes(&self) -> usize {
-        self.dist.len() * std::mem::size_of::<f32>()
+        match &self.storage {
+            Storage::Narrow(v) => std::mem::size_of_val(&**v),
+            Storage::Wide(v) => std::mem::size_of_val(&**v),
+        }
     }
 }
 
@@ -212,11 +389,47 @@ mod tests {
                 match (field.distance(&index, start), reference) {
                     (None, None) => {}
                     (Some(d), Some((cost, _))) => {
-                        prop_assert!((d - cost).abs() < 1e-4, "field {d} vs A* {cost}");
+                        // Stored lengths are rounded to half a unit (module docs).
+                        let tol = field.tolerance_m() + 1e-9;
+                        prop_assert!(field.tolerance_m() <= grid.resolution() / 16.0);
+                        prop_assert!((d - cost).abs() <= tol, "field {d} vs A* {cost}");
                         let path = field.path(&grid, &index, start).unwrap();
                         prop_assert_eq!(*path.first().unwrap(), start);
                         prop_assert_eq!(*path.last().unwrap(), goal);
-                        prop_assert!((path_cost(&grid, &path) - cost).abs() < 1e-4);
+                        // A followed path overshoots by at most 2·tolerance per step.
+                        let followed = path_cost(&grid, &path);
+                        let steps = (path.len() - 1) as f64;
+                        prop_assert!(followed >= cost - 1e-9 && followed <= cost + 2.0 * steps * tol,
+                            "followed {followed} vs A* {cost}");
+                    }
+                    (f, r) => prop_assert!(false, "field {:?} vs A* {:?}", f, r.map(|x| x.0)),
+                }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(12))]
+        /// The same on long thin maps whose fields need the coarsest unit (K = 8, 3.1 mm at
+        /// 0.05 m), where rounding is largest: lengths still within half a unit of A*.
+        #[test]
+        fn coarse_fields_match_astar(
+            walls in proptest::collection::vec(proptest::bool::weighted(0.3), 4200 * 3),
+            picks in proptest::collection::vec((0usize..100_000, 0usize..100_000), 3),
+        ) {
+            // The middle row stays free: one connected map, longest path ≈ 4200 cells.
+            let walls: Vec<bool> = walls.iter().enumerate().map(|(i, &w)| w && i / 4200 != 1).collect();
+            let grid = random_grid(4200, 3, &walls);
+            let free: Vec<Cell> = grid.free_cells().collect();
+            let index = FreeIndex::new(&grid);
+            for (a, b) in picks {
+                let (start, goal) = (free[a % free.len()], free[b % free.len()]);
+                let field = DistanceField::compute(&grid, &index, goal);
+                prop_assert!(field.tolerance_m() >= 0.05 / 32.0, "coarse units expected");
+                match (field.distance(&index, start), astar(&grid, start, goal)) {
+                    (None, None) => {}
+                    (Some(d), Some((cost, _))) => {
+                        prop_assert!((d - cost).abs() <= field.tolerance_m() + 1e-9, "field {d} vs A* {cost}");
                     }
                     (f, r) => prop_assert!(false, "field {:?} vs A* {:?}", f, r.map(|x| x.0)),
                 }
@@ -235,6 +448,37 @@ mod tests {
         assert!((p - grid.center(4)).norm() < 1e-9, "0.2 m = 4 cells of 0.05 m");
         let p = field.lookahead_point(&grid, &index, 7, 1.0).unwrap();
         assert!((p - grid.center(9)).norm() < 1e-9, "the goal comes first");
+    }
+
+    #[test]
+    fn storage_is_narrow_with_the_finest_unit_that_fits() {
+        // A 10-cell corridor: longest path 9 cells fits u16 at the finest scale, 2^12.
+        let grid = random_grid(10, 1, &[false; 10]);
+        let index = FreeIndex::new(&grid);
+        let field = DistanceField::compute(&grid, &index, 0);
+        assert!(!field.is_wide());
+        assert_eq!(field.heap_bytes(), 10 * 2);
+        assert!((field.tolerance_m() - 0.05 / 4096.0 / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn long_fields_fall_back_to_wide_storage_instead_of_wrapping() {
+        // 9000 cells in a row: 8999 cells > 65534 / 8, so u16 cannot hold it at K ≥ 8.
+        let n = 9000;
+        let grid = random_grid(n, 1, &vec![false; n]);
+        let index = FreeIndex::new(&grid);
+        let field = DistanceField::compute(&grid, &index, 0);
+        assert!(field.is_wide());
+        assert_eq!(field.heap_bytes(), n * 4);
+        let far = field.distance(&index, n - 1).unwrap();
+        assert!((far - (n - 1) as f64 * 0.05).abs() <= field.tolerance_m() + 1e-9);
+        // 8000 cells fit u16 at K = 8.
+        let grid = random_grid(8000, 1, &vec![false; 8000]);
+        let index = FreeIndex::new(&grid);
+        let field = DistanceField::compute(&grid, &index, 0);
+        assert!(!field.is_wide());
+        assert!((field.tolerance_m() - 0.05 / 16.0).abs() < 1e-12);
+        assert!((field.distance(&index, 7999).unwrap() - 7999.0 * 0.05).abs() <= field.tolerance_m() + 1e-9);
     }
 
     #[test]
