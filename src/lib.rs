@@ -7,9 +7,15 @@
 //!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - [`tracking`]: pure people tracking: decoded messages validated into observations,
+//!   fusion (X_h, θ_h), one track per person. No Zenoh, no tokio, no clocks.
+//! - [`node`]: the Zenoh service, a thin async shell: config, key expressions, codec, the
+//!   predictor's event loop, and the simulated camera hosts and robots of the demo.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
 pub mod files;
+pub mod node;
+pub mod tracking;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

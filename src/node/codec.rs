@@ -1,0 +1,124 @@
+//! Protobuf over Zenoh: payload bytes, encoding `application/protobuf;foresight.v1.NAME`,
+//! and decoding into validated observations (wire types stop here).
+
+use crate::proto;
+use crate::tracking::InvalidMessage;
+use prost::Message;
+use zenoh::bytes::{Encoding, ZBytes};
+use zenoh::sample::Sample;
+
+/// A foresight message and its full protobuf name (the Zenoh encoding's schema).
+pub trait Schema: Message + Default {
+    const NAME: &'static str;
+}
+
+macro_rules! schema {
+    ($($t:ident),*) => {$(
+        impl Schema for proto::$t {
+            const NAME: &'static str = concat!("foresight.v1.", stringify!($t));
+        }
+    )*};
+}
+schema!(Pose2D, PersonDetection, RangeReading, Interaction, RobotState, GoalBelief, Placement, RegionMap, Region);
+
+/// `application/protobuf` with the message's full name as schema.
+pub fn encoding<M: Schema>() -> Encoding {
+    Encoding::APPLICATION_PROTOBUF.with_schema(M::NAME)
+}
+
+/// The protobuf bytes of a message, as a Zenoh payload.
+pub fn encode<M: Schema>(message: &M) -> ZBytes {
+    ZBytes::from(message.encode_to_vec())
+}
+
+/// Why a payload was dropped.
+#[derive(Debug, thiserror::Error)]
+pub enum DecodeError {
+    /// The sample says it carries something else.
+    #[error("encoding `{found}` is not `{expected}`")]
+    WrongEncoding { found: String, expected: String },
+    #[error("not a protobuf {message}: {source}")]
+    Protobuf { message: &'static str, source: prost::DecodeError },
+    #[error(transparent)]
+    Invalid(#[from] InvalidMessage),
+}
+
+impl DecodeError {
+    /// Whether the payload decoded but made no sense (as opposed to not decoding at all).
+    pub fn is_invalid(&self) -> bool {
+        matches!(self, DecodeError::Invalid(_))
+    }
+}
+
+/// Checks the sample's encoding: the default (raw bytes), `application/protobuf` without a
+/// schema, or with `M`'s schema are accepted; anything else is another message.
+pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError> {
+    let found = encoding.to_string();
+    let plain = Encoding::APPLICATION_PROTOBUF.to_string();
+    if *encoding == Encoding::default() || found == plain || found == encoding_of_name(M::NAME) {
+        Ok(())
+    } else {
+        Err(DecodeError::WrongEncoding { found, expected: encoding_of_name(M::NAME) })
+    }
+}
+
+fn encoding_of_name(name: &str) -> String {
+    Encoding::APPLICATION_PROTOBUF.with_schema(name.to_owned()).to_string()
+}
+
+/// Decodes a payload into the message `M`.
+pub fn decode_bytes<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
+    M::decode(bytes).map_err(|source| DecodeError::Protobuf { message: M::NAME, source })
+}
+
+/// Decodes a sample into `M` and validates it into the observation `T`.
+pub fn decode_sample<M, T>(sample: &Sample) -> Result<T, DecodeError>
+where
+    M: Schema,
+    T: TryFrom<M, Error = InvalidMessage>,
+{
+    check_encoding::<M>(sample.encoding())?;
+    let message = decode_bytes::<M>(&sample.payload().to_bytes())?;
+    Ok(T::try_from(message)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tracking::Detection;
+
+    #[test]
+    fn names_and_encodings() {
+        assert_eq!(proto::GoalBelief::NAME, "foresight.v1.GoalBelief");
+        assert_eq!(encoding::<proto::GoalBelief>().to_string(), "application/protobuf;foresight.v1.GoalBelief");
+        assert!(check_encoding::<proto::GoalBelief>(&encoding::<proto::GoalBelief>()).is_ok());
+        assert!(check_encoding::<proto::GoalBelief>(&Encoding::default()).is_ok());
+        assert!(check_encoding::<proto::GoalBelief>(&Encoding::APPLICATION_PROTOBUF).is_ok());
+        assert!(check_encoding::<proto::GoalBelief>(&encoding::<proto::Placement>()).is_err());
+        assert!(check_encoding::<proto::GoalBelief>(&Encoding::TEXT_PLAIN).is_err());
+    }
+
+    #[test]
+    fn round_trip_and_garbage() {
+        let m = proto::PersonDetection {
+            stamp: Some(prost_types::Timestamp { seconds: 3, nanos: 0 }),
+            sensor_id: "cam".into(),
+            sensor_pose: Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.0 }),
+            person_id: "p".into(),
+            bearing: 0.5,
+            range: Some(1.0),
+            body_yaw: None,
+            confidence: 1.0,
+        };
+        let bytes = encode(&m).to_bytes().into_owned();
+        let back: proto::PersonDetection = decode_bytes(&bytes).unwrap();
+        assert_eq!(back, m);
+        assert!(Detection::try_from(back).is_ok());
+        let garbage = decode_bytes::<proto::PersonDetection>(&[0xff, 0xff, 0xff, 0xff]).unwrap_err();
+        assert!(!garbage.is_invalid());
+        assert!(garbage.to_string().starts_with("not a protobuf foresight.v1.PersonDetection"));
+        // Empty bytes decode to the default message, which validation rejects.
+        let empty: proto::PersonDetection = decode_bytes(&[]).unwrap();
+        assert!(Detection::try_from(empty).is_err());
+    }
+}

@@ -1,0 +1,681 @@
+//! The predictor node (`foresight run`): one building-wide service.
+//!
+//! Zenoh callbacks only forward samples and queries into bounded channels (a full
+//! channel drops the sample *and counts it*); everything else happens in one loop over a
+//! closed [`Event`] enum. The data path per event is a chain of functions:
+//! sample → [`decode`] → observation → [`Tracker`] → (on the belief tick)
+//! [`Scenario::belief`] → [`belief_message`] → put, then [`Scenario::place`] →
+//! [`placement_message`] → put.
+
+use super::codec::{self, DecodeError};
+use super::config::NodeParams;
+use super::keys::{BadSite, Keys};
+use crate::core::belief::Belief;
+use crate::core::geometry::Pose;
+use crate::core::regions::RegionId;
+use crate::core::scenario::Scenario;
+use crate::proto;
+use crate::tracking::{stamp_to_proto, Detection, InteractionObs, RangeObs, RobotObs, Stamp, Tracker, TrackerCounters};
+use nalgebra::Point2;
+use std::collections::BTreeMap;
+use std::future::Future;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+use tracing::{debug, info, warn};
+use zenoh::query::Query;
+use zenoh::sample::{Sample, SampleKind};
+
+/// Everything the node needs, validated.
+pub struct NodeSettings {
+    pub site: String,
+    pub scenario: Arc<Scenario>,
+    pub zenoh: zenoh::Config,
+    pub params: NodeParams,
+}
+
+/// Why the node could not start or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error(transparent)]
+    Site(#[from] BadSite),
+    #[error("zenoh: {what}: {reason}")]
+    Zenoh { what: String, reason: String },
+}
+
+fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
+    let what = what.into();
+    move |e| NodeError::Zenoh { what, reason: e.to_string() }
+}
+
+/// Counters of one input topic.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct TopicStats {
+    /// Samples that reached the loop.
+    pub received: u64,
+    /// Payloads that are not the topic's protobuf message (or carry another encoding).
+    pub decode_failed: u64,
+    /// Messages that decoded but make no sense (non-finite numbers, empty ids...).
+    pub invalid: u64,
+    /// Samples dropped because the node's input queue was full.
+    pub queue_full: u64,
+}
+
+impl TopicStats {
+    /// Every sample that did not get through decoding.
+    pub fn rejected(&self) -> u64 {
+        self.decode_failed + self.invalid + self.queue_full
+    }
+}
+
+/// Everything the node counted. Nothing is dropped without a counter here.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NodeStats {
+    pub detections: TopicStats,
+    pub ranges: TopicStats,
+    pub interactions: TopicStats,
+    pub robot_states: TopicStats,
+    /// Robot states older than the robot's last (ignored).
+    pub robot_states_stale: u64,
+    /// Liveliness changes and queries dropped because the control queue was full.
+    pub control_queue_full: u64,
+    pub tracker: TrackerCounters,
+    pub people: usize,
+    pub robots_live: usize,
+    pub robots_available: usize,
+    /// Robots beyond `max_robots` (ignored).
+    pub robots_refused: u64,
+    pub beliefs_published: u64,
+    /// Beliefs not published because no region is reachable from the person.
+    pub beliefs_unreachable: u64,
+    pub placements_published: u64,
+    /// Robots that got no placement because no admissible target was left.
+    pub placements_unassigned: u64,
+    pub regions_queries: u64,
+    /// Puts and replies that Zenoh refused.
+    pub publish_failed: u64,
+}
+
+impl NodeStats {
+    fn topic_mut(&mut self, topic: Topic) -> &mut TopicStats {
+        match topic {
+            Topic::Detections => &mut self.detections,
+            Topic::Ranges => &mut self.ranges,
+            Topic::Interactions => &mut self.interactions,
+            Topic::RobotStates => &mut self.robot_states,
+        }
+    }
+    fn topic(&self, topic: Topic) -> &TopicStats {
+        match topic {
+            Topic::Detections => &self.detections,
+            Topic::Ranges => &self.ranges,
+            Topic::Interactions => &self.interactions,
+            Topic::RobotStates => &self.robot_states,
+        }
+    }
+}
+
+/// A shared view of the node's counters (for tests, the demo and the stats line).
+#[derive(Debug, Clone, Default)]
+pub struct StatsHandle(Arc<Mutex<NodeStats>>);
+
+impl StatsHandle {
+    pub fn snapshot(&self) -> NodeStats {
+        self.0.lock().expect("stats lock").clone()
+    }
+    fn update(&self, f: impl FnOnce(&mut NodeStats)) {
+        f(&mut self.0.lock().expect("stats lock"));
+    }
+}
+
+/// The input topics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Topic {
+    Detections,
+    Ranges,
+    Interactions,
+    RobotStates,
+}
+
+impl Topic {
+    const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
+    fn name(self) -> &'static str {
+        match self {
+            Topic::Detections => "detections",
+            Topic::Ranges => "ranges",
+            Topic::Interactions => "interactions",
+            Topic::RobotStates => "robot states",
+        }
+    }
+    fn key(self, keys: &Keys) -> String {
+        match self {
+            Topic::Detections => keys.detections("*"),
+            Topic::Ranges => keys.ranges("*"),
+            Topic::Interactions => keys.interactions("*"),
+            Topic::RobotStates => keys.robot_state("*"),
+        }
+    }
+}
+
+/// Everything that can happen to the node.
+enum Event {
+    /// A sample on one of the input topics.
+    Input(Topic, Sample),
+    /// A robot's liveliness token appeared (Put) or disappeared (Delete).
+    RobotLiveliness(Sample),
+    /// A `get` on `foresight/SITE/regions`.
+    RegionsQuery(Query),
+    /// Time for a belief round.
+    BeliefTick,
+    /// Time for the stats line.
+    StatsTick,
+    /// The shutdown future resolved.
+    Stop,
+}
+
+/// A decoded, validated input.
+enum Observation {
+    Detection(Detection),
+    Range(RangeObs),
+    Interaction(InteractionObs),
+    Robot(RobotObs),
+}
+
+/// Sample → validated observation.
+fn decode(topic: Topic, sample: &Sample) -> Result<Observation, DecodeError> {
+    Ok(match topic {
+        Topic::Detections => Observation::Detection(codec::decode_sample::<proto::PersonDetection, _>(sample)?),
+        Topic::Ranges => Observation::Range(codec::decode_sample::<proto::RangeReading, _>(sample)?),
+        Topic::Interactions => Observation::Interaction(codec::decode_sample::<proto::Interaction, _>(sample)?),
+        Topic::RobotStates => Observation::Robot(codec::decode_sample::<proto::RobotState, _>(sample)?),
+    })
+}
+
+/// The RegionMap answered on `foresight/SITE/regions`: every region of the scenario.
+pub fn region_map(site: &str, scenario: &Scenario) -> proto::RegionMap {
+    let regions = scenario
+        .regions
+        .iter()
+        .map(|r| proto::Region {
+            id: r.id.0,
+            center_x: r.center.x,
+            center_y: r.center.y,
+            min_x: r.bbox.min.x,
+            min_y: r.bbox.min.y,
+            max_x: r.bbox.max.x,
+            max_y: r.bbox.max.y,
+            object_ids: r.objects.iter().map(|&o| scenario.objects[o].id.clone()).collect(),
+            classes: r.classes.clone(),
+        })
+        .collect();
+    proto::RegionMap { site: site.to_owned(), regions }
+}
+
+fn pose2d(p: &Pose) -> proto::Pose2D {
+    proto::Pose2D { x: p.x, y: p.y, theta: p.theta }
+}
+
+/// GoalBelief for one person: regions sorted by probability, descending.
+pub fn belief_message(
+    person_id: &str,
+    stamp: Stamp,
+    pose: &Pose,
+    last: Option<RegionId>,
+    b: &Belief,
+) -> proto::GoalBelief {
+    proto::GoalBelief {
+        stamp: Some(stamp_to_proto(stamp)),
+        person_id: person_id.to_owned(),
+        person_pose: Some(pose2d(pose)),
+        last_region_id: last.map(|r| r.0),
+        regions: b
+            .ranked()
+            .into_iter()
+            .map(|r| proto::RegionProbability { region_id: r.region.0, probability: r.probability })
+            .collect(),
+    }
+}
+
+/// Placement for one robot; the target faces the first person it serves.
+pub fn placement_message(
+    robot_id: &str,
+    stamp: Stamp,
+    target: Point2<f64>,
+    expected_distance_m: f64,
+    people: &[(&str, Point2<f64>)],
+) -> proto::Placement {
+    let theta = people.first().map_or(0.0, |(_, p)| (p.y - target.y).atan2(p.x - target.x));
+    proto::Placement {
+        stamp: Some(stamp_to_proto(stamp)),
+        robot_id: robot_id.to_owned(),
+        target: Some(proto::Pose2D { x: target.x, y: target.y, theta }),
+        expected_distance_m,
+        person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
+    }
+}
+
+/// The last belief computed for a person.
+struct Cached {
+    revision: u64,
+    last_region: Option<RegionId>,
+    position: Point2<f64>,
+    /// `None`: no region reachable.
+    belief: Option<Belief>,
+}
+
+/// What the node knows about one robot.
+#[derive(Default)]
+struct Robot {
+    alive: bool,
+    state: Option<RobotObs>,
+}
+
+impl Robot {
+    fn eligible(&self) -> Option<Point2<f64>> {
+        let s = self.state.as_ref()?;
+        (self.alive && s.available).then(|| s.pose.position())
+    }
+}
+
+/// Logs at most one warning per period per topic, with the number suppressed meanwhile.
+#[derive(Default)]
+struct RateLimited {
+    last: Option<Instant>,
+    suppressed: u64,
+}
+
+const LOG_PERIOD: Duration = Duration::from_secs(5);
+
+impl RateLimited {
+    fn warn(&mut self, topic: Topic, key: &str, error: &DecodeError) {
+        let now = Instant::now();
+        if self.last.is_some_and(|t| now.duration_since(t) < LOG_PERIOD) {
+            self.suppressed += 1;
+            return;
+        }
+        let suppressed = std::mem::take(&mut self.suppressed);
+        self.last = Some(now);
+        warn!(topic = topic.name(), key, suppressed, "dropped a payload: {error}");
+    }
+}
+
+/// The running node: its Zenoh session and declarations, and the loop's state.
+pub struct Predictor {
+    keys: Keys,
+    scenario: Arc<Scenario>,
+    params: NodeParams,
+    session: zenoh::Session,
+    declarations: Declarations,
+    data_rx: mpsc::Receiver<Event>,
+    control_rx: mpsc::Receiver<Event>,
+    stats: StatsHandle,
+    region_map: zenoh::bytes::ZBytes,
+    tracker: Tracker,
+    beliefs: BTreeMap<String, Cached>,
+    robots: BTreeMap<String, Robot>,
+    logs: [RateLimited; 4],
+}
+
+/// Kept alive for as long as the node runs (dropping undeclares).
+struct Declarations {
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _robots_alive: zenoh::pubsub::Subscriber<()>,
+    _regions: zenoh::query::Queryable<()>,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+const DATA_QUEUE: usize = 4096;
+const CONTROL_QUEUE: usize = 1024;
+
+impl Predictor {
+    /// Opens the Zenoh session and declares subscribers, the regions queryable, the
+    /// liveliness token `alive/predictor/ZID` and the watch on `alive/robot/*`.
+    pub async fn start(settings: NodeSettings) -> Result<Predictor, NodeError> {
+        let keys = Keys::new(&settings.site)?;
+        let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
+        let stats = StatsHandle::default();
+        let (data_tx, data_rx) = mpsc::channel(DATA_QUEUE);
+        let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+
+        let mut subscribers = Vec::new();
+        for topic in Topic::ALL {
+            let (tx, stats) = (data_tx.clone(), stats.clone());
+            let key = topic.key(&keys);
+            let sub = session
+                .declare_subscriber(&key)
+                .callback(move |sample| {
+                    if tx.try_send(Event::Input(topic, sample)).is_err() {
+                        stats.update(|s| s.topic_mut(topic).queue_full += 1);
+                    }
+                })
+                .await
+                .map_err(zenoh_error(format!("subscribing to {key}")))?;
+            subscribers.push(sub);
+        }
+        let (tx, st) = (control_tx.clone(), stats.clone());
+        let robots_alive = session
+            .liveliness()
+            .declare_subscriber(keys.robot_alive("*"))
+            .history(true)
+            .callback(move |sample| {
+                if tx.try_send(Event::RobotLiveliness(sample)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("watching robots' liveliness"))?;
+        let (tx, st) = (control_tx, stats.clone());
+        let regions = session
+            .declare_queryable(keys.regions())
+            .callback(move |query| {
+                if tx.try_send(Event::RegionsQuery(query)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("declaring the regions queryable"))?;
+        let zid = session.zid().to_string();
+        let token = session
+            .liveliness()
+            .declare_token(keys.predictor_alive(&zid))
+            .await
+            .map_err(zenoh_error("declaring the liveliness token"))?;
+        let region_map = codec::encode(&region_map(&settings.site, &settings.scenario));
+        info!(site = settings.site, zid, regions = settings.scenario.regions.len(), "predictor started");
+        Ok(Predictor {
+            keys,
+            tracker: Tracker::new(settings.params.tracker.clone()),
+            scenario: settings.scenario,
+            params: settings.params,
+            session,
+            declarations: Declarations {
+                _subscribers: subscribers,
+                _robots_alive: robots_alive,
+                _regions: regions,
+                _token: token,
+            },
+            data_rx,
+            control_rx,
+            stats,
+            region_map,
+            beliefs: BTreeMap::new(),
+            robots: BTreeMap::new(),
+            logs: Default::default(),
+        })
+    }
+
+    /// The node's counters, readable while it runs.
+    pub fn stats(&self) -> StatsHandle {
+        self.stats.clone()
+    }
+
+    /// The Zenoh id of the node's session.
+    pub fn zid(&self) -> String {
+        self.session.zid().to_string()
+    }
+
+    /// Runs until `shutdown` resolves, then undeclares everything and closes the session.
+    pub async fn run(mut self, shutdown: impl Future) -> Result<NodeStats, NodeError> {
+        tokio::pin!(shutdown);
+        let mut belief_timer = tokio::time::interval(Duration::from_secs_f64(self.params.belief_interval_s));
+        belief_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
+        let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
+        let mut last_stats = (Instant::now(), self.stats.snapshot());
+        loop {
+            let event = tokio::select! {
+                biased;
+                _ = &mut shutdown => Event::Stop,
+                Some(e) = self.control_rx.recv() => e,
+                _ = belief_timer.tick() => Event::BeliefTick,
+                _ = stats_timer.tick() => Event::StatsTick,
+                Some(e) = self.data_rx.recv() => e,
+            };
+            match event {
+                Event::Input(topic, sample) => self.on_input(topic, &sample),
+                Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
+                Event::RegionsQuery(query) => self.on_regions_query(&query).await,
+                Event::BeliefTick => self.belief_round(super::now()).await,
+                Event::StatsTick => last_stats = self.log_stats(last_stats),
+                Event::Stop => break,
+            }
+        }
+        info!("predictor stopping");
+        let stats = self.stats.snapshot();
+        drop(self.declarations);
+        self.session.close().await.map_err(zenoh_error("closing the session"))?;
+        Ok(stats)
+    }
+
+    fn on_input(&mut self, topic: Topic, sample: &Sample) {
+        self.stats.update(|s| s.topic_mut(topic).received += 1);
+        let observation = match decode(topic, sample) {
+            Ok(o) => o,
+            Err(e) => {
+                let invalid = e.is_invalid();
+                self.stats.update(|s| {
+                    let t = s.topic_mut(topic);
+                    if invalid {
+                        t.invalid += 1;
+                    } else {
+                        t.decode_failed += 1;
+                    }
+                });
+                self.logs[topic as usize].warn(topic, sample.key_expr().as_str(), &e);
+                return;
+            }
+        };
+        match observation {
+            Observation::Detection(d) => {
+                self.tracker.observe_detection(d);
+            }
+            Observation::Range(r) => {
+                self.tracker.observe_range(r);
+            }
+            Observation::Interaction(i) => {
+                self.tracker.observe_interaction(i, self.scenario.as_ref());
+            }
+            Observation::Robot(r) => self.on_robot_state(r),
+        }
+        let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
+        self.stats.update(|s| {
+            s.tracker = counters;
+            s.people = people;
+        });
+    }
+
+    fn robot_entry(&mut self, id: &str) -> Option<&mut Robot> {
+        if !self.robots.contains_key(id) {
+            if self.robots.len() >= self.params.max_robots {
+                self.stats.update(|s| s.robots_refused += 1);
+                return None;
+            }
+            self.robots.insert(id.to_owned(), Robot::default());
+        }
+        self.robots.get_mut(id)
+    }
+
+    fn on_robot_state(&mut self, r: RobotObs) {
+        let Some(robot) = self.robot_entry(&r.robot_id.clone()) else { return };
+        if robot.state.as_ref().is_some_and(|s| r.stamp < s.stamp) {
+            self.stats.update(|s| s.robot_states_stale += 1);
+            return;
+        }
+        robot.state = Some(r);
+        self.update_robot_counts();
+    }
+
+    fn on_robot_liveliness(&mut self, sample: &Sample) {
+        let key = sample.key_expr().as_str();
+        let Some(id) = self.keys.robot_of_alive_key(key).map(str::to_owned) else {
+            debug!(key, "ignoring a liveliness token that is not a robot id");
+            return;
+        };
+        match sample.kind() {
+            SampleKind::Put => {
+                if let Some(robot) = self.robot_entry(&id) {
+                    robot.alive = true;
+                    info!(robot = id, "robot appeared");
+                }
+            }
+            SampleKind::Delete => {
+                if self.robots.remove(&id).is_some() {
+                    info!(robot = id, "robot gone");
+                }
+            }
+        }
+        self.update_robot_counts();
+    }
+
+    fn update_robot_counts(&self) {
+        let live = self.robots.values().filter(|r| r.alive).count();
+        let available = self.robots.values().filter(|r| r.eligible().is_some()).count();
+        self.stats.update(|s| {
+            s.robots_live = live;
+            s.robots_available = available;
+        });
+    }
+
+    async fn on_regions_query(&self, query: &Query) {
+        self.stats.update(|s| s.regions_queries += 1);
+        let reply = query
+            .reply(self.keys.regions(), self.region_map.clone())
+            .encoding(codec::encoding::<proto::RegionMap>())
+            .await;
+        if let Err(e) = reply {
+            self.stats.update(|s| s.publish_failed += 1);
+            warn!("could not answer a regions query: {e}");
+        }
+    }
+
+    async fn put<M: codec::Schema>(&self, key: String, message: &M) -> bool {
+        match self.session.put(&key, codec::encode(message)).encoding(codec::encoding::<M>()).await {
+            Ok(()) => true,
+            Err(e) => {
+                self.stats.update(|s| s.publish_failed += 1);
+                warn!(key, "put failed: {e}");
+                false
+            }
+        }
+    }
+
+    /// Expires people, publishes the beliefs that changed (each person at most once per
+    /// round, i.e. per `belief_interval_s`), then one placement per available live robot.
+    async fn belief_round(&mut self, now: Stamp) {
+        for gone in self.tracker.expire(now) {
+            self.beliefs.remove(&gone);
+            info!(person = gone, "person dropped (unseen for person_ttl_s)");
+        }
+        let mut messages = Vec::new();
+        let mut unreachable = 0;
+        for track in self.tracker.tracks() {
+            let (Some(fix), Some(pose)) = (track.fix, track.pose()) else { continue };
+            if now - fix.stamp > self.params.visible_s {
+                continue;
+            }
+            let changed = self
+                .beliefs
+                .get(&track.person_id)
+                .is_none_or(|c| c.revision != track.revision && (fix.moving || c.last_region != track.last_region));
+            if !changed {
+                continue;
+            }
+            let belief = self.scenario.belief(&pose, track.last_region);
+            let belief = if belief.reachable {
+                messages.push(belief_message(&track.person_id, fix.stamp, &pose, track.last_region, &belief));
+                Some(belief)
+            } else {
+                unreachable += 1;
+                None
+            };
+            let cached =
+                Cached { revision: track.revision, last_region: track.last_region, position: fix.position, belief };
+            self.beliefs.insert(track.person_id.clone(), cached);
+        }
+        let mut published = 0;
+        for m in &messages {
+            published += u64::from(self.put(self.keys.belief(&m.person_id), m).await);
+        }
+        let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
+        self.stats.update(|s| {
+            s.beliefs_published += published;
+            s.beliefs_unreachable += unreachable;
+            s.tracker = counters;
+            s.people = people;
+        });
+        self.placement_round(now).await;
+    }
+
+    /// Coordinated placement (§5) of every available live robot for everyone's belief.
+    async fn placement_round(&mut self, now: Stamp) {
+        let people: Vec<(&str, Point2<f64>, &Belief)> =
+            self.beliefs.iter().filter_map(|(id, c)| Some((id.as_str(), c.position, c.belief.as_ref()?))).collect();
+        let robots: Vec<(&str, Point2<f64>)> =
+            self.robots.iter().filter_map(|(id, r)| Some((id.as_str(), r.eligible()?))).collect();
+        if people.is_empty() || robots.is_empty() {
+            return;
+        }
+        let inputs: Vec<(Point2<f64>, &Belief)> = people.iter().map(|(_, p, b)| (*p, *b)).collect();
+        let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
+        let targets = self.scenario.place(&inputs, &positions);
+        let mut messages = Vec::new();
+        let mut unassigned = 0;
+        for ((robot_id, _), target) in robots.iter().zip(targets) {
+            match target {
+                Some(t) => {
+                    let served: Vec<(&str, Point2<f64>)> =
+                        t.people.iter().map(|&i| (people[i].0, people[i].1)).collect();
+                    messages.push(placement_message(robot_id, now, t.target, t.expected_distance_m, &served));
+                }
+                None => unassigned += 1,
+            }
+        }
+        let mut published = 0;
+        for m in &messages {
+            published += u64::from(self.put(self.keys.placement(&m.robot_id), m).await);
+        }
+        self.stats.update(|s| {
+            s.placements_published += published;
+            s.placements_unassigned += unassigned;
+        });
+    }
+
+    /// The periodic stats line: messages/s per topic, drops, people, robots.
+    fn log_stats(&self, (since, before): (Instant, NodeStats)) -> (Instant, NodeStats) {
+        let now = Instant::now();
+        let stats = self.stats.snapshot();
+        let secs = now.duration_since(since).as_secs_f64().max(1e-9);
+        let rates: Vec<String> = Topic::ALL
+            .iter()
+            .map(|&t| {
+                let (a, b) = (stats.topic(t), before.topic(t));
+                format!("{} {:.1}/s ({} rejected)", t.name(), (a.received - b.received) as f64 / secs, a.rejected())
+            })
+            .collect();
+        let tr = &stats.tracker;
+        info!(
+            "stats: {}; people {} (unplaceable {}, stale {}, refused {}, expired {}, unresolved interactions {}); \
+             robots {} live / {} available; beliefs {} (+{}), placements {} (+{}); publish failures {}",
+            rates.join(", "),
+            stats.people,
+            tr.unplaceable,
+            tr.stale,
+            tr.refused,
+            tr.expired,
+            tr.unresolved,
+            stats.robots_live,
+            stats.robots_available,
+            stats.beliefs_published,
+            stats.beliefs_published - before.beliefs_published,
+            stats.placements_published,
+            stats.placements_published - before.placements_published,
+            stats.publish_failed,
+        );
+        (now, stats)
+    }
+}
+
+/// Starts the node and runs it until `shutdown` resolves (mini-redis `server::run` style).
+pub async fn run(settings: NodeSettings, shutdown: impl Future) -> Result<NodeStats, NodeError> {
+    Predictor::start(settings).await?.run(shutdown).await
+}
