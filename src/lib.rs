@@ -15,6 +15,7 @@
 pub mod core;
 pub mod files;
 pub mod node;
+pub mod render;
 pub mod tracking;
 
 pub mod proto {
