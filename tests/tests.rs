@@ -1,3 +1,4 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
 mod cli;
+mod node;
 mod util;

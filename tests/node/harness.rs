@@ -1,0 +1,179 @@
+//! A predictor and its peers on loopback: free ports, multicast scouting off, every await
+//! under a timeout. (Zenoh runs its own runtime, so `tokio::time::pause` cannot drive it:
+//! the node's intervals are set short instead.)
+
+use foresight::core::geometry::{Footprint, Pose};
+use foresight::core::grid::{CellState, OccupancyGrid};
+use foresight::core::model::{InteractionModel, TransitionCounts};
+use foresight::core::objects::SemanticObject;
+use foresight::core::scenario::{Scenario, Settings};
+use foresight::node::codec;
+use foresight::node::{Keys, Mode, NodeParams, NodeSettings, NodeStats, Predictor, StatsHandle, ZenohSettings};
+use foresight::proto;
+use foresight::tracking::stamp_to_proto;
+use nalgebra::Point2;
+use std::future::Future;
+use std::sync::Arc;
+use std::time::Duration;
+use tokio::sync::oneshot;
+
+pub const SITE: &str = "test";
+
+/// Awaits `f` for at most `secs`, failing the test with `what` on timeout.
+pub async fn within<T>(secs: f64, what: &str, f: impl std::future::IntoFuture<Output = T>) -> T {
+    match tokio::time::timeout(Duration::from_secs_f64(secs), f).await {
+        Ok(v) => v,
+        Err(_) => panic!("timed out after {secs} s: {what}"),
+    }
+}
+
+/// A free TCP port on 127.0.0.1.
+pub fn free_port() -> u16 {
+    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
+}
+
+pub fn endpoint(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// A 12 m × 8 m room with walls around and four objects far apart, one per region:
+/// `fridge_1` (1.5, 1.5), `sofa_1` (10.5, 6.5), `table_1` (10.5, 1.5), `bed_1` (1.5, 6.5).
+pub fn room() -> Arc<Scenario> {
+    let (w, h, res) = (120usize, 80usize, 0.1);
+    let states: Vec<CellState> = (0..w * h)
+        .map(|i| {
+            let (c, r) = (i % w, i / w);
+            if c == 0 || r == 0 || c == w - 1 || r == h - 1 { CellState::Occupied } else { CellState::Free }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
+    let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
+        id: id.into(),
+        class: class.into(),
+        footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.6, depth: 0.6 },
+        z_range: None,
+    };
+    let objects = vec![
+        object("bed_1", "bed", 1.5, 6.5),
+        object("fridge_1", "refrigerator", 1.5, 1.5),
+        object("sofa_1", "sofa", 10.5, 6.5),
+        object("table_1", "table", 10.5, 1.5),
+    ];
+    let mut counts = TransitionCounts::new();
+    for a in ["bed", "refrigerator", "sofa", "table"] {
+        for b in ["bed", "refrigerator", "sofa", "table"] {
+            if a != b {
+                counts.add(a, b, 2);
+            }
+        }
+    }
+    let model = InteractionModel::new(&counts, 1.0, objects.iter().map(|o| o.class.as_str())).unwrap();
+    Arc::new(Scenario::build(grid, objects, model, Settings::default()).unwrap())
+}
+
+/// Node parameters for tests: fast rounds.
+pub fn fast_params() -> NodeParams {
+    let mut p = NodeParams { belief_interval_s: 0.1, stats_interval_s: 1.0, ..NodeParams::default() };
+    p.tracker.person_ttl_s = 30.0;
+    p
+}
+
+/// A running predictor: its endpoint (when it listens), stats, and how to stop it.
+pub struct Running {
+    pub stats: StatsHandle,
+    stop: Option<oneshot::Sender<()>>,
+    task: Option<tokio::task::JoinHandle<NodeStats>>,
+}
+
+impl Running {
+    /// Stops the node and returns its final counters.
+    pub async fn stop(mut self) -> NodeStats {
+        let _ = self.stop.take().unwrap().send(());
+        within(10.0, "predictor shutdown", self.task.take().unwrap()).await.unwrap()
+    }
+
+    /// Waits until the counters satisfy `pred`.
+    pub async fn wait_for(&self, secs: f64, what: &str, pred: impl Fn(&NodeStats) -> bool) -> NodeStats {
+        within(secs, what, async {
+            loop {
+                let s = self.stats.snapshot();
+                if pred(&s) {
+                    return s;
+                }
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        })
+        .await
+    }
+}
+
+/// Starts a predictor on `scenario` with the given Zenoh settings.
+pub async fn start_predictor(scenario: Arc<Scenario>, zenoh: ZenohSettings, params: NodeParams) -> Running {
+    let settings = NodeSettings { site: SITE.into(), scenario, zenoh: zenoh.to_zenoh().unwrap(), params };
+    let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let stats = node.stats();
+    let (tx, rx) = oneshot::channel::<()>();
+    let task = tokio::spawn(async move { node.run(async move { rx.await.ok() }).await.unwrap() });
+    Running { stats, stop: Some(tx), task: Some(task) }
+}
+
+/// A predictor in peer mode listening on a free loopback port; returns it and its endpoint.
+pub async fn start_peer_predictor(scenario: Arc<Scenario>, params: NodeParams) -> (Running, String) {
+    let ep = endpoint(free_port());
+    let node = start_predictor(scenario, ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]), params).await;
+    (node, ep)
+}
+
+/// A session connecting to `ep`.
+pub async fn session(mode: Mode, ep: &str) -> zenoh::Session {
+    let config = ZenohSettings::loopback(mode, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();
+    within(10.0, "session open", zenoh::open(config)).await.unwrap()
+}
+
+/// Gives declarations a moment to propagate.
+pub async fn settle() {
+    tokio::time::sleep(Duration::from_millis(300)).await;
+}
+
+pub fn keys() -> Keys {
+    Keys::new(SITE).unwrap()
+}
+
+pub async fn put<M: codec::Schema>(s: &zenoh::Session, key: String, m: &M) {
+    within(5.0, "put", s.put(key, codec::encode(m)).encoding(codec::encoding::<M>())).await.unwrap();
+}
+
+/// A detection by a camera at the origin facing +x, placing `person` at `pose` (with depth
+/// and body orientation).
+pub fn detection(person: &str, stamp: f64, pose: Pose) -> proto::PersonDetection {
+    proto::PersonDetection {
+        stamp: Some(stamp_to_proto(stamp)),
+        sensor_id: "cam".into(),
+        sensor_pose: Some(proto::Pose2D { x: 0.0, y: 0.0, theta: 0.0 }),
+        person_id: person.into(),
+        bearing: pose.y.atan2(pose.x),
+        range: Some(pose.x.hypot(pose.y)),
+        body_yaw: Some(pose.theta),
+        confidence: 1.0,
+    }
+}
+
+pub fn interaction(person: &str, stamp: f64, object_id: &str) -> proto::Interaction {
+    proto::Interaction {
+        stamp: Some(stamp_to_proto(stamp)),
+        sensor_id: "cam".into(),
+        person_id: person.into(),
+        object_id: object_id.into(),
+        object_class: String::new(),
+        position: None,
+    }
+}
+
+/// Decodes every sample that is already queued.
+pub fn drain<M: codec::Schema>(sub: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>) -> Vec<(String, M)> {
+    let mut out = Vec::new();
+    while let Ok(Some(s)) = sub.try_recv() {
+        out.push((s.key_expr().to_string(), codec::decode_bytes::<M>(&s.payload().to_bytes()).unwrap()));
+    }
+    out
+}
