@@ -3,9 +3,11 @@
 use clap::{Parser, Subcommand};
 
 mod common;
+pub mod demo;
 pub mod predict;
 pub mod regions;
 pub mod render;
+pub mod run;
 
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
@@ -16,18 +18,24 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// Everything in one process on the demo building: predictor, synthetic people, two robots.
+    Demo(demo::Args),
     /// The activity regions of a scenario.
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// The service: a Zenoh node, until SIGINT/SIGTERM.
+    Run(run::Args),
 }
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Run(a) => run::run(a),
     }
 }

@@ -3,9 +3,13 @@
 //! name the key; paths are relative to the config file.
 
 use super::keys::Keys;
+use super::predictor::NodeSettings;
+use crate::core::scenario::Scenario;
+use crate::files::{load_scenario, LoadError, LoadOptions};
 use crate::tracking::TrackerSettings;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// What can be wrong with a configuration. Every variant names the file or the key.
 #[derive(Debug, thiserror::Error)]
@@ -241,6 +245,21 @@ pub struct Config {
 }
 
 impl Config {
+    /// How to load the configured scenario: the configured model file and α.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, ..LoadOptions::default() }
+    }
+
+    /// Loads the scenario directory (errors name the file and what is wrong).
+    pub fn load_scenario(&self) -> Result<Scenario, LoadError> {
+        Ok(load_scenario(&self.scenario_dir, &self.load_options())?.scenario)
+    }
+
+    /// The node's settings, given the loaded scenario.
+    pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
+        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh: self.zenoh.to_zenoh()?, params: self.node.clone() })
+    }
+
     /// Reads and validates a config file.
     pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
@@ -348,6 +367,18 @@ person_ttl_s = 10
         assert_eq!(c.zenoh.config_file, None);
         assert_eq!(c.node.belief_interval_s, 5.0);
         assert_eq!(c.node.tracker.person_ttl_s, 10.0);
+    }
+
+    #[test]
+    fn the_shipped_config_parses() {
+        let c =
+            Config::from_toml(include_str!("../../config/foresight.toml"), Path::new("config/foresight.toml")).unwrap();
+        assert_eq!(c.site, "demo");
+        assert_eq!(c.scenario_dir, Path::new("config/demo"));
+        assert_eq!(c.model_file, Path::new("config/interaction_model.csv"));
+        assert_eq!(c.zenoh.mode, Some(Mode::Peer));
+        assert_eq!(c.zenoh.multicast_scouting, Some(false));
+        assert_eq!(c.node, NodeParams::default());
     }
 
     #[test]

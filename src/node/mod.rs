@@ -6,12 +6,14 @@
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the
 //!   `shutdown` future resolves.
+//! - [`demo`]: `foresight demo` in one process, rendered as a [`demo::DemoView`].
 //! - [`synthetic`] and [`robot_sim`]: simulated camera hosts and robots, shared by
 //!   `foresight demo`, the examples and the tests.
 //!
 //! Invariant: nothing here computes a belief or a placement; that is [`crate::core`].
 pub mod codec;
 pub mod config;
+pub mod demo;
 pub mod keys;
 pub mod predictor;
 pub mod robot_sim;

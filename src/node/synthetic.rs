@@ -217,11 +217,14 @@ impl SyntheticPeople {
         for i in 0..self.walkers.len() {
             let w = &mut self.walkers[i];
             if w.dwell_left_s > 0.0 {
+                // Standing at an object: still in view.
                 w.dwell_left_s -= dt_s;
+                let (id, pose) = (w.id.clone(), w.pose);
                 if w.dwell_left_s <= 0.0 {
                     let scenario = self.scenario.clone();
                     Self::next_goal(&scenario, &mut self.rng, &mut self.walkers[i]);
                 }
+                self.sense(&mut frame, stamp, &id, pose);
                 continue;
             }
             w.walked_m += self.settings.speed_mps * dt_s;
@@ -242,7 +245,8 @@ impl SyntheticPeople {
     fn sense(&mut self, frame: &mut Frame, stamp: Stamp, person_id: &str, pose: Pose) {
         let s = &self.settings;
         let rel = pose.position() - self.sensor.position();
-        let bearing = wrap_angle(rel.y.atan2(rel.x) - self.sensor.theta + s.bearing_noise_rad * gaussian(&mut self.rng));
+        let bearing =
+            wrap_angle(rel.y.atan2(rel.x) - self.sensor.theta + s.bearing_noise_rad * gaussian(&mut self.rng));
         let range = (rel.norm() + s.range_noise_m * gaussian(&mut self.rng)).max(0.0);
         let body_yaw = wrap_angle(pose.theta - self.sensor.theta + s.body_yaw_noise_rad * gaussian(&mut self.rng));
         let sensor_pose = Some(proto::Pose2D { x: self.sensor.x, y: self.sensor.y, theta: self.sensor.theta });
@@ -270,8 +274,11 @@ impl SyntheticPeople {
 
     fn interaction(&self, stamp: Stamp, person_id: &str, object: usize, pose: Pose) -> proto::Interaction {
         let o = &self.scenario.objects[object];
-        let (object_id, object_class) =
-            if self.settings.interactions_by_class { (String::new(), o.class.clone()) } else { (o.id.clone(), String::new()) };
+        let (object_id, object_class) = if self.settings.interactions_by_class {
+            (String::new(), o.class.clone())
+        } else {
+            (o.id.clone(), String::new())
+        };
         proto::Interaction {
             stamp: Some(stamp_to_proto(stamp)),
             sensor_id: "camera_0".into(),

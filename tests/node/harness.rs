@@ -12,7 +12,6 @@ use foresight::node::{Keys, Mode, NodeParams, NodeSettings, NodeStats, Predictor
 use foresight::proto;
 use foresight::tracking::stamp_to_proto;
 use nalgebra::Point2;
-use std::future::Future;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::oneshot;
@@ -43,7 +42,11 @@ pub fn room() -> Arc<Scenario> {
     let states: Vec<CellState> = (0..w * h)
         .map(|i| {
             let (c, r) = (i % w, i / w);
-            if c == 0 || r == 0 || c == w - 1 || r == h - 1 { CellState::Occupied } else { CellState::Free }
+            if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
+                CellState::Occupied
+            } else {
+                CellState::Free
+            }
         })
         .collect();
     let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
@@ -170,7 +173,9 @@ pub fn interaction(person: &str, stamp: f64, object_id: &str) -> proto::Interact
 }
 
 /// Decodes every sample that is already queued.
-pub fn drain<M: codec::Schema>(sub: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>) -> Vec<(String, M)> {
+pub fn drain<M: codec::Schema>(
+    sub: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+) -> Vec<(String, M)> {
     let mut out = Vec::new();
     while let Ok(Some(s)) = sub.try_recv() {
         out.push((s.key_expr().to_string(), codec::decode_bytes::<M>(&s.payload().to_bytes()).unwrap()));

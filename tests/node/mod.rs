@@ -138,7 +138,8 @@ async fn the_same_flow_through_a_router_with_clients() {
     let ep = endpoint(free_port());
     let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
     let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
-    let node = start_predictor(room(), ZenohSettings::loopback(Mode::Client, vec![], vec![ep.clone()]), fast_params()).await;
+    let node =
+        start_predictor(room(), ZenohSettings::loopback(Mode::Client, vec![], vec![ep.clone()]), fast_params()).await;
     full_flow(&node, Mode::Client, &ep).await;
     node.stop().await;
     router.close().await.unwrap();
@@ -169,7 +170,8 @@ async fn the_regions_queryable_answers_with_every_region() {
 }
 
 async fn get_regions(client: &zenoh::Session) -> proto::RegionMap {
-    let replies = within(5.0, "get regions", client.get(keys().regions()).timeout(Duration::from_secs(5))).await.unwrap();
+    let replies =
+        within(5.0, "get regions", client.get(keys().regions()).timeout(Duration::from_secs(5))).await.unwrap();
     let reply = within(5.0, "regions reply", replies.recv_async()).await.unwrap();
     let sample = reply.result().expect("an answer, not an error");
     assert_eq!(sample.encoding().to_string(), "application/protobuf;foresight.v1.RegionMap");

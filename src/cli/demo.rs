@@ -1,0 +1,83 @@
+//! `foresight demo [--seconds N]`: the predictor, synthetic people and two robots in one
+//! process over real Zenoh sessions on loopback; prints a live view; exits after N s or Ctrl-C.
+
+use anyhow::Context;
+use foresight::core::scenario::Scenario;
+use foresight::files::{load_scenario, LoadOptions};
+use foresight::node::demo::{run_demo, DemoOptions};
+use foresight::node::synthetic::SyntheticSettings;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Stop after this many seconds.
+    #[arg(long, default_value_t = 30.0)]
+    pub seconds: f64,
+    /// Number of synthetic people.
+    #[arg(long, default_value_t = 2)]
+    pub people: usize,
+    /// Seed of the synthetic people's choices.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Use this scenario directory instead of the built-in demo building.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+}
+
+/// The built-in demo building (`config/demo`).
+fn demo_building() -> anyhow::Result<Scenario> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo"));
+    Ok(load_scenario(&dir, &LoadOptions::default())?.scenario)
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        anyhow::bail!("--seconds {}: must be a positive number", args.seconds);
+    }
+    let scenario = match &args.scenario {
+        Some(dir) => load_scenario(dir, &LoadOptions::default())?.scenario,
+        None => demo_building().context("the built-in demo building")?,
+    };
+    println!(
+        "foresight demo: {} objects in {} activity regions, {} people, 2 robots, {} s (Ctrl-C to stop)",
+        scenario.objects.len(),
+        scenario.regions.len(),
+        args.people,
+        args.seconds
+    );
+    let options = DemoOptions {
+        people: SyntheticSettings { people: args.people, seed: args.seed, ..SyntheticSettings::default() },
+        ..DemoOptions::default()
+    };
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let seconds = Duration::from_secs_f64(args.seconds);
+    let stats = runtime.block_on(async move {
+        let shutdown = async move {
+            tokio::select! {
+                _ = tokio::time::sleep(seconds) => {}
+                _ = super::run::shutdown_signal() => {}
+            }
+        };
+        run_demo(Arc::new(scenario), options, shutdown, |view| {
+            let mut out = std::io::stdout().lock();
+            let _ = write!(out, "{view}");
+            let _ = out.flush();
+        })
+        .await
+    })?;
+    println!(
+        "done: {} beliefs, {} placements; dropped: {} unplaceable, {} stale, {} undecodable",
+        stats.beliefs_published,
+        stats.placements_published,
+        stats.tracker.unplaceable,
+        stats.tracker.stale,
+        stats.detections.rejected()
+            + stats.ranges.rejected()
+            + stats.interactions.rejected()
+            + stats.robot_states.rejected()
+    );
+    Ok(())
+}

@@ -1,0 +1,68 @@
+//! `foresight run --config FILE [--connect E]... [--listen E]...`: the service, until
+//! SIGINT or SIGTERM.
+
+use anyhow::Context;
+use foresight::node::{self, Config};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The configuration file (interfaces.md); paths in it are relative to it.
+    #[arg(long, default_value = "config/foresight.toml")]
+    pub config: PathBuf,
+    /// Zenoh endpoint to connect to, e.g. tcp/10.0.0.5:7447 (repeatable; replaces the file's list).
+    #[arg(short = 'e', long)]
+    pub connect: Vec<String>,
+    /// Zenoh endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; replaces the file's list).
+    #[arg(short, long)]
+    pub listen: Vec<String>,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let mut config = Config::from_file(&args.config)?;
+    config.zenoh.override_endpoints(args.connect, args.listen);
+    let scenario = config
+        .load_scenario()
+        .with_context(|| format!("scenario `{}` (from {})", config.scenario_dir.display(), config.path.display()))?;
+    tracing::info!(
+        site = config.site,
+        scenario = %config.scenario_dir.display(),
+        regions = scenario.regions.len(),
+        objects = scenario.objects.len(),
+        "scenario loaded"
+    );
+    let settings = config.node_settings(Arc::new(scenario))?;
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let stats = runtime.block_on(node::run(settings, shutdown_signal()))?;
+    tracing::info!(?stats, "stopped");
+    Ok(())
+}
+
+/// Resolves on SIGINT (Ctrl-C) or SIGTERM.
+pub async fn shutdown_signal() {
+    let ctrl_c = async {
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::warn!("cannot listen for Ctrl-C: {e}");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(e) => {
+                tracing::warn!("cannot listen for SIGTERM: {e}");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => tracing::info!("SIGINT: shutting down"),
+        _ = term => tracing::info!("SIGTERM: shutting down"),
+    }
+}
