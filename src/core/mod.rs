@@ -3,6 +3,7 @@
 pub mod astar;
 pub mod belief;
 pub mod field;
+pub mod filter;
 pub mod geometry;
 pub mod grid;
 pub mod model;

@@ -1,0 +1,329 @@
+//! Beyond the paper: a recursive Bayesian goal filter over activity regions.
+//!
+//! The paper's belief (Eq. 7/8) is memoryless: every update sees only the current pose,
+//! so it forgets the path walked so far and one false observation moves it completely.
+//! This filter accumulates evidence, in the spirit of inverse planning with
+//! Boltzmann-rational agents (Baker et al. 2009; Ziebart et al. 2009):
+//!
+//! b_t(R) ∝ P(o_t | R, o_{t−1}) · Σ_R' T(R | R') b_{t−1}(R')
+//!
+//! - **Transition** T: with probability `1 − exp(−switch_rate·Δt)` the person re-draws a
+//!   goal from the paper's prior (Eq. 1 or 4), so a change of mind is followed.
+//! - **Progress**: a person walking to R reduces the geodesic distance to R by about the
+//!   length of each step. The excess e = step + L_t(R) − L_{t−1}(R) ≥ 0 is what the step
+//!   wasted with respect to R; P ∝ exp(−β·e) with rationality β per metre. The distances
+//!   are the same distance-field lookups as the paper's likelihood: no new searches.
+//! - **Heading**: the paper's factor (Δa + 1)^−κ.
+//! - **Robustness**: an outlier component, P = (1 − w)·P_model + w, bounds what any
+//!   single observation can do; a gate rejects physically impossible jumps (faster than
+//!   `max_speed_mps`) outright, and after `max_rejections` rejections in a row the filter
+//!   re-anchors on the new position (the person really is there: a track switch).
+
+use super::belief::{likelihood, Belief, PathObservation, RegionBelief};
+use super::geometry::Pose;
+use super::model::normalized;
+use super::regions::RegionId;
+use super::scenario::Scenario;
+
+/// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterParams {
+    /// β: how strongly a wasted metre counts against a goal, per metre.
+    pub rationality_per_m: f64,
+    /// κ: exponent of the paper's heading factor (Δa + 1)^−κ.
+    pub heading_exponent: f64,
+    /// γ: exponent of the paper's whole Eq. 6 likelihood mixed into every update (0: off).
+    pub paper_likelihood_exponent: f64,
+    /// Goal-switching rate per second.
+    pub switch_rate_per_s: f64,
+    /// w: weight of the outlier component.
+    pub outlier_weight: f64,
+    /// Jumps faster than this between accepted observations are rejected.
+    pub max_speed_mps: f64,
+    /// Slack added to the speed gate, metres (sensor noise).
+    pub gate_margin_m: f64,
+    /// After this many rejected observations in a row, re-anchor on the new one.
+    pub max_rejections: u32,
+}
+
+impl Default for FilterParams {
+    fn default() -> Self {
+        Self {
+            rationality_per_m: 1.5,
+            heading_exponent: 1.0,
+            paper_likelihood_exponent: 0.0,
+            switch_rate_per_s: 0.01,
+            outlier_weight: 0.05,
+            max_speed_mps: 2.5,
+            gate_margin_m: 0.5,
+            max_rejections: 3,
+        }
+    }
+}
+
+/// The last observation the filter accepted.
+#[derive(Debug, Clone)]
+struct Anchor {
+    pose: Pose,
+    time_s: f64,
+    observations: Vec<Option<PathObservation>>,
+}
+
+/// What one update did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UpdateOutcome {
+    /// Used as evidence.
+    Accepted,
+    /// Rejected by the speed gate (a false observation, most likely).
+    Rejected,
+    /// Rejections piled up: the filter re-anchored on this observation.
+    Reanchored,
+    /// Older than or as old as the last accepted observation: ignored.
+    Stale,
+}
+
+/// The recursive goal filter for one person.
+#[derive(Debug, Clone)]
+pub struct GoalFilter {
+    params: FilterParams,
+    last_region: Option<RegionId>,
+    belief: Vec<f64>,
+    last_likelihood: Vec<f64>,
+    anchor: Option<Anchor>,
+    rejections: u32,
+}
+
+impl GoalFilter {
+    /// Starts from the paper's prior: Eq. 1 given the last region, Eq. 4 without.
+    pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
+        let belief = scenario.prior(last_region).to_vec();
+        let n = belief.len();
+        Self { params, last_region, belief, last_likelihood: vec![1.0; n], anchor: None, rejections: 0 }
+    }
+
+    /// A new interaction was observed: the next goal is a new question, restart from its prior
+    /// (keeping the anchor, so the next step still measures progress).
+    pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
+        self.last_region = last_region;
+        self.belief = scenario.prior(last_region).to_vec();
+    }
+
+    pub fn last_region(&self) -> Option<RegionId> {
+        self.last_region
+    }
+
+    /// Filtered probabilities, indexed by region id.
+    pub fn probabilities(&self) -> &[f64] {
+        &self.belief
+    }
+
+    /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
+    pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        let observations = scenario.observe(pose);
+        let Some(anchor) = self.anchor.take() else {
+            // First sight: the paper's Eq. 6 is all there is.
+            let lik: Vec<f64> = observations.iter().map(|o| self.robust(likelihood(*o))).collect();
+            self.absorb(lik);
+            self.anchor = Some(Anchor { pose: *pose, time_s, observations });
+            return UpdateOutcome::Accepted;
+        };
+        let dt = time_s - anchor.time_s;
+        if dt <= 0.0 {
+            self.anchor = Some(anchor);
+            return UpdateOutcome::Stale;
+        }
+        let step = nalgebra::distance(&pose.position(), &anchor.pose.position());
+        let mut outcome = UpdateOutcome::Accepted;
+        if step > self.params.max_speed_mps * dt + self.params.gate_margin_m {
+            self.rejections += 1;
+            if self.rejections < self.params.max_rejections {
+                self.anchor = Some(anchor);
+                return UpdateOutcome::Rejected;
+            }
+            outcome = UpdateOutcome::Reanchored;
+        }
+        self.rejections = 0;
+        self.predict(scenario, dt);
+        let lik: Vec<f64> = if outcome == UpdateOutcome::Reanchored {
+            observations.iter().map(|o| self.robust(likelihood(*o))).collect()
+        } else {
+            observations
+                .iter()
+                .zip(&anchor.observations)
+                .map(|(now, before)| self.step_likelihood(step, *now, *before))
+                .collect()
+        };
+        self.absorb(lik);
+        self.anchor = Some(Anchor { pose: *pose, time_s, observations });
+        outcome
+    }
+
+    /// The transition step: keep the goal, or re-draw it from the prior.
+    fn predict(&mut self, scenario: &Scenario, dt: f64) {
+        let switch = 1.0 - (-self.params.switch_rate_per_s * dt).exp();
+        let prior = scenario.prior(self.last_region);
+        for (b, p) in self.belief.iter_mut().zip(prior) {
+            *b = (1.0 - switch) * *b + switch * p;
+        }
+    }
+
+    /// P(o_t | R, o_{t−1}) for one region, before the outlier mixture.
+    fn step_likelihood(&self, step: f64, now: Option<PathObservation>, before: Option<PathObservation>) -> f64 {
+        let p = &self.params;
+        let model = match (now, before) {
+            (None, _) => 0.0,
+            (Some(n), b) => {
+                let progress = match b {
+                    Some(b) => (-(p.rationality_per_m * (step + n.length_m - b.length_m).max(0.0))).exp(),
+                    None => 1.0,
+                };
+                let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
+                let paper = if p.paper_likelihood_exponent > 0.0 {
+                    likelihood(Some(n)).powf(p.paper_likelihood_exponent)
+                } else {
+                    1.0
+                };
+                progress * heading * paper
+            }
+        };
+        self.robust(model)
+    }
+
+    fn robust(&self, model: f64) -> f64 {
+        (1.0 - self.params.outlier_weight) * model + self.params.outlier_weight
+    }
+
+    fn absorb(&mut self, lik: Vec<f64>) {
+        let post: Vec<f64> = self.belief.iter().zip(&lik).map(|(b, l)| b * l).collect();
+        if post.iter().sum::<f64>() > 0.0 {
+            self.belief = normalized(post);
+        }
+        self.last_likelihood = lik;
+    }
+
+    /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
+    pub fn belief(&self, scenario: &Scenario) -> Belief {
+        let prior = scenario.prior(self.last_region);
+        let obs = self.anchor.as_ref().map(|a| a.observations.clone()).unwrap_or_else(|| vec![None; prior.len()]);
+        let regions = (0..prior.len())
+            .map(|i| RegionBelief {
+                region: RegionId(i as u32),
+                prior: prior[i],
+                likelihood: self.last_likelihood[i],
+                probability: self.belief[i],
+                path_length_m: obs[i].map(|o| o.length_m),
+                heading_error_rad: obs[i].map(|o| o.heading_error_rad),
+            })
+            .collect();
+        let reachable = self.belief.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
+        Belief { regions, reachable }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::geometry::Footprint;
+    use crate::core::grid::{CellState, OccupancyGrid};
+    use crate::core::model::{InteractionModel, TransitionCounts};
+    use crate::core::objects::SemanticObject;
+    use crate::core::scenario::Settings;
+    use nalgebra::Point2;
+    use std::f64::consts::PI;
+
+    /// A straight 20 m × 2 m corridor (0.25 m cells) with a room at each end: region 0 at
+    /// the left end (x = 0.5), region 1 at the right end (x = 19.5). Uniform model.
+    fn corridor() -> Scenario {
+        let states = vec![CellState::Free; 80 * 8];
+        let grid = OccupancyGrid::new(80, 8, 0.25, Point2::origin(), &states, 0.0).unwrap();
+        let obj = |id: &str, x: f64| SemanticObject {
+            id: id.into(),
+            class: "table".into(),
+            footprint: Footprint { center: Point2::new(x, 1.0), yaw: 0.0, width: 0.5, depth: 0.5 },
+            z_range: None,
+        };
+        let model = InteractionModel::new(&TransitionCounts::new(), 1.0, ["table"]).unwrap();
+        Scenario::build(grid, vec![obj("a_left", 0.5), obj("b_right", 19.5)], model, Settings::default()).unwrap()
+    }
+
+    const RIGHT: RegionId = RegionId(1);
+    const LEFT: RegionId = RegionId(0);
+
+    #[test]
+    fn evidence_accumulates_and_the_belief_sharpens() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        let mut last = 0.0;
+        for t in 0..6 {
+            let pose = Pose::new(8.0 + t as f64, 1.0, 0.0);
+            assert_eq!(f.update(&s, &pose, t as f64), UpdateOutcome::Accepted);
+            let p = f.probabilities()[RIGHT.index()];
+            let paper = s.belief(&pose, None).regions[RIGHT.index()].probability;
+            assert!(p >= last - 1e-12, "step {t}: {p} < {last}: the belief must sharpen");
+            if t >= 2 {
+                assert!(p > paper, "step {t}: filter {p} should beat the memoryless {paper}");
+            }
+            last = p;
+        }
+        assert!(last > 0.99, "{last}");
+    }
+
+    #[test]
+    fn a_false_observation_barely_moves_it() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        for t in 0..4 {
+            f.update(&s, &Pose::new(8.0 + t as f64, 1.0, 0.0), t as f64);
+        }
+        let before = f.probabilities()[RIGHT.index()];
+        // A random pose 8 m away, facing the other goal, 1 s later: physically impossible.
+        assert_eq!(f.update(&s, &Pose::new(3.0, 1.5, PI), 4.0), UpdateOutcome::Rejected);
+        assert_eq!(f.probabilities()[RIGHT.index()], before);
+        // A false heading at the true place passes the gate; the outlier term bounds it.
+        f.update(&s, &Pose::new(12.0, 1.0, PI), 5.0);
+        let after = f.probabilities()[RIGHT.index()];
+        assert!(before - after < 0.05, "{before} → {after}");
+        // The memoryless belief flips on the same observation.
+        let paper = s.belief(&Pose::new(12.0, 1.0, PI), None).regions[RIGHT.index()].probability;
+        assert!(paper < 0.5, "{paper}");
+        // Walking on restores it.
+        f.update(&s, &Pose::new(13.0, 1.0, 0.0), 6.0);
+        assert!(f.probabilities()[RIGHT.index()] > after);
+    }
+
+    #[test]
+    fn a_person_who_turns_around_is_followed() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        for t in 0..6 {
+            f.update(&s, &Pose::new(6.0 + t as f64, 1.0, 0.0), t as f64);
+        }
+        assert!(f.probabilities()[RIGHT.index()] > 0.99);
+        // Turns around at x = 11 and walks left: followed within 3 steps.
+        let mut steps = None;
+        for k in 1..=8 {
+            f.update(&s, &Pose::new(11.0 - k as f64, 1.0, PI), 5.0 + k as f64);
+            if f.probabilities()[LEFT.index()] > 0.5 {
+                steps = Some(k);
+                break;
+            }
+        }
+        let k = steps.expect("the turn must be followed");
+        assert!(k <= 3, "followed after {k} steps");
+    }
+
+    #[test]
+    fn stale_and_reanchor() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        f.update(&s, &Pose::new(1.0, 1.0, 0.0), 10.0);
+        assert_eq!(f.update(&s, &Pose::new(2.0, 1.0, 0.0), 9.0), UpdateOutcome::Stale);
+        // The person really is elsewhere (a track switch): after max_rejections, re-anchor.
+        // 18 m away: beyond the gate's 2.5 m/s · 3 s + 0.5 m even at the third try.
+        let far = Pose::new(19.0, 1.0, PI);
+        assert_eq!(f.update(&s, &far, 11.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &far, 12.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &far, 13.0), UpdateOutcome::Reanchored);
+        assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, PI), 14.0), UpdateOutcome::Accepted);
+    }
+}
