@@ -2,8 +2,9 @@
 
 use anyhow::{bail, Context};
 use foresight::core::geometry::Pose;
+use foresight::core::regions::MergeMetric;
 use foresight::core::regions::RegionId;
-use foresight::core::scenario::Scenario;
+use foresight::core::scenario::{PlacementMetric, Scenario};
 use foresight::files::{load_scenario, LoadOptions, Loaded};
 use std::path::PathBuf;
 
@@ -17,11 +18,24 @@ pub struct ScenarioArgs {
     /// Add-α smoothing of the model counts.
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
+    /// Measure the 2.0 m region-merge distance through free space, so that objects on two
+    /// sides of a wall never form one region (off by default, as in the paper).
+    #[arg(long)]
+    pub geodesic_regions: bool,
+    /// Measure placement distances through free space instead of in a straight line.
+    #[arg(long)]
+    pub geodesic_placement: bool,
 }
 
 impl ScenarioArgs {
     pub fn load(&self) -> anyhow::Result<Loaded> {
-        let options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        let mut options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        if self.geodesic_regions {
+            options.settings.regions.metric = MergeMetric::Geodesic;
+        }
+        if self.geodesic_placement {
+            options.settings.placement_metric = PlacementMetric::Geodesic;
+        }
         Ok(load_scenario(&self.dir, &options)?)
     }
 }
