@@ -70,6 +70,8 @@ pub struct Scenario {
     fields: Vec<Option<DistanceField>>,
     /// Region of each object.
     object_region: Vec<RegionId>,
+    /// Object index by id.
+    object_index: std::collections::HashMap<String, usize>,
     /// Eq. (4) prior, and Eq. (1) prior per last region, computed once.
     prior_unobserved: Vec<f64>,
     prior_given_last: Vec<Vec<f64>>,
@@ -105,6 +107,7 @@ impl Scenario {
                 object_region[o] = r.id;
             }
         }
+        let object_index = objects.iter().enumerate().map(|(i, o)| (o.id.clone(), i)).collect();
         let prior_unobserved = regional_prior_unobserved(&model, &regions, settings.prior);
         let prior_given_last =
             regions.iter().map(|r| regional_prior_given_last(&model, &regions, r.id, settings.prior)).collect();
@@ -118,6 +121,7 @@ impl Scenario {
             index,
             fields,
             object_region,
+            object_index,
             prior_unobserved,
             prior_given_last,
             candidates,
@@ -129,7 +133,7 @@ impl Scenario {
     }
 
     pub fn object(&self, id: &str) -> Option<(usize, &SemanticObject)> {
-        self.objects.iter().enumerate().find(|(_, o)| o.id == id)
+        self.object_index.get(id).map(|&i| (i, &self.objects[i]))
     }
 
     pub fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
