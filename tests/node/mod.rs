@@ -271,3 +271,58 @@ async fn a_robot_whose_session_closes_gets_no_more_placements() {
     node.stop().await;
     client.close().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_demo_runs_people_and_two_robots_over_zenoh() {
+    use foresight::node::demo::{run_demo, DemoOptions};
+    use foresight::node::synthetic::SyntheticSettings;
+    let options = DemoOptions {
+        people: SyntheticSettings { people: 2, seed: 7, speed_mps: 2.0, dwell_s: 0.5, ..SyntheticSettings::default() },
+        params: fast_params(),
+        camera_period: Duration::from_millis(50),
+        view_period: Duration::from_millis(500),
+    };
+    // Runs until a view shows both people with beliefs and both robots with distinct targets.
+    let done = |v: &foresight::node::demo::DemoView| {
+        let targets: Vec<_> = v.robots.iter().filter_map(|r| r.placement.as_ref().and_then(|p| p.target)).collect();
+        v.people.len() == 2
+            && v.people.iter().all(|p| !p.top.is_empty() && p.true_goal.is_some())
+            && targets.len() == 2
+            && (targets[0].x - targets[1].x).hypot(targets[0].y - targets[1].y) > 0.5
+    };
+    let (tx, rx) = oneshot::channel::<()>();
+    let mut tx = Some(tx);
+    let mut last = None;
+    let stats = within(
+        30.0,
+        "demo",
+        run_demo(room(), options, rx, |v| {
+            if done(v) {
+                if let Some(tx) = tx.take() {
+                    let _ = tx.send(());
+                }
+            }
+            last = Some(v.clone());
+        }),
+    )
+    .await
+    .unwrap();
+    let last = last.expect("at least one view");
+    assert!(done(&last), "{last}");
+    assert!(last.to_string().contains("robot_a"));
+    assert!(stats.beliefs_published > 0 && stats.placements_published > 0);
+    assert_eq!(stats.tracker.unplaceable + stats.detections.rejected(), 0);
+}
+
+/// ARCHITECTURE.md: `src/tracking` is pure — no Zenoh, no tokio, no clocks.
+#[test]
+fn tracking_is_pure() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/tracking");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        for word in ["zenoh::", "tokio::", "SystemTime", "Instant::now", "std::fs", "std::net"] {
+            assert!(!text.contains(word), "{} mentions {word}", path.display());
+        }
+    }
+}
