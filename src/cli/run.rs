@@ -35,7 +35,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let settings = config.node_settings(Arc::new(scenario))?;
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let stats = runtime.block_on(node::run(settings, shutdown_signal()))?;
-    tracing::info!(?stats, "stopped");
+    let rejected = stats.detections.rejected()
+        + stats.ranges.rejected()
+        + stats.interactions.rejected()
+        + stats.robot_states.rejected();
+    tracing::info!(
+        detections = stats.detections.received,
+        beliefs = stats.beliefs_published,
+        placements = stats.placements_published,
+        rejected,
+        unplaceable = stats.tracker.unplaceable,
+        stale = stats.tracker.stale,
+        "stopped"
+    );
     Ok(())
 }
 

@@ -679,3 +679,38 @@ impl Predictor {
 pub async fn run(settings: NodeSettings, shutdown: impl Future) -> Result<NodeStats, NodeError> {
     Predictor::start(settings).await?.run(shutdown).await
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::belief::PathObservation;
+
+    #[test]
+    fn beliefs_go_out_sorted_with_their_stamp_and_last_region() {
+        let obs = |l| Some(PathObservation { length_m: l, heading_error_rad: 0.0 });
+        let b = Belief::from_parts(&[0.2, 0.3, 0.5], &[obs(1.0), obs(9.0), None]);
+        let m = belief_message("p1", 12.5, &Pose::new(1.0, 2.0, 0.5), Some(RegionId(2)), &b);
+        assert_eq!(m.person_id, "p1");
+        assert_eq!(m.stamp, Some(prost_types::Timestamp { seconds: 12, nanos: 500_000_000 }));
+        assert_eq!(m.person_pose, Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.5 }));
+        assert_eq!(m.last_region_id, Some(2));
+        let ids: Vec<u32> = m.regions.iter().map(|r| r.region_id).collect();
+        assert_eq!(ids, [0, 1, 2], "0.2/2 > 0.3/10 > unreachable");
+        assert_eq!(m.regions[2].probability, 0.0);
+        let total: f64 = m.regions.iter().map(|r| r.probability).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        assert_eq!(belief_message("p", 0.0, &Pose::new(0.0, 0.0, 0.0), None, &b).last_region_id, None);
+    }
+
+    #[test]
+    fn placements_face_the_first_person_served() {
+        let m = placement_message("r1", 3.0, Point2::new(1.0, 1.0), 4.5, &[("p", Point2::new(1.0, 3.0))]);
+        assert_eq!(m.robot_id, "r1");
+        assert_eq!(m.person_ids, ["p"]);
+        assert_eq!(m.expected_distance_m, 4.5);
+        let t = m.target.unwrap();
+        assert_eq!((t.x, t.y), (1.0, 1.0));
+        assert!((t.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(placement_message("r1", 3.0, Point2::new(1.0, 1.0), 0.0, &[]).target.unwrap().theta, 0.0);
+    }
+}
