@@ -1,4 +1,5 @@
 //! The service end to end: several Zenoh sessions in one process on loopback.
+mod cli;
 mod harness;
 
 use foresight::core::geometry::Pose;
