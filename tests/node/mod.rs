@@ -327,3 +327,28 @@ fn tracking_is_pure() {
         }
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robot_that_reports_unavailable_gets_no_placements() {
+    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
+    let client = session(Mode::Peer, &ep).await;
+    let placements = subscribe(&client, keys().placement("*")).await;
+    let busy = session(Mode::Peer, &ep).await;
+    let _token = within(5.0, "token", busy.liveliness().declare_token(keys().robot_alive("busy"))).await.unwrap();
+    let mut robot = SimRobot::new("busy", Pose::new(6.0, 4.0, 0.0));
+    robot.available = false;
+    put(&busy, keys().robot_state("busy"), &robot.state(now())).await;
+    let s = node.wait_for(5.0, "robot seen", |s| s.robots_live == 1).await;
+    assert_eq!(s.robots_available, 0);
+    put(&client, keys().detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
+    node.wait_for(5.0, "a belief", |s| s.beliefs_published >= 1).await;
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    assert!(drain::<proto::Placement>(&placements).is_empty());
+    // Available again: placements follow.
+    robot.available = true;
+    put(&busy, keys().robot_state("busy"), &robot.state(now())).await;
+    within(5.0, "a placement", placements.recv_async()).await.unwrap();
+    node.stop().await;
+    busy.close().await.unwrap();
+    client.close().await.unwrap();
+}
