@@ -49,6 +49,10 @@ impl Keys {
     pub fn regions(&self) -> String {
         format!("{}/regions", self.prefix)
     }
+    /// `foresight/SITE/stats/predictor/ZID`: a predictor's counters as JSON (queryable).
+    pub fn stats(&self, zid: &str) -> String {
+        format!("{}/stats/predictor/{zid}", self.prefix)
+    }
     /// `foresight/SITE/alive/predictor/ZID`.
     pub fn predictor_alive(&self, zid: &str) -> String {
         format!("{}/alive/predictor/{zid}", self.prefix)
@@ -89,6 +93,7 @@ mod tests {
         assert_eq!(k.regions(), "foresight/demo/regions");
         assert_eq!(k.predictor_alive("abc"), "foresight/demo/alive/predictor/abc");
         assert_eq!(k.robot_alive("*"), "foresight/demo/alive/robot/*");
+        assert_eq!(k.stats("*"), "foresight/demo/stats/predictor/*");
     }
 
     #[test]

@@ -49,7 +49,7 @@ fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeErro
 }
 
 /// Counters of one input topic.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct TopicStats {
     /// Samples that reached the loop.
     pub received: u64,
@@ -68,8 +68,9 @@ impl TopicStats {
     }
 }
 
-/// Everything the node counted. Nothing is dropped without a counter here.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// Everything the node counted. Nothing is dropped without a counter here. Answered as
+/// JSON on `foresight/SITE/stats/predictor/ZID`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct NodeStats {
     pub detections: TopicStats,
     pub ranges: TopicStats,
@@ -165,6 +166,8 @@ enum Event {
     RobotLiveliness(Sample),
     /// A `get` on `foresight/SITE/regions`.
     RegionsQuery(Query),
+    /// A `get` on `foresight/SITE/stats/predictor/ZID`.
+    StatsQuery(Query),
     /// Time for a belief round.
     BeliefTick,
     /// Time for the stats line.
@@ -321,6 +324,7 @@ struct Declarations {
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
     _robots_alive: zenoh::pubsub::Subscriber<()>,
     _regions: zenoh::query::Queryable<()>,
+    _stats: zenoh::query::Queryable<()>,
     _token: zenoh::liveliness::LivelinessToken,
 }
 
@@ -364,7 +368,7 @@ impl Predictor {
             })
             .await
             .map_err(zenoh_error("watching robots' liveliness"))?;
-        let (tx, st) = (control_tx, stats.clone());
+        let (tx, st) = (control_tx.clone(), stats.clone());
         let regions = session
             .declare_queryable(keys.regions())
             .callback(move |query| {
@@ -375,6 +379,16 @@ impl Predictor {
             .await
             .map_err(zenoh_error("declaring the regions queryable"))?;
         let zid = session.zid().to_string();
+        let (tx, st) = (control_tx, stats.clone());
+        let stats_queryable = session
+            .declare_queryable(keys.stats(&zid))
+            .callback(move |query| {
+                if tx.try_send(Event::StatsQuery(query)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("declaring the stats queryable"))?;
         let token = session
             .liveliness()
             .declare_token(keys.predictor_alive(&zid))
@@ -392,6 +406,7 @@ impl Predictor {
                 _subscribers: subscribers,
                 _robots_alive: robots_alive,
                 _regions: regions,
+                _stats: stats_queryable,
                 _token: token,
             },
             data_rx,
@@ -435,6 +450,7 @@ impl Predictor {
                 Event::Input(topic, sample) => self.on_input(topic, &sample),
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
                 Event::RegionsQuery(query) => self.on_regions_query(&query).await,
+                Event::StatsQuery(query) => self.on_stats_query(&query).await,
                 Event::BeliefTick => self.belief_round(super::now()).await,
                 Event::StatsTick => last_stats = self.log_stats(last_stats),
                 Event::Stop => break,
@@ -545,6 +561,18 @@ impl Predictor {
         if let Err(e) = reply {
             self.stats.update(|s| s.publish_failed += 1);
             warn!("could not answer a regions query: {e}");
+        }
+    }
+
+    async fn on_stats_query(&self, query: &Query) {
+        let json = serde_json::to_vec(&self.stats.snapshot()).unwrap_or_default();
+        let reply = query
+            .reply(self.keys.stats(&self.session.zid().to_string()), json)
+            .encoding(zenoh::bytes::Encoding::APPLICATION_JSON)
+            .await;
+        if let Err(e) = reply {
+            self.stats.update(|s| s.publish_failed += 1);
+            warn!("could not answer a stats query: {e}");
         }
     }
 

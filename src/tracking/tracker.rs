@@ -59,7 +59,7 @@ impl Default for TrackerSettings {
 }
 
 /// Everything the tracker did not use, and how it used the rest. Nothing is dropped unseen.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
 pub struct TrackerCounters {
     /// Detections placed with a laser reading.
     pub placed_laser: u64,

@@ -197,6 +197,12 @@ async fn garbage_on_the_detection_topic_is_counted_and_the_node_keeps_answering(
     let s = node.wait_for(5.0, "four rejections", |s| s.detections.rejected() == 4).await;
     assert_eq!((s.detections.received, s.detections.decode_failed, s.detections.invalid), (4, 2, 2));
     assert_eq!(s.people, 0);
+    // The counters are visible over Zenoh too.
+    let replies = within(5.0, "get stats", client.get(k.stats("*")).timeout(Duration::from_secs(5))).await.unwrap();
+    let reply = within(5.0, "stats reply", replies.recv_async()).await.unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!(json["detections"]["decode_failed"], 2, "{json}");
+    assert_eq!(json["detections"]["invalid"], 2, "{json}");
     // Still alive: answers queries and tracks people.
     assert_eq!(get_regions(&client).await.regions.len(), 4);
     put(&client, k.detections("cam"), &detection("p", now(), Pose::new(2.0, 2.0, 0.0))).await;
