@@ -65,7 +65,7 @@ pub struct DemoView {
     pub elapsed_s: f64,
     pub people: Vec<PersonView>,
     pub robots: Vec<RobotView>,
-    /// Short labels of the regions (their classes).
+    /// Short labels of the regions (first object id).
     pub labels: BTreeMap<u32, String>,
     pub stats: NodeStats,
 }
@@ -91,7 +91,7 @@ impl fmt::Display for DemoView {
                 p.top.iter().map(|(r, pr)| format!("R{r} {:>3.0}% {}", pr * 100.0, label(*r))).collect();
             let truth = match (p.true_goal, p.top.first()) {
                 (Some(g), Some((r, _))) if g == *r => format!("goal R{g} ✓"),
-                (Some(g), _) => format!("goal R{g}"),
+                (Some(g), _) => format!("goal R{g} {}", label(g)),
                 (None, _) => String::new(),
             };
             writeln!(
@@ -124,16 +124,15 @@ impl fmt::Display for DemoView {
     }
 }
 
+/// A region's label: its first object's id, and how many more it holds.
 fn labels(scenario: &Scenario) -> BTreeMap<u32, String> {
     scenario
         .regions
         .iter()
         .map(|r| {
-            let mut l = r.classes.iter().take(2).cloned().collect::<Vec<_>>().join("+");
-            if r.classes.len() > 2 {
-                l.push_str("+…");
-            }
-            (r.id.0, l)
+            let first = r.objects.first().map_or("?", |&o| scenario.objects[o].id.as_str());
+            let more = r.objects.len().saturating_sub(1);
+            (r.id.0, if more > 0 { format!("{first} +{more}") } else { first.to_string() })
         })
         .collect()
 }
