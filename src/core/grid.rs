@@ -226,7 +226,8 @@ impl OccupancyGrid {
 /// Blocks every cell within `radius_cells` (centre to centre) of a blocked cell.
 fn inflate(width: usize, height: usize, blocked: &[bool], radius_cells: f64) -> Vec<bool> {
     let mut free: Vec<bool> = blocked.iter().map(|b| !b).collect();
-    let r = radius_cells.floor() as i64;
+    // 0.30 / 0.05 is 5.999…: without the epsilon the disc would lose its outer ring.
+    let r = (radius_cells + 1e-9).floor() as i64;
     let r2 = radius_cells * radius_cells + 1e-9;
     let disc: Vec<(i64, i64)> = (-r..=r)
         .flat_map(|dy| (-r..=r).map(move |dx| (dx, dy)))
@@ -296,6 +297,15 @@ pub(crate) mod tests {
         // (1,1) offset is √2 ≤ 2: blocked; (2,1) is √5 > 2: free.
         assert!(!g.is_free(g.cell(4, 4)));
         assert!(g.is_free(g.cell(5, 4)));
+    }
+
+    #[test]
+    fn inflation_of_0_30_m_at_0_05_m_reaches_six_cells() {
+        let mut art = vec![".".repeat(15); 15];
+        art[7].replace_range(7..8, "#");
+        let g = grid_from_ascii(&art.join("\n"), 0.05, 0.30);
+        assert!(!g.is_free(g.cell(13, 7)), "6 cells = 0.30 m along the axis is blocked");
+        assert!(g.is_free(g.cell(14, 7)), "7 cells = 0.35 m is free");
     }
 
     #[test]
