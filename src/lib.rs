@@ -7,8 +7,12 @@
 //!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - [`sim`]: generated office and home floors for the benchmark, and the demo building.
+//! - [`files`]: the only module doing file I/O: scenario loaders and writers.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
+pub mod files;
+pub mod sim;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

@@ -2,6 +2,8 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod sim;
+
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
 pub struct Cli {
@@ -10,8 +12,13 @@ pub struct Cli {
 }
 
 #[derive(Subcommand)]
-pub enum Command {}
+pub enum Command {
+    /// Writes a synthetic scenario directory (office or home floor, or the demo building).
+    Sim(sim::Args),
+}
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {}
+    match cli.command {
+        Command::Sim(args) => sim::run(args),
+    }
 }
