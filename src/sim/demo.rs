@@ -139,10 +139,7 @@ fn demo_plan() -> (Plan, DemoRooms) {
     p.add_door_vertical(4.45, END_DOOR_WIDTH, xe, xe + ti, corridor, living);
     // The flat's kitchen opens onto its living room as well.
     p.add_door_vertical(1.0, DOOR_WIDTH, xe, xe + ti, kitchen, living);
-    let corr = p.rooms[corridor].interior;
-    for k in &mut p.rooms[corridor].keep_out {
-        *k = Rect::new(k.x0 - 0.1, corr.y0, k.x1 + 0.1, corr.y1);
-    }
+    p.narrow_corridor_keep_outs(corridor);
     let rooms =
         DemoRooms { corridor, office_1, office_2, kitchen, meeting, restroom, bathroom, study, living, bedroom };
     (p, rooms)

@@ -24,7 +24,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Minimum distance between the centres of two clusters, metres. Above the 2.0 m merge
 /// distance with a margin, so that two groups stay two regions.
-pub(crate) const MIN_GROUP_SPACING: f64 = 2.2;
+pub(crate) const MIN_GROUP_SPACING: f64 = 2.05;
 /// Random positions tried per group before the group is left out.
 const PLACEMENT_ATTEMPTS: usize = 80;
 
@@ -102,7 +102,32 @@ pub(crate) fn desk(rng: &mut ChaCha8Rng) -> Template {
         items.push(bottle("_bottle", -(w / 2.0 - 0.12), 0.15, TABLE_H));
     }
     mirror_randomly(&mut items, rng);
-    Template { name: "desk", items, half_len: w / 2.0, depth: d + 0.4, clear: 0.6 }
+    Template { name: "desk", items, half_len: w / 2.0, depth: d + 0.4, clear: 0.45 }
+}
+
+/// Two desks face to face, free-standing [`WALKWAY`] from the wall: the desk islands of
+/// open-plan offices. One region (the desks touch), eight or nine objects.
+pub(crate) fn desk_pair(rng: &mut ChaCha8Rng) -> Template {
+    let w = rng.random_range(1.2..1.6);
+    let d = rng.random_range(0.7..0.8);
+    let g = WALKWAY;
+    let mut items = Vec::new();
+    for (k, (cy, chair_y, facing)) in
+        [(g + d / 2.0, g - 0.14, FRAC_PI_2), (g + 1.5 * d - 0.01, g + 2.0 * d + 0.13, -FRAC_PI_2)]
+            .into_iter()
+            .enumerate()
+    {
+        let n = k + 1;
+        let suffix = if n == 1 { String::new() } else { format!("_{n}") };
+        items.push(item(&suffix, "table", 0.0, cy, w, d, (0.0, TABLE_H), true));
+        items.push(chair(&format!("_chair_{n}"), rng.random_range(-0.2..0.2), chair_y, facing, rng));
+        items.push(laptop(&format!("_laptop_{n}"), rng.random_range(-0.3..0.3), cy, TABLE_H, rng));
+        items.push(cup(&format!("_cup_{n}"), (w / 2.0 - 0.15) * if n == 1 { 1.0 } else { -1.0 }, cy, TABLE_H, rng));
+    }
+    if rng.random_bool(0.5) {
+        items.push(bottle("_bottle", 0.0, g + d - 0.1, TABLE_H));
+    }
+    Template { name: "desk", items, half_len: w / 2.0, depth: g + 2.0 * d + 0.38, clear: 0.45 }
 }
 
 /// A kitchen counter (class `cupboard`) with refrigerator at one end and microwave on top.
@@ -127,14 +152,17 @@ pub(crate) fn counter(rng: &mut ChaCha8Rng) -> Template {
             false,
         ),
     ];
-    if rng.random_bool(0.7) {
-        items.push(cup("_cup", ox + len - 0.25, 0.3, COUNTER_H, rng));
+    if rng.random_bool(0.9) {
+        items.push(cup("_cup_1", ox + len - 0.25, 0.3, COUNTER_H, rng));
+    }
+    if rng.random_bool(0.4) {
+        items.push(cup("_cup_2", ox + len - 0.12, 0.4, COUNTER_H, rng));
     }
     if rng.random_bool(0.5) {
         items.push(bottle("_bottle", ox + len - 0.45, 0.2, COUNTER_H));
     }
     mirror_randomly(&mut items, rng);
-    Template { name: "counter", items, half_len: total / 2.0, depth: 0.7, clear: 0.9 }
+    Template { name: "counter", items, half_len: total / 2.0, depth: 0.7, clear: 0.7 }
 }
 
 /// A table with chairs, cups and bottles. With `gap` the table stands [`WALKWAY`] from the
@@ -231,12 +259,15 @@ pub(crate) fn bed(rng: &mut ChaCha8Rng, double: bool) -> Template {
         // Nightstands overlap the bed's side by 1 cm: one region by overlap.
         let x = s * (bw / 2.0 + ns / 2.0 - 0.01);
         items.push(item(&format!("_nightstand_{}", i + 1), "cupboard", x, 0.2, ns, 0.4, (0.0, 0.55), true));
-        if i == 0 && rng.random_bool(0.5) {
+        if i == 0 && rng.random_bool(0.7) {
             items.push(cup("_cup", x, 0.2, 0.55, rng));
+        }
+        if i == 1 && rng.random_bool(0.4) {
+            items.push(bottle("_bottle", x, 0.25, 0.55));
         }
     }
     let half_len = bw / 2.0 + ns - 0.01;
-    let mut t = Template { name: "bed", items, half_len, depth: len, clear: 0.6 };
+    let mut t = Template { name: "bed", items, half_len, depth: len, clear: 0.5 };
     if !double {
         mirror_randomly(&mut t.items, rng);
     }
@@ -250,7 +281,7 @@ pub(crate) fn wardrobe(rng: &mut ChaCha8Rng) -> Template {
         items: vec![item("", "wardrobe", 0.0, 0.3, w, 0.6, (0.0, 2.0), true)],
         half_len: w / 2.0,
         depth: 0.6,
-        clear: 0.8,
+        clear: 0.6,
     }
 }
 
@@ -261,7 +292,7 @@ pub(crate) fn cupboard(rng: &mut ChaCha8Rng) -> Template {
         items: vec![item("", "cupboard", 0.0, 0.225, w, 0.45, (0.0, 1.1), true)],
         half_len: w / 2.0,
         depth: 0.45,
-        clear: 0.7,
+        clear: 0.55,
     }
 }
 
@@ -298,8 +329,12 @@ pub(crate) fn toilet(rng: &mut ChaCha8Rng, basin: &'static str) -> Template {
         item("", "toilet", ox, 0.33, 0.4, 0.65, (0.0, 0.45), true),
         item(&format!("_{basin}"), basin, ox + bx, bd / 2.0, bw, bd, (0.7, 0.9), false),
     ];
+    if rng.random_bool(0.5) {
+        // A toothbrush cup on the basin's rim.
+        items.push(cup("_cup", ox + bx + bw / 2.0 - 0.06, 0.06, 0.9, rng));
+    }
     mirror_randomly(&mut items, rng);
-    Template { name: "toilet", items, half_len: bx / 2.0 + 0.3, depth: 0.65, clear: 0.7 }
+    Template { name: "toilet", items, half_len: bx / 2.0 + 0.3, depth: 0.65, clear: 0.6 }
 }
 
 pub(crate) fn bathtub(rng: &mut ChaCha8Rng) -> Template {
@@ -523,9 +558,11 @@ impl Furnisher {
     }
 }
 
-/// Furnishes every room of a random plan according to its kind.
-pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng) -> Furnisher {
+/// Furnishes every room of a random plan according to its kind; `None` when a room did not
+/// get the group that defines it (a bedroom without a bed), so the caller draws a new plan.
+pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Furnisher> {
     let mut f = Furnisher::default();
+    let mut complete = true;
     // Rooms with big groups first, so that the small ones fill the gaps; the corridor last.
     let mut order: Vec<usize> = (0..plan.rooms.len()).collect();
     order.sort_by_key(|&i| match plan.rooms[i].room.kind {
@@ -539,36 +576,40 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
         let p = |rng: &mut ChaCha8Rng, prob: f64| rng.random_bool(prob);
         match plan.rooms[room].room.kind {
             RoomKind::Office => {
-                for prob in [1.0, 0.9, 0.5] {
+                complete &= f.place_random(plan, room, &desk(rng), None, rng).is_some();
+                for prob in [1.0, 0.7] {
                     if p(rng, prob) {
                         f.place_random(plan, room, &desk(rng), None, rng);
                     }
                 }
-                if p(rng, 0.7) {
-                    f.place_random(plan, room, &cupboard(rng), None, rng);
+                for prob in [0.8, 0.4] {
+                    if p(rng, prob) {
+                        f.place_random(plan, room, &cupboard(rng), None, rng);
+                    }
                 }
             }
             RoomKind::OpenOffice => {
-                for prob in [1.0, 1.0, 1.0, 1.0, 0.9, 0.8, 0.6] {
-                    if p(rng, prob) {
-                        f.place_random(plan, room, &desk(rng), None, rng);
-                    }
-                }
                 for _ in 0..2 {
+                    f.place_random(plan, room, &desk_pair(rng), None, rng);
+                }
+                for _ in 0..8 {
+                    f.place_random(plan, room, &desk(rng), None, rng);
+                }
+                for _ in 0..3 {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
             RoomKind::Meeting => {
-                f.place_random(plan, room, &meeting(rng), None, rng);
+                complete &= f.place_random(plan, room, &meeting(rng), None, rng).is_some();
                 if p(rng, 0.8) {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
             RoomKind::Kitchen => {
-                f.place_random(plan, room, &counter(rng), None, rng);
+                complete &= f.place_random(plan, room, &counter(rng), None, rng).is_some();
                 let (chairs, cups, bottles) = match kind {
                     FloorKind::Office => (4, rng.random_range(1..=3), rng.random_range(1..=2)),
-                    FloorKind::Home => (rng.random_range(3..=4), rng.random_range(1..=3), rng.random_range(0..=2)),
+                    FloorKind::Home => (4, rng.random_range(2..=3), rng.random_range(1..=2)),
                 };
                 let gap = p(rng, 0.5);
                 let t = dining(rng, chairs, cups, bottles, gap);
@@ -578,12 +619,12 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
                 }
             }
             RoomKind::Restroom | RoomKind::Wc => {
-                f.place_random(plan, room, &toilet(rng, "handbasin"), None, rng);
+                complete &= f.place_random(plan, room, &toilet(rng, "handbasin"), None, rng).is_some();
             }
             RoomKind::Bathroom => {
                 let c = f.place_random(plan, room, &toilet(rng, "washbasin"), None, rng);
-                f.place_random(plan, room, &bathtub(rng), c, rng);
-                if p(rng, 0.5) {
+                complete &= c.is_some() && f.place_random(plan, room, &bathtub(rng), c, rng).is_some();
+                if p(rng, 0.8) {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
@@ -593,43 +634,45 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
             }
             RoomKind::Bedroom => {
                 let double = p(rng, 0.5);
-                f.place_random(plan, room, &bed(rng, double), None, rng);
+                complete &= f.place_random(plan, room, &bed(rng, double), None, rng).is_some();
                 f.place_random(plan, room, &wardrobe(rng), None, rng);
-                if p(rng, 0.8) {
+                if p(rng, 0.9) {
                     f.place_random(plan, room, &desk(rng), None, rng);
                 }
-                if p(rng, 0.5) {
+                if p(rng, 0.7) {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
             RoomKind::Study => {
-                f.place_random(plan, room, &desk(rng), None, rng);
+                complete &= f.place_random(plan, room, &desk(rng), None, rng).is_some();
                 f.place_random(plan, room, &cupboard(rng), None, rng);
                 if p(rng, 0.5) {
                     f.place_random(plan, room, &desk(rng), None, rng);
                 }
             }
             RoomKind::Living => {
-                f.place_random(plan, room, &sofa(rng), None, rng);
-                let (cups, bottles, gap) = (rng.random_range(1..=3), rng.random_range(0..=2), p(rng, 0.7));
+                complete &= f.place_random(plan, room, &sofa(rng), None, rng).is_some();
+                let (cups, bottles, gap) = (rng.random_range(2..=3), rng.random_range(1..=2), p(rng, 0.7));
                 let t = dining(rng, 4, cups, bottles, gap);
                 f.place_random(plan, room, &t, None, rng);
-                for _ in 0..2 {
-                    f.place_random(plan, room, &cupboard(rng), None, rng);
+                for prob in [1.0, 0.6] {
+                    if p(rng, prob) {
+                        f.place_random(plan, room, &desk(rng), None, rng);
+                    }
                 }
-                if p(rng, 0.6) {
-                    f.place_random(plan, room, &desk(rng), None, rng);
+                for _ in 0..4 {
+                    f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
             RoomKind::Corridor => {
                 if kind == FloorKind::Home && p(rng, 0.6) {
                     f.place_random(plan, room, &wardrobe(rng), None, rng);
                 }
-                for _ in 0..3 {
+                for _ in 0..4 {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
         }
     }
-    f
+    complete.then_some(f)
 }

@@ -21,7 +21,9 @@ pub(crate) const DOOR_WIDTH: f64 = 1.0;
 /// The end room's opening onto the corridor is wider: it is the main room of the floor.
 pub(crate) const END_DOOR_WIDTH: f64 = 1.2;
 /// How far into a room the swing area of a door reaches; no furniture goes there.
-const DOOR_KEEP_OUT: f64 = 1.1;
+const DOOR_KEEP_OUT: f64 = 1.0;
+/// The same on the corridor side of a door.
+const CORRIDOR_KEEP_OUT: f64 = 0.8;
 
 /// An axis-aligned rectangle in the map frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,6 +132,24 @@ impl Plan {
         self.rooms[right].keep_out.push(Rect::new(x1, y0 - 0.2, x1 + DOOR_KEEP_OUT, y0 + width + 0.2));
     }
 
+    /// In a corridor a door needs less swing area than in a room (doors open into rooms), and
+    /// a full 1.1 m keep-out would forbid a cupboard on the opposite wall of a 1.5 m corridor.
+    /// 0.8 m keeps the door's front free; a cupboard opposite still leaves ≥ 1.05 m.
+    pub fn narrow_corridor_keep_outs(&mut self, corridor: usize) {
+        let c = self.rooms[corridor].interior;
+        for k in &mut self.rooms[corridor].keep_out {
+            *k = if (k.y0 - c.y0).abs() < 1e-6 {
+                Rect::new(k.x0, k.y0, k.x1, k.y0 + CORRIDOR_KEEP_OUT)
+            } else if (k.y1 - c.y1).abs() < 1e-6 {
+                Rect::new(k.x0, k.y1 - CORRIDOR_KEEP_OUT, k.x1, k.y1)
+            } else if (k.x0 - c.x0).abs() < 1e-6 {
+                Rect::new(k.x0, k.y0, k.x0 + CORRIDOR_KEEP_OUT, k.y1)
+            } else {
+                Rect::new(k.x1 - CORRIDOR_KEEP_OUT, k.y0, k.x1, k.y1)
+            };
+        }
+    }
+
     /// A plan of just the outline and its exterior walls.
     pub fn with_outline(width: f64, depth: f64) -> Plan {
         let t = EXTERIOR_WALL;
@@ -187,8 +207,11 @@ fn programme(kind: FloorKind, has_end_room: bool, rng: &mut ChaCha8Rng) -> (Vec<
         }
         FloorKind::Home => {
             let mut req = vec![RoomKind::Kitchen, RoomKind::Bathroom, RoomKind::Bedroom, RoomKind::Bedroom];
-            if rng.random_bool(0.7) {
+            if rng.random_bool(0.9) {
                 req.push(RoomKind::Wc);
+            }
+            if rng.random_bool(0.6) {
+                req.push(RoomKind::Study);
             }
             if !has_end_room {
                 req.push(RoomKind::Living);
@@ -198,7 +221,7 @@ fn programme(kind: FloorKind, has_end_room: bool, rng: &mut ChaCha8Rng) -> (Vec<
     }
 }
 
-/// A random double-loaded-corridor plan of 118–146 m² (walls included), or `None` when the
+/// A random double-loaded-corridor plan of 130–148 m² (walls included), or `None` when the
 /// drawn room widths do not fit the rows (the caller draws again).
 pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan> {
     let (te, ti) = (EXTERIOR_WALL, INTERIOR_WALL);
@@ -206,7 +229,7 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
     let depth_top = snap(rng.random_range(3.5..4.4));
     let corridor = snap(rng.random_range(1.5..1.9));
     let depth = te + depth_bottom + ti + corridor + ti + depth_top + te;
-    let area = rng.random_range(120.0..146.0);
+    let area = rng.random_range(130.0..148.0);
     let width = snap(area / depth);
     let has_end = match kind {
         FloorKind::Office => rng.random_bool(0.5),
@@ -307,11 +330,7 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
             x = right + ti;
         }
     }
-    // The corridor's door swing areas span its whole width: nothing may narrow a door.
-    let corr = plan.rooms[corridor_idx].interior;
-    for k in &mut plan.rooms[corridor_idx].keep_out {
-        *k = Rect::new(k.x0 - 0.1, corr.y0, k.x1 + 0.1, corr.y1);
-    }
+    plan.narrow_corridor_keep_outs(corridor_idx);
     if rng.random_bool(0.5) {
         plan.mirror_x();
     }

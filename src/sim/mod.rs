@@ -137,9 +137,10 @@ impl GeneratedFloor {
     }
 }
 
-/// How many complete plans the generator tries before giving up on a seed. Validation
-/// rarely fails (a furniture group closing off a corner); the next plan from the same
-/// random stream is as good, so retrying keeps the output deterministic.
+/// How many plans the generator tries before giving up on a seed. An attempt is rejected
+/// when the drawn room widths do not fit, a room misses its defining group (a bedroom
+/// without a bed), or validation fails; the next plan from the same random stream is as
+/// good, and retrying keeps the output deterministic.
 const MAX_ATTEMPTS: usize = 64;
 
 /// Generates one floor. Deterministic: the same `(kind, seed)` gives the same floor.
@@ -153,7 +154,8 @@ pub fn generate_floor(kind: FloorKind, seed: u64) -> GeneratedFloor {
     let mut last = None;
     for _ in 0..MAX_ATTEMPTS {
         let Some(plan) = layout::random_plan(kind, &mut rng) else { continue };
-        let floor = furniture::furnish_random(&plan, kind, &mut rng).into_floor(&plan);
+        let Some(furnished) = furniture::furnish_random(&plan, kind, &mut rng) else { continue };
+        let floor = furnished.into_floor(&plan);
         if validate_floor(&floor).is_ok() {
             return floor;
         }
@@ -161,8 +163,8 @@ pub fn generate_floor(kind: FloorKind, seed: u64) -> GeneratedFloor {
     }
     match last {
         Some(floor) => floor,
-        // Only reachable if `random_plan` rejected every attempt; it accepts most, so this is
-        // a bug, not bad input. An empty floor keeps the function total.
+        // Only reachable if every attempt was rejected before drawing; most are accepted, so
+        // this is a bug, not bad input. An empty floor keeps the function total.
         None => raster::empty_floor(),
     }
 }

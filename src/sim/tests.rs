@@ -342,3 +342,29 @@ fn render_pngs() {
         img.save(std::path::Path::new(&dir).join(format!("{name}.png"))).unwrap();
     }
 }
+
+/// Statistics over many seeds, to check that the built-in floors are typical:
+/// `cargo test --release stats_over_many_seeds -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn stats_over_many_seeds() {
+    for kind in [FloorKind::Office, FloorKind::Home] {
+        let (mut o, mut r, mut omin, mut omax, mut rmin, mut rmax, mut bad) = (0, 0, usize::MAX, 0, usize::MAX, 0, 0);
+        let n = 40;
+        for seed in 0..n {
+            let f = generate_floor(kind, seed);
+            if validate_floor(&f).is_err() {
+                bad += 1;
+            }
+            let (no, nr) = (f.objects.len(), regions(&f.objects).len());
+            o += no;
+            r += nr;
+            (omin, omax, rmin, rmax) = (omin.min(no), omax.max(no), rmin.min(nr), rmax.max(nr));
+        }
+        println!(
+            "{kind:?}: objects mean {:.1} [{omin}, {omax}], regions mean {:.1} [{rmin}, {rmax}], invalid {bad}",
+            o as f64 / n as f64,
+            r as f64 / n as f64
+        );
+    }
+}
