@@ -6,11 +6,11 @@
 //!  y=10 +-----------+------+--------+------+-----------------+
 //!       | meeting   | rest | bath-  | study|    bedroom      |
 //!       | room      | room | room   |      |                 |
-//!       +--  -------+-  ---+-  -----+-  ---+---  ------------+
+//!       +--  -------+-  ---+-  -----+-  ---+---------  ------+
 //!       | corridor                               living room |
-//!       +-------  --+--  --------+---------  -+              |
-//!       | office 1  | office 2   | kitchen     |             |
-//!       |           |            |                           |
+//!       +-------  --+-------  --+---------  -+               |
+//!       | office 1  | office 2  | kitchen                    |
+//!       |           |           |            |               |
 //!  y=0  +-----------+------------+-------------+-------------+
 //!      x=0                                                   x=15
 //! ```
@@ -49,41 +49,49 @@ pub fn demo_building() -> GeneratedFloor {
         });
         placed.or_else(|| f.place_random(&plan, room, &t, join, &mut fallback))
     };
-    // Each call draws its sizes from `rng` first, in a fixed order.
+    // Each call draws its sizes from `rng` first, in a fixed order. Positions keep the
+    // groups' centres more than 2 m apart (across walls too), so each is its own region.
     let t = furniture::desk(&mut rng);
     put(&mut f, r.office_1, t, Some((Side::South, 1.0)), None);
     let t = furniture::desk(&mut rng);
     put(&mut f, r.office_1, t, Some((Side::West, 3.2)), None);
+    let t = furniture::desk(&mut rng);
+    put(&mut f, r.office_2, t, Some((Side::South, 4.3)), None);
+    let t = furniture::desk(&mut rng);
+    put(&mut f, r.office_2, t, Some((Side::East, 1.6)), None);
     let t = furniture::cupboard(&mut rng);
-    put(&mut f, r.office_1, t, Some((Side::East, 2.3)), None);
-    let t = furniture::desk(&mut rng);
-    put(&mut f, r.office_2, t, Some((Side::South, 6.0)), None);
-    let t = furniture::desk(&mut rng);
-    put(&mut f, r.office_2, t, Some((Side::East, 3.2)), None);
+    put(&mut f, r.office_2, t, Some((Side::West, 2.8)), None);
     let t = furniture::counter(&mut rng);
-    put(&mut f, r.kitchen, t, Some((Side::South, 9.2)), None);
+    put(&mut f, r.kitchen, t, Some((Side::South, 8.9)), None);
     let t = furniture::dining(&mut rng, 4, 2, 1, true);
-    put(&mut f, r.kitchen, t, Some((Side::North, 7.9)), None);
+    put(&mut f, r.kitchen, t, Some((Side::North, 8.3)), None);
+    let t = furniture::cupboard(&mut rng);
+    put(&mut f, r.corridor, t, Some((Side::North, 8.25)), None);
+    // Flush with the west wall, so that the walkway behind the chairs opens to the east.
     let t = furniture::meeting(&mut rng);
-    put(&mut f, r.meeting, t, Some((Side::North, 1.9)), None);
+    let at = 0.15 + t.half_len;
+    put(&mut f, r.meeting, t, Some((Side::North, at)), None);
+    let t = furniture::cupboard(&mut rng);
+    put(&mut f, r.meeting, t, Some((Side::West, 6.6)), None);
     let t = furniture::toilet(&mut rng, "handbasin");
-    put(&mut f, r.restroom, t, Some((Side::North, 4.95)), None);
-    let t = furniture::toilet(&mut rng, "washbasin");
-    let bath = put(&mut f, r.bathroom, t, Some((Side::North, 6.9)), None);
+    put(&mut f, r.restroom, t, Some((Side::North, 5.4)), None);
     let t = furniture::bathtub(&mut rng);
+    let at = 6.4 + t.half_len;
+    let bath = put(&mut f, r.bathroom, t, Some((Side::North, at)), None);
+    let t = furniture::toilet(&mut rng, "washbasin");
     put(&mut f, r.bathroom, t, Some((Side::East, 7.6)), bath);
     let t = furniture::desk(&mut rng);
-    put(&mut f, r.study, t, Some((Side::West, 8.6)), None);
-    let t = furniture::sofa(&mut rng);
-    put(&mut f, r.living, t, Some((Side::East, 2.6)), None);
-    let t = furniture::cupboard(&mut rng);
-    put(&mut f, r.living, t, Some((Side::West, 3.0)), None);
+    put(&mut f, r.study, t, Some((Side::North, 9.6)), None);
     let t = furniture::bed(&mut rng, true);
-    put(&mut f, r.bedroom, t, Some((Side::North, 13.3)), None);
+    put(&mut f, r.bedroom, t, Some((Side::North, 12.0)), None);
     let t = furniture::wardrobe(&mut rng);
-    put(&mut f, r.bedroom, t, Some((Side::West, 7.6)), None);
+    put(&mut f, r.bedroom, t, Some((Side::East, 7.8)), None);
+    let t = furniture::sofa(&mut rng);
+    put(&mut f, r.living, t, Some((Side::East, 2.7)), None);
+    let t = furniture::dining(&mut rng, 4, 2, 1, false);
+    put(&mut f, r.living, t, Some((Side::South, 11.75)), None);
     let t = furniture::cupboard(&mut rng);
-    put(&mut f, r.corridor, t, Some((Side::West, 5.05)), None);
+    put(&mut f, r.living, t, Some((Side::North, 12.2)), None);
     f.into_floor(&plan)
 }
 
@@ -116,29 +124,29 @@ fn demo_plan() -> (Plan, DemoRooms) {
     for x in [3.5, 6.9] {
         p.walls.push(Rect::new(x, 0.15, x + ti, yb));
     }
-    for x in [3.9, 5.9, 8.5] {
+    for x in [4.4, 6.3, 8.6] {
         p.walls.push(Rect::new(x, yt, x + ti, 9.85));
     }
     let corridor = p.add_room("corridor", RoomKind::Corridor, Rect::new(0.15, yc0, xe, yc1));
     let office_1 = p.add_room("office_1", RoomKind::Office, Rect::new(0.15, 0.15, 3.5, yb));
     let office_2 = p.add_room("office_2", RoomKind::Office, Rect::new(3.6, 0.15, 6.9, yb));
     let kitchen = p.add_room("kitchen", RoomKind::Kitchen, Rect::new(7.0, 0.15, xe, yb));
-    let meeting = p.add_room("meeting_room", RoomKind::Meeting, Rect::new(0.15, yt, 3.9, 9.85));
-    let restroom = p.add_room("restroom", RoomKind::Restroom, Rect::new(4.0, yt, 5.9, 9.85));
-    let bathroom = p.add_room("bathroom", RoomKind::Bathroom, Rect::new(6.0, yt, 8.5, 9.85));
-    let study = p.add_room("study", RoomKind::Study, Rect::new(8.6, yt, xe, 9.85));
+    let meeting = p.add_room("meeting_room", RoomKind::Meeting, Rect::new(0.15, yt, 4.4, 9.85));
+    let restroom = p.add_room("restroom", RoomKind::Restroom, Rect::new(4.5, yt, 6.3, 9.85));
+    let bathroom = p.add_room("bathroom", RoomKind::Bathroom, Rect::new(6.4, yt, 8.6, 9.85));
+    let study = p.add_room("study", RoomKind::Study, Rect::new(8.7, yt, xe, 9.85));
     let living = p.add_room("living_room", RoomKind::Living, Rect::new(xe + ti, 0.15, 14.85, yc1));
     let bedroom = p.add_room("bedroom", RoomKind::Bedroom, Rect::new(xe + ti, yt, 14.85, 9.85));
-    for (x, room) in [(2.3, office_1), (3.8, office_2), (9.3, kitchen)] {
+    for (x, room) in [(2.3, office_1), (5.7, office_2), (9.3, kitchen)] {
         p.add_door_horizontal(x, DOOR_WIDTH, yb, yc0, room, corridor);
     }
-    for (x, room) in [(2.7, meeting), (4.45, restroom), (6.2, bathroom), (9.3, study)] {
+    for (x, room) in [(3.2, meeting), (4.9, restroom), (6.6, bathroom), (9.3, study)] {
         p.add_door_horizontal(x, DOOR_WIDTH, yc1, yt, corridor, room);
     }
-    p.add_door_horizontal(11.0, DOOR_WIDTH, yc1, yt, living, bedroom);
+    p.add_door_horizontal(13.0, DOOR_WIDTH, yc1, yt, living, bedroom);
     p.add_door_vertical(4.45, END_DOOR_WIDTH, xe, xe + ti, corridor, living);
     // The flat's kitchen opens onto its living room as well.
-    p.add_door_vertical(1.0, DOOR_WIDTH, xe, xe + ti, kitchen, living);
+    p.add_door_vertical(2.2, DOOR_WIDTH, xe, xe + ti, kitchen, living);
     p.narrow_corridor_keep_outs(corridor);
     let rooms =
         DemoRooms { corridor, office_1, office_2, kitchen, meeting, restroom, bathroom, study, living, bedroom };

@@ -57,10 +57,18 @@ pub(crate) struct Template {
     pub depth: f64,
     /// Free space kept in front of the group.
     pub clear: f64,
+    /// The group stands [`WALKWAY`] from its wall. The 0.3 m channel that inflation leaves
+    /// behind it must open into the room at one end, or it is a pocket nobody can reach;
+    /// so one end keeps [`END_GAP`] free.
+    pub open_end: bool,
 }
 
-fn item(suffix: &str, class: &'static str, x: f64, y: f64, w: f64, d: f64, z: (f64, f64), solid: bool) -> Item {
-    Item { suffix: suffix.to_string(), class, x, y, yaw: 0.0, width: w, depth: d, z, solid }
+/// Free space beside one end of a free-standing group: 0.6 m closes under inflation.
+const END_GAP: f64 = 0.8;
+
+/// An axis-aligned item at local `(x, y)` of size `(width, depth)`.
+fn item(suffix: &str, class: &'static str, at: (f64, f64), size: (f64, f64), z: (f64, f64), solid: bool) -> Item {
+    Item { suffix: suffix.to_string(), class, x: at.0, y: at.1, yaw: 0.0, width: size.0, depth: size.1, z, solid }
 }
 
 /// Heights (metres) of the surfaces small objects stand on; a cup's z-range starts where
@@ -69,21 +77,21 @@ const TABLE_H: f64 = 0.75;
 const COUNTER_H: f64 = 0.9;
 
 fn cup(suffix: &str, x: f64, y: f64, base: f64, rng: &mut ChaCha8Rng) -> Item {
-    let mut it = item(suffix, "cup", x, y, 0.08, 0.08, (base, base + 0.1), false);
+    let mut it = item(suffix, "cup", (x, y), (0.08, 0.08), (base, base + 0.1), false);
     it.yaw = rng.random_range(-PI..PI);
     it
 }
 fn bottle(suffix: &str, x: f64, y: f64, base: f64) -> Item {
-    item(suffix, "bottle", x, y, 0.07, 0.07, (base, base + 0.25), false)
+    item(suffix, "bottle", (x, y), (0.07, 0.07), (base, base + 0.25), false)
 }
 fn laptop(suffix: &str, x: f64, y: f64, base: f64, rng: &mut ChaCha8Rng) -> Item {
-    let mut it = item(suffix, "laptop", x, y, 0.34, 0.24, (base, base + 0.02), false);
+    let mut it = item(suffix, "laptop", (x, y), (0.34, 0.24), (base, base + 0.02), false);
     it.yaw = rng.random_range(-0.3..0.3);
     it
 }
 /// A chair pushed 0.1 m under the edge of its table, so that their footprints overlap.
 fn chair(suffix: &str, x: f64, y: f64, facing: f64, rng: &mut ChaCha8Rng) -> Item {
-    let mut it = item(suffix, "chair", x, y, 0.48, 0.48, (0.0, 0.9), false);
+    let mut it = item(suffix, "chair", (x, y), (0.48, 0.48), (0.0, 0.9), false);
     it.yaw = facing + rng.random_range(-0.25..0.25);
     it
 }
@@ -93,7 +101,7 @@ pub(crate) fn desk(rng: &mut ChaCha8Rng) -> Template {
     let w = rng.random_range(1.2..1.6);
     let d = rng.random_range(0.65..0.8);
     let mut items = vec![
-        item("", "table", 0.0, d / 2.0, w, d, (0.0, TABLE_H), true),
+        item("", "table", (0.0, d / 2.0), (w, d), (0.0, TABLE_H), true),
         chair("_chair", rng.random_range(-0.2..0.2), d + 0.14, -FRAC_PI_2, rng),
         laptop("_laptop", rng.random_range(-0.3..0.1), d * 0.45, TABLE_H, rng),
         cup("_cup", w / 2.0 - 0.15, 0.18, TABLE_H, rng),
@@ -102,7 +110,7 @@ pub(crate) fn desk(rng: &mut ChaCha8Rng) -> Template {
         items.push(bottle("_bottle", -(w / 2.0 - 0.12), 0.15, TABLE_H));
     }
     mirror_randomly(&mut items, rng);
-    Template { name: "desk", items, half_len: w / 2.0, depth: d + 0.4, clear: 0.45 }
+    Template { name: "desk", items, half_len: w / 2.0, depth: d + 0.4, clear: 0.45, open_end: false }
 }
 
 /// Two desks face to face, free-standing [`WALKWAY`] from the wall: the desk islands of
@@ -119,7 +127,7 @@ pub(crate) fn desk_pair(rng: &mut ChaCha8Rng) -> Template {
     {
         let n = k + 1;
         let suffix = if n == 1 { String::new() } else { format!("_{n}") };
-        items.push(item(&suffix, "table", 0.0, cy, w, d, (0.0, TABLE_H), true));
+        items.push(item(&suffix, "table", (0.0, cy), (w, d), (0.0, TABLE_H), true));
         items.push(chair(&format!("_chair_{n}"), rng.random_range(-0.2..0.2), chair_y, facing, rng));
         items.push(laptop(&format!("_laptop_{n}"), rng.random_range(-0.3..0.3), cy, TABLE_H, rng));
         items.push(cup(&format!("_cup_{n}"), (w / 2.0 - 0.15) * if n == 1 { 1.0 } else { -1.0 }, cy, TABLE_H, rng));
@@ -127,7 +135,7 @@ pub(crate) fn desk_pair(rng: &mut ChaCha8Rng) -> Template {
     if rng.random_bool(0.5) {
         items.push(bottle("_bottle", 0.0, g + d - 0.1, TABLE_H));
     }
-    Template { name: "desk", items, half_len: w / 2.0, depth: g + 2.0 * d + 0.38, clear: 0.45 }
+    Template { name: "desk", items, half_len: w / 2.0, depth: g + 2.0 * d + 0.38, clear: 0.45, open_end: true }
 }
 
 /// A kitchen counter (class `cupboard`) with refrigerator at one end and microwave on top.
@@ -139,15 +147,20 @@ pub(crate) fn counter(rng: &mut ChaCha8Rng) -> Template {
     let total = len + fridge - 0.01;
     let ox = -total / 2.0;
     let mut items = vec![
-        item("", "cupboard", ox + len / 2.0, 0.3, len, 0.6, (0.0, COUNTER_H), true),
-        item("_refrigerator", "refrigerator", ox + len - 0.01 + fridge / 2.0, 0.35, fridge, fridge, (0.0, 1.8), true),
+        item("", "cupboard", (ox + len / 2.0, 0.3), (len, 0.6), (0.0, COUNTER_H), true),
+        item(
+            "_refrigerator",
+            "refrigerator",
+            (ox + len - 0.01 + fridge / 2.0, 0.35),
+            (fridge, fridge),
+            (0.0, 1.8),
+            true,
+        ),
         item(
             "_microwave",
             "microwave",
-            ox + rng.random_range(0.35..len * 0.5),
-            0.25,
-            0.5,
-            0.36,
+            (ox + rng.random_range(0.35..len * 0.5), 0.25),
+            (0.5, 0.36),
             (COUNTER_H, 1.2),
             false,
         ),
@@ -162,7 +175,7 @@ pub(crate) fn counter(rng: &mut ChaCha8Rng) -> Template {
         items.push(bottle("_bottle", ox + len - 0.45, 0.2, COUNTER_H));
     }
     mirror_randomly(&mut items, rng);
-    Template { name: "counter", items, half_len: total / 2.0, depth: 0.7, clear: 0.7 }
+    Template { name: "counter", items, half_len: total / 2.0, depth: 0.7, clear: 0.7, open_end: false }
 }
 
 /// A table with chairs, cups and bottles. With `gap` the table stands [`WALKWAY`] from the
@@ -171,7 +184,7 @@ pub(crate) fn dining(rng: &mut ChaCha8Rng, chairs: usize, cups: usize, bottles: 
     let w = rng.random_range(1.2..1.6);
     let d = rng.random_range(0.8..0.9);
     let g = if gap { WALKWAY } else { 0.0 };
-    let mut items = vec![item("", "table", 0.0, g + d / 2.0, w, d, (0.0, TABLE_H), true)];
+    let mut items = vec![item("", "table", (0.0, g + d / 2.0), (w, d), (0.0, TABLE_H), true)];
     let mut spots: Vec<(f64, f64, f64)> =
         vec![(-w / 4.0, g + d + 0.14, -FRAC_PI_2), (w / 4.0, g + d + 0.14, -FRAC_PI_2)];
     if gap {
@@ -197,7 +210,7 @@ pub(crate) fn dining(rng: &mut ChaCha8Rng, chairs: usize, cups: usize, bottles: 
         items.push(bottle(&format!("_bottle_{}", i + 1), sx * w / 1.4, g + d / 2.0 + sy * d / 0.9, TABLE_H));
     }
     let half_len = if !gap && chairs > 2 { w / 2.0 + 0.38 } else { w / 2.0 };
-    Template { name: "table", items, half_len, depth: g + d + 0.38, clear: 0.6 }
+    Template { name: "table", items, half_len, depth: g + d + 0.38, clear: 0.6, open_end: gap }
 }
 
 /// Distance of a free-standing table from the wall behind it. A narrower gap (say 0.6 m,
@@ -208,11 +221,11 @@ const WALKWAY: f64 = 0.9;
 
 /// A meeting table with chairs along both long sides, laptops, cups and bottles.
 pub(crate) fn meeting(rng: &mut ChaCha8Rng) -> Template {
-    let w = rng.random_range(2.2..2.8);
+    let w = rng.random_range(2.0..2.6);
     let d = rng.random_range(1.0..1.2);
     let g = WALKWAY;
     let cy = g + d / 2.0;
-    let mut items = vec![item("", "table", 0.0, cy, w, d, (0.0, TABLE_H), true)];
+    let mut items = vec![item("", "table", (0.0, cy), (w, d), (0.0, TABLE_H), true)];
     let mut n = 0;
     for &x in &[-w / 3.0, 0.0, w / 3.0] {
         for &(y, f) in &[(g + d + 0.14, -FRAC_PI_2), (g - 0.14, FRAC_PI_2)] {
@@ -240,12 +253,11 @@ pub(crate) fn meeting(rng: &mut ChaCha8Rng) -> Template {
         k += 1;
         items.push(cup(&format!("_cup_{}", i + 1), x + 0.25, cy + y, TABLE_H, rng));
     }
-    for i in 0..bottles {
-        let (x, y) = spots[i];
+    for (i, &(x, y)) in spots.iter().take(bottles).enumerate() {
         items.push(bottle(&format!("_bottle_{}", i + 1), x - 0.25, cy + y * 0.5, TABLE_H));
     }
     let half_len = if end_chair { w / 2.0 + 0.38 } else { w / 2.0 };
-    Template { name: "table", items, half_len, depth: g + d + 0.38, clear: 0.6 }
+    Template { name: "table", items, half_len, depth: g + d + 0.38, clear: 0.6, open_end: true }
 }
 
 /// A bed, head against the wall, with one or two nightstands (class `cupboard`).
@@ -253,12 +265,12 @@ pub(crate) fn bed(rng: &mut ChaCha8Rng, double: bool) -> Template {
     let bw = if double { rng.random_range(1.4..1.8) } else { rng.random_range(0.9..1.0) };
     let len = 2.0;
     let ns = 0.45;
-    let mut items = vec![item("", "bed", 0.0, len / 2.0, bw, len, (0.0, 0.55), true)];
+    let mut items = vec![item("", "bed", (0.0, len / 2.0), (bw, len), (0.0, 0.55), true)];
     let sides: &[f64] = if double { &[-1.0, 1.0] } else { &[1.0] };
     for (i, s) in sides.iter().enumerate() {
         // Nightstands overlap the bed's side by 1 cm: one region by overlap.
         let x = s * (bw / 2.0 + ns / 2.0 - 0.01);
-        items.push(item(&format!("_nightstand_{}", i + 1), "cupboard", x, 0.2, ns, 0.4, (0.0, 0.55), true));
+        items.push(item(&format!("_nightstand_{}", i + 1), "cupboard", (x, 0.2), (ns, 0.4), (0.0, 0.55), true));
         if i == 0 && rng.random_bool(0.7) {
             items.push(cup("_cup", x, 0.2, 0.55, rng));
         }
@@ -267,7 +279,7 @@ pub(crate) fn bed(rng: &mut ChaCha8Rng, double: bool) -> Template {
         }
     }
     let half_len = bw / 2.0 + ns - 0.01;
-    let mut t = Template { name: "bed", items, half_len, depth: len, clear: 0.5 };
+    let mut t = Template { name: "bed", items, half_len, depth: len, clear: 0.5, open_end: false };
     if !double {
         mirror_randomly(&mut t.items, rng);
     }
@@ -278,10 +290,11 @@ pub(crate) fn wardrobe(rng: &mut ChaCha8Rng) -> Template {
     let w = rng.random_range(1.0..1.8);
     Template {
         name: "wardrobe",
-        items: vec![item("", "wardrobe", 0.0, 0.3, w, 0.6, (0.0, 2.0), true)],
+        items: vec![item("", "wardrobe", (0.0, 0.3), (w, 0.6), (0.0, 2.0), true)],
         half_len: w / 2.0,
         depth: 0.6,
         clear: 0.6,
+        open_end: false,
     }
 }
 
@@ -289,10 +302,11 @@ pub(crate) fn cupboard(rng: &mut ChaCha8Rng) -> Template {
     let w = rng.random_range(0.8..1.2);
     Template {
         name: "cupboard",
-        items: vec![item("", "cupboard", 0.0, 0.225, w, 0.45, (0.0, 1.1), true)],
+        items: vec![item("", "cupboard", (0.0, 0.225), (w, 0.45), (0.0, 1.1), true)],
         half_len: w / 2.0,
         depth: 0.45,
         clear: 0.55,
+        open_end: false,
     }
 }
 
@@ -302,8 +316,8 @@ pub(crate) fn sofa(rng: &mut ChaCha8Rng) -> Template {
     let tw = rng.random_range(1.0..1.2);
     let ty = 0.9 + 0.45 + 0.275;
     let mut items = vec![
-        item("", "sofa", 0.0, 0.45, w, 0.9, (0.0, 0.85), true),
-        item("_table", "table", 0.0, ty, tw, 0.55, (0.0, 0.45), true),
+        item("", "sofa", (0.0, 0.45), (w, 0.9), (0.0, 0.85), true),
+        item("_table", "table", (0.0, ty), (tw, 0.55), (0.0, 0.45), true),
     ];
     if rng.random_bool(0.8) {
         items.push(cup("_cup", 0.25, ty, 0.45, rng));
@@ -314,7 +328,7 @@ pub(crate) fn sofa(rng: &mut ChaCha8Rng) -> Template {
     if rng.random_bool(0.3) {
         items.push(laptop("_laptop", -0.1, ty - 0.05, 0.45, rng));
     }
-    Template { name: "sofa", items, half_len: w / 2.0, depth: 0.9 + 0.45 + 0.55, clear: 0.6 }
+    Template { name: "sofa", items, half_len: w / 2.0, depth: 0.9 + 0.45 + 0.55, clear: 0.6, open_end: false }
 }
 
 /// A toilet with a wall-mounted basin beside it (`handbasin` in WCs, `washbasin` in
@@ -326,25 +340,26 @@ pub(crate) fn toilet(rng: &mut ChaCha8Rng, basin: &'static str) -> Template {
     let ox = -bx / 2.0;
     let (bw, bd) = if basin == "washbasin" { (0.6, 0.45) } else { (0.45, 0.35) };
     let mut items = vec![
-        item("", "toilet", ox, 0.33, 0.4, 0.65, (0.0, 0.45), true),
-        item(&format!("_{basin}"), basin, ox + bx, bd / 2.0, bw, bd, (0.7, 0.9), false),
+        item("", "toilet", (ox, 0.33), (0.4, 0.65), (0.0, 0.45), true),
+        item(&format!("_{basin}"), basin, (ox + bx, bd / 2.0), (bw, bd), (0.7, 0.9), false),
     ];
     if rng.random_bool(0.5) {
         // A toothbrush cup on the basin's rim.
         items.push(cup("_cup", ox + bx + bw / 2.0 - 0.06, 0.06, 0.9, rng));
     }
     mirror_randomly(&mut items, rng);
-    Template { name: "toilet", items, half_len: bx / 2.0 + 0.3, depth: 0.65, clear: 0.6 }
+    Template { name: "toilet", items, half_len: bx / 2.0 + 0.3, depth: 0.65, clear: 0.6, open_end: false }
 }
 
 pub(crate) fn bathtub(rng: &mut ChaCha8Rng) -> Template {
     let w = rng.random_range(1.6..1.8);
     Template {
         name: "bathtub",
-        items: vec![item("", "bathtub", 0.0, 0.375, w, 0.75, (0.0, 0.6), true)],
+        items: vec![item("", "bathtub", (0.0, 0.375), (w, 0.75), (0.0, 0.6), true)],
         half_len: w / 2.0,
         depth: 0.75,
         clear: 0.6,
+        open_end: false,
     }
 }
 
@@ -388,7 +403,8 @@ impl Side {
 #[derive(Debug, Clone)]
 struct Placed {
     solid: Rect,
-    clear: Rect,
+    /// Free space the group needs: in front, and the open end of a free-standing group.
+    clear: Vec<Rect>,
 }
 
 /// Places groups into a plan's rooms and collects the objects and obstacles.
@@ -404,11 +420,16 @@ pub(crate) struct Furnisher {
     counts: std::collections::HashMap<(usize, &'static str), usize>,
 }
 
+/// One object of a posed group: id suffix, class, footprint, z-range, solid, map-frame box.
+type PosedObject = (String, &'static str, Footprint, (f64, f64), bool, Rect);
+
 /// A group's objects and rectangles in the map frame.
 struct Posed {
-    objects: Vec<(String, &'static str, Footprint, (f64, f64), bool, Rect)>,
+    objects: Vec<PosedObject>,
     solid: Rect,
     clear: Rect,
+    /// The strips beside the two ends, for [`Template::open_end`].
+    ends: [Rect; 2],
     bbox: Rect,
 }
 
@@ -441,6 +462,10 @@ fn pose(t: &Template, side: Side, anchor: [f64; 2]) -> Posed {
         objects,
         solid: rect(-t.half_len, 0.0, t.half_len, t.depth),
         clear: rect(-t.half_len, t.depth, t.half_len, t.depth + t.clear),
+        ends: [
+            rect(-t.half_len - END_GAP, 0.0, -t.half_len, t.depth),
+            rect(t.half_len, 0.0, t.half_len + END_GAP, t.depth),
+        ],
         bbox: bbox.unwrap_or(Rect::new(anchor[0], anchor[1], anchor[0], anchor[1])),
     }
 }
@@ -503,10 +528,17 @@ impl Furnisher {
         if pr.keep_out.iter().any(|k| k.intersects(&p.solid)) {
             return None;
         }
-        for o in &self.placed {
-            if o.solid.intersects(&p.solid) || o.clear.intersects(&p.solid) || o.solid.intersects(&p.clear) {
-                return None;
-            }
+        let free_of_solids = |r: &Rect| self.placed.iter().all(|o| !o.solid.intersects(r));
+        if !free_of_solids(&p.solid)
+            || !free_of_solids(&p.clear)
+            || self.placed.iter().any(|o| o.clear.iter().any(|c| c.intersects(&p.solid)))
+        {
+            return None;
+        }
+        let mut clear = vec![p.clear];
+        if t.open_end {
+            let end = p.ends.iter().find(|e| pr.interior.contains(e) && free_of_solids(e))?;
+            clear.push(*end);
         }
         let cluster_box = match join {
             Some(c) => self.clusters[c].union(&p.bbox),
@@ -546,7 +578,7 @@ impl Furnisher {
                 z_range: Some(z),
             });
         }
-        self.placed.push(Placed { solid: p.solid, clear: p.clear });
+        self.placed.push(Placed { solid: p.solid, clear });
         Some(cluster)
     }
 

@@ -245,17 +245,19 @@ fn demo_building_has_40_to_80_objects_and_all_its_groups() {
     for id in [
         "office_1_desk_1",
         "office_1_desk_2",
-        "office_1_cupboard_1",
         "office_2_desk_1",
         "office_2_desk_2",
+        "office_2_cupboard_1",
         "kitchen_counter_1",
         "kitchen_table_1",
         "meeting_room_table_1",
+        "meeting_room_cupboard_1",
         "restroom_toilet_1",
         "bathroom_toilet_1",
         "bathroom_bathtub_1",
         "study_desk_1",
         "living_room_sofa_1",
+        "living_room_table_1",
         "living_room_cupboard_1",
         "bedroom_bed_1",
         "bedroom_wardrobe_1",
@@ -309,7 +311,7 @@ fn render_pngs() {
             let py = (floor.height as f64 - (y - floor.origin[1]) / floor.resolution) * scale as f64;
             (px, py)
         };
-        let mut plot = |img: &mut image::RgbImage, x: f64, y: f64, c: [u8; 3]| {
+        let plot = |img: &mut image::RgbImage, x: f64, y: f64, c: [u8; 3]| {
             let (px, py) = to_px(x, y);
             if px >= 0.0 && py >= 0.0 && (px as u32) < img.width() && (py as u32) < img.height() {
                 img.put_pixel(px as u32, py as u32, image::Rgb(c));
