@@ -12,6 +12,7 @@
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
 pub mod files;
+pub mod render;
 pub mod sim;
 
 pub mod proto {

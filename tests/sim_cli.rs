@@ -1,9 +1,9 @@
 //! `foresight sim` end to end: the files it writes, and that they are reproducible.
 
-use std::process::Command;
-
 fn sim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_foresight")).arg("sim").args(args).output().expect("run foresight")
+    let mut all = vec!["sim"];
+    all.extend_from_slice(args);
+    crate::util::foresight(&all)
 }
 
 fn read_all(dir: &std::path::Path) -> Vec<Vec<u8>> {

@@ -2,6 +2,10 @@
 
 use clap::{Parser, Subcommand};
 
+mod common;
+pub mod predict;
+pub mod regions;
+pub mod render;
 pub mod sim;
 
 #[derive(Parser)]
@@ -13,12 +17,21 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// The activity regions of a scenario.
+    Regions(regions::Args),
+    /// One belief over the next navigation goal, with per-region details.
+    Predict(predict::Args),
+    /// An SVG picture of the map, objects, regions and belief.
+    Render(render::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
     Sim(sim::Args),
 }
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Sim(args) => sim::run(args),
+        Command::Regions(a) => regions::run(a),
+        Command::Predict(a) => predict::run(a),
+        Command::Render(a) => render::run(a),
+        Command::Sim(a) => sim::run(a),
     }
 }

@@ -1,9 +1,10 @@
 //! Generator validity and determinism (issue 3, "Tests that count").
 //!
-//! The region identification and the reachability search here are small test-local
-//! versions written from method.md §1 and §8, because the core's grid, distance fields and
-//! region code had not landed on main when the generator was written. They check the
-//! generator's promises (about 19 regions, everything reachable), not the core.
+//! Two independent checks of reachability: a test-local flood fill and region
+//! identification written from method.md §1 and §8 (independent of the core, so that a bug
+//! in one does not hide in the other), and the core itself: the files written out are
+//! loaded with `files::load_scenario`, and the core's regions and distance fields must
+//! connect every region goal with every other.
 
 use super::check::{components, inflated_free, INFLATION_RADIUS};
 use super::*;
@@ -209,6 +210,34 @@ fn every_region_goal_is_reachable_from_every_other() {
                 .unwrap_or_else(|| panic!("{name}: region of {} has no goal cell", floor.objects[members[0]].id));
             let l = labels[goal];
             assert_eq!(*label.get_or_insert(l), l, "{name}: region of {} is cut off", floor.objects[members[0]].id);
+        }
+    }
+}
+
+/// Through the core: written out and loaded like any scenario, every region has a goal
+/// cell, and its distance field reaches every other region's goal cell. The core's regions
+/// are the test-local ones.
+#[test]
+fn core_reaches_every_region_goal_from_every_other() {
+    for (name, floor) in all_floors() {
+        let dir = tempfile::tempdir().unwrap();
+        write_scenario(dir.path(), &floor).unwrap();
+        let loaded = crate::files::load_scenario(dir.path(), &crate::files::LoadOptions::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let sc = &loaded.scenario;
+        assert_eq!(sc.regions.len(), regions(&floor.objects).len(), "{name}: core and test regions differ");
+        let fields: Vec<_> = sc
+            .regions
+            .iter()
+            .map(|r| sc.field(r.id).unwrap_or_else(|| panic!("{name}: region {} has no goal cell", r.id)))
+            .collect();
+        for (a, fa) in fields.iter().enumerate() {
+            for (b, fb) in fields.iter().enumerate() {
+                assert!(
+                    fa.distance(sc.free_index(), fb.goal()).is_some(),
+                    "{name}: region {b} cannot reach region {a}"
+                );
+            }
         }
     }
 }
