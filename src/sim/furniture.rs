@@ -609,12 +609,10 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
         match plan.rooms[room].room.kind {
             RoomKind::Office => {
                 complete &= f.place_random(plan, room, &desk(rng), None, rng).is_some();
-                for prob in [1.0, 0.7] {
-                    if p(rng, prob) {
-                        f.place_random(plan, room, &desk(rng), None, rng);
-                    }
+                for _ in 0..2 {
+                    f.place_random(plan, room, &desk(rng), None, rng);
                 }
-                for prob in [0.8, 0.4] {
+                for prob in [1.0, 0.6] {
                     if p(rng, prob) {
                         f.place_random(plan, room, &cupboard(rng), None, rng);
                     }
@@ -646,7 +644,7 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
                 let gap = p(rng, 0.5);
                 let t = dining(rng, chairs, cups, bottles, gap);
                 f.place_random(plan, room, &t, None, rng);
-                if p(rng, 0.6) {
+                for _ in 0..2 {
                     f.place_random(plan, room, &cupboard(rng), None, rng);
                 }
             }
@@ -671,9 +669,7 @@ pub(crate) fn furnish_random(plan: &Plan, kind: FloorKind, rng: &mut ChaCha8Rng)
                 if p(rng, 0.9) {
                     f.place_random(plan, room, &desk(rng), None, rng);
                 }
-                if p(rng, 0.7) {
-                    f.place_random(plan, room, &cupboard(rng), None, rng);
-                }
+                f.place_random(plan, room, &cupboard(rng), None, rng);
             }
             RoomKind::Study => {
                 complete &= f.place_random(plan, room, &desk(rng), None, rng).is_some();

@@ -8,6 +8,10 @@
 //! ([`furniture`]), drawn into a map_server occupancy image ([`raster`]) and checked for
 //! reachability ([`check`]). The hand-designed demo building lives in [`demo`].
 //!
+//! Measured (tests keep them in band): the 10 built-in floors average 65 objects in 19.3
+//! regions; over 40 seeds per kind, office floors average 77 objects in 18.6 regions and
+//! home floors 58 objects in 18.7 regions. The paper's floors: 64 objects, 19 regions.
+//!
 //! Pure: no files, no network, no clocks. The same `(kind, seed)` always yields the same
 //! floor, bit for bit, because all randomness comes from one `ChaCha8Rng` seeded from it.
 //!

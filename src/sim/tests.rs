@@ -259,8 +259,8 @@ fn object_and_region_counts_match_the_paper() {
     }
     let (mo, mr) = (objs as f64 / floors.len() as f64, regs as f64 / floors.len() as f64);
     println!("mean: {mo:.1} objects, {mr:.1} regions");
-    assert!((50.0..=75.0).contains(&mo), "mean {mo:.1} objects");
-    assert!((16.0..=22.0).contains(&mr), "mean {mr:.1} regions");
+    assert!((55.0..=75.0).contains(&mo), "mean {mo:.1} objects");
+    assert!((17.0..=21.0).contains(&mr), "mean {mr:.1} regions");
 }
 
 #[test]
