@@ -11,11 +11,14 @@
 //!   fusion (X_h, θ_h), one track per person. No Zenoh, no tokio, no clocks.
 //! - [`node`]: the Zenoh service, a thin async shell: config, key expressions, codec, the
 //!   predictor's event loop, and the simulated camera hosts and robots of the demo.
+//! - [`sim`]: generated office and home floors for the benchmark, and the demo building.
+//! - [`files`]: the only module doing file I/O: scenario loaders and writers.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
 pub mod files;
 pub mod node;
 pub mod render;
+pub mod sim;
 pub mod tracking;
 
 pub mod proto {

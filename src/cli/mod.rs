@@ -8,6 +8,7 @@ pub mod predict;
 pub mod regions;
 pub mod render;
 pub mod run;
+pub mod sim;
 
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
@@ -28,6 +29,8 @@ pub enum Command {
     Render(render::Args),
     /// The service: a Zenoh node, until SIGINT/SIGTERM.
     Run(run::Args),
+    /// Writes a synthetic scenario directory (office or home floor, or the demo building).
+    Sim(sim::Args),
 }
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
@@ -37,5 +40,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
         Command::Run(a) => run::run(a),
+        Command::Sim(a) => sim::run(a),
     }
 }
