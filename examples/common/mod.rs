@@ -68,10 +68,14 @@ impl CommonArgs {
     }
 }
 
-/// A scenario directory, or the demo building (`config/demo`) when none is given.
+/// A scenario directory, or the built-in demo building when none is given.
 pub fn scenario(dir: Option<&PathBuf>) -> anyhow::Result<Scenario> {
-    let dir = dir.cloned().unwrap_or_else(|| PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo")));
-    Ok(load_scenario(&dir, &LoadOptions::default()).with_context(|| format!("scenario {}", dir.display()))?.scenario)
+    match dir {
+        Some(dir) => Ok(load_scenario(dir, &LoadOptions::default())
+            .with_context(|| format!("scenario {}", dir.display()))?
+            .scenario),
+        None => Ok(foresight::node::demo::demo_building()?),
+    }
 }
 
 pub fn init_logging() {

@@ -2,9 +2,8 @@
 //! process over real Zenoh sessions on loopback; prints a live view; exits after N s or Ctrl-C.
 
 use anyhow::Context;
-use foresight::core::scenario::Scenario;
 use foresight::files::{load_scenario, LoadOptions};
-use foresight::node::demo::{run_demo, DemoOptions};
+use foresight::node::demo::{demo_building, run_demo, DemoOptions};
 use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;
@@ -25,12 +24,6 @@ pub struct Args {
     /// Use this scenario directory instead of the built-in demo building.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
-}
-
-/// The built-in demo building (`config/demo`).
-fn demo_building() -> anyhow::Result<Scenario> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo"));
-    Ok(load_scenario(&dir, &LoadOptions::default())?.scenario)
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {

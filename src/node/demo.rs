@@ -10,6 +10,8 @@ use super::robot_sim::{run_robot, SimRobot};
 use super::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use crate::core::geometry::Pose;
 use crate::core::scenario::Scenario;
+use crate::files::scenario::{build_scenario, ScenarioFiles};
+use crate::files::{LoadError, LoadOptions};
 use crate::proto;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -135,6 +137,18 @@ fn labels(scenario: &Scenario) -> BTreeMap<u32, String> {
             (r.id.0, if more > 0 { format!("{first} +{more}") } else { first.to_string() })
         })
         .collect()
+}
+
+/// The demo building, embedded in the binary (the committed `config/demo/` scenario, with
+/// the default interaction model), so `foresight demo` works from any directory.
+pub fn demo_building() -> Result<Scenario, LoadError> {
+    let files = ScenarioFiles {
+        map_yaml: ("<built-in>/config/demo/map.yaml".into(), include_str!("../../config/demo/map.yaml").into()),
+        image: ("<built-in>/config/demo/map.pgm".into(), include_bytes!("../../config/demo/map.pgm").to_vec()),
+        objects: ("<built-in>/config/demo/objects.yaml".into(), include_str!("../../config/demo/objects.yaml").into()),
+        model: None,
+    };
+    Ok(build_scenario(files, &LoadOptions::default())?.scenario)
 }
 
 fn free_loopback_endpoint() -> Result<String, NodeError> {
@@ -271,4 +285,17 @@ pub async fn run_demo(
     let _ = camera.close().await;
     let _ = watcher.close().await;
     node.await.map_err(|e| NodeError::Zenoh { what: "predictor task".into(), reason: e.to_string() })?
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_embedded_demo_building_loads() {
+        let s = demo_building().unwrap();
+        assert!(s.regions.len() >= 10 && s.objects.len() >= 30, "{} regions", s.regions.len());
+        let l = labels(&s);
+        assert_eq!(l.len(), s.regions.len());
+    }
 }
