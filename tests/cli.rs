@@ -148,3 +148,17 @@ fn shared_maps_load_and_predict() {
         assert!(!v["regions"].as_array().unwrap().is_empty(), "{name}");
     }
 }
+
+#[test]
+fn builtin_demo_works_from_any_directory() {
+    let elsewhere = tempfile::tempdir().unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .current_dir(elsewhere.path())
+        .args(["regions", "demo", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let n = v["regions"].as_array().unwrap().len();
+    assert!((10..=30).contains(&n), "{n} regions in the demo building");
+}

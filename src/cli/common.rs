@@ -10,7 +10,8 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct ScenarioArgs {
-    /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv.
+    /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv;
+    /// `demo` is the built-in demo building.
     pub dir: PathBuf,
     /// Interaction model counts (from,to,count); default: the scenario's own, else the built-in one.
     #[arg(long)]

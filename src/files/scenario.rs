@@ -89,9 +89,37 @@ impl ScenarioFiles {
     }
 }
 
-/// Loads a scenario directory.
+impl ScenarioFiles {
+    /// The built-in demo building (`config/demo`), embedded in the binary.
+    pub fn builtin_demo() -> Self {
+        Self {
+            map_yaml: ("<built-in>/config/demo/map.yaml".into(), include_str!("../../config/demo/map.yaml").into()),
+            image: ("<built-in>/config/demo/map.pgm".into(), include_bytes!("../../config/demo/map.pgm").to_vec()),
+            objects: (
+                "<built-in>/config/demo/objects.yaml".into(),
+                include_str!("../../config/demo/objects.yaml").into(),
+            ),
+            model: None,
+        }
+    }
+
+    /// A scenario directory, or the built-in demo building when `dir` is `demo` and no
+    /// such directory exists (so `foresight regions demo` works from anywhere).
+    pub fn read_dir_or_builtin(dir: &Path) -> Result<Self, LoadError> {
+        if dir == Path::new(BUILTIN_DEMO) && !dir.exists() {
+            Ok(Self::builtin_demo())
+        } else {
+            Self::read_dir(dir)
+        }
+    }
+}
+
+/// The name that stands for the built-in demo building.
+pub const BUILTIN_DEMO: &str = "demo";
+
+/// Loads a scenario directory (or `demo`, see [`ScenarioFiles::read_dir_or_builtin`]).
 pub fn load_scenario(dir: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
-    build_scenario(ScenarioFiles::read_dir(dir)?, options)
+    build_scenario(ScenarioFiles::read_dir_or_builtin(dir)?, options)
 }
 
 /// Validates and builds a scenario from its files. The model is, in this order: the
