@@ -27,7 +27,20 @@ pub enum Command {
     Sim(sim::Args),
 }
 
+/// Lets a report command die quietly when its reader goes away (`foresight regions X | head`),
+/// as Unix tools do. Not for the service: a closed socket must never kill the node.
+fn die_on_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    if matches!(cli.command, Command::Regions(_) | Command::Predict(_) | Command::Render(_)) {
+        die_on_broken_pipe();
+    }
     match cli.command {
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
