@@ -8,11 +8,20 @@
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
 //! - [`bench`]: the measuring code of `foresight bench` (issue 5), no I/O.
+//! - [`tracking`]: pure people tracking: decoded messages validated into observations,
+//!   fusion (X_h, θ_h), one track per person. No Zenoh, no tokio, no clocks.
+//! - [`node`]: the Zenoh service, a thin async shell: config, key expressions, codec, the
+//!   predictor's event loop, and the simulated camera hosts and robots of the demo.
+//! - [`sim`]: generated office and home floors for the benchmark, and the demo building.
+//! - [`files`]: the only module doing file I/O: scenario loaders and writers.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod bench;
 pub mod core;
 pub mod files;
+pub mod node;
 pub mod render;
+pub mod sim;
+pub mod tracking;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

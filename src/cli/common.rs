@@ -2,14 +2,16 @@
 
 use anyhow::{bail, Context};
 use foresight::core::geometry::Pose;
+use foresight::core::regions::MergeMetric;
 use foresight::core::regions::RegionId;
-use foresight::core::scenario::Scenario;
+use foresight::core::scenario::{PlacementMetric, Scenario};
 use foresight::files::{load_scenario, LoadOptions, Loaded};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
 pub struct ScenarioArgs {
-    /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv.
+    /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv;
+    /// `demo` is the built-in demo building.
     pub dir: PathBuf,
     /// Interaction model counts (from,to,count); default: the scenario's own, else the built-in one.
     #[arg(long)]
@@ -17,11 +19,24 @@ pub struct ScenarioArgs {
     /// Add-α smoothing of the model counts.
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
+    /// Measure the 2.0 m region-merge distance through free space, so that objects on two
+    /// sides of a wall never form one region (off by default, as in the paper).
+    #[arg(long)]
+    pub geodesic_regions: bool,
+    /// Measure placement distances through free space instead of in a straight line.
+    #[arg(long)]
+    pub geodesic_placement: bool,
 }
 
 impl ScenarioArgs {
     pub fn load(&self) -> anyhow::Result<Loaded> {
-        let options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        let mut options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        if self.geodesic_regions {
+            options.settings.regions.metric = MergeMetric::Geodesic;
+        }
+        if self.geodesic_placement {
+            options.settings.placement_metric = PlacementMetric::Geodesic;
+        }
         Ok(load_scenario(&self.dir, &options)?)
     }
 }

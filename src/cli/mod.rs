@@ -4,9 +4,12 @@ use clap::{Parser, Subcommand};
 
 pub mod bench;
 mod common;
+pub mod demo;
 pub mod predict;
 pub mod regions;
 pub mod render;
+pub mod run;
+pub mod sim;
 
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
@@ -19,19 +22,41 @@ pub struct Cli {
 pub enum Command {
     /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
     Bench(bench::Args),
+    /// Everything in one process on the demo building: predictor, synthetic people, two robots.
+    Demo(demo::Args),
     /// The activity regions of a scenario.
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// The service: a Zenoh node, until SIGINT/SIGTERM.
+    Run(run::Args),
+    /// Writes a synthetic scenario directory (office or home floor, or the demo building).
+    Sim(sim::Args),
+}
+
+/// Lets a report command die quietly when its reader goes away (`foresight regions X | head`),
+/// as Unix tools do. Not for the service: a closed socket must never kill the node.
+fn die_on_broken_pipe() {
+    #[cfg(unix)]
+    // SAFETY: restoring the default disposition of SIGPIPE before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
 }
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
+    if matches!(cli.command, Command::Regions(_) | Command::Predict(_) | Command::Render(_)) {
+        die_on_broken_pipe();
+    }
     match cli.command {
         Command::Bench(a) => bench::run(a),
+        Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Run(a) => run::run(a),
+        Command::Sim(a) => sim::run(a),
     }
 }
