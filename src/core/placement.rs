@@ -60,6 +60,12 @@ pub fn placement_cost(
 /// Chooses a target for each robot (same order as `robots`; `None` when no admissible
 /// candidate is left). `dist(x, goal)` is the distance from a candidate to a goal:
 /// Euclidean in the paper, geodesic as an option.
+///
+/// Why it is fast: the distance from the nearest chosen target to a goal does not depend
+/// on whose goal it is, so E[min over robots] summed over people is
+/// Σ_g W_g · min(best_g, dist(x, g)) with W_g = Σ_people P(g): one round costs
+/// O(candidates × distinct goals), whatever the number of people, and `dist` is called
+/// once per (candidate, distinct goal) instead of once per (candidate, person, goal).
 pub fn place_robots(
     candidates: &[Point2<f64>],
     people: &[PersonGoals],
@@ -73,43 +79,59 @@ pub fn place_robots(
             people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m)
         })
         .collect();
-    // Per person and goal, the distance from every admissible candidate, computed once.
-    let goal_dist: Vec<Vec<Vec<f64>>> = people
-        .iter()
-        .map(|p| p.goals.iter().map(|&(g, _)| admissible.iter().map(|&c| dist(candidates[c], g)).collect()).collect())
-        .collect();
-    // best[p][k] = distance from the nearest chosen target to goal k of person p.
-    let mut best: Vec<Vec<f64>> = people.iter().map(|p| vec![f64::INFINITY; p.goals.len()]).collect();
+    // Distinct goals (dense index k), each with its total probability over people;
+    // goals nobody gives a positive probability add nothing and are left out.
+    let mut dense: std::collections::BTreeMap<usize, usize> = Default::default();
+    let mut weight: Vec<f64> = Vec::new();
+    for &(g, p) in people.iter().flat_map(|p| &p.goals).filter(|(_, p)| *p > 0.0) {
+        let k = *dense.entry(g).or_insert_with(|| {
+            weight.push(0.0);
+            weight.len() - 1
+        });
+        weight[k] += p;
+    }
+    let goal_ids: Vec<usize> = {
+        let mut v = vec![0; dense.len()];
+        for (&g, &k) in &dense {
+            v[k] = g;
+        }
+        v
+    };
+    // goal_dist[k][a]: distance from admissible candidate a to goal k, computed once.
+    let goal_dist: Vec<Vec<f64>> =
+        goal_ids.iter().map(|&g| admissible.iter().map(|&c| dist(candidates[c], g)).collect()).collect();
+    // best[k] = distance from the nearest chosen target to goal k.
+    let mut best: Vec<f64> = vec![f64::INFINITY; goal_ids.len()];
+    let mut taken = vec![false; admissible.len()];
     let mut chosen: Vec<usize> = Vec::new(); // positions in `admissible`
+    let mut objective = vec![0.0; admissible.len()];
     for _ in robots {
+        objective.iter_mut().for_each(|o| *o = 0.0);
+        for (k, row) in goal_dist.iter().enumerate() {
+            let (w, b) = (weight[k], best[k]);
+            for (o, &d) in objective.iter_mut().zip(row) {
+                *o += w * b.min(d);
+            }
+        }
         let mut pick: Option<(f64, usize)> = None;
-        #[allow(clippy::needless_range_loop)] // `a` indexes three nested tables at once
-        for a in 0..admissible.len() {
-            if chosen.contains(&a) {
-                continue;
-            }
-            let mut objective = 0.0;
-            for (pi, person) in people.iter().enumerate() {
-                for (k, &(_, prob)) in person.goals.iter().enumerate() {
-                    objective += prob * best[pi][k].min(goal_dist[pi][k][a]);
-                }
-            }
-            if pick.is_none_or(|(o, _)| objective < o - 1e-12) {
-                pick = Some((objective, a));
+        for (a, &o) in objective.iter().enumerate() {
+            if !taken[a] && pick.is_none_or(|(p, _)| o < p - 1e-12) {
+                pick = Some((o, a));
             }
         }
         let Some((_, a)) = pick else { break };
+        taken[a] = true;
         chosen.push(a);
-        for (pi, person) in people.iter().enumerate() {
-            for k in 0..person.goals.len() {
-                best[pi][k] = best[pi][k].min(goal_dist[pi][k][a]);
-            }
+        for (b, row) in best.iter_mut().zip(&goal_dist) {
+            *b = b.min(row[a]);
         }
     }
     // Which target serves whom: the one with the smallest expected distance to the person's goals.
-    let expected = |pi: usize, a: usize| -> f64 {
-        people[pi].goals.iter().enumerate().map(|(k, &(_, p))| p * goal_dist[pi][k][a]).sum()
-    };
+    let person_goals: Vec<Vec<(usize, f64)>> = people
+        .iter()
+        .map(|p| p.goals.iter().filter(|(_, q)| *q > 0.0).map(|&(g, q)| (dense[&g], q)).collect())
+        .collect();
+    let expected = |pi: usize, a: usize| -> f64 { person_goals[pi].iter().map(|&(k, p)| p * goal_dist[k][a]).sum() };
     let mut served: Vec<(Vec<usize>, f64)> = vec![(Vec::new(), 0.0); chosen.len()];
     for pi in 0..people.len() {
         let best_target =
@@ -202,6 +224,81 @@ mod tests {
         assert_eq!(ends, [0.0, 10.0]);
         // And each robot took the end nearer to it.
         assert_eq!(a.x, 0.0);
+    }
+
+    /// The straightforward O(candidates × people × goals) greedy this module replaced:
+    /// the reference the fast one must agree with.
+    fn reference_targets(
+        candidates: &[Point2<f64>],
+        people: &[PersonGoals],
+        robots: usize,
+        settings: &PlacementSettings,
+        dist: impl Fn(Point2<f64>, usize) -> f64,
+    ) -> Vec<usize> {
+        let admissible: Vec<usize> = (0..candidates.len())
+            .filter(|&c| {
+                people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m)
+            })
+            .collect();
+        let mut best: Vec<Vec<f64>> = people.iter().map(|p| vec![f64::INFINITY; p.goals.len()]).collect();
+        let mut chosen = Vec::new();
+        for _ in 0..robots {
+            let mut pick: Option<(f64, usize)> = None;
+            for (a, &c) in admissible.iter().enumerate() {
+                if chosen.contains(&a) {
+                    continue;
+                }
+                let mut objective = 0.0;
+                for (pi, person) in people.iter().enumerate() {
+                    for (k, &(g, prob)) in person.goals.iter().enumerate() {
+                        objective += prob * best[pi][k].min(dist(candidates[c], g));
+                    }
+                }
+                if pick.is_none_or(|(o, _)| objective < o - 1e-12) {
+                    pick = Some((objective, a));
+                }
+            }
+            let Some((_, a)) = pick else { break };
+            chosen.push(a);
+            for (pi, person) in people.iter().enumerate() {
+                for (k, &(g, _)) in person.goals.iter().enumerate() {
+                    best[pi][k] = best[pi][k].min(dist(candidates[admissible[a]], g));
+                }
+            }
+        }
+        let mut targets: Vec<usize> = chosen.iter().map(|&a| admissible[a]).collect();
+        targets.sort();
+        targets
+    }
+
+    #[test]
+    fn fast_greedy_picks_the_same_targets_as_the_reference() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..30 {
+            let goals: Vec<Point2<f64>> = (0..rng.random_range(1..8))
+                .map(|_| Point2::new(rng.random_range(0.0..20.0), rng.random_range(0.0..20.0)))
+                .collect();
+            let candidates: Vec<Point2<f64>> =
+                (0..60).map(|i| Point2::new((i % 10) as f64 * 2.0 + 0.5, (i / 10) as f64 * 3.0 + 0.5)).collect();
+            let people: Vec<PersonGoals> = (0..rng.random_range(1..6))
+                .map(|_| {
+                    let raw: Vec<f64> = goals.iter().map(|_| rng.random_range(0.0..1.0)).collect();
+                    let sum: f64 = raw.iter().sum();
+                    PersonGoals {
+                        position: Point2::new(rng.random_range(0.0..20.0), rng.random_range(0.0..20.0)),
+                        goals: raw.iter().enumerate().map(|(g, r)| (g, r / sum)).collect(),
+                    }
+                })
+                .collect();
+            let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
+            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..5)).map(|i| Point2::new(i as f64, 0.0)).collect();
+            let s = PlacementSettings::default();
+            let mut fast: Vec<usize> =
+                place_robots(&candidates, &people, &robots, &s, d).iter().flatten().map(|t| t.candidate).collect();
+            fast.sort();
+            assert_eq!(fast, reference_targets(&candidates, &people, robots.len(), &s, d));
+        }
     }
 
     #[test]
