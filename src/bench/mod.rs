@@ -1,7 +1,7 @@
 //! Benchmarks of issue 5: what the distance fields buy over the paper's per-update A*,
 //! what they cost to build and hold at building scale, and how long placement takes.
 //!
-//! Measuring code only: no files, no printing. The CLI (`foresight bench`) chooses the
+//! Measuring code only: no files, no printing (parts 3–5 open Zenoh sessions on loopback). The CLI (`foresight bench`) chooses the
 //! sizes, reads the machine description and resident memory (`/proc`), and writes JSON.
 //! Every ratio is measured within one run, on the same maps and poses, so that the noise
 //! of a shared machine cancels as far as it can; every time is a median over repetitions.
@@ -10,6 +10,7 @@ pub mod belief;
 pub mod build;
 pub mod floor;
 pub mod placement;
+pub mod service;
 
 use serde::Serialize;
 
@@ -24,6 +25,8 @@ pub enum BenchError {
     Scenario(#[from] crate::core::scenario::ScenarioError),
     #[error(transparent)]
     Model(#[from] crate::core::model::ModelError),
+    #[error("zenoh: {0}")]
+    Zenoh(String),
     #[error("built-in interaction model: {0}")]
     DefaultModel(String),
 }

@@ -5,8 +5,8 @@
 
 use anyhow::Context;
 use foresight::bench::floor::FloorSpec;
-use foresight::bench::{belief, build, placement, scenario_for, BeliefUpdateReport, Probes};
-use foresight::core::scenario::Settings;
+use foresight::bench::{belief, build, placement, scenario_for, service, BeliefUpdateReport, Probes};
+use foresight::core::scenario::{Scenario, Settings};
 use serde_json::json;
 use std::path::PathBuf;
 use std::time::Duration;
@@ -32,6 +32,9 @@ pub enum Part {
     Belief,
     Build,
     Placement,
+    Latency,
+    Ingest,
+    Scale,
 }
 
 /// Resident set size of this process, from `/proc/self/status` (`VmRSS`).
@@ -85,12 +88,21 @@ struct Sizes {
     placement: (&'static str, FloorSpec),
     placement_people: usize,
     placement_budget: Duration,
+    latency_rounds: usize,
+    ingest_seconds: f64,
+    scale: (&'static str, FloorSpec),
+    scale_people: usize,
+    scale_robots: usize,
+    scale_seconds: f64,
 }
 
 fn sizes(quick: bool, side: f64) -> Sizes {
     if quick {
         Sizes {
-            belief: vec![("demo-like 150 m²", FloorSpec::demo_like()), ("floor 400 m²", FloorSpec::building(20.0, 12))],
+            belief: vec![
+                ("demo (config/demo)", FloorSpec::demo_like()),
+                ("floor 400 m²", FloorSpec::building(20.0, 12)),
+            ],
             belief_poses: 4,
             field_reps: 2,
             astar_budget: Duration::from_millis(200),
@@ -99,12 +111,18 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement: ("floor 400 m²", FloorSpec::building(20.0, 12)),
             placement_people: 5,
             placement_budget: Duration::from_millis(50),
+            latency_rounds: 100,
+            ingest_seconds: 0.5,
+            scale: ("floor 400 m²", FloorSpec::building(20.0, 12)),
+            scale_people: 20,
+            scale_robots: 2,
+            scale_seconds: 2.0,
         }
     } else {
         let big: &'static str = Box::leak(format!("floor {:.0} m²", side * side).into_boxed_str());
         Sizes {
             belief: vec![
-                ("demo-like 150 m²", FloorSpec::demo_like()),
+                ("demo (config/demo)", FloorSpec::demo_like()),
                 (big, FloorSpec::building(side, 100)),
                 (big, FloorSpec::building(side, 500)),
             ],
@@ -116,8 +134,20 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement: (big, FloorSpec::building(side, 100)),
             placement_people: 100,
             placement_budget: Duration::from_secs(3),
+            latency_rounds: 2000,
+            ingest_seconds: 3.0,
+            scale: (big, FloorSpec::building(side, 500)),
+            scale_people: 1000,
+            scale_robots: 100,
+            scale_seconds: 10.0,
         }
     }
+}
+
+/// The built-in demo building (embedded, no file read).
+fn demo() -> anyhow::Result<Scenario> {
+    let files = foresight::files::scenario::ScenarioFiles::builtin_demo();
+    Ok(foresight::files::scenario::build_scenario(files, &foresight::files::LoadOptions::default())?.scenario)
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -128,7 +158,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let want = |p: Part| args.part.is_empty() || args.part.contains(&p);
     let mut belief_rows: Vec<BeliefUpdateReport> = Vec::new();
     for (name, spec) in sz.belief.iter().filter(|_| want(Part::Belief)) {
-        let s = scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?;
+        let s = if name.starts_with("demo") {
+            demo()?
+        } else {
+            scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?
+        };
         let poses = belief::random_poses(&s, sz.belief_poses, 1);
         let row = belief::bench_belief_update(name, &s, &poses, sz.field_reps, sz.astar_budget, 3);
         eprintln!(
@@ -161,12 +195,54 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
 
+    let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let zenoh_latency = if want(Part::Latency) {
+        let s = std::sync::Arc::new(demo()?);
+        let r = rt.block_on(service::bench_latency("demo (config/demo)", s, sz.latency_rounds))?;
+        eprintln!(
+            "latency        detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; zenoh ping→pong p50 {:.0} µs p99 {:.0} µs; ratio p50 {:.2} p99 {:.2}; lost {}",
+            r.ours_p50_us, r.ours_p99_us, r.ours_max_us, r.zenoh_p50_us, r.zenoh_p99_us, r.ratio_p50, r.ratio_p99, r.lost
+        );
+        Some(r)
+    } else {
+        None
+    };
+    let ingest = if want(Part::Ingest) {
+        let s = std::sync::Arc::new(demo()?);
+        let rows = rt.block_on(service::bench_ingest(s, &[1, 100, 1000], sz.ingest_seconds))?;
+        for r in &rows {
+            eprintln!(
+                "ingest         {:>5} people  node {:>9.0}/s (dropped {})  zenoh raw {:>9.0}/s  ratio {:.2}",
+                r.people, r.per_second, r.dropped, r.zenoh_raw_per_second, r.ratio
+            );
+        }
+        rows
+    } else {
+        Vec::new()
+    };
+    let scale = if want(Part::Scale) {
+        let (name, spec) = &sz.scale;
+        let s = std::sync::Arc::new(scenario_for(spec, Settings::default())?);
+        let p = probes();
+        let r = rt.block_on(service::bench_scale(name, s, sz.scale_people, sz.scale_robots, sz.scale_seconds, &p))?;
+        eprintln!(
+            "scale          {name}  {} people  {} robots  {} regions: CPU {:?} of one core, RSS {:?} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {})",
+            r.people, r.robots, r.regions, r.cpu_share, r.rss_mb, r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped
+        );
+        Some(r)
+    } else {
+        None
+    };
+
     let doc = json!({
         "machine": machine,
         "quick": args.quick,
         "belief_update": belief_rows,
         "field_build": fb,
         "placement": rows,
+        "zenoh_latency": zenoh_latency,
+        "ingest": ingest,
+        "scale": scale,
         "rss_mb_peak_end": rss_bytes().map(|b| b as f64 / 1e6),
     });
     let text = serde_json::to_string_pretty(&doc)?;

@@ -205,7 +205,8 @@ fn json_list(items: &[String]) -> String {
 /// The node's own parameters (`[node]`; all optional).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodeParams {
-    /// Beliefs of one person are published at most this often (default 1 s; the paper's robot: 5 s).
+    /// Beliefs of one person are published at most this often (default 1 s; the paper's robot: 5 s);
+    /// 0: a belief round after every input.
     pub belief_interval_s: f64,
     /// A person last seen longer ago than this is not "visible": no new beliefs.
     pub visible_s: f64,
@@ -282,8 +283,13 @@ impl Config {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
         let n = &raw.node;
+        if !(n.belief_interval_s.is_finite() && n.belief_interval_s >= 0.0) {
+            return Err(invalid(
+                "node.belief_interval_s",
+                format!("must be a finite number ≥ 0 (0: after every input), not {}", n.belief_interval_s),
+            ));
+        }
         for (key, v) in [
-            ("node.belief_interval_s", n.belief_interval_s),
             ("node.person_ttl_s", n.person_ttl_s),
             ("node.visible_s", n.visible_s),
             ("node.stats_interval_s", n.stats_interval_s),
@@ -404,7 +410,7 @@ person_ttl_s = 10
         check_error("[node]\nbelief_interval = 1", "unknown field `belief_interval`");
         check_error("[zenoh]\nmode = \"server\"", "unknown variant `server`");
         check_error("[model]\nalpha = -1.0", "model.alpha");
-        check_error("[node]\nbelief_interval_s = 0", "node.belief_interval_s");
+        check_error("[node]\nbelief_interval_s = -1", "node.belief_interval_s");
         check_error("[node]\nmax_people = 0", "node.max_people");
         check_error("site = \"a/b\"", "site");
         check_error("site = ", "line 1");

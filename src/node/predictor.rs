@@ -432,7 +432,12 @@ impl Predictor {
     /// Runs until `shutdown` resolves, then undeclares everything and closes the session.
     pub async fn run(mut self, shutdown: impl Future) -> Result<NodeStats, NodeError> {
         tokio::pin!(shutdown);
-        let mut belief_timer = tokio::time::interval(Duration::from_secs_f64(self.params.belief_interval_s));
+        // belief_interval_s = 0: a belief round right after every input instead of on a
+        // timer (what the end-to-end latency benchmark measures, BENCHMARKS.md).
+        let immediate = self.params.belief_interval_s == 0.0;
+        let period =
+            if immediate { Duration::from_secs(3600) } else { Duration::from_secs_f64(self.params.belief_interval_s) };
+        let mut belief_timer = tokio::time::interval(period);
         belief_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
         let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
@@ -447,7 +452,12 @@ impl Predictor {
                 Some(e) = self.data_rx.recv() => e,
             };
             match event {
-                Event::Input(topic, sample) => self.on_input(topic, &sample),
+                Event::Input(topic, sample) => {
+                    self.on_input(topic, &sample);
+                    if immediate {
+                        self.belief_round(super::now()).await;
+                    }
+                }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
                 Event::RegionsQuery(query) => self.on_regions_query(&query).await,
                 Event::StatsQuery(query) => self.on_stats_query(&query).await,

@@ -1,0 +1,443 @@
+//! Parts 3–5: the node over Zenoh on loopback, against Zenoh itself.
+//!
+//! Every session is in this process, peer mode, on `tcp/127.0.0.1`, multicast scouting
+//! off. The probe session has one direct TCP link to the node's session and one to an
+//! "echo" session that plays the node's part with plain Zenoh (no decoding, no
+//! tracking, no belief): the two round trips cross the same kind of link with the same
+//! payload sizes, so their ratio is what foresight adds on top of Zenoh.
+
+use super::{BenchError, Probes};
+use crate::core::scenario::Scenario;
+use crate::node::config::{Mode, NodeParams, ZenohSettings};
+use crate::node::{codec, Keys, NodeSettings, Predictor, StatsHandle};
+use crate::proto;
+use crate::tracking::stamp_to_proto;
+use hdrhistogram::Histogram;
+use serde::Serialize;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use zenoh::Wait;
+
+const SITE: &str = "bench";
+
+/// Part 3.
+#[derive(Debug, Clone, Serialize)]
+pub struct LatencyReport {
+    pub map: String,
+    pub rounds: usize,
+    pub detection_bytes: usize,
+    pub belief_bytes: usize,
+    /// PersonDetection published → its GoalBelief received, µs.
+    pub ours_p50_us: f64,
+    pub ours_p99_us: f64,
+    pub ours_max_us: f64,
+    /// The same payloads, probe → echo session → probe, plain Zenoh, µs.
+    pub zenoh_p50_us: f64,
+    pub zenoh_p99_us: f64,
+    pub zenoh_max_us: f64,
+    pub ratio_p50: f64,
+    pub ratio_p99: f64,
+    /// Detections that produced no belief within the timeout.
+    pub lost: usize,
+}
+
+/// Part 4, one line.
+#[derive(Debug, Clone, Serialize)]
+pub struct IngestReport {
+    pub people: usize,
+    /// Detections per second the node took in (decoded, validated, fused, tracked).
+    pub per_second: f64,
+    /// Detections the node's queue refused (it was saturated).
+    pub dropped: u64,
+    /// The same publisher flooding a plain Zenoh subscriber with the same payloads.
+    pub zenoh_raw_per_second: f64,
+    pub ratio: f64,
+    pub seconds: f64,
+}
+
+/// Part 5.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScaleReport {
+    pub map: String,
+    pub people: usize,
+    pub robots: usize,
+    pub regions: usize,
+    pub seconds: f64,
+    /// CPU seconds per wall second of the whole process (node, load generator, all
+    /// sessions): an upper bound of the node's share of one core.
+    pub cpu_share: Option<f64>,
+    pub rss_mb: Option<f64>,
+    pub beliefs_per_second: f64,
+    pub placements_per_second: f64,
+    pub detections_per_second: f64,
+    pub detections_dropped: u64,
+}
+
+fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError {
+    move |e| BenchError::Zenoh(format!("{what}: {e}"))
+}
+
+fn free_endpoint() -> Result<String, BenchError> {
+    let l = std::net::TcpListener::bind("127.0.0.1:0").map_err(|e| BenchError::Zenoh(format!("free port: {e}")))?;
+    let port = l.local_addr().map_err(|e| BenchError::Zenoh(format!("free port: {e}")))?.port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}
+
+fn config(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Config, BenchError> {
+    ZenohSettings::loopback(Mode::Peer, listen, connect).to_zenoh().map_err(|e| BenchError::Zenoh(e.to_string()))
+}
+
+async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Session, BenchError> {
+    zenoh::open(config(listen, connect)?).await.map_err(ze("opening a session"))
+}
+
+/// A running node, its stop switch, and the probe and echo sessions linked to it.
+struct Rig {
+    keys: Keys,
+    probe: zenoh::Session,
+    echo: zenoh::Session,
+    stats: StatsHandle,
+    stop: tokio::sync::watch::Sender<bool>,
+    node: tokio::task::JoinHandle<Result<crate::node::NodeStats, crate::node::NodeError>>,
+}
+
+impl Rig {
+    async fn start(scenario: Arc<Scenario>, params: NodeParams) -> Result<Rig, BenchError> {
+        let (node_ep, echo_ep) = (free_endpoint()?, free_endpoint()?);
+        let settings =
+            NodeSettings { site: SITE.into(), scenario, zenoh: config(vec![node_ep.clone()], vec![])?, params };
+        let predictor = Predictor::start(settings).await.map_err(|e| BenchError::Zenoh(e.to_string()))?;
+        let stats = predictor.stats();
+        let (stop, mut rx) = tokio::sync::watch::channel(false);
+        let node = tokio::spawn(predictor.run(async move {
+            let _ = rx.wait_for(|s| *s).await;
+        }));
+        let echo = open(vec![echo_ep.clone()], vec![]).await?;
+        let probe = open(vec![], vec![node_ep, echo_ep]).await?;
+        tokio::time::sleep(Duration::from_millis(500)).await; // links and declarations settle
+        Ok(Rig { keys: Keys::new(SITE).expect("valid site"), probe, echo, stats, stop, node })
+    }
+
+    async fn stop(self) -> Result<(), BenchError> {
+        let _ = self.stop.send(true);
+        let _ = self.node.await;
+        self.probe.close().await.map_err(ze("closing"))?;
+        self.echo.close().await.map_err(ze("closing"))?;
+        Ok(())
+    }
+}
+
+/// A detection of `person` walking a 1 m circle around `centre` at 1 m/s, step `k`
+/// being 0.1 m on from step `k − 1`, stamped `stamp`. On a circle the displacement over
+/// the tracker's 2 s motion window never drops below its threshold (a back-and-forth
+/// walk would stand still for the tracker at every turn), so every detection is of a
+/// moving person and yields a belief.
+fn detection(person: &str, k: u64, stamp: f64, centre: (f64, f64)) -> proto::PersonDetection {
+    let phi = k as f64 * 0.1;
+    let (x, y) = (centre.0 + phi.cos(), centre.1 + phi.sin());
+    proto::PersonDetection {
+        stamp: Some(stamp_to_proto(stamp)),
+        sensor_id: "bench".into(),
+        sensor_pose: Some(proto::Pose2D { x, y: y - 1.0, theta: 0.0 }),
+        person_id: person.into(),
+        bearing: std::f64::consts::FRAC_PI_2,
+        range: Some(1.0),
+        body_yaw: Some(phi + std::f64::consts::FRAC_PI_2),
+        confidence: 1.0,
+    }
+}
+
+/// The `skip`-th free cell (in steps of 97 cells) with every cell within 1.1 m free and
+/// some region reachable from it: the centre of a synthetic walk.
+fn walkway(scenario: &Scenario, skip: usize) -> (f64, f64) {
+    let g = &scenario.grid;
+    let r = (1.1 / g.resolution()).ceil() as i64;
+    let clear = |c: usize| {
+        let (col, row) = g.col_row(c);
+        (-r..=r).all(|dy| {
+            (-r..=r).all(|dx| {
+                let (x, y) = (col as i64 + dx, row as i64 + dy);
+                x >= 0
+                    && y >= 0
+                    && (x as usize) < g.width()
+                    && (y as usize) < g.height()
+                    && g.is_free(g.cell(x as usize, y as usize))
+            })
+        })
+    };
+    let mut found = 0;
+    let mut first = None;
+    for c in g.free_cells().step_by(97) {
+        let p = g.center(c);
+        if !clear(c) || !scenario.belief(&crate::core::geometry::Pose::new(p.x, p.y, 0.0), None).reachable {
+            continue;
+        }
+        first.get_or_insert((p.x, p.y));
+        if found == skip {
+            return (p.x, p.y);
+        }
+        found += 1;
+    }
+    first.unwrap_or_else(|| {
+        let p = g.center(g.free_cells().next().expect("free space"));
+        (p.x, p.y)
+    })
+}
+
+/// Stamps that advance 0.1 s per step but never fall behind the wall clock (a belief
+/// is only published for a person seen within `visible_s`).
+struct Clock(f64);
+
+impl Clock {
+    fn next(&mut self) -> f64 {
+        self.0 = (self.0 + 0.1).max(crate::node::now());
+        self.0
+    }
+}
+
+fn us(h: &Histogram<u64>, q: f64) -> f64 {
+    h.value_at_quantile(q) as f64 / 1e3
+}
+
+/// Part 3: `rounds` round trips each way, interleaved in blocks, after a warm-up.
+pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) -> Result<LatencyReport, BenchError> {
+    let params = NodeParams { belief_interval_s: 0.0, ..NodeParams::default() };
+    let walk = walkway(&scenario, 0);
+    let rig = Rig::start(scenario, params).await?;
+    let beliefs = rig.probe.declare_subscriber(rig.keys.belief("*")).await.map_err(ze("subscribing"))?;
+    let pongs = rig.probe.declare_subscriber("bench/pong").await.map_err(ze("subscribing"))?;
+    let pong_payload = Arc::new(std::sync::Mutex::new(Vec::<u8>::new()));
+    let (echo, pp) = (rig.echo.clone(), pong_payload.clone());
+    let _echo_sub = rig
+        .echo
+        .declare_subscriber("bench/ping")
+        .callback(move |_| {
+            let payload = pp.lock().expect("not poisoned").clone();
+            let _ = echo.put("bench/pong", payload).wait();
+        })
+        .await
+        .map_err(ze("echo"))?;
+    let mut clock = Clock(crate::node::now());
+    let key = rig.keys.detections("bench");
+    let (mut ours, mut zenoh) = (Histogram::<u64>::new(3).expect("3 digits"), Histogram::<u64>::new(3).expect("3"));
+    let (mut k, mut lost, mut det_bytes, mut belief_bytes) = (0u64, 0usize, 0usize, 0usize);
+    let warmup = if rounds < 200 { 5 } else { 50 };
+    let block = 100;
+    let mut done = 0;
+    while done < rounds + warmup {
+        let n = block.min(rounds + warmup - done);
+        for i in 0..n {
+            let bytes = codec::encode(&detection("walker", k, clock.next(), walk));
+            det_bytes = bytes.len();
+            k += 1;
+            let t = Instant::now();
+            rig.probe
+                .put(&key, bytes)
+                .encoding(codec::encoding::<proto::PersonDetection>())
+                .await
+                .map_err(ze("put"))?;
+            match tokio::time::timeout(Duration::from_millis(250), beliefs.recv_async()).await {
+                Ok(Ok(s)) => {
+                    let dt = t.elapsed().as_nanos() as u64;
+                    belief_bytes = s.payload().len();
+                    if done + i >= warmup {
+                        ours.record(dt.max(1)).expect("in range");
+                    }
+                }
+                _ => lost += usize::from(done + i >= warmup),
+            }
+        }
+        *pong_payload.lock().expect("not poisoned") = vec![0u8; belief_bytes];
+        for i in 0..n {
+            let ping = vec![0u8; det_bytes.max(1)];
+            let t = Instant::now();
+            rig.probe.put("bench/ping", ping).await.map_err(ze("put"))?;
+            if let Ok(Ok(_)) = tokio::time::timeout(Duration::from_secs(1), pongs.recv_async()).await {
+                if done + i >= warmup {
+                    zenoh.record((t.elapsed().as_nanos() as u64).max(1)).expect("in range");
+                }
+            }
+        }
+        done += n;
+    }
+    drop(_echo_sub);
+    rig.stop().await?;
+    Ok(LatencyReport {
+        map: map.into(),
+        rounds,
+        detection_bytes: det_bytes,
+        belief_bytes,
+        ours_p50_us: us(&ours, 0.5),
+        ours_p99_us: us(&ours, 0.99),
+        ours_max_us: ours.max() as f64 / 1e3,
+        zenoh_p50_us: us(&zenoh, 0.5),
+        zenoh_p99_us: us(&zenoh, 0.99),
+        zenoh_max_us: zenoh.max() as f64 / 1e3,
+        ratio_p50: us(&ours, 0.5) / us(&zenoh, 0.5),
+        ratio_p99: us(&ours, 0.99) / us(&zenoh, 0.99),
+        lost,
+    })
+}
+
+/// Publishes detections of `people` people round-robin as fast as the session allows
+/// for `seconds`, to `key`; returns how many were put.
+async fn flood(
+    session: &zenoh::Session,
+    key: &str,
+    people: &[(String, (f64, f64))],
+    seconds: f64,
+    first_step: &mut u64,
+) -> Result<u64, BenchError> {
+    let mut clock = Clock(crate::node::now());
+    let start = Instant::now();
+    let mut sent = 0u64;
+    while start.elapsed().as_secs_f64() < seconds {
+        let stamp = clock.next();
+        for (id, walk) in people {
+            let d = detection(id, *first_step, stamp, *walk);
+            session
+                .put(key, codec::encode(&d))
+                .encoding(codec::encoding::<proto::PersonDetection>())
+                .await
+                .map_err(ze("put"))?;
+            sent += 1;
+        }
+        *first_step += 1;
+    }
+    Ok(sent)
+}
+
+fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
+    let starts: Vec<(f64, f64)> = (0..n.min(20)).map(|i| walkway(scenario, i * 3)).collect();
+    (0..n).map(|i| (format!("person_{i}"), starts[i % starts.len()])).collect()
+}
+
+/// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run.
+pub async fn bench_ingest(
+    scenario: Arc<Scenario>,
+    people_counts: &[usize],
+    seconds: f64,
+) -> Result<Vec<IngestReport>, BenchError> {
+    let mut params = NodeParams::default();
+    params.tracker.max_people = people_counts.iter().copied().max().unwrap_or(1).max(1);
+    let rig = Rig::start(scenario.clone(), params).await?;
+    let count = Arc::new(AtomicU64::new(0));
+    let c = count.clone();
+    let _raw = rig
+        .echo
+        .declare_subscriber("bench/raw")
+        .callback(move |_| {
+            c.fetch_add(1, Ordering::Relaxed);
+        })
+        .await
+        .map_err(ze("subscribing"))?;
+    let key = rig.keys.detections("bench");
+    let mut out = Vec::new();
+    let mut step = 0u64;
+    for &n in people_counts {
+        let who = people(&scenario, n);
+        // Plain Zenoh first, then the node, with the same publisher and payloads.
+        let before = count.load(Ordering::Relaxed);
+        let t = Instant::now();
+        flood(&rig.probe, "bench/raw", &who, seconds, &mut step).await?;
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        let raw = (count.load(Ordering::Relaxed) - before) as f64 / t.elapsed().as_secs_f64();
+        let s0 = rig.stats.snapshot().detections;
+        let t = Instant::now();
+        flood(&rig.probe, &key, &who, seconds, &mut step).await?;
+        let elapsed = t.elapsed().as_secs_f64();
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        let s1 = rig.stats.snapshot().detections;
+        let per_second = (s1.received - s0.received) as f64 / elapsed;
+        out.push(IngestReport {
+            people: n,
+            per_second,
+            dropped: s1.queue_full - s0.queue_full,
+            zenoh_raw_per_second: raw,
+            ratio: per_second / raw,
+            seconds,
+        });
+    }
+    drop(_raw);
+    rig.stop().await?;
+    Ok(out)
+}
+
+/// Part 5: `people` people detected once a second each, `robots` robots alive and
+/// reporting once a second, 1 Hz beliefs and placements, for `seconds`.
+pub async fn bench_scale(
+    map: &str,
+    scenario: Arc<Scenario>,
+    n_people: usize,
+    n_robots: usize,
+    seconds: f64,
+    probes: &Probes,
+) -> Result<ScaleReport, BenchError> {
+    let mut params = NodeParams { belief_interval_s: 1.0, max_robots: n_robots.max(1), ..NodeParams::default() };
+    params.tracker.max_people = n_people.max(1);
+    let rig = Rig::start(scenario.clone(), params).await?;
+    let mut tokens = Vec::new();
+    let candidates = scenario.placement_candidates().to_vec();
+    for r in 0..n_robots {
+        let id = format!("robot_{r}");
+        tokens.push(rig.probe.liveliness().declare_token(rig.keys.robot_alive(&id)).await.map_err(ze("token"))?);
+    }
+    let who = people(&scenario, n_people);
+    let key = rig.keys.detections("bench");
+    let mut clock = Clock(crate::node::now());
+    let mut step = 0u64;
+    let mut tick = tokio::time::interval(Duration::from_secs(1));
+    let warmup = 3.0;
+    let mut measure: Option<(Instant, Option<f64>, crate::node::NodeStats)> = None;
+    let start = Instant::now();
+    while start.elapsed().as_secs_f64() < warmup + seconds {
+        tick.tick().await;
+        if measure.is_none() && start.elapsed().as_secs_f64() >= warmup {
+            measure = Some((Instant::now(), (probes.cpu_seconds)(), rig.stats.snapshot()));
+        }
+        for r in 0..n_robots {
+            let p = candidates[(r * 7919) % candidates.len().max(1)];
+            let state = proto::RobotState {
+                stamp: Some(stamp_to_proto(crate::node::now())),
+                robot_id: format!("robot_{r}"),
+                pose: Some(proto::Pose2D { x: p.x, y: p.y, theta: 0.0 }),
+                available: true,
+            };
+            crate::node::synthetic::put(&rig.probe, rig.keys.robot_state(&state.robot_id), &state)
+                .await
+                .map_err(ze("put"))?;
+        }
+        // Each person once a second.
+        let stamp = clock.next();
+        for (id, walk) in &who {
+            let d = detection(id, step, stamp, *walk);
+            rig.probe
+                .put(&key, codec::encode(&d))
+                .encoding(codec::encoding::<proto::PersonDetection>())
+                .await
+                .map_err(ze("put"))?;
+        }
+        step += 1;
+    }
+    let (t, cpu0, s0) = measure.expect("measured after the warm-up");
+    let wall = t.elapsed().as_secs_f64();
+    let cpu1 = (probes.cpu_seconds)();
+    let s1 = rig.stats.snapshot();
+    let rss = (probes.rss_bytes)().map(|b| b as f64 / 1e6);
+    drop(tokens);
+    rig.stop().await?;
+    Ok(ScaleReport {
+        map: map.into(),
+        people: n_people,
+        robots: n_robots,
+        regions: scenario.regions.len(),
+        seconds: wall,
+        cpu_share: cpu0.zip(cpu1).map(|(a, b)| (b - a) / wall),
+        rss_mb: rss,
+        beliefs_per_second: (s1.beliefs_published - s0.beliefs_published) as f64 / wall,
+        placements_per_second: (s1.placements_published - s0.placements_published) as f64 / wall,
+        detections_per_second: (s1.detections.received - s0.detections.received) as f64 / wall,
+        detections_dropped: s1.detections.queue_full - s0.detections.queue_full,
+    })
+}

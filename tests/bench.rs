@@ -1,0 +1,47 @@
+//! `foresight bench --quick`: a smoke run. It checks the JSON shape of issue 5 and that
+//! distance fields and per-update A* agree on every path length; it never checks a time.
+
+use crate::util::*;
+
+#[test]
+fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("bench.json");
+    let o = foresight(&["bench", "--quick", "--json", &path_str(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert!(v["machine"]["cores"].as_u64().unwrap() >= 1);
+    assert!(v["machine"]["cpu_model"].is_string());
+
+    let rows = v["belief_update"].as_array().unwrap();
+    assert!(!rows.is_empty());
+    for r in rows {
+        for key in ["map", "regions", "field_ns", "astar_ns", "ratio"] {
+            assert!(!r[key].is_null(), "belief_update.{key} missing: {r}");
+        }
+        assert_eq!(r["lengths_agree"], true, "fields and A* disagree: {r}");
+        assert!(r["paths_compared"].as_u64().unwrap() > 0);
+    }
+
+    let fb = &v["field_build"];
+    for key in ["cells", "regions", "seconds", "bytes_per_free_cell_per_region"] {
+        assert!(fb[key].is_number(), "field_build.{key} missing: {fb}");
+    }
+    assert!(fb["bytes_per_free_cell_per_region"].as_f64().unwrap() <= 2.0 + 1e-9, "{fb}");
+
+    let z = &v["zenoh_latency"];
+    for key in ["ours_p50_us", "ours_p99_us", "zenoh_p50_us", "zenoh_p99_us", "ratio_p50"] {
+        assert!(z[key].is_number(), "zenoh_latency.{key} missing: {z}");
+    }
+    let ingest = v["ingest"].as_array().unwrap();
+    assert_eq!(ingest.iter().map(|r| r["people"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 100, 1000]);
+    for r in ingest {
+        assert!(r["per_second"].is_number() && r["zenoh_raw_per_second"].is_number(), "{r}");
+    }
+    assert!(v["scale"]["cpu_share"].is_number() || v["scale"]["cpu_share"].is_null());
+    assert!(v["scale"]["rss_mb"].is_number() || v["scale"]["rss_mb"].is_null());
+
+    let placement = v["placement"].as_array().unwrap();
+    assert_eq!(placement.iter().map(|r| r["robots"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 10, 100]);
+    assert!(placement.iter().all(|r| r["ms"].is_number()));
+}
