@@ -411,7 +411,8 @@ pub async fn bench_scale(
         // Each person once a second.
         let stamp = clock.next();
         for (id, walk) in &who {
-            let d = detection(id, step, stamp, *walk);
+            // 1 m/s at 1 Hz: one metre (ten 0.1 m steps) per detection.
+            let d = detection(id, step * 10, stamp, *walk);
             rig.probe
                 .put(&key, codec::encode(&d))
                 .encoding(codec::encoding::<proto::PersonDetection>())
