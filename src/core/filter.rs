@@ -44,6 +44,10 @@ pub struct FilterParams {
     pub gate_margin_m: f64,
     /// After this many rejected observations in a row, re-anchor on the new one.
     pub max_rejections: u32,
+    /// Observations closer in time than this to the last accepted one are skipped: at
+    /// camera rates a step is a few centimetres, below the grid's resolution, and its
+    /// "progress" would be quantisation noise.
+    pub min_step_interval_s: f64,
 }
 
 impl Default for FilterParams {
@@ -57,6 +61,7 @@ impl Default for FilterParams {
             max_speed_mps: 2.5,
             gate_margin_m: 0.5,
             max_rejections: 3,
+            min_step_interval_s: 0.5,
         }
     }
 }
@@ -80,6 +85,18 @@ pub enum UpdateOutcome {
     Reanchored,
     /// Older than or as old as the last accepted observation: ignored.
     Stale,
+    /// Within `min_step_interval_s` of the last accepted observation: skipped.
+    TooSoon,
+}
+
+/// Which belief a site publishes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum BeliefMethod {
+    /// The paper's memoryless belief, Eq. 7/8.
+    #[default]
+    Paper,
+    /// The recursive goal filter of this module.
+    Filter(FilterParams),
 }
 
 /// The recursive goal filter for one person.
@@ -131,6 +148,10 @@ impl GoalFilter {
         if dt <= 0.0 {
             self.anchor = Some(anchor);
             return UpdateOutcome::Stale;
+        }
+        if dt < self.params.min_step_interval_s {
+            self.anchor = Some(anchor);
+            return UpdateOutcome::TooSoon;
         }
         let step = nalgebra::distance(&pose.position(), &anchor.pose.position());
         let mut outcome = UpdateOutcome::Accepted;
@@ -325,5 +346,6 @@ mod tests {
         assert_eq!(f.update(&s, &far, 12.0), UpdateOutcome::Rejected);
         assert_eq!(f.update(&s, &far, 13.0), UpdateOutcome::Reanchored);
         assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, PI), 14.0), UpdateOutcome::Accepted);
+        assert_eq!(f.update(&s, &Pose::new(17.9, 1.0, PI), 14.1), UpdateOutcome::TooSoon);
     }
 }

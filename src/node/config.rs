@@ -4,6 +4,7 @@
 
 use super::keys::Keys;
 use super::predictor::NodeSettings;
+use crate::core::filter::{BeliefMethod, FilterParams};
 use crate::core::scenario::Scenario;
 use crate::files::{load_scenario, LoadError, LoadOptions};
 use crate::tracking::TrackerSettings;
@@ -39,6 +40,26 @@ struct Raw {
     zenoh: RawZenoh,
     #[serde(default)]
     node: RawNode,
+    /// `paper` (Eq. 7/8) or `filter` (the recursive goal filter).
+    #[serde(default = "default_predictor")]
+    predictor: String,
+    /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
+    #[serde(default)]
+    filter: RawFilter,
+}
+
+fn default_predictor() -> String {
+    "paper".into()
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawFilter {
+    rationality_per_m: Option<f64>,
+    heading_exponent: Option<f64>,
+    switch_rate_per_s: Option<f64>,
+    outlier_weight: Option<f64>,
+    max_speed_mps: Option<f64>,
 }
 
 fn default_site() -> String {
@@ -205,6 +226,8 @@ fn json_list(items: &[String]) -> String {
 /// The node's own parameters (`[node]`; all optional).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NodeParams {
+    /// The paper's belief or the recursive goal filter (`predictor` key).
+    pub method: BeliefMethod,
     /// Beliefs of one person are published at most this often (default 1 s; the paper's robot: 5 s).
     pub belief_interval_s: f64,
     /// A person last seen longer ago than this is not "visible": no new beliefs.
@@ -219,6 +242,7 @@ pub struct NodeParams {
 impl Default for NodeParams {
     fn default() -> Self {
         Self {
+            method: BeliefMethod::Paper,
             belief_interval_s: 1.0,
             visible_s: 2.0,
             max_robots: 64,
@@ -305,7 +329,32 @@ impl Config {
             listen: z.listen.unwrap_or_default(),
             multicast_scouting: z.multicast_scouting,
         };
+        let mut fp = FilterParams::default();
+        let f = &raw.filter;
+        for (key, given, slot) in [
+            ("filter.rationality_per_m", f.rationality_per_m, &mut fp.rationality_per_m),
+            ("filter.heading_exponent", f.heading_exponent, &mut fp.heading_exponent),
+            ("filter.switch_rate_per_s", f.switch_rate_per_s, &mut fp.switch_rate_per_s),
+            ("filter.outlier_weight", f.outlier_weight, &mut fp.outlier_weight),
+            ("filter.max_speed_mps", f.max_speed_mps, &mut fp.max_speed_mps),
+        ] {
+            if let Some(v) = given {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(invalid(key, format!("must be a finite number ≥ 0, not {v}")));
+                }
+                *slot = v;
+            }
+        }
+        if fp.outlier_weight > 1.0 {
+            return Err(invalid("filter.outlier_weight", format!("must be at most 1, not {}", fp.outlier_weight)));
+        }
+        let method = match raw.predictor.as_str() {
+            "paper" => BeliefMethod::Paper,
+            "filter" => BeliefMethod::Filter(fp),
+            other => return Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
+        };
         let node = NodeParams {
+            method,
             belief_interval_s: n.belief_interval_s,
             visible_s: n.visible_s,
             max_robots: n.max_robots,

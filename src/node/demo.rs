@@ -142,13 +142,7 @@ fn labels(scenario: &Scenario) -> BTreeMap<u32, String> {
 /// The demo building, embedded in the binary (the committed `config/demo/` scenario, with
 /// the default interaction model), so `foresight demo` works from any directory.
 pub fn demo_building() -> Result<Scenario, LoadError> {
-    let files = ScenarioFiles {
-        map_yaml: ("<built-in>/config/demo/map.yaml".into(), include_str!("../../config/demo/map.yaml").into()),
-        image: ("<built-in>/config/demo/map.pgm".into(), include_bytes!("../../config/demo/map.pgm").to_vec()),
-        objects: ("<built-in>/config/demo/objects.yaml".into(), include_str!("../../config/demo/objects.yaml").into()),
-        model: None,
-    };
-    Ok(build_scenario(files, &LoadOptions::default())?.scenario)
+    Ok(build_scenario(ScenarioFiles::builtin_demo(), &LoadOptions::default())?.scenario)
 }
 
 fn free_loopback_endpoint() -> Result<String, NodeError> {

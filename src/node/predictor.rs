@@ -11,6 +11,7 @@ use super::codec::{self, DecodeError};
 use super::config::NodeParams;
 use super::keys::{BadSite, Keys};
 use crate::core::belief::Belief;
+use crate::core::filter::{BeliefMethod, GoalFilter};
 use crate::core::geometry::Pose;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
@@ -315,6 +316,8 @@ pub struct Predictor {
     region_map: zenoh::bytes::ZBytes,
     tracker: Tracker,
     beliefs: BTreeMap<String, Cached>,
+    /// Per person, the recursive goal filter (only with `predictor = "filter"`).
+    filters: BTreeMap<String, GoalFilter>,
     robots: BTreeMap<String, Robot>,
     logs: [RateLimited; 4],
 }
@@ -414,6 +417,7 @@ impl Predictor {
             stats,
             region_map,
             beliefs: BTreeMap::new(),
+            filters: BTreeMap::new(),
             robots: BTreeMap::new(),
             logs: Default::default(),
         })
@@ -592,6 +596,7 @@ impl Predictor {
     async fn belief_round(&mut self, now: Stamp) {
         for gone in self.tracker.expire(now) {
             self.beliefs.remove(&gone);
+            self.filters.remove(&gone);
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
         }
         let mut messages = Vec::new();
@@ -608,7 +613,21 @@ impl Predictor {
             if !changed {
                 continue;
             }
-            let belief = self.scenario.belief(&pose, track.last_region);
+            let belief = match self.params.method {
+                BeliefMethod::Paper => self.scenario.belief(&pose, track.last_region),
+                BeliefMethod::Filter(params) => {
+                    let scenario = &self.scenario;
+                    let filter = self
+                        .filters
+                        .entry(track.person_id.clone())
+                        .or_insert_with(|| GoalFilter::new(scenario, track.last_region, params));
+                    if filter.last_region() != track.last_region {
+                        filter.set_last_region(scenario, track.last_region);
+                    }
+                    filter.update(scenario, &pose, fix.stamp);
+                    filter.belief(scenario)
+                }
+            };
             let belief = if belief.reachable {
                 messages.push(belief_message(&track.person_id, fix.stamp, &pose, track.last_region, &belief));
                 Some(belief)

@@ -18,7 +18,19 @@ use tokio::sync::oneshot;
 /// Walks `person` from one object to another, reporting an interaction at the start and a
 /// detection every `period` (`step_m` further each time). Returns the walk.
 async fn walk(humans: &zenoh::Session, scenario: &Scenario, person: &str, from: &str, to: &str) -> Walk {
-    let (step_m, period) = (0.15, Duration::from_millis(30));
+    walk_at(humans, scenario, person, from, to, Duration::from_millis(30)).await
+}
+
+/// [`walk`] with 0.15 m every `period`.
+async fn walk_at(
+    humans: &zenoh::Session,
+    scenario: &Scenario,
+    person: &str,
+    from: &str,
+    to: &str,
+    period: Duration,
+) -> Walk {
+    let step_m = 0.15;
     let k = keys();
     let a = scenario.object(from).unwrap().1.center();
     let b = scenario.object(to).unwrap().1.center();
@@ -132,6 +144,33 @@ async fn a_walk_to_a_known_region_ends_on_it_and_two_robots_get_different_target
     let stats = node.stop().await;
     assert_eq!(stats.detections.rejected(), 0);
     assert!(stats.tracker.placed_depth > 0 && stats.tracker.interactions == 1);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn with_predictor_filter_the_beliefs_come_from_the_goal_filter() {
+    use foresight::core::filter::{BeliefMethod, FilterParams};
+    let mut params = fast_params();
+    params.method = BeliefMethod::Filter(FilterParams { min_step_interval_s: 0.2, ..FilterParams::default() });
+    let (node, ep) = start_peer_predictor(room(), params).await;
+    let scenario = room();
+    let humans = session(Mode::Peer, &ep).await;
+    let watcher = session(Mode::Peer, &ep).await;
+    let beliefs = subscribe(&watcher, keys().belief("*")).await;
+    settle().await;
+    // 0.15 m every 100 ms: a brisk 1.5 m/s walk, inside the filter's speed gate.
+    walk_at(&humans, &scenario, "p1", "fridge_1", "sofa_1", Duration::from_millis(100)).await;
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let got = drain::<proto::GoalBelief>(&beliefs);
+    check_beliefs(&scenario, &got, "fridge_1", "sofa_1");
+    // The filter accumulates: the last belief is sharper than the paper's at the same pose.
+    let (_, last) = got.last().unwrap();
+    let p = last.person_pose.unwrap();
+    let paper = scenario.belief(&Pose::new(p.x, p.y, p.theta), scenario.region_of_object("fridge_1"));
+    let goal = scenario.region_of_object("sofa_1").unwrap();
+    assert!(last.regions[0].probability > paper.regions[goal.index()].probability, "{last:?}");
+    humans.close().await.unwrap();
+    watcher.close().await.unwrap();
+    node.stop().await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
