@@ -457,6 +457,18 @@ person_ttl_s = 10
         check_error("[node]\nmax_people = 0", "node.max_people");
         check_error("site = \"a/b\"", "site");
         check_error("site = ", "line 1");
+        check_error("predictor = \"kalman\"", "predictor");
+        check_error("[filter]\nrationality = 1", "unknown field `rationality`");
+        check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
+    }
+
+    #[test]
+    fn the_predictor_is_selectable_per_site() {
+        assert_eq!(parse("").unwrap().node.method, BeliefMethod::Paper);
+        let c = parse("predictor = \"filter\"\n[filter]\nrationality_per_m = 3.0").unwrap();
+        let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
+        assert_eq!(p.rationality_per_m, 3.0);
+        assert_eq!(p.outlier_weight, FilterParams::default().outlier_weight);
     }
 
     #[test]
