@@ -24,6 +24,10 @@ impl Default for PlacementSettings {
     }
 }
 
+/// A robot serves a person when it is the nearest robot to goals holding at least this
+/// much of the person's probability.
+pub const SERVES_MASS: f64 = 0.2;
+
 /// One person's predicted goals: position, and (goal index, probability) pairs; goal
 /// indices refer to the distance function's goals (the regions).
 #[derive(Debug, Clone, PartialEq)]
@@ -38,9 +42,11 @@ pub struct RobotTarget {
     /// Index into the candidate list.
     pub candidate: usize,
     pub target: Point2<f64>,
-    /// Σ over the people it serves of Σ_i P(R_i | S) · dist(target, X_{R_i}) (Eq. 9).
+    /// This target's share of the objective: Σ over the goals it is nearest to of
+    /// P(R_i | S) · dist(target, X_{R_i}). With one robot, exactly Eq. (9).
     pub expected_distance_m: f64,
-    /// Indices of the people for whom this robot is the nearest in expectation.
+    /// Indices of the people at least [`SERVES_MASS`] of whose goal probability this
+    /// robot is the nearest to.
     pub people: Vec<usize>,
 }
 
@@ -106,17 +112,25 @@ pub fn place_robots(
             }
         }
     }
-    // Which target serves whom: the one with the smallest expected distance to the person's goals.
-    let expected = |pi: usize, a: usize| -> f64 {
-        people[pi].goals.iter().enumerate().map(|(k, &(_, p))| p * goal_dist[pi][k][a]).sum()
-    };
+    // Who serves whom: every goal of every person is covered by its nearest chosen target,
+    // as in the objective E[min over robots]. A target's expected distance is its share of
+    // that objective, and it serves the people whose covered goals carry at least
+    // `SERVES_MASS` of their probability — so the shares add up to the whole objective.
     let mut served: Vec<(Vec<usize>, f64)> = vec![(Vec::new(), 0.0); chosen.len()];
-    for pi in 0..people.len() {
-        let best_target =
-            (0..chosen.len()).min_by(|&x, &y| expected(pi, chosen[x]).total_cmp(&expected(pi, chosen[y])));
-        if let Some(t) = best_target {
-            served[t].0.push(pi);
-            served[t].1 += expected(pi, chosen[t]);
+    for (pi, person) in people.iter().enumerate() {
+        let mut mass = vec![0.0; chosen.len()];
+        for (k, &(_, prob)) in person.goals.iter().enumerate() {
+            let nearest =
+                (0..chosen.len()).min_by(|&x, &y| goal_dist[pi][k][chosen[x]].total_cmp(&goal_dist[pi][k][chosen[y]]));
+            if let Some(t) = nearest {
+                mass[t] += prob;
+                served[t].1 += prob * goal_dist[pi][k][chosen[t]];
+            }
+        }
+        for (t, m) in mass.iter().enumerate() {
+            if *m >= SERVES_MASS {
+                served[t].0.push(pi);
+            }
         }
     }
     // Assign targets to robots: repeatedly the closest remaining robot–target pair, so a
@@ -202,6 +216,12 @@ mod tests {
         assert_eq!(ends, [0.0, 10.0]);
         // And each robot took the end nearer to it.
         assert_eq!(a.x, 0.0);
+        // Each covers half of the person's probability: both serve, and E[min] = 0.
+        for r in &t {
+            let r = r.as_ref().unwrap();
+            assert_eq!(r.people, vec![0]);
+            assert_eq!(r.expected_distance_m, 0.0);
+        }
     }
 
     #[test]
