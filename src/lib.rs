@@ -7,8 +7,11 @@
 //!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - [`eval`]: the benchmark of the paper's evaluation (Table 1, Fig. 8, Fig. 9, Sec. 5.4),
+//!   pure like the core.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
+pub mod eval;
 pub mod files;
 pub mod render;
 
