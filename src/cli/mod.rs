@@ -3,6 +3,7 @@
 use clap::{Parser, Subcommand};
 
 mod common;
+pub mod eval;
 pub mod predict;
 pub mod regions;
 pub mod render;
@@ -16,6 +17,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
+    Eval(eval::Args),
     /// The activity regions of a scenario.
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
@@ -26,6 +29,7 @@ pub enum Command {
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Eval(a) => eval::run_cmd(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),

@@ -169,8 +169,13 @@ fn run_floor(
     let (test, human) = match source.trajectories {
         Some(t) => (t, Vec::new()),
         None => {
-            let pairs =
-                sample_transitions(&floor, behaviour, config.test_per_floor, &HashSet::new(), &mut stream(seed, index, TEST, 0));
+            let pairs = sample_transitions(
+                &floor,
+                behaviour,
+                config.test_per_floor,
+                &HashSet::new(),
+                &mut stream(seed, index, TEST, 0),
+            );
             let mut rng = stream(seed, index, HUMAN, 0);
             let test: Vec<Trajectory> = pairs
                 .iter()
@@ -223,7 +228,12 @@ fn run_floor(
                 clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
             }
             let c = convergence(&preds, &at, truth);
-            if Some(m) == example_method && example.is_none() && preds.len() >= 8 && c.first.is_some_and(|f| f > 0.0) && c.stays.is_some() {
+            if Some(m) == example_method
+                && example.is_none()
+                && preds.len() >= 8
+                && c.first.is_some_and(|f| f > 0.0)
+                && c.stays.is_some()
+            {
                 example = Some(Example {
                     floor: floor.name.clone(),
                     trajectory: t.id.clone(),
@@ -239,7 +249,8 @@ fn run_floor(
             if p == 0.0 {
                 continue;
             }
-            let noisy = with_false_observations(&floor, &obs, p, &mut stream(seed, index, NOISE, (li * 100_000 + ti) as u64));
+            let noisy =
+                with_false_observations(&floor, &obs, p, &mut stream(seed, index, NOISE, (li * 100_000 + ti) as u64));
             for (m, pred) in predictors.iter().enumerate() {
                 let truth = floor.truth(kinds[m], t.goal_object);
                 for pr in pred.predict(t.start_object, &noisy) {

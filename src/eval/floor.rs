@@ -3,10 +3,10 @@
 //! trajectories' destinations) and the A* distances between goal centres (the distance
 //! metric).
 
+use crate::core::belief::PathObservation;
 use crate::core::field::DistanceField;
 use crate::core::geometry::{angle_difference, Pose};
 use crate::core::grid::Cell;
-use crate::core::belief::PathObservation;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
 use std::collections::HashMap;
@@ -127,8 +127,6 @@ impl Floor {
 fn table(cells: &[Option<Cell>], dist: impl Fn(usize, Cell) -> Option<f64>) -> Vec<Vec<f64>> {
     cells
         .iter()
-        .map(|pc| {
-            (0..cells.len()).map(|t| pc.and_then(|c| dist(t, c)).unwrap_or(f64::INFINITY)).collect()
-        })
+        .map(|pc| (0..cells.len()).map(|t| pc.and_then(|c| dist(t, c)).unwrap_or(f64::INFINITY)).collect())
         .collect()
 }

@@ -118,9 +118,7 @@ impl Report {
     /// The `eval --json` document: `methods`, `noise`, `placement`, `scenarios` as in
     /// interfaces.md, plus `human_like` and `convergence`.
     pub fn to_json(&self) -> Value {
-        let summary = |s: Summary| {
-            json!({"accuracy": s.accuracy, "top5": s.top5, "distance_m": finite(s.distance_m), "predictions": s.predictions})
-        };
+        let summary = |s: Summary| json!({"accuracy": s.accuracy, "top5": s.top5, "distance_m": finite(s.distance_m), "predictions": s.predictions});
         let by_method = |f: &dyn Fn(usize) -> Summary| {
             let mut map = Map::new();
             for (m, name) in self.methods.iter().enumerate() {

@@ -226,8 +226,7 @@ impl Polyline {
     /// direction of motion over the next second); at the end, the last direction.
     fn pose(&self, s: f64, ahead: f64) -> Pose {
         let p = self.point(s);
-        let (a, b) =
-            if s + 1e-9 < self.length { (p, self.point(s + ahead)) } else { (self.point(s - ahead), p) };
+        let (a, b) = if s + 1e-9 < self.length { (p, self.point(s + ahead)) } else { (self.point(s - ahead), p) };
         let d: Vector2<f64> = b - a;
         let theta = if d.norm() > 1e-9 { d.y.atan2(d.x) } else { 0.0 };
         Pose::new(p.x, p.y, theta)

@@ -59,7 +59,10 @@ pub fn parse_trajectories(path: &Path, text: &str, scenario: &Scenario) -> Resul
                     return Err(LoadError::line(
                         path,
                         line,
-                        format!("trajectory `{}` changes its start_object or goal_object (first row: line {})", &r[0], p.line),
+                        format!(
+                            "trajectory `{}` changes its start_object or goal_object (first row: line {})",
+                            &r[0], p.line
+                        ),
                     ));
                 }
                 if p.poses.iter().any(|q| q.t == t) {

@@ -57,8 +57,7 @@ impl FloorPredictor for Prepared<'_> {
             .iter()
             .map(|pose| {
                 let start = s.start_cell(pose.position());
-                let lik: Vec<f64> =
-                    (0..n).map(|o| likelihood(self.floor.observe_object(pose, start, o))).collect();
+                let lik: Vec<f64> = (0..n).map(|o| likelihood(self.floor.observe_object(pose, start, o))).collect();
                 posterior(&prior, &lik).unwrap_or_else(|| vec![0.0; n])
             })
             .collect()

@@ -1,0 +1,201 @@
+//! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
+
+use anyhow::Context;
+use foresight::eval::behaviour::training_counts;
+use foresight::eval::methods::standard_methods;
+use foresight::eval::plot::{belief_plot, noise_plot};
+use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
+use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
+use foresight::files::csv_tables::format_counts;
+use foresight::files::trajectories::parse_trajectories;
+use foresight::files::{default_behaviour, load_scenario, LoadOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario directories (their `trajectories.csv` and `interaction_model.csv` are used
+    /// when present); default: the 10 built-in floors.
+    pub dirs: Vec<PathBuf>,
+    /// Write the results as JSON (interfaces.md shape).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write SVG plots (Fig. 8 noise sweep, Fig. 9 belief evolution) into this directory.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// CI mode: two floors, fewer trajectories and noise levels.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the learned default model (161 transitions sampled from the true behaviour)
+    /// to FILE and exit; `config/interaction_model.csv` is this file.
+    #[arg(long, value_name = "FILE")]
+    pub write_training_model: Option<PathBuf>,
+}
+
+/// indicatif behind the library's progress trait.
+struct Bar(ProgressBar);
+
+impl Progress for Bar {
+    fn set_total(&self, n: u64) {
+        self.0.set_length(n);
+    }
+    fn advance(&self, n: u64) {
+        self.0.inc(n);
+    }
+}
+
+pub fn run_cmd(args: Args) -> anyhow::Result<()> {
+    let behaviour = default_behaviour();
+    if let Some(file) = &args.write_training_model {
+        std::fs::write(file, format_counts(&training_counts(&behaviour)))
+            .with_context(|| format!("cannot write {}", file.display()))?;
+        return Ok(());
+    }
+    let started = Instant::now();
+    let sources = if args.dirs.is_empty() { builtin(args.quick)? } else { external(&args.dirs)? };
+    let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
+    config.seed = args.seed;
+    let methods = standard_methods();
+    let bar = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let floors = run(sources, &behaviour, &methods, &config, &Bar(bar.clone()));
+    bar.finish_and_clear();
+    let report = Report {
+        methods: methods.iter().map(|m| m.name().to_string()).collect(),
+        noise_levels: config.noise_levels.clone(),
+        floors,
+    };
+    print!("{}", table(&report));
+    println!("run time: {:.1} s", started.elapsed().as_secs_f64());
+    if let Some(file) = &args.json {
+        let text = serde_json::to_string_pretty(&report.to_json())?;
+        std::fs::write(file, text + "\n").with_context(|| format!("cannot write {}", file.display()))?;
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let write = |name: &str, svg: String| {
+            let p = dir.join(name);
+            std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))
+        };
+        write("fig8_noise.svg", noise_plot(&report))?;
+        if let Some(svg) = belief_plot(&report) {
+            write("fig9_belief.svg", svg)?;
+        }
+    }
+    Ok(())
+}
+
+/// The built-in floors (all 10, or one office and one home with `--quick`).
+fn builtin(quick: bool) -> anyhow::Result<Vec<FloorSource>> {
+    anyhow::bail!("built-in floors need the floor generator (quick = {quick}); give scenario directories")
+}
+
+/// Scenario directories, with their own trajectories when they have them.
+fn external(dirs: &[PathBuf]) -> anyhow::Result<Vec<FloorSource>> {
+    dirs.iter()
+        .map(|dir| {
+            let loaded = load_scenario(dir, &LoadOptions::default())?;
+            let path = dir.join("trajectories.csv");
+            let trajectories = if path.exists() {
+                let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+                Some(parse_trajectories(&path, &text, &loaded.scenario)?)
+            } else {
+                None
+            };
+            let name = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+            Ok(FloorSource { name, scenario: loaded.scenario, trajectories })
+        })
+        .collect()
+}
+
+/// Table 1 with the paper's figures beside ours, then the human-like set, Fig. 8, Fig. 9
+/// and the robot lead.
+fn table(r: &Report) -> String {
+    let mut s = String::new();
+    let objects: usize = r.floors.iter().map(|f| f.objects * f.test.len()).sum();
+    let regions: usize = r.floors.iter().map(|f| f.regions * f.test.len()).sum();
+    let n = r.test_trajectories().max(1);
+    let _ = writeln!(
+        s,
+        "{} floors, {} test trajectories, on average {:.0} objects in {:.1} regions per trajectory",
+        r.floors.len(),
+        r.test_trajectories(),
+        objects as f64 / n as f64,
+        regions as f64 / n as f64
+    );
+    let _ = writeln!(s, "\nTable 1 (perfect observations, shortest paths)       ours (paper)");
+    let _ = writeln!(s, "{:<22} {:>14} {:>14} {:>16} {:>7}", "method", "accuracy", "top 5 %", "distance [m]", "n");
+    for (m, name) in r.methods.iter().enumerate() {
+        let o = r.clean(m);
+        let paper = PAPER_TABLE1.iter().find(|p| p.0 == name);
+        let p = |f: fn(&(&str, f64, f64, f64)) -> f64| paper.map_or("   ".into(), |x| format!("({:.2})", f(x)));
+        let _ = writeln!(
+            s,
+            "{:<22} {:>6.3} {:>7} {:>6.3} {:>7} {:>7.2} {:>8} {:>7}",
+            name,
+            o.accuracy,
+            p(|x| x.1),
+            o.top5,
+            p(|x| x.2),
+            o.distance_m,
+            p(|x| x.3),
+            o.predictions
+        );
+    }
+    if r.human_trajectories() > 0 {
+        let _ = writeln!(
+            s,
+            "\nHuman-like trajectories ({} walks: smoothed, speed and heading noise, pause)",
+            r.human_trajectories()
+        );
+        for (m, name) in r.methods.iter().enumerate() {
+            let o = r.human(m);
+            let _ = writeln!(
+                s,
+                "{:<22} {:>6.3} {:>15.3} {:>15.2} {:>16}",
+                name, o.accuracy, o.top5, o.distance_m, o.predictions
+            );
+        }
+    }
+    let _ = writeln!(s, "\nFig. 8: accuracy / distance [m] with false-observation probability p");
+    let _ = write!(s, "{:<6}", "p");
+    for name in &r.methods {
+        let _ = write!(s, " {:>20}", name);
+    }
+    let _ = writeln!(s);
+    for (l, p) in r.noise_levels.iter().enumerate() {
+        let _ = write!(s, "{:<6.1}", p);
+        for m in 0..r.methods.len() {
+            let o = r.noise(l, m);
+            let _ = write!(s, " {:>12.3} / {:>5.2}", o.accuracy, o.distance_m);
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(s, "\nFig. 9: fraction of the trajectory when the true goal is first / finally the most likely");
+    for (m, name) in r.methods.iter().enumerate() {
+        let c = r.convergence(m);
+        let _ = writeln!(
+            s,
+            "{:<22} first {:.2}  stays {:.2}  never {:.2}  unchanged once found {:.2}",
+            name, c.mean_first, c.mean_stays, c.never, c.stable_once_found
+        );
+    }
+    let l = r.lead();
+    let _ = writeln!(
+        s,
+        "\nSec. 5.4: robot lead {:.1} s mean, {:.1} s median (paper {PAPER_LEAD_S} s); robot first in {:.0} % of {} runs",
+        l.mean_lead_s,
+        l.median_lead_s,
+        100.0 * l.robot_first,
+        l.trajectories
+    );
+    s
+}
