@@ -23,6 +23,8 @@ pub mod metrics;
 pub mod noise;
 pub mod plot;
 pub mod report;
+#[cfg(test)]
+pub(crate) mod testutil;
 pub mod trajectory;
 pub mod walk;
 

@@ -223,4 +223,31 @@ mod tests {
         assert!((post[0][0] - 0.5).abs() < 1e-12, "the shared start says nothing");
         assert!(post[1..].iter().all(|p| p[1] > 0.9), "{post:?}");
     }
+
+    /// Destinations reached from disjoint starts are trivially separable: trained on those
+    /// walks, the baseline is right at every prediction of the same walks.
+    #[test]
+    fn trivially_separable_destinations_score_one() {
+        use crate::eval::metrics::{top_k, Score};
+        use crate::eval::walk::shortest_trajectory;
+        // Regions: bed (x 1), cup (x 12), bottle (x 18), toilet (x 29). People at the cup go
+        // to the bed, people at the bottle to the toilet.
+        let floor = crate::eval::testutil::corridor(&[("bed", 1.0), ("cup", 12.0), ("bottle", 18.0), ("toilet", 29.0)]);
+        let walks: Vec<Trajectory> = [(1, 0), (2, 3)]
+            .iter()
+            .map(|&(a, b)| shortest_trajectory(&floor, format!("{a}-{b}"), a, b).unwrap())
+            .collect();
+        let training: Vec<Trajectory> = walks.iter().cycle().take(6).cloned().collect();
+        let p = TrajectoryHmm::default().prepare(&floor, &training);
+        let mut score = Score::default();
+        for t in &walks {
+            let truth = floor.truth(GoalKind::Regions, t.goal_object);
+            for pr in p.predict(t.start_object, &t.observations()) {
+                score.add(&pr, truth, top_k(4), |a, b| floor.goal_distance(GoalKind::Regions, a, b));
+            }
+        }
+        let s = score.summary();
+        assert!(s.predictions >= 20, "{s:?}");
+        assert_eq!((s.accuracy, s.top5, s.distance_m), (1.0, 1.0, 0.0));
+    }
 }
