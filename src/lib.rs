@@ -9,11 +9,14 @@
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
 //! - [`eval`]: the benchmark of the paper's evaluation (Table 1, Fig. 8, Fig. 9, Sec. 5.4),
 //!   pure like the core.
+//! - [`sim`]: generated office and home floors for the benchmark, and the demo building.
+//! - [`files`]: the only module doing file I/O: scenario loaders and writers.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod core;
 pub mod eval;
 pub mod files;
 pub mod render;
+pub mod sim;
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

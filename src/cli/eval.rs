@@ -7,8 +7,10 @@ use foresight::eval::plot::{belief_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::format_counts;
+use foresight::files::scenario::load_generated;
 use foresight::files::trajectories::parse_trajectories;
 use foresight::files::{default_behaviour, load_scenario, LoadOptions};
+use foresight::sim::{builtin_floors, generate_floor, FloorKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -95,7 +97,19 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
 
 /// The built-in floors (all 10, or one office and one home with `--quick`).
 fn builtin(quick: bool) -> anyhow::Result<Vec<FloorSource>> {
-    anyhow::bail!("built-in floors need the floor generator (quick = {quick}); give scenario directories")
+    let mut floors = builtin_floors();
+    if quick {
+        let home = floors.iter().position(|f| f.1 == FloorKind::Home).unwrap_or(0);
+        floors = vec![floors[0].clone(), floors[home].clone()];
+    }
+    floors
+        .into_iter()
+        .map(|(name, kind, seed)| {
+            let floor = generate_floor(kind, seed);
+            let loaded = load_generated(&name, &floor, &LoadOptions::default())?;
+            Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
+        })
+        .collect()
 }
 
 /// Scenario directories, with their own trajectories when they have them.

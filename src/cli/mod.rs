@@ -7,6 +7,7 @@ pub mod eval;
 pub mod predict;
 pub mod regions;
 pub mod render;
+pub mod sim;
 
 #[derive(Parser)]
 #[command(name = "foresight", version, about = "Predicts human navigation goals and places assistance robots")]
@@ -25,6 +26,8 @@ pub enum Command {
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// Writes a synthetic scenario directory (office or home floor, or the demo building).
+    Sim(sim::Args),
 }
 
 pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
@@ -33,5 +36,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Sim(a) => sim::run(a),
     }
 }
