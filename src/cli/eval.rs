@@ -30,6 +30,9 @@ pub struct Args {
     /// CI mode: two floors, fewer trajectories and noise levels.
     #[arg(long)]
     pub quick: bool,
+    /// Add-α smoothing of the interaction model counts (method.md §2: 1).
+    #[arg(long, default_value_t = 1.0)]
+    pub alpha: f64,
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -59,7 +62,8 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let started = Instant::now();
-    let sources = if args.dirs.is_empty() { builtin(args.quick)? } else { external(&args.dirs)? };
+    let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
+    let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
     let methods = standard_methods();
@@ -96,7 +100,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
 }
 
 /// The built-in floors (all 10, or one office and one home with `--quick`).
-fn builtin(quick: bool) -> anyhow::Result<Vec<FloorSource>> {
+fn builtin(quick: bool, options: &LoadOptions) -> anyhow::Result<Vec<FloorSource>> {
     let mut floors = builtin_floors();
     if quick {
         let home = floors.iter().position(|f| f.1 == FloorKind::Home).unwrap_or(0);
@@ -106,17 +110,17 @@ fn builtin(quick: bool) -> anyhow::Result<Vec<FloorSource>> {
         .into_iter()
         .map(|(name, kind, seed)| {
             let floor = generate_floor(kind, seed);
-            let loaded = load_generated(&name, &floor, &LoadOptions::default())?;
+            let loaded = load_generated(&name, &floor, options)?;
             Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
         })
         .collect()
 }
 
 /// Scenario directories, with their own trajectories when they have them.
-fn external(dirs: &[PathBuf]) -> anyhow::Result<Vec<FloorSource>> {
+fn external(dirs: &[PathBuf], options: &LoadOptions) -> anyhow::Result<Vec<FloorSource>> {
     dirs.iter()
         .map(|dir| {
-            let loaded = load_scenario(dir, &LoadOptions::default())?;
+            let loaded = load_scenario(dir, options)?;
             let path = dir.join("trajectories.csv");
             let trajectories = if path.exists() {
                 let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -205,11 +209,14 @@ fn table(r: &Report) -> String {
     let l = r.lead();
     let _ = writeln!(
         s,
-        "\nSec. 5.4: robot lead {:.1} s mean, {:.1} s median (paper {PAPER_LEAD_S} s); robot first in {:.0} % of {} runs",
+        "\nSec. 5.4: robot lead {:.1} s mean, {:.1} s median (paper {PAPER_LEAD_S} s); robot first in {:.0} % of {} runs\n          mean arrival: person {:.1} s, robot {:.1} s; person starts inside the zone in {:.0} %",
         l.mean_lead_s,
         l.median_lead_s,
         100.0 * l.robot_first,
-        l.trajectories
+        l.trajectories,
+        l.mean_person_s,
+        l.mean_robot_s,
+        100.0 * l.person_starts_inside
     );
     s
 }

@@ -58,7 +58,7 @@ impl BenchConfig {
 
     /// For CI: fewer trajectories and noise levels (use with fewer floors).
     pub fn quick() -> Self {
-        Self { test_per_floor: 20, noise_levels: vec![0.0, 0.5, 1.0], ..Self::full() }
+        Self { test_per_floor: 12, training_per_floor: 20, noise_levels: vec![0.0, 0.5], ..Self::full() }
     }
 }
 

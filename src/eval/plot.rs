@@ -4,6 +4,8 @@
 use super::report::Report;
 use std::fmt::Write as _;
 
+/// For the competing regions of Fig. 9: no red, which marks the true goal.
+const OTHERS: [&str; 6] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#17becf"];
 const COLORS: [&str; 8] = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
 
 /// One panel: data ranges mapped onto a pixel rectangle.
@@ -156,12 +158,16 @@ pub fn belief_plot(r: &Report) -> Option<String> {
         &ticks,
     );
     let regions = ex.labels.len();
-    let mut shown: Vec<usize> =
-        (0..regions).filter(|&g| g == ex.truth || ex.probabilities.iter().any(|pr| pr[g] >= 0.1)).collect();
-    shown.sort_by_key(|&g| (g != ex.truth, g));
+    // The true goal and the (at most six) regions that ever reach 0.1, by peak probability.
+    let peak = |g: usize| ex.probabilities.iter().map(|pr| pr[g]).fold(0.0, f64::max);
+    let mut others: Vec<usize> = (0..regions).filter(|&g| g != ex.truth && peak(g) >= 0.1).collect();
+    others.sort_by(|&a, &b| peak(b).total_cmp(&peak(a)).then(a.cmp(&b)));
+    others.truncate(6);
+    let shown: Vec<usize> = std::iter::once(ex.truth).chain(others).collect();
     let mut entries = Vec::new();
     for (i, &g) in shown.iter().enumerate() {
-        let color = if g == ex.truth { "#d62728" } else { COLORS[(i + 4) % COLORS.len()] };
+        // Red is the true goal's alone.
+        let color = if g == ex.truth { "#d62728" } else { OTHERS[(i - 1) % OTHERS.len()] };
         let pts: Vec<(f64, f64)> = ex.at.iter().zip(&ex.probabilities).map(|(&x, pr)| (x, pr[g])).collect();
         p.line(&mut body, &pts, color, if g == ex.truth { 3.0 } else { 1.5 }, g != ex.truth);
         let tag = if g == ex.truth { " (true goal)" } else { "" };
@@ -170,7 +176,7 @@ pub fn belief_plot(r: &Report) -> Option<String> {
     legend(&mut body, 600.0, 60.0, &entries);
     let _ = writeln!(
         body,
-        r#"<text x="60" y="370" font-size="11">floor {}; other regions stay below 0.1</text>"#,
+        r#"<text x="60" y="370" font-size="11">floor {}; regions not shown stay below 0.1 (or are not among the six highest)</text>"#,
         escape(&ex.floor)
     );
     Some(svg(900.0, 390.0, &body))

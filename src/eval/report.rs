@@ -38,6 +38,11 @@ pub struct LeadSummary {
     pub mean_lead_s: f64,
     pub median_lead_s: f64,
     pub robot_first: f64,
+    /// Mean arrival times (first within 1.5 m of the goal region), seconds.
+    pub mean_person_s: f64,
+    pub mean_robot_s: f64,
+    /// Share of runs where the person starts inside the goal's 1.5 m zone (lead ≤ 0).
+    pub person_starts_inside: f64,
     pub trajectories: usize,
 }
 
@@ -100,13 +105,19 @@ impl Report {
     }
 
     pub fn lead(&self) -> LeadSummary {
-        let mut leads: Vec<f64> = self.floors.iter().flat_map(|f| f.arrivals.iter().map(|a| a.lead_s())).collect();
+        let arrivals: Vec<_> = self.floors.iter().flat_map(|f| f.arrivals.iter()).collect();
+        let mut leads: Vec<f64> = arrivals.iter().map(|a| a.lead_s()).collect();
+        let person: Vec<f64> = arrivals.iter().map(|a| a.person_s).collect();
+        let robot: Vec<f64> = arrivals.iter().map(|a| a.robot_s).collect();
         leads.sort_by(f64::total_cmp);
         let median = if leads.is_empty() { f64::NAN } else { leads[leads.len() / 2] };
         LeadSummary {
             mean_lead_s: mean(&leads),
             median_lead_s: median,
             robot_first: leads.iter().filter(|&&l| l > 0.0).count() as f64 / leads.len().max(1) as f64,
+            mean_person_s: mean(&person),
+            mean_robot_s: mean(&robot),
+            person_starts_inside: person.iter().filter(|&&t| t == 0.0).count() as f64 / person.len().max(1) as f64,
             trajectories: leads.len(),
         }
     }
@@ -163,7 +174,9 @@ impl Report {
             "noise": noise,
             "convergence": conv,
             "placement": {"mean_lead_s": finite(lead.mean_lead_s), "median_lead_s": finite(lead.median_lead_s),
-                "robot_first": lead.robot_first, "trajectories": lead.trajectories},
+                "robot_first": lead.robot_first, "mean_person_s": finite(lead.mean_person_s),
+                "mean_robot_s": finite(lead.mean_robot_s), "person_starts_inside": lead.person_starts_inside,
+                "trajectories": lead.trajectories},
             "scenarios": scenarios,
         })
     }

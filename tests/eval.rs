@@ -1,0 +1,79 @@
+//! The benchmark as CI runs it: `foresight eval --quick` through the binary, checking the
+//! JSON shape of interfaces.md and the paper's ordering of the methods.
+
+use crate::util::*;
+
+const METHODS: [&str; 5] =
+    ["regions-observed", "regions-unobserved", "objects-observed", "objects-unobserved", "trajectory-hmm"];
+
+#[test]
+fn quick_benchmark_has_the_interfaces_shape_and_the_papers_ordering() {
+    let d = tempfile::tempdir().unwrap();
+    let json = d.path().join("eval.json");
+    let plots = d.path().join("plots");
+    let o = foresight(&["eval", "--quick", "--json", &path_str(&json), "--plots", &path_str(&plots)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("Table 1"), "{}", stdout(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+
+    let acc = |m: &str| v["methods"][m]["accuracy"].as_f64().unwrap();
+    let top5 = |m: &str| v["methods"][m]["top5"].as_f64().unwrap();
+    for m in METHODS {
+        let row = &v["methods"][m];
+        for key in ["accuracy", "top5", "distance_m"] {
+            let x = row[key].as_f64().unwrap_or_else(|| panic!("{m}.{key} missing: {row}"));
+            assert!(x.is_finite() && x >= 0.0, "{m}.{key} = {x}");
+        }
+        assert!(row["predictions"].as_u64().unwrap() > 100, "{m}: {row}");
+        assert!(acc(m) <= top5(m) + 1e-12, "{m}: accuracy above top 5 %");
+    }
+    // The paper's central claims: activity regions beat single objects and trajectories.
+    assert!(acc("regions-observed") > acc("objects-observed"), "{}", v["methods"]);
+    assert!(acc("regions-unobserved") > acc("objects-unobserved"), "{}", v["methods"]);
+    assert!(acc("regions-observed") > acc("trajectory-hmm"), "{}", v["methods"]);
+    // Objects over trajectories holds here for top 5 % (the paper: 0.68 vs 0.57); on plain
+    // accuracy the two are close on our floors (EVALUATION.md explains), so it is not asserted.
+    assert!(top5("objects-observed") > top5("trajectory-hmm"), "{}", v["methods"]);
+
+    let noise = v["noise"].as_array().unwrap();
+    assert!(noise.len() >= 2 * METHODS.len());
+    for n in noise {
+        assert!(n["p"].is_f64() && n["method"].is_string() && n["accuracy"].is_f64(), "{n}");
+    }
+    let p = &v["placement"];
+    assert!(p["mean_lead_s"].is_f64() && p["trajectories"].as_u64().unwrap() > 0, "{p}");
+    let scenarios = v["scenarios"].as_array().unwrap();
+    assert_eq!(scenarios.len(), 2);
+    assert!(scenarios.iter().all(|s| s["regions"].as_u64().unwrap() > 5 && s["methods"].is_object()));
+    for f in ["fig8_noise.svg", "fig9_belief.svg"] {
+        assert!(std::fs::read_to_string(plots.join(f)).unwrap().starts_with("<svg"), "{f}");
+    }
+}
+
+#[test]
+fn external_scenario_uses_its_trajectories_and_names_bad_lines() {
+    let d = scenario_dir();
+    // table_1 (left of the wall) → bed_1 (right of it), through the door at the top.
+    let rows = "trajectory_id,t,x,y,theta,start_object,goal_object\n\
+                a,0,1.5,2.0,1.57,table_1,bed_1\na,1,1.5,3.0,1.57,table_1,bed_1\n\
+                a,2,2.5,3.5,0.0,table_1,bed_1\na,3,3.5,3.0,-1.57,table_1,bed_1\na,4,4.0,2.0,-1.57,table_1,bed_1\n";
+    std::fs::write(d.path().join("trajectories.csv"), rows).unwrap();
+    let json = d.path().join("e.json");
+    let o = foresight(&["eval", &path_str(d.path()), "--json", &path_str(&json)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["scenarios"][0]["trajectories"], 1);
+    assert_eq!(v["methods"]["regions-observed"]["predictions"], 4);
+    // Two regions, the table's excluded: the bed is the only candidate left.
+    assert_eq!(v["methods"]["regions-observed"]["accuracy"], 1.0);
+
+    std::fs::write(
+        d.path().join("trajectories.csv"),
+        "trajectory_id,t,x,y,theta,start_object,goal_object\na,0,1,1,0,,sofa_9\n",
+    )
+    .unwrap();
+    let o = foresight(&["eval", &path_str(d.path())]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("trajectories.csv") && e.contains("line 2") && e.contains("sofa_9"), "{e}");
+}
