@@ -3,10 +3,12 @@
 use clap::{Parser, Subcommand};
 
 mod common;
+pub mod demo;
 pub mod eval;
 pub mod predict;
 pub mod regions;
 pub mod render;
+pub mod run;
 pub mod sim;
 
 #[derive(Parser)]
@@ -20,12 +22,16 @@ pub struct Cli {
 pub enum Command {
     /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
     Eval(eval::Args),
+    /// Everything in one process on the demo building: predictor, synthetic people, two robots.
+    Demo(demo::Args),
     /// The activity regions of a scenario.
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// The service: a Zenoh node, until SIGINT/SIGTERM.
+    Run(run::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
     Sim(sim::Args),
 }
@@ -46,9 +52,11 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Eval(a) => eval::run_cmd(a),
+        Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Run(a) => run::run(a),
         Command::Sim(a) => sim::run(a),
     }
 }
