@@ -1,5 +1,6 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
 mod cli;
+mod eval;
 mod node;
 mod sim_cli;
 mod util;

@@ -4,6 +4,7 @@ use clap::{Parser, Subcommand};
 
 mod common;
 pub mod demo;
+pub mod eval;
 pub mod predict;
 pub mod regions;
 pub mod render;
@@ -19,6 +20,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
+    Eval(eval::Args),
     /// Everything in one process on the demo building: predictor, synthetic people, two robots.
     Demo(demo::Args),
     /// The activity regions of a scenario.
@@ -48,6 +51,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         die_on_broken_pipe();
     }
     match cli.command {
+        Command::Eval(a) => eval::run_cmd(a),
         Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),

@@ -122,6 +122,27 @@ pub fn load_scenario(dir: &Path, options: &LoadOptions) -> Result<Loaded, LoadEr
     build_scenario(ScenarioFiles::read_dir_or_builtin(dir)?, options)
 }
 
+/// A generated floor, loaded through exactly the text and image a scenario directory
+/// would hold (the writer's `map.yaml`, `map.pgm`, `objects.yaml`), without touching
+/// the disk: built-in floors and `foresight sim` output are the same scenario.
+pub fn load_generated(
+    name: &str,
+    floor: &crate::sim::GeneratedFloor,
+    options: &LoadOptions,
+) -> Result<Loaded, LoadError> {
+    use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
+    let dir = PathBuf::from(format!("<built-in {name}>"));
+    let image = map_pgm(floor)
+        .ok_or_else(|| LoadError::invalid(dir.join(MAP_IMAGE), "pixel buffer does not match the size"))?;
+    let files = ScenarioFiles {
+        map_yaml: (dir.join(MAP_YAML), map_yaml(floor)),
+        image: (dir.join(MAP_IMAGE), image),
+        objects: (dir.join(OBJECTS_YAML), objects_yaml(floor)),
+        model: None,
+    };
+    build_scenario(files, options)
+}
+
 /// Validates and builds a scenario from its files. The model is, in this order: the
 /// `--model` file, the scenario's own, the built-in default.
 pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loaded, LoadError> {
