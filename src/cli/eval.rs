@@ -5,6 +5,7 @@ use foresight::eval::behaviour::training_counts;
 use foresight::eval::methods::standard_methods;
 use foresight::eval::plot::{belief_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
+use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::format_counts;
 use foresight::files::scenario::load_generated;
@@ -40,6 +41,16 @@ pub struct Args {
     /// to FILE and exit; `config/interaction_model.csv` is this file.
     #[arg(long, value_name = "FILE")]
     pub write_training_model: Option<PathBuf>,
+    /// Which object of the sampled goal class a test walk goes to: `nearest` (the typical
+    /// transition, default) or `uniform` (any object of the class).
+    #[arg(long, value_enum, default_value_t = GoalChoiceArg::Nearest)]
+    pub goal_choice: GoalChoiceArg,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum GoalChoiceArg {
+    Nearest,
+    Uniform,
 }
 
 /// indicatif behind the library's progress trait.
@@ -66,6 +77,10 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
+    config.goal_choice = match args.goal_choice {
+        GoalChoiceArg::Nearest => GoalChoice::Nearest,
+        GoalChoiceArg::Uniform => GoalChoice::Uniform,
+    };
     let methods = standard_methods();
     let bar = ProgressBar::new(0).with_style(
         ProgressStyle::with_template("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})")

@@ -10,7 +10,7 @@ use super::methods::Method;
 use super::metrics::{convergence, top_k, Convergence, Score};
 use super::noise::with_false_observations;
 use super::trajectory::Trajectory;
-use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, HumanLike};
+use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::core::scenario::Scenario;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -38,6 +38,8 @@ pub struct BenchConfig {
     pub noise_levels: Vec<f64>,
     pub human: HumanLike,
     pub lead: LeadSettings,
+    /// Which object of the sampled goal class the walks go to.
+    pub goal_choice: GoalChoice,
     /// Worker threads (floors run in parallel).
     pub threads: usize,
 }
@@ -52,6 +54,7 @@ impl BenchConfig {
             noise_levels: (0..=10).map(|i| i as f64 / 10.0).collect(),
             human: HumanLike::default(),
             lead: LeadSettings::default(),
+            goal_choice: GoalChoice::default(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         }
     }
@@ -172,6 +175,7 @@ fn run_floor(
             let pairs = sample_transitions(
                 &floor,
                 behaviour,
+                config.goal_choice,
                 config.test_per_floor,
                 &HashSet::new(),
                 &mut stream(seed, index, TEST, 0),
@@ -193,8 +197,14 @@ fn run_floor(
         }
     };
     let used: HashSet<(usize, usize)> = test.iter().filter_map(|t| Some((t.start_object?, t.goal_object))).collect();
-    let pairs =
-        sample_transitions(&floor, behaviour, config.training_per_floor, &used, &mut stream(seed, index, TRAINING, 0));
+    let pairs = sample_transitions(
+        &floor,
+        behaviour,
+        config.goal_choice,
+        config.training_per_floor,
+        &used,
+        &mut stream(seed, index, TRAINING, 0),
+    );
     let training: Vec<Trajectory> = pairs
         .iter()
         .enumerate()

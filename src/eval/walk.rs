@@ -13,13 +13,26 @@ use std::collections::HashSet;
 /// A walk shorter than this gives too few predictions to score, metres.
 pub const MIN_PATH_M: f64 = 2.0;
 
+/// Which object of the goal class a person walks to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GoalChoice {
+    /// The nearest one by walking distance: the *typical* transition (the paper samples its
+    /// test set from 64 typical object-to-object transitions; someone at the fridge who
+    /// wants a table uses the kitchen table, not a desk across the building).
+    #[default]
+    Nearest,
+    /// Any object of the class, uniformly: a harder, less realistic test set.
+    Uniform,
+}
+
 /// Draws up to `n` transitions: a start object chosen uniformly, the goal class from the
 /// true behaviour row of its class (restricted to classes with an object in another
-/// region that can be walked to), the goal object uniformly among those. Pairs in
+/// region that can be walked to), the goal object among those by `choice`. Pairs in
 /// `exclude` are skipped (training and test sets stay disjoint).
 pub fn sample_transitions<R: Rng>(
     floor: &Floor,
     behaviour: &Behaviour,
+    choice: GoalChoice,
     n: usize,
     exclude: &HashSet<(usize, usize)>,
     rng: &mut R,
@@ -49,7 +62,15 @@ pub fn sample_transitions<R: Rng>(
             continue;
         };
         let of_class: Vec<usize> = goals.into_iter().filter(|&g| s.objects[g].class == next).collect();
-        let goal = of_class[rng.random_range(0..of_class.len())];
+        let goal = match choice {
+            GoalChoice::Uniform => of_class[rng.random_range(0..of_class.len())],
+            GoalChoice::Nearest => {
+                let d = |g: usize| {
+                    floor.object_field(g).and_then(|f| f.distance(s.free_index(), from)).unwrap_or(f64::INFINITY)
+                };
+                *of_class.iter().min_by(|&&a, &&b| d(a).total_cmp(&d(b)).then(a.cmp(&b))).expect("not empty")
+            }
+        };
         if !exclude.contains(&(start, goal)) {
             out.push((start, goal));
         }

@@ -5,10 +5,12 @@
 //! method: implement both traits and add it to [`standard_methods`] (or pass it to
 //! [`crate::eval::run`] yourself); its name becomes a key of `methods` in `eval --json`.
 
+mod filter;
 mod hmm;
 mod objects;
 mod regions;
 
+pub use filter::FilterMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use objects::ObjectsMethod;
 pub use regions::RegionsMethod;
@@ -38,13 +40,16 @@ pub trait FloorPredictor: Send + Sync {
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>>;
 }
 
-/// The paper's five rows of Table 1, in its order.
+/// The paper's five rows of Table 1, in its order, then the goal filter (beyond the paper).
 pub fn standard_methods() -> Vec<Box<dyn Method>> {
+    let params = crate::core::filter::FilterParams::default();
     vec![
         Box::new(RegionsMethod { observed: true }),
         Box::new(RegionsMethod { observed: false }),
         Box::new(ObjectsMethod { observed: true }),
         Box::new(ObjectsMethod { observed: false }),
         Box::new(TrajectoryHmm::default()),
+        Box::new(FilterMethod { observed: true, params }),
+        Box::new(FilterMethod { observed: false, params }),
     ]
 }
