@@ -233,5 +233,16 @@ fn table(r: &Report) -> String {
         l.mean_robot_s,
         100.0 * l.person_starts_inside
     );
+    for name in r.methods.iter().filter(|n| n.as_str() != "regions-observed") {
+        if let Some(l) = r.lead_of(name) {
+            let _ = writeln!(
+                s,
+                "          with {name}: lead {:.1} s mean, {:.1} s median; robot first in {:.0} %",
+                l.mean_lead_s,
+                l.median_lead_s,
+                100.0 * l.robot_first
+            );
+        }
+    }
     s
 }

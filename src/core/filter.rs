@@ -32,8 +32,10 @@ pub struct FilterParams {
     pub rationality_per_m: f64,
     /// κ: exponent of the paper's heading factor (Δa + 1)^−κ.
     pub heading_exponent: f64,
-    /// γ: exponent of the paper's whole Eq. 6 likelihood mixed into every update (0: off).
-    pub paper_likelihood_exponent: f64,
+    /// γ: the published belief is b_t(R)·(L_t(R) + 1)^−γ, normalised: people's goals tend
+    /// to be near (the paper's distance factor), applied to the output only — accumulating
+    /// it in the recursion would count the same preference once per step.
+    pub nearness_exponent: f64,
     /// Goal-switching rate per second.
     pub switch_rate_per_s: f64,
     /// w: weight of the outlier component.
@@ -55,7 +57,7 @@ impl Default for FilterParams {
         Self {
             rationality_per_m: 1.5,
             heading_exponent: 1.0,
-            paper_likelihood_exponent: 0.0,
+            nearness_exponent: 0.0,
             switch_rate_per_s: 0.01,
             outlier_weight: 0.05,
             max_speed_mps: 2.5,
@@ -105,6 +107,8 @@ pub struct GoalFilter {
     params: FilterParams,
     last_region: Option<RegionId>,
     belief: Vec<f64>,
+    /// What is published: `belief` with the nearness factor.
+    output: Vec<f64>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
     rejections: u32,
@@ -115,7 +119,15 @@ impl GoalFilter {
     pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
         let belief = scenario.prior(last_region).to_vec();
         let n = belief.len();
-        Self { params, last_region, belief, last_likelihood: vec![1.0; n], anchor: None, rejections: 0 }
+        Self {
+            params,
+            last_region,
+            output: belief.clone(),
+            belief,
+            last_likelihood: vec![1.0; n],
+            anchor: None,
+            rejections: 0,
+        }
     }
 
     /// A new interaction was observed: the next goal is a new question, restart from its prior
@@ -123,15 +135,37 @@ impl GoalFilter {
     pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
         self.last_region = last_region;
         self.belief = scenario.prior(last_region).to_vec();
+        self.refresh_output();
     }
 
     pub fn last_region(&self) -> Option<RegionId> {
         self.last_region
     }
 
-    /// Filtered probabilities, indexed by region id.
+    /// The published probabilities, indexed by region id.
     pub fn probabilities(&self) -> &[f64] {
-        &self.belief
+        &self.output
+    }
+
+    /// b_t(R)·(L_t(R) + 1)^−γ, normalised (the recursion's state stays without it).
+    fn refresh_output(&mut self) {
+        let g = self.params.nearness_exponent;
+        self.output = match (&self.anchor, g > 0.0) {
+            (Some(a), true) => {
+                let weighted: Vec<f64> = self
+                    .belief
+                    .iter()
+                    .zip(&a.observations)
+                    .map(|(b, o)| b * o.map_or(0.0, |o| (o.length_m + 1.0).powf(-g)))
+                    .collect();
+                if weighted.iter().sum::<f64>() > 0.0 {
+                    normalized(weighted)
+                } else {
+                    self.belief.clone()
+                }
+            }
+            _ => self.belief.clone(),
+        };
     }
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
@@ -142,6 +176,7 @@ impl GoalFilter {
             let lik: Vec<f64> = observations.iter().map(|o| self.robust(likelihood(*o))).collect();
             self.absorb(lik);
             self.anchor = Some(Anchor { pose: *pose, time_s, observations });
+            self.refresh_output();
             return UpdateOutcome::Accepted;
         };
         let dt = time_s - anchor.time_s;
@@ -176,6 +211,7 @@ impl GoalFilter {
         };
         self.absorb(lik);
         self.anchor = Some(Anchor { pose: *pose, time_s, observations });
+        self.refresh_output();
         outcome
     }
 
@@ -199,12 +235,7 @@ impl GoalFilter {
                     None => 1.0,
                 };
                 let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
-                let paper = if p.paper_likelihood_exponent > 0.0 {
-                    likelihood(Some(n)).powf(p.paper_likelihood_exponent)
-                } else {
-                    1.0
-                };
-                progress * heading * paper
+                progress * heading
             }
         };
         self.robust(model)
@@ -231,7 +262,7 @@ impl GoalFilter {
                 region: RegionId(i as u32),
                 prior: prior[i],
                 likelihood: self.last_likelihood[i],
-                probability: self.belief[i],
+                probability: self.output[i],
                 path_length_m: obs[i].map(|o| o.length_m),
                 heading_error_rad: obs[i].map(|o| o.heading_error_rad),
             })

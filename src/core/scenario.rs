@@ -224,16 +224,23 @@ impl Scenario {
 
     /// Coordinated placement of `robots` for the people whose beliefs are given (§5).
     pub fn place(&self, people: &[(Point2<f64>, &Belief)], robots: &[Point2<f64>]) -> Vec<Option<RobotTarget>> {
+        let probabilities: Vec<Vec<f64>> = people.iter().map(|(_, b)| b.probabilities()).collect();
+        let people: Vec<(Point2<f64>, &[f64])> =
+            people.iter().zip(&probabilities).map(|((p, _), q)| (*p, q.as_slice())).collect();
+        self.place_probabilities(&people, robots)
+    }
+
+    /// [`Scenario::place`] for beliefs given as probabilities indexed by region id.
+    pub fn place_probabilities(
+        &self,
+        people: &[(Point2<f64>, &[f64])],
+        robots: &[Point2<f64>],
+    ) -> Vec<Option<RobotTarget>> {
         let goals: Vec<PersonGoals> = people
             .iter()
-            .map(|(p, b)| PersonGoals {
+            .map(|(p, probabilities)| PersonGoals {
                 position: *p,
-                goals: b
-                    .regions
-                    .iter()
-                    .filter(|r| r.probability > 0.0)
-                    .map(|r| (r.region.index(), r.probability))
-                    .collect(),
+                goals: probabilities.iter().enumerate().filter(|(_, &q)| q > 0.0).map(|(i, &q)| (i, q)).collect(),
             })
             .collect();
         place_robots(&self.candidates, &goals, robots, &self.settings.placement, |x, g| self.placement_distance(x, g))

@@ -12,6 +12,7 @@ use super::noise::with_false_observations;
 use super::trajectory::Trajectory;
 use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::core::scenario::Scenario;
+use crate::eval::GoalKind;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashSet;
@@ -105,9 +106,13 @@ pub struct FloorResult {
     pub noise: Vec<Vec<Score>>,
     /// `[method][trajectory]`, perfect observations.
     pub convergence: Vec<Vec<Convergence>>,
-    pub arrivals: Vec<Arrival>,
+    /// `[method][trajectory]`: the robot experiment, for the methods that predict regions.
+    pub arrivals: Vec<Vec<Arrival>>,
     pub example: Option<Example>,
 }
+
+/// Observation times of one trajectory and the predictions made at them.
+type TimedPredictions = (Vec<f64>, Vec<Vec<f64>>);
 
 /// Mixes seed, floor and purpose into one stream seed (SplitMix64 finaliser).
 fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
@@ -226,6 +231,8 @@ fn run_floor(
     let mut noise = vec![vec![Score::default(); methods.len()]; levels.len()];
     let mut conv = vec![Vec::new(); methods.len()];
     let mut example = None;
+    // Per method and test trajectory: the clean predictions and their times, for the lead.
+    let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
     let example_method = methods.iter().position(|m| m.name() == "regions-observed");
     for (ti, t) in test.iter().enumerate() {
         let idx = t.observed();
@@ -238,6 +245,8 @@ fn run_floor(
                 clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
             }
             let c = convergence(&preds, &at, truth);
+            let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
+            clean_predictions[m].push((times, preds.clone()));
             if Some(m) == example_method
                 && example.is_none()
                 && preds.len() >= 8
@@ -288,10 +297,24 @@ fn run_floor(
         }
     }
 
-    let arrivals = test
-        .iter()
-        .enumerate()
-        .filter_map(|(ti, t)| simulate(&floor, t, &config.lead, &mut stream(seed, index, ROBOT, ti as u64)))
+    // The robot experiment for every region method, from the same robot starts.
+    let arrivals = (0..methods.len())
+        .map(|m| {
+            if kinds[m] != GoalKind::Regions {
+                return Vec::new();
+            }
+            test.iter()
+                .enumerate()
+                .filter_map(|(ti, t)| {
+                    let (times, preds) = &clean_predictions[m][ti];
+                    let belief_at = |now: f64| {
+                        let k = times.iter().rposition(|&x| x <= now + 1e-9).unwrap_or(0);
+                        preds.get(k).cloned().unwrap_or_default()
+                    };
+                    simulate(&floor, t, &config.lead, &mut stream(seed, index, ROBOT, ti as u64), &belief_at)
+                })
+                .collect()
+        })
         .collect();
 
     FloorResult {

@@ -3,7 +3,8 @@
 //!
 //! Setting (method.md §6, issue 3): person at 1 m/s along the test trajectory, robot at
 //! 2 m/s along shortest paths, replanning every 5 s on `Scenario::place` with the belief
-//! from the person's current pose and last region (Eq. 7), starting on a random free cell
+//! of the method under test at the latest observation (for the paper's method: Eq. 7 from
+//! the person's current pose and last region), starting on a random free cell
 //! at least 3 m from the person. Each one's time is when it first comes within 1.5 m of the
 //! goal region (its bounding box). A robot that has not arrived when the person does is
 //! then called, as in the paper's story ("the robot would be there immediately"): it drives
@@ -53,14 +54,20 @@ fn distance_to_box(p: Point2<f64>, b: &Aabb) -> f64 {
 }
 
 /// Simulates one trajectory; `None` when the robot has nowhere to start or the goal
-/// region cannot be reached.
-pub fn simulate<R: Rng>(floor: &Floor, t: &Trajectory, settings: &LeadSettings, rng: &mut R) -> Option<Arrival> {
+/// region cannot be reached. `belief_at(now)` is the method's belief over regions at
+/// time `now` (what the robot would have received last).
+pub fn simulate<R: Rng>(
+    floor: &Floor,
+    t: &Trajectory,
+    settings: &LeadSettings,
+    rng: &mut R,
+    belief_at: &dyn Fn(f64) -> Vec<f64>,
+) -> Option<Arrival> {
     let s = &floor.scenario;
     let goal = s.region_of_object_index(t.goal_object);
     let zone = s.region(goal).bbox;
     let inside = |p: Point2<f64>| distance_to_box(p, &zone) <= settings.zone_m;
     let field = s.field(goal)?;
-    let last = t.start_object.map(|o| s.region_of_object_index(o));
     let dt = settings.dt_s;
     let steps = (t.duration() / dt).ceil() as usize;
     let person_s = (0..=steps).map(|k| k as f64 * dt).find(|&x| inside(t.position_at(x))).unwrap_or(t.duration());
@@ -82,9 +89,9 @@ pub fn simulate<R: Rng>(floor: &Floor, t: &Trajectory, settings: &LeadSettings, 
         }
         if now + 1e-9 >= next_replan {
             next_replan += settings.replan_s;
-            let pose = t.pose_at(now);
-            let belief = s.belief(&pose, last);
-            if let Some(target) = s.place(&[(pose.position(), &belief)], &[robot]).into_iter().next().flatten() {
+            let person = t.position_at(now);
+            let belief = belief_at(now);
+            if let Some(target) = s.place_probabilities(&[(person, &belief)], &[robot]).into_iter().next().flatten() {
                 route = plan(floor, robot, target.target).unwrap_or_default();
             }
         }

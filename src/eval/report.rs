@@ -104,8 +104,20 @@ impl Report {
         }
     }
 
+    /// The robot experiment with the paper's belief (`regions-observed`).
     pub fn lead(&self) -> LeadSummary {
-        let arrivals: Vec<_> = self.floors.iter().flat_map(|f| f.arrivals.iter()).collect();
+        self.lead_of("regions-observed").unwrap_or_else(|| self.lead_at(0))
+    }
+
+    /// The robot experiment with one method's belief, if it predicts regions.
+    pub fn lead_of(&self, method: &str) -> Option<LeadSummary> {
+        let m = self.methods.iter().position(|n| n == method)?;
+        let any = self.floors.iter().any(|f| f.arrivals.get(m).is_some_and(|a| !a.is_empty()));
+        any.then(|| self.lead_at(m))
+    }
+
+    fn lead_at(&self, m: usize) -> LeadSummary {
+        let arrivals: Vec<_> = self.floors.iter().flat_map(|f| f.arrivals.get(m).into_iter().flatten()).collect();
         let mut leads: Vec<f64> = arrivals.iter().map(|a| a.lead_s()).collect();
         let person: Vec<f64> = arrivals.iter().map(|a| a.person_s).collect();
         let robot: Vec<f64> = arrivals.iter().map(|a| a.robot_s).collect();
@@ -155,7 +167,18 @@ impl Report {
                     "trajectories": c.trajectories}),
             );
         }
-        let lead = self.lead();
+        let lead_json = |lead: LeadSummary| {
+            json!({"mean_lead_s": finite(lead.mean_lead_s), "median_lead_s": finite(lead.median_lead_s),
+                "robot_first": lead.robot_first, "mean_person_s": finite(lead.mean_person_s),
+                "mean_robot_s": finite(lead.mean_robot_s), "person_starts_inside": lead.person_starts_inside,
+                "trajectories": lead.trajectories})
+        };
+        let mut placement_by_method = Map::new();
+        for name in &self.methods {
+            if let Some(l) = self.lead_of(name) {
+                placement_by_method.insert(name.clone(), lead_json(l));
+            }
+        }
         let scenarios: Vec<Value> = self
             .floors
             .iter()
@@ -173,10 +196,8 @@ impl Report {
             "human_like": by_method(&|m| self.human(m)),
             "noise": noise,
             "convergence": conv,
-            "placement": {"mean_lead_s": finite(lead.mean_lead_s), "median_lead_s": finite(lead.median_lead_s),
-                "robot_first": lead.robot_first, "mean_person_s": finite(lead.mean_person_s),
-                "mean_robot_s": finite(lead.mean_robot_s), "person_starts_inside": lead.person_starts_inside,
-                "trajectories": lead.trajectories},
+            "placement": lead_json(self.lead()),
+            "placement_by_method": placement_by_method,
             "scenarios": scenarios,
         })
     }
