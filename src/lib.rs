@@ -9,6 +9,7 @@
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
 //! - [`eval`]: the benchmark of the paper's evaluation (Table 1, Fig. 8, Fig. 9, Sec. 5.4),
 //!   pure like the core.
+//! - [`bench`]: the measuring code of `foresight bench` (issue 5), no I/O.
 //! - [`tracking`]: pure people tracking: decoded messages validated into observations,
 //!   fusion (X_h, θ_h), one track per person. No Zenoh, no tokio, no clocks.
 //! - [`node`]: the Zenoh service, a thin async shell: config, key expressions, codec, the
@@ -16,6 +17,7 @@
 //! - [`sim`]: generated office and home floors for the benchmark, and the demo building.
 //! - [`files`]: the only module doing file I/O: scenario loaders and writers.
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
+pub mod bench;
 pub mod core;
 pub mod eval;
 pub mod files;

@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 
+pub mod bench;
 mod common;
 pub mod demo;
 pub mod eval;
@@ -22,6 +23,8 @@ pub struct Cli {
 pub enum Command {
     /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
     Eval(eval::Args),
+    /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
+    Bench(bench::Args),
     /// Everything in one process on the demo building: predictor, synthetic people, two robots.
     Demo(demo::Args),
     /// The activity regions of a scenario.
@@ -52,6 +55,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Eval(a) => eval::run_cmd(a),
+        Command::Bench(a) => bench::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
