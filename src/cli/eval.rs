@@ -2,9 +2,11 @@
 
 use anyhow::Context;
 use foresight::eval::behaviour::training_counts;
+use foresight::eval::behaviour::Behaviour;
 use foresight::eval::methods::standard_methods;
 use foresight::eval::plot::{belief_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
+use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P};
 use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::format_counts;
@@ -41,6 +43,10 @@ pub struct Args {
     /// to FILE and exit; `config/interaction_model.csv` is this file.
     #[arg(long, value_name = "FILE")]
     pub write_training_model: Option<PathBuf>,
+    /// Run the goal filter's parameter sweep on the training floors (never the test floors)
+    /// and print the grid, best first, instead of the benchmark.
+    #[arg(long)]
+    pub sweep_filter: bool,
     /// Which object of the sampled goal class a test walk goes to: `nearest` (the typical
     /// transition, default) or `uniform` (any object of the class).
     #[arg(long, value_enum, default_value_t = GoalChoiceArg::Nearest)]
@@ -74,6 +80,9 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     }
     let started = Instant::now();
     let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
+    if args.sweep_filter {
+        return run_sweep(&args, &behaviour, &options, started);
+    }
     let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
@@ -129,6 +138,60 @@ fn builtin(quick: bool, options: &LoadOptions) -> anyhow::Result<Vec<FloorSource
             Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
         })
         .collect()
+}
+
+/// `eval --sweep-filter`: the grid on the training floors, best first.
+fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started: Instant) -> anyhow::Result<()> {
+    let floors = training_floors()
+        .into_iter()
+        .map(|(name, kind, seed)| {
+            let loaded = load_generated(&name, &generate_floor(kind, seed), options)?;
+            Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let points = grid();
+    let bar = ProgressBar::new(0).with_style(
+        ProgressStyle::with_template(
+            "{spinner} sweeping {len} grid points [{bar:30}] {pos}/{len} trajectories ({elapsed})",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    let mut results =
+        sweep(floors, behaviour, &points, args.seed, BenchConfig::full().test_per_floor, &Bar(bar.clone()));
+    bar.finish_and_clear();
+    results.sort_by(|a, b| b.objective().total_cmp(&a.objective()));
+    println!(
+        "goal-filter sweep on {} training floors (seed {}), objective = mean(accuracy p=0, p={NOISY_P})",
+        training_floors().len(),
+        args.seed
+    );
+    println!(
+        "{:>6} {:>6} {:>6} {:>6}   {:>9} {:>9} {:>9}",
+        "β", "κ", "w", "v_max", "acc p=0", "acc p=0.6", "objective"
+    );
+    for r in &results {
+        let p = &r.params;
+        println!(
+            "{:>6.2} {:>6.2} {:>6.2} {:>6.2}   {:>9.3} {:>9.3} {:>9.3}",
+            p.rationality_per_m,
+            p.heading_exponent,
+            p.outlier_weight,
+            p.max_speed_mps,
+            r.accuracy_clean,
+            r.accuracy_noisy,
+            r.objective()
+        );
+    }
+    if let Some(b) = best(&results) {
+        let p = &b.params;
+        println!(
+            "best: rationality_per_m = {}, heading_exponent = {}, outlier_weight = {}, max_speed_mps = {}",
+            p.rationality_per_m, p.heading_exponent, p.outlier_weight, p.max_speed_mps
+        );
+    }
+    println!("run time: {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
 }
 
 /// Scenario directories, with their own trajectories when they have them.

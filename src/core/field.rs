@@ -158,7 +158,7 @@ pub struct DistanceField {
 /// at most every later key in that queue; so the smaller of the two fronts is the
 /// smallest tentative distance of any unsettled cell, and settling it is a Dijkstra step.
 /// A cell queued twice is skipped the second time (`settled`).
-fn dijkstra_cells(index: &FreeIndex, cells: usize, goal: Cell) -> (Vec<f64>, f64) {
+fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell]) -> (Vec<f64>, f64) {
     let mut dist = vec![f64::INFINITY; cells];
     let mut settled = vec![false; cells];
     let deltas = index.deltas();
@@ -169,8 +169,10 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, goal: Cell) -> (Vec<f64>, f64
     let mut diagonal: Vec<u32> = Vec::with_capacity(cells / 2);
     let (mut hs, mut hd) = (0usize, 0usize);
     let mut longest = 0.0;
-    dist[goal] = 0.0;
-    straight.push(goal as u32);
+    for &goal in sources {
+        dist[goal] = 0.0;
+        straight.push(goal as u32);
+    }
     loop {
         // The smaller front of the two queues; ties to the straight queue.
         let c = match (straight.get(hs), diagonal.get(hd)) {
@@ -216,8 +218,17 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, goal: Cell) -> (Vec<f64>, f64
 impl DistanceField {
     /// Dijkstra from `goal` over the free cells of `grid`. `goal` must be free.
     pub fn compute(grid: &OccupancyGrid, index: &FreeIndex, goal: Cell) -> Self {
-        assert!(grid.is_free(goal), "distance field goal must be a free cell");
-        let (dist, longest) = dijkstra_cells(index, grid.len(), goal);
+        Self::compute_from(grid, index, &[goal])
+    }
+
+    /// The distance to the nearest of several goal cells (a multi-source Dijkstra): e.g.
+    /// every free cell from which a person can reach one of a region's objects. `sources`
+    /// must be free and not empty; [`Self::goal`] is the first.
+    pub fn compute_from(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell]) -> Self {
+        assert!(!sources.is_empty(), "a distance field needs a goal");
+        assert!(sources.iter().all(|&g| grid.is_free(g)), "distance field goals must be free cells");
+        let goal = sources[0];
+        let (dist, longest) = dijkstra_cells(index, grid.len(), sources);
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
         let free_values = || grid.free_cells().map(|c| dist[c]);
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
@@ -268,10 +279,10 @@ impl DistanceField {
     /// or when unreachable. Uses the grid's move table in `index`; `grid` is the grid the
     /// field was computed on.
     pub fn next_step(&self, _grid: &OccupancyGrid, index: &FreeIndex, c: Cell) -> Option<Cell> {
-        if c == self.goal {
+        // Zero stored units only at a goal cell: one cell costs at least one unit per cell.
+        if c == self.goal || self.units(index.get(c)?)? == 0 {
             return None;
         }
-        self.units(index.get(c)?)?;
         let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
         let mut best: Option<(f64, Cell)> = None;
         for (n, i) in index.moves(c) {
@@ -365,6 +376,38 @@ mod tests {
                 step.expect("consecutive path cells must be legal moves").1
             })
             .sum()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        /// A field from several goals holds the distance to the nearest one (min of A*
+        /// costs), and following it ends on one of them.
+        #[test]
+        fn multi_source_field_is_the_min_over_goals(
+            (w, h, walls) in (3usize..20, 3usize..20).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.3), w * h))
+            }),
+            goals in proptest::collection::vec(0usize..10_000, 1..4),
+            start in 0usize..10_000,
+        ) {
+            let grid = random_grid(w, h, &walls);
+            let free: Vec<Cell> = grid.free_cells().collect();
+            prop_assume!(free.len() >= 2);
+            let index = FreeIndex::new(&grid);
+            let goals: Vec<Cell> = goals.iter().map(|g| free[g % free.len()]).collect();
+            let start = free[start % free.len()];
+            let field = DistanceField::compute_from(&grid, &index, &goals);
+            let reference = goals.iter().filter_map(|&g| astar(&grid, start, g).map(|r| r.0)).fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.min(d))));
+            match (field.distance(&index, start), reference) {
+                (None, None) => {}
+                (Some(d), Some(r)) => {
+                    prop_assert!((d - r).abs() <= field.tolerance_m() + 1e-9, "field {d} vs min A* {r}");
+                    let path = field.path(&grid, &index, start).unwrap();
+                    prop_assert!(goals.contains(path.last().unwrap()));
+                }
+                (f, r) => prop_assert!(false, "field {:?} vs A* {:?}", f, r),
+            }
+        }
     }
 
     proptest! {

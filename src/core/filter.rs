@@ -10,16 +10,17 @@
 //! - **Transition** T: with probability `1 − exp(−switch_rate·Δt)` the person re-draws a
 //!   goal from the paper's prior (Eq. 1 or 4), so a change of mind is followed.
 //! - **Progress**: a person walking to R reduces the geodesic distance to R by about the
-//!   length of each step. The excess e = step + L_t(R) − L_{t−1}(R) ≥ 0 is what the step
-//!   wasted with respect to R; P ∝ exp(−β·e) with rationality β per metre. The distances
-//!   are the same distance-field lookups as the paper's likelihood: no new searches.
+//!   length of each step. The excess e = L_t(R) − max(L_{t−1}(R) − step, 0) ≥ 0 is what
+//!   the step wasted with respect to R; P ∝ exp(−β·e) with rationality β per metre. The
+//!   distances are distance-field lookups like the paper's likelihood: no new searches.
 //! - **Heading**: the paper's factor (Δa + 1)^−κ.
 //! - **Robustness**: an outlier component, P = (1 − w)·P_model + w, bounds what any
 //!   single observation can do; a gate rejects physically impossible jumps (faster than
-//!   `max_speed_mps`) outright, and after `max_rejections` rejections in a row the filter
-//!   re-anchors on the new position (the person really is there: a track switch).
+//!   `max_speed_mps`) outright. Rejected observations are kept as witnesses: when a new
+//!   observation agrees with one of them but not with the anchor, the anchor itself was
+//!   the false one (or the track switched), and the filter restarts from the two.
 
-use super::belief::{likelihood, Belief, PathObservation, RegionBelief};
+use super::belief::{Belief, PathObservation, RegionBelief};
 use super::geometry::Pose;
 use super::model::normalized;
 use super::regions::RegionId;
@@ -36,6 +37,9 @@ pub struct FilterParams {
     /// to be near (the paper's distance factor), applied to the output only — accumulating
     /// it in the recursion would count the same preference once per step.
     pub nearness_exponent: f64,
+    /// δ: weight of the distance at first sight, (L_0 + 1)^−δ, a prior that people walk to
+    /// the nearer of the places offering what they need (1: the paper's Eq. 6 once).
+    pub start_distance_exponent: f64,
     /// Goal-switching rate per second.
     pub switch_rate_per_s: f64,
     /// w: weight of the outlier component.
@@ -44,8 +48,11 @@ pub struct FilterParams {
     pub max_speed_mps: f64,
     /// Slack added to the speed gate, metres (sensor noise).
     pub gate_margin_m: f64,
-    /// After this many rejected observations in a row, re-anchor on the new one.
-    pub max_rejections: u32,
+    /// Rejected observations remembered as witnesses: when a new observation is
+    /// consistent with one of them but not with the anchor, the anchor was false.
+    pub max_witnesses: usize,
+    /// Witnesses older than this (seconds) no longer count.
+    pub witness_window_s: f64,
     /// Observations closer in time than this to the last accepted one are skipped: at
     /// camera rates a step is a few centimetres, below the grid's resolution, and its
     /// "progress" would be quantisation noise.
@@ -55,14 +62,16 @@ pub struct FilterParams {
 impl Default for FilterParams {
     fn default() -> Self {
         Self {
-            rationality_per_m: 1.5,
-            heading_exponent: 1.0,
+            rationality_per_m: 0.75,
+            heading_exponent: 3.0,
             nearness_exponent: 0.0,
+            start_distance_exponent: 1.0,
             switch_rate_per_s: 0.01,
             outlier_weight: 0.05,
-            max_speed_mps: 2.5,
+            max_speed_mps: 1.5,
             gate_margin_m: 0.5,
-            max_rejections: 3,
+            max_witnesses: 4,
+            witness_window_s: 3.0,
             min_step_interval_s: 0.5,
         }
     }
@@ -83,7 +92,8 @@ pub enum UpdateOutcome {
     Accepted,
     /// Rejected by the speed gate (a false observation, most likely).
     Rejected,
-    /// Rejections piled up: the filter re-anchored on this observation.
+    /// Inconsistent with the anchor but consistent with a recent rejected observation:
+    /// the anchor was false, the filter restarted from these two.
     Reanchored,
     /// Older than or as old as the last accepted observation: ignored.
     Stale,
@@ -111,7 +121,8 @@ pub struct GoalFilter {
     output: Vec<f64>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
-    rejections: u32,
+    /// Recently rejected observations, kept to recognise a false anchor.
+    witnesses: Vec<Anchor>,
 }
 
 impl GoalFilter {
@@ -126,7 +137,7 @@ impl GoalFilter {
             belief,
             last_likelihood: vec![1.0; n],
             anchor: None,
-            rejections: 0,
+            witnesses: Vec::new(),
         }
     }
 
@@ -170,49 +181,71 @@ impl GoalFilter {
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
     pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
-        let observations = scenario.observe(pose);
+        let current = Anchor { pose: *pose, time_s, observations: scenario.observe(pose) };
         let Some(anchor) = self.anchor.take() else {
-            // First sight: the paper's Eq. 6 is all there is.
-            let lik: Vec<f64> = observations.iter().map(|o| self.robust(likelihood(*o))).collect();
-            self.absorb(lik);
-            self.anchor = Some(Anchor { pose: *pose, time_s, observations });
-            self.refresh_output();
+            self.first_sight_of(current);
             return UpdateOutcome::Accepted;
         };
         let dt = time_s - anchor.time_s;
-        if dt <= 0.0 {
+        if dt <= 0.0 || dt < self.params.min_step_interval_s {
             self.anchor = Some(anchor);
-            return UpdateOutcome::Stale;
+            return if dt <= 0.0 { UpdateOutcome::Stale } else { UpdateOutcome::TooSoon };
         }
-        if dt < self.params.min_step_interval_s {
-            self.anchor = Some(anchor);
-            return UpdateOutcome::TooSoon;
+        if self.reachable(&anchor, &current) {
+            self.witnesses.clear();
+            self.step(scenario, &anchor, current);
+            return UpdateOutcome::Accepted;
         }
-        let step = nalgebra::distance(&pose.position(), &anchor.pose.position());
-        let mut outcome = UpdateOutcome::Accepted;
-        if step > self.params.max_speed_mps * dt + self.params.gate_margin_m {
-            self.rejections += 1;
-            if self.rejections < self.params.max_rejections {
-                self.anchor = Some(anchor);
-                return UpdateOutcome::Rejected;
-            }
-            outcome = UpdateOutcome::Reanchored;
+        // Two recent observations that agree with each other but not with the anchor: the
+        // anchor was the false one (e.g. the very first sighting). Start again from them.
+        let window = self.params.witness_window_s;
+        let witness =
+            self.witnesses.iter().rev().find(|w| time_s - w.time_s <= window && self.reachable(w, &current)).cloned();
+        if let Some(w) = witness {
+            self.witnesses.clear();
+            self.belief = scenario.prior(self.last_region).to_vec();
+            self.first_sight_of(w.clone());
+            self.step(scenario, &w, current);
+            return UpdateOutcome::Reanchored;
         }
-        self.rejections = 0;
-        self.predict(scenario, dt);
-        let lik: Vec<f64> = if outcome == UpdateOutcome::Reanchored {
-            observations.iter().map(|o| self.robust(likelihood(*o))).collect()
-        } else {
-            observations
-                .iter()
-                .zip(&anchor.observations)
-                .map(|(now, before)| self.step_likelihood(step, *now, *before))
-                .collect()
-        };
+        self.witnesses.push(current);
+        let keep = self.params.max_witnesses;
+        if self.witnesses.len() > keep {
+            self.witnesses.drain(..self.witnesses.len() - keep);
+        }
+        self.anchor = Some(anchor);
+        UpdateOutcome::Rejected
+    }
+
+    /// Whether `b` is physically possible after `a` (the speed gate).
+    fn reachable(&self, a: &Anchor, b: &Anchor) -> bool {
+        let dt = b.time_s - a.time_s;
+        dt > 0.0
+            && nalgebra::distance(&a.pose.position(), &b.pose.position())
+                <= self.params.max_speed_mps * dt + self.params.gate_margin_m
+    }
+
+    /// The first observation of a track: the paper's Eq. 6 is all there is.
+    fn first_sight_of(&mut self, current: Anchor) {
+        let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
         self.absorb(lik);
-        self.anchor = Some(Anchor { pose: *pose, time_s, observations });
+        self.anchor = Some(current);
         self.refresh_output();
-        outcome
+    }
+
+    /// One accepted step from `from` to `current`: transition, then progress and heading.
+    fn step(&mut self, scenario: &Scenario, from: &Anchor, current: Anchor) {
+        self.predict(scenario, current.time_s - from.time_s);
+        let step = nalgebra::distance(&current.pose.position(), &from.pose.position());
+        let lik: Vec<f64> = current
+            .observations
+            .iter()
+            .zip(&from.observations)
+            .map(|(now, before)| self.step_likelihood(step, *now, *before))
+            .collect();
+        self.absorb(lik);
+        self.anchor = Some(current);
+        self.refresh_output();
     }
 
     /// The transition step: keep the goal, or re-draw it from the prior.
@@ -231,7 +264,9 @@ impl GoalFilter {
             (None, _) => 0.0,
             (Some(n), b) => {
                 let progress = match b {
-                    Some(b) => (-(p.rationality_per_m * (step + n.length_m - b.length_m).max(0.0))).exp(),
+                    // The best a step of this length could do is bring L to max(L − step, 0):
+                    // inside the region's reach, walking among its objects wastes nothing.
+                    Some(b) => (-(p.rationality_per_m * (n.length_m - (b.length_m - step).max(0.0)).max(0.0))).exp(),
                     None => 1.0,
                 };
                 let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
@@ -239,6 +274,14 @@ impl GoalFilter {
             }
         };
         self.robust(model)
+    }
+
+    /// Eq. 6 with exponents: (L + 1)^−δ · (Δa + 1)^−κ (δ = κ = 1 is the paper's).
+    fn first_sight(&self, o: Option<PathObservation>) -> f64 {
+        o.map_or(0.0, |o| {
+            (o.length_m + 1.0).powf(-self.params.start_distance_exponent)
+                * (o.heading_error_rad + 1.0).powf(-self.params.heading_exponent)
+        })
     }
 
     fn robust(&self, model: f64) -> f64 {
@@ -365,17 +408,31 @@ mod tests {
     }
 
     #[test]
+    fn a_false_first_sighting_is_overruled_by_two_that_agree() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        // The first sighting is false: at the right end, facing right.
+        assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, 0.0), 0.0), UpdateOutcome::Accepted);
+        // The person is really at x = 6 walking left: rejected, then confirmed by the next.
+        assert_eq!(f.update(&s, &Pose::new(6.0, 1.0, PI), 1.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &Pose::new(5.0, 1.0, PI), 2.0), UpdateOutcome::Reanchored);
+        for t in 3..6 {
+            f.update(&s, &Pose::new(8.0 - t as f64, 1.0, PI), t as f64);
+        }
+        assert!(f.probabilities()[LEFT.index()] > 0.95, "{:?}", f.probabilities());
+    }
+
+    #[test]
     fn stale_and_reanchor() {
         let s = corridor();
         let mut f = GoalFilter::new(&s, None, FilterParams::default());
         f.update(&s, &Pose::new(1.0, 1.0, 0.0), 10.0);
         assert_eq!(f.update(&s, &Pose::new(2.0, 1.0, 0.0), 9.0), UpdateOutcome::Stale);
-        // The person really is elsewhere (a track switch): after max_rejections, re-anchor.
-        // 18 m away: beyond the gate's 2.5 m/s · 3 s + 0.5 m even at the third try.
+        // The person really is elsewhere (a track switch, or the first sighting was false):
+        // the first far observation is rejected, the second agrees with it: re-anchor.
         let far = Pose::new(19.0, 1.0, PI);
         assert_eq!(f.update(&s, &far, 11.0), UpdateOutcome::Rejected);
-        assert_eq!(f.update(&s, &far, 12.0), UpdateOutcome::Rejected);
-        assert_eq!(f.update(&s, &far, 13.0), UpdateOutcome::Reanchored);
+        assert_eq!(f.update(&s, &Pose::new(18.5, 1.0, PI), 12.0), UpdateOutcome::Reanchored);
         assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, PI), 14.0), UpdateOutcome::Accepted);
         assert_eq!(f.update(&s, &Pose::new(17.9, 1.0, PI), 14.1), UpdateOutcome::TooSoon);
     }

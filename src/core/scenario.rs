@@ -174,7 +174,7 @@ impl Scenario {
         let start = start?;
         let field = self.fields[region.index()].as_ref()?;
         let length_m = field.distance(&self.index, start)?;
-        let heading_error_rad = if start == field.goal() {
+        let heading_error_rad = if length_m == 0.0 {
             0.0
         } else {
             let target = field.lookahead_point(&self.grid, &self.index, start, self.settings.lookahead_m)?;

@@ -23,6 +23,7 @@ pub mod metrics;
 pub mod noise;
 pub mod plot;
 pub mod report;
+pub mod sweep;
 #[cfg(test)]
 pub(crate) mod testutil;
 pub mod trajectory;
