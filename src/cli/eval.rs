@@ -284,6 +284,16 @@ fn table(r: &Report) -> String {
             name, c.mean_first, c.mean_stays, c.never, c.stable_once_found
         );
     }
+    let _ = writeln!(
+        s,
+        "\nKnown weakness (Sec. 6): {} of {} walks pass another region on the way; accuracy there / elsewhere",
+        r.same_path_trajectories(),
+        r.test_trajectories()
+    );
+    for (m, name) in r.methods.iter().enumerate() {
+        let _ =
+            writeln!(s, "{:<26} {:.3} / {:.3}", name, r.same_path(m, true).accuracy, r.same_path(m, false).accuracy);
+    }
     let l = r.lead();
     let _ = writeln!(
         s,

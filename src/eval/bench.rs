@@ -106,9 +106,31 @@ pub struct FloorResult {
     pub noise: Vec<Vec<Score>>,
     /// `[method][trajectory]`, perfect observations.
     pub convergence: Vec<Vec<Convergence>>,
+    /// The paper's known weakness (Sec. 6): per method, the clean scores on trajectories
+    /// that pass another region on the way (`[0]`) and on the others (`[1]`).
+    pub same_path: Vec<[Score; 2]>,
+    /// Test trajectories that pass another region on the way.
+    pub same_path_trajectories: usize,
     /// `[method][trajectory]`: the robot experiment, for the methods that predict regions.
     pub arrivals: Vec<Vec<Arrival>>,
     pub example: Option<Example>,
+}
+
+/// How close (geodesic, metres) the walk must come to another region's goal cell for that
+/// region to count as "on the same path".
+pub const SAME_PATH_M: f64 = 1.0;
+
+/// Whether the walk passes within [`SAME_PATH_M`] of another region (not its start's, not
+/// its goal's) before it arrives: two candidate goals on one path (the paper's Sec. 6).
+fn passes_another_region(floor: &Floor, t: &Trajectory) -> bool {
+    let s = &floor.scenario;
+    let goal = s.region_of_object_index(t.goal_object);
+    let start = t.start_object.map(|o| s.region_of_object_index(o));
+    let cells: Vec<_> = t.poses.iter().filter_map(|p| s.grid.cell_at(p.pose.position())).collect();
+    s.regions.iter().filter(|r| r.id != goal && Some(r.id) != start).any(|r| {
+        s.field(r.id)
+            .is_some_and(|f| cells.iter().any(|&c| f.distance(s.free_index(), c).is_some_and(|d| d <= SAME_PATH_M)))
+    })
 }
 
 /// Observation times of one trajectory and the predictions made at them.
@@ -230,6 +252,8 @@ fn run_floor(
     let mut clean = vec![Score::default(); methods.len()];
     let mut noise = vec![vec![Score::default(); methods.len()]; levels.len()];
     let mut conv = vec![Vec::new(); methods.len()];
+    let mut same_path = vec![[Score::default(), Score::default()]; methods.len()];
+    let mut same_path_trajectories = 0;
     let mut example = None;
     // Per method and test trajectory: the clean predictions and their times, for the lead.
     let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
@@ -238,11 +262,14 @@ fn run_floor(
         let idx = t.observed();
         let obs: Vec<_> = idx.iter().map(|&i| t.poses[i].pose).collect();
         let at: Vec<f64> = idx.iter().map(|&i| t.poses[i].t / t.duration().max(1e-9)).collect();
+        let passes = passes_another_region(&floor, t);
+        same_path_trajectories += usize::from(passes);
         for (m, p) in predictors.iter().enumerate() {
             let truth = floor.truth(kinds[m], t.goal_object);
             let preds = p.predict(t.start_object, &obs);
             for pr in &preds {
                 clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+                same_path[m][usize::from(!passes)].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
             }
             let c = convergence(&preds, &at, truth);
             let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
@@ -322,6 +349,8 @@ fn run_floor(
         objects: floor.scenario.objects.len(),
         regions: floor.scenario.regions.len(),
         human_trajectories: human.len(),
+        same_path,
+        same_path_trajectories,
         test,
         clean,
         human: human_scores,

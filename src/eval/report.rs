@@ -84,6 +84,15 @@ impl Report {
         self.floors.iter().map(|f| f.human_trajectories).sum()
     }
 
+    /// Method `m` on the trajectories that pass another region (`passing`) or not.
+    pub fn same_path(&self, m: usize, passing: bool) -> Summary {
+        merged(self.floors.iter().map(|f| &f.same_path[m][usize::from(!passing)])).summary()
+    }
+
+    pub fn same_path_trajectories(&self) -> usize {
+        self.floors.iter().map(|f| f.same_path_trajectories).sum()
+    }
+
     /// Fig. 8 point: method `m` at noise level index `l`.
     pub fn noise(&self, l: usize, m: usize) -> Summary {
         merged(self.floors.iter().map(|f| &f.noise[l][m])).summary()
@@ -196,6 +205,11 @@ impl Report {
             "human_like": by_method(&|m| self.human(m)),
             "noise": noise,
             "convergence": conv,
+            "same_path": {
+                "trajectories": self.same_path_trajectories(),
+                "passing": by_method(&|m| self.same_path(m, true)),
+                "not_passing": by_method(&|m| self.same_path(m, false)),
+            },
             "placement": lead_json(self.lead()),
             "placement_by_method": placement_by_method,
             "scenarios": scenarios,
