@@ -1,4 +1,5 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
+mod architecture;
 mod cli;
 mod eval;
 mod node;
