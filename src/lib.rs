@@ -7,6 +7,8 @@
 //!   reference A*, objects, activity regions, interaction model, belief (Eq. 6–8) and
 //!   placement (Eq. 9).
 //! - [`proto`]: wire types generated from `proto/foresight/v1/*.proto`.
+//! - [`eval`]: the benchmark of the paper's evaluation (Table 1, Fig. 8, Fig. 9, Sec. 5.4),
+//!   pure like the core.
 //! - [`bench`]: the measuring code of `foresight bench` (issue 5), no I/O.
 //! - [`tracking`]: pure people tracking: decoded messages validated into observations,
 //!   fusion (X_h, θ_h), one track per person. No Zenoh, no tokio, no clocks.
@@ -17,6 +19,7 @@
 //! - `cli`: the `foresight` command line, one file per subcommand (binary edge, anyhow).
 pub mod bench;
 pub mod core;
+pub mod eval;
 pub mod files;
 pub mod node;
 pub mod render;

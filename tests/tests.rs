@@ -1,6 +1,8 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
+mod architecture;
 mod bench;
 mod cli;
+mod eval;
 mod node;
 mod sim_cli;
 mod util;

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 pub mod bench;
 mod common;
 pub mod demo;
+pub mod eval;
 pub mod predict;
 pub mod regions;
 pub mod render;
@@ -20,6 +21,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
+    Eval(eval::Args),
     /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
     Bench(bench::Args),
     /// Everything in one process on the demo building: predictor, synthetic people, two robots.
@@ -51,6 +54,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         die_on_broken_pipe();
     }
     match cli.command {
+        Command::Eval(a) => eval::run_cmd(a),
         Command::Bench(a) => bench::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),
