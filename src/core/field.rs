@@ -22,8 +22,8 @@
 //! more than 16; and the quantisation error is bounded and tiny. Dijkstra itself runs in
 //! `f64` (exact up to float rounding); only the stored value is rounded, to the nearest
 //! unit, so `|distance − exact| ≤ resolution / (2K)` ([`DistanceField::tolerance_m`]):
-//! at most `resolution / 16` (3.1 mm at 0.05 m), usually far less (a 100 m × 100 m floor
-//! gets `K = 8`, a 150 m² flat `K = 64`, 0.4 mm). Against L in Eq. 6, `(L + 1)^-1`, that
+//! at most `resolution / 16` (3.1 mm at 0.05 m), usually less (the benchmark's
+//! 100 m × 100 m floor gets `K = 16`, 1.6 mm; the demo building `K = 128`). Against L in Eq. 6, `(L + 1)^-1`, that
 //! is a relative error below 0.4 %; it never changes which cells are reachable.
 //!
 //! Following the field ([`DistanceField::next_step`]) picks the neighbour minimising move
@@ -453,8 +453,8 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(12))]
-        /// The same on long thin maps whose fields need the coarsest unit (K = 8, 3.1 mm at
-        /// 0.05 m), where rounding is largest: lengths still within half a unit of A*.
+        /// The same on long thin maps whose fields need the coarsest units (K = 8 or 16,
+        /// 3.1 or 1.6 mm at 0.05 m), where rounding is largest: within half a unit of A*.
         #[test]
         fn coarse_fields_match_astar(
             walls in proptest::collection::vec(proptest::bool::weighted(0.3), 4200 * 3),
