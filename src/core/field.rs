@@ -283,16 +283,22 @@ impl DistanceField {
         if c == self.goal || self.units(index.get(c)?)? == 0 {
             return None;
         }
+        self.best_move(index, c).map(|(n, _, _)| n)
+    }
+
+    /// The neighbour of free cell `c` minimising move cost + stored remainder (first in
+    /// move order on ties), with its move index and stored units.
+    fn best_move(&self, index: &FreeIndex, c: Cell) -> Option<(Cell, usize, u32)> {
         let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
-        let mut best: Option<(f64, Cell)> = None;
+        let mut best: Option<(f64, Cell, usize, u32)> = None;
         for (n, i) in index.moves(c) {
             let Some(u) = self.units(index.compact[n] as usize) else { continue };
             let total = f64::from(u) + if i < 4 { self.units_per_cell } else { diagonal };
-            if best.is_none_or(|(b, _)| total < b) {
-                best = Some((total, n));
+            if best.is_none_or(|(b, ..)| total < b) {
+                best = Some((total, n, i, u));
             }
         }
-        best.map(|(_, n)| n)
+        best.map(|(_, n, i, u)| (n, i, u))
     }
 
     /// The cells of a shortest path from `start` to the goal, both included.
@@ -319,19 +325,17 @@ impl DistanceField {
         start: Cell,
         lookahead: f64,
     ) -> Option<Point2<f64>> {
+        // The hot loop of a belief update (95 % of it): the stored units of the current
+        // cell are carried from the step that reached it, and the move index says
+        // whether the step was diagonal, so each step is one scan of the neighbours.
         let mut c = start;
+        let mut u = self.units(index.get(start)?)?;
         let mut walked = 0.0;
-        self.distance(index, start)?;
         let (straight, diagonal) = (grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2);
-        while walked + 1e-9 < lookahead {
-            match self.next_step(grid, index, c) {
-                Some(n) => {
-                    let (cc, nc) = (grid.col_row(c), grid.col_row(n));
-                    walked += if cc.0 != nc.0 && cc.1 != nc.1 { diagonal } else { straight };
-                    c = n;
-                }
-                None => break,
-            }
+        while walked + 1e-9 < lookahead && c != self.goal && u != 0 {
+            let Some((n, i, un)) = self.best_move(index, c) else { break };
+            walked += if i < 4 { straight } else { diagonal };
+            (c, u) = (n, un);
         }
         Some(grid.center(c))
     }
