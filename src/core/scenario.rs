@@ -254,20 +254,24 @@ impl Scenario {
 }
 
 /// One distance field per goal cell, built on all cores: the fields are independent.
+/// Threads take the next unbuilt field from a shared counter rather than a fixed share,
+/// so a thread slowed down by other load on a shared machine does not hold up the rest.
 fn build_fields(grid: &OccupancyGrid, index: &FreeIndex, goals: &[Option<Cell>]) -> Vec<Option<DistanceField>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::OnceLock;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(goals.len().max(1));
-    let mut out: Vec<Option<DistanceField>> = vec![None; goals.len()];
-    let chunk = goals.len().div_ceil(threads).max(1);
+    let out: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
+    let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
-        for (goal_chunk, out_chunk) in goals.chunks(chunk).zip(out.chunks_mut(chunk)) {
-            s.spawn(move || {
-                for (g, o) in goal_chunk.iter().zip(out_chunk.iter_mut()) {
-                    *o = g.map(|g| DistanceField::compute(grid, index, g));
-                }
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(goal) = goals.get(i) else { break };
+                let _ = out[i].set(goal.map(|g| DistanceField::compute(grid, index, g)));
             });
         }
     });
-    out
+    out.into_iter().map(|f| f.into_inner().expect("every field was built")).collect()
 }
 
 /// Centres of the cells of a `step`-metre grid laid over the map whose fine cell is free.
