@@ -226,8 +226,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let p = probes();
         let r = rt.block_on(service::bench_scale(name, s, sz.scale_people, sz.scale_robots, sz.scale_seconds, &p))?;
         eprintln!(
-            "scale          {name}  {} people  {} robots  {} regions: CPU {:?} of one core, RSS {:?} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {})",
-            r.people, r.robots, r.regions, r.cpu_share, r.rss_mb, r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped
+            "scale          {name}  {} people  {} robots  {} regions: CPU {} of one core, RSS {} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {})",
+            r.people, r.robots, r.regions,
+            r.cpu_share.map_or("n/a".to_string(), |c| format!("{c:.2}")),
+            r.rss_mb.map_or("n/a".to_string(), |m| format!("{m:.0}")), r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped
         );
         Some(r)
     } else {
