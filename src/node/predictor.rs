@@ -130,6 +130,9 @@ impl StatsHandle {
     }
 }
 
+/// Inputs handled per wake-up of the loop before timers and queries are looked at again.
+const INPUT_BATCH: usize = 256;
+
 /// The input topics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Topic {
@@ -310,7 +313,8 @@ pub struct Predictor {
     params: NodeParams,
     session: zenoh::Session,
     declarations: Declarations,
-    data_rx: mpsc::Receiver<Event>,
+    /// Inputs only, so that a batch can be drained without a `select!`.
+    data_rx: mpsc::Receiver<(Topic, Sample)>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
     region_map: zenoh::bytes::ZBytes,
@@ -351,7 +355,7 @@ impl Predictor {
             let sub = session
                 .declare_subscriber(&key)
                 .callback(move |sample| {
-                    if tx.try_send(Event::Input(topic, sample)).is_err() {
+                    if tx.try_send((topic, sample)).is_err() {
                         stats.update(|s| s.topic_mut(topic).queue_full += 1);
                     }
                 })
@@ -453,13 +457,22 @@ impl Predictor {
                 Some(e) = self.control_rx.recv() => e,
                 _ = belief_timer.tick() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
-                Some(e) = self.data_rx.recv() => e,
+                Some((topic, sample)) = self.data_rx.recv() => Event::Input(topic, sample),
             };
             match event {
                 Event::Input(topic, sample) => {
                     self.on_input(topic, &sample);
                     if immediate {
                         self.belief_round(super::now()).await;
+                    } else {
+                        // Take what is already queued before polling the timers again: one
+                        // wake-up and one select per batch instead of per sample.
+                        for _ in 0..INPUT_BATCH {
+                            match self.data_rx.try_recv() {
+                                Ok((topic, sample)) => self.on_input(topic, &sample),
+                                Err(_) => break,
+                            }
+                        }
                     }
                 }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
