@@ -33,10 +33,6 @@ pub struct FilterParams {
     pub rationality_per_m: f64,
     /// κ: exponent of the paper's heading factor (Δa + 1)^−κ.
     pub heading_exponent: f64,
-    /// γ: the published belief is b_t(R)·(L_t(R) + 1)^−γ, normalised: people's goals tend
-    /// to be near (the paper's distance factor), applied to the output only — accumulating
-    /// it in the recursion would count the same preference once per step.
-    pub nearness_exponent: f64,
     /// δ: weight of the distance at first sight, (L_0 + 1)^−δ, a prior that people walk to
     /// the nearer of the places offering what they need (1: the paper's Eq. 6 once).
     pub start_distance_exponent: f64,
@@ -64,7 +60,6 @@ impl Default for FilterParams {
         Self {
             rationality_per_m: 0.75,
             heading_exponent: 3.0,
-            nearness_exponent: 0.0,
             start_distance_exponent: 1.0,
             switch_rate_per_s: 0.01,
             outlier_weight: 0.05,
@@ -117,8 +112,6 @@ pub struct GoalFilter {
     params: FilterParams,
     last_region: Option<RegionId>,
     belief: Vec<f64>,
-    /// What is published: `belief` with the nearness factor.
-    output: Vec<f64>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
     /// Recently rejected observations, kept to recognise a false anchor.
@@ -130,15 +123,7 @@ impl GoalFilter {
     pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
         let belief = scenario.prior(last_region).to_vec();
         let n = belief.len();
-        Self {
-            params,
-            last_region,
-            output: belief.clone(),
-            belief,
-            last_likelihood: vec![1.0; n],
-            anchor: None,
-            witnesses: Vec::new(),
-        }
+        Self { params, last_region, belief, last_likelihood: vec![1.0; n], anchor: None, witnesses: Vec::new() }
     }
 
     /// A new interaction was observed: the next goal is a new question, restart from its prior
@@ -146,7 +131,6 @@ impl GoalFilter {
     pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
         self.last_region = last_region;
         self.belief = scenario.prior(last_region).to_vec();
-        self.refresh_output();
     }
 
     pub fn last_region(&self) -> Option<RegionId> {
@@ -155,28 +139,7 @@ impl GoalFilter {
 
     /// The published probabilities, indexed by region id.
     pub fn probabilities(&self) -> &[f64] {
-        &self.output
-    }
-
-    /// b_t(R)·(L_t(R) + 1)^−γ, normalised (the recursion's state stays without it).
-    fn refresh_output(&mut self) {
-        let g = self.params.nearness_exponent;
-        self.output = match (&self.anchor, g > 0.0) {
-            (Some(a), true) => {
-                let weighted: Vec<f64> = self
-                    .belief
-                    .iter()
-                    .zip(&a.observations)
-                    .map(|(b, o)| b * o.map_or(0.0, |o| (o.length_m + 1.0).powf(-g)))
-                    .collect();
-                if weighted.iter().sum::<f64>() > 0.0 {
-                    normalized(weighted)
-                } else {
-                    self.belief.clone()
-                }
-            }
-            _ => self.belief.clone(),
-        };
+        &self.belief
     }
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
@@ -230,7 +193,6 @@ impl GoalFilter {
         let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
         self.absorb(lik);
         self.anchor = Some(current);
-        self.refresh_output();
     }
 
     /// One accepted step from `from` to `current`: transition, then progress and heading.
@@ -245,7 +207,6 @@ impl GoalFilter {
             .collect();
         self.absorb(lik);
         self.anchor = Some(current);
-        self.refresh_output();
     }
 
     /// The transition step: keep the goal, or re-draw it from the prior.
@@ -305,7 +266,7 @@ impl GoalFilter {
                 region: RegionId(i as u32),
                 prior: prior[i],
                 likelihood: self.last_likelihood[i],
-                probability: self.output[i],
+                probability: self.belief[i],
                 path_length_m: obs[i].map(|o| o.length_m),
                 heading_error_rad: obs[i].map(|o| o.heading_error_rad),
             })
