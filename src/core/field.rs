@@ -149,6 +149,20 @@ pub struct DistanceField {
     storage: Storage,
 }
 
+/// The search's working memory, kept per thread and reused from one field to the next:
+/// allocating (and page-faulting) ~36 MB afresh per field on a 10,000 m² floor cost more
+/// than clearing it.
+#[derive(Default)]
+struct Scratch {
+    dist: Vec<f64>,
+    straight: Vec<u32>,
+    diagonal: Vec<u32>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
 /// The two-FIFO-queue Dijkstra of the module docs, in cell units (moves cost 1 and √2),
 /// over grid indices; returns the distance of every grid cell (∞ where unreachable) and
 /// the longest finite one.
@@ -157,16 +171,19 @@ pub struct DistanceField {
 /// its cell's current tentative distance, which is at most the key it was queued with and
 /// at most every later key in that queue; so the smaller of the two fronts is the
 /// smallest tentative distance of any unsettled cell, and settling it is a Dijkstra step.
-/// A cell queued twice is skipped the second time (`settled`).
-fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell]) -> (Vec<f64>, f64) {
-    let mut dist = vec![f64::INFINITY; cells];
-    let mut settled = vec![false; cells];
-    let deltas = index.deltas();
-    let costs: [f64; 8] = MOVES.map(|(_, _, diagonal)| if diagonal { std::f64::consts::SQRT_2 } else { 1.0 });
+/// A cell queued twice is skipped the second time (it is settled: its distance negated).
+fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &mut Scratch) -> f64 {
+    // A settled cell's distance is stored negated (−0.0 for a goal): no separate flag array,
+    // and `nd < dist[n]` is false for it, so a settled cell is never lowered again.
+    let Scratch { dist, straight, diagonal } = scratch;
+    dist.clear();
+    dist.resize(cells, f64::INFINITY);
     // FIFO queues as vectors read from a moving head: every cell is queued at most 8
     // times, in practice about twice, and nothing is ever removed from the back.
-    let mut straight: Vec<u32> = Vec::with_capacity(cells / 2);
-    let mut diagonal: Vec<u32> = Vec::with_capacity(cells / 2);
+    straight.clear();
+    diagonal.clear();
+    let deltas = index.deltas();
+    let costs: [f64; 8] = MOVES.map(|(_, _, diagonal)| if diagonal { std::f64::consts::SQRT_2 } else { 1.0 });
     let (mut hs, mut hd) = (0usize, 0usize);
     let mut longest = 0.0;
     for &goal in sources {
@@ -190,11 +207,11 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell]) -> (Vec<f64
             }
             (None, None) => break,
         } as usize;
-        if settled[c] {
+        let d = dist[c];
+        if d.is_sign_negative() {
             continue;
         }
-        settled[c] = true;
-        let d = dist[c];
+        dist[c] = -d;
         longest = d; // settled in non-decreasing order: the last one is the farthest
         let mut mask = index.moves[c];
         while mask != 0 {
@@ -212,7 +229,7 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell]) -> (Vec<f64
             }
         }
     }
-    (dist, longest)
+    longest
 }
 
 impl DistanceField {
@@ -227,10 +244,15 @@ impl DistanceField {
     pub fn compute_from(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell]) -> Self {
         assert!(!sources.is_empty(), "a distance field needs a goal");
         assert!(sources.iter().all(|&g| grid.is_free(g)), "distance field goals must be free cells");
+        SCRATCH.with_borrow_mut(|scratch| Self::from_search(grid, index, sources, scratch))
+    }
+
+    fn from_search(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) -> Self {
         let goal = sources[0];
-        let (dist, longest) = dijkstra_cells(index, grid.len(), sources);
+        let longest = dijkstra_cells(index, grid.len(), sources, scratch);
+        let dist = &scratch.dist;
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
-        let free_values = || grid.free_cells().map(|c| dist[c]);
+        let free_values = || grid.free_cells().map(|c| dist[c].abs());
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
             Some(bits) => {
