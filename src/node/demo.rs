@@ -5,8 +5,9 @@
 use super::codec;
 use super::config::{Mode, NodeParams, ZenohSettings};
 use super::keys::Keys;
-use super::predictor::{NodeError, NodeSettings, NodeStats, Predictor};
+use super::predictor::{NodeError, NodeSettings, Predictor};
 use super::robot_sim::{run_robot, SimRobot};
+use super::stats::NodeStats;
 use super::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use crate::core::geometry::Pose;
 use crate::core::scenario::Scenario;

@@ -17,11 +17,13 @@ pub mod demo;
 pub mod keys;
 pub mod predictor;
 pub mod robot_sim;
+pub mod stats;
 pub mod synthetic;
 
 pub use config::{Config, ConfigError, Mode, NodeParams, ZenohSettings};
 pub use keys::Keys;
-pub use predictor::{run, NodeError, NodeSettings, NodeStats, Predictor, StatsHandle, TopicStats};
+pub use predictor::{run, NodeError, NodeSettings, Predictor};
+pub use stats::{NodeStats, StatsHandle, TopicStats};
 
 /// Seconds since the Unix epoch, from the system clock: the node's processing time.
 /// (Observations carry their own time of validity, their stamps.)

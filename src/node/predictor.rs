@@ -10,17 +10,18 @@
 use super::codec::{self, DecodeError};
 use super::config::NodeParams;
 use super::keys::{BadSite, Keys};
+use super::stats::{NodeStats, StatsHandle, Topic};
 use crate::core::belief::Belief;
 use crate::core::filter::{BeliefMethod, GoalFilter};
 use crate::core::geometry::Pose;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
 use crate::proto;
-use crate::tracking::{stamp_to_proto, Detection, InteractionObs, RangeObs, RobotObs, Stamp, Tracker, TrackerCounters};
+use crate::tracking::{stamp_to_proto, Detection, InteractionObs, RangeObs, RobotObs, Stamp, Tracker};
 use nalgebra::Point2;
 use std::collections::BTreeMap;
 use std::future::Future;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
@@ -49,118 +50,8 @@ fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeErro
     move |e| NodeError::Zenoh { what, reason: e.to_string() }
 }
 
-/// Counters of one input topic.
-#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
-pub struct TopicStats {
-    /// Samples that reached the loop.
-    pub received: u64,
-    /// Payloads that are not the topic's protobuf message (or carry another encoding).
-    pub decode_failed: u64,
-    /// Messages that decoded but make no sense (non-finite numbers, empty ids...).
-    pub invalid: u64,
-    /// Samples dropped because the node's input queue was full.
-    pub queue_full: u64,
-}
-
-impl TopicStats {
-    /// Every sample that did not get through decoding.
-    pub fn rejected(&self) -> u64 {
-        self.decode_failed + self.invalid + self.queue_full
-    }
-}
-
-/// Everything the node counted. Nothing is dropped without a counter here. Answered as
-/// JSON on `foresight/SITE/stats/predictor/ZID`.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
-pub struct NodeStats {
-    pub detections: TopicStats,
-    pub ranges: TopicStats,
-    pub interactions: TopicStats,
-    pub robot_states: TopicStats,
-    /// Robot states older than the robot's last (ignored).
-    pub robot_states_stale: u64,
-    /// Liveliness changes and queries dropped because the control queue was full.
-    pub control_queue_full: u64,
-    pub tracker: TrackerCounters,
-    pub people: usize,
-    pub robots_live: usize,
-    pub robots_available: usize,
-    /// Robots beyond `max_robots` (ignored).
-    pub robots_refused: u64,
-    pub beliefs_published: u64,
-    /// Beliefs not published because no region is reachable from the person.
-    pub beliefs_unreachable: u64,
-    pub placements_published: u64,
-    /// Robots that got no placement because no admissible target was left.
-    pub placements_unassigned: u64,
-    pub regions_queries: u64,
-    /// Puts and replies that Zenoh refused.
-    pub publish_failed: u64,
-}
-
-impl NodeStats {
-    fn topic_mut(&mut self, topic: Topic) -> &mut TopicStats {
-        match topic {
-            Topic::Detections => &mut self.detections,
-            Topic::Ranges => &mut self.ranges,
-            Topic::Interactions => &mut self.interactions,
-            Topic::RobotStates => &mut self.robot_states,
-        }
-    }
-    fn topic(&self, topic: Topic) -> &TopicStats {
-        match topic {
-            Topic::Detections => &self.detections,
-            Topic::Ranges => &self.ranges,
-            Topic::Interactions => &self.interactions,
-            Topic::RobotStates => &self.robot_states,
-        }
-    }
-}
-
-/// A shared view of the node's counters (for tests, the demo and the stats line).
-#[derive(Debug, Clone, Default)]
-pub struct StatsHandle(Arc<Mutex<NodeStats>>);
-
-impl StatsHandle {
-    pub fn snapshot(&self) -> NodeStats {
-        self.0.lock().expect("stats lock").clone()
-    }
-    fn update(&self, f: impl FnOnce(&mut NodeStats)) {
-        f(&mut self.0.lock().expect("stats lock"));
-    }
-}
-
 /// Inputs handled per wake-up of the loop before timers and queries are looked at again.
 const INPUT_BATCH: usize = 256;
-
-/// The input topics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Topic {
-    Detections,
-    Ranges,
-    Interactions,
-    RobotStates,
-}
-
-impl Topic {
-    const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
-    fn name(self) -> &'static str {
-        match self {
-            Topic::Detections => "detections",
-            Topic::Ranges => "ranges",
-            Topic::Interactions => "interactions",
-            Topic::RobotStates => "robot states",
-        }
-    }
-    fn key(self, keys: &Keys) -> String {
-        match self {
-            Topic::Detections => keys.detections("*"),
-            Topic::Ranges => keys.ranges("*"),
-            Topic::Interactions => keys.interactions("*"),
-            Topic::RobotStates => keys.robot_state("*"),
-        }
-    }
-}
 
 /// Everything that can happen to the node.
 enum Event {
