@@ -59,6 +59,12 @@ pub enum GoalChoiceArg {
     Uniform,
 }
 
+/// A bar in the style of every long run of this command.
+fn progress_bar(template: &str) -> ProgressBar {
+    ProgressBar::new(0)
+        .with_style(ProgressStyle::with_template(template).expect("valid template").progress_chars("=> "))
+}
+
 /// indicatif behind the library's progress trait.
 struct Bar(ProgressBar);
 
@@ -91,11 +97,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         GoalChoiceArg::Uniform => GoalChoice::Uniform,
     };
     let methods = standard_methods();
-    let bar = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    let bar = progress_bar("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})");
     let floors = run(sources, &behaviour, &methods, &config, &Bar(bar.clone()));
     bar.finish_and_clear();
     let report = Report {
@@ -150,13 +152,7 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let points = grid();
-    let bar = ProgressBar::new(0).with_style(
-        ProgressStyle::with_template(
-            "{spinner} sweeping {len} grid points [{bar:30}] {pos}/{len} trajectories ({elapsed})",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
+    let bar = progress_bar("{spinner} sweeping the grid [{bar:30}] {pos}/{len} trajectories ({elapsed})");
     let mut results =
         sweep(floors, behaviour, &points, args.seed, BenchConfig::full().test_per_floor, &Bar(bar.clone()));
     bar.finish_and_clear();

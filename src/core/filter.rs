@@ -144,16 +144,22 @@ impl GoalFilter {
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
     pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        // Time checks first: the path lookups below are the expensive part of an update,
+        // and at camera rates most observations are skipped here.
+        if let Some(anchor) = &self.anchor {
+            let dt = time_s - anchor.time_s;
+            if dt <= 0.0 {
+                return UpdateOutcome::Stale;
+            }
+            if dt < self.params.min_step_interval_s {
+                return UpdateOutcome::TooSoon;
+            }
+        }
         let current = Anchor { pose: *pose, time_s, observations: scenario.observe(pose) };
         let Some(anchor) = self.anchor.take() else {
             self.first_sight_of(current);
             return UpdateOutcome::Accepted;
         };
-        let dt = time_s - anchor.time_s;
-        if dt <= 0.0 || dt < self.params.min_step_interval_s {
-            self.anchor = Some(anchor);
-            return if dt <= 0.0 { UpdateOutcome::Stale } else { UpdateOutcome::TooSoon };
-        }
         if self.reachable(&anchor, &current) {
             self.witnesses.clear();
             self.step(scenario, &anchor, current);
