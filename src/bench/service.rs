@@ -72,6 +72,30 @@ pub struct ScaleReport {
     pub placements_per_second: f64,
     pub detections_per_second: f64,
     pub detections_dropped: u64,
+    /// The core's share of one 1 Hz round without Zenoh, measured in the same run before
+    /// the node starts: `people` beliefs (ms, median of 3 rounds) ...
+    pub core_beliefs_ms: f64,
+    /// ... and one coordinated placement of `robots` for those people (ms, median of 3).
+    pub core_placement_ms: f64,
+}
+
+/// The core's work of one round at this scale, timed without the node: `people` beliefs
+/// from random poses, then one placement of `robots` robots at spread candidates.
+fn core_round_ms(scenario: &Scenario, people: usize, robots: usize) -> (f64, f64) {
+    let poses = super::belief::random_poses(scenario, people, 5);
+    let candidates = scenario.placement_candidates();
+    let at: Vec<nalgebra::Point2<f64>> = (0..robots).map(|r| candidates[(r * 7919) % candidates.len().max(1)]).collect();
+    let (mut belief_ms, mut place_ms) = (Vec::new(), Vec::new());
+    for _ in 0..3 {
+        let t = Instant::now();
+        let beliefs: Vec<_> = poses.iter().map(|p| scenario.belief(p, None)).collect();
+        belief_ms.push(t.elapsed().as_secs_f64() * 1e3);
+        let inputs: Vec<_> = poses.iter().map(|p| p.position()).zip(&beliefs).collect();
+        let t = Instant::now();
+        std::hint::black_box(scenario.place(&inputs, &at));
+        place_ms.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    (super::median(&mut belief_ms), super::median(&mut place_ms))
 }
 
 fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError {
@@ -374,6 +398,8 @@ pub async fn bench_scale(
     seconds: f64,
     probes: &Probes,
 ) -> Result<ScaleReport, BenchError> {
+    let (core_beliefs_ms, core_placement_ms) =
+        if n_robots == 0 || scenario.placement_candidates().is_empty() { (f64::NAN, f64::NAN) } else { core_round_ms(&scenario, n_people, n_robots) };
     let mut params = NodeParams { belief_interval_s: 1.0, max_robots: n_robots.max(1), ..NodeParams::default() };
     params.tracker.max_people = n_people.max(1);
     let rig = Rig::start(scenario.clone(), params).await?;
@@ -440,5 +466,7 @@ pub async fn bench_scale(
         placements_per_second: (s1.placements_published - s0.placements_published) as f64 / wall,
         detections_per_second: (s1.detections.received - s0.detections.received) as f64 / wall,
         detections_dropped: s1.detections.queue_full - s0.detections.queue_full,
+        core_beliefs_ms,
+        core_placement_ms,
     })
 }

@@ -226,10 +226,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let p = probes();
         let r = rt.block_on(service::bench_scale(name, s, sz.scale_people, sz.scale_robots, sz.scale_seconds, &p))?;
         eprintln!(
-            "scale          {name}  {} people  {} robots  {} regions: CPU {} of one core, RSS {} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {})",
+            "scale          {name}  {} people  {} robots  {} regions: CPU {} of one core, RSS {} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {}); core alone per round: beliefs {:.1} ms, placement {:.1} ms",
             r.people, r.robots, r.regions,
             r.cpu_share.map_or("n/a".to_string(), |c| format!("{c:.2}")),
-            r.rss_mb.map_or("n/a".to_string(), |m| format!("{m:.0}")), r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped
+            r.rss_mb.map_or("n/a".to_string(), |m| format!("{m:.0}")), r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped,
+            r.core_beliefs_ms, r.core_placement_ms
         );
         Some(r)
     } else {

@@ -54,30 +54,50 @@ pub const MAX_SCALE_BITS: u32 = 12;
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests. Shared by all
-/// fields of a scenario: computed once, 5 bytes per grid cell.
+/// fields of a scenario: computed once, 5 bytes per grid cell and 4 per free cell.
+///
+/// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
+/// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief
+/// update) reads the 3 × 3 neighbourhood of 20 consecutive cells in one field: row-major,
+/// a walk heading north or south touches a new cache line and a new memory page on every
+/// step; tiled, the same 20 steps stay within a few tiles of 512 bytes. Which order the
+/// free cells have changes no value, only where it is stored.
 #[derive(Debug, Clone)]
 pub struct FreeIndex {
     compact: Vec<u32>,
+    /// The inverse of `compact`: the grid cell of each free index.
+    cells: Vec<u32>,
     moves: Vec<u8>,
-    free: usize,
-    width: usize,
+    /// Grid-index offsets of the eight moves, in [`MOVES`] order.
+    deltas: [isize; 8],
 }
 
 const NOT_FREE: u32 = u32::MAX;
 
+/// Side of the square tiles in which free cells are numbered (see [`FreeIndex`]): 16 × 16
+/// cells of a 16-bit field are 512 bytes, eight tiles a 4 KiB page.
+pub const TILE: usize = 16;
+
+/// Every cell of a `width` × `height` grid once, tile by tile ([`TILE`] × [`TILE`]).
+fn tiled_order(width: usize, height: usize) -> impl Iterator<Item = Cell> {
+    (0..height.div_ceil(TILE)).flat_map(move |tr| {
+        (0..width.div_ceil(TILE)).flat_map(move |tc| {
+            (tr * TILE..((tr + 1) * TILE).min(height))
+                .flat_map(move |row| (tc * TILE..((tc + 1) * TILE).min(width)).map(move |col| row * width + col))
+        })
+    })
+}
+
 impl FreeIndex {
     pub fn new(grid: &OccupancyGrid) -> Self {
-        let mut next = 0u32;
-        let compact: Vec<u32> = (0..grid.len())
-            .map(|c| {
-                if grid.is_free(c) {
-                    next += 1;
-                    next - 1
-                } else {
-                    NOT_FREE
-                }
-            })
-            .collect();
+        let mut compact = vec![NOT_FREE; grid.len()];
+        let mut cells = Vec::new();
+        for c in tiled_order(grid.width(), grid.height()) {
+            if grid.is_free(c) {
+                compact[c] = cells.len() as u32;
+                cells.push(c as u32);
+            }
+        }
         let (w, h) = (grid.width() as i64, grid.height() as i64);
         let free_at =
             |col: i64, row: i64| col >= 0 && row >= 0 && col < w && row < h && grid.is_free((row * w + col) as usize);
@@ -97,25 +117,20 @@ impl FreeIndex {
                 moves[(row * w + col) as usize] = mask;
             }
         }
-        Self { compact, moves, free: next as usize, width: grid.width() }
+        let width = grid.width() as isize;
+        Self { compact, cells, moves, deltas: MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * width) }
     }
     pub fn get(&self, c: Cell) -> Option<usize> {
         let i = self.compact[c];
         (i != NOT_FREE).then_some(i as usize)
     }
     pub fn free_count(&self) -> usize {
-        self.free
-    }
-
-    /// Grid-index offsets of the eight moves, in [`MOVES`] order.
-    fn deltas(&self) -> [isize; 8] {
-        let w = self.width as isize;
-        MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * w)
+        self.cells.len()
     }
 
     /// Legal moves from `c` as (neighbour, move index), in [`MOVES`] order.
     fn moves(&self, c: Cell) -> impl Iterator<Item = (Cell, usize)> + '_ {
-        let deltas = self.deltas();
+        let deltas = self.deltas;
         let mut mask = self.moves[c];
         std::iter::from_fn(move || {
             if mask == 0 {
@@ -182,7 +197,7 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
     // times, in practice about twice, and nothing is ever removed from the back.
     straight.clear();
     diagonal.clear();
-    let deltas = index.deltas();
+    let deltas = index.deltas;
     let costs: [f64; 8] = MOVES.map(|(_, _, diagonal)| if diagonal { std::f64::consts::SQRT_2 } else { 1.0 });
     let (mut hs, mut hd) = (0usize, 0usize);
     let mut longest = 0.0;
@@ -252,7 +267,7 @@ impl DistanceField {
         let longest = dijkstra_cells(index, grid.len(), sources, scratch);
         let dist = &scratch.dist;
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
-        let free_values = || grid.free_cells().map(|c| dist[c].abs());
+        let free_values = || index.cells.iter().map(|&c| dist[c as usize].abs());
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
             Some(bits) => {
@@ -309,7 +324,9 @@ impl DistanceField {
     }
 
     /// The neighbour of free cell `c` minimising move cost + stored remainder (first in
-    /// move order on ties), with its move index and stored units.
+    /// move order on ties), with its move index and stored units. (Tried and slower: a
+    /// form without data-dependent branches, all eight moves evaluated with selects, 25 %
+    /// slower on the demo building; skipping illegal moves costs less than evaluating them.)
     fn best_move(&self, index: &FreeIndex, c: Cell) -> Option<(Cell, usize, u32)> {
         let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
         let mut best: Option<(f64, Cell, usize, u32)> = None;
@@ -350,6 +367,8 @@ impl DistanceField {
         // The hot loop of a belief update (95 % of it): the stored units of the current
         // cell are carried from the step that reached it, and the move index says
         // whether the step was diagonal, so each step is one scan of the neighbours.
+        // (A variant monomorphised per storage type, one load and compare per neighbour,
+        // measured 30 % slower on the demo building: the `Option` chain here branches less.)
         let mut c = start;
         let mut u = self.units(index.get(start)?)?;
         let mut walked = 0.0;
@@ -438,6 +457,38 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
+        /// The look-ahead walk (its own tight loop) ends where following the field's
+        /// shortest path ([`DistanceField::path`]) for the same distance ends.
+        #[test]
+        fn lookahead_point_follows_the_path(
+            (w, h, walls) in (3usize..40, 3usize..40).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.25), w * h))
+            }),
+            picks in proptest::collection::vec((0usize..10_000, 0usize..10_000), 4),
+            lookahead in 0.0f64..1.5,
+        ) {
+            let grid = random_grid(w, h, &walls);
+            let free: Vec<Cell> = grid.free_cells().collect();
+            prop_assume!(!free.is_empty());
+            let index = FreeIndex::new(&grid);
+            for (s, g) in picks {
+                let (start, goal) = (free[s % free.len()], free[g % free.len()]);
+                let field = DistanceField::compute(&grid, &index, goal);
+                let expected = field.path(&grid, &index, start).map(|path| {
+                    let (mut walked, mut k) = (0.0, 0);
+                    while walked + 1e-9 < lookahead && k + 1 < path.len() {
+                        walked += nalgebra::distance(&grid.center(path[k]), &grid.center(path[k + 1]));
+                        k += 1;
+                    }
+                    grid.center(path[k])
+                });
+                prop_assert_eq!(field.lookahead_point(&grid, &index, start, lookahead), expected);
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
         /// Field value == A* cost for random start/goal pairs on random maps, and
         /// following the field reproduces a path of exactly that cost.
         #[test]
@@ -504,6 +555,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn free_cells_are_numbered_tile_by_tile_once_each() {
+        // 37 × 21 cells: partial tiles on both edges. Every cell appears once, the first
+        // tile's 16 × 16 cells come first, and the index is a bijection on the free cells.
+        let (w, h) = (37, 21);
+        let order: Vec<Cell> = tiled_order(w, h).collect();
+        let mut seen = order.clone();
+        seen.sort_unstable();
+        assert_eq!(seen, (0..w * h).collect::<Vec<_>>());
+        assert_eq!(order[16], w, "the 17th cell is the first tile's second row");
+        assert_eq!(order[TILE * TILE], TILE, "then the second tile of the first tile row");
+        let walls: Vec<bool> = (0..w * h).map(|c| c % 7 == 3).collect();
+        let grid = random_grid(w, h, &walls);
+        let index = FreeIndex::new(&grid);
+        assert_eq!(index.free_count(), grid.free_cells().count());
+        for (i, &c) in index.cells.iter().enumerate() {
+            assert_eq!(index.get(c as usize), Some(i));
+        }
+        assert!(grid.free_cells().all(|c| index.get(c).is_some()));
+        assert!((0..w * h).filter(|&c| !grid.is_free(c)).all(|c| index.get(c).is_none()));
     }
 
     #[test]

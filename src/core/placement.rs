@@ -28,6 +28,10 @@ impl Default for PlacementSettings {
 /// much of the person's probability.
 pub const SERVES_MASS: f64 = 0.2;
 
+/// The distance the greedy choice gives an unreachable goal, metres: farther than any
+/// building, so a candidate that reaches more goals always ranks first.
+const UNREACHABLE_M: f64 = 1e9;
+
 /// One person's predicted goals: position, and (goal index, probability) pairs; goal
 /// indices refer to the distance function's goals (the regions).
 #[derive(Debug, Clone, PartialEq)]
@@ -103,35 +107,11 @@ pub fn place_robots(
         }
         v
     };
-    // goal_dist[k][a]: distance from admissible candidate a to goal k, computed once.
-    let goal_dist: Vec<Vec<f64>> =
-        goal_ids.iter().map(|&g| admissible.iter().map(|&c| dist(candidates[c], g)).collect()).collect();
-    // best[k] = distance from the nearest chosen target to goal k.
-    let mut best: Vec<f64> = vec![f64::INFINITY; goal_ids.len()];
-    let mut taken = vec![false; admissible.len()];
-    let mut chosen: Vec<usize> = Vec::new(); // positions in `admissible`
-    let mut objective = vec![0.0; admissible.len()];
-    for _ in robots {
-        objective.iter_mut().for_each(|o| *o = 0.0);
-        for (k, row) in goal_dist.iter().enumerate() {
-            let (w, b) = (weight[k], best[k]);
-            for (o, &d) in objective.iter_mut().zip(row) {
-                *o += w * b.min(d);
-            }
-        }
-        let mut pick: Option<(f64, usize)> = None;
-        for (a, &o) in objective.iter().enumerate() {
-            if !taken[a] && pick.is_none_or(|(p, _)| o < p - 1e-12) {
-                pick = Some((o, a));
-            }
-        }
-        let Some((_, a)) = pick else { break };
-        taken[a] = true;
-        chosen.push(a);
-        for (b, row) in best.iter_mut().zip(&goal_dist) {
-            *b = b.min(row[a]);
-        }
-    }
+    // dists[a][k]: distance from admissible candidate a to goal k, computed once; one
+    // candidate's distances are contiguous, as every evaluation reads them together.
+    let dists: Vec<Vec<f64>> =
+        admissible.iter().map(|&c| goal_ids.iter().map(|&g| dist(candidates[c], g)).collect()).collect();
+    let chosen = greedy_targets(&dists, &weight, robots.len());
     // Who serves whom: every goal of every person is covered by its nearest chosen target,
     // as in the objective E[min over robots]. A target's expected distance is its share of
     // that objective, and it serves the people whose covered goals carry at least
@@ -140,15 +120,16 @@ pub fn place_robots(
         .iter()
         .map(|p| p.goals.iter().filter(|(_, q)| *q > 0.0).map(|&(g, q)| (dense[&g], q)).collect())
         .collect();
+    let nearest: Vec<Option<usize>> = (0..goal_ids.len())
+        .map(|k| (0..chosen.len()).min_by(|&x, &y| dists[chosen[x]][k].total_cmp(&dists[chosen[y]][k])))
+        .collect();
     let mut served: Vec<(Vec<usize>, f64)> = vec![(Vec::new(), 0.0); chosen.len()];
     for (pi, goals) in person_goals.iter().enumerate() {
         let mut mass = vec![0.0; chosen.len()];
         for &(k, prob) in goals {
-            let nearest =
-                (0..chosen.len()).min_by(|&x, &y| goal_dist[k][chosen[x]].total_cmp(&goal_dist[k][chosen[y]]));
-            if let Some(t) = nearest {
+            if let Some(t) = nearest[k] {
                 mass[t] += prob;
-                served[t].1 += prob * goal_dist[k][chosen[t]];
+                served[t].1 += prob * dists[chosen[t]][k];
             }
         }
         for (t, m) in mass.iter().enumerate() {
@@ -183,6 +164,78 @@ pub fn place_robots(
         });
     }
     result
+}
+
+/// The greedy choice of up to `robots` targets among `candidates` admissible ones, as
+/// positions in that list: each pick minimises Σ_k w_k · min(best_k, dist(x, k)), where
+/// `best_k` is the distance from the nearest target picked so far to goal k
+/// (`dists[a][k]`, weights `weight[k]`). Ties go to the lowest position.
+///
+/// Why lazy: after the first pick, minimising that sum is maximising the gain
+/// Σ_k w_k · max(0, best_k − dist(x, k)), and a candidate's gain can only shrink as
+/// targets are added (`best_k` only falls: the objective is submodular, a facility-location
+/// problem). So a gain computed in an earlier round bounds the current one from above;
+/// the candidate with the largest bound is recomputed, and taken if it still leads
+/// (Minoux's lazy greedy). The picks are those of the plain greedy, which re-evaluates
+/// every candidate every round: with 100 robots and 13,745 candidates that was most of a
+/// placement round; lazily, usually two full passes plus a handful of candidates a round.
+fn greedy_targets(dists: &[Vec<f64>], weight: &[f64], robots: usize) -> Vec<usize> {
+    use std::cmp::{Ordering, Reverse};
+    use std::collections::BinaryHeap;
+    /// A candidate's gain bound, ordered by gain, then by lower position.
+    struct Bound {
+        gain: f64,
+        round: usize,
+        a: usize,
+    }
+    impl PartialEq for Bound {
+        fn eq(&self, other: &Self) -> bool {
+            self.cmp(other) == Ordering::Equal
+        }
+    }
+    impl Eq for Bound {}
+    impl PartialOrd for Bound {
+        fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Bound {
+        fn cmp(&self, other: &Self) -> Ordering {
+            self.gain.total_cmp(&other.gain).then_with(|| Reverse(self.a).cmp(&Reverse(other.a)))
+        }
+    }
+    if dists.is_empty() || robots == 0 {
+        return Vec::new();
+    }
+    // An unreachable goal (geodesic metric) counts as very far, not as ∞: ∞ − ∞ has no
+    // sign, and every candidate must still be ranked by the goals it can reach.
+    let near = |d: f64| d.min(UNREACHABLE_M);
+    // First pick: best_k = ∞, so the objective is Σ_k w_k · dist(x, k) itself.
+    let total = |row: &[f64]| -> f64 { row.iter().zip(weight).map(|(&d, &w)| w * near(d)).sum() };
+    let totals: Vec<f64> = dists.iter().map(|row| total(row)).collect();
+    let first = (0..dists.len()).min_by(|&x, &y| totals[x].total_cmp(&totals[y])).expect("not empty");
+    let mut chosen = vec![first];
+    let mut best: Vec<f64> = dists[first].iter().map(|&d| near(d)).collect();
+    let gain = |row: &[f64], best: &[f64]| -> f64 {
+        row.iter().zip(weight).zip(best).map(|((&d, &w), &b)| w * (b - near(d)).max(0.0)).sum()
+    };
+    let mut heap: BinaryHeap<Bound> =
+        (0..dists.len()).filter(|&a| a != first).map(|a| Bound { gain: gain(&dists[a], &best), round: 1, a }).collect();
+    for round in 1..robots {
+        let pick = loop {
+            let Some(top) = heap.pop() else { break None };
+            if top.round == round {
+                break Some(top.a);
+            }
+            heap.push(Bound { gain: gain(&dists[top.a], &best), round, a: top.a });
+        };
+        let Some(a) = pick else { break };
+        chosen.push(a);
+        for (b, &d) in best.iter_mut().zip(&dists[a]) {
+            *b = b.min(near(d));
+        }
+    }
+    chosen
 }
 
 #[cfg(test)]
@@ -297,7 +350,7 @@ mod tests {
     fn fast_greedy_picks_the_same_targets_as_the_reference() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        for _ in 0..30 {
+        for _ in 0..100 {
             let goals: Vec<Point2<f64>> = (0..rng.random_range(1..8))
                 .map(|_| Point2::new(rng.random_range(0.0..20.0), rng.random_range(0.0..20.0)))
                 .collect();
@@ -314,7 +367,7 @@ mod tests {
                 })
                 .collect();
             let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
-            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..5)).map(|i| Point2::new(i as f64, 0.0)).collect();
+            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..12)).map(|i| Point2::new(i as f64, 0.0)).collect();
             let s = PlacementSettings::default();
             let mut fast: Vec<usize> =
                 place_robots(&candidates, &people, &robots, &s, d).iter().flatten().map(|t| t.candidate).collect();

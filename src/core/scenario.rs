@@ -171,23 +171,44 @@ impl Scenario {
 
     /// L and Δa for one region: lookups in its distance field (§4, §8).
     pub fn observe_region(&self, pose: &Pose, start: Option<Cell>, region: RegionId) -> Option<PathObservation> {
-        let start = start?;
-        let field = self.fields[region.index()].as_ref()?;
-        let length_m = field.distance(&self.index, start)?;
+        let (start, field) = (start?, self.fields[region.index()].as_ref()?);
+        self.path_observation(field, pose, start, field.distance(&self.index, start)?)
+    }
+
+    /// L and Δa towards the goal of `field` from `start`, whose path length `length_m` is
+    /// already known: Δa from the look-ahead point (§8), 0 at the goal.
+    pub fn path_observation(
+        &self,
+        field: &DistanceField,
+        pose: &Pose,
+        start: Cell,
+        length_m: f64,
+    ) -> Option<PathObservation> {
         let heading_error_rad = if length_m == 0.0 {
             0.0
         } else {
             let target = field.lookahead_point(&self.grid, &self.index, start, self.settings.lookahead_m)?;
-            let theta_opt = (target.y - pose.y).atan2(target.x - pose.x);
-            angle_difference(pose.theta, theta_opt)
+            angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
         };
         Some(PathObservation { length_m, heading_error_rad })
     }
 
-    /// L and Δa for every region.
+    /// L and Δa for every region, as [`Self::observe_region`] gives them.
+    ///
+    /// In two passes: every region's L first, then the look-ahead walks. On a large site
+    /// each field's first read is a cache miss (hundreds of fields of megabytes each);
+    /// one loop of independent loads keeps many of them in flight at once, where reading
+    /// L at the start of each walk would wait for them one after another. The walks then
+    /// start on cached lines (a field's cells are stored tile by tile, see `FreeIndex`).
     pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
-        let start = self.start_cell(pose.position());
-        self.regions.iter().map(|r| self.observe_region(pose, start, r.id)).collect()
+        let Some(start) = self.start_cell(pose.position()) else { return vec![None; self.regions.len()] };
+        let lengths: Vec<Option<f64>> =
+            self.fields.iter().map(|f| f.as_ref().and_then(|f| f.distance(&self.index, start))).collect();
+        self.fields
+            .iter()
+            .zip(lengths)
+            .map(|(field, length)| self.path_observation(field.as_ref()?, pose, start, length?))
+            .collect()
     }
 
     /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.

@@ -5,7 +5,7 @@
 
 use crate::core::belief::PathObservation;
 use crate::core::field::DistanceField;
-use crate::core::geometry::{angle_difference, Pose};
+use crate::core::geometry::Pose;
 use crate::core::grid::Cell;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
@@ -104,17 +104,8 @@ impl Floor {
     /// L and Δa towards one object, exactly as [`Scenario::observe_region`] does for a
     /// region (§4, §8), so that objects and regions differ only in their goals.
     pub fn observe_object(&self, pose: &Pose, start: Option<Cell>, object: usize) -> Option<PathObservation> {
-        let s = &self.scenario;
-        let start = start?;
-        let field = self.object_field(object)?;
-        let length_m = field.distance(s.free_index(), start)?;
-        let heading_error_rad = if start == field.goal() {
-            0.0
-        } else {
-            let target = field.lookahead_point(&s.grid, s.free_index(), start, s.settings.lookahead_m)?;
-            angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
-        };
-        Some(PathObservation { length_m, heading_error_rad })
+        let (start, field) = (start?, self.object_field(object)?);
+        self.scenario.path_observation(field, pose, start, field.distance(self.scenario.free_index(), start)?)
     }
 
     /// Every free cell of the inflated map (where false observations and robots start).
