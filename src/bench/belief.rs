@@ -57,14 +57,16 @@ pub fn belief_by_astar(scenario: &Scenario, pose: &Pose) -> Belief {
     Belief::from_parts(scenario.prior(None), &observe_by_astar(scenario, pose))
 }
 
-/// Times both methods on `poses`. (b) runs over as many poses as fit in `astar_budget`
-/// (at least `min_astar_poses`); (a) over the same poses, `field_reps` times each, so the
-/// ratio compares the same updates. Lengths are compared for every pose (b) ran.
+/// Times both methods on `poses`. (b) runs over as many of them as fit in `astar_budget`
+/// (at least `min_astar_poses`); (a) over all of them, each once, and the first updates
+/// of (a) are compared with (b): the same updates. Each pose is timed once because that
+/// is the service's case (a new pose per belief, over hundreds of megabytes of fields:
+/// nothing of the last update is still cached); repeating the same few poses would
+/// time warm caches instead.
 pub fn bench_belief_update(
     map: &str,
     scenario: &Scenario,
     poses: &[Pose],
-    field_reps: usize,
     astar_budget: Duration,
     min_astar_poses: usize,
 ) -> BeliefUpdateReport {
@@ -80,17 +82,15 @@ pub fn bench_belief_update(
         astar_ns.push(t.elapsed().as_nanos() as f64);
         astar_beliefs.push(b);
     }
-    let used = &poses[..astar_beliefs.len()];
+    let used = astar_beliefs.len();
     let mut field_ns = Vec::new();
     let mut field_beliefs = Vec::new();
-    for rep in 0..field_reps.max(1) {
-        for pose in used {
-            let t = Instant::now();
-            let b = std::hint::black_box(scenario.belief(pose, None));
-            field_ns.push(t.elapsed().as_nanos() as f64);
-            if rep == 0 {
-                field_beliefs.push(b);
-            }
+    for (i, pose) in poses.iter().enumerate() {
+        let t = Instant::now();
+        let b = std::hint::black_box(scenario.belief(pose, None));
+        field_ns.push(t.elapsed().as_nanos() as f64);
+        if i < used {
+            field_beliefs.push(b);
         }
     }
     let tolerance = scenario.field_tolerance_m();
@@ -122,7 +122,8 @@ pub fn bench_belief_update(
         cells: scenario.grid.len(),
         free_cells: scenario.free_index().free_count(),
         regions: scenario.regions.len(),
-        poses: used.len(),
+        poses: used,
+        field_poses: poses.len(),
         field_ns: field,
         astar_ns: astar,
         ratio: astar / field,

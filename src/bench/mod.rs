@@ -52,8 +52,10 @@ pub struct BeliefUpdateReport {
     pub cells: usize,
     pub free_cells: usize,
     pub regions: usize,
-    /// Poses (updates) both methods ran on.
+    /// Poses (updates) both methods ran on, and compared.
     pub poses: usize,
+    /// Poses (a) ran on, each once (the first `poses` of them are those of (b)).
+    pub field_poses: usize,
     /// Median ns per belief update (all regions) by distance-field lookups.
     pub field_ns: f64,
     /// Median ns per belief update by one forward A* per region.

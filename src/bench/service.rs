@@ -84,7 +84,8 @@ pub struct ScaleReport {
 fn core_round_ms(scenario: &Scenario, people: usize, robots: usize) -> (f64, f64) {
     let poses = super::belief::random_poses(scenario, people, 5);
     let candidates = scenario.placement_candidates();
-    let at: Vec<nalgebra::Point2<f64>> = (0..robots).map(|r| candidates[(r * 7919) % candidates.len().max(1)]).collect();
+    let at: Vec<nalgebra::Point2<f64>> =
+        (0..robots).map(|r| candidates[(r * 7919) % candidates.len().max(1)]).collect();
     let (mut belief_ms, mut place_ms) = (Vec::new(), Vec::new());
     for _ in 0..3 {
         let t = Instant::now();
@@ -398,8 +399,11 @@ pub async fn bench_scale(
     seconds: f64,
     probes: &Probes,
 ) -> Result<ScaleReport, BenchError> {
-    let (core_beliefs_ms, core_placement_ms) =
-        if n_robots == 0 || scenario.placement_candidates().is_empty() { (f64::NAN, f64::NAN) } else { core_round_ms(&scenario, n_people, n_robots) };
+    let (core_beliefs_ms, core_placement_ms) = if n_robots == 0 || scenario.placement_candidates().is_empty() {
+        (f64::NAN, f64::NAN)
+    } else {
+        core_round_ms(&scenario, n_people, n_robots)
+    };
     let mut params = NodeParams { belief_interval_s: 1.0, max_robots: n_robots.max(1), ..NodeParams::default() };
     params.tracker.max_people = n_people.max(1);
     let rig = Rig::start(scenario.clone(), params).await?;

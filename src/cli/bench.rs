@@ -80,8 +80,8 @@ fn machine() -> serde_json::Value {
 struct Sizes {
     /// (name, floor) for part 1.
     belief: Vec<(&'static str, FloorSpec)>,
+    /// Poses of part 1: (a) times each once, (b) as many as fit its budget.
     belief_poses: usize,
-    field_reps: usize,
     astar_budget: Duration,
     build: (&'static str, FloorSpec),
     build_runs: usize,
@@ -103,8 +103,7 @@ fn sizes(quick: bool, side: f64) -> Sizes {
                 ("demo (config/demo)", FloorSpec::demo_like()),
                 ("floor 400 m²", FloorSpec::building(20.0, 12)),
             ],
-            belief_poses: 4,
-            field_reps: 2,
+            belief_poses: 8,
             astar_budget: Duration::from_millis(200),
             build: ("floor 400 m²", FloorSpec::building(20.0, 8)),
             build_runs: 1,
@@ -126,8 +125,7 @@ fn sizes(quick: bool, side: f64) -> Sizes {
                 (big, FloorSpec::building(side, 100)),
                 (big, FloorSpec::building(side, 500)),
             ],
-            belief_poses: 200,
-            field_reps: 5,
+            belief_poses: 1000,
             astar_budget: Duration::from_secs(20),
             build: (big, FloorSpec::building(side, 200)),
             build_runs: 3,
@@ -164,7 +162,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?
         };
         let poses = belief::random_poses(&s, sz.belief_poses, 1);
-        let row = belief::bench_belief_update(name, &s, &poses, sz.field_reps, sz.astar_budget, 3);
+        let row = belief::bench_belief_update(name, &s, &poses, sz.astar_budget, 3);
         eprintln!(
             "belief update  {name:>18}  {:>4} regions  field {:>12.0} ns  A* {:>14.0} ns  ratio {:>9.1}  lengths agree: {} (max diff {:.2e} m over {} paths)",
             row.regions, row.field_ns, row.astar_ns, row.ratio, row.lengths_agree, row.max_length_diff_m, row.paths_compared

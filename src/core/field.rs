@@ -51,6 +51,10 @@ use nalgebra::Point2;
 pub const MIN_SCALE_BITS: u32 = 3;
 pub const MAX_SCALE_BITS: u32 = 12;
 
+/// How many look-ahead walks [`DistanceField::lookahead_cells`] advances in lockstep:
+/// enough that a prefetched line arrives before its walk takes the next step.
+pub const LOCKSTEP: usize = 16;
+
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests. Shared by all
@@ -381,6 +385,91 @@ impl DistanceField {
         Some(grid.center(c))
     }
 
+    /// [`Self::lookahead_point`] of every field in `fields` from one start cell, as the
+    /// cell reached (`None` where the field's goal is unreachable from `start`).
+    ///
+    /// The walks are advanced in lockstep, [`LOCKSTEP`] fields at a time, and each step
+    /// prefetches the rows around the cell it reached: by the time the walk takes its next
+    /// step, the other walks of the group have run and the lines have arrived. On a large
+    /// site every field is megabytes and each step of a lone walk waits for memory (the
+    /// realistic case: a new pose per belief, nothing cached); interleaved, the waits
+    /// overlap. The cells reached are those of [`Self::lookahead_point`] (tested).
+    pub fn lookahead_cells(
+        fields: &[&DistanceField],
+        grid: &OccupancyGrid,
+        index: &FreeIndex,
+        start: Cell,
+        lookahead: f64,
+    ) -> Vec<Option<Cell>> {
+        let steps = [grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2];
+        let width = grid.width();
+        let mut out = Vec::with_capacity(fields.len());
+        let Some(start_index) = index.get(start) else {
+            out.resize(fields.len(), None);
+            return out;
+        };
+        for group in fields.chunks(LOCKSTEP) {
+            // Per walk: current cell, its stored units, metres walked, still walking.
+            let mut walks: Vec<(Cell, u32, f64, bool)> = group
+                .iter()
+                .map(|f| match f.units(start_index) {
+                    Some(u) => (start, u, 0.0, true),
+                    None => (start, 0, 0.0, false),
+                })
+                .collect();
+            let reachable: Vec<bool> = walks.iter().map(|w| w.3).collect();
+            loop {
+                let mut walking = false;
+                for (f, (c, u, walked, live)) in group.iter().zip(walks.iter_mut()) {
+                    if !*live {
+                        continue;
+                    }
+                    if !(*walked + 1e-9 < lookahead && *c != f.goal && *u != 0) {
+                        *live = false;
+                        continue;
+                    }
+                    let Some((n, i, un)) = f.best_move(index, *c) else {
+                        *live = false;
+                        continue;
+                    };
+                    (*c, *u) = (n, un);
+                    *walked += steps[usize::from(i >= 4)];
+                    for row in [n.wrapping_sub(width), n, n + width] {
+                        if let Some(&j) = index.compact.get(row) {
+                            f.prefetch(j as usize);
+                        }
+                    }
+                    walking = true;
+                }
+                if !walking {
+                    break;
+                }
+            }
+            out.extend(walks.iter().zip(reachable).map(|(w, r)| r.then_some(w.0)));
+        }
+        out
+    }
+
+    /// Hints the CPU to load the line holding free cell `i`'s value (no effect when `i`
+    /// is out of range, e.g. `NOT_FREE`; nothing on other architectures).
+    #[inline]
+    fn prefetch(&self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let p: Option<*const i8> = match &self.storage {
+                Storage::Narrow(v) => v.get(i).map(|x| (x as *const u16).cast()),
+                Storage::Wide(v) => v.get(i).map(|x| (x as *const u32).cast()),
+            };
+            if let Some(p) = p {
+                // SAFETY: a prefetch is only a hint: it has no architectural effect and
+                // cannot fault, and `p` points into this field's own storage anyway.
+                unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
+    }
+
     /// Largest difference between [`Self::distance`] and the exact shortest path cost,
     /// metres: half a stored unit (see the module docs).
     pub fn tolerance_m(&self) -> f64 {
@@ -451,6 +540,34 @@ mod tests {
                     prop_assert!(goals.contains(path.last().unwrap()));
                 }
                 (f, r) => prop_assert!(false, "field {:?} vs A* {:?}", f, r),
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        /// The lockstep walks of many fields end where each field's own walk ends, also
+        /// for unreachable goals and more fields than one lockstep group.
+        #[test]
+        fn lockstep_walks_match_single_walks(
+            (w, h, walls) in (3usize..40, 3usize..40).prop_flat_map(|(w, h)| {
+                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.3), w * h))
+            }),
+            goals in proptest::collection::vec(0usize..10_000, 1..(2 * LOCKSTEP + 3)),
+            start in 0usize..10_000,
+            lookahead in 0.0f64..1.5,
+        ) {
+            let grid = random_grid(w, h, &walls);
+            let free: Vec<Cell> = grid.free_cells().collect();
+            prop_assume!(!free.is_empty());
+            let index = FreeIndex::new(&grid);
+            let fields: Vec<DistanceField> =
+                goals.iter().map(|g| DistanceField::compute(&grid, &index, free[g % free.len()])).collect();
+            let refs: Vec<&DistanceField> = fields.iter().collect();
+            let start = free[start % free.len()];
+            let batch = DistanceField::lookahead_cells(&refs, &grid, &index, start, lookahead);
+            for (f, cell) in fields.iter().zip(batch) {
+                prop_assert_eq!(cell.map(|c| grid.center(c)), f.lookahead_point(&grid, &index, start, lookahead));
             }
         }
     }

@@ -195,19 +195,37 @@ impl Scenario {
 
     /// L and Δa for every region, as [`Self::observe_region`] gives them.
     ///
-    /// In two passes: every region's L first, then the look-ahead walks. On a large site
-    /// each field's first read is a cache miss (hundreds of fields of megabytes each);
-    /// one loop of independent loads keeps many of them in flight at once, where reading
-    /// L at the start of each walk would wait for them one after another. The walks then
-    /// start on cached lines (a field's cells are stored tile by tile, see `FreeIndex`).
+    /// In two passes: every region's L first, then the look-ahead walks, in lockstep
+    /// ([`DistanceField::lookahead_cells`]). On a large site each field's first read is a
+    /// cache miss (hundreds of fields of megabytes each); one loop of independent loads
+    /// keeps many of them in flight at once, where reading L at the start of each walk
+    /// would wait for them one after another.
     pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
         let Some(start) = self.start_cell(pose.position()) else { return vec![None; self.regions.len()] };
         let lengths: Vec<Option<f64>> =
             self.fields.iter().map(|f| f.as_ref().and_then(|f| f.distance(&self.index, start))).collect();
-        self.fields
+        // The walks that are needed (reachable, not at the goal), all in one lockstep batch.
+        let walking: Vec<&DistanceField> = self
+            .fields
             .iter()
-            .zip(lengths)
-            .map(|(field, length)| self.path_observation(field.as_ref()?, pose, start, length?))
+            .zip(&lengths)
+            .filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some(f.as_ref()?))
+            .collect();
+        let mut ends =
+            DistanceField::lookahead_cells(&walking, &self.grid, &self.index, start, self.settings.lookahead_m)
+                .into_iter();
+        lengths
+            .iter()
+            .map(|&length| {
+                let length_m = length?;
+                let heading_error_rad = if length_m == 0.0 {
+                    0.0
+                } else {
+                    let target = self.grid.center(ends.next().flatten()?);
+                    angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
+                };
+                Some(PathObservation { length_m, heading_error_rad })
+            })
             .collect()
     }
 

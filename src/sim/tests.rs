@@ -399,3 +399,28 @@ fn stats_over_many_seeds() {
         );
     }
 }
+
+/// The batched observation of every region (two passes, lockstep walks) equals the
+/// per-region one, on real floors and at random poses (also blocked and outside ones).
+#[test]
+fn observing_all_regions_at_once_equals_one_by_one() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+    for (name, floor) in all_floors().into_iter().take(2) {
+        let dir = tempfile::tempdir().unwrap();
+        write_scenario(dir.path(), &floor).unwrap();
+        let loaded = crate::files::load_scenario(dir.path(), &crate::files::LoadOptions::default()).unwrap();
+        let sc = &loaded.scenario;
+        let (lo, hi) = sc.grid.bounds();
+        for _ in 0..200 {
+            let pose = crate::core::geometry::Pose::new(
+                rng.random_range(lo.x - 1.0..hi.x + 1.0),
+                rng.random_range(lo.y - 1.0..hi.y + 1.0),
+                rng.random_range(-3.2..3.2),
+            );
+            let start = sc.start_cell(pose.position());
+            let one_by_one: Vec<_> = sc.regions.iter().map(|r| sc.observe_region(&pose, start, r.id)).collect();
+            assert_eq!(sc.observe(&pose), one_by_one, "{name} at {pose:?}");
+        }
+    }
+}
