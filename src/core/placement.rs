@@ -83,30 +83,24 @@ pub fn place_robots(
     settings: &PlacementSettings,
     dist: impl Fn(Point2<f64>, usize) -> f64,
 ) -> Vec<Option<RobotTarget>> {
-    // admissible[c] = candidate c is outside every person's exclusion disc.
-    let admissible: Vec<usize> = (0..candidates.len())
-        .filter(|&c| {
-            people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= settings.exclusion_radius_m)
-        })
-        .collect();
-    // Distinct goals (dense index k), each with its total probability over people;
-    // goals nobody gives a positive probability add nothing and are left out.
-    let mut dense: std::collections::BTreeMap<usize, usize> = Default::default();
+    let admissible = admissible_candidates(candidates, people, settings.exclusion_radius_m);
+    // Distinct goals (dense index k, in order of first appearance), each with its total
+    // probability over people; goals nobody gives a positive probability are left out.
+    let mut dense: Vec<usize> = Vec::new(); // goal id → k, NONE where not (yet) seen
+    const NONE: usize = usize::MAX;
     let mut weight: Vec<f64> = Vec::new();
+    let mut goal_ids: Vec<usize> = Vec::new();
     for &(g, p) in people.iter().flat_map(|p| &p.goals).filter(|(_, p)| *p > 0.0) {
-        let k = *dense.entry(g).or_insert_with(|| {
-            weight.push(0.0);
-            weight.len() - 1
-        });
-        weight[k] += p;
-    }
-    let goal_ids: Vec<usize> = {
-        let mut v = vec![0; dense.len()];
-        for (&g, &k) in &dense {
-            v[k] = g;
+        if g >= dense.len() {
+            dense.resize(g + 1, NONE);
         }
-        v
-    };
+        if dense[g] == NONE {
+            dense[g] = goal_ids.len();
+            goal_ids.push(g);
+            weight.push(0.0);
+        }
+        weight[dense[g]] += p;
+    }
     // dists[a][k]: distance from admissible candidate a to goal k, computed once; one
     // candidate's distances are contiguous, as every evaluation reads them together.
     let dists: Vec<Vec<f64>> =
@@ -118,7 +112,7 @@ pub fn place_robots(
     // `SERVES_MASS` of their probability — so the shares add up to the whole objective.
     let person_goals: Vec<Vec<(usize, f64)>> = people
         .iter()
-        .map(|p| p.goals.iter().filter(|(_, q)| *q > 0.0).map(|&(g, q)| (dense[&g], q)).collect())
+        .map(|p| p.goals.iter().filter(|(_, q)| *q > 0.0).map(|&(g, q)| (dense[g], q)).collect())
         .collect();
     let nearest: Vec<Option<usize>> = (0..goal_ids.len())
         .map(|k| (0..chosen.len()).min_by(|&x, &y| dists[chosen[x]][k].total_cmp(&dists[chosen[y]][k])))
@@ -164,6 +158,31 @@ pub fn place_robots(
         });
     }
     result
+}
+
+/// The candidates (indices) outside every person's exclusion disc of `radius` metres.
+/// People are bucketed in a hash grid of `radius` cells, so a candidate is checked against
+/// the people of the 3 × 3 buckets around it only (anyone within `radius` is there), not
+/// against everyone: 1000 people × 13,745 candidates was a tenth of a placement round.
+fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], radius: f64) -> Vec<usize> {
+    let clear = |c: &Point2<f64>, p: &PersonGoals| nalgebra::distance(c, &p.position) >= radius;
+    let bucket = |p: &Point2<f64>| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
+    if !(radius > 0.0 && radius.is_finite()) || people.iter().any(|p| !(p.position.x.is_finite() && p.position.y.is_finite())) {
+        return (0..candidates.len()).filter(|&c| people.iter().all(|p| clear(&candidates[c], p))).collect();
+    }
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<&PersonGoals>> = Default::default();
+    for p in people {
+        grid.entry(bucket(&p.position)).or_default().push(p);
+    }
+    (0..candidates.len())
+        .filter(|&c| {
+            let (bx, by) = bucket(&candidates[c]);
+            (bx - 1..=bx + 1).all(|x| {
+                (by - 1..=by + 1)
+                    .all(|y| grid.get(&(x, y)).is_none_or(|near| near.iter().all(|p| clear(&candidates[c], p))))
+            })
+        })
+        .collect()
 }
 
 /// The greedy choice of up to `robots` targets among `candidates` admissible ones, as
@@ -373,6 +392,30 @@ mod tests {
                 place_robots(&candidates, &people, &robots, &s, d).iter().flatten().map(|t| t.candidate).collect();
             fast.sort();
             assert_eq!(fast, reference_targets(&candidates, &people, robots.len(), &s, d));
+        }
+    }
+
+    #[test]
+    fn bucketed_exclusion_equals_checking_everyone() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for _ in 0..50 {
+            let radius = rng.random_range(0.3..3.0);
+            // Coordinates on both sides of 0 and on bucket edges (multiples of the radius).
+            let point = |rng: &mut rand_chacha::ChaCha8Rng| {
+                let edge = rng.random_bool(0.3);
+                let v = |rng: &mut rand_chacha::ChaCha8Rng| {
+                    if edge { f64::from(rng.random_range(-8..8)) * radius } else { rng.random_range(-10.0..10.0) }
+                };
+                Point2::new(v(rng), v(rng))
+            };
+            let candidates: Vec<Point2<f64>> = (0..200).map(|_| point(&mut rng)).collect();
+            let people: Vec<PersonGoals> =
+                (0..rng.random_range(0..30)).map(|_| PersonGoals { position: point(&mut rng), goals: vec![] }).collect();
+            let brute: Vec<usize> = (0..candidates.len())
+                .filter(|&c| people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= radius))
+                .collect();
+            assert_eq!(admissible_candidates(&candidates, &people, radius), brute);
         }
     }
 
