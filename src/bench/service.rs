@@ -54,6 +54,21 @@ pub struct IngestReport {
     pub zenoh_raw_per_second: f64,
     pub ratio: f64,
     pub seconds: f64,
+    /// The highest paced rate of the sweep the node took without loss (≥ [`LOSSLESS`]
+    /// delivered), and plain Zenoh's; 0 when even the lowest rate lost samples, and the
+    /// highest rate swept when none did (then the figure is a lower bound).
+    pub sustained_per_second: f64,
+    pub zenoh_raw_sustained_per_second: f64,
+    pub sustained_ratio: f64,
+    pub sweep: Vec<PacedPoint>,
+}
+
+/// One paced rate of part 4: the share of the sent detections that arrived.
+#[derive(Debug, Clone, Serialize)]
+pub struct PacedPoint {
+    pub offered_per_second: f64,
+    pub zenoh_raw_delivered: f64,
+    pub node_delivered: f64,
 }
 
 /// Part 5.
@@ -315,17 +330,14 @@ async fn flood(
     first_step: &mut u64,
 ) -> Result<u64, BenchError> {
     let mut clock = Clock(crate::node::now());
+    let publisher = publisher(session, key).await?;
     let start = Instant::now();
     let mut sent = 0u64;
     while start.elapsed().as_secs_f64() < seconds {
         let stamp = clock.next();
         for (id, walk) in people {
             let d = detection(id, *first_step, stamp, *walk);
-            session
-                .put(key, codec::encode(&d))
-                .encoding(codec::encoding::<proto::PersonDetection>())
-                .await
-                .map_err(ze("put"))?;
+            publisher.put(codec::encode(&d)).await.map_err(ze("put"))?;
             sent += 1;
         }
         *first_step += 1;
@@ -333,31 +345,95 @@ async fn flood(
     Ok(sent)
 }
 
-fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
-    let starts: Vec<(f64, f64)> = (0..n.min(20)).map(|i| walkway(scenario, i * 3)).collect();
-    (0..n).map(|i| (format!("person_{i}"), starts[i % starts.len()])).collect()
+/// A declared publisher of detections on `key`, as a camera host would use: Zenoh resolves
+/// the key once, where `Session::put` parses it again on every call (on this machine that
+/// halved the flood rate of the publisher).
+async fn publisher<'a>(session: &'a zenoh::Session, key: &str) -> Result<zenoh::pubsub::Publisher<'a>, BenchError> {
+    session
+        .declare_publisher(key.to_owned())
+        .encoding(codec::encoding::<proto::PersonDetection>())
+        .await
+        .map_err(ze("declaring the publisher"))
 }
 
-/// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run.
-pub async fn bench_ingest(
-    scenario: Arc<Scenario>,
-    people_counts: &[usize],
+/// [`flood`] paced at `rate` detections per second: a batch every millisecond (the timer's
+/// resolution). Returns the detections sent: fewer than `rate × seconds` only when the
+/// publisher cannot go that fast.
+async fn paced(
+    session: &zenoh::Session,
+    key: &str,
+    people: &[(String, (f64, f64))],
+    rate: f64,
     seconds: f64,
-) -> Result<Vec<IngestReport>, BenchError> {
-    let mut params = NodeParams::default();
-    params.tracker.max_people = people_counts.iter().copied().max().unwrap_or(1).max(1);
-    let rig = Rig::start(scenario.clone(), params).await?;
+    first_step: &mut u64,
+) -> Result<u64, BenchError> {
+    let mut clock = Clock(crate::node::now());
+    let publisher = publisher(session, key).await?;
+    let mut tick = tokio::time::interval(Duration::from_millis(1));
+    tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+    let start = Instant::now();
+    let (mut sent, mut person, mut stamp) = (0u64, 0usize, clock.next());
+    while start.elapsed().as_secs_f64() < seconds {
+        tick.tick().await;
+        let due = (rate * start.elapsed().as_secs_f64().min(seconds)) as u64;
+        while sent < due {
+            let (id, walk) = &people[person];
+            publisher.put(codec::encode(&detection(id, *first_step, stamp, *walk))).await.map_err(ze("put"))?;
+            sent += 1;
+            person += 1;
+            if person == people.len() {
+                (person, stamp) = (0, clock.next());
+                *first_step += 1;
+            }
+        }
+    }
+    Ok(sent)
+}
+
+/// A subscriber on `key` that only counts what it receives (plain Zenoh's side).
+async fn counter(
+    session: &zenoh::Session,
+    key: &str,
+) -> Result<(zenoh::pubsub::Subscriber<()>, Arc<AtomicU64>), BenchError> {
     let count = Arc::new(AtomicU64::new(0));
     let c = count.clone();
-    let _raw = rig
-        .echo
-        .declare_subscriber("bench/raw")
+    let sub = session
+        .declare_subscriber(key.to_owned())
         .callback(move |_| {
             c.fetch_add(1, Ordering::Relaxed);
         })
         .await
         .map_err(ze("subscribing"))?;
-    let key = rig.keys.detections("bench");
+    Ok((sub, count))
+}
+
+fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
+    let starts: Vec<(f64, f64)> = (0..n.min(20)).map(|i| walkway(scenario, i * 3)).collect();
+    (0..n).map(|i| (format!("person_{i}"), starts[i % starts.len()])).collect()
+}
+
+/// Offered rates of the paced sweep of part 4, detections per second.
+pub const INGEST_RATES: [f64; 7] = [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3];
+
+/// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run:
+/// first flooding (the publisher as fast as it can), then paced at each of `rates` for
+/// `paced_seconds`, which gives the highest rate each side takes without loss.
+///
+/// Plain Zenoh's subscriber has a wildcard chunk like the node's (`…/detections/*`), so
+/// that both sides pay the same key matching.
+pub async fn bench_ingest(
+    scenario: Arc<Scenario>,
+    people_counts: &[usize],
+    seconds: f64,
+    rates: &[f64],
+    paced_seconds: f64,
+) -> Result<Vec<IngestReport>, BenchError> {
+    let mut params = NodeParams::default();
+    params.tracker.max_people = people_counts.iter().copied().max().unwrap_or(1).max(1);
+    let rig = Rig::start(scenario.clone(), params).await?;
+    let (raw_sub, count) = counter(&rig.echo, "bench/raw/*").await?;
+    let (raw_key, key) = ("bench/raw/bench", rig.keys.detections("bench"));
+    let settle = || tokio::time::sleep(Duration::from_millis(200));
     let mut out = Vec::new();
     let mut step = 0u64;
     for &n in people_counts {
@@ -365,16 +441,41 @@ pub async fn bench_ingest(
         // Plain Zenoh first, then the node, with the same publisher and payloads.
         let before = count.load(Ordering::Relaxed);
         let t = Instant::now();
-        flood(&rig.probe, "bench/raw", &who, seconds, &mut step).await?;
-        tokio::time::sleep(Duration::from_millis(200)).await;
+        flood(&rig.probe, raw_key, &who, seconds, &mut step).await?;
+        settle().await;
         let raw = (count.load(Ordering::Relaxed) - before) as f64 / t.elapsed().as_secs_f64();
         let s0 = rig.stats.snapshot().detections;
         let t = Instant::now();
         flood(&rig.probe, &key, &who, seconds, &mut step).await?;
         let elapsed = t.elapsed().as_secs_f64();
-        tokio::time::sleep(Duration::from_millis(200)).await;
+        settle().await;
         let s1 = rig.stats.snapshot().detections;
         let per_second = (s1.received - s0.received) as f64 / elapsed;
+        let mut sweep = Vec::new();
+        for &rate in rates {
+            let before = count.load(Ordering::Relaxed);
+            let raw_sent = paced(&rig.probe, raw_key, &who, rate, paced_seconds, &mut step).await?;
+            settle().await;
+            let raw_got = count.load(Ordering::Relaxed) - before;
+            let a = rig.stats.snapshot().detections;
+            let node_sent = paced(&rig.probe, &key, &who, rate, paced_seconds, &mut step).await?;
+            settle().await;
+            let b = rig.stats.snapshot().detections;
+            let point = PacedPoint {
+                offered_per_second: rate,
+                zenoh_raw_delivered: raw_got as f64 / raw_sent.max(1) as f64,
+                node_delivered: (b.received - a.received) as f64 / node_sent.max(1) as f64,
+            };
+            let both_lossy = point.zenoh_raw_delivered < LOSSLESS && point.node_delivered < LOSSLESS;
+            sweep.push(point);
+            if both_lossy {
+                break;
+            }
+        }
+        let sustained = |delivered: fn(&PacedPoint) -> f64| {
+            sweep.iter().take_while(|p| delivered(p) >= LOSSLESS).last().map_or(0.0, |p| p.offered_per_second)
+        };
+        let (node_sustained, raw_sustained) = (sustained(|p| p.node_delivered), sustained(|p| p.zenoh_raw_delivered));
         out.push(IngestReport {
             people: n,
             per_second,
@@ -382,12 +483,19 @@ pub async fn bench_ingest(
             zenoh_raw_per_second: raw,
             ratio: per_second / raw,
             seconds,
+            sustained_per_second: node_sustained,
+            zenoh_raw_sustained_per_second: raw_sustained,
+            sustained_ratio: if raw_sustained > 0.0 { node_sustained / raw_sustained } else { f64::NAN },
+            sweep,
         });
     }
-    drop(_raw);
+    drop(raw_sub);
     rig.stop().await?;
     Ok(out)
 }
+
+/// A paced rate counts as taken when at least this share of what was sent arrived.
+pub const LOSSLESS: f64 = 0.99;
 
 /// Part 5: `people` people detected once a second each, `robots` robots alive and
 /// reporting once a second, 1 Hz beliefs and placements, for `seconds`.

@@ -90,6 +90,9 @@ struct Sizes {
     placement_budget: Duration,
     latency_rounds: usize,
     ingest_seconds: f64,
+    /// Paced rates of part 4 and how long each is offered.
+    ingest_rates: &'static [f64],
+    ingest_paced_seconds: f64,
     scale: (&'static str, FloorSpec),
     scale_people: usize,
     scale_robots: usize,
@@ -112,6 +115,8 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_budget: Duration::from_millis(50),
             latency_rounds: 100,
             ingest_seconds: 0.5,
+            ingest_rates: &[20e3, 40e3],
+            ingest_paced_seconds: 0.2,
             scale: ("floor 400 m²", FloorSpec::building(20.0, 12)),
             scale_people: 20,
             scale_robots: 2,
@@ -134,6 +139,8 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_budget: Duration::from_secs(3),
             latency_rounds: 2000,
             ingest_seconds: 3.0,
+            ingest_rates: &service::INGEST_RATES,
+            ingest_paced_seconds: 1.0,
             scale: (big, FloorSpec::building(side, 500)),
             scale_people: 1000,
             scale_robots: 100,
@@ -207,11 +214,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let ingest = if want(Part::Ingest) {
         let s = std::sync::Arc::new(demo()?);
-        let rows = rt.block_on(service::bench_ingest(s, &[1, 100, 1000], sz.ingest_seconds))?;
+        let rows = rt.block_on(service::bench_ingest(
+            s,
+            &[1, 100, 1000],
+            sz.ingest_seconds,
+            sz.ingest_rates,
+            sz.ingest_paced_seconds,
+        ))?;
         for r in &rows {
             eprintln!(
-                "ingest         {:>5} people  node {:>9.0}/s (dropped {})  zenoh raw {:>9.0}/s  ratio {:.2}",
-                r.people, r.per_second, r.dropped, r.zenoh_raw_per_second, r.ratio
+                "ingest         {:>5} people  flood: node {:>9.0}/s (dropped {})  zenoh raw {:>9.0}/s  ratio {:.2};  paced, without loss: node {:>7.0}/s  zenoh raw {:>7.0}/s  ratio {:.2}",
+                r.people, r.per_second, r.dropped, r.zenoh_raw_per_second, r.ratio, r.sustained_per_second, r.zenoh_raw_sustained_per_second, r.sustained_ratio
             );
         }
         rows

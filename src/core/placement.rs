@@ -167,7 +167,9 @@ pub fn place_robots(
 fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], radius: f64) -> Vec<usize> {
     let clear = |c: &Point2<f64>, p: &PersonGoals| nalgebra::distance(c, &p.position) >= radius;
     let bucket = |p: &Point2<f64>| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
-    if !(radius > 0.0 && radius.is_finite()) || people.iter().any(|p| !(p.position.x.is_finite() && p.position.y.is_finite())) {
+    if !(radius > 0.0 && radius.is_finite())
+        || people.iter().any(|p| !(p.position.x.is_finite() && p.position.y.is_finite()))
+    {
         return (0..candidates.len()).filter(|&c| people.iter().all(|p| clear(&candidates[c], p))).collect();
     }
     let mut grid: std::collections::HashMap<(i64, i64), Vec<&PersonGoals>> = Default::default();
@@ -405,13 +407,18 @@ mod tests {
             let point = |rng: &mut rand_chacha::ChaCha8Rng| {
                 let edge = rng.random_bool(0.3);
                 let v = |rng: &mut rand_chacha::ChaCha8Rng| {
-                    if edge { f64::from(rng.random_range(-8..8)) * radius } else { rng.random_range(-10.0..10.0) }
+                    if edge {
+                        f64::from(rng.random_range(-8..8)) * radius
+                    } else {
+                        rng.random_range(-10.0..10.0)
+                    }
                 };
                 Point2::new(v(rng), v(rng))
             };
             let candidates: Vec<Point2<f64>> = (0..200).map(|_| point(&mut rng)).collect();
-            let people: Vec<PersonGoals> =
-                (0..rng.random_range(0..30)).map(|_| PersonGoals { position: point(&mut rng), goals: vec![] }).collect();
+            let people: Vec<PersonGoals> = (0..rng.random_range(0..30))
+                .map(|_| PersonGoals { position: point(&mut rng), goals: vec![] })
+                .collect();
             let brute: Vec<usize> = (0..candidates.len())
                 .filter(|&c| people.iter().all(|p| nalgebra::distance(&candidates[c], &p.position) >= radius))
                 .collect();
