@@ -77,3 +77,29 @@ fn external_scenario_uses_its_trajectories_and_names_bad_lines() {
     let e = stderr(&o);
     assert!(e.contains("trajectories.csv") && e.contains("line 2") && e.contains("sofa_9"), "{e}");
 }
+
+/// The `bayes-ceiling` row is the exact posterior under the benchmark's own generator: no
+/// method may beat it, with or without false observations (Bayes optimality; the margins
+/// are large, so sampling noise of the quick set cannot flip it).
+#[test]
+fn no_method_beats_the_bayes_ceiling() {
+    let d = tempfile::tempdir().unwrap();
+    let json = d.path().join("eval.json");
+    let o = foresight(&["eval", "--quick", "--ceiling", "--json", &path_str(&json)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let methods = v["methods"].as_object().unwrap();
+    let ceiling = methods["bayes-ceiling"]["accuracy"].as_f64().unwrap();
+    for (name, row) in methods.iter().filter(|(n, _)| *n != "bayes-ceiling") {
+        assert!(row["accuracy"].as_f64().unwrap() < ceiling, "{name} above the ceiling {ceiling}: {row}");
+    }
+    let noise = v["noise"].as_array().unwrap();
+    let at = |p: f64, m: &str| {
+        noise.iter().find(|n| n["p"].as_f64() == Some(p) && n["method"] == m).map(|n| n["accuracy"].as_f64().unwrap())
+    };
+    for n in noise.iter().filter(|n| n["method"] != "bayes-ceiling") {
+        let p = n["p"].as_f64().unwrap();
+        let best = at(p, "bayes-ceiling").expect("the ceiling at every noise level");
+        assert!(n["accuracy"].as_f64().unwrap() <= best + 1e-12, "{n} above the ceiling {best}");
+    }
+}

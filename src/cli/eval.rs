@@ -3,7 +3,7 @@
 use anyhow::Context;
 use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
-use foresight::eval::methods::standard_methods;
+use foresight::eval::methods::{standard_methods, BayesCeiling};
 use foresight::eval::plot::{belief_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
 use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P};
@@ -51,6 +51,10 @@ pub struct Args {
     /// transition, default) or `uniform` (any object of the class).
     #[arg(long, value_enum, default_value_t = GoalChoiceArg::Nearest)]
     pub goal_choice: GoalChoiceArg,
+    /// Add the `bayes-ceiling` row: the exact posterior under the benchmark's own
+    /// generator, the best accuracy any method can reach on these walks (EVALUATION.md).
+    #[arg(long)]
+    pub ceiling: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -96,7 +100,10 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         GoalChoiceArg::Nearest => GoalChoice::Nearest,
         GoalChoiceArg::Uniform => GoalChoice::Uniform,
     };
-    let methods = standard_methods();
+    let mut methods = standard_methods();
+    if args.ceiling {
+        methods.push(Box::new(BayesCeiling { behaviour: behaviour.clone(), choice: config.goal_choice }));
+    }
     let bar = progress_bar("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})");
     let floors = run(sources, &behaviour, &methods, &config, &Bar(bar.clone()));
     bar.finish_and_clear();

@@ -46,17 +46,7 @@ pub fn sample_transitions<R: Rng>(
     while out.len() < n && !starts.is_empty() && attempts < n * 100 {
         attempts += 1;
         let start = starts[rng.random_range(0..starts.len())];
-        let from = floor.object_cell(start).expect("filtered");
-        let region = s.region_of_object_index(start);
-        let goals: Vec<usize> = (0..s.objects.len())
-            .filter(|&g| {
-                s.region_of_object_index(g) != region
-                    && floor
-                        .object_field(g)
-                        .and_then(|f| f.distance(s.free_index(), from))
-                        .is_some_and(|d| d >= MIN_PATH_M)
-            })
-            .collect();
+        let goals = candidate_goals(floor, start);
         let class = &s.objects[start].class;
         let Some(next) = behaviour.sample_next(class, |c| goals.iter().any(|&g| s.objects[g].class == c), rng) else {
             continue;
@@ -64,15 +54,58 @@ pub fn sample_transitions<R: Rng>(
         let of_class: Vec<usize> = goals.into_iter().filter(|&g| s.objects[g].class == next).collect();
         let goal = match choice {
             GoalChoice::Uniform => of_class[rng.random_range(0..of_class.len())],
-            GoalChoice::Nearest => {
-                let d = |g: usize| {
-                    floor.object_field(g).and_then(|f| f.distance(s.free_index(), from)).unwrap_or(f64::INFINITY)
-                };
-                *of_class.iter().min_by(|&&a, &&b| d(a).total_cmp(&d(b)).then(a.cmp(&b))).expect("not empty")
-            }
+            GoalChoice::Nearest => nearest_goal(floor, start, &of_class),
         };
         if !exclude.contains(&(start, goal)) {
             out.push((start, goal));
+        }
+    }
+    out
+}
+
+/// The objects a walk from `start` may go to: in another region, reachable, and at least
+/// [`MIN_PATH_M`] away.
+fn candidate_goals(floor: &Floor, start: usize) -> Vec<usize> {
+    let s = &floor.scenario;
+    let Some(from) = floor.object_cell(start) else { return Vec::new() };
+    let region = s.region_of_object_index(start);
+    (0..s.objects.len())
+        .filter(|&g| {
+            s.region_of_object_index(g) != region
+                && floor.object_field(g).and_then(|f| f.distance(s.free_index(), from)).is_some_and(|d| d >= MIN_PATH_M)
+        })
+        .collect()
+}
+
+/// Of `goals`, the nearest to `start` by walking distance (lower index on ties).
+fn nearest_goal(floor: &Floor, start: usize, goals: &[usize]) -> usize {
+    let s = &floor.scenario;
+    let from = floor.object_cell(start);
+    let d = |g: usize| from.and_then(|c| floor.object_field(g)?.distance(s.free_index(), c)).unwrap_or(f64::INFINITY);
+    *goals.iter().min_by(|&&a, &&b| d(a).total_cmp(&d(b)).then(a.cmp(&b))).expect("not empty")
+}
+
+/// The probability of each goal object of a walk from `start` under
+/// [`sample_transitions`] (before its exclusion of used pairs): the behaviour's class
+/// weights restricted to the classes with a candidate goal, renormalised, then the
+/// class's object by `choice`. What a predictor that knew the generator would use.
+pub fn goal_distribution(floor: &Floor, behaviour: &Behaviour, choice: GoalChoice, start: usize) -> Vec<(usize, f64)> {
+    let s = &floor.scenario;
+    let goals = candidate_goals(floor, start);
+    let classes: Vec<(&str, u64)> = behaviour
+        .successors(&s.objects[start].class)
+        .iter()
+        .filter(|(c, _)| goals.iter().any(|&g| s.objects[g].class == *c))
+        .map(|(c, w)| (c.as_str(), *w))
+        .collect();
+    let total: u64 = classes.iter().map(|(_, w)| w).sum();
+    let mut out = Vec::new();
+    for (class, w) in classes.into_iter().filter(|_| total > 0) {
+        let p = w as f64 / total as f64;
+        let of_class: Vec<usize> = goals.iter().copied().filter(|&g| s.objects[g].class == class).collect();
+        match choice {
+            GoalChoice::Nearest => out.push((nearest_goal(floor, start, &of_class), p)),
+            GoalChoice::Uniform => out.extend(of_class.iter().map(|&g| (g, p / of_class.len() as f64))),
         }
     }
     out

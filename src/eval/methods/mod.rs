@@ -8,11 +8,13 @@
 mod filter;
 mod hmm;
 mod objects;
+mod oracle;
 mod regions;
 
 pub use filter::FilterMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use objects::ObjectsMethod;
+pub use oracle::BayesCeiling;
 pub use regions::RegionsMethod;
 
 use super::floor::{Floor, GoalKind};
