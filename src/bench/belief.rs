@@ -4,6 +4,7 @@
 use super::{median, BeliefUpdateReport};
 use crate::core::astar::astar;
 use crate::core::belief::{Belief, PathObservation};
+use crate::core::field::lookahead_along;
 use crate::core::geometry::{angle_difference, Pose};
 use crate::core::grid::Cell;
 use crate::core::regions::RegionId;
@@ -38,13 +39,7 @@ pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObse
             let heading_error_rad = if start == goal {
                 0.0
             } else {
-                let mut walked = 0.0;
-                let mut k = 0;
-                while walked + 1e-9 < scenario.settings.lookahead_m && k + 1 < path.len() {
-                    walked += nalgebra::distance(&grid.center(path[k]), &grid.center(path[k + 1]));
-                    k += 1;
-                }
-                let target = grid.center(path[k]);
+                let target = grid.center(lookahead_along(grid, &path, scenario.settings.lookahead_m));
                 angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
             };
             Some(PathObservation { length_m, heading_error_rad })

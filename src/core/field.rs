@@ -147,6 +147,18 @@ impl FreeIndex {
     }
 }
 
+/// The cell of `path` reached after walking `lookahead` metres along it from its first
+/// cell, or its last cell if that comes first: the target of θ_opt (§8) on any path, e.g. a
+/// forward A* path, the reference that [`DistanceField::lookahead_point`] is compared to.
+pub fn lookahead_along(grid: &OccupancyGrid, path: &[Cell], lookahead: f64) -> Cell {
+    let (mut walked, mut k) = (0.0, 0);
+    while walked + 1e-9 < lookahead && k + 1 < path.len() {
+        walked += nalgebra::distance(&grid.center(path[k]), &grid.center(path[k + 1]));
+        k += 1;
+    }
+    path[k]
+}
+
 /// Per-free-cell lengths in fixed-point units (see the module docs).
 #[derive(Debug, Clone)]
 enum Storage {
@@ -591,14 +603,8 @@ mod tests {
             for (s, g) in picks {
                 let (start, goal) = (free[s % free.len()], free[g % free.len()]);
                 let field = DistanceField::compute(&grid, &index, goal);
-                let expected = field.path(&grid, &index, start).map(|path| {
-                    let (mut walked, mut k) = (0.0, 0);
-                    while walked + 1e-9 < lookahead && k + 1 < path.len() {
-                        walked += nalgebra::distance(&grid.center(path[k]), &grid.center(path[k + 1]));
-                        k += 1;
-                    }
-                    grid.center(path[k])
-                });
+                let expected =
+                    field.path(&grid, &index, start).map(|path| grid.center(lookahead_along(&grid, &path, lookahead)));
                 prop_assert_eq!(field.lookahead_point(&grid, &index, start, lookahead), expected);
             }
         }
