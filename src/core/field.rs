@@ -420,44 +420,47 @@ impl DistanceField {
             out.resize(fields.len(), None);
             return out;
         };
+        /// One look-ahead walk in progress.
+        struct Walk {
+            cell: Cell,
+            units: u32,
+            walked_m: f64,
+            reachable: bool,
+            walking: bool,
+        }
         for group in fields.chunks(LOCKSTEP) {
-            // Per walk: current cell, its stored units, metres walked, still walking.
-            let mut walks: Vec<(Cell, u32, f64, bool)> = group
+            let mut walks: Vec<Walk> = group
                 .iter()
-                .map(|f| match f.units(start_index) {
-                    Some(u) => (start, u, 0.0, true),
-                    None => (start, 0, 0.0, false),
+                .map(|f| {
+                    let units = f.units(start_index);
+                    let reachable = units.is_some();
+                    Walk { cell: start, units: units.unwrap_or(0), walked_m: 0.0, reachable, walking: reachable }
                 })
                 .collect();
-            let reachable: Vec<bool> = walks.iter().map(|w| w.3).collect();
             loop {
-                let mut walking = false;
-                for (f, (c, u, walked, live)) in group.iter().zip(walks.iter_mut()) {
-                    if !*live {
-                        continue;
-                    }
-                    if !(*walked + 1e-9 < lookahead && *c != f.goal && *u != 0) {
-                        *live = false;
-                        continue;
-                    }
-                    let Some((n, i, un)) = f.best_move(index, *c) else {
-                        *live = false;
+                let mut any = false;
+                for (f, w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {
+                    let step = (w.walked_m + 1e-9 < lookahead && w.cell != f.goal && w.units != 0)
+                        .then(|| f.best_move(index, w.cell))
+                        .flatten();
+                    let Some((n, i, units)) = step else {
+                        w.walking = false;
                         continue;
                     };
-                    (*c, *u) = (n, un);
-                    *walked += steps[usize::from(i >= 4)];
+                    (w.cell, w.units) = (n, units);
+                    w.walked_m += steps[usize::from(i >= 4)];
                     for row in [n.wrapping_sub(width), n, n + width] {
                         if let Some(&j) = index.compact.get(row) {
                             f.prefetch(j as usize);
                         }
                     }
-                    walking = true;
+                    any = true;
                 }
-                if !walking {
+                if !any {
                     break;
                 }
             }
-            out.extend(walks.iter().zip(reachable).map(|(w, r)| r.then_some(w.0)));
+            out.extend(walks.iter().map(|w| w.reachable.then_some(w.cell)));
         }
         out
     }
