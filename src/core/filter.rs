@@ -18,7 +18,8 @@
 //!   single observation can do; a gate rejects physically impossible jumps (faster than
 //!   `max_speed_mps`) outright. Rejected observations are kept as witnesses: when a new
 //!   observation agrees with one of them but not with the anchor, the anchor itself was
-//!   the false one (or the track switched), and the filter restarts from the two.
+//!   the false one (or the track switched): the filter goes back to its belief from before
+//!   that anchor (the evidence before it was sound) and continues from the two.
 
 use super::belief::{Belief, PathObservation, RegionBelief};
 use super::geometry::Pose;
@@ -88,7 +89,7 @@ pub enum UpdateOutcome {
     /// Rejected by the speed gate (a false observation, most likely).
     Rejected,
     /// Inconsistent with the anchor but consistent with a recent rejected observation:
-    /// the anchor was false, the filter restarted from these two.
+    /// the anchor was false; the filter dropped its update and continued from these two.
     Reanchored,
     /// Older than or as old as the last accepted observation: ignored.
     Stale,
@@ -116,6 +117,10 @@ pub struct GoalFilter {
     anchor: Option<Anchor>,
     /// Recently rejected observations, kept to recognise a false anchor.
     witnesses: Vec<Anchor>,
+    /// The belief before the anchor was accepted: what is left when the anchor turns out
+    /// false (the evidence before it was sound; only its own update and the steps from it
+    /// are discarded).
+    before_anchor: Vec<f64>,
 }
 
 impl GoalFilter {
@@ -123,7 +128,15 @@ impl GoalFilter {
     pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
         let belief = scenario.prior(last_region).to_vec();
         let n = belief.len();
-        Self { params, last_region, belief, last_likelihood: vec![1.0; n], anchor: None, witnesses: Vec::new() }
+        Self {
+            params,
+            last_region,
+            before_anchor: belief.clone(),
+            belief,
+            last_likelihood: vec![1.0; n],
+            anchor: None,
+            witnesses: Vec::new(),
+        }
     }
 
     /// A new interaction was observed: the next goal is a new question, restart from its prior
@@ -131,6 +144,7 @@ impl GoalFilter {
     pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
         self.last_region = last_region;
         self.belief = scenario.prior(last_region).to_vec();
+        self.before_anchor.clone_from(&self.belief);
     }
 
     pub fn last_region(&self) -> Option<RegionId> {
@@ -166,13 +180,14 @@ impl GoalFilter {
             return UpdateOutcome::Accepted;
         }
         // Two recent observations that agree with each other but not with the anchor: the
-        // anchor was the false one (e.g. the very first sighting). Start again from them.
+        // anchor was the false one (e.g. the very first sighting). Drop its update and go on
+        // from them.
         let window = self.params.witness_window_s;
         let witness =
             self.witnesses.iter().rev().find(|w| time_s - w.time_s <= window && self.reachable(w, &current)).cloned();
         if let Some(w) = witness {
             self.witnesses.clear();
-            self.belief = scenario.prior(self.last_region).to_vec();
+            self.belief = self.before_anchor.clone();
             self.first_sight_of(w.clone());
             self.step(scenario, &w, current);
             return UpdateOutcome::Reanchored;
@@ -196,6 +211,7 @@ impl GoalFilter {
 
     /// The first observation of a track: the paper's Eq. 6 is all there is.
     fn first_sight_of(&mut self, current: Anchor) {
+        self.before_anchor.clone_from(&self.belief);
         let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
         self.absorb(lik);
         self.anchor = Some(current);
@@ -203,6 +219,7 @@ impl GoalFilter {
 
     /// One accepted step from `from` to `current`: transition, then progress and heading.
     fn step(&mut self, scenario: &Scenario, from: &Anchor, current: Anchor) {
+        self.before_anchor.clone_from(&self.belief);
         self.predict(scenario, current.time_s - from.time_s);
         let step = nalgebra::distance(&current.pose.position(), &from.pose.position());
         let lik: Vec<f64> = current
@@ -387,6 +404,31 @@ mod tests {
             f.update(&s, &Pose::new(8.0 - t as f64, 1.0, PI), t as f64);
         }
         assert!(f.probabilities()[LEFT.index()] > 0.95, "{:?}", f.probabilities());
+    }
+
+    #[test]
+    fn an_overruled_false_anchor_keeps_the_evidence_before_it() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        for t in 0..4 {
+            f.update(&s, &Pose::new(4.0 + t as f64, 1.0, 0.0), t as f64);
+        }
+        let before = f.probabilities()[RIGHT.index()];
+        // A false pose close enough to pass the gate (1.5 m back, facing left) ...
+        assert_eq!(f.update(&s, &Pose::new(5.5, 1.0, PI), 4.0), UpdateOutcome::Accepted);
+        assert!(f.probabilities()[RIGHT.index()] < before);
+        // ... then the true walk, out of its reach: a witness, then the two agree.
+        assert_eq!(f.update(&s, &Pose::new(9.0, 1.0, 0.0), 5.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &Pose::new(10.0, 1.0, 0.0), 6.0), UpdateOutcome::Reanchored);
+        let after = f.probabilities()[RIGHT.index()];
+        // Only the false pose's own update is discarded: the four steps before it still count,
+        // so the belief is sharper than a filter that saw just the last two observations.
+        let mut fresh = GoalFilter::new(&s, None, FilterParams::default());
+        fresh.update(&s, &Pose::new(9.0, 1.0, 0.0), 5.0);
+        fresh.update(&s, &Pose::new(10.0, 1.0, 0.0), 6.0);
+        let restarted = fresh.probabilities()[RIGHT.index()];
+        assert!(after >= before - 1e-12, "{before} → {after}");
+        assert!(after > restarted + 1e-6, "kept {after} vs restarted {restarted}");
     }
 
     #[test]
