@@ -328,6 +328,15 @@ mod tests {
     const RIGHT: RegionId = RegionId(1);
     const LEFT: RegionId = RegionId(0);
 
+    /// A filter that saw the person walk right at 1 m/s from `x`, one pose a second.
+    fn walked_right(s: &Scenario, x: f64, steps: usize) -> GoalFilter {
+        let mut f = GoalFilter::new(s, None, FilterParams::default());
+        for t in 0..steps {
+            f.update(s, &Pose::new(x + t as f64, 1.0, 0.0), t as f64);
+        }
+        f
+    }
+
     #[test]
     fn evidence_accumulates_and_the_belief_sharpens() {
         let s = corridor();
@@ -350,10 +359,7 @@ mod tests {
     #[test]
     fn a_false_observation_barely_moves_it() {
         let s = corridor();
-        let mut f = GoalFilter::new(&s, None, FilterParams::default());
-        for t in 0..4 {
-            f.update(&s, &Pose::new(8.0 + t as f64, 1.0, 0.0), t as f64);
-        }
+        let mut f = walked_right(&s, 8.0, 4);
         let before = f.probabilities()[RIGHT.index()];
         // A random pose 8 m away, facing the other goal, 1 s later: physically impossible.
         assert_eq!(f.update(&s, &Pose::new(3.0, 1.5, PI), 4.0), UpdateOutcome::Rejected);
@@ -409,10 +415,7 @@ mod tests {
     #[test]
     fn an_overruled_false_anchor_keeps_the_evidence_before_it() {
         let s = corridor();
-        let mut f = GoalFilter::new(&s, None, FilterParams::default());
-        for t in 0..4 {
-            f.update(&s, &Pose::new(4.0 + t as f64, 1.0, 0.0), t as f64);
-        }
+        let mut f = walked_right(&s, 4.0, 4);
         let before = f.probabilities()[RIGHT.index()];
         // A false pose close enough to pass the gate (1.5 m back, facing left) ...
         assert_eq!(f.update(&s, &Pose::new(5.5, 1.0, PI), 4.0), UpdateOutcome::Accepted);
