@@ -5,7 +5,7 @@ use super::{median, BeliefUpdateReport};
 use crate::core::astar::astar;
 use crate::core::belief::{Belief, PathObservation};
 use crate::core::field::lookahead_along;
-use crate::core::geometry::{angle_difference, Pose};
+use crate::core::geometry::Pose;
 use crate::core::grid::Cell;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
@@ -39,8 +39,7 @@ pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObse
             let heading_error_rad = if start == goal {
                 0.0
             } else {
-                let target = grid.center(lookahead_along(grid, &path, scenario.settings.lookahead_m));
-                angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
+                pose.heading_error_to(grid.center(lookahead_along(grid, &path, scenario.settings.lookahead_m)))
             };
             Some(PathObservation { length_m, heading_error_rad })
         })

@@ -320,31 +320,6 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
     })
 }
 
-/// Publishes detections of `people` people round-robin as fast as the session allows
-/// for `seconds`, to `key`; returns how many were put.
-async fn flood(
-    session: &zenoh::Session,
-    key: &str,
-    people: &[(String, (f64, f64))],
-    seconds: f64,
-    first_step: &mut u64,
-) -> Result<u64, BenchError> {
-    let mut clock = Clock(crate::node::now());
-    let publisher = publisher(session, key).await?;
-    let start = Instant::now();
-    let mut sent = 0u64;
-    while start.elapsed().as_secs_f64() < seconds {
-        let stamp = clock.next();
-        for (id, walk) in people {
-            let d = detection(id, *first_step, stamp, *walk);
-            publisher.put(codec::encode(&d)).await.map_err(ze("put"))?;
-            sent += 1;
-        }
-        *first_step += 1;
-    }
-    Ok(sent)
-}
-
 /// A declared publisher of detections on `key`, as a camera host would use: Zenoh resolves
 /// the key once, where `Session::put` parses it again on every call (on this machine that
 /// halved the flood rate of the publisher).
@@ -356,14 +331,16 @@ async fn publisher<'a>(session: &'a zenoh::Session, key: &str) -> Result<zenoh::
         .map_err(ze("declaring the publisher"))
 }
 
-/// [`flood`] paced at `rate` detections per second: a batch every millisecond (the timer's
-/// resolution). Returns the detections sent: fewer than `rate × seconds` only when the
-/// publisher cannot go that fast.
-async fn paced(
+/// Publishes detections of `people` round-robin on `key` for `seconds`: as fast as the
+/// publisher goes (`rate` `None`: a flood, one round of everyone at a time), or paced at
+/// `rate` detections per second, a batch every millisecond (the timer's resolution).
+/// Returns the detections sent: fewer than `rate × seconds` only when the publisher
+/// cannot go that fast.
+async fn publish(
     session: &zenoh::Session,
     key: &str,
     people: &[(String, (f64, f64))],
-    rate: f64,
+    rate: Option<f64>,
     seconds: f64,
     first_step: &mut u64,
 ) -> Result<u64, BenchError> {
@@ -374,8 +351,13 @@ async fn paced(
     let start = Instant::now();
     let (mut sent, mut person, mut stamp) = (0u64, 0usize, clock.next());
     while start.elapsed().as_secs_f64() < seconds {
-        tick.tick().await;
-        let due = (rate * start.elapsed().as_secs_f64().min(seconds)) as u64;
+        let due = match rate {
+            Some(rate) => {
+                tick.tick().await;
+                (rate * start.elapsed().as_secs_f64().min(seconds)) as u64
+            }
+            None => sent + people.len() as u64,
+        };
         while sent < due {
             let (id, walk) = &people[person];
             publisher.put(codec::encode(&detection(id, *first_step, stamp, *walk))).await.map_err(ze("put"))?;
@@ -441,12 +423,12 @@ pub async fn bench_ingest(
         // Plain Zenoh first, then the node, with the same publisher and payloads.
         let before = count.load(Ordering::Relaxed);
         let t = Instant::now();
-        flood(&rig.probe, raw_key, &who, seconds, &mut step).await?;
+        publish(&rig.probe, raw_key, &who, None, seconds, &mut step).await?;
         settle().await;
         let raw = (count.load(Ordering::Relaxed) - before) as f64 / t.elapsed().as_secs_f64();
         let s0 = rig.stats.snapshot().detections;
         let t = Instant::now();
-        flood(&rig.probe, &key, &who, seconds, &mut step).await?;
+        publish(&rig.probe, &key, &who, None, seconds, &mut step).await?;
         let elapsed = t.elapsed().as_secs_f64();
         settle().await;
         let s1 = rig.stats.snapshot().detections;
@@ -454,11 +436,11 @@ pub async fn bench_ingest(
         let mut sweep = Vec::new();
         for &rate in rates {
             let before = count.load(Ordering::Relaxed);
-            let raw_sent = paced(&rig.probe, raw_key, &who, rate, paced_seconds, &mut step).await?;
+            let raw_sent = publish(&rig.probe, raw_key, &who, Some(rate), paced_seconds, &mut step).await?;
             settle().await;
             let raw_got = count.load(Ordering::Relaxed) - before;
             let a = rig.stats.snapshot().detections;
-            let node_sent = paced(&rig.probe, &key, &who, rate, paced_seconds, &mut step).await?;
+            let node_sent = publish(&rig.probe, &key, &who, Some(rate), paced_seconds, &mut step).await?;
             settle().await;
             let b = rig.stats.snapshot().detections;
             let point = PacedPoint {

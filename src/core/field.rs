@@ -372,7 +372,8 @@ impl DistanceField {
     }
 
     /// The point reached by following the shortest path from `start` for `lookahead` metres,
-    /// or the goal if it comes first (the target of θ_opt, §8).
+    /// or the goal if it comes first (the target of θ_opt, §8). One walk of
+    /// [`Self::lookahead_cells`].
     pub fn lookahead_point(
         &self,
         grid: &OccupancyGrid,
@@ -380,32 +381,21 @@ impl DistanceField {
         start: Cell,
         lookahead: f64,
     ) -> Option<Point2<f64>> {
-        // The hot loop of a belief update (95 % of it): the stored units of the current
-        // cell are carried from the step that reached it, and the move index says
-        // whether the step was diagonal, so each step is one scan of the neighbours.
-        // (A variant monomorphised per storage type, one load and compare per neighbour,
-        // measured 30 % slower on the demo building: the `Option` chain here branches less.)
-        let mut c = start;
-        let mut u = self.units(index.get(start)?)?;
-        let mut walked = 0.0;
-        let (straight, diagonal) = (grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2);
-        while walked + 1e-9 < lookahead && c != self.goal && u != 0 {
-            let Some((n, i, un)) = self.best_move(index, c) else { break };
-            walked += if i < 4 { straight } else { diagonal };
-            (c, u) = (n, un);
-        }
-        Some(grid.center(c))
+        Self::lookahead_cells(&[self], grid, index, start, lookahead)[0].map(|c| grid.center(c))
     }
 
     /// [`Self::lookahead_point`] of every field in `fields` from one start cell, as the
     /// cell reached (`None` where the field's goal is unreachable from `start`).
     ///
-    /// The walks are advanced in lockstep, [`LOCKSTEP`] fields at a time, and each step
-    /// prefetches the rows around the cell it reached: by the time the walk takes its next
-    /// step, the other walks of the group have run and the lines have arrived. On a large
-    /// site every field is megabytes and each step of a lone walk waits for memory (the
-    /// realistic case: a new pose per belief, nothing cached); interleaved, the waits
-    /// overlap. The cells reached are those of [`Self::lookahead_point`] (tested).
+    /// The hot loop of a belief update. Each step is one scan of the neighbours
+    /// ([`Self::best_move`]); the current cell's stored units are carried from the step
+    /// that reached it. The walks are advanced in lockstep, [`LOCKSTEP`] fields at a time,
+    /// and each step prefetches the rows around the cell it reached: by the time the walk
+    /// takes its next step, the other walks of the group have run and the lines have
+    /// arrived. On a large site every field is megabytes and each step of a lone walk
+    /// waits for memory (the realistic case: a new pose per belief, nothing cached);
+    /// interleaved, the waits overlap. The cells reached do not depend on the grouping
+    /// (tested against walks one field at a time).
     pub fn lookahead_cells(
         fields: &[&DistanceField],
         grid: &OccupancyGrid,
@@ -421,6 +411,7 @@ impl DistanceField {
             return out;
         };
         /// One look-ahead walk in progress.
+        #[derive(Clone, Copy)]
         struct Walk {
             cell: Cell,
             units: u32,
@@ -429,14 +420,15 @@ impl DistanceField {
             walking: bool,
         }
         for group in fields.chunks(LOCKSTEP) {
-            let mut walks: Vec<Walk> = group
-                .iter()
-                .map(|f| {
-                    let units = f.units(start_index);
-                    let reachable = units.is_some();
-                    Walk { cell: start, units: units.unwrap_or(0), walked_m: 0.0, reachable, walking: reachable }
-                })
-                .collect();
+            // On the stack: this runs tens of thousands of times a second.
+            let idle = Walk { cell: start, units: 0, walked_m: 0.0, reachable: false, walking: false };
+            let mut walks = [idle; LOCKSTEP];
+            for (w, f) in walks.iter_mut().zip(group) {
+                if let Some(units) = f.units(start_index) {
+                    *w = Walk { units, reachable: true, walking: true, ..idle };
+                }
+            }
+            let walks = &mut walks[..group.len()];
             loop {
                 let mut any = false;
                 for (f, w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {

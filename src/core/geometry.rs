@@ -27,6 +27,11 @@ impl Pose {
         let a = self.theta + bearing;
         Point2::new(self.x + range * a.cos(), self.y + range * a.sin())
     }
+    /// Δa of Eq. 6: how far this pose's heading is from the direction to `target`, radians
+    /// in [0, π].
+    pub fn heading_error_to(&self, target: Point2<f64>) -> f64 {
+        angle_difference(self.theta, (target.y - self.y).atan2(target.x - self.x))
+    }
 }
 
 /// Wraps an angle to (-π, π].

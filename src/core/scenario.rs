@@ -3,7 +3,7 @@
 
 use super::belief::{Belief, PathObservation};
 use super::field::{DistanceField, FreeIndex};
-use super::geometry::{angle_difference, Pose};
+use super::geometry::Pose;
 use super::grid::{Cell, OccupancyGrid};
 use super::model::{regional_prior_given_last, regional_prior_unobserved, InteractionModel, PriorSettings};
 use super::objects::{validate_objects, ObjectError, SemanticObject};
@@ -184,12 +184,21 @@ impl Scenario {
         start: Cell,
         length_m: f64,
     ) -> Option<PathObservation> {
-        let heading_error_rad = if length_m == 0.0 {
-            0.0
-        } else {
-            let target = field.lookahead_point(&self.grid, &self.index, start, self.settings.lookahead_m)?;
-            angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
-        };
+        self.observation(pose, length_m, || {
+            DistanceField::lookahead_cells(&[field], &self.grid, &self.index, start, self.settings.lookahead_m)[0]
+        })
+    }
+
+    /// The observation of a path of `length_m`, its look-ahead cell asked of `lookahead`
+    /// only when there is a path to walk (Δa = 0 at the goal).
+    fn observation(
+        &self,
+        pose: &Pose,
+        length_m: f64,
+        lookahead: impl FnOnce() -> Option<Cell>,
+    ) -> Option<PathObservation> {
+        let heading_error_rad =
+            if length_m == 0.0 { 0.0 } else { pose.heading_error_to(self.grid.center(lookahead()?)) };
         Some(PathObservation { length_m, heading_error_rad })
     }
 
@@ -214,19 +223,7 @@ impl Scenario {
         let mut ends =
             DistanceField::lookahead_cells(&walking, &self.grid, &self.index, start, self.settings.lookahead_m)
                 .into_iter();
-        lengths
-            .iter()
-            .map(|&length| {
-                let length_m = length?;
-                let heading_error_rad = if length_m == 0.0 {
-                    0.0
-                } else {
-                    let target = self.grid.center(ends.next().flatten()?);
-                    angle_difference(pose.theta, (target.y - pose.y).atan2(target.x - pose.x))
-                };
-                Some(PathObservation { length_m, heading_error_rad })
-            })
-            .collect()
+        lengths.iter().map(|&length| self.observation(pose, length?, || ends.next().flatten())).collect()
     }
 
     /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.
