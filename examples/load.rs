@@ -9,7 +9,7 @@ mod common;
 use clap::Parser;
 use foresight::node::codec;
 use foresight::node::now;
-use foresight::node::synthetic::{put, walk_path, Walk};
+use foresight::node::synthetic::{walk_path, Walk};
 use foresight::proto;
 use foresight::tracking::stamp_to_proto;
 use hdrhistogram::Histogram;
@@ -94,7 +94,7 @@ async fn main() -> anyhow::Result<()> {
                 body_yaw: Some(pose.theta),
                 confidence: 1.0,
             };
-            put(&session, key.clone(), &d).await.map_err(|e| anyhow::anyhow!("{e}"))?;
+            codec::put(&session, &key, &d).await.map_err(|e| anyhow::anyhow!("{e}"))?;
             sent += 1;
         }
     }

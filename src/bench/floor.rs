@@ -88,10 +88,6 @@ impl FloorSpec {
         }
     }
 
-    pub fn area_m2(&self) -> f64 {
-        self.width_m * self.height_m
-    }
-
     fn room_m(&self) -> f64 {
         self.tile_m - self.corridor_m
     }

@@ -105,13 +105,6 @@ pub struct Probes {
     pub cpu_seconds: Box<dyn Fn() -> Option<f64>>,
 }
 
-impl Probes {
-    /// Probes that know nothing (a harness without `/proc`).
-    pub fn none() -> Self {
-        Self { rss_bytes: Box::new(|| None), cpu_seconds: Box::new(|| None) }
-    }
-}
-
 /// Part 6, one line.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlacementReport {

@@ -524,9 +524,7 @@ pub async fn bench_scale(
                 pose: Some(proto::Pose2D { x: p.x, y: p.y, theta: 0.0 }),
                 available: true,
             };
-            crate::node::synthetic::put(&rig.probe, rig.keys.robot_state(&state.robot_id), &state)
-                .await
-                .map_err(ze("put"))?;
+            codec::put(&rig.probe, &rig.keys.robot_state(&state.robot_id), &state).await.map_err(ze("put"))?;
         }
         // Each person once a second.
         let stamp = clock.next();

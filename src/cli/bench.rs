@@ -149,24 +149,27 @@ fn sizes(quick: bool, side: f64) -> Sizes {
     }
 }
 
-/// The built-in demo building (embedded, no file read).
-fn demo() -> anyhow::Result<Scenario> {
-    let files = foresight::files::scenario::ScenarioFiles::builtin_demo();
-    Ok(foresight::files::scenario::build_scenario(files, &foresight::files::LoadOptions::default())?.scenario)
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     let sz = sizes(args.quick, args.side);
     let machine = machine();
     eprintln!("machine: {machine}");
 
     let want = |p: Part| args.part.is_empty() || args.part.contains(&p);
+    // The demo building, built once for the parts that use it (its fields are not free).
+    let demo_cell = std::cell::OnceCell::new();
+    let demo = || -> anyhow::Result<std::sync::Arc<Scenario>> {
+        if let Some(s) = demo_cell.get() {
+            return Ok(std::sync::Arc::clone(s));
+        }
+        let s = std::sync::Arc::new(foresight::node::demo::demo_building()?);
+        Ok(std::sync::Arc::clone(demo_cell.get_or_init(|| s)))
+    };
     let mut belief_rows: Vec<BeliefUpdateReport> = Vec::new();
     for (name, spec) in sz.belief.iter().filter(|_| want(Part::Belief)) {
         let s = if name.starts_with("demo") {
             demo()?
         } else {
-            scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?
+            std::sync::Arc::new(scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?)
         };
         let poses = belief::random_poses(&s, sz.belief_poses, 1);
         let row = belief::bench_belief_update(name, &s, &poses, sz.astar_budget, 3);
@@ -202,7 +205,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let zenoh_latency = if want(Part::Latency) {
-        let s = std::sync::Arc::new(demo()?);
+        let s = demo()?;
         let r = rt.block_on(service::bench_latency("demo (config/demo)", s, sz.latency_rounds))?;
         eprintln!(
             "latency        detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; zenoh ping→pong p50 {:.0} µs p99 {:.0} µs; ratio p50 {:.2} p99 {:.2}; lost {}",
@@ -213,7 +216,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
     let ingest = if want(Part::Ingest) {
-        let s = std::sync::Arc::new(demo()?);
+        let s = demo()?;
         let rows = rt.block_on(service::bench_ingest(
             s,
             &[1, 100, 1000],

@@ -329,9 +329,8 @@ impl DistanceField {
 
     /// The next cell on a shortest path from `c` to the goal: the neighbour minimising
     /// move cost + remaining distance (first in move order on ties). `None` at the goal
-    /// or when unreachable. Uses the grid's move table in `index`; `grid` is the grid the
-    /// field was computed on.
-    pub fn next_step(&self, _grid: &OccupancyGrid, index: &FreeIndex, c: Cell) -> Option<Cell> {
+    /// or when unreachable. Uses the grid's move table in `index`.
+    pub fn next_step(&self, index: &FreeIndex, c: Cell) -> Option<Cell> {
         // Zero stored units only at a goal cell: one cell costs at least one unit per cell.
         if c == self.goal || self.units(index.get(c)?)? == 0 {
             return None;
@@ -361,7 +360,7 @@ impl DistanceField {
         self.distance(index, start)?;
         let mut path = vec![start];
         let mut c = start;
-        while let Some(n) = self.next_step(grid, index, c) {
+        while let Some(n) = self.next_step(index, c) {
             path.push(n);
             c = n;
             if path.len() > grid.len() {

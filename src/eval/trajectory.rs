@@ -59,14 +59,6 @@ impl Trajectory {
         }
         p[p.len() - 1].pose.position()
     }
-
-    /// The latest pose at or before `t` (the one an update at `t` sees), with the
-    /// interpolated position.
-    pub fn pose_at(&self, t: f64) -> Pose {
-        let last = self.poses.iter().rev().find(|p| p.t <= t).unwrap_or(&self.poses[0]);
-        let x = self.position_at(t);
-        Pose::new(x.x, x.y, last.pose.theta)
-    }
 }
 
 #[cfg(test)]

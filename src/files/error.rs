@@ -29,3 +29,8 @@ impl LoadError {
 pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
     std::fs::read(path).map_err(|e| LoadError::read(path, e))
 }
+
+/// A file's contents as UTF-8 text; errors name the file.
+pub fn read_text(path: &std::path::Path) -> Result<String, LoadError> {
+    String::from_utf8(read_bytes(path)?).map_err(|_| LoadError::invalid(path, "not UTF-8 text"))
+}

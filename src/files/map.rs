@@ -1,6 +1,6 @@
 //! ROS map_server maps: a YAML file and a PGM (P5/P2) or PNG image (interfaces.md).
 
-use super::error::{read_bytes, LoadError};
+use super::error::{read_bytes, read_text, LoadError};
 use crate::core::grid::{CellState, OccupancyGrid};
 use nalgebra::Point2;
 use serde::Deserialize;
@@ -157,14 +157,8 @@ pub fn decode_image(meta: &MapMetadata, bytes: &[u8]) -> Result<(usize, usize, V
 
 /// Loads `map.yaml` and its image, and inflates obstacles by `inflation_radius` metres.
 pub fn load_map(yaml_path: &Path, inflation_radius: f64) -> Result<OccupancyGrid, LoadError> {
-    let text =
-        String::from_utf8(read_bytes(yaml_path)?).map_err(|_| LoadError::invalid(yaml_path, "not UTF-8 text"))?;
-    let meta = parse_map_yaml(yaml_path, &text)?;
-    let bytes = read_bytes(&meta.image)?;
-    grid_from_parts(&meta, &bytes, inflation_radius).map_err(|e| match e {
-        LoadError::Invalid { path, message } if path == yaml_path => LoadError::Invalid { path, message },
-        e => e,
-    })
+    let meta = parse_map_yaml(yaml_path, &read_text(yaml_path)?)?;
+    grid_from_parts(&meta, &read_bytes(&meta.image)?, inflation_radius)
 }
 
 /// Builds the grid from already-read metadata and image bytes (also used for embedded maps).

@@ -2,12 +2,12 @@
 //! `interaction_model.csv`) or the built-in demo building, into a [`Scenario`].
 
 use super::csv_tables::parse_counts;
-use super::error::{read_bytes, LoadError};
+use super::error::{read_bytes, read_text, LoadError};
 use super::map::{grid_from_parts, parse_map_yaml};
 use super::objects::parse_objects;
 use crate::core::grid::DEFAULT_INFLATION_RADIUS;
 use crate::core::model::InteractionModel;
-use crate::core::scenario::{Scenario, ScenarioError, Settings};
+use crate::core::scenario::{Scenario, Settings};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -65,10 +65,6 @@ pub struct ScenarioFiles {
     pub objects: (PathBuf, String),
     /// The scenario's own model, if it has one.
     pub model: Option<(PathBuf, String)>,
-}
-
-fn read_text(path: &Path) -> Result<String, LoadError> {
-    String::from_utf8(read_bytes(path)?).map_err(|_| LoadError::invalid(path, "not UTF-8 text"))
 }
 
 impl ScenarioFiles {
@@ -163,9 +159,7 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     for class in model.unseen_classes() {
         tracing::warn!(class, model = %model_path.display(), "class missing from the interaction model: it gets only the smoothing mass");
     }
-    let scenario = Scenario::build(grid, objects, model, options.settings).map_err(|e| match e {
-        ScenarioError::Object(e) => LoadError::invalid(objects_path, e.to_string()),
-        e => LoadError::invalid(objects_path, e.to_string()),
-    })?;
+    let scenario = Scenario::build(grid, objects, model, options.settings)
+        .map_err(|e| LoadError::invalid(objects_path, e.to_string()))?;
     Ok(Loaded { scenario, model_source })
 }

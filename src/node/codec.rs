@@ -50,9 +50,23 @@ impl DecodeError {
     }
 }
 
+/// Puts one message with its protobuf encoding (`application/protobuf;NAME`).
+pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) -> zenoh::Result<()> {
+    session.put(key, encode(message)).encoding(encoding::<M>()).await
+}
+
 /// Checks the sample's encoding: the default (raw bytes), `application/protobuf` without a
 /// schema, or with `M`'s schema are accepted; anything else is another message.
+///
+/// Runs for every input sample: the usual encodings are recognised by value first, and
+/// only an unusual one is compared in its text form (what the rule is stated in).
 pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError> {
+    if *encoding == Encoding::default()
+        || *encoding == Encoding::APPLICATION_PROTOBUF
+        || *encoding == self::encoding::<M>()
+    {
+        return Ok(());
+    }
     let found = encoding.to_string();
     let plain = Encoding::APPLICATION_PROTOBUF.to_string();
     if *encoding == Encoding::default() || found == plain || found == encoding_of_name(M::NAME) {

@@ -354,6 +354,7 @@ impl Predictor {
                 Event::Input(topic, sample) => {
                     self.on_input(topic, &sample);
                     if immediate {
+                        // The belief round publishes the tracker's counters too.
                         self.belief_round(super::now()).await;
                     } else {
                         // Take what is already queued before polling the timers again: one
@@ -364,6 +365,7 @@ impl Predictor {
                                 Err(_) => break,
                             }
                         }
+                        self.sync_tracker_stats();
                     }
                 }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
@@ -411,6 +413,11 @@ impl Predictor {
             }
             Observation::Robot(r) => self.on_robot_state(r),
         }
+    }
+
+    /// Copies the tracker's counters into the published stats: once per batch of inputs
+    /// (and in every belief round), not once per sample under the stats lock.
+    fn sync_tracker_stats(&self) {
         let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
         self.stats.update(|s| {
             s.tracker = counters;
@@ -430,7 +437,7 @@ impl Predictor {
     }
 
     fn on_robot_state(&mut self, r: RobotObs) {
-        let Some(robot) = self.robot_entry(&r.robot_id.clone()) else { return };
+        let Some(robot) = self.robot_entry(&r.robot_id) else { return };
         if robot.state.as_ref().is_some_and(|s| r.stamp < s.stamp) {
             self.stats.update(|s| s.robot_states_stale += 1);
             return;
@@ -495,7 +502,7 @@ impl Predictor {
     }
 
     async fn put<M: codec::Schema>(&self, key: String, message: &M) -> bool {
-        match self.session.put(&key, codec::encode(message)).encoding(codec::encoding::<M>()).await {
+        match codec::put(&self.session, &key, message).await {
             Ok(()) => true,
             Err(e) => {
                 self.stats.update(|s| s.publish_failed += 1);
@@ -557,13 +564,11 @@ impl Predictor {
         for m in &messages {
             published += u64::from(self.put(self.keys.belief(&m.person_id), m).await);
         }
-        let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
         self.stats.update(|s| {
             s.beliefs_published += published;
             s.beliefs_unreachable += unreachable;
-            s.tracker = counters;
-            s.people = people;
         });
+        self.sync_tracker_stats();
         self.placement_round(now).await;
     }
 

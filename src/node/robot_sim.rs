@@ -85,7 +85,6 @@ pub async fn run_robot(
     let _token = session.liveliness().declare_token(keys.robot_alive(&robot.id)).await?;
     let placements = session.declare_subscriber(keys.placement(&robot.id)).await?;
     let state_key = keys.robot_state(&robot.id);
-    let encoding = codec::encoding::<proto::RobotState>();
     tokio::pin!(shutdown);
     let mut timer = tokio::time::interval(period);
     loop {
@@ -94,7 +93,7 @@ pub async fn run_robot(
             _ = timer.tick() => {
                 robot.step(period.as_secs_f64());
                 let state = robot.state(super::now());
-                session.put(&state_key, codec::encode(&state)).encoding(encoding.clone()).await?;
+                codec::put(session, &state_key, &state).await?;
             }
             sample = placements.recv_async() => {
                 let Ok(sample) = sample else { break };

@@ -295,20 +295,15 @@ impl SyntheticPeople {
 pub async fn publish_frame(session: &zenoh::Session, keys: &Keys, frame: &Frame) -> usize {
     let mut failed = 0;
     for m in &frame.ranges {
-        failed += usize::from(put(session, keys.ranges(&m.sensor_id), m).await.is_err());
+        failed += usize::from(codec::put(session, &keys.ranges(&m.sensor_id), m).await.is_err());
     }
     for m in &frame.detections {
-        failed += usize::from(put(session, keys.detections(&m.sensor_id), m).await.is_err());
+        failed += usize::from(codec::put(session, &keys.detections(&m.sensor_id), m).await.is_err());
     }
     for m in &frame.interactions {
-        failed += usize::from(put(session, keys.interactions(&m.sensor_id), m).await.is_err());
+        failed += usize::from(codec::put(session, &keys.interactions(&m.sensor_id), m).await.is_err());
     }
     failed
-}
-
-/// Puts one message with its protobuf encoding.
-pub async fn put<M: codec::Schema>(session: &zenoh::Session, key: String, m: &M) -> zenoh::Result<()> {
-    session.put(key, codec::encode(m)).encoding(codec::encoding::<M>()).await
 }
 
 /// A camera host: steps the people every `period` and publishes what it sees, until

@@ -62,15 +62,6 @@ pub enum FloorKind {
     Home,
 }
 
-impl FloorKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            FloorKind::Office => "office",
-            FloorKind::Home => "home",
-        }
-    }
-}
-
 /// What a room is used for; decides which furniture groups it gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum RoomKind {

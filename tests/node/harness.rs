@@ -143,7 +143,7 @@ pub fn keys() -> Keys {
 }
 
 pub async fn put<M: codec::Schema>(s: &zenoh::Session, key: String, m: &M) {
-    within(5.0, "put", s.put(key, codec::encode(m)).encoding(codec::encoding::<M>())).await.unwrap();
+    within(5.0, "put", codec::put(s, &key, m)).await.unwrap();
 }
 
 /// A detection by a camera at the origin facing +x, placing `person` at `pose` (with depth
