@@ -387,7 +387,7 @@ impl DistanceField {
     /// cell reached (`None` where the field's goal is unreachable from `start`).
     ///
     /// The hot loop of a belief update. Each step is one scan of the neighbours
-    /// ([`Self::best_move`]); the current cell's stored units are carried from the step
+    /// (`best_move`); the current cell's stored units are carried from the step
     /// that reached it. The walks are advanced in lockstep, [`LOCKSTEP`] fields at a time,
     /// and each step prefetches the rows around the cell it reached: by the time the walk
     /// takes its next step, the other walks of the group have run and the lines have

@@ -171,59 +171,54 @@ impl Scenario {
 
     /// L and Δa for one region: lookups in its distance field (§4, §8).
     pub fn observe_region(&self, pose: &Pose, start: Option<Cell>, region: RegionId) -> Option<PathObservation> {
-        let (start, field) = (start?, self.fields[region.index()].as_ref()?);
-        self.path_observation(field, pose, start, field.distance(&self.index, start)?)
-    }
-
-    /// L and Δa towards the goal of `field` from `start`, whose path length `length_m` is
-    /// already known: Δa from the look-ahead point (§8), 0 at the goal.
-    pub fn path_observation(
-        &self,
-        field: &DistanceField,
-        pose: &Pose,
-        start: Cell,
-        length_m: f64,
-    ) -> Option<PathObservation> {
-        self.observation(pose, length_m, || {
-            DistanceField::lookahead_cells(&[field], &self.grid, &self.index, start, self.settings.lookahead_m)[0]
-        })
-    }
-
-    /// The observation of a path of `length_m`, its look-ahead cell asked of `lookahead`
-    /// only when there is a path to walk (Δa = 0 at the goal).
-    fn observation(
-        &self,
-        pose: &Pose,
-        length_m: f64,
-        lookahead: impl FnOnce() -> Option<Cell>,
-    ) -> Option<PathObservation> {
-        let heading_error_rad =
-            if length_m == 0.0 { 0.0 } else { pose.heading_error_to(self.grid.center(lookahead()?)) };
-        Some(PathObservation { length_m, heading_error_rad })
+        let field = self.fields[region.index()].as_ref()?;
+        self.observe_from(pose, start?, &[Some(field)])[0]
     }
 
     /// L and Δa for every region, as [`Self::observe_region`] gives them.
-    ///
-    /// In two passes: every region's L first, then the look-ahead walks, in lockstep
-    /// ([`DistanceField::lookahead_cells`]). On a large site each field's first read is a
-    /// cache miss (hundreds of fields of megabytes each); one loop of independent loads
-    /// keeps many of them in flight at once, where reading L at the start of each walk
-    /// would wait for them one after another.
     pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
-        let Some(start) = self.start_cell(pose.position()) else { return vec![None; self.regions.len()] };
-        let lengths: Vec<Option<f64>> =
-            self.fields.iter().map(|f| f.as_ref().and_then(|f| f.distance(&self.index, start))).collect();
+        let fields: Vec<Option<&DistanceField>> = self.fields.iter().map(Option::as_ref).collect();
+        self.observe_fields(pose, &fields)
+    }
+
+    /// L and Δa towards the goal of each of `fields` (`None`: no goal) from the cell of
+    /// `pose`: the same computation for any set of goals (the regions here, single objects
+    /// in the benchmark's object baseline).
+    pub fn observe_fields(&self, pose: &Pose, fields: &[Option<&DistanceField>]) -> Vec<Option<PathObservation>> {
+        match self.start_cell(pose.position()) {
+            Some(start) => self.observe_from(pose, start, fields),
+            None => vec![None; fields.len()],
+        }
+    }
+
+    /// [`Self::observe_fields`] from a known start cell, in two passes: every L first,
+    /// then the look-ahead walks, in lockstep ([`DistanceField::lookahead_cells`]). On a
+    /// large site each field's first read is a cache miss (hundreds of fields of megabytes
+    /// each); one loop of independent loads keeps many of them in flight at once, where
+    /// reading L at the start of each walk would wait for them one after another. Δa is 0
+    /// at the goal (L = 0).
+    fn observe_from(
+        &self,
+        pose: &Pose,
+        start: Cell,
+        fields: &[Option<&DistanceField>],
+    ) -> Vec<Option<PathObservation>> {
+        let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
         // The walks that are needed (reachable, not at the goal), all in one lockstep batch.
-        let walking: Vec<&DistanceField> = self
-            .fields
-            .iter()
-            .zip(&lengths)
-            .filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some(f.as_ref()?))
-            .collect();
+        let walking: Vec<&DistanceField> =
+            fields.iter().zip(&lengths).filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some((*f)?)).collect();
         let mut ends =
             DistanceField::lookahead_cells(&walking, &self.grid, &self.index, start, self.settings.lookahead_m)
                 .into_iter();
-        lengths.iter().map(|&length| self.observation(pose, length?, || ends.next().flatten())).collect()
+        lengths
+            .iter()
+            .map(|&length| {
+                let length_m = length?;
+                let heading_error_rad =
+                    if length_m == 0.0 { 0.0 } else { pose.heading_error_to(self.grid.center(ends.next().flatten()?)) };
+                Some(PathObservation { length_m, heading_error_rad })
+            })
+            .collect()
     }
 
     /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.

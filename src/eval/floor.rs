@@ -101,11 +101,13 @@ impl Floor {
         self.object_field[object].map(|f| &self.fields[f])
     }
 
-    /// L and Δa towards one object, exactly as [`Scenario::observe_region`] does for a
-    /// region (§4, §8), so that objects and regions differ only in their goals.
-    pub fn observe_object(&self, pose: &Pose, start: Option<Cell>, object: usize) -> Option<PathObservation> {
-        let (start, field) = (start?, self.object_field(object)?);
-        self.scenario.path_observation(field, pose, start, field.distance(self.scenario.free_index(), start)?)
+    /// L and Δa towards every object (indexed like the objects), computed exactly as
+    /// [`Scenario::observe`] does for the regions, so that objects and regions differ only
+    /// in their goals (§4, §8). Objects that share a goal cell share one walk.
+    pub fn observe_objects(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
+        let fields: Vec<Option<&DistanceField>> = self.fields.iter().map(Some).collect();
+        let per_field = self.scenario.observe_fields(pose, &fields);
+        self.object_field.iter().map(|f| f.and_then(|i| per_field[i])).collect()
     }
 
     /// Every free cell of the inflated map (where false observations and robots start).

@@ -50,6 +50,13 @@ impl DecodeError {
     }
 }
 
+/// A core pose on the wire (core types are converted at the boundary, ARCHITECTURE.md).
+impl From<crate::core::geometry::Pose> for proto::Pose2D {
+    fn from(p: crate::core::geometry::Pose) -> Self {
+        proto::Pose2D { x: p.x, y: p.y, theta: p.theta }
+    }
+}
+
 /// Puts one message with its protobuf encoding (`application/protobuf;NAME`).
 pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) -> zenoh::Result<()> {
     session.put(key, encode(message)).encoding(encoding::<M>()).await

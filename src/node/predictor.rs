@@ -109,10 +109,6 @@ pub fn region_map(site: &str, scenario: &Scenario) -> proto::RegionMap {
     proto::RegionMap { site: site.to_owned(), regions }
 }
 
-fn pose2d(p: &Pose) -> proto::Pose2D {
-    proto::Pose2D { x: p.x, y: p.y, theta: p.theta }
-}
-
 /// GoalBelief for one person: regions sorted by probability, descending.
 pub fn belief_message(
     person_id: &str,
@@ -124,7 +120,7 @@ pub fn belief_message(
     proto::GoalBelief {
         stamp: Some(stamp_to_proto(stamp)),
         person_id: person_id.to_owned(),
-        person_pose: Some(pose2d(pose)),
+        person_pose: Some((*pose).into()),
         last_region_id: last.map(|r| r.0),
         regions: b
             .ranked()
@@ -146,7 +142,7 @@ pub fn placement_message(
     proto::Placement {
         stamp: Some(stamp_to_proto(stamp)),
         robot_id: robot_id.to_owned(),
-        target: Some(proto::Pose2D { x: target.x, y: target.y, theta }),
+        target: Some(Pose::new(target.x, target.y, theta).into()),
         expected_distance_m,
         person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
     }

@@ -65,7 +65,7 @@ impl SimRobot {
         proto::RobotState {
             stamp: Some(stamp_to_proto(stamp)),
             robot_id: self.id.clone(),
-            pose: Some(proto::Pose2D { x: self.pose.x, y: self.pose.y, theta: self.pose.theta }),
+            pose: Some(self.pose.into()),
             available: self.available,
         }
     }

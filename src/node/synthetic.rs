@@ -249,7 +249,7 @@ impl SyntheticPeople {
             wrap_angle(rel.y.atan2(rel.x) - self.sensor.theta + s.bearing_noise_rad * gaussian(&mut self.rng));
         let range = (rel.norm() + s.range_noise_m * gaussian(&mut self.rng)).max(0.0);
         let body_yaw = wrap_angle(pose.theta - self.sensor.theta + s.body_yaw_noise_rad * gaussian(&mut self.rng));
-        let sensor_pose = Some(proto::Pose2D { x: self.sensor.x, y: self.sensor.y, theta: self.sensor.theta });
+        let sensor_pose = Some(self.sensor.into());
         if s.laser {
             frame.ranges.push(proto::RangeReading {
                 stamp: Some(stamp_to_proto(stamp)),
@@ -285,7 +285,7 @@ impl SyntheticPeople {
             person_id: person_id.into(),
             object_id,
             object_class,
-            position: Some(proto::Pose2D { x: pose.x, y: pose.y, theta: pose.theta }),
+            position: Some(pose.into()),
         }
     }
 }

@@ -56,8 +56,7 @@ impl FloorPredictor for Prepared<'_> {
         observations
             .iter()
             .map(|pose| {
-                let start = s.start_cell(pose.position());
-                let lik: Vec<f64> = (0..n).map(|o| likelihood(self.floor.observe_object(pose, start, o))).collect();
+                let lik: Vec<f64> = self.floor.observe_objects(pose).into_iter().map(likelihood).collect();
                 posterior(&prior, &lik).unwrap_or_else(|| vec![0.0; n])
             })
             .collect()
