@@ -45,6 +45,8 @@
 //! so the inner loop does no division and no corner test.
 
 use super::grid::{Cell, OccupancyGrid, MOVES};
+use super::pages::PageBuffer;
+use bytemuck::Pod;
 use nalgebra::Point2;
 
 /// Smallest and largest `k` of the fixed-point unit `resolution / 2^k` (see module docs).
@@ -68,10 +70,12 @@ pub const LOCKSTEP: usize = 16;
 /// free cells have changes no value, only where it is stored.
 #[derive(Debug, Clone)]
 pub struct FreeIndex {
-    compact: Vec<u32>,
+    /// Per grid cell (read at every step of every walk and search, all over the grid:
+    /// in huge pages, like the fields).
+    compact: PageBuffer<u32>,
     /// The inverse of `compact`: the grid cell of each free index.
     cells: Vec<u32>,
-    moves: Vec<u8>,
+    moves: PageBuffer<u8>,
     /// Grid-index offsets of the eight moves, in [`MOVES`] order.
     deltas: [isize; 8],
 }
@@ -94,7 +98,7 @@ fn tiled_order(width: usize, height: usize) -> impl Iterator<Item = Cell> {
 
 impl FreeIndex {
     pub fn new(grid: &OccupancyGrid) -> Self {
-        let mut compact = vec![NOT_FREE; grid.len()];
+        let mut compact = PageBuffer::filled(grid.len(), NOT_FREE);
         let mut cells = Vec::new();
         for c in tiled_order(grid.width(), grid.height()) {
             if grid.is_free(c) {
@@ -105,7 +109,7 @@ impl FreeIndex {
         let (w, h) = (grid.width() as i64, grid.height() as i64);
         let free_at =
             |col: i64, row: i64| col >= 0 && row >= 0 && col < w && row < h && grid.is_free((row * w + col) as usize);
-        let mut moves = vec![0u8; grid.len()];
+        let mut moves = PageBuffer::filled(grid.len(), 0u8);
         for row in 0..h {
             for col in 0..w {
                 if !free_at(col, row) {
@@ -132,8 +136,24 @@ impl FreeIndex {
         self.cells.len()
     }
 
+    /// The tables as plain slices, borrowed once per walk or search rather than per
+    /// lookup (each borrow of a [`PageBuffer`] checks its backing).
+    fn tables(&self) -> Tables<'_> {
+        Tables { compact: &self.compact, moves: &self.moves, deltas: self.deltas }
+    }
+}
+
+/// [`FreeIndex`]'s per-cell tables, borrowed.
+#[derive(Clone, Copy)]
+struct Tables<'a> {
+    compact: &'a [u32],
+    moves: &'a [u8],
+    deltas: [isize; 8],
+}
+
+impl Tables<'_> {
     /// Legal moves from `c` as (neighbour, move index), in [`MOVES`] order.
-    fn moves(&self, c: Cell) -> impl Iterator<Item = (Cell, usize)> + '_ {
+    fn moves(self, c: Cell) -> impl Iterator<Item = (Cell, usize)> {
         let deltas = self.deltas;
         let mut mask = self.moves[c];
         std::iter::from_fn(move || {
@@ -162,8 +182,47 @@ pub fn lookahead_along(grid: &OccupancyGrid, path: &[Cell], lookahead: f64) -> C
 /// Per-free-cell lengths in fixed-point units (see the module docs).
 #[derive(Debug, Clone)]
 enum Storage {
-    Narrow(Box<[u16]>),
-    Wide(Box<[u32]>),
+    Narrow(PageBuffer<u16>),
+    Wide(PageBuffer<u32>),
+}
+
+/// A field's stored values as a plain slice, borrowed once per walk rather than per
+/// lookup.
+#[derive(Clone, Copy)]
+enum Values<'a> {
+    Narrow(&'a [u16]),
+    Wide(&'a [u32]),
+}
+
+impl Values<'_> {
+    /// The stored length of free cell number `i`, in units; `None` when unreachable.
+    #[inline]
+    fn units(self, i: usize) -> Option<u32> {
+        match self {
+            Values::Narrow(v) => Some(v[i]).filter(|&u| u != NARROW_UNREACHABLE).map(u32::from),
+            Values::Wide(v) => Some(v[i]).filter(|&u| u != WIDE_UNREACHABLE),
+        }
+    }
+
+    /// Hints the CPU to load the line holding free cell `i`'s value (no effect when `i`
+    /// is out of range, e.g. `NOT_FREE`; nothing on other architectures).
+    #[inline]
+    fn prefetch(self, i: usize) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            let p: Option<*const i8> = match self {
+                Values::Narrow(v) => v.get(i).map(|x| (x as *const u16).cast()),
+                Values::Wide(v) => v.get(i).map(|x| (x as *const u32).cast()),
+            };
+            if let Some(p) = p {
+                // SAFETY: a prefetch is only a hint: it has no architectural effect and
+                // cannot fault, and `p` points into this field's own storage anyway.
+                unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = i;
+    }
 }
 
 const NARROW_UNREACHABLE: u16 = u16::MAX;
@@ -185,7 +244,7 @@ pub struct DistanceField {
 /// than clearing it.
 #[derive(Default)]
 struct Scratch {
-    dist: Vec<f64>,
+    dist: PageBuffer<f64>,
     straight: Vec<u32>,
     diagonal: Vec<u32>,
 }
@@ -207,8 +266,13 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
     // A settled cell's distance is stored negated (−0.0 for a goal): no separate flag array,
     // and `nd < dist[n]` is false for it, so a settled cell is never lowered again.
     let Scratch { dist, straight, diagonal } = scratch;
-    dist.clear();
-    dist.resize(cells, f64::INFINITY);
+    if dist.len() == cells {
+        dist.fill(f64::INFINITY);
+    } else {
+        *dist = PageBuffer::filled(cells, f64::INFINITY);
+    }
+    let dist: &mut [f64] = dist;
+    let moves: &[u8] = &index.moves;
     // FIFO queues as vectors read from a moving head: every cell is queued at most 8
     // times, in practice about twice, and nothing is ever removed from the back.
     straight.clear();
@@ -244,7 +308,7 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
         }
         dist[c] = -d;
         longest = d; // settled in non-decreasing order: the last one is the farthest
-        let mut mask = index.moves[c];
+        let mut mask = moves[c];
         while mask != 0 {
             let i = mask.trailing_zeros() as usize;
             mask &= mask - 1;
@@ -261,6 +325,26 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
         }
     }
     longest
+}
+
+/// `values` (metres in cells, ∞ when unreachable; `len` of them) in units of `1 / k`
+/// cells, rounded to the nearest; ∞ as `unreachable`. The caller has checked that every
+/// finite value fits below `unreachable`.
+fn quantised<T: Pod + TryFrom<u64>>(
+    values: impl Iterator<Item = f64>,
+    len: usize,
+    k: f64,
+    unreachable: T,
+) -> PageBuffer<T> {
+    let mut out = PageBuffer::filled(len, T::zeroed());
+    for (slot, d) in out.iter_mut().zip(values) {
+        *slot = if d.is_finite() {
+            T::try_from((d * k).round() as u64).unwrap_or_else(|_| unreachable!("checked to fit by the caller"))
+        } else {
+            unreachable
+        };
+    }
+    out
 }
 
 impl DistanceField {
@@ -288,10 +372,7 @@ impl DistanceField {
         let (bits, storage) = match narrow_bits {
             Some(bits) => {
                 let k = f64::from(1u32 << bits);
-                let v = free_values()
-                    .map(|d| if d.is_finite() { (d * k).round() as u16 } else { NARROW_UNREACHABLE })
-                    .collect();
-                (bits, Storage::Narrow(v))
+                (bits, Storage::Narrow(quantised(free_values(), index.cells.len(), k, NARROW_UNREACHABLE)))
             }
             None => {
                 let bits = (0..=MAX_SCALE_BITS)
@@ -299,10 +380,7 @@ impl DistanceField {
                     .find(|&b| fits(b, WIDE_UNREACHABLE))
                     .expect("a path of 2^32 cells needs a grid of more than 2^31 cells");
                 let k = f64::from(1u32 << bits);
-                let v = free_values()
-                    .map(|d| if d.is_finite() { (d * k).round() as u32 } else { WIDE_UNREACHABLE })
-                    .collect();
-                (bits, Storage::Wide(v))
+                (bits, Storage::Wide(quantised(free_values(), index.cells.len(), k, WIDE_UNREACHABLE)))
             }
         };
         let units_per_cell = f64::from(1u32 << bits);
@@ -313,12 +391,16 @@ impl DistanceField {
         self.goal
     }
 
+    fn values(&self) -> Values<'_> {
+        match &self.storage {
+            Storage::Narrow(v) => Values::Narrow(v),
+            Storage::Wide(v) => Values::Wide(v),
+        }
+    }
+
     /// The stored length of free cell number `i`, in units; `None` when unreachable.
     fn units(&self, i: usize) -> Option<u32> {
-        match &self.storage {
-            Storage::Narrow(v) => Some(v[i]).filter(|&u| u != NARROW_UNREACHABLE).map(u32::from),
-            Storage::Wide(v) => Some(v[i]).filter(|&u| u != WIDE_UNREACHABLE),
-        }
+        self.values().units(i)
     }
 
     /// Path length L in metres from `c` to the goal; `None` when `c` is blocked or the goal
@@ -335,18 +417,19 @@ impl DistanceField {
         if c == self.goal || self.units(index.get(c)?)? == 0 {
             return None;
         }
-        self.best_move(index, c).map(|(n, _, _)| n)
+        self.best_move(self.values(), index.tables(), c).map(|(n, _, _)| n)
     }
 
     /// The neighbour of free cell `c` minimising move cost + stored remainder (first in
     /// move order on ties), with its move index and stored units. (Tried and slower: a
     /// form without data-dependent branches, all eight moves evaluated with selects, 25 %
     /// slower on the demo building; skipping illegal moves costs less than evaluating them.)
-    fn best_move(&self, index: &FreeIndex, c: Cell) -> Option<(Cell, usize, u32)> {
+    /// `values` are this field's and `tables` the index's, borrowed by the caller once.
+    fn best_move(&self, values: Values, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
         let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
         let mut best: Option<(f64, Cell, usize, u32)> = None;
-        for (n, i) in index.moves(c) {
-            let Some(u) = self.units(index.compact[n] as usize) else { continue };
+        for (n, i) in tables.moves(c) {
+            let Some(u) = values.units(tables.compact[n] as usize) else { continue };
             let total = f64::from(u) + if i < 4 { self.units_per_cell } else { diagonal };
             if best.is_none_or(|(b, ..)| total < b) {
                 best = Some((total, n, i, u));
@@ -409,9 +492,11 @@ impl DistanceField {
             out.resize(fields.len(), None);
             return out;
         };
+        let tables = index.tables();
         /// One look-ahead walk in progress.
         #[derive(Clone, Copy)]
-        struct Walk {
+        struct Walk<'a> {
+            values: Values<'a>,
             cell: Cell,
             units: u32,
             walked_m: f64,
@@ -420,11 +505,19 @@ impl DistanceField {
         }
         for group in fields.chunks(LOCKSTEP) {
             // On the stack: this runs tens of thousands of times a second.
-            let idle = Walk { cell: start, units: 0, walked_m: 0.0, reachable: false, walking: false };
+            let idle = Walk {
+                values: Values::Narrow(&[]),
+                cell: start,
+                units: 0,
+                walked_m: 0.0,
+                reachable: false,
+                walking: false,
+            };
             let mut walks = [idle; LOCKSTEP];
             for (w, f) in walks.iter_mut().zip(group) {
-                if let Some(units) = f.units(start_index) {
-                    *w = Walk { units, reachable: true, walking: true, ..idle };
+                let values = f.values();
+                if let Some(units) = values.units(start_index) {
+                    *w = Walk { values, units, reachable: true, walking: true, ..idle };
                 }
             }
             let walks = &mut walks[..group.len()];
@@ -432,7 +525,7 @@ impl DistanceField {
                 let mut any = false;
                 for (f, w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {
                     let step = (w.walked_m + 1e-9 < lookahead && w.cell != f.goal && w.units != 0)
-                        .then(|| f.best_move(index, w.cell))
+                        .then(|| f.best_move(w.values, tables, w.cell))
                         .flatten();
                     let Some((n, i, units)) = step else {
                         w.walking = false;
@@ -441,8 +534,8 @@ impl DistanceField {
                     (w.cell, w.units) = (n, units);
                     w.walked_m += steps[usize::from(i >= 4)];
                     for row in [n.wrapping_sub(width), n, n + width] {
-                        if let Some(&j) = index.compact.get(row) {
-                            f.prefetch(j as usize);
+                        if let Some(&j) = tables.compact.get(row) {
+                            w.values.prefetch(j as usize);
                         }
                     }
                     any = true;
@@ -454,26 +547,6 @@ impl DistanceField {
             out.extend(walks.iter().map(|w| w.reachable.then_some(w.cell)));
         }
         out
-    }
-
-    /// Hints the CPU to load the line holding free cell `i`'s value (no effect when `i`
-    /// is out of range, e.g. `NOT_FREE`; nothing on other architectures).
-    #[inline]
-    fn prefetch(&self, i: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let p: Option<*const i8> = match &self.storage {
-                Storage::Narrow(v) => v.get(i).map(|x| (x as *const u16).cast()),
-                Storage::Wide(v) => v.get(i).map(|x| (x as *const u32).cast()),
-            };
-            if let Some(p) = p {
-                // SAFETY: a prefetch is only a hint: it has no architectural effect and
-                // cannot fault, and `p` points into this field's own storage anyway.
-                unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) }
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = i;
     }
 
     /// Largest difference between [`Self::distance`] and the exact shortest path cost,

@@ -8,6 +8,7 @@ pub mod geometry;
 pub mod grid;
 pub mod model;
 pub mod objects;
+pub mod pages;
 pub mod placement;
 pub mod regions;
 pub mod scenario;
