@@ -40,6 +40,12 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
     }
     assert!(v["scale"]["cpu_share"].is_number() || v["scale"]["cpu_share"].is_null());
     assert!(v["scale"]["rss_mb"].is_number() || v["scale"]["rss_mb"].is_null());
+    // The load generator ran as a separate process, and the node's beliefs and
+    // placements reached its subscribers there.
+    let load = &v["scale"]["load"];
+    assert!(load["detections_sent_per_second"].as_f64().unwrap() > 0.0, "{load}");
+    assert!(load["beliefs_received_per_second"].as_f64().unwrap() > 0.0, "{load}");
+    assert!(load["placements_received_per_second"].as_f64().unwrap() > 0.0, "{load}");
 
     let placement = v["placement"].as_array().unwrap();
     assert_eq!(placement.iter().map(|r| r["robots"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 10, 100]);

@@ -9,6 +9,7 @@
 pub mod belief;
 pub mod build;
 pub mod floor;
+pub mod load;
 pub mod placement;
 pub mod service;
 

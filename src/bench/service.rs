@@ -6,6 +6,7 @@
 //! tracking, no belief): the two round trips cross the same kind of link with the same
 //! payload sizes, so their ratio is what foresight adds on top of Zenoh.
 
+use super::load::{LoadReport, ScaleLoad};
 use super::{BenchError, Probes};
 use crate::core::scenario::Scenario;
 use crate::node::config::{Mode, NodeParams, ZenohSettings};
@@ -79,9 +80,12 @@ pub struct ScaleReport {
     pub robots: usize,
     pub regions: usize,
     pub seconds: f64,
-    /// CPU seconds per wall second of the whole process (node, load generator, all
-    /// sessions): an upper bound of the node's share of one core.
+    /// CPU seconds per wall second of the node's process (the node and its session; the
+    /// load generator runs in a process of its own, [`super::load`]).
     pub cpu_share: Option<f64>,
+    /// The load generator's own report over its window (its CPU share, and the beliefs
+    /// and placements its subscribers received).
+    pub load: LoadReport,
     pub rss_mb: Option<f64>,
     pub beliefs_per_second: f64,
     pub placements_per_second: f64,
@@ -135,6 +139,8 @@ async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Sessio
 /// A running node, its stop switch, and the probe and echo sessions linked to it.
 struct Rig {
     keys: Keys,
+    /// Where the node listens: other processes connect here.
+    node_endpoint: String,
     probe: zenoh::Session,
     echo: zenoh::Session,
     stats: StatsHandle,
@@ -154,9 +160,9 @@ impl Rig {
             let _ = rx.wait_for(|s| *s).await;
         }));
         let echo = open(vec![echo_ep.clone()], vec![]).await?;
-        let probe = open(vec![], vec![node_ep, echo_ep]).await?;
+        let probe = open(vec![], vec![node_ep.clone(), echo_ep]).await?;
         tokio::time::sleep(Duration::from_millis(500)).await; // links and declarations settle
-        Ok(Rig { keys: Keys::new(SITE).expect("valid site"), probe, echo, stats, stop, node })
+        Ok(Rig { keys: Keys::new(SITE).expect("valid site"), node_endpoint: node_ep, probe, echo, stats, stop, node })
     }
 
     async fn stop(self) -> Result<(), BenchError> {
@@ -173,7 +179,7 @@ impl Rig {
 /// the tracker's 2 s motion window never drops below its threshold (a back-and-forth
 /// walk would stand still for the tracker at every turn), so every detection is of a
 /// moving person and yields a belief.
-fn detection(person: &str, k: u64, stamp: f64, centre: (f64, f64)) -> proto::PersonDetection {
+pub(super) fn detection(person: &str, k: u64, stamp: f64, centre: (f64, f64)) -> proto::PersonDetection {
     let phi = k as f64 * 0.1;
     let (x, y) = (centre.0 + phi.cos(), centre.1 + phi.sin());
     proto::PersonDetection {
@@ -227,10 +233,10 @@ fn walkway(scenario: &Scenario, skip: usize) -> (f64, f64) {
 
 /// Stamps that advance 0.1 s per step but never fall behind the wall clock (a belief
 /// is only published for a person seen within `visible_s`).
-struct Clock(f64);
+pub(super) struct Clock(pub(super) f64);
 
 impl Clock {
-    fn next(&mut self) -> f64 {
+    pub(super) fn next(&mut self) -> f64 {
         self.0 = (self.0 + 0.1).max(crate::node::now());
         self.0
     }
@@ -479,8 +485,15 @@ pub async fn bench_ingest(
 /// A paced rate counts as taken when at least this share of what was sent arrived.
 pub const LOSSLESS: f64 = 0.99;
 
-/// Part 5: `people` people detected once a second each, `robots` robots alive and
-/// reporting once a second, 1 Hz beliefs and placements, for `seconds`.
+/// Starts part 5's load generator outside this process (the CLI: a child process of the
+/// same binary) once it has declared everything, and returns what waits for its report.
+pub type StartLoad<'a> =
+    dyn Fn(&ScaleLoad) -> Result<Box<dyn FnOnce() -> Result<LoadReport, String> + Send>, String> + 'a;
+
+/// Part 5: `people` people detected once a second each, `robots` robots alive, reporting
+/// once a second and subscribed to their placements, 1 Hz beliefs and placements; 3 s of
+/// warm-up, then `seconds` measured. The people and robots are [`super::load`]'s
+/// generator, started by `start_load` in a process of its own.
 pub async fn bench_scale(
     map: &str,
     scenario: Arc<Scenario>,
@@ -488,6 +501,7 @@ pub async fn bench_scale(
     n_robots: usize,
     seconds: f64,
     probes: &Probes,
+    start_load: &StartLoad<'_>,
 ) -> Result<ScaleReport, BenchError> {
     let (core_beliefs_ms, core_placement_ms) = if n_robots == 0 || scenario.placement_candidates().is_empty() {
         (f64::NAN, f64::NAN)
@@ -497,54 +511,32 @@ pub async fn bench_scale(
     let mut params = NodeParams { belief_interval_s: 1.0, max_robots: n_robots.max(1), ..NodeParams::default() };
     params.tracker.max_people = n_people.max(1);
     let rig = Rig::start(scenario.clone(), params).await?;
-    let mut tokens = Vec::new();
-    let candidates = scenario.placement_candidates().to_vec();
-    for r in 0..n_robots {
-        let id = format!("robot_{r}");
-        tokens.push(rig.probe.liveliness().declare_token(rig.keys.robot_alive(&id)).await.map_err(ze("token"))?);
-    }
-    let who = people(&scenario, n_people);
-    let key = rig.keys.detections("bench");
-    let mut clock = Clock(crate::node::now());
-    let mut step = 0u64;
-    let mut tick = tokio::time::interval(Duration::from_secs(1));
-    let warmup = 3.0;
-    let mut measure: Option<(Instant, Option<f64>, crate::node::NodeStats)> = None;
-    let start = Instant::now();
-    while start.elapsed().as_secs_f64() < warmup + seconds {
-        tick.tick().await;
-        if measure.is_none() && start.elapsed().as_secs_f64() >= warmup {
-            measure = Some((Instant::now(), (probes.cpu_seconds)(), rig.stats.snapshot()));
-        }
-        for r in 0..n_robots {
+    let candidates = scenario.placement_candidates();
+    let robots = (0..n_robots)
+        .map(|r| {
             let p = candidates[(r * 7919) % candidates.len().max(1)];
-            let state = proto::RobotState {
-                stamp: Some(stamp_to_proto(crate::node::now())),
-                robot_id: format!("robot_{r}"),
-                pose: Some(proto::Pose2D { x: p.x, y: p.y, theta: 0.0 }),
-                available: true,
-            };
-            codec::put(&rig.probe, &rig.keys.robot_state(&state.robot_id), &state).await.map_err(ze("put"))?;
-        }
-        // Each person once a second.
-        let stamp = clock.next();
-        for (id, walk) in &who {
-            // 1 m/s at 1 Hz: one metre (ten 0.1 m steps) per detection.
-            let d = detection(id, step * 10, stamp, *walk);
-            rig.probe
-                .put(&key, codec::encode(&d))
-                .encoding(codec::encoding::<proto::PersonDetection>())
-                .await
-                .map_err(ze("put"))?;
-        }
-        step += 1;
-    }
-    let (t, cpu0, s0) = measure.expect("measured after the warm-up");
+            (format!("robot_{r}"), (p.x, p.y))
+        })
+        .collect();
+    let warmup = 3.0;
+    let plan = ScaleLoad {
+        connect: rig.node_endpoint.clone(),
+        site: SITE.into(),
+        people: people(&scenario, n_people),
+        robots,
+        warmup_s: warmup,
+        measure_s: seconds,
+    };
+    let failed = |e: String| BenchError::Zenoh(format!("load generator: {e}"));
+    let wait_load = tokio::task::block_in_place(|| start_load(&plan)).map_err(failed)?;
+    tokio::time::sleep(Duration::from_secs_f64(warmup)).await;
+    let (t, cpu0, s0) = (Instant::now(), (probes.cpu_seconds)(), rig.stats.snapshot());
+    tokio::time::sleep(Duration::from_secs_f64(seconds)).await;
     let wall = t.elapsed().as_secs_f64();
     let cpu1 = (probes.cpu_seconds)();
     let s1 = rig.stats.snapshot();
     let rss = (probes.rss_bytes)().map(|b| b as f64 / 1e6);
-    drop(tokens);
+    let load = tokio::task::spawn_blocking(wait_load).await.map_err(|e| failed(e.to_string()))?.map_err(failed)?;
     rig.stop().await?;
     Ok(ScaleReport {
         map: map.into(),
@@ -553,6 +545,7 @@ pub async fn bench_scale(
         regions: scenario.regions.len(),
         seconds: wall,
         cpu_share: cpu0.zip(cpu1).map(|(a, b)| (b - a) / wall),
+        load,
         rss_mb: rss,
         beliefs_per_second: (s1.beliefs_published - s0.beliefs_published) as f64 / wall,
         placements_per_second: (s1.placements_published - s0.placements_published) as f64 / wall,

@@ -5,9 +5,11 @@
 
 use anyhow::Context;
 use foresight::bench::floor::FloorSpec;
+use foresight::bench::load::{LoadReport, ScaleLoad};
 use foresight::bench::{belief, build, placement, scenario_for, service, BeliefUpdateReport, Probes};
 use foresight::core::scenario::{Scenario, Settings};
 use serde_json::json;
+use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -57,6 +59,51 @@ fn cpu_seconds() -> Option<f64> {
 
 fn probes() -> Probes {
     Probes { rss_bytes: Box::new(rss_bytes), cpu_seconds: Box::new(cpu_seconds) }
+}
+
+/// Starts the scale benchmark's load generator as a child process of this binary
+/// (`foresight bench-load`), hands it `load` and waits for its `ready`; the returned
+/// function waits for its report.
+fn start_load_process(load: &ScaleLoad) -> Result<Box<dyn FnOnce() -> Result<LoadReport, String> + Send>, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("finding this executable: {e}"))?;
+    let mut child = std::process::Command::new(exe)
+        .arg("bench-load")
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("starting `foresight bench-load`: {e}"))?;
+    let plan = serde_json::to_vec(load).map_err(|e| e.to_string())?;
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    stdin.write_all(&plan).map_err(|e| format!("writing its plan: {e}"))?;
+    drop(stdin);
+    let mut out = std::io::BufReader::new(child.stdout.take().expect("piped stdout"));
+    let mut line = String::new();
+    out.read_line(&mut line).map_err(|e| format!("reading from it: {e}"))?;
+    if line.trim() != "ready" {
+        let _ = child.kill();
+        return Err(format!("it said {:?} instead of `ready` (its errors are above)", line.trim()));
+    }
+    Ok(Box::new(move || {
+        let mut rest = String::new();
+        std::io::Read::read_to_string(&mut out, &mut rest).map_err(|e| format!("reading its report: {e}"))?;
+        let status = child.wait().map_err(|e| e.to_string())?;
+        if !status.success() {
+            return Err(format!("it exited with {status} (its errors are above)"));
+        }
+        serde_json::from_str(&rest).map_err(|e| format!("its report {rest:?}: {e}"))
+    }))
+}
+
+/// `foresight bench-load`: the child side of [`start_load_process`].
+pub fn run_load_generator() -> anyhow::Result<()> {
+    let load: ScaleLoad = serde_json::from_reader(std::io::stdin()).context("reading the load plan from stdin")?;
+    let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let report = rt.block_on(foresight::bench::load::run_load(&load, &cpu_seconds, || {
+        println!("ready");
+        let _ = std::io::stdout().flush();
+    }))?;
+    println!("{}", serde_json::to_string(&report)?);
+    Ok(())
 }
 
 fn machine() -> serde_json::Value {
@@ -238,12 +285,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let (name, spec) = &sz.scale;
         let s = std::sync::Arc::new(scenario_for(spec, Settings::default())?);
         let p = probes();
-        let r = rt.block_on(service::bench_scale(name, s, sz.scale_people, sz.scale_robots, sz.scale_seconds, &p))?;
+        let r = rt.block_on(service::bench_scale(
+            name,
+            s,
+            sz.scale_people,
+            sz.scale_robots,
+            sz.scale_seconds,
+            &p,
+            &start_load_process,
+        ))?;
         eprintln!(
-            "scale          {name}  {} people  {} robots  {} regions: CPU {} of one core, RSS {} MB, beliefs {:.0}/s, placements {:.1}/s, detections {:.0}/s (dropped {}); core alone per round: beliefs {:.1} ms, placement {:.1} ms",
+            "scale          {name}  {} people  {} robots  {} regions: node CPU {} of one core (load generator's process: {}), RSS {} MB, beliefs {:.0}/s (received {:.0}/s), placements {:.1}/s (received {:.1}/s), detections {:.0}/s (dropped {}); core alone per round: beliefs {:.1} ms, placement {:.1} ms",
             r.people, r.robots, r.regions,
             r.cpu_share.map_or("n/a".to_string(), |c| format!("{c:.2}")),
-            r.rss_mb.map_or("n/a".to_string(), |m| format!("{m:.0}")), r.beliefs_per_second, r.placements_per_second, r.detections_per_second, r.detections_dropped,
+            r.load.cpu_share.map_or("n/a".to_string(), |c| format!("{c:.2}")),
+            r.rss_mb.map_or("n/a".to_string(), |m| format!("{m:.0}")), r.beliefs_per_second, r.load.beliefs_received_per_second, r.placements_per_second, r.load.placements_received_per_second, r.detections_per_second, r.detections_dropped,
             r.core_beliefs_ms, r.core_placement_ms
         );
         Some(r)

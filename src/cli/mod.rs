@@ -37,6 +37,10 @@ pub enum Command {
     Run(run::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
     Sim(sim::Args),
+    /// The scale benchmark's load generator, started by `foresight bench` as a child
+    /// process: a plan as JSON on stdin, `ready` and then a report as JSON on stdout.
+    #[command(hide = true)]
+    BenchLoad,
 }
 
 /// Lets a report command die quietly when its reader goes away (`foresight regions X | head`),
@@ -62,5 +66,6 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Render(a) => render::run(a),
         Command::Run(a) => run::run(a),
         Command::Sim(a) => sim::run(a),
+        Command::BenchLoad => bench::run_load_generator(),
     }
 }

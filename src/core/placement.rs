@@ -7,6 +7,7 @@
 //! smallest; two robots therefore never get the same place, and a second robot goes where
 //! it covers goals the first one does not.
 
+use super::pages::PageBuffer;
 use nalgebra::Point2;
 
 /// Parameters of placement.
@@ -67,15 +68,49 @@ pub fn placement_cost(
     Some(person.goals.iter().map(|&(g, p)| p * dist(candidate, g)).sum())
 }
 
+/// Distances from every candidate to every goal, candidate-major (one candidate's
+/// distances contiguous: every evaluation of a candidate reads them together).
+///
+/// Why a table: candidates and goals are fixed for a site, so the distances are too; a
+/// scenario computes them once ([`crate::core::scenario::Scenario::place`]) instead of in
+/// every round. On the 10,000 m² benchmark floor (13,745 candidates, 500 regions) the
+/// table was most of a 100-robot round.
+#[derive(Debug, Clone)]
+pub struct DistanceTable {
+    goals: usize,
+    d: PageBuffer<f64>,
+}
+
+impl DistanceTable {
+    /// `dist(x, goal)` for every candidate `x` and every goal `0..goals`: Euclidean in
+    /// the paper, geodesic as an option.
+    pub fn new(candidates: &[Point2<f64>], goals: usize, dist: impl Fn(Point2<f64>, usize) -> f64) -> Self {
+        let mut d = PageBuffer::filled(candidates.len() * goals, 0.0);
+        if goals > 0 {
+            for (row, &x) in d.chunks_exact_mut(goals).zip(candidates) {
+                for (g, slot) in row.iter_mut().enumerate() {
+                    *slot = dist(x, g);
+                }
+            }
+        }
+        Self { goals, d }
+    }
+
+    /// Number of goals (columns).
+    pub fn goals(&self) -> usize {
+        self.goals
+    }
+
+    /// Distances from candidate `c` to every goal.
+    fn row(&self, c: usize) -> &[f64] {
+        &self.d[c * self.goals..(c + 1) * self.goals]
+    }
+}
+
 /// Chooses a target for each robot (same order as `robots`; `None` when no admissible
 /// candidate is left). `dist(x, goal)` is the distance from a candidate to a goal:
-/// Euclidean in the paper, geodesic as an option.
-///
-/// Why it is fast: the distance from the nearest chosen target to a goal does not depend
-/// on whose goal it is, so E[min over robots] summed over people is
-/// Σ_g W_g · min(best_g, dist(x, g)) with W_g = Σ_people P(g): one round costs
-/// O(candidates × distinct goals), whatever the number of people, and `dist` is called
-/// once per (candidate, distinct goal) instead of once per (candidate, person, goal).
+/// Euclidean in the paper, geodesic as an option. Computes the [`DistanceTable`] of this
+/// call; a caller that places repeatedly keeps one and calls [`place_robots_with`].
 pub fn place_robots(
     candidates: &[Point2<f64>],
     people: &[PersonGoals],
@@ -83,47 +118,53 @@ pub fn place_robots(
     settings: &PlacementSettings,
     dist: impl Fn(Point2<f64>, usize) -> f64,
 ) -> Vec<Option<RobotTarget>> {
+    let goals = people.iter().flat_map(|p| &p.goals).map(|&(g, _)| g + 1).max().unwrap_or(0);
+    place_robots_with(candidates, &DistanceTable::new(candidates, goals, dist), people, robots, settings)
+}
+
+/// [`place_robots`] with the candidates' distances to the goals from `table` (its rows in
+/// the order of `candidates`; every goal of `people` must be one of its columns).
+///
+/// Why it is fast: the distance from the nearest chosen target to a goal does not depend
+/// on whose goal it is, so E[min over robots] summed over people is
+/// Σ_g W_g · min(best_g, dist(x, g)) with W_g = Σ_people P(g): one round costs
+/// O(candidates × goals), whatever the number of people; the distances themselves are
+/// read from the table, not computed.
+pub fn place_robots_with(
+    candidates: &[Point2<f64>],
+    table: &DistanceTable,
+    people: &[PersonGoals],
+    robots: &[Point2<f64>],
+    settings: &PlacementSettings,
+) -> Vec<Option<RobotTarget>> {
     let admissible = admissible_candidates(candidates, people, settings.exclusion_radius_m);
-    // Distinct goals (dense index k, in order of first appearance), each with its total
-    // probability over people; goals nobody gives a positive probability are left out.
-    let mut dense: Vec<usize> = Vec::new(); // goal id → k, NONE where not (yet) seen
-    const NONE: usize = usize::MAX;
-    let mut weight: Vec<f64> = Vec::new();
-    let mut goal_ids: Vec<usize> = Vec::new();
+    // Each goal's total probability over people; a goal nobody gives a positive
+    // probability weighs 0 and changes no sum.
+    let mut weight = vec![0.0; table.goals()];
     for &(g, p) in people.iter().flat_map(|p| &p.goals).filter(|(_, p)| *p > 0.0) {
-        if g >= dense.len() {
-            dense.resize(g + 1, NONE);
-        }
-        if dense[g] == NONE {
-            dense[g] = goal_ids.len();
-            goal_ids.push(g);
-            weight.push(0.0);
-        }
-        weight[dense[g]] += p;
+        assert!(g < table.goals(), "goal {g} is not a column of the distance table ({} goals)", table.goals());
+        weight[g] += p;
     }
-    // dists[a][k]: distance from admissible candidate a to goal k, computed once; one
-    // candidate's distances are contiguous, as every evaluation reads them together.
-    let dists: Vec<Vec<f64>> =
-        admissible.iter().map(|&c| goal_ids.iter().map(|&g| dist(candidates[c], g)).collect()).collect();
-    let chosen = greedy_targets(&dists, &weight, robots.len());
+    let row = |a: usize| table.row(admissible[a]);
+    let chosen = greedy_targets(admissible.len(), row, &weight, robots.len());
     // Who serves whom: every goal of every person is covered by its nearest chosen target,
     // as in the objective E[min over robots]. A target's expected distance is its share of
     // that objective, and it serves the people whose covered goals carry at least
     // `SERVES_MASS` of their probability — so the shares add up to the whole objective.
-    let person_goals: Vec<Vec<(usize, f64)>> = people
-        .iter()
-        .map(|p| p.goals.iter().filter(|(_, q)| *q > 0.0).map(|&(g, q)| (dense[g], q)).collect())
-        .collect();
-    let nearest: Vec<Option<usize>> = (0..goal_ids.len())
-        .map(|k| (0..chosen.len()).min_by(|&x, &y| dists[chosen[x]][k].total_cmp(&dists[chosen[y]][k])))
+    let nearest: Vec<Option<usize>> = (0..table.goals())
+        .map(|g| {
+            (weight[g] > 0.0)
+                .then(|| (0..chosen.len()).min_by(|&x, &y| row(chosen[x])[g].total_cmp(&row(chosen[y])[g])))
+                .flatten()
+        })
         .collect();
     let mut served: Vec<(Vec<usize>, f64)> = vec![(Vec::new(), 0.0); chosen.len()];
-    for (pi, goals) in person_goals.iter().enumerate() {
+    for (pi, person) in people.iter().enumerate() {
         let mut mass = vec![0.0; chosen.len()];
-        for &(k, prob) in goals {
-            if let Some(t) = nearest[k] {
+        for &(g, prob) in person.goals.iter().filter(|(_, q)| *q > 0.0) {
+            if let Some(t) = nearest[g] {
                 mass[t] += prob;
-                served[t].1 += prob * dists[chosen[t]][k];
+                served[t].1 += prob * row(chosen[t])[g];
             }
         }
         for (t, m) in mass.iter().enumerate() {
@@ -187,10 +228,10 @@ fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], rad
         .collect()
 }
 
-/// The greedy choice of up to `robots` targets among `candidates` admissible ones, as
+/// The greedy choice of up to `robots` targets among `n` admissible candidates, as
 /// positions in that list: each pick minimises Σ_k w_k · min(best_k, dist(x, k)), where
 /// `best_k` is the distance from the nearest target picked so far to goal k
-/// (`dists[a][k]`, weights `weight[k]`). Ties go to the lowest position.
+/// (`row(a)[k]`, weights `weight[k]`). Ties go to the lowest position.
 ///
 /// Why lazy: after the first pick, minimising that sum is maximising the gain
 /// Σ_k w_k · max(0, best_k − dist(x, k)), and a candidate's gain can only shrink as
@@ -200,7 +241,7 @@ fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], rad
 /// (Minoux's lazy greedy). The picks are those of the plain greedy, which re-evaluates
 /// every candidate every round: with 100 robots and 13,745 candidates that was most of a
 /// placement round; lazily, usually two full passes plus a handful of candidates a round.
-fn greedy_targets(dists: &[Vec<f64>], weight: &[f64], robots: usize) -> Vec<usize> {
+fn greedy_targets<'t>(n: usize, row: impl Fn(usize) -> &'t [f64], weight: &[f64], robots: usize) -> Vec<usize> {
     use std::cmp::{Ordering, Reverse};
     use std::collections::BinaryHeap;
     /// A candidate's gain bound, ordered by gain, then by lower position.
@@ -225,7 +266,7 @@ fn greedy_targets(dists: &[Vec<f64>], weight: &[f64], robots: usize) -> Vec<usiz
             self.gain.total_cmp(&other.gain).then_with(|| Reverse(self.a).cmp(&Reverse(other.a)))
         }
     }
-    if dists.is_empty() || robots == 0 {
+    if n == 0 || robots == 0 {
         return Vec::new();
     }
     // An unreachable goal (geodesic metric) counts as very far, not as ∞: ∞ − ∞ has no
@@ -233,26 +274,26 @@ fn greedy_targets(dists: &[Vec<f64>], weight: &[f64], robots: usize) -> Vec<usiz
     let near = |d: f64| d.min(UNREACHABLE_M);
     // First pick: best_k = ∞, so the objective is Σ_k w_k · dist(x, k) itself.
     let total = |row: &[f64]| -> f64 { row.iter().zip(weight).map(|(&d, &w)| w * near(d)).sum() };
-    let totals: Vec<f64> = dists.iter().map(|row| total(row)).collect();
-    let first = (0..dists.len()).min_by(|&x, &y| totals[x].total_cmp(&totals[y])).expect("not empty");
+    let totals: Vec<f64> = (0..n).map(|a| total(row(a))).collect();
+    let first = (0..n).min_by(|&x, &y| totals[x].total_cmp(&totals[y])).expect("not empty");
     let mut chosen = vec![first];
-    let mut best: Vec<f64> = dists[first].iter().map(|&d| near(d)).collect();
+    let mut best: Vec<f64> = row(first).iter().map(|&d| near(d)).collect();
     let gain = |row: &[f64], best: &[f64]| -> f64 {
         row.iter().zip(weight).zip(best).map(|((&d, &w), &b)| w * (b - near(d)).max(0.0)).sum()
     };
     let mut heap: BinaryHeap<Bound> =
-        (0..dists.len()).filter(|&a| a != first).map(|a| Bound { gain: gain(&dists[a], &best), round: 1, a }).collect();
+        (0..n).filter(|&a| a != first).map(|a| Bound { gain: gain(row(a), &best), round: 1, a }).collect();
     for round in 1..robots {
         let pick = loop {
             let Some(top) = heap.pop() else { break None };
             if top.round == round {
                 break Some(top.a);
             }
-            heap.push(Bound { gain: gain(&dists[top.a], &best), round, a: top.a });
+            heap.push(Bound { gain: gain(row(top.a), &best), round, a: top.a });
         };
         let Some(a) = pick else { break };
         chosen.push(a);
-        for (b, &d) in best.iter_mut().zip(&dists[a]) {
+        for (b, &d) in best.iter_mut().zip(row(a)) {
             *b = b.min(near(d));
         }
     }

@@ -7,7 +7,7 @@ use super::geometry::Pose;
 use super::grid::{Cell, OccupancyGrid};
 use super::model::{regional_prior_given_last, regional_prior_unobserved, InteractionModel, PriorSettings};
 use super::objects::{validate_objects, ObjectError, SemanticObject};
-use super::placement::{place_robots, PersonGoals, PlacementSettings, RobotTarget};
+use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
 use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
 use nalgebra::Point2;
 
@@ -76,6 +76,9 @@ pub struct Scenario {
     prior_unobserved: Vec<f64>,
     prior_given_last: Vec<Vec<f64>>,
     candidates: Vec<Point2<f64>>,
+    /// Distances from every candidate to every region, by the placement metric: computed
+    /// at the first placement (a scenario that never places never pays for it).
+    placement_table: std::sync::OnceLock<DistanceTable>,
 }
 
 impl Scenario {
@@ -125,6 +128,7 @@ impl Scenario {
             prior_unobserved,
             prior_given_last,
             candidates,
+            placement_table: std::sync::OnceLock::new(),
         })
     }
 
@@ -280,7 +284,10 @@ impl Scenario {
                 goals: probabilities.iter().enumerate().filter(|(_, &q)| q > 0.0).map(|(i, &q)| (i, q)).collect(),
             })
             .collect();
-        place_robots(&self.candidates, &goals, robots, &self.settings.placement, |x, g| self.placement_distance(x, g))
+        let table = self.placement_table.get_or_init(|| {
+            DistanceTable::new(&self.candidates, self.regions.len(), |x, g| self.placement_distance(x, g))
+        });
+        place_robots_with(&self.candidates, table, &goals, robots, &self.settings.placement)
     }
 }
 
