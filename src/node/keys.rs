@@ -62,6 +62,16 @@ impl Keys {
         format!("{}/alive/robot/{robot_id}", self.prefix)
     }
 
+    /// `foresight/SITE/**`: every key of the site.
+    pub fn site_wide(&self) -> String {
+        format!("{}/**", self.prefix)
+    }
+
+    /// The part of `key` after `foresight/SITE/`; `None` for another site's key.
+    pub fn relative<'k>(&self, key: &'k str) -> Option<&'k str> {
+        key.strip_prefix(&self.prefix)?.strip_prefix('/')
+    }
+
     /// The robot id of a key `foresight/SITE/alive/robot/ROBOT_ID`.
     pub fn robot_of_alive_key<'k>(&self, key: &'k str) -> Option<&'k str> {
         chunk_after(key, &self.robot_alive(""))

@@ -235,21 +235,24 @@ impl Predictor {
         let (data_tx, data_rx) = mpsc::channel(DATA_QUEUE);
         let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
 
-        let mut subscribers = Vec::new();
-        for topic in Topic::ALL {
-            let (tx, stats) = (data_tx.clone(), stats.clone());
-            let key = topic.key(&keys);
-            let sub = session
-                .declare_subscriber(&key)
-                .callback(move |sample| {
-                    if tx.try_send((topic, sample)).is_err() {
-                        stats.update(|s| s.topic_mut(topic).queue_full += 1);
-                    }
-                })
-                .await
-                .map_err(zenoh_error(format!("subscribing to {key}")))?;
-            subscribers.push(sub);
-        }
+        // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
+        // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
+        // with the subscriptions a key is matched against. Local samples are the node's own
+        // outputs, and other keys of the site are not inputs: both are left out.
+        let (tx, st, sorter) = (data_tx.clone(), stats.clone(), keys.clone());
+        let site_wide = keys.site_wide();
+        let inputs = session
+            .declare_subscriber(&site_wide)
+            .allowed_origin(zenoh::sample::Locality::Remote)
+            .callback(move |sample| {
+                let Some(topic) = Topic::of_key(&sorter, sample.key_expr().as_str()) else { return };
+                if tx.try_send((topic, sample)).is_err() {
+                    st.update(|s| s.topic_mut(topic).queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
+        let subscribers = vec![inputs];
         let (tx, st) = (control_tx.clone(), stats.clone());
         let robots_alive = session
             .liveliness()

@@ -105,12 +105,70 @@ impl Topic {
             Topic::RobotStates => "robot states",
         }
     }
-    pub(super) fn key(self, keys: &Keys) -> String {
+    /// The input topic of a sample's key: exactly the keys that [`Self::key`]'s key
+    /// expressions match (one chunk for the sensor or robot id), `None` for any other
+    /// key of the site (the node's outputs, a key one chunk too long) or of another site.
+    /// The node subscribes once to the whole site and sorts samples with this: one
+    /// subscription costs Zenoh less per sample than four (BENCHMARKS.md, part 4).
+    pub(super) fn of_key(keys: &Keys, key: &str) -> Option<Topic> {
+        let mut chunks = keys.relative(key)?.split('/');
+        let (kind, id, rest) = (chunks.next()?, chunks.next()?, chunks.next());
+        let topic = match (kind, rest) {
+            ("detections", None) => Topic::Detections,
+            ("ranges", None) => Topic::Ranges,
+            ("interactions", None) => Topic::Interactions,
+            ("robots", Some("state")) => Topic::RobotStates,
+            _ => return None,
+        };
+        (chunks.next().is_none() && crate::tracking::is_key_chunk(id)).then_some(topic)
+    }
+
+    /// The key expression of the topic's inputs (interfaces.md): what [`Self::of_key`]
+    /// recognises.
+    #[cfg(test)]
+    fn key(self, keys: &Keys) -> String {
         match self {
             Topic::Detections => keys.detections("*"),
             Topic::Ranges => keys.ranges("*"),
             Topic::Interactions => keys.interactions("*"),
             Topic::RobotStates => keys.robot_state("*"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use zenoh::key_expr::KeyExpr;
+
+    #[test]
+    fn a_key_is_sorted_to_the_topic_whose_key_expression_matches_it() {
+        // The reference is Zenoh's own matching of each topic's key expression.
+        let keys = Keys::new("hq").unwrap();
+        let samples = [
+            "foresight/hq/detections/cam1",
+            "foresight/hq/ranges/lidar_2",
+            "foresight/hq/interactions/kitchen",
+            "foresight/hq/robots/r1/state",
+            "foresight/hq/robots/r1/placement",
+            "foresight/hq/beliefs/person_3",
+            "foresight/hq/detections/cam1/extra",
+            "foresight/hq/detections",
+            "foresight/hq/robots/r1/state/x",
+            "foresight/hq/regions",
+            "foresight/hq/alive/robot/r1",
+            "foresight/other/detections/cam1",
+            "foresight/hqx/detections/cam1",
+            "elsewhere/hq/detections/cam1",
+        ];
+        for sample in samples {
+            let k = KeyExpr::try_from(sample).unwrap();
+            let expected: Vec<Topic> =
+                Topic::ALL.into_iter().filter(|t| KeyExpr::try_from(t.key(&keys)).unwrap().intersects(&k)).collect();
+            assert!(expected.len() <= 1, "{sample}: topics overlap");
+            assert_eq!(Topic::of_key(&keys, sample), expected.first().copied(), "{sample}");
+        }
+        assert_eq!(Topic::of_key(&keys, "foresight/hq/detections/cam1"), Some(Topic::Detections));
+        assert_eq!(Topic::of_key(&keys, "foresight/hq/robots/r1/state"), Some(Topic::RobotStates));
     }
 }
