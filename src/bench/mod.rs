@@ -10,6 +10,7 @@ pub mod belief;
 pub mod build;
 pub mod floor;
 pub mod load;
+pub mod pages;
 pub mod placement;
 pub mod service;
 

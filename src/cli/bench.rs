@@ -21,7 +21,7 @@ pub struct Args {
     /// Write the results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Run only these parts (default: all); for profiling one of them.
+    /// Run only these parts (default: all six of issue 5; `pages` only when named).
     #[arg(long, value_enum)]
     pub part: Vec<Part>,
     /// Side of the large square floor in metres (the issue's 10,000 m² is 100).
@@ -37,6 +37,9 @@ pub enum Part {
     Latency,
     Ingest,
     Scale,
+    /// Not part of "all": the scale floor built twice (4 KiB and huge pages, ~2 × 3.3 GB)
+    /// and the belief update timed on both in one run.
+    Pages,
 }
 
 /// Resident set size of this process, from `/proc/self/status` (`VmRSS`).
@@ -201,7 +204,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let machine = machine();
     eprintln!("machine: {machine}");
 
-    let want = |p: Part| args.part.is_empty() || args.part.contains(&p);
+    let want = |p: Part| (args.part.is_empty() && p != Part::Pages) || args.part.contains(&p);
     // The demo building, built once for the parts that use it (its fields are not free).
     let demo_cell = std::cell::OnceCell::new();
     let demo = || -> anyhow::Result<std::sync::Arc<Scenario>> {
@@ -307,6 +310,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
 
+    let pages = if args.part.contains(&Part::Pages) {
+        let (name, spec) = &sz.scale;
+        let r =
+            foresight::bench::pages::bench_pages(name, spec, sz.scale_people, 10, |what| eprintln!("pages: {what}"))?;
+        eprintln!(
+            "pages          {name}  {} regions  {} beliefs per round: 4 KiB pages {:.1} ms, huge pages {:.1} ms (median of {}), ratio {:.2}; builds {:.1} s / {:.1} s; same beliefs: {}",
+            r.regions, r.poses, r.small_pages_ms, r.huge_pages_ms, r.rounds, r.ratio, r.small_pages_build_s, r.huge_pages_build_s, r.same_beliefs
+        );
+        Some(r)
+    } else {
+        None
+    };
+
     let doc = json!({
         "machine": machine,
         "quick": args.quick,
@@ -316,12 +332,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "zenoh_latency": zenoh_latency,
         "ingest": ingest,
         "scale": scale,
+        "pages": pages,
         "rss_mb_peak_end": rss_bytes().map(|b| b as f64 / 1e6),
     });
     let text = serde_json::to_string_pretty(&doc)?;
     match &args.json {
         Some(path) => std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))?,
         None => println!("{text}"),
+    }
+    if pages.as_ref().is_some_and(|p| !p.same_beliefs) {
+        anyhow::bail!("the beliefs differ between 4 KiB and huge pages (see the JSON)");
     }
     if belief_rows.iter().any(|r| !r.lengths_agree) {
         anyhow::bail!("distance fields and A* disagree on a path length (see the JSON)");
