@@ -238,14 +238,18 @@ impl Predictor {
         // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
         // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
         // with the subscriptions a key is matched against. Local samples are the node's own
-        // outputs, and other keys of the site are not inputs: both are left out.
+        // outputs (left out); other keys of the site are not inputs (counted, ignored).
         let (tx, st, sorter) = (data_tx.clone(), stats.clone(), keys.clone());
         let site_wide = keys.site_wide();
         let inputs = session
             .declare_subscriber(&site_wide)
             .allowed_origin(zenoh::sample::Locality::Remote)
             .callback(move |sample| {
-                let Some(topic) = Topic::of_key(&sorter, sample.key_expr().as_str()) else { return };
+                let Some(topic) = Topic::of_key(&sorter, sample.key_expr().as_str()) else {
+                    debug!(key = sample.key_expr().as_str(), "not an input key: ignored");
+                    st.update(|s| s.other_keys += 1);
+                    return;
+                };
                 if tx.try_send((topic, sample)).is_err() {
                     st.update(|s| s.topic_mut(topic).queue_full += 1);
                 }

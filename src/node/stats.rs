@@ -35,6 +35,10 @@ pub struct NodeStats {
     pub robot_states: TopicStats,
     /// Robot states older than the robot's last (ignored).
     pub robot_states_stale: u64,
+    /// Remote samples on keys of the site that are no input topic (another node's
+    /// outputs, a misspelt topic such as `detection/cam1`): ignored, and counted here so
+    /// that a publisher on a wrong key shows up.
+    pub other_keys: u64,
     /// Liveliness changes and queries dropped because the control queue was full.
     pub control_queue_full: u64,
     pub tracker: TrackerCounters,

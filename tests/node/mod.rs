@@ -209,6 +209,31 @@ async fn the_regions_queryable_answers_with_every_region() {
     client.close().await.unwrap();
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn samples_on_keys_that_are_no_input_are_counted_not_taken() {
+    // The node subscribes to the whole site: a misspelt topic, a key one chunk too long
+    // and another node's output reach it, and must be counted, never decoded as input.
+    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
+    let client = session(Mode::Peer, &ep).await;
+    settle().await;
+    let d = detection("p", now(), Pose::new(2.0, 2.0, 0.0));
+    for key in [
+        format!("foresight/{SITE}/detection/cam"),
+        format!("foresight/{SITE}/detections/cam/extra"),
+        format!("foresight/{SITE}/beliefs/p"),
+    ] {
+        put(&client, key, &d).await;
+    }
+    let s = node.wait_for(5.0, "three other keys", |s| s.other_keys == 3).await;
+    assert_eq!((s.detections.received, s.people), (0, 0));
+    // The right key is still an input.
+    put(&client, keys().detections("cam"), &d).await;
+    let s = node.wait_for(5.0, "the person tracked", |s| s.people == 1).await;
+    assert_eq!((s.detections.received, s.other_keys), (1, 3));
+    node.stop().await;
+    client.close().await.unwrap();
+}
+
 async fn get_regions(client: &zenoh::Session) -> proto::RegionMap {
     let replies =
         within(5.0, "get regions", client.get(keys().regions()).timeout(Duration::from_secs(5))).await.unwrap();
