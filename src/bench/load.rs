@@ -9,9 +9,8 @@
 //! state once a second and subscribed to their placement, and one belief subscriber (a
 //! robot or dashboard that follows every person). Its own CPU share is reported too.
 
-use super::service::{detection, Clock};
+use super::service::{detection, open, ze, Clock};
 use super::BenchError;
-use crate::node::config::{Mode, ZenohSettings};
 use crate::node::{codec, Keys};
 use crate::proto;
 use crate::tracking::stamp_to_proto;
@@ -48,10 +47,6 @@ pub struct LoadReport {
     pub placements_received_per_second: f64,
 }
 
-fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError {
-    move |e| BenchError::Zenoh(format!("{what}: {e}"))
-}
-
 fn count_into(n: &Arc<AtomicU64>) -> impl Fn(zenoh::sample::Sample) + Send + Sync + 'static {
     let n = n.clone();
     move |_| {
@@ -68,10 +63,7 @@ pub async fn run_load(
     cpu_seconds: &dyn Fn() -> Option<f64>,
     ready: impl FnOnce(),
 ) -> Result<LoadReport, BenchError> {
-    let config = ZenohSettings::loopback(Mode::Peer, vec![], vec![load.connect.clone()])
-        .to_zenoh()
-        .map_err(|e| BenchError::Zenoh(e.to_string()))?;
-    let session = zenoh::open(config).await.map_err(ze("opening the load generator's session"))?;
+    let session = open(vec![], vec![load.connect.clone()]).await?;
     let keys = Keys::new(&load.site).map_err(|e| BenchError::Zenoh(e.to_string()))?;
     let (beliefs, placements) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicU64::new(0)));
     let _belief_sub = session

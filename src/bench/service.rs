@@ -118,7 +118,7 @@ fn core_round_ms(scenario: &Scenario, people: usize, robots: usize) -> (f64, f64
     (super::median(&mut belief_ms), super::median(&mut place_ms))
 }
 
-fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError {
+pub(super) fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError {
     move |e| BenchError::Zenoh(format!("{what}: {e}"))
 }
 
@@ -132,7 +132,8 @@ fn config(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Config, Be
     ZenohSettings::loopback(Mode::Peer, listen, connect).to_zenoh().map_err(|e| BenchError::Zenoh(e.to_string()))
 }
 
-async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Session, BenchError> {
+/// A peer session on loopback, multicast scouting off.
+pub(super) async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Session, BenchError> {
     zenoh::open(config(listen, connect)?).await.map_err(ze("opening a session"))
 }
 

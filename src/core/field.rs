@@ -16,6 +16,8 @@
 //! fits below the `u16::MAX` "unreachable" marker. A field whose range does not fit even
 //! at `K = 2^MIN_SCALE_BITS` (longer than 8191 cells, 409 m at 0.05 m) is stored as `u32`
 //! instead: values are never wrapped or clamped.
+//! The values are a [`PageBuffer`]: in transparent huge pages where the kernel gives them,
+//! because a belief update reads a few lines from each of hundreds of such arrays.
 //!
 //! Why fixed point and not exact (straight, diagonal) move counts: an exact length
 //! `s + d·√2` needs both counts, about `2·log2(L)` bits (≥ 24 bits for 5000-cell paths),
