@@ -247,6 +247,10 @@ pub struct DistanceField {
 #[derive(Default)]
 struct Scratch {
     dist: PageBuffer<f64>,
+    /// Every entry of `dist` is ∞: the gather that ends a search puts ∞ back into every
+    /// free cell (the only cells a search writes), so the next search on this thread need
+    /// not fill 32 MB first. False until a first fill, and while a search runs.
+    clean: bool,
     straight: Vec<u32>,
     diagonal: Vec<u32>,
 }
@@ -267,12 +271,13 @@ thread_local! {
 fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &mut Scratch) -> f64 {
     // A settled cell's distance is stored negated (−0.0 for a goal): no separate flag array,
     // and `nd < dist[n]` is false for it, so a settled cell is never lowered again.
-    let Scratch { dist, straight, diagonal } = scratch;
-    if dist.len() == cells {
-        dist.fill(f64::INFINITY);
-    } else {
+    let Scratch { dist, clean, straight, diagonal } = scratch;
+    if dist.len() != cells {
         *dist = PageBuffer::filled(cells, f64::INFINITY);
+    } else if !*clean {
+        dist.fill(f64::INFINITY);
     }
+    *clean = false;
     let dist: &mut [f64] = dist;
     let moves: &[u8] = &index.moves;
     // FIFO queues as vectors read from a moving head: every cell is queued at most 8
@@ -367,14 +372,15 @@ impl DistanceField {
     fn from_search(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) -> Self {
         let goal = sources[0];
         let longest = dijkstra_cells(index, grid.len(), sources, scratch);
-        let dist = &scratch.dist;
+        let dist: &mut [f64] = &mut scratch.dist;
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
-        let free_values = || index.cells.iter().map(|&c| dist[c as usize].abs());
+        // Read once, and reset to ∞ on the way (see `Scratch::clean`).
+        let free_values = index.cells.iter().map(|&c| std::mem::replace(&mut dist[c as usize], f64::INFINITY).abs());
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
             Some(bits) => {
                 let k = f64::from(1u32 << bits);
-                (bits, Storage::Narrow(quantised(free_values(), index.cells.len(), k, NARROW_UNREACHABLE)))
+                (bits, Storage::Narrow(quantised(free_values, index.cells.len(), k, NARROW_UNREACHABLE)))
             }
             None => {
                 let bits = (0..=MAX_SCALE_BITS)
@@ -382,9 +388,10 @@ impl DistanceField {
                     .find(|&b| fits(b, WIDE_UNREACHABLE))
                     .expect("a path of 2^32 cells needs a grid of more than 2^31 cells");
                 let k = f64::from(1u32 << bits);
-                (bits, Storage::Wide(quantised(free_values(), index.cells.len(), k, WIDE_UNREACHABLE)))
+                (bits, Storage::Wide(quantised(free_values, index.cells.len(), k, WIDE_UNREACHABLE)))
             }
         };
+        scratch.clean = true;
         let units_per_cell = f64::from(1u32 << bits);
         Self { goal, unit_m: grid.resolution() / units_per_cell, units_per_cell, storage }
     }
@@ -813,6 +820,37 @@ mod tests {
         assert!(!field.is_wide());
         assert!((field.tolerance_m() - 0.05 / 16.0).abs() < 1e-12);
         assert!((field.distance(&index, 7999).unwrap() - 7999.0 * 0.05).abs() <= field.tolerance_m() + 1e-9);
+    }
+
+    #[test]
+    fn a_reused_search_memory_gives_what_a_fresh_one_gives() {
+        // The search's memory is kept per thread and left at ∞ by each search: a second
+        // grid of the same size, with walls where the first had free cells and the other
+        // way round, must get the fields a fresh thread computes.
+        let (w, h) = (23, 17);
+        let walls_a: Vec<bool> = (0..w * h).map(|c| c % 5 == 1 || c % 11 == 4).collect();
+        let walls_b: Vec<bool> = (0..w * h).map(|c| c % 7 == 2 || (c % 5 == 3 && c % 3 != 0)).collect();
+        let (grid_a, grid_b) = (random_grid(w, h, &walls_a), random_grid(w, h, &walls_b));
+        let (index_a, index_b) = (FreeIndex::new(&grid_a), FreeIndex::new(&grid_b));
+        let goal_a = grid_a.free_cells().next().unwrap();
+        let goals_b: Vec<Cell> = grid_b.free_cells().step_by(37).collect();
+        let values = |f: &DistanceField, index: &FreeIndex, grid: &OccupancyGrid| -> Vec<Option<f64>> {
+            grid.free_cells().map(|c| f.distance(index, c)).collect()
+        };
+        let fresh: Vec<Vec<Option<f64>>> = std::thread::scope(|s| {
+            s.spawn(|| {
+                goals_b
+                    .iter()
+                    .map(|&g| values(&DistanceField::compute(&grid_b, &index_b, g), &index_b, &grid_b))
+                    .collect()
+            })
+            .join()
+            .unwrap()
+        });
+        DistanceField::compute(&grid_a, &index_a, goal_a);
+        for (&g, expected) in goals_b.iter().zip(&fresh) {
+            assert_eq!(&values(&DistanceField::compute(&grid_b, &index_b, g), &index_b, &grid_b), expected);
+        }
     }
 
     #[test]
