@@ -62,7 +62,8 @@ pub const LOCKSTEP: usize = 16;
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests. Shared by all
-/// fields of a scenario: computed once, 5 bytes per grid cell and 4 per free cell.
+/// fields of a scenario: computed once, 6 bytes per grid cell and 8 per free cell (with
+/// the search's own numbering, [`SearchLayout`]).
 ///
 /// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
 /// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief
@@ -80,6 +81,75 @@ pub struct FreeIndex {
     moves: PageBuffer<u8>,
     /// Grid-index offsets of the eight moves, in [`MOVES`] order.
     deltas: [isize; 8],
+    /// The field search's own numbering of the cells (see [`SearchLayout`]).
+    search: SearchLayout,
+}
+
+/// The numbering of the grid that the field search works in: blocks of 4 × 2 cells, one
+/// 64-byte cache line of `f64` distances each, row-major over the blocks.
+///
+/// Why: the search reads the 3 × 3 neighbourhood of every cell it settles, in wavefront
+/// order, over a distance array far larger than the caches (32 MB at 4 M cells). Row by
+/// row, a line holds 8 cells of one row, and the three rows of a neighbourhood are three
+/// lines, each fetched again when the front passes the next row; in 4 × 2 blocks the same
+/// neighbourhood spans two block rows. The order of the search (and so every value) does
+/// not depend on where cells are stored.
+#[derive(Debug, Clone)]
+struct SearchLayout {
+    width: usize,
+    blocks_per_row: usize,
+    /// Cells in this numbering (padded to whole blocks).
+    len: usize,
+    /// Legal moves of each cell, as in [`FreeIndex`], by search number (0 for padding).
+    moves: PageBuffer<u8>,
+    /// `deltas[id & 7][i]`: the search-number offset of move `i` from a cell at position
+    /// `id & 7` of its block.
+    deltas: [[isize; 8]; 8],
+    /// The search number of each free cell, in free-index order.
+    of_free: Vec<u32>,
+}
+
+/// Columns and rows of a [`SearchLayout`] block.
+const BLOCK_COLS: usize = 4;
+const BLOCK_ROWS: usize = 2;
+
+impl SearchLayout {
+    fn new(width: usize, height: usize, grid_moves: &[u8], free_cells: &[u32]) -> Self {
+        let blocks_per_row = width.div_ceil(BLOCK_COLS);
+        let len = blocks_per_row * height.div_ceil(BLOCK_ROWS) * BLOCK_COLS * BLOCK_ROWS;
+        let mut layout = Self {
+            width,
+            blocks_per_row,
+            len,
+            moves: PageBuffer::filled(len, 0u8),
+            deltas: [[0; 8]; 8],
+            of_free: Vec::new(),
+        };
+        for (c, &mask) in grid_moves.iter().enumerate() {
+            let id = layout.id(c);
+            layout.moves[id] = mask;
+        }
+        for (slot, deltas) in layout.deltas.iter_mut().enumerate() {
+            let (col, row) = ((slot % BLOCK_COLS) as i64, (slot / BLOCK_COLS) as i64);
+            let (bc, br) = (BLOCK_COLS as i64, BLOCK_ROWS as i64);
+            for (delta, &(dx, dy, _)) in deltas.iter_mut().zip(&MOVES) {
+                let (x, y) = (col + dx, row + dy);
+                let block_step = y.div_euclid(br) * blocks_per_row as i64 + x.div_euclid(bc);
+                let within = y.rem_euclid(br) * bc + x.rem_euclid(bc);
+                *delta = (block_step * bc * br + within - (row * bc + col)) as isize;
+            }
+        }
+        layout.of_free = free_cells.iter().map(|&c| layout.id(c as usize) as u32).collect();
+        layout
+    }
+
+    /// The search number of grid cell `c`.
+    fn id(&self, c: Cell) -> usize {
+        let (col, row) = (c % self.width, c / self.width);
+        ((row / BLOCK_ROWS) * self.blocks_per_row + col / BLOCK_COLS) * BLOCK_COLS * BLOCK_ROWS
+            + (row % BLOCK_ROWS) * BLOCK_COLS
+            + col % BLOCK_COLS
+    }
 }
 
 const NOT_FREE: u32 = u32::MAX;
@@ -128,7 +198,8 @@ impl FreeIndex {
             }
         }
         let width = grid.width() as isize;
-        Self { compact, cells, moves, deltas: MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * width) }
+        let search = SearchLayout::new(grid.width(), grid.height(), &moves, &cells);
+        Self { compact, cells, moves, deltas: MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * width), search }
     }
     pub fn get(&self, c: Cell) -> Option<usize> {
         let i = self.compact[c];
@@ -260,15 +331,18 @@ thread_local! {
 }
 
 /// The two-FIFO-queue Dijkstra of the module docs, in cell units (moves cost 1 and √2),
-/// over grid indices; returns the distance of every grid cell (∞ where unreachable) and
-/// the longest finite one.
+/// over the cells' search numbers ([`SearchLayout`]); leaves the distance of every cell
+/// in `scratch.dist` (∞ where unreachable, negated once settled) and returns the longest
+/// finite one.
 ///
 /// Queue entries are bare cell ids (4 bytes, not key + id): a queue front's priority is
 /// its cell's current tentative distance, which is at most the key it was queued with and
 /// at most every later key in that queue; so the smaller of the two fronts is the
 /// smallest tentative distance of any unsettled cell, and settling it is a Dijkstra step.
 /// A cell queued twice is skipped the second time (it is settled: its distance negated).
-fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &mut Scratch) -> f64 {
+fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) -> f64 {
+    let layout = &index.search;
+    let cells = layout.len;
     // A settled cell's distance is stored negated (−0.0 for a goal): no separate flag array,
     // and `nd < dist[n]` is false for it, so a settled cell is never lowered again.
     let Scratch { dist, clean, straight, diagonal } = scratch;
@@ -279,16 +353,17 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
     }
     *clean = false;
     let dist: &mut [f64] = dist;
-    let moves: &[u8] = &index.moves;
+    let moves: &[u8] = &layout.moves;
     // FIFO queues as vectors read from a moving head: every cell is queued at most 8
     // times, in practice about twice, and nothing is ever removed from the back.
     straight.clear();
     diagonal.clear();
-    let deltas = index.deltas;
+    let deltas = &layout.deltas;
     let costs: [f64; 8] = MOVES.map(|(_, _, diagonal)| if diagonal { std::f64::consts::SQRT_2 } else { 1.0 });
     let (mut hs, mut hd) = (0usize, 0usize);
     let mut longest = 0.0;
     for &goal in sources {
+        let goal = layout.id(goal);
         dist[goal] = 0.0;
         straight.push(goal as u32);
     }
@@ -316,6 +391,7 @@ fn dijkstra_cells(index: &FreeIndex, cells: usize, sources: &[Cell], scratch: &m
         dist[c] = -d;
         longest = d; // settled in non-decreasing order: the last one is the farthest
         let mut mask = moves[c];
+        let deltas = &deltas[c % (BLOCK_COLS * BLOCK_ROWS)];
         while mask != 0 {
             let i = mask.trailing_zeros() as usize;
             mask &= mask - 1;
@@ -371,11 +447,12 @@ impl DistanceField {
 
     fn from_search(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) -> Self {
         let goal = sources[0];
-        let longest = dijkstra_cells(index, grid.len(), sources, scratch);
+        let longest = dijkstra_cells(index, sources, scratch);
         let dist: &mut [f64] = &mut scratch.dist;
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
         // Read once, and reset to ∞ on the way (see `Scratch::clean`).
-        let free_values = index.cells.iter().map(|&c| std::mem::replace(&mut dist[c as usize], f64::INFINITY).abs());
+        let free_values =
+            index.search.of_free.iter().map(|&c| std::mem::replace(&mut dist[c as usize], f64::INFINITY).abs());
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
             Some(bits) => {
@@ -820,6 +897,31 @@ mod tests {
         assert!(!field.is_wide());
         assert!((field.tolerance_m() - 0.05 / 16.0).abs() < 1e-12);
         assert!((field.distance(&index, 7999).unwrap() - 7999.0 * 0.05).abs() <= field.tolerance_m() + 1e-9);
+    }
+
+    #[test]
+    fn search_numbers_are_distinct_and_moves_land_on_the_neighbour() {
+        // Odd sizes: partial blocks on the right and top edges.
+        let (w, h) = (37, 21);
+        let walls: Vec<bool> = (0..w * h).map(|c| c % 9 == 4).collect();
+        let grid = random_grid(w, h, &walls);
+        let index = FreeIndex::new(&grid);
+        let layout = &index.search;
+        let mut ids: Vec<usize> = (0..w * h).map(|c| layout.id(c)).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), w * h);
+        assert!(ids.iter().all(|&i| i < layout.len));
+        for c in 0..w * h {
+            let id = layout.id(c);
+            assert_eq!(layout.moves[id], index.moves[c], "cell {c}");
+            for (n, i) in index.tables().moves(c) {
+                assert_eq!((id as isize + layout.deltas[id % 8][i]) as usize, layout.id(n), "cell {c} move {i}");
+            }
+        }
+        for (i, &c) in index.cells.iter().enumerate() {
+            assert_eq!(layout.of_free[i] as usize, layout.id(c as usize));
+        }
     }
 
     #[test]
