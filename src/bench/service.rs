@@ -494,7 +494,8 @@ pub type StartLoad<'a> =
 /// Part 5: `people` people detected once a second each, `robots` robots alive, reporting
 /// once a second and subscribed to their placements, 1 Hz beliefs and placements; 3 s of
 /// warm-up, then `seconds` measured. The people and robots are [`super::load`]'s
-/// generator, started by `start_load` in a process of its own.
+/// generator, started by `start_load` in a process of its own. Runs on a multi-thread
+/// runtime (it waits for the child's `ready` with `block_in_place`).
 pub async fn bench_scale(
     map: &str,
     scenario: Arc<Scenario>,
