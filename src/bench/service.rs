@@ -7,7 +7,7 @@
 //! payload sizes, so their ratio is what foresight adds on top of Zenoh.
 
 use super::load::{LoadReport, ScaleLoad};
-use super::{BenchError, Probes};
+use super::{median, BenchError, Probes};
 use crate::core::scenario::Scenario;
 use crate::node::config::{Mode, NodeParams, ZenohSettings};
 use crate::node::{codec, Keys, NodeSettings, Predictor, StatsHandle};
@@ -47,12 +47,17 @@ pub struct LatencyReport {
 #[derive(Debug, Clone, Serialize)]
 pub struct IngestReport {
     pub people: usize,
-    /// Detections per second the node took in (decoded, validated, fused, tracked).
+    /// Detections per second the node took in (decoded, validated, fused, tracked): the
+    /// median of the flood rounds.
     pub per_second: f64,
     /// Detections the node's queue refused (it was saturated).
     pub dropped: u64,
-    /// The same publisher flooding a plain Zenoh subscriber with the same payloads.
+    /// The same publisher flooding a plain Zenoh subscriber with the same payloads
+    /// (median of the rounds, each just before the node's round).
     pub zenoh_raw_per_second: f64,
+    /// Each flood round's rates, in order.
+    pub flood_rounds_node: Vec<f64>,
+    pub flood_rounds_zenoh_raw: Vec<f64>,
     pub ratio: f64,
     pub seconds: f64,
     /// The highest paced rate of the sweep the node took without loss (≥ [`LOSSLESS`]
@@ -401,12 +406,16 @@ fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
     (0..n).map(|i| (format!("person_{i}"), starts[i % starts.len()])).collect()
 }
 
+/// Flood rounds of part 4 per people count, each a plain-Zenoh phase then a node phase.
+pub const FLOOD_ROUNDS: usize = 3;
+
 /// Offered rates of the paced sweep of part 4, detections per second.
 pub const INGEST_RATES: [f64; 7] = [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3];
 
 /// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run:
-/// first flooding (the publisher as fast as it can), then paced at each of `rates` for
-/// `paced_seconds`, which gives the highest rate each side takes without loss.
+/// first flooding (the publisher as fast as it can, [`FLOOD_ROUNDS`] alternating rounds
+/// of `seconds` per side, medians), then paced at each of `rates` for `paced_seconds`,
+/// which gives the highest rate each side takes without loss.
 ///
 /// Plain Zenoh's subscriber has a wildcard chunk like the node's (`…/detections/*`), so
 /// that both sides pay the same key matching.
@@ -427,19 +436,28 @@ pub async fn bench_ingest(
     let mut step = 0u64;
     for &n in people_counts {
         let who = people(&scenario, n);
-        // Plain Zenoh first, then the node, with the same publisher and payloads.
-        let before = count.load(Ordering::Relaxed);
-        let t = Instant::now();
-        publish(&rig.probe, raw_key, &who, None, seconds, &mut step).await?;
-        settle().await;
-        let raw = (count.load(Ordering::Relaxed) - before) as f64 / t.elapsed().as_secs_f64();
-        let s0 = rig.stats.snapshot().detections;
-        let t = Instant::now();
-        publish(&rig.probe, &key, &who, None, seconds, &mut step).await?;
-        let elapsed = t.elapsed().as_secs_f64();
-        settle().await;
-        let s1 = rig.stats.snapshot().detections;
-        let per_second = (s1.received - s0.received) as f64 / elapsed;
+        // Plain Zenoh, then the node, with the same publisher and payloads, alternated
+        // FLOOD_ROUNDS times (`seconds` each): the medians.
+        let (mut raw_rates, mut node_rates, mut dropped) = (Vec::new(), Vec::new(), 0);
+        for _ in 0..FLOOD_ROUNDS {
+            let phase = seconds;
+            let before = count.load(Ordering::Relaxed);
+            let t = Instant::now();
+            publish(&rig.probe, raw_key, &who, None, phase, &mut step).await?;
+            let elapsed = t.elapsed().as_secs_f64();
+            settle().await;
+            raw_rates.push((count.load(Ordering::Relaxed) - before) as f64 / elapsed);
+            let s0 = rig.stats.snapshot().detections;
+            let t = Instant::now();
+            publish(&rig.probe, &key, &who, None, phase, &mut step).await?;
+            let elapsed = t.elapsed().as_secs_f64();
+            settle().await;
+            let s1 = rig.stats.snapshot().detections;
+            node_rates.push((s1.received - s0.received) as f64 / elapsed);
+            dropped += s1.queue_full - s0.queue_full;
+        }
+        let (flood_raw, flood_node) = (raw_rates.clone(), node_rates.clone());
+        let (raw, per_second) = (median(&mut raw_rates), median(&mut node_rates));
         let mut sweep = Vec::new();
         for &rate in rates {
             let before = count.load(Ordering::Relaxed);
@@ -468,8 +486,10 @@ pub async fn bench_ingest(
         out.push(IngestReport {
             people: n,
             per_second,
-            dropped: s1.queue_full - s0.queue_full,
+            dropped,
             zenoh_raw_per_second: raw,
+            flood_rounds_node: flood_node,
+            flood_rounds_zenoh_raw: flood_raw,
             ratio: per_second / raw,
             seconds,
             sustained_per_second: node_sustained,
