@@ -9,7 +9,7 @@
 //! state once a second and subscribed to their placement, and one belief subscriber (a
 //! robot or dashboard that follows every person). Its own CPU share is reported too.
 
-use super::service::{detection, open, ze, Clock};
+use super::service::{count_into, detection, open, ze, Clock};
 use super::BenchError;
 use crate::node::{codec, Keys};
 use crate::proto;
@@ -47,13 +47,6 @@ pub struct LoadReport {
     pub placements_received_per_second: f64,
 }
 
-fn count_into(n: &Arc<AtomicU64>) -> impl Fn(zenoh::sample::Sample) + Send + Sync + 'static {
-    let n = n.clone();
-    move |_| {
-        n.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
 /// Runs the generator of `load`: connects, declares, calls `ready` once every token and
 /// subscriber is declared (the harness starts its clock then), publishes for the warm-up,
 /// the measurement and one more second, and reports. `cpu_seconds` reads this process's
@@ -66,19 +59,11 @@ pub async fn run_load(
     let session = open(vec![], vec![load.connect.clone()]).await?;
     let keys = Keys::new(&load.site).map_err(|e| BenchError::Zenoh(e.to_string()))?;
     let (beliefs, placements) = (Arc::new(AtomicU64::new(0)), Arc::new(AtomicU64::new(0)));
-    let _belief_sub = session
-        .declare_subscriber(keys.belief("*"))
-        .callback(count_into(&beliefs))
-        .await
-        .map_err(ze("subscribing to beliefs"))?;
+    let _belief_sub = count_into(&session, &keys.belief("*"), &beliefs).await?;
     let mut robots = Vec::new();
     for (id, _) in &load.robots {
         let token = session.liveliness().declare_token(keys.robot_alive(id)).await.map_err(ze("token"))?;
-        let sub = session
-            .declare_subscriber(keys.placement(id))
-            .callback(count_into(&placements))
-            .await
-            .map_err(ze("subscribing to a placement"))?;
+        let sub = count_into(&session, &keys.placement(id), &placements).await?;
         robots.push((token, sub));
     }
     let detections = session.declare_publisher(keys.detections("bench")).await.map_err(ze("publisher"))?;

@@ -390,15 +390,23 @@ async fn counter(
     key: &str,
 ) -> Result<(zenoh::pubsub::Subscriber<()>, Arc<AtomicU64>), BenchError> {
     let count = Arc::new(AtomicU64::new(0));
+    Ok((count_into(session, key, &count).await?, count))
+}
+
+/// A subscriber on `key` that adds one to `count` per sample (several may share a count).
+pub(super) async fn count_into(
+    session: &zenoh::Session,
+    key: &str,
+    count: &Arc<AtomicU64>,
+) -> Result<zenoh::pubsub::Subscriber<()>, BenchError> {
     let c = count.clone();
-    let sub = session
+    session
         .declare_subscriber(key.to_owned())
         .callback(move |_| {
             c.fetch_add(1, Ordering::Relaxed);
         })
         .await
-        .map_err(ze("subscribing"))?;
-    Ok((sub, count))
+        .map_err(ze("subscribing"))
 }
 
 fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {

@@ -662,6 +662,14 @@ mod tests {
     use crate::core::grid::CellState;
     use proptest::prelude::*;
 
+    /// Random maps for the proptests: sides in `sides`, each cell a wall with probability
+    /// `walls`; build them with [`random_grid`].
+    fn walled(sides: std::ops::Range<usize>, walls: f64) -> impl Strategy<Value = (usize, usize, Vec<bool>)> {
+        (sides.clone(), sides).prop_flat_map(move |(w, h)| {
+            (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(walls), w * h))
+        })
+    }
+
     fn random_grid(w: usize, h: usize, walls: &[bool]) -> OccupancyGrid {
         let states: Vec<CellState> =
             walls.iter().map(|&b| if b { CellState::Occupied } else { CellState::Free }).collect();
@@ -683,9 +691,7 @@ mod tests {
         /// costs), and following it ends on one of them.
         #[test]
         fn multi_source_field_is_the_min_over_goals(
-            (w, h, walls) in (3usize..20, 3usize..20).prop_flat_map(|(w, h)| {
-                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.3), w * h))
-            }),
+            (w, h, walls) in walled(3..20, 0.3),
             goals in proptest::collection::vec(0usize..10_000, 1..4),
             start in 0usize..10_000,
         ) {
@@ -715,9 +721,7 @@ mod tests {
         /// for unreachable goals and more fields than one lockstep group.
         #[test]
         fn lockstep_walks_match_single_walks(
-            (w, h, walls) in (3usize..40, 3usize..40).prop_flat_map(|(w, h)| {
-                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.3), w * h))
-            }),
+            (w, h, walls) in walled(3..40, 0.3),
             goals in proptest::collection::vec(0usize..10_000, 1..(2 * LOCKSTEP + 3)),
             start in 0usize..10_000,
             lookahead in 0.0f64..1.5,
@@ -743,9 +747,7 @@ mod tests {
         /// shortest path ([`DistanceField::path`]) for the same distance ends.
         #[test]
         fn lookahead_point_follows_the_path(
-            (w, h, walls) in (3usize..40, 3usize..40).prop_flat_map(|(w, h)| {
-                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.25), w * h))
-            }),
+            (w, h, walls) in walled(3..40, 0.25),
             picks in proptest::collection::vec((0usize..10_000, 0usize..10_000), 4),
             lookahead in 0.0f64..1.5,
         ) {
@@ -769,9 +771,7 @@ mod tests {
         /// following the field reproduces a path of exactly that cost.
         #[test]
         fn field_matches_astar(
-            (w, h, walls) in (3usize..24, 3usize..24).prop_flat_map(|(w, h)| {
-                (Just(w), Just(h), proptest::collection::vec(proptest::bool::weighted(0.3), w * h))
-            }),
+            (w, h, walls) in walled(3..24, 0.3),
             picks in proptest::collection::vec((0usize..10_000, 0usize..10_000), 4),
         ) {
             let grid = random_grid(w, h, &walls);

@@ -187,7 +187,7 @@ impl GoalFilter {
             self.witnesses.iter().rev().find(|w| time_s - w.time_s <= window && self.reachable(w, &current)).cloned();
         if let Some(w) = witness {
             self.witnesses.clear();
-            self.belief = self.before_anchor.clone();
+            self.belief.clone_from(&self.before_anchor);
             self.first_sight_of(w.clone());
             self.step(scenario, &w, current);
             return UpdateOutcome::Reanchored;
@@ -379,10 +379,7 @@ mod tests {
     #[test]
     fn a_person_who_turns_around_is_followed() {
         let s = corridor();
-        let mut f = GoalFilter::new(&s, None, FilterParams::default());
-        for t in 0..6 {
-            f.update(&s, &Pose::new(6.0 + t as f64, 1.0, 0.0), t as f64);
-        }
+        let mut f = walked_right(&s, 6.0, 6);
         assert!(f.probabilities()[RIGHT.index()] > 0.99);
         // Turns around at x = 11 and walks left: followed within 3 steps.
         let mut steps = None;

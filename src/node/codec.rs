@@ -76,7 +76,7 @@ pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError>
     }
     let found = encoding.to_string();
     let plain = Encoding::APPLICATION_PROTOBUF.to_string();
-    if *encoding == Encoding::default() || found == plain || found == encoding_of_name(M::NAME) {
+    if found == plain || found == encoding_of_name(M::NAME) {
         Ok(())
     } else {
         Err(DecodeError::WrongEncoding { found, expected: encoding_of_name(M::NAME) })

@@ -215,7 +215,7 @@ pub struct Predictor {
 
 /// Kept alive for as long as the node runs (dropping undeclares).
 struct Declarations {
-    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _inputs: zenoh::pubsub::Subscriber<()>,
     _robots_alive: zenoh::pubsub::Subscriber<()>,
     _regions: zenoh::query::Queryable<()>,
     _stats: zenoh::query::Queryable<()>,
@@ -256,7 +256,6 @@ impl Predictor {
             })
             .await
             .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
-        let subscribers = vec![inputs];
         let (tx, st) = (control_tx.clone(), stats.clone());
         let robots_alive = session
             .liveliness()
@@ -304,7 +303,7 @@ impl Predictor {
             params: settings.params,
             session,
             declarations: Declarations {
-                _subscribers: subscribers,
+                _inputs: inputs,
                 _robots_alive: robots_alive,
                 _regions: regions,
                 _stats: stats_queryable,

@@ -14,6 +14,7 @@
 
 use super::{FloorPredictor, Method};
 use crate::core::geometry::Pose;
+use crate::core::model::normalized;
 use crate::eval::behaviour::Behaviour;
 use crate::eval::floor::{Floor, GoalKind};
 use crate::eval::trajectory::Trajectory;
@@ -34,14 +35,37 @@ impl Method for BayesCeiling {
         GoalKind::Regions
     }
     fn prepare<'f>(&self, floor: &'f Floor, _training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f> {
-        Box::new(Prepared { floor, behaviour: self.behaviour.clone(), choice: self.choice })
+        let walks = floor.scenario.objects.iter().map(|_| std::sync::OnceLock::new()).collect();
+        Box::new(Prepared { floor, behaviour: self.behaviour.clone(), choice: self.choice, walks })
     }
 }
+
+/// A candidate walk: its goal region, its probability, its observations.
+type Candidate = (usize, f64, Vec<Pose>);
 
 struct Prepared<'f> {
     floor: &'f Floor,
     behaviour: Behaviour,
     choice: GoalChoice,
+    /// Per start object, every walk the generator could make from it: computed once, on
+    /// the first trajectory that starts there (many test walks share a start object).
+    walks: Vec<std::sync::OnceLock<Vec<Candidate>>>,
+}
+
+impl Prepared<'_> {
+    /// Every walk the generator could have made from `start`, with its probability.
+    fn candidates(&self, start: usize) -> &[Candidate] {
+        self.walks[start].get_or_init(|| {
+            let s = &self.floor.scenario;
+            goal_distribution(self.floor, &self.behaviour, self.choice, start)
+                .into_iter()
+                .filter_map(|(goal, p)| {
+                    let walk = shortest_trajectory(self.floor, String::new(), start, goal)?;
+                    Some((s.region_of_object_index(goal).index(), p, walk.observations()))
+                })
+                .collect()
+        })
+    }
 }
 
 /// Two poses of walks generated the same way are the same pose.
@@ -54,15 +78,7 @@ impl FloorPredictor for Prepared<'_> {
         let s = &self.floor.scenario;
         let regions = s.regions.len();
         let Some(start) = start_object else { return vec![vec![0.0; regions]; observations.len()] };
-        // Every walk the generator could have made from `start`, with its probability.
-        let candidates: Vec<(usize, f64, Vec<Pose>)> =
-            goal_distribution(self.floor, &self.behaviour, self.choice, start)
-                .into_iter()
-                .filter_map(|(goal, p)| {
-                    let walk = shortest_trajectory(self.floor, String::new(), start, goal)?;
-                    Some((s.region_of_object_index(goal).index(), p, walk.observations()))
-                })
-                .collect();
+        let candidates = self.candidates(start);
         let mut alive = vec![true; candidates.len()];
         observations
             .iter()
@@ -77,11 +93,7 @@ impl FloorPredictor for Prepared<'_> {
                 for ((region, p, _), _) in candidates.iter().zip(&alive).filter(|(_, &a)| a) {
                     belief[*region] += p;
                 }
-                let total: f64 = belief.iter().sum();
-                if total > 0.0 {
-                    belief.iter_mut().for_each(|b| *b /= total);
-                }
-                belief
+                normalized(belief)
             })
             .collect()
     }
