@@ -37,6 +37,8 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
     assert_eq!(ingest.iter().map(|r| r["people"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 100, 1000]);
     for r in ingest {
         assert!(r["per_second"].is_number() && r["zenoh_raw_per_second"].is_number(), "{r}");
+        // Every detection took the tracker's full path: none was older than the last.
+        assert_eq!(r["stale"], 0, "stale detections in the ingest part: {r}");
     }
     assert!(v["scale"]["cpu_share"].is_number() || v["scale"]["cpu_share"].is_null());
     assert!(v["scale"]["rss_mb"].is_number() || v["scale"]["rss_mb"].is_null());

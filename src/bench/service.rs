@@ -52,16 +52,27 @@ pub struct IngestReport {
     pub per_second: f64,
     /// Detections the node's queue refused (it was saturated).
     pub dropped: u64,
-    /// The same publisher flooding a plain Zenoh subscriber with the same payloads
-    /// (median of the rounds, each just before the node's round).
+    /// Detections the tracker skipped as older than the person's last fix, over the
+    /// whole part at this people count: 0 when every detection took the full path.
+    pub stale: u64,
+    /// The reference: the same publisher flooding a plain Zenoh subscriber with the same
+    /// payloads, its key's route cached as the node's are (the subscriber's session
+    /// declares the key, [`crate::node::input_keys`]); median of the rounds.
     pub zenoh_raw_per_second: f64,
-    /// Each flood round's rates, in order.
+    /// The same without the declared key: what a Zenoh subscriber gets by default, whose
+    /// session recomputes every sample's route (median of the rounds, for the record).
+    pub zenoh_uncached_per_second: f64,
+    /// Each flood round's rates, in order (a round: uncached, raw, node).
     pub flood_rounds_node: Vec<f64>,
     pub flood_rounds_zenoh_raw: Vec<f64>,
+    pub flood_rounds_zenoh_uncached: Vec<f64>,
+    /// `per_second / zenoh_raw_per_second`.
     pub ratio: f64,
+    /// `per_second / zenoh_uncached_per_second`.
+    pub ratio_uncached: f64,
     pub seconds: f64,
     /// The highest paced rate of the sweep the node took without loss (≥ [`LOSSLESS`]
-    /// delivered), and plain Zenoh's; 0 when even the lowest rate lost samples, and the
+    /// delivered), and the reference's; 0 when even the lowest rate lost samples, and the
     /// highest rate swept when none did (then the figure is a lower bound).
     pub sustained_per_second: f64,
     pub zenoh_raw_sustained_per_second: f64,
@@ -343,6 +354,29 @@ async fn publisher<'a>(session: &'a zenoh::Session, key: &str) -> Result<zenoh::
         .map_err(ze("declaring the publisher"))
 }
 
+/// Where the walks of part 4 stand: the step of the next round and its stamp. One is
+/// carried through every phase of the part, so that no phase sends stamps older than the
+/// last phase's: the tracker would count those as stale and skip the work the part
+/// measures (placing, motion history, heading).
+struct Walks {
+    step: u64,
+    clock: Clock,
+    stamp: f64,
+}
+
+impl Walks {
+    fn new() -> Walks {
+        let mut clock = Clock(crate::node::now());
+        let stamp = clock.next();
+        Walks { step: 0, clock, stamp }
+    }
+    /// The next round: every person one step on, a stamp 0.1 s on.
+    fn advance(&mut self) {
+        self.step += 1;
+        self.stamp = self.clock.next();
+    }
+}
+
 /// Publishes detections of `people` round-robin on `key` for `seconds`: as fast as the
 /// publisher goes (`rate` `None`: a flood, one round of everyone at a time), or paced at
 /// `rate` detections per second, a batch every millisecond (the timer's resolution).
@@ -354,14 +388,13 @@ async fn publish(
     people: &[(String, (f64, f64))],
     rate: Option<f64>,
     seconds: f64,
-    first_step: &mut u64,
+    walks: &mut Walks,
 ) -> Result<u64, BenchError> {
-    let mut clock = Clock(crate::node::now());
     let publisher = publisher(session, key).await?;
     let mut tick = tokio::time::interval(Duration::from_millis(1));
     tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let start = Instant::now();
-    let (mut sent, mut person, mut stamp) = (0u64, 0usize, clock.next());
+    let (mut sent, mut person) = (0u64, 0usize);
     while start.elapsed().as_secs_f64() < seconds {
         let due = match rate {
             Some(rate) => {
@@ -372,12 +405,12 @@ async fn publish(
         };
         while sent < due {
             let (id, walk) = &people[person];
-            publisher.put(codec::encode(&detection(id, *first_step, stamp, *walk))).await.map_err(ze("put"))?;
+            publisher.put(codec::encode(&detection(id, walks.step, walks.stamp, *walk))).await.map_err(ze("put"))?;
             sent += 1;
             person += 1;
             if person == people.len() {
-                (person, stamp) = (0, clock.next());
-                *first_step += 1;
+                person = 0;
+                walks.advance();
             }
         }
     }
@@ -414,19 +447,60 @@ fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
     (0..n).map(|i| (format!("person_{i}"), starts[i % starts.len()])).collect()
 }
 
-/// Flood rounds of part 4 per people count, each a plain-Zenoh phase then a node phase.
+/// Flood rounds of part 4 per people count, each a phase per side.
 pub const FLOOD_ROUNDS: usize = 3;
 
 /// Offered rates of the paced sweep of part 4, detections per second.
-pub const INGEST_RATES: [f64; 7] = [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3];
+pub const INGEST_RATES: [f64; 10] = [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3, 1.2e6, 1.6e6, 2.4e6];
+
+/// One receiving side of part 4: where the probe publishes, and what counts arrivals.
+enum Side<'a> {
+    /// A counting subscriber in the echo session.
+    Zenoh { key: &'a str, count: &'a AtomicU64 },
+    /// The node: its count of received detections.
+    Node { key: &'a str, stats: &'a StatsHandle },
+}
+
+impl Side<'_> {
+    fn key(&self) -> &str {
+        match self {
+            Side::Zenoh { key, .. } | Side::Node { key, .. } => key,
+        }
+    }
+    fn arrived(&self) -> u64 {
+        match self {
+            Side::Zenoh { count, .. } => count.load(Ordering::Relaxed),
+            Side::Node { stats, .. } => stats.snapshot().detections.received,
+        }
+    }
+
+    /// Publishes to this side for `seconds` (`rate` as in [`publish`]) and returns what
+    /// was sent and what arrived (counted after a settling pause).
+    async fn offer(
+        &self,
+        probe: &zenoh::Session,
+        people: &[(String, (f64, f64))],
+        rate: Option<f64>,
+        seconds: f64,
+        walks: &mut Walks,
+    ) -> Result<(u64, u64, f64), BenchError> {
+        let before = self.arrived();
+        let t = Instant::now();
+        let sent = publish(probe, self.key(), people, rate, seconds, walks).await?;
+        let elapsed = t.elapsed().as_secs_f64();
+        tokio::time::sleep(Duration::from_millis(200)).await;
+        Ok((sent, self.arrived() - before, elapsed))
+    }
+}
 
 /// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run:
-/// first flooding (the publisher as fast as it can, [`FLOOD_ROUNDS`] alternating rounds
-/// of `seconds` per side, medians), then paced at each of `rates` for `paced_seconds`,
-/// which gives the highest rate each side takes without loss.
+/// first flooding (the publisher as fast as it can, [`FLOOD_ROUNDS`] rounds of `seconds`
+/// per side, medians), then paced at each of `rates` for `paced_seconds`, which gives
+/// the highest rate each side takes without loss.
 ///
-/// Plain Zenoh's subscriber has a wildcard chunk like the node's (`…/detections/*`), so
-/// that both sides pay the same key matching.
+/// The Zenoh subscribers have a wildcard chunk like the node's (`…/raw/*`), so that both
+/// sides pay the same key matching, and the reference's session declares the key it
+/// receives, as the node does (`node::input_keys`), so that both route from Zenoh's cache.
 pub async fn bench_ingest(
     scenario: Arc<Scenario>,
     people_counts: &[usize],
@@ -437,49 +511,39 @@ pub async fn bench_ingest(
     let mut params = NodeParams::default();
     params.tracker.max_people = people_counts.iter().copied().max().unwrap_or(1).max(1);
     let rig = Rig::start(scenario.clone(), params).await?;
-    let (raw_sub, count) = counter(&rig.echo, "bench/raw/*").await?;
-    let (raw_key, key) = ("bench/raw/bench", rig.keys.detections("bench"));
-    let settle = || tokio::time::sleep(Duration::from_millis(200));
+    let (raw_sub, raw_count) = counter(&rig.echo, "bench/raw/*").await?;
+    let (uncached_sub, uncached_count) = counter(&rig.echo, "bench/uncached/*").await?;
+    let raw_key = "bench/raw/bench";
+    let declared = rig.echo.declare_keyexpr(raw_key).await.map_err(ze("declaring the reference's key"))?;
+    let node_key = rig.keys.detections("bench");
+    let raw = Side::Zenoh { key: raw_key, count: &raw_count };
+    let uncached = Side::Zenoh { key: "bench/uncached/bench", count: &uncached_count };
+    let node = Side::Node { key: &node_key, stats: &rig.stats };
     let mut out = Vec::new();
-    let mut step = 0u64;
+    let mut walks = Walks::new();
     for &n in people_counts {
         let who = people(&scenario, n);
-        // Plain Zenoh, then the node, with the same publisher and payloads, alternated
-        // FLOOD_ROUNDS times (`seconds` each): the medians.
-        let (mut raw_rates, mut node_rates, mut dropped) = (Vec::new(), Vec::new(), 0);
+        let before = rig.stats.snapshot();
+        // The three sides with the same publisher and payloads, alternated FLOOD_ROUNDS
+        // times (`seconds` each): the medians.
+        let mut rounds: [Vec<f64>; 3] = Default::default();
         for _ in 0..FLOOD_ROUNDS {
-            let phase = seconds;
-            let before = count.load(Ordering::Relaxed);
-            let t = Instant::now();
-            publish(&rig.probe, raw_key, &who, None, phase, &mut step).await?;
-            let elapsed = t.elapsed().as_secs_f64();
-            settle().await;
-            raw_rates.push((count.load(Ordering::Relaxed) - before) as f64 / elapsed);
-            let s0 = rig.stats.snapshot().detections;
-            let t = Instant::now();
-            publish(&rig.probe, &key, &who, None, phase, &mut step).await?;
-            let elapsed = t.elapsed().as_secs_f64();
-            settle().await;
-            let s1 = rig.stats.snapshot().detections;
-            node_rates.push((s1.received - s0.received) as f64 / elapsed);
-            dropped += s1.queue_full - s0.queue_full;
+            for (side, rates) in [&uncached, &raw, &node].into_iter().zip(rounds.iter_mut()) {
+                let (_, arrived, elapsed) = side.offer(&rig.probe, &who, None, seconds, &mut walks).await?;
+                rates.push(arrived as f64 / elapsed);
+            }
         }
-        let (flood_raw, flood_node) = (raw_rates.clone(), node_rates.clone());
-        let (raw, per_second) = (median(&mut raw_rates), median(&mut node_rates));
+        let [flood_uncached, flood_raw, flood_node] = rounds;
+        let dropped = rig.stats.snapshot().detections.queue_full - before.detections.queue_full;
         let mut sweep = Vec::new();
         for &rate in rates {
-            let before = count.load(Ordering::Relaxed);
-            let raw_sent = publish(&rig.probe, raw_key, &who, Some(rate), paced_seconds, &mut step).await?;
-            settle().await;
-            let raw_got = count.load(Ordering::Relaxed) - before;
-            let a = rig.stats.snapshot().detections;
-            let node_sent = publish(&rig.probe, &key, &who, Some(rate), paced_seconds, &mut step).await?;
-            settle().await;
-            let b = rig.stats.snapshot().detections;
+            let delivered = |(sent, arrived, _): (u64, u64, f64)| arrived as f64 / sent.max(1) as f64;
             let point = PacedPoint {
                 offered_per_second: rate,
-                zenoh_raw_delivered: raw_got as f64 / raw_sent.max(1) as f64,
-                node_delivered: (b.received - a.received) as f64 / node_sent.max(1) as f64,
+                zenoh_raw_delivered: delivered(
+                    raw.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?,
+                ),
+                node_delivered: delivered(node.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?),
             };
             let both_lossy = point.zenoh_raw_delivered < LOSSLESS && point.node_delivered < LOSSLESS;
             sweep.push(point);
@@ -491,14 +555,20 @@ pub async fn bench_ingest(
             sweep.iter().take_while(|p| delivered(p) >= LOSSLESS).last().map_or(0.0, |p| p.offered_per_second)
         };
         let (node_sustained, raw_sustained) = (sustained(|p| p.node_delivered), sustained(|p| p.zenoh_raw_delivered));
+        let (per_second, raw, uncached) =
+            (median(&mut flood_node.clone()), median(&mut flood_raw.clone()), median(&mut flood_uncached.clone()));
         out.push(IngestReport {
             people: n,
             per_second,
             dropped,
+            stale: rig.stats.snapshot().tracker.stale - before.tracker.stale,
             zenoh_raw_per_second: raw,
+            zenoh_uncached_per_second: uncached,
             flood_rounds_node: flood_node,
             flood_rounds_zenoh_raw: flood_raw,
+            flood_rounds_zenoh_uncached: flood_uncached,
             ratio: per_second / raw,
+            ratio_uncached: per_second / uncached,
             seconds,
             sustained_per_second: node_sustained,
             zenoh_raw_sustained_per_second: raw_sustained,
@@ -506,7 +576,8 @@ pub async fn bench_ingest(
             sweep,
         });
     }
-    drop(raw_sub);
+    rig.echo.undeclare(declared).await.map_err(ze("undeclaring"))?;
+    drop((raw_sub, uncached_sub));
     rig.stop().await?;
     Ok(out)
 }

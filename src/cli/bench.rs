@@ -276,8 +276,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ))?;
         for r in &rows {
             eprintln!(
-                "ingest         {:>5} people  flood: node {:>9.0}/s (dropped {})  zenoh raw {:>9.0}/s  ratio {:.2};  paced, without loss: node {:>7.0}/s  zenoh raw {:>7.0}/s  ratio {:.2}",
-                r.people, r.per_second, r.dropped, r.zenoh_raw_per_second, r.ratio, r.sustained_per_second, r.zenoh_raw_sustained_per_second, r.sustained_ratio
+                "ingest         {:>5} people  flood: node {:>9.0}/s (dropped {}, stale {})  zenoh raw {:>9.0}/s  ratio {:.2}  (uncached route: zenoh {:>9.0}/s, ratio {:.2});  paced, without loss: node {:>7.0}/s  zenoh raw {:>7.0}/s  ratio {:.2}",
+                r.people, r.per_second, r.dropped, r.stale, r.zenoh_raw_per_second, r.ratio, r.zenoh_uncached_per_second, r.ratio_uncached, r.sustained_per_second, r.zenoh_raw_sustained_per_second, r.sustained_ratio
             );
         }
         rows

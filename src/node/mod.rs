@@ -3,6 +3,7 @@
 //! - [`config`]: `foresight.toml` → validated [`Config`]; Zenoh config building.
 //! - [`keys`]: the key expressions of a site.
 //! - [`codec`]: protobuf payloads and encodings; decode + validate.
+//! - [`input_keys`]: input keys declared in the node's session, for Zenoh's route cache.
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the
 //!   `shutdown` future resolves.
@@ -14,6 +15,7 @@
 pub mod codec;
 pub mod config;
 pub mod demo;
+pub mod input_keys;
 pub mod keys;
 pub mod predictor;
 pub mod robot_sim;

@@ -9,6 +9,7 @@
 
 use super::codec::{self, DecodeError};
 use super::config::NodeParams;
+use super::input_keys::{InputKeys, MAX_CACHED_INPUT_KEYS};
 use super::keys::{BadSite, Keys};
 use super::stats::{NodeStats, StatsHandle, Topic};
 use crate::core::belief::Belief;
@@ -211,6 +212,11 @@ pub struct Predictor {
     filters: BTreeMap<String, GoalFilter>,
     robots: BTreeMap<String, Robot>,
     logs: [RateLimited; 4],
+    /// Every input key seen, declared so that Zenoh caches its route.
+    input_keys: InputKeys,
+    /// Samples per topic (`Topic as usize`) that reached the loop since the last
+    /// [`Self::sync_stats`]: counted here, not under the stats lock per sample.
+    received: [u64; 4],
 }
 
 /// Kept alive for as long as the node runs (dropping undeclares).
@@ -317,6 +323,8 @@ impl Predictor {
             filters: BTreeMap::new(),
             robots: BTreeMap::new(),
             logs: Default::default(),
+            input_keys: InputKeys::new(MAX_CACHED_INPUT_KEYS),
+            received: [0; 4],
         })
     }
 
@@ -367,7 +375,7 @@ impl Predictor {
                                 Err(_) => break,
                             }
                         }
-                        self.sync_tracker_stats();
+                        self.sync_stats();
                     }
                 }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
@@ -386,7 +394,8 @@ impl Predictor {
     }
 
     fn on_input(&mut self, topic: Topic, sample: &Sample) {
-        self.stats.update(|s| s.topic_mut(topic).received += 1);
+        self.input_keys.note(&self.session, sample.key_expr().as_str());
+        self.received[topic as usize] += 1;
         let observation = match decode(topic, sample) {
             Ok(o) => o,
             Err(e) => {
@@ -417,13 +426,20 @@ impl Predictor {
         }
     }
 
-    /// Copies the tracker's counters into the published stats: once per batch of inputs
-    /// (and in every belief round), not once per sample under the stats lock.
-    fn sync_tracker_stats(&self) {
+    /// Brings the published stats up to date with the loop's own counts (samples
+    /// received, the tracker's counters, input keys declared): once per batch of inputs
+    /// (and in every belief round), not once per sample under the stats lock. Every other
+    /// event finds them synced.
+    fn sync_stats(&mut self) {
         let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
+        let (received, keys) = (std::mem::take(&mut self.received), self.input_keys.declared());
         self.stats.update(|s| {
+            for topic in Topic::ALL {
+                s.topic_mut(topic).received += received[topic as usize];
+            }
             s.tracker = counters;
             s.people = people;
+            s.input_keys_declared = keys;
         });
     }
 
@@ -570,7 +586,7 @@ impl Predictor {
             s.beliefs_published += published;
             s.beliefs_unreachable += unreachable;
         });
-        self.sync_tracker_stats();
+        self.sync_stats();
         self.placement_round(now).await;
     }
 

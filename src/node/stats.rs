@@ -39,6 +39,9 @@ pub struct NodeStats {
     /// outputs, a misspelt topic such as `detection/cam1`): ignored, and counted here so
     /// that a publisher on a wrong key shows up.
     pub other_keys: u64,
+    /// Input keys declared in the node's session so that Zenoh caches their routes
+    /// (`node::input_keys`; at most `MAX_CACHED_INPUT_KEYS`).
+    pub input_keys_declared: usize,
     /// Liveliness changes and queries dropped because the control queue was full.
     pub control_queue_full: u64,
     pub tracker: TrackerCounters,

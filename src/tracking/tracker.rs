@@ -4,8 +4,9 @@ use super::fusion::{heading_from_body, heading_of_motion, match_range, place_det
 use super::validate::{Detection, InteractionObs, InteractionTarget, RangeObs, Stamp};
 use crate::core::geometry::Pose;
 use crate::core::regions::RegionId;
+use foldhash::HashMap;
 use nalgebra::Point2;
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::VecDeque;
 
 /// What the tracker needs to know about the semantic map: which region an object is in.
 pub trait Semantics {
@@ -155,12 +156,17 @@ pub enum Outcome {
 const RANGES_PER_PERSON: usize = 8;
 
 /// All people of a site. Time comes only from stamps and the `now` given to [`Tracker::expire`].
+///
+/// The maps are keyed by person id and hashed (foldhash): every detection looks its
+/// person up a few times, and with 1000 people the ordered maps' string comparisons were
+/// most of the tracker's time (BENCHMARKS.md, part 4). Order is restored where it is
+/// seen: [`Tracker::tracks`] and [`Tracker::expire`] sort by id.
 #[derive(Debug, Default)]
 pub struct Tracker {
     settings: TrackerSettings,
-    tracks: BTreeMap<String, Track>,
-    ranges: BTreeMap<String, VecDeque<(RangeObs, bool)>>,
-    pending: BTreeMap<String, Detection>,
+    tracks: HashMap<String, Track>,
+    ranges: HashMap<String, VecDeque<(RangeObs, bool)>>,
+    pending: HashMap<String, Detection>,
     counters: TrackerCounters,
 }
 
@@ -186,7 +192,9 @@ impl Tracker {
     }
     /// Tracks in person-id order.
     pub fn tracks(&self) -> impl Iterator<Item = &Track> {
-        self.tracks.values()
+        let mut tracks: Vec<&Track> = self.tracks.values().collect();
+        tracks.sort_unstable_by(|a, b| a.person_id.cmp(&b.person_id));
+        tracks.into_iter()
     }
 
     /// A laser range to a person: fuses with a waiting detection, else is kept for one.
@@ -262,11 +270,13 @@ impl Tracker {
     }
 
     /// Drops people unseen for `person_ttl_s` at `now`, detections that waited too long
-    /// for a laser reading, and old laser readings. Returns the ids of the people dropped.
+    /// for a laser reading, and old laser readings. Returns the ids of the people dropped,
+    /// in id order.
     pub fn expire(&mut self, now: Stamp) -> Vec<String> {
         let ttl = self.settings.person_ttl_s;
-        let gone: Vec<String> =
+        let mut gone: Vec<String> =
             self.tracks.values().filter(|t| now - t.last_seen > ttl).map(|t| t.person_id.clone()).collect();
+        gone.sort_unstable();
         for id in &gone {
             self.tracks.remove(id);
         }
@@ -463,6 +473,20 @@ mod tests {
         d.stamp = 13.5;
         tr.observe_detection(d);
         assert_eq!(tr.counters().unplaceable, 2);
+    }
+
+    #[test]
+    fn tracks_and_expired_people_come_in_id_order() {
+        let mut tr = Tracker::new(TrackerSettings::default());
+        let ids: Vec<String> = (0..50).map(|i| format!("person_{}", (i * 37) % 50)).collect();
+        for (i, id) in ids.iter().enumerate() {
+            tr.observe_detection(seen(id, i as f64 * 0.01, 1.0, 1.0));
+        }
+        let mut sorted = ids.clone();
+        sorted.sort();
+        assert_eq!(tr.tracks().map(|t| t.person_id.clone()).collect::<Vec<_>>(), sorted);
+        assert_eq!(tr.expire(1e6), sorted);
+        assert!(tr.is_empty());
     }
 
     #[test]

@@ -234,6 +234,27 @@ async fn samples_on_keys_that_are_no_input_are_counted_not_taken() {
     client.close().await.unwrap();
 }
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_sample_arrives_before_and_after_its_key_is_declared() {
+    // The node declares each input key it sees (node::input_keys) so that Zenoh routes
+    // it from a cache: the samples around that declaration, and on two cameras' keys
+    // interleaved, must all arrive once.
+    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
+    let client = session(Mode::Peer, &ep).await;
+    settle().await;
+    let t0 = now();
+    for i in 0..100 {
+        let (camera, person) = if i % 2 == 0 { ("cam_a", "p") } else { ("cam_b", "q") };
+        let d = detection(person, t0 + i as f64 * 0.01, Pose::new(2.0 + i as f64 * 0.01, 2.0, 0.0));
+        put(&client, keys().detections(camera), &d).await;
+    }
+    let s = node.wait_for(5.0, "100 detections", |s| s.detections.received == 100).await;
+    assert_eq!((s.input_keys_declared, s.other_keys, s.detections.rejected(), s.people), (2, 0, 0, 2));
+    assert_eq!(s.tracker.placed_depth + s.tracker.placed_laser + s.tracker.stale, 100, "{:?}", s.tracker);
+    node.stop().await;
+    client.close().await.unwrap();
+}
+
 async fn get_regions(client: &zenoh::Session) -> proto::RegionMap {
     let replies =
         within(5.0, "get regions", client.get(keys().regions()).timeout(Duration::from_secs(5))).await.unwrap();
