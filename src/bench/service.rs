@@ -71,20 +71,25 @@ pub struct IngestReport {
     /// `per_second / zenoh_uncached_per_second`.
     pub ratio_uncached: f64,
     pub seconds: f64,
-    /// The highest paced rate of the sweep the node took without loss (≥ [`LOSSLESS`]
-    /// delivered), and the reference's; 0 when even the lowest rate lost samples, and the
-    /// highest rate swept when none did (then the figure is a lower bound).
+    /// The highest rate the publisher achieved in a paced phase of the sweep that the node
+    /// took without loss (≥ [`LOSSLESS`] delivered), and the reference's; 0 when every
+    /// phase lost samples. A lossy phase below a lossless one does not end the sweep (one
+    /// dip of a shared machine is not the limit; the sweep ends where both sides lose).
+    /// When the last phase was lossless the figure is a lower bound.
     pub sustained_per_second: f64,
     pub zenoh_raw_sustained_per_second: f64,
     pub sustained_ratio: f64,
     pub sweep: Vec<PacedPoint>,
 }
 
-/// One paced rate of part 4: the share of the sent detections that arrived.
+/// One paced rate of part 4, per side: the rate the publisher achieved (below the offered
+/// rate when it cannot go that fast) and the share of the sent detections that arrived.
 #[derive(Debug, Clone, Serialize)]
 pub struct PacedPoint {
     pub offered_per_second: f64,
+    pub zenoh_raw_sent_per_second: f64,
     pub zenoh_raw_delivered: f64,
+    pub node_sent_per_second: f64,
     pub node_delivered: f64,
 }
 
@@ -537,13 +542,16 @@ pub async fn bench_ingest(
         let dropped = rig.stats.snapshot().detections.queue_full - before.detections.queue_full;
         let mut sweep = Vec::new();
         for &rate in rates {
-            let delivered = |(sent, arrived, _): (u64, u64, f64)| arrived as f64 / sent.max(1) as f64;
+            let (raw_sent, raw_arrived, raw_elapsed) =
+                raw.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?;
+            let (node_sent, node_arrived, node_elapsed) =
+                node.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?;
             let point = PacedPoint {
                 offered_per_second: rate,
-                zenoh_raw_delivered: delivered(
-                    raw.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?,
-                ),
-                node_delivered: delivered(node.offer(&rig.probe, &who, Some(rate), paced_seconds, &mut walks).await?),
+                zenoh_raw_sent_per_second: raw_sent as f64 / raw_elapsed,
+                zenoh_raw_delivered: raw_arrived as f64 / raw_sent.max(1) as f64,
+                node_sent_per_second: node_sent as f64 / node_elapsed,
+                node_delivered: node_arrived as f64 / node_sent.max(1) as f64,
             };
             let both_lossy = point.zenoh_raw_delivered < LOSSLESS && point.node_delivered < LOSSLESS;
             sweep.push(point);
@@ -551,10 +559,16 @@ pub async fn bench_ingest(
                 break;
             }
         }
-        let sustained = |delivered: fn(&PacedPoint) -> f64| {
-            sweep.iter().take_while(|p| delivered(p) >= LOSSLESS).last().map_or(0.0, |p| p.offered_per_second)
+        let sustained = |side: fn(&PacedPoint) -> (f64, f64)| {
+            sweep
+                .iter()
+                .map(side)
+                .filter(|&(_, delivered)| delivered >= LOSSLESS)
+                .map(|(sent, _)| sent)
+                .fold(0.0, f64::max)
         };
-        let (node_sustained, raw_sustained) = (sustained(|p| p.node_delivered), sustained(|p| p.zenoh_raw_delivered));
+        let node_sustained = sustained(|p| (p.node_sent_per_second, p.node_delivered));
+        let raw_sustained = sustained(|p| (p.zenoh_raw_sent_per_second, p.zenoh_raw_delivered));
         let (per_second, raw, uncached) =
             (median(&mut flood_node.clone()), median(&mut flood_raw.clone()), median(&mut flood_uncached.clone()));
         out.push(IngestReport {

@@ -5,7 +5,6 @@ use crate::proto;
 use crate::tracking::InvalidMessage;
 use prost::Message;
 use zenoh::bytes::{Encoding, ZBytes};
-use zenoh::sample::Sample;
 
 /// A foresight message and its full protobuf name (the Zenoh encoding's schema).
 pub trait Schema: Message + Default {
@@ -92,15 +91,13 @@ pub fn decode_bytes<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
     M::decode(bytes).map_err(|source| DecodeError::Protobuf { message: M::NAME, source })
 }
 
-/// Decodes a sample into `M` and validates it into the observation `T`.
-pub fn decode_sample<M, T>(sample: &Sample) -> Result<T, DecodeError>
+/// Decodes a payload (its encoding checked) into `M` and validates it into `T`.
+pub fn decode_validated<M, T>(bytes: &[u8]) -> Result<T, DecodeError>
 where
     M: Schema,
     T: TryFrom<M, Error = InvalidMessage>,
 {
-    check_encoding::<M>(sample.encoding())?;
-    let message = decode_bytes::<M>(&sample.payload().to_bytes())?;
-    Ok(T::try_from(message)?)
+    Ok(T::try_from(decode_bytes::<M>(bytes)?)?)
 }
 
 #[cfg(test)]

@@ -10,55 +10,102 @@
 //! Declaring the key once (`Session::declare_keyexpr`) gives it a resource, and every
 //! later sample on it is routed from the cache. The declaration stays local to the
 //! session: no other peer sees it.
+//!
+//! Two halves: [`KeySightings`], on Zenoh's receive thread, numbers the keys (a map
+//! lookup per sample) and tells which sample is the first on its key; [`InputKeys`], in
+//! the loop, declares that key and keeps its name for the log.
 
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use tracing::{info, warn};
 use zenoh::key_expr::KeyExpr;
 use zenoh::Wait;
 
-/// At most this many input keys are declared (one per sensor and robot); samples on
-/// further keys are still taken, only routed without the cache.
+/// At most this many input keys are numbered and declared (one per sensor and robot);
+/// samples on further keys are still taken, only routed without the cache.
 pub const MAX_CACHED_INPUT_KEYS: usize = 4096;
 
-/// The input keys seen so far: declared, or `None` when Zenoh refused the declaration
-/// (not asked again).
-pub struct InputKeys {
-    seen: HashMap<String, Option<KeyExpr<'static>>>,
-    declared: usize,
+/// Which key a sample came on.
+#[derive(Debug, PartialEq, Eq)]
+pub enum KeyRef {
+    /// Seen before, under this number.
+    Known(u32),
+    /// Seen for the first time: the loop declares it under this number.
+    New(u32, String),
+    /// Beyond the cap of numbered keys: spelt out every time.
+    Unnumbered(String),
+}
+
+/// The input keys seen so far and their numbers, up to a cap (the callback's half).
+pub struct KeySightings {
+    numbers: Mutex<HashMap<String, u32, foldhash::fast::RandomState>>,
     cap: usize,
-    /// Whether the cap was reported.
-    full_reported: bool,
+    /// Whether reaching the cap was logged.
+    full_reported: AtomicBool,
+}
+
+impl KeySightings {
+    pub fn new(cap: usize) -> KeySightings {
+        KeySightings { numbers: Mutex::new(HashMap::default()), cap, full_reported: AtomicBool::new(false) }
+    }
+
+    /// The sample's key as the loop gets it. Numbers are given in order of first sight;
+    /// beyond the cap keys are spelt out (reported once).
+    pub fn number(&self, key: &str) -> KeyRef {
+        let mut numbers = self.numbers.lock().expect("key sightings lock");
+        if let Some(&n) = numbers.get(key) {
+            return KeyRef::Known(n);
+        }
+        if numbers.len() >= self.cap {
+            if !self.full_reported.swap(true, Ordering::Relaxed) {
+                info!(cap = self.cap, key, "input keys beyond the cap are routed without Zenoh's route cache");
+            }
+            return KeyRef::Unnumbered(key.to_owned());
+        }
+        let n = numbers.len() as u32;
+        numbers.insert(key.to_owned(), n);
+        KeyRef::New(n, key.to_owned())
+    }
+}
+
+/// The input keys by number, declared in the node's session (the loop's half).
+#[derive(Default)]
+pub struct InputKeys {
+    /// Name and declaration by number (the declaration is `None` when Zenoh refused it).
+    /// Kept for as long as the node runs; the session undeclares them when it closes.
+    keys: Vec<Option<(String, Option<KeyExpr<'static>>)>>,
+    declared: usize,
 }
 
 impl InputKeys {
-    pub fn new(cap: usize) -> InputKeys {
-        InputKeys { seen: HashMap::new(), declared: 0, cap, full_reported: false }
-    }
-
-    /// Called for every input sample: declares `key` the first time it is seen, while
-    /// there is room. A lookup otherwise.
-    pub fn note(&mut self, session: &zenoh::Session, key: &str) {
-        if self.seen.contains_key(key) {
-            return;
-        }
-        if self.seen.len() >= self.cap {
-            if !self.full_reported {
-                self.full_reported = true;
-                info!(cap = self.cap, key, "input keys beyond the cap are routed without Zenoh's route cache");
-            }
-            return;
-        }
-        let declared = match session.declare_keyexpr(key.to_owned()).wait() {
+    /// Takes in the key of a sample: a new one is declared. (Two receive threads may
+    /// hand new keys over out of order, so numbers may arrive with gaps.)
+    pub fn take(&mut self, session: &zenoh::Session, key: &KeyRef) {
+        let KeyRef::New(n, name) = key else { return };
+        let declared = match session.declare_keyexpr(name.clone()).wait() {
             Ok(k) => {
                 self.declared += 1;
                 Some(k)
             }
             Err(e) => {
-                warn!(key, "could not declare the input key (its samples are still taken): {e}");
+                warn!(key = name, "could not declare an input key (its samples are still taken): {e}");
                 None
             }
         };
-        self.seen.insert(key.to_owned(), declared);
+        let n = *n as usize;
+        if self.keys.len() <= n {
+            self.keys.resize_with(n + 1, || None);
+        }
+        self.keys[n] = Some((name.clone(), declared));
+    }
+
+    /// The key's name, for the log.
+    pub fn name<'a>(&'a self, key: &'a KeyRef) -> &'a str {
+        match key {
+            KeyRef::New(_, name) | KeyRef::Unnumbered(name) => name,
+            KeyRef::Known(n) => self.keys.get(*n as usize).and_then(Option::as_ref).map_or("?", |(name, _)| name),
+        }
     }
 
     /// Keys declared (their routes are cached).
@@ -78,17 +125,30 @@ mod tests {
     }
 
     #[test]
-    fn each_key_is_declared_once_and_the_cap_holds() {
+    fn keys_are_numbered_in_order_of_first_sight_up_to_the_cap() {
+        let sightings = KeySightings::new(2);
+        let (cam1, lidar, cam2) =
+            ("foresight/hq/detections/cam1", "foresight/hq/ranges/lidar", "foresight/hq/detections/cam2");
+        assert_eq!(sightings.number(cam1), KeyRef::New(0, cam1.into()));
+        assert_eq!(sightings.number(cam1), KeyRef::Known(0));
+        assert_eq!(sightings.number(lidar), KeyRef::New(1, lidar.into()));
+        assert_eq!(sightings.number(cam2), KeyRef::Unnumbered(cam2.into())); // beyond the cap
+        assert_eq!(sightings.number(cam2), KeyRef::Unnumbered(cam2.into()));
+        assert_eq!(sightings.number(lidar), KeyRef::Known(1));
+        assert!(sightings.full_reported.load(Ordering::Relaxed));
+    }
+
+    #[test]
+    fn new_keys_are_declared_and_named_even_out_of_order() {
         let s = session();
-        let mut keys = InputKeys::new(2);
-        keys.note(&s, "foresight/hq/detections/cam1");
-        keys.note(&s, "foresight/hq/detections/cam1");
-        assert_eq!(keys.declared(), 1);
-        keys.note(&s, "foresight/hq/ranges/lidar");
-        keys.note(&s, "foresight/hq/detections/cam2"); // beyond the cap: not declared
+        let mut keys = InputKeys::default();
+        keys.take(&s, &KeyRef::New(1, "foresight/hq/ranges/lidar".into()));
+        keys.take(&s, &KeyRef::Known(1));
+        keys.take(&s, &KeyRef::New(0, "foresight/hq/detections/cam1".into()));
         assert_eq!(keys.declared(), 2);
-        assert!(!keys.seen.contains_key("foresight/hq/detections/cam2"));
-        assert!(keys.full_reported);
+        assert_eq!(keys.name(&KeyRef::Known(0)), "foresight/hq/detections/cam1");
+        assert_eq!(keys.name(&KeyRef::Known(1)), "foresight/hq/ranges/lidar");
+        assert_eq!(keys.name(&KeyRef::Unnumbered("x/y".into())), "x/y");
         s.close().wait().unwrap();
     }
 }

@@ -3,6 +3,7 @@
 //! - [`config`]: `foresight.toml` → validated [`Config`]; Zenoh config building.
 //! - [`keys`]: the key expressions of a site.
 //! - [`codec`]: protobuf payloads and encodings; decode + validate.
+//! - [`intake`]: the input subscription's callback: sort by key, decode, queue.
 //! - [`input_keys`]: input keys declared in the node's session, for Zenoh's route cache.
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the
@@ -16,6 +17,7 @@ pub mod codec;
 pub mod config;
 pub mod demo;
 pub mod input_keys;
+mod intake;
 pub mod keys;
 pub mod predictor;
 pub mod robot_sim;

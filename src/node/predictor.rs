@@ -9,7 +9,8 @@
 
 use super::codec::{self, DecodeError};
 use super::config::NodeParams;
-use super::input_keys::{InputKeys, MAX_CACHED_INPUT_KEYS};
+use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
+use super::intake::{self, Input, Observation, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
 use super::stats::{NodeStats, StatsHandle, Topic};
 use crate::core::belief::Belief;
@@ -18,7 +19,7 @@ use crate::core::geometry::Pose;
 use crate::core::regions::RegionId;
 use crate::core::scenario::Scenario;
 use crate::proto;
-use crate::tracking::{stamp_to_proto, Detection, InteractionObs, RangeObs, RobotObs, Stamp, Tracker};
+use crate::tracking::{stamp_to_proto, RobotObs, Stamp, Tracker};
 use nalgebra::Point2;
 use std::collections::BTreeMap;
 use std::future::Future;
@@ -56,8 +57,8 @@ const INPUT_BATCH: usize = 256;
 
 /// Everything that can happen to the node.
 enum Event {
-    /// A sample on one of the input topics.
-    Input(Topic, Sample),
+    /// A sample on one of the input topics, decoded by the subscription callback.
+    Input(Input),
     /// A robot's liveliness token appeared (Put) or disappeared (Delete).
     RobotLiveliness(Sample),
     /// A `get` on `foresight/SITE/regions`.
@@ -70,24 +71,6 @@ enum Event {
     StatsTick,
     /// The shutdown future resolved.
     Stop,
-}
-
-/// A decoded, validated input.
-enum Observation {
-    Detection(Detection),
-    Range(RangeObs),
-    Interaction(InteractionObs),
-    Robot(RobotObs),
-}
-
-/// Sample → validated observation.
-fn decode(topic: Topic, sample: &Sample) -> Result<Observation, DecodeError> {
-    Ok(match topic {
-        Topic::Detections => Observation::Detection(codec::decode_sample::<proto::PersonDetection, _>(sample)?),
-        Topic::Ranges => Observation::Range(codec::decode_sample::<proto::RangeReading, _>(sample)?),
-        Topic::Interactions => Observation::Interaction(codec::decode_sample::<proto::Interaction, _>(sample)?),
-        Topic::RobotStates => Observation::Robot(codec::decode_sample::<proto::RobotState, _>(sample)?),
-    })
 }
 
 /// The RegionMap answered on `foresight/SITE/regions`: every region of the scenario.
@@ -202,7 +185,7 @@ pub struct Predictor {
     session: zenoh::Session,
     declarations: Declarations,
     /// Inputs only, so that a batch can be drained without a `select!`.
-    data_rx: mpsc::Receiver<(Topic, Sample)>,
+    data_rx: mpsc::Receiver<Input>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
     region_map: zenoh::bytes::ZBytes,
@@ -228,7 +211,6 @@ struct Declarations {
     _token: zenoh::liveliness::LivelinessToken,
 }
 
-const DATA_QUEUE: usize = 4096;
 const CONTROL_QUEUE: usize = 1024;
 
 impl Predictor {
@@ -238,28 +220,20 @@ impl Predictor {
         let keys = Keys::new(&settings.site)?;
         let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
         let stats = StatsHandle::default();
-        let (data_tx, data_rx) = mpsc::channel(DATA_QUEUE);
+        let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
         let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
 
         // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
         // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
         // with the subscriptions a key is matched against. Local samples are the node's own
-        // outputs (left out); other keys of the site are not inputs (counted, ignored).
-        let (tx, st, sorter) = (data_tx.clone(), stats.clone(), keys.clone());
+        // outputs (left out); other keys of the site are not inputs (counted, ignored). The
+        // callback also decodes (`intake`).
+        let sightings = KeySightings::new(MAX_CACHED_INPUT_KEYS);
         let site_wide = keys.site_wide();
         let inputs = session
             .declare_subscriber(&site_wide)
             .allowed_origin(zenoh::sample::Locality::Remote)
-            .callback(move |sample| {
-                let Some(topic) = Topic::of_key(&sorter, sample.key_expr().as_str()) else {
-                    debug!(key = sample.key_expr().as_str(), "not an input key: ignored");
-                    st.update(|s| s.other_keys += 1);
-                    return;
-                };
-                if tx.try_send((topic, sample)).is_err() {
-                    st.update(|s| s.topic_mut(topic).queue_full += 1);
-                }
-            })
+            .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings))
             .await
             .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
         let (tx, st) = (control_tx.clone(), stats.clone());
@@ -323,7 +297,7 @@ impl Predictor {
             filters: BTreeMap::new(),
             robots: BTreeMap::new(),
             logs: Default::default(),
-            input_keys: InputKeys::new(MAX_CACHED_INPUT_KEYS),
+            input_keys: InputKeys::default(),
             received: [0; 4],
         })
     }
@@ -358,11 +332,11 @@ impl Predictor {
                 Some(e) = self.control_rx.recv() => e,
                 _ = belief_timer.tick() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
-                Some((topic, sample)) = self.data_rx.recv() => Event::Input(topic, sample),
+                Some(input) = self.data_rx.recv() => Event::Input(input),
             };
             match event {
-                Event::Input(topic, sample) => {
-                    self.on_input(topic, &sample);
+                Event::Input(input) => {
+                    self.on_input(input);
                     if immediate {
                         // The belief round publishes the tracker's counters too.
                         self.belief_round(super::now()).await;
@@ -371,7 +345,7 @@ impl Predictor {
                         // wake-up and one select per batch instead of per sample.
                         for _ in 0..INPUT_BATCH {
                             match self.data_rx.try_recv() {
-                                Ok((topic, sample)) => self.on_input(topic, &sample),
+                                Ok(input) => self.on_input(input),
                                 Err(_) => break,
                             }
                         }
@@ -393,10 +367,10 @@ impl Predictor {
         Ok(stats)
     }
 
-    fn on_input(&mut self, topic: Topic, sample: &Sample) {
-        self.input_keys.note(&self.session, sample.key_expr().as_str());
+    fn on_input(&mut self, Input { topic, key, payload }: Input) {
+        self.input_keys.take(&self.session, &key);
         self.received[topic as usize] += 1;
-        let observation = match decode(topic, sample) {
+        let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
             Ok(o) => o,
             Err(e) => {
                 let invalid = e.is_invalid();
@@ -408,7 +382,7 @@ impl Predictor {
                         t.decode_failed += 1;
                     }
                 });
-                self.logs[topic as usize].warn(topic, sample.key_expr().as_str(), &e);
+                self.logs[topic as usize].warn(topic, self.input_keys.name(&key), &e);
                 return;
             }
         };

@@ -1,0 +1,86 @@
+//! The node's input subscription callback, on Zenoh's receive thread: each sample of the
+//! site is sorted by key, its encoding checked, and its payload handed to the loop as an
+//! [`Input`]; the loop decodes it ([`decode`]).
+//!
+//! The receive thread is one per link and every sample passes it, so it does as little
+//! as possible: decoding there made it the bottleneck of a paced stream (measured,
+//! BENCHMARKS.md part 4), while decoding in the loop keeps two stages on two cores. What
+//! crosses to the loop is only the payload: the sample's key and encoding are reference
+//! counted, and dropping them on the loop's core made cache lines bounce between the
+//! two cores for every sample. The key is passed as a small number ([`KeyRef`]).
+
+use super::codec::{self, DecodeError};
+use super::input_keys::{KeyRef, KeySightings};
+use super::keys::Keys;
+use super::stats::{StatsHandle, Topic};
+use crate::proto;
+use crate::tracking::{Detection, InteractionObs, RangeObs, RobotObs};
+use tokio::sync::mpsc;
+use tracing::debug;
+use zenoh::bytes::{Encoding, ZBytes};
+use zenoh::sample::{Sample, SampleFields};
+
+/// Inputs the loop's queue holds: enough for the inputs that arrive during one belief
+/// round of 1000 people (milliseconds) at the highest paced rate of the ingest
+/// benchmark (2.4 M/s: about 20,000).
+pub const INPUT_QUEUE: usize = 65_536;
+
+/// A decoded, validated input.
+pub enum Observation {
+    Detection(Detection),
+    Range(RangeObs),
+    Interaction(InteractionObs),
+    Robot(RobotObs),
+}
+
+/// What the loop gets for one input sample.
+pub struct Input {
+    pub topic: Topic,
+    pub key: KeyRef,
+    /// The payload, or why it is not the topic's message (its encoding says otherwise).
+    pub payload: Result<ZBytes, DecodeError>,
+}
+
+/// Payload → validated observation of the topic's message.
+pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError> {
+    let bytes = payload.to_bytes();
+    Ok(match topic {
+        Topic::Detections => Observation::Detection(codec::decode_validated::<proto::PersonDetection, _>(&bytes)?),
+        Topic::Ranges => Observation::Range(codec::decode_validated::<proto::RangeReading, _>(&bytes)?),
+        Topic::Interactions => Observation::Interaction(codec::decode_validated::<proto::Interaction, _>(&bytes)?),
+        Topic::RobotStates => Observation::Robot(codec::decode_validated::<proto::RobotState, _>(&bytes)?),
+    })
+}
+
+fn check_encoding(topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
+    match topic {
+        Topic::Detections => codec::check_encoding::<proto::PersonDetection>(encoding),
+        Topic::Ranges => codec::check_encoding::<proto::RangeReading>(encoding),
+        Topic::Interactions => codec::check_encoding::<proto::Interaction>(encoding),
+        Topic::RobotStates => codec::check_encoding::<proto::RobotState>(encoding),
+    }
+}
+
+/// The callback of the site-wide subscription. A sample that finds the queue full is
+/// counted and dropped.
+pub fn callback(
+    keys: Keys,
+    tx: mpsc::Sender<Input>,
+    stats: StatsHandle,
+    sightings: KeySightings,
+) -> impl Fn(Sample) + Send + Sync + 'static {
+    move |sample| {
+        let SampleFields { key_expr, payload, encoding, .. } = sample.into();
+        let Some(topic) = Topic::of_key(&keys, key_expr.as_str()) else {
+            debug!(key = key_expr.as_str(), "not an input key: ignored");
+            stats.update(|s| s.other_keys += 1);
+            return;
+        };
+        let Ok(slot) = tx.try_reserve() else {
+            stats.update(|s| s.topic_mut(topic).queue_full += 1);
+            return;
+        };
+        let key = sightings.number(key_expr.as_str());
+        slot.send(Input { topic, key, payload: check_encoding(topic, &encoding).map(|()| payload) });
+    }
+}
