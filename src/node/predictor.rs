@@ -1,9 +1,9 @@
 //! The predictor node (`foresight run`): one building-wide service.
 //!
 //! Zenoh callbacks only forward samples and queries into bounded channels (a full
-//! channel drops the sample *and counts it*); everything else happens in one loop over a
-//! closed [`Event`] enum. The data path per event is a chain of functions:
-//! sample → [`decode`] → observation → [`Tracker`] → (on the belief tick)
+//! channel drops the sample *and counts it*; the input callback is [`intake`]'s);
+//! everything else happens in one loop over a closed [`Event`] enum. The data path per
+//! event is a chain of functions: payload → [`intake::decode`] → observation → [`Tracker`] → (on the belief tick)
 //! [`Scenario::belief`] → [`belief_message`] → put, then [`Scenario::place`] →
 //! [`placement_message`] → put.
 
@@ -12,7 +12,7 @@ use super::config::NodeParams;
 use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
 use super::intake::{self, Input, Observation, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
-use super::stats::{NodeStats, StatsHandle, Topic};
+use super::stats::{NodeStats, StatsHandle, Topic, TopicStats};
 use crate::core::belief::Belief;
 use crate::core::filter::{BeliefMethod, GoalFilter};
 use crate::core::geometry::Pose;
@@ -57,7 +57,8 @@ const INPUT_BATCH: usize = 256;
 
 /// Everything that can happen to the node.
 enum Event {
-    /// A sample on one of the input topics, decoded by the subscription callback.
+    /// A sample on one of the input topics, as the subscription callback queued it
+    /// (sorted to its topic, encoding checked: `intake`); the loop decodes it.
     Input(Input),
     /// A robot's liveliness token appeared (Put) or disappeared (Delete).
     RobotLiveliness(Sample),
@@ -197,9 +198,11 @@ pub struct Predictor {
     logs: [RateLimited; 4],
     /// Every input key seen, declared so that Zenoh caches its route.
     input_keys: InputKeys,
-    /// Samples per topic (`Topic as usize`) that reached the loop since the last
-    /// [`Self::sync_stats`]: counted here, not under the stats lock per sample.
-    received: [u64; 4],
+    /// Per topic (`Topic as usize`), the samples that reached the loop since the last
+    /// [`Self::sync_stats`] and those of them rejected: counted here, not under the stats
+    /// lock per sample, and published together so that a reader never sees more
+    /// rejected than received.
+    unsynced: [TopicStats; 4],
 }
 
 /// Kept alive for as long as the node runs (dropping undeclares).
@@ -227,7 +230,8 @@ impl Predictor {
         // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
         // with the subscriptions a key is matched against. Local samples are the node's own
         // outputs (left out); other keys of the site are not inputs (counted, ignored). The
-        // callback also decodes (`intake`).
+        // callback is `intake`'s: it also numbers the keys, whose first sightings the loop
+        // declares (`input_keys`).
         let sightings = KeySightings::new(MAX_CACHED_INPUT_KEYS);
         let site_wide = keys.site_wide();
         let inputs = session
@@ -298,7 +302,7 @@ impl Predictor {
             robots: BTreeMap::new(),
             logs: Default::default(),
             input_keys: InputKeys::default(),
-            received: [0; 4],
+            unsynced: Default::default(),
         })
     }
 
@@ -369,19 +373,16 @@ impl Predictor {
 
     fn on_input(&mut self, Input { topic, key, payload }: Input) {
         self.input_keys.take(&self.session, &key);
-        self.received[topic as usize] += 1;
+        let counts = &mut self.unsynced[topic as usize];
+        counts.received += 1;
         let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
             Ok(o) => o,
             Err(e) => {
-                let invalid = e.is_invalid();
-                self.stats.update(|s| {
-                    let t = s.topic_mut(topic);
-                    if invalid {
-                        t.invalid += 1;
-                    } else {
-                        t.decode_failed += 1;
-                    }
-                });
+                if e.is_invalid() {
+                    counts.invalid += 1;
+                } else {
+                    counts.decode_failed += 1;
+                }
                 self.logs[topic as usize].warn(topic, self.input_keys.name(&key), &e);
                 return;
             }
@@ -401,15 +402,18 @@ impl Predictor {
     }
 
     /// Brings the published stats up to date with the loop's own counts (samples
-    /// received, the tracker's counters, input keys declared): once per batch of inputs
+    /// received and rejected, the tracker's counters, input keys declared): once per batch of inputs
     /// (and in every belief round), not once per sample under the stats lock. Every other
     /// event finds them synced.
     fn sync_stats(&mut self) {
         let (counters, people) = (self.tracker.counters().clone(), self.tracker.len());
-        let (received, keys) = (std::mem::take(&mut self.received), self.input_keys.declared());
+        let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.declared());
         self.stats.update(|s| {
             for topic in Topic::ALL {
-                s.topic_mut(topic).received += received[topic as usize];
+                let (t, new) = (s.topic_mut(topic), &unsynced[topic as usize]);
+                t.received += new.received;
+                t.decode_failed += new.decode_failed;
+                t.invalid += new.invalid;
             }
             s.tracker = counters;
             s.people = people;
