@@ -57,9 +57,10 @@ const INPUT_BATCH: usize = 256;
 
 /// Everything that can happen to the node.
 enum Event {
-    /// A sample on one of the input topics, as the subscription callback queued it
-    /// (sorted to its topic, encoding checked: `intake`); the loop decodes it.
-    Input(Input),
+    /// Samples on the input topics, as the subscription callback queued them (sorted to
+    /// their topics, encodings checked: `intake`), taken into the loop's batch; the loop
+    /// decodes them.
+    Inputs,
     /// A robot's liveliness token appeared (Put) or disappeared (Delete).
     RobotLiveliness(Sample),
     /// A `get` on `foresight/SITE/regions`.
@@ -329,6 +330,11 @@ impl Predictor {
         let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
         let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
         let mut last_stats = (Instant::now(), self.stats.snapshot());
+        // Inputs are taken from the queue a batch at a time (one wake-up, one select and one
+        // release of queue slots per batch instead of per sample); with immediate beliefs
+        // one at a time, since each gets its belief round.
+        let batch_size = if immediate { 1 } else { INPUT_BATCH };
+        let mut batch: Vec<Input> = Vec::with_capacity(batch_size);
         loop {
             let event = tokio::select! {
                 biased;
@@ -336,23 +342,17 @@ impl Predictor {
                 Some(e) = self.control_rx.recv() => e,
                 _ = belief_timer.tick() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
-                Some(input) = self.data_rx.recv() => Event::Input(input),
+                1.. = self.data_rx.recv_many(&mut batch, batch_size) => Event::Inputs,
             };
             match event {
-                Event::Input(input) => {
-                    self.on_input(input);
+                Event::Inputs => {
+                    for input in batch.drain(..) {
+                        self.on_input(input);
+                    }
                     if immediate {
-                        // The belief round publishes the tracker's counters too.
+                        // The belief round publishes the loop's counters too.
                         self.belief_round(super::now()).await;
                     } else {
-                        // Take what is already queued before polling the timers again: one
-                        // wake-up and one select per batch instead of per sample.
-                        for _ in 0..INPUT_BATCH {
-                            match self.data_rx.try_recv() {
-                                Ok(input) => self.on_input(input),
-                                Err(_) => break,
-                            }
-                        }
                         self.sync_stats();
                     }
                 }
