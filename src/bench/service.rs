@@ -158,6 +158,14 @@ pub(super) async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<ze
     zenoh::open(config(listen, connect)?).await.map_err(ze("opening a session"))
 }
 
+/// Batches in the probe's transmit queue for data (Zenoh's maximum; its default is 2).
+/// The probe stands for a camera host streaming hundreds of thousands of detections a
+/// second, which would size its queue for that: with Zenoh's default, the probe dropped
+/// samples (its congestion control gives up after 1 ms) whenever its own transmit thread
+/// waited that long for one of the two shared cores, so the paced figures of part 4
+/// measured the scheduler. The same probe serves every side, so every side gets it.
+const PROBE_DATA_QUEUE: usize = 16;
+
 /// A running node, its stop switch, and the probe and echo sessions linked to it.
 struct Rig {
     keys: Keys,
@@ -182,7 +190,11 @@ impl Rig {
             let _ = rx.wait_for(|s| *s).await;
         }));
         let echo = open(vec![echo_ep.clone()], vec![]).await?;
-        let probe = open(vec![], vec![node_ep.clone(), echo_ep]).await?;
+        let mut probe_config = config(vec![], vec![node_ep.clone(), echo_ep])?;
+        probe_config
+            .insert_json5("transport/link/tx/queue/size/data", &PROBE_DATA_QUEUE.to_string())
+            .map_err(|e| BenchError::Zenoh(format!("probe queue size: {e}")))?;
+        let probe = zenoh::open(probe_config).await.map_err(ze("opening a session"))?;
         tokio::time::sleep(Duration::from_millis(500)).await; // links and declarations settle
         Ok(Rig { keys: Keys::new(SITE).expect("valid site"), node_endpoint: node_ep, probe, echo, stats, stop, node })
     }
@@ -456,7 +468,8 @@ fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))> {
 pub const FLOOD_ROUNDS: usize = 3;
 
 /// Offered rates of the paced sweep of part 4, detections per second.
-pub const INGEST_RATES: [f64; 10] = [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3, 1.2e6, 1.6e6, 2.4e6];
+pub const INGEST_RATES: [f64; 13] =
+    [50e3, 100e3, 200e3, 300e3, 400e3, 600e3, 800e3, 1.0e6, 1.2e6, 1.4e6, 1.6e6, 2.0e6, 2.4e6];
 
 /// One receiving side of part 4: where the probe publishes, and what counts arrivals.
 enum Side<'a> {
