@@ -493,7 +493,8 @@ impl Side<'_> {
     }
 
     /// Publishes to this side for `seconds` (`rate` as in [`publish`]) and returns what
-    /// was sent and what arrived (counted after a settling pause).
+    /// was sent, what arrived (counted after a settling pause) and the seconds spent
+    /// publishing.
     async fn offer(
         &self,
         probe: &zenoh::Session,
