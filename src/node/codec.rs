@@ -63,14 +63,16 @@ pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) ->
 
 /// Checks the sample's encoding: the default (raw bytes), `application/protobuf` without a
 /// schema, or with `M`'s schema are accepted; anything else is another message.
-///
-/// Runs for every input sample: the usual encodings are recognised by value first, and
-/// only an unusual one is compared in its text form (what the rule is stated in).
 pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError> {
-    if *encoding == Encoding::default()
-        || *encoding == Encoding::APPLICATION_PROTOBUF
-        || *encoding == self::encoding::<M>()
-    {
+    check_encoding_with::<M>(encoding, &self::encoding::<M>())
+}
+
+/// [`check_encoding`] with `M`'s encoding built once by the caller (`expected`): it runs
+/// for every input sample on Zenoh's receive thread, and building an encoding with a
+/// schema allocates. The usual encodings are recognised by value; only an unusual one is
+/// compared in its text form (what the rule is stated in).
+pub fn check_encoding_with<M: Schema>(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
+    if encoding == expected || *encoding == Encoding::default() || *encoding == Encoding::APPLICATION_PROTOBUF {
         return Ok(());
     }
     let found = encoding.to_string();

@@ -52,12 +52,28 @@ pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError
     })
 }
 
-fn check_encoding(topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
-    match topic {
-        Topic::Detections => codec::check_encoding::<proto::PersonDetection>(encoding),
-        Topic::Ranges => codec::check_encoding::<proto::RangeReading>(encoding),
-        Topic::Interactions => codec::check_encoding::<proto::Interaction>(encoding),
-        Topic::RobotStates => codec::check_encoding::<proto::RobotState>(encoding),
+/// Each topic's encoding (`application/protobuf;foresight.v1.NAME`), built once.
+struct Expected([Encoding; 4]);
+
+impl Expected {
+    fn new() -> Expected {
+        let of = |topic| match topic {
+            Topic::Detections => codec::encoding::<proto::PersonDetection>(),
+            Topic::Ranges => codec::encoding::<proto::RangeReading>(),
+            Topic::Interactions => codec::encoding::<proto::Interaction>(),
+            Topic::RobotStates => codec::encoding::<proto::RobotState>(),
+        };
+        Expected(Topic::ALL.map(of))
+    }
+
+    fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
+        let expected = &self.0[topic as usize];
+        match topic {
+            Topic::Detections => codec::check_encoding_with::<proto::PersonDetection>(encoding, expected),
+            Topic::Ranges => codec::check_encoding_with::<proto::RangeReading>(encoding, expected),
+            Topic::Interactions => codec::check_encoding_with::<proto::Interaction>(encoding, expected),
+            Topic::RobotStates => codec::check_encoding_with::<proto::RobotState>(encoding, expected),
+        }
     }
 }
 
@@ -69,6 +85,7 @@ pub fn callback(
     stats: StatsHandle,
     sightings: KeySightings,
 ) -> impl Fn(Sample) + Send + Sync + 'static {
+    let expected = Expected::new();
     move |sample| {
         let SampleFields { key_expr, payload, encoding, .. } = sample.into();
         let Some(topic) = Topic::of_key(&keys, key_expr.as_str()) else {
@@ -81,6 +98,28 @@ pub fn callback(
             return;
         };
         let key = sightings.number(key_expr.as_str());
-        slot.send(Input { topic, key, payload: check_encoding(topic, &encoding).map(|()| payload) });
+        slot.send(Input { topic, key, payload: expected.check(topic, &encoding).map(|()| payload) });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_topic_takes_its_own_encoding_the_plain_ones_and_no_other() {
+        let expected = Expected::new();
+        for topic in Topic::ALL {
+            assert!(expected.check(topic, &expected.0[topic as usize]).is_ok());
+            assert!(expected.check(topic, &Encoding::default()).is_ok());
+            assert!(expected.check(topic, &Encoding::APPLICATION_PROTOBUF).is_ok());
+            assert!(expected.check(topic, &Encoding::TEXT_PLAIN).is_err());
+            let other = Topic::ALL.into_iter().find(|&t| t != topic).unwrap();
+            let e = expected.check(topic, &expected.0[other as usize]).unwrap_err();
+            assert!(e.to_string().contains("is not `application/protobuf;foresight.v1."), "{e}");
+        }
+        // The text form of the expected encoding is accepted too (built separately).
+        let text = Encoding::from("application/protobuf;foresight.v1.PersonDetection");
+        assert!(expected.check(Topic::Detections, &text).is_ok());
     }
 }
