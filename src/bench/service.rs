@@ -377,20 +377,20 @@ async fn publisher<'a>(session: &'a zenoh::Session, key: &str) -> Result<zenoh::
 /// measures (placing, motion history, heading).
 struct Walks {
     step: u64,
+    /// The stamp of the current round is `clock.0`.
     clock: Clock,
-    stamp: f64,
 }
 
 impl Walks {
     fn new() -> Walks {
         let mut clock = Clock(crate::node::now());
-        let stamp = clock.next();
-        Walks { step: 0, clock, stamp }
+        clock.next();
+        Walks { step: 0, clock }
     }
     /// The next round: every person one step on, a stamp 0.1 s on.
     fn advance(&mut self) {
         self.step += 1;
-        self.stamp = self.clock.next();
+        self.clock.next();
     }
 }
 
@@ -422,7 +422,7 @@ async fn publish(
         };
         while sent < due {
             let (id, walk) = &people[person];
-            publisher.put(codec::encode(&detection(id, walks.step, walks.stamp, *walk))).await.map_err(ze("put"))?;
+            publisher.put(codec::encode(&detection(id, walks.step, walks.clock.0, *walk))).await.map_err(ze("put"))?;
             sent += 1;
             person += 1;
             if person == people.len() {

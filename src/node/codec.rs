@@ -64,28 +64,26 @@ pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) ->
 /// Checks the sample's encoding: the default (raw bytes), `application/protobuf` without a
 /// schema, or with `M`'s schema are accepted; anything else is another message.
 pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError> {
-    check_encoding_with::<M>(encoding, &self::encoding::<M>())
+    check_encoding_with(encoding, &self::encoding::<M>())
 }
 
-/// [`check_encoding`] with `M`'s encoding built once by the caller (`expected`): it runs
-/// for every input sample on Zenoh's receive thread, and building an encoding with a
-/// schema allocates. The usual encodings are recognised by value; only an unusual one is
-/// compared in its text form (what the rule is stated in).
-pub fn check_encoding_with<M: Schema>(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
+/// [`check_encoding`] against a message's encoding that the caller built once
+/// (`expected`, [`encoding`]): it runs for every input sample on Zenoh's receive
+/// thread, and building an encoding with a schema allocates. The usual encodings are
+/// recognised by value; only an unusual one is compared in its text form (what the rule
+/// is stated in).
+pub fn check_encoding_with(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
     if encoding == expected || *encoding == Encoding::default() || *encoding == Encoding::APPLICATION_PROTOBUF {
         return Ok(());
     }
     let found = encoding.to_string();
     let plain = Encoding::APPLICATION_PROTOBUF.to_string();
-    if found == plain || found == encoding_of_name(M::NAME) {
+    let named = expected.to_string();
+    if found == plain || found == named {
         Ok(())
     } else {
-        Err(DecodeError::WrongEncoding { found, expected: encoding_of_name(M::NAME) })
+        Err(DecodeError::WrongEncoding { found, expected: named })
     }
-}
-
-fn encoding_of_name(name: &str) -> String {
-    Encoding::APPLICATION_PROTOBUF.with_schema(name.to_owned()).to_string()
 }
 
 /// Decodes a payload into the message `M`.

@@ -15,6 +15,7 @@
 //! lookup per sample) and tells which sample is the first on its key; [`InputKeys`], in
 //! the loop, declares that key and keeps its name for the log.
 
+use super::stats::Topic;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -37,9 +38,10 @@ pub enum KeyRef {
     Unnumbered(String),
 }
 
-/// The input keys seen so far and their numbers, up to a cap (the callback's half).
+/// The input keys seen so far, with their topics and numbers, up to a cap (the
+/// callback's half). A known key's topic is looked up, not parsed again.
 pub struct KeySightings {
-    numbers: Mutex<HashMap<String, u32, foldhash::fast::RandomState>>,
+    numbers: Mutex<HashMap<String, (Topic, u32), foldhash::fast::RandomState>>,
     cap: usize,
     /// Whether reaching the cap was logged.
     full_reported: AtomicBool,
@@ -50,11 +52,16 @@ impl KeySightings {
         KeySightings { numbers: Mutex::new(HashMap::default()), cap, full_reported: AtomicBool::new(false) }
     }
 
-    /// The sample's key as the loop gets it. Numbers are given in order of first sight;
-    /// beyond the cap keys are spelt out (reported once).
-    pub fn number(&self, key: &str) -> KeyRef {
+    /// The topic and number of a key seen before.
+    pub(super) fn known(&self, key: &str) -> Option<(Topic, u32)> {
+        self.numbers.lock().expect("key sightings lock").get(key).copied()
+    }
+
+    /// The sample's key (an input key of `topic`) as the loop gets it. Numbers are given
+    /// in order of first sight; beyond the cap keys are spelt out (reported once).
+    pub(super) fn number(&self, key: &str, topic: Topic) -> KeyRef {
         let mut numbers = self.numbers.lock().expect("key sightings lock");
-        if let Some(&n) = numbers.get(key) {
+        if let Some(&(_, n)) = numbers.get(key) {
             return KeyRef::Known(n);
         }
         if numbers.len() >= self.cap {
@@ -64,7 +71,7 @@ impl KeySightings {
             return KeyRef::Unnumbered(key.to_owned());
         }
         let n = numbers.len() as u32;
-        numbers.insert(key.to_owned(), n);
+        numbers.insert(key.to_owned(), (topic, n));
         KeyRef::New(n, key.to_owned())
     }
 }
@@ -72,10 +79,11 @@ impl KeySightings {
 /// The input keys by number, declared in the node's session (the loop's half).
 #[derive(Default)]
 pub struct InputKeys {
-    /// Name and declaration by number (the declaration is `None` when Zenoh refused it).
-    /// Kept for as long as the node runs; the session undeclares them when it closes.
-    keys: Vec<Option<(String, Option<KeyExpr<'static>>)>>,
-    declared: usize,
+    /// Names by number (`None`: a number not handed over yet).
+    names: Vec<Option<String>>,
+    /// The declarations, kept for as long as the node runs (the session undeclares them
+    /// when it closes).
+    declared: Vec<KeyExpr<'static>>,
 }
 
 impl InputKeys {
@@ -83,34 +91,28 @@ impl InputKeys {
     /// hand new keys over out of order, so numbers may arrive with gaps.)
     pub fn take(&mut self, session: &zenoh::Session, key: &KeyRef) {
         let KeyRef::New(n, name) = key else { return };
-        let declared = match session.declare_keyexpr(name.clone()).wait() {
-            Ok(k) => {
-                self.declared += 1;
-                Some(k)
-            }
-            Err(e) => {
-                warn!(key = name, "could not declare an input key (its samples are still taken): {e}");
-                None
-            }
-        };
-        let n = *n as usize;
-        if self.keys.len() <= n {
-            self.keys.resize_with(n + 1, || None);
+        match session.declare_keyexpr(name.clone()).wait() {
+            Ok(k) => self.declared.push(k),
+            Err(e) => warn!(key = name, "could not declare an input key (its samples are still taken): {e}"),
         }
-        self.keys[n] = Some((name.clone(), declared));
+        let n = *n as usize;
+        if self.names.len() <= n {
+            self.names.resize(n + 1, None);
+        }
+        self.names[n] = Some(name.clone());
     }
 
     /// The key's name, for the log.
     pub fn name<'a>(&'a self, key: &'a KeyRef) -> &'a str {
         match key {
             KeyRef::New(_, name) | KeyRef::Unnumbered(name) => name,
-            KeyRef::Known(n) => self.keys.get(*n as usize).and_then(Option::as_ref).map_or("?", |(name, _)| name),
+            KeyRef::Known(n) => self.names.get(*n as usize).and_then(Option::as_deref).unwrap_or("?"),
         }
     }
 
     /// Keys declared (their routes are cached).
     pub fn declared(&self) -> usize {
-        self.declared
+        self.declared.len()
     }
 }
 
@@ -129,13 +131,15 @@ mod tests {
         let sightings = KeySightings::new(2);
         let (cam1, lidar, cam2) =
             ("foresight/hq/detections/cam1", "foresight/hq/ranges/lidar", "foresight/hq/detections/cam2");
-        assert_eq!(sightings.number(cam1), KeyRef::New(0, cam1.into()));
-        assert_eq!(sightings.number(cam1), KeyRef::Known(0));
-        assert_eq!(sightings.number(lidar), KeyRef::New(1, lidar.into()));
-        assert_eq!(sightings.number(cam2), KeyRef::Unnumbered(cam2.into())); // beyond the cap
-        assert_eq!(sightings.number(cam2), KeyRef::Unnumbered(cam2.into()));
-        assert_eq!(sightings.number(lidar), KeyRef::Known(1));
+        assert_eq!(sightings.number(cam1, Topic::Detections), KeyRef::New(0, cam1.into()));
+        assert_eq!(sightings.number(cam1, Topic::Detections), KeyRef::Known(0));
+        assert_eq!(sightings.number(lidar, Topic::Ranges), KeyRef::New(1, lidar.into()));
+        assert_eq!(sightings.number(cam2, Topic::Detections), KeyRef::Unnumbered(cam2.into())); // beyond the cap
+        assert_eq!(sightings.number(cam2, Topic::Detections), KeyRef::Unnumbered(cam2.into()));
+        assert_eq!(sightings.number(lidar, Topic::Ranges), KeyRef::Known(1));
         assert!(sightings.full_reported.load(Ordering::Relaxed));
+        assert_eq!(sightings.known(lidar), Some((Topic::Ranges, 1)));
+        assert_eq!(sightings.known(cam2), None);
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! The node's input subscription callback, on Zenoh's receive thread: each sample of the
-//! site is sorted by key, its encoding checked, and its payload handed to the loop as an
+//! site is sorted by key (a key seen before by lookup), its encoding checked, and its payload handed to the loop as an
 //! [`Input`]; the loop decodes it ([`decode`]).
 //!
 //! The receive thread is one per link and every sample passes it, so it does as little
@@ -67,13 +67,7 @@ impl Expected {
     }
 
     fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
-        let expected = &self.0[topic as usize];
-        match topic {
-            Topic::Detections => codec::check_encoding_with::<proto::PersonDetection>(encoding, expected),
-            Topic::Ranges => codec::check_encoding_with::<proto::RangeReading>(encoding, expected),
-            Topic::Interactions => codec::check_encoding_with::<proto::Interaction>(encoding, expected),
-            Topic::RobotStates => codec::check_encoding_with::<proto::RobotState>(encoding, expected),
-        }
+        codec::check_encoding_with(encoding, &self.0[topic as usize])
     }
 }
 
@@ -88,8 +82,10 @@ pub fn callback(
     let expected = Expected::new();
     move |sample| {
         let SampleFields { key_expr, payload, encoding, .. } = sample.into();
-        let Some(topic) = Topic::of_key(&keys, key_expr.as_str()) else {
-            debug!(key = key_expr.as_str(), "not an input key: ignored");
+        let key = key_expr.as_str();
+        let known = sightings.known(key);
+        let Some(topic) = known.map(|(topic, _)| topic).or_else(|| Topic::of_key(&keys, key)) else {
+            debug!(key, "not an input key: ignored");
             stats.update(|s| s.other_keys += 1);
             return;
         };
@@ -97,7 +93,9 @@ pub fn callback(
             stats.update(|s| s.topic_mut(topic).queue_full += 1);
             return;
         };
-        let key = sightings.number(key_expr.as_str());
+        // Numbered only once the sample has its place, so that a new key is never lost
+        // to a full queue before the loop declares it.
+        let key = known.map_or_else(|| sightings.number(key, topic), |(_, n)| KeyRef::Known(n));
         slot.send(Input { topic, key, payload: expected.check(topic, &encoding).map(|()| payload) });
     }
 }

@@ -410,10 +410,7 @@ impl Predictor {
         let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.declared());
         self.stats.update(|s| {
             for topic in Topic::ALL {
-                let (t, new) = (s.topic_mut(topic), &unsynced[topic as usize]);
-                t.received += new.received;
-                t.decode_failed += new.decode_failed;
-                t.invalid += new.invalid;
+                s.topic_mut(topic).add(&unsynced[topic as usize]);
             }
             s.tracker = counters;
             s.people = people;

@@ -19,6 +19,14 @@ pub struct TopicStats {
 }
 
 impl TopicStats {
+    /// Adds `other`'s counts to these.
+    pub fn add(&mut self, other: &TopicStats) {
+        self.received += other.received;
+        self.decode_failed += other.decode_failed;
+        self.invalid += other.invalid;
+        self.queue_full += other.queue_full;
+    }
+
     /// Every sample that did not get through decoding.
     pub fn rejected(&self) -> u64 {
         self.decode_failed + self.invalid + self.queue_full
