@@ -62,7 +62,7 @@ pub const LOCKSTEP: usize = 16;
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests. Shared by all
-/// fields of a scenario: computed once, 6 bytes per grid cell and 8 per free cell (with
+/// fields of a scenario: computed once, 6 bytes and a bit per grid cell and 8 bytes per free cell (with
 /// the search's own numbering, [`SearchLayout`]).
 ///
 /// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
@@ -81,6 +81,8 @@ pub struct FreeIndex {
     moves: PageBuffer<u8>,
     /// Grid-index offsets of the eight moves, in [`MOVES`] order.
     deltas: [isize; 8],
+    /// One bit per grid cell: set where the cell is open ([`OPEN_OFFSETS`]).
+    open: Vec<u64>,
     /// The field search's own numbering of the cells (see [`SearchLayout`]).
     search: SearchLayout,
 }
@@ -154,6 +156,25 @@ impl SearchLayout {
 
 const NOT_FREE: u32 = u32::MAX;
 
+/// Free-number offsets of the eight neighbours, in [`MOVES`] order, of a cell inside a
+/// run of free tile rows: where all nine cells of a 3 × 3 neighbourhood are free and
+/// in one [`TILE`]-wide tile, the free cells are numbered row-major inside the tile
+/// without gaps, so a neighbour `(dx, dy)` away is `dx + dy·TILE` numbers away.
+///
+/// A cell is *open* when all eight moves are legal and its neighbours have exactly these
+/// numbers (checked cell by cell when the index is built, not inferred). Most of a
+/// building's floor is open; there a step of a look-ahead walk reads the eight values at
+/// fixed offsets from the cell's own number, with no per-neighbour lookup of the number.
+const OPEN_OFFSETS: [isize; 8] = {
+    let mut offsets = [0isize; 8];
+    let mut i = 0;
+    while i < 8 {
+        offsets[i] = MOVES[i].0 as isize + MOVES[i].1 as isize * TILE as isize;
+        i += 1;
+    }
+    offsets
+};
+
 /// Side of the square tiles in which free cells are numbered (see [`FreeIndex`]): 16 × 16
 /// cells of a 16-bit field are 512 bytes, eight tiles a 4 KiB page.
 pub const TILE: usize = 16;
@@ -198,8 +219,18 @@ impl FreeIndex {
             }
         }
         let width = grid.width() as isize;
+        let deltas = MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * width);
+        let mut open = vec![0u64; grid.len().div_ceil(64)];
+        for (c, &mask) in moves.iter().enumerate() {
+            let is_open = mask == u8::MAX
+                && (0..8).all(|i| {
+                    let n = (c as isize + deltas[i]) as usize;
+                    i64::from(compact[n]) == i64::from(compact[c]) + OPEN_OFFSETS[i] as i64
+                });
+            open[c / 64] |= u64::from(is_open) << (c % 64);
+        }
         let search = SearchLayout::new(grid.width(), grid.height(), &moves, &cells);
-        Self { compact, cells, moves, deltas: MOVES.map(|(dx, dy, _)| dx as isize + dy as isize * width), search }
+        Self { compact, cells, moves, deltas, open, search }
     }
     pub fn get(&self, c: Cell) -> Option<usize> {
         let i = self.compact[c];
@@ -212,7 +243,7 @@ impl FreeIndex {
     /// The tables as plain slices, borrowed once per walk or search rather than per
     /// lookup (each borrow of a [`PageBuffer`] checks its backing).
     fn tables(&self) -> Tables<'_> {
-        Tables { compact: &self.compact, moves: &self.moves, deltas: self.deltas }
+        Tables { compact: &self.compact, moves: &self.moves, open: &self.open, deltas: self.deltas }
     }
 }
 
@@ -221,22 +252,15 @@ impl FreeIndex {
 struct Tables<'a> {
     compact: &'a [u32],
     moves: &'a [u8],
+    open: &'a [u64],
     deltas: [isize; 8],
 }
 
 impl Tables<'_> {
-    /// Legal moves from `c` as (neighbour, move index), in [`MOVES`] order.
-    fn moves(self, c: Cell) -> impl Iterator<Item = (Cell, usize)> {
-        let deltas = self.deltas;
-        let mut mask = self.moves[c];
-        std::iter::from_fn(move || {
-            if mask == 0 {
-                return None;
-            }
-            let i = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            Some(((c as isize + deltas[i]) as Cell, i))
-        })
+    /// Whether grid cell `c` is open (see [`OPEN_OFFSETS`]).
+    #[inline]
+    fn is_open(self, c: Cell) -> bool {
+        self.open[c / 64] >> (c % 64) & 1 == 1
     }
 }
 
@@ -277,6 +301,24 @@ impl Values<'_> {
         }
     }
 
+    /// The stored value of free cell number `i` as it is, [`Self::unreachable`] included.
+    #[inline]
+    fn raw(self, i: usize) -> u32 {
+        match self {
+            Values::Narrow(v) => u32::from(v[i]),
+            Values::Wide(v) => v[i],
+        }
+    }
+
+    /// The stored value that marks an unreachable cell, as [`Self::raw`] gives it.
+    #[inline]
+    fn unreachable(self) -> u32 {
+        match self {
+            Values::Narrow(_) => u32::from(NARROW_UNREACHABLE),
+            Values::Wide(_) => WIDE_UNREACHABLE,
+        }
+    }
+
     /// Hints the CPU to load the line holding free cell `i`'s value (no effect when `i`
     /// is out of range, e.g. `NOT_FREE`; nothing on other architectures).
     #[inline]
@@ -298,7 +340,41 @@ impl Values<'_> {
     }
 }
 
+impl Values<'_> {
+    /// Prefetches the values of grid cell `c`'s 3 × 3 neighbourhood (walls are skipped):
+    /// the two ends of each of its three rows, since the three cells of a row may straddle
+    /// two cache lines or two tiles, and the middle one is in the line of one of the ends.
+    #[inline]
+    fn prefetch_around(self, tables: Tables, width: usize, c: Cell) {
+        for row in [c.wrapping_sub(width), c, c + width] {
+            for end in [row.wrapping_sub(1), row.wrapping_add(1)] {
+                if let Some(&j) = tables.compact.get(end) {
+                    self.prefetch(j as usize);
+                }
+            }
+        }
+    }
+}
+
 const NARROW_UNREACHABLE: u16 = u16::MAX;
+
+/// Fraction bits of a move's cost in the keys of [`DistanceField::best_move`].
+const KEY_FRACTION_BITS: u32 = 20;
+
+/// A straight and a diagonal move in stored units `2^bits` and `2^bits·√2`, as integers
+/// with [`KEY_FRACTION_BITS`] fraction bits (the straight one exact, the diagonal one
+/// rounded to the nearest).
+///
+/// Why comparing keys orders moves as the exact totals: two candidates' totals differ by
+/// an integer number of units `d` (same kind of move: keys differ by `d·2^20` exactly),
+/// or by `d ± 2^bits·(√2 − 1)`, which is never an integer and stays at least 0.019 unit
+/// away from every integer for `bits` ≤ 12 (`bits` = 7 comes closest), while the rounded
+/// cost is off by at most 2^-21 unit. So no two totals are equal unless they are
+/// exactly equal, and none swap order (tested for every `bits` against the float sums).
+fn move_costs(bits: u32) -> [u64; 2] {
+    let straight = 1u64 << (bits + KEY_FRACTION_BITS);
+    [straight, (straight as f64 * std::f64::consts::SQRT_2).round() as u64]
+}
 const WIDE_UNREACHABLE: u32 = u32::MAX;
 
 /// Geodesic distance from every free cell to one goal cell.
@@ -307,8 +383,8 @@ pub struct DistanceField {
     goal: Cell,
     /// Metres per stored unit: `resolution / 2^k`.
     unit_m: f64,
-    /// Units per straight move (`2^k`); a diagonal move is `√2` times that.
-    units_per_cell: f64,
+    /// A straight and a diagonal move in the keys of [`Self::best_move`] ([`move_costs`]).
+    move_costs: [u64; 2],
     storage: Storage,
 }
 
@@ -469,8 +545,7 @@ impl DistanceField {
             }
         };
         scratch.clean = true;
-        let units_per_cell = f64::from(1u32 << bits);
-        Self { goal, unit_m: grid.resolution() / units_per_cell, units_per_cell, storage }
+        Self { goal, unit_m: grid.resolution() / f64::from(1u32 << bits), move_costs: move_costs(bits), storage }
     }
 
     pub fn goal(&self) -> Cell {
@@ -507,21 +582,48 @@ impl DistanceField {
     }
 
     /// The neighbour of free cell `c` minimising move cost + stored remainder (first in
-    /// move order on ties), with its move index and stored units. (Tried and slower: a
-    /// form without data-dependent branches, all eight moves evaluated with selects, 25 %
-    /// slower on the demo building; skipping illegal moves costs less than evaluating them.)
-    /// `values` are this field's and `tables` the index's, borrowed by the caller once.
+    /// move order on ties), with its move index and stored units. `values` are this
+    /// field's and `tables` the index's, borrowed by the caller once.
+    ///
+    /// Each candidate is one integer key, `((units << KEY_FRACTION_BITS) + move cost) << 3 |
+    /// move index`, and the best is their minimum: no float conversion, and the running
+    /// best is a conditional move, not a branch the CPU must guess (a walk's choices are
+    /// data, so the float form's `total < best` mispredicted often). The smallest key is
+    /// the smallest total, then the first move in order, as the float comparison gave:
+    /// see [`move_costs`] for why the order of totals is the same. (Tried and slower in an
+    /// earlier session: all eight moves evaluated with float selects, illegal ones
+    /// included, 25 % slower on the demo building; skipping illegal moves is kept.)
+    #[inline]
     fn best_move(&self, values: Values, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
-        let diagonal = self.units_per_cell * std::f64::consts::SQRT_2;
-        let mut best: Option<(f64, Cell, usize, u32)> = None;
-        for (n, i) in tables.moves(c) {
-            let Some(u) = values.units(tables.compact[n] as usize) else { continue };
-            let total = f64::from(u) + if i < 4 { self.units_per_cell } else { diagonal };
-            if best.is_none_or(|(b, ..)| total < b) {
-                best = Some((total, n, i, u));
+        let unreachable = values.unreachable();
+        let costs = self.move_costs;
+        let keep = |best: u64, u: u32, i: usize| {
+            let key = (((u64::from(u) << KEY_FRACTION_BITS) + costs[usize::from(i >= 4)]) << 3) | i as u64;
+            if u == unreachable {
+                best
+            } else {
+                best.min(key)
+            }
+        };
+        let mut best = u64::MAX;
+        if tables.is_open(c) {
+            let own = tables.compact[c] as usize;
+            for (i, offset) in OPEN_OFFSETS.iter().enumerate() {
+                best = keep(best, values.raw(own.wrapping_add_signed(*offset)), i);
+            }
+        } else {
+            let mut mask = tables.moves[c];
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                best = keep(best, values.raw(tables.compact[(c as isize + tables.deltas[i]) as usize] as usize), i);
             }
         }
-        best.map(|(_, n, i, u)| (n, i, u))
+        (best != u64::MAX).then(|| {
+            let i = (best & 7) as usize;
+            let units = ((best >> 3) - costs[usize::from(i >= 4)]) >> KEY_FRACTION_BITS;
+            ((c as isize + tables.deltas[i]) as Cell, i, units as u32)
+        })
     }
 
     /// The cells of a shortest path from `start` to the goal, both included.
@@ -549,35 +651,31 @@ impl DistanceField {
         start: Cell,
         lookahead: f64,
     ) -> Option<Point2<f64>> {
-        Self::lookahead_cells(&[self], grid, index, start, lookahead)[0].map(|c| grid.center(c))
+        Self::lookahead_cells(&[(self, start)], grid, index, lookahead)[0].map(|c| grid.center(c))
     }
 
-    /// [`Self::lookahead_point`] of every field in `fields` from one start cell, as the
-    /// cell reached (`None` where the field's goal is unreachable from `start`).
+    /// [`Self::lookahead_point`] of each (field, start cell) of `walks`, as the cell
+    /// reached (`None` where the field's goal is unreachable from the start, or the start
+    /// is not free).
     ///
     /// The hot loop of a belief update. Each step is one scan of the neighbours
     /// (`best_move`); the current cell's stored units are carried from the step
-    /// that reached it. The walks are advanced in lockstep, [`LOCKSTEP`] fields at a time,
+    /// that reached it. The walks are advanced in lockstep, [`LOCKSTEP`] at a time,
     /// and each step prefetches the rows around the cell it reached: by the time the walk
     /// takes its next step, the other walks of the group have run and the lines have
     /// arrived. On a large site every field is megabytes and each step of a lone walk
     /// waits for memory (the realistic case: a new pose per belief, nothing cached);
-    /// interleaved, the waits overlap. The cells reached do not depend on the grouping
-    /// (tested against walks one field at a time).
+    /// interleaved, the waits overlap. The cells reached do not depend on the grouping or
+    /// the order of `walks` (tested against walks one at a time).
     pub fn lookahead_cells(
-        fields: &[&DistanceField],
+        walks: &[(&DistanceField, Cell)],
         grid: &OccupancyGrid,
         index: &FreeIndex,
-        start: Cell,
         lookahead: f64,
     ) -> Vec<Option<Cell>> {
         let steps = [grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2];
         let width = grid.width();
-        let mut out = Vec::with_capacity(fields.len());
-        let Some(start_index) = index.get(start) else {
-            out.resize(fields.len(), None);
-            return out;
-        };
+        let mut out = Vec::with_capacity(walks.len());
         let tables = index.tables();
         /// One look-ahead walk in progress.
         #[derive(Clone, Copy)]
@@ -589,27 +687,27 @@ impl DistanceField {
             reachable: bool,
             walking: bool,
         }
-        for group in fields.chunks(LOCKSTEP) {
+        for group in walks.chunks(LOCKSTEP) {
             // On the stack: this runs tens of thousands of times a second.
             let idle = Walk {
                 values: Values::Narrow(&[]),
-                cell: start,
+                cell: 0,
                 units: 0,
                 walked_m: 0.0,
                 reachable: false,
                 walking: false,
             };
             let mut walks = [idle; LOCKSTEP];
-            for (w, f) in walks.iter_mut().zip(group) {
+            for (w, &(f, start)) in walks.iter_mut().zip(group) {
                 let values = f.values();
-                if let Some(units) = values.units(start_index) {
-                    *w = Walk { values, units, reachable: true, walking: true, ..idle };
+                if let Some(units) = index.get(start).and_then(|i| values.units(i)) {
+                    *w = Walk { values, cell: start, units, reachable: true, walking: true, ..idle };
                 }
             }
             let walks = &mut walks[..group.len()];
             loop {
                 let mut any = false;
-                for (f, w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {
+                for ((f, _), w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {
                     let step = (w.walked_m + 1e-9 < lookahead && w.cell != f.goal && w.units != 0)
                         .then(|| f.best_move(w.values, tables, w.cell))
                         .flatten();
@@ -619,11 +717,7 @@ impl DistanceField {
                     };
                     (w.cell, w.units) = (n, units);
                     w.walked_m += steps[usize::from(i >= 4)];
-                    for row in [n.wrapping_sub(width), n, n + width] {
-                        if let Some(&j) = tables.compact.get(row) {
-                            w.values.prefetch(j as usize);
-                        }
-                    }
+                    w.values.prefetch_around(tables, width, n);
                     any = true;
                 }
                 if !any {
@@ -723,7 +817,7 @@ mod tests {
         fn lockstep_walks_match_single_walks(
             (w, h, walls) in walled(3..40, 0.3),
             goals in proptest::collection::vec(0usize..10_000, 1..(2 * LOCKSTEP + 3)),
-            start in 0usize..10_000,
+            starts in proptest::collection::vec(0usize..10_000, 1..4),
             lookahead in 0.0f64..1.5,
         ) {
             let grid = random_grid(w, h, &walls);
@@ -732,10 +826,14 @@ mod tests {
             let index = FreeIndex::new(&grid);
             let fields: Vec<DistanceField> =
                 goals.iter().map(|g| DistanceField::compute(&grid, &index, free[g % free.len()])).collect();
-            let refs: Vec<&DistanceField> = fields.iter().collect();
-            let start = free[start % free.len()];
-            let batch = DistanceField::lookahead_cells(&refs, &grid, &index, start, lookahead);
-            for (f, cell) in fields.iter().zip(batch) {
+            // Walks of several fields from one start and of one field from several starts.
+            let walks: Vec<(&DistanceField, Cell)> = fields
+                .iter()
+                .enumerate()
+                .map(|(k, f)| (f, free[starts[k % starts.len()] % free.len()]))
+                .collect();
+            let batch = DistanceField::lookahead_cells(&walks, &grid, &index, lookahead);
+            for (&(f, start), cell) in walks.iter().zip(batch) {
                 prop_assert_eq!(cell.map(|c| grid.center(c)), f.lookahead_point(&grid, &index, start, lookahead));
             }
         }
@@ -855,6 +953,92 @@ mod tests {
         assert!((0..w * h).filter(|&c| !grid.is_free(c)).all(|c| index.get(c).is_none()));
     }
 
+    /// The neighbour [`DistanceField::next_step`] must pick, computed independently: the
+    /// grid's own legal moves and [`DistanceField::distance`] in metres, compared as floats.
+    fn reference_next_step(grid: &OccupancyGrid, index: &FreeIndex, f: &DistanceField, c: Cell) -> Option<Cell> {
+        if f.distance(index, c)? == 0.0 {
+            return None;
+        }
+        let mut best: Option<(f64, Cell)> = None;
+        for (n, cost) in grid.neighbors(c) {
+            let Some(d) = f.distance(index, n) else { continue };
+            if best.is_none_or(|(b, _)| cost + d < b) {
+                best = Some((cost + d, n));
+            }
+        }
+        best.map(|(_, n)| n)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        /// Every free cell's step, on maps with few walls (mostly open cells, which take
+        /// the fixed-offset path) and many (which take the per-neighbour one).
+        #[test]
+        fn next_step_is_the_cheapest_neighbour_first_in_move_order(
+            (w, h, walls) in prop_oneof![walled(20..60, 0.01), walled(3..30, 0.3)],
+            goals in proptest::collection::vec(0usize..10_000, 1..3),
+        ) {
+            let grid = random_grid(w, h, &walls);
+            let free: Vec<Cell> = grid.free_cells().collect();
+            prop_assume!(!free.is_empty());
+            let index = FreeIndex::new(&grid);
+            for g in goals {
+                let field = DistanceField::compute(&grid, &index, free[g % free.len()]);
+                for &c in &free {
+                    prop_assert_eq!(field.next_step(&index, c), reference_next_step(&grid, &index, &field, c));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn move_keys_order_moves_as_their_exact_totals() {
+        // Totals u + 2^bits (straight) or u + 2^bits·√2 (diagonal), for stored units u
+        // around every offset where a straight and a diagonal total come closest.
+        for bits in 0..=MAX_SCALE_BITS {
+            let costs = move_costs(bits);
+            let k = f64::from(1u32 << bits);
+            let key = |u: u64, diagonal: bool| (u << KEY_FRACTION_BITS) + costs[usize::from(diagonal)];
+            let exact = |u: u64, diagonal: bool| u as f64 + if diagonal { k * std::f64::consts::SQRT_2 } else { k };
+            let gap = (k * (std::f64::consts::SQRT_2 - 1.0)).floor() as u64;
+            for base in [0u64, 1_000, 65_000, 4_000_000_000] {
+                for ua in base..base + gap + 3 {
+                    for ub in base..base + gap + 3 {
+                        for (da, db) in [(false, true), (true, false), (false, false), (true, true)] {
+                            let (ka, kb) = (key(ua, da), key(ub, db));
+                            let (ea, eb) = (exact(ua, da), exact(ub, db));
+                            assert_eq!(ka < kb, ea < eb, "bits {bits}: {ua}/{da} vs {ub}/{db}");
+                            assert_eq!(ka == kb, ua == ub && da == db, "bits {bits}: {ua}/{da} vs {ub}/{db}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn open_cells_are_those_whose_neighbours_sit_at_fixed_offsets() {
+        // 40 × 40, all free: inside a tile, away from its edges, a cell is open; on a
+        // tile's edge its neighbour across is in another tile, on the map's edge it has
+        // fewer than eight moves.
+        let at = |col: usize, row: usize| row * 40 + col;
+        let grid = random_grid(40, 40, &[false; 1600]);
+        let index = FreeIndex::new(&grid);
+        let open = |c| index.tables().is_open(c);
+        assert!(open(at(5, 5)) && open(at(20, 20)) && open(at(1, 1)) && open(at(14, 14)));
+        assert!(!open(at(15, 5)) && !open(at(16, 5)) && !open(at(5, 15)) && !open(at(0, 5)) && !open(at(5, 0)));
+        // A wall at (7, 5) takes a number out of the first tile's row 5: from (5, 5) the
+        // row above is one number nearer than 16 (not open); rows 8 to 10 are all shifted
+        // alike, so (5, 9) still is.
+        let mut walls = vec![false; 1600];
+        walls[at(7, 5)] = true;
+        let grid = random_grid(40, 40, &walls);
+        let index = FreeIndex::new(&grid);
+        let open = |c| index.tables().is_open(c);
+        assert!(!open(at(5, 5)) && !open(at(6, 6)) && open(at(5, 9)) && open(at(5, 2)));
+        assert!(!open(at(7, 5)), "a wall is never open");
+    }
+
     #[test]
     fn corridor_distance_and_lookahead() {
         // A 1-cell-high corridor of 10 cells at 1 m: distance is the cell count.
@@ -915,7 +1099,8 @@ mod tests {
         for c in 0..w * h {
             let id = layout.id(c);
             assert_eq!(layout.moves[id], index.moves[c], "cell {c}");
-            for (n, i) in index.tables().moves(c) {
+            let legal = (0..8).filter(|i| index.moves[c] >> i & 1 == 1);
+            for (n, i) in legal.map(|i| ((c as isize + index.deltas[i]) as usize, i)) {
                 assert_eq!((id as isize + layout.deltas[id % 8][i]) as usize, layout.id(n), "cell {c} move {i}");
             }
         }

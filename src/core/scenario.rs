@@ -209,11 +209,13 @@ impl Scenario {
     ) -> Vec<Option<PathObservation>> {
         let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
         // The walks that are needed (reachable, not at the goal), all in one lockstep batch.
-        let walking: Vec<&DistanceField> =
-            fields.iter().zip(&lengths).filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some((*f)?)).collect();
+        let walks: Vec<(&DistanceField, Cell)> = fields
+            .iter()
+            .zip(&lengths)
+            .filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some(((*f)?, start)))
+            .collect();
         let mut ends =
-            DistanceField::lookahead_cells(&walking, &self.grid, &self.index, start, self.settings.lookahead_m)
-                .into_iter();
+            DistanceField::lookahead_cells(&walks, &self.grid, &self.index, self.settings.lookahead_m).into_iter();
         lengths
             .iter()
             .map(|&length| {
