@@ -16,9 +16,11 @@
 //! the loop, declares that key and keeps its name for the log.
 
 use super::stats::Topic;
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
+use thread_local::ThreadLocal;
 use tracing::{info, warn};
 use zenoh::key_expr::KeyExpr;
 use zenoh::Wait;
@@ -38,10 +40,17 @@ pub enum KeyRef {
     Unnumbered(String),
 }
 
+/// Input keys with their topics and numbers.
+type Numbers = HashMap<String, (Topic, u32), foldhash::fast::RandomState>;
+
 /// The input keys seen so far, with their topics and numbers, up to a cap (the
 /// callback's half). A known key's topic is looked up, not parsed again.
 pub struct KeySightings {
-    numbers: Mutex<HashMap<String, (Topic, u32), foldhash::fast::RandomState>>,
+    numbers: Mutex<Numbers>,
+    /// Each receive thread's copy of the keys it has looked up, so that a known key costs
+    /// no lock (every sample of the site passes here). Entries are never removed from
+    /// `numbers`, so a copy never goes stale.
+    seen: ThreadLocal<RefCell<Numbers>>,
     cap: usize,
     /// Whether reaching the cap was logged.
     full_reported: AtomicBool,
@@ -49,12 +58,23 @@ pub struct KeySightings {
 
 impl KeySightings {
     pub fn new(cap: usize) -> KeySightings {
-        KeySightings { numbers: Mutex::new(HashMap::default()), cap, full_reported: AtomicBool::new(false) }
+        KeySightings {
+            numbers: Mutex::new(HashMap::default()),
+            seen: ThreadLocal::new(),
+            cap,
+            full_reported: AtomicBool::new(false),
+        }
     }
 
     /// The topic and number of a key seen before.
     pub(super) fn known(&self, key: &str) -> Option<(Topic, u32)> {
-        self.numbers.lock().expect("key sightings lock").get(key).copied()
+        let seen = self.seen.get_or_default();
+        if let Some(&known) = seen.borrow().get(key) {
+            return Some(known);
+        }
+        let known = self.numbers.lock().expect("key sightings lock").get(key).copied()?;
+        seen.borrow_mut().insert(key.to_owned(), known);
+        Some(known)
     }
 
     /// The sample's key (an input key of `topic`) as the loop gets it. Numbers are given
@@ -140,6 +160,28 @@ mod tests {
         assert!(sightings.full_reported.load(Ordering::Relaxed));
         assert_eq!(sightings.known(lidar), Some((Topic::Ranges, 1)));
         assert_eq!(sightings.known(cam2), None);
+    }
+
+    #[test]
+    fn every_receive_thread_knows_what_any_of_them_numbered() {
+        // Each thread keeps its own copy of the keys it looked up: a key numbered after a
+        // thread's first lookup must still be found by that thread, and by the others.
+        let sightings = KeySightings::new(8);
+        let (cam1, cam2) = ("foresight/hq/detections/cam1", "foresight/hq/detections/cam2");
+        assert_eq!(sightings.number(cam1, Topic::Detections), KeyRef::New(0, cam1.into()));
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                assert_eq!(sightings.known(cam1), Some((Topic::Detections, 0)));
+                assert_eq!(sightings.known(cam2), None);
+                assert_eq!(sightings.number(cam2, Topic::Detections), KeyRef::New(1, cam2.into()));
+                assert_eq!(sightings.known(cam2), Some((Topic::Detections, 1)));
+            });
+        });
+        assert_eq!(sightings.known(cam1), Some((Topic::Detections, 0)));
+        assert_eq!(sightings.known(cam2), Some((Topic::Detections, 1)));
+        std::thread::scope(|scope| {
+            scope.spawn(|| assert_eq!(sightings.known(cam2), Some((Topic::Detections, 1))));
+        });
     }
 
     #[test]
