@@ -61,9 +61,10 @@ pub const LOCKSTEP: usize = 16;
 
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
-/// corner rule applied) so that searches need no bounds or corner tests. Shared by all
-/// fields of a scenario: computed once, 6 bytes and a bit per grid cell and 8 bytes per free cell (with
-/// the search's own numbering, [`SearchLayout`]).
+/// corner rule applied) so that searches need no bounds or corner tests, and which cells
+/// are open ([`OPEN_OFFSETS`]). Shared by all fields of a scenario: computed once, 6 bytes
+/// and a bit per grid cell and 8 bytes per free cell (with the search's own numbering,
+/// [`SearchLayout`]).
 ///
 /// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
 /// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief
@@ -156,10 +157,9 @@ impl SearchLayout {
 
 const NOT_FREE: u32 = u32::MAX;
 
-/// Free-number offsets of the eight neighbours, in [`MOVES`] order, of a cell inside a
-/// run of free tile rows: where all nine cells of a 3 × 3 neighbourhood are free and
-/// in one [`TILE`]-wide tile, the free cells are numbered row-major inside the tile
-/// without gaps, so a neighbour `(dx, dy)` away is `dx + dy·TILE` numbers away.
+/// Free-number offsets of the eight neighbours, in [`MOVES`] order, of a cell whose three
+/// rows are free inside one [`TILE`]-wide tile: there the free cells are numbered
+/// row-major without gaps, so a neighbour `(dx, dy)` away is `dx + dy·TILE` numbers away.
 ///
 /// A cell is *open* when all eight moves are legal and its neighbours have exactly these
 /// numbers (checked cell by cell when the index is built, not inferred). Most of a
@@ -338,9 +338,7 @@ impl Values<'_> {
         #[cfg(not(target_arch = "x86_64"))]
         let _ = i;
     }
-}
 
-impl Values<'_> {
     /// Prefetches the values of grid cell `c`'s 3 × 3 neighbourhood (walls are skipped):
     /// the two ends of each of its three rows, since the three cells of a row may straddle
     /// two cache lines or two tiles, and the middle one is in the line of one of the ends.
@@ -357,6 +355,7 @@ impl Values<'_> {
 }
 
 const NARROW_UNREACHABLE: u16 = u16::MAX;
+const WIDE_UNREACHABLE: u32 = u32::MAX;
 
 /// Fraction bits of a move's cost in the keys of [`DistanceField::best_move`].
 const KEY_FRACTION_BITS: u32 = 20;
@@ -375,7 +374,6 @@ fn move_costs(bits: u32) -> [u64; 2] {
     let straight = 1u64 << (bits + KEY_FRACTION_BITS);
     [straight, (straight as f64 * std::f64::consts::SQRT_2).round() as u64]
 }
-const WIDE_UNREACHABLE: u32 = u32::MAX;
 
 /// Geodesic distance from every free cell to one goal cell.
 #[derive(Debug, Clone)]
@@ -587,12 +585,14 @@ impl DistanceField {
     ///
     /// Each candidate is one integer key, `((units << KEY_FRACTION_BITS) + move cost) << 3 |
     /// move index`, and the best is their minimum: no float conversion, and the running
-    /// best is a conditional move, not a branch the CPU must guess (a walk's choices are
-    /// data, so the float form's `total < best` mispredicted often). The smallest key is
-    /// the smallest total, then the first move in order, as the float comparison gave:
-    /// see [`move_costs`] for why the order of totals is the same. (Tried and slower in an
-    /// earlier session: all eight moves evaluated with float selects, illegal ones
-    /// included, 25 % slower on the demo building; skipping illegal moves is kept.)
+    /// best is a conditional move, not a branch on the data (which neighbour wins changes
+    /// from step to step, so the float form's `total < best` was hard to predict). The
+    /// smallest key is the smallest total, then the first move in order, as the float
+    /// comparison gave: see [`move_costs`] for why the order of totals is the same. On an
+    /// open cell the eight values are read at fixed offsets from its own number. (Tried
+    /// and slower in an earlier session: all eight moves evaluated with float selects,
+    /// illegal ones included, 25 % slower on the demo building; skipping illegal moves is
+    /// kept.)
     #[inline]
     fn best_move(&self, values: Values, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
         let unreachable = values.unreachable();
