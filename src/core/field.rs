@@ -842,20 +842,24 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(200))]
         /// The look-ahead walk (its own tight loop) ends where following the field's
-        /// shortest path ([`DistanceField::path`]) for the same distance ends.
+        /// shortest path ([`DistanceField::path`]) for the same distance ends, on walled
+        /// maps and on nearly open ones (where most steps read an open cell), for fields of
+        /// one goal and of several (where a walk must stop at whichever goal it reaches
+        /// first, not only at the field's first).
         #[test]
         fn lookahead_point_follows_the_path(
-            (w, h, walls) in walled(3..40, 0.25),
-            picks in proptest::collection::vec((0usize..10_000, 0usize..10_000), 4),
-            lookahead in 0.0f64..1.5,
+            (w, h, walls) in prop_oneof![walled(3..40, 0.25), walled(20..60, 0.01)],
+            picks in proptest::collection::vec((0usize..10_000, proptest::collection::vec(0usize..10_000, 1..4)), 4),
+            lookahead in 0.0f64..3.0,
         ) {
             let grid = random_grid(w, h, &walls);
             let free: Vec<Cell> = grid.free_cells().collect();
             prop_assume!(!free.is_empty());
             let index = FreeIndex::new(&grid);
-            for (s, g) in picks {
-                let (start, goal) = (free[s % free.len()], free[g % free.len()]);
-                let field = DistanceField::compute(&grid, &index, goal);
+            for (s, goals) in picks {
+                let start = free[s % free.len()];
+                let goals: Vec<Cell> = goals.iter().map(|g| free[g % free.len()]).collect();
+                let field = DistanceField::compute_from(&grid, &index, &goals);
                 let expected =
                     field.path(&grid, &index, start).map(|path| grid.center(lookahead_along(&grid, &path, lookahead)));
                 prop_assert_eq!(field.lookahead_point(&grid, &index, start, lookahead), expected);
