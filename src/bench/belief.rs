@@ -34,7 +34,7 @@ pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObse
     (0..scenario.regions.len())
         .map(|r| {
             let start = start?;
-            let goal = scenario.field(RegionId(r as u32))?.goal();
+            let goal = scenario.goal_cell(RegionId(r as u32))?;
             let (length_m, path) = astar(grid, start, goal)?;
             let heading_error_rad = if start == goal {
                 0.0

@@ -4,7 +4,7 @@ use anyhow::{bail, Context};
 use foresight::core::geometry::Pose;
 use foresight::core::regions::MergeMetric;
 use foresight::core::regions::RegionId;
-use foresight::core::scenario::{PlacementMetric, Scenario};
+use foresight::core::scenario::{FieldBuild, PlacementMetric, Scenario};
 use foresight::files::{load_scenario, LoadOptions, Loaded};
 use std::path::PathBuf;
 
@@ -29,8 +29,11 @@ pub struct ScenarioArgs {
 }
 
 impl ScenarioArgs {
+    /// Loads the scenario; its distance fields are built when a command first needs them
+    /// (`regions` never does; a belief builds them all, on all cores).
     pub fn load(&self) -> anyhow::Result<Loaded> {
         let mut options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
+        options.settings.fields = FieldBuild::OnFirstUse;
         if self.geodesic_regions {
             options.settings.regions.metric = MergeMetric::Geodesic;
         }

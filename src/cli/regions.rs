@@ -41,7 +41,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     println!("{} objects in {} activity regions ({})", s.objects.len(), s.regions.len(), args.scenario.dir.display());
     println!("{:>3}  {:>16}  {:>5}  classes / objects", "id", "centre [m]", "goal");
     for r in &s.regions {
-        let reachable = if s.field(r.id).is_some() { "yes" } else { "NONE" };
+        let reachable = if s.goal_cell(r.id).is_some() { "yes" } else { "NONE" };
         println!(
             "{:>3}  ({:>6.2}, {:>6.2})  {:>5}  {} / {}",
             r.id.0,

@@ -10,6 +10,7 @@ use super::objects::{validate_objects, ObjectError, SemanticObject};
 use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
 use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
 use nalgebra::Point2;
+use std::sync::OnceLock;
 
 /// How distances for placement are measured (Eq. 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -18,6 +19,18 @@ pub enum PlacementMetric {
     Euclidean,
     /// Through free space, using the regions' distance fields.
     Geodesic,
+}
+
+/// When a scenario builds its regions' distance fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FieldBuild {
+    /// All of them in [`Scenario::build`], on all cores: every query after it is a lookup.
+    #[default]
+    Upfront,
+    /// Each when a query first needs it (a belief needs all of them, and builds the ones
+    /// missing on all cores): start-up does none of the work, and a query that needs no
+    /// field (regions, priors, a Euclidean placement) never pays for them.
+    OnFirstUse,
 }
 
 /// Every tunable of the method, with the paper's values as defaults.
@@ -33,6 +46,8 @@ pub struct Settings {
     pub start_search_radius_m: f64,
     /// A region's goal cell is the free cell nearest its centre within this.
     pub goal_search_radius_m: f64,
+    /// When the distance fields are built.
+    pub fields: FieldBuild,
 }
 
 impl Default for Settings {
@@ -45,6 +60,7 @@ impl Default for Settings {
             lookahead_m: 1.0,
             start_search_radius_m: 1.0,
             goal_search_radius_m: 5.0,
+            fields: FieldBuild::Upfront,
         }
     }
 }
@@ -66,8 +82,10 @@ pub struct Scenario {
     pub model: InteractionModel,
     pub settings: Settings,
     index: FreeIndex,
-    /// Per region: its goal cell's distance field; `None` when no free cell lies near X_R.
-    fields: Vec<Option<DistanceField>>,
+    /// Per region: the free cell nearest X_R, the goal of its field (`None`: none near).
+    goals: Vec<Option<Cell>>,
+    /// Per region: its goal cell's distance field once built (`None` without a goal).
+    fields: Vec<OnceLock<Option<DistanceField>>>,
     /// Region of each object.
     object_region: Vec<RegionId>,
     /// Object index by id.
@@ -78,7 +96,7 @@ pub struct Scenario {
     candidates: Vec<Point2<f64>>,
     /// Distances from every candidate to every region, by the placement metric: computed
     /// at the first placement (a scenario that never places never pays for it).
-    placement_table: std::sync::OnceLock<DistanceTable>,
+    placement_table: OnceLock<DistanceTable>,
 }
 
 impl Scenario {
@@ -103,7 +121,10 @@ impl Scenario {
         let regions = identify_regions(&objects, &settings.regions, geodesic);
         let goals: Vec<Option<Cell>> =
             regions.iter().map(|r| grid.nearest_free(r.center, settings.goal_search_radius_m)).collect();
-        let fields = build_fields(&grid, &index, &goals);
+        let fields: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
+        if settings.fields == FieldBuild::Upfront {
+            build_fields(&grid, &index, &goals, &fields, &(0..goals.len()).collect::<Vec<_>>());
+        }
         let mut object_region = vec![RegionId(0); objects.len()];
         for r in &regions {
             for &o in &r.objects {
@@ -122,14 +143,41 @@ impl Scenario {
             model,
             settings,
             index,
+            goals,
             fields,
             object_region,
             object_index,
             prior_unobserved,
             prior_given_last,
             candidates,
-            placement_table: std::sync::OnceLock::new(),
+            placement_table: OnceLock::new(),
         })
+    }
+
+    /// Region `i`'s distance field, built now if it was not yet.
+    fn field_at(&self, i: usize) -> Option<&DistanceField> {
+        self.fields[i].get_or_init(|| goal_field(&self.grid, &self.index, self.goals[i])).as_ref()
+    }
+
+    /// Every region's distance field, the missing ones built first, on all cores.
+    fn all_fields(&self) -> Vec<Option<&DistanceField>> {
+        let missing: Vec<usize> = (0..self.fields.len()).filter(|&i| self.fields[i].get().is_none()).collect();
+        if !missing.is_empty() {
+            build_fields(&self.grid, &self.index, &self.goals, &self.fields, &missing);
+        }
+        (0..self.fields.len()).map(|i| self.field_at(i)).collect()
+    }
+
+    /// The goal cell of a region's distance field: the free cell nearest its centre
+    /// (`None` when none is near, and the region then has no field). Needs no field.
+    pub fn goal_cell(&self, region: RegionId) -> Option<Cell> {
+        self.goals[region.index()]
+    }
+
+    /// How many regions' distance fields are built (all of them after [`Scenario::build`]
+    /// with [`FieldBuild::Upfront`]).
+    pub fn fields_built(&self) -> usize {
+        self.fields.iter().filter(|f| f.get().is_some()).count()
     }
 
     pub fn region(&self, id: RegionId) -> &ActivityRegion {
@@ -175,14 +223,13 @@ impl Scenario {
 
     /// L and Δa for one region: lookups in its distance field (§4, §8).
     pub fn observe_region(&self, pose: &Pose, start: Option<Cell>, region: RegionId) -> Option<PathObservation> {
-        let field = self.fields[region.index()].as_ref()?;
+        let field = self.field_at(region.index())?;
         self.observe_from(pose, start?, &[Some(field)])[0]
     }
 
     /// L and Δa for every region, as [`Self::observe_region`] gives them.
     pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
-        let fields: Vec<Option<&DistanceField>> = self.fields.iter().map(Option::as_ref).collect();
-        self.observe_fields(pose, &fields)
+        self.observe_fields(pose, &self.all_fields())
     }
 
     /// L and Δa towards the goal of each of `fields` (`None`: no goal) from the cell of
@@ -234,13 +281,13 @@ impl Scenario {
 
     /// The distance field of a region, if its goal cell exists.
     pub fn field(&self, region: RegionId) -> Option<&DistanceField> {
-        self.fields[region.index()].as_ref()
+        self.field_at(region.index())
     }
 
     /// The largest error of any field's lengths against the exact path cost, metres
     /// (see [`DistanceField::tolerance_m`]).
     pub fn field_tolerance_m(&self) -> f64 {
-        self.fields.iter().flatten().map(DistanceField::tolerance_m).fold(0.0, f64::max)
+        self.all_fields().into_iter().flatten().map(DistanceField::tolerance_m).fold(0.0, f64::max)
     }
 
     pub fn free_index(&self) -> &FreeIndex {
@@ -260,7 +307,7 @@ impl Scenario {
             PlacementMetric::Geodesic => self
                 .grid
                 .cell_at(x)
-                .and_then(|c| self.fields[region].as_ref()?.distance(&self.index, c))
+                .and_then(|c| self.field_at(region)?.distance(&self.index, c))
                 .unwrap_or(f64::INFINITY),
         }
     }
@@ -293,25 +340,35 @@ impl Scenario {
     }
 }
 
-/// One distance field per goal cell, built on all cores: the fields are independent.
-/// Threads take the next unbuilt field from a shared counter rather than a fixed share,
-/// so a thread slowed down by other load on a shared machine does not hold up the rest.
-fn build_fields(grid: &OccupancyGrid, index: &FreeIndex, goals: &[Option<Cell>]) -> Vec<Option<DistanceField>> {
+/// A region's distance field, if it has a goal cell.
+fn goal_field(grid: &OccupancyGrid, index: &FreeIndex, goal: Option<Cell>) -> Option<DistanceField> {
+    goal.map(|g| DistanceField::compute(grid, index, g))
+}
+
+/// The distance fields of the regions numbered in `which` (into `out`, by region), built
+/// on all cores: the fields are independent. Threads take the next unbuilt field from a
+/// shared counter rather than a fixed share, so a thread slowed down by other load on a
+/// shared machine does not hold up the rest. A field another caller is building already
+/// is waited for, not built twice.
+fn build_fields(
+    grid: &OccupancyGrid,
+    index: &FreeIndex,
+    goals: &[Option<Cell>],
+    out: &[OnceLock<Option<DistanceField>>],
+    which: &[usize],
+) {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::OnceLock;
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(goals.len().max(1));
-    let out: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(which.len().max(1));
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..threads {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(goal) = goals.get(i) else { break };
-                let _ = out[i].set(goal.map(|g| DistanceField::compute(grid, index, g)));
+            s.spawn(|| {
+                while let Some(&i) = which.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    out[i].get_or_init(|| goal_field(grid, index, goals[i]));
+                }
             });
         }
     });
-    out.into_iter().map(|f| f.into_inner().expect("every field was built")).collect()
 }
 
 /// Centres of the cells of a `step`-metre grid laid over the map whose fine cell is free.
@@ -345,6 +402,10 @@ mod tests {
     /// objects on its centre line: a bed at x = 0.25, a table at 5.25, a toilet at 10.25.
     /// Model (α = 0): bed → toilet 1, bed → table 3; toilet → bed 1; table → bed 1, table → toilet 1.
     fn corridor() -> Scenario {
+        corridor_with(Settings::default())
+    }
+
+    fn corridor_with(settings: Settings) -> Scenario {
         let states = vec![CellState::Free; 21 * 3];
         let grid = OccupancyGrid::new(21, 3, 0.5, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
         let obj = |id: &str, class: &str, x: f64| SemanticObject {
@@ -361,7 +422,33 @@ mod tests {
         c.add("table", "bed", 1);
         c.add("table", "toilet", 1);
         let model = InteractionModel::new(&c, 0.0, []).unwrap();
-        Scenario::build(grid, objects, model, Settings::default()).unwrap()
+        Scenario::build(grid, objects, model, settings).unwrap()
+    }
+
+    #[test]
+    fn fields_built_on_first_use_give_the_same_answers() {
+        let upfront = corridor();
+        let lazy = corridor_with(Settings { fields: FieldBuild::OnFirstUse, ..Settings::default() });
+        assert_eq!((upfront.fields_built(), lazy.fields_built()), (3, 0));
+        // Regions and priors need no field.
+        assert_eq!(lazy.regions, upfront.regions);
+        assert_eq!(lazy.prior(None), upfront.prior(None));
+        assert_eq!(lazy.fields_built(), 0);
+        // One region's observation builds that region's field only.
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let start = lazy.start_cell(pose.position());
+        assert_eq!(lazy.observe_region(&pose, start, RegionId(1)), upfront.observe_region(&pose, start, RegionId(1)));
+        assert_eq!(lazy.fields_built(), 1);
+        // A belief needs them all: built by several threads asking at once, each once.
+        let beliefs: Vec<Belief> = std::thread::scope(|scope| {
+            let asks: Vec<_> = (0..4).map(|_| scope.spawn(|| lazy.belief(&pose, None))).collect();
+            asks.into_iter().map(|a| a.join().unwrap()).collect()
+        });
+        assert_eq!(lazy.fields_built(), 3);
+        for b in beliefs {
+            assert_eq!(b, upfront.belief(&pose, None));
+        }
+        assert_eq!(lazy.field_tolerance_m(), upfront.field_tolerance_m());
     }
 
     #[test]

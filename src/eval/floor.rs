@@ -57,8 +57,7 @@ impl Floor {
             })
             .collect::<Vec<_>>();
         let index = scenario.free_index();
-        let region_cells: Vec<Option<Cell>> =
-            scenario.regions.iter().map(|r| scenario.field(r.id).map(|f| f.goal())).collect();
+        let region_cells: Vec<Option<Cell>> = scenario.regions.iter().map(|r| scenario.goal_cell(r.id)).collect();
         let region_dist = table(&region_cells, |truth, cell| {
             scenario.field(RegionId(truth as u32)).and_then(|f| f.distance(index, cell))
         });

@@ -5,7 +5,7 @@
 use super::keys::Keys;
 use super::predictor::NodeSettings;
 use crate::core::filter::{BeliefMethod, FilterParams};
-use crate::core::scenario::Scenario;
+use crate::core::scenario::{FieldBuild, Scenario, Settings};
 use crate::files::{load_scenario, LoadError, LoadOptions};
 use crate::tracking::TrackerSettings;
 use serde::Deserialize;
@@ -71,11 +71,17 @@ fn default_site() -> String {
 struct RawScenario {
     #[serde(default = "default_scenario_dir")]
     dir: String,
+    /// "upfront" or "on_first_use" ([`FieldBuild`]).
+    #[serde(default = "default_fields")]
+    fields: String,
 }
 impl Default for RawScenario {
     fn default() -> Self {
-        Self { dir: default_scenario_dir() }
+        Self { dir: default_scenario_dir(), fields: default_fields() }
     }
+}
+fn default_fields() -> String {
+    "upfront".into()
 }
 fn default_scenario_dir() -> String {
     "demo".into()
@@ -265,6 +271,8 @@ pub struct Config {
     pub model_file: PathBuf,
     /// Smoothing α applied to the model's counts.
     pub alpha: f64,
+    /// When the regions' distance fields are built (`scenario.fields`).
+    pub fields: FieldBuild,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
 }
@@ -272,7 +280,9 @@ pub struct Config {
 impl Config {
     /// How to load the configured scenario: the configured model file and α.
     pub fn load_options(&self) -> LoadOptions {
-        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, ..LoadOptions::default() }
+        let defaults = LoadOptions::default();
+        let settings = Settings { fields: self.fields, ..defaults.settings };
+        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, ..defaults }
     }
 
     /// Loads the scenario directory (errors name the file and what is wrong).
@@ -354,6 +364,16 @@ impl Config {
         if fp.outlier_weight > 1.0 {
             return Err(invalid("filter.outlier_weight", format!("must be at most 1, not {}", fp.outlier_weight)));
         }
+        let fields = match raw.scenario.fields.as_str() {
+            "upfront" => FieldBuild::Upfront,
+            "on_first_use" => FieldBuild::OnFirstUse,
+            other => {
+                return Err(invalid(
+                    "scenario.fields",
+                    format!("must be \"upfront\" or \"on_first_use\", not \"{other}\""),
+                ))
+            }
+        };
         let method = match raw.predictor.as_str() {
             "paper" => BeliefMethod::Paper,
             "filter" => BeliefMethod::Filter(fp),
@@ -377,6 +397,7 @@ impl Config {
             scenario_dir: base.join(&raw.scenario.dir),
             model_file: base.join(&raw.model.file),
             alpha: raw.model.alpha,
+            fields,
             zenoh,
             node,
         })
@@ -466,6 +487,16 @@ person_ttl_s = 10
         check_error("predictor = \"kalman\"", "predictor");
         check_error("[filter]\nrationality = 1", "unknown field `rationality`");
         check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
+        check_error("[scenario]\nfields = \"lazy\"", "scenario.fields");
+    }
+
+    #[test]
+    fn fields_are_built_upfront_unless_asked_on_first_use() {
+        assert_eq!(parse("").unwrap().load_options().settings.fields, FieldBuild::Upfront);
+        let c = parse("[scenario]\nfields = \"on_first_use\"").unwrap();
+        assert_eq!(c.fields, FieldBuild::OnFirstUse);
+        assert_eq!(c.load_options().settings.fields, FieldBuild::OnFirstUse);
+        assert_eq!(c.load_options().alpha, 1.0);
     }
 
     #[test]
