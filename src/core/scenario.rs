@@ -1,5 +1,6 @@
 //! A scenario: map, objects, regions, model and distance fields, validated and built once.
-//! After [`Scenario::build`] every query is a lookup that cannot fail.
+//! After [`Scenario::build`] no query can fail; every query is lookups, but for the first
+//! that needs a field when the fields are built on first use ([`FieldBuild`]).
 
 use super::belief::{Belief, PathObservation};
 use super::field::{DistanceField, FreeIndex};
@@ -101,7 +102,8 @@ pub struct Scenario {
 
 impl Scenario {
     /// Validates the objects, identifies regions and builds one distance field per region
-    /// (in parallel). `model` must already hold the scenario's classes in its vocabulary.
+    /// (in parallel; none with [`FieldBuild::OnFirstUse`]). `model` must already hold the
+    /// scenario's classes in its vocabulary.
     pub fn build(
         grid: OccupancyGrid,
         objects: Vec<SemanticObject>,
@@ -279,7 +281,7 @@ impl Scenario {
         Belief::from_parts(self.prior(last_region), &self.observe(pose))
     }
 
-    /// The distance field of a region, if its goal cell exists.
+    /// The distance field of a region, if its goal cell exists (built now if it was not).
     pub fn field(&self, region: RegionId) -> Option<&DistanceField> {
         self.field_at(region.index())
     }
