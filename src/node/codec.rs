@@ -61,18 +61,13 @@ pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) ->
     session.put(key, encode(message)).encoding(encoding::<M>()).await
 }
 
-/// Checks the sample's encoding: the default (raw bytes), `application/protobuf` without a
-/// schema, or with `M`'s schema are accepted; anything else is another message.
-pub fn check_encoding<M: Schema>(encoding: &Encoding) -> Result<(), DecodeError> {
-    check_encoding_with(encoding, &self::encoding::<M>())
-}
-
-/// [`check_encoding`] against a message's encoding that the caller built once
-/// (`expected`, [`encoding`]): it runs for every input sample on Zenoh's receive
-/// thread, and building an encoding with a schema allocates. The usual encodings are
-/// recognised by value; only an unusual one is compared in its text form (what the rule
-/// is stated in).
-pub fn check_encoding_with(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
+/// Checks a sample's encoding against `expected`, a message's [`encoding`]: the default
+/// (raw bytes), `application/protobuf` without a schema, or with that message's schema are
+/// accepted; anything else is another message. `expected` is built once by the caller:
+/// this runs for every input sample on Zenoh's receive thread, and building an encoding
+/// with a schema allocates. The usual encodings are recognised by value; only an unusual
+/// one is compared in its text form (what the rule is stated in).
+pub fn check_encoding(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
     if encoding == expected || *encoding == Encoding::default() || *encoding == Encoding::APPLICATION_PROTOBUF {
         return Ok(());
     }
@@ -91,7 +86,8 @@ pub fn decode_bytes<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
     M::decode(bytes).map_err(|source| DecodeError::Protobuf { message: M::NAME, source })
 }
 
-/// Decodes a payload (its encoding checked) into `M` and validates it into `T`.
+/// Decodes a payload into `M` and validates it into `T` (its encoding is checked
+/// beforehand, [`check_encoding`]).
 pub fn decode_validated<M, T>(bytes: &[u8]) -> Result<T, DecodeError>
 where
     M: Schema,
@@ -109,11 +105,11 @@ mod tests {
     fn names_and_encodings() {
         assert_eq!(proto::GoalBelief::NAME, "foresight.v1.GoalBelief");
         assert_eq!(encoding::<proto::GoalBelief>().to_string(), "application/protobuf;foresight.v1.GoalBelief");
-        assert!(check_encoding::<proto::GoalBelief>(&encoding::<proto::GoalBelief>()).is_ok());
-        assert!(check_encoding::<proto::GoalBelief>(&Encoding::default()).is_ok());
-        assert!(check_encoding::<proto::GoalBelief>(&Encoding::APPLICATION_PROTOBUF).is_ok());
-        assert!(check_encoding::<proto::GoalBelief>(&encoding::<proto::Placement>()).is_err());
-        assert!(check_encoding::<proto::GoalBelief>(&Encoding::TEXT_PLAIN).is_err());
+        assert!(check_encoding(&encoding::<proto::GoalBelief>(), &encoding::<proto::GoalBelief>()).is_ok());
+        assert!(check_encoding(&Encoding::default(), &encoding::<proto::GoalBelief>()).is_ok());
+        assert!(check_encoding(&Encoding::APPLICATION_PROTOBUF, &encoding::<proto::GoalBelief>()).is_ok());
+        assert!(check_encoding(&encoding::<proto::Placement>(), &encoding::<proto::GoalBelief>()).is_err());
+        assert!(check_encoding(&Encoding::TEXT_PLAIN, &encoding::<proto::GoalBelief>()).is_err());
     }
 
     #[test]

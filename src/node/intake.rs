@@ -1,6 +1,6 @@
 //! The node's input subscription callback, on Zenoh's receive thread: each sample of the
-//! site is sorted by key (a key seen before by lookup), its encoding checked, and its payload handed to the loop as an
-//! [`Input`]; the loop decodes it ([`decode`]).
+//! site is sorted by key (a key seen before by lookup), its encoding checked, and its
+//! payload handed to the loop as an [`Input`]; the loop decodes it ([`decode`]).
 //!
 //! The receive thread is one per link and every sample passes it, so it does as little
 //! as possible: decoding there made it the bottleneck of a paced stream (measured,
@@ -67,7 +67,7 @@ impl Expected {
     }
 
     fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
-        codec::check_encoding_with(encoding, &self.0[topic as usize])
+        codec::check_encoding(encoding, &self.0[topic as usize])
     }
 }
 

@@ -3,7 +3,8 @@
 //! - [`config`]: `foresight.toml` → validated [`Config`]; Zenoh config building.
 //! - [`keys`]: the key expressions of a site.
 //! - [`codec`]: protobuf payloads and encodings; decode + validate.
-//! - [`intake`]: the input subscription's callback: sort by key, decode, queue.
+//! - [`intake`]: the input subscription's callback (sort by key, check the encoding,
+//!   queue) and the loop's decoding of what it queued.
 //! - [`input_keys`]: input keys declared in the node's session, for Zenoh's route cache.
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the

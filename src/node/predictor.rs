@@ -3,9 +3,9 @@
 //! Zenoh callbacks only forward samples and queries into bounded channels (a full
 //! channel drops the sample *and counts it*; the input callback is [`intake`]'s);
 //! everything else happens in one loop over a closed [`Event`] enum. The data path per
-//! event is a chain of functions: payload → [`intake::decode`] → observation → [`Tracker`] → (on the belief tick)
-//! [`Scenario::belief`] → [`belief_message`] → put, then [`Scenario::place`] →
-//! [`placement_message`] → put.
+//! event is a chain of functions: payload → [`intake::decode`] → observation →
+//! [`Tracker`] → (on the belief tick) [`Scenario::belief`] → [`belief_message`] → put,
+//! then [`Scenario::place`] → [`placement_message`] → put.
 
 use super::codec::{self, DecodeError};
 use super::config::NodeParams;
