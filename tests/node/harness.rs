@@ -127,6 +127,14 @@ pub async fn start_peer_predictor(scenario: Arc<Scenario>, params: NodeParams) -
     (node, ep)
 }
 
+/// A peer node and a peer client session connected to it, declarations settled.
+pub async fn peer_node_and_client(scenario: Arc<Scenario>, params: NodeParams) -> (Running, zenoh::Session) {
+    let (node, ep) = start_peer_predictor(scenario, params).await;
+    let client = session(Mode::Peer, &ep).await;
+    settle().await;
+    (node, client)
+}
+
 /// A session connecting to `ep`.
 pub async fn session(mode: Mode, ep: &str) -> zenoh::Session {
     let config = ZenohSettings::loopback(mode, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();

@@ -188,9 +188,7 @@ async fn the_same_flow_through_a_router_with_clients() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_regions_queryable_answers_with_every_region() {
     let scenario = room();
-    let (node, ep) = start_peer_predictor(scenario.clone(), fast_params()).await;
-    let client = session(Mode::Peer, &ep).await;
-    settle().await;
+    let (node, client) = peer_node_and_client(scenario.clone(), fast_params()).await;
     let map = get_regions(&client).await;
     assert_eq!(map.site, SITE);
     assert_eq!(map.regions.len(), scenario.regions.len());
@@ -213,9 +211,7 @@ async fn the_regions_queryable_answers_with_every_region() {
 async fn samples_on_keys_that_are_no_input_are_counted_not_taken() {
     // The node subscribes to the whole site: a misspelt topic, a key one chunk too long
     // and another node's output reach it, and must be counted, never decoded as input.
-    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
-    let client = session(Mode::Peer, &ep).await;
-    settle().await;
+    let (node, client) = peer_node_and_client(room(), fast_params()).await;
     let d = detection("p", now(), Pose::new(2.0, 2.0, 0.0));
     for key in [
         format!("foresight/{SITE}/detection/cam"),
@@ -239,9 +235,7 @@ async fn every_sample_arrives_before_and_after_its_key_is_declared() {
     // The node declares each input key it sees (node::input_keys) so that Zenoh routes
     // it from a cache: the samples around that declaration, and on two cameras' keys
     // interleaved, must all arrive once.
-    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
-    let client = session(Mode::Peer, &ep).await;
-    settle().await;
+    let (node, client) = peer_node_and_client(room(), fast_params()).await;
     let t0 = now();
     for i in 0..100 {
         let (camera, person) = if i % 2 == 0 { ("cam_a", "p") } else { ("cam_b", "q") };
@@ -266,9 +260,7 @@ async fn get_regions(client: &zenoh::Session) -> proto::RegionMap {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn garbage_on_the_detection_topic_is_counted_and_the_node_keeps_answering() {
-    let (node, ep) = start_peer_predictor(room(), fast_params()).await;
-    let client = session(Mode::Peer, &ep).await;
-    settle().await;
+    let (node, client) = peer_node_and_client(room(), fast_params()).await;
     let k = keys();
     within(5.0, "put garbage", client.put(k.detections("cam"), vec![0xffu8, 0xff, 0xff, 0x01])).await.unwrap();
     within(5.0, "put text", client.put(k.detections("cam"), "hello").encoding(zenoh::bytes::Encoding::TEXT_PLAIN))
@@ -322,9 +314,7 @@ async fn a_stale_observation_is_ignored() {
 async fn a_person_unseen_for_the_ttl_is_dropped() {
     let mut params = fast_params();
     params.tracker.person_ttl_s = 0.5;
-    let (node, ep) = start_peer_predictor(room(), params).await;
-    let client = session(Mode::Peer, &ep).await;
-    settle().await;
+    let (node, client) = peer_node_and_client(room(), params).await;
     put(&client, keys().detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
     node.wait_for(5.0, "tracked", |s| s.people == 1).await;
     let s = node.wait_for(5.0, "dropped", |s| s.people == 0).await;
