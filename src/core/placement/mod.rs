@@ -6,8 +6,16 @@
 //! the *nearest* robot to each person's goal, E[min over robots], summed over people, is
 //! smallest; two robots therefore never get the same place, and a second robot goes where
 //! it covers goals the first one does not.
+//!
+//! Here: the API, Eq. (9), exclusion and who serves whom; `table` holds the site's
+//! candidates × goals distances, `greedy` chooses the targets.
 
-use super::pages::PageBuffer;
+mod greedy;
+mod table;
+
+pub use table::DistanceTable;
+
+use greedy::greedy_targets;
 use nalgebra::Point2;
 
 /// Parameters of placement.
@@ -28,10 +36,6 @@ impl Default for PlacementSettings {
 /// A robot serves a person when it is the nearest robot to goals holding at least this
 /// much of the person's probability.
 pub const SERVES_MASS: f64 = 0.2;
-
-/// The distance the greedy choice gives an unreachable goal, metres: farther than any
-/// building, so a candidate that reaches more goals always ranks first.
-const UNREACHABLE_M: f64 = 1e9;
 
 /// One person's predicted goals: position, and (goal index, probability) pairs; goal
 /// indices refer to the distance function's goals (the regions).
@@ -68,45 +72,6 @@ pub fn placement_cost(
     Some(person.goals.iter().map(|&(g, p)| p * dist(candidate, g)).sum())
 }
 
-/// Distances from every candidate to every goal, candidate-major (one candidate's
-/// distances contiguous: every evaluation of a candidate reads them together).
-///
-/// Why a table: candidates and goals are fixed for a site, so the distances are too; a
-/// scenario computes them once ([`crate::core::scenario::Scenario::place`]) instead of in
-/// every round. On the 10,000 m² benchmark floor (13,745 candidates, 500 regions) the
-/// table was most of a 100-robot round.
-#[derive(Debug, Clone)]
-pub struct DistanceTable {
-    goals: usize,
-    d: PageBuffer<f64>,
-}
-
-impl DistanceTable {
-    /// `dist(x, goal)` for every candidate `x` and every goal `0..goals`: Euclidean in
-    /// the paper, geodesic as an option.
-    pub fn new(candidates: &[Point2<f64>], goals: usize, dist: impl Fn(Point2<f64>, usize) -> f64) -> Self {
-        let mut d = PageBuffer::filled(candidates.len() * goals, 0.0);
-        if goals > 0 {
-            for (row, &x) in d.chunks_exact_mut(goals).zip(candidates) {
-                for (g, slot) in row.iter_mut().enumerate() {
-                    *slot = dist(x, g);
-                }
-            }
-        }
-        Self { goals, d }
-    }
-
-    /// Number of goals (columns).
-    pub fn goals(&self) -> usize {
-        self.goals
-    }
-
-    /// Distances from candidate `c` to every goal.
-    fn row(&self, c: usize) -> &[f64] {
-        &self.d[c * self.goals..(c + 1) * self.goals]
-    }
-}
-
 /// Chooses a target for each robot (same order as `robots`; `None` when no admissible
 /// candidate is left). `dist(x, goal)` is the distance from a candidate to a goal:
 /// Euclidean in the paper, geodesic as an option. Computes the [`DistanceTable`] of this
@@ -129,7 +94,8 @@ pub fn place_robots(
 /// on whose goal it is, so E[min over robots] summed over people is
 /// Σ_g W_g · min(best_g, dist(x, g)) with W_g = Σ_people P(g): one round costs
 /// O(candidates × goals), whatever the number of people; the distances themselves are
-/// read from the table, not computed.
+/// read from the table, not computed; and the greedy re-evaluates a candidate on the goals
+/// it can still improve on only ([`greedy`]).
 pub fn place_robots_with(
     candidates: &[Point2<f64>],
     table: &DistanceTable,
@@ -146,7 +112,7 @@ pub fn place_robots_with(
         weight[g] += p;
     }
     let row = |a: usize| table.row(admissible[a]);
-    let chosen = greedy_targets(admissible.len(), row, &weight, robots.len());
+    let chosen = greedy_targets(table, &admissible, &weight, robots.len());
     // Who serves whom: every goal of every person is covered by its nearest chosen target,
     // as in the objective E[min over robots]. A target's expected distance is its share of
     // that objective, and it serves the people whose covered goals carry at least
@@ -226,78 +192,6 @@ fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], rad
             })
         })
         .collect()
-}
-
-/// The greedy choice of up to `robots` targets among `n` admissible candidates, as
-/// positions in that list: each pick minimises Σ_k w_k · min(best_k, dist(x, k)), where
-/// `best_k` is the distance from the nearest target picked so far to goal k
-/// (`row(a)[k]`, weights `weight[k]`). Ties go to the lowest position.
-///
-/// Why lazy: after the first pick, minimising that sum is maximising the gain
-/// Σ_k w_k · max(0, best_k − dist(x, k)), and a candidate's gain can only shrink as
-/// targets are added (`best_k` only falls: the objective is submodular, a facility-location
-/// problem). So a gain computed in an earlier round bounds the current one from above;
-/// the candidate with the largest bound is recomputed, and taken if it still leads
-/// (Minoux's lazy greedy). The picks are those of the plain greedy, which re-evaluates
-/// every candidate every round: with 100 robots and 13,745 candidates that was most of a
-/// placement round; lazily, usually two full passes plus a handful of candidates a round.
-fn greedy_targets<'t>(n: usize, row: impl Fn(usize) -> &'t [f64], weight: &[f64], robots: usize) -> Vec<usize> {
-    use std::cmp::{Ordering, Reverse};
-    use std::collections::BinaryHeap;
-    /// A candidate's gain bound, ordered by gain, then by lower position.
-    struct Bound {
-        gain: f64,
-        round: usize,
-        a: usize,
-    }
-    impl PartialEq for Bound {
-        fn eq(&self, other: &Self) -> bool {
-            self.cmp(other) == Ordering::Equal
-        }
-    }
-    impl Eq for Bound {}
-    impl PartialOrd for Bound {
-        fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-            Some(self.cmp(other))
-        }
-    }
-    impl Ord for Bound {
-        fn cmp(&self, other: &Self) -> Ordering {
-            self.gain.total_cmp(&other.gain).then_with(|| Reverse(self.a).cmp(&Reverse(other.a)))
-        }
-    }
-    if n == 0 || robots == 0 {
-        return Vec::new();
-    }
-    // An unreachable goal (geodesic metric) counts as very far, not as ∞: ∞ − ∞ has no
-    // sign, and every candidate must still be ranked by the goals it can reach.
-    let near = |d: f64| d.min(UNREACHABLE_M);
-    // First pick: best_k = ∞, so the objective is Σ_k w_k · dist(x, k) itself.
-    let total = |row: &[f64]| -> f64 { row.iter().zip(weight).map(|(&d, &w)| w * near(d)).sum() };
-    let totals: Vec<f64> = (0..n).map(|a| total(row(a))).collect();
-    let first = (0..n).min_by(|&x, &y| totals[x].total_cmp(&totals[y])).expect("not empty");
-    let mut chosen = vec![first];
-    let mut best: Vec<f64> = row(first).iter().map(|&d| near(d)).collect();
-    let gain = |row: &[f64], best: &[f64]| -> f64 {
-        row.iter().zip(weight).zip(best).map(|((&d, &w), &b)| w * (b - near(d)).max(0.0)).sum()
-    };
-    let mut heap: BinaryHeap<Bound> =
-        (0..n).filter(|&a| a != first).map(|a| Bound { gain: gain(row(a), &best), round: 1, a }).collect();
-    for round in 1..robots {
-        let pick = loop {
-            let Some(top) = heap.pop() else { break None };
-            if top.round == round {
-                break Some(top.a);
-            }
-            heap.push(Bound { gain: gain(row(top.a), &best), round, a: top.a });
-        };
-        let Some(a) = pick else { break };
-        chosen.push(a);
-        for (b, &d) in best.iter_mut().zip(row(a)) {
-            *b = b.min(near(d));
-        }
-    }
-    chosen
 }
 
 #[cfg(test)]
@@ -413,7 +307,7 @@ mod tests {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         for _ in 0..100 {
-            let goals: Vec<Point2<f64>> = (0..rng.random_range(1..8))
+            let goals: Vec<Point2<f64>> = (0..rng.random_range(1..40))
                 .map(|_| Point2::new(rng.random_range(0.0..20.0), rng.random_range(0.0..20.0)))
                 .collect();
             let candidates: Vec<Point2<f64>> =
@@ -429,7 +323,7 @@ mod tests {
                 })
                 .collect();
             let d = |x: Point2<f64>, g: usize| nalgebra::distance(&x, &goals[g]);
-            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..12)).map(|i| Point2::new(i as f64, 0.0)).collect();
+            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..24)).map(|i| Point2::new(i as f64, 0.0)).collect();
             let s = PlacementSettings::default();
             let mut fast: Vec<usize> =
                 place_robots(&candidates, &people, &robots, &s, d).iter().flatten().map(|t| t.candidate).collect();
