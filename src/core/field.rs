@@ -300,58 +300,128 @@ impl Values<'_> {
             Values::Wide(v) => Some(v[i]).filter(|&u| u != WIDE_UNREACHABLE),
         }
     }
+}
 
-    /// The stored value of free cell number `i` as it is, [`Self::unreachable`] included.
+/// A stored value type of a field: `u16` (narrow) or `u32` (wide). The walk is compiled
+/// once per type, so its inner loop reads plain integers instead of matching on the
+/// storage at every read.
+trait Stored: Copy {
+    /// The stored value that marks an unreachable cell.
+    const UNREACHABLE: u32;
+    fn units(self) -> u32;
+    /// The values of `storage`, if they are of this type.
+    fn slice(storage: &Storage) -> Option<&[Self]>;
+}
+
+impl Stored for u16 {
+    const UNREACHABLE: u32 = NARROW_UNREACHABLE as u32;
     #[inline]
-    fn raw(self, i: usize) -> u32 {
-        match self {
-            Values::Narrow(v) => u32::from(v[i]),
-            Values::Wide(v) => v[i],
+    fn units(self) -> u32 {
+        u32::from(self)
+    }
+    fn slice(storage: &Storage) -> Option<&[Self]> {
+        match storage {
+            Storage::Narrow(v) => Some(v),
+            Storage::Wide(_) => None,
         }
     }
+}
 
-    /// The stored value that marks an unreachable cell, as [`Self::raw`] gives it.
+impl Stored for u32 {
+    const UNREACHABLE: u32 = WIDE_UNREACHABLE;
     #[inline]
-    fn unreachable(self) -> u32 {
-        match self {
-            Values::Narrow(_) => u32::from(NARROW_UNREACHABLE),
-            Values::Wide(_) => WIDE_UNREACHABLE,
+    fn units(self) -> u32 {
+        self
+    }
+    fn slice(storage: &Storage) -> Option<&[Self]> {
+        match storage {
+            Storage::Wide(v) => Some(v),
+            Storage::Narrow(_) => None,
         }
     }
+}
 
-    /// Hints the CPU to load the line holding free cell `i`'s value (no effect when `i`
-    /// is out of range, e.g. `NOT_FREE`; nothing on other architectures).
-    #[inline]
-    fn prefetch(self, i: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            let p: Option<*const i8> = match self {
-                Values::Narrow(v) => v.get(i).map(|x| (x as *const u16).cast()),
-                Values::Wide(v) => v.get(i).map(|x| (x as *const u32).cast()),
-            };
-            if let Some(p) = p {
-                // SAFETY: a prefetch is only a hint: it has no architectural effect and
-                // cannot fault, and `p` points into this field's own storage anyway.
-                unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) }
+/// Hints the CPU to load the line holding entry `i` of `values` (nothing on other
+/// architectures). `i` need not be in range (e.g. `NOT_FREE`): the pointer is only formed
+/// and handed to the prefetch, never dereferenced, so no bounds check is spent on it.
+#[inline]
+fn prefetch<T>(values: &[T], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint: it has no architectural effect and cannot fault,
+    // whatever the address; `wrapping_add` forms the pointer without dereferencing it.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(values.as_ptr().wrapping_add(i).cast())
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (values, i);
+}
+
+/// Prefetches the values of grid cell `c`'s 3 × 3 neighbourhood: the two ends of each of
+/// its three rows, since the three cells of a row may straddle two cache lines or two
+/// tiles, and the middle one is in the line of one of the ends. An open cell's neighbours
+/// are at fixed offsets from its own number ([`OPEN_OFFSETS`]): one lookup of a number,
+/// not six (walls are skipped).
+#[inline]
+fn prefetch_around<T>(values: &[T], tables: Tables, width: usize, c: Cell) {
+    if tables.is_open(c) {
+        let own = tables.compact[c] as usize;
+        for end in [-(TILE as isize) - 1, 1 - TILE as isize, -1, 1, TILE as isize - 1, TILE as isize + 1] {
+            prefetch(values, own.wrapping_add_signed(end));
+        }
+        return;
+    }
+    for row in [c.wrapping_sub(width), c, c + width] {
+        for end in [row.wrapping_sub(1), row.wrapping_add(1)] {
+            if let Some(&j) = tables.compact.get(end).filter(|&&j| j != NOT_FREE) {
+                prefetch(values, j as usize);
             }
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        let _ = i;
     }
+}
 
-    /// Prefetches the values of grid cell `c`'s 3 × 3 neighbourhood (walls are skipped):
-    /// the two ends of each of its three rows, since the three cells of a row may straddle
-    /// two cache lines or two tiles, and the middle one is in the line of one of the ends.
-    #[inline]
-    fn prefetch_around(self, tables: Tables, width: usize, c: Cell) {
-        for row in [c.wrapping_sub(width), c, c + width] {
-            for end in [row.wrapping_sub(1), row.wrapping_add(1)] {
-                if let Some(&j) = tables.compact.get(end) {
-                    self.prefetch(j as usize);
-                }
+/// [`DistanceField::best_move`] on the values of one field (`costs`: its
+/// [`DistanceField::move_costs`]).
+///
+/// Each candidate is one integer key, `((units << KEY_FRACTION_BITS) + move cost) << 3 |
+/// move index`, and the best is their minimum: no float conversion, and the running best
+/// is a conditional move, not a branch on the data (which neighbour wins changes from step
+/// to step, so the float form's `total < best` was hard to predict). The smallest key is
+/// the smallest total, then the first move in order, as the float comparison gave: see
+/// [`move_costs`] for why the order of totals is the same.
+///
+/// On an open cell the eight values are read at fixed offsets from its own number, from
+/// one bounds-checked slice, and none is tested for "unreachable": all eight moves are
+/// legal, and a legal move from a reachable cell (the only kind a walk stands on) reaches
+/// a reachable one, as the search relaxed it.
+#[inline]
+fn best_move_in<T: Stored>(values: &[T], costs: [u64; 2], tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
+    let key = |u: u32, i: usize| (((u64::from(u) << KEY_FRACTION_BITS) + costs[usize::from(i >= 4)]) << 3) | i as u64;
+    let mut best = u64::MAX;
+    if tables.is_open(c) {
+        const REACH: usize = TILE + 1;
+        let own = tables.compact[c] as usize;
+        let around = &values[own - REACH..=own + REACH];
+        for (i, offset) in OPEN_OFFSETS.iter().enumerate() {
+            let u = around[REACH.wrapping_add_signed(*offset)].units();
+            debug_assert_ne!(u, T::UNREACHABLE, "a legal move from a reachable cell");
+            best = best.min(key(u, i));
+        }
+    } else {
+        let mut mask = tables.moves[c];
+        while mask != 0 {
+            let i = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let u = values[tables.compact[(c as isize + tables.deltas[i]) as usize] as usize].units();
+            if u != T::UNREACHABLE {
+                best = best.min(key(u, i));
             }
         }
     }
+    (best != u64::MAX).then(|| {
+        let i = (best & 7) as usize;
+        let units = ((best >> 3) - costs[usize::from(i >= 4)]) >> KEY_FRACTION_BITS;
+        ((c as isize + tables.deltas[i]) as Cell, i, units as u32)
+    })
 }
 
 const NARROW_UNREACHABLE: u16 = u16::MAX;
@@ -576,54 +646,19 @@ impl DistanceField {
         if c == self.goal || self.units(index.get(c)?)? == 0 {
             return None;
         }
-        self.best_move(self.values(), index.tables(), c).map(|(n, _, _)| n)
+        self.best_move(index.tables(), c).map(|(n, _, _)| n)
     }
 
-    /// The neighbour of free cell `c` minimising move cost + stored remainder (first in
-    /// move order on ties), with its move index and stored units. `values` are this
-    /// field's and `tables` the index's, borrowed by the caller once.
-    ///
-    /// Each candidate is one integer key, `((units << KEY_FRACTION_BITS) + move cost) << 3 |
-    /// move index`, and the best is their minimum: no float conversion, and the running
-    /// best is a conditional move, not a branch on the data (which neighbour wins changes
-    /// from step to step, so the float form's `total < best` was hard to predict). The
-    /// smallest key is the smallest total, then the first move in order, as the float
-    /// comparison gave: see [`move_costs`] for why the order of totals is the same. On an
-    /// open cell the eight values are read at fixed offsets from its own number. (Tried
-    /// and slower in an earlier session: all eight moves evaluated with float selects,
-    /// illegal ones included, 25 % slower on the demo building; skipping illegal moves is
-    /// kept.)
-    #[inline]
-    fn best_move(&self, values: Values, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
-        let unreachable = values.unreachable();
-        let costs = self.move_costs;
-        let keep = |best: u64, u: u32, i: usize| {
-            let key = (((u64::from(u) << KEY_FRACTION_BITS) + costs[usize::from(i >= 4)]) << 3) | i as u64;
-            if u == unreachable {
-                best
-            } else {
-                best.min(key)
-            }
-        };
-        let mut best = u64::MAX;
-        if tables.is_open(c) {
-            let own = tables.compact[c] as usize;
-            for (i, offset) in OPEN_OFFSETS.iter().enumerate() {
-                best = keep(best, values.raw(own.wrapping_add_signed(*offset)), i);
-            }
-        } else {
-            let mut mask = tables.moves[c];
-            while mask != 0 {
-                let i = mask.trailing_zeros() as usize;
-                mask &= mask - 1;
-                best = keep(best, values.raw(tables.compact[(c as isize + tables.deltas[i]) as usize] as usize), i);
-            }
+    /// The neighbour of free cell `c` (reachable) minimising move cost + stored remainder
+    /// (first in move order on ties), with its move index and stored units
+    /// ([`best_move_in`]). (Tried and slower in an earlier session: all eight moves
+    /// evaluated with float selects, illegal ones included, 25 % slower on the demo
+    /// building; skipping illegal moves is kept.)
+    fn best_move(&self, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
+        match &self.storage {
+            Storage::Narrow(v) => best_move_in(v, self.move_costs, tables, c),
+            Storage::Wide(v) => best_move_in(v, self.move_costs, tables, c),
         }
-        (best != u64::MAX).then(|| {
-            let i = (best & 7) as usize;
-            let units = ((best >> 3) - costs[usize::from(i >= 4)]) >> KEY_FRACTION_BITS;
-            ((c as isize + tables.deltas[i]) as Cell, i, units as u32)
-        })
     }
 
     /// The cells of a shortest path from `start` to the goal, both included.
@@ -665,67 +700,32 @@ impl DistanceField {
     /// takes its next step, the other walks of the group have run and the lines have
     /// arrived. On a large site every field is megabytes and each step of a lone walk
     /// waits for memory (the realistic case: a new pose per belief, nothing cached);
-    /// interleaved, the waits overlap. The cells reached do not depend on the grouping or
-    /// the order of `walks` (tested against walks one at a time).
+    /// interleaved, the waits overlap; and while a group walks, the first neighbourhoods
+    /// of the next group are prefetched. The walks on 16-bit and on 32-bit fields run
+    /// separately, each loop compiled for its type ([`Stored`]). The cells reached do not
+    /// depend on the grouping or the order of `walks` (tested against walks one at a time).
+    ///
+    /// Session 6, scratch A/B on the scale floor (500 regions, 1000 random poses,
+    /// alternating binaries): the loop per type, open cells read without an unreachable
+    /// test and prefetched without number lookups, then the next group's prefetch: the same
+    /// pose 1000 times (all cached) 188–207 → 142–158 ms; new poses 311–327 → 282–284 ms.
     pub fn lookahead_cells(
         walks: &[(&DistanceField, Cell)],
         grid: &OccupancyGrid,
         index: &FreeIndex,
         lookahead: f64,
     ) -> Vec<Option<Cell>> {
-        let steps = [grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2];
-        let width = grid.width();
-        let mut out = Vec::with_capacity(walks.len());
-        let tables = index.tables();
-        /// One look-ahead walk in progress.
-        #[derive(Clone, Copy)]
-        struct Walk<'a> {
-            values: Values<'a>,
-            cell: Cell,
-            units: u32,
-            walked_m: f64,
-            reachable: bool,
-            walking: bool,
-        }
-        for group in walks.chunks(LOCKSTEP) {
-            // On the stack: this runs tens of thousands of times a second.
-            let idle = Walk {
-                values: Values::Narrow(&[]),
-                cell: 0,
-                units: 0,
-                walked_m: 0.0,
-                reachable: false,
-                walking: false,
-            };
-            let mut walks = [idle; LOCKSTEP];
-            for (w, &(f, start)) in walks.iter_mut().zip(group) {
-                let values = f.values();
-                if let Some(units) = index.get(start).and_then(|i| values.units(i)) {
-                    *w = Walk { values, cell: start, units, reachable: true, walking: true, ..idle };
-                }
-            }
-            let walks = &mut walks[..group.len()];
-            loop {
-                let mut any = false;
-                for ((f, _), w) in group.iter().zip(walks.iter_mut()).filter(|(_, w)| w.walking) {
-                    let step = (w.walked_m + 1e-9 < lookahead && w.cell != f.goal && w.units != 0)
-                        .then(|| f.best_move(w.values, tables, w.cell))
-                        .flatten();
-                    let Some((n, i, units)) = step else {
-                        w.walking = false;
-                        continue;
-                    };
-                    (w.cell, w.units) = (n, units);
-                    w.walked_m += steps[usize::from(i >= 4)];
-                    w.values.prefetch_around(tables, width, n);
-                    any = true;
-                }
-                if !any {
-                    break;
-                }
-            }
-            out.extend(walks.iter().map(|w| w.reachable.then_some(w.cell)));
-        }
+        let mut out = vec![None; walks.len()];
+        let walker = Walker {
+            tables: index.tables(),
+            index,
+            width: grid.width(),
+            steps: [grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2],
+            lookahead,
+        };
+        let (wide, narrow): (Vec<usize>, Vec<usize>) = (0..walks.len()).partition(|&k| walks[k].0.is_wide());
+        walker.run::<u16>(walks, &narrow, &mut out);
+        walker.run::<u32>(walks, &wide, &mut out);
         out
     }
 
@@ -745,6 +745,89 @@ impl DistanceField {
         match &self.storage {
             Storage::Narrow(v) => std::mem::size_of_val(&**v),
             Storage::Wide(v) => std::mem::size_of_val(&**v),
+        }
+    }
+}
+
+/// The look-ahead walks of one [`DistanceField::lookahead_cells`] call.
+struct Walker<'a> {
+    tables: Tables<'a>,
+    index: &'a FreeIndex,
+    width: usize,
+    /// Metres of a straight and of a diagonal move.
+    steps: [f64; 2],
+    lookahead: f64,
+}
+
+impl Walker<'_> {
+    /// The walks numbered `which` (all on fields stored as `T`), [`LOCKSTEP`] at a time;
+    /// each reached cell goes to `out` at the walk's number.
+    fn run<T: Stored>(&self, walks: &[(&DistanceField, Cell)], which: &[usize], out: &mut [Option<Cell>]) {
+        /// One look-ahead walk in progress.
+        #[derive(Clone, Copy)]
+        struct Walk<'a, T> {
+            number: usize,
+            values: &'a [T],
+            costs: [u64; 2],
+            goal: Cell,
+            cell: Cell,
+            units: u32,
+            walked_m: f64,
+            reachable: bool,
+            walking: bool,
+        }
+        let idle = Walk {
+            number: 0,
+            values: &[],
+            costs: [0; 2],
+            goal: 0,
+            cell: 0,
+            units: 0,
+            walked_m: 0.0,
+            reachable: false,
+            walking: false,
+        };
+        let values = |number: usize| T::slice(&walks[number].0.storage).expect("walks are partitioned by storage");
+        let groups: Vec<&[usize]> = which.chunks(LOCKSTEP).collect();
+        for (g, numbers) in groups.iter().enumerate() {
+            // The next group's first neighbourhoods, on their way while this group walks.
+            for &number in groups.get(g + 1).copied().unwrap_or_default() {
+                prefetch_around(values(number), self.tables, self.width, walks[number].1);
+            }
+            // On the stack: this runs tens of thousands of times a second.
+            let mut group = [idle; LOCKSTEP];
+            let len = numbers.len();
+            for (w, &number) in group.iter_mut().zip(*numbers) {
+                let (f, start) = walks[number];
+                let values = values(number);
+                *w = Walk { number, values, costs: f.move_costs, goal: f.goal, cell: start, ..idle };
+                if let Some(units) = self.index.get(start).map(|i| values[i].units()).filter(|&u| u != T::UNREACHABLE) {
+                    *w = Walk { units, reachable: true, walking: true, ..*w };
+                }
+            }
+            let group = &mut group[..len];
+            loop {
+                let mut any = false;
+                for w in group.iter_mut().filter(|w| w.walking) {
+                    let step = (w.walked_m + 1e-9 < self.lookahead && w.cell != w.goal && w.units != 0)
+                        .then(|| best_move_in(w.values, w.costs, self.tables, w.cell))
+                        .flatten();
+                    let Some((n, i, units)) = step else {
+                        w.walking = false;
+                        continue;
+                    };
+                    (w.cell, w.units) = (n, units);
+                    w.walked_m += self.steps[usize::from(i >= 4)];
+                    prefetch_around(w.values, self.tables, self.width, n);
+                    any = true;
+                }
+                if !any {
+                    break;
+                }
+            }
+            for w in group.iter() {
+                out[w.number] = w.reachable.then_some(w.cell);
+            }
         }
     }
 }
@@ -1065,6 +1148,28 @@ mod tests {
         assert!(!field.is_wide());
         assert_eq!(field.heap_bytes(), 10 * 2);
         assert!((field.tolerance_m() - 0.05 / 4096.0 / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn one_batch_walks_wide_and_narrow_fields_alike() {
+        // A 9000 × 3 corridor: fields whose goal is at an end need 32 bits, the one in
+        // the middle fits 16; the middle row is mostly open cells.
+        let (w, h) = (9000, 3);
+        let grid = random_grid(w, h, &vec![false; w * h]);
+        let index = FreeIndex::new(&grid);
+        let fields: Vec<DistanceField> =
+            [w, w + 4500, 2 * w - 1].iter().map(|&g| DistanceField::compute(&grid, &index, g)).collect();
+        assert_eq!(fields.iter().map(DistanceField::is_wide).collect::<Vec<_>>(), [true, false, true]);
+        let starts = [w + 10, 2 * w + 3000, 4499, w + 8990];
+        let walks: Vec<(&DistanceField, Cell)> =
+            starts.iter().flat_map(|&s| fields.iter().map(move |f| (f, s))).collect();
+        for lookahead in [0.3, 1.0] {
+            let batch = DistanceField::lookahead_cells(&walks, &grid, &index, lookahead);
+            for (&(f, start), cell) in walks.iter().zip(batch) {
+                let path = f.path(&grid, &index, start).expect("reachable");
+                assert_eq!(cell, Some(lookahead_along(&grid, &path, lookahead)), "start {start}, goal {}", f.goal());
+            }
+        }
     }
 
     #[test]
