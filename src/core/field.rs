@@ -787,19 +787,19 @@ impl Walker<'_> {
             reachable: false,
             walking: false,
         };
-        let values = |number: usize| T::slice(&walks[number].0.storage).expect("walks are partitioned by storage");
+        let values_of = |number: usize| T::slice(&walks[number].0.storage).expect("walks are partitioned by storage");
         let groups: Vec<&[usize]> = which.chunks(LOCKSTEP).collect();
         for (g, numbers) in groups.iter().enumerate() {
             // The next group's first neighbourhoods, on their way while this group walks.
             for &number in groups.get(g + 1).copied().unwrap_or_default() {
-                prefetch_around(values(number), self.tables, self.width, walks[number].1);
+                prefetch_around(values_of(number), self.tables, self.width, walks[number].1);
             }
             // On the stack: this runs tens of thousands of times a second.
             let mut group = [idle; LOCKSTEP];
             let len = numbers.len();
             for (w, &number) in group.iter_mut().zip(*numbers) {
                 let (f, start) = walks[number];
-                let values = values(number);
+                let values = values_of(number);
                 *w = Walk { number, values, costs: f.move_costs, goal: f.goal, cell: start, ..idle };
                 if let Some(units) = self.index.get(start).map(|i| values[i].units()).filter(|&u| u != T::UNREACHABLE) {
                     *w = Walk { units, reachable: true, walking: true, ..*w };

@@ -35,7 +35,7 @@ fn gain_term(w: f64, best: f64, d: f64) -> f64 {
 /// The greedy choice of up to `robots` targets among the `admissible` candidates (rows of
 /// `table`), as positions in that list: each pick minimises Σ_k w_k · min(best_k,
 /// dist(x, k)), where `best_k` is the distance from the nearest target picked so far to
-/// goal k (weights `weight[k]`, finite and ≥ 0). Ties go to the lowest position.
+/// goal k (weights `weight[k]`, ≥ 0 as the laziness needs). Ties go to the lowest position.
 ///
 /// Why lazy: after the first pick, minimising that sum is maximising the gain
 /// Σ_k w_k · max(0, best_k − dist(x, k)), and a candidate's gain can only shrink as
