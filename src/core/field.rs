@@ -554,8 +554,23 @@ fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) ->
     longest
 }
 
+/// `x.round() as u64` (to the nearest, halves away from zero) for `0 ≤ x < 2^52`, without
+/// a call: on baseline x86-64 (no SSE4.1 `roundsd`) `f64::round` is a call into libm,
+/// and it was 4.6 % of a field build, once per free cell.
+///
+/// Exact: the conversion truncates, and `x − trunc(x)` is exact (both are in the same
+/// binade, or `trunc(x)` is 0 or in the one below, which Sterbenz's lemma covers), so
+/// comparing the fraction with 0.5 decides as `round` does; unlike `(x + 0.5) as u64`,
+/// which rounds 0.49999999999999994 up.
+#[inline]
+fn rounded(x: f64) -> u64 {
+    debug_assert!((0.0..4_503_599_627_370_496.0).contains(&x), "{x} out of range");
+    let whole = x as u64;
+    whole + u64::from(x - whole as f64 >= 0.5)
+}
+
 /// `values` (metres in cells, ∞ when unreachable; `len` of them) in units of `1 / k`
-/// cells, rounded to the nearest; ∞ as `unreachable`. The caller has checked that every
+/// cells, rounded to the nearest ([`rounded`]); ∞ as `unreachable`. The caller has checked that every
 /// finite value fits below `unreachable`.
 fn quantised<T: Pod + TryFrom<u64>>(
     values: impl Iterator<Item = f64>,
@@ -566,7 +581,7 @@ fn quantised<T: Pod + TryFrom<u64>>(
     let mut out = PageBuffer::filled(len, T::zeroed());
     for (slot, d) in out.iter_mut().zip(values) {
         *slot = if d.is_finite() {
-            T::try_from((d * k).round() as u64).unwrap_or_else(|_| unreachable!("checked to fit by the caller"))
+            T::try_from(rounded(d * k)).unwrap_or_else(|_| unreachable!("checked to fit by the caller"))
         } else {
             unreachable
         };
@@ -1148,6 +1163,19 @@ mod tests {
         assert!(!field.is_wide());
         assert_eq!(field.heap_bytes(), 10 * 2);
         assert!((field.tolerance_m() - 0.05 / 4096.0 / 2.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rounded_is_round_without_the_call() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let mut xs = vec![0.0, 0.5, 1.5, 2.5, 0.49999999999999994, 1.0 - f64::EPSILON / 2.0, 4_503_599_627_370_495.5];
+        xs.extend((0..20_000).map(|i| f64::from(i) / 8.0));
+        xs.extend((0..20_000).map(|_| rng.random_range(0.0..70_000.0)));
+        xs.extend((0..2_000).map(|_| rng.random_range(0.0..4.0e15)));
+        for x in xs {
+            assert_eq!(rounded(x), x.round() as u64, "{x:e}");
+        }
     }
 
     #[test]
