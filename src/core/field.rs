@@ -283,25 +283,6 @@ enum Storage {
     Wide(PageBuffer<u32>),
 }
 
-/// A field's stored values as a plain slice, borrowed once per walk rather than per
-/// lookup.
-#[derive(Clone, Copy)]
-enum Values<'a> {
-    Narrow(&'a [u16]),
-    Wide(&'a [u32]),
-}
-
-impl Values<'_> {
-    /// The stored length of free cell number `i`, in units; `None` when unreachable.
-    #[inline]
-    fn units(self, i: usize) -> Option<u32> {
-        match self {
-            Values::Narrow(v) => Some(v[i]).filter(|&u| u != NARROW_UNREACHABLE).map(u32::from),
-            Values::Wide(v) => Some(v[i]).filter(|&u| u != WIDE_UNREACHABLE),
-        }
-    }
-}
-
 /// A stored value type of a field: `u16` (narrow) or `u32` (wide). The walk is compiled
 /// once per type, so its inner loop reads plain integers instead of matching on the
 /// storage at every read.
@@ -309,6 +290,11 @@ trait Stored: Copy {
     /// The stored value that marks an unreachable cell.
     const UNREACHABLE: u32;
     fn units(self) -> u32;
+    /// The stored length in units; `None` when unreachable.
+    #[inline]
+    fn reachable(self) -> Option<u32> {
+        Some(self.units()).filter(|&u| u != Self::UNREACHABLE)
+    }
     /// The values of `storage`, if they are of this type.
     fn slice(storage: &Storage) -> Option<&[Self]>;
 }
@@ -635,16 +621,12 @@ impl DistanceField {
         self.goal
     }
 
-    fn values(&self) -> Values<'_> {
-        match &self.storage {
-            Storage::Narrow(v) => Values::Narrow(v),
-            Storage::Wide(v) => Values::Wide(v),
-        }
-    }
-
     /// The stored length of free cell number `i`, in units; `None` when unreachable.
     fn units(&self, i: usize) -> Option<u32> {
-        self.values().units(i)
+        match &self.storage {
+            Storage::Narrow(v) => v[i].reachable(),
+            Storage::Wide(v) => v[i].reachable(),
+        }
     }
 
     /// Path length L in metres from `c` to the goal; `None` when `c` is blocked or the goal
@@ -816,7 +798,7 @@ impl Walker<'_> {
                 let (f, start) = walks[number];
                 let values = values_of(number);
                 *w = Walk { number, values, costs: f.move_costs, goal: f.goal, cell: start, ..idle };
-                if let Some(units) = self.index.get(start).map(|i| values[i].units()).filter(|&u| u != T::UNREACHABLE) {
+                if let Some(units) = self.index.get(start).and_then(|i| values[i].reachable()) {
                     *w = Walk { units, reachable: true, walking: true, ..*w };
                 }
             }

@@ -105,8 +105,13 @@ pub(super) fn greedy_targets(table: &DistanceTable, admissible: &[usize], weight
                 break fresh.map(|top| top.a);
             }
             heap.extend(fresh);
-            let group: Vec<&[f64]> = stale.iter().map(|&a| rows[a]).collect();
-            let gains = lockstep_group(&group, table.goals(), |k, d| gain_term(weight[k], best[k], d));
+            // On the stack: this runs hundreds of times a round.
+            let mut group: [&[f64]; LANES] = [&[]; LANES];
+            for (slot, &a) in group.iter_mut().zip(&stale) {
+                *slot = rows[a];
+            }
+            let group = &group[..stale.len()];
+            let gains = lockstep_group(group, table.goals(), |k, d| gain_term(weight[k], best[k], d));
             heap.extend(stale.iter().zip(gains).map(|(&a, gain)| Bound { gain, round, a }));
         };
         let Some(a) = pick else { break };
