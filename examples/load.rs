@@ -11,7 +11,7 @@ use foresight::node::codec;
 use foresight::node::now;
 use foresight::node::synthetic::{walk_path, Walk};
 use foresight::proto;
-use foresight::tracking::stamp_to_proto;
+use foresight::wire::stamp_to_proto;
 use hdrhistogram::Histogram;
 use rand::{Rng, SeedableRng};
 use std::path::PathBuf;

@@ -2,10 +2,10 @@
 //! objects, the regions shaded by probability, the person and the path to the most
 //! likely region. Pure: returns the document as a string.
 
-use crate::core::belief::Belief;
-use crate::core::geometry::Pose;
-use crate::core::scenario::Scenario;
 use base64::Engine;
+use foresight_core::belief::Belief;
+use foresight_core::geometry::Pose;
+use foresight_core::scenario::Scenario;
 use nalgebra::Point2;
 use std::fmt::Write;
 

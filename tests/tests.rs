@@ -1,5 +1,6 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
 mod architecture;
+#[cfg(feature = "bench")]
 mod bench;
 mod cli;
 mod eval;

@@ -1,6 +1,7 @@
 //! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
 
 use anyhow::Context;
+use foresight::eval::behaviour::default_behaviour;
 use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
 use foresight::eval::methods::{standard_methods, BayesCeiling};
@@ -12,7 +13,7 @@ use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::format_counts;
 use foresight::files::scenario::load_generated;
 use foresight::files::trajectories::parse_trajectories;
-use foresight::files::{default_behaviour, load_scenario, LoadOptions};
+use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor, FloorKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;

@@ -10,7 +10,7 @@ use foresight::core::scenario::{Scenario, Settings};
 use foresight::node::codec;
 use foresight::node::{Keys, Mode, NodeParams, NodeSettings, NodeStats, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
-use foresight::tracking::stamp_to_proto;
+use foresight::wire::stamp_to_proto;
 use nalgebra::Point2;
 use std::sync::Arc;
 use std::time::Duration;

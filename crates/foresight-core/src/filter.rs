@@ -1,0 +1,448 @@
+//! Beyond the paper: a recursive Bayesian goal filter over activity regions.
+//!
+//! The paper's belief (Eq. 7/8) is memoryless: every update sees only the current pose,
+//! so it forgets the path walked so far and one false observation moves it completely.
+//! This filter accumulates evidence, in the spirit of inverse planning with
+//! Boltzmann-rational agents (Baker et al. 2009; Ziebart et al. 2009):
+//!
+//! b_t(R) ∝ P(o_t | R, o_{t−1}) · Σ_R' T(R | R') b_{t−1}(R')
+//!
+//! - **Transition** T: with probability `1 − exp(−switch_rate·Δt)` the person re-draws a
+//!   goal from the paper's prior (Eq. 1 or 4), so a change of mind is followed.
+//! - **Progress**: a person walking to R reduces the geodesic distance to R by about the
+//!   length of each step. The excess e = L_t(R) − max(L_{t−1}(R) − step, 0) ≥ 0 is what
+//!   the step wasted with respect to R; P ∝ exp(−β·e) with rationality β per metre. The
+//!   distances are distance-field lookups like the paper's likelihood: no new searches.
+//! - **Heading**: the paper's factor (Δa + 1)^−κ.
+//! - **Robustness**: an outlier component, P = (1 − w)·P_model + w, bounds what any
+//!   single observation can do; a gate rejects physically impossible jumps (faster than
+//!   `max_speed_mps`) outright. Rejected observations are kept as witnesses: when a new
+//!   observation agrees with one of them but not with the anchor, the anchor itself was
+//!   the false one (or the track switched): the filter goes back to its belief from before
+//!   that anchor (the evidence before it was sound) and continues from the two.
+
+use super::belief::{Belief, PathObservation, RegionBelief};
+use super::geometry::Pose;
+use super::model::normalized;
+use super::regions::RegionId;
+use super::scenario::Scenario;
+
+/// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterParams {
+    /// β: how strongly a wasted metre counts against a goal, per metre.
+    pub rationality_per_m: f64,
+    /// κ: exponent of the paper's heading factor (Δa + 1)^−κ.
+    pub heading_exponent: f64,
+    /// δ: weight of the distance at first sight, (L_0 + 1)^−δ, a prior that people walk to
+    /// the nearer of the places offering what they need (1: the paper's Eq. 6 once).
+    pub start_distance_exponent: f64,
+    /// Goal-switching rate per second.
+    pub switch_rate_per_s: f64,
+    /// w: weight of the outlier component.
+    pub outlier_weight: f64,
+    /// Jumps faster than this between accepted observations are rejected.
+    pub max_speed_mps: f64,
+    /// Slack added to the speed gate, metres (sensor noise).
+    pub gate_margin_m: f64,
+    /// Rejected observations remembered as witnesses: when a new observation is
+    /// consistent with one of them but not with the anchor, the anchor was false.
+    pub max_witnesses: usize,
+    /// Witnesses older than this (seconds) no longer count.
+    pub witness_window_s: f64,
+    /// Observations closer in time than this to the last accepted one are skipped: at
+    /// camera rates a step is a few centimetres, below the grid's resolution, and its
+    /// "progress" would be quantisation noise.
+    pub min_step_interval_s: f64,
+}
+
+impl Default for FilterParams {
+    fn default() -> Self {
+        Self {
+            rationality_per_m: 0.75,
+            heading_exponent: 3.0,
+            start_distance_exponent: 1.0,
+            switch_rate_per_s: 0.01,
+            outlier_weight: 0.05,
+            max_speed_mps: 1.5,
+            gate_margin_m: 0.5,
+            max_witnesses: 4,
+            witness_window_s: 3.0,
+            min_step_interval_s: 0.5,
+        }
+    }
+}
+
+/// The last observation the filter accepted.
+#[derive(Debug, Clone)]
+struct Anchor {
+    pose: Pose,
+    time_s: f64,
+    observations: Vec<Option<PathObservation>>,
+}
+
+/// What one update did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UpdateOutcome {
+    /// Used as evidence.
+    Accepted,
+    /// Rejected by the speed gate (a false observation, most likely).
+    Rejected,
+    /// Inconsistent with the anchor but consistent with a recent rejected observation:
+    /// the anchor was false; the filter dropped its update and continued from these two.
+    Reanchored,
+    /// Older than or as old as the last accepted observation: ignored.
+    Stale,
+    /// Within `min_step_interval_s` of the last accepted observation: skipped.
+    TooSoon,
+}
+
+/// Which belief a site publishes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum BeliefMethod {
+    /// The paper's memoryless belief, Eq. 7/8.
+    #[default]
+    Paper,
+    /// The recursive goal filter of this module.
+    Filter(FilterParams),
+}
+
+/// The recursive goal filter for one person.
+#[derive(Debug, Clone)]
+pub struct GoalFilter {
+    params: FilterParams,
+    last_region: Option<RegionId>,
+    belief: Vec<f64>,
+    last_likelihood: Vec<f64>,
+    anchor: Option<Anchor>,
+    /// Recently rejected observations, kept to recognise a false anchor.
+    witnesses: Vec<Anchor>,
+    /// The belief before the anchor was accepted: what is left when the anchor turns out
+    /// false (the evidence before it was sound; only its own update and the steps from it
+    /// are discarded).
+    before_anchor: Vec<f64>,
+}
+
+impl GoalFilter {
+    /// Starts from the paper's prior: Eq. 1 given the last region, Eq. 4 without.
+    pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
+        let belief = scenario.prior(last_region).to_vec();
+        let n = belief.len();
+        Self {
+            params,
+            last_region,
+            before_anchor: belief.clone(),
+            belief,
+            last_likelihood: vec![1.0; n],
+            anchor: None,
+            witnesses: Vec::new(),
+        }
+    }
+
+    /// A new interaction was observed: the next goal is a new question, restart from its prior
+    /// (keeping the anchor, so the next step still measures progress).
+    pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
+        self.last_region = last_region;
+        self.belief = scenario.prior(last_region).to_vec();
+        self.before_anchor.clone_from(&self.belief);
+    }
+
+    pub fn last_region(&self) -> Option<RegionId> {
+        self.last_region
+    }
+
+    /// The published probabilities, indexed by region id.
+    pub fn probabilities(&self) -> &[f64] {
+        &self.belief
+    }
+
+    /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
+    pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        // Time checks first: the path lookups below are the expensive part of an update,
+        // and at camera rates most observations are skipped here.
+        if let Some(anchor) = &self.anchor {
+            let dt = time_s - anchor.time_s;
+            if dt <= 0.0 {
+                return UpdateOutcome::Stale;
+            }
+            if dt < self.params.min_step_interval_s {
+                return UpdateOutcome::TooSoon;
+            }
+        }
+        let current = Anchor { pose: *pose, time_s, observations: scenario.observe(pose) };
+        let Some(anchor) = self.anchor.take() else {
+            self.first_sight_of(current);
+            return UpdateOutcome::Accepted;
+        };
+        if self.reachable(&anchor, &current) {
+            self.witnesses.clear();
+            self.step(scenario, &anchor, current);
+            return UpdateOutcome::Accepted;
+        }
+        // Two recent observations that agree with each other but not with the anchor: the
+        // anchor was the false one (e.g. the very first sighting). Drop its update and go on
+        // from them.
+        let window = self.params.witness_window_s;
+        let witness =
+            self.witnesses.iter().rev().find(|w| time_s - w.time_s <= window && self.reachable(w, &current)).cloned();
+        if let Some(w) = witness {
+            self.witnesses.clear();
+            self.belief.clone_from(&self.before_anchor);
+            self.first_sight_of(w.clone());
+            self.step(scenario, &w, current);
+            return UpdateOutcome::Reanchored;
+        }
+        self.witnesses.push(current);
+        let keep = self.params.max_witnesses;
+        if self.witnesses.len() > keep {
+            self.witnesses.drain(..self.witnesses.len() - keep);
+        }
+        self.anchor = Some(anchor);
+        UpdateOutcome::Rejected
+    }
+
+    /// Whether `b` is physically possible after `a` (the speed gate).
+    fn reachable(&self, a: &Anchor, b: &Anchor) -> bool {
+        let dt = b.time_s - a.time_s;
+        dt > 0.0
+            && nalgebra::distance(&a.pose.position(), &b.pose.position())
+                <= self.params.max_speed_mps * dt + self.params.gate_margin_m
+    }
+
+    /// The first observation of a track: the paper's Eq. 6 is all there is.
+    fn first_sight_of(&mut self, current: Anchor) {
+        self.before_anchor.clone_from(&self.belief);
+        let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
+        self.absorb(lik);
+        self.anchor = Some(current);
+    }
+
+    /// One accepted step from `from` to `current`: transition, then progress and heading.
+    fn step(&mut self, scenario: &Scenario, from: &Anchor, current: Anchor) {
+        self.before_anchor.clone_from(&self.belief);
+        self.predict(scenario, current.time_s - from.time_s);
+        let step = nalgebra::distance(&current.pose.position(), &from.pose.position());
+        let lik: Vec<f64> = current
+            .observations
+            .iter()
+            .zip(&from.observations)
+            .map(|(now, before)| self.step_likelihood(step, *now, *before))
+            .collect();
+        self.absorb(lik);
+        self.anchor = Some(current);
+    }
+
+    /// The transition step: keep the goal, or re-draw it from the prior.
+    fn predict(&mut self, scenario: &Scenario, dt: f64) {
+        let switch = 1.0 - (-self.params.switch_rate_per_s * dt).exp();
+        let prior = scenario.prior(self.last_region);
+        for (b, p) in self.belief.iter_mut().zip(prior) {
+            *b = (1.0 - switch) * *b + switch * p;
+        }
+    }
+
+    /// P(o_t | R, o_{t−1}) for one region, before the outlier mixture.
+    fn step_likelihood(&self, step: f64, now: Option<PathObservation>, before: Option<PathObservation>) -> f64 {
+        let p = &self.params;
+        let model = match (now, before) {
+            (None, _) => 0.0,
+            (Some(n), b) => {
+                let progress = match b {
+                    // The best a step of this length could do is bring L to max(L − step, 0):
+                    // inside the region's reach, walking among its objects wastes nothing.
+                    Some(b) => (-(p.rationality_per_m * (n.length_m - (b.length_m - step).max(0.0)).max(0.0))).exp(),
+                    None => 1.0,
+                };
+                let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
+                progress * heading
+            }
+        };
+        self.robust(model)
+    }
+
+    /// Eq. 6 with exponents: (L + 1)^−δ · (Δa + 1)^−κ (δ = κ = 1 is the paper's).
+    fn first_sight(&self, o: Option<PathObservation>) -> f64 {
+        o.map_or(0.0, |o| {
+            (o.length_m + 1.0).powf(-self.params.start_distance_exponent)
+                * (o.heading_error_rad + 1.0).powf(-self.params.heading_exponent)
+        })
+    }
+
+    fn robust(&self, model: f64) -> f64 {
+        (1.0 - self.params.outlier_weight) * model + self.params.outlier_weight
+    }
+
+    fn absorb(&mut self, lik: Vec<f64>) {
+        let post: Vec<f64> = self.belief.iter().zip(&lik).map(|(b, l)| b * l).collect();
+        if post.iter().sum::<f64>() > 0.0 {
+            self.belief = normalized(post);
+        }
+        self.last_likelihood = lik;
+    }
+
+    /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
+    pub fn belief(&self, scenario: &Scenario) -> Belief {
+        let prior = scenario.prior(self.last_region);
+        let obs = self.anchor.as_ref().map(|a| a.observations.clone()).unwrap_or_else(|| vec![None; prior.len()]);
+        let regions = (0..prior.len())
+            .map(|i| RegionBelief {
+                region: RegionId(i as u32),
+                prior: prior[i],
+                likelihood: self.last_likelihood[i],
+                probability: self.belief[i],
+                path_length_m: obs[i].map(|o| o.length_m),
+                heading_error_rad: obs[i].map(|o| o.heading_error_rad),
+            })
+            .collect();
+        let reachable = self.belief.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
+        Belief { regions, reachable }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Footprint;
+    use crate::grid::{CellState, OccupancyGrid};
+    use crate::model::{InteractionModel, TransitionCounts};
+    use crate::objects::SemanticObject;
+    use crate::scenario::Settings;
+    use nalgebra::Point2;
+    use std::f64::consts::PI;
+
+    /// A straight 20 m × 2 m corridor (0.25 m cells) with a room at each end: region 0 at
+    /// the left end (x = 0.5), region 1 at the right end (x = 19.5). Uniform model.
+    fn corridor() -> Scenario {
+        let states = vec![CellState::Free; 80 * 8];
+        let grid = OccupancyGrid::new(80, 8, 0.25, Point2::origin(), &states, 0.0).unwrap();
+        let obj = |id: &str, x: f64| SemanticObject {
+            id: id.into(),
+            class: "table".into(),
+            footprint: Footprint { center: Point2::new(x, 1.0), yaw: 0.0, width: 0.5, depth: 0.5 },
+            z_range: None,
+        };
+        let model = InteractionModel::new(&TransitionCounts::new(), 1.0, ["table"]).unwrap();
+        Scenario::build(grid, vec![obj("a_left", 0.5), obj("b_right", 19.5)], model, Settings::default()).unwrap()
+    }
+
+    const RIGHT: RegionId = RegionId(1);
+    const LEFT: RegionId = RegionId(0);
+
+    /// A filter that saw the person walk right at 1 m/s from `x`, one pose a second.
+    fn walked_right(s: &Scenario, x: f64, steps: usize) -> GoalFilter {
+        let mut f = GoalFilter::new(s, None, FilterParams::default());
+        for t in 0..steps {
+            f.update(s, &Pose::new(x + t as f64, 1.0, 0.0), t as f64);
+        }
+        f
+    }
+
+    #[test]
+    fn evidence_accumulates_and_the_belief_sharpens() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        let mut last = 0.0;
+        for t in 0..6 {
+            let pose = Pose::new(8.0 + t as f64, 1.0, 0.0);
+            assert_eq!(f.update(&s, &pose, t as f64), UpdateOutcome::Accepted);
+            let p = f.probabilities()[RIGHT.index()];
+            let paper = s.belief(&pose, None).regions[RIGHT.index()].probability;
+            assert!(p >= last - 1e-12, "step {t}: {p} < {last}: the belief must sharpen");
+            if t >= 2 {
+                assert!(p > paper, "step {t}: filter {p} should beat the memoryless {paper}");
+            }
+            last = p;
+        }
+        assert!(last > 0.99, "{last}");
+    }
+
+    #[test]
+    fn a_false_observation_barely_moves_it() {
+        let s = corridor();
+        let mut f = walked_right(&s, 8.0, 4);
+        let before = f.probabilities()[RIGHT.index()];
+        // A random pose 8 m away, facing the other goal, 1 s later: physically impossible.
+        assert_eq!(f.update(&s, &Pose::new(3.0, 1.5, PI), 4.0), UpdateOutcome::Rejected);
+        assert_eq!(f.probabilities()[RIGHT.index()], before);
+        // A false heading at the true place passes the gate; the outlier term bounds it.
+        f.update(&s, &Pose::new(12.0, 1.0, PI), 5.0);
+        let after = f.probabilities()[RIGHT.index()];
+        assert!(before - after < 0.05, "{before} → {after}");
+        // The memoryless belief flips on the same observation.
+        let paper = s.belief(&Pose::new(12.0, 1.0, PI), None).regions[RIGHT.index()].probability;
+        assert!(paper < 0.5, "{paper}");
+        // Walking on restores it.
+        f.update(&s, &Pose::new(13.0, 1.0, 0.0), 6.0);
+        assert!(f.probabilities()[RIGHT.index()] > after);
+    }
+
+    #[test]
+    fn a_person_who_turns_around_is_followed() {
+        let s = corridor();
+        let mut f = walked_right(&s, 6.0, 6);
+        assert!(f.probabilities()[RIGHT.index()] > 0.99);
+        // Turns around at x = 11 and walks left: followed within 3 steps.
+        let mut steps = None;
+        for k in 1..=8 {
+            f.update(&s, &Pose::new(11.0 - k as f64, 1.0, PI), 5.0 + k as f64);
+            if f.probabilities()[LEFT.index()] > 0.5 {
+                steps = Some(k);
+                break;
+            }
+        }
+        let k = steps.expect("the turn must be followed");
+        assert!(k <= 3, "followed after {k} steps");
+    }
+
+    #[test]
+    fn a_false_first_sighting_is_overruled_by_two_that_agree() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        // The first sighting is false: at the right end, facing right.
+        assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, 0.0), 0.0), UpdateOutcome::Accepted);
+        // The person is really at x = 6 walking left: rejected, then confirmed by the next.
+        assert_eq!(f.update(&s, &Pose::new(6.0, 1.0, PI), 1.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &Pose::new(5.0, 1.0, PI), 2.0), UpdateOutcome::Reanchored);
+        for t in 3..6 {
+            f.update(&s, &Pose::new(8.0 - t as f64, 1.0, PI), t as f64);
+        }
+        assert!(f.probabilities()[LEFT.index()] > 0.95, "{:?}", f.probabilities());
+    }
+
+    #[test]
+    fn an_overruled_false_anchor_keeps_the_evidence_before_it() {
+        let s = corridor();
+        let mut f = walked_right(&s, 4.0, 4);
+        let before = f.probabilities()[RIGHT.index()];
+        // A false pose close enough to pass the gate (1.5 m back, facing left) ...
+        assert_eq!(f.update(&s, &Pose::new(5.5, 1.0, PI), 4.0), UpdateOutcome::Accepted);
+        assert!(f.probabilities()[RIGHT.index()] < before);
+        // ... then the true walk, out of its reach: a witness, then the two agree.
+        assert_eq!(f.update(&s, &Pose::new(9.0, 1.0, 0.0), 5.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &Pose::new(10.0, 1.0, 0.0), 6.0), UpdateOutcome::Reanchored);
+        let after = f.probabilities()[RIGHT.index()];
+        // Only the false pose's own update is discarded: the four steps before it still count,
+        // so the belief is sharper than a filter that saw just the last two observations.
+        let mut fresh = GoalFilter::new(&s, None, FilterParams::default());
+        fresh.update(&s, &Pose::new(9.0, 1.0, 0.0), 5.0);
+        fresh.update(&s, &Pose::new(10.0, 1.0, 0.0), 6.0);
+        let restarted = fresh.probabilities()[RIGHT.index()];
+        assert!(after >= before - 1e-12, "{before} → {after}");
+        assert!(after > restarted + 1e-6, "kept {after} vs restarted {restarted}");
+    }
+
+    #[test]
+    fn stale_and_reanchor() {
+        let s = corridor();
+        let mut f = GoalFilter::new(&s, None, FilterParams::default());
+        f.update(&s, &Pose::new(1.0, 1.0, 0.0), 10.0);
+        assert_eq!(f.update(&s, &Pose::new(2.0, 1.0, 0.0), 9.0), UpdateOutcome::Stale);
+        // The person really is elsewhere (a track switch, or the first sighting was false):
+        // the first far observation is rejected, the second agrees with it: re-anchor.
+        let far = Pose::new(19.0, 1.0, PI);
+        assert_eq!(f.update(&s, &far, 11.0), UpdateOutcome::Rejected);
+        assert_eq!(f.update(&s, &Pose::new(18.5, 1.0, PI), 12.0), UpdateOutcome::Reanchored);
+        assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, PI), 14.0), UpdateOutcome::Accepted);
+        assert_eq!(f.update(&s, &Pose::new(17.9, 1.0, PI), 14.1), UpdateOutcome::TooSoon);
+    }
+}

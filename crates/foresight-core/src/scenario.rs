@@ -1,0 +1,529 @@
+//! A scenario: map, objects, regions, model and distance fields, validated and built once.
+//! After [`Scenario::build`] no query can fail; every query is lookups, but for the first
+//! that needs a field when the fields are built on first use ([`FieldBuild`]).
+
+use super::belief::{Belief, PathObservation};
+use super::field::{DistanceField, FreeIndex};
+use super::geometry::Pose;
+use super::grid::{Cell, OccupancyGrid};
+use super::model::{regional_prior_given_last, regional_prior_unobserved, InteractionModel, PriorSettings};
+use super::objects::{validate_objects, ObjectError, SemanticObject};
+use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
+use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
+use nalgebra::Point2;
+use std::sync::OnceLock;
+
+/// How distances for placement are measured (Eq. 9).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PlacementMetric {
+    #[default]
+    Euclidean,
+    /// Through free space, using the regions' distance fields.
+    Geodesic,
+}
+
+/// When a scenario builds its regions' distance fields.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FieldBuild {
+    /// All of them in [`Scenario::build`], on all cores: every query after it is a lookup.
+    #[default]
+    Upfront,
+    /// Each when a query first needs it (a belief needs all of them, and builds the ones
+    /// missing on all cores): start-up does none of the work, and a query that needs no
+    /// field (regions, priors, a Euclidean placement) never pays for them.
+    OnFirstUse,
+}
+
+/// Every tunable of the method, with the paper's values as defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub regions: RegionSettings,
+    pub prior: PriorSettings,
+    pub placement: PlacementSettings,
+    pub placement_metric: PlacementMetric,
+    /// θ_opt looks this far along the path (1.0 m; one cell reproduces the paper literally).
+    pub lookahead_m: f64,
+    /// A person inside an inflated cell is moved to the nearest free cell within this.
+    pub start_search_radius_m: f64,
+    /// A region's goal cell is the free cell nearest its centre within this.
+    pub goal_search_radius_m: f64,
+    /// When the distance fields are built.
+    pub fields: FieldBuild,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            regions: RegionSettings::default(),
+            prior: PriorSettings::default(),
+            placement: PlacementSettings::default(),
+            placement_metric: PlacementMetric::Euclidean,
+            lookahead_m: 1.0,
+            start_search_radius_m: 1.0,
+            goal_search_radius_m: 5.0,
+            fields: FieldBuild::Upfront,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ScenarioError {
+    #[error(transparent)]
+    Object(#[from] ObjectError),
+    #[error("the map has no objects: there is nothing to predict")]
+    NoObjects,
+}
+
+/// The static world the predictor reasons about.
+#[derive(Debug)]
+pub struct Scenario {
+    pub grid: OccupancyGrid,
+    pub objects: Vec<SemanticObject>,
+    pub regions: Vec<ActivityRegion>,
+    pub model: InteractionModel,
+    pub settings: Settings,
+    index: FreeIndex,
+    /// Per region: the free cell nearest X_R, the goal of its field (`None`: none near).
+    goals: Vec<Option<Cell>>,
+    /// Per region: its goal cell's distance field once built (`None` without a goal).
+    fields: Vec<OnceLock<Option<DistanceField>>>,
+    /// Region of each object.
+    object_region: Vec<RegionId>,
+    /// Object index by id.
+    object_index: std::collections::HashMap<String, usize>,
+    /// Eq. (4) prior, and Eq. (1) prior per last region, computed once.
+    prior_unobserved: Vec<f64>,
+    prior_given_last: Vec<Vec<f64>>,
+    candidates: Vec<Point2<f64>>,
+    /// Distances from every candidate to every region, by the placement metric: computed
+    /// at the first placement (a scenario that never places never pays for it).
+    placement_table: OnceLock<DistanceTable>,
+}
+
+impl Scenario {
+    /// Validates the objects, identifies regions and builds one distance field per region
+    /// (in parallel; none with [`FieldBuild::OnFirstUse`]). `model` must already hold the
+    /// scenario's classes in its vocabulary.
+    pub fn build(
+        grid: OccupancyGrid,
+        objects: Vec<SemanticObject>,
+        model: InteractionModel,
+        settings: Settings,
+    ) -> Result<Self, ScenarioError> {
+        validate_objects(&objects, |p| grid.contains(p))?;
+        if objects.is_empty() {
+            return Err(ScenarioError::NoObjects);
+        }
+        let index = FreeIndex::new(&grid);
+        let geodesic = |a: Point2<f64>, b: Point2<f64>| {
+            let ca = grid.nearest_free(a, settings.goal_search_radius_m)?;
+            let cb = grid.nearest_free(b, settings.goal_search_radius_m)?;
+            super::astar::astar(&grid, ca, cb).map(|(d, _)| d)
+        };
+        let regions = identify_regions(&objects, &settings.regions, geodesic);
+        let goals: Vec<Option<Cell>> =
+            regions.iter().map(|r| grid.nearest_free(r.center, settings.goal_search_radius_m)).collect();
+        let fields: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
+        if settings.fields == FieldBuild::Upfront {
+            build_fields(&grid, &index, &goals, &fields, &(0..goals.len()).collect::<Vec<_>>());
+        }
+        let mut object_region = vec![RegionId(0); objects.len()];
+        for r in &regions {
+            for &o in &r.objects {
+                object_region[o] = r.id;
+            }
+        }
+        let object_index = objects.iter().enumerate().map(|(i, o)| (o.id.clone(), i)).collect();
+        let prior_unobserved = regional_prior_unobserved(&model, &regions, settings.prior);
+        let prior_given_last =
+            regions.iter().map(|r| regional_prior_given_last(&model, &regions, r.id, settings.prior)).collect();
+        let candidates = placement_candidates(&grid, settings.placement.grid_step_m);
+        Ok(Self {
+            grid,
+            objects,
+            regions,
+            model,
+            settings,
+            index,
+            goals,
+            fields,
+            object_region,
+            object_index,
+            prior_unobserved,
+            prior_given_last,
+            candidates,
+            placement_table: OnceLock::new(),
+        })
+    }
+
+    /// Region `i`'s distance field, built now if it was not yet.
+    fn field_at(&self, i: usize) -> Option<&DistanceField> {
+        self.fields[i].get_or_init(|| goal_field(&self.grid, &self.index, self.goals[i])).as_ref()
+    }
+
+    /// Every region's distance field, the missing ones built first, on all cores.
+    fn all_fields(&self) -> Vec<Option<&DistanceField>> {
+        let missing: Vec<usize> = (0..self.fields.len()).filter(|&i| self.fields[i].get().is_none()).collect();
+        if !missing.is_empty() {
+            build_fields(&self.grid, &self.index, &self.goals, &self.fields, &missing);
+        }
+        (0..self.fields.len()).map(|i| self.field_at(i)).collect()
+    }
+
+    /// The goal cell of a region's distance field: the free cell nearest its centre
+    /// (`None` when none is near, and the region then has no field). Needs no field.
+    pub fn goal_cell(&self, region: RegionId) -> Option<Cell> {
+        self.goals[region.index()]
+    }
+
+    /// How many regions' distance fields are built (all of them after [`Scenario::build`]
+    /// with [`FieldBuild::Upfront`]).
+    pub fn fields_built(&self) -> usize {
+        self.fields.iter().filter(|f| f.get().is_some()).count()
+    }
+
+    pub fn region(&self, id: RegionId) -> &ActivityRegion {
+        &self.regions[id.index()]
+    }
+
+    pub fn object(&self, id: &str) -> Option<(usize, &SemanticObject)> {
+        self.object_index.get(id).map(|&i| (i, &self.objects[i]))
+    }
+
+    pub fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
+        self.object(object_id).map(|(i, _)| self.object_region[i])
+    }
+
+    pub fn region_of_object_index(&self, object: usize) -> RegionId {
+        self.object_region[object]
+    }
+
+    /// The nearest object of `class` whose centre is within `within_m` of `p`.
+    pub fn nearest_object_of_class(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<&SemanticObject> {
+        self.objects
+            .iter()
+            .filter(|o| o.class == class)
+            .map(|o| (nalgebra::distance(&o.center(), &p), o))
+            .filter(|(d, _)| *d <= within_m)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, o)| o)
+    }
+
+    /// The prior over regions: Eq. (1) given the last region, Eq. (4) without one.
+    pub fn prior(&self, last: Option<RegionId>) -> &[f64] {
+        match last {
+            Some(r) => &self.prior_given_last[r.index()],
+            None => &self.prior_unobserved,
+        }
+    }
+
+    /// The cell a person at `p` is planned from: the cell containing `p`, or the nearest
+    /// free cell within the start search radius (§8).
+    pub fn start_cell(&self, p: Point2<f64>) -> Option<Cell> {
+        self.grid.nearest_free(p, self.settings.start_search_radius_m)
+    }
+
+    /// L and Δa for one region: lookups in its distance field (§4, §8).
+    pub fn observe_region(&self, pose: &Pose, start: Option<Cell>, region: RegionId) -> Option<PathObservation> {
+        let field = self.field_at(region.index())?;
+        self.observe_from(pose, start?, &[Some(field)])[0]
+    }
+
+    /// L and Δa for every region, as [`Self::observe_region`] gives them.
+    pub fn observe(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
+        self.observe_fields(pose, &self.all_fields())
+    }
+
+    /// L and Δa towards the goal of each of `fields` (`None`: no goal) from the cell of
+    /// `pose`: the same computation for any set of goals (the regions here, single objects
+    /// in the benchmark's object baseline).
+    pub fn observe_fields(&self, pose: &Pose, fields: &[Option<&DistanceField>]) -> Vec<Option<PathObservation>> {
+        match self.start_cell(pose.position()) {
+            Some(start) => self.observe_from(pose, start, fields),
+            None => vec![None; fields.len()],
+        }
+    }
+
+    /// [`Self::observe_fields`] from a known start cell, in two passes: every L first,
+    /// then the look-ahead walks, in lockstep ([`DistanceField::lookahead_cells`]). On a
+    /// large site each field's first read is a cache miss (hundreds of fields of megabytes
+    /// each); one loop of independent loads keeps many of them in flight at once, where
+    /// reading L at the start of each walk would wait for them one after another. Δa is 0
+    /// at the goal (L = 0).
+    fn observe_from(
+        &self,
+        pose: &Pose,
+        start: Cell,
+        fields: &[Option<&DistanceField>],
+    ) -> Vec<Option<PathObservation>> {
+        let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
+        // The walks that are needed (reachable, not at the goal), all in one lockstep batch.
+        let walks: Vec<(&DistanceField, Cell)> = fields
+            .iter()
+            .zip(&lengths)
+            .filter_map(|(f, l)| l.is_some_and(|l| l > 0.0).then_some(((*f)?, start)))
+            .collect();
+        let mut ends =
+            DistanceField::lookahead_cells(&walks, &self.grid, &self.index, self.settings.lookahead_m).into_iter();
+        lengths
+            .iter()
+            .map(|&length| {
+                let length_m = length?;
+                let heading_error_rad =
+                    if length_m == 0.0 { 0.0 } else { pose.heading_error_to(self.grid.center(ends.next().flatten()?)) };
+                Some(PathObservation { length_m, heading_error_rad })
+            })
+            .collect()
+    }
+
+    /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.
+    pub fn belief(&self, pose: &Pose, last_region: Option<RegionId>) -> Belief {
+        Belief::from_parts(self.prior(last_region), &self.observe(pose))
+    }
+
+    /// The distance field of a region, if its goal cell exists (built now if it was not).
+    pub fn field(&self, region: RegionId) -> Option<&DistanceField> {
+        self.field_at(region.index())
+    }
+
+    /// The largest error of any field's lengths against the exact path cost, metres
+    /// (see [`DistanceField::tolerance_m`]).
+    pub fn field_tolerance_m(&self) -> f64 {
+        self.all_fields().into_iter().flatten().map(DistanceField::tolerance_m).fold(0.0, f64::max)
+    }
+
+    pub fn free_index(&self) -> &FreeIndex {
+        &self.index
+    }
+
+    /// Candidate robot positions: free cells of the placement grid (§5).
+    pub fn placement_candidates(&self) -> &[Point2<f64>] {
+        &self.candidates
+    }
+
+    /// Distance from a point to a region's centre, by the configured placement metric.
+    pub fn placement_distance(&self, x: Point2<f64>, region: usize) -> f64 {
+        let r = &self.regions[region];
+        match self.settings.placement_metric {
+            PlacementMetric::Euclidean => nalgebra::distance(&x, &r.center),
+            PlacementMetric::Geodesic => self
+                .grid
+                .cell_at(x)
+                .and_then(|c| self.field_at(region)?.distance(&self.index, c))
+                .unwrap_or(f64::INFINITY),
+        }
+    }
+
+    /// Coordinated placement of `robots` for the people whose beliefs are given (§5).
+    pub fn place(&self, people: &[(Point2<f64>, &Belief)], robots: &[Point2<f64>]) -> Vec<Option<RobotTarget>> {
+        let probabilities: Vec<Vec<f64>> = people.iter().map(|(_, b)| b.probabilities()).collect();
+        let people: Vec<(Point2<f64>, &[f64])> =
+            people.iter().zip(&probabilities).map(|((p, _), q)| (*p, q.as_slice())).collect();
+        self.place_probabilities(&people, robots)
+    }
+
+    /// [`Scenario::place`] for beliefs given as probabilities indexed by region id.
+    pub fn place_probabilities(
+        &self,
+        people: &[(Point2<f64>, &[f64])],
+        robots: &[Point2<f64>],
+    ) -> Vec<Option<RobotTarget>> {
+        let goals: Vec<PersonGoals> = people
+            .iter()
+            .map(|(p, probabilities)| PersonGoals {
+                position: *p,
+                goals: probabilities.iter().enumerate().filter(|(_, &q)| q > 0.0).map(|(i, &q)| (i, q)).collect(),
+            })
+            .collect();
+        let table = self.placement_table.get_or_init(|| {
+            DistanceTable::new(&self.candidates, self.regions.len(), |x, g| self.placement_distance(x, g))
+        });
+        place_robots_with(&self.candidates, table, &goals, robots, &self.settings.placement)
+    }
+}
+
+/// A region's distance field, if it has a goal cell.
+fn goal_field(grid: &OccupancyGrid, index: &FreeIndex, goal: Option<Cell>) -> Option<DistanceField> {
+    goal.map(|g| DistanceField::compute(grid, index, g))
+}
+
+/// The distance fields of the regions numbered in `which` (into `out`, by region), built
+/// on all cores: the fields are independent. Threads take the next unbuilt field from a
+/// shared counter rather than a fixed share, so a thread slowed down by other load on a
+/// shared machine does not hold up the rest. A field another caller is building already
+/// is waited for, not built twice.
+fn build_fields(
+    grid: &OccupancyGrid,
+    index: &FreeIndex,
+    goals: &[Option<Cell>],
+    out: &[OnceLock<Option<DistanceField>>],
+    which: &[usize],
+) {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(which.len().max(1));
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| {
+                while let Some(&i) = which.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    out[i].get_or_init(|| goal_field(grid, index, goals[i]));
+                }
+            });
+        }
+    });
+}
+
+/// Centres of the cells of a `step`-metre grid laid over the map whose fine cell is free.
+fn placement_candidates(grid: &OccupancyGrid, step: f64) -> Vec<Point2<f64>> {
+    let (lo, hi) = grid.bounds();
+    let mut out = Vec::new();
+    let mut y = lo.y + step / 2.0;
+    while y < hi.y {
+        let mut x = lo.x + step / 2.0;
+        while x < hi.x {
+            let p = Point2::new(x, y);
+            if grid.cell_at(p).is_some_and(|c| grid.is_free(c)) {
+                out.push(p);
+            }
+            x += step;
+        }
+        y += step;
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Footprint;
+    use crate::grid::CellState;
+    use crate::model::TransitionCounts;
+    use std::f64::consts::PI;
+
+    /// A free 10.5 m × 1.5 m corridor (0.5 m cells, no inflation) with three point-like
+    /// objects on its centre line: a bed at x = 0.25, a table at 5.25, a toilet at 10.25.
+    /// Model (α = 0): bed → toilet 1, bed → table 3; toilet → bed 1; table → bed 1, table → toilet 1.
+    fn corridor() -> Scenario {
+        corridor_with(Settings::default())
+    }
+
+    fn corridor_with(settings: Settings) -> Scenario {
+        let states = vec![CellState::Free; 21 * 3];
+        let grid = OccupancyGrid::new(21, 3, 0.5, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
+        let obj = |id: &str, class: &str, x: f64| SemanticObject {
+            id: id.into(),
+            class: class.into(),
+            footprint: Footprint { center: Point2::new(x, 0.75), yaw: 0.0, width: 0.1, depth: 0.1 },
+            z_range: None,
+        };
+        let objects = vec![obj("a_bed", "bed", 0.25), obj("b_toilet", "toilet", 10.25), obj("c_table", "table", 5.25)];
+        let mut c = TransitionCounts::new();
+        c.add("bed", "toilet", 1);
+        c.add("bed", "table", 3);
+        c.add("toilet", "bed", 1);
+        c.add("table", "bed", 1);
+        c.add("table", "toilet", 1);
+        let model = InteractionModel::new(&c, 0.0, []).unwrap();
+        Scenario::build(grid, objects, model, settings).unwrap()
+    }
+
+    #[test]
+    fn fields_built_on_first_use_give_the_same_answers() {
+        let upfront = corridor();
+        let lazy = corridor_with(Settings { fields: FieldBuild::OnFirstUse, ..Settings::default() });
+        assert_eq!((upfront.fields_built(), lazy.fields_built()), (3, 0));
+        // Regions and priors need no field.
+        assert_eq!(lazy.regions, upfront.regions);
+        assert_eq!(lazy.prior(None), upfront.prior(None));
+        assert_eq!(lazy.fields_built(), 0);
+        // One region's observation builds that region's field only.
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let start = lazy.start_cell(pose.position());
+        assert_eq!(lazy.observe_region(&pose, start, RegionId(1)), upfront.observe_region(&pose, start, RegionId(1)));
+        assert_eq!(lazy.fields_built(), 1);
+        // A belief needs them all: built by several threads asking at once, each once.
+        let beliefs: Vec<Belief> = std::thread::scope(|scope| {
+            let asks: Vec<_> = (0..4).map(|_| scope.spawn(|| lazy.belief(&pose, None))).collect();
+            asks.into_iter().map(|a| a.join().unwrap()).collect()
+        });
+        assert_eq!(lazy.fields_built(), 3);
+        for b in beliefs {
+            assert_eq!(b, upfront.belief(&pose, None));
+        }
+        assert_eq!(lazy.field_tolerance_m(), upfront.field_tolerance_m());
+    }
+
+    #[test]
+    fn three_regions_by_hand() {
+        let s = corridor();
+        assert_eq!(s.regions.len(), 3);
+        let (bed, toilet, table) = (RegionId(0), RegionId(1), RegionId(2));
+        // Person at x = 2.75 (column 5) facing +x. Goal cells: columns 0, 20, 10.
+        // L: bed 5 cells = 2.5 m, toilet 15 cells = 7.5 m, table 5 cells = 2.5 m.
+        // θ_opt 1 m ahead: bed lies behind (Δa = π), toilet and table ahead (Δa = 0).
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let obs = s.observe(&pose);
+        let l: Vec<f64> = obs.iter().map(|o| o.unwrap().length_m).collect();
+        assert!((l[0] - 2.5).abs() < 1e-6 && (l[1] - 7.5).abs() < 1e-6 && (l[2] - 2.5).abs() < 1e-6);
+        assert!((obs[0].unwrap().heading_error_rad - PI).abs() < 1e-9);
+        assert!(obs[1].unwrap().heading_error_rad.abs() < 1e-9);
+        // Eq. 6: bed 1/3.5 · 1/(π+1), toilet 1/8.5, table 1/3.5.
+        let lik = [1.0 / 3.5 / (PI + 1.0), 1.0 / 8.5, 1.0 / 3.5];
+
+        // Eq. 7, last = bed: prior toilet 1/4, table 3/4 (bed excluded).
+        // Posterior ∝ (1/4)/8.5 = 1/34 and (3/4)/3.5 = 3/14 → 14/116 = 7/58 and 51/58.
+        let b = s.belief(&pose, Some(bed));
+        assert_eq!(b.regions[0].probability, 0.0);
+        assert!((b.regions[toilet.index()].probability - 7.0 / 58.0).abs() < 1e-6);
+        assert!((b.regions[table.index()].probability - 51.0 / 58.0).abs() < 1e-6);
+        assert_eq!(b.most_likely(), Some(table));
+
+        // Eq. 4: from bed [0, 1/4, 3/4], from toilet [1, 0, 0], from table [1/2, 1/2, 0]
+        // → sum [1.5, 0.75, 0.75] / 3 = [1/2, 1/4, 1/4].
+        let prior = s.prior(None);
+        assert!((prior[0] - 0.5).abs() < 1e-12 && (prior[1] - 0.25).abs() < 1e-12 && (prior[2] - 0.25).abs() < 1e-12);
+        // Eq. 8: posterior ∝ prior · likelihood.
+        let raw = [0.5 * lik[0], 0.25 * lik[1], 0.25 * lik[2]];
+        let eta: f64 = raw.iter().sum();
+        let b = s.belief(&pose, None);
+        for i in 0..3 {
+            assert!((b.regions[i].probability - raw[i] / eta).abs() < 1e-6, "region {i}");
+            assert!((b.regions[i].likelihood - lik[i]).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn placement_goes_to_the_belief_weighted_optimum() {
+        let s = corridor();
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        let b = s.belief(&pose, Some(RegionId(0)));
+        // P(table at 5.25) = 51/58, P(toilet at 10.25) = 7/58: the weighted median is the
+        // table; candidates sit at 0.375 + 0.75k. x = 4.875 and 5.625 are both 0.375 m from
+        // the table but 5.625 is nearer the toilet; y = 0.375 and 1.125 tie: lower first.
+        let t = s.place(&[(pose.position(), &b)], &[Point2::new(0.375, 0.375)]);
+        let t = t[0].as_ref().unwrap();
+        assert!((t.target - Point2::new(5.625, 0.375)).norm() < 1e-9, "{:?}", t.target);
+        // Nobody inside 1.5 m of the person even if the belief sits on the person.
+        let near = s.belief(&Pose::new(5.25, 0.75, 0.0), Some(RegionId(0)));
+        let t = s.place(&[(Point2::new(5.25, 0.75), &near)], &[Point2::origin()]);
+        assert!(nalgebra::distance(&t[0].as_ref().unwrap().target, &Point2::new(5.25, 0.75)) >= 1.5);
+    }
+
+    #[test]
+    fn person_inside_a_wall_is_unreachable() {
+        // A 3×1 map whose middle is a wall: the person on the left end reaches no region on the right.
+        let states = [CellState::Free, CellState::Occupied, CellState::Free];
+        let grid = OccupancyGrid::new(3, 1, 1.0, Point2::origin(), &states, 0.0).unwrap();
+        let o = SemanticObject {
+            id: "t".into(),
+            class: "table".into(),
+            footprint: Footprint { center: Point2::new(2.5, 0.5), yaw: 0.0, width: 0.1, depth: 0.1 },
+            z_range: None,
+        };
+        let model = InteractionModel::new(&TransitionCounts::new(), 1.0, ["table"]).unwrap();
+        let s = Scenario::build(grid, vec![o], model, Settings::default()).unwrap();
+        let b = s.belief(&Pose::new(0.5, 0.5, 0.0), None);
+        assert!(!b.reachable);
+        assert_eq!(b.regions[0].path_length_m, None);
+    }
+}

@@ -1,0 +1,597 @@
+//! One track per person: fused position and heading, last interaction's region, TTL.
+
+use super::fusion::{heading_from_body, heading_of_motion, match_range, place_detection, RangeSource};
+use super::observation::{Detection, InteractionObs, InteractionTarget, RangeObs, Stamp};
+use crate::geometry::Pose;
+use crate::regions::RegionId;
+use foldhash::HashMap;
+use nalgebra::Point2;
+use std::collections::VecDeque;
+
+/// What the tracker needs to know about the semantic map: which region an object is in.
+pub trait Semantics {
+    /// The region of the object with this id, if the map has it.
+    fn region_of_object(&self, object_id: &str) -> Option<RegionId>;
+    /// The region of the nearest object of `class` within `within_m` of `p`.
+    fn region_of_class_near(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<RegionId>;
+}
+
+impl Semantics for crate::scenario::Scenario {
+    fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
+        crate::scenario::Scenario::region_of_object(self, object_id)
+    }
+    fn region_of_class_near(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<RegionId> {
+        let object = self.nearest_object_of_class(class, p, within_m)?;
+        crate::scenario::Scenario::region_of_object(self, &object.id)
+    }
+}
+
+/// Tracking parameters (validated by the caller: all finite and positive).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackerSettings {
+    /// At most this many people are tracked; observations of more are refused and counted.
+    pub max_people: usize,
+    /// A person unseen for this long (stamps vs `now`) is dropped.
+    pub person_ttl_s: f64,
+    /// A laser reading fuses with a detection of the same person within this time (0.2 s).
+    pub range_window_s: f64,
+    /// The heading of recent motion is taken over this window.
+    pub motion_window_s: f64,
+    /// Less displacement than this over the motion window is standing still.
+    pub min_motion_m: f64,
+    /// An interaction given by class resolves to the nearest such object within this (1.5 m).
+    pub interaction_radius_m: f64,
+    /// A detection without range waits this long for a laser reading, then is unplaceable.
+    pub pending_timeout_s: f64,
+}
+
+impl Default for TrackerSettings {
+    fn default() -> Self {
+        Self {
+            max_people: 256,
+            person_ttl_s: 30.0,
+            range_window_s: 0.2,
+            motion_window_s: 2.0,
+            min_motion_m: 0.2,
+            interaction_radius_m: 1.5,
+            pending_timeout_s: 1.0,
+        }
+    }
+}
+
+/// Everything the tracker did not use, and how it used the rest. Nothing is dropped unseen.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct TrackerCounters {
+    /// Detections placed with a laser reading.
+    pub placed_laser: u64,
+    /// Detections placed with the camera's depth.
+    pub placed_depth: u64,
+    /// Detections with neither laser nor depth range.
+    pub unplaceable: u64,
+    /// Observations older than the track's last (ignored).
+    pub stale: u64,
+    /// Observations of a new person while `max_people` are tracked (ignored).
+    pub refused: u64,
+    /// People dropped after `person_ttl_s` unseen.
+    pub expired: u64,
+    /// Interactions whose region was resolved.
+    pub interactions: u64,
+    /// Interactions with an unknown object, or no object of the class nearby (ignored).
+    pub unresolved: u64,
+    /// Laser readings that aged out without meeting a detection.
+    pub ranges_unused: u64,
+}
+
+/// Where one person was last placed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fix {
+    pub stamp: Stamp,
+    pub position: Point2<f64>,
+    /// θ_h: from the body orientation when seen, else from recent motion, else the last known.
+    pub heading: Option<f64>,
+    /// Whether the person moved at least `min_motion_m` over the motion window.
+    pub moving: bool,
+    pub source: RangeSource,
+}
+
+/// One person. `S` is what the tracker's owner keeps per person (the engine: the person's
+/// belief or goal filter), so that it lives and expires with the track.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track<S = ()> {
+    pub person_id: String,
+    /// `None` until a detection could be placed (an interaction alone creates a track).
+    pub fix: Option<Fix>,
+    /// R_L, the region of the last observed interaction.
+    pub last_region: Option<RegionId>,
+    /// Newest stamp of any observation used.
+    pub last_seen: Stamp,
+    /// Increases with every observation used: a belief is stale when this changed.
+    pub revision: u64,
+    /// The owner's per-person state.
+    pub state: S,
+    last_interaction: Option<Stamp>,
+    history: VecDeque<(Stamp, Point2<f64>)>,
+}
+
+impl<S: Default> Track<S> {
+    fn new(person_id: &str, stamp: Stamp) -> Self {
+        Self {
+            state: S::default(),
+            person_id: person_id.to_owned(),
+            fix: None,
+            last_region: None,
+            last_seen: stamp,
+            revision: 0,
+            last_interaction: None,
+            history: VecDeque::new(),
+        }
+    }
+}
+
+impl<S> Track<S> {
+    /// S = (X_h, θ_h), when both are known.
+    pub fn pose(&self) -> Option<Pose> {
+        let f = self.fix?;
+        Some(Pose::new(f.position.x, f.position.y, f.heading?))
+    }
+
+    fn touch(&mut self, stamp: Stamp) {
+        self.last_seen = self.last_seen.max(stamp);
+        self.revision += 1;
+    }
+}
+
+/// What became of one observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// Used: the person's track changed.
+    Updated,
+    /// A laser reading kept for detections to come.
+    Buffered,
+    /// A detection without range, waiting for a laser reading.
+    Pending,
+    /// Older than the track's last observation of the same kind: ignored.
+    Stale,
+    /// A new person while the tracker is full: ignored.
+    Refused,
+    /// An interaction whose region could not be found: ignored.
+    Unresolved,
+}
+
+/// The laser readings kept per person.
+const RANGES_PER_PERSON: usize = 8;
+
+/// All people of a site. Time comes only from stamps and the `now` given to [`Tracker::expire`].
+///
+/// The maps are keyed by person id and hashed (foldhash): every detection looks its
+/// person up a few times, and with 1000 people the ordered maps' string comparisons were
+/// most of the tracker's time (BENCHMARKS.md, part 4). Order is restored where it is
+/// seen: [`Tracker::tracks`] and [`Tracker::expire`] sort by id.
+#[derive(Debug)]
+pub struct Tracker<S = ()> {
+    settings: TrackerSettings,
+    tracks: HashMap<String, Track<S>>,
+    ranges: HashMap<String, VecDeque<(RangeObs, bool)>>,
+    pending: HashMap<String, Detection>,
+    counters: TrackerCounters,
+}
+
+impl<S: Default> Default for Tracker<S> {
+    fn default() -> Self {
+        Self::new(TrackerSettings::default())
+    }
+}
+
+impl<S: Default> Tracker<S> {
+    pub fn new(settings: TrackerSettings) -> Self {
+        Self {
+            settings,
+            tracks: HashMap::default(),
+            ranges: HashMap::default(),
+            pending: HashMap::default(),
+            counters: TrackerCounters::default(),
+        }
+    }
+
+    pub fn settings(&self) -> &TrackerSettings {
+        &self.settings
+    }
+    pub fn counters(&self) -> &TrackerCounters {
+        &self.counters
+    }
+    pub fn len(&self) -> usize {
+        self.tracks.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.tracks.is_empty()
+    }
+    pub fn get(&self, person_id: &str) -> Option<&Track<S>> {
+        self.tracks.get(person_id)
+    }
+    /// Tracks in person-id order.
+    pub fn tracks(&self) -> impl Iterator<Item = &Track<S>> {
+        let mut tracks: Vec<&Track<S>> = self.tracks.values().collect();
+        tracks.sort_unstable_by(|a, b| a.person_id.cmp(&b.person_id));
+        tracks.into_iter()
+    }
+    /// Tracks in person-id order, to update the owner's state.
+    pub fn tracks_mut(&mut self) -> impl Iterator<Item = &mut Track<S>> {
+        let mut tracks: Vec<&mut Track<S>> = self.tracks.values_mut().collect();
+        tracks.sort_unstable_by(|a, b| a.person_id.cmp(&b.person_id));
+        tracks.into_iter()
+    }
+
+    /// A laser range to a person: fuses with a waiting detection, else is kept for one.
+    pub fn observe_range(&mut self, r: RangeObs) -> Outcome {
+        let window = self.settings.range_window_s;
+        if let Some(d) = self.pending.get(&r.person_id) {
+            if (d.stamp - r.stamp).abs() <= window {
+                let d = self.pending.remove(&r.person_id).expect("pending detection");
+                return self.place(&d, Some(&r));
+            }
+        }
+        if !self.ranges.contains_key(&r.person_id) && self.ranges.len() >= self.settings.max_people {
+            self.counters.refused += 1;
+            return Outcome::Refused;
+        }
+        let buf = self.ranges.entry(r.person_id.clone()).or_default();
+        if buf.len() == RANGES_PER_PERSON {
+            if let Some((_, false)) = buf.pop_front() {
+                self.counters.ranges_unused += 1;
+            }
+        }
+        buf.push_back((r, false));
+        Outcome::Buffered
+    }
+
+    /// A person detection: placed with a laser reading within the window, else with its
+    /// depth, else it waits for a laser reading (and is unplaceable if none comes).
+    pub fn observe_detection(&mut self, d: Detection) -> Outcome {
+        if self.is_stale_fix(&d.person_id, d.stamp) {
+            self.counters.stale += 1;
+            return Outcome::Stale;
+        }
+        let window = self.settings.range_window_s;
+        let laser = self.ranges.get_mut(&d.person_id).and_then(|buf| {
+            let best = match_range(buf.iter().map(|(r, _)| r), d.stamp, window)?.stamp;
+            let entry = buf.iter_mut().find(|(r, _)| r.stamp == best)?;
+            entry.1 = true;
+            Some(entry.0.clone())
+        });
+        if laser.is_none() && d.range.is_none() {
+            if self.pending.insert(d.person_id.clone(), d).is_some() {
+                self.counters.unplaceable += 1;
+            }
+            return Outcome::Pending;
+        }
+        self.place(&d, laser.as_ref())
+    }
+
+    /// An interaction: the person's last region R_L becomes the object's region.
+    pub fn observe_interaction(&mut self, i: InteractionObs, semantics: &impl Semantics) -> Outcome {
+        let region = match &i.target {
+            InteractionTarget::Object(id) => semantics.region_of_object(id),
+            InteractionTarget::Class { class, position } => {
+                semantics.region_of_class_near(class, *position, self.settings.interaction_radius_m)
+            }
+        };
+        let Some(region) = region else {
+            self.counters.unresolved += 1;
+            return Outcome::Unresolved;
+        };
+        let Some(track) = self.track_mut(&i.person_id, i.stamp) else {
+            return Outcome::Refused;
+        };
+        if track.last_interaction.is_some_and(|t| i.stamp < t) {
+            self.counters.stale += 1;
+            return Outcome::Stale;
+        }
+        track.last_interaction = Some(i.stamp);
+        track.last_region = Some(region);
+        track.touch(i.stamp);
+        self.counters.interactions += 1;
+        Outcome::Updated
+    }
+
+    /// Drops people unseen for `person_ttl_s` at `now`, detections that waited too long
+    /// for a laser reading, and old laser readings. Returns the ids of the people dropped,
+    /// in id order.
+    pub fn expire(&mut self, now: Stamp) -> Vec<String> {
+        let ttl = self.settings.person_ttl_s;
+        let mut gone: Vec<String> =
+            self.tracks.values().filter(|t| now - t.last_seen > ttl).map(|t| t.person_id.clone()).collect();
+        gone.sort_unstable();
+        for id in &gone {
+            self.tracks.remove(id);
+        }
+        self.counters.expired += gone.len() as u64;
+
+        let wait = self.settings.pending_timeout_s;
+        let before = self.pending.len();
+        self.pending.retain(|_, d| now - d.stamp <= wait);
+        self.counters.unplaceable += (before - self.pending.len()) as u64;
+
+        let mut unused = 0;
+        self.ranges.retain(|_, buf| {
+            buf.retain(|(r, used)| {
+                let keep = now - r.stamp <= wait;
+                unused += u64::from(!keep && !used);
+                keep
+            });
+            !buf.is_empty()
+        });
+        self.counters.ranges_unused += unused;
+        gone
+    }
+
+    fn is_stale_fix(&self, person_id: &str, stamp: Stamp) -> bool {
+        self.tracks.get(person_id).and_then(|t| t.fix).is_some_and(|f| stamp < f.stamp)
+    }
+
+    /// The person's track, created if there is room (else counted as refused).
+    fn track_mut(&mut self, person_id: &str, stamp: Stamp) -> Option<&mut Track<S>> {
+        if !self.tracks.contains_key(person_id) {
+            if self.tracks.len() >= self.settings.max_people {
+                self.counters.refused += 1;
+                return None;
+            }
+            self.tracks.insert(person_id.to_owned(), Track::new(person_id, stamp));
+        }
+        self.tracks.get_mut(person_id)
+    }
+
+    fn place(&mut self, d: &Detection, laser: Option<&RangeObs>) -> Outcome {
+        let Some(placed) = place_detection(d, laser) else {
+            self.counters.unplaceable += 1;
+            return Outcome::Pending;
+        };
+        if self.is_stale_fix(&d.person_id, d.stamp) {
+            self.counters.stale += 1;
+            return Outcome::Stale;
+        }
+        let s = self.settings.clone();
+        let Some(track) = self.track_mut(&d.person_id, d.stamp) else {
+            return Outcome::Refused;
+        };
+        while track.history.front().is_some_and(|(t, _)| d.stamp - t > s.motion_window_s) {
+            track.history.pop_front();
+        }
+        let motion = heading_of_motion(track.history.make_contiguous(), placed.position, s.min_motion_m);
+        let heading = heading_from_body(d).or(motion).or(track.fix.and_then(|f| f.heading));
+        track.history.push_back((d.stamp, placed.position));
+        track.fix = Some(Fix {
+            stamp: d.stamp,
+            position: placed.position,
+            heading,
+            moving: motion.is_some(),
+            source: placed.source,
+        });
+        track.touch(d.stamp);
+        match placed.source {
+            RangeSource::Laser => self.counters.placed_laser += 1,
+            RangeSource::Depth => self.counters.placed_depth += 1,
+        }
+        Outcome::Updated
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    /// Two objects: `cup_1` (class cup) at (1,0) in region 0, `table_1` at (5,5) in region 1.
+    struct Map;
+    impl Semantics for Map {
+        fn region_of_object(&self, id: &str) -> Option<RegionId> {
+            match id {
+                "cup_1" => Some(RegionId(0)),
+                "table_1" => Some(RegionId(1)),
+                _ => None,
+            }
+        }
+        fn region_of_class_near(&self, class: &str, p: Point2<f64>, within: f64) -> Option<RegionId> {
+            let objects = [("cup", Point2::new(1.0, 0.0), 0), ("table", Point2::new(5.0, 5.0), 1)];
+            objects
+                .iter()
+                .filter(|(c, at, _)| *c == class && (at - p).norm() <= within)
+                .map(|(_, _, r)| RegionId(*r))
+                .next()
+        }
+    }
+
+    /// A detection by a sensor at the origin facing +x, placing the person at (x, y).
+    fn seen(person: &str, t: Stamp, x: f64, y: f64) -> Detection {
+        Detection {
+            stamp: t,
+            sensor_id: "cam".into(),
+            sensor_pose: Pose::new(0.0, 0.0, 0.0),
+            person_id: person.into(),
+            bearing: y.atan2(x),
+            range: Some(x.hypot(y)),
+            body_yaw: None,
+            confidence: 1.0,
+        }
+    }
+    fn laser(person: &str, t: Stamp, x: f64, y: f64) -> RangeObs {
+        RangeObs {
+            stamp: t,
+            sensor_id: "laser".into(),
+            sensor_pose: Pose::new(0.0, 0.0, 0.0),
+            person_id: person.into(),
+            bearing: y.atan2(x),
+            range: x.hypot(y),
+        }
+    }
+    fn interaction(person: &str, t: Stamp, target: InteractionTarget) -> InteractionObs {
+        InteractionObs { stamp: t, sensor_id: "cam".into(), person_id: person.into(), target }
+    }
+    fn position(tr: &Tracker, person: &str) -> Point2<f64> {
+        tr.get(person).unwrap().fix.unwrap().position
+    }
+    fn near(a: Point2<f64>, x: f64, y: f64) -> bool {
+        (a.x - x).abs() < 1e-9 && (a.y - y).abs() < 1e-9
+    }
+
+    #[test]
+    fn a_walk_gives_position_and_motion_heading() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        assert_eq!(tr.observe_detection(seen("p", 0.0, 1.0, 1.0)), Outcome::Updated);
+        assert_eq!(tr.get("p").unwrap().pose(), None, "no heading from a single sighting");
+        assert_eq!(tr.observe_detection(seen("p", 0.5, 1.0, 2.0)), Outcome::Updated);
+        let pose = tr.get("p").unwrap().pose().unwrap();
+        assert!(near(pose.position(), 1.0, 2.0));
+        assert!((pose.theta - FRAC_PI_2).abs() < 1e-9, "walking +y: {}", pose.theta);
+        assert!(tr.get("p").unwrap().fix.unwrap().moving);
+        // Standing still keeps the last heading but is not moving.
+        tr.observe_detection(seen("p", 3.0, 1.0, 2.0));
+        let fix = tr.get("p").unwrap().fix.unwrap();
+        assert!(!fix.moving);
+        assert!((fix.heading.unwrap() - FRAC_PI_2).abs() < 1e-9);
+        assert_eq!(tr.counters().placed_depth, 3);
+    }
+
+    #[test]
+    fn body_yaw_overrides_motion() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        tr.observe_detection(seen("p", 0.0, 1.0, 1.0));
+        let mut d = seen("p", 0.5, 1.0, 2.0);
+        d.body_yaw = Some(1.0);
+        tr.observe_detection(d);
+        assert!((tr.get("p").unwrap().pose().unwrap().theta - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn laser_reading_within_the_window_gives_the_range() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        assert_eq!(tr.observe_range(laser("p", 10.0, 3.0, 0.0)), Outcome::Buffered);
+        let mut d = seen("p", 10.15, 2.0, 0.0); // the camera's depth says 2 m, the laser 3 m
+        d.bearing = 0.0;
+        assert_eq!(tr.observe_detection(d), Outcome::Updated);
+        assert!(near(position(&tr, "p"), 3.0, 0.0));
+        // Outside the window the depth is used.
+        assert_eq!(tr.observe_detection(seen("p", 10.5, 2.0, 0.0)), Outcome::Updated);
+        assert!(near(position(&tr, "p"), 2.0, 0.0));
+        assert_eq!((tr.counters().placed_laser, tr.counters().placed_depth), (1, 1));
+    }
+
+    #[test]
+    fn detection_without_range_waits_for_the_laser() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        let mut d = seen("p", 10.0, 2.0, 0.0);
+        d.range = None;
+        assert_eq!(tr.observe_detection(d.clone()), Outcome::Pending);
+        assert!(tr.get("p").is_none());
+        assert_eq!(tr.observe_range(laser("p", 10.1, 4.0, 0.0)), Outcome::Updated);
+        assert!(near(position(&tr, "p"), 4.0, 0.0));
+        // Neither laser nor depth: unplaceable, counted once it times out...
+        d.stamp = 11.0;
+        assert_eq!(tr.observe_detection(d.clone()), Outcome::Pending);
+        tr.expire(11.5);
+        assert_eq!(tr.counters().unplaceable, 0);
+        tr.expire(12.5);
+        assert_eq!(tr.counters().unplaceable, 1);
+        // ...or when the next detection replaces it.
+        d.stamp = 13.0;
+        tr.observe_detection(d.clone());
+        d.stamp = 13.5;
+        tr.observe_detection(d);
+        assert_eq!(tr.counters().unplaceable, 2);
+    }
+
+    #[test]
+    fn tracks_and_expired_people_come_in_id_order() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        let ids: Vec<String> = (0..50).map(|i| format!("person_{}", (i * 37) % 50)).collect();
+        for (i, id) in ids.iter().enumerate() {
+            tr.observe_detection(seen(id, i as f64 * 0.01, 1.0, 1.0));
+        }
+        let mut sorted = ids.clone();
+        sorted.sort();
+        assert_eq!(tr.tracks().map(|t| t.person_id.clone()).collect::<Vec<_>>(), sorted);
+        assert_eq!(tr.expire(1e6), sorted);
+        assert!(tr.is_empty());
+    }
+
+    #[test]
+    fn stale_observations_are_ignored_and_counted() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        tr.observe_detection(seen("p", 5.0, 1.0, 1.0));
+        assert_eq!(tr.observe_detection(seen("p", 4.0, 9.0, 9.0)), Outcome::Stale);
+        assert!(near(position(&tr, "p"), 1.0, 1.0));
+        assert_eq!(
+            tr.observe_interaction(interaction("p", 5.0, InteractionTarget::Object("cup_1".into())), &Map),
+            Outcome::Updated
+        );
+        assert_eq!(
+            tr.observe_interaction(interaction("p", 4.9, InteractionTarget::Object("table_1".into())), &Map),
+            Outcome::Stale
+        );
+        assert_eq!(tr.get("p").unwrap().last_region, Some(RegionId(0)));
+        assert_eq!(tr.counters().stale, 2);
+    }
+
+    #[test]
+    fn interactions_resolve_by_id_or_by_nearest_class() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        let class = |c: &str, x, y| InteractionTarget::Class { class: c.into(), position: Point2::new(x, y) };
+        assert_eq!(
+            tr.observe_interaction(interaction("p", 1.0, InteractionTarget::Object("table_1".into())), &Map),
+            Outcome::Updated
+        );
+        assert_eq!(tr.get("p").unwrap().last_region, Some(RegionId(1)));
+        assert_eq!(tr.observe_interaction(interaction("p", 2.0, class("cup", 1.0, 1.4)), &Map), Outcome::Updated);
+        assert_eq!(tr.get("p").unwrap().last_region, Some(RegionId(0)));
+        assert_eq!(tr.observe_interaction(interaction("p", 3.0, class("cup", 1.0, 1.6)), &Map), Outcome::Unresolved);
+        assert_eq!(tr.observe_interaction(interaction("p", 3.0, class("sofa", 1.0, 0.0)), &Map), Outcome::Unresolved);
+        assert_eq!(
+            tr.observe_interaction(interaction("p", 3.0, InteractionTarget::Object("nope".into())), &Map),
+            Outcome::Unresolved
+        );
+        assert_eq!(tr.get("p").unwrap().last_region, Some(RegionId(0)));
+        assert_eq!((tr.counters().interactions, tr.counters().unresolved), (2, 3));
+    }
+
+    #[test]
+    fn people_unseen_for_the_ttl_are_dropped() {
+        let mut tr = Tracker::<()>::new(TrackerSettings { person_ttl_s: 30.0, ..Default::default() });
+        tr.observe_detection(seen("a", 0.0, 1.0, 1.0));
+        tr.observe_detection(seen("b", 20.0, 1.0, 1.0));
+        assert!(tr.expire(30.0).is_empty());
+        assert_eq!(tr.expire(30.5), vec!["a".to_string()]);
+        assert_eq!(tr.len(), 1);
+        assert_eq!(tr.counters().expired, 1);
+    }
+
+    #[test]
+    fn the_number_of_people_is_bounded() {
+        let mut tr = Tracker::<()>::new(TrackerSettings { max_people: 2, ..Default::default() });
+        assert_eq!(tr.observe_detection(seen("a", 0.0, 1.0, 1.0)), Outcome::Updated);
+        assert_eq!(tr.observe_detection(seen("b", 0.0, 1.0, 1.0)), Outcome::Updated);
+        assert_eq!(tr.observe_detection(seen("c", 0.0, 1.0, 1.0)), Outcome::Refused);
+        assert_eq!(tr.observe_detection(seen("a", 1.0, 1.0, 2.0)), Outcome::Updated);
+        assert_eq!(tr.len(), 2);
+        assert_eq!(tr.counters().refused, 1);
+    }
+
+    #[test]
+    fn unused_laser_readings_are_counted() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        for i in 0..10 {
+            tr.observe_range(laser("p", f64::from(i) * 0.01, 1.0, 0.0));
+        }
+        assert_eq!(tr.counters().ranges_unused, 2, "buffer holds {RANGES_PER_PERSON}");
+        tr.expire(5.0);
+        assert_eq!(tr.counters().ranges_unused, 10);
+    }
+
+    #[test]
+    fn revisions_grow_with_every_used_observation() {
+        let mut tr = Tracker::<()>::new(TrackerSettings::default());
+        tr.observe_detection(seen("p", 0.0, 1.0, 1.0));
+        let r0 = tr.get("p").unwrap().revision;
+        tr.observe_detection(seen("p", 0.0, 1.0, 1.0)); // same stamp: accepted
+        tr.observe_detection(seen("p", -1.0, 1.0, 1.0)); // stale: no change
+        assert_eq!(tr.get("p").unwrap().revision, r0 + 1);
+    }
+}

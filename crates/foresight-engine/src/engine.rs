@@ -1,0 +1,307 @@
+//! [`Engine`]: tracker, per-person beliefs, robots and placement, in explicit time.
+
+use crate::robots::{RobotRejected, Robots};
+use foresight_core::belief::Belief;
+use foresight_core::filter::{BeliefMethod, GoalFilter};
+use foresight_core::geometry::Pose;
+use foresight_core::regions::RegionId;
+use foresight_core::scenario::Scenario;
+use foresight_core::tracking::{Observation, Outcome, Stamp, Tracker, TrackerCounters, TrackerSettings};
+use nalgebra::Point2;
+use serde::Serialize;
+use std::sync::Arc;
+
+/// What the engine decides with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineSettings {
+    /// The paper's belief (Eq. 7/8) or the recursive goal filter.
+    pub method: BeliefMethod,
+    /// A person whose newest fix is older than this at a round gets no new belief, seconds.
+    pub visible_s: f64,
+    /// At most this many robots are followed; more are refused and counted.
+    pub max_robots: usize,
+    pub tracker: TrackerSettings,
+}
+
+impl Default for EngineSettings {
+    fn default() -> Self {
+        Self { method: BeliefMethod::Paper, visible_s: 2.0, max_robots: 64, tracker: TrackerSettings::default() }
+    }
+}
+
+/// The belief last computed for a person, and what it was computed from.
+#[derive(Debug, Clone)]
+struct Computed {
+    revision: u64,
+    last_region: Option<RegionId>,
+    position: Point2<f64>,
+    /// `None`: no region was reachable from the person.
+    belief: Option<Belief>,
+}
+
+/// What the engine keeps per person, inside the person's track (so it expires with it).
+#[derive(Debug, Clone, Default)]
+pub struct PersonState {
+    computed: Option<Computed>,
+    /// The recursive goal filter (only with [`BeliefMethod::Filter`]).
+    filter: Option<GoalFilter>,
+}
+
+impl PersonState {
+    /// The newest belief, if one was computed and a region was reachable.
+    pub fn belief(&self) -> Option<&Belief> {
+        self.computed.as_ref()?.belief.as_ref()
+    }
+}
+
+/// Counters of everything the engine did not use or could not answer, and of what it made.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct EngineCounters {
+    pub tracker: TrackerCounters,
+    /// People tracked now.
+    pub people: usize,
+    /// Beliefs computed (each person at most once per round, when its track changed).
+    pub beliefs: u64,
+    /// Beliefs not given out because no region is reachable from the person.
+    pub beliefs_unreachable: u64,
+    /// Placements computed.
+    pub placements: u64,
+    /// Available robots that got no target in a round (fewer candidates than robots).
+    pub placements_unassigned: u64,
+    /// Robot states or liveliness tokens of new robots while `max_robots` are followed.
+    pub robots_refused: u64,
+    /// Robot states older than the robot's newest.
+    pub robot_states_stale: u64,
+    /// Robots with a liveliness token now.
+    pub robots_live: usize,
+    /// Robots that may be placed now (live, a state received, available).
+    pub robots_available: usize,
+}
+
+/// A belief given out by a round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeliefOut<'a> {
+    pub person_id: &'a str,
+    /// The stamp of the fix it was computed from.
+    pub stamp: Stamp,
+    pub pose: Pose,
+    pub last_region: Option<RegionId>,
+    pub belief: &'a Belief,
+}
+
+/// A placement given out by a round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlacementOut<'a> {
+    pub robot_id: &'a str,
+    /// The round's time.
+    pub stamp: Stamp,
+    pub target: Point2<f64>,
+    pub expected_distance_m: f64,
+    /// The people it serves, with their positions (the first one is the nearest goal's).
+    pub people: Vec<(&'a str, Point2<f64>)>,
+}
+
+/// What one round gives out.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Round<'a> {
+    /// Ids of the people dropped by this round (unseen for the TTL), in id order.
+    pub expired: Vec<String>,
+    /// Beliefs that changed since the last round, in person-id order.
+    pub beliefs: Vec<BeliefOut<'a>>,
+    /// One placement per available live robot that got a target, in robot-id order.
+    pub placements: Vec<PlacementOut<'a>>,
+}
+
+/// The service's state and decisions (module docs).
+pub struct Engine {
+    scenario: Arc<Scenario>,
+    settings: EngineSettings,
+    tracker: Tracker<PersonState>,
+    robots: Robots,
+    counters: EngineCounters,
+}
+
+impl Engine {
+    pub fn new(scenario: Arc<Scenario>, settings: EngineSettings) -> Self {
+        Self {
+            tracker: Tracker::new(settings.tracker.clone()),
+            robots: Robots::new(settings.max_robots),
+            scenario,
+            settings,
+            counters: EngineCounters::default(),
+        }
+    }
+
+    pub fn scenario(&self) -> &Arc<Scenario> {
+        &self.scenario
+    }
+
+    pub fn settings(&self) -> &EngineSettings {
+        &self.settings
+    }
+
+    /// The people's tracks, with their belief state.
+    pub fn tracker(&self) -> &Tracker<PersonState> {
+        &self.tracker
+    }
+
+    pub fn robots(&self) -> &Robots {
+        &self.robots
+    }
+
+    /// The counters, with the people and robots counted now.
+    pub fn counters(&self) -> EngineCounters {
+        EngineCounters {
+            tracker: self.tracker.counters().clone(),
+            people: self.tracker.len(),
+            robots_live: self.robots.live(),
+            robots_available: self.robots.available(),
+            ..self.counters.clone()
+        }
+    }
+
+    /// Takes one observation. Returns what became of it for people (`None` for a robot
+    /// state, which is taken or counted as refused or stale).
+    pub fn observe(&mut self, observation: Observation) -> Option<Outcome> {
+        match observation {
+            Observation::Detection(d) => Some(self.tracker.observe_detection(d)),
+            Observation::Range(r) => Some(self.tracker.observe_range(r)),
+            Observation::Interaction(i) => Some(self.tracker.observe_interaction(i, self.scenario.as_ref())),
+            Observation::Robot(r) => {
+                if let Err(e) = self.robots.observe(r) {
+                    self.count_robot_rejection(e);
+                }
+                None
+            }
+        }
+    }
+
+    /// A robot's liveliness token appeared or disappeared (a robot that is gone is
+    /// forgotten: it must announce itself again). Returns whether anything changed.
+    pub fn robot_alive(&mut self, robot_id: &str, alive: bool) -> bool {
+        match self.robots.set_alive(robot_id, alive) {
+            Ok(changed) => changed,
+            Err(e) => {
+                self.count_robot_rejection(e);
+                false
+            }
+        }
+    }
+
+    fn count_robot_rejection(&mut self, e: RobotRejected) {
+        match e {
+            RobotRejected::Refused => self.counters.robots_refused += 1,
+            RobotRejected::Stale => self.counters.robot_states_stale += 1,
+        }
+    }
+
+    /// One round at `now`: expires people, computes the beliefs that changed (each person
+    /// at most once per round), then places every available live robot for everyone's
+    /// newest belief (coordinated, §5).
+    pub fn round(&mut self, now: Stamp) -> Round<'_> {
+        let expired = self.tracker.expire(now);
+        let changed = self.update_beliefs(now);
+        let placements = place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now);
+        let people: Vec<_> = self.tracker.tracks().collect();
+        let beliefs = changed
+            .into_iter()
+            .filter_map(|i| {
+                let track = people[i];
+                let c = track.state.computed.as_ref()?;
+                Some(BeliefOut {
+                    person_id: &track.person_id,
+                    stamp: track.fix?.stamp,
+                    pose: track.pose()?,
+                    last_region: c.last_region,
+                    belief: c.belief.as_ref()?,
+                })
+            })
+            .collect();
+        Round { expired, beliefs, placements }
+    }
+
+    /// Recomputes the beliefs of the visible people whose track changed since their last
+    /// belief (moving, or a new last region). Returns their indices in id order.
+    fn update_beliefs(&mut self, now: Stamp) -> Vec<usize> {
+        let (scenario, method, visible_s) = (&self.scenario, self.settings.method, self.settings.visible_s);
+        let mut changed = Vec::new();
+        let (mut computed, mut unreachable) = (0, 0);
+        for (i, track) in self.tracker.tracks_mut().enumerate() {
+            let (Some(fix), Some(pose)) = (track.fix, track.pose()) else { continue };
+            if now - fix.stamp > visible_s {
+                continue;
+            }
+            let (revision, last_region) = (track.revision, track.last_region);
+            let state = &mut track.state;
+            let stale = state
+                .computed
+                .as_ref()
+                .is_none_or(|c| c.revision != revision && (fix.moving || c.last_region != last_region));
+            if !stale {
+                continue;
+            }
+            let belief = match method {
+                BeliefMethod::Paper => scenario.belief(&pose, last_region),
+                BeliefMethod::Filter(params) => {
+                    let filter = state.filter.get_or_insert_with(|| GoalFilter::new(scenario, last_region, params));
+                    if filter.last_region() != last_region {
+                        filter.set_last_region(scenario, last_region);
+                    }
+                    filter.update(scenario, &pose, fix.stamp);
+                    filter.belief(scenario)
+                }
+            };
+            computed += 1;
+            let belief = if belief.reachable {
+                changed.push(i);
+                Some(belief)
+            } else {
+                unreachable += 1;
+                None
+            };
+            state.computed = Some(Computed { revision, last_region, position: fix.position, belief });
+        }
+        self.counters.beliefs += computed - unreachable;
+        self.counters.beliefs_unreachable += unreachable;
+        changed
+    }
+}
+
+/// Coordinated placement of every available live robot for everyone's newest belief.
+fn place<'a>(
+    scenario: &Scenario,
+    tracker: &'a Tracker<PersonState>,
+    robots: &'a Robots,
+    counters: &mut EngineCounters,
+    now: Stamp,
+) -> Vec<PlacementOut<'a>> {
+    let people: Vec<(&str, Point2<f64>, &Belief)> = tracker
+        .tracks()
+        .filter_map(|t| {
+            let c = t.state.computed.as_ref()?;
+            Some((t.person_id.as_str(), c.position, c.belief.as_ref()?))
+        })
+        .collect();
+    let robots: Vec<(&str, Point2<f64>)> = robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect();
+    if people.is_empty() || robots.is_empty() {
+        return Vec::new();
+    }
+    let inputs: Vec<(Point2<f64>, &Belief)> = people.iter().map(|(_, p, b)| (*p, *b)).collect();
+    let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
+    let targets = scenario.place(&inputs, &positions);
+    let mut out = Vec::with_capacity(robots.len());
+    for ((robot_id, _), target) in robots.iter().zip(targets) {
+        match target {
+            Some(t) => out.push(PlacementOut {
+                robot_id,
+                stamp: now,
+                target: t.target,
+                expected_distance_m: t.expected_distance_m,
+                people: t.people.iter().map(|&i| (people[i].0, people[i].1)).collect(),
+            }),
+            None => counters.placements_unassigned += 1,
+        }
+    }
+    counters.placements += out.len() as u64;
+    out
+}

@@ -1,0 +1,54 @@
+//! Beyond the paper: the recursive goal filter (`core::filter`) over activity regions,
+//! `regions-filter` (last interaction observed) and `regions-filter-unobserved`.
+
+use super::{FloorPredictor, Method};
+use crate::floor::{Floor, GoalKind};
+use foresight_core::filter::{FilterParams, GoalFilter};
+use foresight_core::geometry::Pose;
+use foresight_core::trajectory::Trajectory;
+
+/// The benchmark observes one pose per second (method.md §6).
+pub const OBSERVATION_PERIOD_S: f64 = 1.0;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FilterMethod {
+    pub observed: bool,
+    pub params: FilterParams,
+}
+
+impl Method for FilterMethod {
+    fn name(&self) -> &str {
+        if self.observed {
+            "regions-filter"
+        } else {
+            "regions-filter-unobserved"
+        }
+    }
+    fn goals(&self) -> GoalKind {
+        GoalKind::Regions
+    }
+    fn prepare<'f>(&self, floor: &'f Floor, _training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f> {
+        Box::new(Prepared { floor, method: *self })
+    }
+}
+
+struct Prepared<'f> {
+    floor: &'f Floor,
+    method: FilterMethod,
+}
+
+impl FloorPredictor for Prepared<'_> {
+    fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        let s = &self.floor.scenario;
+        let last = start_object.filter(|_| self.method.observed).map(|o| s.region_of_object_index(o));
+        let mut filter = GoalFilter::new(s, last, self.method.params);
+        observations
+            .iter()
+            .enumerate()
+            .map(|(i, pose)| {
+                filter.update(s, pose, i as f64 * OBSERVATION_PERIOD_S);
+                filter.probabilities().to_vec()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,57 @@
+//! The prediction methods the benchmark compares, behind one small trait.
+//!
+//! A [`Method`] is prepared once per floor ([`Method::prepare`]: tables, fields, training)
+//! into a [`FloorPredictor`], which then predicts along one trajectory at a time. To add a
+//! method: implement both traits and add it to [`standard_methods`] (or pass it to
+//! [`crate::run`] yourself); its name becomes a key of `methods` in `eval --json`.
+
+mod filter;
+mod hmm;
+mod objects;
+mod oracle;
+mod regions;
+
+pub use filter::FilterMethod;
+pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
+pub use objects::ObjectsMethod;
+pub use oracle::BayesCeiling;
+pub use regions::RegionsMethod;
+
+use super::floor::{Floor, GoalKind};
+use foresight_core::geometry::Pose;
+use foresight_core::trajectory::Trajectory;
+
+/// One way of predicting the next navigation goal.
+pub trait Method: Send + Sync {
+    /// The key in reports (`regions-observed`, ...).
+    fn name(&self) -> &str;
+    /// Whether it predicts regions or single objects.
+    fn goals(&self) -> GoalKind;
+    /// Everything the method computes once per floor. `training` are trajectories on this
+    /// floor disjoint from the test set (only learning methods look at them).
+    fn prepare<'f>(&self, floor: &'f Floor, training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f>;
+}
+
+/// A method ready to predict on one floor.
+pub trait FloorPredictor: Send + Sync {
+    /// One distribution over the goals (indexed like the floor's regions or objects) per
+    /// observation. Output `i` may depend only on `observations[..=i]`: the benchmark asks
+    /// for the whole trajectory at once so that stateful filters need no extra protocol.
+    /// `start_object` is the object the person used last, when it was observed. An
+    /// all-zero distribution means "no prediction" (scored as wrong).
+    fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>>;
+}
+
+/// The paper's five rows of Table 1, in its order, then the goal filter (beyond the paper).
+pub fn standard_methods() -> Vec<Box<dyn Method>> {
+    let params = foresight_core::filter::FilterParams::default();
+    vec![
+        Box::new(RegionsMethod { observed: true }),
+        Box::new(RegionsMethod { observed: false }),
+        Box::new(ObjectsMethod { observed: true }),
+        Box::new(ObjectsMethod { observed: false }),
+        Box::new(TrajectoryHmm::default()),
+        Box::new(FilterMethod { observed: true, params }),
+        Box::new(FilterMethod { observed: false, params }),
+    ]
+}

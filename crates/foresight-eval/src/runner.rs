@@ -1,0 +1,362 @@
+//! The benchmark runner: per floor, sample the data, prepare every method, score it on
+//! clean, noisy and human-like observations, and run the robot-arrival experiment. Floors
+//! are independent and run on all cores; every random draw comes from a stream seeded by
+//! (seed, floor, purpose), so results do not depend on the thread count.
+
+use super::behaviour::Behaviour;
+use super::floor::Floor;
+use super::lead::{simulate, Arrival, LeadSettings};
+use super::methods::Method;
+use super::metrics::{convergence, top_k, Convergence, Score};
+use super::noise::with_false_observations;
+use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
+use crate::GoalKind;
+use foresight_core::scenario::Scenario;
+use foresight_core::trajectory::Trajectory;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashSet;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// One environment to evaluate on, with its own test trajectories when it has them.
+pub struct FloorSource {
+    pub name: String,
+    pub scenario: Scenario,
+    /// `trajectories.csv` of an external scenario; `None`: sample from the behaviour.
+    pub trajectories: Option<Vec<Trajectory>>,
+}
+
+/// The knobs of a benchmark run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchConfig {
+    pub seed: u64,
+    /// Test trajectories sampled per floor (the paper: 300 over 10 floors).
+    pub test_per_floor: usize,
+    /// Training trajectories per floor for the trajectory baseline (the paper: 30).
+    pub training_per_floor: usize,
+    /// False-observation probabilities of the Fig. 8 sweep.
+    pub noise_levels: Vec<f64>,
+    pub human: HumanLike,
+    pub lead: LeadSettings,
+    /// Which object of the sampled goal class the walks go to.
+    pub goal_choice: GoalChoice,
+    /// Worker threads (floors run in parallel).
+    pub threads: usize,
+}
+
+impl BenchConfig {
+    /// The paper's setting: 30 test and 30 training trajectories per floor, p = 0 … 1.
+    pub fn full() -> Self {
+        Self {
+            seed: 1,
+            test_per_floor: 30,
+            training_per_floor: 30,
+            noise_levels: (0..=10).map(|i| i as f64 / 10.0).collect(),
+            human: HumanLike::default(),
+            lead: LeadSettings::default(),
+            goal_choice: GoalChoice::default(),
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+
+    /// For CI: fewer trajectories and noise levels (use with fewer floors).
+    pub fn quick() -> Self {
+        Self { test_per_floor: 12, training_per_floor: 20, noise_levels: vec![0.0, 0.5], ..Self::full() }
+    }
+}
+
+/// Progress of a run, in test trajectories finished (the CLI draws a bar from it).
+pub trait Progress: Sync {
+    fn set_total(&self, _trajectories: u64) {}
+    fn advance(&self, _trajectories: u64) {}
+}
+
+/// Reports nothing.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+
+/// Fig. 9's example: the belief of `regions-observed` along one trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Example {
+    pub floor: String,
+    pub trajectory: String,
+    pub truth: usize,
+    /// Region labels (their classes), indexed by region id.
+    pub labels: Vec<String>,
+    /// Fraction of the trajectory at each prediction.
+    pub at: Vec<f64>,
+    /// Probabilities per prediction, indexed by region id.
+    pub probabilities: Vec<Vec<f64>>,
+}
+
+/// Everything measured on one floor.
+#[derive(Debug, Clone)]
+pub struct FloorResult {
+    pub name: String,
+    pub objects: usize,
+    pub regions: usize,
+    pub test: Vec<Trajectory>,
+    /// Per method, on the test trajectories with perfect observations.
+    pub clean: Vec<Score>,
+    /// Per method, on the human-like trajectories.
+    pub human: Vec<Score>,
+    pub human_trajectories: usize,
+    /// `[noise level][method]`.
+    pub noise: Vec<Vec<Score>>,
+    /// `[method][trajectory]`, perfect observations.
+    pub convergence: Vec<Vec<Convergence>>,
+    /// The paper's known weakness (Sec. 6): per method, the clean scores on trajectories
+    /// that pass another region on the way (`[0]`) and on the others (`[1]`).
+    pub same_path: Vec<[Score; 2]>,
+    /// Test trajectories that pass another region on the way.
+    pub same_path_trajectories: usize,
+    /// `[method][trajectory]`: the robot experiment, for the methods that predict regions.
+    pub arrivals: Vec<Vec<Arrival>>,
+    pub example: Option<Example>,
+}
+
+/// How close (geodesic, metres) the walk must come to another region's goal cell for that
+/// region to count as "on the same path".
+pub const SAME_PATH_M: f64 = 1.0;
+
+/// Whether the walk passes within [`SAME_PATH_M`] of another region (not its start's, not
+/// its goal's) before it arrives: two candidate goals on one path (the paper's Sec. 6).
+fn passes_another_region(floor: &Floor, t: &Trajectory) -> bool {
+    let s = &floor.scenario;
+    let goal = s.region_of_object_index(t.goal_object);
+    let start = t.start_object.map(|o| s.region_of_object_index(o));
+    let cells: Vec<_> = t.poses.iter().filter_map(|p| s.grid.cell_at(p.pose.position())).collect();
+    s.regions.iter().filter(|r| r.id != goal && Some(r.id) != start).any(|r| {
+        s.field(r.id)
+            .is_some_and(|f| cells.iter().any(|&c| f.distance(s.free_index(), c).is_some_and(|d| d <= SAME_PATH_M)))
+    })
+}
+
+/// Observation times of one trajectory and the predictions made at them.
+type TimedPredictions = (Vec<f64>, Vec<Vec<f64>>);
+
+/// Mixes seed, floor and purpose into one stream seed (SplitMix64 finaliser).
+fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
+    let mut z = seed
+        ^ (floor as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ purpose.wrapping_mul(0xBF58_476D_1CE4_E5B9)
+        ^ item.wrapping_mul(0x94D0_49BB_1331_11EB);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    ChaCha8Rng::seed_from_u64(z ^ (z >> 31))
+}
+
+const TEST: u64 = 1;
+const TRAINING: u64 = 2;
+const HUMAN: u64 = 3;
+const NOISE: u64 = 4;
+const ROBOT: u64 = 5;
+
+/// Runs the whole benchmark. Results come back in the order of `sources`.
+pub fn run(
+    sources: Vec<FloorSource>,
+    behaviour: &Behaviour,
+    methods: &[Box<dyn Method>],
+    config: &BenchConfig,
+    progress: &dyn Progress,
+) -> Vec<FloorResult> {
+    let total: usize = sources.iter().map(|s| s.trajectories.as_ref().map_or(config.test_per_floor, Vec::len)).sum();
+    progress.set_total(total as u64);
+    let n = sources.len();
+    let queue: Mutex<Vec<Option<FloorSource>>> = Mutex::new(sources.into_iter().map(Some).collect());
+    let results: Mutex<Vec<Option<FloorResult>>> = Mutex::new(vec![None; n]);
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..config.threads.clamp(1, n.max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                let source = queue.lock().expect("no panics while held")[i].take().expect("taken once");
+                let r = run_floor(i, source, behaviour, methods, config, progress);
+                results.lock().expect("no panics while held")[i] = Some(r);
+            });
+        }
+    });
+    results.into_inner().expect("threads joined").into_iter().map(|r| r.expect("every floor ran")).collect()
+}
+
+fn run_floor(
+    index: usize,
+    source: FloorSource,
+    behaviour: &Behaviour,
+    methods: &[Box<dyn Method>],
+    config: &BenchConfig,
+    progress: &dyn Progress,
+) -> FloorResult {
+    let expected = source.trajectories.as_ref().map_or(config.test_per_floor, Vec::len);
+    let floor = Floor::new(source.name, source.scenario);
+    let seed = config.seed;
+
+    // Data: test transitions and walks, then disjoint training transitions.
+    let (test, human) = match source.trajectories {
+        Some(t) => (t, Vec::new()),
+        None => {
+            let pairs = sample_transitions(
+                &floor,
+                behaviour,
+                config.goal_choice,
+                config.test_per_floor,
+                &HashSet::new(),
+                &mut stream(seed, index, TEST, 0),
+            );
+            let mut rng = stream(seed, index, HUMAN, 0);
+            let test: Vec<Trajectory> = pairs
+                .iter()
+                .enumerate()
+                .filter_map(|(k, &(a, b))| shortest_trajectory(&floor, format!("{}_{k}", floor.name), a, b))
+                .collect();
+            let human = test
+                .iter()
+                .filter_map(|t| {
+                    let a = t.start_object?;
+                    human_trajectory(&floor, format!("{}_human", t.id), a, t.goal_object, &config.human, &mut rng)
+                })
+                .collect();
+            (test, human)
+        }
+    };
+    let used: HashSet<(usize, usize)> = test.iter().filter_map(|t| Some((t.start_object?, t.goal_object))).collect();
+    let pairs = sample_transitions(
+        &floor,
+        behaviour,
+        config.goal_choice,
+        config.training_per_floor,
+        &used,
+        &mut stream(seed, index, TRAINING, 0),
+    );
+    let training: Vec<Trajectory> = pairs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &(a, b))| shortest_trajectory(&floor, format!("{}_train_{k}", floor.name), a, b))
+        .collect();
+    let mut rng = stream(seed, index, HUMAN, 1);
+    let human_training: Vec<Trajectory> = training
+        .iter()
+        .filter_map(|t| human_trajectory(&floor, t.id.clone(), t.start_object?, t.goal_object, &config.human, &mut rng))
+        .collect();
+
+    let predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &training)).collect();
+    let human_predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &human_training)).collect();
+    let kinds: Vec<_> = methods.iter().map(|m| m.goals()).collect();
+    let ks: Vec<usize> = kinds.iter().map(|&k| top_k(floor.goal_count(k))).collect();
+
+    let levels = &config.noise_levels;
+    let mut clean = vec![Score::default(); methods.len()];
+    let mut noise = vec![vec![Score::default(); methods.len()]; levels.len()];
+    let mut conv = vec![Vec::new(); methods.len()];
+    let mut same_path = vec![[Score::default(), Score::default()]; methods.len()];
+    let mut same_path_trajectories = 0;
+    let mut example = None;
+    // Per method and test trajectory: the clean predictions and their times, for the lead.
+    let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
+    let example_method = methods.iter().position(|m| m.name() == "regions-observed");
+    for (ti, t) in test.iter().enumerate() {
+        let idx = t.observed();
+        let obs: Vec<_> = idx.iter().map(|&i| t.poses[i].pose).collect();
+        let at: Vec<f64> = idx.iter().map(|&i| t.poses[i].t / t.duration().max(1e-9)).collect();
+        let passes = passes_another_region(&floor, t);
+        same_path_trajectories += usize::from(passes);
+        for (m, p) in predictors.iter().enumerate() {
+            let truth = floor.truth(kinds[m], t.goal_object);
+            let preds = p.predict(t.start_object, &obs);
+            for pr in &preds {
+                clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+                same_path[m][usize::from(!passes)].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+            }
+            let c = convergence(&preds, &at, truth);
+            let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
+            clean_predictions[m].push((times, preds.clone()));
+            if Some(m) == example_method
+                && example.is_none()
+                && preds.len() >= 8
+                && c.first.is_some_and(|f| f > 0.0)
+                && c.stays.is_some()
+            {
+                example = Some(Example {
+                    floor: floor.name.clone(),
+                    trajectory: t.id.clone(),
+                    truth,
+                    labels: floor.scenario.regions.iter().map(|r| r.classes.join("+")).collect(),
+                    at: at.clone(),
+                    probabilities: preds.clone(),
+                });
+            }
+            conv[m].push(c);
+        }
+        for (li, &p) in levels.iter().enumerate() {
+            if p == 0.0 {
+                continue;
+            }
+            let noisy =
+                with_false_observations(&floor, &obs, p, &mut stream(seed, index, NOISE, (li * 100_000 + ti) as u64));
+            for (m, pred) in predictors.iter().enumerate() {
+                let truth = floor.truth(kinds[m], t.goal_object);
+                for pr in pred.predict(t.start_object, &noisy) {
+                    noise[li][m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+                }
+            }
+        }
+        progress.advance(1);
+    }
+    progress.advance(expected.saturating_sub(test.len()) as u64);
+    for (li, &p) in levels.iter().enumerate() {
+        if p == 0.0 {
+            noise[li] = clean.clone();
+        }
+    }
+
+    let mut human_scores = vec![Score::default(); methods.len()];
+    for t in &human {
+        let obs = t.observations();
+        for (m, p) in human_predictors.iter().enumerate() {
+            let truth = floor.truth(kinds[m], t.goal_object);
+            for pr in p.predict(t.start_object, &obs) {
+                human_scores[m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+            }
+        }
+    }
+
+    // The robot experiment for every region method, from the same robot starts.
+    let arrivals = (0..methods.len())
+        .map(|m| {
+            if kinds[m] != GoalKind::Regions {
+                return Vec::new();
+            }
+            test.iter()
+                .enumerate()
+                .filter_map(|(ti, t)| {
+                    let (times, preds) = &clean_predictions[m][ti];
+                    let belief_at = |now: f64| {
+                        let k = times.iter().rposition(|&x| x <= now + 1e-9).unwrap_or(0);
+                        preds.get(k).cloned().unwrap_or_default()
+                    };
+                    simulate(&floor, t, &config.lead, &mut stream(seed, index, ROBOT, ti as u64), &belief_at)
+                })
+                .collect()
+        })
+        .collect();
+
+    FloorResult {
+        name: floor.name.clone(),
+        objects: floor.scenario.objects.len(),
+        regions: floor.scenario.regions.len(),
+        human_trajectories: human.len(),
+        same_path,
+        same_path_trajectories,
+        test,
+        clean,
+        human: human_scores,
+        noise,
+        convergence: conv,
+        arrivals,
+        example,
+    }
+}

@@ -1,0 +1,34 @@
+//! Hand-made floors for the eval tests.
+
+use super::floor::Floor;
+use foresight_core::geometry::Footprint;
+use foresight_core::grid::{CellState, OccupancyGrid};
+use foresight_core::model::{InteractionModel, TransitionCounts};
+use foresight_core::objects::SemanticObject;
+use foresight_core::scenario::{Scenario, Settings};
+use nalgebra::Point2;
+
+/// A free 30 m × 2 m corridor at 0.1 m (no inflation) with small objects on its centre
+/// line at the given x, ids `o0`, `o1`, ... in that order.
+pub fn corridor(objects: &[(&str, f64)]) -> Floor {
+    let (w, h) = (300, 20);
+    let grid = OccupancyGrid::new(w, h, 0.1, Point2::new(0.0, 0.0), &vec![CellState::Free; w * h], 0.0).unwrap();
+    let objects: Vec<SemanticObject> = objects
+        .iter()
+        .enumerate()
+        .map(|(i, &(class, x))| SemanticObject {
+            id: format!("o{i}"),
+            class: class.into(),
+            footprint: Footprint { center: Point2::new(x, 1.0), yaw: 0.0, width: 0.2, depth: 0.2 },
+            z_range: None,
+        })
+        .collect();
+    let mut c = TransitionCounts::new();
+    for a in objects.iter() {
+        for b in objects.iter() {
+            c.add(&a.class, &b.class, 1);
+        }
+    }
+    let model = InteractionModel::new(&c, 1.0, []).unwrap();
+    Floor::new("corridor", Scenario::build(grid, objects, model, Settings::default()).unwrap())
+}

@@ -1,0 +1,13 @@
+//! The one module that touches the file system: loaders that turn files into validated
+//! core types, with errors that name the file and the line, field or object; and the
+//! scenario writer for generated floors.
+pub mod csv_tables;
+pub mod error;
+pub mod map;
+pub mod objects;
+pub mod scenario;
+pub mod trajectories;
+pub mod writer;
+
+pub use error::LoadError;
+pub use scenario::{load_scenario, LoadOptions, Loaded, ModelSource};

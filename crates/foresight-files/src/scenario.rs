@@ -1,0 +1,165 @@
+//! Loading a scenario directory (`map.yaml` + image, `objects.yaml`, optional
+//! `interaction_model.csv`) or the built-in demo building, into a [`Scenario`].
+
+use super::csv_tables::parse_counts;
+use super::error::{read_bytes, read_text, LoadError};
+use super::map::{grid_from_parts, parse_map_yaml};
+use super::objects::parse_objects;
+use foresight_core::grid::DEFAULT_INFLATION_RADIUS;
+use foresight_core::model::InteractionModel;
+use foresight_core::scenario::{Scenario, Settings};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The default interaction model, embedded so every command works from any directory.
+pub const DEFAULT_MODEL_CSV: &str = include_str!("../../../config/interaction_model.csv");
+const DEFAULT_MODEL_NAME: &str = "<built-in config/interaction_model.csv>";
+
+/// How to turn files into a scenario.
+#[derive(Debug, Clone)]
+pub struct LoadOptions {
+    /// `--model FILE`: overrides the scenario's own model and the default.
+    pub model: Option<PathBuf>,
+    /// Add-α smoothing of the model counts.
+    pub alpha: f64,
+    pub inflation_radius: f64,
+    /// Class renames applied to `objects.yaml` (`dining_table: table`).
+    pub aliases: BTreeMap<String, String>,
+    pub settings: Settings,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        Self {
+            model: None,
+            alpha: 1.0,
+            inflation_radius: DEFAULT_INFLATION_RADIUS,
+            aliases: BTreeMap::new(),
+            settings: Settings::default(),
+        }
+    }
+}
+
+/// Which interaction model a scenario ended up with.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ModelSource {
+    /// Given with `--model` (or the config).
+    File(PathBuf),
+    /// The scenario directory's own `interaction_model.csv`.
+    Scenario(PathBuf),
+    /// The built-in default.
+    Default,
+}
+
+/// A loaded scenario and where its model came from.
+#[derive(Debug)]
+pub struct Loaded {
+    pub scenario: Scenario,
+    pub model_source: ModelSource,
+}
+
+/// The raw contents of a scenario, from disk or embedded.
+pub struct ScenarioFiles {
+    pub map_yaml: (PathBuf, String),
+    pub image: (PathBuf, Vec<u8>),
+    pub objects: (PathBuf, String),
+    /// The scenario's own model, if it has one.
+    pub model: Option<(PathBuf, String)>,
+}
+
+impl ScenarioFiles {
+    /// Reads a scenario directory.
+    pub fn read_dir(dir: &Path) -> Result<Self, LoadError> {
+        if !dir.is_dir() {
+            return Err(LoadError::invalid(dir, "not a scenario directory (expected map.yaml and objects.yaml in it)"));
+        }
+        let yaml_path = dir.join("map.yaml");
+        let yaml = read_text(&yaml_path)?;
+        let meta = parse_map_yaml(&yaml_path, &yaml)?;
+        let image = read_bytes(&meta.image)?;
+        let objects_path = dir.join("objects.yaml");
+        let objects = read_text(&objects_path)?;
+        let model_path = dir.join("interaction_model.csv");
+        let model = if model_path.exists() { Some((model_path.clone(), read_text(&model_path)?)) } else { None };
+        Ok(Self { map_yaml: (yaml_path, yaml), image: (meta.image, image), objects: (objects_path, objects), model })
+    }
+}
+
+impl ScenarioFiles {
+    /// The built-in demo building (`config/demo`), embedded in the binary.
+    pub fn builtin_demo() -> Self {
+        Self {
+            map_yaml: ("<built-in>/config/demo/map.yaml".into(), include_str!("../../../config/demo/map.yaml").into()),
+            image: ("<built-in>/config/demo/map.pgm".into(), include_bytes!("../../../config/demo/map.pgm").to_vec()),
+            objects: (
+                "<built-in>/config/demo/objects.yaml".into(),
+                include_str!("../../../config/demo/objects.yaml").into(),
+            ),
+            model: None,
+        }
+    }
+
+    /// A scenario directory, or the built-in demo building when `dir` is `demo` and no
+    /// such directory exists (so `foresight regions demo` works from anywhere).
+    pub fn read_dir_or_builtin(dir: &Path) -> Result<Self, LoadError> {
+        if dir == Path::new(BUILTIN_DEMO) && !dir.exists() {
+            Ok(Self::builtin_demo())
+        } else {
+            Self::read_dir(dir)
+        }
+    }
+}
+
+/// The name that stands for the built-in demo building.
+pub const BUILTIN_DEMO: &str = "demo";
+
+/// Loads a scenario directory (or `demo`, see [`ScenarioFiles::read_dir_or_builtin`]).
+pub fn load_scenario(dir: &Path, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    build_scenario(ScenarioFiles::read_dir_or_builtin(dir)?, options)
+}
+
+/// A generated floor, loaded through exactly the text and image a scenario directory
+/// would hold (the writer's `map.yaml`, `map.pgm`, `objects.yaml`), without touching
+/// the disk: built-in floors and `foresight sim` output are the same scenario.
+pub fn load_generated(
+    name: &str,
+    floor: &foresight_sim::GeneratedFloor,
+    options: &LoadOptions,
+) -> Result<Loaded, LoadError> {
+    use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
+    let dir = PathBuf::from(format!("<built-in {name}>"));
+    let image = map_pgm(floor)
+        .ok_or_else(|| LoadError::invalid(dir.join(MAP_IMAGE), "pixel buffer does not match the size"))?;
+    let files = ScenarioFiles {
+        map_yaml: (dir.join(MAP_YAML), map_yaml(floor)),
+        image: (dir.join(MAP_IMAGE), image),
+        objects: (dir.join(OBJECTS_YAML), objects_yaml(floor)),
+        model: None,
+    };
+    build_scenario(files, options)
+}
+
+/// Validates and builds a scenario from its files. The model is, in this order: the
+/// `--model` file, the scenario's own, the built-in default.
+pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    let (yaml_path, yaml) = &files.map_yaml;
+    let mut meta = parse_map_yaml(yaml_path, yaml)?;
+    meta.image = files.image.0.clone();
+    let grid = grid_from_parts(&meta, &files.image.1, options.inflation_radius)?;
+    let (objects_path, objects_text) = &files.objects;
+    let objects = parse_objects(objects_path, objects_text, &options.aliases)?;
+    let (model_source, model_path, model_text) = match (&options.model, files.model) {
+        (Some(p), _) => (ModelSource::File(p.clone()), p.clone(), read_text(p)?),
+        (None, Some((p, t))) => (ModelSource::Scenario(p.clone()), p, t),
+        (None, None) => (ModelSource::Default, PathBuf::from(DEFAULT_MODEL_NAME), DEFAULT_MODEL_CSV.to_string()),
+    };
+    let counts = parse_counts(&model_path, &model_text)?;
+    let model = InteractionModel::new(&counts, options.alpha, objects.iter().map(|o| o.class.as_str()))
+        .map_err(|e| LoadError::invalid(&model_path, e.to_string()))?;
+    for class in model.unseen_classes() {
+        tracing::warn!(class, model = %model_path.display(), "class missing from the interaction model: it gets only the smoothing mass");
+    }
+    let scenario = Scenario::build(grid, objects, model, options.settings)
+        .map_err(|e| LoadError::invalid(objects_path, e.to_string()))?;
+    Ok(Loaded { scenario, model_source })
+}

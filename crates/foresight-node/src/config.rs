@@ -1,0 +1,543 @@
+//! `config/foresight.toml` (interfaces.md, "Configuration"): parsed with serde, then
+//! validated into [`Config`], which cannot hold a bad value. Unknown keys are errors that
+//! name the key; paths are relative to the config file.
+
+use super::keys::Keys;
+use super::predictor::NodeSettings;
+use foresight_core::filter::{BeliefMethod, FilterParams};
+use foresight_core::scenario::{FieldBuild, Scenario, Settings};
+use foresight_core::tracking::TrackerSettings;
+use foresight_files::{load_scenario, LoadError, LoadOptions};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// What can be wrong with a configuration. Every variant names the file or the key.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{}: {source}", path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{}: {source}", path.display())]
+    Parse { path: PathBuf, source: Box<toml::de::Error> },
+    #[error("{}: key `{key}`: {reason}", path.display())]
+    Invalid { path: PathBuf, key: &'static str, reason: String },
+    #[error("zenoh configuration `{key}`: {reason}")]
+    Zenoh { key: String, reason: String },
+}
+
+// ---- raw: exactly the file's shape -------------------------------------------------
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(default = "default_site")]
+    site: String,
+    #[serde(default)]
+    scenario: RawScenario,
+    #[serde(default)]
+    model: RawModel,
+    #[serde(default)]
+    zenoh: RawZenoh,
+    #[serde(default)]
+    node: RawNode,
+    /// `paper` (Eq. 7/8) or `filter` (the recursive goal filter).
+    #[serde(default = "default_predictor")]
+    predictor: String,
+    /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
+    #[serde(default)]
+    filter: RawFilter,
+}
+
+fn default_predictor() -> String {
+    "paper".into()
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawFilter {
+    rationality_per_m: Option<f64>,
+    heading_exponent: Option<f64>,
+    switch_rate_per_s: Option<f64>,
+    outlier_weight: Option<f64>,
+    max_speed_mps: Option<f64>,
+}
+
+fn default_site() -> String {
+    "demo".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    #[serde(default = "default_scenario_dir")]
+    dir: String,
+    /// "upfront" or "on_first_use" ([`FieldBuild`]).
+    #[serde(default = "default_fields")]
+    fields: String,
+}
+impl Default for RawScenario {
+    fn default() -> Self {
+        Self { dir: default_scenario_dir(), fields: default_fields() }
+    }
+}
+fn default_fields() -> String {
+    "upfront".into()
+}
+fn default_scenario_dir() -> String {
+    "demo".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    #[serde(default = "default_model_file")]
+    file: String,
+    #[serde(default = "default_alpha")]
+    alpha: f64,
+}
+impl Default for RawModel {
+    fn default() -> Self {
+        Self { file: default_model_file(), alpha: default_alpha() }
+    }
+}
+fn default_model_file() -> String {
+    "interaction_model.csv".into()
+}
+fn default_alpha() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawZenoh {
+    #[serde(default)]
+    config: String,
+    mode: Option<Mode>,
+    connect: Option<Vec<String>>,
+    listen: Option<Vec<String>>,
+    multicast_scouting: Option<bool>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawNode {
+    belief_interval_s: f64,
+    person_ttl_s: f64,
+    max_people: usize,
+    max_robots: usize,
+    visible_s: f64,
+    stats_interval_s: f64,
+}
+impl Default for RawNode {
+    fn default() -> Self {
+        let p = NodeParams::default();
+        Self {
+            belief_interval_s: p.belief_interval_s,
+            person_ttl_s: p.tracker.person_ttl_s,
+            max_people: p.tracker.max_people,
+            max_robots: p.max_robots,
+            visible_s: p.visible_s,
+            stats_interval_s: p.stats_interval_s,
+        }
+    }
+}
+
+// ---- validated ---------------------------------------------------------------------
+
+/// Zenoh session mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    Peer,
+    Client,
+    Router,
+}
+
+impl Mode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::Peer => "peer",
+            Mode::Client => "client",
+            Mode::Router => "router",
+        }
+    }
+}
+
+/// How to open the Zenoh session, the way the Zenoh examples' `CommonArgs` do: a JSON5
+/// file (optional), then mode, endpoints and scouting on top of it. Keys left unset keep
+/// the file's value; without a file, the defaults are peer mode and no multicast scouting.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ZenohSettings {
+    pub config_file: Option<PathBuf>,
+    pub mode: Option<Mode>,
+    pub connect: Vec<String>,
+    pub listen: Vec<String>,
+    pub multicast_scouting: Option<bool>,
+}
+
+impl ZenohSettings {
+    /// A session on loopback only: `mode`, listening on / connecting to the given
+    /// endpoints, multicast scouting off (tests and the demo).
+    pub fn loopback(mode: Mode, listen: Vec<String>, connect: Vec<String>) -> Self {
+        Self { config_file: None, mode: Some(mode), connect, listen, multicast_scouting: Some(false) }
+    }
+
+    /// `--connect` / `--listen` from the command line replace the file's lists when given.
+    pub fn override_endpoints(&mut self, connect: Vec<String>, listen: Vec<String>) {
+        if !connect.is_empty() {
+            self.connect = connect;
+        }
+        if !listen.is_empty() {
+            self.listen = listen;
+        }
+    }
+
+    /// The Zenoh configuration: `Config::from_file`, then `insert_json5` overrides.
+    pub fn to_zenoh(&self) -> Result<zenoh::Config, ConfigError> {
+        let mut config = match &self.config_file {
+            Some(path) => zenoh::Config::from_file(path)
+                .map_err(|e| ConfigError::Zenoh { key: path.display().to_string(), reason: e.to_string() })?,
+            None => zenoh::Config::default(),
+        };
+        let mut insert = |key: &str, value: String| {
+            config
+                .insert_json5(key, &value)
+                .map_err(|e| ConfigError::Zenoh { key: key.to_owned(), reason: e.to_string() })
+        };
+        let mode = self.mode.or(self.config_file.is_none().then_some(Mode::Peer));
+        if let Some(mode) = mode {
+            insert("mode", json_string(mode.as_str()))?;
+        }
+        if !self.connect.is_empty() {
+            insert("connect/endpoints", json_list(&self.connect))?;
+        }
+        if !self.listen.is_empty() {
+            insert("listen/endpoints", json_list(&self.listen))?;
+        }
+        let multicast = self.multicast_scouting.or(self.config_file.is_none().then_some(false));
+        if let Some(on) = multicast {
+            insert("scouting/multicast/enabled", on.to_string())?;
+        }
+        Ok(config)
+    }
+}
+
+fn json_string(s: &str) -> String {
+    serde_json::Value::String(s.to_owned()).to_string()
+}
+fn json_list(items: &[String]) -> String {
+    serde_json::Value::from(items.to_vec()).to_string()
+}
+
+/// The node's own parameters (`[node]`; all optional).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeParams {
+    /// The paper's belief or the recursive goal filter (`predictor` key).
+    pub method: BeliefMethod,
+    /// Beliefs of one person are published at most this often (default 1 s; the paper's robot: 5 s);
+    /// 0: a belief round after every input.
+    pub belief_interval_s: f64,
+    /// A person last seen longer ago than this is not "visible": no new beliefs.
+    pub visible_s: f64,
+    /// At most this many robots are followed; more are refused and counted.
+    pub max_robots: usize,
+    /// The stats line is logged this often.
+    pub stats_interval_s: f64,
+    pub tracker: TrackerSettings,
+}
+
+impl NodeParams {
+    /// What the engine decides with.
+    pub fn engine(&self) -> foresight_engine::EngineSettings {
+        foresight_engine::EngineSettings {
+            method: self.method,
+            visible_s: self.visible_s,
+            max_robots: self.max_robots,
+            tracker: self.tracker.clone(),
+        }
+    }
+}
+
+impl Default for NodeParams {
+    fn default() -> Self {
+        Self {
+            method: BeliefMethod::Paper,
+            belief_interval_s: 1.0,
+            visible_s: 2.0,
+            max_robots: 64,
+            stats_interval_s: 10.0,
+            tracker: TrackerSettings::default(),
+        }
+    }
+}
+
+/// A validated `foresight.toml`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// The file it was read from.
+    pub path: PathBuf,
+    pub site: String,
+    /// The scenario directory, resolved against the config file's directory.
+    pub scenario_dir: PathBuf,
+    /// The interaction model file, resolved the same way.
+    pub model_file: PathBuf,
+    /// Smoothing α applied to the model's counts.
+    pub alpha: f64,
+    /// When the regions' distance fields are built (`scenario.fields`).
+    pub fields: FieldBuild,
+    pub zenoh: ZenohSettings,
+    pub node: NodeParams,
+}
+
+impl Config {
+    /// How to load the configured scenario: the configured model file and α.
+    pub fn load_options(&self) -> LoadOptions {
+        let defaults = LoadOptions::default();
+        let settings = Settings { fields: self.fields, ..defaults.settings };
+        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, ..defaults }
+    }
+
+    /// Loads the scenario directory (errors name the file and what is wrong).
+    pub fn load_scenario(&self) -> Result<Scenario, LoadError> {
+        Ok(load_scenario(&self.scenario_dir, &self.load_options())?.scenario)
+    }
+
+    /// The node's settings, given the loaded scenario.
+    pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
+        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh: self.zenoh.to_zenoh()?, params: self.node.clone() })
+    }
+
+    /// Reads and validates a config file.
+    pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
+        Config::from_toml(&text, path)
+    }
+
+    /// Validates config text as if read from `path` (relative paths resolve against its directory).
+    pub fn from_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        let raw: Raw =
+            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let invalid = |key, reason: String| ConfigError::Invalid { path: path.into(), key, reason };
+        if let Err(e) = Keys::new(&raw.site) {
+            return Err(invalid("site", e.to_string()));
+        }
+        if raw.scenario.dir.is_empty() {
+            return Err(invalid("scenario.dir", "must not be empty".into()));
+        }
+        if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
+            return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
+        }
+        let n = &raw.node;
+        if !(n.belief_interval_s.is_finite() && n.belief_interval_s >= 0.0) {
+            return Err(invalid(
+                "node.belief_interval_s",
+                format!("must be a finite number ≥ 0 (0: after every input), not {}", n.belief_interval_s),
+            ));
+        }
+        for (key, v) in [
+            ("node.person_ttl_s", n.person_ttl_s),
+            ("node.visible_s", n.visible_s),
+            ("node.stats_interval_s", n.stats_interval_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(invalid(key, format!("must be a finite number > 0, not {v}")));
+            }
+        }
+        for (key, v) in [("node.max_people", n.max_people), ("node.max_robots", n.max_robots)] {
+            if v == 0 {
+                return Err(invalid(key, "must be at least 1".into()));
+            }
+        }
+        let z = raw.zenoh;
+        let zenoh = ZenohSettings {
+            config_file: (!z.config.is_empty()).then(|| base.join(&z.config)),
+            mode: z.mode,
+            connect: z.connect.unwrap_or_default(),
+            listen: z.listen.unwrap_or_default(),
+            multicast_scouting: z.multicast_scouting,
+        };
+        let mut fp = FilterParams::default();
+        let f = &raw.filter;
+        for (key, given, slot) in [
+            ("filter.rationality_per_m", f.rationality_per_m, &mut fp.rationality_per_m),
+            ("filter.heading_exponent", f.heading_exponent, &mut fp.heading_exponent),
+            ("filter.switch_rate_per_s", f.switch_rate_per_s, &mut fp.switch_rate_per_s),
+            ("filter.outlier_weight", f.outlier_weight, &mut fp.outlier_weight),
+            ("filter.max_speed_mps", f.max_speed_mps, &mut fp.max_speed_mps),
+        ] {
+            if let Some(v) = given {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(invalid(key, format!("must be a finite number ≥ 0, not {v}")));
+                }
+                *slot = v;
+            }
+        }
+        if fp.outlier_weight > 1.0 {
+            return Err(invalid("filter.outlier_weight", format!("must be at most 1, not {}", fp.outlier_weight)));
+        }
+        let fields = match raw.scenario.fields.as_str() {
+            "upfront" => FieldBuild::Upfront,
+            "on_first_use" => FieldBuild::OnFirstUse,
+            other => {
+                return Err(invalid(
+                    "scenario.fields",
+                    format!("must be \"upfront\" or \"on_first_use\", not \"{other}\""),
+                ))
+            }
+        };
+        let method = match raw.predictor.as_str() {
+            "paper" => BeliefMethod::Paper,
+            "filter" => BeliefMethod::Filter(fp),
+            other => return Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
+        };
+        let node = NodeParams {
+            method,
+            belief_interval_s: n.belief_interval_s,
+            visible_s: n.visible_s,
+            max_robots: n.max_robots,
+            stats_interval_s: n.stats_interval_s,
+            tracker: TrackerSettings {
+                max_people: n.max_people,
+                person_ttl_s: n.person_ttl_s,
+                ..TrackerSettings::default()
+            },
+        };
+        Ok(Config {
+            path: path.into(),
+            site: raw.site,
+            scenario_dir: base.join(&raw.scenario.dir),
+            model_file: base.join(&raw.model.file),
+            alpha: raw.model.alpha,
+            fields,
+            zenoh,
+            node,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Config, ConfigError> {
+        Config::from_toml(text, Path::new("/etc/foresight/foresight.toml"))
+    }
+
+    #[test]
+    fn the_documented_file_parses() {
+        let c = parse(
+            r#"
+site = "lab"
+[scenario]
+dir = "demo"
+[model]
+file = "interaction_model.csv"
+alpha = 0.5
+[zenoh]
+config = ""
+mode = "client"
+connect = ["tcp/127.0.0.1:7447"]
+listen = []
+multicast_scouting = false
+[node]
+belief_interval_s = 5.0
+person_ttl_s = 10
+"#,
+        )
+        .unwrap();
+        assert_eq!(c.site, "lab");
+        assert_eq!(c.scenario_dir, Path::new("/etc/foresight/demo"));
+        assert_eq!(c.model_file, Path::new("/etc/foresight/interaction_model.csv"));
+        assert_eq!(c.alpha, 0.5);
+        assert_eq!(c.zenoh.mode, Some(Mode::Client));
+        assert_eq!(c.zenoh.connect, vec!["tcp/127.0.0.1:7447".to_string()]);
+        assert_eq!(c.zenoh.config_file, None);
+        assert_eq!(c.node.belief_interval_s, 5.0);
+        assert_eq!(c.node.tracker.person_ttl_s, 10.0);
+    }
+
+    #[test]
+    fn the_shipped_config_parses() {
+        let c = Config::from_toml(include_str!("../../../config/foresight.toml"), Path::new("config/foresight.toml"))
+            .unwrap();
+        assert_eq!(c.site, "demo");
+        assert_eq!(c.scenario_dir, Path::new("config/demo"));
+        assert_eq!(c.model_file, Path::new("config/interaction_model.csv"));
+        assert_eq!(c.zenoh.mode, Some(Mode::Peer));
+        assert_eq!(c.zenoh.multicast_scouting, Some(false));
+        assert_eq!(c.node, NodeParams::default());
+    }
+
+    #[test]
+    fn everything_has_a_default() {
+        let c = parse("").unwrap();
+        assert_eq!(c.site, "demo");
+        assert_eq!(c.alpha, 1.0);
+        assert_eq!(c.node, NodeParams::default());
+        assert_eq!(c.zenoh, ZenohSettings::default());
+    }
+
+    /// One case: config text and a fragment the error message must contain.
+    fn check_error(text: &str, expected: &str) {
+        let e = parse(text).unwrap_err().to_string();
+        assert!(e.contains(expected), "{e:?} does not contain {expected:?}");
+        assert!(e.contains("/etc/foresight/foresight.toml"), "{e:?} does not name the file");
+    }
+
+    #[test]
+    fn bad_configs_name_the_key() {
+        check_error("sit = \"demo\"", "unknown field `sit`");
+        check_error("[zenoh]\nmulticast = true", "unknown field `multicast`");
+        check_error("[node]\nbelief_interval = 1", "unknown field `belief_interval`");
+        check_error("[zenoh]\nmode = \"server\"", "unknown variant `server`");
+        check_error("[model]\nalpha = -1.0", "model.alpha");
+        check_error("[node]\nbelief_interval_s = -1", "node.belief_interval_s");
+        check_error("[node]\nmax_people = 0", "node.max_people");
+        check_error("site = \"a/b\"", "site");
+        check_error("site = ", "line 1");
+        check_error("predictor = \"kalman\"", "predictor");
+        check_error("[filter]\nrationality = 1", "unknown field `rationality`");
+        check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
+        check_error("[scenario]\nfields = \"lazy\"", "scenario.fields");
+    }
+
+    #[test]
+    fn fields_are_built_upfront_unless_asked_on_first_use() {
+        assert_eq!(parse("").unwrap().load_options().settings.fields, FieldBuild::Upfront);
+        let c = parse("[scenario]\nfields = \"on_first_use\"").unwrap();
+        assert_eq!(c.fields, FieldBuild::OnFirstUse);
+        assert_eq!(c.load_options().settings.fields, FieldBuild::OnFirstUse);
+        assert_eq!(c.load_options().alpha, 1.0);
+    }
+
+    #[test]
+    fn the_predictor_is_selectable_per_site() {
+        assert_eq!(parse("").unwrap().node.method, BeliefMethod::Paper);
+        let c = parse("predictor = \"filter\"\n[filter]\nrationality_per_m = 3.0").unwrap();
+        let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
+        assert_eq!(p.rationality_per_m, 3.0);
+        assert_eq!(p.outlier_weight, FilterParams::default().outlier_weight);
+    }
+
+    #[test]
+    fn command_line_endpoints_override_the_file() {
+        let mut z = ZenohSettings { connect: vec!["tcp/127.0.0.1:1".into()], ..Default::default() };
+        z.override_endpoints(vec![], vec!["tcp/127.0.0.1:2".into()]);
+        assert_eq!(z.connect, vec!["tcp/127.0.0.1:1".to_string()]);
+        assert_eq!(z.listen, vec!["tcp/127.0.0.1:2".to_string()]);
+        z.override_endpoints(vec!["tcp/127.0.0.1:3".into()], vec![]);
+        assert_eq!(z.connect, vec!["tcp/127.0.0.1:3".to_string()]);
+    }
+
+    #[test]
+    fn zenoh_config_gets_mode_endpoints_and_scouting() {
+        let z = ZenohSettings::loopback(Mode::Router, vec!["tcp/127.0.0.1:0".into()], vec![]);
+        let c = z.to_zenoh().unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), "\"router\"");
+        assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+        assert!(c.get_json("listen/endpoints").unwrap().contains("tcp/127.0.0.1:0"));
+        let bad = ZenohSettings { connect: vec!["not an endpoint".into()], ..Default::default() };
+        assert!(matches!(bad.to_zenoh(), Err(ConfigError::Zenoh { .. })));
+    }
+}

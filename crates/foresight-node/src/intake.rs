@@ -1,0 +1,115 @@
+//! The node's input subscription callback, on Zenoh's receive thread: each sample of the
+//! site is sorted by key (a key seen before by lookup), its encoding checked, and its
+//! payload handed to the loop as an [`Input`]; the loop decodes it ([`decode`]).
+//!
+//! The receive thread is one per link and every sample passes it, so it does as little
+//! as possible: decoding there made it the bottleneck of a paced stream (measured,
+//! BENCHMARKS.md part 4), while decoding in the loop keeps two stages on two cores. What
+//! crosses to the loop is only the payload: the sample's key and encoding are reference
+//! counted, and dropping them on the loop's core made cache lines bounce between the
+//! two cores for every sample. The key is passed as a small number ([`KeyRef`]).
+
+use super::codec::{self, DecodeError};
+use super::input_keys::{KeyRef, KeySightings};
+use super::keys::Keys;
+use super::stats::{StatsHandle, Topic};
+use foresight_core::tracking::Observation;
+use foresight_wire::proto;
+use tokio::sync::mpsc;
+use tracing::debug;
+use zenoh::bytes::{Encoding, ZBytes};
+use zenoh::sample::{Sample, SampleFields};
+
+/// Inputs the loop's queue holds: enough for the inputs that arrive during one belief
+/// round of 1000 people (milliseconds) at the highest paced rate of the ingest
+/// benchmark (2.4 M/s: about 20,000).
+pub const INPUT_QUEUE: usize = 65_536;
+
+/// What the loop gets for one input sample.
+pub struct Input {
+    pub topic: Topic,
+    pub key: KeyRef,
+    /// The payload, or why it is not the topic's message (its encoding says otherwise).
+    pub payload: Result<ZBytes, DecodeError>,
+}
+
+/// Payload → validated observation of the topic's message.
+pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError> {
+    let bytes = payload.to_bytes();
+    Ok(match topic {
+        Topic::Detections => Observation::Detection(codec::decode_validated::<proto::PersonDetection, _>(&bytes)?),
+        Topic::Ranges => Observation::Range(codec::decode_validated::<proto::RangeReading, _>(&bytes)?),
+        Topic::Interactions => Observation::Interaction(codec::decode_validated::<proto::Interaction, _>(&bytes)?),
+        Topic::RobotStates => Observation::Robot(codec::decode_validated::<proto::RobotState, _>(&bytes)?),
+    })
+}
+
+/// Each topic's encoding (`application/protobuf;foresight.v1.NAME`), built once.
+struct Expected([Encoding; 4]);
+
+impl Expected {
+    fn new() -> Expected {
+        let of = |topic| match topic {
+            Topic::Detections => codec::encoding::<proto::PersonDetection>(),
+            Topic::Ranges => codec::encoding::<proto::RangeReading>(),
+            Topic::Interactions => codec::encoding::<proto::Interaction>(),
+            Topic::RobotStates => codec::encoding::<proto::RobotState>(),
+        };
+        Expected(Topic::ALL.map(of))
+    }
+
+    fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
+        codec::check_encoding(encoding, &self.0[topic as usize])
+    }
+}
+
+/// The callback of the site-wide subscription. A sample that finds the queue full is
+/// counted and dropped.
+pub fn callback(
+    keys: Keys,
+    tx: mpsc::Sender<Input>,
+    stats: StatsHandle,
+    sightings: KeySightings,
+) -> impl Fn(Sample) + Send + Sync + 'static {
+    let expected = Expected::new();
+    move |sample| {
+        let SampleFields { key_expr, payload, encoding, .. } = sample.into();
+        let key = key_expr.as_str();
+        let known = sightings.known(key);
+        let Some(topic) = known.map(|(topic, _)| topic).or_else(|| Topic::of_key(&keys, key)) else {
+            debug!(key, "not an input key: ignored");
+            stats.update(|s| s.other_keys += 1);
+            return;
+        };
+        let Ok(slot) = tx.try_reserve() else {
+            stats.update(|s| s.topic_mut(topic).queue_full += 1);
+            return;
+        };
+        // Numbered only once the sample has its place, so that a new key is never lost
+        // to a full queue before the loop declares it.
+        let key = known.map_or_else(|| sightings.number(key, topic), |(_, n)| KeyRef::Known(n));
+        slot.send(Input { topic, key, payload: expected.check(topic, &encoding).map(|()| payload) });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_topic_takes_its_own_encoding_the_plain_ones_and_no_other() {
+        let expected = Expected::new();
+        for topic in Topic::ALL {
+            assert!(expected.check(topic, &expected.0[topic as usize]).is_ok());
+            assert!(expected.check(topic, &Encoding::default()).is_ok());
+            assert!(expected.check(topic, &Encoding::APPLICATION_PROTOBUF).is_ok());
+            assert!(expected.check(topic, &Encoding::TEXT_PLAIN).is_err());
+            let other = Topic::ALL.into_iter().find(|&t| t != topic).unwrap();
+            let e = expected.check(topic, &expected.0[other as usize]).unwrap_err();
+            assert!(e.to_string().contains("is not `application/protobuf;foresight.v1."), "{e}");
+        }
+        // The text form of the expected encoding is accepted too (built separately).
+        let text = Encoding::from("application/protobuf;foresight.v1.PersonDetection");
+        assert!(expected.check(Topic::Detections, &text).is_ok());
+    }
+}

@@ -1,0 +1,125 @@
+//! The key expressions of one site (interfaces.md, "Zenoh key expressions").
+
+use foresight_core::tracking::is_key_chunk;
+
+/// The site name is not a single key-expression chunk.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("site `{0}` is not usable in a key expression (empty, or holds `/`, `*`, `$`, `?` or `#`)")]
+pub struct BadSite(pub String);
+
+/// Every key expression of a site: `foresight/SITE/...`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Keys {
+    prefix: String,
+}
+
+impl Keys {
+    pub fn new(site: &str) -> Result<Self, BadSite> {
+        if !is_key_chunk(site) {
+            return Err(BadSite(site.to_owned()));
+        }
+        Ok(Self { prefix: format!("foresight/{site}") })
+    }
+
+    /// `foresight/SITE/detections/SENSOR_ID` (`*` for all sensors).
+    pub fn detections(&self, sensor_id: &str) -> String {
+        format!("{}/detections/{sensor_id}", self.prefix)
+    }
+    /// `foresight/SITE/ranges/SENSOR_ID`.
+    pub fn ranges(&self, sensor_id: &str) -> String {
+        format!("{}/ranges/{sensor_id}", self.prefix)
+    }
+    /// `foresight/SITE/interactions/SENSOR_ID`.
+    pub fn interactions(&self, sensor_id: &str) -> String {
+        format!("{}/interactions/{sensor_id}", self.prefix)
+    }
+    /// `foresight/SITE/robots/ROBOT_ID/state`.
+    pub fn robot_state(&self, robot_id: &str) -> String {
+        format!("{}/robots/{robot_id}/state", self.prefix)
+    }
+    /// `foresight/SITE/robots/ROBOT_ID/placement`.
+    pub fn placement(&self, robot_id: &str) -> String {
+        format!("{}/robots/{robot_id}/placement", self.prefix)
+    }
+    /// `foresight/SITE/beliefs/PERSON_ID`.
+    pub fn belief(&self, person_id: &str) -> String {
+        format!("{}/beliefs/{person_id}", self.prefix)
+    }
+    /// `foresight/SITE/regions`: the queryable answering RegionMap.
+    pub fn regions(&self) -> String {
+        format!("{}/regions", self.prefix)
+    }
+    /// `foresight/SITE/stats/predictor/ZID`: a predictor's counters as JSON (queryable).
+    pub fn stats(&self, zid: &str) -> String {
+        format!("{}/stats/predictor/{zid}", self.prefix)
+    }
+    /// `foresight/SITE/alive/predictor/ZID`.
+    pub fn predictor_alive(&self, zid: &str) -> String {
+        format!("{}/alive/predictor/{zid}", self.prefix)
+    }
+    /// `foresight/SITE/alive/robot/ROBOT_ID`.
+    pub fn robot_alive(&self, robot_id: &str) -> String {
+        format!("{}/alive/robot/{robot_id}", self.prefix)
+    }
+
+    /// `foresight/SITE/**`: every key of the site.
+    pub fn site_wide(&self) -> String {
+        format!("{}/**", self.prefix)
+    }
+
+    /// The part of `key` after `foresight/SITE/`; `None` for another site's key.
+    pub fn relative<'k>(&self, key: &'k str) -> Option<&'k str> {
+        key.strip_prefix(&self.prefix)?.strip_prefix('/')
+    }
+
+    /// The robot id of a key `foresight/SITE/alive/robot/ROBOT_ID`.
+    pub fn robot_of_alive_key<'k>(&self, key: &'k str) -> Option<&'k str> {
+        chunk_after(key, &self.robot_alive(""))
+    }
+    /// The robot id of a key `foresight/SITE/robots/ROBOT_ID/placement`.
+    pub fn robot_of_placement_key<'k>(&self, key: &'k str) -> Option<&'k str> {
+        let rest = key.strip_prefix(&self.prefix)?.strip_prefix("/robots/")?;
+        rest.strip_suffix("/placement").filter(|id| is_key_chunk(id))
+    }
+}
+
+fn chunk_after<'k>(key: &'k str, prefix: &str) -> Option<&'k str> {
+    key.strip_prefix(prefix).filter(|id| is_key_chunk(id))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_follow_the_contract() {
+        let k = Keys::new("demo").unwrap();
+        assert_eq!(k.detections("*"), "foresight/demo/detections/*");
+        assert_eq!(k.ranges("laser"), "foresight/demo/ranges/laser");
+        assert_eq!(k.interactions("cam"), "foresight/demo/interactions/cam");
+        assert_eq!(k.robot_state("*"), "foresight/demo/robots/*/state");
+        assert_eq!(k.placement("r1"), "foresight/demo/robots/r1/placement");
+        assert_eq!(k.belief("p1"), "foresight/demo/beliefs/p1");
+        assert_eq!(k.regions(), "foresight/demo/regions");
+        assert_eq!(k.predictor_alive("abc"), "foresight/demo/alive/predictor/abc");
+        assert_eq!(k.robot_alive("*"), "foresight/demo/alive/robot/*");
+        assert_eq!(k.stats("*"), "foresight/demo/stats/predictor/*");
+    }
+
+    #[test]
+    fn ids_come_back_out_of_keys() {
+        let k = Keys::new("lab").unwrap();
+        assert_eq!(k.robot_of_alive_key("foresight/lab/alive/robot/r7"), Some("r7"));
+        assert_eq!(k.robot_of_alive_key("foresight/lab/alive/robot/a/b"), None);
+        assert_eq!(k.robot_of_alive_key("foresight/demo/alive/robot/r7"), None);
+        assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/placement"), Some("r2"));
+        assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/state"), None);
+    }
+
+    #[test]
+    fn sites_must_be_one_chunk() {
+        for bad in ["", "a/b", "*", "$x", "a?", "#"] {
+            assert!(Keys::new(bad).is_err(), "{bad:?}");
+        }
+    }
+}

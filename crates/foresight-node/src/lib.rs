@@ -1,0 +1,37 @@
+//! The service: a thin async shell around the pure core and [`foresight_core::tracking`].
+//!
+//! - [`config`]: `foresight.toml` → validated [`Config`]; Zenoh config building.
+//! - [`keys`]: the key expressions of a site.
+//! - [`codec`]: protobuf payloads and encodings; decode + validate.
+//! - [`intake`]: the input subscription's callback (sort by key, check the encoding,
+//!   queue) and the loop's decoding of what it queued.
+//! - [`input_keys`]: input keys declared in the node's session, for Zenoh's route cache.
+//! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
+//!   (a closed enum of events), started with [`Predictor::start`] and run until the
+//!   `shutdown` future resolves.
+//! - [`demo`]: `foresight demo` in one process, rendered as a [`demo::DemoView`].
+//! - [`synthetic`] and [`robot_sim`]: simulated camera hosts and robots, shared by
+//!   `foresight demo`, the examples and the tests.
+//!
+//! Invariant: nothing here computes a belief or a placement; that is [`crate::core`].
+pub mod codec;
+pub mod config;
+pub mod demo;
+pub mod input_keys;
+mod intake;
+pub mod keys;
+pub mod predictor;
+pub mod robot_sim;
+pub mod stats;
+pub mod synthetic;
+
+pub use config::{Config, ConfigError, Mode, NodeParams, ZenohSettings};
+pub use keys::Keys;
+pub use predictor::{run, NodeError, NodeSettings, Predictor};
+pub use stats::{NodeStats, StatsHandle, TopicStats};
+
+/// Seconds since the Unix epoch, from the system clock: the node's processing time.
+/// (Observations carry their own time of validity, their stamps.)
+pub fn now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+}

@@ -1,0 +1,435 @@
+//! The predictor node (`foresight run`): one building-wide service.
+//!
+//! Zenoh callbacks only forward samples and queries into bounded channels (a full
+//! channel drops the sample *and counts it*; the input callback is [`intake`]'s);
+//! everything else happens in one loop over a closed [`Event`] enum. The node is an
+//! adapter: every decision is the sans-IO [`Engine`]'s. The data path per event is a
+//! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
+//! on the belief tick [`Engine::round`] → [`belief_message`] / [`placement_message`] → put.
+
+use super::codec::{self, DecodeError};
+use super::config::NodeParams;
+use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
+use super::intake::{self, Input, INPUT_QUEUE};
+use super::keys::{BadSite, Keys};
+use super::stats::{NodeStats, StatsHandle, Topic, TopicStats};
+use foresight_core::scenario::Scenario;
+use foresight_core::tracking::Stamp;
+use foresight_engine::{Engine, EngineCounters};
+use foresight_wire::{belief_message, placement_message, proto, region_map};
+use std::future::Future;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+use tracing::{debug, info, warn};
+use zenoh::query::Query;
+use zenoh::sample::{Sample, SampleKind};
+
+/// Everything the node needs, validated.
+pub struct NodeSettings {
+    pub site: String,
+    pub scenario: Arc<Scenario>,
+    pub zenoh: zenoh::Config,
+    pub params: NodeParams,
+}
+
+/// Why the node could not start or stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error(transparent)]
+    Site(#[from] BadSite),
+    #[error("zenoh: {what}: {reason}")]
+    Zenoh { what: String, reason: String },
+}
+
+fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
+    let what = what.into();
+    move |e| NodeError::Zenoh { what, reason: e.to_string() }
+}
+
+/// Inputs handled per wake-up of the loop before timers and queries are looked at again.
+const INPUT_BATCH: usize = 256;
+
+/// Everything that can happen to the node.
+enum Event {
+    /// Samples on the input topics, as the subscription callback queued them (sorted to
+    /// their topics, encodings checked: `intake`), taken into the loop's batch; the loop
+    /// decodes them.
+    Inputs,
+    /// A robot's liveliness token appeared (Put) or disappeared (Delete).
+    RobotLiveliness(Sample),
+    /// A `get` on `foresight/SITE/regions`.
+    RegionsQuery(Query),
+    /// A `get` on `foresight/SITE/stats/predictor/ZID`.
+    StatsQuery(Query),
+    /// Time for a belief round.
+    BeliefTick,
+    /// Time for the stats line.
+    StatsTick,
+    /// The shutdown future resolved.
+    Stop,
+}
+
+/// Logs at most one warning per period per topic, with the number suppressed meanwhile.
+#[derive(Default)]
+struct RateLimited {
+    last: Option<Instant>,
+    suppressed: u64,
+}
+
+const LOG_PERIOD: Duration = Duration::from_secs(5);
+
+impl RateLimited {
+    fn warn(&mut self, topic: Topic, key: &str, error: &DecodeError) {
+        let now = Instant::now();
+        if self.last.is_some_and(|t| now.duration_since(t) < LOG_PERIOD) {
+            self.suppressed += 1;
+            return;
+        }
+        let suppressed = std::mem::take(&mut self.suppressed);
+        self.last = Some(now);
+        warn!(topic = topic.name(), key, suppressed, "dropped a payload: {error}");
+    }
+}
+
+/// The running node: its Zenoh session and declarations, and the loop's state.
+pub struct Predictor {
+    keys: Keys,
+    params: NodeParams,
+    session: zenoh::Session,
+    declarations: Declarations,
+    /// Inputs only, so that a batch can be drained without a `select!`.
+    data_rx: mpsc::Receiver<Input>,
+    control_rx: mpsc::Receiver<Event>,
+    stats: StatsHandle,
+    region_map: zenoh::bytes::ZBytes,
+    engine: Engine,
+    /// The engine's counters when the stats were last synced (they are published as
+    /// differences, so that the node's own counts stay its own).
+    synced: EngineCounters,
+    logs: [RateLimited; 4],
+    /// Every input key seen, declared so that Zenoh caches its route.
+    input_keys: InputKeys,
+    /// Per topic (`Topic as usize`), the samples that reached the loop since the last
+    /// [`Self::sync_stats`] and those of them rejected: counted here, not under the stats
+    /// lock per sample, and published together so that a reader never sees more
+    /// rejected than received.
+    unsynced: [TopicStats; 4],
+}
+
+/// Kept alive for as long as the node runs (dropping undeclares).
+struct Declarations {
+    _inputs: zenoh::pubsub::Subscriber<()>,
+    _robots_alive: zenoh::pubsub::Subscriber<()>,
+    _regions: zenoh::query::Queryable<()>,
+    _stats: zenoh::query::Queryable<()>,
+    _token: zenoh::liveliness::LivelinessToken,
+}
+
+const CONTROL_QUEUE: usize = 1024;
+
+impl Predictor {
+    /// Opens the Zenoh session and declares subscribers, the regions queryable, the
+    /// liveliness token `alive/predictor/ZID` and the watch on `alive/robot/*`.
+    pub async fn start(settings: NodeSettings) -> Result<Predictor, NodeError> {
+        let keys = Keys::new(&settings.site)?;
+        let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
+        let stats = StatsHandle::default();
+        let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
+        let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+
+        // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
+        // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
+        // with the subscriptions a key is matched against. Local samples are the node's own
+        // outputs (left out); other keys of the site are not inputs (counted, ignored). The
+        // callback is `intake`'s: it also numbers the keys, whose first sightings the loop
+        // declares (`input_keys`).
+        let sightings = KeySightings::new(MAX_CACHED_INPUT_KEYS);
+        let site_wide = keys.site_wide();
+        let inputs = session
+            .declare_subscriber(&site_wide)
+            .allowed_origin(zenoh::sample::Locality::Remote)
+            .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings))
+            .await
+            .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
+        let (tx, st) = (control_tx.clone(), stats.clone());
+        let robots_alive = session
+            .liveliness()
+            .declare_subscriber(keys.robot_alive("*"))
+            .history(true)
+            .callback(move |sample| {
+                if tx.try_send(Event::RobotLiveliness(sample)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("watching robots' liveliness"))?;
+        let (tx, st) = (control_tx.clone(), stats.clone());
+        let regions = session
+            .declare_queryable(keys.regions())
+            .callback(move |query| {
+                if tx.try_send(Event::RegionsQuery(query)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("declaring the regions queryable"))?;
+        let zid = session.zid().to_string();
+        let (tx, st) = (control_tx, stats.clone());
+        let stats_queryable = session
+            .declare_queryable(keys.stats(&zid))
+            .callback(move |query| {
+                if tx.try_send(Event::StatsQuery(query)).is_err() {
+                    st.update(|s| s.control_queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error("declaring the stats queryable"))?;
+        let token = session
+            .liveliness()
+            .declare_token(keys.predictor_alive(&zid))
+            .await
+            .map_err(zenoh_error("declaring the liveliness token"))?;
+        let region_map = codec::encode(&region_map(&settings.site, &settings.scenario));
+        info!(site = settings.site, zid, regions = settings.scenario.regions.len(), "predictor started");
+        Ok(Predictor {
+            keys,
+            engine: Engine::new(settings.scenario.clone(), settings.params.engine()),
+            synced: EngineCounters::default(),
+            params: settings.params,
+            session,
+            declarations: Declarations {
+                _inputs: inputs,
+                _robots_alive: robots_alive,
+                _regions: regions,
+                _stats: stats_queryable,
+                _token: token,
+            },
+            data_rx,
+            control_rx,
+            stats,
+            region_map,
+            logs: Default::default(),
+            input_keys: InputKeys::default(),
+            unsynced: Default::default(),
+        })
+    }
+
+    /// The node's counters, readable while it runs.
+    pub fn stats(&self) -> StatsHandle {
+        self.stats.clone()
+    }
+
+    /// The Zenoh id of the node's session.
+    pub fn zid(&self) -> String {
+        self.session.zid().to_string()
+    }
+
+    /// Runs until `shutdown` resolves, then undeclares everything and closes the session.
+    pub async fn run(mut self, shutdown: impl Future) -> Result<NodeStats, NodeError> {
+        tokio::pin!(shutdown);
+        // belief_interval_s = 0: a belief round right after every input instead of on a
+        // timer (what the end-to-end latency benchmark measures, BENCHMARKS.md).
+        let immediate = self.params.belief_interval_s == 0.0;
+        let period =
+            if immediate { Duration::from_secs(3600) } else { Duration::from_secs_f64(self.params.belief_interval_s) };
+        let mut belief_timer = tokio::time::interval(period);
+        belief_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
+        let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
+        let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
+        let mut last_stats = (Instant::now(), self.stats.snapshot());
+        // Inputs are taken from the queue a batch at a time (one wake-up, one select and one
+        // release of queue slots per batch instead of per sample); with immediate beliefs
+        // one at a time, since each gets its belief round.
+        let batch_size = if immediate { 1 } else { INPUT_BATCH };
+        let mut batch: Vec<Input> = Vec::with_capacity(batch_size);
+        loop {
+            let event = tokio::select! {
+                biased;
+                _ = &mut shutdown => Event::Stop,
+                Some(e) = self.control_rx.recv() => e,
+                _ = belief_timer.tick() => Event::BeliefTick,
+                _ = stats_timer.tick() => Event::StatsTick,
+                1.. = self.data_rx.recv_many(&mut batch, batch_size) => Event::Inputs,
+            };
+            match event {
+                Event::Inputs => {
+                    for input in batch.drain(..) {
+                        self.on_input(input);
+                    }
+                    if immediate {
+                        // The belief round publishes the loop's counters too.
+                        self.belief_round(super::now()).await;
+                    } else {
+                        self.sync_stats();
+                    }
+                }
+                Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
+                Event::RegionsQuery(query) => self.on_regions_query(&query).await,
+                Event::StatsQuery(query) => self.on_stats_query(&query).await,
+                Event::BeliefTick => self.belief_round(super::now()).await,
+                Event::StatsTick => last_stats = self.log_stats(last_stats),
+                Event::Stop => break,
+            }
+        }
+        info!("predictor stopping");
+        let stats = self.stats.snapshot();
+        drop(self.declarations);
+        self.session.close().await.map_err(zenoh_error("closing the session"))?;
+        Ok(stats)
+    }
+
+    fn on_input(&mut self, Input { topic, key, payload }: Input) {
+        self.input_keys.take(&self.session, &key);
+        let counts = &mut self.unsynced[topic as usize];
+        counts.received += 1;
+        let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
+            Ok(o) => o,
+            Err(e) => {
+                if e.is_invalid() {
+                    counts.invalid += 1;
+                } else {
+                    counts.decode_failed += 1;
+                }
+                self.logs[topic as usize].warn(topic, self.input_keys.name(&key), &e);
+                return;
+            }
+        };
+        self.engine.observe(observation);
+    }
+
+    /// Brings the published stats up to date with the loop's own counts (samples
+    /// received and rejected, the tracker's counters, input keys declared): once per batch of inputs
+    /// (and in every belief round), not once per sample under the stats lock. Every other
+    /// event finds them synced.
+    fn sync_stats(&mut self) {
+        let engine = self.engine.counters();
+        let before = std::mem::replace(&mut self.synced, engine.clone());
+        let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.declared());
+        self.stats.update(|s| {
+            for topic in Topic::ALL {
+                s.topic_mut(topic).add(&unsynced[topic as usize]);
+            }
+            s.tracker = engine.tracker;
+            s.people = engine.people;
+            s.robots_live = engine.robots_live;
+            s.robots_available = engine.robots_available;
+            s.robots_refused += engine.robots_refused - before.robots_refused;
+            s.robot_states_stale += engine.robot_states_stale - before.robot_states_stale;
+            s.beliefs_unreachable += engine.beliefs_unreachable - before.beliefs_unreachable;
+            s.placements_unassigned += engine.placements_unassigned - before.placements_unassigned;
+            s.input_keys_declared = keys;
+        });
+    }
+
+    fn on_robot_liveliness(&mut self, sample: &Sample) {
+        let key = sample.key_expr().as_str();
+        let Some(id) = self.keys.robot_of_alive_key(key).map(str::to_owned) else {
+            debug!(key, "ignoring a liveliness token that is not a robot id");
+            return;
+        };
+        let alive = sample.kind() == SampleKind::Put;
+        if self.engine.robot_alive(&id, alive) {
+            info!(robot = id, "{}", if alive { "robot appeared" } else { "robot gone" });
+        }
+        self.sync_stats();
+    }
+
+    async fn on_regions_query(&self, query: &Query) {
+        self.stats.update(|s| s.regions_queries += 1);
+        let reply = query
+            .reply(self.keys.regions(), self.region_map.clone())
+            .encoding(codec::encoding::<proto::RegionMap>())
+            .await;
+        if let Err(e) = reply {
+            self.stats.update(|s| s.publish_failed += 1);
+            warn!("could not answer a regions query: {e}");
+        }
+    }
+
+    async fn on_stats_query(&self, query: &Query) {
+        let json = serde_json::to_vec(&self.stats.snapshot()).unwrap_or_default();
+        let reply = query
+            .reply(self.keys.stats(&self.session.zid().to_string()), json)
+            .encoding(zenoh::bytes::Encoding::APPLICATION_JSON)
+            .await;
+        if let Err(e) = reply {
+            self.stats.update(|s| s.publish_failed += 1);
+            warn!("could not answer a stats query: {e}");
+        }
+    }
+
+    /// Expires people, then publishes the beliefs that changed (each person at most once
+    /// per round, i.e. per `belief_interval_s`) and one placement per available live robot.
+    async fn belief_round(&mut self, now: Stamp) {
+        let round = self.engine.round(now);
+        for gone in &round.expired {
+            info!(person = gone, "person dropped (unseen for person_ttl_s)");
+        }
+        let (mut beliefs, mut placements) = (0, 0);
+        for b in &round.beliefs {
+            let m = belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief);
+            beliefs += u64::from(put(&self.session, &self.stats, self.keys.belief(b.person_id), &m).await);
+        }
+        for p in &round.placements {
+            let m = placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people);
+            placements += u64::from(put(&self.session, &self.stats, self.keys.placement(p.robot_id), &m).await);
+        }
+        self.stats.update(|s| {
+            s.beliefs_published += beliefs;
+            s.placements_published += placements;
+        });
+        self.sync_stats();
+    }
+
+    /// The periodic stats line: messages/s per topic, drops, people, robots.
+    fn log_stats(&self, (since, before): (Instant, NodeStats)) -> (Instant, NodeStats) {
+        let now = Instant::now();
+        let stats = self.stats.snapshot();
+        let secs = now.duration_since(since).as_secs_f64().max(1e-9);
+        let rates: Vec<String> = Topic::ALL
+            .iter()
+            .map(|&t| {
+                let (a, b) = (stats.topic(t), before.topic(t));
+                format!("{} {:.1}/s ({} rejected)", t.name(), (a.received - b.received) as f64 / secs, a.rejected())
+            })
+            .collect();
+        let tr = &stats.tracker;
+        info!(
+            "stats: {}; people {} (unplaceable {}, stale {}, refused {}, expired {}, unresolved interactions {}); \
+             robots {} live / {} available; beliefs {} (+{}), placements {} (+{}); publish failures {}",
+            rates.join(", "),
+            stats.people,
+            tr.unplaceable,
+            tr.stale,
+            tr.refused,
+            tr.expired,
+            tr.unresolved,
+            stats.robots_live,
+            stats.robots_available,
+            stats.beliefs_published,
+            stats.beliefs_published - before.beliefs_published,
+            stats.placements_published,
+            stats.placements_published - before.placements_published,
+            stats.publish_failed,
+        );
+        (now, stats)
+    }
+}
+
+/// Puts one message; a failure is counted and logged, never fatal.
+async fn put<M: codec::Schema>(session: &zenoh::Session, stats: &StatsHandle, key: String, message: &M) -> bool {
+    match codec::put(session, &key, message).await {
+        Ok(()) => true,
+        Err(e) => {
+            stats.update(|s| s.publish_failed += 1);
+            warn!(key, "put failed: {e}");
+            false
+        }
+    }
+}
+
+/// Starts the node and runs it until `shutdown` resolves (mini-redis `server::run` style).
+pub async fn run(settings: NodeSettings, shutdown: impl Future) -> Result<NodeStats, NodeError> {
+    Predictor::start(settings).await?.run(shutdown).await
+}

@@ -1,0 +1,189 @@
+//! The node's counters: every input sample is either used or counted here, per topic,
+//! and answered as JSON on `foresight/SITE/stats/predictor/ZID`.
+
+use super::keys::Keys;
+use foresight_core::tracking::TrackerCounters;
+use std::sync::{Arc, Mutex};
+
+/// Counters of one input topic.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct TopicStats {
+    /// Samples that reached the loop.
+    pub received: u64,
+    /// Payloads that are not the topic's protobuf message (or carry another encoding).
+    pub decode_failed: u64,
+    /// Messages that decoded but make no sense (non-finite numbers, empty ids...).
+    pub invalid: u64,
+    /// Samples dropped because the node's input queue was full.
+    pub queue_full: u64,
+}
+
+impl TopicStats {
+    /// Adds `other`'s counts to these.
+    pub fn add(&mut self, other: &TopicStats) {
+        self.received += other.received;
+        self.decode_failed += other.decode_failed;
+        self.invalid += other.invalid;
+        self.queue_full += other.queue_full;
+    }
+
+    /// Every sample that did not get through decoding.
+    pub fn rejected(&self) -> u64 {
+        self.decode_failed + self.invalid + self.queue_full
+    }
+}
+
+/// Everything the node counted. Nothing is dropped without a counter here. Answered as
+/// JSON on `foresight/SITE/stats/predictor/ZID`.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct NodeStats {
+    pub detections: TopicStats,
+    pub ranges: TopicStats,
+    pub interactions: TopicStats,
+    pub robot_states: TopicStats,
+    /// Robot states older than the robot's last (ignored).
+    pub robot_states_stale: u64,
+    /// Remote samples on keys of the site that are no input topic (another node's
+    /// outputs, a misspelt topic such as `detection/cam1`): ignored, and counted here so
+    /// that a publisher on a wrong key shows up.
+    pub other_keys: u64,
+    /// Input keys declared in the node's session so that Zenoh caches their routes
+    /// (`node::input_keys`; at most `MAX_CACHED_INPUT_KEYS`).
+    pub input_keys_declared: usize,
+    /// Liveliness changes and queries dropped because the control queue was full.
+    pub control_queue_full: u64,
+    pub tracker: TrackerCounters,
+    pub people: usize,
+    pub robots_live: usize,
+    pub robots_available: usize,
+    /// Robots beyond `max_robots` (ignored).
+    pub robots_refused: u64,
+    pub beliefs_published: u64,
+    /// Beliefs not published because no region is reachable from the person.
+    pub beliefs_unreachable: u64,
+    pub placements_published: u64,
+    /// Robots that got no placement because no admissible target was left.
+    pub placements_unassigned: u64,
+    pub regions_queries: u64,
+    /// Puts and replies that Zenoh refused.
+    pub publish_failed: u64,
+}
+
+impl NodeStats {
+    pub(super) fn topic_mut(&mut self, topic: Topic) -> &mut TopicStats {
+        match topic {
+            Topic::Detections => &mut self.detections,
+            Topic::Ranges => &mut self.ranges,
+            Topic::Interactions => &mut self.interactions,
+            Topic::RobotStates => &mut self.robot_states,
+        }
+    }
+    pub(super) fn topic(&self, topic: Topic) -> &TopicStats {
+        match topic {
+            Topic::Detections => &self.detections,
+            Topic::Ranges => &self.ranges,
+            Topic::Interactions => &self.interactions,
+            Topic::RobotStates => &self.robot_states,
+        }
+    }
+}
+
+/// A shared view of the node's counters (for tests, the demo and the stats line).
+#[derive(Debug, Clone, Default)]
+pub struct StatsHandle(Arc<Mutex<NodeStats>>);
+
+impl StatsHandle {
+    pub fn snapshot(&self) -> NodeStats {
+        self.0.lock().expect("stats lock").clone()
+    }
+    pub(super) fn update(&self, f: impl FnOnce(&mut NodeStats)) {
+        f(&mut self.0.lock().expect("stats lock"));
+    }
+}
+
+/// The input topics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Topic {
+    Detections,
+    Ranges,
+    Interactions,
+    RobotStates,
+}
+
+impl Topic {
+    pub(super) const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            Topic::Detections => "detections",
+            Topic::Ranges => "ranges",
+            Topic::Interactions => "interactions",
+            Topic::RobotStates => "robot states",
+        }
+    }
+    /// The input topic of a sample's key: exactly the keys that [`Self::key`]'s key
+    /// expressions match (one chunk for the sensor or robot id), `None` for any other
+    /// key of the site (the node's outputs, a key one chunk too long) or of another site.
+    /// The node subscribes once to the whole site and sorts samples with this: one
+    /// subscription costs Zenoh less per sample than four (BENCHMARKS.md, part 4).
+    pub(super) fn of_key(keys: &Keys, key: &str) -> Option<Topic> {
+        let mut chunks = keys.relative(key)?.split('/');
+        let (kind, id, rest) = (chunks.next()?, chunks.next()?, chunks.next());
+        let topic = match (kind, rest) {
+            ("detections", None) => Topic::Detections,
+            ("ranges", None) => Topic::Ranges,
+            ("interactions", None) => Topic::Interactions,
+            ("robots", Some("state")) => Topic::RobotStates,
+            _ => return None,
+        };
+        (chunks.next().is_none() && foresight_core::tracking::is_key_chunk(id)).then_some(topic)
+    }
+
+    /// The key expression of the topic's inputs (interfaces.md): what [`Self::of_key`]
+    /// recognises.
+    #[cfg(test)]
+    fn key(self, keys: &Keys) -> String {
+        match self {
+            Topic::Detections => keys.detections("*"),
+            Topic::Ranges => keys.ranges("*"),
+            Topic::Interactions => keys.interactions("*"),
+            Topic::RobotStates => keys.robot_state("*"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use zenoh::key_expr::KeyExpr;
+
+    #[test]
+    fn a_key_is_sorted_to_the_topic_whose_key_expression_matches_it() {
+        // The reference is Zenoh's own matching of each topic's key expression.
+        let keys = Keys::new("hq").unwrap();
+        let samples = [
+            "foresight/hq/detections/cam1",
+            "foresight/hq/ranges/lidar_2",
+            "foresight/hq/interactions/kitchen",
+            "foresight/hq/robots/r1/state",
+            "foresight/hq/robots/r1/placement",
+            "foresight/hq/beliefs/person_3",
+            "foresight/hq/detections/cam1/extra",
+            "foresight/hq/detections",
+            "foresight/hq/robots/r1/state/x",
+            "foresight/hq/regions",
+            "foresight/hq/alive/robot/r1",
+            "foresight/other/detections/cam1",
+            "foresight/hqx/detections/cam1",
+            "elsewhere/hq/detections/cam1",
+        ];
+        for sample in samples {
+            let k = KeyExpr::try_from(sample).unwrap();
+            let expected: Vec<Topic> =
+                Topic::ALL.into_iter().filter(|t| KeyExpr::try_from(t.key(&keys)).unwrap().intersects(&k)).collect();
+            assert!(expected.len() <= 1, "{sample}: topics overlap");
+            assert_eq!(Topic::of_key(&keys, sample), expected.first().copied(), "{sample}");
+        }
+        assert_eq!(Topic::of_key(&keys, "foresight/hq/detections/cam1"), Some(Topic::Detections));
+        assert_eq!(Topic::of_key(&keys, "foresight/hq/robots/r1/state"), Some(Topic::RobotStates));
+    }
+}

@@ -1,0 +1,125 @@
+//! The core's beliefs, placements and regions as protobuf messages, and stamps.
+
+use crate::proto;
+use foresight_core::belief::Belief;
+use foresight_core::geometry::Pose;
+use foresight_core::regions::RegionId;
+use foresight_core::scenario::Scenario;
+use foresight_core::tracking::Stamp;
+use nalgebra::Point2;
+
+/// A stamp (seconds since the Unix epoch) as a protobuf timestamp.
+pub fn stamp_to_proto(t: Stamp) -> prost_types::Timestamp {
+    let seconds = t.floor();
+    let nanos = (((t - seconds) * 1e9).round() as i32).clamp(0, 999_999_999);
+    prost_types::Timestamp { seconds: seconds as i64, nanos }
+}
+
+/// A protobuf timestamp as seconds since the Unix epoch.
+pub fn stamp_from_proto(t: &prost_types::Timestamp) -> Stamp {
+    t.seconds as f64 + f64::from(t.nanos) * 1e-9
+}
+
+/// The RegionMap answered on `foresight/SITE/regions`: every region of the scenario.
+pub fn region_map(site: &str, scenario: &Scenario) -> proto::RegionMap {
+    let regions = scenario
+        .regions
+        .iter()
+        .map(|r| proto::Region {
+            id: r.id.0,
+            center_x: r.center.x,
+            center_y: r.center.y,
+            min_x: r.bbox.min.x,
+            min_y: r.bbox.min.y,
+            max_x: r.bbox.max.x,
+            max_y: r.bbox.max.y,
+            object_ids: r.objects.iter().map(|&o| scenario.objects[o].id.clone()).collect(),
+            classes: r.classes.clone(),
+        })
+        .collect();
+    proto::RegionMap { site: site.to_owned(), regions }
+}
+
+/// GoalBelief for one person: regions sorted by probability, descending.
+pub fn belief_message(
+    person_id: &str,
+    stamp: Stamp,
+    pose: &Pose,
+    last: Option<RegionId>,
+    b: &Belief,
+) -> proto::GoalBelief {
+    proto::GoalBelief {
+        stamp: Some(stamp_to_proto(stamp)),
+        person_id: person_id.to_owned(),
+        person_pose: Some((*pose).into()),
+        last_region_id: last.map(|r| r.0),
+        regions: b
+            .ranked()
+            .into_iter()
+            .map(|r| proto::RegionProbability { region_id: r.region.0, probability: r.probability })
+            .collect(),
+    }
+}
+
+/// Placement for one robot; the target faces the first person it serves.
+pub fn placement_message(
+    robot_id: &str,
+    stamp: Stamp,
+    target: Point2<f64>,
+    expected_distance_m: f64,
+    people: &[(&str, Point2<f64>)],
+) -> proto::Placement {
+    let theta = people.first().map_or(0.0, |(_, p)| (p.y - target.y).atan2(p.x - target.x));
+    proto::Placement {
+        stamp: Some(stamp_to_proto(stamp)),
+        robot_id: robot_id.to_owned(),
+        target: Some(Pose::new(target.x, target.y, theta).into()),
+        expected_distance_m,
+        person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foresight_core::belief::PathObservation;
+
+    #[test]
+    fn beliefs_go_out_sorted_with_their_stamp_and_last_region() {
+        let obs = |l| Some(PathObservation { length_m: l, heading_error_rad: 0.0 });
+        let b = Belief::from_parts(&[0.2, 0.3, 0.5], &[obs(1.0), obs(9.0), None]);
+        let m = belief_message("p1", 12.5, &Pose::new(1.0, 2.0, 0.5), Some(RegionId(2)), &b);
+        assert_eq!(m.person_id, "p1");
+        assert_eq!(m.stamp, Some(prost_types::Timestamp { seconds: 12, nanos: 500_000_000 }));
+        assert_eq!(m.person_pose, Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.5 }));
+        assert_eq!(m.last_region_id, Some(2));
+        let ids: Vec<u32> = m.regions.iter().map(|r| r.region_id).collect();
+        assert_eq!(ids, [0, 1, 2], "0.2/2 > 0.3/10 > unreachable");
+        assert_eq!(m.regions[2].probability, 0.0);
+        let total: f64 = m.regions.iter().map(|r| r.probability).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        assert_eq!(belief_message("p", 0.0, &Pose::new(0.0, 0.0, 0.0), None, &b).last_region_id, None);
+    }
+
+    #[test]
+    fn placements_face_the_first_person_served() {
+        let m = placement_message("r1", 3.0, Point2::new(1.0, 1.0), 4.5, &[("p", Point2::new(1.0, 3.0))]);
+        assert_eq!(m.robot_id, "r1");
+        assert_eq!(m.person_ids, ["p"]);
+        assert_eq!(m.expected_distance_m, 4.5);
+        let t = m.target.unwrap();
+        assert_eq!((t.x, t.y), (1.0, 1.0));
+        assert!((t.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        assert_eq!(placement_message("r1", 3.0, Point2::new(1.0, 1.0), 0.0, &[]).target.unwrap().theta, 0.0);
+    }
+
+    #[test]
+    fn stamps_round_trip() {
+        for t in [0.0, 1.25, 1_765_000_000.123_456] {
+            let p = stamp_to_proto(t);
+            assert!((0..1_000_000_000).contains(&p.nanos));
+            let back = p.seconds as f64 + f64::from(p.nanos) * 1e-9;
+            assert!((back - t).abs() < 1e-6, "{t} -> {back}");
+        }
+    }
+}
