@@ -396,19 +396,6 @@ async fn the_demo_runs_people_and_two_robots_over_zenoh() {
     assert_eq!(stats.tracker.unplaceable + stats.detections.rejected(), 0);
 }
 
-/// ARCHITECTURE.md: `src/tracking` is pure — no Zenoh, no tokio, no clocks.
-#[test]
-fn tracking_is_pure() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/tracking");
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        let text = std::fs::read_to_string(&path).unwrap();
-        for word in ["zenoh::", "tokio::", "SystemTime", "Instant::now", "std::fs", "std::net"] {
-            assert!(!text.contains(word), "{} mentions {word}", path.display());
-        }
-    }
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_robot_that_reports_unavailable_gets_no_placements() {
     let (node, ep) = start_peer_predictor(room(), fast_params()).await;

@@ -14,6 +14,7 @@
 //!   `foresight demo`, the examples and the tests.
 //!
 //! Invariant: nothing here computes a belief or a placement; that is [`crate::core`].
+pub mod adapter;
 pub mod codec;
 pub mod config;
 pub mod demo;
@@ -25,6 +26,7 @@ pub mod robot_sim;
 pub mod stats;
 pub mod synthetic;
 
+pub use adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
 pub use config::{Config, ConfigError, Mode, NodeParams, ZenohSettings};
 pub use keys::Keys;
 pub use predictor::{run, NodeError, NodeSettings, Predictor};

@@ -7,6 +7,7 @@
 //! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
 //! on the belief tick [`Engine::round`] → [`belief_message`] / [`placement_message`] → put.
 
+use super::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::NodeParams;
 use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
@@ -58,6 +59,8 @@ enum Event {
     Inputs,
     /// A robot's liveliness token appeared (Put) or disappeared (Delete).
     RobotLiveliness(Sample),
+    /// An input from an adapter.
+    Adapter(AdapterInput),
     /// A `get` on `foresight/SITE/regions`.
     RegionsQuery(Query),
     /// A `get` on `foresight/SITE/stats/predictor/ZID`.
@@ -100,6 +103,10 @@ pub struct Predictor {
     declarations: Declarations,
     /// Inputs only, so that a batch can be drained without a `select!`.
     data_rx: mpsc::Receiver<Input>,
+    /// Inputs from the adapters (ROS 2, LCM, ...).
+    adapter_rx: mpsc::Receiver<AdapterInput>,
+    adapter_tx: AdapterInputs,
+    adapters: Vec<Box<dyn Adapter>>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
     region_map: zenoh::bytes::ZBytes,
@@ -137,6 +144,7 @@ impl Predictor {
         let stats = StatsHandle::default();
         let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
         let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+        let (adapter_tx, adapter_rx) = mpsc::channel(ADAPTER_QUEUE);
 
         // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
         // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
@@ -206,6 +214,9 @@ impl Predictor {
                 _token: token,
             },
             data_rx,
+            adapter_rx,
+            adapter_tx,
+            adapters: Vec::new(),
             control_rx,
             stats,
             region_map,
@@ -218,6 +229,22 @@ impl Predictor {
     /// The node's counters, readable while it runs.
     pub fn stats(&self) -> StatsHandle {
         self.stats.clone()
+    }
+
+    /// Adds a transport around the engine: it is told every round's outputs.
+    pub fn add_adapter(&mut self, adapter: Box<dyn Adapter>) {
+        info!(adapter = adapter.name(), "adapter added");
+        self.adapters.push(adapter);
+    }
+
+    /// Where adapters send the inputs they decode.
+    pub fn adapter_inputs(&self) -> AdapterInputs {
+        self.adapter_tx.clone()
+    }
+
+    /// The node's Zenoh session (adapters that speak Zenoh themselves share it).
+    pub fn session(&self) -> &zenoh::Session {
+        &self.session
     }
 
     /// The Zenoh id of the node's session.
@@ -248,6 +275,7 @@ impl Predictor {
                 biased;
                 _ = &mut shutdown => Event::Stop,
                 Some(e) = self.control_rx.recv() => e,
+                Some(input) = self.adapter_rx.recv() => Event::Adapter(input),
                 _ = belief_timer.tick() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
                 1.. = self.data_rx.recv_many(&mut batch, batch_size) => Event::Inputs,
@@ -265,6 +293,12 @@ impl Predictor {
                     }
                 }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
+                Event::Adapter(input) => {
+                    self.on_adapter_input(input);
+                    if immediate {
+                        self.belief_round(super::now()).await;
+                    }
+                }
                 Event::RegionsQuery(query) => self.on_regions_query(&query).await,
                 Event::StatsQuery(query) => self.on_stats_query(&query).await,
                 Event::BeliefTick => self.belief_round(super::now()).await,
@@ -322,6 +356,20 @@ impl Predictor {
         });
     }
 
+    fn on_adapter_input(&mut self, input: AdapterInput) {
+        match input {
+            AdapterInput::Observation(o) => {
+                self.engine.observe(o);
+            }
+            AdapterInput::RobotAlive { robot_id, alive } => {
+                if self.engine.robot_alive(&robot_id, alive) {
+                    info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
+                }
+            }
+        }
+        self.sync_stats();
+    }
+
     fn on_robot_liveliness(&mut self, sample: &Sample) {
         let key = sample.key_expr().as_str();
         let Some(id) = self.keys.robot_of_alive_key(key).map(str::to_owned) else {
@@ -366,14 +414,26 @@ impl Predictor {
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
         }
+        let belief_messages: Vec<proto::GoalBelief> = round
+            .beliefs
+            .iter()
+            .map(|b| belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief))
+            .collect();
+        let placement_messages: Vec<proto::Placement> = round
+            .placements
+            .iter()
+            .map(|p| placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people))
+            .collect();
         let (mut beliefs, mut placements) = (0, 0);
-        for b in &round.beliefs {
-            let m = belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief);
-            beliefs += u64::from(put(&self.session, &self.stats, self.keys.belief(b.person_id), &m).await);
+        for m in &belief_messages {
+            beliefs += u64::from(put(&self.session, &self.stats, self.keys.belief(&m.person_id), m).await);
         }
-        for p in &round.placements {
-            let m = placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people);
-            placements += u64::from(put(&self.session, &self.stats, self.keys.placement(p.robot_id), &m).await);
+        for m in &placement_messages {
+            placements += u64::from(put(&self.session, &self.stats, self.keys.placement(&m.robot_id), m).await);
+        }
+        let published = PublishedRound { now, beliefs: &belief_messages, placements: &placement_messages };
+        for adapter in &mut self.adapters {
+            adapter.publish(&published);
         }
         self.stats.update(|s| {
             s.beliefs_published += beliefs;

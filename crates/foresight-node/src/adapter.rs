@@ -1,0 +1,47 @@
+//! Transports beside the native Zenoh keys (ROS 2 over rmw_zenoh, LCM, recorders, live
+//! views) plug into the node here, around the same engine.
+//!
+//! An [`Adapter`] is told every round's outputs, as the protobuf messages the node put on
+//! Zenoh ([`PublishedRound`]), and may feed inputs back through the node's
+//! [`AdapterInputs`] sender: observations it decoded from its own wire, and robots
+//! appearing or leaving. The node's loop stays the only place that mutates the engine.
+//! `publish` runs on the loop: an adapter must not block there (queue to a task of its
+//! own, and count what it drops).
+
+use foresight_core::tracking::{Observation, Stamp};
+use foresight_wire::proto;
+use tokio::sync::mpsc;
+
+/// What one belief round put out.
+#[derive(Debug, Clone, Copy)]
+pub struct PublishedRound<'a> {
+    /// The round's time, seconds since the Unix epoch.
+    pub now: Stamp,
+    /// The beliefs that changed, in person-id order.
+    pub beliefs: &'a [proto::GoalBelief],
+    /// One placement per available live robot, in robot-id order.
+    pub placements: &'a [proto::Placement],
+}
+
+/// An input from an adapter, taken by the node's loop.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AdapterInput {
+    /// A validated observation (its adapter counted what it could not decode).
+    Observation(Observation),
+    /// A robot's presence, as the native liveliness token would say it.
+    RobotAlive { robot_id: String, alive: bool },
+}
+
+/// Where adapters send their inputs (bounded: a full queue is the adapter's to count).
+pub type AdapterInputs = mpsc::Sender<AdapterInput>;
+
+/// A transport around the engine (module docs).
+pub trait Adapter: Send + Sync {
+    /// For logs and stats.
+    fn name(&self) -> &str;
+    /// Called on the loop after each round; must not block.
+    fn publish(&mut self, round: &PublishedRound<'_>);
+}
+
+/// How many adapter inputs the loop's queue holds.
+pub const ADAPTER_QUEUE: usize = 65_536;
