@@ -8,6 +8,7 @@ use foresight::core::model::{InteractionModel, TransitionCounts};
 use foresight::core::objects::SemanticObject;
 use foresight::core::scenario::{Scenario, Settings};
 use foresight::node::codec;
+use foresight::node::config::Rounds;
 use foresight::node::{Keys, Mode, NodeParams, NodeSettings, NodeStats, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
 use foresight::wire::stamp_to_proto;
@@ -76,7 +77,7 @@ pub fn room() -> Arc<Scenario> {
 
 /// Node parameters for tests: fast rounds.
 pub fn fast_params() -> NodeParams {
-    let mut p = NodeParams { belief_interval_s: 0.1, stats_interval_s: 1.0, ..NodeParams::default() };
+    let mut p = NodeParams { rounds: Rounds::Every(0.1), stats_interval_s: 1.0, ..NodeParams::default() };
     p.tracker.person_ttl_s = 30.0;
     p
 }

@@ -9,7 +9,7 @@
 use super::load::{LoadReport, ScaleLoad};
 use super::{median, BenchError, Probes};
 use foresight_core::scenario::Scenario;
-use foresight_node::config::{Mode, NodeParams, ZenohSettings};
+use foresight_node::config::{Mode, NodeParams, Rounds, ZenohSettings};
 use foresight_node::{codec, Keys, NodeSettings, Predictor, StatsHandle};
 use foresight_wire::proto;
 use foresight_wire::stamp_to_proto;
@@ -282,7 +282,7 @@ fn us(h: &Histogram<u64>, q: f64) -> f64 {
 
 /// Part 3: `rounds` round trips each way, interleaved in blocks, after a warm-up.
 pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) -> Result<LatencyReport, BenchError> {
-    let params = NodeParams { belief_interval_s: 0.0, ..NodeParams::default() };
+    let params = NodeParams { rounds: Rounds::Immediate, ..NodeParams::default() };
     let walk = walkway(&scenario, 0);
     let rig = Rig::start(scenario, params).await?;
     let beliefs = rig.probe.declare_subscriber(rig.keys.belief("*")).await.map_err(ze("subscribing"))?;
@@ -637,7 +637,7 @@ pub async fn bench_scale(
     } else {
         core_round_ms(&scenario, n_people, n_robots)
     };
-    let mut params = NodeParams { belief_interval_s: 1.0, max_robots: n_robots.max(1), ..NodeParams::default() };
+    let mut params = NodeParams { rounds: Rounds::Every(1.0), max_robots: n_robots.max(1), ..NodeParams::default() };
     params.tracker.max_people = n_people.max(1);
     let rig = Rig::start(scenario.clone(), params).await?;
     let candidates = scenario.placement_candidates();

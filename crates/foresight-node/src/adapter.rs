@@ -30,6 +30,9 @@ pub enum AdapterInput {
     Observation(Observation),
     /// A robot's presence, as the native liveliness token would say it.
     RobotAlive { robot_id: String, alive: bool },
+    /// Run a belief round now, at this time (seconds since the Unix epoch): how replay
+    /// and simulations in virtual time drive the node ([`crate::config::Rounds::OnRequest`]).
+    Round { now: Stamp },
 }
 
 /// Where adapters send their inputs (bounded: a full queue is the adapter's to count).

@@ -132,7 +132,10 @@ impl Default for RawNode {
     fn default() -> Self {
         let p = NodeParams::default();
         Self {
-            belief_interval_s: p.belief_interval_s,
+            belief_interval_s: match p.rounds {
+                Rounds::Every(s) => s,
+                Rounds::Immediate | Rounds::OnRequest => 0.0,
+            },
             person_ttl_s: p.tracker.person_ttl_s,
             max_people: p.tracker.max_people,
             max_robots: p.max_robots,
@@ -234,9 +237,9 @@ fn json_list(items: &[String]) -> String {
 pub struct NodeParams {
     /// The paper's belief or the recursive goal filter (`predictor` key).
     pub method: BeliefMethod,
-    /// Beliefs of one person are published at most this often (default 1 s; the paper's robot: 5 s);
-    /// 0: a belief round after every input.
-    pub belief_interval_s: f64,
+    /// When belief rounds happen (`belief_interval_s`: default every 1 s; the paper's
+    /// robot: 5 s; 0: after every input).
+    pub rounds: Rounds,
     /// A person last seen longer ago than this is not "visible": no new beliefs.
     pub visible_s: f64,
     /// At most this many robots are followed; more are refused and counted.
@@ -244,6 +247,32 @@ pub struct NodeParams {
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
     pub tracker: TrackerSettings,
+}
+
+/// When the node runs a belief round (beliefs, then placements).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Rounds {
+    /// On a timer with this period, seconds: each person's belief at most this often.
+    Every(f64),
+    /// Right after every input (`belief_interval_s = 0`; what the latency benchmark measures).
+    Immediate,
+    /// Only when an adapter asks, with the round's time ([`crate::AdapterInput::Round`]):
+    /// replay and simulations in virtual time.
+    OnRequest,
+}
+
+impl Rounds {
+    /// The shortest and longest timer periods accepted, seconds.
+    pub const PERIOD_RANGE: std::ops::RangeInclusive<f64> = 0.001..=3600.0;
+
+    /// `belief_interval_s` as rounds: 0 is immediate.
+    pub fn from_interval_s(interval_s: f64) -> Self {
+        if interval_s == 0.0 {
+            Rounds::Immediate
+        } else {
+            Rounds::Every(interval_s)
+        }
+    }
 }
 
 impl NodeParams {
@@ -262,7 +291,7 @@ impl Default for NodeParams {
     fn default() -> Self {
         Self {
             method: BeliefMethod::Paper,
-            belief_interval_s: 1.0,
+            rounds: Rounds::Every(1.0),
             visible_s: 2.0,
             max_robots: 64,
             stats_interval_s: 10.0,
@@ -329,10 +358,16 @@ impl Config {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
         let n = &raw.node;
-        if !(n.belief_interval_s.is_finite() && n.belief_interval_s >= 0.0) {
+        let periods = Rounds::PERIOD_RANGE;
+        if !(n.belief_interval_s == 0.0 || periods.contains(&n.belief_interval_s)) {
             return Err(invalid(
                 "node.belief_interval_s",
-                format!("must be a finite number ≥ 0 (0: after every input), not {}", n.belief_interval_s),
+                format!(
+                    "must be 0 (a round after every input) or between {} and {} s, not {}",
+                    periods.start(),
+                    periods.end(),
+                    n.belief_interval_s
+                ),
             ));
         }
         for (key, v) in [
@@ -393,7 +428,7 @@ impl Config {
         };
         let node = NodeParams {
             method,
-            belief_interval_s: n.belief_interval_s,
+            rounds: Rounds::from_interval_s(n.belief_interval_s),
             visible_s: n.visible_s,
             max_robots: n.max_robots,
             stats_interval_s: n.stats_interval_s,
@@ -453,7 +488,7 @@ person_ttl_s = 10
         assert_eq!(c.zenoh.mode, Some(Mode::Client));
         assert_eq!(c.zenoh.connect, vec!["tcp/127.0.0.1:7447".to_string()]);
         assert_eq!(c.zenoh.config_file, None);
-        assert_eq!(c.node.belief_interval_s, 5.0);
+        assert_eq!(c.node.rounds, Rounds::Every(5.0));
         assert_eq!(c.node.tracker.person_ttl_s, 10.0);
     }
 

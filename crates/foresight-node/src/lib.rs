@@ -27,7 +27,7 @@ pub mod stats;
 pub mod synthetic;
 
 pub use adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
-pub use config::{Config, ConfigError, Mode, NodeParams, ZenohSettings};
+pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};
 pub use keys::Keys;
 pub use predictor::{run, NodeError, NodeSettings, Predictor};
 pub use stats::{NodeStats, StatsHandle, TopicStats};

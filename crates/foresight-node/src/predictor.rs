@@ -9,7 +9,7 @@
 
 use super::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
-use super::config::NodeParams;
+use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
 use super::intake::{self, Input, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
@@ -255,12 +255,13 @@ impl Predictor {
     /// Runs until `shutdown` resolves, then undeclares everything and closes the session.
     pub async fn run(mut self, shutdown: impl Future) -> Result<NodeStats, NodeError> {
         tokio::pin!(shutdown);
-        // belief_interval_s = 0: a belief round right after every input instead of on a
-        // timer (what the end-to-end latency benchmark measures, BENCHMARKS.md).
-        let immediate = self.params.belief_interval_s == 0.0;
-        let period =
-            if immediate { Duration::from_secs(3600) } else { Duration::from_secs_f64(self.params.belief_interval_s) };
-        let mut belief_timer = tokio::time::interval(period);
+        let immediate = self.params.rounds == Rounds::Immediate;
+        let period = match self.params.rounds {
+            Rounds::Every(s) => Some(Duration::from_secs_f64(s)),
+            Rounds::Immediate | Rounds::OnRequest => None,
+        };
+        // Without a period the timer never fires (it is polled but disabled below).
+        let mut belief_timer = tokio::time::interval(period.unwrap_or(Duration::from_secs(3600)));
         belief_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
         let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
@@ -276,7 +277,7 @@ impl Predictor {
                 _ = &mut shutdown => Event::Stop,
                 Some(e) = self.control_rx.recv() => e,
                 Some(input) = self.adapter_rx.recv() => Event::Adapter(input),
-                _ = belief_timer.tick() => Event::BeliefTick,
+                _ = belief_timer.tick(), if period.is_some() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
                 1.. = self.data_rx.recv_many(&mut batch, batch_size) => Event::Inputs,
             };
@@ -293,6 +294,7 @@ impl Predictor {
                     }
                 }
                 Event::RobotLiveliness(sample) => self.on_robot_liveliness(&sample),
+                Event::Adapter(AdapterInput::Round { now }) => self.belief_round(now).await,
                 Event::Adapter(input) => {
                     self.on_adapter_input(input);
                     if immediate {
@@ -366,6 +368,7 @@ impl Predictor {
                     info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
                 }
             }
+            AdapterInput::Round { .. } => unreachable!("rounds are run by the loop"),
         }
         self.sync_stats();
     }
