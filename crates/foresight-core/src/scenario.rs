@@ -49,6 +49,9 @@ pub struct Settings {
     pub goal_search_radius_m: f64,
     /// When the distance fields are built.
     pub fields: FieldBuild,
+    /// How many threads build distance fields: the host program owns its threads
+    /// (`None`: one per available core).
+    pub build_threads: Option<std::num::NonZeroUsize>,
 }
 
 impl Default for Settings {
@@ -62,6 +65,7 @@ impl Default for Settings {
             start_search_radius_m: 1.0,
             goal_search_radius_m: 5.0,
             fields: FieldBuild::Upfront,
+            build_threads: None,
         }
     }
 }
@@ -125,7 +129,7 @@ impl Scenario {
             regions.iter().map(|r| grid.nearest_free(r.center, settings.goal_search_radius_m)).collect();
         let fields: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
         if settings.fields == FieldBuild::Upfront {
-            build_fields(&grid, &index, &goals, &fields, &(0..goals.len()).collect::<Vec<_>>());
+            build_fields(&grid, &index, &goals, &fields, &(0..goals.len()).collect::<Vec<_>>(), settings.build_threads);
         }
         let mut object_region = vec![RegionId(0); objects.len()];
         for r in &regions {
@@ -165,7 +169,7 @@ impl Scenario {
     fn all_fields(&self) -> Vec<Option<&DistanceField>> {
         let missing: Vec<usize> = (0..self.fields.len()).filter(|&i| self.fields[i].get().is_none()).collect();
         if !missing.is_empty() {
-            build_fields(&self.grid, &self.index, &self.goals, &self.fields, &missing);
+            build_fields(&self.grid, &self.index, &self.goals, &self.fields, &missing, self.settings.build_threads);
         }
         (0..self.fields.len()).map(|i| self.field_at(i)).collect()
     }
@@ -348,7 +352,7 @@ fn goal_field(grid: &OccupancyGrid, index: &FreeIndex, goal: Option<Cell>) -> Op
 }
 
 /// The distance fields of the regions numbered in `which` (into `out`, by region), built
-/// on all cores: the fields are independent. Threads take the next unbuilt field from a
+/// on `threads` threads (default: all cores): the fields are independent. Threads take the next unbuilt field from a
 /// shared counter rather than a fixed share, so a thread slowed down by other load on a
 /// shared machine does not hold up the rest. A field another caller is building already
 /// is waited for, not built twice.
@@ -358,9 +362,11 @@ fn build_fields(
     goals: &[Option<Cell>],
     out: &[OnceLock<Option<DistanceField>>],
     which: &[usize],
+    threads: Option<std::num::NonZeroUsize>,
 ) {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(which.len().max(1));
+    let threads =
+        threads.or_else(|| std::thread::available_parallelism().ok()).map_or(1, |n| n.get()).min(which.len().max(1));
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..threads {

@@ -110,6 +110,10 @@ pub struct Round<'a> {
     pub beliefs: Vec<BeliefOut<'a>>,
     /// One placement per available live robot that got a target, in robot-id order.
     pub placements: Vec<PlacementOut<'a>>,
+    /// People whose belief was due but from whom no region is reachable (no belief given).
+    pub unreachable: u64,
+    /// Available live robots that got no target (fewer candidates than robots).
+    pub unassigned: u64,
 }
 
 /// The service's state and decisions (module docs).
@@ -200,8 +204,11 @@ impl Engine {
     /// newest belief (coordinated, §5).
     pub fn round(&mut self, now: Stamp) -> Round<'_> {
         let expired = self.tracker.expire(now);
+        let before = (self.counters.beliefs_unreachable, self.counters.placements_unassigned);
         let changed = self.update_beliefs(now);
         let placements = place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now);
+        let unreachable = self.counters.beliefs_unreachable - before.0;
+        let unassigned = self.counters.placements_unassigned - before.1;
         let people: Vec<_> = self.tracker.tracks().collect();
         let beliefs = changed
             .into_iter()
@@ -217,7 +224,7 @@ impl Engine {
                 })
             })
             .collect();
-        Round { expired, beliefs, placements }
+        Round { expired, beliefs, placements, unreachable, unassigned }
     }
 
     /// Recomputes the beliefs of the visible people whose track changed since their last
