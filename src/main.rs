@@ -1,5 +1,5 @@
 //! The `foresight` command line. Thin: parses arguments, calls the library, reports errors.
-//! Exit code 0 on success, 2 on bad arguments or bad input files (interfaces.md).
+//! Exit code 0 on success, 2 on bad arguments or bad input files (docs/interfaces.md).
 
 mod cli;
 

@@ -1,4 +1,4 @@
-//! `foresight bench --quick`: a smoke run. It checks the JSON shape of issue 5 and that
+//! `foresight bench --quick`: a smoke run. It checks the JSON shape of BENCHMARKS.md and that
 //! distance fields and per-update A* agree on every path length; it never checks a time.
 
 use crate::util::*;

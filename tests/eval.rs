@@ -1,5 +1,5 @@
 //! The benchmark as CI runs it: `foresight eval --quick` through the binary, checking the
-//! JSON shape of interfaces.md and the paper's ordering of the methods.
+//! JSON shape of docs/interfaces.md and the paper's ordering of the methods.
 
 use crate::util::*;
 

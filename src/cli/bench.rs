@@ -1,4 +1,4 @@
-//! `foresight bench [--quick] [--json FILE]`: the benchmarks of issue 5 (see BENCHMARKS.md).
+//! `foresight bench [--quick] [--json FILE]`: the performance benchmarks (BENCHMARKS.md).
 //!
 //! The measuring lives in `foresight::bench`; this file picks the sizes, reads the machine
 //! description and resident memory from `/proc`, prints a summary and writes the JSON.
@@ -21,7 +21,7 @@ pub struct Args {
     /// Write the results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Run only these parts (default: all six of issue 5; `pages` only when named).
+    /// Run only these parts (default: all six; `pages` only when named).
     #[arg(long, value_enum)]
     pub part: Vec<Part>,
     /// Side of the large square floor in metres (the issue's 10,000 m² is 100).

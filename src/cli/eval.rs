@@ -25,7 +25,7 @@ pub struct Args {
     /// Scenario directories (their `trajectories.csv` and `interaction_model.csv` are used
     /// when present); default: the 10 built-in floors.
     pub dirs: Vec<PathBuf>,
-    /// Write the results as JSON (interfaces.md shape).
+    /// Write the results as JSON (docs/interfaces.md shape).
     #[arg(long)]
     pub json: Option<PathBuf>,
     /// Write SVG plots (Fig. 8 noise sweep, Fig. 9 belief evolution) into this directory.
@@ -34,7 +34,7 @@ pub struct Args {
     /// CI mode: two floors, fewer trajectories and noise levels.
     #[arg(long)]
     pub quick: bool,
-    /// Add-α smoothing of the interaction model counts (method.md §2: 1).
+    /// Add-α smoothing of the interaction model counts (docs/method.md §2: 1).
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
     /// Seed of every random draw.

@@ -20,7 +20,7 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The `predict --json` document (interfaces.md), regions by probability, descending.
+/// The `predict --json` document (docs/interfaces.md), regions by probability, descending.
 pub fn predict_json(pose: &Pose, last: Option<RegionId>, belief: &Belief) -> serde_json::Value {
     let regions: Vec<_> = belief
         .ranked()

@@ -8,12 +8,12 @@ use serde_json::json;
 pub struct Args {
     #[command(flatten)]
     pub scenario: ScenarioArgs,
-    /// Print the interfaces.md JSON shape instead of a table.
+    /// Print the docs/interfaces.md JSON shape instead of a table.
     #[arg(long)]
     pub json: bool,
 }
 
-/// The `regions --json` document (interfaces.md).
+/// The `regions --json` document (docs/interfaces.md).
 pub fn regions_json(s: &Scenario) -> serde_json::Value {
     let regions: Vec<_> = s
         .regions

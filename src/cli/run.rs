@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The configuration file (interfaces.md); paths in it are relative to it.
+    /// The configuration file (docs/interfaces.md); paths in it are relative to it.
     #[arg(long, default_value = "config/foresight.toml")]
     pub config: PathBuf,
     /// Zenoh endpoint to connect to, e.g. tcp/10.0.0.5:7447 (repeatable; replaces the file's list).
@@ -22,12 +22,12 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut config = Config::from_file(&args.config)?;
     config.zenoh.override_endpoints(args.connect, args.listen);
-    let scenario = config
-        .load_scenario()
-        .with_context(|| format!("scenario `{}` (from {})", config.scenario_dir.display(), config.path.display()))?;
+    let scenario = config.load_scenario().with_context(|| {
+        format!("scenario `{}` (from {})", config.scenario_source().display(), config.path.display())
+    })?;
     tracing::info!(
         site = config.site,
-        scenario = %config.scenario_dir.display(),
+        scenario = %config.scenario_source().display(),
         regions = scenario.regions.len(),
         objects = scenario.objects.len(),
         "scenario loaded"

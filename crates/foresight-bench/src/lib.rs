@@ -1,4 +1,4 @@
-//! Benchmarks of issue 5: what the distance fields buy over the paper's per-update A*,
+//! The performance benchmarks (BENCHMARKS.md): what the distance fields buy over the paper's per-update A*,
 //! what they cost to build and hold at building scale, and how long placement takes.
 //!
 //! Measuring code only: no files, no printing (parts 3–5 open Zenoh sessions on loopback). The CLI (`foresight bench`) chooses the

@@ -1,4 +1,4 @@
-//! Likelihood and belief (method.md §4): Eq. (6), (7) and (8).
+//! Likelihood and belief (docs/method.md §4): Eq. (6), (7) and (8).
 
 use super::regions::RegionId;
 

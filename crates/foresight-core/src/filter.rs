@@ -28,7 +28,8 @@ use super::regions::RegionId;
 use super::scenario::Scenario;
 
 /// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct FilterParams {
     /// β: how strongly a wasted metre counts against a goal, per metre.
     pub rationality_per_m: f64,

@@ -1,4 +1,4 @@
-//! The inflated occupancy grid and its cell conventions (method.md §8).
+//! The inflated occupancy grid and its cell conventions (docs/method.md §8).
 //!
 //! Cells are indexed row-major from the bottom-left (row 0 = smallest y); the file
 //! loader flips map_server's top-first image rows into this order, so everything in
@@ -17,7 +17,7 @@ pub enum CellState {
 /// Index of a cell, row-major from the bottom-left.
 pub type Cell = usize;
 
-/// Default inflation radius, metres (method.md §8).
+/// Default inflation radius, metres (docs/method.md §8).
 pub const DEFAULT_INFLATION_RADIUS: f64 = 0.30;
 
 /// A static occupancy grid after inflation: a cell is either free or blocked.

@@ -1,4 +1,4 @@
-//! The interaction model (method.md §2): which object class a person uses next, learned
+//! The interaction model (docs/method.md §2): which object class a person uses next, learned
 //! from interaction sequences, and its lift to regions (Eq. 1 and Eq. 4).
 
 use super::regions::{ActivityRegion, RegionId};

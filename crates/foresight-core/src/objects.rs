@@ -1,4 +1,4 @@
-//! The semantic layer: objects with a class and a 2D footprint (method.md §1).
+//! The semantic layer: objects with a class and a 2D footprint (docs/method.md §1).
 
 use super::geometry::{Aabb, Footprint};
 use nalgebra::Point2;

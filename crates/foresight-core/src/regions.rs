@@ -1,4 +1,4 @@
-//! Activity regions (method.md §1): objects grouped into the places people walk to.
+//! Activity regions (docs/method.md §1): objects grouped into the places people walk to.
 //!
 //! Two stages, each to a fixed point: (1) objects whose footprints overlap merge (a cup
 //! on a table); (2) regions whose centres are closer than 2.0 m merge, closest pair first,
@@ -154,7 +154,7 @@ fn overlap_components(objects: &[SemanticObject], z_gap_fraction: f64) -> Vec<Ve
 }
 
 /// Sorts each region's objects by id, orders regions by their smallest object id and
-/// numbers them densely from 0 (interfaces.md).
+/// numbers them densely from 0 (docs/interfaces.md).
 fn number_regions(objects: &[SemanticObject], mut groups: Vec<Vec<usize>>) -> Vec<ActivityRegion> {
     for g in &mut groups {
         g.sort_by(|&a, &b| objects[a].id.cmp(&objects[b].id));

@@ -26,7 +26,7 @@ const STILL_M: f64 = 0.01;
 
 impl Trajectory {
     /// Indices of the poses at which a prediction is made: the person is visible and
-    /// moving (method.md §4), i.e. is somewhere else at the next pose. A pause (the same
+    /// moving (docs/method.md §4), i.e. is somewhere else at the next pose. A pause (the same
     /// position twice) and the arrival pose, which has no next one, are not predicted on.
     pub fn observed(&self) -> Vec<usize> {
         (0..self.poses.len().saturating_sub(1))

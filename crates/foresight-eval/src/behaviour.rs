@@ -3,7 +3,7 @@
 //! interaction data the predictor learns from and the test transitions it is scored on.
 //!
 //! The predictor never sees this table. It sees only the 161 transitions sampled from it
-//! (the paper's 161 recorded human-object transitions, method.md §6), counted into
+//! (the paper's 161 recorded human-object transitions, docs/method.md §6), counted into
 //! `config/interaction_model.csv`. The gap between the true table and the learned,
 //! smoothed counts is the same gap the paper had between its recordings and its people.
 

@@ -1,7 +1,7 @@
 //! The robot-arrival experiment (Sec. 5.4): a robot repositions itself on the placement
 //! (Eq. 9) while the person walks; the lead is how much earlier it gets near the goal.
 //!
-//! Setting (method.md §6, issue 3): person at 1 m/s along the test trajectory, robot at
+//! Setting (docs/method.md §6): person at 1 m/s along the test trajectory, robot at
 //! 2 m/s along shortest paths, replanning every 5 s on `Scenario::place` with the belief
 //! of the method under test at the latest observation (for the paper's method: Eq. 7 from
 //! the person's current pose and last region), starting on a random free cell

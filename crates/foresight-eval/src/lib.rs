@@ -1,4 +1,4 @@
-//! The benchmark of the paper's evaluation (Sec. 5, method.md §6–7): Table 1, the
+//! The benchmark of the paper's evaluation (Sec. 5, docs/method.md §6–7): Table 1, the
 //! false-observation sweep (Fig. 8), the convergence of the belief (Fig. 9) and the
 //! robot's arrival lead (Sec. 5.4), for the paper's method and both baselines.
 //!

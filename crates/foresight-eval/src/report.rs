@@ -1,5 +1,5 @@
 //! Aggregation of the per-floor results into the figures the paper reports, and the
-//! `eval --json` document (interfaces.md).
+//! `eval --json` document (docs/interfaces.md).
 
 use super::metrics::{Score, Summary};
 use super::runner::FloorResult;
@@ -148,7 +148,7 @@ impl Report {
     }
 
     /// The `eval --json` document: `methods`, `noise`, `placement`, `scenarios` as in
-    /// interfaces.md, plus `human_like` and `convergence`.
+    /// docs/interfaces.md, plus `human_like` and `convergence`.
     pub fn to_json(&self) -> Value {
         let summary = |s: Summary| json!({"accuracy": s.accuracy, "top5": s.top5, "distance_m": finite(s.distance_m), "predictions": s.predictions});
         let by_method = |f: &dyn Fn(usize) -> Summary| {

@@ -1,4 +1,4 @@
-//! The CSV files: interaction sequences and transition counts (interfaces.md).
+//! The CSV files: interaction sequences and transition counts (docs/interfaces.md).
 
 use super::error::LoadError;
 use foresight_core::model::TransitionCounts;

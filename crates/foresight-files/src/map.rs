@@ -1,4 +1,4 @@
-//! ROS map_server maps: a YAML file and a PGM (P5/P2) or PNG image (interfaces.md).
+//! ROS map_server maps: a YAML file and a PGM (P5/P2) or PNG image (docs/interfaces.md).
 
 use super::error::{read_bytes, read_text, LoadError};
 use foresight_core::grid::{CellState, OccupancyGrid};

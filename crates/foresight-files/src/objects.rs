@@ -1,4 +1,4 @@
-//! `objects.yaml`: the semantic layer (interfaces.md). Unknown keys are ignored, since
+//! `objects.yaml`: the semantic layer (docs/interfaces.md). Unknown keys are ignored, since
 //! files from other tools carry more; every value we use is checked.
 
 use super::error::LoadError;

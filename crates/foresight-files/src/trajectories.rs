@@ -1,4 +1,4 @@
-//! `trajectories.csv` (interfaces.md): `trajectory_id,t,x,y,theta,start_object,goal_object`,
+//! `trajectories.csv` (docs/interfaces.md): `trajectory_id,t,x,y,theta,start_object,goal_object`,
 //! one row per pose; object ids are resolved against the scenario's objects.
 
 use super::error::LoadError;

@@ -1,4 +1,4 @@
-//! Writes a generated floor as a scenario directory (interfaces.md): `map.yaml` and
+//! Writes a generated floor as a scenario directory (docs/interfaces.md): `map.yaml` and
 //! `map.pgm` in ROS map_server format, and `objects.yaml`.
 //!
 //! Output is byte-identical for identical floors: the YAML is written by hand with every
@@ -67,7 +67,7 @@ pub fn map_yaml(floor: &GeneratedFloor) -> String {
     )
 }
 
-/// `objects.yaml` in the shape of interfaces.md.
+/// `objects.yaml` in the shape of docs/interfaces.md.
 pub fn objects_yaml(floor: &GeneratedFloor) -> String {
     let mut s = String::from("objects:\n");
     if floor.objects.is_empty() {

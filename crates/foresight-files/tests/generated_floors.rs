@@ -1,7 +1,7 @@
-//! Generator validity and determinism (issue 3, "Tests that count").
+//! Generated floors: valid, reachable and deterministic, checked independently of the core.
 //!
 //! Two independent checks of reachability: a test-local flood fill and region
-//! identification written from method.md §1 and §8 (independent of the core, so that a bug
+//! identification written from docs/method.md §1 and §8 (independent of the core, so that a bug
 //! in one does not hide in the other), and the core itself: the files written out are
 //! loaded with `files::load_scenario`, and the core's regions and distance fields must
 //! connect every region goal with every other.
@@ -12,7 +12,7 @@ use foresight_files::writer::write_scenario;
 use foresight_sim::check::{components, inflated_free, INFLATION_RADIUS};
 use foresight_sim::*;
 
-/// Region identification as method.md §1 reads it: overlap merge (with the z test), then
+/// Region identification as docs/method.md §1 reads it: overlap merge (with the z test), then
 /// agglomerative merge of centres < 2.0 m apart, closest pair first. Returns the regions'
 /// bounding boxes and object indices.
 fn regions(objects: &[SemanticObject]) -> Vec<(Aabb, Vec<usize>)> {
@@ -71,7 +71,7 @@ fn regions(objects: &[SemanticObject]) -> Vec<(Aabb, Vec<usize>)> {
     regs
 }
 
-/// The free cell nearest `p` within `max` metres (method.md §8: by distance from cell
+/// The free cell nearest `p` within `max` metres (docs/method.md §8: by distance from cell
 /// centre, ties to the lower row-major index), as a row-major index.
 fn nearest_free(floor: &GeneratedFloor, free: &[bool], p: [f64; 2], max: f64) -> Option<usize> {
     let mut best: Option<(f64, usize)> = None;
@@ -196,7 +196,7 @@ fn every_floor_validates() {
     }
 }
 
-/// Every region's goal cell (method.md §8) exists and all of them lie in one connected free
+/// Every region's goal cell (docs/method.md §8) exists and all of them lie in one connected free
 /// space, so every region is reachable from every other.
 #[test]
 fn every_region_goal_is_reachable_from_every_other() {

@@ -1,4 +1,4 @@
-//! `config/foresight.toml` (interfaces.md, "Configuration"): parsed with serde, then
+//! `config/foresight.toml` (docs/interfaces.md, "Configuration"): parsed with serde, then
 //! validated into [`Config`], which cannot hold a bad value. Unknown keys are errors that
 //! name the key; paths are relative to the config file.
 
@@ -43,23 +43,14 @@ struct Raw {
     /// `paper` (Eq. 7/8) or `filter` (the recursive goal filter).
     #[serde(default = "default_predictor")]
     predictor: String,
-    /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
+    /// Parameters of the goal filter: every field of `core::filter::FilterParams`, each
+    /// defaulting to the code's default.
     #[serde(default)]
-    filter: RawFilter,
+    filter: FilterParams,
 }
 
 fn default_predictor() -> String {
     "paper".into()
-}
-
-#[derive(Debug, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-struct RawFilter {
-    rationality_per_m: Option<f64>,
-    heading_exponent: Option<f64>,
-    switch_rate_per_s: Option<f64>,
-    outlier_weight: Option<f64>,
-    max_speed_mps: Option<f64>,
 }
 
 fn default_site() -> String {
@@ -310,6 +301,11 @@ pub struct Config {
     pub scenario_dir: PathBuf,
     /// The interaction model file, resolved the same way.
     pub model_file: PathBuf,
+    /// The keys `scenario.dir` and `model.file` were left at their documented defaults
+    /// (`demo`, `interaction_model.csv`): where no such directory or file is beside the
+    /// config, the built-in demo building and default model are used, so that a config
+    /// file anywhere, even an empty one, runs.
+    pub defaults_fall_back_to_builtin: (bool, bool),
     /// Smoothing α applied to the model's counts.
     pub alpha: f64,
     /// When the regions' distance fields are built (`scenario.fields`).
@@ -323,12 +319,24 @@ impl Config {
     pub fn load_options(&self) -> LoadOptions {
         let defaults = LoadOptions::default();
         let settings = Settings { fields: self.fields, ..defaults.settings };
-        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, ..defaults }
+        let builtin_model = self.defaults_fall_back_to_builtin.1 && !self.model_file.exists();
+        let model = (!builtin_model).then(|| self.model_file.clone());
+        LoadOptions { model, alpha: self.alpha, settings, ..defaults }
+    }
+
+    /// The scenario directory to load: the configured one, or `demo` (the built-in
+    /// building) when the key was left at its default and no such directory exists.
+    pub fn scenario_source(&self) -> PathBuf {
+        if self.defaults_fall_back_to_builtin.0 && !self.scenario_dir.exists() {
+            PathBuf::from(foresight_files::scenario::BUILTIN_DEMO)
+        } else {
+            self.scenario_dir.clone()
+        }
     }
 
     /// Loads the scenario directory (errors name the file and what is wrong).
     pub fn load_scenario(&self) -> Result<Scenario, LoadError> {
-        Ok(load_scenario(&self.scenario_dir, &self.load_options())?.scenario)
+        Ok(load_scenario(&self.scenario_source(), &self.load_options())?.scenario)
     }
 
     /// The node's settings, given the loaded scenario.
@@ -392,21 +400,24 @@ impl Config {
             listen: z.listen.unwrap_or_default(),
             multicast_scouting: z.multicast_scouting,
         };
-        let mut fp = FilterParams::default();
-        let f = &raw.filter;
-        for (key, given, slot) in [
-            ("filter.rationality_per_m", f.rationality_per_m, &mut fp.rationality_per_m),
-            ("filter.heading_exponent", f.heading_exponent, &mut fp.heading_exponent),
-            ("filter.switch_rate_per_s", f.switch_rate_per_s, &mut fp.switch_rate_per_s),
-            ("filter.outlier_weight", f.outlier_weight, &mut fp.outlier_weight),
-            ("filter.max_speed_mps", f.max_speed_mps, &mut fp.max_speed_mps),
+        let fp = raw.filter;
+        for (key, v) in [
+            ("filter.rationality_per_m", fp.rationality_per_m),
+            ("filter.heading_exponent", fp.heading_exponent),
+            ("filter.start_distance_exponent", fp.start_distance_exponent),
+            ("filter.switch_rate_per_s", fp.switch_rate_per_s),
+            ("filter.outlier_weight", fp.outlier_weight),
+            ("filter.max_speed_mps", fp.max_speed_mps),
+            ("filter.gate_margin_m", fp.gate_margin_m),
+            ("filter.witness_window_s", fp.witness_window_s),
+            ("filter.min_step_interval_s", fp.min_step_interval_s),
         ] {
-            if let Some(v) = given {
-                if !(v.is_finite() && v >= 0.0) {
-                    return Err(invalid(key, format!("must be a finite number ≥ 0, not {v}")));
-                }
-                *slot = v;
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(key, format!("must be a finite number ≥ 0, not {v}")));
             }
+        }
+        if fp.max_witnesses > 64 {
+            return Err(invalid("filter.max_witnesses", format!("must be at most 64, not {}", fp.max_witnesses)));
         }
         if fp.outlier_weight > 1.0 {
             return Err(invalid("filter.outlier_weight", format!("must be at most 1, not {}", fp.outlier_weight)));
@@ -443,6 +454,10 @@ impl Config {
             site: raw.site,
             scenario_dir: base.join(&raw.scenario.dir),
             model_file: base.join(&raw.model.file),
+            defaults_fall_back_to_builtin: (
+                raw.scenario.dir == default_scenario_dir(),
+                raw.model.file == default_model_file(),
+            ),
             alpha: raw.model.alpha,
             fields,
             zenoh,
@@ -502,6 +517,65 @@ person_ttl_s = 10
         assert_eq!(c.zenoh.mode, Some(Mode::Peer));
         assert_eq!(c.zenoh.multicast_scouting, Some(false));
         assert_eq!(c.node, NodeParams::default());
+    }
+
+    /// The commented values in `config/foresight.toml` are the code's defaults: every
+    /// commented `key = value` line, uncommented, parses to exactly the default config.
+    #[test]
+    fn the_shipped_comments_state_the_code_defaults() {
+        let shipped = include_str!("../../../config/foresight.toml");
+        let uncommented: String = shipped
+            .lines()
+            .map(|l| match l.strip_prefix("# ") {
+                Some(rest) if rest.split_once(" = ").is_some_and(|(k, _)| !k.contains(' ')) => rest,
+                _ => l,
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(uncommented.contains("\nmax_witnesses = 4"), "every filter parameter is listed");
+        let with = Config::from_toml(&format!("{uncommented}\npredictor_check = 0"), Path::new("x.toml"));
+        assert!(with.is_err(), "unknown keys are still errors");
+        let a = Config::from_toml(
+            &uncommented.replace("predictor = \"paper\"", "predictor = \"filter\""),
+            Path::new("x.toml"),
+        )
+        .unwrap();
+        let b = Config::from_toml("predictor = \"filter\"", Path::new("x.toml")).unwrap();
+        assert_eq!(a.node, b.node, "the documented filter values are the defaults");
+        let BeliefMethod::Filter(p) = a.node.method else { panic!() };
+        assert_eq!(p, FilterParams::default());
+        // The [node] values shown are the defaults too.
+        let shown = Config::from_toml(shipped, Path::new("x.toml")).unwrap();
+        assert_eq!(shown.node, NodeParams::default());
+    }
+
+    #[test]
+    fn a_config_anywhere_falls_back_to_the_builtin_building_and_model() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("foresight.toml");
+        std::fs::write(&path, "").unwrap();
+        let c = Config::from_file(&path).unwrap();
+        assert_eq!(c.scenario_source(), Path::new("demo"));
+        assert_eq!(c.load_options().model, None, "the built-in default model");
+        let scenario = c.load_scenario().unwrap();
+        assert!(scenario.regions.len() > 5, "the demo building");
+        // A model named explicitly must exist: the error names it.
+        std::fs::write(&path, "[model]\nfile = \"mine.csv\"").unwrap();
+        let e = Config::from_file(&path).unwrap().load_scenario().unwrap_err().to_string();
+        assert!(e.contains("mine.csv"), "{e}");
+        // A scenario directory named explicitly must exist too.
+        std::fs::write(&path, "[scenario]\ndir = \"lab\"").unwrap();
+        let e = Config::from_file(&path).unwrap().load_scenario().unwrap_err().to_string();
+        assert!(e.contains("lab"), "{e}");
+    }
+
+    #[test]
+    fn every_filter_parameter_is_settable_and_checked() {
+        let c = parse("predictor = \"filter\"\n[filter]\ngate_margin_m = 0.25\nmax_witnesses = 2").unwrap();
+        let BeliefMethod::Filter(p) = c.node.method else { panic!() };
+        assert_eq!((p.gate_margin_m, p.max_witnesses), (0.25, 2));
+        check_error("[filter]\nwitness_window_s = -1", "filter.witness_window_s");
+        check_error("[filter]\nmax_witnesses = 1000", "filter.max_witnesses");
     }
 
     #[test]

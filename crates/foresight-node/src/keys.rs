@@ -1,4 +1,4 @@
-//! The key expressions of one site (interfaces.md, "Zenoh key expressions").
+//! The key expressions of one site (docs/interfaces.md, "Zenoh key expressions").
 
 use foresight_core::tracking::is_key_chunk;
 

@@ -138,7 +138,7 @@ impl Topic {
         (chunks.next().is_none() && foresight_core::tracking::is_key_chunk(id)).then_some(topic)
     }
 
-    /// The key expression of the topic's inputs (interfaces.md): what [`Self::of_key`]
+    /// The key expression of the topic's inputs (docs/interfaces.md): what [`Self::of_key`]
     /// recognises.
     #[cfg(test)]
     fn key(self, keys: &Keys) -> String {

@@ -1,14 +1,14 @@
 //! Is a floor usable for the benchmark? One connected free space after inflation, and every
 //! object reachable.
 //!
-//! This is the generator's own check, written against the grid conventions of method.md §8
+//! This is the generator's own check, written against the grid conventions of docs/method.md §8
 //! (map_server thresholds, 0.30 m inflation, 8-connected moves without corner cutting), not
 //! against the core's grid code: it keeps the generator independent of the code it feeds,
 //! and so also cross-checks it.
 
 use super::GeneratedFloor;
 
-/// Inflation radius of method.md §8.
+/// Inflation radius of docs/method.md §8.
 pub const INFLATION_RADIUS: f64 = 0.30;
 /// An object counts as reachable when a free cell lies within this distance of its
 /// footprint's edge (a person reaches a cup on a table from the table's side).

@@ -2,9 +2,9 @@
 //!
 //! A group (a desk with chair, laptop and cup; a kitchen counter with refrigerator and
 //! microwave...) is one activity region by construction: its objects overlap, so the first
-//! stage of region identification (method.md §1) merges them. Groups are placed against a
+//! stage of region identification (docs/method.md §1) merges them. Groups are placed against a
 //! wall, facing into the room, with clearance in front so that the region's goal cell (the
-//! free cell nearest its centre, method.md §8) lies right in front of it.
+//! free cell nearest its centre, docs/method.md §8) lies right in front of it.
 //!
 //! The paper's floors have about 19 regions for 64 objects. Region identification merges
 //! regions whose centres are less than 2.0 m apart, so distinct groups keep their centres

@@ -5,7 +5,7 @@
 //! flats), optionally ending in a room that spans the full depth (an open-plan office or a
 //! living room). Every room has one door onto the corridor, so the free space is connected
 //! by construction. Doors are 1.0 m wide (1.2 m into the end room) so that after the
-//! 0.30 m inflation (method.md §8) a 0.4 m channel remains for the path planner.
+//! 0.30 m inflation (docs/method.md §8) a 0.4 m channel remains for the path planner.
 //!
 //! All wall and door coordinates are snapped to the 0.05 m grid so that walls rasterise to
 //! the same number of cells everywhere.

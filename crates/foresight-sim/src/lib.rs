@@ -1,5 +1,5 @@
-//! Synthetic office and home floors for the benchmark (method.md §6, issue 3) and the demo
-//! building (issue 2).
+//! Synthetic office and home floors for the benchmark (docs/method.md §6) and the demo
+//! building.
 //!
 //! The paper evaluates on 10 hand-modelled V-REP environments of 100–150 m² with up to 110
 //! objects (about 64 objects in 19 activity regions on average). We cannot have those, so

@@ -1,4 +1,4 @@
-//! Foresighted placement (method.md §5, the intended reading of Eq. 9), for several
+//! Foresighted placement (docs/method.md §5, the intended reading of Eq. 9), for several
 //! robots and several people.
 //!
 //! Eq. (9): C(X, S) = ∞ if dist(X, X_h) < 1.5 m, else Σ_i P(R_i | S) · dist(X, X_{R_i}).

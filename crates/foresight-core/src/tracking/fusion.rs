@@ -1,4 +1,4 @@
-//! Sensor fusion for one person (method.md §3): where the person is and where they face.
+//! Sensor fusion for one person (docs/method.md §3): where the person is and where they face.
 
 use super::observation::{Detection, RangeObs, Stamp};
 use crate::geometry::wrap_angle;
@@ -20,7 +20,7 @@ pub struct Placed {
     pub source: RangeSource,
 }
 
-/// X_h = sensor pose ⊕ (range along bearing) (method.md §3, Sec. 4.3 of the paper).
+/// X_h = sensor pose ⊕ (range along bearing) (docs/method.md §3, Sec. 4.3 of the paper).
 ///
 /// With a laser reading, the person is placed by the reading itself (its sensor pose and
 /// bearing, which are the laser's: the same as the camera's when both sit on one robot);
@@ -35,7 +35,7 @@ pub fn place_detection(d: &Detection, laser: Option<&RangeObs>) -> Option<Placed
     }
 }
 
-/// θ_h = sensor yaw + body yaw in the sensor frame (method.md §3), when the camera saw it.
+/// θ_h = sensor yaw + body yaw in the sensor frame (docs/method.md §3), when the camera saw it.
 pub fn heading_from_body(d: &Detection) -> Option<f64> {
     d.body_yaw.map(|yaw| wrap_angle(d.sensor_pose.theta + yaw))
 }

@@ -1,4 +1,4 @@
-//! People tracking: from validated observations to one track per person (method.md §3).
+//! People tracking: from validated observations to one track per person (docs/method.md §3).
 //!
 //! Pure: no Zenoh, no tokio, no clocks. Time enters only as message stamps (time of
 //! validity, seconds since the Unix epoch) and as an explicit `now` passed by the caller.

@@ -7,7 +7,7 @@ use foresight_core::filter::{FilterParams, GoalFilter};
 use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
 
-/// The benchmark observes one pose per second (method.md §6).
+/// The benchmark observes one pose per second (docs/method.md §6).
 pub const OBSERVATION_PERIOD_S: f64 = 1.0;
 
 #[derive(Debug, Clone, Copy, PartialEq)]

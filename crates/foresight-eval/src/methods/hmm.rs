@@ -1,4 +1,4 @@
-//! The trajectory-based baseline [6] (method.md §7): no interactions, no orientation,
+//! The trajectory-based baseline [6] (docs/method.md §7): no interactions, no orientation,
 //! only where people walked before. Per destination region, a first-order Markov chain
 //! over coarse cells learned from training trajectories that end there; the posterior
 //! over destinations given the observed prefix is

@@ -1,4 +1,4 @@
-//! The object-based predecessor [7] (method.md §7): the same Eq. (6)–(8) with single
+//! The object-based predecessor [7] (docs/method.md §7): the same Eq. (6)–(8) with single
 //! objects as goals, the object-level model I(τ | τ_L) as prior, and the path to the
 //! object's own goal cell in the likelihood.
 
