@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use foresight::files::{load_scenario, LoadOptions};
-use foresight::node::demo::{demo_building, run_demo, DemoOptions};
+use foresight::node::demo::{demo_scenario, run_demo, DemoOptions};
 use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;
@@ -32,7 +32,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let scenario = match &args.scenario {
         Some(dir) => load_scenario(dir, &LoadOptions::default())?.scenario,
-        None => demo_building().context("the built-in demo building")?,
+        None => demo_scenario().context("the built-in demo building")?,
     };
     println!(
         "foresight demo: {} objects in {} activity regions, {} people, 2 robots, {} s (Ctrl-C to stop)",

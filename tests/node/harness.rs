@@ -27,10 +27,7 @@ pub async fn within<T>(secs: f64, what: &str, f: impl std::future::IntoFuture<Ou
     }
 }
 
-/// A free TCP port on 127.0.0.1.
-pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
-}
+pub use foresight_testkit::free_port;
 
 pub fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")

@@ -112,7 +112,7 @@ impl FloorSpec {
 
 /// A generated floor: the inflated grid and the objects.
 #[derive(Debug, Clone)]
-pub struct Floor {
+pub struct SiteFloor {
     pub spec: FloorSpec,
     pub grid: OccupancyGrid,
     pub objects: Vec<SemanticObject>,
@@ -121,7 +121,7 @@ pub struct Floor {
 /// Builds the floor of `spec`: walls and doors rasterised at the spec's resolution,
 /// inflated by the default 0.30 m, and `spec.regions` clusters spread round-robin over
 /// the rooms (region `i` in room `i mod rooms`), so regions cover the whole floor.
-pub fn generate(spec: &FloorSpec) -> Result<Floor, BenchError> {
+pub fn generate(spec: &FloorSpec) -> Result<SiteFloor, BenchError> {
     let (tx, ty) = spec.tiles();
     let slots = spec.slots();
     let rooms = tx * ty;
@@ -171,7 +171,7 @@ pub fn generate(spec: &FloorSpec) -> Result<Floor, BenchError> {
             z_range: None,
         });
     }
-    Ok(Floor { spec: *spec, grid, objects })
+    Ok(SiteFloor { spec: *spec, grid, objects })
 }
 
 /// Whether the point at tile-local (`lx`, `ly`) is wall: the room's four walls, minus a

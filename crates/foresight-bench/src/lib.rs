@@ -131,7 +131,7 @@ pub fn scenario_for(
 }
 
 pub fn scenario_from_floor(
-    floor: floor::Floor,
+    floor: floor::SiteFloor,
     settings: foresight_core::scenario::Settings,
 ) -> Result<foresight_core::scenario::Scenario, BenchError> {
     let counts = foresight_files::csv_tables::parse_counts(

@@ -291,6 +291,13 @@ impl Default for NodeParams {
     }
 }
 
+/// A TCP endpoint on 127.0.0.1 whose port was free a moment ago (the OS picks it): for
+/// the one-process demo and the loopback benchmarks.
+pub fn free_loopback_endpoint() -> std::io::Result<String> {
+    let port = std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port();
+    Ok(format!("tcp/127.0.0.1:{port}"))
+}
+
 /// A validated `foresight.toml`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Config {

@@ -142,18 +142,13 @@ fn labels(scenario: &Scenario) -> BTreeMap<u32, String> {
 
 /// The demo building, embedded in the binary (the committed `config/demo/` scenario, with
 /// the default interaction model), so `foresight demo` works from any directory.
-pub fn demo_building() -> Result<Scenario, LoadError> {
+pub fn demo_scenario() -> Result<Scenario, LoadError> {
     Ok(build_scenario(ScenarioFiles::builtin_demo(), &LoadOptions::default())?.scenario)
 }
 
 fn free_loopback_endpoint() -> Result<String, NodeError> {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0")
-        .map_err(|e| NodeError::Zenoh { what: "finding a free loopback port".into(), reason: e.to_string() })?;
-    let port = listener
-        .local_addr()
-        .map_err(|e| NodeError::Zenoh { what: "local address".into(), reason: e.to_string() })?
-        .port();
-    Ok(format!("tcp/127.0.0.1:{port}"))
+    crate::config::free_loopback_endpoint()
+        .map_err(|e| NodeError::Zenoh { what: "finding a free loopback port".into(), reason: e.to_string() })
 }
 
 async fn open(mode: Mode, listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Session, NodeError> {
@@ -288,7 +283,7 @@ mod tests {
 
     #[test]
     fn the_embedded_demo_building_loads() {
-        let s = demo_building().unwrap();
+        let s = demo_scenario().unwrap();
         assert!(s.regions.len() >= 10 && s.objects.len() >= 30, "{} regions", s.regions.len());
         let l = labels(&s);
         assert_eq!(l.len(), s.regions.len());

@@ -12,7 +12,7 @@
 use super::codec::{self, DecodeError};
 use super::input_keys::{KeyRef, KeySightings};
 use super::keys::Keys;
-use super::stats::{StatsHandle, Topic};
+use super::stats::{PerTopic, StatsHandle, Topic};
 use foresight_core::tracking::Observation;
 use foresight_wire::proto;
 use tokio::sync::mpsc;
@@ -45,7 +45,7 @@ pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError
 }
 
 /// Each topic's encoding (`application/protobuf;foresight.v1.NAME`), built once.
-struct Expected([Encoding; 4]);
+struct Expected(PerTopic<Encoding>);
 
 impl Expected {
     fn new() -> Expected {
@@ -55,11 +55,11 @@ impl Expected {
             Topic::Interactions => codec::encoding::<proto::Interaction>(),
             Topic::RobotStates => codec::encoding::<proto::RobotState>(),
         };
-        Expected(Topic::ALL.map(of))
+        Expected(PerTopic::from_fn(of))
     }
 
     fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {
-        codec::check_encoding(encoding, &self.0[topic as usize])
+        codec::check_encoding(encoding, &self.0[topic])
     }
 }
 
@@ -100,12 +100,12 @@ mod tests {
     fn each_topic_takes_its_own_encoding_the_plain_ones_and_no_other() {
         let expected = Expected::new();
         for topic in Topic::ALL {
-            assert!(expected.check(topic, &expected.0[topic as usize]).is_ok());
+            assert!(expected.check(topic, &expected.0[topic]).is_ok());
             assert!(expected.check(topic, &Encoding::default()).is_ok());
             assert!(expected.check(topic, &Encoding::APPLICATION_PROTOBUF).is_ok());
             assert!(expected.check(topic, &Encoding::TEXT_PLAIN).is_err());
             let other = Topic::ALL.into_iter().find(|&t| t != topic).unwrap();
-            let e = expected.check(topic, &expected.0[other as usize]).unwrap_err();
+            let e = expected.check(topic, &expected.0[other]).unwrap_err();
             assert!(e.to_string().contains("is not `application/protobuf;foresight.v1."), "{e}");
         }
         // The text form of the expected encoding is accepted too (built separately).

@@ -13,7 +13,7 @@ use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
 use super::intake::{self, Input, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
-use super::stats::{NodeStats, StatsHandle, Topic, TopicStats};
+use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineCounters};
@@ -114,14 +114,14 @@ pub struct Predictor {
     /// The engine's counters when the stats were last synced (they are published as
     /// differences, so that the node's own counts stay its own).
     synced: EngineCounters,
-    logs: [RateLimited; 4],
+    logs: PerTopic<RateLimited>,
     /// Every input key seen, declared so that Zenoh caches its route.
     input_keys: InputKeys,
     /// Per topic (`Topic as usize`), the samples that reached the loop since the last
     /// [`Self::sync_stats`] and those of them rejected: counted here, not under the stats
     /// lock per sample, and published together so that a reader never sees more
     /// rejected than received.
-    unsynced: [TopicStats; 4],
+    unsynced: PerTopic<TopicStats>,
 }
 
 /// Kept alive for as long as the node runs (dropping undeclares).
@@ -317,7 +317,7 @@ impl Predictor {
 
     fn on_input(&mut self, Input { topic, key, payload }: Input) {
         self.input_keys.take(&self.session, &key);
-        let counts = &mut self.unsynced[topic as usize];
+        let counts = &mut self.unsynced[topic];
         counts.received += 1;
         let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
             Ok(o) => o,
@@ -327,7 +327,7 @@ impl Predictor {
                 } else {
                     counts.decode_failed += 1;
                 }
-                self.logs[topic as usize].warn(topic, self.input_keys.name(&key), &e);
+                self.logs[topic].warn(topic, self.input_keys.name(&key), &e);
                 return;
             }
         };
@@ -344,7 +344,7 @@ impl Predictor {
         let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.declared());
         self.stats.update(|s| {
             for topic in Topic::ALL {
-                s.topic_mut(topic).add(&unsynced[topic as usize]);
+                s.topic_mut(topic).add(&unsynced[topic]);
             }
             s.tracker = engine.tracker;
             s.people = engine.people;

@@ -110,6 +110,30 @@ pub(super) enum Topic {
     RobotStates,
 }
 
+/// One `T` per input topic, indexed by [`Topic`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(super) struct PerTopic<T>([T; 4]);
+
+impl<T> PerTopic<T> {
+    /// A value per topic, made by `f`.
+    pub(super) fn from_fn(f: impl FnMut(Topic) -> T) -> Self {
+        PerTopic(Topic::ALL.map(f))
+    }
+}
+
+impl<T> std::ops::Index<Topic> for PerTopic<T> {
+    type Output = T;
+    fn index(&self, topic: Topic) -> &T {
+        &self.0[topic as usize]
+    }
+}
+
+impl<T> std::ops::IndexMut<Topic> for PerTopic<T> {
+    fn index_mut(&mut self, topic: Topic) -> &mut T {
+        &mut self.0[topic as usize]
+    }
+}
+
 impl Topic {
     pub(super) const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
     pub(super) fn name(self) -> &'static str {

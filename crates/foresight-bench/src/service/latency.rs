@@ -1,0 +1,118 @@
+//! Part 3: latency of one detection through the node, against the same round trip through plain Zenoh.
+
+use super::super::BenchError;
+use super::*;
+use foresight_core::scenario::Scenario;
+use foresight_node::codec;
+use foresight_node::config::{NodeParams, Rounds};
+use foresight_wire::proto;
+use hdrhistogram::Histogram;
+use serde::Serialize;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use zenoh::Wait;
+
+/// Part 3.
+#[derive(Debug, Clone, Serialize)]
+pub struct LatencyReport {
+    pub map: String,
+    pub rounds: usize,
+    pub detection_bytes: usize,
+    pub belief_bytes: usize,
+    /// PersonDetection published → its GoalBelief received, µs.
+    pub ours_p50_us: f64,
+    pub ours_p99_us: f64,
+    pub ours_max_us: f64,
+    /// The same payloads, probe → echo session → probe, plain Zenoh, µs.
+    pub zenoh_p50_us: f64,
+    pub zenoh_p99_us: f64,
+    pub zenoh_max_us: f64,
+    pub ratio_p50: f64,
+    pub ratio_p99: f64,
+    /// Detections that produced no belief within the timeout.
+    pub lost: usize,
+}
+
+fn us(h: &Histogram<u64>, q: f64) -> f64 {
+    h.value_at_quantile(q) as f64 / 1e3
+}
+
+/// Part 3: `rounds` round trips each way, interleaved in blocks, after a warm-up.
+pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) -> Result<LatencyReport, BenchError> {
+    let params = NodeParams { rounds: Rounds::Immediate, ..NodeParams::default() };
+    let walk = walkway(&scenario, 0);
+    let rig = Rig::start(scenario, params).await?;
+    let beliefs = rig.probe.declare_subscriber(rig.keys.belief("*")).await.map_err(ze("subscribing"))?;
+    let pongs = rig.probe.declare_subscriber("bench/pong").await.map_err(ze("subscribing"))?;
+    let pong_payload = Arc::new(std::sync::Mutex::new(Vec::<u8>::new()));
+    let (echo, pp) = (rig.echo.clone(), pong_payload.clone());
+    let _echo_sub = rig
+        .echo
+        .declare_subscriber("bench/ping")
+        .callback(move |_| {
+            let payload = pp.lock().expect("not poisoned").clone();
+            let _ = echo.put("bench/pong", payload).wait();
+        })
+        .await
+        .map_err(ze("echo"))?;
+    let mut clock = Clock(foresight_node::now());
+    let key = rig.keys.detections("bench");
+    let (mut ours, mut zenoh) = (Histogram::<u64>::new(3).expect("3 digits"), Histogram::<u64>::new(3).expect("3"));
+    let (mut k, mut lost, mut det_bytes, mut belief_bytes) = (0u64, 0usize, 0usize, 0usize);
+    let warmup = if rounds < 200 { 5 } else { 50 };
+    let block = 100;
+    let mut done = 0;
+    while done < rounds + warmup {
+        let n = block.min(rounds + warmup - done);
+        for i in 0..n {
+            let bytes = codec::encode(&detection("walker", k, clock.next(), walk));
+            det_bytes = bytes.len();
+            k += 1;
+            let t = Instant::now();
+            rig.probe
+                .put(&key, bytes)
+                .encoding(codec::encoding::<proto::PersonDetection>())
+                .await
+                .map_err(ze("put"))?;
+            match tokio::time::timeout(Duration::from_millis(250), beliefs.recv_async()).await {
+                Ok(Ok(s)) => {
+                    let dt = t.elapsed().as_nanos() as u64;
+                    belief_bytes = s.payload().len();
+                    if done + i >= warmup {
+                        ours.record(dt.max(1)).expect("in range");
+                    }
+                }
+                _ => lost += usize::from(done + i >= warmup),
+            }
+        }
+        *pong_payload.lock().expect("not poisoned") = vec![0u8; belief_bytes];
+        for i in 0..n {
+            let ping = vec![0u8; det_bytes.max(1)];
+            let t = Instant::now();
+            rig.probe.put("bench/ping", ping).await.map_err(ze("put"))?;
+            if let Ok(Ok(_)) = tokio::time::timeout(Duration::from_secs(1), pongs.recv_async()).await {
+                if done + i >= warmup {
+                    zenoh.record((t.elapsed().as_nanos() as u64).max(1)).expect("in range");
+                }
+            }
+        }
+        done += n;
+    }
+    drop(_echo_sub);
+    rig.stop().await?;
+    Ok(LatencyReport {
+        map: map.into(),
+        rounds,
+        detection_bytes: det_bytes,
+        belief_bytes,
+        ours_p50_us: us(&ours, 0.5),
+        ours_p99_us: us(&ours, 0.99),
+        ours_max_us: ours.max() as f64 / 1e3,
+        zenoh_p50_us: us(&zenoh, 0.5),
+        zenoh_p99_us: us(&zenoh, 0.99),
+        zenoh_max_us: zenoh.max() as f64 / 1e3,
+        ratio_p50: us(&ours, 0.5) / us(&zenoh, 0.5),
+        ratio_p99: us(&ours, 0.99) / us(&zenoh, 0.99),
+        lost,
+    })
+}
