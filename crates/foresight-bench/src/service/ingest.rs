@@ -10,7 +10,6 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use zenoh::Wait;
 
 /// Part 4, one line.
 #[derive(Debug, Clone, Serialize)]

@@ -18,7 +18,7 @@ mod latency;
 mod scale;
 
 pub(crate) use ingest::count_into;
-pub use ingest::{bench_ingest, IngestReport, PacedPoint};
+pub use ingest::{bench_ingest, IngestReport, PacedPoint, INGEST_RATES};
 pub use latency::{bench_latency, LatencyReport};
 pub use scale::{bench_scale, ScaleReport};
 

@@ -9,7 +9,6 @@ use foresight_node::config::{NodeParams, Rounds};
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-use zenoh::Wait;
 
 /// Part 5.
 #[derive(Debug, Clone, Serialize)]
