@@ -67,6 +67,8 @@ pub struct NodeStats {
     pub regions_queries: u64,
     /// Puts and replies that Zenoh refused.
     pub publish_failed: u64,
+    /// The adapters' own counters (ROS 2, LCM, ...), by adapter name, as each reports them.
+    pub adapters: std::collections::BTreeMap<String, serde_json::Value>,
 }
 
 impl NodeStats {
@@ -96,6 +98,13 @@ impl StatsHandle {
     pub fn snapshot(&self) -> NodeStats {
         self.0.lock().expect("stats lock").clone()
     }
+    /// Replaces what an adapter reported under `adapters.NAME`.
+    pub fn set_adapter(&self, name: &str, counters: serde_json::Value) {
+        self.update(|s| {
+            s.adapters.insert(name.to_owned(), counters);
+        });
+    }
+
     pub(super) fn update(&self, f: impl FnOnce(&mut NodeStats)) {
         f(&mut self.0.lock().expect("stats lock"));
     }

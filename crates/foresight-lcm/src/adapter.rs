@@ -1,0 +1,400 @@
+//! The LCM adapter: one UDP multicast socket, a receive task and a send task.
+//!
+//! In: `robot_state_t` of the configured robots (a robot appears with its first state
+//! and is gone when no state came for `robot_timeout_s`), `detection_t`,
+//! `range_reading_t` and `interaction_t` of the configured sensors. Each is turned into
+//! its protobuf message and validated by the same checks as the Zenoh inputs
+//! (`foresight_wire`), then queued to the node. Out: each configured robot's
+//! `placement_t` and every changed belief as `goal_belief_t`. Everything that is not
+//! used is counted in [`LcmStats`] (also under `adapters.lcm` in the node's stats).
+
+use crate::config::{Channels, LcmConfig};
+use crate::types::{self, LcmMessage};
+use crate::udpm::{self, Reassembly, WireCounters};
+use foresight_core::tracking::{Detection, InteractionObs, InvalidMessage, Observation, RangeObs, RobotObs};
+use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, StatsHandle};
+use foresight_wire::{proto, stamp_to_proto};
+use std::collections::{BTreeMap, BTreeSet};
+use std::net::{SocketAddr, SocketAddrV4};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+use tracing::{debug, info, warn};
+
+/// What the adapter counted.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct LcmStats {
+    pub wire: WireCounters,
+    /// Messages taken, per input channel kind.
+    pub robot_states: u64,
+    pub detections: u64,
+    pub ranges: u64,
+    pub interactions: u64,
+    /// Payloads whose fingerprint is not the channel's type.
+    pub wrong_fingerprint: u64,
+    /// Payloads that do not decode as the channel's type (truncated, bad strings, trailing bytes).
+    pub decode_failed: u64,
+    /// Messages that decoded but fail the contract's checks (empty ids, non-finite numbers).
+    pub invalid: u64,
+    /// Robot states of robots not in `[lcm] robots`, observations of sensors not in `sensors`.
+    pub not_configured: u64,
+    /// Messages on channels that are not inputs (the adapter's own outputs come back
+    /// through multicast loopback and are counted here too).
+    pub other_channels: u64,
+    /// Inputs dropped because the node's adapter queue was full.
+    pub queue_full: u64,
+    pub placements_sent: u64,
+    pub beliefs_sent: u64,
+    /// Outputs dropped because the send queue was full, or the socket refused them.
+    pub send_dropped: u64,
+    pub robots_timed_out: u64,
+}
+
+type Shared = Arc<Mutex<LcmStats>>;
+
+fn count(stats: &Shared, f: impl FnOnce(&mut LcmStats)) {
+    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
+}
+
+const SEND_QUEUE: usize = 4096;
+
+/// The adapter's handle on the node's loop (`publish` only queues).
+pub struct LcmAdapter {
+    robots: BTreeSet<String>,
+    channels: Channels,
+    beliefs: bool,
+    out: mpsc::Sender<(String, Vec<u8>)>,
+    stats: Shared,
+    node_stats: Option<StatsHandle>,
+}
+
+/// Why the adapter could not start.
+#[derive(Debug, thiserror::Error)]
+#[error("LCM socket on {url}: {source}")]
+pub struct LcmStartError {
+    url: String,
+    source: std::io::Error,
+}
+
+impl LcmAdapter {
+    /// Opens the socket and spawns the receive and send tasks on the current runtime.
+    pub fn start(
+        config: &LcmConfig,
+        site: &str,
+        inputs: AdapterInputs,
+        node_stats: Option<StatsHandle>,
+    ) -> Result<LcmAdapter, LcmStartError> {
+        let url = config.url;
+        let socket = udpm::socket(&url)
+            .map_err(|source| LcmStartError { url: format!("{}:{}", url.group, url.port), source })?;
+        let socket = Arc::new(socket);
+        let stats = Shared::default();
+        let channels = Channels::new(site);
+        let (out, out_rx) = mpsc::channel(SEND_QUEUE);
+        let group = SocketAddr::V4(SocketAddrV4::new(url.group, url.port));
+        tokio::spawn(send_task(socket.clone(), group, out_rx, stats.clone()));
+        let receiver = Receiver {
+            channels: channels.clone(),
+            robots: config.robots.iter().cloned().collect(),
+            sensors: config.sensors.iter().cloned().collect(),
+            timeout: Duration::from_secs_f64(config.robot_timeout_s),
+            last_seen: BTreeMap::new(),
+            inputs,
+            stats: stats.clone(),
+            reassembly: Reassembly::default(),
+        };
+        tokio::spawn(receiver.run(socket));
+        info!(group = %url.group, port = url.port, robots = ?config.robots, "LCM adapter started");
+        Ok(LcmAdapter {
+            robots: config.robots.iter().cloned().collect(),
+            channels,
+            beliefs: config.beliefs,
+            out,
+            stats,
+            node_stats,
+        })
+    }
+
+    /// The adapter's counters.
+    pub fn stats(&self) -> LcmStats {
+        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    fn send(&self, channel: String, payload: Vec<u8>) -> bool {
+        if self.out.try_send((channel, payload)).is_err() {
+            count(&self.stats, |s| s.send_dropped += 1);
+            return false;
+        }
+        true
+    }
+}
+
+/// Microseconds since the Unix epoch.
+fn utime(t: Option<&prost_types::Timestamp>) -> i64 {
+    t.map_or(0, |t| t.seconds * 1_000_000 + i64::from(t.nanos) / 1000)
+}
+
+fn pose(p: Option<&proto::Pose2D>) -> types::Pose2d {
+    p.map_or_else(types::Pose2d::default, |p| types::Pose2d { x: p.x, y: p.y, theta: p.theta })
+}
+
+/// `placement_t` of a placement.
+pub fn placement_of(p: &proto::Placement) -> types::Placement {
+    types::Placement {
+        utime: utime(p.stamp.as_ref()),
+        robot_id: p.robot_id.clone(),
+        target: pose(p.target.as_ref()),
+        expected_distance_m: p.expected_distance_m,
+        person_ids: p.person_ids.clone(),
+    }
+}
+
+/// `goal_belief_t` of a belief.
+pub fn belief_of(b: &proto::GoalBelief) -> types::GoalBelief {
+    types::GoalBelief {
+        utime: utime(b.stamp.as_ref()),
+        person_id: b.person_id.clone(),
+        person_pose: pose(b.person_pose.as_ref()),
+        last_region_id: b.last_region_id.map(|r| r as i32),
+        regions: b
+            .regions
+            .iter()
+            .map(|r| types::RegionProbability { region_id: r.region_id as i32, probability: r.probability })
+            .collect(),
+    }
+}
+
+impl Adapter for LcmAdapter {
+    fn name(&self) -> &str {
+        "lcm"
+    }
+
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        let (mut placements, mut beliefs) = (0, 0);
+        for p in round.placements.iter().filter(|p| self.robots.contains(&p.robot_id)) {
+            placements += u64::from(self.send(self.channels.placement(&p.robot_id), placement_of(p).encode()));
+        }
+        if self.beliefs {
+            for b in round.beliefs {
+                beliefs += u64::from(self.send(self.channels.beliefs(), belief_of(b).encode()));
+            }
+        }
+        count(&self.stats, |s| {
+            s.placements_sent += placements;
+            s.beliefs_sent += beliefs;
+        });
+        if let Some(node) = &self.node_stats {
+            let snapshot = serde_json::to_value(self.stats()).unwrap_or_default();
+            node.set_adapter("lcm", snapshot);
+        }
+    }
+}
+
+async fn send_task(
+    socket: Arc<tokio::net::UdpSocket>,
+    group: SocketAddr,
+    mut rx: mpsc::Receiver<(String, Vec<u8>)>,
+    stats: Shared,
+) {
+    let mut seqno: u32 = 0;
+    while let Some((channel, payload)) = rx.recv().await {
+        for datagram in udpm::datagrams(seqno, &channel, &payload) {
+            if let Err(e) = socket.send_to(&datagram, group).await {
+                count(&stats, |s| s.send_dropped += 1);
+                warn!(channel, "LCM send failed: {e}");
+                break;
+            }
+        }
+        seqno = seqno.wrapping_add(1);
+    }
+}
+
+struct Receiver {
+    channels: Channels,
+    robots: BTreeSet<String>,
+    sensors: BTreeSet<String>,
+    timeout: Duration,
+    last_seen: BTreeMap<String, Instant>,
+    inputs: AdapterInputs,
+    stats: Shared,
+    reassembly: Reassembly,
+}
+
+/// Why an input payload was not taken.
+enum Refused {
+    Decode(types::DecodeError),
+    Invalid(InvalidMessage),
+    NotConfigured,
+}
+
+impl From<types::DecodeError> for Refused {
+    fn from(e: types::DecodeError) -> Self {
+        Refused::Decode(e)
+    }
+}
+impl From<InvalidMessage> for Refused {
+    fn from(e: InvalidMessage) -> Self {
+        Refused::Invalid(e)
+    }
+}
+
+fn stamp(utime: i64) -> Option<prost_types::Timestamp> {
+    Some(stamp_to_proto(utime as f64 * 1e-6))
+}
+fn proto_pose(p: types::Pose2d) -> Option<proto::Pose2D> {
+    Some(proto::Pose2D { x: p.x, y: p.y, theta: p.theta })
+}
+
+impl Receiver {
+    async fn run(mut self, socket: Arc<tokio::net::UdpSocket>) {
+        let mut buf = vec![0u8; 65_536];
+        let mut tick = tokio::time::interval(Duration::from_millis(250));
+        loop {
+            tokio::select! {
+                r = socket.recv_from(&mut buf) => match r {
+                    Ok((n, from)) => {
+                        if let Some(m) = self.reassembly.push(from, &buf[..n], Instant::now()) {
+                            self.on_message(&m.channel, &m.payload);
+                        }
+                        let wire = self.reassembly.counters.clone();
+                        count(&self.stats, |s| s.wire = wire);
+                    }
+                    Err(e) => {
+                        warn!("LCM receive failed: {e}");
+                        tokio::time::sleep(Duration::from_millis(100)).await;
+                    }
+                },
+                _ = tick.tick() => self.expire_robots(),
+            }
+            if self.inputs.is_closed() {
+                debug!("the node stopped: LCM receiver ends");
+                return;
+            }
+        }
+    }
+
+    fn expire_robots(&mut self) {
+        let now = Instant::now();
+        let gone: Vec<String> =
+            self.last_seen.iter().filter(|(_, t)| now.duration_since(**t) > self.timeout).map(|(id, _)| id.clone()).collect();
+        for id in gone {
+            self.last_seen.remove(&id);
+            info!(robot = id, "LCM robot gone (no robot_state_t for robot_timeout_s)");
+            count(&self.stats, |s| s.robots_timed_out += 1);
+            self.send(AdapterInput::RobotAlive { robot_id: id, alive: false });
+        }
+    }
+
+    fn send(&self, input: AdapterInput) {
+        if self.inputs.try_send(input).is_err() {
+            count(&self.stats, |s| s.queue_full += 1);
+        }
+    }
+
+    fn sensor_ok(&self, id: &str) -> Result<(), Refused> {
+        if self.sensors.is_empty() || self.sensors.contains(id) {
+            Ok(())
+        } else {
+            Err(Refused::NotConfigured)
+        }
+    }
+
+    fn on_message(&mut self, channel: &str, payload: &[u8]) {
+        let c = &self.channels;
+        let result = if channel == c.robot_state() {
+            self.robot_state(payload)
+        } else if channel == c.detections() {
+            self.detection(payload)
+        } else if channel == c.ranges() {
+            self.range(payload)
+        } else if channel == c.interactions() {
+            self.interaction(payload)
+        } else {
+            count(&self.stats, |s| s.other_channels += 1);
+            return;
+        };
+        match result {
+            Ok(()) => {}
+            Err(Refused::Decode(e)) => {
+                debug!(channel, "LCM payload dropped: {e}");
+                let fingerprint = matches!(e, types::DecodeError::Fingerprint { .. });
+                count(&self.stats, |s| if fingerprint { s.wrong_fingerprint += 1 } else { s.decode_failed += 1 });
+            }
+            Err(Refused::Invalid(e)) => {
+                debug!(channel, "LCM message dropped: {e}");
+                count(&self.stats, |s| s.invalid += 1);
+            }
+            Err(Refused::NotConfigured) => count(&self.stats, |s| s.not_configured += 1),
+        }
+    }
+
+    fn robot_state(&mut self, payload: &[u8]) -> Result<(), Refused> {
+        let m = types::RobotState::decode(payload)?;
+        if !self.robots.contains(&m.robot_id) {
+            return Err(Refused::NotConfigured);
+        }
+        let obs = RobotObs::try_from(proto::RobotState {
+            stamp: stamp(m.utime),
+            robot_id: m.robot_id,
+            pose: proto_pose(m.pose),
+            available: m.available,
+        })?;
+        if self.last_seen.insert(obs.robot_id.clone(), Instant::now()).is_none() {
+            info!(robot = obs.robot_id, "LCM robot appeared");
+            self.send(AdapterInput::RobotAlive { robot_id: obs.robot_id.clone(), alive: true });
+        }
+        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+        count(&self.stats, |s| s.robot_states += 1);
+        Ok(())
+    }
+
+    fn detection(&mut self, payload: &[u8]) -> Result<(), Refused> {
+        let m = types::Detection::decode(payload)?;
+        self.sensor_ok(&m.sensor_id)?;
+        let obs = Detection::try_from(proto::PersonDetection {
+            stamp: stamp(m.utime),
+            sensor_id: m.sensor_id,
+            sensor_pose: proto_pose(m.sensor_pose),
+            person_id: m.person_id,
+            bearing: m.bearing,
+            range: m.range,
+            body_yaw: m.body_yaw,
+            confidence: m.confidence,
+        })?;
+        self.send(AdapterInput::Observation(Observation::Detection(obs)));
+        count(&self.stats, |s| s.detections += 1);
+        Ok(())
+    }
+
+    fn range(&mut self, payload: &[u8]) -> Result<(), Refused> {
+        let m = types::RangeReading::decode(payload)?;
+        self.sensor_ok(&m.sensor_id)?;
+        let obs = RangeObs::try_from(proto::RangeReading {
+            stamp: stamp(m.utime),
+            sensor_id: m.sensor_id,
+            sensor_pose: proto_pose(m.sensor_pose),
+            person_id: m.person_id,
+            bearing: m.bearing,
+            range: m.range,
+        })?;
+        self.send(AdapterInput::Observation(Observation::Range(obs)));
+        count(&self.stats, |s| s.ranges += 1);
+        Ok(())
+    }
+
+    fn interaction(&mut self, payload: &[u8]) -> Result<(), Refused> {
+        let m = types::Interaction::decode(payload)?;
+        self.sensor_ok(&m.sensor_id)?;
+        let obs = InteractionObs::try_from(proto::Interaction {
+            stamp: stamp(m.utime),
+            sensor_id: m.sensor_id,
+            person_id: m.person_id,
+            object_id: m.object_id,
+            object_class: m.object_class,
+            position: proto_pose(m.position),
+        })?;
+        self.send(AdapterInput::Observation(Observation::Interaction(obs)));
+        count(&self.stats, |s| s.interactions += 1);
+        Ok(())
+    }
+}
