@@ -1,1 +1,18 @@
-//! ROS 2
+//! ROS 2 robots on the foresight service through rmw_zenoh (Jazzy and later): no DDS, and
+//! no ROS installation to build or test.
+//!
+//! - [`typehash`]: ROS 2 type descriptions and their `RIHS01` hashes.
+//! - [`msgs`]: the messages (`geometry_msgs` poses, `std_msgs/Bool`,
+//!   `foresight_msgs/GoalBelief`) as CDR through `cdr-encoding`.
+//! - [`graph`]: rmw_zenoh's data keys, liveliness tokens, QoS strings and attachments.
+//! - [`config`]: the `[ros2]` table of `foresight.toml`.
+//! - [`adapter`]: the node adapter (node `/foresight`): placements and beliefs out, robot
+//!   poses and availability in.
+pub mod adapter;
+pub mod config;
+pub mod graph;
+pub mod msgs;
+pub mod typehash;
+
+pub use adapter::{Ros2Adapter, Ros2Stats};
+pub use config::{Ros2Config, Ros2ConfigError, Ros2Robot};

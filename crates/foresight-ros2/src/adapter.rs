@@ -1,0 +1,425 @@
+//! The ROS 2 adapter: foresight as a ROS 2 node `/foresight` on rmw_zenoh.
+//!
+//! Out: each configured robot's placement as `geometry_msgs/msg/PoseStamped` (frame
+//! `map`, z = 0, orientation about +z) on its placement topic, and every changed belief
+//! as `foresight_msgs/msg/GoalBelief` on the beliefs topic; each sample with the rmw_zenoh
+//! attachment (sequence number from 1, strictly increasing per publisher; publishing
+//! time; the publisher's GID). In: each robot's `geometry_msgs/msg/PoseWithCovarianceStamped`
+//! (its yaw from the quaternion) and, when configured, its availability as
+//! `std_msgs/msg/Bool`. A robot appears with its first pose and is gone when no pose
+//! came for `robot_timeout_s`; its states are stamped with the time they arrived (robots
+//! on simulated time stay comparable). The node and every publisher and subscriber are
+//! announced with rmw_zenoh liveliness tokens, so `ros2 node list` and `ros2 topic list`
+//! show them.
+
+use crate::config::Ros2Config;
+use crate::graph::{self, EntityKind, NodeIdentity, Qos};
+use crate::msgs::{self, Header, Point, Pose, PoseStamped, Quaternion, Time};
+use crate::typehash::{self, TypeDescription};
+use foresight_core::tracking::{Observation, RobotObs};
+use foresight_node::{Adapter, AdapterInput, AdapterInputs, Mode, PublishedRound, StatsHandle, ZenohSettings};
+use foresight_wire::{proto, stamp_to_proto};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+use tracing::{debug, info, warn};
+
+/// What the adapter counted.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Ros2Stats {
+    pub poses: u64,
+    pub availability: u64,
+    /// Payloads that are not CDR of the topic's type.
+    pub decode_failed: u64,
+    /// Poses that decode but make no sense (non-finite numbers).
+    pub invalid: u64,
+    /// Samples or inputs dropped because a queue was full.
+    pub queue_full: u64,
+    pub placements_sent: u64,
+    pub beliefs_sent: u64,
+    /// Outputs dropped because the send queue was full.
+    pub send_dropped: u64,
+    /// Puts that Zenoh refused.
+    pub publish_failed: u64,
+    pub robots_timed_out: u64,
+}
+
+type Shared = Arc<Mutex<Ros2Stats>>;
+
+fn count(stats: &Shared, f: impl FnOnce(&mut Ros2Stats)) {
+    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
+}
+
+/// Why the adapter could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum Ros2StartError {
+    #[error("ROS 2 zenoh session: {0}")]
+    Config(#[from] foresight_node::ConfigError),
+    #[error("ROS 2 zenoh: {what}: {reason}")]
+    Zenoh { what: String, reason: String },
+}
+
+fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> Ros2StartError {
+    let what = what.into();
+    move |e| Ros2StartError::Zenoh { what, reason: e.to_string() }
+}
+
+/// One publisher: its data key and GID; its sequence number lives in the send task.
+#[derive(Debug, Clone)]
+struct Publisher {
+    key: String,
+    gid: [u8; 16],
+}
+
+enum Out {
+    Placement(usize, Vec<u8>),
+    Belief(Vec<u8>),
+}
+
+enum In {
+    Pose(usize, Vec<u8>),
+    Available(usize, Vec<u8>),
+}
+
+/// The adapter's handle on the node's loop (`publish` only queues).
+pub struct Ros2Adapter {
+    /// Robot id → index of its placement publisher.
+    robots: BTreeMap<String, usize>,
+    beliefs: bool,
+    out: mpsc::Sender<Out>,
+    stats: Shared,
+    node_stats: Option<StatsHandle>,
+    identity: NodeIdentity,
+    tokens: Vec<String>,
+    _declared: Vec<zenoh::liveliness::LivelinessToken>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+const QUEUE: usize = 4096;
+
+impl Ros2Adapter {
+    /// Declares the node, its publishers and subscribers, on `node_session` or, when
+    /// `[ros2] connect` is given, on a client session of its own to that router.
+    pub async fn start(
+        config: &Ros2Config,
+        node_session: &zenoh::Session,
+        inputs: AdapterInputs,
+        node_stats: Option<StatsHandle>,
+    ) -> Result<Ros2Adapter, Ros2StartError> {
+        let session = if config.connect.is_empty() {
+            node_session.clone()
+        } else {
+            let settings = ZenohSettings::loopback(Mode::Client, vec![], config.connect.clone());
+            let settings = ZenohSettings { multicast_scouting: Some(false), ..settings };
+            zenoh::open(settings.to_zenoh()?).await.map_err(zenoh_error("opening the client session"))?
+        };
+        let identity = NodeIdentity {
+            domain: config.domain_id,
+            zid: session.zid().to_string(),
+            nid: 0,
+            namespace: "/".into(),
+            name: "foresight".into(),
+            enclave: "/".into(),
+        };
+        let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
+        let mut next_id = 1u64;
+        let mut entity = |kind, topic: &str, ty: &TypeDescription| {
+            let t = identity.token(next_id, kind, Some((topic, ty, Qos::DEFAULT)));
+            next_id += 1;
+            tokens.push(t.clone());
+            t
+        };
+        let domain = config.domain_id;
+        let mut publishers = Vec::new();
+        let mut robots = BTreeMap::new();
+        for robot in &config.robots {
+            let token = entity(EntityKind::Publisher, &robot.placement_topic, &typehash::POSE_STAMPED);
+            robots.insert(robot.id.clone(), publishers.len());
+            publishers.push(Publisher {
+                key: graph::data_key(domain, &robot.placement_topic, &typehash::POSE_STAMPED),
+                gid: graph::gid_of(&token),
+            });
+        }
+        let belief_publisher = config.beliefs_topic.as_ref().map(|topic| {
+            let token = entity(EntityKind::Publisher, topic, &typehash::GOAL_BELIEF);
+            Publisher { key: graph::data_key(domain, topic, &typehash::GOAL_BELIEF), gid: graph::gid_of(&token) }
+        });
+        let stats = Shared::default();
+        let (in_tx, in_rx) = mpsc::channel(QUEUE);
+        let mut subscribers = Vec::new();
+        for (i, robot) in config.robots.iter().enumerate() {
+            let mut topics = vec![(robot.pose_topic.as_str(), &typehash::POSE_WITH_COVARIANCE_STAMPED, false)];
+            if let Some(t) = &robot.available_topic {
+                topics.push((t.as_str(), &typehash::BOOL, true));
+            }
+            for (topic, ty, available) in topics {
+                entity(EntityKind::Subscriber, topic, ty);
+                let key = graph::data_key(domain, topic, ty);
+                let (tx, st) = (in_tx.clone(), stats.clone());
+                let sub = session
+                    .declare_subscriber(&key)
+                    .callback(move |sample| {
+                        let bytes = sample.payload().to_bytes().into_owned();
+                        let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
+                        if tx.try_send(input).is_err() {
+                            count(&st, |s| s.queue_full += 1);
+                        }
+                    })
+                    .await
+                    .map_err(zenoh_error(format!("subscribing to {key}")))?;
+                subscribers.push(sub);
+            }
+        }
+        drop(entity);
+        let mut declared = Vec::new();
+        for t in &tokens {
+            declared.push(
+                session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?,
+            );
+        }
+        let (out, out_rx) = mpsc::channel(QUEUE);
+        tokio::spawn(send_task(session.clone(), publishers, belief_publisher, out_rx, stats.clone()));
+        let receiver = Receiver {
+            ids: config.robots.iter().map(|r| r.id.clone()).collect(),
+            has_available_topic: config.robots.iter().map(|r| r.available_topic.is_some()).collect(),
+            state: vec![RobotState::default(); config.robots.len()],
+            timeout: Duration::from_secs_f64(config.robot_timeout_s),
+            inputs,
+            stats: stats.clone(),
+        };
+        tokio::spawn(receiver.run(in_rx));
+        info!(zid = identity.zid, robots = config.robots.len(), domain, "ROS 2 adapter started (node /foresight)");
+        Ok(Ros2Adapter {
+            robots,
+            beliefs: config.beliefs_topic.is_some(),
+            out,
+            stats,
+            node_stats,
+            identity,
+            tokens,
+            _declared: declared,
+            _subscribers: subscribers,
+        })
+    }
+
+    pub fn stats(&self) -> Ros2Stats {
+        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// The node as the ROS graph sees it.
+    pub fn identity(&self) -> &NodeIdentity {
+        &self.identity
+    }
+
+    /// The liveliness tokens declared: the node's first.
+    pub fn tokens(&self) -> &[String] {
+        &self.tokens
+    }
+
+    fn send(&self, out: Out) -> bool {
+        if self.out.try_send(out).is_err() {
+            count(&self.stats, |s| s.send_dropped += 1);
+            return false;
+        }
+        true
+    }
+}
+
+fn time_of(t: Option<&prost_types::Timestamp>) -> Time {
+    t.map_or_else(Time::default, |t| Time { sec: t.seconds.clamp(0, i64::from(i32::MAX)) as i32, nanosec: t.nanos as u32 })
+}
+
+/// The `PoseStamped` of a placement: the placement's stamp, frame `map`, z = 0, the
+/// target's heading as a rotation about +z.
+pub fn wait_pose(p: &proto::Placement) -> PoseStamped {
+    let target = p.target.unwrap_or_default();
+    PoseStamped {
+        header: Header { stamp: time_of(p.stamp.as_ref()), frame_id: "map".into() },
+        pose: Pose {
+            position: Point { x: target.x, y: target.y, z: 0.0 },
+            orientation: Quaternion::from_yaw(target.theta),
+        },
+    }
+}
+
+/// The `foresight_msgs/msg/GoalBelief` of a belief.
+pub fn goal_belief(b: &proto::GoalBelief) -> msgs::GoalBelief {
+    let pose = b.person_pose.unwrap_or_default();
+    msgs::GoalBelief {
+        header: Header { stamp: time_of(b.stamp.as_ref()), frame_id: "map".into() },
+        person_id: b.person_id.clone(),
+        person_pose: msgs::Pose2D { x: pose.x, y: pose.y, theta: pose.theta },
+        has_last_region: b.last_region_id.is_some(),
+        last_region_id: b.last_region_id.unwrap_or(0),
+        region_ids: b.regions.iter().map(|r| r.region_id).collect(),
+        probabilities: b.regions.iter().map(|r| r.probability).collect(),
+    }
+}
+
+impl Adapter for Ros2Adapter {
+    fn name(&self) -> &str {
+        "ros2"
+    }
+
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        let (mut placements, mut beliefs) = (0, 0);
+        for p in round.placements {
+            if let Some(&i) = self.robots.get(&p.robot_id) {
+                placements += u64::from(self.send(Out::Placement(i, msgs::encode(&wait_pose(p)))));
+            }
+        }
+        if self.beliefs {
+            for b in round.beliefs {
+                beliefs += u64::from(self.send(Out::Belief(msgs::encode(&goal_belief(b)))));
+            }
+        }
+        count(&self.stats, |s| {
+            s.placements_sent += placements;
+            s.beliefs_sent += beliefs;
+        });
+        if let Some(node) = &self.node_stats {
+            node.set_adapter("ros2", serde_json::to_value(self.stats()).unwrap_or_default());
+        }
+    }
+}
+
+fn now_ns() -> i64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as i64)
+}
+
+async fn send_task(
+    session: zenoh::Session,
+    placements: Vec<Publisher>,
+    beliefs: Option<Publisher>,
+    mut rx: mpsc::Receiver<Out>,
+    stats: Shared,
+) {
+    let mut sequences = vec![0i64; placements.len() + 1];
+    while let Some(out) = rx.recv().await {
+        let (index, publisher, payload) = match out {
+            Out::Placement(i, payload) => (i, &placements[i], payload),
+            Out::Belief(payload) => match &beliefs {
+                Some(b) => (placements.len(), b, payload),
+                None => continue,
+            },
+        };
+        sequences[index] += 1;
+        let attachment = graph::attachment(sequences[index], now_ns(), &publisher.gid);
+        if let Err(e) = session.put(&publisher.key, payload).attachment(attachment.to_vec()).await {
+            count(&stats, |s| s.publish_failed += 1);
+            warn!(key = publisher.key, "ROS 2 put failed: {e}");
+        }
+    }
+}
+
+#[derive(Debug, Clone, Default)]
+struct RobotState {
+    last_seen: Option<Instant>,
+    last: Option<RobotObs>,
+    available: bool,
+}
+
+struct Receiver {
+    ids: Vec<String>,
+    has_available_topic: Vec<bool>,
+    state: Vec<RobotState>,
+    timeout: Duration,
+    inputs: AdapterInputs,
+    stats: Shared,
+}
+
+impl Receiver {
+    async fn run(mut self, mut rx: mpsc::Receiver<In>) {
+        let mut tick = tokio::time::interval(Duration::from_millis(250));
+        loop {
+            tokio::select! {
+                input = rx.recv() => match input {
+                    Some(In::Pose(i, bytes)) => self.on_pose(i, &bytes),
+                    Some(In::Available(i, bytes)) => self.on_available(i, &bytes),
+                    None => return,
+                },
+                _ = tick.tick() => self.expire(),
+            }
+            if self.inputs.is_closed() {
+                debug!("the node stopped: ROS 2 receiver ends");
+                return;
+            }
+        }
+    }
+
+    fn send(&self, input: AdapterInput) {
+        if self.inputs.try_send(input).is_err() {
+            count(&self.stats, |s| s.queue_full += 1);
+        }
+    }
+
+    fn available(&self, i: usize) -> bool {
+        !self.has_available_topic[i] || self.state[i].available
+    }
+
+    fn on_pose(&mut self, i: usize, bytes: &[u8]) {
+        let m: msgs::PoseWithCovarianceStamped = match msgs::decode(bytes) {
+            Ok(m) => m,
+            Err(e) => {
+                debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
+                count(&self.stats, |s| s.decode_failed += 1);
+                return;
+            }
+        };
+        let p = m.pose.pose;
+        let state = proto::RobotState {
+            stamp: Some(stamp_to_proto(foresight_node::now())),
+            robot_id: self.ids[i].clone(),
+            pose: Some(proto::Pose2D { x: p.position.x, y: p.position.y, theta: p.orientation.yaw() }),
+            available: self.available(i),
+        };
+        let obs = match RobotObs::try_from(state) {
+            Ok(o) => o,
+            Err(e) => {
+                debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
+                count(&self.stats, |s| s.invalid += 1);
+                return;
+            }
+        };
+        count(&self.stats, |s| s.poses += 1);
+        if self.state[i].last_seen.replace(Instant::now()).is_none() {
+            info!(robot = self.ids[i], "ROS 2 robot appeared");
+            self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: true });
+        }
+        self.state[i].last = Some(obs.clone());
+        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+    }
+
+    fn on_available(&mut self, i: usize, bytes: &[u8]) {
+        let m: msgs::Bool = match msgs::decode(bytes) {
+            Ok(m) => m,
+            Err(e) => {
+                debug!(robot = self.ids[i], "ROS 2 availability dropped: {e}");
+                count(&self.stats, |s| s.decode_failed += 1);
+                return;
+            }
+        };
+        count(&self.stats, |s| s.availability += 1);
+        self.state[i].available = m.data;
+        // The newest pose again, with the new availability (same stamp: not stale).
+        if let Some(mut last) = self.state[i].last.clone() {
+            last.available = m.data;
+            self.state[i].last = Some(last.clone());
+            self.send(AdapterInput::Observation(Observation::Robot(last)));
+        }
+    }
+
+    fn expire(&mut self) {
+        let now = Instant::now();
+        for i in 0..self.ids.len() {
+            if self.state[i].last_seen.is_some_and(|t| now.duration_since(t) > self.timeout) {
+                self.state[i].last_seen = None;
+                self.state[i].last = None;
+                info!(robot = self.ids[i], "ROS 2 robot gone (no pose for robot_timeout_s)");
+                count(&self.stats, |s| s.robots_timed_out += 1);
+                self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: false });
+            }
+        }
+    }
+}

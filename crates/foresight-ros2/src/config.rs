@@ -1,0 +1,225 @@
+//! `[ros2]` in `foresight.toml`: off unless present.
+//!
+//! ```toml
+//! [ros2]
+//! domain_id = 0
+//! robots = ["robot1", "robot2"]        # namespace /ID, the default topics
+//! connect = ["tcp/127.0.0.1:7447"]     # the rmw_zenohd router; empty: the node's own session
+//! beliefs_topic = "/foresight/beliefs" # foresight_msgs/msg/GoalBelief; "" for none
+//! robot_timeout_s = 10.0               # a robot whose pose stops arriving this long is gone
+//!
+//! [[ros2.robot]]                        # optional, per robot (also adds robots)
+//! id = "robot1"
+//! namespace = "/robot1"
+//! placement_topic = "/robot1/goal_pose" # default <namespace>/foresight/wait_pose
+//! pose_topic = "/robot1/amcl_pose"      # default <namespace>/amcl_pose
+//! available_topic = "/robot1/available" # std_msgs/msg/Bool; default none: available while its pose arrives
+//! ```
+
+use serde::Deserialize;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Ros2ConfigError {
+    #[error("[ros2]: {0}")]
+    Table(String),
+    #[error("[ros2] {key}: {reason}")]
+    Invalid { key: String, reason: String },
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    #[serde(default)]
+    domain_id: u32,
+    #[serde(default)]
+    robots: Vec<String>,
+    #[serde(default)]
+    robot: Vec<RawRobot>,
+    #[serde(default)]
+    connect: Vec<String>,
+    #[serde(default = "default_beliefs")]
+    beliefs_topic: String,
+    #[serde(default = "default_timeout")]
+    robot_timeout_s: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    id: String,
+    namespace: Option<String>,
+    placement_topic: Option<String>,
+    pose_topic: Option<String>,
+    available_topic: Option<String>,
+}
+
+fn default_beliefs() -> String {
+    "/foresight/beliefs".into()
+}
+fn default_timeout() -> f64 {
+    10.0
+}
+
+/// One ROS 2 robot: its foresight id and topics (absolute names).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Ros2Robot {
+    pub id: String,
+    pub namespace: String,
+    pub placement_topic: String,
+    pub pose_topic: String,
+    pub available_topic: Option<String>,
+}
+
+impl Ros2Robot {
+    /// The defaults for robot `id`: namespace `/id`.
+    pub fn with_defaults(id: &str, namespace: Option<&str>) -> Ros2Robot {
+        let ns = namespace.map_or_else(|| format!("/{id}"), |n| format!("/{}", n.trim_matches('/')));
+        let under = |t: &str| if ns == "/" { format!("/{t}") } else { format!("{ns}/{t}") };
+        Ros2Robot {
+            id: id.to_owned(),
+            placement_topic: under("foresight/wait_pose"),
+            pose_topic: under("amcl_pose"),
+            namespace: ns,
+            available_topic: None,
+        }
+    }
+}
+
+/// The validated `[ros2]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ros2Config {
+    pub domain_id: u32,
+    pub robots: Vec<Ros2Robot>,
+    pub connect: Vec<String>,
+    /// `None`: beliefs are not published on ROS.
+    pub beliefs_topic: Option<String>,
+    pub robot_timeout_s: f64,
+}
+
+fn check_topic(key: String, topic: &str) -> Result<String, Ros2ConfigError> {
+    let ok = topic.starts_with('/')
+        && topic.len() > 1
+        && !topic.ends_with('/')
+        && !topic.contains("//")
+        && topic.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
+    if ok {
+        Ok(topic.to_owned())
+    } else {
+        Err(Ros2ConfigError::Invalid {
+            key,
+            reason: format!("`{topic}` is not an absolute ROS 2 topic name (/a/b, letters, digits, _)"),
+        })
+    }
+}
+
+impl Ros2Config {
+    pub fn from_table(table: toml::Table) -> Result<Self, Ros2ConfigError> {
+        let raw: Raw = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| Ros2ConfigError::Table(e.message().to_owned()))?;
+        if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
+            return Err(Ros2ConfigError::Invalid {
+                key: "robot_timeout_s".into(),
+                reason: format!("must be a finite number > 0, not {}", raw.robot_timeout_s),
+            });
+        }
+        let mut robots: Vec<Ros2Robot> = Vec::new();
+        for id in &raw.robots {
+            if !robots.iter().any(|r| &r.id == id) {
+                robots.push(Ros2Robot::with_defaults(id, None));
+            }
+        }
+        for (i, r) in raw.robot.into_iter().enumerate() {
+            let key = |field: &str| format!("robot[{i}].{field}");
+            let mut robot = Ros2Robot::with_defaults(&r.id, r.namespace.as_deref());
+            if let Some(t) = r.placement_topic {
+                robot.placement_topic = check_topic(key("placement_topic"), &t)?;
+            }
+            if let Some(t) = r.pose_topic {
+                robot.pose_topic = check_topic(key("pose_topic"), &t)?;
+            }
+            if let Some(t) = r.available_topic {
+                robot.available_topic = Some(check_topic(key("available_topic"), &t)?);
+            }
+            match robots.iter_mut().find(|x| x.id == robot.id) {
+                Some(existing) => *existing = robot,
+                None => robots.push(robot),
+            }
+        }
+        for (i, r) in robots.iter().enumerate() {
+            if !foresight_core::tracking::is_key_chunk(&r.id) {
+                return Err(Ros2ConfigError::Invalid {
+                    key: format!("robots[{i}]"),
+                    reason: format!("`{}` is not a usable robot id", r.id),
+                });
+            }
+            check_topic(format!("robots[{i}] (namespace)"), &r.placement_topic)?;
+            check_topic(format!("robots[{i}] (namespace)"), &r.pose_topic)?;
+        }
+        let beliefs_topic = match raw.beliefs_topic.as_str() {
+            "" => None,
+            t => Some(check_topic("beliefs_topic".into(), t)?),
+        };
+        Ok(Self { domain_id: raw.domain_id, robots, connect: raw.connect, beliefs_topic, robot_timeout_s: raw.robot_timeout_s })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Ros2Config, Ros2ConfigError> {
+        Ros2Config::from_table(toml::from_str(text).unwrap())
+    }
+
+    #[test]
+    fn defaults_follow_the_namespace() {
+        let c = parse("robots = [\"robot1\"]").unwrap();
+        assert_eq!(c.domain_id, 0);
+        assert_eq!(
+            c.robots,
+            vec![Ros2Robot {
+                id: "robot1".into(),
+                namespace: "/robot1".into(),
+                placement_topic: "/robot1/foresight/wait_pose".into(),
+                pose_topic: "/robot1/amcl_pose".into(),
+                available_topic: None,
+            }]
+        );
+        assert_eq!(c.beliefs_topic.as_deref(), Some("/foresight/beliefs"));
+        // A robot listed twice is one robot.
+        assert_eq!(parse("robots = [\"a\", \"a\"]").unwrap().robots.len(), 1);
+    }
+
+    #[test]
+    fn robot_tables_override_and_add() {
+        let c = parse(
+            r#"
+robots = ["a"]
+beliefs_topic = ""
+[[robot]]
+id = "a"
+namespace = "/fleet/a/"
+placement_topic = "/fleet/a/goal_pose"
+[[robot]]
+id = "b"
+available_topic = "/b/available"
+"#,
+        )
+        .unwrap();
+        assert_eq!(c.robots[0].namespace, "/fleet/a");
+        assert_eq!(c.robots[0].placement_topic, "/fleet/a/goal_pose");
+        assert_eq!(c.robots[0].pose_topic, "/fleet/a/amcl_pose");
+        assert_eq!(c.robots[1].available_topic.as_deref(), Some("/b/available"));
+        assert_eq!(c.beliefs_topic, None);
+    }
+
+    #[test]
+    fn bad_tables_name_the_key() {
+        let e = |t: &str| parse(t).unwrap_err().to_string();
+        assert!(e("domain = 1").contains("unknown field `domain`"));
+        assert!(e("[[robot]]\nid = \"a\"\npose_topic = \"amcl_pose\"").contains("robot[0].pose_topic"));
+        assert!(e("robots = [\"a*\"]").contains("robots[0]"));
+        assert!(e("robot_timeout_s = -1").contains("robot_timeout_s"));
+    }
+}
