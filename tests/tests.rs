@@ -1,5 +1,6 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
 mod architecture;
+mod bridges;
 #[cfg(feature = "bench")]
 mod bench;
 mod cli;

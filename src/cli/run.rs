@@ -2,7 +2,9 @@
 //! SIGINT or SIGTERM.
 
 use anyhow::Context;
+use foresight::lcm::{LcmAdapter, LcmConfig};
 use foresight::node::{self, Config};
+use foresight::ros2::{Ros2Adapter, Ros2Config};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -33,8 +35,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
+    let ros2 = config.ros2.clone().map(Ros2Config::from_table).transpose().context(config.path.display().to_string())?;
+    let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().context(config.path.display().to_string())?;
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
-    let stats = runtime.block_on(node::run(settings, shutdown_signal()))?;
+    let stats = runtime.block_on(async {
+        let mut predictor = node::Predictor::start(settings).await?;
+        if let Some(ros2) = &ros2 {
+            let adapter =
+                Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
+                    .await?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        if let Some(lcm) = &lcm {
+            let adapter = LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), Some(predictor.stats()))?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        anyhow::Ok(predictor.run(shutdown_signal()).await?)
+    })?;
     let rejected = stats.detections.rejected()
         + stats.ranges.rejected()
         + stats.interactions.rejected()

@@ -46,6 +46,10 @@ struct Raw {
     /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
     #[serde(default)]
     filter: RawFilter,
+    /// `[ros2]`: checked by the ROS 2 adapter (`foresight-ros2`).
+    ros2: Option<toml::Table>,
+    /// `[lcm]`: checked by the LCM adapter (`foresight-lcm`).
+    lcm: Option<toml::Table>,
 }
 
 fn default_predictor() -> String {
@@ -287,6 +291,10 @@ pub struct Config {
     pub fields: FieldBuild,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
+    /// The `[ros2]` table as written (off when absent), validated by `foresight-ros2`.
+    pub ros2: Option<toml::Table>,
+    /// The `[lcm]` table as written (off when absent), validated by `foresight-lcm`.
+    pub lcm: Option<toml::Table>,
 }
 
 impl Config {
@@ -412,6 +420,8 @@ impl Config {
             fields,
             zenoh,
             node,
+            ros2: raw.ros2,
+            lcm: raw.lcm,
         })
     }
 }
