@@ -193,6 +193,9 @@ stats_interval_s = 60
 domain_id = 0
 robots = ["rosbot"]
 robot_timeout_s = 30
+[[ros2.robot]]
+id = "rosbot2"
+available_topic = "/rosbot2/available"
 [lcm]
 url = "{LCM_URL}"
 robots = ["lcmbot"]
@@ -213,7 +216,18 @@ client_conf.insert_json5("connect/endpoints", json.dumps([ROUTER]))
 client_conf.insert_json5("scouting/multicast/enabled", "false")
 ros = zenoh.open(client_conf)
 
+ts = get_typestore(Stores.ROS2_JAZZY)
+with open(os.path.join(ROOT, "ros2/foresight_msgs/msg/GoalBelief.msg")) as f:
+    ts.register(get_types_from_msg(f.read(), "foresight_msgs/msg/GoalBelief"))
+BELIEF_KEY = ("0/foresight/beliefs/foresight_msgs::msg::dds_::GoalBelief_/"
+              + ts.hash_rihs01("foresight_msgs/msg/GoalBelief"))
+BOOL_KEY = "0/rosbot2/available/std_msgs::msg::dds_::Bool_/" + ts.hash_rihs01("std_msgs/msg/Bool")
+AMCL2_KEY = AMCL_KEY.replace("0/rosbot/", "0/rosbot2/")
+WAIT_POSE2_KEY = WAIT_POSE_KEY.replace("0/rosbot/", "0/rosbot2/")
+
 lock = threading.Lock()
+ros_beliefs = []
+wait_poses2 = []
 zenoh_placements = []   # (receive time, parsed)
 wait_poses = []         # (receive time, key, payload bytes, attachment bytes)
 lcm_placements = []     # (receive time, channel, placement_t)
@@ -231,8 +245,20 @@ def on_wait_pose(sample):
         wait_poses.append((time.time(), str(sample.key_expr), sample.payload.to_bytes(), att))
 
 
+def on_ros_belief(sample):
+    with lock:
+        ros_beliefs.append((str(sample.key_expr), sample.payload.to_bytes(), sample.attachment))
+
+
+def on_wait_pose2(sample):
+    with lock:
+        wait_poses2.append(sample.payload.to_bytes())
+
+
 subs = [ros.declare_subscriber(f"foresight/{SITE}/robots/*/placement", on_placement),
-        ros.declare_subscriber(WAIT_POSE_KEY, on_wait_pose)]
+        ros.declare_subscriber(WAIT_POSE_KEY, on_wait_pose),
+        ros.declare_subscriber(WAIT_POSE2_KEY, on_wait_pose2),
+        ros.declare_subscriber(BELIEF_KEY, on_ros_belief)]
 
 lc = lcm.LCM(LCM_URL)
 
@@ -285,7 +311,10 @@ try:
     endpoints = {(e["kind"], e["topic"]): e for e in entities if e["kind"] != "NN"}
     expect = {("MP", "/rosbot/foresight/wait_pose"): ("geometry_msgs::msg::dds_::PoseStamped_", POSE_STAMPED_HASH),
               ("MS", "/rosbot/amcl_pose"): ("geometry_msgs::msg::dds_::PoseWithCovarianceStamped_", PWCS_HASH),
-              ("MP", "/foresight/beliefs"): ("foresight_msgs::msg::dds_::GoalBelief_", None)}
+              ("MP", "/foresight/beliefs"): ("foresight_msgs::msg::dds_::GoalBelief_", None),
+              ("MP", "/rosbot2/foresight/wait_pose"): ("geometry_msgs::msg::dds_::PoseStamped_", POSE_STAMPED_HASH),
+              ("MS", "/rosbot2/amcl_pose"): ("geometry_msgs::msg::dds_::PoseWithCovarianceStamped_", PWCS_HASH),
+              ("MS", "/rosbot2/available"): ("std_msgs::msg::dds_::Bool_", None)}
     check(set(endpoints) == set(expect), f"endpoints {sorted(endpoints)}")
     for k, (ty, h) in expect.items():
         e = endpoints[k]
@@ -299,7 +328,7 @@ try:
     t_start = time.time()
 
     def detection(t):
-        x = 3.0 + 1.0 * (t - t_start)
+        x = 3.0 + 0.8 * (t - t_start)
         d = foresight_lcm.detection_t()
         d.utime = int(t * 1e6)
         d.sensor_id = "lcm_cam"
@@ -318,7 +347,6 @@ try:
         s.available = available
         return s.encode()
 
-    ts = get_typestore(Stores.ROS2_JAZZY)
     Time, Header = ts.types["builtin_interfaces/msg/Time"], ts.types["std_msgs/msg/Header"]
     Point, Quat, Pose = (ts.types[f"geometry_msgs/msg/{n}"] for n in ("Point", "Quaternion", "Pose"))
     PWC, PWCS = ts.types["geometry_msgs/msg/PoseWithCovariance"], ts.types["geometry_msgs/msg/PoseWithCovarianceStamped"]
@@ -326,16 +354,18 @@ try:
     amcl_seq = [0]
     amcl_gid = bytes(range(16))
 
-    def amcl(t):
-        x, y = ROBOTS["rosbot"]
+    def amcl(t, robot="rosbot", key=AMCL_KEY, at=None):
+        x, y = at or ROBOTS[robot]
         m = PWCS(header=Header(stamp=Time(sec=int(t), nanosec=int((t % 1) * 1e9)), frame_id="map"),
                  pose=PWC(pose=Pose(position=Point(x=x, y=y, z=0.0), orientation=Quat(x=0.0, y=0.0, z=0.0, w=1.0)),
                           covariance=np.zeros(36)))
         amcl_seq[0] += 1
         att = zenoh.ext.z_serialize((zenoh.ext.Int64(amcl_seq[0]), zenoh.ext.Int64(int(t * 1e9)), amcl_gid))
-        ros.put(AMCL_KEY, bytes(ts.serialize_cdr(m, "geometry_msgs/msg/PoseWithCovarianceStamped")), attachment=att)
+        ros.put(key, bytes(ts.serialize_cdr(m, "geometry_msgs/msg/PoseWithCovarianceStamped")), attachment=att)
 
-    def phase(seconds, lcm_available=None, rosbot=False):
+    Bool = ts.types["std_msgs/msg/Bool"]
+
+    def phase(seconds, lcm_available=None, rosbot=False, rosbot2=None):
         end = time.time() + seconds
         while time.time() < end:
             t = time.time()
@@ -346,6 +376,9 @@ try:
                 lc.publish(f"FORESIGHT_{SITE}_ROBOT_STATE", robot_state_lcm(lcm_available, t))
             if rosbot:
                 amcl(t)
+            if rosbot2 is not None:
+                amcl(t, "rosbot2", AMCL2_KEY, (9.5, 5.0))
+                ros.put(BOOL_KEY, bytes(ts.serialize_cdr(Bool(data=rosbot2), "std_msgs/msg/Bool")))
             check(service.poll() is None, "foresight exited (see foresight.log)")
             time.sleep(0.1)
 
@@ -375,8 +408,11 @@ try:
 
     watcher = threading.Thread(target=watch_stats)
     watcher.start()
-    phase(5.0, lcm_available=True, rosbot=True)
+    phase(5.0, lcm_available=True, rosbot=True, rosbot2=False)
     watcher.join()
+    with lock:
+        check(not wait_poses2 and not [p for _, p in zenoh_placements if p["robot_id"] == "rosbot2"],
+              "rosbot2 was placed while its available topic said false")
     check(measured["ros_pose_to_state_s"] is not None and measured["ros_pose_to_state_s"] <= 2.0,
           f"robot states (amcl_pose, robot_state_t) in foresight after {measured['ros_pose_to_state_s']} s")
 
@@ -441,6 +477,22 @@ try:
         check(all(p >= q for p, q in zip(probs, probs[1:])) and abs(sum(probs) - 1.0) < 1e-6, f"probabilities {probs}")
         check(abs(time.time() - b.utime * 1e-6) < 30, f"utime {b.utime}")
     measured["lcm_placements"], measured["lcm_beliefs"] = len(lcm_p), len(beliefs)
+
+    # ROS 2 beliefs: foresight_msgs/msg/GoalBelief, decoded by rosbags from the repository's .msg.
+    check(ros_beliefs, "no GoalBelief on /foresight/beliefs")
+    for key, payload, att in ros_beliefs:
+        check(att is not None, "a belief without attachment")
+        b = ts.deserialize_cdr(payload, "foresight_msgs/msg/GoalBelief")
+        probs = list(b.probabilities)
+        check(b.person_id == "alice" and len(b.region_ids) == len(probs) == 19 and b.header.frame_id == "map",
+              f"ROS belief {b.person_id} {len(b.region_ids)}")
+        check(all(p >= q for p, q in zip(probs, probs[1:])) and abs(sum(probs) - 1.0) < 1e-6, f"ROS probabilities {probs}")
+    measured["ros_beliefs"] = len(ros_beliefs)
+
+    # rosbot2 becomes available: now it is placed.
+    phase(2.0, lcm_available=True, rosbot=True, rosbot2=True)
+    with lock:
+        check(wait_poses2, "rosbot2 got no wait_pose after its available topic said true")
 
     # Bad datagrams are counted and dropped; a message fragmented by the LCM library (LC03) is taken.
     import socket

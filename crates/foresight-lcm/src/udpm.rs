@@ -302,10 +302,17 @@ impl Reassembly {
     }
 }
 
+/// [`std_socket`], for tokio.
+pub fn socket(url: &UdpmUrl) -> std::io::Result<tokio::net::UdpSocket> {
+    let s = std_socket(url)?;
+    s.set_nonblocking(true)?;
+    tokio::net::UdpSocket::from_std(s)
+}
+
 /// A UDP socket joined to the URL's group, as LCM's C library makes it: bound to the
 /// port on all interfaces with address reuse (so that every LCM program on the host
 /// receives), multicast loopback on, the URL's TTL.
-pub fn socket(url: &UdpmUrl) -> std::io::Result<tokio::net::UdpSocket> {
+pub fn std_socket(url: &UdpmUrl) -> std::io::Result<std::net::UdpSocket> {
     use socket2::{Domain, Protocol, Socket, Type};
     let s = Socket::new(Domain::IPV4, Type::DGRAM, Some(Protocol::UDP))?;
     s.set_reuse_address(true)?;
@@ -315,8 +322,7 @@ pub fn socket(url: &UdpmUrl) -> std::io::Result<tokio::net::UdpSocket> {
     s.join_multicast_v4(&url.group, &Ipv4Addr::UNSPECIFIED)?;
     s.set_multicast_loop_v4(true)?;
     s.set_multicast_ttl_v4(url.ttl)?;
-    s.set_nonblocking(true)?;
-    tokio::net::UdpSocket::from_std(s.into())
+    Ok(s.into())
 }
 
 #[cfg(test)]
