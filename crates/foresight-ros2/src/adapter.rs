@@ -7,7 +7,8 @@
 //! time; the publisher's GID). In: each robot's `geometry_msgs/msg/PoseWithCovarianceStamped`
 //! (its yaw from the quaternion) and, when configured, its availability as
 //! `std_msgs/msg/Bool`. A robot appears with its first pose and is gone when no pose
-//! came for `robot_timeout_s`; its states are stamped with the time they arrived (robots
+//! came for `robot_timeout_s` and no publisher of its pose topic is left in the ROS graph
+//! (amcl publishes only as the robot moves: a parked robot whose amcl runs stays); its states are stamped with the time they arrived (robots
 //! on simulated time stay comparable). The node and every publisher and subscriber are
 //! announced with rmw_zenoh liveliness tokens, so `ros2 node list` and `ros2 topic list`
 //! show them.
@@ -80,6 +81,8 @@ enum Out {
 enum In {
     Pose(usize, Vec<u8>),
     Available(usize, Vec<u8>),
+    /// A liveliness token of the domain appeared (`true`) or disappeared.
+    Graph(String, bool),
 }
 
 /// The adapter's handle on the node's loop (`publish` only queues).
@@ -94,6 +97,7 @@ pub struct Ros2Adapter {
     tokens: Vec<String>,
     _declared: Vec<zenoh::liveliness::LivelinessToken>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _graph: zenoh::pubsub::Subscriber<()>,
 }
 
 const QUEUE: usize = 4096;
@@ -172,6 +176,20 @@ impl Ros2Adapter {
             }
         }
         drop(entity);
+        let (tx, st) = (in_tx.clone(), stats.clone());
+        let graph_key = format!("@ros2_lv/{domain}/**");
+        let graph_watch = session
+            .liveliness()
+            .declare_subscriber(&graph_key)
+            .history(true)
+            .callback(move |sample| {
+                let put = sample.kind() == zenoh::sample::SampleKind::Put;
+                if tx.try_send(In::Graph(sample.key_expr().as_str().to_owned(), put)).is_err() {
+                    count(&st, |s| s.queue_full += 1);
+                }
+            })
+            .await
+            .map_err(zenoh_error(format!("watching {graph_key}")))?;
         let mut declared = Vec::new();
         for t in &tokens {
             declared.push(
@@ -182,6 +200,8 @@ impl Ros2Adapter {
         tokio::spawn(send_task(session.clone(), publishers, belief_publisher, out_rx, stats.clone()));
         let receiver = Receiver {
             ids: config.robots.iter().map(|r| r.id.clone()).collect(),
+            pose_topics: config.robots.iter().map(|r| r.pose_topic.clone()).collect(),
+            pose_publishers: vec![Default::default(); config.robots.len()],
             has_available_topic: config.robots.iter().map(|r| r.available_topic.is_some()).collect(),
             state: vec![RobotState::default(); config.robots.len()],
             timeout: Duration::from_secs_f64(config.robot_timeout_s),
@@ -200,6 +220,7 @@ impl Ros2Adapter {
             tokens,
             _declared: declared,
             _subscribers: subscribers,
+            _graph: graph_watch,
         })
     }
 
@@ -322,6 +343,9 @@ struct RobotState {
 
 struct Receiver {
     ids: Vec<String>,
+    pose_topics: Vec<String>,
+    /// Per robot, the liveliness tokens of the publishers of its pose topic.
+    pose_publishers: Vec<std::collections::BTreeSet<String>>,
     has_available_topic: Vec<bool>,
     state: Vec<RobotState>,
     timeout: Duration,
@@ -337,6 +361,7 @@ impl Receiver {
                 input = rx.recv() => match input {
                     Some(In::Pose(i, bytes)) => self.on_pose(i, &bytes),
                     Some(In::Available(i, bytes)) => self.on_available(i, &bytes),
+                    Some(In::Graph(token, put)) => self.on_graph(token, put),
                     None => return,
                 },
                 _ = tick.tick() => self.expire(),
@@ -410,13 +435,27 @@ impl Receiver {
         }
     }
 
+    fn on_graph(&mut self, token: String, put: bool) {
+        let Some(topic) = graph::publisher_topic(&token) else { return };
+        for (i, pose_topic) in self.pose_topics.iter().enumerate() {
+            if *pose_topic == topic {
+                if put {
+                    self.pose_publishers[i].insert(token.clone());
+                } else {
+                    self.pose_publishers[i].remove(&token);
+                }
+            }
+        }
+    }
+
     fn expire(&mut self) {
         let now = Instant::now();
         for i in 0..self.ids.len() {
-            if self.state[i].last_seen.is_some_and(|t| now.duration_since(t) > self.timeout) {
+            let silent = self.state[i].last_seen.is_some_and(|t| now.duration_since(t) > self.timeout);
+            if silent && self.pose_publishers[i].is_empty() {
                 self.state[i].last_seen = None;
                 self.state[i].last = None;
-                info!(robot = self.ids[i], "ROS 2 robot gone (no pose for robot_timeout_s)");
+                info!(robot = self.ids[i], "ROS 2 robot gone (no pose for robot_timeout_s, no pose publisher)");
                 count(&self.stats, |s| s.robots_timed_out += 1);
                 self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: false });
             }

@@ -96,6 +96,15 @@ impl NodeIdentity {
     }
 }
 
+/// The topic of a publisher's token (`MP`), demangled; `None` for other tokens. This is
+/// how rmw_zenoh's graph cache reads a token (`Entity::make`): at least 13 parts, none
+/// empty, the topic name in part 9.
+pub fn publisher_topic(token: &str) -> Option<String> {
+    let parts: Vec<&str> = token.split('/').collect();
+    let ok = parts.len() >= 13 && parts[0] == "@ros2_lv" && parts[5] == "MP" && parts.iter().all(|p| !p.is_empty());
+    ok.then(|| parts[9].replace('%', "/"))
+}
+
 /// A 16-byte GID derived from an entity's token (rmw_zenoh hashes the token too), so
 /// that it is constant per endpoint and differs between endpoints.
 pub fn gid_of(token: &str) -> [u8; 16] {
@@ -152,5 +161,22 @@ mod tests {
         assert_eq!(a[16], 16);
         assert_eq!(&a[17..], &gid);
         assert_ne!(gid_of("a"), gid_of("b"));
+    }
+
+    #[test]
+    fn a_publishers_token_names_its_topic() {
+        let node = NodeIdentity {
+            domain: 0,
+            zid: "1f".into(),
+            nid: 2,
+            namespace: "/".into(),
+            name: "amcl".into(),
+            enclave: "/".into(),
+        };
+        let t = node.token(9, EntityKind::Publisher, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::DEFAULT)));
+        assert_eq!(publisher_topic(&t).as_deref(), Some("/robot1/amcl_pose"));
+        let s = node.token(9, EntityKind::Subscriber, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::DEFAULT)));
+        assert_eq!(publisher_topic(&s), None);
+        assert_eq!(publisher_topic(&node.token(2, EntityKind::Node, None)), None);
     }
 }

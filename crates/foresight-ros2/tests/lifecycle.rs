@@ -1,0 +1,72 @@
+//! A ROS 2 robot's life in the adapter, over real Zenoh sessions on loopback: it appears
+//! with its first pose, its availability follows its Bool topic, it stays while a
+//! publisher of its pose topic is in the ROS graph, and is gone once that publisher left
+//! and no pose came for `robot_timeout_s`.
+
+use foresight_core::tracking::Observation;
+use foresight_node::{AdapterInput, Mode, ZenohSettings};
+use foresight_ros2::graph::{self, EntityKind, NodeIdentity, Qos};
+use foresight_ros2::msgs::{self, Bool, PoseWithCovarianceStamped, Quaternion};
+use foresight_ros2::{typehash, Ros2Adapter, Ros2Config};
+use std::time::Duration;
+use tokio::sync::mpsc;
+use tokio::time::timeout;
+
+async fn next(rx: &mut mpsc::Receiver<AdapterInput>) -> AdapterInput {
+    timeout(Duration::from_secs(5), rx.recv()).await.expect("an input within 5 s").expect("the channel is open")
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
+    let port = foresight_testkit::free_port();
+    let endpoint = format!("tcp/127.0.0.1:{port}");
+    let node = zenoh::open(ZenohSettings::loopback(Mode::Peer, vec![endpoint.clone()], vec![]).to_zenoh().unwrap())
+        .await
+        .unwrap();
+    let ros = zenoh::open(ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint]).to_zenoh().unwrap())
+        .await
+        .unwrap();
+    let table = toml::from_str(
+        "robot_timeout_s = 0.5\n[[robot]]\nid = \"r1\"\navailable_topic = \"/r1/available\"\n",
+    )
+    .unwrap();
+    let config = Ros2Config::from_table(table).unwrap();
+    let (tx, mut rx) = mpsc::channel(64);
+    let adapter = Ros2Adapter::start(&config, &node, tx, None).await.unwrap();
+    assert_eq!(adapter.tokens()[0], format!("@ros2_lv/0/{}/0/0/NN/%/%/foresight", node.zid()));
+    tokio::time::sleep(Duration::from_millis(300)).await;
+
+    let pose_key = graph::data_key(0, "/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED);
+    let bool_key = graph::data_key(0, "/r1/available", &typehash::BOOL);
+    let mut pose = PoseWithCovarianceStamped::default();
+    pose.pose.pose.position.x = 3.0;
+    pose.pose.pose.position.y = -1.0;
+    pose.pose.pose.orientation = Quaternion::from_yaw(1.25);
+    // amcl's publisher in the ROS graph.
+    let amcl = NodeIdentity { domain: 0, zid: ros.zid().to_string(), nid: 0, namespace: "/".into(), name: "amcl".into(), enclave: "/".into() };
+    let token = ros
+        .liveliness()
+        .declare_token(amcl.token(1, EntityKind::Publisher, Some(("/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED, Qos::DEFAULT))))
+        .await
+        .unwrap();
+    ros.put(&pose_key, msgs::encode(&pose)).await.unwrap();
+    assert_eq!(next(&mut rx).await, AdapterInput::RobotAlive { robot_id: "r1".into(), alive: true });
+    let AdapterInput::Observation(Observation::Robot(state)) = next(&mut rx).await else { panic!("a robot state") };
+    assert_eq!(state.robot_id, "r1");
+    assert!((state.pose.x - 3.0).abs() < 1e-12 && (state.pose.y + 1.0).abs() < 1e-12);
+    assert!((state.pose.theta - 1.25).abs() < 1e-12);
+    // Not available until its Bool says so.
+    assert!(!state.available);
+    ros.put(&bool_key, msgs::encode(&Bool { data: true })).await.unwrap();
+    let AdapterInput::Observation(Observation::Robot(again)) = next(&mut rx).await else { panic!("a robot state") };
+    assert!(again.available && again.pose == state.pose && again.stamp == state.stamp);
+    // Silent for longer than robot_timeout_s, but its pose publisher is in the graph: it stays.
+    assert!(timeout(Duration::from_millis(1500), rx.recv()).await.is_err(), "no input while amcl is up");
+    drop(token);
+    assert_eq!(next(&mut rx).await, AdapterInput::RobotAlive { robot_id: "r1".into(), alive: false });
+    // A payload that is not CDR is counted, not taken.
+    ros.put(&pose_key, vec![1u8, 2, 3]).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert_eq!(adapter.stats().decode_failed, 1);
+    assert!(rx.try_recv().is_err());
+}
