@@ -1,8 +1,8 @@
 //! One integration-test binary (one link), ripgrep style: every suite is a module.
 mod architecture;
-mod bridges;
 #[cfg(feature = "bench")]
 mod bench;
+mod bridges;
 mod cli;
 mod eval;
 mod node;

@@ -35,7 +35,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
-    let ros2 = config.ros2.clone().map(Ros2Config::from_table).transpose().context(config.path.display().to_string())?;
+    let ros2 =
+        config.ros2.clone().map(Ros2Config::from_table).transpose().context(config.path.display().to_string())?;
     let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().context(config.path.display().to_string())?;
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let stats = runtime.block_on(async {

@@ -275,8 +275,12 @@ impl Receiver {
 
     fn expire_robots(&mut self) {
         let now = Instant::now();
-        let gone: Vec<String> =
-            self.last_seen.iter().filter(|(_, t)| now.duration_since(**t) > self.timeout).map(|(id, _)| id.clone()).collect();
+        let gone: Vec<String> = self
+            .last_seen
+            .iter()
+            .filter(|(_, t)| now.duration_since(**t) > self.timeout)
+            .map(|(id, _)| id.clone())
+            .collect();
         for id in gone {
             self.last_seen.remove(&id);
             info!(robot = id, "LCM robot gone (no robot_state_t for robot_timeout_s)");

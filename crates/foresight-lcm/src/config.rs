@@ -60,9 +60,9 @@ pub struct LcmConfig {
 
 impl LcmConfig {
     pub fn from_table(table: toml::Table) -> Result<Self, LcmConfigError> {
-        let raw: Raw = toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| {
-            LcmConfigError::Table(e.message().to_owned())
-        })?;
+        let raw: Raw = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| LcmConfigError::Table(e.message().to_owned()))?;
         if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
             return Err(LcmConfigError::Invalid {
                 key: "robot_timeout_s",

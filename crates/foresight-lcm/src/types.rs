@@ -104,7 +104,8 @@ impl Schema {
     }
 }
 
-pub static POSE2D: Schema = Schema { name: "pose2d_t", members: &[m("x", "double"), m("y", "double"), m("theta", "double")] };
+pub static POSE2D: Schema =
+    Schema { name: "pose2d_t", members: &[m("x", "double"), m("y", "double"), m("theta", "double")] };
 pub static ROBOT_STATE: Schema = Schema {
     name: "robot_state_t",
     members: &[m("utime", "int64_t"), m("robot_id", "string"), s("pose", &POSE2D), m("available", "boolean")],

@@ -186,9 +186,7 @@ impl Reassembly {
         }
         match be32(datagram) {
             MAGIC_SHORT => match channel_of(&datagram[SHORT_HEADER..]) {
-                Some((channel, used)) => {
-                    Some(Message { channel, payload: datagram[SHORT_HEADER + used..].to_vec() })
-                }
+                Some((channel, used)) => Some(Message { channel, payload: datagram[SHORT_HEADER + used..].to_vec() }),
                 None => {
                     self.counters.malformed += 1;
                     None
@@ -272,9 +270,7 @@ impl Reassembly {
 
     /// Evicts the oldest partial messages until `size` more bytes and one more message fit.
     fn make_room(&mut self, size: usize) {
-        while !self.partial.is_empty()
-            && (self.partial.len() >= MAX_PARTIAL || self.bytes + size > MAX_PARTIAL_BYTES)
-        {
+        while !self.partial.is_empty() && (self.partial.len() >= MAX_PARTIAL || self.bytes + size > MAX_PARTIAL_BYTES) {
             let oldest = *self.partial.iter().min_by_key(|(_, p)| p.touched).map(|(k, _)| k).expect("not empty");
             let p = self.partial.remove(&oldest).expect("present");
             self.drop_partial(p);

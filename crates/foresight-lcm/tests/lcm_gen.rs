@@ -29,7 +29,8 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         .unwrap();
     assert!(out.status.success(), "lcm-gen: {}", String::from_utf8_lossy(&out.stderr));
 
-    let robot = RobotState { utime: 1_700_000_000_000_001, robot_id: "r1".into(), pose: pose(1.0, -2.5, 0.5), available: true };
+    let robot =
+        RobotState { utime: 1_700_000_000_000_001, robot_id: "r1".into(), pose: pose(1.0, -2.5, 0.5), available: true };
     let placement = Placement {
         utime: 42,
         robot_id: "robot_b".into(),
@@ -47,7 +48,14 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         body_yaw: None,
         confidence: 0.75,
     };
-    let range = RangeReading { utime: -3, sensor_id: "laser".into(), sensor_pose: pose(1.0, 1.0, 1.0), person_id: "p".into(), bearing: 0.5, range: 1.5 };
+    let range = RangeReading {
+        utime: -3,
+        sensor_id: "laser".into(),
+        sensor_pose: pose(1.0, 1.0, 1.0),
+        person_id: "p".into(),
+        bearing: 0.5,
+        range: 1.5,
+    };
     let interaction = Interaction {
         utime: 9,
         sensor_id: "cam".into(),
@@ -61,7 +69,9 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         person_id: "p".into(),
         person_pose: pose(1.0, 2.0, 3.0),
         last_region_id: Some(4),
-        regions: (0..500).map(|i| RegionProbability { region_id: i, probability: f64::from(500 - i) / 1024.0 }).collect(),
+        regions: (0..500)
+            .map(|i| RegionProbability { region_id: i, probability: f64::from(500 - i) / 1024.0 })
+            .collect(),
     };
     let pose_only = pose(1.5, 2.5, 3.5);
     struct Case {
@@ -71,7 +81,12 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         fields: Value,
     }
     let cases = vec![
-        Case { name: "robot_state_t", schema: &ROBOT_STATE, bytes: robot.encode(), fields: json!({"utime": robot.utime, "robot_id": "r1", "pose": p(robot.pose), "available": true}) },
+        Case {
+            name: "robot_state_t",
+            schema: &ROBOT_STATE,
+            bytes: robot.encode(),
+            fields: json!({"utime": robot.utime, "robot_id": "r1", "pose": p(robot.pose), "available": true}),
+        },
         Case {
             name: "placement_t",
             schema: &PLACEMENT,
@@ -84,8 +99,18 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
             bytes: detection.encode(),
             fields: json!({"utime": 7, "sensor_id": "cam1", "sensor_pose": p(detection.sensor_pose), "person_id": "p", "bearing": -0.125, "has_range": true, "range": 2.5, "has_body_yaw": false, "body_yaw": 0.0, "confidence": 0.75}),
         },
-        Case { name: "range_reading_t", schema: &RANGE_READING, bytes: range.encode(), fields: json!({"utime": -3, "sensor_id": "laser", "sensor_pose": p(range.sensor_pose), "person_id": "p", "bearing": 0.5, "range": 1.5}) },
-        Case { name: "interaction_t", schema: &INTERACTION, bytes: interaction.encode(), fields: json!({"utime": 9, "sensor_id": "cam", "person_id": "p", "object_id": "", "object_class": "cup", "position": p(interaction.position)}) },
+        Case {
+            name: "range_reading_t",
+            schema: &RANGE_READING,
+            bytes: range.encode(),
+            fields: json!({"utime": -3, "sensor_id": "laser", "sensor_pose": p(range.sensor_pose), "person_id": "p", "bearing": 0.5, "range": 1.5}),
+        },
+        Case {
+            name: "interaction_t",
+            schema: &INTERACTION,
+            bytes: interaction.encode(),
+            fields: json!({"utime": 9, "sensor_id": "cam", "person_id": "p", "object_id": "", "object_class": "cup", "position": p(interaction.position)}),
+        },
         Case {
             name: "goal_belief_t",
             schema: &GOAL_BELIEF,
@@ -93,7 +118,16 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
             fields: json!({"utime": 11, "person_id": "p", "person_pose": p(belief.person_pose), "has_last_region": true, "last_region_id": 4, "num_regions": 500,
                 "regions": belief.regions.iter().map(|r| json!({"region_id": r.region_id, "probability": r.probability})).collect::<Vec<_>>()}),
         },
-        Case { name: "pose2d_t", schema: &POSE2D, bytes: { let mut b = POSE2D.fingerprint().to_be_bytes().to_vec(); b.extend([1.5f64, 2.5, 3.5].iter().flat_map(|v| v.to_be_bytes())); b }, fields: p(pose_only) },
+        Case {
+            name: "pose2d_t",
+            schema: &POSE2D,
+            bytes: {
+                let mut b = POSE2D.fingerprint().to_be_bytes().to_vec();
+                b.extend([1.5f64, 2.5, 3.5].iter().flat_map(|v| v.to_be_bytes()));
+                b
+            },
+            fields: p(pose_only),
+        },
     ];
     let mut child = Command::new(&python)
         .arg(root.join("tests/python/lcm_gen_check.py"))
@@ -112,7 +146,12 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
     }
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let lines: Vec<Value> = out.stdout.split(|&b| b == b'\n').filter(|l| !l.is_empty()).map(|l| serde_json::from_slice(l).unwrap()).collect();
+    let lines: Vec<Value> = out
+        .stdout
+        .split(|&b| b == b'\n')
+        .filter(|l| !l.is_empty())
+        .map(|l| serde_json::from_slice(l).unwrap())
+        .collect();
     assert_eq!(lines.len(), cases.len());
     for (c, got) in cases.iter().zip(&lines) {
         assert_eq!(got["type"], c.name);

@@ -175,7 +175,6 @@ impl Ros2Adapter {
                 subscribers.push(sub);
             }
         }
-        drop(entity);
         let (tx, st) = (in_tx.clone(), stats.clone());
         let graph_key = format!("@ros2_lv/{domain}/**");
         let graph_watch = session
@@ -192,9 +191,8 @@ impl Ros2Adapter {
             .map_err(zenoh_error(format!("watching {graph_key}")))?;
         let mut declared = Vec::new();
         for t in &tokens {
-            declared.push(
-                session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?,
-            );
+            declared
+                .push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
         }
         let (out, out_rx) = mpsc::channel(QUEUE);
         tokio::spawn(send_task(session.clone(), publishers, belief_publisher, out_rx, stats.clone()));
@@ -248,7 +246,10 @@ impl Ros2Adapter {
 }
 
 fn time_of(t: Option<&prost_types::Timestamp>) -> Time {
-    t.map_or_else(Time::default, |t| Time { sec: t.seconds.clamp(0, i64::from(i32::MAX)) as i32, nanosec: t.nanos as u32 })
+    t.map_or_else(Time::default, |t| Time {
+        sec: t.seconds.clamp(0, i64::from(i32::MAX)) as i32,
+        nanosec: t.nanos as u32,
+    })
 }
 
 /// The `PoseStamped` of a placement: the placement's stamp, frame `map`, z = 0, the

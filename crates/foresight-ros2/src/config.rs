@@ -160,7 +160,13 @@ impl Ros2Config {
             "" => None,
             t => Some(check_topic("beliefs_topic".into(), t)?),
         };
-        Ok(Self { domain_id: raw.domain_id, robots, connect: raw.connect, beliefs_topic, robot_timeout_s: raw.robot_timeout_s })
+        Ok(Self {
+            domain_id: raw.domain_id,
+            robots,
+            connect: raw.connect,
+            beliefs_topic,
+            robot_timeout_s: raw.robot_timeout_s,
+        })
     }
 }
 

@@ -174,10 +174,7 @@ mod tests {
     #[test]
     fn the_hashes_of_the_standard_messages_are_the_published_ones() {
         // As rmw_zenoh puts them in its keys (and rosbags computes them).
-        assert_eq!(
-            POSE_STAMPED.type_hash(),
-            "RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8"
-        );
+        assert_eq!(POSE_STAMPED.type_hash(), "RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8");
         assert_eq!(
             POSE_WITH_COVARIANCE_STAMPED.type_hash(),
             "RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e"

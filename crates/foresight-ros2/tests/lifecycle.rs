@@ -23,13 +23,10 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     let node = zenoh::open(ZenohSettings::loopback(Mode::Peer, vec![endpoint.clone()], vec![]).to_zenoh().unwrap())
         .await
         .unwrap();
-    let ros = zenoh::open(ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint]).to_zenoh().unwrap())
-        .await
-        .unwrap();
-    let table = toml::from_str(
-        "robot_timeout_s = 0.5\n[[robot]]\nid = \"r1\"\navailable_topic = \"/r1/available\"\n",
-    )
-    .unwrap();
+    let ros =
+        zenoh::open(ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint]).to_zenoh().unwrap()).await.unwrap();
+    let table =
+        toml::from_str("robot_timeout_s = 0.5\n[[robot]]\nid = \"r1\"\navailable_topic = \"/r1/available\"\n").unwrap();
     let config = Ros2Config::from_table(table).unwrap();
     let (tx, mut rx) = mpsc::channel(64);
     let adapter = Ros2Adapter::start(&config, &node, tx, None).await.unwrap();
@@ -43,10 +40,21 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     pose.pose.pose.position.y = -1.0;
     pose.pose.pose.orientation = Quaternion::from_yaw(1.25);
     // amcl's publisher in the ROS graph.
-    let amcl = NodeIdentity { domain: 0, zid: ros.zid().to_string(), nid: 0, namespace: "/".into(), name: "amcl".into(), enclave: "/".into() };
+    let amcl = NodeIdentity {
+        domain: 0,
+        zid: ros.zid().to_string(),
+        nid: 0,
+        namespace: "/".into(),
+        name: "amcl".into(),
+        enclave: "/".into(),
+    };
     let token = ros
         .liveliness()
-        .declare_token(amcl.token(1, EntityKind::Publisher, Some(("/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED, Qos::DEFAULT))))
+        .declare_token(amcl.token(
+            1,
+            EntityKind::Publisher,
+            Some(("/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED, Qos::DEFAULT)),
+        ))
         .await
         .unwrap();
     ros.put(&pose_key, msgs::encode(&pose)).await.unwrap();

@@ -17,7 +17,10 @@ fn hex(b: &[u8]) -> String {
 fn rosbags_agrees_on_hashes_and_bytes() {
     let Some(python) = python() else { return };
     let header = Header { stamp: Time { sec: 1_700_000_000, nanosec: 250_000_000 }, frame_id: "map".into() };
-    let pose = Pose { position: Point { x: 1.5, y: -2.25, z: 0.0 }, orientation: Quaternion { x: 0.5, y: 0.5, z: 0.5, w: 0.5 } };
+    let pose = Pose {
+        position: Point { x: 1.5, y: -2.25, z: 0.0 },
+        orientation: Quaternion { x: 0.5, y: 0.5, z: 0.5, w: 0.5 },
+    };
     let belief = GoalBelief {
         header: header.clone(),
         person_id: "alice".into(),
@@ -30,11 +33,15 @@ fn rosbags_agrees_on_hashes_and_bytes() {
     let mut covariance = [0.0; 36];
     covariance[0] = 0.25;
     covariance[35] = 0.0625;
-    let amcl = PoseWithCovarianceStamped { header: header.clone(), pose: PoseWithCovariance { pose, covariance: Covariance(covariance) } };
+    let amcl = PoseWithCovarianceStamped {
+        header: header.clone(),
+        pose: PoseWithCovariance { pose, covariance: Covariance(covariance) },
+    };
     let stamped = PoseStamped { header: header.clone(), pose };
     let header_json = json!({"stamp": {"sec": 1_700_000_000, "nanosec": 250_000_000}, "frame_id": "map"});
     let q = pose.orientation;
-    let pose_json = json!({"position": {"x": 1.5, "y": -2.25, "z": 0.0}, "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}});
+    let pose_json =
+        json!({"position": {"x": 1.5, "y": -2.25, "z": 0.0}, "orientation": {"x": q.x, "y": q.y, "z": q.z, "w": q.w}});
     let cases: Vec<(&str, Vec<u8>, Value)> = vec![
         (
             "foresight_msgs/msg/GoalBelief",
@@ -66,12 +73,19 @@ fn rosbags_agrees_on_hashes_and_bytes() {
     }
     let out = child.wait_with_output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let lines: Vec<Value> =
-        out.stdout.split(|&b| b == b'\n').filter(|l| !l.is_empty()).map(|l| serde_json::from_slice(l).unwrap()).collect();
+    let lines: Vec<Value> = out
+        .stdout
+        .split(|&b| b == b'\n')
+        .filter(|l| !l.is_empty())
+        .map(|l| serde_json::from_slice(l).unwrap())
+        .collect();
     let hashes = &lines[0]["hashes"];
     assert_eq!(hashes["foresight_msgs/msg/GoalBelief"], typehash::GOAL_BELIEF.type_hash());
     assert_eq!(hashes["geometry_msgs/msg/PoseStamped"], typehash::POSE_STAMPED.type_hash());
-    assert_eq!(hashes["geometry_msgs/msg/PoseWithCovarianceStamped"], typehash::POSE_WITH_COVARIANCE_STAMPED.type_hash());
+    assert_eq!(
+        hashes["geometry_msgs/msg/PoseWithCovarianceStamped"],
+        typehash::POSE_WITH_COVARIANCE_STAMPED.type_hash()
+    );
     assert_eq!(hashes["std_msgs/msg/Bool"], typehash::BOOL.type_hash());
     assert_eq!(lines.len(), 1 + cases.len());
     for ((name, bytes, expected), got) in cases.iter().zip(&lines[1..]) {
