@@ -2,6 +2,7 @@
 mod architecture;
 #[cfg(feature = "bench")]
 mod bench;
+mod bridges;
 mod cli;
 mod eval;
 mod node;

@@ -47,6 +47,10 @@ struct Raw {
     /// defaulting to the code's default.
     #[serde(default)]
     filter: FilterParams,
+    /// `[ros2]`: checked by the ROS 2 adapter (`foresight-ros2`).
+    ros2: Option<toml::Table>,
+    /// `[lcm]`: checked by the LCM adapter (`foresight-lcm`).
+    lcm: Option<toml::Table>,
 }
 
 fn default_predictor() -> String {
@@ -319,6 +323,10 @@ pub struct Config {
     pub fields: FieldBuild,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
+    /// The `[ros2]` table as written (off when absent), validated by `foresight-ros2`.
+    pub ros2: Option<toml::Table>,
+    /// The `[lcm]` table as written (off when absent), validated by `foresight-lcm`.
+    pub lcm: Option<toml::Table>,
 }
 
 impl Config {
@@ -469,6 +477,8 @@ impl Config {
             fields,
             zenoh,
             node,
+            ros2: raw.ros2,
+            lcm: raw.lcm,
         })
     }
 }
@@ -531,8 +541,10 @@ person_ttl_s = 10
     #[test]
     fn the_shipped_comments_state_the_code_defaults() {
         let shipped = include_str!("../../../config/foresight.toml");
+        // Up to the first commented-out table (the optional transports' examples).
         let uncommented: String = shipped
             .lines()
+            .take_while(|l| !l.starts_with("# ["))
             .map(|l| match l.strip_prefix("# ") {
                 Some(rest) if rest.split_once(" = ").is_some_and(|(k, _)| !k.contains(' ')) => rest,
                 _ => l,
