@@ -8,6 +8,7 @@ pub mod bench;
 #[path = "bench_disabled.rs"]
 pub mod bench;
 mod common;
+pub mod day;
 pub mod demo;
 pub mod eval;
 pub mod predict;
@@ -27,6 +28,8 @@ pub struct Cli {
 pub enum Command {
     /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
     Eval(eval::Args),
+    /// A day in the building: every placement policy on the same days, assistance latency.
+    Day(day::Args),
     /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
     Bench(bench::Args),
     /// Everything in one process on the demo building: predictor, synthetic people, two robots.
@@ -63,6 +66,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Eval(a) => eval::run_cmd(a),
+        Command::Day(a) => day::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Regions(a) => regions::run(a),

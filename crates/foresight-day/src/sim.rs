@@ -1,0 +1,440 @@
+//! The day simulated for one policy: people detected every step, rounds every
+//! `round_s`, robots driven along shortest paths to their targets, arrivals timed.
+
+use crate::plan::{robot_id, Day, Segment};
+use foresight_core::astar::astar;
+use foresight_core::filter::{BeliefMethod, FilterParams};
+use foresight_core::geometry::{Aabb, Pose};
+use foresight_core::grid::Cell;
+use foresight_core::regions::RegionId;
+use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
+use foresight_engine::{Engine, EngineSettings};
+use nalgebra::Point2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// The simulated clock's origin, seconds since the Unix epoch (2026-01-01 00:00 UTC): a
+/// whole second, so that every step's stamp survives the protobuf round trip exactly.
+pub const DAY_START: Stamp = 1_767_225_600.0;
+
+/// The sensor every detection comes from: at the map origin, facing +x.
+pub const SENSOR_ID: &str = "day_camera";
+
+/// How robots are placed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Policy {
+    /// Parked where the expected distance under the prior alone is smallest.
+    Static,
+    /// Each robot heads for the nearest moving person's current position.
+    Reactive,
+    /// Each robot placed by Eq. 9 on all the paper's beliefs, without coordination.
+    Independent,
+    /// The engine's coordinated placement with the paper's belief.
+    Paper,
+    /// The engine's coordinated placement with the goal filter.
+    Filter,
+    /// Coordinated placement given each walking person's true next region.
+    Oracle,
+}
+
+impl Policy {
+    pub const ALL: [Policy; 6] =
+        [Policy::Static, Policy::Reactive, Policy::Independent, Policy::Paper, Policy::Filter, Policy::Oracle];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Static => "static",
+            Policy::Reactive => "reactive",
+            Policy::Independent => "independent",
+            Policy::Paper => "paper",
+            Policy::Filter => "filter",
+            Policy::Oracle => "oracle",
+        }
+    }
+
+    /// The belief method of the engine this policy runs (the coordinated ones).
+    pub fn method(self) -> Option<BeliefMethod> {
+        match self {
+            Policy::Paper => Some(BeliefMethod::Paper),
+            Policy::Filter => Some(BeliefMethod::Filter(FilterParams::default())),
+            _ => None,
+        }
+    }
+}
+
+/// The service as the day sees it: inputs in, each round's robot targets out. The
+/// in-process [`EngineService`] is one; a driver of the Zenoh node is another.
+pub trait Service {
+    fn observe(&mut self, observation: Observation);
+    /// A robot's liveliness token appeared.
+    fn robot_alive(&mut self, robot_id: &str);
+    /// One round at `now`: the target of every robot that got one.
+    fn round(&mut self, now: Stamp) -> Vec<(String, Point2<f64>)>;
+}
+
+/// The engine in this process.
+pub struct EngineService(pub Engine);
+
+impl EngineService {
+    pub fn new(day: &Day, method: BeliefMethod) -> Self {
+        Self(Engine::new(day.scenario.clone(), EngineSettings { method, ..EngineSettings::default() }))
+    }
+}
+
+impl Service for EngineService {
+    fn observe(&mut self, observation: Observation) {
+        self.0.observe(observation);
+    }
+    fn robot_alive(&mut self, robot_id: &str) {
+        self.0.robot_alive(robot_id, true);
+    }
+    fn round(&mut self, now: Stamp) -> Vec<(String, Point2<f64>)> {
+        self.0.round(now).placements.into_iter().map(|p| (p.robot_id.to_owned(), p.target)).collect()
+    }
+}
+
+/// One arrival at a goal region.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Arrival {
+    pub person: usize,
+    pub region: RegionId,
+    /// When the person entered the zone (within `zone_m` of the region's box), day seconds.
+    pub entry_s: f64,
+    /// Until a robot was in the zone: 0 if one already was. For an arrival nobody served
+    /// before the person walked on, until then (`served` false).
+    pub latency_s: f64,
+    /// The person's zone entry minus the first waiting robot's: positive when a robot was
+    /// there first, minus the latency otherwise.
+    pub lead_s: f64,
+    pub served: bool,
+}
+
+/// What one policy did on one day.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    pub arrivals: Vec<Arrival>,
+    /// Arrivals still waiting for a robot when the day ended (not scored).
+    pub open_at_end: usize,
+    /// Metres driven by all robots.
+    pub robot_m: f64,
+    pub person_hours: f64,
+}
+
+/// Runs `policy` on `day` in this process.
+pub fn run(day: &Day, policy: Policy) -> Outcome {
+    match policy {
+        Policy::Static => simulate(day, Decider::Fixed(static_targets(day))),
+        Policy::Oracle => simulate(day, Decider::Oracle),
+        Policy::Reactive => simulate(day, Decider::Reactive(EngineService::new(day, BeliefMethod::Paper).0)),
+        Policy::Independent => simulate(day, Decider::Independent(EngineService::new(day, BeliefMethod::Paper).0)),
+        Policy::Paper | Policy::Filter => {
+            let mut service = EngineService::new(day, policy.method().expect("coordinated"));
+            simulate(day, Decider::Service(&mut service))
+        }
+    }
+}
+
+/// Runs the day with a coordinated service (the engine here, or a node elsewhere).
+pub fn run_service(day: &Day, service: &mut dyn Service) -> Outcome {
+    simulate(day, Decider::Service(service))
+}
+
+/// The static policy's parking spots: coordinated placement for the prior alone (no
+/// observation, so no person to keep clear of).
+pub fn static_targets(day: &Day) -> Vec<Point2<f64>> {
+    let prior = day.scenario.prior(None);
+    let nowhere = Point2::new(f64::INFINITY, f64::INFINITY);
+    let targets = day.scenario.place_probabilities(&[(nowhere, prior)], &day.robot_starts);
+    targets.into_iter().zip(&day.robot_starts).map(|(t, &start)| t.map_or(start, |t| t.target)).collect()
+}
+
+enum Decider<'a> {
+    Fixed(Vec<Point2<f64>>),
+    Reactive(Engine),
+    Independent(Engine),
+    Service(&'a mut dyn Service),
+    Oracle,
+}
+
+impl Decider<'_> {
+    fn observes(&self) -> bool {
+        !matches!(self, Decider::Fixed(_) | Decider::Oracle)
+    }
+
+    fn observe(&mut self, o: Observation) {
+        match self {
+            Decider::Reactive(e) | Decider::Independent(e) => {
+                e.observe(o);
+            }
+            Decider::Service(s) => s.observe(o),
+            Decider::Fixed(_) | Decider::Oracle => {}
+        }
+    }
+}
+
+struct Robot {
+    position: Point2<f64>,
+    route: Vec<Point2<f64>>,
+    target: Option<Cell>,
+    driven_m: f64,
+}
+
+/// An arrival whose person has not been served yet.
+struct Open {
+    /// The walk's segment index.
+    segment: usize,
+    region: RegionId,
+    entry_s: Option<f64>,
+}
+
+fn distance_to_box(p: Point2<f64>, b: &Aabb) -> f64 {
+    let dx = (b.min.x - p.x).max(0.0).max(p.x - b.max.x);
+    let dy = (b.min.y - p.y).max(0.0).max(p.y - b.max.y);
+    dx.hypot(dy)
+}
+
+fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
+    let s = &*day.scenario;
+    let set = &day.settings;
+    let steps = (set.duration_s / set.step_s).round() as usize;
+    let per_round = (set.round_s / set.step_s).round().max(1.0) as usize;
+    let zones: Vec<Aabb> = s.regions.iter().map(|r| r.bbox).collect();
+    let inside = |p: Point2<f64>, g: usize| distance_to_box(p, &zones[g]) <= set.zone_m;
+    let mut robots: Vec<Robot> = day
+        .robot_starts
+        .iter()
+        .map(|&p| Robot { position: p, route: Vec::new(), target: None, driven_m: 0.0 })
+        .collect();
+    if let Decider::Service(svc) = &mut decider {
+        for i in 0..robots.len() {
+            svc.robot_alive(&robot_id(i));
+        }
+    }
+    let mut since: Vec<Vec<Option<f64>>> = vec![vec![None; zones.len()]; robots.len()];
+    let mut open: Vec<Option<Open>> = (0..day.people.len()).map(|_| None).collect();
+    let mut last_segment: Vec<Option<usize>> = vec![None; day.people.len()];
+    // The walk whose arrival was opened last, per person.
+    let mut opened: Vec<Option<usize>> = vec![None; day.people.len()];
+    let mut arrivals = Vec::new();
+    let mut noise = ChaCha8Rng::seed_from_u64(set.seed ^ 0x6e6f_6973_65);
+    for k in 0..=steps {
+        let t = k as f64 * set.step_s;
+        let stamp = DAY_START + t;
+        let ats: Vec<_> = day.people.iter().map(|p| p.at(s, t)).collect();
+        for (r, robot) in robots.iter().enumerate() {
+            for (g, entered) in since[r].iter_mut().enumerate() {
+                if inside(robot.position, g) {
+                    entered.get_or_insert(t);
+                } else {
+                    *entered = None;
+                }
+            }
+        }
+        // Arrivals: opened when a walk starts, entered at the zone, closed when a robot is there.
+        for (i, at) in ats.iter().enumerate() {
+            if let Segment::Walk { goal_object, .. } = &day.people[i].segments[at.segment] {
+                if opened[i] != Some(at.segment) {
+                    opened[i] = Some(at.segment);
+                    if let Some(o) = open[i].take() {
+                        // Walked on before any robot came.
+                        let entry = o.entry_s.unwrap_or(t);
+                        arrivals.push(Arrival {
+                            person: i,
+                            region: o.region,
+                            entry_s: entry,
+                            latency_s: t - entry,
+                            lead_s: entry - t,
+                            served: false,
+                        });
+                    }
+                    open[i] = Some(Open { segment: at.segment, region: day.goal_region(*goal_object), entry_s: None });
+                }
+            }
+            let Some(o) = open[i].as_mut() else { continue };
+            let g = o.region.index();
+            if o.entry_s.is_none() && (inside(at.pose.position(), g) || at.segment != o.segment) {
+                o.entry_s = Some(t);
+            }
+            let Some(entry) = o.entry_s else { continue };
+            let first = since.iter().filter_map(|r| r[g]).min_by(f64::total_cmp);
+            if let Some(robot_entry) = first {
+                arrivals.push(Arrival {
+                    person: i,
+                    region: o.region,
+                    entry_s: entry,
+                    // A robot that came after the person came at this step (zones are
+                    // checked every step): `robot_entry` is `t`.
+                    latency_s: (robot_entry - entry).max(0.0),
+                    lead_s: entry - robot_entry,
+                    served: true,
+                });
+                open[i] = None;
+            }
+        }
+        if decider.observes() {
+            for (i, at) in ats.iter().enumerate() {
+                let person = &day.people[i];
+                let false_fix = set.false_rate > 0.0 && noise.random_bool(set.false_rate);
+                let position =
+                    if false_fix { day.free[noise.random_range(0..day.free.len())] } else { at.pose.position() };
+                decider.observe(Observation::Detection(detection(&person.id, stamp, position, at.pose.theta)));
+                if last_segment[i] != Some(at.segment) {
+                    if let Segment::Dwell { object, .. } = &person.segments[at.segment] {
+                        decider.observe(Observation::Interaction(InteractionObs {
+                            stamp,
+                            sensor_id: SENSOR_ID.into(),
+                            person_id: person.id.clone(),
+                            target: InteractionTarget::Object(s.objects[*object].id.clone()),
+                        }));
+                    }
+                }
+                last_segment[i] = Some(at.segment);
+            }
+        }
+        if k % per_round == 0 {
+            if decider.observes() {
+                for (r, robot) in robots.iter().enumerate() {
+                    decider.observe(Observation::Robot(RobotObs {
+                        stamp,
+                        robot_id: robot_id(r),
+                        pose: Pose::new(robot.position.x, robot.position.y, 0.0),
+                        available: true,
+                    }));
+                }
+            }
+            let targets = decide(day, &mut decider, &robots, &ats, stamp);
+            for (robot, target) in robots.iter_mut().zip(targets) {
+                if let Some(target) = target {
+                    retarget(day, robot, target);
+                }
+            }
+        }
+        let step = set.robot_speed_mps * set.step_s;
+        for robot in &mut robots {
+            robot.driven_m += advance(&mut robot.position, &mut robot.route, step);
+        }
+    }
+    Outcome {
+        arrivals,
+        open_at_end: open.iter().filter(|o| o.is_some()).count(),
+        robot_m: robots.iter().map(|r| r.driven_m).sum(),
+        person_hours: day.person_hours(),
+    }
+}
+
+/// A detection by [`SENSOR_ID`] with depth and body orientation, placing the person at
+/// `position` facing `heading`.
+pub fn detection(person_id: &str, stamp: Stamp, position: Point2<f64>, heading: f64) -> Detection {
+    Detection {
+        stamp,
+        sensor_id: SENSOR_ID.into(),
+        sensor_pose: Pose::new(0.0, 0.0, 0.0),
+        person_id: person_id.into(),
+        bearing: position.y.atan2(position.x),
+        range: Some(position.x.hypot(position.y)),
+        body_yaw: Some(heading),
+        confidence: 1.0,
+    }
+}
+
+/// Each robot's target this round (`None`: keep going where it was going).
+fn decide(
+    day: &Day,
+    decider: &mut Decider<'_>,
+    robots: &[Robot],
+    ats: &[crate::plan::PersonAt],
+    stamp: Stamp,
+) -> Vec<Option<Point2<f64>>> {
+    let s = &*day.scenario;
+    let positions: Vec<Point2<f64>> = robots.iter().map(|r| r.position).collect();
+    match decider {
+        Decider::Fixed(targets) => targets.iter().map(|&t| Some(t)).collect(),
+        Decider::Oracle => {
+            let probabilities: Vec<(Point2<f64>, Vec<f64>)> = ats
+                .iter()
+                .zip(&day.people)
+                .map(|(at, person)| {
+                    let p = match &person.segments[at.segment] {
+                        Segment::Walk { goal_object, .. } => {
+                            let mut q = vec![0.0; s.regions.len()];
+                            q[day.goal_region(*goal_object).index()] = 1.0;
+                            q
+                        }
+                        Segment::Dwell { object, .. } => s.prior(Some(s.region_of_object_index(*object))).to_vec(),
+                    };
+                    (at.pose.position(), p)
+                })
+                .collect();
+            let people: Vec<(Point2<f64>, &[f64])> = probabilities.iter().map(|(p, q)| (*p, q.as_slice())).collect();
+            s.place_probabilities(&people, &positions).into_iter().map(|t| t.map(|t| t.target)).collect()
+        }
+        Decider::Service(svc) => {
+            let placed = svc.round(stamp);
+            (0..robots.len())
+                .map(|r| {
+                    let id = robot_id(r);
+                    placed.iter().find(|(rid, _)| *rid == id).map(|(_, t)| *t)
+                })
+                .collect()
+        }
+        Decider::Reactive(engine) => {
+            engine.round(stamp);
+            let moving: Vec<Point2<f64>> =
+                engine.tracker().tracks().filter_map(|t| t.fix.filter(|f| f.moving).map(|f| f.position)).collect();
+            positions
+                .iter()
+                .map(|r| moving.iter().copied().min_by(|a, b| (a - r).norm().total_cmp(&(b - r).norm())))
+                .collect()
+        }
+        Decider::Independent(engine) => {
+            engine.round(stamp);
+            let people: Vec<(Point2<f64>, &foresight_core::belief::Belief)> = engine
+                .tracker()
+                .tracks()
+                .filter_map(|t| Some((t.fix?.position, t.state.belief()?)))
+                .collect();
+            if people.is_empty() {
+                return vec![None; robots.len()];
+            }
+            positions.iter().map(|&r| s.place(&people, &[r]).into_iter().next().flatten().map(|t| t.target)).collect()
+        }
+    }
+}
+
+/// Sends a robot to `target` along the shortest path (A*), unless it already goes to
+/// that cell; a target it cannot reach leaves it where it was going.
+fn retarget(day: &Day, robot: &mut Robot, target: Point2<f64>) {
+    let s = &*day.scenario;
+    let radius = s.settings.start_search_radius_m;
+    let Some(goal) = s.grid.nearest_free(target, radius) else { return };
+    if robot.target == Some(goal) {
+        return;
+    }
+    let Some(from) = s.grid.nearest_free(robot.position, radius) else { return };
+    if let Some((_, cells)) = astar(&s.grid, from, goal) {
+        robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
+        robot.target = Some(goal);
+    }
+}
+
+/// Moves `p` up to `step` metres along `route`, dropping the points it reaches; returns
+/// the distance moved.
+pub fn advance(p: &mut Point2<f64>, route: &mut Vec<Point2<f64>>, step: f64) -> f64 {
+    let mut left = step;
+    let mut reached = 0;
+    for &q in route.iter() {
+        let d = (q - *p).norm();
+        if d > left {
+            *p += (q - *p) * (left / d);
+            left = 0.0;
+            break;
+        }
+        *p = q;
+        left -= d;
+        reached += 1;
+    }
+    route.drain(..reached);
+    step - left
+}

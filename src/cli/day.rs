@@ -1,0 +1,200 @@
+//! `foresight day [DIR...] [--people N]... [--robots M]... [--behaviour FILE] [--hours H]
+//! [--robot-speed V] [--seed S] [--json FILE] [--plots DIR]`: a day in the building, every
+//! policy on the same days, assistance latency per arrival.
+
+use anyhow::Context;
+use foresight::core::scenario::Scenario;
+use foresight::eval::behaviour::{default_behaviour, Behaviour};
+use foresight::files::csv_tables::parse_counts;
+use foresight::files::scenario::load_generated;
+use foresight::files::{load_scenario, LoadOptions};
+use foresight::sim::{builtin_floors, generate_floor};
+use foresight_day::report::{latency_plot, pool, table, targets};
+use foresight_day::{days, DayReport, DaySettings, Outcome, Policy, Run};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario directories (e.g. the real maps); default: the 10 built-in floors.
+    pub dirs: Vec<PathBuf>,
+    /// Numbers of people (repeatable).
+    #[arg(long = "people", default_values_t = [1usize, 5, 20])]
+    pub people: Vec<usize>,
+    /// Numbers of robots (repeatable).
+    #[arg(long = "robots", default_values_t = [1usize, 3, 10])]
+    pub robots: Vec<usize>,
+    /// The people's behaviour (`from,to,count`); default: the built-in `config/behaviour.csv`.
+    #[arg(long)]
+    pub behaviour: Option<PathBuf>,
+    /// Length of each day, hours.
+    #[arg(long, default_value_t = 1.0)]
+    pub hours: f64,
+    /// Robot speed, m/s.
+    #[arg(long, default_value_t = 1.0)]
+    pub robot_speed: f64,
+    /// Seconds between belief and placement rounds (the service's `belief_interval_s`).
+    #[arg(long, default_value_t = 1.0)]
+    pub round_s: f64,
+    /// Probability that a detection is false (the person reported on a random free cell).
+    #[arg(long, default_value_t = 0.0)]
+    pub false_rate: f64,
+    /// Add the demo building to the built-in floors.
+    #[arg(long)]
+    pub demo_building: bool,
+    /// Only these policies (repeatable; default: all six).
+    #[arg(long = "policy", value_enum)]
+    pub policies: Vec<PolicyArg>,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the results as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write `day_latency.svg` (mean latency against robots, per policy) into this directory.
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum PolicyArg {
+    Static,
+    Reactive,
+    Independent,
+    Paper,
+    Filter,
+    Oracle,
+}
+
+impl From<PolicyArg> for Policy {
+    fn from(p: PolicyArg) -> Policy {
+        match p {
+            PolicyArg::Static => Policy::Static,
+            PolicyArg::Reactive => Policy::Reactive,
+            PolicyArg::Independent => Policy::Independent,
+            PolicyArg::Paper => Policy::Paper,
+            PolicyArg::Filter => Policy::Filter,
+            PolicyArg::Oracle => Policy::Oracle,
+        }
+    }
+}
+
+fn behaviour(file: Option<&PathBuf>) -> anyhow::Result<Behaviour> {
+    let Some(path) = file else { return Ok(default_behaviour()) };
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(Behaviour::new(&parse_counts(path, &text)?))
+}
+
+/// The scenarios, loaded one at a time as the run needs them.
+fn scenarios(args: &Args) -> Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenario>>)> {
+    let options = LoadOptions::default();
+    if !args.dirs.is_empty() {
+        return args
+            .dirs
+            .iter()
+            .map(|dir| {
+                let name = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+                let (dir, options) = (dir.clone(), options.clone());
+                let load: Box<dyn Fn() -> anyhow::Result<Scenario>> =
+                    Box::new(move || Ok(load_scenario(&dir, &options)?.scenario));
+                (name, load)
+            })
+            .collect();
+    }
+    let mut out: Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenario>>)> = builtin_floors()
+        .into_iter()
+        .map(|(name, kind, seed)| {
+            let (n, options) = (name.clone(), options.clone());
+            let load: Box<dyn Fn() -> anyhow::Result<Scenario>> =
+                Box::new(move || Ok(load_generated(&n, &generate_floor(kind, seed), &options)?.scenario));
+            (name, load)
+        })
+        .collect();
+    if args.demo_building {
+        out.push((
+            "demo_building".into(),
+            Box::new(|| foresight::node::demo::demo_building().context("the built-in demo building")),
+        ));
+    }
+    out
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let behaviour = behaviour(args.behaviour.as_ref())?;
+    let policies: Vec<Policy> =
+        if args.policies.is_empty() { Policy::ALL.to_vec() } else { args.policies.iter().map(|&p| p.into()).collect() };
+    let base = DaySettings {
+        duration_s: args.hours * 3600.0,
+        robot_speed_mps: args.robot_speed,
+        round_s: args.round_s,
+        false_rate: args.false_rate,
+        seed: args.seed,
+        ..DaySettings::default()
+    };
+    let configs: Vec<DaySettings> = args
+        .people
+        .iter()
+        .flat_map(|&n| args.robots.iter().map(move |&m| (n, m)))
+        .map(|(people, robots)| DaySettings { people, robots, ..base.clone() })
+        .collect();
+    base.validate().context("day settings")?;
+    let scenarios = scenarios(&args);
+    let bar = ProgressBar::new((scenarios.len() * configs.len() * policies.len()) as u64).with_style(
+        ProgressStyle::with_template("{spinner} simulating [{bar:30}] {pos}/{len} days ({elapsed}, {msg})")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    let mut runs = Vec::new();
+    // Per (N, M) and policy, every scenario's outcome (pooled below).
+    let mut all: BTreeMap<(usize, usize), BTreeMap<Policy, Vec<Outcome>>> = BTreeMap::new();
+    for (name, load) in &scenarios {
+        bar.set_message(name.clone());
+        let scenario = load().with_context(|| format!("loading {name}"))?;
+        let days = days(scenario, &behaviour, &configs).with_context(|| format!("planning the days on {name}"))?;
+        for day in &days {
+            let mut outcomes = BTreeMap::new();
+            for &p in &policies {
+                outcomes.insert(p, foresight_day::run(day, p));
+                bar.inc(1);
+            }
+            let (n, m) = (day.settings.people, day.settings.robots);
+            runs.push(Run::new(name, n, m, &outcomes, args.seed));
+            for (p, o) in outcomes {
+                all.entry((n, m)).or_default().entry(p).or_default().push(o);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    let pooled: Vec<Run> = all
+        .iter()
+        .map(|(&(n, m), per)| {
+            let outcomes: BTreeMap<Policy, Outcome> = per.iter().map(|(&p, os)| (p, pool(os))).collect();
+            Run::new("all", n, m, &outcomes, args.seed)
+        })
+        .collect();
+    print!("{}", table(&runs));
+    println!("\nall scenarios pooled ({} at {} m/s, {} h per day):", scenarios.len(), args.robot_speed, args.hours);
+    print!("{}", table(&pooled));
+    if policies.len() == Policy::ALL.len() {
+        println!("\ntargets:");
+        for r in &pooled {
+            for (what, holds) in targets(r) {
+                println!("  N={:<3} M={:<3} {} {what}", r.people, r.robots, if holds { "holds " } else { "misses" });
+            }
+        }
+    }
+    println!("run time: {:.1} s", started.elapsed().as_secs_f64());
+    let report = DayReport { hours: args.hours, robot_speed_mps: args.robot_speed, seed: args.seed, runs, pooled };
+    if let Some(file) = &args.json {
+        let text = serde_json::to_string_pretty(&report)?;
+        std::fs::write(file, text + "\n").with_context(|| format!("cannot write {}", file.display()))?;
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let path = dir.join("day_latency.svg");
+        std::fs::write(&path, latency_plot(&report.pooled)).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
+}
