@@ -3,6 +3,7 @@ mod architecture;
 #[cfg(feature = "bench")]
 mod bench;
 mod cli;
+mod day;
 mod eval;
 mod node;
 mod sim_cli;

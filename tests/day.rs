@@ -1,0 +1,195 @@
+//! `foresight day` over the real node: the same short day driven through a predictor on
+//! loopback (detections, interactions and robot states put on its Zenoh keys, rounds
+//! requested through its adapter inputs, placements read back from Zenoh) gives the same
+//! arrivals, latencies and robot metres as the in-process engine.
+
+use crate::node::harness::{endpoint, free_port, keys, put, session, settle, within, SITE};
+use foresight::core::model::TransitionCounts;
+use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
+use foresight::eval::behaviour::Behaviour;
+use foresight::node::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
+use foresight::node::config::Rounds;
+use foresight::node::{Mode, NodeParams, NodeSettings, Predictor, StatsHandle, ZenohSettings};
+use foresight::proto;
+use foresight::wire::{stamp_from_proto, stamp_to_proto};
+use foresight_day::{days, run, run_service, DaySettings, Policy, Service};
+use nalgebra::Point2;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::Subscriber;
+use zenoh::sample::Sample;
+
+/// Tells the test each round's time and how many placements it put out.
+struct RoundDone(mpsc::Sender<(Stamp, usize)>);
+
+impl Adapter for RoundDone {
+    fn name(&self) -> &str {
+        "day-test"
+    }
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        let _ = self.0.send((round.now, round.placements.len()));
+    }
+}
+
+/// The day's service side, over Zenoh (called from a blocking thread).
+struct NodeService {
+    rt: tokio::runtime::Handle,
+    client: zenoh::Session,
+    inputs: AdapterInputs,
+    stats: StatsHandle,
+    placements: Subscriber<FifoChannelHandler<Sample>>,
+    rounds: mpsc::Receiver<(Stamp, usize)>,
+    /// Inputs put so far.
+    sent: u64,
+    tokens: Vec<zenoh::liveliness::LivelinessToken>,
+}
+
+const WAIT: Duration = Duration::from_secs(10);
+
+impl NodeService {
+    /// Polls the node's counters until `pred` holds (bounded).
+    fn wait_for(&self, what: &str, pred: impl Fn(&foresight::node::NodeStats) -> bool) {
+        let start = Instant::now();
+        while !pred(&self.stats.snapshot()) {
+            assert!(start.elapsed() < WAIT, "timed out waiting for {what}: {:?}", self.stats.snapshot());
+            std::thread::sleep(Duration::from_millis(1));
+        }
+    }
+}
+
+impl Service for NodeService {
+    fn observe(&mut self, observation: Observation) {
+        let k = keys();
+        self.rt.block_on(async {
+            match observation {
+                Observation::Detection(d) => {
+                    let m = proto::PersonDetection {
+                        stamp: Some(stamp_to_proto(d.stamp)),
+                        sensor_id: d.sensor_id.clone(),
+                        sensor_pose: Some(d.sensor_pose.into()),
+                        person_id: d.person_id,
+                        bearing: d.bearing,
+                        range: d.range,
+                        body_yaw: d.body_yaw,
+                        confidence: d.confidence,
+                    };
+                    put(&self.client, k.detections(&d.sensor_id), &m).await;
+                }
+                Observation::Interaction(i) => {
+                    let InteractionTarget::Object(object_id) = i.target else { panic!("the day names objects") };
+                    let m = proto::Interaction {
+                        stamp: Some(stamp_to_proto(i.stamp)),
+                        sensor_id: i.sensor_id.clone(),
+                        person_id: i.person_id,
+                        object_id,
+                        object_class: String::new(),
+                        position: None,
+                    };
+                    put(&self.client, k.interactions(&i.sensor_id), &m).await;
+                }
+                Observation::Robot(r) => {
+                    let m = proto::RobotState {
+                        stamp: Some(stamp_to_proto(r.stamp)),
+                        robot_id: r.robot_id.clone(),
+                        pose: Some(r.pose.into()),
+                        available: r.available,
+                    };
+                    put(&self.client, k.robot_state(&r.robot_id), &m).await;
+                }
+                Observation::Range(_) => panic!("the day sends no range readings"),
+            }
+        });
+        self.sent += 1;
+    }
+
+    fn robot_alive(&mut self, robot_id: &str) {
+        let token = self
+            .rt
+            .block_on(within(5.0, "robot token", self.client.liveliness().declare_token(keys().robot_alive(robot_id))))
+            .unwrap();
+        self.tokens.push(token);
+    }
+
+    fn round(&mut self, now: Stamp) -> Vec<(String, Point2<f64>)> {
+        let (sent, live) = (self.sent, self.tokens.len());
+        self.wait_for("every input taken", |s| {
+            s.detections.received + s.interactions.received + s.robot_states.received == sent && s.robots_live == live
+        });
+        self.inputs.blocking_send(AdapterInput::Round { now }).unwrap();
+        let (at, count) = self.rounds.recv_timeout(WAIT).expect("the round ran");
+        assert_eq!(at, now);
+        let mut out = Vec::with_capacity(count);
+        while out.len() < count {
+            let sample = self.placements.recv_timeout(WAIT).unwrap().expect("a placement");
+            let p: proto::Placement = foresight::node::codec::decode_bytes(&sample.payload().to_bytes()).unwrap();
+            assert_eq!(stamp_from_proto(p.stamp.as_ref().unwrap()), now);
+            let target = p.target.unwrap();
+            out.push((p.robot_id, Point2::new(target.x, target.y)));
+        }
+        out
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
+    let scenario = std::sync::Arc::try_unwrap(crate::node::harness::room()).ok().expect("one owner");
+    let mut counts = TransitionCounts::new();
+    for a in ["bed", "refrigerator", "sofa", "table"] {
+        for b in ["bed", "refrigerator", "sofa", "table"] {
+            if a != b {
+                counts.add(a, b, 2);
+            }
+        }
+    }
+    let settings = DaySettings {
+        people: 2,
+        robots: 2,
+        duration_s: 60.0,
+        dwell_s: (5.0, 12.0),
+        seed: 4,
+        ..DaySettings::default()
+    };
+    let day = days(scenario, &Behaviour::new(&counts), &[settings]).unwrap().pop().unwrap();
+    let expected = run(&day, Policy::Paper);
+    assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
+
+    let ep = endpoint(free_port());
+    let params = NodeParams { rounds: Rounds::OnRequest, ..NodeParams::default() };
+    let settings = NodeSettings {
+        site: SITE.into(),
+        scenario: day.scenario.clone(),
+        zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap(),
+        params,
+    };
+    let mut node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let (done_tx, done_rx) = mpsc::channel();
+    node.add_adapter(Box::new(RoundDone(done_tx)));
+    let (inputs, stats) = (node.adapter_inputs(), node.stats());
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
+    let client = session(Mode::Peer, &ep).await;
+    let placements = client.declare_subscriber(keys().placement("*")).await.unwrap();
+    settle().await;
+    let mut service = NodeService {
+        rt: tokio::runtime::Handle::current(),
+        client,
+        inputs,
+        stats,
+        placements,
+        rounds: done_rx,
+        sent: 0,
+        tokens: Vec::new(),
+    };
+    let (over_zenoh, service) = within(
+        120.0,
+        "the day over zenoh",
+        tokio::task::spawn_blocking(move || (run_service(&day, &mut service), service)),
+    )
+    .await
+    .unwrap();
+    drop(service);
+    let _ = stop.send(());
+    within(10.0, "predictor shutdown", task).await.unwrap();
+    assert_eq!(over_zenoh, expected);
+}
