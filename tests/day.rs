@@ -142,14 +142,8 @@ async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
             }
         }
     }
-    let settings = DaySettings {
-        people: 2,
-        robots: 2,
-        duration_s: 60.0,
-        dwell_s: (5.0, 12.0),
-        seed: 4,
-        ..DaySettings::default()
-    };
+    let settings =
+        DaySettings { people: 2, robots: 2, duration_s: 60.0, dwell_s: (5.0, 12.0), seed: 4, ..DaySettings::default() };
     let day = days(scenario, &Behaviour::new(&counts), &[settings]).unwrap().pop().unwrap();
     let expected = run(&day, Policy::Paper);
     assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");

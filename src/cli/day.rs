@@ -9,10 +9,9 @@ use foresight::files::csv_tables::parse_counts;
 use foresight::files::scenario::load_generated;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor};
-use foresight_day::report::{latency_plot, pool, table, targets};
-use foresight_day::{days, DayReport, DaySettings, Outcome, Policy, Run};
+use foresight_day::report::{evaluate, latency_plot, table, targets};
+use foresight_day::{DaySettings, Policy};
 use indicatif::{ProgressBar, ProgressStyle};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -94,7 +93,8 @@ fn scenarios(args: &Args) -> Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenari
             .dirs
             .iter()
             .map(|dir| {
-                let name = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
+                let name =
+                    dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
                 let (dir, options) = (dir.clone(), options.clone());
                 let load: Box<dyn Fn() -> anyhow::Result<Scenario>> =
                     Box::new(move || Ok(load_scenario(&dir, &options)?.scenario));
@@ -141,52 +141,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .collect();
     base.validate().context("day settings")?;
     let scenarios = scenarios(&args);
-    let bar = ProgressBar::new((scenarios.len() * configs.len() * policies.len()) as u64).with_style(
+    let count = scenarios.len();
+    let bar = ProgressBar::new((count * configs.len() * policies.len()) as u64).with_style(
         ProgressStyle::with_template("{spinner} simulating [{bar:30}] {pos}/{len} days ({elapsed}, {msg})")
             .expect("valid template")
             .progress_chars("=> "),
     );
-    let mut runs = Vec::new();
-    // Per (N, M) and policy, every scenario's outcome (pooled below).
-    let mut all: BTreeMap<(usize, usize), BTreeMap<Policy, Vec<Outcome>>> = BTreeMap::new();
-    for (name, load) in &scenarios {
-        bar.set_message(name.clone());
-        let scenario = load().with_context(|| format!("loading {name}"))?;
-        let days = days(scenario, &behaviour, &configs).with_context(|| format!("planning the days on {name}"))?;
-        for day in &days {
-            let mut outcomes = BTreeMap::new();
-            for &p in &policies {
-                outcomes.insert(p, foresight_day::run(day, p));
-                bar.inc(1);
-            }
-            let (n, m) = (day.settings.people, day.settings.robots);
-            runs.push(Run::new(name, n, m, &outcomes, args.seed));
-            for (p, o) in outcomes {
-                all.entry((n, m)).or_default().entry(p).or_default().push(o);
-            }
-        }
-    }
+    let loaded = scenarios.into_iter().map(|(name, load)| {
+        let scenario = load();
+        (name, scenario)
+    });
+    let report = evaluate(loaded, &behaviour, &configs, &policies, &|name| {
+        bar.set_message(name.to_owned());
+        bar.inc(1);
+    })
+    .map_err(|e| anyhow::anyhow!("{e:#}"))?;
     bar.finish_and_clear();
-    let pooled: Vec<Run> = all
-        .iter()
-        .map(|(&(n, m), per)| {
-            let outcomes: BTreeMap<Policy, Outcome> = per.iter().map(|(&p, os)| (p, pool(os))).collect();
-            Run::new("all", n, m, &outcomes, args.seed)
-        })
-        .collect();
-    print!("{}", table(&runs));
-    println!("\nall scenarios pooled ({} at {} m/s, {} h per day):", scenarios.len(), args.robot_speed, args.hours);
-    print!("{}", table(&pooled));
+    let (runs, pooled) = (&report.runs, &report.pooled);
+    print!("{}", table(runs));
+    println!("\nall scenarios pooled ({count} at {} m/s, {} h per day):", args.robot_speed, args.hours);
+    print!("{}", table(pooled));
     if policies.len() == Policy::ALL.len() {
         println!("\ntargets:");
-        for r in &pooled {
+        for r in pooled {
             for (what, holds) in targets(r) {
                 println!("  N={:<3} M={:<3} {} {what}", r.people, r.robots, if holds { "holds " } else { "misses" });
             }
         }
     }
     println!("run time: {:.1} s", started.elapsed().as_secs_f64());
-    let report = DayReport { hours: args.hours, robot_speed_mps: args.robot_speed, seed: args.seed, runs, pooled };
     if let Some(file) = &args.json {
         let text = serde_json::to_string_pretty(&report)?;
         std::fs::write(file, text + "\n").with_context(|| format!("cannot write {}", file.display()))?;
@@ -194,7 +177,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(dir) = &args.plots {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let path = dir.join("day_latency.svg");
-        std::fs::write(&path, latency_plot(&report.pooled)).with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, latency_plot(&report.pooled))
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }

@@ -167,7 +167,12 @@ impl DaySettings {
         check("robot_speed_mps", "positive", self.robot_speed_mps, f(self.robot_speed_mps))?;
         check("step_s", "positive", self.step_s, f(self.step_s))?;
         let per = self.round_s / self.step_s;
-        check("round_s", "a positive whole multiple of step_s", self.round_s, f(self.round_s) && (per - per.round()).abs() < 1e-9)?;
+        check(
+            "round_s",
+            "a positive whole multiple of step_s",
+            self.round_s,
+            f(self.round_s) && (per - per.round()).abs() < 1e-9,
+        )?;
         let (a, b) = self.dwell_s;
         check("dwell_s", "0 <= min <= max", b, a.is_finite() && b.is_finite() && 0.0 <= a && a <= b)?;
         check("false_rate", "in [0, 1]", self.false_rate, (0.0..=1.0).contains(&self.false_rate))?;
@@ -208,7 +213,10 @@ pub fn days(scenario: Scenario, behaviour: &Behaviour, settings: &[DaySettings])
     let goals: Vec<Vec<usize>> = (0..s.objects.len()).map(|o| candidate_goals(&floor, o)).collect();
     let starts: Vec<usize> = (0..s.objects.len())
         .filter(|&o| {
-            behaviour.successors(&s.objects[o].class).iter().any(|(c, _)| goals[o].iter().any(|&g| s.objects[g].class == *c))
+            behaviour
+                .successors(&s.objects[o].class)
+                .iter()
+                .any(|(c, _)| goals[o].iter().any(|&g| s.objects[g].class == *c))
         })
         .collect();
     let free_cells = floor.free_cells();
@@ -276,7 +284,8 @@ fn person_day(
             None if !options.is_empty() => Some(options[rng.random_range(0..options.len())]),
             None => None,
         };
-        let Some(trajectory) = goal.and_then(|g| human_trajectory(floor, id.clone(), at, g, &settings.walk, rng)) else {
+        let Some(trajectory) = goal.and_then(|g| human_trajectory(floor, id.clone(), at, g, &settings.walk, rng))
+        else {
             // Nowhere to go from here: stay for another dwell.
             continue;
         };

@@ -91,7 +91,11 @@ impl PolicySummary {
             mean_latency_s: mean(&latencies),
             median_latency_s: quantile(&latencies, 0.5),
             p90_latency_s: quantile(&latencies, 0.9),
-            served_at_once: if n == 0 { f64::NAN } else { latencies.iter().filter(|&&l| l == 0.0).count() as f64 / n as f64 },
+            served_at_once: if n == 0 {
+                f64::NAN
+            } else {
+                latencies.iter().filter(|&&l| l == 0.0).count() as f64 / n as f64
+            },
             mean_lead_s: mean(&leads),
             robot_m_per_person_hour: if outcome.person_hours > 0.0 {
                 outcome.robot_m / outcome.person_hours
@@ -160,10 +164,7 @@ pub fn targets(run: &Run) -> Vec<(String, bool)> {
     for coordinated in [Policy::Paper, Policy::Filter] {
         for base in [Policy::Static, Policy::Reactive] {
             let (c, b) = (m(coordinated), m(base));
-            out.push((
-                format!("{} {:.1} s <= 50% of {} {:.1} s", coordinated.name(), c, base.name(), b),
-                c <= 0.5 * b,
-            ));
+            out.push((format!("{} {:.1} s <= 50% of {} {:.1} s", coordinated.name(), c, base.name(), b), c <= 0.5 * b));
         }
         if run.robots >= 3 && run.people >= 5 {
             let (c, b) = (m(coordinated), m(Policy::Independent));
@@ -293,4 +294,59 @@ pub fn latency_plot(pooled: &[Run]) -> String {
     }
     svg.push_str("</svg>\n");
     svg
+}
+
+/// Every policy on every (N, M) day of every scenario: per-scenario runs and the pooled
+/// runs. `scenarios` yields each scenario when it is needed (one in memory at a time);
+/// `progress` is called once per simulated day and policy.
+pub fn evaluate<E>(
+    scenarios: impl IntoIterator<Item = (String, Result<foresight_core::scenario::Scenario, E>)>,
+    behaviour: &foresight_eval::behaviour::Behaviour,
+    configs: &[crate::DaySettings],
+    policies: &[Policy],
+    progress: &dyn Fn(&str),
+) -> Result<DayReport, EvaluateError<E>> {
+    let seed = configs.first().map_or(1, |c| c.seed);
+    let mut runs = Vec::new();
+    let mut all: BTreeMap<(usize, usize), BTreeMap<Policy, Vec<Outcome>>> = BTreeMap::new();
+    for (name, scenario) in scenarios {
+        let scenario = scenario.map_err(|e| EvaluateError::Load(name.clone(), e))?;
+        let days = crate::days(scenario, behaviour, configs).map_err(|e| EvaluateError::Day(name.clone(), e))?;
+        for day in &days {
+            let mut outcomes = BTreeMap::new();
+            for &p in policies {
+                outcomes.insert(p, crate::run(day, p));
+                progress(&name);
+            }
+            let (n, m) = (day.settings.people, day.settings.robots);
+            runs.push(Run::new(&name, n, m, &outcomes, seed));
+            for (p, o) in outcomes {
+                all.entry((n, m)).or_default().entry(p).or_default().push(o);
+            }
+        }
+    }
+    let pooled = all
+        .iter()
+        .map(|(&(n, m), per)| {
+            let outcomes: BTreeMap<Policy, Outcome> = per.iter().map(|(&p, os)| (p, pool(os))).collect();
+            Run::new("all", n, m, &outcomes, seed)
+        })
+        .collect();
+    let first = configs.first();
+    Ok(DayReport {
+        hours: first.map_or(0.0, |c| c.duration_s / 3600.0),
+        robot_speed_mps: first.map_or(0.0, |c| c.robot_speed_mps),
+        seed,
+        runs,
+        pooled,
+    })
+}
+
+/// Why [`evaluate`] stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum EvaluateError<E> {
+    #[error("loading {0}: {1}")]
+    Load(String, E),
+    #[error("planning the days on {0}: {1}")]
+    Day(String, crate::DayError),
 }

@@ -218,7 +218,7 @@ fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
     // The walk whose arrival was opened last, per person.
     let mut opened: Vec<Option<usize>> = vec![None; day.people.len()];
     let mut arrivals = Vec::new();
-    let mut noise = ChaCha8Rng::seed_from_u64(set.seed ^ 0x6e6f_6973_65);
+    let mut noise = ChaCha8Rng::seed_from_u64(set.seed ^ 0x006e_6f69_7365);
     for k in 0..=steps {
         let t = k as f64 * set.step_s;
         let stamp = DAY_START + t;
@@ -390,11 +390,8 @@ fn decide(
         }
         Decider::Independent(engine) => {
             engine.round(stamp);
-            let people: Vec<(Point2<f64>, &foresight_core::belief::Belief)> = engine
-                .tracker()
-                .tracks()
-                .filter_map(|t| Some((t.fix?.position, t.state.belief()?)))
-                .collect();
+            let people: Vec<(Point2<f64>, &foresight_core::belief::Belief)> =
+                engine.tracker().tracks().filter_map(|t| Some((t.fix?.position, t.state.belief()?))).collect();
             if people.is_empty() {
                 return vec![None; robots.len()];
             }

@@ -52,7 +52,10 @@ fn straight(x0: f64, x1: f64, goal_object: usize) -> Trajectory {
     let n = (x1 - x0).abs().round() as usize;
     let dir = (x1 - x0).signum();
     let poses = (0..=n)
-        .map(|i| TimedPose { t: i as f64, pose: Pose::new(x0 + dir * i as f64, 1.05, if dir > 0.0 { 0.0 } else { 3.14159 }) })
+        .map(|i| TimedPose {
+            t: i as f64,
+            pose: Pose::new(x0 + dir * i as f64, 1.05, if dir > 0.0 { 0.0 } else { std::f64::consts::PI }),
+        })
         .collect();
     Trajectory { id: "p".into(), start_object: Some(0), goal_object, poses }
 }
@@ -61,13 +64,7 @@ fn straight(x0: f64, x1: f64, goal_object: usize) -> Trajectory {
 /// One robot starting at `robot_x`.
 fn scripted(robot_x: f64, robot_speed_mps: f64) -> Day {
     let scenario = std::sync::Arc::new(corridor());
-    let settings = DaySettings {
-        people: 1,
-        robots: 1,
-        duration_s: 100.0,
-        robot_speed_mps,
-        ..DaySettings::default()
-    };
+    let settings = DaySettings { people: 1, robots: 1, duration_s: 100.0, robot_speed_mps, ..DaySettings::default() };
     let people = vec![PersonDay {
         id: "person_000".into(),
         segments: vec![
