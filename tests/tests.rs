@@ -4,6 +4,7 @@ mod architecture;
 mod bench;
 mod bridges;
 mod cli;
+mod day;
 mod eval;
 mod node;
 mod sim_cli;
