@@ -112,6 +112,8 @@ pub enum BeliefMethod {
 pub struct GoalFilter {
     params: FilterParams,
     last_region: Option<RegionId>,
+    /// The prior of `last_region` (the scenario's, or a learned model's).
+    prior: Vec<f64>,
     belief: Vec<f64>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
@@ -126,11 +128,18 @@ pub struct GoalFilter {
 impl GoalFilter {
     /// Starts from the paper's prior: Eq. 1 given the last region, Eq. 4 without.
     pub fn new(scenario: &Scenario, last_region: Option<RegionId>, params: FilterParams) -> Self {
-        let belief = scenario.prior(last_region).to_vec();
+        Self::with_prior(last_region, scenario.prior(last_region).to_vec(), params)
+    }
+
+    /// Starts from `prior`, the prior of `last_region` under some model (a learned one:
+    /// [`Scenario::priors_for`]); it is also what a change of mind re-draws from.
+    pub fn with_prior(last_region: Option<RegionId>, prior: Vec<f64>, params: FilterParams) -> Self {
+        let belief = prior.clone();
         let n = belief.len();
         Self {
             params,
             last_region,
+            prior,
             before_anchor: belief.clone(),
             belief,
             last_likelihood: vec![1.0; n],
@@ -142,8 +151,14 @@ impl GoalFilter {
     /// A new interaction was observed: the next goal is a new question, restart from its prior
     /// (keeping the anchor, so the next step still measures progress).
     pub fn set_last_region(&mut self, scenario: &Scenario, last_region: Option<RegionId>) {
+        self.set_last_region_with_prior(last_region, scenario.prior(last_region).to_vec());
+    }
+
+    /// [`Self::set_last_region`] with the prior of `last_region` under some model.
+    pub fn set_last_region_with_prior(&mut self, last_region: Option<RegionId>, prior: Vec<f64>) {
         self.last_region = last_region;
-        self.belief = scenario.prior(last_region).to_vec();
+        self.belief.clone_from(&prior);
+        self.prior = prior;
         self.before_anchor.clone_from(&self.belief);
     }
 
@@ -176,7 +191,7 @@ impl GoalFilter {
         };
         if self.reachable(&anchor, &current) {
             self.witnesses.clear();
-            self.step(scenario, &anchor, current);
+            self.step(&anchor, current);
             return UpdateOutcome::Accepted;
         }
         // Two recent observations that agree with each other but not with the anchor: the
@@ -189,7 +204,7 @@ impl GoalFilter {
             self.witnesses.clear();
             self.belief.clone_from(&self.before_anchor);
             self.first_sight_of(w.clone());
-            self.step(scenario, &w, current);
+            self.step(&w, current);
             return UpdateOutcome::Reanchored;
         }
         self.witnesses.push(current);
@@ -218,9 +233,9 @@ impl GoalFilter {
     }
 
     /// One accepted step from `from` to `current`: transition, then progress and heading.
-    fn step(&mut self, scenario: &Scenario, from: &Anchor, current: Anchor) {
+    fn step(&mut self, from: &Anchor, current: Anchor) {
         self.before_anchor.clone_from(&self.belief);
-        self.predict(scenario, current.time_s - from.time_s);
+        self.predict(current.time_s - from.time_s);
         let step = nalgebra::distance(&current.pose.position(), &from.pose.position());
         let lik: Vec<f64> = current
             .observations
@@ -233,10 +248,9 @@ impl GoalFilter {
     }
 
     /// The transition step: keep the goal, or re-draw it from the prior.
-    fn predict(&mut self, scenario: &Scenario, dt: f64) {
+    fn predict(&mut self, dt: f64) {
         let switch = 1.0 - (-self.params.switch_rate_per_s * dt).exp();
-        let prior = scenario.prior(self.last_region);
-        for (b, p) in self.belief.iter_mut().zip(prior) {
+        for (b, p) in self.belief.iter_mut().zip(&self.prior) {
             *b = (1.0 - switch) * *b + switch * p;
         }
     }
@@ -281,8 +295,8 @@ impl GoalFilter {
     }
 
     /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
-    pub fn belief(&self, scenario: &Scenario) -> Belief {
-        let prior = scenario.prior(self.last_region);
+    pub fn belief(&self, _scenario: &Scenario) -> Belief {
+        let prior = &self.prior;
         let obs = self.anchor.as_ref().map(|a| a.observations.clone()).unwrap_or_else(|| vec![None; prior.len()]);
         let regions = (0..prior.len())
             .map(|i| RegionBelief {

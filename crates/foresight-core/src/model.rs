@@ -48,6 +48,8 @@ impl TransitionCounts {
 pub enum ModelError {
     #[error("smoothing alpha must be a finite number ≥ 0, got {0}")]
     BadAlpha(f64),
+    #[error("the weight of the configured model must be a finite number ≥ 0, got {0}")]
+    BadWeight(f64),
 }
 
 /// I(τa | τb) with add-α smoothing over a fixed class vocabulary.
@@ -73,7 +75,20 @@ impl InteractionModel {
         if !(alpha.is_finite() && alpha >= 0.0) {
             return Err(ModelError::BadAlpha(alpha));
         }
-        let known = counts.classes();
+        Self::from_pseudo_counts(counts.classes(), |from, to| counts.get(from, to) as f64, alpha, extra_classes)
+    }
+
+    /// [`Self::new`] for real-valued counts `count(from, to)` over the classes `known`
+    /// (plus `extra_classes`): I(a | b) = (c(b→a) + α) / (Σ_x c(b→x) + α·|V|).
+    pub fn from_pseudo_counts<'a>(
+        known: BTreeSet<String>,
+        count: impl Fn(&str, &str) -> f64,
+        alpha: f64,
+        extra_classes: impl IntoIterator<Item = &'a str>,
+    ) -> Result<Self, ModelError> {
+        if !(alpha.is_finite() && alpha >= 0.0) {
+            return Err(ModelError::BadAlpha(alpha));
+        }
         let mut all = known.clone();
         let mut unseen = BTreeSet::new();
         for c in extra_classes {
@@ -87,7 +102,7 @@ impl InteractionModel {
         let n = vocabulary.len();
         let mut probability = vec![0.0; n * n];
         for (fi, from) in vocabulary.iter().enumerate() {
-            let row: Vec<f64> = vocabulary.iter().map(|to| counts.get(from, to) as f64 + alpha).collect();
+            let row: Vec<f64> = vocabulary.iter().map(|to| count(from, to) + alpha).collect();
             let sum: f64 = row.iter().sum();
             for (ti, v) in row.into_iter().enumerate() {
                 probability[fi * n + ti] = if sum > 0.0 { v / sum } else { 1.0 / n as f64 };
@@ -111,6 +126,92 @@ impl InteractionModel {
             (Some(&f), Some(&t)) => self.probability[f * self.vocabulary.len() + t],
             _ => 0.0,
         }
+    }
+}
+
+/// The interaction model of one site as a Dirichlet posterior: the configured counts n₀
+/// are pseudo-counts with weight w, the transitions observed at the site n are added, and
+/// the configured smoothing α applies on top:
+///
+/// I(a | b) = (w·n₀(b→a) + n(b→a) + α) / (w·N₀(b) + N(b) + α·|V|),
+///
+/// the posterior mean of each row's Dirichlet. With nothing observed and w = 1 it is the
+/// configured model exactly; w = 0 forgets the configured counts (a model trained on the
+/// site's transitions alone); a small w lets a few days of the site's own habits outweigh
+/// a wrong configured model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnedModel {
+    configured: TransitionCounts,
+    observed: TransitionCounts,
+    weight: f64,
+    alpha: f64,
+}
+
+impl LearnedModel {
+    pub fn new(configured: TransitionCounts, weight: f64, alpha: f64) -> Result<Self, ModelError> {
+        if !(weight.is_finite() && weight >= 0.0) {
+            return Err(ModelError::BadWeight(weight));
+        }
+        if !(alpha.is_finite() && alpha >= 0.0) {
+            return Err(ModelError::BadAlpha(alpha));
+        }
+        Ok(Self { configured, observed: TransitionCounts::new(), weight, alpha })
+    }
+
+    /// Counts `n` more observed transitions `from → to`.
+    pub fn observe(&mut self, from: &str, to: &str, n: u64) {
+        self.observed.add(from, to, n);
+    }
+
+    /// Replaces the observed counts (a reloaded state, or a reset with an empty table).
+    pub fn set_observed(&mut self, observed: TransitionCounts) {
+        self.observed = observed;
+    }
+
+    pub fn observed(&self) -> &TransitionCounts {
+        &self.observed
+    }
+    pub fn configured(&self) -> &TransitionCounts {
+        &self.configured
+    }
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+
+    /// The posterior's pseudo-count of `from → to` before smoothing: w·n₀ + n.
+    pub fn pseudo_count(&self, from: &str, to: &str) -> f64 {
+        self.weight * self.configured.get(from, to) as f64 + self.observed.get(from, to) as f64
+    }
+
+    /// The posterior as an interaction model over the classes of both tables plus
+    /// `extra_classes` (the scenario's).
+    pub fn model<'a>(&self, extra_classes: impl IntoIterator<Item = &'a str>) -> InteractionModel {
+        let mut known = self.configured.classes();
+        known.extend(self.observed.classes());
+        InteractionModel::from_pseudo_counts(known, |f, t| self.pseudo_count(f, t), self.alpha, extra_classes)
+            .expect("alpha validated in new")
+    }
+
+    /// The pseudo-counts w·n₀ + n rounded to whole counts, in the `interaction_model.csv`
+    /// shape (exact when w is a whole number); pairs that round to 0 are left out.
+    pub fn combined_counts(&self) -> TransitionCounts {
+        let mut out = TransitionCounts::new();
+        let pairs: BTreeSet<(String, String)> = self
+            .configured
+            .iter()
+            .chain(self.observed.iter())
+            .map(|(f, t, _)| (f.to_string(), t.to_string()))
+            .collect();
+        for (f, t) in pairs {
+            let n = self.pseudo_count(&f, &t).round() as u64;
+            if n > 0 {
+                out.add(&f, &t, n);
+            }
+        }
+        out
     }
 }
 
@@ -288,5 +389,79 @@ mod tests {
         let p =
             regional_prior_given_last(&m, &[region(0, &["bed"]), two_chairs, table], RegionId(0), Default::default());
         assert!((p[1] - p[2]).abs() < 1e-12);
+    }
+
+    fn configured() -> TransitionCounts {
+        let mut c = TransitionCounts::new();
+        c.add("cup", "table", 3);
+        c.add("bed", "cup", 1);
+        c
+    }
+
+    #[test]
+    fn a_learned_model_that_saw_nothing_is_the_configured_one() {
+        let learned = LearnedModel::new(configured(), 1.0, 1.0).unwrap();
+        let m = learned.model(["sofa"]);
+        let reference = InteractionModel::new(&configured(), 1.0, ["sofa"]).unwrap();
+        assert_eq!(m.vocabulary(), reference.vocabulary());
+        for a in reference.vocabulary() {
+            for b in reference.vocabulary() {
+                assert_eq!(m.transition(a, b), reference.transition(a, b), "{a} → {b}");
+            }
+        }
+        assert_eq!(learned.combined_counts(), configured());
+    }
+
+    #[test]
+    fn dirichlet_posterior_by_hand() {
+        // w = 0.5, α = 1, vocabulary {bed, cup, table}; observed cup→bed 2, cup→table 1.
+        // Row cup: bed 0 + 2 + 1 = 3, cup 0 + 0 + 1 = 1, table 1.5 + 1 + 1 = 3.5; sum 7.5.
+        // Row bed: cup 0.5 + 0 + 1 = 1.5, bed 1, table 1; sum 3.5.
+        let mut learned = LearnedModel::new(configured(), 0.5, 1.0).unwrap();
+        learned.observe("cup", "bed", 2);
+        learned.observe("cup", "table", 1);
+        let m = learned.model([]);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(m.transition("cup", "bed"), 3.0 / 7.5));
+        assert!(close(m.transition("cup", "cup"), 1.0 / 7.5));
+        assert!(close(m.transition("cup", "table"), 3.5 / 7.5));
+        assert!(close(m.transition("bed", "cup"), 1.5 / 3.5));
+        assert!(close(m.transition("table", "bed"), 1.0 / 3.0), "a row without any count is uniform");
+        assert_eq!(learned.pseudo_count("cup", "table"), 2.5);
+        // Whole counts for the csv: 2.5 rounds to 3 (half away from zero), 0.5 to 1.
+        assert_eq!(learned.combined_counts().get("cup", "table"), 3);
+        assert_eq!(learned.combined_counts().get("bed", "cup"), 1);
+        assert_eq!(learned.combined_counts().get("cup", "bed"), 2);
+    }
+
+    #[test]
+    fn weight_zero_is_a_model_of_the_site_alone_and_the_weight_is_checked() {
+        let mut learned = LearnedModel::new(configured(), 0.0, 1.0).unwrap();
+        let mut site = TransitionCounts::new();
+        site.add("table", "bed", 4);
+        site.add("bed", "table", 1);
+        learned.set_observed(site.clone());
+        let m = learned.model([]);
+        // The configured classes stay in the vocabulary, with smoothing mass only.
+        let reference = InteractionModel::new(&site, 1.0, ["cup"]).unwrap();
+        for a in ["bed", "cup", "table"] {
+            for b in ["bed", "cup", "table"] {
+                assert!((m.transition(a, b) - reference.transition(a, b)).abs() < 1e-15, "{a} → {b}");
+            }
+        }
+        assert_eq!(LearnedModel::new(configured(), -0.1, 1.0).unwrap_err(), ModelError::BadWeight(-0.1));
+        assert!(LearnedModel::new(configured(), f64::NAN, 1.0).is_err());
+        assert_eq!(LearnedModel::new(configured(), 1.0, -1.0).unwrap_err(), ModelError::BadAlpha(-1.0));
+    }
+
+    #[test]
+    fn many_observations_outweigh_a_wrong_configuration() {
+        // Configured: cup → table always; the site: cup → bed 9 times in 10.
+        let mut learned = LearnedModel::new(configured(), 1.0, 1.0).unwrap();
+        learned.observe("cup", "bed", 9000);
+        learned.observe("cup", "table", 1000);
+        let p = learned.model([]).transition("cup", "bed");
+        // (9000 + 1) / (3 + 10000 + 3)
+        assert!((p - 9001.0 / 10006.0).abs() < 1e-12 && p > 0.89);
     }
 }

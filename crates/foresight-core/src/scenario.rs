@@ -6,7 +6,9 @@ use super::belief::{Belief, PathObservation};
 use super::field::{DistanceField, FreeIndex};
 use super::geometry::Pose;
 use super::grid::{Cell, OccupancyGrid};
-use super::model::{regional_prior_given_last, regional_prior_unobserved, InteractionModel, PriorSettings};
+use super::model::{normalized, regional_prior_given_last, InteractionModel, PriorSettings};
+#[cfg(doc)]
+use super::model::regional_prior_unobserved;
 use super::objects::{validate_objects, ObjectError, SemanticObject};
 use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
 use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
@@ -74,6 +76,39 @@ pub enum ScenarioError {
     NoObjects,
 }
 
+/// The regional priors of one interaction model on one scenario's regions: Eq. (1) for
+/// every last region and Eq. (4). Cheap to rebuild when the model changes (|R|² sums over
+/// the regions' classes), independent of the distance fields.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PriorTables {
+    unobserved: Vec<f64>,
+    given_last: Vec<Vec<f64>>,
+}
+
+impl PriorTables {
+    /// Eq. (1) per last region, and Eq. (4) as the normalised sum of those rows (what
+    /// [`regional_prior_unobserved`] computes, without computing the rows twice).
+    pub fn new(model: &InteractionModel, regions: &[ActivityRegion], settings: PriorSettings) -> Self {
+        let given_last: Vec<Vec<f64>> =
+            regions.iter().map(|r| regional_prior_given_last(model, regions, r.id, settings)).collect();
+        let mut sum = vec![0.0; regions.len()];
+        for row in &given_last {
+            for (s, p) in sum.iter_mut().zip(row) {
+                *s += p;
+            }
+        }
+        Self { unobserved: normalized(sum), given_last }
+    }
+
+    /// Eq. (1) given the last region, Eq. (4) without one.
+    pub fn prior(&self, last: Option<RegionId>) -> &[f64] {
+        match last {
+            Some(r) => &self.given_last[r.index()],
+            None => &self.unobserved,
+        }
+    }
+}
+
 /// The static world the predictor reasons about.
 #[derive(Debug)]
 pub struct Scenario {
@@ -92,8 +127,7 @@ pub struct Scenario {
     /// Object index by id.
     object_index: std::collections::HashMap<String, usize>,
     /// Eq. (4) prior, and Eq. (1) prior per last region, computed once.
-    prior_unobserved: Vec<f64>,
-    prior_given_last: Vec<Vec<f64>>,
+    priors: PriorTables,
     candidates: Vec<Point2<f64>>,
     /// Distances from every candidate to every region, by the placement metric: computed
     /// at the first placement (a scenario that never places never pays for it).
@@ -134,9 +168,7 @@ impl Scenario {
             }
         }
         let object_index = objects.iter().enumerate().map(|(i, o)| (o.id.clone(), i)).collect();
-        let prior_unobserved = regional_prior_unobserved(&model, &regions, settings.prior);
-        let prior_given_last =
-            regions.iter().map(|r| regional_prior_given_last(&model, &regions, r.id, settings.prior)).collect();
+        let priors = PriorTables::new(&model, &regions, settings.prior);
         let candidates = placement_candidates(&grid, settings.placement.grid_step_m);
         Ok(Self {
             grid,
@@ -149,8 +181,7 @@ impl Scenario {
             fields,
             object_region,
             object_index,
-            prior_unobserved,
-            prior_given_last,
+            priors,
             candidates,
             placement_table: OnceLock::new(),
         })
@@ -211,10 +242,24 @@ impl Scenario {
 
     /// The prior over regions: Eq. (1) given the last region, Eq. (4) without one.
     pub fn prior(&self, last: Option<RegionId>) -> &[f64] {
-        match last {
-            Some(r) => &self.prior_given_last[r.index()],
-            None => &self.prior_unobserved,
-        }
+        self.priors.prior(last)
+    }
+
+    /// The prior tables of the scenario's own model.
+    pub fn priors(&self) -> &PriorTables {
+        &self.priors
+    }
+
+    /// The prior tables another interaction model gives on this scenario's regions (a
+    /// learned one): products of the model's rows, no distance field is touched.
+    pub fn priors_for(&self, model: &InteractionModel) -> PriorTables {
+        PriorTables::new(model, &self.regions, self.settings.prior)
+    }
+
+    /// Replaces the interaction model and its prior tables; regions and fields stay.
+    pub fn set_model(&mut self, model: InteractionModel) {
+        self.priors = self.priors_for(&model);
+        self.model = model;
     }
 
     /// The cell a person at `p` is planned from: the cell containing `p`, or the nearest
@@ -278,7 +323,12 @@ impl Scenario {
 
     /// The belief over the next navigation goal: Eq. (7) with the last region, Eq. (8) without.
     pub fn belief(&self, pose: &Pose, last_region: Option<RegionId>) -> Belief {
-        Belief::from_parts(self.prior(last_region), &self.observe(pose))
+        self.belief_with(&self.priors, pose, last_region)
+    }
+
+    /// [`Self::belief`] with other prior tables (a learned model's, [`Self::priors_for`]).
+    pub fn belief_with(&self, priors: &PriorTables, pose: &Pose, last_region: Option<RegionId>) -> Belief {
+        Belief::from_parts(priors.prior(last_region), &self.observe(pose))
     }
 
     /// The distance field of a region, if its goal cell exists (built now if it was not).
@@ -525,5 +575,55 @@ mod tests {
         let b = s.belief(&Pose::new(0.5, 0.5, 0.0), None);
         assert!(!b.reachable);
         assert_eq!(b.regions[0].path_length_m, None);
+    }
+
+    /// The corridor's model with the table's row turned around: table → toilet 5, table → bed 0.
+    fn other_counts() -> TransitionCounts {
+        let mut c = TransitionCounts::new();
+        c.add("bed", "toilet", 1);
+        c.add("bed", "table", 3);
+        c.add("toilet", "bed", 1);
+        c.add("table", "toilet", 5);
+        c
+    }
+
+    #[test]
+    fn prior_tables_of_another_model_match_a_scenario_built_with_it() {
+        let s = corridor();
+        let other = InteractionModel::new(&other_counts(), 0.5, []).unwrap();
+        let rebuilt = {
+            let c = corridor();
+            Scenario::build(c.grid.clone(), c.objects.clone(), other.clone(), Settings::default()).unwrap()
+        };
+        let priors = s.priors_for(&other);
+        assert_eq!(&priors, rebuilt.priors());
+        assert_ne!(&priors, s.priors());
+        assert_eq!(
+            priors.prior(None),
+            crate::model::regional_prior_unobserved(&other, &s.regions, s.settings.prior).as_slice()
+        );
+        let pose = Pose::new(2.75, 0.75, 0.0);
+        for last in [None, Some(RegionId(0)), Some(RegionId(2))] {
+            assert_eq!(s.belief_with(&priors, &pose, last), rebuilt.belief(&pose, last));
+        }
+        // The goal filter started from those priors follows the rebuilt scenario's filter.
+        let params = crate::filter::FilterParams::default();
+        let mut a = crate::filter::GoalFilter::with_prior(Some(RegionId(2)), priors.prior(Some(RegionId(2))).to_vec(), params);
+        let mut b = crate::filter::GoalFilter::new(&rebuilt, Some(RegionId(2)), params);
+        for (k, x) in [3.25, 4.25, 5.25, 6.25].into_iter().enumerate() {
+            let pose = Pose::new(x, 0.75, 0.0);
+            a.update(&s, &pose, k as f64);
+            b.update(&rebuilt, &pose, k as f64);
+            assert_eq!(a.probabilities(), b.probabilities());
+        }
+        a.set_last_region_with_prior(None, priors.prior(None).to_vec());
+        b.set_last_region(&rebuilt, None);
+        assert_eq!(a.belief(&s), b.belief(&rebuilt));
+        // set_model swaps the model and its priors, keeping the fields.
+        let mut swapped = corridor();
+        let fields = swapped.fields_built();
+        swapped.set_model(other);
+        assert_eq!(swapped.priors(), rebuilt.priors());
+        assert_eq!(swapped.fields_built(), fields);
     }
 }
