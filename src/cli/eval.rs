@@ -4,13 +4,19 @@ use anyhow::Context;
 use foresight::eval::behaviour::default_behaviour;
 use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
-use foresight::eval::methods::{standard_methods, BayesCeiling};
-use foresight::eval::plot::{belief_plot, noise_plot};
+use foresight::eval::learn::{LearnSettings, DEFAULT_CURVE_BIN, DEFAULT_WEIGHT};
+use foresight::eval::methods::{
+    learned_methods, standard_methods, BayesCeiling, FilterMethod, Learned, LearnedCeiling, Method, RegionsMethod,
+    SiteTrained,
+};
+use foresight::eval::plot::{belief_plot, learning_plot, noise_plot};
+use foresight::eval::runner::{run_learning, Behaviours};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
 use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P};
 use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
-use foresight::files::csv_tables::format_counts;
+use foresight::files::csv_tables::{format_counts, parse_counts};
+use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::scenario::load_generated;
 use foresight::files::trajectories::parse_trajectories;
 use foresight::files::{load_scenario, LoadOptions};
@@ -56,6 +62,21 @@ pub struct Args {
     /// generator, the best accuracy any method can reach on these walks (EVALUATION.md).
     #[arg(long)]
     pub ceiling: bool,
+    /// Prequential learning: the test walks of all floors form one stream (round-robin
+    /// over the floors); each is predicted by `<method>-learned` with the model learned
+    /// from the walks before it, then its transition is learned. Adds `learning_curve`.
+    #[arg(long)]
+    pub learn: bool,
+    /// Weight of the configured model's counts in the learned Dirichlet posterior.
+    #[arg(long, default_value_t = DEFAULT_WEIGHT, value_name = "W")]
+    pub learn_weight: f64,
+    /// Draw the built-in floors' test walks from this behaviour table (`from,to,count`,
+    /// e.g. `config/behaviour-office.csv`); the predictors' model stays the default one.
+    #[arg(long, value_name = "FILE")]
+    pub behaviour: Option<PathBuf>,
+    /// Test walks per floor (default 30, the paper's).
+    #[arg(long, value_name = "N")]
+    pub walks: Option<usize>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -97,16 +118,60 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
+    if let Some(n) = args.walks {
+        config.test_per_floor = n;
+    }
+    let test_behaviour = match &args.behaviour {
+        Some(file) => {
+            let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
+            Behaviour::new(&parse_counts(file, &text)?)
+        }
+        None => behaviour.clone(),
+    };
     config.goal_choice = match args.goal_choice {
         GoalChoiceArg::Nearest => GoalChoice::Nearest,
         GoalChoiceArg::Uniform => GoalChoice::Uniform,
     };
     let mut methods = standard_methods();
     if args.ceiling {
-        methods.push(Box::new(BayesCeiling { behaviour: behaviour.clone(), choice: config.goal_choice }));
+        methods.push(Box::new(BayesCeiling { behaviour: test_behaviour.clone(), choice: config.goal_choice }));
+        methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
     }
+    let learning = if args.learn {
+        let configured = parse_counts(std::path::Path::new("<built-in config/interaction_model.csv>"), DEFAULT_MODEL_CSV)?;
+        methods.extend(learned_methods());
+        if args.ceiling {
+            methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));
+        }
+        if args.behaviour.is_some() {
+            // The reference: the same methods with a model trained on 161 transitions of
+            // the walks' own behaviour, as the default model was on the default behaviour.
+            let site = training_counts(&test_behaviour);
+            let params = foresight::core::filter::FilterParams::default();
+            let bases: Vec<Box<dyn Method>> =
+                vec![Box::new(RegionsMethod { observed: true }), Box::new(FilterMethod { observed: true, params })];
+            for base in bases {
+                methods.push(Box::new(SiteTrained::new(base, site.clone(), args.alpha)));
+            }
+            if args.ceiling {
+                methods.push(Box::new(SiteTrained::new(
+                    Box::new(LearnedCeiling { choice: config.goal_choice }),
+                    site.clone(),
+                    args.alpha,
+                )));
+            }
+        }
+        Some(LearnSettings::new(configured, args.learn_weight, args.alpha)?)
+    } else {
+        None
+    };
     let bar = progress_bar("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})");
-    let floors = run(sources, &behaviour, &methods, &config, &Bar(bar.clone()));
+    let floors = if learning.is_none() && args.behaviour.is_none() {
+        run(sources, &behaviour, &methods, &config, &Bar(bar.clone()))
+    } else {
+        let behaviours = Behaviours { test: &test_behaviour, training: &behaviour };
+        run_learning(sources, behaviours, &methods, &config, learning.as_ref(), &Bar(bar.clone()))
+    };
     bar.finish_and_clear();
     let report = Report {
         methods: methods.iter().map(|m| m.name().to_string()).collect(),
@@ -114,6 +179,9 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         floors,
     };
     print!("{}", table(&report));
+    if report.learning() {
+        print!("{}", curve_table(&report));
+    }
     println!("run time: {:.1} s", started.elapsed().as_secs_f64());
     if let Some(file) = &args.json {
         let text = serde_json::to_string_pretty(&report.to_json())?;
@@ -128,6 +196,9 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         write("fig8_noise.svg", noise_plot(&report))?;
         if let Some(svg) = belief_plot(&report) {
             write("fig9_belief.svg", svg)?;
+        }
+        if let Some(svg) = learning_plot(&report, DEFAULT_CURVE_BIN) {
+            write("learning_curve.svg", svg)?;
         }
     }
     Ok(())
@@ -214,6 +285,26 @@ fn external(dirs: &[PathBuf], options: &LoadOptions) -> anyhow::Result<Vec<Floor
             Ok(FloorSource { name, scenario: loaded.scenario, trajectories })
         })
         .collect()
+}
+
+/// The prequential learning curves: clean accuracy per bin of transitions learned.
+fn curve_table(r: &Report) -> String {
+    let mut s = String::new();
+    let curves: Vec<_> = (0..r.methods.len()).map(|m| r.learning_curve(m, DEFAULT_CURVE_BIN)).collect();
+    let _ = writeln!(s, "\nLearning curve: clean accuracy of the walks at stream positions [n, n + {DEFAULT_CURVE_BIN})");
+    let _ = write!(s, "{:<34}", "method \\ n");
+    for p in curves.first().into_iter().flatten() {
+        let _ = write!(s, " {:>6}", p.transitions);
+    }
+    let _ = writeln!(s);
+    for (name, curve) in r.methods.iter().zip(&curves) {
+        let _ = write!(s, "{name:<34}");
+        for p in curve {
+            let _ = write!(s, " {:>6.3}", p.summary.accuracy);
+        }
+        let _ = writeln!(s);
+    }
+    s
 }
 
 /// Table 1 with the paper's figures beside ours, then the human-like set, Fig. 8, Fig. 9

@@ -18,6 +18,7 @@ pub mod behaviour;
 #[cfg(test)]
 mod file_round_trips;
 pub mod floor;
+pub mod learn;
 pub mod lead;
 pub mod methods;
 pub mod metrics;

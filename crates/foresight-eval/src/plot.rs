@@ -181,3 +181,53 @@ pub fn belief_plot(r: &Report) -> Option<String> {
     );
     Some(svg(900.0, 390.0, &body))
 }
+
+/// The learning curves (`eval --learn`): clean accuracy over the transitions learned, in
+/// bins of `bin`, for the paper's method and the goal filter with their learned variants
+/// (solid) and fixed models (dashed), and the ceilings. `None` without a learning stream.
+pub fn learning_plot(r: &Report, bin: usize) -> Option<String> {
+    if !r.learning() {
+        return None;
+    }
+    let shown: Vec<usize> = (0..r.methods.len())
+        .filter(|&m| {
+            let n = r.methods[m].as_str();
+            n.starts_with("regions-observed") || n.starts_with("regions-filter") && !n.contains("unobserved")
+                || n.contains("ceiling")
+        })
+        .collect();
+    let curves: Vec<Vec<(f64, f64)>> = shown
+        .iter()
+        .map(|&m| r.learning_curve(m, bin).iter().map(|p| (p.transitions as f64, p.summary.accuracy)).collect())
+        .collect();
+    let max_x = curves.iter().flatten().map(|p| p.0).fold(bin as f64, f64::max);
+    let step = ((max_x / 5.0 / bin as f64).ceil() * bin as f64).max(1.0);
+    let xticks: Vec<f64> = (0..=((max_x / step).ceil() as usize)).map(|i| i as f64 * step).collect();
+    let p = Panel {
+        left: 60.0,
+        top: 40.0,
+        width: 520.0,
+        height: 280.0,
+        x: (0.0, *xticks.last().unwrap_or(&max_x)),
+        y: (0.0, 1.0),
+    };
+    let yticks: Vec<f64> = (0..=5).map(|i| i as f64 / 5.0).collect();
+    let mut body = String::new();
+    p.axes(
+        &mut body,
+        &format!("prequential accuracy (bins of {bin} transitions)"),
+        "transitions learned",
+        "accuracy",
+        &xticks,
+        &yticks,
+    );
+    let mut entries = Vec::new();
+    for (i, (&m, pts)) in shown.iter().zip(&curves).enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let learned = r.methods[m].ends_with("-learned");
+        p.line(&mut body, pts, color, 2.0, !learned);
+        entries.push((r.methods[m].clone(), color));
+    }
+    legend(&mut body, 600.0, 60.0, &entries);
+    Some(svg(900.0, 380.0, &body))
+}

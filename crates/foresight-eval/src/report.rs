@@ -46,6 +46,15 @@ pub struct LeadSummary {
     pub trajectories: usize,
 }
 
+/// One point of a learning curve ([`Report::learning_curve`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CurvePoint {
+    /// Transitions learned before the bin's first walk.
+    pub transitions: usize,
+    pub summary: Summary,
+    pub walks: usize,
+}
+
 /// Everything the benchmark found, aggregated over floors.
 #[derive(Debug, Clone)]
 pub struct Report {
@@ -143,6 +152,35 @@ impl Report {
         }
     }
 
+    /// Whether the run had a learning stream (`eval --learn`).
+    pub fn learning(&self) -> bool {
+        self.floors.iter().any(|f| !f.stream.is_empty())
+    }
+
+    /// Method `m`'s clean accuracy over the learning stream in bins of `bin` transitions:
+    /// point `k` merges the walks at stream positions `[k·bin, (k+1)·bin)`, its
+    /// `transitions` is `k·bin` (what the model had learned before the bin's first walk).
+    pub fn learning_curve(&self, m: usize, bin: usize) -> Vec<CurvePoint> {
+        let bin = bin.max(1);
+        let end = self.floors.iter().flat_map(|f| f.stream.iter()).max().map_or(0, |&g| g + 1);
+        (0..end.div_ceil(bin))
+            .map(|k| {
+                let range = k * bin..(k + 1) * bin;
+                let mut score = Score::default();
+                let mut walks = 0;
+                for f in &self.floors {
+                    for (t, g) in f.stream.iter().enumerate() {
+                        if range.contains(g) {
+                            score.merge(&f.walk_clean[m][t]);
+                            walks += 1;
+                        }
+                    }
+                }
+                CurvePoint { transitions: k * bin, summary: score.summary(), walks }
+            })
+            .collect()
+    }
+
     pub fn test_trajectories(&self) -> usize {
         self.floors.iter().map(|f| f.test.len()).sum()
     }
@@ -200,8 +238,26 @@ impl Report {
                     "trajectories": f.test.len(), "methods": methods})
             })
             .collect();
-        json!({
-            "methods": by_method(&|m| self.clean(m)),
+        let mut methods = by_method(&|m| self.clean(m));
+        let mut extra = Map::new();
+        if self.learning() {
+            let bin = crate::learn::DEFAULT_CURVE_BIN;
+            let mut curves = Map::new();
+            for (m, name) in self.methods.iter().enumerate() {
+                let points: Vec<Value> = self
+                    .learning_curve(m, bin)
+                    .iter()
+                    .map(|p| json!({"transitions": p.transitions, "accuracy": p.summary.accuracy,
+                        "predictions": p.summary.predictions, "walks": p.walks}))
+                    .collect();
+                methods[name.as_str()]["learning_curve"] = Value::Array(points.clone());
+                curves.insert(name.clone(), Value::Array(points));
+            }
+            extra.insert("learning_curve".into(), Value::Object(curves));
+            extra.insert("learning_curve_bin".into(), json!(bin));
+        }
+        let mut out = json!({
+            "methods": methods,
             "human_like": by_method(&|m| self.human(m)),
             "noise": noise,
             "convergence": conv,
@@ -213,7 +269,11 @@ impl Report {
             "placement": lead_json(self.lead()),
             "placement_by_method": placement_by_method,
             "scenarios": scenarios,
-        })
+        });
+        if let Value::Object(o) = &mut out {
+            o.extend(extra);
+        }
+        out
     }
 }
 

@@ -5,13 +5,16 @@
 
 use super::behaviour::Behaviour;
 use super::floor::Floor;
+use super::learn::{counts_before, stream_positions, Knowledge, LearnSettings};
 use super::lead::{simulate, Arrival, LeadSettings};
-use super::methods::Method;
+use super::methods::{FloorPredictor, Method};
 use super::metrics::{convergence, top_k, Convergence, Score};
 use super::noise::with_false_observations;
 use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::GoalKind;
+use foresight_core::model::TransitionCounts;
 use foresight_core::scenario::Scenario;
+use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -114,6 +117,11 @@ pub struct FloorResult {
     /// `[method][trajectory]`: the robot experiment, for the methods that predict regions.
     pub arrivals: Vec<Vec<Arrival>>,
     pub example: Option<Example>,
+    /// `[method][trajectory]`: the clean score of each test trajectory.
+    pub walk_clean: Vec<Vec<Score>>,
+    /// Per test trajectory, its position in the learning stream (the transitions learned
+    /// before it, [`crate::learn`]); empty without learning.
+    pub stream: Vec<usize>,
 }
 
 /// How close (geodesic, metres) the walk must come to another region's goal cell for that
@@ -161,10 +169,47 @@ pub fn run(
     config: &BenchConfig,
     progress: &dyn Progress,
 ) -> Vec<FloorResult> {
+    run_learning(sources, Behaviours { test: behaviour, training: behaviour }, methods, config, None, progress)
+}
+
+/// Which behaviour generates what.
+#[derive(Debug, Clone, Copy)]
+pub struct Behaviours<'a> {
+    /// The test transitions (and the walks along them).
+    pub test: &'a Behaviour,
+    /// The training walks of the trajectory baseline.
+    pub training: &'a Behaviour,
+}
+
+/// [`run`] with separate test and training behaviours and, with `learning`, the
+/// prequential stream of [`crate::learn`]: the methods that learn ([`Method::learns`])
+/// predict each test walk with the model learned from the walks before it.
+pub fn run_learning(
+    sources: Vec<FloorSource>,
+    behaviours: Behaviours<'_>,
+    methods: &[Box<dyn Method>],
+    config: &BenchConfig,
+    learning: Option<&LearnSettings>,
+    progress: &dyn Progress,
+) -> Vec<FloorResult> {
+    let (sources, learned) = match learning {
+        Some(settings) => {
+            let (sources, transitions) = stream_transitions(sources, behaviours.test, config);
+            let before = counts_before(&transitions);
+            let positions = stream_positions(&transitions.iter().map(Vec::len).collect::<Vec<_>>());
+            let learned = before.into_iter().zip(positions).map(|(b, p)| Some((settings, b, p))).collect();
+            (sources, learned)
+        }
+        None => {
+            let n = sources.len();
+            (sources, vec![None; n])
+        }
+    };
     let total: usize = sources.iter().map(|s| s.trajectories.as_ref().map_or(config.test_per_floor, Vec::len)).sum();
     progress.set_total(total as u64);
     let n = sources.len();
-    let queue: Mutex<Vec<Option<FloorSource>>> = Mutex::new(sources.into_iter().map(Some).collect());
+    let queue: Mutex<Vec<Option<(FloorSource, Option<Learning>)>>> =
+        Mutex::new(sources.into_iter().zip(learned).map(Some).collect());
     let results: Mutex<Vec<Option<FloorResult>>> = Mutex::new(vec![None; n]);
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
@@ -174,8 +219,8 @@ pub fn run(
                 if i >= n {
                     break;
                 }
-                let source = queue.lock().expect("no panics while held")[i].take().expect("taken once");
-                let r = run_floor(i, source, behaviour, methods, config, progress);
+                let (source, learned) = queue.lock().expect("no panics while held")[i].take().expect("taken once");
+                let r = run_floor(i, source, behaviours, methods, config, learned, progress);
                 results.lock().expect("no panics while held")[i] = Some(r);
             });
         }
@@ -183,45 +228,120 @@ pub fn run(
     results.into_inner().expect("threads joined").into_iter().map(|r| r.expect("every floor ran")).collect()
 }
 
+/// What one floor learns from: its settings, per test walk the counts learned before it,
+/// and its stream position.
+type Learning<'a> = (&'a LearnSettings, Vec<TransitionCounts>, Vec<usize>);
+
+/// The test walks of a floor without its own trajectories: transitions drawn from the
+/// behaviour, walked along the shortest paths.
+fn sample_test(floor: &Floor, index: usize, behaviour: &Behaviour, config: &BenchConfig) -> Vec<Trajectory> {
+    let pairs = sample_transitions(
+        floor,
+        behaviour,
+        config.goal_choice,
+        config.test_per_floor,
+        &HashSet::new(),
+        &mut stream(config.seed, index, TEST, 0),
+    );
+    pairs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &(a, b))| shortest_trajectory(floor, format!("{}_{k}", floor.name), a, b))
+        .collect()
+}
+
+/// The class transition of every test walk of every floor, in walk order (the floors
+/// built and their walks drawn exactly as [`run_floor`] does, on all cores); the sources
+/// come back unchanged.
+#[allow(clippy::type_complexity)]
+fn stream_transitions(
+    sources: Vec<FloorSource>,
+    behaviour: &Behaviour,
+    config: &BenchConfig,
+) -> (Vec<FloorSource>, Vec<Vec<Option<(String, String)>>>) {
+    let n = sources.len();
+    let queue: Mutex<Vec<Option<FloorSource>>> = Mutex::new(sources.into_iter().map(Some).collect());
+    let results: Mutex<Vec<Option<(FloorSource, Vec<Option<(String, String)>>)>>> =
+        Mutex::new((0..n).map(|_| None).collect());
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..config.threads.clamp(1, n.max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                let source = queue.lock().expect("no panics while held")[i].take().expect("taken once");
+                let class = |s: &Scenario, t: &Trajectory| {
+                    Some((s.objects[t.start_object?].class.clone(), s.objects[t.goal_object].class.clone()))
+                };
+                let done = match source.trajectories {
+                    Some(t) => {
+                        let transitions = t.iter().map(|t| class(&source.scenario, t)).collect();
+                        (FloorSource { trajectories: Some(t), ..source }, transitions)
+                    }
+                    None => {
+                        let floor = Floor::new(source.name, source.scenario);
+                        let transitions =
+                            sample_test(&floor, i, behaviour, config).iter().map(|t| class(&floor.scenario, t)).collect();
+                        let Floor { name, scenario, .. } = floor;
+                        (FloorSource { name, scenario, trajectories: None }, transitions)
+                    }
+                };
+                results.lock().expect("no panics while held")[i] = Some(done);
+            });
+        }
+    });
+    results.into_inner().expect("threads joined").into_iter().map(|r| r.expect("every floor ran")).unzip()
+}
+
 fn run_floor(
     index: usize,
     source: FloorSource,
-    behaviour: &Behaviour,
+    behaviours: Behaviours<'_>,
     methods: &[Box<dyn Method>],
     config: &BenchConfig,
+    learned: Option<Learning<'_>>,
     progress: &dyn Progress,
 ) -> FloorResult {
+    let behaviour = behaviours.training;
     let expected = source.trajectories.as_ref().map_or(config.test_per_floor, Vec::len);
     let floor = Floor::new(source.name, source.scenario);
     let seed = config.seed;
 
-    // Data: test transitions and walks, then disjoint training transitions.
-    let (test, human) = match source.trajectories {
+    // Data: test transitions and walks, then disjoint training transitions. Each
+    // human-like walk keeps the index of the test walk it follows.
+    let (test, human): (Vec<Trajectory>, Vec<(usize, Trajectory)>) = match source.trajectories {
         Some(t) => (t, Vec::new()),
         None => {
-            let pairs = sample_transitions(
-                &floor,
-                behaviour,
-                config.goal_choice,
-                config.test_per_floor,
-                &HashSet::new(),
-                &mut stream(seed, index, TEST, 0),
-            );
+            let test = sample_test(&floor, index, behaviours.test, config);
             let mut rng = stream(seed, index, HUMAN, 0);
-            let test: Vec<Trajectory> = pairs
-                .iter()
-                .enumerate()
-                .filter_map(|(k, &(a, b))| shortest_trajectory(&floor, format!("{}_{k}", floor.name), a, b))
-                .collect();
             let human = test
                 .iter()
-                .filter_map(|t| {
+                .enumerate()
+                .filter_map(|(ti, t)| {
                     let a = t.start_object?;
                     human_trajectory(&floor, format!("{}_human", t.id), a, t.goal_object, &config.human, &mut rng)
+                        .map(|h| (ti, h))
                 })
                 .collect();
             (test, human)
         }
+    };
+    // Per test walk, what the learning methods know when they predict it.
+    let (knowledge, stream_at): (Vec<Knowledge>, Vec<usize>) = match learned {
+        Some((settings, before, positions)) if methods.iter().any(|m| m.learns()) => {
+            (before.iter().map(|b| Knowledge::new(&floor.scenario, &settings.posterior(b))).collect(), positions)
+        }
+        Some((_, _, positions)) => (Vec::new(), positions),
+        None => (Vec::new(), Vec::new()),
+    };
+    let predict = |m: usize, p: &dyn FloorPredictor, ti: usize, start: Option<usize>, obs: &[Pose]| match knowledge
+        .get(ti)
+        .filter(|_| methods[m].learns())
+    {
+        Some(k) => p.predict_learned(k, start, obs),
+        None => p.predict(start, obs),
     };
     let used: HashSet<(usize, usize)> = test.iter().filter_map(|t| Some((t.start_object?, t.goal_object))).collect();
     let pairs = sample_transitions(
@@ -257,6 +377,7 @@ fn run_floor(
     let mut example = None;
     // Per method and test trajectory: the clean predictions and their times, for the lead.
     let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
+    let mut walk_clean = vec![Vec::with_capacity(test.len()); methods.len()];
     let example_method = methods.iter().position(|m| m.name() == "regions-observed");
     for (ti, t) in test.iter().enumerate() {
         let idx = t.observed();
@@ -266,11 +387,14 @@ fn run_floor(
         same_path_trajectories += usize::from(passes);
         for (m, p) in predictors.iter().enumerate() {
             let truth = floor.truth(kinds[m], t.goal_object);
-            let preds = p.predict(t.start_object, &obs);
+            let preds = predict(m, p.as_ref(), ti, t.start_object, &obs);
+            let mut walk = Score::default();
             for pr in &preds {
                 clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+                walk.add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
                 same_path[m][usize::from(!passes)].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
             }
+            walk_clean[m].push(walk);
             let c = convergence(&preds, &at, truth);
             let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
             clean_predictions[m].push((times, preds.clone()));
@@ -299,7 +423,7 @@ fn run_floor(
                 with_false_observations(&floor, &obs, p, &mut stream(seed, index, NOISE, (li * 100_000 + ti) as u64));
             for (m, pred) in predictors.iter().enumerate() {
                 let truth = floor.truth(kinds[m], t.goal_object);
-                for pr in pred.predict(t.start_object, &noisy) {
+                for pr in predict(m, pred.as_ref(), ti, t.start_object, &noisy) {
                     noise[li][m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
                 }
             }
@@ -314,11 +438,11 @@ fn run_floor(
     }
 
     let mut human_scores = vec![Score::default(); methods.len()];
-    for t in &human {
+    for (ti, t) in &human {
         let obs = t.observations();
         for (m, p) in human_predictors.iter().enumerate() {
             let truth = floor.truth(kinds[m], t.goal_object);
-            for pr in p.predict(t.start_object, &obs) {
+            for pr in predict(m, p.as_ref(), *ti, t.start_object, &obs) {
                 human_scores[m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
             }
         }
@@ -358,5 +482,7 @@ fn run_floor(
         convergence: conv,
         arrivals,
         example,
+        walk_clean,
+        stream: stream_at,
     }
 }

@@ -111,6 +111,27 @@ pub fn goal_distribution(floor: &Floor, behaviour: &Behaviour, choice: GoalChoic
     out
 }
 
+/// The goal objects a walk from `start` can have under [`sample_transitions`] whatever the
+/// behaviour, with their class and the share of the class's probability each gets under
+/// `choice`: per class with a candidate goal, its nearest object (share 1) or every object
+/// of the class (share 1/count). Classes in name order.
+pub fn goal_candidates(floor: &Floor, choice: GoalChoice, start: usize) -> Vec<(String, usize, f64)> {
+    let s = &floor.scenario;
+    let goals = candidate_goals(floor, start);
+    let classes: std::collections::BTreeSet<&str> = goals.iter().map(|&g| s.objects[g].class.as_str()).collect();
+    let mut out = Vec::new();
+    for class in classes {
+        let of_class: Vec<usize> = goals.iter().copied().filter(|&g| s.objects[g].class == class).collect();
+        match choice {
+            GoalChoice::Nearest => out.push((class.to_string(), nearest_goal(floor, start, &of_class), 1.0)),
+            GoalChoice::Uniform => {
+                out.extend(of_class.iter().map(|&g| (class.to_string(), g, 1.0 / of_class.len() as f64)))
+            }
+        }
+    }
+    out
+}
+
 /// The shortest path from `start`'s goal cell to `goal`'s as a polyline of cell centres.
 pub fn shortest_polyline(floor: &Floor, start: usize, goal: usize) -> Option<Vec<Point2<f64>>> {
     let s = &floor.scenario;

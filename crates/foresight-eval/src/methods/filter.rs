@@ -3,6 +3,8 @@
 
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
+use crate::learn::Knowledge;
+use foresight_core::scenario::PriorTables;
 use foresight_core::filter::{FilterParams, GoalFilter};
 use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
@@ -39,9 +41,18 @@ struct Prepared<'f> {
 
 impl FloorPredictor for Prepared<'_> {
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        self.with(self.floor.scenario.priors(), start_object, observations)
+    }
+    fn predict_learned(&self, k: &Knowledge, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        self.with(&k.priors, start_object, observations)
+    }
+}
+
+impl Prepared<'_> {
+    fn with(&self, priors: &PriorTables, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
         let s = &self.floor.scenario;
         let last = start_object.filter(|_| self.method.observed).map(|o| s.region_of_object_index(o));
-        let mut filter = GoalFilter::new(s, last, self.method.params);
+        let mut filter = GoalFilter::with_prior(last, priors.prior(last).to_vec(), self.method.params);
         observations
             .iter()
             .enumerate()

@@ -7,17 +7,22 @@
 
 mod filter;
 mod hmm;
+mod learned;
 mod objects;
 mod oracle;
+mod practical;
 mod regions;
 
 pub use filter::FilterMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use objects::ObjectsMethod;
+pub use learned::{Learned, SiteTrained};
 pub use oracle::BayesCeiling;
+pub use practical::LearnedCeiling;
 pub use regions::RegionsMethod;
 
 use super::floor::{Floor, GoalKind};
+use super::learn::Knowledge;
 use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
 
@@ -30,6 +35,11 @@ pub trait Method: Send + Sync {
     /// Everything the method computes once per floor. `training` are trajectories on this
     /// floor disjoint from the test set (only learning methods look at them).
     fn prepare<'f>(&self, floor: &'f Floor, training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f>;
+    /// Whether the runner gives it the model learned so far for each walk
+    /// ([`FloorPredictor::predict_learned`], `eval --learn`).
+    fn learns(&self) -> bool {
+        false
+    }
 }
 
 /// A method ready to predict on one floor.
@@ -40,6 +50,29 @@ pub trait FloorPredictor: Send + Sync {
     /// `start_object` is the object the person used last, when it was observed. An
     /// all-zero distribution means "no prediction" (scored as wrong).
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>>;
+    /// [`Self::predict`] with another interaction model and its priors in place of the
+    /// scenario's (a learned one). Methods that use no model ignore it.
+    fn predict_learned(
+        &self,
+        _knowledge: &Knowledge,
+        start_object: Option<usize>,
+        observations: &[Pose],
+    ) -> Vec<Vec<f64>> {
+        self.predict(start_object, observations)
+    }
+}
+
+/// The methods whose prior is the interaction model, in their `-learned` variant
+/// (`eval --learn`), in the order of [`standard_methods`].
+pub fn learned_methods() -> Vec<Box<dyn Method>> {
+    let params = foresight_core::filter::FilterParams::default();
+    vec![
+        Box::new(Learned::new(Box::new(RegionsMethod { observed: true }))),
+        Box::new(Learned::new(Box::new(RegionsMethod { observed: false }))),
+        Box::new(Learned::new(Box::new(ObjectsMethod { observed: true }))),
+        Box::new(Learned::new(Box::new(FilterMethod { observed: true, params }))),
+        Box::new(Learned::new(Box::new(FilterMethod { observed: false, params }))),
+    ]
 }
 
 /// The paper's five rows of Table 1, in its order, then the goal filter (beyond the paper).

@@ -4,6 +4,8 @@
 
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
+use crate::learn::Knowledge;
+use foresight_core::model::InteractionModel;
 use foresight_core::belief::{likelihood, posterior};
 use foresight_core::geometry::Pose;
 use foresight_core::model::object_prior;
@@ -45,7 +47,6 @@ struct Prepared<'f> {
 impl FloorPredictor for Prepared<'_> {
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
         let s = &self.floor.scenario;
-        let n = s.objects.len();
         let prior = match (&self.unobserved, start_object.filter(|_| self.observed)) {
             (Some(p), _) => p.clone(),
             (None, last) => {
@@ -53,6 +54,21 @@ impl FloorPredictor for Prepared<'_> {
                 object_prior(&s.model, &classes, last)
             }
         };
+        self.with(prior, observations)
+    }
+    fn predict_learned(&self, k: &Knowledge, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        self.with(self.prior_of(&k.model, start_object), observations)
+    }
+}
+
+impl Prepared<'_> {
+    fn prior_of(&self, model: &InteractionModel, start_object: Option<usize>) -> Vec<f64> {
+        let classes: Vec<&str> = self.floor.scenario.objects.iter().map(|o| o.class.as_str()).collect();
+        object_prior(model, &classes, start_object.filter(|_| self.observed))
+    }
+
+    fn with(&self, prior: Vec<f64>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        let n = self.floor.scenario.objects.len();
         observations
             .iter()
             .map(|pose| {

@@ -3,6 +3,8 @@
 
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
+use crate::learn::Knowledge;
+use foresight_core::scenario::PriorTables;
 use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
 
@@ -36,8 +38,17 @@ struct Prepared<'f> {
 
 impl FloorPredictor for Prepared<'_> {
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        self.with(self.floor.scenario.priors(), start_object, observations)
+    }
+    fn predict_learned(&self, k: &Knowledge, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        self.with(&k.priors, start_object, observations)
+    }
+}
+
+impl Prepared<'_> {
+    fn with(&self, priors: &PriorTables, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
         let s = &self.floor.scenario;
         let last = start_object.filter(|_| self.observed).map(|o| s.region_of_object_index(o));
-        observations.iter().map(|pose| s.belief(pose, last).probabilities()).collect()
+        observations.iter().map(|pose| s.belief_with(priors, pose, last).probabilities()).collect()
     }
 }
