@@ -4,6 +4,7 @@ mod architecture;
 mod bench;
 mod cli;
 mod eval;
+mod learning;
 mod node;
 mod sim_cli;
 mod util;

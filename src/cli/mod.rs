@@ -10,6 +10,7 @@ pub mod bench;
 mod common;
 pub mod demo;
 pub mod eval;
+pub mod model;
 pub mod predict;
 pub mod regions;
 pub mod render;
@@ -37,6 +38,8 @@ pub enum Command {
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// The interaction counts a site has learned online: show, export, reset.
+    Model(model::Args),
     /// The service: a Zenoh node, until SIGINT/SIGTERM.
     Run(run::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
@@ -68,6 +71,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Model(a) => model::run(a),
         Command::Run(a) => run::run(a),
         Command::Sim(a) => sim::run(a),
         Command::BenchLoad => bench::run_load_generator(),

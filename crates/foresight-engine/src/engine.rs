@@ -1,12 +1,15 @@
 //! [`Engine`]: tracker, per-person beliefs, robots and placement, in explicit time.
 
+use crate::learning::{Learned, LearningCounters, SiteLearning};
 use crate::robots::{RobotRejected, Robots};
 use foresight_core::belief::Belief;
 use foresight_core::filter::{BeliefMethod, GoalFilter};
 use foresight_core::geometry::Pose;
 use foresight_core::regions::RegionId;
-use foresight_core::scenario::Scenario;
-use foresight_core::tracking::{Observation, Outcome, Stamp, Tracker, TrackerCounters, TrackerSettings};
+use foresight_core::scenario::{PriorTables, Scenario};
+use foresight_core::tracking::{
+    InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerCounters, TrackerSettings,
+};
 use nalgebra::Point2;
 use serde::Serialize;
 use std::sync::Arc;
@@ -45,6 +48,8 @@ pub struct PersonState {
     computed: Option<Computed>,
     /// The recursive goal filter (only with [`BeliefMethod::Filter`]).
     filter: Option<GoalFilter>,
+    /// The class of the person's last interaction (what a learned transition starts from).
+    last_class: Option<String>,
 }
 
 impl PersonState {
@@ -76,6 +81,8 @@ pub struct EngineCounters {
     pub robots_live: usize,
     /// Robots that may be placed now (live, a state received, available).
     pub robots_available: usize,
+    /// Online learning of the interaction model (zeros when it is off).
+    pub learning: LearningCounters,
 }
 
 /// A belief given out by a round.
@@ -119,6 +126,9 @@ pub struct Engine {
     tracker: Tracker<PersonState>,
     robots: Robots,
     counters: EngineCounters,
+    /// The priors beliefs start from: the scenario's, or the learned model's.
+    priors: Arc<PriorTables>,
+    learning: Option<SiteLearning>,
 }
 
 impl Engine {
@@ -126,9 +136,54 @@ impl Engine {
         Self {
             tracker: Tracker::new(settings.tracker.clone()),
             robots: Robots::new(settings.max_robots),
+            priors: Arc::new(scenario.priors().clone()),
             scenario,
             settings,
             counters: EngineCounters::default(),
+            learning: None,
+        }
+    }
+
+    /// An engine that learns the site's interaction model online ([`crate::learning`]),
+    /// starting from what `learning` holds (a reloaded state): its posterior is the prior
+    /// of every belief from the start.
+    pub fn with_learning(scenario: Arc<Scenario>, settings: EngineSettings, learning: SiteLearning) -> Self {
+        let mut engine = Self::new(scenario, settings);
+        engine.learning = Some(learning);
+        engine.refresh_priors();
+        engine
+    }
+
+    /// The online learning state, if the engine learns.
+    pub fn learning(&self) -> Option<&SiteLearning> {
+        self.learning.as_ref()
+    }
+
+    /// Mutable access (a reset, a reload); the priors follow at the next round.
+    pub fn learning_mut(&mut self) -> Option<&mut SiteLearning> {
+        self.learning.as_mut()
+    }
+
+    /// The priors beliefs start from now.
+    pub fn priors(&self) -> &PriorTables {
+        &self.priors
+    }
+
+    /// Rebuilds the priors from the learned model (products of the model's rows over the
+    /// regions' classes; the distance fields are untouched).
+    fn refresh_priors(&mut self) {
+        if let Some(l) = &mut self.learning {
+            l.take_changed();
+            let model = l.model(self.scenario.objects.iter().map(|o| o.class.as_str()));
+            self.priors = Arc::new(self.scenario.priors_for(&model));
+        }
+    }
+
+    /// The class an interaction is with, as the scenario knows it.
+    fn interaction_class(&self, target: &InteractionTarget) -> Option<String> {
+        match target {
+            InteractionTarget::Object(id) => self.scenario.object(id).map(|(_, o)| o.class.clone()),
+            InteractionTarget::Class { class, .. } => Some(class.clone()),
         }
     }
 
@@ -156,6 +211,7 @@ impl Engine {
             people: self.tracker.len(),
             robots_live: self.robots.live(),
             robots_available: self.robots.available(),
+            learning: self.learning.as_ref().map(|l| l.counters().clone()).unwrap_or_default(),
             ..self.counters.clone()
         }
     }
@@ -166,7 +222,16 @@ impl Engine {
         match observation {
             Observation::Detection(d) => Some(self.tracker.observe_detection(d)),
             Observation::Range(r) => Some(self.tracker.observe_range(r)),
-            Observation::Interaction(i) => Some(self.tracker.observe_interaction(i, self.scenario.as_ref())),
+            Observation::Interaction(i) => {
+                let learn = self.learning.is_some().then(|| {
+                    (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp)
+                });
+                let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
+                if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
+                    self.learn_transition(class, &person, &sensor, stamp);
+                }
+                Some(outcome)
+            }
             Observation::Robot(r) => {
                 if let Err(e) = self.robots.observe(r) {
                     self.count_robot_rejection(e);
@@ -188,6 +253,17 @@ impl Engine {
         }
     }
 
+    /// The person's last interaction is now with `class`: the change from the previous
+    /// class is a transition to learn (a repeated class is not a transition).
+    fn learn_transition(&mut self, class: String, person: &str, sensor: &str, stamp: Stamp) {
+        let Some(track) = self.tracker.tracks_mut().find(|t| t.person_id == person) else { return };
+        let previous = track.state.last_class.replace(class.clone());
+        let (Some(learning), Some(from)) = (&mut self.learning, previous) else { return };
+        if from != class && learning.learn(&from, &class, person, sensor, stamp) == Learned::Counted {
+            tracing::debug!(person, from = from.as_str(), to = class.as_str(), "learned a transition");
+        }
+    }
+
     fn count_robot_rejection(&mut self, e: RobotRejected) {
         match e {
             RobotRejected::Refused => self.counters.robots_refused += 1,
@@ -200,6 +276,9 @@ impl Engine {
     /// newest belief (coordinated, §5).
     pub fn round(&mut self, now: Stamp) -> Round<'_> {
         let expired = self.tracker.expire(now);
+        if self.learning.as_mut().is_some_and(SiteLearning::take_changed) {
+            self.refresh_priors();
+        }
         let changed = self.update_beliefs(now);
         let placements = place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now);
         let people: Vec<_> = self.tracker.tracks().collect();
@@ -224,6 +303,7 @@ impl Engine {
     /// belief (moving, or a new last region). Returns their indices in id order.
     fn update_beliefs(&mut self, now: Stamp) -> Vec<usize> {
         let (scenario, method, visible_s) = (&self.scenario, self.settings.method, self.settings.visible_s);
+        let priors = self.priors.as_ref();
         let mut changed = Vec::new();
         let (mut computed, mut unreachable) = (0, 0);
         for (i, track) in self.tracker.tracks_mut().enumerate() {
@@ -241,11 +321,12 @@ impl Engine {
                 continue;
             }
             let belief = match method {
-                BeliefMethod::Paper => scenario.belief(&pose, last_region),
+                BeliefMethod::Paper => scenario.belief_with(priors, &pose, last_region),
                 BeliefMethod::Filter(params) => {
-                    let filter = state.filter.get_or_insert_with(|| GoalFilter::new(scenario, last_region, params));
+                    let prior = || priors.prior(last_region).to_vec();
+                    let filter = state.filter.get_or_insert_with(|| GoalFilter::with_prior(last_region, prior(), params));
                     if filter.last_region() != last_region {
-                        filter.set_last_region(scenario, last_region);
+                        filter.set_last_region_with_prior(last_region, prior());
                     }
                     filter.update(scenario, &pose, fix.stamp);
                     filter.belief(scenario)

@@ -15,7 +15,9 @@
 //! person's track, last region and belief are created and expire together.
 
 mod engine;
+mod learning;
 mod robots;
 
 pub use engine::{BeliefOut, Engine, EngineCounters, EngineSettings, PersonState, PlacementOut, Round};
+pub use learning::{Learned, LearningCounters, LearningSettings, SiteLearning};
 pub use robots::{Robot, Robots};

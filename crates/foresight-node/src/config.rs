@@ -7,6 +7,8 @@ use super::predictor::NodeSettings;
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Scenario, Settings};
 use foresight_core::tracking::TrackerSettings;
+use foresight_engine::LearningSettings;
+pub use super::learning_state::NodeLearning;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -23,6 +25,8 @@ pub enum ConfigError {
     Invalid { path: PathBuf, key: &'static str, reason: String },
     #[error("zenoh configuration `{key}`: {reason}")]
     Zenoh { key: String, reason: String },
+    #[error("interaction model: {0}")]
+    Model(#[from] LoadError),
 }
 
 // ---- raw: exactly the file's shape -------------------------------------------------
@@ -46,6 +50,9 @@ struct Raw {
     /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
     #[serde(default)]
     filter: RawFilter,
+    /// Online learning of the interaction model.
+    #[serde(default)]
+    learning: RawLearning,
 }
 
 fn default_predictor() -> String {
@@ -247,6 +254,8 @@ pub struct NodeParams {
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
     pub tracker: TrackerSettings,
+    /// Online learning of the interaction model (`[learning]`); `None`: off.
+    pub learning: Option<NodeLearning>,
 }
 
 /// When the node runs a belief round (beliefs, then placements).
@@ -296,6 +305,7 @@ impl Default for NodeParams {
             max_robots: 64,
             stats_interval_s: 10.0,
             tracker: TrackerSettings::default(),
+            learning: None,
         }
     }
 }
@@ -316,6 +326,8 @@ pub struct Config {
     pub fields: FieldBuild,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
+    /// `[learning]`, when enabled.
+    pub learning: Option<LearningConfig>,
 }
 
 impl Config {
@@ -333,7 +345,32 @@ impl Config {
 
     /// The node's settings, given the loaded scenario.
     pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
-        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh: self.zenoh.to_zenoh()?, params: self.node.clone() })
+        let mut params = self.node.clone();
+        params.learning = self.node_learning()?;
+        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh: self.zenoh.to_zenoh()?, params })
+    }
+
+    /// What the node learns with: `[learning]` and the configured model's counts (read
+    /// from the model file; the built-in default when the file does not exist, as the
+    /// scenario loader does). `None` when learning is off.
+    pub fn node_learning(&self) -> Result<Option<NodeLearning>, ConfigError> {
+        let Some(l) = &self.learning else { return Ok(None) };
+        let configured = if self.model_file.exists() {
+            let text = std::fs::read_to_string(&self.model_file)
+                .map_err(|source| ConfigError::Read { path: self.model_file.clone(), source })?;
+            foresight_files::csv_tables::parse_counts(&self.model_file, &text)?
+        } else {
+            foresight_files::csv_tables::parse_counts(
+                Path::new("<built-in config/interaction_model.csv>"),
+                foresight_files::scenario::DEFAULT_MODEL_CSV,
+            )?
+        };
+        Ok(Some(NodeLearning {
+            state_file: l.state_file.clone(),
+            configured,
+            alpha: self.alpha,
+            settings: l.settings.clone(),
+        }))
     }
 
     /// Reads and validates a config file.
@@ -437,7 +474,9 @@ impl Config {
                 person_ttl_s: n.person_ttl_s,
                 ..TrackerSettings::default()
             },
+            learning: None,
         };
+        let learning = raw.learning.validate(&raw.site, base, &invalid)?;
         Ok(Config {
             path: path.into(),
             site: raw.site,
@@ -447,8 +486,78 @@ impl Config {
             fields,
             zenoh,
             node,
+            learning,
         })
     }
+}
+
+// ---- [learning] ----------------------------------------------------------------------
+
+/// `[learning]`: online learning of the interaction model, per site.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawLearning {
+    enabled: bool,
+    /// The learned counts; default `learned/SITE.csv` beside the config file.
+    state_file: String,
+    /// Weight of the configured model's counts in the posterior.
+    weight: f64,
+    max_per_person_per_hour: u32,
+    max_per_sensor_per_hour: u32,
+}
+
+impl Default for RawLearning {
+    fn default() -> Self {
+        let d = LearningSettings::default();
+        Self {
+            enabled: false,
+            state_file: String::new(),
+            weight: d.weight,
+            max_per_person_per_hour: d.max_per_person_per_hour,
+            max_per_sensor_per_hour: d.max_per_sensor_per_hour,
+        }
+    }
+}
+
+impl RawLearning {
+    fn validate(
+        self,
+        site: &str,
+        base: &Path,
+        invalid: &dyn Fn(&'static str, String) -> ConfigError,
+    ) -> Result<Option<LearningConfig>, ConfigError> {
+        if !(self.weight.is_finite() && self.weight >= 0.0) {
+            return Err(invalid("learning.weight", format!("must be a finite number ≥ 0, not {}", self.weight)));
+        }
+        for (key, v) in [
+            ("learning.max_per_person_per_hour", self.max_per_person_per_hour),
+            ("learning.max_per_sensor_per_hour", self.max_per_sensor_per_hour),
+        ] {
+            if v == 0 {
+                return Err(invalid(key, "must be at least 1".into()));
+            }
+        }
+        if !self.enabled {
+            return Ok(None);
+        }
+        let file = if self.state_file.is_empty() { format!("learned/{site}.csv") } else { self.state_file };
+        Ok(Some(LearningConfig {
+            state_file: base.join(file),
+            settings: LearningSettings {
+                weight: self.weight,
+                max_per_person_per_hour: self.max_per_person_per_hour,
+                max_per_sensor_per_hour: self.max_per_sensor_per_hour,
+            },
+        }))
+    }
+}
+
+/// A validated, enabled `[learning]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearningConfig {
+    /// Where the learned counts are kept, resolved against the config file's directory.
+    pub state_file: PathBuf,
+    pub settings: LearningSettings,
 }
 
 #[cfg(test)]

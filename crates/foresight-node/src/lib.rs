@@ -21,6 +21,7 @@ pub mod demo;
 pub mod input_keys;
 mod intake;
 pub mod keys;
+pub mod learning_state;
 pub mod predictor;
 pub mod robot_sim;
 pub mod stats;

@@ -41,6 +41,8 @@ pub enum NodeError {
     Site(#[from] BadSite),
     #[error("zenoh: {what}: {reason}")]
     Zenoh { what: String, reason: String },
+    #[error(transparent)]
+    Learning(#[from] super::learning_state::StateError),
 }
 
 fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
@@ -122,6 +124,8 @@ pub struct Predictor {
     /// lock per sample, and published together so that a reader never sees more
     /// rejected than received.
     unsynced: [TopicStats; 4],
+    /// The learned counts as last written to the state file.
+    saved: foresight_core::model::TransitionCounts,
 }
 
 /// Kept alive for as long as the node runs (dropping undeclares).
@@ -140,6 +144,20 @@ impl Predictor {
     /// liveliness token `alive/predictor/ZID` and the watch on `alive/robot/*`.
     pub async fn start(settings: NodeSettings) -> Result<Predictor, NodeError> {
         let keys = Keys::new(&settings.site)?;
+        // The learned counts first: a corrupt state file stops the start with its name and line.
+        let engine = match &settings.params.learning {
+            Some(l) => {
+                let site = super::learning_state::open(l)?;
+                info!(
+                    state_file = %l.state_file.display(),
+                    transitions = site.observed().total(),
+                    "learned interaction counts loaded"
+                );
+                Engine::with_learning(settings.scenario.clone(), settings.params.engine(), site)
+            }
+            None => Engine::new(settings.scenario.clone(), settings.params.engine()),
+        };
+        let saved = engine.learning().map(|l| l.observed().clone()).unwrap_or_default();
         let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
         let stats = StatsHandle::default();
         let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
@@ -202,7 +220,8 @@ impl Predictor {
         info!(site = settings.site, zid, regions = settings.scenario.regions.len(), "predictor started");
         Ok(Predictor {
             keys,
-            engine: Engine::new(settings.scenario.clone(), settings.params.engine()),
+            engine,
+            saved,
             synced: EngineCounters::default(),
             params: settings.params,
             session,
@@ -309,6 +328,7 @@ impl Predictor {
             }
         }
         info!("predictor stopping");
+        self.save_learning();
         let stats = self.stats.snapshot();
         drop(self.declarations);
         self.session.close().await.map_err(zenoh_error("closing the session"))?;
@@ -350,6 +370,7 @@ impl Predictor {
             s.people = engine.people;
             s.robots_live = engine.robots_live;
             s.robots_available = engine.robots_available;
+            s.learning = engine.learning.clone();
             s.robots_refused += engine.robots_refused - before.robots_refused;
             s.robot_states_stale += engine.robot_states_stale - before.robot_states_stale;
             s.beliefs_unreachable += engine.beliefs_unreachable - before.beliefs_unreachable;
@@ -442,7 +463,24 @@ impl Predictor {
             s.beliefs_published += beliefs;
             s.placements_published += placements;
         });
+        self.save_learning();
         self.sync_stats();
+    }
+
+    /// Writes the learned counts to the state file when they changed since the last write
+    /// (atomically; a failure is logged and counted, and retried after the next round).
+    fn save_learning(&mut self) {
+        let (Some(l), Some(site)) = (&self.params.learning, self.engine.learning()) else { return };
+        if site.observed() == &self.saved {
+            return;
+        }
+        match super::learning_state::save_state(&l.state_file, site.observed()) {
+            Ok(()) => self.saved = site.observed().clone(),
+            Err(e) => {
+                warn!("{e}");
+                self.stats.update(|s| s.learning_saves_failed += 1);
+            }
+        }
     }
 
     /// The periodic stats line: messages/s per topic, drops, people, robots.

@@ -37,6 +37,10 @@ impl TopicStats {
 /// JSON on `foresight/SITE/stats/predictor/ZID`.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct NodeStats {
+    /// Online learning of the interaction model: transitions learned and over the caps.
+    pub learning: foresight_engine::LearningCounters,
+    /// Writes of the learning state file that failed (retried after the next round).
+    pub learning_saves_failed: u64,
     pub detections: TopicStats,
     pub ranges: TopicStats,
     pub interactions: TopicStats,

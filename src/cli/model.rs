@@ -1,0 +1,75 @@
+//! `foresight model show|export FILE|reset --config FILE`: the interaction counts a site
+//! has learned online (`[learning]` in the config).
+
+use anyhow::Context;
+use foresight::core::model::LearnedModel;
+use foresight::files::csv_tables::format_counts;
+use foresight::node::learning_state::{load_state, save_state, NodeLearning};
+use foresight::node::Config;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    pub action: Action,
+    /// The configuration file; its `[learning]` section names the state file.
+    #[arg(long, default_value = "config/foresight.toml", global = true)]
+    pub config: PathBuf,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum Action {
+    /// The learned counts, the configured ones and the posterior's most likely next class per class.
+    Show,
+    /// Writes the posterior's counts (weight × configured + learned, whole counts) as an
+    /// `interaction_model.csv`.
+    Export { file: PathBuf },
+    /// Forgets everything learned (the state file is emptied).
+    Reset,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let config = Config::from_file(&args.config)?;
+    let learning: NodeLearning = config.node_learning()?.with_context(|| {
+        format!("{}: learning is not enabled (`[learning] enabled = true`)", config.path.display())
+    })?;
+    let observed = load_state(&learning.state_file)?;
+    let mut model = LearnedModel::new(learning.configured.clone(), learning.settings.weight, learning.alpha)?;
+    model.set_observed(observed.clone());
+    match args.action {
+        Action::Show => {
+            println!("site {}: state file {}", config.site, learning.state_file.display());
+            println!(
+                "learned {} transitions; configured {} (weight {}), α = {}",
+                observed.total(),
+                learning.configured.total(),
+                learning.settings.weight,
+                learning.alpha
+            );
+            println!("\nlearned counts:");
+            print!("{}", format_counts(&observed));
+            let m = model.model([]);
+            println!("\nmost likely next class (posterior):");
+            for from in m.vocabulary() {
+                let best = m
+                    .vocabulary()
+                    .iter()
+                    .map(|to| (to, m.transition(from, to)))
+                    .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(a.0)));
+                if let Some((to, p)) = best {
+                    println!("  {from:<16} → {to:<16} {p:.3}");
+                }
+            }
+        }
+        Action::Export { file } => {
+            std::fs::write(&file, format_counts(&model.combined_counts()))
+                .with_context(|| format!("cannot write {}", file.display()))?;
+            println!("wrote {} ({} transitions learned)", file.display(), observed.total());
+        }
+        Action::Reset => {
+            save_state(&learning.state_file, &Default::default())?;
+            println!("reset {} (forgot {} transitions)", learning.state_file.display(), observed.total());
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,208 @@
+//! Online learning in the service: interactions through Zenoh are learned, saved to the
+//! state file, reloaded by a restarted node, and give the same beliefs after the restart.
+
+use crate::node::harness::*;
+use foresight::core::geometry::Pose;
+use foresight::core::model::{LearnedModel, TransitionCounts};
+use foresight::core::scenario::Scenario;
+use foresight::engine::LearningSettings;
+use foresight::node::learning_state::{load_state, NodeLearning};
+use foresight::node::{now, Mode, NodeParams};
+use foresight::proto;
+use std::collections::HashMap;
+use std::path::Path;
+use std::time::Duration;
+
+const CAP_PER_PERSON: u32 = 30;
+
+fn configured() -> TransitionCounts {
+    // The room's own counts (harness::room): every ordered pair of its classes twice.
+    let mut counts = TransitionCounts::new();
+    for a in ["bed", "refrigerator", "sofa", "table"] {
+        for b in ["bed", "refrigerator", "sofa", "table"] {
+            if a != b {
+                counts.add(a, b, 2);
+            }
+        }
+    }
+    counts
+}
+
+fn params(state_file: &Path) -> NodeParams {
+    let mut p = fast_params();
+    p.learning = Some(NodeLearning {
+        state_file: state_file.into(),
+        configured: configured(),
+        alpha: 1.0,
+        settings: LearningSettings { weight: 1.0, max_per_person_per_hour: CAP_PER_PERSON, max_per_sensor_per_hour: 10_000 },
+    });
+    p
+}
+
+/// A day at the room: 12 residents, each with a routine of 20 interactions (bed → table →
+/// refrigerator → sofa ... with a habit of their own), and one sensor glitch that reports
+/// the same person at the bed and the sofa 100 times (over the per-person cap).
+fn day() -> Vec<(String, &'static str)> {
+    let objects = ["bed_1", "table_1", "fridge_1", "sofa_1"];
+    let mut out = Vec::new();
+    for p in 0..12 {
+        for k in 0..20usize {
+            // Resident p goes round the room with a stride of 1 or 3 (their habit).
+            let stride = if p % 3 == 0 { 3 } else { 1 };
+            out.push((format!("resident{p}"), objects[(p + k * stride) % 4]));
+        }
+    }
+    for k in 0..101 {
+        out.push(("glitch".to_string(), if k % 2 == 0 { "bed_1" } else { "sofa_1" }));
+    }
+    out
+}
+
+fn class_of(object: &str) -> &'static str {
+    match object {
+        "bed_1" => "bed",
+        "table_1" => "table",
+        "fridge_1" => "refrigerator",
+        "sofa_1" => "sofa",
+        _ => unreachable!(),
+    }
+}
+
+/// What the day should teach, counted here: consecutive pairs per person, at most the cap
+/// per person and hour of stamps.
+fn expected(day: &[(String, &'static str)], stamp: impl Fn(usize) -> f64) -> (TransitionCounts, u64) {
+    let mut last: HashMap<&str, &str> = HashMap::new();
+    let mut used: HashMap<(&str, i64), u32> = HashMap::new();
+    let (mut counts, mut capped) = (TransitionCounts::new(), 0);
+    for (i, (person, object)) in day.iter().enumerate() {
+        if let Some(prev) = last.insert(person, object) {
+            let n = used.entry((person, (stamp(i) / 3600.0).floor() as i64)).or_default();
+            if *n < CAP_PER_PERSON {
+                counts.add(class_of(prev), class_of(object), 1);
+                *n += 1;
+            } else {
+                capped += 1;
+            }
+        }
+    }
+    (counts, capped)
+}
+
+/// The belief the node gives `person` after an interaction at the bed and one detection.
+async fn belief_after_the_bed(humans: &zenoh::Session, watcher: &zenoh::Session, person: &str) -> proto::GoalBelief {
+    let sub = within(5.0, "subscribe", watcher.declare_subscriber(keys().belief(person))).await.unwrap();
+    settle().await;
+    put(humans, keys().interactions("cam"), &interaction(person, now(), "bed_1")).await;
+    tokio::time::sleep(Duration::from_millis(100)).await;
+    put(humans, keys().detections("cam"), &detection(person, now(), Pose::new(4.0, 5.0, -0.3))).await;
+    within(5.0, "a belief", async {
+        loop {
+            if let Some((_, b)) = drain::<proto::GoalBelief>(&sub).pop() {
+                return b;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await
+}
+
+/// The belief expected from the learned model `counts`, computed here from the scenario.
+fn expected_belief(scenario: &Scenario, counts: &TransitionCounts, b: &proto::GoalBelief) -> Vec<f64> {
+    let mut learned = LearnedModel::new(configured(), 1.0, 1.0).unwrap();
+    learned.set_observed(counts.clone());
+    let priors = scenario.priors_for(&learned.model(scenario.objects.iter().map(|o| o.class.as_str())));
+    let p = b.person_pose.unwrap();
+    scenario.belief_with(&priors, &Pose::new(p.x, p.y, p.theta), scenario.region_of_object("bed_1")).probabilities()
+}
+
+fn by_region(b: &proto::GoalBelief, n: usize) -> Vec<f64> {
+    let mut out = vec![0.0; n];
+    for r in &b.regions {
+        out[r.region_id as usize] = r.probability;
+    }
+    out
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_day_of_interactions_is_learned_saved_and_survives_a_restart() {
+    let dir = std::env::temp_dir().join(format!("foresight-learning-it-{}", std::process::id()));
+    let state = dir.join("learned.csv");
+    let _ = std::fs::remove_dir_all(&dir);
+    let scenario = room();
+    let day = day();
+
+    let (node, ep) = start_peer_predictor(room(), params(&state)).await;
+    let humans = session(Mode::Peer, &ep).await;
+    let watcher = session(Mode::Peer, &ep).await;
+    settle().await;
+    let t0 = now();
+    let stamp = |i: usize| t0 + i as f64 * 0.001;
+    let (want, capped) = expected(&day, stamp);
+    assert!(want.total() > 200 && capped > 0, "the day teaches {} and caps {capped}", want.total());
+    for (i, (person, object)) in day.iter().enumerate() {
+        put(&humans, keys().interactions("cam"), &interaction(person, stamp(i), object)).await;
+        if i % 50 == 49 {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    }
+    let stats = node
+        .wait_for(10.0, "the day learned", |s| s.learning.learned + s.learning.capped_person >= want.total() + capped)
+        .await;
+    assert_eq!((stats.learning.learned, stats.learning.capped_person), (want.total(), capped));
+    assert_eq!(stats.learning.capped_sensor, 0);
+    let before = belief_after_the_bed(&humans, &watcher, "visitor1").await;
+    let n = scenario.regions.len();
+    let expect = expected_belief(&scenario, &want, &before);
+    for (got, want) in by_region(&before, n).iter().zip(&expect) {
+        assert!((got - want).abs() < 1e-9, "{:?} vs {expect:?}", by_region(&before, n));
+    }
+    // The learned habit moves the belief away from the configured model's.
+    let p = before.person_pose.unwrap();
+    let configured_belief =
+        scenario.belief(&Pose::new(p.x, p.y, p.theta), scenario.region_of_object("bed_1")).probabilities();
+    let moved: f64 = by_region(&before, n).iter().zip(&configured_belief).map(|(a, b)| (a - b).abs()).sum();
+    assert!(moved > 0.01, "learning changed the belief by only {moved}");
+    humans.close().await.unwrap();
+    watcher.close().await.unwrap();
+    node.stop().await;
+    // The state file holds exactly the learned counts (the visitor's single interaction
+    // taught nothing).
+    assert_eq!(load_state(&state).unwrap(), want);
+
+    // A restarted node reloads them: the same belief for the same pose and last region.
+    let (node, ep) = start_peer_predictor(room(), params(&state)).await;
+    let humans = session(Mode::Peer, &ep).await;
+    let watcher = session(Mode::Peer, &ep).await;
+    let after = belief_after_the_bed(&humans, &watcher, "visitor2").await;
+    assert_eq!(after.person_pose, before.person_pose);
+    for (a, b) in by_region(&after, n).iter().zip(by_region(&before, n)) {
+        assert!((a - b).abs() < 1e-12, "{after:?} vs {before:?}");
+    }
+    humans.close().await.unwrap();
+    watcher.close().await.unwrap();
+    let stats = node.stop().await;
+    assert_eq!(stats.learning.learned, 0, "nothing new learned after the restart");
+    assert_eq!(load_state(&state).unwrap(), want);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_corrupt_state_file_stops_the_start_with_its_name_and_line() {
+    let dir = std::env::temp_dir().join(format!("foresight-learning-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let state = dir.join("learned.csv");
+    std::fs::write(&state, "from,to,count\nbed,sofa,2\nbed,table,-1\n").unwrap();
+    let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(1).enable_all().build().unwrap();
+    let settings = foresight::node::NodeSettings {
+        site: SITE.into(),
+        scenario: room(),
+        zenoh: foresight::node::ZenohSettings::loopback(Mode::Peer, vec![endpoint(free_port())], vec![]).to_zenoh().unwrap(),
+        params: params(&state),
+    };
+    let err = match runtime.block_on(foresight::node::Predictor::start(settings)) {
+        Ok(_) => panic!("started on a corrupt state file"),
+        Err(e) => e.to_string(),
+    };
+    assert!(err.contains("learned.csv") && err.contains("line 3") && err.contains("-1"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
