@@ -206,3 +206,32 @@ fn a_corrupt_state_file_stops_the_start_with_its_name_and_line() {
     assert!(err.contains("learned.csv") && err.contains("line 3") && err.contains("-1"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `foresight model show|export|reset` on a config whose `[learning]` names a state file.
+#[test]
+fn the_model_command_shows_exports_and_resets_the_learned_counts() {
+    use crate::util::{foresight, path_str, stdout};
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("interaction_model.csv"), "from,to,count\nbed,sofa,2\nsofa,bed,1\n").unwrap();
+    std::fs::write(dir.path().join("learned.csv"), "from,to,count\nbed,sofa,1\nbed,table,3\n").unwrap();
+    let config = dir.path().join("foresight.toml");
+    std::fs::write(&config, "site = \"home\"\n[learning]\nenabled = true\nstate_file = \"learned.csv\"\nweight = 2.0\n").unwrap();
+    let c = path_str(&config);
+    let show = foresight(&["model", "show", "--config", &c]);
+    assert!(show.status.success(), "{show:?}");
+    let text = stdout(&show);
+    assert!(text.contains("learned 4 transitions") && text.contains("bed,table,3"), "{text}");
+    // Posterior row bed (w = 2, α = 1, vocabulary {bed, sofa, table}): sofa 2·2 + 1 + 1 = 6,
+    // table 3 + 1 = 4, bed 1: the most likely next class after the bed is the sofa, 6/11.
+    assert!(text.contains(&format!("{:.3}", 6.0 / 11.0)), "{text}");
+    let out = dir.path().join("exported.csv");
+    assert!(foresight(&["model", "export", &path_str(&out), "--config", &c]).status.success());
+    // w · configured + learned: bed→sofa 2·2 + 1, bed→table 3, sofa→bed 2·1.
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "from,to,count\nbed,sofa,5\nbed,table,3\nsofa,bed,2\n");
+    assert!(foresight(&["model", "reset", "--config", &c]).status.success());
+    assert_eq!(load_state(&dir.path().join("learned.csv")).unwrap(), TransitionCounts::new());
+    let off = dir.path().join("off.toml");
+    std::fs::write(&off, "site = \"home\"\n").unwrap();
+    let refused = foresight(&["model", "show", "--config", &path_str(&off)]);
+    assert!(!refused.status.success() && crate::util::stderr(&refused).contains("not enabled"));
+}

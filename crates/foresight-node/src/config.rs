@@ -684,4 +684,26 @@ person_ttl_s = 10
         let bad = ZenohSettings { connect: vec!["not an endpoint".into()], ..Default::default() };
         assert!(matches!(bad.to_zenoh(), Err(ConfigError::Zenoh { .. })));
     }
+
+    #[test]
+    fn learning_section_is_validated_and_its_state_file_resolved() {
+        let off = parse("").unwrap();
+        assert_eq!(off.learning, None);
+        let on = parse("site = \"ward3\"\n[learning]\nenabled = true\nweight = 0.5\n").unwrap();
+        let l = on.learning.unwrap();
+        assert_eq!(l.state_file, Path::new("/etc/foresight/learned/ward3.csv"));
+        assert_eq!(l.settings.weight, 0.5);
+        assert_eq!(l.settings.max_per_person_per_hour, LearningSettings::default().max_per_person_per_hour);
+        let file = parse("[learning]\nenabled = true\nstate_file = \"state/x.csv\"\n").unwrap();
+        assert_eq!(file.learning.unwrap().state_file, Path::new("/etc/foresight/state/x.csv"));
+        for (text, key) in [
+            ("[learning]\nweight = -1.0\n", "learning.weight"),
+            ("[learning]\nmax_per_person_per_hour = 0\n", "learning.max_per_person_per_hour"),
+            ("[learning]\nmax_per_sensor_per_hour = 0\n", "learning.max_per_sensor_per_hour"),
+        ] {
+            let e = parse(text).unwrap_err().to_string();
+            assert!(e.contains(key), "{e}");
+        }
+        assert!(parse("[learning]\nenable = true\n").unwrap_err().to_string().contains("enable"));
+    }
 }
