@@ -34,7 +34,11 @@ fn params(state_file: &Path) -> NodeParams {
         state_file: state_file.into(),
         configured: configured(),
         alpha: 1.0,
-        settings: LearningSettings { weight: 1.0, max_per_person_per_hour: CAP_PER_PERSON, max_per_sensor_per_hour: 10_000 },
+        settings: LearningSettings {
+            weight: 1.0,
+            max_per_person_per_hour: CAP_PER_PERSON,
+            max_per_sensor_per_hour: 10_000,
+        },
     });
     p
 }
@@ -196,7 +200,9 @@ fn a_corrupt_state_file_stops_the_start_with_its_name_and_line() {
     let settings = foresight::node::NodeSettings {
         site: SITE.into(),
         scenario: room(),
-        zenoh: foresight::node::ZenohSettings::loopback(Mode::Peer, vec![endpoint(free_port())], vec![]).to_zenoh().unwrap(),
+        zenoh: foresight::node::ZenohSettings::loopback(Mode::Peer, vec![endpoint(free_port())], vec![])
+            .to_zenoh()
+            .unwrap(),
         params: params(&state),
     };
     let err = match runtime.block_on(foresight::node::Predictor::start(settings)) {
@@ -215,7 +221,11 @@ fn the_model_command_shows_exports_and_resets_the_learned_counts() {
     std::fs::write(dir.path().join("interaction_model.csv"), "from,to,count\nbed,sofa,2\nsofa,bed,1\n").unwrap();
     std::fs::write(dir.path().join("learned.csv"), "from,to,count\nbed,sofa,1\nbed,table,3\n").unwrap();
     let config = dir.path().join("foresight.toml");
-    std::fs::write(&config, "site = \"home\"\n[learning]\nenabled = true\nstate_file = \"learned.csv\"\nweight = 2.0\n").unwrap();
+    std::fs::write(
+        &config,
+        "site = \"home\"\n[learning]\nenabled = true\nstate_file = \"learned.csv\"\nweight = 2.0\n",
+    )
+    .unwrap();
     let c = path_str(&config);
     let show = foresight(&["model", "show", "--config", &c]);
     assert!(show.status.success(), "{show:?}");

@@ -10,14 +10,14 @@ use foresight::eval::methods::{
     SiteTrained,
 };
 use foresight::eval::plot::{belief_plot, learning_plot, noise_plot};
-use foresight::eval::runner::{run_learning, Behaviours};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
+use foresight::eval::runner::{run_learning, Behaviours};
 use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P};
 use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::{format_counts, parse_counts};
-use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::scenario::load_generated;
+use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::trajectories::parse_trajectories;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor, FloorKind};
@@ -138,7 +138,8 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
     }
     let learning = if args.learn {
-        let configured = parse_counts(std::path::Path::new("<built-in config/interaction_model.csv>"), DEFAULT_MODEL_CSV)?;
+        let configured =
+            parse_counts(std::path::Path::new("<built-in config/interaction_model.csv>"), DEFAULT_MODEL_CSV)?;
         methods.extend(learned_methods());
         if args.ceiling {
             methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));
@@ -291,7 +292,8 @@ fn external(dirs: &[PathBuf], options: &LoadOptions) -> anyhow::Result<Vec<Floor
 fn curve_table(r: &Report) -> String {
     let mut s = String::new();
     let curves: Vec<_> = (0..r.methods.len()).map(|m| r.learning_curve(m, DEFAULT_CURVE_BIN)).collect();
-    let _ = writeln!(s, "\nLearning curve: clean accuracy of the walks at stream positions [n, n + {DEFAULT_CURVE_BIN})");
+    let _ =
+        writeln!(s, "\nLearning curve: clean accuracy of the walks at stream positions [n, n + {DEFAULT_CURVE_BIN})");
     let _ = write!(s, "{:<34}", "method \\ n");
     for p in curves.first().into_iter().flatten() {
         let _ = write!(s, " {:>6}", p.transitions);

@@ -30,9 +30,9 @@ pub enum Action {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let config = Config::from_file(&args.config)?;
-    let learning: NodeLearning = config.node_learning()?.with_context(|| {
-        format!("{}: learning is not enabled (`[learning] enabled = true`)", config.path.display())
-    })?;
+    let learning: NodeLearning = config
+        .node_learning()?
+        .with_context(|| format!("{}: learning is not enabled (`[learning] enabled = true`)", config.path.display()))?;
     let observed = load_state(&learning.state_file)?;
     let mut model = LearnedModel::new(learning.configured.clone(), learning.settings.weight, learning.alpha)?;
     model.set_observed(observed.clone());

@@ -6,9 +6,9 @@ use super::belief::{Belief, PathObservation};
 use super::field::{DistanceField, FreeIndex};
 use super::geometry::Pose;
 use super::grid::{Cell, OccupancyGrid};
-use super::model::{normalized, regional_prior_given_last, InteractionModel, PriorSettings};
 #[cfg(doc)]
 use super::model::regional_prior_unobserved;
+use super::model::{normalized, regional_prior_given_last, InteractionModel, PriorSettings};
 use super::objects::{validate_objects, ObjectError, SemanticObject};
 use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
 use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
@@ -608,7 +608,8 @@ mod tests {
         }
         // The goal filter started from those priors follows the rebuilt scenario's filter.
         let params = crate::filter::FilterParams::default();
-        let mut a = crate::filter::GoalFilter::with_prior(Some(RegionId(2)), priors.prior(Some(RegionId(2))).to_vec(), params);
+        let mut a =
+            crate::filter::GoalFilter::with_prior(Some(RegionId(2)), priors.prior(Some(RegionId(2))).to_vec(), params);
         let mut b = crate::filter::GoalFilter::new(&rebuilt, Some(RegionId(2)), params);
         for (k, x) in [3.25, 4.25, 5.25, 6.25].into_iter().enumerate() {
             let pose = Pose::new(x, 0.75, 0.0);

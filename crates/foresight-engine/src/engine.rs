@@ -223,9 +223,10 @@ impl Engine {
             Observation::Detection(d) => Some(self.tracker.observe_detection(d)),
             Observation::Range(r) => Some(self.tracker.observe_range(r)),
             Observation::Interaction(i) => {
-                let learn = self.learning.is_some().then(|| {
-                    (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp)
-                });
+                let learn = self
+                    .learning
+                    .is_some()
+                    .then(|| (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp));
                 let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
                 if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
                     self.learn_transition(class, &person, &sensor, stamp);
@@ -324,7 +325,8 @@ impl Engine {
                 BeliefMethod::Paper => scenario.belief_with(priors, &pose, last_region),
                 BeliefMethod::Filter(params) => {
                     let prior = || priors.prior(last_region).to_vec();
-                    let filter = state.filter.get_or_insert_with(|| GoalFilter::with_prior(last_region, prior(), params));
+                    let filter =
+                        state.filter.get_or_insert_with(|| GoalFilter::with_prior(last_region, prior(), params));
                     if filter.last_region() != last_region {
                         filter.set_last_region_with_prior(last_region, prior());
                     }

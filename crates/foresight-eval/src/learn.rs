@@ -137,7 +137,7 @@ mod runner_tests {
     use super::*;
     use crate::behaviour::Behaviour;
     use crate::methods::{learned_methods, standard_methods, Method};
-    use crate::runner::{run, run_learning, BenchConfig, Behaviours, FloorSource};
+    use crate::runner::{run, run_learning, Behaviours, BenchConfig, FloorSource};
     use crate::NoProgress;
 
     fn sources() -> Vec<FloorSource> {
@@ -168,7 +168,13 @@ mod runner_tests {
     }
 
     fn config() -> BenchConfig {
-        BenchConfig { test_per_floor: 12, training_per_floor: 4, noise_levels: vec![0.0, 0.5], threads: 2, ..BenchConfig::full() }
+        BenchConfig {
+            test_per_floor: 12,
+            training_per_floor: 4,
+            noise_levels: vec![0.0, 0.5],
+            threads: 2,
+            ..BenchConfig::full()
+        }
     }
 
     #[test]
@@ -191,7 +197,10 @@ mod runner_tests {
         let with = run_learning(sources(), behaviours, &methods, &config(), Some(&settings), &NoProgress);
         for (f, g) in base.iter().zip(&with) {
             assert_eq!(f.clean[..], g.clean[..2], "the methods that do not learn are untouched");
-            assert_eq!(f.noise.iter().map(|n| n[..].to_vec()).collect::<Vec<_>>(), g.noise.iter().map(|n| n[..2].to_vec()).collect::<Vec<_>>());
+            assert_eq!(
+                f.noise.iter().map(|n| n[..].to_vec()).collect::<Vec<_>>(),
+                g.noise.iter().map(|n| n[..2].to_vec()).collect::<Vec<_>>()
+            );
             assert_eq!(g.stream.len(), g.test.len());
         }
         // Stream position 0 (floor 0's first walk) is predicted by the configured model:
@@ -205,7 +214,11 @@ mod runner_tests {
             s.summary().accuracy
         };
         assert!(acc(3) > acc(1), "learning the toilet habit helps without the last region: {} vs {}", acc(3), acc(1));
-        let report = crate::Report { methods: methods.iter().map(|m| m.name().into()).collect(), noise_levels: vec![0.0, 0.5], floors: with };
+        let report = crate::Report {
+            methods: methods.iter().map(|m| m.name().into()).collect(),
+            noise_levels: vec![0.0, 0.5],
+            floors: with,
+        };
         let curve = report.learning_curve(2, 10);
         assert_eq!(curve.iter().map(|p| p.walks).sum::<usize>(), report.test_trajectories());
         assert_eq!(curve[0].transitions, 0);

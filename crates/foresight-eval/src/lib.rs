@@ -18,8 +18,8 @@ pub mod behaviour;
 #[cfg(test)]
 mod file_round_trips;
 pub mod floor;
-pub mod learn;
 pub mod lead;
+pub mod learn;
 pub mod methods;
 pub mod metrics;
 pub mod noise;

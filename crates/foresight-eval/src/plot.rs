@@ -192,7 +192,8 @@ pub fn learning_plot(r: &Report, bin: usize) -> Option<String> {
     let shown: Vec<usize> = (0..r.methods.len())
         .filter(|&m| {
             let n = r.methods[m].as_str();
-            n.starts_with("regions-observed") || n.starts_with("regions-filter") && !n.contains("unobserved")
+            n.starts_with("regions-observed")
+                || n.starts_with("regions-filter") && !n.contains("unobserved")
                 || n.contains("ceiling")
         })
         .collect();

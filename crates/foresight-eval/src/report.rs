@@ -247,8 +247,10 @@ impl Report {
                 let points: Vec<Value> = self
                     .learning_curve(m, bin)
                     .iter()
-                    .map(|p| json!({"transitions": p.transitions, "accuracy": p.summary.accuracy,
-                        "predictions": p.summary.predictions, "walks": p.walks}))
+                    .map(|p| {
+                        json!({"transitions": p.transitions, "accuracy": p.summary.accuracy,
+                        "predictions": p.summary.predictions, "walks": p.walks})
+                    })
                     .collect();
                 methods[name.as_str()]["learning_curve"] = Value::Array(points.clone());
                 curves.insert(name.clone(), Value::Array(points));

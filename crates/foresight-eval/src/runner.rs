@@ -5,16 +5,16 @@
 
 use super::behaviour::Behaviour;
 use super::floor::Floor;
-use super::learn::{counts_before, stream_positions, Knowledge, LearnSettings};
 use super::lead::{simulate, Arrival, LeadSettings};
+use super::learn::{counts_before, stream_positions, Knowledge, LearnSettings};
 use super::methods::{FloorPredictor, Method};
 use super::metrics::{convergence, top_k, Convergence, Score};
 use super::noise::with_false_observations;
 use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::GoalKind;
+use foresight_core::geometry::Pose;
 use foresight_core::model::TransitionCounts;
 use foresight_core::scenario::Scenario;
-use foresight_core::geometry::Pose;
 use foresight_core::trajectory::Trajectory;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -282,8 +282,10 @@ fn stream_transitions(
                     }
                     None => {
                         let floor = Floor::new(source.name, source.scenario);
-                        let transitions =
-                            sample_test(&floor, i, behaviour, config).iter().map(|t| class(&floor.scenario, t)).collect();
+                        let transitions = sample_test(&floor, i, behaviour, config)
+                            .iter()
+                            .map(|t| class(&floor.scenario, t))
+                            .collect();
                         let Floor { name, scenario, .. } = floor;
                         (FloorSource { name, scenario, trajectories: None }, transitions)
                     }

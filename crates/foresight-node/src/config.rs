@@ -3,12 +3,12 @@
 //! name the key; paths are relative to the config file.
 
 use super::keys::Keys;
+pub use super::learning_state::NodeLearning;
 use super::predictor::NodeSettings;
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Scenario, Settings};
 use foresight_core::tracking::TrackerSettings;
 use foresight_engine::LearningSettings;
-pub use super::learning_state::NodeLearning;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

@@ -4,9 +4,9 @@
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
 use crate::learn::Knowledge;
-use foresight_core::scenario::PriorTables;
 use foresight_core::filter::{FilterParams, GoalFilter};
 use foresight_core::geometry::Pose;
+use foresight_core::scenario::PriorTables;
 use foresight_core::trajectory::Trajectory;
 
 /// The benchmark observes one pose per second (method.md §6).

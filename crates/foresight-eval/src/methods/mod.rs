@@ -15,8 +15,8 @@ mod regions;
 
 pub use filter::FilterMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
-pub use objects::ObjectsMethod;
 pub use learned::{Learned, SiteTrained};
+pub use objects::ObjectsMethod;
 pub use oracle::BayesCeiling;
 pub use practical::LearnedCeiling;
 pub use regions::RegionsMethod;

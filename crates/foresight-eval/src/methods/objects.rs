@@ -5,10 +5,10 @@
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
 use crate::learn::Knowledge;
-use foresight_core::model::InteractionModel;
 use foresight_core::belief::{likelihood, posterior};
 use foresight_core::geometry::Pose;
 use foresight_core::model::object_prior;
+use foresight_core::model::InteractionModel;
 use foresight_core::trajectory::Trajectory;
 
 /// `objects-observed` / `objects-unobserved`.

@@ -129,7 +129,8 @@ mod tests {
         weights.add("bed", "cup", 1);
         weights.add("bed", "bottle", 1);
         weights.add("bed", "toilet", 2);
-        let oracle = BayesCeiling { behaviour: Behaviour::new(&weights), choice: GoalChoice::Nearest }.prepare(&floor, &[]);
+        let oracle =
+            BayesCeiling { behaviour: Behaviour::new(&weights), choice: GoalChoice::Nearest }.prepare(&floor, &[]);
         let ceiling = LearnedCeiling { choice: GoalChoice::Nearest }.prepare(&floor, &[]);
         let model = InteractionModel::new(&weights, 0.0, ["bed", "cup", "bottle", "toilet"]).unwrap();
         let knowledge = Knowledge::of_model(&floor.scenario, model);

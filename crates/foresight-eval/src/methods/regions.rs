@@ -4,8 +4,8 @@
 use super::{FloorPredictor, Method};
 use crate::floor::{Floor, GoalKind};
 use crate::learn::Knowledge;
-use foresight_core::scenario::PriorTables;
 use foresight_core::geometry::Pose;
+use foresight_core::scenario::PriorTables;
 use foresight_core::trajectory::Trajectory;
 
 /// `regions-observed` / `regions-unobserved`.
