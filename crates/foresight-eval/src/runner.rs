@@ -208,8 +208,7 @@ pub fn run_learning(
     let total: usize = sources.iter().map(|s| s.trajectories.as_ref().map_or(config.test_per_floor, Vec::len)).sum();
     progress.set_total(total as u64);
     let n = sources.len();
-    let queue: Mutex<Vec<Option<(FloorSource, Option<Learning>)>>> =
-        Mutex::new(sources.into_iter().zip(learned).map(Some).collect());
+    let queue: Mutex<Vec<Queued<'_>>> = Mutex::new(sources.into_iter().zip(learned).map(Some).collect());
     let results: Mutex<Vec<Option<FloorResult>>> = Mutex::new(vec![None; n]);
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
@@ -231,6 +230,9 @@ pub fn run_learning(
 /// What one floor learns from: its settings, per test walk the counts learned before it,
 /// and its stream position.
 type Learning<'a> = (&'a LearnSettings, Vec<TransitionCounts>, Vec<usize>);
+
+/// A floor waiting for a worker, with what it learns from.
+type Queued<'a> = Option<(FloorSource, Option<Learning<'a>>)>;
 
 /// The test walks of a floor without its own trajectories: transitions drawn from the
 /// behaviour, walked along the shortest paths.
