@@ -6,6 +6,7 @@ mod bridges;
 mod cli;
 mod day;
 mod eval;
+mod learning;
 mod node;
 mod sim_cli;
 mod util;

@@ -19,6 +19,7 @@ pub mod behaviour;
 mod file_round_trips;
 pub mod floor;
 pub mod lead;
+pub mod learn;
 pub mod methods;
 pub mod metrics;
 pub mod noise;
