@@ -13,6 +13,7 @@
 //! - [`sim`] (`foresight-sim`): generated floors and the demo building.
 //! - [`eval`] (`foresight-eval`): the paper's evaluation.
 //! - [`node`] (`foresight-node`): the Zenoh node around the engine.
+//! - [`record`] (`foresight-record`): MCAP recordings of the node and their replay.
 //! - [`render`]: SVG pictures of a scenario and a belief.
 //!
 //! An embedder who only predicts depends on `foresight-core` alone.
@@ -23,6 +24,7 @@ pub use foresight_engine as engine;
 pub use foresight_eval as eval;
 pub use foresight_files as files;
 pub use foresight_node as node;
+pub use foresight_record as record;
 pub use foresight_sim as sim;
 pub use foresight_wire as wire;
 pub use foresight_wire::proto;

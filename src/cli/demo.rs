@@ -1,9 +1,10 @@
-//! `foresight demo [--seconds N]`: the predictor, synthetic people and two robots in one
+//! `foresight demo [--seconds N] [--record FILE.mcap]`: the predictor, synthetic people and two robots in one
 //! process over real Zenoh sessions on loopback; prints a live view; exits after N s or Ctrl-C.
 
 use anyhow::Context;
+use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
-use foresight::node::demo::{demo_building, run_demo, DemoOptions};
+use foresight::node::demo::{demo_building, run_demo_with, DemoHooks, DemoOptions};
 use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;
@@ -24,6 +25,9 @@ pub struct Args {
     /// Use this scenario directory instead of the built-in demo building.
     #[arg(long)]
     pub scenario: Option<PathBuf>,
+    /// Record every input and output of the predictor to this MCAP file (`foresight replay` reads it).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -34,6 +38,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(dir) => load_scenario(dir, &LoadOptions::default())?.scenario,
         None => demo_building().context("the built-in demo building")?,
     };
+    let recorder = match &args.record {
+        Some(file) => {
+            let files = match &args.scenario {
+                Some(dir) => ScenarioFiles::read_dir(dir)?,
+                None => ScenarioFiles::builtin_demo(),
+            };
+            Some(super::recording::start(file, None, super::recording::header_for_demo(files))?)
+        }
+        None => None,
+    };
+    let mut hooks = DemoHooks::default();
+    if let Some(recorder) = &recorder {
+        let (tap, adapter) = super::recording::hooks(recorder);
+        hooks.input_tap = Some(tap);
+        hooks.adapters.push(adapter);
+    }
     println!(
         "foresight demo: {} objects in {} activity regions, {} people, 2 robots, {} s (Ctrl-C to stop)",
         scenario.objects.len(),
@@ -54,7 +74,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 _ = super::run::shutdown_signal() => {}
             }
         };
-        run_demo(Arc::new(scenario), options, shutdown, |view| {
+        run_demo_with(Arc::new(scenario), options, hooks, shutdown, |view| {
             let mut out = std::io::stdout().lock();
             let _ = write!(out, "{view}");
             let _ = out.flush();
@@ -72,5 +92,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             + stats.interactions.rejected()
             + stats.robot_states.rejected()
     );
+    if let Some(recorder) = recorder {
+        super::recording::finish(recorder)?;
+    }
     Ok(())
 }

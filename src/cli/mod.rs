@@ -11,8 +11,10 @@ mod common;
 pub mod demo;
 pub mod eval;
 pub mod predict;
+mod recording;
 pub mod regions;
 pub mod render;
+pub mod replay;
 pub mod run;
 pub mod sim;
 
@@ -37,6 +39,8 @@ pub enum Command {
     Predict(predict::Args),
     /// An SVG picture of the map, objects, regions and belief.
     Render(render::Args),
+    /// A recording's inputs through the engine again (MCAP), offline; compares or writes the outputs.
+    Replay(replay::Args),
     /// The service: a Zenoh node, until SIGINT/SIGTERM.
     Run(run::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
@@ -68,6 +72,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Regions(a) => regions::run(a),
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
+        Command::Replay(a) => replay::run(a),
         Command::Run(a) => run::run(a),
         Command::Sim(a) => sim::run(a),
         Command::BenchLoad => bench::run_load_generator(),

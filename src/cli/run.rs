@@ -1,5 +1,5 @@
-//! `foresight run --config FILE [--connect E]... [--listen E]...`: the service, until
-//! SIGINT or SIGTERM.
+//! `foresight run --config FILE [--connect E]... [--listen E]... [--record FILE.mcap]`: the
+//! service, until SIGINT or SIGTERM.
 
 use anyhow::Context;
 use foresight::node::{self, Config};
@@ -17,6 +17,9 @@ pub struct Args {
     /// Zenoh endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; replaces the file's list).
     #[arg(short, long)]
     pub listen: Vec<String>,
+    /// Record every input and output to this MCAP file (replaces `[record] file`).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -33,8 +36,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
+    let record = match (args.record, &config.record) {
+        (Some(file), r) => Some((file, r.as_ref().and_then(|r| r.rotate_bytes))),
+        (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
+        (None, None) => None,
+    };
+    let recorder = match record {
+        Some((file, rotate)) => {
+            Some(super::recording::start(&file, rotate, super::recording::header_for_config(&config)?)?)
+        }
+        None => None,
+    };
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
-    let stats = runtime.block_on(node::run(settings, shutdown_signal()))?;
+    let stats = runtime.block_on(async {
+        let mut predictor = node::Predictor::start(settings).await?;
+        if let Some(recorder) = &recorder {
+            let (tap, adapter) = super::recording::hooks(recorder);
+            predictor.set_input_tap(tap);
+            predictor.add_adapter(adapter);
+        }
+        predictor.run(shutdown_signal()).await
+    })?;
+    if let Some(recorder) = recorder {
+        super::recording::finish(recorder)?;
+    }
     let rejected = stats.detections.rejected()
         + stats.ranges.rejected()
         + stats.interactions.rejected()

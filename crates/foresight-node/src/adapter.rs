@@ -48,3 +48,15 @@ pub trait Adapter: Send + Sync {
 
 /// How many adapter inputs the loop's queue holds.
 pub const ADAPTER_QUEUE: usize = 65_536;
+
+/// Sees every input the node's loop takes, in the order it takes them, before the engine
+/// does: the Zenoh input samples (key, the message's full protobuf name, which the intake
+/// accepted as the sample's encoding, payload, the loop's time of taking it) and robots
+/// appearing or leaving. With [`Adapter::publish`] (each round's time and outputs), what a
+/// recorder needs to replay the node exactly. Called on the loop: must not block.
+pub trait InputTap: Send + Sync {
+    /// An input sample on `key` whose encoding names the message `schema`.
+    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: Stamp);
+    /// A robot's liveliness token appeared (`alive`) or went.
+    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: Stamp);
+}

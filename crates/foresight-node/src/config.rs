@@ -46,6 +46,9 @@ struct Raw {
     /// Parameters of the goal filter; defaults as in `core::filter::FilterParams`.
     #[serde(default)]
     filter: RawFilter,
+    /// Recording to MCAP (off without it).
+    #[serde(default)]
+    record: Option<RawRecord>,
 }
 
 fn default_predictor() -> String {
@@ -60,6 +63,15 @@ struct RawFilter {
     switch_rate_per_s: Option<f64>,
     outlier_weight: Option<f64>,
     max_speed_mps: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRecord {
+    file: String,
+    /// Start a new file once one holds this many megabytes (10^6 bytes); 0 or absent: never.
+    #[serde(default)]
+    rotate_mb: f64,
 }
 
 fn default_site() -> String {
@@ -316,6 +328,17 @@ pub struct Config {
     pub fields: FieldBuild,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
+    /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
+    pub record: Option<RecordConfig>,
+}
+
+/// `[record]`, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordConfig {
+    /// The (first) file, resolved against the config file's directory.
+    pub file: PathBuf,
+    /// Rotate after this many bytes on disk.
+    pub rotate_bytes: Option<u64>,
 }
 
 impl Config {
@@ -438,6 +461,22 @@ impl Config {
                 ..TrackerSettings::default()
             },
         };
+        let record = match raw.record {
+            None => None,
+            Some(r) => {
+                if r.file.is_empty() {
+                    return Err(invalid("record.file", "must not be empty".into()));
+                }
+                if !(r.rotate_mb.is_finite() && r.rotate_mb >= 0.0) {
+                    return Err(invalid(
+                        "record.rotate_mb",
+                        format!("must be a finite number ≥ 0, not {}", r.rotate_mb),
+                    ));
+                }
+                let rotate_bytes = (r.rotate_mb > 0.0).then(|| (r.rotate_mb * 1e6).ceil() as u64);
+                Some(RecordConfig { file: base.join(&r.file), rotate_bytes })
+            }
+        };
         Ok(Config {
             path: path.into(),
             site: raw.site,
@@ -447,6 +486,7 @@ impl Config {
             fields,
             zenoh,
             node,
+            record,
         })
     }
 }
@@ -553,6 +593,20 @@ person_ttl_s = 10
         let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
         assert_eq!(p.rationality_per_m, 3.0);
         assert_eq!(p.outlier_weight, FilterParams::default().outlier_weight);
+    }
+
+    #[test]
+    fn recording_is_off_unless_configured_and_its_values_are_checked() {
+        assert_eq!(parse("").unwrap().record, None);
+        let c = parse("[record]\nfile = \"rec/node.mcap\"\nrotate_mb = 1.5").unwrap();
+        let r = c.record.unwrap();
+        assert_eq!(r.file, Path::new("/etc/foresight/rec/node.mcap"));
+        assert_eq!(r.rotate_bytes, Some(1_500_000));
+        assert_eq!(parse("[record]\nfile = \"a.mcap\"").unwrap().record.unwrap().rotate_bytes, None);
+        let e = parse("[record]\nfile = \"a.mcap\"\nrotate_mb = -1").unwrap_err().to_string();
+        assert!(e.contains("record.rotate_mb"), "{e}");
+        let e = parse("[record]\nfile = \"\"").unwrap_err().to_string();
+        assert!(e.contains("record.file"), "{e}");
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! and two simulated robots, each on its own Zenoh session over loopback (peer mode,
 //! multicast off), and a watcher that builds a [`DemoView`] from what goes over the wire.
 
+use super::adapter::{Adapter, InputTap};
 use super::codec;
 use super::config::{Mode, NodeParams, ZenohSettings};
 use super::keys::Keys;
@@ -173,6 +174,25 @@ pub async fn run_demo(
     scenario: Arc<Scenario>,
     options: DemoOptions,
     shutdown: impl Future,
+    render: impl FnMut(&DemoView),
+) -> Result<NodeStats, NodeError> {
+    run_demo_with(scenario, options, DemoHooks::default(), shutdown, render).await
+}
+
+/// What the demo's predictor gets beside its Zenoh keys: adapters and an input tap (a
+/// recorder, a live view).
+#[derive(Default)]
+pub struct DemoHooks {
+    pub adapters: Vec<Box<dyn Adapter>>,
+    pub input_tap: Option<Box<dyn InputTap>>,
+}
+
+/// [`run_demo`] with `hooks` added to the predictor before it starts taking inputs.
+pub async fn run_demo_with(
+    scenario: Arc<Scenario>,
+    options: DemoOptions,
+    hooks: DemoHooks,
+    shutdown: impl Future,
     mut render: impl FnMut(&DemoView),
 ) -> Result<NodeStats, NodeError> {
     let site = "demo";
@@ -186,7 +206,13 @@ pub async fn run_demo(
             .map_err(|e| NodeError::Zenoh { what: "configuration".into(), reason: e.to_string() })?,
         params: options.params.clone(),
     };
-    let predictor = Predictor::start(settings).await?;
+    let mut predictor = Predictor::start(settings).await?;
+    for adapter in hooks.adapters {
+        predictor.add_adapter(adapter);
+    }
+    if let Some(tap) = hooks.input_tap {
+        predictor.set_input_tap(tap);
+    }
     let stats = predictor.stats();
     let (stop_tx, stop_rx) = watch::channel(false);
     let stopped = |mut rx: watch::Receiver<bool>| async move {

@@ -26,7 +26,7 @@ pub mod robot_sim;
 pub mod stats;
 pub mod synthetic;
 
-pub use adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
+pub use adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound};
 pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};
 pub use keys::Keys;
 pub use predictor::{run, NodeError, NodeSettings, Predictor};

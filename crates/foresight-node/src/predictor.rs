@@ -7,7 +7,7 @@
 //! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
 //! on the belief tick [`Engine::round`] → [`belief_message`] / [`placement_message`] → put.
 
-use super::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound, ADAPTER_QUEUE};
+use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
@@ -107,6 +107,8 @@ pub struct Predictor {
     adapter_rx: mpsc::Receiver<AdapterInput>,
     adapter_tx: AdapterInputs,
     adapters: Vec<Box<dyn Adapter>>,
+    /// Told every input before the engine ([`InputTap`]; a recorder).
+    input_tap: Option<Box<dyn InputTap>>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
     region_map: zenoh::bytes::ZBytes,
@@ -217,6 +219,7 @@ impl Predictor {
             adapter_rx,
             adapter_tx,
             adapters: Vec::new(),
+            input_tap: None,
             control_rx,
             stats,
             region_map,
@@ -235,6 +238,11 @@ impl Predictor {
     pub fn add_adapter(&mut self, adapter: Box<dyn Adapter>) {
         info!(adapter = adapter.name(), "adapter added");
         self.adapters.push(adapter);
+    }
+
+    /// Lets `tap` see every input the loop takes, before the engine does (one tap).
+    pub fn set_input_tap(&mut self, tap: Box<dyn InputTap>) {
+        self.input_tap = Some(tap);
     }
 
     /// Where adapters send the inputs they decode.
@@ -317,6 +325,9 @@ impl Predictor {
 
     fn on_input(&mut self, Input { topic, key, payload }: Input) {
         self.input_keys.take(&self.session, &key);
+        if let (Some(tap), Ok(payload)) = (&mut self.input_tap, &payload) {
+            tap.input(self.input_keys.name(&key), schema_of(topic), &payload.to_bytes(), super::now());
+        }
         let counts = &mut self.unsynced[topic as usize];
         counts.received += 1;
         let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
@@ -364,6 +375,9 @@ impl Predictor {
                 self.engine.observe(o);
             }
             AdapterInput::RobotAlive { robot_id, alive } => {
+                if let Some(tap) = &mut self.input_tap {
+                    tap.robot_alive(&robot_id, alive, super::now());
+                }
                 if self.engine.robot_alive(&robot_id, alive) {
                     info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
                 }
@@ -380,6 +394,9 @@ impl Predictor {
             return;
         };
         let alive = sample.kind() == SampleKind::Put;
+        if let Some(tap) = &mut self.input_tap {
+            tap.robot_alive(&id, alive, super::now());
+        }
         if self.engine.robot_alive(&id, alive) {
             info!(robot = id, "{}", if alive { "robot appeared" } else { "robot gone" });
         }
@@ -477,6 +494,17 @@ impl Predictor {
             stats.publish_failed,
         );
         (now, stats)
+    }
+}
+
+/// The full protobuf name of a topic's message (the encoding the intake accepted).
+fn schema_of(topic: Topic) -> &'static str {
+    use foresight_wire::Schema;
+    match topic {
+        Topic::Detections => proto::PersonDetection::NAME,
+        Topic::Ranges => proto::RangeReading::NAME,
+        Topic::Interactions => proto::Interaction::NAME,
+        Topic::RobotStates => proto::RobotState::NAME,
     }
 }
 

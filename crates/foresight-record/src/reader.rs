@@ -1,0 +1,271 @@
+//! Reading recordings: [`Recording::open`] reads a whole file, checking every CRC (chunks,
+//! attachments, data and summary sections), that every channel is protobuf with its schema, and that the
+//! header replay needs is there. Every error names the file and what is wrong.
+
+use super::{names, RecordingHeader, ScenarioFiles, MESSAGE_ENCODING, ROBOT_PRESENCE_SCHEMA, ROUND_SCHEMA};
+use crate::proto::{RobotPresence, Round};
+use foresight_wire::{proto, Schema};
+use mcap::read::parse_record;
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use prost::Message as _;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+/// Why a recording cannot be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{}: {source}", path.display())]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{}: not a readable MCAP file: {source}", path.display())]
+    Mcap { path: PathBuf, source: mcap::McapError },
+    #[error("{}: {what}", path.display())]
+    Invalid { path: PathBuf, what: String },
+}
+
+/// What the input channels carry.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKind {
+    Detection,
+    Range,
+    Interaction,
+    RobotState,
+}
+
+impl InputKind {
+    /// The full protobuf name of the message.
+    pub fn schema(self) -> &'static str {
+        match self {
+            InputKind::Detection => proto::PersonDetection::NAME,
+            InputKind::Range => proto::RangeReading::NAME,
+            InputKind::Interaction => proto::Interaction::NAME,
+            InputKind::RobotState => proto::RobotState::NAME,
+        }
+    }
+
+    fn of_schema(name: &str) -> Option<InputKind> {
+        Some(match name {
+            n if n == proto::PersonDetection::NAME => InputKind::Detection,
+            n if n == proto::RangeReading::NAME => InputKind::Range,
+            n if n == proto::Interaction::NAME => InputKind::Interaction,
+            n if n == proto::RobotState::NAME => InputKind::RobotState,
+            _ => return None,
+        })
+    }
+}
+
+/// One event of a recording, in file order (the order the node's loop took them).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    /// An input sample: its key, what it carries, its payload, when the node took it (s).
+    Input { key: String, kind: InputKind, payload: Vec<u8>, received: f64 },
+    /// A robot appeared or went.
+    RobotAlive { robot_id: String, alive: bool, at: f64 },
+    /// A belief round at this time (exactly as the engine got it).
+    Round { now: f64 },
+    /// A belief the round before it put out (its protobuf bytes).
+    Belief { key: String, payload: Vec<u8> },
+    /// A placement the round before it put out.
+    Placement { key: String, payload: Vec<u8> },
+}
+
+/// A recording read into memory.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    pub path: PathBuf,
+    pub header: RecordingHeader,
+    pub events: Vec<Event>,
+    /// Whether the file has belief or placement channels (a recording stripped of its
+    /// outputs has none).
+    pub has_outputs: bool,
+    /// Events the recorder dropped (its closing metadata); `None` when the file has none.
+    pub dropped: Option<u64>,
+    /// Messages on channels that are none of the above (read, not used).
+    pub ignored: u64,
+}
+
+impl Recording {
+    /// Reads and checks `path` (module docs).
+    pub fn open(path: &Path) -> Result<Recording, ReadError> {
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_owned(), source })?;
+        Recording::from_bytes(path, &bytes)
+    }
+
+    /// Reads and checks a recording held in memory, as if read from `path`.
+    pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
+        let invalid = |what: String| ReadError::Invalid { path: path.to_owned(), what };
+        let mcap_err = |source| ReadError::Mcap { path: path.to_owned(), source };
+        let mut schemas: HashMap<u16, (String, String)> = HashMap::new();
+        // Channel id → (topic, what it carries).
+        let mut channels: HashMap<u16, (String, Carries)> = HashMap::new();
+        let mut metadata: HashMap<String, BTreeMap<String, String>> = HashMap::new();
+        let mut attachments: HashMap<String, Vec<u8>> = HashMap::new();
+        let (mut events, mut has_outputs, mut ignored, mut saw_footer) = (Vec::new(), false, 0, false);
+        for record in records(bytes) {
+            match record.map_err(mcap_err)? {
+                Record::Schema { header, data } => {
+                    if header.encoding != "protobuf" {
+                        return Err(invalid(format!(
+                            "schema {} (`{}`) is `{}`, not protobuf",
+                            header.id, header.name, header.encoding
+                        )));
+                    }
+                    if data.is_empty() {
+                        return Err(invalid(format!("schema {} (`{}`) has no descriptor set", header.id, header.name)));
+                    }
+                    schemas.insert(header.id, (header.name, header.encoding));
+                }
+                Record::Channel(c) => {
+                    let Some((schema, _)) = schemas.get(&c.schema_id) else {
+                        return Err(invalid(format!("channel `{}` has no schema (id {})", c.topic, c.schema_id)));
+                    };
+                    if c.message_encoding != MESSAGE_ENCODING {
+                        return Err(invalid(format!(
+                            "channel `{}` has message encoding `{}`, not `{MESSAGE_ENCODING}`",
+                            c.topic, c.message_encoding
+                        )));
+                    }
+                    let carries = Carries::of_schema(schema);
+                    has_outputs |= matches!(carries, Carries::Belief | Carries::Placement);
+                    channels.insert(c.id, (c.topic, carries));
+                }
+                Record::Message { header, data } => {
+                    let Some((topic, carries)) = channels.get(&header.channel_id) else {
+                        return Err(invalid(format!(
+                            "message {} is on channel {}, which was never defined",
+                            header.sequence, header.channel_id
+                        )));
+                    };
+                    let bad = |what: &str, e: prost::DecodeError| {
+                        invalid(format!("message {} on `{topic}`: not a {what}: {e}", header.sequence))
+                    };
+                    let event = match carries {
+                        Carries::Input(kind) => Event::Input {
+                            key: topic.clone(),
+                            kind: *kind,
+                            payload: data.into_owned(),
+                            received: header.log_time as f64 * 1e-9,
+                        },
+                        Carries::Round => {
+                            let m = Round::decode(&data[..]).map_err(|e| bad(ROUND_SCHEMA, e))?;
+                            Event::Round { now: m.now_s }
+                        }
+                        Carries::RobotPresence => {
+                            let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;
+                            Event::RobotAlive {
+                                robot_id: m.robot_id,
+                                alive: m.alive,
+                                at: header.log_time as f64 * 1e-9,
+                            }
+                        }
+                        Carries::Belief => Event::Belief { key: topic.clone(), payload: data.into_owned() },
+                        Carries::Placement => Event::Placement { key: topic.clone(), payload: data.into_owned() },
+                        Carries::Other => {
+                            ignored += 1;
+                            continue;
+                        }
+                    };
+                    events.push(event);
+                }
+                Record::Attachment { header, data, .. } => {
+                    attachments.insert(header.name, data.into_owned());
+                }
+                Record::Metadata(m) => {
+                    metadata.insert(m.name, m.metadata);
+                }
+                Record::Footer(_) => saw_footer = true,
+                _ => {}
+            }
+        }
+        if !saw_footer {
+            return Err(invalid("truncated: the file ends before its footer".into()));
+        }
+        let Some(meta) = metadata.get(names::METADATA) else {
+            return Err(invalid(format!("no `{}` metadata: not a foresight recording", names::METADATA)));
+        };
+        let field = |key: &str| {
+            meta.get(key).cloned().ok_or_else(|| invalid(format!("metadata `{}` has no `{key}`", names::METADATA)))
+        };
+        let format = field("format")?;
+        if format != names::FORMAT {
+            return Err(invalid(format!("recording format `{format}`, this foresight reads `{}`", names::FORMAT)));
+        }
+        let image_name = field("image_name")?;
+        let mut take = |name: &str| {
+            attachments.remove(name).ok_or_else(|| invalid(format!("no attachment `{name}` (replay needs it)")))
+        };
+        let text = |name: &str, bytes: Vec<u8>| {
+            String::from_utf8(bytes).map_err(|_| invalid(format!("attachment `{name}` is not UTF-8 text")))
+        };
+        let scenario = ScenarioFiles {
+            map_yaml: text(names::MAP_YAML, take(names::MAP_YAML)?)?,
+            image: take(&format!("{}{image_name}", names::IMAGE_PREFIX))?,
+            image_name,
+            objects_yaml: text(names::OBJECTS_YAML, take(names::OBJECTS_YAML)?)?,
+            model_csv: text(names::MODEL_CSV, take(names::MODEL_CSV)?)?,
+        };
+        let header = RecordingHeader {
+            site: field("site")?,
+            source: field("source")?,
+            config_toml: field("config_toml")?,
+            scenario,
+        };
+        let dropped = metadata.get(names::END_METADATA).and_then(|m| m.get("dropped")).and_then(|d| d.parse().ok());
+        Ok(Recording { path: path.to_owned(), header, events, has_outputs, dropped, ignored })
+    }
+}
+
+/// What a channel carries, from its schema's name.
+#[derive(Debug, Clone, Copy)]
+enum Carries {
+    Input(InputKind),
+    Round,
+    RobotPresence,
+    Belief,
+    Placement,
+    Other,
+}
+
+impl Carries {
+    fn of_schema(name: &str) -> Carries {
+        if let Some(kind) = InputKind::of_schema(name) {
+            return Carries::Input(kind);
+        }
+        match name {
+            ROUND_SCHEMA => Carries::Round,
+            ROBOT_PRESENCE_SCHEMA => Carries::RobotPresence,
+            n if n == proto::GoalBelief::NAME => Carries::Belief,
+            n if n == proto::Placement::NAME => Carries::Placement,
+            _ => Carries::Other,
+        }
+    }
+}
+
+/// Every record of an MCAP file in order, chunks unpacked, with every CRC checked: the
+/// chunks', the attachments', the data section's and the summary section's.
+fn records(bytes: &[u8]) -> impl Iterator<Item = Result<Record<'static>, mcap::McapError>> + '_ {
+    let options = LinearReaderOptions::default()
+        .with_record_length_limit(bytes.len())
+        .with_validate_chunk_crcs(true)
+        .with_validate_data_section_crc(true)
+        .with_validate_summary_section_crc(true);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    std::iter::from_fn(move || {
+        while let Some(event) = reader.next_event() {
+            match event {
+                Ok(LinearReadEvent::ReadRequest(need)) => {
+                    let n = need.min(rest.len());
+                    reader.insert(n).copy_from_slice(&rest[..n]);
+                    reader.notify_read(n);
+                    rest = &rest[n..];
+                }
+                Ok(LinearReadEvent::Record { data, opcode }) => {
+                    return Some(parse_record(opcode, data).map(Record::into_owned));
+                }
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        None
+    })
+}

@@ -1,0 +1,181 @@
+//! Replay: a recording's inputs through an [`Engine`], each decoded and validated as the
+//! node's intake does it, robots appearing and leaving as recorded, and a belief round at
+//! each recorded round's time. Each round's beliefs and placements are the messages the
+//! node builds ([`belief_message`], [`placement_message`]) and, when the recording holds
+//! the node's outputs, are compared with them byte for byte.
+
+use super::reader::{Event, InputKind};
+use foresight_core::tracking::Observation;
+use foresight_engine::Engine;
+use foresight_wire::{belief_message, decode_validated, placement_message, proto, DecodeError};
+use prost::Message as _;
+use std::time::{Duration, Instant};
+
+/// How fast to replay.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Pacing {
+    AsFastAsPossible,
+    /// This many times the recording's own pace (1: real time).
+    Speed(f64),
+}
+
+/// One replayed round: its time and outputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayRound {
+    pub now: f64,
+    pub beliefs: Vec<proto::GoalBelief>,
+    pub placements: Vec<proto::Placement>,
+}
+
+/// What a replay did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReplayStats {
+    /// Input samples given to the engine, and those of them that did not decode or validate
+    /// (dropped, as the node drops them).
+    pub inputs: u64,
+    pub rejected: u64,
+    pub robot_events: u64,
+    pub rounds: u64,
+    pub beliefs: u64,
+    pub placements: u64,
+    /// Rounds whose outputs were compared with recorded ones, and those of them whose
+    /// messages were all byte-identical.
+    pub rounds_compared: u64,
+    pub rounds_identical: u64,
+    /// Recorded and replayed placements compared (matched by robot), and those with the
+    /// same target.
+    pub placements_compared: u64,
+    pub placements_same_target: u64,
+    /// From the first to the last event of the recording, seconds of recorded time.
+    pub recorded_span_s: f64,
+    /// Wall time the replay took.
+    pub wall_s: f64,
+}
+
+impl ReplayStats {
+    /// Recorded time per wall time.
+    pub fn speed_up(&self) -> f64 {
+        self.recorded_span_s / self.wall_s.max(1e-9)
+    }
+}
+
+/// Decodes an input sample as the node's intake does.
+pub fn decode(kind: InputKind, payload: &[u8]) -> Result<Observation, DecodeError> {
+    Ok(match kind {
+        InputKind::Detection => Observation::Detection(decode_validated::<proto::PersonDetection, _>(payload)?),
+        InputKind::Range => Observation::Range(decode_validated::<proto::RangeReading, _>(payload)?),
+        InputKind::Interaction => Observation::Interaction(decode_validated::<proto::Interaction, _>(payload)?),
+        InputKind::RobotState => Observation::Robot(decode_validated::<proto::RobotState, _>(payload)?),
+    })
+}
+
+/// One round of `engine` at `now`, as the node's messages.
+pub fn round(engine: &mut Engine, now: f64) -> ReplayRound {
+    let round = engine.round(now);
+    let beliefs =
+        round.beliefs.iter().map(|b| belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief)).collect();
+    let placements = round
+        .placements
+        .iter()
+        .map(|p| placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people))
+        .collect();
+    ReplayRound { now, beliefs, placements }
+}
+
+fn event_time(e: &Event) -> Option<f64> {
+    match e {
+        Event::Input { received, .. } => Some(*received),
+        Event::RobotAlive { at, .. } => Some(*at),
+        Event::Round { now } => Some(*now),
+        Event::Belief { .. } | Event::Placement { .. } => None,
+    }
+}
+
+/// Replays `events` (one recording's, or several in order) through `engine`, calling
+/// `on_round` after each round. `compare`: the recording holds the node's outputs, so
+/// compare each round's with them.
+pub fn replay(
+    events: &[Event],
+    engine: &mut Engine,
+    pacing: Pacing,
+    compare: bool,
+    mut on_round: impl FnMut(&ReplayRound),
+) -> ReplayStats {
+    let mut stats = ReplayStats::default();
+    let started = Instant::now();
+    let first = events.iter().find_map(event_time);
+    let last = events.iter().rev().find_map(event_time);
+    stats.recorded_span_s = match (first, last) {
+        (Some(a), Some(b)) => (b - a).max(0.0),
+        _ => 0.0,
+    };
+    let mut i = 0;
+    while i < events.len() {
+        let event = &events[i];
+        i += 1;
+        if let (Pacing::Speed(speed), Some(t0), Some(t)) = (pacing, first, event_time(event)) {
+            let due = Duration::from_secs_f64(((t - t0) / speed).max(0.0));
+            if let Some(wait) = due.checked_sub(started.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
+        match event {
+            Event::Input { kind, payload, .. } => {
+                stats.inputs += 1;
+                match decode(*kind, payload) {
+                    Ok(o) => {
+                        engine.observe(o);
+                    }
+                    Err(_) => stats.rejected += 1,
+                }
+            }
+            Event::RobotAlive { robot_id, alive, .. } => {
+                stats.robot_events += 1;
+                engine.robot_alive(robot_id, *alive);
+            }
+            Event::Round { now } => {
+                let out = round(engine, *now);
+                stats.rounds += 1;
+                stats.beliefs += out.beliefs.len() as u64;
+                stats.placements += out.placements.len() as u64;
+                // The recorded outputs of this round follow it.
+                let recorded_end = events[i..]
+                    .iter()
+                    .position(|e| !matches!(e, Event::Belief { .. } | Event::Placement { .. }))
+                    .map_or(events.len(), |n| i + n);
+                if compare {
+                    compare_round(&out, &events[i..recorded_end], &mut stats);
+                }
+                i = recorded_end;
+                on_round(&out);
+            }
+            Event::Belief { .. } | Event::Placement { .. } => {}
+        }
+    }
+    stats.wall_s = started.elapsed().as_secs_f64();
+    stats
+}
+
+fn compare_round(out: &ReplayRound, recorded: &[Event], stats: &mut ReplayStats) {
+    stats.rounds_compared += 1;
+    let mine: Vec<Vec<u8>> =
+        out.beliefs.iter().map(|b| b.encode_to_vec()).chain(out.placements.iter().map(|p| p.encode_to_vec())).collect();
+    let theirs: Vec<&[u8]> = recorded
+        .iter()
+        .filter_map(|e| match e {
+            Event::Belief { payload, .. } | Event::Placement { payload, .. } => Some(&payload[..]),
+            _ => None,
+        })
+        .collect();
+    if mine.len() == theirs.len() && mine.iter().zip(&theirs).all(|(a, b)| a[..] == **b) {
+        stats.rounds_identical += 1;
+    }
+    for e in recorded {
+        let Event::Placement { payload, .. } = e else { continue };
+        let Ok(recorded) = proto::Placement::decode(&payload[..]) else { continue };
+        stats.placements_compared += 1;
+        if out.placements.iter().any(|p| p.robot_id == recorded.robot_id && p.target == recorded.target) {
+            stats.placements_same_target += 1;
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! Recording from the node (`foresight run --record`, `foresight demo --record`): the
+//! recorder as the node's input tap and adapter, and the header a recording carries so
+//! that `foresight replay` needs nothing else.
+
+use anyhow::Context;
+use foresight::files::scenario::ScenarioFiles as Files;
+use foresight::files::scenario::{build_scenario, DEFAULT_MODEL_CSV};
+use foresight::files::LoadOptions;
+use foresight::node::{Adapter, Config, InputTap, PublishedRound};
+use foresight::record::{Recorder, RecorderHandle, RecorderOptions, RecordingHeader, ScenarioFiles};
+use std::path::{Path, PathBuf};
+
+/// The recorder seen from the node: every input, every robot event, every round.
+pub struct Tap(pub RecorderHandle);
+
+impl InputTap for Tap {
+    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: f64) {
+        self.0.input(key, schema, payload, received);
+    }
+    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
+        self.0.robot_alive(robot_id, alive, at);
+    }
+}
+
+impl Adapter for Tap {
+    fn name(&self) -> &str {
+        "recorder"
+    }
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        self.0.round(round.now, round.beliefs, round.placements);
+    }
+}
+
+/// The recorder's tap and adapter, for `Predictor::set_input_tap` and `add_adapter`.
+pub fn hooks(recorder: &Recorder) -> (Box<dyn InputTap>, Box<dyn Adapter>) {
+    (Box::new(Tap(recorder.handle())), Box::new(Tap(recorder.handle())))
+}
+
+/// The recorded form of a scenario's files, with the model that is used.
+fn scenario_files(files: Files, model_csv: String) -> ScenarioFiles {
+    let image_name = files.image.0.file_name().map_or_else(|| "map.pgm".into(), |n| n.to_string_lossy().into_owned());
+    ScenarioFiles {
+        map_yaml: files.map_yaml.1,
+        image_name,
+        image: files.image.1,
+        objects_yaml: files.objects.1,
+        model_csv,
+    }
+}
+
+/// What a recording of `foresight run` with `config` carries.
+pub fn header_for_config(config: &Config) -> anyhow::Result<RecordingHeader> {
+    let text = std::fs::read_to_string(&config.path).with_context(|| format!("{}", config.path.display()))?;
+    let files = Files::read_dir_or_builtin(&config.scenario_dir)?;
+    let model = std::fs::read_to_string(&config.model_file)
+        .with_context(|| format!("{} (the configured model)", config.model_file.display()))?;
+    Ok(RecordingHeader {
+        site: config.site.clone(),
+        source: "foresight run".into(),
+        config_toml: text,
+        scenario: scenario_files(files, model),
+    })
+}
+
+/// What a recording of `foresight demo` carries: the demo's scenario with its own model
+/// or the built-in one, and the default configuration (which is what the demo runs).
+pub fn header_for_demo(files: Files) -> RecordingHeader {
+    let model = files.model.as_ref().map_or_else(|| DEFAULT_MODEL_CSV.to_string(), |(_, t)| t.clone());
+    RecordingHeader {
+        site: "demo".into(),
+        source: "foresight demo".into(),
+        config_toml: "# foresight demo: the default configuration\nsite = \"demo\"\n".into(),
+        scenario: scenario_files(files, model),
+    }
+}
+
+/// The recorded scenario, built with `options` (its model is the recorded one unless
+/// `options.model` names another).
+pub fn scenario_of(
+    header: &RecordingHeader,
+    options: &LoadOptions,
+) -> anyhow::Result<foresight::core::scenario::Scenario> {
+    let s = &header.scenario;
+    let dir = PathBuf::from("<recording>");
+    let files = Files {
+        map_yaml: (dir.join("map.yaml"), s.map_yaml.clone()),
+        image: (dir.join(&s.image_name), s.image.clone()),
+        objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
+        model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
+    };
+    Ok(build_scenario(files, options).context("the recorded scenario")?.scenario)
+}
+
+/// Starts recording to `path` (rotating after `rotate_bytes`).
+pub fn start(path: &Path, rotate_bytes: Option<u64>, header: RecordingHeader) -> anyhow::Result<Recorder> {
+    let options = RecorderOptions { rotate_bytes, ..RecorderOptions::new(path) };
+    Ok(Recorder::start(options, header)?)
+}
+
+/// Closes the recording and says what it holds.
+pub fn finish(recorder: Recorder) -> anyhow::Result<()> {
+    let summary = recorder.finish()?;
+    let files: Vec<String> = summary.files.iter().map(|f| f.display().to_string()).collect();
+    println!("recorded {} messages to {} ({} dropped)", summary.messages, files.join(", "), summary.dropped);
+    Ok(())
+}

@@ -1,0 +1,132 @@
+//! `foresight replay FILE.mcap... [--config FILE] [--out OUT.mcap] [--speed N | --as-fast-as-possible]`:
+//! a recording's inputs through the engine again, offline, in the recording's time; the
+//! beliefs and placements it computes are compared with the recorded ones and, with
+//! `--out`, written as a recording of their own.
+//!
+//! The settings are the recording's own (its configuration, building and model);
+//! `--config` replaces the configuration and the model (its `[model] file`) and keeps the
+//! recorded building: "what would this other method have done".
+
+use super::recording::scenario_of;
+use anyhow::{bail, Context};
+use foresight::engine::Engine;
+use foresight::node::Config;
+use foresight::record::{replay, Event, McapSink, Pacing, Recording, RecordingHeader, ReplayRound};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The recording; the files of a rotated recording, in order.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Replay with this configuration (predictor, model, node settings) instead of the recorded one.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Write the inputs, rounds and recomputed outputs to this MCAP file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replay at N times the recorded pace (default: as fast as possible).
+    #[arg(long, conflicts_with = "as_fast_as_possible")]
+    pub speed: Option<f64>,
+    /// Replay as fast as possible (the default).
+    #[arg(long)]
+    pub as_fast_as_possible: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let pacing = match args.speed {
+        Some(s) if !(s.is_finite() && s > 0.0) => bail!("--speed {s}: must be a positive number"),
+        Some(s) => Pacing::Speed(s),
+        None => Pacing::AsFastAsPossible,
+    };
+    let mut recordings = Vec::new();
+    for f in &args.files {
+        recordings.push(Recording::open(f)?);
+    }
+    let first = &recordings[0];
+    for r in &recordings[1..] {
+        if r.header.site != first.header.site {
+            bail!(
+                "{}: site `{}`, but {} is of site `{}`",
+                r.path.display(),
+                r.header.site,
+                first.path.display(),
+                first.header.site
+            );
+        }
+    }
+    for r in &recordings {
+        if let Some(d) = r.dropped.filter(|&d| d > 0) {
+            tracing::warn!(file = %r.path.display(), dropped = d, "the recorder dropped events: this replay will differ");
+        }
+    }
+    let (config, config_text) = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+            (Config::from_toml(&text, path)?, text)
+        }
+        None => {
+            let text = first.header.config_toml.clone();
+            (Config::from_toml(&text, &first.path.with_file_name("<recorded foresight.toml>"))?, text)
+        }
+    };
+    let mut options = config.load_options();
+    if args.config.is_none() {
+        // The recorded model, not whatever the recorded configuration's path names today.
+        options.model = None;
+    }
+    let scenario = Arc::new(scenario_of(&first.header, &options)?);
+    let mut engine = Engine::new(scenario, config.node.engine());
+    let events: Vec<Event> = recordings.iter().flat_map(|r| r.events.iter().cloned()).collect();
+    let compare = recordings.iter().all(|r| r.has_outputs);
+    let mut rounds: Vec<ReplayRound> = Vec::new();
+    let stats = replay(&events, &mut engine, pacing, compare, |r| rounds.push(r.clone()));
+    println!(
+        "replayed {} inputs ({} rejected), {} robot events, {} rounds: {} beliefs, {} placements",
+        stats.inputs, stats.rejected, stats.robot_events, stats.rounds, stats.beliefs, stats.placements
+    );
+    println!(
+        "{:.1} s of recording in {:.3} s: {:.0}× real time",
+        stats.recorded_span_s,
+        stats.wall_s,
+        stats.speed_up()
+    );
+    if compare {
+        println!(
+            "rounds with outputs identical to the recording: {} of {}; placements with the same target: {} of {}",
+            stats.rounds_identical, stats.rounds_compared, stats.placements_same_target, stats.placements_compared
+        );
+    } else {
+        println!("the recording holds no outputs to compare with");
+    }
+    if let Some(out) = &args.out {
+        let header =
+            RecordingHeader { source: "foresight replay".into(), config_toml: config_text, ..first.header.clone() };
+        if args.config.is_some() {
+            tracing::info!("the written recording carries the recorded building and model of {}", first.path.display());
+        }
+        write(out, &header, &events, &rounds)?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// The inputs and rounds of `events` with `rounds`' outputs in place of the recorded ones.
+fn write(out: &Path, header: &RecordingHeader, events: &[Event], rounds: &[ReplayRound]) -> anyhow::Result<()> {
+    let mut sink = McapSink::create(out, header, 256 * 1024)?;
+    let mut computed = rounds.iter();
+    for e in events {
+        match e {
+            Event::Input { key, kind, payload, received } => sink.input(key, kind.schema(), payload, *received)?,
+            Event::RobotAlive { robot_id, alive, at } => sink.robot_alive(robot_id, *alive, *at)?,
+            Event::Round { now } => {
+                let r = computed.next().context("fewer replayed rounds than recorded")?;
+                sink.round(*now, &r.beliefs, &r.placements)?;
+            }
+            Event::Belief { .. } | Event::Placement { .. } => {}
+        }
+    }
+    sink.finish(0, None)?;
+    Ok(())
+}
