@@ -76,7 +76,7 @@ fn a_demo_recording_is_standard_mcap_and_replays_to_identical_outputs_with_or_wi
     let schemas: Vec<&str> = channels.iter().map(|c| c["schema"].as_str().unwrap()).collect();
     for s in [
         "foresight.v1.PersonDetection",
-        "foresight.v1.Interaction",
+        "foresight.v1.RangeReading",
         "foresight.v1.RobotState",
         "foresight.v1.GoalBelief",
         "foresight.v1.Placement",
@@ -145,9 +145,9 @@ fn a_damaged_recording_is_an_error_naming_the_file_and_what_is_wrong() {
     let truncated = dir.path().join("truncated.mcap");
     std::fs::write(&truncated, &bytes[..bytes.len() * 2 / 3]).unwrap();
     let out = foresight(&["replay", &path_str(&truncated)]);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
-    assert!(err.contains("truncated.mcap"), "{err}");
+    assert!(err.contains("truncated.mcap") && err.contains("ended in the middle of a record"), "{err}");
 
     // One byte changed in the middle of the data: a CRC (or the compressed stream) says so.
     let mut bad = bytes.clone();
@@ -156,14 +156,14 @@ fn a_damaged_recording_is_an_error_naming_the_file_and_what_is_wrong() {
     let corrupt = dir.path().join("corrupt.mcap");
     std::fs::write(&corrupt, &bad).unwrap();
     let out = foresight(&["replay", &path_str(&corrupt)]);
-    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
-    assert!(err.contains("corrupt.mcap") && err.contains("MCAP"), "{err}");
+    assert!(err.contains("corrupt.mcap") && err.contains("CRC"), "{err}");
 
     let not_mcap = dir.path().join("text.mcap");
     std::fs::write(&not_mcap, "hello").unwrap();
     let out = foresight(&["replay", &path_str(&not_mcap)]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("text.mcap"), "{}", stderr(&out));
 }
 

@@ -15,10 +15,10 @@ use std::path::{Path, PathBuf};
 /// Why a recording cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("{}: not a readable MCAP file: {source}", path.display())]
-    Mcap { path: PathBuf, source: mcap::McapError },
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
+    #[error("{}: not a readable MCAP file: {error}", path.display())]
+    Mcap { path: PathBuf, error: mcap::McapError },
     #[error("{}: {what}", path.display())]
     Invalid { path: PathBuf, what: String },
 }
@@ -87,14 +87,14 @@ pub struct Recording {
 impl Recording {
     /// Reads and checks `path` (module docs).
     pub fn open(path: &Path) -> Result<Recording, ReadError> {
-        let bytes = std::fs::read(path).map_err(|source| ReadError::Io { path: path.to_owned(), source })?;
+        let bytes = std::fs::read(path).map_err(|error| ReadError::Io { path: path.to_owned(), error })?;
         Recording::from_bytes(path, &bytes)
     }
 
     /// Reads and checks a recording held in memory, as if read from `path`.
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         let invalid = |what: String| ReadError::Invalid { path: path.to_owned(), what };
-        let mcap_err = |source| ReadError::Mcap { path: path.to_owned(), source };
+        let mcap_err = |error| ReadError::Mcap { path: path.to_owned(), error };
         let mut schemas: HashMap<u16, (String, String)> = HashMap::new();
         // Channel id → (topic, what it carries).
         let mut channels: HashMap<u16, (String, Carries)> = HashMap::new();
@@ -144,7 +144,7 @@ impl Recording {
                             key: topic.clone(),
                             kind: *kind,
                             payload: data.into_owned(),
-                            received: header.log_time as f64 * 1e-9,
+                            received: header.log_time as f64 / 1e9,
                         },
                         Carries::Round => {
                             let m = Round::decode(&data[..]).map_err(|e| bad(ROUND_SCHEMA, e))?;
@@ -152,11 +152,7 @@ impl Recording {
                         }
                         Carries::RobotPresence => {
                             let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;
-                            Event::RobotAlive {
-                                robot_id: m.robot_id,
-                                alive: m.alive,
-                                at: header.log_time as f64 * 1e-9,
-                            }
+                            Event::RobotAlive { robot_id: m.robot_id, alive: m.alive, at: header.log_time as f64 / 1e9 }
                         }
                         Carries::Belief => Event::Belief { key: topic.clone(), payload: data.into_owned() },
                         Carries::Placement => Event::Placement { key: topic.clone(), payload: data.into_owned() },

@@ -24,10 +24,10 @@ use tracing::{error, info, warn};
 /// Why a recording could not be written. Every variant names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("{}: writing MCAP: {source}", path.display())]
-    Mcap { path: PathBuf, source: mcap::McapError },
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: std::io::Error },
+    #[error("{}: writing MCAP: {error}", path.display())]
+    Mcap { path: PathBuf, error: mcap::McapError },
     #[error("{}: the recorder's thread stopped unexpectedly", path.display())]
     Thread { path: PathBuf },
 }
@@ -71,13 +71,13 @@ pub struct McapSink {
 }
 
 fn mcap_error(path: &Path) -> impl FnOnce(mcap::McapError) -> RecordError + '_ {
-    move |source| RecordError::Mcap { path: path.to_owned(), source }
+    move |error| RecordError::Mcap { path: path.to_owned(), error }
 }
 
 impl McapSink {
     /// Creates `path` and writes the header: the metadata record and the attachments.
     pub fn create(path: &Path, header: &RecordingHeader, chunk_bytes: u64) -> Result<McapSink, RecordError> {
-        let file = File::create(path).map_err(|source| RecordError::Io { path: path.to_owned(), source })?;
+        let file = File::create(path).map_err(|error| RecordError::Io { path: path.to_owned(), error })?;
         let options = WriteOptions::new()
             .profile("foresight")
             .compression(Some(Compression::Zstd))
@@ -299,7 +299,7 @@ impl Recorder {
         let thread = std::thread::Builder::new()
             .name("foresight-record".into())
             .spawn(move || write_loop(sink, rx, options, header, dropped))
-            .map_err(|source| RecordError::Io { path: path.clone(), source })?;
+            .map_err(|error| RecordError::Io { path: path.clone(), error })?;
         info!(file = %path.display(), "recording");
         Ok(Recorder { handle, thread, path })
     }
@@ -352,7 +352,7 @@ fn write_loop(
             since_size_check = u32::MAX;
         }
         if let Some(limit) = options.rotate_bytes {
-            if since_size_check >= 1024 {
+            if since_size_check >= 256 {
                 since_size_check = 0;
                 let size = std::fs::metadata(sink.path()).map(|m| m.len()).unwrap_or(0);
                 if size >= limit {

@@ -1,0 +1,137 @@
+//! The writer and the reader against each other and against hand-made files.
+
+use foresight_record::{
+    names, Event, InputKind, McapSink, ReadError, Recorder, RecorderOptions, Recording, RecordingHeader, ScenarioFiles,
+};
+use foresight_wire::{proto, stamp_to_proto, Schema};
+use prost::Message;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn header() -> RecordingHeader {
+    RecordingHeader {
+        site: "lab".into(),
+        source: "test".into(),
+        config_toml: "site = \"lab\"\n".into(),
+        scenario: ScenarioFiles {
+            map_yaml: "image: m.pgm\n".into(),
+            image_name: "m.pgm".into(),
+            image: vec![1, 2, 3, 255],
+            objects_yaml: "objects: []\n".into(),
+            model_csv: "from,to,count\n".into(),
+        },
+    }
+}
+
+fn belief(person: &str) -> proto::GoalBelief {
+    proto::GoalBelief {
+        stamp: Some(stamp_to_proto(10.25)),
+        person_id: person.into(),
+        person_pose: Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.5 }),
+        last_region_id: Some(3),
+        regions: vec![proto::RegionProbability { region_id: 3, probability: 0.75 }],
+    }
+}
+
+#[test]
+fn what_is_written_is_read_back_in_order_with_the_header() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("r.mcap");
+    let mut sink = McapSink::create(&path, &header(), 1024).unwrap();
+    sink.input("foresight/lab/detections/cam", proto::PersonDetection::NAME, b"\x12\x03cam", 10.0).unwrap();
+    sink.robot_alive("r1", true, 10.1).unwrap();
+    // A round's time that no nanosecond timestamp holds exactly.
+    let now = 1_765_000_000.123_456_7_f64;
+    let placement = proto::Placement { robot_id: "r1".into(), ..Default::default() };
+    sink.round(now, &[belief("p1")], std::slice::from_ref(&placement)).unwrap();
+    sink.input("foresight/lab/robots/r1/state", proto::RobotState::NAME, b"", 10.3).unwrap();
+    sink.finish(0, None).unwrap();
+
+    let r = Recording::open(&path).unwrap();
+    assert_eq!(r.header, header());
+    assert!(r.has_outputs);
+    assert_eq!(r.dropped, Some(0));
+    assert_eq!(
+        r.events,
+        vec![
+            Event::Input {
+                key: "foresight/lab/detections/cam".into(),
+                kind: InputKind::Detection,
+                payload: b"\x12\x03cam".to_vec(),
+                received: 10.0
+            },
+            Event::RobotAlive { robot_id: "r1".into(), alive: true, at: 10.1 },
+            Event::Round { now },
+            Event::Belief { key: "foresight/lab/beliefs/p1".into(), payload: belief("p1").encode_to_vec() },
+            Event::Placement { key: "foresight/lab/robots/r1/placement".into(), payload: placement.encode_to_vec() },
+            Event::Input {
+                key: "foresight/lab/robots/r1/state".into(),
+                kind: InputKind::RobotState,
+                payload: vec![],
+                received: 10.3
+            },
+        ]
+    );
+}
+
+#[test]
+fn the_recorder_rotates_by_size_and_every_file_is_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.mcap");
+    let options = RecorderOptions { rotate_bytes: Some(20_000), chunk_bytes: 4096, ..RecorderOptions::new(&path) };
+    let recorder = Recorder::start(options, header()).unwrap();
+    let handle = recorder.handle();
+    // Incompressible payloads, so that the files grow.
+    let mut x: u64 = 1;
+    let n = 3000;
+    for i in 0..n {
+        let payload: Vec<u8> = (0..64)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x as u8
+            })
+            .collect();
+        handle.input("foresight/lab/detections/cam", proto::PersonDetection::NAME, &payload, f64::from(i));
+    }
+    let summary = recorder.finish().unwrap();
+    assert_eq!(summary.dropped, 0);
+    assert!(summary.files.len() >= 3, "{:?}", summary.files);
+    assert_eq!(summary.files[0], path);
+    assert_eq!(summary.files[1], dir.path().join("big-0001.mcap"));
+    let mut total = 0;
+    for f in &summary.files {
+        let r = Recording::open(f).unwrap();
+        assert_eq!(r.header, header(), "{}", f.display());
+        total += r.events.len();
+    }
+    assert_eq!(total, n as usize);
+    assert_eq!(summary.messages, n as u64);
+}
+
+fn write_raw(path: &Path, f: impl FnOnce(&mut mcap::Writer<std::fs::File>)) {
+    let mut w = mcap::WriteOptions::new().create(std::fs::File::create(path).unwrap()).unwrap();
+    f(&mut w);
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_channel_without_a_schema_or_a_file_without_the_header_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("noschema.mcap");
+    write_raw(&path, |w| {
+        let c = w.add_channel(0, "foresight/lab/detections/cam", "protobuf", &BTreeMap::new()).unwrap();
+        let header = mcap::records::MessageHeader { channel_id: c, sequence: 0, log_time: 0, publish_time: 0 };
+        w.write_to_known_channel(&header, b"").unwrap();
+    });
+    let e = Recording::open(&path).unwrap_err();
+    assert!(matches!(e, ReadError::Invalid { .. }));
+    let e = e.to_string();
+    assert!(e.contains("noschema.mcap") && e.contains("`foresight/lab/detections/cam` has no schema"), "{e}");
+
+    let path = dir.path().join("plain.mcap");
+    write_raw(&path, |_| {});
+    let e = Recording::open(&path).unwrap_err().to_string();
+    assert!(e.contains("plain.mcap") && e.contains(names::METADATA), "{e}");
+}
