@@ -186,7 +186,7 @@ async fn the_beliefs_in_a_service_recording_are_those_a_zenoh_subscriber_receive
     let ep = format!("tcp/127.0.0.1:{}", foresight_testkit::free_port());
     let file = dir.path().join("service.mcap");
     let config = write_config(dir.path(), &ep, &file);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_foresight"))
+    let child = Command::new(env!("CARGO_BIN_EXE_foresight"))
         .args(["run", "--config", &path_str(&config)])
         .stderr(std::process::Stdio::piped())
         .stdout(std::process::Stdio::piped())
