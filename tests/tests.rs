@@ -8,5 +8,6 @@ mod day;
 mod eval;
 mod learning;
 mod node;
+mod record;
 mod sim_cli;
 mod util;

@@ -13,8 +13,10 @@ pub mod demo;
 pub mod eval;
 pub mod model;
 pub mod predict;
+mod recording;
 pub mod regions;
 pub mod render;
+pub mod replay;
 pub mod run;
 pub mod sim;
 
@@ -43,6 +45,8 @@ pub enum Command {
     Render(render::Args),
     /// The interaction counts a site has learned online: show, export, reset.
     Model(model::Args),
+    /// A recording's inputs through the engine again (MCAP), offline; compares or writes the outputs.
+    Replay(replay::Args),
     /// The service: a Zenoh node, until SIGINT/SIGTERM.
     Run(run::Args),
     /// Writes a synthetic scenario directory (office or home floor, or the demo building).
@@ -76,6 +80,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Command::Predict(a) => predict::run(a),
         Command::Render(a) => render::run(a),
         Command::Model(a) => model::run(a),
+        Command::Replay(a) => replay::run(a),
         Command::Run(a) => run::run(a),
         Command::Sim(a) => sim::run(a),
         Command::BenchLoad => bench::run_load_generator(),

@@ -1,5 +1,5 @@
-//! `foresight run --config FILE [--connect E]... [--listen E]...`: the service, until
-//! SIGINT or SIGTERM.
+//! `foresight run --config FILE [--connect E]... [--listen E]... [--record FILE.mcap]`: the
+//! service, until SIGINT or SIGTERM.
 
 use anyhow::Context;
 use foresight::lcm::{LcmAdapter, LcmConfig};
@@ -19,6 +19,9 @@ pub struct Args {
     /// Zenoh endpoint to listen on, e.g. tcp/0.0.0.0:7447 (repeatable; replaces the file's list).
     #[arg(short, long)]
     pub listen: Vec<String>,
+    /// Record every input and output to this MCAP file (replaces `[record] file`).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -38,9 +41,25 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let ros2 =
         config.ros2.clone().map(Ros2Config::from_table).transpose().context(config.path.display().to_string())?;
     let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().context(config.path.display().to_string())?;
+    let record = match (args.record, &config.record) {
+        (Some(file), r) => Some((file, r.as_ref().and_then(|r| r.rotate_bytes))),
+        (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
+        (None, None) => None,
+    };
+    let recorder = match record {
+        Some((file, rotate)) => {
+            Some(super::recording::start(&file, rotate, super::recording::header_for_config(&config)?)?)
+        }
+        None => None,
+    };
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let stats = runtime.block_on(async {
         let mut predictor = node::Predictor::start(settings).await?;
+        if let Some(recorder) = &recorder {
+            let (tap, adapter) = super::recording::hooks(recorder);
+            predictor.set_input_tap(tap);
+            predictor.add_adapter(adapter);
+        }
         if let Some(ros2) = &ros2 {
             let adapter =
                 Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
@@ -53,6 +72,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         anyhow::Ok(predictor.run(shutdown_signal()).await?)
     })?;
+    if let Some(recorder) = recorder {
+        super::recording::finish(recorder)?;
+    }
     let rejected = stats.detections.rejected()
         + stats.ranges.rejected()
         + stats.interactions.rejected()

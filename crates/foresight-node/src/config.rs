@@ -58,10 +58,22 @@ struct Raw {
     /// Online learning of the interaction model.
     #[serde(default)]
     learning: RawLearning,
+    /// Recording to MCAP (off without it).
+    #[serde(default)]
+    record: Option<RawRecord>,
 }
 
 fn default_predictor() -> String {
     "paper".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRecord {
+    file: String,
+    /// Start a new file once one holds this many megabytes (10^6 bytes); 0 or absent: never.
+    #[serde(default)]
+    rotate_mb: f64,
 }
 
 fn default_site() -> String {
@@ -339,6 +351,17 @@ pub struct Config {
     pub lcm: Option<toml::Table>,
     /// `[learning]`, when enabled.
     pub learning: Option<LearningConfig>,
+    /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
+    pub record: Option<RecordConfig>,
+}
+
+/// `[record]`, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordConfig {
+    /// The (first) file, resolved against the config file's directory.
+    pub file: PathBuf,
+    /// Rotate after this many bytes on disk.
+    pub rotate_bytes: Option<u64>,
 }
 
 impl Config {
@@ -503,6 +526,22 @@ impl Config {
             learning: None,
         };
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;
+        let record = match raw.record {
+            None => None,
+            Some(r) => {
+                if r.file.is_empty() {
+                    return Err(invalid("record.file", "must not be empty".into()));
+                }
+                if !(r.rotate_mb.is_finite() && r.rotate_mb >= 0.0) {
+                    return Err(invalid(
+                        "record.rotate_mb",
+                        format!("must be a finite number ≥ 0, not {}", r.rotate_mb),
+                    ));
+                }
+                let rotate_bytes = (r.rotate_mb > 0.0).then(|| (r.rotate_mb * 1e6).ceil() as u64);
+                Some(RecordConfig { file: base.join(&r.file), rotate_bytes })
+            }
+        };
         Ok(Config {
             path: path.into(),
             site: raw.site,
@@ -519,6 +558,7 @@ impl Config {
             ros2: raw.ros2,
             lcm: raw.lcm,
             learning,
+            record,
         })
     }
 }
@@ -755,6 +795,20 @@ person_ttl_s = 10
         let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
         assert_eq!(p.rationality_per_m, 3.0);
         assert_eq!(p.outlier_weight, FilterParams::default().outlier_weight);
+    }
+
+    #[test]
+    fn recording_is_off_unless_configured_and_its_values_are_checked() {
+        assert_eq!(parse("").unwrap().record, None);
+        let c = parse("[record]\nfile = \"rec/node.mcap\"\nrotate_mb = 1.5").unwrap();
+        let r = c.record.unwrap();
+        assert_eq!(r.file, Path::new("/etc/foresight/rec/node.mcap"));
+        assert_eq!(r.rotate_bytes, Some(1_500_000));
+        assert_eq!(parse("[record]\nfile = \"a.mcap\"").unwrap().record.unwrap().rotate_bytes, None);
+        let e = parse("[record]\nfile = \"a.mcap\"\nrotate_mb = -1").unwrap_err().to_string();
+        assert!(e.contains("record.rotate_mb"), "{e}");
+        let e = parse("[record]\nfile = \"\"").unwrap_err().to_string();
+        assert!(e.contains("record.file"), "{e}");
     }
 
     #[test]
