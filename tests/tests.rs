@@ -5,5 +5,6 @@ mod bench;
 mod cli;
 mod eval;
 mod node;
+mod security;
 mod sim_cli;
 mod util;

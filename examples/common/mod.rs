@@ -55,6 +55,7 @@ impl CommonArgs {
             connect,
             listen: self.listen.clone(),
             multicast_scouting: self.no_multicast_scouting.then_some(false),
+            allow_insecure: false,
         };
         Ok(settings.to_zenoh()?)
     }

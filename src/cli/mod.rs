@@ -7,6 +7,7 @@ pub mod bench;
 #[cfg(not(feature = "bench"))]
 #[path = "bench_disabled.rs"]
 pub mod bench;
+pub mod certs;
 mod common;
 pub mod demo;
 pub mod eval;
@@ -25,6 +26,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// A development CA, certificates and configs for mutual TLS and access control.
+    Certs(certs::Args),
     /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
     Eval(eval::Args),
     /// Benchmarks: distance fields vs per-update A*, field build, placement (BENCHMARKS.md).
@@ -62,6 +65,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         die_on_broken_pipe();
     }
     match cli.command {
+        Command::Certs(a) => certs::run(a),
         Command::Eval(a) => eval::run_cmd(a),
         Command::Bench(a) => bench::run(a),
         Command::Demo(a) => demo::run(a),

@@ -22,6 +22,11 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut config = Config::from_file(&args.config)?;
     config.zenoh.override_endpoints(args.connect, args.listen);
+    // Before anything is loaded or bound: no open listener without TLS, no mechanism
+    // the binary lacks.
+    let zenoh = config.zenoh.to_zenoh()?;
+    node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
+        .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
     let scenario = config
         .load_scenario()
         .with_context(|| format!("scenario `{}` (from {})", config.scenario_dir.display(), config.path.display()))?;

@@ -1,6 +1,6 @@
 //! The service end to end: several Zenoh sessions in one process on loopback.
 mod cli;
-mod harness;
+pub(crate) mod harness;
 
 use foresight::core::geometry::Pose;
 use foresight::core::scenario::Scenario;

@@ -176,6 +176,16 @@ impl Engine {
         }
     }
 
+    /// Takes one observation received at `received` (the receiver's clock): first
+    /// admitted ([`Tracker::admit`]: id length, stamp window; refusals counted), then
+    /// [`Engine::observe`]. `None` also for a refused one.
+    pub fn observe_received(&mut self, observation: Observation, received: Stamp) -> Option<Outcome> {
+        if !self.tracker.admit(&observation, received) {
+            return None;
+        }
+        self.observe(observation)
+    }
+
     /// A robot's liveliness token appeared or disappeared (a robot that is gone is
     /// forgotten: it must announce itself again). Returns whether anything changed.
     pub fn robot_alive(&mut self, robot_id: &str, alive: bool) -> bool {

@@ -116,6 +116,9 @@ struct RawZenoh {
     connect: Option<Vec<String>>,
     listen: Option<Vec<String>>,
     multicast_scouting: Option<bool>,
+    /// Accept listening on a non-loopback endpoint without TLS.
+    #[serde(default)]
+    allow_insecure: bool,
 }
 
 #[derive(Debug, Deserialize)]
@@ -127,6 +130,8 @@ struct RawNode {
     max_robots: usize,
     visible_s: f64,
     stats_interval_s: f64,
+    max_id_bytes: usize,
+    stamp_window_s: f64,
 }
 impl Default for RawNode {
     fn default() -> Self {
@@ -141,9 +146,19 @@ impl Default for RawNode {
             max_robots: p.max_robots,
             visible_s: p.visible_s,
             stats_interval_s: p.stats_interval_s,
+            max_id_bytes: p.tracker.max_id_bytes,
+            stamp_window_s: p.tracker.stamp_window_s,
         }
     }
 }
+
+/// The accepted range of each duration key, seconds (lower bound exclusive when 0).
+const DURATION_RANGES: [(&str, f64, f64); 4] = [
+    ("node.person_ttl_s", 0.0, 86_400.0),
+    ("node.visible_s", 0.0, 86_400.0),
+    ("node.stats_interval_s", 0.1, 86_400.0),
+    ("node.stamp_window_s", 0.0, 86_400.0),
+];
 
 // ---- validated ---------------------------------------------------------------------
 
@@ -176,13 +191,23 @@ pub struct ZenohSettings {
     pub connect: Vec<String>,
     pub listen: Vec<String>,
     pub multicast_scouting: Option<bool>,
+    /// `allow_insecure`: listening beyond loopback without TLS is accepted
+    /// ([`crate::security::check_zenoh`]).
+    pub allow_insecure: bool,
 }
 
 impl ZenohSettings {
     /// A session on loopback only: `mode`, listening on / connecting to the given
     /// endpoints, multicast scouting off (tests and the demo).
     pub fn loopback(mode: Mode, listen: Vec<String>, connect: Vec<String>) -> Self {
-        Self { config_file: None, mode: Some(mode), connect, listen, multicast_scouting: Some(false) }
+        Self {
+            config_file: None,
+            mode: Some(mode),
+            connect,
+            listen,
+            multicast_scouting: Some(false),
+            allow_insecure: false,
+        }
     }
 
     /// `--connect` / `--listen` from the command line replace the file's lists when given.
@@ -370,14 +395,20 @@ impl Config {
                 ),
             ));
         }
-        for (key, v) in [
-            ("node.person_ttl_s", n.person_ttl_s),
-            ("node.visible_s", n.visible_s),
-            ("node.stats_interval_s", n.stats_interval_s),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(key, format!("must be a finite number > 0, not {v}")));
+        for ((key, low, high), v) in
+            DURATION_RANGES.into_iter().zip([n.person_ttl_s, n.visible_s, n.stats_interval_s, n.stamp_window_s])
+        {
+            let within = if low == 0.0 { v > 0.0 && v <= high } else { (low..=high).contains(&v) };
+            if !within {
+                let low = if low == 0.0 { "> 0".to_owned() } else { format!("≥ {low}") };
+                return Err(invalid(key, format!("must be {low} and ≤ {high} s, not {v}")));
             }
+        }
+        if !(1..=foresight_core::tracking::MAX_ID_BYTES).contains(&n.max_id_bytes) {
+            return Err(invalid(
+                "node.max_id_bytes",
+                format!("must be between 1 and {}, not {}", foresight_core::tracking::MAX_ID_BYTES, n.max_id_bytes),
+            ));
         }
         for (key, v) in [("node.max_people", n.max_people), ("node.max_robots", n.max_robots)] {
             if v == 0 {
@@ -391,6 +422,7 @@ impl Config {
             connect: z.connect.unwrap_or_default(),
             listen: z.listen.unwrap_or_default(),
             multicast_scouting: z.multicast_scouting,
+            allow_insecure: z.allow_insecure,
         };
         let mut fp = FilterParams::default();
         let f = &raw.filter;
@@ -435,6 +467,8 @@ impl Config {
             tracker: TrackerSettings {
                 max_people: n.max_people,
                 person_ttl_s: n.person_ttl_s,
+                max_id_bytes: n.max_id_bytes,
+                stamp_window_s: n.stamp_window_s,
                 ..TrackerSettings::default()
             },
         };
@@ -535,6 +569,19 @@ person_ttl_s = 10
         check_error("[filter]\nrationality = 1", "unknown field `rationality`");
         check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
         check_error("[scenario]\nfields = \"lazy\"", "scenario.fields");
+        check_error("[node]\nstats_interval_s = 1e300", "node.stats_interval_s");
+        check_error("[node]\nstats_interval_s = 1e-6", "node.stats_interval_s");
+        check_error("[node]\nperson_ttl_s = 1e300", "node.person_ttl_s");
+        check_error("[node]\nvisible_s = nan", "node.visible_s");
+        check_error("[node]\nstamp_window_s = 0", "node.stamp_window_s");
+        check_error("[node]\nbelief_interval_s = 1e300", "node.belief_interval_s");
+        check_error("[node]\nbelief_interval_s = 1e-9", "node.belief_interval_s");
+        check_error("[node]\nmax_id_bytes = 0", "node.max_id_bytes");
+        check_error("[node]\nmax_id_bytes = 100000", "node.max_id_bytes");
+        check_error("[zenoh]\nallow_insecur = true", "unknown field `allow_insecur`");
+        let c = parse("[node]\nmax_id_bytes = 64\nstamp_window_s = 2.5\n[zenoh]\nallow_insecure = true").unwrap();
+        assert_eq!((c.node.tracker.max_id_bytes, c.node.tracker.stamp_window_s), (64, 2.5));
+        assert!(c.zenoh.allow_insecure);
     }
 
     #[test]

@@ -9,6 +9,8 @@
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the
 //!   `shutdown` future resolves.
+//! - [`security`]: mutual TLS and access control by Zenoh's mechanisms; the
+//!   secure-by-default check; development certificates.
 //! - [`demo`]: `foresight demo` in one process, rendered as a [`demo::DemoView`].
 //! - [`synthetic`] and [`robot_sim`]: simulated camera hosts and robots, shared by
 //!   `foresight demo`, the examples and the tests.
@@ -23,6 +25,7 @@ mod intake;
 pub mod keys;
 pub mod predictor;
 pub mod robot_sim;
+pub mod security;
 pub mod stats;
 pub mod synthetic;
 

@@ -331,7 +331,7 @@ impl Predictor {
                 return;
             }
         };
-        self.engine.observe(observation);
+        self.engine.observe_received(observation, crate::now());
     }
 
     /// Brings the published stats up to date with the loop's own counts (samples

@@ -24,7 +24,16 @@ pub enum InvalidMessage {
     NotKeyChunk { message: &'static str, field: &'static str },
     #[error("{message}: field `{field}` is out of range ({value})")]
     OutOfRange { message: &'static str, field: &'static str, value: f64 },
+    #[error("{message}: field `{field}` is {len} bytes long (at most {max})")]
+    TooLong { message: &'static str, field: &'static str, len: usize, max: usize },
+    #[error("{message}: field `{field}` begins with `@` (reserved in Zenoh key expressions)")]
+    Reserved { message: &'static str, field: &'static str },
 }
+
+/// The longest id any message may carry, bytes: ids become chunks of key expressions,
+/// and Zenoh cannot write a key of 65,536 bytes or more. A deployment's own, usually
+/// smaller bound is `TrackerSettings::max_id_bytes`.
+pub const MAX_ID_BYTES: usize = 1024;
 
 /// A validated person detection (protobuf `PersonDetection`).
 #[derive(Debug, Clone, PartialEq)]
@@ -100,10 +109,15 @@ impl Check {
         Ok(seconds as f64 + f64::from(nanos) * 1e-9)
     }
 
-    /// Ids become chunks of key expressions (`beliefs/PERSON_ID`): non-empty, no wildcards.
+    /// Ids become chunks of key expressions (`beliefs/PERSON_ID`): non-empty, no
+    /// wildcards, not `@...` (reserved by Zenoh), at most [`MAX_ID_BYTES`].
     pub fn id(&self, field: &'static str, s: String) -> Result<String, InvalidMessage> {
         if s.is_empty() {
             Err(InvalidMessage::Empty { message: self.message, field })
+        } else if s.len() > MAX_ID_BYTES {
+            Err(InvalidMessage::TooLong { message: self.message, field, len: s.len(), max: MAX_ID_BYTES })
+        } else if s.starts_with('@') {
+            Err(InvalidMessage::Reserved { message: self.message, field })
         } else if !is_key_chunk(&s) {
             Err(InvalidMessage::NotKeyChunk { message: self.message, field })
         } else {
@@ -146,4 +160,22 @@ pub enum Observation {
     Range(RangeObs),
     Interaction(InteractionObs),
     Robot(RobotObs),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ids_are_bounded_and_not_reserved() {
+        let c = Check { message: "PersonDetection" };
+        assert_eq!(c.id("person_id", "p1".into()), Ok("p1".to_string()));
+        assert_eq!(c.id("person_id", "x".repeat(MAX_ID_BYTES)).map(|s| s.len()), Ok(MAX_ID_BYTES));
+        let e = c.id("person_id", "x".repeat(66_000)).unwrap_err();
+        assert_eq!(e, InvalidMessage::TooLong { message: "PersonDetection", field: "person_id", len: 66_000, max: 1024 });
+        assert!(e.to_string().contains("person_id") && e.to_string().contains("66000 bytes"));
+        let e = c.id("person_id", "@admin".into()).unwrap_err();
+        assert!(matches!(e, InvalidMessage::Reserved { field: "person_id", .. }), "{e}");
+        assert!(c.id("person_id", "a@b".into()).is_ok());
+    }
 }

@@ -1,7 +1,7 @@
 //! One track per person: fused position and heading, last interaction's region, TTL.
 
 use super::fusion::{heading_from_body, heading_of_motion, match_range, place_detection, RangeSource};
-use super::observation::{Detection, InteractionObs, InteractionTarget, RangeObs, Stamp};
+use super::observation::{Detection, InteractionObs, InteractionTarget, Observation, RangeObs, Stamp};
 use crate::geometry::Pose;
 use crate::regions::RegionId;
 use foldhash::HashMap;
@@ -43,6 +43,12 @@ pub struct TrackerSettings {
     pub interaction_radius_m: f64,
     /// A detection without range waits this long for a laser reading, then is unplaceable.
     pub pending_timeout_s: f64,
+    /// Ids longer than this (bytes) are rejected by [`Tracker::admit`] (128).
+    pub max_id_bytes: usize,
+    /// Observations stamped further than this from their receive time, either way, are
+    /// rejected by [`Tracker::admit`], seconds (10): a stamp far in the future would
+    /// otherwise hold a track, and its TTL, for as long.
+    pub stamp_window_s: f64,
 }
 
 impl Default for TrackerSettings {
@@ -55,6 +61,8 @@ impl Default for TrackerSettings {
             min_motion_m: 0.2,
             interaction_radius_m: 1.5,
             pending_timeout_s: 1.0,
+            max_id_bytes: 128,
+            stamp_window_s: 10.0,
         }
     }
 }
@@ -80,6 +88,12 @@ pub struct TrackerCounters {
     pub unresolved: u64,
     /// Laser readings that aged out without meeting a detection.
     pub ranges_unused: u64,
+    /// Observations with an id longer than `max_id_bytes` (ignored).
+    pub ids_too_long: u64,
+    /// Observations stamped more than `stamp_window_s` from their receive time (ignored).
+    pub stamps_out_of_window: u64,
+    /// Detections without range of a new person while `max_people` wait (ignored).
+    pub pending_refused: u64,
 }
 
 /// Where one person was last placed.
@@ -221,6 +235,27 @@ impl<S: Default> Tracker<S> {
         tracks.into_iter()
     }
 
+    /// Whether an observation received at `received` (the receiver's clock) may be
+    /// observed: its ids within `max_id_bytes`, its stamp within `stamp_window_s` of
+    /// `received`. What is refused is counted.
+    pub fn admit(&mut self, observation: &Observation, received: Stamp) -> bool {
+        let (stamp, ids): (Stamp, [&str; 2]) = match observation {
+            Observation::Detection(d) => (d.stamp, [&d.person_id, &d.sensor_id]),
+            Observation::Range(r) => (r.stamp, [&r.person_id, &r.sensor_id]),
+            Observation::Interaction(i) => (i.stamp, [&i.person_id, &i.sensor_id]),
+            Observation::Robot(r) => (r.stamp, [&r.robot_id, ""]),
+        };
+        if ids.iter().any(|id| id.len() > self.settings.max_id_bytes) {
+            self.counters.ids_too_long += 1;
+            return false;
+        }
+        if !((stamp - received).abs() <= self.settings.stamp_window_s) {
+            self.counters.stamps_out_of_window += 1;
+            return false;
+        }
+        true
+    }
+
     /// A laser range to a person: fuses with a waiting detection, else is kept for one.
     pub fn observe_range(&mut self, r: RangeObs) -> Outcome {
         let window = self.settings.range_window_s;
@@ -259,6 +294,10 @@ impl<S: Default> Tracker<S> {
             Some(entry.0.clone())
         });
         if laser.is_none() && d.range.is_none() {
+            if !self.pending.contains_key(&d.person_id) && self.pending.len() >= self.settings.max_people {
+                self.counters.pending_refused += 1;
+                return Outcome::Refused;
+            }
             if self.pending.insert(d.person_id.clone(), d).is_some() {
                 self.counters.unplaceable += 1;
             }
@@ -428,6 +467,55 @@ mod tests {
     }
     fn position(tr: &Tracker, person: &str) -> Point2<f64> {
         tr.get(person).unwrap().fix.unwrap().position
+    }
+
+    #[test]
+    fn admission_bounds_ids_and_stamps_by_the_receive_time() {
+        let mut tr = Tracker::<()>::new(TrackerSettings { max_id_bytes: 8, stamp_window_s: 5.0, ..Default::default() });
+        let now = 1000.0;
+        assert!(tr.admit(&Observation::Detection(seen("p", now - 4.9, 1.0, 0.0)), now));
+        assert!(tr.admit(&Observation::Detection(seen("12345678", now + 4.9, 1.0, 0.0)), now));
+        assert!(!tr.admit(&Observation::Detection(seen("123456789", now, 1.0, 0.0)), now));
+        let ten_years = 10.0 * 365.25 * 86_400.0;
+        assert!(!tr.admit(&Observation::Detection(seen("ghost", now + ten_years, 1.0, 0.0)), now));
+        assert!(!tr.admit(&Observation::Range(laser("p", now - 5.1, 1.0, 0.0)), now));
+        assert!(!tr.admit(&Observation::Detection(seen("p", f64::NAN, 1.0, 0.0)), now));
+        let c = tr.counters();
+        assert_eq!((c.ids_too_long, c.stamps_out_of_window), (1, 3));
+    }
+
+    #[test]
+    fn future_ghosts_cannot_lock_out_real_people() {
+        // A receiver that admits before observing: 300 ghosts ten years ahead are all
+        // refused, and real people are tracked and expire by the receiver's clock.
+        let settings = TrackerSettings { max_people: 300, person_ttl_s: 30.0, ..Default::default() };
+        let mut tr = Tracker::<()>::new(settings);
+        let now = 1000.0;
+        for i in 0..300 {
+            let ghost = Observation::Detection(seen(&format!("g{i}"), now + 3.2e8, 1.0, 0.0));
+            assert!(!tr.admit(&ghost, now));
+        }
+        let real = seen("real", now, 1.0, 0.0);
+        assert!(tr.admit(&Observation::Detection(real.clone()), now));
+        assert_eq!(tr.observe_detection(real), Outcome::Updated);
+        assert_eq!(tr.expire(now + 31.0), vec!["real".to_string()]);
+        assert_eq!(tr.counters().stamps_out_of_window, 300);
+    }
+
+    #[test]
+    fn pending_detections_are_bounded_and_expire() {
+        let mut tr = Tracker::<()>::new(TrackerSettings { max_people: 3, ..Default::default() });
+        let unranged = |p: &str, t| Detection { range: None, ..seen(p, t, 1.0, 0.0) };
+        for i in 0..10 {
+            let want = if i < 3 { Outcome::Pending } else { Outcome::Refused };
+            assert_eq!(tr.observe_detection(unranged(&format!("p{i}"), 0.0)), want, "p{i}");
+        }
+        assert_eq!(tr.counters().pending_refused, 7);
+        // A waiting person's newer detection still takes its slot.
+        assert_eq!(tr.observe_detection(unranged("p0", 0.1)), Outcome::Pending);
+        tr.expire(10.0);
+        assert_eq!(tr.observe_detection(unranged("p9", 10.0)), Outcome::Pending);
+        assert_eq!(tr.counters().unplaceable, 4);
     }
     fn near(a: Point2<f64>, x: f64, y: f64) -> bool {
         (a.x - x).abs() < 1e-9 && (a.y - y).abs() < 1e-9

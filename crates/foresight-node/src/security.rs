@@ -1,0 +1,502 @@
+//! Security with Zenoh's own mechanisms: mutual TLS (`transport/link/tls`) and access
+//! control (`access_control`, subjects by certificate common name). Nothing here does
+//! cryptography: certificates are made by `rcgen`, links and checks by Zenoh.
+//!
+//! - [`check_zenoh`]: before anything binds, refuses a configuration that listens on a
+//!   non-loopback endpoint without TLS (unless allowed), or asks for a mechanism this
+//!   binary is not built with.
+//! - [`acl`]: the access-control rules of a site's roles.
+//! - [`generate`]: a development CA, one certificate per identity, the predictor's
+//!   `foresight.toml` + `predictor.json5` and a Zenoh client config per identity.
+
+use crate::keys::Keys;
+use foresight_core::tracking::is_key_chunk;
+use serde_json::{json, Value};
+use std::net::IpAddr;
+use std::path::{Path, PathBuf};
+
+/// Link protocols this binary is built with (the zenoh features of the workspace).
+pub const PROTOCOLS: [&str; 2] = ["tcp", "tls"];
+
+/// The identity the predictor's certificate carries.
+pub const PREDICTOR: &str = "predictor";
+/// The identity allowed to subscribe to every belief (dashboards, robots that read beliefs).
+pub const READER: &str = "reader";
+
+/// What is wrong with a deployment's security, or with generating one.
+#[derive(Debug, thiserror::Error)]
+pub enum SecurityError {
+    #[error(
+        "refusing to listen on `{endpoint}` without TLS: it is not a loopback address, so anyone who \
+         can reach it could read every belief and inject inputs. Listen on `tls/...` with certificates \
+         (`foresight certs`), or set `[zenoh] allow_insecure = true` to accept this"
+    )]
+    Insecure { endpoint: String },
+    #[error("zenoh configuration `{key}`: {reason}")]
+    Unsupported { key: String, reason: String },
+    #[error("`{name}` is not usable as {what}: it must be one key-expression chunk (no `/`, `*`, `$`, `?`, `#`, not empty, not starting with `@`) and not a reserved identity")]
+    BadName { what: &'static str, name: String },
+    #[error("`{name}` is given more than once (identities must be distinct)")]
+    Duplicate { name: String },
+    #[error("endpoint `{0}` is not `PROTOCOL/HOST:PORT`")]
+    BadEndpoint(String),
+    #[error("certificate for `{name}`: {source}")]
+    Certificate { name: String, source: rcgen::Error },
+    #[error("{}: {source}", path.display())]
+    Write { path: PathBuf, source: std::io::Error },
+}
+
+// ---- checks of a Zenoh configuration --------------------------------------------------
+
+/// The endpoints of a mode-dependent Zenoh value (`["..."]` or `{router: [...], ...}`).
+fn endpoints(config: &zenoh::Config, key: &str, mode: &str) -> Result<Option<Vec<String>>, SecurityError> {
+    let text = config
+        .get_json(key)
+        .map_err(|e| SecurityError::Unsupported { key: key.into(), reason: e.to_string() })?;
+    let value: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+    let list = match value {
+        Value::Array(items) => Some(items),
+        Value::Object(mut by_mode) => match by_mode.remove(mode) {
+            Some(Value::Array(items)) => Some(items),
+            _ => None,
+        },
+        _ => None,
+    };
+    Ok(list.map(|items| items.into_iter().filter_map(|v| v.as_str().map(str::to_owned)).collect()))
+}
+
+/// `PROTOCOL/ADDRESS[?metadata][#config]` → (protocol, address).
+fn split_endpoint(endpoint: &str) -> Result<(&str, &str), SecurityError> {
+    let (protocol, rest) = endpoint.split_once('/').ok_or_else(|| SecurityError::BadEndpoint(endpoint.into()))?;
+    let address = rest.split(['?', '#']).next().unwrap_or(rest);
+    Ok((protocol, address))
+}
+
+/// The host of `HOST:PORT` or `[V6]:PORT`.
+fn host_of(address: &str) -> &str {
+    if let Some(v6) = address.strip_prefix('[') {
+        return v6.split(']').next().unwrap_or(v6);
+    }
+    address.rsplit_once(':').map_or(address, |(host, _)| host)
+}
+
+/// Whether an endpoint's address is only reachable from this machine.
+pub fn is_loopback(endpoint: &str) -> bool {
+    let Ok((_, address)) = split_endpoint(endpoint) else { return false };
+    let host = host_of(address);
+    host == "localhost" || host.parse::<IpAddr>().is_ok_and(|ip| ip.is_loopback())
+}
+
+/// Checks a Zenoh configuration before the session is opened: every endpoint uses a link
+/// protocol this binary has; no mechanism it lacks is asked for; and, unless
+/// `allow_insecure`, every endpoint listened on is TLS or loopback. With no listen
+/// endpoint configured, a peer or router listens on all interfaces (Zenoh's default):
+/// that counts as non-loopback TCP.
+pub fn check_zenoh(config: &zenoh::Config, allow_insecure: bool) -> Result<(), SecurityError> {
+    let mode = config.get_json("mode").ok().and_then(|m| serde_json::from_str::<String>(&m).ok());
+    let mode = mode.unwrap_or_else(|| "peer".into());
+    let listen = endpoints(config, "listen/endpoints", &mode)?;
+    let connect = endpoints(config, "connect/endpoints", &mode)?;
+    for (key, list) in [("listen/endpoints", &listen), ("connect/endpoints", &connect)] {
+        for ep in list.iter().flatten() {
+            let (protocol, _) = split_endpoint(ep)?;
+            if !PROTOCOLS.contains(&protocol) {
+                return Err(SecurityError::Unsupported {
+                    key: key.into(),
+                    reason: format!(
+                        "endpoint `{ep}` uses `{protocol}`, which this binary is not built with (it has {})",
+                        PROTOCOLS.join(" and ")
+                    ),
+                });
+            }
+        }
+    }
+    for key in [
+        "transport/auth/pubkey/public_key_pem",
+        "transport/auth/pubkey/private_key_pem",
+        "transport/auth/pubkey/public_key_file",
+        "transport/auth/pubkey/private_key_file",
+        "transport/auth/pubkey/known_keys_file",
+    ] {
+        if config.get_json(key).is_ok_and(|v| v != "null") {
+            return Err(SecurityError::Unsupported {
+                key: key.into(),
+                reason: "public-key authentication is not built into this binary (it has TLS certificates \
+                         and user/password)"
+                    .into(),
+            });
+        }
+    }
+    if config.get_json("transport/unicast/compression/enabled").is_ok_and(|v| v == "true") {
+        return Err(SecurityError::Unsupported {
+            key: "transport/unicast/compression/enabled".into(),
+            reason: "compression is not built into this binary".into(),
+        });
+    }
+    let user = config.get_json("transport/auth/usrpwd/user").is_ok_and(|v| v != "null");
+    let password = config.get_json("transport/auth/usrpwd/password").is_ok_and(|v| v != "null");
+    if user != password {
+        return Err(SecurityError::Unsupported {
+            key: "transport/auth/usrpwd".into(),
+            reason: "`user` and `password` must be given together".into(),
+        });
+    }
+    if allow_insecure {
+        return Ok(());
+    }
+    let listen = match listen {
+        Some(list) if !list.is_empty() => list,
+        _ if mode == "client" => vec![],
+        _ => vec![if mode == "router" { "tcp/[::]:7447" } else { "tcp/[::]:0" }.to_owned()],
+    };
+    for ep in listen {
+        let (protocol, _) = split_endpoint(&ep)?;
+        if protocol != "tls" && !is_loopback(&ep) {
+            return Err(SecurityError::Insecure { endpoint: ep });
+        }
+    }
+    Ok(())
+}
+
+// ---- access control ---------------------------------------------------------------
+
+/// The identities of one site: camera hosts (each a sensor id), robots (each a robot id).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Roles {
+    pub site: String,
+    pub cameras: Vec<String>,
+    pub robots: Vec<String>,
+}
+
+impl Roles {
+    /// Checks that every name is one key chunk, not reserved, and all are distinct.
+    pub fn new(site: &str, cameras: Vec<String>, robots: Vec<String>) -> Result<Roles, SecurityError> {
+        Keys::new(site).map_err(|_| SecurityError::BadName { what: "a site", name: site.into() })?;
+        let mut seen = std::collections::HashSet::new();
+        for (what, name) in cameras.iter().map(|n| ("a camera", n)).chain(robots.iter().map(|n| ("a robot", n))) {
+            if !is_key_chunk(name) || name.starts_with('@') || name == PREDICTOR || name == READER || name == "ca" {
+                return Err(SecurityError::BadName { what, name: name.clone() });
+            }
+            if !seen.insert(name.clone()) {
+                return Err(SecurityError::Duplicate { name: name.clone() });
+            }
+        }
+        Ok(Roles { site: site.into(), cameras, robots })
+    }
+}
+
+fn rule(id: String, messages: &[&str], flow: &str, key_exprs: Vec<String>) -> Value {
+    json!({ "id": id, "messages": messages, "flows": [flow], "permission": "allow", "key_exprs": key_exprs })
+}
+
+/// The `access_control` section for the router the identities connect to (here: the
+/// predictor in router mode). Deny by default; subjects by certificate common name:
+///
+/// - camera `NAME`: puts on `detections/NAME`, `ranges/NAME`, `interactions/NAME`;
+/// - robot `ID`: puts `robots/ID/state`, declares the liveliness token `alive/robot/ID`,
+///   subscribes to `robots/ID/placement`;
+/// - `reader`: subscribes to `beliefs/**`, queries `regions`;
+/// - nobody else may put beliefs or placements or declare a queryable: only the
+///   predictor's own session, which is the router, does.
+pub fn acl(roles: &Roles) -> Value {
+    let keys = Keys::new(&roles.site).expect("checked by Roles::new");
+    let mut rules = Vec::new();
+    let mut subjects = Vec::new();
+    let mut policies = Vec::new();
+    for cam in &roles.cameras {
+        let inputs = vec![keys.detections(cam), keys.ranges(cam), keys.interactions(cam)];
+        rules.push(rule(format!("camera_{cam}_put"), &["put"], "ingress", inputs.clone()));
+        // Subscriber declarations that match its keys, so that its publishers see a match.
+        rules.push(rule(format!("camera_{cam}_matching"), &["declare_subscriber"], "egress", inputs));
+        subjects.push(json!({ "id": format!("camera_{cam}"), "cert_common_names": [cam] }));
+        policies.push(json!({
+            "rules": [format!("camera_{cam}_put"), format!("camera_{cam}_matching")],
+            "subjects": [format!("camera_{cam}")],
+        }));
+    }
+    for robot in &roles.robots {
+        let (state, alive, placement) = (keys.robot_state(robot), keys.robot_alive(robot), keys.placement(robot));
+        let ids = [
+            format!("robot_{robot}_state"),
+            format!("robot_{robot}_alive"),
+            format!("robot_{robot}_placement_sub"),
+            format!("robot_{robot}_placement"),
+            format!("robot_{robot}_matching"),
+        ];
+        rules.push(rule(ids[0].clone(), &["put"], "ingress", vec![state.clone()]));
+        rules.push(rule(ids[1].clone(), &["liveliness_token"], "ingress", vec![alive]));
+        rules.push(rule(ids[2].clone(), &["declare_subscriber"], "ingress", vec![placement.clone()]));
+        rules.push(rule(ids[3].clone(), &["put"], "egress", vec![placement]));
+        rules.push(rule(ids[4].clone(), &["declare_subscriber"], "egress", vec![state]));
+        subjects.push(json!({ "id": format!("robot_{robot}"), "cert_common_names": [robot] }));
+        policies.push(json!({ "rules": ids, "subjects": [format!("robot_{robot}")] }));
+    }
+    let beliefs = keys.belief("**");
+    rules.push(rule("reader_subscribe".into(), &["declare_subscriber"], "ingress", vec![beliefs.clone()]));
+    rules.push(rule("reader_beliefs".into(), &["put"], "egress", vec![beliefs]));
+    rules.push(rule("reader_query".into(), &["query"], "ingress", vec![keys.regions()]));
+    rules.push(rule("reader_reply".into(), &["reply"], "egress", vec![keys.regions()]));
+    subjects.push(json!({ "id": "reader", "cert_common_names": [READER] }));
+    policies.push(json!({
+        "rules": ["reader_subscribe", "reader_beliefs", "reader_query", "reader_reply"],
+        "subjects": ["reader"],
+    }));
+    json!({
+        "enabled": true,
+        "default_permission": "deny",
+        "rules": rules,
+        "subjects": subjects,
+        "policies": policies,
+    })
+}
+
+// ---- development certificates and configs ------------------------------------------
+
+/// What `foresight certs` writes.
+#[derive(Debug, Clone)]
+pub struct CertsSpec {
+    pub out: PathBuf,
+    pub roles: Roles,
+    /// The predictor listens here (`tls/127.0.0.1:7447` by default).
+    pub listen: String,
+    /// The clients connect here (default: `listen`).
+    pub connect: Option<String>,
+    /// The scenario directory and interaction model the predictor's config names.
+    pub scenario_dir: PathBuf,
+    pub model_file: PathBuf,
+}
+
+/// The files written, by identity.
+#[derive(Debug, Clone)]
+pub struct Written {
+    pub ca: PathBuf,
+    pub config: PathBuf,
+    pub predictor_zenoh: PathBuf,
+    /// `NAME.json5` of every client identity (cameras, robots, `reader`).
+    pub clients: Vec<(String, PathBuf)>,
+}
+
+fn absolute(path: &Path) -> Result<PathBuf, SecurityError> {
+    std::path::absolute(path).map_err(|source| SecurityError::Write { path: path.into(), source })
+}
+
+fn write(path: &Path, text: &str, private: bool) -> Result<(), SecurityError> {
+    let err = |source| SecurityError::Write { path: path.into(), source };
+    std::fs::write(path, text).map_err(err)?;
+    #[cfg(unix)]
+    if private {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o600)).map_err(err)?;
+    }
+    #[cfg(not(unix))]
+    let _ = private;
+    Ok(())
+}
+
+fn json5_text(v: &Value) -> String {
+    serde_json::to_string_pretty(v).expect("a JSON value serializes") + "\n"
+}
+
+/// Generates a development CA and identities, and the configs that use them.
+pub fn generate(spec: &CertsSpec) -> Result<Written, SecurityError> {
+    use rcgen::{
+        BasicConstraints, CertificateParams, CertifiedIssuer, DnType, ExtendedKeyUsagePurpose, IsCa, KeyPair,
+        KeyUsagePurpose,
+    };
+    let out = absolute(&spec.out)?;
+    std::fs::create_dir_all(&out).map_err(|source| SecurityError::Write { path: out.clone(), source })?;
+    let (listen_protocol, listen_address) = split_endpoint(&spec.listen)?;
+    let connect = spec.connect.clone().unwrap_or_else(|| spec.listen.clone());
+    let (_, connect_address) = split_endpoint(&connect)?;
+    if listen_protocol != "tls" {
+        return Err(SecurityError::BadEndpoint(format!("{} (must be tls/HOST:PORT)", spec.listen)));
+    }
+    let cert_err = |name: &str| {
+        let name = name.to_owned();
+        move |source| SecurityError::Certificate { name, source }
+    };
+
+    let ca_key = KeyPair::generate().map_err(cert_err("ca"))?;
+    let mut ca_params = CertificateParams::new(Vec::<String>::new()).map_err(cert_err("ca"))?;
+    ca_params.distinguished_name.push(DnType::CommonName, format!("foresight {} development CA", spec.roles.site));
+    ca_params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    ca_params.key_usages = vec![KeyUsagePurpose::KeyCertSign, KeyUsagePurpose::CrlSign];
+    let ca = CertifiedIssuer::self_signed(ca_params, ca_key).map_err(cert_err("ca"))?;
+    let ca_path = out.join("ca.pem");
+    write(&ca_path, &ca.pem(), false)?;
+
+    // The predictor's certificate names the addresses clients connect to.
+    let mut names = vec!["localhost".to_owned(), "127.0.0.1".to_owned(), "::1".to_owned()];
+    for address in [listen_address, connect_address] {
+        let host = host_of(address);
+        let unspecified = host.parse::<IpAddr>().is_ok_and(|ip| ip.is_unspecified());
+        if !unspecified && !names.iter().any(|n| n == host) {
+            names.push(host.to_owned());
+        }
+    }
+    let mut identities: Vec<(String, Vec<String>)> = vec![(PREDICTOR.into(), names)];
+    identities.extend(spec.roles.cameras.iter().chain(&spec.roles.robots).map(|n| (n.clone(), vec![])));
+    identities.push((READER.into(), vec![]));
+    let mut paths = Vec::new();
+    for (name, sans) in &identities {
+        let key = KeyPair::generate().map_err(cert_err(name))?;
+        let mut params = CertificateParams::new(sans.clone()).map_err(cert_err(name))?;
+        params.distinguished_name.push(DnType::CommonName, name.as_str());
+        params.key_usages = vec![KeyUsagePurpose::DigitalSignature, KeyUsagePurpose::KeyEncipherment];
+        params.extended_key_usages = vec![ExtendedKeyUsagePurpose::ServerAuth, ExtendedKeyUsagePurpose::ClientAuth];
+        let cert = params.signed_by(&key, &ca).map_err(cert_err(name))?;
+        let (cert_path, key_path) = (out.join(format!("{name}.pem")), out.join(format!("{name}.key")));
+        write(&cert_path, &cert.pem(), false)?;
+        write(&key_path, &key.serialize_pem(), true)?;
+        paths.push((name.clone(), cert_path, key_path));
+    }
+    let s = |p: &Path| p.display().to_string();
+    let ca_s = s(&ca_path);
+
+    let (_, predictor_cert, predictor_key) = &paths[0];
+    let predictor = json!({
+        "mode": "router",
+        "listen": { "endpoints": [spec.listen] },
+        "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
+        "transport": { "link": { "tls": {
+            "root_ca_certificate": ca_s,
+            "listen_certificate": s(predictor_cert),
+            "listen_private_key": s(predictor_key),
+            "enable_mtls": true,
+            "verify_name_on_connect": true,
+            "close_link_on_expiration": true,
+        } } },
+        "access_control": acl(&spec.roles),
+    });
+    let predictor_zenoh = out.join("predictor.json5");
+    write(&predictor_zenoh, &json5_text(&predictor), false)?;
+
+    let toml_str = |p: &Path| Value::String(p.display().to_string()).to_string();
+    let config = format!(
+        "# The predictor of site `{site}`: a Zenoh router listening with mutual TLS on {listen},\n\
+         # access control deny-by-default (predictor.json5). Generated by `foresight certs`.\n\
+         site = \"{site}\"\n\n[scenario]\ndir = {scenario}\n\n[model]\nfile = {model}\n\n\
+         [zenoh]\nconfig = {zenoh}\n",
+        site = spec.roles.site,
+        listen = spec.listen,
+        scenario = toml_str(&absolute(&spec.scenario_dir)?),
+        model = toml_str(&absolute(&spec.model_file)?),
+        zenoh = toml_str(&predictor_zenoh),
+    );
+    let config_path = out.join("foresight.toml");
+    write(&config_path, &config, false)?;
+
+    let mut clients = Vec::new();
+    for (name, cert, key) in &paths[1..] {
+        let client = json!({
+            "mode": "client",
+            "connect": { "endpoints": [connect] },
+            "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
+            "transport": { "link": { "tls": {
+                "root_ca_certificate": ca_s,
+                "connect_certificate": s(cert),
+                "connect_private_key": s(key),
+                "enable_mtls": true,
+                "verify_name_on_connect": true,
+                "close_link_on_expiration": true,
+            } } },
+        });
+        let path = out.join(format!("{name}.json5"));
+        write(&path, &json5_text(&client), false)?;
+        clients.push((name.clone(), path));
+    }
+    Ok(Written { ca: ca_path, config: config_path, predictor_zenoh, clients })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config(json: &str) -> zenoh::Config {
+        zenoh::Config::from_json5(json).unwrap()
+    }
+
+    #[test]
+    fn loopback_is_recognised() {
+        for ep in ["tcp/127.0.0.1:7447", "tcp/localhost:1", "tcp/[::1]:7447", "tls/127.0.0.2:7447#iface=lo"] {
+            assert!(is_loopback(ep), "{ep}");
+        }
+        for ep in ["tcp/0.0.0.0:7447", "tcp/[::]:7447", "tcp/10.0.0.5:7447", "tcp/example.org:1", "garbage"] {
+            assert!(!is_loopback(ep), "{ep}");
+        }
+    }
+
+    #[test]
+    fn plain_tcp_beyond_loopback_is_refused_unless_allowed() {
+        let open = config(r#"{ mode: "peer", listen: { endpoints: ["tcp/0.0.0.0:7447"] } }"#);
+        let e = check_zenoh(&open, false).unwrap_err().to_string();
+        assert!(e.contains("TLS") && e.contains("tcp/0.0.0.0:7447") && e.contains("allow_insecure"), "{e}");
+        assert!(check_zenoh(&open, true).is_ok());
+        // Zenoh's default listen endpoint (all interfaces) counts as open.
+        let default = config(r#"{ mode: "router" }"#);
+        assert!(matches!(check_zenoh(&default, false), Err(SecurityError::Insecure { .. })));
+        // Loopback, TLS and a client that listens on nothing are fine.
+        for ok in [
+            r#"{ mode: "peer", listen: { endpoints: ["tcp/127.0.0.1:7447"] } }"#,
+            r#"{ mode: "router", listen: { endpoints: ["tls/0.0.0.0:7447"] } }"#,
+            r#"{ mode: "client", connect: { endpoints: ["tcp/10.0.0.5:7447"] } }"#,
+            r#"{ mode: "router", listen: { endpoints: { router: ["tls/0.0.0.0:1"], peer: ["tcp/0.0.0.0:1"] } } }"#,
+        ] {
+            assert!(check_zenoh(&config(ok), false).is_ok(), "{ok}");
+        }
+    }
+
+    #[test]
+    fn a_mechanism_the_binary_lacks_is_an_error() {
+        for (json, key) in [
+            (r#"{ mode: "client", connect: { endpoints: ["quic/127.0.0.1:7447"] } }"#, "connect/endpoints"),
+            (r#"{ mode: "peer", listen: { endpoints: ["udp/127.0.0.1:7447"] } }"#, "listen/endpoints"),
+            (
+                r#"{ mode: "client", transport: { auth: { pubkey: { public_key_file: "k.pem" } } } }"#,
+                "transport/auth/pubkey/public_key_file",
+            ),
+            (
+                r#"{ mode: "client", transport: { unicast: { compression: { enabled: true } } } }"#,
+                "transport/unicast/compression/enabled",
+            ),
+            (r#"{ mode: "client", transport: { auth: { usrpwd: { user: "u" } } } }"#, "transport/auth/usrpwd"),
+        ] {
+            let e = check_zenoh(&config(json), true).unwrap_err();
+            assert!(matches!(&e, SecurityError::Unsupported { key: k, .. } if k == key), "{json}: {e}");
+        }
+        let both = r#"{ mode: "client", transport: { auth: { usrpwd: { user: "u", password: "p" } } } }"#;
+        assert!(check_zenoh(&config(both), false).is_ok());
+    }
+
+    #[test]
+    fn names_must_be_chunks_and_distinct() {
+        assert!(Roles::new("lab", vec!["cam1".into()], vec!["r1".into()]).is_ok());
+        for bad in ["", "a/b", "@x", "predictor", "reader", "*"] {
+            assert!(matches!(Roles::new("lab", vec![bad.into()], vec![]), Err(SecurityError::BadName { .. })), "{bad}");
+        }
+        assert!(matches!(Roles::new("lab", vec!["x".into()], vec!["x".into()]), Err(SecurityError::Duplicate { .. })));
+        assert!(Roles::new("a/b", vec![], vec![]).is_err());
+    }
+
+    #[test]
+    fn the_acl_denies_by_default_and_zenoh_accepts_it() {
+        let roles = Roles::new("lab", vec!["cam1".into()], vec!["r1".into()]).unwrap();
+        let acl = acl(&roles);
+        assert_eq!(acl["default_permission"], "deny");
+        let mut c = zenoh::Config::default();
+        c.insert_json5("access_control", &acl.to_string()).unwrap();
+        let text = acl.to_string();
+        assert!(text.contains("foresight/lab/detections/cam1") && text.contains("foresight/lab/robots/r1/state"));
+        // No identity may put a belief or a placement into the router, nor declare a queryable.
+        for r in acl["rules"].as_array().unwrap() {
+            let messages = r["messages"].as_array().unwrap();
+            let ingress = r["flows"].as_array().unwrap().iter().any(|f| f == "ingress");
+            assert!(!messages.iter().any(|m| m == "declare_queryable"), "{r}");
+            for k in r["key_exprs"].as_array().unwrap() {
+                let k = k.as_str().unwrap();
+                let output = k.contains("/beliefs/") || k.ends_with("/placement");
+                assert!(!(ingress && output && messages.iter().any(|m| m == "put")), "{r}");
+            }
+        }
+    }
+}
