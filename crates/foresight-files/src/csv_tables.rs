@@ -34,6 +34,7 @@ pub fn parse_counts(path: &Path, text: &str) -> Result<TransitionCounts, LoadErr
     let mut rdr = reader(text);
     check_header(path, &mut rdr, &["from", "to", "count"])?;
     let mut counts = TransitionCounts::new();
+    let mut total = 0u64;
     for rec in records(path, &mut rdr) {
         let (line, r) = rec?;
         let (from, to) = (&r[0], &r[1]);
@@ -43,6 +44,9 @@ pub fn parse_counts(path: &Path, text: &str) -> Result<TransitionCounts, LoadErr
         let n: u64 = r[2]
             .parse()
             .map_err(|_| LoadError::line(path, line, format!("count `{}` is not a non-negative integer", &r[2])))?;
+        total = total
+            .checked_add(n)
+            .ok_or_else(|| LoadError::line(path, line, format!("count {n} makes the total overflow 64 bits")))?;
         counts.add(from, to, n);
     }
     Ok(counts)
@@ -79,6 +83,15 @@ pub fn parse_sequences(path: &Path, text: &str) -> Result<Vec<Vec<String>>, Load
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn counts_that_overflow_are_an_error_naming_the_line() {
+        let text = format!("from,to,count\na,b,{}\nb,a,1\n", u64::MAX);
+        let e = parse_counts(Path::new("m.csv"), &text).unwrap_err().to_string();
+        assert!(e.contains("m.csv: line 3") && e.contains("overflow"), "{e}");
+        let ok = format!("from,to,count\na,b,{}\n", u64::MAX);
+        assert_eq!(parse_counts(Path::new("m.csv"), &ok).unwrap().total(), u64::MAX);
+    }
+
     use super::*;
 
     #[test]

@@ -26,7 +26,13 @@ impl LoadError {
 }
 
 /// Reads a whole file, naming it on failure.
+/// Files larger than `FileLimits::max_file_bytes` (default) are refused before reading.
 pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
+    let max = crate::map::FileLimits::default().max_file_bytes;
+    let len = std::fs::metadata(path).map_err(|e| LoadError::read(path, e))?.len();
+    if len > max {
+        return Err(LoadError::invalid(path, format!("{len} bytes is more than the limit of {max}")));
+    }
     std::fs::read(path).map_err(|e| LoadError::read(path, e))
 }
 

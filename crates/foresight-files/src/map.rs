@@ -52,6 +52,7 @@ fn required<'a, T>(path: &Path, key: &str, v: &'a Option<T>) -> Result<&'a T, Lo
 
 /// Parses and validates `map.yaml`; the image path is resolved relative to the YAML file.
 pub fn parse_map_yaml(path: &Path, text: &str) -> Result<MapMetadata, LoadError> {
+    check_nesting(path, text, FileLimits::default().max_nesting)?;
     let raw: RawMapYaml =
         serde_norway::from_str(text).map_err(|e| LoadError::invalid(path, format!("malformed YAML: {e}")))?;
     let image = required(path, "image", &raw.image)?;
@@ -135,10 +136,116 @@ fn classify(meta: &MapMetadata, value: u8, alpha: u8) -> CellState {
     }
 }
 
+/// Bounds on what a scenario's files may ask for, checked before the work is done
+/// (`[scenario] max_cells`, `max_objects` in the service's config).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FileLimits {
+    /// Map cells (image width × height), checked from the image header before decoding.
+    pub max_cells: u64,
+    /// Objects in `objects.yaml`.
+    pub max_objects: usize,
+    /// Nesting of YAML blocks and flow collections in `map.yaml` and `objects.yaml`.
+    pub max_nesting: usize,
+    /// The finest map resolution, metres per cell.
+    pub min_resolution_m: f64,
+    /// The largest file read, bytes.
+    pub max_file_bytes: u64,
+}
+
+impl Default for FileLimits {
+    fn default() -> Self {
+        Self {
+            max_cells: 25_000_000,
+            max_objects: 10_000,
+            max_nesting: 32,
+            min_resolution_m: 0.001,
+            max_file_bytes: 256 * 1024 * 1024,
+        }
+    }
+}
+
+/// The deepest nesting of a YAML text, from indentation and flow brackets: a bound
+/// checked before the parser sees the text (whose work grows with the depth).
+pub fn yaml_nesting(text: &str) -> usize {
+    let mut deepest = 0;
+    for line in text.lines() {
+        let content = line.trim_start_matches([' ', '-']);
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        // Each block level indents by at least one column (or a `- ` per level).
+        let indent = line.len() - content.len();
+        let mut depth = indent / 2 + 1;
+        let mut flow = 0usize;
+        let mut quote: Option<char> = None;
+        for c in content.chars() {
+            match (quote, c) {
+                (Some(q), c) if c == q => quote = None,
+                (Some(_), _) => {}
+                (None, '"' | '\'') => quote = Some(c),
+                (None, '#') => break,
+                (None, '[' | '{') => {
+                    flow += 1;
+                    depth = depth.max(indent / 2 + 1 + flow);
+                }
+                (None, ']' | '}') => flow = flow.saturating_sub(1),
+                _ => {}
+            }
+        }
+        deepest = deepest.max(depth);
+    }
+    deepest
+}
+
+/// Rejects YAML nested deeper than `max`, naming the file.
+pub fn check_nesting(path: &Path, text: &str, max: usize) -> Result<(), LoadError> {
+    let depth = yaml_nesting(text);
+    if depth > max {
+        return Err(LoadError::invalid(path, format!("nested {depth} levels deep (at most {max})")));
+    }
+    Ok(())
+}
+
 /// Decodes the map image into cell states in map order (bottom row first).
 pub fn decode_image(meta: &MapMetadata, bytes: &[u8]) -> Result<(usize, usize, Vec<CellState>), LoadError> {
-    let img = image::load_from_memory(bytes)
+    decode_image_within(meta, bytes, &FileLimits::default())
+}
+
+/// [`decode_image`] within `limits`: the header's dimensions are checked before any
+/// pixel is decoded.
+pub fn decode_image_within(
+    meta: &MapMetadata,
+    bytes: &[u8],
+    limits: &FileLimits,
+) -> Result<(usize, usize, Vec<CellState>), LoadError> {
+    let unreadable = |e: image::ImageError| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}"));
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
         .map_err(|e| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}")))?;
+    let (w, h) = reader.into_dimensions().map_err(unreadable)?;
+    let cells = u64::from(w) * u64::from(h);
+    if cells > limits.max_cells {
+        return Err(LoadError::invalid(
+            &meta.image,
+            format!("{w} × {h} = {cells} cells is more than the limit of {} (`scenario.max_cells`)", limits.max_cells),
+        ));
+    }
+    if meta.resolution < limits.min_resolution_m {
+        return Err(LoadError::invalid(
+            &meta.image,
+            format!("resolution {} m is finer than the limit of {} m", meta.resolution, limits.min_resolution_m),
+        ));
+    }
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}")))?;
+    let mut image_limits = image::Limits::default();
+    image_limits.max_image_width = Some(w);
+    image_limits.max_image_height = Some(h);
+    // RGBA16 is the widest pixel the decoders produce; twice for the conversion.
+    image_limits.max_alloc = Some(cells.saturating_mul(8 * 2).max(1 << 20));
+    reader.limits(image_limits);
+    let img = reader.decode().map_err(unreadable)?;
     let la = img.to_luma_alpha8();
     let (w, h) = (la.width() as usize, la.height() as usize);
     if w == 0 || h == 0 {
@@ -163,7 +270,17 @@ pub fn load_map(yaml_path: &Path, inflation_radius: f64) -> Result<OccupancyGrid
 
 /// Builds the grid from already-read metadata and image bytes (also used for embedded maps).
 pub fn grid_from_parts(meta: &MapMetadata, image: &[u8], inflation_radius: f64) -> Result<OccupancyGrid, LoadError> {
-    let (w, h, states) = decode_image(meta, image)?;
+    grid_within(meta, image, inflation_radius, &FileLimits::default())
+}
+
+/// [`grid_from_parts`] within `limits`.
+pub fn grid_within(
+    meta: &MapMetadata,
+    image: &[u8],
+    inflation_radius: f64,
+    limits: &FileLimits,
+) -> Result<OccupancyGrid, LoadError> {
+    let (w, h, states) = decode_image_within(meta, image, limits)?;
     OccupancyGrid::new(w, h, meta.resolution, meta.origin, &states, inflation_radius)
         .map_err(|e| LoadError::invalid(&meta.image, e.to_string()))
 }
@@ -178,6 +295,40 @@ mod tests {
             &format!("image: m.pgm\nresolution: 0.5\norigin: [-1.0, 2.0, 0.0]\nnegate: {}\noccupied_thresh: 0.65\nfree_thresh: 0.196\n", negate as u8),
         )
         .unwrap()
+    }
+
+    #[test]
+    fn an_image_header_claiming_too_many_cells_is_refused_before_decoding() {
+        // 100,000 × 100,000 pixels claimed, 16 bytes present: refused from the header.
+        let mut pgm = b"P5\n100000 100000\n255\n".to_vec();
+        pgm.extend([0u8; 16]);
+        let e = decode_image(&meta(false), &pgm).unwrap_err().to_string();
+        assert!(e.contains("10000000000 cells") && e.contains("scenario.max_cells") && e.contains("m.pgm"), "{e}");
+        // A small image within a small limit is fine, and over it is refused.
+        let small = b"P2\n3 2\n255\n0 0 254\n0 0 0\n";
+        let limits = FileLimits { max_cells: 6, ..FileLimits::default() };
+        assert!(decode_image_within(&meta(false), small, &limits).is_ok());
+        let limits = FileLimits { max_cells: 5, ..FileLimits::default() };
+        assert!(decode_image_within(&meta(false), small, &limits).is_err());
+    }
+
+    #[test]
+    fn a_resolution_finer_than_the_limit_is_refused() {
+        let text = "image: m.pgm\nresolution: 1e-9\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let m = parse_map_yaml(Path::new("m.yaml"), text).unwrap();
+        let small = b"P2\n3 2\n255\n0 0 254\n0 0 0\n";
+        let e = grid_from_parts(&m, small, 0.3).unwrap_err().to_string();
+        assert!(e.contains("resolution 0.000000001 m is finer than the limit of 0.001 m"), "{e}");
+    }
+
+    #[test]
+    fn nesting_is_measured_and_bounded() {
+        assert_eq!(yaml_nesting("a: 1\nb: [1, 2]\n"), 2);
+        assert_eq!(yaml_nesting("objects:\n  - id: a\n    size: {width: 1, depth: 1}\n"), 4);
+        assert_eq!(yaml_nesting("s: \"[[[[\" # [[[[\n"), 1);
+        let deep = format!("image: {}{}", "[".repeat(100_000), "]".repeat(100_000));
+        let e = parse_map_yaml(Path::new("m.yaml"), &deep).unwrap_err().to_string();
+        assert!(e.contains("m.yaml") && e.contains("nested 100001 levels deep (at most 32)"), "{e}");
     }
 
     #[test]

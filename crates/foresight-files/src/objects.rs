@@ -2,6 +2,7 @@
 //! files from other tools carry more; every value we use is checked.
 
 use super::error::LoadError;
+use super::map::{check_nesting, FileLimits};
 use foresight_core::geometry::Footprint;
 use foresight_core::objects::SemanticObject;
 use nalgebra::Point2;
@@ -40,8 +41,29 @@ pub fn parse_objects(
     text: &str,
     aliases: &BTreeMap<String, String>,
 ) -> Result<Vec<SemanticObject>, LoadError> {
+    parse_objects_within(path, text, aliases, &FileLimits::default())
+}
+
+/// [`parse_objects`] within `limits` (nesting before parsing, then the object count).
+pub fn parse_objects_within(
+    path: &Path,
+    text: &str,
+    aliases: &BTreeMap<String, String>,
+    limits: &FileLimits,
+) -> Result<Vec<SemanticObject>, LoadError> {
+    check_nesting(path, text, limits.max_nesting)?;
     let raw: RawFile =
         serde_norway::from_str(text).map_err(|e| LoadError::invalid(path, format!("malformed objects file: {e}")))?;
+    if raw.objects.len() > limits.max_objects {
+        return Err(LoadError::invalid(
+            path,
+            format!(
+                "{} objects is more than the limit of {} (`scenario.max_objects`)",
+                raw.objects.len(),
+                limits.max_objects
+            ),
+        ));
+    }
     Ok(raw
         .objects
         .into_iter()
@@ -72,6 +94,27 @@ mod tests {
         assert_eq!(o[0].class, "table");
         assert_eq!(o[0].footprint.width, 1.6);
         assert_eq!(o[0].z_range, Some((0.0, 0.75)));
+    }
+
+    #[test]
+    fn objects_are_bounded_in_count_nesting_and_alias_expansion() {
+        let one = "  - {id: o, class: cup, x: 1, y: 1, yaw: 0, size: {width: 1, depth: 1}}\n";
+        let many = format!("objects:\n{}", one.repeat(11));
+        let limits = FileLimits { max_objects: 10, ..FileLimits::default() };
+        let e = parse_objects_within(Path::new("o.yaml"), &many, &BTreeMap::new(), &limits).unwrap_err();
+        assert!(e.to_string().contains("11 objects is more than the limit of 10"), "{e}");
+        let deep = format!("objects: {}{}", "[".repeat(100_000), "]".repeat(100_000));
+        let e = parse_objects(Path::new("o.yaml"), &deep, &BTreeMap::new()).unwrap_err().to_string();
+        assert!(e.contains("o.yaml: nested 100001 levels deep"), "{e}");
+        // A billion laughs: nine levels of ten aliases each would expand to 10^9 strings.
+        let mut bomb = String::from("a0: &a0 [\"lol\"]\n");
+        for i in 1..10 {
+            let prev = format!("*a{}", i - 1);
+            bomb.push_str(&format!("a{i}: &a{i} [{}]\n", vec![prev; 10].join(", ")));
+        }
+        bomb.push_str("objects: *a9\n");
+        let e = parse_objects(Path::new("o.yaml"), &bomb, &BTreeMap::new()).unwrap_err().to_string();
+        assert!(e.contains("o.yaml: malformed objects file"), "{e}");
     }
 
     #[test]

@@ -3,8 +3,8 @@
 
 use super::csv_tables::parse_counts;
 use super::error::{read_bytes, read_text, LoadError};
-use super::map::{grid_from_parts, parse_map_yaml};
-use super::objects::parse_objects;
+use super::map::{grid_within, parse_map_yaml, FileLimits};
+use super::objects::parse_objects_within;
 use foresight_core::grid::DEFAULT_INFLATION_RADIUS;
 use foresight_core::model::InteractionModel;
 use foresight_core::scenario::{Scenario, Settings};
@@ -26,6 +26,8 @@ pub struct LoadOptions {
     /// Class renames applied to `objects.yaml` (`dining_table: table`).
     pub aliases: BTreeMap<String, String>,
     pub settings: Settings,
+    /// Bounds on map cells, objects, nesting and resolution.
+    pub limits: FileLimits,
 }
 
 impl Default for LoadOptions {
@@ -36,6 +38,7 @@ impl Default for LoadOptions {
             inflation_radius: DEFAULT_INFLATION_RADIUS,
             aliases: BTreeMap::new(),
             settings: Settings::default(),
+            limits: FileLimits::default(),
         }
     }
 }
@@ -145,9 +148,9 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     let (yaml_path, yaml) = &files.map_yaml;
     let mut meta = parse_map_yaml(yaml_path, yaml)?;
     meta.image = files.image.0.clone();
-    let grid = grid_from_parts(&meta, &files.image.1, options.inflation_radius)?;
+    let grid = grid_within(&meta, &files.image.1, options.inflation_radius, &options.limits)?;
     let (objects_path, objects_text) = &files.objects;
-    let objects = parse_objects(objects_path, objects_text, &options.aliases)?;
+    let objects = parse_objects_within(objects_path, objects_text, &options.aliases, &options.limits)?;
     let (model_source, model_path, model_text) = match (&options.model, files.model) {
         (Some(p), _) => (ModelSource::File(p.clone()), p.clone(), read_text(p)?),
         (None, Some((p, t))) => (ModelSource::Scenario(p.clone()), p, t),

@@ -7,6 +7,7 @@ use super::predictor::NodeSettings;
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Scenario, Settings};
 use foresight_core::tracking::TrackerSettings;
+use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -74,10 +75,13 @@ struct RawScenario {
     /// "upfront" or "on_first_use" ([`FieldBuild`]).
     #[serde(default = "default_fields")]
     fields: String,
+    /// Bounds on the scenario's files ([`FileLimits`]).
+    max_cells: Option<u64>,
+    max_objects: Option<usize>,
 }
 impl Default for RawScenario {
     fn default() -> Self {
-        Self { dir: default_scenario_dir(), fields: default_fields() }
+        Self { dir: default_scenario_dir(), fields: default_fields(), max_cells: None, max_objects: None }
     }
 }
 fn default_fields() -> String {
@@ -339,6 +343,8 @@ pub struct Config {
     pub alpha: f64,
     /// When the regions' distance fields are built (`scenario.fields`).
     pub fields: FieldBuild,
+    /// `scenario.max_cells`, `scenario.max_objects` (defaults: [`FileLimits`]).
+    pub limits: FileLimits,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
 }
@@ -348,7 +354,7 @@ impl Config {
     pub fn load_options(&self) -> LoadOptions {
         let defaults = LoadOptions::default();
         let settings = Settings { fields: self.fields, ..defaults.settings };
-        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, ..defaults }
+        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, limits: self.limits, ..defaults }
     }
 
     /// Loads the scenario directory (errors name the file and what is wrong).
@@ -378,6 +384,19 @@ impl Config {
         }
         if raw.scenario.dir.is_empty() {
             return Err(invalid("scenario.dir", "must not be empty".into()));
+        }
+        let mut limits = FileLimits::default();
+        if let Some(n) = raw.scenario.max_cells {
+            if n == 0 {
+                return Err(invalid("scenario.max_cells", "must be at least 1".into()));
+            }
+            limits.max_cells = n;
+        }
+        if let Some(n) = raw.scenario.max_objects {
+            if n == 0 {
+                return Err(invalid("scenario.max_objects", "must be at least 1".into()));
+            }
+            limits.max_objects = n;
         }
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
@@ -479,6 +498,7 @@ impl Config {
             model_file: base.join(&raw.model.file),
             alpha: raw.model.alpha,
             fields,
+            limits,
             zenoh,
             node,
         })
