@@ -5,6 +5,7 @@ mod bench;
 mod cli;
 mod eval;
 mod node;
+mod robustness;
 mod security;
 mod sim_cli;
 mod util;

@@ -27,8 +27,35 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let zenoh = config.zenoh.to_zenoh()?;
     node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
         .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
-    let scenario = config
-        .load_scenario()
+    // Signals are watched from here on: one that arrives while the scenario (and its
+    // distance fields) is still being built ends the process cleanly, without serving.
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let (signalled_tx, signalled) = tokio::sync::watch::channel(false);
+    runtime.spawn(async move {
+        shutdown_signal().await;
+        let _ = signalled_tx.send(true);
+    });
+    let wait_signal = |mut rx: tokio::sync::watch::Receiver<bool>| async move {
+        let _ = rx.wait_for(|s| *s).await;
+    };
+    let (loaded_tx, loaded_rx) = tokio::sync::oneshot::channel();
+    let loading = config.clone();
+    std::thread::spawn(move || {
+        let _ = loaded_tx.send(loading.load_scenario());
+    });
+    let loaded = runtime.block_on(async {
+        tokio::select! {
+            loaded = loaded_rx => Some(loaded),
+            () = wait_signal(signalled.clone()) => None,
+        }
+    });
+    let Some(loaded) = loaded else {
+        tracing::info!("stopped during start-up (scenario still loading): nothing was served");
+        runtime.shutdown_background();
+        return Ok(());
+    };
+    let scenario = loaded
+        .context("the scenario loader stopped")?
         .with_context(|| format!("scenario `{}` (from {})", config.scenario_dir.display(), config.path.display()))?;
     tracing::info!(
         site = config.site,
@@ -38,8 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
-    let stats = runtime.block_on(node::run(settings, shutdown_signal()))?;
+    let stats = runtime.block_on(node::run(settings, wait_signal(signalled)))?;
     let rejected = stats.detections.rejected()
         + stats.ranges.rejected()
         + stats.interactions.rejected()

@@ -51,7 +51,13 @@ pub enum DecodeError {
     Protobuf { message: &'static str, source: prost::DecodeError },
     #[error(transparent)]
     Invalid(#[from] InvalidMessage),
+    #[error("{message} payload of {len} bytes is larger than {max}")]
+    TooLarge { message: &'static str, len: usize, max: usize },
 }
+
+/// The largest input payload [`decode_validated`] decodes, bytes: every input message is
+/// a few hundred bytes, and decoding allocates what the payload's length fields claim.
+pub const MAX_INPUT_BYTES: usize = 64 * 1024;
 
 impl DecodeError {
     /// Whether the payload decoded but made no sense (as opposed to not decoding at all).
@@ -83,6 +89,9 @@ where
     M: Schema,
     T: TryFrom<M, Error = InvalidMessage>,
 {
+    if bytes.len() > MAX_INPUT_BYTES {
+        return Err(DecodeError::TooLarge { message: M::NAME, len: bytes.len(), max: MAX_INPUT_BYTES });
+    }
     Ok(T::try_from(decode_bytes::<M>(bytes)?)?)
 }
 

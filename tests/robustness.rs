@@ -1,0 +1,220 @@
+//! The service under hostile input and operator mistakes: every case is a regression test
+//! of a probe that once crashed, froze or flooded the node.
+
+use crate::node::harness::*;
+use crate::util::{foresight, stderr, write_scenario};
+use foresight::core::geometry::Pose;
+use foresight::node::now;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/config/interaction_model.csv");
+
+fn write_config(dir: &Path, scenario: &Path, zenoh: &str) -> PathBuf {
+    let text = format!(
+        "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\n[model]\nfile = \"{MODEL}\"\n[zenoh]\n{zenoh}\n",
+        scenario.display()
+    );
+    let path = dir.join("foresight.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn run_refuses_an_open_listener_without_tls_before_loading_or_binding() {
+    let dir = tempfile::tempdir().unwrap();
+    // The scenario does not exist: the refusal must come first.
+    let port = free_port();
+    for (zenoh, expected) in [
+        (format!("listen = [\"tcp/0.0.0.0:{port}\"]"), "without TLS"),
+        ("mode = \"router\"".to_owned(), "without TLS"),
+        (format!("listen = [\"quic/127.0.0.1:{port}\"]"), "not built with"),
+    ] {
+        let config = write_config(dir.path(), &dir.path().join("missing"), &zenoh);
+        let out = foresight(&["run", "--config", config.to_str().unwrap()]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{zenoh}: {err}");
+        assert!(err.contains(expected) && !err.contains("missing"), "{zenoh}: {err}");
+        if expected == "without TLS" {
+            assert!(err.contains("allow_insecure") && err.contains("TLS"), "{err}");
+        }
+    }
+    // Nothing was bound: the port is still free.
+    std::net::TcpListener::bind(("0.0.0.0", port)).expect("the refused port is free");
+}
+
+#[test]
+fn certs_writes_every_identity_and_the_predictors_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("pki");
+    let o = foresight(&[
+        "certs",
+        "--out",
+        out.to_str().unwrap(),
+        "--site",
+        "lab",
+        "--camera",
+        "cam1",
+        "cam2",
+        "--camera",
+        "cam3",
+        "--robot",
+        "r1",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for name in ["ca.pem", "predictor.pem", "predictor.key", "foresight.toml", "predictor.json5"] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+    for name in ["cam1", "cam2", "cam3", "r1", "reader"] {
+        for ext in ["pem", "key", "json5"] {
+            assert!(out.join(format!("{name}.{ext}")).is_file(), "{name}.{ext}");
+        }
+    }
+    let config = foresight::node::Config::from_file(&out.join("foresight.toml")).unwrap();
+    assert_eq!(config.site, "lab");
+    let zenoh = config.zenoh.to_zenoh().unwrap();
+    foresight::node::security::check_zenoh(&zenoh, false).unwrap();
+    // The keys are readable by their owner only.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(out.join("cam1.key")).unwrap().permissions().mode();
+        assert_eq!(mode & 0o077, 0, "{mode:o}");
+    }
+    let bad = foresight(&["certs", "--out", out.to_str().unwrap(), "--camera", "a/b"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("`a/b` is not usable as a camera"), "{}", stderr(&bad));
+}
+
+/// A free 1500 × 1500 map at 5 cm with objects in its corners: the up-front distance
+/// fields take seconds to build.
+fn write_big_scenario(dir: &Path) {
+    let n = 1500usize;
+    let mut pgm = format!("P5\n{n} {n}\n255\n").into_bytes();
+    pgm.extend(std::iter::repeat_n(254u8, n * n));
+    std::fs::write(dir.join("map.pgm"), pgm).unwrap();
+    std::fs::write(
+        dir.join("map.yaml"),
+        "image: map.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let mut objects = String::from("objects:\n");
+    for (i, (class, x, y)) in
+        [("bed", 5.0, 5.0), ("table", 70.0, 5.0), ("sofa", 5.0, 70.0), ("refrigerator", 70.0, 70.0), ("toilet", 37.0, 37.0)]
+            .into_iter()
+            .enumerate()
+    {
+        objects.push_str(&format!("  - {{id: o{i}, class: {class}, x: {x}, y: {y}, size: {{width: 1, depth: 1}}}}\n"));
+    }
+    std::fs::write(dir.join("objects.yaml"), objects).unwrap();
+}
+
+#[test]
+fn a_signal_during_the_field_build_exits_cleanly_with_a_log_line() {
+    let dir = tempfile::tempdir().unwrap();
+    write_big_scenario(dir.path());
+    let config = write_config(dir.path(), dir.path(), &format!("listen = [\"{}\"]", endpoint(free_port())));
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .args(["run", "--config", config.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(700));
+    assert!(child.try_wait().unwrap().is_none(), "exited before the signal");
+    let kill = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(std::time::Instant::now() < deadline, "still running 10 s after SIGTERM");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let mut err = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
+    assert!(status.success(), "{status:?}: {err}");
+    assert!(err.contains("SIGTERM") && err.contains("stopped during start-up"), "{err}");
+    assert!(!err.contains("scenario loaded"), "the build finished before the signal: {err}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn hostile_ids_are_rejected_and_counted_and_beliefs_keep_flowing() {
+    let (node, client) = peer_node_and_client(room(), fast_params()).await;
+    let beliefs = client.declare_subscriber(keys().belief("**")).await.unwrap();
+    settle().await;
+    let k = keys();
+    let at = Pose::new(3.0, 3.0, 0.0);
+    // 66,000 bytes: once aborted the node while writing the belief's key.
+    let long = "x".repeat(66_000);
+    put(&client, k.detections("cam"), &detection(&long, now(), at)).await;
+    // 2,000 bytes: over the hard bound of every id.
+    put(&client, k.detections("cam"), &detection(&"z".repeat(2000), now(), at)).await;
+    // 129 bytes: over the configured default of 128.
+    put(&client, k.detections("cam"), &detection(&"y".repeat(129), now(), at)).await;
+    // `@` begins a reserved chunk: invisible to `beliefs/**`.
+    put(&client, k.detections("cam"), &detection("@hidden", now(), at)).await;
+    put(&client, k.detections("cam"), &detection("real", now(), at)).await;
+    let s = node
+        .wait_for(5.0, "all five taken", |s| s.detections.received == 5 && s.beliefs_published >= 1)
+        .await;
+    assert_eq!(s.detections.decode_failed, 1, "66,000 bytes: a payload over the input size limit");
+    assert_eq!(s.detections.invalid, 2, "2,000 bytes and @hidden: invalid at validation");
+    assert_eq!(s.tracker.ids_too_long, 1, "129 bytes: over max_id_bytes");
+    assert_eq!(s.people, 1);
+    let got = within(5.0, "the real belief", beliefs.recv_async()).await.unwrap();
+    assert_eq!(got.key_expr().as_str(), k.belief("real"));
+    node.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn stamps_far_from_the_receive_time_cannot_freeze_or_fill_the_node() {
+    let mut params = fast_params();
+    params.tracker.max_people = 3;
+    let (node, client) = peer_node_and_client(room(), params).await;
+    let k = keys();
+    let ten_years = 10.0 * 365.25 * 86_400.0;
+    for i in 0..300 {
+        put(&client, k.detections("cam"), &detection(&format!("ghost{i}"), now() + ten_years, Pose::new(3.0, 3.0, 0.0)))
+            .await;
+    }
+    // A real person's stamp from the future freezes nothing either.
+    put(&client, k.detections("cam"), &detection("real", now() + ten_years, Pose::new(3.0, 3.0, 0.0))).await;
+    for step in 0..5 {
+        put(&client, k.detections("cam"), &detection("real", now(), Pose::new(3.0 + 0.1 * step as f64, 3.0, 0.0))).await;
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let s = node.wait_for(5.0, "the real person tracked", |s| s.detections.received == 306 && s.people == 1).await;
+    assert_eq!(s.tracker.stamps_out_of_window, 301);
+    assert_eq!(s.tracker.refused, 0);
+    assert_eq!(s.tracker.stale, 0, "later real observations are not stale");
+    node.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_oversized_payload_is_refused_before_decoding() {
+    let (node, client) = peer_node_and_client(room(), fast_params()).await;
+    let k = keys();
+    // A detection whose sensor id is 1 MB: refused by size, counted as not decodable.
+    let mut d = detection("p", now(), Pose::new(3.0, 3.0, 0.0));
+    d.sensor_id = "s".repeat(1 << 20);
+    put(&client, k.detections("cam"), &d).await;
+    put(&client, k.detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
+    let s = node.wait_for(5.0, "both taken", |s| s.detections.received == 2 && s.people == 1).await;
+    assert_eq!(s.detections.decode_failed, 1);
+    node.stop().await;
+}
+
+#[test]
+fn scenario_bombs_are_refused_with_the_file_named() {
+    let dir = tempfile::tempdir().unwrap();
+    write_scenario(dir.path());
+    // A PGM header claiming 100,000 × 100,000 pixels.
+    let mut pgm = b"P5\n100000 100000\n255\n".to_vec();
+    pgm.extend([254u8; 64]);
+    std::fs::write(dir.path().join("map.pgm"), pgm).unwrap();
+    let out = foresight(&["regions", dir.path().to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = stderr(&out);
+    assert!(err.contains("map.pgm") && err.contains("10000000000 cells"), "{err}");
+}
