@@ -218,3 +218,169 @@ fn scenario_bombs_are_refused_with_the_file_named() {
     let err = stderr(&out);
     assert!(err.contains("map.pgm") && err.contains("10000000000 cells"), "{err}");
 }
+
+/// Hostile input on stable: the same properties as the cargo-fuzz targets in `fuzz/`
+/// (decode + validate, decode-then-apply, the file loaders), with proptest's generators,
+/// bounded in cases so that the suite stays well under two minutes in CI.
+mod hostile {
+    use super::*;
+    use foresight::core::scenario::Scenario;
+    use foresight::core::tracking::{Detection, InteractionObs, Observation, RangeObs, RobotObs, MAX_ID_BYTES};
+    use foresight::engine::{Engine, EngineSettings};
+    use foresight::files::csv_tables::{parse_counts, parse_sequences};
+    use foresight::files::map::{decode_image_within, parse_map_yaml, FileLimits};
+    use foresight::files::objects::parse_objects_within;
+    use foresight::proto;
+    use foresight::wire::{decode_validated, stamp_to_proto};
+    use proptest::prelude::*;
+    use prost::Message;
+    use std::collections::BTreeMap;
+    use std::sync::{Arc, OnceLock};
+
+    fn scenario() -> Arc<Scenario> {
+        static ROOM: OnceLock<Arc<Scenario>> = OnceLock::new();
+        ROOM.get_or_init(room).clone()
+    }
+
+    fn id_ok(s: &str) -> bool {
+        !s.is_empty() && s.len() <= MAX_ID_BYTES && !s.starts_with('@') && !s.contains(['/', '*', '$', '?', '#'])
+    }
+
+    /// Any number, the awkward ones often.
+    fn number() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            Just(f64::NAN),
+            Just(f64::INFINITY),
+            Just(-f64::INFINITY),
+            Just(1e300),
+            Just(-0.0),
+            -20.0..20.0f64,
+            any::<f64>(),
+        ]
+    }
+
+    /// Any id, the awkward ones often.
+    fn id() -> impl Strategy<Value = String> {
+        prop_oneof![
+            Just(String::new()),
+            Just("@x".to_owned()),
+            Just("a/b".to_owned()),
+            Just("*".to_owned()),
+            Just("x".repeat(MAX_ID_BYTES + 1)),
+            "[a-z0-9_]{1,12}",
+            any::<String>(),
+        ]
+    }
+
+    fn detection_msg() -> impl Strategy<Value = proto::PersonDetection> {
+        (id(), id(), number(), number(), proptest::option::of(number()), proptest::option::of(number()), -1e10..4e9f64)
+            .prop_map(|(sensor, person, bearing, x, range, yaw, stamp)| proto::PersonDetection {
+                stamp: Some(stamp_to_proto(stamp)),
+                sensor_id: sensor,
+                sensor_pose: Some(proto::Pose2D { x, y: 1.0, theta: 0.0 }),
+                person_id: person,
+                bearing,
+                range,
+                body_yaw: yaw,
+                confidence: 1.0,
+            })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        #[test]
+        fn any_bytes_decode_to_a_valid_observation_or_a_typed_error(kind in 0u8..4, bytes in proptest::collection::vec(any::<u8>(), 0..256)) {
+            match kind {
+                0 => if let Ok(d) = decode_validated::<proto::PersonDetection, Detection>(&bytes) {
+                    prop_assert!(d.stamp.is_finite() && d.bearing.is_finite() && id_ok(&d.person_id) && id_ok(&d.sensor_id));
+                },
+                1 => if let Ok(r) = decode_validated::<proto::RangeReading, RangeObs>(&bytes) {
+                    prop_assert!(r.range.is_finite() && r.range >= 0.0 && id_ok(&r.person_id));
+                },
+                2 => if let Ok(i) = decode_validated::<proto::Interaction, InteractionObs>(&bytes) {
+                    prop_assert!(id_ok(&i.person_id) && id_ok(&i.sensor_id));
+                },
+                _ => if let Ok(r) = decode_validated::<proto::RobotState, RobotObs>(&bytes) {
+                    prop_assert!(r.pose.x.is_finite() && id_ok(&r.robot_id));
+                },
+            }
+        }
+
+        #[test]
+        fn structured_detections_validate_exactly_when_their_fields_are_sane(m in detection_msg()) {
+            let sane = id_ok(&m.person_id)
+                && id_ok(&m.sensor_id)
+                && m.bearing.is_finite()
+                && m.sensor_pose.is_some_and(|p| p.x.is_finite())
+                && m.range.is_none_or(|r| r.is_finite() && r >= 0.0)
+                && m.body_yaw.is_none_or(f64::is_finite)
+                && m.encoded_len() <= foresight::wire::MAX_INPUT_BYTES;
+            let got = decode_validated::<proto::PersonDetection, Detection>(&m.encode_to_vec());
+            prop_assert_eq!(got.is_ok(), sane, "{:?}", got);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, failure_persistence: None, ..ProptestConfig::default() })]
+
+        #[test]
+        fn decode_then_apply_keeps_the_engine_within_its_bounds(
+            steps in proptest::collection::vec((0u8..7, detection_msg(), proptest::collection::vec(any::<u8>(), 0..64)), 1..40)
+        ) {
+            let mut settings = EngineSettings { max_robots: 2, ..EngineSettings::default() };
+            settings.tracker.max_people = 4;
+            let mut engine = Engine::new(scenario(), settings);
+            let mut now = 1.0e9;
+            for (kind, mut det, bytes) in steps {
+                let observation = match kind {
+                    0 => {
+                        // Around the receive time, some outside the stamp window.
+                        det.stamp = Some(stamp_to_proto(now + bytes.len() as f64 * 0.5 - 12.0));
+                        decode_validated::<proto::PersonDetection, Detection>(&det.encode_to_vec()).map(Observation::Detection).ok()
+                    }
+                    1 => decode_validated::<proto::RangeReading, RangeObs>(&bytes).map(Observation::Range).ok(),
+                    2 => decode_validated::<proto::Interaction, InteractionObs>(&bytes).map(Observation::Interaction).ok(),
+                    3 => decode_validated::<proto::RobotState, RobotObs>(&bytes).map(Observation::Robot).ok(),
+                    4 => { engine.robot_alive(&String::from_utf8_lossy(&bytes), bytes.len() % 2 == 0); None }
+                    5 => { now += f64::from(bytes.len() as u8) * 0.5; None }
+                    _ => {
+                        let round = engine.round(now);
+                        prop_assert!(round.beliefs.len() <= 4 && round.placements.len() <= 2);
+                        for b in &round.beliefs {
+                            let total: f64 = b.belief.probabilities().iter().sum();
+                            prop_assert!((total - 1.0).abs() < 1e-6, "{}", total);
+                        }
+                        None
+                    }
+                };
+                if let Some(o) = observation {
+                    engine.observe_received(o, now);
+                }
+                let c = engine.counters();
+                prop_assert!(c.people <= 4 && c.robots_live <= 2);
+            }
+        }
+
+        #[test]
+        fn the_file_loaders_give_a_value_or_an_error_naming_the_file(kind in 0u8..5, text in ".{0,400}", bytes in proptest::collection::vec(any::<u8>(), 0..200)) {
+            let limits = FileLimits { max_cells: 1 << 16, ..FileLimits::default() };
+            let named = |e: foresight::files::LoadError, file: &str| e.to_string().contains(file);
+            match kind {
+                0 => if let Err(e) = parse_map_yaml(Path::new("map.yaml"), &text) { prop_assert!(named(e, "map.yaml")) },
+                1 => {
+                    let meta = parse_map_yaml(Path::new("m.yaml"), "image: m.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+                    let mut image = b"P5\n".to_vec();
+                    image.extend(&bytes);
+                    match decode_image_within(&meta, &image, &limits) {
+                        Ok((w, h, cells)) => prop_assert!(w * h == cells.len() && cells.len() as u64 <= limits.max_cells),
+                        Err(e) => prop_assert!(named(e, "m.pgm")),
+                    }
+                }
+                2 => if let Err(e) = parse_objects_within(Path::new("objects.yaml"), &text, &BTreeMap::new(), &limits) { prop_assert!(named(e, "objects.yaml")) },
+                3 => if let Err(e) = parse_counts(Path::new("model.csv"), &text) { prop_assert!(named(e, "model.csv")) },
+                _ => if let Err(e) = parse_sequences(Path::new("seq.csv"), &text) { prop_assert!(named(e, "seq.csv")) },
+            }
+        }
+    }
+}
