@@ -42,10 +42,23 @@ impl Robots {
         Self { max, robots: BTreeMap::new() }
     }
 
+    /// A robot's slot, made if needed. When all `max` are taken, a robot without a
+    /// liveliness token (the one with the oldest state) gives its slot up: states alone
+    /// never lock out robots that announce themselves. Full of live robots: refused.
     fn entry(&mut self, id: &str) -> Result<&mut Robot, RobotRejected> {
         if !self.robots.contains_key(id) {
             if self.robots.len() >= self.max {
-                return Err(RobotRejected::Refused);
+                let oldest_tokenless = self
+                    .robots
+                    .iter()
+                    .filter(|(_, r)| !r.alive)
+                    .min_by(|a, b| {
+                        let stamp = |r: &Robot| r.state.as_ref().map_or(f64::NEG_INFINITY, |s| s.stamp);
+                        stamp(a.1).total_cmp(&stamp(b.1))
+                    })
+                    .map(|(id, _)| id.clone());
+                let Some(evicted) = oldest_tokenless else { return Err(RobotRejected::Refused) };
+                self.robots.remove(&evicted);
             }
             self.robots.insert(id.to_owned(), Robot::default());
         }
@@ -100,5 +113,38 @@ impl Robots {
 
     pub fn is_empty(&self) -> bool {
         self.robots.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foresight_core::geometry::Pose;
+
+    fn state(id: &str, stamp: f64) -> RobotObs {
+        RobotObs { stamp, robot_id: id.into(), pose: Pose::new(1.0, 1.0, 0.0), available: true }
+    }
+
+    #[test]
+    fn states_without_a_token_never_lock_out_robots_with_one() {
+        let mut robots = Robots::new(3);
+        // A flood of 100,000 ids that only publish states: memory stays at `max` entries.
+        for i in 0..100_000 {
+            robots.observe(state(&format!("flood{i}"), f64::from(i))).unwrap();
+            assert!(robots.len() <= 3);
+        }
+        // Real robots announce themselves and take the slots.
+        for id in ["a", "b", "c"] {
+            assert_eq!(robots.set_alive(id, true), Ok(true));
+            robots.observe(state(id, 1e6)).unwrap();
+        }
+        assert_eq!((robots.live(), robots.available()), (3, 3));
+        // Full of live robots: new ones are refused, by state or by token.
+        assert_eq!(robots.observe(state("late", 1e6)), Err(RobotRejected::Refused));
+        assert_eq!(robots.set_alive("late", true), Err(RobotRejected::Refused));
+        // A robot that leaves frees its slot.
+        assert_eq!(robots.set_alive("a", false), Ok(true));
+        assert_eq!(robots.set_alive("late", true), Ok(true));
+        assert_eq!(robots.live(), 3);
     }
 }
