@@ -99,10 +99,15 @@ fn write_big_scenario(dir: &Path) {
     )
     .unwrap();
     let mut objects = String::from("objects:\n");
-    for (i, (class, x, y)) in
-        [("bed", 5.0, 5.0), ("table", 70.0, 5.0), ("sofa", 5.0, 70.0), ("refrigerator", 70.0, 70.0), ("toilet", 37.0, 37.0)]
-            .into_iter()
-            .enumerate()
+    for (i, (class, x, y)) in [
+        ("bed", 5.0, 5.0),
+        ("table", 70.0, 5.0),
+        ("sofa", 5.0, 70.0),
+        ("refrigerator", 70.0, 70.0),
+        ("toilet", 37.0, 37.0),
+    ]
+    .into_iter()
+    .enumerate()
     {
         objects.push_str(&format!("  - {{id: o{i}, class: {class}, x: {x}, y: {y}, size: {{width: 1, depth: 1}}}}\n"));
     }
@@ -155,9 +160,7 @@ async fn hostile_ids_are_rejected_and_counted_and_beliefs_keep_flowing() {
     // `@` begins a reserved chunk: invisible to `beliefs/**`.
     put(&client, k.detections("cam"), &detection("@hidden", now(), at)).await;
     put(&client, k.detections("cam"), &detection("real", now(), at)).await;
-    let s = node
-        .wait_for(5.0, "all five taken", |s| s.detections.received == 5 && s.beliefs_published >= 1)
-        .await;
+    let s = node.wait_for(5.0, "all five taken", |s| s.detections.received == 5 && s.beliefs_published >= 1).await;
     assert_eq!(s.detections.decode_failed, 1, "66,000 bytes: a payload over the input size limit");
     assert_eq!(s.detections.invalid, 2, "2,000 bytes and @hidden: invalid at validation");
     assert_eq!(s.tracker.ids_too_long, 1, "129 bytes: over max_id_bytes");
@@ -175,13 +178,18 @@ async fn stamps_far_from_the_receive_time_cannot_freeze_or_fill_the_node() {
     let k = keys();
     let ten_years = 10.0 * 365.25 * 86_400.0;
     for i in 0..300 {
-        put(&client, k.detections("cam"), &detection(&format!("ghost{i}"), now() + ten_years, Pose::new(3.0, 3.0, 0.0)))
-            .await;
+        put(
+            &client,
+            k.detections("cam"),
+            &detection(&format!("ghost{i}"), now() + ten_years, Pose::new(3.0, 3.0, 0.0)),
+        )
+        .await;
     }
     // A real person's stamp from the future freezes nothing either.
     put(&client, k.detections("cam"), &detection("real", now() + ten_years, Pose::new(3.0, 3.0, 0.0))).await;
     for step in 0..5 {
-        put(&client, k.detections("cam"), &detection("real", now(), Pose::new(3.0 + 0.1 * step as f64, 3.0, 0.0))).await;
+        put(&client, k.detections("cam"), &detection("real", now(), Pose::new(3.0 + 0.1 * step as f64, 3.0, 0.0)))
+            .await;
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     let s = node.wait_for(5.0, "the real person tracked", |s| s.detections.received == 306 && s.people == 1).await;

@@ -9,8 +9,8 @@ use foresight::node::security::{self, CertsSpec, Roles, Written};
 use foresight::node::{codec, now, ZenohSettings};
 use foresight::proto;
 use std::path::Path;
-use zenoh::bytes::ZBytes;
 use std::time::{Duration, Instant};
+use zenoh::bytes::ZBytes;
 
 /// Puts per key in a burst.
 const BURST: u64 = 20;
@@ -165,9 +165,7 @@ async fn sessions_without_a_valid_certificate_are_refused_within_a_second() {
     let mut no_cert = zenoh::Config::default();
     no_cert.insert_json5("mode", "\"client\"").unwrap();
     no_cert.insert_json5("scouting/multicast/enabled", "false").unwrap();
-    no_cert
-        .insert_json5("transport/link/tls/root_ca_certificate", &format!("\"{}\"", written.ca.display()))
-        .unwrap();
+    no_cert.insert_json5("transport/link/tls/root_ca_certificate", &format!("\"{}\"", written.ca.display())).unwrap();
     let mut plain = zenoh::Config::default();
     plain.insert_json5("mode", "\"client\"").unwrap();
     plain.insert_json5("scouting/multicast/enabled", "false").unwrap();
@@ -237,13 +235,16 @@ async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody() {
     assert!(got.iter().all(|(key, b)| key == &k.belief("p") && b.person_id == "p"), "{got:?}");
     // cam1 and r1 see only their own forgeries (local to their session), never the
     // predictor's beliefs.
-    let of_predictor = |got: Vec<(String, proto::GoalBelief)>| got.into_iter().filter(|(_, b)| b.person_id == "p").count();
+    let of_predictor =
+        |got: Vec<(String, proto::GoalBelief)>| got.into_iter().filter(|(_, b)| b.person_id == "p").count();
     assert_eq!(of_predictor(drain(&beliefs_cam)), 0, "a camera received beliefs");
     assert_eq!(of_predictor(drain(&beliefs_r1)), 0, "a robot without the reader role received beliefs");
     let placed = drain::<proto::Placement>(&placements_r1);
     assert!(!placed.is_empty(), "r1 got no placement");
     assert!(placed.iter().all(|(_, p)| p.target.is_some_and(|t| t.x >= 0.0)), "a forged placement reached r1");
-    let real = |got: Vec<(String, proto::Placement)>| got.into_iter().filter(|(_, p)| p.target.is_some_and(|t| t.x >= 0.0)).count();
+    let real = |got: Vec<(String, proto::Placement)>| {
+        got.into_iter().filter(|(_, p)| p.target.is_some_and(|t| t.x >= 0.0)).count()
+    };
     assert_eq!(real(drain(&placements_r2_of_r1)), 0, "r2 read r1's placement");
     let s = node.stop().await;
     assert!(s.beliefs_published > 0 && s.placements_published > 0);

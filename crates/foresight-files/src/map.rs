@@ -218,7 +218,8 @@ pub fn decode_image_within(
     bytes: &[u8],
     limits: &FileLimits,
 ) -> Result<(usize, usize, Vec<CellState>), LoadError> {
-    let unreadable = |e: image::ImageError| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}"));
+    let unreadable =
+        |e: image::ImageError| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}"));
     let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| LoadError::invalid(&meta.image, format!("not a readable PGM/PNG image: {e}")))?;
@@ -314,7 +315,8 @@ mod tests {
 
     #[test]
     fn a_resolution_finer_than_the_limit_is_refused() {
-        let text = "image: m.pgm\nresolution: 1e-9\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let text =
+            "image: m.pgm\nresolution: 1e-9\norigin: [0.0, 0.0, 0.0]\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
         let m = parse_map_yaml(Path::new("m.yaml"), text).unwrap();
         let small = b"P2\n3 2\n255\n0 0 254\n0 0 0\n";
         let e = grid_from_parts(&m, small, 0.3).unwrap_err().to_string();

@@ -354,7 +354,13 @@ impl Config {
     pub fn load_options(&self) -> LoadOptions {
         let defaults = LoadOptions::default();
         let settings = Settings { fields: self.fields, ..defaults.settings };
-        LoadOptions { model: Some(self.model_file.clone()), alpha: self.alpha, settings, limits: self.limits, ..defaults }
+        LoadOptions {
+            model: Some(self.model_file.clone()),
+            alpha: self.alpha,
+            settings,
+            limits: self.limits,
+            ..defaults
+        }
     }
 
     /// Loads the scenario directory (errors name the file and what is wrong).

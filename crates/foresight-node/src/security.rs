@@ -50,9 +50,8 @@ pub enum SecurityError {
 
 /// The endpoints of a mode-dependent Zenoh value (`["..."]` or `{router: [...], ...}`).
 fn endpoints(config: &zenoh::Config, key: &str, mode: &str) -> Result<Option<Vec<String>>, SecurityError> {
-    let text = config
-        .get_json(key)
-        .map_err(|e| SecurityError::Unsupported { key: key.into(), reason: e.to_string() })?;
+    let text =
+        config.get_json(key).map_err(|e| SecurityError::Unsupported { key: key.into(), reason: e.to_string() })?;
     let value: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
     let list = match value {
         Value::Array(items) => Some(items),

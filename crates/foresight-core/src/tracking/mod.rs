@@ -16,7 +16,7 @@ pub mod tracker;
 
 pub use fusion::{heading_from_body, place_detection, Placed, RangeSource};
 pub use observation::{
-    is_key_chunk, Check, MAX_ID_BYTES, Detection, InteractionObs, InteractionTarget, InvalidMessage, Observation, RangeObs, RobotObs,
-    Stamp,
+    is_key_chunk, Check, Detection, InteractionObs, InteractionTarget, InvalidMessage, Observation, RangeObs, RobotObs,
+    Stamp, MAX_ID_BYTES,
 };
 pub use tracker::{Outcome, Semantics, Track, Tracker, TrackerCounters, TrackerSettings};

@@ -172,7 +172,10 @@ mod tests {
         assert_eq!(c.id("person_id", "p1".into()), Ok("p1".to_string()));
         assert_eq!(c.id("person_id", "x".repeat(MAX_ID_BYTES)).map(|s| s.len()), Ok(MAX_ID_BYTES));
         let e = c.id("person_id", "x".repeat(66_000)).unwrap_err();
-        assert_eq!(e, InvalidMessage::TooLong { message: "PersonDetection", field: "person_id", len: 66_000, max: 1024 });
+        assert_eq!(
+            e,
+            InvalidMessage::TooLong { message: "PersonDetection", field: "person_id", len: 66_000, max: 1024 }
+        );
         assert!(e.to_string().contains("person_id") && e.to_string().contains("66000 bytes"));
         let e = c.id("person_id", "@admin".into()).unwrap_err();
         assert!(matches!(e, InvalidMessage::Reserved { field: "person_id", .. }), "{e}");
