@@ -249,7 +249,9 @@ impl<S: Default> Tracker<S> {
             self.counters.ids_too_long += 1;
             return false;
         }
-        if !((stamp - received).abs() <= self.settings.stamp_window_s) {
+        // NaN compares false: not within.
+        let within = (stamp - received).abs() <= self.settings.stamp_window_s;
+        if !within {
             self.counters.stamps_out_of_window += 1;
             return false;
         }
