@@ -9,5 +9,7 @@ mod eval;
 mod learning;
 mod node;
 mod record;
+mod robustness;
+mod security;
 mod sim_cli;
 mod util;

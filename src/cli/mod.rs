@@ -7,6 +7,7 @@ pub mod bench;
 #[cfg(not(feature = "bench"))]
 #[path = "bench_disabled.rs"]
 pub mod bench;
+pub mod certs;
 mod common;
 pub mod day;
 pub mod demo;
@@ -29,6 +30,8 @@ pub struct Cli {
 
 #[derive(Subcommand)]
 pub enum Command {
+    /// A development CA, certificates and configs for mutual TLS and access control.
+    Certs(certs::Args),
     /// The paper's benchmark: Table 1, the noise sweep (Fig. 8), Fig. 9, the robot lead.
     Eval(eval::Args),
     /// A day in the building: every placement policy on the same days, assistance latency.
@@ -72,6 +75,7 @@ pub fn dispatch(cli: Cli) -> anyhow::Result<()> {
         die_on_broken_pipe();
     }
     match cli.command {
+        Command::Certs(a) => certs::run(a),
         Command::Eval(a) => eval::run_cmd(a),
         Command::Day(a) => day::run(a),
         Command::Bench(a) => bench::run(a),

@@ -27,7 +27,39 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut config = Config::from_file(&args.config)?;
     config.zenoh.override_endpoints(args.connect, args.listen);
-    let scenario = config.load_scenario().with_context(|| {
+    // Before anything is loaded or bound: no open listener without TLS, no mechanism
+    // the binary lacks.
+    let zenoh = config.zenoh.to_zenoh()?;
+    node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
+        .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
+    // Signals are watched from here on: one that arrives while the scenario (and its
+    // distance fields) is still being built ends the process cleanly, without serving.
+    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
+    let (signalled_tx, signalled) = tokio::sync::watch::channel(false);
+    runtime.spawn(async move {
+        shutdown_signal().await;
+        let _ = signalled_tx.send(true);
+    });
+    let wait_signal = |mut rx: tokio::sync::watch::Receiver<bool>| async move {
+        let _ = rx.wait_for(|s| *s).await;
+    };
+    let (loaded_tx, loaded_rx) = tokio::sync::oneshot::channel();
+    let loading = config.clone();
+    std::thread::spawn(move || {
+        let _ = loaded_tx.send(loading.load_scenario());
+    });
+    let loaded = runtime.block_on(async {
+        tokio::select! {
+            loaded = loaded_rx => Some(loaded),
+            () = wait_signal(signalled.clone()) => None,
+        }
+    });
+    let Some(loaded) = loaded else {
+        tracing::info!("stopped during start-up (scenario still loading): nothing was served");
+        runtime.shutdown_background();
+        return Ok(());
+    };
+    let scenario = loaded.context("the scenario loader stopped")?.with_context(|| {
         format!("scenario `{}` (from {})", config.scenario_source().display(), config.path.display())
     })?;
     tracing::info!(
@@ -52,7 +84,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let stats = runtime.block_on(async {
         let mut predictor = node::Predictor::start(settings).await?;
         if let Some(recorder) = &recorder {
@@ -70,7 +101,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let adapter = LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), Some(predictor.stats()))?;
             predictor.add_adapter(Box::new(adapter));
         }
-        anyhow::Ok(predictor.run(shutdown_signal()).await?)
+        anyhow::Ok(predictor.run(wait_signal(signalled)).await?)
     })?;
     if let Some(recorder) = recorder {
         super::recording::finish(recorder)?;

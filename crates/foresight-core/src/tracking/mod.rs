@@ -17,6 +17,6 @@ pub mod tracker;
 pub use fusion::{heading_from_body, place_detection, Placed, RangeSource};
 pub use observation::{
     is_key_chunk, Check, Detection, InteractionObs, InteractionTarget, InvalidMessage, Observation, RangeObs, RobotObs,
-    Stamp,
+    Stamp, MAX_ID_BYTES,
 };
 pub use tracker::{Outcome, Semantics, Track, Tracker, TrackerCounters, TrackerSettings};
