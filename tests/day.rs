@@ -133,7 +133,7 @@ impl Service for NodeService {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
-    let scenario = std::sync::Arc::try_unwrap(crate::node::harness::room()).ok().expect("one owner");
+    let scenario = std::sync::Arc::try_unwrap(crate::node::harness::room()).unwrap_or_else(|_| panic!("one owner"));
     let mut counts = TransitionCounts::new();
     for a in ["bed", "refrigerator", "sofa", "table"] {
         for b in ["bed", "refrigerator", "sofa", "table"] {

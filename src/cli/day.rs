@@ -86,7 +86,10 @@ fn behaviour(file: Option<&PathBuf>) -> anyhow::Result<Behaviour> {
 }
 
 /// The scenarios, loaded one at a time as the run needs them.
-fn scenarios(args: &Args) -> Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenario>>)> {
+/// A scenario's name and how to load it (loaded one at a time, as the run reaches it).
+type ScenarioLoader = (String, Box<dyn Fn() -> anyhow::Result<Scenario>>);
+
+fn scenarios(args: &Args) -> Vec<ScenarioLoader> {
     let options = LoadOptions::default();
     if !args.dirs.is_empty() {
         return args
@@ -102,7 +105,7 @@ fn scenarios(args: &Args) -> Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenari
             })
             .collect();
     }
-    let mut out: Vec<(String, Box<dyn Fn() -> anyhow::Result<Scenario>>)> = builtin_floors()
+    let mut out: Vec<ScenarioLoader> = builtin_floors()
         .into_iter()
         .map(|(name, kind, seed)| {
             let (n, options) = (name.clone(), options.clone());

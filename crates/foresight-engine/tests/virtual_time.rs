@@ -25,13 +25,16 @@ struct Walker {
     to: Point2<f64>,
 }
 
+/// One placement as compared: robot, target x and y as bits, people served.
+type PlacedRobot = (String, [u64; 2], Vec<String>);
+
 /// The observations of one simulated stretch, and what the engine gave out.
 #[derive(Default, PartialEq, Debug)]
 struct Transcript {
     /// Per round: (person, belief probabilities as bits).
     beliefs: Vec<Vec<(String, Vec<u64>)>>,
     /// Per round: (robot, target x and y as bits, people served).
-    placements: Vec<Vec<(String, [u64; 2], Vec<String>)>>,
+    placements: Vec<Vec<PlacedRobot>>,
 }
 
 const CAMERA: Pose = Pose { x: 0.0, y: 0.0, theta: 0.0 };

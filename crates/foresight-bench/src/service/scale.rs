@@ -38,7 +38,6 @@ pub struct ScaleReport {
 
 /// The core's work of one round at this scale, timed without the node: `people` beliefs
 /// from random poses, then one placement of `robots` robots at spread candidates.
-
 fn core_round_ms(scenario: &Scenario, people: usize, robots: usize) -> (f64, f64) {
     let poses = crate::belief::random_poses(scenario, people, 5);
     let candidates = scenario.placement_candidates();

@@ -29,6 +29,11 @@
 //! is a relative error below 0.4 %; it never changes which cells are reachable.
 //!
 //! Following the field ([`DistanceField::next_step`]) picks the neighbour minimising move
+//! cost + stored remainder. Each step can then overshoot the exact shortest path by at
+//! most twice the tolerance (once for the chosen neighbour, once for the true successor),
+//! so a followed path of `n` steps costs at most `L + 2·n·tolerance`; the stored values
+//! still strictly decrease along it (the chosen `u(n) + move ≤ u(c) + 1` and a move is
+//! at least `K ≥ 8` units), so it never loops.
 //!
 //! # Layout
 //! - [`index`]: the free-cell numbering and move tables ([`FreeIndex`]).
@@ -61,6 +66,7 @@ pub const MAX_SCALE_BITS: u32 = 12;
 /// enough that a prefetched line arrives before its walk takes the next step.
 pub const LOCKSTEP: usize = 16;
 
+/// Geodesic distance from every free cell to one goal cell.
 #[derive(Debug, Clone)]
 pub struct DistanceField {
     goal: Cell,
@@ -70,9 +76,6 @@ pub struct DistanceField {
     move_costs: [u64; 2],
     storage: Storage,
 }
-
-/// The search's working memory, kept per thread and reused from one field to the next:
-/// allocating (and page-faulting) ~36 MB afresh per field on a 10,000 m² floor cost more
 
 impl DistanceField {
     /// Dijkstra from `goal` over the free cells of `grid`. `goal` must be free.

@@ -1,12 +1,5 @@
 //! The field search: Dijkstra with two FIFO queues, and its per-thread scratch memory.
 //!
-//! most twice the tolerance (once for the chosen neighbour, once for the true successor),
-//! so a followed path of `n` steps costs at most `L + 2·n·tolerance`; the stored values
-//! still strictly decrease along it (the chosen `u(n) + move ≤ u(c) + 1` and a move is
-//! at least `K ≥ 8` units), so it never loops.
-//!
-//! # Dijkstra with two FIFO queues
-//!
 //! There are only two move costs, 1 and √2 cells. Dijkstra settles cells in
 //! non-decreasing distance, so the keys `d + 1` pushed after each settlement are
 //! non-decreasing too, and so are the keys `d + √2`: one FIFO queue per move cost is
@@ -21,6 +14,8 @@ use crate::grid::Cell;
 use crate::grid::MOVES;
 use crate::pages::PageBuffer;
 
+/// The search's working memory, kept per thread and reused from one field to the next:
+/// allocating (and page-faulting) ~36 MB afresh per field on a 10,000 m² floor cost more
 /// than clearing it.
 #[derive(Default)]
 pub(super) struct Scratch {

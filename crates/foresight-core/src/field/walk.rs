@@ -123,8 +123,6 @@ pub(super) fn move_costs(bits: u32) -> [u64; 2] {
     [straight, (straight as f64 * std::f64::consts::SQRT_2).round() as u64]
 }
 
-/// Geodesic distance from every free cell to one goal cell.
-
 /// The look-ahead walks of one [`DistanceField::lookahead_cells`] call.
 pub(super) struct Walker<'a> {
     pub(super) tables: Tables<'a>,
