@@ -149,7 +149,9 @@ async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
     assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
 
     let ep = endpoint(free_port());
-    let params = NodeParams { rounds: Rounds::OnRequest, ..NodeParams::default() };
+    let mut params = NodeParams { rounds: Rounds::OnRequest, ..NodeParams::default() };
+    // The day runs in virtual time: its stamps are not near the receive time.
+    params.tracker.stamp_window_s = f64::INFINITY;
     let settings = NodeSettings {
         site: SITE.into(),
         scenario: day.scenario.clone(),
