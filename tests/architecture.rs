@@ -1,6 +1,6 @@
 //! The invariants of ARCHITECTURE.md that the compiler does not check by itself.
 //!
-//! The crate graph is resolved by Cargo (`cargo metadata`, offline, from Cargo.lock): the
+//! The crate graph is resolved by Cargo (`cargo metadata`, from Cargo.lock): the
 //! pure crates must not reach zenoh, tokio, protobuf or the command line, even
 //! transitively. What the compiler cannot see — the standard library's file system and
 //! network — is checked in the sources.
@@ -13,7 +13,7 @@ use std::process::Command;
 /// Every crate reachable from `root` through normal (not dev or build) dependencies.
 fn normal_closure(root: &str) -> BTreeSet<String> {
     let out = Command::new(env!("CARGO"))
-        .args(["metadata", "--format-version", "1", "--offline", "--manifest-path"])
+        .args(["metadata", "--format-version", "1", "--manifest-path"])
         .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
         .output()
         .expect("cargo metadata runs");
