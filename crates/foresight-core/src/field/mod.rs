@@ -203,11 +203,6 @@ impl DistanceField {
     /// of the next group are prefetched. The walks on 16-bit and on 32-bit fields run
     /// separately, each loop compiled for its type ([`Stored`]). The cells reached do not
     /// depend on the grouping or the order of `walks` (tested against walks one at a time).
-    ///
-    /// Session 6, scratch A/B on the scale floor (500 regions, 1000 random poses,
-    /// alternating binaries): the loop per type, open cells read without an unreachable
-    /// test and prefetched without number lookups, then the next group's prefetch: the same
-    /// pose 1000 times (all cached) 188–207 → 142–158 ms; new poses 311–327 → 282–284 ms.
     pub fn lookahead_cells(
         walks: &[(&DistanceField, Cell)],
         grid: &OccupancyGrid,
