@@ -3,7 +3,7 @@
 //! policy on the same days, assistance latency per arrival.
 
 use anyhow::Context;
-use foresight::core::scenario::Scenario;
+use foresight::core::scenario::{PlacementMetric, Scenario};
 use foresight::eval::behaviour::{default_behaviour, Behaviour};
 use foresight::files::csv_tables::parse_counts;
 use foresight::files::scenario::load_generated;
@@ -40,6 +40,15 @@ pub struct Args {
     /// Probability that a detection is false (the person reported on a random free cell).
     #[arg(long, default_value_t = 0.0)]
     pub false_rate: f64,
+    /// Serving arrivals: a person who arrived with no robot within this many metres of the
+    /// region is served first (the service's `serve_arrivals_m`); 0: the paper's placement
+    /// on predicted next goals alone.
+    #[arg(long, default_value_t = foresight::engine::EngineSettings::SERVE_ARRIVALS_M)]
+    pub serve_arrivals_m: f64,
+    /// Distance from a placement candidate to a goal region: `euclidean` (the paper's
+    /// Eq. 9, default) or `geodesic` (along free space, the distance a robot drives).
+    #[arg(long, value_enum, default_value_t = MetricArg::Euclidean)]
+    pub placement_metric: MetricArg,
     /// Add the demo building to the built-in floors.
     #[arg(long)]
     pub demo_building: bool,
@@ -54,6 +63,12 @@ pub struct Args {
     /// Write `day_latency.svg` (mean latency against robots, per policy) into this directory.
     #[arg(long)]
     pub plots: Option<PathBuf>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum MetricArg {
+    Euclidean,
+    Geodesic,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -90,7 +105,11 @@ fn behaviour(file: Option<&PathBuf>) -> anyhow::Result<Behaviour> {
 type ScenarioLoader = (String, Box<dyn Fn() -> anyhow::Result<Scenario>>);
 
 fn scenarios(args: &Args) -> Vec<ScenarioLoader> {
-    let options = LoadOptions::default();
+    let mut options = LoadOptions::default();
+    options.settings.placement_metric = match args.placement_metric {
+        MetricArg::Euclidean => PlacementMetric::Euclidean,
+        MetricArg::Geodesic => PlacementMetric::Geodesic,
+    };
     if !args.dirs.is_empty() {
         return args
             .dirs
@@ -133,6 +152,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         robot_speed_mps: args.robot_speed,
         round_s: args.round_s,
         false_rate: args.false_rate,
+        serve_arrivals_m: (args.serve_arrivals_m > 0.0).then_some(args.serve_arrivals_m),
         seed: args.seed,
         ..DaySettings::default()
     };

@@ -72,6 +72,12 @@ impl Aabb {
     pub fn center(&self) -> Point2<f64> {
         nalgebra::center(&self.min, &self.max)
     }
+    /// Euclidean distance from `p` to the box (0 inside it).
+    pub fn distance_to(&self, p: Point2<f64>) -> f64 {
+        let dx = (self.min.x - p.x).max(0.0).max(p.x - self.max.x);
+        let dy = (self.min.y - p.y).max(0.0).max(p.y - self.max.y);
+        dx.hypot(dy)
+    }
 }
 
 /// An oriented rectangle: an object's 2D footprint.
@@ -128,6 +134,15 @@ fn project(points: &[Point2<f64>; 4], axis: &Vector2<f64>) -> (f64, f64) {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn distance_to_a_box_by_hand() {
+        let b = Aabb { min: Point2::new(0.0, 0.0), max: Point2::new(2.0, 1.0) };
+        assert_eq!(b.distance_to(Point2::new(1.0, 0.5)), 0.0);
+        assert_eq!(b.distance_to(Point2::new(3.0, 0.5)), 1.0);
+        assert_eq!(b.distance_to(Point2::new(-3.0, 5.0)), 5.0);
+    }
+
     use super::*;
     use std::f64::consts::{FRAC_PI_4, PI};
 

@@ -31,6 +31,9 @@ pub struct DaySettings {
     pub false_rate: f64,
     /// A robot within this distance of a goal region's bounding box is there, metres.
     pub zone_m: f64,
+    /// Serving arrivals (the engine's `serve_arrivals_m`; the oracle serves the true
+    /// arrivals): `None` places robots on the predicted next goals alone, as the paper.
+    pub serve_arrivals_m: Option<f64>,
     pub walk: HumanLike,
     pub seed: u64,
 }
@@ -47,6 +50,7 @@ impl Default for DaySettings {
             dwell_s: (20.0, 300.0),
             false_rate: 0.0,
             zone_m: 1.5,
+            serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
             walk: HumanLike::default(),
             seed: 1,
         }
@@ -177,6 +181,9 @@ impl DaySettings {
         check("dwell_s", "0 <= min <= max", b, a.is_finite() && b.is_finite() && 0.0 <= a && a <= b)?;
         check("false_rate", "in [0, 1]", self.false_rate, (0.0..=1.0).contains(&self.false_rate))?;
         check("zone_m", "positive", self.zone_m, f(self.zone_m))?;
+        if let Some(m) = self.serve_arrivals_m {
+            check("serve_arrivals_m", "positive", m, f(m))?;
+        }
         Ok(())
     }
 }

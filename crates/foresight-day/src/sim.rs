@@ -8,7 +8,7 @@ use foresight_core::geometry::{Aabb, Pose};
 use foresight_core::grid::Cell;
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
-use foresight_engine::{Engine, EngineSettings};
+use foresight_engine::{placement_goals, Engine, EngineSettings};
 use nalgebra::Point2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -79,7 +79,9 @@ pub struct EngineService(pub Engine);
 
 impl EngineService {
     pub fn new(day: &Day, method: BeliefMethod) -> Self {
-        Self(Engine::new(day.scenario.clone(), EngineSettings { method, ..EngineSettings::default() }))
+        let settings =
+            EngineSettings { method, serve_arrivals_m: day.settings.serve_arrivals_m, ..EngineSettings::default() };
+        Self(Engine::new(day.scenario.clone(), settings))
     }
 }
 
@@ -189,19 +191,13 @@ struct Open {
     entry_s: Option<f64>,
 }
 
-fn distance_to_box(p: Point2<f64>, b: &Aabb) -> f64 {
-    let dx = (b.min.x - p.x).max(0.0).max(p.x - b.max.x);
-    let dy = (b.min.y - p.y).max(0.0).max(p.y - b.max.y);
-    dx.hypot(dy)
-}
-
 fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
     let s = &*day.scenario;
     let set = &day.settings;
     let steps = (set.duration_s / set.step_s).round() as usize;
     let per_round = (set.round_s / set.step_s).round().max(1.0) as usize;
     let zones: Vec<Aabb> = s.regions.iter().map(|r| r.bbox).collect();
-    let inside = |p: Point2<f64>, g: usize| distance_to_box(p, &zones[g]) <= set.zone_m;
+    let inside = |p: Point2<f64>, g: usize| zones[g].distance_to(p) <= set.zone_m;
     let mut robots: Vec<Robot> = day
         .robot_starts
         .iter()
@@ -304,7 +300,15 @@ fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
                     }));
                 }
             }
-            let targets = decide(day, &mut decider, &robots, &ats, stamp);
+            // Who has arrived and waits for a robot, in truth (what the oracle serves).
+            let awaiting: Vec<Option<RegionId>> = open
+                .iter()
+                .map(|o| {
+                    let o = o.as_ref().filter(|o| o.entry_s.is_some() && set.serve_arrivals_m.is_some())?;
+                    Some(o.region)
+                })
+                .collect();
+            let targets = decide(day, &mut decider, &robots, &ats, &awaiting, stamp);
             for (robot, target) in robots.iter_mut().zip(targets) {
                 if let Some(target) = target {
                     retarget(day, robot, target);
@@ -345,6 +349,7 @@ fn decide(
     decider: &mut Decider<'_>,
     robots: &[Robot],
     ats: &[crate::plan::PersonAt],
+    awaiting: &[Option<RegionId>],
     stamp: Stamp,
 ) -> Vec<Option<Point2<f64>>> {
     let s = &*day.scenario;
@@ -355,14 +360,19 @@ fn decide(
             let probabilities: Vec<(Point2<f64>, Vec<f64>)> = ats
                 .iter()
                 .zip(&day.people)
-                .map(|(at, person)| {
-                    let p = match &person.segments[at.segment] {
-                        Segment::Walk { goal_object, .. } => {
-                            let mut q = vec![0.0; s.regions.len()];
-                            q[day.goal_region(*goal_object).index()] = 1.0;
-                            q
+                .zip(awaiting)
+                .map(|((at, person), awaiting)| {
+                    let certain = |region: RegionId| {
+                        let mut q = vec![0.0; s.regions.len()];
+                        q[region.index()] = 1.0;
+                        q
+                    };
+                    let p = match (&person.segments[at.segment], awaiting) {
+                        (_, Some(region)) => certain(*region),
+                        (Segment::Walk { goal_object, .. }, None) => certain(day.goal_region(*goal_object)),
+                        (Segment::Dwell { object, .. }, None) => {
+                            s.prior(Some(s.region_of_object_index(*object))).to_vec()
                         }
-                        Segment::Dwell { object, .. } => s.prior(Some(s.region_of_object_index(*object))).to_vec(),
                     };
                     (at.pose.position(), p)
                 })
@@ -390,12 +400,15 @@ fn decide(
         }
         Decider::Independent(engine) => {
             engine.round(stamp);
-            let people: Vec<(Point2<f64>, &foresight_core::belief::Belief)> =
-                engine.tracker().tracks().filter_map(|t| Some((t.fix?.position, t.state.belief()?))).collect();
+            let goals = placement_goals(s, engine.tracker());
+            let people: Vec<(Point2<f64>, &[f64])> = goals.iter().map(|(_, p, q)| (*p, q.as_slice())).collect();
             if people.is_empty() {
                 return vec![None; robots.len()];
             }
-            positions.iter().map(|&r| s.place(&people, &[r]).into_iter().next().flatten().map(|t| t.target)).collect()
+            positions
+                .iter()
+                .map(|&r| s.place_probabilities(&people, &[r]).into_iter().next().flatten().map(|t| t.target))
+                .collect()
         }
     }
 }

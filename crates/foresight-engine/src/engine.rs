@@ -23,12 +23,30 @@ pub struct EngineSettings {
     pub visible_s: f64,
     /// At most this many robots are followed; more are refused and counted.
     pub max_robots: usize,
+    /// Serving arrivals (docs/method.md §5): a person who has arrived at a region (an
+    /// interaction there) while no robot was within this many metres of the region counts,
+    /// for placement, as needing help there for certain, until a robot comes that near or
+    /// the person leaves; `None`: robots are placed on the predicted next goals alone, as
+    /// in the paper.
+    pub serve_arrivals_m: Option<f64>,
     pub tracker: TrackerSettings,
+}
+
+impl EngineSettings {
+    /// The distance within which a robot serves an arrival, by default: the paper's 1.5 m
+    /// zone around the goal region.
+    pub const SERVE_ARRIVALS_M: f64 = 1.5;
 }
 
 impl Default for EngineSettings {
     fn default() -> Self {
-        Self { method: BeliefMethod::Paper, visible_s: 2.0, max_robots: 64, tracker: TrackerSettings::default() }
+        Self {
+            method: BeliefMethod::Paper,
+            visible_s: 2.0,
+            max_robots: 64,
+            serve_arrivals_m: Some(Self::SERVE_ARRIVALS_M),
+            tracker: TrackerSettings::default(),
+        }
     }
 }
 
@@ -50,12 +68,21 @@ pub struct PersonState {
     filter: Option<GoalFilter>,
     /// The class of the person's last interaction (what a learned transition starts from).
     last_class: Option<String>,
+    /// The last region whose arrival was looked at, and whether the person still waits
+    /// there for a robot (serving arrivals).
+    arrival: Option<RegionId>,
+    awaiting: Option<RegionId>,
 }
 
 impl PersonState {
     /// The newest belief, if one was computed and a region was reachable.
     pub fn belief(&self) -> Option<&Belief> {
         self.computed.as_ref()?.belief.as_ref()
+    }
+
+    /// The region where the person arrived and waits for a robot (serving arrivals).
+    pub fn awaiting(&self) -> Option<RegionId> {
+        self.awaiting
     }
 }
 
@@ -296,6 +323,9 @@ impl Engine {
             self.refresh_priors();
         }
         let changed = self.update_beliefs(now);
+        if let Some(zone_m) = self.settings.serve_arrivals_m {
+            update_arrivals(&self.scenario, &mut self.tracker, &self.robots, zone_m);
+        }
         let placements = place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now);
         let unreachable = self.counters.beliefs_unreachable - before.0;
         let unassigned = self.counters.placements_unassigned - before.1;
@@ -375,20 +405,14 @@ fn place<'a>(
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
-    let people: Vec<(&str, Point2<f64>, &Belief)> = tracker
-        .tracks()
-        .filter_map(|t| {
-            let c = t.state.computed.as_ref()?;
-            Some((t.person_id.as_str(), c.position, c.belief.as_ref()?))
-        })
-        .collect();
+    let people = placement_goals(scenario, tracker);
     let robots: Vec<(&str, Point2<f64>)> = robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect();
     if people.is_empty() || robots.is_empty() {
         return Vec::new();
     }
-    let inputs: Vec<(Point2<f64>, &Belief)> = people.iter().map(|(_, p, b)| (*p, *b)).collect();
+    let inputs: Vec<(Point2<f64>, &[f64])> = people.iter().map(|(_, p, q)| (*p, q.as_slice())).collect();
     let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
-    let targets = scenario.place(&inputs, &positions);
+    let targets = scenario.place_probabilities(&inputs, &positions);
     let mut out = Vec::with_capacity(robots.len());
     for ((robot_id, _), target) in robots.iter().zip(targets) {
         match target {
@@ -404,4 +428,50 @@ fn place<'a>(
     }
     counters.placements += out.len() as u64;
     out
+}
+
+/// What placement is given per person: id, position, and the probability of each region
+/// being where the person needs a robot next. That is the newest belief, or, for a person
+/// awaiting a robot where they arrived (serving arrivals), that region for certain.
+pub fn placement_goals<'a>(
+    scenario: &Scenario,
+    tracker: &'a Tracker<PersonState>,
+) -> Vec<(&'a str, Point2<f64>, Vec<f64>)> {
+    tracker
+        .tracks()
+        .filter_map(|t| {
+            let c = t.state.computed.as_ref()?;
+            let belief = c.belief.as_ref()?;
+            let goals = match t.state.awaiting {
+                Some(region) => {
+                    let mut q = vec![0.0; scenario.regions.len()];
+                    q[region.index()] = 1.0;
+                    q
+                }
+                None => belief.probabilities(),
+            };
+            Some((t.person_id.as_str(), c.position, goals))
+        })
+        .collect()
+}
+
+/// Serving arrivals: a person whose last region changed has arrived there and awaits a
+/// robot unless one is within `zone_m` of the region already; they stop awaiting when one
+/// comes that near, or when their newest fix is farther than `zone_m` from the region
+/// (they walked on).
+fn update_arrivals(scenario: &Scenario, tracker: &mut Tracker<PersonState>, robots: &Robots, zone_m: f64) {
+    let positions: Vec<Point2<f64>> = robots.iter().filter_map(|(_, r)| r.eligible()).collect();
+    for track in tracker.tracks_mut() {
+        let Some(fix) = track.fix else { continue };
+        let state = &mut track.state;
+        if state.arrival != track.last_region {
+            state.arrival = track.last_region;
+            state.awaiting = track.last_region;
+        }
+        let Some(region) = state.awaiting else { continue };
+        let zone = &scenario.region(region).bbox;
+        if zone.distance_to(fix.position) > zone_m || positions.iter().any(|&p| zone.distance_to(p) <= zone_m) {
+            state.awaiting = None;
+        }
+    }
 }

@@ -18,6 +18,8 @@ mod engine;
 mod learning;
 mod robots;
 
-pub use engine::{BeliefOut, Engine, EngineCounters, EngineSettings, PersonState, PlacementOut, Round};
+pub use engine::{
+    placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonState, PlacementOut, Round,
+};
 pub use learning::{Learned, LearningCounters, LearningSettings, SiteLearning};
 pub use robots::{Robot, Robots};

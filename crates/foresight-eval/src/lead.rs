@@ -12,7 +12,6 @@
 
 use super::floor::Floor;
 use foresight_core::astar::astar;
-use foresight_core::geometry::Aabb;
 use foresight_core::trajectory::Trajectory;
 use nalgebra::Point2;
 use rand::Rng;
@@ -47,12 +46,6 @@ impl Arrival {
     }
 }
 
-fn distance_to_box(p: Point2<f64>, b: &Aabb) -> f64 {
-    let dx = (b.min.x - p.x).max(0.0).max(p.x - b.max.x);
-    let dy = (b.min.y - p.y).max(0.0).max(p.y - b.max.y);
-    dx.hypot(dy)
-}
-
 /// Simulates one trajectory; `None` when the robot has nowhere to start or the goal
 /// region cannot be reached. `belief_at(now)` is the method's belief over regions at
 /// time `now` (what the robot would have received last).
@@ -66,7 +59,7 @@ pub fn simulate<R: Rng>(
     let s = &floor.scenario;
     let goal = s.region_of_object_index(t.goal_object);
     let zone = s.region(goal).bbox;
-    let inside = |p: Point2<f64>| distance_to_box(p, &zone) <= settings.zone_m;
+    let inside = |p: Point2<f64>| zone.distance_to(p) <= settings.zone_m;
     let field = s.field(goal)?;
     let dt = settings.dt_s;
     let steps = (t.duration() / dt).ceil() as usize;
@@ -152,12 +145,5 @@ mod tests {
         assert!((r - Point2::new(1.0, 0.5)).norm() < 1e-12 && route.len() == 1);
         advance(&mut r, &mut route, 5.0);
         assert_eq!((r, route.len()), (Point2::new(1.0, 1.0), 0));
-    }
-
-    #[test]
-    fn box_distance() {
-        let b = Aabb { min: Point2::new(0.0, 0.0), max: Point2::new(2.0, 1.0) };
-        assert_eq!(distance_to_box(Point2::new(1.0, 0.5), &b), 0.0);
-        assert_eq!(distance_to_box(Point2::new(5.0, 5.0), &b), 5.0);
     }
 }

@@ -150,6 +150,7 @@ struct RawNode {
     stats_interval_s: f64,
     max_id_bytes: usize,
     stamp_window_s: f64,
+    serve_arrivals_m: f64,
 }
 impl Default for RawNode {
     fn default() -> Self {
@@ -166,6 +167,7 @@ impl Default for RawNode {
             stats_interval_s: p.stats_interval_s,
             max_id_bytes: p.tracker.max_id_bytes,
             stamp_window_s: p.tracker.stamp_window_s,
+            serve_arrivals_m: p.serve_arrivals_m.unwrap_or(0.0),
         }
     }
 }
@@ -287,6 +289,8 @@ pub struct NodeParams {
     pub visible_s: f64,
     /// At most this many robots are followed; more are refused and counted.
     pub max_robots: usize,
+    /// Serving arrivals within this distance of the region (`serve_arrivals_m`; 0: off).
+    pub serve_arrivals_m: Option<f64>,
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
     pub tracker: TrackerSettings,
@@ -327,6 +331,7 @@ impl NodeParams {
             method: self.method,
             visible_s: self.visible_s,
             max_robots: self.max_robots,
+            serve_arrivals_m: self.serve_arrivals_m,
             tracker: self.tracker.clone(),
         }
     }
@@ -339,6 +344,7 @@ impl Default for NodeParams {
             rounds: Rounds::Every(1.0),
             visible_s: 2.0,
             max_robots: 64,
+            serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
             stats_interval_s: 10.0,
             tracker: TrackerSettings::default(),
             learning: None,
@@ -506,6 +512,12 @@ impl Config {
                 return Err(invalid(key, format!("must be {low} and ≤ {high} s, not {v}")));
             }
         }
+        if !(0.0..=100.0).contains(&n.serve_arrivals_m) {
+            return Err(invalid(
+                "node.serve_arrivals_m",
+                format!("must be 0 (off) or a distance ≤ 100 m, not {}", n.serve_arrivals_m),
+            ));
+        }
         if !(1..=foresight_core::tracking::MAX_ID_BYTES).contains(&n.max_id_bytes) {
             return Err(invalid(
                 "node.max_id_bytes",
@@ -568,6 +580,7 @@ impl Config {
             rounds: Rounds::from_interval_s(n.belief_interval_s),
             visible_s: n.visible_s,
             max_robots: n.max_robots,
+            serve_arrivals_m: (n.serve_arrivals_m > 0.0).then_some(n.serve_arrivals_m),
             stats_interval_s: n.stats_interval_s,
             tracker: TrackerSettings {
                 max_people: n.max_people,
