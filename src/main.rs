@@ -4,9 +4,12 @@
 mod cli;
 
 use clap::Parser;
+use std::io::IsTerminal;
 
 fn main() -> std::process::ExitCode {
     tracing_subscriber::fmt()
+        // Colours on a terminal only: a log redirected to a file or a pipe is plain text.
+        .with_ansi(std::io::stderr().is_terminal())
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,zenoh=warn".into()),
         )

@@ -162,3 +162,13 @@ fn builtin_demo_works_from_any_directory() {
     let n = v["regions"].as_array().unwrap().len();
     assert!((10..=30).contains(&n), "{n} regions in the demo building");
 }
+
+#[test]
+fn the_log_is_plain_text_when_not_on_a_terminal() {
+    // stderr is a pipe here: the log lines must carry no ANSI colour codes.
+    let o = foresight(&["demo", "--seconds", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let log = stderr(&o);
+    assert!(log.contains(" INFO "), "the demo logs at info level: {log}");
+    assert!(!log.contains('\u{1b}'), "escape codes in a piped log: {log:?}");
+}
