@@ -6,8 +6,8 @@ use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
 use foresight::eval::learn::{LearnSettings, DEFAULT_CURVE_BIN, DEFAULT_WEIGHT};
 use foresight::eval::methods::{
-    learned_methods, standard_methods, BayesCeiling, FilterMethod, Learned, LearnedCeiling, Method, RegionsMethod,
-    SiteTrained,
+    learned_methods, standard_methods, BayesCeiling, FilterMethod, Learned, LearnedCeiling, Method, ObjectsByRegion,
+    RegionsMethod, SiteTrained,
 };
 use foresight::eval::plot::{belief_plot, learning_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
@@ -136,6 +136,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     if args.ceiling {
         methods.push(Box::new(BayesCeiling { behaviour: test_behaviour.clone(), choice: config.goal_choice }));
         methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
+        methods.push(Box::new(ObjectsByRegion));
     }
     let learning = if args.learn {
         let configured =

@@ -45,7 +45,8 @@ fn arrived(scenario: &Arc<Scenario>, serve: Option<f64>, robot_at: Point2<f64>) 
     engine.observe(robot(START, robot_at));
     let region = &scenario.regions[0];
     let object = &scenario.objects[region.objects[0]];
-    let at = scenario.grid.center(scenario.grid.nearest_free(object.footprint.center, 2.0).expect("free near the object"));
+    let at =
+        scenario.grid.center(scenario.grid.nearest_free(object.footprint.center, 2.0).expect("free near the object"));
     engine.observe(seen("p1", START, at));
     engine.observe(Observation::Interaction(InteractionObs {
         stamp: START,

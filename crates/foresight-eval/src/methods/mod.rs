@@ -16,7 +16,7 @@ mod regions;
 pub use filter::FilterMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use learned::{Learned, SiteTrained};
-pub use objects::ObjectsMethod;
+pub use objects::{ObjectsByRegion, ObjectsMethod};
 pub use oracle::BayesCeiling;
 pub use practical::LearnedCeiling;
 pub use regions::RegionsMethod;

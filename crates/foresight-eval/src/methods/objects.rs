@@ -78,3 +78,63 @@ impl Prepared<'_> {
             .collect()
     }
 }
+
+/// `objects-observed-by-region`: [`ObjectsMethod`]'s posterior over objects summed over
+/// each region's objects, and scored as a region prediction. Not a method of the paper: it
+/// measures how much of the object baseline's gap to the regions method is the counting of
+/// goals (an object prediction is wrong when it names the other chair at the same table)
+/// rather than the object-level model and likelihood (EVALUATION.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ObjectsByRegion;
+
+impl Method for ObjectsByRegion {
+    fn name(&self) -> &str {
+        "objects-observed-by-region"
+    }
+    fn goals(&self) -> GoalKind {
+        GoalKind::Regions
+    }
+    fn prepare<'f>(&self, floor: &'f Floor, training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f> {
+        Box::new(ByRegion { floor, objects: ObjectsMethod { observed: true }.prepare(floor, training) })
+    }
+}
+
+struct ByRegion<'f> {
+    floor: &'f Floor,
+    objects: Box<dyn FloorPredictor + 'f>,
+}
+
+impl FloorPredictor for ByRegion<'_> {
+    fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
+        let s = &self.floor.scenario;
+        self.objects
+            .predict(start_object, observations)
+            .into_iter()
+            .map(|p| s.regions.iter().map(|r| r.objects.iter().map(|&o| p[o]).sum()).collect())
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::corridor;
+
+    #[test]
+    fn by_region_sums_the_object_posterior_over_each_region() {
+        // Two chairs at one table (one region), a sofa far away (another).
+        let floor = corridor(&[("chair", 3.0), ("chair", 3.4), ("table", 3.2), ("sofa", 25.0)]);
+        let s = &floor.scenario;
+        assert_eq!(s.regions.len(), 2, "the chairs and the table form one region");
+        let pose = Pose::new(10.0, 1.0, 0.0);
+        let objects = ObjectsMethod { observed: true }.prepare(&floor, &[]).predict(Some(0), &[pose]);
+        let regions = ObjectsByRegion.prepare(&floor, &[]).predict(Some(0), &[pose]);
+        assert_eq!(regions[0].len(), s.regions.len());
+        for r in &s.regions {
+            let sum: f64 = r.objects.iter().map(|&i| objects[0][i]).sum();
+            assert!((regions[0][r.id.index()] - sum).abs() < 1e-12);
+        }
+        let total: f64 = regions[0].iter().sum();
+        assert!((total - 1.0).abs() < 1e-9 || total == 0.0, "a distribution: {total}");
+    }
+}
