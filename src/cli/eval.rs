@@ -19,6 +19,7 @@ use foresight::files::csv_tables::{format_counts, parse_counts};
 use foresight::files::scenario::load_generated;
 use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::trajectories::parse_trajectories;
+use foresight::core::scenario::HeadingTerm;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor, FloorKind};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -74,9 +75,20 @@ pub struct Args {
     /// e.g. `config/behaviour-office.csv`); the predictors' model stays the default one.
     #[arg(long, value_name = "FILE")]
     pub behaviour: Option<PathBuf>,
+    /// Where θ_opt points: `path` (1 m along the walked shortest path, the paper's reading,
+    /// default) or `ring` (the cells 1 m away in sight nearest the goal: independent of
+    /// how 8-connected shortest paths tie; docs/method.md §4).
+    #[arg(long, value_enum, default_value_t = HeadingArg::Path)]
+    pub heading: HeadingArg,
     /// Test walks per floor (default 30, the paper's).
     #[arg(long, value_name = "N")]
     pub walks: Option<usize>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum HeadingArg {
+    Path,
+    Ring,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -111,7 +123,11 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let started = Instant::now();
-    let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
+    let mut options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
+    options.settings.heading = match args.heading {
+        HeadingArg::Path => HeadingTerm::PathLookahead,
+        HeadingArg::Ring => HeadingTerm::SightRing,
+    };
     if args.sweep_filter {
         return run_sweep(&args, &behaviour, &options, started);
     }

@@ -15,6 +15,7 @@ pub mod field;
 pub mod filter;
 pub mod geometry;
 pub mod grid;
+pub mod heading;
 pub mod model;
 pub mod objects;
 pub mod pages;

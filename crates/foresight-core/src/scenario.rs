@@ -4,8 +4,10 @@
 
 use super::belief::{Belief, PathObservation};
 use super::field::{DistanceField, FreeIndex};
-use super::geometry::Pose;
+use super::geometry::{angle_difference, Pose};
 use super::grid::{Cell, OccupancyGrid};
+pub use super::heading::HeadingTerm;
+use super::heading::{ring_direction, sight_ring};
 #[cfg(doc)]
 use super::model::regional_prior_unobserved;
 use super::model::{normalized, regional_prior_given_last, InteractionModel, PriorSettings};
@@ -45,6 +47,8 @@ pub struct Settings {
     pub placement_metric: PlacementMetric,
     /// θ_opt looks this far along the path (1.0 m; one cell reproduces the paper literally).
     pub lookahead_m: f64,
+    /// Where θ_opt points: along the walked path (the paper) or by the sight ring.
+    pub heading: HeadingTerm,
     /// A person inside an inflated cell is moved to the nearest free cell within this.
     pub start_search_radius_m: f64,
     /// A region's goal cell is the free cell nearest its centre within this.
@@ -64,6 +68,7 @@ impl Default for Settings {
             placement: PlacementSettings::default(),
             placement_metric: PlacementMetric::Euclidean,
             lookahead_m: 1.0,
+            heading: HeadingTerm::PathLookahead,
             start_search_radius_m: 1.0,
             goal_search_radius_m: 5.0,
             fields: FieldBuild::Upfront,
@@ -306,6 +311,9 @@ impl Scenario {
         fields: &[Option<&DistanceField>],
     ) -> Vec<Option<PathObservation>> {
         let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
+        if self.settings.heading == HeadingTerm::SightRing {
+            return self.observe_by_ring(pose, start, fields, &lengths);
+        }
         // The walks that are needed (reachable, not at the goal), all in one lockstep batch.
         let walks: Vec<(&DistanceField, Cell)> = fields
             .iter()
@@ -320,6 +328,34 @@ impl Scenario {
                 let length_m = length?;
                 let heading_error_rad =
                     if length_m == 0.0 { 0.0 } else { pose.heading_error_to(self.grid.center(ends.next().flatten()?)) };
+                Some(PathObservation { length_m, heading_error_rad })
+            })
+            .collect()
+    }
+
+    /// [`Self::observe_from`] with θ_opt by the sight ring ([`HeadingTerm::SightRing`]):
+    /// towards the goal cell itself when it is nearer than the look-ahead.
+    fn observe_by_ring(
+        &self,
+        pose: &Pose,
+        start: Cell,
+        fields: &[Option<&DistanceField>],
+        lengths: &[Option<f64>],
+    ) -> Vec<Option<PathObservation>> {
+        let ring = sight_ring(&self.grid, start, self.settings.lookahead_m);
+        fields
+            .iter()
+            .zip(lengths)
+            .map(|(field, &length)| {
+                let length_m = length?;
+                let field = (*field)?;
+                let heading_error_rad = if length_m == 0.0 {
+                    0.0
+                } else if length_m <= self.settings.lookahead_m {
+                    pose.heading_error_to(self.grid.center(field.goal()))
+                } else {
+                    angle_difference(pose.theta, ring_direction(field, &self.index, &ring)?)
+                };
                 Some(PathObservation { length_m, heading_error_rad })
             })
             .collect()
