@@ -14,7 +14,8 @@
 //! - [`eval`] (`foresight-eval`): the paper's evaluation.
 //! - [`node`] (`foresight-node`): the Zenoh node around the engine.
 //! - [`record`] (`foresight-record`): MCAP recordings of the node and their replay.
-//! - [`render`]: SVG pictures of a scenario and a belief.
+//! - [`foxglove`] (`foresight-foxglove`): the live view on a Foxglove WebSocket server.
+//! - [`render`]: SVG and PNG pictures of a scenario, beliefs and robots.
 //!
 //! An embedder who only predicts depends on `foresight-core` alone.
 #[cfg(feature = "bench")]
@@ -23,6 +24,7 @@ pub use foresight_core as core;
 pub use foresight_engine as engine;
 pub use foresight_eval as eval;
 pub use foresight_files as files;
+pub use foresight_foxglove as foxglove;
 pub use foresight_lcm as lcm;
 pub use foresight_node as node;
 pub use foresight_record as record;

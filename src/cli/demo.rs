@@ -1,10 +1,12 @@
-//! `foresight demo [--seconds N] [--record FILE.mcap]`: the predictor, synthetic people and two robots in one
-//! process over real Zenoh sessions on loopback; prints a live view; exits after N s or Ctrl-C.
+//! `foresight demo [--seconds N] [--record FILE.mcap] [--foxglove HOST:PORT | --no-foxglove]`: the
+//! predictor, synthetic people and two robots in one process over real Zenoh sessions on
+//! loopback; prints a live view, and serves one to Foxglove; exits after N s or Ctrl-C.
 
 use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::node::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions};
+use foresight::node::config::DEFAULT_FOXGLOVE_LISTEN;
 use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;
@@ -28,6 +30,13 @@ pub struct Args {
     /// Record every input and output of the predictor to this MCAP file (`foresight replay` reads it).
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Serve the live view to Foxglove on HOST:PORT (default 127.0.0.1:8765; when that
+    /// default is taken, the demo runs without it).
+    #[arg(long, value_name = "HOST:PORT", conflicts_with = "no_foxglove")]
+    pub foxglove: Option<String>,
+    /// No Foxglove live view.
+    #[arg(long)]
+    pub no_foxglove: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -48,12 +57,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
+    let scenario = Arc::new(scenario);
+    let view = match (&args.foxglove, args.no_foxglove) {
+        (_, true) => None,
+        (Some(listen), false) => Some(super::live::start(listen, scenario.clone())?),
+        (None, false) => match super::live::start(DEFAULT_FOXGLOVE_LISTEN, scenario.clone()) {
+            Ok(view) => Some(view),
+            Err(e) => {
+                tracing::warn!("no foxglove live view: {e:#}");
+                None
+            }
+        },
+    };
     let mut hooks = DemoHooks::default();
     if let Some(recorder) = &recorder {
         let (tap, adapter) = super::recording::hooks(recorder);
-        hooks.input_tap = Some(tap);
+        hooks.input_taps.push(tap);
         hooks.adapters.push(adapter);
     }
+    if let Some(view) = &view {
+        let (tap, adapter) = super::live::hooks(view, None);
+        hooks.input_taps.push(tap);
+        hooks.adapters.push(adapter);
+    }
+    let counters = view.as_ref().map(|v| v.handle());
     println!(
         "foresight demo: {} objects in {} activity regions, {} people, 2 robots, {} s (Ctrl-C to stop)",
         scenario.objects.len(),
@@ -74,7 +101,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 _ = super::run::shutdown_signal() => {}
             }
         };
-        run_demo_with(Arc::new(scenario), options, hooks, shutdown, |view| {
+        run_demo_with(scenario, options, hooks, shutdown, |view| {
+            if let (Some(c), Ok(json)) = (&counters, serde_json::to_string(&view.stats)) {
+                c.counters(json, foresight::node::now());
+            }
             let mut out = std::io::stdout().lock();
             let _ = write!(out, "{view}");
             let _ = out.flush();
@@ -94,6 +124,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     if let Some(recorder) = recorder {
         super::recording::finish(recorder)?;
+    }
+    if let Some(view) = view {
+        super::live::finish(view);
     }
     Ok(())
 }

@@ -12,6 +12,7 @@ mod common;
 pub mod day;
 pub mod demo;
 pub mod eval;
+mod live;
 pub mod model;
 pub mod predict;
 mod recording;

@@ -31,7 +31,7 @@ impl Adapter for Tap {
     }
 }
 
-/// The recorder's tap and adapter, for `Predictor::set_input_tap` and `add_adapter`.
+/// The recorder's tap and adapter, for `Predictor::add_input_tap` and `add_adapter`.
 pub fn hooks(recorder: &Recorder) -> (Box<dyn InputTap>, Box<dyn Adapter>) {
     (Box::new(Tap(recorder.handle())), Box::new(Tap(recorder.handle())))
 }

@@ -1,7 +1,8 @@
-//! `foresight replay FILE.mcap... [--config FILE] [--out OUT.mcap] [--speed N | --as-fast-as-possible]`:
-//! a recording's inputs through the engine again, offline, in the recording's time; the
-//! beliefs and placements it computes are compared with the recorded ones and, with
-//! `--out`, written as a recording of their own.
+//! `foresight replay FILE.mcap... [--config FILE] [--out OUT.mcap] [--speed N | --as-fast-as-possible]
+//! [--foxglove HOST:PORT]`: a recording's inputs through the engine again, offline, in the
+//! recording's time; the beliefs and placements it computes are compared with the recorded
+//! ones and, with `--out`, written as a recording of their own; with `--foxglove`, shown
+//! live (robot states and presence as recorded, the recomputed outputs).
 //!
 //! The settings are the recording's own (its configuration, building and model);
 //! `--config` replaces the configuration and the model (its `[model] file`) and keeps the
@@ -11,7 +12,7 @@ use super::recording::scenario_of;
 use anyhow::{bail, Context};
 use foresight::engine::Engine;
 use foresight::node::Config;
-use foresight::record::{replay, Event, McapSink, Pacing, Recording, RecordingHeader, ReplayRound};
+use foresight::record::{replay, Event, InputKind, McapSink, Pacing, Recording, RecordingHeader, ReplayRound};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -32,6 +33,9 @@ pub struct Args {
     /// Replay as fast as possible (the default).
     #[arg(long)]
     pub as_fast_as_possible: bool,
+    /// Serve the replayed outputs to Foxglove on HOST:PORT (with `--speed 1`, at the recorded pace).
+    #[arg(long, value_name = "HOST:PORT")]
+    pub foxglove: Option<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -77,11 +81,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         options.model = None;
     }
     let scenario = Arc::new(scenario_of(&first.header, &options)?);
+    let view = match &args.foxglove {
+        Some(listen) => Some(super::live::start(listen, scenario.clone())?),
+        None => None,
+    };
     let mut engine = Engine::new(scenario, config.node.engine());
     let events: Vec<Event> = recordings.iter().flat_map(|r| r.events.iter().cloned()).collect();
     let compare = recordings.iter().all(|r| r.has_outputs);
     let mut rounds: Vec<ReplayRound> = Vec::new();
-    let stats = replay(&events, &mut engine, pacing, compare, |r| rounds.push(r.clone()));
+    let handle = view.as_ref().map(|v| v.handle());
+    // The robots' states and presence go to the view in file order, up to each round.
+    let mut shown = 0;
+    let stats = replay(&events, &mut engine, pacing, compare, |r| {
+        if let Some(view) = &handle {
+            while let Some(e) = events.get(shown).filter(|e| !matches!(e, Event::Round { now } if *now > r.now)) {
+                match e {
+                    Event::Input { kind: InputKind::RobotState, payload, received, .. } => {
+                        view.robot_state(payload, *received)
+                    }
+                    Event::RobotAlive { robot_id, alive, at } => view.robot_alive(robot_id, *alive, *at),
+                    _ => {}
+                }
+                shown += 1;
+            }
+            view.round(r.now, &r.beliefs, &r.placements);
+        }
+        rounds.push(r.clone());
+    });
+    if let Some(view) = view {
+        super::live::finish(view);
+    }
     println!(
         "replayed {} inputs ({} rejected), {} robot events, {} rounds: {} beliefs, {} placements",
         stats.inputs, stats.rejected, stats.robot_events, stats.rounds, stats.beliefs, stats.placements

@@ -1,5 +1,5 @@
-//! `foresight run --config FILE [--connect E]... [--listen E]... [--record FILE.mcap]`: the
-//! service, until SIGINT or SIGTERM.
+//! `foresight run --config FILE [--connect E]... [--listen E]... [--record FILE.mcap]
+//! [--foxglove HOST:PORT]`: the service, until SIGINT or SIGTERM.
 
 use anyhow::Context;
 use foresight::lcm::{LcmAdapter, LcmConfig};
@@ -22,6 +22,9 @@ pub struct Args {
     /// Record every input and output to this MCAP file (replaces `[record] file`).
     #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Serve the live view to Foxglove on HOST:PORT (replaces `[foxglove] listen`).
+    #[arg(long, value_name = "HOST:PORT")]
+    pub foxglove: Option<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -84,11 +87,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => None,
     };
+    let view = match args.foxglove.as_ref().or(config.foxglove.as_ref()) {
+        Some(listen) => Some(super::live::start(listen, settings.scenario.clone())?),
+        None => None,
+    };
     let stats = runtime.block_on(async {
         let mut predictor = node::Predictor::start(settings).await?;
         if let Some(recorder) = &recorder {
             let (tap, adapter) = super::recording::hooks(recorder);
-            predictor.set_input_tap(tap);
+            predictor.add_input_tap(tap);
+            predictor.add_adapter(adapter);
+        }
+        if let Some(view) = &view {
+            let (tap, adapter) = super::live::hooks(view, Some(predictor.stats()));
+            predictor.add_input_tap(tap);
             predictor.add_adapter(adapter);
         }
         if let Some(ros2) = &ros2 {
@@ -105,6 +117,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     })?;
     if let Some(recorder) = recorder {
         super::recording::finish(recorder)?;
+    }
+    if let Some(view) = view {
+        super::live::finish(view);
     }
     let rejected = stats.detections.rejected()
         + stats.ranges.rejected()

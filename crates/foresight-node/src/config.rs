@@ -62,6 +62,31 @@ struct Raw {
     /// Recording to MCAP (off without it).
     #[serde(default)]
     record: Option<RawRecord>,
+    /// The Foxglove live view (off without it).
+    #[serde(default)]
+    foxglove: Option<RawFoxglove>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFoxglove {
+    #[serde(default = "default_foxglove_listen")]
+    listen: String,
+}
+
+/// Where the Foxglove live view listens unless `[foxglove] listen` says otherwise.
+pub const DEFAULT_FOXGLOVE_LISTEN: &str = "127.0.0.1:8765";
+
+fn default_foxglove_listen() -> String {
+    DEFAULT_FOXGLOVE_LISTEN.into()
+}
+
+/// Whether `s` is `HOST:PORT` (`[IPV6]:PORT`), the form `[foxglove] listen` takes.
+pub fn is_host_port(s: &str) -> bool {
+    s.rsplit_once(':').is_some_and(|(host, port)| {
+        let host = host.strip_prefix('[').and_then(|h| h.strip_suffix(']')).unwrap_or(host);
+        !host.is_empty() && !host.contains(['/', ' ']) && port.parse::<u16>().is_ok()
+    })
 }
 
 fn default_predictor() -> String {
@@ -384,6 +409,8 @@ pub struct Config {
     pub learning: Option<LearningConfig>,
     /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
     pub record: Option<RecordConfig>,
+    /// `[foxglove] listen`: where the live view listens (`HOST:PORT`), when it is on.
+    pub foxglove: Option<String>,
 }
 
 /// `[record]`, validated.
@@ -595,6 +622,16 @@ impl Config {
                 Some(RecordConfig { file: base.join(&r.file), rotate_bytes })
             }
         };
+        let foxglove = match raw.foxglove {
+            None => None,
+            Some(f) if is_host_port(&f.listen) => Some(f.listen),
+            Some(f) => {
+                return Err(invalid(
+                    "foxglove.listen",
+                    format!("must be HOST:PORT (e.g. \"{DEFAULT_FOXGLOVE_LISTEN}\"), not \"{}\"", f.listen),
+                ))
+            }
+        };
         Ok(Config {
             path: path.into(),
             site: raw.site,
@@ -613,6 +650,7 @@ impl Config {
             lcm: raw.lcm,
             learning,
             record,
+            foxglove,
         })
     }
 }
@@ -876,6 +914,29 @@ person_ttl_s = 10
         assert!(e.contains("record.rotate_mb"), "{e}");
         let e = parse("[record]\nfile = \"\"").unwrap_err().to_string();
         assert!(e.contains("record.file"), "{e}");
+    }
+
+    #[test]
+    fn the_live_view_is_off_unless_configured_and_its_address_is_checked() {
+        assert_eq!(parse("").unwrap().foxglove, None);
+        assert_eq!(parse("[foxglove]").unwrap().foxglove.as_deref(), Some(DEFAULT_FOXGLOVE_LISTEN));
+        let c = parse("[foxglove]\nlisten = \"[::1]:9000\"").unwrap();
+        assert_eq!(c.foxglove.as_deref(), Some("[::1]:9000"));
+        for bad in ["8765", "localhost", "127.0.0.1:http", "127.0.0.1:70000", ":8765"] {
+            let e = parse(&format!("[foxglove]\nlisten = \"{bad}\"")).unwrap_err().to_string();
+            assert!(e.contains("foxglove.listen") && e.contains(bad), "{e}");
+        }
+        check_error("[foxglove]\nport = 1", "unknown field `port`");
+        // The shipped file's commented `[foxglove]` table states the default.
+        let shipped = include_str!("../../../config/foresight.toml");
+        let table: String = shipped
+            .lines()
+            .skip_while(|l| *l != "# [foxglove]")
+            .take_while(|l| l.starts_with("# "))
+            .map(|l| l.trim_start_matches("# ").split(" #").next().unwrap_or_default().to_owned() + "\n")
+            .collect();
+        assert!(table.starts_with("[foxglove]\nlisten = "), "{table:?}");
+        assert_eq!(parse(&table).unwrap().foxglove, parse("[foxglove]").unwrap().foxglove);
     }
 
     #[test]

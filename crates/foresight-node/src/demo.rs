@@ -174,12 +174,12 @@ pub async fn run_demo(
     run_demo_with(scenario, options, DemoHooks::default(), shutdown, render).await
 }
 
-/// What the demo's predictor gets beside its Zenoh keys: adapters and an input tap (a
+/// What the demo's predictor gets beside its Zenoh keys: adapters and input taps (a
 /// recorder, a live view).
 #[derive(Default)]
 pub struct DemoHooks {
     pub adapters: Vec<Box<dyn Adapter>>,
-    pub input_tap: Option<Box<dyn InputTap>>,
+    pub input_taps: Vec<Box<dyn InputTap>>,
 }
 
 /// [`run_demo`] with `hooks` added to the predictor before it starts taking inputs.
@@ -205,8 +205,8 @@ pub async fn run_demo_with(
     for adapter in hooks.adapters {
         predictor.add_adapter(adapter);
     }
-    if let Some(tap) = hooks.input_tap {
-        predictor.set_input_tap(tap);
+    for tap in hooks.input_taps {
+        predictor.add_input_tap(tap);
     }
     let stats = predictor.stats();
     let (stop_tx, stop_rx) = watch::channel(false);

@@ -109,8 +109,8 @@ pub struct Predictor {
     adapter_rx: mpsc::Receiver<AdapterInput>,
     adapter_tx: AdapterInputs,
     adapters: Vec<Box<dyn Adapter>>,
-    /// Told every input before the engine ([`InputTap`]; a recorder).
-    input_tap: Option<Box<dyn InputTap>>,
+    /// Told every input before the engine ([`InputTap`]: a recorder, a live view).
+    input_taps: Vec<Box<dyn InputTap>>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
     region_map: zenoh::bytes::ZBytes,
@@ -238,7 +238,7 @@ impl Predictor {
             adapter_rx,
             adapter_tx,
             adapters: Vec::new(),
-            input_tap: None,
+            input_taps: Vec::new(),
             control_rx,
             stats,
             region_map,
@@ -259,9 +259,10 @@ impl Predictor {
         self.adapters.push(adapter);
     }
 
-    /// Lets `tap` see every input the loop takes, before the engine does (one tap).
-    pub fn set_input_tap(&mut self, tap: Box<dyn InputTap>) {
-        self.input_tap = Some(tap);
+    /// Lets `tap` see every input the loop takes, before the engine does (taps are told
+    /// in the order they were added).
+    pub fn add_input_tap(&mut self, tap: Box<dyn InputTap>) {
+        self.input_taps.push(tap);
     }
 
     /// Where adapters send the inputs they decode.
@@ -345,8 +346,11 @@ impl Predictor {
 
     fn on_input(&mut self, Input { topic, key, payload }: Input) {
         self.input_keys.take(&self.session, &key);
-        if let (Some(tap), Ok(payload)) = (&mut self.input_tap, &payload) {
-            tap.input(self.input_keys.name(&key), schema_of(topic), &payload.to_bytes(), super::now());
+        if let (false, Ok(payload)) = (self.input_taps.is_empty(), &payload) {
+            let (bytes, received) = (payload.to_bytes(), super::now());
+            for tap in &mut self.input_taps {
+                tap.input(self.input_keys.name(&key), schema_of(topic), &bytes, received);
+            }
         }
         let counts = &mut self.unsynced[topic];
         counts.received += 1;
@@ -396,8 +400,9 @@ impl Predictor {
                 self.engine.observe(o);
             }
             AdapterInput::RobotAlive { robot_id, alive } => {
-                if let Some(tap) = &mut self.input_tap {
-                    tap.robot_alive(&robot_id, alive, super::now());
+                let at = super::now();
+                for tap in &mut self.input_taps {
+                    tap.robot_alive(&robot_id, alive, at);
                 }
                 if self.engine.robot_alive(&robot_id, alive) {
                     info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
@@ -415,8 +420,9 @@ impl Predictor {
             return;
         };
         let alive = sample.kind() == SampleKind::Put;
-        if let Some(tap) = &mut self.input_tap {
-            tap.robot_alive(&id, alive, super::now());
+        let at = super::now();
+        for tap in &mut self.input_taps {
+            tap.robot_alive(&id, alive, at);
         }
         if self.engine.robot_alive(&id, alive) {
             info!(robot = id, "{}", if alive { "robot appeared" } else { "robot gone" });

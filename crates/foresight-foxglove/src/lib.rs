@@ -1,0 +1,430 @@
+//! The live view: what the node publishes, served to Foxglove over its WebSocket protocol
+//! (the `foxglove` SDK's server), with no Zenoh in sight.
+//!
+//! [`LiveView::start`] binds the server and starts a thread of its own; the node (or a
+//! replay) hands it each round's beliefs and placements, robot states and presence, and
+//! its counters through a [`LiveViewHandle`], which never blocks: a full queue drops the
+//! frame and counts it ([`LiveViewHandle::dropped`]). The thread turns frames into
+//! messages (module [`scene`]) and logs them to the server, whose per-client queue drops
+//! the oldest messages for a slow client; with no client subscribed nothing is encoded
+//! twice.
+//!
+//! Channels (frame `map`):
+//!
+//! | topic | schema | what |
+//! |---|---|---|
+//! | `/map` | `foxglove.Grid` | the inflated occupancy grid, every `map_every` |
+//! | `/scene/building` | `foxglove.SceneUpdate` | the objects, every `map_every` |
+//! | `/scene/regions` | `foxglove.SceneUpdate` | the regions coloured by the summed probability over the people, every round |
+//! | `/scene/people` | `foxglove.SceneUpdate` | each person: position, heading, line to the most likely region, top regions |
+//! | `/scene/robots` | `foxglove.SceneUpdate` | each robot: pose, target, line to it |
+//! | `/foresight/beliefs` | `foresight.v1.GoalBelief` | the beliefs, as put on Zenoh |
+//! | `/foresight/placements` | `foresight.v1.Placement` | the placements, as put on Zenoh |
+//! | `/foresight/stats` | JSON | the node's counters and the view's own |
+//!
+//! foresight's channels carry the protobuf bytes with the contract's descriptor set
+//! ([`foresight_wire::FILE_DESCRIPTOR_SET`]) as schema, message encoding `protobuf`.
+
+pub mod scene;
+
+use foresight_core::scenario::Scenario;
+use foresight_wire::{proto, Schema as _};
+use foxglove::messages::{Grid, SceneUpdate};
+use foxglove::{Channel, ChannelBuilder, Context, PartialMetadata, RawChannel, Schema};
+use prost::Message as _;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+use tracing::{info, warn};
+
+/// Topics of the view (module docs).
+pub mod topics {
+    pub const MAP: &str = "/map";
+    pub const BUILDING: &str = "/scene/building";
+    pub const REGIONS: &str = "/scene/regions";
+    pub const PEOPLE: &str = "/scene/people";
+    pub const ROBOTS: &str = "/scene/robots";
+    pub const BELIEFS: &str = "/foresight/beliefs";
+    pub const PLACEMENTS: &str = "/foresight/placements";
+    pub const STATS: &str = "/foresight/stats";
+}
+
+/// Why the view could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LiveViewError {
+    #[error("foxglove listen address `{0}`: expected HOST:PORT (e.g. 127.0.0.1:8765)")]
+    BadListen(String),
+    #[error("foxglove server on {listen}: {reason}")]
+    Server { listen: String, reason: String },
+    #[error("foxglove view: cannot start its thread: {0}")]
+    Thread(std::io::Error),
+}
+
+/// Where the server listens: `HOST:PORT`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Listen {
+    pub host: String,
+    pub port: u16,
+}
+
+impl std::str::FromStr for Listen {
+    type Err = LiveViewError;
+    /// `HOST:PORT`, `[IPV6]:PORT`; port 0 lets the system choose.
+    fn from_str(s: &str) -> Result<Listen, LiveViewError> {
+        let bad = || LiveViewError::BadListen(s.to_owned());
+        let (host, port) = s.rsplit_once(':').ok_or_else(bad)?;
+        let host = host.strip_prefix('[').and_then(|h| h.strip_suffix(']')).unwrap_or(host);
+        if host.is_empty() || host.contains(['/', ' ']) {
+            return Err(bad());
+        }
+        Ok(Listen { host: host.to_owned(), port: port.parse().map_err(|_| bad())? })
+    }
+}
+
+impl std::fmt::Display for Listen {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.host.contains(':') {
+            write!(f, "[{}]:{}", self.host, self.port)
+        } else {
+            write!(f, "{}:{}", self.host, self.port)
+        }
+    }
+}
+
+/// How the view runs.
+#[derive(Debug, Clone)]
+pub struct LiveViewOptions {
+    pub listen: Listen,
+    /// Frames the queue to the view's thread holds; more are dropped and counted.
+    pub queue: usize,
+    /// The map and the objects are sent again this often, for viewers that connect later.
+    pub map_every: Duration,
+    /// A person's entity disappears this long after their last belief (seconds).
+    pub person_lifetime_s: f64,
+    /// A robot's entity disappears this long after its last state or placement (seconds).
+    pub robot_lifetime_s: f64,
+}
+
+impl LiveViewOptions {
+    pub fn new(listen: Listen) -> Self {
+        Self { listen, queue: 1024, map_every: Duration::from_secs(5), person_lifetime_s: 3.0, robot_lifetime_s: 10.0 }
+    }
+}
+
+/// One frame for the view's thread.
+enum Frame {
+    Round { now: f64, beliefs: Vec<proto::GoalBelief>, placements: Vec<proto::Placement> },
+    RobotState { payload: Vec<u8>, at: f64 },
+    RobotAlive { robot_id: String, alive: bool, at: f64 },
+    Counters { json: String, at: f64 },
+    Stop,
+}
+
+/// Where frames go; cheap to clone, never blocks.
+#[derive(Clone)]
+pub struct LiveViewHandle {
+    tx: SyncSender<Frame>,
+    dropped: Arc<AtomicU64>,
+}
+
+impl LiveViewHandle {
+    fn send(&self, frame: Frame) {
+        if let Err(TrySendError::Full(_) | TrySendError::Disconnected(_)) = self.tx.try_send(frame) {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// A belief round at `now` (seconds since the Unix epoch) and what it put out.
+    pub fn round(&self, now: f64, beliefs: &[proto::GoalBelief], placements: &[proto::Placement]) {
+        self.send(Frame::Round { now, beliefs: beliefs.to_vec(), placements: placements.to_vec() });
+    }
+
+    /// A robot state sample (`foresight.v1.RobotState` bytes) the node took at `at`; one
+    /// that does not decode is counted by the view.
+    pub fn robot_state(&self, payload: &[u8], at: f64) {
+        self.send(Frame::RobotState { payload: payload.to_vec(), at });
+    }
+
+    /// A robot appeared or went.
+    pub fn robot_alive(&self, robot_id: &str, alive: bool, at: f64) {
+        self.send(Frame::RobotAlive { robot_id: robot_id.to_owned(), alive, at });
+    }
+
+    /// The node's counters, a JSON object, published on `/foresight/stats` with the
+    /// view's own (`view.frames`, `view.dropped`, `view.bad_robot_states`).
+    pub fn counters(&self, json: String, at: f64) {
+        self.send(Frame::Counters { json, at });
+    }
+
+    /// Frames dropped so far because the queue was full.
+    pub fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+}
+
+/// What a stopped view did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct LiveViewSummary {
+    /// Frames taken from the queue.
+    pub frames: u64,
+    /// Frames dropped because the queue was full.
+    pub dropped: u64,
+    /// Robot state samples that did not decode.
+    pub bad_robot_states: u64,
+}
+
+/// The running view (module docs).
+pub struct LiveView {
+    handle: LiveViewHandle,
+    thread: JoinHandle<LiveViewSummary>,
+    port: u16,
+}
+
+impl LiveView {
+    /// Binds the server (an error names the address) and starts the view's thread.
+    pub fn start(options: LiveViewOptions, scenario: Arc<Scenario>) -> Result<LiveView, LiveViewError> {
+        let (tx, rx) = mpsc::sync_channel(options.queue.max(1));
+        let dropped = Arc::new(AtomicU64::new(0));
+        let handle = LiveViewHandle { tx, dropped: dropped.clone() };
+        let (ready_tx, ready_rx) = mpsc::sync_channel(1);
+        let thread = std::thread::Builder::new()
+            .name("foresight-foxglove".into())
+            .spawn(move || {
+                let started = serve(&options);
+                let (runtime, server, view) = match started {
+                    Ok(ok) => ok,
+                    Err(e) => {
+                        let _ = ready_tx.send(Err(e));
+                        return LiveViewSummary::default();
+                    }
+                };
+                let _ = ready_tx.send(Ok(server.port()));
+                let summary = view_loop(view, scenario, &options, rx, &dropped);
+                runtime.block_on(server.stop().wait());
+                summary
+            })
+            .map_err(LiveViewError::Thread)?;
+        match ready_rx.recv() {
+            Ok(Ok(port)) => Ok(LiveView { handle, thread, port }),
+            Ok(Err(e)) => {
+                let _ = thread.join();
+                Err(e)
+            }
+            Err(_) => Err(LiveViewError::Server { listen: "?".into(), reason: "the view's thread stopped".into() }),
+        }
+    }
+
+    /// Where to send frames.
+    pub fn handle(&self) -> LiveViewHandle {
+        self.handle.clone()
+    }
+
+    /// The port the server listens on (the configured one, or the system's choice for 0).
+    pub fn port(&self) -> u16 {
+        self.port
+    }
+
+    /// Sends what is queued, stops the server and says what the view did.
+    pub fn finish(self) -> LiveViewSummary {
+        // A blocking send: the thread drains the queue first.
+        let _ = self.handle.tx.send(Frame::Stop);
+        self.thread.join().unwrap_or_default()
+    }
+}
+
+/// The channels of the view.
+struct View {
+    map: Channel<Grid>,
+    building: Channel<SceneUpdate>,
+    regions: Channel<SceneUpdate>,
+    people: Channel<SceneUpdate>,
+    robots: Channel<SceneUpdate>,
+    beliefs: Arc<RawChannel>,
+    placements: Arc<RawChannel>,
+    stats: Arc<RawChannel>,
+}
+
+fn serve(options: &LiveViewOptions) -> Result<(tokio::runtime::Runtime, foxglove::WebSocketServerHandle, View), LiveViewError> {
+    let listen = options.listen.to_string();
+    let failed = |reason: String| LiveViewError::Server { listen: listen.clone(), reason };
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(1)
+        .thread_name("foresight-foxglove-ws")
+        .enable_all()
+        .build()
+        .map_err(|e| failed(e.to_string()))?;
+    let ctx = Context::new();
+    let own = |topic: &str, name: &str| {
+        ChannelBuilder::new(topic)
+            .context(&ctx)
+            .message_encoding("protobuf")
+            .schema(Schema::new(name, "protobuf", foresight_wire::FILE_DESCRIPTOR_SET))
+            .build_raw()
+            .map_err(|e| failed(format!("channel {topic}: {e}")))
+    };
+    let view = View {
+        map: ChannelBuilder::new(topics::MAP).context(&ctx).build(),
+        building: ChannelBuilder::new(topics::BUILDING).context(&ctx).build(),
+        regions: ChannelBuilder::new(topics::REGIONS).context(&ctx).build(),
+        people: ChannelBuilder::new(topics::PEOPLE).context(&ctx).build(),
+        robots: ChannelBuilder::new(topics::ROBOTS).context(&ctx).build(),
+        beliefs: own(topics::BELIEFS, proto::GoalBelief::NAME)?,
+        placements: own(topics::PLACEMENTS, proto::Placement::NAME)?,
+        stats: ChannelBuilder::new(topics::STATS)
+            .context(&ctx)
+            .message_encoding("json")
+            .schema(Schema::new("foresight.Stats", "jsonschema", &br#"{"type":"object"}"#[..]))
+            .build_raw()
+            .map_err(|e| failed(format!("channel {}: {e}", topics::STATS)))?,
+    };
+    let server = runtime
+        .block_on(
+            ctx.websocket_server()
+                .name("foresight")
+                .bind(options.listen.host.clone(), options.listen.port)
+                .start(),
+        )
+        .map_err(|e| failed(e.to_string()))?;
+    info!(listen = %Listen { port: server.port(), ..options.listen.clone() }, "foxglove live view: ws://{}:{}", options.listen.host, server.port());
+    Ok((runtime, server, view))
+}
+
+fn nanos(t: f64) -> PartialMetadata {
+    PartialMetadata { log_time: Some(scene::timestamp(t).total_nanos()) }
+}
+
+/// What the view's thread knows.
+struct State {
+    /// Latest belief per person, and when it came (its round's time).
+    people: BTreeMap<String, (proto::GoalBelief, f64)>,
+    /// Per robot: latest pose and placement.
+    robots: BTreeMap<String, (Option<proto::Pose2D>, Option<proto::Placement>)>,
+    bad_robot_states: u64,
+}
+
+fn view_loop(
+    view: View,
+    scenario: Arc<Scenario>,
+    options: &LiveViewOptions,
+    rx: mpsc::Receiver<Frame>,
+    dropped: &AtomicU64,
+) -> LiveViewSummary {
+    let mut state = State { people: BTreeMap::new(), robots: BTreeMap::new(), bad_robot_states: 0 };
+    let mut frames = 0u64;
+    // The latest time seen (a round's, a sample's): the clock of the view, so that a
+    // replay's view runs in the recording's time.
+    let mut latest = 0.0f64;
+    let mut last_map: Option<Instant> = None;
+    loop {
+        if last_map.is_none_or(|t| t.elapsed() >= options.map_every) {
+            let at = if latest > 0.0 { latest } else { wall_now() };
+            view.map.log_with_meta(&scene::map_grid(&scenario, at), nanos(at));
+            view.building.log_with_meta(&scene::objects_scene(&scenario, at), nanos(at));
+            let mass = scene::region_mass(scenario.regions.len(), state.people.values().map(|(b, _)| b));
+            view.regions.log_with_meta(&scene::regions_scene(&scenario, &mass, at), nanos(at));
+            last_map = Some(Instant::now());
+        }
+        let frame = match rx.recv_timeout(options.map_every.min(Duration::from_secs(1))) {
+            Ok(frame) => frame,
+            Err(RecvTimeoutError::Timeout) => continue,
+            Err(RecvTimeoutError::Disconnected) => break,
+        };
+        frames += 1;
+        match frame {
+            Frame::Stop => break,
+            Frame::Round { now, beliefs, placements } => {
+                latest = latest.max(now);
+                round(&view, &scenario, options, &mut state, now, &beliefs, &placements);
+            }
+            Frame::RobotState { payload, at } => {
+                latest = latest.max(at);
+                match proto::RobotState::decode(&payload[..]) {
+                    Ok(s) => {
+                        let r = state.robots.entry(s.robot_id.clone()).or_default();
+                        r.0 = s.pose;
+                        let e = scene::robot_entity(&s.robot_id, r.0.as_ref(), r.1.as_ref(), at, options.robot_lifetime_s);
+                        view.robots.log_with_meta(&SceneUpdate { deletions: vec![], entities: vec![e] }, nanos(at));
+                    }
+                    Err(_) => state.bad_robot_states += 1,
+                }
+            }
+            Frame::RobotAlive { robot_id, alive, at } => {
+                if !alive && state.robots.remove(&robot_id).is_some() {
+                    view.robots.log_with_meta(&scene::deletions([format!("robot/{robot_id}")], at), nanos(at));
+                }
+            }
+            Frame::Counters { json, at } => {
+                let own = format!(
+                    r#""view":{{"frames":{frames},"dropped":{},"bad_robot_states":{}}}"#,
+                    dropped.load(Ordering::Relaxed),
+                    state.bad_robot_states
+                );
+                let body = json.trim();
+                let merged = match body.strip_suffix('}') {
+                    Some(head) if head.trim_end().ends_with('{') => format!("{head}{own}}}"),
+                    Some(head) if head.trim_start().starts_with('{') => format!("{head},{own}}}"),
+                    _ => format!("{{{own}}}"),
+                };
+                view.stats.log_with_meta(merged.as_bytes(), nanos(at));
+            }
+        }
+    }
+    let summary = LiveViewSummary { frames, dropped: dropped.load(Ordering::Relaxed), bad_robot_states: state.bad_robot_states };
+    if summary.dropped > 0 {
+        warn!(dropped = summary.dropped, "the foxglove view's queue was full: frames dropped");
+    }
+    summary
+}
+
+fn round(
+    view: &View,
+    scenario: &Scenario,
+    options: &LiveViewOptions,
+    state: &mut State,
+    now: f64,
+    beliefs: &[proto::GoalBelief],
+    placements: &[proto::Placement],
+) {
+    let meta = nanos(now);
+    let mut people = SceneUpdate::default();
+    for b in beliefs {
+        if view.beliefs.has_sinks() {
+            view.beliefs.log_with_meta(&b.encode_to_vec(), meta);
+        }
+        if let Some(e) = scene::person_entity(scenario, b, options.person_lifetime_s) {
+            people.entities.push(e);
+        }
+        state.people.insert(b.person_id.clone(), (b.clone(), now));
+    }
+    // People whose last belief is older than their entity's lifetime are gone.
+    let gone: Vec<String> =
+        state.people.iter().filter(|(_, (_, t))| now - t > options.person_lifetime_s).map(|(id, _)| id.clone()).collect();
+    for id in &gone {
+        state.people.remove(id);
+    }
+    people.deletions = scene::deletions(gone.into_iter().map(|id| format!("person/{id}")), now).deletions;
+    if !people.entities.is_empty() || !people.deletions.is_empty() {
+        view.people.log_with_meta(&people, meta);
+    }
+    let mass = scene::region_mass(scenario.regions.len(), state.people.values().map(|(b, _)| b));
+    view.regions.log_with_meta(&scene::regions_scene(scenario, &mass, now), meta);
+    let mut robots = SceneUpdate::default();
+    for p in placements {
+        if view.placements.has_sinks() {
+            view.placements.log_with_meta(&p.encode_to_vec(), meta);
+        }
+        let r = state.robots.entry(p.robot_id.clone()).or_default();
+        r.1 = Some(p.clone());
+        robots.entities.push(scene::robot_entity(&p.robot_id, r.0.as_ref(), r.1.as_ref(), now, options.robot_lifetime_s));
+    }
+    if !robots.entities.is_empty() {
+        view.robots.log_with_meta(&robots, meta);
+    }
+}
+
+fn wall_now() -> f64 {
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
+}

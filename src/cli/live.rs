@@ -1,0 +1,77 @@
+//! The Foxglove live view from the node (`foresight run` with `[foxglove]`, `foresight
+//! demo`, `foresight replay --foxglove`): the view as the node's input tap (robot states,
+//! robots appearing and going) and adapter (each round's beliefs and placements, the
+//! counters once a second).
+
+use foresight::core::scenario::Scenario;
+use foresight::foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions};
+use foresight::node::{Adapter, InputTap, PublishedRound, StatsHandle};
+use foresight::wire::{proto, Schema as _};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// The view seen from the node.
+pub struct Tap {
+    view: LiveViewHandle,
+    stats: Option<StatsHandle>,
+    last_counters: Option<Instant>,
+}
+
+impl InputTap for Tap {
+    fn input(&mut self, _key: &str, schema: &'static str, payload: &[u8], received: f64) {
+        if schema == proto::RobotState::NAME {
+            self.view.robot_state(payload, received);
+        }
+    }
+    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
+        self.view.robot_alive(robot_id, alive, at);
+    }
+}
+
+impl Adapter for Tap {
+    fn name(&self) -> &str {
+        "foxglove"
+    }
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        self.view.round(round.now, round.beliefs, round.placements);
+        if let Some(stats) = &self.stats {
+            if self.last_counters.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+                self.last_counters = Some(Instant::now());
+                if let Ok(json) = serde_json::to_string(&stats.snapshot()) {
+                    self.view.counters(json, round.now);
+                }
+            }
+        }
+    }
+}
+
+/// The view's tap and adapter, for `Predictor::add_input_tap` and `add_adapter`; with
+/// `stats`, the node's counters go to the view too.
+pub fn hooks(view: &LiveView, stats: Option<StatsHandle>) -> (Box<dyn InputTap>, Box<dyn Adapter>) {
+    let tap = |stats| Box::new(Tap { view: view.handle(), stats, last_counters: None });
+    (tap(None), tap(stats))
+}
+
+/// Starts the view on `listen` (`HOST:PORT`) for `scenario`.
+pub fn start(listen: &str, scenario: Arc<Scenario>) -> anyhow::Result<LiveView> {
+    let listen: Listen = listen.parse()?;
+    if !is_loopback(&listen.host) {
+        tracing::warn!(listen = %listen, "the foxglove view listens beyond loopback: anyone who reaches it sees the building, people and robots");
+    }
+    let view = LiveView::start(LiveViewOptions::new(listen.clone()), scenario)?;
+    println!("foxglove live view: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket)", listen.host, view.port());
+    Ok(view)
+}
+
+fn is_loopback(host: &str) -> bool {
+    host == "localhost" || host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback())
+}
+
+/// Stops the view and says what it did.
+pub fn finish(view: LiveView) {
+    let s = view.finish();
+    tracing::info!(frames = s.frames, dropped = s.dropped, bad_robot_states = s.bad_robot_states, "foxglove view stopped");
+    if s.dropped > 0 {
+        println!("foxglove view: {} frames dropped (queue full)", s.dropped);
+    }
+}
