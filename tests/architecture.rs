@@ -72,6 +72,13 @@ fn the_pure_crates_know_no_middleware() {
     assert_none_of("foresight-wire", &["zenoh", "tokio", "clap"]);
 }
 
+#[test]
+fn the_live_view_knows_no_zenoh() {
+    // It takes the node's messages through its own API; the binary plugs it into the node.
+    assert_none_of("foresight-foxglove", &["zenoh", "foresight-node", "foresight-record", "clap"]);
+    assert!(normal_closure("foresight-foxglove").contains("foxglove"));
+}
+
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let p = entry.unwrap().path();

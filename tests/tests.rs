@@ -7,6 +7,7 @@ mod cli;
 mod day;
 mod eval;
 mod learning;
+mod live_view;
 mod node;
 mod record;
 mod robustness;

@@ -235,8 +235,9 @@ impl LiveView {
     }
 }
 
-/// The channels of the view.
+/// The channels of the view, and their context (dropping it closes them).
 struct View {
+    _context: Arc<Context>,
     map: Channel<Grid>,
     building: Channel<SceneUpdate>,
     regions: Channel<SceneUpdate>,
@@ -266,6 +267,7 @@ fn serve(options: &LiveViewOptions) -> Result<(tokio::runtime::Runtime, foxglove
             .map_err(|e| failed(format!("channel {topic}: {e}")))
     };
     let view = View {
+        _context: ctx.clone(),
         map: ChannelBuilder::new(topics::MAP).context(&ctx).build(),
         building: ChannelBuilder::new(topics::BUILDING).context(&ctx).build(),
         regions: ChannelBuilder::new(topics::REGIONS).context(&ctx).build(),

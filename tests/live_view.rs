@@ -1,0 +1,166 @@
+//! The Foxglove live view end to end: `foresight demo --foxglove` read by a third-party
+//! client (Python `websockets`, subprotocol `foxglove.sdk.v1`, messages decoded with the
+//! schemas the server advertised, by `google.protobuf`), compared with the demo building
+//! and with what the node put out (the demo's MCAP recording, read by the Python `mcap`).
+
+use crate::util::path_str;
+use foresight::node::demo::demo_scenario;
+use serde_json::Value;
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+const CHECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/foxglove_check.py");
+
+fn run_check(python: &std::path::Path, args: &[&str]) -> Value {
+    let out = Command::new(python).arg(CHECK).args(args).output().unwrap();
+    assert!(out.status.success(), "foxglove_check.py {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Waits (bounded) for the child to exit; kills it past the deadline.
+fn wait_bounded(child: &mut Child, limit: Duration) -> std::process::ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("foresight demo did not stop within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_put_out() {
+    let Some(python) = foresight_testkit::python() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let recording = dir.path().join("demo.mcap");
+    let port = foresight_testkit::free_port();
+    let listen = format!("127.0.0.1:{port}");
+    let mut demo = Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .args(["demo", "--seconds", "12", "--people", "3", "--foxglove", &listen, "--record", &path_str(&recording)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < deadline, "the live view never listened on {listen}");
+        assert!(demo.try_wait().unwrap().is_none(), "foresight demo exited before its view listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let live = run_check(&python, &[&port.to_string(), "6"]);
+    let status = wait_bounded(&mut demo, Duration::from_secs(30));
+    assert!(status.success(), "foresight demo failed");
+    let recorded = run_check(&python, &["recorded", &path_str(&recording)]);
+
+    // Channels and their schemas, as advertised.
+    let channels: Vec<(String, String, String)> = live["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let s = |k: &str| c[k].as_str().unwrap_or_default().to_owned();
+            (s("topic"), s("schemaName"), s("encoding"))
+        })
+        .collect();
+    for (topic, schema, encoding) in [
+        ("/map", "foxglove.Grid", "protobuf"),
+        ("/scene/building", "foxglove.SceneUpdate", "protobuf"),
+        ("/scene/regions", "foxglove.SceneUpdate", "protobuf"),
+        ("/scene/people", "foxglove.SceneUpdate", "protobuf"),
+        ("/scene/robots", "foxglove.SceneUpdate", "protobuf"),
+        ("/foresight/beliefs", "foresight.v1.GoalBelief", "protobuf"),
+        ("/foresight/placements", "foresight.v1.Placement", "protobuf"),
+        ("/foresight/stats", "foresight.Stats", "json"),
+    ] {
+        let want = (topic.to_owned(), schema.to_owned(), encoding.to_owned());
+        assert!(channels.contains(&want), "{want:?} not advertised: {channels:?}");
+    }
+
+    // The map is the demo building's inflated grid.
+    let s = demo_scenario().unwrap();
+    let g = &s.grid;
+    let grid = &live["grid"];
+    assert_eq!(grid["columns"].as_u64(), Some(g.width() as u64), "{grid}");
+    assert_eq!(grid["rows"].as_u64(), Some(g.height() as u64), "{grid}");
+    assert_eq!(grid["cell_size"][0].as_f64(), Some(g.resolution()));
+    assert_eq!((grid["origin"][0].as_f64(), grid["origin"][1].as_f64()), (Some(g.origin().x), Some(g.origin().y)));
+    assert_eq!(grid["free"].as_u64(), Some(g.free_count() as u64), "free cells");
+    assert_eq!(grid["frame_id"], "map");
+
+    // Every belief is a distribution.
+    let sums = live["belief_sums"].as_array().unwrap();
+    assert!(sums.len() >= 3, "beliefs seen: {}", sums.len());
+    for sum in sums {
+        assert!((sum.as_f64().unwrap() - 1.0).abs() <= 1e-6, "a belief sums to {sum}");
+    }
+    // The regions' colours are the summed probability over the people shown: one per
+    // person, so an integer no larger than the number of people.
+    let regions = live["regions"].as_object().unwrap();
+    assert_eq!(regions.len(), s.regions.len());
+    let total: f64 = regions.values().map(|m| m.as_f64().unwrap()).sum();
+    assert!((total - total.round()).abs() <= 1e-6 && (1.0..=3.0).contains(&total.round()), "total mass {total}");
+    // Every person has a position, heading, a line to the most likely region and a label,
+    // and disappears unless renewed.
+    let people = live["people_entities"].as_array().unwrap();
+    assert!(!people.is_empty());
+    for p in people {
+        assert_eq!((p["spheres"].as_u64(), p["arrows"].as_u64(), p["lines"].as_u64()), (Some(1), Some(1), Some(1)), "{p}");
+        assert!(p["lifetime_s"].as_f64().unwrap() > 0.0, "{p}");
+        let label = p["texts"][0].as_str().unwrap();
+        assert!(label.contains('R') && label.contains('%'), "{label}");
+    }
+
+    // Each robot target shown is the placement the node put out (in its recording) with
+    // the same robot and stamp, and the placement channel carries exactly those.
+    let recorded: Vec<(String, f64, f64, f64)> = recorded
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (p["robot_id"].as_str().unwrap().to_owned(), p["stamp"].as_f64().unwrap(), p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap())
+        })
+        .collect();
+    assert!(!recorded.is_empty(), "the recording holds placements");
+    let find = |robot: &str, stamp: f64| {
+        recorded.iter().find(|(r, t, _, _)| r == robot && (t - stamp).abs() < 1e-6).map(|(_, _, x, y)| (*x, *y))
+    };
+    let targets = live["robot_targets"].as_array().unwrap();
+    assert!(!targets.is_empty(), "robot targets shown");
+    for t in targets {
+        let robot = t["robot_id"].as_str().unwrap();
+        let (x, y) = (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap());
+        assert_eq!((t["meta_x"].as_f64().unwrap(), t["meta_y"].as_f64().unwrap()), (x, y));
+        let Some(put) = find(robot, t["stamp"].as_f64().unwrap()) else {
+            panic!("no recorded placement for {t}");
+        };
+        assert_eq!(put, (x, y), "{robot}'s target shown");
+    }
+    let placements = live["placements"].as_array().unwrap();
+    assert!(!placements.is_empty());
+    for p in placements {
+        let put = find(p["robot_id"].as_str().unwrap(), p["stamp"].as_f64().unwrap()).expect("recorded");
+        assert_eq!(put, (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()));
+    }
+
+    // The counters: the node's and the view's own.
+    let stats = &live["stats"];
+    assert!(stats["detections"]["received"].as_u64().unwrap() > 0, "{stats}");
+    assert_eq!(stats["view"]["dropped"].as_u64(), Some(0), "{stats}");
+}
+
+#[test]
+fn a_taken_or_bad_address_is_an_error_naming_it() {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let taken = format!("127.0.0.1:{}", listener.local_addr().unwrap().port());
+    for (listen, says) in [(taken.as_str(), taken.as_str()), ("no-port", "HOST:PORT")] {
+        let out = crate::util::foresight(&["demo", "--seconds", "1", "--foxglove", listen]);
+        assert!(!out.status.success(), "demo with --foxglove {listen} succeeded");
+        let e = crate::util::stderr(&out);
+        assert!(e.contains(says), "{e}");
+    }
+}
