@@ -430,3 +430,66 @@ fn round(
 fn wall_now() -> f64 {
     std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo() -> Arc<Scenario> {
+        let files = foresight_files::scenario::ScenarioFiles::builtin_demo();
+        Arc::new(foresight_files::scenario::build_scenario(files, &foresight_files::LoadOptions::default()).unwrap().scenario)
+    }
+
+    #[test]
+    fn listen_addresses_parse_and_bad_ones_are_named() {
+        assert_eq!("127.0.0.1:8765".parse::<Listen>().unwrap(), Listen { host: "127.0.0.1".into(), port: 8765 });
+        let v6: Listen = "[::1]:9000".parse().unwrap();
+        assert_eq!((v6.host.as_str(), v6.port), ("::1", 9000));
+        assert_eq!(v6.to_string(), "[::1]:9000");
+        for bad in ["8765", "host:", ":1", "a b:1", "h:99999"] {
+            let e = bad.parse::<Listen>().unwrap_err().to_string();
+            assert!(e.contains(bad) && e.contains("HOST:PORT"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_full_queue_drops_and_counts_instead_of_blocking() {
+        let (tx, _rx) = mpsc::sync_channel(2);
+        let h = LiveViewHandle { tx, dropped: Arc::new(AtomicU64::new(0)) };
+        let started = Instant::now();
+        for i in 0..10 {
+            h.round(f64::from(i), &[], &[]);
+        }
+        assert_eq!(h.dropped(), 8);
+        assert!(started.elapsed() < Duration::from_secs(1));
+    }
+
+    #[test]
+    fn a_taken_port_is_an_error_naming_the_address() {
+        let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = taken.local_addr().unwrap().port();
+        let listen = Listen { host: "127.0.0.1".into(), port };
+        let Err(e) = LiveView::start(LiveViewOptions::new(listen), demo()) else { panic!("started on a taken port") };
+        assert!(e.to_string().contains(&format!("127.0.0.1:{port}")), "{e}");
+    }
+
+    #[test]
+    fn the_view_serves_on_a_port_and_takes_every_frame_sent() {
+        let view = LiveView::start(LiveViewOptions::new(Listen { host: "127.0.0.1".into(), port: 0 }), demo()).unwrap();
+        assert!(std::net::TcpStream::connect(("127.0.0.1", view.port())).is_ok());
+        let h = view.handle();
+        let state = proto::RobotState {
+            stamp: None,
+            robot_id: "r".into(),
+            pose: Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.0 }),
+            available: true,
+        };
+        h.robot_state(&state.encode_to_vec(), 1.0);
+        h.robot_state(b"\xff\xff not protobuf", 1.0);
+        h.round(2.0, &[], &[]);
+        h.counters("{\"a\":1}".into(), 2.0);
+        h.robot_alive("r", false, 3.0);
+        let s = view.finish();
+        assert_eq!(s, LiveViewSummary { frames: 6, dropped: 0, bad_robot_states: 1 }, "five frames and the stop");
+    }
+}

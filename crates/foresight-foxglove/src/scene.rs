@@ -248,3 +248,102 @@ pub fn region_mass<'a>(regions: usize, beliefs: impl IntoIterator<Item = &'a pro
     }
     mass
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use foresight_core::scenario::Scenario;
+    use nalgebra::Point2;
+
+    fn demo() -> Scenario {
+        let files = foresight_files::scenario::ScenarioFiles::builtin_demo();
+        foresight_files::scenario::build_scenario(files, &foresight_files::LoadOptions::default()).unwrap().scenario
+    }
+
+    #[test]
+    fn the_grid_places_each_cell_where_the_map_has_it() {
+        let s = demo();
+        let g = map_grid(&s, 10.0);
+        let (o, size) = (g.pose.unwrap().position.unwrap(), g.cell_size.unwrap());
+        let (lo, hi) = s.grid.bounds();
+        // Points all over the map: the cell a viewer draws there (from the message's
+        // origin, cell size and strides) is blocked exactly where the map's is.
+        let mut checked = 0;
+        for i in 0..40 {
+            for j in 0..30 {
+                let p = Point2::new(lo.x + (hi.x - lo.x) * (f64::from(i) + 0.37) / 40.0, lo.y + (hi.y - lo.y) * (f64::from(j) + 0.61) / 30.0);
+                let (col, row) = (((p.x - o.x) / size.x) as usize, ((p.y - o.y) / size.y) as usize);
+                let value = g.data[row * g.row_stride as usize + col * g.cell_stride as usize];
+                let free = s.grid.is_free(s.grid.cell_at(p).unwrap());
+                assert_eq!(value == 0, free, "at {p}");
+                assert!(value == 0 || value == BLOCKED);
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 1200);
+        assert_eq!(g.data.len(), g.column_count as usize * s.grid.height());
+        assert_eq!(g.timestamp.unwrap().sec(), 10);
+    }
+
+    fn belief(person: &str, probabilities: &[(u32, f64)]) -> proto::GoalBelief {
+        proto::GoalBelief {
+            stamp: Some(prost_types::Timestamp { seconds: 5, nanos: 0 }),
+            person_id: person.into(),
+            person_pose: Some(proto::Pose2D { x: 1.0, y: 1.0, theta: 0.5 }),
+            last_region_id: None,
+            regions: probabilities.iter().map(|&(region_id, probability)| proto::RegionProbability { region_id, probability }).collect(),
+        }
+    }
+
+    #[test]
+    fn regions_are_coloured_by_the_summed_probability_over_the_people() {
+        let s = demo();
+        let a = belief("a", &[(2, 0.75), (0, 0.25)]);
+        let b = belief("b", &[(2, 0.5), (1, 0.5), (999, 0.0)]);
+        let mass = region_mass(s.regions.len(), [&a, &b]);
+        assert_eq!((mass[0], mass[1], mass[2]), (0.25, 0.5, 1.25));
+        let scene = regions_scene(&s, &mass, 5.0);
+        assert_eq!(scene.entities.len(), s.regions.len());
+        let red = |i: usize| scene.entities[i].cubes[0].color.unwrap().r;
+        assert!(red(2) > red(1) && red(1) > red(0) && red(0) > red(3), "more mass, more red");
+        assert_eq!(scene.entities[2].metadata[1].value, "1.25");
+    }
+
+    #[test]
+    fn a_person_points_at_the_most_likely_region_and_expires() {
+        let s = demo();
+        let e = person_entity(&s, &belief("p", &[(3, 0.6), (1, 0.4)]), 3.0).unwrap();
+        assert_eq!(e.id, "person/p");
+        assert_eq!(e.lifetime.unwrap().sec(), 3);
+        let end = e.lines[0].points[1];
+        assert_eq!((end.x, end.y), (s.regions[3].center.x, s.regions[3].center.y));
+        assert!(e.texts[0].text.contains("R3 60%"), "{}", e.texts[0].text);
+        let q = e.arrows[0].pose.unwrap().orientation.unwrap();
+        assert!((2.0 * q.z.atan2(q.w) - 0.5).abs() < 1e-12, "the heading");
+        let mut no_pose = belief("q", &[]);
+        no_pose.person_pose = None;
+        assert!(person_entity(&s, &no_pose, 3.0).is_none());
+    }
+
+    #[test]
+    fn a_robot_shows_its_target_and_the_line_to_it() {
+        let placement = proto::Placement {
+            stamp: Some(prost_types::Timestamp { seconds: 7, nanos: 500_000_000 }),
+            robot_id: "r".into(),
+            target: Some(proto::Pose2D { x: 4.0, y: -2.0, theta: 0.0 }),
+            expected_distance_m: 1.0,
+            person_ids: vec![],
+        };
+        let at = proto::Pose2D { x: 1.0, y: 1.0, theta: 0.0 };
+        let e = robot_entity("r", Some(&at), Some(&placement), 8.0, 10.0);
+        let target = e.spheres[0].pose.unwrap().position.unwrap();
+        assert_eq!((target.x, target.y), (4.0, -2.0));
+        let md: std::collections::BTreeMap<_, _> = e.metadata.iter().map(|kv| (kv.key.as_str(), kv.value.as_str())).collect();
+        assert_eq!((md["target_x"], md["target_y"], md["placement_stamp"]), ("4", "-2", "7.5"));
+        assert_eq!(e.lines[0].points.len(), 2);
+        let alone = robot_entity("r", None, None, 8.0, 10.0);
+        assert!(alone.spheres.is_empty() && alone.cubes.is_empty() && alone.lines.is_empty());
+        let d = deletions(["robot/r".to_owned()], 9.0);
+        assert_eq!(d.deletions[0].id, "robot/r");
+    }
+}
