@@ -10,6 +10,7 @@ mod learning;
 mod live_view;
 mod node;
 mod record;
+mod render;
 mod robustness;
 mod security;
 mod sim_cli;

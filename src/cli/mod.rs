@@ -45,7 +45,7 @@ pub enum Command {
     Regions(regions::Args),
     /// One belief over the next navigation goal, with per-region details.
     Predict(predict::Args),
-    /// An SVG picture of the map, objects, regions and belief.
+    /// A picture (SVG or PNG) of the map, objects, regions and belief; or PNGs of a recording.
     Render(render::Args),
     /// The interaction counts a site has learned online: show, export, reset.
     Model(model::Args),

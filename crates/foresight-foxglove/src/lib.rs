@@ -452,6 +452,50 @@ mod tests {
         }
     }
 
+    /// Every topic the shipped layout names is one the view serves, and it has the panels
+    /// the README promises.
+    #[test]
+    fn the_shipped_layout_shows_the_view_s_topics() {
+        let layout: serde_json::Value =
+            serde_json::from_str(include_str!("../../../config/foxglove-layout.json")).unwrap();
+        let served = [
+            topics::MAP,
+            topics::BUILDING,
+            topics::REGIONS,
+            topics::PEOPLE,
+            topics::ROBOTS,
+            topics::BELIEFS,
+            topics::PLACEMENTS,
+            topics::STATS,
+        ];
+        let panels = layout["configById"].as_object().unwrap();
+        for kind in ["3D!", "Plot!", "RawMessages!"] {
+            assert!(panels.keys().any(|k| k.starts_with(kind)), "no {kind} panel");
+        }
+        let mut named = Vec::new();
+        for (id, config) in panels {
+            if let Some(topics) = config["topics"].as_object() {
+                named.extend(topics.keys().cloned());
+            }
+            if let Some(path) = config["topicPath"].as_str() {
+                named.push(path.to_owned());
+            }
+            for p in config["paths"].as_array().into_iter().flatten() {
+                named.push(p["value"].as_str().unwrap().to_owned());
+            }
+            assert!(id.contains('!'), "{id}");
+        }
+        assert!(named.len() >= 8, "{named:?}");
+        for path in named {
+            let topic = path.split(['{', '.']).next().unwrap();
+            assert!(served.contains(&topic), "the layout names {topic} ({path}), which the view does not serve");
+        }
+        let layout_ids = layout["layout"].to_string();
+        for id in panels.keys() {
+            assert!(layout_ids.contains(id.as_str()), "panel {id} is not placed in the layout");
+        }
+    }
+
     #[test]
     fn a_full_queue_drops_and_counts_instead_of_blocking() {
         let (tx, _rx) = mpsc::sync_channel(2);
