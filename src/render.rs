@@ -64,7 +64,8 @@ impl Scene {
     pub fn of_belief(s: &Scenario, pose: &Pose, belief: &Belief) -> Scene {
         let region_mass = belief.regions.iter().map(|r| r.probability).collect();
         let best = belief.most_likely();
-        let path = best.and_then(|b| s.start_cell(pose.position()).and_then(|c| s.field(b)?.path(&s.grid, s.free_index(), c)));
+        let path =
+            best.and_then(|b| s.start_cell(pose.position()).and_then(|c| s.field(b)?.path(&s.grid, s.free_index(), c)));
         Scene {
             region_mass,
             people: vec![PersonMark { pose: *pose, goal: None }],
@@ -215,7 +216,10 @@ pub fn scene_svg(s: &Scenario, scene: &Scene, with_map: bool) -> String {
         }
         if let Some(t) = r.target {
             let (x, y) = f.px(t);
-            let _ = writeln!(svg, r##"<circle cx="{x:.1}" cy="{y:.1}" r="9" fill="none" stroke="#7a33b3" stroke-width="3"/>"##);
+            let _ = writeln!(
+                svg,
+                r##"<circle cx="{x:.1}" cy="{y:.1}" r="9" fill="none" stroke="#7a33b3" stroke-width="3"/>"##
+            );
         }
         if let Some(p) = r.pose {
             let (x, y) = f.px(p.position());
@@ -276,8 +280,7 @@ impl Rasterizer {
         db.load_system_fonts();
         // `sans-serif` is whatever sans face the system has (fontdb's default, Arial, is
         // rarely installed on Linux).
-        let families: Vec<String> =
-            db.faces().flat_map(|f| f.families.iter().map(|(name, _)| name.clone())).collect();
+        let families: Vec<String> = db.faces().flat_map(|f| f.families.iter().map(|(name, _)| name.clone())).collect();
         let sans = ["DejaVu Sans", "Liberation Sans", "Noto Sans", "Arial", "Helvetica"]
             .into_iter()
             .find(|want| families.iter().any(|f| f == want))

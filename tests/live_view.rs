@@ -109,7 +109,11 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
     let people = live["people_entities"].as_array().unwrap();
     assert!(!people.is_empty());
     for p in people {
-        assert_eq!((p["spheres"].as_u64(), p["arrows"].as_u64(), p["lines"].as_u64()), (Some(1), Some(1), Some(1)), "{p}");
+        assert_eq!(
+            (p["spheres"].as_u64(), p["arrows"].as_u64(), p["lines"].as_u64()),
+            (Some(1), Some(1), Some(1)),
+            "{p}"
+        );
         assert!(p["lifetime_s"].as_f64().unwrap() > 0.0, "{p}");
         let label = p["texts"][0].as_str().unwrap();
         assert!(label.contains('R') && label.contains('%'), "{label}");
@@ -122,7 +126,12 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         .unwrap()
         .iter()
         .map(|p| {
-            (p["robot_id"].as_str().unwrap().to_owned(), p["stamp"].as_f64().unwrap(), p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap())
+            (
+                p["robot_id"].as_str().unwrap().to_owned(),
+                p["stamp"].as_f64().unwrap(),
+                p["x"].as_f64().unwrap(),
+                p["y"].as_f64().unwrap(),
+            )
         })
         .collect();
     assert!(!recorded.is_empty(), "the recording holds placements");

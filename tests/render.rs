@@ -48,7 +48,9 @@ fn a_png_picture_has_the_building_s_size_and_the_most_likely_region_shaded() {
     // map's white; blocked cells its grey.
     let (mut free, mut white, mut blocked, mut grey) = (0, 0, 0, 0);
     let near_region = |x: f64, y: f64| {
-        s.regions.iter().any(|r| x > r.bbox.min.x - 0.5 && x < r.bbox.max.x + 0.5 && y > r.bbox.min.y - 0.5 && y < r.bbox.max.y + 0.5)
+        s.regions.iter().any(|r| {
+            x > r.bbox.min.x - 0.5 && x < r.bbox.max.x + 0.5 && y > r.bbox.min.y - 0.5 && y < r.bbox.max.y + 0.5
+        })
     };
     for c in (0..s.grid.len()).step_by(7) {
         let cell: foresight::core::grid::Cell = c;
@@ -99,7 +101,10 @@ fn a_recording_gives_one_png_per_interval_with_the_robots_targets() {
     let s = demo_scenario().unwrap();
     let (lo, hi) = s.grid.bounds();
     let last = decode(&frames.join(names.last().unwrap()));
-    assert_eq!((last.width(), last.height()), (((hi.x - lo.x) * SCALE).round() as u32, ((hi.y - lo.y) * SCALE).round() as u32));
+    assert_eq!(
+        (last.width(), last.height()),
+        (((hi.x - lo.x) * SCALE).round() as u32, ((hi.y - lo.y) * SCALE).round() as u32)
+    );
     // The last placement of each robot is drawn as a ring of radius 9 px around its target.
     let mut targets = std::collections::BTreeMap::new();
     for e in &recording.events {

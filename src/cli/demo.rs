@@ -5,8 +5,8 @@
 use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
-use foresight::node::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions};
 use foresight::node::config::DEFAULT_FOXGLOVE_LISTEN;
+use foresight::node::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions};
 use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;

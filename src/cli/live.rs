@@ -59,7 +59,11 @@ pub fn start(listen: &str, scenario: Arc<Scenario>) -> anyhow::Result<LiveView> 
         tracing::warn!(listen = %listen, "the foxglove view listens beyond loopback: anyone who reaches it sees the building, people and robots");
     }
     let view = LiveView::start(LiveViewOptions::new(listen.clone()), scenario)?;
-    println!("foxglove live view: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket)", listen.host, view.port());
+    println!(
+        "foxglove live view: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket)",
+        listen.host,
+        view.port()
+    );
     Ok(view)
 }
 
@@ -70,7 +74,12 @@ fn is_loopback(host: &str) -> bool {
 /// Stops the view and says what it did.
 pub fn finish(view: LiveView) {
     let s = view.finish();
-    tracing::info!(frames = s.frames, dropped = s.dropped, bad_robot_states = s.bad_robot_states, "foxglove view stopped");
+    tracing::info!(
+        frames = s.frames,
+        dropped = s.dropped,
+        bad_robot_states = s.bad_robot_states,
+        "foxglove view stopped"
+    );
     if s.dropped > 0 {
         println!("foxglove view: {} frames dropped (queue full)", s.dropped);
     }

@@ -45,7 +45,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return from_recording(file, every, &args.out);
     }
     let dir = args.dir.clone().context("a scenario directory is needed")?;
-    let scenario = ScenarioArgs { dir, model: args.model.clone(), alpha: 1.0, geodesic_regions: false, geodesic_placement: false };
+    let scenario =
+        ScenarioArgs { dir, model: args.model.clone(), alpha: 1.0, geodesic_regions: false, geodesic_placement: false };
     let loaded = scenario.load()?;
     let s = &loaded.scenario;
     let last = last_region(args.last_object.as_deref(), s)?;
@@ -153,11 +154,13 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
                 seen.robots.remove(robot_id);
             }
             Event::Belief { key, payload } => {
-                let b = proto::GoalBelief::decode(&payload[..]).with_context(|| format!("{}: a belief on `{key}`", file.display()))?;
+                let b = proto::GoalBelief::decode(&payload[..])
+                    .with_context(|| format!("{}: a belief on `{key}`", file.display()))?;
                 seen.people.insert(b.person_id.clone(), (b, now));
             }
             Event::Placement { key, payload } => {
-                let p = proto::Placement::decode(&payload[..]).with_context(|| format!("{}: a placement on `{key}`", file.display()))?;
+                let p = proto::Placement::decode(&payload[..])
+                    .with_context(|| format!("{}: a placement on `{key}`", file.display()))?;
                 let robot = p.robot_id.clone();
                 seen.robots.entry(robot).or_default().1 = Some(p);
             }

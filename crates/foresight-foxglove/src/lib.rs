@@ -248,7 +248,9 @@ struct View {
     stats: Arc<RawChannel>,
 }
 
-fn serve(options: &LiveViewOptions) -> Result<(tokio::runtime::Runtime, foxglove::WebSocketServerHandle, View), LiveViewError> {
+fn serve(
+    options: &LiveViewOptions,
+) -> Result<(tokio::runtime::Runtime, foxglove::WebSocketServerHandle, View), LiveViewError> {
     let listen = options.listen.to_string();
     let failed = |reason: String| LiveViewError::Server { listen: listen.clone(), reason };
     let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -284,10 +286,7 @@ fn serve(options: &LiveViewOptions) -> Result<(tokio::runtime::Runtime, foxglove
     };
     let server = runtime
         .block_on(
-            ctx.websocket_server()
-                .name("foresight")
-                .bind(options.listen.host.clone(), options.listen.port)
-                .start(),
+            ctx.websocket_server().name("foresight").bind(options.listen.host.clone(), options.listen.port).start(),
         )
         .map_err(|e| failed(e.to_string()))?;
     info!(listen = %Listen { port: server.port(), ..options.listen.clone() }, "foxglove live view: ws://{}:{}", options.listen.host, server.port());
@@ -347,7 +346,8 @@ fn view_loop(
                     Ok(s) => {
                         let r = state.robots.entry(s.robot_id.clone()).or_default();
                         r.0 = s.pose;
-                        let e = scene::robot_entity(&s.robot_id, r.0.as_ref(), r.1.as_ref(), at, options.robot_lifetime_s);
+                        let e =
+                            scene::robot_entity(&s.robot_id, r.0.as_ref(), r.1.as_ref(), at, options.robot_lifetime_s);
                         view.robots.log_with_meta(&SceneUpdate { deletions: vec![], entities: vec![e] }, nanos(at));
                     }
                     Err(_) => state.bad_robot_states += 1,
@@ -374,7 +374,8 @@ fn view_loop(
             }
         }
     }
-    let summary = LiveViewSummary { frames, dropped: dropped.load(Ordering::Relaxed), bad_robot_states: state.bad_robot_states };
+    let summary =
+        LiveViewSummary { frames, dropped: dropped.load(Ordering::Relaxed), bad_robot_states: state.bad_robot_states };
     if summary.dropped > 0 {
         warn!(dropped = summary.dropped, "the foxglove view's queue was full: frames dropped");
     }
@@ -402,8 +403,12 @@ fn round(
         state.people.insert(b.person_id.clone(), (b.clone(), now));
     }
     // People whose last belief is older than their entity's lifetime are gone.
-    let gone: Vec<String> =
-        state.people.iter().filter(|(_, (_, t))| now - t > options.person_lifetime_s).map(|(id, _)| id.clone()).collect();
+    let gone: Vec<String> = state
+        .people
+        .iter()
+        .filter(|(_, (_, t))| now - t > options.person_lifetime_s)
+        .map(|(id, _)| id.clone())
+        .collect();
     for id in &gone {
         state.people.remove(id);
     }
@@ -420,7 +425,13 @@ fn round(
         }
         let r = state.robots.entry(p.robot_id.clone()).or_default();
         r.1 = Some(p.clone());
-        robots.entities.push(scene::robot_entity(&p.robot_id, r.0.as_ref(), r.1.as_ref(), now, options.robot_lifetime_s));
+        robots.entities.push(scene::robot_entity(
+            &p.robot_id,
+            r.0.as_ref(),
+            r.1.as_ref(),
+            now,
+            options.robot_lifetime_s,
+        ));
     }
     if !robots.entities.is_empty() {
         view.robots.log_with_meta(&robots, meta);
@@ -437,7 +448,11 @@ mod tests {
 
     fn demo() -> Arc<Scenario> {
         let files = foresight_files::scenario::ScenarioFiles::builtin_demo();
-        Arc::new(foresight_files::scenario::build_scenario(files, &foresight_files::LoadOptions::default()).unwrap().scenario)
+        Arc::new(
+            foresight_files::scenario::build_scenario(files, &foresight_files::LoadOptions::default())
+                .unwrap()
+                .scenario,
+        )
     }
 
     #[test]

@@ -41,7 +41,14 @@ fn color(r: f64, g: f64, b: f64, a: f64) -> Option<Color> {
 }
 
 fn text(x: f64, y: f64, z: f64, size: f64, c: Option<Color>, s: String) -> TextPrimitive {
-    TextPrimitive { pose: Some(pose(x, y, z, 0.0)), billboard: true, font_size: size, scale_invariant: true, color: c, text: s }
+    TextPrimitive {
+        pose: Some(pose(x, y, z, 0.0)),
+        billboard: true,
+        font_size: size,
+        scale_invariant: true,
+        color: c,
+        text: s,
+    }
 }
 
 fn line(points: &[(f64, f64, f64)], thickness: f64, c: Option<Color>) -> LinePrimitive {
@@ -143,7 +150,14 @@ pub fn regions_scene(s: &Scenario, mass: &[f64], at: f64) -> SceneUpdate {
                     size: Some(Vector3 { x: w.max(0.1), y: d.max(0.1), z: 0.02 }),
                     color: color(0.55 + 0.45 * k, 0.55 - 0.3 * k, 0.55 - 0.43 * k, 0.25 + 0.5 * k),
                 }],
-                texts: vec![text(r.center.x, r.center.y, 1.2, 14.0, color(0.42, 0.11, 0.04, 1.0), format!("R{} {m:.2}", r.id.0))],
+                texts: vec![text(
+                    r.center.x,
+                    r.center.y,
+                    1.2,
+                    14.0,
+                    color(0.42, 0.11, 0.04, 1.0),
+                    format!("R{} {m:.2}", r.id.0),
+                )],
                 metadata: vec![meta("region_id", r.id.0), meta("mass", m)],
                 ..entity(format!("region/{}", r.id.0), at, 0.0)
             }
@@ -158,7 +172,8 @@ pub fn regions_scene(s: &Scenario, mass: &[f64], at: f64) -> SceneUpdate {
 pub fn person_entity(s: &Scenario, b: &proto::GoalBelief, lifetime_s: f64) -> Option<SceneEntity> {
     let p = b.person_pose?;
     let at = stamp_secs(b.stamp.as_ref());
-    let top: Vec<String> = b.regions.iter().take(3).map(|r| format!("R{} {:.0}%", r.region_id, r.probability * 100.0)).collect();
+    let top: Vec<String> =
+        b.regions.iter().take(3).map(|r| format!("R{} {:.0}%", r.region_id, r.probability * 100.0)).collect();
     let best = b.regions.first().and_then(|r| s.regions.get(r.region_id as usize));
     let lines = best.map_or_else(Vec::new, |r| {
         vec![line(&[(p.x, p.y, 0.9), (r.center.x, r.center.y, 0.9)], 0.05, color(0.1, 0.61, 0.23, 0.9))]
@@ -178,8 +193,18 @@ pub fn person_entity(s: &Scenario, b: &proto::GoalBelief, lifetime_s: f64) -> Op
             color: color(0.95, 0.75, 0.1, 1.0),
         }],
         lines,
-        texts: vec![text(p.x, p.y, 2.1, 12.0, color(0.0, 0.0, 0.0, 1.0), format!("{}: {}", b.person_id, top.join(" · ")))],
-        metadata: vec![meta("person_id", &b.person_id), meta("best_region", b.regions.first().map_or(-1, |r| i64::from(r.region_id)))],
+        texts: vec![text(
+            p.x,
+            p.y,
+            2.1,
+            12.0,
+            color(0.0, 0.0, 0.0, 1.0),
+            format!("{}: {}", b.person_id, top.join(" · ")),
+        )],
+        metadata: vec![
+            meta("person_id", &b.person_id),
+            meta("best_region", b.regions.first().map_or(-1, |r| i64::from(r.region_id))),
+        ],
         ..entity(format!("person/{}", b.person_id), at, lifetime_s)
     })
 }
@@ -271,7 +296,10 @@ mod tests {
         let mut checked = 0;
         for i in 0..40 {
             for j in 0..30 {
-                let p = Point2::new(lo.x + (hi.x - lo.x) * (f64::from(i) + 0.37) / 40.0, lo.y + (hi.y - lo.y) * (f64::from(j) + 0.61) / 30.0);
+                let p = Point2::new(
+                    lo.x + (hi.x - lo.x) * (f64::from(i) + 0.37) / 40.0,
+                    lo.y + (hi.y - lo.y) * (f64::from(j) + 0.61) / 30.0,
+                );
                 let (col, row) = (((p.x - o.x) / size.x) as usize, ((p.y - o.y) / size.y) as usize);
                 let value = g.data[row * g.row_stride as usize + col * g.cell_stride as usize];
                 let free = s.grid.is_free(s.grid.cell_at(p).unwrap());
@@ -291,7 +319,10 @@ mod tests {
             person_id: person.into(),
             person_pose: Some(proto::Pose2D { x: 1.0, y: 1.0, theta: 0.5 }),
             last_region_id: None,
-            regions: probabilities.iter().map(|&(region_id, probability)| proto::RegionProbability { region_id, probability }).collect(),
+            regions: probabilities
+                .iter()
+                .map(|&(region_id, probability)| proto::RegionProbability { region_id, probability })
+                .collect(),
         }
     }
 
@@ -338,7 +369,8 @@ mod tests {
         let e = robot_entity("r", Some(&at), Some(&placement), 8.0, 10.0);
         let target = e.spheres[0].pose.unwrap().position.unwrap();
         assert_eq!((target.x, target.y), (4.0, -2.0));
-        let md: std::collections::BTreeMap<_, _> = e.metadata.iter().map(|kv| (kv.key.as_str(), kv.value.as_str())).collect();
+        let md: std::collections::BTreeMap<_, _> =
+            e.metadata.iter().map(|kv| (kv.key.as_str(), kv.value.as_str())).collect();
         assert_eq!((md["target_x"], md["target_y"], md["placement_stamp"]), ("4", "-2", "7.5"));
         assert_eq!(e.lines[0].points.len(), 2);
         let alone = robot_entity("r", None, None, 8.0, 10.0);
