@@ -1,7 +1,8 @@
 //! The Foxglove live view end to end: `foresight demo --foxglove` read by a third-party
 //! client (Python `websockets`, subprotocol `foxglove.sdk.v1`, messages decoded with the
 //! schemas the server advertised, by `google.protobuf`), compared with the demo building
-//! and with what the node put out (the demo's MCAP recording, read by the Python `mcap`).
+//! and with what the node put out (the demo's MCAP recording, read by the Python `mcap`);
+//! then the same for `foresight replay --foxglove` of that recording.
 
 use crate::util::path_str;
 use foresight::node::demo::demo_scenario;
@@ -33,6 +34,16 @@ fn wait_bounded(child: &mut Child, limit: Duration) -> std::process::ExitStatus 
     }
 }
 
+/// Waits (bounded) until the child's view accepts connections on `port`.
+fn wait_listening(port: u16, child: &mut Child) {
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(Instant::now() < deadline, "the live view never listened on port {port}");
+        assert!(child.try_wait().unwrap().is_none(), "the process exited before its view listened");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
 #[test]
 fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_put_out() {
     let Some(python) = foresight_testkit::python() else { return };
@@ -46,12 +57,7 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let deadline = Instant::now() + Duration::from_secs(20);
-    while TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(Instant::now() < deadline, "the live view never listened on {listen}");
-        assert!(demo.try_wait().unwrap().is_none(), "foresight demo exited before its view listened");
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    wait_listening(port, &mut demo);
     let live = run_check(&python, &[&port.to_string(), "6"]);
     let status = wait_bounded(&mut demo, Duration::from_secs(30));
     assert!(status.success(), "foresight demo failed");
@@ -154,6 +160,28 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
     for p in placements {
         let put = find(p["robot_id"].as_str().unwrap(), p["stamp"].as_f64().unwrap()).expect("recorded");
         assert_eq!(put, (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()));
+    }
+
+    // A replay of the recording shows the same: its recomputed placements are the
+    // recorded ones, and its beliefs distributions.
+    let port = foresight_testkit::free_port();
+    let mut replay = Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .args(["replay", &path_str(&recording), "--speed", "2", "--foxglove", &format!("127.0.0.1:{port}")])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_listening(port, &mut replay);
+    let replayed = run_check(&python, &[&port.to_string(), "4"]);
+    assert!(wait_bounded(&mut replay, Duration::from_secs(30)).success(), "foresight replay failed");
+    let sums = replayed["belief_sums"].as_array().unwrap();
+    assert!(!sums.is_empty(), "the replay's view shows beliefs");
+    assert!(sums.iter().all(|s| (s.as_f64().unwrap() - 1.0).abs() <= 1e-6), "{sums:?}");
+    let targets = replayed["robot_targets"].as_array().unwrap();
+    assert!(!targets.is_empty(), "the replay's view shows robot targets");
+    for t in targets {
+        let put = find(t["robot_id"].as_str().unwrap(), t["stamp"].as_f64().unwrap()).expect("recorded");
+        assert_eq!(put, (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap()), "{t}");
     }
 
     // The counters: the node's and the view's own.
