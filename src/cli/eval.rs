@@ -1,6 +1,7 @@
 //! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
 
 use anyhow::Context;
+use foresight::core::scenario::HeadingTerm;
 use foresight::eval::behaviour::default_behaviour;
 use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
@@ -19,7 +20,6 @@ use foresight::files::csv_tables::{format_counts, parse_counts};
 use foresight::files::scenario::load_generated;
 use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::trajectories::parse_trajectories;
-use foresight::core::scenario::HeadingTerm;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor, FloorKind};
 use indicatif::{ProgressBar, ProgressStyle};
