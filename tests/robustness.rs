@@ -213,6 +213,76 @@ async fn an_oversized_payload_is_refused_before_decoding() {
     node.stop().await;
 }
 
+/// Puts `m`, waiting for the link instead of dropping it under congestion (so that every
+/// sample sent reaches the node, which must account for each).
+async fn put_blocking<M: foresight::node::codec::Schema>(s: &zenoh::Session, key: String, m: &M) {
+    let put = s
+        .put(key, foresight::node::codec::encode(m))
+        .encoding(foresight::node::codec::encoding::<M>())
+        .congestion_control(zenoh::qos::CongestionControl::Block);
+    within(5.0, "put", put).await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn distinct_keys_beyond_the_caps_are_all_counted_and_the_tracked_person_keeps_its_beliefs() {
+    // 10,000 sensor keys beyond the numbered cap, one sample each (a flood of distinct keys
+    // once took the node to 1 GB and starved the tracked person's beliefs), with a tracked
+    // person on a steady key throughout.
+    const NUMBERED: usize = 64;
+    const BEYOND: usize = 10_000;
+    let mut params = fast_params();
+    params.max_input_keys = NUMBERED;
+    params.max_declared_keys = 8;
+    let (node, client) = peer_node_and_client(room(), params).await;
+    let beliefs = client.declare_subscriber(keys().belief("walker")).await.unwrap();
+    settle().await;
+    let k = keys();
+    let walker = |x: f64| detection("walker", now(), Pose::new(x, 4.0, 0.0));
+    // The walker's key is seen first: it is numbered, and declared from its second sample.
+    put_blocking(&client, k.detections("walker_cam"), &walker(2.0)).await;
+    node.wait_for(5.0, "the walker's key numbered", |s| s.input_keys_numbered == 1).await;
+    let mut walker_sent = 1;
+    // 63 keys up to the cap, then 10,000 beyond it; the walker every 100 of them.
+    let flood = NUMBERED - 1 + BEYOND;
+    for i in 0..flood {
+        let d = detection("crowd", now(), Pose::new(3.0, 3.0, 0.0));
+        put_blocking(&client, k.detections(&format!("cam{i}")), &d).await;
+        if i % 100 == 0 {
+            put_blocking(&client, k.detections("walker_cam"), &walker(2.0 + 0.05 * (i / 100) as f64)).await;
+            walker_sent += 1;
+        }
+    }
+    let sent = (flood + walker_sent) as u64;
+    let s = node
+        .wait_for(50.0, "every detection taken or counted", |s| s.detections.received + s.detections.queue_full >= sent)
+        .await;
+    // The input queue (65,536) holds all of them: none is dropped, each is taken once.
+    assert_eq!((s.detections.received, s.detections.queue_full, s.other_keys), (sent, 0, 0));
+    assert_eq!(s.input_keys_numbered, NUMBERED);
+    assert_eq!(s.input_samples_unnumbered, BEYOND as u64, "the samples on keys beyond the cap, exactly");
+    // One sample per flood key: none of them is steady, only the walker's key is declared.
+    assert_eq!((s.input_keys_declared, s.input_keys_undeclared), (1, 0));
+    assert_eq!(s.detections.rejected(), 0);
+    assert_eq!(s.people, 2, "the walker and the crowd");
+    // The walker's beliefs still follow it: one comes for its position after the flood.
+    let last = walker(9.0);
+    put_blocking(&client, k.detections("walker_cam"), &last).await;
+    let got = within(10.0, "the walker's belief after the flood", async {
+        loop {
+            let sample = beliefs.recv_async().await.unwrap();
+            let b: foresight::proto::GoalBelief =
+                foresight::node::codec::decode_bytes(&sample.payload().to_bytes()).unwrap();
+            if b.person_pose.as_ref().is_some_and(|p| (p.x - 9.0).abs() < 0.5) {
+                break b;
+            }
+        }
+    })
+    .await;
+    assert_eq!(got.person_id, "walker");
+    let s = node.stop().await;
+    assert_eq!(s.detections.received, sent + 1);
+}
+
 #[test]
 fn scenario_bombs_are_refused_with_the_file_named() {
     let dir = tempfile::tempdir().unwrap();

@@ -151,6 +151,8 @@ struct RawNode {
     max_id_bytes: usize,
     stamp_window_s: f64,
     serve_arrivals_m: f64,
+    max_input_keys: usize,
+    max_declared_keys: usize,
 }
 impl Default for RawNode {
     fn default() -> Self {
@@ -168,9 +170,15 @@ impl Default for RawNode {
             max_id_bytes: p.tracker.max_id_bytes,
             stamp_window_s: p.tracker.stamp_window_s,
             serve_arrivals_m: p.serve_arrivals_m.unwrap_or(0.0),
+            max_input_keys: p.max_input_keys,
+            max_declared_keys: p.max_declared_keys,
         }
     }
 }
+
+/// The most input keys `[node] max_input_keys` may number (each costs a name and a map
+/// entry per receive thread).
+const MAX_INPUT_KEYS: usize = 1_000_000;
 
 /// The accepted range of each duration key, seconds (lower bound exclusive when 0).
 const DURATION_RANGES: [(&str, f64, f64); 4] = [
@@ -293,6 +301,12 @@ pub struct NodeParams {
     pub serve_arrivals_m: Option<f64>,
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
+    /// At most this many input keys are numbered (`node::input_keys`); samples on further
+    /// keys are taken with their keys spelt out, and counted (`input_samples_unnumbered`).
+    pub max_input_keys: usize,
+    /// At most this many steady input keys are declared at a time for Zenoh's route cache
+    /// (`node::input_keys`; at most `max_input_keys`, 0: none).
+    pub max_declared_keys: usize,
     pub tracker: TrackerSettings,
     /// Online learning of the interaction model (`[learning]`); `None`: off.
     pub learning: Option<NodeLearning>,
@@ -346,6 +360,8 @@ impl Default for NodeParams {
             max_robots: 64,
             serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
             stats_interval_s: 10.0,
+            max_input_keys: crate::input_keys::MAX_NUMBERED_INPUT_KEYS,
+            max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,
             tracker: TrackerSettings::default(),
             learning: None,
         }
@@ -529,6 +545,18 @@ impl Config {
                 return Err(invalid(key, "must be at least 1".into()));
             }
         }
+        if !(1..=MAX_INPUT_KEYS).contains(&n.max_input_keys) {
+            return Err(invalid(
+                "node.max_input_keys",
+                format!("must be between 1 and {MAX_INPUT_KEYS}, not {}", n.max_input_keys),
+            ));
+        }
+        if n.max_declared_keys > n.max_input_keys {
+            return Err(invalid(
+                "node.max_declared_keys",
+                format!("must be at most max_input_keys ({}), not {}", n.max_input_keys, n.max_declared_keys),
+            ));
+        }
         let z = raw.zenoh;
         let zenoh = ZenohSettings {
             config_file: (!z.config.is_empty()).then(|| base.join(&z.config)),
@@ -582,6 +610,8 @@ impl Config {
             max_robots: n.max_robots,
             serve_arrivals_m: (n.serve_arrivals_m > 0.0).then_some(n.serve_arrivals_m),
             stats_interval_s: n.stats_interval_s,
+            max_input_keys: n.max_input_keys,
+            max_declared_keys: n.max_declared_keys,
             tracker: TrackerSettings {
                 max_people: n.max_people,
                 person_ttl_s: n.person_ttl_s,
@@ -854,6 +884,11 @@ person_ttl_s = 10
         check_error("[node]\nmax_id_bytes = 0", "node.max_id_bytes");
         check_error("[node]\nmax_id_bytes = 100000", "node.max_id_bytes");
         check_error("[zenoh]\nallow_insecur = true", "unknown field `allow_insecur`");
+        check_error("[node]\nmax_input_keys = 0", "node.max_input_keys");
+        check_error("[node]\nmax_input_keys = 2000000", "node.max_input_keys");
+        check_error("[node]\nmax_input_keys = 10\nmax_declared_keys = 11", "node.max_declared_keys");
+        let c = parse("[node]\nmax_input_keys = 10\nmax_declared_keys = 0").unwrap();
+        assert_eq!((c.node.max_input_keys, c.node.max_declared_keys), (10, 0));
         let c = parse("[node]\nmax_id_bytes = 64\nstamp_window_s = 2.5\n[zenoh]\nallow_insecure = true").unwrap();
         assert_eq!((c.node.tracker.max_id_bytes, c.node.tracker.stamp_window_s), (64, 2.5));
         assert!(c.zenoh.allow_insecure);

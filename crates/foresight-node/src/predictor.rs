@@ -10,7 +10,7 @@
 use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::{NodeParams, Rounds};
-use super::input_keys::{InputKeys, KeySightings, MAX_CACHED_INPUT_KEYS};
+use super::input_keys::{InputKeys, KeySightings};
 use super::intake::{self, Input, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
@@ -119,7 +119,7 @@ pub struct Predictor {
     /// differences, so that the node's own counts stay its own).
     synced: EngineCounters,
     logs: PerTopic<RateLimited>,
-    /// Every input key seen, declared so that Zenoh caches its route.
+    /// Every input key numbered, the steady ones declared so that Zenoh caches their routes.
     input_keys: InputKeys,
     /// Per topic (`Topic as usize`), the samples that reached the loop since the last
     /// [`Self::sync_stats`] and those of them rejected: counted here, not under the stats
@@ -170,9 +170,10 @@ impl Predictor {
         // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
         // with the subscriptions a key is matched against. Local samples are the node's own
         // outputs (left out); other keys of the site are not inputs (counted, ignored). The
-        // callback is `intake`'s: it also numbers the keys, whose first sightings the loop
+        // callback is `intake`'s: it also numbers the keys, whose steady ones the loop
         // declares (`input_keys`).
-        let sightings = KeySightings::new(MAX_CACHED_INPUT_KEYS);
+        let sightings = KeySightings::new(settings.params.max_input_keys);
+        let max_declared_keys = settings.params.max_declared_keys;
         let site_wide = keys.site_wide();
         let inputs = session
             .declare_subscriber(&site_wide)
@@ -243,7 +244,7 @@ impl Predictor {
             stats,
             region_map,
             logs: Default::default(),
-            input_keys: InputKeys::default(),
+            input_keys: InputKeys::new(max_declared_keys),
             unsynced: Default::default(),
         })
     }
@@ -344,7 +345,7 @@ impl Predictor {
     }
 
     fn on_input(&mut self, Input { topic, key, payload }: Input) {
-        self.input_keys.take(&self.session, &key);
+        self.input_keys.take(&self.session, &key, Instant::now());
         if let (Some(tap), Ok(payload)) = (&mut self.input_tap, &payload) {
             tap.input(self.input_keys.name(&key), schema_of(topic), &payload.to_bytes(), super::now());
         }
@@ -366,13 +367,13 @@ impl Predictor {
     }
 
     /// Brings the published stats up to date with the loop's own counts (samples
-    /// received and rejected, the tracker's counters, input keys declared): once per batch of inputs
+    /// received and rejected, the tracker's counters, input keys): once per batch of inputs
     /// (and in every belief round), not once per sample under the stats lock. Every other
     /// event finds them synced.
     fn sync_stats(&mut self) {
         let engine = self.engine.counters();
         let before = std::mem::replace(&mut self.synced, engine.clone());
-        let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.declared());
+        let (unsynced, keys) = (std::mem::take(&mut self.unsynced), self.input_keys.counts());
         self.stats.update(|s| {
             for topic in Topic::ALL {
                 s.topic_mut(topic).add(&unsynced[topic]);
@@ -386,7 +387,10 @@ impl Predictor {
             s.robot_states_stale += engine.robot_states_stale - before.robot_states_stale;
             s.beliefs_unreachable += engine.beliefs_unreachable - before.beliefs_unreachable;
             s.placements_unassigned += engine.placements_unassigned - before.placements_unassigned;
-            s.input_keys_declared = keys;
+            s.input_keys_numbered = keys.numbered;
+            s.input_keys_declared = keys.declared;
+            s.input_keys_undeclared = keys.undeclared;
+            s.input_samples_unnumbered = keys.unnumbered_samples;
         });
     }
 

@@ -51,9 +51,16 @@ pub struct NodeStats {
     /// outputs, a misspelt topic such as `detection/cam1`): ignored, and counted here so
     /// that a publisher on a wrong key shows up.
     pub other_keys: u64,
-    /// Input keys declared in the node's session so that Zenoh caches their routes
-    /// (`node::input_keys`; at most `MAX_CACHED_INPUT_KEYS`).
+    /// Input keys numbered (`node::input_keys`; at most `[node] max_input_keys`).
+    pub input_keys_numbered: usize,
+    /// Steady input keys declared now in the node's session so that Zenoh caches their
+    /// routes (`node::input_keys`; at most `[node] max_declared_keys`).
     pub input_keys_declared: usize,
+    /// Declarations given up (undeclared) for a newer steady key.
+    pub input_keys_undeclared: u64,
+    /// Samples on keys beyond `max_input_keys`: taken like any other (they are in the
+    /// topics' `received`), their keys spelt out instead of numbered.
+    pub input_samples_unnumbered: u64,
     /// Liveliness changes and queries dropped because the control queue was full.
     pub control_queue_full: u64,
     pub tracker: TrackerCounters,
