@@ -13,9 +13,9 @@
 //!
 //! Declared keys are siblings in Zenoh's resource tree, and that has a price: the route
 //! of a sample on a key that is *not* declared is computed by walking the tree, and that
-//! walk visits every declared sibling (`Resource::get_matches`). With 4,096 one-shot keys
-//! declared, every sample on a further key cost 4,096 visits: 500 times the cost of a
-//! sample on a declared key (RELIABILITY.md, "Input-key bookkeeping"). So a key is
+//! walk visits every declared sibling (`Resource::get_matches`). With every new key
+//! declared, a flood of one-shot keys made each sample on a new key, and each
+//! declaration, slower than the last (RELIABILITY.md, "Input-key bookkeeping"). So a key is
 //! declared only once it is steady (its second sample), at most `max_declared` are
 //! declared at a time, and when they are all taken the least recently used is undeclared
 //! for the new one, if it has been idle for [`IDLE_BEFORE_UNDECLARE`]. A flood of
@@ -234,9 +234,7 @@ impl InputKeys {
     pub fn name<'a>(&'a self, key: &'a KeyRef) -> &'a str {
         match key {
             KeyRef::New(_, name) | KeyRef::Unnumbered(name) => name,
-            KeyRef::Known(n) => {
-                self.entries.get(*n as usize).and_then(Option::as_ref).map_or("?", |e| e.name.as_str())
-            }
+            KeyRef::Known(n) => self.entries.get(*n as usize).and_then(Option::as_ref).map_or("?", |e| e.name.as_str()),
         }
     }
 
