@@ -86,7 +86,7 @@ pub fn callback(
             return;
         };
         // Numbered only once the sample has its place, so that a new key is never lost
-        // to a full queue before the loop declares it.
+        // to a full queue before the loop names it.
         let key = known.map_or_else(|| sightings.number(key, topic), |(_, n)| KeyRef::Known(n));
         slot.send(Input { topic, key, payload: expected.check(topic, &encoding).map(|()| payload) });
     }
