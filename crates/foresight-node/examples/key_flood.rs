@@ -136,7 +136,7 @@ async fn node(keys: u64, seconds: f64) {
     let settings = NodeSettings { site: SITE.into(), scenario: room(), zenoh, params };
     let mut predictor = Predictor::start(settings).await.unwrap();
     let taken = Arc::new(Mutex::new(Taken::default()));
-    predictor.set_input_tap(Box::new(Tap(taken.clone())));
+    predictor.add_input_tap(Box::new(Tap(taken.clone())));
     let beliefs = Arc::new(AtomicU64::new(0));
     let b = beliefs.clone();
     // The predictor's own puts reach its session's subscribers.
