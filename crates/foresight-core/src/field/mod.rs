@@ -150,9 +150,8 @@ impl DistanceField {
 
     /// The neighbour of free cell `c` (reachable) minimising move cost + stored remainder
     /// (first in move order on ties), with its move index and stored units
-    /// ([`best_move_in`]). (Tried and slower in an earlier session: all eight moves
-    /// evaluated with float selects, illegal ones included, 25 % slower on the demo
-    /// building; skipping illegal moves is kept.)
+    /// ([`best_move_in`]). Illegal moves are skipped rather than evaluated with float
+    /// selects: evaluating all eight is about 25 % slower on the demo building.
     fn best_move(&self, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
         match &self.storage {
             Storage::Narrow(v) => best_move_in(v, self.move_costs, tables, c),
