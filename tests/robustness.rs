@@ -200,6 +200,42 @@ async fn stamps_far_from_the_receive_time_cannot_freeze_or_fill_the_node() {
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
+    use foresight::core::tracking::{Detection, Observation};
+    use foresight::node::{AdapterInput, NodeSettings, Predictor};
+    // What the ROS 2 and LCM adapters send: observations through `adapter_inputs()`.
+    let zenoh =
+        foresight::node::ZenohSettings::loopback(foresight::node::Mode::Peer, vec![endpoint(free_port())], vec![]);
+    let settings =
+        NodeSettings { site: SITE.into(), scenario: room(), zenoh: zenoh.to_zenoh().unwrap(), params: fast_params() };
+    let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let (inputs, stats) = (node.adapter_inputs(), node.stats());
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
+    let ten_years = 10.0 * 365.25 * 86_400.0;
+    let detection = |person: &str, stamp: f64| {
+        let d: Detection = detection(person, stamp, Pose::new(3.0, 3.0, 0.0)).try_into().unwrap();
+        AdapterInput::Observation(Observation::Detection(d))
+    };
+    for i in 0..50 {
+        inputs.send(detection(&format!("ghost{i}"), now() + ten_years)).await.unwrap();
+    }
+    inputs.send(detection("real", now())).await.unwrap();
+    let deadline = std::time::Instant::now() + Duration::from_secs(5);
+    let s = loop {
+        let s = stats.snapshot();
+        if s.people == 1 && s.tracker.stamps_out_of_window == 50 {
+            break s;
+        }
+        assert!(std::time::Instant::now() < deadline, "{s:?}");
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    };
+    assert_eq!(s.tracker.refused, 0);
+    let _ = stop.send(());
+    within(10.0, "predictor stop", task).await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn an_oversized_payload_is_refused_before_decoding() {
     let (node, client) = peer_node_and_client(room(), fast_params()).await;
     let k = keys();

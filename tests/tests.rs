@@ -6,6 +6,7 @@ mod bridges;
 mod cli;
 mod day;
 mod eval;
+mod faults;
 mod learning;
 mod live_view;
 mod node;

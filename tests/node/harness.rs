@@ -110,7 +110,12 @@ impl Running {
 
 /// Starts a predictor on `scenario` with the given Zenoh settings.
 pub async fn start_predictor(scenario: Arc<Scenario>, zenoh: ZenohSettings, params: NodeParams) -> Running {
-    let settings = NodeSettings { site: SITE.into(), scenario, zenoh: zenoh.to_zenoh().unwrap(), params };
+    start_predictor_with(scenario, zenoh.to_zenoh().unwrap(), params).await
+}
+
+/// Starts a predictor on `scenario` with this Zenoh config.
+pub async fn start_predictor_with(scenario: Arc<Scenario>, zenoh: zenoh::Config, params: NodeParams) -> Running {
+    let settings = NodeSettings { site: SITE.into(), scenario, zenoh, params };
     let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
     let stats = node.stats();
     let (tx, rx) = oneshot::channel::<()>();

@@ -283,8 +283,9 @@ impl Engine {
         self.observe(observation)
     }
 
-    /// A robot's liveliness token appeared or disappeared (a robot that is gone is
-    /// forgotten: it must announce itself again). Returns whether anything changed.
+    /// A robot's liveliness token appeared or disappeared (a robot without its token is
+    /// not placed; its last state is kept for when the token comes back: [`Robots::set_alive`]).
+    /// Returns whether anything changed.
     pub fn robot_alive(&mut self, robot_id: &str, alive: bool) -> bool {
         match self.robots.set_alive(robot_id, alive) {
             Ok(changed) => changed,

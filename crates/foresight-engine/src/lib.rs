@@ -15,11 +15,13 @@
 //! person's track, last region and belief are created and expire together.
 
 mod engine;
+mod leadership;
 mod learning;
 mod robots;
 
 pub use engine::{
     placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonState, PlacementOut, Round,
 };
+pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, SiteLearning};
 pub use robots::{Robot, Robots};

@@ -75,8 +75,12 @@ impl Robots {
         Ok(())
     }
 
-    /// A robot's liveliness token appeared (`true`) or disappeared (`false`: the robot is
-    /// forgotten). Returns whether anything changed.
+    /// A robot's liveliness token appeared (`true`) or disappeared (`false`). A robot
+    /// whose token went keeps its last state, without a token: it is not placed, and it
+    /// is the first to give its slot up to a new robot. When its token comes back (a
+    /// router restart takes every token away and gives them back), it is placed at once
+    /// from that state instead of waiting for its next one. Returns whether anything
+    /// changed.
     pub fn set_alive(&mut self, id: &str, alive: bool) -> Result<bool, RobotRejected> {
         if alive {
             let robot = self.entry(id)?;
@@ -84,7 +88,7 @@ impl Robots {
             robot.alive = true;
             Ok(changed)
         } else {
-            Ok(self.robots.remove(id).is_some())
+            Ok(self.robots.get_mut(id).is_some_and(|r| std::mem::replace(&mut r.alive, false)))
         }
     }
 
@@ -142,9 +146,25 @@ mod tests {
         // Full of live robots: new ones are refused, by state or by token.
         assert_eq!(robots.observe(state("late", 1e6)), Err(RobotRejected::Refused));
         assert_eq!(robots.set_alive("late", true), Err(RobotRejected::Refused));
-        // A robot that leaves frees its slot.
+        // A robot that leaves frees its slot for a new one.
         assert_eq!(robots.set_alive("a", false), Ok(true));
+        assert_eq!(robots.set_alive("a", false), Ok(false), "already gone");
         assert_eq!(robots.set_alive("late", true), Ok(true));
         assert_eq!(robots.live(), 3);
+        assert!(robots.get("a").is_none(), "the tokenless robot gave its slot up");
+    }
+
+    #[test]
+    fn a_robot_whose_token_comes_back_is_placed_from_its_last_state() {
+        let mut robots = Robots::new(4);
+        robots.set_alive("r1", true).unwrap();
+        robots.observe(state("r1", 10.0)).unwrap();
+        assert!(robots.get("r1").unwrap().eligible().is_some());
+        // The router goes away: the token with it; the robot is not placed.
+        assert_eq!(robots.set_alive("r1", false), Ok(true));
+        assert_eq!((robots.live(), robots.available()), (0, 0));
+        // The router is back, and the token: placed from the state it had, no new state needed.
+        assert_eq!(robots.set_alive("r1", true), Ok(true));
+        assert_eq!(robots.get("r1").unwrap().eligible(), Some(Point2::new(1.0, 1.0)));
     }
 }

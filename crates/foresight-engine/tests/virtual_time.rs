@@ -169,9 +169,11 @@ fn a_building_minute_of_1000_people_and_100_robots() {
     assert!(round.beliefs.is_empty() && round.placements.is_empty(), "no beliefs from people gone");
     let c = engine.counters();
     assert_eq!((c.people, c.tracker.expired), (0, 1000));
-    // A robot whose token goes is forgotten, and placed no more.
+    // A robot whose token goes is placed no more (its last state is kept for its return).
+    let live = c.robots_live;
     assert!(engine.robot_alive("r000", false));
-    assert!(engine.robots().get("r000").is_none());
+    assert!(engine.robots().get("r000").is_some_and(|r| r.eligible().is_none()));
+    assert_eq!(engine.counters().robots_live, live - 1);
 }
 
 #[test]

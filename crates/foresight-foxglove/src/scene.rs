@@ -323,6 +323,7 @@ mod tests {
                 .iter()
                 .map(|&(region_id, probability)| proto::RegionProbability { region_id, probability })
                 .collect(),
+            epoch: 1,
         }
     }
 
@@ -364,6 +365,7 @@ mod tests {
             target: Some(proto::Pose2D { x: 4.0, y: -2.0, theta: 0.0 }),
             expected_distance_m: 1.0,
             person_ids: vec![],
+            epoch: 1,
         };
         let at = proto::Pose2D { x: 1.0, y: 1.0, theta: 0.0 };
         let e = robot_entity("r", Some(&at), Some(&placement), 8.0, 10.0);

@@ -8,7 +8,7 @@ use super::predictor::NodeSettings;
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Scenario, Settings};
 use foresight_core::tracking::TrackerSettings;
-use foresight_engine::LearningSettings;
+use foresight_engine::{LeadershipSettings, LearningSettings};
 use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use serde::Deserialize;
@@ -65,6 +65,25 @@ struct Raw {
     /// The Foxglove live view (off without it).
     #[serde(default)]
     foxglove: Option<RawFoxglove>,
+    /// Active/standby predictors per site (off without it).
+    #[serde(default)]
+    failover: RawFailover,
+}
+
+/// `[failover]`: several predictors per site, one active (`foresight_engine::Leadership`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct RawFailover {
+    enabled: bool,
+    lease_s: f64,
+    settle_s: f64,
+}
+
+impl Default for RawFailover {
+    fn default() -> Self {
+        let d = LeadershipSettings::default();
+        Self { enabled: false, lease_s: d.lease_s, settle_s: d.settle_s }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -303,6 +322,24 @@ impl ZenohSettings {
     }
 }
 
+/// Zenoh's default lease, milliseconds (`transport/link/tx/lease`).
+const ZENOH_DEFAULT_LEASE_MS: u64 = 10_000;
+
+/// With `[failover]`, a paused predictor's tokens must expire within `lease_s`, so that a
+/// standby takes over then: Zenoh's lease is set to it, unless the Zenoh config file set
+/// its own (then that one is the operator's choice, and `lease_s` should match it).
+pub fn failover_lease(config: &mut zenoh::Config, lease_s: f64) -> Result<(), ConfigError> {
+    const KEY: &str = "transport/link/tx/lease";
+    let current: Option<u64> = config.get_json(KEY).ok().and_then(|v| v.parse().ok());
+    if current.is_none_or(|ms| ms == ZENOH_DEFAULT_LEASE_MS) {
+        let ms = (lease_s * 1e3).round().max(100.0) as u64;
+        config
+            .insert_json5(KEY, &ms.to_string())
+            .map_err(|e| ConfigError::Zenoh { key: KEY.to_owned(), reason: e.to_string() })?;
+    }
+    Ok(())
+}
+
 fn json_string(s: &str) -> String {
     serde_json::Value::String(s.to_owned()).to_string()
 }
@@ -335,6 +372,10 @@ pub struct NodeParams {
     pub tracker: TrackerSettings,
     /// Online learning of the interaction model (`[learning]`); `None`: off.
     pub learning: Option<NodeLearning>,
+    /// Active/standby election among the site's predictors (`[failover]`); `None`: this
+    /// predictor is the site's only one and publishes from the start, with its start
+    /// time in milliseconds as epoch.
+    pub failover: Option<LeadershipSettings>,
 }
 
 /// When the node runs a belief round (beliefs, then placements).
@@ -389,6 +430,7 @@ impl Default for NodeParams {
             max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,
             tracker: TrackerSettings::default(),
             learning: None,
+            failover: None,
         }
     }
 }
@@ -473,7 +515,11 @@ impl Config {
     pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
         let mut params = self.node.clone();
         params.learning = self.node_learning()?;
-        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh: self.zenoh.to_zenoh()?, params })
+        let mut zenoh = self.zenoh.to_zenoh()?;
+        if let Some(f) = &params.failover {
+            failover_lease(&mut zenoh, f.lease_s)?;
+        }
+        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh, params })
     }
 
     /// What the node learns with: `[learning]` and the configured model's counts (read
@@ -647,7 +693,19 @@ impl Config {
                 ..TrackerSettings::default()
             },
             learning: None,
+            failover: None,
         };
+        let mut node = node;
+        let f = raw.failover;
+        for (key, v) in [("failover.lease_s", f.lease_s), ("failover.settle_s", f.settle_s)] {
+            if !(v.is_finite() && (0.0..=60.0).contains(&v)) {
+                return Err(invalid(key, format!("must be between 0 and 60 s, not {v}")));
+            }
+        }
+        if f.lease_s < 0.1 {
+            return Err(invalid("failover.lease_s", format!("must be at least 0.1 s, not {}", f.lease_s)));
+        }
+        node.failover = f.enabled.then_some(LeadershipSettings { lease_s: f.lease_s, settle_s: f.settle_s });
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;
         let record = match raw.record {
             None => None,

@@ -61,6 +61,19 @@ impl Keys {
     pub fn robot_alive(&self, robot_id: &str) -> String {
         format!("{}/alive/robot/{robot_id}", self.prefix)
     }
+    /// `foresight/SITE/leader/ZID/EPOCH`: the liveliness token of the active predictor
+    /// (with `[failover]`), which publishes with that epoch.
+    pub fn leader(&self, zid: &str, epoch: &str) -> String {
+        format!("{}/leader/{zid}/{epoch}", self.prefix)
+    }
+    /// `foresight/SITE/beliefs/**`: every person's belief (the late joiners' queryable).
+    pub fn all_beliefs(&self) -> String {
+        self.belief("**")
+    }
+    /// `foresight/SITE/robots/*/placement`: every robot's placement (the late joiners' queryable).
+    pub fn all_placements(&self) -> String {
+        self.placement("*")
+    }
 
     /// `foresight/SITE/**`: every key of the site.
     pub fn site_wide(&self) -> String {
@@ -75,6 +88,16 @@ impl Keys {
     /// The robot id of a key `foresight/SITE/alive/robot/ROBOT_ID`.
     pub fn robot_of_alive_key<'k>(&self, key: &'k str) -> Option<&'k str> {
         chunk_after(key, &self.robot_alive(""))
+    }
+    /// The predictor id of a key `foresight/SITE/alive/predictor/ZID`.
+    pub fn predictor_of_alive_key<'k>(&self, key: &'k str) -> Option<&'k str> {
+        chunk_after(key, &self.predictor_alive(""))
+    }
+    /// The predictor id and epoch of a leader token `foresight/SITE/leader/ZID/EPOCH`.
+    pub fn leader_of_key<'k>(&self, key: &'k str) -> Option<(&'k str, u64)> {
+        let rest = key.strip_prefix(&self.prefix)?.strip_prefix("/leader/")?;
+        let (zid, epoch) = rest.split_once('/')?;
+        Some((zid, epoch.parse().ok()?)).filter(|(zid, _)| is_key_chunk(zid))
     }
     /// The robot id of a key `foresight/SITE/robots/ROBOT_ID/placement`.
     pub fn robot_of_placement_key<'k>(&self, key: &'k str) -> Option<&'k str> {
@@ -104,6 +127,9 @@ mod tests {
         assert_eq!(k.predictor_alive("abc"), "foresight/demo/alive/predictor/abc");
         assert_eq!(k.robot_alive("*"), "foresight/demo/alive/robot/*");
         assert_eq!(k.stats("*"), "foresight/demo/stats/predictor/*");
+        assert_eq!(k.leader("*", "*"), "foresight/demo/leader/*/*");
+        assert_eq!(k.all_beliefs(), "foresight/demo/beliefs/**");
+        assert_eq!(k.all_placements(), "foresight/demo/robots/*/placement");
     }
 
     #[test]
@@ -114,6 +140,10 @@ mod tests {
         assert_eq!(k.robot_of_alive_key("foresight/demo/alive/robot/r7"), None);
         assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/placement"), Some("r2"));
         assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/state"), None);
+        assert_eq!(k.predictor_of_alive_key("foresight/lab/alive/predictor/ab12"), Some("ab12"));
+        assert_eq!(k.leader_of_key(&k.leader("ab12", "1700000000123")), Some(("ab12", 1_700_000_000_123)));
+        assert_eq!(k.leader_of_key("foresight/lab/leader/ab12/x"), None);
+        assert_eq!(k.leader_of_key("foresight/lab/leader/ab12"), None);
     }
 
     #[test]

@@ -6,6 +6,12 @@
 //! adapter: every decision is the sans-IO [`Engine`]'s. The data path per event is a
 //! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
 //! on the belief tick [`Engine::round`] → [`belief_message`] / [`placement_message`] → put.
+//!
+//! Who publishes: the site's only predictor, or, with `[failover]`, the one the site's
+//! predictors elect by liveliness ([`Leadership`]: a standby takes every input and keeps
+//! its engine warm, and publishes nothing). Every belief and placement carries the
+//! publisher's epoch. The latest belief per person and placement per robot are kept and
+//! answered to a `get` (the late joiners' queryables), by the active predictor only.
 
 use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
@@ -16,13 +22,15 @@ use super::keys::{BadSite, Keys};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
-use foresight_engine::{Engine, EngineCounters};
+use foresight_engine::{Engine, EngineCounters, Leadership, Transition};
 use foresight_wire::{belief_message, placement_message, proto, region_map};
+use std::collections::BTreeMap;
 use std::future::Future;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
+use zenoh::key_expr::KeyExpr;
 use zenoh::query::Query;
 use zenoh::sample::{Sample, SampleKind};
 
@@ -67,6 +75,14 @@ enum Event {
     RegionsQuery(Query),
     /// A `get` on `foresight/SITE/stats/predictor/ZID`.
     StatsQuery(Query),
+    /// A `get` on beliefs or placements (a late joiner asking for the latest).
+    LatestQuery(Query),
+    /// A predictor's liveliness token (with `[failover]`).
+    PredictorLiveliness(Sample),
+    /// A leader token `leader/ZID/EPOCH` (with `[failover]`).
+    LeaderLiveliness(Sample),
+    /// Time to apply the election rules (with `[failover]`).
+    LeadershipTick,
     /// Time for a belief round.
     BeliefTick,
     /// Time for the stats line.
@@ -128,6 +144,27 @@ pub struct Predictor {
     unsynced: PerTopic<TopicStats>,
     /// The learned counts as last written to the state file.
     saved: foresight_core::model::TransitionCounts,
+    /// Who publishes, and with which epoch.
+    lead: Lead,
+    /// What the late joiners' queryables answer.
+    latest: Latest,
+}
+
+/// Whether this predictor publishes, and with which epoch.
+enum Lead {
+    /// The site's only predictor: active from the start.
+    Single { epoch: u64 },
+    /// One of the site's predictors, elected by liveliness; `token` is the leader token
+    /// while active.
+    Elected { state: Leadership, token: Option<zenoh::liveliness::LivelinessToken> },
+}
+
+/// The latest belief per person and placement per robot, as published (bounded by the
+/// tracker's and the robots' bounds: entries go with their person or robot).
+#[derive(Default)]
+struct Latest {
+    beliefs: BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
+    placements: BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
 }
 
 /// Kept alive for as long as the node runs (dropping undeclares).
@@ -136,7 +173,10 @@ struct Declarations {
     _robots_alive: zenoh::pubsub::Subscriber<()>,
     _regions: zenoh::query::Queryable<()>,
     _stats: zenoh::query::Queryable<()>,
+    _latest: [zenoh::query::Queryable<()>; 2],
     _token: zenoh::liveliness::LivelinessToken,
+    /// With `[failover]`: the watches on the site's predictors and leader tokens.
+    _election: Option<[zenoh::pubsub::Subscriber<()>; 2]>,
 }
 
 const CONTROL_QUEUE: usize = 1024;
@@ -204,6 +244,50 @@ impl Predictor {
             .await
             .map_err(zenoh_error("declaring the regions queryable"))?;
         let zid = session.zid().to_string();
+        let mut latest = Vec::with_capacity(2);
+        for key in [keys.all_beliefs(), keys.all_placements()] {
+            let (tx, st) = (control_tx.clone(), stats.clone());
+            let queryable = session
+                .declare_queryable(&key)
+                .callback(move |query| {
+                    if tx.try_send(Event::LatestQuery(query)).is_err() {
+                        st.update(|s| s.control_queue_full += 1);
+                    }
+                })
+                .await
+                .map_err(zenoh_error(format!("declaring the queryable {key}")))?;
+            latest.push(queryable);
+        }
+        let latest: [zenoh::query::Queryable<()>; 2] = latest.try_into().unwrap_or_else(|_| unreachable!());
+        let (lead, election) = match &settings.params.failover {
+            None => (Lead::Single { epoch: (super::now() * 1e3) as u64 }, None),
+            Some(f) => {
+                let mut watches = Vec::with_capacity(2);
+                for (key, leader) in [(keys.predictor_alive("*"), false), (keys.leader("*", "*"), true)] {
+                    let (tx, st) = (control_tx.clone(), stats.clone());
+                    let watch = session
+                        .liveliness()
+                        .declare_subscriber(&key)
+                        .history(true)
+                        .callback(move |sample| {
+                            let event = if leader {
+                                Event::LeaderLiveliness(sample)
+                            } else {
+                                Event::PredictorLiveliness(sample)
+                            };
+                            if tx.try_send(event).is_err() {
+                                st.update(|s| s.control_queue_full += 1);
+                            }
+                        })
+                        .await
+                        .map_err(zenoh_error(format!("watching {key}")))?;
+                    watches.push(watch);
+                }
+                let state = Leadership::new(zid.clone(), f.clone(), super::now());
+                let watches: [zenoh::pubsub::Subscriber<()>; 2] = watches.try_into().unwrap_or_else(|_| unreachable!());
+                (Lead::Elected { state, token: None }, Some(watches))
+            }
+        };
         let (tx, st) = (control_tx, stats.clone());
         let stats_queryable = session
             .declare_queryable(keys.stats(&zid))
@@ -233,8 +317,12 @@ impl Predictor {
                 _robots_alive: robots_alive,
                 _regions: regions,
                 _stats: stats_queryable,
+                _latest: latest,
                 _token: token,
+                _election: election,
             },
+            lead,
+            latest: Latest::default(),
             data_rx,
             adapter_rx,
             adapter_tx,
@@ -295,6 +383,11 @@ impl Predictor {
         let stats_period = Duration::from_secs_f64(self.params.stats_interval_s);
         let mut stats_timer = tokio::time::interval_at(tokio::time::Instant::now() + stats_period, stats_period);
         let mut last_stats = (Instant::now(), self.stats.snapshot());
+        // With `[failover]`, the election rules are applied four times per lease (and
+        // before every round's publication).
+        let lead_period = self.params.failover.as_ref().map(|f| Duration::from_secs_f64(f.lease_s / 4.0));
+        let mut lead_timer = tokio::time::interval(lead_period.unwrap_or(Duration::from_secs(3600)));
+        lead_timer.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
         // Inputs are taken from the queue a batch at a time (one wake-up, one select and one
         // release of queue slots per batch instead of per sample); with immediate beliefs
         // one at a time, since each gets its belief round.
@@ -308,6 +401,7 @@ impl Predictor {
                 Some(input) = self.adapter_rx.recv() => Event::Adapter(input),
                 _ = belief_timer.tick(), if period.is_some() => Event::BeliefTick,
                 _ = stats_timer.tick() => Event::StatsTick,
+                _ = lead_timer.tick(), if lead_period.is_some() => Event::LeadershipTick,
                 1.. = self.data_rx.recv_many(&mut batch, batch_size) => Event::Inputs,
             };
             match event {
@@ -332,6 +426,12 @@ impl Predictor {
                 }
                 Event::RegionsQuery(query) => self.on_regions_query(&query).await,
                 Event::StatsQuery(query) => self.on_stats_query(&query).await,
+                Event::LatestQuery(query) => self.on_latest_query(&query).await,
+                Event::PredictorLiveliness(sample) => self.on_predictor_liveliness(&sample),
+                Event::LeaderLiveliness(sample) => self.on_leader_liveliness(&sample),
+                Event::LeadershipTick => {
+                    self.lead_tick(super::now()).await;
+                }
                 Event::BeliefTick => self.belief_round(super::now()).await,
                 Event::StatsTick => last_stats = self.log_stats(last_stats),
                 Event::Stop => break,
@@ -401,7 +501,9 @@ impl Predictor {
     fn on_adapter_input(&mut self, input: AdapterInput) {
         match input {
             AdapterInput::Observation(o) => {
-                self.engine.observe(o);
+                // The same admission as Zenoh's inputs: id bounds and the stamp window
+                // around the receive time.
+                self.engine.observe_received(o, super::now());
             }
             AdapterInput::RobotAlive { robot_id, alive } => {
                 let at = super::now();
@@ -446,6 +548,74 @@ impl Predictor {
         }
     }
 
+    /// Answers a late joiner with the latest belief of every person and placement of
+    /// every robot its key expression matches (the active predictor only: a standby's
+    /// would be the same, or staler).
+    async fn on_latest_query(&self, query: &Query) {
+        if self.epoch().is_none() {
+            return;
+        }
+        let asked = query.key_expr();
+        let (beliefs, placements) = (codec::encoding::<proto::GoalBelief>(), codec::encoding::<proto::Placement>());
+        let latest = self.latest.beliefs.values().map(|e| (e, &beliefs));
+        for ((key, payload), encoding) in latest.chain(self.latest.placements.values().map(|e| (e, &placements))) {
+            if !asked.intersects(key) {
+                continue;
+            }
+            if let Err(e) = query.reply(key.clone(), payload.clone()).encoding(encoding.clone()).await {
+                self.stats.update(|s| s.publish_failed += 1);
+                warn!(key = key.as_str(), "could not answer a query for the latest: {e}");
+            }
+        }
+        self.stats.update(|s| s.latest_queries += 1);
+    }
+
+    /// The epoch this predictor publishes with now; `None`: a standby.
+    fn epoch(&self) -> Option<u64> {
+        match &self.lead {
+            Lead::Single { epoch } => Some(*epoch),
+            Lead::Elected { state, .. } => state.epoch(),
+        }
+    }
+
+    fn on_predictor_liveliness(&mut self, sample: &Sample) {
+        let Lead::Elected { state, .. } = &mut self.lead else { return };
+        if let Some(id) = self.keys.predictor_of_alive_key(sample.key_expr().as_str()) {
+            state.peer(id, sample.kind() == SampleKind::Put);
+        }
+    }
+
+    fn on_leader_liveliness(&mut self, sample: &Sample) {
+        let Lead::Elected { state, .. } = &mut self.lead else { return };
+        if let Some((id, epoch)) = self.keys.leader_of_key(sample.key_expr().as_str()) {
+            state.leader(id, epoch, sample.kind() == SampleKind::Put);
+        }
+    }
+
+    /// Applies the election rules at `now` (claims: declare the leader token; steps down:
+    /// undeclare it). Returns the epoch to publish with, `None` for a standby.
+    async fn lead_tick(&mut self, now: Stamp) -> Option<u64> {
+        let Lead::Elected { state, token } = &mut self.lead else { return self.epoch() };
+        match state.tick(now) {
+            Some(Transition::Claimed { epoch }) => {
+                let key = self.keys.leader(&self.session.zid().to_string(), &epoch.to_string());
+                match self.session.liveliness().declare_token(&key).await {
+                    Ok(t) => *token = Some(t),
+                    Err(e) => warn!(key, "could not declare the leader token: {e}"),
+                }
+                self.stats.update(|s| s.leadership_claims += 1);
+                info!(epoch, "active: this predictor publishes the site's beliefs and placements");
+            }
+            Some(Transition::SteppedDown { epoch, why }) => {
+                *token = None;
+                self.stats.update(|s| s.leadership_step_downs += 1);
+                warn!(epoch, ?why, "standby: stepped down, publishing nothing");
+            }
+            None => {}
+        }
+        state.epoch()
+    }
+
     async fn on_stats_query(&self, query: &Query) {
         let json = serde_json::to_vec(&self.stats.snapshot()).unwrap_or_default();
         let reply = query
@@ -461,27 +631,56 @@ impl Predictor {
     /// Expires people, then publishes the beliefs that changed (each person at most once
     /// per round, i.e. per `belief_interval_s`) and one placement per available live robot.
     async fn belief_round(&mut self, now: Stamp) {
+        // The election first: a predictor that stalled steps down before it publishes.
+        let epoch = self.lead_tick(now).await;
         let round = self.engine.round(now);
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
         }
+        for gone in &round.expired {
+            self.latest.beliefs.remove(gone);
+        }
+        // A standby computes the round (its engine stays warm) and publishes nothing.
+        let Some(epoch) = epoch else {
+            let empty = PublishedRound { now, beliefs: &[], placements: &[] };
+            for adapter in &mut self.adapters {
+                adapter.publish(&empty);
+            }
+            self.save_learning();
+            self.sync_stats();
+            return;
+        };
         let belief_messages: Vec<proto::GoalBelief> = round
             .beliefs
             .iter()
-            .map(|b| belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief))
+            .map(|b| proto::GoalBelief {
+                epoch,
+                ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief)
+            })
             .collect();
         let placement_messages: Vec<proto::Placement> = round
             .placements
             .iter()
-            .map(|p| placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people))
+            .map(|p| proto::Placement {
+                epoch,
+                ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
+            })
             .collect();
         let (mut beliefs, mut placements) = (0, 0);
+        let encoding = codec::encoding::<proto::GoalBelief>();
         for m in &belief_messages {
-            beliefs += u64::from(put(&self.session, &self.stats, self.keys.belief(&m.person_id), m).await);
+            let (key, payload) = (self.keys.belief(&m.person_id), codec::encode(m));
+            beliefs += u64::from(put(&self.session, &self.stats, &key, payload.clone(), &encoding).await);
+            keep_latest(&mut self.latest.beliefs, &m.person_id, key, payload);
         }
+        let encoding = codec::encoding::<proto::Placement>();
         for m in &placement_messages {
-            placements += u64::from(put(&self.session, &self.stats, self.keys.placement(&m.robot_id), m).await);
+            let (key, payload) = (self.keys.placement(&m.robot_id), codec::encode(m));
+            placements += u64::from(put(&self.session, &self.stats, &key, payload.clone(), &encoding).await);
+            keep_latest(&mut self.latest.placements, &m.robot_id, key, payload);
         }
+        let robots = self.engine.robots();
+        self.latest.placements.retain(|id, _| robots.get(id).is_some());
         let published = PublishedRound { now, beliefs: &belief_messages, placements: &placement_messages };
         for adapter in &mut self.adapters {
             adapter.publish(&published);
@@ -556,9 +755,28 @@ fn schema_of(topic: Topic) -> &'static str {
     }
 }
 
-/// Puts one message; a failure is counted and logged, never fatal.
-async fn put<M: codec::Schema>(session: &zenoh::Session, stats: &StatsHandle, key: String, message: &M) -> bool {
-    match codec::put(session, &key, message).await {
+/// Keeps `payload` as the latest under `id` (a key that is not a key expression, which
+/// validation makes impossible, is left out).
+fn keep_latest(
+    latest: &mut BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
+    id: &str,
+    key: String,
+    payload: zenoh::bytes::ZBytes,
+) {
+    if let Ok(key) = KeyExpr::try_from(key) {
+        latest.insert(id.to_owned(), (key, payload));
+    }
+}
+
+/// Puts one message's payload; a failure is counted and logged, never fatal.
+async fn put(
+    session: &zenoh::Session,
+    stats: &StatsHandle,
+    key: &str,
+    payload: zenoh::bytes::ZBytes,
+    encoding: &zenoh::bytes::Encoding,
+) -> bool {
+    match session.put(key, payload).encoding(encoding.clone()).await {
         Ok(()) => true,
         Err(e) => {
             stats.update(|s| s.publish_failed += 1);

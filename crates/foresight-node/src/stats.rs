@@ -76,6 +76,12 @@ pub struct NodeStats {
     /// Robots that got no placement because no admissible target was left.
     pub placements_unassigned: u64,
     pub regions_queries: u64,
+    /// `get`s answered with the latest beliefs and placements (late joiners).
+    pub latest_queries: u64,
+    /// Times this predictor became the site's active one (`[failover]`).
+    pub leadership_claims: u64,
+    /// Times it stepped down (superseded, or stalled beyond the lease).
+    pub leadership_step_downs: u64,
     /// Puts and replies that Zenoh refused.
     pub publish_failed: u64,
     /// The adapters' own counters (ROS 2, LCM, ...), by adapter name, as each reports them.

@@ -158,8 +158,20 @@ pub fn replay(
 
 fn compare_round(out: &ReplayRound, recorded: &[Event], stats: &mut ReplayStats) {
     stats.rounds_compared += 1;
-    let mine: Vec<Vec<u8>> =
-        out.beliefs.iter().map(|b| b.encode_to_vec()).chain(out.placements.iter().map(|p| p.encode_to_vec())).collect();
+    // The epoch names the predictor that published, not what it computed: replay's
+    // messages take the recorded one.
+    let epoch = recorded.iter().find_map(|e| match e {
+        Event::Belief { payload, .. } => proto::GoalBelief::decode(&payload[..]).ok().map(|m| m.epoch),
+        Event::Placement { payload, .. } => proto::Placement::decode(&payload[..]).ok().map(|m| m.epoch),
+        _ => None,
+    });
+    let epoch = epoch.unwrap_or_default();
+    let mine: Vec<Vec<u8>> = out
+        .beliefs
+        .iter()
+        .map(|b| proto::GoalBelief { epoch, ..b.clone() }.encode_to_vec())
+        .chain(out.placements.iter().map(|p| proto::Placement { epoch, ..p.clone() }.encode_to_vec()))
+        .collect();
     let theirs: Vec<&[u8]> = recorded
         .iter()
         .filter_map(|e| match e {

@@ -30,6 +30,7 @@ fn belief(person: &str) -> proto::GoalBelief {
         person_pose: Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.5 }),
         last_region_id: Some(3),
         regions: vec![proto::RegionProbability { region_id: 3, probability: 0.75 }],
+        epoch: 1_700_000_000_000,
     }
 }
 

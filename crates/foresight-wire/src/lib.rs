@@ -9,9 +9,11 @@
 //!
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
 
+pub mod epoch;
 pub mod messages;
 pub mod validate;
 
+pub use epoch::EpochGate;
 pub use messages::{belief_message, placement_message, region_map, stamp_from_proto, stamp_to_proto};
 
 pub mod proto {

@@ -58,6 +58,7 @@ pub fn belief_message(
             .into_iter()
             .map(|r| proto::RegionProbability { region_id: r.region.0, probability: r.probability })
             .collect(),
+        epoch: 0,
     }
 }
 
@@ -76,6 +77,7 @@ pub fn placement_message(
         target: Some(Pose::new(target.x, target.y, theta).into()),
         expected_distance_m,
         person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
+        epoch: 0,
     }
 }
 
