@@ -246,6 +246,23 @@ async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody() {
         got.into_iter().filter(|(_, p)| p.target.is_some_and(|t| t.x >= 0.0)).count()
     };
     assert_eq!(real(drain(&placements_r2_of_r1)), 0, "r2 read r1's placement");
+    // The late joiners' queryables answer by the same roles: the reader gets the latest
+    // beliefs, r1 its own latest placement; a camera and another robot get nothing.
+    let answers = |session: zenoh::Session, key: String| async move {
+        let replies = within(5.0, "get", session.get(key)).await.unwrap();
+        let mut n = 0;
+        while let Ok(reply) = within(5.0, "reply", replies.recv_async()).await {
+            n += usize::from(reply.result().is_ok());
+        }
+        n
+    };
+    let latest = [
+        answers(reader.clone(), k.belief("**")).await,
+        answers(cam.clone(), k.belief("**")).await,
+        answers(r1.clone(), k.placement("r1")).await,
+        answers(r2.clone(), k.placement("r1")).await,
+    ];
+    assert_eq!(latest, [1, 0, 1, 0], "answers to reader, cam1 (beliefs), r1, r2 (r1's placement)");
     let s = node.stop().await;
     assert!(s.beliefs_published > 0 && s.placements_published > 0);
     println!(

@@ -194,7 +194,9 @@ fn rule(id: String, messages: &[&str], flow: &str, key_exprs: Vec<String>) -> Va
 /// - camera `NAME`: puts on `detections/NAME`, `ranges/NAME`, `interactions/NAME`;
 /// - robot `ID`: puts `robots/ID/state`, declares the liveliness token `alive/robot/ID`,
 ///   subscribes to `robots/ID/placement`;
-/// - `reader`: subscribes to `beliefs/**`, queries `regions`;
+/// - `reader`: subscribes to `beliefs/**`, queries `regions` and `beliefs/**` (the latest
+///   belief of every person);
+/// - a robot also queries its own `robots/ID/placement` (its latest placement);
 /// - nobody else may put beliefs or placements or declare a queryable: only the
 ///   predictor's own session, which is the router, does.
 pub fn acl(roles: &Roles) -> Value {
@@ -224,17 +226,21 @@ pub fn acl(roles: &Roles) -> Value {
         ];
         rules.push(rule(ids[0].clone(), &["put"], "ingress", vec![state.clone()]));
         rules.push(rule(ids[1].clone(), &["liveliness_token"], "ingress", vec![alive]));
-        rules.push(rule(ids[2].clone(), &["declare_subscriber"], "ingress", vec![placement.clone()]));
-        rules.push(rule(ids[3].clone(), &["put"], "egress", vec![placement]));
+        // Its placements, and its latest one asked for at start (the late joiners' queryable).
+        rules.push(rule(ids[2].clone(), &["declare_subscriber", "query"], "ingress", vec![placement.clone()]));
+        rules.push(rule(ids[3].clone(), &["put", "reply"], "egress", vec![placement]));
         rules.push(rule(ids[4].clone(), &["declare_subscriber"], "egress", vec![state]));
+
         subjects.push(json!({ "id": format!("robot_{robot}"), "cert_common_names": [robot] }));
         policies.push(json!({ "rules": ids, "subjects": [format!("robot_{robot}")] }));
     }
     let beliefs = keys.belief("**");
     rules.push(rule("reader_subscribe".into(), &["declare_subscriber"], "ingress", vec![beliefs.clone()]));
     rules.push(rule("reader_beliefs".into(), &["put"], "egress", vec![beliefs]));
-    rules.push(rule("reader_query".into(), &["query"], "ingress", vec![keys.regions()]));
-    rules.push(rule("reader_reply".into(), &["reply"], "egress", vec![keys.regions()]));
+    // The regions, and every person's latest belief (the late joiners' queryable).
+    let queried = vec![keys.regions(), keys.all_beliefs()];
+    rules.push(rule("reader_query".into(), &["query"], "ingress", queried.clone()));
+    rules.push(rule("reader_reply".into(), &["reply"], "egress", queried));
     subjects.push(json!({ "id": "reader", "cert_common_names": [READER] }));
     policies.push(json!({
         "rules": ["reader_subscribe", "reader_beliefs", "reader_query", "reader_reply"],
