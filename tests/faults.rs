@@ -390,3 +390,59 @@ async fn a_standby_takes_over_within_a_second_and_a_resumed_old_leader_steps_dow
         s.close().await.unwrap();
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restarted_node_remembers_each_persons_last_interaction() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = room();
+    let sofa = scenario.region_of_object("sofa_1").unwrap().0;
+    let mut params = fast_params();
+    params.people_state_file = Some(dir.path().join("state").join("people.json"));
+    // First life: p1 uses the sofa, then walks.
+    let (node, ep) = start_peer_predictor(scenario.clone(), params.clone()).await;
+    let s = session(Mode::Peer, &ep).await;
+    let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
+    settle().await;
+    put(&s, keys().interactions("cam"), &interaction("p1", now(), "sofa_1")).await;
+    for step in 0..4 {
+        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(9.0 - 0.2 * f64::from(step), 5.0, 3.1)))
+            .await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let (_, b) = first::<proto::GoalBelief>(5.0, "a belief", &beliefs, |_| true).await;
+    assert_eq!(b.last_region_id, Some(sofa));
+    s.close().await.unwrap();
+    node.stop().await;
+
+    // Second life, on the same state file: p1 is seen again, with no new interaction.
+    let (node, ep) = start_peer_predictor(scenario.clone(), params.clone()).await;
+    let s = session(Mode::Peer, &ep).await;
+    let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
+    settle().await;
+    for step in 0..4 {
+        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(8.0 - 0.2 * f64::from(step), 5.0, 3.1)))
+            .await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let (_, b) = first::<proto::GoalBelief>(5.0, "a belief after the restart", &beliefs, |_| true).await;
+    assert_eq!(b.last_region_id, Some(sofa), "the last interaction survived the restart");
+    s.close().await.unwrap();
+    node.stop().await;
+
+    // A third life past the person TTL remembers nothing.
+    params.tracker.person_ttl_s = 0.5;
+    tokio::time::sleep(Duration::from_millis(700)).await;
+    let (node, ep) = start_peer_predictor(scenario, params).await;
+    let s = session(Mode::Peer, &ep).await;
+    let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
+    settle().await;
+    for step in 0..4 {
+        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(7.0 - 0.2 * f64::from(step), 5.0, 3.1)))
+            .await;
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    let (_, b) = first::<proto::GoalBelief>(5.0, "a belief past the TTL", &beliefs, |_| true).await;
+    assert_eq!(b.last_region_id, None, "forgotten after the TTL");
+    s.close().await.unwrap();
+    node.stop().await;
+}

@@ -86,6 +86,18 @@ impl PersonState {
     }
 }
 
+/// What the engine remembers of a person across a restart of the service: the last
+/// interaction (its region, and the class a learned transition starts from) and when the
+/// person was last seen (so that the TTL still counts from then).
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct PersonMemory {
+    pub person_id: String,
+    pub last_region: u32,
+    pub last_class: Option<String>,
+    pub last_interaction: Stamp,
+    pub last_seen: Stamp,
+}
+
 /// Counters of everything the engine did not use or could not answer, and of what it made.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct EngineCounters {
@@ -233,6 +245,43 @@ impl Engine {
 
     pub fn robots(&self) -> &Robots {
         &self.robots
+    }
+
+    /// Every tracked person's last interaction, in id order (people with none are left
+    /// out: a restart loses nothing of theirs that the next detection does not give back).
+    pub fn people_memory(&self) -> Vec<PersonMemory> {
+        self.tracker
+            .tracks()
+            .filter_map(|t| {
+                Some(PersonMemory {
+                    person_id: t.person_id.clone(),
+                    last_region: t.last_region?.0,
+                    last_class: t.state.last_class.clone(),
+                    last_interaction: t.last_interaction()?,
+                    last_seen: t.last_seen,
+                })
+            })
+            .collect()
+    }
+
+    /// Restores people's last interactions at `now` (after a restart): those last seen
+    /// within the person TTL, with a region of this scenario, and not tracked already.
+    /// Returns how many were restored.
+    pub fn remember(&mut self, memory: &[PersonMemory], now: Stamp) -> usize {
+        let (ttl, regions) = (self.settings.tracker.person_ttl_s, self.scenario.regions.len());
+        let mut restored = 0;
+        for m in memory {
+            let fresh = now - m.last_seen <= ttl && m.last_seen <= now + self.settings.tracker.stamp_window_s;
+            if !fresh || m.last_region as usize >= regions {
+                continue;
+            }
+            let region = RegionId(m.last_region);
+            if let Some(track) = self.tracker.restore(&m.person_id, region, m.last_interaction, m.last_seen) {
+                track.state.last_class = m.last_class.clone();
+                restored += 1;
+            }
+        }
+        restored
     }
 
     /// The counters, with the people and robots counted now.

@@ -20,7 +20,7 @@ mod learning;
 mod robots;
 
 pub use engine::{
-    placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonState, PlacementOut, Round,
+    placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round,
 };
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, SiteLearning};

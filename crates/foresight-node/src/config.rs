@@ -197,6 +197,8 @@ struct RawNode {
     serve_arrivals_m: f64,
     max_input_keys: usize,
     max_declared_keys: usize,
+    /// Where people's last interactions are kept across restarts ("": nowhere).
+    people_state_file: String,
 }
 impl Default for RawNode {
     fn default() -> Self {
@@ -216,6 +218,7 @@ impl Default for RawNode {
             serve_arrivals_m: p.serve_arrivals_m.unwrap_or(0.0),
             max_input_keys: p.max_input_keys,
             max_declared_keys: p.max_declared_keys,
+            people_state_file: String::new(),
         }
     }
 }
@@ -376,6 +379,9 @@ pub struct NodeParams {
     /// predictor is the site's only one and publishes from the start, with its start
     /// time in milliseconds as epoch.
     pub failover: Option<LeadershipSettings>,
+    /// People's last interactions are kept here across restarts (`people_state_file`,
+    /// [`crate::people_state`]); `None`: a restart forgets them.
+    pub people_state_file: Option<PathBuf>,
 }
 
 /// When the node runs a belief round (beliefs, then placements).
@@ -431,6 +437,7 @@ impl Default for NodeParams {
             tracker: TrackerSettings::default(),
             learning: None,
             failover: None,
+            people_state_file: None,
         }
     }
 }
@@ -694,6 +701,7 @@ impl Config {
             },
             learning: None,
             failover: None,
+            people_state_file: (!n.people_state_file.is_empty()).then(|| base.join(&n.people_state_file)),
         };
         let mut node = node;
         let f = raw.failover;

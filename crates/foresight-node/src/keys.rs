@@ -75,6 +75,11 @@ impl Keys {
         self.placement("*")
     }
 
+    /// The site.
+    pub fn site(&self) -> &str {
+        self.prefix.strip_prefix("foresight/").unwrap_or(&self.prefix)
+    }
+
     /// `foresight/SITE/**`: every key of the site.
     pub fn site_wide(&self) -> String {
         format!("{}/**", self.prefix)

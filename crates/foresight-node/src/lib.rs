@@ -24,6 +24,7 @@ pub mod input_keys;
 mod intake;
 pub mod keys;
 pub mod learning_state;
+pub mod people_state;
 pub mod predictor;
 pub mod robot_sim;
 pub mod security;

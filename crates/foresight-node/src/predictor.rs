@@ -51,6 +51,8 @@ pub enum NodeError {
     Zenoh { what: String, reason: String },
     #[error(transparent)]
     Learning(#[from] super::learning_state::StateError),
+    #[error(transparent)]
+    People(#[from] super::people_state::PeopleStateError),
 }
 
 fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
@@ -148,6 +150,8 @@ pub struct Predictor {
     lead: Lead,
     /// What the late joiners' queryables answer.
     latest: Latest,
+    /// People's last interactions as last written to `people_state_file`, and when.
+    people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
 }
 
 /// Whether this predictor publishes, and with which epoch.
@@ -199,7 +203,11 @@ impl Predictor {
             }
             None => Engine::new(settings.scenario.clone(), settings.params.engine()),
         };
+        let mut engine = engine;
         let saved = engine.learning().map(|l| l.observed().clone()).unwrap_or_default();
+        if let Some(path) = &settings.params.people_state_file {
+            restore_people(&mut engine, path, &settings.site)?;
+        }
         let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
         let stats = StatsHandle::default();
         let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
@@ -323,6 +331,7 @@ impl Predictor {
             },
             lead,
             latest: Latest::default(),
+            people_saved: (Instant::now(), Vec::new()),
             data_rx,
             adapter_rx,
             adapter_tx,
@@ -439,6 +448,7 @@ impl Predictor {
         }
         info!("predictor stopping");
         self.save_learning();
+        self.save_people(true);
         let stats = self.stats.snapshot();
         drop(self.declarations);
         self.session.close().await.map_err(zenoh_error("closing the session"))?;
@@ -647,6 +657,7 @@ impl Predictor {
                 adapter.publish(&empty);
             }
             self.save_learning();
+            self.save_people(false);
             self.sync_stats();
             return;
         };
@@ -690,7 +701,33 @@ impl Predictor {
             s.placements_published += placements;
         });
         self.save_learning();
+        self.save_people(false);
         self.sync_stats();
+    }
+
+    /// Writes people's last interactions to `people_state_file` when they changed, at
+    /// most once a second (`now`: at once), atomically; a failure is logged and counted.
+    fn save_people(&mut self, now: bool) {
+        let Some(path) = &self.params.people_state_file else { return };
+        if !now && self.people_saved.0.elapsed() < Duration::from_secs(1) {
+            return;
+        }
+        let people = self.engine.people_memory();
+        if people == self.people_saved.1 {
+            return;
+        }
+        let state = super::people_state::PeopleState {
+            site: self.keys.site().to_owned(),
+            regions: self.engine.scenario().regions.len(),
+            people,
+        };
+        match super::people_state::save(path, &state) {
+            Ok(()) => self.people_saved = (Instant::now(), state.people),
+            Err(e) => {
+                warn!("{e}");
+                self.stats.update(|s| s.people_saves_failed += 1);
+            }
+        }
     }
 
     /// Writes the learned counts to the state file when they changed since the last write
@@ -753,6 +790,25 @@ fn schema_of(topic: Topic) -> &'static str {
         Topic::Interactions => proto::Interaction::NAME,
         Topic::RobotStates => proto::RobotState::NAME,
     }
+}
+
+/// Restores people's last interactions from `path` into `engine` (those last seen within
+/// the person TTL); a snapshot of another site or building is left alone, with a warning.
+fn restore_people(engine: &mut Engine, path: &std::path::Path, site: &str) -> Result<(), NodeError> {
+    let Some(state) = super::people_state::load(path)? else { return Ok(()) };
+    let regions = engine.scenario().regions.len();
+    if state.site != site || state.regions != regions {
+        warn!(
+            file = %path.display(),
+            "people state of site {} with {} regions, not of this one ({site}, {regions}): not restored",
+            state.site,
+            state.regions
+        );
+        return Ok(());
+    }
+    let restored = engine.remember(&state.people, super::now());
+    info!(file = %path.display(), restored, of = state.people.len(), "people's last interactions restored");
+    Ok(())
 }
 
 /// Keeps `payload` as the latest under `id` (a key that is not a key expression, which

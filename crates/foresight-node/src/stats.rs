@@ -82,6 +82,8 @@ pub struct NodeStats {
     pub leadership_claims: u64,
     /// Times it stepped down (superseded, or stalled beyond the lease).
     pub leadership_step_downs: u64,
+    /// Writes of `people_state_file` that failed (retried a second later).
+    pub people_saves_failed: u64,
     /// Puts and replies that Zenoh refused.
     pub publish_failed: u64,
     /// The adapters' own counters (ROS 2, LCM, ...), by adapter name, as each reports them.

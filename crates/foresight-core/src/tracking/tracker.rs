@@ -143,6 +143,11 @@ impl<S: Default> Track<S> {
 }
 
 impl<S> Track<S> {
+    /// The stamp of the interaction that set [`Track::last_region`].
+    pub fn last_interaction(&self) -> Option<Stamp> {
+        self.last_interaction
+    }
+
     /// S = (X_h, θ_h), when both are known.
     pub fn pose(&self) -> Option<Pose> {
         let f = self.fix?;
@@ -332,6 +337,27 @@ impl<S: Default> Tracker<S> {
         track.touch(i.stamp);
         self.counters.interactions += 1;
         Outcome::Updated
+    }
+
+    /// Brings back a person's last interaction after a restart of the tracker's owner
+    /// (what `Engine::remember` restores from a state snapshot): a track without a fix,
+    /// last seen at `last_seen`, so that it expires on the same schedule as before unless
+    /// it is seen again. `None` when the person is tracked already (what the tracker
+    /// knows is newer) or the tracker is full (counted as refused).
+    pub fn restore(
+        &mut self,
+        person_id: &str,
+        last_region: RegionId,
+        last_interaction: Stamp,
+        last_seen: Stamp,
+    ) -> Option<&mut Track<S>> {
+        if self.tracks.contains_key(person_id) {
+            return None;
+        }
+        let track = self.track_mut(person_id, last_seen)?;
+        track.last_region = Some(last_region);
+        track.last_interaction = Some(last_interaction);
+        Some(track)
     }
 
     /// Drops people unseen for `person_ttl_s` at `now`, detections that waited too long
