@@ -7,7 +7,13 @@
 //!
 //! ```text
 //! cargo run -p foresight-node --example key_flood -- [KEYS (100000)] [SECONDS (60)]
+//! cargo run --release -p foresight-node --example key_flood -- --load [DETECTIONS (1000000)] [IDS (100000)] [SECONDS (300)]
 //! ```
+//!
+//! `--load` is the load test: DETECTIONS detections as fast as the node takes them, of
+//! IDS distinct people seen by IDS distinct sensors (detection `i` is person `p{i % IDS}`
+//! on `detections/cam{i % IDS}`), then a state from each of IDS distinct robots without a
+//! liveliness token; afterwards the tracked person's beliefs for 5 s more.
 //!
 //! The node runs in this process; the flood comes from a child process (this binary with
 //! `publish ENDPOINT KEYS`), so that the peak memory (`VmHWM`) is the node's. The flood is
@@ -31,7 +37,7 @@ use std::time::{Duration, Instant};
 use zenoh::qos::CongestionControl;
 
 const SITE: &str = "flood";
-/// Flood keys counted in the first part (the node's former cap of declared keys).
+/// Flood keys counted in the first part (the default `max_input_keys`).
 const FIRST: u64 = 4096;
 const WALKER_KEY: &str = "walker_cam";
 
@@ -39,12 +45,21 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let rt = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
     if args.get(1).map(String::as_str) == Some("publish") {
-        rt.block_on(publish(&args[2], args[3].parse().unwrap()));
+        let flood =
+            Flood { detections: args[3].parse().unwrap(), ids: args[4].parse().unwrap(), load: args[5] == "load" };
+        rt.block_on(publish(&args[2], flood));
         return;
     }
-    let keys: u64 = args.get(1).map_or(100_000, |s| s.parse().expect("KEYS"));
-    let seconds: f64 = args.get(2).map_or(60.0, |s| s.parse().expect("SECONDS"));
-    rt.block_on(node(keys, seconds));
+    let load = args.get(1).map(String::as_str) == Some("--load");
+    let args = &args[1 + usize::from(load)..];
+    let arg = |i: usize, default: f64| args.get(i).map_or(default, |s| s.parse().expect("a number"));
+    let flood = if load {
+        Flood { detections: arg(0, 1e6) as u64, ids: arg(1, 1e5) as u64, load }
+    } else {
+        let keys = arg(0, 1e5) as u64;
+        Flood { detections: keys, ids: keys, load }
+    };
+    rt.block_on(node(flood, arg(if load { 2 } else { 1 }, if load { 300.0 } else { 60.0 })));
 }
 
 /// A 12 m × 8 m room with four objects (as the tests' `room()`).
@@ -128,7 +143,23 @@ fn memory_mib() -> (f64, f64) {
     (field("VmHWM:"), field("VmRSS:"))
 }
 
-async fn node(keys: u64, seconds: f64) {
+/// What the flood sends: `detections` of `ids` distinct sensor keys (and, with `load`,
+/// people; then `ids` robot states).
+#[derive(Debug, Clone, Copy)]
+struct Flood {
+    detections: u64,
+    ids: u64,
+    load: bool,
+}
+
+impl Flood {
+    fn samples(&self) -> u64 {
+        self.detections + if self.load { self.ids } else { 0 }
+    }
+}
+
+async fn node(flood: Flood, seconds: f64) {
+    let keys = flood.samples();
     let ep = format!("tcp/127.0.0.1:{}", foresight_testkit::free_port());
     let mut params = NodeParams { rounds: Rounds::Every(0.1), stats_interval_s: 3600.0, ..NodeParams::default() };
     params.tracker.person_ttl_s = 30.0;
@@ -153,7 +184,13 @@ async fn node(keys: u64, seconds: f64) {
     let task = tokio::spawn(predictor.run(async move { stop_rx.await.ok() }));
     let (hwm_idle, _) = memory_mib();
     let mut child = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["publish", &ep, &keys.to_string()])
+        .args([
+            "publish",
+            &ep,
+            &flood.detections.to_string(),
+            &flood.ids.to_string(),
+            if flood.load { "load" } else { "keys" },
+        ])
         .spawn()
         .unwrap();
     // Beliefs of the tracked person before the flood (it starts 3 s after the walker).
@@ -182,6 +219,9 @@ async fn node(keys: u64, seconds: f64) {
     }
     let flood_secs = flood_start.elapsed().as_secs_f64();
     let beliefs_during = beliefs.load(Ordering::Relaxed) - beliefs_at_flood;
+    // And after it: the tracked person's beliefs go on.
+    tokio::time::sleep(Duration::from_secs(5)).await;
+    let beliefs_after = beliefs.load(Ordering::Relaxed) - beliefs_at_flood - beliefs_during;
     let _ = child.kill();
     let _ = child.wait();
     let _ = stop_tx.send(());
@@ -194,7 +234,8 @@ async fn node(keys: u64, seconds: f64) {
     let first = rate(FIRST.min(t.flood), t.start, t.first_done.or(t.last));
     let after = rate(t.flood.saturating_sub(FIRST), t.first_done, t.last);
     let (hwm, rss) = memory_mib();
-    println!("flood keys sent up to {keys}; taken {} in {flood_secs:.1} s", t.flood);
+    println!("flood {flood:?}: {keys} samples sent; taken {} in {flood_secs:.1} s", t.flood);
+    println!("tracked person after the flood: {:.2} beliefs/s over 5 s", beliefs_after as f64 / 5.0);
     println!("samples/s on the first {FIRST} keys: {first:.0}; on the keys after: {after:.0}");
     println!(
         "tracked person: {:.2} beliefs/s during the flood ({beliefs_during} in {flood_secs:.1} s; {:.2}/s before), \
@@ -205,8 +246,18 @@ async fn node(keys: u64, seconds: f64) {
     );
     println!("node memory: VmHWM {hwm:.0} MiB (before the flood {hwm_idle:.0} MiB), VmRSS at the end {rss:.0} MiB");
     println!(
-        "node stats: detections received {}, queue_full {}, input keys declared {}; tracker {:?}",
-        end.detections.received, end.detections.queue_full, end.input_keys_declared, end.tracker
+        "node stats: detections received {}, queue_full {}, robot states received {} (queue_full {}), \
+         robots refused {}, people {}, input keys numbered {} / declared {}, samples unnumbered {}; tracker {:?}",
+        end.detections.received,
+        end.detections.queue_full,
+        end.robot_states.received,
+        end.robot_states.queue_full,
+        end.robots_refused,
+        end.people,
+        end.input_keys_numbered,
+        end.input_keys_declared,
+        end.input_samples_unnumbered,
+        end.tracker
     );
 }
 
@@ -223,7 +274,7 @@ fn detection(sensor: &str, person: &str, x: f64, y: f64) -> proto::PersonDetecti
     }
 }
 
-async fn publish(ep: &str, keys: u64) {
+async fn publish(ep: &str, flood: Flood) {
     let config = ZenohSettings::loopback(Mode::Peer, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();
     let session = zenoh::open(config.clone()).await.unwrap();
     // The walker's camera is another host: its own session and link to the node.
@@ -241,12 +292,30 @@ async fn publish(ep: &str, keys: u64) {
         }
     });
     tokio::time::sleep(Duration::from_secs(3)).await;
-    for i in 0..keys {
-        let sensor = format!("cam{i}");
-        let d = detection(&sensor, "crowd", 3.0, 3.0);
+    for i in 0..flood.detections {
+        let sensor = format!("cam{}", i % flood.ids);
+        let person = if flood.load { format!("p{}", i % flood.ids) } else { "crowd".to_owned() };
+        // Spread over the room, away from the walker's line.
+        let (x, y) = (1.0 + (i % 97) as f64 * 0.1, 1.0 + (i % 23) as f64 * 0.1);
+        let d = detection(&sensor, &person, x, y);
         session
             .put(k.detections(&sensor), codec::encode(&d))
             .encoding(codec::encoding::<proto::PersonDetection>())
+            .congestion_control(CongestionControl::Block)
+            .await
+            .unwrap();
+    }
+    for j in 0..if flood.load { flood.ids } else { 0 } {
+        let id = format!("r{j}");
+        let state = proto::RobotState {
+            stamp: Some(stamp_to_proto(foresight_node::now())),
+            robot_id: id.clone(),
+            pose: Some(proto::Pose2D { x: 6.0, y: 4.0, theta: 0.0 }),
+            available: true,
+        };
+        session
+            .put(k.robot_state(&id), codec::encode(&state))
+            .encoding(codec::encoding::<proto::RobotState>())
             .congestion_control(CongestionControl::Block)
             .await
             .unwrap();

@@ -939,6 +939,25 @@ person_ttl_s = 10
     }
 
     #[test]
+    fn failover_and_the_people_state_are_validated_and_resolved() {
+        let c =
+            parse("[failover]\nenabled = true\nlease_s = 2.5\n[node]\npeople_state_file = \"state/p.json\"").unwrap();
+        assert_eq!(c.node.failover, Some(LeadershipSettings { lease_s: 2.5, settle_s: 0.5 }));
+        assert_eq!(c.node.people_state_file.as_deref(), Some(Path::new("/etc/foresight/state/p.json")));
+        assert_eq!(parse("[failover]\nlease_s = 2.5").unwrap().node.failover, None, "off unless enabled");
+        check_error("[failover]\nlease_s = 0.01", "failover.lease_s");
+        check_error("[failover]\nsettle_s = 1e300", "failover.settle_s");
+        check_error("[failover]\nlease = 1", "lease");
+        // Zenoh's lease follows `lease_s` unless a Zenoh config file set its own.
+        let mut z = zenoh::Config::default();
+        failover_lease(&mut z, 2.5).unwrap();
+        assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "2500");
+        z.insert_json5("transport/link/tx/lease", "3000").unwrap();
+        failover_lease(&mut z, 1.0).unwrap();
+        assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "3000", "the operator's own");
+    }
+
+    #[test]
     fn every_filter_parameter_is_settable_and_checked() {
         let c = parse("predictor = \"filter\"\n[filter]\ngate_margin_m = 0.25\nmax_witnesses = 2").unwrap();
         let BeliefMethod::Filter(p) = c.node.method else { panic!() };

@@ -23,6 +23,7 @@ pub mod demo;
 pub mod input_keys;
 mod intake;
 pub mod keys;
+mod leader;
 pub mod learning_state;
 pub mod people_state;
 pub mod predictor;

@@ -19,18 +19,17 @@ use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings};
 use super::intake::{self, Input, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
+use super::leader::{Latest, Lead};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
-use foresight_engine::{Engine, EngineCounters, Leadership, Transition};
+use foresight_engine::{Engine, EngineCounters, Leadership};
 use foresight_wire::{belief_message, placement_message, proto, region_map};
-use std::collections::BTreeMap;
 use std::future::Future;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
-use zenoh::key_expr::KeyExpr;
 use zenoh::query::Query;
 use zenoh::sample::{Sample, SampleKind};
 
@@ -154,23 +153,6 @@ pub struct Predictor {
     people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
 }
 
-/// Whether this predictor publishes, and with which epoch.
-enum Lead {
-    /// The site's only predictor: active from the start.
-    Single { epoch: u64 },
-    /// One of the site's predictors, elected by liveliness; `token` is the leader token
-    /// while active.
-    Elected { state: Leadership, token: Option<zenoh::liveliness::LivelinessToken> },
-}
-
-/// The latest belief per person and placement per robot, as published (bounded by the
-/// tracker's and the robots' bounds: entries go with their person or robot).
-#[derive(Default)]
-struct Latest {
-    beliefs: BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
-    placements: BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
-}
-
 /// Kept alive for as long as the node runs (dropping undeclares).
 struct Declarations {
     _inputs: zenoh::pubsub::Subscriber<()>,
@@ -268,7 +250,7 @@ impl Predictor {
         }
         let latest: [zenoh::query::Queryable<()>; 2] = latest.try_into().unwrap_or_else(|_| unreachable!());
         let (lead, election) = match &settings.params.failover {
-            None => (Lead::Single { epoch: (super::now() * 1e3) as u64 }, None),
+            None => (Lead::single(super::now()), None),
             Some(f) => {
                 let mut watches = Vec::with_capacity(2);
                 for (key, leader) in [(keys.predictor_alive("*"), false), (keys.leader("*", "*"), true)] {
@@ -293,7 +275,7 @@ impl Predictor {
                 }
                 let state = Leadership::new(zid.clone(), f.clone(), super::now());
                 let watches: [zenoh::pubsub::Subscriber<()>; 2] = watches.try_into().unwrap_or_else(|_| unreachable!());
-                (Lead::Elected { state, token: None }, Some(watches))
+                (Lead::elected(state), Some(watches))
             }
         };
         let (tx, st) = (control_tx, stats.clone());
@@ -435,11 +417,15 @@ impl Predictor {
                 }
                 Event::RegionsQuery(query) => self.on_regions_query(&query).await,
                 Event::StatsQuery(query) => self.on_stats_query(&query).await,
-                Event::LatestQuery(query) => self.on_latest_query(&query).await,
-                Event::PredictorLiveliness(sample) => self.on_predictor_liveliness(&sample),
-                Event::LeaderLiveliness(sample) => self.on_leader_liveliness(&sample),
+                Event::LatestQuery(query) => {
+                    if self.lead.epoch().is_some() {
+                        self.latest.answer(&query, &self.stats).await;
+                    }
+                }
+                Event::PredictorLiveliness(sample) => self.lead.on_predictor(&self.keys, &sample),
+                Event::LeaderLiveliness(sample) => self.lead.on_leader(&self.keys, &sample),
                 Event::LeadershipTick => {
-                    self.lead_tick(super::now()).await;
+                    self.lead.tick(&self.session, &self.keys, &self.stats, super::now()).await;
                 }
                 Event::BeliefTick => self.belief_round(super::now()).await,
                 Event::StatsTick => last_stats = self.log_stats(last_stats),
@@ -558,74 +544,6 @@ impl Predictor {
         }
     }
 
-    /// Answers a late joiner with the latest belief of every person and placement of
-    /// every robot its key expression matches (the active predictor only: a standby's
-    /// would be the same, or staler).
-    async fn on_latest_query(&self, query: &Query) {
-        if self.epoch().is_none() {
-            return;
-        }
-        let asked = query.key_expr();
-        let (beliefs, placements) = (codec::encoding::<proto::GoalBelief>(), codec::encoding::<proto::Placement>());
-        let latest = self.latest.beliefs.values().map(|e| (e, &beliefs));
-        for ((key, payload), encoding) in latest.chain(self.latest.placements.values().map(|e| (e, &placements))) {
-            if !asked.intersects(key) {
-                continue;
-            }
-            if let Err(e) = query.reply(key.clone(), payload.clone()).encoding(encoding.clone()).await {
-                self.stats.update(|s| s.publish_failed += 1);
-                warn!(key = key.as_str(), "could not answer a query for the latest: {e}");
-            }
-        }
-        self.stats.update(|s| s.latest_queries += 1);
-    }
-
-    /// The epoch this predictor publishes with now; `None`: a standby.
-    fn epoch(&self) -> Option<u64> {
-        match &self.lead {
-            Lead::Single { epoch } => Some(*epoch),
-            Lead::Elected { state, .. } => state.epoch(),
-        }
-    }
-
-    fn on_predictor_liveliness(&mut self, sample: &Sample) {
-        let Lead::Elected { state, .. } = &mut self.lead else { return };
-        if let Some(id) = self.keys.predictor_of_alive_key(sample.key_expr().as_str()) {
-            state.peer(id, sample.kind() == SampleKind::Put);
-        }
-    }
-
-    fn on_leader_liveliness(&mut self, sample: &Sample) {
-        let Lead::Elected { state, .. } = &mut self.lead else { return };
-        if let Some((id, epoch)) = self.keys.leader_of_key(sample.key_expr().as_str()) {
-            state.leader(id, epoch, sample.kind() == SampleKind::Put);
-        }
-    }
-
-    /// Applies the election rules at `now` (claims: declare the leader token; steps down:
-    /// undeclare it). Returns the epoch to publish with, `None` for a standby.
-    async fn lead_tick(&mut self, now: Stamp) -> Option<u64> {
-        let Lead::Elected { state, token } = &mut self.lead else { return self.epoch() };
-        match state.tick(now) {
-            Some(Transition::Claimed { epoch }) => {
-                let key = self.keys.leader(&self.session.zid().to_string(), &epoch.to_string());
-                match self.session.liveliness().declare_token(&key).await {
-                    Ok(t) => *token = Some(t),
-                    Err(e) => warn!(key, "could not declare the leader token: {e}"),
-                }
-                self.stats.update(|s| s.leadership_claims += 1);
-                info!(epoch, "active: this predictor publishes the site's beliefs and placements");
-            }
-            Some(Transition::SteppedDown { epoch, why }) => {
-                *token = None;
-                self.stats.update(|s| s.leadership_step_downs += 1);
-                warn!(epoch, ?why, "standby: stepped down, publishing nothing");
-            }
-            None => {}
-        }
-        state.epoch()
-    }
-
     async fn on_stats_query(&self, query: &Query) {
         let json = serde_json::to_vec(&self.stats.snapshot()).unwrap_or_default();
         let reply = query
@@ -642,13 +560,13 @@ impl Predictor {
     /// per round, i.e. per `belief_interval_s`) and one placement per available live robot.
     async fn belief_round(&mut self, now: Stamp) {
         // The election first: a predictor that stalled steps down before it publishes.
-        let epoch = self.lead_tick(now).await;
+        let epoch = self.lead.tick(&self.session, &self.keys, &self.stats, now).await;
         let round = self.engine.round(now);
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
         }
         for gone in &round.expired {
-            self.latest.beliefs.remove(gone);
+            self.latest.forget_person(gone);
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
         let Some(epoch) = epoch else {
@@ -682,16 +600,16 @@ impl Predictor {
         for m in &belief_messages {
             let (key, payload) = (self.keys.belief(&m.person_id), codec::encode(m));
             beliefs += u64::from(put(&self.session, &self.stats, &key, payload.clone(), &encoding).await);
-            keep_latest(&mut self.latest.beliefs, &m.person_id, key, payload);
+            self.latest.keep_belief(&m.person_id, key, payload);
         }
         let encoding = codec::encoding::<proto::Placement>();
         for m in &placement_messages {
             let (key, payload) = (self.keys.placement(&m.robot_id), codec::encode(m));
             placements += u64::from(put(&self.session, &self.stats, &key, payload.clone(), &encoding).await);
-            keep_latest(&mut self.latest.placements, &m.robot_id, key, payload);
+            self.latest.keep_placement(&m.robot_id, key, payload);
         }
         let robots = self.engine.robots();
-        self.latest.placements.retain(|id, _| robots.get(id).is_some());
+        self.latest.retain_robots(|id| robots.get(id).is_some());
         let published = PublishedRound { now, beliefs: &belief_messages, placements: &placement_messages };
         for adapter in &mut self.adapters {
             adapter.publish(&published);
@@ -809,19 +727,6 @@ fn restore_people(engine: &mut Engine, path: &std::path::Path, site: &str) -> Re
     let restored = engine.remember(&state.people, super::now());
     info!(file = %path.display(), restored, of = state.people.len(), "people's last interactions restored");
     Ok(())
-}
-
-/// Keeps `payload` as the latest under `id` (a key that is not a key expression, which
-/// validation makes impossible, is left out).
-fn keep_latest(
-    latest: &mut BTreeMap<String, (KeyExpr<'static>, zenoh::bytes::ZBytes)>,
-    id: &str,
-    key: String,
-    payload: zenoh::bytes::ZBytes,
-) {
-    if let Ok(key) = KeyExpr::try_from(key) {
-        latest.insert(id.to_owned(), (key, payload));
-    }
 }
 
 /// Puts one message's payload; a failure is counted and logged, never fatal.
