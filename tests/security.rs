@@ -15,7 +15,7 @@ use zenoh::bytes::ZBytes;
 /// Puts per key in a burst.
 const BURST: u64 = 20;
 
-fn generate(dir: &Path, port: u16) -> Written {
+fn generate(dir: &Path, port: u16, separate_router: bool) -> Written {
     let roles = Roles::new(SITE, vec!["cam1".into()], vec!["r1".into(), "r2".into()]).unwrap();
     let spec = CertsSpec {
         out: dir.into(),
@@ -24,19 +24,36 @@ fn generate(dir: &Path, port: u16) -> Written {
         connect: None,
         scenario_dir: dir.into(),
         model_file: dir.join("model.csv"),
+        separate_router,
     };
     security::generate(&spec).unwrap()
 }
 
-/// A predictor configured by the generated `foresight.toml` (its Zenoh part), on `room()`.
-async fn secured_predictor(dir: &Path) -> (Running, Written, u16) {
+/// A predictor configured by the generated `foresight.toml` (its Zenoh part), on `room()`:
+/// the router itself, or with `separate_router` a client of a router opened from the
+/// generated `router.json5` (as `zenohd -c router.json5` would), which is returned too.
+async fn secured(dir: &Path, separate_router: bool) -> (Running, Written, u16, Option<zenoh::Session>) {
     let port = free_port();
-    let written = generate(dir, port);
+    let written = generate(dir, port, separate_router);
+    let router = match &written.router {
+        Some(path) => {
+            let config = zenoh::Config::from_file(path).unwrap();
+            security::check_zenoh(&config, false).unwrap();
+            Some(within(10.0, "router open", zenoh::open(config)).await.unwrap())
+        }
+        None => None,
+    };
     let config = foresight::node::Config::from_file(&written.config).unwrap();
     assert_eq!(config.zenoh.config_file.as_deref(), Some(written.predictor_zenoh.as_path()));
     let zenoh = config.zenoh.to_zenoh().unwrap();
     security::check_zenoh(&zenoh, false).unwrap();
     let node = start_predictor(room(), config.zenoh.clone(), fast_params()).await;
+    (node, written, port, router)
+}
+
+/// The predictor as the router.
+async fn secured_predictor(dir: &Path) -> (Running, Written, u16) {
+    let (node, written, port, _) = secured(dir, false).await;
     (node, written, port)
 }
 
@@ -56,8 +73,17 @@ fn reached(s: &foresight::node::NodeStats) -> [u64; 5] {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn every_role_puts_exactly_what_it_may() {
+    every_role_puts_exactly_what_it_may_with(false).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_role_puts_exactly_what_it_may_through_a_separate_router() {
+    every_role_puts_exactly_what_it_may_with(true).await;
+}
+
+async fn every_role_puts_exactly_what_it_may_with(separate_router: bool) {
     let dir = tempfile::tempdir().unwrap();
-    let (node, written, _) = secured_predictor(dir.path()).await;
+    let (node, written, _, _router) = secured(dir.path(), separate_router).await;
     let k = keys();
     // Every key kind, with a well-formed payload of its topic (the node counts what arrives).
     let robot = SimRobot::new("r1", Pose::new(6.0, 4.0, 0.0));
@@ -161,7 +187,7 @@ async fn sessions_without_a_valid_certificate_are_refused_within_a_second() {
     good.unwrap().close().await.unwrap();
 
     let other_ca_dir = tempfile::tempdir().unwrap();
-    let other = generate(other_ca_dir.path(), port);
+    let other = generate(other_ca_dir.path(), port, false);
     let mut no_cert = zenoh::Config::default();
     no_cert.insert_json5("mode", "\"client\"").unwrap();
     no_cert.insert_json5("scouting/multicast/enabled", "false").unwrap();
@@ -187,8 +213,17 @@ async fn sessions_without_a_valid_certificate_are_refused_within_a_second() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody() {
+    only_readers_get_beliefs_and_forged_outputs_reach_nobody_with(false).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody_through_a_separate_router() {
+    only_readers_get_beliefs_and_forged_outputs_reach_nobody_with(true).await;
+}
+
+async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody_with(separate_router: bool) {
     let dir = tempfile::tempdir().unwrap();
-    let (node, written, _) = secured_predictor(dir.path()).await;
+    let (node, written, _, _router) = secured(dir.path(), separate_router).await;
     let k = keys();
     let reader = open(&written, "reader").await;
     let cam = open(&written, "cam1").await;
@@ -277,7 +312,7 @@ async fn only_readers_get_beliefs_and_forged_outputs_reach_nobody() {
 #[test]
 fn the_generated_files_are_complete_and_absolute() {
     let dir = tempfile::tempdir().unwrap();
-    let w = generate(dir.path(), 7447);
+    let w = generate(dir.path(), 7447, false);
     for name in ["predictor", "cam1", "r1", "r2", "reader"] {
         for ext in ["pem", "key"] {
             let text = std::fs::read_to_string(dir.path().join(format!("{name}.{ext}"))).unwrap();
@@ -299,4 +334,63 @@ fn the_generated_files_are_complete_and_absolute() {
     assert_eq!(zenoh.get_json("access_control/default_permission").unwrap(), "\"deny\"");
     assert!(zenoh.get_json("listen/endpoints").unwrap().contains("tls/127.0.0.1:7447"));
     assert_eq!(config.zenoh, ZenohSettings { config_file: Some(w.predictor_zenoh.clone()), ..Default::default() });
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_predictors_behind_a_separate_router_fail_over_under_mtls() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let written = generate(dir.path(), port, true);
+    let router = zenoh::Config::from_file(written.router.as_ref().unwrap()).unwrap();
+    let router = within(10.0, "router open", zenoh::open(router)).await.unwrap();
+    let config = foresight::node::Config::from_file(&written.config).unwrap();
+    let mut params = fast_params();
+    params.failover = Some(foresight::engine::LeadershipSettings { lease_s: 1.0, settle_s: 0.5 });
+    let predictor = || {
+        let mut zenoh = config.zenoh.to_zenoh().unwrap();
+        foresight::node::config::failover_lease(&mut zenoh, 1.0).unwrap();
+        start_predictor_with(room(), zenoh, params.clone())
+    };
+    let a = predictor().await;
+    let cam = open(&written, "cam1").await;
+    let reader = open(&written, "reader").await;
+    let beliefs = reader.declare_subscriber(keys().belief("p")).await.unwrap();
+    let k = keys();
+    let seen = |epoch: Option<u64>| {
+        let (cam, beliefs, k) = (&cam, &beliefs, &k);
+        async move {
+            within(10.0, "a belief of the expected predictor", async {
+                for i in 0u32.. {
+                    let pose = Pose::new(2.0 + 0.05 * f64::from(i % 100), 2.0, 0.0);
+                    cam.put(k.detections("cam1"), codec::encode(&detection("p", now(), pose))).await.unwrap();
+                    tokio::time::sleep(Duration::from_millis(50)).await;
+                    for (_, b) in drain::<proto::GoalBelief>(beliefs) {
+                        if epoch.is_none_or(|e| b.epoch > e) {
+                            return b.epoch;
+                        }
+                    }
+                }
+                unreachable!()
+            })
+            .await
+        }
+    };
+    let epoch_a = seen(None).await;
+    let b = predictor().await;
+    // b watches for a second: a is the leader, b the standby.
+    tokio::time::sleep(Duration::from_secs(1)).await;
+    assert_eq!(b.stats.snapshot().leadership_claims, 0, "a standby while a leads");
+    let stats_a = a.stop().await;
+    assert_eq!(stats_a.leadership_claims, 1);
+    let t = Instant::now();
+    let epoch_b = seen(Some(epoch_a)).await;
+    println!(
+        "security: failover behind the router in {:.3} s, epochs {epoch_a} -> {epoch_b}",
+        t.elapsed().as_secs_f64()
+    );
+    assert!(t.elapsed() < Duration::from_secs(2));
+    assert_eq!(b.stop().await.leadership_claims, 1);
+    for s in [cam, reader, router] {
+        s.close().await.unwrap();
+    }
 }

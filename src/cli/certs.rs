@@ -1,6 +1,7 @@
-//! `foresight certs --out DIR --site S --camera NAME... --robot NAME... [--listen E]`: a
-//! development CA, a certificate per identity, the predictor's config and a Zenoh client
-//! config per camera, robot and `reader` ([`foresight::node::security::generate`]).
+//! `foresight certs --out DIR --site S --camera NAME... --robot NAME... [--listen E] [--router]`:
+//! a development CA, a certificate per identity, the predictor's config, a Zenoh client
+//! config per camera, robot and `reader`, and with `--router` a separate router's config
+//! ([`foresight::node::security::generate`]).
 
 use foresight::node::security::{self, CertsSpec, Roles};
 use std::path::PathBuf;
@@ -31,6 +32,11 @@ pub struct Args {
     /// The interaction model the predictor's config names.
     #[arg(long, default_value = "config/interaction_model.csv")]
     pub model: PathBuf,
+    /// Also write `router.json5` for a separate router (`zenohd -c router.json5`) that
+    /// listens on `--listen` and holds the ACL; the predictors connect to it as clients
+    /// (several may, with `[failover]`).
+    #[arg(long)]
+    pub router: bool,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -42,10 +48,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         connect: args.connect,
         scenario_dir: args.scenario,
         model_file: args.model,
+        separate_router: args.router,
     };
     let written = security::generate(&spec)?;
     println!("CA            {}", written.ca.display());
     println!("predictor     {} (Zenoh: {})", written.config.display(), written.predictor_zenoh.display());
+    if let Some(router) = &written.router {
+        println!("router        {} (zenohd -c {})", router.display(), router.display());
+    }
     for (name, path) in &written.clients {
         println!("{name:<13} {}", path.display());
     }

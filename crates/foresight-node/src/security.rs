@@ -22,6 +22,8 @@ pub const PROTOCOLS: [&str; 2] = ["tcp", "tls"];
 pub const PREDICTOR: &str = "predictor";
 /// The identity allowed to subscribe to every belief (dashboards, robots that read beliefs).
 pub const READER: &str = "reader";
+/// The common name of a separate router's certificate (`foresight certs --router`).
+pub const ROUTER: &str = "router";
 
 /// What is wrong with a deployment's security, or with generating one.
 #[derive(Debug, thiserror::Error)]
@@ -173,7 +175,13 @@ impl Roles {
         Keys::new(site).map_err(|_| SecurityError::BadName { what: "a site", name: site.into() })?;
         let mut seen = std::collections::HashSet::new();
         for (what, name) in cameras.iter().map(|n| ("a camera", n)).chain(robots.iter().map(|n| ("a robot", n))) {
-            if !is_key_chunk(name) || name.starts_with('@') || name == PREDICTOR || name == READER || name == "ca" {
+            if !is_key_chunk(name)
+                || name.starts_with('@')
+                || name == PREDICTOR
+                || name == READER
+                || name == ROUTER
+                || name == "ca"
+            {
                 return Err(SecurityError::BadName { what, name: name.clone() });
             }
             if !seen.insert(name.clone()) {
@@ -188,8 +196,11 @@ fn rule(id: String, messages: &[&str], flow: &str, key_exprs: Vec<String>) -> Va
     json!({ "id": id, "messages": messages, "flows": [flow], "permission": "allow", "key_exprs": key_exprs })
 }
 
-/// The `access_control` section for the router the identities connect to (here: the
-/// predictor in router mode). Deny by default; subjects by certificate common name:
+/// The `access_control` section for the router the identities connect to: the predictor
+/// itself in router mode, or (`predictor_is_client`) a separate router, where the
+/// `predictor` identity may do anything on its site's keys (every predictor of the site,
+/// active or standby, connects with it). Deny by default; subjects by certificate common
+/// name:
 ///
 /// - camera `NAME`: puts on `detections/NAME`, `ranges/NAME`, `interactions/NAME`;
 /// - robot `ID`: puts `robots/ID/state`, declares the liveliness token `alive/robot/ID`,
@@ -199,11 +210,29 @@ fn rule(id: String, messages: &[&str], flow: &str, key_exprs: Vec<String>) -> Va
 /// - a robot also queries its own `robots/ID/placement` (its latest placement);
 /// - nobody else may put beliefs or placements or declare a queryable: only the
 ///   predictor's own session, which is the router, does.
-pub fn acl(roles: &Roles) -> Value {
+pub fn acl(roles: &Roles, predictor_is_client: bool) -> Value {
     let keys = Keys::new(&roles.site).expect("checked by Roles::new");
     let mut rules = Vec::new();
     let mut subjects = Vec::new();
     let mut policies = Vec::new();
+    if predictor_is_client {
+        let everything = [
+            "put",
+            "delete",
+            "declare_subscriber",
+            "query",
+            "declare_queryable",
+            "reply",
+            "liveliness_token",
+            "declare_liveliness_subscriber",
+            "liveliness_query",
+        ];
+        for flow in ["ingress", "egress"] {
+            rules.push(rule(format!("predictor_{flow}"), &everything, flow, vec![keys.site_wide()]));
+        }
+        subjects.push(json!({ "id": "predictor", "cert_common_names": [PREDICTOR] }));
+        policies.push(json!({ "rules": ["predictor_ingress", "predictor_egress"], "subjects": ["predictor"] }));
+    }
     for cam in &roles.cameras {
         let inputs = vec![keys.detections(cam), keys.ranges(cam), keys.interactions(cam)];
         rules.push(rule(format!("camera_{cam}_put"), &["put"], "ingress", inputs.clone()));
@@ -269,6 +298,9 @@ pub struct CertsSpec {
     /// The scenario directory and interaction model the predictor's config names.
     pub scenario_dir: PathBuf,
     pub model_file: PathBuf,
+    /// A separate router (`zenohd -c router.json5`) listens on `listen` and holds the
+    /// ACL; the predictors connect to it as clients. Otherwise the predictor is the router.
+    pub separate_router: bool,
 }
 
 /// The files written, by identity.
@@ -277,6 +309,8 @@ pub struct Written {
     pub ca: PathBuf,
     pub config: PathBuf,
     pub predictor_zenoh: PathBuf,
+    /// `router.json5`, the separate router's config (with `separate_router`).
+    pub router: Option<PathBuf>,
     /// `NAME.json5` of every client identity (cameras, robots, `reader`).
     pub clients: Vec<(String, PathBuf)>,
 }
@@ -339,7 +373,12 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, SecurityError> {
             names.push(host.to_owned());
         }
     }
-    let mut identities: Vec<(String, Vec<String>)> = vec![(PREDICTOR.into(), names)];
+    // The identity clients connect to carries the addresses: the router, or the predictor.
+    let mut identities: Vec<(String, Vec<String>)> = if spec.separate_router {
+        vec![(PREDICTOR.into(), vec![]), (ROUTER.into(), names)]
+    } else {
+        vec![(PREDICTOR.into(), names)]
+    };
     identities.extend(spec.roles.cameras.iter().chain(&spec.roles.robots).map(|n| (n.clone(), vec![])));
     identities.push((READER.into(), vec![]));
     let mut paths = Vec::new();
@@ -358,42 +397,8 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, SecurityError> {
     let s = |p: &Path| p.display().to_string();
     let ca_s = s(&ca_path);
 
-    let (_, predictor_cert, predictor_key) = &paths[0];
-    let predictor = json!({
-        "mode": "router",
-        "listen": { "endpoints": [spec.listen] },
-        "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
-        "transport": { "link": { "tls": {
-            "root_ca_certificate": ca_s,
-            "listen_certificate": s(predictor_cert),
-            "listen_private_key": s(predictor_key),
-            "enable_mtls": true,
-            "verify_name_on_connect": true,
-            "close_link_on_expiration": true,
-        } } },
-        "access_control": acl(&spec.roles),
-    });
-    let predictor_zenoh = out.join("predictor.json5");
-    write(&predictor_zenoh, &json5_text(&predictor), false)?;
-
-    let toml_str = |p: &Path| Value::String(p.display().to_string()).to_string();
-    let config = format!(
-        "# The predictor of site `{site}`: a Zenoh router listening with mutual TLS on {listen},\n\
-         # access control deny-by-default (predictor.json5). Generated by `foresight certs`.\n\
-         site = \"{site}\"\n\n[scenario]\ndir = {scenario}\n\n[model]\nfile = {model}\n\n\
-         [zenoh]\nconfig = {zenoh}\n",
-        site = spec.roles.site,
-        listen = spec.listen,
-        scenario = toml_str(&absolute(&spec.scenario_dir)?),
-        model = toml_str(&absolute(&spec.model_file)?),
-        zenoh = toml_str(&predictor_zenoh),
-    );
-    let config_path = out.join("foresight.toml");
-    write(&config_path, &config, false)?;
-
-    let mut clients = Vec::new();
-    for (name, cert, key) in &paths[1..] {
-        let client = json!({
+    let client_config = |cert: &Path, key: &Path| {
+        json!({
             "mode": "client",
             "connect": { "endpoints": [connect] },
             "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
@@ -405,12 +410,68 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, SecurityError> {
                 "verify_name_on_connect": true,
                 "close_link_on_expiration": true,
             } } },
-        });
+        })
+    };
+    let router_config = |cert: &Path, key: &Path| {
+        json!({
+            "mode": "router",
+            "listen": { "endpoints": [spec.listen] },
+            "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
+            "transport": { "link": { "tls": {
+                "root_ca_certificate": ca_s,
+                "listen_certificate": s(cert),
+                "listen_private_key": s(key),
+                "enable_mtls": true,
+                "verify_name_on_connect": true,
+                "close_link_on_expiration": true,
+            } } },
+            "access_control": acl(&spec.roles, spec.separate_router),
+        })
+    };
+    let (_, predictor_cert, predictor_key) = &paths[0];
+    let predictor_zenoh = out.join("predictor.json5");
+    let router = if spec.separate_router {
+        let (_, router_cert, router_key) = &paths[1];
+        let router = out.join("router.json5");
+        write(&router, &json5_text(&router_config(router_cert, router_key)), false)?;
+        write(&predictor_zenoh, &json5_text(&client_config(predictor_cert, predictor_key)), false)?;
+        Some(router)
+    } else {
+        write(&predictor_zenoh, &json5_text(&router_config(predictor_cert, predictor_key)), false)?;
+        None
+    };
+    let first_client = if spec.separate_router { 2 } else { 1 };
+
+    let toml_str = |p: &Path| Value::String(p.display().to_string()).to_string();
+    let role = if spec.separate_router {
+        format!(
+            "a Zenoh client of the router on {connect} (router.json5: mutual TLS,\n# access control deny-by-default)"
+        )
+    } else {
+        format!(
+            "a Zenoh router listening with mutual TLS on {},\n# access control deny-by-default (predictor.json5)",
+            spec.listen
+        )
+    };
+    let config = format!(
+        "# The predictor of site `{site}`: {role}. Generated by `foresight certs`.\n\
+         site = \"{site}\"\n\n[scenario]\ndir = {scenario}\n\n[model]\nfile = {model}\n\n\
+         [zenoh]\nconfig = {zenoh}\n",
+        site = spec.roles.site,
+        scenario = toml_str(&absolute(&spec.scenario_dir)?),
+        model = toml_str(&absolute(&spec.model_file)?),
+        zenoh = toml_str(&predictor_zenoh),
+    );
+    let config_path = out.join("foresight.toml");
+    write(&config_path, &config, false)?;
+
+    let mut clients = Vec::new();
+    for (name, cert, key) in &paths[first_client..] {
         let path = out.join(format!("{name}.json5"));
-        write(&path, &json5_text(&client), false)?;
+        write(&path, &json5_text(&client_config(cert, key)), false)?;
         clients.push((name.clone(), path));
     }
-    Ok(Written { ca: ca_path, config: config_path, predictor_zenoh, clients })
+    Ok(Written { ca: ca_path, config: config_path, predictor_zenoh, router, clients })
 }
 
 #[cfg(test)]
@@ -488,7 +549,7 @@ mod tests {
     #[test]
     fn the_acl_denies_by_default_and_zenoh_accepts_it() {
         let roles = Roles::new("lab", vec!["cam1".into()], vec!["r1".into()]).unwrap();
-        let acl = acl(&roles);
+        let acl = acl(&roles, false);
         assert_eq!(acl["default_permission"], "deny");
         let mut c = zenoh::Config::default();
         c.insert_json5("access_control", &acl.to_string()).unwrap();
@@ -505,5 +566,19 @@ mod tests {
                 assert!(!(ingress && output && messages.iter().any(|m| m == "put")), "{r}");
             }
         }
+        // With a separate router, the `predictor` identity alone gets its site's keys.
+        let separate = acl(&roles, true);
+        let mut c = zenoh::Config::default();
+        c.insert_json5("access_control", &separate.to_string()).unwrap();
+        let granted: Vec<&Value> = separate["policies"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["rules"].as_array().unwrap().iter().any(|r| r == "predictor_ingress"))
+            .collect();
+        assert_eq!(granted.len(), 1);
+        assert_eq!(granted[0]["subjects"], json!(["predictor"]));
+        let subject = separate["subjects"].as_array().unwrap().iter().find(|s| s["id"] == "predictor").unwrap();
+        assert_eq!(subject["cert_common_names"], json!([PREDICTOR]));
     }
 }
