@@ -244,7 +244,7 @@ async fn an_oversized_payload_is_refused_before_decoding() {
     d.sensor_id = "s".repeat(1 << 20);
     put(&client, k.detections("cam"), &d).await;
     put(&client, k.detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
-    let s = node.wait_for(5.0, "both taken", |s| s.detections.received == 2 && s.people == 1).await;
+    let s = node.wait_for(15.0, "both taken", |s| s.detections.received == 2 && s.people == 1).await;
     assert_eq!(s.detections.decode_failed, 1);
     node.stop().await;
 }

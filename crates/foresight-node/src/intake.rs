@@ -25,12 +25,45 @@ use zenoh::sample::{Sample, SampleFields};
 /// benchmark (2.4 M/s: about 20,000).
 pub const INPUT_QUEUE: usize = 65_536;
 
+/// A payload above this many bytes is large (an input message takes 100–300 bytes).
+pub const LARGE_INPUT_BYTES: usize = 1024;
+
+/// At most this many large payloads wait in the queue at once (more are counted as
+/// `queue_full`), so that the queue holds at most `INPUT_QUEUE` × `LARGE_INPUT_BYTES` +
+/// `MAX_LARGE_QUEUED` × `MAX_INPUT_BYTES` = 128 MiB of payloads, whatever is sent. Only large
+/// payloads touch the shared counter: the usual ones cost nothing more.
+pub const MAX_LARGE_QUEUED: usize = 1024;
+
+/// Large payloads in the queue (the callback adds, the loop takes away: [`Input::taken`]).
+pub type LargeQueued = std::sync::Arc<std::sync::atomic::AtomicUsize>;
+
 /// What the loop gets for one input sample.
 pub struct Input {
     pub topic: Topic,
     pub key: KeyRef,
-    /// The payload, or why it is not the topic's message (its encoding says otherwise).
+    /// The payload, or why it is not the topic's message (its encoding says otherwise, or
+    /// it is larger than any input: then its bytes are not queued).
     pub payload: Result<ZBytes, DecodeError>,
+}
+
+impl Input {
+    /// The loop took this input off the queue: a large payload leaves the count.
+    pub fn taken(&self, large: &LargeQueued) {
+        if self.payload.as_ref().is_ok_and(|p| p.len() > LARGE_INPUT_BYTES) {
+            large.fetch_sub(1, std::sync::atomic::Ordering::Relaxed);
+        }
+    }
+}
+
+/// The full protobuf name of a topic's message.
+pub fn message_name(topic: Topic) -> &'static str {
+    use codec::Schema;
+    match topic {
+        Topic::Detections => proto::PersonDetection::NAME,
+        Topic::Ranges => proto::RangeReading::NAME,
+        Topic::Interactions => proto::Interaction::NAME,
+        Topic::RobotStates => proto::RobotState::NAME,
+    }
 }
 
 /// Payload → validated observation of the topic's message.
@@ -63,13 +96,15 @@ impl Expected {
     }
 }
 
-/// The callback of the site-wide subscription. A sample that finds the queue full is
-/// counted and dropped.
+/// The callback of the site-wide subscription. A sample that finds the queue full (or,
+/// large, finds `MAX_LARGE_QUEUED` large ones queued) is counted and dropped; a payload
+/// over `MAX_INPUT_BYTES` is queued as its error, without its bytes.
 pub fn callback(
     keys: Keys,
     tx: mpsc::Sender<Input>,
     stats: StatsHandle,
     sightings: KeySightings,
+    large: LargeQueued,
 ) -> impl Fn(Sample) + Send + Sync + 'static {
     let expected = Expected::new();
     move |sample| {
@@ -85,10 +120,22 @@ pub fn callback(
             stats.update(|s| s.topic_mut(topic).queue_full += 1);
             return;
         };
+        let len = payload.len();
+        let payload = if len > foresight_wire::MAX_INPUT_BYTES {
+            Err(DecodeError::TooLarge { message: message_name(topic), len, max: foresight_wire::MAX_INPUT_BYTES })
+        } else {
+            use std::sync::atomic::Ordering::Relaxed;
+            if len > LARGE_INPUT_BYTES && large.fetch_add(1, Relaxed) >= MAX_LARGE_QUEUED {
+                large.fetch_sub(1, Relaxed);
+                stats.update(|s| s.topic_mut(topic).queue_full += 1);
+                return;
+            }
+            expected.check(topic, &encoding).map(|()| payload)
+        };
         // Numbered only once the sample has its place, so that a new key is never lost
         // to a full queue before the loop names it.
         let key = known.map_or_else(|| sightings.number(key, topic), |(_, n)| KeyRef::Known(n));
-        slot.send(Input { topic, key, payload: expected.check(topic, &encoding).map(|()| payload) });
+        slot.send(Input { topic, key, payload });
     }
 }
 

@@ -149,6 +149,8 @@ pub struct Predictor {
     lead: Lead,
     /// What the late joiners' queryables answer.
     latest: Latest,
+    /// Large payloads in the input queue (`intake::MAX_LARGE_QUEUED`).
+    large_queued: intake::LargeQueued,
     /// People's last interactions as last written to `people_state_file`, and when.
     people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
 }
@@ -203,12 +205,13 @@ impl Predictor {
         // callback is `intake`'s: it also numbers the keys, whose steady ones the loop
         // declares (`input_keys`).
         let sightings = KeySightings::new(settings.params.max_input_keys);
+        let large_queued = intake::LargeQueued::default();
         let max_declared_keys = settings.params.max_declared_keys;
         let site_wide = keys.site_wide();
         let inputs = session
             .declare_subscriber(&site_wide)
             .allowed_origin(zenoh::sample::Locality::Remote)
-            .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings))
+            .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings, large_queued.clone()))
             .await
             .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
         let (tx, st) = (control_tx.clone(), stats.clone());
@@ -314,6 +317,7 @@ impl Predictor {
             lead,
             latest: Latest::default(),
             people_saved: (Instant::now(), Vec::new()),
+            large_queued,
             data_rx,
             adapter_rx,
             adapter_tx,
@@ -441,7 +445,9 @@ impl Predictor {
         Ok(stats)
     }
 
-    fn on_input(&mut self, Input { topic, key, payload }: Input) {
+    fn on_input(&mut self, input: Input) {
+        input.taken(&self.large_queued);
+        let Input { topic, key, payload } = input;
         self.input_keys.take(&self.session, &key, Instant::now());
         if let (false, Ok(payload)) = (self.input_taps.is_empty(), &payload) {
             let (bytes, received) = (payload.to_bytes(), super::now());
@@ -701,13 +707,7 @@ impl Predictor {
 
 /// The full protobuf name of a topic's message (the encoding the intake accepted).
 fn schema_of(topic: Topic) -> &'static str {
-    use foresight_wire::Schema;
-    match topic {
-        Topic::Detections => proto::PersonDetection::NAME,
-        Topic::Ranges => proto::RangeReading::NAME,
-        Topic::Interactions => proto::Interaction::NAME,
-        Topic::RobotStates => proto::RobotState::NAME,
-    }
+    intake::message_name(topic)
 }
 
 /// Restores people's last interactions from `path` into `engine` (those last seen within
