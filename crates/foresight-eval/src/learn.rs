@@ -6,11 +6,21 @@
 //! predicted by a model that saw it), and its own transition (start object class → goal
 //! object class) is learned after it.
 //!
-//! The learned model is the Dirichlet posterior of [`LearnedModel`]: the configured counts
-//! as pseudo-counts with weight `weight`, plus the stream's counts, smoothed with α.
+//! The learned model is the Dirichlet posterior of each row of the interaction model: the
+//! configured counts as pseudo-counts with weight `weight`, plus the stream's counts,
+//! smoothed with α ([`LearnedModel`]'s formula). A walk's goal class is not drawn from the
+//! whole row: only the classes with an object in another region the person can walk to
+//! are offered ([`crate::walk::offered_classes`]; an office has no bed), which is the row
+//! restricted to them and renormalised — the same as drawing from the whole row and
+//! drawing again while the class is not offered. Counting the goal alone would learn the
+//! restricted rows, pooled over floors that offer different classes; the posterior
+//! instead counts the draws the person would have rejected as missing data, expected
+//! under the current posterior (EM), so that it estimates the whole row, which is what
+//! Eq. 1 needs (its normaliser η handles what a floor offers).
 
 use foresight_core::model::{InteractionModel, LearnedModel, ModelError, TransitionCounts};
 use foresight_core::scenario::{PriorTables, Scenario};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// How the learned methods learn.
 #[derive(Debug, Clone, PartialEq)]
@@ -31,17 +41,121 @@ pub const DEFAULT_WEIGHT: f64 = 0.25;
 /// Default width of a learning-curve bin, transitions.
 pub const DEFAULT_CURVE_BIN: usize = 50;
 
+/// EM stops when no expected count moves by more than this, or after [`EM_MAX_ROUNDS`].
+const EM_TOLERANCE: f64 = 1e-9;
+const EM_MAX_ROUNDS: usize = 500;
+
+/// One learned transition: the class the person left, the class they walked to, and the
+/// classes that were on offer for that walk (`None`: unknown, taken as every class).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observed {
+    pub from: String,
+    pub to: String,
+    pub offered: Option<BTreeSet<String>>,
+}
+
+impl Observed {
+    pub fn new(from: &str, to: &str, offered: Option<BTreeSet<String>>) -> Self {
+        Self { from: from.to_string(), to: to.to_string(), offered }
+    }
+}
+
 impl LearnSettings {
     pub fn new(configured: TransitionCounts, weight: f64, alpha: f64) -> Result<Self, ModelError> {
         LearnedModel::new(configured.clone(), weight, alpha)?;
         Ok(Self { configured, weight, alpha, curve_bin: DEFAULT_CURVE_BIN })
     }
 
-    /// The posterior after `observed`.
-    pub fn posterior(&self, observed: &TransitionCounts) -> LearnedModel {
-        let mut m = LearnedModel::new(self.configured.clone(), self.weight, self.alpha).expect("checked in new");
-        m.set_observed(observed.clone());
-        m
+    /// The expected counts of the whole rows after `observed`, over the classes of the
+    /// configured counts, of `observed` and `extra_classes`: each transition counts once
+    /// for its goal, and each walk whose offer left out classes adds, per class x left
+    /// out, the expected number of draws of x before an offered class came up,
+    /// θ(x) / θ(offered), under the posterior those counts give (iterated to the fixed
+    /// point). A walk that offered every class counts exactly once.
+    pub fn expected_counts<'a>(
+        &self,
+        observed: &[Observed],
+        extra_classes: impl IntoIterator<Item = &'a str>,
+    ) -> BTreeMap<(String, String), f64> {
+        let mut vocabulary = self.configured.classes();
+        for o in observed {
+            vocabulary.insert(o.from.clone());
+            vocabulary.insert(o.to.clone());
+            vocabulary.extend(o.offered.iter().flatten().cloned());
+        }
+        vocabulary.extend(extra_classes.into_iter().map(str::to_string));
+        let mut direct: BTreeMap<(String, String), f64> = BTreeMap::new();
+        for o in observed {
+            *direct.entry((o.from.clone(), o.to.clone())).or_default() += 1.0;
+        }
+        // Walks with classes left out, per row, as the offered set's flags over the vocabulary.
+        let classes: Vec<&String> = vocabulary.iter().collect();
+        let mut restricted: BTreeMap<&str, Vec<Vec<bool>>> = BTreeMap::new();
+        for o in observed {
+            if let Some(offered) = &o.offered {
+                let flags: Vec<bool> = classes.iter().map(|c| offered.contains(*c) || **c == o.to).collect();
+                if flags.iter().any(|f| !f) {
+                    restricted.entry(o.from.as_str()).or_default().push(flags);
+                }
+            }
+        }
+        let mut counts = direct.clone();
+        for (from, walks) in restricted {
+            let base: Vec<f64> = classes
+                .iter()
+                .map(|to| {
+                    self.weight * self.configured.get(from, to) as f64
+                        + self.alpha
+                        + direct.get(&(from.to_string(), to.to_string())).copied().unwrap_or(0.0)
+                })
+                .collect();
+            let mut missing = vec![0.0; classes.len()];
+            for _ in 0..EM_MAX_ROUNDS {
+                let row: Vec<f64> = base.iter().zip(&missing).map(|(b, m)| b + m).collect();
+                let mut next = vec![0.0; classes.len()];
+                for flags in &walks {
+                    let offered: f64 = row.iter().zip(flags).filter(|(_, &f)| f).map(|(r, _)| r).sum();
+                    for (i, (&r, &f)) in row.iter().zip(flags).enumerate() {
+                        if !f && offered > 0.0 {
+                            next[i] += r / offered;
+                        }
+                    }
+                }
+                let moved = next.iter().zip(&missing).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                missing = next;
+                if moved < EM_TOLERANCE {
+                    break;
+                }
+            }
+            for (to, m) in classes.iter().zip(missing) {
+                if m > 0.0 {
+                    *counts.entry((from.to_string(), to.to_string())).or_default() += m;
+                }
+            }
+        }
+        counts
+    }
+
+    /// The posterior after `observed`, as a model over its classes and `extra_classes`
+    /// (the scenario's): I(a | b) = (w·n₀(b→a) + m(b→a) + α) / Σ_x (w·n₀(b→x) + m(b→x) + α)
+    /// with m the [`Self::expected_counts`]. With every class offered, m is the plain
+    /// count and this is [`LearnedModel::model`].
+    pub fn posterior<'a>(
+        &self,
+        observed: &[Observed],
+        extra_classes: impl IntoIterator<Item = &'a str> + Clone,
+    ) -> InteractionModel {
+        let m = self.expected_counts(observed, extra_classes.clone());
+        let mut known = self.configured.classes();
+        for ((f, t), _) in &m {
+            known.insert(f.clone());
+            known.insert(t.clone());
+        }
+        let count = |f: &str, t: &str| {
+            self.weight * self.configured.get(f, t) as f64
+                + m.get(&(f.to_string(), t.to_string())).copied().unwrap_or(0.0)
+        };
+        InteractionModel::from_pseudo_counts(known, count, self.alpha, extra_classes).expect("alpha checked in new")
     }
 }
 
@@ -54,10 +168,10 @@ pub struct Knowledge {
 }
 
 impl Knowledge {
-    /// The model of `learned` over the scenario's classes, and its regional priors (no
-    /// distance field is touched).
-    pub fn new(scenario: &Scenario, learned: &LearnedModel) -> Self {
-        let model = learned.model(scenario.objects.iter().map(|o| o.class.as_str()));
+    /// The posterior of `settings` after `observed` over the scenario's classes, and its
+    /// regional priors (no distance field is touched).
+    pub fn new(scenario: &Scenario, settings: &LearnSettings, observed: &[Observed]) -> Self {
+        let model = settings.posterior(observed, scenario.objects.iter().map(|o| o.class.as_str()));
         Self::of_model(scenario, model)
     }
 
@@ -83,10 +197,10 @@ pub fn stream_positions(lengths: &[usize]) -> Vec<Vec<usize>> {
     out
 }
 
-/// Per floor and walk, the counts of the transitions before it in the stream.
-/// `transitions[floor][walk]` is the walk's (from class, to class), `None` if it has no
-/// start object (nothing to learn from it).
-pub fn counts_before(transitions: &[Vec<Option<(String, String)>>]) -> Vec<Vec<TransitionCounts>> {
+/// The learnable transitions of the whole stream in stream order, and per floor and walk
+/// how many of them come before it. `transitions[floor][walk]` is the walk's transition,
+/// `None` if it has no start object (nothing to learn from it).
+pub fn stream_before(transitions: &[Vec<Option<Observed>>]) -> (Vec<Observed>, Vec<Vec<usize>>) {
     let lengths: Vec<usize> = transitions.iter().map(Vec::len).collect();
     let positions = stream_positions(&lengths);
     let mut order: Vec<(usize, usize, usize)> = Vec::new();
@@ -96,15 +210,15 @@ pub fn counts_before(transitions: &[Vec<Option<(String, String)>>]) -> Vec<Vec<T
         }
     }
     order.sort_unstable();
-    let mut out: Vec<Vec<TransitionCounts>> = lengths.iter().map(|&n| vec![TransitionCounts::new(); n]).collect();
-    let mut seen = TransitionCounts::new();
+    let mut before: Vec<Vec<usize>> = lengths.iter().map(|&n| vec![0; n]).collect();
+    let mut stream = Vec::new();
     for (_, f, k) in order {
-        out[f][k] = seen.clone();
-        if let Some((a, b)) = &transitions[f][k] {
-            seen.add(a, b, 1);
+        before[f][k] = stream.len();
+        if let Some(t) = &transitions[f][k] {
+            stream.push(t.clone());
         }
     }
-    out
+    (stream, before)
 }
 
 #[cfg(test)]
@@ -119,16 +233,92 @@ mod tests {
 
     #[test]
     fn each_walk_sees_exactly_the_transitions_before_it() {
-        let t = |a: &str, b: &str| Some((a.to_string(), b.to_string()));
+        let t = |a: &str, b: &str| Some(Observed::new(a, b, None));
         // Stream order: f0w0 (bed→cup), f1w0 (cup→bed), f0w1 (none), f1w1 (bed→cup), f0w2.
         let walks = vec![vec![t("bed", "cup"), None, t("cup", "toilet")], vec![t("cup", "bed"), t("bed", "cup")]];
-        let before = counts_before(&walks);
-        assert_eq!(before[0][0].total(), 0, "the first walk is predicted by the configured model");
-        assert_eq!((before[1][0].total(), before[1][0].get("bed", "cup")), (1, 1));
-        assert_eq!((before[0][1].total(), before[0][1].get("cup", "bed")), (2, 1));
-        assert_eq!(before[1][1].total(), 2, "a walk without a start object teaches nothing");
-        assert_eq!((before[0][2].total(), before[0][2].get("bed", "cup")), (3, 2));
-        assert_eq!(before[0][2].get("cup", "toilet"), 0, "never its own transition");
+        let (stream, before) = stream_before(&walks);
+        let pairs: Vec<(&str, &str)> = stream.iter().map(|o| (o.from.as_str(), o.to.as_str())).collect();
+        assert_eq!(pairs, [("bed", "cup"), ("cup", "bed"), ("bed", "cup"), ("cup", "toilet")]);
+        assert_eq!(before[0][0], 0, "the first walk is predicted by the configured model");
+        assert_eq!(before[1][0], 1);
+        assert_eq!(before[0][1], 2);
+        assert_eq!(before[1][1], 2, "a walk without a start object teaches nothing");
+        assert_eq!(before[0][2], 3, "never its own transition");
+    }
+
+    fn offer(classes: &[&str]) -> Option<BTreeSet<String>> {
+        Some(classes.iter().map(|c| c.to_string()).collect())
+    }
+
+    #[test]
+    fn walks_that_offered_every_class_are_the_plain_dirichlet_posterior() {
+        let mut configured = TransitionCounts::new();
+        configured.add("cup", "table", 3);
+        configured.add("bed", "cup", 1);
+        let settings = LearnSettings::new(configured.clone(), 0.5, 1.0).unwrap();
+        let all = offer(&["bed", "cup", "table"]);
+        let observed = [Observed::new("cup", "bed", all.clone()), Observed::new("cup", "bed", None)];
+        let m = settings.posterior(&observed, []);
+        let mut reference = LearnedModel::new(configured, 0.5, 1.0).unwrap();
+        reference.observe("cup", "bed", 2);
+        let r = reference.model([]);
+        for a in ["bed", "cup", "table"] {
+            for b in ["bed", "cup", "table"] {
+                assert!((m.transition(a, b) - r.transition(a, b)).abs() < 1e-15, "{a} → {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn classes_left_out_of_the_offer_count_as_expected_rejected_draws_by_hand() {
+        // w = 0, α = 1, classes {a, b, c, y}; row y: y→a with only {a, b} offered, y→c
+        // with {a, b, c}. Row y before the missing draws: (a, b, c, y) = (2, 1, 2, 1).
+        // Missing draws m, under θ ∝ (2, 1, 2 + m_c, 1 + m_y):
+        //   m_c = θc / (θa + θb) = (2 + m_c) / 3                      → m_c = 1;
+        //   m_y = θy / (θa + θb) + θy / (θa + θb + θc) = (1 + m_y)/3 + (1 + m_y)/6 → m_y = 1.
+        // Row y = (2, 1, 3, 2) / 8.
+        let settings = LearnSettings::new(TransitionCounts::new(), 0.0, 1.0).unwrap();
+        let observed = [Observed::new("y", "a", offer(&["a", "b"])), Observed::new("y", "c", offer(&["a", "b", "c"]))];
+        let m = settings.posterior(&observed, ["a", "b", "c"]);
+        let close = |x: f64, v: f64| (x - v).abs() < 1e-9;
+        assert!(close(m.transition("y", "a"), 2.0 / 8.0), "{}", m.transition("y", "a"));
+        assert!(close(m.transition("y", "b"), 1.0 / 8.0));
+        assert!(close(m.transition("y", "c"), 3.0 / 8.0));
+        assert!(close(m.transition("y", "y"), 2.0 / 8.0));
+        // The other rows saw nothing: uniform.
+        assert!(close(m.transition("a", "b"), 0.25));
+    }
+
+    #[test]
+    fn the_posterior_recovers_the_whole_row_from_restricted_walks() {
+        // True row bed → (cup 1, sofa 1, toilet 2). Half the walks are on floors without a
+        // toilet: their goal is drawn from (cup, sofa) only. Counting goals gives toilet
+        // 0.5 · 0.5 = 0.25, the row says 0.5; the posterior must find 0.5.
+        use crate::behaviour::Behaviour;
+        use rand::SeedableRng;
+        let mut c = TransitionCounts::new();
+        c.add("bed", "cup", 1);
+        c.add("bed", "sofa", 1);
+        c.add("bed", "toilet", 2);
+        let table = Behaviour::new(&c);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let n = 4000;
+        let observed: Vec<Observed> = (0..n)
+            .map(|i| {
+                let offered: &[&str] = if i % 2 == 0 { &["cup", "sofa"] } else { &["cup", "sofa", "toilet"] };
+                let to = table.sample_next("bed", |x| offered.contains(&x), &mut rng).unwrap();
+                Observed::new("bed", to, offer(offered))
+            })
+            .collect();
+        let settings = LearnSettings::new(TransitionCounts::new(), 0.0, 1.0).unwrap();
+        let m = settings.posterior(&observed, ["bed", "cup", "sofa", "toilet"]);
+        // Binomial sd of the toilet share over the 2000 walks that offered it: ~0.011; the
+        // α mass on bed (1/(n+4) of the row) is negligible.
+        let toilet = m.transition("bed", "toilet");
+        assert!((toilet - 0.5).abs() < 0.04, "{toilet}");
+        assert!((m.transition("bed", "cup") - 0.25).abs() < 0.03);
+        let counted = observed.iter().filter(|o| o.to == "toilet").count() as f64 / n as f64;
+        assert!((counted - 0.25).abs() < 0.03, "plain counting is biased: {counted}");
     }
 }
 

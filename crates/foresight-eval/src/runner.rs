@@ -6,19 +6,18 @@
 use super::behaviour::Behaviour;
 use super::floor::Floor;
 use super::lead::{simulate, Arrival, LeadSettings};
-use super::learn::{counts_before, stream_positions, Knowledge, LearnSettings};
+use super::learn::{stream_before, stream_positions, Knowledge, LearnSettings, Observed};
 use super::methods::{FloorPredictor, Method};
 use super::metrics::{convergence, top_k, Convergence, Score};
 use super::noise::with_false_observations;
-use super::walk::{human_trajectory, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
+use super::walk::{human_trajectory, offered_classes, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::GoalKind;
 use foresight_core::geometry::Pose;
-use foresight_core::model::TransitionCounts;
 use foresight_core::scenario::Scenario;
 use foresight_core::trajectory::Trajectory;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashSet;
+use std::collections::{BTreeSet, HashSet};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
@@ -195,9 +194,11 @@ pub fn run_learning(
     let (sources, learned) = match learning {
         Some(settings) => {
             let (sources, transitions) = stream_transitions(sources, behaviours.test, config);
-            let before = counts_before(&transitions);
             let positions = stream_positions(&transitions.iter().map(Vec::len).collect::<Vec<_>>());
-            let learned = before.into_iter().zip(positions).map(|(b, p)| Some((settings, b, p))).collect();
+            let (observed, before) = stream_before(&transitions);
+            let observed = std::sync::Arc::new(observed);
+            let learned =
+                before.into_iter().zip(positions).map(|(b, p)| Some((settings, observed.clone(), b, p))).collect();
             (sources, learned)
         }
         None => {
@@ -227,9 +228,9 @@ pub fn run_learning(
     results.into_inner().expect("threads joined").into_iter().map(|r| r.expect("every floor ran")).collect()
 }
 
-/// What one floor learns from: its settings, per test walk the counts learned before it,
-/// and its stream position.
-type Learning<'a> = (&'a LearnSettings, Vec<TransitionCounts>, Vec<usize>);
+/// What one floor learns from: its settings, the stream's transitions, per test walk how
+/// many of them come before it, and its stream position.
+type Learning<'a> = (&'a LearnSettings, std::sync::Arc<Vec<Observed>>, Vec<usize>, Vec<usize>);
 
 /// A floor waiting for a worker, with what it learns from.
 type Queued<'a> = Option<(FloorSource, Option<Learning<'a>>)>;
@@ -252,7 +253,8 @@ fn sample_test(floor: &Floor, index: usize, behaviour: &Behaviour, config: &Benc
         .collect()
 }
 
-/// The class transition of every test walk of every floor, in walk order (the floors
+/// The class transition of every test walk of every floor, with the classes its walk
+/// could go to (the floors
 /// built and their walks drawn exactly as [`run_floor`] does, on all cores); the sources
 /// come back unchanged.
 #[allow(clippy::type_complexity)]
@@ -260,11 +262,10 @@ fn stream_transitions(
     sources: Vec<FloorSource>,
     behaviour: &Behaviour,
     config: &BenchConfig,
-) -> (Vec<FloorSource>, Vec<Vec<Option<(String, String)>>>) {
+) -> (Vec<FloorSource>, Vec<Vec<Option<Observed>>>) {
     let n = sources.len();
     let queue: Mutex<Vec<Option<FloorSource>>> = Mutex::new(sources.into_iter().map(Some).collect());
-    let results: Mutex<Vec<Option<(FloorSource, Vec<Option<(String, String)>>)>>> =
-        Mutex::new((0..n).map(|_| None).collect());
+    let results: Mutex<Vec<Option<(FloorSource, Vec<Option<Observed>>)>>> = Mutex::new((0..n).map(|_| None).collect());
     let next = AtomicUsize::new(0);
     std::thread::scope(|s| {
         for _ in 0..config.threads.clamp(1, n.max(1)) {
@@ -274,19 +275,20 @@ fn stream_transitions(
                     break;
                 }
                 let source = queue.lock().expect("no panics while held")[i].take().expect("taken once");
-                let class = |s: &Scenario, t: &Trajectory| {
-                    Some((s.objects[t.start_object?].class.clone(), s.objects[t.goal_object].class.clone()))
+                let class = |s: &Scenario, t: &Trajectory, offered: Option<BTreeSet<String>>| {
+                    Some(Observed::new(&s.objects[t.start_object?].class, &s.objects[t.goal_object].class, offered))
                 };
                 let done = match source.trajectories {
+                    // Recorded walks: what was on offer is not known.
                     Some(t) => {
-                        let transitions = t.iter().map(|t| class(&source.scenario, t)).collect();
+                        let transitions = t.iter().map(|t| class(&source.scenario, t, None)).collect();
                         (FloorSource { trajectories: Some(t), ..source }, transitions)
                     }
                     None => {
                         let floor = Floor::new(source.name, source.scenario);
                         let transitions = sample_test(&floor, i, behaviour, config)
                             .iter()
-                            .map(|t| class(&floor.scenario, t))
+                            .map(|t| class(&floor.scenario, t, t.start_object.map(|a| offered_classes(&floor, a))))
                             .collect();
                         let Floor { name, scenario, .. } = floor;
                         (FloorSource { name, scenario, trajectories: None }, transitions)
@@ -334,10 +336,10 @@ fn run_floor(
     };
     // Per test walk, what the learning methods know when they predict it.
     let (knowledge, stream_at): (Vec<Knowledge>, Vec<usize>) = match learned {
-        Some((settings, before, positions)) if methods.iter().any(|m| m.learns()) => {
-            (before.iter().map(|b| Knowledge::new(&floor.scenario, &settings.posterior(b))).collect(), positions)
+        Some((settings, observed, before, positions)) if methods.iter().any(|m| m.learns()) => {
+            (before.iter().map(|&b| Knowledge::new(&floor.scenario, settings, &observed[..b])).collect(), positions)
         }
-        Some((_, _, positions)) => (Vec::new(), positions),
+        Some((_, _, _, positions)) => (Vec::new(), positions),
         None => (Vec::new(), Vec::new()),
     };
     let predict = |m: usize, p: &dyn FloorPredictor, ti: usize, start: Option<usize>, obs: &[Pose]| match knowledge

@@ -77,6 +77,14 @@ fn candidate_goals(floor: &Floor, start: usize) -> Vec<usize> {
         .collect()
 }
 
+/// The classes a walk from `start` can go to under [`sample_transitions`]: those with an
+/// object among its candidate goals (another region, reachable, at least [`MIN_PATH_M`]
+/// away). The goal class is drawn from the behaviour's row restricted to these.
+pub fn offered_classes(floor: &Floor, start: usize) -> std::collections::BTreeSet<String> {
+    let s = &floor.scenario;
+    candidate_goals(floor, start).into_iter().map(|g| s.objects[g].class.clone()).collect()
+}
+
 /// Of `goals`, the nearest to `start` by walking distance (lower index on ties).
 fn nearest_goal(floor: &Floor, start: usize, goals: &[usize]) -> usize {
     let s = &floor.scenario;
