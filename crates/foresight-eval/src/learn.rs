@@ -147,7 +147,7 @@ impl LearnSettings {
     ) -> InteractionModel {
         let m = self.expected_counts(observed, extra_classes.clone());
         let mut known = self.configured.classes();
-        for ((f, t), _) in &m {
+        for (f, t) in m.keys() {
             known.insert(f.clone());
             known.insert(t.clone());
         }
