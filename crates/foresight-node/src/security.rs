@@ -567,7 +567,7 @@ mod tests {
             }
         }
         // With a separate router, the `predictor` identity alone gets its site's keys.
-        let separate = acl(&roles, true);
+        let separate = super::acl(&roles, true);
         let mut c = zenoh::Config::default();
         c.insert_json5("access_control", &separate.to_string()).unwrap();
         let granted: Vec<&Value> = separate["policies"]
