@@ -391,58 +391,40 @@ async fn a_standby_takes_over_within_a_second_and_a_resumed_old_leader_steps_dow
     }
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_restarted_node_remembers_each_persons_last_interaction() {
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = room();
-    let sofa = scenario.region_of_object("sofa_1").unwrap().0;
-    let mut params = fast_params();
-    params.people_state_file = Some(dir.path().join("state").join("people.json"));
-    // First life: p1 uses the sofa, then walks.
-    let (node, ep) = start_peer_predictor(scenario.clone(), params.clone()).await;
+/// One life of a node on `params`: p1 (after using the sofa, with `sofa`) walks from
+/// x = `x`; returns the node's first belief of p1.
+async fn one_life(params: &foresight::node::NodeParams, sofa: bool, x: f64) -> proto::GoalBelief {
+    let (node, ep) = start_peer_predictor(room(), params.clone()).await;
     let s = session(Mode::Peer, &ep).await;
     let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
     settle().await;
-    put(&s, keys().interactions("cam"), &interaction("p1", now(), "sofa_1")).await;
+    if sofa {
+        put(&s, keys().interactions("cam"), &interaction("p1", now(), "sofa_1")).await;
+    }
     for step in 0..4 {
-        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(9.0 - 0.2 * f64::from(step), 5.0, 3.1)))
-            .await;
+        let pose = Pose::new(x - 0.2 * f64::from(step), 5.0, 3.1);
+        put(&s, keys().detections("cam"), &detection("p1", now(), pose)).await;
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     let (_, b) = first::<proto::GoalBelief>(5.0, "a belief", &beliefs, |_| true).await;
-    assert_eq!(b.last_region_id, Some(sofa));
     s.close().await.unwrap();
     node.stop().await;
+    b
+}
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restarted_node_remembers_each_persons_last_interaction() {
+    let dir = tempfile::tempdir().unwrap();
+    let sofa = room().region_of_object("sofa_1").unwrap().0;
+    let mut params = fast_params();
+    params.people_state_file = Some(dir.path().join("state").join("people.json"));
+    // First life: p1 uses the sofa, then walks.
+    assert_eq!(one_life(&params, true, 9.0).await.last_region_id, Some(sofa));
     // Second life, on the same state file: p1 is seen again, with no new interaction.
-    let (node, ep) = start_peer_predictor(scenario.clone(), params.clone()).await;
-    let s = session(Mode::Peer, &ep).await;
-    let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
-    settle().await;
-    for step in 0..4 {
-        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(8.0 - 0.2 * f64::from(step), 5.0, 3.1)))
-            .await;
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    let (_, b) = first::<proto::GoalBelief>(5.0, "a belief after the restart", &beliefs, |_| true).await;
+    let b = one_life(&params, false, 8.0).await;
     assert_eq!(b.last_region_id, Some(sofa), "the last interaction survived the restart");
-    s.close().await.unwrap();
-    node.stop().await;
-
     // A third life past the person TTL remembers nothing.
     params.tracker.person_ttl_s = 0.5;
     tokio::time::sleep(Duration::from_millis(700)).await;
-    let (node, ep) = start_peer_predictor(scenario, params).await;
-    let s = session(Mode::Peer, &ep).await;
-    let beliefs: Sub = within(5.0, "subscribe", s.declare_subscriber(keys().belief("p1"))).await.unwrap();
-    settle().await;
-    for step in 0..4 {
-        put(&s, keys().detections("cam"), &detection("p1", now(), Pose::new(7.0 - 0.2 * f64::from(step), 5.0, 3.1)))
-            .await;
-        tokio::time::sleep(Duration::from_millis(50)).await;
-    }
-    let (_, b) = first::<proto::GoalBelief>(5.0, "a belief past the TTL", &beliefs, |_| true).await;
-    assert_eq!(b.last_region_id, None, "forgotten after the TTL");
-    s.close().await.unwrap();
-    node.stop().await;
+    assert_eq!(one_life(&params, false, 7.0).await.last_region_id, None, "forgotten after the TTL");
 }

@@ -2,33 +2,15 @@
 //! when last seen) comes back into a new engine, within the person TTL, and gives the
 //! same beliefs as if there had been no restart.
 
-use foresight_core::geometry::Pose;
+mod common;
+
+use common::{demo, seen};
 use foresight_core::scenario::Scenario;
-use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, Stamp};
+use foresight_core::tracking::{InteractionObs, InteractionTarget, Observation, Stamp};
 use foresight_engine::{Engine, EngineSettings, PersonMemory};
-use foresight_files::scenario::{build_scenario, ScenarioFiles};
-use foresight_files::LoadOptions;
 use nalgebra::Point2;
-use std::sync::Arc;
 
 const START: Stamp = 1_800_000_000.0;
-
-fn demo() -> Arc<Scenario> {
-    Arc::new(build_scenario(ScenarioFiles::builtin_demo(), &LoadOptions::default()).unwrap().scenario)
-}
-
-fn seen(person: &str, stamp: Stamp, at: Point2<f64>, yaw: f64) -> Observation {
-    Observation::Detection(Detection {
-        stamp,
-        sensor_id: "cam".into(),
-        sensor_pose: Pose::new(0.0, 0.0, 0.0),
-        person_id: person.into(),
-        bearing: at.y.atan2(at.x),
-        range: Some(at.x.hypot(at.y)),
-        body_yaw: Some(yaw),
-        confidence: 1.0,
-    })
-}
 
 fn used(person: &str, stamp: Stamp, object: &str) -> Observation {
     Observation::Interaction(InteractionObs {

@@ -2,35 +2,23 @@
 //! near it draws a robot there first; once a robot has come (or the person has left),
 //! placement is the paper's again, on the predicted next goals.
 
+mod common;
+
+use common::demo;
 use foresight_core::geometry::Pose;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
-use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
+use foresight_core::tracking::{InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
 use foresight_engine::{Engine, EngineSettings};
-use foresight_files::scenario::{build_scenario, ScenarioFiles};
-use foresight_files::LoadOptions;
 use nalgebra::Point2;
 use std::sync::Arc;
 
 const START: Stamp = 1_800_000_000.0;
 const ZONE_M: f64 = EngineSettings::SERVE_ARRIVALS_M;
 
-fn demo() -> Arc<Scenario> {
-    Arc::new(build_scenario(ScenarioFiles::builtin_demo(), &LoadOptions::default()).unwrap().scenario)
-}
-
-/// A detection by a camera at the origin placing `person` at `at`, standing still.
+/// A detection placing `person` at `at`, standing still.
 fn seen(person: &str, stamp: Stamp, at: Point2<f64>) -> Observation {
-    Observation::Detection(Detection {
-        stamp,
-        sensor_id: "cam".into(),
-        sensor_pose: Pose::new(0.0, 0.0, 0.0),
-        person_id: person.into(),
-        bearing: at.y.atan2(at.x),
-        range: Some(at.x.hypot(at.y)),
-        body_yaw: Some(0.0),
-        confidence: 1.0,
-    })
+    common::seen(person, stamp, at, 0.0)
 }
 
 fn robot(stamp: Stamp, at: Point2<f64>) -> Observation {

@@ -44,20 +44,8 @@ pub fn load_state(path: &Path) -> Result<TransitionCounts, StateError> {
 
 /// Writes `counts` to `path` atomically: a reader sees the old file or the new one.
 pub fn save_state(path: &Path, counts: &TransitionCounts) -> Result<(), StateError> {
-    let write = |source| StateError::Write { path: path.into(), source };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(write)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        use std::io::Write as _;
-        let mut f = std::fs::File::create(&tmp).map_err(write)?;
-        f.write_all(format_counts(counts).as_bytes()).map_err(write)?;
-        f.sync_all().map_err(write)?;
-    }
-    std::fs::rename(&tmp, path).map_err(write)
+    super::atomic_file::write(path, format_counts(counts).as_bytes())
+        .map_err(|source| StateError::Write { path: path.into(), source })
 }
 
 /// The site's learning, with the state file's counts loaded.

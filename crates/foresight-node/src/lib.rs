@@ -17,6 +17,7 @@
 //!
 //! Invariant: nothing here computes a belief or a placement; that is [`crate::core`].
 pub mod adapter;
+mod atomic_file;
 pub mod codec;
 pub mod config;
 pub mod demo;

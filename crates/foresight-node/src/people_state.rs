@@ -55,21 +55,9 @@ pub fn load(path: &Path) -> Result<Option<PeopleState>, PeopleStateError> {
 
 /// Writes `state` to `path` atomically: a reader sees the old file or the new one.
 pub fn save(path: &Path, state: &PeopleState) -> Result<(), PeopleStateError> {
-    let write = |source| PeopleStateError::Write { path: path.into(), source };
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(write)?;
-    }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        use std::io::Write as _;
-        let mut f = std::fs::File::create(&tmp).map_err(write)?;
-        let text = serde_json::to_string_pretty(state).expect("the state serializes");
-        f.write_all(text.as_bytes()).map_err(write)?;
-        f.sync_all().map_err(write)?;
-    }
-    std::fs::rename(&tmp, path).map_err(write)
+    let text = serde_json::to_string_pretty(state).expect("the state serializes");
+    super::atomic_file::write(path, text.as_bytes())
+        .map_err(|source| PeopleStateError::Write { path: path.into(), source })
 }
 
 #[cfg(test)]
