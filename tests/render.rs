@@ -88,7 +88,7 @@ fn a_recording_gives_one_png_per_interval_with_the_robots_targets() {
         .iter()
         .filter_map(|e| match e {
             Event::Input { received, .. } => Some(*received),
-            Event::Round { now } => Some(*now),
+            Event::Round { now, .. } => Some(*now),
             Event::RobotAlive { at, .. } => Some(*at),
             _ => None,
         })

@@ -27,7 +27,7 @@ impl Adapter for Tap {
         "recorder"
     }
     fn publish(&mut self, round: &PublishedRound<'_>) {
-        self.0.round(round.now, round.beliefs, round.placements);
+        self.0.round(round.now, round.epoch, round.beliefs, round.placements);
     }
 }
 

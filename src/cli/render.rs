@@ -120,7 +120,7 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
     let time = |e: &Event| match e {
         Event::Input { received, .. } => Some(*received),
         Event::RobotAlive { at, .. } => Some(*at),
-        Event::Round { now } => Some(*now),
+        Event::Round { now, .. } => Some(*now),
         Event::Belief { .. } | Event::Placement { .. } => None,
     };
     let Some(start) = recording.events.iter().find_map(time) else {

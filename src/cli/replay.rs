@@ -94,7 +94,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut shown = 0;
     let stats = replay(&events, &mut engine, pacing, compare, |r| {
         if let Some(view) = &handle {
-            while let Some(e) = events.get(shown).filter(|e| !matches!(e, Event::Round { now } if *now > r.now)) {
+            while let Some(e) = events.get(shown).filter(|e| !matches!(e, Event::Round { now, .. } if *now > r.now)) {
                 match e {
                     Event::Input { kind: InputKind::RobotState, payload, received, .. } => {
                         view.robot_state(payload, *received)
@@ -149,9 +149,9 @@ fn write(out: &Path, header: &RecordingHeader, events: &[Event], rounds: &[Repla
         match e {
             Event::Input { key, kind, payload, received } => sink.input(key, kind.schema(), payload, *received)?,
             Event::RobotAlive { robot_id, alive, at } => sink.robot_alive(robot_id, *alive, *at)?,
-            Event::Round { now } => {
+            Event::Round { now, epoch } => {
                 let r = computed.next().context("fewer replayed rounds than recorded")?;
-                sink.round(*now, &r.beliefs, &r.placements)?;
+                sink.round(*now, *epoch, &r.beliefs, &r.placements)?;
             }
             Event::Belief { .. } | Event::Placement { .. } => {}
         }

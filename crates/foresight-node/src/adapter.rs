@@ -17,6 +17,9 @@ use tokio::sync::mpsc;
 pub struct PublishedRound<'a> {
     /// The round's time, seconds since the Unix epoch.
     pub now: Stamp,
+    /// The epoch the outputs were published with (`GoalBelief.epoch`); 0 for a standby
+    /// predictor's round, which publishes nothing.
+    pub epoch: u64,
     /// The beliefs that changed, in person-id order.
     pub beliefs: &'a [proto::GoalBelief],
     /// One placement per available live robot, in robot-id order.

@@ -576,7 +576,7 @@ impl Predictor {
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
         let Some(epoch) = epoch else {
-            let empty = PublishedRound { now, beliefs: &[], placements: &[] };
+            let empty = PublishedRound { now, epoch: 0, beliefs: &[], placements: &[] };
             for adapter in &mut self.adapters {
                 adapter.publish(&empty);
             }
@@ -616,7 +616,7 @@ impl Predictor {
         }
         let robots = self.engine.robots();
         self.latest.retain_robots(|id| robots.get(id).is_some());
-        let published = PublishedRound { now, beliefs: &belief_messages, placements: &placement_messages };
+        let published = PublishedRound { now, epoch, beliefs: &belief_messages, placements: &placement_messages };
         for adapter in &mut self.adapters {
             adapter.publish(&published);
         }

@@ -62,7 +62,7 @@ pub enum Event {
     /// A robot appeared or went.
     RobotAlive { robot_id: String, alive: bool, at: f64 },
     /// A belief round at this time (exactly as the engine got it).
-    Round { now: f64 },
+    Round { now: f64, epoch: u64 },
     /// A belief the round before it put out (its protobuf bytes).
     Belief { key: String, payload: Vec<u8> },
     /// A placement the round before it put out.
@@ -148,7 +148,7 @@ impl Recording {
                         },
                         Carries::Round => {
                             let m = Round::decode(&data[..]).map_err(|e| bad(ROUND_SCHEMA, e))?;
-                            Event::Round { now: m.now_s }
+                            Event::Round { now: m.now_s, epoch: m.epoch }
                         }
                         Carries::RobotPresence => {
                             let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;

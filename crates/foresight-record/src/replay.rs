@@ -69,15 +69,22 @@ pub fn decode(kind: InputKind, payload: &[u8]) -> Result<Observation, DecodeErro
     })
 }
 
-/// One round of `engine` at `now`, as the node's messages.
-pub fn round(engine: &mut Engine, now: f64) -> ReplayRound {
+/// One round of `engine` at `now`, as the node's messages, published with `epoch` (the
+/// recorded round's: it names the publisher, it is not computed).
+pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
     let round = engine.round(now);
-    let beliefs =
-        round.beliefs.iter().map(|b| belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief)).collect();
+    let beliefs = round
+        .beliefs
+        .iter()
+        .map(|b| proto::GoalBelief { epoch, ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief) })
+        .collect();
     let placements = round
         .placements
         .iter()
-        .map(|p| placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people))
+        .map(|p| proto::Placement {
+            epoch,
+            ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
+        })
         .collect();
     ReplayRound { now, beliefs, placements }
 }
@@ -86,7 +93,7 @@ fn event_time(e: &Event) -> Option<f64> {
     match e {
         Event::Input { received, .. } => Some(*received),
         Event::RobotAlive { at, .. } => Some(*at),
-        Event::Round { now } => Some(*now),
+        Event::Round { now, .. } => Some(*now),
         Event::Belief { .. } | Event::Placement { .. } => None,
     }
 }
@@ -133,8 +140,8 @@ pub fn replay(
                 stats.robot_events += 1;
                 engine.robot_alive(robot_id, *alive);
             }
-            Event::Round { now } => {
-                let out = round(engine, *now);
+            Event::Round { now, epoch } => {
+                let out = round(engine, *now, *epoch);
                 stats.rounds += 1;
                 stats.beliefs += out.beliefs.len() as u64;
                 stats.placements += out.placements.len() as u64;
@@ -158,20 +165,8 @@ pub fn replay(
 
 fn compare_round(out: &ReplayRound, recorded: &[Event], stats: &mut ReplayStats) {
     stats.rounds_compared += 1;
-    // The epoch names the predictor that published, not what it computed: replay's
-    // messages take the recorded one.
-    let epoch = recorded.iter().find_map(|e| match e {
-        Event::Belief { payload, .. } => proto::GoalBelief::decode(&payload[..]).ok().map(|m| m.epoch),
-        Event::Placement { payload, .. } => proto::Placement::decode(&payload[..]).ok().map(|m| m.epoch),
-        _ => None,
-    });
-    let epoch = epoch.unwrap_or_default();
-    let mine: Vec<Vec<u8>> = out
-        .beliefs
-        .iter()
-        .map(|b| proto::GoalBelief { epoch, ..b.clone() }.encode_to_vec())
-        .chain(out.placements.iter().map(|p| proto::Placement { epoch, ..p.clone() }.encode_to_vec()))
-        .collect();
+    let mine: Vec<Vec<u8>> =
+        out.beliefs.iter().map(|b| b.encode_to_vec()).chain(out.placements.iter().map(|p| p.encode_to_vec())).collect();
     let theirs: Vec<&[u8]> = recorded
         .iter()
         .filter_map(|e| match e {

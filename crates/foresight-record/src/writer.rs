@@ -181,10 +181,11 @@ impl McapSink {
     pub fn round(
         &mut self,
         now: f64,
+        epoch: u64,
         beliefs: &[proto::GoalBelief],
         placements: &[proto::Placement],
     ) -> Result<(), RecordError> {
-        let m = Round { stamp: Some(stamp_to_proto(now)), now_s: now };
+        let m = Round { stamp: Some(stamp_to_proto(now)), now_s: now, epoch };
         let topic = self.keys.rounds();
         self.write(&topic, ROUND_SCHEMA, &m.encode_to_vec(), now)?;
         for b in beliefs {
@@ -225,7 +226,7 @@ impl McapSink {
 enum Item {
     Input { key: String, schema: &'static str, payload: Vec<u8>, received: f64 },
     RobotAlive { robot_id: String, alive: bool, at: f64 },
-    Round { now: f64, beliefs: Vec<proto::GoalBelief>, placements: Vec<proto::Placement> },
+    Round { now: f64, epoch: u64, beliefs: Vec<proto::GoalBelief>, placements: Vec<proto::Placement> },
     Stop,
 }
 
@@ -270,9 +271,9 @@ impl RecorderHandle {
         self.send(Item::RobotAlive { robot_id: robot_id.to_owned(), alive, at });
     }
 
-    /// A belief round and its outputs.
-    pub fn round(&self, now: f64, beliefs: &[proto::GoalBelief], placements: &[proto::Placement]) {
-        self.send(Item::Round { now, beliefs: beliefs.to_vec(), placements: placements.to_vec() });
+    /// A belief round and its outputs, published with `epoch`.
+    pub fn round(&self, now: f64, epoch: u64, beliefs: &[proto::GoalBelief], placements: &[proto::Placement]) {
+        self.send(Item::Round { now, epoch, beliefs: beliefs.to_vec(), placements: placements.to_vec() });
     }
 
     /// Events dropped so far (queue full).
@@ -338,7 +339,7 @@ fn write_loop(
             Some(Item::Stop) => break,
             Some(Item::Input { key, schema, payload, received }) => sink.input(&key, schema, &payload, received),
             Some(Item::RobotAlive { robot_id, alive, at }) => sink.robot_alive(&robot_id, alive, at),
-            Some(Item::Round { now, beliefs, placements }) => sink.round(now, &beliefs, &placements),
+            Some(Item::Round { now, epoch, beliefs, placements }) => sink.round(now, epoch, &beliefs, &placements),
             None => Ok(()),
         };
         if let Err(e) = result {

@@ -44,7 +44,7 @@ fn what_is_written_is_read_back_in_order_with_the_header() {
     // A round's time that no nanosecond timestamp holds exactly.
     let now = 1_765_000_000.123_456_7_f64;
     let placement = proto::Placement { robot_id: "r1".into(), ..Default::default() };
-    sink.round(now, &[belief("p1")], std::slice::from_ref(&placement)).unwrap();
+    sink.round(now, 1_700_000_000_000, &[belief("p1")], std::slice::from_ref(&placement)).unwrap();
     sink.input("foresight/lab/robots/r1/state", proto::RobotState::NAME, b"", 10.3).unwrap();
     sink.finish(0, None).unwrap();
 
@@ -62,7 +62,7 @@ fn what_is_written_is_read_back_in_order_with_the_header() {
                 received: 10.0
             },
             Event::RobotAlive { robot_id: "r1".into(), alive: true, at: 10.1 },
-            Event::Round { now },
+            Event::Round { now, epoch: 1_700_000_000_000 },
             Event::Belief { key: "foresight/lab/beliefs/p1".into(), payload: belief("p1").encode_to_vec() },
             Event::Placement { key: "foresight/lab/robots/r1/placement".into(), payload: placement.encode_to_vec() },
             Event::Input {
