@@ -21,7 +21,7 @@ pub struct Args {
     /// Write the results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Run only these parts (default: all six; `pages` only when named).
+    /// Run only these parts (default: all seven; `pages` only when named).
     #[arg(long, value_enum)]
     pub part: Vec<Part>,
     /// Side of the large square floor in metres (the 10,000 m² is 100).
@@ -37,6 +37,9 @@ pub enum Part {
     Latency,
     Ingest,
     Scale,
+    /// Part 3's latency with the Foxglove live view off, with a reading viewer, and with
+    /// a viewer that never reads.
+    View,
     /// Not part of "all": the scale floor built twice (4 KiB and huge pages, ~2 × 3.3 GB)
     /// and the belief update timed on both in one run.
     Pages,
@@ -139,6 +142,10 @@ struct Sizes {
     placement_people: usize,
     placement_budget: Duration,
     latency_rounds: usize,
+    /// Part 7: measured detections per mode and repetition, the warm-up, the repetitions.
+    view_rounds: usize,
+    view_warmup: usize,
+    view_repetitions: usize,
     ingest_seconds: f64,
     /// Paced rates of part 4 and how long each is offered.
     ingest_rates: &'static [f64],
@@ -164,6 +171,9 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_people: 5,
             placement_budget: Duration::from_millis(50),
             latency_rounds: 100,
+            view_rounds: 100,
+            view_warmup: 30,
+            view_repetitions: 1,
             ingest_seconds: 0.5,
             ingest_rates: &[20e3, 40e3],
             ingest_paced_seconds: 0.2,
@@ -188,6 +198,9 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_people: 100,
             placement_budget: Duration::from_secs(3),
             latency_rounds: 2000,
+            view_rounds: 1000,
+            view_warmup: 500,
+            view_repetitions: 2,
             ingest_seconds: 3.0,
             ingest_rates: &service::INGEST_RATES,
             ingest_paced_seconds: 1.0,
@@ -265,6 +278,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         None
     };
+    let view = if want(Part::View) {
+        let s = demo()?;
+        let r = rt.block_on(service::bench_view_latency(
+            "demo (config/demo)",
+            s,
+            sz.view_rounds,
+            sz.view_warmup,
+            sz.view_repetitions,
+        ))?;
+        for (name, m, ratio) in [
+            ("off", &r.off, None),
+            ("reading viewer", &r.reading, Some((r.reading_ratio_p50, r.reading_ratio_p99))),
+            ("slow viewer", &r.slow, Some((r.slow_ratio_p50, r.slow_ratio_p99))),
+        ] {
+            eprintln!(
+                "live view      {name:>14}: detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs{}; lost {}, view queue dropped {}, {} channels, viewer got {:.2} messages per detection",
+                m.p50_us, m.p99_us, m.max_us,
+                ratio.map_or(String::new(), |(a, b)| format!(" (×{a:.2} / ×{b:.2} of off)")),
+                m.lost, m.view_dropped, m.channels_subscribed, m.viewer_messages_per_detection
+            );
+        }
+        Some(r)
+    } else {
+        None
+    };
     let ingest = if want(Part::Ingest) {
         let s = demo()?;
         let rows = rt.block_on(service::bench_ingest(
@@ -330,6 +368,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "field_build": fb,
         "placement": rows,
         "zenoh_latency": zenoh_latency,
+        "view_latency": view,
         "ingest": ingest,
         "scale": scale,
         "pages": pages,

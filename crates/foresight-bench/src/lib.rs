@@ -31,6 +31,10 @@ pub enum BenchError {
     Zenoh(String),
     #[error("built-in interaction model: {0}")]
     DefaultModel(String),
+    #[error(transparent)]
+    View(#[from] foresight_foxglove::LiveViewError),
+    #[error("foxglove viewer: {0}")]
+    Viewer(String),
 }
 
 /// Median of `v` (sorted in place); NaN when empty.

@@ -33,7 +33,36 @@ pub struct LatencyReport {
     pub lost: usize,
 }
 
-fn us(h: &Histogram<u64>, q: f64) -> f64 {
+/// One detection's trip through the node ([`belief_round_trip`]).
+pub(super) struct Trip {
+    pub detection_bytes: usize,
+    /// Nanoseconds from the put to the belief, and the belief's size; `None` when no
+    /// belief came within 250 ms.
+    pub belief: Option<(u64, usize)>,
+}
+
+/// Puts `detection` on `key` and waits (250 ms at most) for the next belief on `beliefs`
+/// (beliefs already waiting, late ones of earlier detections, are dropped first).
+pub(super) async fn belief_round_trip(
+    probe: &zenoh::Session,
+    key: &str,
+    beliefs: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    detection: &proto::PersonDetection,
+) -> Result<Trip, BenchError> {
+    let bytes = codec::encode(detection);
+    let detection_bytes = bytes.len();
+    // A belief that came after its detection's timeout is not this detection's.
+    while let Ok(Some(_)) = beliefs.try_recv() {}
+    let t = Instant::now();
+    probe.put(key, bytes).encoding(codec::encoding::<proto::PersonDetection>()).await.map_err(ze("put"))?;
+    let belief = match tokio::time::timeout(Duration::from_millis(250), beliefs.recv_async()).await {
+        Ok(Ok(s)) => Some((t.elapsed().as_nanos() as u64, s.payload().len())),
+        _ => None,
+    };
+    Ok(Trip { detection_bytes, belief })
+}
+
+pub(super) fn us(h: &Histogram<u64>, q: f64) -> f64 {
     h.value_at_quantile(q) as f64 / 1e3
 }
 
@@ -65,24 +94,17 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
     while done < rounds + warmup {
         let n = block.min(rounds + warmup - done);
         for i in 0..n {
-            let bytes = codec::encode(&detection("walker", k, clock.next(), walk));
-            det_bytes = bytes.len();
+            let trip = belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k, clock.next(), walk)).await?;
+            det_bytes = trip.detection_bytes;
             k += 1;
-            let t = Instant::now();
-            rig.probe
-                .put(&key, bytes)
-                .encoding(codec::encoding::<proto::PersonDetection>())
-                .await
-                .map_err(ze("put"))?;
-            match tokio::time::timeout(Duration::from_millis(250), beliefs.recv_async()).await {
-                Ok(Ok(s)) => {
-                    let dt = t.elapsed().as_nanos() as u64;
-                    belief_bytes = s.payload().len();
+            match trip.belief {
+                Some((dt, bytes)) => {
+                    belief_bytes = bytes;
                     if done + i >= warmup {
                         ours.record(dt.max(1)).expect("in range");
                     }
                 }
-                _ => lost += usize::from(done + i >= warmup),
+                None => lost += usize::from(done + i >= warmup),
             }
         }
         *pong_payload.lock().expect("not poisoned") = vec![0u8; belief_bytes];

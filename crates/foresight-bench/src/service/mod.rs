@@ -1,4 +1,4 @@
-//! Parts 3–5: the node over Zenoh on loopback, against Zenoh itself.
+//! Parts 3–5 and 7: the node over Zenoh on loopback, against Zenoh itself.
 //!
 //! Every session is in this process, peer mode, on `tcp/127.0.0.1`, multicast scouting
 //! off. The probe session has one direct TCP link to the node's session and one to an
@@ -9,6 +9,8 @@
 //! - [`latency`]: part 3, a detection's round trip through the node against plain Zenoh.
 //! - [`ingest`]: part 4, how many inputs per second the node takes against Zenoh alone.
 //! - [`scale`]: part 5, the building-scale load (a child process) and the node's CPU share.
+//! - [`view`]: part 7, part 3's detection → belief latency with the Foxglove live view off,
+//!   on with a viewer that reads everything, and on with one that never reads.
 //!
 //! This module holds what they share: the loopback sessions, the probe/echo rig, the
 //! synthetic detections and the clock.
@@ -16,16 +18,18 @@
 mod ingest;
 mod latency;
 mod scale;
+mod view;
 
 pub(crate) use ingest::count_into;
 pub use ingest::{bench_ingest, IngestReport, PacedPoint, INGEST_RATES};
 pub use latency::{bench_latency, LatencyReport};
 pub use scale::{bench_scale, ScaleReport};
+pub use view::{bench_view_latency, ViewLatencyReport, ViewModeReport};
 
 use super::{median, BenchError};
 use foresight_core::scenario::Scenario;
 use foresight_node::config::{Mode, NodeParams, ZenohSettings};
-use foresight_node::{Keys, NodeSettings, Predictor, StatsHandle};
+use foresight_node::{Adapter, Keys, NodeSettings, Predictor, StatsHandle};
 use foresight_wire::proto;
 use foresight_wire::stamp_to_proto;
 use std::sync::Arc;
@@ -72,11 +76,23 @@ struct Rig {
 
 impl Rig {
     async fn start(scenario: Arc<Scenario>, params: NodeParams) -> Result<Rig, BenchError> {
+        Rig::start_with(scenario, params, |_| Vec::new()).await
+    }
+
+    /// As [`Rig::start`], with the adapters `adapters` makes from the node's counters.
+    async fn start_with(
+        scenario: Arc<Scenario>,
+        params: NodeParams,
+        adapters: impl FnOnce(StatsHandle) -> Vec<Box<dyn Adapter>>,
+    ) -> Result<Rig, BenchError> {
         let (node_ep, echo_ep) = (free_endpoint()?, free_endpoint()?);
         let settings =
             NodeSettings { site: SITE.into(), scenario, zenoh: config(vec![node_ep.clone()], vec![])?, params };
-        let predictor = Predictor::start(settings).await.map_err(|e| BenchError::Zenoh(e.to_string()))?;
+        let mut predictor = Predictor::start(settings).await.map_err(|e| BenchError::Zenoh(e.to_string()))?;
         let stats = predictor.stats();
+        for adapter in adapters(stats.clone()) {
+            predictor.add_adapter(adapter);
+        }
         let (stop, mut rx) = tokio::sync::watch::channel(false);
         let node = tokio::spawn(predictor.run(async move {
             let _ = rx.wait_for(|s| *s).await;
