@@ -9,6 +9,15 @@
 //! the oldest messages for a slow client; with no client subscribed nothing is encoded
 //! twice.
 //!
+//! What is counted is this queue's drops only (`view.dropped` on `/foresight/stats`, and
+//! [`LiveViewSummary::dropped`]). Drops per client cannot be: the `foxglove` 0.30 server
+//! queues at most `message_backlog_size` messages per client (1,024 by default) and, when
+//! a client's queue is full, drops its oldest message without telling its caller (the
+//! count stays inside the SDK; it logs `outbox for client ADDR full` at most every 30 s);
+//! its `ServerListener` is called on connections, subscriptions and client messages, not on
+//! drops, and `WebSocketServerHandle` exposes `client_count()` and no statistics. Logging
+//! never waits for a client either way (the server's send is a `try_send`).
+//!
 //! Channels (frame `map`):
 //!
 //! | topic | schema | what |
