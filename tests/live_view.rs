@@ -2,7 +2,7 @@
 //! client (Python `websockets`, subprotocol `foxglove.sdk.v1`, messages decoded with the
 //! schemas the server advertised, by `google.protobuf`), compared with the demo building
 //! and with what the node put out (the demo's MCAP recording, read by the Python `mcap`);
-//! then the same for `foresight replay --foxglove` of that recording.
+//! then the same for `foresight replay --foxglove` of that recording, and its counters.
 
 use crate::util::path_str;
 use foresight::node::demo::demo_scenario;
@@ -127,7 +127,7 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
 
     // Each robot target shown is the placement the node put out (in its recording) with
     // the same robot and stamp, and the placement channel carries exactly those.
-    let recorded: Vec<(String, f64, f64, f64)> = recorded
+    let placed: Vec<(String, f64, f64, f64)> = recorded["placements"]
         .as_array()
         .unwrap()
         .iter()
@@ -140,9 +140,9 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
             )
         })
         .collect();
-    assert!(!recorded.is_empty(), "the recording holds placements");
+    assert!(!placed.is_empty(), "the recording holds placements");
     let find = |robot: &str, stamp: f64| {
-        recorded.iter().find(|(r, t, _, _)| r == robot && (t - stamp).abs() < 1e-6).map(|(_, _, x, y)| (*x, *y))
+        placed.iter().find(|(r, t, _, _)| r == robot && (t - stamp).abs() < 1e-6).map(|(_, _, x, y)| (*x, *y))
     };
     let targets = live["robot_targets"].as_array().unwrap();
     assert!(!targets.is_empty(), "robot targets shown");
@@ -183,6 +183,20 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         let put = find(t["robot_id"].as_str().unwrap(), t["stamp"].as_f64().unwrap()).expect("recorded");
         assert_eq!(put, (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap()), "{t}");
     }
+    // The replay's counters after a round: the beliefs it published so far are the
+    // recording's beliefs up to that round (logged at their round's time), and its rounds
+    // the recorded rounds up to then.
+    let stats = &replayed["stats"];
+    assert!(replayed["stats_messages"].as_u64().unwrap() >= 2, "{replayed}");
+    let at = replayed["stats_log_time"].as_u64().expect("a stats message from the replay");
+    let up_to = |key: &str| {
+        let times = recorded[key].as_array().unwrap();
+        times.iter().filter(|t| t.as_u64().unwrap() <= at + 1_000_000).count() as u64
+    };
+    assert!(up_to("belief_log_times") > 0, "{stats}");
+    assert_eq!(stats["beliefs_published"].as_u64(), Some(up_to("belief_log_times")), "{stats}");
+    assert_eq!(stats["replay"]["rounds"].as_u64(), Some(up_to("round_log_times")), "{stats}");
+    assert_eq!(stats["view"]["dropped"].as_u64(), Some(0), "{stats}");
 
     // The counters: the node's and the view's own.
     let stats = &live["stats"];

@@ -2,7 +2,8 @@
 //! [--foxglove HOST:PORT]`: a recording's inputs through the engine again, offline, in the
 //! recording's time; the beliefs and placements it computes are compared with the recorded
 //! ones and, with `--out`, written as a recording of their own; with `--foxglove`, shown
-//! live (robot states and presence as recorded, the recomputed outputs).
+//! live (robot states and presence as recorded, the recomputed outputs, and after each
+//! round the counters on `/foresight/stats`).
 //!
 //! The settings are the recording's own (its configuration, building and model);
 //! `--config` replaces the configuration and the model (its `[model] file`) and keeps the
@@ -12,7 +13,9 @@ use super::recording::scenario_of;
 use anyhow::{bail, Context};
 use foresight::engine::Engine;
 use foresight::node::Config;
-use foresight::record::{replay, Event, InputKind, McapSink, Pacing, Recording, RecordingHeader, ReplayRound};
+use foresight::record::{
+    replay, Event, InputKind, McapSink, Pacing, Recording, RecordingHeader, ReplayRound, ReplayStats,
+};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -92,7 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let handle = view.as_ref().map(|v| v.handle());
     // The robots' states and presence go to the view in file order, up to each round.
     let mut shown = 0;
-    let stats = replay(&events, &mut engine, pacing, compare, |r| {
+    let stats = replay(&events, &mut engine, pacing, compare, |r, so_far, engine| {
         if let Some(view) = &handle {
             while let Some(e) = events.get(shown).filter(|e| !matches!(e, Event::Round { now } if *now > r.now)) {
                 match e {
@@ -105,6 +108,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 shown += 1;
             }
             view.round(r.now, &r.beliefs, &r.placements);
+            view.counters(counters(so_far, engine).to_string(), r.now);
         }
         rounds.push(r.clone());
     });
@@ -139,6 +143,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// The counters a replay shows on `/foresight/stats` after each round: the replayed
+/// engine's (named as the node names them), what the replay gave out so far under the
+/// node's `beliefs_published` and `placements_published`, and the replay's own counts.
+fn counters(so_far: &ReplayStats, engine: &Engine) -> serde_json::Value {
+    let mut c = serde_json::to_value(engine.counters()).unwrap_or_else(|_| serde_json::json!({}));
+    c["beliefs_published"] = so_far.beliefs.into();
+    c["placements_published"] = so_far.placements.into();
+    c["replay"] = serde_json::json!({
+        "inputs": so_far.inputs,
+        "rejected": so_far.rejected,
+        "robot_events": so_far.robot_events,
+        "rounds": so_far.rounds,
+        "rounds_identical": so_far.rounds_identical,
+        "rounds_compared": so_far.rounds_compared,
+    });
+    c
 }
 
 /// The inputs and rounds of `events` with `rounds`' outputs in place of the recorded ones.

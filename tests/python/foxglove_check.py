@@ -4,8 +4,9 @@ advertisements, subscribes to every channel and decodes what arrives with the sc
 server advertised (google.protobuf, which mcap-protobuf-support brings).
 
   foxglove_check.py PORT SECONDS      -> the live report below
-  foxglove_check.py recorded FILE     -> the placements of a recording (mcap), as
-                                         [{robot_id, x, y, stamp}] in file order
+  foxglove_check.py recorded FILE     -> what a recording (mcap) holds: {placements:
+                                         [{robot_id, x, y, stamp}] in file order,
+                                         belief_log_times, round_log_times: [ns]}
 
 Prints one JSON report on stdout:
   server: name; channels: [{topic, encoding, schemaName, schemaEncoding}];
@@ -15,7 +16,8 @@ Prints one JSON report on stdout:
   robot_targets: [{robot_id, x, y, stamp}] (robot entities with a target);
   placements: [{robot_id, x, y, stamp}] (from /foresight/placements);
   people_entities: [{id, lifetime_s, spheres, arrows, lines, texts}];
-  deletions: [ids deleted on /scene/people]; stats: the last /foresight/stats object.
+  deletions: [ids deleted on /scene/people]; stats: the last /foresight/stats object,
+  stats_log_time: its log time (ns); stats_messages: how many came.
 """
 import asyncio
 import base64
@@ -55,7 +57,7 @@ async def live(port, seconds):
     report = {
         "channels": [], "counts": {}, "belief_sums": [], "belief_persons": [], "regions": {},
         "robot_targets": [], "placements": [], "people_entities": [], "deletions": [],
-        "grid": None, "stats": None, "server": None,
+        "grid": None, "stats": None, "stats_log_time": None, "stats_messages": 0, "server": None,
     }
     uri = f"ws://127.0.0.1:{port}"
     async with websockets.connect(uri, subprotocols=["foxglove.sdk.v1"], max_size=64 << 20) as ws:
@@ -90,7 +92,7 @@ async def live(port, seconds):
                 continue
             if raw[0] != 1:  # only message data
                 continue
-            sub, _log_time = struct.unpack_from("<IQ", raw, 1)
+            sub, log_time = struct.unpack_from("<IQ", raw, 1)
             topic, decode = by_sub[sub]
             payload = raw[13:]
             report["counts"][topic] = report["counts"].get(topic, 0) + 1
@@ -132,19 +134,25 @@ async def live(port, seconds):
                 report["deletions"] += [d.id for d in m.deletions]
             elif topic == "/foresight/stats":
                 report["stats"] = m
+                report["stats_log_time"] = log_time
+                report["stats_messages"] += 1
     return report
 
 
-def recorded_placements(path):
+def recorded(path):
     from mcap.reader import make_reader
     from mcap_protobuf.decoder import DecoderFactory
 
-    out = []
+    out = {"placements": [], "belief_log_times": [], "round_log_times": []}
     with open(path, "rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         for schema, channel, message, m in reader.iter_decoded_messages():
             if schema.name == "foresight.v1.Placement":
-                out.append({"robot_id": m.robot_id, "x": m.target.x, "y": m.target.y, "stamp": secs(m.stamp)})
+                out["placements"].append({"robot_id": m.robot_id, "x": m.target.x, "y": m.target.y, "stamp": secs(m.stamp)})
+            elif schema.name == "foresight.v1.GoalBelief":
+                out["belief_log_times"].append(message.log_time)
+            elif schema.name == "foresight.record.v1.Round":
+                out["round_log_times"].append(message.log_time)
     return out
 
 
@@ -155,6 +163,6 @@ def main():
 
 if __name__ == "__main__":
     if sys.argv[1] == "recorded":
-        json.dump(recorded_placements(sys.argv[2]), sys.stdout)
+        json.dump(recorded(sys.argv[2]), sys.stdout)
     else:
         main()

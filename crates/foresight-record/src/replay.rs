@@ -92,14 +92,15 @@ fn event_time(e: &Event) -> Option<f64> {
 }
 
 /// Replays `events` (one recording's, or several in order) through `engine`, calling
-/// `on_round` after each round. `compare`: the recording holds the node's outputs, so
-/// compare each round's with them.
+/// `on_round` after each round with its outputs, the replay's counts so far (that round
+/// included; `wall_s` is set at the end) and the engine (its counters). `compare`: the
+/// recording holds the node's outputs, so compare each round's with them.
 pub fn replay(
     events: &[Event],
     engine: &mut Engine,
     pacing: Pacing,
     compare: bool,
-    mut on_round: impl FnMut(&ReplayRound),
+    mut on_round: impl FnMut(&ReplayRound, &ReplayStats, &Engine),
 ) -> ReplayStats {
     let mut stats = ReplayStats::default();
     let started = Instant::now();
@@ -147,7 +148,7 @@ pub fn replay(
                     compare_round(&out, &events[i..recorded_end], &mut stats);
                 }
                 i = recorded_end;
-                on_round(&out);
+                on_round(&out, &stats, engine);
             }
             Event::Belief { .. } | Event::Placement { .. } => {}
         }
