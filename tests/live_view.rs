@@ -1,15 +1,22 @@
 //! The Foxglove live view end to end: `foresight demo --foxglove` read by a third-party
 //! client (Python `websockets`, subprotocol `foxglove.sdk.v1`, messages decoded with the
 //! schemas the server advertised, by `google.protobuf`), compared with the demo building
-//! and with what the node put out (the demo's MCAP recording, read by the Python `mcap`);
+//! and with what the node put out (the placements it sent over Zenoh, heard by a session of
+//! this process, and the demo's MCAP recording, read by the Python `mcap`);
 //! then the same for `foresight replay --foxglove` of that recording, and its counters.
 
 use crate::util::path_str;
+use foresight::node::config::{Mode, ZenohSettings};
 use foresight::node::demo::demo_scenario;
+use foresight::node::Keys;
+use foresight::wire::proto;
+use prost::Message as _;
 use serde_json::Value;
 use std::net::TcpStream;
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use zenoh::Wait as _;
 
 const CHECK: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/python/foxglove_check.py");
 
@@ -17,6 +24,33 @@ fn run_check(python: &std::path::Path, args: &[&str]) -> Value {
     let out = Command::new(python).arg(CHECK).args(args).output().unwrap();
     assert!(out.status.success(), "foxglove_check.py {args:?}: {}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// (robot, stamp, target x, target y) of each placement heard on Zenoh.
+type Heard = Arc<Mutex<Vec<(String, f64, f64, f64)>>>;
+
+/// A peer session of this process connected to the demo's node on `endpoint` (multicast
+/// scouting off), subscribed to the demo's placements.
+fn zenoh_placements(endpoint: &str) -> (zenoh::Session, zenoh::pubsub::Subscriber<()>, Heard) {
+    let config = ZenohSettings::loopback(Mode::Peer, vec![], vec![endpoint.to_owned()]).to_zenoh().unwrap();
+    let session = zenoh::open(config).wait().unwrap();
+    let heard: Heard = Arc::default();
+    let into = heard.clone();
+    let sub = session
+        .declare_subscriber(Keys::new("demo").unwrap().placement("*"))
+        .callback(move |s| {
+            let p = proto::Placement::decode(&s.payload().to_bytes()[..]).expect("a Placement");
+            let stamp = p.stamp.map_or(f64::NAN, |t| t.seconds as f64 + f64::from(t.nanos) * 1e-9);
+            let target = p.target.expect("a target");
+            into.lock().unwrap().push((p.robot_id, stamp, target.x, target.y));
+        })
+        .wait()
+        .unwrap();
+    (session, sub, heard)
+}
+
+fn heard_robots(heard: &Heard) -> usize {
+    heard.lock().unwrap().iter().map(|(r, ..)| r.clone()).collect::<std::collections::BTreeSet<_>>().len()
 }
 
 /// Waits (bounded) for the child to exit; kills it past the deadline.
@@ -34,11 +68,11 @@ fn wait_bounded(child: &mut Child, limit: Duration) -> std::process::ExitStatus 
     }
 }
 
-/// Waits (bounded) until the child's view accepts connections on `port`.
+/// Waits (bounded) until the child accepts connections on `port` (its view, its node).
 fn wait_listening(port: u16, child: &mut Child) {
     let deadline = Instant::now() + Duration::from_secs(20);
     while TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(Instant::now() < deadline, "the live view never listened on port {port}");
+        assert!(Instant::now() < deadline, "nothing listened on port {port}");
         assert!(child.try_wait().unwrap().is_none(), "the process exited before its view listened");
         std::thread::sleep(Duration::from_millis(50));
     }
@@ -51,16 +85,30 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
     let recording = dir.path().join("demo.mcap");
     let port = foresight_testkit::free_port();
     let listen = format!("127.0.0.1:{port}");
+    let zenoh_port = foresight_testkit::free_port();
+    let endpoint = format!("tcp/127.0.0.1:{zenoh_port}");
     let mut demo = Command::new(env!("CARGO_BIN_EXE_foresight"))
-        .args(["demo", "--seconds", "12", "--people", "3", "--foxglove", &listen, "--record", &path_str(&recording)])
+        .args(["demo", "--seconds", "12", "--people", "3", "--foxglove", &listen, "--listen", &endpoint])
+        .args(["--record", &path_str(&recording)])
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     wait_listening(port, &mut demo);
+    // The placements the demo's node puts on Zenoh, heard by a session of this process,
+    // from before the Foxglove client connects until the demo ends.
+    wait_listening(zenoh_port, &mut demo);
+    let (session, _placements_sub, heard) = zenoh_placements(&endpoint);
+    let deadline = Instant::now() + Duration::from_secs(10);
+    while heard_robots(&heard) < 2 {
+        assert!(Instant::now() < deadline, "no placements of both robots on Zenoh within 10 s");
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let live = run_check(&python, &[&port.to_string(), "6"]);
     let status = wait_bounded(&mut demo, Duration::from_secs(30));
     assert!(status.success(), "foresight demo failed");
+    let heard = heard.lock().unwrap().clone();
+    session.close().wait().unwrap();
     let recorded = run_check(&python, &["recorded", &path_str(&recording)]);
 
     // Channels and their schemas, as advertised.
@@ -150,10 +198,15 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         let robot = t["robot_id"].as_str().unwrap();
         let (x, y) = (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap());
         assert_eq!((t["meta_x"].as_f64().unwrap(), t["meta_y"].as_f64().unwrap()), (x, y));
-        let Some(put) = find(robot, t["stamp"].as_f64().unwrap()) else {
+        let stamp = t["stamp"].as_f64().unwrap();
+        let Some(put) = find(robot, stamp) else {
             panic!("no recorded placement for {t}");
         };
         assert_eq!(put, (x, y), "{robot}'s target shown");
+        // ... and the Placement the node sent over Zenoh with that robot and stamp.
+        let sent = heard.iter().find(|(r, s, _, _)| r == robot && (s - stamp).abs() < 1e-6);
+        let Some((_, _, zx, zy)) = sent else { panic!("no placement on Zenoh for {t}") };
+        assert_eq!((*zx, *zy), (x, y), "{robot}'s target shown against Zenoh");
     }
     let placements = live["placements"].as_array().unwrap();
     assert!(!placements.is_empty());

@@ -1,6 +1,7 @@
-//! `foresight demo [--seconds N] [--record FILE.mcap] [--foxglove HOST:PORT | --no-foxglove]`: the
-//! predictor, synthetic people and two robots in one process over real Zenoh sessions on
-//! loopback; prints a live view, and serves one to Foxglove; exits after N s or Ctrl-C.
+//! `foresight demo [--seconds N] [--record FILE.mcap] [--foxglove HOST:PORT | --no-foxglove]
+//! [--listen ENDPOINT]`: the predictor, synthetic people and two robots in one process over
+//! real Zenoh sessions on loopback (the node on `--listen`, for other processes to join);
+//! prints a live view, and serves one to Foxglove; exits after N s or Ctrl-C.
 
 use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles;
@@ -37,6 +38,10 @@ pub struct Args {
     /// No Foxglove live view.
     #[arg(long)]
     pub no_foxglove: bool,
+    /// The Zenoh endpoint the demo's node listens on, for other processes to connect to
+    /// (loopback only, e.g. tcp/127.0.0.1:7447; default: a free loopback port).
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Option<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
@@ -90,6 +95,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let options = DemoOptions {
         people: SyntheticSettings { people: args.people, seed: args.seed, ..SyntheticSettings::default() },
+        listen: args.listen.clone(),
         ..DemoOptions::default()
     };
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;

@@ -363,6 +363,7 @@ async fn the_demo_runs_people_and_two_robots_over_zenoh() {
         params: fast_params(),
         camera_period: Duration::from_millis(50),
         view_period: Duration::from_millis(500),
+        listen: None,
     };
     // Runs until a view shows both people with beliefs and both robots with distinct targets.
     let done = |v: &foresight::node::demo::DemoView| {

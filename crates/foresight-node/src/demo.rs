@@ -31,6 +31,9 @@ pub struct DemoOptions {
     pub camera_period: Duration,
     /// How often the view is rendered.
     pub view_period: Duration,
+    /// The Zenoh endpoint the demo's node listens on, which other processes may connect
+    /// to; loopback only (`tcp/127.0.0.1:PORT`). `None`: a free loopback port.
+    pub listen: Option<String>,
 }
 
 impl Default for DemoOptions {
@@ -40,6 +43,7 @@ impl Default for DemoOptions {
             params: NodeParams::default(),
             camera_period: Duration::from_millis(100),
             view_period: Duration::from_secs(1),
+            listen: None,
         }
     }
 }
@@ -192,7 +196,16 @@ pub async fn run_demo_with(
 ) -> Result<NodeStats, NodeError> {
     let site = "demo";
     let keys = Keys::new(site)?;
-    let ep = free_loopback_endpoint()?;
+    let ep = match &options.listen {
+        Some(ep) if super::security::is_loopback(ep) => ep.clone(),
+        Some(ep) => {
+            return Err(NodeError::Zenoh {
+                what: format!("the demo's listen endpoint `{ep}`"),
+                reason: "the demo listens on loopback only (tcp/127.0.0.1:PORT)".into(),
+            })
+        }
+        None => free_loopback_endpoint()?,
+    };
     let settings = NodeSettings {
         site: site.into(),
         scenario: scenario.clone(),

@@ -4,7 +4,6 @@ use super::super::BenchError;
 use super::*;
 use foresight_core::scenario::Scenario;
 use foresight_node::codec;
-use foresight_node::config::{NodeParams, Rounds};
 use foresight_wire::proto;
 use hdrhistogram::Histogram;
 use serde::Serialize;
@@ -68,7 +67,7 @@ pub(super) fn us(h: &Histogram<u64>, q: f64) -> f64 {
 
 /// Part 3: `rounds` round trips each way, interleaved in blocks, after a warm-up.
 pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) -> Result<LatencyReport, BenchError> {
-    let params = NodeParams { rounds: Rounds::Immediate, ..NodeParams::default() };
+    let params = immediate_params();
     let walk = walkway(&scenario, 0);
     let rig = Rig::start(scenario, params).await?;
     let beliefs = rig.probe.declare_subscriber(rig.keys.belief("*")).await.map_err(ze("subscribing"))?;
@@ -94,7 +93,8 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
     while done < rounds + warmup {
         let n = block.min(rounds + warmup - done);
         for i in 0..n {
-            let trip = belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k, clock.next(), walk)).await?;
+            let trip =
+                belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k, clock.next(), walk)).await?;
             det_bytes = trip.detection_bytes;
             k += 1;
             match trip.belief {

@@ -62,6 +62,17 @@ pub(super) async fn open(listen: Vec<String>, connect: Vec<String>) -> Result<ze
 /// measured the scheduler. The same probe serves every side, so every side gets it.
 const PROBE_DATA_QUEUE: usize = 16;
 
+/// The node of parts 3 and 7: a round per input. The walker's stamps advance 0.1 s per
+/// detection, faster than the wall clock when detections follow each other within
+/// microseconds, so the tracker's stamp window is widened to the whole run (one
+/// comparison either way): with the deployment's 10 s, detections past the first hundred
+/// would be refused until the wall clock caught up.
+pub(super) fn immediate_params() -> NodeParams {
+    let mut params = NodeParams { rounds: foresight_node::config::Rounds::Immediate, ..NodeParams::default() };
+    params.tracker.stamp_window_s = 1e6;
+    params
+}
+
 /// A running node, its stop switch, and the probe and echo sessions linked to it.
 struct Rig {
     keys: Keys,

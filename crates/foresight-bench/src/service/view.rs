@@ -14,7 +14,6 @@ use super::latency::{belief_round_trip, us};
 use super::*;
 use foresight_core::scenario::Scenario;
 use foresight_foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions};
-use foresight_node::config::{NodeParams, Rounds};
 use foresight_node::{Adapter, PublishedRound, StatsHandle};
 use futures_util::{SinkExt as _, StreamExt as _};
 use hdrhistogram::Histogram;
@@ -117,9 +116,8 @@ async fn viewer(port: u16, recv_buffer: Option<u32>) -> Result<(WebSocketStream<
         .connect(std::net::SocketAddr::from(([127, 0, 0, 1], port)))
         .await
         .map_err(|e| viewer_error("connecting")(e.to_string()))?;
-    let mut request = format!("ws://127.0.0.1:{port}")
-        .into_client_request()
-        .map_err(|e| viewer_error("request")(e.to_string()))?;
+    let mut request =
+        format!("ws://127.0.0.1:{port}").into_client_request().map_err(|e| viewer_error("request")(e.to_string()))?;
     request.headers_mut().insert("Sec-WebSocket-Protocol", HeaderValue::from_static(SUBPROTOCOL));
     let (mut ws, response) =
         tokio_tungstenite::client_async(request, stream).await.map_err(|e| viewer_error("handshake")(e.to_string()))?;
@@ -143,11 +141,8 @@ async fn viewer(port: u16, recv_buffer: Option<u32>) -> Result<(WebSocketStream<
             break v["channels"].as_array().into_iter().flatten().filter_map(|c| c["id"].as_u64()).collect();
         }
     };
-    let subscriptions: Vec<serde_json::Value> = channels
-        .iter()
-        .enumerate()
-        .map(|(i, id)| serde_json::json!({ "id": i + 1, "channelId": id }))
-        .collect();
+    let subscriptions: Vec<serde_json::Value> =
+        channels.iter().enumerate().map(|(i, id)| serde_json::json!({ "id": i + 1, "channelId": id })).collect();
     let subscribe = serde_json::json!({ "op": "subscribe", "subscriptions": subscriptions }).to_string();
     ws.send(Message::Text(subscribe.into())).await.map_err(|e| viewer_error("subscribing")(e.to_string()))?;
     Ok((ws, channels.len()))
@@ -205,7 +200,7 @@ async fn run_mode(
     warmup: usize,
     into: &mut Histogram<u64>,
 ) -> Result<ModeRun, BenchError> {
-    let params = NodeParams { rounds: Rounds::Immediate, ..NodeParams::default() };
+    let params = immediate_params();
     let walk = walkway(scenario, 0);
     let view = if mode == Mode::Off {
         None
@@ -237,8 +232,8 @@ async fn run_mode(
     let key = rig.keys.detections("bench");
     let mut clock = Clock(foresight_node::now());
     for k in 0..(warmup + rounds) {
-        let trip = belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k as u64, clock.next(), walk))
-            .await?;
+        let trip =
+            belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k as u64, clock.next(), walk)).await?;
         out.sent += 1;
         match trip.belief {
             Some((dt, _)) if k >= warmup => into.record(dt.max(1)).expect("in range"),
@@ -295,8 +290,7 @@ pub async fn bench_view_latency(
         channels_subscribed: r.channels,
         viewer_messages_per_detection: r.viewer_messages as f64 / r.sent.max(1) as f64,
     };
-    let (off, reading, slow) =
-        (report(&hist[0], &runs[0]), report(&hist[1], &runs[1]), report(&hist[2], &runs[2]));
+    let (off, reading, slow) = (report(&hist[0], &runs[0]), report(&hist[1], &runs[1]), report(&hist[2], &runs[2]));
     Ok(ViewLatencyReport {
         map: map.into(),
         rounds,
