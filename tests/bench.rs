@@ -33,6 +33,16 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
     for key in ["ours_p50_us", "ours_p99_us", "zenoh_p50_us", "zenoh_p99_us", "ratio_p50"] {
         assert!(z[key].is_number(), "zenoh_latency.{key} missing: {z}");
     }
+    // Part 7: the viewers subscribed to all eight channels the view advertises, and the
+    // reading one received messages; with the view off there is no viewer.
+    let view = &v["view_latency"];
+    for mode in ["off", "reading", "slow"] {
+        assert!(view[mode]["p50_us"].is_number() && view[mode]["p99_us"].is_number(), "{view}");
+    }
+    assert_eq!(view["off"]["channels_subscribed"], 0, "{view}");
+    assert_eq!(view["reading"]["channels_subscribed"], 8, "{view}");
+    assert_eq!(view["slow"]["channels_subscribed"], 8, "{view}");
+    assert!(view["reading"]["viewer_messages_per_detection"].as_f64().unwrap() > 0.0, "{view}");
     let ingest = v["ingest"].as_array().unwrap();
     assert_eq!(ingest.iter().map(|r| r["people"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 100, 1000]);
     for r in ingest {
