@@ -9,6 +9,7 @@
 use foresight::core::model::{InteractionModel, TransitionCounts};
 use foresight::eval::behaviour::{default_behaviour, training_counts, Behaviour};
 use foresight::eval::methods::{FilterMethod, Method, RegionsMethod, SiteTrained};
+use foresight::eval::runner::{stream, TEST};
 use foresight::eval::walk::{goal_distribution, sample_transitions, GoalChoice};
 use foresight::eval::{run, BenchConfig, Floor, FloorSource, NoProgress};
 use foresight::files::csv_tables::parse_counts;
@@ -18,16 +19,6 @@ use foresight::sim::{builtin_floors, generate_floor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::collections::{BTreeMap, HashSet};
-
-fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
-    let mut z = seed
-        ^ (floor as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ purpose.wrapping_mul(0xBF58_476D_1CE4_E5B9)
-        ^ item.wrapping_mul(0x94D0_49BB_1331_11EB);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ChaCha8Rng::seed_from_u64(z ^ (z >> 31))
-}
 
 fn row(c: &TransitionCounts, from: &str) -> BTreeMap<String, f64> {
     let r: Vec<(String, f64)> =
@@ -79,7 +70,7 @@ fn main() {
     for (i, f) in floors.iter().enumerate() {
         let s = &f.scenario;
         for (a, g) in
-            sample_transitions(f, &behaviour, GoalChoice::Nearest, learn_n, &HashSet::new(), &mut stream(2, i, 1, 0))
+            sample_transitions(f, &behaviour, GoalChoice::Nearest, learn_n, &HashSet::new(), &mut stream(2, i, TEST, 0))
         {
             learned.add(&s.objects[a].class, &s.objects[g].class, 1);
         }
@@ -161,7 +152,7 @@ fn main() {
             let s = &f.scenario;
             let pri = s.priors_for(m);
             for (a, g) in
-                sample_transitions(f, &behaviour, GoalChoice::Nearest, 30, &HashSet::new(), &mut stream(1, i, 1, 0))
+                sample_transitions(f, &behaviour, GoalChoice::Nearest, 30, &HashSet::new(), &mut stream(1, i, TEST, 0))
             {
                 let p = pri.prior(Some(s.region_of_object_index(a)));
                 let truth = s.region_of_object_index(g).index();

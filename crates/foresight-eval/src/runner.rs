@@ -143,8 +143,9 @@ fn passes_another_region(floor: &Floor, t: &Trajectory) -> bool {
 /// Observation times of one trajectory and the predictions made at them.
 type TimedPredictions = (Vec<f64>, Vec<Vec<f64>>);
 
-/// Mixes seed, floor and purpose into one stream seed (SplitMix64 finaliser).
-fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
+/// Mixes seed, floor and purpose into one stream seed (SplitMix64 finaliser): the random
+/// stream of one item (a walk, a noise draw) of one floor, independent of every other.
+pub fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
     let mut z = seed
         ^ (floor as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
         ^ purpose.wrapping_mul(0xBF58_476D_1CE4_E5B9)
@@ -154,8 +155,10 @@ fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(z ^ (z >> 31))
 }
 
-const TEST: u64 = 1;
-const TRAINING: u64 = 2;
+/// The purpose of a stream ([`stream`]): the test walks.
+pub const TEST: u64 = 1;
+/// The purpose of a stream: the trajectory baseline's training walks.
+pub const TRAINING: u64 = 2;
 const HUMAN: u64 = 3;
 const NOISE: u64 = 4;
 const ROBOT: u64 = 5;
