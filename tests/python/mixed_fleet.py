@@ -517,7 +517,11 @@ try:
     after = stats()["adapters"]["lcm"]
     check(after["wire"]["bad_magic"] >= 1 and after["wire"]["malformed"] >= 1, f"wire counters {after['wire']}")
     check(after["wrong_fingerprint"] >= 1, f"fingerprint counter {after}")
-    check(after["detections"] >= before["detections"] + 1, f"the fragmented detection was not taken: {before} {after}")
+    # Its 70,000-byte sensor id is over the 1024-byte bound of every id: reassembled and
+    # decoded, it is counted as invalid (other detections may arrive meanwhile, or not).
+    taken = lambda c: c["detections"] + c["invalid"]
+    check(after["invalid"] >= before["invalid"] + 1 and taken(after) >= taken(before) + 1,
+          f"the fragmented detection was not reassembled and decoded: {before} {after}")
     check(service.poll() is None, "foresight exited after bad datagrams")
     measured["lcm_stats"] = after
     print(json.dumps(measured), flush=True)
