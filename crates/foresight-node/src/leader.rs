@@ -91,11 +91,13 @@ impl Lead {
 }
 
 /// The latest belief per person and placement per robot, as published (bounded by the
-/// tracker's and the robots' bounds: entries go with their person or robot).
+/// tracker's and the robots' bounds: entries go with their person or robot). Keeping one
+/// costs a map lookup and two reference-counted clones per message; the keys are parsed as
+/// key expressions only when a query comes, which is rare.
 #[derive(Default)]
 pub(crate) struct Latest {
-    beliefs: BTreeMap<String, (KeyExpr<'static>, ZBytes)>,
-    placements: BTreeMap<String, (KeyExpr<'static>, ZBytes)>,
+    beliefs: BTreeMap<String, (String, ZBytes)>,
+    placements: BTreeMap<String, (String, ZBytes)>,
 }
 
 impl Latest {
@@ -124,7 +126,9 @@ impl Latest {
         let (beliefs, placements) = (codec::encoding::<proto::GoalBelief>(), codec::encoding::<proto::Placement>());
         let latest = self.beliefs.values().map(|e| (e, &beliefs));
         for ((key, payload), encoding) in latest.chain(self.placements.values().map(|e| (e, &placements))) {
-            if !asked.intersects(key) {
+            // Validation keeps ids to key chunks, so every key parses.
+            let Ok(key) = KeyExpr::try_from(key.as_str()) else { continue };
+            if !asked.intersects(&key) {
                 continue;
             }
             if let Err(e) = query.reply(key.clone(), payload.clone()).encoding(encoding.clone()).await {
@@ -136,10 +140,12 @@ impl Latest {
     }
 }
 
-/// Keeps `payload` as the latest under `id` (a key that is not a key expression, which
-/// validation makes impossible, is left out).
-fn keep(latest: &mut BTreeMap<String, (KeyExpr<'static>, ZBytes)>, id: &str, key: String, payload: ZBytes) {
-    if let Ok(key) = KeyExpr::try_from(key) {
-        latest.insert(id.to_owned(), (key, payload));
+/// Keeps `payload` (put on `key`) as the latest under `id`.
+fn keep(latest: &mut BTreeMap<String, (String, ZBytes)>, id: &str, key: String, payload: ZBytes) {
+    match latest.get_mut(id) {
+        Some(entry) => *entry = (key, payload),
+        None => {
+            latest.insert(id.to_owned(), (key, payload));
+        }
     }
 }

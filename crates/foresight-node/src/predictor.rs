@@ -5,7 +5,7 @@
 //! everything else happens in one loop over a closed [`Event`] enum. The node is an
 //! adapter: every decision is the sans-IO [`Engine`]'s. The data path per event is a
 //! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
-//! on the belief tick [`Engine::round`] → [`belief_message`] / [`placement_message`] → put.
+//! on the belief tick [`Engine::round`] → [`round_messages`] → put.
 //!
 //! Who publishes: the site's only predictor, or, with `[failover]`, the one the site's
 //! predictors elect by liveliness ([`Leadership`]: a standby takes every input and keeps
@@ -24,7 +24,7 @@ use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineCounters, Leadership};
-use foresight_wire::{belief_message, placement_message, proto, region_map};
+use foresight_wire::{proto, region_map, round_messages};
 use std::future::Future;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -151,7 +151,8 @@ pub struct Predictor {
     latest: Latest,
     /// Large payloads in the input queue (`intake::MAX_LARGE_QUEUED`).
     large_queued: intake::LargeQueued,
-    /// People's last interactions as last written to `people_state_file`, and when.
+    /// People's last interactions as last written to `people_state_file`, and when they were
+    /// last looked at (at most once a second).
     people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
 }
 
@@ -175,7 +176,7 @@ impl Predictor {
     pub async fn start(settings: NodeSettings) -> Result<Predictor, NodeError> {
         let keys = Keys::new(&settings.site)?;
         // The learned counts first: a corrupt state file stops the start with its name and line.
-        let engine = match &settings.params.learning {
+        let mut engine = match &settings.params.learning {
             Some(l) => {
                 let site = super::learning_state::open(l)?;
                 info!(
@@ -187,7 +188,6 @@ impl Predictor {
             }
             None => Engine::new(settings.scenario.clone(), settings.params.engine()),
         };
-        let mut engine = engine;
         let saved = engine.learning().map(|l| l.observed().clone()).unwrap_or_default();
         if let Some(path) = &settings.params.people_state_file {
             restore_people(&mut engine, path, &settings.site)?;
@@ -214,83 +214,56 @@ impl Predictor {
             .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings, large_queued.clone()))
             .await
             .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
-        let (tx, st) = (control_tx.clone(), stats.clone());
+        // The control callbacks only queue their event for the loop (`forward`).
         let robots_alive = session
             .liveliness()
             .declare_subscriber(keys.robot_alive("*"))
             .history(true)
-            .callback(move |sample| {
-                if tx.try_send(Event::RobotLiveliness(sample)).is_err() {
-                    st.update(|s| s.control_queue_full += 1);
-                }
-            })
+            .callback(forward(&control_tx, &stats, Event::RobotLiveliness))
             .await
             .map_err(zenoh_error("watching robots' liveliness"))?;
-        let (tx, st) = (control_tx.clone(), stats.clone());
         let regions = session
             .declare_queryable(keys.regions())
-            .callback(move |query| {
-                if tx.try_send(Event::RegionsQuery(query)).is_err() {
-                    st.update(|s| s.control_queue_full += 1);
-                }
-            })
+            .callback(forward(&control_tx, &stats, Event::RegionsQuery))
             .await
             .map_err(zenoh_error("declaring the regions queryable"))?;
         let zid = session.zid().to_string();
-        let mut latest = Vec::with_capacity(2);
-        for key in [keys.all_beliefs(), keys.all_placements()] {
-            let (tx, st) = (control_tx.clone(), stats.clone());
-            let queryable = session
-                .declare_queryable(&key)
-                .callback(move |query| {
-                    if tx.try_send(Event::LatestQuery(query)).is_err() {
-                        st.update(|s| s.control_queue_full += 1);
-                    }
-                })
-                .await
-                .map_err(zenoh_error(format!("declaring the queryable {key}")))?;
-            latest.push(queryable);
-        }
-        let latest: [zenoh::query::Queryable<()>; 2] = latest.try_into().unwrap_or_else(|_| unreachable!());
+        let stats_queryable = session
+            .declare_queryable(keys.stats(&zid))
+            .callback(forward(&control_tx, &stats, Event::StatsQuery))
+            .await
+            .map_err(zenoh_error("declaring the stats queryable"))?;
+        let latest_beliefs = session
+            .declare_queryable(keys.all_beliefs())
+            .callback(forward(&control_tx, &stats, Event::LatestQuery))
+            .await
+            .map_err(zenoh_error("declaring the latest beliefs' queryable"))?;
+        let latest_placements = session
+            .declare_queryable(keys.all_placements())
+            .callback(forward(&control_tx, &stats, Event::LatestQuery))
+            .await
+            .map_err(zenoh_error("declaring the latest placements' queryable"))?;
         let (lead, election) = match &settings.params.failover {
             None => (Lead::single(super::now()), None),
             Some(f) => {
-                let mut watches = Vec::with_capacity(2);
-                for (key, leader) in [(keys.predictor_alive("*"), false), (keys.leader("*", "*"), true)] {
-                    let (tx, st) = (control_tx.clone(), stats.clone());
-                    let watch = session
-                        .liveliness()
-                        .declare_subscriber(&key)
-                        .history(true)
-                        .callback(move |sample| {
-                            let event = if leader {
-                                Event::LeaderLiveliness(sample)
-                            } else {
-                                Event::PredictorLiveliness(sample)
-                            };
-                            if tx.try_send(event).is_err() {
-                                st.update(|s| s.control_queue_full += 1);
-                            }
-                        })
-                        .await
-                        .map_err(zenoh_error(format!("watching {key}")))?;
-                    watches.push(watch);
-                }
+                let predictors = session
+                    .liveliness()
+                    .declare_subscriber(keys.predictor_alive("*"))
+                    .history(true)
+                    .callback(forward(&control_tx, &stats, Event::PredictorLiveliness))
+                    .await
+                    .map_err(zenoh_error("watching the predictors' liveliness"))?;
+                let leaders = session
+                    .liveliness()
+                    .declare_subscriber(keys.leader("*", "*"))
+                    .history(true)
+                    .callback(forward(&control_tx, &stats, Event::LeaderLiveliness))
+                    .await
+                    .map_err(zenoh_error("watching the leader tokens"))?;
                 let state = Leadership::new(zid.clone(), f.clone(), super::now());
-                let watches: [zenoh::pubsub::Subscriber<()>; 2] = watches.try_into().unwrap_or_else(|_| unreachable!());
-                (Lead::elected(state), Some(watches))
+                (Lead::elected(state), Some([predictors, leaders]))
             }
         };
-        let (tx, st) = (control_tx, stats.clone());
-        let stats_queryable = session
-            .declare_queryable(keys.stats(&zid))
-            .callback(move |query| {
-                if tx.try_send(Event::StatsQuery(query)).is_err() {
-                    st.update(|s| s.control_queue_full += 1);
-                }
-            })
-            .await
-            .map_err(zenoh_error("declaring the stats queryable"))?;
         let token = session
             .liveliness()
             .declare_token(keys.predictor_alive(&zid))
@@ -310,7 +283,7 @@ impl Predictor {
                 _robots_alive: robots_alive,
                 _regions: regions,
                 _stats: stats_queryable,
-                _latest: latest,
+                _latest: [latest_beliefs, latest_placements],
                 _token: token,
                 _election: election,
             },
@@ -452,7 +425,7 @@ impl Predictor {
         if let (false, Ok(payload)) = (self.input_taps.is_empty(), &payload) {
             let (bytes, received) = (payload.to_bytes(), super::now());
             for tap in &mut self.input_taps {
-                tap.input(self.input_keys.name(&key), schema_of(topic), &bytes, received);
+                tap.input(self.input_keys.name(&key), intake::message_name(topic), &bytes, received);
             }
         }
         let counts = &mut self.unsynced[topic];
@@ -570,37 +543,13 @@ impl Predictor {
         let round = self.engine.round(now);
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
-        }
-        for gone in &round.expired {
             self.latest.forget_person(gone);
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
-        let Some(epoch) = epoch else {
-            let empty = PublishedRound { now, epoch: 0, beliefs: &[], placements: &[] };
-            for adapter in &mut self.adapters {
-                adapter.publish(&empty);
-            }
-            self.save_learning();
-            self.save_people(false);
-            self.sync_stats();
-            return;
+        let (belief_messages, placement_messages) = match epoch {
+            Some(epoch) => round_messages(&round, epoch),
+            None => (Vec::new(), Vec::new()),
         };
-        let belief_messages: Vec<proto::GoalBelief> = round
-            .beliefs
-            .iter()
-            .map(|b| proto::GoalBelief {
-                epoch,
-                ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief)
-            })
-            .collect();
-        let placement_messages: Vec<proto::Placement> = round
-            .placements
-            .iter()
-            .map(|p| proto::Placement {
-                epoch,
-                ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
-            })
-            .collect();
         let (mut beliefs, mut placements) = (0, 0);
         let encoding = codec::encoding::<proto::GoalBelief>();
         for m in &belief_messages {
@@ -616,7 +565,12 @@ impl Predictor {
         }
         let robots = self.engine.robots();
         self.latest.retain_robots(|id| robots.get(id).is_some());
-        let published = PublishedRound { now, epoch, beliefs: &belief_messages, placements: &placement_messages };
+        let published = PublishedRound {
+            now,
+            epoch: epoch.unwrap_or(0),
+            beliefs: &belief_messages,
+            placements: &placement_messages,
+        };
         for adapter in &mut self.adapters {
             adapter.publish(&published);
         }
@@ -638,6 +592,8 @@ impl Predictor {
         }
         let people = self.engine.people_memory();
         if people == self.people_saved.1 {
+            // Looked at: the next look is a second from now.
+            self.people_saved.0 = Instant::now();
             return;
         }
         let state = super::people_state::PeopleState {
@@ -705,9 +661,19 @@ impl Predictor {
     }
 }
 
-/// The full protobuf name of a topic's message (the encoding the intake accepted).
-fn schema_of(topic: Topic) -> &'static str {
-    intake::message_name(topic)
+/// A callback that queues `event(item)` for the loop; a full control queue drops it and
+/// counts it (`control_queue_full`).
+fn forward<T: 'static>(
+    tx: &mpsc::Sender<Event>,
+    stats: &StatsHandle,
+    event: fn(T) -> Event,
+) -> impl Fn(T) + Send + Sync + 'static {
+    let (tx, stats) = (tx.clone(), stats.clone());
+    move |item| {
+        if tx.try_send(event(item)).is_err() {
+            stats.update(|s| s.control_queue_full += 1);
+        }
+    }
 }
 
 /// Restores people's last interactions from `path` into `engine` (those last seen within

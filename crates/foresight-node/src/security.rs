@@ -397,34 +397,33 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, SecurityError> {
     let s = |p: &Path| p.display().to_string();
     let ca_s = s(&ca_path);
 
+    // Mutual TLS with the site's CA; `side` is `connect` (a client) or `listen` (the router).
+    let tls = |side: &str, cert: &Path, key: &Path| {
+        let mut tls = json!({
+            "root_ca_certificate": ca_s,
+            "enable_mtls": true,
+            "verify_name_on_connect": true,
+            "close_link_on_expiration": true,
+        });
+        tls[format!("{side}_certificate")] = s(cert).into();
+        tls[format!("{side}_private_key")] = s(key).into();
+        json!({ "link": { "tls": tls } })
+    };
+    let no_scouting = json!({ "multicast": { "enabled": false }, "gossip": { "enabled": false } });
     let client_config = |cert: &Path, key: &Path| {
         json!({
             "mode": "client",
             "connect": { "endpoints": [connect] },
-            "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
-            "transport": { "link": { "tls": {
-                "root_ca_certificate": ca_s,
-                "connect_certificate": s(cert),
-                "connect_private_key": s(key),
-                "enable_mtls": true,
-                "verify_name_on_connect": true,
-                "close_link_on_expiration": true,
-            } } },
+            "scouting": no_scouting,
+            "transport": tls("connect", cert, key),
         })
     };
     let router_config = |cert: &Path, key: &Path| {
         json!({
             "mode": "router",
             "listen": { "endpoints": [spec.listen] },
-            "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
-            "transport": { "link": { "tls": {
-                "root_ca_certificate": ca_s,
-                "listen_certificate": s(cert),
-                "listen_private_key": s(key),
-                "enable_mtls": true,
-                "verify_name_on_connect": true,
-                "close_link_on_expiration": true,
-            } } },
+            "scouting": no_scouting,
+            "transport": tls("listen", cert, key),
             "access_control": acl(&spec.roles, spec.separate_router),
         })
     };

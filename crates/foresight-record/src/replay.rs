@@ -1,13 +1,13 @@
 //! Replay: a recording's inputs through an [`Engine`], each decoded and validated as the
 //! node's intake does it, robots appearing and leaving as recorded, and a belief round at
 //! each recorded round's time. Each round's beliefs and placements are the messages the
-//! node builds ([`belief_message`], [`placement_message`]) and, when the recording holds
+//! node builds ([`foresight_wire::round_messages`]) and, when the recording holds
 //! the node's outputs, are compared with them byte for byte.
 
 use super::reader::{Event, InputKind};
 use foresight_core::tracking::Observation;
 use foresight_engine::Engine;
-use foresight_wire::{belief_message, decode_validated, placement_message, proto, DecodeError};
+use foresight_wire::{decode_validated, proto, round_messages, DecodeError};
 use prost::Message as _;
 use std::time::{Duration, Instant};
 
@@ -72,20 +72,7 @@ pub fn decode(kind: InputKind, payload: &[u8]) -> Result<Observation, DecodeErro
 /// One round of `engine` at `now`, as the node's messages, published with `epoch` (the
 /// recorded round's: it names the publisher, it is not computed).
 pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
-    let round = engine.round(now);
-    let beliefs = round
-        .beliefs
-        .iter()
-        .map(|b| proto::GoalBelief { epoch, ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief) })
-        .collect();
-    let placements = round
-        .placements
-        .iter()
-        .map(|p| proto::Placement {
-            epoch,
-            ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
-        })
-        .collect();
+    let (beliefs, placements) = round_messages(&engine.round(now), epoch);
     ReplayRound { now, beliefs, placements }
 }
 

@@ -14,7 +14,7 @@ pub mod messages;
 pub mod validate;
 
 pub use epoch::EpochGate;
-pub use messages::{belief_message, placement_message, region_map, stamp_from_proto, stamp_to_proto};
+pub use messages::{belief_message, placement_message, region_map, round_messages, stamp_from_proto, stamp_to_proto};
 
 pub mod proto {
     //! Wire types generated from `proto/foresight/v1/*.proto` (package `foresight.v1`).

@@ -81,6 +81,29 @@ pub fn placement_message(
     }
 }
 
+/// The messages of one engine round, as a predictor publishes them with `epoch` (the
+/// node live, and replay from a recording): the beliefs that changed, then one placement
+/// per placed robot, in the round's order.
+pub fn round_messages(
+    round: &foresight_engine::Round<'_>,
+    epoch: u64,
+) -> (Vec<proto::GoalBelief>, Vec<proto::Placement>) {
+    let beliefs = round
+        .beliefs
+        .iter()
+        .map(|b| proto::GoalBelief { epoch, ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief) })
+        .collect();
+    let placements = round
+        .placements
+        .iter()
+        .map(|p| proto::Placement {
+            epoch,
+            ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
+        })
+        .collect();
+    (beliefs, placements)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
