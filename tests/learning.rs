@@ -34,10 +34,13 @@ fn params(state_file: &Path) -> NodeParams {
         state_file: state_file.into(),
         configured: configured(),
         alpha: 1.0,
+        // The beliefs checked below are the posterior's: no choice of prior.
         settings: LearningSettings {
             weight: 1.0,
             max_per_person_per_hour: CAP_PER_PERSON,
             max_per_sensor_per_hour: 10_000,
+            choose: false,
+            ..LearningSettings::default()
         },
     });
     p

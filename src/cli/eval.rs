@@ -71,6 +71,15 @@ pub struct Args {
     /// Weight of the configured model's counts in the learned Dirichlet posterior.
     #[arg(long, default_value_t = DEFAULT_WEIGHT, value_name = "W")]
     pub learn_weight: f64,
+    /// Also learn each floor's own region-to-region habits, with the class-level prior
+    /// worth C transitions in their posterior (EVALUATION.md); 0 learns classes only.
+    #[arg(long, default_value_t = 0.0, value_name = "C")]
+    pub learn_regions: f64,
+    /// Predict each floor's next walk with whichever of the configured model and the
+    /// learned posterior has predicted its finished walks better, as the service does
+    /// (EVALUATION.md); `false` always predicts with the learned posterior.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
+    pub learn_choice: bool,
     /// Draw the built-in floors' test walks from this behaviour table (`from,to,count`,
     /// e.g. `config/behaviour-office.csv`); the predictors' model stays the default one.
     #[arg(long, value_name = "FILE")]
@@ -179,7 +188,13 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
                 )));
             }
         }
-        Some(LearnSettings::new(configured, args.learn_weight, args.alpha)?)
+        let mut settings = LearnSettings::new(configured, args.learn_weight, args.alpha)?;
+        if !(args.learn_regions.is_finite() && args.learn_regions >= 0.0) {
+            anyhow::bail!("--learn-regions must be a finite number ≥ 0, not {}", args.learn_regions);
+        }
+        settings.region_concentration = (args.learn_regions > 0.0).then_some(args.learn_regions);
+        settings.choose = args.learn_choice;
+        Some(settings)
     } else {
         None
     };

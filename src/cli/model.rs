@@ -4,7 +4,7 @@
 use anyhow::Context;
 use foresight::core::model::LearnedModel;
 use foresight::files::csv_tables::format_counts;
-use foresight::node::learning_state::{load_state, save_state, NodeLearning};
+use foresight::node::learning_state::{choice_file, load_choice, load_state, save_state, NodeLearning};
 use foresight::node::Config;
 use std::path::PathBuf;
 
@@ -24,7 +24,7 @@ pub enum Action {
     /// Writes the posterior's counts (weight × configured + learned, whole counts) as an
     /// `interaction_model.csv`.
     Export { file: PathBuf },
-    /// Forgets everything learned (the state file is emptied).
+    /// Forgets everything learned (the state file is emptied, the prior choice removed).
     Reset,
 }
 
@@ -46,6 +46,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 learning.settings.weight,
                 learning.alpha
             );
+            let choice_path = choice_file(&learning.state_file);
+            match (learning.settings.choose, load_choice(&choice_path)?) {
+                (false, _) => println!("prior: the posterior (no choice: `[learning] choose = false`)"),
+                (true, None) => println!("prior: the configured model (no walk scored yet; {})", choice_path.display()),
+                (true, Some(c)) => {
+                    let lead = c.totals[1] - c.totals[0];
+                    let using = if lead > learning.settings.choice_margin_nats {
+                        "the posterior"
+                    } else {
+                        "the configured model"
+                    };
+                    println!(
+                        "prior: {using} — over {} walks the posterior scored {lead:+.2} nats against the configured model (margin {})",
+                        c.walks, learning.settings.choice_margin_nats
+                    );
+                }
+            }
             println!("\nlearned counts:");
             print!("{}", format_counts(&observed));
             let m = model.model([]);
@@ -68,6 +85,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         Action::Reset => {
             save_state(&learning.state_file, &Default::default())?;
+            let choice = choice_file(&learning.state_file);
+            match std::fs::remove_file(&choice) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(e).with_context(|| format!("cannot remove {}", choice.display()))
+                }
+                _ => {}
+            }
             println!("reset {} (forgot {} transitions)", learning.state_file.display(), observed.total());
         }
     }

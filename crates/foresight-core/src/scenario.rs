@@ -98,15 +98,24 @@ impl PriorTables {
     /// Eq. (1) per last region, and Eq. (4) as the normalised sum of those rows (what
     /// [`regional_prior_unobserved`] computes, without computing the rows twice).
     pub fn new(model: &InteractionModel, regions: &[ActivityRegion], settings: PriorSettings) -> Self {
-        let given_last: Vec<Vec<f64>> =
-            regions.iter().map(|r| regional_prior_given_last(model, regions, r.id, settings)).collect();
-        let mut sum = vec![0.0; regions.len()];
+        Self::from_rows(regions.iter().map(|r| regional_prior_given_last(model, regions, r.id, settings)).collect())
+    }
+
+    /// The tables of given rows (one per last region, each normalised over the goals),
+    /// with Eq. (4) as their normalised sum.
+    pub fn from_rows(given_last: Vec<Vec<f64>>) -> Self {
+        let mut sum = vec![0.0; given_last.len()];
         for row in &given_last {
             for (s, p) in sum.iter_mut().zip(row) {
                 *s += p;
             }
         }
         Self { unobserved: normalized(sum), given_last }
+    }
+
+    /// How many regions the tables are over.
+    pub fn regions(&self) -> usize {
+        self.given_last.len()
     }
 
     /// Eq. (1) given the last region, Eq. (4) without one.

@@ -1,10 +1,11 @@
 //! [`Engine`]: tracker, per-person beliefs, robots and placement, in explicit time.
 
-use crate::learning::{Learned, LearningCounters, SiteLearning};
+use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
 use crate::robots::{RobotRejected, Robots};
 use foresight_core::belief::Belief;
 use foresight_core::filter::{BeliefMethod, GoalFilter};
 use foresight_core::geometry::Pose;
+use foresight_core::prior_choice::WalkScore;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::{PriorTables, Scenario};
 use foresight_core::tracking::{
@@ -72,7 +73,15 @@ pub struct PersonState {
     /// there for a robot (serving arrivals).
     arrival: Option<RegionId>,
     awaiting: Option<RegionId>,
+    /// The walk since the last interaction, scored for the prior choice, and the stamp
+    /// of the fix it last scored.
+    walk: Option<(WalkScore, Stamp)>,
 }
+
+/// A walk is scored at most once per this many seconds of stamps: the score needs one
+/// path lookup per region, and at camera rates most fixes add nothing (the benchmark's
+/// walks have one pose per second).
+const WALK_SCORE_INTERVAL_S: f64 = 1.0;
 
 impl PersonState {
     /// The newest belief, if one was computed and a region was reachable.
@@ -171,6 +180,9 @@ pub struct Engine {
     counters: EngineCounters,
     /// The priors beliefs start from: the scenario's, or the learned model's.
     priors: Arc<PriorTables>,
+    /// With learning: the configured model's priors and the posterior's, the two
+    /// candidates of the prior choice ([`crate::learning`]).
+    candidates: Option<[Arc<PriorTables>; 2]>,
     learning: Option<SiteLearning>,
 }
 
@@ -183,6 +195,7 @@ impl Engine {
             scenario,
             settings,
             counters: EngineCounters::default(),
+            candidates: None,
             learning: None,
         }
     }
@@ -218,7 +231,13 @@ impl Engine {
         if let Some(l) = &mut self.learning {
             l.take_changed();
             let model = l.model(self.scenario.objects.iter().map(|o| o.class.as_str()));
-            self.priors = Arc::new(self.scenario.priors_for(&model));
+            let learned = Arc::new(self.scenario.priors_for(&model));
+            let configured = Arc::new(self.scenario.priors().clone());
+            self.priors = match l.prior_in_use() {
+                PriorInUse::Configured => configured.clone(),
+                PriorInUse::Learned => learned.clone(),
+            };
+            self.candidates = l.choice().is_some().then_some([configured, learned]);
         }
     }
 
@@ -291,7 +310,7 @@ impl Engine {
             people: self.tracker.len(),
             robots_live: self.robots.live(),
             robots_available: self.robots.available(),
-            learning: self.learning.as_ref().map(|l| l.counters().clone()).unwrap_or_default(),
+            learning: self.learning.as_ref().map(SiteLearning::counters).unwrap_or_default(),
             ..self.counters.clone()
         }
     }
@@ -307,9 +326,12 @@ impl Engine {
                     .learning
                     .is_some()
                     .then(|| (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp));
+                let person = i.person_id.clone();
+                let region_before = self.tracker.tracks().find(|t| t.person_id == person).and_then(|t| t.last_region);
                 let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
                 if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
-                    self.learn_transition(class, &person, &sensor, stamp);
+                    let learned = self.learn_transition(class, &person, &sensor, stamp);
+                    self.end_walk(&person, region_before, learned);
                 }
                 Some(outcome)
             }
@@ -346,13 +368,34 @@ impl Engine {
     }
 
     /// The person's last interaction is now with `class`: the change from the previous
-    /// class is a transition to learn (a repeated class is not a transition).
-    fn learn_transition(&mut self, class: String, person: &str, sensor: &str, stamp: Stamp) {
-        let Some(track) = self.tracker.tracks_mut().find(|t| t.person_id == person) else { return };
+    /// class is a transition to learn (a repeated class is not a transition). Returns what
+    /// became of it, `None` when there was no transition.
+    fn learn_transition(&mut self, class: String, person: &str, sensor: &str, stamp: Stamp) -> Option<Learned> {
+        let track = self.tracker.tracks_mut().find(|t| t.person_id == person)?;
         let previous = track.state.last_class.replace(class.clone());
-        let (Some(learning), Some(from)) = (&mut self.learning, previous) else { return };
-        if from != class && learning.learn(&from, &class, person, sensor, stamp) == Learned::Counted {
+        let (Some(learning), Some(from)) = (&mut self.learning, previous) else { return None };
+        if from == class {
+            return None;
+        }
+        let learned = learning.learn(&from, &class, person, sensor, stamp);
+        if learned == Learned::Counted {
             tracing::debug!(person, from = from.as_str(), to = class.as_str(), "learned a transition");
+        }
+        Some(learned)
+    }
+
+    /// The person's walk from `from` ended with an interaction in their new last region:
+    /// the candidates' scores of that region go to the prior choice, if the transition was
+    /// learned (the same caps hold for the choice as for the counts), and a new walk starts.
+    fn end_walk(&mut self, person: &str, from: Option<RegionId>, learned: Option<Learned>) {
+        let Some(track) = self.tracker.tracks_mut().find(|t| t.person_id == person) else { return };
+        let walk = track.state.walk.take();
+        let (Some(goal), Some(learning)) = (track.last_region, &mut self.learning) else { return };
+        if from.is_none_or(|f| f == goal) || learned != Some(Learned::Counted) {
+            return;
+        }
+        if let Some(scores) = walk.and_then(|(w, _)| w.of_goal(goal)) {
+            learning.record_walk(&scores);
         }
     }
 
@@ -402,6 +445,7 @@ impl Engine {
     fn update_beliefs(&mut self, now: Stamp) -> Vec<usize> {
         let (scenario, method, visible_s) = (&self.scenario, self.settings.method, self.settings.visible_s);
         let priors = self.priors.as_ref();
+        let candidates = self.candidates.as_ref();
         let mut changed = Vec::new();
         let (mut computed, mut unreachable) = (0, 0);
         for (i, track) in self.tracker.tracks_mut().enumerate() {
@@ -417,6 +461,9 @@ impl Engine {
                 .is_none_or(|c| c.revision != revision && (fix.moving || c.last_region != last_region));
             if !stale {
                 continue;
+            }
+            if let Some([configured, learned]) = candidates {
+                score_walk(&mut state.walk, scenario, [configured, learned], &pose, last_region, fix.stamp);
             }
             let belief = match method {
                 BeliefMethod::Paper => scenario.belief_with(priors, &pose, last_region),
@@ -445,6 +492,25 @@ impl Engine {
         self.counters.beliefs_unreachable += unreachable;
         changed
     }
+}
+
+/// Adds the pose to the person's walk score, unless it scored a fix less than
+/// [`WALK_SCORE_INTERVAL_S`] ago.
+fn score_walk(
+    walk: &mut Option<(WalkScore, Stamp)>,
+    scenario: &Scenario,
+    candidates: [&PriorTables; 2],
+    pose: &Pose,
+    last_region: Option<RegionId>,
+    stamp: Stamp,
+) {
+    if walk.as_ref().is_some_and(|(_, at)| stamp - at < WALK_SCORE_INTERVAL_S) {
+        return;
+    }
+    let (score, at) = walk.get_or_insert_with(|| (WalkScore::new(2, scenario.regions.len()), stamp));
+    let priors = candidates.map(|c| c.prior(last_region));
+    score.observe(&priors, &scenario.observe(pose));
+    *at = stamp;
 }
 
 /// Coordinated placement of every available live robot for everyone's newest belief.

@@ -2,11 +2,21 @@
 //! transitions it observes (a person's last interaction changes from one class to the
 //! next) into a [`LearnedModel`] and predicts with its Dirichlet posterior from then on.
 //!
+//! Whether the learned posterior is used is itself learned: the engine scores both the
+//! configured model and the posterior on every finished walk of the site (the mean
+//! log-probability each one's belief gave the region the person reached,
+//! [`foresight_core::prior_choice`]) and predicts with the one ahead by the margin. A
+//! posterior that converges to the site's rows is not always the prior that predicts best
+//! with Eq. (1); this keeps learning from making the beliefs worse (EVALUATION.md).
+//!
 //! Poisoning guard: one person, and one sensor, may contribute at most a configured
 //! number of transitions per hour of stamps (fixed windows `⌊stamp / 3600⌋`); what is over
 //! the cap is not learned and is counted.
 
 use foresight_core::model::{InteractionModel, LearnedModel, ModelError, TransitionCounts};
+#[cfg(doc)]
+use foresight_core::prior_choice::WalkScore;
+use foresight_core::prior_choice::{PriorChoice, DEFAULT_MARGIN_NATS};
 use foresight_core::tracking::Stamp;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -20,13 +30,37 @@ pub struct LearningSettings {
     pub max_per_person_per_hour: u32,
     /// Transitions one sensor may contribute per hour.
     pub max_per_sensor_per_hour: u32,
+    /// Choose between the configured model and the posterior by their scores on the
+    /// site's walks (`false`: always the posterior).
+    pub choose: bool,
+    /// How far ahead the posterior must be to be used, nats.
+    pub choice_margin_nats: f64,
 }
 
 impl Default for LearningSettings {
     fn default() -> Self {
-        Self { weight: 1.0, max_per_person_per_hour: 30, max_per_sensor_per_hour: 600 }
+        Self {
+            weight: 1.0,
+            max_per_person_per_hour: 30,
+            max_per_sensor_per_hour: 600,
+            choose: true,
+            choice_margin_nats: DEFAULT_MARGIN_NATS,
+        }
     }
 }
+
+/// Which prior the beliefs start from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PriorInUse {
+    /// The configured model, as without learning.
+    Configured,
+    /// The learned posterior.
+    Learned,
+}
+
+/// The configured model's index among the choice's candidates (the posterior is 1).
+const CONFIGURED: usize = 0;
 
 /// What learning did with the transitions it was shown.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
@@ -37,6 +71,10 @@ pub struct LearningCounters {
     pub capped_person: u64,
     /// Transitions over the per-sensor cap, not learned.
     pub capped_sensor: u64,
+    /// Finished walks on which the configured model and the posterior were scored.
+    pub walks_scored: u64,
+    /// The prior in use now.
+    pub prior: Option<PriorInUse>,
 }
 
 /// What became of one transition.
@@ -56,7 +94,9 @@ pub struct SiteLearning {
     person: HashMap<String, (i64, u32)>,
     sensor: HashMap<String, (i64, u32)>,
     counters: LearningCounters,
-    /// Counts changed since [`Self::take_changed`] was last asked.
+    /// The configured model (0) against the posterior (1); `None` without choosing.
+    choice: Option<PriorChoice>,
+    /// Counts or choice changed since [`Self::take_changed`] was last asked.
     changed: bool,
 }
 
@@ -66,12 +106,47 @@ impl SiteLearning {
     pub fn new(configured: TransitionCounts, alpha: f64, settings: LearningSettings) -> Result<Self, ModelError> {
         Ok(Self {
             model: LearnedModel::new(configured, settings.weight, alpha)?,
-            settings,
             person: HashMap::new(),
             sensor: HashMap::new(),
+            choice: settings.choose.then(|| PriorChoice::new(2, settings.choice_margin_nats)),
+            settings,
             counters: LearningCounters::default(),
             changed: false,
         })
+    }
+
+    /// The prior the beliefs should start from now.
+    pub fn prior_in_use(&self) -> PriorInUse {
+        match self.choice.as_ref().map(PriorChoice::chosen) {
+            Some(CONFIGURED) => PriorInUse::Configured,
+            _ => PriorInUse::Learned,
+        }
+    }
+
+    /// The choice's state (what the state file keeps), if the site chooses.
+    pub fn choice(&self) -> Option<&PriorChoice> {
+        self.choice.as_ref()
+    }
+
+    /// Replaces the choice's totals (a reloaded state, or a reset); ignored when the site
+    /// does not choose or the totals are not one per candidate.
+    pub fn set_choice_totals(&mut self, totals: Vec<f64>, walks: u64) {
+        if self.choice.is_some() && totals.len() == 2 && totals.iter().all(|t| t.is_finite()) {
+            self.choice = Some(PriorChoice::from_totals(totals, walks, self.settings.choice_margin_nats));
+            self.changed = true;
+        }
+    }
+
+    /// Adds a finished walk's scores `[configured, learned]` ([`WalkScore::of_goal`]).
+    pub fn record_walk(&mut self, scores: &[f64]) {
+        if let Some(choice) = &mut self.choice {
+            let before = choice.walks();
+            choice.record(scores);
+            if choice.walks() > before {
+                self.counters.walks_scored += 1;
+                self.changed = true;
+            }
+        }
     }
 
     /// Counts `from → to` seen from `person` by `sensor` at `stamp`, unless a cap says no.
@@ -128,8 +203,9 @@ impl SiteLearning {
         self.changed = true;
     }
 
-    pub fn counters(&self) -> &LearningCounters {
-        &self.counters
+    /// The counters, with the prior in use now.
+    pub fn counters(&self) -> LearningCounters {
+        LearningCounters { prior: Some(self.prior_in_use()), ..self.counters.clone() }
     }
 
     pub fn settings(&self) -> &LearningSettings {
@@ -155,7 +231,8 @@ mod tests {
 
     #[test]
     fn caps_per_person_and_sensor_per_hour() {
-        let settings = LearningSettings { weight: 1.0, max_per_person_per_hour: 2, max_per_sensor_per_hour: 3 };
+        let settings =
+            LearningSettings { max_per_person_per_hour: 2, max_per_sensor_per_hour: 3, ..LearningSettings::default() };
         let mut l = SiteLearning::new(configured(), 1.0, settings).unwrap();
         assert_eq!(l.learn("cup", "bed", "p1", "s1", 10.0), Learned::Counted);
         assert_eq!(l.learn("cup", "bed", "p1", "s1", 20.0), Learned::Counted);
@@ -165,7 +242,11 @@ mod tests {
         assert_eq!(l.learn("cup", "bed", "p3", "s2", 60.0), Learned::Counted);
         // The next hour starts every budget afresh.
         assert_eq!(l.learn("cup", "bed", "p1", "s1", 3600.0), Learned::Counted);
-        assert_eq!(l.counters(), &LearningCounters { learned: 5, capped_person: 1, capped_sensor: 1 });
+        let prior = Some(PriorInUse::Configured);
+        assert_eq!(
+            l.counters(),
+            LearningCounters { learned: 5, capped_person: 1, capped_sensor: 1, walks_scored: 0, prior }
+        );
         assert_eq!(l.observed().get("cup", "bed"), 5);
         assert!(l.take_changed() && !l.take_changed());
         // Posterior (w = 1, α = 1, vocabulary {bed, cup, table}): row cup = bed 5 + 1,

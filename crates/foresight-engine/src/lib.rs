@@ -23,5 +23,5 @@ pub use engine::{
     placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round,
 };
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
-pub use learning::{Learned, LearningCounters, LearningSettings, SiteLearning};
+pub use learning::{Learned, LearningCounters, LearningSettings, PriorInUse, SiteLearning};
 pub use robots::{Robot, Robots};

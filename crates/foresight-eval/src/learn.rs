@@ -18,7 +18,9 @@
 //! under the current posterior (EM), so that it estimates the whole row, which is what
 //! Eq. 1 needs (its normaliser η handles what a floor offers).
 
+use foresight_core::habits::RegionHabits;
 use foresight_core::model::{InteractionModel, LearnedModel, ModelError, TransitionCounts};
+use foresight_core::prior_choice::DEFAULT_MARGIN_NATS;
 use foresight_core::scenario::{PriorTables, Scenario};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -33,6 +35,18 @@ pub struct LearnSettings {
     pub alpha: f64,
     /// Width of the learning curve's bins, in transitions learned.
     pub curve_bin: usize,
+    /// Concentration c of the building's own region habits ([`RegionHabits`]): each
+    /// floor also counts its region transitions, and the regional prior is their
+    /// hierarchical posterior with the class-level row worth c transitions. `None`: the
+    /// class model alone.
+    pub region_concentration: Option<f64>,
+    /// Choose per floor (one building), prequentially, between the configured model and
+    /// the learned posterior by how well their beliefs predicted the floor's finished walks
+    /// ([`foresight_core::prior_choice`]), as the service does; `false`: always the learned
+    /// posterior.
+    pub choose: bool,
+    /// The margin of that choice ([`foresight_core::prior_choice::DEFAULT_MARGIN_NATS`]).
+    pub choice_margin_nats: f64,
 }
 
 /// The weight of the configured counts the benchmark's learning uses unless told
@@ -63,7 +77,15 @@ impl Observed {
 impl LearnSettings {
     pub fn new(configured: TransitionCounts, weight: f64, alpha: f64) -> Result<Self, ModelError> {
         LearnedModel::new(configured.clone(), weight, alpha)?;
-        Ok(Self { configured, weight, alpha, curve_bin: DEFAULT_CURVE_BIN })
+        Ok(Self {
+            configured,
+            weight,
+            alpha,
+            curve_bin: DEFAULT_CURVE_BIN,
+            region_concentration: None,
+            choose: true,
+            choice_margin_nats: DEFAULT_MARGIN_NATS,
+        })
     }
 
     /// The expected counts of the whole rows after `observed`, over the classes of the
@@ -169,10 +191,15 @@ pub struct Knowledge {
 
 impl Knowledge {
     /// The posterior of `settings` after `observed` over the scenario's classes, and its
-    /// regional priors (no distance field is touched).
-    pub fn new(scenario: &Scenario, settings: &LearnSettings, observed: &[Observed]) -> Self {
+    /// regional priors (no distance field is touched), with the floor's own region
+    /// `habits` on top when the settings learn them.
+    pub fn new(scenario: &Scenario, settings: &LearnSettings, observed: &[Observed], habits: &RegionHabits) -> Self {
         let model = settings.posterior(observed, scenario.objects.iter().map(|o| o.class.as_str()));
-        Self::of_model(scenario, model)
+        let mut knowledge = Self::of_model(scenario, model);
+        if let Some(c) = settings.region_concentration {
+            knowledge.priors = knowledge.priors.with_habits(habits, c, scenario.settings.prior);
+        }
+        knowledge
     }
 
     pub fn of_model(scenario: &Scenario, model: InteractionModel) -> Self {

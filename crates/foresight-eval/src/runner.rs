@@ -13,6 +13,8 @@ use super::noise::with_false_observations;
 use super::walk::{human_trajectory, offered_classes, sample_transitions, shortest_trajectory, GoalChoice, HumanLike};
 use crate::GoalKind;
 use foresight_core::geometry::Pose;
+use foresight_core::habits::RegionHabits;
+use foresight_core::prior_choice::{PriorChoice, WalkScore};
 use foresight_core::scenario::Scenario;
 use foresight_core::trajectory::Trajectory;
 use rand::SeedableRng;
@@ -340,7 +342,37 @@ fn run_floor(
     // Per test walk, what the learning methods know when they predict it.
     let (knowledge, stream_at): (Vec<Knowledge>, Vec<usize>) = match learned {
         Some((settings, observed, before, positions)) if methods.iter().any(|m| m.learns()) => {
-            (before.iter().map(|&b| Knowledge::new(&floor.scenario, settings, &observed[..b])).collect(), positions)
+            // The floor's region habits: its walks come in their order in the stream.
+            let s = &floor.scenario;
+            let mut habits = RegionHabits::new(s.regions.len());
+            let mut choice = PriorChoice::new(2, settings.choice_margin_nats);
+            let configured = Knowledge::of_model(s, s.model.clone());
+            let mut knowledge = Vec::with_capacity(test.len());
+            for (t, &b) in test.iter().zip(&before) {
+                let learned = Knowledge::new(s, settings, &observed[..b], &habits);
+                let last = t.start_object.map(|o| s.region_of_object_index(o));
+                if settings.choose {
+                    // Score both on the walk once it is over (after it is predicted).
+                    let mut score = WalkScore::new(2, s.regions.len());
+                    let priors = [configured.priors.prior(last), learned.priors.prior(last)];
+                    for i in t.observed() {
+                        score.observe(&priors, &s.observe(&t.poses[i].pose));
+                    }
+                    let chosen = choice.chosen();
+                    if let Some(scores) = score.of_goal(s.region_of_object_index(t.goal_object)) {
+                        choice.record(&scores);
+                    }
+                    knowledge.push(if chosen == 0 { configured.clone() } else { learned });
+                } else {
+                    knowledge.push(learned);
+                }
+                if let Some(from) = last {
+                    habits
+                        .observe(from, s.region_of_object_index(t.goal_object), 1.0)
+                        .expect("the scenario's own regions");
+                }
+            }
+            (knowledge, positions)
         }
         Some((_, _, _, positions)) => (Vec::new(), positions),
         None => (Vec::new(), Vec::new()),

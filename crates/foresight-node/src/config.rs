@@ -777,6 +777,11 @@ struct RawLearning {
     weight: f64,
     max_per_person_per_hour: u32,
     max_per_sensor_per_hour: u32,
+    /// Predict with whichever of the configured model and the posterior has predicted the
+    /// site's walks better (`false`: always the posterior).
+    choose: bool,
+    /// How far ahead, in nats, the posterior must be to be used.
+    choice_margin_nats: f64,
 }
 
 impl Default for RawLearning {
@@ -788,6 +793,8 @@ impl Default for RawLearning {
             weight: d.weight,
             max_per_person_per_hour: d.max_per_person_per_hour,
             max_per_sensor_per_hour: d.max_per_sensor_per_hour,
+            choose: d.choose,
+            choice_margin_nats: d.choice_margin_nats,
         }
     }
 }
@@ -801,6 +808,12 @@ impl RawLearning {
     ) -> Result<Option<LearningConfig>, ConfigError> {
         if !(self.weight.is_finite() && self.weight >= 0.0) {
             return Err(invalid("learning.weight", format!("must be a finite number ≥ 0, not {}", self.weight)));
+        }
+        if !(self.choice_margin_nats.is_finite() && self.choice_margin_nats >= 0.0) {
+            return Err(invalid(
+                "learning.choice_margin_nats",
+                format!("must be a finite number ≥ 0, not {}", self.choice_margin_nats),
+            ));
         }
         for (key, v) in [
             ("learning.max_per_person_per_hour", self.max_per_person_per_hour),
@@ -820,6 +833,8 @@ impl RawLearning {
                 weight: self.weight,
                 max_per_person_per_hour: self.max_per_person_per_hour,
                 max_per_sensor_per_hour: self.max_per_sensor_per_hour,
+                choose: self.choose,
+                choice_margin_nats: self.choice_margin_nats,
             },
         }))
     }

@@ -144,7 +144,8 @@ pub struct Predictor {
     /// rejected than received.
     unsynced: PerTopic<TopicStats>,
     /// The learned counts as last written to the state file.
-    saved: foresight_core::model::TransitionCounts,
+    /// What the state files hold: the counts and the prior choice.
+    saved: (foresight_core::model::TransitionCounts, Option<super::learning_state::ChoiceState>),
     /// Who publishes, and with which epoch.
     lead: Lead,
     /// What the late joiners' queryables answer.
@@ -188,7 +189,10 @@ impl Predictor {
             }
             None => Engine::new(settings.scenario.clone(), settings.params.engine()),
         };
-        let saved = engine.learning().map(|l| l.observed().clone()).unwrap_or_default();
+        let saved = engine
+            .learning()
+            .map(|l| (l.observed().clone(), super::learning_state::ChoiceState::of(l)))
+            .unwrap_or_default();
         if let Some(path) = &settings.params.people_state_file {
             restore_people(&mut engine, path, &settings.site)?;
         }
@@ -613,16 +617,25 @@ impl Predictor {
     /// Writes the learned counts to the state file when they changed since the last write
     /// (atomically; a failure is logged and counted, and retried after the next round).
     fn save_learning(&mut self) {
+        use super::learning_state::{choice_file, save_choice, save_state, ChoiceState};
         let (Some(l), Some(site)) = (&self.params.learning, self.engine.learning()) else { return };
-        if site.observed() == &self.saved {
-            return;
-        }
-        match super::learning_state::save_state(&l.state_file, site.observed()) {
-            Ok(()) => self.saved = site.observed().clone(),
-            Err(e) => {
-                warn!("{e}");
-                self.stats.update(|s| s.learning_saves_failed += 1);
+        let choice = ChoiceState::of(site);
+        let mut failed = None;
+        if site.observed() != &self.saved.0 {
+            match save_state(&l.state_file, site.observed()) {
+                Ok(()) => self.saved.0 = site.observed().clone(),
+                Err(e) => failed = Some(e),
             }
+        }
+        if choice != self.saved.1 {
+            match choice.as_ref().map(|c| save_choice(&choice_file(&l.state_file), c)).transpose() {
+                Ok(_) => self.saved.1 = choice,
+                Err(e) => failed = Some(e),
+            }
+        }
+        if let Some(e) = failed {
+            warn!("{e}");
+            self.stats.update(|s| s.learning_saves_failed += 1);
         }
     }
 
