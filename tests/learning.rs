@@ -230,10 +230,15 @@ fn the_model_command_shows_exports_and_resets_the_learned_counts() {
     )
     .unwrap();
     let c = path_str(&config);
+    let choice = dir.path().join("learned.choice.json");
+    std::fs::write(&choice, r#"{"candidates": ["configured", "learned"], "totals": [-9.5, -7.25], "walks": 4}"#)
+        .unwrap();
     let show = foresight(&["model", "show", "--config", &c]);
     assert!(show.status.success(), "{show:?}");
     let text = stdout(&show);
     assert!(text.contains("learned 4 transitions") && text.contains("bed,table,3"), "{text}");
+    // 2.25 nats ahead over 4 walks, over the default margin of 1: the posterior is in use.
+    assert!(text.contains("prior: the posterior") && text.contains("over 4 walks") && text.contains("+2.25"), "{text}");
     // Posterior row bed (w = 2, α = 1, vocabulary {bed, sofa, table}): sofa 2·2 + 1 + 1 = 6,
     // table 3 + 1 = 4, bed 1: the most likely next class after the bed is the sofa, 6/11.
     assert!(text.contains(&format!("{:.3}", 6.0 / 11.0)), "{text}");
@@ -243,8 +248,64 @@ fn the_model_command_shows_exports_and_resets_the_learned_counts() {
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "from,to,count\nbed,sofa,5\nbed,table,3\nsofa,bed,2\n");
     assert!(foresight(&["model", "reset", "--config", &c]).status.success());
     assert_eq!(load_state(&dir.path().join("learned.csv")).unwrap(), TransitionCounts::new());
+    assert!(!choice.exists(), "reset forgets the prior choice too");
     let off = dir.path().join("off.toml");
     std::fs::write(&off, "site = \"home\"\n").unwrap();
     let refused = foresight(&["model", "show", "--config", &path_str(&off)]);
     assert!(!refused.status.success() && crate::util::stderr(&refused).contains("not enabled"));
+}
+
+/// The prior choice through Zenoh: walks between the bed and the sofa, which the learned
+/// counts predict far better than the room's uniform configured model, make the node
+/// predict with the posterior; the choice is saved beside the counts and a restarted node
+/// predicts with the posterior from its start.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_prior_choice_is_learned_from_walks_and_survives_a_restart() {
+    use foresight::engine::PriorInUse;
+    use foresight::node::learning_state::{choice_file, load_choice};
+    let dir = tempfile::tempdir().unwrap();
+    let state = dir.path().join("learned.csv");
+    std::fs::write(&state, "from,to,count\nbed,sofa,200\nsofa,bed,200\n").unwrap();
+    let mut p = params(&state);
+    p.learning.as_mut().unwrap().settings.choose = true;
+    let (node, ep) = start_peer_predictor(room(), p.clone()).await;
+    let humans = session(Mode::Peer, &ep).await;
+    settle().await;
+    let stats = node.wait_for(5.0, "stats", |s| s.learning.prior.is_some()).await;
+    assert_eq!(stats.learning.prior, Some(PriorInUse::Configured), "no walk scored yet");
+    // Stamps 1 s apart (the walk is scored once a second of stamps), sent every 0.45 s:
+    // from 1.5 s behind the clock they end 6.5 s ahead of it, within the stamp window
+    // (10 s), and the person stays visible (fixes at most 2 s old).
+    let mut t = now() - 1.5;
+    put(&humans, keys().interactions("cam"), &interaction("walker", t, "bed_1")).await;
+    tokio::time::sleep(Duration::from_millis(450)).await;
+    for walk in 0..3 {
+        let (from, to, object, yaw) =
+            if walk % 2 == 0 { (2.0, 10.0, "sofa_1", 0.0) } else { (10.0, 2.0, "bed_1", std::f64::consts::PI) };
+        for k in 0..5 {
+            t += 1.0;
+            let x = from + (to - from) * k as f64 / 4.0;
+            put(&humans, keys().detections("cam"), &detection("walker", t, Pose::new(x, 6.5, yaw))).await;
+            tokio::time::sleep(Duration::from_millis(450)).await;
+        }
+        t += 0.5;
+        put(&humans, keys().interactions("cam"), &interaction("walker", t, object)).await;
+        tokio::time::sleep(Duration::from_millis(450)).await;
+    }
+    let stats = node.wait_for(10.0, "three walks scored", |s| s.learning.walks_scored >= 3).await;
+    assert_eq!(stats.learning.walks_scored, 3);
+    assert_eq!(stats.tracker.stamps_out_of_window, 0);
+    assert_eq!(stats.learning.prior, Some(PriorInUse::Learned));
+    humans.close().await.unwrap();
+    node.stop().await;
+    let saved = load_choice(&choice_file(&state)).unwrap().expect("the choice was saved");
+    assert_eq!(saved.walks, 3);
+    assert!(saved.totals[1] > saved.totals[0] + 1.0, "{saved:?}");
+
+    // The restarted node starts with the posterior, and has scored nothing itself.
+    let (node, _ep) = start_peer_predictor(room(), p).await;
+    let stats = node.wait_for(5.0, "stats", |s| s.learning.prior.is_some()).await;
+    assert_eq!((stats.learning.prior, stats.learning.walks_scored), (Some(PriorInUse::Learned), 0));
+    node.stop().await;
+    assert_eq!(load_choice(&choice_file(&state)).unwrap(), Some(saved));
 }
