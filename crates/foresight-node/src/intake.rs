@@ -96,6 +96,18 @@ impl Expected {
     }
 }
 
+/// Whether a payload of `len` bytes may wait in the queue: always when it is not large;
+/// a large one only while fewer than [`MAX_LARGE_QUEUED`] are queued (it is counted in
+/// `large` then, until [`Input::taken`]).
+fn admit_large(len: usize, large: &LargeQueued) -> bool {
+    use std::sync::atomic::Ordering::Relaxed;
+    if len > LARGE_INPUT_BYTES && large.fetch_add(1, Relaxed) >= MAX_LARGE_QUEUED {
+        large.fetch_sub(1, Relaxed);
+        return false;
+    }
+    true
+}
+
 /// The callback of the site-wide subscription. A sample that finds the queue full (or,
 /// large, finds `MAX_LARGE_QUEUED` large ones queued) is counted and dropped; a payload
 /// over `MAX_INPUT_BYTES` is queued as its error, without its bytes.
@@ -124,9 +136,7 @@ pub fn callback(
         let payload = if len > foresight_wire::MAX_INPUT_BYTES {
             Err(DecodeError::TooLarge { message: message_name(topic), len, max: foresight_wire::MAX_INPUT_BYTES })
         } else {
-            use std::sync::atomic::Ordering::Relaxed;
-            if len > LARGE_INPUT_BYTES && large.fetch_add(1, Relaxed) >= MAX_LARGE_QUEUED {
-                large.fetch_sub(1, Relaxed);
+            if !admit_large(len, &large) {
                 stats.update(|s| s.topic_mut(topic).queue_full += 1);
                 return;
             }
@@ -142,6 +152,31 @@ pub fn callback(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn at_most_max_large_queued_large_payloads_wait_and_taking_one_frees_its_place() {
+        let large = LargeQueued::default();
+        for _ in 0..MAX_LARGE_QUEUED {
+            assert!(admit_large(LARGE_INPUT_BYTES + 1, &large));
+        }
+        assert!(!admit_large(LARGE_INPUT_BYTES + 1, &large), "one over the cap");
+        assert!(!admit_large(foresight_wire::MAX_INPUT_BYTES, &large));
+        assert_eq!(large.load(std::sync::atomic::Ordering::Relaxed), MAX_LARGE_QUEUED, "refusals leave no trace");
+        assert!(admit_large(LARGE_INPUT_BYTES, &large), "a payload of the threshold is not large");
+        // The loop takes a large one: its place is free again; a small one frees nothing.
+        let input = |n: usize| Input {
+            topic: Topic::Detections,
+            key: KeyRef::Known(0),
+            payload: Ok(ZBytes::from(vec![0u8; n])),
+        };
+        input(10).taken(&large);
+        assert_eq!(large.load(std::sync::atomic::Ordering::Relaxed), MAX_LARGE_QUEUED);
+        input(LARGE_INPUT_BYTES + 1).taken(&large);
+        assert!(admit_large(LARGE_INPUT_BYTES + 1, &large));
+        assert!(!admit_large(LARGE_INPUT_BYTES + 1, &large));
+        // The bound the queue's doc states: 128 MiB of payloads.
+        assert_eq!(INPUT_QUEUE * LARGE_INPUT_BYTES + MAX_LARGE_QUEUED * foresight_wire::MAX_INPUT_BYTES, 128 << 20);
+    }
 
     #[test]
     fn each_topic_takes_its_own_encoding_the_plain_ones_and_no_other() {
