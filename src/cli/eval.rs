@@ -206,6 +206,16 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         run_learning(sources, behaviours, &methods, &config, learning.as_ref(), &Bar(bar.clone()))
     };
     bar.finish_and_clear();
+    for f in floors.iter().filter(|f| f.test.is_empty()) {
+        tracing::warn!(
+            floor = f.name.as_str(),
+            "no test walk: no object on this floor has a next class in the test behaviour with an object \
+             in another region that can be walked to (at least 2 m away); its rows score nothing"
+        );
+    }
+    if floors.iter().all(|f| f.test.is_empty()) {
+        anyhow::bail!("no floor gave a test walk: nothing to evaluate (see the warnings above)");
+    }
     let report = Report {
         methods: methods.iter().map(|m| m.name().to_string()).collect(),
         noise_levels: config.noise_levels.clone(),
