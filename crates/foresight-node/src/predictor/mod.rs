@@ -13,6 +13,9 @@
 //! publisher's epoch. The latest belief per person and placement per robot are kept and
 //! answered to a `get` (the late joiners' queryables), by the active predictor only.
 
+mod declare;
+mod persist;
+
 use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::{NodeParams, Rounds};
@@ -21,10 +24,12 @@ use super::intake::{self, Input, INPUT_QUEUE};
 use super::keys::{BadSite, Keys};
 use super::leader::{Latest, Lead};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
+use declare::{Declarations, Wiring};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
-use foresight_engine::{Engine, EngineCounters, Leadership};
+use foresight_engine::{Engine, EngineCounters};
 use foresight_wire::{proto, region_map, round_messages};
+use persist::restore_people;
 use std::future::Future;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -143,7 +148,6 @@ pub struct Predictor {
     /// lock per sample, and published together so that a reader never sees more
     /// rejected than received.
     unsynced: PerTopic<TopicStats>,
-    /// The learned counts as last written to the state file.
     /// What the state files hold: the counts and the prior choice.
     saved: (foresight_core::model::TransitionCounts, Option<super::learning_state::ChoiceState>),
     /// Who publishes, and with which epoch.
@@ -155,18 +159,6 @@ pub struct Predictor {
     /// People's last interactions as last written to `people_state_file`, and when they were
     /// last looked at (at most once a second).
     people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
-}
-
-/// Kept alive for as long as the node runs (dropping undeclares).
-struct Declarations {
-    _inputs: zenoh::pubsub::Subscriber<()>,
-    _robots_alive: zenoh::pubsub::Subscriber<()>,
-    _regions: zenoh::query::Queryable<()>,
-    _stats: zenoh::query::Queryable<()>,
-    _latest: [zenoh::query::Queryable<()>; 2],
-    _token: zenoh::liveliness::LivelinessToken,
-    /// With `[failover]`: the watches on the site's predictors and leader tokens.
-    _election: Option<[zenoh::pubsub::Subscriber<()>; 2]>,
 }
 
 const CONTROL_QUEUE: usize = 1024;
@@ -202,77 +194,14 @@ impl Predictor {
         let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
         let (adapter_tx, adapter_rx) = mpsc::channel(ADAPTER_QUEUE);
 
-        // One subscription to the whole site, sorted by key in the callback (`Topic::of_key`),
-        // instead of one per input topic: Zenoh's per-sample cost on the receiving side grows
-        // with the subscriptions a key is matched against. Local samples are the node's own
-        // outputs (left out); other keys of the site are not inputs (counted, ignored). The
-        // callback is `intake`'s: it also numbers the keys, whose steady ones the loop
-        // declares (`input_keys`).
         let sightings = KeySightings::new(settings.params.max_input_keys);
         let large_queued = intake::LargeQueued::default();
         let max_declared_keys = settings.params.max_declared_keys;
-        let site_wide = keys.site_wide();
-        let inputs = session
-            .declare_subscriber(&site_wide)
-            .allowed_origin(zenoh::sample::Locality::Remote)
-            .callback(intake::callback(keys.clone(), data_tx, stats.clone(), sightings, large_queued.clone()))
-            .await
-            .map_err(zenoh_error(format!("subscribing to {site_wide}")))?;
-        // The control callbacks only queue their event for the loop (`forward`).
-        let robots_alive = session
-            .liveliness()
-            .declare_subscriber(keys.robot_alive("*"))
-            .history(true)
-            .callback(forward(&control_tx, &stats, Event::RobotLiveliness))
-            .await
-            .map_err(zenoh_error("watching robots' liveliness"))?;
-        let regions = session
-            .declare_queryable(keys.regions())
-            .callback(forward(&control_tx, &stats, Event::RegionsQuery))
-            .await
-            .map_err(zenoh_error("declaring the regions queryable"))?;
         let zid = session.zid().to_string();
-        let stats_queryable = session
-            .declare_queryable(keys.stats(&zid))
-            .callback(forward(&control_tx, &stats, Event::StatsQuery))
-            .await
-            .map_err(zenoh_error("declaring the stats queryable"))?;
-        let latest_beliefs = session
-            .declare_queryable(keys.all_beliefs())
-            .callback(forward(&control_tx, &stats, Event::LatestQuery))
-            .await
-            .map_err(zenoh_error("declaring the latest beliefs' queryable"))?;
-        let latest_placements = session
-            .declare_queryable(keys.all_placements())
-            .callback(forward(&control_tx, &stats, Event::LatestQuery))
-            .await
-            .map_err(zenoh_error("declaring the latest placements' queryable"))?;
-        let (lead, election) = match &settings.params.failover {
-            None => (Lead::single(super::now()), None),
-            Some(f) => {
-                let predictors = session
-                    .liveliness()
-                    .declare_subscriber(keys.predictor_alive("*"))
-                    .history(true)
-                    .callback(forward(&control_tx, &stats, Event::PredictorLiveliness))
-                    .await
-                    .map_err(zenoh_error("watching the predictors' liveliness"))?;
-                let leaders = session
-                    .liveliness()
-                    .declare_subscriber(keys.leader("*", "*"))
-                    .history(true)
-                    .callback(forward(&control_tx, &stats, Event::LeaderLiveliness))
-                    .await
-                    .map_err(zenoh_error("watching the leader tokens"))?;
-                let state = Leadership::new(zid.clone(), f.clone(), super::now());
-                (Lead::elected(state), Some([predictors, leaders]))
-            }
-        };
-        let token = session
-            .liveliness()
-            .declare_token(keys.predictor_alive(&zid))
-            .await
-            .map_err(zenoh_error("declaring the liveliness token"))?;
+        let wiring =
+            Wiring { data_tx, control_tx, stats: stats.clone(), sightings, large_queued: large_queued.clone() };
+        let (declarations, lead) =
+            Declarations::declare(&session, &keys, settings.params.failover.as_ref(), wiring).await?;
         let region_map = codec::encode(&region_map(&settings.site, &settings.scenario));
         info!(site = settings.site, zid, regions = settings.scenario.regions.len(), "predictor started");
         Ok(Predictor {
@@ -282,15 +211,7 @@ impl Predictor {
             synced: EngineCounters::default(),
             params: settings.params,
             session,
-            declarations: Declarations {
-                _inputs: inputs,
-                _robots_alive: robots_alive,
-                _regions: regions,
-                _stats: stats_queryable,
-                _latest: [latest_beliefs, latest_placements],
-                _token: token,
-                _election: election,
-            },
+            declarations,
             lead,
             latest: Latest::default(),
             people_saved: (Instant::now(), Vec::new()),
@@ -587,58 +508,6 @@ impl Predictor {
         self.sync_stats();
     }
 
-    /// Writes people's last interactions to `people_state_file` when they changed, at
-    /// most once a second (`now`: at once), atomically; a failure is logged and counted.
-    fn save_people(&mut self, now: bool) {
-        let Some(path) = &self.params.people_state_file else { return };
-        if !now && self.people_saved.0.elapsed() < Duration::from_secs(1) {
-            return;
-        }
-        let people = self.engine.people_memory();
-        if people == self.people_saved.1 {
-            // Looked at: the next look is a second from now.
-            self.people_saved.0 = Instant::now();
-            return;
-        }
-        let state = super::people_state::PeopleState {
-            site: self.keys.site().to_owned(),
-            regions: self.engine.scenario().regions.len(),
-            people,
-        };
-        match super::people_state::save(path, &state) {
-            Ok(()) => self.people_saved = (Instant::now(), state.people),
-            Err(e) => {
-                warn!("{e}");
-                self.stats.update(|s| s.people_saves_failed += 1);
-            }
-        }
-    }
-
-    /// Writes the learned counts to the state file when they changed since the last write
-    /// (atomically; a failure is logged and counted, and retried after the next round).
-    fn save_learning(&mut self) {
-        use super::learning_state::{choice_file, save_choice, save_state, ChoiceState};
-        let (Some(l), Some(site)) = (&self.params.learning, self.engine.learning()) else { return };
-        let choice = ChoiceState::of(site);
-        let mut failed = None;
-        if site.observed() != &self.saved.0 {
-            match save_state(&l.state_file, site.observed()) {
-                Ok(()) => self.saved.0 = site.observed().clone(),
-                Err(e) => failed = Some(e),
-            }
-        }
-        if choice != self.saved.1 {
-            match choice.as_ref().map(|c| save_choice(&choice_file(&l.state_file), c)).transpose() {
-                Ok(_) => self.saved.1 = choice,
-                Err(e) => failed = Some(e),
-            }
-        }
-        if let Some(e) = failed {
-            warn!("{e}");
-            self.stats.update(|s| s.learning_saves_failed += 1);
-        }
-    }
-
     /// The periodic stats line: messages/s per topic, drops, people, robots.
     fn log_stats(&self, (since, before): (Instant, NodeStats)) -> (Instant, NodeStats) {
         let now = Instant::now();
@@ -672,40 +541,6 @@ impl Predictor {
         );
         (now, stats)
     }
-}
-
-/// A callback that queues `event(item)` for the loop; a full control queue drops it and
-/// counts it (`control_queue_full`).
-fn forward<T: 'static>(
-    tx: &mpsc::Sender<Event>,
-    stats: &StatsHandle,
-    event: fn(T) -> Event,
-) -> impl Fn(T) + Send + Sync + 'static {
-    let (tx, stats) = (tx.clone(), stats.clone());
-    move |item| {
-        if tx.try_send(event(item)).is_err() {
-            stats.update(|s| s.control_queue_full += 1);
-        }
-    }
-}
-
-/// Restores people's last interactions from `path` into `engine` (those last seen within
-/// the person TTL); a snapshot of another site or building is left alone, with a warning.
-fn restore_people(engine: &mut Engine, path: &std::path::Path, site: &str) -> Result<(), NodeError> {
-    let Some(state) = super::people_state::load(path)? else { return Ok(()) };
-    let regions = engine.scenario().regions.len();
-    if state.site != site || state.regions != regions {
-        warn!(
-            file = %path.display(),
-            "people state of site {} with {} regions, not of this one ({site}, {regions}): not restored",
-            state.site,
-            state.regions
-        );
-        return Ok(());
-    }
-    let restored = engine.remember(&state.people, super::now());
-    info!(file = %path.display(), restored, of = state.people.len(), "people's last interactions restored");
-    Ok(())
 }
 
 /// Puts one message's payload; a failure is counted and logged, never fatal.
