@@ -1117,12 +1117,18 @@ person_ttl_s = 10
         assert_eq!(l.state_file, Path::new("/etc/foresight/learned/ward3.csv"));
         assert_eq!(l.settings.weight, 0.5);
         assert_eq!(l.settings.max_per_person_per_hour, LearningSettings::default().max_per_person_per_hour);
+        assert!(l.settings.choose && l.settings.choice_margin_nats == 1.0, "the prior choice is on, 1 nat");
+        let always = parse("[learning]\nenabled = true\nchoose = false\nchoice_margin_nats = 2.5\n").unwrap();
+        let s = always.learning.unwrap().settings;
+        assert_eq!((s.choose, s.choice_margin_nats), (false, 2.5));
         let file = parse("[learning]\nenabled = true\nstate_file = \"state/x.csv\"\n").unwrap();
         assert_eq!(file.learning.unwrap().state_file, Path::new("/etc/foresight/state/x.csv"));
         for (text, key) in [
             ("[learning]\nweight = -1.0\n", "learning.weight"),
             ("[learning]\nmax_per_person_per_hour = 0\n", "learning.max_per_person_per_hour"),
             ("[learning]\nmax_per_sensor_per_hour = 0\n", "learning.max_per_sensor_per_hour"),
+            ("[learning]\nchoice_margin_nats = -1.0\n", "learning.choice_margin_nats"),
+            ("[learning]\nchoice_margin_nats = inf\n", "learning.choice_margin_nats"),
         ] {
             let e = parse(text).unwrap_err().to_string();
             assert!(e.contains(key), "{e}");
