@@ -180,6 +180,8 @@ pub struct Engine {
     counters: EngineCounters,
     /// The priors beliefs start from: the scenario's, or the learned model's.
     priors: Arc<PriorTables>,
+    /// The configured model's priors (the scenario's), built once.
+    configured: Arc<PriorTables>,
     /// With learning: the configured model's priors and the posterior's, the two
     /// candidates of the prior choice ([`crate::learning`]).
     candidates: Option<[Arc<PriorTables>; 2]>,
@@ -188,10 +190,12 @@ pub struct Engine {
 
 impl Engine {
     pub fn new(scenario: Arc<Scenario>, settings: EngineSettings) -> Self {
+        let configured = Arc::new(scenario.priors().clone());
         Self {
             tracker: Tracker::new(settings.tracker.clone()),
             robots: Robots::new(settings.max_robots),
-            priors: Arc::new(scenario.priors().clone()),
+            priors: configured.clone(),
+            configured,
             scenario,
             settings,
             counters: EngineCounters::default(),
@@ -232,7 +236,7 @@ impl Engine {
             l.take_changed();
             let model = l.model(self.scenario.objects.iter().map(|o| o.class.as_str()));
             let learned = Arc::new(self.scenario.priors_for(&model));
-            let configured = Arc::new(self.scenario.priors().clone());
+            let configured = self.configured.clone();
             self.priors = match l.prior_in_use() {
                 PriorInUse::Configured => configured.clone(),
                 PriorInUse::Learned => learned.clone(),
@@ -326,8 +330,9 @@ impl Engine {
                     .learning
                     .is_some()
                     .then(|| (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp));
-                let person = i.person_id.clone();
-                let region_before = self.tracker.tracks().find(|t| t.person_id == person).and_then(|t| t.last_region);
+                let region_before = learn.as_ref().and_then(|(_, person, _, _)| {
+                    self.tracker.tracks().find(|t| &t.person_id == person).and_then(|t| t.last_region)
+                });
                 let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
                 if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
                     let learned = self.learn_transition(class, &person, &sensor, stamp);
