@@ -271,8 +271,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let s = demo()?;
         let r = rt.block_on(service::bench_latency("demo (config/demo)", s, sz.latency_rounds))?;
         eprintln!(
-            "latency        detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; zenoh ping→pong p50 {:.0} µs p99 {:.0} µs; ratio p50 {:.2} p99 {:.2}; lost {}",
-            r.ours_p50_us, r.ours_p99_us, r.ours_max_us, r.zenoh_p50_us, r.zenoh_p99_us, r.ratio_p50, r.ratio_p99, r.lost
+            "latency        detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; zenoh ping→pong p50 {:.0} µs p99 {:.0} µs; ratio p50 {:.2} p99 {:.2}; lost {} (of which came late {})",
+            r.ours_p50_us, r.ours_p99_us, r.ours_max_us, r.zenoh_p50_us, r.zenoh_p99_us, r.ratio_p50, r.ratio_p99, r.lost, r.late
         );
         Some(r)
     } else {

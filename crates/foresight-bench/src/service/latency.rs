@@ -30,6 +30,9 @@ pub struct LatencyReport {
     pub ratio_p99: f64,
     /// Detections that produced no belief within the timeout.
     pub lost: usize,
+    /// Beliefs that came after their detection's timeout (found waiting before the next
+    /// detection): `late == lost` means every lost detection's belief came, only late.
+    pub late: usize,
 }
 
 /// One detection's trip through the node ([`belief_round_trip`]).
@@ -38,6 +41,8 @@ pub(super) struct Trip {
     /// Nanoseconds from the put to the belief, and the belief's size; `None` when no
     /// belief came within 250 ms.
     pub belief: Option<(u64, usize)>,
+    /// Beliefs found waiting before the put: late ones of earlier detections.
+    pub late_before: usize,
 }
 
 /// Puts `detection` on `key` and waits (250 ms at most) for the next belief on `beliefs`
@@ -51,14 +56,17 @@ pub(super) async fn belief_round_trip(
     let bytes = codec::encode(detection);
     let detection_bytes = bytes.len();
     // A belief that came after its detection's timeout is not this detection's.
-    while let Ok(Some(_)) = beliefs.try_recv() {}
+    let mut late_before = 0;
+    while let Ok(Some(_)) = beliefs.try_recv() {
+        late_before += 1;
+    }
     let t = Instant::now();
     probe.put(key, bytes).encoding(codec::encoding::<proto::PersonDetection>()).await.map_err(ze("put"))?;
     let belief = match tokio::time::timeout(Duration::from_millis(250), beliefs.recv_async()).await {
         Ok(Ok(s)) => Some((t.elapsed().as_nanos() as u64, s.payload().len())),
         _ => None,
     };
-    Ok(Trip { detection_bytes, belief })
+    Ok(Trip { detection_bytes, belief, late_before })
 }
 
 pub(super) fn us(h: &Histogram<u64>, q: f64) -> f64 {
@@ -86,7 +94,7 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
     let mut clock = Clock(foresight_node::now());
     let key = rig.keys.detections("bench");
     let (mut ours, mut zenoh) = (Histogram::<u64>::new(3).expect("3 digits"), Histogram::<u64>::new(3).expect("3"));
-    let (mut k, mut lost, mut det_bytes, mut belief_bytes) = (0u64, 0usize, 0usize, 0usize);
+    let (mut k, mut lost, mut late, mut det_bytes, mut belief_bytes) = (0u64, 0usize, 0usize, 0usize, 0usize);
     let warmup = if rounds < 200 { 5 } else { 50 };
     let block = 100;
     let mut done = 0;
@@ -96,6 +104,7 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
             let trip =
                 belief_round_trip(&rig.probe, &key, &beliefs, &detection("walker", k, clock.next(), walk)).await?;
             det_bytes = trip.detection_bytes;
+            late += usize::from(done + i > warmup) * trip.late_before;
             k += 1;
             match trip.belief {
                 Some((dt, bytes)) => {
@@ -136,5 +145,6 @@ pub async fn bench_latency(map: &str, scenario: Arc<Scenario>, rounds: usize) ->
         ratio_p50: us(&ours, 0.5) / us(&zenoh, 0.5),
         ratio_p99: us(&ours, 0.99) / us(&zenoh, 0.99),
         lost,
+        late,
     })
 }

@@ -147,41 +147,43 @@ pub(super) fn detection(person: &str, k: u64, stamp: f64, centre: (f64, f64)) ->
     }
 }
 
-/// The `skip`-th free cell (in steps of 97 cells) with every cell within 1.1 m free and
-/// some region reachable from it: the centre of a synthetic walk.
+/// Free space around a walk's centre, metres: the walk's 1 m circle and the heading's cell.
+const CLEAR_M: f64 = 1.05;
+
+/// The `skip`-th free cell (in steps of 97 cells, or of all cells on a map too cramped for
+/// that; counted round) with every cell within [`CLEAR_M`] free and some region reachable from
+/// it: the centre of a synthetic walk, whose 1 m circle then never enters a wall (a pose
+/// in a wall gets no belief: `beliefs_unreachable`).
 fn walkway(scenario: &Scenario, skip: usize) -> (f64, f64) {
     let g = &scenario.grid;
-    let r = (1.1 / g.resolution()).ceil() as i64;
+    let r = (CLEAR_M / g.resolution()).ceil() as i64;
     let clear = |c: usize| {
         let (col, row) = g.col_row(c);
         (-r..=r).all(|dy| {
             (-r..=r).all(|dx| {
                 let (x, y) = (col as i64 + dx, row as i64 + dy);
-                x >= 0
-                    && y >= 0
-                    && (x as usize) < g.width()
-                    && (y as usize) < g.height()
-                    && g.is_free(g.cell(x as usize, y as usize))
+                let outside = ((dx * dx + dy * dy) as f64).sqrt() * g.resolution() > CLEAR_M;
+                outside
+                    || x >= 0
+                        && y >= 0
+                        && (x as usize) < g.width()
+                        && (y as usize) < g.height()
+                        && g.is_free(g.cell(x as usize, y as usize))
             })
         })
     };
-    let mut found = 0;
-    let mut first = None;
-    for c in g.free_cells().step_by(97) {
+    let usable = |c: usize| {
         let p = g.center(c);
-        if !clear(c) || !scenario.belief(&foresight_core::geometry::Pose::new(p.x, p.y, 0.0), None).reachable {
-            continue;
-        }
-        first.get_or_insert((p.x, p.y));
-        if found == skip {
-            return (p.x, p.y);
-        }
-        found += 1;
-    }
-    first.unwrap_or_else(|| {
-        let p = g.center(g.free_cells().next().expect("free space"));
-        (p.x, p.y)
-    })
+        clear(c) && scenario.belief(&foresight_core::geometry::Pose::new(p.x, p.y, 0.0), None).reachable
+    };
+    // Spread over the map in steps of 97 cells; on a map too cramped for that, any cell.
+    let spread: Vec<usize> = g.free_cells().step_by(97).filter(|&c| usable(c)).collect();
+    let candidates = if spread.is_empty() { g.free_cells().filter(|&c| usable(c)).collect() } else { spread };
+    let c = *candidates
+        .get(skip % candidates.len().max(1))
+        .expect("a free cell with every cell within CLEAR_M free and a region reachable");
+    let p = g.center(c);
+    (p.x, p.y)
 }
 
 /// Stamps that advance 0.1 s per step but never fall behind the wall clock (a belief
