@@ -3,6 +3,7 @@
 
 use anyhow::Context;
 use foresight::core::model::LearnedModel;
+use foresight::core::prior_choice::PriorChoice;
 use foresight::files::csv_tables::format_counts;
 use foresight::node::learning_state::{choice_file, load_choice, load_state, save_state, NodeLearning};
 use foresight::node::Config;
@@ -52,11 +53,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 (true, None) => println!("prior: the configured model (no walk scored yet; {})", choice_path.display()),
                 (true, Some(c)) => {
                     let lead = c.totals[1] - c.totals[0];
-                    let using = if lead > learning.settings.choice_margin_nats {
-                        "the posterior"
-                    } else {
-                        "the configured model"
-                    };
+                    let choice =
+                        PriorChoice::from_totals(c.totals.clone(), c.walks, learning.settings.choice_margin_nats);
+                    let using = if choice.chosen() == 0 { "the configured model" } else { "the posterior" };
                     println!(
                         "prior: {using} — over {} walks the posterior scored {lead:+.2} nats against the configured model (margin {})",
                         c.walks, learning.settings.choice_margin_nats

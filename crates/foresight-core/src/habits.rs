@@ -27,7 +27,6 @@ use crate::scenario::PriorTables;
 /// Region-to-region transition counts of one building (its scenario's region ids).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RegionHabits {
-    regions: usize,
     /// `counts[from][to]`, dense: a building has tens to hundreds of regions.
     counts: Vec<Vec<f64>>,
     total: f64,
@@ -44,15 +43,16 @@ pub struct UnknownRegion {
 impl RegionHabits {
     /// No transitions yet, over `regions` regions.
     pub fn new(regions: usize) -> Self {
-        Self { regions, counts: vec![vec![0.0; regions]; regions], total: 0.0 }
+        Self { counts: vec![vec![0.0; regions]; regions], total: 0.0 }
     }
 
     /// Counts `weight` transitions from `from` to `to` (a weight, not only 1: a restored
     /// count, or a fraction from an uncertain observation).
     pub fn observe(&mut self, from: RegionId, to: RegionId, weight: f64) -> Result<(), UnknownRegion> {
+        let regions = self.counts.len();
         for r in [from, to] {
-            if r.index() >= self.regions {
-                return Err(UnknownRegion { region: r.0, regions: self.regions });
+            if r.index() >= regions {
+                return Err(UnknownRegion { region: r.0, regions });
             }
         }
         if weight.is_finite() && weight > 0.0 {
@@ -70,10 +70,6 @@ impl RegionHabits {
     /// Every transition counted, in all.
     pub fn total(&self) -> f64 {
         self.total
-    }
-
-    pub fn regions(&self) -> usize {
-        self.regions
     }
 
     /// The non-zero counts, `(from, to, count)` in id order.

@@ -2,7 +2,7 @@
 
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
 use crate::robots::{RobotRejected, Robots};
-use foresight_core::belief::Belief;
+use foresight_core::belief::{Belief, PathObservation};
 use foresight_core::filter::{BeliefMethod, GoalFilter};
 use foresight_core::geometry::Pose;
 use foresight_core::prior_choice::WalkScore;
@@ -330,9 +330,7 @@ impl Engine {
                     .learning
                     .is_some()
                     .then(|| (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp));
-                let region_before = learn.as_ref().and_then(|(_, person, _, _)| {
-                    self.tracker.tracks().find(|t| &t.person_id == person).and_then(|t| t.last_region)
-                });
+                let region_before = learn.as_ref().and_then(|(_, person, _, _)| self.tracker.get(person)?.last_region);
                 let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
                 if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
                     let learned = self.learn_transition(class, &person, &sensor, stamp);
@@ -376,7 +374,7 @@ impl Engine {
     /// class is a transition to learn (a repeated class is not a transition). Returns what
     /// became of it, `None` when there was no transition.
     fn learn_transition(&mut self, class: String, person: &str, sensor: &str, stamp: Stamp) -> Option<Learned> {
-        let track = self.tracker.tracks_mut().find(|t| t.person_id == person)?;
+        let track = self.tracker.get_mut(person)?;
         let previous = track.state.last_class.replace(class.clone());
         let (Some(learning), Some(from)) = (&mut self.learning, previous) else { return None };
         if from == class {
@@ -393,7 +391,7 @@ impl Engine {
     /// the candidates' scores of that region go to the prior choice, if the transition was
     /// learned (the same caps hold for the choice as for the counts), and a new walk starts.
     fn end_walk(&mut self, person: &str, from: Option<RegionId>, learned: Option<Learned>) {
-        let Some(track) = self.tracker.tracks_mut().find(|t| t.person_id == person) else { return };
+        let Some(track) = self.tracker.get_mut(person) else { return };
         let walk = track.state.walk.take();
         let (Some(goal), Some(learning)) = (track.last_region, &mut self.learning) else { return };
         if from.is_none_or(|f| f == goal) || learned != Some(Learned::Counted) {
@@ -467,11 +465,15 @@ impl Engine {
             if !stale {
                 continue;
             }
-            if let Some([configured, learned]) = candidates {
-                score_walk(&mut state.walk, scenario, [configured, learned], &pose, last_region, fix.stamp);
-            }
+            // The walk's score and the paper's belief share the pose's path observations.
+            let observed = candidates.and_then(|[configured, learned]| {
+                score_walk(&mut state.walk, scenario, [configured, learned], &pose, last_region, fix.stamp)
+            });
             let belief = match method {
-                BeliefMethod::Paper => scenario.belief_with(priors, &pose, last_region),
+                BeliefMethod::Paper => match observed {
+                    Some(observations) => Belief::from_parts(priors.prior(last_region), &observations),
+                    None => scenario.belief_with(priors, &pose, last_region),
+                },
                 BeliefMethod::Filter(params) => {
                     let prior = || priors.prior(last_region).to_vec();
                     let filter =
@@ -500,7 +502,8 @@ impl Engine {
 }
 
 /// Adds the pose to the person's walk score, unless it scored a fix less than
-/// [`WALK_SCORE_INTERVAL_S`] ago.
+/// [`WALK_SCORE_INTERVAL_S`] ago. Returns the pose's path observations when it computed
+/// them (the paper's belief is made from the same).
 fn score_walk(
     walk: &mut Option<(WalkScore, Stamp)>,
     scenario: &Scenario,
@@ -508,14 +511,16 @@ fn score_walk(
     pose: &Pose,
     last_region: Option<RegionId>,
     stamp: Stamp,
-) {
+) -> Option<Vec<Option<PathObservation>>> {
     if walk.as_ref().is_some_and(|(_, at)| stamp - at < WALK_SCORE_INTERVAL_S) {
-        return;
+        return None;
     }
     let (score, at) = walk.get_or_insert_with(|| (WalkScore::new(2, scenario.regions.len()), stamp));
     let priors = candidates.map(|c| c.prior(last_region));
-    score.observe(&priors, &scenario.observe(pose));
+    let observations = scenario.observe(pose);
+    score.observe(&priors, &observations);
     *at = stamp;
+    Some(observations)
 }
 
 /// Coordinated placement of every available live robot for everyone's newest belief.

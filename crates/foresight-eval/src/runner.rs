@@ -346,7 +346,7 @@ fn run_floor(
             let s = &floor.scenario;
             let mut habits = RegionHabits::new(s.regions.len());
             let mut choice = PriorChoice::new(2, settings.choice_margin_nats);
-            let configured = Knowledge::of_model(s, s.model.clone());
+            let configured = Knowledge { model: s.model.clone(), priors: s.priors().clone() };
             let mut knowledge = Vec::with_capacity(test.len());
             for (t, &b) in test.iter().zip(&before) {
                 let learned = Knowledge::new(s, settings, &observed[..b], &habits);

@@ -227,6 +227,10 @@ impl<S: Default> Tracker<S> {
     pub fn get(&self, person_id: &str) -> Option<&Track<S>> {
         self.tracks.get(person_id)
     }
+    /// The person's track, to update the owner's state.
+    pub fn get_mut(&mut self, person_id: &str) -> Option<&mut Track<S>> {
+        self.tracks.get_mut(person_id)
+    }
     /// Tracks in person-id order.
     pub fn tracks(&self) -> impl Iterator<Item = &Track<S>> {
         let mut tracks: Vec<&Track<S>> = self.tracks.values().collect();

@@ -41,7 +41,6 @@ impl Predictor {
     pub(super) fn save_learning(&mut self) {
         use crate::learning_state::{choice_file, save_choice, save_state, ChoiceState};
         let (Some(l), Some(site)) = (&self.params.learning, self.engine.learning()) else { return };
-        let choice = ChoiceState::of(site);
         let mut failed = None;
         if site.observed() != &self.saved.0 {
             match save_state(&l.state_file, site.observed()) {
@@ -49,7 +48,14 @@ impl Predictor {
                 Err(e) => failed = Some(e),
             }
         }
-        if choice != self.saved.1 {
+        // Compared in place: the choice changes at most once per finished walk, and this
+        // runs every round.
+        let choice_saved = match (site.choice(), &self.saved.1) {
+            (Some(c), Some(saved)) => c.totals() == saved.totals.as_slice() && c.walks() == saved.walks,
+            (c, saved) => c.is_none() && saved.is_none(),
+        };
+        if !choice_saved {
+            let choice = ChoiceState::of(site);
             match choice.as_ref().map(|c| save_choice(&choice_file(&l.state_file), c)).transpose() {
                 Ok(_) => self.saved.1 = choice,
                 Err(e) => failed = Some(e),
