@@ -103,3 +103,75 @@ fn no_method_beats_the_bayes_ceiling() {
         assert!(n["accuracy"].as_f64().unwrap() <= best + 1e-12, "{n} above the ceiling {best}");
     }
 }
+
+/// `--filter KEY=VALUE` reaches the goal filter and nothing else; the defaults spelled out
+/// change nothing; an unknown key, a value out of range and a missing `=` are named.
+#[test]
+fn filter_options_set_the_goal_filter_alone_and_bad_ones_are_named() {
+    let d = tempfile::tempdir().unwrap();
+    let run = |name: &str, extra: &[&str]| -> serde_json::Value {
+        let json = d.path().join(name);
+        let mut args = vec!["eval", "--quick", "--json", json.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let o = foresight(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let plain = run("plain.json", &[]);
+    let spelled = run("spelled.json", &["--filter", "heading_exponent=3.0", "--filter", "outlier_weight = 0.05"]);
+    assert_eq!(plain["methods"], spelled["methods"]);
+    // Outlier weight 1: every likelihood is 1, so the filter's belief is its prior.
+    let flat = run("flat.json", &["--filter", "outlier_weight=1"]);
+    for (name, row) in plain["methods"].as_object().unwrap() {
+        if name.starts_with("regions-filter") {
+            assert_ne!(row, &flat["methods"][name], "{name} must change");
+        } else {
+            assert_eq!(row, &flat["methods"][name], "{name} must not change");
+        }
+    }
+    for (args, named) in [
+        (["--filter", "no_such_key=1"], "no_such_key"),
+        (["--filter", "outlier_weight=2"], "outlier_weight"),
+        (["--filter", "current_distance_exponent"], "KEY=VALUE"),
+    ] {
+        let mut all = vec!["eval", "--quick"];
+        all.extend_from_slice(&args);
+        let o = foresight(&all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&o).contains(named), "{args:?}: {}", stderr(&o));
+    }
+}
+
+/// `eval DIR --sweep-filter`: the sweep runs on the site's own map, with walks drawn apart
+/// from the test walks (its `trajectories.csv` is left for the test), and prints its best
+/// point — the first row — as a `[filter]` table the configuration reads back.
+#[test]
+fn a_site_sweep_prints_its_best_point_as_a_filter_table() {
+    let d = scenario_dir();
+    std::fs::write(
+        d.path().join("trajectories.csv"),
+        "trajectory_id,t,x,y,theta,start_object,goal_object\na,0,1.5,2.0,1.57,table_1,bed_1\n",
+    )
+    .unwrap();
+    let o = foresight(&["eval", &path_str(d.path()), "--sweep-filter", "--walks", "3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("1 site floor(s), walks of seed 1001 (the test walks are seed 1)"), "{out}");
+    let table = &out[out.find("\n[filter]\n").expect("a [filter] table") + 1..];
+    let table: String = table.lines().take_while(|l| !l.starts_with("run time")).collect::<Vec<_>>().join("\n");
+    let parsed: toml::Table = toml::from_str(&table).unwrap_or_else(|e| panic!("{e}: {table}"));
+    let best: foresight::core::filter::FilterParams =
+        parsed["filter"].clone().try_into().unwrap_or_else(|e| panic!("{e}: {table}"));
+    let first_row: Vec<f64> =
+        out.lines().nth(2).unwrap().split_whitespace().take(5).map(|x| x.parse().unwrap()).collect();
+    let shown = [
+        best.rationality_per_m,
+        best.heading_exponent,
+        best.outlier_weight,
+        best.current_distance_exponent,
+        best.max_speed_mps,
+    ];
+    for (a, b) in first_row.iter().zip(shown) {
+        assert!((a - b).abs() < 0.006, "first row {first_row:?} vs [filter] {shown:?}");
+    }
+}

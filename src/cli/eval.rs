@@ -1,6 +1,7 @@
 //! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
 
 use anyhow::Context;
+use foresight::core::filter::FilterParams;
 use foresight::core::scenario::HeadingTerm;
 use foresight::eval::behaviour::default_behaviour;
 use foresight::eval::behaviour::training_counts;
@@ -13,7 +14,7 @@ use foresight::eval::methods::{
 use foresight::eval::plot::{belief_plot, learning_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
 use foresight::eval::runner::{run_learning, Behaviours};
-use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P};
+use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P, SITE_SWEEP_SEED_OFFSET};
 use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::{format_counts, parse_counts};
@@ -51,8 +52,10 @@ pub struct Args {
     /// to FILE and exit; `config/interaction_model.csv` is this file.
     #[arg(long, value_name = "FILE")]
     pub write_training_model: Option<PathBuf>,
-    /// Run the goal filter's parameter sweep on the training floors (never the test floors)
-    /// and print the grid, best first, instead of the benchmark.
+    /// Run the goal filter's parameter sweep and print the grid, best first, and the best
+    /// point as a `[filter]` table, instead of the benchmark: on the training floors (never
+    /// the test floors), or with DIRS on those sites' maps, with walks drawn with seed
+    /// `--seed` + 1000 (never the test walks of `--seed`; `--walks`, `--behaviour` apply)
     #[arg(long)]
     pub sweep_filter: bool,
     /// Which object of the sampled goal class a test walk goes to: `nearest` (the typical
@@ -92,6 +95,25 @@ pub struct Args {
     /// Test walks per floor (default 30, the paper's).
     #[arg(long, value_name = "N")]
     pub walks: Option<usize>,
+    /// A goal filter parameter, as in `[filter]` of `foresight.toml` (e.g.
+    /// `--filter outlier_weight=0.01`); repeat for several. The others keep their defaults.
+    #[arg(long = "filter", value_name = "KEY=VALUE")]
+    pub filter: Vec<String>,
+}
+
+/// The goal filter's parameters from `--filter KEY=VALUE` options, read as the `[filter]`
+/// table of the configuration is.
+fn filter_params(pairs: &[String]) -> anyhow::Result<FilterParams> {
+    let mut table = String::new();
+    for pair in pairs {
+        let Some((key, value)) = pair.split_once('=') else {
+            anyhow::bail!("--filter {pair}: expected KEY=VALUE, e.g. outlier_weight=0.01");
+        };
+        table.push_str(&format!("{} = {}\n", key.trim(), value.trim()));
+    }
+    let params: FilterParams = toml::from_str(&table).map_err(|e| anyhow::anyhow!("--filter: {}", e.message()))?;
+    params.validate().map_err(|e| anyhow::anyhow!("--filter {e}"))?;
+    Ok(params)
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -137,15 +159,6 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         HeadingArg::Path => HeadingTerm::PathLookahead,
         HeadingArg::Ring => HeadingTerm::SightRing,
     };
-    if args.sweep_filter {
-        return run_sweep(&args, &behaviour, &options, started);
-    }
-    let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
-    let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
-    config.seed = args.seed;
-    if let Some(n) = args.walks {
-        config.test_per_floor = n;
-    }
     let test_behaviour = match &args.behaviour {
         Some(file) => {
             let text = std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;
@@ -153,11 +166,21 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         }
         None => behaviour.clone(),
     };
+    if args.sweep_filter {
+        return run_sweep(&args, &test_behaviour, &options, started);
+    }
+    let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
+    let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
+    config.seed = args.seed;
+    if let Some(n) = args.walks {
+        config.test_per_floor = n;
+    }
     config.goal_choice = match args.goal_choice {
         GoalChoiceArg::Nearest => GoalChoice::Nearest,
         GoalChoiceArg::Uniform => GoalChoice::Uniform,
     };
-    let mut methods = standard_methods();
+    let params = filter_params(&args.filter)?;
+    let mut methods = standard_methods(params);
     if args.ceiling {
         methods.push(Box::new(BayesCeiling { behaviour: test_behaviour.clone(), choice: config.goal_choice }));
         methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
@@ -166,7 +189,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     let learning = if args.learn {
         let configured =
             parse_counts(std::path::Path::new("<built-in config/interaction_model.csv>"), DEFAULT_MODEL_CSV)?;
-        methods.extend(learned_methods());
+        methods.extend(learned_methods(params));
         if args.ceiling {
             methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));
         }
@@ -174,7 +197,6 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
             // The reference: the same methods with a model trained on 161 transitions of
             // the walks' own behaviour, as the default model was on the default behaviour.
             let site = training_counts(&test_behaviour);
-            let params = foresight::core::filter::FilterParams::default();
             let bases: Vec<Box<dyn Method>> =
                 vec![Box::new(RegionsMethod { observed: true }), Box::new(FilterMethod { observed: true, params })];
             for base in bases {
@@ -265,36 +287,45 @@ fn builtin(quick: bool, options: &LoadOptions) -> anyhow::Result<Vec<FloorSource
 }
 
 /// `eval --sweep-filter`: the grid on the training floors, best first.
+/// `--sweep-filter`: on the training floors, or on the given sites' maps with walks drawn
+/// apart from their test walks (their `trajectories.csv`, if any, is left for the test).
 fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started: Instant) -> anyhow::Result<()> {
-    let floors = training_floors()
-        .into_iter()
-        .map(|(name, kind, seed)| {
-            let loaded = load_generated(&name, &generate_floor(kind, seed), options)?;
-            Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+    let (floors, seed, what) = if args.dirs.is_empty() {
+        let floors = training_floors()
+            .into_iter()
+            .map(|(name, kind, seed)| {
+                let loaded = load_generated(&name, &generate_floor(kind, seed), options)?;
+                Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        (floors, args.seed, format!("{} training floors", training_floors().len()))
+    } else {
+        let floors: Vec<FloorSource> =
+            external(&args.dirs, options)?.into_iter().map(|f| FloorSource { trajectories: None, ..f }).collect();
+        let seed = args.seed + SITE_SWEEP_SEED_OFFSET;
+        let what =
+            format!("{} site floor(s), walks of seed {seed} (the test walks are seed {})", floors.len(), args.seed);
+        (floors, seed, what)
+    };
+    let walks = args.walks.unwrap_or(BenchConfig::full().test_per_floor);
     let points = grid();
     let bar = progress_bar("{spinner} sweeping the grid [{bar:30}] {pos}/{len} trajectories ({elapsed})");
-    let mut results =
-        sweep(floors, behaviour, &points, args.seed, BenchConfig::full().test_per_floor, &Bar(bar.clone()));
+    let mut results = sweep(floors, behaviour, &points, seed, walks, &Bar(bar.clone()));
     bar.finish_and_clear();
     results.sort_by(|a, b| b.objective().total_cmp(&a.objective()));
+    println!("goal-filter sweep on {what}, {walks} walks a floor, objective = mean(accuracy p=0, p={NOISY_P})");
     println!(
-        "goal-filter sweep on {} training floors (seed {}), objective = mean(accuracy p=0, p={NOISY_P})",
-        training_floors().len(),
-        args.seed
-    );
-    println!(
-        "{:>6} {:>6} {:>6} {:>6}   {:>9} {:>9} {:>9}",
-        "β", "κ", "w", "v_max", "acc p=0", "acc p=0.6", "objective"
+        "{:>6} {:>6} {:>6} {:>6} {:>6}   {:>9} {:>9} {:>9}",
+        "β", "κ", "w", "d", "v_max", "acc p=0", "acc p=0.6", "objective"
     );
     for r in &results {
         let p = &r.params;
         println!(
-            "{:>6.2} {:>6.2} {:>6.2} {:>6.2}   {:>9.3} {:>9.3} {:>9.3}",
+            "{:>6.2} {:>6.2} {:>6.2} {:>6.2} {:>6.2}   {:>9.3} {:>9.3} {:>9.3}",
             p.rationality_per_m,
             p.heading_exponent,
             p.outlier_weight,
+            p.current_distance_exponent,
             p.max_speed_mps,
             r.accuracy_clean,
             r.accuracy_noisy,
@@ -303,9 +334,10 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
     }
     if let Some(b) = best(&results) {
         let p = &b.params;
+        println!("best, as the [filter] table of foresight.toml (with predictor = \"filter\"):");
         println!(
-            "best: rationality_per_m = {}, heading_exponent = {}, outlier_weight = {}, max_speed_mps = {}",
-            p.rationality_per_m, p.heading_exponent, p.outlier_weight, p.max_speed_mps
+            "[filter]\nrationality_per_m = {:?}\nheading_exponent = {:?}\noutlier_weight = {:?}\ncurrent_distance_exponent = {:?}\nmax_speed_mps = {:?}",
+            p.rationality_per_m, p.heading_exponent, p.outlier_weight, p.current_distance_exponent, p.max_speed_mps
         );
     }
     println!("run time: {:.1} s", started.elapsed().as_secs_f64());

@@ -14,6 +14,13 @@
 //!   the step wasted with respect to R; P ∝ exp(−β·e) with rationality β per metre. The
 //!   distances are distance-field lookups like the paper's likelihood: no new searches.
 //! - **Heading**: the paper's factor (Δa + 1)^−κ.
+//! - **Distance now** (optional, exponent d, 0 by default): the published belief is the
+//!   accumulated one times the paper's (L + 1)^−d of the current pose. Of the regions a
+//!   walk has made equal progress toward (rooms along one corridor), the nearest is where
+//!   it most often ends; the progress term cannot tell them apart until the walk turns.
+//!   The term is applied to what is published, not accumulated, so it counts the distance
+//!   once rather than again at every step. Whether it pays depends on the building
+//!   (EVALUATION.md measures it on generated floors and a hospital): it is a site setting.
 //! - **Robustness**: an outlier component, P = (1 − w)·P_model + w, bounds what any
 //!   single observation can do; a gate rejects physically impossible jumps (faster than
 //!   `max_speed_mps`) outright. Rejected observations are kept as witnesses: when a new
@@ -42,6 +49,9 @@ pub struct FilterParams {
     pub switch_rate_per_s: f64,
     /// w: weight of the outlier component.
     pub outlier_weight: f64,
+    /// d: exponent of the current pose's distance term (L + 1)^−d on the published belief
+    /// (0: none, the default).
+    pub current_distance_exponent: f64,
     /// Jumps faster than this between accepted observations are rejected.
     pub max_speed_mps: f64,
     /// Slack added to the speed gate, metres (sensor noise).
@@ -65,12 +75,59 @@ impl Default for FilterParams {
             start_distance_exponent: 1.0,
             switch_rate_per_s: 0.01,
             outlier_weight: 0.05,
+            current_distance_exponent: 0.0,
             max_speed_mps: 1.5,
             gate_margin_m: 0.5,
             max_witnesses: 4,
             witness_window_s: 3.0,
             min_step_interval_s: 0.5,
         }
+    }
+}
+
+/// A filter parameter out of its range: the field's name (its key in the `[filter]` table)
+/// and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {reason}")]
+pub struct InvalidFilterParam {
+    pub key: &'static str,
+    pub reason: String,
+}
+
+impl FilterParams {
+    /// The ranges every consumer relies on: every real parameter finite and ≥ 0, the
+    /// outlier weight at most 1 (a mixture weight), at most 64 witnesses (each one costs a
+    /// gate check per rejected observation).
+    pub fn validate(&self) -> Result<(), InvalidFilterParam> {
+        for (key, v) in [
+            ("rationality_per_m", self.rationality_per_m),
+            ("heading_exponent", self.heading_exponent),
+            ("start_distance_exponent", self.start_distance_exponent),
+            ("switch_rate_per_s", self.switch_rate_per_s),
+            ("outlier_weight", self.outlier_weight),
+            ("current_distance_exponent", self.current_distance_exponent),
+            ("max_speed_mps", self.max_speed_mps),
+            ("gate_margin_m", self.gate_margin_m),
+            ("witness_window_s", self.witness_window_s),
+            ("min_step_interval_s", self.min_step_interval_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(InvalidFilterParam { key, reason: format!("must be a finite number ≥ 0, not {v}") });
+            }
+        }
+        if self.max_witnesses > 64 {
+            return Err(InvalidFilterParam {
+                key: "max_witnesses",
+                reason: format!("must be at most 64, not {}", self.max_witnesses),
+            });
+        }
+        if self.outlier_weight > 1.0 {
+            return Err(InvalidFilterParam {
+                key: "outlier_weight",
+                reason: format!("must be at most 1, not {}", self.outlier_weight),
+            });
+        }
+        Ok(())
     }
 }
 
@@ -115,7 +172,10 @@ pub struct GoalFilter {
     last_region: Option<RegionId>,
     /// The prior of `last_region` (the scenario's, or a learned model's).
     prior: Vec<f64>,
+    /// The accumulated belief (the filter's state).
     belief: Vec<f64>,
+    /// What is published: `belief`, times the current distance term when d > 0.
+    published: Vec<f64>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
     /// Recently rejected observations, kept to recognise a false anchor.
@@ -142,6 +202,7 @@ impl GoalFilter {
             last_region,
             prior,
             before_anchor: belief.clone(),
+            published: belief.clone(),
             belief,
             last_likelihood: vec![1.0; n],
             anchor: None,
@@ -161,6 +222,7 @@ impl GoalFilter {
         self.belief.clone_from(&prior);
         self.prior = prior;
         self.before_anchor.clone_from(&self.belief);
+        self.publish();
     }
 
     pub fn last_region(&self) -> Option<RegionId> {
@@ -169,7 +231,7 @@ impl GoalFilter {
 
     /// The published probabilities, indexed by region id.
     pub fn probabilities(&self) -> &[f64] {
-        &self.belief
+        &self.published
     }
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
@@ -231,6 +293,7 @@ impl GoalFilter {
         let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
         self.absorb(lik);
         self.anchor = Some(current);
+        self.publish();
     }
 
     /// One accepted step from `from` to `current`: transition, then progress and heading.
@@ -246,6 +309,7 @@ impl GoalFilter {
             .collect();
         self.absorb(lik);
         self.anchor = Some(current);
+        self.publish();
     }
 
     /// The transition step: keep the goal, or re-draw it from the prior.
@@ -295,6 +359,26 @@ impl GoalFilter {
         self.last_likelihood = lik;
     }
 
+    /// `published` from `belief` and the anchor: times the current distance term (0 for a
+    /// region the anchor cannot reach, as in Eq. 6), or the belief itself when d = 0 or
+    /// nothing is reachable. It needs no outlier term: it is not accumulated, so a false
+    /// pose changes one published belief, never the state.
+    fn publish(&mut self) {
+        let d = self.params.current_distance_exponent;
+        let observations = self.anchor.as_ref().map(|a| &a.observations);
+        let (Some(observations), true) = (observations, d > 0.0) else {
+            self.published.clone_from(&self.belief);
+            return;
+        };
+        let weighted: Vec<f64> = self
+            .belief
+            .iter()
+            .zip(observations)
+            .map(|(b, o)| b * o.map_or(0.0, |o| (o.length_m + 1.0).powf(-d)))
+            .collect();
+        self.published = if weighted.iter().sum::<f64>() > 0.0 { normalized(weighted) } else { self.belief.clone() };
+    }
+
     /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
     pub fn belief(&self, _scenario: &Scenario) -> Belief {
         let prior = &self.prior;
@@ -304,12 +388,12 @@ impl GoalFilter {
                 region: RegionId(i as u32),
                 prior: prior[i],
                 likelihood: self.last_likelihood[i],
-                probability: self.belief[i],
+                probability: self.published[i],
                 path_length_m: obs[i].map(|o| o.length_m),
                 heading_error_rad: obs[i].map(|o| o.heading_error_rad),
             })
             .collect();
-        let reachable = self.belief.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
+        let reachable = self.published.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
         Belief { regions, reachable }
     }
 }
@@ -328,6 +412,11 @@ mod tests {
     /// A straight 20 m × 2 m corridor (0.25 m cells) with a room at each end: region 0 at
     /// the left end (x = 0.5), region 1 at the right end (x = 19.5). Uniform model.
     fn corridor() -> Scenario {
+        corridor_with(&[("a_left", 0.5), ("b_right", 19.5)])
+    }
+
+    /// The corridor with tables at these x.
+    fn corridor_with(tables: &[(&str, f64)]) -> Scenario {
         let states = vec![CellState::Free; 80 * 8];
         let grid = OccupancyGrid::new(80, 8, 0.25, Point2::origin(), &states, 0.0).unwrap();
         let obj = |id: &str, x: f64| SemanticObject {
@@ -337,7 +426,8 @@ mod tests {
             z_range: None,
         };
         let model = InteractionModel::new(&TransitionCounts::new(), 1.0, ["table"]).unwrap();
-        Scenario::build(grid, vec![obj("a_left", 0.5), obj("b_right", 19.5)], model, Settings::default()).unwrap()
+        let objects = tables.iter().map(|&(id, x)| obj(id, x)).collect();
+        Scenario::build(grid, objects, model, Settings::default()).unwrap()
     }
 
     const RIGHT: RegionId = RegionId(1);
@@ -444,6 +534,42 @@ mod tests {
         let restarted = fresh.probabilities()[RIGHT.index()];
         assert!(after >= before - 1e-12, "{before} → {after}");
         assert!(after > restarted + 1e-6, "kept {after} vs restarted {restarted}");
+    }
+
+    /// Two rooms ahead on one corridor: every step makes the same progress toward both, so
+    /// only the distance term tells them apart, and it is applied once, to what is published:
+    /// at every step the published belief is exactly the plain filter's times (L + 1)^−1 of
+    /// the current pose, renormalised (the state underneath is never changed by it).
+    #[test]
+    fn the_current_distance_term_weighs_what_is_published_and_never_accumulates() {
+        let s = corridor_with(&[("a_near", 10.0), ("b_far", 19.5)]);
+        let with_d = FilterParams { current_distance_exponent: 1.0, ..FilterParams::default() };
+        let mut plain = GoalFilter::new(&s, None, FilterParams::default());
+        let mut weighted = GoalFilter::new(&s, None, with_d);
+        for t in 0..6 {
+            let pose = Pose::new(1.0 + t as f64, 1.0, 0.0);
+            plain.update(&s, &pose, t as f64);
+            weighted.update(&s, &pose, t as f64);
+            let factors: Vec<f64> = s.observe(&pose).iter().map(|o| 1.0 / (o.unwrap().length_m + 1.0)).collect();
+            let expected = normalized(plain.probabilities().iter().zip(&factors).map(|(p, f)| p * f).collect());
+            for (got, want) in weighted.probabilities().iter().zip(&expected) {
+                assert!((got - want).abs() < 1e-12, "step {t}: {:?} vs {expected:?}", weighted.probabilities());
+            }
+        }
+        let near = s.region_of_object("a_near").unwrap().index();
+        assert!(weighted.probabilities()[near] > plain.probabilities()[near] + 0.05);
+        assert_eq!(weighted.belief(&s).regions[near].probability, weighted.probabilities()[near]);
+    }
+
+    #[test]
+    fn parameters_out_of_range_are_named() {
+        assert_eq!(FilterParams::default().validate(), Ok(()));
+        let bad = FilterParams { current_distance_exponent: -1.0, ..FilterParams::default() };
+        assert_eq!(bad.validate().unwrap_err().key, "current_distance_exponent");
+        let bad = FilterParams { outlier_weight: 1.5, ..FilterParams::default() };
+        assert_eq!(bad.validate().unwrap_err().key, "outlier_weight");
+        let bad = FilterParams { rationality_per_m: f64::NAN, ..FilterParams::default() };
+        assert!(bad.validate().unwrap_err().to_string().starts_with("rationality_per_m: must be a finite number"));
     }
 
     #[test]

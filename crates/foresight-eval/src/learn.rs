@@ -356,6 +356,7 @@ mod runner_tests {
     use crate::methods::{learned_methods, standard_methods, Method};
     use crate::runner::{run, run_learning, Behaviours, BenchConfig, FloorSource};
     use crate::NoProgress;
+    use foresight_core::filter::FilterParams;
 
     fn sources() -> Vec<FloorSource> {
         let layouts: [&[(&str, f64)]; 2] = [
@@ -397,10 +398,10 @@ mod runner_tests {
     #[test]
     fn learning_changes_only_the_learned_methods_and_starts_from_the_configured_model() {
         let b = behaviour("toilet");
-        let mut methods = standard_methods();
+        let mut methods = standard_methods(FilterParams::default());
         methods.truncate(2); // regions-observed, regions-unobserved
         let base = run(sources(), &b, &methods, &config(), &NoProgress);
-        let learned: Vec<Box<dyn Method>> = learned_methods().into_iter().take(2).collect();
+        let learned: Vec<Box<dyn Method>> = learned_methods(FilterParams::default()).into_iter().take(2).collect();
         methods.extend(learned);
         // The corridors' configured model: every pair of their (unique) classes once, α = 1.
         let mut configured = TransitionCounts::new();

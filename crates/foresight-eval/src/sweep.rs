@@ -4,6 +4,11 @@
 //!
 //! Objective: the mean of the accuracy with perfect observations and at a
 //! false-observation probability of 0.6 (the two targets of the filter).
+//!
+//! The same sweep runs on a site's own maps (`eval DIR... --sweep-filter`), on walks drawn
+//! with another seed than the benchmark's test walks ([`SITE_SWEEP_SEED_OFFSET`]): the best
+//! parameters depend on the building (EVALUATION.md measures a hospital against the
+//! generated floors), and a site can choose its `[filter]` on its own geometry.
 
 use super::behaviour::Behaviour;
 use super::floor::{Floor, GoalKind};
@@ -17,6 +22,11 @@ use foresight_sim::FloorKind;
 /// False-observation probability of the sweep's second objective term.
 pub const NOISY_P: f64 = 0.6;
 
+/// A site's own sweep (`eval DIR --sweep-filter --seed S`) draws its walks with seed
+/// S + this: other walks in the same building than the test walks of `eval DIR --seed S`,
+/// so parameters chosen on them are judged on walks they were not chosen on.
+pub const SITE_SWEEP_SEED_OFFSET: u64 = 1000;
+
 /// Six training floors (3 office, 3 home), seeds disjoint from `sim::builtin_floors`.
 pub fn training_floors() -> Vec<(String, FloorKind, u64)> {
     let mut floors = Vec::new();
@@ -27,20 +37,24 @@ pub fn training_floors() -> Vec<(String, FloorKind, u64)> {
     floors
 }
 
-/// The grid: rationality β, heading exponent κ, outlier weight w, speed gate.
+/// The grid: rationality β, heading exponent κ, outlier weight w, the current distance
+/// term's exponent d, speed gate.
 pub fn grid() -> Vec<FilterParams> {
     let mut out = Vec::new();
     for beta in [0.75, 1.5] {
-        for kappa in [2.0, 3.0, 5.0] {
-            for w in [0.05, 0.15, 0.3] {
-                for speed in [1.5, 2.5] {
-                    out.push(FilterParams {
-                        rationality_per_m: beta,
-                        heading_exponent: kappa,
-                        outlier_weight: w,
-                        max_speed_mps: speed,
-                        ..FilterParams::default()
-                    });
+        for kappa in [1.0, 2.0, 3.0, 5.0] {
+            for w in [0.01, 0.05, 0.15, 0.3] {
+                for d in [0.0, 1.0] {
+                    for speed in [1.5, 2.5] {
+                        out.push(FilterParams {
+                            rationality_per_m: beta,
+                            heading_exponent: kappa,
+                            outlier_weight: w,
+                            current_distance_exponent: d,
+                            max_speed_mps: speed,
+                            ..FilterParams::default()
+                        });
+                    }
                 }
             }
         }

@@ -23,7 +23,7 @@ pub enum ConfigError {
     #[error("{}: {source}", path.display())]
     Parse { path: PathBuf, source: Box<toml::de::Error> },
     #[error("{}: key `{key}`: {reason}", path.display())]
-    Invalid { path: PathBuf, key: &'static str, reason: String },
+    Invalid { path: PathBuf, key: String, reason: String },
     #[error("zenoh configuration `{key}`: {reason}")]
     Zenoh { key: String, reason: String },
     #[error("interaction model: {0}")]
@@ -563,7 +563,7 @@ impl Config {
         let raw: Raw =
             toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let invalid = |key, reason: String| ConfigError::Invalid { path: path.into(), key, reason };
+        let invalid = |key: &str, reason: String| ConfigError::Invalid { path: path.into(), key: key.into(), reason };
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
@@ -647,26 +647,8 @@ impl Config {
             allow_insecure: z.allow_insecure,
         };
         let fp = raw.filter;
-        for (key, v) in [
-            ("filter.rationality_per_m", fp.rationality_per_m),
-            ("filter.heading_exponent", fp.heading_exponent),
-            ("filter.start_distance_exponent", fp.start_distance_exponent),
-            ("filter.switch_rate_per_s", fp.switch_rate_per_s),
-            ("filter.outlier_weight", fp.outlier_weight),
-            ("filter.max_speed_mps", fp.max_speed_mps),
-            ("filter.gate_margin_m", fp.gate_margin_m),
-            ("filter.witness_window_s", fp.witness_window_s),
-            ("filter.min_step_interval_s", fp.min_step_interval_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(key, format!("must be a finite number ≥ 0, not {v}")));
-            }
-        }
-        if fp.max_witnesses > 64 {
-            return Err(invalid("filter.max_witnesses", format!("must be at most 64, not {}", fp.max_witnesses)));
-        }
-        if fp.outlier_weight > 1.0 {
-            return Err(invalid("filter.outlier_weight", format!("must be at most 1, not {}", fp.outlier_weight)));
+        if let Err(e) = fp.validate() {
+            return Err(ConfigError::Invalid { path: path.into(), key: format!("filter.{}", e.key), reason: e.reason });
         }
         let fields = match raw.scenario.fields.as_str() {
             "upfront" => FieldBuild::Upfront,

@@ -63,9 +63,8 @@ pub trait FloorPredictor: Send + Sync {
 }
 
 /// The methods whose prior is the interaction model, in their `-learned` variant
-/// (`eval --learn`), in the order of [`standard_methods`].
-pub fn learned_methods() -> Vec<Box<dyn Method>> {
-    let params = foresight_core::filter::FilterParams::default();
+/// (`eval --learn`), in the order of [`standard_methods`]; the filters with `params`.
+pub fn learned_methods(params: foresight_core::filter::FilterParams) -> Vec<Box<dyn Method>> {
     vec![
         Box::new(Learned::new(Box::new(RegionsMethod { observed: true }))),
         Box::new(Learned::new(Box::new(RegionsMethod { observed: false }))),
@@ -75,9 +74,9 @@ pub fn learned_methods() -> Vec<Box<dyn Method>> {
     ]
 }
 
-/// The paper's five rows of Table 1, in its order, then the goal filter (beyond the paper).
-pub fn standard_methods() -> Vec<Box<dyn Method>> {
-    let params = foresight_core::filter::FilterParams::default();
+/// The paper's five rows of Table 1, in its order, then the goal filter (beyond the paper)
+/// with `params`.
+pub fn standard_methods(params: foresight_core::filter::FilterParams) -> Vec<Box<dyn Method>> {
     vec![
         Box::new(RegionsMethod { observed: true }),
         Box::new(RegionsMethod { observed: false }),
