@@ -993,6 +993,10 @@ person_ttl_s = 10
         check_error("predictor = \"kalman\"", "predictor");
         check_error("[filter]\nrationality = 1", "unknown field `rationality`");
         check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
+        check_error(
+            "predictor = \"filter\"\n[filter]\ncurrent_distance_exponent = -1.0",
+            "filter.current_distance_exponent",
+        );
         check_error("[scenario]\nfields = \"lazy\"", "scenario.fields");
         check_error("[node]\nstats_interval_s = 1e300", "node.stats_interval_s");
         check_error("[node]\nstats_interval_s = 1e-6", "node.stats_interval_s");
