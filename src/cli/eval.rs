@@ -4,8 +4,8 @@ use anyhow::Context;
 use foresight::core::filter::FilterParams;
 use foresight::core::scenario::HeadingTerm;
 use foresight::eval::behaviour::default_behaviour;
-use foresight::eval::behaviour::training_counts;
 use foresight::eval::behaviour::Behaviour;
+use foresight::eval::behaviour::{training_counts, training_counts_with_seed, TRAINING_SEED};
 use foresight::eval::learn::{LearnSettings, DEFAULT_CURVE_BIN, DEFAULT_WEIGHT};
 use foresight::eval::methods::{
     learned_methods, standard_methods, BayesCeiling, FilterMethod, Learned, LearnedCeiling, Method, ObjectsByRegion,
@@ -95,6 +95,11 @@ pub struct Args {
     /// Test walks per floor (default 30, the paper's).
     #[arg(long, value_name = "N")]
     pub walks: Option<usize>,
+    /// Seed of the 161 transitions of the `--behaviour` table that train the
+    /// `<method>-site-trained` reference of `--learn` (another seed: another sample of the
+    /// same size, to see how much the reference itself varies).
+    #[arg(long, value_name = "SEED", default_value_t = TRAINING_SEED)]
+    pub site_seed: u64,
     /// A goal filter parameter, as in `[filter]` of `foresight.toml` (e.g.
     /// `--filter outlier_weight=0.01`); repeat for several. The others keep their defaults.
     #[arg(long = "filter", value_name = "KEY=VALUE")]
@@ -196,7 +201,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         if args.behaviour.is_some() {
             // The reference: the same methods with a model trained on 161 transitions of
             // the walks' own behaviour, as the default model was on the default behaviour.
-            let site = training_counts(&test_behaviour);
+            let site = training_counts_with_seed(&test_behaviour, args.site_seed);
             let bases: Vec<Box<dyn Method>> =
                 vec![Box::new(RegionsMethod { observed: true }), Box::new(FilterMethod { observed: true, params })];
             for base in bases {

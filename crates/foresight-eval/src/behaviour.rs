@@ -105,8 +105,14 @@ impl Behaviour {
 /// [`TRAINING_SEED`] from the true behaviour, counted. `config/interaction_model.csv` is
 /// this, formatted (a test checks it).
 pub fn training_counts(behaviour: &Behaviour) -> TransitionCounts {
+    training_counts_with_seed(behaviour, TRAINING_SEED)
+}
+
+/// [`TRAINING_TRANSITIONS`] transitions of `behaviour` sampled with `seed`: another sample
+/// of the same size (`eval --site-seed`: how much the site-trained reference itself varies).
+pub fn training_counts_with_seed(behaviour: &Behaviour, seed: u64) -> TransitionCounts {
     use rand::SeedableRng;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(TRAINING_SEED);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let seqs = behaviour.sample_sequences(TRAINING_TRANSITIONS, &mut rng);
     TransitionCounts::learn(seqs.iter().map(Vec::as_slice))
 }
