@@ -175,3 +175,36 @@ fn a_site_sweep_prints_its_best_point_as_a_filter_table() {
         assert!((a - b).abs() < 0.006, "first row {first_row:?} vs [filter] {shown:?}");
     }
 }
+
+/// `--site-seed` draws the site-trained reference from another sample of the same table:
+/// the `-site-trained` rows change, every other row stays as it was.
+#[test]
+fn the_site_seed_moves_only_the_site_trained_reference() {
+    let d = tempfile::tempdir().unwrap();
+    let run = |seed: &str| -> serde_json::Value {
+        let json = d.path().join(format!("site-{seed}.json"));
+        let o = foresight(&[
+            "eval",
+            "--quick",
+            "--learn",
+            "--behaviour",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/config/behaviour-ward.csv"),
+            "--site-seed",
+            seed,
+            "--json",
+            json.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let (a, b) = (run("161"), run("162"));
+    let mut moved = 0;
+    for (name, row) in a["methods"].as_object().unwrap() {
+        if name.ends_with("-site-trained") {
+            moved += usize::from(row != &b["methods"][name]);
+        } else {
+            assert_eq!(row, &b["methods"][name], "{name} must not depend on --site-seed");
+        }
+    }
+    assert!(moved > 0, "no site-trained row moved: {}", a["methods"]);
+}
