@@ -133,6 +133,7 @@ fn filter_options_set_the_goal_filter_alone_and_bad_ones_are_named() {
         (["--filter", "no_such_key=1"], "no_such_key"),
         (["--filter", "outlier_weight=2"], "outlier_weight"),
         (["--filter", "current_distance_exponent"], "KEY=VALUE"),
+        (["--filter", "heading_exponent=abc"], "heading_exponent=abc"),
     ] {
         let mut all = vec!["eval", "--quick"];
         all.extend_from_slice(&args);

@@ -109,14 +109,19 @@ pub struct Args {
 /// The goal filter's parameters from `--filter KEY=VALUE` options, read as the `[filter]`
 /// table of the configuration is.
 fn filter_params(pairs: &[String]) -> anyhow::Result<FilterParams> {
-    let mut table = String::new();
+    let mut table = toml::Table::new();
     for pair in pairs {
         let Some((key, value)) = pair.split_once('=') else {
             anyhow::bail!("--filter {pair}: expected KEY=VALUE, e.g. outlier_weight=0.01");
         };
-        table.push_str(&format!("{} = {}\n", key.trim(), value.trim()));
+        // Each pair on its own, so that a malformed one is the one the message names.
+        let one: toml::Table = toml::from_str(&format!("{} = {}", key.trim(), value.trim()))
+            .map_err(|e| anyhow::anyhow!("--filter {pair}: {}", e.message()))?;
+        table.extend(one);
     }
-    let params: FilterParams = toml::from_str(&table).map_err(|e| anyhow::anyhow!("--filter: {}", e.message()))?;
+    let params: FilterParams = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("--filter: {}", e.message()))?;
     params.validate().map_err(|e| anyhow::anyhow!("--filter {e}"))?;
     Ok(params)
 }
