@@ -1,6 +1,7 @@
 //! Arguments shared by the commands that read a scenario, and their parsing.
 
 use anyhow::{bail, Context};
+use foresight::core::filter::FilterParams;
 use foresight::core::geometry::Pose;
 use foresight::core::regions::MergeMetric;
 use foresight::core::regions::RegionId;
@@ -82,4 +83,24 @@ pub fn last_region(object: Option<&str>, scenario: &Scenario) -> anyhow::Result<
             None => bail!("--last-object `{id}`: no such object in objects.yaml"),
         },
     }
+}
+
+/// The goal filter's parameters from `--filter KEY=VALUE` options, read as the `[filter]`
+/// table of the configuration is.
+pub fn filter_params(pairs: &[String]) -> anyhow::Result<FilterParams> {
+    let mut table = toml::Table::new();
+    for pair in pairs {
+        let Some((key, value)) = pair.split_once('=') else {
+            anyhow::bail!("--filter {pair}: expected KEY=VALUE, e.g. outlier_weight=0.01");
+        };
+        // Each pair on its own, so that a malformed one is the one the message names.
+        let one: toml::Table = toml::from_str(&format!("{} = {}", key.trim(), value.trim()))
+            .map_err(|e| anyhow::anyhow!("--filter {pair}: {}", e.message()))?;
+        table.extend(one);
+    }
+    let params: FilterParams = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow::anyhow!("--filter: {}", e.message()))?;
+    params.validate().map_err(|e| anyhow::anyhow!("--filter {e}"))?;
+    Ok(params)
 }

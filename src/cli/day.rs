@@ -57,6 +57,10 @@ pub struct Args {
     pub policies: Vec<PolicyArg>,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// A goal filter parameter of the `filter` policy, as in `[filter]` of `foresight.toml`
+    /// (e.g. what `eval DIR --sweep-filter` chose for the building); repeatable.
+    #[arg(long = "filter", value_name = "KEY=VALUE")]
+    pub filter: Vec<String>,
     /// Write the results as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -153,6 +157,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         round_s: args.round_s,
         false_rate: args.false_rate,
         serve_arrivals_m: (args.serve_arrivals_m > 0.0).then_some(args.serve_arrivals_m),
+        filter: super::common::filter_params(&args.filter)?,
         seed: args.seed,
         ..DaySettings::default()
     };

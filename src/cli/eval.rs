@@ -1,7 +1,6 @@
 //! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
 
 use anyhow::Context;
-use foresight::core::filter::FilterParams;
 use foresight::core::scenario::HeadingTerm;
 use foresight::eval::behaviour::default_behaviour;
 use foresight::eval::behaviour::Behaviour;
@@ -106,26 +105,6 @@ pub struct Args {
     pub filter: Vec<String>,
 }
 
-/// The goal filter's parameters from `--filter KEY=VALUE` options, read as the `[filter]`
-/// table of the configuration is.
-fn filter_params(pairs: &[String]) -> anyhow::Result<FilterParams> {
-    let mut table = toml::Table::new();
-    for pair in pairs {
-        let Some((key, value)) = pair.split_once('=') else {
-            anyhow::bail!("--filter {pair}: expected KEY=VALUE, e.g. outlier_weight=0.01");
-        };
-        // Each pair on its own, so that a malformed one is the one the message names.
-        let one: toml::Table = toml::from_str(&format!("{} = {}", key.trim(), value.trim()))
-            .map_err(|e| anyhow::anyhow!("--filter {pair}: {}", e.message()))?;
-        table.extend(one);
-    }
-    let params: FilterParams = toml::Value::Table(table)
-        .try_into()
-        .map_err(|e: toml::de::Error| anyhow::anyhow!("--filter: {}", e.message()))?;
-    params.validate().map_err(|e| anyhow::anyhow!("--filter {e}"))?;
-    Ok(params)
-}
-
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum HeadingArg {
     Path,
@@ -189,7 +168,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         GoalChoiceArg::Nearest => GoalChoice::Nearest,
         GoalChoiceArg::Uniform => GoalChoice::Uniform,
     };
-    let params = filter_params(&args.filter)?;
+    let params = super::common::filter_params(&args.filter)?;
     let mut methods = standard_methods(params);
     if args.ceiling {
         methods.push(Box::new(BayesCeiling { behaviour: test_behaviour.clone(), choice: config.goal_choice }));

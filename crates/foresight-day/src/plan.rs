@@ -35,6 +35,8 @@ pub struct DaySettings {
     /// arrivals): `None` places robots on the predicted next goals alone, as the paper.
     pub serve_arrivals_m: Option<f64>,
     pub walk: HumanLike,
+    /// The goal filter's parameters for the `filter` policy (`[filter]` of a site).
+    pub filter: foresight_core::filter::FilterParams,
     pub seed: u64,
 }
 
@@ -52,6 +54,7 @@ impl Default for DaySettings {
             zone_m: 1.5,
             serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
             walk: HumanLike::default(),
+            filter: foresight_core::filter::FilterParams::default(),
             seed: 1,
         }
     }
@@ -62,6 +65,8 @@ impl Default for DaySettings {
 pub enum DayError {
     #[error("{field} must be {what} (got {value})")]
     Setting { field: &'static str, what: &'static str, value: f64 },
+    #[error("filter.{0}")]
+    Filter(#[from] foresight_core::filter::InvalidFilterParam),
     #[error("no object of the scenario has a reachable successor under the behaviour table")]
     NoActivity,
     #[error("the map has no free cell to start a robot on")]
@@ -184,6 +189,7 @@ impl DaySettings {
         if let Some(m) = self.serve_arrivals_m {
             check("serve_arrivals_m", "positive", m, f(m))?;
         }
+        self.filter.validate()?;
         Ok(())
     }
 }

@@ -54,11 +54,12 @@ impl Policy {
         }
     }
 
-    /// The belief method of the engine this policy runs (the coordinated ones).
-    pub fn method(self) -> Option<BeliefMethod> {
+    /// The belief method of the engine this policy runs (the coordinated ones), the goal
+    /// filter with `filter`.
+    pub fn method(self, filter: FilterParams) -> Option<BeliefMethod> {
         match self {
             Policy::Paper => Some(BeliefMethod::Paper),
-            Policy::Filter => Some(BeliefMethod::Filter(FilterParams::default())),
+            Policy::Filter => Some(BeliefMethod::Filter(filter)),
             _ => None,
         }
     }
@@ -132,7 +133,7 @@ pub fn run(day: &Day, policy: Policy) -> Outcome {
         Policy::Reactive => simulate(day, Decider::Reactive(EngineService::new(day, BeliefMethod::Paper).0)),
         Policy::Independent => simulate(day, Decider::Independent(EngineService::new(day, BeliefMethod::Paper).0)),
         Policy::Paper | Policy::Filter => {
-            let mut service = EngineService::new(day, policy.method().expect("coordinated"));
+            let mut service = EngineService::new(day, policy.method(day.settings.filter).expect("coordinated"));
             simulate(day, Decider::Service(&mut service))
         }
     }

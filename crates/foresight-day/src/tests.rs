@@ -4,6 +4,7 @@
 use crate::plan::{days, robot_id, Day, DaySettings, PersonDay, Segment};
 use crate::report::{bootstrap, quantile, PolicySummary};
 use crate::sim::{advance, run, run_service, Policy, Service, DAY_START};
+use foresight_core::filter::FilterParams;
 use foresight_core::geometry::{Footprint, Pose};
 use foresight_core::grid::{CellState, OccupancyGrid};
 use foresight_core::model::{InteractionModel, TransitionCounts};
@@ -17,6 +18,11 @@ use nalgebra::Point2;
 /// A 20 m × 2 m corridor (0.1 m cells, walls around, robots 0.3 m in radius), object `a`
 /// at x = 1.5 and `b` at x = 18.5, both on y = 1.05.
 fn corridor() -> Scenario {
+    corridor_of(&[("a_1", "a", 1.5), ("b_1", "b", 18.5)], ab_counts())
+}
+
+/// The corridor with these objects (id, class, x) and a model of these counts.
+fn corridor_of(objects: &[(&str, &str, f64)], counts: TransitionCounts) -> Scenario {
     let (w, h) = (200usize, 21usize);
     let states: Vec<CellState> = (0..w * h)
         .map(|i| {
@@ -35,8 +41,9 @@ fn corridor() -> Scenario {
         footprint: Footprint { center: Point2::new(x, 1.05), yaw: 0.0, width: 0.4, depth: 0.4 },
         z_range: None,
     };
-    let objects = vec![object("a_1", "a", 1.5), object("b_1", "b", 18.5)];
-    let model = InteractionModel::new(&ab_counts(), 1.0, ["a", "b"]).unwrap();
+    let classes: Vec<&str> = objects.iter().map(|o| o.1).collect();
+    let model = InteractionModel::new(&counts, 1.0, classes).unwrap();
+    let objects = objects.iter().map(|&(id, class, x)| object(id, class, x)).collect();
     Scenario::build(grid, objects, model, Settings::default()).unwrap()
 }
 
@@ -238,4 +245,38 @@ fn bad_settings_are_named() {
     assert!(e.contains("round_s"), "{e}");
     let bad = DaySettings { false_rate: 1.5, ..DaySettings::default() };
     assert!(bad.validate().unwrap_err().to_string().contains("false_rate"));
+    let filter = FilterParams { outlier_weight: 2.0, ..FilterParams::default() };
+    let bad = DaySettings { filter, ..DaySettings::default() };
+    assert!(bad.validate().unwrap_err().to_string().starts_with("filter.outlier_weight"));
+}
+
+/// The day's `filter` settings are what the filter policy's engine runs: the defaults
+/// spelled out give the same day, a filter that ignores every observation (w = 1: its
+/// belief is the prior) another one; the paper's policy does not read them.
+#[test]
+fn the_filter_policy_runs_the_days_filter_parameters() {
+    // Three rooms on one corridor, so that the belief decides where a robot waits.
+    let mut counts = TransitionCounts::new();
+    for (from, to) in [("a", "b"), ("a", "c"), ("b", "a"), ("b", "c"), ("c", "a"), ("c", "b")] {
+        counts.add(from, to, 1);
+    }
+    let objects = [("a_1", "a", 1.5), ("b_1", "b", 10.0), ("c_1", "c", 18.5)];
+    let with = |filter: FilterParams| {
+        let settings = DaySettings {
+            people: 2,
+            robots: 1,
+            duration_s: 900.0,
+            dwell_s: (20.0, 60.0),
+            filter,
+            seed: 5,
+            ..DaySettings::default()
+        };
+        days(corridor_of(&objects, counts.clone()), &Behaviour::new(&counts), &[settings]).unwrap().pop().unwrap()
+    };
+    let default = run(&with(FilterParams::default()), Policy::Filter);
+    let spelled = FilterParams { heading_exponent: 3.0, ..FilterParams::default() };
+    assert_eq!(default, run(&with(spelled), Policy::Filter));
+    let blind = FilterParams { outlier_weight: 1.0, ..FilterParams::default() };
+    assert_ne!(default, run(&with(blind), Policy::Filter));
+    assert_eq!(run(&with(blind), Policy::Paper), run(&with(FilterParams::default()), Policy::Paper));
 }
