@@ -158,7 +158,8 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     if args.sweep_filter {
         return run_sweep(&args, &test_behaviour, &options, started);
     }
-    let sources = if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options)? };
+    let sources =
+        if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options, true)? };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
     if let Some(n) = args.walks {
@@ -275,7 +276,6 @@ fn builtin(quick: bool, options: &LoadOptions) -> anyhow::Result<Vec<FloorSource
         .collect()
 }
 
-/// `eval --sweep-filter`: the grid on the training floors, best first.
 /// `--sweep-filter`: on the training floors, or on the given sites' maps with walks drawn
 /// apart from their test walks (their `trajectories.csv`, if any, is left for the test).
 fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started: Instant) -> anyhow::Result<()> {
@@ -289,8 +289,7 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
             .collect::<anyhow::Result<Vec<_>>>()?;
         (floors, args.seed, format!("{} training floors", training_floors().len()))
     } else {
-        let floors: Vec<FloorSource> =
-            external(&args.dirs, options)?.into_iter().map(|f| FloorSource { trajectories: None, ..f }).collect();
+        let floors = external(&args.dirs, options, false)?;
         let seed = args.seed + SITE_SWEEP_SEED_OFFSET;
         let what =
             format!("{} site floor(s), walks of seed {seed} (the test walks are seed {})", floors.len(), args.seed);
@@ -333,13 +332,15 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
     Ok(())
 }
 
-/// Scenario directories, with their own trajectories when they have them.
-fn external(dirs: &[PathBuf], options: &LoadOptions) -> anyhow::Result<Vec<FloorSource>> {
+/// Scenario directories, with their own trajectories when they have them and
+/// `with_trajectories` asks for them (a site sweep draws walks of its own: it leaves the
+/// file to the test, unread).
+fn external(dirs: &[PathBuf], options: &LoadOptions, with_trajectories: bool) -> anyhow::Result<Vec<FloorSource>> {
     dirs.iter()
         .map(|dir| {
             let loaded = load_scenario(dir, options)?;
             let path = dir.join("trajectories.csv");
-            let trajectories = if path.exists() {
+            let trajectories = if with_trajectories && path.exists() {
                 let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
                 Some(parse_trajectories(&path, &text, &loaded.scenario)?)
             } else {

@@ -174,8 +174,9 @@ pub struct GoalFilter {
     prior: Vec<f64>,
     /// The accumulated belief (the filter's state).
     belief: Vec<f64>,
-    /// What is published: `belief`, times the current distance term when d > 0.
-    published: Vec<f64>,
+    /// What is published when it differs from `belief`: `belief` times the current
+    /// distance term (d > 0 and some region reachable from the anchor).
+    weighted: Option<Vec<f64>>,
     last_likelihood: Vec<f64>,
     anchor: Option<Anchor>,
     /// Recently rejected observations, kept to recognise a false anchor.
@@ -202,7 +203,7 @@ impl GoalFilter {
             last_region,
             prior,
             before_anchor: belief.clone(),
-            published: belief.clone(),
+            weighted: None,
             belief,
             last_likelihood: vec![1.0; n],
             anchor: None,
@@ -231,7 +232,7 @@ impl GoalFilter {
 
     /// The published probabilities, indexed by region id.
     pub fn probabilities(&self) -> &[f64] {
-        &self.published
+        self.weighted.as_deref().unwrap_or(&self.belief)
     }
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
@@ -359,41 +360,42 @@ impl GoalFilter {
         self.last_likelihood = lik;
     }
 
-    /// `published` from `belief` and the anchor: times the current distance term (0 for a
-    /// region the anchor cannot reach, as in Eq. 6), or the belief itself when d = 0 or
-    /// nothing is reachable. It needs no outlier term: it is not accumulated, so a false
-    /// pose changes one published belief, never the state.
+    /// `weighted` from `belief` and the anchor: times the current distance term (0 for a
+    /// region the anchor cannot reach, as in Eq. 6); none when d = 0 or nothing is
+    /// reachable, and the belief itself is published. It needs no outlier term: it is not
+    /// accumulated, so a false pose changes one published belief, never the state.
     fn publish(&mut self) {
         let d = self.params.current_distance_exponent;
-        let observations = self.anchor.as_ref().map(|a| &a.observations);
-        let (Some(observations), true) = (observations, d > 0.0) else {
-            self.published.clone_from(&self.belief);
-            return;
+        self.weighted = match &self.anchor {
+            Some(anchor) if d > 0.0 => {
+                let weighted: Vec<f64> = self
+                    .belief
+                    .iter()
+                    .zip(&anchor.observations)
+                    .map(|(b, o)| b * o.map_or(0.0, |o| (o.length_m + 1.0).powf(-d)))
+                    .collect();
+                (weighted.iter().sum::<f64>() > 0.0).then(|| normalized(weighted))
+            }
+            _ => None,
         };
-        let weighted: Vec<f64> = self
-            .belief
-            .iter()
-            .zip(observations)
-            .map(|(b, o)| b * o.map_or(0.0, |o| (o.length_m + 1.0).powf(-d)))
-            .collect();
-        self.published = if weighted.iter().sum::<f64>() > 0.0 { normalized(weighted) } else { self.belief.clone() };
     }
 
     /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
     pub fn belief(&self, _scenario: &Scenario) -> Belief {
         let prior = &self.prior;
         let obs = self.anchor.as_ref().map(|a| a.observations.clone()).unwrap_or_else(|| vec![None; prior.len()]);
+        let published = self.probabilities();
         let regions = (0..prior.len())
             .map(|i| RegionBelief {
                 region: RegionId(i as u32),
                 prior: prior[i],
                 likelihood: self.last_likelihood[i],
-                probability: self.published[i],
+                probability: published[i],
                 path_length_m: obs[i].map(|o| o.length_m),
                 heading_error_rad: obs[i].map(|o| o.heading_error_rad),
             })
             .collect();
-        let reachable = self.published.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
+        let reachable = published.iter().any(|&p| p > 0.0) && obs.iter().any(|o| o.is_some());
         Belief { regions, reachable }
     }
 }

@@ -648,7 +648,7 @@ impl Config {
         };
         let fp = raw.filter;
         if let Err(e) = fp.validate() {
-            return Err(ConfigError::Invalid { path: path.into(), key: format!("filter.{}", e.key), reason: e.reason });
+            return Err(invalid(&format!("filter.{}", e.key), e.reason));
         }
         let fields = match raw.scenario.fields.as_str() {
             "upfront" => FieldBuild::Upfront,
