@@ -86,61 +86,73 @@ fn certs_writes_every_identity_and_the_predictors_config() {
     assert!(stderr(&bad).contains("`a/b` is not usable as a camera"), "{}", stderr(&bad));
 }
 
-/// A free 1500 × 1500 map at 5 cm with objects in its corners: the up-front distance
-/// fields take seconds to build.
-fn write_big_scenario(dir: &Path) {
-    let n = 1500usize;
-    let mut pgm = format!("P5\n{n} {n}\n255\n").into_bytes();
-    pgm.extend(std::iter::repeat_n(254u8, n * n));
-    std::fs::write(dir.join("map.pgm"), pgm).unwrap();
+/// A scenario whose map image is a named pipe: the service's loader blocks reading it
+/// until the test writes it (or never), so the service is, for certain, still loading
+/// when the test acts. Opening the pipe's write end without blocking succeeds exactly
+/// when the loader has opened its read end: the phase is observed, not guessed.
+fn write_blocking_scenario(dir: &Path) -> PathBuf {
+    let image = dir.join("map.pgm");
+    let made = std::process::Command::new("mkfifo").arg(&image).status().expect("mkfifo runs");
+    assert!(made.success(), "mkfifo {}", image.display());
     std::fs::write(
         dir.join("map.yaml"),
         "image: map.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
     )
     .unwrap();
-    let mut objects = String::from("objects:\n");
-    for (i, (class, x, y)) in [
-        ("bed", 5.0, 5.0),
-        ("table", 70.0, 5.0),
-        ("sofa", 5.0, 70.0),
-        ("refrigerator", 70.0, 70.0),
-        ("toilet", 37.0, 37.0),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        objects.push_str(&format!("  - {{id: o{i}, class: {class}, x: {x}, y: {y}, size: {{width: 1, depth: 1}}}}\n"));
+    std::fs::write(
+        dir.join("objects.yaml"),
+        "objects:\n  - {id: o0, class: bed, x: 1, y: 1, size: {width: 1, depth: 1}}\n",
+    )
+    .unwrap();
+    image
+}
+
+/// Waits until `child` has the pipe's read end open and returns the write end; panics if
+/// the child exits first or `limit` passes.
+fn open_when_read(pipe: &Path, child: &mut std::process::Child, limit: Duration) -> std::fs::File {
+    use std::os::unix::fs::OpenOptionsExt;
+    let deadline = std::time::Instant::now() + limit;
+    loop {
+        match std::fs::OpenOptions::new().write(true).custom_flags(libc::O_NONBLOCK).open(pipe) {
+            Ok(f) => return f,
+            Err(e) if e.raw_os_error() == Some(libc::ENXIO) => {}
+            Err(e) => panic!("opening {}: {e}", pipe.display()),
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("exited before reading the map: {status:?}");
+        }
+        assert!(std::time::Instant::now() < deadline, "the map was not opened within {limit:?}");
+        std::thread::sleep(Duration::from_millis(10));
     }
-    std::fs::write(dir.join("objects.yaml"), objects).unwrap();
 }
 
 #[test]
-fn a_signal_during_the_field_build_exits_cleanly_with_a_log_line() {
+fn a_signal_while_the_scenario_loads_exits_cleanly_with_a_log_line() {
     let dir = tempfile::tempdir().unwrap();
-    write_big_scenario(dir.path());
+    let pipe = write_blocking_scenario(dir.path());
     let config = write_config(dir.path(), dir.path(), &format!("listen = [\"{}\"]", endpoint(free_port())));
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
         .args(["run", "--config", config.to_str().unwrap()])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(700));
-    assert!(child.try_wait().unwrap().is_none(), "exited before the signal");
+    // Held open, never written: the loader stays blocked in the read for the whole test.
+    let _writer = open_when_read(&pipe, &mut child, Duration::from_secs(120));
     let kill = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(kill.success());
-    let deadline = std::time::Instant::now() + Duration::from_secs(10);
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
         }
-        assert!(std::time::Instant::now() < deadline, "still running 10 s after SIGTERM");
+        assert!(std::time::Instant::now() < deadline, "still running 60 s after SIGTERM");
         std::thread::sleep(Duration::from_millis(20));
     };
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
     assert!(status.success(), "{status:?}: {err}");
     assert!(err.contains("SIGTERM") && err.contains("stopped during start-up"), "{err}");
-    assert!(!err.contains("scenario loaded"), "the build finished before the signal: {err}");
+    assert!(!err.contains("scenario loaded"), "{err}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

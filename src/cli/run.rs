@@ -39,8 +39,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // distance fields) is still being built ends the process cleanly, without serving.
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let (signalled_tx, signalled) = tokio::sync::watch::channel(false);
+    // Installed here, before the loader starts: a signal at any point of the load is seen.
+    let signal = {
+        let _context = runtime.enter();
+        shutdown_signal()
+    };
     runtime.spawn(async move {
-        shutdown_signal().await;
+        signal.await;
         let _ = signalled_tx.send(true);
     });
     let wait_signal = |mut rx: tokio::sync::watch::Receiver<bool>| async move {
@@ -137,30 +142,46 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Resolves on SIGINT (Ctrl-C) or SIGTERM.
-pub async fn shutdown_signal() {
-    let ctrl_c = async {
+/// Resolves on SIGINT (Ctrl-C) or SIGTERM. The handlers are installed when this is
+/// called, not when the future is first polled: a signal that arrives any time after the
+/// call is seen (call it inside the runtime's context).
+pub fn shutdown_signal() -> impl std::future::Future<Output = ()> {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{signal, SignalKind};
+        let listen = |kind: SignalKind, name: &'static str| match signal(kind) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                tracing::warn!("cannot listen for {name}: {e}");
+                None
+            }
+        };
+        let int = listen(SignalKind::interrupt(), "SIGINT");
+        let term = listen(SignalKind::terminate(), "SIGTERM");
+        async move {
+            tokio::select! {
+                () = received(int) => tracing::info!("SIGINT: shutting down"),
+                () = received(term) => tracing::info!("SIGTERM: shutting down"),
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    async {
         if let Err(e) = tokio::signal::ctrl_c().await {
             tracing::warn!("cannot listen for Ctrl-C: {e}");
             std::future::pending::<()>().await;
         }
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(e) => {
-                tracing::warn!("cannot listen for SIGTERM: {e}");
-                std::future::pending::<()>().await;
-            }
+        tracing::info!("SIGINT: shutting down");
+    }
+}
+
+/// Resolves when `signal` is received; never without a handler.
+#[cfg(unix)]
+async fn received(signal: Option<tokio::signal::unix::Signal>) {
+    match signal {
+        Some(mut s) => {
+            s.recv().await;
         }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! {
-        _ = ctrl_c => tracing::info!("SIGINT: shutting down"),
-        _ = term => tracing::info!("SIGTERM: shutting down"),
+        None => std::future::pending::<()>().await,
     }
 }
