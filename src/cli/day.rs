@@ -52,7 +52,7 @@ pub struct Args {
     /// Add the demo building to the built-in floors.
     #[arg(long)]
     pub demo_building: bool,
-    /// Only these policies (repeatable; default: all six).
+    /// Only these policies (repeatable; default: all eight).
     #[arg(long = "policy", value_enum)]
     pub policies: Vec<PolicyArg>,
     #[arg(long, default_value_t = 1)]
@@ -83,6 +83,8 @@ pub enum PolicyArg {
     Paper,
     Filter,
     Oracle,
+    Latency,
+    Clairvoyant,
 }
 
 impl From<PolicyArg> for Policy {
@@ -94,6 +96,8 @@ impl From<PolicyArg> for Policy {
             PolicyArg::Paper => Policy::Paper,
             PolicyArg::Filter => Policy::Filter,
             PolicyArg::Oracle => Policy::Oracle,
+            PolicyArg::Latency => Policy::Latency,
+            PolicyArg::Clairvoyant => Policy::Clairvoyant,
         }
     }
 }

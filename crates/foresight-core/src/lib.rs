@@ -26,3 +26,4 @@ pub mod regions;
 pub mod scenario;
 pub mod tracking;
 pub mod trajectory;
+pub mod travel;

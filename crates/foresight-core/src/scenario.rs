@@ -150,6 +150,8 @@ pub struct Scenario {
     /// Distances from every candidate to every region, by the placement metric: computed
     /// at the first placement (a scenario that never places never pays for it).
     placement_table: OnceLock<DistanceTable>,
+    /// Path lengths between the regions' goal cells (the latency objective's), at first use.
+    region_distances: OnceLock<Vec<f64>>,
 }
 
 impl Scenario {
@@ -202,6 +204,7 @@ impl Scenario {
             priors,
             candidates,
             placement_table: OnceLock::new(),
+            region_distances: OnceLock::new(),
         })
     }
 
@@ -223,6 +226,12 @@ impl Scenario {
     /// (`None` when none is near, and the region then has no field). Needs no field.
     pub fn goal_cell(&self, region: RegionId) -> Option<Cell> {
         self.goals[region.index()]
+    }
+
+    /// Path length from region `h`'s goal cell to region `g`'s at `h * regions + g`
+    /// (∞ where either has no goal or no path), computed once: [`crate::travel`].
+    pub fn region_distances(&self) -> &[f64] {
+        self.region_distances.get_or_init(|| crate::travel::region_distances(self))
     }
 
     /// How many regions' distance fields are built (all of them after [`Scenario::build`]

@@ -6,9 +6,10 @@ use foresight_core::astar::astar;
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::geometry::{Aabb, Pose};
 use foresight_core::grid::Cell;
+use foresight_core::placement::{place_for_latency, ArrivalForecast, LatencySettings, TravelDistances};
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
-use foresight_engine::{placement_goals, Engine, EngineSettings};
+use foresight_engine::{placement_goals, Engine, EngineSettings, LatencyObjective, PlacementObjective};
 use nalgebra::Point2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -37,11 +38,24 @@ pub enum Policy {
     Filter,
     /// Coordinated placement given each walking person's true next region.
     Oracle,
+    /// The engine's latency objective (docs/method.md §5b) on the goal filter's belief.
+    Latency,
+    /// The latency objective given every person's future schedule: where and when each
+    /// next arrives (the yardstick).
+    Clairvoyant,
 }
 
 impl Policy {
-    pub const ALL: [Policy; 6] =
-        [Policy::Static, Policy::Reactive, Policy::Independent, Policy::Paper, Policy::Filter, Policy::Oracle];
+    pub const ALL: [Policy; 8] = [
+        Policy::Static,
+        Policy::Reactive,
+        Policy::Independent,
+        Policy::Paper,
+        Policy::Filter,
+        Policy::Oracle,
+        Policy::Latency,
+        Policy::Clairvoyant,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -51,6 +65,8 @@ impl Policy {
             Policy::Paper => "paper",
             Policy::Filter => "filter",
             Policy::Oracle => "oracle",
+            Policy::Latency => "latency",
+            Policy::Clairvoyant => "clairvoyant",
         }
     }
 
@@ -59,7 +75,7 @@ impl Policy {
     pub fn method(self, filter: FilterParams) -> Option<BeliefMethod> {
         match self {
             Policy::Paper => Some(BeliefMethod::Paper),
-            Policy::Filter => Some(BeliefMethod::Filter(filter)),
+            Policy::Filter | Policy::Latency => Some(BeliefMethod::Filter(filter)),
             _ => None,
         }
     }
@@ -80,10 +96,26 @@ pub struct EngineService(pub Engine);
 
 impl EngineService {
     pub fn new(day: &Day, method: BeliefMethod) -> Self {
-        let settings =
-            EngineSettings { method, serve_arrivals_m: day.settings.serve_arrivals_m, ..EngineSettings::default() };
+        Self::with_objective(day, method, PlacementObjective::Eq9)
+    }
+
+    /// The engine placing with `objective`.
+    pub fn with_objective(day: &Day, method: BeliefMethod, objective: PlacementObjective) -> Self {
+        let settings = EngineSettings {
+            method,
+            serve_arrivals_m: day.settings.serve_arrivals_m,
+            objective,
+            ..EngineSettings::default()
+        };
         Self(Engine::new(day.scenario.clone(), settings))
     }
+}
+
+/// The latency objective of `day`: the engine's defaults at the day's robot speed.
+pub fn latency_objective(day: &Day) -> LatencyObjective {
+    let mut objective = LatencyObjective::default();
+    objective.placement.robot_speed_mps = day.settings.robot_speed_mps;
+    objective
 }
 
 impl Service for EngineService {
@@ -136,6 +168,13 @@ pub fn run(day: &Day, policy: Policy) -> Outcome {
             let mut service = EngineService::new(day, policy.method(day.settings.filter).expect("coordinated"));
             simulate(day, Decider::Service(&mut service))
         }
+        Policy::Latency => {
+            let method = policy.method(day.settings.filter).expect("coordinated");
+            let mut service =
+                EngineService::with_objective(day, method, PlacementObjective::Latency(latency_objective(day)));
+            simulate_routed(day, Decider::Service(&mut service), true)
+        }
+        Policy::Clairvoyant => simulate_routed(day, Decider::Clairvoyant(latency_objective(day).placement), true),
     }
 }
 
@@ -159,11 +198,12 @@ enum Decider<'a> {
     Independent(Engine),
     Service(&'a mut dyn Service),
     Oracle,
+    Clairvoyant(LatencySettings),
 }
 
 impl Decider<'_> {
     fn observes(&self) -> bool {
-        !matches!(self, Decider::Fixed(_) | Decider::Oracle)
+        !matches!(self, Decider::Fixed(_) | Decider::Oracle | Decider::Clairvoyant(_))
     }
 
     fn observe(&mut self, o: Observation) {
@@ -172,7 +212,7 @@ impl Decider<'_> {
                 e.observe(o);
             }
             Decider::Service(s) => s.observe(o),
-            Decider::Fixed(_) | Decider::Oracle => {}
+            Decider::Fixed(_) | Decider::Oracle | Decider::Clairvoyant(_) => {}
         }
     }
 }
@@ -192,7 +232,13 @@ struct Open {
     entry_s: Option<f64>,
 }
 
-fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
+fn simulate(day: &Day, decider: Decider<'_>) -> Outcome {
+    simulate_routed(day, decider, false)
+}
+
+/// [`simulate`]; with `by_fields`, a robot sent to a region's goal cell drives down that
+/// region's distance field instead of an A* (the same length, no search).
+fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outcome {
     let s = &*day.scenario;
     let set = &day.settings;
     let steps = (set.duration_s / set.step_s).round() as usize;
@@ -309,10 +355,10 @@ fn simulate(day: &Day, mut decider: Decider<'_>) -> Outcome {
                     Some(o.region)
                 })
                 .collect();
-            let targets = decide(day, &mut decider, &robots, &ats, &awaiting, stamp);
+            let targets = decide(day, &mut decider, &robots, &ats, &awaiting, t, stamp);
             for (robot, target) in robots.iter_mut().zip(targets) {
                 if let Some(target) = target {
-                    retarget(day, robot, target);
+                    retarget(day, robot, target, by_fields);
                 }
             }
         }
@@ -351,6 +397,7 @@ fn decide(
     robots: &[Robot],
     ats: &[crate::plan::PersonAt],
     awaiting: &[Option<RegionId>],
+    t: f64,
     stamp: Stamp,
 ) -> Vec<Option<Point2<f64>>> {
     let s = &*day.scenario;
@@ -380,6 +427,10 @@ fn decide(
                 .collect();
             let people: Vec<(Point2<f64>, &[f64])> = probabilities.iter().map(|(p, q)| (*p, q.as_slice())).collect();
             s.place_probabilities(&people, &positions).into_iter().map(|t| t.map(|t| t.target)).collect()
+        }
+        Decider::Clairvoyant(settings) => {
+            let forecasts = schedule_forecasts(day, ats, awaiting, t);
+            place_for_latency(&forecasts, &positions, s, settings).into_iter().map(|t| Some(t.target)).collect()
         }
         Decider::Service(svc) => {
             let placed = svc.round(stamp);
@@ -414,9 +465,46 @@ fn decide(
     }
 }
 
-/// Sends a robot to `target` along the shortest path (A*), unless it already goes to
-/// that cell; a target it cannot reach leaves it where it was going.
-fn retarget(day: &Day, robot: &mut Robot, target: Point2<f64>) {
+/// Each person's next arrival as it will happen: the region of the walk under way or of
+/// the next one, and the seconds until it ends; an arrival waiting for a robot now.
+fn schedule_forecasts(
+    day: &Day,
+    ats: &[crate::plan::PersonAt],
+    awaiting: &[Option<RegionId>],
+    t: f64,
+) -> Vec<ArrivalForecast> {
+    let s = &*day.scenario;
+    ats.iter()
+        .zip(&day.people)
+        .zip(awaiting)
+        .map(|((at, person), awaiting)| {
+            let position = at.pose.position();
+            if let Some(region) = awaiting {
+                return ArrivalForecast {
+                    position,
+                    goals: vec![(region.index(), 1.0, 0.0)],
+                    path_m: vec![0.0],
+                    followable: false,
+                };
+            }
+            let next = person.segments[at.segment..].iter().find_map(|segment| match segment {
+                Segment::Walk { start_s, trajectory, goal_object } => {
+                    Some((day.goal_region(*goal_object), start_s + trajectory.duration() - t))
+                }
+                Segment::Dwell { .. } => None,
+            });
+            let goals: Vec<(usize, f64, f64)> =
+                next.map(|(region, eta)| vec![(region.index(), 1.0, eta.max(0.0))]).unwrap_or_default();
+            let path_m = goals.iter().map(|&(g, _, _)| s.to_goal(position, g)).collect();
+            ArrivalForecast { position, goals, path_m, followable: true }
+        })
+        .collect()
+}
+
+/// Sends a robot to `target` along the shortest path (A*, or with `by_fields` the
+/// region's field when `target` is a region's goal cell), unless it already goes to that
+/// cell; a target it cannot reach leaves it where it was going.
+fn retarget(day: &Day, robot: &mut Robot, target: Point2<f64>, by_fields: bool) {
     let s = &*day.scenario;
     let radius = s.settings.start_search_radius_m;
     let Some(goal) = s.grid.nearest_free(target, radius) else { return };
@@ -424,6 +512,15 @@ fn retarget(day: &Day, robot: &mut Robot, target: Point2<f64>) {
         return;
     }
     let Some(from) = s.grid.nearest_free(robot.position, radius) else { return };
+    let field = by_fields
+        .then(|| (0..s.regions.len()).find(|&g| s.goal_cell(RegionId(g as u32)) == Some(goal)))
+        .flatten()
+        .and_then(|g| s.field(RegionId(g as u32)));
+    if let Some(cells) = field.and_then(|f| f.path(&s.grid, s.free_index(), from)) {
+        robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
+        robot.target = Some(goal);
+        return;
+    }
     if let Some((_, cells)) = astar(&s.grid, from, goal) {
         robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
         robot.target = Some(goal);

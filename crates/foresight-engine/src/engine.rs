@@ -1,10 +1,12 @@
 //! [`Engine`]: tracker, per-person beliefs, robots and placement, in explicit time.
 
+use crate::latency::{LatencyObjective, PlacementObjective};
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
 use crate::robots::{RobotRejected, Robots};
 use foresight_core::belief::{Belief, PathObservation};
 use foresight_core::filter::{BeliefMethod, GoalFilter};
 use foresight_core::geometry::Pose;
+use foresight_core::placement::place_for_latency as latency_targets;
 use foresight_core::prior_choice::WalkScore;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::{PriorTables, Scenario};
@@ -30,6 +32,8 @@ pub struct EngineSettings {
     /// the person leaves; `None`: robots are placed on the predicted next goals alone, as
     /// in the paper.
     pub serve_arrivals_m: Option<f64>,
+    /// What placement minimises: Eq. (9), or the expected latency of the next arrivals.
+    pub objective: PlacementObjective,
     pub tracker: TrackerSettings,
 }
 
@@ -46,6 +50,7 @@ impl Default for EngineSettings {
             visible_s: 2.0,
             max_robots: 64,
             serve_arrivals_m: Some(Self::SERVE_ARRIVALS_M),
+            objective: PlacementObjective::Eq9,
             tracker: TrackerSettings::default(),
         }
     }
@@ -87,6 +92,11 @@ impl PersonState {
     /// The newest belief, if one was computed and a region was reachable.
     pub fn belief(&self) -> Option<&Belief> {
         self.computed.as_ref()?.belief.as_ref()
+    }
+
+    /// Where the person was when the newest belief was computed (with that belief).
+    pub(crate) fn computed_position(&self) -> Option<Point2<f64>> {
+        self.computed.as_ref().filter(|c| c.belief.is_some()).map(|c| c.position)
     }
 
     /// The region where the person arrived and waits for a robot (serving arrivals).
@@ -152,6 +162,9 @@ pub struct PlacementOut<'a> {
     pub stamp: Stamp,
     pub target: Point2<f64>,
     pub expected_distance_m: f64,
+    /// With the latency objective: this robot's share of the expected latency, seconds
+    /// (`None` with Eq. 9).
+    pub expected_latency_s: Option<f64>,
     /// The people it serves, with their positions (the first one is the nearest goal's).
     pub people: Vec<(&'a str, Point2<f64>)>,
 }
@@ -422,7 +435,12 @@ impl Engine {
         if let Some(zone_m) = self.settings.serve_arrivals_m {
             update_arrivals(&self.scenario, &mut self.tracker, &self.robots, zone_m);
         }
-        let placements = place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now);
+        let placements = match self.settings.objective {
+            PlacementObjective::Eq9 => place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now),
+            PlacementObjective::Latency(objective) => {
+                place_for_latency(&objective, &self.scenario, &self.tracker, &self.robots, &mut self.counters, now)
+            }
+        };
         let unreachable = self.counters.beliefs_unreachable - before.0;
         let unassigned = self.counters.placements_unassigned - before.1;
         let people: Vec<_> = self.tracker.tracks().collect();
@@ -547,11 +565,47 @@ fn place<'a>(
                 stamp: now,
                 target: t.target,
                 expected_distance_m: t.expected_distance_m,
+                expected_latency_s: None,
                 people: t.people.iter().map(|&i| (people[i].0, people[i].1)).collect(),
             }),
             None => counters.placements_unassigned += 1,
         }
     }
+    counters.placements += out.len() as u64;
+    out
+}
+
+/// Placement by the latency objective (docs/method.md §5b) of every available live robot.
+fn place_for_latency<'a>(
+    objective: &LatencyObjective,
+    scenario: &Scenario,
+    tracker: &'a Tracker<PersonState>,
+    robots: &'a Robots,
+    counters: &mut EngineCounters,
+    now: Stamp,
+) -> Vec<PlacementOut<'a>> {
+    let people = objective.forecasts(scenario, tracker, now);
+    let robots: Vec<(&str, Point2<f64>)> = robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect();
+    if people.is_empty() || robots.is_empty() {
+        return Vec::new();
+    }
+    let forecasts: Vec<_> = people.iter().map(|(_, f)| f.clone()).collect();
+    let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
+    let targets = latency_targets(&forecasts, &positions, scenario, &objective.placement);
+    let v = objective.placement.robot_speed_mps;
+    let out: Vec<PlacementOut<'a>> = robots
+        .iter()
+        .zip(targets)
+        .map(|((robot_id, _), t)| PlacementOut {
+            robot_id,
+            stamp: now,
+            target: t.target,
+            // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
+            expected_distance_m: t.expected_latency_s * v,
+            expected_latency_s: Some(t.expected_latency_s),
+            people: t.people.iter().map(|&i| (people[i].0, forecasts[i].position)).collect(),
+        })
+        .collect();
     counters.placements += out.len() as u64;
     out
 }

@@ -15,6 +15,7 @@
 //! person's track, last region and belief are created and expire together.
 
 mod engine;
+mod latency;
 mod leadership;
 mod learning;
 mod robots;
@@ -22,6 +23,7 @@ mod robots;
 pub use engine::{
     placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round,
 };
+pub use latency::{LatencyObjective, PlacementObjective};
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, PriorInUse, SiteLearning};
 pub use robots::{Robot, Robots};

@@ -366,6 +366,7 @@ mod tests {
             expected_distance_m: 1.0,
             person_ids: vec![],
             epoch: 1,
+            expected_latency_s: None,
         };
         let at = proto::Pose2D { x: 1.0, y: 1.0, theta: 0.0 };
         let e = robot_entity("r", Some(&at), Some(&placement), 8.0, 10.0);

@@ -68,6 +68,9 @@ struct Raw {
     /// Active/standby predictors per site (off without it).
     #[serde(default)]
     failover: RawFailover,
+    /// The placement objective and its parameters.
+    #[serde(default)]
+    placement: crate::placement_config::RawPlacement,
 }
 
 /// `[failover]`: several predictors per site, one active (`foresight_engine::Leadership`).
@@ -373,6 +376,8 @@ pub struct NodeParams {
     /// (`node::input_keys`; at most `max_input_keys`, 0: none).
     pub max_declared_keys: usize,
     pub tracker: TrackerSettings,
+    /// What placement minimises (`[placement]`).
+    pub objective: foresight_engine::PlacementObjective,
     /// Online learning of the interaction model (`[learning]`); `None`: off.
     pub learning: Option<NodeLearning>,
     /// Active/standby election among the site's predictors (`[failover]`); `None`: this
@@ -418,6 +423,7 @@ impl NodeParams {
             visible_s: self.visible_s,
             max_robots: self.max_robots,
             serve_arrivals_m: self.serve_arrivals_m,
+            objective: self.objective,
             tracker: self.tracker.clone(),
         }
     }
@@ -435,6 +441,7 @@ impl Default for NodeParams {
             max_input_keys: crate::input_keys::MAX_NUMBERED_INPUT_KEYS,
             max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,
             tracker: TrackerSettings::default(),
+            objective: foresight_engine::EngineSettings::default().objective,
             learning: None,
             failover: None,
             people_state_file: None,
@@ -665,8 +672,10 @@ impl Config {
             "filter" => BeliefMethod::Filter(fp),
             other => return Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
         };
+        let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
         let node = NodeParams {
             method,
+            objective,
             rounds: Rounds::from_interval_s(n.belief_interval_s),
             visible_s: n.visible_s,
             max_robots: n.max_robots,

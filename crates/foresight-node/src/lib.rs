@@ -27,6 +27,7 @@ pub mod keys;
 mod leader;
 pub mod learning_state;
 pub mod people_state;
+mod placement_config;
 pub mod predictor;
 pub mod robot_sim;
 pub mod security;

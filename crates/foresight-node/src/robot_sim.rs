@@ -140,6 +140,7 @@ mod tests {
             expected_distance_m: 0.0,
             person_ids: vec![],
             epoch: 0,
+            expected_latency_s: None,
         }
     }
 

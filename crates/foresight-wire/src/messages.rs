@@ -78,6 +78,7 @@ pub fn placement_message(
         expected_distance_m,
         person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
         epoch: 0,
+        expected_latency_s: None,
     }
 }
 
@@ -98,6 +99,7 @@ pub fn round_messages(
         .iter()
         .map(|p| proto::Placement {
             epoch,
+            expected_latency_s: p.expected_latency_s,
             ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
         })
         .collect();

@@ -8,11 +8,17 @@
 //! it covers goals the first one does not.
 //!
 //! Here: the API, Eq. (9), exclusion and who serves whom; `table` holds the site's
-//! candidates × goals distances, `greedy` chooses the targets.
+//! candidates × goals distances, `greedy` chooses the targets. `latency` is the other
+//! objective: the expected assistance latency of the people's next arrivals, in time.
 
 mod greedy;
+mod latency;
 mod table;
 
+pub use latency::{
+    place_for_latency, ArrivalForecast, InvalidLatencySetting, LatencySettings, LatencyTarget, TravelDistances,
+    Waypoint,
+};
 pub use table::DistanceTable;
 
 use greedy::greedy_targets;

@@ -154,6 +154,13 @@ impl<S> Track<S> {
         Some(Pose::new(f.position.x, f.position.y, f.heading?))
     }
 
+    /// Walking speed over the motion window: the distance between its first and newest
+    /// fix over the time between them, m/s (`None` with fewer than two fixes, or no time).
+    pub fn speed_mps(&self) -> Option<f64> {
+        let (&(t0, p0), &(t1, p1)) = (self.history.front()?, self.history.back()?);
+        (t1 > t0).then(|| nalgebra::distance(&p0, &p1) / (t1 - t0))
+    }
+
     fn touch(&mut self, stamp: Stamp) {
         self.last_seen = self.last_seen.max(stamp);
         self.revision += 1;

@@ -1,0 +1,456 @@
+//! Placement in time: each round, send every robot where it minimises the expected
+//! assistance latency of the people's next arrivals (docs/method.md §5b).
+//!
+//! Eq. (9) sums belief-weighted *distances*, so a lone robot for several people parks
+//! between everyone's goals, close to nobody, and it ignores *when* each person arrives.
+//! A robot only has to reach a goal before the person does. Here each person's next
+//! arrival is a set of terms (goal g, probability p, time until arrival T), and a robot
+//! given a waypoint w (a region's goal point, or a person to follow) is scored by the
+//! latency it would give each term:
+//!
+//! - at a goal h: it is there after a = d(r, h)/v and learns the person's goal when they
+//!   arrive: latency max(0, a − T) when the goal is h (0 if it is there in time), and
+//!   d(h, g)/v + max(0, a − T) when it is another goal g (the drive between the two).
+//! - following person k: it reaches the person after d(r, p_k)/v and then walks their
+//!   path with them, so it reaches the person's goal g at (d(r, p_k) + L_kg)/v: latency
+//!   = max(0, (d(r, p_k) + L_kg)/v − T_kg). Whatever the goal, it is near: the hedge for
+//!   a flat belief, while a sharp belief makes the goal itself the better waypoint.
+//!
+//! One robot serves one arrival at a time, so a robot is given to one person's next
+//! arrival (a receding-horizon assignment): the objective is Σ over terms of
+//! ω(T) · p · min over the robots given to that person of the latency, an arrival nobody
+//! is given to counting [`UNSERVED_S`]. Arrivals far ahead are discounted by
+//! ω(T) = exp(−T / horizon): a robot can still move before they come, and the next round
+//! re-decides. A robot standing between two people's goals therefore serves neither;
+//! the people who have arrived (T = 0, ω = 1) come first, then the walkers, then the
+//! standing people whose dwell is due. The assignment is greedy, the (robot, person,
+//! waypoint) of largest decrease first, until every robot has one or none gains: a second
+//! robot given to the same person covers the goals the first does not (a facility
+//! location per person, as E[min over robots] of Eq. 9 is). A robot that gains nothing
+//! keeps its position.
+//!
+//! Cost per round: O(M² · Σ_k W_k · J_k) for M robots and, per person k, W_k waypoints
+//! (their goals and themselves) and J_k terms, every distance a table or field lookup:
+//! no search.
+
+use nalgebra::Point2;
+
+/// One person's next arrival, as placement sees it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArrivalForecast {
+    /// Where the person is now.
+    pub position: Point2<f64>,
+    /// (goal, probability, seconds until the person arrives there). An arrival that has
+    /// happened and waits for a robot is one goal with probability 1 and T = 0.
+    pub goals: Vec<(usize, f64, f64)>,
+    /// Path length from the person to each goal of `goals`, metres (same order):
+    /// what a robot that follows the person drives after reaching them.
+    pub path_m: Vec<f64>,
+    /// Whether a robot may follow the person (`false` for an arrival that already happened).
+    pub followable: bool,
+}
+
+/// Distances the objective needs. Geodesic where the site has fields, in metres;
+/// `f64::INFINITY` for unreachable.
+pub trait TravelDistances {
+    /// From a point to goal `g`'s goal point.
+    fn to_goal(&self, from: Point2<f64>, g: usize) -> f64;
+    /// From goal `h`'s goal point to goal `g`'s.
+    fn goal_to_goal(&self, h: usize, g: usize) -> f64;
+    /// Goal `g`'s goal point: where a robot sent to wait there goes.
+    fn goal_point(&self, g: usize) -> Option<Point2<f64>>;
+}
+
+/// Parameters of the latency objective.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatencySettings {
+    /// Robot driving speed, m/s.
+    pub robot_speed_mps: f64,
+    /// ω(T) = exp(−T / horizon_s): how far ahead an arrival still weighs, seconds.
+    pub horizon_s: f64,
+    /// A robot following a person waits this far from them, metres (the paper's 1.5 m
+    /// exclusion: no robot is sent onto a person).
+    pub follow_distance_m: f64,
+}
+
+impl Default for LatencySettings {
+    fn default() -> Self {
+        Self { robot_speed_mps: 1.0, horizon_s: 30.0, follow_distance_m: 1.5 }
+    }
+}
+
+/// A parameter of [`LatencySettings`] out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name} must be {what} (got {value})")]
+pub struct InvalidLatencySetting {
+    pub name: &'static str,
+    pub what: &'static str,
+    pub value: f64,
+}
+
+impl LatencySettings {
+    /// Every parameter in range, the first one that is not named.
+    pub fn validate(&self) -> Result<(), InvalidLatencySetting> {
+        let positive = |name, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(InvalidLatencySetting { name, what: "positive and finite", value })
+            }
+        };
+        positive("robot_speed_mps", self.robot_speed_mps)?;
+        positive("horizon_s", self.horizon_s)?;
+        if !(self.follow_distance_m.is_finite() && self.follow_distance_m >= 0.0) {
+            return Err(InvalidLatencySetting {
+                name: "follow_distance_m",
+                what: "finite and not negative",
+                value: self.follow_distance_m,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Where a robot is sent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Waypoint {
+    /// Wait at a goal's goal point.
+    Goal(usize),
+    /// Follow a person (index into the forecasts).
+    Follow(usize),
+    /// Nothing to gain anywhere: stay where it is.
+    Stay,
+}
+
+/// A robot's decision.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LatencyTarget {
+    pub waypoint: Waypoint,
+    pub target: Point2<f64>,
+    /// This robot's share of the objective: Σ over the terms it serves best of
+    /// ω · p · latency, seconds.
+    pub expected_latency_s: f64,
+    /// The people (forecast indices) at least [`super::SERVES_MASS`] of whose
+    /// probability this robot serves best.
+    pub people: Vec<usize>,
+}
+
+/// The latency an arrival gets when no robot serves it, seconds: as long as the longest
+/// dwell of a person waiting for help (a robot that comes later than that finds nobody).
+pub const UNSERVED_S: f64 = 300.0;
+
+/// One term of the objective: person, goal, weight ω · p, time to arrival.
+struct Term {
+    person: usize,
+    goal: usize,
+    weight: f64,
+    eta_s: f64,
+    path_m: f64,
+}
+
+/// Chooses a waypoint for every robot (same order as `robots`).
+pub fn place_for_latency(
+    people: &[ArrivalForecast],
+    robots: &[Point2<f64>],
+    travel: &impl TravelDistances,
+    settings: &LatencySettings,
+) -> Vec<LatencyTarget> {
+    let v = settings.robot_speed_mps;
+    let terms: Vec<Term> = people
+        .iter()
+        .enumerate()
+        .flat_map(|(person, f)| {
+            f.goals.iter().zip(&f.path_m).filter(|((_, p, _), _)| *p > 0.0).map(move |(&(goal, p, eta_s), &path_m)| {
+                Term { person, goal, weight: p * (-eta_s.max(0.0) / settings.horizon_s).exp(), eta_s, path_m }
+            })
+        })
+        .collect();
+    // Each person's terms, and the waypoints a robot may serve them from: their goals
+    // (that have a goal point), and the person.
+    let of_person: Vec<Vec<usize>> =
+        (0..people.len()).map(|k| (0..terms.len()).filter(|&j| terms[j].person == k).collect()).collect();
+    let waypoints: Vec<Vec<Waypoint>> = (0..people.len())
+        .map(|k| {
+            let goals = of_person[k].iter().map(|&j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
+            goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
+        })
+        .collect();
+    let mut best = vec![UNSERVED_S; terms.len()];
+    let mut by: Vec<Option<usize>> = vec![None; terms.len()];
+    let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
+    for _ in 0..robots.len() {
+        let mut pick: Option<(f64, usize, usize, Waypoint)> = None;
+        for (r, &robot) in robots.iter().enumerate().filter(|(r, _)| chosen[*r].is_none()) {
+            for (k, mine) in of_person.iter().enumerate() {
+                for &w in &waypoints[k] {
+                    let gain: f64 = mine
+                        .iter()
+                        .map(|&j| {
+                            terms[j].weight * (best[j] - latency(robot, w, &terms[j], people, travel, v)).max(0.0)
+                        })
+                        .sum();
+                    if gain > 0.0 && pick.is_none_or(|(g, ..)| gain > g) {
+                        pick = Some((gain, r, k, w));
+                    }
+                }
+            }
+        }
+        let Some((_, r, person, w)) = pick else { break };
+        chosen[r] = Some(w);
+        for &j in &of_person[person] {
+            let l = latency(robots[r], w, &terms[j], people, travel, v);
+            if l < best[j] {
+                best[j] = l;
+                by[j] = Some(r);
+            }
+        }
+    }
+    robots
+        .iter()
+        .enumerate()
+        .map(|(r, &position)| {
+            let mut share = 0.0;
+            let mut mass = vec![0.0; people.len()];
+            for (j, t) in terms.iter().enumerate().filter(|(j, _)| by[*j] == Some(r)) {
+                share += t.weight * best[j];
+                mass[t.person] += people[t.person].goals.iter().find(|g| g.0 == t.goal).map_or(0.0, |g| g.1);
+            }
+            let served = (0..people.len()).filter(|&k| mass[k] >= super::SERVES_MASS).collect();
+            let (waypoint, target) = match chosen[r] {
+                Some(Waypoint::Goal(g)) => (Waypoint::Goal(g), travel.goal_point(g).expect("goals with a point")),
+                Some(Waypoint::Follow(k)) => {
+                    (Waypoint::Follow(k), behind(people[k].position, position, settings.follow_distance_m))
+                }
+                Some(Waypoint::Stay) | None => (Waypoint::Stay, position),
+            };
+            LatencyTarget { waypoint, target, expected_latency_s: share, people: served }
+        })
+        .collect()
+}
+
+/// The latency robot `r` gives term `t` when sent to `w`, seconds.
+fn latency(
+    r: Point2<f64>,
+    w: Waypoint,
+    t: &Term,
+    people: &[ArrivalForecast],
+    travel: &impl TravelDistances,
+    v: f64,
+) -> f64 {
+    let fixed = |to_w: f64, w_to_g: f64| (w_to_g / v + (to_w / v - t.eta_s).max(0.0)).min(UNSERVED_S);
+    match w {
+        Waypoint::Goal(h) => fixed(travel.to_goal(r, h), travel.goal_to_goal(h, t.goal)),
+        Waypoint::Follow(k) => {
+            let to_person = person_distance(r, &people[k], travel);
+            if k == t.person {
+                ((to_person + t.path_m) / v - t.eta_s).max(0.0).min(UNSERVED_S)
+            } else {
+                fixed(to_person, travel.to_goal(people[k].position, t.goal))
+            }
+        }
+        Waypoint::Stay => fixed(0.0, travel.to_goal(r, t.goal)),
+    }
+}
+
+/// Distance from a robot to a person: no field starts at a person, so the larger of the
+/// straight line and the landmark bound max_g |d(r, g) − d(p, g)| over the person's goals
+/// (the triangle inequality through each goal: both are lower bounds of the path, and
+/// the landmark bound sees walls between them).
+fn person_distance(r: Point2<f64>, person: &ArrivalForecast, travel: &impl TravelDistances) -> f64 {
+    let straight = nalgebra::distance(&r, &person.position);
+    person
+        .goals
+        .iter()
+        .zip(&person.path_m)
+        .map(|(&(g, _, _), &p)| {
+            let d = travel.to_goal(r, g);
+            if d.is_finite() && p.is_finite() {
+                (d - p).abs()
+            } else {
+                0.0
+            }
+        })
+        .fold(straight, f64::max)
+}
+
+/// The point `distance` metres from `person` towards `robot` (the robot itself when
+/// it is nearer than that): where a following robot waits.
+fn behind(person: Point2<f64>, robot: Point2<f64>, distance: f64) -> Point2<f64> {
+    let away = robot - person;
+    let n = away.norm();
+    if n <= distance {
+        robot
+    } else {
+        person + away * (distance / n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Goals on a line at x = 0, 10, 20, …; straight-line distances.
+    struct Line(Vec<f64>);
+
+    impl TravelDistances for Line {
+        fn to_goal(&self, from: Point2<f64>, g: usize) -> f64 {
+            nalgebra::distance(&from, &Point2::new(self.0[g], 0.0))
+        }
+        fn goal_to_goal(&self, h: usize, g: usize) -> f64 {
+            (self.0[h] - self.0[g]).abs()
+        }
+        fn goal_point(&self, g: usize) -> Option<Point2<f64>> {
+            Some(Point2::new(self.0[g], 0.0))
+        }
+    }
+
+    fn walker(x: f64, goals: &[(usize, f64)], line: &Line, speed: f64) -> ArrivalForecast {
+        let position = Point2::new(x, 0.0);
+        let path_m: Vec<f64> = goals.iter().map(|&(g, _)| line.to_goal(position, g)).collect();
+        ArrivalForecast {
+            position,
+            goals: goals.iter().zip(&path_m).map(|(&(g, p), &d)| (g, p, d / speed)).collect(),
+            path_m,
+            followable: true,
+        }
+    }
+
+    fn waiting(g: usize, line: &Line) -> ArrivalForecast {
+        ArrivalForecast {
+            position: line.goal_point(g).unwrap(),
+            goals: vec![(g, 1.0, 0.0)],
+            path_m: vec![0.0],
+            followable: false,
+        }
+    }
+
+    #[test]
+    fn the_person_who_has_arrived_is_served_before_one_still_walking() {
+        // Goals at 0, 10, 20, 30. One person waits at 30 (T = 0); another walks to 0 and
+        // arrives in 50 s. The lone robot at 15 goes to the one waiting: by hand, the gain
+        // there is 1 · (300 − 15) = 285, at goal 0 for the walker e^(−50/30) · 300 = 56.7.
+        let line = Line(vec![0.0, 10.0, 20.0, 30.0]);
+        let people = [waiting(3, &line), walker(50.0, &[(0, 1.0)], &line, 1.0)];
+        let t = place_for_latency(&people, &[Point2::new(15.0, 0.0)], &line, &LatencySettings::default());
+        assert_eq!(t[0].waypoint, Waypoint::Goal(3));
+        assert_eq!(t[0].target, Point2::new(30.0, 0.0));
+        assert!((t[0].expected_latency_s - 15.0).abs() < 1e-9, "{t:?}");
+        assert_eq!(t[0].people, vec![0]);
+    }
+
+    #[test]
+    fn a_lone_robot_does_not_park_between_two_people_who_wait() {
+        // Two people wait at 0 and 20; the robot stands at 10, on goal 1 between them.
+        // Eq. 9 (and any sum of distances) keeps it there, 10 m from both, serving nobody;
+        // it must drive to one of them (each 10 s away; the lower goal on the tie).
+        let line = Line(vec![0.0, 10.0, 20.0]);
+        let people = [waiting(0, &line), waiting(2, &line)];
+        let t = place_for_latency(&people, &[Point2::new(10.0, 0.0)], &line, &LatencySettings::default());
+        assert_eq!(t[0].waypoint, Waypoint::Goal(0));
+        assert_eq!(t[0].people, vec![0]);
+    }
+
+    #[test]
+    fn a_sharp_belief_is_committed_to_and_a_flat_one_hedged_by_following() {
+        // Goals at 0 and 20; the person at 10 walks at 1 m/s (10 s to either); the robot at
+        // 10, 3 m off the line. Sharp (0.95 to goal 1): the robot drives to goal 1 (10.4 m,
+        // 0.4 s late), far better than following (3 m + 10 m: 3 s late).
+        let line = Line(vec![0.0, 20.0]);
+        let robot = [Point2::new(10.0, 3.0)];
+        let s = LatencySettings::default();
+        let sharp = walker(10.0, &[(0, 0.05), (1, 0.95)], &line, 1.0);
+        let t = place_for_latency(&[sharp], &robot, &line, &s);
+        assert_eq!(t[0].waypoint, Waypoint::Goal(1));
+        // Flat (0.5 / 0.5): at a goal, half the time 20 s away; following, 3 s late for
+        // either: it follows, and waits 1.5 m from the person.
+        let flat = walker(10.0, &[(0, 0.5), (1, 0.5)], &line, 1.0);
+        let t = place_for_latency(&[flat], &robot, &line, &s);
+        assert_eq!(t[0].waypoint, Waypoint::Follow(0));
+        assert!((nalgebra::distance(&t[0].target, &Point2::new(10.0, 0.0)) - 1.5).abs() < 1e-9);
+        let weight = (-10.0f64 / 30.0).exp();
+        assert!((t[0].expected_latency_s - weight * 3.0).abs() < 1e-9, "{t:?}");
+    }
+
+    #[test]
+    fn a_robot_already_at_the_right_goal_stays() {
+        let line = Line(vec![0.0, 20.0]);
+        let people = [walker(12.0, &[(0, 0.2), (1, 0.8)], &line, 1.0)];
+        let t = place_for_latency(&people, &[Point2::new(20.0, 0.0)], &line, &LatencySettings::default());
+        assert_eq!(t[0].waypoint, Waypoint::Goal(1));
+        assert_eq!(t[0].target, Point2::new(20.0, 0.0));
+    }
+
+    #[test]
+    fn two_robots_split_two_arrivals_and_a_third_is_not_sent_twice() {
+        // Two people wait at 0 and 30; robots at 5, 25 and 29. Robot 2 (1 m away, gain
+        // 299) takes goal 3, robot 0 (gain 295) goal 0; robot 1 would be later than both
+        // at either, gains nothing and stays.
+        let line = Line(vec![0.0, 10.0, 20.0, 30.0]);
+        let people = [waiting(0, &line), waiting(3, &line)];
+        let robots = [Point2::new(5.0, 0.0), Point2::new(25.0, 0.0), Point2::new(29.0, 0.0)];
+        let t = place_for_latency(&people, &robots, &line, &LatencySettings::default());
+        assert_eq!(t[0].waypoint, Waypoint::Goal(0));
+        assert_eq!(t[2].waypoint, Waypoint::Goal(3));
+        assert_eq!(t[1].waypoint, Waypoint::Stay);
+        assert_eq!(t[1].target, robots[1]);
+        assert!((t[0].expected_latency_s - 5.0).abs() < 1e-9);
+        assert!((t[2].expected_latency_s - 1.0).abs() < 1e-9);
+        assert_eq!((t[0].people.clone(), t[2].people.clone()), (vec![0], vec![1]));
+    }
+
+    #[test]
+    fn the_greedy_matches_exhaustive_search_on_one_robot() {
+        // One robot: the greedy's single pick is the (person, waypoint) of largest
+        // decrease of the objective, checked against every one evaluated directly.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let line = Line((0..6).map(|i| f64::from(i) * 7.0).collect());
+        for _ in 0..200 {
+            let people: Vec<ArrivalForecast> = (0..rng.random_range(1..5))
+                .map(|_| {
+                    let raw: Vec<f64> = (0..6).map(|_| rng.random_range(0.0..1.0)).collect();
+                    let sum: f64 = raw.iter().sum();
+                    let goals: Vec<(usize, f64)> = raw.iter().enumerate().map(|(g, r)| (g, r / sum)).collect();
+                    walker(rng.random_range(0.0..35.0), &goals, &line, rng.random_range(0.6..1.4))
+                })
+                .collect();
+            let robot = Point2::new(rng.random_range(0.0..35.0), rng.random_range(-3.0..3.0));
+            let s = LatencySettings::default();
+            let t = place_for_latency(&people, &[robot], &line, &s);
+            // The decrease of the objective when the robot serves person k from w.
+            let gain = |k: usize, w: Waypoint| -> f64 {
+                let f = &people[k];
+                f.goals
+                    .iter()
+                    .zip(&f.path_m)
+                    .map(|(&(goal, p, eta_s), &path_m)| {
+                        let term = Term { person: k, goal, weight: p * (-eta_s / s.horizon_s).exp(), eta_s, path_m };
+                        let l = latency(robot, w, &term, &people, &line, s.robot_speed_mps);
+                        term.weight * (UNSERVED_S - l).max(0.0)
+                    })
+                    .sum()
+            };
+            let options: Vec<(usize, Waypoint)> = (0..people.len())
+                .flat_map(|k| (0..6).map(Waypoint::Goal).chain([Waypoint::Follow(k)]).map(move |w| (k, w)))
+                .collect();
+            let most = options.iter().map(|&(k, w)| gain(k, w)).fold(0.0, f64::max);
+            let picked = match t[0].waypoint {
+                Waypoint::Follow(k) => gain(k, t[0].waypoint),
+                Waypoint::Goal(_) => (0..people.len()).map(|k| gain(k, t[0].waypoint)).fold(0.0, f64::max),
+                Waypoint::Stay => panic!("no waypoint: {:?}", t[0]),
+            };
+            assert!((picked - most).abs() < 1e-9 * most.max(1.0), "{:?}: {picked} vs {most}", t[0].waypoint);
+        }
+    }
+
+    #[test]
+    fn settings_are_validated_by_name() {
+        assert!(LatencySettings::default().validate().is_ok());
+        let e = LatencySettings { horizon_s: 0.0, ..Default::default() }.validate().unwrap_err();
+        assert_eq!(e.name, "horizon_s");
+        let e = LatencySettings { robot_speed_mps: f64::NAN, ..Default::default() }.validate().unwrap_err();
+        assert_eq!(e.name, "robot_speed_mps");
+        let e = LatencySettings { follow_distance_m: -1.0, ..Default::default() }.validate().unwrap_err();
+        assert_eq!(e.name, "follow_distance_m");
+    }
+}

@@ -1,0 +1,120 @@
+//! The latency objective's inputs: each person's next arrival forecast from the tracker
+//! and the beliefs (docs/method.md §5b), and the objective's settings.
+//!
+//! For a walking person, the time to each goal is the remaining path length (the belief's
+//! own L) over their walking speed (measured over the tracker's motion window). For a
+//! person standing still, the remaining dwell comes first: the mean dwell less the dwell
+//! so far (since their last interaction), never less than a quarter of the mean (a person
+//! who has stayed long may still stay a while). A person who has arrived and waits for a
+//! robot (serving arrivals) is one certain goal with T = 0.
+
+use crate::engine::PersonState;
+use foresight_core::belief::Belief;
+use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings, TravelDistances};
+use foresight_core::scenario::Scenario;
+use foresight_core::tracking::{Stamp, Track, Tracker};
+use nalgebra::Point2;
+
+/// Which objective places the robots.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlacementObjective {
+    /// The paper's Eq. (9): belief-weighted distance, E[min over robots] summed over people.
+    Eq9,
+    /// The expected assistance latency of the people's next arrivals.
+    Latency(LatencyObjective),
+}
+
+impl PlacementObjective {
+    /// The objective a site places with when `[placement] objective` is not given.
+    pub const DEFAULT_NAME: &'static str = "eq9";
+}
+
+/// The latency objective's settings: the placement's own and the forecast's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LatencyObjective {
+    pub placement: LatencySettings,
+    /// A person's walking speed when it cannot be measured (standing, one fix), m/s.
+    pub walking_speed_mps: f64,
+    /// How long people stay at an object on average, seconds.
+    pub mean_dwell_s: f64,
+}
+
+impl Default for LatencyObjective {
+    fn default() -> Self {
+        Self { placement: LatencySettings::default(), walking_speed_mps: 1.0, mean_dwell_s: 120.0 }
+    }
+}
+
+/// Goals with less probability than this are left out of a forecast: they change no
+/// decision and would cost a term each.
+const MIN_PROBABILITY: f64 = 1e-3;
+
+/// The slowest walking speed a measurement is taken for, m/s: below it the person is
+/// standing, and the default speed is used for the walk ahead.
+const MIN_WALKING_MPS: f64 = 0.3;
+
+impl LatencyObjective {
+    /// Every parameter in range, the first one that is not named.
+    pub fn validate(&self) -> Result<(), InvalidLatencySetting> {
+        self.placement.validate()?;
+        for (name, value) in [("walking_speed_mps", self.walking_speed_mps), ("mean_dwell_s", self.mean_dwell_s)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(InvalidLatencySetting { name, what: "positive and finite", value });
+            }
+        }
+        Ok(())
+    }
+
+    /// Each person with a belief (as [`crate::placement_goals`] has them): id and next
+    /// arrival.
+    pub(crate) fn forecasts<'a>(
+        &self,
+        scenario: &Scenario,
+        tracker: &'a Tracker<PersonState>,
+        now: Stamp,
+    ) -> Vec<(&'a str, ArrivalForecast)> {
+        tracker
+            .tracks()
+            .filter_map(|track| Some((track, track.state.belief()?, track.state.computed_position()?)))
+            .map(|(track, belief, position)| {
+                (track.person_id.as_str(), self.forecast(scenario, track, belief, position, now))
+            })
+            .collect()
+    }
+
+    fn forecast(
+        &self,
+        scenario: &Scenario,
+        track: &Track<PersonState>,
+        belief: &Belief,
+        position: Point2<f64>,
+        now: Stamp,
+    ) -> ArrivalForecast {
+        if let Some(region) = track.state.awaiting() {
+            return ArrivalForecast {
+                position,
+                goals: vec![(region.index(), 1.0, 0.0)],
+                path_m: vec![0.0],
+                followable: false,
+            };
+        }
+        let moving = track.fix.is_some_and(|f| f.moving);
+        let speed = track.speed_mps().filter(|&v| moving && v >= MIN_WALKING_MPS).unwrap_or(self.walking_speed_mps);
+        let dwell_left = if moving {
+            0.0
+        } else {
+            let so_far = track.last_interaction().map_or(0.0, |t| (now - t).max(0.0));
+            (self.mean_dwell_s - so_far).max(self.mean_dwell_s / 4.0)
+        };
+        let (mut out, mut path_m) = (Vec::new(), Vec::new());
+        for r in belief.regions.iter().filter(|r| r.probability >= MIN_PROBABILITY) {
+            let g = r.region.index();
+            let length = r.path_length_m.unwrap_or_else(|| scenario.to_goal(position, g));
+            if length.is_finite() {
+                out.push((g, r.probability, dwell_left + length / speed));
+                path_m.push(length);
+            }
+        }
+        ArrivalForecast { position, goals: out, path_m, followable: true }
+    }
+}
