@@ -280,3 +280,27 @@ fn the_filter_policy_runs_the_days_filter_parameters() {
     assert_ne!(default, run(&with(blind), Policy::Filter));
     assert_eq!(run(&with(blind), Policy::Paper), run(&with(FilterParams::default()), Policy::Paper));
 }
+
+#[test]
+fn the_clairvoyant_robot_waits_at_the_walkers_goal_before_they_arrive() {
+    // The scripted walk a → b (zone entered about 25 s in); the robot at x = 12.05 drives
+    // at 1 m/s to b's goal point when it knows the schedule, and is there first.
+    let day = scripted(12.05, 1.0);
+    let out = run(&day, Policy::Clairvoyant);
+    assert_eq!(out.arrivals.len(), 1, "{out:?}");
+    let a = out.arrivals[0];
+    assert!(a.served && a.latency_s == 0.0 && a.lead_s > 0.0, "{a:?}");
+}
+
+#[test]
+fn latency_placement_is_no_slower_than_following_on_the_corridor() {
+    // One robot for two people walking a ⇄ b: the latency objective (on the filter's
+    // belief) against the reactive robot, and the clairvoyant reference below both.
+    for seed in [3, 4] {
+        let day = corridor_days(2, 1, seed);
+        let m = |p: Policy| PolicySummary::of(&run(&day, p), 1).mean_latency_s;
+        let (latency, reactive, clairvoyant) = (m(Policy::Latency), m(Policy::Reactive), m(Policy::Clairvoyant));
+        assert!(latency <= reactive, "seed {seed}: latency {latency} vs reactive {reactive}");
+        assert!(clairvoyant <= latency + 1e-9, "seed {seed}: clairvoyant {clairvoyant} vs latency {latency}");
+    }
+}

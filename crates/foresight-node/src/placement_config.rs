@@ -52,3 +52,44 @@ impl RawPlacement {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{Config, ConfigError};
+    use foresight_engine::{LatencyObjective, PlacementObjective};
+    use std::path::Path;
+
+    fn objective(placement: &str) -> Result<PlacementObjective, ConfigError> {
+        let text = format!("site = \"lab\"\n[scenario]\ndir = \"demo\"\n[placement]\n{placement}\n");
+        Ok(Config::from_toml(&text, Path::new("/etc/foresight/foresight.toml"))?.node.objective)
+    }
+
+    #[test]
+    fn eq9_is_the_default_and_latency_takes_its_parameters() {
+        assert_eq!(objective("").unwrap(), PlacementObjective::Eq9);
+        assert_eq!(objective("objective = \"eq9\"").unwrap(), PlacementObjective::Eq9);
+        let mut want = LatencyObjective { mean_dwell_s: 60.0, ..LatencyObjective::default() };
+        want.placement.robot_speed_mps = 0.7;
+        let got = objective("objective = \"latency\"\nrobot_speed_mps = 0.7\nmean_dwell_s = 60").unwrap();
+        assert_eq!(got, PlacementObjective::Latency(want));
+        // The node hands it to the engine.
+        let text = "site = \"lab\"\n[scenario]\ndir = \"demo\"\n[placement]\nobjective = \"latency\"\n";
+        let c = Config::from_toml(text, Path::new("f.toml")).unwrap();
+        assert_eq!(c.node.engine().objective, PlacementObjective::Latency(LatencyObjective::default()));
+    }
+
+    #[test]
+    fn a_bad_value_is_named_by_its_key() {
+        for (line, key) in [
+            ("objective = \"nearest\"", "placement.objective"),
+            ("objective = \"latency\"\nhorizon_s = 0", "placement.horizon_s"),
+            ("robot_speed_mps = -1", "placement.robot_speed_mps"),
+            ("mean_dwell_s = inf", "placement.mean_dwell_s"),
+        ] {
+            let e = objective(line).unwrap_err().to_string();
+            assert!(e.contains(key), "{line}: {e}");
+        }
+        let e = objective("speed = 1").unwrap_err().to_string();
+        assert!(e.contains("speed"), "{e}");
+    }
+}
