@@ -173,6 +173,12 @@ pub fn targets(run: &Run) -> Vec<(String, bool)> {
     }
     let (f, o) = (m(Policy::Filter), m(Policy::Oracle));
     out.push((format!("filter {f:.1} s <= 1.5 x oracle {o:.1} s"), f <= 1.5 * o));
+    // The latency objective's (issue targets of docs/method.md §5b): better than following
+    // people by a margin that depends on whether robots are scarce, near the clairvoyant.
+    let (l, r, c) = (m(Policy::Latency), m(Policy::Reactive), m(Policy::Clairvoyant));
+    let share = if run.robots < run.people { 0.7 } else { 0.5 };
+    out.push((format!("latency {l:.1} s <= {:.0}% of reactive {r:.1} s", share * 100.0), l <= share * r));
+    out.push((format!("latency {l:.1} s <= 1.5 x clairvoyant {c:.1} s"), l <= 1.5 * c));
     out
 }
 
@@ -208,7 +214,8 @@ pub fn table(runs: &[Run]) -> String {
     out
 }
 
-const COLOURS: [&str; 6] = ["#7f7f7f", "#ff7f0e", "#9467bd", "#1f77b4", "#2ca02c", "#d62728"];
+const COLOURS: [&str; Policy::ALL.len()] =
+    ["#7f7f7f", "#ff7f0e", "#9467bd", "#1f77b4", "#2ca02c", "#d62728", "#17becf", "#000000"];
 
 /// Mean latency against the number of robots, one line per policy, one panel per number
 /// of people (from the pooled runs).

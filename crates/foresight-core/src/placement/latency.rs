@@ -243,7 +243,7 @@ fn latency(
         Waypoint::Follow(k) => {
             let to_person = person_distance(r, &people[k], travel);
             if k == t.person {
-                ((to_person + t.path_m) / v - t.eta_s).max(0.0).min(UNSERVED_S)
+                ((to_person + t.path_m) / v - t.eta_s).clamp(0.0, UNSERVED_S)
             } else {
                 fixed(to_person, travel.to_goal(people[k].position, t.goal))
             }
