@@ -485,6 +485,7 @@ fn schedule_forecasts(
                     goals: vec![(region.index(), 1.0, 0.0)],
                     path_m: vec![0.0],
                     followable: false,
+                    walking: false,
                 };
             }
             let next = person.segments[at.segment..].iter().find_map(|segment| match segment {
@@ -496,7 +497,8 @@ fn schedule_forecasts(
             let goals: Vec<(usize, f64, f64)> =
                 next.map(|(region, eta)| vec![(region.index(), 1.0, eta.max(0.0))]).unwrap_or_default();
             let path_m = goals.iter().map(|&(g, _, _)| s.to_goal(position, g)).collect();
-            ArrivalForecast { position, goals, path_m, followable: true }
+            let walking = matches!(person.segments[at.segment], Segment::Walk { .. });
+            ArrivalForecast { position, goals, path_m, followable: true, walking }
         })
         .collect()
 }

@@ -96,6 +96,7 @@ impl LatencyObjective {
                 goals: vec![(region.index(), 1.0, 0.0)],
                 path_m: vec![0.0],
                 followable: false,
+                walking: false,
             };
         }
         let moving = track.fix.is_some_and(|f| f.moving);
@@ -115,6 +116,6 @@ impl LatencyObjective {
                 path_m.push(length);
             }
         }
-        ArrivalForecast { position, goals: out, path_m, followable: true }
+        ArrivalForecast { position, goals: out, path_m, followable: true, walking: moving }
     }
 }

@@ -48,6 +48,10 @@ pub struct ArrivalForecast {
     pub path_m: Vec<f64>,
     /// Whether a robot may follow the person (`false` for an arrival that already happened).
     pub followable: bool,
+    /// Whether the person is walking: a following robot is sent to their position (its
+    /// own local planner keeps its distance), where a standing person is waited for
+    /// [`LatencySettings::follow_distance_m`] away.
+    pub walking: bool,
 }
 
 /// Distances the objective needs. Geodesic where the site has fields, in metres;
@@ -68,8 +72,8 @@ pub struct LatencySettings {
     pub robot_speed_mps: f64,
     /// ω(T) = exp(−T / horizon_s): how far ahead an arrival still weighs, seconds.
     pub horizon_s: f64,
-    /// A robot following a person waits this far from them, metres (the paper's 1.5 m
-    /// exclusion: no robot is sent onto a person).
+    /// A robot following a standing person waits this far from them, metres (the paper's
+    /// 1.5 m exclusion: no robot is parked on a person).
     pub follow_distance_m: f64,
 }
 
@@ -219,7 +223,8 @@ pub fn place_for_latency(
             let (waypoint, target) = match chosen[r] {
                 Some(Waypoint::Goal(g)) => (Waypoint::Goal(g), travel.goal_point(g).expect("goals with a point")),
                 Some(Waypoint::Follow(k)) => {
-                    (Waypoint::Follow(k), behind(people[k].position, position, settings.follow_distance_m))
+                    let keep = if people[k].walking { 0.0 } else { settings.follow_distance_m };
+                    (Waypoint::Follow(k), behind(people[k].position, position, keep))
                 }
                 Some(Waypoint::Stay) | None => (Waypoint::Stay, position),
             };
@@ -312,6 +317,7 @@ mod tests {
             goals: goals.iter().zip(&path_m).map(|(&(g, p), &d)| (g, p, d / speed)).collect(),
             path_m,
             followable: true,
+            walking: true,
         }
     }
 
@@ -321,6 +327,7 @@ mod tests {
             goals: vec![(g, 1.0, 0.0)],
             path_m: vec![0.0],
             followable: false,
+            walking: false,
         }
     }
 
@@ -362,8 +369,13 @@ mod tests {
         let t = place_for_latency(&[sharp], &robot, &line, &s);
         assert_eq!(t[0].waypoint, Waypoint::Goal(1));
         // Flat (0.5 / 0.5): at a goal, half the time 20 s away; following, 3 s late for
-        // either: it follows, and waits 1.5 m from the person.
-        let flat = walker(10.0, &[(0, 0.5), (1, 0.5)], &line, 1.0);
+        // either: it follows, sent to the walking person's position; a standing person
+        // it waits for 1.5 m away.
+        let mut flat = walker(10.0, &[(0, 0.5), (1, 0.5)], &line, 1.0);
+        let t = place_for_latency(std::slice::from_ref(&flat), &robot, &line, &s);
+        assert_eq!(t[0].waypoint, Waypoint::Follow(0));
+        assert_eq!(t[0].target, Point2::new(10.0, 0.0));
+        flat.walking = false;
         let t = place_for_latency(&[flat], &robot, &line, &s);
         assert_eq!(t[0].waypoint, Waypoint::Follow(0));
         assert!((nalgebra::distance(&t[0].target, &Point2::new(10.0, 0.0)) - 1.5).abs() < 1e-9);
