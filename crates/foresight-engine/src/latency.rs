@@ -49,6 +49,11 @@ impl Default for LatencyObjective {
 /// decision and would cost a term each.
 const MIN_PROBABILITY: f64 = 1e-3;
 
+/// At most this many goals (the most likely) per forecast: a round's cost grows with the
+/// square of a person's goals (each goal is a waypoint and a term), and on a site of
+/// hundreds of regions a belief spreads thin over most of them.
+pub const MAX_FORECAST_GOALS: usize = 8;
+
 /// The slowest walking speed a measurement is taken for, m/s: below it the person is
 /// standing, and the default speed is used for the walk ahead.
 const MIN_WALKING_MPS: f64 = 0.3;
@@ -108,7 +113,10 @@ impl LatencyObjective {
             (self.mean_dwell_s - so_far).max(self.mean_dwell_s / 4.0)
         };
         let (mut out, mut path_m) = (Vec::new(), Vec::new());
-        for r in belief.regions.iter().filter(|r| r.probability >= MIN_PROBABILITY) {
+        let mut likely: Vec<_> = belief.regions.iter().filter(|r| r.probability >= MIN_PROBABILITY).collect();
+        likely.sort_by(|a, b| b.probability.total_cmp(&a.probability).then(a.region.cmp(&b.region)));
+        likely.truncate(MAX_FORECAST_GOALS);
+        for r in likely {
             let g = r.region.index();
             let length = r.path_length_m.unwrap_or_else(|| scenario.to_goal(position, g));
             if length.is_finite() {

@@ -182,30 +182,50 @@ pub fn place_for_latency(
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut by: Vec<Option<usize>> = vec![None; terms.len()];
     let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
-    for _ in 0..robots.len() {
-        let mut pick: Option<(f64, usize, usize, Waypoint)> = None;
-        for (r, &robot) in robots.iter().enumerate().filter(|(r, _)| chosen[*r].is_none()) {
-            for (k, mine) in of_person.iter().enumerate() {
-                for &w in &waypoints[k] {
-                    let gain: f64 = mine
-                        .iter()
-                        .map(|&j| {
-                            terms[j].weight * (best[j] - latency(robot, w, &terms[j], people, travel, v)).max(0.0)
-                        })
-                        .sum();
-                    if gain > 0.0 && pick.is_none_or(|(g, ..)| gain > g) {
-                        pick = Some((gain, r, k, w));
-                    }
+    // Lazy greedy (Minoux): a (robot, person, waypoint)'s gain Σ ω p max(0, best − lat)
+    // only shrinks as the person's `best` falls, so a gain computed earlier bounds the
+    // current one. The top bound is recomputed when the person was served since, and
+    // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
+    let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
+        of_person[k]
+            .iter()
+            .map(|&j| terms[j].weight * (best[j] - latency(robots[r], w, &terms[j], people, travel, v)).max(0.0))
+            .sum()
+    };
+    let mut served_times = vec![0usize; people.len()];
+    let mut heap: std::collections::BinaryHeap<Bound> = std::collections::BinaryHeap::new();
+    for r in 0..robots.len() {
+        for k in 0..people.len() {
+            for (i, &w) in waypoints[k].iter().enumerate() {
+                let g = gain(r, k, w, &best);
+                if g > 0.0 {
+                    heap.push(Bound { gain: g, r, k, i, version: 0 });
                 }
             }
         }
-        let Some((_, r, person, w)) = pick else { break };
-        chosen[r] = Some(w);
-        for &j in &of_person[person] {
-            let l = latency(robots[r], w, &terms[j], people, travel, v);
+    }
+    let mut left = robots.len();
+    while left > 0 {
+        let Some(top) = heap.pop() else { break };
+        if chosen[top.r].is_some() {
+            continue;
+        }
+        let w = waypoints[top.k][top.i];
+        if top.version != served_times[top.k] {
+            let g = gain(top.r, top.k, w, &best);
+            if g > 0.0 {
+                heap.push(Bound { gain: g, version: served_times[top.k], ..top });
+            }
+            continue;
+        }
+        chosen[top.r] = Some(w);
+        left -= 1;
+        served_times[top.k] += 1;
+        for &j in &of_person[top.k] {
+            let l = latency(robots[top.r], w, &terms[j], people, travel, v);
             if l < best[j] {
                 best[j] = l;
-                by[j] = Some(r);
+                by[j] = Some(top.r);
             }
         }
     }
@@ -231,6 +251,40 @@ pub fn place_for_latency(
             LatencyTarget { waypoint, target, expected_latency_s: share, people: served }
         })
         .collect()
+}
+
+/// A gain bound of the lazy greedy: robot `r` for person `k` from their waypoint `i`,
+/// computed after the person's `version`-th assignment. Ordered by gain, then by the
+/// lowest (robot, person, waypoint), as the plain greedy's scan breaks ties.
+struct Bound {
+    gain: f64,
+    r: usize,
+    k: usize,
+    i: usize,
+    version: usize,
+}
+
+impl PartialEq for Bound {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == std::cmp::Ordering::Equal
+    }
+}
+
+impl Eq for Bound {}
+
+impl PartialOrd for Bound {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Bound {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        use std::cmp::Reverse;
+        self.gain
+            .total_cmp(&other.gain)
+            .then_with(|| Reverse((self.r, self.k, self.i)).cmp(&Reverse((other.r, other.k, other.i))))
+    }
 }
 
 /// The latency robot `r` gives term `t` when sent to `w`, seconds.
@@ -452,6 +506,85 @@ mod tests {
                 Waypoint::Stay => panic!("no waypoint: {:?}", t[0]),
             };
             assert!((picked - most).abs() < 1e-9 * most.max(1.0), "{:?}: {picked} vs {most}", t[0].waypoint);
+        }
+    }
+
+    /// The plain greedy the lazy one must agree with: every (robot, person, waypoint)
+    /// re-evaluated at every pick. Returns each robot's waypoint.
+    fn plain_greedy(people: &[ArrivalForecast], robots: &[Point2<f64>], line: &Line) -> Vec<Option<Waypoint>> {
+        let s = LatencySettings::default();
+        let terms: Vec<Term> = people
+            .iter()
+            .enumerate()
+            .flat_map(|(k, f)| {
+                f.goals.iter().zip(&f.path_m).map(move |(&(goal, p, eta_s), &path_m)| Term {
+                    person: k,
+                    goal,
+                    weight: p * (-eta_s / s.horizon_s).exp(),
+                    eta_s,
+                    path_m,
+                })
+            })
+            .collect();
+        let mut best = vec![UNSERVED_S; terms.len()];
+        let mut chosen = vec![None; robots.len()];
+        for _ in 0..robots.len() {
+            let mut pick: Option<(f64, usize, usize, Waypoint)> = None;
+            for r in (0..robots.len()).filter(|&r| chosen[r].is_none()) {
+                for (k, f) in people.iter().enumerate() {
+                    let ways = f.goals.iter().map(|g| Waypoint::Goal(g.0)).chain([Waypoint::Follow(k)]);
+                    for w in ways {
+                        let gain: f64 = (0..terms.len())
+                            .filter(|&j| terms[j].person == k)
+                            .map(|j| {
+                                let l = latency(robots[r], w, &terms[j], people, line, s.robot_speed_mps);
+                                terms[j].weight * (best[j] - l).max(0.0)
+                            })
+                            .sum();
+                        if gain > 0.0 && pick.is_none_or(|(g, ..)| gain > g) {
+                            pick = Some((gain, r, k, w));
+                        }
+                    }
+                }
+            }
+            let Some((_, r, k, w)) = pick else { break };
+            chosen[r] = Some(w);
+            for j in (0..terms.len()).filter(|&j| terms[j].person == k) {
+                best[j] = best[j].min(latency(robots[r], w, &terms[j], people, line, s.robot_speed_mps));
+            }
+        }
+        chosen
+    }
+
+    #[test]
+    fn the_lazy_greedy_picks_what_the_plain_greedy_picks() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let line = Line((0..8).map(|i| f64::from(i) * 5.0).collect());
+        for _ in 0..200 {
+            let people: Vec<ArrivalForecast> = (0..rng.random_range(1..7))
+                .map(|_| {
+                    if rng.random_bool(0.3) {
+                        return waiting(rng.random_range(0..8), &line);
+                    }
+                    let raw: Vec<f64> = (0..3).map(|_| rng.random_range(0.01..1.0)).collect();
+                    let sum: f64 = raw.iter().sum();
+                    let goals: Vec<(usize, f64)> =
+                        raw.iter().map(|r| (rng.random_range(0..8), r / sum)).collect::<Vec<_>>();
+                    let mut goals = goals;
+                    goals.sort_by_key(|g| g.0);
+                    goals.dedup_by_key(|g| g.0);
+                    walker(rng.random_range(0.0..35.0), &goals, &line, rng.random_range(0.6..1.4))
+                })
+                .collect();
+            let robots: Vec<Point2<f64>> = (0..rng.random_range(1..9))
+                .map(|_| Point2::new(rng.random_range(0.0..35.0), rng.random_range(-2.0..2.0)))
+                .collect();
+            let lazy: Vec<Option<Waypoint>> = place_for_latency(&people, &robots, &line, &LatencySettings::default())
+                .iter()
+                .map(|t| (t.waypoint != Waypoint::Stay).then_some(t.waypoint))
+                .collect();
+            assert_eq!(lazy, plain_greedy(&people, &robots, &line));
         }
     }
 
