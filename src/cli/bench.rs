@@ -258,11 +258,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if want(Part::Placement) {
         let s = scenario_for(spec, Settings::default())?;
         rows = placement::bench_placement(name, &s, sz.placement_people, &[1, 10, 100], sz.placement_budget, 3);
+        for people in [sz.placement_people, 10 * sz.placement_people] {
+            rows.extend(placement::bench_latency_placement(name, &s, people, &[1, 10, 100], sz.placement_budget, 3));
+        }
     }
     for r in &rows {
         eprintln!(
-            "placement      {name:>18}  {:>4} regions  {:>4} people  {:>4} robots  {} candidates  {:.2} ms (median of {})",
-            r.regions, r.people, r.robots, r.candidates, r.ms, r.runs
+            "placement {:>7} {name:>18}  {:>4} regions  {:>4} people  {:>4} robots  {} candidates  {:.2} ms (median of {})",
+            r.objective, r.regions, r.people, r.robots, r.candidates, r.ms, r.runs
         );
     }
 

@@ -114,6 +114,8 @@ pub struct Probes {
 /// Part 6, one line.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlacementReport {
+    /// `eq9` or `latency`.
+    pub objective: &'static str,
     pub map: String,
     pub regions: usize,
     pub people: usize,

@@ -37,11 +37,73 @@ pub fn bench_placement(
                 ms.push(t.elapsed().as_secs_f64() * 1e3);
             }
             PlacementReport {
+                objective: "eq9",
                 map: map.to_string(),
                 regions: scenario.regions.len(),
                 people,
                 robots: n,
                 candidates: scenario.placement_candidates().len(),
+                runs: ms.len(),
+                ms: median(&mut ms),
+            }
+        })
+        .collect()
+}
+
+/// Times the latency objective ([`foresight_core::placement::place_for_latency`]) on the
+/// same people: each walking at 1 m/s towards their belief's 8 most likely regions, the
+/// forecast the engine makes of a walking person.
+pub fn bench_latency_placement(
+    map: &str,
+    scenario: &Scenario,
+    people: usize,
+    robot_counts: &[usize],
+    budget: Duration,
+    min_runs: usize,
+) -> Vec<PlacementReport> {
+    use foresight_core::placement::{place_for_latency, ArrivalForecast, LatencySettings};
+    let poses = random_poses(scenario, people, 7);
+    let forecasts: Vec<ArrivalForecast> = poses
+        .iter()
+        .map(|p| {
+            let belief = scenario.belief(p, None);
+            let mut likely: Vec<_> = belief.regions.iter().filter(|r| r.path_length_m.is_some()).collect();
+            likely.sort_by(|a, b| b.probability.total_cmp(&a.probability));
+            likely.truncate(8);
+            let path_m: Vec<f64> = likely.iter().map(|r| r.path_length_m.unwrap_or(0.0)).collect();
+            ArrivalForecast {
+                position: p.position(),
+                goals: likely.iter().zip(&path_m).map(|(r, &l)| (r.region.index(), r.probability, l)).collect(),
+                path_m,
+                followable: true,
+                walking: true,
+            }
+        })
+        .collect();
+    // The region table is built once per scenario, before the first timed round.
+    std::hint::black_box(scenario.region_distances());
+    let (lo, hi) = scenario.grid.bounds();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let settings = LatencySettings::default();
+    robot_counts
+        .iter()
+        .map(|&n| {
+            let robots: Vec<Point2<f64>> =
+                (0..n).map(|_| Point2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y))).collect();
+            let mut ms = Vec::new();
+            let t0 = Instant::now();
+            while ms.len() < min_runs.max(1) || t0.elapsed() < budget {
+                let t = Instant::now();
+                std::hint::black_box(place_for_latency(&forecasts, &robots, scenario, &settings));
+                ms.push(t.elapsed().as_secs_f64() * 1e3);
+            }
+            PlacementReport {
+                objective: "latency",
+                map: map.to_string(),
+                regions: scenario.regions.len(),
+                people,
+                robots: n,
+                candidates: 0,
                 runs: ms.len(),
                 ms: median(&mut ms),
             }
