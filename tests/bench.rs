@@ -59,7 +59,17 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
     assert!(load["beliefs_received_per_second"].as_f64().unwrap() > 0.0, "{load}");
     assert!(load["placements_received_per_second"].as_f64().unwrap() > 0.0, "{load}");
 
+    // Eq. 9 for the part's people, then the latency objective for them and ten times as many.
     let placement = v["placement"].as_array().unwrap();
-    assert_eq!(placement.iter().map(|r| r["robots"].as_u64().unwrap()).collect::<Vec<_>>(), [1, 10, 100]);
+    let rows: Vec<(&str, u64, u64)> = placement
+        .iter()
+        .map(|r| (r["objective"].as_str().unwrap(), r["people"].as_u64().unwrap(), r["robots"].as_u64().unwrap()))
+        .collect();
+    let people = rows[0].1;
+    let want: Vec<(&str, u64, u64)> = [("eq9", people), ("latency", people), ("latency", 10 * people)]
+        .into_iter()
+        .flat_map(|(o, n)| [1, 10, 100].map(|m| (o, n, m)))
+        .collect();
+    assert_eq!(rows, want);
     assert!(placement.iter().all(|r| r["ms"].is_number()));
 }
