@@ -124,13 +124,25 @@ async fn late_joiners_get_every_persons_latest_belief_and_their_own_placement_wi
         }
     }
     node.wait_for(10.0, "beliefs of three people", |s| s.beliefs_published >= 3 && s.placements_published >= 1).await;
-    tokio::time::sleep(Duration::from_millis(400)).await;
+    // Published is not yet received: wait (bounded) until every belief the node has
+    // published (the people stand still now, so no new one comes) and a placement have
+    // reached the test's subscribers.
     let mut latest: BTreeMap<String, proto::GoalBelief> = BTreeMap::new();
-    for (_, b) in drain::<proto::GoalBelief>(&early) {
-        latest.insert(b.person_id.clone(), b);
-    }
+    let mut last_placement = None;
+    let mut received = 0u64;
+    within(10.0, "every published belief and a placement at the subscribers", async {
+        while latest.len() < 3 || received < node.stats.snapshot().beliefs_published || last_placement.is_none() {
+            for (_, b) in drain::<proto::GoalBelief>(&early) {
+                received += 1;
+                latest.insert(b.person_id.clone(), b);
+            }
+            last_placement = drain::<proto::Placement>(&placements).pop().map(|p| p.1).or(last_placement.take());
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
     assert_eq!(latest.len(), 3, "{latest:?}");
-    let last_placement = drain::<proto::Placement>(&placements).pop().expect("placements reached the test").1;
+    let last_placement = last_placement.expect("placements reached the test");
 
     // A dashboard that connects now, and a robot process restarted mid-day.
     let late = session(Mode::Peer, &ep).await;
