@@ -29,6 +29,19 @@ impl TravelDistances for Scenario {
         self.field(RegionId(g as u32)).and_then(|f| f.distance(self.free_index(), start)).unwrap_or(f64::INFINITY)
     }
 
+    /// The free cell of `from` found once for all of `goals`.
+    fn to_goals(&self, from: Point2<f64>, goals: &[usize]) -> Vec<f64> {
+        let Some(start) = self.start_cell(from) else { return vec![f64::INFINITY; goals.len()] };
+        goals
+            .iter()
+            .map(|&g| {
+                self.field(RegionId(g as u32))
+                    .and_then(|f| f.distance(self.free_index(), start))
+                    .unwrap_or(f64::INFINITY)
+            })
+            .collect()
+    }
+
     fn goal_to_goal(&self, h: usize, g: usize) -> f64 {
         self.region_distances()[h * self.regions.len() + g]
     }
@@ -83,6 +96,7 @@ mod tests {
                 let table = s.goal_to_goal(h, g);
                 assert!((table - exact).abs() <= s.field_tolerance_m() + 1e-9, "{h}->{g}: {table} vs {exact}");
                 assert!((s.to_goal(s.goal_point(h).unwrap(), g) - table).abs() < 1e-12);
+                assert_eq!(s.to_goals(s.goal_point(h).unwrap(), &[g, h]), [s.goal_to_goal(h, g), 0.0]);
             }
         }
         // Around the wall's end: at least the two straight legs through the gap at

@@ -59,6 +59,10 @@ pub struct ArrivalForecast {
 pub trait TravelDistances {
     /// From a point to goal `g`'s goal point.
     fn to_goal(&self, from: Point2<f64>, g: usize) -> f64;
+    /// From a point to each of `goals` (a site finds the point's cell once).
+    fn to_goals(&self, from: Point2<f64>, goals: &[usize]) -> Vec<f64> {
+        goals.iter().map(|&g| self.to_goal(from, g)).collect()
+    }
     /// From goal `h`'s goal point to goal `g`'s.
     fn goal_to_goal(&self, h: usize, g: usize) -> f64;
     /// Goal `g`'s goal point: where a robot sent to wait there goes.
@@ -152,6 +156,23 @@ struct Term {
     path_m: f64,
 }
 
+/// A robot as the objective reads it: where it is, and its path length to every goal of
+/// the round (indexed by goal, ∞ for goals no term has), looked up once per round.
+struct RobotAt {
+    position: Point2<f64>,
+    to_goal: Vec<f64>,
+}
+
+impl RobotAt {
+    fn new(position: Point2<f64>, goals: &[usize], travel: &impl TravelDistances) -> Self {
+        let mut to_goal = vec![f64::INFINITY; goals.iter().max().map_or(0, |g| g + 1)];
+        for (&g, d) in goals.iter().zip(travel.to_goals(position, goals)) {
+            to_goal[g] = d;
+        }
+        Self { position, to_goal }
+    }
+}
+
 /// Chooses a waypoint for every robot (same order as `robots`).
 pub fn place_for_latency(
     people: &[ArrivalForecast],
@@ -179,6 +200,10 @@ pub fn place_for_latency(
             goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
         })
         .collect();
+    let mut goals: Vec<usize> = terms.iter().map(|t| t.goal).collect();
+    goals.sort_unstable();
+    goals.dedup();
+    let at: Vec<RobotAt> = robots.iter().map(|&r| RobotAt::new(r, &goals, travel)).collect();
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut by: Vec<Option<usize>> = vec![None; terms.len()];
     let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
@@ -189,7 +214,7 @@ pub fn place_for_latency(
     let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
         of_person[k]
             .iter()
-            .map(|&j| terms[j].weight * (best[j] - latency(robots[r], w, &terms[j], people, travel, v)).max(0.0))
+            .map(|&j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, v)).max(0.0))
             .sum()
     };
     let mut served_times = vec![0usize; people.len()];
@@ -222,7 +247,7 @@ pub fn place_for_latency(
         left -= 1;
         served_times[top.k] += 1;
         for &j in &of_person[top.k] {
-            let l = latency(robots[top.r], w, &terms[j], people, travel, v);
+            let l = latency(&at[top.r], w, &terms[j], people, travel, v);
             if l < best[j] {
                 best[j] = l;
                 by[j] = Some(top.r);
@@ -287,9 +312,10 @@ impl Ord for Bound {
     }
 }
 
-/// The latency robot `r` gives term `t` when sent to `w`, seconds.
+/// The latency robot `r` gives term `t` when sent to `w`, seconds. A robot follows a
+/// person for that person's own arrival only.
 fn latency(
-    r: Point2<f64>,
+    r: &RobotAt,
     w: Waypoint,
     t: &Term,
     people: &[ArrivalForecast],
@@ -298,16 +324,12 @@ fn latency(
 ) -> f64 {
     let fixed = |to_w: f64, w_to_g: f64| (w_to_g / v + (to_w / v - t.eta_s).max(0.0)).min(UNSERVED_S);
     match w {
-        Waypoint::Goal(h) => fixed(travel.to_goal(r, h), travel.goal_to_goal(h, t.goal)),
-        Waypoint::Follow(k) => {
-            let to_person = person_distance(r, &people[k], travel);
-            if k == t.person {
-                ((to_person + t.path_m) / v - t.eta_s).clamp(0.0, UNSERVED_S)
-            } else {
-                fixed(to_person, travel.to_goal(people[k].position, t.goal))
-            }
+        Waypoint::Goal(h) => fixed(r.to_goal[h], travel.goal_to_goal(h, t.goal)),
+        Waypoint::Follow(k) if k == t.person => {
+            ((person_distance(r, &people[k]) + t.path_m) / v - t.eta_s).clamp(0.0, UNSERVED_S)
         }
-        Waypoint::Stay => fixed(0.0, travel.to_goal(r, t.goal)),
+        Waypoint::Follow(_) => UNSERVED_S,
+        Waypoint::Stay => fixed(0.0, r.to_goal[t.goal]),
     }
 }
 
@@ -315,14 +337,14 @@ fn latency(
 /// straight line and the landmark bound max_g |d(r, g) − d(p, g)| over the person's goals
 /// (the triangle inequality through each goal: both are lower bounds of the path, and
 /// the landmark bound sees walls between them).
-fn person_distance(r: Point2<f64>, person: &ArrivalForecast, travel: &impl TravelDistances) -> f64 {
-    let straight = nalgebra::distance(&r, &person.position);
+fn person_distance(r: &RobotAt, person: &ArrivalForecast) -> f64 {
+    let straight = nalgebra::distance(&r.position, &person.position);
     person
         .goals
         .iter()
         .zip(&person.path_m)
         .map(|(&(g, _, _), &p)| {
-            let d = travel.to_goal(r, g);
+            let d = r.to_goal[g];
             if d.is_finite() && p.is_finite() {
                 (d - p).abs()
             } else {
@@ -483,6 +505,7 @@ mod tests {
             let robot = Point2::new(rng.random_range(0.0..35.0), rng.random_range(-3.0..3.0));
             let s = LatencySettings::default();
             let t = place_for_latency(&people, &[robot], &line, &s);
+            let at = RobotAt::new(robot, &(0..6).collect::<Vec<_>>(), &line);
             // The decrease of the objective when the robot serves person k from w.
             let gain = |k: usize, w: Waypoint| -> f64 {
                 let f = &people[k];
@@ -491,7 +514,7 @@ mod tests {
                     .zip(&f.path_m)
                     .map(|(&(goal, p, eta_s), &path_m)| {
                         let term = Term { person: k, goal, weight: p * (-eta_s / s.horizon_s).exp(), eta_s, path_m };
-                        let l = latency(robot, w, &term, &people, &line, s.robot_speed_mps);
+                        let l = latency(&at, w, &term, &people, &line, s.robot_speed_mps);
                         term.weight * (UNSERVED_S - l).max(0.0)
                     })
                     .sum()
@@ -526,6 +549,8 @@ mod tests {
                 })
             })
             .collect();
+        let at: Vec<RobotAt> =
+            robots.iter().map(|&r| RobotAt::new(r, &(0..line.0.len()).collect::<Vec<_>>(), line)).collect();
         let mut best = vec![UNSERVED_S; terms.len()];
         let mut chosen = vec![None; robots.len()];
         for _ in 0..robots.len() {
@@ -537,7 +562,7 @@ mod tests {
                         let gain: f64 = (0..terms.len())
                             .filter(|&j| terms[j].person == k)
                             .map(|j| {
-                                let l = latency(robots[r], w, &terms[j], people, line, s.robot_speed_mps);
+                                let l = latency(&at[r], w, &terms[j], people, line, s.robot_speed_mps);
                                 terms[j].weight * (best[j] - l).max(0.0)
                             })
                             .sum();
@@ -550,7 +575,7 @@ mod tests {
             let Some((_, r, k, w)) = pick else { break };
             chosen[r] = Some(w);
             for j in (0..terms.len()).filter(|&j| terms[j].person == k) {
-                best[j] = best[j].min(latency(robots[r], w, &terms[j], people, line, s.robot_speed_mps));
+                best[j] = best[j].min(latency(&at[r], w, &terms[j], people, line, s.robot_speed_mps));
             }
         }
         chosen
