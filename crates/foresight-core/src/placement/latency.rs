@@ -217,32 +217,41 @@ pub fn place_for_latency(
             .map(|&j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, v)).max(0.0))
             .sum()
     };
+    // One bound per (robot, person): the person's best waypoint for the robot (the lowest
+    // on ties, as the plain greedy's scan), so the heap holds robots × people entries.
+    let best_waypoint = |r: usize, k: usize, best: &[f64]| -> Option<(f64, usize)> {
+        let mut top: Option<(f64, usize)> = None;
+        for (i, &w) in waypoints[k].iter().enumerate() {
+            let g = gain(r, k, w, best);
+            if g > 0.0 && top.is_none_or(|(t, _)| g > t) {
+                top = Some((g, i));
+            }
+        }
+        top
+    };
     let mut served_times = vec![0usize; people.len()];
-    let mut heap: std::collections::BinaryHeap<Bound> = std::collections::BinaryHeap::new();
+    let mut bounds = Vec::with_capacity(robots.len() * people.len());
     for r in 0..robots.len() {
         for k in 0..people.len() {
-            for (i, &w) in waypoints[k].iter().enumerate() {
-                let g = gain(r, k, w, &best);
-                if g > 0.0 {
-                    heap.push(Bound { gain: g, r, k, i, version: 0 });
-                }
+            if let Some((gain, i)) = best_waypoint(r, k, &best) {
+                bounds.push(Bound { gain, r, k, i, version: 0 });
             }
         }
     }
+    let mut heap = std::collections::BinaryHeap::from(bounds);
     let mut left = robots.len();
     while left > 0 {
         let Some(top) = heap.pop() else { break };
         if chosen[top.r].is_some() {
             continue;
         }
-        let w = waypoints[top.k][top.i];
         if top.version != served_times[top.k] {
-            let g = gain(top.r, top.k, w, &best);
-            if g > 0.0 {
-                heap.push(Bound { gain: g, version: served_times[top.k], ..top });
+            if let Some((gain, i)) = best_waypoint(top.r, top.k, &best) {
+                heap.push(Bound { gain, i, version: served_times[top.k], ..top });
             }
             continue;
         }
+        let w = waypoints[top.k][top.i];
         chosen[top.r] = Some(w);
         left -= 1;
         served_times[top.k] += 1;
@@ -278,8 +287,8 @@ pub fn place_for_latency(
         .collect()
 }
 
-/// A gain bound of the lazy greedy: robot `r` for person `k` from their waypoint `i`,
-/// computed after the person's `version`-th assignment. Ordered by gain, then by the
+/// A gain bound of the lazy greedy: robot `r` for person `k` from their best waypoint
+/// `i`, computed after the person's `version`-th assignment. Ordered by gain, then by the
 /// lowest (robot, person, waypoint), as the plain greedy's scan breaks ties.
 struct Bound {
     gain: f64,
