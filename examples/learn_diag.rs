@@ -168,7 +168,7 @@ fn main() {
     if args.get(3).is_some_and(|s| s == "run") {
         let sources: Vec<FloorSource> = floors
             .into_iter()
-            .map(|f| FloorSource { name: f.name, scenario: f.scenario, trajectories: None })
+            .map(|f| FloorSource { name: f.name, scenario: f.scenario, trajectories: None, training: None })
             .collect();
         let mut methods: Vec<Box<dyn Method>> = Vec::new();
         let mut w1 = learned.clone();

@@ -104,3 +104,32 @@ pub fn filter_params(pairs: &[String]) -> anyhow::Result<FilterParams> {
     params.validate().map_err(|e| anyhow::anyhow!("--filter {e}"))?;
     Ok(params)
 }
+
+/// The file of a site's own training walks, in the format of `trajectories.csv`.
+pub const TRAIN_TRAJECTORIES: &str = "train_trajectories.csv";
+
+/// A site's own training walks (`DIR/train_trajectories.csv`), when it has them, with the
+/// scenario's interaction model replaced by the one learned from them (the configured counts
+/// at weight [`foresight::eval::learn::DEFAULT_WEIGHT`] as its prior), and a line saying what
+/// trained on them. `None` without the file.
+pub fn site_training(
+    dir: &std::path::Path,
+    loaded: &mut Loaded,
+    alpha: f64,
+) -> anyhow::Result<Option<(Vec<foresight::core::trajectory::Trajectory>, String)>> {
+    use foresight::eval::learn::{site_model, DEFAULT_WEIGHT};
+    let path = dir.join(TRAIN_TRAJECTORIES);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let walks = foresight::files::trajectories::parse_trajectories(&path, &text, &loaded.scenario)?;
+    let model = site_model(&loaded.scenario, loaded.counts.clone(), DEFAULT_WEIGHT, alpha, &walks)?;
+    loaded.scenario.set_model(model);
+    let note = format!(
+        "{} walks of {TRAIN_TRAJECTORIES} train the interaction model of every row (the configured counts at weight \
+         {DEFAULT_WEIGHT} as its Dirichlet prior), trajectory-hmm and the -fitted rows",
+        walks.len()
+    );
+    Ok(Some((walks, note)))
+}

@@ -7,8 +7,8 @@ use foresight::eval::behaviour::Behaviour;
 use foresight::eval::behaviour::{training_counts, training_counts_with_seed, TRAINING_SEED};
 use foresight::eval::learn::{LearnSettings, DEFAULT_CURVE_BIN, DEFAULT_WEIGHT};
 use foresight::eval::methods::{
-    learned_methods, standard_methods, BayesCeiling, FilterMethod, Learned, LearnedCeiling, Method, ObjectsByRegion,
-    RegionsMethod, SiteTrained,
+    learned_methods, reference_and_fitted_methods, standard_methods, BayesCeiling, FilterMethod, Learned,
+    LearnedCeiling, Method, ObjectsByRegion, RegionsMethod, SiteTrained,
 };
 use foresight::eval::plot::{belief_plot, learning_plot, noise_plot};
 use foresight::eval::report::{PAPER_LEAD_S, PAPER_TABLE1};
@@ -158,8 +158,11 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     if args.sweep_filter {
         return run_sweep(&args, &test_behaviour, &options, started);
     }
-    let sources =
-        if args.dirs.is_empty() { builtin(args.quick, &options)? } else { external(&args.dirs, &options, true)? };
+    let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if args.dirs.is_empty() {
+        (builtin(args.quick, &options)?, Vec::new())
+    } else {
+        external(&args.dirs, &options, true)?.into_iter().unzip()
+    };
     let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
     config.seed = args.seed;
     if let Some(n) = args.walks {
@@ -171,6 +174,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     };
     let params = super::common::filter_params(&args.filter)?;
     let mut methods = standard_methods(params);
+    methods.extend(reference_and_fitted_methods(params));
     if args.ceiling {
         methods.push(Box::new(BayesCeiling { behaviour: test_behaviour.clone(), choice: config.goal_choice }));
         methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
@@ -234,6 +238,8 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         floors,
     };
     print!("{}", table(&report));
+    print!("{}", thirds_table(&report));
+    print!("{}", training_note(&report, &trained));
     if report.learning() {
         print!("{}", curve_table(&report));
     }
@@ -271,7 +277,7 @@ fn builtin(quick: bool, options: &LoadOptions) -> anyhow::Result<Vec<FloorSource
         .map(|(name, kind, seed)| {
             let floor = generate_floor(kind, seed);
             let loaded = load_generated(&name, &floor, options)?;
-            Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
+            Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None, training: None })
         })
         .collect()
 }
@@ -284,12 +290,12 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
             .into_iter()
             .map(|(name, kind, seed)| {
                 let loaded = load_generated(&name, &generate_floor(kind, seed), options)?;
-                Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None })
+                Ok(FloorSource { name, scenario: loaded.scenario, trajectories: None, training: None })
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
         (floors, args.seed, format!("{} training floors", training_floors().len()))
     } else {
-        let floors = external(&args.dirs, options, false)?;
+        let floors: Vec<FloorSource> = external(&args.dirs, options, false)?.into_iter().map(|(f, _)| f).collect();
         let seed = args.seed + SITE_SWEEP_SEED_OFFSET;
         let what =
             format!("{} site floor(s), walks of seed {seed} (the test walks are seed {})", floors.len(), args.seed);
@@ -334,11 +340,16 @@ fn run_sweep(args: &Args, behaviour: &Behaviour, options: &LoadOptions, started:
 
 /// Scenario directories, with their own trajectories when they have them and
 /// `with_trajectories` asks for them (a site sweep draws walks of its own: it leaves the
-/// file to the test, unread).
-fn external(dirs: &[PathBuf], options: &LoadOptions, with_trajectories: bool) -> anyhow::Result<Vec<FloorSource>> {
+/// files to the test, unread). A directory with `train_trajectories.csv` trains on it
+/// ([`super::common::site_training`]); the second of each pair says what it trained.
+fn external(
+    dirs: &[PathBuf],
+    options: &LoadOptions,
+    with_trajectories: bool,
+) -> anyhow::Result<Vec<(FloorSource, Option<String>)>> {
     dirs.iter()
         .map(|dir| {
-            let loaded = load_scenario(dir, options)?;
+            let mut loaded = load_scenario(dir, options)?;
             let path = dir.join("trajectories.csv");
             let trajectories = if with_trajectories && path.exists() {
                 let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -346,10 +357,51 @@ fn external(dirs: &[PathBuf], options: &LoadOptions, with_trajectories: bool) ->
             } else {
                 None
             };
+            let site =
+                if with_trajectories { super::common::site_training(dir, &mut loaded, options.alpha)? } else { None };
+            let (training, note) = site.map_or((None, None), |(t, note)| (Some(t), Some(note)));
             let name = dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned());
-            Ok(FloorSource { name, scenario: loaded.scenario, trajectories })
+            Ok((FloorSource { name, scenario: loaded.scenario, trajectories, training }, note))
         })
         .collect()
+}
+
+/// Which rows trained on what, per floor.
+fn training_note(r: &Report, trained: &[Option<String>]) -> String {
+    let mut s = String::from(
+        "
+Training: ",
+    );
+    if trained.iter().all(Option::is_none) {
+        s.push_str(
+            "trajectory-hmm and the -fitted rows on walks sampled from the built-in behaviour (disjoint from the test \
+             walks); the interaction model is the configured one; the other rows do not train\n",
+        );
+        return s;
+    }
+    s.push_str("the other rows do not train; per floor:\n");
+    for (f, note) in r.floors.iter().zip(trained) {
+        let what = note.as_deref().unwrap_or("no train_trajectories.csv: trajectory-hmm and the -fitted rows on walks sampled from the built-in behaviour");
+        let _ = writeln!(s, "  {}: {what}", f.name);
+    }
+    s
+}
+
+/// Clean accuracy per third of each walk's duration.
+fn thirds_table(r: &Report) -> String {
+    let mut s = String::from("\nAccuracy by third of the walk (perfect observations)\n");
+    let _ = writeln!(s, "{:<26} {:>7} {:>7} {:>7}", "method", "first", "middle", "last");
+    for (m, name) in r.methods.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "{:<26} {:>7.3} {:>7.3} {:>7.3}",
+            name,
+            r.third(m, 0).accuracy,
+            r.third(m, 1).accuracy,
+            r.third(m, 2).accuracy
+        );
+    }
+    s
 }
 
 /// The prequential learning curves: clean accuracy per bin of transitions learned.

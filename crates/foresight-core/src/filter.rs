@@ -28,14 +28,14 @@
 //!   the false one (or the track switched): the filter goes back to its belief from before
 //!   that anchor (the evidence before it was sound) and continues from the two.
 
-use super::belief::{Belief, PathObservation, RegionBelief};
+use super::belief::{centre_heading_errors, Belief, PathObservation, RegionBelief};
 use super::geometry::Pose;
 use super::model::normalized;
 use super::regions::RegionId;
 use super::scenario::Scenario;
 
 /// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FilterParams {
     /// β: how strongly a wasted metre counts against a goal, per metre.
@@ -65,6 +65,14 @@ pub struct FilterParams {
     /// camera rates a step is a few centimetres, below the grid's resolution, and its
     /// "progress" would be quantisation noise.
     pub min_step_interval_s: f64,
+    /// τ: the prior the filter starts from and re-draws from is the model's raised to τ
+    /// and renormalised (1: the model's prior itself). A site's fit sets it when its
+    /// people follow the interaction model less (or more) than its counts say.
+    pub prior_exponent: f64,
+    /// c: exponent of the centre-heading factor (Δc + 1)^−c on every step, Δc the angle to
+    /// the straight line to the region's centre
+    /// ([`crate::belief::LikelihoodParams::centre_heading_exponent`]; 0: none).
+    pub centre_heading_exponent: f64,
 }
 
 impl Default for FilterParams {
@@ -81,6 +89,8 @@ impl Default for FilterParams {
             max_witnesses: 4,
             witness_window_s: 3.0,
             min_step_interval_s: 0.5,
+            prior_exponent: 1.0,
+            centre_heading_exponent: 0.0,
         }
     }
 }
@@ -110,6 +120,8 @@ impl FilterParams {
             ("gate_margin_m", self.gate_margin_m),
             ("witness_window_s", self.witness_window_s),
             ("min_step_interval_s", self.min_step_interval_s),
+            ("prior_exponent", self.prior_exponent),
+            ("centre_heading_exponent", self.centre_heading_exponent),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(InvalidFilterParam { key, reason: format!("must be a finite number ≥ 0, not {v}") });
@@ -131,12 +143,31 @@ impl FilterParams {
     }
 }
 
+impl FilterParams {
+    /// `prior` raised to τ and renormalised; untouched when τ = 1 (the defaults stay
+    /// bit-identical) or when nothing of it is left.
+    fn weighted_prior(&self, prior: Vec<f64>) -> Vec<f64> {
+        if self.prior_exponent == 1.0 {
+            return prior;
+        }
+        // A goal the prior rules out (the region just left) stays out even at τ = 0.
+        let raised: Vec<f64> = prior.iter().map(|&p| if p > 0.0 { p.powf(self.prior_exponent) } else { 0.0 }).collect();
+        if raised.iter().sum::<f64>() > 0.0 {
+            normalized(raised)
+        } else {
+            prior
+        }
+    }
+}
+
 /// The last observation the filter accepted.
 #[derive(Debug, Clone)]
 struct Anchor {
     pose: Pose,
     time_s: f64,
     observations: Vec<Option<PathObservation>>,
+    /// Per region, the centre-heading angle (empty when c = 0).
+    centre: Vec<f64>,
 }
 
 /// What one update did.
@@ -196,6 +227,7 @@ impl GoalFilter {
     /// Starts from `prior`, the prior of `last_region` under some model (a learned one:
     /// [`Scenario::priors_for`]); it is also what a change of mind re-draws from.
     pub fn with_prior(last_region: Option<RegionId>, prior: Vec<f64>, params: FilterParams) -> Self {
+        let prior = params.weighted_prior(prior);
         let belief = prior.clone();
         let n = belief.len();
         Self {
@@ -219,6 +251,7 @@ impl GoalFilter {
 
     /// [`Self::set_last_region`] with the prior of `last_region` under some model.
     pub fn set_last_region_with_prior(&mut self, last_region: Option<RegionId>, prior: Vec<f64>) {
+        let prior = self.params.weighted_prior(prior);
         self.last_region = last_region;
         self.belief.clone_from(&prior);
         self.prior = prior;
@@ -237,6 +270,22 @@ impl GoalFilter {
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
     pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        let centred = self.params.centre_heading_exponent != 0.0;
+        self.update_observed(pose, time_s, || {
+            let centre = if centred { centre_heading_errors(pose, &scenario.regions) } else { Vec::new() };
+            (scenario.observe(pose), centre)
+        })
+    }
+
+    /// [`Self::update`] with L and Δa of the pose, and its centre-heading angles (read only
+    /// when c ≠ 0, may be empty then), from `observe` (called only when the update needs
+    /// them): a fit that runs the filter over the same walks many times computes them once.
+    pub fn update_observed(
+        &mut self,
+        pose: &Pose,
+        time_s: f64,
+        observe: impl FnOnce() -> (Vec<Option<PathObservation>>, Vec<f64>),
+    ) -> UpdateOutcome {
         // Time checks first: the path lookups below are the expensive part of an update,
         // and at camera rates most observations are skipped here.
         if let Some(anchor) = &self.anchor {
@@ -248,7 +297,8 @@ impl GoalFilter {
                 return UpdateOutcome::TooSoon;
             }
         }
-        let current = Anchor { pose: *pose, time_s, observations: scenario.observe(pose) };
+        let (observations, centre) = observe();
+        let current = Anchor { pose: *pose, time_s, observations, centre };
         let Some(anchor) = self.anchor.take() else {
             self.first_sight_of(current);
             return UpdateOutcome::Accepted;
@@ -291,7 +341,12 @@ impl GoalFilter {
     /// The first observation of a track: the paper's Eq. 6 is all there is.
     fn first_sight_of(&mut self, current: Anchor) {
         self.before_anchor.clone_from(&self.belief);
-        let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
+        let lik: Vec<f64> = current
+            .observations
+            .iter()
+            .enumerate()
+            .map(|(i, o)| self.robust(self.first_sight(*o) * self.centre_factor(&current, i)))
+            .collect();
         self.absorb(lik);
         self.anchor = Some(current);
         self.publish();
@@ -306,7 +361,8 @@ impl GoalFilter {
             .observations
             .iter()
             .zip(&from.observations)
-            .map(|(now, before)| self.step_likelihood(step, *now, *before))
+            .enumerate()
+            .map(|(i, (now, before))| self.step_likelihood(step, *now, *before, self.centre_factor(&current, i)))
             .collect();
         self.absorb(lik);
         self.anchor = Some(current);
@@ -322,7 +378,13 @@ impl GoalFilter {
     }
 
     /// P(o_t | R, o_{t−1}) for one region, before the outlier mixture.
-    fn step_likelihood(&self, step: f64, now: Option<PathObservation>, before: Option<PathObservation>) -> f64 {
+    fn step_likelihood(
+        &self,
+        step: f64,
+        now: Option<PathObservation>,
+        before: Option<PathObservation>,
+        centre: f64,
+    ) -> f64 {
         let p = &self.params;
         let model = match (now, before) {
             (None, _) => 0.0,
@@ -334,10 +396,20 @@ impl GoalFilter {
                     None => 1.0,
                 };
                 let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
-                progress * heading
+                progress * heading * centre
             }
         };
         self.robust(model)
+    }
+
+    /// The centre-heading factor (Δc + 1)^−c of region `i` at `at`; exactly 1 when c = 0.
+    fn centre_factor(&self, at: &Anchor, i: usize) -> f64 {
+        match at.centre.get(i) {
+            Some(&a) if self.params.centre_heading_exponent != 0.0 => {
+                (a + 1.0).powf(-self.params.centre_heading_exponent)
+            }
+            _ => 1.0,
+        }
     }
 
     /// Eq. 6 with exponents: (L + 1)^−δ · (Δa + 1)^−κ (δ = κ = 1 is the paper's).

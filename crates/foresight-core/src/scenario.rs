@@ -2,7 +2,7 @@
 //! After [`Scenario::build`] no query can fail; every query is lookups, but for the first
 //! that needs a field when the fields are built on first use ([`FieldBuild`]).
 
-use super::belief::{Belief, PathObservation};
+use super::belief::{Belief, LikelihoodParams, PathObservation};
 use super::field::{DistanceField, FreeIndex};
 use super::geometry::{angle_difference, Pose};
 use super::grid::{Cell, OccupancyGrid};
@@ -53,6 +53,8 @@ pub struct Settings {
     pub start_search_radius_m: f64,
     /// A region's goal cell is the free cell nearest its centre within this.
     pub goal_search_radius_m: f64,
+    /// Eq. (6)'s exponents and the prior's weight (the paper's 1, 1, 1, or a site's fit).
+    pub likelihood: LikelihoodParams,
     /// When the distance fields are built.
     pub fields: FieldBuild,
     /// How many threads build distance fields: the host program owns its threads
@@ -71,6 +73,7 @@ impl Default for Settings {
             heading: HeadingTerm::PathLookahead,
             start_search_radius_m: 1.0,
             goal_search_radius_m: 5.0,
+            likelihood: LikelihoodParams::default(),
             fields: FieldBuild::Upfront,
             build_threads: None,
         }
@@ -377,7 +380,23 @@ impl Scenario {
 
     /// [`Self::belief`] with other prior tables (a learned model's, [`Self::priors_for`]).
     pub fn belief_with(&self, priors: &PriorTables, pose: &Pose, last_region: Option<RegionId>) -> Belief {
-        Belief::from_parts(priors.prior(last_region), &self.observe(pose))
+        self.belief_with_params(&self.settings.likelihood, priors, pose, last_region)
+    }
+
+    /// [`Self::belief_with`] with other likelihood parameters than the scenario's.
+    pub fn belief_with_params(
+        &self,
+        params: &LikelihoodParams,
+        priors: &PriorTables,
+        pose: &Pose,
+        last_region: Option<RegionId>,
+    ) -> Belief {
+        let centre = if params.centre_heading_exponent == 0.0 {
+            Vec::new()
+        } else {
+            super::belief::centre_heading_errors(pose, &self.regions)
+        };
+        Belief::from_parts_centred(params, priors.prior(last_region), &self.observe(pose), &centre)
     }
 
     /// The distance field of a region, if its goal cell exists (built now if it was not).

@@ -208,6 +208,25 @@ impl Knowledge {
     }
 }
 
+/// The interaction model a site learns from its own walks (`train_trajectories.csv`): the
+/// Dirichlet posterior with the configured counts, weighted by `weight`, as the prior and
+/// each walk's start and goal classes as one observed transition (walks with no start
+/// object teach nothing), over the scenario's classes. What was on offer is the whole
+/// site for a recorded walk, so every class counts as offered.
+pub fn site_model(
+    scenario: &Scenario,
+    configured: TransitionCounts,
+    weight: f64,
+    alpha: f64,
+    walks: &[foresight_core::trajectory::Trajectory],
+) -> Result<InteractionModel, ModelError> {
+    let settings = LearnSettings::new(configured, weight, alpha)?;
+    let class = |o: usize| scenario.objects[o].class.as_str();
+    let observed: Vec<Observed> =
+        walks.iter().filter_map(|t| Some(Observed::new(class(t.start_object?), class(t.goal_object), None))).collect();
+    Ok(settings.posterior(&observed, scenario.objects.iter().map(|o| o.class.as_str())))
+}
+
 /// The stream position of every walk, `[floor][walk]`: round-robin over the floors in
 /// their order, a floor that has run out of walks skipped.
 pub fn stream_positions(lengths: &[usize]) -> Vec<Vec<usize>> {
@@ -251,6 +270,27 @@ pub fn stream_before(transitions: &[Vec<Option<Observed>>]) -> (Vec<Observed>, V
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The corridor's model counts every pair once; two walks bed → toilet and one with no
+    /// start at weight 0.5, α = 1: the bed row is (0.5·1 + 1) per class plus 2 for the
+    /// toilet, so toilet (0.5 + 2 + 1) / (4 · 1.5 + 2) = 3.5 / 8.
+    #[test]
+    fn a_site_model_counts_its_walks_on_the_configured_prior() {
+        use foresight_core::trajectory::Trajectory;
+        let floor = crate::testutil::corridor(&[("bed", 1.0), ("cup", 12.0), ("bottle", 18.0), ("toilet", 29.0)]);
+        let s = &floor.scenario;
+        let mut configured = TransitionCounts::new();
+        for a in ["bed", "cup", "bottle", "toilet"] {
+            for b in ["bed", "cup", "bottle", "toilet"] {
+                configured.add(a, b, 1);
+            }
+        }
+        let walk = |start| Trajectory { id: "w".into(), start_object: start, goal_object: 3, poses: Vec::new() };
+        let m = site_model(s, configured, 0.5, 1.0, &[walk(Some(0)), walk(Some(0)), walk(None)]).unwrap();
+        assert!((m.transition("bed", "toilet") - 3.5 / 8.0).abs() < 1e-12);
+        assert!((m.transition("bed", "cup") - 1.5 / 8.0).abs() < 1e-12);
+        assert!((m.transition("cup", "toilet") - 0.25).abs() < 1e-12, "rows without walks keep the prior");
+    }
 
     #[test]
     fn the_stream_goes_round_robin_over_the_floors() {
@@ -368,7 +408,7 @@ mod runner_tests {
             .enumerate()
             .map(|(i, l)| {
                 let floor = crate::testutil::corridor(l);
-                FloorSource { name: format!("c{i}"), scenario: floor.scenario, trajectories: None }
+                FloorSource { name: format!("c{i}"), scenario: floor.scenario, trajectories: None, training: None }
             })
             .collect()
     }

@@ -11,12 +11,14 @@
 //! - [`walk`]: test transitions and the trajectories walked between them.
 //! - [`trajectory`]: timed poses, which of them are predicted on.
 //! - [`methods`]: the [`methods::Method`] trait and the five methods of Table 1.
+//! - [`fit`]: Eq. 6's and the filter's parameters fitted to a floor's training walks.
 //! - [`metrics`]: accuracy, top 5 %, distance; Fig. 9 convergence.
 //! - [`noise`]: false observations; [`lead`]: the robot simulation.
 //! - [`bench`]: the runner; [`report`]: aggregation and the JSON document; [`plot`]: SVG.
 pub mod behaviour;
 #[cfg(test)]
 mod file_round_trips;
+pub mod fit;
 pub mod floor;
 pub mod lead;
 pub mod learn;

@@ -84,6 +84,11 @@ impl Report {
         merged(self.floors.iter().map(|f| &f.clean[m])).summary()
     }
 
+    /// Method `m`'s clean summary over the predictions in one third (0, 1, 2) of the walks.
+    pub fn third(&self, m: usize, third: usize) -> Summary {
+        merged(self.floors.iter().map(|f| &f.thirds[m][third])).summary()
+    }
+
     /// The same on the human-like trajectories.
     pub fn human(&self, m: usize) -> Summary {
         merged(self.floors.iter().map(|f| &f.human[m])).summary()

@@ -29,6 +29,9 @@ pub struct FloorSource {
     pub scenario: Scenario,
     /// `trajectories.csv` of an external scenario; `None`: sample from the behaviour.
     pub trajectories: Option<Vec<Trajectory>>,
+    /// The site's own training walks (`train_trajectories.csv`), disjoint from the test:
+    /// what every method that trains trains on. `None`: walks sampled from the behaviour.
+    pub training: Option<Vec<Trajectory>>,
 }
 
 /// The knobs of a benchmark run.
@@ -120,6 +123,9 @@ pub struct FloorResult {
     pub example: Option<Example>,
     /// `[method][trajectory]`: the clean score of each test trajectory.
     pub walk_clean: Vec<Vec<Score>>,
+    /// `[method][third]`: the clean scores of the predictions made in the first, middle and
+    /// last third of each walk's duration (early is where a robot needs the prediction).
+    pub thirds: Vec<[Score; 3]>,
     /// Per test trajectory, its position in the learning stream (the transitions learned
     /// before it, [`crate::learn`]); empty without learning.
     pub stream: Vec<usize>,
@@ -283,20 +289,21 @@ fn stream_transitions(
                 let class = |s: &Scenario, t: &Trajectory, offered: Option<BTreeSet<String>>| {
                     Some(Observed::new(&s.objects[t.start_object?].class, &s.objects[t.goal_object].class, offered))
                 };
-                let done = match source.trajectories {
+                let FloorSource { name, scenario, trajectories, training } = source;
+                let done = match trajectories {
                     // Recorded walks: what was on offer is not known.
                     Some(t) => {
-                        let transitions = t.iter().map(|t| class(&source.scenario, t, None)).collect();
-                        (FloorSource { trajectories: Some(t), ..source }, transitions)
+                        let transitions = t.iter().map(|t| class(&scenario, t, None)).collect();
+                        (FloorSource { name, scenario, trajectories: Some(t), training }, transitions)
                     }
                     None => {
-                        let floor = Floor::new(source.name, source.scenario);
+                        let floor = Floor::new(name, scenario);
                         let transitions = sample_test(&floor, i, behaviour, config)
                             .iter()
                             .map(|t| class(&floor.scenario, t, t.start_object.map(|a| offered_classes(&floor, a))))
                             .collect();
                         let Floor { name, scenario, .. } = floor;
-                        (FloorSource { name, scenario, trajectories: None }, transitions)
+                        (FloorSource { name, scenario, trajectories: None, training }, transitions)
                     }
                 };
                 results.lock().expect("no panics while held")[i] = Some(done);
@@ -304,6 +311,38 @@ fn stream_transitions(
         }
     });
     results.into_inner().expect("threads joined").into_iter().map(|r| r.expect("every floor ran")).unzip()
+}
+
+/// The training walks of a floor without its own: transitions drawn from the behaviour,
+/// none of the test's, walked along the shortest paths; and their human-like variants.
+fn sampled_training(
+    floor: &Floor,
+    index: usize,
+    behaviour: &Behaviour,
+    config: &BenchConfig,
+    test: &[Trajectory],
+) -> (Vec<Trajectory>, Vec<Trajectory>) {
+    let seed = config.seed;
+    let used: HashSet<(usize, usize)> = test.iter().filter_map(|t| Some((t.start_object?, t.goal_object))).collect();
+    let pairs = sample_transitions(
+        floor,
+        behaviour,
+        config.goal_choice,
+        config.training_per_floor,
+        &used,
+        &mut stream(seed, index, TRAINING, 0),
+    );
+    let training: Vec<Trajectory> = pairs
+        .iter()
+        .enumerate()
+        .filter_map(|(k, &(a, b))| shortest_trajectory(floor, format!("{}_train_{k}", floor.name), a, b))
+        .collect();
+    let mut rng = stream(seed, index, HUMAN, 1);
+    let human_training: Vec<Trajectory> = training
+        .iter()
+        .filter_map(|t| human_trajectory(floor, t.id.clone(), t.start_object?, t.goal_object, &config.human, &mut rng))
+        .collect();
+    (training, human_training)
 }
 
 fn run_floor(
@@ -317,6 +356,7 @@ fn run_floor(
 ) -> FloorResult {
     let behaviour = behaviours.training;
     let expected = source.trajectories.as_ref().map_or(config.test_per_floor, Vec::len);
+    let site_training = source.training;
     let floor = Floor::new(source.name, source.scenario);
     let seed = config.seed;
 
@@ -384,25 +424,11 @@ fn run_floor(
         Some(k) => p.predict_learned(k, start, obs),
         None => p.predict(start, obs),
     };
-    let used: HashSet<(usize, usize)> = test.iter().filter_map(|t| Some((t.start_object?, t.goal_object))).collect();
-    let pairs = sample_transitions(
-        &floor,
-        behaviour,
-        config.goal_choice,
-        config.training_per_floor,
-        &used,
-        &mut stream(seed, index, TRAINING, 0),
-    );
-    let training: Vec<Trajectory> = pairs
-        .iter()
-        .enumerate()
-        .filter_map(|(k, &(a, b))| shortest_trajectory(&floor, format!("{}_train_{k}", floor.name), a, b))
-        .collect();
-    let mut rng = stream(seed, index, HUMAN, 1);
-    let human_training: Vec<Trajectory> = training
-        .iter()
-        .filter_map(|t| human_trajectory(&floor, t.id.clone(), t.start_object?, t.goal_object, &config.human, &mut rng))
-        .collect();
+    let (training, human_training) = match site_training {
+        // The site's own walks are people's: they train the human-like predictors too.
+        Some(t) => (t.clone(), t),
+        None => sampled_training(&floor, index, behaviour, config, &test),
+    };
 
     let predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &training)).collect();
     let human_predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &human_training)).collect();
@@ -419,6 +445,7 @@ fn run_floor(
     // Per method and test trajectory: the clean predictions and their times, for the lead.
     let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
     let mut walk_clean = vec![Vec::with_capacity(test.len()); methods.len()];
+    let mut thirds = vec![[Score::default(); 3]; methods.len()];
     let example_method = methods.iter().position(|m| m.name() == "regions-observed");
     for (ti, t) in test.iter().enumerate() {
         let idx = t.observed();
@@ -430,7 +457,9 @@ fn run_floor(
             let truth = floor.truth(kinds[m], t.goal_object);
             let preds = predict(m, p.as_ref(), ti, t.start_object, &obs);
             let mut walk = Score::default();
-            for pr in &preds {
+            for (pr, &f) in preds.iter().zip(&at) {
+                let third = ((f * 3.0) as usize).min(2);
+                thirds[m][third].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
                 clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
                 walk.add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
                 same_path[m][usize::from(!passes)].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
@@ -524,6 +553,7 @@ fn run_floor(
         arrivals,
         example,
         walk_clean,
+        thirds,
         stream: stream_at,
     }
 }

@@ -155,7 +155,7 @@ mod tests {
     fn floors() -> Vec<FloorSource> {
         let (name, kind, seed) = training_floors().remove(0);
         let scenario = load_generated(&name, &generate_floor(kind, seed), &LoadOptions::default()).unwrap().scenario;
-        vec![FloorSource { name, scenario, trajectories: None }]
+        vec![FloorSource { name, scenario, trajectories: None, training: None }]
     }
 
     #[test]

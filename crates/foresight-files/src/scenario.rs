@@ -59,6 +59,9 @@ pub enum ModelSource {
 pub struct Loaded {
     pub scenario: Scenario,
     pub model_source: ModelSource,
+    /// The interaction model's counts as read (before smoothing): what a site that learns
+    /// from its own walks takes as the Dirichlet prior.
+    pub counts: foresight_core::model::TransitionCounts,
 }
 
 /// The raw contents of a scenario, from disk or embedded.
@@ -164,5 +167,5 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     }
     let scenario = Scenario::build(grid, objects, model, options.settings)
         .map_err(|e| LoadError::invalid(objects_path, e.to_string()))?;
-    Ok(Loaded { scenario, model_source })
+    Ok(Loaded { scenario, model_source, counts })
 }

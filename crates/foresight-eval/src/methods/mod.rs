@@ -6,20 +6,24 @@
 //! [`crate::run`] yourself); its name becomes a key of `methods` in `eval --json`.
 
 mod filter;
+mod fitted;
 mod hmm;
 mod learned;
 mod objects;
 mod oracle;
 mod practical;
 mod regions;
+mod rules;
 
-pub use filter::FilterMethod;
+pub use filter::{FilterMethod, OBSERVATION_PERIOD_S};
+pub use fitted::FittedMethod;
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use learned::{Learned, SiteTrained};
 pub use objects::{ObjectsByRegion, ObjectsMethod};
 pub use oracle::BayesCeiling;
 pub use practical::LearnedCeiling;
 pub use regions::RegionsMethod;
+pub use rules::{rule_methods, Rule, RuleMethod};
 
 use super::floor::{Floor, GoalKind};
 use super::learn::Knowledge;
@@ -86,4 +90,13 @@ pub fn standard_methods(params: foresight_core::filter::FilterParams) -> Vec<Box
         Box::new(FilterMethod { observed: true, params }),
         Box::new(FilterMethod { observed: false, params }),
     ]
+}
+
+/// The simple rules ([`rule_methods`]) and the two methods fitted to the floor's training
+/// walks (the filter from `params`): the rows that follow [`standard_methods`] in `eval`.
+pub fn reference_and_fitted_methods(params: foresight_core::filter::FilterParams) -> Vec<Box<dyn Method>> {
+    let mut methods = rule_methods();
+    methods.push(Box::new(FittedMethod::Belief));
+    methods.push(Box::new(FittedMethod::Filter(params)));
+    methods
 }
