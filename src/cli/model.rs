@@ -27,9 +27,31 @@ pub enum Action {
     Export { file: PathBuf },
     /// Forgets everything learned (the state file is emptied, the prior choice removed).
     Reset,
+    /// Fits Eq. 6's exponents and the goal filter's parameters to a scenario directory's
+    /// own walks (`train_trajectories.csv`, else `trajectories.csv`) by maximum likelihood
+    /// of the goals they reached, and prints the fit as TOML (docs/interfaces.md, "Site fit").
+    Fit(FitArgs),
+}
+
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    /// The scenario directory.
+    pub dir: PathBuf,
+    /// Write the fit to FILE instead of printing it.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Add-α smoothing of the interaction model counts.
+    #[arg(long, default_value_t = 1.0)]
+    pub alpha: f64,
+    /// A goal filter parameter the fit starts from, as in `[filter]` (repeatable).
+    #[arg(long = "filter", value_name = "KEY=VALUE")]
+    pub filter: Vec<String>,
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Action::Fit(fit) = &args.action {
+        return run_fit(fit);
+    }
     let config = Config::from_file(&args.config)?;
     let learning: NodeLearning = config
         .node_learning()?
@@ -93,6 +115,64 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             println!("reset {} (forgot {} transitions)", learning.state_file.display(), observed.total());
         }
+        Action::Fit(_) => unreachable!("handled before the configuration is read"),
+    }
+    Ok(())
+}
+
+/// `model fit DIR`: the interaction model learned from the walks (as `eval` learns it), then
+/// both fits under its priors.
+fn run_fit(args: &FitArgs) -> anyhow::Result<()> {
+    use foresight::eval::fit::fit_site;
+    use foresight::files::{load_scenario, LoadOptions};
+    let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
+    let mut loaded = load_scenario(&args.dir, &options)?;
+    let (walks, source) = match super::common::site_training(&args.dir, &mut loaded, args.alpha)? {
+        Some((walks, _)) => (walks, args.dir.join(super::common::TRAIN_TRAJECTORIES)),
+        None => {
+            let path = args.dir.join("trajectories.csv");
+            let text = std::fs::read_to_string(&path).with_context(|| {
+                format!(
+                    "cannot read {} (nor {}): no walks to fit on",
+                    path.display(),
+                    super::common::TRAIN_TRAJECTORIES
+                )
+            })?;
+            let walks = foresight::files::trajectories::parse_trajectories(&path, &text, &loaded.scenario)?;
+            let model = foresight::eval::learn::site_model(
+                &loaded.scenario,
+                loaded.counts.clone(),
+                foresight::eval::learn::DEFAULT_WEIGHT,
+                args.alpha,
+                &walks,
+            )?;
+            loaded.scenario.set_model(model);
+            (walks, path)
+        }
+    };
+    let start = super::common::filter_params(&args.filter)?;
+    let s = &loaded.scenario;
+    let fit = fit_site(s, s.priors(), &walks, start, source.display().to_string());
+    let text = format!(
+        "# foresight model fit {}: Eq. 6 ([likelihood]) and the goal filter ([filter]) fitted to {} walks\n{}",
+        args.dir.display(),
+        fit.fit.walks,
+        toml::to_string(&fit)?
+    );
+    match &args.out {
+        Some(file) => {
+            std::fs::write(file, &text).with_context(|| format!("cannot write {}", file.display()))?;
+            println!(
+                "wrote {}: {} walks; mean log-probability of the goal, belief {:.3} → {:.3}, filter {:.3} → {:.3}",
+                file.display(),
+                fit.fit.walks,
+                fit.fit.belief_log_likelihood_paper,
+                fit.fit.belief_log_likelihood,
+                fit.fit.filter_log_likelihood_start,
+                fit.fit.filter_log_likelihood
+            );
+        }
+        None => print!("{text}"),
     }
     Ok(())
 }

@@ -73,6 +73,12 @@ pub struct FilterParams {
     /// the straight line to the region's centre
     /// ([`crate::belief::LikelihoodParams::centre_heading_exponent`]; 0: none).
     pub centre_heading_exponent: f64,
+    /// ρ: evidence older than about 1/ρ seconds fades. Each step the belief becomes
+    /// b^λ · prior^(1−λ) (renormalised) with λ = exp(−ρ·Δt) before the new evidence: the
+    /// observations of a real walk are correlated (a person heading for the stairs at one
+    /// second still is at the next), and multiplying all of them in counts the same evidence
+    /// many times over. 0: perfect memory, the filter as designed for independent steps.
+    pub forgetting_rate_per_s: f64,
 }
 
 impl Default for FilterParams {
@@ -91,6 +97,7 @@ impl Default for FilterParams {
             min_step_interval_s: 0.5,
             prior_exponent: 1.0,
             centre_heading_exponent: 0.0,
+            forgetting_rate_per_s: 0.0,
         }
     }
 }
@@ -122,6 +129,7 @@ impl FilterParams {
             ("min_step_interval_s", self.min_step_interval_s),
             ("prior_exponent", self.prior_exponent),
             ("centre_heading_exponent", self.centre_heading_exponent),
+            ("forgetting_rate_per_s", self.forgetting_rate_per_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(InvalidFilterParam { key, reason: format!("must be a finite number ≥ 0, not {v}") });
@@ -374,6 +382,14 @@ impl GoalFilter {
         let switch = 1.0 - (-self.params.switch_rate_per_s * dt).exp();
         for (b, p) in self.belief.iter_mut().zip(&self.prior) {
             *b = (1.0 - switch) * *b + switch * p;
+        }
+        if self.params.forgetting_rate_per_s > 0.0 {
+            let keep = (-self.params.forgetting_rate_per_s * dt).exp();
+            let faded: Vec<f64> =
+                self.belief.iter().zip(&self.prior).map(|(b, p)| b.powf(keep) * p.powf(1.0 - keep)).collect();
+            if faded.iter().sum::<f64>() > 0.0 {
+                self.belief = normalized(faded);
+            }
         }
     }
 

@@ -218,11 +218,11 @@ fn filter_log_likelihood(p: &FilterParams, priors: &PriorTables, walks: &[FitWal
     (total / n.max(1) as f64, n)
 }
 
-/// Fits the goal filter's β, κ, δ, w, d, τ and c on `walks` under `priors`, from `start`
+/// Fits the goal filter's β, κ, δ, w, d, τ, c and ρ on `walks` under `priors`, from `start`
 /// (the others, the speed gate among them, stay as `start` has them).
 pub fn fit_filter(priors: &PriorTables, walks: &[FitWalk], start: FilterParams) -> Fitted<FilterParams> {
     let objective = |p: &FilterParams| filter_log_likelihood(p, priors, walks).0;
-    let coordinates: [Coordinate<FilterParams>; 7] = [
+    let coordinates: [Coordinate<FilterParams>; 8] = [
         (|p| p.prior_exponent, |p, x| p.prior_exponent = x, 0.0, 2.0),
         (|p| p.centre_heading_exponent, |p, x| p.centre_heading_exponent = x, 0.0, 12.0),
         (|p| p.heading_exponent, |p, x| p.heading_exponent = x, 0.0, 12.0),
@@ -230,11 +230,63 @@ pub fn fit_filter(priors: &PriorTables, walks: &[FitWalk], start: FilterParams) 
         (|p| p.start_distance_exponent, |p, x| p.start_distance_exponent = x, 0.0, 4.0),
         (|p| p.current_distance_exponent, |p, x| p.current_distance_exponent = x, 0.0, 4.0),
         (|p| p.outlier_weight, |p, x| p.outlier_weight = x, 0.001, 0.5),
+        (|p| p.forgetting_rate_per_s, |p, x| p.forgetting_rate_per_s = x, 0.0, 3.0),
     ];
     let (start_value, predictions) = filter_log_likelihood(&start, priors, walks);
     let (params, value) =
         if predictions == 0 { (start, start_value) } else { coordinate_search(start, &coordinates, &objective) };
     Fitted { params, walks: walks.len(), predictions, start_log_likelihood: start_value, log_likelihood: value }
+}
+
+/// What `foresight model fit` writes (docs/interfaces.md, "Site fit"): the fitted
+/// `[likelihood]` and `[filter]` tables, with what they were fitted on.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteFit {
+    pub fit: FitSummary,
+    pub likelihood: LikelihoodParams,
+    pub filter: FilterParams,
+}
+
+/// The provenance and quality of a [`SiteFit`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FitSummary {
+    /// The walks' file.
+    pub source: String,
+    pub walks: usize,
+    /// Mean log-probability of the true goal per prediction: paper-style belief at the
+    /// paper's values and at the fit, filter at its start and at the fit.
+    pub belief_log_likelihood_paper: f64,
+    pub belief_log_likelihood: f64,
+    pub filter_log_likelihood_start: f64,
+    pub filter_log_likelihood: f64,
+}
+
+/// Both fits on `training` (last interaction observed) under `priors`, from the paper's
+/// likelihood and the `filter` parameters.
+pub fn fit_site(
+    scenario: &Scenario,
+    priors: &PriorTables,
+    training: &[Trajectory],
+    filter: FilterParams,
+    source: String,
+) -> SiteFit {
+    let walks = fit_walks(scenario, training, true);
+    let b = fit_likelihood(priors, &walks, LikelihoodParams::default());
+    let f = fit_filter(priors, &walks, filter);
+    SiteFit {
+        fit: FitSummary {
+            source,
+            walks: walks.len(),
+            belief_log_likelihood_paper: b.start_log_likelihood,
+            belief_log_likelihood: b.log_likelihood,
+            filter_log_likelihood_start: f.start_log_likelihood,
+            filter_log_likelihood: f.log_likelihood,
+        },
+        likelihood: b.params,
+        filter: f.params,
+    }
 }
 
 #[cfg(test)]
