@@ -209,3 +209,66 @@ fn the_site_seed_moves_only_the_site_trained_reference() {
     }
     assert!(moved > 0, "no site-trained row moved: {}", a["methods"]);
 }
+
+/// Three exits in the test room: `a` top left, `b` bottom left, `c` top right (through the
+/// door). The configured model ties `a → b` and `a → c`; three training walks go `a → c`.
+fn three_exits(dir: &std::path::Path, with_training: bool) {
+    write_scenario(dir);
+    let exit = |id: &str, x: f64, y: f64| {
+        format!("  - id: {id}_1\n    class: {id}\n    x: {x}\n    y: {y}\n    size: {{width: 0.2, depth: 0.2}}\n")
+    };
+    let objects = format!("objects:\n{}{}{}", exit("a", 0.5, 3.5), exit("b", 0.5, 0.5), exit("c", 4.5, 3.5));
+    std::fs::write(dir.join("objects.yaml"), objects).unwrap();
+    std::fs::write(dir.join("interaction_model.csv"), "from,to,count\na,b,1\na,c,1\n").unwrap();
+    let walk = |id: &str| (0..4).map(|i| format!("{id},{i},{},3.5,0.0,a_1,c_1\n", 1.0 + i as f64)).collect::<String>();
+    let header = "trajectory_id,t,x,y,theta,start_object,goal_object\n";
+    std::fs::write(dir.join("trajectories.csv"), format!("{header}{}", walk("test"))).unwrap();
+    if with_training {
+        let rows: String = ["w1", "w2", "w3"].iter().map(|id| walk(id)).collect();
+        std::fs::write(dir.join("train_trajectories.csv"), format!("{header}{rows}")).unwrap();
+    }
+}
+
+/// With `train_trajectories.csv` the interaction model learns the site's walks: the
+/// configured counts (a → b 1, a → c 1) at weight 0.25 plus three walks a → c, α = 1, make
+/// c the prior's choice (4.25 against 1.25); without the file b and c tie and the lower
+/// region id, b's, wins. `prior-only` is therefore right at every prediction with the file
+/// and at none without it. The rules and the -fitted rows are in every table, and
+/// `model fit` writes a TOML fit of the three walks.
+#[test]
+fn a_site_trains_on_its_own_walks_and_fits_them() {
+    let run = |with_training: bool| {
+        let d = tempfile::tempdir().unwrap();
+        three_exits(d.path(), with_training);
+        let json = d.path().join("e.json");
+        let o = foresight(&["eval", &path_str(d.path()), "--json", &path_str(&json)]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        (v, stdout(&o), d)
+    };
+    let (trained, text, d) = run(true);
+    assert!(text.contains("3 walks of train_trajectories.csv"), "{text}");
+    assert!(text.contains("Accuracy by third of the walk"), "{text}");
+    assert_eq!(trained["methods"]["prior-only"]["accuracy"], 1.0, "{}", trained["methods"]);
+    let (untrained, _, _) = run(false);
+    assert_eq!(untrained["methods"]["prior-only"]["accuracy"], 0.0, "{}", untrained["methods"]);
+    for m in ["nearest-goal", "smallest-heading", "likelihood-only", "regions-observed-fitted", "regions-filter-fitted"]
+    {
+        assert!(trained["methods"][m]["predictions"].as_u64().unwrap() > 0, "{m}: {}", trained["methods"]);
+    }
+
+    let out = d.path().join("fit.toml");
+    let o = foresight(&["model", "fit", &path_str(d.path()), "--out", &path_str(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let fit: toml::Table = toml::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(fit["fit"]["walks"].as_integer(), Some(3), "{fit}");
+    let l = |k: &str| fit["likelihood"][k].as_float().unwrap();
+    assert!(["path_length_exponent", "heading_exponent", "prior_exponent", "centre_heading_exponent"]
+        .iter()
+        .all(|k| l(k).is_finite() && l(k) >= 0.0));
+    // Never worse than where it started, in its own objective.
+    let f = |k: &str| fit["fit"][k].as_float().unwrap();
+    assert!(f("belief_log_likelihood") >= f("belief_log_likelihood_paper"), "{fit}");
+    assert!(f("filter_log_likelihood") >= f("filter_log_likelihood_start"), "{fit}");
+    assert!(fit["filter"]["max_speed_mps"].as_float().is_some(), "the [filter] table is complete: {fit}");
+}

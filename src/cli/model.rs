@@ -40,6 +40,10 @@ pub struct FitArgs {
     /// Write the fit to FILE instead of printing it.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Write the fit into the learning state of `--config` (`learned/SITE.fit.toml` beside
+    /// the state file), where `foresight run` reads it at start.
+    #[arg(long, conflicts_with = "out")]
+    pub install: bool,
     /// Add-α smoothing of the interaction model counts.
     #[arg(long, default_value_t = 1.0)]
     pub alpha: f64,
@@ -50,7 +54,20 @@ pub struct FitArgs {
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Action::Fit(fit) = &args.action {
-        return run_fit(fit);
+        let install = if fit.install {
+            let config = Config::from_toml(
+                &std::fs::read_to_string(&args.config)
+                    .with_context(|| format!("cannot read {}", args.config.display()))?,
+                &args.config,
+            )?;
+            let learning = config.learning.with_context(|| {
+                format!("{}: learning is not enabled (`[learning] enabled = true`)", args.config.display())
+            })?;
+            Some(foresight::node::learning_state::fit_file(&learning.state_file))
+        } else {
+            fit.out.clone()
+        };
+        return run_fit(fit, install);
     }
     let config = Config::from_file(&args.config)?;
     let learning: NodeLearning = config
@@ -122,7 +139,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 
 /// `model fit DIR`: the interaction model learned from the walks (as `eval` learns it), then
 /// both fits under its priors.
-fn run_fit(args: &FitArgs) -> anyhow::Result<()> {
+fn run_fit(args: &FitArgs, out: Option<PathBuf>) -> anyhow::Result<()> {
     use foresight::eval::fit::fit_site;
     use foresight::files::{load_scenario, LoadOptions};
     let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
@@ -159,8 +176,11 @@ fn run_fit(args: &FitArgs) -> anyhow::Result<()> {
         fit.fit.walks,
         toml::to_string(&fit)?
     );
-    match &args.out {
+    match &out {
         Some(file) => {
+            if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+            }
             std::fs::write(file, &text).with_context(|| format!("cannot write {}", file.display()))?;
             println!(
                 "wrote {}: {} walks; mean log-probability of the goal, belief {:.3} → {:.3}, filter {:.3} → {:.3}",

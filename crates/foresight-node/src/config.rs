@@ -28,6 +28,8 @@ pub enum ConfigError {
     Zenoh { key: String, reason: String },
     #[error("interaction model: {0}")]
     Model(#[from] LoadError),
+    #[error("{0}")]
+    Fit(#[from] crate::learning_state::StateError),
 }
 
 // ---- raw: exactly the file's shape -------------------------------------------------
@@ -482,6 +484,8 @@ pub struct Config {
     pub record: Option<RecordConfig>,
     /// `[foxglove] listen`: where the live view listens (`HOST:PORT`), when it is on.
     pub foxglove: Option<String>,
+    /// Eq. 6's exponents: the paper's, or the site fit's beside the learning state.
+    pub likelihood: foresight_core::belief::LikelihoodParams,
 }
 
 /// `[record]`, validated.
@@ -497,7 +501,7 @@ impl Config {
     /// How to load the configured scenario: the configured model file and α.
     pub fn load_options(&self) -> LoadOptions {
         let defaults = LoadOptions::default();
-        let settings = Settings { fields: self.fields, ..defaults.settings };
+        let settings = Settings { fields: self.fields, likelihood: self.likelihood, ..defaults.settings };
         let builtin_model = self.defaults_fall_back_to_builtin.1 && !self.model_file.exists();
         let model = (!builtin_model).then(|| self.model_file.clone());
         LoadOptions { model, alpha: self.alpha, settings, limits: self.limits, ..defaults }
@@ -555,7 +559,25 @@ impl Config {
     /// Reads and validates a config file.
     pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
         let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
-        Config::from_toml(&text, path)
+        let mut config = Config::from_toml(&text, path)?;
+        config.apply_site_fit()?;
+        Ok(config)
+    }
+
+    /// With learning on and a site fit beside its state file (`foresight model fit
+    /// --install`), the fit's `[likelihood]` replaces the paper's exponents and, with
+    /// `predictor = "filter"`, its `[filter]` replaces the configured one: the site's own
+    /// walks have said how its people walk.
+    pub fn apply_site_fit(&mut self) -> Result<(), ConfigError> {
+        let Some(l) = &self.learning else { return Ok(()) };
+        let Some(fit) = crate::learning_state::load_fit(&crate::learning_state::fit_file(&l.state_file))? else {
+            return Ok(());
+        };
+        self.likelihood = fit.likelihood;
+        if let BeliefMethod::Filter(_) = self.node.method {
+            self.node.method = BeliefMethod::Filter(fit.filter);
+        }
+        Ok(())
     }
 
     /// Validates config text as if read from `path` (relative paths resolve against its directory).
@@ -742,6 +764,7 @@ impl Config {
             learning,
             record,
             foxglove,
+            likelihood: Default::default(),
         })
     }
 }
@@ -1092,6 +1115,30 @@ person_ttl_s = 10
         assert!(c.get_json("listen/endpoints").unwrap().contains("tcp/127.0.0.1:0"));
         let bad = ZenohSettings { connect: vec!["not an endpoint".into()], ..Default::default() };
         assert!(matches!(bad.to_zenoh(), Err(ConfigError::Zenoh { .. })));
+    }
+
+    /// A site fit beside the learning state replaces the paper's exponents and the
+    /// configured filter; a bad value in it is an error naming the file and the key.
+    #[test]
+    fn a_site_fit_beside_the_learning_state_is_used() {
+        let d = tempfile::tempdir().unwrap();
+        let config = d.path().join("foresight.toml");
+        std::fs::write(&config, "site = \"w\"\npredictor = \"filter\"\n[learning]\nenabled = true\n").unwrap();
+        let c = Config::from_file(&config).unwrap();
+        assert_eq!(c.likelihood, foresight_core::belief::LikelihoodParams::default(), "no fit yet");
+        std::fs::create_dir_all(d.path().join("learned")).unwrap();
+        let fit = d.path().join("learned/w.fit.toml");
+        let text = "[fit]\nwalks = 3\n[likelihood]\npath_length_exponent = 1.5\nheading_exponent = 0.5\n\
+                    prior_exponent = 0.9\ncentre_heading_exponent = 3.0\n[filter]\nforgetting_rate_per_s = 0.5\n";
+        std::fs::write(&fit, text).unwrap();
+        let c = Config::from_file(&config).unwrap();
+        assert_eq!(c.load_options().settings.likelihood.centre_heading_exponent, 3.0);
+        assert_eq!(c.likelihood.path_length_exponent, 1.5);
+        let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
+        assert_eq!(p, FilterParams { forgetting_rate_per_s: 0.5, ..FilterParams::default() });
+        std::fs::write(&fit, text.replace("heading_exponent = 0.5", "heading_exponent = -1")).unwrap();
+        let e = Config::from_file(&config).unwrap_err().to_string();
+        assert!(e.contains("w.fit.toml") && e.contains("likelihood.heading_exponent"), "{e}");
     }
 
     #[test]

@@ -39,6 +39,8 @@ pub enum StateError {
     Choice { path: PathBuf, source: serde_json::Error },
     #[error("prior choice {}: {what}", path.display())]
     ChoiceInvalid { path: PathBuf, what: String },
+    #[error("site fit {}: {what}", path.display())]
+    FitInvalid { path: PathBuf, what: String },
 }
 
 /// The prior choice's state: per candidate (`configured`, `learned`), the total of its
@@ -62,6 +64,34 @@ impl ChoiceState {
             walks: c.walks(),
         })
     }
+}
+
+/// Where a site's fit (`foresight model fit DIR --install`) is kept beside `state_file`:
+/// `learned/SITE.csv` → `learned/SITE.fit.toml`.
+pub fn fit_file(state_file: &Path) -> PathBuf {
+    state_file.with_extension("fit.toml")
+}
+
+/// The two tables of a site fit the node uses (docs/interfaces.md, "Site fit"); the
+/// file's `[fit]` table (provenance) is for people and is not read.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
+pub struct SiteFit {
+    pub likelihood: foresight_core::belief::LikelihoodParams,
+    pub filter: foresight_core::filter::FilterParams,
+}
+
+/// The fit in `path`, validated; `None` when the file does not exist.
+pub fn load_fit(path: &Path) -> Result<Option<SiteFit>, StateError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(source) => return Err(StateError::Read { path: path.into(), source }),
+    };
+    let invalid = |what: String| StateError::FitInvalid { path: path.into(), what };
+    let fit: SiteFit = toml::from_str(&text).map_err(|e| invalid(e.message().to_string()))?;
+    fit.likelihood.validate().map_err(|e| invalid(format!("likelihood.{e}")))?;
+    fit.filter.validate().map_err(|e| invalid(format!("filter.{e}")))?;
+    Ok(Some(fit))
 }
 
 /// Where the choice of `state_file` is kept: `learned/SITE.csv` → `learned/SITE.choice.json`.
