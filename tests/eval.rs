@@ -250,6 +250,10 @@ fn a_site_trains_on_its_own_walks_and_fits_them() {
     assert!(text.contains("3 walks of train_trajectories.csv"), "{text}");
     assert!(text.contains("Accuracy by third of the walk"), "{text}");
     assert_eq!(trained["methods"]["prior-only"]["accuracy"], 1.0, "{}", trained["methods"]);
+    // The thirds partition the predictions: 3 of the 4 poses are predicted on (t = 0, 1, 2
+    // of a 3 s walk), one in each third.
+    let third = |t: &str| trained["by_third"][t]["regions-observed"]["predictions"].as_u64().unwrap();
+    assert_eq!((third("first"), third("middle"), third("last")), (1, 1, 1), "{}", trained["by_third"]);
     let (untrained, _, _) = run(false);
     assert_eq!(untrained["methods"]["prior-only"]["accuracy"], 0.0, "{}", untrained["methods"]);
     for m in ["nearest-goal", "smallest-heading", "likelihood-only", "regions-observed-fitted", "regions-filter-fitted"]

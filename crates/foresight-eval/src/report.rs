@@ -276,6 +276,11 @@ impl Report {
             "placement": lead_json(self.lead()),
             "placement_by_method": placement_by_method,
             "scenarios": scenarios,
+            "by_third": {
+                "first": by_method(&|m| self.third(m, 0)),
+                "middle": by_method(&|m| self.third(m, 1)),
+                "last": by_method(&|m| self.third(m, 2)),
+            },
         });
         if let Value::Object(o) = &mut out {
             o.extend(extra);
