@@ -237,7 +237,7 @@ mod tests {
         assert!((p.likelihood(o) - 0.0625 / 2f64.sqrt()).abs() < 1e-15);
         // The defaults: the paper's formula, bit for bit, on awkward values.
         let d = LikelihoodParams::default();
-        for (l, h) in [(0.1, 0.3), (7.77, 2.9), (1e-9, 3.14159)] {
+        for (l, h) in [(0.1, 0.3), (7.77, 2.9), (1e-9, 3.1)] {
             let o = Some(PathObservation { length_m: l, heading_error_rad: h });
             assert_eq!(d.likelihood(o).to_bits(), likelihood(o).to_bits());
         }

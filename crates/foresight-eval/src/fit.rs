@@ -334,8 +334,8 @@ mod tests {
                 })
                 .collect();
             let z: f64 = s.iter().map(|x| x.exp()).sum();
-            for i in 0..4 {
-                weights.push(s[i].exp() / z);
+            for (i, si) in s.iter().enumerate() {
+                weights.push(si.exp() / z);
                 data.push(Features { terms: terms.clone(), truth: i });
             }
         }
