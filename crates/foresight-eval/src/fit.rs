@@ -20,8 +20,12 @@ use foresight_core::regions::RegionId;
 use foresight_core::scenario::{PriorTables, Scenario};
 use foresight_core::trajectory::Trajectory;
 
-/// Rounds of the coordinate search (each searches every parameter once).
-const ROUNDS: usize = 4;
+/// At most this many rounds of the coordinate search (each searches every parameter once);
+/// it stops earlier once a round gains less than [`TOLERANCE`] (correlated parameters make
+/// coordinate search converge slowly, so a fixed small number of rounds stops short).
+const MAX_ROUNDS: usize = 20;
+/// The gain in mean log-likelihood per prediction below which a round ends the search.
+const TOLERANCE: f64 = 1e-5;
 /// Golden-section steps per parameter and round: the bracket shrinks by 0.618 each.
 const GOLDEN_STEPS: usize = 30;
 /// The filter's probability of the true goal is floored here in the objective (an
@@ -99,11 +103,13 @@ fn golden_max(f: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> (f64, f64) {
 }
 
 /// Coordinate search from `start`: each coordinate in turn moves to its golden-section
-/// maximum when that beats the current point, for [`ROUNDS`] rounds.
+/// maximum when that beats the current point, round after round until a round gains
+/// less than [`TOLERANCE`] (at most [`MAX_ROUNDS`]).
 fn coordinate_search<P: Copy>(start: P, coordinates: &[Coordinate<P>], objective: &dyn Fn(&P) -> f64) -> (P, f64) {
     let mut best = start;
     let mut value = objective(&best);
-    for _ in 0..ROUNDS {
+    for _ in 0..MAX_ROUNDS {
+        let before = value;
         for &(get, set, lo, hi) in coordinates {
             let at = |x: f64| {
                 let mut p = best;
@@ -115,6 +121,9 @@ fn coordinate_search<P: Copy>(start: P, coordinates: &[Coordinate<P>], objective
                 set(&mut best, x);
                 value = v;
             }
+        }
+        if value - before < TOLERANCE {
+            break;
         }
     }
     (best, value)

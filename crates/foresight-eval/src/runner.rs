@@ -431,7 +431,13 @@ fn run_floor(
     };
 
     let predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &training)).collect();
-    let human_predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &human_training)).collect();
+    // Recorded walks have no human-like variants: nothing to prepare for them (a fit to a
+    // site's walks is the costly part of preparing).
+    let human_predictors: Vec<_> = if human.is_empty() {
+        Vec::new()
+    } else {
+        methods.iter().map(|m| m.prepare(&floor, &human_training)).collect()
+    };
     let kinds: Vec<_> = methods.iter().map(|m| m.goals()).collect();
     let ks: Vec<usize> = kinds.iter().map(|&k| top_k(floor.goal_count(k))).collect();
 
