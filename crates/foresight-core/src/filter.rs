@@ -28,108 +28,15 @@
 //!   the false one (or the track switched): the filter goes back to its belief from before
 //!   that anchor (the evidence before it was sound) and continues from the two.
 
-use super::belief::{Belief, PathObservation, RegionBelief};
+use super::belief::{centre_heading_errors, Belief, PathObservation, RegionBelief};
 use super::geometry::Pose;
 use super::model::normalized;
 use super::regions::RegionId;
 use super::scenario::Scenario;
 
-/// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FilterParams {
-    /// β: how strongly a wasted metre counts against a goal, per metre.
-    pub rationality_per_m: f64,
-    /// κ: exponent of the paper's heading factor (Δa + 1)^−κ.
-    pub heading_exponent: f64,
-    /// δ: weight of the distance at first sight, (L_0 + 1)^−δ, a prior that people walk to
-    /// the nearer of the places offering what they need (1: the paper's Eq. 6 once).
-    pub start_distance_exponent: f64,
-    /// Goal-switching rate per second.
-    pub switch_rate_per_s: f64,
-    /// w: weight of the outlier component.
-    pub outlier_weight: f64,
-    /// d: exponent of the current pose's distance term (L + 1)^−d on the published belief
-    /// (0: none, the default).
-    pub current_distance_exponent: f64,
-    /// Jumps faster than this between accepted observations are rejected.
-    pub max_speed_mps: f64,
-    /// Slack added to the speed gate, metres (sensor noise).
-    pub gate_margin_m: f64,
-    /// Rejected observations remembered as witnesses: when a new observation is
-    /// consistent with one of them but not with the anchor, the anchor was false.
-    pub max_witnesses: usize,
-    /// Witnesses older than this (seconds) no longer count.
-    pub witness_window_s: f64,
-    /// Observations closer in time than this to the last accepted one are skipped: at
-    /// camera rates a step is a few centimetres, below the grid's resolution, and its
-    /// "progress" would be quantisation noise.
-    pub min_step_interval_s: f64,
-}
+pub use params::{FilterParams, InvalidFilterParam};
 
-impl Default for FilterParams {
-    fn default() -> Self {
-        Self {
-            rationality_per_m: 0.75,
-            heading_exponent: 3.0,
-            start_distance_exponent: 1.0,
-            switch_rate_per_s: 0.01,
-            outlier_weight: 0.05,
-            current_distance_exponent: 0.0,
-            max_speed_mps: 1.5,
-            gate_margin_m: 0.5,
-            max_witnesses: 4,
-            witness_window_s: 3.0,
-            min_step_interval_s: 0.5,
-        }
-    }
-}
-
-/// A filter parameter out of its range: the field's name (its key in the `[filter]` table)
-/// and why.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{key}: {reason}")]
-pub struct InvalidFilterParam {
-    pub key: &'static str,
-    pub reason: String,
-}
-
-impl FilterParams {
-    /// The ranges every consumer relies on: every real parameter finite and ≥ 0, the
-    /// outlier weight at most 1 (a mixture weight), at most 64 witnesses (each one costs a
-    /// gate check per rejected observation).
-    pub fn validate(&self) -> Result<(), InvalidFilterParam> {
-        for (key, v) in [
-            ("rationality_per_m", self.rationality_per_m),
-            ("heading_exponent", self.heading_exponent),
-            ("start_distance_exponent", self.start_distance_exponent),
-            ("switch_rate_per_s", self.switch_rate_per_s),
-            ("outlier_weight", self.outlier_weight),
-            ("current_distance_exponent", self.current_distance_exponent),
-            ("max_speed_mps", self.max_speed_mps),
-            ("gate_margin_m", self.gate_margin_m),
-            ("witness_window_s", self.witness_window_s),
-            ("min_step_interval_s", self.min_step_interval_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(InvalidFilterParam { key, reason: format!("must be a finite number ≥ 0, not {v}") });
-            }
-        }
-        if self.max_witnesses > 64 {
-            return Err(InvalidFilterParam {
-                key: "max_witnesses",
-                reason: format!("must be at most 64, not {}", self.max_witnesses),
-            });
-        }
-        if self.outlier_weight > 1.0 {
-            return Err(InvalidFilterParam {
-                key: "outlier_weight",
-                reason: format!("must be at most 1, not {}", self.outlier_weight),
-            });
-        }
-        Ok(())
-    }
-}
+mod params;
 
 /// The last observation the filter accepted.
 #[derive(Debug, Clone)]
@@ -137,6 +44,8 @@ struct Anchor {
     pose: Pose,
     time_s: f64,
     observations: Vec<Option<PathObservation>>,
+    /// Per region, the centre-heading angle (empty when c = 0).
+    centre: Vec<f64>,
 }
 
 /// What one update did.
@@ -196,6 +105,7 @@ impl GoalFilter {
     /// Starts from `prior`, the prior of `last_region` under some model (a learned one:
     /// [`Scenario::priors_for`]); it is also what a change of mind re-draws from.
     pub fn with_prior(last_region: Option<RegionId>, prior: Vec<f64>, params: FilterParams) -> Self {
+        let prior = params.weighted_prior(prior);
         let belief = prior.clone();
         let n = belief.len();
         Self {
@@ -219,6 +129,7 @@ impl GoalFilter {
 
     /// [`Self::set_last_region`] with the prior of `last_region` under some model.
     pub fn set_last_region_with_prior(&mut self, last_region: Option<RegionId>, prior: Vec<f64>) {
+        let prior = self.params.weighted_prior(prior);
         self.last_region = last_region;
         self.belief.clone_from(&prior);
         self.prior = prior;
@@ -237,6 +148,22 @@ impl GoalFilter {
 
     /// Incorporates one observation of the person at time `time_s` (seconds, any origin).
     pub fn update(&mut self, scenario: &Scenario, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        let centred = self.params.centre_heading_exponent != 0.0;
+        self.update_observed(pose, time_s, || {
+            let centre = if centred { centre_heading_errors(pose, &scenario.regions) } else { Vec::new() };
+            (scenario.observe(pose), centre)
+        })
+    }
+
+    /// [`Self::update`] with L and Δa of the pose, and its centre-heading angles (read only
+    /// when c ≠ 0, may be empty then), from `observe` (called only when the update needs
+    /// them): a fit that runs the filter over the same walks many times computes them once.
+    pub fn update_observed(
+        &mut self,
+        pose: &Pose,
+        time_s: f64,
+        observe: impl FnOnce() -> (Vec<Option<PathObservation>>, Vec<f64>),
+    ) -> UpdateOutcome {
         // Time checks first: the path lookups below are the expensive part of an update,
         // and at camera rates most observations are skipped here.
         if let Some(anchor) = &self.anchor {
@@ -248,7 +175,8 @@ impl GoalFilter {
                 return UpdateOutcome::TooSoon;
             }
         }
-        let current = Anchor { pose: *pose, time_s, observations: scenario.observe(pose) };
+        let (observations, centre) = observe();
+        let current = Anchor { pose: *pose, time_s, observations, centre };
         let Some(anchor) = self.anchor.take() else {
             self.first_sight_of(current);
             return UpdateOutcome::Accepted;
@@ -291,7 +219,12 @@ impl GoalFilter {
     /// The first observation of a track: the paper's Eq. 6 is all there is.
     fn first_sight_of(&mut self, current: Anchor) {
         self.before_anchor.clone_from(&self.belief);
-        let lik: Vec<f64> = current.observations.iter().map(|o| self.robust(self.first_sight(*o))).collect();
+        let lik: Vec<f64> = current
+            .observations
+            .iter()
+            .enumerate()
+            .map(|(i, o)| self.robust(self.first_sight(*o) * self.centre_factor(&current, i)))
+            .collect();
         self.absorb(lik);
         self.anchor = Some(current);
         self.publish();
@@ -306,7 +239,8 @@ impl GoalFilter {
             .observations
             .iter()
             .zip(&from.observations)
-            .map(|(now, before)| self.step_likelihood(step, *now, *before))
+            .enumerate()
+            .map(|(i, (now, before))| self.step_likelihood(step, *now, *before, self.centre_factor(&current, i)))
             .collect();
         self.absorb(lik);
         self.anchor = Some(current);
@@ -319,10 +253,24 @@ impl GoalFilter {
         for (b, p) in self.belief.iter_mut().zip(&self.prior) {
             *b = (1.0 - switch) * *b + switch * p;
         }
+        if self.params.forgetting_rate_per_s > 0.0 {
+            let keep = (-self.params.forgetting_rate_per_s * dt).exp();
+            let faded: Vec<f64> =
+                self.belief.iter().zip(&self.prior).map(|(b, p)| b.powf(keep) * p.powf(1.0 - keep)).collect();
+            if faded.iter().sum::<f64>() > 0.0 {
+                self.belief = normalized(faded);
+            }
+        }
     }
 
     /// P(o_t | R, o_{t−1}) for one region, before the outlier mixture.
-    fn step_likelihood(&self, step: f64, now: Option<PathObservation>, before: Option<PathObservation>) -> f64 {
+    fn step_likelihood(
+        &self,
+        step: f64,
+        now: Option<PathObservation>,
+        before: Option<PathObservation>,
+        centre: f64,
+    ) -> f64 {
         let p = &self.params;
         let model = match (now, before) {
             (None, _) => 0.0,
@@ -334,10 +282,20 @@ impl GoalFilter {
                     None => 1.0,
                 };
                 let heading = (n.heading_error_rad + 1.0).powf(-p.heading_exponent);
-                progress * heading
+                progress * heading * centre
             }
         };
         self.robust(model)
+    }
+
+    /// The centre-heading factor (Δc + 1)^−c of region `i` at `at`; exactly 1 when c = 0.
+    fn centre_factor(&self, at: &Anchor, i: usize) -> f64 {
+        match at.centre.get(i) {
+            Some(&a) if self.params.centre_heading_exponent != 0.0 => {
+                (a + 1.0).powf(-self.params.centre_heading_exponent)
+            }
+            _ => 1.0,
+        }
     }
 
     /// Eq. 6 with exponents: (L + 1)^−δ · (Δa + 1)^−κ (δ = κ = 1 is the paper's).
@@ -587,5 +545,59 @@ mod tests {
         assert_eq!(f.update(&s, &Pose::new(18.5, 1.0, PI), 12.0), UpdateOutcome::Reanchored);
         assert_eq!(f.update(&s, &Pose::new(18.0, 1.0, PI), 14.0), UpdateOutcome::Accepted);
         assert_eq!(f.update(&s, &Pose::new(17.9, 1.0, PI), 14.1), UpdateOutcome::TooSoon);
+    }
+
+    /// τ = 2 squares the prior (0.5, 0.25, 0.25 → 2/3, 1/6, 1/6, the region left stays at 0);
+    /// ρ = ln 2 per second halves the log-evidence in a second: b becomes √(b · prior).
+    #[test]
+    fn the_prior_exponent_and_forgetting_by_hand() {
+        let params = FilterParams {
+            switch_rate_per_s: 0.0,
+            forgetting_rate_per_s: std::f64::consts::LN_2,
+            prior_exponent: 2.0,
+            ..FilterParams::default()
+        };
+        let mut f = GoalFilter::with_prior(None, vec![0.5, 0.25, 0.25, 0.0], params);
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        assert!(close(f.probabilities(), &[2.0 / 3.0, 1.0 / 6.0, 1.0 / 6.0, 0.0]), "{:?}", f.probabilities());
+        f.belief = vec![0.8, 0.1, 0.1, 0.0];
+        f.predict(1.0);
+        let raw = [(0.8f64 * 2.0 / 3.0).sqrt(), (0.1f64 / 6.0).sqrt(), (0.1f64 / 6.0).sqrt(), 0.0];
+        let total: f64 = raw.iter().sum();
+        assert!(close(&f.belief, &raw.map(|x| x / total)), "{:?}", f.belief);
+        let bad = FilterParams { forgetting_rate_per_s: -1.0, ..FilterParams::default() };
+        assert_eq!(bad.validate().unwrap_err().key, "forgetting_rate_per_s");
+    }
+
+    /// The centre-heading factor (Δc + 1)^−c: 1/4 at 1 rad with c = 2, exactly 1 with c = 0.
+    #[test]
+    fn the_centre_heading_factor_by_hand() {
+        let at = Anchor {
+            pose: Pose::new(0.0, 0.0, 0.0),
+            time_s: 0.0,
+            observations: vec![None, None],
+            centre: vec![1.0, 0.0],
+        };
+        let with = |c: f64| {
+            GoalFilter::with_prior(
+                None,
+                vec![0.5, 0.5],
+                FilterParams { centre_heading_exponent: c, ..FilterParams::default() },
+            )
+        };
+        assert!((with(2.0).centre_factor(&at, 0) - 0.25).abs() < 1e-15);
+        assert_eq!(with(2.0).centre_factor(&at, 1), 1.0);
+        assert_eq!(with(0.0).centre_factor(&at, 0), 1.0);
+        // A walk along the corridor's axis towards the right end: with c > 0 every update
+        // takes the factor, and the right region wins faster than without it.
+        let s = corridor();
+        let run = |c: f64| {
+            let mut f = with(c);
+            for (i, x) in [8.0, 9.0, 10.0].iter().enumerate() {
+                f.update(&s, &Pose::new(*x, 1.0, 0.0), i as f64);
+            }
+            f.probabilities()[1]
+        };
+        assert!(run(3.0) > run(0.0), "{} vs {}", run(3.0), run(0.0));
     }
 }

@@ -84,6 +84,11 @@ impl Report {
         merged(self.floors.iter().map(|f| &f.clean[m])).summary()
     }
 
+    /// Method `m`'s clean summary over the predictions in one third (0, 1, 2) of the walks.
+    pub fn third(&self, m: usize, third: usize) -> Summary {
+        merged(self.floors.iter().map(|f| &f.thirds[m][third])).summary()
+    }
+
     /// The same on the human-like trajectories.
     pub fn human(&self, m: usize) -> Summary {
         merged(self.floors.iter().map(|f| &f.human[m])).summary()
@@ -271,6 +276,11 @@ impl Report {
             "placement": lead_json(self.lead()),
             "placement_by_method": placement_by_method,
             "scenarios": scenarios,
+            "by_third": {
+                "first": by_method(&|m| self.third(m, 0)),
+                "middle": by_method(&|m| self.third(m, 1)),
+                "last": by_method(&|m| self.third(m, 2)),
+            },
         });
         if let Value::Object(o) = &mut out {
             o.extend(extra);
