@@ -22,7 +22,31 @@ pub fn bench_placement(
     let poses = random_poses(scenario, people, 7);
     let beliefs: Vec<Belief> = poses.iter().map(|p| scenario.belief(p, None)).collect();
     let people_in: Vec<(Point2<f64>, &Belief)> = poses.iter().map(|p| p.position()).zip(&beliefs).collect();
-    let (lo, hi) = scenario.grid.bounds();
+    let table = Table { map, scenario, people, objective: "eq9", candidates: scenario.placement_candidates().len() };
+    time_rounds(&table, robot_counts, budget, min_runs, |robots| {
+        std::hint::black_box(scenario.place(&people_in, robots));
+    })
+}
+
+/// What a row of part 6 is about.
+struct Table<'a> {
+    map: &'a str,
+    scenario: &'a Scenario,
+    people: usize,
+    objective: &'static str,
+    candidates: usize,
+}
+
+/// Times `round` for each robot count (robots at random points of the floor, the same
+/// for both objectives), repeating it until `budget` has passed (at least `min_runs` times).
+fn time_rounds(
+    table: &Table<'_>,
+    robot_counts: &[usize],
+    budget: Duration,
+    min_runs: usize,
+    round: impl Fn(&[Point2<f64>]),
+) -> Vec<PlacementReport> {
+    let (lo, hi) = table.scenario.grid.bounds();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     robot_counts
         .iter()
@@ -33,16 +57,16 @@ pub fn bench_placement(
             let t0 = Instant::now();
             while ms.len() < min_runs.max(1) || t0.elapsed() < budget {
                 let t = Instant::now();
-                std::hint::black_box(scenario.place(&people_in, &robots));
+                round(&robots);
                 ms.push(t.elapsed().as_secs_f64() * 1e3);
             }
             PlacementReport {
-                objective: "eq9",
-                map: map.to_string(),
-                regions: scenario.regions.len(),
-                people,
+                objective: table.objective,
+                map: table.map.to_string(),
+                regions: table.scenario.regions.len(),
+                people: table.people,
                 robots: n,
-                candidates: scenario.placement_candidates().len(),
+                candidates: table.candidates,
                 runs: ms.len(),
                 ms: median(&mut ms),
             }
@@ -82,31 +106,9 @@ pub fn bench_latency_placement(
         .collect();
     // The region table is built once per scenario, before the first timed round.
     std::hint::black_box(scenario.region_distances());
-    let (lo, hi) = scenario.grid.bounds();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let settings = LatencySettings::default();
-    robot_counts
-        .iter()
-        .map(|&n| {
-            let robots: Vec<Point2<f64>> =
-                (0..n).map(|_| Point2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y))).collect();
-            let mut ms = Vec::new();
-            let t0 = Instant::now();
-            while ms.len() < min_runs.max(1) || t0.elapsed() < budget {
-                let t = Instant::now();
-                std::hint::black_box(place_for_latency(&forecasts, &robots, scenario, &settings));
-                ms.push(t.elapsed().as_secs_f64() * 1e3);
-            }
-            PlacementReport {
-                objective: "latency",
-                map: map.to_string(),
-                regions: scenario.regions.len(),
-                people,
-                robots: n,
-                candidates: 0,
-                runs: ms.len(),
-                ms: median(&mut ms),
-            }
-        })
-        .collect()
+    let table = Table { map, scenario, people, objective: "latency", candidates: 0 };
+    time_rounds(&table, robot_counts, budget, min_runs, |robots| {
+        std::hint::black_box(place_for_latency(&forecasts, robots, scenario, &settings));
+    })
 }

@@ -480,13 +480,7 @@ fn schedule_forecasts(
         .map(|((at, person), awaiting)| {
             let position = at.pose.position();
             if let Some(region) = awaiting {
-                return ArrivalForecast {
-                    position,
-                    goals: vec![(region.index(), 1.0, 0.0)],
-                    path_m: vec![0.0],
-                    followable: false,
-                    walking: false,
-                };
+                return ArrivalForecast::arrived(position, region.index());
             }
             let next = person.segments[at.segment..].iter().find_map(|segment| match segment {
                 Segment::Walk { start_s, trajectory, goal_object } => {

@@ -550,7 +550,7 @@ fn place<'a>(
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let people = placement_goals(scenario, tracker);
-    let robots: Vec<(&str, Point2<f64>)> = robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect();
+    let robots = placeable(robots);
     if people.is_empty() || robots.is_empty() {
         return Vec::new();
     }
@@ -585,7 +585,7 @@ fn place_for_latency<'a>(
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let people = objective.forecasts(scenario, tracker, now);
-    let robots: Vec<(&str, Point2<f64>)> = robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect();
+    let robots = placeable(robots);
     if people.is_empty() || robots.is_empty() {
         return Vec::new();
     }
@@ -608,6 +608,11 @@ fn place_for_latency<'a>(
         .collect();
     counters.placements += out.len() as u64;
     out
+}
+
+/// The robots placement may send: live, with a state, available; id and position.
+fn placeable(robots: &Robots) -> Vec<(&str, Point2<f64>)> {
+    robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect()
 }
 
 /// What placement is given per person: id, position, and the probability of each region

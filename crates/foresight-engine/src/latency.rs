@@ -96,13 +96,7 @@ impl LatencyObjective {
         now: Stamp,
     ) -> ArrivalForecast {
         if let Some(region) = track.state.awaiting() {
-            return ArrivalForecast {
-                position,
-                goals: vec![(region.index(), 1.0, 0.0)],
-                path_m: vec![0.0],
-                followable: false,
-                walking: false,
-            };
+            return ArrivalForecast::arrived(position, region.index());
         }
         let moving = track.fix.is_some_and(|f| f.moving);
         let speed = track.speed_mps().filter(|&v| moving && v >= MIN_WALKING_MPS).unwrap_or(self.walking_speed_mps);

@@ -54,6 +54,14 @@ pub struct ArrivalForecast {
     pub walking: bool,
 }
 
+impl ArrivalForecast {
+    /// A person who has arrived at `goal` and waits for a robot there: one certain goal,
+    /// T = 0, nobody to follow.
+    pub fn arrived(position: Point2<f64>, goal: usize) -> Self {
+        Self { position, goals: vec![(goal, 1.0, 0.0)], path_m: vec![0.0], followable: false, walking: false }
+    }
+}
+
 /// Distances the objective needs. Geodesic where the site has fields, in metres;
 /// `f64::INFINITY` for unreachable.
 pub trait TravelDistances {
@@ -407,13 +415,7 @@ mod tests {
     }
 
     fn waiting(g: usize, line: &Line) -> ArrivalForecast {
-        ArrivalForecast {
-            position: line.goal_point(g).unwrap(),
-            goals: vec![(g, 1.0, 0.0)],
-            path_m: vec![0.0],
-            followable: false,
-            walking: false,
-        }
+        ArrivalForecast::arrived(line.goal_point(g).unwrap(), g)
     }
 
     #[test]
