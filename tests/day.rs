@@ -4,15 +4,18 @@
 //! arrivals, latencies and robot metres as the in-process engine.
 
 use crate::node::harness::{endpoint, free_port, keys, put, session, settle, within, SITE};
+use foresight::core::filter::BeliefMethod;
 use foresight::core::model::TransitionCounts;
 use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
+use foresight::engine::PlacementObjective;
 use foresight::eval::behaviour::Behaviour;
 use foresight::node::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
 use foresight::node::config::Rounds;
 use foresight::node::{Mode, NodeParams, NodeSettings, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
 use foresight::wire::{stamp_from_proto, stamp_to_proto};
-use foresight_day::{days, run, run_service, DaySettings, Policy, Service};
+use foresight_day::sim::latency_objective;
+use foresight_day::{days, run, run_service, Day, DaySettings, EngineService, Outcome, Policy, Service};
 use nalgebra::Point2;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
@@ -131,8 +134,8 @@ impl Service for NodeService {
     }
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
+/// The short day of the tests below: two people, two robots, a minute in the test room.
+fn short_day() -> Day {
     let scenario = std::sync::Arc::try_unwrap(crate::node::harness::room()).unwrap_or_else(|_| panic!("one owner"));
     let mut counts = TransitionCounts::new();
     for a in ["bed", "refrigerator", "sofa", "table"] {
@@ -144,12 +147,31 @@ async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
     }
     let settings =
         DaySettings { people: 2, robots: 2, duration_s: 60.0, dwell_s: (5.0, 12.0), seed: 4, ..DaySettings::default() };
-    let day = days(scenario, &Behaviour::new(&counts), &[settings]).unwrap().pop().unwrap();
-    let expected = run(&day, Policy::Paper);
-    assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
+    days(scenario, &Behaviour::new(&counts), &[settings]).unwrap().pop().unwrap()
+}
 
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
+    let day = short_day();
+    let expected = run(&day, Policy::Paper);
+    day_over_zenoh(day, expected, NodeParams::default()).await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_short_day_with_the_latency_objective_over_zenoh_gives_the_in_process_figures() {
+    let day = short_day();
+    let method = BeliefMethod::Filter(day.settings.filter);
+    let objective = PlacementObjective::Latency(latency_objective(&day));
+    let expected = run_service(&day, &mut EngineService::with_objective(&day, method, objective));
+    day_over_zenoh(day, expected, NodeParams { method, objective, ..NodeParams::default() }).await;
+}
+
+/// Drives `day` through a predictor with `params` on loopback and checks that it gives
+/// `expected`, the in-process figures.
+async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams) {
+    assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
     let ep = endpoint(free_port());
-    let mut params = NodeParams { rounds: Rounds::OnRequest, ..NodeParams::default() };
+    let mut params = NodeParams { rounds: Rounds::OnRequest, ..params };
     // The day runs in virtual time: its stamps are not near the receive time.
     params.tracker.stamp_window_s = f64::INFINITY;
     let settings = NodeSettings {
