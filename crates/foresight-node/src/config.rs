@@ -931,6 +931,7 @@ person_ttl_s = 10
             .collect::<Vec<_>>()
             .join("\n");
         assert!(uncommented.contains("\nmax_witnesses = 4"), "every filter parameter is listed");
+        assert!(uncommented.contains("\nmean_dwell_s = 120.0"), "every placement parameter is listed");
         let with = Config::from_toml(&format!("{uncommented}\npredictor_check = 0"), Path::new("x.toml"));
         assert!(with.is_err(), "unknown keys are still errors");
         let a = Config::from_toml(
