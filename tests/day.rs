@@ -3,7 +3,7 @@
 //! requested through its adapter inputs, placements read back from Zenoh) gives the same
 //! arrivals, latencies and robot metres as the in-process engine.
 
-use crate::node::harness::{endpoint, free_port, keys, put, session, settle, within, SITE};
+use crate::node::harness::{endpoint, free_port, inputs_routed, keys, put, session, settle, within, SITE};
 use foresight::core::filter::BeliefMethod;
 use foresight::core::model::TransitionCounts;
 use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
@@ -188,6 +188,7 @@ async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams) {
     let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
     let client = session(Mode::Peer, &ep).await;
     let placements = client.declare_subscriber(keys().placement("*")).await.unwrap();
+    inputs_routed(&client).await;
     settle().await;
     let mut service = NodeService {
         rt: tokio::runtime::Handle::current(),

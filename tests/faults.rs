@@ -106,6 +106,7 @@ async fn late_joiners_get_every_persons_latest_belief_and_their_own_placement_wi
     let humans = session(Mode::Peer, &ep).await;
     let early = within(5.0, "subscribe", humans.declare_subscriber(keys().belief("**"))).await.unwrap();
     let placements = within(5.0, "subscribe", humans.declare_subscriber(keys().placement("r1"))).await.unwrap();
+    inputs_routed(&humans).await;
     settle().await;
     let robot_session = humans.clone();
     let (stop_robot, rx) = oneshot::channel::<()>();

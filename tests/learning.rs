@@ -141,6 +141,7 @@ async fn a_day_of_interactions_is_learned_saved_and_survives_a_restart() {
     let (node, ep) = start_peer_predictor(room(), params(&state)).await;
     let humans = session(Mode::Peer, &ep).await;
     let watcher = session(Mode::Peer, &ep).await;
+    inputs_routed(&humans).await;
     settle().await;
     let t0 = now();
     let stamp = |i: usize| t0 + i as f64 * 0.001;
@@ -270,6 +271,7 @@ async fn the_prior_choice_is_learned_from_walks_and_survives_a_restart() {
     p.learning.as_mut().unwrap().settings.choose = true;
     let (node, ep) = start_peer_predictor(room(), p.clone()).await;
     let humans = session(Mode::Peer, &ep).await;
+    inputs_routed(&humans).await;
     settle().await;
     let stats = node.wait_for(5.0, "stats", |s| s.learning.prior.is_some()).await;
     assert_eq!(stats.learning.prior, Some(PriorInUse::Configured), "no walk scored yet");

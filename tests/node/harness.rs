@@ -134,8 +134,25 @@ pub async fn start_peer_predictor(scenario: Arc<Scenario>, params: NodeParams) -
 pub async fn peer_node_and_client(scenario: Arc<Scenario>, params: NodeParams) -> (Running, zenoh::Session) {
     let (node, ep) = start_peer_predictor(scenario, params).await;
     let client = session(Mode::Peer, &ep).await;
+    inputs_routed(&client).await;
     settle().await;
     (node, client)
+}
+
+/// Waits (bounded) until what `client` puts on the node's input keys reaches a subscriber
+/// (the node's): a put before the route exists is dropped by Zenoh, so a test that puts
+/// inputs must not start before. Observed, not slept on.
+pub async fn inputs_routed(client: &zenoh::Session) {
+    let k = keys();
+    for key in [k.detections("cam"), k.ranges("cam"), k.interactions("cam"), k.robot_state("r1")] {
+        let publisher = within(5.0, "declare a publisher", client.declare_publisher(key.clone())).await.unwrap();
+        within(60.0, &format!("a subscriber of {key}"), async {
+            while !publisher.matching_status().await.unwrap().matching() {
+                tokio::time::sleep(Duration::from_millis(10)).await;
+            }
+        })
+        .await;
+    }
 }
 
 /// A session connecting to `ep`.

@@ -156,6 +156,7 @@ async fn with_predictor_filter_the_beliefs_come_from_the_goal_filter() {
     let humans = session(Mode::Peer, &ep).await;
     let watcher = session(Mode::Peer, &ep).await;
     let beliefs = subscribe(&watcher, keys().belief("*")).await;
+    inputs_routed(&humans).await;
     settle().await;
     // 0.15 m every 100 ms: a brisk 1.5 m/s walk, inside the filter's speed gate.
     walk_at(&humans, &scenario, "p1", "fridge_1", "sofa_1", Duration::from_millis(100)).await;
