@@ -265,7 +265,7 @@ pub fn regional_prior_unobserved(
     normalized(sum)
 }
 
-/// Object-level prior for the object-based baseline [7]: I(τ_o | τ_L) per object,
+/// Object-level prior for the object-based baseline (reference 7): I(τ_o | τ_L) per object,
 /// normalised, with the object just used excluded (index `last`), or the marginal over
 /// every possible last class when `last` is `None`.
 pub fn object_prior(model: &InteractionModel, classes: &[&str], last: Option<usize>) -> Vec<f64> {

@@ -217,7 +217,7 @@ impl Engine {
         }
     }
 
-    /// An engine that learns the site's interaction model online ([`crate::learning`]),
+    /// An engine that learns the site's interaction model online (`crate::learning`),
     /// starting from what `learning` holds (a reloaded state): its posterior is the prior
     /// of every belief from the start.
     pub fn with_learning(scenario: Arc<Scenario>, settings: EngineSettings, learning: SiteLearning) -> Self {

@@ -16,7 +16,7 @@ use std::collections::HashMap;
 pub enum GoalKind {
     /// Activity regions (the paper's method, the trajectory baseline).
     Regions,
-    /// Single objects (the object-based baseline [7]).
+    /// Single objects (the object-based baseline, reference 7).
     Objects,
 }
 

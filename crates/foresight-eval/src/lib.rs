@@ -9,7 +9,7 @@
 //! - [`behaviour`]: the true class-to-class behaviour, the training sequences it yields.
 //! - [`floor`]: a scenario prepared for evaluation (per-object fields, distance tables).
 //! - [`walk`]: test transitions and the trajectories walked between them.
-//! - [`trajectory`]: timed poses, which of them are predicted on.
+//! - `trajectory`: timed poses, which of them are predicted on.
 //! - [`methods`]: the [`methods::Method`] trait and the five methods of Table 1.
 //! - [`fit`]: Eq. 6's and the filter's parameters fitted to a floor's training walks.
 //! - [`metrics`]: accuracy, top 5 %, distance; Fig. 9 convergence.

@@ -3,7 +3,7 @@
 //! - [`config`]: `foresight.toml` → validated [`Config`]; Zenoh config building.
 //! - [`keys`]: the key expressions of a site.
 //! - [`codec`]: protobuf payloads and encodings; decode + validate.
-//! - [`intake`]: the input subscription's callback (sort by key, check the encoding,
+//! - `intake`: the input subscription's callback (sort by key, check the encoding,
 //!   queue) and the loop's decoding of what it queued.
 //! - [`input_keys`]: input keys declared in the node's session, for Zenoh's route cache.
 //! - [`predictor`]: the node: subscriptions, queryable, liveliness, and the event loop
@@ -15,7 +15,7 @@
 //! - [`synthetic`] and [`robot_sim`]: simulated camera hosts and robots, shared by
 //!   `foresight demo`, the examples and the tests.
 //!
-//! Invariant: nothing here computes a belief or a placement; that is [`crate::core`].
+//! Invariant: nothing here computes a belief or a placement; that is `foresight-core`.
 pub mod adapter;
 mod atomic_file;
 pub mod codec;

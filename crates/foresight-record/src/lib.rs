@@ -13,7 +13,7 @@
 //!   thread of its own behind a bounded queue (a full queue drops and counts), rotating
 //!   files by size and finishing a chunk at least every second.
 //! - [`reader`]: [`Recording::open`], every record checked (CRCs, schemas, encodings).
-//! - [`replay`]: the recorded inputs through an [`foresight_engine::Engine`], rounds at the
+//! - [`replay`](mod@replay): the recorded inputs through an [`foresight_engine::Engine`], rounds at the
 //!   recorded times, outputs compared with the recorded ones.
 //!
 //! Invariant: replaying a recording with the settings it carries gives byte-identical

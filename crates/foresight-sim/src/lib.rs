@@ -4,9 +4,9 @@
 //! The paper evaluates on 10 hand-modelled V-REP environments of 100–150 m² with up to 110
 //! objects (about 64 objects in 19 activity regions on average). We cannot have those, so
 //! this module generates floors with the same statistics: a plan of rooms, walls and doors
-//! ([`layout`]), furniture groups of the paper's object classes placed against the walls
-//! ([`furniture`]), drawn into a map_server occupancy image ([`raster`]) and checked for
-//! reachability ([`check`]). The hand-designed demo building lives in [`demo`].
+//! (`layout`), furniture groups of the paper's object classes placed against the walls
+//! (`furniture`), drawn into a map_server occupancy image (`raster`) and checked for
+//! reachability ([`check`]). The hand-designed demo building lives in `demo`.
 //!
 //! Measured (tests keep them in band): the 10 built-in floors average 65 objects in 19.3
 //! regions; over 40 seeds per kind, office floors average 77 objects in 18.6 regions and
@@ -140,7 +140,7 @@ const MAX_ATTEMPTS: usize = 64;
 ///
 /// Every returned floor passes [`validate_floor`] (one connected free space after 0.30 m
 /// inflation, every object reachable within 1.5 m of its footprint) — except if every one
-/// of [`MAX_ATTEMPTS`] plans failed, which no seed tried so far does; then the last plan is
+/// of `MAX_ATTEMPTS` plans failed, which no seed tried so far does; then the last plan is
 /// returned anyway so that callers still get a floor, and `validate_floor` tells them why.
 pub fn generate_floor(kind: FloorKind, seed: u64) -> GeneratedFloor {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

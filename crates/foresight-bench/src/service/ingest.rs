@@ -40,7 +40,7 @@ pub struct IngestReport {
     pub ratio_uncached: f64,
     pub seconds: f64,
     /// The highest rate the publisher achieved in a paced phase of the sweep that the node
-    /// took without loss (≥ [`LOSSLESS`] delivered), and the reference's; 0 when every
+    /// took without loss (≥ `LOSSLESS` delivered), and the reference's; 0 when every
     /// phase lost samples. A lossy phase below a lossless one does not end the sweep (one
     /// dip of a shared machine is not the limit; the sweep ends where both sides lose).
     /// When the last phase was lossless the figure is a lower bound.
@@ -214,7 +214,7 @@ impl Side<'_> {
 }
 
 /// Part 4: for each people count, the node's intake rate and plain Zenoh's, same run:
-/// first flooding (the publisher as fast as it can, [`FLOOD_ROUNDS`] rounds of `seconds`
+/// first flooding (the publisher as fast as it can, `FLOOD_ROUNDS` rounds of `seconds`
 /// per side, medians), then paced at each of `rates` for `paced_seconds`, which gives
 /// the highest rate each side takes without loss.
 ///

@@ -6,10 +6,10 @@
 //! tracking, no belief): the two round trips cross the same kind of link with the same
 //! payload sizes, so their ratio is what foresight adds on top of Zenoh.
 //!
-//! - [`latency`]: part 3, a detection's round trip through the node against plain Zenoh.
-//! - [`ingest`]: part 4, how many inputs per second the node takes against Zenoh alone.
-//! - [`scale`]: part 5, the building-scale load (a child process) and the node's CPU share.
-//! - [`view`]: part 7, part 3's detection → belief latency with the Foxglove live view off,
+//! - `latency`: part 3, a detection's round trip through the node against plain Zenoh.
+//! - `ingest`: part 4, how many inputs per second the node takes against Zenoh alone.
+//! - `scale`: part 5, the building-scale load (a child process) and the node's CPU share.
+//! - `view`: part 7, part 3's detection → belief latency with the Foxglove live view off,
 //!   on with a viewer that reads everything, and on with one that never reads.
 //!
 //! This module holds what they share: the loopback sessions, the probe/echo rig, the

@@ -19,7 +19,7 @@ pub struct ScaleReport {
     pub regions: usize,
     pub seconds: f64,
     /// CPU seconds per wall second of the node's process (the node and its session; the
-    /// load generator runs in a process of its own, [`super::load`]).
+    /// load generator runs in a process of its own, `super::load`).
     pub cpu_share: Option<f64>,
     /// The load generator's own report over its window (its CPU share, and the beliefs
     /// and placements its subscribers received).
@@ -63,7 +63,7 @@ pub type StartLoad<'a> =
 
 /// Part 5: `people` people detected once a second each, `robots` robots alive, reporting
 /// once a second and subscribed to their placements, 1 Hz beliefs and placements; 3 s of
-/// warm-up, then `seconds` measured. The people and robots are [`super::load`]'s
+/// warm-up, then `seconds` measured. The people and robots are `super::load`'s
 /// generator, started by `start_load` in a process of its own. Runs on a multi-thread
 /// runtime (it waits for the child's `ready` with `block_in_place`).
 pub async fn bench_scale(

@@ -7,9 +7,9 @@ use super::super::pages::PageBuffer;
 /// Maps grid cells to dense indices over the free cells only, so fields store nothing
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests, and which cells
-/// are open ([`OPEN_OFFSETS`]). Shared by all fields of a scenario: computed once, 6 bytes
+/// are open (`OPEN_OFFSETS`). Shared by all fields of a scenario: computed once, 6 bytes
 /// and a bit per grid cell and 8 bytes per free cell (with the search's own numbering,
-/// [`SearchLayout`]).
+/// `SearchLayout`).
 ///
 /// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
 /// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief

@@ -16,7 +16,7 @@
 //! fits below the `u16::MAX` "unreachable" marker. A field whose range does not fit even
 //! at `K = 2^MIN_SCALE_BITS` (longer than 8191 cells, 409 m at 0.05 m) is stored as `u32`
 //! instead: values are never wrapped or clamped.
-//! The values are a [`PageBuffer`]: in transparent huge pages where the kernel gives them,
+//! The values are a `PageBuffer`: in transparent huge pages where the kernel gives them,
 //! because a belief update reads a few lines from each of hundreds of such arrays.
 //!
 //! Why fixed point and not exact (straight, diagonal) move counts: an exact length
@@ -36,10 +36,10 @@
 //! at least `K ≥ 8` units), so it never loops.
 //!
 //! # Layout
-//! - [`index`]: the free-cell numbering and move tables ([`FreeIndex`]).
-//! - [`search`]: the two-queue Dijkstra that builds a field.
-//! - [`storage`]: fixed-point storage and rounding.
-//! - [`walk`]: following a field, and the lockstep look-ahead walks.
+//! - `index`: the free-cell numbering and move tables ([`FreeIndex`]).
+//! - `search`: the two-queue Dijkstra that builds a field.
+//! - `storage`: fixed-point storage and rounding.
+//! - `walk`: following a field, and the lockstep look-ahead walks.
 
 mod index;
 mod search;
@@ -200,7 +200,7 @@ impl DistanceField {
     /// waits for memory (the realistic case: a new pose per belief, nothing cached);
     /// interleaved, the waits overlap; and while a group walks, the first neighbourhoods
     /// of the next group are prefetched. The walks on 16-bit and on 32-bit fields run
-    /// separately, each loop compiled for its type ([`Stored`]). The cells reached do not
+    /// separately, each loop compiled for its type (`Stored`). The cells reached do not
     /// depend on the grouping or the order of `walks` (tested against walks one at a time).
     pub fn lookahead_cells(
         walks: &[(&DistanceField, Cell)],

@@ -101,7 +101,7 @@ pub fn place_robots(
 /// Σ_g W_g · min(best_g, dist(x, g)) with W_g = Σ_people P(g): one round costs
 /// O(candidates × goals), whatever the number of people; the distances themselves are
 /// read from the table, not computed; and the greedy re-evaluates a candidate on the goals
-/// it can still improve on only ([`greedy`]).
+/// it can still improve on only (`greedy`).
 pub fn place_robots_with(
     candidates: &[Point2<f64>],
     table: &DistanceTable,

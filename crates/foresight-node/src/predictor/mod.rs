@@ -1,14 +1,14 @@
 //! The predictor node (`foresight run`): one building-wide service.
 //!
 //! Zenoh callbacks only forward samples and queries into bounded channels (a full
-//! channel drops the sample *and counts it*; the input callback is [`intake`]'s);
-//! everything else happens in one loop over a closed [`Event`] enum. The node is an
+//! channel drops the sample *and counts it*; the input callback is `intake`'s);
+//! everything else happens in one loop over a closed `Event` enum. The node is an
 //! adapter: every decision is the sans-IO [`Engine`]'s. The data path per event is a
-//! chain of functions: payload → [`intake::decode`] → observation → [`Engine::observe`];
+//! chain of functions: payload → `intake::decode` → observation → [`Engine::observe`];
 //! on the belief tick [`Engine::round`] → [`round_messages`] → put.
 //!
 //! Who publishes: the site's only predictor, or, with `[failover]`, the one the site's
-//! predictors elect by liveliness ([`Leadership`]: a standby takes every input and keeps
+//! predictors elect by liveliness (`Leadership`: a standby takes every input and keeps
 //! its engine warm, and publishes nothing). Every belief and placement carries the
 //! publisher's epoch. The latest belief per person and placement per robot are kept and
 //! answered to a `get` (the late joiners' queryables), by the active predictor only.
