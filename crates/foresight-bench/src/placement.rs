@@ -75,8 +75,8 @@ fn time_rounds(
 }
 
 /// Times the latency objective ([`foresight_core::placement::place_for_latency`]) on the
-/// same people: each walking at 1 m/s towards their belief's 8 most likely regions, the
-/// forecast the engine makes of a walking person.
+/// same people: each walking at 1 m/s towards their belief's most likely regions, the
+/// forecast the engine makes of a walking person ([`ArrivalForecast::toward`]).
 pub fn bench_latency_placement(
     map: &str,
     scenario: &Scenario,
@@ -89,20 +89,7 @@ pub fn bench_latency_placement(
     let poses = random_poses(scenario, people, 7);
     let forecasts: Vec<ArrivalForecast> = poses
         .iter()
-        .map(|p| {
-            let belief = scenario.belief(p, None);
-            let mut likely: Vec<_> = belief.regions.iter().filter(|r| r.path_length_m.is_some()).collect();
-            likely.sort_by(|a, b| b.probability.total_cmp(&a.probability));
-            likely.truncate(8);
-            let path_m: Vec<f64> = likely.iter().map(|r| r.path_length_m.unwrap_or(0.0)).collect();
-            ArrivalForecast {
-                position: p.position(),
-                goals: likely.iter().zip(&path_m).map(|(r, &l)| (r.region.index(), r.probability, l)).collect(),
-                path_m,
-                followable: true,
-                walking: true,
-            }
-        })
+        .map(|p| ArrivalForecast::toward(p.position(), &scenario.belief(p, None), 0.0, 1.0, true, scenario))
         .collect();
     // The region table is built once per scenario, before the first timed round.
     std::hint::black_box(scenario.region_distances());

@@ -10,7 +10,7 @@
 
 use crate::engine::PersonState;
 use foresight_core::belief::Belief;
-use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings, TravelDistances};
+use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::{Stamp, Track, Tracker};
 use nalgebra::Point2;
@@ -44,15 +44,6 @@ impl Default for LatencyObjective {
         Self { placement: LatencySettings::default(), walking_speed_mps: 1.0, mean_dwell_s: 120.0 }
     }
 }
-
-/// Goals with less probability than this are left out of a forecast: they change no
-/// decision and would cost a term each.
-const MIN_PROBABILITY: f64 = 1e-3;
-
-/// At most this many goals (the most likely) per forecast: a round's cost grows with the
-/// square of a person's goals (each goal is a waypoint and a term), and on a site of
-/// hundreds of regions a belief spreads thin over most of them.
-pub const MAX_FORECAST_GOALS: usize = 8;
 
 /// The slowest walking speed a measurement is taken for, m/s: below it the person is
 /// standing, and the default speed is used for the walk ahead.
@@ -106,18 +97,6 @@ impl LatencyObjective {
             let so_far = track.last_interaction().map_or(0.0, |t| (now - t).max(0.0));
             (self.mean_dwell_s - so_far).max(self.mean_dwell_s / 4.0)
         };
-        let (mut out, mut path_m) = (Vec::new(), Vec::new());
-        let mut likely: Vec<_> = belief.regions.iter().filter(|r| r.probability >= MIN_PROBABILITY).collect();
-        likely.sort_by(|a, b| b.probability.total_cmp(&a.probability).then(a.region.cmp(&b.region)));
-        likely.truncate(MAX_FORECAST_GOALS);
-        for r in likely {
-            let g = r.region.index();
-            let length = r.path_length_m.unwrap_or_else(|| scenario.to_goal(position, g));
-            if length.is_finite() {
-                out.push((g, r.probability, dwell_left + length / speed));
-                path_m.push(length);
-            }
-        }
-        ArrivalForecast { position, goals: out, path_m, followable: true, walking: moving }
+        ArrivalForecast::toward(position, belief, dwell_left, speed, moving, scenario)
     }
 }

@@ -165,21 +165,21 @@ fn features(priors: &PriorTables, walks: &[FitWalk]) -> Vec<Features> {
     out
 }
 
+/// A candidate's unnormalised log-probability under `p` from its features (log prior,
+/// log path term, log heading term, log centre-heading term).
+fn log_score(p: &LikelihoodParams, t: &[f64; 4]) -> f64 {
+    p.prior_exponent * t[0]
+        - p.path_length_exponent * t[1]
+        - p.heading_exponent * t[2]
+        - p.centre_heading_exponent * t[3]
+}
+
 /// Mean log-probability of the true goal under `p` (log-sum-exp over the candidates).
 fn belief_log_likelihood(p: &LikelihoodParams, data: &[Features]) -> f64 {
     let total: f64 = data
         .iter()
         .map(|f| {
-            let s: Vec<f64> = f
-                .terms
-                .iter()
-                .map(|t| {
-                    p.prior_exponent * t[0]
-                        - p.path_length_exponent * t[1]
-                        - p.heading_exponent * t[2]
-                        - p.centre_heading_exponent * t[3]
-                })
-                .collect();
+            let s: Vec<f64> = f.terms.iter().map(|t| log_score(p, t)).collect();
             let max = s.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             let lse = max + s.iter().map(|x| (x - max).exp()).sum::<f64>().ln();
             s[f.truth] - lse
@@ -333,15 +333,7 @@ mod tests {
                     ]
                 })
                 .collect();
-            let s: Vec<f64> = terms
-                .iter()
-                .map(|t| {
-                    truth.prior_exponent * t[0]
-                        - truth.path_length_exponent * t[1]
-                        - truth.heading_exponent * t[2]
-                        - truth.centre_heading_exponent * t[3]
-                })
-                .collect();
+            let s: Vec<f64> = terms.iter().map(|t| log_score(&truth, t)).collect();
             let z: f64 = s.iter().map(|x| x.exp()).sum();
             for (i, si) in s.iter().enumerate() {
                 weights.push(si.exp() / z);

@@ -54,7 +54,43 @@ pub struct ArrivalForecast {
     pub walking: bool,
 }
 
+/// Goals with less probability than this are left out of a forecast: they change no
+/// decision and would cost a term each.
+pub const MIN_FORECAST_PROBABILITY: f64 = 1e-3;
+
+/// At most this many goals (the most likely) per forecast: a round's cost grows with the
+/// square of a person's goals (each goal is a waypoint and a term), and on a site of
+/// hundreds of regions a belief spreads thin over most of them.
+pub const MAX_FORECAST_GOALS: usize = 8;
+
 impl ArrivalForecast {
+    /// A person at `position` who sets off after `wait_s` and walks at `speed_mps` to one
+    /// of the goals of `belief`: its [`MAX_FORECAST_GOALS`] most likely with at least
+    /// [`MIN_FORECAST_PROBABILITY`], at the belief's own path lengths (`travel`'s where the
+    /// belief has none); unreachable goals are left out.
+    pub fn toward(
+        position: Point2<f64>,
+        belief: &crate::belief::Belief,
+        wait_s: f64,
+        speed_mps: f64,
+        walking: bool,
+        travel: &impl TravelDistances,
+    ) -> Self {
+        let mut likely: Vec<_> = belief.regions.iter().filter(|r| r.probability >= MIN_FORECAST_PROBABILITY).collect();
+        likely.sort_by(|a, b| b.probability.total_cmp(&a.probability).then(a.region.cmp(&b.region)));
+        likely.truncate(MAX_FORECAST_GOALS);
+        let (mut goals, mut path_m) = (Vec::new(), Vec::new());
+        for r in likely {
+            let g = r.region.index();
+            let length = r.path_length_m.unwrap_or_else(|| travel.to_goal(position, g));
+            if length.is_finite() {
+                goals.push((g, r.probability, wait_s + length / speed_mps));
+                path_m.push(length);
+            }
+        }
+        Self { position, goals, path_m, followable: true, walking }
+    }
+
     /// A person who has arrived at `goal` and waits for a robot there: one certain goal,
     /// T = 0, nobody to follow.
     pub fn arrived(position: Point2<f64>, goal: usize) -> Self {
@@ -159,6 +195,7 @@ pub const UNSERVED_S: f64 = 300.0;
 struct Term {
     person: usize,
     goal: usize,
+    probability: f64,
     weight: f64,
     eta_s: f64,
     path_m: f64,
@@ -189,22 +226,22 @@ pub fn place_for_latency(
     settings: &LatencySettings,
 ) -> Vec<LatencyTarget> {
     let v = settings.robot_speed_mps;
-    let terms: Vec<Term> = people
-        .iter()
-        .enumerate()
-        .flat_map(|(person, f)| {
-            f.goals.iter().zip(&f.path_m).filter(|((_, p, _), _)| *p > 0.0).map(move |(&(goal, p, eta_s), &path_m)| {
-                Term { person, goal, weight: p * (-eta_s.max(0.0) / settings.horizon_s).exp(), eta_s, path_m }
-            })
-        })
-        .collect();
-    // Each person's terms, and the waypoints a robot may serve them from: their goals
-    // (that have a goal point), and the person.
-    let of_person: Vec<Vec<usize>> =
-        (0..people.len()).map(|k| (0..terms.len()).filter(|&j| terms[j].person == k).collect()).collect();
+    // The terms, person after person, and each person's as a range of them.
+    let mut terms: Vec<Term> = Vec::new();
+    let mut of_person: Vec<std::ops::Range<usize>> = Vec::with_capacity(people.len());
+    for (person, f) in people.iter().enumerate() {
+        let first = terms.len();
+        for (&(goal, probability, eta_s), &path_m) in f.goals.iter().zip(&f.path_m).filter(|((_, p, _), _)| *p > 0.0) {
+            let weight = probability * (-eta_s.max(0.0) / settings.horizon_s).exp();
+            terms.push(Term { person, goal, probability, weight, eta_s, path_m });
+        }
+        of_person.push(first..terms.len());
+    }
+    // The waypoints a robot may serve a person from: their goals (that have a goal
+    // point), and the person.
     let waypoints: Vec<Vec<Waypoint>> = (0..people.len())
         .map(|k| {
-            let goals = of_person[k].iter().map(|&j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
+            let goals = of_person[k].clone().map(|j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
             goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
         })
         .collect();
@@ -221,8 +258,8 @@ pub fn place_for_latency(
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
     let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
         of_person[k]
-            .iter()
-            .map(|&j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, v)).max(0.0))
+            .clone()
+            .map(|j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, v)).max(0.0))
             .sum()
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
@@ -263,7 +300,7 @@ pub fn place_for_latency(
         chosen[top.r] = Some(w);
         left -= 1;
         served_times[top.k] += 1;
-        for &j in &of_person[top.k] {
+        for j in of_person[top.k].clone() {
             let l = latency(&at[top.r], w, &terms[j], people, travel, v);
             if l < best[j] {
                 best[j] = l;
@@ -279,7 +316,7 @@ pub fn place_for_latency(
             let mut mass = vec![0.0; people.len()];
             for (j, t) in terms.iter().enumerate().filter(|(j, _)| by[*j] == Some(r)) {
                 share += t.weight * best[j];
-                mass[t.person] += people[t.person].goals.iter().find(|g| g.0 == t.goal).map_or(0.0, |g| g.1);
+                mass[t.person] += t.probability;
             }
             let served = (0..people.len()).filter(|&k| mass[k] >= super::SERVES_MASS).collect();
             let (waypoint, target) = match chosen[r] {
@@ -524,7 +561,8 @@ mod tests {
                     .iter()
                     .zip(&f.path_m)
                     .map(|(&(goal, p, eta_s), &path_m)| {
-                        let term = Term { person: k, goal, weight: p * (-eta_s / s.horizon_s).exp(), eta_s, path_m };
+                        let weight = p * (-eta_s / s.horizon_s).exp();
+                        let term = Term { person: k, goal, probability: p, weight, eta_s, path_m };
                         let l = latency(&at, w, &term, &people, &line, s.robot_speed_mps);
                         term.weight * (UNSERVED_S - l).max(0.0)
                     })
@@ -554,6 +592,7 @@ mod tests {
                 f.goals.iter().zip(&f.path_m).map(move |(&(goal, p, eta_s), &path_m)| Term {
                     person: k,
                     goal,
+                    probability: p,
                     weight: p * (-eta_s / s.horizon_s).exp(),
                     eta_s,
                     path_m,

@@ -17,7 +17,7 @@ mod table;
 
 pub use latency::{
     place_for_latency, ArrivalForecast, InvalidLatencySetting, LatencySettings, LatencyTarget, TravelDistances,
-    Waypoint,
+    Waypoint, MAX_FORECAST_GOALS, MIN_FORECAST_PROBABILITY,
 };
 pub use table::DistanceTable;
 

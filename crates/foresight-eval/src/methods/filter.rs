@@ -52,14 +52,26 @@ impl Prepared<'_> {
     fn with(&self, priors: &PriorTables, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
         let s = &self.floor.scenario;
         let last = start_object.filter(|_| self.method.observed).map(|o| s.region_of_object_index(o));
-        let mut filter = GoalFilter::with_prior(last, priors.prior(last).to_vec(), self.method.params);
-        observations
-            .iter()
-            .enumerate()
-            .map(|(i, pose)| {
-                filter.update(s, pose, i as f64 * OBSERVATION_PERIOD_S);
-                filter.probabilities().to_vec()
-            })
-            .collect()
+        filter_walk(s, priors, last, self.method.params, observations)
     }
+}
+
+/// The goal filter with `params` over one walk's observations, one every
+/// [`OBSERVATION_PERIOD_S`], from the prior of `last`: the probabilities after each.
+pub(super) fn filter_walk(
+    scenario: &foresight_core::scenario::Scenario,
+    priors: &PriorTables,
+    last: Option<foresight_core::regions::RegionId>,
+    params: foresight_core::filter::FilterParams,
+    observations: &[Pose],
+) -> Vec<Vec<f64>> {
+    let mut filter = GoalFilter::with_prior(last, priors.prior(last).to_vec(), params);
+    observations
+        .iter()
+        .enumerate()
+        .map(|(i, pose)| {
+            filter.update(scenario, pose, i as f64 * OBSERVATION_PERIOD_S);
+            filter.probabilities().to_vec()
+        })
+        .collect()
 }

@@ -4,12 +4,12 @@
 //! trajectory baseline), never to the test walks. Without training walks they are the
 //! paper's belief and the configured filter.
 
-use super::{FloorPredictor, Method, OBSERVATION_PERIOD_S};
+use super::{FloorPredictor, Method};
 use crate::fit::{fit_filter, fit_likelihood, fit_walks};
 use crate::floor::{Floor, GoalKind};
 use crate::learn::Knowledge;
 use foresight_core::belief::LikelihoodParams;
-use foresight_core::filter::{FilterParams, GoalFilter};
+use foresight_core::filter::FilterParams;
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::PriorTables;
 use foresight_core::trajectory::Trajectory;
@@ -63,17 +63,7 @@ impl Prepared<'_> {
             Fit::Belief(p) => {
                 observations.iter().map(|pose| s.belief_with_params(&p, priors, pose, last).probabilities()).collect()
             }
-            Fit::Filter(p) => {
-                let mut filter = GoalFilter::with_prior(last, priors.prior(last).to_vec(), p);
-                observations
-                    .iter()
-                    .enumerate()
-                    .map(|(i, pose)| {
-                        filter.update(s, pose, i as f64 * OBSERVATION_PERIOD_S);
-                        filter.probabilities().to_vec()
-                    })
-                    .collect()
-            }
+            Fit::Filter(p) => super::filter::filter_walk(s, priors, last, p, observations),
         }
     }
 }
