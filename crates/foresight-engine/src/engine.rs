@@ -584,12 +584,11 @@ fn place_for_latency<'a>(
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
-    let people = objective.forecasts(scenario, tracker, now);
+    let (ids, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(scenario, tracker, now).into_iter().unzip();
     let robots = placeable(robots);
-    if people.is_empty() || robots.is_empty() {
+    if forecasts.is_empty() || robots.is_empty() {
         return Vec::new();
     }
-    let forecasts: Vec<_> = people.iter().map(|(_, f)| f.clone()).collect();
     let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
     let targets = latency_targets(&forecasts, &positions, scenario, &objective.placement);
     let v = objective.placement.robot_speed_mps;
@@ -603,7 +602,7 @@ fn place_for_latency<'a>(
             // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
             expected_distance_m: t.expected_latency_s * v,
             expected_latency_s: Some(t.expected_latency_s),
-            people: t.people.iter().map(|&i| (people[i].0, forecasts[i].position)).collect(),
+            people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
         })
         .collect();
     counters.placements += out.len() as u64;

@@ -382,8 +382,9 @@ fn latency(
         Waypoint::Follow(k) if k == t.person => {
             ((person_distance(r, &people[k]) + t.path_m) / v - t.eta_s).clamp(0.0, UNSERVED_S)
         }
-        Waypoint::Follow(_) => UNSERVED_S,
-        Waypoint::Stay => fixed(0.0, r.to_goal[t.goal]),
+        // Never evaluated: a robot follows a person for their own arrival only, and staying
+        // is what a robot does when no waypoint gains, not a waypoint of its own.
+        Waypoint::Follow(_) | Waypoint::Stay => UNSERVED_S,
     }
 }
 
