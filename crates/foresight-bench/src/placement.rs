@@ -76,7 +76,7 @@ fn time_rounds(
 
 /// Times the latency objective ([`foresight_core::placement::place_for_latency`]) on the
 /// same people: each walking at 1 m/s towards their belief's most likely regions, the
-/// forecast the engine makes of a walking person ([`ArrivalForecast::toward`]).
+/// forecast the engine makes of a walking person ([`foresight_core::placement::ArrivalForecast::toward`]).
 pub fn bench_latency_placement(
     map: &str,
     scenario: &Scenario,
