@@ -34,6 +34,10 @@ pub struct Args {
     /// Robot speed, m/s.
     #[arg(long, default_value_t = 1.0)]
     pub robot_speed: f64,
+    /// Each person's mean walking speed is drawn uniformly from `MIN,MAX` m/s (one value:
+    /// everyone walks at it).
+    #[arg(long, value_name = "MIN,MAX", default_value = "0.8,1.4", value_parser = speed_range)]
+    pub walking_speed: (f64, f64),
     /// Seconds between belief and placement rounds (the service's `belief_interval_s`).
     #[arg(long, default_value_t = 1.0)]
     pub round_s: f64,
@@ -150,6 +154,15 @@ fn scenarios(args: &Args) -> Vec<ScenarioLoader> {
     out
 }
 
+/// `MIN,MAX` or one speed, m/s (the range itself is checked with the other settings).
+fn speed_range(s: &str) -> Result<(f64, f64), String> {
+    let number = |v: &str| v.trim().parse::<f64>().map_err(|e| format!("{v:?}: {e}"));
+    match s.split_once(',') {
+        Some((lo, hi)) => Ok((number(lo)?, number(hi)?)),
+        None => number(s).map(|v| (v, v)),
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
     let behaviour = behaviour(args.behaviour.as_ref())?;
@@ -158,6 +171,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let base = DaySettings {
         duration_s: args.hours * 3600.0,
         robot_speed_mps: args.robot_speed,
+        walking_speed_mps: args.walking_speed,
         round_s: args.round_s,
         false_rate: args.false_rate,
         serve_arrivals_m: (args.serve_arrivals_m > 0.0).then_some(args.serve_arrivals_m),

@@ -4,7 +4,7 @@
 //! human-like to an object of the next class); M robots drive along shortest paths and are
 //! re-targeted at every placement round. People are observed the way the service observes
 //! them (detections and interactions → tracker → engine → beliefs → placements), in
-//! simulated time. Six policies run on the same days ([`sim::Policy`]); every arrival at
+//! simulated time. Eight policies run on the same days ([`sim::Policy`]); every arrival at
 //! a goal region is timed ([`sim::Arrival`]) and summarised ([`report`]).
 //!
 //! Pure and deterministic per seed: no clock, no sleeps, no files, no network. The
@@ -14,10 +14,13 @@
 //! # Layout
 //! - [`plan`]: the day (people's segments, robot starts), drawn once per seed.
 //! - [`sim`]: one policy on one day.
+//! - `route`: robots' shortest paths, with the free space's connected components
+//!   found once so that an unreachable target costs no search.
 //! - [`report`]: statistics, bootstrap intervals, JSON shape, table, SVG.
 
 pub mod plan;
 pub mod report;
+mod route;
 pub mod sim;
 
 pub use plan::{days, Day, DayError, DaySettings};

@@ -34,7 +34,10 @@ pub struct DaySettings {
     /// Serving arrivals (the engine's `serve_arrivals_m`; the oracle serves the true
     /// arrivals): `None` places robots on the predicted next goals alone, as the paper.
     pub serve_arrivals_m: Option<f64>,
+    /// How people walk; each person's mean speed is drawn from `walking_speed_mps`.
     pub walk: HumanLike,
+    /// Each person's mean walking speed, uniform in this range, m/s.
+    pub walking_speed_mps: (f64, f64),
     /// The goal filter's parameters for the `filter` policy (`[filter]` of a site).
     pub filter: foresight_core::filter::FilterParams,
     pub seed: u64,
@@ -54,6 +57,7 @@ impl Default for DaySettings {
             zone_m: 1.5,
             serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
             walk: HumanLike::default(),
+            walking_speed_mps: Self::WALKING_SPEED_MPS,
             filter: foresight_core::filter::FilterParams::default(),
             seed: 1,
         }
@@ -69,7 +73,7 @@ pub enum DayError {
     Filter(#[from] foresight_core::filter::InvalidFilterParam),
     #[error("no object of the scenario has a reachable successor under the behaviour table")]
     NoActivity,
-    #[error("the map has no free cell to start a robot on")]
+    #[error("the map has no free cell to start a robot on that reaches the people's objects")]
     NoFreeCell,
 }
 
@@ -94,6 +98,8 @@ impl Segment {
 #[derive(Debug, Clone, PartialEq)]
 pub struct PersonDay {
     pub id: String,
+    /// The person's mean walking speed, m/s.
+    pub walking_speed_mps: f64,
     pub segments: Vec<Segment>,
 }
 
@@ -169,6 +175,9 @@ fn check(field: &'static str, what: &'static str, value: f64, ok: bool) -> Resul
 }
 
 impl DaySettings {
+    /// People's mean walking speeds by default, m/s: slow to brisk indoor walking.
+    pub const WALKING_SPEED_MPS: (f64, f64) = (0.8, 1.4);
+
     /// Every setting in its range, named when not.
     pub fn validate(&self) -> Result<(), DayError> {
         let f = |v: f64| v.is_finite() && v > 0.0;
@@ -184,6 +193,8 @@ impl DaySettings {
         )?;
         let (a, b) = self.dwell_s;
         check("dwell_s", "0 <= min <= max", b, a.is_finite() && b.is_finite() && 0.0 <= a && a <= b)?;
+        let (lo, hi) = self.walking_speed_mps;
+        check("walking_speed_mps", "0 < min <= max", lo, f(lo) && f(hi) && lo <= hi)?;
         check("false_rate", "in [0, 1]", self.false_rate, (0.0..=1.0).contains(&self.false_rate))?;
         check("zone_m", "positive", self.zone_m, f(self.zone_m))?;
         if let Some(m) = self.serve_arrivals_m {
@@ -233,7 +244,18 @@ pub fn days(scenario: Scenario, behaviour: &Behaviour, settings: &[DaySettings])
         })
         .collect();
     let free_cells = floor.free_cells();
-    if free_cells.is_empty() {
+    // Robots start where people's objects can be driven to: on a map whose free space
+    // includes the outside of the building or closed rooms, a robot started there could
+    // never serve anyone.
+    let components = crate::route::Router::new(&s.grid, false);
+    let used: std::collections::BTreeSet<u32> =
+        starts.iter().filter_map(|&o| components.component(floor.object_cell(o)?)).collect();
+    let robot_cells: Vec<_> = free_cells
+        .iter()
+        .copied()
+        .filter(|&c| used.is_empty() || components.component(c).is_some_and(|k| used.contains(&k)))
+        .collect();
+    if robot_cells.is_empty() {
         return Err(DayError::NoFreeCell);
     }
     let mut planned = Vec::new();
@@ -247,7 +269,7 @@ pub fn days(scenario: Scenario, behaviour: &Behaviour, settings: &[DaySettings])
             .collect();
         let mut robot_rng = ChaCha8Rng::seed_from_u64(settings.seed ^ 0x726f_626f_7473);
         let robot_starts: Vec<Point2<f64>> = (0..settings.robots)
-            .map(|_| s.grid.center(free_cells[robot_rng.random_range(0..free_cells.len())]))
+            .map(|_| s.grid.center(robot_cells[robot_rng.random_range(0..robot_cells.len())]))
             .collect();
         planned.push((settings.clone(), people, robot_starts));
     }
@@ -277,6 +299,9 @@ fn person_day(
     rng: &mut ChaCha8Rng,
 ) -> PersonDay {
     let s = &floor.scenario;
+    let (lo, hi) = settings.walking_speed_mps;
+    let walking_speed_mps = if lo < hi { rng.random_range(lo..=hi) } else { lo };
+    let walk = HumanLike { speed_mps: walking_speed_mps, ..settings.walk };
     let mut at = starts[rng.random_range(0..starts.len())];
     let mut t = 0.0;
     let mut segments = Vec::new();
@@ -297,8 +322,7 @@ fn person_day(
             None if !options.is_empty() => Some(options[rng.random_range(0..options.len())]),
             None => None,
         };
-        let Some(trajectory) = goal.and_then(|g| human_trajectory(floor, id.clone(), at, g, &settings.walk, rng))
-        else {
+        let Some(trajectory) = goal.and_then(|g| human_trajectory(floor, id.clone(), at, g, &walk, rng)) else {
             // Nowhere to go from here: stay for another dwell.
             continue;
         };
@@ -308,7 +332,7 @@ fn person_day(
         t += length;
         at = goal;
     }
-    PersonDay { id, segments }
+    PersonDay { id, walking_speed_mps, segments }
 }
 
 /// Objects a walk from `start` may go to: in another region, reachable, at least

@@ -127,6 +127,10 @@ pub struct Run {
     pub scenario: String,
     pub people: usize,
     pub robots: usize,
+    /// Each person's mean walking speed that day, m/s (person order; empty for pooled runs,
+    /// whose people differ per scenario).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub walking_speeds_mps: Vec<f64>,
     pub policies: BTreeMap<&'static str, PolicySummary>,
 }
 
@@ -136,6 +140,7 @@ impl Run {
             scenario: scenario.to_owned(),
             people,
             robots,
+            walking_speeds_mps: Vec::new(),
             policies: outcomes.iter().map(|(p, o)| (p.name(), PolicySummary::of(o, seed))).collect(),
         }
     }
@@ -150,6 +155,8 @@ impl Run {
 pub struct DayReport {
     pub hours: f64,
     pub robot_speed_mps: f64,
+    /// The range people's mean walking speeds are drawn from, m/s.
+    pub walking_speed_mps: (f64, f64),
     pub seed: u64,
     /// Per scenario.
     pub runs: Vec<Run>,
@@ -326,7 +333,9 @@ pub fn evaluate<E>(
                 progress(&name);
             }
             let (n, m) = (day.settings.people, day.settings.robots);
-            runs.push(Run::new(&name, n, m, &outcomes, seed));
+            let mut run = Run::new(&name, n, m, &outcomes, seed);
+            run.walking_speeds_mps = day.people.iter().map(|p| p.walking_speed_mps).collect();
+            runs.push(run);
             for (p, o) in outcomes {
                 all.entry((n, m)).or_default().entry(p).or_default().push(o);
             }
@@ -343,6 +352,7 @@ pub fn evaluate<E>(
     Ok(DayReport {
         hours: first.map_or(0.0, |c| c.duration_s / 3600.0),
         robot_speed_mps: first.map_or(0.0, |c| c.robot_speed_mps),
+        walking_speed_mps: first.map_or((0.0, 0.0), |c| c.walking_speed_mps),
         seed,
         runs,
         pooled,

@@ -2,10 +2,9 @@
 //! `round_s`, robots driven along shortest paths to their targets, arrivals timed.
 
 use crate::plan::{robot_id, Day, Segment};
-use foresight_core::astar::astar;
+use crate::route::{Robot, Router};
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::geometry::{Aabb, Pose};
-use foresight_core::grid::Cell;
 use foresight_core::placement::{place_for_latency, ArrivalForecast, LatencySettings, TravelDistances};
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
@@ -217,13 +216,6 @@ impl Decider<'_> {
     }
 }
 
-struct Robot {
-    position: Point2<f64>,
-    route: Vec<Point2<f64>>,
-    target: Option<Cell>,
-    driven_m: f64,
-}
-
 /// An arrival whose person has not been served yet.
 struct Open {
     /// The walk's segment index.
@@ -245,11 +237,8 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
     let per_round = (set.round_s / set.step_s).round().max(1.0) as usize;
     let zones: Vec<Aabb> = s.regions.iter().map(|r| r.bbox).collect();
     let inside = |p: Point2<f64>, g: usize| zones[g].distance_to(p) <= set.zone_m;
-    let mut robots: Vec<Robot> = day
-        .robot_starts
-        .iter()
-        .map(|&p| Robot { position: p, route: Vec::new(), target: None, driven_m: 0.0 })
-        .collect();
+    let router = Router::new(&s.grid, by_fields);
+    let mut robots: Vec<Robot> = day.robot_starts.iter().map(|&p| Robot::at(p)).collect();
     if let Decider::Service(svc) = &mut decider {
         for i in 0..robots.len() {
             svc.robot_alive(&robot_id(i));
@@ -358,13 +347,13 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
             let targets = decide(day, &mut decider, &robots, &ats, &awaiting, t, stamp);
             for (robot, target) in robots.iter_mut().zip(targets) {
                 if let Some(target) = target {
-                    retarget(day, robot, target, by_fields);
+                    router.retarget(s, robot, target);
                 }
             }
         }
         let step = set.robot_speed_mps * set.step_s;
         for robot in &mut robots {
-            robot.driven_m += advance(&mut robot.position, &mut robot.route, step);
+            robot.drive(step);
         }
     }
     Outcome {
@@ -495,50 +484,4 @@ fn schedule_forecasts(
             ArrivalForecast { position, goals, path_m, followable: true, walking }
         })
         .collect()
-}
-
-/// Sends a robot to `target` along the shortest path (A*, or with `by_fields` the
-/// region's field when `target` is a region's goal cell), unless it already goes to that
-/// cell; a target it cannot reach leaves it where it was going.
-fn retarget(day: &Day, robot: &mut Robot, target: Point2<f64>, by_fields: bool) {
-    let s = &*day.scenario;
-    let radius = s.settings.start_search_radius_m;
-    let Some(goal) = s.grid.nearest_free(target, radius) else { return };
-    if robot.target == Some(goal) {
-        return;
-    }
-    let Some(from) = s.grid.nearest_free(robot.position, radius) else { return };
-    let field = by_fields
-        .then(|| (0..s.regions.len()).find(|&g| s.goal_cell(RegionId(g as u32)) == Some(goal)))
-        .flatten()
-        .and_then(|g| s.field(RegionId(g as u32)));
-    if let Some(cells) = field.and_then(|f| f.path(&s.grid, s.free_index(), from)) {
-        robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
-        robot.target = Some(goal);
-        return;
-    }
-    if let Some((_, cells)) = astar(&s.grid, from, goal) {
-        robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
-        robot.target = Some(goal);
-    }
-}
-
-/// Moves `p` up to `step` metres along `route`, dropping the points it reaches; returns
-/// the distance moved.
-pub fn advance(p: &mut Point2<f64>, route: &mut Vec<Point2<f64>>, step: f64) -> f64 {
-    let mut left = step;
-    let mut reached = 0;
-    for &q in route.iter() {
-        let d = (q - *p).norm();
-        if d > left {
-            *p += (q - *p) * (left / d);
-            left = 0.0;
-            break;
-        }
-        *p = q;
-        left -= d;
-        reached += 1;
-    }
-    route.drain(..reached);
-    step - left
 }

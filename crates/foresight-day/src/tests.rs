@@ -3,7 +3,8 @@
 
 use crate::plan::{days, robot_id, Day, DaySettings, PersonDay, Segment};
 use crate::report::{bootstrap, quantile, PolicySummary};
-use crate::sim::{advance, run, run_service, Policy, Service, DAY_START};
+use crate::route::advance;
+use crate::sim::{run, run_service, Policy, Service, DAY_START};
 use foresight_core::filter::FilterParams;
 use foresight_core::geometry::{Footprint, Pose};
 use foresight_core::grid::{CellState, OccupancyGrid};
@@ -74,6 +75,7 @@ fn scripted(robot_x: f64, robot_speed_mps: f64) -> Day {
     let settings = DaySettings { people: 1, robots: 1, duration_s: 100.0, robot_speed_mps, ..DaySettings::default() };
     let people = vec![PersonDay {
         id: "person_000".into(),
+        walking_speed_mps: 1.0,
         segments: vec![
             Segment::Dwell { start_s: 0.0, end_s: 10.0, object: 0 },
             Segment::Walk { start_s: 10.0, trajectory: straight(2.05, 18.05, 1), goal_object: 1 },
@@ -245,6 +247,8 @@ fn bad_settings_are_named() {
     assert!(e.contains("round_s"), "{e}");
     let bad = DaySettings { false_rate: 1.5, ..DaySettings::default() };
     assert!(bad.validate().unwrap_err().to_string().contains("false_rate"));
+    let bad = DaySettings { walking_speed_mps: (1.4, 0.8), ..DaySettings::default() };
+    assert!(bad.validate().unwrap_err().to_string().contains("walking_speed_mps"));
     let filter = FilterParams { outlier_weight: 2.0, ..FilterParams::default() };
     let bad = DaySettings { filter, ..DaySettings::default() };
     assert!(bad.validate().unwrap_err().to_string().starts_with("filter.outlier_weight"));
@@ -302,5 +306,47 @@ fn latency_placement_is_no_slower_than_following_on_the_corridor() {
         let (latency, reactive, clairvoyant) = (m(Policy::Latency), m(Policy::Reactive), m(Policy::Clairvoyant));
         assert!(latency <= reactive, "seed {seed}: latency {latency} vs reactive {reactive}");
         assert!(clairvoyant <= latency + 1e-9, "seed {seed}: clairvoyant {clairvoyant} vs latency {latency}");
+    }
+}
+
+/// Each person walks at their own mean speed, drawn in the settings' range: a walk's
+/// length over its moving time is that speed (the per-second factor's mean is 1: normal
+/// around 1, clamped symmetrically), and the people of one day differ.
+#[test]
+fn people_walk_at_their_own_drawn_speeds() {
+    let settings = DaySettings {
+        people: 6,
+        robots: 1,
+        duration_s: 900.0,
+        dwell_s: (20.0, 30.0),
+        walking_speed_mps: (0.8, 1.4),
+        ..DaySettings::default()
+    };
+    let day = days(corridor(), &Behaviour::new(&ab_counts()), &[settings]).unwrap().pop().unwrap();
+    let speeds: Vec<f64> = day.people.iter().map(|p| p.walking_speed_mps).collect();
+    assert!(speeds.iter().all(|v| (0.8..=1.4).contains(v)), "{speeds:?}");
+    let spread =
+        speeds.iter().copied().fold(f64::NEG_INFINITY, f64::max) - speeds.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.1, "six people, one speed? {speeds:?}");
+    for person in &day.people {
+        let (mut metres, mut seconds) = (0.0, 0.0);
+        for segment in &person.segments {
+            let Segment::Walk { trajectory, .. } = segment else { continue };
+            for w in trajectory.poses.windows(2) {
+                let d = (w[1].pose.position() - w[0].pose.position()).norm();
+                if d > 1e-9 {
+                    metres += d;
+                    seconds += w[1].t - w[0].t;
+                }
+            }
+        }
+        assert!(metres > 50.0, "{} walked {metres} m", person.id);
+        let measured = metres / seconds;
+        assert!(
+            (measured / person.walking_speed_mps - 1.0).abs() < 0.05,
+            "{}: drawn {} m/s, walked {measured} m/s",
+            person.id,
+            person.walking_speed_mps
+        );
     }
 }

@@ -166,7 +166,10 @@ pub fn shortest_trajectory(floor: &Floor, id: String, start: usize, goal: usize)
 pub struct HumanLike {
     /// Standing at the start object before walking off, whole seconds (uniform).
     pub pause_s: (u32, u32),
-    /// Walking speed each second: normal around 1 m/s with this spread, clamped.
+    /// The walker's mean speed, m/s.
+    pub speed_mps: f64,
+    /// Walking speed each second: the mean times a normal factor around 1 with this
+    /// spread, the factor clamped to `speed_range`.
     pub speed_sd: f64,
     pub speed_range: (f64, f64),
     /// Heading noise (body sway, looking around), normal, radians.
@@ -175,7 +178,7 @@ pub struct HumanLike {
 
 impl Default for HumanLike {
     fn default() -> Self {
-        Self { pause_s: (1, 3), speed_sd: 0.15, speed_range: (0.6, 1.4), heading_sd: 0.2 }
+        Self { pause_s: (1, 3), speed_mps: 1.0, speed_sd: 0.15, speed_range: (0.6, 1.4), heading_sd: 0.2 }
     }
 }
 
@@ -208,7 +211,8 @@ pub fn human_trajectory<R: Rng>(
         let mut pose = line.pose(s, 1.0);
         pose.theta = foresight_core::geometry::wrap_angle(pose.theta + params.heading_sd * normal(rng));
         poses.push(TimedPose { t, pose });
-        let v = (1.0 + params.speed_sd * normal(rng)).clamp(params.speed_range.0, params.speed_range.1);
+        let v =
+            params.speed_mps * (1.0 + params.speed_sd * normal(rng)).clamp(params.speed_range.0, params.speed_range.1);
         let step = v.min(line.length - s);
         t += step / v;
         s += step;
