@@ -17,6 +17,7 @@ import threading
 import time
 
 import lcm
+import xxhash
 import zenoh
 import zenoh.ext
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
@@ -147,7 +148,10 @@ def parse_qos(qos):
     for n in (history[1], *deadline, *lifespan, liveliness[1], liveliness[2]):
         if n and not n.isdigit():
             return None
-    return {"reliability": parts[0], "durability": parts[1], "depth": history[1]}
+    # keyexpr_to_qos: an empty value is rmw_zenoh's default (qos.cpp: reliable, transient
+    # local, keep last 42).
+    return {"reliability": int(parts[0] or 1), "durability": int(parts[1] or 1),
+            "history": int(history[0] or 1), "depth": int(history[1] or 42)}
 
 
 def parse_token(key):
@@ -319,7 +323,13 @@ try:
     for k, (ty, h) in expect.items():
         e = endpoints[k]
         check(e["type"] == ty and (h is None or e["hash"] == h), f"{k}: {e}")
+        # What `ros2 topic info -v` shows: reliable, volatile, keep last 10.
+        check(e["qos"] == {"reliability": 1, "durability": 2, "history": 1, "depth": 10}, f"{k} QoS: {e['qos']}")
         check(e["zid"] == node["zid"] and e["nid"] == node["nid"], f"{k} is not the node's: {e}")
+    # rmw_zenoh's GID of an entity: XXH3-128 of its token, low 64 bits then high, little endian.
+    wait_pose_token = next(t for t, e in zip(tokens, entities)
+                           if e["kind"] == "MP" and e["topic"] == "/rosbot/foresight/wait_pose")
+    wait_pose_gid = xxhash.xxh3_128_intdigest(wait_pose_token.encode()).to_bytes(16, "little")
     ids = [e["id"] for e in entities]
     check(len(set(ids)) == len(ids), f"entity ids are not distinct: {ids}")
 
@@ -457,7 +467,7 @@ try:
         check(abs(q.x) < 1e-12 and abs(q.y) < 1e-12 and abs(q.z - math.sin(theta / 2)) < 1e-9
               and abs(q.w - math.cos(theta / 2)) < 1e-9, f"orientation {q} vs theta {theta}")
     check(all(b > a for a, b in zip(sequences, sequences[1:])), f"sequence not increasing: {sequences}")
-    check(len(gids) == 1, f"GID not constant: {gids}")
+    check(gids == {wait_pose_gid}, f"GID {gids} is not XXH3-128 of the token ({wait_pose_gid.hex()})")
     measured["wait_poses"] = len(poses)
 
     # LCM: placements identical to the Zenoh ones; beliefs well formed.

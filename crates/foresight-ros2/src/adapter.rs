@@ -129,7 +129,7 @@ impl Ros2Adapter {
         let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
         let mut next_id = 1u64;
         let mut entity = |kind, topic: &str, ty: &TypeDescription| {
-            let t = identity.token(next_id, kind, Some((topic, ty, Qos::DEFAULT)));
+            let t = identity.token(next_id, kind, Some((topic, ty, Qos::ENDPOINT)));
             next_id += 1;
             tokens.push(t.clone());
             t
@@ -195,7 +195,14 @@ impl Ros2Adapter {
                 .push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
         }
         let (out, out_rx) = mpsc::channel(QUEUE);
-        tokio::spawn(send_task(session.clone(), publishers, belief_publisher, out_rx, stats.clone()));
+        tokio::spawn(send_task(
+            session.clone(),
+            publishers,
+            belief_publisher,
+            config.attachment,
+            out_rx,
+            stats.clone(),
+        ));
         let receiver = Receiver {
             ids: config.robots.iter().map(|r| r.id.clone()).collect(),
             pose_topics: config.robots.iter().map(|r| r.pose_topic.clone()).collect(),
@@ -314,6 +321,7 @@ async fn send_task(
     session: zenoh::Session,
     placements: Vec<Publisher>,
     beliefs: Option<Publisher>,
+    format: graph::AttachmentFormat,
     mut rx: mpsc::Receiver<Out>,
     stats: Shared,
 ) {
@@ -327,8 +335,8 @@ async fn send_task(
             },
         };
         sequences[index] += 1;
-        let attachment = graph::attachment(sequences[index], now_ns(), &publisher.gid);
-        if let Err(e) = session.put(&publisher.key, payload).attachment(attachment.to_vec()).await {
+        let attachment = graph::attachment(format, sequences[index], now_ns(), &publisher.gid);
+        if let Err(e) = session.put(&publisher.key, payload).attachment(attachment).await {
             count(&stats, |s| s.publish_failed += 1);
             warn!(key = publisher.key, "ROS 2 put failed: {e}");
         }

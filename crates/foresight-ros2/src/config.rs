@@ -7,6 +7,7 @@
 //! connect = ["tcp/127.0.0.1:7447"]     # the rmw_zenohd router; empty: the node's own session
 //! beliefs_topic = "/foresight/beliefs" # foresight_msgs/msg/GoalBelief; "" for none
 //! robot_timeout_s = 10.0               # a robot whose pose stops arriving this long is gone
+//! attachment = "v1"                    # "legacy" for rmw_zenoh Jazzy 0.2.0-0.2.3 (labelled values)
 //!
 //! [[ros2.robot]]                        # optional, per robot (also adds robots)
 //! id = "robot1"
@@ -16,6 +17,7 @@
 //! available_topic = "/robot1/available" # std_msgs/msg/Bool; default none: available while its pose arrives
 //! ```
 
+use crate::graph::AttachmentFormat;
 use serde::Deserialize;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -41,6 +43,8 @@ struct Raw {
     beliefs_topic: String,
     #[serde(default = "default_timeout")]
     robot_timeout_s: f64,
+    #[serde(default = "default_attachment")]
+    attachment: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -58,6 +62,9 @@ fn default_beliefs() -> String {
 }
 fn default_timeout() -> f64 {
     10.0
+}
+fn default_attachment() -> String {
+    "v1".into()
 }
 
 /// One ROS 2 robot: its foresight id and topics (absolute names).
@@ -94,6 +101,8 @@ pub struct Ros2Config {
     /// `None`: beliefs are not published on ROS.
     pub beliefs_topic: Option<String>,
     pub robot_timeout_s: f64,
+    /// The attachment layout the robots' rmw_zenoh reads.
+    pub attachment: AttachmentFormat,
 }
 
 fn check_topic(key: String, topic: &str) -> Result<String, Ros2ConfigError> {
@@ -156,6 +165,14 @@ impl Ros2Config {
             check_topic(format!("robots[{i}] (namespace)"), &r.placement_topic)?;
             check_topic(format!("robots[{i}] (namespace)"), &r.pose_topic)?;
         }
+        let attachment = AttachmentFormat::from_name(&raw.attachment).ok_or_else(|| Ros2ConfigError::Invalid {
+            key: "attachment".into(),
+            reason: format!(
+                "`{}` is not an attachment layout: \"v1\" (rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0) \
+                 or \"legacy\" (Jazzy 0.2.0-0.2.3)",
+                raw.attachment
+            ),
+        })?;
         let beliefs_topic = match raw.beliefs_topic.as_str() {
             "" => None,
             t => Some(check_topic("beliefs_topic".into(), t)?),
@@ -166,6 +183,7 @@ impl Ros2Config {
             connect: raw.connect,
             beliefs_topic,
             robot_timeout_s: raw.robot_timeout_s,
+            attachment,
         })
     }
 }
@@ -227,5 +245,8 @@ available_topic = "/b/available"
         assert!(e("[[robot]]\nid = \"a\"\npose_topic = \"amcl_pose\"").contains("robot[0].pose_topic"));
         assert!(e("robots = [\"a*\"]").contains("robots[0]"));
         assert!(e("robot_timeout_s = -1").contains("robot_timeout_s"));
+        assert!(e("attachment = \"v0\"").contains("[ros2] attachment: `v0`"));
+        assert_eq!(parse("attachment = \"legacy\"").unwrap().attachment, AttachmentFormat::Legacy);
+        assert_eq!(parse("").unwrap().attachment, AttachmentFormat::V1);
     }
 }

@@ -3,7 +3,6 @@
 //! sample carries.
 
 use crate::typehash::TypeDescription;
-use sha2::{Digest, Sha256};
 
 /// `<domain>/<topic without leading/trailing slash>/<dds type name>/<type hash>`.
 pub fn data_key(domain: u32, topic: &str, ty: &TypeDescription) -> String {
@@ -15,29 +14,42 @@ pub fn mangle(name: &str) -> String {
     name.replace('/', "%")
 }
 
-/// The QoS part of a token, as `qos_to_keyexpr` writes it: every value that differs from
-/// the default profile (reliable, volatile, keep last 10, no deadline/lifespan, automatic
-/// liveliness) is written, the others left empty. foresight's endpoints use the default
-/// profile except for the depth, written explicitly.
+/// The QoS of an endpoint, as far as foresight sets it (deadline, lifespan and liveliness
+/// stay at rmw_zenoh's defaults: infinite, infinite, automatic).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Qos {
     /// `RMW_QOS_POLICY_RELIABILITY_*`: 1 reliable, 2 best effort.
     pub reliability: u8,
     /// `RMW_QOS_POLICY_DURABILITY_*`: 1 transient local, 2 volatile.
     pub durability: u8,
+    /// `RMW_QOS_POLICY_HISTORY_*`: 1 keep last, 2 keep all.
+    pub history: u8,
     pub depth: u32,
 }
 
 impl Qos {
-    pub const DEFAULT: Qos = Qos { reliability: 1, durability: 2, depth: 10 };
+    /// rmw_zenoh's default profile (`detail/qos.cpp`: `RMW_ZENOH_DEFAULT_*`): reliable,
+    /// transient local, keep last 42, the rest infinite or automatic. `qos_to_keyexpr`
+    /// leaves every value equal to it empty, and `keyexpr_to_qos` reads an empty value as
+    /// it, so a depth of 10 must be written or the graph shows 42.
+    pub const RMW_ZENOH_DEFAULT: Qos = Qos { reliability: 1, durability: 1, history: 1, depth: 42 };
 
+    /// foresight's publishers and subscribers: reliable, volatile, keep last 10 (rclcpp's
+    /// `QoS(10)`, what a `ros2 topic pub`/`echo` uses).
+    pub const ENDPOINT: Qos = Qos { reliability: 1, durability: 2, history: 1, depth: 10 };
+
+    /// The QoS part of a token, as rmw_zenoh's `qos_to_keyexpr` (`detail/liveliness_utils.cpp`)
+    /// writes it: `reliability:durability:history,depth:deadline_s,deadline_ns:lifespan_s,
+    /// lifespan_ns:liveliness,lease_s,lease_ns`, each value that equals
+    /// [`Qos::RMW_ZENOH_DEFAULT`] left empty.
     pub fn keyexpr(&self) -> String {
-        let d = Qos::DEFAULT;
+        let d = Qos::RMW_ZENOH_DEFAULT;
         let or_empty = |v: u32, default: u32| if v == default { String::new() } else { v.to_string() };
         format!(
-            "{}:{}:,{}:,:,:,,",
+            "{}:{}:{},{}:,:,:,,",
             or_empty(self.reliability.into(), d.reliability.into()),
             or_empty(self.durability.into(), d.durability.into()),
+            or_empty(self.history.into(), d.history.into()),
             or_empty(self.depth, d.depth),
         )
     }
@@ -105,22 +117,65 @@ pub fn publisher_topic(token: &str) -> Option<String> {
     ok.then(|| parts[9].replace('%', "/"))
 }
 
-/// A 16-byte GID derived from an entity's token (rmw_zenoh hashes the token too), so
-/// that it is constant per endpoint and differs between endpoints.
+/// An entity's GID as rmw_zenoh derives it (`Entity::Entity` in
+/// `detail/liveliness_utils.cpp`): XXH3-128 of the whole liveliness token, its low 64 bits
+/// then its high 64 bits, each little endian. It is the GID `ros2 topic info -v` lists and
+/// a subscriber's `message_info.publisher_gid` shows.
 pub fn gid_of(token: &str) -> [u8; 16] {
-    Sha256::digest(token.as_bytes())[..16].try_into().expect("16 of 32 bytes")
+    xxhash_rust::xxh3::xxh3_128(token.as_bytes()).to_le_bytes()
 }
 
-/// The attachment of every sample, as rmw_zenoh's `AttachmentData::serialize_to_zbytes`
-/// writes it with zenoh-ext's serializer: the sequence number and the source timestamp
-/// (ns since the epoch) as i64 little-endian, then the GID as a sequence (its length as a
-/// LEB128 varint, 16, then the bytes).
-pub fn attachment(sequence: i64, timestamp_ns: i64, gid: &[u8; 16]) -> [u8; 33] {
-    let mut out = [0u8; 33];
-    out[..8].copy_from_slice(&sequence.to_le_bytes());
-    out[8..16].copy_from_slice(&timestamp_ns.to_le_bytes());
-    out[16] = 16;
-    out[17..].copy_from_slice(gid);
+/// The layout of the attachment every sample carries, by rmw_zenoh version
+/// (`detail/attachment_helpers.cpp`; `[ros2] attachment`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AttachmentFormat {
+    /// `AttachmentData::serialize_to_zbytes` with zenoh-ext's serializer, values only:
+    /// rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0.
+    #[default]
+    V1,
+    /// Each value after its label (`"sequence_number"`, `"source_timestamp"`,
+    /// `"source_gid"`), as `attachment_data_t::serialize_to_zbytes` writes it: Jazzy
+    /// 0.2.0–0.2.3, whose subscribers throw on an attachment without the labels.
+    Legacy,
+}
+
+impl AttachmentFormat {
+    /// The `[ros2] attachment` spelling.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "v1" => Some(AttachmentFormat::V1),
+            "legacy" => Some(AttachmentFormat::Legacy),
+            _ => None,
+        }
+    }
+}
+
+/// The attachment of every sample, in zenoh-ext's serialization: an i64 is 8 bytes little
+/// endian; a string or a byte sequence is its length as a LEB128 varint, then its bytes.
+/// [`AttachmentFormat::V1`]: the sequence number, the source timestamp (ns since the
+/// epoch), the GID (33 bytes); [`AttachmentFormat::Legacy`]: the same, each after its label
+/// (77 bytes).
+pub fn attachment(format: AttachmentFormat, sequence: i64, timestamp_ns: i64, gid: &[u8; 16]) -> Vec<u8> {
+    fn label(out: &mut Vec<u8>, name: &str) {
+        // Every label is shorter than 128 bytes: its varint is one byte.
+        out.push(name.len() as u8);
+        out.extend_from_slice(name.as_bytes());
+    }
+    let labelled = format == AttachmentFormat::Legacy;
+    let mut out = Vec::with_capacity(if labelled { 77 } else { 33 });
+    if labelled {
+        label(&mut out, "sequence_number");
+    }
+    out.extend_from_slice(&sequence.to_le_bytes());
+    if labelled {
+        label(&mut out, "source_timestamp");
+    }
+    out.extend_from_slice(&timestamp_ns.to_le_bytes());
+    if labelled {
+        label(&mut out, "source_gid");
+    }
+    out.push(16);
+    out.extend_from_slice(gid);
     out
 }
 
@@ -145,22 +200,67 @@ mod tests {
             enclave: "/".into(),
         };
         assert_eq!(node.token(0, EntityKind::Node, None), "@ros2_lv/3/abc/0/0/NN/%/%/foresight");
-        let t = node.token(1, EntityKind::Publisher, Some(("/r1/foresight/wait_pose", &POSE_STAMPED, Qos::DEFAULT)));
+        let t = node.token(1, EntityKind::Publisher, Some(("/r1/foresight/wait_pose", &POSE_STAMPED, Qos::ENDPOINT)));
         assert!(t.starts_with("@ros2_lv/3/abc/0/1/MP/%/%/foresight/%r1%foresight%wait_pose/geometry_msgs"), "{t}");
-        assert!(t.ends_with("/::,:,:,:,,"), "{t}");
-        let q = Qos { reliability: 2, durability: 1, depth: 1 };
-        assert_eq!(q.keyexpr(), "2:1:,1:,:,:,,");
+        assert!(t.ends_with("/:2:,10:,:,:,,"), "{t}");
+    }
+
+    /// `qos_to_keyexpr` by hand for a few profiles: each value that differs from reliable,
+    /// transient local, keep last 42 is written, the separators always.
+    #[test]
+    fn qos_is_written_against_rmw_zenohs_default_profile() {
+        assert_eq!(Qos::RMW_ZENOH_DEFAULT.keyexpr(), "::,:,:,:,,");
+        assert_eq!(Qos::ENDPOINT.keyexpr(), ":2:,10:,:,:,,");
+        let amcl = Qos { durability: 1, depth: 1, ..Qos::ENDPOINT };
+        assert_eq!(amcl.keyexpr(), "::,1:,:,:,,");
+        let sensor = Qos { reliability: 2, durability: 2, history: 1, depth: 5 };
+        assert_eq!(sensor.keyexpr(), "2:2:,5:,:,:,,");
+        let all = Qos { history: 2, depth: 42, ..Qos::RMW_ZENOH_DEFAULT };
+        assert_eq!(all.keyexpr(), "::2,:,:,:,,");
+    }
+
+    /// XXH3-128 against the reference implementation's published vectors (xxHash's
+    /// `sanity_test_vectors.h`: the empty input, seed 0), and the GID's byte order.
+    #[test]
+    fn the_gid_is_xxh3_128_low_half_first() {
+        let gid = gid_of("");
+        let h: u128 = 0x99aa_06d3_0147_98d8_6001_c324_468d_497f;
+        assert_eq!(gid[..8], (h as u64).to_le_bytes());
+        assert_eq!(gid[8..], ((h >> 64) as u64).to_le_bytes());
+        assert_ne!(gid_of("a"), gid_of("b"));
     }
 
     #[test]
     fn the_attachment_is_33_bytes_in_zenoh_ext_order() {
         let gid = [7u8; 16];
-        let a = attachment(5, -2, &gid);
+        let a = attachment(AttachmentFormat::V1, 5, -2, &gid);
+        assert_eq!(a.len(), 33);
         assert_eq!(&a[..8], &[5, 0, 0, 0, 0, 0, 0, 0]);
         assert_eq!(&a[8..16], &[0xfe, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
         assert_eq!(a[16], 16);
         assert_eq!(&a[17..], &gid);
-        assert_ne!(gid_of("a"), gid_of("b"));
+    }
+
+    /// The labelled layout by hand from `attachment_data_t::serialize_to_zbytes`: label
+    /// (length, bytes), value, three times; the GID a 16-byte buffer with its length.
+    #[test]
+    fn the_legacy_attachment_labels_each_value() {
+        let gid: [u8; 16] = std::array::from_fn(|i| i as u8);
+        let a = attachment(AttachmentFormat::Legacy, 5, -2, &gid);
+        let mut want = vec![15u8];
+        want.extend_from_slice(b"sequence_number");
+        want.extend_from_slice(&[5, 0, 0, 0, 0, 0, 0, 0]);
+        want.push(16);
+        want.extend_from_slice(b"source_timestamp");
+        want.extend_from_slice(&[0xfe, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
+        want.push(10);
+        want.extend_from_slice(b"source_gid");
+        want.push(16);
+        want.extend_from_slice(&gid);
+        assert_eq!(a, want);
+        assert_eq!(a.len(), 77);
+        assert_eq!(AttachmentFormat::from_name("legacy"), Some(AttachmentFormat::Legacy));
+        assert_eq!(AttachmentFormat::from_name("v2"), None);
     }
 
     #[test]
@@ -173,9 +273,9 @@ mod tests {
             name: "amcl".into(),
             enclave: "/".into(),
         };
-        let t = node.token(9, EntityKind::Publisher, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::DEFAULT)));
+        let t = node.token(9, EntityKind::Publisher, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::ENDPOINT)));
         assert_eq!(publisher_topic(&t).as_deref(), Some("/robot1/amcl_pose"));
-        let s = node.token(9, EntityKind::Subscriber, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::DEFAULT)));
+        let s = node.token(9, EntityKind::Subscriber, Some(("/robot1/amcl_pose", &POSE_STAMPED, Qos::ENDPOINT)));
         assert_eq!(publisher_topic(&s), None);
         assert_eq!(publisher_topic(&node.token(2, EntityKind::Node, None)), None);
     }

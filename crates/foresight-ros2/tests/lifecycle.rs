@@ -53,7 +53,7 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
         .declare_token(amcl.token(
             1,
             EntityKind::Publisher,
-            Some(("/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED, Qos::DEFAULT)),
+            Some(("/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED, Qos::ENDPOINT)),
         ))
         .await
         .unwrap();
