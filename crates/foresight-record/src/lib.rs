@@ -15,16 +15,20 @@
 //! - [`reader`]: [`Recording::open`], every record checked (CRCs, schemas, encodings).
 //! - [`replay`](mod@replay): the recorded inputs through an [`foresight_engine::Engine`], rounds at the
 //!   recorded times, outputs compared with the recorded ones.
+//! - [`walks`]: the people's walks in a recording (detections between two interactions),
+//!   what `foresight eval --from` scores and `foresight model fit --from` fits on.
 //!
 //! Invariant: replaying a recording with the settings it carries gives byte-identical
 //! belief and placement messages, whether or not the recording holds its outputs.
 
 pub mod reader;
 pub mod replay;
+pub mod walks;
 pub mod writer;
 
 pub use reader::{Event, InputKind, ReadError, Recording};
 pub use replay::{replay, Pacing, ReplayRound, ReplayStats};
+pub use walks::{reconstruct, Skipped, Walk, WalkError, Walks};
 pub use writer::{McapSink, RecordError, Recorder, RecorderHandle, RecorderOptions, RecorderSummary};
 
 pub mod proto {
