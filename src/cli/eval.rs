@@ -1,4 +1,6 @@
-//! `foresight eval [DIR...] [--json FILE] [--plots DIR] [--quick]`: the paper's benchmark.
+//! `foresight eval [DIR... | --from FILE.mcap...] [--json FILE] [--plots DIR] [--quick]`: the
+//! paper's benchmark, on the built-in floors, on scenario directories, or on the walks of a
+//! site's own recording.
 
 use anyhow::Context;
 use foresight::core::scenario::HeadingTerm;
@@ -32,6 +34,11 @@ pub struct Args {
     /// Scenario directories (their `trajectories.csv` and `interaction_model.csv` are used
     /// when present); default: the 10 built-in floors.
     pub dirs: Vec<PathBuf>,
+    /// Score on the walks of this recording (`run --record`: each person's detections
+    /// between two interactions) on its recorded building and model, instead of DIRS;
+    /// repeat for a rotated recording's files, in order.
+    #[arg(long = "from", value_name = "FILE.mcap", conflicts_with_all = ["dirs", "sweep_filter"])]
+    pub from: Vec<PathBuf>,
     /// Write the results as JSON (docs/interfaces.md shape).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -158,7 +165,16 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     if args.sweep_filter {
         return run_sweep(&args, &test_behaviour, &options, started);
     }
-    let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if args.dirs.is_empty() {
+    let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if !args.from.is_empty() {
+        let (loaded, walks, summary) = super::recording::walks_from(&args.from, &options)?;
+        for line in summary {
+            println!("{line}");
+        }
+        let name = site_name(&args.from[0]);
+        let source =
+            FloorSource { name, scenario: loaded.scenario, trajectories: Some(walks.trajectories()), training: None };
+        (vec![source], vec![None])
+    } else if args.dirs.is_empty() {
         (builtin(args.quick, &options)?, Vec::new())
     } else {
         external(&args.dirs, &options, true)?.into_iter().unzip()
@@ -263,6 +279,11 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A recording's floor is named by its file.
+fn site_name(file: &std::path::Path) -> String {
+    file.file_stem().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned())
 }
 
 /// The built-in floors (all 10, or one office and one home with `--quick`).

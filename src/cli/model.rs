@@ -28,15 +28,22 @@ pub enum Action {
     /// Forgets everything learned (the state file is emptied, the prior choice removed).
     Reset,
     /// Fits Eq. 6's exponents and the goal filter's parameters to a scenario directory's
-    /// own walks (`train_trajectories.csv`, else `trajectories.csv`) by maximum likelihood
-    /// of the goals they reached, and prints the fit as TOML (docs/interfaces.md, "Site fit").
+    /// own walks (`train_trajectories.csv`, else `trajectories.csv`), or to the walks of a
+    /// recording (`--from`), by maximum likelihood of the goals they reached, and prints
+    /// the fit as TOML (docs/interfaces.md, "Site fit").
     Fit(FitArgs),
 }
 
 #[derive(clap::Args, Debug)]
 pub struct FitArgs {
     /// The scenario directory.
-    pub dir: PathBuf,
+    #[arg(required_unless_present = "from")]
+    pub dir: Option<PathBuf>,
+    /// Fit on the walks of this recording (`run --record`: each person's detections
+    /// between two interactions) on its recorded building and model, instead of DIR;
+    /// repeat for a rotated recording's files, in order.
+    #[arg(long = "from", value_name = "FILE.mcap", conflicts_with = "dir")]
+    pub from: Vec<PathBuf>,
     /// Write the fit to FILE instead of printing it.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -137,51 +144,80 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `model fit DIR`: the interaction model learned from the walks (as `eval` learns it), then
-/// both fits under its priors.
+/// `model fit DIR` (or `--from FILE.mcap`): the interaction model learned from the walks
+/// (as `eval` learns it), then both fits under its priors.
 fn run_fit(args: &FitArgs, out: Option<PathBuf>) -> anyhow::Result<()> {
-    use foresight::eval::fit::fit_site;
+    use foresight::eval::learn::{site_model, DEFAULT_WEIGHT};
     use foresight::files::{load_scenario, LoadOptions};
     let options = LoadOptions { alpha: args.alpha, ..LoadOptions::default() };
-    let mut loaded = load_scenario(&args.dir, &options)?;
-    let (walks, source) = match super::common::site_training(&args.dir, &mut loaded, args.alpha)? {
-        Some((walks, _)) => (walks, args.dir.join(super::common::TRAIN_TRAJECTORIES)),
+    let (mut loaded, walks, source, what, notes) = match &args.dir {
         None => {
-            let path = args.dir.join("trajectories.csv");
-            let text = std::fs::read_to_string(&path).with_context(|| {
-                format!(
-                    "cannot read {} (nor {}): no walks to fit on",
-                    path.display(),
-                    super::common::TRAIN_TRAJECTORIES
-                )
-            })?;
-            let walks = foresight::files::trajectories::parse_trajectories(&path, &text, &loaded.scenario)?;
-            let model = foresight::eval::learn::site_model(
-                &loaded.scenario,
-                loaded.counts.clone(),
-                foresight::eval::learn::DEFAULT_WEIGHT,
-                args.alpha,
-                &walks,
-            )?;
-            loaded.scenario.set_model(model);
-            (walks, path)
+            let (loaded, walks, summary) = super::recording::walks_from(&args.from, &options)?;
+            let files: Vec<String> = args.from.iter().map(|f| f.display().to_string()).collect();
+            let what = format!("--from {}", files.join(" --from "));
+            (loaded, walks.trajectories(), files.join(", "), what, summary)
+        }
+        Some(dir) => {
+            let mut loaded = load_scenario(dir, &options)?;
+            match super::common::site_training(dir, &mut loaded, args.alpha)? {
+                Some((walks, _)) => {
+                    let source = dir.join(super::common::TRAIN_TRAJECTORIES).display().to_string();
+                    // The site's model is learned from these walks already.
+                    let fit = fit_on(args, &loaded, &walks, source, &dir.display().to_string(), &[])?;
+                    return write_fit(&fit, &out);
+                }
+                None => {
+                    let path = dir.join("trajectories.csv");
+                    let text = std::fs::read_to_string(&path).with_context(|| {
+                        format!(
+                            "cannot read {} (nor {}): no walks to fit on",
+                            path.display(),
+                            super::common::TRAIN_TRAJECTORIES
+                        )
+                    })?;
+                    let walks = foresight::files::trajectories::parse_trajectories(&path, &text, &loaded.scenario)?;
+                    (loaded, walks, path.display().to_string(), dir.display().to_string(), Vec::new())
+                }
+            }
         }
     };
+    let model = site_model(&loaded.scenario, loaded.counts.clone(), DEFAULT_WEIGHT, args.alpha, &walks)?;
+    loaded.scenario.set_model(model);
+    let fit = fit_on(args, &loaded, &walks, source, &what, &notes)?;
+    write_fit(&fit, &out)
+}
+
+/// Both fits on `walks`, under the priors of `loaded`'s model: the fit and the text
+/// `model fit` writes (`what` names the walks' origin in its first line; `notes` follow it
+/// as comments, so that the text stays TOML).
+fn fit_on(
+    args: &FitArgs,
+    loaded: &foresight::files::Loaded,
+    walks: &[foresight::core::trajectory::Trajectory],
+    source: String,
+    what: &str,
+    notes: &[String],
+) -> anyhow::Result<(foresight::eval::fit::SiteFit, String)> {
     let start = super::common::filter_params(&args.filter)?;
     let s = &loaded.scenario;
-    let fit = fit_site(s, s.priors(), &walks, start, source.display().to_string());
+    let fit = foresight::eval::fit::fit_site(s, s.priors(), walks, start, source);
+    let notes: String = notes.iter().map(|n| format!("# {n}\n")).collect();
     let text = format!(
-        "# foresight model fit {}: Eq. 6 ([likelihood]) and the goal filter ([filter]) fitted to {} walks\n{}",
-        args.dir.display(),
+        "# foresight model fit {what}: Eq. 6 ([likelihood]) and the goal filter ([filter]) fitted to {} walks\n{notes}{}",
         fit.fit.walks,
         toml::to_string(&fit)?
     );
-    match &out {
+    Ok((fit, text))
+}
+
+/// Prints the fit, or writes it to `out` and says so.
+fn write_fit((fit, text): &(foresight::eval::fit::SiteFit, String), out: &Option<PathBuf>) -> anyhow::Result<()> {
+    match out {
         Some(file) => {
             if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
             }
-            std::fs::write(file, &text).with_context(|| format!("cannot write {}", file.display()))?;
+            std::fs::write(file, text).with_context(|| format!("cannot write {}", file.display()))?;
             println!(
                 "wrote {}: {} walks; mean log-probability of the goal, belief {:.3} → {:.3}, filter {:.3} → {:.3}",
                 file.display(),

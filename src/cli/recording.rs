@@ -1,13 +1,15 @@
 //! Recording from the node (`foresight run --record`, `foresight demo --record`): the
 //! recorder as the node's input tap and adapter, and the header a recording carries so
-//! that `foresight replay` needs nothing else.
+//! that `foresight replay` needs nothing else; and the walks of a recording, for
+//! `eval --from` and `model fit --from`.
 
 use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles as Files;
 use foresight::files::scenario::{build_scenario, DEFAULT_MODEL_CSV};
-use foresight::files::LoadOptions;
+use foresight::files::{LoadOptions, Loaded};
 use foresight::node::{Adapter, Config, InputTap, PublishedRound};
-use foresight::record::{Recorder, RecorderHandle, RecorderOptions, RecordingHeader, ScenarioFiles};
+use foresight::record::{reconstruct, Walks};
+use foresight::record::{Recorder, RecorderHandle, RecorderOptions, Recording, RecordingHeader, ScenarioFiles};
 use std::path::{Path, PathBuf};
 
 /// The recorder seen from the node: every input, every robot event, every round.
@@ -80,6 +82,11 @@ pub fn scenario_of(
     header: &RecordingHeader,
     options: &LoadOptions,
 ) -> anyhow::Result<foresight::core::scenario::Scenario> {
+    Ok(loaded_of(header, options)?.scenario)
+}
+
+/// [`scenario_of`] with the model's counts as read (what a fit learns the site's model from).
+pub fn loaded_of(header: &RecordingHeader, options: &LoadOptions) -> anyhow::Result<Loaded> {
     let s = &header.scenario;
     let dir = PathBuf::from("<recording>");
     let files = Files {
@@ -88,7 +95,50 @@ pub fn scenario_of(
         objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
         model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
     };
-    Ok(build_scenario(files, options).context("the recorded scenario")?.scenario)
+    build_scenario(files, options).context("the recorded scenario")
+}
+
+/// The walks of the recordings `files` (one recording's rotated files in order, or several
+/// of one site) on their recorded building and model (built with `options`, whose `model`
+/// is ignored), placed with the recorded configuration's `[tracker]`; and the lines that
+/// say how many walks there are and what was left out, and why (nothing is left out silently).
+pub fn walks_from(files: &[PathBuf], options: &LoadOptions) -> anyhow::Result<(Loaded, Walks, Vec<String>)> {
+    let recordings = files.iter().map(|f| Recording::open(f)).collect::<Result<Vec<_>, _>>()?;
+    let first = &recordings[0];
+    for r in &recordings[1..] {
+        if r.header.site != first.header.site {
+            anyhow::bail!(
+                "{}: site `{}`, but {} is of site `{}`",
+                r.path.display(),
+                r.header.site,
+                first.path.display(),
+                first.header.site
+            );
+        }
+    }
+    let mut lines: Vec<String> = recordings
+        .iter()
+        .filter_map(|r| {
+            let d = r.dropped.filter(|&d| d > 0)?;
+            Some(format!("warning: {}: the recorder dropped {d} events; walks may miss poses", r.path.display()))
+        })
+        .collect();
+    let config = Config::from_toml(&first.header.config_toml, &first.path.with_file_name("<recorded foresight.toml>"))?;
+    let options = LoadOptions { model: None, ..options.clone() };
+    let loaded = loaded_of(&first.header, &options)?;
+    let walks = reconstruct(&recordings, &loaded.scenario, config.node.tracker.clone())?;
+    let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
+    lines.push(format!(
+        "walks from {}: {} walks ({} poses) of {} people, from {} detections and {} interactions; left out: {}",
+        names.join(", "),
+        walks.walks.len(),
+        walks.poses(),
+        walks.people,
+        walks.detections,
+        walks.interactions,
+        walks.skipped
+    ));
+    Ok((loaded, walks, lines))
 }
 
 /// Starts recording to `path` (rotating after `rotate_bytes`).
