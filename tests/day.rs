@@ -137,6 +137,11 @@ impl Service for NodeService {
 /// The short day of the tests below: two people, two robots, a minute in the test room.
 fn short_day() -> Day {
     let scenario = std::sync::Arc::try_unwrap(crate::node::harness::room()).unwrap_or_else(|_| panic!("one owner"));
+    short_day_in(scenario)
+}
+
+/// The short day in `scenario` (the test room, or one built alike from files).
+pub fn short_day_in(scenario: foresight::core::scenario::Scenario) -> Day {
     let mut counts = TransitionCounts::new();
     for a in ["bed", "refrigerator", "sofa", "table"] {
         for b in ["bed", "refrigerator", "sofa", "table"] {
@@ -154,7 +159,7 @@ fn short_day() -> Day {
 async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
     let day = short_day();
     let expected = run(&day, Policy::Paper);
-    day_over_zenoh(day, expected, NodeParams::default()).await;
+    day_over_zenoh(day, expected, NodeParams::default(), |_| {}).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -163,12 +168,13 @@ async fn a_short_day_with_the_latency_objective_over_zenoh_gives_the_in_process_
     let method = BeliefMethod::Filter(day.settings.filter);
     let objective = PlacementObjective::Latency(latency_objective(&day));
     let expected = run_service(&day, &mut EngineService::with_objective(&day, method, objective));
-    day_over_zenoh(day, expected, NodeParams { method, objective, ..NodeParams::default() }).await;
+    day_over_zenoh(day, expected, NodeParams { method, objective, ..NodeParams::default() }, |_| {}).await;
 }
 
 /// Drives `day` through a predictor with `params` on loopback and checks that it gives
-/// `expected`, the in-process figures.
-async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams) {
+/// `expected`, the in-process figures; `setup` sees the predictor before it runs (to add
+/// input taps and adapters, a recorder's).
+pub async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams, setup: impl FnOnce(&mut Predictor)) {
     assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
     let ep = endpoint(free_port());
     let mut params = NodeParams { rounds: Rounds::OnRequest, ..params };
@@ -183,6 +189,7 @@ async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams) {
     let mut node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
     let (done_tx, done_rx) = mpsc::channel();
     node.add_adapter(Box::new(RoundDone(done_tx)));
+    setup(&mut node);
     let (inputs, stats) = (node.adapter_inputs(), node.stats());
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });

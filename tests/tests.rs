@@ -16,3 +16,4 @@ mod robustness;
 mod security;
 mod sim_cli;
 mod util;
+mod walks;

@@ -1,0 +1,257 @@
+//! A building learns from its own recordings: a short synthetic day driven through the
+//! node on loopback with the recorder attached gives back, from the recording alone, the
+//! walks the day simulated; `foresight eval --from` and `foresight model fit --from` on
+//! the recording print what `eval DIR` and `model fit DIR` print on the same walks written
+//! as the directory's `trajectories.csv`.
+
+use crate::day::{day_over_zenoh, short_day_in};
+use crate::node::harness::SITE;
+use crate::util::{foresight, path_str, stderr, stdout};
+use foresight::core::geometry::angle_difference;
+use foresight::core::scenario::Scenario;
+use foresight::core::trajectory::Trajectory;
+use foresight::files::scenario::{build_scenario, ScenarioFiles as Files};
+use foresight::files::LoadOptions;
+use foresight::node::{Adapter, InputTap, NodeParams, PublishedRound};
+use foresight::record::{reconstruct, Recorder, RecorderHandle, RecorderOptions, Recording, RecordingHeader};
+use foresight_day::plan::Segment;
+use foresight_day::sim::DAY_START;
+use foresight_day::{run, Day, Policy};
+use std::path::{Path, PathBuf};
+
+/// The test room of the node's harness as a scenario directory: 12 m × 8 m at 0.1 m,
+/// walled, four objects far apart, every class pair twice in the model.
+fn write_room(dir: &Path) {
+    let (w, h) = (120usize, 80usize);
+    let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
+    pgm.extend((0..w * h).map(|i| {
+        let (c, r) = (i % w, i / w);
+        if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
+            0u8
+        } else {
+            254
+        }
+    }));
+    std::fs::write(dir.join("map.pgm"), pgm).unwrap();
+    std::fs::write(
+        dir.join("map.yaml"),
+        "image: map.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    )
+    .unwrap();
+    let objects = [("bed_1", "bed", 1.5, 6.5), ("fridge_1", "refrigerator", 1.5, 1.5), ("sofa_1", "sofa", 10.5, 6.5)]
+        .into_iter()
+        .chain([("table_1", "table", 10.5, 1.5)])
+        .map(|(id, class, x, y)| {
+            format!("  - id: {id}\n    class: {class}\n    x: {x}\n    y: {y}\n    yaw: 0.0\n    size: {{width: 0.6, depth: 0.6}}\n")
+        })
+        .collect::<String>();
+    std::fs::write(dir.join("objects.yaml"), format!("objects:\n{objects}")).unwrap();
+    let classes = ["bed", "refrigerator", "sofa", "table"];
+    let mut model = String::from("from,to,count\n");
+    for a in classes {
+        for b in classes.iter().filter(|&&b| b != a) {
+            model.push_str(&format!("{a},{b},2\n"));
+        }
+    }
+    std::fs::write(dir.join("interaction_model.csv"), model).unwrap();
+}
+
+/// The recorder as the node's input tap and adapter (what `run --record` plugs in).
+struct Tap(RecorderHandle);
+
+impl InputTap for Tap {
+    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: f64) {
+        self.0.input(key, schema, payload, received);
+    }
+    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
+        self.0.robot_alive(robot_id, alive, at);
+    }
+}
+
+impl Adapter for Tap {
+    fn name(&self) -> &str {
+        "recorder"
+    }
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        self.0.round(round.now, round.epoch, round.beliefs, round.placements);
+    }
+}
+
+/// One walk as compared: person, start and goal objects, (t, x, y, θ) per pose.
+type Compared = (String, Option<usize>, usize, Vec<(f64, f64, f64, f64)>);
+
+/// The walks the day should give back, from its plan alone: the day detects every person
+/// at every step and reports an interaction at the first step of each dwell (after that
+/// step's detection), so a walk from A to B is the person's poses at the steps after the
+/// first step of the dwell at A up to the first step of the dwell at B; (start, goal,
+/// poses) in the order the walks began, and per person the steps after their last
+/// interaction.
+fn simulated_walks(day: &Day) -> (Vec<(f64, Compared)>, u64) {
+    let s = &day.settings;
+    let steps = (s.duration_s / s.step_s).round() as usize;
+    let times: Vec<f64> = (0..=steps).map(|k| k as f64 * s.step_s).collect();
+    let mut walks = Vec::new();
+    let mut after_last = 0;
+    for person in &day.people {
+        // The first step in each segment (None: the day ended before it).
+        let first_step = |segment: usize| times.iter().copied().find(|&t| person.segment_at(t) == segment);
+        let mut last_interaction = None;
+        for (i, segment) in person.segments.iter().enumerate() {
+            if let Segment::Dwell { .. } = segment {
+                last_interaction = first_step(i).or(last_interaction);
+            }
+            let Segment::Walk { goal_object, .. } = segment else { continue };
+            let Segment::Dwell { object: start, .. } = person.segments[i - 1] else { panic!("a walk follows a dwell") };
+            let (Some(t0), Some(t1)) = (first_step(i - 1), first_step(i + 1)) else { continue };
+            let poses = times
+                .iter()
+                .filter(|&&t| t0 < t && t <= t1)
+                .map(|&t| {
+                    let p = person.at(&day.scenario, t).pose;
+                    ((DAY_START + t) - (DAY_START + t0), p.x, p.y, p.theta)
+                })
+                .collect();
+            walks.push((t0, (person.id.clone(), Some(start), *goal_object, poses)));
+        }
+        let last = last_interaction.expect("a day starts with a dwell");
+        after_last += times.iter().filter(|&&t| t > last).count() as u64;
+    }
+    walks.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1 .0.cmp(&b.1 .0)));
+    (walks, after_last)
+}
+
+/// The recorded building, built as `eval --from` builds it.
+fn recorded_scenario(header: &RecordingHeader) -> Scenario {
+    let s = &header.scenario;
+    let dir = PathBuf::from("<recording>");
+    let files = Files {
+        map_yaml: (dir.join("map.yaml"), s.map_yaml.clone()),
+        image: (dir.join(&s.image_name), s.image.clone()),
+        objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
+        model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
+    };
+    build_scenario(files, &LoadOptions::default()).unwrap().scenario
+}
+
+/// `trajectories.csv` with every number in full (Rust's shortest round-trip form), so
+/// that the file holds exactly the walks.
+fn trajectories_csv(scenario: &Scenario, walks: &[Trajectory]) -> String {
+    let mut out = String::from("trajectory_id,t,x,y,theta,start_object,goal_object\n");
+    for w in walks {
+        let start = &scenario.objects[w.start_object.unwrap()].id;
+        let goal = &scenario.objects[w.goal_object].id;
+        for p in &w.poses {
+            out.push_str(&format!("{},{},{},{},{},{start},{goal}\n", w.id, p.t, p.pose.x, p.pose.y, p.pose.theta));
+        }
+    }
+    out
+}
+
+/// Stdout without the lines that differ by nature (the run time, the walks' origin).
+fn comparable(out: &str) -> Vec<&str> {
+    out.lines()
+        .filter(|l| !l.starts_with("run time:") && !l.starts_with("walks from ") && !l.starts_with('#'))
+        .filter(|l| !l.starts_with("source = "))
+        .collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scores_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let site = dir.path().join("site");
+    std::fs::create_dir(&site).unwrap();
+    write_room(&site);
+    let files = Files::read_dir_or_builtin(&site).unwrap();
+    let header = RecordingHeader {
+        site: SITE.into(),
+        source: "the walks test".into(),
+        config_toml: format!("site = \"{SITE}\"\n"),
+        scenario: foresight::record::ScenarioFiles {
+            map_yaml: files.map_yaml.1.clone(),
+            image_name: "map.pgm".into(),
+            image: files.image.1.clone(),
+            objects_yaml: files.objects.1.clone(),
+            model_csv: files.model.as_ref().unwrap().1.clone(),
+        },
+    };
+    let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
+    let (simulated, after_last) = simulated_walks(&day);
+    assert!(simulated.len() >= 4, "the day must have walks to compare: {}", simulated.len());
+    let people = day.people.len() as u64;
+    let detections = people * ((day.settings.duration_s / day.settings.step_s).round() as u64 + 1);
+
+    // The day through the node, recorded.
+    let file = dir.path().join("day.mcap");
+    let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
+    let (tap, adapter) = (Tap(recorder.handle()), Tap(recorder.handle()));
+    let expected = run(&day, Policy::Paper);
+    day_over_zenoh(day, expected, NodeParams::default(), move |node| {
+        node.add_input_tap(Box::new(tap));
+        node.add_adapter(Box::new(adapter));
+    })
+    .await;
+    let summary = tokio::task::spawn_blocking(move || recorder.finish()).await.unwrap().unwrap();
+    assert_eq!(summary.dropped, 0);
+
+    // The walks from the recording alone equal the simulated ones.
+    let recording = Recording::open(&file).unwrap();
+    let scenario = recorded_scenario(&recording.header);
+    let walks = reconstruct(&[recording], &scenario, NodeParams::default().tracker).unwrap();
+    assert_eq!((walks.people as u64, walks.detections), (people, detections));
+    assert_eq!(walks.walks.len(), simulated.len(), "{:?}", walks.skipped);
+    for (got, (t0, want)) in walks.walks.iter().zip(&simulated) {
+        let t = &got.trajectory;
+        assert_eq!((&got.person_id, t.start_object, t.goal_object), (&want.0, want.1, want.2), "{}", t.id);
+        assert!((got.start_stamp - (DAY_START + t0)).abs() < 1e-6, "{}: starts at {}", t.id, got.start_stamp);
+        assert_eq!(t.poses.len(), want.3.len(), "{}", t.id);
+        for (p, &(wt, x, y, theta)) in t.poses.iter().zip(&want.3) {
+            // Stamps go through protobuf as whole nanoseconds; positions as sensor pose,
+            // bearing and range, and back.
+            assert!((p.t - wt).abs() < 1e-6, "{}: t {} vs {wt}", t.id, p.t);
+            assert!((p.pose.x - x).abs() < 1e-9 && (p.pose.y - y).abs() < 1e-9, "{}: {:?} vs ({x}, {y})", t.id, p.pose);
+            assert!(angle_difference(p.pose.theta, theta).abs() < 1e-9, "{}: θ {} vs {theta}", t.id, p.pose.theta);
+        }
+    }
+    // What is in no walk: each person's detection at their first interaction, and those
+    // after their last one; nothing else.
+    let s = &walks.skipped;
+    assert_eq!((s.detections_before_first_interaction, s.detections_after_last_interaction), (people, after_last));
+    assert_eq!(walks.poses() + people + after_last, detections, "{s:?}");
+
+    // `eval --from` prints what `eval DIR` prints on the same walks as trajectories.csv.
+    let same = dir.path().join("same");
+    std::fs::create_dir(&same).unwrap();
+    write_room(&same);
+    std::fs::write(same.join("trajectories.csv"), trajectories_csv(&scenario, &walks.trajectories())).unwrap();
+    let from = foresight(&["eval", "--from", &path_str(&file), "--quick"]);
+    assert!(from.status.success(), "{}", stderr(&from));
+    let from_text = stdout(&from);
+    let first = from_text.lines().next().unwrap();
+    let n = walks.walks.len();
+    assert!(
+        first.starts_with(&format!(
+            "walks from {}: {n} walks ({} poses) of {people} people",
+            file.display(),
+            walks.poses()
+        )),
+        "{first}"
+    );
+    assert!(first.contains(&format!("{people} detections before the person's first interaction")), "{first}");
+    let dir_run = foresight(&["eval", &path_str(&same), "--quick"]);
+    assert!(dir_run.status.success(), "{}", stderr(&dir_run));
+    assert!(from_text.contains(&format!("1 floors, {n} test trajectories")), "{from_text}");
+    assert_eq!(comparable(&from_text), comparable(&stdout(&dir_run)));
+
+    // `model fit --from` fits what `model fit DIR` fits on them.
+    let fit_from = foresight(&["model", "fit", "--from", &path_str(&file)]);
+    assert!(fit_from.status.success(), "{}", stderr(&fit_from));
+    let fit_dir = foresight(&["model", "fit", &path_str(&same)]);
+    assert!(fit_dir.status.success(), "{}", stderr(&fit_dir));
+    let fit_text = stdout(&fit_from);
+    assert!(fit_text.contains(&format!("walks = {n}\n")), "{fit_text}");
+    assert!(fit_text.contains(&format!("source = \"{}\"", file.display())), "{fit_text}");
+    assert_eq!(comparable(&fit_text), comparable(&stdout(&fit_dir)));
+    // The fit is TOML, the walks' summary among its comments.
+    let table: toml::Table = toml::from_str(&fit_text).unwrap();
+    assert!(table.contains_key("likelihood") && table.contains_key("filter"), "{fit_text}");
+}
