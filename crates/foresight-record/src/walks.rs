@@ -31,7 +31,7 @@ pub enum WalkError {
     /// The recordings hold no two interactions of one person with different objects with
     /// a detection between them; `skipped` says what they hold instead.
     #[error("{files}: no walk to reconstruct (a walk is a person's detections between two interactions with different objects): {skipped}")]
-    NoWalks { files: String, skipped: Skipped },
+    NoWalks { files: String, skipped: Box<Skipped> },
 }
 
 /// One reconstructed walk.
@@ -175,7 +175,7 @@ pub fn reconstruct(
     let walks = reconstruct_events(events, scenario, tracker);
     if walks.walks.is_empty() {
         let files: Vec<String> = recordings.iter().map(|r| r.path.display().to_string()).collect();
-        return Err(WalkError::NoWalks { files: files.join(", "), skipped: walks.skipped });
+        return Err(WalkError::NoWalks { files: files.join(", "), skipped: Box::new(walks.skipped) });
     }
     Ok(walks)
 }
