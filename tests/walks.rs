@@ -56,6 +56,25 @@ fn write_room(dir: &Path) {
     std::fs::write(dir.join("interaction_model.csv"), model).unwrap();
 }
 
+/// What a recording of the node in the room of `dir` (`write_room`) carries, and the
+/// room's files.
+fn room_header(dir: &Path) -> (RecordingHeader, Files) {
+    let files = Files::read_dir_or_builtin(dir).unwrap();
+    let header = RecordingHeader {
+        site: SITE.into(),
+        source: "the walks test".into(),
+        config_toml: format!("site = \"{SITE}\"\n"),
+        scenario: foresight::record::ScenarioFiles {
+            map_yaml: files.map_yaml.1.clone(),
+            image_name: "map.pgm".into(),
+            image: files.image.1.clone(),
+            objects_yaml: files.objects.1.clone(),
+            model_csv: files.model.as_ref().unwrap().1.clone(),
+        },
+    };
+    (header, files)
+}
+
 /// The recorder as the node's input tap and adapter (what `run --record` plugs in).
 struct Tap(RecorderHandle);
 
@@ -161,19 +180,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     let site = dir.path().join("site");
     std::fs::create_dir(&site).unwrap();
     write_room(&site);
-    let files = Files::read_dir_or_builtin(&site).unwrap();
-    let header = RecordingHeader {
-        site: SITE.into(),
-        source: "the walks test".into(),
-        config_toml: format!("site = \"{SITE}\"\n"),
-        scenario: foresight::record::ScenarioFiles {
-            map_yaml: files.map_yaml.1.clone(),
-            image_name: "map.pgm".into(),
-            image: files.image.1.clone(),
-            objects_yaml: files.objects.1.clone(),
-            model_csv: files.model.as_ref().unwrap().1.clone(),
-        },
-    };
+    let (header, files) = room_header(&site);
     let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
     let (simulated, after_last) = simulated_walks(&day);
     assert!(simulated.len() >= 4, "the day must have walks to compare: {}", simulated.len());
@@ -254,4 +261,58 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // The fit is TOML, the walks' summary among its comments.
     let table: toml::Table = toml::from_str(&fit_text).unwrap();
     assert!(table.contains_key("likelihood") && table.contains_key("filter"), "{fit_text}");
+}
+
+#[test]
+fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file() {
+    use foresight::proto;
+    use foresight::wire::stamp_to_proto;
+    use prost::Message as _;
+    let dir = tempfile::tempdir().unwrap();
+    let site = dir.path().join("site");
+    std::fs::create_dir(&site).unwrap();
+    write_room(&site);
+    let (header, _) = room_header(&site);
+    // One person who interacts once and walks on: no walk ends.
+    let file = dir.path().join("once.mcap");
+    let mut sink = foresight::record::McapSink::create(&file, &header, 1 << 16).unwrap();
+    let t0 = 1_000.0;
+    let interaction = proto::Interaction {
+        stamp: Some(stamp_to_proto(t0)),
+        sensor_id: "cam".into(),
+        person_id: "p".into(),
+        object_id: "bed_1".into(),
+        object_class: String::new(),
+        position: None,
+    };
+    sink.input("foresight/test/interactions/cam", "foresight.v1.Interaction", &interaction.encode_to_vec(), t0)
+        .unwrap();
+    for k in 1..=3 {
+        let d = crate::node::harness::detection(
+            "p",
+            t0 + k as f64,
+            foresight::core::geometry::Pose::new(2.0 + k as f64, 6.0, 0.0),
+        );
+        sink.input("foresight/test/detections/cam", "foresight.v1.PersonDetection", &d.encode_to_vec(), t0 + k as f64)
+            .unwrap();
+    }
+    sink.finish(0, None).unwrap();
+    for args in [vec!["eval", "--from"], vec!["model", "fit", "--from"]] {
+        let out = foresight(&[&args[..], &[path_str(&file).as_str()]].concat());
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stdout(&out));
+        let err = stderr(&out);
+        assert!(err.contains("once.mcap: no walk to reconstruct"), "{args:?}: {err}");
+        assert!(err.contains("3 detections after the person's last interaction (unfinished walk)"), "{err}");
+        assert!(err.contains("1 people with one interaction"), "{err}");
+    }
+
+    let not_mcap = dir.path().join("notes.mcap");
+    std::fs::write(&not_mcap, "hello").unwrap();
+    let out = foresight(&["eval", "--from", &path_str(&not_mcap)]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("notes.mcap"), "{}", stderr(&out));
+    // `model fit` needs walks from somewhere.
+    let out = foresight(&["model", "fit"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("--from"), "{}", stderr(&out));
 }

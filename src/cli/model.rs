@@ -35,9 +35,9 @@ pub enum Action {
 }
 
 #[derive(clap::Args, Debug)]
+#[command(group(clap::ArgGroup::new("walks").required(true).args(["dir", "from"])))]
 pub struct FitArgs {
     /// The scenario directory.
-    #[arg(required_unless_present = "from")]
     pub dir: Option<PathBuf>,
     /// Fit on the walks of this recording (`run --record`: each person's detections
     /// between two interactions) on its recorded building and model, instead of DIR;
