@@ -276,16 +276,19 @@ pub fn reconstruct_events<'a>(
 
     let mut walks = Vec::new();
     for person in &people {
-        let fixes = fixes.remove(person).unwrap_or_default();
-        let touched = touched.remove(person).unwrap_or_default();
+        let mut fixes = fixes.remove(person).unwrap_or_default();
+        let mut touched = touched.remove(person).unwrap_or_default();
+        // The tracker takes nothing older than what it has of a person, but forgets that
+        // with the person's track (expired, unseen for `person_ttl_s`): sorted again.
+        fixes.sort_by(|a, b| a.stamp.total_cmp(&b.stamp));
+        touched.sort_by(|a, b| a.0.total_cmp(&b.0));
         split_person(person, &fixes, &touched, &mut walks, &mut skipped);
     }
     walks.sort_by(|a: &Walk, b: &Walk| a.start_stamp.total_cmp(&b.start_stamp).then(a.person_id.cmp(&b.person_id)));
     Walks { walks, people: people.len(), detections, interactions, skipped }
 }
 
-/// One person's fixes (in stamp order, as the tracker places them) cut at their accepted
-/// interactions (in stamp order) into walks.
+/// One person's fixes cut at their accepted interactions into walks (both in stamp order).
 fn split_person(person: &str, fixes: &[Fix], touched: &[(Stamp, usize)], walks: &mut Vec<Walk>, s: &mut Skipped) {
     match touched.len() {
         0 => {
@@ -488,6 +491,41 @@ mod tests {
         for (p, e) in poses.iter().zip(expected) {
             assert!((p.0 - e.0).abs() < 1e-9 && (p.1 - e.1).abs() < 1e-9 && (p.2 - e.2).abs() < 1e-9, "{p:?} vs {e:?}");
         }
+    }
+
+    #[test]
+    fn a_detection_without_depth_is_placed_by_a_laser_reading_as_the_tracker_places_it() {
+        let laser = |t: f64, x: f64, y: f64| {
+            let m = proto::RangeReading {
+                stamp: Some(stamp_to_proto(t)),
+                sensor_id: "lidar".into(),
+                sensor_pose: Some(proto::Pose2D { x: 0.0, y: 0.0, theta: 0.0 }),
+                person_id: "p".into(),
+                bearing: y.atan2(x),
+                range: x.hypot(y),
+            };
+            input(InputKind::Range, m.encode_to_vec(), t)
+        };
+        let no_depth = |t: f64, x: f64| seen("p", t, (0.0, 0.0, 0.0), (x, 1.5), Some(0.0), false);
+        let events = vec![
+            touch("p", T0, "fridge_1"),
+            det("p", T0 + 1.0, 3.0, 1.5, 0.0),
+            // The reading comes after the detection, within the window: the camera's
+            // bearing, the laser's range.
+            no_depth(T0 + 2.0, 5.0),
+            laser(T0 + 2.05, 5.0, 1.5),
+            // No reading at all: never placed.
+            no_depth(T0 + 3.0, 6.0),
+            det("p", T0 + 4.0, 9.0, 1.5, 0.0),
+            touch("p", T0 + 4.0, "table_1"),
+        ];
+        let w = run(&events);
+        let poses: Vec<(f64, f64)> = w.walks[0].trajectory.poses.iter().map(|p| (p.t, p.pose.x)).collect();
+        assert_eq!(poses.len(), 3, "{poses:?}");
+        assert_eq!((poses[0].0, poses[1].0, poses[2].0), (1.0, 2.0, 4.0));
+        assert!((poses[1].1 - 5.0).abs() < 1e-9, "{poses:?}");
+        assert_eq!(w.skipped.detections_unplaced, 1);
+        assert_eq!(accounted(&w), w.detections);
     }
 
     #[test]
