@@ -190,8 +190,13 @@ impl OccupancyGrid {
     /// The free cell nearest `p` within `radius` metres, by distance from cell centre to
     /// `p`, ties to the lower row-major index; the cell containing `p` when it is free (§8).
     pub fn nearest_free(&self, p: Point2<f64>, radius: f64) -> Option<Cell> {
+        self.nearest_free_where(p, radius, |_| true)
+    }
+
+    /// [`OccupancyGrid::nearest_free`] among the free cells that `keep` accepts.
+    pub fn nearest_free_where(&self, p: Point2<f64>, radius: f64, keep: impl Fn(Cell) -> bool) -> Option<Cell> {
         if let Some(c) = self.cell_at(p) {
-            if self.free[c] {
+            if self.free[c] && keep(c) {
                 return Some(c);
             }
         }
@@ -209,7 +214,7 @@ impl OccupancyGrid {
         for row in lo_r..=hi_r as usize {
             for col in lo_c..=hi_c as usize {
                 let c = self.cell(col, row);
-                if !self.free[c] {
+                if !self.free[c] || !keep(c) {
                     continue;
                 }
                 let d = nalgebra::distance(&self.center(c), &p);

@@ -3,6 +3,7 @@
 //! that needs a field when the fields are built on first use ([`FieldBuild`]).
 
 use super::belief::{Belief, LikelihoodParams, PathObservation};
+use super::components::Components;
 use super::field::{DistanceField, FreeIndex};
 use super::geometry::{angle_difference, Pose};
 use super::grid::{Cell, OccupancyGrid};
@@ -178,8 +179,19 @@ impl Scenario {
             super::astar::astar(&grid, ca, cb).map(|(d, _)| d)
         };
         let regions = identify_regions(&objects, &settings.regions, geodesic);
-        let goals: Vec<Option<Cell>> =
-            regions.iter().map(|r| grid.nearest_free(r.center, settings.goal_search_radius_m)).collect();
+        // Goals and candidates in the free space people walk in, where it is within reach
+        // (the region's nearest free cell may be a pocket enclosed by furniture).
+        let components = Components::new(&grid);
+        let access = objects.iter().filter_map(|o| grid.nearest_free(o.center(), settings.goal_search_radius_m));
+        let walkable = components.walkable(access);
+        let in_walkable = |c: Cell| walkable.is_none() || components.of(c) == walkable;
+        let goals: Vec<Option<Cell>> = regions
+            .iter()
+            .map(|r| {
+                grid.nearest_free_where(r.center, settings.goal_search_radius_m, in_walkable)
+                    .or_else(|| grid.nearest_free(r.center, settings.goal_search_radius_m))
+            })
+            .collect();
         let fields: Vec<OnceLock<Option<DistanceField>>> = goals.iter().map(|_| OnceLock::new()).collect();
         if settings.fields == FieldBuild::Upfront {
             build_fields(&grid, &index, &goals, &fields, &(0..goals.len()).collect::<Vec<_>>(), settings.build_threads);
@@ -192,7 +204,7 @@ impl Scenario {
         }
         let object_index = objects.iter().enumerate().map(|(i, o)| (o.id.clone(), i)).collect();
         let priors = PriorTables::new(&model, &regions, settings.prior);
-        let candidates = placement_candidates(&grid, settings.placement.grid_step_m);
+        let candidates = placement_candidates(&grid, settings.placement.grid_step_m, in_walkable);
         Ok(Self {
             grid,
             objects,
@@ -503,7 +515,9 @@ fn build_fields(
 }
 
 /// Centres of the cells of a `step`-metre grid laid over the map whose fine cell is free.
-fn placement_candidates(grid: &OccupancyGrid, step: f64) -> Vec<Point2<f64>> {
+/// Points `step` apart on free cells that `keep` accepts (the walkable free space: a robot
+/// sent to a pocket or outside the building could never get there).
+fn placement_candidates(grid: &OccupancyGrid, step: f64, keep: impl Fn(Cell) -> bool) -> Vec<Point2<f64>> {
     let (lo, hi) = grid.bounds();
     let mut out = Vec::new();
     let mut y = lo.y + step / 2.0;
@@ -511,7 +525,7 @@ fn placement_candidates(grid: &OccupancyGrid, step: f64) -> Vec<Point2<f64>> {
         let mut x = lo.x + step / 2.0;
         while x < hi.x {
             let p = Point2::new(x, y);
-            if grid.cell_at(p).is_some_and(|c| grid.is_free(c)) {
+            if grid.cell_at(p).is_some_and(|c| grid.is_free(c) && keep(c)) {
                 out.push(p);
             }
             x += step;
@@ -554,6 +568,55 @@ mod tests {
         c.add("table", "toilet", 1);
         let model = InteractionModel::new(&c, 0.0, []).unwrap();
         Scenario::build(grid, objects, model, settings).unwrap()
+    }
+
+    /// A 10 × 5 room (1 m cells) whose middle holds a ring of furniture around one free
+    /// cell: a region centred there must take its goal outside the ring, where people
+    /// walk, and no placement candidate may lie in the pocket.
+    #[test]
+    fn a_goal_and_candidates_stay_out_of_a_pocket_people_cannot_reach() {
+        let art = [
+            "..........", //
+            "...###....",
+            "...#.#....",
+            "...###....",
+            "..........",
+        ];
+        let states: Vec<CellState> = art
+            .iter()
+            .rev()
+            .flat_map(|l| l.chars().map(|c| if c == '#' { CellState::Occupied } else { CellState::Free }))
+            .collect();
+        let grid = OccupancyGrid::new(10, 5, 1.0, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
+        let obj = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
+            id: id.into(),
+            class: class.into(),
+            footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.1, depth: 0.1 },
+            z_range: None,
+        };
+        // The plant is in the pocket's cell; the two others in the open.
+        let objects = vec![obj("plant", "plant", 4.5, 2.5), obj("bed", "bed", 0.5, 0.5), obj("desk", "desk", 9.5, 4.5)];
+        let mut c = TransitionCounts::new();
+        c.add("bed", "plant", 1);
+        c.add("plant", "desk", 1);
+        c.add("desk", "bed", 1);
+        let model = InteractionModel::new(&c, 0.0, []).unwrap();
+        let settings = Settings {
+            placement: PlacementSettings { grid_step_m: 1.0, ..PlacementSettings::default() },
+            ..Settings::default()
+        };
+        let s = Scenario::build(grid, objects, model, settings).unwrap();
+        let plant = s.region_of_object_index(0);
+        let pocket = s.grid.cell(4, 2);
+        let goal = s.goal_cell(plant).unwrap();
+        assert_ne!(goal, pocket, "the nearest free cell is the pocket, which nobody reaches");
+        // The nearest cells of the open floor to the centre (4.5, 2.5) are the four 2 m
+        // straight out of the ring; ties go to the lowest index (row-major from the bottom).
+        assert_eq!(s.grid.col_row(goal), (4, 0));
+        let bed_cell = s.grid.cell(0, 0);
+        assert!(s.field(plant).unwrap().distance(s.free_index(), bed_cell).is_some(), "people reach the goal");
+        assert!(s.placement_candidates().iter().all(|&p| s.grid.cell_at(p) != Some(pocket)));
+        assert_eq!(s.placement_candidates().len(), 50 - 9, "every free cell of the open floor");
     }
 
     #[test]

@@ -14,8 +14,8 @@
 //! # Layout
 //! - [`plan`]: the day (people's segments, robot starts), drawn once per seed.
 //! - [`sim`]: one policy on one day.
-//! - `route`: robots' shortest paths, with the free space's connected components
-//!   found once so that an unreachable target costs no search.
+//! - `route`: robots' shortest paths; a target in another connected component of the
+//!   free space costs no search.
 //! - [`report`]: statistics, bootstrap intervals, JSON shape, table, SVG.
 
 pub mod plan;

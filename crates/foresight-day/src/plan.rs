@@ -247,13 +247,13 @@ pub fn days(scenario: Scenario, behaviour: &Behaviour, settings: &[DaySettings])
     // Robots start where people's objects can be driven to: on a map whose free space
     // includes the outside of the building or closed rooms, a robot started there could
     // never serve anyone.
-    let components = crate::route::Router::new(&s.grid, false);
+    let components = foresight_core::components::Components::new(&s.grid);
     let used: std::collections::BTreeSet<u32> =
-        starts.iter().filter_map(|&o| components.component(floor.object_cell(o)?)).collect();
+        starts.iter().filter_map(|&o| components.of(floor.object_cell(o)?)).collect();
     let robot_cells: Vec<_> = free_cells
         .iter()
         .copied()
-        .filter(|&c| used.is_empty() || components.component(c).is_some_and(|k| used.contains(&k)))
+        .filter(|&c| used.is_empty() || components.of(c).is_some_and(|k| used.contains(&k)))
         .collect();
     if robot_cells.is_empty() {
         return Err(DayError::NoFreeCell);

@@ -4,11 +4,12 @@
 //! room, a person reported behind a wall). An A* to such a cell settles every cell the
 //! robot can reach before it gives up, and the next round asks again: on a 60 m × 60 m
 //! office at 5 cm that is 1.4 M cells per robot per second of simulated time. So the free
-//! space is split into its connected components once ([`Router::new`]), and a target in
+//! space is split into its connected components once ([`Components`]), and a target in
 //! another component is refused at once, with the same outcome as the failed search (the
 //! robot keeps going where it was going).
 
 use foresight_core::astar::astar;
+use foresight_core::components::Components;
 use foresight_core::grid::{Cell, OccupancyGrid};
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
@@ -35,50 +36,17 @@ impl Robot {
     }
 }
 
-/// Which free cells can reach which, and how a robot gets to a target.
+/// How a robot gets to a target.
 pub(crate) struct Router {
-    /// The connected component of each cell (8-connected as [`OccupancyGrid::neighbors`],
-    /// the moves A* and the distance fields make); [`BLOCKED`] for occupied cells.
-    component: Vec<u32>,
+    components: Components,
     /// With `by_fields`, a robot sent to a region's goal cell drives down that region's
     /// distance field instead of an A* (the same length, no search).
     by_fields: bool,
 }
 
-const BLOCKED: u32 = u32::MAX;
-
 impl Router {
     pub fn new(grid: &OccupancyGrid, by_fields: bool) -> Self {
-        let mut component = vec![BLOCKED; grid.len()];
-        let mut stack = Vec::new();
-        let mut next = 0u32;
-        for start in grid.free_cells() {
-            if component[start] != BLOCKED {
-                continue;
-            }
-            component[start] = next;
-            stack.push(start);
-            while let Some(c) = stack.pop() {
-                for (n, _) in grid.neighbors(c) {
-                    if component[n] == BLOCKED {
-                        component[n] = next;
-                        stack.push(n);
-                    }
-                }
-            }
-            next += 1;
-        }
-        Self { component, by_fields }
-    }
-
-    /// Whether a path joins two free cells.
-    pub fn connected(&self, a: Cell, b: Cell) -> bool {
-        self.component[a] != BLOCKED && self.component[a] == self.component[b]
-    }
-
-    /// The connected component of a free cell (`None` for an occupied one).
-    pub fn component(&self, c: Cell) -> Option<u32> {
-        Some(self.component[c]).filter(|&k| k != BLOCKED)
+        Self { components: Components::new(grid), by_fields }
     }
 
     /// Sends `robot` to `target` along the shortest path, unless it already goes to that
@@ -90,7 +58,7 @@ impl Router {
             return;
         }
         let Some(from) = s.grid.nearest_free(robot.position, radius) else { return };
-        if !self.connected(from, goal) {
+        if !self.components.connected(from, goal) {
             return;
         }
         let field = self
@@ -128,42 +96,4 @@ pub(crate) fn advance(p: &mut Point2<f64>, route: &mut Vec<Point2<f64>>, step: f
     }
     route.drain(..reached);
     step - left
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use foresight_core::grid::CellState;
-
-    /// Top row first: `#` occupied, `.` free; 1 m cells, no inflation.
-    fn grid(art: &str) -> OccupancyGrid {
-        let rows: Vec<&str> = art.lines().collect();
-        let states: Vec<CellState> = rows
-            .iter()
-            .rev()
-            .flat_map(|l| l.chars().map(|ch| if ch == '#' { CellState::Occupied } else { CellState::Free }))
-            .collect();
-        OccupancyGrid::new(rows[0].len(), rows.len(), 1.0, Point2::origin(), &states, 0.0).unwrap()
-    }
-
-    #[test]
-    fn components_split_at_walls_and_at_diagonals_a_path_cannot_cut() {
-        // Two rooms joined by nothing; the cell at (7, 4) touches the right room only at
-        // a corner, which an 8-connected move may not cut (both side cells are walls).
-        let grid = grid("#########\n#..#....#\n#..#....#\n#..###.##\n#..####.#\n#########");
-        let cell = |col, row_from_top: usize| grid.cell(col, grid.height() - 1 - row_from_top);
-        let router = Router::new(&grid, false);
-        assert!(router.connected(cell(1, 1), cell(2, 4)));
-        assert!(router.connected(cell(4, 1), cell(6, 3)));
-        assert!(!router.connected(cell(1, 1), cell(4, 1)));
-        assert!(!router.connected(cell(7, 4), cell(6, 3)), "a corner-only touch is no path");
-        assert!(!router.connected(cell(3, 1), cell(3, 1)), "a wall cell reaches nothing");
-        // The labelling agrees with A* on every pair of free cells.
-        let free: Vec<Cell> = grid.free_cells().collect();
-        for &a in &free {
-            for &b in &free {
-                assert_eq!(router.connected(a, b), astar(&grid, a, b).is_some(), "{a} → {b}");
-            }
-        }
-    }
 }
