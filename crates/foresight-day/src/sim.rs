@@ -481,7 +481,11 @@ fn schedule_forecasts(
                 next.map(|(region, eta)| vec![(region.index(), 1.0, eta.max(0.0))]).unwrap_or_default();
             let path_m = goals.iter().map(|&(g, _, _)| s.to_goal(position, g)).collect();
             let walking = matches!(person.segments[at.segment], Segment::Walk { .. });
-            ArrivalForecast { position, goals, path_m, followable: true, walking }
+            let dwell_s = match person.segments[at.segment] {
+                Segment::Dwell { end_s, .. } => (end_s - t).max(0.0),
+                Segment::Walk { .. } => 0.0,
+            };
+            ArrivalForecast { position, goals, path_m, followable: true, walking, dwell_s }
         })
         .collect()
 }

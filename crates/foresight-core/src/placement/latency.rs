@@ -52,6 +52,9 @@ pub struct ArrivalForecast {
     /// own local planner keeps its distance), where a standing person is waited for
     /// [`LatencySettings::follow_distance_m`] away.
     pub walking: bool,
+    /// Seconds before the person sets off (0 for one walking): a robot that follows a
+    /// standing person waits beside them that long, then trails them to the goal.
+    pub dwell_s: f64,
 }
 
 /// Goals with less probability than this are left out of a forecast: they change no
@@ -88,13 +91,20 @@ impl ArrivalForecast {
                 path_m.push(length);
             }
         }
-        Self { position, goals, path_m, followable: true, walking }
+        Self { position, goals, path_m, followable: true, walking, dwell_s: wait_s }
     }
 
     /// A person who has arrived at `goal` and waits for a robot there: one certain goal,
     /// T = 0, nobody to follow.
     pub fn arrived(position: Point2<f64>, goal: usize) -> Self {
-        Self { position, goals: vec![(goal, 1.0, 0.0)], path_m: vec![0.0], followable: false, walking: false }
+        Self {
+            position,
+            goals: vec![(goal, 1.0, 0.0)],
+            path_m: vec![0.0],
+            followable: false,
+            walking: false,
+            dwell_s: 0.0,
+        }
     }
 }
 
@@ -225,7 +235,6 @@ pub fn place_for_latency(
     travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> Vec<LatencyTarget> {
-    let v = settings.robot_speed_mps;
     // The terms, person after person, and each person's as a range of them.
     let mut terms: Vec<Term> = Vec::new();
     let mut of_person: Vec<std::ops::Range<usize>> = Vec::with_capacity(people.len());
@@ -259,7 +268,7 @@ pub fn place_for_latency(
     let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
         of_person[k]
             .clone()
-            .map(|j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, v)).max(0.0))
+            .map(|j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, settings)).max(0.0))
             .sum()
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
@@ -301,7 +310,7 @@ pub fn place_for_latency(
         left -= 1;
         served_times[top.k] += 1;
         for j in of_person[top.k].clone() {
-            let l = latency(&at[top.r], w, &terms[j], people, travel, v);
+            let l = latency(&at[top.r], w, &terms[j], people, travel, settings);
             if l < best[j] {
                 best[j] = l;
                 by[j] = Some(top.r);
@@ -367,20 +376,26 @@ impl Ord for Bound {
 }
 
 /// The latency robot `r` gives term `t` when sent to `w`, seconds. A robot follows a
-/// person for that person's own arrival only.
+/// person for that person's own arrival only: it reaches them, waits beside a standing
+/// person (at [`LatencySettings::follow_distance_m`]) until they set off, and trails them
+/// to the goal, so it is there after the person unless it outruns them.
 fn latency(
     r: &RobotAt,
     w: Waypoint,
     t: &Term,
     people: &[ArrivalForecast],
     travel: &impl TravelDistances,
-    v: f64,
+    settings: &LatencySettings,
 ) -> f64 {
+    let v = settings.robot_speed_mps;
     let fixed = |to_w: f64, w_to_g: f64| (w_to_g / v + (to_w / v - t.eta_s).max(0.0)).min(UNSERVED_S);
     match w {
         Waypoint::Goal(h) => fixed(r.to_goal[h], travel.goal_to_goal(h, t.goal)),
         Waypoint::Follow(k) if k == t.person => {
-            ((person_distance(r, &people[k]) + t.path_m) / v - t.eta_s).clamp(0.0, UNSERVED_S)
+            let person = &people[k];
+            let keep = if person.walking { 0.0 } else { settings.follow_distance_m };
+            let at_goal = (person_distance(r, person) / v).max(person.dwell_s) + (keep + t.path_m) / v;
+            (at_goal - t.eta_s).clamp(0.0, UNSERVED_S)
         }
         // Never evaluated: a robot follows a person for their own arrival only, and staying
         // is what a robot does when no waypoint gains, not a waypoint of its own.
@@ -449,6 +464,7 @@ mod tests {
             path_m,
             followable: true,
             walking: true,
+            dwell_s: 0.0,
         }
     }
 
@@ -504,8 +520,34 @@ mod tests {
         let t = place_for_latency(&[flat], &robot, &line, &s);
         assert_eq!(t[0].waypoint, Waypoint::Follow(0));
         assert!((nalgebra::distance(&t[0].target, &Point2::new(10.0, 0.0)) - 1.5).abs() < 1e-9);
+        // Trailing a standing person from 1.5 m: 3 s to reach them, then 1.5 + 10 m behind
+        // them, 4.5 s after their arrival at either goal (a goal: 0.4 s or 20.4 s).
         let weight = (-10.0f64 / 30.0).exp();
-        assert!((t[0].expected_latency_s - weight * 3.0).abs() < 1e-9, "{t:?}");
+        assert!((t[0].expected_latency_s - weight * 4.5).abs() < 1e-9, "{t:?}");
+    }
+
+    #[test]
+    fn while_a_person_dwells_a_second_robot_waits_at_their_likely_goal() {
+        // Goals at 0 and 20; a person stands at 10 for another 20 s, then walks 10 s to
+        // goal 1 (0.7) or goal 0 (0.3). Robot 0 stands beside them, robot 1 at 5. By hand:
+        // robot 0 following is 1.5 s late at either goal; robot 1 can reach goal 1 (15 m) in
+        // 15 s < 30 s: on time. The first pick is robot 0 following (its gain over nobody is
+        // the largest), then robot 1 goes to goal 1, turning its 1.5 s into 0 (robot 1 at
+        // goal 0 would only gain 0.3 · 1.5).
+        let line = Line(vec![0.0, 20.0]);
+        let mut dwelling = walker(10.0, &[(0, 0.3), (1, 0.7)], &line, 1.0);
+        dwelling.walking = false;
+        dwelling.dwell_s = 20.0;
+        for g in &mut dwelling.goals {
+            g.2 += 20.0;
+        }
+        let robots = [Point2::new(11.5, 0.0), Point2::new(5.0, 0.0)];
+        let t = place_for_latency(&[dwelling], &robots, &line, &LatencySettings::default());
+        assert_eq!(t[0].waypoint, Waypoint::Follow(0));
+        assert_eq!(t[1].waypoint, Waypoint::Goal(1));
+        let w = (-30.0f64 / 30.0).exp();
+        assert!((t[0].expected_latency_s - w * 0.3 * 1.5).abs() < 1e-9, "{t:?}");
+        assert!(t[1].expected_latency_s.abs() < 1e-9, "{t:?}");
     }
 
     #[test]
@@ -564,7 +606,7 @@ mod tests {
                     .map(|(&(goal, p, eta_s), &path_m)| {
                         let weight = p * (-eta_s / s.horizon_s).exp();
                         let term = Term { person: k, goal, probability: p, weight, eta_s, path_m };
-                        let l = latency(&at, w, &term, &people, &line, s.robot_speed_mps);
+                        let l = latency(&at, w, &term, &people, &line, &s);
                         term.weight * (UNSERVED_S - l).max(0.0)
                     })
                     .sum()
@@ -613,7 +655,7 @@ mod tests {
                         let gain: f64 = (0..terms.len())
                             .filter(|&j| terms[j].person == k)
                             .map(|j| {
-                                let l = latency(&at[r], w, &terms[j], people, line, s.robot_speed_mps);
+                                let l = latency(&at[r], w, &terms[j], people, line, &s);
                                 terms[j].weight * (best[j] - l).max(0.0)
                             })
                             .sum();
@@ -626,7 +668,7 @@ mod tests {
             let Some((_, r, k, w)) = pick else { break };
             chosen[r] = Some(w);
             for j in (0..terms.len()).filter(|&j| terms[j].person == k) {
-                best[j] = best[j].min(latency(&at[r], w, &terms[j], people, line, s.robot_speed_mps));
+                best[j] = best[j].min(latency(&at[r], w, &terms[j], people, line, &s));
             }
         }
         chosen
