@@ -32,7 +32,8 @@ pub struct EngineSettings {
     /// the person leaves; `None`: robots are placed on the predicted next goals alone, as
     /// in the paper.
     pub serve_arrivals_m: Option<f64>,
-    /// What placement minimises: Eq. (9), or the expected latency of the next arrivals.
+    /// What placement minimises: Eq. (9) (the default here, the paper's), or the expected
+    /// latency of the next arrivals (a site's default: [`PlacementObjective::site_default`]).
     pub objective: PlacementObjective,
     pub tracker: TrackerSettings,
 }

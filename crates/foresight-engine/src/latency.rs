@@ -25,8 +25,15 @@ pub enum PlacementObjective {
 }
 
 impl PlacementObjective {
-    /// The objective a site places with when `[placement] objective` is not given.
-    pub const DEFAULT_NAME: &'static str = "eq9";
+    /// The objective a site places with when `[placement] objective` is not given: the
+    /// latency objective, which serves people faster than Eq. 9 and than following them in
+    /// every cell of EVALUATION.md's day grid but one (one person, ten robots).
+    pub const DEFAULT_NAME: &'static str = "latency";
+
+    /// The objective [`PlacementObjective::DEFAULT_NAME`] names, with its default settings.
+    pub fn site_default() -> Self {
+        PlacementObjective::Latency(LatencyObjective::default())
+    }
 }
 
 /// The latency objective's settings: the placement's own and the forecast's.

@@ -443,7 +443,7 @@ impl Default for NodeParams {
             max_input_keys: crate::input_keys::MAX_NUMBERED_INPUT_KEYS,
             max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,
             tracker: TrackerSettings::default(),
-            objective: foresight_engine::EngineSettings::default().objective,
+            objective: foresight_engine::PlacementObjective::site_default(),
             learning: None,
             failover: None,
             people_state_file: None,

@@ -114,14 +114,17 @@ impl fmt::Display for DemoView {
             match r.placement.as_ref().and_then(|p| Some((p, p.target?))) {
                 Some((p, t)) => {
                     let to_go = r.pose.map_or(f64::NAN, |q| (t.x - q.x).hypot(t.y - q.y));
+                    let expected = match p.expected_latency_s {
+                        Some(s) => format!("expected latency {s:.1} s"),
+                        None => format!("expected distance {:.1} m", p.expected_distance_m),
+                    };
                     writeln!(
                         f,
-                        "  {:<10} at {at}  →  target ({:>6.2}, {:>6.2}), {:>4.1} m to go, expected distance {:.1} m, serves {}",
+                        "  {:<10} at {at}  →  target ({:>6.2}, {:>6.2}), {:>4.1} m to go, {expected}, serves {}",
                         r.id,
                         t.x,
                         t.y,
                         to_go,
-                        p.expected_distance_m,
                         if p.person_ids.is_empty() { "nobody".into() } else { p.person_ids.join(", ") },
                     )?;
                 }

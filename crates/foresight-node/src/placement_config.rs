@@ -66,7 +66,8 @@ mod tests {
 
     #[test]
     fn eq9_is_the_default_and_latency_takes_its_parameters() {
-        assert_eq!(objective("").unwrap(), PlacementObjective::Eq9);
+        assert_eq!(objective("").unwrap(), PlacementObjective::Latency(LatencyObjective::default()));
+        assert_eq!(PlacementObjective::site_default(), PlacementObjective::Latency(LatencyObjective::default()));
         assert_eq!(objective("objective = \"eq9\"").unwrap(), PlacementObjective::Eq9);
         let mut want = LatencyObjective { mean_dwell_s: 60.0, ..LatencyObjective::default() };
         want.placement.robot_speed_mps = 0.7;
