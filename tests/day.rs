@@ -159,7 +159,10 @@ pub fn short_day_in(scenario: foresight::core::scenario::Scenario) -> Day {
 async fn a_short_day_over_zenoh_gives_the_in_process_figures() {
     let day = short_day();
     let expected = run(&day, Policy::Paper);
-    day_over_zenoh(day, expected, NodeParams::default(), |_| {}).await;
+    // The paper's policy: its belief, placed by Eq. 9 (the service's default is the latency
+    // objective, which the next test runs).
+    let params = NodeParams { objective: PlacementObjective::Eq9, ..NodeParams::default() };
+    day_over_zenoh(day, expected, params, |_| {}).await;
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

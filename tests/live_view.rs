@@ -189,8 +189,14 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         })
         .collect();
     assert!(!placed.is_empty(), "the recording holds placements");
-    let find = |robot: &str, stamp: f64| {
-        placed.iter().find(|(r, t, _, _)| r == robot && (t - stamp).abs() < 1e-6).map(|(_, _, x, y)| (*x, *y))
+    // Every placement of `robot` at `stamp`: rounds with no newer input share a stamp, and
+    // the latency objective's targets move with the robots between them.
+    let find = |robot: &str, stamp: f64| -> Vec<(f64, f64)> {
+        placed
+            .iter()
+            .filter(|(r, t, _, _)| r == robot && (t - stamp).abs() < 1e-6)
+            .map(|(_, _, x, y)| (*x, *y))
+            .collect()
     };
     let targets = live["robot_targets"].as_array().unwrap();
     assert!(!targets.is_empty(), "robot targets shown");
@@ -199,20 +205,25 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
         let (x, y) = (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap());
         assert_eq!((t["meta_x"].as_f64().unwrap(), t["meta_y"].as_f64().unwrap()), (x, y));
         let stamp = t["stamp"].as_f64().unwrap();
-        let Some(put) = find(robot, stamp) else {
-            panic!("no recorded placement for {t}");
-        };
-        assert_eq!(put, (x, y), "{robot}'s target shown");
-        // ... and the Placement the node sent over Zenoh with that robot and stamp.
-        let sent = heard.iter().find(|(r, s, _, _)| r == robot && (s - stamp).abs() < 1e-6);
-        let Some((_, _, zx, zy)) = sent else { panic!("no placement on Zenoh for {t}") };
-        assert_eq!((*zx, *zy), (x, y), "{robot}'s target shown against Zenoh");
+        let put = find(robot, stamp);
+        assert!(put.contains(&(x, y)), "{robot}'s target shown {t} is none of the recorded {put:?}");
+        // ... and a Placement the node sent over Zenoh with that robot and stamp.
+        let sent: Vec<(f64, f64)> = heard
+            .iter()
+            .filter(|(r, s, _, _)| r == robot && (s - stamp).abs() < 1e-6)
+            .map(|(_, _, zx, zy)| (*zx, *zy))
+            .collect();
+        // To within a nanometre: the latency objective's targets are continuous (computed
+        // from the people's and robots' poses), not grid points, and the view's and the
+        // Zenoh placement's last bits are not compared.
+        let near = |&(zx, zy): &(f64, f64)| (zx - x).abs() < 1e-9 && (zy - y).abs() < 1e-9;
+        assert!(sent.iter().any(near), "{robot}'s target shown {t} is none sent over Zenoh: {sent:?}");
     }
     let placements = live["placements"].as_array().unwrap();
     assert!(!placements.is_empty());
     for p in placements {
-        let put = find(p["robot_id"].as_str().unwrap(), p["stamp"].as_f64().unwrap()).expect("recorded");
-        assert_eq!(put, (p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()));
+        let put = find(p["robot_id"].as_str().unwrap(), p["stamp"].as_f64().unwrap());
+        assert!(put.contains(&(p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap())), "{p} recorded: {put:?}");
     }
 
     // A replay of the recording shows the same: its recomputed placements are the
@@ -233,8 +244,8 @@ fn a_foxglove_client_sees_the_building_the_beliefs_and_the_placements_the_node_p
     let targets = replayed["robot_targets"].as_array().unwrap();
     assert!(!targets.is_empty(), "the replay's view shows robot targets");
     for t in targets {
-        let put = find(t["robot_id"].as_str().unwrap(), t["stamp"].as_f64().unwrap()).expect("recorded");
-        assert_eq!(put, (t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap()), "{t}");
+        let put = find(t["robot_id"].as_str().unwrap(), t["stamp"].as_f64().unwrap());
+        assert!(put.contains(&(t["x"].as_f64().unwrap(), t["y"].as_f64().unwrap())), "{t} recorded: {put:?}");
     }
     // The replay's counters after a round: the beliefs it published so far are the
     // recording's beliefs up to that round (logged at their round's time), and its rounds

@@ -192,7 +192,8 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
     let (tap, adapter) = (Tap(recorder.handle()), Tap(recorder.handle()));
     let expected = run(&day, Policy::Paper);
-    day_over_zenoh(day, expected, NodeParams::default(), move |node| {
+    let params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
+    day_over_zenoh(day, expected, params, move |node| {
         node.add_input_tap(Box::new(tap));
         node.add_adapter(Box::new(adapter));
     })

@@ -58,6 +58,28 @@ pub fn fit_walks(scenario: &Scenario, training: &[Trajectory], observed: bool) -
         .collect()
 }
 
+/// [`fit_walks`] (last region observed) with each observation replaced by a random pose
+/// with probability `p`, as Fig. 8's false observations ([`crate::noise`]).
+pub fn fit_walks_with_false_observations<R: rand::Rng>(
+    floor: &crate::floor::Floor,
+    training: &[Trajectory],
+    p: f64,
+    rng: &mut R,
+) -> Vec<FitWalk> {
+    let scenario = &floor.scenario;
+    training
+        .iter()
+        .map(|t| FitWalk {
+            last: t.start_object.map(|o| scenario.region_of_object_index(o)),
+            goal: scenario.region_of_object_index(t.goal_object).index(),
+            observations: crate::noise::with_false_observations(floor, &t.observations(), p, rng)
+                .into_iter()
+                .map(|p| (p, scenario.observe(&p), centre_heading_errors(&p, &scenario.regions)))
+                .collect(),
+        })
+        .collect()
+}
+
 /// What a fit found and on how much.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fitted<P> {

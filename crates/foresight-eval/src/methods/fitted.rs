@@ -3,9 +3,14 @@
 //! (a site's `train_trajectories.csv`, or the walks the benchmark samples for the
 //! trajectory baseline), never to the test walks. Without training walks they are the
 //! paper's belief and the configured filter.
+//!
+//! `regions-filter-fitted-noisy` is the filter fitted to the same walks with half their
+//! observations false (random poses, as Fig. 8 draws them): a site whose detector
+//! reports people where they are not fits on walks with such detections, and maximum
+//! likelihood then trusts a single pose less than it would on clean walks.
 
 use super::{FloorPredictor, Method};
-use crate::fit::{fit_filter, fit_likelihood, fit_walks};
+use crate::fit::{fit_filter, fit_likelihood, fit_walks, fit_walks_with_false_observations};
 use crate::floor::{Floor, GoalKind};
 use crate::learn::Knowledge;
 use foresight_core::belief::LikelihoodParams;
@@ -13,6 +18,7 @@ use foresight_core::filter::FilterParams;
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::PriorTables;
 use foresight_core::trajectory::Trajectory;
+use rand::SeedableRng;
 
 /// Which method is fitted.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,13 +27,25 @@ pub enum FittedMethod {
     Belief,
     /// The goal filter (last interaction observed) with its parameters fitted from these.
     Filter(FilterParams),
+    /// The goal filter fitted from these on the walks with a share
+    /// ([`NOISY_FIT_FALSE_RATE`]) of their observations false.
+    NoisyFilter(FilterParams),
 }
+
+/// The share of a training walk's observations replaced by random poses for
+/// `regions-filter-fitted-noisy`.
+pub const NOISY_FIT_FALSE_RATE: f64 = 0.5;
+
+/// The seed of the false observations a noisy fit trains on (fixed: a fit is
+/// deterministic, and independent of the test walks' noise).
+const NOISY_FIT_SEED: u64 = 0x6e6f_6973_7966_6974;
 
 impl Method for FittedMethod {
     fn name(&self) -> &str {
         match self {
             Self::Belief => "regions-observed-fitted",
             Self::Filter(_) => "regions-filter-fitted",
+            Self::NoisyFilter(_) => "regions-filter-fitted-noisy",
         }
     }
     fn goals(&self) -> GoalKind {
@@ -35,10 +53,17 @@ impl Method for FittedMethod {
     }
     fn prepare<'f>(&self, floor: &'f Floor, training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f> {
         let s = &floor.scenario;
-        let walks = fit_walks(s, training, true);
         let fit = match *self {
-            Self::Belief => Fit::Belief(fit_likelihood(s.priors(), &walks, s.settings.likelihood).params),
-            Self::Filter(start) => Fit::Filter(fit_filter(s.priors(), &walks, start).params),
+            Self::Belief => {
+                let walks = fit_walks(s, training, true);
+                Fit::Belief(fit_likelihood(s.priors(), &walks, s.settings.likelihood).params)
+            }
+            Self::Filter(start) => Fit::Filter(fit_filter(s.priors(), &fit_walks(s, training, true), start).params),
+            Self::NoisyFilter(start) => {
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(NOISY_FIT_SEED);
+                let walks = fit_walks_with_false_observations(floor, training, NOISY_FIT_FALSE_RATE, &mut rng);
+                Fit::Filter(fit_filter(s.priors(), &walks, start).params)
+            }
         };
         Box::new(Prepared { floor, fit })
     }

@@ -92,11 +92,12 @@ pub fn standard_methods(params: foresight_core::filter::FilterParams) -> Vec<Box
     ]
 }
 
-/// The simple rules ([`rule_methods`]) and the two methods fitted to the floor's training
-/// walks (the filter from `params`): the rows that follow [`standard_methods`] in `eval`.
+/// The simple rules ([`rule_methods`]) and the methods fitted to the floor's training
+/// walks (the filters from `params`): the rows that follow [`standard_methods`] in `eval`.
 pub fn reference_and_fitted_methods(params: foresight_core::filter::FilterParams) -> Vec<Box<dyn Method>> {
     let mut methods = rule_methods();
     methods.push(Box::new(FittedMethod::Belief));
     methods.push(Box::new(FittedMethod::Filter(params)));
+    methods.push(Box::new(FittedMethod::NoisyFilter(params)));
     methods
 }
