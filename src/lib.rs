@@ -16,6 +16,7 @@
 //! - [`record`] (`foresight-record`): MCAP recordings of the node and their replay.
 //! - [`foxglove`] (`foresight-foxglove`): the live view on a Foxglove WebSocket server.
 //! - [`render`]: SVG and PNG pictures of a scenario, beliefs and robots.
+//! - [`recorder_tap`]: a recorder plugged into the node.
 //!
 //! An embedder who only predicts depends on `foresight-core` alone.
 #[cfg(feature = "bench")]
@@ -33,4 +34,5 @@ pub use foresight_sim as sim;
 pub use foresight_wire as wire;
 pub use foresight_wire::proto;
 
+pub mod recorder_tap;
 pub mod render;

@@ -12,8 +12,9 @@ use foresight::core::scenario::Scenario;
 use foresight::core::trajectory::Trajectory;
 use foresight::files::scenario::{build_scenario, ScenarioFiles as Files};
 use foresight::files::LoadOptions;
-use foresight::node::{Adapter, InputTap, NodeParams, PublishedRound};
-use foresight::record::{reconstruct, Recorder, RecorderHandle, RecorderOptions, Recording, RecordingHeader};
+use foresight::node::NodeParams;
+use foresight::record::{reconstruct, Recorder, RecorderOptions, Recording, RecordingHeader};
+use foresight::recorder_tap::RecorderTap;
 use foresight_day::plan::Segment;
 use foresight_day::sim::DAY_START;
 use foresight_day::{run, Day, Policy};
@@ -73,27 +74,6 @@ fn room_header(dir: &Path) -> (RecordingHeader, Files) {
         },
     };
     (header, files)
-}
-
-/// The recorder as the node's input tap and adapter (what `run --record` plugs in).
-struct Tap(RecorderHandle);
-
-impl InputTap for Tap {
-    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: f64) {
-        self.0.input(key, schema, payload, received);
-    }
-    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
-        self.0.robot_alive(robot_id, alive, at);
-    }
-}
-
-impl Adapter for Tap {
-    fn name(&self) -> &str {
-        "recorder"
-    }
-    fn publish(&mut self, round: &PublishedRound<'_>) {
-        self.0.round(round.now, round.epoch, round.beliefs, round.placements);
-    }
 }
 
 /// One walk as compared: person, start and goal objects, (t, x, y, θ) per pose.
@@ -190,7 +170,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // The day through the node, recorded.
     let file = dir.path().join("day.mcap");
     let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
-    let (tap, adapter) = (Tap(recorder.handle()), Tap(recorder.handle()));
+    let (tap, adapter) = (RecorderTap(recorder.handle()), RecorderTap(recorder.handle()));
     let expected = run(&day, Policy::Paper);
     let params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
     day_over_zenoh(day, expected, params, move |node| {

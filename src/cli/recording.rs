@@ -7,36 +7,12 @@ use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles as Files;
 use foresight::files::scenario::{build_scenario, DEFAULT_MODEL_CSV};
 use foresight::files::{LoadOptions, Loaded};
-use foresight::node::{Adapter, Config, InputTap, PublishedRound};
+use foresight::node::Config;
 use foresight::record::{reconstruct, Walks};
-use foresight::record::{Recorder, RecorderHandle, RecorderOptions, Recording, RecordingHeader, ScenarioFiles};
+use foresight::record::{Recorder, RecorderOptions, Recording, RecordingHeader, ScenarioFiles};
 use std::path::{Path, PathBuf};
 
-/// The recorder seen from the node: every input, every robot event, every round.
-pub struct Tap(pub RecorderHandle);
-
-impl InputTap for Tap {
-    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: f64) {
-        self.0.input(key, schema, payload, received);
-    }
-    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
-        self.0.robot_alive(robot_id, alive, at);
-    }
-}
-
-impl Adapter for Tap {
-    fn name(&self) -> &str {
-        "recorder"
-    }
-    fn publish(&mut self, round: &PublishedRound<'_>) {
-        self.0.round(round.now, round.epoch, round.beliefs, round.placements);
-    }
-}
-
-/// The recorder's tap and adapter, for `Predictor::add_input_tap` and `add_adapter`.
-pub fn hooks(recorder: &Recorder) -> (Box<dyn InputTap>, Box<dyn Adapter>) {
-    (Box::new(Tap(recorder.handle())), Box::new(Tap(recorder.handle())))
-}
+pub use foresight::recorder_tap::recorder_hooks as hooks;
 
 /// The recorded form of a scenario's files, with the model that is used.
 fn scenario_files(files: Files, model_csv: String) -> ScenarioFiles {

@@ -1,0 +1,33 @@
+//! The recorder seen from the node: a [`RecorderHandle`] as the node's input tap (every
+//! input and robot event, with the time the node received it) and as an adapter (every
+//! round). `foresight run --record` and `demo --record` plug in one of each
+//! ([`recorder_hooks`]), and so do tests that record a node in process.
+
+use crate::node::{Adapter, InputTap, PublishedRound};
+use crate::record::{Recorder, RecorderHandle};
+
+/// One side of a recorder plugged into the node.
+pub struct RecorderTap(pub RecorderHandle);
+
+impl InputTap for RecorderTap {
+    fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: f64) {
+        self.0.input(key, schema, payload, received);
+    }
+    fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
+        self.0.robot_alive(robot_id, alive, at);
+    }
+}
+
+impl Adapter for RecorderTap {
+    fn name(&self) -> &str {
+        "recorder"
+    }
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        self.0.round(round.now, round.epoch, round.beliefs, round.placements);
+    }
+}
+
+/// The input tap and the adapter that record the node into `recorder`.
+pub fn recorder_hooks(recorder: &Recorder) -> (Box<dyn InputTap>, Box<dyn Adapter>) {
+    (Box::new(RecorderTap(recorder.handle())), Box::new(RecorderTap(recorder.handle())))
+}
