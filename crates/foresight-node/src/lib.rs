@@ -23,7 +23,6 @@ pub mod config;
 pub mod demo;
 pub mod input_keys;
 mod intake;
-pub mod keys;
 mod leader;
 pub mod learning_state;
 pub mod people_state;
@@ -36,7 +35,7 @@ pub mod synthetic;
 
 pub use adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound};
 pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};
-pub use keys::Keys;
+pub use foresight_wire::keys::{self, Keys};
 pub use predictor::{run, NodeError, NodeSettings, Predictor};
 pub use stats::{NodeStats, StatsHandle, TopicStats};
 

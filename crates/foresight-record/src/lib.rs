@@ -93,32 +93,3 @@ pub fn nanos(t: f64) -> u64 {
         0
     }
 }
-
-/// The key expressions a recording uses for its own events and the node's outputs
-/// (interfaces.md: `foresight/SITE/...`).
-#[derive(Debug, Clone)]
-pub struct SiteKeys {
-    prefix: String,
-}
-
-impl SiteKeys {
-    pub fn new(site: &str) -> Self {
-        Self { prefix: format!("foresight/{site}") }
-    }
-    /// `foresight/SITE/rounds`.
-    pub fn rounds(&self) -> String {
-        format!("{}/rounds", self.prefix)
-    }
-    /// `foresight/SITE/alive/robot/ROBOT_ID`.
-    pub fn robot_alive(&self, robot_id: &str) -> String {
-        format!("{}/alive/robot/{robot_id}", self.prefix)
-    }
-    /// `foresight/SITE/beliefs/PERSON_ID`.
-    pub fn belief(&self, person_id: &str) -> String {
-        format!("{}/beliefs/{person_id}", self.prefix)
-    }
-    /// `foresight/SITE/robots/ROBOT_ID/placement`.
-    pub fn placement(&self, robot_id: &str) -> String {
-        format!("{}/robots/{robot_id}/placement", self.prefix)
-    }
-}

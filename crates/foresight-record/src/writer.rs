@@ -3,9 +3,10 @@
 //! by size, and is what the node's loop talks to (through a [`RecorderHandle`], which
 //! never blocks: a full queue drops the event and counts it).
 
-use super::{names, nanos, RecordingHeader, SiteKeys, FILE_DESCRIPTOR_SET, MESSAGE_ENCODING};
+use super::{names, nanos, RecordingHeader, FILE_DESCRIPTOR_SET, MESSAGE_ENCODING};
 use super::{ROBOT_PRESENCE_SCHEMA, ROUND_SCHEMA};
 use crate::proto::{RobotPresence, Round};
+use foresight_wire::keys::Keys;
 use foresight_wire::{proto, stamp_to_proto, Schema};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions};
@@ -30,6 +31,8 @@ pub enum RecordError {
     Mcap { path: PathBuf, error: mcap::McapError },
     #[error("{}: the recorder's thread stopped unexpectedly", path.display())]
     Thread { path: PathBuf },
+    #[error("{}: {error}", path.display())]
+    Site { path: PathBuf, error: foresight_wire::keys::BadSite },
 }
 
 /// How a [`Recorder`] writes.
@@ -63,7 +66,7 @@ impl RecorderOptions {
 pub struct McapSink {
     path: PathBuf,
     writer: mcap::Writer<File>,
-    keys: SiteKeys,
+    keys: Keys,
     schemas: HashMap<&'static str, u16>,
     channels: HashMap<String, u16>,
     sequence: u32,
@@ -117,7 +120,7 @@ impl McapSink {
         Ok(McapSink {
             path: path.to_owned(),
             writer,
-            keys: SiteKeys::new(&header.site),
+            keys: Keys::new(&header.site).map_err(|error| RecordError::Site { path: path.to_owned(), error })?,
             schemas: HashMap::new(),
             channels: HashMap::new(),
             sequence: 0,

@@ -10,6 +10,7 @@
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
 
 pub mod epoch;
+pub mod keys;
 pub mod messages;
 pub mod validate;
 

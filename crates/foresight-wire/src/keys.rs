@@ -1,4 +1,5 @@
-//! The key expressions of one site (docs/interfaces.md, "Zenoh key expressions").
+//! The key expressions of one site (docs/interfaces.md, "Zenoh key expressions"): the one
+//! home of the `foresight/SITE/...` layout, for the node, its recordings and any client.
 
 use foresight_core::tracking::is_key_chunk;
 
@@ -44,6 +45,10 @@ impl Keys {
     /// `foresight/SITE/beliefs/PERSON_ID`.
     pub fn belief(&self, person_id: &str) -> String {
         format!("{}/beliefs/{person_id}", self.prefix)
+    }
+    /// `foresight/SITE/rounds`: a recording's channel of the node's rounds.
+    pub fn rounds(&self) -> String {
+        format!("{}/rounds", self.prefix)
     }
     /// `foresight/SITE/regions`: the queryable answering RegionMap.
     pub fn regions(&self) -> String {
@@ -129,6 +134,7 @@ mod tests {
         assert_eq!(k.placement("r1"), "foresight/demo/robots/r1/placement");
         assert_eq!(k.belief("p1"), "foresight/demo/beliefs/p1");
         assert_eq!(k.regions(), "foresight/demo/regions");
+        assert_eq!(k.rounds(), "foresight/demo/rounds");
         assert_eq!(k.predictor_alive("abc"), "foresight/demo/alive/predictor/abc");
         assert_eq!(k.robot_alive("*"), "foresight/demo/alive/robot/*");
         assert_eq!(k.stats("*"), "foresight/demo/stats/predictor/*");
