@@ -125,6 +125,11 @@ async fn late_joiners_get_every_persons_latest_belief_and_their_own_placement_wi
         }
     }
     node.wait_for(10.0, "beliefs of three people", |s| s.beliefs_published >= 3 && s.placements_published >= 1).await;
+    // Every detection tracked, then two rounds (a placement each) after that: the second
+    // began after the last detection, so the beliefs it publishes are the latest.
+    node.wait_for(10.0, "all 15 detections tracked", |s| s.tracker.placed_depth >= 15).await;
+    let rounds_before = node.stats.snapshot().placements_published;
+    node.wait_for(10.0, "two rounds more", |s| s.placements_published >= rounds_before + 2).await;
     // Published is not yet received: wait (bounded) until every belief the node has
     // published (the people stand still now, so no new one comes) and a placement have
     // reached the test's subscribers.
