@@ -16,7 +16,7 @@ mod regions;
 mod rules;
 
 pub use filter::{FilterMethod, OBSERVATION_PERIOD_S};
-pub use fitted::FittedMethod;
+pub use fitted::{FittedMethod, NOISY_FIT_FALSE_RATE};
 pub use hmm::{HmmSettings, MarkovChains, TrajectoryHmm};
 pub use learned::{Learned, SiteTrained};
 pub use objects::{ObjectsByRegion, ObjectsMethod};
