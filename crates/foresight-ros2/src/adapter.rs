@@ -6,12 +6,19 @@
 //! attachment (sequence number from 1, strictly increasing per publisher; publishing
 //! time; the publisher's GID). In: each robot's `geometry_msgs/msg/PoseWithCovarianceStamped`
 //! (its yaw from the quaternion) and, when configured, its availability as
-//! `std_msgs/msg/Bool`. A robot appears with its first pose and is gone when no pose
-//! came for `robot_timeout_s` and no publisher of its pose topic is left in the ROS graph
-//! (amcl publishes only as the robot moves: a parked robot whose amcl runs stays); its states are stamped with the time they arrived (robots
-//! on simulated time stay comparable). The node and every publisher and subscriber are
-//! announced with rmw_zenoh liveliness tokens, so `ros2 node list` and `ros2 topic list`
-//! show them.
+//! `std_msgs/msg/Bool`. The pose topic is subscribed transient local, as amcl publishes
+//! it: amcl publishes only as the robot moves, so a robot parked when foresight starts is
+//! seen through the newest pose in its publisher's cache. A robot appears with its first
+//! pose, live or cached, and is gone when no pose came for `robot_timeout_s` and no
+//! publisher of its pose topic is left in the ROS graph (a parked robot whose amcl runs
+//! stays); its states are stamped with the time they arrived (robots on simulated time stay
+//! comparable). The node and every publisher and subscriber are announced with rmw_zenoh
+//! liveliness tokens, so `ros2 node list` and `ros2 topic list` show them.
+//!
+//! The cache is read with zenoh-ext's `AdvancedSubscriber`, the implementation behind
+//! rmw_zenoh's own (zenoh-c wraps it), so the history query and the publisher detection
+//! follow the `<key>/@adv/...` grammar of the AdvancedPublisher that rmw_zenoh declares for
+//! a transient-local publisher, whatever the Zenoh release.
 
 use crate::config::Ros2Config;
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
@@ -25,6 +32,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
+use zenoh_ext::{AdvancedSubscriberBuilderExt, HistoryConfig};
 
 /// What the adapter counted.
 #[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
@@ -97,6 +105,7 @@ pub struct Ros2Adapter {
     tokens: Vec<String>,
     _declared: Vec<zenoh::liveliness::LivelinessToken>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+    _pose_subscribers: Vec<zenoh_ext::AdvancedSubscriber<()>>,
     _graph: zenoh::pubsub::Subscriber<()>,
 }
 
@@ -128,8 +137,8 @@ impl Ros2Adapter {
         };
         let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
         let mut next_id = 1u64;
-        let mut entity = |kind, topic: &str, ty: &TypeDescription| {
-            let t = identity.token(next_id, kind, Some((topic, ty, Qos::ENDPOINT)));
+        let mut entity = |kind, topic: &str, ty: &TypeDescription, qos: Qos| {
+            let t = identity.token(next_id, kind, Some((topic, ty, qos)));
             next_id += 1;
             tokens.push(t.clone());
             t
@@ -138,7 +147,7 @@ impl Ros2Adapter {
         let mut publishers = Vec::new();
         let mut robots = BTreeMap::new();
         for robot in &config.robots {
-            let token = entity(EntityKind::Publisher, &robot.placement_topic, &typehash::POSE_STAMPED);
+            let token = entity(EntityKind::Publisher, &robot.placement_topic, &typehash::POSE_STAMPED, Qos::ENDPOINT);
             robots.insert(robot.id.clone(), publishers.len());
             publishers.push(Publisher {
                 key: graph::data_key(domain, &robot.placement_topic, &typehash::POSE_STAMPED),
@@ -146,30 +155,47 @@ impl Ros2Adapter {
             });
         }
         let belief_publisher = config.beliefs_topic.as_ref().map(|topic| {
-            let token = entity(EntityKind::Publisher, topic, &typehash::GOAL_BELIEF);
+            let token = entity(EntityKind::Publisher, topic, &typehash::GOAL_BELIEF, Qos::ENDPOINT);
             Publisher { key: graph::data_key(domain, topic, &typehash::GOAL_BELIEF), gid: graph::gid_of(&token) }
         });
         let stats = Shared::default();
         let (in_tx, in_rx) = mpsc::channel(QUEUE);
         let mut subscribers = Vec::new();
+        let mut pose_subscribers = Vec::new();
         for (i, robot) in config.robots.iter().enumerate() {
-            let mut topics = vec![(robot.pose_topic.as_str(), &typehash::POSE_WITH_COVARIANCE_STAMPED, false)];
-            if let Some(t) = &robot.available_topic {
-                topics.push((t.as_str(), &typehash::BOOL, true));
-            }
-            for (topic, ty, available) in topics {
-                entity(EntityKind::Subscriber, topic, ty);
-                let key = graph::data_key(domain, topic, ty);
+            let enqueue = |available: bool| {
                 let (tx, st) = (in_tx.clone(), stats.clone());
+                move |sample: zenoh::sample::Sample| {
+                    let bytes = sample.payload().to_bytes().into_owned();
+                    let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
+                    if tx.try_send(input).is_err() {
+                        count(&st, |s| s.queue_full += 1);
+                    }
+                }
+            };
+            // The pose: transient local, as amcl publishes it (rmw_zenoh's subscription of
+            // a transient-local topic, `SubscriptionData::init`): an AdvancedSubscriber
+            // that queries the publishers' caches (`<key>/@adv/**`, at most the newest
+            // sample of each), now and for every publisher that appears later, and is
+            // detectable by them. Unlike rmw_zenoh it asks for no recovery of missed
+            // samples: an older pose delivered late is superseded by the next one anyway.
+            let ty = &typehash::POSE_WITH_COVARIANCE_STAMPED;
+            entity(EntityKind::Subscriber, &robot.pose_topic, ty, Qos::POSE);
+            let key = graph::data_key(domain, &robot.pose_topic, ty);
+            let sub = session
+                .declare_subscriber(&key)
+                .history(HistoryConfig::default().detect_late_publishers().max_samples(Qos::POSE.depth as usize))
+                .subscriber_detection()
+                .callback(enqueue(false))
+                .await
+                .map_err(zenoh_error(format!("subscribing to {key} (with its publishers' history)")))?;
+            pose_subscribers.push(sub);
+            if let Some(topic) = &robot.available_topic {
+                entity(EntityKind::Subscriber, topic, &typehash::BOOL, Qos::ENDPOINT);
+                let key = graph::data_key(domain, topic, &typehash::BOOL);
                 let sub = session
                     .declare_subscriber(&key)
-                    .callback(move |sample| {
-                        let bytes = sample.payload().to_bytes().into_owned();
-                        let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
-                        if tx.try_send(input).is_err() {
-                            count(&st, |s| s.queue_full += 1);
-                        }
-                    })
+                    .callback(enqueue(true))
                     .await
                     .map_err(zenoh_error(format!("subscribing to {key}")))?;
                 subscribers.push(sub);
@@ -225,6 +251,7 @@ impl Ros2Adapter {
             tokens,
             _declared: declared,
             _subscribers: subscribers,
+            _pose_subscribers: pose_subscribers,
             _graph: graph_watch,
         })
     }

@@ -38,6 +38,13 @@ impl Qos {
     /// `QoS(10)`, what a `ros2 topic pub`/`echo` uses).
     pub const ENDPOINT: Qos = Qos { reliability: 1, durability: 2, history: 1, depth: 10 };
 
+    /// foresight's robot-pose subscribers: reliable, transient local, keep last 1, the QoS
+    /// of Nav2 amcl's `amcl_pose` publisher and of its subscribers. Transient local because
+    /// amcl publishes only as the robot moves: a subscriber that joins later (foresight
+    /// restarted) gets the latest pose from the publisher's cache, and the graph shows the
+    /// subscription as one that does.
+    pub const POSE: Qos = Qos { reliability: 1, durability: 1, history: 1, depth: 1 };
+
     /// The QoS part of a token, as rmw_zenoh's `qos_to_keyexpr` (`detail/liveliness_utils.cpp`)
     /// writes it: `reliability:durability:history,depth:deadline_s,deadline_ns:lifespan_s,
     /// lifespan_ns:liveliness,lease_s,lease_ns`, each value that equals
@@ -211,8 +218,7 @@ mod tests {
     fn qos_is_written_against_rmw_zenohs_default_profile() {
         assert_eq!(Qos::RMW_ZENOH_DEFAULT.keyexpr(), "::,:,:,:,,");
         assert_eq!(Qos::ENDPOINT.keyexpr(), ":2:,10:,:,:,,");
-        let amcl = Qos { durability: 1, depth: 1, ..Qos::ENDPOINT };
-        assert_eq!(amcl.keyexpr(), "::,1:,:,:,,");
+        assert_eq!(Qos::POSE.keyexpr(), "::,1:,:,:,,");
         let sensor = Qos { reliability: 2, durability: 2, history: 1, depth: 5 };
         assert_eq!(sensor.keyexpr(), "2:2:,5:,:,:,,");
         let all = Qos { history: 2, depth: 42, ..Qos::RMW_ZENOH_DEFAULT };
