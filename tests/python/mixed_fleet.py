@@ -323,8 +323,11 @@ try:
     for k, (ty, h) in expect.items():
         e = endpoints[k]
         check(e["type"] == ty and (h is None or e["hash"] == h), f"{k}: {e}")
-        # What `ros2 topic info -v` shows: reliable, volatile, keep last 10.
-        check(e["qos"] == {"reliability": 1, "durability": 2, "history": 1, "depth": 10}, f"{k} QoS: {e['qos']}")
+        # What `ros2 topic info -v` shows: reliable, volatile, keep last 10; the pose
+        # subscriptions as amcl publishes: reliable, transient local, keep last 1.
+        want = ({"reliability": 1, "durability": 1, "history": 1, "depth": 1} if k[1].endswith("/amcl_pose")
+                else {"reliability": 1, "durability": 2, "history": 1, "depth": 10})
+        check(e["qos"] == want, f"{k} QoS: {e['qos']}")
         check(e["zid"] == node["zid"] and e["nid"] == node["nid"], f"{k} is not the node's: {e}")
     # rmw_zenoh's GID of an entity: XXH3-128 of its token, low 64 bits then high, little endian.
     wait_pose_token = next(t for t, e in zip(tokens, entities)
