@@ -31,6 +31,13 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     let (tx, mut rx) = mpsc::channel(64);
     let adapter = Ros2Adapter::start(&config, &node, tx, None).await.unwrap();
     assert_eq!(adapter.tokens()[0], format!("@ros2_lv/0/{}/0/0/NN/%/%/foresight", node.zid()));
+    // The pose subscription is transient local, depth 1 (amcl's QoS); the others volatile.
+    let qos_of = |topic: &str| {
+        let t = adapter.tokens().iter().find(|t| t.contains("/MS/") && t.contains(topic)).expect("a subscriber token");
+        t.rsplit('/').next().unwrap().to_owned()
+    };
+    assert_eq!(qos_of("/%r1%amcl_pose/"), "::,1:,:,:,,");
+    assert_eq!(qos_of("/%r1%available/"), ":2:,10:,:,:,,");
     tokio::time::sleep(Duration::from_millis(300)).await;
 
     let pose_key = graph::data_key(0, "/r1/amcl_pose", &typehash::POSE_WITH_COVARIANCE_STAMPED);
