@@ -16,9 +16,10 @@
 //! liveliness tokens, so `ros2 node list` and `ros2 topic list` show them.
 //!
 //! The cache is read with zenoh-ext's `AdvancedSubscriber`, the implementation behind
-//! rmw_zenoh's own (zenoh-c wraps it), so the history query and the publisher detection
-//! follow the `<key>/@adv/...` grammar of the AdvancedPublisher that rmw_zenoh declares for
-//! a transient-local publisher, whatever the Zenoh release.
+//! rmw_zenoh's own (zenoh-c wraps it), rather than by querying `<key>/@adv/...` by hand: the
+//! history query, the detection of publishers that start later and the ordering of cached
+//! and live samples then follow the AdvancedPublisher that rmw_zenoh declares for a
+//! transient-local publisher (tested against eclipse-zenoh's from 1.5.1 to 1.10.2).
 
 use crate::config::Ros2Config;
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
