@@ -121,15 +121,7 @@ fn simulated_walks(day: &Day) -> (Vec<(f64, Compared)>, u64) {
 
 /// The recorded building, built as `eval --from` builds it.
 fn recorded_scenario(header: &RecordingHeader) -> Scenario {
-    let s = &header.scenario;
-    let dir = PathBuf::from("<recording>");
-    let files = Files {
-        map_yaml: (dir.join("map.yaml"), s.map_yaml.clone()),
-        image: (dir.join(&s.image_name), s.image.clone()),
-        objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
-        model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
-    };
-    build_scenario(files, &LoadOptions::default()).unwrap().scenario
+    foresight::recorder_tap::recorded_building(header, &LoadOptions::default()).unwrap().scenario
 }
 
 /// `trajectories.csv` with every number in full (Rust's shortest round-trip form), so

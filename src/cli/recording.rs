@@ -63,15 +63,7 @@ pub fn scenario_of(
 
 /// [`scenario_of`] with the model's counts as read (what a fit learns the site's model from).
 pub fn loaded_of(header: &RecordingHeader, options: &LoadOptions) -> anyhow::Result<Loaded> {
-    let s = &header.scenario;
-    let dir = PathBuf::from("<recording>");
-    let files = Files {
-        map_yaml: (dir.join("map.yaml"), s.map_yaml.clone()),
-        image: (dir.join(&s.image_name), s.image.clone()),
-        objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
-        model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
-    };
-    build_scenario(files, options).context("the recorded scenario")
+    foresight::recorder_tap::recorded_building(header, options).context("the recorded scenario")
 }
 
 /// The walks of the recordings `files` (one recording's rotated files in order, or several
