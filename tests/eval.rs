@@ -123,6 +123,11 @@ fn filter_options_set_the_goal_filter_alone_and_bad_ones_are_named() {
     // Outlier weight 1: every likelihood is 1, so the filter's belief is its prior.
     let flat = run("flat.json", &["--filter", "outlier_weight=1"]);
     for (name, row) in plain["methods"].as_object().unwrap() {
+        if name == "regions-filter-fitted-noisy" {
+            // Fitted from the flag's start: on noisy walks the search reaches the same
+            // maximum from w = 1 as from the default, so the row may stay.
+            continue;
+        }
         if name.starts_with("regions-filter") {
             assert_ne!(row, &flat["methods"][name], "{name} must change");
         } else {
