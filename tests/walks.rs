@@ -18,7 +18,7 @@ use foresight::recorder_tap::RecorderTap;
 use foresight_day::plan::Segment;
 use foresight_day::sim::DAY_START;
 use foresight_day::{run, Day, Policy};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The test room of the node's harness as a scenario directory: 12 m × 8 m at 0.1 m,
 /// walled, four objects far apart, every class pair twice in the model.

@@ -5,7 +5,7 @@
 
 use anyhow::Context;
 use foresight::files::scenario::ScenarioFiles as Files;
-use foresight::files::scenario::{build_scenario, DEFAULT_MODEL_CSV};
+use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::{LoadOptions, Loaded};
 use foresight::node::Config;
 use foresight::record::{reconstruct, Walks};
