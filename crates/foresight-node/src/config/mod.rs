@@ -1,0 +1,367 @@
+//! `config/foresight.toml` (docs/interfaces.md, "Configuration"): parsed with serde, then
+//! validated into [`Config`], which cannot hold a bad value. Unknown keys are errors that
+//! name the key; paths are relative to the config file.
+
+use super::keys::Keys;
+pub use super::learning_state::NodeLearning;
+use super::predictor::NodeSettings;
+use foresight_core::filter::{BeliefMethod, FilterParams};
+use foresight_core::scenario::{FieldBuild, Scenario, Settings};
+use foresight_core::tracking::TrackerSettings;
+use foresight_engine::{LeadershipSettings, LearningSettings};
+use foresight_files::map::FileLimits;
+use foresight_files::{load_scenario, LoadError, LoadOptions};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// What can be wrong with a configuration. Every variant names the file or the key.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{}: {source}", path.display())]
+    Read { path: PathBuf, source: std::io::Error },
+    #[error("{}: {source}", path.display())]
+    Parse { path: PathBuf, source: Box<toml::de::Error> },
+    #[error("{}: key `{key}`: {reason}", path.display())]
+    Invalid { path: PathBuf, key: String, reason: String },
+    #[error("zenoh configuration `{key}`: {reason}")]
+    Zenoh { key: String, reason: String },
+    #[error("interaction model: {0}")]
+    Model(#[from] LoadError),
+    #[error("{0}")]
+    Fit(#[from] crate::learning_state::StateError),
+}
+
+mod learning;
+mod node_params;
+mod raw;
+#[cfg(test)]
+mod tests;
+mod zenoh_settings;
+
+pub use learning::LearningConfig;
+use learning::*;
+pub use node_params::{NodeParams, Rounds};
+use raw::*;
+pub use raw::{is_host_port, DEFAULT_FOXGLOVE_LISTEN};
+pub use zenoh_settings::{failover_lease, free_loopback_endpoint, Mode, ZenohSettings};
+
+/// A validated `foresight.toml`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Config {
+    /// The file it was read from.
+    pub path: PathBuf,
+    pub site: String,
+    /// The scenario directory, resolved against the config file's directory.
+    pub scenario_dir: PathBuf,
+    /// The interaction model file, resolved the same way.
+    pub model_file: PathBuf,
+    /// The keys `scenario.dir` and `model.file` were left at their documented defaults
+    /// (`demo`, `interaction_model.csv`): where no such directory or file is beside the
+    /// config, the built-in demo building and default model are used, so that a config
+    /// file anywhere, even an empty one, runs.
+    pub defaults_fall_back_to_builtin: (bool, bool),
+    /// Smoothing α applied to the model's counts.
+    pub alpha: f64,
+    /// When the regions' distance fields are built (`scenario.fields`).
+    pub fields: FieldBuild,
+    /// `scenario.max_cells`, `scenario.max_objects` (defaults: [`FileLimits`]).
+    pub limits: FileLimits,
+    pub zenoh: ZenohSettings,
+    pub node: NodeParams,
+    /// The `[ros2]` table as written (off when absent), validated by `foresight-ros2`.
+    pub ros2: Option<toml::Table>,
+    /// The `[lcm]` table as written (off when absent), validated by `foresight-lcm`.
+    pub lcm: Option<toml::Table>,
+    /// `[learning]`, when enabled.
+    pub learning: Option<LearningConfig>,
+    /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
+    pub record: Option<RecordConfig>,
+    /// `[foxglove] listen`: where the live view listens (`HOST:PORT`), when it is on.
+    pub foxglove: Option<String>,
+    /// Eq. 6's exponents: the paper's, or the site fit's beside the learning state.
+    pub likelihood: foresight_core::belief::LikelihoodParams,
+}
+
+/// `[record]`, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordConfig {
+    /// The (first) file, resolved against the config file's directory.
+    pub file: PathBuf,
+    /// Rotate after this many bytes on disk.
+    pub rotate_bytes: Option<u64>,
+}
+
+impl Config {
+    /// How to load the configured scenario: the configured model file and α.
+    pub fn load_options(&self) -> LoadOptions {
+        let defaults = LoadOptions::default();
+        let settings = Settings { fields: self.fields, likelihood: self.likelihood, ..defaults.settings };
+        let builtin_model = self.defaults_fall_back_to_builtin.1 && !self.model_file.exists();
+        let model = (!builtin_model).then(|| self.model_file.clone());
+        LoadOptions { model, alpha: self.alpha, settings, limits: self.limits, ..defaults }
+    }
+
+    /// The scenario directory to load: the configured one, or `demo` (the built-in
+    /// building) when the key was left at its default and no such directory exists.
+    pub fn scenario_source(&self) -> PathBuf {
+        if self.defaults_fall_back_to_builtin.0 && !self.scenario_dir.exists() {
+            PathBuf::from(foresight_files::scenario::BUILTIN_DEMO)
+        } else {
+            self.scenario_dir.clone()
+        }
+    }
+
+    /// Loads the scenario directory (errors name the file and what is wrong).
+    pub fn load_scenario(&self) -> Result<Scenario, LoadError> {
+        Ok(load_scenario(&self.scenario_source(), &self.load_options())?.scenario)
+    }
+
+    /// The node's settings, given the loaded scenario.
+    pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
+        let mut params = self.node.clone();
+        params.learning = self.node_learning()?;
+        let mut zenoh = self.zenoh.to_zenoh()?;
+        if let Some(f) = &params.failover {
+            failover_lease(&mut zenoh, f.lease_s)?;
+        }
+        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh, params })
+    }
+
+    /// What the node learns with: `[learning]` and the configured model's counts (read
+    /// from the model file; the built-in default when the file does not exist, as the
+    /// scenario loader does). `None` when learning is off.
+    pub fn node_learning(&self) -> Result<Option<NodeLearning>, ConfigError> {
+        let Some(l) = &self.learning else { return Ok(None) };
+        let configured = if self.model_file.exists() {
+            let text = std::fs::read_to_string(&self.model_file)
+                .map_err(|source| ConfigError::Read { path: self.model_file.clone(), source })?;
+            foresight_files::csv_tables::parse_counts(&self.model_file, &text)?
+        } else {
+            foresight_files::csv_tables::parse_counts(
+                Path::new("<built-in config/interaction_model.csv>"),
+                foresight_files::scenario::DEFAULT_MODEL_CSV,
+            )?
+        };
+        Ok(Some(NodeLearning {
+            state_file: l.state_file.clone(),
+            configured,
+            alpha: self.alpha,
+            settings: l.settings.clone(),
+        }))
+    }
+
+    /// Reads and validates a config file.
+    pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.into(), source })?;
+        let mut config = Config::from_toml(&text, path)?;
+        config.apply_site_fit()?;
+        Ok(config)
+    }
+
+    /// With learning on and a site fit beside its state file (`foresight model fit
+    /// --install`), the fit's `[likelihood]` replaces the paper's exponents and, with
+    /// `predictor = "filter"`, its `[filter]` replaces the configured one: the site's own
+    /// walks have said how its people walk.
+    pub fn apply_site_fit(&mut self) -> Result<(), ConfigError> {
+        let Some(l) = &self.learning else { return Ok(()) };
+        let Some(fit) = crate::learning_state::load_fit(&crate::learning_state::fit_file(&l.state_file))? else {
+            return Ok(());
+        };
+        self.likelihood = fit.likelihood;
+        if let BeliefMethod::Filter(_) = self.node.method {
+            self.node.method = BeliefMethod::Filter(fit.filter);
+        }
+        Ok(())
+    }
+
+    /// Validates config text as if read from `path` (relative paths resolve against its directory).
+    pub fn from_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        let raw: Raw =
+            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let invalid = |key: &str, reason: String| ConfigError::Invalid { path: path.into(), key: key.into(), reason };
+        if let Err(e) = Keys::new(&raw.site) {
+            return Err(invalid("site", e.to_string()));
+        }
+        if raw.scenario.dir.is_empty() {
+            return Err(invalid("scenario.dir", "must not be empty".into()));
+        }
+        let mut limits = FileLimits::default();
+        if let Some(n) = raw.scenario.max_cells {
+            if n == 0 {
+                return Err(invalid("scenario.max_cells", "must be at least 1".into()));
+            }
+            limits.max_cells = n;
+        }
+        if let Some(n) = raw.scenario.max_objects {
+            if n == 0 {
+                return Err(invalid("scenario.max_objects", "must be at least 1".into()));
+            }
+            limits.max_objects = n;
+        }
+        if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
+            return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
+        }
+        let n = &raw.node;
+        let periods = Rounds::PERIOD_RANGE;
+        if !(n.belief_interval_s == 0.0 || periods.contains(&n.belief_interval_s)) {
+            return Err(invalid(
+                "node.belief_interval_s",
+                format!(
+                    "must be 0 (a round after every input) or between {} and {} s, not {}",
+                    periods.start(),
+                    periods.end(),
+                    n.belief_interval_s
+                ),
+            ));
+        }
+        for ((key, low, high), v) in
+            DURATION_RANGES.into_iter().zip([n.person_ttl_s, n.visible_s, n.stats_interval_s, n.stamp_window_s])
+        {
+            let within = if low == 0.0 { v > 0.0 && v <= high } else { (low..=high).contains(&v) };
+            if !within {
+                let low = if low == 0.0 { "> 0".to_owned() } else { format!("≥ {low}") };
+                return Err(invalid(key, format!("must be {low} and ≤ {high} s, not {v}")));
+            }
+        }
+        if !(0.0..=100.0).contains(&n.serve_arrivals_m) {
+            return Err(invalid(
+                "node.serve_arrivals_m",
+                format!("must be 0 (off) or a distance ≤ 100 m, not {}", n.serve_arrivals_m),
+            ));
+        }
+        if !(1..=foresight_core::tracking::MAX_ID_BYTES).contains(&n.max_id_bytes) {
+            return Err(invalid(
+                "node.max_id_bytes",
+                format!("must be between 1 and {}, not {}", foresight_core::tracking::MAX_ID_BYTES, n.max_id_bytes),
+            ));
+        }
+        for (key, v) in [("node.max_people", n.max_people), ("node.max_robots", n.max_robots)] {
+            if v == 0 {
+                return Err(invalid(key, "must be at least 1".into()));
+            }
+        }
+        if !(1..=MAX_INPUT_KEYS).contains(&n.max_input_keys) {
+            return Err(invalid(
+                "node.max_input_keys",
+                format!("must be between 1 and {MAX_INPUT_KEYS}, not {}", n.max_input_keys),
+            ));
+        }
+        if n.max_declared_keys > n.max_input_keys {
+            return Err(invalid(
+                "node.max_declared_keys",
+                format!("must be at most max_input_keys ({}), not {}", n.max_input_keys, n.max_declared_keys),
+            ));
+        }
+        let z = raw.zenoh;
+        let zenoh = ZenohSettings {
+            config_file: (!z.config.is_empty()).then(|| base.join(&z.config)),
+            mode: z.mode,
+            connect: z.connect.unwrap_or_default(),
+            listen: z.listen.unwrap_or_default(),
+            multicast_scouting: z.multicast_scouting,
+            allow_insecure: z.allow_insecure,
+        };
+        let fp = raw.filter;
+        if let Err(e) = fp.validate() {
+            return Err(invalid(&format!("filter.{}", e.key), e.reason));
+        }
+        let fields = match raw.scenario.fields.as_str() {
+            "upfront" => FieldBuild::Upfront,
+            "on_first_use" => FieldBuild::OnFirstUse,
+            other => {
+                return Err(invalid(
+                    "scenario.fields",
+                    format!("must be \"upfront\" or \"on_first_use\", not \"{other}\""),
+                ))
+            }
+        };
+        let method = match raw.predictor.as_str() {
+            "paper" => BeliefMethod::Paper,
+            "filter" => BeliefMethod::Filter(fp),
+            other => return Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
+        };
+        let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
+        let node = NodeParams {
+            method,
+            objective,
+            rounds: Rounds::from_interval_s(n.belief_interval_s),
+            visible_s: n.visible_s,
+            max_robots: n.max_robots,
+            serve_arrivals_m: (n.serve_arrivals_m > 0.0).then_some(n.serve_arrivals_m),
+            stats_interval_s: n.stats_interval_s,
+            max_input_keys: n.max_input_keys,
+            max_declared_keys: n.max_declared_keys,
+            tracker: TrackerSettings {
+                max_people: n.max_people,
+                person_ttl_s: n.person_ttl_s,
+                max_id_bytes: n.max_id_bytes,
+                stamp_window_s: n.stamp_window_s,
+                ..TrackerSettings::default()
+            },
+            learning: None,
+            failover: None,
+            people_state_file: (!n.people_state_file.is_empty()).then(|| base.join(&n.people_state_file)),
+        };
+        let mut node = node;
+        let f = raw.failover;
+        for (key, v) in [("failover.lease_s", f.lease_s), ("failover.settle_s", f.settle_s)] {
+            if !(v.is_finite() && (0.0..=60.0).contains(&v)) {
+                return Err(invalid(key, format!("must be between 0 and 60 s, not {v}")));
+            }
+        }
+        if f.lease_s < 0.1 {
+            return Err(invalid("failover.lease_s", format!("must be at least 0.1 s, not {}", f.lease_s)));
+        }
+        node.failover = f.enabled.then_some(LeadershipSettings { lease_s: f.lease_s, settle_s: f.settle_s });
+        let learning = raw.learning.validate(&raw.site, base, &invalid)?;
+        let record = match raw.record {
+            None => None,
+            Some(r) => {
+                if r.file.is_empty() {
+                    return Err(invalid("record.file", "must not be empty".into()));
+                }
+                if !(r.rotate_mb.is_finite() && r.rotate_mb >= 0.0) {
+                    return Err(invalid(
+                        "record.rotate_mb",
+                        format!("must be a finite number ≥ 0, not {}", r.rotate_mb),
+                    ));
+                }
+                let rotate_bytes = (r.rotate_mb > 0.0).then(|| (r.rotate_mb * 1e6).ceil() as u64);
+                Some(RecordConfig { file: base.join(&r.file), rotate_bytes })
+            }
+        };
+        let foxglove = match raw.foxglove {
+            None => None,
+            Some(f) if is_host_port(&f.listen) => Some(f.listen),
+            Some(f) => {
+                return Err(invalid(
+                    "foxglove.listen",
+                    format!("must be HOST:PORT (e.g. \"{DEFAULT_FOXGLOVE_LISTEN}\"), not \"{}\"", f.listen),
+                ))
+            }
+        };
+        Ok(Config {
+            path: path.into(),
+            site: raw.site,
+            scenario_dir: base.join(&raw.scenario.dir),
+            model_file: base.join(&raw.model.file),
+            defaults_fall_back_to_builtin: (
+                raw.scenario.dir == default_scenario_dir(),
+                raw.model.file == default_model_file(),
+            ),
+            alpha: raw.model.alpha,
+            fields,
+            limits,
+            zenoh,
+            node,
+            ros2: raw.ros2,
+            lcm: raw.lcm,
+            learning,
+            record,
+            foxglove,
+            likelihood: Default::default(),
+        })
+    }
+}

@@ -1,0 +1,311 @@
+use super::*;
+
+fn parse(text: &str) -> Result<Config, ConfigError> {
+    Config::from_toml(text, Path::new("/etc/foresight/foresight.toml"))
+}
+
+#[test]
+fn the_documented_file_parses() {
+    let c = parse(
+        r#"
+site = "lab"
+[scenario]
+dir = "demo"
+[model]
+file = "interaction_model.csv"
+alpha = 0.5
+[zenoh]
+config = ""
+mode = "client"
+connect = ["tcp/127.0.0.1:7447"]
+listen = []
+multicast_scouting = false
+[node]
+belief_interval_s = 5.0
+person_ttl_s = 10
+"#,
+    )
+    .unwrap();
+    assert_eq!(c.site, "lab");
+    assert_eq!(c.scenario_dir, Path::new("/etc/foresight/demo"));
+    assert_eq!(c.model_file, Path::new("/etc/foresight/interaction_model.csv"));
+    assert_eq!(c.alpha, 0.5);
+    assert_eq!(c.zenoh.mode, Some(Mode::Client));
+    assert_eq!(c.zenoh.connect, vec!["tcp/127.0.0.1:7447".to_string()]);
+    assert_eq!(c.zenoh.config_file, None);
+    assert_eq!(c.node.rounds, Rounds::Every(5.0));
+    assert_eq!(c.node.tracker.person_ttl_s, 10.0);
+}
+
+#[test]
+fn the_shipped_config_parses() {
+    let c = Config::from_toml(include_str!("../../../../config/foresight.toml"), Path::new("config/foresight.toml"))
+        .unwrap();
+    assert_eq!(c.site, "demo");
+    assert_eq!(c.scenario_dir, Path::new("config/demo"));
+    assert_eq!(c.model_file, Path::new("config/interaction_model.csv"));
+    assert_eq!(c.zenoh.mode, Some(Mode::Peer));
+    assert_eq!(c.zenoh.multicast_scouting, Some(false));
+    assert_eq!(c.node, NodeParams::default());
+}
+
+/// The commented values in `config/foresight.toml` are the code's defaults: every
+/// commented `key = value` line, uncommented, parses to exactly the default config.
+#[test]
+fn the_shipped_comments_state_the_code_defaults() {
+    let shipped = include_str!("../../../../config/foresight.toml");
+    // Up to the first commented-out table (the optional transports' examples).
+    let uncommented: String = shipped
+        .lines()
+        .take_while(|l| !l.starts_with("# ["))
+        .map(|l| match l.strip_prefix("# ") {
+            Some(rest) if rest.split_once(" = ").is_some_and(|(k, _)| !k.contains(' ')) => rest,
+            _ => l,
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(uncommented.contains("\nmax_witnesses = 4"), "every filter parameter is listed");
+    assert!(uncommented.contains("\nmean_dwell_s = 120.0"), "every placement parameter is listed");
+    let with = Config::from_toml(&format!("{uncommented}\npredictor_check = 0"), Path::new("x.toml"));
+    assert!(with.is_err(), "unknown keys are still errors");
+    let a =
+        Config::from_toml(&uncommented.replace("predictor = \"paper\"", "predictor = \"filter\""), Path::new("x.toml"))
+            .unwrap();
+    let b = Config::from_toml("predictor = \"filter\"", Path::new("x.toml")).unwrap();
+    assert_eq!(a.node, b.node, "the documented filter values are the defaults");
+    let BeliefMethod::Filter(p) = a.node.method else { panic!() };
+    assert_eq!(p, FilterParams::default());
+    // The [node] values shown are the defaults too.
+    let shown = Config::from_toml(shipped, Path::new("x.toml")).unwrap();
+    assert_eq!(shown.node, NodeParams::default());
+}
+
+#[test]
+fn a_config_anywhere_falls_back_to_the_builtin_building_and_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("foresight.toml");
+    std::fs::write(&path, "").unwrap();
+    let c = Config::from_file(&path).unwrap();
+    assert_eq!(c.scenario_source(), Path::new("demo"));
+    assert_eq!(c.load_options().model, None, "the built-in default model");
+    let scenario = c.load_scenario().unwrap();
+    assert!(scenario.regions.len() > 5, "the demo building");
+    // A model named explicitly must exist: the error names it.
+    std::fs::write(&path, "[model]\nfile = \"mine.csv\"").unwrap();
+    let e = Config::from_file(&path).unwrap().load_scenario().unwrap_err().to_string();
+    assert!(e.contains("mine.csv"), "{e}");
+    // A scenario directory named explicitly must exist too.
+    std::fs::write(&path, "[scenario]\ndir = \"lab\"").unwrap();
+    let e = Config::from_file(&path).unwrap().load_scenario().unwrap_err().to_string();
+    assert!(e.contains("lab"), "{e}");
+}
+
+#[test]
+fn failover_and_the_people_state_are_validated_and_resolved() {
+    let c = parse("[failover]\nenabled = true\nlease_s = 2.5\n[node]\npeople_state_file = \"state/p.json\"").unwrap();
+    assert_eq!(c.node.failover, Some(LeadershipSettings { lease_s: 2.5, settle_s: 0.5 }));
+    assert_eq!(c.node.people_state_file.as_deref(), Some(Path::new("/etc/foresight/state/p.json")));
+    assert_eq!(parse("[failover]\nlease_s = 2.5").unwrap().node.failover, None, "off unless enabled");
+    check_error("[failover]\nlease_s = 0.01", "failover.lease_s");
+    check_error("[failover]\nsettle_s = 1e300", "failover.settle_s");
+    check_error("[failover]\nlease = 1", "lease");
+    // Zenoh's lease follows `lease_s` unless a Zenoh config file set its own.
+    let mut z = zenoh::Config::default();
+    failover_lease(&mut z, 2.5).unwrap();
+    assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "2500");
+    z.insert_json5("transport/link/tx/lease", "3000").unwrap();
+    failover_lease(&mut z, 1.0).unwrap();
+    assert_eq!(z.get_json("transport/link/tx/lease").unwrap(), "3000", "the operator's own");
+}
+
+#[test]
+fn every_filter_parameter_is_settable_and_checked() {
+    let c = parse("predictor = \"filter\"\n[filter]\ngate_margin_m = 0.25\nmax_witnesses = 2").unwrap();
+    let BeliefMethod::Filter(p) = c.node.method else { panic!() };
+    assert_eq!((p.gate_margin_m, p.max_witnesses), (0.25, 2));
+    check_error("[filter]\nwitness_window_s = -1", "filter.witness_window_s");
+    check_error("[filter]\nmax_witnesses = 1000", "filter.max_witnesses");
+}
+
+#[test]
+fn everything_has_a_default() {
+    let c = parse("").unwrap();
+    assert_eq!(c.site, "demo");
+    assert_eq!(c.alpha, 1.0);
+    assert_eq!(c.node, NodeParams::default());
+    assert_eq!(c.zenoh, ZenohSettings::default());
+}
+
+/// One case: config text and a fragment the error message must contain.
+fn check_error(text: &str, expected: &str) {
+    let e = parse(text).unwrap_err().to_string();
+    assert!(e.contains(expected), "{e:?} does not contain {expected:?}");
+    assert!(e.contains("/etc/foresight/foresight.toml"), "{e:?} does not name the file");
+}
+
+#[test]
+fn bad_configs_name_the_key() {
+    check_error("sit = \"demo\"", "unknown field `sit`");
+    check_error("[zenoh]\nmulticast = true", "unknown field `multicast`");
+    check_error("[node]\nbelief_interval = 1", "unknown field `belief_interval`");
+    check_error("[zenoh]\nmode = \"server\"", "unknown variant `server`");
+    check_error("[model]\nalpha = -1.0", "model.alpha");
+    check_error("[node]\nbelief_interval_s = -1", "node.belief_interval_s");
+    check_error("[node]\nmax_people = 0", "node.max_people");
+    check_error("site = \"a/b\"", "site");
+    check_error("site = ", "line 1");
+    check_error("predictor = \"kalman\"", "predictor");
+    check_error("[filter]\nrationality = 1", "unknown field `rationality`");
+    check_error("predictor = \"filter\"\n[filter]\noutlier_weight = 2.0", "filter.outlier_weight");
+    check_error(
+        "predictor = \"filter\"\n[filter]\ncurrent_distance_exponent = -1.0",
+        "filter.current_distance_exponent",
+    );
+    check_error("[scenario]\nfields = \"lazy\"", "scenario.fields");
+    check_error("[node]\nstats_interval_s = 1e300", "node.stats_interval_s");
+    check_error("[node]\nstats_interval_s = 1e-6", "node.stats_interval_s");
+    check_error("[node]\nperson_ttl_s = 1e300", "node.person_ttl_s");
+    check_error("[node]\nvisible_s = nan", "node.visible_s");
+    check_error("[node]\nstamp_window_s = 0", "node.stamp_window_s");
+    check_error("[node]\nbelief_interval_s = 1e300", "node.belief_interval_s");
+    check_error("[node]\nbelief_interval_s = 1e-9", "node.belief_interval_s");
+    check_error("[node]\nmax_id_bytes = 0", "node.max_id_bytes");
+    check_error("[node]\nmax_id_bytes = 100000", "node.max_id_bytes");
+    check_error("[zenoh]\nallow_insecur = true", "unknown field `allow_insecur`");
+    check_error("[node]\nmax_input_keys = 0", "node.max_input_keys");
+    check_error("[node]\nmax_input_keys = 2000000", "node.max_input_keys");
+    check_error("[node]\nmax_input_keys = 10\nmax_declared_keys = 11", "node.max_declared_keys");
+    let c = parse("[node]\nmax_input_keys = 10\nmax_declared_keys = 0").unwrap();
+    assert_eq!((c.node.max_input_keys, c.node.max_declared_keys), (10, 0));
+    let c = parse("[node]\nmax_id_bytes = 64\nstamp_window_s = 2.5\n[zenoh]\nallow_insecure = true").unwrap();
+    assert_eq!((c.node.tracker.max_id_bytes, c.node.tracker.stamp_window_s), (64, 2.5));
+    assert!(c.zenoh.allow_insecure);
+}
+
+#[test]
+fn fields_are_built_upfront_unless_asked_on_first_use() {
+    assert_eq!(parse("").unwrap().load_options().settings.fields, FieldBuild::Upfront);
+    let c = parse("[scenario]\nfields = \"on_first_use\"").unwrap();
+    assert_eq!(c.fields, FieldBuild::OnFirstUse);
+    assert_eq!(c.load_options().settings.fields, FieldBuild::OnFirstUse);
+    assert_eq!(c.load_options().alpha, 1.0);
+}
+
+#[test]
+fn the_predictor_is_selectable_per_site() {
+    assert_eq!(parse("").unwrap().node.method, BeliefMethod::Paper);
+    let c = parse("predictor = \"filter\"\n[filter]\nrationality_per_m = 3.0").unwrap();
+    let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
+    assert_eq!(p.rationality_per_m, 3.0);
+    assert_eq!(p.outlier_weight, FilterParams::default().outlier_weight);
+}
+
+#[test]
+fn recording_is_off_unless_configured_and_its_values_are_checked() {
+    assert_eq!(parse("").unwrap().record, None);
+    let c = parse("[record]\nfile = \"rec/node.mcap\"\nrotate_mb = 1.5").unwrap();
+    let r = c.record.unwrap();
+    assert_eq!(r.file, Path::new("/etc/foresight/rec/node.mcap"));
+    assert_eq!(r.rotate_bytes, Some(1_500_000));
+    assert_eq!(parse("[record]\nfile = \"a.mcap\"").unwrap().record.unwrap().rotate_bytes, None);
+    let e = parse("[record]\nfile = \"a.mcap\"\nrotate_mb = -1").unwrap_err().to_string();
+    assert!(e.contains("record.rotate_mb"), "{e}");
+    let e = parse("[record]\nfile = \"\"").unwrap_err().to_string();
+    assert!(e.contains("record.file"), "{e}");
+}
+
+#[test]
+fn the_live_view_is_off_unless_configured_and_its_address_is_checked() {
+    assert_eq!(parse("").unwrap().foxglove, None);
+    assert_eq!(parse("[foxglove]").unwrap().foxglove.as_deref(), Some(DEFAULT_FOXGLOVE_LISTEN));
+    let c = parse("[foxglove]\nlisten = \"[::1]:9000\"").unwrap();
+    assert_eq!(c.foxglove.as_deref(), Some("[::1]:9000"));
+    for bad in ["8765", "localhost", "127.0.0.1:http", "127.0.0.1:70000", ":8765"] {
+        let e = parse(&format!("[foxglove]\nlisten = \"{bad}\"")).unwrap_err().to_string();
+        assert!(e.contains("foxglove.listen") && e.contains(bad), "{e}");
+    }
+    check_error("[foxglove]\nport = 1", "unknown field `port`");
+    // The shipped file's commented `[foxglove]` table states the default.
+    let shipped = include_str!("../../../../config/foresight.toml");
+    let table: String = shipped
+        .lines()
+        .skip_while(|l| *l != "# [foxglove]")
+        .take_while(|l| l.starts_with("# "))
+        .map(|l| l.trim_start_matches("# ").split(" #").next().unwrap_or_default().to_owned() + "\n")
+        .collect();
+    assert!(table.starts_with("[foxglove]\nlisten = "), "{table:?}");
+    assert_eq!(parse(&table).unwrap().foxglove, parse("[foxglove]").unwrap().foxglove);
+}
+
+#[test]
+fn command_line_endpoints_override_the_file() {
+    let mut z = ZenohSettings { connect: vec!["tcp/127.0.0.1:1".into()], ..Default::default() };
+    z.override_endpoints(vec![], vec!["tcp/127.0.0.1:2".into()]);
+    assert_eq!(z.connect, vec!["tcp/127.0.0.1:1".to_string()]);
+    assert_eq!(z.listen, vec!["tcp/127.0.0.1:2".to_string()]);
+    z.override_endpoints(vec!["tcp/127.0.0.1:3".into()], vec![]);
+    assert_eq!(z.connect, vec!["tcp/127.0.0.1:3".to_string()]);
+}
+
+#[test]
+fn zenoh_config_gets_mode_endpoints_and_scouting() {
+    let z = ZenohSettings::loopback(Mode::Router, vec!["tcp/127.0.0.1:0".into()], vec![]);
+    let c = z.to_zenoh().unwrap();
+    assert_eq!(c.get_json("mode").unwrap(), "\"router\"");
+    assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+    assert!(c.get_json("listen/endpoints").unwrap().contains("tcp/127.0.0.1:0"));
+    let bad = ZenohSettings { connect: vec!["not an endpoint".into()], ..Default::default() };
+    assert!(matches!(bad.to_zenoh(), Err(ConfigError::Zenoh { .. })));
+}
+
+/// A site fit beside the learning state replaces the paper's exponents and the
+/// configured filter; a bad value in it is an error naming the file and the key.
+#[test]
+fn a_site_fit_beside_the_learning_state_is_used() {
+    let d = tempfile::tempdir().unwrap();
+    let config = d.path().join("foresight.toml");
+    std::fs::write(&config, "site = \"w\"\npredictor = \"filter\"\n[learning]\nenabled = true\n").unwrap();
+    let c = Config::from_file(&config).unwrap();
+    assert_eq!(c.likelihood, foresight_core::belief::LikelihoodParams::default(), "no fit yet");
+    std::fs::create_dir_all(d.path().join("learned")).unwrap();
+    let fit = d.path().join("learned/w.fit.toml");
+    let text = "[fit]\nwalks = 3\n[likelihood]\npath_length_exponent = 1.5\nheading_exponent = 0.5\n\
+                prior_exponent = 0.9\ncentre_heading_exponent = 3.0\n[filter]\nforgetting_rate_per_s = 0.5\n";
+    std::fs::write(&fit, text).unwrap();
+    let c = Config::from_file(&config).unwrap();
+    assert_eq!(c.load_options().settings.likelihood.centre_heading_exponent, 3.0);
+    assert_eq!(c.likelihood.path_length_exponent, 1.5);
+    let BeliefMethod::Filter(p) = c.node.method else { panic!("{:?}", c.node.method) };
+    assert_eq!(p, FilterParams { forgetting_rate_per_s: 0.5, ..FilterParams::default() });
+    std::fs::write(&fit, text.replace("heading_exponent = 0.5", "heading_exponent = -1")).unwrap();
+    let e = Config::from_file(&config).unwrap_err().to_string();
+    assert!(e.contains("w.fit.toml") && e.contains("likelihood.heading_exponent"), "{e}");
+}
+
+#[test]
+fn learning_section_is_validated_and_its_state_file_resolved() {
+    let off = parse("").unwrap();
+    assert_eq!(off.learning, None);
+    let on = parse("site = \"ward3\"\n[learning]\nenabled = true\nweight = 0.5\n").unwrap();
+    let l = on.learning.unwrap();
+    assert_eq!(l.state_file, Path::new("/etc/foresight/learned/ward3.csv"));
+    assert_eq!(l.settings.weight, 0.5);
+    assert_eq!(l.settings.max_per_person_per_hour, LearningSettings::default().max_per_person_per_hour);
+    assert!(l.settings.choose && l.settings.choice_margin_nats == 1.0, "the prior choice is on, 1 nat");
+    let always = parse("[learning]\nenabled = true\nchoose = false\nchoice_margin_nats = 2.5\n").unwrap();
+    let s = always.learning.unwrap().settings;
+    assert_eq!((s.choose, s.choice_margin_nats), (false, 2.5));
+    let file = parse("[learning]\nenabled = true\nstate_file = \"state/x.csv\"\n").unwrap();
+    assert_eq!(file.learning.unwrap().state_file, Path::new("/etc/foresight/state/x.csv"));
+    for (text, key) in [
+        ("[learning]\nweight = -1.0\n", "learning.weight"),
+        ("[learning]\nmax_per_person_per_hour = 0\n", "learning.max_per_person_per_hour"),
+        ("[learning]\nmax_per_sensor_per_hour = 0\n", "learning.max_per_sensor_per_hour"),
+        ("[learning]\nchoice_margin_nats = -1.0\n", "learning.choice_margin_nats"),
+        ("[learning]\nchoice_margin_nats = inf\n", "learning.choice_margin_nats"),
+    ] {
+        let e = parse(text).unwrap_err().to_string();
+        assert!(e.contains(key), "{e}");
+    }
+    assert!(parse("[learning]\nenable = true\n").unwrap_err().to_string().contains("enable"));
+}
