@@ -222,6 +222,29 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     assert!(from_text.contains(&format!("1 floors, {n} test trajectories")), "{from_text}");
     assert_eq!(comparable(&from_text), comparable(&stdout(&dir_run)));
 
+    // `eval --from F --train-from G` trains as `eval DIR` does on G's walks as
+    // train_trajectories.csv (here G is F: the walks train and test).
+    let trained = dir.path().join("trained");
+    std::fs::create_dir(&trained).unwrap();
+    write_room(&trained);
+    let csv = trajectories_csv(&scenario, &walks.trajectories());
+    std::fs::write(trained.join("trajectories.csv"), &csv).unwrap();
+    std::fs::write(trained.join("train_trajectories.csv"), &csv).unwrap();
+    let train_from = foresight(&["eval", "--from", &path_str(&file), "--train-from", &path_str(&file), "--quick"]);
+    assert!(train_from.status.success(), "{}", stderr(&train_from));
+    let train_text = stdout(&train_from);
+    let note = format!("{n} walks of {} train the interaction model of every row", file.display());
+    assert!(train_text.contains(&note), "{train_text}");
+    let trained_dir = foresight(&["eval", &path_str(&trained), "--quick"]);
+    assert!(trained_dir.status.success(), "{}", stderr(&trained_dir));
+    let without_notes = |out: &str| -> Vec<String> {
+        comparable(out).into_iter().filter(|l| !l.contains(" train the interaction model")).map(str::to_owned).collect()
+    };
+    assert_eq!(without_notes(&train_text), without_notes(&stdout(&trained_dir)));
+    assert_ne!(comparable(&train_text), comparable(&from_text), "training on the walks changes the rows");
+    let alone = foresight(&["eval", "--train-from", &path_str(&file), "--quick"]);
+    assert_eq!(alone.status.code(), Some(2), "--train-from without --from: {}", stderr(&alone));
+
     // `model fit --from` fits what `model fit DIR` fits on them.
     let fit_from = foresight(&["model", "fit", "--from", &path_str(&file)]);
     assert!(fit_from.status.success(), "{}", stderr(&fit_from));

@@ -39,6 +39,11 @@ pub struct Args {
     /// repeat for a rotated recording's files, in order.
     #[arg(long = "from", value_name = "FILE.mcap", conflicts_with_all = ["dirs", "sweep_filter"])]
     pub from: Vec<PathBuf>,
+    /// With `--from`: train on the walks of this recording of the same building (another
+    /// day), as a directory's `train_trajectories.csv` trains: the interaction model of every
+    /// row, trajectory-hmm and the -fitted rows. Repeat for a rotated recording's files.
+    #[arg(long = "train-from", value_name = "FILE.mcap", requires = "from")]
+    pub train_from: Vec<PathBuf>,
     /// Write the results as JSON (docs/interfaces.md shape).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -171,9 +176,17 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
             println!("{line}");
         }
         let name = site_name(&args.from[0]);
+        let mut loaded = loaded;
+        let (training, note) = if args.train_from.is_empty() {
+            (None, None)
+        } else {
+            let (walks, note) =
+                super::recording::training_from(&args.train_from, &args.from[0], &mut loaded, &options)?;
+            (Some(walks), Some(note))
+        };
         let source =
-            FloorSource { name, scenario: loaded.scenario, trajectories: Some(walks.trajectories()), training: None };
-        (vec![source], vec![None])
+            FloorSource { name, scenario: loaded.scenario, trajectories: Some(walks.trajectories()), training };
+        (vec![source], vec![note])
     } else if args.dirs.is_empty() {
         (builtin(args.quick, &options)?, Vec::new())
     } else {

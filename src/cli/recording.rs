@@ -122,3 +122,42 @@ pub fn finish(recorder: Recorder) -> anyhow::Result<()> {
     println!("recorded {} messages to {} ({} dropped)", summary.messages, files.join(", "), summary.dropped);
     Ok(())
 }
+
+/// `eval --from TEST --train-from TRAIN`: the walks of the recordings `train`, which must
+/// be of the building `loaded` was recorded in (`test` names it in the error), train the
+/// interaction model of `loaded` as a directory's `train_trajectories.csv` does
+/// ([`super::common::site_training`]); returns them and the line that says so.
+pub fn training_from(
+    train: &[PathBuf],
+    test: &Path,
+    loaded: &mut Loaded,
+    options: &LoadOptions,
+) -> anyhow::Result<(Vec<foresight::core::trajectory::Trajectory>, String)> {
+    use foresight::eval::learn::{site_model, DEFAULT_WEIGHT};
+    let (trained_on, walks, summary) = walks_from(train, options)?;
+    for line in summary {
+        println!("{line}");
+    }
+    let same = |a: &foresight::core::scenario::Scenario, b: &foresight::core::scenario::Scenario| {
+        a.objects == b.objects
+            && (a.grid.width(), a.grid.height(), a.grid.resolution(), a.grid.origin())
+                == (b.grid.width(), b.grid.height(), b.grid.resolution(), b.grid.origin())
+    };
+    if !same(&trained_on.scenario, &loaded.scenario) {
+        anyhow::bail!(
+            "{}: recorded in another building (map or objects) than {}: walks train only the building they were walked in",
+            train[0].display(),
+            test.display()
+        );
+    }
+    let walks = walks.trajectories();
+    let model = site_model(&loaded.scenario, loaded.counts.clone(), DEFAULT_WEIGHT, options.alpha, &walks)?;
+    loaded.scenario.set_model(model);
+    let note = format!(
+        "{} walks of {} train the interaction model of every row (the recorded counts at weight {DEFAULT_WEIGHT} as its \
+         Dirichlet prior), trajectory-hmm and the -fitted rows",
+        walks.len(),
+        train[0].display()
+    );
+    Ok((walks, note))
+}
