@@ -20,7 +20,6 @@ use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
 use foresight::files::csv_tables::{format_counts, parse_counts};
 use foresight::files::scenario::load_generated;
-use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::trajectories::parse_trajectories;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor, FloorKind};
@@ -210,8 +209,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         methods.push(Box::new(ObjectsByRegion));
     }
     let learning = if args.learn {
-        let configured =
-            parse_counts(std::path::Path::new("<built-in config/interaction_model.csv>"), DEFAULT_MODEL_CSV)?;
+        let configured = foresight::files::scenario::default_model_counts().clone();
         methods.extend(learned_methods(params));
         if args.ceiling {
             methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));

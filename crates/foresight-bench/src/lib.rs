@@ -29,8 +29,6 @@ pub enum BenchError {
     Model(#[from] foresight_core::model::ModelError),
     #[error("zenoh: {0}")]
     Zenoh(String),
-    #[error("built-in interaction model: {0}")]
-    DefaultModel(String),
     #[error(transparent)]
     View(#[from] foresight_foxglove::LiveViewError),
     #[error("foxglove viewer: {0}")]
@@ -140,11 +138,7 @@ pub fn scenario_from_floor(
     floor: floor::SiteFloor,
     settings: foresight_core::scenario::Settings,
 ) -> Result<foresight_core::scenario::Scenario, BenchError> {
-    let counts = foresight_files::csv_tables::parse_counts(
-        std::path::Path::new("<built-in>"),
-        foresight_files::scenario::DEFAULT_MODEL_CSV,
-    )
-    .map_err(|e| BenchError::DefaultModel(e.to_string()))?;
+    let counts = foresight_files::scenario::default_model_counts().clone();
     let model =
         foresight_core::model::InteractionModel::new(&counts, 1.0, floor.objects.iter().map(|o| o.class.as_str()))?;
     Ok(foresight_core::scenario::Scenario::build(floor.grid, floor.objects, model, settings)?)

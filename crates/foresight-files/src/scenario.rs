@@ -13,7 +13,18 @@ use std::path::{Path, PathBuf};
 
 /// The default interaction model, embedded so every command works from any directory.
 pub const DEFAULT_MODEL_CSV: &str = include_str!("../../../config/interaction_model.csv");
-const DEFAULT_MODEL_NAME: &str = "<built-in config/interaction_model.csv>";
+/// How errors and logs name the built-in model.
+pub const DEFAULT_MODEL_NAME: &str = "<built-in config/interaction_model.csv>";
+
+/// The built-in model's counts, parsed once (a test checks that the embedded file parses,
+/// so this cannot fail at run time).
+pub fn default_model_counts() -> &'static foresight_core::model::TransitionCounts {
+    static COUNTS: std::sync::OnceLock<foresight_core::model::TransitionCounts> = std::sync::OnceLock::new();
+    COUNTS.get_or_init(|| {
+        crate::csv_tables::parse_counts(Path::new(DEFAULT_MODEL_NAME), DEFAULT_MODEL_CSV)
+            .expect("the built-in interaction model parses (tested)")
+    })
+}
 
 /// How to turn files into a scenario.
 #[derive(Debug, Clone)]
@@ -157,9 +168,12 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     let (model_source, model_path, model_text) = match (&options.model, files.model) {
         (Some(p), _) => (ModelSource::File(p.clone()), p.clone(), read_text(p)?),
         (None, Some((p, t))) => (ModelSource::Scenario(p.clone()), p, t),
-        (None, None) => (ModelSource::Default, PathBuf::from(DEFAULT_MODEL_NAME), DEFAULT_MODEL_CSV.to_string()),
+        (None, None) => (ModelSource::Default, PathBuf::from(DEFAULT_MODEL_NAME), String::new()),
     };
-    let counts = parse_counts(&model_path, &model_text)?;
+    let counts = match model_source {
+        ModelSource::Default => default_model_counts().clone(),
+        _ => parse_counts(&model_path, &model_text)?,
+    };
     let model = InteractionModel::new(&counts, options.alpha, objects.iter().map(|o| o.class.as_str()))
         .map_err(|e| LoadError::invalid(&model_path, e.to_string()))?;
     for class in model.unseen_classes() {
@@ -168,4 +182,18 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     let scenario = Scenario::build(grid, objects, model, options.settings)
         .map_err(|e| LoadError::invalid(objects_path, e.to_string()))?;
     Ok(Loaded { scenario, model_source, counts })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The embedded model parses (so [`default_model_counts`] never panics) and holds the
+    /// paper's 161 transitions.
+    #[test]
+    fn the_built_in_model_parses_once_into_161_transitions() {
+        let counts = default_model_counts();
+        assert_eq!(counts.total(), 161);
+        assert!(std::ptr::eq(counts, default_model_counts()), "parsed once");
+    }
 }

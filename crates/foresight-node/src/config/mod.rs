@@ -138,10 +138,7 @@ impl Config {
                 .map_err(|source| ConfigError::Read { path: self.model_file.clone(), source })?;
             foresight_files::csv_tables::parse_counts(&self.model_file, &text)?
         } else {
-            foresight_files::csv_tables::parse_counts(
-                Path::new("<built-in config/interaction_model.csv>"),
-                foresight_files::scenario::DEFAULT_MODEL_CSV,
-            )?
+            foresight_files::scenario::default_model_counts().clone()
         };
         Ok(Some(NodeLearning {
             state_file: l.state_file.clone(),
