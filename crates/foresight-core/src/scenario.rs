@@ -156,6 +156,8 @@ pub struct Scenario {
     placement_table: OnceLock<DistanceTable>,
     /// Path lengths between the regions' goal cells (the latency objective's), at first use.
     region_distances: OnceLock<Vec<f64>>,
+    /// The free space's connected components (where goals and candidates may lie).
+    components: Components,
 }
 
 impl Scenario {
@@ -220,6 +222,7 @@ impl Scenario {
             candidates,
             placement_table: OnceLock::new(),
             region_distances: OnceLock::new(),
+            components,
         })
     }
 
@@ -247,6 +250,11 @@ impl Scenario {
     /// (∞ where either has no goal or no path), computed once: [`crate::travel`].
     pub fn region_distances(&self) -> &[f64] {
         self.region_distances.get_or_init(|| crate::travel::region_distances(self))
+    }
+
+    /// The connected components of the free space, found once at build.
+    pub fn components(&self) -> &Components {
+        &self.components
     }
 
     /// How many regions' distance fields are built (all of them after [`Scenario::build`]

@@ -247,7 +247,7 @@ pub fn days(scenario: Scenario, behaviour: &Behaviour, settings: &[DaySettings])
     // Robots start where people's objects can be driven to: on a map whose free space
     // includes the outside of the building or closed rooms, a robot started there could
     // never serve anyone.
-    let components = foresight_core::components::Components::new(&s.grid);
+    let components = s.components();
     let used: std::collections::BTreeSet<u32> =
         starts.iter().filter_map(|&o| components.of(floor.object_cell(o)?)).collect();
     let robot_cells: Vec<_> = free_cells

@@ -3,14 +3,14 @@
 //! A round may send a robot to a cell it cannot reach (a placement candidate in a closed
 //! room, a person reported behind a wall). An A* to such a cell settles every cell the
 //! robot can reach before it gives up, and the next round asks again: on a 60 m × 60 m
-//! office at 5 cm that is 1.4 M cells per robot per second of simulated time. So the free
-//! space is split into its connected components once ([`Components`]), and a target in
-//! another component is refused at once, with the same outcome as the failed search (the
-//! robot keeps going where it was going).
+//! office at 5 cm that is 1.4 M cells per robot per second of simulated time. So a target in
+//! another connected component of the free space (the scenario's [`Components`], found
+//! once) is refused at once, with the same outcome as the failed search (the robot keeps
+//! going where it was going).
 
 use foresight_core::astar::astar;
 use foresight_core::components::Components;
-use foresight_core::grid::{Cell, OccupancyGrid};
+use foresight_core::grid::Cell;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use nalgebra::Point2;
@@ -37,16 +37,17 @@ impl Robot {
 }
 
 /// How a robot gets to a target.
-pub(crate) struct Router {
-    components: Components,
+pub(crate) struct Router<'s> {
+    /// The scenario's own ([`Scenario::components`]).
+    components: &'s Components,
     /// With `by_fields`, a robot sent to a region's goal cell drives down that region's
     /// distance field instead of an A* (the same length, no search).
     by_fields: bool,
 }
 
-impl Router {
-    pub fn new(grid: &OccupancyGrid, by_fields: bool) -> Self {
-        Self { components: Components::new(grid), by_fields }
+impl<'s> Router<'s> {
+    pub fn new(scenario: &'s Scenario, by_fields: bool) -> Self {
+        Self { components: scenario.components(), by_fields }
     }
 
     /// Sends `robot` to `target` along the shortest path, unless it already goes to that

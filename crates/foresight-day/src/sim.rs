@@ -237,7 +237,7 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
     let per_round = (set.round_s / set.step_s).round().max(1.0) as usize;
     let zones: Vec<Aabb> = s.regions.iter().map(|r| r.bbox).collect();
     let inside = |p: Point2<f64>, g: usize| zones[g].distance_to(p) <= set.zone_m;
-    let router = Router::new(&s.grid, by_fields);
+    let router = Router::new(s, by_fields);
     let mut robots: Vec<Robot> = day.robot_starts.iter().map(|&p| Robot::at(p)).collect();
     if let Decider::Service(svc) = &mut decider {
         for i in 0..robots.len() {
@@ -480,10 +480,9 @@ fn schedule_forecasts(
             let goals: Vec<(usize, f64, f64)> =
                 next.map(|(region, eta)| vec![(region.index(), 1.0, eta.max(0.0))]).unwrap_or_default();
             let path_m = goals.iter().map(|&(g, _, _)| s.to_goal(position, g)).collect();
-            let walking = matches!(person.segments[at.segment], Segment::Walk { .. });
-            let dwell_s = match person.segments[at.segment] {
-                Segment::Dwell { end_s, .. } => (end_s - t).max(0.0),
-                Segment::Walk { .. } => 0.0,
+            let (walking, dwell_s) = match person.segments[at.segment] {
+                Segment::Dwell { end_s, .. } => (false, (end_s - t).max(0.0)),
+                Segment::Walk { .. } => (true, 0.0),
             };
             ArrivalForecast { position, goals, path_m, followable: true, walking, dwell_s }
         })

@@ -44,18 +44,7 @@ pub struct FitWalk {
 
 /// The walks of `training` on `scenario`, with their last region when `observed`.
 pub fn fit_walks(scenario: &Scenario, training: &[Trajectory], observed: bool) -> Vec<FitWalk> {
-    training
-        .iter()
-        .map(|t| FitWalk {
-            last: t.start_object.filter(|_| observed).map(|o| scenario.region_of_object_index(o)),
-            goal: scenario.region_of_object_index(t.goal_object).index(),
-            observations: t
-                .observations()
-                .into_iter()
-                .map(|p| (p, scenario.observe(&p), centre_heading_errors(&p, &scenario.regions)))
-                .collect(),
-        })
-        .collect()
+    training.iter().map(|t| fit_walk(scenario, t, observed, t.observations())).collect()
 }
 
 /// [`fit_walks`] (last region observed) with each observation replaced by a random pose
@@ -66,18 +55,25 @@ pub fn fit_walks_with_false_observations<R: rand::Rng>(
     p: f64,
     rng: &mut R,
 ) -> Vec<FitWalk> {
-    let scenario = &floor.scenario;
     training
         .iter()
-        .map(|t| FitWalk {
-            last: t.start_object.map(|o| scenario.region_of_object_index(o)),
-            goal: scenario.region_of_object_index(t.goal_object).index(),
-            observations: crate::noise::with_false_observations(floor, &t.observations(), p, rng)
-                .into_iter()
-                .map(|p| (p, scenario.observe(&p), centre_heading_errors(&p, &scenario.regions)))
-                .collect(),
+        .map(|t| {
+            let poses = crate::noise::with_false_observations(floor, &t.observations(), p, rng);
+            fit_walk(&floor.scenario, t, true, poses)
         })
         .collect()
+}
+
+/// One walk of `t` as the fit reads it, seen at `poses`.
+fn fit_walk(scenario: &Scenario, t: &Trajectory, observed: bool, poses: Vec<Pose>) -> FitWalk {
+    FitWalk {
+        last: t.start_object.filter(|_| observed).map(|o| scenario.region_of_object_index(o)),
+        goal: scenario.region_of_object_index(t.goal_object).index(),
+        observations: poses
+            .into_iter()
+            .map(|p| (p, scenario.observe(&p), centre_heading_errors(&p, &scenario.regions)))
+            .collect(),
+    }
 }
 
 /// What a fit found and on how much.
