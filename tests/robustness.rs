@@ -162,16 +162,18 @@ async fn hostile_ids_are_rejected_and_counted_and_beliefs_keep_flowing() {
     settle().await;
     let k = keys();
     let at = Pose::new(3.0, 3.0, 0.0);
+    // Blocking puts: the default congestion control drops a sample when the link's queue is
+    // full (a starved machine, the 66 kB one in fragments), and the node must see all five.
     // 66,000 bytes: once aborted the node while writing the belief's key.
     let long = "x".repeat(66_000);
-    put(&client, k.detections("cam"), &detection(&long, now(), at)).await;
+    put_blocking(&client, k.detections("cam"), &detection(&long, now(), at)).await;
     // 2,000 bytes: over the hard bound of every id.
-    put(&client, k.detections("cam"), &detection(&"z".repeat(2000), now(), at)).await;
+    put_blocking(&client, k.detections("cam"), &detection(&"z".repeat(2000), now(), at)).await;
     // 129 bytes: over the configured default of 128.
-    put(&client, k.detections("cam"), &detection(&"y".repeat(129), now(), at)).await;
+    put_blocking(&client, k.detections("cam"), &detection(&"y".repeat(129), now(), at)).await;
     // `@` begins a reserved chunk: invisible to `beliefs/**`.
-    put(&client, k.detections("cam"), &detection("@hidden", now(), at)).await;
-    put(&client, k.detections("cam"), &detection("real", now(), at)).await;
+    put_blocking(&client, k.detections("cam"), &detection("@hidden", now(), at)).await;
+    put_blocking(&client, k.detections("cam"), &detection("real", now(), at)).await;
     let s = node.wait_for(5.0, "all five taken", |s| s.detections.received == 5 && s.beliefs_published >= 1).await;
     assert_eq!(s.detections.decode_failed, 1, "66,000 bytes: a payload over the input size limit");
     assert_eq!(s.detections.invalid, 2, "2,000 bytes and @hidden: invalid at validation");
