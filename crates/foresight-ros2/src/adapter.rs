@@ -75,6 +75,20 @@ fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> Ros2Star
     move |e| Ros2StartError::Zenoh { what, reason: e.to_string() }
 }
 
+/// The session a ROS-side adapter uses: the node's own, or, when `connect` names routers
+/// (rmw_zenohd), a client session of its own to them, multicast scouting off.
+pub(crate) async fn ros_session(
+    connect: &[String],
+    node_session: &zenoh::Session,
+) -> Result<zenoh::Session, Ros2StartError> {
+    if connect.is_empty() {
+        return Ok(node_session.clone());
+    }
+    let settings = ZenohSettings::loopback(Mode::Client, vec![], connect.to_vec());
+    let settings = ZenohSettings { multicast_scouting: Some(false), ..settings };
+    zenoh::open(settings.to_zenoh()?).await.map_err(zenoh_error("opening the client session"))
+}
+
 /// One publisher: its data key and GID; its sequence number lives in the send task.
 #[derive(Debug, Clone)]
 struct Publisher {
@@ -121,13 +135,7 @@ impl Ros2Adapter {
         inputs: AdapterInputs,
         node_stats: Option<StatsHandle>,
     ) -> Result<Ros2Adapter, Ros2StartError> {
-        let session = if config.connect.is_empty() {
-            node_session.clone()
-        } else {
-            let settings = ZenohSettings::loopback(Mode::Client, vec![], config.connect.clone());
-            let settings = ZenohSettings { multicast_scouting: Some(false), ..settings };
-            zenoh::open(settings.to_zenoh()?).await.map_err(zenoh_error("opening the client session"))?
-        };
+        let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity {
             domain: config.domain_id,
             zid: session.zid().to_string(),

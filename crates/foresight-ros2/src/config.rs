@@ -105,7 +105,7 @@ pub struct Ros2Config {
     pub attachment: AttachmentFormat,
 }
 
-fn check_topic(key: String, topic: &str) -> Result<String, Ros2ConfigError> {
+pub(crate) fn check_topic(key: String, topic: &str) -> Result<String, Ros2ConfigError> {
     let ok = topic.starts_with('/')
         && topic.len() > 1
         && !topic.ends_with('/')

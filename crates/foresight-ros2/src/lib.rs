@@ -8,11 +8,13 @@
 //! - [`config`]: the `[ros2]` table of `foresight.toml`.
 //! - [`adapter`]: the node adapter (node `/foresight`): placements and beliefs out, robot
 //!   poses and availability in.
+//! - [`rmf`]: Open-RMF fleets: fleet states in, placements out as RMF tasks.
 pub mod adapter;
 pub mod config;
 pub mod graph;
 pub mod msgs;
+pub mod rmf;
 pub mod typehash;
 
-pub use adapter::{Ros2Adapter, Ros2Stats};
+pub use adapter::{Ros2Adapter, Ros2StartError, Ros2Stats};
 pub use config::{Ros2Config, Ros2ConfigError, Ros2Robot};

@@ -8,8 +8,11 @@ use sha2::{Digest, Sha256};
 /// `type_id`s of `type_description_interfaces/msg/FieldType`.
 pub mod id {
     pub const NESTED: u8 = 1;
+    pub const UINT8: u8 = 3;
     pub const INT32: u8 = 6;
     pub const UINT32: u8 = 7;
+    pub const UINT64: u8 = 9;
+    pub const FLOAT: u8 = 10;
     pub const DOUBLE: u8 = 11;
     pub const BOOLEAN: u8 = 15;
     pub const STRING: u8 = 17;
@@ -33,6 +36,10 @@ const fn f(name: &'static str, type_id: u8) -> Field {
 }
 const fn n(name: &'static str, nested: &'static str) -> Field {
     Field { name, type_id: id::NESTED, capacity: 0, nested }
+}
+/// An unbounded sequence of a nested type (`Location[] path`).
+const fn ns(name: &'static str, nested: &'static str) -> Field {
+    Field { name, type_id: id::NESTED + id::SEQUENCE, capacity: 0, nested }
 }
 
 /// A message type: its full name (`pkg/msg/Name`) and fields.
@@ -94,7 +101,57 @@ pub static GOAL_BELIEF: TypeDescription = TypeDescription {
     ],
 };
 
-static KNOWN: [&TypeDescription; 11] = [
+/// `rmf_fleet_msgs/msg/Location.msg` of open-rmf's `rmf_internal_msgs` (copied, with its
+/// licence, in `tests/fixtures/rmf/`).
+pub static RMF_LOCATION: TypeDescription = TypeDescription {
+    name: "rmf_fleet_msgs/msg/Location",
+    fields: &[
+        n("t", "builtin_interfaces/msg/Time"),
+        f("x", id::FLOAT),
+        f("y", id::FLOAT),
+        f("yaw", id::FLOAT),
+        f("obey_approach_speed_limit", id::BOOLEAN),
+        f("approach_speed_limit", id::FLOAT),
+        f("level_name", id::STRING),
+        f("index", id::UINT64),
+    ],
+};
+/// `rmf_fleet_msgs/msg/RobotMode.msg` (its `MODE_*` constants are not part of the hash).
+pub static RMF_ROBOT_MODE: TypeDescription = TypeDescription {
+    name: "rmf_fleet_msgs/msg/RobotMode",
+    fields: &[f("mode", id::UINT32), f("mode_request_id", id::UINT64), f("performing_action", id::STRING)],
+};
+/// `rmf_fleet_msgs/msg/RobotState.msg`.
+pub static RMF_ROBOT_STATE: TypeDescription = TypeDescription {
+    name: "rmf_fleet_msgs/msg/RobotState",
+    fields: &[
+        f("name", id::STRING),
+        f("model", id::STRING),
+        f("task_id", id::STRING),
+        f("seq", id::UINT64),
+        n("mode", "rmf_fleet_msgs/msg/RobotMode"),
+        f("battery_percent", id::FLOAT),
+        n("location", "rmf_fleet_msgs/msg/Location"),
+        ns("path", "rmf_fleet_msgs/msg/Location"),
+    ],
+};
+/// `rmf_fleet_msgs/msg/FleetState.msg`: what every RMF fleet adapter publishes on `/fleet_states`.
+pub static RMF_FLEET_STATE: TypeDescription = TypeDescription {
+    name: "rmf_fleet_msgs/msg/FleetState",
+    fields: &[f("name", id::STRING), ns("robots", "rmf_fleet_msgs/msg/RobotState")],
+};
+/// `rmf_task_msgs/msg/ApiRequest.msg`: a JSON request of RMF's task API.
+pub static RMF_API_REQUEST: TypeDescription = TypeDescription {
+    name: "rmf_task_msgs/msg/ApiRequest",
+    fields: &[f("json_msg", id::STRING), f("request_id", id::STRING)],
+};
+/// `rmf_task_msgs/msg/ApiResponse.msg`.
+pub static RMF_API_RESPONSE: TypeDescription = TypeDescription {
+    name: "rmf_task_msgs/msg/ApiResponse",
+    fields: &[f("type", id::UINT8), f("json_msg", id::STRING), f("request_id", id::STRING)],
+};
+
+static KNOWN: [&TypeDescription; 17] = [
     &TIME,
     &HEADER,
     &BOOL,
@@ -106,6 +163,12 @@ static KNOWN: [&TypeDescription; 11] = [
     &POSE_WITH_COVARIANCE,
     &POSE_WITH_COVARIANCE_STAMPED,
     &GOAL_BELIEF,
+    &RMF_LOCATION,
+    &RMF_ROBOT_MODE,
+    &RMF_ROBOT_STATE,
+    &RMF_FLEET_STATE,
+    &RMF_API_REQUEST,
+    &RMF_API_RESPONSE,
 ];
 
 fn lookup(name: &str) -> &'static TypeDescription {

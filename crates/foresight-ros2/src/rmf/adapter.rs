@@ -1,0 +1,382 @@
+//! The Open-RMF adapter: an RMF deployment's robots on foresight, with no per-robot
+//! configuration. A ROS 2 node `/foresight_rmf` on rmw_zenoh:
+//!
+//! - **In**: `rmf_fleet_msgs/FleetState` on `fleet_states` (every fleet adapter's robots:
+//!   name, level, pose, mode, task). Each robot of a configured fleet on foresight's level
+//!   becomes robot `<fleet>.<robot>`, stamped with the time its state arrived, available as
+//!   [`robot_available`] says. A robot is gone when its fleet's states leave it out for
+//!   `robot_timeout_s`, or when it is seen on another level.
+//! - **Out**: each placement of such a robot as RMF tasks ([`Dispatcher`]'s rules):
+//!   `rmf_task_msgs/ApiRequest` on `task_api_requests`, reliable and transient local as
+//!   RMF's own requesters publish it (rmw_zenoh: an AdvancedPublisher with a cache of one
+//!   sample, publisher detection and sporadic heartbeats), each sample with rmw_zenoh's
+//!   attachment. The answers (`ApiResponse` on `task_api_responses`) tell which tasks RMF
+//!   booked and under which id, so that a replaced task is cancelled.
+//!
+//! The JSON validates against the schemas of open-rmf's `rmf_api_msgs` and of
+//! `rmf_fleet_adapter` (`compose`, `go_to_place`, `place`), as the integration test checks
+//! with Python's `jsonschema` and a simulated RMF fleet.
+
+use super::config::RmfConfig;
+use super::msgs::{ApiRequest, ApiResponse, FleetState, RobotState};
+use super::tasks::{robot_available, Answer, Dispatcher, Request};
+use crate::adapter::{ros_session, Ros2StartError};
+use crate::graph::{self, EntityKind, NodeIdentity, Qos};
+use crate::msgs;
+use crate::typehash;
+use foresight_core::tracking::{Observation, RobotObs};
+use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, StatsHandle};
+use foresight_wire::{proto, stamp_to_proto};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+use tokio::sync::mpsc;
+use tracing::{debug, info, warn};
+use zenoh_ext::{AdvancedPublisherBuilderExt, CacheConfig, MissDetectionConfig};
+
+/// What the adapter counted.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RmfStats {
+    pub fleet_states: u64,
+    /// Robot states taken (one per robot per fleet state).
+    pub robot_states: u64,
+    /// Payloads that are not CDR of the topic's type.
+    pub decode_failed: u64,
+    /// Robot states of fleets not configured.
+    pub other_fleet: u64,
+    /// Robot states on another level than foresight's map.
+    pub other_level: u64,
+    /// Robots whose names make no foresight id, or whose pose is not finite.
+    pub invalid: u64,
+    pub tasks_sent: u64,
+    pub cancels_sent: u64,
+    pub tasks_accepted: u64,
+    pub tasks_refused: u64,
+    pub cancels_refused: u64,
+    /// Answers to foresight's requests that are not the JSON RMF's schemas say.
+    pub answers_malformed: u64,
+    pub robots_timed_out: u64,
+    /// Inputs dropped because a queue was full.
+    pub queue_full: u64,
+    /// Puts that Zenoh refused.
+    pub publish_failed: u64,
+}
+
+type Shared = Arc<Mutex<RmfStats>>;
+
+fn count(stats: &Shared, f: impl FnOnce(&mut RmfStats)) {
+    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
+}
+
+enum Work {
+    FleetState(Vec<u8>),
+    Answer(Vec<u8>),
+    Round(f64, Vec<proto::Placement>),
+}
+
+/// The adapter's handle on the node's loop (`publish` only queues).
+pub struct RmfAdapter {
+    work: mpsc::Sender<Work>,
+    stats: Shared,
+    node_stats: Option<StatsHandle>,
+    tokens: Vec<String>,
+    _declared: Vec<zenoh::liveliness::LivelinessToken>,
+    _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+const QUEUE: usize = 4096;
+
+impl RmfAdapter {
+    /// Declares node `/foresight_rmf`, its publisher and subscribers, on `node_session` or,
+    /// when `[rmf] connect` is given, on a client session of its own to that router.
+    pub async fn start(
+        config: &RmfConfig,
+        node_session: &zenoh::Session,
+        inputs: AdapterInputs,
+        node_stats: Option<StatsHandle>,
+    ) -> Result<RmfAdapter, Ros2StartError> {
+        let zerr = |what: String| move |e: zenoh::Error| Ros2StartError::Zenoh { what, reason: e.to_string() };
+        let session = ros_session(&config.connect, node_session).await?;
+        let identity = NodeIdentity {
+            domain: config.domain_id,
+            zid: session.zid().to_string(),
+            nid: 0,
+            namespace: "/".into(),
+            name: "foresight_rmf".into(),
+            enclave: "/".into(),
+        };
+        let domain = config.domain_id;
+        // RMF's requesters: reliable, transient local, keep last 1 (rmf_demos_tasks); the
+        // answers as RMF's fleet adapter publishes them: reliable, transient local, 100.
+        let requests_qos = Qos { reliability: 1, durability: 1, history: 1, depth: 1 };
+        let answers_qos = Qos { reliability: 1, durability: 1, history: 1, depth: 100 };
+        let endpoints = [
+            (EntityKind::Subscriber, &config.fleet_states_topic, &typehash::RMF_FLEET_STATE, Qos::ENDPOINT),
+            (EntityKind::Publisher, &config.task_api_requests_topic, &typehash::RMF_API_REQUEST, requests_qos),
+            (EntityKind::Subscriber, &config.task_api_responses_topic, &typehash::RMF_API_RESPONSE, answers_qos),
+        ];
+        let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
+        for (i, (kind, topic, ty, qos)) in endpoints.iter().enumerate() {
+            tokens.push(identity.token(i as u64 + 1, *kind, Some((topic, ty, *qos))));
+        }
+        let gid = graph::gid_of(&tokens[2]);
+        let stats = Shared::default();
+        let (work_tx, work_rx) = mpsc::channel(QUEUE);
+        let mut subscribers = Vec::new();
+        for (topic, ty, answers) in [
+            (&config.fleet_states_topic, &typehash::RMF_FLEET_STATE, false),
+            (&config.task_api_responses_topic, &typehash::RMF_API_RESPONSE, true),
+        ] {
+            let key = graph::data_key(domain, topic, ty);
+            let (tx, st) = (work_tx.clone(), stats.clone());
+            let sub = session
+                .declare_subscriber(&key)
+                .callback(move |sample: zenoh::sample::Sample| {
+                    let bytes = sample.payload().to_bytes().into_owned();
+                    let work = if answers { Work::Answer(bytes) } else { Work::FleetState(bytes) };
+                    if tx.try_send(work).is_err() {
+                        count(&st, |s| s.queue_full += 1);
+                    }
+                })
+                .await
+                .map_err(zerr(format!("subscribing to {key}")))?;
+            subscribers.push(sub);
+        }
+        let key = graph::data_key(domain, &config.task_api_requests_topic, &typehash::RMF_API_REQUEST);
+        let publisher = session
+            .declare_publisher(key.clone())
+            .cache(CacheConfig::default().max_samples(requests_qos.depth as usize))
+            .sample_miss_detection(MissDetectionConfig::default().sporadic_heartbeat(Duration::from_secs(1)))
+            .publisher_detection()
+            .await
+            .map_err(zerr(format!("publishing on {key}")))?;
+        let mut declared = Vec::new();
+        for t in &tokens {
+            declared.push(session.liveliness().declare_token(t.as_str()).await.map_err(zerr(format!("token {t}")))?);
+        }
+        let worker = Worker {
+            config: config.clone(),
+            dispatcher: Dispatcher::new(config.policy.clone(), config.waypoints.clone(), &identity.zid),
+            robots: BTreeMap::new(),
+            publisher,
+            gid,
+            sequence: 0,
+            inputs,
+            stats: stats.clone(),
+        };
+        tokio::spawn(worker.run(work_rx));
+        info!(zid = identity.zid, domain, fleets = ?config.fleets, "Open-RMF adapter started (node /foresight_rmf)");
+        Ok(RmfAdapter { work: work_tx, stats, node_stats, tokens, _declared: declared, _subscribers: subscribers })
+    }
+
+    pub fn stats(&self) -> RmfStats {
+        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+
+    /// The liveliness tokens declared: the node's first.
+    pub fn tokens(&self) -> &[String] {
+        &self.tokens
+    }
+}
+
+impl Adapter for RmfAdapter {
+    fn name(&self) -> &str {
+        "rmf"
+    }
+
+    fn publish(&mut self, round: &PublishedRound<'_>) {
+        // Only robots named `<fleet>.<robot>` can be RMF's; the worker knows which are.
+        let placements: Vec<proto::Placement> =
+            round.placements.iter().filter(|p| p.robot_id.contains('.')).cloned().collect();
+        if !placements.is_empty() && self.work.try_send(Work::Round(round.now, placements)).is_err() {
+            count(&self.stats, |s| s.queue_full += 1);
+        }
+        if let Some(node) = &self.node_stats {
+            node.set_adapter("rmf", serde_json::to_value(self.stats()).unwrap_or_default());
+        }
+    }
+}
+
+/// What the worker keeps of a robot it has announced.
+struct Known {
+    last_seen: f64,
+}
+
+struct Worker {
+    config: RmfConfig,
+    dispatcher: Dispatcher,
+    /// Robots announced to the node (`RobotAlive`), by foresight id.
+    robots: BTreeMap<String, Known>,
+    publisher: zenoh_ext::AdvancedPublisher<'static>,
+    gid: [u8; 16],
+    sequence: i64,
+    inputs: AdapterInputs,
+    stats: Shared,
+}
+
+impl Worker {
+    async fn run(mut self, mut rx: mpsc::Receiver<Work>) {
+        let mut tick = tokio::time::interval(Duration::from_millis(250));
+        loop {
+            tokio::select! {
+                work = rx.recv() => match work {
+                    Some(Work::FleetState(bytes)) => self.on_fleet_state(&bytes),
+                    Some(Work::Answer(bytes)) => self.on_answer(&bytes),
+                    Some(Work::Round(now, placements)) => self.on_round(now, &placements).await,
+                    None => return,
+                },
+                _ = tick.tick() => self.expire(foresight_node::now()),
+            }
+            if self.inputs.is_closed() {
+                debug!("the node stopped: RMF worker ends");
+                return;
+            }
+        }
+    }
+
+    fn send(&self, input: AdapterInput) {
+        if self.inputs.try_send(input).is_err() {
+            count(&self.stats, |s| s.queue_full += 1);
+        }
+    }
+
+    fn gone(&mut self, id: &str, why: &str) {
+        if self.robots.remove(id).is_some() {
+            info!(robot = id, "RMF robot gone ({why})");
+            self.send(AdapterInput::RobotAlive { robot_id: id.to_owned(), alive: false });
+        }
+    }
+
+    fn on_fleet_state(&mut self, bytes: &[u8]) {
+        let fleet: FleetState = match msgs::decode(bytes) {
+            Ok(m) => m,
+            Err(e) => {
+                debug!("RMF fleet state dropped: {e}");
+                count(&self.stats, |s| s.decode_failed += 1);
+                return;
+            }
+        };
+        count(&self.stats, |s| s.fleet_states += 1);
+        if !self.config.fleets.is_empty() && !self.config.fleets.contains(&fleet.name) {
+            count(&self.stats, |s| s.other_fleet += fleet.robots.len() as u64);
+            return;
+        }
+        let now = foresight_node::now();
+        for robot in &fleet.robots {
+            self.on_robot(now, &fleet.name, robot);
+        }
+    }
+
+    fn on_robot(&mut self, now: f64, fleet: &str, robot: &RobotState) {
+        let id = format!("{fleet}.{}", robot.name);
+        if !foresight_core::tracking::is_key_chunk(&robot.name) {
+            debug!(robot = robot.name, fleet, "RMF robot name makes no foresight id: dropped");
+            count(&self.stats, |s| s.invalid += 1);
+            return;
+        }
+        if self.config.policy.level.as_ref().is_some_and(|l| *l != robot.location.level_name) {
+            count(&self.stats, |s| s.other_level += 1);
+            self.gone(&id, "on another level");
+            return;
+        }
+        self.dispatcher.robot_state(&id, fleet, robot);
+        let available = robot_available(robot, self.dispatcher.task_of(&id), self.config.policy.min_battery_percent);
+        let l = &robot.location;
+        let state = proto::RobotState {
+            stamp: Some(stamp_to_proto(now)),
+            robot_id: id.clone(),
+            pose: Some(proto::Pose2D { x: f64::from(l.x), y: f64::from(l.y), theta: f64::from(l.yaw) }),
+            available,
+        };
+        let obs = match RobotObs::try_from(state) {
+            Ok(o) => o,
+            Err(e) => {
+                debug!(robot = id, "RMF robot state dropped: {e}");
+                count(&self.stats, |s| s.invalid += 1);
+                return;
+            }
+        };
+        count(&self.stats, |s| s.robot_states += 1);
+        if self.robots.insert(id.clone(), Known { last_seen: now }).is_none() {
+            info!(robot = id, level = l.level_name, "RMF robot appeared");
+            self.send(AdapterInput::RobotAlive { robot_id: id, alive: true });
+        }
+        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+    }
+
+    async fn on_round(&mut self, now: f64, placements: &[proto::Placement]) {
+        for p in placements {
+            if !self.robots.contains_key(&p.robot_id) {
+                continue;
+            }
+            let target = p.target.unwrap_or_default();
+            for request in self.dispatcher.placement(now, &p.robot_id, target.x, target.y, target.theta) {
+                self.put(&request).await;
+            }
+        }
+    }
+
+    async fn put(&mut self, request: &Request) {
+        let message = ApiRequest { json_msg: request.json().to_owned(), request_id: request.request_id().to_owned() };
+        self.sequence += 1;
+        let attachment =
+            graph::attachment(self.config.attachment, self.sequence, (foresight_node::now() * 1e9) as i64, &self.gid);
+        match self.publisher.put(msgs::encode(&message)).attachment(attachment).await {
+            Ok(()) => match request {
+                Request::Task { robot_id, waypoint, request_id, .. } => {
+                    info!(robot = robot_id, waypoint, request_id, "RMF task requested");
+                    count(&self.stats, |s| s.tasks_sent += 1);
+                }
+                Request::Cancel { robot_id, task_id, .. } => {
+                    info!(robot = robot_id, task_id, "RMF task cancelled (replaced)");
+                    count(&self.stats, |s| s.cancels_sent += 1);
+                }
+            },
+            Err(e) => {
+                warn!(request = request.request_id(), "RMF request put failed: {e}");
+                count(&self.stats, |s| s.publish_failed += 1);
+            }
+        }
+    }
+
+    fn on_answer(&mut self, bytes: &[u8]) {
+        let answer: ApiResponse = match msgs::decode(bytes) {
+            Ok(m) => m,
+            Err(e) => {
+                debug!("RMF task API answer dropped: {e}");
+                count(&self.stats, |s| s.decode_failed += 1);
+                return;
+            }
+        };
+        match self.dispatcher.answer(foresight_node::now(), &answer.request_id, answer.kind, &answer.json_msg) {
+            Answer::TaskAccepted { robot_id, task_id } => {
+                info!(robot = robot_id, task_id, "RMF booked the task");
+                count(&self.stats, |s| s.tasks_accepted += 1);
+            }
+            Answer::TaskRefused { robot_id, errors } => {
+                warn!(robot = robot_id, errors, "RMF refused the task");
+                count(&self.stats, |s| s.tasks_refused += 1);
+            }
+            Answer::Cancelled { robot_id, task_id } => debug!(robot = robot_id, task_id, "RMF cancelled the task"),
+            Answer::CancelRefused { robot_id, task_id, errors } => {
+                warn!(robot = robot_id, task_id, errors, "RMF refused to cancel the task");
+                count(&self.stats, |s| s.cancels_refused += 1);
+            }
+            Answer::Acknowledged | Answer::NotOurs => {}
+            Answer::Malformed { request_id, reason } => {
+                warn!(request_id, "RMF's answer is not what its schema says: {reason}");
+                count(&self.stats, |s| s.answers_malformed += 1);
+            }
+        }
+    }
+
+    fn expire(&mut self, now: f64) {
+        let timeout = self.config.robot_timeout_s;
+        let silent: Vec<String> =
+            self.robots.iter().filter(|(_, k)| now - k.last_seen > timeout).map(|(id, _)| id.clone()).collect();
+        for id in silent {
+            count(&self.stats, |s| s.robots_timed_out += 1);
+            self.gone(&id, "absent from its fleet's states for robot_timeout_s");
+        }
+    }
+}
