@@ -4,6 +4,7 @@
 use anyhow::Context;
 use foresight::lcm::{LcmAdapter, LcmConfig};
 use foresight::node::{self, Config};
+use foresight::ros2::rmf::{RmfAdapter, RmfConfig};
 use foresight::ros2::{Ros2Adapter, Ros2Config};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -35,6 +36,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let zenoh = config.zenoh.to_zenoh()?;
     node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
         .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
+    // The adapters' tables too, so that a typo there fails now, not after a long load.
+    let in_file = || config.path.display().to_string();
+    let ros2 = config.ros2.clone().map(Ros2Config::from_table).transpose().with_context(in_file)?;
+    let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().with_context(in_file)?;
+    let base = config.path.parent().unwrap_or(std::path::Path::new("."));
+    let rmf = config.rmf.clone().map(|t| RmfConfig::from_table(t, base)).transpose().with_context(in_file)?;
     // Signals are watched from here on: one that arrives while the scenario (and its
     // distance fields) is still being built ends the process cleanly, without serving.
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -78,9 +85,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
-    let ros2 =
-        config.ros2.clone().map(Ros2Config::from_table).transpose().context(config.path.display().to_string())?;
-    let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().context(config.path.display().to_string())?;
     let record = match (args.record, &config.record) {
         (Some(file), r) => Some((file, r.as_ref().and_then(|r| r.rotate_bytes))),
         (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
@@ -112,6 +116,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             let adapter =
                 Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
                     .await?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        if let Some(rmf) = &rmf {
+            let adapter =
+                RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats())).await?;
             predictor.add_adapter(Box::new(adapter));
         }
         if let Some(lcm) = &lcm {

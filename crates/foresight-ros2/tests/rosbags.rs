@@ -1,8 +1,10 @@
 //! foresight's ROS 2 messages against rosbags (an independent pure-Python implementation
 //! of ROS 2 CDR and of REP 2011 type hashes): the same hashes, the same fields, and
-//! rosbags re-serialises foresight's bytes byte for byte.
+//! rosbags re-serialises foresight's bytes byte for byte. Open-RMF's messages are
+//! registered with rosbags from the upstream `.msg` files (`tests/fixtures/rmf`).
 
 use foresight_ros2::msgs::*;
+use foresight_ros2::rmf::msgs as rmf;
 use foresight_ros2::typehash;
 use foresight_testkit::{python, workspace_root};
 use serde_json::{json, Value};
@@ -38,6 +40,37 @@ fn rosbags_agrees_on_hashes_and_bytes() {
         pose: PoseWithCovariance { pose, covariance: Covariance(covariance) },
     };
     let stamped = PoseStamped { header: header.clone(), pose };
+    let location = |x: f32, level: &str| rmf::Location {
+        t: Time { sec: 5, nanosec: 6 },
+        x,
+        y: -1.5,
+        yaw: 0.25,
+        obey_approach_speed_limit: true,
+        approach_speed_limit: 0.5,
+        level_name: level.into(),
+        index: 9,
+    };
+    let fleet = rmf::FleetState {
+        name: "tinyRobot".into(),
+        robots: vec![rmf::RobotState {
+            name: "tinyRobot1".into(),
+            model: "TinyRobot".into(),
+            task_id: "task-7".into(),
+            seq: 3,
+            mode: rmf::RobotMode { mode: rmf::RobotMode::MOVING, mode_request_id: 11, performing_action: "".into() },
+            battery_percent: 87.5,
+            location: location(2.5, "L1"),
+            path: vec![location(3.0, "L1"), location(4.0, "L2")],
+        }],
+    };
+    let location_json = |x: f64, level: &str| {
+        json!({"t": {"sec": 5, "nanosec": 6}, "x": x, "y": -1.5, "yaw": 0.25, "obey_approach_speed_limit": true,
+               "approach_speed_limit": 0.5, "level_name": level, "index": 9})
+    };
+    let fleet_json = json!({"name": "tinyRobot", "robots": [{
+        "name": "tinyRobot1", "model": "TinyRobot", "task_id": "task-7", "seq": 3,
+        "mode": {"mode": 2, "mode_request_id": 11, "performing_action": ""}, "battery_percent": 87.5,
+        "location": location_json(2.5, "L1"), "path": [location_json(3.0, "L1"), location_json(4.0, "L2")]}]});
     let header_json = json!({"stamp": {"sec": 1_700_000_000, "nanosec": 250_000_000}, "frame_id": "map"});
     let q = pose.orientation;
     let pose_json =
@@ -56,6 +89,17 @@ fn rosbags_agrees_on_hashes_and_bytes() {
             json!({"header": header_json, "pose": {"pose": pose_json, "covariance": covariance.to_vec()}}),
         ),
         ("std_msgs/msg/Bool", encode(&Bool { data: true }), json!({"data": true})),
+        ("rmf_fleet_msgs/msg/FleetState", encode(&fleet), fleet_json),
+        (
+            "rmf_task_msgs/msg/ApiRequest",
+            encode(&rmf::ApiRequest { json_msg: "{\"type\": \"x\"}".into(), request_id: "fs-task-1".into() }),
+            json!({"json_msg": "{\"type\": \"x\"}", "request_id": "fs-task-1"}),
+        ),
+        (
+            "rmf_task_msgs/msg/ApiResponse",
+            encode(&rmf::ApiResponse { kind: 2, json_msg: "{}".into(), request_id: "r".into() }),
+            json!({"type": 2, "json_msg": "{}", "request_id": "r"}),
+        ),
     ];
     let mut child = Command::new(&python)
         .arg(workspace_root().join("tests/python/rosbags_check.py"))
@@ -87,6 +131,16 @@ fn rosbags_agrees_on_hashes_and_bytes() {
         typehash::POSE_WITH_COVARIANCE_STAMPED.type_hash()
     );
     assert_eq!(hashes["std_msgs/msg/Bool"], typehash::BOOL.type_hash());
+    for t in [
+        &typehash::RMF_LOCATION,
+        &typehash::RMF_ROBOT_MODE,
+        &typehash::RMF_ROBOT_STATE,
+        &typehash::RMF_FLEET_STATE,
+        &typehash::RMF_API_REQUEST,
+        &typehash::RMF_API_RESPONSE,
+    ] {
+        assert_eq!(hashes[t.name], t.type_hash(), "{}", t.name);
+    }
     assert_eq!(lines.len(), 1 + cases.len());
     for ((name, bytes, expected), got) in cases.iter().zip(&lines[1..]) {
         assert_eq!(got["type"], *name);
@@ -97,4 +151,5 @@ fn rosbags_agrees_on_hashes_and_bytes() {
     }
     assert_eq!(decode::<GoalBelief>(&encode(&belief)).unwrap(), belief);
     assert_eq!(decode::<PoseWithCovarianceStamped>(&encode(&amcl)).unwrap(), amcl);
+    assert_eq!(decode::<rmf::FleetState>(&encode(&fleet)).unwrap(), fleet);
 }

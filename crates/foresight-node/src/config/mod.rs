@@ -73,6 +73,8 @@ pub struct Config {
     pub ros2: Option<toml::Table>,
     /// The `[lcm]` table as written (off when absent), validated by `foresight-lcm`.
     pub lcm: Option<toml::Table>,
+    /// The `[rmf]` table as written (off when absent), validated by `foresight-ros2`.
+    pub rmf: Option<toml::Table>,
     /// `[learning]`, when enabled.
     pub learning: Option<LearningConfig>,
     /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
@@ -355,6 +357,7 @@ impl Config {
             node,
             ros2: raw.ros2,
             lcm: raw.lcm,
+            rmf: raw.rmf,
             learning,
             record,
             foxglove,

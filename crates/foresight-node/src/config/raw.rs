@@ -26,6 +26,8 @@ pub(crate) struct Raw {
     pub(crate) ros2: Option<toml::Table>,
     /// `[lcm]`: checked by the LCM adapter (`foresight-lcm`).
     pub(crate) lcm: Option<toml::Table>,
+    /// `[rmf]`: checked by the Open-RMF adapter (`foresight-ros2`).
+    pub(crate) rmf: Option<toml::Table>,
     /// Online learning of the interaction model.
     #[serde(default)]
     pub(crate) learning: RawLearning,
