@@ -12,6 +12,7 @@ mod live_view;
 mod node;
 mod record;
 mod render;
+mod rmf;
 mod robustness;
 mod security;
 mod sim_cli;

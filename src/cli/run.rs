@@ -120,7 +120,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         if let Some(rmf) = &rmf {
             let adapter =
-                RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats())).await?;
+                RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
+                    .await?;
             predictor.add_adapter(Box::new(adapter));
         }
         if let Some(lcm) = &lcm {
