@@ -5,6 +5,7 @@ pub mod csv_tables;
 pub mod error;
 pub mod map;
 pub mod objects;
+pub mod rmf_building;
 pub mod scenario;
 pub mod trajectories;
 pub mod writer;
