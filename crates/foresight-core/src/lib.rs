@@ -11,6 +11,7 @@
 //! alternative to the paper's per-pose belief.
 pub mod astar;
 pub mod belief;
+pub mod building;
 pub mod components;
 pub mod field;
 pub mod filter;

@@ -116,15 +116,65 @@ impl ScenarioFiles {
         }
     }
 
-    /// A scenario directory, or the built-in demo building when `dir` is `demo` and no
-    /// such directory exists (so `foresight regions demo` works from anywhere).
+    /// A scenario directory; the built-in demo building when `dir` is `demo` and no such
+    /// directory exists (so `foresight regions demo` works from anywhere); or one level of an
+    /// Open-RMF building ([`building_source`]).
     pub fn read_dir_or_builtin(dir: &Path) -> Result<Self, LoadError> {
         if dir == Path::new(BUILTIN_DEMO) && !dir.exists() {
             Ok(Self::builtin_demo())
+        } else if let Some((file, level)) = building_source(dir) {
+            Self::from_building(&file, level.as_deref())
         } else {
             Self::read_dir(dir)
         }
     }
+
+    /// Level `level` (default: the building's first) of an Open-RMF `.building.yaml`, as the
+    /// files of a scenario directory (`map.yaml`, `map.pgm`, `objects.yaml`), made in memory:
+    /// every command, recording and replay reads a level as it reads a directory. Models
+    /// are mapped through `rmf_models.csv` beside the building file, else the built-in
+    /// mapping; the scenario's model is `interaction_model.csv` beside it, if any.
+    pub fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
+        use super::rmf_building::{ModelClasses, RmfBuilding};
+        use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
+        let building = RmfBuilding::load(file)?;
+        let level = level.unwrap_or(&building.levels[0].name).to_owned();
+        let beside = |name: &str| file.parent().map(|d| d.join(name)).filter(|p| p.exists());
+        let classes = match beside("rmf_models.csv") {
+            Some(p) => ModelClasses::load(&p)?,
+            None => ModelClasses::builtin(),
+        };
+        let floor = building.level_floor(&level, &classes)?;
+        if !floor.unmapped.is_empty() {
+            let left: Vec<String> = floor.unmapped.iter().map(|(m, n)| format!("{m} ×{n}")).collect();
+            tracing::info!(building = %file.display(), level, "models without a class, left out: {}", left.join(", "));
+        }
+        let dir = PathBuf::from(format!("{}@{level}", file.display()));
+        let image = map_pgm(&floor.floor)
+            .ok_or_else(|| LoadError::invalid(dir.join(MAP_IMAGE), "pixel buffer does not match the size"))?;
+        let model = match beside("interaction_model.csv") {
+            Some(p) => Some((p.clone(), read_text(&p)?)),
+            None => None,
+        };
+        Ok(Self {
+            map_yaml: (dir.join(MAP_YAML), map_yaml(&floor.floor)),
+            image: (dir.join(MAP_IMAGE), image),
+            objects: (dir.join(OBJECTS_YAML), objects_yaml(&floor.floor)),
+            model,
+        })
+    }
+}
+
+/// Where `path` names an Open-RMF building: the `.building.yaml` itself or a directory
+/// holding exactly one (and no `map.yaml`), optionally followed by `@LEVEL`
+/// (`../shared/maps/rmf_hotel@L2`). Returns the file and the level asked for.
+pub fn building_source(path: &Path) -> Option<(PathBuf, Option<String>)> {
+    if path.exists() {
+        return super::rmf_building::building_file(path).map(|f| (f, None));
+    }
+    let text = path.to_str()?;
+    let (base, level) = text.rsplit_once('@')?;
+    super::rmf_building::building_file(Path::new(base)).map(|f| (f, Some(level.to_owned())))
 }
 
 /// The name that stands for the built-in demo building.

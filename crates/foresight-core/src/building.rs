@@ -1,0 +1,476 @@
+//! Buildings of several levels joined by portals (lifts and stairs): one belief over the
+//! activity regions of every level, the path length to a region on another level going
+//! through the portals (docs/method.md §4 across levels).
+//!
+//! Each level is a [`Scenario`] of its own (its grid, regions and distance fields). A portal
+//! stops on some levels at a point of each; riding it from one level to another costs
+//! `board_cost_m + per_level_cost_m · (levels travelled)`, in metres of walking (a lift's
+//! wait and ride times multiplied by a walking speed; a stair's climb). The path from a
+//! person on level `a` to region `r` on level `b` is the shortest combination of walks and
+//! rides, **exact with respect to the per-level distance fields plus the portal costs**:
+//!
+//! - one distance field per portal stop, built with the level's ([`DistanceField`]);
+//! - at build, two small tables: the walk between every two stops of a level (one lookup
+//!   in a stop's field each) and the walk from every stop to every region of its level (one
+//!   lookup in the region's field each);
+//! - per update: one lookup per stop of the person's level, a Dijkstra over the stops
+//!   (rides and walks between stops, a graph of at most portals × levels nodes), then per
+//!   region on another level the minimum over its level's stops of stop distance + table.
+//!
+//! Per-update work depends on the numbers of portals and regions, not on the map's size,
+//! and memory is what the levels hold plus one field per stop: no field per region pair.
+//! θ_opt towards a region on another level is the heading along the path to the first
+//! portal of that shortest combination (its stop field's look-ahead). A region of the
+//! person's own level keeps its direct path (a detour through other levels is taken when it
+//! is strictly shorter, which a positive boarding cost makes rare).
+
+use super::belief::{Belief, LikelihoodParams, PathObservation};
+use super::field::DistanceField;
+use super::geometry::Pose;
+use super::grid::Cell;
+use super::model::InteractionModel;
+use super::regions::{ActivityRegion, RegionId};
+use super::scenario::{PriorTables, Scenario};
+use nalgebra::Point2;
+
+/// What a portal is: a lift (board, wait, ride) or stairs (walk).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PortalKind {
+    Lift,
+    Stairs,
+}
+
+/// One level a portal stops at, and where (the point people enter and leave it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PortalStop {
+    pub level: usize,
+    pub position: Point2<f64>,
+}
+
+/// A lift or a stair between levels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Portal {
+    pub name: String,
+    pub kind: PortalKind,
+    pub stops: Vec<PortalStop>,
+    /// Cost of one ride, in metres of walking: a lift's mean wait, a stair's landing.
+    pub board_cost_m: f64,
+    /// Cost per level travelled, in metres of walking.
+    pub per_level_cost_m: f64,
+}
+
+/// One level of a building.
+#[derive(Debug)]
+pub struct BuildingLevel {
+    pub name: String,
+    pub elevation: f64,
+    pub scenario: Scenario,
+}
+
+/// Why a building cannot be assembled.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildingError {
+    #[error("a building needs at least one level")]
+    NoLevels,
+    #[error("portal `{portal}`: stop on level {level}, which the building does not have")]
+    NoSuchLevel { portal: String, level: usize },
+    #[error("portal `{portal}`: no free cell near its stop on level `{level}` ({x:.2}, {y:.2})")]
+    StopBlocked { portal: String, level: String, x: f64, y: f64 },
+    #[error("portal `{portal}`: costs must be finite and >= 0")]
+    BadCost { portal: String },
+}
+
+/// A stop as the search sees it: portal, level, its cell and field.
+#[derive(Debug)]
+struct Stop {
+    portal: usize,
+    level: usize,
+    field: DistanceField,
+}
+
+/// A building: its levels, portals, and the tables that make cross-level paths lookups.
+#[derive(Debug)]
+pub struct Building {
+    levels: Vec<BuildingLevel>,
+    portals: Vec<Portal>,
+    stops: Vec<Stop>,
+    /// Per stop, the stops of its level with the walk between them.
+    walks: Vec<Vec<(usize, f64)>>,
+    /// Per stop, the stops of the same portal on other levels with the ride's cost.
+    rides: Vec<Vec<(usize, f64)>>,
+    /// Per stop, the walk from it to each region of its level (by local region index).
+    to_region: Vec<Vec<Option<f64>>>,
+    /// Global region index → (level, local region).
+    regions: Vec<(usize, RegionId)>,
+    /// Per level, its first global region index.
+    offsets: Vec<usize>,
+    priors: PriorTables,
+    all_regions: Vec<ActivityRegion>,
+}
+
+impl Building {
+    /// Assembles a building; `model` must hold every level's classes (the prior is over
+    /// the regions of all levels, Eq. 1 on the concatenated regions).
+    pub fn new(
+        levels: Vec<BuildingLevel>,
+        portals: Vec<Portal>,
+        model: &InteractionModel,
+    ) -> Result<Building, BuildingError> {
+        if levels.is_empty() {
+            return Err(BuildingError::NoLevels);
+        }
+        let mut stops = Vec::new();
+        for (p, portal) in portals.iter().enumerate() {
+            if !(portal.board_cost_m.is_finite()
+                && portal.board_cost_m >= 0.0
+                && portal.per_level_cost_m.is_finite()
+                && portal.per_level_cost_m >= 0.0)
+            {
+                return Err(BuildingError::BadCost { portal: portal.name.clone() });
+            }
+            for stop in &portal.stops {
+                let level = levels
+                    .get(stop.level)
+                    .ok_or(BuildingError::NoSuchLevel { portal: portal.name.clone(), level: stop.level })?;
+                let s = &level.scenario;
+                let cell = s.start_cell(stop.position).ok_or_else(|| BuildingError::StopBlocked {
+                    portal: portal.name.clone(),
+                    level: level.name.clone(),
+                    x: stop.position.x,
+                    y: stop.position.y,
+                })?;
+                stops.push(Stop {
+                    portal: p,
+                    level: stop.level,
+                    field: DistanceField::compute(&s.grid, s.free_index(), cell),
+                });
+            }
+        }
+        // Levels in the order of their elevations: a ride's length in levels.
+        let mut order: Vec<usize> = (0..levels.len()).collect();
+        order.sort_by(|&a, &b| levels[a].elevation.total_cmp(&levels[b].elevation));
+        let rank: Vec<usize> = (0..levels.len()).map(|l| order.iter().position(|&o| o == l).unwrap_or(0)).collect();
+        let cell_of = |s: &Stop| s.field.goal();
+        let mut walks = vec![Vec::new(); stops.len()];
+        let mut rides = vec![Vec::new(); stops.len()];
+        for (i, a) in stops.iter().enumerate() {
+            let index = levels[a.level].scenario.free_index();
+            for (j, b) in stops.iter().enumerate() {
+                if i == j {
+                    continue;
+                }
+                if a.level == b.level {
+                    if let Some(d) = a.field.distance(index, cell_of(b)) {
+                        walks[i].push((j, d));
+                    }
+                } else if a.portal == b.portal {
+                    let portal = &portals[a.portal];
+                    let travelled = rank[a.level].abs_diff(rank[b.level]) as f64;
+                    rides[i].push((j, portal.board_cost_m + portal.per_level_cost_m * travelled));
+                }
+            }
+        }
+        let to_region = stops
+            .iter()
+            .map(|s| {
+                let scenario = &levels[s.level].scenario;
+                (0..scenario.regions.len())
+                    .map(|r| {
+                        scenario.field(RegionId(r as u32)).and_then(|f| f.distance(scenario.free_index(), cell_of(s)))
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut regions = Vec::new();
+        let mut offsets = Vec::new();
+        let mut all_regions = Vec::new();
+        for (l, level) in levels.iter().enumerate() {
+            offsets.push(regions.len());
+            for r in &level.scenario.regions {
+                let mut global = r.clone();
+                global.id = RegionId(regions.len() as u32);
+                all_regions.push(global);
+                regions.push((l, r.id));
+            }
+        }
+        let settings = levels[0].scenario.settings.prior;
+        let priors = PriorTables::new(model, &all_regions, settings);
+        Ok(Building { levels, portals, stops, walks, rides, to_region, regions, offsets, priors, all_regions })
+    }
+
+    pub fn levels(&self) -> &[BuildingLevel] {
+        &self.levels
+    }
+
+    pub fn portals(&self) -> &[Portal] {
+        &self.portals
+    }
+
+    /// Every region of every level, numbered across the building.
+    pub fn regions(&self) -> &[ActivityRegion] {
+        &self.all_regions
+    }
+
+    /// The level and level-local id of a building-wide region.
+    pub fn region_level(&self, region: RegionId) -> (usize, RegionId) {
+        self.regions[region.index()]
+    }
+
+    /// The building-wide id of a level's region.
+    pub fn global_region(&self, level: usize, region: RegionId) -> RegionId {
+        RegionId((self.offsets[level] + region.index()) as u32)
+    }
+
+    pub fn priors(&self) -> &PriorTables {
+        &self.priors
+    }
+
+    /// Shortest distance from the person's cell on `level` to every stop, through at least
+    /// one ride when `ridden`; and for each stop, the stop of `level` it was left from.
+    fn stop_distances(&self, level: usize, start: Cell) -> Vec<(f64, usize)> {
+        let index = self.levels[level].scenario.free_index();
+        let n = self.stops.len();
+        // dist[i]: best with ≥ 1 ride; `first`: the stop of the person's level walked to first.
+        let mut dist = vec![(f64::INFINITY, usize::MAX); n];
+        let mut done = vec![false; n];
+        for (i, s) in self.stops.iter().enumerate().filter(|(_, s)| s.level == level) {
+            if let Some(d) = s.field.distance(index, start) {
+                for &(j, ride) in &self.rides[i] {
+                    if d + ride < dist[j].0 {
+                        dist[j] = (d + ride, i);
+                    }
+                }
+            }
+        }
+        // Dijkstra over at most portals × levels nodes: a linear scan beats a heap here.
+        loop {
+            let next =
+                (0..n).filter(|&i| !done[i] && dist[i].0.is_finite()).min_by(|&a, &b| dist[a].0.total_cmp(&dist[b].0));
+            let Some(i) = next else { break };
+            done[i] = true;
+            let (d, first) = dist[i];
+            for &(j, cost) in self.walks[i].iter().chain(&self.rides[i]) {
+                if d + cost < dist[j].0 {
+                    dist[j] = (d + cost, first);
+                }
+            }
+        }
+        dist
+    }
+
+    /// L and Δa for every region of the building (building-wide ids) from `pose` on `level`.
+    pub fn observe(&self, level: usize, pose: &Pose) -> Vec<Option<PathObservation>> {
+        let scenario = &self.levels[level].scenario;
+        let mut out = vec![None; self.regions.len()];
+        let here = scenario.observe(pose);
+        let Some(start) = scenario.start_cell(pose.position()) else { return out };
+        let dist = self.stop_distances(level, start);
+        for (g, &(l, r)) in self.regions.iter().enumerate() {
+            // The best way through the stops of the region's level.
+            let via = self
+                .stops
+                .iter()
+                .enumerate()
+                .filter(|(i, s)| s.level == l && dist[*i].0.is_finite())
+                .filter_map(|(i, _)| self.to_region[i][r.index()].map(|d| (dist[i].0 + d, dist[i].1)))
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            let direct = if l == level { here[r.index()] } else { None };
+            out[g] = match (direct, via) {
+                (Some(d), Some((v, _))) if d.length_m <= v => Some(d),
+                (Some(d), None) => Some(d),
+                (_, Some((length_m, first))) => {
+                    let field = &self.stops[first].field;
+                    let heading_error_rad = if field.distance(scenario.free_index(), start) == Some(0.0) {
+                        0.0
+                    } else {
+                        let ends = DistanceField::lookahead_cells(
+                            &[(field, start)],
+                            &scenario.grid,
+                            scenario.free_index(),
+                            scenario.settings.lookahead_m,
+                        );
+                        match ends.first().copied().flatten() {
+                            Some(c) => pose.heading_error_to(scenario.grid.center(c)),
+                            None => 0.0,
+                        }
+                    };
+                    Some(PathObservation { length_m, heading_error_rad })
+                }
+                (None, None) => None,
+            };
+        }
+        out
+    }
+
+    /// The belief over every region of the building for a person at `pose` on `level` whose
+    /// last region (building-wide id) is `last`: Eq. (7)/(8) over all levels' regions.
+    pub fn belief(&self, params: &LikelihoodParams, level: usize, pose: &Pose, last: Option<RegionId>) -> Belief {
+        let centre = if params.centre_heading_exponent == 0.0 {
+            Vec::new()
+        } else {
+            super::belief::centre_heading_errors(pose, &self.all_regions)
+        };
+        Belief::from_parts_centred(params, self.priors.prior(last), &self.observe(level, pose), &centre)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Footprint;
+    use crate::grid::{CellState, OccupancyGrid};
+    use crate::model::TransitionCounts;
+    use crate::objects::SemanticObject;
+    use crate::scenario::Settings;
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+
+    /// A 10 m × 6 m level with a wall across x = 5 m that has a gap at y ∈ [0.5, 1.5] only
+    /// on level 0: level 1's halves are joined only through level 0 (its objects are in its
+    /// east half, which is therefore where its goals are).
+    fn level(name: &str, gap: bool, objects: &[(&str, &str, f64, f64)]) -> BuildingLevel {
+        let (w, h, res) = (100usize, 60usize, 0.1);
+        let states: Vec<CellState> = (0..w * h)
+            .map(|i| {
+                let (c, r) = (i % w, i / w);
+                let border = c == 0 || r == 0 || c == w - 1 || r == h - 1;
+                let wall = c == 50 && !(gap && (5..15).contains(&r));
+                if border || wall {
+                    CellState::Occupied
+                } else {
+                    CellState::Free
+                }
+            })
+            .collect();
+        let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
+        let objects: Vec<SemanticObject> = objects
+            .iter()
+            .map(|&(id, class, x, y)| SemanticObject {
+                id: id.into(),
+                class: class.into(),
+                footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.4, depth: 0.4 },
+                z_range: None,
+            })
+            .collect();
+        let scenario = Scenario::build(grid, objects, model(), Settings::default()).unwrap();
+        BuildingLevel { name: name.into(), elevation: 0.0, scenario }
+    }
+
+    fn model() -> InteractionModel {
+        let mut counts = TransitionCounts::new();
+        counts.add("bed", "sofa", 3);
+        counts.add("sofa", "bed", 1);
+        counts.add("bed", "table", 1);
+        InteractionModel::new(&counts, 1.0, ["bed", "sofa", "table"].into_iter()).unwrap()
+    }
+
+    fn building() -> Building {
+        let mut l0 = level("L0", true, &[("bed_0", "bed", 2.0, 4.0)]);
+        l0.elevation = 0.0;
+        let mut l1 = level("L1", false, &[("sofa_1", "sofa", 8.0, 4.0), ("table_1", "table", 7.0, 2.0)]);
+        l1.elevation = 4.0;
+        let lift = |name: &str, x: f64, y: f64| Portal {
+            name: name.into(),
+            kind: PortalKind::Lift,
+            stops: vec![
+                PortalStop { level: 0, position: Point2::new(x, y) },
+                PortalStop { level: 1, position: Point2::new(x, y) },
+            ],
+            board_cost_m: 7.0,
+            per_level_cost_m: 2.0,
+        };
+        Building::new(vec![l0, l1], vec![lift("west", 1.0, 1.0), lift("east", 9.0, 1.0)], &model()).unwrap()
+    }
+
+    /// Dijkstra on the levels' grids stacked, joined by the lifts' edges: the reference.
+    fn reference(b: &Building, level: usize, from: Cell, to_level: usize, to: Cell) -> f64 {
+        let sizes: Vec<usize> = b.levels.iter().map(|l| l.scenario.grid.len()).collect();
+        let base: Vec<usize> = sizes
+            .iter()
+            .scan(0, |acc, s| {
+                let v = *acc;
+                *acc += s;
+                Some(v)
+            })
+            .collect();
+        let mut dist = vec![f64::INFINITY; sizes.iter().sum()];
+        let mut heap = BinaryHeap::new();
+        dist[base[level] + from] = 0.0;
+        heap.push((Reverse(0f64.to_bits()), level, from));
+        while let Some((Reverse(d), l, c)) = heap.pop() {
+            let d = f64::from_bits(d);
+            if d > dist[base[l] + c] {
+                continue;
+            }
+            let grid = &b.levels[l].scenario.grid;
+            let mut next: Vec<(usize, Cell, f64)> = grid.neighbors(c).map(|(n, cost)| (l, n, cost)).collect();
+            for portal in &b.portals {
+                for s in &portal.stops {
+                    if s.level == l && b.levels[l].scenario.start_cell(s.position) == Some(c) {
+                        for t in portal.stops.iter().filter(|t| t.level != l) {
+                            let cell = b.levels[t.level].scenario.start_cell(t.position).unwrap();
+                            next.push((t.level, cell, portal.board_cost_m + portal.per_level_cost_m));
+                        }
+                    }
+                }
+            }
+            for (nl, n, cost) in next {
+                if d + cost < dist[base[nl] + n] {
+                    dist[base[nl] + n] = d + cost;
+                    heap.push((Reverse((d + cost).to_bits()), nl, n));
+                }
+            }
+        }
+        dist[base[to_level] + to]
+    }
+
+    #[test]
+    fn cross_level_paths_equal_a_search_of_the_stacked_levels() {
+        let b = building();
+        assert_eq!(b.regions().len(), 3);
+        for (level, x, y) in [(0usize, 3.0, 5.0), (0, 7.0, 2.0), (1, 3.0, 5.0), (1, 7.5, 5.5)] {
+            let pose = Pose::new(x, y, 0.0);
+            let obs = b.observe(level, &pose);
+            let start = b.levels[level].scenario.start_cell(pose.position()).unwrap();
+            for (g, o) in obs.iter().enumerate() {
+                let (l, r) = b.region_level(RegionId(g as u32));
+                let goal = b.levels[l].scenario.goal_cell(r).unwrap();
+                let want = reference(&b, level, start, l, goal);
+                let got = o.expect("every region is reachable").length_m;
+                let tol = 4.0 * b.levels.iter().map(|l| l.scenario.field_tolerance_m()).fold(0.0, f64::max) + 1e-9;
+                assert!((got - want).abs() <= tol, "level {level} ({x}, {y}) → region {g}: {got} vs {want}");
+            }
+        }
+        // From L1's west half, L1's own regions (east half) are two rides away: down the
+        // west lift, through L0's gap, up the east lift (2 × 9 m of rides alone).
+        let obs = b.observe(1, &Pose::new(3.0, 5.0, 0.0));
+        assert!(obs[1].unwrap().length_m > 2.0 * 9.0 + 8.0, "{:?}", obs[1]);
+        // On L1's west half, the sofa (east half of L1) is reached only down the west lift,
+        // through L0's gap, and up the east lift: two rides.
+        let obs = b.observe(1, &Pose::new(3.0, 5.0, 0.0));
+        let sofa = b.global_region(1, b.levels[1].scenario.region_of_object("sofa_1").unwrap());
+        assert!(obs[sofa.index()].unwrap().length_m > 2.0 * 9.0, "{:?}", obs[sofa.index()]);
+    }
+
+    #[test]
+    fn the_belief_spans_every_level_and_heads_for_the_lift() {
+        let b = building();
+        let bed = b.global_region(0, RegionId(0));
+        // Someone on L0 by the west lift after the bed: L1's regions (its east half) are
+        // reached by the east lift (the west one leads to L1's closed-off west half), so
+        // the heading term looks east, along the path to the east lift.
+        let east = Pose::new(2.0, 1.0, 0.0);
+        let west = Pose::new(2.0, 1.0, std::f64::consts::PI);
+        let belief = b.belief(&LikelihoodParams::default(), 0, &east, Some(bed));
+        let total: f64 = belief.regions.iter().map(|r| r.probability).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        let (to_east, to_west) = (b.observe(0, &east), b.observe(0, &west));
+        for g in 1..3 {
+            assert!(to_east[g].unwrap().heading_error_rad < 0.5, "region {g}: {:?}", to_east[g]);
+            assert!(to_west[g].unwrap().heading_error_rad > 2.5, "region {g}: {:?}", to_west[g]);
+            let facing_west = b.belief(&LikelihoodParams::default(), 0, &west, Some(bed));
+            assert!(belief.regions[g].likelihood > 2.0 * facing_west.regions[g].likelihood);
+        }
+        assert_eq!(belief.regions[bed.index()].prior, 0.0, "Eq. 1 gives the last region no mass");
+    }
+}
