@@ -3,6 +3,7 @@ mod architecture;
 #[cfg(feature = "bench")]
 mod bench;
 mod bridges;
+mod building;
 mod cli;
 mod day;
 mod eval;

@@ -77,3 +77,14 @@ pub fn shared_map(name: &str) -> Option<PathBuf> {
         None
     }
 }
+
+/// `../shared/maps/NAME` when it holds an Open-RMF building (`*.building.yaml`).
+pub fn shared_building(name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps").join(name);
+    if foresight::files::rmf_building::building_file(&p).is_some() {
+        Some(p)
+    } else {
+        eprintln!("skipping: {} is absent (shared maps are not part of the repository)", p.display());
+        None
+    }
+}

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug, Clone)]
 pub struct ScenarioArgs {
     /// Scenario directory: map.yaml (+ image), objects.yaml, optionally interaction_model.csv;
-    /// `demo` is the built-in demo building.
+    /// `demo` is the built-in demo building; an Open-RMF `.building.yaml` (or a directory
+    /// holding one) with `@LEVEL` for one of its levels (`regions` also takes the whole).
     pub dir: PathBuf,
     /// Interaction model counts (from,to,count); default: the scenario's own, else the built-in one.
     #[arg(long)]
@@ -33,6 +34,11 @@ impl ScenarioArgs {
     /// Loads the scenario; its distance fields are built when a command first needs them
     /// (`regions` never does; a belief builds them all, on all cores).
     pub fn load(&self) -> anyhow::Result<Loaded> {
+        Ok(load_scenario(&self.dir, &self.options())?)
+    }
+
+    /// How [`Self::load`] loads (also a whole building's levels).
+    pub fn options(&self) -> LoadOptions {
         let mut options = LoadOptions { model: self.model.clone(), alpha: self.alpha, ..LoadOptions::default() };
         options.settings.fields = FieldBuild::OnFirstUse;
         if self.geodesic_regions {
@@ -41,7 +47,7 @@ impl ScenarioArgs {
         if self.geodesic_placement {
             options.settings.placement_metric = PlacementMetric::Geodesic;
         }
-        Ok(load_scenario(&self.dir, &options)?)
+        options
     }
 }
 

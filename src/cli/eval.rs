@@ -18,6 +18,7 @@ use foresight::eval::runner::{run_learning, Behaviours};
 use foresight::eval::sweep::{best, grid, sweep, training_floors, NOISY_P, SITE_SWEEP_SEED_OFFSET};
 use foresight::eval::walk::GoalChoice;
 use foresight::eval::{run, BenchConfig, FloorSource, Progress, Report};
+use foresight::files::building::PortalCosts;
 use foresight::files::csv_tables::{format_counts, parse_counts};
 use foresight::files::scenario::load_generated;
 use foresight::files::trajectories::parse_trajectories;
@@ -102,9 +103,16 @@ pub struct Args {
     /// how 8-connected shortest paths tie; docs/method.md §4).
     #[arg(long, value_enum, default_value_t = HeadingArg::Path)]
     pub heading: HeadingArg,
-    /// Test walks per floor (default 30, the paper's).
+    /// Test walks per floor (default 30, the paper's; on a whole building 400).
     #[arg(long, value_name = "N")]
     pub walks: Option<usize>,
+    /// On a whole building: the mean wait for a lift, seconds (a ride costs (wait + per
+    /// level × levels) × walking speed, as metres of walking).
+    #[arg(long, default_value_t = PortalCosts::default().lift_wait_s)]
+    pub lift_wait_s: f64,
+    /// On a whole building: a lift's ride time per level, seconds.
+    #[arg(long, default_value_t = PortalCosts::default().lift_s_per_level)]
+    pub lift_s_per_level: f64,
     /// Seed of the 161 transitions of the `--behaviour` table that train the
     /// `<method>-site-trained` reference of `--learn` (another seed: another sample of the
     /// same size, to see how much the reference itself varies).
@@ -168,6 +176,30 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
     };
     if args.sweep_filter {
         return run_sweep(&args, &test_behaviour, &options, started);
+    }
+    // Whole Open-RMF buildings: the benchmark across levels.
+    let buildings: Vec<PathBuf> = args.dirs.iter().filter_map(|d| super::building::whole_building(d)).collect();
+    if !buildings.is_empty() {
+        anyhow::ensure!(
+            buildings.len() == args.dirs.len(),
+            "give either whole buildings or scenario directories (DIR@LEVEL for one level)"
+        );
+        let walks = args.walks.unwrap_or(if args.quick { 60 } else { 400 });
+        let mut results = Vec::new();
+        for file in &buildings {
+            let costs = PortalCosts {
+                lift_wait_s: args.lift_wait_s,
+                lift_s_per_level: args.lift_s_per_level,
+                ..PortalCosts::default()
+            };
+            results.push(super::building::eval(file, &options, costs, &test_behaviour, walks, args.seed)?);
+        }
+        if let Some(path) = &args.json {
+            std::fs::write(path, serde_json::to_string_pretty(&serde_json::json!({"buildings": results}))?)
+                .with_context(|| format!("cannot write {}", path.display()))?;
+        }
+        eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
+        return Ok(());
     }
     let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if !args.from.is_empty() {
         let (loaded, walks, summary) = super::recording::walks_from(&args.from, &options)?;

@@ -7,6 +7,7 @@ pub mod bench;
 #[cfg(not(feature = "bench"))]
 #[path = "bench_disabled.rs"]
 pub mod bench;
+mod building;
 pub mod certs;
 mod common;
 pub mod day;

@@ -32,6 +32,9 @@ pub fn regions_json(s: &Scenario) -> serde_json::Value {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(file) = super::building::whole_building(&args.scenario.dir) {
+        return super::building::regions(&file, &args.scenario.options(), args.json);
+    }
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
     if args.json {

@@ -225,6 +225,18 @@ impl Building {
         &self.priors
     }
 
+    /// The distance field to `portal`'s stop on `level`, if it stops there.
+    pub fn stop_field(&self, portal: usize, level: usize) -> Option<&DistanceField> {
+        self.stops.iter().find(|s| s.portal == portal && s.level == level).map(|s| &s.field)
+    }
+
+    /// The cost of riding `portal` from `from` to `to` (metres of walking), if it serves both.
+    pub fn ride_cost_m(&self, portal: usize, from: usize, to: usize) -> Option<f64> {
+        let i = self.stops.iter().position(|s| s.portal == portal && s.level == from)?;
+        let j = self.stops.iter().position(|s| s.portal == portal && s.level == to)?;
+        self.rides[i].iter().find(|(k, _)| *k == j).map(|(_, c)| *c)
+    }
+
     /// Shortest distance from the person's cell on `level` to every stop, through at least
     /// one ride when `ridden`; and for each stop, the stop of `level` it was left from.
     fn stop_distances(&self, level: usize, start: Cell) -> Vec<(f64, usize)> {
@@ -361,7 +373,7 @@ mod tests {
         counts.add("bed", "sofa", 3);
         counts.add("sofa", "bed", 1);
         counts.add("bed", "table", 1);
-        InteractionModel::new(&counts, 1.0, ["bed", "sofa", "table"].into_iter()).unwrap()
+        InteractionModel::new(&counts, 1.0, ["bed", "sofa", "table"]).unwrap()
     }
 
     fn building() -> Building {

@@ -16,6 +16,7 @@
 //! - [`noise`]: false observations; [`lead`]: the robot simulation.
 //! - [`bench`]: the runner; [`report`]: aggregation and the JSON document; [`plot`]: SVG.
 pub mod behaviour;
+pub mod building;
 #[cfg(test)]
 mod file_round_trips;
 pub mod fit;

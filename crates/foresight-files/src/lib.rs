@@ -1,6 +1,7 @@
 //! The one module that touches the file system: loaders that turn files into validated
 //! core types, with errors that name the file and the line, field or object; and the
 //! scenario writer for generated floors.
+pub mod building;
 pub mod csv_tables;
 pub mod error;
 pub mod map;
