@@ -2,9 +2,11 @@
 //! `go_to_place` takes a waypoint name, not a pose, so a placement becomes the nearest
 //! named waypoint of the map's level.
 //!
-//! File (`[rmf] waypoints`): CSV with a header, columns `name,x,y` and optionally `level`
-//! (metres, in the RMF map frame, which must be foresight's map frame); a row without a
-//! level belongs to every level. Comment lines start with `#`.
+//! File (`[rmf] waypoints`): the building's own RMF map (a `.building.yaml`, whose named
+//! nav-graph vertices are the waypoints, each on its level), or CSV with a header, columns
+//! `name,x,y` and optionally `level` (metres, in the RMF map frame, which must be
+//! foresight's map frame); a row without a level belongs to every level. Comment lines start
+//! with `#`.
 
 use std::path::Path;
 
@@ -48,8 +50,30 @@ impl Waypoints {
         Waypoints { all }
     }
 
+    /// A waypoints CSV, or the named places (nav-graph vertices with a name) of every
+    /// level of an Open-RMF `.building.yaml` (the file, or a directory holding one).
     pub fn load(path: &Path) -> Result<Waypoints, WaypointsError> {
         let file = path.display().to_string();
+        if let Some(building) = foresight_files::rmf_building::building_file(path) {
+            let b = foresight_files::rmf_building::RmfBuilding::load(&building)
+                .map_err(|e| WaypointsError::File { file: file.clone(), reason: e.to_string() })?;
+            let all: Vec<Waypoint> = b
+                .levels
+                .iter()
+                .flat_map(|l| {
+                    l.places.iter().map(move |p| Waypoint {
+                        name: p.name.clone(),
+                        x: p.x,
+                        y: p.y,
+                        level: Some(l.name.clone()),
+                    })
+                })
+                .collect();
+            if all.is_empty() {
+                return Err(WaypointsError::File { file, reason: "the building has no named places".into() });
+            }
+            return Ok(Waypoints { all });
+        }
         let text = std::fs::read_to_string(path)
             .map_err(|e| WaypointsError::File { file: file.clone(), reason: e.to_string() })?;
         Self::parse(&text, &file)
@@ -130,5 +154,26 @@ mod tests {
         assert!(e("name,x,y\na,inf,1\n").contains("w.csv:2: `a`: x and y must be finite"));
         assert!(e("name,x,y,colour\na,1,1,red\n").starts_with("w.csv:"));
         assert_eq!(e("name,x,y\n"), "w.csv: no waypoints");
+    }
+}
+
+#[cfg(test)]
+mod building_tests {
+    use super::*;
+
+    /// The hotel's named places (../shared/maps/rmf_hotel/NOTES.md lists them per level).
+    #[test]
+    fn a_buildings_named_places_are_its_waypoints() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/maps/rmf_hotel");
+        if !dir.is_dir() {
+            eprintln!("skipping: {} is absent", dir.display());
+            return;
+        }
+        let w = Waypoints::load(&dir).unwrap();
+        let lobby = w.all().iter().find(|w| w.name == "lobby").unwrap();
+        assert_eq!(lobby.level.as_deref(), Some("L1"));
+        assert!((lobby.x - 19.49).abs() < 0.01 && (lobby.y + 29.55).abs() < 0.01, "{lobby:?}");
+        assert_eq!(w.nearest(Some("L3"), 30.0, -33.0).unwrap().name, "L3_room15");
+        assert_eq!(w.all().iter().filter(|w| w.level.as_deref() == Some("L2")).count(), 3);
     }
 }
