@@ -73,3 +73,23 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
     assert_eq!(rows, want);
     assert!(placement.iter().all(|r| r["ms"].is_number()));
 }
+
+#[test]
+fn bench_levels_quick_reports_the_building_and_its_small_overhead() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("levels.json");
+    let o = foresight(&["bench", "--quick", "--part", "levels", "--json", &path_str(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let l = &v["levels"];
+    assert_eq!(l["levels"], 3, "{l}");
+    assert_eq!(l["portals"], 2, "{l}");
+    for key in ["first_belief_s", "building_belief_us", "level_belief_us"] {
+        assert!(l[key].is_number(), "levels.{key} missing: {l}");
+    }
+    // Memory: one field per lift stop (2 lifts × 3 levels) beside the levels' region fields,
+    // each no larger than a region's: the building adds at most 6 region fields' worth.
+    let (levels, stops) = (l["level_field_bytes"].as_f64().unwrap(), l["stop_field_bytes"].as_f64().unwrap());
+    let regions = l["regions"].as_f64().unwrap();
+    assert!(stops <= 6.0 * levels / regions * 1.5 + 1.0, "{l}");
+}

@@ -43,6 +43,10 @@ pub enum Part {
     /// Not part of "all": the scale floor built twice (4 KiB and huge pages, ~2 × 3.3 GB)
     /// and the belief update timed on both in one run.
     Pages,
+    /// Not part of "all": three levels of part 2's floor joined by two lifts (~4 GB): start-up
+    /// to the first building-wide belief, the memory the building adds, a belief across
+    /// levels against one on a level.
+    Levels,
 }
 
 /// Resident set size of this process, from `/proc/self/status` (`VmRSS`).
@@ -217,7 +221,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let machine = machine();
     eprintln!("machine: {machine}");
 
-    let want = |p: Part| (args.part.is_empty() && p != Part::Pages) || args.part.contains(&p);
+    let want = |p: Part| (args.part.is_empty() && !matches!(p, Part::Pages | Part::Levels)) || args.part.contains(&p);
     // The demo building, built once for the parts that use it (its fields are not free).
     let demo_cell = std::cell::OnceCell::new();
     let demo = || -> anyhow::Result<std::sync::Arc<Scenario>> {
@@ -364,6 +368,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
 
+    let levels = if args.part.contains(&Part::Levels) {
+        let (side, regions) = if args.quick { (20.0, 8) } else { (args.side, 200) };
+        let r = foresight::bench::levels::bench_levels(side, regions, if args.quick { 50 } else { 1000 }, &probes())?;
+        eprintln!(
+            "levels         3 × {side} m × {side} m, {} regions, {} lifts: first belief after {:.1} s (lifts {:.2} s); fields {:.0} MB, stops' fields {:.1} MB; belief {:.0} µs across levels vs {:.0} µs on one level (median of {})",
+            r.regions, r.portals, r.first_belief_s, r.building_s, r.level_field_bytes as f64 / 1e6, r.stop_field_bytes as f64 / 1e6, r.building_belief_us, r.level_belief_us, r.poses
+        );
+        Some(r)
+    } else {
+        None
+    };
+
     let doc = json!({
         "machine": machine,
         "quick": args.quick,
@@ -375,6 +391,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "ingest": ingest,
         "scale": scale,
         "pages": pages,
+        "levels": levels,
         "rss_mb_peak_end": rss_bytes().map(|b| b as f64 / 1e6),
     });
     let text = serde_json::to_string_pretty(&doc)?;

@@ -9,6 +9,7 @@
 pub mod belief;
 pub mod build;
 pub mod floor;
+pub mod levels;
 pub mod load;
 pub mod pages;
 pub mod placement;

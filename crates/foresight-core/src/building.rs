@@ -277,6 +277,24 @@ impl Building {
         let here = scenario.observe(pose);
         let Some(start) = scenario.start_cell(pose.position()) else { return out };
         let dist = self.stop_distances(level, start);
+        // Δa towards a region on another level: along the path to the first stop walked
+        // to, computed once per such stop (there are a handful), not per region.
+        let mut headings: Vec<Option<f64>> = vec![None; self.stops.len()];
+        let mut heading_to = |first: usize| {
+            *headings[first].get_or_insert_with(|| {
+                let field = &self.stops[first].field;
+                if field.distance(scenario.free_index(), start) == Some(0.0) {
+                    return 0.0;
+                }
+                let ends = DistanceField::lookahead_cells(
+                    &[(field, start)],
+                    &scenario.grid,
+                    scenario.free_index(),
+                    scenario.settings.lookahead_m,
+                );
+                ends.first().copied().flatten().map_or(0.0, |c| pose.heading_error_to(scenario.grid.center(c)))
+            })
+        };
         for (g, &(l, r)) in self.regions.iter().enumerate() {
             // The best way through the stops of the region's level.
             let via = self
@@ -291,22 +309,7 @@ impl Building {
                 (Some(d), Some((v, _))) if d.length_m <= v => Some(d),
                 (Some(d), None) => Some(d),
                 (_, Some((length_m, first))) => {
-                    let field = &self.stops[first].field;
-                    let heading_error_rad = if field.distance(scenario.free_index(), start) == Some(0.0) {
-                        0.0
-                    } else {
-                        let ends = DistanceField::lookahead_cells(
-                            &[(field, start)],
-                            &scenario.grid,
-                            scenario.free_index(),
-                            scenario.settings.lookahead_m,
-                        );
-                        match ends.first().copied().flatten() {
-                            Some(c) => pose.heading_error_to(scenario.grid.center(c)),
-                            None => 0.0,
-                        }
-                    };
-                    Some(PathObservation { length_m, heading_error_rad })
+                    Some(PathObservation { length_m, heading_error_rad: heading_to(first) })
                 }
                 (None, None) => None,
             };
