@@ -83,7 +83,7 @@ pub fn bench_levels(
         })
         .sum();
     let stop_field_bytes: usize = (0..building.portals().len())
-        .flat_map(|p| (0..3).filter_map(move |l| Some((p, l))))
+        .flat_map(|p| (0..3).map(move |l| (p, l)))
         .filter_map(|(p, l)| building.stop_field(p, l))
         .map(|f| f.heap_bytes())
         .sum();
