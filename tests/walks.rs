@@ -312,3 +312,58 @@ fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file(
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("--from"), "{}", stderr(&out));
 }
+
+/// A recording of one walk, bed → sofa, in the room of `dir`.
+fn one_walk_recording(dir: &Path, file: &Path) {
+    use foresight::proto;
+    use foresight::wire::stamp_to_proto;
+    use prost::Message as _;
+    let (header, _) = room_header(dir);
+    let mut sink = foresight::record::McapSink::create(file, &header, 1 << 16).unwrap();
+    let interaction = |t: f64, object: &str| proto::Interaction {
+        stamp: Some(stamp_to_proto(t)),
+        sensor_id: "cam".into(),
+        person_id: "p".into(),
+        object_id: object.into(),
+        object_class: String::new(),
+        position: None,
+    };
+    let t0 = 1_000.0;
+    let put = |sink: &mut foresight::record::McapSink, m: proto::Interaction| {
+        let t = m.stamp.unwrap().seconds as f64 + f64::from(m.stamp.unwrap().nanos) * 1e-9;
+        sink.input("foresight/test/interactions/cam", "foresight.v1.Interaction", &m.encode_to_vec(), t).unwrap();
+    };
+    put(&mut sink, interaction(t0, "bed_1"));
+    for k in 1..=8 {
+        let t = t0 + k as f64;
+        let pose = foresight::core::geometry::Pose::new(1.5 + k as f64, 6.5, 0.0);
+        let d = crate::node::harness::detection("p", t, pose);
+        sink.input("foresight/test/detections/cam", "foresight.v1.PersonDetection", &d.encode_to_vec(), t).unwrap();
+    }
+    put(&mut sink, interaction(t0 + 9.0, "sofa_1"));
+    sink.finish(0, None).unwrap();
+}
+
+#[test]
+fn training_on_another_buildings_recording_is_an_error_naming_both_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    for d in [&a, &b] {
+        std::fs::create_dir(d).unwrap();
+        write_room(d);
+    }
+    // Building b: the same room with its table moved.
+    let objects =
+        std::fs::read_to_string(b.join("objects.yaml")).unwrap().replace("x: 10.5\n    y: 1.5", "x: 9.5\n    y: 1.5");
+    std::fs::write(b.join("objects.yaml"), objects).unwrap();
+    let (file_a, file_b) = (dir.path().join("monday.mcap"), dir.path().join("elsewhere.mcap"));
+    one_walk_recording(&a, &file_a);
+    one_walk_recording(&b, &file_b);
+    // The same building trains; another one is refused, naming both recordings.
+    let ok = foresight(&["eval", "--from", &path_str(&file_a), "--train-from", &path_str(&file_a), "--quick"]);
+    assert!(ok.status.success(), "{}", stderr(&ok));
+    let out = foresight(&["eval", "--from", &path_str(&file_a), "--train-from", &path_str(&file_b), "--quick"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stdout(&out));
+    let err = stderr(&out);
+    assert!(err.contains("elsewhere.mcap: recorded in another building") && err.contains("monday.mcap"), "{err}");
+}
