@@ -16,7 +16,7 @@ use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, Stats
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::{BTreeMap, BTreeSet};
 use std::net::{SocketAddr, SocketAddrV4};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
@@ -50,11 +50,7 @@ pub struct LcmStats {
     pub robots_timed_out: u64,
 }
 
-type Shared = Arc<Mutex<LcmStats>>;
-
-fn count(stats: &Shared, f: impl FnOnce(&mut LcmStats)) {
-    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
-}
+type Shared = foresight_node::Counters<LcmStats>;
 
 const SEND_QUEUE: usize = 4096;
 
@@ -117,12 +113,12 @@ impl LcmAdapter {
 
     /// The adapter's counters.
     pub fn stats(&self) -> LcmStats {
-        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.stats.snapshot()
     }
 
     fn send(&self, channel: String, payload: Vec<u8>) -> bool {
         if self.out.try_send((channel, payload)).is_err() {
-            count(&self.stats, |s| s.send_dropped += 1);
+            self.stats.count(|s| s.send_dropped += 1);
             return false;
         }
         true
@@ -179,7 +175,7 @@ impl Adapter for LcmAdapter {
                 beliefs += u64::from(self.send(self.channels.beliefs(), belief_of(b).encode()));
             }
         }
-        count(&self.stats, |s| {
+        self.stats.count(|s| {
             s.placements_sent += placements;
             s.beliefs_sent += beliefs;
         });
@@ -200,7 +196,7 @@ async fn send_task(
     while let Some((channel, payload)) = rx.recv().await {
         for datagram in udpm::datagrams(seqno, &channel, &payload) {
             if let Err(e) = socket.send_to(&datagram, group).await {
-                count(&stats, |s| s.send_dropped += 1);
+                stats.count(|s| s.send_dropped += 1);
                 warn!(channel, "LCM send failed: {e}");
                 break;
             }
@@ -257,7 +253,7 @@ impl Receiver {
                             self.on_message(&m.channel, &m.payload);
                         }
                         let wire = self.reassembly.counters.clone();
-                        count(&self.stats, |s| s.wire = wire);
+                        self.stats.count(|s| s.wire = wire);
                     }
                     Err(e) => {
                         warn!("LCM receive failed: {e}");
@@ -284,14 +280,14 @@ impl Receiver {
         for id in gone {
             self.last_seen.remove(&id);
             info!(robot = id, "LCM robot gone (no robot_state_t for robot_timeout_s)");
-            count(&self.stats, |s| s.robots_timed_out += 1);
+            self.stats.count(|s| s.robots_timed_out += 1);
             self.send(AdapterInput::RobotAlive { robot_id: id, alive: false });
         }
     }
 
     fn send(&self, input: AdapterInput) {
         if self.inputs.try_send(input).is_err() {
-            count(&self.stats, |s| s.queue_full += 1);
+            self.stats.count(|s| s.queue_full += 1);
         }
     }
 
@@ -314,7 +310,7 @@ impl Receiver {
         } else if channel == c.interactions() {
             self.interaction(payload)
         } else {
-            count(&self.stats, |s| s.other_channels += 1);
+            self.stats.count(|s| s.other_channels += 1);
             return;
         };
         match result {
@@ -322,13 +318,13 @@ impl Receiver {
             Err(Refused::Decode(e)) => {
                 debug!(channel, "LCM payload dropped: {e}");
                 let fingerprint = matches!(e, types::DecodeError::Fingerprint { .. });
-                count(&self.stats, |s| if fingerprint { s.wrong_fingerprint += 1 } else { s.decode_failed += 1 });
+                self.stats.count(|s| if fingerprint { s.wrong_fingerprint += 1 } else { s.decode_failed += 1 });
             }
             Err(Refused::Invalid(e)) => {
                 debug!(channel, "LCM message dropped: {e}");
-                count(&self.stats, |s| s.invalid += 1);
+                self.stats.count(|s| s.invalid += 1);
             }
-            Err(Refused::NotConfigured) => count(&self.stats, |s| s.not_configured += 1),
+            Err(Refused::NotConfigured) => self.stats.count(|s| s.not_configured += 1),
         }
     }
 
@@ -348,7 +344,7 @@ impl Receiver {
             self.send(AdapterInput::RobotAlive { robot_id: obs.robot_id.clone(), alive: true });
         }
         self.send(AdapterInput::Observation(Observation::Robot(obs)));
-        count(&self.stats, |s| s.robot_states += 1);
+        self.stats.count(|s| s.robot_states += 1);
         Ok(())
     }
 
@@ -366,7 +362,7 @@ impl Receiver {
             confidence: m.confidence,
         })?;
         self.send(AdapterInput::Observation(Observation::Detection(obs)));
-        count(&self.stats, |s| s.detections += 1);
+        self.stats.count(|s| s.detections += 1);
         Ok(())
     }
 
@@ -382,7 +378,7 @@ impl Receiver {
             range: m.range,
         })?;
         self.send(AdapterInput::Observation(Observation::Range(obs)));
-        count(&self.stats, |s| s.ranges += 1);
+        self.stats.count(|s| s.ranges += 1);
         Ok(())
     }
 
@@ -398,7 +394,7 @@ impl Receiver {
             position: proto_pose(m.position),
         })?;
         self.send(AdapterInput::Observation(Observation::Interaction(obs)));
-        count(&self.stats, |s| s.interactions += 1);
+        self.stats.count(|s| s.interactions += 1);
         Ok(())
     }
 }

@@ -63,3 +63,24 @@ pub trait InputTap: Send + Sync {
     /// A robot's liveliness token appeared (`alive`) or went.
     fn robot_alive(&mut self, robot_id: &str, alive: bool, at: Stamp);
 }
+
+/// An adapter's counters, shared by its tasks and its handle: every task counts through
+/// one lock, and a task that panicked while holding it does not stop the others counting.
+#[derive(Debug, Default)]
+pub struct Counters<T>(std::sync::Arc<std::sync::Mutex<T>>);
+
+impl<T> Clone for Counters<T> {
+    fn clone(&self) -> Self {
+        Counters(std::sync::Arc::clone(&self.0))
+    }
+}
+
+impl<T: Clone> Counters<T> {
+    pub fn count(&self, f: impl FnOnce(&mut T)) {
+        f(&mut self.0.lock().unwrap_or_else(|e| e.into_inner()));
+    }
+
+    pub fn snapshot(&self) -> T {
+        self.0.lock().unwrap_or_else(|e| e.into_inner()).clone()
+    }
+}

@@ -33,7 +33,7 @@ pub mod security;
 pub mod stats;
 pub mod synthetic;
 
-pub use adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound};
+pub use adapter::{Adapter, AdapterInput, AdapterInputs, Counters, InputTap, PublishedRound};
 pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};
 pub use foresight_wire::keys::{self, Keys};
 pub use predictor::{run, NodeError, NodeSettings, Predictor};

@@ -29,7 +29,6 @@ use foresight_core::tracking::{Observation, RobotObs};
 use foresight_node::{Adapter, AdapterInput, AdapterInputs, Mode, PublishedRound, StatsHandle, ZenohSettings};
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
@@ -55,11 +54,7 @@ pub struct Ros2Stats {
     pub robots_timed_out: u64,
 }
 
-type Shared = Arc<Mutex<Ros2Stats>>;
-
-fn count(stats: &Shared, f: impl FnOnce(&mut Ros2Stats)) {
-    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
-}
+type Shared = foresight_node::Counters<Ros2Stats>;
 
 /// Why the adapter could not start.
 #[derive(Debug, thiserror::Error)]
@@ -70,7 +65,7 @@ pub enum Ros2StartError {
     Zenoh { what: String, reason: String },
 }
 
-fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> Ros2StartError {
+pub(crate) fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> Ros2StartError {
     let what = what.into();
     move |e| Ros2StartError::Zenoh { what, reason: e.to_string() }
 }
@@ -178,7 +173,7 @@ impl Ros2Adapter {
                     let bytes = sample.payload().to_bytes().into_owned();
                     let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
                     if tx.try_send(input).is_err() {
-                        count(&st, |s| s.queue_full += 1);
+                        st.count(|s| s.queue_full += 1);
                     }
                 }
             };
@@ -219,7 +214,7 @@ impl Ros2Adapter {
             .callback(move |sample| {
                 let put = sample.kind() == zenoh::sample::SampleKind::Put;
                 if tx.try_send(In::Graph(sample.key_expr().as_str().to_owned(), put)).is_err() {
-                    count(&st, |s| s.queue_full += 1);
+                    st.count(|s| s.queue_full += 1);
                 }
             })
             .await
@@ -266,7 +261,7 @@ impl Ros2Adapter {
     }
 
     pub fn stats(&self) -> Ros2Stats {
-        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.stats.snapshot()
     }
 
     /// The node as the ROS graph sees it.
@@ -281,7 +276,7 @@ impl Ros2Adapter {
 
     fn send(&self, out: Out) -> bool {
         if self.out.try_send(out).is_err() {
-            count(&self.stats, |s| s.send_dropped += 1);
+            self.stats.count(|s| s.send_dropped += 1);
             return false;
         }
         true
@@ -339,7 +334,7 @@ impl Adapter for Ros2Adapter {
                 beliefs += u64::from(self.send(Out::Belief(msgs::encode(&goal_belief(b)))));
             }
         }
-        count(&self.stats, |s| {
+        self.stats.count(|s| {
             s.placements_sent += placements;
             s.beliefs_sent += beliefs;
         });
@@ -373,7 +368,7 @@ async fn send_task(
         sequences[index] += 1;
         let attachment = graph::attachment(format, sequences[index], now_ns(), &publisher.gid);
         if let Err(e) = session.put(&publisher.key, payload).attachment(attachment).await {
-            count(&stats, |s| s.publish_failed += 1);
+            stats.count(|s| s.publish_failed += 1);
             warn!(key = publisher.key, "ROS 2 put failed: {e}");
         }
     }
@@ -420,7 +415,7 @@ impl Receiver {
 
     fn send(&self, input: AdapterInput) {
         if self.inputs.try_send(input).is_err() {
-            count(&self.stats, |s| s.queue_full += 1);
+            self.stats.count(|s| s.queue_full += 1);
         }
     }
 
@@ -433,7 +428,7 @@ impl Receiver {
             Ok(m) => m,
             Err(e) => {
                 debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
-                count(&self.stats, |s| s.decode_failed += 1);
+                self.stats.count(|s| s.decode_failed += 1);
                 return;
             }
         };
@@ -448,11 +443,11 @@ impl Receiver {
             Ok(o) => o,
             Err(e) => {
                 debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
-                count(&self.stats, |s| s.invalid += 1);
+                self.stats.count(|s| s.invalid += 1);
                 return;
             }
         };
-        count(&self.stats, |s| s.poses += 1);
+        self.stats.count(|s| s.poses += 1);
         if self.state[i].last_seen.replace(Instant::now()).is_none() {
             info!(robot = self.ids[i], "ROS 2 robot appeared");
             self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: true });
@@ -466,11 +461,11 @@ impl Receiver {
             Ok(m) => m,
             Err(e) => {
                 debug!(robot = self.ids[i], "ROS 2 availability dropped: {e}");
-                count(&self.stats, |s| s.decode_failed += 1);
+                self.stats.count(|s| s.decode_failed += 1);
                 return;
             }
         };
-        count(&self.stats, |s| s.availability += 1);
+        self.stats.count(|s| s.availability += 1);
         self.state[i].available = m.data;
         // The newest pose again, with the new availability (same stamp: not stale).
         if let Some(mut last) = self.state[i].last.clone() {
@@ -501,7 +496,7 @@ impl Receiver {
                 self.state[i].last_seen = None;
                 self.state[i].last = None;
                 info!(robot = self.ids[i], "ROS 2 robot gone (no pose for robot_timeout_s, no pose publisher)");
-                count(&self.stats, |s| s.robots_timed_out += 1);
+                self.stats.count(|s| s.robots_timed_out += 1);
                 self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: false });
             }
         }

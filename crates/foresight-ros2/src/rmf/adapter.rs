@@ -20,7 +20,7 @@
 use super::config::RmfConfig;
 use super::msgs::{ApiRequest, ApiResponse, FleetState, RobotState};
 use super::tasks::{robot_available, Answer, Dispatcher, Request};
-use crate::adapter::{ros_session, Ros2StartError};
+use crate::adapter::{ros_session, zenoh_error, Ros2StartError};
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs;
 use crate::typehash;
@@ -28,7 +28,6 @@ use foresight_core::tracking::{Observation, RobotObs};
 use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, StatsHandle};
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::BTreeMap;
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
@@ -62,11 +61,7 @@ pub struct RmfStats {
     pub publish_failed: u64,
 }
 
-type Shared = Arc<Mutex<RmfStats>>;
-
-fn count(stats: &Shared, f: impl FnOnce(&mut RmfStats)) {
-    f(&mut stats.lock().unwrap_or_else(|e| e.into_inner()));
-}
+type Shared = foresight_node::Counters<RmfStats>;
 
 enum Work {
     FleetState(Vec<u8>),
@@ -95,7 +90,6 @@ impl RmfAdapter {
         inputs: AdapterInputs,
         node_stats: Option<StatsHandle>,
     ) -> Result<RmfAdapter, Ros2StartError> {
-        let zerr = |what: String| move |e: zenoh::Error| Ros2StartError::Zenoh { what, reason: e.to_string() };
         let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity {
             domain: config.domain_id,
@@ -135,11 +129,11 @@ impl RmfAdapter {
                     let bytes = sample.payload().to_bytes().into_owned();
                     let work = if answers { Work::Answer(bytes) } else { Work::FleetState(bytes) };
                     if tx.try_send(work).is_err() {
-                        count(&st, |s| s.queue_full += 1);
+                        st.count(|s| s.queue_full += 1);
                     }
                 })
                 .await
-                .map_err(zerr(format!("subscribing to {key}")))?;
+                .map_err(zenoh_error(format!("subscribing to {key}")))?;
             subscribers.push(sub);
         }
         let key = graph::data_key(domain, &config.task_api_requests_topic, &typehash::RMF_API_REQUEST);
@@ -149,10 +143,11 @@ impl RmfAdapter {
             .sample_miss_detection(MissDetectionConfig::default().sporadic_heartbeat(Duration::from_secs(1)))
             .publisher_detection()
             .await
-            .map_err(zerr(format!("publishing on {key}")))?;
+            .map_err(zenoh_error(format!("publishing on {key}")))?;
         let mut declared = Vec::new();
         for t in &tokens {
-            declared.push(session.liveliness().declare_token(t.as_str()).await.map_err(zerr(format!("token {t}")))?);
+            declared
+                .push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
         }
         let worker = Worker {
             config: config.clone(),
@@ -170,7 +165,7 @@ impl RmfAdapter {
     }
 
     pub fn stats(&self) -> RmfStats {
-        self.stats.lock().unwrap_or_else(|e| e.into_inner()).clone()
+        self.stats.snapshot()
     }
 
     /// The liveliness tokens declared: the node's first.
@@ -189,7 +184,7 @@ impl Adapter for RmfAdapter {
         let placements: Vec<proto::Placement> =
             round.placements.iter().filter(|p| p.robot_id.contains('.')).cloned().collect();
         if !placements.is_empty() && self.work.try_send(Work::Round(round.now, placements)).is_err() {
-            count(&self.stats, |s| s.queue_full += 1);
+            self.stats.count(|s| s.queue_full += 1);
         }
         if let Some(node) = &self.node_stats {
             node.set_adapter("rmf", serde_json::to_value(self.stats()).unwrap_or_default());
@@ -236,7 +231,7 @@ impl Worker {
 
     fn send(&self, input: AdapterInput) {
         if self.inputs.try_send(input).is_err() {
-            count(&self.stats, |s| s.queue_full += 1);
+            self.stats.count(|s| s.queue_full += 1);
         }
     }
 
@@ -252,13 +247,13 @@ impl Worker {
             Ok(m) => m,
             Err(e) => {
                 debug!("RMF fleet state dropped: {e}");
-                count(&self.stats, |s| s.decode_failed += 1);
+                self.stats.count(|s| s.decode_failed += 1);
                 return;
             }
         };
-        count(&self.stats, |s| s.fleet_states += 1);
+        self.stats.count(|s| s.fleet_states += 1);
         if !self.config.fleets.is_empty() && !self.config.fleets.contains(&fleet.name) {
-            count(&self.stats, |s| s.other_fleet += fleet.robots.len() as u64);
+            self.stats.count(|s| s.other_fleet += fleet.robots.len() as u64);
             return;
         }
         let now = foresight_node::now();
@@ -271,11 +266,11 @@ impl Worker {
         let id = format!("{fleet}.{}", robot.name);
         if !foresight_core::tracking::is_key_chunk(&robot.name) {
             debug!(robot = robot.name, fleet, "RMF robot name makes no foresight id: dropped");
-            count(&self.stats, |s| s.invalid += 1);
+            self.stats.count(|s| s.invalid += 1);
             return;
         }
         if self.config.policy.level.as_ref().is_some_and(|l| *l != robot.location.level_name) {
-            count(&self.stats, |s| s.other_level += 1);
+            self.stats.count(|s| s.other_level += 1);
             self.gone(&id, "on another level");
             return;
         }
@@ -292,11 +287,11 @@ impl Worker {
             Ok(o) => o,
             Err(e) => {
                 debug!(robot = id, "RMF robot state dropped: {e}");
-                count(&self.stats, |s| s.invalid += 1);
+                self.stats.count(|s| s.invalid += 1);
                 return;
             }
         };
-        count(&self.stats, |s| s.robot_states += 1);
+        self.stats.count(|s| s.robot_states += 1);
         if self.robots.insert(id.clone(), Known { last_seen: now }).is_none() {
             info!(robot = id, level = l.level_name, "RMF robot appeared");
             self.send(AdapterInput::RobotAlive { robot_id: id, alive: true });
@@ -325,16 +320,16 @@ impl Worker {
             Ok(()) => match request {
                 Request::Task { robot_id, waypoint, request_id, .. } => {
                     info!(robot = robot_id, waypoint, request_id, "RMF task requested");
-                    count(&self.stats, |s| s.tasks_sent += 1);
+                    self.stats.count(|s| s.tasks_sent += 1);
                 }
                 Request::Cancel { robot_id, task_id, .. } => {
                     info!(robot = robot_id, task_id, "RMF task cancelled (replaced)");
-                    count(&self.stats, |s| s.cancels_sent += 1);
+                    self.stats.count(|s| s.cancels_sent += 1);
                 }
             },
             Err(e) => {
                 warn!(request = request.request_id(), "RMF request put failed: {e}");
-                count(&self.stats, |s| s.publish_failed += 1);
+                self.stats.count(|s| s.publish_failed += 1);
             }
         }
     }
@@ -344,28 +339,28 @@ impl Worker {
             Ok(m) => m,
             Err(e) => {
                 debug!("RMF task API answer dropped: {e}");
-                count(&self.stats, |s| s.decode_failed += 1);
+                self.stats.count(|s| s.decode_failed += 1);
                 return;
             }
         };
         match self.dispatcher.answer(foresight_node::now(), &answer.request_id, answer.kind, &answer.json_msg) {
             Answer::TaskAccepted { robot_id, task_id } => {
                 info!(robot = robot_id, task_id, "RMF booked the task");
-                count(&self.stats, |s| s.tasks_accepted += 1);
+                self.stats.count(|s| s.tasks_accepted += 1);
             }
             Answer::TaskRefused { robot_id, errors } => {
                 warn!(robot = robot_id, errors, "RMF refused the task");
-                count(&self.stats, |s| s.tasks_refused += 1);
+                self.stats.count(|s| s.tasks_refused += 1);
             }
             Answer::Cancelled { robot_id, task_id } => debug!(robot = robot_id, task_id, "RMF cancelled the task"),
             Answer::CancelRefused { robot_id, task_id, errors } => {
                 warn!(robot = robot_id, task_id, errors, "RMF refused to cancel the task");
-                count(&self.stats, |s| s.cancels_refused += 1);
+                self.stats.count(|s| s.cancels_refused += 1);
             }
             Answer::Acknowledged | Answer::NotOurs => {}
             Answer::Malformed { request_id, reason } => {
                 warn!(request_id, "RMF's answer is not what its schema says: {reason}");
-                count(&self.stats, |s| s.answers_malformed += 1);
+                self.stats.count(|s| s.answers_malformed += 1);
             }
         }
     }
@@ -375,7 +370,7 @@ impl Worker {
         let silent: Vec<String> =
             self.robots.iter().filter(|(_, k)| now - k.last_seen > timeout).map(|(id, _)| id.clone()).collect();
         for id in silent {
-            count(&self.stats, |s| s.robots_timed_out += 1);
+            self.stats.count(|s| s.robots_timed_out += 1);
             self.gone(&id, "absent from its fleet's states for robot_timeout_s");
         }
     }
