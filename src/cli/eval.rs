@@ -184,22 +184,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
             buildings.len() == args.dirs.len(),
             "give either whole buildings or scenario directories (DIR@LEVEL for one level)"
         );
-        let walks = args.walks.unwrap_or(if args.quick { 60 } else { 400 });
-        let mut results = Vec::new();
-        for file in &buildings {
-            let costs = PortalCosts {
-                lift_wait_s: args.lift_wait_s,
-                lift_s_per_level: args.lift_s_per_level,
-                ..PortalCosts::default()
-            };
-            results.push(super::building::eval(file, &options, costs, &test_behaviour, walks, args.seed)?);
-        }
-        if let Some(path) = &args.json {
-            std::fs::write(path, serde_json::to_string_pretty(&serde_json::json!({"buildings": results}))?)
-                .with_context(|| format!("cannot write {}", path.display()))?;
-        }
-        eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
-        return Ok(());
+        return run_buildings(&args, &buildings, &options, &test_behaviour, started);
     }
     let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if !args.from.is_empty() {
         let (loaded, walks, summary) = super::recording::walks_from(&args.from, &options)?;
@@ -325,6 +310,32 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
 }
 
 /// A recording's floor is named by its file.
+/// `eval` on whole buildings (module [`super::building`]).
+fn run_buildings(
+    args: &Args,
+    buildings: &[PathBuf],
+    options: &LoadOptions,
+    behaviour: &Behaviour,
+    started: Instant,
+) -> anyhow::Result<()> {
+    let walks = args.walks.unwrap_or(if args.quick { 60 } else { 400 });
+    let costs = PortalCosts {
+        lift_wait_s: args.lift_wait_s,
+        lift_s_per_level: args.lift_s_per_level,
+        ..PortalCosts::default()
+    };
+    let mut results = Vec::new();
+    for file in buildings {
+        results.push(super::building::eval(file, options, costs, behaviour, walks, args.seed)?);
+    }
+    if let Some(path) = &args.json {
+        std::fs::write(path, serde_json::to_string_pretty(&serde_json::json!({"buildings": results}))?)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    eprintln!("done in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
 fn site_name(file: &std::path::Path) -> String {
     file.file_stem().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned())
 }

@@ -426,59 +426,11 @@ impl RmfBuilding {
             levels.push(read_level(path, level, *t)?);
         }
         let mut lifts = Vec::new();
-        if let Some(map) = root.get("lifts").and_then(Value::as_mapping) {
-            for (name, lift) in map {
-                let name = name.as_str().unwrap_or_default().to_owned();
-                let field = |k: &str| {
-                    lift.get(k)
-                        .and_then(num)
-                        .ok_or_else(|| invalid(path, format!("lifts.{name}.{k}: a number is needed")))
-                };
-                let floor = lift.get("reference_floor_name").and_then(Value::as_str);
-                let t =
-                    floor.and_then(|f| raw.iter().position(|l| l.name == f)).map_or(ref_transform, |i| transforms[i]);
-                let served: Vec<String> = lift
-                    .get("level_doors")
-                    .and_then(Value::as_mapping)
-                    .map(|m| m.keys().filter_map(|k| k.as_str().map(str::to_owned)).collect())
-                    .unwrap_or_default();
-                for l in &served {
-                    if !levels.iter().any(|x: &Level| x.name == *l) {
-                        return Err(invalid(path, format!("lifts.{name}.level_doors: `{l}` is no level")));
-                    }
-                }
-                let mut doors = Vec::new();
-                if let Some(map) = lift.get("doors").and_then(Value::as_mapping) {
-                    for (door, d) in map {
-                        let door = door.as_str().unwrap_or_default().to_owned();
-                        let f = |k: &str| {
-                            d.get(k).and_then(num).ok_or_else(|| {
-                                invalid(path, format!("lifts.{name}.doors.{door}.{k}: a number is needed"))
-                            })
-                        };
-                        let opens: Vec<String> = lift
-                            .get("level_doors")
-                            .and_then(Value::as_mapping)
-                            .into_iter()
-                            .flatten()
-                            .filter(|(_, ds)| {
-                                ds.as_sequence().is_some_and(|ds| ds.iter().any(|x| x.as_str() == Some(door.as_str())))
-                            })
-                            .filter_map(|(l, _)| l.as_str().map(str::to_owned))
-                            .collect();
-                        doors.push(LiftDoor { x: f("x")?, y: f("y")?, width: f("width")?, levels: opens, name: door });
-                    }
-                }
-                lifts.push(Lift {
-                    doors,
-                    center: t.apply(field("x")?, field("y")?),
-                    yaw: field("yaw")? + t.rotation,
-                    width: field("width")?,
-                    depth: field("depth")?,
-                    levels: served,
-                    name,
-                });
-            }
+        for (name, lift) in root.get("lifts").and_then(Value::as_mapping).into_iter().flatten() {
+            let name = name.as_str().unwrap_or_default();
+            let floor = lift.get("reference_floor_name").and_then(Value::as_str);
+            let t = floor.and_then(|f| raw.iter().position(|l| l.name == f)).map_or(ref_transform, |i| transforms[i]);
+            lifts.push(read_lift(path, name, lift, t, &levels)?);
         }
         let name = root.get("name").and_then(Value::as_str).unwrap_or("building").to_owned();
         Ok(RmfBuilding { name, path: path.to_owned(), levels, lifts })
@@ -626,6 +578,47 @@ fn point_in_polygon(p: [f64; 2], polygon: &[[f64; 2]]) -> bool {
         }
     }
     inside
+}
+
+/// A lift: its cabin in `t`'s frame (the level of `reference_floor_name`), the levels its
+/// `level_doors` name, its doors in the cabin's frame.
+fn read_lift(path: &Path, name: &str, lift: &Value, t: Transform, levels: &[Level]) -> Result<Lift, LoadError> {
+    let field = |k: &str| {
+        lift.get(k).and_then(num).ok_or_else(|| invalid(path, format!("lifts.{name}.{k}: a number is needed")))
+    };
+    let level_doors = lift.get("level_doors").and_then(Value::as_mapping);
+    let served: Vec<String> =
+        level_doors.map(|m| m.keys().filter_map(|k| k.as_str().map(str::to_owned)).collect()).unwrap_or_default();
+    for l in &served {
+        if !levels.iter().any(|x| x.name == *l) {
+            return Err(invalid(path, format!("lifts.{name}.level_doors: `{l}` is no level")));
+        }
+    }
+    let mut doors = Vec::new();
+    for (door, d) in lift.get("doors").and_then(Value::as_mapping).into_iter().flatten() {
+        let door = door.as_str().unwrap_or_default().to_owned();
+        let f = |k: &str| {
+            d.get(k)
+                .and_then(num)
+                .ok_or_else(|| invalid(path, format!("lifts.{name}.doors.{door}.{k}: a number is needed")))
+        };
+        let opens: Vec<String> = level_doors
+            .into_iter()
+            .flatten()
+            .filter(|(_, ds)| ds.as_sequence().is_some_and(|ds| ds.iter().any(|x| x.as_str() == Some(door.as_str()))))
+            .filter_map(|(l, _)| l.as_str().map(str::to_owned))
+            .collect();
+        doors.push(LiftDoor { x: f("x")?, y: f("y")?, width: f("width")?, levels: opens, name: door });
+    }
+    Ok(Lift {
+        name: name.to_owned(),
+        center: t.apply(field("x")?, field("y")?),
+        yaw: field("yaw")? + t.rotation,
+        width: field("width")?,
+        depth: field("depth")?,
+        levels: served,
+        doors,
+    })
 }
 
 fn read_level<'a>(path: &Path, raw: &RawLevel<'a>, t: Transform) -> Result<Level, LoadError> {
