@@ -84,3 +84,32 @@ fn eval_across_the_hotels_levels_scores_the_building_belief_above_a_per_level_on
     assert!(score("regions-building", "building", "accuracy") > score("nearest-goal", "building", "accuracy"));
     assert!(score("regions-building", "building", "accuracy") > score("prior-only", "building", "accuracy"));
 }
+
+#[test]
+fn a_level_is_recorded_with_its_building_and_replays_to_identical_rounds() {
+    let Some(dir) = shared_building("rmf_hotel") else { return };
+    let out_dir = tempfile::tempdir().unwrap();
+    let file = out_dir.path().join("hotel.mcap");
+    let level = format!("{}@L1", path_str(&dir));
+    let out = foresight(&[
+        "demo",
+        "--scenario",
+        &level,
+        "--seconds",
+        "4",
+        "--people",
+        "2",
+        "--no-foxglove",
+        "--record",
+        &path_str(&file),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    // The recording carries the level's map and objects: replay needs nothing else.
+    let out = foresight(&["replay", &path_str(&file)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out) + &stderr(&out);
+    let line =
+        text.lines().find(|l| l.starts_with("rounds with outputs identical")).unwrap_or_else(|| panic!("{text}"));
+    let counts: Vec<&str> = line.split(": ").nth(1).unwrap().split(';').next().unwrap().split(" of ").collect();
+    assert_eq!(counts[0].trim(), counts[1].trim(), "{line}");
+}

@@ -55,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let recorder = match &args.record {
         Some(file) => {
             let files = match &args.scenario {
-                Some(dir) => ScenarioFiles::read_dir(dir)?,
+                Some(dir) => ScenarioFiles::read_dir_or_builtin(dir)?,
                 None => ScenarioFiles::builtin_demo(),
             };
             Some(super::recording::start(file, None, super::recording::header_for_demo(files))?)
