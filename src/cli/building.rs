@@ -139,4 +139,15 @@ fn print_report<'a>(file: &Path, report: &BuildingReport, levels: impl Iterator<
         }
         println!();
     }
+    println!("the level with the most probability is the goal's level:");
+    for method in METHODS {
+        print!("{method:<18}");
+        for s in &slices {
+            match report.level_accuracy.get(method).and_then(|m| m.get(s)) {
+                Some(a) => print!(" | {a:.3}"),
+                None => print!(" | -"),
+            }
+        }
+        println!();
+    }
 }

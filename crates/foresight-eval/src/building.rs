@@ -46,6 +46,9 @@ pub struct BuildingReport {
     pub skipped: usize,
     pub regions: usize,
     pub scores: BTreeMap<String, BTreeMap<String, Summary>>,
+    /// Per method and slice, how often the level with the most probability (summed over its
+    /// regions) is the goal's level: what a robot on the goal's level needs to know first.
+    pub level_accuracy: BTreeMap<String, BTreeMap<String, f64>>,
 }
 
 fn resample(cells: &[(usize, Point2<f64>)]) -> Vec<(usize, Pose)> {
@@ -181,6 +184,14 @@ pub fn evaluate(b: &Building, walks: &[BuildingWalk], skipped: usize) -> Buildin
     let k = top_k(n);
     let distances = region_distances(b);
     let mut scores: BTreeMap<&str, BTreeMap<String, Score>> = BTreeMap::new();
+    let mut levels_right: BTreeMap<&str, BTreeMap<String, (u64, u64)>> = BTreeMap::new();
+    let level_of = |p: &[f64]| {
+        let mut mass = vec![0.0; b.levels().len()];
+        for (i, q) in p.iter().enumerate() {
+            mass[b.region_level(RegionId(i as u32)).0] += q;
+        }
+        super::metrics::most_likely(&mass)
+    };
     for walk in walks {
         let start_level = b.region_level(walk.start_region).0;
         let arrival = walk.poses.len().saturating_sub(1);
@@ -213,10 +224,16 @@ pub fn evaluate(b: &Building, walks: &[BuildingWalk], skipped: usize) -> Buildin
                 slices.push("cross-level walks, before the ride".into());
             }
             let truth = walk.goal_region.index();
+            let truth_level = b.region_level(walk.goal_region).0;
             for (method, p) in METHODS.iter().zip(&predictions) {
                 let per = scores.entry(method).or_default();
+                let right = level_of(p) == Some(truth_level);
+                let levels = levels_right.entry(method).or_default();
                 for slice in &slices {
                     per.entry(slice.clone()).or_default().add(p, truth, k, |a, t| distances[a][t]);
+                    let (n, r) = levels.entry(slice.clone()).or_default();
+                    *n += 1;
+                    *r += u64::from(right);
                 }
             }
         }
@@ -229,6 +246,12 @@ pub fn evaluate(b: &Building, walks: &[BuildingWalk], skipped: usize) -> Buildin
         scores: scores
             .into_iter()
             .map(|(m, per)| (m.to_owned(), per.into_iter().map(|(s, score)| (s, score.summary())).collect()))
+            .collect(),
+        level_accuracy: levels_right
+            .into_iter()
+            .map(|(m, per)| {
+                (m.to_owned(), per.into_iter().map(|(s, (n, r))| (s, r as f64 / n.max(1) as f64)).collect())
+            })
             .collect(),
     }
 }
