@@ -56,11 +56,14 @@ use index::Tables;
 use nalgebra::Point2;
 use search::{dijkstra_cells, Scratch, SCRATCH};
 use storage::{quantised, Storage, Stored, NARROW_UNREACHABLE, WIDE_UNREACHABLE};
-use walk::{best_move_in, move_costs, Walker};
+use walk::{best_move_in, move_costs, prefetch, Walker};
 
 /// Smallest and largest `k` of the fixed-point unit `resolution / 2^k` (see module docs).
 pub const MIN_SCALE_BITS: u32 = 3;
 pub const MAX_SCALE_BITS: u32 = 12;
+
+/// How many free cells ahead the gather that ends a search prefetches a distance.
+const GATHER_AHEAD: usize = 32;
 
 /// How many look-ahead walks [`DistanceField::lookahead_cells`] advances in lockstep:
 /// enough that a prefetched line arrives before its walk takes the next step.
@@ -97,9 +100,16 @@ impl DistanceField {
         let longest = dijkstra_cells(index, sources, scratch);
         let dist: &mut [f64] = &mut scratch.dist;
         let fits = |bits: u32, limit: u32| (longest * f64::from(1u32 << bits)).round() < f64::from(limit);
-        // Read once, and reset to ∞ on the way (see `Scratch::clean`).
-        let free_values =
-            index.search.of_free.iter().map(|&c| std::mem::replace(&mut dist[c as usize], f64::INFINITY).abs());
+        // Read once, and reset to ∞ on the way (see `Scratch::clean`); in free-index
+        // order, which jumps between the search's blocks: the distance `GATHER_AHEAD`
+        // cells on is prefetched.
+        let of_free = &index.search.of_free;
+        let free_values = of_free.iter().enumerate().map(|(i, &c)| {
+            if let Some(&ahead) = of_free.get(i + GATHER_AHEAD) {
+                prefetch(dist, ahead as usize);
+            }
+            std::mem::replace(&mut dist[c as usize], f64::INFINITY).abs()
+        });
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
             Some(bits) => {

@@ -69,8 +69,10 @@ impl Stored for u32 {
 #[inline]
 pub(super) fn rounded(x: f64) -> u64 {
     debug_assert!((0.0..4_503_599_627_370_496.0).contains(&x), "{x} out of range");
-    let whole = x as u64;
-    whole + u64::from(x - whole as f64 >= 0.5)
+    // Through `i64`: one instruction each way, where `u64` conversions need a test for
+    // 2^63 and a fix-up (the gather rounds once per free cell of every field).
+    let whole = x as i64;
+    (whole + i64::from(x - whole as f64 >= 0.5)) as u64
 }
 
 /// `values` (metres in cells, ∞ when unreachable; `len` of them) in units of `1 / k`
