@@ -4,9 +4,9 @@
 //! non-decreasing distance, so the keys `d + 1` pushed after each settlement are
 //! non-decreasing too, and so are the keys `d + √2`: one FIFO queue per move cost is
 //! already sorted, and the next cell to settle is the smaller of the two queue fronts.
-//! That replaces the binary heap's O(log n) pops by O(1) ones, and the search is still exact Dijkstra.
-//! Moves are precomputed once per scenario as an 8-bit mask per cell ([`FreeIndex`]),
-//! so the inner loop does no division and no corner test.
+//! That replaces the binary heap's O(log n) pops by O(1) ones, and the search is still
+//! exact Dijkstra. Moves are precomputed once per scenario as an 8-bit mask per cell
+//! ([`FreeIndex`]), so the inner loop does no division and no corner test.
 //!
 //! # Prefetching from the queues
 //!
@@ -18,9 +18,13 @@
 //! further down its queue has its neighbourhood's lines and its moves prefetched, so
 //! they have arrived when its turn comes.
 //!
-//! The loop keeps its jumps. Written without them (selects, the smaller distance stored
-//! back on every relaxation), each settlement waits for the stores of the one before,
-//! and the search is slower, not faster.
+//! The loop keeps its jumps, and the choice of queue is one: it is rarely mispredicted
+//! (the fronts alternate in long runs), while as a select it would make every pop wait
+//! for the two fronts' distances before the next pop could even read its queue, a chain
+//! through memory from one settlement to the next (the prefetch is written into each arm
+//! so that the compiler keeps the jump). Written without jumps (selects, the smaller
+//! distance stored back on every relaxation), each settlement waits for the stores of
+//! the one before, and the search is slower, not faster.
 
 use super::index::{FreeIndex, BLOCK_COLS, BLOCK_ROWS};
 use super::walk::prefetch;
@@ -34,8 +38,8 @@ use crate::pages::PageBuffer;
 const AHEAD: usize = 16;
 
 /// The search's working memory, kept per thread and reused from one field to the next:
-/// allocating (and page-faulting) ~36 MB afresh per field on a 10,000 m² floor cost more
-/// than clearing it.
+/// allocating (and page-faulting) its ~50 MB (distances and queues) afresh per field on a
+/// 10,000 m² floor cost more than clearing it.
 #[derive(Default)]
 pub(super) struct Scratch {
     pub(super) dist: PageBuffer<f64>,
@@ -105,17 +109,11 @@ pub(super) fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut 
     }
     queues[tails[0]] = sentinel;
     queues[tails[1]] = sentinel;
-    loop {
-        // The smaller front of the two queues; ties to the straight queue. A queue at
-        // its end shows the sentinel, +∞, and both do when the search is done.
-        let (a, b) = (queues[heads[0]] as usize, queues[heads[1]] as usize);
-        let q = if dist[a] <= dist[b] { 0 } else { 1 };
-        let c = if q == 0 { a } else { b };
-        heads[q] += 1;
-        // The cell this queue gives `AHEAD` pops later: the lines of its 3 × 3
-        // neighbourhood (its own and its four diagonal neighbours' cover all nine in
-        // 4 × 2 blocks) and its moves, loaded while the cells before it settle.
-        if let Some(&p) = queues.get(heads[q] + AHEAD) {
+    // The cell a queue gives `AHEAD` pops after `head`: the lines of its 3 × 3
+    // neighbourhood (its own and its four diagonal neighbours' cover all nine in 4 × 2
+    // blocks) and its moves, loaded while the cells before it settle.
+    let ahead = |queues: &[u32], dist: &[f64], head: usize| {
+        if let Some(&p) = queues.get(head + AHEAD) {
             let p = p as usize;
             let around = &deltas[p % (BLOCK_COLS * BLOCK_ROWS)];
             prefetch(dist, p);
@@ -124,6 +122,20 @@ pub(super) fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut 
             }
             prefetch(moves, p);
         }
+    };
+    loop {
+        // The smaller front of the two queues; ties to the straight queue. A queue at
+        // its end shows the sentinel, +∞, and both do when the search is done.
+        let (a, b) = (queues[heads[0]] as usize, queues[heads[1]] as usize);
+        let c = if dist[a] <= dist[b] {
+            heads[0] += 1;
+            ahead(queues, dist, heads[0]);
+            a
+        } else {
+            heads[1] += 1;
+            ahead(queues, dist, heads[1]);
+            b
+        };
         let d = dist[c];
         if d == f64::INFINITY {
             break;
