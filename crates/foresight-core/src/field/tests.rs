@@ -553,7 +553,7 @@ fn exact_units_round_to_the_nearest() {
 fn irregular_grid(w: usize, h: usize) -> OccupancyGrid {
     let wall = |x: usize, y: usize| -> bool {
         let (fx, fy) = (x as f64, y as f64);
-        let room_walls = (x % 37 == 0 && y % 23 > 2) || (y % 29 == 0 && x % 41 > 3 && x % 41 < 39);
+        let room_walls = (x.is_multiple_of(37) && y % 23 > 2) || (y.is_multiple_of(29) && x % 41 > 3 && x % 41 < 39);
         let diagonal = x + 5 == y + w / 3 && y % 31 > 4;
         let shallow = (fy - 0.37 * fx - h as f64 / 2.0).abs() < 0.6 && x % 17 > 2;
         let pillar = ((fx - 0.7 * w as f64).powi(2) + (fy - 0.3 * h as f64).powi(2)).sqrt() < 6.5
