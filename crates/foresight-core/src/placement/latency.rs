@@ -266,9 +266,16 @@ pub fn place_for_latency(
     // current one. The top bound is recomputed when the person was served since, and
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
     let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
+        let reach = match w {
+            Waypoint::Follow(f) => reach_s(&at[r], &people[f], settings),
+            _ => 0.0,
+        };
         of_person[k]
             .clone()
-            .map(|j| terms[j].weight * (best[j] - latency(&at[r], w, &terms[j], people, travel, settings)).max(0.0))
+            .map(|j| {
+                let l = latency_reached(&at[r], w, &terms[j], reach, people, travel, settings);
+                terms[j].weight * (best[j] - l).max(0.0)
+            })
             .sum()
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
@@ -387,6 +394,31 @@ fn latency(
     travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> f64 {
+    let reach = match w {
+        Waypoint::Follow(k) => reach_s(r, &people[k], settings),
+        _ => 0.0,
+    };
+    latency_reached(r, w, t, reach, people, travel, settings)
+}
+
+/// When a following robot may set off behind the person: once it has reached them and
+/// they have ended their dwell, seconds from now.
+fn reach_s(r: &RobotAt, person: &ArrivalForecast, settings: &LatencySettings) -> f64 {
+    (person_distance(r, person) / settings.robot_speed_mps).max(person.dwell_s)
+}
+
+/// [`latency`] with the following robot's [`reach_s`] of `w`'s person given (read only
+/// for [`Waypoint::Follow`]): it is the same for every term of that person, and costs a
+/// scan of their goals.
+fn latency_reached(
+    r: &RobotAt,
+    w: Waypoint,
+    t: &Term,
+    reach: f64,
+    people: &[ArrivalForecast],
+    travel: &impl TravelDistances,
+    settings: &LatencySettings,
+) -> f64 {
     let v = settings.robot_speed_mps;
     let fixed = |to_w: f64, w_to_g: f64| (w_to_g / v + (to_w / v - t.eta_s).max(0.0)).min(UNSERVED_S);
     match w {
@@ -394,7 +426,7 @@ fn latency(
         Waypoint::Follow(k) if k == t.person => {
             let person = &people[k];
             let keep = if person.walking { 0.0 } else { settings.follow_distance_m };
-            let at_goal = (person_distance(r, person) / v).max(person.dwell_s) + (keep + t.path_m) / v;
+            let at_goal = reach + (keep + t.path_m) / v;
             (at_goal - t.eta_s).clamp(0.0, UNSERVED_S)
         }
         // Never evaluated: a robot follows a person for their own arrival only, and staying
