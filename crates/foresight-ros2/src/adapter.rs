@@ -131,14 +131,7 @@ impl Ros2Adapter {
         node_stats: Option<StatsHandle>,
     ) -> Result<Ros2Adapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
-        let identity = NodeIdentity {
-            domain: config.domain_id,
-            zid: session.zid().to_string(),
-            nid: 0,
-            namespace: "/".into(),
-            name: "foresight".into(),
-            enclave: "/".into(),
-        };
+        let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight");
         let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
         let mut next_id = 1u64;
         let mut entity = |kind, topic: &str, ty: &TypeDescription, qos: Qos| {

@@ -95,6 +95,12 @@ pub struct NodeIdentity {
 }
 
 impl NodeIdentity {
+    /// Node `name` in the root namespace and rcl's default enclave, the first node (id 0)
+    /// of session `zid`.
+    pub fn root(domain: u32, zid: String, name: &str) -> NodeIdentity {
+        NodeIdentity { domain, zid, nid: 0, namespace: "/".into(), name: name.into(), enclave: "/".into() }
+    }
+
     /// `@ros2_lv/<domain>/<zid>/<nid>/<id>/<kind>/<enclave>/<namespace>/<node>[/<topic>/<type>/<hash>/<qos>]`.
     pub fn token(&self, id: u64, kind: EntityKind, topic: Option<(&str, &TypeDescription, Qos)>) -> String {
         let mut key = format!(

@@ -91,14 +91,7 @@ impl RmfAdapter {
         node_stats: Option<StatsHandle>,
     ) -> Result<RmfAdapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
-        let identity = NodeIdentity {
-            domain: config.domain_id,
-            zid: session.zid().to_string(),
-            nid: 0,
-            namespace: "/".into(),
-            name: "foresight_rmf".into(),
-            enclave: "/".into(),
-        };
+        let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight_rmf");
         let domain = config.domain_id;
         // RMF's requesters: reliable, transient local, keep last 1 (rmf_demos_tasks); the
         // answers as RMF's fleet adapter publishes them: reliable, transient local, 100.
