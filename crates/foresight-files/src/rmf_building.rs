@@ -109,7 +109,7 @@ pub struct LiftDoor {
 /// How far beyond the cabin a shaft door's opening is cleared: the shaft's gap (0.05 m),
 /// the shaft door, the wall around the shaft (0.10 m) and a margin, so the landing in front
 /// of the door joins the floor where the shaft has no floor polygon.
-const LIFT_LANDING_M: f64 = 0.4;
+pub const LIFT_LANDING_M: f64 = 0.4;
 
 impl Lift {
     fn local(&self, x: f64, y: f64) -> (f64, f64) {
