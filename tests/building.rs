@@ -22,6 +22,7 @@ fn a_whole_buildings_regions_are_every_levels_with_their_level_and_the_lifts() {
         let alone = one["regions"].as_array().unwrap();
         assert_eq!(here.len(), alone.len(), "{level}");
         for (a, b) in here.iter().zip(alone) {
+            assert_eq!(b["level"], level, "a level's regions name it");
             assert_eq!(a["objects"], b["objects"]);
             assert_eq!(a["level_region"], b["id"]);
             assert_eq!(a["id"].as_u64().unwrap(), total + b["id"].as_u64().unwrap());

@@ -13,19 +13,24 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The `regions --json` document (docs/interfaces.md).
-pub fn regions_json(s: &Scenario) -> serde_json::Value {
+/// The `regions --json` document (docs/interfaces.md); `level`: the building level the
+/// scenario is (`DIR@LEVEL`), named in every region.
+pub fn regions_json(s: &Scenario, level: Option<&str>) -> serde_json::Value {
     let regions: Vec<_> = s
         .regions
         .iter()
         .map(|r| {
-            json!({
+            let mut region = json!({
                 "id": r.id.0,
                 "center": [r.center.x, r.center.y],
                 "bbox": [r.bbox.min.x, r.bbox.min.y, r.bbox.max.x, r.bbox.max.y],
                 "objects": r.objects.iter().map(|&i| s.objects[i].id.as_str()).collect::<Vec<_>>(),
                 "classes": r.classes,
-            })
+            });
+            if let Some(level) = level {
+                region["level"] = json!(level);
+            }
+            region
         })
         .collect();
     json!({ "regions": regions })
@@ -38,7 +43,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&regions_json(s))?);
+        let level = foresight::files::scenario::building_source(&args.scenario.dir).and_then(|(_, level)| level);
+        println!("{}", serde_json::to_string_pretty(&regions_json(s, level.as_deref()))?);
         return Ok(());
     }
     println!("{} objects in {} activity regions ({})", s.objects.len(), s.regions.len(), args.scenario.dir.display());
