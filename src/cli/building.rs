@@ -5,7 +5,7 @@
 use foresight::eval::behaviour::Behaviour;
 use foresight::eval::building::{evaluate, sample_walks, BuildingReport, METHODS};
 use foresight::eval::metrics::top_k;
-use foresight::files::building::{load_building, LoadedBuilding, PortalCosts};
+use foresight::files::building::{load_building, PortalCosts};
 use foresight::files::scenario::building_source;
 use foresight::files::LoadOptions;
 use rand::SeedableRng;
@@ -20,13 +20,9 @@ pub fn whole_building(path: &Path) -> Option<PathBuf> {
     }
 }
 
-pub fn load(file: &Path, options: &LoadOptions, costs: PortalCosts) -> anyhow::Result<LoadedBuilding> {
-    Ok(load_building(file, options, costs)?)
-}
-
 /// `regions` on a building: every level's regions with building-wide ids.
 pub fn regions(file: &Path, options: &LoadOptions, as_json: bool) -> anyhow::Result<()> {
-    let loaded = load(file, options, PortalCosts::default())?;
+    let loaded = load_building(file, options, PortalCosts::default())?;
     let b = &loaded.building;
     if as_json {
         let regions: Vec<_> = b
@@ -98,7 +94,7 @@ pub fn eval(
     walks: usize,
     seed: u64,
 ) -> anyhow::Result<serde_json::Value> {
-    let loaded = load(file, options, costs)?;
+    let loaded = load_building(file, options, costs)?;
     let b = &loaded.building;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let (sampled, skipped) = sample_walks(b, behaviour, walks, &mut rng);

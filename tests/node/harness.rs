@@ -3,7 +3,7 @@
 //! the node's intervals are set short instead.)
 
 use foresight::core::geometry::{Footprint, Pose};
-use foresight::core::grid::{CellState, OccupancyGrid};
+use foresight::core::grid::OccupancyGrid;
 use foresight::core::model::{InteractionModel, TransitionCounts};
 use foresight::core::objects::SemanticObject;
 use foresight::core::scenario::{Scenario, Settings};
@@ -37,17 +37,7 @@ pub fn endpoint(port: u16) -> String {
 /// `fridge_1` (1.5, 1.5), `sofa_1` (10.5, 6.5), `table_1` (10.5, 1.5), `bed_1` (1.5, 6.5).
 pub fn room() -> Arc<Scenario> {
     let (w, h, res) = (120usize, 80usize, 0.1);
-    let states: Vec<CellState> = (0..w * h)
-        .map(|i| {
-            let (c, r) = (i % w, i / w);
-            if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
-                CellState::Occupied
-            } else {
-                CellState::Free
-            }
-        })
-        .collect();
-    let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
+    let grid = OccupancyGrid::walled(w, h, res, 0.3).unwrap();
     let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
         id: id.into(),
         class: class.into(),

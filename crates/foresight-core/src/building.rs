@@ -344,20 +344,17 @@ mod tests {
     /// on level 0: level 1's halves are joined only through level 0 (its objects are in its
     /// east half, which is therefore where its goals are).
     fn level(name: &str, gap: bool, objects: &[(&str, &str, f64, f64)]) -> BuildingLevel {
-        let (w, h, res) = (100usize, 60usize, 0.1);
-        let states: Vec<CellState> = (0..w * h)
-            .map(|i| {
-                let (c, r) = (i % w, i / w);
-                let border = c == 0 || r == 0 || c == w - 1 || r == h - 1;
-                let wall = c == 50 && !(gap && (5..15).contains(&r));
-                if border || wall {
-                    CellState::Occupied
-                } else {
-                    CellState::Free
-                }
-            })
-            .collect();
-        let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.0).unwrap();
+        let (w, h) = (100usize, 60usize);
+        let grid = OccupancyGrid::from_fn(w, h, 0.1, Point2::new(0.0, 0.0), 0.0, |c, r| {
+            let border = c == 0 || r == 0 || c == w - 1 || r == h - 1;
+            let wall = c == 50 && !(gap && (5..15).contains(&r));
+            if border || wall {
+                CellState::Occupied
+            } else {
+                CellState::Free
+            }
+        })
+        .unwrap();
         let objects: Vec<SemanticObject> = objects
             .iter()
             .map(|&(id, class, x, y)| SemanticObject {

@@ -89,6 +89,31 @@ impl OccupancyGrid {
         Ok(Self { width, height, resolution, origin, free })
     }
 
+    /// [`Self::new`] with each cell's state given by `state(col, row)` (row 0 at the bottom).
+    pub fn from_fn(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: Point2<f64>,
+        inflation_radius: f64,
+        state: impl Fn(usize, usize) -> CellState,
+    ) -> Result<Self, GridError> {
+        let states: Vec<CellState> = (0..width * height).map(|i| state(i % width, i / width)).collect();
+        Self::new(width, height, resolution, origin, &states, inflation_radius)
+    }
+
+    /// A free `width` × `height` rectangle enclosed by a wall one cell thick, its lower-left
+    /// corner at the origin: the rooms of tests and examples.
+    pub fn walled(width: usize, height: usize, resolution: f64, inflation_radius: f64) -> Result<Self, GridError> {
+        Self::from_fn(width, height, resolution, Point2::new(0.0, 0.0), inflation_radius, |c, r| {
+            if c == 0 || r == 0 || c == width - 1 || r == height - 1 {
+                CellState::Occupied
+            } else {
+                CellState::Free
+            }
+        })
+    }
+
     pub fn width(&self) -> usize {
         self.width
     }

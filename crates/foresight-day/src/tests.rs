@@ -7,7 +7,7 @@ use crate::route::advance;
 use crate::sim::{run, run_service, Policy, Service, DAY_START};
 use foresight_core::filter::FilterParams;
 use foresight_core::geometry::{Footprint, Pose};
-use foresight_core::grid::{CellState, OccupancyGrid};
+use foresight_core::grid::OccupancyGrid;
 use foresight_core::model::{InteractionModel, TransitionCounts};
 use foresight_core::objects::SemanticObject;
 use foresight_core::scenario::{Scenario, Settings};
@@ -25,17 +25,7 @@ fn corridor() -> Scenario {
 /// The corridor with these objects (id, class, x) and a model of these counts.
 fn corridor_of(objects: &[(&str, &str, f64)], counts: TransitionCounts) -> Scenario {
     let (w, h) = (200usize, 21usize);
-    let states: Vec<CellState> = (0..w * h)
-        .map(|i| {
-            let (c, r) = (i % w, i / w);
-            if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
-                CellState::Occupied
-            } else {
-                CellState::Free
-            }
-        })
-        .collect();
-    let grid = OccupancyGrid::new(w, h, 0.1, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
+    let grid = OccupancyGrid::walled(w, h, 0.1, 0.3).unwrap();
     let object = |id: &str, class: &str, x: f64| SemanticObject {
         id: id.into(),
         class: class.into(),

@@ -43,7 +43,7 @@ pub fn load_building(file: &Path, options: &LoadOptions, costs: PortalCosts) -> 
     let mut levels = Vec::new();
     let mut counts = None;
     for level in &rmf.levels {
-        let loaded = build_scenario(ScenarioFiles::from_building(file, Some(&level.name))?, options)?;
+        let loaded = build_scenario(ScenarioFiles::from_building_level(&rmf, &level.name)?, options)?;
         counts.get_or_insert(loaded.counts);
         levels.push(BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario: loaded.scenario });
     }

@@ -135,16 +135,23 @@ impl ScenarioFiles {
     /// are mapped through `rmf_models.csv` beside the building file, else the built-in
     /// mapping; the scenario's model is `interaction_model.csv` beside it, if any.
     pub fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
-        use super::rmf_building::{ModelClasses, RmfBuilding};
-        use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
-        let building = RmfBuilding::load(file)?;
+        let building = super::rmf_building::RmfBuilding::load(file)?;
         let level = level.unwrap_or(&building.levels[0].name).to_owned();
+        Self::from_building_level(&building, &level)
+    }
+
+    /// [`Self::from_building`] of a building already read (every level of one building is
+    /// made from one reading of its file).
+    pub fn from_building_level(building: &super::rmf_building::RmfBuilding, level: &str) -> Result<Self, LoadError> {
+        use super::rmf_building::ModelClasses;
+        use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
+        let file = &building.path;
         let beside = |name: &str| file.parent().map(|d| d.join(name)).filter(|p| p.exists());
         let classes = match beside("rmf_models.csv") {
             Some(p) => ModelClasses::load(&p)?,
             None => ModelClasses::builtin(),
         };
-        let floor = building.level_floor(&level, &classes)?;
+        let floor = building.level_floor(level, &classes)?;
         if !floor.unmapped.is_empty() {
             let left: Vec<String> = floor.unmapped.iter().map(|(m, n)| format!("{m} ×{n}")).collect();
             tracing::info!(building = %file.display(), level, "models without a class, left out: {}", left.join(", "));

@@ -22,7 +22,7 @@
 //! (its own session and link). The flood stops after SECONDS.
 
 use foresight_core::geometry::Footprint;
-use foresight_core::grid::{CellState, OccupancyGrid};
+use foresight_core::grid::OccupancyGrid;
 use foresight_core::model::{InteractionModel, TransitionCounts};
 use foresight_core::objects::SemanticObject;
 use foresight_core::scenario::{Scenario, Settings};
@@ -65,17 +65,7 @@ fn main() {
 /// A 12 m × 8 m room with four objects (as the tests' `room()`).
 fn room() -> Arc<Scenario> {
     let (w, h, res) = (120usize, 80usize, 0.1);
-    let states: Vec<CellState> = (0..w * h)
-        .map(|i| {
-            let (c, r) = (i % w, i / w);
-            if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
-                CellState::Occupied
-            } else {
-                CellState::Free
-            }
-        })
-        .collect();
-    let grid = OccupancyGrid::new(w, h, res, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
+    let grid = OccupancyGrid::walled(w, h, res, 0.3).unwrap();
     let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
         id: id.into(),
         class: class.into(),

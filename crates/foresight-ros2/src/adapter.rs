@@ -84,6 +84,19 @@ pub(crate) async fn ros_session(
     zenoh::open(settings.to_zenoh()?).await.map_err(zenoh_error("opening the client session"))
 }
 
+/// Declares the liveliness tokens of a node and its endpoints (the ROS graph shows them
+/// while the returned tokens live).
+pub(crate) async fn declare_tokens(
+    session: &zenoh::Session,
+    tokens: &[String],
+) -> Result<Vec<zenoh::liveliness::LivelinessToken>, Ros2StartError> {
+    let mut declared = Vec::new();
+    for t in tokens {
+        declared.push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
+    }
+    Ok(declared)
+}
+
 /// One publisher: its data key and GID; its sequence number lives in the send task.
 #[derive(Debug, Clone)]
 struct Publisher {
@@ -212,11 +225,7 @@ impl Ros2Adapter {
             })
             .await
             .map_err(zenoh_error(format!("watching {graph_key}")))?;
-        let mut declared = Vec::new();
-        for t in &tokens {
-            declared
-                .push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
-        }
+        let declared = declare_tokens(&session, &tokens).await?;
         let (out, out_rx) = mpsc::channel(QUEUE);
         tokio::spawn(send_task(
             session.clone(),

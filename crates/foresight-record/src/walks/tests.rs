@@ -1,6 +1,6 @@
 use super::*;
 use foresight_core::geometry::Footprint;
-use foresight_core::grid::{CellState, OccupancyGrid};
+use foresight_core::grid::OccupancyGrid;
 use foresight_core::model::{InteractionModel, TransitionCounts};
 use foresight_core::objects::SemanticObject;
 use foresight_core::scenario::Settings;
@@ -11,17 +11,7 @@ use prost::Message as _;
 /// A 12 m × 8 m walled room with four objects far apart (one region each).
 fn room() -> Scenario {
     let (w, h) = (120usize, 80usize);
-    let states: Vec<CellState> = (0..w * h)
-        .map(|i| {
-            let (c, r) = (i % w, i / w);
-            if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
-                CellState::Occupied
-            } else {
-                CellState::Free
-            }
-        })
-        .collect();
-    let grid = OccupancyGrid::new(w, h, 0.1, Point2::new(0.0, 0.0), &states, 0.3).unwrap();
+    let grid = OccupancyGrid::walled(w, h, 0.1, 0.3).unwrap();
     let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
         id: id.into(),
         class: class.into(),

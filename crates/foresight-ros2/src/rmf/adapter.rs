@@ -20,7 +20,7 @@
 use super::config::RmfConfig;
 use super::msgs::{ApiRequest, ApiResponse, FleetState, RobotState};
 use super::tasks::{robot_available, Answer, Dispatcher, Request};
-use crate::adapter::{ros_session, zenoh_error, Ros2StartError};
+use crate::adapter::{declare_tokens, ros_session, zenoh_error, Ros2StartError};
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs;
 use crate::typehash;
@@ -137,11 +137,7 @@ impl RmfAdapter {
             .publisher_detection()
             .await
             .map_err(zenoh_error(format!("publishing on {key}")))?;
-        let mut declared = Vec::new();
-        for t in &tokens {
-            declared
-                .push(session.liveliness().declare_token(t.as_str()).await.map_err(zenoh_error(format!("token {t}")))?);
-        }
+        let declared = declare_tokens(&session, &tokens).await?;
         let worker = Worker {
             config: config.clone(),
             dispatcher: Dispatcher::new(config.policy.clone(), config.waypoints.clone(), &identity.zid),
@@ -185,16 +181,11 @@ impl Adapter for RmfAdapter {
     }
 }
 
-/// What the worker keeps of a robot it has announced.
-struct Known {
-    last_seen: f64,
-}
-
 struct Worker {
     config: RmfConfig,
     dispatcher: Dispatcher,
-    /// Robots announced to the node (`RobotAlive`), by foresight id.
-    robots: BTreeMap<String, Known>,
+    /// Robots announced to the node (`RobotAlive`), by foresight id: when each was last seen.
+    robots: BTreeMap<String, f64>,
     publisher: zenoh_ext::AdvancedPublisher<'static>,
     gid: [u8; 16],
     sequence: i64,
@@ -285,7 +276,7 @@ impl Worker {
             }
         };
         self.stats.count(|s| s.robot_states += 1);
-        if self.robots.insert(id.clone(), Known { last_seen: now }).is_none() {
+        if self.robots.insert(id.clone(), now).is_none() {
             info!(robot = id, level = l.level_name, "RMF robot appeared");
             self.send(AdapterInput::RobotAlive { robot_id: id, alive: true });
         }
@@ -361,7 +352,7 @@ impl Worker {
     fn expire(&mut self, now: f64) {
         let timeout = self.config.robot_timeout_s;
         let silent: Vec<String> =
-            self.robots.iter().filter(|(_, k)| now - k.last_seen > timeout).map(|(id, _)| id.clone()).collect();
+            self.robots.iter().filter(|(_, &seen)| now - seen > timeout).map(|(id, _)| id.clone()).collect();
         for id in silent {
             self.stats.count(|s| s.robots_timed_out += 1);
             self.gone(&id, "absent from its fleet's states for robot_timeout_s");

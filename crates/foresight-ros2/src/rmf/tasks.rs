@@ -169,10 +169,6 @@ impl Dispatcher {
         }
     }
 
-    pub fn policy(&self) -> &TaskPolicy {
-        &self.policy
-    }
-
     /// The booking id of foresight's current task for the robot.
     pub fn task_of(&self, robot_id: &str) -> Option<&str> {
         self.robots.get(robot_id).and_then(|t| t.task_id.as_deref())
