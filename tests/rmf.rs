@@ -5,7 +5,9 @@
 //! the demo building's corridor; the fleet's idle robots must be placed through RMF tasks,
 //! the busy one, the one on another level and the other fleet's must not be tasked, a robot
 //! still on a foresight task must have it cancelled before it gets another, and no robot is
-//! re-tasked more often than `min_redispatch_interval_s`.
+//! re-tasked more often than `min_redispatch_interval_s` (by the node's own request times).
+//! The fleet's tasks never end by themselves, so "still on the task" does not depend on how
+//! fast the machine is, and the test waits for the events, not for a time.
 //!
 //! Bounded in time: every wait has a deadline; loopback only, multicast scouting off.
 
@@ -127,7 +129,6 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
     let keys = Keys::new(SITE).unwrap();
     let start = Instant::now();
     let mut events: Vec<Value> = Vec::new();
-    let mut tasked_at: Option<Instant> = None;
     loop {
         let t = start.elapsed().as_secs_f64();
         let leg = t % 24.0;
@@ -140,16 +141,14 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
             events.push(serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line:?}: {e}")));
         }
         let tasked = |robot: &str| events.iter().any(|e| e["type"] == "robot_task_request" && e["robot"] == robot);
-        if tasked_at.is_none() && tasked("r1") && tasked("r2") {
-            tasked_at = Some(Instant::now());
-        }
-        // Once both are tasked, one more walk east and back (re-tasks, cancels, the rate).
-        if tasked_at.is_some_and(|at| at.elapsed() > Duration::from_secs(24)) {
+        // Until both are tasked and a task was replaced (its cancel seen): the fleet's tasks
+        // never end by themselves, so every replacement cancels.
+        if tasked("r1") && tasked("r2") && events.iter().any(|e| e["type"] == "cancel_task_request") {
             break;
         }
         assert!(
             start.elapsed() < Duration::from_secs(150),
-            "r1 and r2 were not both tasked within 150 s; requests {events:?}\n--- foresight.log ---\n{}",
+            "within 150 s, r1 and r2 were not both tasked or no task was replaced; requests {events:?}\n--- foresight.log ---\n{}",
             log_tail()
         );
         tokio::time::sleep(Duration::from_millis(100)).await;
@@ -180,21 +179,17 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
     let tasks: Vec<&Value> = requests.iter().filter(|e| e["type"] == "robot_task_request").collect();
     let robots: std::collections::BTreeSet<&str> = tasks.iter().filter_map(|e| e["robot"].as_str()).collect();
     assert_eq!(robots, ["r1", "r2"].into(), "only the idle robots of fleet tinyRobot on L1: {requests:?}");
-    // The walk turns back after 12 s while the robots drive at 0.4 m/s: some task is replaced
-    // while it runs, and the fleet saw its cancel first (else a violation above).
-    assert!(
-        requests.iter().any(|e| e["type"] == "cancel_task_request"),
-        "no task was replaced while running: {requests:?}"
-    );
+    // A task was replaced while it ran, and the fleet saw its cancel first (else a violation above).
+    assert!(requests.iter().any(|e| e["type"] == "cancel_task_request"), "{requests:?}");
     for robot in ["r1", "r2"] {
-        let times: Vec<f64> = tasks.iter().filter(|e| e["robot"] == robot).filter_map(|e| e["t"].as_f64()).collect();
+        // The node's own time of each request (`unix_millis_request_time`, whole ms), not
+        // when it arrived: the interval is a rule on the node's clock.
+        let times: Vec<i64> =
+            tasks.iter().filter(|e| e["robot"] == robot).filter_map(|e| e["request_ms"].as_i64()).collect();
+        assert_eq!(times.len(), tasks.iter().filter(|e| e["robot"] == robot).count(), "{tasks:?}");
         for pair in times.windows(2) {
-            // The fleet's clock stamps arrival; 0.25 s of slack for delivery jitter.
-            assert!(
-                pair[1] - pair[0] >= MIN_INTERVAL_S - 0.25,
-                "{robot} re-tasked after {:.2} s: {times:?}",
-                pair[1] - pair[0]
-            );
+            let min_ms = (MIN_INTERVAL_S * 1000.0) as i64 - 1;
+            assert!(pair[1] - pair[0] >= min_ms, "{robot} re-tasked after {} ms: {times:?}", pair[1] - pair[0]);
         }
     }
     let rmf = &stats["adapters"]["rmf"];

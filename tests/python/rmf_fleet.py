@@ -7,7 +7,8 @@ eclipse-zenoh (this process is the building's router, as rmw_zenohd).
 Arguments: REPO_ROOT ENDPOINT. Fleet `tinyRobot` (level L1): r1 and r2 idle, r3 busy with a
 task of another requester, r4 on level L2; fleet `cleaners`: c1 idle. Fleet states go out
 every 0.2 s. Each robot_task_request is validated, answered as RMF answers it (a booking
-id), and the robot drives to the waypoint at 0.4 m/s, idle again when there. Each
+id), and the robot's task runs (it reports MOVING on it; it does not move, so no task
+ends by itself). Each
 cancel_task_request is validated and answered; the robot stops.
 
 Prints one JSON line "ready", then a line per request received. When stdin closes, prints a
@@ -29,7 +30,9 @@ from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 ROOT, ENDPOINT = sys.argv[1], sys.argv[2]
 FIXTURES = os.path.join(ROOT, "tests/fixtures/rmf")
-SPEED = 0.4
+# The robots drive so slowly that no task ends during the test: every task runs until it is
+# cancelled, whatever the machine's speed, so a re-task must cancel the task it replaces.
+SPEED = 0.0
 
 ts = get_typestore(Stores.ROS2_JAZZY)
 types = {}
@@ -151,7 +154,8 @@ def on_request(sample):
                 place = description["phases"][0]["activity"]["description"]
                 waypoint = place["waypoint"] if isinstance(place, dict) else place
                 robot = by_name.get((body["fleet"], body["robot"]))
-                event.update(robot=body["robot"], fleet=body["fleet"], waypoint=waypoint)
+                event.update(robot=body["robot"], fleet=body["fleet"], waypoint=waypoint,
+                             request_ms=body["request"].get("unix_millis_request_time"))
                 if robot is None or waypoint not in WAYPOINTS:
                     raise ValueError(f"no robot {body['fleet']}/{body['robot']} or waypoint {waypoint}")
                 if robot.task_id and robot.task_id not in booked.values():
