@@ -100,31 +100,58 @@ fn a_recording_gives_one_png_per_interval_with_the_robots_targets() {
     assert_eq!(names.len(), span.floor() as usize + 1, "{span} s recorded: {names:?}");
     let s = demo_scenario().unwrap();
     let (lo, hi) = s.grid.bounds();
-    let last = decode(&frames.join(names.last().unwrap()));
-    assert_eq!(
-        (last.width(), last.height()),
-        (((hi.x - lo.x) * SCALE).round() as u32, ((hi.y - lo.y) * SCALE).round() as u32)
-    );
-    // The last placement of each robot is drawn as a ring of radius 9 px around its target.
+    // What each picture shows, as the recording says it: picture k (but the last) is the
+    // state at start + (k + 1) s, after every event before the first timed one past that
+    // time; the last is the end. A robot whose presence ended (`RobotAlive` false, which the
+    // demo's stop may or may not get into the recording, depending on the machine's speed)
+    // is not drawn, so the check takes the last picture in which both robots are drawn.
+    let start = times[0];
+    let mut frames_targets: Vec<std::collections::BTreeMap<String, proto::Pose2D>> = Vec::new();
     let mut targets = std::collections::BTreeMap::new();
+    let mut next = start + 1.0;
     for e in &recording.events {
-        if let Event::Placement { payload, .. } = e {
-            let p = proto::Placement::decode(&payload[..]).unwrap();
-            targets.insert(p.robot_id.clone(), p.target.unwrap());
+        let t = match e {
+            Event::Input { received, .. } => Some(*received),
+            Event::Round { now, .. } => Some(*now),
+            Event::RobotAlive { at, .. } => Some(*at),
+            _ => None,
+        };
+        while t.is_some_and(|t| t > next) {
+            frames_targets.push(targets.clone());
+            next += 1.0;
+        }
+        match e {
+            Event::Placement { payload, .. } => {
+                let p = proto::Placement::decode(&payload[..]).unwrap();
+                targets.insert(p.robot_id.clone(), p.target.unwrap());
+            }
+            Event::RobotAlive { robot_id, alive: false, .. } => {
+                targets.remove(robot_id);
+            }
+            _ => {}
         }
     }
-    assert_eq!(targets.len(), 2, "{targets:?}");
+    frames_targets.push(targets);
+    assert_eq!(frames_targets.len(), names.len());
+    let (k, targets) =
+        frames_targets.iter().enumerate().rev().find(|(_, t)| t.len() == 2).expect("a picture with both robots");
+    let picture = decode(&frames.join(&names[k]));
+    assert_eq!(
+        (picture.width(), picture.height()),
+        (((hi.x - lo.x) * SCALE).round() as u32, ((hi.y - lo.y) * SCALE).round() as u32)
+    );
+    // Each robot's latest placement is drawn as a ring of radius 9 px around its target.
     for (robot, t) in targets {
         let (x, y) = ((t.x - lo.x) * SCALE, (hi.y - t.y) * SCALE);
         let ring = [(9.0, 0.0), (-9.0, 0.0), (0.0, 9.0), (0.0, -9.0)];
         let purple = ring
             .iter()
             .filter(|(dx, dy)| {
-                let Rgba([r, g, b, _]) = *last.get_pixel((x + dx) as u32, (y + dy) as u32);
+                let Rgba([r, g, b, _]) = *picture.get_pixel((x + dx) as u32, (y + dy) as u32);
                 i32::from(b) > i32::from(g) + 50 && i32::from(r) > i32::from(g) + 20
             })
             .count();
-        assert!(purple >= 3, "{robot}'s target ({}, {}) is ringed in the last picture ({purple} of 4)", t.x, t.y);
+        assert!(purple >= 3, "{robot}'s target ({}, {}) is ringed in picture {k} ({purple} of 4)", t.x, t.y);
     }
     let o = foresight(&["render", "--from", &path_str(&file), "--every", "0s", "--out", &path_str(&frames)]);
     assert!(!o.status.success() && stderr(&o).contains("--every"), "{}", stderr(&o));
