@@ -50,32 +50,73 @@ fn normal_closure(root: &str) -> BTreeSet<String> {
     seen.into_iter().map(|id| names[id].to_string()).collect()
 }
 
-fn assert_none_of(krate: &str, forbidden: &[&str]) {
-    let closure = normal_closure(krate);
-    assert!(closure.len() > 1, "{krate} resolves to its dependencies: {closure:?}");
-    for f in forbidden {
-        assert!(!closure.contains(*f), "{krate} depends on {f} (ARCHITECTURE.md forbids it)");
-    }
+const MIDDLEWARE: &[&str] = &["zenoh", "tokio", "prost", "prost-types", "clap", "foresight-wire", "foresight-node"];
+const TRANSPORTS: &[&str] = &["foresight-ros2", "foresight-lcm", "foresight-record", "foresight-foxglove"];
+
+/// Every crate of the workspace and what it may not depend on, even transitively: the
+/// "may not depend on" column of ARCHITECTURE.md's table.
+fn forbidden() -> Vec<(&'static str, Vec<&'static str>)> {
+    let with = |base: &[&'static str], more: &[&'static str]| [base, more].concat();
+    let pure = with(MIDDLEWARE, TRANSPORTS);
+    vec![
+        (
+            "foresight-core",
+            with(&pure, &["serde_norway", "csv", "image", "foresight-files", "foresight-sim", "foresight-engine"]),
+        ),
+        ("foresight-engine", with(&pure, &["foresight-files", "foresight-sim", "foresight-eval", "foresight-adapter"])),
+        ("foresight-sim", with(&pure, &["foresight-files"])),
+        ("foresight-eval", pure.clone()),
+        ("foresight-files", pure.clone()),
+        ("foresight-wire", with(TRANSPORTS, &["zenoh", "tokio", "clap", "foresight-node"])),
+        // The adapter contract: no transport of its own, no node.
+        ("foresight-adapter", with(TRANSPORTS, &["zenoh", "clap", "foresight-node"])),
+        ("foresight-node", with(TRANSPORTS, &["clap"])),
+        ("foresight-lcm", vec!["zenoh", "foresight-node", "clap", "foresight-ros2"]),
+        ("foresight-ros2", vec!["clap", "foresight-lcm", "foresight-record", "foresight-foxglove"]),
+        ("foresight-record", vec!["zenoh", "tokio", "foresight-node", "foresight-adapter", "clap"]),
+        ("foresight-foxglove", vec!["zenoh", "foresight-node", "foresight-record", "foresight-adapter", "clap"]),
+        ("foresight-day", vec!["zenoh", "tokio", "foresight-node", "foresight-wire"]),
+        ("foresight-bench", vec![]),
+        ("foresight-testkit", vec![]),
+        ("foresight", vec![]),
+    ]
 }
 
-const MIDDLEWARE: &[&str] = &["zenoh", "tokio", "prost", "prost-types", "clap", "foresight-wire", "foresight-node"];
+/// The workspace's crates, from `cargo metadata`.
+fn workspace_members() -> BTreeSet<String> {
+    let out = Command::new(env!("CARGO"))
+        .args(["metadata", "--format-version", "1", "--no-deps", "--manifest-path"])
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml"))
+        .output()
+        .expect("cargo metadata runs");
+    let meta: Value = serde_json::from_slice(&out.stdout).unwrap();
+    meta["packages"].as_array().unwrap().iter().map(|p| p["name"].as_str().unwrap().to_owned()).collect()
+}
 
 #[test]
-fn the_pure_crates_know_no_middleware() {
-    for krate in ["foresight-core", "foresight-engine", "foresight-sim", "foresight-eval", "foresight-files"] {
-        assert_none_of(krate, MIDDLEWARE);
+fn every_crate_has_a_row_in_architecture_md_and_keeps_to_it() {
+    let rows = forbidden();
+    let named: BTreeSet<String> = rows.iter().map(|(k, _)| k.to_string()).collect();
+    assert_eq!(named, workspace_members(), "every workspace crate has its row here");
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("ARCHITECTURE.md")).unwrap();
+    let in_table: BTreeSet<String> = doc
+        .lines()
+        .filter_map(|l| l.strip_prefix("| `")?.split('`').next().map(str::to_owned))
+        .filter(|k| k.starts_with("foresight"))
+        .collect();
+    assert_eq!(in_table, named, "ARCHITECTURE.md's table has one row per crate");
+    for (krate, forbidden) in rows {
+        let closure = normal_closure(krate);
+        assert!(closure.contains(krate), "{krate} resolves: {closure:?}");
+        for f in forbidden {
+            assert!(!closure.contains(f), "{krate} depends on {f} (ARCHITECTURE.md forbids it)");
+        }
     }
-    // The core reads no file formats either.
-    assert_none_of("foresight-core", &["serde_norway", "csv", "image", "foresight-files", "foresight-sim"]);
-    assert_none_of("foresight-engine", &["foresight-files", "foresight-sim", "foresight-eval"]);
-    // The wire contract knows no transport.
-    assert_none_of("foresight-wire", &["zenoh", "tokio", "clap"]);
 }
 
 #[test]
 fn the_live_view_knows_no_zenoh() {
     // It takes the node's messages through its own API; the binary plugs it into the node.
-    assert_none_of("foresight-foxglove", &["zenoh", "foresight-node", "foresight-record", "clap"]);
     assert!(normal_closure("foresight-foxglove").contains("foxglove"));
 }
 

@@ -9,7 +9,7 @@ use foresight::core::model::TransitionCounts;
 use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
 use foresight::engine::PlacementObjective;
 use foresight::eval::behaviour::Behaviour;
-use foresight::node::adapter::{Adapter, AdapterInput, AdapterInputs, PublishedRound};
+use foresight::node::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound};
 use foresight::node::config::Rounds;
 use foresight::node::{Mode, NodeParams, NodeSettings, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
@@ -43,8 +43,10 @@ struct NodeService {
     stats: StatsHandle,
     placements: Subscriber<FifoChannelHandler<Sample>>,
     rounds: mpsc::Receiver<(Stamp, usize)>,
-    /// Inputs put so far.
+    route: Route,
+    /// Inputs sent so far, and robots announced.
     sent: u64,
+    robots: usize,
     tokens: Vec<zenoh::liveliness::LivelinessToken>,
 }
 
@@ -61,52 +63,75 @@ impl NodeService {
     }
 }
 
+/// How the day's inputs reach the node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    /// Put on the site's Zenoh keys, robots announced by liveliness tokens.
+    Zenoh,
+    /// Through the node's adapter inputs, as the ROS 2 and LCM adapters feed it.
+    Adapter,
+}
+
+/// An observation of the day as the input message a camera host or robot sends.
+fn input_message(observation: Observation) -> InputMessage {
+    match observation {
+        Observation::Detection(d) => InputMessage::Detection(proto::PersonDetection {
+            stamp: Some(stamp_to_proto(d.stamp)),
+            sensor_id: d.sensor_id,
+            sensor_pose: Some(d.sensor_pose.into()),
+            person_id: d.person_id,
+            bearing: d.bearing,
+            range: d.range,
+            body_yaw: d.body_yaw,
+            confidence: d.confidence,
+        }),
+        Observation::Interaction(i) => {
+            let InteractionTarget::Object(object_id) = i.target else { panic!("the day names objects") };
+            InputMessage::Interaction(proto::Interaction {
+                stamp: Some(stamp_to_proto(i.stamp)),
+                sensor_id: i.sensor_id,
+                person_id: i.person_id,
+                object_id,
+                object_class: String::new(),
+                position: None,
+            })
+        }
+        Observation::Robot(r) => InputMessage::RobotState(proto::RobotState {
+            stamp: Some(stamp_to_proto(r.stamp)),
+            robot_id: r.robot_id,
+            pose: Some(r.pose.into()),
+            available: r.available,
+        }),
+        Observation::Range(_) => panic!("the day sends no range readings"),
+    }
+}
+
 impl Service for NodeService {
     fn observe(&mut self, observation: Observation) {
-        let k = keys();
+        let message = input_message(observation);
+        self.sent += 1;
+        if self.route == Route::Adapter {
+            self.inputs.blocking_send(AdapterInput::Message(message)).unwrap();
+            return;
+        }
+        let key = message.key(&keys());
         self.rt.block_on(async {
-            match observation {
-                Observation::Detection(d) => {
-                    let m = proto::PersonDetection {
-                        stamp: Some(stamp_to_proto(d.stamp)),
-                        sensor_id: d.sensor_id.clone(),
-                        sensor_pose: Some(d.sensor_pose.into()),
-                        person_id: d.person_id,
-                        bearing: d.bearing,
-                        range: d.range,
-                        body_yaw: d.body_yaw,
-                        confidence: d.confidence,
-                    };
-                    put(&self.client, k.detections(&d.sensor_id), &m).await;
-                }
-                Observation::Interaction(i) => {
-                    let InteractionTarget::Object(object_id) = i.target else { panic!("the day names objects") };
-                    let m = proto::Interaction {
-                        stamp: Some(stamp_to_proto(i.stamp)),
-                        sensor_id: i.sensor_id.clone(),
-                        person_id: i.person_id,
-                        object_id,
-                        object_class: String::new(),
-                        position: None,
-                    };
-                    put(&self.client, k.interactions(&i.sensor_id), &m).await;
-                }
-                Observation::Robot(r) => {
-                    let m = proto::RobotState {
-                        stamp: Some(stamp_to_proto(r.stamp)),
-                        robot_id: r.robot_id.clone(),
-                        pose: Some(r.pose.into()),
-                        available: r.available,
-                    };
-                    put(&self.client, k.robot_state(&r.robot_id), &m).await;
-                }
-                Observation::Range(_) => panic!("the day sends no range readings"),
+            match &message {
+                InputMessage::Detection(m) => put(&self.client, key, m).await,
+                InputMessage::Interaction(m) => put(&self.client, key, m).await,
+                InputMessage::RobotState(m) => put(&self.client, key, m).await,
+                InputMessage::Range(m) => put(&self.client, key, m).await,
             }
         });
-        self.sent += 1;
     }
 
     fn robot_alive(&mut self, robot_id: &str) {
+        self.robots += 1;
+        if self.route == Route::Adapter {
+            let input = AdapterInput::RobotAlive { robot_id: robot_id.to_owned(), alive: true };
+            self.inputs.blocking_send(input).unwrap();
+            return;
+        }
         let token = self
             .rt
             .block_on(within(5.0, "robot token", self.client.liveliness().declare_token(keys().robot_alive(robot_id))))
@@ -115,10 +140,15 @@ impl Service for NodeService {
     }
 
     fn round(&mut self, now: Stamp) -> Vec<(String, Point2<f64>)> {
-        let (sent, live) = (self.sent, self.tokens.len());
-        self.wait_for("every input taken", |s| {
-            s.detections.received + s.interactions.received + s.robot_states.received == sent && s.robots_live == live
-        });
+        // Adapter inputs and the round request share one queue: the node takes the inputs
+        // first. Zenoh's inputs come by another path: wait until the node has them all.
+        if self.route == Route::Zenoh {
+            let (sent, live) = (self.sent, self.robots);
+            self.wait_for("every input taken", |s| {
+                s.detections.received + s.interactions.received + s.robot_states.received == sent
+                    && s.robots_live == live
+            });
+        }
         self.inputs.blocking_send(AdapterInput::Round { now }).unwrap();
         let (at, count) = self.rounds.recv_timeout(WAIT).expect("the round ran");
         assert_eq!(at, now);
@@ -178,6 +208,17 @@ async fn a_short_day_with_the_latency_objective_over_zenoh_gives_the_in_process_
 /// `expected`, the in-process figures; `setup` sees the predictor before it runs (to add
 /// input taps and adapters, a recorder's).
 pub async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams, setup: impl FnOnce(&mut Predictor)) {
+    day_through_node(day, expected, params, Route::Zenoh, setup).await;
+}
+
+/// [`day_over_zenoh`], the inputs taking `route`.
+pub async fn day_through_node(
+    day: Day,
+    expected: Outcome,
+    params: NodeParams,
+    route: Route,
+    setup: impl FnOnce(&mut Predictor),
+) {
     assert!(expected.arrivals.len() >= 3, "the day must have arrivals to compare: {expected:?}");
     let ep = endpoint(free_port());
     let mut params = NodeParams { rounds: Rounds::OnRequest, ..params };
@@ -207,7 +248,9 @@ pub async fn day_over_zenoh(day: Day, expected: Outcome, params: NodeParams, set
         stats,
         placements,
         rounds: done_rx,
+        route,
         sent: 0,
+        robots: 0,
         tokens: Vec::new(),
     };
     let (over_zenoh, service) = within(

@@ -215,8 +215,7 @@ async fn stamps_far_from_the_receive_time_cannot_freeze_or_fill_the_node() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
-    use foresight::core::tracking::{Detection, Observation};
-    use foresight::node::{AdapterInput, NodeSettings, Predictor};
+    use foresight::node::{AdapterInput, InputMessage, NodeSettings, Predictor};
     // What the ROS 2 and LCM adapters send: observations through `adapter_inputs()`.
     let zenoh =
         foresight::node::ZenohSettings::loopback(foresight::node::Mode::Peer, vec![endpoint(free_port())], vec![]);
@@ -228,8 +227,7 @@ async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
     let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
     let ten_years = 10.0 * 365.25 * 86_400.0;
     let detection = |person: &str, stamp: f64| {
-        let d: Detection = detection(person, stamp, Pose::new(3.0, 3.0, 0.0)).try_into().unwrap();
-        AdapterInput::Observation(Observation::Detection(d))
+        AdapterInput::Message(InputMessage::Detection(detection(person, stamp, Pose::new(3.0, 3.0, 0.0))))
     };
     for i in 0..50 {
         inputs.send(detection(&format!("ghost{i}"), now() + ten_years)).await.unwrap();

@@ -4,7 +4,7 @@
 //! the recording print what `eval DIR` and `model fit DIR` print on the same walks written
 //! as the directory's `trajectories.csv`.
 
-use crate::day::{day_over_zenoh, short_day_in};
+use crate::day::{day_over_zenoh, day_through_node, short_day_in, Route};
 use crate::node::harness::SITE;
 use crate::util::{foresight, path_str, stderr, stdout};
 use foresight::core::geometry::angle_difference;
@@ -13,7 +13,9 @@ use foresight::core::trajectory::Trajectory;
 use foresight::files::scenario::{build_scenario, ScenarioFiles as Files};
 use foresight::files::LoadOptions;
 use foresight::node::NodeParams;
-use foresight::record::{reconstruct, Recorder, RecorderOptions, Recording, RecordingHeader};
+use foresight::record::{
+    reconstruct, replay, Event, InputKind, Pacing, Recorder, RecorderOptions, Recording, RecordingHeader,
+};
 use foresight::recorder_tap::RecorderTap;
 use foresight_day::plan::Segment;
 use foresight_day::sim::DAY_START;
@@ -257,6 +259,53 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // The fit is TOML, the walks' summary among its comments.
     let table: toml::Table = toml::from_str(&fit_text).unwrap();
     assert!(table.contains_key("likelihood") && table.contains_key("filter"), "{fit_text}");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to_identical_rounds() {
+    // What a ROS 2 or LCM site records: every input an adapter fed the node is in the
+    // recording, on the key a native sender would have used, with the one receive time the
+    // engine admitted it with, so the recording replays exactly.
+    let dir = tempfile::tempdir().unwrap();
+    write_room(dir.path());
+    let (header, files) = room_header(dir.path());
+    let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
+    let people = day.people.len() as u64;
+    let detections = people * ((day.settings.duration_s / day.settings.step_s).round() as u64 + 1);
+    let robots = day.settings.robots as u64;
+    let file = dir.path().join("adapter_day.mcap");
+    let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
+    let (tap, adapter) = (RecorderTap(recorder.handle()), RecorderTap(recorder.handle()));
+    let expected = run(&day, Policy::Paper);
+    let mut params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
+    day_through_node(day, expected, params.clone(), Route::Adapter, move |node| {
+        node.add_input_tap(Box::new(tap));
+        node.add_adapter(Box::new(adapter));
+    })
+    .await;
+    let summary = tokio::task::spawn_blocking(move || recorder.finish()).await.unwrap().unwrap();
+    assert_eq!(summary.dropped, 0);
+
+    let recording = Recording::open(&file).unwrap();
+    let count = |k: InputKind, key_part: &str| {
+        let of_kind = |e: &&Event| matches!(e, Event::Input { kind, key, .. } if *kind == k && key.contains(key_part));
+        recording.events.iter().filter(of_kind).count() as u64
+    };
+    assert_eq!(count(InputKind::Detection, &format!("foresight/{SITE}/detections/")), detections);
+    assert!(count(InputKind::Interaction, &format!("foresight/{SITE}/interactions/")) >= people);
+    assert!(count(InputKind::RobotState, "/state") >= robots);
+    let alive = recording.events.iter().filter(|e| matches!(e, Event::RobotAlive { alive: true, .. })).count();
+    assert_eq!(alive as u64, robots);
+
+    // Replayed through an engine with the node's settings (the day's virtual time needs
+    // the stamp window the node ran with): every round byte-identical.
+    params.tracker.stamp_window_s = f64::INFINITY;
+    let scenario = std::sync::Arc::new(recorded_scenario(&recording.header));
+    let mut engine = foresight::engine::Engine::new(scenario, params.engine());
+    let stats = replay(&recording.events, &mut engine, Pacing::AsFastAsPossible, true, |_, _, _| {});
+    assert_eq!(stats.rejected, 0);
+    assert!(stats.rounds >= 10 && stats.placements > 0, "{stats:?}");
+    assert_eq!((stats.rounds_compared, stats.rounds_identical), (stats.rounds, stats.rounds), "{stats:?}");
 }
 
 #[test]

@@ -113,19 +113,28 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             predictor.add_adapter(adapter);
         }
         if let Some(ros2) = &ros2 {
-            let adapter =
-                Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
-                    .await?;
+            let adapter = Ros2Adapter::start(
+                ros2,
+                predictor.session(),
+                predictor.adapter_inputs(),
+                Some(predictor.stats().reports()),
+            )
+            .await?;
             predictor.add_adapter(Box::new(adapter));
         }
         if let Some(rmf) = &rmf {
-            let adapter =
-                RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), Some(predictor.stats()))
-                    .await?;
+            let adapter = RmfAdapter::start(
+                rmf,
+                predictor.session(),
+                predictor.adapter_inputs(),
+                Some(predictor.stats().reports()),
+            )
+            .await?;
             predictor.add_adapter(Box::new(adapter));
         }
         if let Some(lcm) = &lcm {
-            let adapter = LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), Some(predictor.stats()))?;
+            let adapter =
+                LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), Some(predictor.stats().reports()))?;
             predictor.add_adapter(Box::new(adapter));
         }
         anyhow::Ok(predictor.run(wait_signal(signalled)).await?)

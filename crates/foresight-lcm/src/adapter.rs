@@ -11,8 +11,8 @@
 use crate::config::{Channels, LcmConfig};
 use crate::types::{self, LcmMessage};
 use crate::udpm::{self, Reassembly, WireCounters};
-use foresight_core::tracking::{Detection, InteractionObs, InvalidMessage, Observation, RangeObs, RobotObs};
-use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, StatsHandle};
+use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
+use foresight_core::tracking::InvalidMessage;
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::{BTreeMap, BTreeSet};
 use std::net::{SocketAddr, SocketAddrV4};
@@ -50,7 +50,7 @@ pub struct LcmStats {
     pub robots_timed_out: u64,
 }
 
-type Shared = foresight_node::Counters<LcmStats>;
+type Shared = foresight_adapter::Counters<LcmStats>;
 
 const SEND_QUEUE: usize = 4096;
 
@@ -61,7 +61,7 @@ pub struct LcmAdapter {
     beliefs: bool,
     out: mpsc::Sender<(String, Vec<u8>)>,
     stats: Shared,
-    node_stats: Option<StatsHandle>,
+    node_stats: Option<ReportSink>,
 }
 
 /// Why the adapter could not start.
@@ -78,7 +78,7 @@ impl LcmAdapter {
         config: &LcmConfig,
         site: &str,
         inputs: AdapterInputs,
-        node_stats: Option<StatsHandle>,
+        node_stats: Option<ReportSink>,
     ) -> Result<LcmAdapter, LcmStartError> {
         let url = config.url;
         let socket = udpm::socket(&url)
@@ -181,7 +181,7 @@ impl Adapter for LcmAdapter {
         });
         if let Some(node) = &self.node_stats {
             let snapshot = serde_json::to_value(self.stats()).unwrap_or_default();
-            node.set_adapter("lcm", snapshot);
+            node.report("lcm", snapshot);
         }
     }
 }
@@ -285,6 +285,13 @@ impl Receiver {
         }
     }
 
+    /// Validates `message` by the node's own rules (what fails is counted here) and queues it.
+    fn forward(&self, message: InputMessage) -> Result<(), Refused> {
+        message.clone().validate()?;
+        self.send(AdapterInput::Message(message));
+        Ok(())
+    }
+
     fn send(&self, input: AdapterInput) {
         if self.inputs.try_send(input).is_err() {
             self.stats.count(|s| s.queue_full += 1);
@@ -333,17 +340,19 @@ impl Receiver {
         if !self.robots.contains(&m.robot_id) {
             return Err(Refused::NotConfigured);
         }
-        let obs = RobotObs::try_from(proto::RobotState {
+        let state = proto::RobotState {
             stamp: stamp(m.utime),
             robot_id: m.robot_id,
             pose: proto_pose(m.pose),
             available: m.available,
-        })?;
-        if self.last_seen.insert(obs.robot_id.clone(), Instant::now()).is_none() {
-            info!(robot = obs.robot_id, "LCM robot appeared");
-            self.send(AdapterInput::RobotAlive { robot_id: obs.robot_id.clone(), alive: true });
+        };
+        let robot_id = state.robot_id.clone();
+        InputMessage::RobotState(state.clone()).validate()?;
+        if self.last_seen.insert(robot_id.clone(), Instant::now()).is_none() {
+            info!(robot = robot_id, "LCM robot appeared");
+            self.send(AdapterInput::RobotAlive { robot_id, alive: true });
         }
-        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+        self.send(AdapterInput::Message(InputMessage::RobotState(state)));
         self.stats.count(|s| s.robot_states += 1);
         Ok(())
     }
@@ -351,7 +360,7 @@ impl Receiver {
     fn detection(&mut self, payload: &[u8]) -> Result<(), Refused> {
         let m = types::Detection::decode(payload)?;
         self.sensor_ok(&m.sensor_id)?;
-        let obs = Detection::try_from(proto::PersonDetection {
+        self.forward(InputMessage::Detection(proto::PersonDetection {
             stamp: stamp(m.utime),
             sensor_id: m.sensor_id,
             sensor_pose: proto_pose(m.sensor_pose),
@@ -360,8 +369,7 @@ impl Receiver {
             range: m.range,
             body_yaw: m.body_yaw,
             confidence: m.confidence,
-        })?;
-        self.send(AdapterInput::Observation(Observation::Detection(obs)));
+        }))?;
         self.stats.count(|s| s.detections += 1);
         Ok(())
     }
@@ -369,15 +377,14 @@ impl Receiver {
     fn range(&mut self, payload: &[u8]) -> Result<(), Refused> {
         let m = types::RangeReading::decode(payload)?;
         self.sensor_ok(&m.sensor_id)?;
-        let obs = RangeObs::try_from(proto::RangeReading {
+        self.forward(InputMessage::Range(proto::RangeReading {
             stamp: stamp(m.utime),
             sensor_id: m.sensor_id,
             sensor_pose: proto_pose(m.sensor_pose),
             person_id: m.person_id,
             bearing: m.bearing,
             range: m.range,
-        })?;
-        self.send(AdapterInput::Observation(Observation::Range(obs)));
+        }))?;
         self.stats.count(|s| s.ranges += 1);
         Ok(())
     }
@@ -385,15 +392,14 @@ impl Receiver {
     fn interaction(&mut self, payload: &[u8]) -> Result<(), Refused> {
         let m = types::Interaction::decode(payload)?;
         self.sensor_ok(&m.sensor_id)?;
-        let obs = InteractionObs::try_from(proto::Interaction {
+        self.forward(InputMessage::Interaction(proto::Interaction {
             stamp: stamp(m.utime),
             sensor_id: m.sensor_id,
             person_id: m.person_id,
             object_id: m.object_id,
             object_class: m.object_class,
             position: proto_pose(m.position),
-        })?;
-        self.send(AdapterInput::Observation(Observation::Interaction(obs)));
+        }))?;
         self.stats.count(|s| s.interactions += 1);
         Ok(())
     }

@@ -33,14 +33,11 @@ pub mod security;
 pub mod stats;
 pub mod synthetic;
 
-pub use adapter::{Adapter, AdapterInput, AdapterInputs, Counters, InputTap, PublishedRound};
+pub use adapter::{Adapter, AdapterInput, AdapterInputs, Counters, InputMessage, InputTap, PublishedRound, ReportSink};
 pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};
 pub use foresight_wire::keys::{self, Keys};
 pub use predictor::{run, NodeError, NodeSettings, Predictor};
 pub use stats::{NodeStats, StatsHandle, TopicStats};
 
 /// Seconds since the Unix epoch, from the system clock: the node's processing time.
-/// (Observations carry their own time of validity, their stamps.)
-pub fn now() -> f64 {
-    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64())
-}
+pub use foresight_adapter::wall_clock as now;

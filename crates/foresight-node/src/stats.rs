@@ -86,6 +86,9 @@ pub struct NodeStats {
     pub people_saves_failed: u64,
     /// Puts and replies that Zenoh refused.
     pub publish_failed: u64,
+    /// Adapters' input messages that did not validate (dropped; an adapter validates what
+    /// it translates, so this counts adapter bugs).
+    pub adapter_messages_invalid: u64,
     /// The adapters' own counters (ROS 2, LCM, ...), by adapter name, as each reports them.
     pub adapters: std::collections::BTreeMap<String, serde_json::Value>,
 }
@@ -117,15 +120,21 @@ impl StatsHandle {
     pub fn snapshot(&self) -> NodeStats {
         self.0.lock().expect("stats lock").clone()
     }
-    /// Replaces what an adapter reported under `adapters.NAME`.
-    pub fn set_adapter(&self, name: &str, counters: serde_json::Value) {
-        self.update(|s| {
-            s.adapters.insert(name.to_owned(), counters);
-        });
+    /// Where adapters report their counters (`adapters.NAME` of these stats).
+    pub fn reports(&self) -> foresight_adapter::ReportSink {
+        std::sync::Arc::new(self.clone())
     }
 
     pub(super) fn update(&self, f: impl FnOnce(&mut NodeStats)) {
         f(&mut self.0.lock().expect("stats lock"));
+    }
+}
+
+impl foresight_adapter::Reports for StatsHandle {
+    fn report(&self, name: &str, counters: serde_json::Value) {
+        self.update(|s| {
+            s.adapters.insert(name.to_owned(), counters);
+        });
     }
 }
 

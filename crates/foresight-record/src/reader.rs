@@ -23,36 +23,7 @@ pub enum ReadError {
     Invalid { path: PathBuf, what: String },
 }
 
-/// What the input channels carry.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum InputKind {
-    Detection,
-    Range,
-    Interaction,
-    RobotState,
-}
-
-impl InputKind {
-    /// The full protobuf name of the message.
-    pub fn schema(self) -> &'static str {
-        match self {
-            InputKind::Detection => proto::PersonDetection::NAME,
-            InputKind::Range => proto::RangeReading::NAME,
-            InputKind::Interaction => proto::Interaction::NAME,
-            InputKind::RobotState => proto::RobotState::NAME,
-        }
-    }
-
-    fn of_schema(name: &str) -> Option<InputKind> {
-        Some(match name {
-            n if n == proto::PersonDetection::NAME => InputKind::Detection,
-            n if n == proto::RangeReading::NAME => InputKind::Range,
-            n if n == proto::Interaction::NAME => InputKind::Interaction,
-            n if n == proto::RobotState::NAME => InputKind::RobotState,
-            _ => return None,
-        })
-    }
-}
+pub use foresight_wire::InputKind;
 
 /// One event of a recording, in file order (the order the node's loop took them).
 #[derive(Debug, Clone, PartialEq)]

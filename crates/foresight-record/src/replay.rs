@@ -4,10 +4,9 @@
 //! node builds ([`foresight_wire::round_messages`]) and, when the recording holds
 //! the node's outputs, are compared with them byte for byte.
 
-use super::reader::{Event, InputKind};
-use foresight_core::tracking::Observation;
+use super::reader::Event;
 use foresight_engine::Engine;
-use foresight_wire::{decode_validated, proto, round_messages, DecodeError};
+use foresight_wire::{proto, round_messages};
 use prost::Message as _;
 use std::time::{Duration, Instant};
 
@@ -59,16 +58,6 @@ impl ReplayStats {
     }
 }
 
-/// Decodes an input sample as the node's intake does.
-pub fn decode(kind: InputKind, payload: &[u8]) -> Result<Observation, DecodeError> {
-    Ok(match kind {
-        InputKind::Detection => Observation::Detection(decode_validated::<proto::PersonDetection, _>(payload)?),
-        InputKind::Range => Observation::Range(decode_validated::<proto::RangeReading, _>(payload)?),
-        InputKind::Interaction => Observation::Interaction(decode_validated::<proto::Interaction, _>(payload)?),
-        InputKind::RobotState => Observation::Robot(decode_validated::<proto::RobotState, _>(payload)?),
-    })
-}
-
 /// One round of `engine` at `now`, as the node's messages, published with `epoch` (the
 /// recorded round's: it names the publisher, it is not computed).
 pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
@@ -115,11 +104,12 @@ pub fn replay(
             }
         }
         match event {
-            Event::Input { kind, payload, .. } => {
+            Event::Input { kind, payload, received, .. } => {
                 stats.inputs += 1;
-                match decode(*kind, payload) {
+                match kind.decode(payload) {
+                    // Admitted as the node admitted it: with the receive time it recorded.
                     Ok(o) => {
-                        engine.observe(o);
+                        engine.observe_received(o, *received);
                     }
                     Err(_) => stats.rejected += 1,
                 }

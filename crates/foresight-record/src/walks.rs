@@ -17,7 +17,6 @@
 //! [`Skipped`], by reason.
 
 use crate::reader::{Event, InputKind, Recording};
-use crate::replay::decode;
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::{InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerSettings};
@@ -205,7 +204,7 @@ pub fn reconstruct_events<'a>(
                 if *kind == InputKind::RobotState {
                     continue;
                 }
-                let observation = match decode(*kind, payload) {
+                let observation = match kind.decode(payload) {
                     Ok(o) => o,
                     Err(e) => {
                         skipped.inputs_rejected += 1;

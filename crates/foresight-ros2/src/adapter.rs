@@ -25,8 +25,8 @@ use crate::config::Ros2Config;
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs::{self, Header, Point, Pose, PoseStamped, Quaternion, Time};
 use crate::typehash::{self, TypeDescription};
-use foresight_core::tracking::{Observation, RobotObs};
-use foresight_node::{Adapter, AdapterInput, AdapterInputs, Mode, PublishedRound, StatsHandle, ZenohSettings};
+use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
+use foresight_node::{Mode, ZenohSettings};
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -54,7 +54,7 @@ pub struct Ros2Stats {
     pub robots_timed_out: u64,
 }
 
-type Shared = foresight_node::Counters<Ros2Stats>;
+type Shared = foresight_adapter::Counters<Ros2Stats>;
 
 /// Why the adapter could not start.
 #[derive(Debug, thiserror::Error)]
@@ -123,7 +123,7 @@ pub struct Ros2Adapter {
     beliefs: bool,
     out: mpsc::Sender<Out>,
     stats: Shared,
-    node_stats: Option<StatsHandle>,
+    node_stats: Option<ReportSink>,
     identity: NodeIdentity,
     tokens: Vec<String>,
     _declared: Vec<zenoh::liveliness::LivelinessToken>,
@@ -141,7 +141,7 @@ impl Ros2Adapter {
         config: &Ros2Config,
         node_session: &zenoh::Session,
         inputs: AdapterInputs,
-        node_stats: Option<StatsHandle>,
+        node_stats: Option<ReportSink>,
     ) -> Result<Ros2Adapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight");
@@ -341,7 +341,7 @@ impl Adapter for Ros2Adapter {
             s.beliefs_sent += beliefs;
         });
         if let Some(node) = &self.node_stats {
-            node.set_adapter("ros2", serde_json::to_value(self.stats()).unwrap_or_default());
+            node.report("ros2", serde_json::to_value(self.stats()).unwrap_or_default());
         }
     }
 }
@@ -379,7 +379,7 @@ async fn send_task(
 #[derive(Debug, Clone, Default)]
 struct RobotState {
     last_seen: Option<Instant>,
-    last: Option<RobotObs>,
+    last: Option<proto::RobotState>,
     available: bool,
 }
 
@@ -436,26 +436,23 @@ impl Receiver {
         };
         let p = m.pose.pose;
         let state = proto::RobotState {
-            stamp: Some(stamp_to_proto(foresight_node::now())),
+            stamp: Some(stamp_to_proto(foresight_adapter::wall_clock())),
             robot_id: self.ids[i].clone(),
             pose: Some(proto::Pose2D { x: p.position.x, y: p.position.y, theta: p.orientation.yaw() }),
             available: self.available(i),
         };
-        let obs = match RobotObs::try_from(state) {
-            Ok(o) => o,
-            Err(e) => {
-                debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
-                self.stats.count(|s| s.invalid += 1);
-                return;
-            }
-        };
+        if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
+            debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");
+            self.stats.count(|s| s.invalid += 1);
+            return;
+        }
         self.stats.count(|s| s.poses += 1);
         if self.state[i].last_seen.replace(Instant::now()).is_none() {
             info!(robot = self.ids[i], "ROS 2 robot appeared");
             self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: true });
         }
-        self.state[i].last = Some(obs.clone());
-        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+        self.state[i].last = Some(state.clone());
+        self.send(AdapterInput::Message(InputMessage::RobotState(state)));
     }
 
     fn on_available(&mut self, i: usize, bytes: &[u8]) {
@@ -473,7 +470,7 @@ impl Receiver {
         if let Some(mut last) = self.state[i].last.clone() {
             last.available = m.data;
             self.state[i].last = Some(last.clone());
-            self.send(AdapterInput::Observation(Observation::Robot(last)));
+            self.send(AdapterInput::Message(InputMessage::RobotState(last)));
         }
     }
 

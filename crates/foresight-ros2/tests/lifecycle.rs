@@ -66,14 +66,14 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
         .unwrap();
     ros.put(&pose_key, msgs::encode(&pose)).await.unwrap();
     assert_eq!(next(&mut rx).await, AdapterInput::RobotAlive { robot_id: "r1".into(), alive: true });
-    let AdapterInput::Observation(Observation::Robot(state)) = next(&mut rx).await else { panic!("a robot state") };
+    let state = robot_state(next(&mut rx).await);
     assert_eq!(state.robot_id, "r1");
     assert!((state.pose.x - 3.0).abs() < 1e-12 && (state.pose.y + 1.0).abs() < 1e-12);
     assert!((state.pose.theta - 1.25).abs() < 1e-12);
     // Not available until its Bool says so.
     assert!(!state.available);
     ros.put(&bool_key, msgs::encode(&Bool { data: true })).await.unwrap();
-    let AdapterInput::Observation(Observation::Robot(again)) = next(&mut rx).await else { panic!("a robot state") };
+    let again = robot_state(next(&mut rx).await);
     assert!(again.available && again.pose == state.pose && again.stamp == state.stamp);
     // Silent for longer than robot_timeout_s, but its pose publisher is in the graph: it stays.
     assert!(timeout(Duration::from_millis(1500), rx.recv()).await.is_err(), "no input while amcl is up");
@@ -84,4 +84,11 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     tokio::time::sleep(Duration::from_millis(300)).await;
     assert_eq!(adapter.stats().decode_failed, 1);
     assert!(rx.try_recv().is_err());
+}
+
+/// The robot state an adapter input carries, validated as the node validates it.
+fn robot_state(input: AdapterInput) -> foresight_core::tracking::RobotObs {
+    let AdapterInput::Message(message) = input else { panic!("a robot state, got {input:?}") };
+    let Ok(Observation::Robot(state)) = message.validate() else { panic!("a valid robot state") };
+    state
 }

@@ -134,7 +134,8 @@ async fn exchange(python: &Path, mode: &str) -> Result<Outcome, String> {
         other => return Err(format!("expected rosbot to appear, got {other:?}")),
     }
     match input(&mut rx).await {
-        Some(AdapterInput::Observation(Observation::Robot(state))) => {
+        Some(AdapterInput::Message(m)) if matches!(m.clone().validate(), Ok(Observation::Robot(_))) => {
+            let Ok(Observation::Robot(state)) = m.validate() else { unreachable!() };
             let p = state.pose;
             if !(close(p.x, POSE.0) && close(p.y, POSE.1) && close(p.theta, POSE.2) && state.available) {
                 return Err(format!("robot state {state:?}, amcl said {POSE:?}"));

@@ -5,16 +5,19 @@
 //! - [`Schema`]: each message's full protobuf name, the schema transports announce.
 //! - [`decode_validated`]: payload bytes → message → the core's observation type, every
 //!   rejection naming the message and the field ([`validate`]).
+//! - [`inputs`]: the input messages as every path takes them (Zenoh, adapters, recordings).
 //! - [`messages`]: the core's beliefs, placements and regions as messages.
 //!
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
 
 pub mod epoch;
+pub mod inputs;
 pub mod keys;
 pub mod messages;
 pub mod validate;
 
 pub use epoch::EpochGate;
+pub use inputs::{InputKind, InputMessage};
 pub use messages::{belief_message, placement_message, region_map, round_messages, stamp_from_proto, stamp_to_proto};
 
 pub mod proto {

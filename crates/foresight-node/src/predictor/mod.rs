@@ -16,7 +16,7 @@
 mod declare;
 mod persist;
 
-use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputTap, PublishedRound, ADAPTER_QUEUE};
+use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings};
@@ -346,9 +346,12 @@ impl Predictor {
     fn on_input(&mut self, input: Input) {
         input.taken(&self.large_queued);
         let Input { topic, key, payload } = input;
+        // One receive time per sample: the one its recording stores is the one the engine
+        // admitted it with.
+        let received = super::now();
         self.input_keys.take(&self.session, &key, Instant::now());
         if let (false, Ok(payload)) = (self.input_taps.is_empty(), &payload) {
-            let (bytes, received) = (payload.to_bytes(), super::now());
+            let bytes = payload.to_bytes();
             for tap in &mut self.input_taps {
                 tap.input(self.input_keys.name(&key), intake::message_name(topic), &bytes, received);
             }
@@ -367,7 +370,7 @@ impl Predictor {
                 return;
             }
         };
-        self.engine.observe_received(observation, crate::now());
+        self.engine.observe_received(observation, received);
     }
 
     /// Brings the published stats up to date with the loop's own counts (samples
@@ -400,11 +403,7 @@ impl Predictor {
 
     fn on_adapter_input(&mut self, input: AdapterInput) {
         match input {
-            AdapterInput::Observation(o) => {
-                // The same admission as Zenoh's inputs: id bounds and the stamp window
-                // around the receive time.
-                self.engine.observe_received(o, super::now());
-            }
+            AdapterInput::Message(message) => self.on_adapter_message(message),
             AdapterInput::RobotAlive { robot_id, alive } => {
                 let at = super::now();
                 for tap in &mut self.input_taps {
@@ -417,6 +416,30 @@ impl Predictor {
             AdapterInput::Round { .. } => unreachable!("rounds are run by the loop"),
         }
         self.sync_stats();
+    }
+
+    /// An adapter's input message: told to the taps as the sample a native sender would
+    /// have published (so a recording replays it), then validated and admitted as one,
+    /// with one receive time.
+    fn on_adapter_message(&mut self, message: InputMessage) {
+        let received = super::now();
+        if !self.input_taps.is_empty() {
+            let (key, schema, bytes) = (message.key(&self.keys), message.kind().schema(), message.encode());
+            for tap in &mut self.input_taps {
+                tap.input(&key, schema, &bytes, received);
+            }
+        }
+        match message.validate() {
+            // The same admission as Zenoh's inputs: id bounds and the stamp window around
+            // the receive time.
+            Ok(observation) => {
+                self.engine.observe_received(observation, received);
+            }
+            Err(e) => {
+                self.stats.update(|s| s.adapter_messages_invalid += 1);
+                warn!("an adapter's input message is invalid (dropped): {e}");
+            }
+        }
     }
 
     fn on_robot_liveliness(&mut self, sample: &Sample) {

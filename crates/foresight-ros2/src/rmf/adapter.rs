@@ -24,8 +24,7 @@ use crate::adapter::{declare_tokens, ros_session, zenoh_error, Ros2StartError};
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs;
 use crate::typehash;
-use foresight_core::tracking::{Observation, RobotObs};
-use foresight_node::{Adapter, AdapterInput, AdapterInputs, PublishedRound, StatsHandle};
+use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -61,7 +60,7 @@ pub struct RmfStats {
     pub publish_failed: u64,
 }
 
-type Shared = foresight_node::Counters<RmfStats>;
+type Shared = foresight_adapter::Counters<RmfStats>;
 
 enum Work {
     FleetState(Vec<u8>),
@@ -73,7 +72,7 @@ enum Work {
 pub struct RmfAdapter {
     work: mpsc::Sender<Work>,
     stats: Shared,
-    node_stats: Option<StatsHandle>,
+    node_stats: Option<ReportSink>,
     tokens: Vec<String>,
     _declared: Vec<zenoh::liveliness::LivelinessToken>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
@@ -88,7 +87,7 @@ impl RmfAdapter {
         config: &RmfConfig,
         node_session: &zenoh::Session,
         inputs: AdapterInputs,
-        node_stats: Option<StatsHandle>,
+        node_stats: Option<ReportSink>,
     ) -> Result<RmfAdapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight_rmf");
@@ -176,7 +175,7 @@ impl Adapter for RmfAdapter {
             self.stats.count(|s| s.queue_full += 1);
         }
         if let Some(node) = &self.node_stats {
-            node.set_adapter("rmf", serde_json::to_value(self.stats()).unwrap_or_default());
+            node.report("rmf", serde_json::to_value(self.stats()).unwrap_or_default());
         }
     }
 }
@@ -204,7 +203,7 @@ impl Worker {
                     Some(Work::Round(now, placements)) => self.on_round(now, &placements).await,
                     None => return,
                 },
-                _ = tick.tick() => self.expire(foresight_node::now()),
+                _ = tick.tick() => self.expire(foresight_adapter::wall_clock()),
             }
             if self.inputs.is_closed() {
                 debug!("the node stopped: RMF worker ends");
@@ -240,7 +239,7 @@ impl Worker {
             self.stats.count(|s| s.other_fleet += fleet.robots.len() as u64);
             return;
         }
-        let now = foresight_node::now();
+        let now = foresight_adapter::wall_clock();
         for robot in &fleet.robots {
             self.on_robot(now, &fleet.name, robot);
         }
@@ -267,20 +266,17 @@ impl Worker {
             pose: Some(proto::Pose2D { x: f64::from(l.x), y: f64::from(l.y), theta: f64::from(l.yaw) }),
             available,
         };
-        let obs = match RobotObs::try_from(state) {
-            Ok(o) => o,
-            Err(e) => {
-                debug!(robot = id, "RMF robot state dropped: {e}");
-                self.stats.count(|s| s.invalid += 1);
-                return;
-            }
-        };
+        if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
+            debug!(robot = id, "RMF robot state dropped: {e}");
+            self.stats.count(|s| s.invalid += 1);
+            return;
+        }
         self.stats.count(|s| s.robot_states += 1);
         if self.robots.insert(id.clone(), now).is_none() {
             info!(robot = id, level = l.level_name, "RMF robot appeared");
             self.send(AdapterInput::RobotAlive { robot_id: id, alive: true });
         }
-        self.send(AdapterInput::Observation(Observation::Robot(obs)));
+        self.send(AdapterInput::Message(InputMessage::RobotState(state)));
     }
 
     async fn on_round(&mut self, now: f64, placements: &[proto::Placement]) {
@@ -298,8 +294,12 @@ impl Worker {
     async fn put(&mut self, request: &Request) {
         let message = ApiRequest { json_msg: request.json().to_owned(), request_id: request.request_id().to_owned() };
         self.sequence += 1;
-        let attachment =
-            graph::attachment(self.config.attachment, self.sequence, (foresight_node::now() * 1e9) as i64, &self.gid);
+        let attachment = graph::attachment(
+            self.config.attachment,
+            self.sequence,
+            (foresight_adapter::wall_clock() * 1e9) as i64,
+            &self.gid,
+        );
         match self.publisher.put(msgs::encode(&message)).attachment(attachment).await {
             Ok(()) => match request {
                 Request::Task { robot_id, waypoint, request_id, .. } => {
@@ -327,7 +327,8 @@ impl Worker {
                 return;
             }
         };
-        match self.dispatcher.answer(foresight_node::now(), &answer.request_id, answer.kind, &answer.json_msg) {
+        match self.dispatcher.answer(foresight_adapter::wall_clock(), &answer.request_id, answer.kind, &answer.json_msg)
+        {
             Answer::TaskAccepted { robot_id, task_id } => {
                 info!(robot = robot_id, task_id, "RMF booked the task");
                 self.stats.count(|s| s.tasks_accepted += 1);
