@@ -20,6 +20,9 @@ impl InputTap for RecorderTap {
     fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
         self.0.robot_alive(robot_id, alive, at);
     }
+    fn robot_lease(&mut self, robot_id: &str, lease_s: f64, at: f64) {
+        self.0.robot_lease(robot_id, lease_s, at);
+    }
 }
 
 impl Adapter for RecorderTap {

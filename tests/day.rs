@@ -68,7 +68,8 @@ impl NodeService {
 pub enum Route {
     /// Put on the site's Zenoh keys, robots announced by liveliness tokens.
     Zenoh,
-    /// Through the node's adapter inputs, as the ROS 2 and LCM adapters feed it.
+    /// Through the node's adapter inputs, robots announced by their leases, as the ROS 2
+    /// and LCM adapters feed it.
     Adapter,
 }
 
@@ -128,7 +129,10 @@ impl Service for NodeService {
     fn robot_alive(&mut self, robot_id: &str) {
         self.robots += 1;
         if self.route == Route::Adapter {
-            let input = AdapterInput::RobotAlive { robot_id: robot_id.to_owned(), alive: true };
+            // As the ROS 2 and LCM adapters announce their robots: a lease, no token (the
+            // receive times are the wall clock's, later than the day's virtual rounds, so
+            // the lease holds all day).
+            let input = AdapterInput::RobotLease { robot_id: robot_id.to_owned(), lease_s: 30.0 };
             self.inputs.blocking_send(input).unwrap();
             return;
         }

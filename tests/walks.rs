@@ -265,7 +265,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
 async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to_identical_rounds() {
     // What a ROS 2 or LCM site records: every input an adapter fed the node is in the
     // recording, on the key a native sender would have used, with the one receive time the
-    // engine admitted it with, so the recording replays exactly.
+    // engine admitted it with, and the robots' leases, so the recording replays exactly.
     let dir = tempfile::tempdir().unwrap();
     write_room(dir.path());
     let (header, files) = room_header(dir.path());
@@ -294,8 +294,8 @@ async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to
     assert_eq!(count(InputKind::Detection, &format!("foresight/{SITE}/detections/")), detections);
     assert!(count(InputKind::Interaction, &format!("foresight/{SITE}/interactions/")) >= people);
     assert!(count(InputKind::RobotState, "/state") >= robots);
-    let alive = recording.events.iter().filter(|e| matches!(e, Event::RobotAlive { alive: true, .. })).count();
-    assert_eq!(alive as u64, robots);
+    let leases = recording.events.iter().filter(|e| matches!(e, Event::RobotLease { lease_s: 30.0, .. })).count();
+    assert_eq!(leases as u64, robots);
 
     // Replayed through an engine with the node's settings (the day's virtual time needs
     // the stamp window the node ran with): every round byte-identical.

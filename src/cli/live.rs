@@ -26,6 +26,8 @@ impl InputTap for Tap {
     fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) {
         self.view.robot_alive(robot_id, alive, at);
     }
+    /// The view draws a robot from its states; a lease changes nothing there.
+    fn robot_lease(&mut self, _robot_id: &str, _lease_s: f64, _at: f64) {}
 }
 
 impl Adapter for Tap {

@@ -119,7 +119,7 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the directory", out.display()))?;
     let time = |e: &Event| match e {
         Event::Input { received, .. } => Some(*received),
-        Event::RobotAlive { at, .. } => Some(*at),
+        Event::RobotAlive { at, .. } | Event::RobotLease { at, .. } => Some(*at),
         Event::Round { now, .. } => Some(*now),
         Event::Belief { .. } | Event::Placement { .. } => None,
     };

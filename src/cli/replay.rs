@@ -171,6 +171,7 @@ fn write(out: &Path, header: &RecordingHeader, events: &[Event], rounds: &[Repla
         match e {
             Event::Input { key, kind, payload, received } => sink.input(key, kind.schema(), payload, *received)?,
             Event::RobotAlive { robot_id, alive, at } => sink.robot_alive(robot_id, *alive, *at)?,
+            Event::RobotLease { robot_id, lease_s, at } => sink.robot_lease(robot_id, *lease_s, *at)?,
             Event::Round { now, epoch } => {
                 let r = computed.next().context("fewer replayed rounds than recorded")?;
                 sink.round(*now, *epoch, &r.beliefs, &r.placements)?;

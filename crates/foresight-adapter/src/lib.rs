@@ -38,6 +38,11 @@ pub enum AdapterInput {
     Message(InputMessage),
     /// A robot's presence, as the native liveliness token would say it.
     RobotAlive { robot_id: String, alive: bool },
+    /// The robot is present while its states come at most `lease_s` apart (by their
+    /// receive times; the engine decides, in explicit time): how robots without a
+    /// liveliness token are announced, once, before their states. A `lease_s` that is not
+    /// a positive, finite time ends the lease and the presence it gave, at once.
+    RobotLease { robot_id: String, lease_s: f64 },
     /// Run a belief round now, at this time (seconds since the Unix epoch): how replay
     /// and simulations in virtual time drive the node (the node's `Rounds::OnRequest`).
     Round { now: Stamp },
@@ -68,6 +73,8 @@ pub trait InputTap: Send + Sync {
     fn input(&mut self, key: &str, schema: &'static str, payload: &[u8], received: Stamp);
     /// A robot's liveliness token appeared (`alive`) or went.
     fn robot_alive(&mut self, robot_id: &str, alive: bool, at: Stamp);
+    /// A robot's adapter declared its lease ([`AdapterInput::RobotLease`]).
+    fn robot_lease(&mut self, robot_id: &str, lease_s: f64, at: Stamp);
 }
 
 /// An adapter's counters, shared by its tasks and its handle: every task counts through

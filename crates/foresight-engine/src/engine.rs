@@ -136,7 +136,9 @@ pub struct EngineCounters {
     pub robots_refused: u64,
     /// Robot states older than the robot's newest.
     pub robot_states_stale: u64,
-    /// Robots with a liveliness token now.
+    /// Robots no longer present because their states stopped for longer than their lease.
+    pub robots_timed_out: u64,
+    /// Robots present now (a liveliness token, or states within their lease).
     pub robots_live: usize,
     /// Robots that may be placed now (live, a state received, available).
     pub robots_available: usize,
@@ -175,6 +177,9 @@ pub struct PlacementOut<'a> {
 pub struct Round<'a> {
     /// Ids of the people dropped by this round (unseen for the TTL), in id order.
     pub expired: Vec<String>,
+    /// Ids of the robots no longer present since this round (no state within their
+    /// lease), in id order.
+    pub robots_timed_out: Vec<String>,
     /// Beliefs that changed since the last round, in person-id order.
     pub beliefs: Vec<BeliefOut<'a>>,
     /// One placement per available live robot that got a target, in robot-id order.
@@ -333,9 +338,21 @@ impl Engine {
         }
     }
 
-    /// Takes one observation. Returns what became of it for people (`None` for a robot
-    /// state, which is taken or counted as refused or stale).
+    /// Takes one observation, received when it was stamped (virtual time: simulations and
+    /// tests). Returns what became of it for people (`None` for a robot state, which is
+    /// taken or counted as refused or stale).
     pub fn observe(&mut self, observation: Observation) -> Option<Outcome> {
+        let received = match &observation {
+            Observation::Detection(d) => d.stamp,
+            Observation::Range(r) => r.stamp,
+            Observation::Interaction(i) => i.stamp,
+            Observation::Robot(r) => r.stamp,
+        };
+        self.take(observation, received)
+    }
+
+    /// [`Engine::observe`] with the receive time (a robot's lease runs on it).
+    fn take(&mut self, observation: Observation, received: Stamp) -> Option<Outcome> {
         match observation {
             Observation::Detection(d) => Some(self.tracker.observe_detection(d)),
             Observation::Range(r) => Some(self.tracker.observe_range(r)),
@@ -353,7 +370,7 @@ impl Engine {
                 Some(outcome)
             }
             Observation::Robot(r) => {
-                if let Err(e) = self.robots.observe(r) {
+                if let Err(e) = self.robots.observe(r, received) {
                     self.count_robot_rejection(e);
                 }
                 None
@@ -368,7 +385,21 @@ impl Engine {
         if !self.tracker.admit(&observation, received) {
             return None;
         }
-        self.observe(observation)
+        self.take(observation, received)
+    }
+
+    /// Declares that the robot has no liveliness token and is present while its states
+    /// come at most `lease_s` apart by their receive times ([`Robots::set_lease`]; how the
+    /// ROS 2, LCM and Open-RMF adapters announce their robots). Returns whether it was
+    /// taken (not when `max_robots` present robots are followed).
+    pub fn robot_lease(&mut self, robot_id: &str, lease_s: f64) -> bool {
+        match self.robots.set_lease(robot_id, lease_s) {
+            Ok(()) => true,
+            Err(e) => {
+                self.count_robot_rejection(e);
+                false
+            }
+        }
     }
 
     /// A robot's liveliness token appeared or disappeared (a robot without its token is
@@ -423,11 +454,13 @@ impl Engine {
         }
     }
 
-    /// One round at `now`: expires people, computes the beliefs that changed (each person
-    /// at most once per round), then places every available live robot for everyone's
-    /// newest belief (coordinated, §5).
+    /// One round at `now`: expires people and the robots whose lease ran out, computes the
+    /// beliefs that changed (each person at most once per round), then places every
+    /// available present robot for everyone's newest belief (coordinated, §5).
     pub fn round(&mut self, now: Stamp) -> Round<'_> {
         let expired = self.tracker.expire(now);
+        let robots_timed_out = self.robots.expire(now);
+        self.counters.robots_timed_out += robots_timed_out.len() as u64;
         let before = (self.counters.beliefs_unreachable, self.counters.placements_unassigned);
         if self.learning.as_mut().is_some_and(SiteLearning::take_changed) {
             self.refresh_priors();
@@ -459,7 +492,7 @@ impl Engine {
                 })
             })
             .collect();
-        Round { expired, beliefs, placements, unreachable, unassigned }
+        Round { expired, robots_timed_out, beliefs, placements, unreachable, unassigned }
     }
 
     /// Recomputes the beliefs of the visible people whose track changed since their last

@@ -202,3 +202,28 @@ fn robots_beyond_the_limit_and_stale_states_are_counted_not_taken() {
     let c = engine.counters();
     assert_eq!((c.robots_refused, c.robot_states_stale, c.robots_live, c.robots_available), (2, 1, 2, 1));
 }
+
+#[test]
+fn a_leased_robot_is_placed_while_its_states_come_and_timed_out_in_the_first_round_after_its_lease() {
+    // A ROS 2, LCM or Open-RMF robot: no token, presence by its states' receive times.
+    let scenario = demo();
+    let mut engine = Engine::new(scenario, EngineSettings::default());
+    let state = |stamp| {
+        Observation::Robot(RobotObs { stamp, robot_id: "amr".into(), pose: Pose::new(1.0, 1.0, 0.0), available: true })
+    };
+    assert!(engine.robot_lease("amr", 2.0));
+    assert_eq!(engine.counters().robots_live, 0, "declared, not heard");
+    // Its own clock is 5 s behind (within the stamp window): the lease runs on receive times.
+    engine.observe_received(state(START - 5.0), START);
+    engine.observe_received(state(START - 4.0), START + 1.0);
+    assert_eq!(engine.counters().robots_available, 1);
+    let round = engine.round(START + 3.0);
+    assert!(round.robots_timed_out.is_empty(), "heard at +1 s, lease 2 s: present at +3 s");
+    let round = engine.round(START + 3.5);
+    assert_eq!(round.robots_timed_out, vec!["amr".to_string()]);
+    let c = engine.counters();
+    assert_eq!((c.robots_timed_out, c.robots_live, c.robots_available), (1, 0, 0));
+    // Its next state brings it back.
+    engine.observe_received(state(START + 5.0), START + 10.0);
+    assert_eq!(engine.counters().robots_available, 1);
+}

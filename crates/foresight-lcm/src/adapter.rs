@@ -1,7 +1,8 @@
 //! The LCM adapter: one UDP multicast socket, a receive task and a send task.
 //!
 //! In: `robot_state_t` of the configured robots (a robot appears with its first state
-//! and is gone when no state came for `robot_timeout_s`), `detection_t`,
+//! and is gone when no state came for `robot_timeout_s`: the lease it declares, which the
+//! engine keeps), `detection_t`,
 //! `range_reading_t` and `interaction_t` of the configured sensors. Each is turned into
 //! its protobuf message and validated by the same checks as the Zenoh inputs
 //! (`foresight_wire`), then queued to the node. Out: each configured robot's
@@ -14,7 +15,7 @@ use crate::udpm::{self, Reassembly, WireCounters};
 use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
 use foresight_core::tracking::InvalidMessage;
 use foresight_wire::{proto, stamp_to_proto};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::net::{SocketAddr, SocketAddrV4};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -47,7 +48,6 @@ pub struct LcmStats {
     pub beliefs_sent: u64,
     /// Outputs dropped because the send queue was full, or the socket refused them.
     pub send_dropped: u64,
-    pub robots_timed_out: u64,
 }
 
 type Shared = foresight_adapter::Counters<LcmStats>;
@@ -89,12 +89,18 @@ impl LcmAdapter {
         let (out, out_rx) = mpsc::channel(SEND_QUEUE);
         let group = SocketAddr::V4(SocketAddrV4::new(url.group, url.port));
         tokio::spawn(send_task(socket.clone(), group, out_rx, stats.clone()));
+        // The robots have no liveliness token: each is present while its states come within
+        // robot_timeout_s, which the engine decides.
+        for robot_id in &config.robots {
+            let lease = AdapterInput::RobotLease { robot_id: robot_id.clone(), lease_s: config.robot_timeout_s };
+            if inputs.try_send(lease).is_err() {
+                stats.count(|s| s.queue_full += 1);
+            }
+        }
         let receiver = Receiver {
             channels: channels.clone(),
             robots: config.robots.iter().cloned().collect(),
             sensors: config.sensors.iter().cloned().collect(),
-            timeout: Duration::from_secs_f64(config.robot_timeout_s),
-            last_seen: BTreeMap::new(),
             inputs,
             stats: stats.clone(),
             reassembly: Reassembly::default(),
@@ -209,8 +215,6 @@ struct Receiver {
     channels: Channels,
     robots: BTreeSet<String>,
     sensors: BTreeSet<String>,
-    timeout: Duration,
-    last_seen: BTreeMap<String, Instant>,
     inputs: AdapterInputs,
     stats: Shared,
     reassembly: Reassembly,
@@ -244,44 +248,24 @@ fn proto_pose(p: types::Pose2d) -> Option<proto::Pose2D> {
 impl Receiver {
     async fn run(mut self, socket: Arc<tokio::net::UdpSocket>) {
         let mut buf = vec![0u8; 65_536];
-        let mut tick = tokio::time::interval(Duration::from_millis(250));
         loop {
-            tokio::select! {
-                r = socket.recv_from(&mut buf) => match r {
-                    Ok((n, from)) => {
-                        if let Some(m) = self.reassembly.push(from, &buf[..n], Instant::now()) {
-                            self.on_message(&m.channel, &m.payload);
-                        }
-                        let wire = self.reassembly.counters.clone();
-                        self.stats.count(|s| s.wire = wire);
+            match socket.recv_from(&mut buf).await {
+                Ok((n, from)) => {
+                    if let Some(m) = self.reassembly.push(from, &buf[..n], Instant::now()) {
+                        self.on_message(&m.channel, &m.payload);
                     }
-                    Err(e) => {
-                        warn!("LCM receive failed: {e}");
-                        tokio::time::sleep(Duration::from_millis(100)).await;
-                    }
-                },
-                _ = tick.tick() => self.expire_robots(),
+                    let wire = self.reassembly.counters.clone();
+                    self.stats.count(|s| s.wire = wire);
+                }
+                Err(e) => {
+                    warn!("LCM receive failed: {e}");
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
             }
             if self.inputs.is_closed() {
                 debug!("the node stopped: LCM receiver ends");
                 return;
             }
-        }
-    }
-
-    fn expire_robots(&mut self) {
-        let now = Instant::now();
-        let gone: Vec<String> = self
-            .last_seen
-            .iter()
-            .filter(|(_, t)| now.duration_since(**t) > self.timeout)
-            .map(|(id, _)| id.clone())
-            .collect();
-        for id in gone {
-            self.last_seen.remove(&id);
-            info!(robot = id, "LCM robot gone (no robot_state_t for robot_timeout_s)");
-            self.stats.count(|s| s.robots_timed_out += 1);
-            self.send(AdapterInput::RobotAlive { robot_id: id, alive: false });
         }
     }
 
@@ -346,13 +330,7 @@ impl Receiver {
             pose: proto_pose(m.pose),
             available: m.available,
         };
-        let robot_id = state.robot_id.clone();
-        InputMessage::RobotState(state.clone()).validate()?;
-        if self.last_seen.insert(robot_id.clone(), Instant::now()).is_none() {
-            info!(robot = robot_id, "LCM robot appeared");
-            self.send(AdapterInput::RobotAlive { robot_id, alive: true });
-        }
-        self.send(AdapterInput::Message(InputMessage::RobotState(state)));
+        self.forward(InputMessage::RobotState(state))?;
         self.stats.count(|s| s.robot_states += 1);
         Ok(())
     }

@@ -118,6 +118,7 @@ impl InputTap for Tap {
         t.last = Some(now);
     }
     fn robot_alive(&mut self, _: &str, _: bool, _: Stamp) {}
+    fn robot_lease(&mut self, _: &str, _: f64, _: Stamp) {}
 }
 
 /// `VmHWM` and `VmRSS` of this process, MiB.

@@ -69,6 +69,9 @@ pub struct NodeStats {
     pub robots_available: usize,
     /// Robots beyond `max_robots` (ignored).
     pub robots_refused: u64,
+    /// Robots of the ROS 2, LCM and Open-RMF adapters no longer present: no state within
+    /// their `robot_timeout_s`.
+    pub robots_timed_out: u64,
     pub beliefs_published: u64,
     /// Beliefs not published because no region is reachable from the person.
     pub beliefs_unreachable: u64,

@@ -32,6 +32,9 @@ pub enum Event {
     Input { key: String, kind: InputKind, payload: Vec<u8>, received: f64 },
     /// A robot appeared or went.
     RobotAlive { robot_id: String, alive: bool, at: f64 },
+    /// A robot's adapter declared its lease: present while its states come at most
+    /// `lease_s` apart (`lease_s` <= 0: that presence ended).
+    RobotLease { robot_id: String, lease_s: f64, at: f64 },
     /// A belief round at this time (exactly as the engine got it).
     Round { now: f64, epoch: u64 },
     /// A belief the round before it put out (its protobuf bytes).
@@ -123,7 +126,12 @@ impl Recording {
                         }
                         Carries::RobotPresence => {
                             let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;
-                            Event::RobotAlive { robot_id: m.robot_id, alive: m.alive, at: header.log_time as f64 / 1e9 }
+                            let at = header.log_time as f64 / 1e9;
+                            if let Some(lease_s) = m.lease_s {
+                                Event::RobotLease { robot_id: m.robot_id, lease_s, at }
+                            } else {
+                                Event::RobotAlive { robot_id: m.robot_id, alive: m.alive, at }
+                            }
                         }
                         Carries::Belief => Event::Belief { key: topic.clone(), payload: data.into_owned() },
                         Carries::Placement => Event::Placement { key: topic.clone(), payload: data.into_owned() },

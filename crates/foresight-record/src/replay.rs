@@ -68,7 +68,7 @@ pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
 fn event_time(e: &Event) -> Option<f64> {
     match e {
         Event::Input { received, .. } => Some(*received),
-        Event::RobotAlive { at, .. } => Some(*at),
+        Event::RobotAlive { at, .. } | Event::RobotLease { at, .. } => Some(*at),
         Event::Round { now, .. } => Some(*now),
         Event::Belief { .. } | Event::Placement { .. } => None,
     }
@@ -117,6 +117,10 @@ pub fn replay(
             Event::RobotAlive { robot_id, alive, .. } => {
                 stats.robot_events += 1;
                 engine.robot_alive(robot_id, *alive);
+            }
+            Event::RobotLease { robot_id, lease_s, .. } => {
+                stats.robot_events += 1;
+                engine.robot_lease(robot_id, *lease_s);
             }
             Event::Round { now, epoch } => {
                 let out = round(engine, *now, *epoch);

@@ -266,7 +266,7 @@ pub fn reconstruct_events<'a>(
                     Observation::Robot(_) => {}
                 }
             }
-            Event::RobotAlive { .. } | Event::Belief { .. } | Event::Placement { .. } => {}
+            Event::RobotAlive { .. } | Event::RobotLease { .. } | Event::Belief { .. } | Event::Placement { .. } => {}
         }
     }
     // Every decoded detection was placed, stale, refused, or never placed.

@@ -175,8 +175,23 @@ impl McapSink {
 
     /// A robot appeared or went.
     pub fn robot_alive(&mut self, robot_id: &str, alive: bool, at: f64) -> Result<(), RecordError> {
-        let m = RobotPresence { stamp: Some(stamp_to_proto(at)), robot_id: robot_id.to_owned(), alive };
-        let topic = self.keys.robot_alive(robot_id);
+        self.presence(
+            RobotPresence { stamp: Some(stamp_to_proto(at)), robot_id: robot_id.to_owned(), alive, lease_s: None },
+            at,
+        )
+    }
+
+    /// A robot's adapter declared its lease.
+    pub fn robot_lease(&mut self, robot_id: &str, lease_s: f64, at: f64) -> Result<(), RecordError> {
+        let robot_id = robot_id.to_owned();
+        self.presence(
+            RobotPresence { stamp: Some(stamp_to_proto(at)), robot_id, alive: false, lease_s: Some(lease_s) },
+            at,
+        )
+    }
+
+    fn presence(&mut self, m: RobotPresence, at: f64) -> Result<(), RecordError> {
+        let topic = self.keys.robot_alive(&m.robot_id);
         self.write(&topic, ROBOT_PRESENCE_SCHEMA, &m.encode_to_vec(), at)
     }
 
@@ -229,6 +244,7 @@ impl McapSink {
 enum Item {
     Input { key: String, schema: &'static str, payload: Vec<u8>, received: f64 },
     RobotAlive { robot_id: String, alive: bool, at: f64 },
+    RobotLease { robot_id: String, lease_s: f64, at: f64 },
     Round { now: f64, epoch: u64, beliefs: Vec<proto::GoalBelief>, placements: Vec<proto::Placement> },
     Stop,
 }
@@ -272,6 +288,11 @@ impl RecorderHandle {
     /// A robot appeared or went.
     pub fn robot_alive(&self, robot_id: &str, alive: bool, at: f64) {
         self.send(Item::RobotAlive { robot_id: robot_id.to_owned(), alive, at });
+    }
+
+    /// A robot's adapter declared its lease.
+    pub fn robot_lease(&self, robot_id: &str, lease_s: f64, at: f64) {
+        self.send(Item::RobotLease { robot_id: robot_id.to_owned(), lease_s, at });
     }
 
     /// A belief round and its outputs, published with `epoch`.
@@ -342,6 +363,7 @@ fn write_loop(
             Some(Item::Stop) => break,
             Some(Item::Input { key, schema, payload, received }) => sink.input(&key, schema, &payload, received),
             Some(Item::RobotAlive { robot_id, alive, at }) => sink.robot_alive(&robot_id, alive, at),
+            Some(Item::RobotLease { robot_id, lease_s, at }) => sink.robot_lease(&robot_id, lease_s, at),
             Some(Item::Round { now, epoch, beliefs, placements }) => sink.round(now, epoch, &beliefs, &placements),
             None => Ok(()),
         };

@@ -41,6 +41,8 @@ fn what_is_written_is_read_back_in_order_with_the_header() {
     let mut sink = McapSink::create(&path, &header(), 1024).unwrap();
     sink.input("foresight/lab/detections/cam", proto::PersonDetection::NAME, b"\x12\x03cam", 10.0).unwrap();
     sink.robot_alive("r1", true, 10.1).unwrap();
+    sink.robot_lease("r2", 2.5, 10.15).unwrap();
+    sink.robot_lease("r2", 0.0, 10.2).unwrap();
     // A round's time that no nanosecond timestamp holds exactly.
     let now = 1_765_000_000.123_456_7_f64;
     let placement = proto::Placement { robot_id: "r1".into(), ..Default::default() };
@@ -62,6 +64,8 @@ fn what_is_written_is_read_back_in_order_with_the_header() {
                 received: 10.0
             },
             Event::RobotAlive { robot_id: "r1".into(), alive: true, at: 10.1 },
+            Event::RobotLease { robot_id: "r2".into(), lease_s: 2.5, at: 10.15 },
+            Event::RobotLease { robot_id: "r2".into(), lease_s: 0.0, at: 10.2 },
             Event::Round { now, epoch: 1_700_000_000_000 },
             Event::Belief { key: "foresight/lab/beliefs/p1".into(), payload: belief("p1").encode_to_vec() },
             Event::Placement { key: "foresight/lab/robots/r1/placement".into(), payload: placement.encode_to_vec() },

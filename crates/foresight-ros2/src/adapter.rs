@@ -8,11 +8,11 @@
 //! (its yaw from the quaternion) and, when configured, its availability as
 //! `std_msgs/msg/Bool`. The pose topic is subscribed transient local, as amcl publishes
 //! it: amcl publishes only as the robot moves, so a robot parked when foresight starts is
-//! seen through the newest pose in its publisher's cache. A robot appears with its first
-//! pose, live or cached, and is gone when no pose came for `robot_timeout_s` and no
-//! publisher of its pose topic is left in the ROS graph (a parked robot whose amcl runs
-//! stays); its states are stamped with the time they arrived (robots on simulated time stay
-//! comparable). The node and every publisher and subscriber are announced with rmw_zenoh
+//! seen through the newest pose in its publisher's cache. A robot is present while a
+//! publisher of its pose topic is in the ROS graph (told to the node as a liveliness token:
+//! a parked robot whose amcl runs stays) or its poses come within `robot_timeout_s` (its
+//! lease, declared at start); the engine decides, in explicit time. Its states are stamped
+//! with the time they arrived (robots on simulated time stay comparable). The node and every publisher and subscriber are announced with rmw_zenoh
 //! liveliness tokens, so `ros2 node list` and `ros2 topic list` show them.
 //!
 //! The cache is read with zenoh-ext's `AdvancedSubscriber`, the implementation behind
@@ -29,7 +29,6 @@ use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, Publ
 use foresight_node::{Mode, ZenohSettings};
 use foresight_wire::{proto, stamp_to_proto};
 use std::collections::BTreeMap;
-use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tracing::{debug, info, warn};
 use zenoh_ext::{AdvancedSubscriberBuilderExt, HistoryConfig};
@@ -51,7 +50,6 @@ pub struct Ros2Stats {
     pub send_dropped: u64,
     /// Puts that Zenoh refused.
     pub publish_failed: u64,
-    pub robots_timed_out: u64,
 }
 
 type Shared = foresight_adapter::Counters<Ros2Stats>;
@@ -241,10 +239,12 @@ impl Ros2Adapter {
             pose_publishers: vec![Default::default(); config.robots.len()],
             has_available_topic: config.robots.iter().map(|r| r.available_topic.is_some()).collect(),
             state: vec![RobotState::default(); config.robots.len()],
-            timeout: Duration::from_secs_f64(config.robot_timeout_s),
             inputs,
             stats: stats.clone(),
         };
+        for robot in &config.robots {
+            receiver.send(AdapterInput::RobotLease { robot_id: robot.id.clone(), lease_s: config.robot_timeout_s });
+        }
         tokio::spawn(receiver.run(in_rx));
         info!(zid = identity.zid, robots = config.robots.len(), domain, "ROS 2 adapter started (node /foresight)");
         Ok(Ros2Adapter {
@@ -378,7 +378,6 @@ async fn send_task(
 
 #[derive(Debug, Clone, Default)]
 struct RobotState {
-    last_seen: Option<Instant>,
     last: Option<proto::RobotState>,
     available: bool,
 }
@@ -390,23 +389,17 @@ struct Receiver {
     pose_publishers: Vec<std::collections::BTreeSet<String>>,
     has_available_topic: Vec<bool>,
     state: Vec<RobotState>,
-    timeout: Duration,
     inputs: AdapterInputs,
     stats: Shared,
 }
 
 impl Receiver {
     async fn run(mut self, mut rx: mpsc::Receiver<In>) {
-        let mut tick = tokio::time::interval(Duration::from_millis(250));
-        loop {
-            tokio::select! {
-                input = rx.recv() => match input {
-                    Some(In::Pose(i, bytes)) => self.on_pose(i, &bytes),
-                    Some(In::Available(i, bytes)) => self.on_available(i, &bytes),
-                    Some(In::Graph(token, put)) => self.on_graph(token, put),
-                    None => return,
-                },
-                _ = tick.tick() => self.expire(),
+        while let Some(input) = rx.recv().await {
+            match input {
+                In::Pose(i, bytes) => self.on_pose(i, &bytes),
+                In::Available(i, bytes) => self.on_available(i, &bytes),
+                In::Graph(token, put) => self.on_graph(token, put),
             }
             if self.inputs.is_closed() {
                 debug!("the node stopped: ROS 2 receiver ends");
@@ -447,10 +440,6 @@ impl Receiver {
             return;
         }
         self.stats.count(|s| s.poses += 1);
-        if self.state[i].last_seen.replace(Instant::now()).is_none() {
-            info!(robot = self.ids[i], "ROS 2 robot appeared");
-            self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: true });
-        }
         self.state[i].last = Some(state.clone());
         self.send(AdapterInput::Message(InputMessage::RobotState(state)));
     }
@@ -474,29 +463,24 @@ impl Receiver {
         }
     }
 
+    /// A publisher of a robot's pose topic came or went: the robot's liveliness, to the
+    /// node, is whether any is left.
     fn on_graph(&mut self, token: String, put: bool) {
         let Some(topic) = graph::publisher_topic(&token) else { return };
-        for (i, pose_topic) in self.pose_topics.iter().enumerate() {
-            if *pose_topic == topic {
-                if put {
-                    self.pose_publishers[i].insert(token.clone());
-                } else {
-                    self.pose_publishers[i].remove(&token);
-                }
+        for i in 0..self.pose_topics.len() {
+            if self.pose_topics[i] != topic {
+                continue;
             }
-        }
-    }
-
-    fn expire(&mut self) {
-        let now = Instant::now();
-        for i in 0..self.ids.len() {
-            let silent = self.state[i].last_seen.is_some_and(|t| now.duration_since(t) > self.timeout);
-            if silent && self.pose_publishers[i].is_empty() {
-                self.state[i].last_seen = None;
-                self.state[i].last = None;
-                info!(robot = self.ids[i], "ROS 2 robot gone (no pose for robot_timeout_s, no pose publisher)");
-                self.stats.count(|s| s.robots_timed_out += 1);
-                self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive: false });
+            let was = !self.pose_publishers[i].is_empty();
+            if put {
+                self.pose_publishers[i].insert(token.clone());
+            } else {
+                self.pose_publishers[i].remove(&token);
+            }
+            let alive = !self.pose_publishers[i].is_empty();
+            if was != alive {
+                info!(robot = self.ids[i], "ROS 2 robot's pose publisher {}", if alive { "appeared" } else { "left" });
+                self.send(AdapterInput::RobotAlive { robot_id: self.ids[i].clone(), alive });
             }
         }
     }

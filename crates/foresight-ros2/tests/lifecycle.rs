@@ -30,6 +30,8 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     let config = Ros2Config::from_table(table).unwrap();
     let (tx, mut rx) = mpsc::channel(64);
     let adapter = Ros2Adapter::start(&config, &node, tx, None).await.unwrap();
+    // Its robot is declared with its lease: the engine decides when its silence ends it.
+    assert_eq!(next(&mut rx).await, AdapterInput::RobotLease { robot_id: "r1".into(), lease_s: 0.5 });
     assert_eq!(adapter.tokens()[0], format!("@ros2_lv/0/{}/0/0/NN/%/%/foresight", node.zid()));
     // The pose subscription is transient local, depth 1 (amcl's QoS); the others volatile.
     let qos_of = |topic: &str| {
@@ -65,8 +67,16 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
         .await
         .unwrap();
     ros.put(&pose_key, msgs::encode(&pose)).await.unwrap();
-    assert_eq!(next(&mut rx).await, AdapterInput::RobotAlive { robot_id: "r1".into(), alive: true });
-    let state = robot_state(next(&mut rx).await);
+    // amcl's publisher token is the robot's liveliness, its pose a state: by two paths, so
+    // in either order.
+    let (a, b) = (next(&mut rx).await, next(&mut rx).await);
+    let alive = AdapterInput::RobotAlive { robot_id: "r1".into(), alive: true };
+    let state = robot_state(if a == alive {
+        b
+    } else {
+        assert_eq!(b, alive);
+        a
+    });
     assert_eq!(state.robot_id, "r1");
     assert!((state.pose.x - 3.0).abs() < 1e-12 && (state.pose.y + 1.0).abs() < 1e-12);
     assert!((state.pose.theta - 1.25).abs() < 1e-12);
@@ -75,13 +85,17 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     ros.put(&bool_key, msgs::encode(&Bool { data: true })).await.unwrap();
     let again = robot_state(next(&mut rx).await);
     assert!(again.available && again.pose == state.pose && again.stamp == state.stamp);
-    // Silent for longer than robot_timeout_s, but its pose publisher is in the graph: it stays.
-    assert!(timeout(Duration::from_millis(1500), rx.recv()).await.is_err(), "no input while amcl is up");
+    // amcl leaves the graph: its token goes (the lease, in the engine, still counts).
     drop(token);
     assert_eq!(next(&mut rx).await, AdapterInput::RobotAlive { robot_id: "r1".into(), alive: false });
     // A payload that is not CDR is counted, not taken.
     ros.put(&pose_key, vec![1u8, 2, 3]).await.unwrap();
-    tokio::time::sleep(Duration::from_millis(300)).await;
+    let counted = async {
+        while adapter.stats().decode_failed == 0 {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    };
+    timeout(Duration::from_secs(10), counted).await.expect("the bad payload is counted");
     assert_eq!(adapter.stats().decode_failed, 1);
     assert!(rx.try_recv().is_err());
 }

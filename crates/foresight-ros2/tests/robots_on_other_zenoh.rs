@@ -128,20 +128,25 @@ async fn exchange(python: &Path, mode: &str) -> Result<Outcome, String> {
     let (tx, mut rx) = mpsc::channel(64);
     let mut adapter = Ros2Adapter::start(&config, &node, tx, None).await.map_err(|e| format!("adapter: {e}"))?;
 
-    // The robot appears, at amcl's pose.
+    // The robot is declared with its lease, and its state comes at amcl's pose (its
+    // publisher's liveliness token may come before or after it).
     match input(&mut rx).await {
-        Some(AdapterInput::RobotAlive { robot_id, alive: true }) if robot_id == "rosbot" => {}
-        other => return Err(format!("expected rosbot to appear, got {other:?}")),
+        Some(AdapterInput::RobotLease { robot_id, .. }) if robot_id == "rosbot" => {}
+        other => return Err(format!("expected rosbot's lease, got {other:?}")),
     }
-    match input(&mut rx).await {
-        Some(AdapterInput::Message(m)) if matches!(m.clone().validate(), Ok(Observation::Robot(_))) => {
-            let Ok(Observation::Robot(state)) = m.validate() else { unreachable!() };
-            let p = state.pose;
-            if !(close(p.x, POSE.0) && close(p.y, POSE.1) && close(p.theta, POSE.2) && state.available) {
-                return Err(format!("robot state {state:?}, amcl said {POSE:?}"));
-            }
+    let state = loop {
+        match input(&mut rx).await {
+            Some(AdapterInput::RobotAlive { robot_id, alive: true }) if robot_id == "rosbot" => continue,
+            Some(AdapterInput::Message(m)) => match m.validate() {
+                Ok(Observation::Robot(state)) => break state,
+                other => return Err(format!("expected rosbot's state, got {other:?}")),
+            },
+            other => return Err(format!("expected rosbot's state, got {other:?}")),
         }
-        other => return Err(format!("expected rosbot's state, got {other:?}")),
+    };
+    let p = state.pose;
+    if !(close(p.x, POSE.0) && close(p.y, POSE.1) && close(p.theta, POSE.2) && state.available) {
+        return Err(format!("robot state {state:?}, amcl said {POSE:?}"));
     }
 
     // foresight's placement, until the robot has one (its subscriber is routed by then).

@@ -392,6 +392,7 @@ impl Predictor {
             s.learning = engine.learning.clone();
             s.robots_refused += engine.robots_refused - before.robots_refused;
             s.robot_states_stale += engine.robot_states_stale - before.robot_states_stale;
+            s.robots_timed_out += engine.robots_timed_out - before.robots_timed_out;
             s.beliefs_unreachable += engine.beliefs_unreachable - before.beliefs_unreachable;
             s.placements_unassigned += engine.placements_unassigned - before.placements_unassigned;
             s.input_keys_numbered = keys.numbered;
@@ -411,6 +412,15 @@ impl Predictor {
                 }
                 if self.engine.robot_alive(&robot_id, alive) {
                     info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
+                }
+            }
+            AdapterInput::RobotLease { robot_id, lease_s } => {
+                let at = super::now();
+                for tap in &mut self.input_taps {
+                    tap.robot_lease(&robot_id, lease_s, at);
+                }
+                if !self.engine.robot_lease(&robot_id, lease_s) {
+                    warn!(robot = robot_id, "robot refused: max_robots robots are present");
                 }
             }
             AdapterInput::Round { .. } => unreachable!("rounds are run by the loop"),
@@ -492,6 +502,9 @@ impl Predictor {
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
             self.latest.forget_person(gone);
+        }
+        for gone in &round.robots_timed_out {
+            info!(robot = gone, "robot gone (no state within its adapter's robot_timeout_s)");
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
         let (belief_messages, placement_messages) = match epoch {

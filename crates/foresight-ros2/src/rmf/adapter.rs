@@ -4,8 +4,9 @@
 //! - **In**: `rmf_fleet_msgs/FleetState` on `fleet_states` (every fleet adapter's robots:
 //!   name, level, pose, mode, task). Each robot of a configured fleet on foresight's level
 //!   becomes robot `<fleet>.<robot>`, stamped with the time its state arrived, available as
-//!   [`robot_available`] says. A robot is gone when its fleet's states leave it out for
-//!   `robot_timeout_s`, or when it is seen on another level.
+//!   [`robot_available`] says. A robot is present while its fleet's states name it within
+//!   `robot_timeout_s` (its lease, declared when it first appears; the engine decides), and
+//!   gone at once when it is seen on another level.
 //! - **Out**: each placement of such a robot as RMF tasks ([`Dispatcher`]'s rules):
 //!   `rmf_task_msgs/ApiRequest` on `task_api_requests`, reliable and transient local as
 //!   RMF's own requesters publish it (rmw_zenoh: an AdvancedPublisher with a cache of one
@@ -53,7 +54,6 @@ pub struct RmfStats {
     pub cancels_refused: u64,
     /// Answers to foresight's requests that are not the JSON RMF's schemas say.
     pub answers_malformed: u64,
-    pub robots_timed_out: u64,
     /// Inputs dropped because a queue was full.
     pub queue_full: u64,
     /// Puts that Zenoh refused.
@@ -183,7 +183,9 @@ impl Adapter for RmfAdapter {
 struct Worker {
     config: RmfConfig,
     dispatcher: Dispatcher,
-    /// Robots announced to the node (`RobotAlive`), by foresight id: when each was last seen.
+    /// Robots announced to the node (`RobotLease`), by foresight id: when each was last seen
+    /// (the adapter forgets a robot silent for `robot_timeout_s`; its presence is the
+    /// engine's to decide).
     robots: BTreeMap<String, f64>,
     publisher: zenoh_ext::AdvancedPublisher<'static>,
     gid: [u8; 16],
@@ -218,10 +220,11 @@ impl Worker {
         }
     }
 
+    /// The robot left (another level): its lease ends, and its presence with it, at once.
     fn gone(&mut self, id: &str, why: &str) {
         if self.robots.remove(id).is_some() {
             info!(robot = id, "RMF robot gone ({why})");
-            self.send(AdapterInput::RobotAlive { robot_id: id.to_owned(), alive: false });
+            self.send(AdapterInput::RobotLease { robot_id: id.to_owned(), lease_s: 0.0 });
         }
     }
 
@@ -274,7 +277,7 @@ impl Worker {
         self.stats.count(|s| s.robot_states += 1);
         if self.robots.insert(id.clone(), now).is_none() {
             info!(robot = id, level = l.level_name, "RMF robot appeared");
-            self.send(AdapterInput::RobotAlive { robot_id: id, alive: true });
+            self.send(AdapterInput::RobotLease { robot_id: id, lease_s: self.config.robot_timeout_s });
         }
         self.send(AdapterInput::Message(InputMessage::RobotState(state)));
     }
@@ -350,13 +353,16 @@ impl Worker {
         }
     }
 
+    /// Forgets the robots its fleets' states have left out for `robot_timeout_s` (the
+    /// engine's lease has ended their presence by then).
     fn expire(&mut self, now: f64) {
         let timeout = self.config.robot_timeout_s;
-        let silent: Vec<String> =
-            self.robots.iter().filter(|(_, &seen)| now - seen > timeout).map(|(id, _)| id.clone()).collect();
-        for id in silent {
-            self.stats.count(|s| s.robots_timed_out += 1);
-            self.gone(&id, "absent from its fleet's states for robot_timeout_s");
-        }
+        self.robots.retain(|id, seen| {
+            let keep = now - *seen <= timeout;
+            if !keep {
+                debug!(robot = id, "RMF robot forgotten (absent from its fleet's states)");
+            }
+            keep
+        });
     }
 }
