@@ -7,9 +7,9 @@
 mod common;
 
 use clap::Parser;
+use foresight::demo::synthetic::{walk_path, Walk};
 use foresight::node::codec;
 use foresight::node::now;
-use foresight::node::synthetic::{walk_path, Walk};
 use foresight::proto;
 use foresight::wire::stamp_to_proto;
 use hdrhistogram::Histogram;

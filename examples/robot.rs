@@ -7,7 +7,7 @@ mod common;
 
 use clap::Parser;
 use foresight::core::geometry::Pose;
-use foresight::node::robot_sim::{run_robot, SimRobot};
+use foresight::demo::robot_sim::{run_robot, SimRobot};
 use std::time::Duration;
 
 #[derive(Parser, Debug)]

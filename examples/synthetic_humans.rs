@@ -6,7 +6,7 @@
 mod common;
 
 use clap::Parser;
-use foresight::node::synthetic::{run_camera_host, SyntheticPeople, SyntheticSettings};
+use foresight::demo::synthetic::{run_camera_host, SyntheticPeople, SyntheticSettings};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;

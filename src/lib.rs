@@ -13,15 +13,18 @@
 //! - [`sim`] (`foresight-sim`): generated floors and the demo building.
 //! - [`eval`] (`foresight-eval`): the paper's evaluation.
 //! - [`node`] (`foresight-node`): the Zenoh node around the engine.
+//! - [`demo`] (`foresight-demo`): the simulated fleet (camera hosts, robots) and `foresight demo`.
 //! - [`record`] (`foresight-record`): MCAP recordings of the node and their replay.
 //! - [`foxglove`] (`foresight-foxglove`): the live view on a Foxglove WebSocket server.
 //! - [`render`]: SVG and PNG pictures of a scenario, beliefs and robots.
 //! - [`recorder_tap`]: a recorder plugged into the node.
+//! - [`certs`]: development certificates and configs (`foresight certs`).
 //!
 //! An embedder who only predicts depends on `foresight-core` alone.
 #[cfg(feature = "bench")]
 pub use foresight_bench as bench;
 pub use foresight_core as core;
+pub use foresight_demo as demo;
 pub use foresight_engine as engine;
 pub use foresight_eval as eval;
 pub use foresight_files as files;
@@ -34,5 +37,6 @@ pub use foresight_sim as sim;
 pub use foresight_wire as wire;
 pub use foresight_wire::proto;
 
+pub mod certs;
 pub mod recorder_tap;
 pub mod render;

@@ -70,7 +70,8 @@ fn forbidden() -> Vec<(&'static str, Vec<&'static str>)> {
         ("foresight-wire", with(TRANSPORTS, &["zenoh", "tokio", "clap", "foresight-node"])),
         // The adapter contract: no transport of its own, no node.
         ("foresight-adapter", with(TRANSPORTS, &["zenoh", "clap", "foresight-node"])),
-        ("foresight-node", with(TRANSPORTS, &["clap"])),
+        ("foresight-node", with(TRANSPORTS, &["clap", "foresight-demo", "rcgen"])),
+        ("foresight-demo", with(TRANSPORTS, &["clap"])),
         ("foresight-lcm", vec!["zenoh", "foresight-node", "clap", "foresight-ros2"]),
         ("foresight-ros2", vec!["clap", "foresight-lcm", "foresight-record", "foresight-foxglove"]),
         ("foresight-record", vec!["zenoh", "tokio", "foresight-node", "foresight-adapter", "clap"]),

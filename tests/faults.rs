@@ -5,7 +5,7 @@
 use crate::node::harness::*;
 use crate::util::write_scenario;
 use foresight::core::geometry::Pose;
-use foresight::node::robot_sim::{run_robot, SimRobot};
+use foresight::demo::robot_sim::{run_robot, SimRobot};
 use foresight::node::{now, Mode, ZenohSettings};
 use foresight::proto;
 use foresight::wire::EpochGate;

@@ -6,8 +6,8 @@
 //! then the same for `foresight replay --foxglove` of that recording, and its counters.
 
 use crate::util::path_str;
+use foresight::demo::demo::demo_scenario;
 use foresight::node::config::{Mode, ZenohSettings};
-use foresight::node::demo::demo_scenario;
 use foresight::node::Keys;
 use foresight::wire::proto;
 use prost::Message as _;

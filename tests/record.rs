@@ -3,8 +3,8 @@
 //! (Python `mcap`, `mcap-protobuf-support`, CRC validation on).
 
 use crate::util::{foresight, path_str, stderr, stdout, write_scenario};
+use foresight::demo::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use foresight::node::codec;
-use foresight::node::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use foresight::node::{now, Keys, Mode, ZenohSettings};
 use foresight::proto;
 use serde_json::Value;

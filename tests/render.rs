@@ -3,7 +3,7 @@
 //! regions, people and robot targets where the scenario and the recording put them.
 
 use crate::util::{foresight, path_str, stderr, stdout};
-use foresight::node::demo::demo_scenario;
+use foresight::demo::demo::demo_scenario;
 use foresight::proto;
 use foresight::record::{Event, Recording};
 use image::{Rgba, RgbaImage};

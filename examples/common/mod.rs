@@ -75,7 +75,7 @@ pub fn scenario(dir: Option<&PathBuf>) -> anyhow::Result<Scenario> {
         Some(dir) => Ok(load_scenario(dir, &LoadOptions::default())
             .with_context(|| format!("scenario {}", dir.display()))?
             .scenario),
-        None => Ok(foresight::node::demo::demo_scenario()?),
+        None => Ok(foresight::demo::demo::demo_scenario()?),
     }
 }
 

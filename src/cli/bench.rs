@@ -228,7 +228,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         if let Some(s) = demo_cell.get() {
             return Ok(std::sync::Arc::clone(s));
         }
-        let s = std::sync::Arc::new(foresight::node::demo::demo_scenario()?);
+        let s = std::sync::Arc::new(foresight::demo::demo::demo_scenario()?);
         Ok(std::sync::Arc::clone(demo_cell.get_or_init(|| s)))
     };
     let mut belief_rows: Vec<BeliefUpdateReport> = Vec::new();

@@ -1,9 +1,10 @@
 //! `foresight certs --out DIR --site S --camera NAME... --robot NAME... [--listen E] [--router]`:
 //! a development CA, a certificate per identity, the predictor's config, a Zenoh client
 //! config per camera, robot and `reader`, and with `--router` a separate router's config
-//! ([`foresight::node::security::generate`]).
+//! ([`foresight::certs::generate`]).
 
-use foresight::node::security::{self, CertsSpec, Roles};
+use foresight::certs::{self, CertsSpec};
+use foresight::node::security::Roles;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -50,7 +51,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         model_file: args.model,
         separate_router: args.router,
     };
-    let written = security::generate(&spec)?;
+    let written = certs::generate(&spec)?;
     println!("CA            {}", written.ca.display());
     println!("predictor     {} (Zenoh: {})", written.config.display(), written.predictor_zenoh.display());
     if let Some(router) = &written.router {

@@ -148,7 +148,7 @@ fn scenarios(args: &Args) -> Vec<ScenarioLoader> {
     if args.demo_building {
         out.push((
             "demo_building".into(),
-            Box::new(|| foresight::node::demo::demo_scenario().context("the built-in demo building")),
+            Box::new(|| foresight::demo::demo::demo_scenario().context("the built-in demo building")),
         ));
     }
     out

@@ -4,11 +4,11 @@
 //! prints a live view, and serves one to Foxglove; exits after N s or Ctrl-C.
 
 use anyhow::Context;
+use foresight::demo::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions};
+use foresight::demo::synthetic::SyntheticSettings;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::node::config::DEFAULT_FOXGLOVE_LISTEN;
-use foresight::node::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions};
-use foresight::node::synthetic::SyntheticSettings;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -4,9 +4,9 @@ pub(crate) mod harness;
 
 use foresight::core::geometry::Pose;
 use foresight::core::scenario::Scenario;
+use foresight::demo::robot_sim::{run_robot, SimRobot};
+use foresight::demo::synthetic::{walk_path, Walk};
 use foresight::node::codec;
-use foresight::node::robot_sim::{run_robot, SimRobot};
-use foresight::node::synthetic::{walk_path, Walk};
 use foresight::node::{now, Mode, ZenohSettings};
 use foresight::proto;
 use harness::*;
@@ -357,8 +357,8 @@ async fn a_robot_whose_session_closes_gets_no_more_placements() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_demo_runs_people_and_two_robots_over_zenoh() {
-    use foresight::node::demo::{run_demo, DemoOptions};
-    use foresight::node::synthetic::SyntheticSettings;
+    use foresight::demo::demo::{run_demo, DemoOptions};
+    use foresight::demo::synthetic::SyntheticSettings;
     let options = DemoOptions {
         people: SyntheticSettings { people: 2, seed: 7, speed_mps: 2.0, dwell_s: 0.5, ..SyntheticSettings::default() },
         params: fast_params(),
@@ -367,7 +367,7 @@ async fn the_demo_runs_people_and_two_robots_over_zenoh() {
         listen: None,
     };
     // Runs until a view shows both people with beliefs and both robots with distinct targets.
-    let done = |v: &foresight::node::demo::DemoView| {
+    let done = |v: &foresight::demo::demo::DemoView| {
         let targets: Vec<_> = v.robots.iter().filter_map(|r| r.placement.as_ref().and_then(|p| p.target)).collect();
         v.people.len() == 2
             && v.people.iter().all(|p| !p.top.is_empty() && p.true_goal.is_some())

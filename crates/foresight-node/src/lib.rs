@@ -11,16 +11,12 @@
 //!   `shutdown` future resolves.
 //! - [`security`]: mutual TLS and access control by Zenoh's mechanisms; the
 //!   secure-by-default check; development certificates.
-//! - [`demo`]: `foresight demo` in one process, rendered as a [`demo::DemoView`].
-//! - [`synthetic`] and [`robot_sim`]: simulated camera hosts and robots, shared by
-//!   `foresight demo`, the examples and the tests.
 //!
 //! Invariant: nothing here computes a belief or a placement; that is `foresight-core`.
 pub mod adapter;
 mod atomic_file;
 pub mod codec;
 pub mod config;
-pub mod demo;
 pub mod input_keys;
 mod intake;
 mod leader;
@@ -28,10 +24,8 @@ pub mod learning_state;
 pub mod people_state;
 mod placement_config;
 pub mod predictor;
-pub mod robot_sim;
 pub mod security;
 pub mod stats;
-pub mod synthetic;
 
 pub use adapter::{Adapter, AdapterInput, AdapterInputs, Counters, InputMessage, InputTap, PublishedRound, ReportSink};
 pub use config::{Config, ConfigError, Mode, NodeParams, Rounds, ZenohSettings};

@@ -3,10 +3,10 @@
 //! placements of a superseded predictor (their epoch is below the highest seen). The
 //! motion is pure ([`SimRobot::step`]); [`run_robot`] is the Zenoh side.
 
-use super::codec;
-use super::keys::Keys;
 use foresight_core::geometry::Pose;
 use foresight_core::tracking::Stamp;
+use foresight_node::codec;
+use foresight_node::keys::Keys;
 use foresight_wire::proto;
 use foresight_wire::{stamp_to_proto, EpochGate};
 use nalgebra::Point2;
@@ -109,7 +109,7 @@ pub async fn run_robot(
             _ = &mut shutdown => break,
             _ = timer.tick() => {
                 robot.step(period.as_secs_f64());
-                let state = robot.state(super::now());
+                let state = robot.state(foresight_node::now());
                 codec::put(session, &state_key, &state).await?;
             }
             sample = placements.recv_async() => {

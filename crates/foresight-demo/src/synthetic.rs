@@ -4,13 +4,13 @@
 //! The walking and the sensing are pure ([`SyntheticPeople::step`] takes the stamp); only
 //! [`run_camera_host`] touches Zenoh. Shared by `foresight demo`, the examples and the tests.
 
-use super::codec;
-use super::keys::Keys;
 use foresight_core::astar::astar;
 use foresight_core::geometry::{wrap_angle, Pose};
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
+use foresight_node::codec;
+use foresight_node::keys::Keys;
 use foresight_wire::proto;
 use foresight_wire::stamp_to_proto;
 use nalgebra::Point2;
@@ -323,7 +323,7 @@ pub async fn run_camera_host(
         tokio::select! {
             _ = &mut shutdown => return failed,
             _ = timer.tick() => {
-                let frame = people.step(super::now(), period.as_secs_f64());
+                let frame = people.step(foresight_node::now(), period.as_secs_f64());
                 failed += publish_frame(session, keys, &frame).await;
             }
         }

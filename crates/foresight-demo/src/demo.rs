@@ -2,18 +2,18 @@
 //! and two simulated robots, each on its own Zenoh session over loopback (peer mode,
 //! multicast off), and a watcher that builds a [`DemoView`] from what goes over the wire.
 
-use super::adapter::{Adapter, InputTap};
-use super::codec;
-use super::config::{Mode, NodeParams, ZenohSettings};
-use super::keys::Keys;
-use super::predictor::{NodeError, NodeSettings, Predictor};
 use super::robot_sim::{run_robot, SimRobot};
-use super::stats::NodeStats;
 use super::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::Scenario;
 use foresight_files::scenario::{build_scenario, ScenarioFiles};
 use foresight_files::{LoadError, LoadOptions};
+use foresight_node::adapter::{Adapter, InputTap};
+use foresight_node::codec;
+use foresight_node::config::{Mode, NodeParams, ZenohSettings};
+use foresight_node::keys::Keys;
+use foresight_node::predictor::{NodeError, NodeSettings, Predictor};
+use foresight_node::stats::NodeStats;
 use foresight_wire::proto;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -155,7 +155,7 @@ pub fn demo_scenario() -> Result<Scenario, LoadError> {
 }
 
 fn free_loopback_endpoint() -> Result<String, NodeError> {
-    crate::config::free_loopback_endpoint()
+    foresight_node::config::free_loopback_endpoint()
         .map_err(|e| NodeError::Zenoh { what: "finding a free loopback port".into(), reason: e.to_string() })
 }
 
@@ -200,7 +200,7 @@ pub async fn run_demo_with(
     let site = "demo";
     let keys = Keys::new(site)?;
     let ep = match &options.listen {
-        Some(ep) if super::security::is_loopback(ep) => ep.clone(),
+        Some(ep) if foresight_node::security::is_loopback(ep) => ep.clone(),
         Some(ep) => {
             return Err(NodeError::Zenoh {
                 what: format!("the demo's listen endpoint `{ep}`"),
@@ -268,7 +268,7 @@ pub async fn run_demo_with(
         tokio::select! {
             _ = &mut shutdown => break,
             _ = camera_timer.tick() => {
-                let frame = people.step(super::now(), options.camera_period.as_secs_f64());
+                let frame = people.step(foresight_node::now(), options.camera_period.as_secs_f64());
                 publish_frame(&camera, &keys, &frame).await;
             }
             Ok(s) = beliefs.recv_async() => {
