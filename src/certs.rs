@@ -75,10 +75,6 @@ fn json5_text(v: &Value) -> String {
 
 /// Generates a development CA and identities, and the configs that use them.
 pub fn generate(spec: &CertsSpec) -> Result<Written, CertsError> {
-    use rcgen::{
-        BasicConstraints, CertificateParams, CertifiedIssuer, DnType, ExtendedKeyUsagePurpose, IsCa, KeyPair,
-        KeyUsagePurpose,
-    };
     let out = absolute(&spec.out)?;
     std::fs::create_dir_all(&out).map_err(|source| CertsError::Write { path: out.clone(), source })?;
     let (listen_protocol, listen_address) = split_endpoint(&spec.listen)?;
@@ -87,6 +83,21 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, CertsError> {
     if listen_protocol != "tls" {
         return Err(CertsError::BadEndpoint(spec.listen.clone()));
     }
+    let (ca_path, paths) = issue(spec, &out, [listen_address, connect_address])?;
+    write_configs(spec, &out, &connect, &ca_path, &paths)
+}
+
+/// An identity's certificate and key files.
+type Issued = (String, PathBuf, PathBuf);
+
+/// The CA and one certificate per identity (the predictor first, then the router with
+/// `separate_router`, the cameras, the robots and `reader`), written to `out`. The identity
+/// clients connect to names the `addresses` they use.
+fn issue(spec: &CertsSpec, out: &Path, addresses: [&str; 2]) -> Result<(PathBuf, Vec<Issued>), CertsError> {
+    use rcgen::{
+        BasicConstraints, CertificateParams, CertifiedIssuer, DnType, ExtendedKeyUsagePurpose, IsCa, KeyPair,
+        KeyUsagePurpose,
+    };
     let cert_err = |name: &str| {
         let name = name.to_owned();
         move |source| CertsError::Certificate { name, source }
@@ -103,7 +114,7 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, CertsError> {
 
     // The predictor's certificate names the addresses clients connect to.
     let mut names = vec!["localhost".to_owned(), "127.0.0.1".to_owned(), "::1".to_owned()];
-    for address in [listen_address, connect_address] {
+    for address in addresses {
         let host = host_of(address);
         let unspecified = host.parse::<IpAddr>().is_ok_and(|ip| ip.is_unspecified());
         if !unspecified && !names.iter().any(|n| n == host) {
@@ -131,8 +142,20 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, CertsError> {
         write(&key_path, &key.serialize_pem(), true)?;
         paths.push((name.clone(), cert_path, key_path));
     }
+    Ok((ca_path, paths))
+}
+
+/// The predictor's `foresight.toml` and Zenoh config, the separate router's, and one
+/// client config per camera, robot and `reader`, all with mutual TLS by the site's CA.
+fn write_configs(
+    spec: &CertsSpec,
+    out: &Path,
+    connect: &str,
+    ca_path: &Path,
+    paths: &[Issued],
+) -> Result<Written, CertsError> {
     let s = |p: &Path| p.display().to_string();
-    let ca_s = s(&ca_path);
+    let ca_s = s(ca_path);
 
     // Mutual TLS with the site's CA; `side` is `connect` (a client) or `listen` (the router).
     let tls = |side: &str, cert: &Path, key: &Path| {
@@ -207,5 +230,5 @@ pub fn generate(spec: &CertsSpec) -> Result<Written, CertsError> {
         write(&path, &json5_text(&client_config(cert, key)), false)?;
         clients.push((name.clone(), path));
     }
-    Ok(Written { ca: ca_path, config: config_path, predictor_zenoh, router, clients })
+    Ok(Written { ca: ca_path.to_owned(), config: config_path, predictor_zenoh, router, clients })
 }

@@ -205,35 +205,7 @@ pub fn scene_svg(s: &Scenario, scene: &Scene, with_map: bool) -> String {
             points(&f, path.iter().copied())
         );
     }
-    for r in &scene.robots {
-        // A robot waiting at its target needs no line to it.
-        if let Some((p, t)) = r.pose.zip(r.target).filter(|(p, t)| (p.position() - t).norm() > 0.05) {
-            let _ = writeln!(
-                svg,
-                r##"<polyline points="{}" fill="none" stroke="#7a33b3" stroke-width="2.5" stroke-dasharray="6,4"/>"##,
-                points(&f, [p.position(), t])
-            );
-        }
-        if let Some(t) = r.target {
-            let (x, y) = f.px(t);
-            let _ = writeln!(
-                svg,
-                r##"<circle cx="{x:.1}" cy="{y:.1}" r="9" fill="none" stroke="#7a33b3" stroke-width="3"/>"##
-            );
-        }
-        if let Some(p) = r.pose {
-            let (x, y) = f.px(p.position());
-            let _ = writeln!(
-                svg,
-                r##"<rect x="{:.1}" y="{:.1}" width="16" height="16" fill="#7a33b3"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#4a1d70">{}</text>"##,
-                x - 8.0,
-                y - 8.0,
-                x + 10.0,
-                y - 10.0,
-                escape(&r.id)
-            );
-        }
-    }
+    draw_robots(&mut svg, &f, &scene.robots);
     for p in &scene.people {
         if let Some(goal) = p.goal {
             let _ = writeln!(
@@ -259,6 +231,39 @@ pub fn scene_svg(s: &Scenario, scene: &Scene, with_map: bool) -> String {
     }
     svg.push_str("</svg>\n");
     svg
+}
+
+/// Each robot: its pose, its target, and a line to the target unless it waits there.
+fn draw_robots(svg: &mut String, f: &Frame, robots: &[RobotMark]) {
+    for r in robots {
+        // A robot waiting at its target needs no line to it.
+        if let Some((p, t)) = r.pose.zip(r.target).filter(|(p, t)| (p.position() - t).norm() > 0.05) {
+            let _ = writeln!(
+                svg,
+                r##"<polyline points="{}" fill="none" stroke="#7a33b3" stroke-width="2.5" stroke-dasharray="6,4"/>"##,
+                points(f, [p.position(), t])
+            );
+        }
+        if let Some(t) = r.target {
+            let (x, y) = f.px(t);
+            let _ = writeln!(
+                svg,
+                r##"<circle cx="{x:.1}" cy="{y:.1}" r="9" fill="none" stroke="#7a33b3" stroke-width="3"/>"##
+            );
+        }
+        if let Some(p) = r.pose {
+            let (x, y) = f.px(p.position());
+            let _ = writeln!(
+                svg,
+                r##"<rect x="{:.1}" y="{:.1}" width="16" height="16" fill="#7a33b3"/><text x="{:.1}" y="{:.1}" font-size="12" fill="#4a1d70">{}</text>"##,
+                x - 8.0,
+                y - 8.0,
+                x + 10.0,
+                y - 10.0,
+                escape(&r.id)
+            );
+        }
+    }
 }
 
 /// Makes PNG pictures; holds the system's fonts (loaded once) for the labels. Without

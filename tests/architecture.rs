@@ -151,3 +151,87 @@ fn the_pure_crates_do_no_io_and_read_no_clock() {
         }
     }
 }
+
+/// A function's length in lines, from its `fn` line to its closing brace, and whether its
+/// doc comment says why it is long ("is long because").
+struct FnLength {
+    name: String,
+    line: usize,
+    lines: usize,
+    reasoned: bool,
+}
+
+/// The functions of a source file (heuristic: a `fn` item whose body closes at the
+/// indentation it opened at, as rustfmt writes them).
+fn function_lengths(text: &str) -> Vec<FnLength> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let trimmed = l.trim_start();
+        let indent = &l[..l.len() - trimmed.len()];
+        let item = ["pub ", "pub(crate) ", "pub(super) ", "async ", "const ", "unsafe "]
+            .iter()
+            .fold(trimmed, |t, p| t.strip_prefix(p).unwrap_or(t));
+        let Some(rest) = item.strip_prefix("fn ") else { continue };
+        let opened = l.matches('{').count() as i64 - l.matches('}').count() as i64;
+        if l.trim_end().ends_with(';') || (l.contains('{') && opened == 0) {
+            continue; // a declaration, or a body on its one line
+        }
+        let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+        let close = format!("{indent}}}");
+        let Some(end) = lines[i + 1..].iter().position(|m| *m == close) else { continue };
+        let doc: Vec<&str> = lines[..i]
+            .iter()
+            .rev()
+            .take_while(|m| m.trim_start().starts_with("///") || m.trim_start().starts_with("#["))
+            .copied()
+            .collect();
+        let reasoned = doc.iter().any(|d| d.contains("is long because"));
+        out.push(FnLength { name, line: i + 1, lines: end + 2, reasoned });
+    }
+    out
+}
+
+#[test]
+fn no_file_over_700_lines_and_no_library_function_over_100_without_a_reason() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["crates", "src", "tests", "examples"] {
+        sources(&root.join(dir), &mut files);
+    }
+    let mut long_files = Vec::new();
+    let mut long_functions = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let rel = f.strip_prefix(root).unwrap().display().to_string();
+        if text.lines().count() > 700 {
+            long_files.push(format!("{rel}: {} lines", text.lines().count()));
+        }
+        // Library code: the crates' sources and the package's library, not its command
+        // line (`src/cli`, `src/main.rs`), tests or examples; unit tests excluded.
+        let library = (rel.starts_with("crates/") && rel.contains("/src/"))
+            || (rel.starts_with("src/") && !rel.starts_with("src/cli") && rel != "src/main.rs");
+        if !library || rel.ends_with("tests.rs") || rel.ends_with("testutil.rs") {
+            continue;
+        }
+        let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+        for fun in function_lengths(code).into_iter().filter(|f| f.lines > 100 && !f.reasoned) {
+            long_functions.push(format!("{rel}:{} `{}`: {} lines", fun.line, fun.name, fun.lines));
+        }
+    }
+    assert!(files.len() > 100, "the sources are found: {}", files.len());
+    assert!(long_files.is_empty(), "files over 700 lines: {long_files:#?}");
+    assert!(long_functions.is_empty(), "functions over 100 lines without a reason: {long_functions:#?}");
+}
+
+#[test]
+fn the_length_check_counts_a_function_as_rustfmt_writes_it() {
+    let body = (0..101).map(|i| format!("    let x{i} = {i};\n")).collect::<String>();
+    let text = format!(
+        "/// Short.\npub fn long() {{\n{body}}}\n\n/// It is long because x.\nfn reasoned() {{\n{body}}}\nfn one() {{}}\n"
+    );
+    let found = function_lengths(&text);
+    assert_eq!(found.len(), 2);
+    assert_eq!((found[0].name.as_str(), found[0].lines, found[0].reasoned), ("long", 103, false));
+    assert_eq!((found[1].name.as_str(), found[1].reasoned), ("reasoned", true));
+}

@@ -220,21 +220,53 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let sz = sizes(args.quick, args.side);
     let machine = machine();
     eprintln!("machine: {machine}");
-
     let want = |p: Part| (args.part.is_empty() && !matches!(p, Part::Pages | Part::Levels)) || args.part.contains(&p);
-    // The demo building, built once for the parts that use it (its fields are not free).
-    let demo_cell = std::cell::OnceCell::new();
-    let demo = || -> anyhow::Result<std::sync::Arc<Scenario>> {
-        if let Some(s) = demo_cell.get() {
+    let demo = Demo::default();
+    let mut doc = json!({ "machine": machine, "quick": args.quick });
+    let lengths_agree = core_parts(&sz, &want, &demo, &mut doc)?;
+    service_parts(&sz, &want, &demo, &mut doc)?;
+    let same_beliefs = large_building_parts(&args, &sz, &mut doc)?;
+    doc["rss_mb_peak_end"] = json!(rss_bytes().map(|b| b as f64 / 1e6));
+    let text = serde_json::to_string_pretty(&doc)?;
+    match &args.json {
+        Some(path) => std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))?,
+        None => println!("{text}"),
+    }
+    if !same_beliefs {
+        anyhow::bail!("the beliefs differ between 4 KiB and huge pages (see the JSON)");
+    }
+    if !lengths_agree {
+        anyhow::bail!("distance fields and A* disagree on a path length (see the JSON)");
+    }
+    Ok(())
+}
+
+/// The demo building, built once for the parts that use it (its fields are not free).
+#[derive(Default)]
+struct Demo(std::cell::OnceCell<std::sync::Arc<Scenario>>);
+
+impl Demo {
+    fn get(&self) -> anyhow::Result<std::sync::Arc<Scenario>> {
+        if let Some(s) = self.0.get() {
             return Ok(std::sync::Arc::clone(s));
         }
         let s = std::sync::Arc::new(foresight::demo::demo::demo_scenario()?);
-        Ok(std::sync::Arc::clone(demo_cell.get_or_init(|| s)))
-    };
+        Ok(std::sync::Arc::clone(self.0.get_or_init(|| s)))
+    }
+}
+
+/// Parts 1, 2 and 6, the core alone: belief updates against A*, the field build,
+/// placement rounds. Returns whether every path length agreed with A*.
+fn core_parts(
+    sz: &Sizes,
+    want: &dyn Fn(Part) -> bool,
+    demo: &Demo,
+    doc: &mut serde_json::Value,
+) -> anyhow::Result<bool> {
     let mut belief_rows: Vec<BeliefUpdateReport> = Vec::new();
     for (name, spec) in sz.belief.iter().filter(|_| want(Part::Belief)) {
         let s = if name.starts_with("demo") {
-            demo()?
+            demo.get()?
         } else {
             std::sync::Arc::new(scenario_for(spec, Settings::default()).with_context(|| format!("building {name}"))?)
         };
@@ -273,9 +305,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         );
     }
 
+    doc["belief_update"] = json!(belief_rows);
+    doc["field_build"] = json!(fb);
+    doc["placement"] = json!(rows);
+    Ok(belief_rows.iter().all(|r| r.lengths_agree))
+}
+
+/// Parts 3, 4, 5 and 7, the node over Zenoh: latency (with and without the live view),
+/// ingest, and a building's scale.
+fn service_parts(
+    sz: &Sizes,
+    want: &dyn Fn(Part) -> bool,
+    demo: &Demo,
+    doc: &mut serde_json::Value,
+) -> anyhow::Result<()> {
     let rt = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
     let zenoh_latency = if want(Part::Latency) {
-        let s = demo()?;
+        let s = demo.get()?;
         let r = rt.block_on(service::bench_latency("demo (config/demo)", s, sz.latency_rounds))?;
         eprintln!(
             "latency        detection → belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; zenoh ping→pong p50 {:.0} µs p99 {:.0} µs; ratio p50 {:.2} p99 {:.2}; lost {} (of which came late {})",
@@ -286,7 +332,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
     let view = if want(Part::View) {
-        let s = demo()?;
+        let s = demo.get()?;
         let r = rt.block_on(service::bench_view_latency(
             "demo (config/demo)",
             s,
@@ -311,7 +357,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
     let ingest = if want(Part::Ingest) {
-        let s = demo()?;
+        let s = demo.get()?;
         let rows = rt.block_on(service::bench_ingest(
             s,
             &[1, 100, 1000],
@@ -355,6 +401,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
 
+    doc["zenoh_latency"] = json!(zenoh_latency);
+    doc["view_latency"] = json!(view);
+    doc["ingest"] = json!(ingest);
+    doc["scale"] = json!(scale);
+    Ok(())
+}
+
+/// The parts run only when named: huge pages, and a building of three levels. Returns
+/// whether the beliefs were the same with and without huge pages.
+fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) -> anyhow::Result<bool> {
     let pages = if args.part.contains(&Part::Pages) {
         let (name, spec) = &sz.scale;
         let r =
@@ -380,30 +436,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None
     };
 
-    let doc = json!({
-        "machine": machine,
-        "quick": args.quick,
-        "belief_update": belief_rows,
-        "field_build": fb,
-        "placement": rows,
-        "zenoh_latency": zenoh_latency,
-        "view_latency": view,
-        "ingest": ingest,
-        "scale": scale,
-        "pages": pages,
-        "levels": levels,
-        "rss_mb_peak_end": rss_bytes().map(|b| b as f64 / 1e6),
-    });
-    let text = serde_json::to_string_pretty(&doc)?;
-    match &args.json {
-        Some(path) => std::fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))?,
-        None => println!("{text}"),
-    }
-    if pages.as_ref().is_some_and(|p| !p.same_beliefs) {
-        anyhow::bail!("the beliefs differ between 4 KiB and huge pages (see the JSON)");
-    }
-    if belief_rows.iter().any(|r| !r.lengths_agree) {
-        anyhow::bail!("distance fields and A* disagree on a path length (see the JSON)");
-    }
-    Ok(())
+    doc["pages"] = json!(pages);
+    doc["levels"] = json!(levels);
+    Ok(pages.as_ref().is_none_or(|p| p.same_beliefs))
 }

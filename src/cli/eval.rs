@@ -186,37 +186,8 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         );
         return run_buildings(&args, &buildings, &options, &test_behaviour, started);
     }
-    let (sources, trained): (Vec<FloorSource>, Vec<Option<String>>) = if !args.from.is_empty() {
-        let (loaded, walks, summary) = super::recording::walks_from(&args.from, &options)?;
-        for line in summary {
-            println!("{line}");
-        }
-        let name = site_name(&args.from[0]);
-        let mut loaded = loaded;
-        let (training, note) = if args.train_from.is_empty() {
-            (None, None)
-        } else {
-            let (walks, note) =
-                super::recording::training_from(&args.train_from, &args.from[0], &mut loaded, &options)?;
-            (Some(walks), Some(note))
-        };
-        let source =
-            FloorSource { name, scenario: loaded.scenario, trajectories: Some(walks.trajectories()), training };
-        (vec![source], vec![note])
-    } else if args.dirs.is_empty() {
-        (builtin(args.quick, &options)?, Vec::new())
-    } else {
-        external(&args.dirs, &options, true)?.into_iter().unzip()
-    };
-    let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
-    config.seed = args.seed;
-    if let Some(n) = args.walks {
-        config.test_per_floor = n;
-    }
-    config.goal_choice = match args.goal_choice {
-        GoalChoiceArg::Nearest => GoalChoice::Nearest,
-        GoalChoiceArg::Uniform => GoalChoice::Uniform,
-    };
+    let (sources, trained) = floor_sources(&args, &options)?;
+    let config = bench_config(&args);
     let params = super::common::filter_params(&args.filter)?;
     let mut methods = standard_methods(params);
     methods.extend(reference_and_fitted_methods(params));
@@ -225,39 +196,7 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         methods.push(Box::new(LearnedCeiling { choice: config.goal_choice }));
         methods.push(Box::new(ObjectsByRegion));
     }
-    let learning = if args.learn {
-        let configured = foresight::files::scenario::default_model_counts().clone();
-        methods.extend(learned_methods(params));
-        if args.ceiling {
-            methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));
-        }
-        if args.behaviour.is_some() {
-            // The reference: the same methods with a model trained on 161 transitions of
-            // the walks' own behaviour, as the default model was on the default behaviour.
-            let site = training_counts_with_seed(&test_behaviour, args.site_seed);
-            let bases: Vec<Box<dyn Method>> =
-                vec![Box::new(RegionsMethod { observed: true }), Box::new(FilterMethod { observed: true, params })];
-            for base in bases {
-                methods.push(Box::new(SiteTrained::new(base, site.clone(), args.alpha)));
-            }
-            if args.ceiling {
-                methods.push(Box::new(SiteTrained::new(
-                    Box::new(LearnedCeiling { choice: config.goal_choice }),
-                    site.clone(),
-                    args.alpha,
-                )));
-            }
-        }
-        let mut settings = LearnSettings::new(configured, args.learn_weight, args.alpha)?;
-        if !(args.learn_regions.is_finite() && args.learn_regions >= 0.0) {
-            anyhow::bail!("--learn-regions must be a finite number ≥ 0, not {}", args.learn_regions);
-        }
-        settings.region_concentration = (args.learn_regions > 0.0).then_some(args.learn_regions);
-        settings.choose = args.learn_choice;
-        Some(settings)
-    } else {
-        None
-    };
+    let learning = learning_methods(&args, params, &test_behaviour, &config, &mut methods)?;
     let bar = progress_bar("{spinner} evaluating [{bar:30}] {pos}/{len} trajectories ({elapsed})");
     let floors = if learning.is_none() && args.behaviour.is_none() {
         run(sources, &behaviour, &methods, &config, &Bar(bar.clone()))
@@ -288,6 +227,94 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
         print!("{}", curve_table(&report));
     }
     println!("run time: {:.1} s", started.elapsed().as_secs_f64());
+    write_outputs(&args, &report)
+}
+
+/// The floors to evaluate: a recording's walks (`--from`, trained on `--train-from`), the
+/// built-in floors, or scenario directories; with what each row trained on.
+fn floor_sources(args: &Args, options: &LoadOptions) -> anyhow::Result<(Vec<FloorSource>, Vec<Option<String>>)> {
+    Ok(if !args.from.is_empty() {
+        let (loaded, walks, summary) = super::recording::walks_from(&args.from, options)?;
+        for line in summary {
+            println!("{line}");
+        }
+        let name = site_name(&args.from[0]);
+        let mut loaded = loaded;
+        let (training, note) = if args.train_from.is_empty() {
+            (None, None)
+        } else {
+            let (walks, note) = super::recording::training_from(&args.train_from, &args.from[0], &mut loaded, options)?;
+            (Some(walks), Some(note))
+        };
+        let source =
+            FloorSource { name, scenario: loaded.scenario, trajectories: Some(walks.trajectories()), training };
+        (vec![source], vec![note])
+    } else if args.dirs.is_empty() {
+        (builtin(args.quick, options)?, Vec::new())
+    } else {
+        external(&args.dirs, options, true)?.into_iter().unzip()
+    })
+}
+
+/// The benchmark's settings from the command line.
+fn bench_config(args: &Args) -> BenchConfig {
+    let mut config = if args.quick { BenchConfig::quick() } else { BenchConfig::full() };
+    config.seed = args.seed;
+    if let Some(n) = args.walks {
+        config.test_per_floor = n;
+    }
+    config.goal_choice = match args.goal_choice {
+        GoalChoiceArg::Nearest => GoalChoice::Nearest,
+        GoalChoiceArg::Uniform => GoalChoice::Uniform,
+    };
+    config
+}
+
+/// With `--learn`, the learning rows (and with `--behaviour`, the site-trained references)
+/// added to `methods`, and the learning's settings.
+fn learning_methods(
+    args: &Args,
+    params: foresight::core::filter::FilterParams,
+    test_behaviour: &Behaviour,
+    config: &BenchConfig,
+    methods: &mut Vec<Box<dyn Method>>,
+) -> anyhow::Result<Option<LearnSettings>> {
+    if !args.learn {
+        return Ok(None);
+    }
+    let configured = foresight::files::scenario::default_model_counts().clone();
+    methods.extend(learned_methods(params));
+    if args.ceiling {
+        methods.push(Box::new(Learned::new(Box::new(LearnedCeiling { choice: config.goal_choice }))));
+    }
+    if args.behaviour.is_some() {
+        // The reference: the same methods with a model trained on 161 transitions of
+        // the walks' own behaviour, as the default model was on the default behaviour.
+        let site = training_counts_with_seed(test_behaviour, args.site_seed);
+        let bases: Vec<Box<dyn Method>> =
+            vec![Box::new(RegionsMethod { observed: true }), Box::new(FilterMethod { observed: true, params })];
+        for base in bases {
+            methods.push(Box::new(SiteTrained::new(base, site.clone(), args.alpha)));
+        }
+        if args.ceiling {
+            methods.push(Box::new(SiteTrained::new(
+                Box::new(LearnedCeiling { choice: config.goal_choice }),
+                site.clone(),
+                args.alpha,
+            )));
+        }
+    }
+    let mut settings = LearnSettings::new(configured, args.learn_weight, args.alpha)?;
+    if !(args.learn_regions.is_finite() && args.learn_regions >= 0.0) {
+        anyhow::bail!("--learn-regions must be a finite number ≥ 0, not {}", args.learn_regions);
+    }
+    settings.region_concentration = (args.learn_regions > 0.0).then_some(args.learn_regions);
+    settings.choose = args.learn_choice;
+    Ok(Some(settings))
+}
+
+/// The JSON (`--json`) and the figures (`--plots`).
+fn write_outputs(args: &Args, report: &Report) -> anyhow::Result<()> {
     if let Some(file) = &args.json {
         let text = serde_json::to_string_pretty(&report.to_json())?;
         std::fs::write(file, text + "\n").with_context(|| format!("cannot write {}", file.display()))?;
@@ -298,11 +325,11 @@ pub fn run_cmd(args: Args) -> anyhow::Result<()> {
             let p = dir.join(name);
             std::fs::write(&p, svg).with_context(|| format!("cannot write {}", p.display()))
         };
-        write("fig8_noise.svg", noise_plot(&report))?;
-        if let Some(svg) = belief_plot(&report) {
+        write("fig8_noise.svg", noise_plot(report))?;
+        if let Some(svg) = belief_plot(report) {
             write("fig9_belief.svg", svg)?;
         }
-        if let Some(svg) = learning_plot(&report, DEFAULT_CURVE_BIN) {
+        if let Some(svg) = learning_plot(report, DEFAULT_CURVE_BIN) {
             write("learning_curve.svg", svg)?;
         }
     }

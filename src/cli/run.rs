@@ -37,11 +37,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
         .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
     // The adapters' tables too, so that a typo there fails now, not after a long load.
-    let in_file = || config.path.display().to_string();
-    let ros2 = config.ros2.clone().map(Ros2Config::from_table).transpose().with_context(in_file)?;
-    let lcm = config.lcm.clone().map(LcmConfig::from_table).transpose().with_context(in_file)?;
-    let base = config.path.parent().unwrap_or(std::path::Path::new("."));
-    let rmf = config.rmf.clone().map(|t| RmfConfig::from_table(t, base)).transpose().with_context(in_file)?;
+    let adapters = Adapters::from_config(&config)?;
     // Signals are watched from here on: one that arrives while the scenario (and its
     // distance fields) is still being built ends the process cleanly, without serving.
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -85,17 +81,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(scenario))?;
-    let record = match (args.record, &config.record) {
-        (Some(file), r) => Some((file, r.as_ref().and_then(|r| r.rotate_bytes))),
-        (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
-        (None, None) => None,
-    };
-    let recorder = match record {
-        Some((file, rotate)) => {
-            Some(super::recording::start(&file, rotate, super::recording::header_for_config(&config)?)?)
-        }
-        None => None,
-    };
+    let recorder = start_recorder(args.record, &config)?;
     let view = match args.foxglove.as_ref().or(config.foxglove.as_ref()) {
         Some(listen) => Some(super::live::start(listen, settings.scenario.clone())?),
         None => None,
@@ -112,31 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             predictor.add_input_tap(tap);
             predictor.add_adapter(adapter);
         }
-        if let Some(ros2) = &ros2 {
-            let adapter = Ros2Adapter::start(
-                ros2,
-                predictor.session(),
-                predictor.adapter_inputs(),
-                Some(predictor.stats().reports()),
-            )
-            .await?;
-            predictor.add_adapter(Box::new(adapter));
-        }
-        if let Some(rmf) = &rmf {
-            let adapter = RmfAdapter::start(
-                rmf,
-                predictor.session(),
-                predictor.adapter_inputs(),
-                Some(predictor.stats().reports()),
-            )
-            .await?;
-            predictor.add_adapter(Box::new(adapter));
-        }
-        if let Some(lcm) = &lcm {
-            let adapter =
-                LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), Some(predictor.stats().reports()))?;
-            predictor.add_adapter(Box::new(adapter));
-        }
+        adapters.start(&mut predictor, &config.site).await?;
         anyhow::Ok(predictor.run(wait_signal(signalled)).await?)
     })?;
     if let Some(recorder) = recorder {
@@ -159,6 +121,57 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "stopped"
     );
     Ok(())
+}
+
+/// The recorder `--record` or `[record]` asks for (the flag's file first, rotating as the
+/// table says).
+fn start_recorder(flag: Option<PathBuf>, config: &Config) -> anyhow::Result<Option<foresight::record::Recorder>> {
+    let record = match (flag, &config.record) {
+        (Some(file), r) => Some((file, r.as_ref().and_then(|r| r.rotate_bytes))),
+        (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
+        (None, None) => None,
+    };
+    record
+        .map(|(file, rotate)| super::recording::start(&file, rotate, super::recording::header_for_config(config)?))
+        .transpose()
+}
+
+/// The transports beside Zenoh that the config asks for, their tables validated.
+struct Adapters {
+    ros2: Option<Ros2Config>,
+    rmf: Option<RmfConfig>,
+    lcm: Option<LcmConfig>,
+}
+
+impl Adapters {
+    fn from_config(config: &Config) -> anyhow::Result<Adapters> {
+        let in_file = || config.path.display().to_string();
+        let base = config.path.parent().unwrap_or(std::path::Path::new("."));
+        Ok(Adapters {
+            ros2: config.ros2.clone().map(Ros2Config::from_table).transpose().with_context(in_file)?,
+            rmf: config.rmf.clone().map(|t| RmfConfig::from_table(t, base)).transpose().with_context(in_file)?,
+            lcm: config.lcm.clone().map(LcmConfig::from_table).transpose().with_context(in_file)?,
+        })
+    }
+
+    /// Starts each on the predictor's session and inputs, reporting into its stats.
+    async fn start(&self, predictor: &mut node::Predictor, site: &str) -> anyhow::Result<()> {
+        let stats = predictor.stats();
+        let reports = || Some(stats.reports());
+        if let Some(ros2) = &self.ros2 {
+            let adapter = Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), reports()).await?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        if let Some(rmf) = &self.rmf {
+            let adapter = RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), reports()).await?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        if let Some(lcm) = &self.lcm {
+            let adapter = LcmAdapter::start(lcm, site, predictor.adapter_inputs(), reports())?;
+            predictor.add_adapter(Box::new(adapter));
+        }
+        Ok(())
+    }
 }
 
 /// Resolves on SIGINT (Ctrl-C) or SIGTERM. The handlers are installed when this is

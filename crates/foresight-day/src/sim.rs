@@ -1,7 +1,7 @@
 //! The day simulated for one policy: people detected every step, rounds every
 //! `round_s`, robots driven along shortest paths to their targets, arrivals timed.
 
-use crate::plan::{robot_id, Day, Segment};
+use crate::plan::{robot_id, Day, PersonAt, Segment};
 use crate::route::{Robot, Router};
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::geometry::{Aabb, Pose};
@@ -235,8 +235,7 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
     let set = &day.settings;
     let steps = (set.duration_s / set.step_s).round() as usize;
     let per_round = (set.round_s / set.step_s).round().max(1.0) as usize;
-    let zones: Vec<Aabb> = s.regions.iter().map(|r| r.bbox).collect();
-    let inside = |p: Point2<f64>, g: usize| zones[g].distance_to(p) <= set.zone_m;
+    let zones = Zones { boxes: s.regions.iter().map(|r| r.bbox).collect(), zone_m: set.zone_m };
     let router = Router::new(s, by_fields);
     let mut robots: Vec<Robot> = day.robot_starts.iter().map(|&p| Robot::at(p)).collect();
     if let Decider::Service(svc) = &mut decider {
@@ -244,27 +243,83 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
             svc.robot_alive(&robot_id(i));
         }
     }
-    let mut since: Vec<Vec<Option<f64>>> = vec![vec![None; zones.len()]; robots.len()];
-    let mut open: Vec<Option<Open>> = (0..day.people.len()).map(|_| None).collect();
+    let mut since: Vec<Vec<Option<f64>>> = vec![vec![None; zones.boxes.len()]; robots.len()];
+    let mut arrivals = Arrivals::new(day.people.len());
     let mut last_segment: Vec<Option<usize>> = vec![None; day.people.len()];
-    // The walk whose arrival was opened last, per person.
-    let mut opened: Vec<Option<usize>> = vec![None; day.people.len()];
-    let mut arrivals = Vec::new();
     let mut noise = ChaCha8Rng::seed_from_u64(set.seed ^ 0x006e_6f69_7365);
     for k in 0..=steps {
         let t = k as f64 * set.step_s;
         let stamp = DAY_START + t;
         let ats: Vec<_> = day.people.iter().map(|p| p.at(s, t)).collect();
-        for (r, robot) in robots.iter().enumerate() {
-            for (g, entered) in since[r].iter_mut().enumerate() {
-                if inside(robot.position, g) {
-                    entered.get_or_insert(t);
-                } else {
-                    *entered = None;
-                }
+        update_robot_zones(&mut since, &robots, &zones, t);
+        arrivals.step(day, &ats, &since, &zones, t);
+        if decider.observes() {
+            observe_people(day, &mut decider, &ats, &mut last_segment, &mut noise, stamp);
+        }
+        if k % per_round == 0 {
+            let awaiting = arrivals.awaiting(set.serve_arrivals_m.is_some());
+            run_round(day, &mut decider, &router, &mut robots, &ats, &awaiting, t);
+        }
+        let step = set.robot_speed_mps * set.step_s;
+        for robot in &mut robots {
+            robot.drive(step);
+        }
+    }
+    let Arrivals { open, done: arrivals, .. } = arrivals;
+    Outcome {
+        arrivals,
+        open_at_end: open.iter().filter(|o| o.is_some()).count(),
+        robot_m: robots.iter().map(|r| r.driven_m).sum(),
+        person_hours: day.person_hours(),
+    }
+}
+
+/// The regions' zones: a point is in region `g`'s zone within `zone_m` of its box.
+struct Zones {
+    boxes: Vec<Aabb>,
+    zone_m: f64,
+}
+
+impl Zones {
+    fn inside(&self, p: Point2<f64>, g: usize) -> bool {
+        self.boxes[g].distance_to(p) <= self.zone_m
+    }
+}
+
+/// Keeps `since[robot][zone]`, the time each robot entered each zone it is in now (`None`
+/// for the zones it is not in): what an arrival is served by.
+fn update_robot_zones(since: &mut [Vec<Option<f64>>], robots: &[Robot], zones: &Zones, t: f64) {
+    for (r, robot) in robots.iter().enumerate() {
+        for (g, entered) in since[r].iter_mut().enumerate() {
+            if zones.inside(robot.position, g) {
+                entered.get_or_insert(t);
+            } else {
+                *entered = None;
             }
         }
-        // Arrivals: opened when a walk starts, entered at the zone, closed when a robot is there.
+    }
+}
+
+/// The arrivals of the day being timed: opened when a walk starts, entered at the zone,
+/// closed when a robot is there (or when the person walks on unserved).
+struct Arrivals {
+    /// Per person, the arrival not served yet.
+    open: Vec<Option<Open>>,
+    /// The walk whose arrival was opened last, per person.
+    opened: Vec<Option<usize>>,
+    /// Closed arrivals, in the order they closed.
+    done: Vec<Arrival>,
+}
+
+impl Arrivals {
+    fn new(people: usize) -> Arrivals {
+        Arrivals { open: (0..people).map(|_| None).collect(), opened: vec![None; people], done: Vec::new() }
+    }
+
+    /// Advances every person's arrival to time `t`, the people being at `ats` and the
+    /// robots in their zones since `since`.
+    fn step(&mut self, day: &Day, ats: &[PersonAt], since: &[Vec<Option<f64>>], zones: &Zones, t: f64) {
+        let Arrivals { open, opened, done: arrivals } = self;
         for (i, at) in ats.iter().enumerate() {
             if let Segment::Walk { goal_object, .. } = &day.people[i].segments[at.segment] {
                 if opened[i] != Some(at.segment) {
@@ -286,7 +341,7 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
             }
             let Some(o) = open[i].as_mut() else { continue };
             let g = o.region.index();
-            if o.entry_s.is_none() && (inside(at.pose.position(), g) || at.segment != o.segment) {
+            if o.entry_s.is_none() && (zones.inside(at.pose.position(), g) || at.segment != o.segment) {
                 o.entry_s = Some(t);
             }
             let Some(entry) = o.entry_s else { continue };
@@ -305,62 +360,79 @@ fn simulate_routed(day: &Day, mut decider: Decider<'_>, by_fields: bool) -> Outc
                 open[i] = None;
             }
         }
-        if decider.observes() {
-            for (i, at) in ats.iter().enumerate() {
-                let person = &day.people[i];
-                let false_fix = set.false_rate > 0.0 && noise.random_bool(set.false_rate);
-                let position =
-                    if false_fix { day.free[noise.random_range(0..day.free.len())] } else { at.pose.position() };
-                decider.observe(Observation::Detection(detection(&person.id, stamp, position, at.pose.theta)));
-                if last_segment[i] != Some(at.segment) {
-                    if let Segment::Dwell { object, .. } = &person.segments[at.segment] {
-                        decider.observe(Observation::Interaction(InteractionObs {
-                            stamp,
-                            sensor_id: SENSOR_ID.into(),
-                            person_id: person.id.clone(),
-                            target: InteractionTarget::Object(s.objects[*object].id.clone()),
-                        }));
-                    }
-                }
-                last_segment[i] = Some(at.segment);
+    }
+
+    /// Who has arrived and waits for a robot, in truth (what the oracle serves); nobody
+    /// unless the day serves arrivals.
+    fn awaiting(&self, serve_arrivals: bool) -> Vec<Option<RegionId>> {
+        self.open
+            .iter()
+            .map(|o| {
+                let o = o.as_ref().filter(|o| o.entry_s.is_some() && serve_arrivals)?;
+                Some(o.region)
+            })
+            .collect()
+    }
+}
+
+/// This step's observations of the people: a detection of each (with probability
+/// `false_rate` at a random free cell instead), and an interaction when one starts a dwell.
+/// Draws from `noise` in person order, so the noise is the same for every policy.
+fn observe_people(
+    day: &Day,
+    decider: &mut Decider<'_>,
+    ats: &[PersonAt],
+    last_segment: &mut [Option<usize>],
+    noise: &mut ChaCha8Rng,
+    stamp: Stamp,
+) {
+    let (s, set) = (&*day.scenario, &day.settings);
+    for (i, at) in ats.iter().enumerate() {
+        let person = &day.people[i];
+        let false_fix = set.false_rate > 0.0 && noise.random_bool(set.false_rate);
+        let position = if false_fix { day.free[noise.random_range(0..day.free.len())] } else { at.pose.position() };
+        decider.observe(Observation::Detection(detection(&person.id, stamp, position, at.pose.theta)));
+        if last_segment[i] != Some(at.segment) {
+            if let Segment::Dwell { object, .. } = &person.segments[at.segment] {
+                decider.observe(Observation::Interaction(InteractionObs {
+                    stamp,
+                    sensor_id: SENSOR_ID.into(),
+                    person_id: person.id.clone(),
+                    target: InteractionTarget::Object(s.objects[*object].id.clone()),
+                }));
             }
         }
-        if k % per_round == 0 {
-            if decider.observes() {
-                for (r, robot) in robots.iter().enumerate() {
-                    decider.observe(Observation::Robot(RobotObs {
-                        stamp,
-                        robot_id: robot_id(r),
-                        pose: Pose::new(robot.position.x, robot.position.y, 0.0),
-                        available: true,
-                    }));
-                }
-            }
-            // Who has arrived and waits for a robot, in truth (what the oracle serves).
-            let awaiting: Vec<Option<RegionId>> = open
-                .iter()
-                .map(|o| {
-                    let o = o.as_ref().filter(|o| o.entry_s.is_some() && set.serve_arrivals_m.is_some())?;
-                    Some(o.region)
-                })
-                .collect();
-            let targets = decide(day, &mut decider, &robots, &ats, &awaiting, t, stamp);
-            for (robot, target) in robots.iter_mut().zip(targets) {
-                if let Some(target) = target {
-                    router.retarget(s, robot, target);
-                }
-            }
-        }
-        let step = set.robot_speed_mps * set.step_s;
-        for robot in &mut robots {
-            robot.drive(step);
+        last_segment[i] = Some(at.segment);
+    }
+}
+
+/// The round at day second `t`: the robots' poses to a decider that observes, then its
+/// targets, each robot that got one rerouted to it.
+fn run_round(
+    day: &Day,
+    decider: &mut Decider<'_>,
+    router: &Router<'_>,
+    robots: &mut [Robot],
+    ats: &[PersonAt],
+    awaiting: &[Option<RegionId>],
+    t: f64,
+) {
+    let stamp = DAY_START + t;
+    if decider.observes() {
+        for (r, robot) in robots.iter().enumerate() {
+            decider.observe(Observation::Robot(RobotObs {
+                stamp,
+                robot_id: robot_id(r),
+                pose: Pose::new(robot.position.x, robot.position.y, 0.0),
+                available: true,
+            }));
         }
     }
-    Outcome {
-        arrivals,
-        open_at_end: open.iter().filter(|o| o.is_some()).count(),
-        robot_m: robots.iter().map(|r| r.driven_m).sum(),
-        person_hours: day.person_hours(),
+    let targets = decide(day, decider, robots, ats, awaiting, t, stamp);
+    for (robot, target) in robots.iter_mut().zip(targets) {
+        if let Some(target) = target {
+            router.retarget(&day.scenario, robot, target);
+        }
     }
 }
 

@@ -189,30 +189,32 @@ pub struct DemoHooks {
     pub input_taps: Vec<Box<dyn InputTap>>,
 }
 
-/// [`run_demo`] with `hooks` added to the predictor before it starts taking inputs.
-pub async fn run_demo_with(
+/// The demo's site.
+const SITE: &str = "demo";
+
+/// The demo's listen endpoint: the one asked for, on loopback only, or a free one.
+fn demo_endpoint(options: &DemoOptions) -> Result<String, NodeError> {
+    match &options.listen {
+        Some(ep) if foresight_node::security::is_loopback(ep) => Ok(ep.clone()),
+        Some(ep) => Err(NodeError::Zenoh {
+            what: format!("the demo's listen endpoint `{ep}`"),
+            reason: "the demo listens on loopback only (tcp/127.0.0.1:PORT)".into(),
+        }),
+        None => free_loopback_endpoint(),
+    }
+}
+
+/// The demo's predictor, listening on `ep`, with the hooks' adapters and taps.
+async fn start_predictor(
     scenario: Arc<Scenario>,
-    options: DemoOptions,
+    options: &DemoOptions,
     hooks: DemoHooks,
-    shutdown: impl Future,
-    mut render: impl FnMut(&DemoView),
-) -> Result<NodeStats, NodeError> {
-    let site = "demo";
-    let keys = Keys::new(site)?;
-    let ep = match &options.listen {
-        Some(ep) if foresight_node::security::is_loopback(ep) => ep.clone(),
-        Some(ep) => {
-            return Err(NodeError::Zenoh {
-                what: format!("the demo's listen endpoint `{ep}`"),
-                reason: "the demo listens on loopback only (tcp/127.0.0.1:PORT)".into(),
-            })
-        }
-        None => free_loopback_endpoint()?,
-    };
+    ep: &str,
+) -> Result<Predictor, NodeError> {
     let settings = NodeSettings {
-        site: site.into(),
-        scenario: scenario.clone(),
-        zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![])
+        site: SITE.into(),
+        scenario,
+        zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.to_owned()], vec![])
             .to_zenoh()
             .map_err(|e| NodeError::Zenoh { what: "configuration".into(), reason: e.to_string() })?,
         params: options.params.clone(),
@@ -224,14 +226,22 @@ pub async fn run_demo_with(
     for tap in hooks.input_taps {
         predictor.add_input_tap(tap);
     }
-    let stats = predictor.stats();
-    let (stop_tx, stop_rx) = watch::channel(false);
-    let stopped = |mut rx: watch::Receiver<bool>| async move {
-        let _ = rx.wait_for(|s| *s).await;
-    };
-    let node = tokio::spawn(predictor.run(stopped(stop_rx.clone())));
+    Ok(predictor)
+}
 
-    // Two robots at the free cells nearest two opposite corners of the map.
+/// Resolves once `rx` says stop.
+async fn stopped(mut rx: watch::Receiver<bool>) {
+    let _ = rx.wait_for(|s| *s).await;
+}
+
+/// Two simulated robots at the free cells nearest two opposite corners of the map, each
+/// on its own session, until `stop` says so.
+async fn spawn_robots(
+    scenario: &Scenario,
+    keys: &Keys,
+    ep: &str,
+    stop: &watch::Receiver<bool>,
+) -> Result<Vec<tokio::task::JoinHandle<zenoh::Result<SimRobot>>>, NodeError> {
     let (lo, hi) = scenario.grid.bounds();
     let corner = |x: f64, y: f64| {
         let c = scenario.grid.nearest_free(nalgebra::Point2::new(x, y), 5.0);
@@ -240,8 +250,8 @@ pub async fn run_demo_with(
     let starts = [corner(lo.x + 1.0, lo.y + 1.0), corner(hi.x - 1.0, hi.y - 1.0)];
     let mut robots = Vec::new();
     for (i, at) in starts.iter().enumerate() {
-        let session = open(Mode::Peer, vec![], vec![ep.clone()]).await?;
-        let (keys, rx) = (keys.clone(), stop_rx.clone());
+        let session = open(Mode::Peer, vec![], vec![ep.to_owned()]).await?;
+        let (keys, rx) = (keys.clone(), stop.clone());
         let robot = SimRobot::new(format!("robot_{}", ["a", "b"][i]), Pose::new(at.x, at.y, 0.0));
         robots.push(tokio::spawn(async move {
             let r = run_robot(&session, &keys, robot, Duration::from_millis(100), stopped(rx), |_, _| {}).await;
@@ -249,6 +259,64 @@ pub async fn run_demo_with(
             r
         }));
     }
+    Ok(robots)
+}
+
+/// What the demo's watcher has seen of people and robots, by id.
+#[derive(Default)]
+struct Seen {
+    people: BTreeMap<String, PersonView>,
+    robots: BTreeMap<String, RobotView>,
+}
+
+impl Seen {
+    fn belief(&mut self, s: &zenoh::sample::Sample) {
+        let Ok(b) = codec::decode_bytes::<proto::GoalBelief>(&s.payload().to_bytes()) else { return };
+        let v = self.people.entry(b.person_id.clone()).or_insert_with(|| PersonView {
+            id: b.person_id.clone(),
+            pose: None,
+            last_region: None,
+            top: vec![],
+            true_goal: None,
+        });
+        v.pose = b.person_pose;
+        v.last_region = b.last_region_id;
+        v.top = b.regions.iter().take(3).map(|r| (r.region_id, r.probability)).collect();
+    }
+
+    fn robot(&mut self, id: &str) -> &mut RobotView {
+        self.robots.entry(id.to_owned()).or_insert_with(|| RobotView { id: id.to_owned(), ..Default::default() })
+    }
+
+    fn placement(&mut self, s: &zenoh::sample::Sample) {
+        if let Ok(p) = codec::decode_bytes::<proto::Placement>(&s.payload().to_bytes()) {
+            let id = p.robot_id.clone();
+            self.robot(&id).placement = Some(p);
+        }
+    }
+
+    fn robot_state(&mut self, s: &zenoh::sample::Sample) {
+        if let Ok(r) = codec::decode_bytes::<proto::RobotState>(&s.payload().to_bytes()) {
+            self.robot(&r.robot_id).pose = r.pose;
+        }
+    }
+}
+
+/// [`run_demo`] with `hooks` added to the predictor before it starts taking inputs.
+pub async fn run_demo_with(
+    scenario: Arc<Scenario>,
+    options: DemoOptions,
+    hooks: DemoHooks,
+    shutdown: impl Future,
+    mut render: impl FnMut(&DemoView),
+) -> Result<NodeStats, NodeError> {
+    let keys = Keys::new(SITE)?;
+    let ep = demo_endpoint(&options)?;
+    let predictor = start_predictor(scenario.clone(), &options, hooks, &ep).await?;
+    let stats = predictor.stats();
+    let (stop_tx, stop_rx) = watch::channel(false);
+    let node = tokio::spawn(predictor.run(stopped(stop_rx.clone())));
+    let robots = spawn_robots(&scenario, &keys, &ep, &stop_rx).await?;
 
     let camera = open(Mode::Peer, vec![], vec![ep.clone()]).await?;
     let watcher = open(Mode::Peer, vec![], vec![ep]).await?;
@@ -257,8 +325,7 @@ pub async fn run_demo_with(
     let states = watcher.declare_subscriber(keys.robot_state("*")).await.map_err(ze("subscribing to robot states"))?;
 
     let mut people = SyntheticPeople::new(scenario.clone(), options.people.clone());
-    let mut seen_people: BTreeMap<String, PersonView> = BTreeMap::new();
-    let mut seen_robots: BTreeMap<String, RobotView> = BTreeMap::new();
+    let mut seen = Seen::default();
     let started = Instant::now();
     let mut camera_timer = tokio::time::interval(options.camera_period);
     let mut view_timer =
@@ -271,38 +338,19 @@ pub async fn run_demo_with(
                 let frame = people.step(foresight_node::now(), options.camera_period.as_secs_f64());
                 publish_frame(&camera, &keys, &frame).await;
             }
-            Ok(s) = beliefs.recv_async() => {
-                if let Ok(b) = codec::decode_bytes::<proto::GoalBelief>(&s.payload().to_bytes()) {
-                    let v = seen_people.entry(b.person_id.clone()).or_insert_with(|| PersonView {
-                        id: b.person_id.clone(), pose: None, last_region: None, top: vec![], true_goal: None,
-                    });
-                    v.pose = b.person_pose;
-                    v.last_region = b.last_region_id;
-                    v.top = b.regions.iter().take(3).map(|r| (r.region_id, r.probability)).collect();
-                }
-            }
-            Ok(s) = placements.recv_async() => {
-                if let Ok(p) = codec::decode_bytes::<proto::Placement>(&s.payload().to_bytes()) {
-                    let v = seen_robots.entry(p.robot_id.clone()).or_insert_with(|| RobotView { id: p.robot_id.clone(), ..Default::default() });
-                    v.placement = Some(p);
-                }
-            }
-            Ok(s) = states.recv_async() => {
-                if let Ok(r) = codec::decode_bytes::<proto::RobotState>(&s.payload().to_bytes()) {
-                    let v = seen_robots.entry(r.robot_id.clone()).or_insert_with(|| RobotView { id: r.robot_id.clone(), ..Default::default() });
-                    v.pose = r.pose;
-                }
-            }
+            Ok(s) = beliefs.recv_async() => seen.belief(&s),
+            Ok(s) = placements.recv_async() => seen.placement(&s),
+            Ok(s) = states.recv_async() => seen.robot_state(&s),
             _ = view_timer.tick() => {
                 for (id, goal) in people.goals() {
-                    if let Some(v) = seen_people.get_mut(&id) {
+                    if let Some(v) = seen.people.get_mut(&id) {
                         v.true_goal = Some(goal.0);
                     }
                 }
                 render(&DemoView {
                     elapsed_s: started.elapsed().as_secs_f64(),
-                    people: seen_people.values().cloned().collect(),
-                    robots: seen_robots.values().cloned().collect(),
+                    people: seen.people.values().cloned().collect(),
+                    robots: seen.robots.values().cloned().collect(),
                     labels: labels(&scenario),
                     stats: stats.snapshot(),
                 });

@@ -345,142 +345,178 @@ fn sampled_training(
     (training, human_training)
 }
 
-fn run_floor(
+/// The test walks of a floor (the source's, or sampled from the test behaviour) and the
+/// human-like walks that follow them, each with the index of its test walk.
+fn test_walks(
+    floor: &Floor,
     index: usize,
-    source: FloorSource,
-    behaviours: Behaviours<'_>,
-    methods: &[Box<dyn Method>],
+    given: Option<Vec<Trajectory>>,
+    behaviour: &Behaviour,
     config: &BenchConfig,
+) -> (Vec<Trajectory>, Vec<(usize, Trajectory)>) {
+    let Some(test) = given else {
+        let test = sample_test(floor, index, behaviour, config);
+        let mut rng = stream(config.seed, index, HUMAN, 0);
+        let human = test
+            .iter()
+            .enumerate()
+            .filter_map(|(ti, t)| {
+                let a = t.start_object?;
+                human_trajectory(floor, format!("{}_human", t.id), a, t.goal_object, &config.human, &mut rng)
+                    .map(|h| (ti, h))
+            })
+            .collect();
+        return (test, human);
+    };
+    (test, Vec::new())
+}
+
+/// Per test walk, what the learning methods know when they predict it (the model learned
+/// from the walks before it, or the configured one while the prior choice prefers it), and
+/// the floor's positions in the learning stream.
+fn learned_knowledge(
+    floor: &Floor,
+    test: &[Trajectory],
     learned: Option<Learning<'_>>,
-    progress: &dyn Progress,
-) -> FloorResult {
-    let behaviour = behaviours.training;
-    let expected = source.trajectories.as_ref().map_or(config.test_per_floor, Vec::len);
-    let site_training = source.training;
-    let floor = Floor::new(source.name, source.scenario);
-    let seed = config.seed;
-
-    // Data: test transitions and walks, then disjoint training transitions. Each
-    // human-like walk keeps the index of the test walk it follows.
-    let (test, human): (Vec<Trajectory>, Vec<(usize, Trajectory)>) = match source.trajectories {
-        Some(t) => (t, Vec::new()),
-        None => {
-            let test = sample_test(&floor, index, behaviours.test, config);
-            let mut rng = stream(seed, index, HUMAN, 0);
-            let human = test
-                .iter()
-                .enumerate()
-                .filter_map(|(ti, t)| {
-                    let a = t.start_object?;
-                    human_trajectory(&floor, format!("{}_human", t.id), a, t.goal_object, &config.human, &mut rng)
-                        .map(|h| (ti, h))
-                })
-                .collect();
-            (test, human)
-        }
+    methods: &[Box<dyn Method>],
+) -> (Vec<Knowledge>, Vec<usize>) {
+    let (settings, observed, before, positions) = match learned {
+        Some(l) if methods.iter().any(|m| m.learns()) => l,
+        Some((_, _, _, positions)) => return (Vec::new(), positions),
+        None => return (Vec::new(), Vec::new()),
     };
-    // Per test walk, what the learning methods know when they predict it.
-    let (knowledge, stream_at): (Vec<Knowledge>, Vec<usize>) = match learned {
-        Some((settings, observed, before, positions)) if methods.iter().any(|m| m.learns()) => {
-            // The floor's region habits: its walks come in their order in the stream.
-            let s = &floor.scenario;
-            let mut habits = RegionHabits::new(s.regions.len());
-            let mut choice = PriorChoice::new(2, settings.choice_margin_nats);
-            let configured = Knowledge { model: s.model.clone(), priors: s.priors().clone() };
-            let mut knowledge = Vec::with_capacity(test.len());
-            for (t, &b) in test.iter().zip(&before) {
-                let learned = Knowledge::new(s, settings, &observed[..b], &habits);
-                let last = t.start_object.map(|o| s.region_of_object_index(o));
-                if settings.choose {
-                    // Score both on the walk once it is over (after it is predicted).
-                    let mut score = WalkScore::new(2, s.regions.len());
-                    let priors = [configured.priors.prior(last), learned.priors.prior(last)];
-                    for i in t.observed() {
-                        score.observe(&priors, &s.observe(&t.poses[i].pose));
-                    }
-                    let chosen = choice.chosen();
-                    if let Some(scores) = score.of_goal(s.region_of_object_index(t.goal_object)) {
-                        choice.record(&scores);
-                    }
-                    knowledge.push(if chosen == 0 { configured.clone() } else { learned });
-                } else {
-                    knowledge.push(learned);
-                }
-                if let Some(from) = last {
-                    habits
-                        .observe(from, s.region_of_object_index(t.goal_object), 1.0)
-                        .expect("the scenario's own regions");
-                }
+    // The floor's region habits: its walks come in their order in the stream.
+    let s = &floor.scenario;
+    let mut habits = RegionHabits::new(s.regions.len());
+    let mut choice = PriorChoice::new(2, settings.choice_margin_nats);
+    let configured = Knowledge { model: s.model.clone(), priors: s.priors().clone() };
+    let mut knowledge = Vec::with_capacity(test.len());
+    for (t, &b) in test.iter().zip(&before) {
+        let learned = Knowledge::new(s, settings, &observed[..b], &habits);
+        let last = t.start_object.map(|o| s.region_of_object_index(o));
+        if settings.choose {
+            // Score both on the walk once it is over (after it is predicted).
+            let mut score = WalkScore::new(2, s.regions.len());
+            let priors = [configured.priors.prior(last), learned.priors.prior(last)];
+            for i in t.observed() {
+                score.observe(&priors, &s.observe(&t.poses[i].pose));
             }
-            (knowledge, positions)
+            let chosen = choice.chosen();
+            if let Some(scores) = score.of_goal(s.region_of_object_index(t.goal_object)) {
+                choice.record(&scores);
+            }
+            knowledge.push(if chosen == 0 { configured.clone() } else { learned });
+        } else {
+            knowledge.push(learned);
         }
-        Some((_, _, _, positions)) => (Vec::new(), positions),
-        None => (Vec::new(), Vec::new()),
-    };
-    let predict = |m: usize, p: &dyn FloorPredictor, ti: usize, start: Option<usize>, obs: &[Pose]| match knowledge
-        .get(ti)
-        .filter(|_| methods[m].learns())
-    {
-        Some(k) => p.predict_learned(k, start, obs),
-        None => p.predict(start, obs),
-    };
-    let (training, human_training) = match site_training {
-        // The site's own walks are people's: they train the human-like predictors too.
-        Some(t) => (t.clone(), t),
-        None => sampled_training(&floor, index, behaviour, config, &test),
-    };
+        if let Some(from) = last {
+            habits.observe(from, s.region_of_object_index(t.goal_object), 1.0).expect("the scenario's own regions");
+        }
+    }
+    (knowledge, positions)
+}
 
-    let predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &training)).collect();
-    // Recorded walks have no human-like variants: nothing to prepare for them (a fit to a
-    // site's walks is the costly part of preparing).
-    let human_predictors: Vec<_> = if human.is_empty() {
-        Vec::new()
-    } else {
-        methods.iter().map(|m| m.prepare(&floor, &human_training)).collect()
-    };
-    let kinds: Vec<_> = methods.iter().map(|m| m.goals()).collect();
-    let ks: Vec<usize> = kinds.iter().map(|&k| top_k(floor.goal_count(k))).collect();
+/// The methods of one floor, prepared, with what scoring them needs.
+struct Prepared<'a> {
+    floor: &'a Floor,
+    methods: &'a [Box<dyn Method>],
+    predictors: Vec<Box<dyn FloorPredictor + 'a>>,
+    knowledge: Vec<Knowledge>,
+    kinds: Vec<GoalKind>,
+    /// Per method, the top 5 % of its goals.
+    ks: Vec<usize>,
+}
 
+impl Prepared<'_> {
+    /// Method `m`'s predictions by `p` for test walk `ti`: with what it knows by then if it
+    /// learns.
+    fn predict(
+        &self,
+        m: usize,
+        p: &dyn FloorPredictor,
+        ti: usize,
+        start: Option<usize>,
+        obs: &[Pose],
+    ) -> Vec<Vec<f64>> {
+        match self.knowledge.get(ti).filter(|_| self.methods[m].learns()) {
+            Some(k) => p.predict_learned(k, start, obs),
+            None => p.predict(start, obs),
+        }
+    }
+
+    /// Adds method `m`'s prediction `pr` of the goal `truth` to `score`.
+    fn add(&self, score: &mut Score, m: usize, pr: &[f64], truth: usize) {
+        let (floor, kind) = (self.floor, self.kinds[m]);
+        score.add(pr, truth, self.ks[m], |a, b| floor.goal_distance(kind, a, b));
+    }
+}
+
+/// What the test walks give, per method, with perfect and with false observations.
+struct TestScores {
+    clean: Vec<Score>,
+    noise: Vec<Vec<Score>>,
+    convergence: Vec<Vec<Convergence>>,
+    same_path: Vec<[Score; 2]>,
+    same_path_trajectories: usize,
+    example: Option<Example>,
+    /// Per method and test walk: the clean predictions and their times, for the lead.
+    clean_predictions: Vec<Vec<TimedPredictions>>,
+    walk_clean: Vec<Vec<Score>>,
+    thirds: Vec<[Score; 3]>,
+}
+
+/// Scores every method on every test walk: clean (overall, per walk, per third, by whether
+/// the walk passes another region), the convergence, the example figure, and with each
+/// level of false observations.
+fn score_test_walks(
+    prepared: &Prepared<'_>,
+    test: &[Trajectory],
+    index: usize,
+    config: &BenchConfig,
+    progress: &dyn Progress,
+) -> TestScores {
+    let (floor, n) = (prepared.floor, prepared.methods.len());
     let levels = &config.noise_levels;
-    let mut clean = vec![Score::default(); methods.len()];
-    let mut noise = vec![vec![Score::default(); methods.len()]; levels.len()];
-    let mut conv = vec![Vec::new(); methods.len()];
-    let mut same_path = vec![[Score::default(), Score::default()]; methods.len()];
-    let mut same_path_trajectories = 0;
-    let mut example = None;
-    // Per method and test trajectory: the clean predictions and their times, for the lead.
-    let mut clean_predictions: Vec<Vec<TimedPredictions>> = vec![Vec::new(); methods.len()];
-    let mut walk_clean = vec![Vec::with_capacity(test.len()); methods.len()];
-    let mut thirds = vec![[Score::default(); 3]; methods.len()];
-    let example_method = methods.iter().position(|m| m.name() == "regions-observed");
+    let mut out = TestScores {
+        clean: vec![Score::default(); n],
+        noise: vec![vec![Score::default(); n]; levels.len()],
+        convergence: vec![Vec::new(); n],
+        same_path: vec![[Score::default(), Score::default()]; n],
+        same_path_trajectories: 0,
+        example: None,
+        clean_predictions: vec![Vec::new(); n],
+        walk_clean: vec![Vec::with_capacity(test.len()); n],
+        thirds: vec![[Score::default(); 3]; n],
+    };
+    let example_method = prepared.methods.iter().position(|m| m.name() == "regions-observed");
     for (ti, t) in test.iter().enumerate() {
         let idx = t.observed();
         let obs: Vec<_> = idx.iter().map(|&i| t.poses[i].pose).collect();
         let at: Vec<f64> = idx.iter().map(|&i| t.poses[i].t / t.duration().max(1e-9)).collect();
-        let passes = passes_another_region(&floor, t);
-        same_path_trajectories += usize::from(passes);
-        for (m, p) in predictors.iter().enumerate() {
-            let truth = floor.truth(kinds[m], t.goal_object);
-            let preds = predict(m, p.as_ref(), ti, t.start_object, &obs);
+        let passes = passes_another_region(floor, t);
+        out.same_path_trajectories += usize::from(passes);
+        for (m, p) in prepared.predictors.iter().enumerate() {
+            let truth = floor.truth(prepared.kinds[m], t.goal_object);
+            let preds = prepared.predict(m, p.as_ref(), ti, t.start_object, &obs);
             let mut walk = Score::default();
             for (pr, &f) in preds.iter().zip(&at) {
                 let third = ((f * 3.0) as usize).min(2);
-                thirds[m][third].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
-                clean[m].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
-                walk.add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
-                same_path[m][usize::from(!passes)].add(pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+                prepared.add(&mut out.thirds[m][third], m, pr, truth);
+                prepared.add(&mut out.clean[m], m, pr, truth);
+                prepared.add(&mut walk, m, pr, truth);
+                prepared.add(&mut out.same_path[m][usize::from(!passes)], m, pr, truth);
             }
-            walk_clean[m].push(walk);
+            out.walk_clean[m].push(walk);
             let c = convergence(&preds, &at, truth);
             let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
-            clean_predictions[m].push((times, preds.clone()));
+            out.clean_predictions[m].push((times, preds.clone()));
             if Some(m) == example_method
-                && example.is_none()
+                && out.example.is_none()
                 && preds.len() >= 8
                 && c.first.is_some_and(|f| f > 0.0)
                 && c.stays.is_some()
             {
-                example = Some(Example {
+                out.example = Some(Example {
                     floor: floor.name.clone(),
                     trajectory: t.id.clone(),
                     truth,
@@ -489,45 +525,43 @@ fn run_floor(
                     probabilities: preds.clone(),
                 });
             }
-            conv[m].push(c);
+            out.convergence[m].push(c);
         }
         for (li, &p) in levels.iter().enumerate() {
             if p == 0.0 {
                 continue;
             }
-            let noisy =
-                with_false_observations(&floor, &obs, p, &mut stream(seed, index, NOISE, (li * 100_000 + ti) as u64));
-            for (m, pred) in predictors.iter().enumerate() {
-                let truth = floor.truth(kinds[m], t.goal_object);
-                for pr in predict(m, pred.as_ref(), ti, t.start_object, &noisy) {
-                    noise[li][m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
+            let mut rng = stream(config.seed, index, NOISE, (li * 100_000 + ti) as u64);
+            let noisy = with_false_observations(floor, &obs, p, &mut rng);
+            for (m, pred) in prepared.predictors.iter().enumerate() {
+                let truth = floor.truth(prepared.kinds[m], t.goal_object);
+                for pr in prepared.predict(m, pred.as_ref(), ti, t.start_object, &noisy) {
+                    prepared.add(&mut out.noise[li][m], m, &pr, truth);
                 }
             }
         }
         progress.advance(1);
     }
-    progress.advance(expected.saturating_sub(test.len()) as u64);
     for (li, &p) in levels.iter().enumerate() {
         if p == 0.0 {
-            noise[li] = clean.clone();
+            out.noise[li] = out.clean.clone();
         }
     }
+    out
+}
 
-    let mut human_scores = vec![Score::default(); methods.len()];
-    for (ti, t) in &human {
-        let obs = t.observations();
-        for (m, p) in human_predictors.iter().enumerate() {
-            let truth = floor.truth(kinds[m], t.goal_object);
-            for pr in predict(m, p.as_ref(), *ti, t.start_object, &obs) {
-                human_scores[m].add(&pr, truth, ks[m], |a, b| floor.goal_distance(kinds[m], a, b));
-            }
-        }
-    }
-
-    // The robot experiment for every region method, from the same robot starts.
-    let arrivals = (0..methods.len())
+/// The robot experiment for every region method, from the same robot starts: each test
+/// walk with the robot following the method's clean beliefs.
+fn robot_arrivals(
+    prepared: &Prepared<'_>,
+    test: &[Trajectory],
+    clean_predictions: &[Vec<TimedPredictions>],
+    index: usize,
+    config: &BenchConfig,
+) -> Vec<Vec<Arrival>> {
+    (0..prepared.methods.len())
         .map(|m| {
-            if kinds[m] != GoalKind::Regions {
+            if prepared.kinds[m] != GoalKind::Regions {
                 return Vec::new();
             }
             test.iter()
@@ -538,28 +572,78 @@ fn run_floor(
                         let k = times.iter().rposition(|&x| x <= now + 1e-9).unwrap_or(0);
                         preds.get(k).cloned().unwrap_or_default()
                     };
-                    simulate(&floor, t, &config.lead, &mut stream(seed, index, ROBOT, ti as u64), &belief_at)
+                    let mut rng = stream(config.seed, index, ROBOT, ti as u64);
+                    simulate(prepared.floor, t, &config.lead, &mut rng, &belief_at)
                 })
                 .collect()
         })
-        .collect();
+        .collect()
+}
+
+fn run_floor(
+    index: usize,
+    source: FloorSource,
+    behaviours: Behaviours<'_>,
+    methods: &[Box<dyn Method>],
+    config: &BenchConfig,
+    learned: Option<Learning<'_>>,
+    progress: &dyn Progress,
+) -> FloorResult {
+    let expected = source.trajectories.as_ref().map_or(config.test_per_floor, Vec::len);
+    let site_training = source.training;
+    let floor = Floor::new(source.name, source.scenario);
+    let (test, human) = test_walks(&floor, index, source.trajectories, behaviours.test, config);
+    let (knowledge, stream_at) = learned_knowledge(&floor, &test, learned, methods);
+    let (training, human_training) = match site_training {
+        // The site's own walks are people's: they train the human-like predictors too.
+        Some(t) => (t.clone(), t),
+        None => sampled_training(&floor, index, behaviours.training, config, &test),
+    };
+    let kinds: Vec<_> = methods.iter().map(|m| m.goals()).collect();
+    let prepared = Prepared {
+        floor: &floor,
+        methods,
+        predictors: methods.iter().map(|m| m.prepare(&floor, &training)).collect(),
+        knowledge,
+        ks: kinds.iter().map(|&k| top_k(floor.goal_count(k))).collect(),
+        kinds,
+    };
+    let scores = score_test_walks(&prepared, &test, index, config, progress);
+    progress.advance(expected.saturating_sub(test.len()) as u64);
+
+    // Recorded walks have no human-like variants: nothing to prepare for them (a fit to a
+    // site's walks is the costly part of preparing).
+    let mut human_scores = vec![Score::default(); methods.len()];
+    if !human.is_empty() {
+        let human_predictors: Vec<_> = methods.iter().map(|m| m.prepare(&floor, &human_training)).collect();
+        for (ti, t) in &human {
+            let obs = t.observations();
+            for (m, p) in human_predictors.iter().enumerate() {
+                let truth = floor.truth(prepared.kinds[m], t.goal_object);
+                for pr in prepared.predict(m, p.as_ref(), *ti, t.start_object, &obs) {
+                    prepared.add(&mut human_scores[m], m, &pr, truth);
+                }
+            }
+        }
+    }
+    let arrivals = robot_arrivals(&prepared, &test, &scores.clean_predictions, index, config);
 
     FloorResult {
         name: floor.name.clone(),
         objects: floor.scenario.objects.len(),
         regions: floor.scenario.regions.len(),
         human_trajectories: human.len(),
-        same_path,
-        same_path_trajectories,
+        same_path: scores.same_path,
+        same_path_trajectories: scores.same_path_trajectories,
         test,
-        clean,
+        clean: scores.clean,
         human: human_scores,
-        noise,
-        convergence: conv,
+        noise: scores.noise,
+        convergence: scores.convergence,
         arrivals,
-        example,
-        walk_clean,
-        thirds,
+        example: scores.example,
+        walk_clean: scores.walk_clean,
+        thirds: scores.thirds,
         stream: stream_at,
     }
 }

@@ -6,9 +6,10 @@ use super::{names, RecordingHeader, ScenarioFiles, MESSAGE_ENCODING, ROBOT_PRESE
 use crate::proto::{RobotPresence, Round};
 use foresight_wire::{proto, Schema};
 use mcap::read::parse_record;
-use mcap::records::Record;
+use mcap::records::{MessageHeader, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use prost::Message as _;
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
@@ -67,127 +68,173 @@ impl Recording {
 
     /// Reads and checks a recording held in memory, as if read from `path`.
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
-        let invalid = |what: String| ReadError::Invalid { path: path.to_owned(), what };
         let mcap_err = |error| ReadError::Mcap { path: path.to_owned(), error };
-        let mut schemas: HashMap<u16, (String, String)> = HashMap::new();
-        // Channel id → (topic, what it carries).
-        let mut channels: HashMap<u16, (String, Carries)> = HashMap::new();
-        let mut metadata: HashMap<String, BTreeMap<String, String>> = HashMap::new();
-        let mut attachments: HashMap<String, Vec<u8>> = HashMap::new();
-        let (mut events, mut has_outputs, mut ignored, mut saw_footer) = (Vec::new(), false, 0, false);
+        let mut scan = Scan::default();
         for record in records(bytes) {
-            match record.map_err(mcap_err)? {
-                Record::Schema { header, data } => {
-                    if header.encoding != "protobuf" {
-                        return Err(invalid(format!(
-                            "schema {} (`{}`) is `{}`, not protobuf",
-                            header.id, header.name, header.encoding
-                        )));
-                    }
-                    if data.is_empty() {
-                        return Err(invalid(format!("schema {} (`{}`) has no descriptor set", header.id, header.name)));
-                    }
-                    schemas.insert(header.id, (header.name, header.encoding));
-                }
-                Record::Channel(c) => {
-                    let Some((schema, _)) = schemas.get(&c.schema_id) else {
-                        return Err(invalid(format!("channel `{}` has no schema (id {})", c.topic, c.schema_id)));
-                    };
-                    if c.message_encoding != MESSAGE_ENCODING {
-                        return Err(invalid(format!(
-                            "channel `{}` has message encoding `{}`, not `{MESSAGE_ENCODING}`",
-                            c.topic, c.message_encoding
-                        )));
-                    }
-                    let carries = Carries::of_schema(schema);
-                    has_outputs |= matches!(carries, Carries::Belief | Carries::Placement);
-                    channels.insert(c.id, (c.topic, carries));
-                }
-                Record::Message { header, data } => {
-                    let Some((topic, carries)) = channels.get(&header.channel_id) else {
-                        return Err(invalid(format!(
-                            "message {} is on channel {}, which was never defined",
-                            header.sequence, header.channel_id
-                        )));
-                    };
-                    let bad = |what: &str, e: prost::DecodeError| {
-                        invalid(format!("message {} on `{topic}`: not a {what}: {e}", header.sequence))
-                    };
-                    let event = match carries {
-                        Carries::Input(kind) => Event::Input {
-                            key: topic.clone(),
-                            kind: *kind,
-                            payload: data.into_owned(),
-                            received: header.log_time as f64 / 1e9,
-                        },
-                        Carries::Round => {
-                            let m = Round::decode(&data[..]).map_err(|e| bad(ROUND_SCHEMA, e))?;
-                            Event::Round { now: m.now_s, epoch: m.epoch }
-                        }
-                        Carries::RobotPresence => {
-                            let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;
-                            let at = header.log_time as f64 / 1e9;
-                            if let Some(lease_s) = m.lease_s {
-                                Event::RobotLease { robot_id: m.robot_id, lease_s, at }
-                            } else {
-                                Event::RobotAlive { robot_id: m.robot_id, alive: m.alive, at }
-                            }
-                        }
-                        Carries::Belief => Event::Belief { key: topic.clone(), payload: data.into_owned() },
-                        Carries::Placement => Event::Placement { key: topic.clone(), payload: data.into_owned() },
-                        Carries::Other => {
-                            ignored += 1;
-                            continue;
-                        }
-                    };
-                    events.push(event);
-                }
-                Record::Attachment { header, data, .. } => {
-                    attachments.insert(header.name, data.into_owned());
-                }
-                Record::Metadata(m) => {
-                    metadata.insert(m.name, m.metadata);
-                }
-                Record::Footer(_) => saw_footer = true,
-                _ => {}
-            }
+            scan.record(path, record.map_err(mcap_err)?)?;
         }
-        if !saw_footer {
-            return Err(invalid("truncated: the file ends before its footer".into()));
+        if !scan.saw_footer {
+            return Err(invalid(path, "truncated: the file ends before its footer".into()));
         }
-        let Some(meta) = metadata.get(names::METADATA) else {
-            return Err(invalid(format!("no `{}` metadata: not a foresight recording", names::METADATA)));
-        };
-        let field = |key: &str| {
-            meta.get(key).cloned().ok_or_else(|| invalid(format!("metadata `{}` has no `{key}`", names::METADATA)))
-        };
-        let format = field("format")?;
-        if format != names::FORMAT {
-            return Err(invalid(format!("recording format `{format}`, this foresight reads `{}`", names::FORMAT)));
-        }
-        let image_name = field("image_name")?;
-        let mut take = |name: &str| {
-            attachments.remove(name).ok_or_else(|| invalid(format!("no attachment `{name}` (replay needs it)")))
-        };
-        let text = |name: &str, bytes: Vec<u8>| {
-            String::from_utf8(bytes).map_err(|_| invalid(format!("attachment `{name}` is not UTF-8 text")))
-        };
-        let scenario = ScenarioFiles {
-            map_yaml: text(names::MAP_YAML, take(names::MAP_YAML)?)?,
-            image: take(&format!("{}{image_name}", names::IMAGE_PREFIX))?,
-            image_name,
-            objects_yaml: text(names::OBJECTS_YAML, take(names::OBJECTS_YAML)?)?,
-            model_csv: text(names::MODEL_CSV, take(names::MODEL_CSV)?)?,
-        };
-        let header = RecordingHeader {
-            site: field("site")?,
-            source: field("source")?,
-            config_toml: field("config_toml")?,
-            scenario,
-        };
-        let dropped = metadata.get(names::END_METADATA).and_then(|m| m.get("dropped")).and_then(|d| d.parse().ok());
+        let header = read_header(path, &scan.metadata, &mut scan.attachments)?;
+        let dropped =
+            scan.metadata.get(names::END_METADATA).and_then(|m| m.get("dropped")).and_then(|d| d.parse().ok());
+        let Scan { events, has_outputs, ignored, .. } = scan;
         Ok(Recording { path: path.to_owned(), header, events, has_outputs, dropped, ignored })
     }
+}
+
+/// A [`ReadError::Invalid`] for `path`.
+fn invalid(path: &Path, what: String) -> ReadError {
+    ReadError::Invalid { path: path.to_owned(), what }
+}
+
+/// What one pass over the records of a file collects: the events in file order and what
+/// the header is put together from afterwards (metadata, attachments). The schemas and
+/// channels are kept because every later message is checked against them.
+#[derive(Default)]
+struct Scan {
+    schemas: HashMap<u16, (String, String)>,
+    /// Channel id → (topic, what it carries).
+    channels: HashMap<u16, (String, Carries)>,
+    metadata: HashMap<String, BTreeMap<String, String>>,
+    attachments: HashMap<String, Vec<u8>>,
+    events: Vec<Event>,
+    has_outputs: bool,
+    ignored: u64,
+    saw_footer: bool,
+}
+
+impl Scan {
+    /// Takes in the next record of the file; the first bad schema, channel or message ends
+    /// the read with its error.
+    fn record(&mut self, path: &Path, record: Record<'static>) -> Result<(), ReadError> {
+        let invalid = |what: String| invalid(path, what);
+        match record {
+            Record::Schema { header, data } => {
+                if header.encoding != "protobuf" {
+                    return Err(invalid(format!(
+                        "schema {} (`{}`) is `{}`, not protobuf",
+                        header.id, header.name, header.encoding
+                    )));
+                }
+                if data.is_empty() {
+                    return Err(invalid(format!("schema {} (`{}`) has no descriptor set", header.id, header.name)));
+                }
+                self.schemas.insert(header.id, (header.name, header.encoding));
+            }
+            Record::Channel(c) => {
+                let Some((schema, _)) = self.schemas.get(&c.schema_id) else {
+                    return Err(invalid(format!("channel `{}` has no schema (id {})", c.topic, c.schema_id)));
+                };
+                if c.message_encoding != MESSAGE_ENCODING {
+                    return Err(invalid(format!(
+                        "channel `{}` has message encoding `{}`, not `{MESSAGE_ENCODING}`",
+                        c.topic, c.message_encoding
+                    )));
+                }
+                let carries = Carries::of_schema(schema);
+                self.has_outputs |= matches!(carries, Carries::Belief | Carries::Placement);
+                self.channels.insert(c.id, (c.topic, carries));
+            }
+            Record::Message { header, data } => {
+                let Some((topic, carries)) = self.channels.get(&header.channel_id) else {
+                    return Err(invalid(format!(
+                        "message {} is on channel {}, which was never defined",
+                        header.sequence, header.channel_id
+                    )));
+                };
+                match decode_message(path, &header, data, topic, *carries)? {
+                    Some(event) => self.events.push(event),
+                    None => self.ignored += 1,
+                }
+            }
+            Record::Attachment { header, data, .. } => {
+                self.attachments.insert(header.name, data.into_owned());
+            }
+            Record::Metadata(m) => {
+                self.metadata.insert(m.name, m.metadata);
+            }
+            Record::Footer(_) => self.saw_footer = true,
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// The event a message on `topic` stands for, decoded by what its channel carries; `None`
+/// for a channel that carries nothing replay uses.
+fn decode_message(
+    path: &Path,
+    header: &MessageHeader,
+    data: Cow<'_, [u8]>,
+    topic: &str,
+    carries: Carries,
+) -> Result<Option<Event>, ReadError> {
+    let bad = |what: &str, e: prost::DecodeError| {
+        invalid(path, format!("message {} on `{topic}`: not a {what}: {e}", header.sequence))
+    };
+    let event = match carries {
+        Carries::Input(kind) => Event::Input {
+            key: topic.to_owned(),
+            kind,
+            payload: data.into_owned(),
+            received: header.log_time as f64 / 1e9,
+        },
+        Carries::Round => {
+            let m = Round::decode(&data[..]).map_err(|e| bad(ROUND_SCHEMA, e))?;
+            Event::Round { now: m.now_s, epoch: m.epoch }
+        }
+        Carries::RobotPresence => {
+            let m = RobotPresence::decode(&data[..]).map_err(|e| bad(ROBOT_PRESENCE_SCHEMA, e))?;
+            let at = header.log_time as f64 / 1e9;
+            if let Some(lease_s) = m.lease_s {
+                Event::RobotLease { robot_id: m.robot_id, lease_s, at }
+            } else {
+                Event::RobotAlive { robot_id: m.robot_id, alive: m.alive, at }
+            }
+        }
+        Carries::Belief => Event::Belief { key: topic.to_owned(), payload: data.into_owned() },
+        Carries::Placement => Event::Placement { key: topic.to_owned(), payload: data.into_owned() },
+        Carries::Other => return Ok(None),
+    };
+    Ok(Some(event))
+}
+
+/// The recording's header from its foresight metadata and the scenario attachments replay
+/// needs (taken out of `attachments`); checked in this order, so the first missing piece is
+/// the one reported.
+fn read_header(
+    path: &Path,
+    metadata: &HashMap<String, BTreeMap<String, String>>,
+    attachments: &mut HashMap<String, Vec<u8>>,
+) -> Result<RecordingHeader, ReadError> {
+    let invalid = |what: String| invalid(path, what);
+    let Some(meta) = metadata.get(names::METADATA) else {
+        return Err(invalid(format!("no `{}` metadata: not a foresight recording", names::METADATA)));
+    };
+    let field = |key: &str| {
+        meta.get(key).cloned().ok_or_else(|| invalid(format!("metadata `{}` has no `{key}`", names::METADATA)))
+    };
+    let format = field("format")?;
+    if format != names::FORMAT {
+        return Err(invalid(format!("recording format `{format}`, this foresight reads `{}`", names::FORMAT)));
+    }
+    let image_name = field("image_name")?;
+    let mut take = |name: &str| {
+        attachments.remove(name).ok_or_else(|| invalid(format!("no attachment `{name}` (replay needs it)")))
+    };
+    let text = |name: &str, bytes: Vec<u8>| {
+        String::from_utf8(bytes).map_err(|_| invalid(format!("attachment `{name}` is not UTF-8 text")))
+    };
+    let scenario = ScenarioFiles {
+        map_yaml: text(names::MAP_YAML, take(names::MAP_YAML)?)?,
+        image: take(&format!("{}{image_name}", names::IMAGE_PREFIX))?,
+        image_name,
+        objects_yaml: text(names::OBJECTS_YAML, take(names::OBJECTS_YAML)?)?,
+        model_csv: text(names::MODEL_CSV, take(names::MODEL_CSV)?)?,
+    };
+    Ok(RecordingHeader { site: field("site")?, source: field("source")?, config_toml: field("config_toml")?, scenario })
 }
 
 /// What a channel carries, from its schema's name.

@@ -19,9 +19,11 @@
 use crate::reader::{Event, InputKind, Recording};
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::Scenario;
-use foresight_core::tracking::{InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerSettings};
+use foresight_core::tracking::{
+    InteractionObs, InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerSettings,
+};
 use foresight_core::trajectory::{TimedPose, Trajectory};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
 /// Why no walk could be reconstructed from a recording.
@@ -186,105 +188,154 @@ pub fn reconstruct_events<'a>(
     scenario: &Scenario,
     settings: TrackerSettings,
 ) -> Walks {
-    let radius = settings.interaction_radius_m;
-    let mut tracker: Tracker = Tracker::new(settings);
-    let mut skipped = Skipped::default();
-    let (mut detections, mut interactions) = (0u64, 0u64);
-    // Detections that decoded, and those the tracker placed (by depth or a later laser reading).
-    let (mut decoded, mut placed) = (0u64, 0u64);
-    let mut fixes: BTreeMap<String, Vec<Fix>> = BTreeMap::new();
-    let mut touched: BTreeMap<String, Vec<(Stamp, usize)>> = BTreeMap::new();
-    let mut people: std::collections::BTreeSet<String> = Default::default();
+    let mut replay = Replay::new(scenario, settings);
     for (file, index, event) in events {
         match event {
             Event::Round { now, .. } => {
-                tracker.expire(*now);
+                replay.tracker.expire(*now);
             }
-            Event::Input { key, kind, payload, .. } => {
-                if *kind == InputKind::RobotState {
-                    continue;
-                }
-                let observation = match kind.decode(payload) {
-                    Ok(o) => o,
-                    Err(e) => {
-                        skipped.inputs_rejected += 1;
-                        if *kind == InputKind::Detection {
-                            detections += 1;
-                        } else if *kind == InputKind::Interaction {
-                            interactions += 1;
-                        }
-                        skipped.first_rejected.get_or_insert_with(|| format!("{file}: event {index} on `{key}`: {e}"));
-                        continue;
-                    }
-                };
-                let mut take_fix = |tracker: &Tracker, person: &str, fixes: &mut BTreeMap<String, Vec<Fix>>| {
-                    let fix = tracker.get(person).and_then(|t| t.fix).expect("an updated track has a fix");
-                    let f = Fix { stamp: fix.stamp, x: fix.position.x, y: fix.position.y, heading: fix.heading };
-                    fixes.entry(person.to_owned()).or_default().push(f);
-                    placed += 1;
-                };
-                match observation {
-                    Observation::Detection(d) => {
-                        detections += 1;
-                        decoded += 1;
-                        let person = d.person_id.clone();
-                        people.insert(person.clone());
-                        match tracker.observe_detection(d) {
-                            Outcome::Updated => take_fix(&tracker, &person, &mut fixes),
-                            Outcome::Stale => skipped.detections_stale += 1,
-                            Outcome::Refused => skipped.detections_refused += 1,
-                            // Waiting for a laser reading: placed by one later, or unplaced.
-                            _ => {}
-                        }
-                    }
-                    Observation::Range(r) => {
-                        let person = r.person_id.clone();
-                        match tracker.observe_range(r) {
-                            // A waiting detection placed by this reading.
-                            Outcome::Updated => take_fix(&tracker, &person, &mut fixes),
-                            Outcome::Stale => skipped.detections_stale += 1,
-                            _ => {}
-                        }
-                    }
-                    Observation::Interaction(i) => {
-                        interactions += 1;
-                        people.insert(i.person_id.clone());
-                        let object = match &i.target {
-                            InteractionTarget::Object(id) => scenario.object(id).map(|(o, _)| o),
-                            InteractionTarget::Class { class, position } => scenario
-                                .nearest_object_of_class(class, *position, radius)
-                                .and_then(|o| scenario.object(&o.id))
-                                .map(|(o, _)| o),
-                        };
-                        let (person, stamp) = (i.person_id.clone(), i.stamp);
-                        match (tracker.observe_interaction(i, scenario), object) {
-                            (Outcome::Updated, Some(o)) => touched.entry(person).or_default().push((stamp, o)),
-                            (Outcome::Unresolved, _) | (_, None) => skipped.interactions_unresolved += 1,
-                            _ => skipped.interactions_stale_or_refused += 1,
-                        }
-                    }
-                    Observation::Robot(_) => {}
-                }
-            }
+            Event::Input { key, kind, payload, .. } => replay.input(&file, index, key, *kind, payload),
             Event::RobotAlive { .. } | Event::RobotLease { .. } | Event::Belief { .. } | Event::Placement { .. } => {}
         }
     }
-    // Every decoded detection was placed, stale, refused, or never placed.
-    skipped.detections_unplaced =
-        decoded.saturating_sub(placed + skipped.detections_stale + skipped.detections_refused);
+    replay.into_walks()
+}
 
-    let mut walks = Vec::new();
-    for person in &people {
-        let mut fixes = fixes.remove(person).unwrap_or_default();
-        let mut touched = touched.remove(person).unwrap_or_default();
-        // The tracker takes nothing older than what it has of a person, but forgets that
-        // with the person's track (expired, unseen for `person_ttl_s`): sorted again.
-        fixes.sort_by(|a, b| a.stamp.total_cmp(&b.stamp));
-        touched.sort_by(|a, b| a.0.total_cmp(&b.0));
-        split_person(person, &fixes, &touched, &mut walks, &mut skipped);
+/// The recorded inputs fed through a tracker: what each person's walks are cut from (their
+/// placed fixes and accepted interactions) and the counts of what was read and left out.
+/// Walks can only be cut once every event is in, because a fix placed by a later laser
+/// reading or an interaction may still arrive out of stamp order.
+struct Replay<'s> {
+    scenario: &'s Scenario,
+    /// The tracker's interaction radius, for interactions that name a class.
+    radius: f64,
+    tracker: Tracker,
+    skipped: Skipped,
+    detections: u64,
+    interactions: u64,
+    /// Detections that decoded, and those the tracker placed (by depth or a later laser reading).
+    decoded: u64,
+    placed: u64,
+    fixes: BTreeMap<String, Vec<Fix>>,
+    touched: BTreeMap<String, Vec<(Stamp, usize)>>,
+    people: BTreeSet<String>,
+}
+
+impl<'s> Replay<'s> {
+    fn new(scenario: &'s Scenario, settings: TrackerSettings) -> Replay<'s> {
+        let radius = settings.interaction_radius_m;
+        Replay {
+            scenario,
+            radius,
+            tracker: Tracker::new(settings),
+            skipped: Skipped::default(),
+            detections: 0,
+            interactions: 0,
+            decoded: 0,
+            placed: 0,
+            fixes: BTreeMap::new(),
+            touched: BTreeMap::new(),
+            people: BTreeSet::new(),
+        }
     }
-    walks.sort_by(|a: &Walk, b: &Walk| a.start_stamp.total_cmp(&b.start_stamp).then(a.person_id.cmp(&b.person_id)));
-    Walks { walks, people: people.len(), detections, interactions, skipped }
+
+    /// One recorded input sample (event `index` of `file`, on `key`): decoded and observed,
+    /// or counted as rejected. Robot states play no part in walks and are passed over.
+    fn input(&mut self, file: &str, index: usize, key: &str, kind: InputKind, payload: &[u8]) {
+        if kind == InputKind::RobotState {
+            return;
+        }
+        let observation = match kind.decode(payload) {
+            Ok(o) => o,
+            Err(e) => {
+                self.skipped.inputs_rejected += 1;
+                if kind == InputKind::Detection {
+                    self.detections += 1;
+                } else if kind == InputKind::Interaction {
+                    self.interactions += 1;
+                }
+                self.skipped.first_rejected.get_or_insert_with(|| format!("{file}: event {index} on `{key}`: {e}"));
+                return;
+            }
+        };
+        match observation {
+            Observation::Detection(d) => {
+                self.detections += 1;
+                self.decoded += 1;
+                let person = d.person_id.clone();
+                self.people.insert(person.clone());
+                match self.tracker.observe_detection(d) {
+                    Outcome::Updated => self.take_fix(&person),
+                    Outcome::Stale => self.skipped.detections_stale += 1,
+                    Outcome::Refused => self.skipped.detections_refused += 1,
+                    // Waiting for a laser reading: placed by one later, or unplaced.
+                    _ => {}
+                }
+            }
+            Observation::Range(r) => {
+                let person = r.person_id.clone();
+                match self.tracker.observe_range(r) {
+                    // A waiting detection placed by this reading.
+                    Outcome::Updated => self.take_fix(&person),
+                    Outcome::Stale => self.skipped.detections_stale += 1,
+                    _ => {}
+                }
+            }
+            Observation::Interaction(i) => self.interaction(i),
+            Observation::Robot(_) => {}
+        }
+    }
+
+    /// Records the fix the tracker just placed for `person`.
+    fn take_fix(&mut self, person: &str) {
+        let fix = self.tracker.get(person).and_then(|t| t.fix).expect("an updated track has a fix");
+        let f = Fix { stamp: fix.stamp, x: fix.position.x, y: fix.position.y, heading: fix.heading };
+        self.fixes.entry(person.to_owned()).or_default().push(f);
+        self.placed += 1;
+    }
+
+    /// An interaction: resolved to an object of the scenario (as the tracker resolves it to
+    /// a region) and kept if the tracker accepts it.
+    fn interaction(&mut self, i: InteractionObs) {
+        let scenario = self.scenario;
+        self.interactions += 1;
+        self.people.insert(i.person_id.clone());
+        let object = match &i.target {
+            InteractionTarget::Object(id) => scenario.object(id).map(|(o, _)| o),
+            InteractionTarget::Class { class, position } => scenario
+                .nearest_object_of_class(class, *position, self.radius)
+                .and_then(|o| scenario.object(&o.id))
+                .map(|(o, _)| o),
+        };
+        let (person, stamp) = (i.person_id.clone(), i.stamp);
+        match (self.tracker.observe_interaction(i, scenario), object) {
+            (Outcome::Updated, Some(o)) => self.touched.entry(person).or_default().push((stamp, o)),
+            (Outcome::Unresolved, _) | (_, None) => self.skipped.interactions_unresolved += 1,
+            _ => self.skipped.interactions_stale_or_refused += 1,
+        }
+    }
+
+    /// Every person's fixes cut into walks, in the order they began (ties by person id).
+    fn into_walks(self) -> Walks {
+        let Replay { mut skipped, detections, interactions, decoded, placed, mut fixes, mut touched, people, .. } =
+            self;
+        // Every decoded detection was placed, stale, refused, or never placed.
+        skipped.detections_unplaced =
+            decoded.saturating_sub(placed + skipped.detections_stale + skipped.detections_refused);
+
+        let mut walks = Vec::new();
+        for person in &people {
+            let mut fixes = fixes.remove(person).unwrap_or_default();
+            let mut touched = touched.remove(person).unwrap_or_default();
+            // The tracker takes nothing older than what it has of a person, but forgets that
+            // with the person's track (expired, unseen for `person_ttl_s`): sorted again.
+            fixes.sort_by(|a, b| a.stamp.total_cmp(&b.stamp));
+            touched.sort_by(|a, b| a.0.total_cmp(&b.0));
+            split_person(person, &fixes, &touched, &mut walks, &mut skipped);
+        }
+        walks.sort_by(|a: &Walk, b: &Walk| a.start_stamp.total_cmp(&b.start_stamp).then(a.person_id.cmp(&b.person_id)));
+        Walks { walks, people: people.len(), detections, interactions, skipped }
+    }
 }
 
 /// One person's fixes cut at their accepted interactions into walks (both in stamp order).

@@ -132,6 +132,103 @@ pub struct Ros2Adapter {
 
 const QUEUE: usize = 4096;
 
+/// The node's entities in the ROS graph, numbered as declared: their liveliness tokens.
+struct Entities<'a> {
+    identity: &'a NodeIdentity,
+    tokens: Vec<String>,
+}
+
+impl<'a> Entities<'a> {
+    fn new(identity: &'a NodeIdentity) -> Self {
+        Self { identity, tokens: vec![identity.token(0, EntityKind::Node, None)] }
+    }
+
+    /// A publisher or subscriber of `topic`: its token (entity ids count from 1).
+    fn add(&mut self, kind: EntityKind, topic: &str, ty: &TypeDescription, qos: Qos) -> String {
+        let token = self.identity.token(self.tokens.len() as u64, kind, Some((topic, ty, qos)));
+        self.tokens.push(token.clone());
+        token
+    }
+}
+
+type PoseSubscriber = zenoh_ext::AdvancedSubscriber<()>;
+
+/// Subscribes to every robot's pose (transient local, with its publishers' history) and
+/// availability, each sample queued to the receiver as its robot's.
+async fn subscribe_robots(
+    session: &zenoh::Session,
+    config: &Ros2Config,
+    entities: &mut Entities<'_>,
+    in_tx: &mpsc::Sender<In>,
+    stats: &Shared,
+) -> Result<(Vec<zenoh::pubsub::Subscriber<()>>, Vec<PoseSubscriber>), Ros2StartError> {
+    let domain = config.domain_id;
+    let (mut subscribers, mut pose_subscribers) = (Vec::new(), Vec::new());
+    for (i, robot) in config.robots.iter().enumerate() {
+        let enqueue = |available: bool| {
+            let (tx, st) = (in_tx.clone(), stats.clone());
+            move |sample: zenoh::sample::Sample| {
+                let bytes = sample.payload().to_bytes().into_owned();
+                let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
+                if tx.try_send(input).is_err() {
+                    st.count(|s| s.queue_full += 1);
+                }
+            }
+        };
+        // The pose: transient local, as amcl publishes it (rmw_zenoh's subscription of
+        // a transient-local topic, `SubscriptionData::init`): an AdvancedSubscriber
+        // that queries the publishers' caches (`<key>/@adv/**`, at most the newest
+        // sample of each), now and for every publisher that appears later, and is
+        // detectable by them. Unlike rmw_zenoh it asks for no recovery of missed
+        // samples: an older pose delivered late is superseded by the next one anyway.
+        let ty = &typehash::POSE_WITH_COVARIANCE_STAMPED;
+        entities.add(EntityKind::Subscriber, &robot.pose_topic, ty, Qos::POSE);
+        let key = graph::data_key(domain, &robot.pose_topic, ty);
+        let sub = session
+            .declare_subscriber(&key)
+            .history(HistoryConfig::default().detect_late_publishers().max_samples(Qos::POSE.depth as usize))
+            .subscriber_detection()
+            .callback(enqueue(false))
+            .await
+            .map_err(zenoh_error(format!("subscribing to {key} (with its publishers' history)")))?;
+        pose_subscribers.push(sub);
+        if let Some(topic) = &robot.available_topic {
+            entities.add(EntityKind::Subscriber, topic, &typehash::BOOL, Qos::ENDPOINT);
+            let key = graph::data_key(domain, topic, &typehash::BOOL);
+            let sub = session
+                .declare_subscriber(&key)
+                .callback(enqueue(true))
+                .await
+                .map_err(zenoh_error(format!("subscribing to {key}")))?;
+            subscribers.push(sub);
+        }
+    }
+    Ok((subscribers, pose_subscribers))
+}
+
+/// Watches the domain's ROS graph (its liveliness tokens, those already there first):
+/// which robots' pose publishers are up.
+async fn watch_graph(
+    session: &zenoh::Session,
+    domain: u32,
+    tx: mpsc::Sender<In>,
+    stats: Shared,
+) -> Result<zenoh::pubsub::Subscriber<()>, Ros2StartError> {
+    let graph_key = format!("@ros2_lv/{domain}/**");
+    session
+        .liveliness()
+        .declare_subscriber(&graph_key)
+        .history(true)
+        .callback(move |sample| {
+            let put = sample.kind() == zenoh::sample::SampleKind::Put;
+            if tx.try_send(In::Graph(sample.key_expr().as_str().to_owned(), put)).is_err() {
+                stats.count(|s| s.queue_full += 1);
+            }
+        })
+        .await
+        .map_err(zenoh_error(format!("watching {graph_key}")))
+}
+
 impl Ros2Adapter {
     /// Declares the node, its publishers and subscribers, on `node_session` or, when
     /// `[ros2] connect` is given, on a client session of its own to that router.
@@ -143,19 +240,13 @@ impl Ros2Adapter {
     ) -> Result<Ros2Adapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight");
-        let mut tokens = vec![identity.token(0, EntityKind::Node, None)];
-        let mut next_id = 1u64;
-        let mut entity = |kind, topic: &str, ty: &TypeDescription, qos: Qos| {
-            let t = identity.token(next_id, kind, Some((topic, ty, qos)));
-            next_id += 1;
-            tokens.push(t.clone());
-            t
-        };
+        let mut entities = Entities::new(&identity);
         let domain = config.domain_id;
         let mut publishers = Vec::new();
         let mut robots = BTreeMap::new();
         for robot in &config.robots {
-            let token = entity(EntityKind::Publisher, &robot.placement_topic, &typehash::POSE_STAMPED, Qos::ENDPOINT);
+            let token =
+                entities.add(EntityKind::Publisher, &robot.placement_topic, &typehash::POSE_STAMPED, Qos::ENDPOINT);
             robots.insert(robot.id.clone(), publishers.len());
             publishers.push(Publisher {
                 key: graph::data_key(domain, &robot.placement_topic, &typehash::POSE_STAMPED),
@@ -163,66 +254,14 @@ impl Ros2Adapter {
             });
         }
         let belief_publisher = config.beliefs_topic.as_ref().map(|topic| {
-            let token = entity(EntityKind::Publisher, topic, &typehash::GOAL_BELIEF, Qos::ENDPOINT);
+            let token = entities.add(EntityKind::Publisher, topic, &typehash::GOAL_BELIEF, Qos::ENDPOINT);
             Publisher { key: graph::data_key(domain, topic, &typehash::GOAL_BELIEF), gid: graph::gid_of(&token) }
         });
         let stats = Shared::default();
         let (in_tx, in_rx) = mpsc::channel(QUEUE);
-        let mut subscribers = Vec::new();
-        let mut pose_subscribers = Vec::new();
-        for (i, robot) in config.robots.iter().enumerate() {
-            let enqueue = |available: bool| {
-                let (tx, st) = (in_tx.clone(), stats.clone());
-                move |sample: zenoh::sample::Sample| {
-                    let bytes = sample.payload().to_bytes().into_owned();
-                    let input = if available { In::Available(i, bytes) } else { In::Pose(i, bytes) };
-                    if tx.try_send(input).is_err() {
-                        st.count(|s| s.queue_full += 1);
-                    }
-                }
-            };
-            // The pose: transient local, as amcl publishes it (rmw_zenoh's subscription of
-            // a transient-local topic, `SubscriptionData::init`): an AdvancedSubscriber
-            // that queries the publishers' caches (`<key>/@adv/**`, at most the newest
-            // sample of each), now and for every publisher that appears later, and is
-            // detectable by them. Unlike rmw_zenoh it asks for no recovery of missed
-            // samples: an older pose delivered late is superseded by the next one anyway.
-            let ty = &typehash::POSE_WITH_COVARIANCE_STAMPED;
-            entity(EntityKind::Subscriber, &robot.pose_topic, ty, Qos::POSE);
-            let key = graph::data_key(domain, &robot.pose_topic, ty);
-            let sub = session
-                .declare_subscriber(&key)
-                .history(HistoryConfig::default().detect_late_publishers().max_samples(Qos::POSE.depth as usize))
-                .subscriber_detection()
-                .callback(enqueue(false))
-                .await
-                .map_err(zenoh_error(format!("subscribing to {key} (with its publishers' history)")))?;
-            pose_subscribers.push(sub);
-            if let Some(topic) = &robot.available_topic {
-                entity(EntityKind::Subscriber, topic, &typehash::BOOL, Qos::ENDPOINT);
-                let key = graph::data_key(domain, topic, &typehash::BOOL);
-                let sub = session
-                    .declare_subscriber(&key)
-                    .callback(enqueue(true))
-                    .await
-                    .map_err(zenoh_error(format!("subscribing to {key}")))?;
-                subscribers.push(sub);
-            }
-        }
-        let (tx, st) = (in_tx.clone(), stats.clone());
-        let graph_key = format!("@ros2_lv/{domain}/**");
-        let graph_watch = session
-            .liveliness()
-            .declare_subscriber(&graph_key)
-            .history(true)
-            .callback(move |sample| {
-                let put = sample.kind() == zenoh::sample::SampleKind::Put;
-                if tx.try_send(In::Graph(sample.key_expr().as_str().to_owned(), put)).is_err() {
-                    st.count(|s| s.queue_full += 1);
-                }
-            })
-            .await
-            .map_err(zenoh_error(format!("watching {graph_key}")))?;
+        let (subscribers, pose_subscribers) = subscribe_robots(&session, config, &mut entities, &in_tx, &stats).await?;
+        let graph_watch = watch_graph(&session, domain, in_tx, stats.clone()).await?;
+        let tokens = entities.tokens;
         let declared = declare_tokens(&session, &tokens).await?;
         let (out, out_rx) = mpsc::channel(QUEUE);
         tokio::spawn(send_task(

@@ -221,35 +221,82 @@ fn programme(kind: FloorKind, has_end_room: bool, rng: &mut ChaCha8Rng) -> (Vec<
     }
 }
 
+/// The drawn dimensions of a plan, and the wall bands they put the rows and corridor in.
+///
+/// Kept together because every later phase (the end room, the rows, the doors) reads
+/// them; drawing them first, in a fixed order, keeps the random stream the same.
+struct PlanDims {
+    width: f64,
+    depth: f64,
+    has_end: bool,
+    /// Where the two rows and the corridor start and end along x.
+    row_x0: f64,
+    row_x1: f64,
+    /// The y bands (interior) of the bottom row, the corridor and the top row.
+    y_bottom: (f64, f64),
+    y_corr: (f64, f64),
+    y_top: (f64, f64),
+}
+
+impl PlanDims {
+    /// Draws the depths, the corridor width, the area and the end room, in this order.
+    fn draw(kind: FloorKind, rng: &mut ChaCha8Rng) -> PlanDims {
+        let (te, ti) = (EXTERIOR_WALL, INTERIOR_WALL);
+        let depth_bottom = snap(rng.random_range(3.5..4.4));
+        let depth_top = snap(rng.random_range(3.5..4.4));
+        let corridor = snap(rng.random_range(1.5..1.9));
+        let depth = te + depth_bottom + ti + corridor + ti + depth_top + te;
+        let area = rng.random_range(130.0..148.0);
+        let width = snap(area / depth);
+        let has_end = match kind {
+            FloorKind::Office => rng.random_bool(0.5),
+            FloorKind::Home => rng.random_bool(0.8),
+        };
+        let end_width = if has_end { snap(rng.random_range(4.2..5.4)) } else { 0.0 };
+
+        // The rows end at the end room's wall, or at the exterior wall.
+        let row_x0 = te;
+        let row_x1 = if has_end { width - te - end_width - ti } else { width - te };
+        let y_bottom = (te, te + depth_bottom);
+        let y_corr = (y_bottom.1 + ti, y_bottom.1 + ti + corridor);
+        let y_top = (y_corr.1 + ti, depth - te);
+        PlanDims { width, depth, has_end, row_x0, row_x1, y_bottom, y_corr, y_top }
+    }
+}
+
+/// A row of rooms along the corridor: each room's kind and nominal (unscaled) width.
+type Row = Vec<(RoomKind, f64)>;
+
+/// Sum of the nominal widths of a row.
+fn row_sum(r: &Row) -> f64 {
+    r.iter().map(|(_, w)| w).sum::<f64>()
+}
+
 /// A random double-loaded-corridor plan of 130–148 m² (walls included), or `None` when the
 /// drawn room widths do not fit the rows (the caller draws again).
 pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan> {
+    let dims = PlanDims::draw(kind, rng);
+    let mut plan = Plan::with_outline(dims.width, dims.depth);
+    let corridor_idx = add_corridor_and_end_room(&mut plan, kind, &dims);
+    let rows = draw_rows(kind, &dims, rng);
+    lay_out_rows(&mut plan, &rows, &dims, corridor_idx, rng)?;
+    plan.narrow_corridor_keep_outs(corridor_idx);
+    if rng.random_bool(0.5) {
+        plan.mirror_x();
+    }
+    Some(plan)
+}
+
+/// Adds the corridor with its two long walls and, if drawn, the end room with its wall and
+/// its wide door onto the corridor. Draws nothing; returns the corridor's room index.
+fn add_corridor_and_end_room(plan: &mut Plan, kind: FloorKind, dims: &PlanDims) -> usize {
     let (te, ti) = (EXTERIOR_WALL, INTERIOR_WALL);
-    let depth_bottom = snap(rng.random_range(3.5..4.4));
-    let depth_top = snap(rng.random_range(3.5..4.4));
-    let corridor = snap(rng.random_range(1.5..1.9));
-    let depth = te + depth_bottom + ti + corridor + ti + depth_top + te;
-    let area = rng.random_range(130.0..148.0);
-    let width = snap(area / depth);
-    let has_end = match kind {
-        FloorKind::Office => rng.random_bool(0.5),
-        FloorKind::Home => rng.random_bool(0.8),
-    };
-    let end_width = if has_end { snap(rng.random_range(4.2..5.4)) } else { 0.0 };
-
-    let mut plan = Plan::with_outline(width, depth);
-    // The rows end at the end room's wall, or at the exterior wall.
-    let row_x0 = te;
-    let row_x1 = if has_end { width - te - end_width - ti } else { width - te };
-    let y_bottom = (te, te + depth_bottom);
-    let y_corr = (y_bottom.1 + ti, y_bottom.1 + ti + corridor);
-    let y_top = (y_corr.1 + ti, depth - te);
-
+    let PlanDims { width, depth, row_x0, row_x1, y_bottom, y_corr, y_top, .. } = *dims;
     let corridor_name = if kind == FloorKind::Home { "hallway" } else { "corridor" };
     let corridor_idx = plan.add_room(corridor_name, RoomKind::Corridor, Rect::new(row_x0, y_corr.0, row_x1, y_corr.1));
     plan.walls.push(Rect::new(row_x0, y_bottom.1, row_x1, y_corr.0));
     plan.walls.push(Rect::new(row_x0, y_corr.1, row_x1, y_top.0));
-    if has_end {
+    if dims.has_end {
         plan.walls.push(Rect::new(row_x1, te, row_x1 + ti, depth - te));
         let name = if kind == FloorKind::Home { "living_room" } else { "open_office" };
         let end_kind = if kind == FloorKind::Home { RoomKind::Living } else { RoomKind::OpenOffice };
@@ -257,18 +304,21 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
         let door_y = snap((y_corr.0 + y_corr.1 - END_DOOR_WIDTH) / 2.0);
         plan.add_door_vertical(door_y, END_DOOR_WIDTH, row_x1, row_x1 + ti, corridor_idx, end_idx);
     }
+    corridor_idx
+}
 
-    // Room kinds for the two rows: required rooms go to the shorter row, fillers top up.
-    let (required, fillers) = programme(kind, has_end, rng);
+/// Room kinds and nominal widths for the two rows: required rooms go to the shorter row,
+/// fillers top each row up until the next one would overhang it by more than 30 %.
+fn draw_rows(kind: FloorKind, dims: &PlanDims, rng: &mut ChaCha8Rng) -> [Row; 2] {
+    let (required, fillers) = programme(kind, dims.has_end, rng);
     let mut required = required;
     required.shuffle(rng);
-    let row_len = row_x1 - row_x0;
-    let mut rows: [Vec<(RoomKind, f64)>; 2] = [Vec::new(), Vec::new()];
-    let sum = |r: &Vec<(RoomKind, f64)>| r.iter().map(|(_, w)| w).sum::<f64>();
+    let row_len = dims.row_x1 - dims.row_x0;
+    let mut rows: [Row; 2] = [Vec::new(), Vec::new()];
     for k in required {
         let (lo, hi) = width_range(k);
         let w = rng.random_range(lo..hi);
-        let i = if sum(&rows[0]) <= sum(&rows[1]) { 0 } else { 1 };
+        let i = if row_sum(&rows[0]) <= row_sum(&rows[1]) { 0 } else { 1 };
         rows[i].push((k, w));
     }
     let mut filler_i = 0;
@@ -277,7 +327,7 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
             let k = fillers[filler_i % fillers.len()];
             let (lo, hi) = width_range(k);
             let w = rng.random_range(lo..hi);
-            if row_len - sum(row) < 0.7 * w {
+            if row_len - row_sum(row) < 0.7 * w {
                 break;
             }
             row.push((k, w));
@@ -285,26 +335,40 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
         }
         row.shuffle(rng);
     }
+    rows
+}
 
+/// Scales each row to the corridor's length and adds its rooms, dividing walls and doors
+/// (bottom row first, left to right). `None` when a row would be stretched or squeezed too
+/// far or a room would be too narrow for its door; the draws made until then stay consumed.
+fn lay_out_rows(
+    plan: &mut Plan,
+    rows: &[Row; 2],
+    dims: &PlanDims,
+    corridor_idx: usize,
+    rng: &mut ChaCha8Rng,
+) -> Option<()> {
+    let ti = INTERIOR_WALL;
+    let row_len = dims.row_x1 - dims.row_x0;
     // Name the rooms: kinds that occur more than once (or may) are numbered.
     let mut counts = std::collections::HashMap::new();
-    for row in &rows {
+    for row in rows {
         for (k, _) in row {
             *counts.entry(*k).or_insert(0usize) += 1;
         }
     }
     let mut seen = std::collections::HashMap::new();
     for (ri, row) in rows.iter().enumerate() {
-        let scale = row_len / sum(row);
+        let scale = row_len / row_sum(row);
         if !(0.8..=1.3).contains(&scale) {
             return None;
         }
-        let (y0, y1) = if ri == 0 { y_bottom } else { y_top };
-        let mut x = row_x0;
+        let (y0, y1) = if ri == 0 { dims.y_bottom } else { dims.y_top };
+        let mut x = dims.row_x0;
         for (i, (k, w)) in row.iter().enumerate() {
             let last = i + 1 == row.len();
             // Dividers are centred on the boundary between two rooms.
-            let right = if last { row_x1 } else { snap(x + w * scale + ti / 2.0) - ti / 2.0 };
+            let right = if last { dims.row_x1 } else { snap(x + w * scale + ti / 2.0) - ti / 2.0 };
             let interior = Rect::new(x, y0, right, y1);
             if interior.width() < MIN_ROOM_WIDTH {
                 return None;
@@ -318,23 +382,34 @@ pub(crate) fn random_plan(kind: FloorKind, rng: &mut ChaCha8Rng) -> Option<Plan>
             let base = room_base_name(*k);
             let name = if numbered { format!("{base}_{n}") } else { base.to_string() };
             let idx = plan.add_room(&name, *k, interior);
-            // Doors sit near a corner, which leaves the long walls free for furniture.
-            let slack = interior.width() - DOOR_WIDTH;
-            let inset = snap(rng.random_range(0.15..0.5f64.min(slack - 0.15).max(0.16)));
-            let door_x = if rng.random_bool(0.5) { interior.x0 + inset } else { interior.x1 - inset - DOOR_WIDTH };
-            if ri == 0 {
-                plan.add_door_horizontal(door_x, DOOR_WIDTH, y1, y1 + ti, idx, corridor_idx);
-            } else {
-                plan.add_door_horizontal(door_x, DOOR_WIDTH, y0 - ti, y0, corridor_idx, idx);
-            }
+            add_row_door(plan, interior, ri == 0, idx, corridor_idx, rng);
             x = right + ti;
         }
     }
-    plan.narrow_corridor_keep_outs(corridor_idx);
-    if rng.random_bool(0.5) {
-        plan.mirror_x();
+    Some(())
+}
+
+/// Draws where the door of a row room goes and cuts it into the wall between the room and
+/// the corridor (above the room for the bottom row, below it for the top row).
+fn add_row_door(
+    plan: &mut Plan,
+    interior: Rect,
+    bottom_row: bool,
+    idx: usize,
+    corridor_idx: usize,
+    rng: &mut ChaCha8Rng,
+) {
+    let ti = INTERIOR_WALL;
+    let (y0, y1) = (interior.y0, interior.y1);
+    // Doors sit near a corner, which leaves the long walls free for furniture.
+    let slack = interior.width() - DOOR_WIDTH;
+    let inset = snap(rng.random_range(0.15..0.5f64.min(slack - 0.15).max(0.16)));
+    let door_x = if rng.random_bool(0.5) { interior.x0 + inset } else { interior.x1 - inset - DOOR_WIDTH };
+    if bottom_row {
+        plan.add_door_horizontal(door_x, DOOR_WIDTH, y1, y1 + ti, idx, corridor_idx);
+    } else {
+        plan.add_door_horizontal(door_x, DOOR_WIDTH, y0 - ti, y0, corridor_idx, idx);
     }
-    Some(plan)
 }
 
 pub(crate) fn room_base_name(kind: RoomKind) -> &'static str {

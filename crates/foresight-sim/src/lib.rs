@@ -26,6 +26,7 @@
 pub mod check;
 mod demo;
 mod furniture;
+mod furniture_groups;
 mod layout;
 mod raster;
 

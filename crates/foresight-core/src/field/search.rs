@@ -70,6 +70,10 @@ thread_local! {
 /// the move mask with two growing vectors: all eight moves of an open cell are tried in
 /// move order without walking the mask, and the queues are written at their tails in one
 /// preallocated buffer, so every value is the same to the last bit.
+///
+/// It is long because it is the field build's inner loop (BENCHMARKS.md, part 2): the
+/// queues, the distances and the block numbering stay in locals the compiler keeps in
+/// registers, which a split into functions taking them by reference would give up.
 pub(super) fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut Scratch) -> f64 {
     let layout = &index.search;
     let cells = layout.len;

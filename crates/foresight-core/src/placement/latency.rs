@@ -235,17 +235,7 @@ pub fn place_for_latency(
     travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> Vec<LatencyTarget> {
-    // The terms, person after person, and each person's as a range of them.
-    let mut terms: Vec<Term> = Vec::new();
-    let mut of_person: Vec<std::ops::Range<usize>> = Vec::with_capacity(people.len());
-    for (person, f) in people.iter().enumerate() {
-        let first = terms.len();
-        for (&(goal, probability, eta_s), &path_m) in f.goals.iter().zip(&f.path_m).filter(|((_, p, _), _)| *p > 0.0) {
-            let weight = probability * (-eta_s.max(0.0) / settings.horizon_s).exp();
-            terms.push(Term { person, goal, probability, weight, eta_s, path_m });
-        }
-        of_person.push(first..terms.len());
-    }
+    let (terms, of_person) = terms_of(people, settings);
     // The waypoints a robot may serve a person from: their goals (that have a goal
     // point), and the person.
     let waypoints: Vec<Vec<Waypoint>> = (0..people.len())
@@ -324,28 +314,66 @@ pub fn place_for_latency(
             }
         }
     }
+    let served = Served { terms: &terms, best: &best, by: &by };
     robots
         .iter()
         .enumerate()
-        .map(|(r, &position)| {
-            let mut share = 0.0;
-            let mut mass = vec![0.0; people.len()];
-            for (j, t) in terms.iter().enumerate().filter(|(j, _)| by[*j] == Some(r)) {
-                share += t.weight * best[j];
-                mass[t.person] += t.probability;
-            }
-            let served = (0..people.len()).filter(|&k| mass[k] >= super::SERVES_MASS).collect();
-            let (waypoint, target) = match chosen[r] {
-                Some(Waypoint::Goal(g)) => (Waypoint::Goal(g), travel.goal_point(g).expect("goals with a point")),
-                Some(Waypoint::Follow(k)) => {
-                    let keep = if people[k].walking { 0.0 } else { settings.follow_distance_m };
-                    (Waypoint::Follow(k), behind(people[k].position, position, keep))
-                }
-                Some(Waypoint::Stay) | None => (Waypoint::Stay, position),
-            };
-            LatencyTarget { waypoint, target, expected_latency_s: share, people: served }
-        })
+        .map(|(r, &position)| served.target(r, position, chosen[r], people, travel, settings))
         .collect()
+}
+
+/// The terms of every person's forecast with a positive probability, person after person,
+/// and each person's as a range of them.
+fn terms_of(people: &[ArrivalForecast], settings: &LatencySettings) -> (Vec<Term>, Vec<std::ops::Range<usize>>) {
+    let mut terms: Vec<Term> = Vec::new();
+    let mut of_person = Vec::with_capacity(people.len());
+    for (person, f) in people.iter().enumerate() {
+        let first = terms.len();
+        for (&(goal, probability, eta_s), &path_m) in f.goals.iter().zip(&f.path_m).filter(|((_, p, _), _)| *p > 0.0) {
+            let weight = probability * (-eta_s.max(0.0) / settings.horizon_s).exp();
+            terms.push(Term { person, goal, probability, weight, eta_s, path_m });
+        }
+        of_person.push(first..terms.len());
+    }
+    (terms, of_person)
+}
+
+/// The greedy's outcome: per term, its best latency and the robot that gives it.
+struct Served<'a> {
+    terms: &'a [Term],
+    best: &'a [f64],
+    by: &'a [Option<usize>],
+}
+
+impl Served<'_> {
+    /// Robot `r`'s target: its chosen waypoint as a point, the expected latency it saves,
+    /// and the people it serves (most of whose mass it holds).
+    fn target(
+        &self,
+        r: usize,
+        position: Point2<f64>,
+        chosen: Option<Waypoint>,
+        people: &[ArrivalForecast],
+        travel: &impl TravelDistances,
+        settings: &LatencySettings,
+    ) -> LatencyTarget {
+        let mut share = 0.0;
+        let mut mass = vec![0.0; people.len()];
+        for (j, t) in self.terms.iter().enumerate().filter(|(j, _)| self.by[*j] == Some(r)) {
+            share += t.weight * self.best[j];
+            mass[t.person] += t.probability;
+        }
+        let served = (0..people.len()).filter(|&k| mass[k] >= super::SERVES_MASS).collect();
+        let (waypoint, target) = match chosen {
+            Some(Waypoint::Goal(g)) => (Waypoint::Goal(g), travel.goal_point(g).expect("goals with a point")),
+            Some(Waypoint::Follow(k)) => {
+                let keep = if people[k].walking { 0.0 } else { settings.follow_distance_m };
+                (Waypoint::Follow(k), behind(people[k].position, position, keep))
+            }
+            Some(Waypoint::Stay) | None => (Waypoint::Stay, position),
+        };
+        LatencyTarget { waypoint, target, expected_latency_s: share, people: served }
+    }
 }
 
 /// A gain bound of the lazy greedy: robot `r` for person `k` from their best waypoint

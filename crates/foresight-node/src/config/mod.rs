@@ -35,6 +35,7 @@ pub enum ConfigError {
 mod learning;
 mod node_params;
 mod raw;
+mod sections;
 #[cfg(test)]
 mod tests;
 mod zenoh_settings;
@@ -44,6 +45,7 @@ use learning::*;
 pub use node_params::{NodeParams, Rounds};
 use raw::*;
 pub use raw::{is_host_port, DEFAULT_FOXGLOVE_LISTEN};
+use sections::predictor;
 pub use zenoh_settings::{failover_lease, free_loopback_endpoint, Mode, ZenohSettings};
 
 /// A validated `foresight.toml`.
@@ -174,7 +176,8 @@ impl Config {
         Ok(())
     }
 
-    /// Validates config text as if read from `path` (relative paths resolve against its directory).
+    /// Validates config text as if read from `path` (relative paths resolve against its
+    /// directory): each section validates itself (`sections.rs`), every error naming its key.
     pub fn from_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
         let raw: Raw =
             toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
@@ -183,164 +186,18 @@ impl Config {
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
-        if raw.scenario.dir.is_empty() {
-            return Err(invalid("scenario.dir", "must not be empty".into()));
-        }
-        let mut limits = FileLimits::default();
-        if let Some(n) = raw.scenario.max_cells {
-            if n == 0 {
-                return Err(invalid("scenario.max_cells", "must be at least 1".into()));
-            }
-            limits.max_cells = n;
-        }
-        if let Some(n) = raw.scenario.max_objects {
-            if n == 0 {
-                return Err(invalid("scenario.max_objects", "must be at least 1".into()));
-            }
-            limits.max_objects = n;
-        }
+        let (limits, fields) = raw.scenario.validate(&invalid)?;
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
-        let n = &raw.node;
-        let periods = Rounds::PERIOD_RANGE;
-        if !(n.belief_interval_s == 0.0 || periods.contains(&n.belief_interval_s)) {
-            return Err(invalid(
-                "node.belief_interval_s",
-                format!(
-                    "must be 0 (a round after every input) or between {} and {} s, not {}",
-                    periods.start(),
-                    periods.end(),
-                    n.belief_interval_s
-                ),
-            ));
-        }
-        for ((key, low, high), v) in
-            DURATION_RANGES.into_iter().zip([n.person_ttl_s, n.visible_s, n.stats_interval_s, n.stamp_window_s])
-        {
-            let within = if low == 0.0 { v > 0.0 && v <= high } else { (low..=high).contains(&v) };
-            if !within {
-                let low = if low == 0.0 { "> 0".to_owned() } else { format!("≥ {low}") };
-                return Err(invalid(key, format!("must be {low} and ≤ {high} s, not {v}")));
-            }
-        }
-        if !(0.0..=100.0).contains(&n.serve_arrivals_m) {
-            return Err(invalid(
-                "node.serve_arrivals_m",
-                format!("must be 0 (off) or a distance ≤ 100 m, not {}", n.serve_arrivals_m),
-            ));
-        }
-        if !(1..=foresight_core::tracking::MAX_ID_BYTES).contains(&n.max_id_bytes) {
-            return Err(invalid(
-                "node.max_id_bytes",
-                format!("must be between 1 and {}, not {}", foresight_core::tracking::MAX_ID_BYTES, n.max_id_bytes),
-            ));
-        }
-        for (key, v) in [("node.max_people", n.max_people), ("node.max_robots", n.max_robots)] {
-            if v == 0 {
-                return Err(invalid(key, "must be at least 1".into()));
-            }
-        }
-        if !(1..=MAX_INPUT_KEYS).contains(&n.max_input_keys) {
-            return Err(invalid(
-                "node.max_input_keys",
-                format!("must be between 1 and {MAX_INPUT_KEYS}, not {}", n.max_input_keys),
-            ));
-        }
-        if n.max_declared_keys > n.max_input_keys {
-            return Err(invalid(
-                "node.max_declared_keys",
-                format!("must be at most max_input_keys ({}), not {}", n.max_input_keys, n.max_declared_keys),
-            ));
-        }
-        let z = raw.zenoh;
-        let zenoh = ZenohSettings {
-            config_file: (!z.config.is_empty()).then(|| base.join(&z.config)),
-            mode: z.mode,
-            connect: z.connect.unwrap_or_default(),
-            listen: z.listen.unwrap_or_default(),
-            multicast_scouting: z.multicast_scouting,
-            allow_insecure: z.allow_insecure,
-        };
-        let fp = raw.filter;
-        if let Err(e) = fp.validate() {
-            return Err(invalid(&format!("filter.{}", e.key), e.reason));
-        }
-        let fields = match raw.scenario.fields.as_str() {
-            "upfront" => FieldBuild::Upfront,
-            "on_first_use" => FieldBuild::OnFirstUse,
-            other => {
-                return Err(invalid(
-                    "scenario.fields",
-                    format!("must be \"upfront\" or \"on_first_use\", not \"{other}\""),
-                ))
-            }
-        };
-        let method = match raw.predictor.as_str() {
-            "paper" => BeliefMethod::Paper,
-            "filter" => BeliefMethod::Filter(fp),
-            other => return Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
-        };
+        let method = predictor(&raw.predictor, raw.filter, &invalid)?;
         let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
-        let node = NodeParams {
-            method,
-            objective,
-            rounds: Rounds::from_interval_s(n.belief_interval_s),
-            visible_s: n.visible_s,
-            max_robots: n.max_robots,
-            serve_arrivals_m: (n.serve_arrivals_m > 0.0).then_some(n.serve_arrivals_m),
-            stats_interval_s: n.stats_interval_s,
-            max_input_keys: n.max_input_keys,
-            max_declared_keys: n.max_declared_keys,
-            tracker: TrackerSettings {
-                max_people: n.max_people,
-                person_ttl_s: n.person_ttl_s,
-                max_id_bytes: n.max_id_bytes,
-                stamp_window_s: n.stamp_window_s,
-                ..TrackerSettings::default()
-            },
-            learning: None,
-            failover: None,
-            people_state_file: (!n.people_state_file.is_empty()).then(|| base.join(&n.people_state_file)),
-        };
-        let mut node = node;
-        let f = raw.failover;
-        for (key, v) in [("failover.lease_s", f.lease_s), ("failover.settle_s", f.settle_s)] {
-            if !(v.is_finite() && (0.0..=60.0).contains(&v)) {
-                return Err(invalid(key, format!("must be between 0 and 60 s, not {v}")));
-            }
-        }
-        if f.lease_s < 0.1 {
-            return Err(invalid("failover.lease_s", format!("must be at least 0.1 s, not {}", f.lease_s)));
-        }
-        node.failover = f.enabled.then_some(LeadershipSettings { lease_s: f.lease_s, settle_s: f.settle_s });
+        let mut node = raw.node.validate(method, objective, base, &invalid)?;
+        node.failover = raw.failover.validate(&invalid)?;
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;
-        let record = match raw.record {
-            None => None,
-            Some(r) => {
-                if r.file.is_empty() {
-                    return Err(invalid("record.file", "must not be empty".into()));
-                }
-                if !(r.rotate_mb.is_finite() && r.rotate_mb >= 0.0) {
-                    return Err(invalid(
-                        "record.rotate_mb",
-                        format!("must be a finite number ≥ 0, not {}", r.rotate_mb),
-                    ));
-                }
-                let rotate_bytes = (r.rotate_mb > 0.0).then(|| (r.rotate_mb * 1e6).ceil() as u64);
-                Some(RecordConfig { file: base.join(&r.file), rotate_bytes })
-            }
-        };
-        let foxglove = match raw.foxglove {
-            None => None,
-            Some(f) if is_host_port(&f.listen) => Some(f.listen),
-            Some(f) => {
-                return Err(invalid(
-                    "foxglove.listen",
-                    format!("must be HOST:PORT (e.g. \"{DEFAULT_FOXGLOVE_LISTEN}\"), not \"{}\"", f.listen),
-                ))
-            }
-        };
+        let record = raw.record.map(|r| r.validate(base, &invalid)).transpose()?;
+        let foxglove = raw.foxglove.map(|f| f.validate(&invalid)).transpose()?;
+        let zenoh = raw.zenoh.settings(base);
         Ok(Config {
             path: path.into(),
             site: raw.site,

@@ -1,0 +1,198 @@
+//! Each section of `foresight.toml` validates itself into the settings it holds, every
+//! error naming its key (`invalid(key, reason)`): what [`Config::from_toml`] assembles.
+
+use super::*;
+
+/// Makes the error of a key.
+pub(super) type Invalid<'a> = &'a dyn Fn(&str, String) -> ConfigError;
+
+impl RawScenario {
+    /// `[scenario]`: the file limits and when the distance fields are built.
+    pub(super) fn validate(&self, invalid: Invalid<'_>) -> Result<(FileLimits, FieldBuild), ConfigError> {
+        if self.dir.is_empty() {
+            return Err(invalid("scenario.dir", "must not be empty".into()));
+        }
+        let mut limits = FileLimits::default();
+        if let Some(n) = self.max_cells {
+            if n == 0 {
+                return Err(invalid("scenario.max_cells", "must be at least 1".into()));
+            }
+            limits.max_cells = n;
+        }
+        if let Some(n) = self.max_objects {
+            if n == 0 {
+                return Err(invalid("scenario.max_objects", "must be at least 1".into()));
+            }
+            limits.max_objects = n;
+        }
+        let fields = match self.fields.as_str() {
+            "upfront" => FieldBuild::Upfront,
+            "on_first_use" => FieldBuild::OnFirstUse,
+            other => {
+                return Err(invalid(
+                    "scenario.fields",
+                    format!("must be \"upfront\" or \"on_first_use\", not \"{other}\""),
+                ))
+            }
+        };
+        Ok((limits, fields))
+    }
+}
+
+/// `predictor` (with `[filter]`, validated by [`FilterParams::validate`]).
+pub(super) fn predictor(name: &str, filter: FilterParams, invalid: Invalid<'_>) -> Result<BeliefMethod, ConfigError> {
+    if let Err(e) = filter.validate() {
+        return Err(invalid(&format!("filter.{}", e.key), e.reason));
+    }
+    match name {
+        "paper" => Ok(BeliefMethod::Paper),
+        "filter" => Ok(BeliefMethod::Filter(filter)),
+        other => Err(invalid("predictor", format!("must be \"paper\" or \"filter\", not \"{other}\""))),
+    }
+}
+
+impl RawNode {
+    /// `[node]`, with the predictor and objective already validated: the node's parameters
+    /// (learning and failover are set by their own sections).
+    pub(super) fn validate(
+        &self,
+        method: BeliefMethod,
+        objective: foresight_engine::PlacementObjective,
+        base: &Path,
+        invalid: Invalid<'_>,
+    ) -> Result<NodeParams, ConfigError> {
+        self.check_ranges(invalid)?;
+        Ok(NodeParams {
+            method,
+            objective,
+            rounds: Rounds::from_interval_s(self.belief_interval_s),
+            visible_s: self.visible_s,
+            max_robots: self.max_robots,
+            serve_arrivals_m: (self.serve_arrivals_m > 0.0).then_some(self.serve_arrivals_m),
+            stats_interval_s: self.stats_interval_s,
+            max_input_keys: self.max_input_keys,
+            max_declared_keys: self.max_declared_keys,
+            tracker: TrackerSettings {
+                max_people: self.max_people,
+                person_ttl_s: self.person_ttl_s,
+                max_id_bytes: self.max_id_bytes,
+                stamp_window_s: self.stamp_window_s,
+                ..TrackerSettings::default()
+            },
+            learning: None,
+            failover: None,
+            people_state_file: (!self.people_state_file.is_empty()).then(|| base.join(&self.people_state_file)),
+        })
+    }
+
+    fn check_ranges(&self, invalid: Invalid<'_>) -> Result<(), ConfigError> {
+        let periods = Rounds::PERIOD_RANGE;
+        if !(self.belief_interval_s == 0.0 || periods.contains(&self.belief_interval_s)) {
+            return Err(invalid(
+                "node.belief_interval_s",
+                format!(
+                    "must be 0 (a round after every input) or between {} and {} s, not {}",
+                    periods.start(),
+                    periods.end(),
+                    self.belief_interval_s
+                ),
+            ));
+        }
+        let durations = [self.person_ttl_s, self.visible_s, self.stats_interval_s, self.stamp_window_s];
+        for ((key, low, high), v) in DURATION_RANGES.into_iter().zip(durations) {
+            let within = if low == 0.0 { v > 0.0 && v <= high } else { (low..=high).contains(&v) };
+            if !within {
+                let low = if low == 0.0 { "> 0".to_owned() } else { format!("≥ {low}") };
+                return Err(invalid(key, format!("must be {low} and ≤ {high} s, not {v}")));
+            }
+        }
+        if !(0.0..=100.0).contains(&self.serve_arrivals_m) {
+            return Err(invalid(
+                "node.serve_arrivals_m",
+                format!("must be 0 (off) or a distance ≤ 100 m, not {}", self.serve_arrivals_m),
+            ));
+        }
+        let max_id = foresight_core::tracking::MAX_ID_BYTES;
+        if !(1..=max_id).contains(&self.max_id_bytes) {
+            return Err(invalid(
+                "node.max_id_bytes",
+                format!("must be between 1 and {max_id}, not {}", self.max_id_bytes),
+            ));
+        }
+        for (key, v) in [("node.max_people", self.max_people), ("node.max_robots", self.max_robots)] {
+            if v == 0 {
+                return Err(invalid(key, "must be at least 1".into()));
+            }
+        }
+        if !(1..=MAX_INPUT_KEYS).contains(&self.max_input_keys) {
+            return Err(invalid(
+                "node.max_input_keys",
+                format!("must be between 1 and {MAX_INPUT_KEYS}, not {}", self.max_input_keys),
+            ));
+        }
+        if self.max_declared_keys > self.max_input_keys {
+            return Err(invalid(
+                "node.max_declared_keys",
+                format!("must be at most max_input_keys ({}), not {}", self.max_input_keys, self.max_declared_keys),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl RawFailover {
+    /// `[failover]`: the election's settings, when enabled.
+    pub(super) fn validate(self, invalid: Invalid<'_>) -> Result<Option<LeadershipSettings>, ConfigError> {
+        for (key, v) in [("failover.lease_s", self.lease_s), ("failover.settle_s", self.settle_s)] {
+            if !(v.is_finite() && (0.0..=60.0).contains(&v)) {
+                return Err(invalid(key, format!("must be between 0 and 60 s, not {v}")));
+            }
+        }
+        if self.lease_s < 0.1 {
+            return Err(invalid("failover.lease_s", format!("must be at least 0.1 s, not {}", self.lease_s)));
+        }
+        Ok(self.enabled.then_some(LeadershipSettings { lease_s: self.lease_s, settle_s: self.settle_s }))
+    }
+}
+
+impl RawRecord {
+    /// `[record]`: the file (relative to the config's directory) and when to rotate.
+    pub(super) fn validate(self, base: &Path, invalid: Invalid<'_>) -> Result<RecordConfig, ConfigError> {
+        if self.file.is_empty() {
+            return Err(invalid("record.file", "must not be empty".into()));
+        }
+        if !(self.rotate_mb.is_finite() && self.rotate_mb >= 0.0) {
+            return Err(invalid("record.rotate_mb", format!("must be a finite number ≥ 0, not {}", self.rotate_mb)));
+        }
+        let rotate_bytes = (self.rotate_mb > 0.0).then(|| (self.rotate_mb * 1e6).ceil() as u64);
+        Ok(RecordConfig { file: base.join(&self.file), rotate_bytes })
+    }
+}
+
+impl RawFoxglove {
+    /// `[foxglove]`: where the live view listens.
+    pub(super) fn validate(self, invalid: Invalid<'_>) -> Result<String, ConfigError> {
+        if is_host_port(&self.listen) {
+            Ok(self.listen)
+        } else {
+            Err(invalid(
+                "foxglove.listen",
+                format!("must be HOST:PORT (e.g. \"{DEFAULT_FOXGLOVE_LISTEN}\"), not \"{}\"", self.listen),
+            ))
+        }
+    }
+}
+
+impl RawZenoh {
+    /// `[zenoh]`: the session's settings (checked when the Zenoh config is built).
+    pub(super) fn settings(self, base: &Path) -> ZenohSettings {
+        ZenohSettings {
+            config_file: (!self.config.is_empty()).then(|| base.join(&self.config)),
+            mode: self.mode,
+            connect: self.connect.unwrap_or_default(),
+            listen: self.listen.unwrap_or_default(),
+            multicast_scouting: self.multicast_scouting,
+            allow_insecure: self.allow_insecure,
+        }
+    }
+}
