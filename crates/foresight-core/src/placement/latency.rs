@@ -255,25 +255,45 @@ pub fn place_for_latency(
     // only shrinks as the person's `best` falls, so a gain computed earlier bounds the
     // current one. The top bound is recomputed when the person was served since, and
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
-    let gain = |r: usize, k: usize, w: Waypoint, best: &[f64]| -> f64 {
+    //
+    // Per person and goal waypoint, the drive from the waypoint to each of the person's
+    // goals in seconds, looked up once: the same for every robot.
+    let v = settings.robot_speed_mps;
+    let drives: Vec<Vec<Vec<f64>>> = (0..people.len())
+        .map(|k| {
+            let to_goals = |h| of_person[k].clone().map(|j| travel.goal_to_goal(h, terms[j].goal) / v).collect();
+            waypoints[k].iter().map(|w| if let Waypoint::Goal(h) = *w { to_goals(h) } else { Vec::new() }).collect()
+        })
+        .collect();
+    let gain = |r: usize, k: usize, w: Waypoint, drive: &[f64], best: &[f64]| -> f64 {
+        let of_k = of_person[k].clone();
+        if let Waypoint::Goal(h) = w {
+            // `latency_reached` of a goal waypoint with its drive looked up: the same values.
+            let to_w = at[r].to_goal[h] / v;
+            return of_k
+                .zip(drive)
+                .map(|(j, &w_to_g)| {
+                    let l = (w_to_g + (to_w - terms[j].eta_s).max(0.0)).min(UNSERVED_S);
+                    terms[j].weight * (best[j] - l).max(0.0)
+                })
+                .sum();
+        }
         let reach = match w {
             Waypoint::Follow(f) => reach_s(&at[r], &people[f], settings),
             _ => 0.0,
         };
-        of_person[k]
-            .clone()
-            .map(|j| {
-                let l = latency_reached(&at[r], w, &terms[j], reach, people, travel, settings);
-                terms[j].weight * (best[j] - l).max(0.0)
-            })
-            .sum()
+        of_k.map(|j| {
+            let l = latency_reached(&at[r], w, &terms[j], reach, people, travel, settings);
+            terms[j].weight * (best[j] - l).max(0.0)
+        })
+        .sum()
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
     // on ties, as the plain greedy's scan), so the heap holds robots × people entries.
     let best_waypoint = |r: usize, k: usize, best: &[f64]| -> Option<(f64, usize)> {
         let mut top: Option<(f64, usize)> = None;
         for (i, &w) in waypoints[k].iter().enumerate() {
-            let g = gain(r, k, w, best);
+            let g = gain(r, k, w, &drives[k][i], best);
             if g > 0.0 && top.is_none_or(|(t, _)| g > t) {
                 top = Some((g, i));
             }
