@@ -4,7 +4,7 @@
 //! the recording print what `eval DIR` and `model fit DIR` print on the same walks written
 //! as the directory's `trajectories.csv`.
 
-use crate::day::{day_over_zenoh, day_through_node, short_day_in, Route};
+use crate::day::{day_through_node, short_day_in, Route};
 use crate::node::harness::SITE;
 use crate::util::{foresight, path_str, stderr, stdout};
 use foresight::core::geometry::angle_difference;
@@ -148,6 +148,24 @@ fn comparable(out: &str) -> Vec<&str> {
         .collect()
 }
 
+/// Drives `day` through the node by `route` with a recorder writing `file` (nothing
+/// dropped) and checks the day's figures; returns the node's parameters (the paper's
+/// belief placed by Eq. 9).
+async fn record_day(day: Day, file: &Path, header: RecordingHeader, route: Route) -> NodeParams {
+    let recorder = Recorder::start(RecorderOptions::new(file), header).unwrap();
+    let (tap, adapter) = (RecorderTap(recorder.handle()), RecorderTap(recorder.handle()));
+    let expected = run(&day, Policy::Paper);
+    let params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
+    day_through_node(day, expected, params.clone(), route, move |node| {
+        node.add_input_tap(Box::new(tap));
+        node.add_adapter(Box::new(adapter));
+    })
+    .await;
+    let summary = tokio::task::spawn_blocking(move || recorder.finish()).await.unwrap().unwrap();
+    assert_eq!(summary.dropped, 0);
+    params
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scores_them() {
     let dir = tempfile::tempdir().unwrap();
@@ -163,17 +181,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
 
     // The day through the node, recorded.
     let file = dir.path().join("day.mcap");
-    let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
-    let (tap, adapter) = (RecorderTap(recorder.handle()), RecorderTap(recorder.handle()));
-    let expected = run(&day, Policy::Paper);
-    let params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
-    day_over_zenoh(day, expected, params, move |node| {
-        node.add_input_tap(Box::new(tap));
-        node.add_adapter(Box::new(adapter));
-    })
-    .await;
-    let summary = tokio::task::spawn_blocking(move || recorder.finish()).await.unwrap().unwrap();
-    assert_eq!(summary.dropped, 0);
+    record_day(day, &file, header, Route::Zenoh).await;
 
     // The walks from the recording alone equal the simulated ones.
     let recording = Recording::open(&file).unwrap();
@@ -274,17 +282,7 @@ async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to
     let detections = people * ((day.settings.duration_s / day.settings.step_s).round() as u64 + 1);
     let robots = day.settings.robots as u64;
     let file = dir.path().join("adapter_day.mcap");
-    let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
-    let (tap, adapter) = (RecorderTap(recorder.handle()), RecorderTap(recorder.handle()));
-    let expected = run(&day, Policy::Paper);
-    let mut params = NodeParams { objective: foresight_engine::PlacementObjective::Eq9, ..NodeParams::default() };
-    day_through_node(day, expected, params.clone(), Route::Adapter, move |node| {
-        node.add_input_tap(Box::new(tap));
-        node.add_adapter(Box::new(adapter));
-    })
-    .await;
-    let summary = tokio::task::spawn_blocking(move || recorder.finish()).await.unwrap().unwrap();
-    assert_eq!(summary.dropped, 0);
+    let mut params = record_day(day, &file, header, Route::Adapter).await;
 
     let recording = Recording::open(&file).unwrap();
     let count = |k: InputKind, key_part: &str| {
