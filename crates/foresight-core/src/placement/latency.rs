@@ -219,6 +219,14 @@ struct RobotAt {
 }
 
 impl RobotAt {
+    /// Every robot, with its path to each goal the terms name.
+    fn all(robots: &[Point2<f64>], terms: &[Term], travel: &impl TravelDistances) -> Vec<RobotAt> {
+        let mut goals: Vec<usize> = terms.iter().map(|t| t.goal).collect();
+        goals.sort_unstable();
+        goals.dedup();
+        robots.iter().map(|&r| RobotAt::new(r, &goals, travel)).collect()
+    }
+
     fn new(position: Point2<f64>, goals: &[usize], travel: &impl TravelDistances) -> Self {
         let mut to_goal = vec![f64::INFINITY; goals.iter().max().map_or(0, |g| g + 1)];
         for (&g, d) in goals.iter().zip(travel.to_goals(position, goals)) {
@@ -244,10 +252,7 @@ pub fn place_for_latency(
             goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
         })
         .collect();
-    let mut goals: Vec<usize> = terms.iter().map(|t| t.goal).collect();
-    goals.sort_unstable();
-    goals.dedup();
-    let at: Vec<RobotAt> = robots.iter().map(|&r| RobotAt::new(r, &goals, travel)).collect();
+    let at = RobotAt::all(robots, &terms, travel);
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut by: Vec<Option<usize>> = vec![None; terms.len()];
     let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
@@ -256,15 +261,8 @@ pub fn place_for_latency(
     // current one. The top bound is recomputed when the person was served since, and
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
     //
-    // Per person and goal waypoint, the drive from the waypoint to each of the person's
-    // goals in seconds, looked up once: the same for every robot.
     let v = settings.robot_speed_mps;
-    let drives: Vec<Vec<Vec<f64>>> = (0..people.len())
-        .map(|k| {
-            let to_goals = |h| of_person[k].clone().map(|j| travel.goal_to_goal(h, terms[j].goal) / v).collect();
-            waypoints[k].iter().map(|w| if let Waypoint::Goal(h) = *w { to_goals(h) } else { Vec::new() }).collect()
-        })
-        .collect();
+    let drives = goal_drives(&terms, &of_person, &waypoints, travel, v);
     let gain = |r: usize, k: usize, w: Waypoint, drive: &[f64], best: &[f64]| -> f64 {
         let of_k = of_person[k].clone();
         if let Waypoint::Goal(h) = w {
@@ -301,15 +299,11 @@ pub fn place_for_latency(
         top
     };
     let mut served_times = vec![0usize; people.len()];
-    let mut bounds = Vec::with_capacity(robots.len() * people.len());
-    for r in 0..robots.len() {
-        for k in 0..people.len() {
-            if let Some((gain, i)) = best_waypoint(r, k, &best) {
-                bounds.push(Bound { gain, r, k, i, version: 0 });
-            }
-        }
-    }
-    let mut heap = std::collections::BinaryHeap::from(bounds);
+    // Collected as a vector in (robot, person) order and heapified, as `BinaryHeap::from`.
+    let mut heap: std::collections::BinaryHeap<Bound> = (0..robots.len())
+        .flat_map(|r| (0..people.len()).map(move |k| (r, k)))
+        .filter_map(|(r, k)| best_waypoint(r, k, &best).map(|(gain, i)| Bound { gain, r, k, i, version: 0 }))
+        .collect();
     let mut left = robots.len();
     while left > 0 {
         let Some(top) = heap.pop() else { break };
@@ -339,6 +333,23 @@ pub fn place_for_latency(
         .iter()
         .enumerate()
         .map(|(r, &position)| served.target(r, position, chosen[r], people, travel, settings))
+        .collect()
+}
+
+/// Per person and goal waypoint, the drive from the waypoint to each of the person's goals
+/// in seconds, looked up once a round: the same for every robot (empty for the others).
+fn goal_drives(
+    terms: &[Term],
+    of_person: &[std::ops::Range<usize>],
+    waypoints: &[Vec<Waypoint>],
+    travel: &impl TravelDistances,
+    v: f64,
+) -> Vec<Vec<Vec<f64>>> {
+    let to_goals = |k: usize, h| of_person[k].clone().map(|j| travel.goal_to_goal(h, terms[j].goal) / v).collect();
+    (0..waypoints.len())
+        .map(|k| {
+            waypoints[k].iter().map(|w| if let Waypoint::Goal(h) = *w { to_goals(k, h) } else { Vec::new() }).collect()
+        })
         .collect()
 }
 
