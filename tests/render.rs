@@ -83,16 +83,7 @@ fn a_recording_gives_one_png_per_interval_with_the_robots_targets() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stdout(&o).contains("pictures"), "{}", stdout(&o));
     let recording = Recording::open(&file).unwrap();
-    let times: Vec<f64> = recording
-        .events
-        .iter()
-        .filter_map(|e| match e {
-            Event::Input { received, .. } => Some(*received),
-            Event::Round { now, .. } => Some(*now),
-            Event::RobotAlive { at, .. } => Some(*at),
-            _ => None,
-        })
-        .collect();
+    let times: Vec<f64> = recording.events.iter().filter_map(Event::time).collect();
     let span = times.iter().copied().fold(f64::MIN, f64::max) - times[0];
     let mut names: Vec<String> =
         std::fs::read_dir(&frames).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
@@ -110,12 +101,7 @@ fn a_recording_gives_one_png_per_interval_with_the_robots_targets() {
     let mut targets = std::collections::BTreeMap::new();
     let mut next = start + 1.0;
     for e in &recording.events {
-        let t = match e {
-            Event::Input { received, .. } => Some(*received),
-            Event::Round { now, .. } => Some(*now),
-            Event::RobotAlive { at, .. } => Some(*at),
-            _ => None,
-        };
+        let t = e.time();
         while t.is_some_and(|t| t > next) {
             frames_targets.push(targets.clone());
             next += 1.0;

@@ -336,7 +336,6 @@ fn write_outputs(args: &Args, report: &Report) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A recording's floor is named by its file.
 /// `eval` on whole buildings (module [`super::building`]).
 fn run_buildings(
     args: &Args,
@@ -363,6 +362,7 @@ fn run_buildings(
     Ok(())
 }
 
+/// A recording's floor is named by its file.
 fn site_name(file: &std::path::Path) -> String {
     file.file_stem().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into_owned())
 }

@@ -7,6 +7,8 @@ use super::common::{last_region, parse_pose, ScenarioArgs};
 use super::recording::scenario_of;
 use anyhow::{bail, Context};
 use foresight::core::scenario::Scenario;
+use foresight::core::tracking::RobotObs;
+use foresight::engine::Robots;
 use foresight::node::Config;
 use foresight::proto;
 use foresight::record::{Event, InputKind, Recording};
@@ -97,6 +99,13 @@ struct Seen {
 }
 
 impl Seen {
+    /// Robots no longer present.
+    fn forget(&mut self, gone: Vec<String>) {
+        for id in gone {
+            self.robots.remove(&id);
+        }
+    }
+
     fn scene(&self, s: &Scenario, at: f64, start: f64) -> Scene {
         let people = self.people.values().filter(|(_, t)| at - t <= PERSON_SHOWN_S).map(|(b, _)| b);
         let robots = self.robots.iter().map(|(id, (pose, placement))| (id.as_str(), pose.as_ref(), placement.as_ref()));
@@ -117,17 +126,14 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
         tracing::warn!(file = %file.display(), "the recording holds no beliefs or placements (`foresight replay --out` computes them)");
     }
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create the directory", out.display()))?;
-    let time = |e: &Event| match e {
-        Event::Input { received, .. } => Some(*received),
-        Event::RobotAlive { at, .. } | Event::RobotLease { at, .. } => Some(*at),
-        Event::Round { now, .. } => Some(*now),
-        Event::Belief { .. } | Event::Placement { .. } => None,
-    };
-    let Some(start) = recording.events.iter().find_map(time) else {
+    let Some(start) = recording.events.iter().find_map(Event::time) else {
         bail!("{}: the recording holds no events to draw", file.display());
     };
     let rasterizer = Rasterizer::new();
     let (mut seen, mut now, mut next, mut written) = (Seen::default(), start, start + every, 0usize);
+    // The presence of robots without a token (ROS 2, LCM, Open-RMF: their leases), decided
+    // as the engine decides it.
+    let mut leased = Robots::new(usize::MAX);
     let mut write = |seen: &Seen, at: f64| -> anyhow::Result<()> {
         let path = out.join(format!("frame-{written:04}.png"));
         let png = rasterizer.png(&scenario, &seen.scene(&scenario, at, start))?;
@@ -136,22 +142,33 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
         Ok(())
     };
     for e in &recording.events {
-        if let Some(t) = time(e) {
+        if let Some(t) = e.time() {
             // Every interval that ended before this event is drawn as it stood.
             while t > next {
+                seen.forget(leased.expire(next));
                 write(&seen, next)?;
                 next += every;
             }
             now = now.max(t);
         }
         match e {
-            Event::Input { kind: InputKind::RobotState, payload, .. } => {
+            Event::Input { kind: InputKind::RobotState, payload, received, .. } => {
                 if let Ok(state) = proto::RobotState::decode(&payload[..]) {
+                    if let Ok(obs) = RobotObs::try_from(state.clone()) {
+                        let _ = leased.observe(obs, *received);
+                    }
                     seen.robots.entry(state.robot_id).or_default().0 = state.pose;
                 }
             }
             Event::RobotAlive { robot_id, alive: false, .. } => {
                 seen.robots.remove(robot_id);
+            }
+            Event::RobotLease { robot_id, lease_s, .. } => {
+                // An ended lease ends the robot's presence at once.
+                let ended = !(lease_s.is_finite() && *lease_s > 0.0);
+                if leased.set_lease(robot_id, *lease_s).is_ok() && ended {
+                    seen.robots.remove(robot_id);
+                }
             }
             Event::Belief { key, payload } => {
                 let b = proto::GoalBelief::decode(&payload[..])
@@ -167,6 +184,7 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
             _ => {}
         }
     }
+    seen.forget(leased.expire(now));
     write(&seen, now)?;
     println!("wrote {written} pictures ({every} s apart) to {}", out.display());
     Ok(())

@@ -342,12 +342,7 @@ impl Engine {
     /// tests). Returns what became of it for people (`None` for a robot state, which is
     /// taken or counted as refused or stale).
     pub fn observe(&mut self, observation: Observation) -> Option<Outcome> {
-        let received = match &observation {
-            Observation::Detection(d) => d.stamp,
-            Observation::Range(r) => r.stamp,
-            Observation::Interaction(i) => i.stamp,
-            Observation::Robot(r) => r.stamp,
-        };
+        let received = observation.stamp();
         self.take(observation, received)
     }
 

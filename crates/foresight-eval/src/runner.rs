@@ -493,6 +493,7 @@ fn score_test_walks(
         let idx = t.observed();
         let obs: Vec<_> = idx.iter().map(|&i| t.poses[i].pose).collect();
         let at: Vec<f64> = idx.iter().map(|&i| t.poses[i].t / t.duration().max(1e-9)).collect();
+        let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
         let passes = passes_another_region(floor, t);
         out.same_path_trajectories += usize::from(passes);
         for (m, p) in prepared.predictors.iter().enumerate() {
@@ -508,8 +509,7 @@ fn score_test_walks(
             }
             out.walk_clean[m].push(walk);
             let c = convergence(&preds, &at, truth);
-            let times: Vec<f64> = idx.iter().map(|&i| t.poses[i].t).collect();
-            out.clean_predictions[m].push((times, preds.clone()));
+            out.clean_predictions[m].push((times.clone(), preds.clone()));
             if Some(m) == example_method
                 && out.example.is_none()
                 && preds.len() >= 8

@@ -14,7 +14,6 @@ use super::input_keys::{KeyRef, KeySightings};
 use super::keys::Keys;
 use super::stats::{PerTopic, StatsHandle, Topic};
 use foresight_core::tracking::Observation;
-use foresight_wire::proto;
 use tokio::sync::mpsc;
 use tracing::debug;
 use zenoh::bytes::{Encoding, ZBytes};
@@ -57,24 +56,12 @@ impl Input {
 
 /// The full protobuf name of a topic's message.
 pub fn message_name(topic: Topic) -> &'static str {
-    use codec::Schema;
-    match topic {
-        Topic::Detections => proto::PersonDetection::NAME,
-        Topic::Ranges => proto::RangeReading::NAME,
-        Topic::Interactions => proto::Interaction::NAME,
-        Topic::RobotStates => proto::RobotState::NAME,
-    }
+    topic.kind().schema()
 }
 
 /// Payload → validated observation of the topic's message.
 pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError> {
-    let bytes = payload.to_bytes();
-    Ok(match topic {
-        Topic::Detections => Observation::Detection(codec::decode_validated::<proto::PersonDetection, _>(&bytes)?),
-        Topic::Ranges => Observation::Range(codec::decode_validated::<proto::RangeReading, _>(&bytes)?),
-        Topic::Interactions => Observation::Interaction(codec::decode_validated::<proto::Interaction, _>(&bytes)?),
-        Topic::RobotStates => Observation::Robot(codec::decode_validated::<proto::RobotState, _>(&bytes)?),
-    })
+    topic.kind().decode(&payload.to_bytes())
 }
 
 /// Each topic's encoding (`application/protobuf;foresight.v1.NAME`), built once.
@@ -82,13 +69,7 @@ struct Expected(PerTopic<Encoding>);
 
 impl Expected {
     fn new() -> Expected {
-        let of = |topic| match topic {
-            Topic::Detections => codec::encoding::<proto::PersonDetection>(),
-            Topic::Ranges => codec::encoding::<proto::RangeReading>(),
-            Topic::Interactions => codec::encoding::<proto::Interaction>(),
-            Topic::RobotStates => codec::encoding::<proto::RobotState>(),
-        };
-        Expected(PerTopic::from_fn(of))
+        Expected(PerTopic::from_fn(|topic| Encoding::APPLICATION_PROTOBUF.with_schema(message_name(topic))))
     }
 
     fn check(&self, topic: Topic, encoding: &Encoding) -> Result<(), DecodeError> {

@@ -176,6 +176,16 @@ impl<T> std::ops::IndexMut<Topic> for PerTopic<T> {
 
 impl Topic {
     pub(super) const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
+    /// The message the topic carries.
+    pub(super) fn kind(self) -> foresight_wire::InputKind {
+        use foresight_wire::InputKind;
+        match self {
+            Topic::Detections => InputKind::Detection,
+            Topic::Ranges => InputKind::Range,
+            Topic::Interactions => InputKind::Interaction,
+            Topic::RobotStates => InputKind::RobotState,
+        }
+    }
     pub(super) fn name(self) -> &'static str {
         match self {
             Topic::Detections => "detections",

@@ -34,7 +34,8 @@ pub enum Event {
     /// A robot appeared or went.
     RobotAlive { robot_id: String, alive: bool, at: f64 },
     /// A robot's adapter declared its lease: present while its states come at most
-    /// `lease_s` apart (`lease_s` <= 0: that presence ended).
+    /// `lease_s` apart (a `lease_s` that is not a positive, finite time: that presence
+    /// ended; `foresight_engine::Robots::set_lease`).
     RobotLease { robot_id: String, lease_s: f64, at: f64 },
     /// A belief round at this time (exactly as the engine got it).
     Round { now: f64, epoch: u64 },
@@ -42,6 +43,19 @@ pub enum Event {
     Belief { key: String, payload: Vec<u8> },
     /// A placement the round before it put out.
     Placement { key: String, payload: Vec<u8> },
+}
+
+impl Event {
+    /// When the node took it (inputs, robots' presence, rounds); `None` for the outputs,
+    /// which belong to the round before them.
+    pub fn time(&self) -> Option<f64> {
+        match self {
+            Event::Input { received, .. } => Some(*received),
+            Event::RobotAlive { at, .. } | Event::RobotLease { at, .. } => Some(*at),
+            Event::Round { now, .. } => Some(*now),
+            Event::Belief { .. } | Event::Placement { .. } => None,
+        }
+    }
 }
 
 /// A recording read into memory.
@@ -94,7 +108,7 @@ fn invalid(path: &Path, what: String) -> ReadError {
 /// channels are kept because every later message is checked against them.
 #[derive(Default)]
 struct Scan {
-    schemas: HashMap<u16, (String, String)>,
+    schemas: HashMap<u16, String>,
     /// Channel id → (topic, what it carries).
     channels: HashMap<u16, (String, Carries)>,
     metadata: HashMap<String, BTreeMap<String, String>>,
@@ -121,10 +135,10 @@ impl Scan {
                 if data.is_empty() {
                     return Err(invalid(format!("schema {} (`{}`) has no descriptor set", header.id, header.name)));
                 }
-                self.schemas.insert(header.id, (header.name, header.encoding));
+                self.schemas.insert(header.id, header.name);
             }
             Record::Channel(c) => {
-                let Some((schema, _)) = self.schemas.get(&c.schema_id) else {
+                let Some(schema) = self.schemas.get(&c.schema_id) else {
                     return Err(invalid(format!("channel `{}` has no schema (id {})", c.topic, c.schema_id)));
                 };
                 if c.message_encoding != MESSAGE_ENCODING {

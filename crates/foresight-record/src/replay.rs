@@ -65,15 +65,6 @@ pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
     ReplayRound { now, beliefs, placements }
 }
 
-fn event_time(e: &Event) -> Option<f64> {
-    match e {
-        Event::Input { received, .. } => Some(*received),
-        Event::RobotAlive { at, .. } | Event::RobotLease { at, .. } => Some(*at),
-        Event::Round { now, .. } => Some(*now),
-        Event::Belief { .. } | Event::Placement { .. } => None,
-    }
-}
-
 /// Replays `events` (one recording's, or several in order) through `engine`, calling
 /// `on_round` after each round with its outputs, the replay's counts so far (that round
 /// included; `wall_s` is set at the end) and the engine (its counters). `compare`: the
@@ -87,8 +78,8 @@ pub fn replay(
 ) -> ReplayStats {
     let mut stats = ReplayStats::default();
     let started = Instant::now();
-    let first = events.iter().find_map(event_time);
-    let last = events.iter().rev().find_map(event_time);
+    let first = events.iter().find_map(Event::time);
+    let last = events.iter().rev().find_map(Event::time);
     stats.recorded_span_s = match (first, last) {
         (Some(a), Some(b)) => (b - a).max(0.0),
         _ => 0.0,
@@ -97,7 +88,7 @@ pub fn replay(
     while i < events.len() {
         let event = &events[i];
         i += 1;
-        if let (Pacing::Speed(speed), Some(t0), Some(t)) = (pacing, first, event_time(event)) {
+        if let (Pacing::Speed(speed), Some(t0), Some(t)) = (pacing, first, event.time()) {
             let due = Duration::from_secs_f64(((t - t0) / speed).max(0.0));
             if let Some(wait) = due.checked_sub(started.elapsed()) {
                 std::thread::sleep(wait);

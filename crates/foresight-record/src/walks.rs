@@ -207,8 +207,6 @@ pub fn reconstruct_events<'a>(
 /// reading or an interaction may still arrive out of stamp order.
 struct Replay<'s> {
     scenario: &'s Scenario,
-    /// The tracker's interaction radius, for interactions that name a class.
-    radius: f64,
     tracker: Tracker,
     skipped: Skipped,
     detections: u64,
@@ -223,10 +221,8 @@ struct Replay<'s> {
 
 impl<'s> Replay<'s> {
     fn new(scenario: &'s Scenario, settings: TrackerSettings) -> Replay<'s> {
-        let radius = settings.interaction_radius_m;
         Replay {
             scenario,
-            radius,
             tracker: Tracker::new(settings),
             skipped: Skipped::default(),
             detections: 0,
@@ -303,7 +299,7 @@ impl<'s> Replay<'s> {
         let object = match &i.target {
             InteractionTarget::Object(id) => scenario.object(id).map(|(o, _)| o),
             InteractionTarget::Class { class, position } => scenario
-                .nearest_object_of_class(class, *position, self.radius)
+                .nearest_object_of_class(class, *position, self.tracker.settings().interaction_radius_m)
                 .and_then(|o| scenario.object(&o.id))
                 .map(|(o, _)| o),
         };

@@ -12,8 +12,9 @@
 //! publisher of its pose topic is in the ROS graph (told to the node as a liveliness token:
 //! a parked robot whose amcl runs stays) or its poses come within `robot_timeout_s` (its
 //! lease, declared at start); the engine decides, in explicit time. Its states are stamped
-//! with the time they arrived (robots on simulated time stay comparable). The node and every publisher and subscriber are announced with rmw_zenoh
-//! liveliness tokens, so `ros2 node list` and `ros2 topic list` show them.
+//! with the time they arrived (robots on simulated time stay comparable). The node and
+//! every publisher and subscriber are announced with rmw_zenoh liveliness tokens, so
+//! `ros2 node list` and `ros2 topic list` show them.
 //!
 //! The cache is read with zenoh-ext's `AdvancedSubscriber`, the implementation behind
 //! rmw_zenoh's own (zenoh-c wraps it), rather than by querying `<key>/@adv/...` by hand: the
@@ -126,7 +127,7 @@ pub struct Ros2Adapter {
     tokens: Vec<String>,
     _declared: Vec<zenoh::liveliness::LivelinessToken>,
     _subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
-    _pose_subscribers: Vec<zenoh_ext::AdvancedSubscriber<()>>,
+    _pose_subscribers: Vec<PoseSubscriber>,
     _graph: zenoh::pubsub::Subscriber<()>,
 }
 

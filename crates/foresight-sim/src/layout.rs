@@ -224,7 +224,8 @@ fn programme(kind: FloorKind, has_end_room: bool, rng: &mut ChaCha8Rng) -> (Vec<
 /// The drawn dimensions of a plan, and the wall bands they put the rows and corridor in.
 ///
 /// Kept together because every later phase (the end room, the rows, the doors) reads
-/// them; drawing them first, in a fixed order, keeps the random stream the same.
+/// them; they are drawn first, in a fixed order, and every floor depends on that order of
+/// draws.
 struct PlanDims {
     width: f64,
     depth: f64,

@@ -66,10 +66,11 @@ thread_local! {
 /// smallest tentative distance of any unsettled cell, and settling it is a Dijkstra step.
 /// A cell queued twice is skipped the second time (it is settled: its distance negated).
 ///
-/// The operations on the distances, and their order, are those of the plain loop over
-/// the move mask with two growing vectors: all eight moves of an open cell are tried in
-/// move order without walking the mask, and the queues are written at their tails in one
-/// preallocated buffer, so every value is the same to the last bit.
+/// Moves are relaxed in move order and each queue is FIFO by push order (all eight moves of
+/// an open cell are tried without walking its mask; the queues live at the tails of one
+/// preallocated buffer), so the distances do not depend on how the mask is walked or where
+/// the queues are kept, and every stored length is the exact one rounded (tested against
+/// exact integer path lengths in `field/tests.rs`).
 ///
 /// It is long because it is the field build's inner loop (BENCHMARKS.md, part 2): the
 /// queues, the distances and the block numbering stay in locals the compiler keeps in

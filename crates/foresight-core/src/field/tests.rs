@@ -537,7 +537,7 @@ fn assert_field_is_exact(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cel
 
 #[test]
 fn exact_units_round_to_the_nearest() {
-    // 3 + 2·√2 = 5.828427…; ·16 = 93.2548…; ·4096 = 23873.00…
+    // 3 + 2·√2 = 5.828427…; ·16 = 93.2548…; ·4096 = 23873.24…
     let e = Exact { straight: 3, diagonal: 2 };
     assert_eq!(e.units(0), 6);
     assert_eq!(e.units(4), 93);
@@ -565,8 +565,8 @@ fn irregular_grid(w: usize, h: usize) -> OccupancyGrid {
         let border = x == 0 || y == 0 || x == w - 1 || y == h - 1;
         !border && (room_walls || diagonal || shallow || pillar || pocket_ring)
     };
-    let walls: Vec<bool> = (0..w * h).map(|c| wall(c % w, c / w)).collect();
-    random_grid(w, h, &walls)
+    let state = |x, y| if wall(x, y) { CellState::Occupied } else { CellState::Free };
+    OccupancyGrid::from_fn(w, h, 0.05, Point2::new(-1.0, 2.0), 0.0, state).unwrap()
 }
 
 #[test]

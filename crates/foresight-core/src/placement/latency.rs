@@ -260,38 +260,29 @@ pub fn place_for_latency(
     // only shrinks as the person's `best` falls, so a gain computed earlier bounds the
     // current one. The top bound is recomputed when the person was served since, and
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
-    //
-    let v = settings.robot_speed_mps;
-    let drives = goal_drives(&terms, &of_person, &waypoints, travel, v);
-    let gain = |r: usize, k: usize, w: Waypoint, drive: &[f64], best: &[f64]| -> f64 {
-        let of_k = of_person[k].clone();
-        if let Waypoint::Goal(h) = w {
-            // `latency_reached` of a goal waypoint with its drive looked up: the same values.
-            let to_w = at[r].to_goal[h] / v;
-            return of_k
-                .zip(drive)
-                .map(|(j, &w_to_g)| {
-                    let l = (w_to_g + (to_w - terms[j].eta_s).max(0.0)).min(UNSERVED_S);
-                    terms[j].weight * (best[j] - l).max(0.0)
-                })
-                .sum();
-        }
+    let drives = goal_drives(&terms, &of_person, &waypoints, travel, settings.robot_speed_mps);
+    // Robot `r` at person `k`'s waypoint `i`: the latency of each of the person's terms.
+    let latencies = |r: usize, k: usize, i: usize| {
+        let (w, robot, terms) = (waypoints[k][i], &at[r], &terms);
         let reach = match w {
-            Waypoint::Follow(f) => reach_s(&at[r], &people[f], settings),
+            Waypoint::Follow(f) => reach_s(robot, &people[f], settings),
             _ => 0.0,
         };
-        of_k.map(|j| {
-            let l = latency_reached(&at[r], w, &terms[j], reach, people, travel, settings);
-            terms[j].weight * (best[j] - l).max(0.0)
-        })
-        .sum()
+        let drive = drives[k][i].iter().copied().chain(std::iter::repeat(0.0));
+        of_person[k]
+            .clone()
+            .zip(drive)
+            .map(move |(j, drive_s)| (j, latency_reached(robot, w, &terms[j], reach, drive_s, people, settings)))
+    };
+    let gain = |r: usize, k: usize, i: usize, best: &[f64]| -> f64 {
+        latencies(r, k, i).map(|(j, l)| terms[j].weight * (best[j] - l).max(0.0)).sum()
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
     // on ties, as the plain greedy's scan), so the heap holds robots × people entries.
     let best_waypoint = |r: usize, k: usize, best: &[f64]| -> Option<(f64, usize)> {
         let mut top: Option<(f64, usize)> = None;
-        for (i, &w) in waypoints[k].iter().enumerate() {
-            let g = gain(r, k, w, &drives[k][i], best);
+        for i in 0..waypoints[k].len() {
+            let g = gain(r, k, i, best);
             if g > 0.0 && top.is_none_or(|(t, _)| g > t) {
                 top = Some((g, i));
             }
@@ -316,12 +307,10 @@ pub fn place_for_latency(
             }
             continue;
         }
-        let w = waypoints[top.k][top.i];
-        chosen[top.r] = Some(w);
+        chosen[top.r] = Some(waypoints[top.k][top.i]);
         left -= 1;
         served_times[top.k] += 1;
-        for j in of_person[top.k].clone() {
-            let l = latency(&at[top.r], w, &terms[j], people, travel, settings);
+        for (j, l) in latencies(top.r, top.k, top.i) {
             if l < best[j] {
                 best[j] = l;
                 by[j] = Some(top.r);
@@ -441,10 +430,12 @@ impl Ord for Bound {
     }
 }
 
-/// The latency robot `r` gives term `t` when sent to `w`, seconds. A robot follows a
-/// person for that person's own arrival only: it reaches them, waits beside a standing
-/// person (at [`LatencySettings::follow_distance_m`]) until they set off, and trails them
-/// to the goal, so it is there after the person unless it outruns them.
+/// The latency robot `r` gives term `t` when sent to `w`, seconds, everything looked up
+/// afresh (the tests' reference; the greedy looks the drives and reaches up once). A robot
+/// follows a person for that person's own arrival only: it reaches them, waits beside a
+/// standing person (at [`LatencySettings::follow_distance_m`]) until they set off, and
+/// trails them to the goal, so it is there after the person unless it outruns them.
+#[cfg(test)]
 fn latency(
     r: &RobotAt,
     w: Waypoint,
@@ -453,11 +444,12 @@ fn latency(
     travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> f64 {
-    let reach = match w {
-        Waypoint::Follow(k) => reach_s(r, &people[k], settings),
-        _ => 0.0,
+    let (reach, drive_s) = match w {
+        Waypoint::Follow(k) => (reach_s(r, &people[k], settings), 0.0),
+        Waypoint::Goal(h) => (0.0, travel.goal_to_goal(h, t.goal) / settings.robot_speed_mps),
+        Waypoint::Stay => (0.0, 0.0),
     };
-    latency_reached(r, w, t, reach, people, travel, settings)
+    latency_reached(r, w, t, reach, drive_s, people, settings)
 }
 
 /// When a following robot may set off behind the person: once it has reached them and
@@ -466,22 +458,22 @@ fn reach_s(r: &RobotAt, person: &ArrivalForecast, settings: &LatencySettings) ->
     (person_distance(r, person) / settings.robot_speed_mps).max(person.dwell_s)
 }
 
-/// [`latency`] with the following robot's [`reach_s`] of `w`'s person given (read only
-/// for [`Waypoint::Follow`]): it is the same for every term of that person, and costs a
-/// scan of their goals.
+/// The latency robot `r` gives term `t` at `w` with what the round looked up once: the
+/// following robot's [`reach_s`] of `w`'s person (read only for [`Waypoint::Follow`]; the
+/// same for every term of that person, and a scan of their goals) and the drive from a
+/// goal waypoint to the term's goal, seconds (read only for [`Waypoint::Goal`]).
 fn latency_reached(
     r: &RobotAt,
     w: Waypoint,
     t: &Term,
     reach: f64,
+    drive_s: f64,
     people: &[ArrivalForecast],
-    travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> f64 {
     let v = settings.robot_speed_mps;
-    let fixed = |to_w: f64, w_to_g: f64| (w_to_g / v + (to_w / v - t.eta_s).max(0.0)).min(UNSERVED_S);
     match w {
-        Waypoint::Goal(h) => fixed(r.to_goal[h], travel.goal_to_goal(h, t.goal)),
+        Waypoint::Goal(h) => (drive_s + (r.to_goal[h] / v - t.eta_s).max(0.0)).min(UNSERVED_S),
         Waypoint::Follow(k) if k == t.person => {
             let person = &people[k];
             let keep = if person.walking { 0.0 } else { settings.follow_distance_m };

@@ -162,6 +162,18 @@ pub enum Observation {
     Robot(RobotObs),
 }
 
+impl Observation {
+    /// When it was valid: its sender's stamp.
+    pub fn stamp(&self) -> Stamp {
+        match self {
+            Observation::Detection(d) => d.stamp,
+            Observation::Range(r) => r.stamp,
+            Observation::Interaction(i) => i.stamp,
+            Observation::Robot(r) => r.stamp,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

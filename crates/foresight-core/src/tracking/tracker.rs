@@ -255,11 +255,12 @@ impl<S: Default> Tracker<S> {
     /// observed: its ids within `max_id_bytes`, its stamp within `stamp_window_s` of
     /// `received`. What is refused is counted.
     pub fn admit(&mut self, observation: &Observation, received: Stamp) -> bool {
-        let (stamp, ids): (Stamp, [&str; 2]) = match observation {
-            Observation::Detection(d) => (d.stamp, [&d.person_id, &d.sensor_id]),
-            Observation::Range(r) => (r.stamp, [&r.person_id, &r.sensor_id]),
-            Observation::Interaction(i) => (i.stamp, [&i.person_id, &i.sensor_id]),
-            Observation::Robot(r) => (r.stamp, [&r.robot_id, ""]),
+        let stamp = observation.stamp();
+        let ids: [&str; 2] = match observation {
+            Observation::Detection(d) => [&d.person_id, &d.sensor_id],
+            Observation::Range(r) => [&r.person_id, &r.sensor_id],
+            Observation::Interaction(i) => [&i.person_id, &i.sensor_id],
+            Observation::Robot(r) => [&r.robot_id, ""],
         };
         if ids.iter().any(|id| id.len() > self.settings.max_id_bytes) {
             self.counters.ids_too_long += 1;

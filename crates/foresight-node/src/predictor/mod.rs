@@ -405,15 +405,7 @@ impl Predictor {
     fn on_adapter_input(&mut self, input: AdapterInput) {
         match input {
             AdapterInput::Message(message) => self.on_adapter_message(message),
-            AdapterInput::RobotAlive { robot_id, alive } => {
-                let at = super::now();
-                for tap in &mut self.input_taps {
-                    tap.robot_alive(&robot_id, alive, at);
-                }
-                if self.engine.robot_alive(&robot_id, alive) {
-                    info!(robot = robot_id, "{}", if alive { "robot appeared" } else { "robot gone" });
-                }
-            }
+            AdapterInput::RobotAlive { robot_id, alive } => self.robot_alive(&robot_id, alive),
             AdapterInput::RobotLease { robot_id, lease_s } => {
                 let at = super::now();
                 for tap in &mut self.input_taps {
@@ -458,15 +450,20 @@ impl Predictor {
             debug!(key, "ignoring a liveliness token that is not a robot id");
             return;
         };
-        let alive = sample.kind() == SampleKind::Put;
+        self.robot_alive(&id, sample.kind() == SampleKind::Put);
+        self.sync_stats();
+    }
+
+    /// A robot's liveliness token (or an adapter's word for it) came or went: told to the
+    /// taps, then to the engine.
+    fn robot_alive(&mut self, id: &str, alive: bool) {
         let at = super::now();
         for tap in &mut self.input_taps {
-            tap.robot_alive(&id, alive, at);
+            tap.robot_alive(id, alive, at);
         }
-        if self.engine.robot_alive(&id, alive) {
+        if self.engine.robot_alive(id, alive) {
             info!(robot = id, "{}", if alive { "robot appeared" } else { "robot gone" });
         }
-        self.sync_stats();
     }
 
     async fn on_regions_query(&self, query: &Query) {
