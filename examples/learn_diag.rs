@@ -1,4 +1,4 @@
-//! Diagnostic of `eval --learn` (EVALUATION.md, "Learning each building's habits"): what
+//! Diagnostic of `eval --learn` (docs/evaluation/habits.md): what
 //! the walks teach, against the behaviour table's rows, and how the predictor scores with
 //! fixed models (the configured one, 161-transition samples, the table itself, counts
 //! learned from walks).

@@ -21,6 +21,7 @@
 //! - [`certs`]: development certificates and configs (`foresight certs`).
 //!
 //! An embedder who only predicts depends on `foresight-core` alone.
+pub use foresight_adapter as adapter;
 #[cfg(feature = "bench")]
 pub use foresight_bench as bench;
 pub use foresight_core as core;

@@ -4,9 +4,9 @@
 //! ([`recorder_hooks`]), and so do tests that record a node in process. And the way
 //! back: the building a recording carries ([`recorded_building`]).
 
+use crate::adapter::{Adapter, InputTap, PublishedRound};
 use crate::files::scenario::{build_scenario, ScenarioFiles};
 use crate::files::{LoadError, LoadOptions, Loaded};
-use crate::node::{Adapter, InputTap, PublishedRound};
 use crate::record::{Recorder, RecorderHandle, RecordingHeader};
 use std::path::PathBuf;
 

@@ -235,3 +235,96 @@ fn the_length_check_counts_a_function_as_rustfmt_writes_it() {
     assert_eq!((found[0].name.as_str(), found[0].lines, found[0].reasoned), ("long", 103, false));
     assert_eq!((found[1].name.as_str(), found[1].reasoned), ("reasoned", true));
 }
+
+/// The public names at the top of a crate (`pub mod`, `pub use` leaves, `pub` items of
+/// its `lib.rs`): what a user of the crate can name without going through a module.
+fn top_level_public_names(lib_rs: &Path) -> BTreeSet<String> {
+    /// `parent` names a `self` leaf (`use a::b::{self}` names `b`).
+    fn leaves(tree: &syn::UseTree, parent: Option<&syn::Ident>, out: &mut BTreeSet<String>) {
+        let name = match tree {
+            syn::UseTree::Path(p) => return leaves(&p.tree, Some(&p.ident), out),
+            syn::UseTree::Group(g) => return g.items.iter().for_each(|t| leaves(t, parent, out)),
+            syn::UseTree::Name(n) if n.ident == "self" => parent.expect("`self` below a path").to_string(),
+            syn::UseTree::Name(n) => n.ident.to_string(),
+            syn::UseTree::Rename(r) => r.rename.to_string(),
+            syn::UseTree::Glob(_) => "*".to_owned(),
+        };
+        out.insert(name);
+    }
+    let text = std::fs::read_to_string(lib_rs).unwrap();
+    let file = syn::parse_file(&text).unwrap_or_else(|e| panic!("{}: {e}", lib_rs.display()));
+    let mut names = BTreeSet::new();
+    for item in &file.items {
+        let (vis, ident) = match item {
+            syn::Item::Use(u) => {
+                if matches!(u.vis, syn::Visibility::Public(_)) {
+                    leaves(&u.tree, None, &mut names);
+                }
+                continue;
+            }
+            syn::Item::Mod(i) => (&i.vis, &i.ident),
+            syn::Item::Fn(i) => (&i.vis, &i.sig.ident),
+            syn::Item::Struct(i) => (&i.vis, &i.ident),
+            syn::Item::Enum(i) => (&i.vis, &i.ident),
+            syn::Item::Trait(i) => (&i.vis, &i.ident),
+            syn::Item::Type(i) => (&i.vis, &i.ident),
+            syn::Item::Const(i) => (&i.vis, &i.ident),
+            syn::Item::Static(i) => (&i.vis, &i.ident),
+            _ => continue,
+        };
+        if matches!(vis, syn::Visibility::Public(_)) {
+            names.insert(ident.to_string());
+        }
+    }
+    names
+}
+
+/// The names a line of ARCHITECTURE.md's "Public surfaces" gives its crate: every code
+/// span after the crate's own (`- \`foresight-x\`: modules \`a\`; types \`B\``).
+fn documented_public_names(line: &str) -> (String, BTreeSet<String>) {
+    let mut spans = line.split('`').skip(1).step_by(2);
+    let krate = spans.next().expect("the line names its crate").to_owned();
+    (krate, spans.map(str::to_owned).collect())
+}
+
+#[test]
+fn every_crate_exposes_exactly_the_names_architecture_md_lists() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("ARCHITECTURE.md")).unwrap();
+    let section = doc.split("\n## Public surfaces\n").nth(1).expect("ARCHITECTURE.md has a section Public surfaces");
+    let section = section.split("\n## ").next().unwrap();
+    let mut listed = BTreeSet::new();
+    let mut wrong = Vec::new();
+    for line in section.lines().filter(|l| l.starts_with("- `foresight")) {
+        let (krate, documented) = documented_public_names(line);
+        let lib = if krate == "foresight" {
+            root.join("src/lib.rs")
+        } else {
+            root.join("crates").join(&krate).join("src/lib.rs")
+        };
+        let actual = top_level_public_names(&lib);
+        if actual != documented {
+            let undocumented: Vec<_> = actual.difference(&documented).collect();
+            let missing: Vec<_> = documented.difference(&actual).collect();
+            wrong.push(format!("{krate}: public but not listed {undocumented:?}; listed but not public {missing:?}"));
+        }
+        listed.insert(krate);
+    }
+    assert_eq!(listed, workspace_members(), "one line per crate");
+    assert!(wrong.is_empty(), "ARCHITECTURE.md's public surfaces:\n{}", wrong.join("\n"));
+}
+
+#[test]
+fn the_surface_check_reads_use_trees_and_code_spans() {
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("lib.rs");
+    std::fs::write(
+        &lib,
+        "pub mod a;\nmod b;\npub use b::{C, d::{E as F, self}};\npub(crate) fn g() {}\npub fn h() {}\n",
+    )
+    .unwrap();
+    let expected: BTreeSet<String> = ["a", "C", "F", "d", "h"].map(str::to_owned).into();
+    assert_eq!(top_level_public_names(&lib), expected);
+    let (krate, names) = documented_public_names("- `foresight-x`: modules `a`, `b`; types `C` (the `C` of Eq. 9)");
+    assert_eq!((krate.as_str(), names), ("foresight-x", ["a", "b", "C"].map(str::to_owned).into()));
+}

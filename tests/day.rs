@@ -4,13 +4,13 @@
 //! arrivals, latencies and robot metres as the in-process engine.
 
 use crate::node::harness::{endpoint, free_port, inputs_routed, keys, put, session, settle, within, SITE};
+use foresight::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound};
 use foresight::core::filter::BeliefMethod;
 use foresight::core::model::TransitionCounts;
 use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
 use foresight::engine::PlacementObjective;
 use foresight::eval::behaviour::Behaviour;
-use foresight::node::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound};
-use foresight::node::config::Rounds;
+use foresight::node::Rounds;
 use foresight::node::{Mode, NodeParams, NodeSettings, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
 use foresight::wire::{stamp_from_proto, stamp_to_proto};

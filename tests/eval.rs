@@ -32,7 +32,7 @@ fn quick_benchmark_has_the_interfaces_shape_and_the_papers_ordering() {
     assert!(acc("regions-unobserved") > acc("objects-unobserved"), "{}", v["methods"]);
     assert!(acc("regions-observed") > acc("trajectory-hmm"), "{}", v["methods"]);
     // Objects over trajectories holds here for top 5 % (the paper: 0.68 vs 0.57); on plain
-    // accuracy the two are close on our floors (EVALUATION.md explains), so it is not asserted.
+    // accuracy the two are close on our floors (docs/evaluation/paper.md explains), so it is not asserted.
     assert!(top5("objects-observed") > top5("trajectory-hmm"), "{}", v["methods"]);
 
     let noise = v["noise"].as_array().unwrap();

@@ -7,8 +7,8 @@
 
 use crate::util::path_str;
 use foresight::demo::demo::demo_scenario;
-use foresight::node::config::{Mode, ZenohSettings};
 use foresight::node::Keys;
+use foresight::node::{Mode, ZenohSettings};
 use foresight::wire::proto;
 use prost::Message as _;
 use serde_json::Value;

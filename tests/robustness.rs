@@ -215,7 +215,8 @@ async fn stamps_far_from_the_receive_time_cannot_freeze_or_fill_the_node() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
-    use foresight::node::{AdapterInput, InputMessage, NodeSettings, Predictor};
+    use foresight::adapter::{AdapterInput, InputMessage};
+    use foresight::node::{NodeSettings, Predictor};
     // What the ROS 2 and LCM adapters send: observations through `adapter_inputs()`.
     let zenoh =
         foresight::node::ZenohSettings::loopback(foresight::node::Mode::Peer, vec![endpoint(free_port())], vec![]);

@@ -349,7 +349,7 @@ async fn two_predictors_behind_a_separate_router_fail_over_under_mtls() {
     params.failover = Some(foresight::engine::LeadershipSettings { lease_s: 1.0, settle_s: 0.5 });
     let predictor = || {
         let mut zenoh = config.zenoh.to_zenoh().unwrap();
-        foresight::node::config::failover_lease(&mut zenoh, 1.0).unwrap();
+        foresight::node::failover_lease(&mut zenoh, 1.0).unwrap();
         start_predictor_with(room(), zenoh, params.clone())
     };
     let a = predictor().await;

@@ -22,44 +22,7 @@ use foresight_day::sim::DAY_START;
 use foresight_day::{run, Day, Policy};
 use std::path::Path;
 
-/// The test room of the node's harness as a scenario directory: 12 m × 8 m at 0.1 m,
-/// walled, four objects far apart, every class pair twice in the model.
-fn write_room(dir: &Path) {
-    let (w, h) = (120usize, 80usize);
-    let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
-    pgm.extend((0..w * h).map(|i| {
-        let (c, r) = (i % w, i / w);
-        if c == 0 || r == 0 || c == w - 1 || r == h - 1 {
-            0u8
-        } else {
-            254
-        }
-    }));
-    std::fs::write(dir.join("map.pgm"), pgm).unwrap();
-    std::fs::write(
-        dir.join("map.yaml"),
-        "image: map.pgm\nresolution: 0.1\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
-    )
-    .unwrap();
-    let objects = [("bed_1", "bed", 1.5, 6.5), ("fridge_1", "refrigerator", 1.5, 1.5), ("sofa_1", "sofa", 10.5, 6.5)]
-        .into_iter()
-        .chain([("table_1", "table", 10.5, 1.5)])
-        .map(|(id, class, x, y)| {
-            format!("  - id: {id}\n    class: {class}\n    x: {x}\n    y: {y}\n    yaw: 0.0\n    size: {{width: 0.6, depth: 0.6}}\n")
-        })
-        .collect::<String>();
-    std::fs::write(dir.join("objects.yaml"), format!("objects:\n{objects}")).unwrap();
-    let classes = ["bed", "refrigerator", "sofa", "table"];
-    let mut model = String::from("from,to,count\n");
-    for a in classes {
-        for b in classes.iter().filter(|&&b| b != a) {
-            model.push_str(&format!("{a},{b},2\n"));
-        }
-    }
-    std::fs::write(dir.join("interaction_model.csv"), model).unwrap();
-}
-
-/// What a recording of the node in the room of `dir` (`write_room`) carries, and the
+/// What a recording of the node in the room of `dir` (`foresight_testkit::write_room`) carries, and the
 /// room's files.
 fn room_header(dir: &Path) -> (RecordingHeader, Files) {
     let files = Files::read_dir_or_builtin(dir).unwrap();
@@ -171,7 +134,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     let dir = tempfile::tempdir().unwrap();
     let site = dir.path().join("site");
     std::fs::create_dir(&site).unwrap();
-    write_room(&site);
+    foresight_testkit::write_room(&site);
     let (header, files) = room_header(&site);
     let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
     let (simulated, after_last) = simulated_walks(&day);
@@ -211,7 +174,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // `eval --from` prints what `eval DIR` prints on the same walks as trajectories.csv.
     let same = dir.path().join("same");
     std::fs::create_dir(&same).unwrap();
-    write_room(&same);
+    foresight_testkit::write_room(&same);
     std::fs::write(same.join("trajectories.csv"), trajectories_csv(&scenario, &walks.trajectories())).unwrap();
     let from = foresight(&["eval", "--from", &path_str(&file), "--quick"]);
     assert!(from.status.success(), "{}", stderr(&from));
@@ -236,7 +199,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // train_trajectories.csv (here G is F: the walks train and test).
     let trained = dir.path().join("trained");
     std::fs::create_dir(&trained).unwrap();
-    write_room(&trained);
+    foresight_testkit::write_room(&trained);
     let csv = trajectories_csv(&scenario, &walks.trajectories());
     std::fs::write(trained.join("trajectories.csv"), &csv).unwrap();
     std::fs::write(trained.join("train_trajectories.csv"), &csv).unwrap();
@@ -275,7 +238,7 @@ async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to
     // recording, on the key a native sender would have used, with the one receive time the
     // engine admitted it with, and the robots' leases, so the recording replays exactly.
     let dir = tempfile::tempdir().unwrap();
-    write_room(dir.path());
+    foresight_testkit::write_room(dir.path());
     let (header, files) = room_header(dir.path());
     let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
     let people = day.people.len() as u64;
@@ -314,7 +277,7 @@ fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file(
     let dir = tempfile::tempdir().unwrap();
     let site = dir.path().join("site");
     std::fs::create_dir(&site).unwrap();
-    write_room(&site);
+    foresight_testkit::write_room(&site);
     let (header, _) = room_header(&site);
     // One person who interacts once and walks on: no walk ends.
     let file = dir.path().join("once.mcap");
@@ -397,7 +360,7 @@ fn training_on_another_buildings_recording_is_an_error_naming_both_files() {
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
     for d in [&a, &b] {
         std::fs::create_dir(d).unwrap();
-        write_room(d);
+        foresight_testkit::write_room(d);
     }
     // Building b: the same room with its table moved.
     let objects =

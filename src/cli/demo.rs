@@ -8,7 +8,7 @@ use foresight::demo::demo::{demo_scenario, run_demo_with, DemoHooks, DemoOptions
 use foresight::demo::synthetic::SyntheticSettings;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
-use foresight::node::config::DEFAULT_FOXGLOVE_LISTEN;
+use foresight::node::DEFAULT_FOXGLOVE_LISTEN;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;

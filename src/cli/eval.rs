@@ -74,7 +74,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value_t = GoalChoiceArg::Nearest)]
     pub goal_choice: GoalChoiceArg,
     /// Add the `bayes-ceiling` row: the exact posterior under the benchmark's own
-    /// generator, the best accuracy any method can reach on these walks (EVALUATION.md).
+    /// generator, the best accuracy any method can reach on these walks (docs/evaluation/filter.md).
     #[arg(long)]
     pub ceiling: bool,
     /// Prequential learning: the test walks of all floors form one stream (round-robin
@@ -86,12 +86,12 @@ pub struct Args {
     #[arg(long, default_value_t = DEFAULT_WEIGHT, value_name = "W")]
     pub learn_weight: f64,
     /// Also learn each floor's own region-to-region habits, with the class-level prior
-    /// worth C transitions in their posterior (EVALUATION.md); 0 learns classes only.
+    /// worth C transitions in their posterior (docs/evaluation/habits.md); 0 learns classes only.
     #[arg(long, default_value_t = 0.0, value_name = "C")]
     pub learn_regions: f64,
     /// Predict each floor's next walk with whichever of the configured model and the
     /// learned posterior has predicted its finished walks better, as the service does
-    /// (EVALUATION.md); `false` always predicts with the learned posterior.
+    /// (docs/evaluation/habits.md); `false` always predicts with the learned posterior.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
     pub learn_choice: bool,
     /// Draw the built-in floors' test walks from this behaviour table (`from,to,count`,
@@ -531,6 +531,16 @@ fn curve_table(r: &Report) -> String {
 /// and the robot lead.
 fn table(r: &Report) -> String {
     let mut s = String::new();
+    table1(r, &mut s);
+    human_like(r, &mut s);
+    fig8(r, &mut s);
+    fig9_and_weakness(r, &mut s);
+    lead(r, &mut s);
+    s
+}
+
+/// The floors' summary line and Table 1, the paper's figures in brackets.
+fn table1(r: &Report, s: &mut String) {
     let objects: usize = r.floors.iter().map(|f| f.objects * f.test.len()).sum();
     let regions: usize = r.floors.iter().map(|f| f.regions * f.test.len()).sum();
     let n = r.test_trajectories().max(1);
@@ -561,6 +571,10 @@ fn table(r: &Report) -> String {
             o.predictions
         );
     }
+}
+
+/// The human-like walks' rows (when the report has them).
+fn human_like(r: &Report, s: &mut String) {
     if r.human_trajectories() > 0 {
         let _ = writeln!(
             s,
@@ -576,6 +590,10 @@ fn table(r: &Report) -> String {
             );
         }
     }
+}
+
+/// Fig. 8: accuracy and distance per false-observation probability.
+fn fig8(r: &Report, s: &mut String) {
     let _ = writeln!(s, "\nFig. 8: accuracy / distance [m] with false-observation probability p");
     let _ = write!(s, "{:<6}", "p");
     for name in &r.methods {
@@ -590,6 +608,10 @@ fn table(r: &Report) -> String {
         }
         let _ = writeln!(s);
     }
+}
+
+/// Fig. 9's convergence and the known weakness of Sec. 6 (two goals on one path).
+fn fig9_and_weakness(r: &Report, s: &mut String) {
     let _ = writeln!(s, "\nFig. 9: fraction of the trajectory when the true goal is first / finally the most likely");
     for (m, name) in r.methods.iter().enumerate() {
         let c = r.convergence(m);
@@ -609,6 +631,10 @@ fn table(r: &Report) -> String {
         let _ =
             writeln!(s, "{:<26} {:.3} / {:.3}", name, r.same_path(m, true).accuracy, r.same_path(m, false).accuracy);
     }
+}
+
+/// Sec. 5.4: the robot's lead over the person, for the paper's method and the others.
+fn lead(r: &Report, s: &mut String) {
     let l = r.lead();
     let _ = writeln!(
         s,
@@ -632,5 +658,4 @@ fn table(r: &Report) -> String {
             );
         }
     }
-    s
 }

@@ -3,9 +3,10 @@
 //! robots appearing and going) and adapter (each round's beliefs and placements, the
 //! counters once a second).
 
+use foresight::adapter::{Adapter, InputTap, PublishedRound};
 use foresight::core::scenario::Scenario;
 use foresight::foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions};
-use foresight::node::{Adapter, InputTap, PublishedRound, StatsHandle};
+use foresight::node::StatsHandle;
 use foresight::wire::{proto, Schema as _};
 use std::sync::Arc;
 use std::time::{Duration, Instant};

@@ -47,37 +47,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(s) => Pacing::Speed(s),
         None => Pacing::AsFastAsPossible,
     };
-    let mut recordings = Vec::new();
-    for f in &args.files {
-        recordings.push(Recording::open(f)?);
-    }
+    let recordings = open_recordings(&args.files)?;
     let first = &recordings[0];
-    for r in &recordings[1..] {
-        if r.header.site != first.header.site {
-            bail!(
-                "{}: site `{}`, but {} is of site `{}`",
-                r.path.display(),
-                r.header.site,
-                first.path.display(),
-                first.header.site
-            );
-        }
-    }
-    for r in &recordings {
-        if let Some(d) = r.dropped.filter(|&d| d > 0) {
-            tracing::warn!(file = %r.path.display(), dropped = d, "the recorder dropped events: this replay will differ");
-        }
-    }
-    let (config, config_text) = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-            (Config::from_toml(&text, path)?, text)
-        }
-        None => {
-            let text = first.header.config_toml.clone();
-            (Config::from_toml(&text, &first.path.with_file_name("<recorded foresight.toml>"))?, text)
-        }
-    };
+    let (config, config_text) = replay_config(args.config.as_deref(), first)?;
     let mut options = config.load_options();
     if args.config.is_none() {
         // The recorded model, not whatever the recorded configuration's path names today.
@@ -115,6 +87,62 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(view) = view {
         super::live::finish(view);
     }
+    print_summary(&stats, compare);
+    if let Some(out) = &args.out {
+        let header =
+            RecordingHeader { source: "foresight replay".into(), config_toml: config_text, ..first.header.clone() };
+        if args.config.is_some() {
+            tracing::info!("the written recording carries the recorded building and model of {}", first.path.display());
+        }
+        write(out, &header, &events, &rounds)?;
+        println!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// Opens the recordings to replay in order; they must be of one site. A recording whose
+/// recorder dropped events is replayed with a warning (its replay will differ).
+fn open_recordings(files: &[PathBuf]) -> anyhow::Result<Vec<Recording>> {
+    let mut recordings = Vec::new();
+    for f in files {
+        recordings.push(Recording::open(f)?);
+    }
+    let first = &recordings[0];
+    for r in &recordings[1..] {
+        if r.header.site != first.header.site {
+            bail!(
+                "{}: site `{}`, but {} is of site `{}`",
+                r.path.display(),
+                r.header.site,
+                first.path.display(),
+                first.header.site
+            );
+        }
+    }
+    for r in &recordings {
+        if let Some(d) = r.dropped.filter(|&d| d > 0) {
+            tracing::warn!(file = %r.path.display(), dropped = d, "the recorder dropped events: this replay will differ");
+        }
+    }
+    Ok(recordings)
+}
+
+/// The configuration to replay with and its text: `--config`'s file, else the recorded one.
+fn replay_config(path: Option<&Path>, first: &Recording) -> anyhow::Result<(Config, String)> {
+    Ok(match path {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
+            (Config::from_toml(&text, path)?, text)
+        }
+        None => {
+            let text = first.header.config_toml.clone();
+            (Config::from_recorded_toml(&text, &first.path.with_file_name("<recorded foresight.toml>"))?, text)
+        }
+    })
+}
+
+/// What the replay gave, and how many rounds equal the recording's.
+fn print_summary(stats: &ReplayStats, compare: bool) {
     println!(
         "replayed {} inputs ({} rejected), {} robot events, {} rounds: {} beliefs, {} placements",
         stats.inputs, stats.rejected, stats.robot_events, stats.rounds, stats.beliefs, stats.placements
@@ -133,16 +161,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     } else {
         println!("the recording holds no outputs to compare with");
     }
-    if let Some(out) = &args.out {
-        let header =
-            RecordingHeader { source: "foresight replay".into(), config_toml: config_text, ..first.header.clone() };
-        if args.config.is_some() {
-            tracing::info!("the written recording carries the recorded building and model of {}", first.path.display());
-        }
-        write(out, &header, &events, &rounds)?;
-        println!("wrote {}", out.display());
-    }
-    Ok(())
 }
 
 /// The counters a replay shows on `/foresight/stats` after each round: the replayed

@@ -36,8 +36,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let zenoh = config.zenoh.to_zenoh()?;
     node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
         .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
-    // The adapters' tables too, so that a typo there fails now, not after a long load.
-    let adapters = Adapters::from_config(&config)?;
+    // The adapters' settings, checked with the file (`Config::from_file`): a typo there
+    // fails before the long load.
+    let adapters = Adapters::from_config(&config);
     // Signals are watched from here on: one that arrives while the scenario (and its
     // distance fields) is still being built ends the process cleanly, without serving.
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -136,7 +137,8 @@ fn start_recorder(flag: Option<PathBuf>, config: &Config) -> anyhow::Result<Opti
         .transpose()
 }
 
-/// The transports beside Zenoh that the config asks for, their tables validated.
+/// The transports beside Zenoh that the config asks for, with their settings (checked
+/// when the config was loaded).
 struct Adapters {
     ros2: Option<Ros2Config>,
     rmf: Option<RmfConfig>,
@@ -144,14 +146,8 @@ struct Adapters {
 }
 
 impl Adapters {
-    fn from_config(config: &Config) -> anyhow::Result<Adapters> {
-        let in_file = || config.path.display().to_string();
-        let base = config.path.parent().unwrap_or(std::path::Path::new("."));
-        Ok(Adapters {
-            ros2: config.ros2.clone().map(Ros2Config::from_table).transpose().with_context(in_file)?,
-            rmf: config.rmf.clone().map(|t| RmfConfig::from_table(t, base)).transpose().with_context(in_file)?,
-            lcm: config.lcm.clone().map(LcmConfig::from_table).transpose().with_context(in_file)?,
-        })
+    fn from_config(config: &Config) -> Adapters {
+        Adapters { ros2: config.ros2.clone(), rmf: config.rmf.clone(), lcm: config.lcm.clone() }
     }
 
     /// Starts each on the predictor's session and inputs, reporting into its stats.

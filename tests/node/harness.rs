@@ -2,17 +2,13 @@
 //! under a timeout. (Zenoh runs its own runtime, so `tokio::time::pause` cannot drive it:
 //! the node's intervals are set short instead.)
 
-use foresight::core::geometry::{Footprint, Pose};
-use foresight::core::grid::OccupancyGrid;
-use foresight::core::model::{InteractionModel, TransitionCounts};
-use foresight::core::objects::SemanticObject;
-use foresight::core::scenario::{Scenario, Settings};
+use foresight::core::geometry::Pose;
+use foresight::core::scenario::Scenario;
 use foresight::node::codec;
-use foresight::node::config::Rounds;
+use foresight::node::Rounds;
 use foresight::node::{Keys, Mode, NodeParams, NodeSettings, NodeStats, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
 use foresight::wire::stamp_to_proto;
-use nalgebra::Point2;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::oneshot;
@@ -33,33 +29,9 @@ pub fn endpoint(port: u16) -> String {
     format!("tcp/127.0.0.1:{port}")
 }
 
-/// A 12 m × 8 m room with walls around and four objects far apart, one per region:
-/// `fridge_1` (1.5, 1.5), `sofa_1` (10.5, 6.5), `table_1` (10.5, 1.5), `bed_1` (1.5, 6.5).
+/// The tests' four-object room ([`foresight_testkit::room`]), shared.
 pub fn room() -> Arc<Scenario> {
-    let (w, h, res) = (120usize, 80usize, 0.1);
-    let grid = OccupancyGrid::walled(w, h, res, 0.3).unwrap();
-    let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
-        id: id.into(),
-        class: class.into(),
-        footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.6, depth: 0.6 },
-        z_range: None,
-    };
-    let objects = vec![
-        object("bed_1", "bed", 1.5, 6.5),
-        object("fridge_1", "refrigerator", 1.5, 1.5),
-        object("sofa_1", "sofa", 10.5, 6.5),
-        object("table_1", "table", 10.5, 1.5),
-    ];
-    let mut counts = TransitionCounts::new();
-    for a in ["bed", "refrigerator", "sofa", "table"] {
-        for b in ["bed", "refrigerator", "sofa", "table"] {
-            if a != b {
-                counts.add(a, b, 2);
-            }
-        }
-    }
-    let model = InteractionModel::new(&counts, 1.0, objects.iter().map(|o| o.class.as_str())).unwrap();
-    Arc::new(Scenario::build(grid, objects, model, Settings::default()).unwrap())
+    Arc::new(foresight_testkit::room())
 }
 
 /// Node parameters for tests: fast rounds.

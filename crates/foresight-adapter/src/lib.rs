@@ -9,6 +9,11 @@
 //! robots appearing or leaving. The node's loop stays the only place that mutates the
 //! engine. `publish` runs on the loop: an adapter must not block there (queue to a task of
 //! its own, and count what it drops).
+//!
+//! [`settings`]: the transports' sections of `foresight.toml` (`[ros2]`, `[rmf]`, `[lcm]`),
+//! typed and validated here so that the node's config holds them checked.
+
+pub mod settings;
 
 use foresight_core::tracking::Stamp;
 use foresight_wire::proto;

@@ -28,7 +28,7 @@ pub fn random_poses(scenario: &Scenario, n: usize, seed: u64) -> Vec<Pose> {
 /// L and Δa for every region by forward A* from the person's cell to each region's goal
 /// cell, θ_opt by walking the A* path with the same look-ahead rule as
 /// [`foresight_core::field::DistanceField::lookahead_point`] (§8).
-pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObservation>> {
+pub(crate) fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObservation>> {
     let start = scenario.start_cell(pose.position());
     let grid = &scenario.grid;
     (0..scenario.regions.len())
@@ -47,7 +47,7 @@ pub fn observe_by_astar(scenario: &Scenario, pose: &Pose) -> Vec<Option<PathObse
 }
 
 /// The paper's belief update: A* per region, then Eq. 6 and 8 as in [`Scenario::belief`].
-pub fn belief_by_astar(scenario: &Scenario, pose: &Pose) -> Belief {
+pub(crate) fn belief_by_astar(scenario: &Scenario, pose: &Pose) -> Belief {
     Belief::from_parts(scenario.prior(None), &observe_by_astar(scenario, pose))
 }
 

@@ -22,7 +22,7 @@ pub fn likelihood(observation: Option<PathObservation>) -> f64 {
 
 /// The exponents of Eq. (6) and a temperature on the prior: P(R_i | S) ∝
 /// I_R(R_i)^τ · (L + 1)^−a · (Δa + 1)^−b. The paper prints a = b = τ = 1 (the `Default`);
-/// real people weigh the terms differently (EVALUATION.md, "Real people"), so a site may fit
+/// real people weigh the terms differently (docs/evaluation/real_people.md), so a site may fit
 /// them to its own walks (`foresight model fit`). With the defaults every belief is computed
 /// by exactly the paper's arithmetic, bit for bit.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -92,7 +92,7 @@ impl LikelihoodParams {
 
     /// [`Self::likelihood`] times the centre-heading factor for an angle `centre_error_rad`
     /// (nothing when c = 0).
-    pub fn likelihood_centred(&self, observation: Option<PathObservation>, centre_error_rad: f64) -> f64 {
+    pub(crate) fn likelihood_centred(&self, observation: Option<PathObservation>, centre_error_rad: f64) -> f64 {
         let l = self.likelihood(observation);
         if self.centre_heading_exponent == 0.0 {
             l
@@ -103,7 +103,7 @@ impl LikelihoodParams {
 
     /// The prior raised to τ (τ = 1: the prior itself, untouched). A goal the prior rules
     /// out (the region just left) stays out even at τ = 0.
-    pub fn weighted_prior(&self, prior: &[f64]) -> Vec<f64> {
+    pub(crate) fn weighted_prior(&self, prior: &[f64]) -> Vec<f64> {
         prior.iter().map(|&p| if p > 0.0 { raised(p, self.prior_exponent) } else { 0.0 }).collect()
     }
 }
@@ -154,13 +154,17 @@ impl Belief {
 
     /// [`Self::from_parts`] with other exponents (a site's fit); `prior` is the model's, the
     /// line's `prior` reports it unweighted.
-    pub fn from_parts_with(params: &LikelihoodParams, prior: &[f64], observations: &[Option<PathObservation>]) -> Self {
+    pub(crate) fn from_parts_with(
+        params: &LikelihoodParams,
+        prior: &[f64],
+        observations: &[Option<PathObservation>],
+    ) -> Self {
         Self::from_parts_centred(params, prior, observations, &[])
     }
 
     /// [`Self::from_parts_with`] with the centre-heading angles of every region
     /// ([`centre_heading_errors`]; read only when c ≠ 0, may be empty then).
-    pub fn from_parts_centred(
+    pub(crate) fn from_parts_centred(
         params: &LikelihoodParams,
         prior: &[f64],
         observations: &[Option<PathObservation>],

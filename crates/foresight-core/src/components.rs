@@ -4,13 +4,13 @@
 //! doors, a gap enclosed by furniture once obstacles are inflated, a closed room. A goal
 //! cell or a placement candidate in such a pocket has a distance field that reaches nobody,
 //! and an A* to it settles every reachable cell before it fails. So the scenario keeps its
-//! goals and candidates in the free space people walk in ([`Components::walkable`]), and
+//! goals and candidates in the free space people walk in (`Components::walkable`), and
 //! a simulator refuses an unreachable target at once.
 
 use crate::grid::{Cell, OccupancyGrid};
 
 /// A label per cell: the connected component of each free cell (8-connected as
-/// [`OccupancyGrid::neighbors`], the moves A* and the distance fields make).
+/// `OccupancyGrid::neighbors`, the moves A* and the distance fields make).
 #[derive(Debug, Clone)]
 pub struct Components {
     label: Vec<u32>,
@@ -65,7 +65,7 @@ impl Components {
     /// The component people walk in: the one holding most of `access` (the free cells by
     /// which objects are reached), the larger on ties, then the lower label; `None` when
     /// `access` is empty.
-    pub fn walkable(&self, access: impl IntoIterator<Item = Cell>) -> Option<u32> {
+    pub(crate) fn walkable(&self, access: impl IntoIterator<Item = Cell>) -> Option<u32> {
         let mut votes = vec![0usize; self.sizes.len()];
         for k in access.into_iter().filter_map(|c| self.of(c)) {
             votes[k as usize] += 1;

@@ -20,7 +20,7 @@
 //!   it most often ends; the progress term cannot tell them apart until the walk turns.
 //!   The term is applied to what is published, not accumulated, so it counts the distance
 //!   once rather than again at every step. Whether it pays depends on the building
-//!   (EVALUATION.md measures it on generated floors and a hospital): it is a site setting.
+//!   (docs/evaluation/filter.md measures it on generated floors and a hospital): it is a site setting.
 //! - **Robustness**: an outlier component, P = (1 − w)·P_model + w, bounds what any
 //!   single observation can do; a gate rejects physically impossible jumps (faster than
 //!   `max_speed_mps`) outright. Rejected observations are kept as witnesses: when a new

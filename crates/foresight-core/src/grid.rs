@@ -192,7 +192,7 @@ impl OccupancyGrid {
 
     /// Free 8-connected neighbours of a free cell with their move cost in metres. A
     /// diagonal move is allowed only when both cells it cuts past are free (§8).
-    pub fn neighbors(&self, c: Cell) -> impl Iterator<Item = (Cell, f64)> + '_ {
+    pub(crate) fn neighbors(&self, c: Cell) -> impl Iterator<Item = (Cell, f64)> + '_ {
         let diag = self.resolution * std::f64::consts::SQRT_2;
         MOVES.iter().filter_map(move |&(dx, dy, diagonal)| {
             let n = self.offset(c, dx, dy)?;
@@ -219,7 +219,7 @@ impl OccupancyGrid {
     }
 
     /// [`OccupancyGrid::nearest_free`] among the free cells that `keep` accepts.
-    pub fn nearest_free_where(&self, p: Point2<f64>, radius: f64, keep: impl Fn(Cell) -> bool) -> Option<Cell> {
+    pub(crate) fn nearest_free_where(&self, p: Point2<f64>, radius: f64, keep: impl Fn(Cell) -> bool) -> Option<Cell> {
         if let Some(c) = self.cell_at(p) {
             if self.free[c] && keep(c) {
                 return Some(c);

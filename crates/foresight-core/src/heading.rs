@@ -28,7 +28,7 @@ pub enum HeadingTerm {
 /// The cells at `radius_m` around `start` that a straight line from it reaches through
 /// free cells only, with their direction from `start`: the same for every goal, so a
 /// belief computes it once per pose.
-pub fn sight_ring(grid: &OccupancyGrid, start: Cell, radius_m: f64) -> Vec<(Cell, f64)> {
+pub(crate) fn sight_ring(grid: &OccupancyGrid, start: Cell, radius_m: f64) -> Vec<(Cell, f64)> {
     let r = radius_m / grid.resolution();
     let samples = ((std::f64::consts::TAU * r).ceil() as usize).clamp(16, 64);
     let mut ring: Vec<(Cell, f64)> = Vec::with_capacity(samples);
@@ -58,7 +58,7 @@ fn in_sight(grid: &OccupancyGrid, start: Cell, dx: i64, dy: i64) -> bool {
 /// The direction (radians) from the person towards the goal of `field` by the sight
 /// ring: the mean direction of the ring cells with the shortest path to the goal. `None`
 /// when no ring cell reaches the goal.
-pub fn ring_direction(field: &DistanceField, index: &FreeIndex, ring: &[(Cell, f64)]) -> Option<f64> {
+pub(crate) fn ring_direction(field: &DistanceField, index: &FreeIndex, ring: &[(Cell, f64)]) -> Option<f64> {
     let lengths: Vec<Option<f64>> = ring.iter().map(|&(c, _)| field.distance(index, c)).collect();
     let best = lengths.iter().flatten().copied().min_by(f64::total_cmp)?;
     // Ties by value: the field's lengths are sums of the same two step lengths.

@@ -182,7 +182,7 @@ impl LearnedModel {
     }
 
     /// The posterior's pseudo-count of `from → to` before smoothing: w·n₀ + n.
-    pub fn pseudo_count(&self, from: &str, to: &str) -> f64 {
+    pub(crate) fn pseudo_count(&self, from: &str, to: &str) -> f64 {
         self.weight * self.configured.get(from, to) as f64 + self.observed.get(from, to) as f64
     }
 
@@ -230,7 +230,7 @@ impl Default for PriorSettings {
 /// Eq. (1): I_R(R_b | R_a) = η · Σ_{x∈T_b} Σ_{y∈T_a} I(x | y) over the unique classes of
 /// each region, normalised over the candidate goals R_b (all regions but R_a when the
 /// last region is excluded). Indexed by region id; the excluded region gets 0.
-pub fn regional_prior_given_last(
+pub(crate) fn regional_prior_given_last(
     model: &InteractionModel,
     regions: &[ActivityRegion],
     last: RegionId,

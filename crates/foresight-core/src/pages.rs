@@ -11,7 +11,7 @@
 //!
 //! Linux gives an anonymous range huge pages only where it is 2 MiB aligned and, in the
 //! common `madvise` mode of `/sys/kernel/mm/transparent_hugepage/enabled`, advised with
-//! `MADV_HUGEPAGE`. A heap allocation is neither, so a large [`PageBuffer`] is its own
+//! `MADV_HUGEPAGE`. A heap allocation is neither, so a large `PageBuffer` is its own
 //! anonymous mapping, 2 MiB larger than needed so that its data can start on a 2 MiB
 //! boundary, and only the whole huge pages inside the data are advised: the tail keeps
 //! 4 KiB pages, so no resident memory is wasted on a partly used huge page (the extra
@@ -39,7 +39,7 @@ const HUGE_PAGE: usize = 2 << 20;
 
 /// A fixed-length array of `T`, in huge pages when it spans at least one (see the module
 /// docs). Derefs to a slice.
-pub struct PageBuffer<T: Pod> {
+pub(crate) struct PageBuffer<T: Pod> {
     backing: Backing<T>,
     len: usize,
 }
@@ -72,7 +72,7 @@ impl<T: Pod> PageBuffer<T> {
 
     /// Whether the data lives in a mapping advised for huge pages (the kernel may still
     /// back it with small pages when it has no huge ones free).
-    pub fn is_huge_page_backed(&self) -> bool {
+    pub(crate) fn is_huge_page_backed(&self) -> bool {
         matches!(self.backing, Backing::Mapped { .. })
     }
 }

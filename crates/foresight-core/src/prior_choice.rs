@@ -4,8 +4,8 @@
 //! A learned interaction model converges to the rows of the behaviour it sees, and that is
 //! not always the prior that predicts best with Eq. (1): the regional prior spreads a
 //! class's mass over every region holding it, so a sharper, more correct class model can
-//! give the beliefs less accuracy than the configured one (EVALUATION.md, "Learning each
-//! building's habits", measures it on the default behaviour). What matters to a robot is
+//! give the beliefs less accuracy than the configured one (docs/evaluation/habits.md
+//! measures it on the default behaviour). What matters to a robot is
 //! the belief, so the candidates are judged by their beliefs: once a walk has ended at its
 //! goal, each candidate is scored by the mean log-probability its belief (Eq. 6–8, from
 //! the same path observations) gave that goal over the walk's observations — a proper
@@ -22,7 +22,7 @@ use crate::regions::RegionId;
 
 /// A belief that gives the goal less than this counts as this: one bad step costs at most
 /// ln(1e-4) ≈ −9.2, so a single surprise cannot outweigh a building's history.
-pub const PROBABILITY_FLOOR: f64 = 1e-4;
+pub(crate) const PROBABILITY_FLOOR: f64 = 1e-4;
 
 /// One walk's running log-scores: per candidate and region, the sum over the observations
 /// so far of ln P(region | S) under that candidate's prior.
@@ -83,7 +83,7 @@ pub struct PriorChoice {
 /// configured model) to replace it: e, a likelihood ratio of about 2.7 for the walks so
 /// far. With no margin, the learned posterior takes over on a chance lead over a building's
 /// first walks and costs accuracy where the configured model was the better one
-/// (EVALUATION.md: −0.009 against −0.001 on the default behaviour, eight seeds); a larger
+/// (docs/evaluation/habits.md: −0.009 against −0.001 on the default behaviour, eight seeds); a larger
 /// margin delays the gains where the building's behaviour is another.
 pub const DEFAULT_MARGIN_NATS: f64 = 1.0;
 

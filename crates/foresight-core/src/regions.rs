@@ -67,7 +67,7 @@ impl Default for RegionSettings {
 }
 
 /// Stage 1 test: do two objects belong to one region because they overlap?
-pub fn objects_overlap(a: &SemanticObject, b: &SemanticObject, z_gap_fraction: f64) -> bool {
+pub(crate) fn objects_overlap(a: &SemanticObject, b: &SemanticObject, z_gap_fraction: f64) -> bool {
     if !a.footprint.overlaps(&b.footprint) {
         return false;
     }

@@ -247,7 +247,7 @@ impl Scenario {
     }
 
     /// Path length from region `h`'s goal cell to region `g`'s at `h * regions + g`
-    /// (∞ where either has no goal or no path), computed once: [`crate::travel`].
+    /// (∞ where either has no goal or no path), computed once: `crate::travel`.
     pub fn region_distances(&self) -> &[f64] {
         self.region_distances.get_or_init(|| crate::travel::region_distances(self))
     }
@@ -449,7 +449,7 @@ impl Scenario {
     }
 
     /// Distance from a point to a region's centre, by the configured placement metric.
-    pub fn placement_distance(&self, x: Point2<f64>, region: usize) -> f64 {
+    pub(crate) fn placement_distance(&self, x: Point2<f64>, region: usize) -> f64 {
         let r = &self.regions[region];
         match self.settings.placement_metric {
             PlacementMetric::Euclidean => nalgebra::distance(&x, &r.center),

@@ -87,7 +87,7 @@ pub enum Segment {
 }
 
 impl Segment {
-    pub fn start_s(&self) -> f64 {
+    pub(crate) fn start_s(&self) -> f64 {
         match self {
             Segment::Dwell { start_s, .. } | Segment::Walk { start_s, .. } => *start_s,
         }
@@ -176,7 +176,7 @@ fn check(field: &'static str, what: &'static str, value: f64, ok: bool) -> Resul
 
 impl DaySettings {
     /// People's mean walking speeds by default, m/s: slow to brisk indoor walking.
-    pub const WALKING_SPEED_MPS: (f64, f64) = (0.8, 1.4);
+    pub(crate) const WALKING_SPEED_MPS: (f64, f64) = (0.8, 1.4);
 
     /// Every setting in its range, named when not.
     pub fn validate(&self) -> Result<(), DayError> {
@@ -215,7 +215,7 @@ impl Day {
     }
 
     /// Person-hours simulated.
-    pub fn person_hours(&self) -> f64 {
+    pub(crate) fn person_hours(&self) -> f64 {
         self.people.len() as f64 * self.settings.duration_s / 3600.0
     }
 

@@ -9,10 +9,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 /// Bootstrap resamples per interval.
-pub const BOOTSTRAP: usize = 1000;
+pub(crate) const BOOTSTRAP: usize = 1000;
 
 /// The nearest-rank quantile `q` of sorted values (NaN when empty).
-pub fn quantile(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
     }
@@ -37,7 +37,7 @@ pub struct Intervals {
 }
 
 /// Bootstrap intervals (deterministic: the resamples are drawn with `seed`).
-pub fn bootstrap(latencies: &[f64], seed: u64) -> Intervals {
+pub(crate) fn bootstrap(latencies: &[f64], seed: u64) -> Intervals {
     let nan = [f64::NAN; 2];
     if latencies.is_empty() {
         return Intervals { mean_latency_s: nan, median_latency_s: nan, p90_latency_s: nan };

@@ -52,7 +52,7 @@ impl<'s> Router<'s> {
 
     /// Sends `robot` to `target` along the shortest path, unless it already goes to that
     /// cell; a target it cannot reach leaves it where it was going.
-    pub fn retarget(&self, s: &Scenario, robot: &mut Robot, target: Point2<f64>) {
+    pub(crate) fn retarget(&self, s: &Scenario, robot: &mut Robot, target: Point2<f64>) {
         let radius = s.settings.start_search_radius_m;
         let Some(goal) = s.grid.nearest_free(target, radius) else { return };
         if robot.target == Some(goal) {

@@ -184,7 +184,7 @@ pub fn run_service(day: &Day, service: &mut dyn Service) -> Outcome {
 
 /// The static policy's parking spots: coordinated placement for the prior alone (no
 /// observation, so no person to keep clear of).
-pub fn static_targets(day: &Day) -> Vec<Point2<f64>> {
+pub(crate) fn static_targets(day: &Day) -> Vec<Point2<f64>> {
     let prior = day.scenario.prior(None);
     let nowhere = Point2::new(f64::INFINITY, f64::INFINITY);
     let targets = day.scenario.place_probabilities(&[(nowhere, prior)], &day.robot_starts);

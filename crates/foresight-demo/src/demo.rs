@@ -4,16 +4,16 @@
 
 use super::robot_sim::{run_robot, SimRobot};
 use super::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
+use foresight_adapter::{Adapter, InputTap};
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::Scenario;
 use foresight_files::scenario::{build_scenario, ScenarioFiles};
 use foresight_files::{LoadError, LoadOptions};
-use foresight_node::adapter::{Adapter, InputTap};
 use foresight_node::codec;
-use foresight_node::config::{Mode, NodeParams, ZenohSettings};
-use foresight_node::keys::Keys;
-use foresight_node::predictor::{NodeError, NodeSettings, Predictor};
-use foresight_node::stats::NodeStats;
+use foresight_node::Keys;
+use foresight_node::NodeStats;
+use foresight_node::{Mode, NodeParams, ZenohSettings};
+use foresight_node::{NodeError, NodeSettings, Predictor};
 use foresight_wire::proto;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -155,7 +155,7 @@ pub fn demo_scenario() -> Result<Scenario, LoadError> {
 }
 
 fn free_loopback_endpoint() -> Result<String, NodeError> {
-    foresight_node::config::free_loopback_endpoint()
+    foresight_node::free_loopback_endpoint()
         .map_err(|e| NodeError::Zenoh { what: "finding a free loopback port".into(), reason: e.to_string() })
 }
 

@@ -6,7 +6,7 @@
 use foresight_core::geometry::Pose;
 use foresight_core::tracking::Stamp;
 use foresight_node::codec;
-use foresight_node::keys::Keys;
+use foresight_node::Keys;
 use foresight_wire::proto;
 use foresight_wire::{stamp_to_proto, EpochGate};
 use nalgebra::Point2;

@@ -10,7 +10,7 @@ use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
 use foresight_node::codec;
-use foresight_node::keys::Keys;
+use foresight_node::Keys;
 use foresight_wire::proto;
 use foresight_wire::stamp_to_proto;
 use nalgebra::Point2;

@@ -238,11 +238,6 @@ impl Engine {
         self.learning.as_ref()
     }
 
-    /// Mutable access (a reset, a reload); the priors follow at the next round.
-    pub fn learning_mut(&mut self) -> Option<&mut SiteLearning> {
-        self.learning.as_mut()
-    }
-
     /// The priors beliefs start from now.
     pub fn priors(&self) -> &PriorTables {
         &self.priors
@@ -398,7 +393,7 @@ impl Engine {
     }
 
     /// A robot's liveliness token appeared or disappeared (a robot without its token is
-    /// not placed; its last state is kept for when the token comes back: [`Robots::set_alive`]).
+    /// not placed; its last state is kept for when the token comes back: `Robots::set_alive`).
     /// Returns whether anything changed.
     pub fn robot_alive(&mut self, robot_id: &str, alive: bool) -> bool {
         match self.robots.set_alive(robot_id, alive) {

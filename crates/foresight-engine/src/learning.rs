@@ -7,7 +7,7 @@
 //! log-probability each one's belief gave the region the person reached,
 //! [`foresight_core::prior_choice`]) and predicts with the one ahead by the margin. A
 //! posterior that converges to the site's rows is not always the prior that predicts best
-//! with Eq. (1); this keeps learning from making the beliefs worse (EVALUATION.md).
+//! with Eq. (1); this keeps learning from making the beliefs worse (docs/evaluation/habits.md).
 //!
 //! Poisoning guard: one person, and one sensor, may contribute at most a configured
 //! number of transitions per hour of stamps (fixed windows `⌊stamp / 3600⌋`); what is over
@@ -138,7 +138,7 @@ impl SiteLearning {
     }
 
     /// Adds a finished walk's scores `[configured, learned]` ([`WalkScore::of_goal`]).
-    pub fn record_walk(&mut self, scores: &[f64]) {
+    pub(crate) fn record_walk(&mut self, scores: &[f64]) {
         if let Some(choice) = &mut self.choice {
             let before = choice.walks();
             choice.record(scores);
@@ -214,7 +214,7 @@ impl SiteLearning {
 
     /// Whether the counts changed since the last call (the model must be rebuilt, the
     /// state saved).
-    pub fn take_changed(&mut self) -> bool {
+    pub(crate) fn take_changed(&mut self) -> bool {
         std::mem::take(&mut self.changed)
     }
 }

@@ -125,7 +125,7 @@ impl Robots {
     /// new robot. When its token comes back (a router restart takes every token away and
     /// gives them back), it is placed at once from that state instead of waiting for its
     /// next one. Returns whether anything changed.
-    pub fn set_alive(&mut self, id: &str, alive: bool) -> Result<bool, RobotRejected> {
+    pub(crate) fn set_alive(&mut self, id: &str, alive: bool) -> Result<bool, RobotRejected> {
         if alive {
             let robot = self.entry(id)?;
             let changed = !robot.alive;

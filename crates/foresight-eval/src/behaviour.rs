@@ -12,13 +12,13 @@ use rand::Rng;
 use std::collections::BTreeMap;
 
 /// How many transitions the learned default model is counted from (paper Sec. 5.1).
-pub const TRAINING_TRANSITIONS: usize = 161;
+pub(crate) const TRAINING_TRANSITIONS: usize = 161;
 /// The seed of the committed `config/interaction_model.csv`.
 pub const TRAINING_SEED: u64 = 161;
 
 /// The true behaviour of the simulated people (`config/behaviour.csv`, raw weights in the
 /// `from,to,count` format), embedded. Only the evaluation reads it; the predictor never does.
-pub const BEHAVIOUR_CSV: &str = include_str!("../../../config/behaviour.csv");
+pub(crate) const BEHAVIOUR_CSV: &str = include_str!("../../../config/behaviour.csv");
 
 /// The embedded behaviour table, parsed.
 pub fn default_behaviour() -> Behaviour {
@@ -101,14 +101,14 @@ impl Behaviour {
     }
 }
 
-/// The learned default model: [`TRAINING_TRANSITIONS`] transitions sampled with
+/// The learned default model: `TRAINING_TRANSITIONS` transitions sampled with
 /// [`TRAINING_SEED`] from the true behaviour, counted. `config/interaction_model.csv` is
 /// this, formatted (a test checks it).
 pub fn training_counts(behaviour: &Behaviour) -> TransitionCounts {
     training_counts_with_seed(behaviour, TRAINING_SEED)
 }
 
-/// [`TRAINING_TRANSITIONS`] transitions of `behaviour` sampled with `seed`: another sample
+/// `TRAINING_TRANSITIONS` transitions of `behaviour` sampled with `seed`: another sample
 /// of the same size (`eval --site-seed`: how much the site-trained reference itself varies).
 pub fn training_counts_with_seed(behaviour: &Behaviour, seed: u64) -> TransitionCounts {
     use rand::SeedableRng;

@@ -2,8 +2,8 @@
 //! filter) fitted to the site's own walks by maximum likelihood of the goals they reached.
 //!
 //! The paper prints Eq. 6 with fixed exponents, P(R | S) ∝ I_R(R) · (L + 1)^−1 · (Δa + 1)^−1.
-//! On real people the terms are out of balance (EVALUATION.md, "Real people": the prior's
-//! factors of 10–70 swamp a likelihood that separates goals by 2–3), so the fit frees the
+//! On real people the terms are out of balance (docs/evaluation/real_people.md: the prior's
+//! ratios between regions swamp the likelihood's), so the fit frees the
 //! three exponents, P ∝ I_R^τ · (L + 1)^−a · (Δa + 1)^−b, and picks the ones under which
 //! the walks' true goals were most probable, summed over every prediction a walk gives.
 //! In τ, a and b the log-likelihood is a multinomial logit, concave: coordinate search with
@@ -36,20 +36,20 @@ const FLOOR_P: f64 = 1e-6;
 /// the pose with L and Δa to every region and the centre-heading angles (computed once, read
 /// at every step of the search).
 #[derive(Debug, Clone)]
-pub struct FitWalk {
+pub(crate) struct FitWalk {
     pub last: Option<RegionId>,
     pub goal: usize,
     pub observations: Vec<(Pose, Vec<Option<PathObservation>>, Vec<f64>)>,
 }
 
 /// The walks of `training` on `scenario`, with their last region when `observed`.
-pub fn fit_walks(scenario: &Scenario, training: &[Trajectory], observed: bool) -> Vec<FitWalk> {
+pub(crate) fn fit_walks(scenario: &Scenario, training: &[Trajectory], observed: bool) -> Vec<FitWalk> {
     training.iter().map(|t| fit_walk(scenario, t, observed, t.observations())).collect()
 }
 
 /// [`fit_walks`] (last region observed) with each observation replaced by a random pose
 /// with probability `p`, as Fig. 8's false observations ([`crate::noise`]).
-pub fn fit_walks_with_false_observations<R: rand::Rng>(
+pub(crate) fn fit_walks_with_false_observations<R: rand::Rng>(
     floor: &crate::floor::Floor,
     training: &[Trajectory],
     p: f64,
@@ -215,7 +215,11 @@ const BELIEF: [Coordinate<LikelihoodParams>; 4] = [
 ];
 
 /// Fits τ, a, b and c of the paper-style belief on `walks` under `priors`, from `start`.
-pub fn fit_likelihood(priors: &PriorTables, walks: &[FitWalk], start: LikelihoodParams) -> Fitted<LikelihoodParams> {
+pub(crate) fn fit_likelihood(
+    priors: &PriorTables,
+    walks: &[FitWalk],
+    start: LikelihoodParams,
+) -> Fitted<LikelihoodParams> {
     let data = features(priors, walks);
     let objective = |p: &LikelihoodParams| belief_log_likelihood(p, &data);
     let start_value = objective(&start);
@@ -247,7 +251,7 @@ fn filter_log_likelihood(p: &FilterParams, priors: &PriorTables, walks: &[FitWal
 
 /// Fits the goal filter's β, κ, δ, w, d, τ, c and ρ on `walks` under `priors`, from `start`
 /// (the others, the speed gate among them, stay as `start` has them).
-pub fn fit_filter(priors: &PriorTables, walks: &[FitWalk], start: FilterParams) -> Fitted<FilterParams> {
+pub(crate) fn fit_filter(priors: &PriorTables, walks: &[FitWalk], start: FilterParams) -> Fitted<FilterParams> {
     let objective = |p: &FilterParams| filter_log_likelihood(p, priors, walks).0;
     let coordinates: [Coordinate<FilterParams>; 8] = [
         (|p| p.prior_exponent, |p, x| p.prior_exponent = x, 0.0, 2.0),

@@ -67,7 +67,7 @@ impl Floor {
         Self { name: name.into(), scenario, object_cells, object_field, fields, region_dist, object_dist, free_cells }
     }
 
-    pub fn goal_count(&self, kind: GoalKind) -> usize {
+    pub(crate) fn goal_count(&self, kind: GoalKind) -> usize {
         match kind {
             GoalKind::Regions => self.scenario.regions.len(),
             GoalKind::Objects => self.scenario.objects.len(),
@@ -84,7 +84,7 @@ impl Floor {
 
     /// A* distance from the predicted goal's centre to the true goal's centre (their goal
     /// cells), metres; ∞ when one cannot reach the other.
-    pub fn goal_distance(&self, kind: GoalKind, predicted: usize, truth: usize) -> f64 {
+    pub(crate) fn goal_distance(&self, kind: GoalKind, predicted: usize, truth: usize) -> f64 {
         match kind {
             GoalKind::Regions => self.region_dist[predicted][truth],
             GoalKind::Objects => self.object_dist[predicted][truth],
@@ -103,7 +103,7 @@ impl Floor {
     /// L and Δa towards every object (indexed like the objects), computed exactly as
     /// [`Scenario::observe`] does for the regions, so that objects and regions differ only
     /// in their goals (§4, §8). Objects that share a goal cell share one walk.
-    pub fn observe_objects(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
+    pub(crate) fn observe_objects(&self, pose: &Pose) -> Vec<Option<PathObservation>> {
         let fields: Vec<Option<&DistanceField>> = self.fields.iter().map(Some).collect();
         let per_field = self.scenario.observe_fields(pose, &fields);
         self.object_field.iter().map(|f| f.and_then(|i| per_field[i])).collect()

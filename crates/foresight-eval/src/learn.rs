@@ -10,7 +10,7 @@
 //! configured counts as pseudo-counts with weight `weight`, plus the stream's counts,
 //! smoothed with α ([`LearnedModel`]'s formula). A walk's goal class is not drawn from the
 //! whole row: only the classes with an object in another region the person can walk to
-//! are offered ([`crate::walk::offered_classes`]; an office has no bed), which is the row
+//! are offered (`crate::walk::offered_classes`; an office has no bed), which is the row
 //! restricted to them and renormalised — the same as drawing from the whole row and
 //! drawing again while the class is not offered. Counting the goal alone would learn the
 //! restricted rows, pooled over floors that offer different classes; the posterior
@@ -50,7 +50,7 @@ pub struct LearnSettings {
 }
 
 /// The weight of the configured counts the benchmark's learning uses unless told
-/// otherwise (EVALUATION.md, "Learning each building's habits").
+/// otherwise (docs/evaluation/habits.md, "Prequential evaluation").
 pub const DEFAULT_WEIGHT: f64 = 0.25;
 /// Default width of a learning-curve bin, transitions.
 pub const DEFAULT_CURVE_BIN: usize = 50;
@@ -94,7 +94,7 @@ impl LearnSettings {
     /// out, the expected number of draws of x before an offered class came up,
     /// θ(x) / θ(offered), under the posterior those counts give (iterated to the fixed
     /// point). A walk that offered every class counts exactly once.
-    pub fn expected_counts<'a>(
+    pub(crate) fn expected_counts<'a>(
         &self,
         observed: &[Observed],
         extra_classes: impl IntoIterator<Item = &'a str>,
@@ -160,7 +160,7 @@ impl LearnSettings {
 
     /// The posterior after `observed`, as a model over its classes and `extra_classes`
     /// (the scenario's): I(a | b) = (w·n₀(b→a) + m(b→a) + α) / Σ_x (w·n₀(b→x) + m(b→x) + α)
-    /// with m the [`Self::expected_counts`]. With every class offered, m is the plain
+    /// with m the `Self::expected_counts`. With every class offered, m is the plain
     /// count and this is [`LearnedModel::model`].
     pub fn posterior<'a>(
         &self,
@@ -202,7 +202,7 @@ impl Knowledge {
         knowledge
     }
 
-    pub fn of_model(scenario: &Scenario, model: InteractionModel) -> Self {
+    pub(crate) fn of_model(scenario: &Scenario, model: InteractionModel) -> Self {
         let priors = scenario.priors_for(&model);
         Self { model, priors }
     }
@@ -229,7 +229,7 @@ pub fn site_model(
 
 /// The stream position of every walk, `[floor][walk]`: round-robin over the floors in
 /// their order, a floor that has run out of walks skipped.
-pub fn stream_positions(lengths: &[usize]) -> Vec<Vec<usize>> {
+pub(crate) fn stream_positions(lengths: &[usize]) -> Vec<Vec<usize>> {
     let mut out: Vec<Vec<usize>> = lengths.iter().map(|&n| Vec::with_capacity(n)).collect();
     let mut next = 0;
     for k in 0..lengths.iter().copied().max().unwrap_or(0) {
@@ -246,7 +246,7 @@ pub fn stream_positions(lengths: &[usize]) -> Vec<Vec<usize>> {
 /// The learnable transitions of the whole stream in stream order, and per floor and walk
 /// how many of them come before it. `transitions[floor][walk]` is the walk's transition,
 /// `None` if it has no start object (nothing to learn from it).
-pub fn stream_before(transitions: &[Vec<Option<Observed>>]) -> (Vec<Observed>, Vec<Vec<usize>>) {
+pub(crate) fn stream_before(transitions: &[Vec<Option<Observed>>]) -> (Vec<Observed>, Vec<Vec<usize>>) {
     let lengths: Vec<usize> = transitions.iter().map(Vec::len).collect();
     let positions = stream_positions(&lengths);
     let mut order: Vec<(usize, usize, usize)> = Vec::new();

@@ -7,25 +7,25 @@
 //!
 //! # Layout
 //! - [`behaviour`]: the true class-to-class behaviour, the training sequences it yields.
-//! - [`floor`]: a scenario prepared for evaluation (per-object fields, distance tables).
+//! - `floor`: a scenario prepared for evaluation (per-object fields, distance tables).
 //! - [`walk`]: test transitions and the trajectories walked between them.
 //! - `trajectory`: timed poses, which of them are predicted on.
 //! - [`methods`]: the [`methods::Method`] trait and the five methods of Table 1.
 //! - [`fit`]: Eq. 6's and the filter's parameters fitted to a floor's training walks.
 //! - [`metrics`]: accuracy, top 5 %, distance; Fig. 9 convergence.
-//! - [`noise`]: false observations; [`lead`]: the robot simulation.
+//! - `noise`: false observations; `lead`: the robot simulation.
 //! - [`bench`]: the runner; [`report`]: aggregation and the JSON document; [`plot`]: SVG.
 pub mod behaviour;
 pub mod building;
 #[cfg(test)]
 mod file_round_trips;
 pub mod fit;
-pub mod floor;
-pub mod lead;
+mod floor;
+mod lead;
 pub mod learn;
 pub mod methods;
 pub mod metrics;
-pub mod noise;
+mod noise;
 pub mod plot;
 pub mod report;
 pub mod runner;

@@ -9,7 +9,7 @@ use foresight_core::geometry::Pose;
 use rand::Rng;
 
 /// Replaces each observation with a random one with probability `p`.
-pub fn with_false_observations<R: Rng>(floor: &Floor, observations: &[Pose], p: f64, rng: &mut R) -> Vec<Pose> {
+pub(crate) fn with_false_observations<R: Rng>(floor: &Floor, observations: &[Pose], p: f64, rng: &mut R) -> Vec<Pose> {
     let g = &floor.scenario.grid;
     let free = floor.free_cells();
     observations

@@ -133,7 +133,7 @@ pub struct FloorResult {
 
 /// How close (geodesic, metres) the walk must come to another region's goal cell for that
 /// region to count as "on the same path".
-pub const SAME_PATH_M: f64 = 1.0;
+pub(crate) const SAME_PATH_M: f64 = 1.0;
 
 /// Whether the walk passes within [`SAME_PATH_M`] of another region (not its start's, not
 /// its goal's) before it arrives: two candidate goals on one path (the paper's Sec. 6).
@@ -166,7 +166,7 @@ pub fn stream(seed: u64, floor: usize, purpose: u64, item: u64) -> ChaCha8Rng {
 /// The purpose of a stream ([`stream`]): the test walks.
 pub const TEST: u64 = 1;
 /// The purpose of a stream: the trajectory baseline's training walks.
-pub const TRAINING: u64 = 2;
+pub(crate) const TRAINING: u64 = 2;
 const HUMAN: u64 = 3;
 const NOISE: u64 = 4;
 const ROBOT: u64 = 5;

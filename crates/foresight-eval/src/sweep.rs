@@ -7,7 +7,7 @@
 //!
 //! The same sweep runs on a site's own maps (`eval DIR... --sweep-filter`), on walks drawn
 //! with another seed than the benchmark's test walks ([`SITE_SWEEP_SEED_OFFSET`]): the best
-//! parameters depend on the building (EVALUATION.md measures a hospital against the
+//! parameters depend on the building (docs/evaluation/filter.md measures a hospital against the
 //! generated floors), and a site can choose its `[filter]` on its own geometry.
 
 use super::behaviour::Behaviour;

@@ -80,7 +80,7 @@ fn candidate_goals(floor: &Floor, start: usize) -> Vec<usize> {
 /// The classes a walk from `start` can go to under [`sample_transitions`]: those with an
 /// object among its candidate goals (another region, reachable, at least [`MIN_PATH_M`]
 /// away). The goal class is drawn from the behaviour's row restricted to these.
-pub fn offered_classes(floor: &Floor, start: usize) -> std::collections::BTreeSet<String> {
+pub(crate) fn offered_classes(floor: &Floor, start: usize) -> std::collections::BTreeSet<String> {
     let s = &floor.scenario;
     candidate_goals(floor, start).into_iter().map(|g| s.objects[g].class.clone()).collect()
 }
@@ -123,7 +123,7 @@ pub fn goal_distribution(floor: &Floor, behaviour: &Behaviour, choice: GoalChoic
 /// behaviour, with their class and the share of the class's probability each gets under
 /// `choice`: per class with a candidate goal, its nearest object (share 1) or every object
 /// of the class (share 1/count). Classes in name order.
-pub fn goal_candidates(floor: &Floor, choice: GoalChoice, start: usize) -> Vec<(String, usize, f64)> {
+pub(crate) fn goal_candidates(floor: &Floor, choice: GoalChoice, start: usize) -> Vec<(String, usize, f64)> {
     let s = &floor.scenario;
     let goals = candidate_goals(floor, start);
     let classes: std::collections::BTreeSet<&str> = goals.iter().map(|&g| s.objects[g].class.as_str()).collect();
@@ -141,7 +141,7 @@ pub fn goal_candidates(floor: &Floor, choice: GoalChoice, start: usize) -> Vec<(
 }
 
 /// The shortest path from `start`'s goal cell to `goal`'s as a polyline of cell centres.
-pub fn shortest_polyline(floor: &Floor, start: usize, goal: usize) -> Option<Vec<Point2<f64>>> {
+pub(crate) fn shortest_polyline(floor: &Floor, start: usize, goal: usize) -> Option<Vec<Point2<f64>>> {
     let s = &floor.scenario;
     let cells = floor.object_field(goal)?.path(&s.grid, s.free_index(), floor.object_cell(start)?)?;
     Some(cells.into_iter().map(|c| s.grid.center(c)).collect())
@@ -149,7 +149,7 @@ pub fn shortest_polyline(floor: &Floor, start: usize, goal: usize) -> Option<Vec
 
 /// The paper's test trajectory: the shortest path walked at 1 m/s, one pose per second,
 /// heading = direction of motion, plus the arrival pose.
-pub fn shortest_trajectory(floor: &Floor, id: String, start: usize, goal: usize) -> Option<Trajectory> {
+pub(crate) fn shortest_trajectory(floor: &Floor, id: String, start: usize, goal: usize) -> Option<Trajectory> {
     let line = Polyline::new(shortest_polyline(floor, start, goal)?);
     let mut poses = Vec::new();
     let mut s = 0.0;

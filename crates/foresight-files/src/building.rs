@@ -1,5 +1,5 @@
 //! An Open-RMF building as a foresight [`Building`]: each level a scenario
-//! ([`ScenarioFiles::from_building`]), each lift a portal that stops at its cabin on every
+//! (`ScenarioFiles::from_building`), each lift a portal that stops at its cabin on every
 //! level it serves, with ride costs from [`PortalCosts`].
 
 use super::error::LoadError;

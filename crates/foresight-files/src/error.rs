@@ -27,7 +27,7 @@ impl LoadError {
 
 /// Reads a whole file, naming it on failure.
 /// Files larger than `FileLimits::max_file_bytes` (default) are refused before reading.
-pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
+pub(crate) fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
     let max = crate::map::FileLimits::default().max_file_bytes;
     let len = std::fs::metadata(path).map_err(|e| LoadError::read(path, e))?.len();
     if len > max {
@@ -37,6 +37,6 @@ pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, LoadError> {
 }
 
 /// A file's contents as UTF-8 text; errors name the file.
-pub fn read_text(path: &std::path::Path) -> Result<String, LoadError> {
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String, LoadError> {
     String::from_utf8(read_bytes(path)?).map_err(|_| LoadError::invalid(path, "not UTF-8 text"))
 }

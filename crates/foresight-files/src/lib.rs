@@ -3,7 +3,7 @@
 //! scenario writer for generated floors.
 pub mod building;
 pub mod csv_tables;
-pub mod error;
+mod error;
 pub mod map;
 pub mod objects;
 pub mod rmf_building;

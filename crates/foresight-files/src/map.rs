@@ -1,6 +1,6 @@
 //! ROS map_server maps: a YAML file and a PGM (P5/P2) or PNG image (docs/interfaces.md).
 
-use super::error::{read_bytes, read_text, LoadError};
+use super::error::LoadError;
 use foresight_core::grid::{CellState, OccupancyGrid};
 use nalgebra::Point2;
 use serde::Deserialize;
@@ -166,7 +166,7 @@ impl Default for FileLimits {
 
 /// The deepest nesting of a YAML text, from indentation and flow brackets: a bound
 /// checked before the parser sees the text (whose work grows with the depth).
-pub fn yaml_nesting(text: &str) -> usize {
+pub(crate) fn yaml_nesting(text: &str) -> usize {
     let mut deepest = 0;
     for line in text.lines() {
         let content = line.trim_start_matches([' ', '-']);
@@ -198,7 +198,7 @@ pub fn yaml_nesting(text: &str) -> usize {
 }
 
 /// Rejects YAML nested deeper than `max`, naming the file.
-pub fn check_nesting(path: &Path, text: &str, max: usize) -> Result<(), LoadError> {
+pub(crate) fn check_nesting(path: &Path, text: &str, max: usize) -> Result<(), LoadError> {
     let depth = yaml_nesting(text);
     if depth > max {
         return Err(LoadError::invalid(path, format!("nested {depth} levels deep (at most {max})")));
@@ -263,19 +263,13 @@ pub fn decode_image_within(
     Ok((w, h, states))
 }
 
-/// Loads `map.yaml` and its image, and inflates obstacles by `inflation_radius` metres.
-pub fn load_map(yaml_path: &Path, inflation_radius: f64) -> Result<OccupancyGrid, LoadError> {
-    let meta = parse_map_yaml(yaml_path, &read_text(yaml_path)?)?;
-    grid_from_parts(&meta, &read_bytes(&meta.image)?, inflation_radius)
-}
-
 /// Builds the grid from already-read metadata and image bytes (also used for embedded maps).
 pub fn grid_from_parts(meta: &MapMetadata, image: &[u8], inflation_radius: f64) -> Result<OccupancyGrid, LoadError> {
     grid_within(meta, image, inflation_radius, &FileLimits::default())
 }
 
 /// [`grid_from_parts`] within `limits`.
-pub fn grid_within(
+pub(crate) fn grid_within(
     meta: &MapMetadata,
     image: &[u8],
     inflation_radius: f64,

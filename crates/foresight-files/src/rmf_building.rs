@@ -38,7 +38,7 @@ use std::path::{Path, PathBuf};
 mod raster;
 
 /// The built-in mapping of RMF model names to classes and footprints.
-pub const DEFAULT_MODEL_CLASSES_CSV: &str = include_str!("../../../config/rmf_models.csv");
+pub(crate) const DEFAULT_MODEL_CLASSES_CSV: &str = include_str!("../../../config/rmf_models.csv");
 const DEFAULT_MODEL_CLASSES_NAME: &str = "<built-in config/rmf_models.csv>";
 
 /// Metres per cell of the grids made from a building.
@@ -107,7 +107,7 @@ pub struct LiftDoor {
 /// How far beyond the cabin a shaft door's opening is cleared: the shaft's gap (0.05 m),
 /// the shaft door, the wall around the shaft (0.10 m) and a margin, so the landing in front
 /// of the door joins the floor where the shaft has no floor polygon.
-pub const LIFT_LANDING_M: f64 = 0.4;
+pub(crate) const LIFT_LANDING_M: f64 = 0.4;
 
 impl Lift {
     fn local(&self, x: f64, y: f64) -> (f64, f64) {
@@ -118,7 +118,7 @@ impl Lift {
 
     /// Whether (x, y) lies in the opening of one of its doors on `level`: the door's width
     /// on the cabin side nearest the door, from the cabin out by [`LIFT_LANDING_M`].
-    pub fn opening_contains(&self, level: &str, x: f64, y: f64) -> bool {
+    pub(crate) fn opening_contains(&self, level: &str, x: f64, y: f64) -> bool {
         let (lx, ly) = self.local(x, y);
         self.doors.iter().filter(|d| d.levels.iter().any(|l| l == level)).any(|d| {
             let (hw, hd) = (self.width / 2.0, self.depth / 2.0);

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 /// The default interaction model, embedded so every command works from any directory.
 pub const DEFAULT_MODEL_CSV: &str = include_str!("../../../config/interaction_model.csv");
 /// How errors and logs name the built-in model.
-pub const DEFAULT_MODEL_NAME: &str = "<built-in config/interaction_model.csv>";
+pub(crate) const DEFAULT_MODEL_NAME: &str = "<built-in config/interaction_model.csv>";
 
 /// The built-in model's counts, parsed once (a test checks that the embedded file parses,
 /// so this cannot fail at run time).
@@ -134,7 +134,7 @@ impl ScenarioFiles {
     /// every command, recording and replay reads a level as it reads a directory. Models
     /// are mapped through `rmf_models.csv` beside the building file, else the built-in
     /// mapping; the scenario's model is `interaction_model.csv` beside it, if any.
-    pub fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
+    pub(crate) fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
         let building = super::rmf_building::RmfBuilding::load(file)?;
         let level = level.unwrap_or(&building.levels[0].name).to_owned();
         Self::from_building_level(&building, &level)
@@ -142,7 +142,10 @@ impl ScenarioFiles {
 
     /// [`Self::from_building`] of a building already read (every level of one building is
     /// made from one reading of its file).
-    pub fn from_building_level(building: &super::rmf_building::RmfBuilding, level: &str) -> Result<Self, LoadError> {
+    pub(crate) fn from_building_level(
+        building: &super::rmf_building::RmfBuilding,
+        level: &str,
+    ) -> Result<Self, LoadError> {
         use super::rmf_building::ModelClasses;
         use super::writer::{map_pgm, map_yaml, objects_yaml, MAP_IMAGE, MAP_YAML, OBJECTS_YAML};
         let file = &building.path;

@@ -21,7 +21,7 @@ pub enum WriteError {
 }
 
 /// File name of the occupancy image inside a scenario directory.
-pub const MAP_IMAGE: &str = "map.pgm";
+pub(crate) const MAP_IMAGE: &str = "map.pgm";
 pub const MAP_YAML: &str = "map.yaml";
 pub const OBJECTS_YAML: &str = "objects.yaml";
 
@@ -46,7 +46,7 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 }
 
 /// The binary PGM (P5) image; `None` when the pixel buffer does not match the size.
-pub fn map_pgm(floor: &GeneratedFloor) -> Option<Vec<u8>> {
+pub(crate) fn map_pgm(floor: &GeneratedFloor) -> Option<Vec<u8>> {
     if floor.pixels.len() != floor.width * floor.height {
         return None;
     }

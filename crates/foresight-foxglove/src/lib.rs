@@ -5,7 +5,7 @@
 //! replay) hands it each round's beliefs and placements, robot states and presence, and
 //! its counters through a [`LiveViewHandle`], which never blocks: a full queue drops the
 //! frame and counts it ([`LiveViewHandle::dropped`]). The thread turns frames into
-//! messages (module [`scene`]) and logs them to the server, whose per-client queue drops
+//! messages (module `scene`) and logs them to the server, whose per-client queue drops
 //! the oldest messages for a slow client; with no client subscribed nothing is encoded
 //! twice.
 //!
@@ -34,7 +34,7 @@
 //! foresight's channels carry the protobuf bytes with the contract's descriptor set
 //! ([`foresight_wire::FILE_DESCRIPTOR_SET`]) as schema, message encoding `protobuf`.
 
-pub mod scene;
+mod scene;
 
 use foresight_core::scenario::Scenario;
 use foresight_wire::{proto, Schema as _};

@@ -15,7 +15,7 @@ use foxglove::messages::{
 };
 
 /// The frame every message is in.
-pub const FRAME: &str = "map";
+pub(crate) const FRAME: &str = "map";
 
 /// The value of a blocked cell in the map grid (free cells are 0), as in a ROS costmap.
 pub const BLOCKED: u8 = 100;
@@ -86,7 +86,7 @@ fn meta(key: &str, value: impl ToString) -> KeyValuePair {
 /// The inflated occupancy grid: one `uint8` field `occupancy` per cell, 0 free and
 /// [`BLOCKED`] otherwise, rows from the bottom (the grid's own order), the map's origin
 /// at the lower-left corner.
-pub fn map_grid(s: &Scenario, at: f64) -> Grid {
+pub(crate) fn map_grid(s: &Scenario, at: f64) -> Grid {
     let g = &s.grid;
     let (w, h) = (g.width(), g.height());
     let mut data = Vec::with_capacity(w * h);
@@ -111,7 +111,7 @@ pub fn map_grid(s: &Scenario, at: f64) -> Grid {
 
 /// The objects, as boxes of their footprints and height (0.8 m without a `z_range`),
 /// each with its id and class as metadata.
-pub fn objects_scene(s: &Scenario, at: f64) -> SceneUpdate {
+pub(crate) fn objects_scene(s: &Scenario, at: f64) -> SceneUpdate {
     let entities = s
         .objects
         .iter()
@@ -136,7 +136,7 @@ pub fn objects_scene(s: &Scenario, at: f64) -> SceneUpdate {
 /// The activity regions, each a flat box over its bounding box whose colour goes from grey
 /// (nobody walks there) to red as `mass[region]`, the summed probability over the people,
 /// grows (1 or more: full red), with `R<id> <mass>` as a label and the mass as metadata.
-pub fn regions_scene(s: &Scenario, mass: &[f64], at: f64) -> SceneUpdate {
+pub(crate) fn regions_scene(s: &Scenario, mass: &[f64], at: f64) -> SceneUpdate {
     let entities = s
         .regions
         .iter()
@@ -169,7 +169,7 @@ pub fn regions_scene(s: &Scenario, mass: &[f64], at: f64) -> SceneUpdate {
 /// One person from their latest belief: a sphere at the position, an arrow for the
 /// heading, a line to the most likely region's centre and the top three regions as text;
 /// it disappears `lifetime_s` after the belief unless a newer one replaces it.
-pub fn person_entity(s: &Scenario, b: &proto::GoalBelief, lifetime_s: f64) -> Option<SceneEntity> {
+pub(crate) fn person_entity(s: &Scenario, b: &proto::GoalBelief, lifetime_s: f64) -> Option<SceneEntity> {
     let p = b.person_pose?;
     let at = stamp_secs(b.stamp.as_ref());
     let top: Vec<String> =
@@ -212,7 +212,7 @@ pub fn person_entity(s: &Scenario, b: &proto::GoalBelief, lifetime_s: f64) -> Op
 /// One robot: a box at its pose with an arrow for its heading, and with a placement a
 /// sphere at the target and a line to it; the target's coordinates are also metadata
 /// (`target_x`, `target_y`, and `placement_stamp`, the placement's stamp in seconds).
-pub fn robot_entity(
+pub(crate) fn robot_entity(
     robot_id: &str,
     state: Option<&proto::Pose2D>,
     placement: Option<&proto::Placement>,
@@ -253,7 +253,7 @@ pub fn robot_entity(
 }
 
 /// Deletes the entities with these ids.
-pub fn deletions(ids: impl IntoIterator<Item = String>, at: f64) -> SceneUpdate {
+pub(crate) fn deletions(ids: impl IntoIterator<Item = String>, at: f64) -> SceneUpdate {
     let deletions = ids
         .into_iter()
         .map(|id| SceneEntityDeletion { timestamp: Some(timestamp(at)), r#type: DeletionType::MatchingId as i32, id })

@@ -141,7 +141,7 @@ fn pose(p: Option<&proto::Pose2D>) -> types::Pose2d {
 }
 
 /// `placement_t` of a placement.
-pub fn placement_of(p: &proto::Placement) -> types::Placement {
+pub(crate) fn placement_of(p: &proto::Placement) -> types::Placement {
     types::Placement {
         utime: utime(p.stamp.as_ref()),
         robot_id: p.robot_id.clone(),
@@ -152,7 +152,7 @@ pub fn placement_of(p: &proto::Placement) -> types::Placement {
 }
 
 /// `goal_belief_t` of a belief.
-pub fn belief_of(b: &proto::GoalBelief) -> types::GoalBelief {
+pub(crate) fn belief_of(b: &proto::GoalBelief) -> types::GoalBelief {
     types::GoalBelief {
         utime: utime(b.stamp.as_ref()),
         person_id: b.person_id.clone(),

@@ -1,88 +1,9 @@
-//! `[lcm]` in `foresight.toml`: off unless present.
-//!
-//! ```toml
-//! [lcm]
-//! url = "udpm://239.255.76.67:7667?ttl=0"
-//! robots = ["r1", "r2"]   # robots whose robot_state_t is taken and who get placement_t
-//! sensors = []            # sensor ids taken on DETECTIONS, RANGES, INTERACTIONS (empty: any)
-//! robot_timeout_s = 10.0  # a robot whose state stops arriving this long is gone
-//! beliefs = true          # publish goal_belief_t on FORESIGHT_<SITE>_BELIEFS
-//! ```
+//! `[lcm]` in `foresight.toml`: off unless present. Its settings, their keys, defaults and
+//! checks, live below the node and this crate ([`foresight_adapter::settings::lcm`]), so
+//! that the node's `Config` holds them checked when the file is loaded; here under the
+//! names this crate's users know. The channels of a site ([`Channels`]) are this crate's.
 
-use crate::udpm::{BadUrl, UdpmUrl};
-use serde::Deserialize;
-
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum LcmConfigError {
-    #[error("[lcm]: {0}")]
-    Table(String),
-    #[error("[lcm] url: {0}")]
-    Url(#[from] BadUrl),
-    #[error("[lcm] {key}: {reason}")]
-    Invalid { key: &'static str, reason: String },
-}
-
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Raw {
-    #[serde(default = "default_url")]
-    url: String,
-    #[serde(default)]
-    robots: Vec<String>,
-    #[serde(default)]
-    sensors: Vec<String>,
-    #[serde(default = "default_timeout")]
-    robot_timeout_s: f64,
-    #[serde(default = "default_true")]
-    beliefs: bool,
-}
-
-fn default_url() -> String {
-    "udpm://239.255.76.67:7667?ttl=0".into()
-}
-fn default_timeout() -> f64 {
-    10.0
-}
-fn default_true() -> bool {
-    true
-}
-
-/// The validated `[lcm]` table.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LcmConfig {
-    pub url: UdpmUrl,
-    pub robots: Vec<String>,
-    /// Empty: every sensor.
-    pub sensors: Vec<String>,
-    pub robot_timeout_s: f64,
-    pub beliefs: bool,
-}
-
-impl LcmConfig {
-    pub fn from_table(table: toml::Table) -> Result<Self, LcmConfigError> {
-        let raw: Raw = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| LcmConfigError::Table(e.message().to_owned()))?;
-        if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
-            return Err(LcmConfigError::Invalid {
-                key: "robot_timeout_s",
-                reason: format!("must be a finite number > 0, not {}", raw.robot_timeout_s),
-            });
-        }
-        for (key, ids) in [("robots", &raw.robots), ("sensors", &raw.sensors)] {
-            if let Some(bad) = ids.iter().find(|id| !foresight_core::tracking::is_key_chunk(id)) {
-                return Err(LcmConfigError::Invalid { key, reason: format!("`{bad}` is not a usable id") });
-            }
-        }
-        Ok(Self {
-            url: raw.url.parse()?,
-            robots: raw.robots,
-            sensors: raw.sensors,
-            robot_timeout_s: raw.robot_timeout_s,
-            beliefs: raw.beliefs,
-        })
-    }
-}
+pub use foresight_adapter::settings::lcm::{LcmConfig, LcmConfigError};
 
 /// The channels of a site; ids are used as given (not upper-cased).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -123,6 +44,7 @@ impl Channels {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::udpm::UdpmUrl;
 
     fn parse(text: &str) -> Result<LcmConfig, LcmConfigError> {
         LcmConfig::from_table(toml::from_str(text).unwrap())

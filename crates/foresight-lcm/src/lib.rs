@@ -1,18 +1,19 @@
 //! LCM robots and hosts on the foresight service.
 //!
-//! - [`types`]: the types of `lcm/foresight.lcm` (package `foresight_lcm`), encoded and
-//!   decoded as lcm-gen's code does (big-endian, 8-byte fingerprint first), with the
-//!   fingerprint computed from the type's fields the way lcm-gen computes it.
+//! - [`types`]: the types of `lcm/foresight.lcm` (package `foresight_lcm`), generated
+//!   from that file by `build.rs`: structs, lcm-gen's fingerprints, and encoders and
+//!   decoders byte for byte as lcm-gen's code (big-endian, 8-byte fingerprint first).
 //! - [`udpm`]: LCM's UDP multicast protocol: `udpm://` URLs, `LC02` short messages and
 //!   `LC03` fragments both ways, and a bounded reassembly that counts every bad datagram.
-//! - [`config`]: the `[lcm]` table of `foresight.toml`.
-//! - [`adapter`]: the node adapter: robot states, detections, ranges and interactions in;
+//! - `config`: the `[lcm]` table of `foresight.toml`.
+//! - `adapter`: the node adapter: robot states, detections, ranges and interactions in;
 //!   placements and beliefs out.
 //!
-//! No maintained Rust LCM crate exists (the `lcm` crate is a binding to an old C
-//! library), hence this small pure-Rust transport.
-pub mod adapter;
-pub mod config;
+//! No maintained Rust LCM crate or code generator exists (the `lcm` crate is a binding
+//! to an old C library; lcm-gen emits no Rust), hence this small pure-Rust transport and
+//! the generator in `build.rs`.
+mod adapter;
+mod config;
 pub mod types;
 pub mod udpm;
 

@@ -14,76 +14,31 @@ use std::collections::HashMap;
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
 use std::time::{Duration, Instant};
 
-pub const MAGIC_SHORT: u32 = 0x4c43_3032;
-pub const MAGIC_LONG: u32 = 0x4c43_3033;
+pub(crate) const MAGIC_SHORT: u32 = 0x4c43_3032;
+pub(crate) const MAGIC_LONG: u32 = 0x4c43_3033;
 /// The largest datagram foresight sends as one `LC02` (LCM's limit on macOS, where the
 /// smallest one applies; Linux receivers take up to 65,499 bytes).
-pub const SHORT_MESSAGE_MAX: usize = 1435;
+pub(crate) const SHORT_MESSAGE_MAX: usize = 1435;
 /// Payload bytes per `LC03` fragment (LCM's `LCM_FRAGMENT_MAX_PAYLOAD` on macOS).
-pub const FRAGMENT_MAX_PAYLOAD: usize = 1423;
+pub(crate) const FRAGMENT_MAX_PAYLOAD: usize = 1423;
 /// LCM's limit on channel names.
-pub const MAX_CHANNEL: usize = 63;
+pub(crate) const MAX_CHANNEL: usize = 63;
 /// The largest message reassembled.
-pub const MAX_MESSAGE: usize = 4 << 20;
+pub(crate) const MAX_MESSAGE: usize = 4 << 20;
 /// Messages in reassembly at once (more: the oldest is dropped).
-pub const MAX_PARTIAL: usize = 64;
+pub(crate) const MAX_PARTIAL: usize = 64;
 /// Bytes in reassembly at once.
-pub const MAX_PARTIAL_BYTES: usize = 16 << 20;
+pub(crate) const MAX_PARTIAL_BYTES: usize = 16 << 20;
 /// A partial message untouched this long is dropped.
-pub const PARTIAL_TIMEOUT: Duration = Duration::from_secs(2);
+pub(crate) const PARTIAL_TIMEOUT: Duration = Duration::from_secs(2);
 
 const SHORT_HEADER: usize = 8;
 const LONG_HEADER: usize = 20;
 
-/// An `udpm://GROUP:PORT?ttl=N` URL.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct UdpmUrl {
-    pub group: Ipv4Addr,
-    pub port: u16,
-    pub ttl: u32,
-}
+/// `udpm://GROUP:PORT?ttl=N` URLs, parsed where `[lcm] url` is checked.
+pub use foresight_adapter::settings::lcm::{BadUrl, UdpmUrl};
 
-impl Default for UdpmUrl {
-    fn default() -> Self {
-        Self { group: Ipv4Addr::new(239, 255, 76, 67), port: 7667, ttl: 0 }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("LCM URL `{url}`: {reason}")]
-pub struct BadUrl {
-    pub url: String,
-    pub reason: String,
-}
-
-impl std::str::FromStr for UdpmUrl {
-    type Err = BadUrl;
-    fn from_str(url: &str) -> Result<Self, BadUrl> {
-        let bad = |reason: &str| BadUrl { url: url.to_owned(), reason: reason.to_owned() };
-        let rest = url.strip_prefix("udpm://").ok_or_else(|| bad("only udpm:// is supported"))?;
-        let (addr, query) = rest.split_once('?').unwrap_or((rest, ""));
-        let mut out = UdpmUrl::default();
-        if !addr.is_empty() {
-            let (group, port) = addr.split_once(':').unwrap_or((addr, "7667"));
-            out.group = group.parse().map_err(|_| bad("the group is not an IPv4 address"))?;
-            if !out.group.is_multicast() {
-                return Err(bad("the group is not a multicast address (224.0.0.0/4)"));
-            }
-            out.port = port.parse().map_err(|_| bad("the port is not a number 0–65535"))?;
-        }
-        for option in query.split('&').filter(|o| !o.is_empty()) {
-            match option.split_once('=') {
-                Some(("ttl", v)) => out.ttl = v.parse().map_err(|_| bad("ttl is not a number"))?,
-                // Receive buffer size: the kernel default is kept.
-                Some(("recv_buf_size", v)) if v.parse::<u64>().is_ok() => {}
-                _ => return Err(bad(&format!("unknown option `{option}` (known: ttl, recv_buf_size)"))),
-            }
-        }
-        Ok(out)
-    }
-}
-
-/// The datagrams of one message, `LC02` when it fits [`SHORT_MESSAGE_MAX`], else `LC03`.
+/// The datagrams of one message, `LC02` when it fits `SHORT_MESSAGE_MAX`, else `LC03`.
 pub fn datagrams(seqno: u32, channel: &str, payload: &[u8]) -> Vec<Vec<u8>> {
     let short = SHORT_HEADER + channel.len() + 1 + payload.len();
     if short <= SHORT_MESSAGE_MAX {
@@ -132,7 +87,7 @@ pub struct WireCounters {
     pub malformed: u64,
     /// Fragments of messages dropped before they were complete (timeout, eviction).
     pub fragments_dropped: u64,
-    /// Partial messages dropped to bound the memory (more than [`MAX_PARTIAL`] or [`MAX_PARTIAL_BYTES`]).
+    /// Partial messages dropped to bound the memory (more than `MAX_PARTIAL` or `MAX_PARTIAL_BYTES`).
     pub partial_evicted: u64,
     /// Partial messages that timed out.
     pub partial_expired: u64,

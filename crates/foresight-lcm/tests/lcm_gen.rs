@@ -76,53 +76,53 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
     let pose_only = pose(1.5, 2.5, 3.5);
     struct Case {
         name: &'static str,
-        schema: &'static Schema,
+        fingerprint: u64,
         bytes: Vec<u8>,
         fields: Value,
     }
     let cases = vec![
         Case {
             name: "robot_state_t",
-            schema: &ROBOT_STATE,
+            fingerprint: RobotState::FINGERPRINT,
             bytes: robot.encode(),
             fields: json!({"utime": robot.utime, "robot_id": "r1", "pose": p(robot.pose), "available": true}),
         },
         Case {
             name: "placement_t",
-            schema: &PLACEMENT,
+            fingerprint: Placement::FINGERPRINT,
             bytes: placement.encode(),
             fields: json!({"utime": 42, "robot_id": "robot_b", "target": p(placement.target), "expected_distance_m": 2.75, "num_people": 2, "person_ids": ["alice", "bob"]}),
         },
         Case {
             name: "detection_t",
-            schema: &DETECTION,
+            fingerprint: Detection::FINGERPRINT,
             bytes: detection.encode(),
             fields: json!({"utime": 7, "sensor_id": "cam1", "sensor_pose": p(detection.sensor_pose), "person_id": "p", "bearing": -0.125, "has_range": true, "range": 2.5, "has_body_yaw": false, "body_yaw": 0.0, "confidence": 0.75}),
         },
         Case {
             name: "range_reading_t",
-            schema: &RANGE_READING,
+            fingerprint: RangeReading::FINGERPRINT,
             bytes: range.encode(),
             fields: json!({"utime": -3, "sensor_id": "laser", "sensor_pose": p(range.sensor_pose), "person_id": "p", "bearing": 0.5, "range": 1.5}),
         },
         Case {
             name: "interaction_t",
-            schema: &INTERACTION,
+            fingerprint: Interaction::FINGERPRINT,
             bytes: interaction.encode(),
             fields: json!({"utime": 9, "sensor_id": "cam", "person_id": "p", "object_id": "", "object_class": "cup", "position": p(interaction.position)}),
         },
         Case {
             name: "goal_belief_t",
-            schema: &GOAL_BELIEF,
+            fingerprint: GoalBelief::FINGERPRINT,
             bytes: belief.encode(),
             fields: json!({"utime": 11, "person_id": "p", "person_pose": p(belief.person_pose), "has_last_region": true, "last_region_id": 4, "num_regions": 500,
                 "regions": belief.regions.iter().map(|r| json!({"region_id": r.region_id, "probability": r.probability})).collect::<Vec<_>>()}),
         },
         Case {
             name: "pose2d_t",
-            schema: &POSE2D,
+            fingerprint: Pose2d::FINGERPRINT,
             bytes: {
-                let mut b = POSE2D.fingerprint().to_be_bytes().to_vec();
+                let mut b = Pose2d::FINGERPRINT.to_be_bytes().to_vec();
                 b.extend([1.5f64, 2.5, 3.5].iter().flat_map(|v| v.to_be_bytes()));
                 b
             },
@@ -155,7 +155,7 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
     assert_eq!(lines.len(), cases.len());
     for (c, got) in cases.iter().zip(&lines) {
         assert_eq!(got["type"], c.name);
-        assert_eq!(got["fingerprint"], format!("{:016x}", c.schema.fingerprint()), "{}", c.name);
+        assert_eq!(got["fingerprint"], format!("{:016x}", c.fingerprint), "{}", c.name);
         // Values exactly representable in binary, so that JSON carries them exactly.
         assert!(got["fields"] == c.fields, "{}: lcm-gen decoded {} , expected {}", c.name, got["fields"], c.fields);
         let hex: String = c.bytes.iter().map(|b| format!("{b:02x}")).collect();
@@ -164,4 +164,5 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
     // And foresight decodes what lcm-gen encodes (the same bytes, checked above).
     assert_eq!(GoalBelief::decode(&belief.encode()).unwrap(), belief);
     assert_eq!(ALL.len(), 8);
+    assert!(cases.iter().all(|c| ALL.contains(&(c.name, c.fingerprint))));
 }

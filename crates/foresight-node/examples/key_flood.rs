@@ -21,16 +21,11 @@
 //! dropping, so the rates are what the node takes. The walker's camera is another host
 //! (its own session and link). The flood stops after SECONDS.
 
-use foresight_core::geometry::Footprint;
-use foresight_core::grid::OccupancyGrid;
-use foresight_core::model::{InteractionModel, TransitionCounts};
-use foresight_core::objects::SemanticObject;
-use foresight_core::scenario::{Scenario, Settings};
+use foresight_adapter::InputTap;
 use foresight_core::tracking::Stamp;
-use foresight_node::config::Rounds;
-use foresight_node::{codec, InputTap, Keys, Mode, NodeParams, NodeSettings, Predictor, ZenohSettings};
+use foresight_node::Rounds;
+use foresight_node::{codec, Keys, Mode, NodeParams, NodeSettings, Predictor, ZenohSettings};
 use foresight_wire::{proto, stamp_to_proto};
-use nalgebra::Point2;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -60,34 +55,6 @@ fn main() {
         Flood { detections: keys, ids: keys, load }
     };
     rt.block_on(node(flood, arg(if load { 2 } else { 1 }, if load { 300.0 } else { 60.0 })));
-}
-
-/// A 12 m × 8 m room with four objects (as the tests' `room()`).
-fn room() -> Arc<Scenario> {
-    let (w, h, res) = (120usize, 80usize, 0.1);
-    let grid = OccupancyGrid::walled(w, h, res, 0.3).unwrap();
-    let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
-        id: id.into(),
-        class: class.into(),
-        footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.6, depth: 0.6 },
-        z_range: None,
-    };
-    let objects = vec![
-        object("bed_1", "bed", 1.5, 6.5),
-        object("fridge_1", "refrigerator", 1.5, 1.5),
-        object("sofa_1", "sofa", 10.5, 6.5),
-        object("table_1", "table", 10.5, 1.5),
-    ];
-    let mut counts = TransitionCounts::new();
-    for a in ["bed", "refrigerator", "sofa", "table"] {
-        for b in ["bed", "refrigerator", "sofa", "table"] {
-            if a != b {
-                counts.add(a, b, 2);
-            }
-        }
-    }
-    let model = InteractionModel::new(&counts, 1.0, objects.iter().map(|o| o.class.as_str())).unwrap();
-    Arc::new(Scenario::build(grid, objects, model, Settings::default()).unwrap())
 }
 
 /// When the node's loop took the flood's samples.
@@ -155,7 +122,7 @@ async fn node(flood: Flood, seconds: f64) {
     let mut params = NodeParams { rounds: Rounds::Every(0.1), stats_interval_s: 3600.0, ..NodeParams::default() };
     params.tracker.person_ttl_s = 30.0;
     let zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let settings = NodeSettings { site: SITE.into(), scenario: room(), zenoh, params };
+    let settings = NodeSettings { site: SITE.into(), scenario: Arc::new(foresight_testkit::room()), zenoh, params };
     let mut predictor = Predictor::start(settings).await.unwrap();
     let taken = Arc::new(Mutex::new(Taken::default()));
     predictor.add_input_tap(Box::new(Tap(taken.clone())));

@@ -25,7 +25,7 @@ pub async fn put<M: Schema>(session: &zenoh::Session, key: &str, message: &M) ->
 /// this runs for every input sample on Zenoh's receive thread, and building an encoding
 /// with a schema allocates. The usual encodings are recognised by value; only an unusual
 /// one is compared in its text form (what the rule is stated in).
-pub fn check_encoding(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
+pub(crate) fn check_encoding(encoding: &Encoding, expected: &Encoding) -> Result<(), DecodeError> {
     if encoding == expected || *encoding == Encoding::default() || *encoding == Encoding::APPLICATION_PROTOBUF {
         return Ok(());
     }

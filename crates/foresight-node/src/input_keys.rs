@@ -40,19 +40,19 @@ use zenoh::Wait;
 
 /// At most this many input keys are numbered by default (`[node] max_input_keys`);
 /// samples on further keys are still taken, their keys spelt out.
-pub const MAX_NUMBERED_INPUT_KEYS: usize = 4096;
+pub(crate) const MAX_NUMBERED_INPUT_KEYS: usize = 4096;
 
 /// At most this many input keys are declared at a time by default
 /// (`[node] max_declared_keys`): every sample on a key that is not declared costs Zenoh a
 /// visit per declared key.
-pub const MAX_DECLARED_INPUT_KEYS: usize = 256;
+pub(crate) const MAX_DECLARED_INPUT_KEYS: usize = 256;
 
 /// A declared key unused for this long may be undeclared for a new steady key.
-pub const IDLE_BEFORE_UNDECLARE: Duration = Duration::from_secs(10);
+pub(crate) const IDLE_BEFORE_UNDECLARE: Duration = Duration::from_secs(10);
 
 /// Which key a sample came on.
 #[derive(Debug, PartialEq, Eq)]
-pub enum KeyRef {
+pub(crate) enum KeyRef {
     /// Seen before, under this number.
     Known(u32),
     /// Seen for the first time: the loop names it under this number.
@@ -66,7 +66,7 @@ type Numbers = HashMap<String, (Topic, u32), foldhash::fast::RandomState>;
 
 /// The input keys seen so far, with their topics and numbers, up to a cap (the
 /// callback's half). A known key's topic is looked up, not parsed again.
-pub struct KeySightings {
+pub(crate) struct KeySightings {
     numbers: Mutex<Numbers>,
     /// Each receive thread's copy of the keys it has looked up, so that a known key costs
     /// no lock (every sample of the site passes here). Entries are never removed from
@@ -128,7 +128,7 @@ struct Entry {
 
 /// What [`InputKeys`] counted.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct KeyCounts {
+pub(crate) struct KeyCounts {
     /// Keys numbered (at most `max_numbered`).
     pub numbered: usize,
     /// Keys declared now (at most `max_declared`).
@@ -140,7 +140,7 @@ pub struct KeyCounts {
 }
 
 /// The input keys by number, with the declarations of the steady ones (the loop's half).
-pub struct InputKeys {
+pub(crate) struct InputKeys {
     /// Entries by number (`None`: a number not handed over yet).
     entries: Vec<Option<Entry>>,
     /// Numbers of the declared keys.

@@ -11,9 +11,9 @@
 
 use super::codec::{self, DecodeError};
 use super::input_keys::{KeyRef, KeySightings};
-use super::keys::Keys;
 use super::stats::{PerTopic, StatsHandle, Topic};
 use foresight_core::tracking::Observation;
+use foresight_wire::keys::Keys;
 use tokio::sync::mpsc;
 use tracing::debug;
 use zenoh::bytes::{Encoding, ZBytes};
@@ -22,19 +22,19 @@ use zenoh::sample::{Sample, SampleFields};
 /// Inputs the loop's queue holds: enough for the inputs that arrive during one belief
 /// round of 1000 people (milliseconds) at the highest paced rate of the ingest
 /// benchmark (2.4 M/s: about 20,000).
-pub const INPUT_QUEUE: usize = 65_536;
+pub(crate) const INPUT_QUEUE: usize = 65_536;
 
 /// A payload above this many bytes is large (an input message takes 100–300 bytes).
-pub const LARGE_INPUT_BYTES: usize = 1024;
+pub(crate) const LARGE_INPUT_BYTES: usize = 1024;
 
 /// At most this many large payloads wait in the queue at once (more are counted as
 /// `queue_full`), so that the queue holds at most `INPUT_QUEUE` × `LARGE_INPUT_BYTES` +
 /// `MAX_LARGE_QUEUED` × `MAX_INPUT_BYTES` = 128 MiB of payloads, whatever is sent. Only large
 /// payloads touch the shared counter: the usual ones cost nothing more.
-pub const MAX_LARGE_QUEUED: usize = 1024;
+pub(crate) const MAX_LARGE_QUEUED: usize = 1024;
 
 /// Large payloads in the queue (the callback adds, the loop takes away: [`Input::taken`]).
-pub type LargeQueued = std::sync::Arc<std::sync::atomic::AtomicUsize>;
+pub(crate) type LargeQueued = std::sync::Arc<std::sync::atomic::AtomicUsize>;
 
 /// What the loop gets for one input sample.
 pub struct Input {
@@ -55,7 +55,7 @@ impl Input {
 }
 
 /// The full protobuf name of a topic's message.
-pub fn message_name(topic: Topic) -> &'static str {
+pub(crate) fn message_name(topic: Topic) -> &'static str {
     topic.kind().schema()
 }
 

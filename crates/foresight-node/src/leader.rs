@@ -2,10 +2,10 @@
 //! [`Leadership`] (its tokens) and the latest belief per person and placement per robot.
 
 use super::codec;
-use super::keys::Keys;
 use super::stats::StatsHandle;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Leadership, Transition};
+use foresight_wire::keys::Keys;
 use foresight_wire::proto;
 use std::collections::BTreeMap;
 use tracing::{info, warn};

@@ -54,7 +54,7 @@ pub struct ChoiceState {
 }
 
 /// The candidates' names, in the engine's order.
-pub const CANDIDATES: [&str; 2] = ["configured", "learned"];
+pub(crate) const CANDIDATES: [&str; 2] = ["configured", "learned"];
 
 impl ChoiceState {
     pub fn of(site: &SiteLearning) -> Option<Self> {
@@ -81,7 +81,7 @@ pub struct SiteFit {
 }
 
 /// The fit in `path`, validated; `None` when the file does not exist.
-pub fn load_fit(path: &Path) -> Result<Option<SiteFit>, StateError> {
+pub(crate) fn load_fit(path: &Path) -> Result<Option<SiteFit>, StateError> {
     let text = match std::fs::read_to_string(path) {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
@@ -119,7 +119,7 @@ pub fn load_choice(path: &Path) -> Result<Option<ChoiceState>, StateError> {
 }
 
 /// Writes the choice atomically.
-pub fn save_choice(path: &Path, state: &ChoiceState) -> Result<(), StateError> {
+pub(crate) fn save_choice(path: &Path, state: &ChoiceState) -> Result<(), StateError> {
     let text = serde_json::to_string_pretty(state).expect("plain data") + "\n";
     super::atomic_file::write(path, text.as_bytes()).map_err(|source| StateError::Write { path: path.into(), source })
 }

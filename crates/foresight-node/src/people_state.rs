@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 /// The file's content: the site and its number of regions (a snapshot of another building
 /// is not restored), and the people.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PeopleState {
+pub(crate) struct PeopleState {
     pub site: String,
     pub regions: usize,
     pub people: Vec<PersonMemory>,

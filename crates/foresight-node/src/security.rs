@@ -8,13 +8,13 @@
 //!   binary is not built with.
 //! - [`acl`]: the access-control rules of a site's roles.
 
-use crate::keys::Keys;
 use foresight_core::tracking::is_key_chunk;
+use foresight_wire::keys::Keys;
 use serde_json::{json, Value};
 use std::net::IpAddr;
 
 /// Link protocols this binary is built with (the zenoh features of the workspace).
-pub const PROTOCOLS: [&str; 2] = ["tcp", "tls"];
+pub(crate) const PROTOCOLS: [&str; 2] = ["tcp", "tls"];
 
 /// The identity the predictor's certificate carries.
 pub const PREDICTOR: &str = "predictor";

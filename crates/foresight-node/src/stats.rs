@@ -1,8 +1,8 @@
 //! The node's counters: every input sample is either used or counted here, per topic,
 //! and answered as JSON on `foresight/SITE/stats/predictor/ZID`.
 
-use super::keys::Keys;
 use foresight_core::tracking::TrackerCounters;
+use foresight_wire::keys::Keys;
 use std::sync::{Arc, Mutex};
 
 /// Counters of one input topic.

@@ -9,22 +9,22 @@
 //! (the building's files, the interaction model, the node's configuration) travels in the
 //! file as attachments and metadata ([`RecordingHeader`]).
 //!
-//! - [`writer`]: [`McapSink`], the file writer, and [`Recorder`], which runs one on a
+//! - `writer`: [`McapSink`], the file writer, and [`Recorder`], which runs one on a
 //!   thread of its own behind a bounded queue (a full queue drops and counts), rotating
 //!   files by size and finishing a chunk at least every second.
-//! - [`reader`]: [`Recording::open`], every record checked (CRCs, schemas, encodings).
+//! - `reader`: [`Recording::open`], every record checked (CRCs, schemas, encodings).
 //! - [`replay`](mod@replay): the recorded inputs through an [`foresight_engine::Engine`], rounds at the
 //!   recorded times, outputs compared with the recorded ones.
-//! - [`walks`]: the people's walks in a recording (detections between two interactions),
+//! - `walks`: the people's walks in a recording (detections between two interactions),
 //!   what `foresight eval --from` scores and `foresight model fit --from` fits on.
 //!
 //! Invariant: replaying a recording with the settings it carries gives byte-identical
 //! belief and placement messages, whether or not the recording holds its outputs.
 
-pub mod reader;
+mod reader;
 pub mod replay;
-pub mod walks;
-pub mod writer;
+mod walks;
+mod writer;
 
 pub use reader::{Event, InputKind, ReadError, Recording};
 pub use replay::{replay, Pacing, ReplayRound, ReplayStats};
@@ -42,11 +42,11 @@ pub mod proto {
 pub const FILE_DESCRIPTOR_SET: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/recording.fds"));
 
 /// Full protobuf names of the recording's own messages.
-pub const ROUND_SCHEMA: &str = "foresight.record.v1.Round";
-pub const ROBOT_PRESENCE_SCHEMA: &str = "foresight.record.v1.RobotPresence";
+pub(crate) const ROUND_SCHEMA: &str = "foresight.record.v1.Round";
+pub(crate) const ROBOT_PRESENCE_SCHEMA: &str = "foresight.record.v1.RobotPresence";
 
 /// The message encoding of every channel.
-pub const MESSAGE_ENCODING: &str = "protobuf";
+pub(crate) const MESSAGE_ENCODING: &str = "protobuf";
 
 /// What replay needs beside the inputs: where, with which building, model and settings.
 #[derive(Debug, Clone, PartialEq)]

@@ -183,7 +183,7 @@ pub fn reconstruct(
 
 /// [`reconstruct`] on events named by (file, position in the file, event); never fails
 /// (no walk is an empty [`Walks::walks`]).
-pub fn reconstruct_events<'a>(
+pub(crate) fn reconstruct_events<'a>(
     events: impl IntoIterator<Item = (String, usize, &'a Event)>,
     scenario: &Scenario,
     settings: TrackerSettings,

@@ -346,7 +346,7 @@ pub fn wait_pose(p: &proto::Placement) -> PoseStamped {
 }
 
 /// The `foresight_msgs/msg/GoalBelief` of a belief.
-pub fn goal_belief(b: &proto::GoalBelief) -> msgs::GoalBelief {
+pub(crate) fn goal_belief(b: &proto::GoalBelief) -> msgs::GoalBelief {
     let pose = b.person_pose.unwrap_or_default();
     msgs::GoalBelief {
         header: Header { stamp: time_of(b.stamp.as_ref()), frame_id: "map".into() },

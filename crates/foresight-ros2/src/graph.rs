@@ -10,7 +10,7 @@ pub fn data_key(domain: u32, topic: &str, ty: &TypeDescription) -> String {
 }
 
 /// `/` replaced by `%`, as rmw_zenoh's `mangle_name`.
-pub fn mangle(name: &str) -> String {
+pub(crate) fn mangle(name: &str) -> String {
     name.replace('/', "%")
 }
 
@@ -32,7 +32,7 @@ impl Qos {
     /// transient local, keep last 42, the rest infinite or automatic. `qos_to_keyexpr`
     /// leaves every value equal to it empty, and `keyexpr_to_qos` reads an empty value as
     /// it, so a depth of 10 must be written or the graph shows 42.
-    pub const RMW_ZENOH_DEFAULT: Qos = Qos { reliability: 1, durability: 1, history: 1, depth: 42 };
+    pub(crate) const RMW_ZENOH_DEFAULT: Qos = Qos { reliability: 1, durability: 1, history: 1, depth: 42 };
 
     /// foresight's publishers and subscribers: reliable, volatile, keep last 10 (rclcpp's
     /// `QoS(10)`, what a `ros2 topic pub`/`echo` uses).
@@ -49,7 +49,7 @@ impl Qos {
     /// writes it: `reliability:durability:history,depth:deadline_s,deadline_ns:lifespan_s,
     /// lifespan_ns:liveliness,lease_s,lease_ns`, each value that equals
     /// [`Qos::RMW_ZENOH_DEFAULT`] left empty.
-    pub fn keyexpr(&self) -> String {
+    pub(crate) fn keyexpr(&self) -> String {
         let d = Qos::RMW_ZENOH_DEFAULT;
         let or_empty = |v: u32, default: u32| if v == default { String::new() } else { v.to_string() };
         format!(
@@ -124,7 +124,7 @@ impl NodeIdentity {
 /// The topic of a publisher's token (`MP`), demangled; `None` for other tokens. This is
 /// how rmw_zenoh's graph cache reads a token (`Entity::make`): at least 13 parts, none
 /// empty, the topic name in part 9.
-pub fn publisher_topic(token: &str) -> Option<String> {
+pub(crate) fn publisher_topic(token: &str) -> Option<String> {
     let parts: Vec<&str> = token.split('/').collect();
     let ok = parts.len() >= 13 && parts[0] == "@ros2_lv" && parts[5] == "MP" && parts.iter().all(|p| !p.is_empty());
     ok.then(|| parts[9].replace('%', "/"))
@@ -138,30 +138,9 @@ pub fn gid_of(token: &str) -> [u8; 16] {
     xxhash_rust::xxh3::xxh3_128(token.as_bytes()).to_le_bytes()
 }
 
-/// The layout of the attachment every sample carries, by rmw_zenoh version
-/// (`detail/attachment_helpers.cpp`; `[ros2] attachment`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum AttachmentFormat {
-    /// `AttachmentData::serialize_to_zbytes` with zenoh-ext's serializer, values only:
-    /// rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0.
-    #[default]
-    V1,
-    /// Each value after its label (`"sequence_number"`, `"source_timestamp"`,
-    /// `"source_gid"`), as `attachment_data_t::serialize_to_zbytes` writes it: Jazzy
-    /// 0.2.0–0.2.3, whose subscribers throw on an attachment without the labels.
-    Legacy,
-}
-
-impl AttachmentFormat {
-    /// The `[ros2] attachment` spelling.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "v1" => Some(AttachmentFormat::V1),
-            "legacy" => Some(AttachmentFormat::Legacy),
-            _ => None,
-        }
-    }
-}
+/// The layout of the attachment every sample carries, by rmw_zenoh version (`[ros2]
+/// attachment`): a setting, defined with the rest of `[ros2]`.
+pub use foresight_adapter::settings::ros2::AttachmentFormat;
 
 /// The attachment of every sample, in zenoh-ext's serialization: an i64 is 8 bytes little
 /// endian; a string or a byte sequence is its length as a LEB128 varint, then its bytes.

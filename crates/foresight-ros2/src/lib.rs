@@ -5,12 +5,12 @@
 //! - [`msgs`]: the messages (`geometry_msgs` poses, `std_msgs/Bool`,
 //!   `foresight_msgs/GoalBelief`) as CDR through `cdr-encoding`.
 //! - [`graph`]: rmw_zenoh's data keys, liveliness tokens, QoS strings and attachments.
-//! - [`config`]: the `[ros2]` table of `foresight.toml`.
-//! - [`adapter`]: the node adapter (node `/foresight`): placements and beliefs out, robot
+//! - `config`: the `[ros2]` table of `foresight.toml`.
+//! - `adapter`: the node adapter (node `/foresight`): placements and beliefs out, robot
 //!   poses and availability in.
 //! - [`rmf`]: Open-RMF fleets: fleet states in, placements out as RMF tasks.
-pub mod adapter;
-pub mod config;
+mod adapter;
+mod config;
 pub mod graph;
 pub mod msgs;
 pub mod rmf;

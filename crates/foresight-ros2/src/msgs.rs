@@ -160,7 +160,7 @@ pub enum CdrError {
 }
 
 /// The encapsulation header of little-endian plain CDR.
-pub const CDR_LE: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+pub(crate) const CDR_LE: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
 
 /// Header, then the message in little-endian CDR.
 pub fn encode<T: Serialize>(message: &T) -> Vec<u8> {

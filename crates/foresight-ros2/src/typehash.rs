@@ -7,19 +7,19 @@ use sha2::{Digest, Sha256};
 
 /// `type_id`s of `type_description_interfaces/msg/FieldType`.
 pub mod id {
-    pub const NESTED: u8 = 1;
-    pub const UINT8: u8 = 3;
-    pub const INT32: u8 = 6;
-    pub const UINT32: u8 = 7;
-    pub const UINT64: u8 = 9;
-    pub const FLOAT: u8 = 10;
-    pub const DOUBLE: u8 = 11;
-    pub const BOOLEAN: u8 = 15;
-    pub const STRING: u8 = 17;
+    pub(crate) const NESTED: u8 = 1;
+    pub(crate) const UINT8: u8 = 3;
+    pub(crate) const INT32: u8 = 6;
+    pub(crate) const UINT32: u8 = 7;
+    pub(crate) const UINT64: u8 = 9;
+    pub(crate) const FLOAT: u8 = 10;
+    pub(crate) const DOUBLE: u8 = 11;
+    pub(crate) const BOOLEAN: u8 = 15;
+    pub(crate) const STRING: u8 = 17;
     /// Added to an element's id for a fixed-size array.
-    pub const ARRAY: u8 = 48;
+    pub(crate) const ARRAY: u8 = 48;
     /// Added to an element's id for an unbounded sequence.
-    pub const SEQUENCE: u8 = 144;
+    pub(crate) const SEQUENCE: u8 = 144;
 }
 
 /// One field: name, type id, capacity (fixed arrays), nested type name (`pkg/msg/Name`).
@@ -49,18 +49,18 @@ pub struct TypeDescription {
     pub fields: &'static [Field],
 }
 
-pub static TIME: TypeDescription =
+pub(crate) static TIME: TypeDescription =
     TypeDescription { name: "builtin_interfaces/msg/Time", fields: &[f("sec", id::INT32), f("nanosec", id::UINT32)] };
 pub static HEADER: TypeDescription = TypeDescription {
     name: "std_msgs/msg/Header",
     fields: &[n("stamp", "builtin_interfaces/msg/Time"), f("frame_id", id::STRING)],
 };
 pub static BOOL: TypeDescription = TypeDescription { name: "std_msgs/msg/Bool", fields: &[f("data", id::BOOLEAN)] };
-pub static POINT: TypeDescription = TypeDescription {
+pub(crate) static POINT: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/Point",
     fields: &[f("x", id::DOUBLE), f("y", id::DOUBLE), f("z", id::DOUBLE)],
 };
-pub static QUATERNION: TypeDescription = TypeDescription {
+pub(crate) static QUATERNION: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/Quaternion",
     fields: &[f("x", id::DOUBLE), f("y", id::DOUBLE), f("z", id::DOUBLE), f("w", id::DOUBLE)],
 };
@@ -68,7 +68,7 @@ pub static POSE: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/Pose",
     fields: &[n("position", "geometry_msgs/msg/Point"), n("orientation", "geometry_msgs/msg/Quaternion")],
 };
-pub static POSE2D: TypeDescription = TypeDescription {
+pub(crate) static POSE2D: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/Pose2D",
     fields: &[f("x", id::DOUBLE), f("y", id::DOUBLE), f("theta", id::DOUBLE)],
 };
@@ -76,7 +76,7 @@ pub static POSE_STAMPED: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/PoseStamped",
     fields: &[n("header", "std_msgs/msg/Header"), n("pose", "geometry_msgs/msg/Pose")],
 };
-pub static POSE_WITH_COVARIANCE: TypeDescription = TypeDescription {
+pub(crate) static POSE_WITH_COVARIANCE: TypeDescription = TypeDescription {
     name: "geometry_msgs/msg/PoseWithCovariance",
     fields: &[
         n("pose", "geometry_msgs/msg/Pose"),
@@ -206,7 +206,7 @@ impl TypeDescription {
     }
 
     /// The hashed JSON text.
-    pub fn hashable_json(&self) -> String {
+    pub(crate) fn hashable_json(&self) -> String {
         let referenced: Vec<String> = self.referenced().into_iter().map(json_of).collect();
         format!(
             "{{\"type_description\": {}, \"referenced_type_descriptions\": [{}]}}",
@@ -223,7 +223,7 @@ impl TypeDescription {
     }
 
     /// The DDS-style name rmw_zenoh puts in keys: `geometry_msgs::msg::dds_::PoseStamped_`.
-    pub fn dds_name(&self) -> String {
+    pub(crate) fn dds_name(&self) -> String {
         let mut parts = self.name.split('/');
         let (pkg, kind, name) = (parts.next().unwrap_or(""), parts.next().unwrap_or(""), parts.next().unwrap_or(""));
         format!("{pkg}::{kind}::dds_::{name}_")

@@ -3,8 +3,9 @@
 //! publisher of its pose topic is in the ROS graph, and is gone once that publisher left
 //! and no pose came for `robot_timeout_s`.
 
+use foresight_adapter::AdapterInput;
 use foresight_core::tracking::Observation;
-use foresight_node::{AdapterInput, Mode, ZenohSettings};
+use foresight_node::{Mode, ZenohSettings};
 use foresight_ros2::graph::{self, EntityKind, NodeIdentity, Qos};
 use foresight_ros2::msgs::{self, Bool, PoseWithCovarianceStamped, Quaternion};
 use foresight_ros2::{typehash, Ros2Adapter, Ros2Config};

@@ -10,8 +10,9 @@
 //!
 //! Bounded in time: every wait has a deadline; loopback only, multicast scouting off.
 
+use foresight_adapter::{Adapter, AdapterInput, PublishedRound};
 use foresight_core::tracking::Observation;
-use foresight_node::{Adapter, AdapterInput, Mode, PublishedRound, ZenohSettings};
+use foresight_node::{Mode, ZenohSettings};
 use foresight_ros2::graph::{self, gid_of};
 use foresight_ros2::{typehash, Ros2Adapter, Ros2Config};
 use foresight_testkit::{free_port, python, python_zenoh, workspace_root, OLD_ZENOH_VERSIONS};

@@ -131,7 +131,7 @@ impl Furnisher {
     /// Tries random wall positions in room `room` until the group fits; joins cluster
     /// `join` if given (one region with an earlier group), else starts a new cluster.
     /// Returns the cluster, or `None` when the group did not fit and was left out.
-    pub fn place_random(
+    pub(crate) fn place_random(
         &mut self,
         plan: &Plan,
         room: usize,
@@ -168,7 +168,7 @@ impl Furnisher {
 
     /// Places the group with its wall-side middle at `anchor` against wall `side` of room
     /// `room`, if it fits there; see [`Furnisher::place_random`].
-    pub fn place_at(
+    pub(crate) fn place_at(
         &mut self,
         plan: &Plan,
         room: usize,
@@ -240,7 +240,7 @@ impl Furnisher {
     }
 
     /// Draws the plan and the furniture into a floor.
-    pub fn into_floor(self, plan: &Plan) -> GeneratedFloor {
+    pub(crate) fn into_floor(self, plan: &Plan) -> GeneratedFloor {
         let mut floor = raster::draw_plan(plan, &self.obstacles);
         floor.objects = self.objects;
         floor

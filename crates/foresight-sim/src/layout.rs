@@ -59,7 +59,7 @@ impl Rect {
     pub fn union(&self, o: &Rect) -> Rect {
         Rect { x0: self.x0.min(o.x0), y0: self.y0.min(o.y0), x1: self.x1.max(o.x1), y1: self.y1.max(o.y1) }
     }
-    pub fn mirror_x(&self, w: f64) -> Rect {
+    pub(crate) fn mirror_x(&self, w: f64) -> Rect {
         Rect::new(w - self.x1, self.y0, w - self.x0, self.y1)
     }
 }
@@ -102,7 +102,7 @@ impl Plan {
     }
 
     /// Adds a room with the given interior, naming it; returns its index.
-    pub fn add_room(&mut self, name: &str, kind: RoomKind, interior: Rect) -> usize {
+    pub(crate) fn add_room(&mut self, name: &str, kind: RoomKind, interior: Rect) -> usize {
         self.rooms.push(PlannedRoom {
             room: Room {
                 name: name.to_string(),
@@ -118,7 +118,7 @@ impl Plan {
 
     /// Cuts a door of `width` into the horizontal wall band `y0..y1` at `x0`, and keeps its
     /// swing areas free in the rooms `below` and `above` (indices into `rooms`).
-    pub fn add_door_horizontal(&mut self, x0: f64, width: f64, y0: f64, y1: f64, below: usize, above: usize) {
+    pub(crate) fn add_door_horizontal(&mut self, x0: f64, width: f64, y0: f64, y1: f64, below: usize, above: usize) {
         self.doors.push(Rect::new(x0, y0, x0 + width, y1));
         self.rooms[below].keep_out.push(Rect::new(x0 - 0.2, y0 - DOOR_KEEP_OUT, x0 + width + 0.2, y0));
         self.rooms[above].keep_out.push(Rect::new(x0 - 0.2, y1, x0 + width + 0.2, y1 + DOOR_KEEP_OUT));
@@ -126,7 +126,7 @@ impl Plan {
 
     /// Cuts a door of `width` into the vertical wall band `x0..x1` at `y0`, keeping its
     /// swing areas free in the rooms `left` and `right`.
-    pub fn add_door_vertical(&mut self, y0: f64, width: f64, x0: f64, x1: f64, left: usize, right: usize) {
+    pub(crate) fn add_door_vertical(&mut self, y0: f64, width: f64, x0: f64, x1: f64, left: usize, right: usize) {
         self.doors.push(Rect::new(x0, y0, x1, y0 + width));
         self.rooms[left].keep_out.push(Rect::new(x0 - DOOR_KEEP_OUT, y0 - 0.2, x0, y0 + width + 0.2));
         self.rooms[right].keep_out.push(Rect::new(x1, y0 - 0.2, x1 + DOOR_KEEP_OUT, y0 + width + 0.2));
@@ -135,7 +135,7 @@ impl Plan {
     /// In a corridor a door needs less swing area than in a room (doors open into rooms), and
     /// a full 1.1 m keep-out would forbid a cupboard on the opposite wall of a 1.5 m corridor.
     /// 0.8 m keeps the door's front free; a cupboard opposite still leaves ≥ 1.05 m.
-    pub fn narrow_corridor_keep_outs(&mut self, corridor: usize) {
+    pub(crate) fn narrow_corridor_keep_outs(&mut self, corridor: usize) {
         let c = self.rooms[corridor].interior;
         for k in &mut self.rooms[corridor].keep_out {
             *k = if (k.y0 - c.y0).abs() < 1e-6 {
@@ -151,7 +151,7 @@ impl Plan {
     }
 
     /// A plan of just the outline and its exterior walls.
-    pub fn with_outline(width: f64, depth: f64) -> Plan {
+    pub(crate) fn with_outline(width: f64, depth: f64) -> Plan {
         let t = EXTERIOR_WALL;
         Plan {
             outline: Rect::new(0.0, 0.0, width, depth),

@@ -12,7 +12,11 @@
 //!   package per environment.
 //! - [`netns_available`]: whether this process may make a network namespace (`unshare -n`),
 //!   for LCM multicast tests, which never run on a real interface.
+//! - [`room`]: the tests' four-object room, as a scenario and as a scenario directory.
 
+mod room;
+
+pub use room::{every_pair_twice, room, room_objects, room_with, write_room};
 use std::fs::File;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};

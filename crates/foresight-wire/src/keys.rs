@@ -109,11 +109,6 @@ impl Keys {
         let (zid, epoch) = rest.split_once('/')?;
         Some((zid, epoch.parse().ok()?)).filter(|(zid, _)| is_key_chunk(zid))
     }
-    /// The robot id of a key `foresight/SITE/robots/ROBOT_ID/placement`.
-    pub fn robot_of_placement_key<'k>(&self, key: &'k str) -> Option<&'k str> {
-        let rest = key.strip_prefix(&self.prefix)?.strip_prefix("/robots/")?;
-        rest.strip_suffix("/placement").filter(|id| is_key_chunk(id))
-    }
 }
 
 fn chunk_after<'k>(key: &'k str, prefix: &str) -> Option<&'k str> {
@@ -149,8 +144,6 @@ mod tests {
         assert_eq!(k.robot_of_alive_key("foresight/lab/alive/robot/r7"), Some("r7"));
         assert_eq!(k.robot_of_alive_key("foresight/lab/alive/robot/a/b"), None);
         assert_eq!(k.robot_of_alive_key("foresight/demo/alive/robot/r7"), None);
-        assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/placement"), Some("r2"));
-        assert_eq!(k.robot_of_placement_key("foresight/lab/robots/r2/state"), None);
         assert_eq!(k.predictor_of_alive_key("foresight/lab/alive/predictor/ab12"), Some("ab12"));
         assert_eq!(k.leader_of_key(&k.leader("ab12", "1700000000123")), Some(("ab12", 1_700_000_000_123)));
         assert_eq!(k.leader_of_key("foresight/lab/leader/ab12/x"), None);

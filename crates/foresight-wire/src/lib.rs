@@ -4,17 +4,17 @@
 //! - [`proto`]: the generated message types (prost, compiled with protox: no system `protoc`).
 //! - [`Schema`]: each message's full protobuf name, the schema transports announce.
 //! - [`decode_validated`]: payload bytes → message → the core's observation type, every
-//!   rejection naming the message and the field ([`validate`]).
-//! - [`inputs`]: the input messages as every path takes them (Zenoh, adapters, recordings).
-//! - [`messages`]: the core's beliefs, placements and regions as messages.
+//!   rejection naming the message and the field (`validate`).
+//! - `inputs`: the input messages as every path takes them (Zenoh, adapters, recordings).
+//! - `messages`: the core's beliefs, placements and regions as messages.
 //!
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
 
-pub mod epoch;
-pub mod inputs;
+mod epoch;
+mod inputs;
 pub mod keys;
-pub mod messages;
-pub mod validate;
+mod messages;
+mod validate;
 
 pub use epoch::EpochGate;
 pub use inputs::{InputKind, InputMessage};

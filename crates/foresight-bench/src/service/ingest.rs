@@ -3,7 +3,7 @@
 use super::super::{median, BenchError};
 use super::*;
 use foresight_core::scenario::Scenario;
-use foresight_node::config::NodeParams;
+use foresight_node::NodeParams;
 use foresight_node::{codec, StatsHandle};
 use foresight_wire::proto;
 use serde::Serialize;
@@ -25,7 +25,7 @@ pub struct IngestReport {
     pub stale: u64,
     /// The reference: the same publisher flooding a plain Zenoh subscriber with the same
     /// payloads, its key's route cached as the node's are (the subscriber's session
-    /// declares the key, [`foresight_node::input_keys`]); median of the rounds.
+    /// declares the key, the node's `input_keys`); median of the rounds.
     pub zenoh_raw_per_second: f64,
     /// The same without the declared key: what a Zenoh subscriber gets by default, whose
     /// session recomputes every sample's route (median of the rounds, for the record).
@@ -166,7 +166,7 @@ pub(super) fn people(scenario: &Scenario, n: usize) -> Vec<(String, (f64, f64))>
 }
 
 /// Flood rounds of part 4 per people count, each a phase per side.
-pub const FLOOD_ROUNDS: usize = 3;
+pub(crate) const FLOOD_ROUNDS: usize = 3;
 
 /// Offered rates of the paced sweep of part 4, detections per second.
 pub const INGEST_RATES: [f64; 13] =
@@ -312,4 +312,4 @@ pub async fn bench_ingest(
 }
 
 /// A paced rate counts as taken when at least this share of what was sent arrived.
-pub const LOSSLESS: f64 = 0.99;
+pub(crate) const LOSSLESS: f64 = 0.99;

@@ -27,9 +27,10 @@ pub use scale::{bench_scale, ScaleReport};
 pub use view::{bench_view_latency, ViewLatencyReport, ViewModeReport};
 
 use super::{median, BenchError};
+use foresight_adapter::Adapter;
 use foresight_core::scenario::Scenario;
-use foresight_node::config::{Mode, NodeParams, ZenohSettings};
-use foresight_node::{Adapter, Keys, NodeSettings, Predictor, StatsHandle};
+use foresight_node::{Keys, NodeSettings, Predictor, StatsHandle};
+use foresight_node::{Mode, NodeParams, ZenohSettings};
 use foresight_wire::proto;
 use foresight_wire::stamp_to_proto;
 use std::sync::Arc;
@@ -42,7 +43,7 @@ pub(super) fn ze(what: &'static str) -> impl FnOnce(zenoh::Error) -> BenchError 
 }
 
 fn free_endpoint() -> Result<String, BenchError> {
-    foresight_node::config::free_loopback_endpoint().map_err(|e| BenchError::Zenoh(format!("free port: {e}")))
+    foresight_node::free_loopback_endpoint().map_err(|e| BenchError::Zenoh(format!("free port: {e}")))
 }
 
 fn config(listen: Vec<String>, connect: Vec<String>) -> Result<zenoh::Config, BenchError> {
@@ -68,7 +69,7 @@ const PROBE_DATA_QUEUE: usize = 16;
 /// comparison either way): with the deployment's 10 s, detections past the first hundred
 /// would be refused until the wall clock caught up.
 pub(super) fn immediate_params() -> NodeParams {
-    let mut params = NodeParams { rounds: foresight_node::config::Rounds::Immediate, ..NodeParams::default() };
+    let mut params = NodeParams { rounds: foresight_node::Rounds::Immediate, ..NodeParams::default() };
     params.tracker.stamp_window_s = 1e6;
     params
 }

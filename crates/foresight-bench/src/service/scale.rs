@@ -5,7 +5,7 @@ use super::super::{BenchError, Probes};
 use super::ingest::people;
 use super::*;
 use foresight_core::scenario::Scenario;
-use foresight_node::config::{NodeParams, Rounds};
+use foresight_node::{NodeParams, Rounds};
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -58,7 +58,7 @@ fn core_round_ms(scenario: &Scenario, people: usize, robots: usize) -> (f64, f64
 
 /// Starts part 5's load generator outside this process (the CLI: a child process of the
 /// same binary) once it has declared everything, and returns what waits for its report.
-pub type StartLoad<'a> =
+pub(crate) type StartLoad<'a> =
     dyn Fn(&ScaleLoad) -> Result<Box<dyn FnOnce() -> Result<LoadReport, String> + Send>, String> + 'a;
 
 /// Part 5: `people` people detected once a second each, `robots` robots alive, reporting

@@ -12,9 +12,10 @@
 use super::super::BenchError;
 use super::latency::{belief_round_trip, us};
 use super::*;
+use foresight_adapter::{Adapter, PublishedRound};
 use foresight_core::scenario::Scenario;
 use foresight_foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions};
-use foresight_node::{Adapter, PublishedRound, StatsHandle};
+use foresight_node::StatsHandle;
 use futures_util::{SinkExt as _, StreamExt as _};
 use hdrhistogram::Histogram;
 use serde::Serialize;

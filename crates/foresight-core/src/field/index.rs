@@ -11,7 +11,7 @@ use super::super::pages::PageBuffer;
 /// and a bit per grid cell and 8 bytes per free cell (with the search's own numbering,
 /// `SearchLayout`).
 ///
-/// Free cells are numbered tile by tile ([`TILE`] × [`TILE`] cells, row-major inside a
+/// Free cells are numbered tile by tile (`TILE` × `TILE` cells, row-major inside a
 /// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief
 /// update) reads the 3 × 3 neighbourhood of 20 consecutive cells in one field: row-major,
 /// a walk heading north or south touches a new cache line and a new memory page on every
@@ -122,7 +122,7 @@ pub(super) const OPEN_OFFSETS: [isize; 8] = {
 
 /// Side of the square tiles in which free cells are numbered (see [`FreeIndex`]): 16 × 16
 /// cells of a 16-bit field are 512 bytes, eight tiles a 4 KiB page.
-pub const TILE: usize = 16;
+pub(crate) const TILE: usize = 16;
 
 /// Every cell of a `width` × `height` grid once, tile by tile ([`TILE`] × [`TILE`]).
 pub(super) fn tiled_order(width: usize, height: usize) -> impl Iterator<Item = Cell> {

@@ -48,7 +48,7 @@ mod storage;
 mod tests;
 mod walk;
 
-pub use index::{FreeIndex, TILE};
+pub use index::FreeIndex;
 pub use walk::lookahead_along;
 
 use crate::grid::{Cell, OccupancyGrid};

@@ -2,7 +2,7 @@
 
 use crate::model::normalized;
 
-/// Parameters of the filter; defaults chosen by the sweep on training floors (EVALUATION.md).
+/// Parameters of the filter; defaults chosen by the sweep on training floors (docs/evaluation/filter.md).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FilterParams {

@@ -59,17 +59,17 @@ pub struct ArrivalForecast {
 
 /// Goals with less probability than this are left out of a forecast: they change no
 /// decision and would cost a term each.
-pub const MIN_FORECAST_PROBABILITY: f64 = 1e-3;
+pub(crate) const MIN_FORECAST_PROBABILITY: f64 = 1e-3;
 
 /// At most this many goals (the most likely) per forecast: a round's cost grows with the
 /// square of a person's goals (each goal is a waypoint and a term), and on a site of
 /// hundreds of regions a belief spreads thin over most of them.
-pub const MAX_FORECAST_GOALS: usize = 8;
+pub(crate) const MAX_FORECAST_GOALS: usize = 8;
 
 impl ArrivalForecast {
     /// A person at `position` who sets off after `wait_s` and walks at `speed_mps` to one
-    /// of the goals of `belief`: its [`MAX_FORECAST_GOALS`] most likely with at least
-    /// [`MIN_FORECAST_PROBABILITY`], at the belief's own path lengths (`travel`'s where the
+    /// of the goals of `belief`: its `MAX_FORECAST_GOALS` most likely with at least
+    /// `MIN_FORECAST_PROBABILITY`, at the belief's own path lengths (`travel`'s where the
     /// belief has none); unreachable goals are left out.
     pub fn toward(
         position: Point2<f64>,
@@ -192,14 +192,14 @@ pub struct LatencyTarget {
     /// This robot's share of the objective: Σ over the terms it serves best of
     /// ω · p · latency, seconds.
     pub expected_latency_s: f64,
-    /// The people (forecast indices) at least [`super::SERVES_MASS`] of whose
+    /// The people (forecast indices) at least `super::SERVES_MASS` of whose
     /// probability this robot serves best.
     pub people: Vec<usize>,
 }
 
 /// The latency an arrival gets when no robot serves it, seconds: as long as the longest
 /// dwell of a person waiting for help (a robot that comes later than that finds nobody).
-pub const UNSERVED_S: f64 = 300.0;
+pub(crate) const UNSERVED_S: f64 = 300.0;
 
 /// One term of the objective: person, goal, weight ω · p, time to arrival.
 struct Term {

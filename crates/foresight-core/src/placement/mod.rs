@@ -17,9 +17,9 @@ mod table;
 
 pub use latency::{
     place_for_latency, ArrivalForecast, InvalidLatencySetting, LatencySettings, LatencyTarget, TravelDistances,
-    Waypoint, MAX_FORECAST_GOALS, MIN_FORECAST_PROBABILITY,
+    Waypoint,
 };
-pub use table::DistanceTable;
+pub(crate) use table::DistanceTable;
 
 use greedy::greedy_targets;
 use nalgebra::Point2;
@@ -41,7 +41,7 @@ impl Default for PlacementSettings {
 
 /// A robot serves a person when it is the nearest robot to goals holding at least this
 /// much of the person's probability.
-pub const SERVES_MASS: f64 = 0.2;
+pub(crate) const SERVES_MASS: f64 = 0.2;
 
 /// One person's predicted goals: position, and (goal index, probability) pairs; goal
 /// indices refer to the distance function's goals (the regions).
@@ -60,7 +60,7 @@ pub struct RobotTarget {
     /// This target's share of the objective: Σ over the goals it is nearest to of
     /// P(R_i | S) · dist(target, X_{R_i}). With one robot, exactly Eq. (9).
     pub expected_distance_m: f64,
-    /// Indices of the people at least [`SERVES_MASS`] of whose goal probability this
+    /// Indices of the people at least `SERVES_MASS` of whose goal probability this
     /// robot is the nearest to.
     pub people: Vec<usize>,
 }
@@ -80,8 +80,8 @@ pub fn placement_cost(
 
 /// Chooses a target for each robot (same order as `robots`; `None` when no admissible
 /// candidate is left). `dist(x, goal)` is the distance from a candidate to a goal:
-/// Euclidean in the paper, geodesic as an option. Computes the [`DistanceTable`] of this
-/// call; a caller that places repeatedly keeps one and calls [`place_robots_with`].
+/// Euclidean in the paper, geodesic as an option. Computes the `DistanceTable` of this
+/// call; a caller that places repeatedly keeps one and calls `place_robots_with`.
 pub fn place_robots(
     candidates: &[Point2<f64>],
     people: &[PersonGoals],
@@ -102,7 +102,7 @@ pub fn place_robots(
 /// O(candidates × goals), whatever the number of people; the distances themselves are
 /// read from the table, not computed; and the greedy re-evaluates a candidate on the goals
 /// it can still improve on only (`greedy`).
-pub fn place_robots_with(
+pub(crate) fn place_robots_with(
     candidates: &[Point2<f64>],
     table: &DistanceTable,
     people: &[PersonGoals],

@@ -12,7 +12,7 @@ use nalgebra::Point2;
 /// every round. On the 10,000 m² benchmark floor (13,745 candidates, 500 regions) the
 /// table was most of a 100-robot round.
 #[derive(Debug, Clone)]
-pub struct DistanceTable {
+pub(crate) struct DistanceTable {
     goals: usize,
     d: PageBuffer<f64>,
 }

@@ -25,7 +25,7 @@ pub struct Placed {
 /// With a laser reading, the person is placed by the reading itself (its sensor pose and
 /// bearing, which are the laser's: the same as the camera's when both sit on one robot);
 /// else by the detection's depth; with neither the detection cannot be placed (`None`).
-pub fn place_detection(d: &Detection, laser: Option<&RangeObs>) -> Option<Placed> {
+pub(crate) fn place_detection(d: &Detection, laser: Option<&RangeObs>) -> Option<Placed> {
     match (laser, d.range) {
         (Some(l), _) => {
             Some(Placed { position: l.sensor_pose.project(l.bearing, l.range), source: RangeSource::Laser })
@@ -36,21 +36,21 @@ pub fn place_detection(d: &Detection, laser: Option<&RangeObs>) -> Option<Placed
 }
 
 /// θ_h = sensor yaw + body yaw in the sensor frame (docs/method.md §3), when the camera saw it.
-pub fn heading_from_body(d: &Detection) -> Option<f64> {
+pub(crate) fn heading_from_body(d: &Detection) -> Option<f64> {
     d.body_yaw.map(|yaw| wrap_angle(d.sensor_pose.theta + yaw))
 }
 
 /// The heading of recent motion: from the oldest position of `history` (time-ordered,
 /// already limited to the motion window) to `now`, when the person moved at least
 /// `min_motion_m`; `None` when they stood (nearly) still.
-pub fn heading_of_motion(history: &[(Stamp, Point2<f64>)], now: Point2<f64>, min_motion_m: f64) -> Option<f64> {
+pub(crate) fn heading_of_motion(history: &[(Stamp, Point2<f64>)], now: Point2<f64>, min_motion_m: f64) -> Option<f64> {
     let (_, from) = history.first()?;
     let d = now - from;
     (d.norm() >= min_motion_m).then(|| d.y.atan2(d.x))
 }
 
 /// The laser reading closest in time to `t`, within `window_s` seconds.
-pub fn match_range<'a>(
+pub(crate) fn match_range<'a>(
     readings: impl IntoIterator<Item = &'a RangeObs>,
     t: Stamp,
     window_s: f64,

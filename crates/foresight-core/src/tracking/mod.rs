@@ -14,7 +14,7 @@ pub mod fusion;
 pub mod observation;
 pub mod tracker;
 
-pub use fusion::{heading_from_body, place_detection, Placed, RangeSource};
+pub use fusion::{Placed, RangeSource};
 pub use observation::{
     is_key_chunk, Check, Detection, InteractionObs, InteractionTarget, InvalidMessage, Observation, RangeObs, RobotObs,
     Stamp, MAX_ID_BYTES,

@@ -83,7 +83,7 @@ impl Prepared<'_> {
 /// each region's objects, and scored as a region prediction. Not a method of the paper: it
 /// measures how much of the object baseline's gap to the regions method is the counting of
 /// goals (an object prediction is wrong when it names the other chair at the same table)
-/// rather than the object-level model and likelihood (EVALUATION.md).
+/// rather than the object-level model and likelihood (docs/evaluation/paper.md, "The objects baseline").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ObjectsByRegion;
 

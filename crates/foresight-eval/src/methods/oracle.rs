@@ -4,7 +4,7 @@
 //! shortest path at 1 m/s. Its belief after each observation is the exact posterior
 //! P(goal region | start object, observations so far) under that generator, so no causal
 //! predictor can have a higher expected accuracy on the same walks: the ceiling against
-//! which a target such as "accuracy ≥ 0.85" can be judged (EVALUATION.md).
+//! which a target such as "accuracy ≥ 0.85" can be judged (docs/evaluation/filter.md, "The ceiling").
 //!
 //! With false observations (Fig. 8) it is still exact: a false pose is a random point with
 //! a random heading, which coincides with a candidate walk's pose with probability 0, so an

@@ -19,7 +19,7 @@ const WALL_EXTENSION_M: f64 = 0.05;
 
 impl RmfBuilding {
     /// The one grid frame of every level: origin and size in cells.
-    pub fn grid_frame(&self) -> ([f64; 2], usize, usize) {
+    pub(crate) fn grid_frame(&self) -> ([f64; 2], usize, usize) {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let mut grow = |p: [f64; 2]| {
             for k in 0..2 {

@@ -2,15 +2,16 @@
 //! validated into [`Config`], which cannot hold a bad value. Unknown keys are errors that
 //! name the key; paths are relative to the config file.
 
-use super::keys::Keys;
 pub use super::learning_state::NodeLearning;
 use super::predictor::NodeSettings;
+use foresight_adapter::settings::{LcmConfig, LcmConfigError, RmfConfig, RmfConfigError, Ros2Config, Ros2ConfigError};
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Scenario, Settings};
 use foresight_core::tracking::TrackerSettings;
 use foresight_engine::{LeadershipSettings, LearningSettings};
 use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
+use foresight_wire::keys::Keys;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -24,6 +25,16 @@ pub enum ConfigError {
     Parse { path: PathBuf, source: Box<toml::de::Error> },
     #[error("{}: key `{key}`: {reason}", path.display())]
     Invalid { path: PathBuf, key: String, reason: String },
+    /// `[ros2]` (the error names the key: `[ros2] KEY: ...`). Its message is the whole
+    /// story, so it is no `source` (a chain printed would say it twice).
+    #[error("{}: {error}", path.display())]
+    Ros2 { path: PathBuf, error: Ros2ConfigError },
+    /// `[lcm]` (`[lcm] KEY: ...`).
+    #[error("{}: {error}", path.display())]
+    Lcm { path: PathBuf, error: LcmConfigError },
+    /// `[rmf]` (`[rmf] KEY: ...`; a bad waypoints file, its name and line too).
+    #[error("{}: {error}", path.display())]
+    Rmf { path: PathBuf, error: RmfConfigError },
     #[error("zenoh configuration `{key}`: {reason}")]
     Zenoh { key: String, reason: String },
     #[error("interaction model: {0}")]
@@ -45,7 +56,7 @@ use learning::*;
 pub use node_params::{NodeParams, Rounds};
 use raw::*;
 pub use raw::{is_host_port, DEFAULT_FOXGLOVE_LISTEN};
-use sections::predictor;
+use sections::{predictor, transports};
 pub use zenoh_settings::{failover_lease, free_loopback_endpoint, Mode, ZenohSettings};
 
 /// A validated `foresight.toml`.
@@ -71,12 +82,13 @@ pub struct Config {
     pub limits: FileLimits,
     pub zenoh: ZenohSettings,
     pub node: NodeParams,
-    /// The `[ros2]` table as written (off when absent), validated by `foresight-ros2`.
-    pub ros2: Option<toml::Table>,
-    /// The `[lcm]` table as written (off when absent), validated by `foresight-lcm`.
-    pub lcm: Option<toml::Table>,
-    /// The `[rmf]` table as written (off when absent), validated by `foresight-ros2`.
-    pub rmf: Option<toml::Table>,
+    /// `[ros2]`, the ROS 2 adapter's settings (`foresight-ros2`); `None`: off.
+    pub ros2: Option<Ros2Config>,
+    /// `[lcm]`, the LCM adapter's settings (`foresight-lcm`); `None`: off.
+    pub lcm: Option<LcmConfig>,
+    /// `[rmf]`, the Open-RMF adapter's settings (`foresight-ros2`), its waypoints file
+    /// (relative to the config file's directory) loaded; `None`: off.
+    pub rmf: Option<RmfConfig>,
     /// `[learning]`, when enabled.
     pub learning: Option<LearningConfig>,
     /// `[record]`: where the node records its inputs and outputs (MCAP), if anywhere.
@@ -177,8 +189,24 @@ impl Config {
     }
 
     /// Validates config text as if read from `path` (relative paths resolve against its
-    /// directory): each section validates itself (`sections.rs`), every error naming its key.
+    /// directory): each section validates itself (`sections.rs`; the transports' sections,
+    /// `[ros2]`, `[lcm]` and `[rmf]`, in `foresight_adapter::settings`), every error naming
+    /// its key.
     pub fn from_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        Config::read(text, path, true)
+    }
+
+    /// A configuration as a recording carries it (the recorded `foresight.toml`), read as
+    /// if from `path`: every section checked as [`Config::from_toml`] checks it, but the
+    /// transports' sections (`[ros2]`, `[lcm]`, `[rmf]`) left out, only their shape read: a
+    /// replay or a rendering starts no adapter, and the files they name (the RMF
+    /// waypoints) are not beside the recording.
+    pub fn from_recorded_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        Config::read(text, path, false)
+    }
+
+    /// [`Config::from_toml`], with the transports' sections taken or left out.
+    fn read(text: &str, path: &Path, take_transports: bool) -> Result<Config, ConfigError> {
         let raw: Raw =
             toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
         let base = path.parent().unwrap_or(Path::new("."));
@@ -198,6 +226,8 @@ impl Config {
         let record = raw.record.map(|r| r.validate(base, &invalid)).transpose()?;
         let foxglove = raw.foxglove.map(|f| f.validate(&invalid)).transpose()?;
         let zenoh = raw.zenoh.settings(base);
+        let (ros2, lcm, rmf) =
+            if take_transports { transports((raw.ros2, raw.lcm, raw.rmf), path)? } else { (None, None, None) };
         Ok(Config {
             path: path.into(),
             site: raw.site,
@@ -212,9 +242,9 @@ impl Config {
             limits,
             zenoh,
             node,
-            ros2: raw.ros2,
-            lcm: raw.lcm,
-            rmf: raw.rmf,
+            ros2,
+            lcm,
+            rmf,
             learning,
             record,
             foxglove,

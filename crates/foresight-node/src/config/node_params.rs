@@ -34,7 +34,7 @@ pub struct NodeParams {
     /// time in milliseconds as epoch.
     pub failover: Option<LeadershipSettings>,
     /// People's last interactions are kept here across restarts (`people_state_file`,
-    /// [`crate::people_state`]); `None`: a restart forgets them.
+    /// `crate::people_state`); `None`: a restart forgets them.
     pub people_state_file: Option<PathBuf>,
 }
 
@@ -45,17 +45,17 @@ pub enum Rounds {
     Every(f64),
     /// Right after every input (`belief_interval_s = 0`; what the latency benchmark measures).
     Immediate,
-    /// Only when an adapter asks, with the round's time ([`crate::AdapterInput::Round`]):
+    /// Only when an adapter asks, with the round's time ([`foresight_adapter::AdapterInput::Round`]):
     /// replay and simulations in virtual time.
     OnRequest,
 }
 
 impl Rounds {
     /// The shortest and longest timer periods accepted, seconds.
-    pub const PERIOD_RANGE: std::ops::RangeInclusive<f64> = 0.001..=3600.0;
+    pub(crate) const PERIOD_RANGE: std::ops::RangeInclusive<f64> = 0.001..=3600.0;
 
     /// `belief_interval_s` as rounds: 0 is immediate.
-    pub fn from_interval_s(interval_s: f64) -> Self {
+    pub(crate) fn from_interval_s(interval_s: f64) -> Self {
         if interval_s == 0.0 {
             Rounds::Immediate
         } else {

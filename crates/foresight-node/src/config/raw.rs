@@ -1,6 +1,7 @@
 //! The file's schema, exactly its shape: what serde reads before anything is checked.
 
 use super::*;
+use foresight_adapter::settings::{RawLcm, RawRmf, RawRos2};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -22,12 +23,12 @@ pub(crate) struct Raw {
     /// defaulting to the code's default.
     #[serde(default)]
     pub(crate) filter: FilterParams,
-    /// `[ros2]`: checked by the ROS 2 adapter (`foresight-ros2`).
-    pub(crate) ros2: Option<toml::Table>,
-    /// `[lcm]`: checked by the LCM adapter (`foresight-lcm`).
-    pub(crate) lcm: Option<toml::Table>,
-    /// `[rmf]`: checked by the Open-RMF adapter (`foresight-ros2`).
-    pub(crate) rmf: Option<toml::Table>,
+    /// `[ros2]`: ROS 2 robots (off without it); its shape is `foresight_adapter::settings`'.
+    pub(crate) ros2: Option<RawRos2>,
+    /// `[lcm]`: LCM robots and hosts (off without it).
+    pub(crate) lcm: Option<RawLcm>,
+    /// `[rmf]`: Open-RMF fleets (off without it).
+    pub(crate) rmf: Option<RawRmf>,
     /// Online learning of the interaction model.
     #[serde(default)]
     pub(crate) learning: RawLearning,

@@ -2,6 +2,7 @@
 //! error naming its key (`invalid(key, reason)`): what [`Config::from_toml`] assembles.
 
 use super::*;
+use foresight_adapter::settings::{RawLcm, RawRmf, RawRos2};
 
 /// Makes the error of a key.
 pub(super) type Invalid<'a> = &'a dyn Fn(&str, String) -> ConfigError;
@@ -195,4 +196,24 @@ impl RawZenoh {
             allow_insecure: self.allow_insecure,
         }
     }
+}
+
+/// `[ros2]`, `[lcm]` and `[rmf]` as serde read them.
+pub(super) type RawTransports = (Option<RawRos2>, Option<RawLcm>, Option<RawRmf>);
+
+/// `[ros2]`, `[lcm]` and `[rmf]` checked; `None`: the section is absent (off).
+pub(super) type Transports = (Option<Ros2Config>, Option<LcmConfig>, Option<RmfConfig>);
+
+/// `[ros2]`, `[lcm]` and `[rmf]`: the transports' settings, checked by
+/// `foresight_adapter::settings` (the RMF waypoints file read, relative to the directory of
+/// `path`, the config file), each error naming the file, the section and the key.
+pub(super) fn transports((ros2, lcm, rmf): RawTransports, path: &Path) -> Result<Transports, ConfigError> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    let ros2 = ros2.map(Ros2Config::from_raw).transpose();
+    let ros2 = ros2.map_err(|error| ConfigError::Ros2 { path: path.into(), error })?;
+    let lcm = lcm.map(LcmConfig::from_raw).transpose();
+    let lcm = lcm.map_err(|error| ConfigError::Lcm { path: path.into(), error })?;
+    let rmf = rmf.map(|r| RmfConfig::from_raw(r, base)).transpose();
+    let rmf = rmf.map_err(|error| ConfigError::Rmf { path: path.into(), error })?;
+    Ok((ros2, lcm, rmf))
 }

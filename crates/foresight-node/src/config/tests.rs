@@ -309,3 +309,67 @@ fn learning_section_is_validated_and_its_state_file_resolved() {
     }
     assert!(parse("[learning]\nenable = true\n").unwrap_err().to_string().contains("enable"));
 }
+
+#[test]
+fn the_transports_sections_are_typed_when_loaded_and_off_without_them() {
+    let c = parse("").unwrap();
+    assert_eq!((c.ros2, c.lcm, c.rmf), (None, None, None));
+    let c =
+        parse("[ros2]\nrobots = [\"r1\"]\nattachment = \"legacy\"\n[lcm]\nrobots = [\"l1\"]\nbeliefs = false").unwrap();
+    let ros2 = c.ros2.unwrap();
+    assert_eq!(ros2.robots[0].pose_topic, "/r1/amcl_pose");
+    assert_eq!(ros2.attachment, foresight_adapter::settings::AttachmentFormat::Legacy);
+    assert_eq!(ros2.robot_timeout_s, 10.0, "the default");
+    let lcm = c.lcm.unwrap();
+    assert_eq!((lcm.robots, lcm.beliefs), (vec!["l1".to_string()], false));
+    assert_eq!(lcm.url, foresight_adapter::settings::UdpmUrl::default());
+}
+
+#[test]
+fn bad_transport_values_fail_the_load_naming_the_key() {
+    check_error("[ros2]\nrobot_timeout_s = -1", "[ros2] robot_timeout_s");
+    check_error("[ros2]\nattachment = \"v0\"", "[ros2] attachment");
+    check_error("[ros2]\nrobots = [\"a*\"]", "[ros2] robots[0]");
+    check_error("[[ros2.robot]]\nid = \"a\"\npose_topic = \"amcl_pose\"", "[ros2] robot[0].pose_topic");
+    check_error("[ros2]\ndomain = 1", "unknown field `domain`");
+    check_error("[ros2]\ndomain_id = \"zero\"", "domain_id");
+    check_error("[lcm]\nurl = \"udpm://1.2.3.4:7667\"", "[lcm] url");
+    check_error("[lcm]\nrobots = [\"a/b\"]", "[lcm] robots");
+    check_error("[lcm]\nrobot_timeout_s = 0", "[lcm] robot_timeout_s");
+    check_error("[lcm]\nrobot = []", "unknown field `robot`");
+    check_error("[rmf]\nfleets = []", "missing field `waypoints`");
+    check_error("[rmf]\nwaypoints = \"none.csv\"", "[rmf] waypoints");
+    check_error("[rmf]\nwaypoints = \"none.csv\"", "/etc/foresight/none.csv");
+}
+
+#[test]
+fn the_rmf_waypoints_are_read_beside_the_config_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("foresight.toml");
+    std::fs::write(dir.path().join("w.csv"), "name,x,y,level\nlobby,1,2,L1\n").unwrap();
+    std::fs::write(&path, "[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L1\"").unwrap();
+    let rmf = Config::from_file(&path).unwrap().rmf.unwrap();
+    assert_eq!(rmf.waypoints.all()[0].name, "lobby");
+    assert_eq!(rmf.policy.level.as_deref(), Some("L1"));
+    let error = |text: &str| {
+        std::fs::write(&path, text).unwrap();
+        Config::from_file(&path).unwrap_err().to_string()
+    };
+    let e = error("[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L2\"");
+    assert!(e.contains("foresight.toml") && e.contains("[rmf] level"), "{e}");
+    let e = error("[rmf]\nwaypoints = \"w.csv\"\nredispatch_distance_m = -1");
+    assert!(e.contains("[rmf] redispatch_distance_m"), "{e}");
+    std::fs::write(dir.path().join("w.csv"), "name,x,y,level\nlobby,1.0,oops,L1\n").unwrap();
+    let e = error("[rmf]\nwaypoints = \"w.csv\"");
+    assert!(e.contains("foresight.toml") && e.contains("[rmf] waypoints") && e.contains("w.csv:2"), "{e}");
+}
+
+#[test]
+fn a_recorded_config_runs_no_transport_and_reads_no_file_of_theirs() {
+    let text = "[rmf]\nwaypoints = \"not_beside_the_recording.csv\"\n[ros2]\nrobots = [\"r1\"]\n[node]\nmax_robots = 7";
+    check_error(text, "[rmf] waypoints");
+    let c = Config::from_recorded_toml(text, Path::new("/etc/foresight/foresight.toml")).unwrap();
+    assert_eq!((c.ros2, c.lcm, c.rmf, c.node.max_robots), (None, None, None, 7));
+    // Their shape is still the file's schema.
+    assert!(Config::from_recorded_toml("[lcm]\nrobot = []", Path::new("r.toml")).is_err());
+}

@@ -6,10 +6,10 @@
 use super::{zenoh_error, Event, NodeError};
 use crate::input_keys::KeySightings;
 use crate::intake::{self, Input};
-use crate::keys::Keys;
 use crate::leader::Lead;
 use crate::stats::StatsHandle;
 use foresight_engine::{Leadership, LeadershipSettings};
+use foresight_wire::keys::Keys;
 use tokio::sync::mpsc;
 use zenoh::pubsub::Subscriber;
 use zenoh::query::{Query, Queryable};

@@ -1,33 +1,13 @@
 use super::*;
-use foresight_core::geometry::Footprint;
-use foresight_core::grid::OccupancyGrid;
-use foresight_core::model::{InteractionModel, TransitionCounts};
-use foresight_core::objects::SemanticObject;
-use foresight_core::scenario::Settings;
+use foresight_core::model::TransitionCounts;
 use foresight_wire::{proto, stamp_to_proto};
-use nalgebra::Point2;
 use prost::Message as _;
 
-/// A 12 m × 8 m walled room with four objects far apart (one region each).
+/// The tests' four-object room, its model knowing only bed → sofa.
 fn room() -> Scenario {
-    let (w, h) = (120usize, 80usize);
-    let grid = OccupancyGrid::walled(w, h, 0.1, 0.3).unwrap();
-    let object = |id: &str, class: &str, x: f64, y: f64| SemanticObject {
-        id: id.into(),
-        class: class.into(),
-        footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.6, depth: 0.6 },
-        z_range: None,
-    };
-    let objects = vec![
-        object("bed_1", "bed", 1.5, 6.5),
-        object("fridge_1", "refrigerator", 1.5, 1.5),
-        object("sofa_1", "sofa", 10.5, 6.5),
-        object("table_1", "table", 10.5, 1.5),
-    ];
     let mut counts = TransitionCounts::new();
     counts.add("bed", "sofa", 1);
-    let model = InteractionModel::new(&counts, 1.0, objects.iter().map(|o| o.class.as_str())).unwrap();
-    Scenario::build(grid, objects, model, Settings::default()).unwrap()
+    foresight_testkit::room_with(&counts)
 }
 
 fn input(kind: InputKind, payload: Vec<u8>, received: f64) -> Event {

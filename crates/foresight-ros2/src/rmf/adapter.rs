@@ -4,10 +4,10 @@
 //! - **In**: `rmf_fleet_msgs/FleetState` on `fleet_states` (every fleet adapter's robots:
 //!   name, level, pose, mode, task). Each robot of a configured fleet on foresight's level
 //!   becomes robot `<fleet>.<robot>`, stamped with the time its state arrived, available as
-//!   [`robot_available`] says. A robot is present while its fleet's states name it within
+//!   `robot_available` says. A robot is present while its fleet's states name it within
 //!   `robot_timeout_s` (its lease, declared when it first appears; the engine decides), and
 //!   gone at once when it is seen on another level.
-//! - **Out**: each placement of such a robot as RMF tasks ([`Dispatcher`]'s rules):
+//! - **Out**: each placement of such a robot as RMF tasks (`Dispatcher`'s rules):
 //!   `rmf_task_msgs/ApiRequest` on `task_api_requests`, reliable and transient local as
 //!   RMF's own requesters publish it (rmw_zenoh: an AdvancedPublisher with a cache of one
 //!   sample, publisher detection and sporadic heartbeats), each sample with rmw_zenoh's

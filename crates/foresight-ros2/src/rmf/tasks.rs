@@ -17,45 +17,21 @@
 //! - the task replaced is cancelled (`cancel_task_request.json`) first when the robot is
 //!   still performing it (its fleet state's `task_id`);
 //! - a robot performing a task that is not foresight's is not tasked (and is not available
-//!   to placement, [`robot_available`]).
+//!   to placement, `robot_available`).
 
 use super::msgs::{RobotMode, RobotState};
 use super::waypoints::Waypoints;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 
-/// The rules' parameters (`[rmf]`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TaskPolicy {
-    pub redispatch_distance_m: f64,
-    pub min_redispatch_interval_s: f64,
-    pub response_timeout_s: f64,
-    /// `requester` and the label of every task (`labels: ["requester=..."]`).
-    pub requester: String,
-    /// The level of foresight's map; `None`: waypoints of every level.
-    pub level: Option<String>,
-    /// Below this charge a robot is not available.
-    pub min_battery_percent: f64,
-}
-
-impl Default for TaskPolicy {
-    fn default() -> Self {
-        TaskPolicy {
-            redispatch_distance_m: 1.0,
-            min_redispatch_interval_s: 10.0,
-            response_timeout_s: 5.0,
-            requester: "foresight".into(),
-            level: None,
-            min_battery_percent: 20.0,
-        }
-    }
-}
+/// The rules' parameters: settings of `[rmf]`, defined with the rest of it.
+pub use foresight_adapter::settings::rmf::TaskPolicy;
 
 /// Whether RMF's robot may be given a foresight placement: not performing another
 /// requester's task, not in a mode of its own (emergency, error, docking, going home,
 /// cleaning, an action), charged above `min_battery_percent`; moving, waiting or paused
 /// only while on foresight's own task. `ours`: the booking id of foresight's task for it.
-pub fn robot_available(state: &RobotState, ours: Option<&str>, min_battery_percent: f64) -> bool {
+pub(crate) fn robot_available(state: &RobotState, ours: Option<&str>, min_battery_percent: f64) -> bool {
     let on_ours = !state.task_id.is_empty() && ours == Some(state.task_id.as_str());
     if !state.task_id.is_empty() && !on_ours {
         return false;
@@ -72,7 +48,7 @@ pub fn robot_available(state: &RobotState, ours: Option<&str>, min_battery_perce
 
 /// A request for RMF's task API: its `request_id` and JSON text.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Request {
+pub(crate) enum Request {
     Task { robot_id: String, request_id: String, waypoint: String, json: String },
     Cancel { robot_id: String, request_id: String, task_id: String, json: String },
 }
@@ -92,7 +68,7 @@ impl Request {
 
 /// What an answer on `task_api_responses` meant.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Answer {
+pub(crate) enum Answer {
     /// RMF booked the task under this id.
     TaskAccepted {
         robot_id: String,
@@ -142,7 +118,7 @@ struct Tasking {
 
 /// Per robot, its tasks; the answers awaited.
 #[derive(Debug)]
-pub struct Dispatcher {
+pub(crate) struct Dispatcher {
     policy: TaskPolicy,
     waypoints: Waypoints,
     prefix: String,
@@ -170,7 +146,7 @@ impl Dispatcher {
     }
 
     /// The booking id of foresight's current task for the robot.
-    pub fn task_of(&self, robot_id: &str) -> Option<&str> {
+    pub(crate) fn task_of(&self, robot_id: &str) -> Option<&str> {
         self.robots.get(robot_id).and_then(|t| t.task_id.as_deref())
     }
 

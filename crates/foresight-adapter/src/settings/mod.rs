@@ -1,0 +1,41 @@
+//! The transports' sections of `foresight.toml` — `[ros2]`, `[rmf]` and `[lcm]` — as plain
+//! data, parsed and validated: below the node and the transports, so that the node's
+//! `Config` holds them typed and checked when the file is loaded (it cannot name the
+//! transports, which depend on it), and each transport takes them as they are (its crate
+//! re-exports them under the same names).
+//!
+//! Each section is read in two steps, as the node's own sections are: serde reads its
+//! shape (`Raw*`, unknown keys are errors), then `from_raw` checks its values, every error
+//! naming the section and the key (`[lcm] url: ...`). `from_table` does both for a table
+//! read on its own.
+
+pub mod lcm;
+pub mod rmf;
+pub mod ros2;
+pub mod waypoints;
+
+pub use lcm::{BadUrl, LcmConfig, LcmConfigError, RawLcm, UdpmUrl};
+pub use rmf::{RawRmf, RmfConfig, RmfConfigError, TaskPolicy};
+pub use ros2::{AttachmentFormat, RawRos2, Ros2Config, Ros2ConfigError, Ros2Robot};
+pub use waypoints::{Waypoint, Waypoints, WaypointsError};
+
+/// A table read on its own into a section's shape; the error is serde's message (the
+/// caller names the section).
+fn shape<T: serde::de::DeserializeOwned>(table: toml::Table) -> Result<T, String> {
+    toml::Value::Table(table).try_into().map_err(|e: toml::de::Error| e.message().to_owned())
+}
+
+/// Whether `topic` is an absolute ROS 2 topic name (`/a/b`: letters, digits, `_`); the
+/// reason when it is not.
+fn check_topic(topic: &str) -> Result<String, String> {
+    let ok = topic.starts_with('/')
+        && topic.len() > 1
+        && !topic.ends_with('/')
+        && !topic.contains("//")
+        && topic.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'/');
+    if ok {
+        Ok(topic.to_owned())
+    } else {
+        Err(format!("`{topic}` is not an absolute ROS 2 topic name (/a/b, letters, digits, _)"))
+    }
+}

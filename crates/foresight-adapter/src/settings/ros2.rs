@@ -1,0 +1,214 @@
+//! `[ros2]`: ROS 2 robots over rmw_zenoh (`foresight-ros2`); off unless present.
+//!
+//! ```toml
+//! [ros2]
+//! domain_id = 0
+//! robots = ["robot1", "robot2"]        # namespace /ID, the default topics
+//! connect = ["tcp/127.0.0.1:7447"]     # the rmw_zenohd router; empty: the node's own session
+//! beliefs_topic = "/foresight/beliefs" # foresight_msgs/msg/GoalBelief; "" for none
+//! robot_timeout_s = 10.0               # a robot whose pose stops arriving this long is gone
+//! attachment = "v1"                    # "legacy" for rmw_zenoh Jazzy 0.2.0-0.2.3 (labelled values)
+//!
+//! [[ros2.robot]]                        # optional, per robot (also adds robots)
+//! id = "robot1"
+//! namespace = "/robot1"
+//! placement_topic = "/robot1/goal_pose" # default <namespace>/foresight/wait_pose
+//! pose_topic = "/robot1/amcl_pose"      # default <namespace>/amcl_pose
+//! available_topic = "/robot1/available" # std_msgs/msg/Bool; default none: available while its pose arrives
+//! ```
+
+use serde::Deserialize;
+
+/// What is wrong with a `[ros2]` table; each names the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Ros2ConfigError {
+    #[error("[ros2]: {0}")]
+    Table(String),
+    #[error("[ros2] {key}: {reason}")]
+    Invalid { key: String, reason: String },
+}
+
+/// `[ros2]` as serde reads it, before its values are checked ([`Ros2Config::from_raw`]).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRos2 {
+    #[serde(default)]
+    domain_id: u32,
+    #[serde(default)]
+    robots: Vec<String>,
+    #[serde(default)]
+    robot: Vec<RawRobot>,
+    #[serde(default)]
+    connect: Vec<String>,
+    #[serde(default = "default_beliefs")]
+    beliefs_topic: String,
+    #[serde(default = "default_timeout")]
+    robot_timeout_s: f64,
+    #[serde(default = "default_attachment")]
+    attachment: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRobot {
+    id: String,
+    namespace: Option<String>,
+    placement_topic: Option<String>,
+    pose_topic: Option<String>,
+    available_topic: Option<String>,
+}
+
+fn default_beliefs() -> String {
+    "/foresight/beliefs".into()
+}
+fn default_timeout() -> f64 {
+    10.0
+}
+fn default_attachment() -> String {
+    "v1".into()
+}
+
+/// The layout of the attachment every sample carries, by rmw_zenoh version
+/// (`detail/attachment_helpers.cpp`; `[ros2] attachment`, `[rmf] attachment`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AttachmentFormat {
+    /// `AttachmentData::serialize_to_zbytes` with zenoh-ext's serializer, values only:
+    /// rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0.
+    #[default]
+    V1,
+    /// Each value after its label (`"sequence_number"`, `"source_timestamp"`,
+    /// `"source_gid"`), as `attachment_data_t::serialize_to_zbytes` writes it: Jazzy
+    /// 0.2.0–0.2.3, whose subscribers throw on an attachment without the labels.
+    Legacy,
+}
+
+impl AttachmentFormat {
+    /// The `attachment` spelling: `"v1"` or `"legacy"`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "v1" => Some(AttachmentFormat::V1),
+            "legacy" => Some(AttachmentFormat::Legacy),
+            _ => None,
+        }
+    }
+}
+
+/// One ROS 2 robot: its foresight id and topics (absolute names).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Ros2Robot {
+    pub id: String,
+    pub namespace: String,
+    pub placement_topic: String,
+    pub pose_topic: String,
+    pub available_topic: Option<String>,
+}
+
+impl Ros2Robot {
+    /// The defaults for robot `id`: namespace `/id`.
+    pub(crate) fn with_defaults(id: &str, namespace: Option<&str>) -> Ros2Robot {
+        let ns = namespace.map_or_else(|| format!("/{id}"), |n| format!("/{}", n.trim_matches('/')));
+        let under = |t: &str| if ns == "/" { format!("/{t}") } else { format!("{ns}/{t}") };
+        Ros2Robot {
+            id: id.to_owned(),
+            placement_topic: under("foresight/wait_pose"),
+            pose_topic: under("amcl_pose"),
+            namespace: ns,
+            available_topic: None,
+        }
+    }
+}
+
+/// The validated `[ros2]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ros2Config {
+    pub domain_id: u32,
+    pub robots: Vec<Ros2Robot>,
+    pub connect: Vec<String>,
+    /// `None`: beliefs are not published on ROS.
+    pub beliefs_topic: Option<String>,
+    pub robot_timeout_s: f64,
+    /// The attachment layout the robots' rmw_zenoh reads.
+    pub attachment: AttachmentFormat,
+}
+
+/// `topic` checked as the value of `key`.
+fn topic(key: String, topic: &str) -> Result<String, Ros2ConfigError> {
+    super::check_topic(topic).map_err(|reason| Ros2ConfigError::Invalid { key, reason })
+}
+
+impl Ros2Config {
+    /// Reads and checks a `[ros2]` table.
+    pub fn from_table(table: toml::Table) -> Result<Self, Ros2ConfigError> {
+        Self::from_raw(super::shape(table).map_err(Ros2ConfigError::Table)?)
+    }
+
+    /// Checks the values of a `[ros2]` table serde has read.
+    pub fn from_raw(raw: RawRos2) -> Result<Self, Ros2ConfigError> {
+        if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
+            return Err(Ros2ConfigError::Invalid {
+                key: "robot_timeout_s".into(),
+                reason: format!("must be a finite number > 0, not {}", raw.robot_timeout_s),
+            });
+        }
+        let robots = robots(&raw.robots, raw.robot)?;
+        let attachment = AttachmentFormat::from_name(&raw.attachment).ok_or_else(|| Ros2ConfigError::Invalid {
+            key: "attachment".into(),
+            reason: format!(
+                "`{}` is not an attachment layout: \"v1\" (rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0) \
+                 or \"legacy\" (Jazzy 0.2.0-0.2.3)",
+                raw.attachment
+            ),
+        })?;
+        let beliefs_topic = match raw.beliefs_topic.as_str() {
+            "" => None,
+            t => Some(topic("beliefs_topic".into(), t)?),
+        };
+        Ok(Self {
+            domain_id: raw.domain_id,
+            robots,
+            connect: raw.connect,
+            beliefs_topic,
+            robot_timeout_s: raw.robot_timeout_s,
+            attachment,
+        })
+    }
+}
+
+/// The robots of `robots` (the defaults) and of `[[ros2.robot]]` (which override or add),
+/// each listed once, their ids and topics checked.
+fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2ConfigError> {
+    let mut robots: Vec<Ros2Robot> = Vec::new();
+    for id in ids {
+        if !robots.iter().any(|r| &r.id == id) {
+            robots.push(Ros2Robot::with_defaults(id, None));
+        }
+    }
+    for (i, r) in tables.into_iter().enumerate() {
+        let key = |field: &str| format!("robot[{i}].{field}");
+        let mut robot = Ros2Robot::with_defaults(&r.id, r.namespace.as_deref());
+        if let Some(t) = r.placement_topic {
+            robot.placement_topic = topic(key("placement_topic"), &t)?;
+        }
+        if let Some(t) = r.pose_topic {
+            robot.pose_topic = topic(key("pose_topic"), &t)?;
+        }
+        if let Some(t) = r.available_topic {
+            robot.available_topic = Some(topic(key("available_topic"), &t)?);
+        }
+        match robots.iter_mut().find(|x| x.id == robot.id) {
+            Some(existing) => *existing = robot,
+            None => robots.push(robot),
+        }
+    }
+    for (i, r) in robots.iter().enumerate() {
+        if !foresight_core::tracking::is_key_chunk(&r.id) {
+            return Err(Ros2ConfigError::Invalid {
+                key: format!("robots[{i}]"),
+                reason: format!("`{}` is not a usable robot id", r.id),
+            });
+        }
+        topic(format!("robots[{i}] (namespace)"), &r.placement_topic)?;
+        topic(format!("robots[{i}] (namespace)"), &r.pose_topic)?;
+    }
+    Ok(robots)
+}
