@@ -94,6 +94,11 @@ pub struct Args {
     /// (docs/evaluation/habits.md); `false` always predicts with the learned posterior.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
     pub learn_choice: bool,
+    /// How much better (in nats of the finished walks' log-likelihood) the learned posterior
+    /// must have predicted than the configured model before the choice takes it: the
+    /// service's `[learning] choice_margin_nats` (docs/evaluation/habits.md).
+    #[arg(long, default_value_t = foresight::core::prior_choice::DEFAULT_MARGIN_NATS, value_name = "NATS")]
+    pub learn_choice_margin: f64,
     /// Draw the built-in floors' test walks from this behaviour table (`from,to,count`,
     /// e.g. `config/behaviour-office.csv`); the predictors' model stays the default one.
     #[arg(long, value_name = "FILE")]
@@ -310,6 +315,10 @@ fn learning_methods(
     }
     settings.region_concentration = (args.learn_regions > 0.0).then_some(args.learn_regions);
     settings.choose = args.learn_choice;
+    if !(args.learn_choice_margin.is_finite() && args.learn_choice_margin >= 0.0) {
+        anyhow::bail!("--learn-choice-margin must be a finite number ≥ 0, not {}", args.learn_choice_margin);
+    }
+    settings.choice_margin_nats = args.learn_choice_margin;
     Ok(Some(settings))
 }
 
