@@ -15,17 +15,9 @@ use std::time::Duration;
 
 const CAP_PER_PERSON: u32 = 30;
 
+/// The room's own counts (`foresight_testkit::room`).
 fn configured() -> TransitionCounts {
-    // The room's own counts (harness::room): every ordered pair of its classes twice.
-    let mut counts = TransitionCounts::new();
-    for a in ["bed", "refrigerator", "sofa", "table"] {
-        for b in ["bed", "refrigerator", "sofa", "table"] {
-            if a != b {
-                counts.add(a, b, 2);
-            }
-        }
-    }
-    counts
+    foresight_testkit::every_pair_twice()
 }
 
 fn params(state_file: &Path) -> NodeParams {

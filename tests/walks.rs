@@ -7,7 +7,7 @@
 use crate::day::{day_through_node, short_day_in, Route};
 use crate::node::harness::SITE;
 use crate::util::{foresight, path_str, stderr, stdout};
-use foresight::core::geometry::angle_difference;
+use foresight::core::geometry::{angle_difference, Pose};
 use foresight::core::scenario::Scenario;
 use foresight::core::trajectory::Trajectory;
 use foresight::files::scenario::{build_scenario, ScenarioFiles as Files};
@@ -325,10 +325,18 @@ fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file(
 
 /// A recording of one walk, bed → sofa, in the room of `dir`.
 fn one_walk_recording(dir: &Path, file: &Path) {
+    one_walk_recording_with(dir, file, None);
+}
+
+/// [`one_walk_recording`], its recorded configuration `config_toml` when given.
+fn one_walk_recording_with(dir: &Path, file: &Path, config_toml: Option<&str>) {
     use foresight::proto;
     use foresight::wire::stamp_to_proto;
     use prost::Message as _;
-    let (header, _) = room_header(dir);
+    let (mut header, _) = room_header(dir);
+    if let Some(text) = config_toml {
+        header.config_toml = text.into();
+    }
     let mut sink = foresight::record::McapSink::create(file, &header, 1 << 16).unwrap();
     let interaction = |t: f64, object: &str| proto::Interaction {
         stamp: Some(stamp_to_proto(t)),
@@ -376,4 +384,50 @@ fn training_on_another_buildings_recording_is_an_error_naming_both_files() {
     assert_eq!(out.status.code(), Some(2), "{}", stdout(&out));
     let err = stderr(&out);
     assert!(err.contains("elsewhere.mcap: recorded in another building") && err.contains("monday.mcap"), "{err}");
+}
+
+#[test]
+fn the_rooms_directory_loads_as_the_room() {
+    let dir = tempfile::tempdir().unwrap();
+    foresight_testkit::write_room(dir.path());
+    let loaded = build_scenario(Files::read_dir_or_builtin(dir.path()).unwrap(), &LoadOptions::default()).unwrap();
+    let (read, room) = (loaded.scenario, foresight_testkit::room());
+    let cells = |s: &Scenario| {
+        let g = &s.grid;
+        (0..g.width() * g.height()).map(|c| g.is_free(c)).collect::<Vec<_>>()
+    };
+    assert_eq!(cells(&read), cells(&room), "the same free cells");
+    let objects =
+        |s: &Scenario| s.objects.iter().map(|o| (o.id.clone(), o.class.clone(), o.footprint)).collect::<Vec<_>>();
+    assert_eq!(objects(&read), objects(&room));
+    for pose in [Pose::new(6.0, 4.0, 0.3), Pose::new(2.5, 5.0, 2.0)] {
+        assert_eq!(read.belief(&pose, None), room.belief(&pose, None), "the same belief at {pose:?}");
+    }
+}
+
+#[test]
+fn a_recording_of_a_site_with_transports_replays_without_their_files_or_their_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let site = dir.path().join("site");
+    std::fs::create_dir(&site).unwrap();
+    foresight_testkit::write_room(&site);
+    // The RMF waypoints file stayed on the site's machine, and `[ros2]` holds a key this
+    // build does not know (a recording of another release).
+    let config = format!(
+        "site = \"{SITE}\"\n[rmf]\nwaypoints = \"waypoints.csv\"\n[ros2]\nrobots = [\"r1\"]\nkey_of_another_release = 1\n"
+    );
+    let file = dir.path().join("rmf_site.mcap");
+    one_walk_recording_with(&site, &file, Some(&config));
+    let (f, frames) = (path_str(&file), path_str(&dir.path().join("frames")));
+    let render = vec!["render", "--from", &f, "--every", "1s", "--out", &frames];
+    for args in [vec!["replay", &f], vec!["eval", "--from", &f, "--quick"], render] {
+        let out = foresight(&args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+    }
+    // The same configuration is refused where transports start: its waypoints are missing.
+    let toml = dir.path().join("foresight.toml");
+    std::fs::write(&toml, &config).unwrap();
+    let out = foresight(&["run", "--config", &path_str(&toml)]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("foresight.toml"), "{}", stderr(&out));
 }

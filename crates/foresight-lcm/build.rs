@@ -2,7 +2,7 @@
 //! prost-build generates protobuf types from `.proto` files: the `.lcm` file is the one
 //! home of the types, and `src/types.rs` includes what this writes.
 //!
-//! No maintained generator of Rust from `.lcm` files exists: lcm-gen 1.5 (the `lcm`
+//! No maintained generator of Rust from `.lcm` files exists: lcm-gen 1.5.3 (the `lcm`
 //! wheel) emits C, C++, Java, Python, Lua, C# and Go; on crates.io, `lcm` 0.2.0 binds
 //! LCM's C library and `lcm_gen` 0.1.1 runs a fork of lcm-gen with a Rust emitter, both
 //! last released in 2017 (`cargo info lcm`, `cargo info lcm_gen`). Hence this generator.
@@ -17,7 +17,7 @@
 #[path = "src/types/schema.rs"]
 mod schema;
 
-use schema::{Dim, Error, File, Member, Struct, Ty};
+use schema::{Dim, Error, File, Member, Struct, Ty, PRIMITIVES};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -120,19 +120,10 @@ fn field_name(m: &Member) -> Result<String, Error> {
 
 fn base_type(ty: &Ty) -> String {
     match ty {
-        Ty::Primitive(p) => match p.as_str() {
-            "int8_t" => "i8",
-            "int16_t" => "i16",
-            "int32_t" => "i32",
-            "int64_t" => "i64",
-            "byte" => "u8",
-            "float" => "f32",
-            "double" => "f64",
-            "string" => "String",
-            "boolean" => "bool",
-            other => unreachable!("not a primitive: {other}"),
+        Ty::Primitive(p) => {
+            let rust = PRIMITIVES.iter().find(|(lcm, _)| lcm == p).map(|(_, rust)| *rust);
+            rust.unwrap_or_else(|| unreachable!("the parser admits only primitives: {p}")).to_owned()
         }
-        .to_owned(),
         Ty::Struct(name) => rust_name(name),
     }
 }
@@ -354,7 +345,15 @@ fn emit_wire(steps: &[Step<'_>], name: &str, allow: &str, out: &mut String) -> R
             }
             Step::Count { size, array } => {
                 let ty = base_type(&size.ty);
-                let _ = writeln!(put, "        (self.{}.len() as {ty}).put(w);", field_name(array)?);
+                // The size member's type bounds the array: a longer one is a caller's bug,
+                // never a silently wrapped count (the messages' arrays are bounded by the
+                // service's caps, far below `int32_t`).
+                let _ = writeln!(
+                    put,
+                    "        {ty}::try_from(self.{0}.len()).expect(\"`{0}` longer than `{1}` counts\").put(w);",
+                    field_name(array)?,
+                    size.name
+                );
                 let _ = writeln!(get, "        let m_{0} = r.count::<{ty}>(\"{0}\")?;", size.name);
             }
             Step::Optional { value, .. } => {

@@ -62,7 +62,7 @@ pub struct FitArgs {
 pub fn run(args: Args) -> anyhow::Result<()> {
     if let Action::Fit(fit) = &args.action {
         let install = if fit.install {
-            let config = Config::from_toml(
+            let config = Config::from_toml_without_transports(
                 &std::fs::read_to_string(&args.config)
                     .with_context(|| format!("cannot read {}", args.config.display()))?,
                 &args.config,

@@ -91,8 +91,10 @@ pub fn walks_from(files: &[PathBuf], options: &LoadOptions) -> anyhow::Result<(L
             Some(format!("warning: {}: the recorder dropped {d} events; walks may miss poses", r.path.display()))
         })
         .collect();
-    let config =
-        Config::from_recorded_toml(&first.header.config_toml, &first.path.with_file_name("<recorded foresight.toml>"))?;
+    let config = Config::from_toml_without_transports(
+        &first.header.config_toml,
+        &first.path.with_file_name("<recorded foresight.toml>"),
+    )?;
     let options = LoadOptions { model: None, ..options.clone() };
     let loaded = loaded_of(&first.header, &options)?;
     let walks = reconstruct(&recordings, &loaded.scenario, config.node.tracker.clone())?;

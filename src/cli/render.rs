@@ -118,7 +118,7 @@ impl Seen {
 fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
     let recording = Recording::open(file)?;
     let config_path = file.with_file_name("<recorded foresight.toml>");
-    let config = Config::from_recorded_toml(&recording.header.config_toml, &config_path)?;
+    let config = Config::from_toml_without_transports(&recording.header.config_toml, &config_path)?;
     let mut options = config.load_options();
     options.model = None;
     let scenario = scenario_of(&recording.header, &options)?;

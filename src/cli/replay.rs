@@ -132,11 +132,14 @@ fn replay_config(path: Option<&Path>, first: &Recording) -> anyhow::Result<(Conf
     Ok(match path {
         Some(path) => {
             let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
-            (Config::from_toml(&text, path)?, text)
+            (Config::from_toml_without_transports(&text, path)?, text)
         }
         None => {
             let text = first.header.config_toml.clone();
-            (Config::from_recorded_toml(&text, &first.path.with_file_name("<recorded foresight.toml>"))?, text)
+            (
+                Config::from_toml_without_transports(&text, &first.path.with_file_name("<recorded foresight.toml>"))?,
+                text,
+            )
         }
     })
 }

@@ -2,10 +2,10 @@
 //! [--foxglove HOST:PORT]`: the service, until SIGINT or SIGTERM.
 
 use anyhow::Context;
-use foresight::lcm::{LcmAdapter, LcmConfig};
+use foresight::lcm::LcmAdapter;
 use foresight::node::{self, Config};
-use foresight::ros2::rmf::{RmfAdapter, RmfConfig};
-use foresight::ros2::{Ros2Adapter, Ros2Config};
+use foresight::ros2::rmf::RmfAdapter;
+use foresight::ros2::Ros2Adapter;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -36,9 +36,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let zenoh = config.zenoh.to_zenoh()?;
     node::security::check_zenoh(&zenoh, config.zenoh.allow_insecure)
         .with_context(|| format!("[zenoh] of {}", config.path.display()))?;
-    // The adapters' settings, checked with the file (`Config::from_file`): a typo there
-    // fails before the long load.
-    let adapters = Adapters::from_config(&config);
     // Signals are watched from here on: one that arrives while the scenario (and its
     // distance fields) is still being built ends the process cleanly, without serving.
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;
@@ -99,7 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             predictor.add_input_tap(tap);
             predictor.add_adapter(adapter);
         }
-        adapters.start(&mut predictor, &config.site).await?;
+        start_adapters(&config, &mut predictor).await?;
         anyhow::Ok(predictor.run(wait_signal(signalled)).await?)
     })?;
     if let Some(recorder) = recorder {
@@ -137,37 +134,25 @@ fn start_recorder(flag: Option<PathBuf>, config: &Config) -> anyhow::Result<Opti
         .transpose()
 }
 
-/// The transports beside Zenoh that the config asks for, with their settings (checked
-/// when the config was loaded).
-struct Adapters {
-    ros2: Option<Ros2Config>,
-    rmf: Option<RmfConfig>,
-    lcm: Option<LcmConfig>,
-}
-
-impl Adapters {
-    fn from_config(config: &Config) -> Adapters {
-        Adapters { ros2: config.ros2.clone(), rmf: config.rmf.clone(), lcm: config.lcm.clone() }
+/// Starts the transports beside Zenoh that the config asks for (their settings checked
+/// when the config was read) on the predictor's session and inputs, each reporting into
+/// the node's stats.
+async fn start_adapters(config: &Config, predictor: &mut node::Predictor) -> anyhow::Result<()> {
+    let stats = predictor.stats();
+    let reports = || Some(stats.reports());
+    if let Some(ros2) = &config.ros2 {
+        let adapter = Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), reports()).await?;
+        predictor.add_adapter(Box::new(adapter));
     }
-
-    /// Starts each on the predictor's session and inputs, reporting into its stats.
-    async fn start(&self, predictor: &mut node::Predictor, site: &str) -> anyhow::Result<()> {
-        let stats = predictor.stats();
-        let reports = || Some(stats.reports());
-        if let Some(ros2) = &self.ros2 {
-            let adapter = Ros2Adapter::start(ros2, predictor.session(), predictor.adapter_inputs(), reports()).await?;
-            predictor.add_adapter(Box::new(adapter));
-        }
-        if let Some(rmf) = &self.rmf {
-            let adapter = RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), reports()).await?;
-            predictor.add_adapter(Box::new(adapter));
-        }
-        if let Some(lcm) = &self.lcm {
-            let adapter = LcmAdapter::start(lcm, site, predictor.adapter_inputs(), reports())?;
-            predictor.add_adapter(Box::new(adapter));
-        }
-        Ok(())
+    if let Some(rmf) = &config.rmf {
+        let adapter = RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), reports()).await?;
+        predictor.add_adapter(Box::new(adapter));
     }
+    if let Some(lcm) = &config.lcm {
+        let adapter = LcmAdapter::start(lcm, &config.site, predictor.adapter_inputs(), reports())?;
+        predictor.add_adapter(Box::new(adapter));
+    }
+    Ok(())
 }
 
 /// Resolves on SIGINT (Ctrl-C) or SIGTERM. The handlers are installed when this is

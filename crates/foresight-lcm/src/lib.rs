@@ -5,7 +5,8 @@
 //!   decoders byte for byte as lcm-gen's code (big-endian, 8-byte fingerprint first).
 //! - [`udpm`]: LCM's UDP multicast protocol: `udpm://` URLs, `LC02` short messages and
 //!   `LC03` fragments both ways, and a bounded reassembly that counts every bad datagram.
-//! - `config`: the `[lcm]` table of `foresight.toml`.
+//! - `config`: the channels of a site; the `[lcm]` table of `foresight.toml` is
+//!   [`LcmConfig`], read and checked with the whole file (`foresight_adapter::settings`).
 //! - `adapter`: the node adapter: robot states, detections, ranges and interactions in;
 //!   placements and beliefs out.
 //!

@@ -3,9 +3,7 @@
 //!
 //! The `.lcm` file is their one home: `build.rs` parses it and generates the structs,
 //! their fingerprints and their encoders and decoders (the way prost makes the `.proto`
-//! file the home of the protobuf types), because no maintained Rust LCM code generator
-//! exists: lcm-gen emits no Rust, and on crates.io the `lcm` crate binds LCM's C library
-//! and `lcm_gen` runs a fork of lcm-gen, both last released in 2017. This module holds
+//! file the home of the protobuf types; why a generator of its own: `build.rs`). This module holds
 //! what is not per type: the errors, the big-endian primitives and the message framing.
 //!
 //! The mapping: struct `foo_bar_t` is the Rust struct `FooBar` (`placement_t` is

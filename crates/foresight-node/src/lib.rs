@@ -9,13 +9,12 @@
 //!   (a closed enum of events), started with [`Predictor::start`] and run until the
 //!   `shutdown` future resolves.
 //! - [`security`]: mutual TLS and access control by Zenoh's mechanisms; the
-//!   secure-by-default check; development certificates.
+//!   secure-by-default check (development certificates are made by `foresight certs`).
 //!
 //! The adapter contract (`Adapter`, `InputTap`, `AdapterInput`) is `foresight-adapter`'s;
 //! the key expressions of a site are [`Keys`] (`foresight-wire`).
 //!
 //! Invariant: nothing here computes a belief or a placement; that is `foresight-core`.
-mod adapter;
 mod atomic_file;
 pub mod codec;
 mod config;

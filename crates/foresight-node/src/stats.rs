@@ -51,10 +51,10 @@ pub struct NodeStats {
     /// outputs, a misspelt topic such as `detection/cam1`): ignored, and counted here so
     /// that a publisher on a wrong key shows up.
     pub other_keys: u64,
-    /// Input keys numbered (`node::input_keys`; at most `[node] max_input_keys`).
+    /// Input keys numbered (the node's private `input_keys`; at most `[node] max_input_keys`).
     pub input_keys_numbered: usize,
     /// Steady input keys declared now in the node's session so that Zenoh caches their
-    /// routes (`node::input_keys`; at most `[node] max_declared_keys`).
+    /// routes (the node's private `input_keys`; at most `[node] max_declared_keys`).
     pub input_keys_declared: usize,
     /// Declarations given up (undeclared) for a newer steady key.
     pub input_keys_undeclared: u64,

@@ -22,10 +22,10 @@
 //! and live samples then follow the AdvancedPublisher that rmw_zenoh declares for a
 //! transient-local publisher (tested against eclipse-zenoh's from 1.5.1 to 1.10.2).
 
-use crate::config::Ros2Config;
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs::{self, Header, Point, Pose, PoseStamped, Quaternion, Time};
 use crate::typehash::{self, TypeDescription};
+use crate::Ros2Config;
 use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
 use foresight_node::{Mode, ZenohSettings};
 use foresight_wire::{proto, stamp_to_proto};

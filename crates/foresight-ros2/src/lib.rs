@@ -5,16 +5,16 @@
 //! - [`msgs`]: the messages (`geometry_msgs` poses, `std_msgs/Bool`,
 //!   `foresight_msgs/GoalBelief`) as CDR through `cdr-encoding`.
 //! - [`graph`]: rmw_zenoh's data keys, liveliness tokens, QoS strings and attachments.
-//! - `config`: the `[ros2]` table of `foresight.toml`.
+//! - [`Ros2Config`]: the `[ros2]` table of `foresight.toml`, read and checked with the
+//!   whole file (`foresight_adapter::settings`).
 //! - `adapter`: the node adapter (node `/foresight`): placements and beliefs out, robot
 //!   poses and availability in.
 //! - [`rmf`]: Open-RMF fleets: fleet states in, placements out as RMF tasks.
 mod adapter;
-mod config;
 pub mod graph;
 pub mod msgs;
 pub mod rmf;
 pub mod typehash;
 
 pub use adapter::{Ros2Adapter, Ros2StartError, Ros2Stats};
-pub use config::{Ros2Config, Ros2ConfigError, Ros2Robot};
+pub use foresight_adapter::settings::{Ros2Config, Ros2ConfigError, Ros2Robot};

@@ -20,7 +20,9 @@ const CELLS: (usize, usize) = (120, 80);
 const RESOLUTION: f64 = 0.1;
 /// Obstacles are inflated by this radius (metres), as the files' default does.
 const INFLATION_M: f64 = 0.3;
-/// `(id, class, x, y)` of the four objects, 0.6 m × 0.6 m, yaw 0.
+/// Each object's width and depth (metres; yaw 0).
+const SIZE_M: f64 = 0.6;
+/// `(id, class, x, y)` of the four objects.
 const OBJECTS: [(&str, &str, f64, f64); 4] = [
     ("bed_1", "bed", 1.5, 6.5),
     ("fridge_1", "refrigerator", 1.5, 1.5),
@@ -35,7 +37,7 @@ pub fn room_objects() -> Vec<SemanticObject> {
         .map(|&(id, class, x, y)| SemanticObject {
             id: id.into(),
             class: class.into(),
-            footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.6, depth: 0.6 },
+            footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: SIZE_M, depth: SIZE_M },
             z_range: None,
         })
         .collect()
@@ -44,12 +46,15 @@ pub fn room_objects() -> Vec<SemanticObject> {
 /// Every ordered pair of the room's classes, twice: no next goal is favoured.
 pub fn every_pair_twice() -> TransitionCounts {
     let mut counts = TransitionCounts::new();
-    for (_, a, ..) in OBJECTS {
-        for (_, b, ..) in OBJECTS.iter().filter(|o| o.1 != a) {
-            counts.add(a, b, 2);
-        }
+    for (a, b) in class_pairs() {
+        counts.add(a, b, 2);
     }
     counts
+}
+
+/// Every ordered pair of two different classes of the room, in the objects' order.
+fn class_pairs() -> impl Iterator<Item = (&'static str, &'static str)> {
+    OBJECTS.iter().flat_map(|a| OBJECTS.iter().filter(move |b| b.1 != a.1).map(move |b| (a.1, b.1)))
 }
 
 /// The room with the model of `counts` (α = 1).
@@ -66,7 +71,9 @@ pub fn room() -> Scenario {
 }
 
 /// The room as a scenario directory in `dir`: `map.pgm` (the border cells occupied),
-/// `map.yaml`, `objects.yaml` and `interaction_model.csv` of [`every_pair_twice`].
+/// `map.yaml`, `objects.yaml` and `interaction_model.csv` of [`every_pair_twice`]; loaded
+/// with the files' default inflation it is [`room`] (the workspace's `tests/walks.rs`
+/// checks it, as this crate reads no scenario files).
 pub fn write_room(dir: &Path) {
     let (w, h) = CELLS;
     let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
@@ -87,15 +94,13 @@ pub fn write_room(dir: &Path) {
     let objects: String = OBJECTS
         .iter()
         .map(|(id, class, x, y)| {
-            format!("  - id: {id}\n    class: {class}\n    x: {x}\n    y: {y}\n    yaw: 0.0\n    size: {{width: 0.6, depth: 0.6}}\n")
+            format!("  - id: {id}\n    class: {class}\n    x: {x}\n    y: {y}\n    yaw: 0.0\n    size: {{width: {SIZE_M}, depth: {SIZE_M}}}\n")
         })
         .collect();
     std::fs::write(dir.join("objects.yaml"), format!("objects:\n{objects}")).unwrap();
     let mut model = String::from("from,to,count\n");
-    for (_, a, ..) in OBJECTS {
-        for (_, b, ..) in OBJECTS.iter().filter(|o| o.1 != a) {
-            model.push_str(&format!("{a},{b},2\n"));
-        }
+    for (a, b) in class_pairs() {
+        model.push_str(&format!("{a},{b},2\n"));
     }
     std::fs::write(dir.join("interaction_model.csv"), model).unwrap();
 }

@@ -21,7 +21,7 @@ pub enum LcmConfigError {
     #[error("[lcm] url: {0}")]
     Url(BadUrl),
     #[error("[lcm] {key}: {reason}")]
-    Invalid { key: &'static str, reason: String },
+    Invalid { key: String, reason: String },
 }
 
 /// `[lcm]` as serde reads it, before its values are checked ([`LcmConfig::from_raw`]).
@@ -34,7 +34,7 @@ pub struct RawLcm {
     robots: Vec<String>,
     #[serde(default)]
     sensors: Vec<String>,
-    #[serde(default = "default_timeout")]
+    #[serde(default = "super::default_robot_timeout_s")]
     robot_timeout_s: f64,
     #[serde(default = "default_true")]
     beliefs: bool,
@@ -42,9 +42,6 @@ pub struct RawLcm {
 
 fn default_url() -> String {
     "udpm://239.255.76.67:7667?ttl=0".into()
-}
-fn default_timeout() -> f64 {
-    10.0
 }
 fn default_true() -> bool {
     true
@@ -69,15 +66,11 @@ impl LcmConfig {
 
     /// Checks the values of an `[lcm]` table serde has read.
     pub fn from_raw(raw: RawLcm) -> Result<Self, LcmConfigError> {
-        if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
-            return Err(LcmConfigError::Invalid {
-                key: "robot_timeout_s",
-                reason: format!("must be a finite number > 0, not {}", raw.robot_timeout_s),
-            });
-        }
+        super::positive(raw.robot_timeout_s)
+            .map_err(|reason| LcmConfigError::Invalid { key: "robot_timeout_s".into(), reason })?;
         for (key, ids) in [("robots", &raw.robots), ("sensors", &raw.sensors)] {
-            if let Some(bad) = ids.iter().find(|id| !foresight_core::tracking::is_key_chunk(id)) {
-                return Err(LcmConfigError::Invalid { key, reason: format!("`{bad}` is not a usable id") });
+            if let Some((i, reason)) = super::unusable_id(ids) {
+                return Err(LcmConfigError::Invalid { key: format!("{key}[{i}]"), reason });
             }
         }
         Ok(Self {

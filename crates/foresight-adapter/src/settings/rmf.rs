@@ -56,7 +56,7 @@ pub struct RawRmf {
     task_api_requests_topic: String,
     #[serde(default = "topic_responses")]
     task_api_responses_topic: String,
-    #[serde(default = "ten")]
+    #[serde(default = "super::default_robot_timeout_s")]
     robot_timeout_s: f64,
     #[serde(default = "twenty")]
     min_battery_percent: f64,
@@ -163,17 +163,12 @@ impl RmfConfig {
             }
         };
         for (key, v) in [("robot_timeout_s", raw.robot_timeout_s), ("response_timeout_s", raw.response_timeout_s)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(invalid(key, format!("must be a finite number > 0, not {v}")));
-            }
+            super::positive(v).map_err(|reason| invalid(key, reason))?;
         }
         let topic = |key: &str, t: &str| super::check_topic(t).map_err(|reason| invalid(key, reason));
-        let attachment = AttachmentFormat::from_name(&raw.attachment)
-            .ok_or_else(|| invalid("attachment", format!("`{}` is not \"v1\" or \"legacy\"", raw.attachment)))?;
-        for (i, fleet) in raw.fleets.iter().enumerate() {
-            if !foresight_core::tracking::is_key_chunk(fleet) {
-                return Err(invalid(&format!("fleets[{i}]"), format!("`{fleet}` is not a usable fleet name")));
-            }
+        let attachment = AttachmentFormat::parse(&raw.attachment).map_err(|reason| invalid("attachment", reason))?;
+        if let Some((i, reason)) = super::unusable_id(&raw.fleets) {
+            return Err(invalid(&format!("fleets[{i}]"), reason));
         }
         if raw.requester.is_empty() {
             return Err(invalid("requester", "must not be empty".into()));
@@ -204,5 +199,36 @@ impl RmfConfig {
             waypoints,
             attachment,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use std::path::Path;
+
+    fn parse(dir: &Path, text: &str) -> Result<RmfConfig, RmfConfigError> {
+        RmfConfig::from_table(toml::from_str(text).unwrap(), dir)
+    }
+
+    #[test]
+    fn defaults_and_errors_that_name_the_key() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("w.csv"), "name,x,y,level\na,1,2,L1\n").unwrap();
+        let c = parse(dir.path(), "waypoints = \"w.csv\"").unwrap();
+        assert_eq!(c.fleet_states_topic, "/fleet_states");
+        assert_eq!(c.task_api_requests_topic, "/task_api_requests");
+        assert_eq!(c.policy, TaskPolicy::default());
+        assert_eq!(c.waypoints.all().len(), 1);
+        let e = |t: &str| parse(dir.path(), t).unwrap_err().to_string();
+        assert!(e("").contains("missing field `waypoints`"));
+        assert!(e("waypoints = \"none.csv\"").contains("none.csv"));
+        assert!(e("waypoints = \"w.csv\"\nlevel = \"L2\"").contains("[rmf] level: no waypoint"));
+        assert!(e("waypoints = \"w.csv\"\nfleet = []").contains("unknown field `fleet`"));
+        assert!(e("waypoints = \"w.csv\"\nfleets = [\"a/b\"]").contains("[rmf] fleets[0]"));
+        assert!(e("waypoints = \"w.csv\"\nredispatch_distance_m = -1").contains("[rmf] redispatch_distance_m"));
+        assert!(e("waypoints = \"w.csv\"\nfleet_states_topic = \"fleet_states\"").contains("[rmf] fleet_states_topic"));
+        assert!(e("waypoints = \"w.csv\"\nresponse_timeout_s = 0").contains("[rmf] response_timeout_s"));
     }
 }

@@ -42,7 +42,7 @@ pub struct RawRos2 {
     connect: Vec<String>,
     #[serde(default = "default_beliefs")]
     beliefs_topic: String,
-    #[serde(default = "default_timeout")]
+    #[serde(default = "super::default_robot_timeout_s")]
     robot_timeout_s: f64,
     #[serde(default = "default_attachment")]
     attachment: String,
@@ -60,9 +60,6 @@ struct RawRobot {
 
 fn default_beliefs() -> String {
     "/foresight/beliefs".into()
-}
-fn default_timeout() -> f64 {
-    10.0
 }
 fn default_attachment() -> String {
     "v1".into()
@@ -90,6 +87,16 @@ impl AttachmentFormat {
             "legacy" => Some(AttachmentFormat::Legacy),
             _ => None,
         }
+    }
+
+    /// [`AttachmentFormat::from_name`], with the reason when `name` is neither.
+    pub(crate) fn parse(name: &str) -> Result<Self, String> {
+        AttachmentFormat::from_name(name).ok_or_else(|| {
+            format!(
+                "`{name}` is not an attachment layout: \"v1\" (rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from \
+                 0.6.0) or \"legacy\" (Jazzy 0.2.0-0.2.3)"
+            )
+        })
     }
 }
 
@@ -144,21 +151,10 @@ impl Ros2Config {
 
     /// Checks the values of a `[ros2]` table serde has read.
     pub fn from_raw(raw: RawRos2) -> Result<Self, Ros2ConfigError> {
-        if !(raw.robot_timeout_s.is_finite() && raw.robot_timeout_s > 0.0) {
-            return Err(Ros2ConfigError::Invalid {
-                key: "robot_timeout_s".into(),
-                reason: format!("must be a finite number > 0, not {}", raw.robot_timeout_s),
-            });
-        }
+        let invalid = |key: &'static str| move |reason| Ros2ConfigError::Invalid { key: key.into(), reason };
+        super::positive(raw.robot_timeout_s).map_err(invalid("robot_timeout_s"))?;
         let robots = robots(&raw.robots, raw.robot)?;
-        let attachment = AttachmentFormat::from_name(&raw.attachment).ok_or_else(|| Ros2ConfigError::Invalid {
-            key: "attachment".into(),
-            reason: format!(
-                "`{}` is not an attachment layout: \"v1\" (rmw_zenoh from Jazzy 0.2.4, Kilted, Rolling from 0.6.0) \
-                 or \"legacy\" (Jazzy 0.2.0-0.2.3)",
-                raw.attachment
-            ),
-        })?;
+        let attachment = AttachmentFormat::parse(&raw.attachment).map_err(invalid("attachment"))?;
         let beliefs_topic = match raw.beliefs_topic.as_str() {
             "" => None,
             t => Some(topic("beliefs_topic".into(), t)?),
@@ -200,15 +196,75 @@ fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2C
             None => robots.push(robot),
         }
     }
+    if let Some((i, reason)) = super::unusable_id(robots.iter().map(|r| &r.id)) {
+        return Err(Ros2ConfigError::Invalid { key: format!("robots[{i}]"), reason });
+    }
     for (i, r) in robots.iter().enumerate() {
-        if !foresight_core::tracking::is_key_chunk(&r.id) {
-            return Err(Ros2ConfigError::Invalid {
-                key: format!("robots[{i}]"),
-                reason: format!("`{}` is not a usable robot id", r.id),
-            });
-        }
         topic(format!("robots[{i}] (namespace)"), &r.placement_topic)?;
         topic(format!("robots[{i}] (namespace)"), &r.pose_topic)?;
     }
     Ok(robots)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Ros2Config, Ros2ConfigError> {
+        Ros2Config::from_table(toml::from_str(text).unwrap())
+    }
+
+    #[test]
+    fn defaults_follow_the_namespace() {
+        let c = parse("robots = [\"robot1\"]").unwrap();
+        assert_eq!(c.domain_id, 0);
+        assert_eq!(
+            c.robots,
+            vec![Ros2Robot {
+                id: "robot1".into(),
+                namespace: "/robot1".into(),
+                placement_topic: "/robot1/foresight/wait_pose".into(),
+                pose_topic: "/robot1/amcl_pose".into(),
+                available_topic: None,
+            }]
+        );
+        assert_eq!(c.beliefs_topic.as_deref(), Some("/foresight/beliefs"));
+        // A robot listed twice is one robot.
+        assert_eq!(parse("robots = [\"a\", \"a\"]").unwrap().robots.len(), 1);
+    }
+
+    #[test]
+    fn robot_tables_override_and_add() {
+        let c = parse(
+            r#"
+robots = ["a"]
+beliefs_topic = ""
+[[robot]]
+id = "a"
+namespace = "/fleet/a/"
+placement_topic = "/fleet/a/goal_pose"
+[[robot]]
+id = "b"
+available_topic = "/b/available"
+"#,
+        )
+        .unwrap();
+        assert_eq!(c.robots[0].namespace, "/fleet/a");
+        assert_eq!(c.robots[0].placement_topic, "/fleet/a/goal_pose");
+        assert_eq!(c.robots[0].pose_topic, "/fleet/a/amcl_pose");
+        assert_eq!(c.robots[1].available_topic.as_deref(), Some("/b/available"));
+        assert_eq!(c.beliefs_topic, None);
+    }
+
+    #[test]
+    fn bad_tables_name_the_key() {
+        let e = |t: &str| parse(t).unwrap_err().to_string();
+        assert!(e("domain = 1").contains("unknown field `domain`"));
+        assert!(e("[[robot]]\nid = \"a\"\npose_topic = \"amcl_pose\"").contains("robot[0].pose_topic"));
+        assert!(e("robots = [\"a*\"]").contains("robots[0]"));
+        assert!(e("robot_timeout_s = -1").contains("robot_timeout_s"));
+        assert!(e("attachment = \"v0\"").contains("[ros2] attachment: `v0`"));
+        assert_eq!(parse("attachment = \"legacy\"").unwrap().attachment, AttachmentFormat::Legacy);
+        assert_eq!(parse("").unwrap().attachment, AttachmentFormat::V1);
+    }
 }

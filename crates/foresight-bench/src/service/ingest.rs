@@ -220,7 +220,7 @@ impl Side<'_> {
 ///
 /// The Zenoh subscribers have a wildcard chunk like the node's (`…/raw/*`), so that both
 /// sides pay the same key matching, and the reference's session declares the key it
-/// receives, as the node does (`node::input_keys`), so that both route from Zenoh's cache.
+/// receives, as the node does (its private `input_keys`), so that both route from Zenoh's cache.
 pub async fn bench_ingest(
     scenario: Arc<Scenario>,
     people_counts: &[usize],

@@ -18,9 +18,19 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
-/// The primitive types, named (and hashed) as lcm-gen names them.
-pub(crate) const PRIMITIVES: [&str; 9] =
-    ["int8_t", "int16_t", "int32_t", "int64_t", "byte", "float", "double", "string", "boolean"];
+/// The primitive types, named (and hashed) as lcm-gen names them, and the Rust type each
+/// is generated as.
+pub(crate) const PRIMITIVES: [(&str, &str); 9] = [
+    ("int8_t", "i8"),
+    ("int16_t", "i16"),
+    ("int32_t", "i32"),
+    ("int64_t", "i64"),
+    ("byte", "u8"),
+    ("float", "f32"),
+    ("double", "f64"),
+    ("string", "String"),
+    ("boolean", "bool"),
+];
 /// The types of an array's size member.
 const SIZE_TYPES: [&str; 4] = ["int8_t", "int16_t", "int32_t", "int64_t"];
 /// The types of a constant.
@@ -283,7 +293,7 @@ impl Parser {
     }
 
     fn member(&mut self, ty: String, line: usize) -> Result<Member, Error> {
-        let ty = if PRIMITIVES.contains(&ty.as_str()) {
+        let ty = if PRIMITIVES.iter().any(|(lcm, _)| *lcm == ty) {
             Ty::Primitive(ty)
         } else if is_name(&ty) {
             Ty::Struct(ty)

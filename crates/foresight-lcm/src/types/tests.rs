@@ -40,7 +40,7 @@ fn a_hand_written_snippet_has_lcm_gens_fingerprint() {
         struct pose2d_t {\n    double x;\n    double y;\n    double theta;\n}\n";
     let file = parse(snippet).unwrap();
     let placement = file.get("placement_t").unwrap();
-    // Printed by lcm-gen 1.5 into the generated placement_t.py for lcm/foresight.lcm.
+    // Printed by lcm-gen 1.5.3 into the generated placement_t.py for lcm/foresight.lcm.
     assert_eq!(placement.base_hash(), 0x77b3_f0f2_af65_d8a0);
     assert_eq!(file.fingerprint(placement), 0xc1ae_e602_8f0c_c78c);
     assert_eq!(file.fingerprint(file.get("pose2d_t").unwrap()), Pose2d::FINGERPRINT);

@@ -56,7 +56,7 @@ use learning::*;
 pub use node_params::{NodeParams, Rounds};
 use raw::*;
 pub use raw::{is_host_port, DEFAULT_FOXGLOVE_LISTEN};
-use sections::{predictor, transports};
+use sections::{predictor, TransportSections};
 pub use zenoh_settings::{failover_lease, free_loopback_endpoint, Mode, ZenohSettings};
 
 /// A validated `foresight.toml`.
@@ -106,6 +106,13 @@ pub struct RecordConfig {
     pub file: PathBuf,
     /// Rotate after this many bytes on disk.
     pub rotate_bytes: Option<u64>,
+}
+
+/// Whether [`Config::read`] checks the transports' sections or leaves them unread.
+#[derive(Debug, Clone, Copy)]
+enum Transports {
+    Check,
+    Skip,
 }
 
 impl Config {
@@ -193,23 +200,28 @@ impl Config {
     /// `[ros2]`, `[lcm]` and `[rmf]`, in `foresight_adapter::settings`), every error naming
     /// its key.
     pub fn from_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
-        Config::read(text, path, true)
+        Config::read(text, path, Transports::Check)
     }
 
-    /// A configuration as a recording carries it (the recorded `foresight.toml`), read as
-    /// if from `path`: every section checked as [`Config::from_toml`] checks it, but the
-    /// transports' sections (`[ros2]`, `[lcm]`, `[rmf]`) left out, only their shape read: a
-    /// replay or a rendering starts no adapter, and the files they name (the RMF
-    /// waypoints) are not beside the recording.
-    pub fn from_recorded_toml(text: &str, path: &Path) -> Result<Config, ConfigError> {
-        Config::read(text, path, false)
+    /// [`Config::from_toml`] for a program that starts no adapter (`replay`, `render
+    /// --from`, `eval --from`, `model fit`): every section checked but the transports'
+    /// (`[ros2]`, `[lcm]`, `[rmf]`), which are left unread and `None` here. A recording's
+    /// configuration is read this way: the files its transports name (the RMF waypoints)
+    /// are not beside the recording, and a later change of those sections' keys does not
+    /// stop an older recording from replaying.
+    pub fn from_toml_without_transports(text: &str, path: &Path) -> Result<Config, ConfigError> {
+        Config::read(text, path, Transports::Skip)
     }
 
-    /// [`Config::from_toml`], with the transports' sections taken or left out.
-    fn read(text: &str, path: &Path, take_transports: bool) -> Result<Config, ConfigError> {
+    /// [`Config::from_toml`], with the transports' sections checked or left unread.
+    fn read(text: &str, path: &Path, transports: Transports) -> Result<Config, ConfigError> {
         let raw: Raw =
             toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
         let base = path.parent().unwrap_or(Path::new("."));
+        let TransportSections { ros2, lcm, rmf } = match transports {
+            Transports::Check => TransportSections::check(text, path, base)?,
+            Transports::Skip => TransportSections::default(),
+        };
         let invalid = |key: &str, reason: String| ConfigError::Invalid { path: path.into(), key: key.into(), reason };
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
@@ -226,8 +238,6 @@ impl Config {
         let record = raw.record.map(|r| r.validate(base, &invalid)).transpose()?;
         let foxglove = raw.foxglove.map(|f| f.validate(&invalid)).transpose()?;
         let zenoh = raw.zenoh.settings(base);
-        let (ros2, lcm, rmf) =
-            if take_transports { transports((raw.ros2, raw.lcm, raw.rmf), path)? } else { (None, None, None) };
         Ok(Config {
             path: path.into(),
             site: raw.site,

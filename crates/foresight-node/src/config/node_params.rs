@@ -18,11 +18,11 @@ pub struct NodeParams {
     pub serve_arrivals_m: Option<f64>,
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
-    /// At most this many input keys are numbered (`node::input_keys`); samples on further
+    /// At most this many input keys are numbered (the node's private `input_keys`); samples on further
     /// keys are taken with their keys spelt out, and counted (`input_samples_unnumbered`).
     pub max_input_keys: usize,
     /// At most this many steady input keys are declared at a time for Zenoh's route cache
-    /// (`node::input_keys`; at most `max_input_keys`, 0: none).
+    /// (the node's private `input_keys`; at most `max_input_keys`, 0: none).
     pub max_declared_keys: usize,
     pub tracker: TrackerSettings,
     /// What placement minimises (`[placement]`).

@@ -1,7 +1,6 @@
 //! The file's schema, exactly its shape: what serde reads before anything is checked.
 
 use super::*;
-use foresight_adapter::settings::{RawLcm, RawRmf, RawRos2};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -23,12 +22,18 @@ pub(crate) struct Raw {
     /// defaulting to the code's default.
     #[serde(default)]
     pub(crate) filter: FilterParams,
-    /// `[ros2]`: ROS 2 robots (off without it); its shape is `foresight_adapter::settings`'.
-    pub(crate) ros2: Option<RawRos2>,
+    /// `[ros2]`: ROS 2 robots (off without it). The transports' tables are admitted here
+    /// unread and read into their shapes (`foresight_adapter::settings`) only when they
+    /// are checked (`TransportSections::check`), so that a recording's configuration
+    /// replays whatever its transports' sections held.
+    #[serde(rename = "ros2")]
+    _ros2: Option<serde::de::IgnoredAny>,
     /// `[lcm]`: LCM robots and hosts (off without it).
-    pub(crate) lcm: Option<RawLcm>,
+    #[serde(rename = "lcm")]
+    _lcm: Option<serde::de::IgnoredAny>,
     /// `[rmf]`: Open-RMF fleets (off without it).
-    pub(crate) rmf: Option<RawRmf>,
+    #[serde(rename = "rmf")]
+    _rmf: Option<serde::de::IgnoredAny>,
     /// Online learning of the interaction model.
     #[serde(default)]
     pub(crate) learning: RawLearning,

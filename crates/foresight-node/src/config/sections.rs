@@ -2,7 +2,6 @@
 //! error naming its key (`invalid(key, reason)`): what [`Config::from_toml`] assembles.
 
 use super::*;
-use foresight_adapter::settings::{RawLcm, RawRmf, RawRos2};
 
 /// Makes the error of a key.
 pub(super) type Invalid<'a> = &'a dyn Fn(&str, String) -> ConfigError;
@@ -198,22 +197,52 @@ impl RawZenoh {
     }
 }
 
-/// `[ros2]`, `[lcm]` and `[rmf]` as serde read them.
-pub(super) type RawTransports = (Option<RawRos2>, Option<RawLcm>, Option<RawRmf>);
+/// The shapes of the transports' tables (`foresight_adapter::settings`); the file's other
+/// sections are `Raw`'s.
+#[derive(Debug, Deserialize)]
+struct TransportShapes {
+    ros2: Option<foresight_adapter::settings::RawRos2>,
+    lcm: Option<foresight_adapter::settings::RawLcm>,
+    rmf: Option<foresight_adapter::settings::RawRmf>,
+}
 
-/// `[ros2]`, `[lcm]` and `[rmf]` checked; `None`: the section is absent (off).
-pub(super) type Transports = (Option<Ros2Config>, Option<LcmConfig>, Option<RmfConfig>);
+/// The transports' sections of a file: `[ros2]`, `[lcm]` and `[rmf]`, checked; `None`:
+/// the section is absent (off), or was not read ([`super::Transports::Skip`]).
+#[derive(Debug, Default)]
+pub(super) struct TransportSections {
+    pub(super) ros2: Option<Ros2Config>,
+    pub(super) lcm: Option<LcmConfig>,
+    pub(super) rmf: Option<RmfConfig>,
+}
 
-/// `[ros2]`, `[lcm]` and `[rmf]`: the transports' settings, checked by
-/// `foresight_adapter::settings` (the RMF waypoints file read, relative to the directory of
-/// `path`, the config file), each error naming the file, the section and the key.
-pub(super) fn transports((ros2, lcm, rmf): RawTransports, path: &Path) -> Result<Transports, ConfigError> {
-    let base = path.parent().unwrap_or(Path::new("."));
-    let ros2 = ros2.map(Ros2Config::from_raw).transpose();
-    let ros2 = ros2.map_err(|error| ConfigError::Ros2 { path: path.into(), error })?;
-    let lcm = lcm.map(LcmConfig::from_raw).transpose();
-    let lcm = lcm.map_err(|error| ConfigError::Lcm { path: path.into(), error })?;
-    let rmf = rmf.map(|r| RmfConfig::from_raw(r, base)).transpose();
-    let rmf = rmf.map_err(|error| ConfigError::Rmf { path: path.into(), error })?;
-    Ok((ros2, lcm, rmf))
+impl TransportSections {
+    /// Checks the tables by `foresight_adapter::settings` (the RMF waypoints file read
+    /// relative to `base`, the config file's directory) and their Zenoh endpoints by
+    /// Zenoh's own parser, so that a bad value stops the service before its scenario
+    /// loads; each error names the file, the section and the key.
+    pub(super) fn check(text: &str, path: &Path, base: &Path) -> Result<TransportSections, ConfigError> {
+        // Read from the file's text, not from the tables `Raw` holds: serde's errors then
+        // carry the file's line and the key, as every other section's do.
+        let shapes: TransportShapes =
+            toml::from_str(text).map_err(|e| ConfigError::Parse { path: path.into(), source: Box::new(e) })?;
+        let ros2 = shapes.ros2.map(Ros2Config::from_raw).transpose();
+        let ros2 = ros2.map_err(|error| ConfigError::Ros2 { path: path.into(), error })?;
+        let lcm = shapes.lcm.map(LcmConfig::from_raw).transpose();
+        let lcm = lcm.map_err(|error| ConfigError::Lcm { path: path.into(), error })?;
+        let rmf = shapes.rmf.map(|r| RmfConfig::from_raw(r, base)).transpose();
+        let rmf = rmf.map_err(|error| ConfigError::Rmf { path: path.into(), error })?;
+        let endpoints = [("ros2", ros2.as_ref().map(|r| &r.connect)), ("rmf", rmf.as_ref().map(|r| &r.connect))];
+        for (section, connect) in endpoints {
+            for (i, endpoint) in connect.into_iter().flatten().enumerate() {
+                if let Err(e) = endpoint.parse::<zenoh::config::EndPoint>() {
+                    return Err(ConfigError::Invalid {
+                        path: path.into(),
+                        key: format!("{section}.connect[{i}]"),
+                        reason: format!("`{endpoint}` is not a Zenoh endpoint: {e}"),
+                    });
+                }
+            }
+        }
+        Ok(TransportSections { ros2, lcm, rmf })
+    }
 }

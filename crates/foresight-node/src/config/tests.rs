@@ -368,8 +368,10 @@ fn the_rmf_waypoints_are_read_beside_the_config_file() {
 fn a_recorded_config_runs_no_transport_and_reads_no_file_of_theirs() {
     let text = "[rmf]\nwaypoints = \"not_beside_the_recording.csv\"\n[ros2]\nrobots = [\"r1\"]\n[node]\nmax_robots = 7";
     check_error(text, "[rmf] waypoints");
-    let c = Config::from_recorded_toml(text, Path::new("/etc/foresight/foresight.toml")).unwrap();
+    let c = Config::from_toml_without_transports(text, Path::new("/etc/foresight/foresight.toml")).unwrap();
     assert_eq!((c.ros2, c.lcm, c.rmf, c.node.max_robots), (None, None, None, 7));
-    // Their shape is still the file's schema.
-    assert!(Config::from_recorded_toml("[lcm]\nrobot = []", Path::new("r.toml")).is_err());
+    // Nor their keys: a recording of another release replays.
+    let other = "[lcm]\nkey_of_another_release = 1";
+    assert!(Config::from_toml_without_transports(other, Path::new("r.toml")).is_ok());
+    check_error(other, "key_of_another_release");
 }

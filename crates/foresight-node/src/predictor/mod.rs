@@ -16,7 +16,6 @@
 mod declare;
 mod persist;
 
-use super::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, InputTap, PublishedRound, ADAPTER_QUEUE};
 use super::codec::{self, DecodeError};
 use super::config::{NodeParams, Rounds};
 use super::input_keys::{InputKeys, KeySightings};
@@ -24,6 +23,7 @@ use super::intake::{self, Input, INPUT_QUEUE};
 use super::leader::{Latest, Lead};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use declare::{Declarations, Wiring};
+use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, InputTap, PublishedRound, ADAPTER_QUEUE};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineCounters};

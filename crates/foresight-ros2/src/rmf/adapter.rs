@@ -18,9 +18,9 @@
 //! `rmf_fleet_adapter` (`compose`, `go_to_place`, `place`), as the integration test checks
 //! with Python's `jsonschema` and a simulated RMF fleet.
 
-use super::config::RmfConfig;
 use super::msgs::{ApiRequest, ApiResponse, FleetState, RobotState};
 use super::tasks::{robot_available, Answer, Dispatcher, Request};
+use super::RmfConfig;
 use crate::adapter::{declare_tokens, ros_session, zenoh_error, Ros2StartError};
 use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs;

@@ -2,15 +2,14 @@
 //! RMF tasks, over rmw_zenoh like the rest of this crate.
 //!
 //! - [`msgs`]: `rmf_fleet_msgs` and `rmf_task_msgs` as CDR.
-//! - [`waypoints`]: the nav graph's named waypoints (`[rmf] waypoints`).
+//! - [`Waypoints`]: the nav graph's named waypoints (`[rmf] waypoints`).
 //! - [`tasks`]: the sans-IO rules that turn placements into task requests and cancels.
-//! - [`config`]: the `[rmf]` table.
+//! - [`RmfConfig`]: the `[rmf]` table, read and checked with the whole file
+//!   (`foresight_adapter::settings`).
 //! - [`adapter`]: the node adapter (node `/foresight_rmf`).
 pub mod adapter;
-pub mod config;
 pub mod msgs;
 pub mod tasks;
-pub mod waypoints;
 
 pub use adapter::{RmfAdapter, RmfStats};
-pub use config::{RmfConfig, RmfConfigError};
+pub use foresight_adapter::settings::{RmfConfig, RmfConfigError, Waypoint, Waypoints, WaypointsError};

@@ -20,7 +20,7 @@
 //!   to placement, `robot_available`).
 
 use super::msgs::{RobotMode, RobotState};
-use super::waypoints::Waypoints;
+use super::Waypoints;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 
@@ -305,7 +305,7 @@ impl Dispatcher {
 mod tests {
     use super::*;
     use crate::rmf::msgs::Location;
-    use crate::rmf::waypoints::Waypoint;
+    use crate::rmf::Waypoint;
 
     fn waypoints() -> Waypoints {
         let w = |name: &str, x: f64, y: f64| Waypoint { name: name.into(), x, y, level: Some("L1".into()) };
