@@ -93,6 +93,7 @@ async fn main() -> anyhow::Result<()> {
                 range: Some(1.0),
                 body_yaw: Some(pose.theta),
                 confidence: 1.0,
+                level: String::new(),
             };
             codec::put(&session, &key, &d).await.map_err(|e| anyhow::anyhow!("{e}"))?;
             sent += 1;

@@ -49,6 +49,7 @@ pub fn recorded_building(header: &RecordingHeader, options: &LoadOptions) -> Res
         image: (dir.join(&s.image_name), s.image.clone()),
         objects: (dir.join("objects.yaml"), s.objects_yaml.clone()),
         model: Some((dir.join("interaction_model.csv"), s.model_csv.clone())),
+        level: s.level.clone(),
     };
     build_scenario(files, options)
 }

@@ -85,6 +85,7 @@ fn input_message(observation: Observation) -> InputMessage {
             range: d.range,
             body_yaw: d.body_yaw,
             confidence: d.confidence,
+            level: String::new(),
         }),
         Observation::Interaction(i) => {
             let InteractionTarget::Object(object_id) = i.target else { panic!("the day names objects") };
@@ -95,6 +96,7 @@ fn input_message(observation: Observation) -> InputMessage {
                 object_id,
                 object_class: String::new(),
                 position: None,
+                level: String::new(),
             })
         }
         Observation::Robot(r) => InputMessage::RobotState(proto::RobotState {
@@ -102,6 +104,7 @@ fn input_message(observation: Observation) -> InputMessage {
             robot_id: r.robot_id,
             pose: Some(r.pose.into()),
             available: r.available,
+            level: String::new(),
         }),
         Observation::Range(_) => panic!("the day sends no range readings"),
     }
@@ -230,6 +233,7 @@ pub async fn day_through_node(
     params.tracker.stamp_window_s = f64::INFINITY;
     let settings = NodeSettings {
         site: SITE.into(),
+        level: Default::default(),
         scenario: day.scenario.clone(),
         zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap(),
         params,

@@ -220,8 +220,13 @@ async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
     // What the ROS 2 and LCM adapters send: observations through `adapter_inputs()`.
     let zenoh =
         foresight::node::ZenohSettings::loopback(foresight::node::Mode::Peer, vec![endpoint(free_port())], vec![]);
-    let settings =
-        NodeSettings { site: SITE.into(), scenario: room(), zenoh: zenoh.to_zenoh().unwrap(), params: fast_params() };
+    let settings = NodeSettings {
+        site: SITE.into(),
+        level: Default::default(),
+        scenario: room(),
+        zenoh: zenoh.to_zenoh().unwrap(),
+        params: fast_params(),
+    };
     let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
     let (inputs, stats) = (node.adapter_inputs(), node.stats());
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
@@ -410,6 +415,7 @@ mod hostile {
                 range,
                 body_yaw: yaw,
                 confidence: 1.0,
+                level: String::new(),
             })
     }
 

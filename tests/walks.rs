@@ -36,6 +36,7 @@ fn room_header(dir: &Path) -> (RecordingHeader, Files) {
             image: files.image.1.clone(),
             objects_yaml: files.objects.1.clone(),
             model_csv: files.model.as_ref().unwrap().1.clone(),
+            level: None,
         },
     };
     (header, files)
@@ -149,7 +150,7 @@ async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scor
     // The walks from the recording alone equal the simulated ones.
     let recording = Recording::open(&file).unwrap();
     let scenario = recorded_scenario(&recording.header);
-    let walks = reconstruct(&[recording], &scenario, NodeParams::default().tracker).unwrap();
+    let walks = reconstruct(&[recording], &scenario, &Default::default(), NodeParams::default().tracker).unwrap();
     assert_eq!((walks.people as u64, walks.detections), (people, detections));
     assert_eq!(walks.walks.len(), simulated.len(), "{:?}", walks.skipped);
     for (got, (t0, want)) in walks.walks.iter().zip(&simulated) {
@@ -263,7 +264,8 @@ async fn a_day_fed_through_an_adapter_is_recorded_as_zenoh_inputs_and_replays_to
     params.tracker.stamp_window_s = f64::INFINITY;
     let scenario = std::sync::Arc::new(recorded_scenario(&recording.header));
     let mut engine = foresight::engine::Engine::new(scenario, params.engine());
-    let stats = replay(&recording.events, &mut engine, Pacing::AsFastAsPossible, true, |_, _, _| {});
+    let stats =
+        replay(&recording.events, &mut engine, &Default::default(), Pacing::AsFastAsPossible, true, |_, _, _| {});
     assert_eq!(stats.rejected, 0);
     assert!(stats.rounds >= 10 && stats.placements > 0, "{stats:?}");
     assert_eq!((stats.rounds_compared, stats.rounds_identical), (stats.rounds, stats.rounds), "{stats:?}");
@@ -290,6 +292,7 @@ fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file(
         object_id: "bed_1".into(),
         object_class: String::new(),
         position: None,
+        level: String::new(),
     };
     sink.input("foresight/test/interactions/cam", "foresight.v1.Interaction", &interaction.encode_to_vec(), t0)
         .unwrap();
@@ -345,6 +348,7 @@ fn one_walk_recording_with(dir: &Path, file: &Path, config_toml: Option<&str>) {
         object_id: object.into(),
         object_class: String::new(),
         position: None,
+        level: String::new(),
     };
     let t0 = 1_000.0;
     let put = |sink: &mut foresight::record::McapSink, m: proto::Interaction| {

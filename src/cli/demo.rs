@@ -9,6 +9,7 @@ use foresight::demo::synthetic::SyntheticSettings;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::node::DEFAULT_FOXGLOVE_LISTEN;
+use foresight::wire::SiteLevel;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -48,9 +49,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
         anyhow::bail!("--seconds {}: must be a positive number", args.seconds);
     }
-    let scenario = match &args.scenario {
-        Some(dir) => load_scenario(dir, &LoadOptions::default())?.scenario,
-        None => demo_scenario().context("the built-in demo building")?,
+    let (scenario, level) = match &args.scenario {
+        Some(dir) => {
+            let loaded = load_scenario(dir, &LoadOptions::default())?;
+            (loaded.scenario, SiteLevel::of(loaded.level.as_deref()))
+        }
+        None => (demo_scenario().context("the built-in demo building")?, SiteLevel::unnamed()),
     };
     let recorder = match &args.record {
         Some(file) => {
@@ -96,6 +100,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let options = DemoOptions {
         people: SyntheticSettings { people: args.people, seed: args.seed, ..SyntheticSettings::default() },
         listen: args.listen.clone(),
+        level,
         ..DemoOptions::default()
     };
     let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build()?;

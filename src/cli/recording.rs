@@ -23,15 +23,19 @@ fn scenario_files(files: Files, model_csv: String) -> ScenarioFiles {
         image: files.image.1,
         objects_yaml: files.objects.1,
         model_csv,
+        level: files.level,
     }
 }
 
 /// What a recording of `foresight run` with `config` carries.
 pub fn header_for_config(config: &Config) -> anyhow::Result<RecordingHeader> {
     let text = std::fs::read_to_string(&config.path).with_context(|| format!("{}", config.path.display()))?;
-    let files = Files::read_dir_or_builtin(&config.scenario_dir)?;
+    let mut files = Files::read_dir_or_builtin(&config.scenario_dir)?;
     let model = std::fs::read_to_string(&config.model_file)
         .with_context(|| format!("{} (the configured model)", config.model_file.display()))?;
+    // The site's level (the building level's, else `[scenario] level`), which replay
+    // admits the recorded inputs on.
+    files.level = config.site_level(files.level.as_deref())?.name().map(str::to_owned);
     Ok(RecordingHeader {
         site: config.site.clone(),
         source: "foresight run".into(),
@@ -97,7 +101,8 @@ pub fn walks_from(files: &[PathBuf], options: &LoadOptions) -> anyhow::Result<(L
     )?;
     let options = LoadOptions { model: None, ..options.clone() };
     let loaded = loaded_of(&first.header, &options)?;
-    let walks = reconstruct(&recordings, &loaded.scenario, config.node.tracker.clone())?;
+    let level = config.site_level(loaded.level.as_deref())?;
+    let walks = reconstruct(&recordings, &loaded.scenario, &level, config.node.tracker.clone())?;
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     lines.push(format!(
         "walks from {}: {} walks ({} poses) of {} people, from {} detections and {} interactions; left out: {}",

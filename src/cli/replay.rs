@@ -9,7 +9,7 @@
 //! `--config` replaces the configuration and the model (its `[model] file`) and keeps the
 //! recorded building: "what would this other method have done".
 
-use super::recording::scenario_of;
+use super::recording::loaded_of;
 use anyhow::{bail, Context};
 use foresight::engine::Engine;
 use foresight::node::Config;
@@ -55,7 +55,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // The recorded model, not whatever the recorded configuration's path names today.
         options.model = None;
     }
-    let scenario = Arc::new(scenario_of(&first.header, &options)?);
+    let loaded = loaded_of(&first.header, &options)?;
+    // The recorded site's level, which the node admitted the inputs on.
+    let level = config.site_level(loaded.level.as_deref())?;
+    let scenario = Arc::new(loaded.scenario);
     let view = match &args.foxglove {
         Some(listen) => Some(super::live::start(listen, scenario.clone())?),
         None => None,
@@ -67,7 +70,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let handle = view.as_ref().map(|v| v.handle());
     // The robots' states and presence go to the view in file order, up to each round.
     let mut shown = 0;
-    let stats = replay(&events, &mut engine, pacing, compare, |r, so_far, engine| {
+    let stats = replay(&events, &mut engine, &level, pacing, compare, |r, so_far, engine| {
         if let Some(view) = &handle {
             while let Some(e) = events.get(shown).filter(|e| !matches!(e, Event::Round { now, .. } if *now > r.now)) {
                 match e {
@@ -147,8 +150,14 @@ fn replay_config(path: Option<&Path>, first: &Recording) -> anyhow::Result<(Conf
 /// What the replay gave, and how many rounds equal the recording's.
 fn print_summary(stats: &ReplayStats, compare: bool) {
     println!(
-        "replayed {} inputs ({} rejected), {} robot events, {} rounds: {} beliefs, {} placements",
-        stats.inputs, stats.rejected, stats.robot_events, stats.rounds, stats.beliefs, stats.placements
+        "replayed {} inputs ({} rejected, {} on other levels), {} robot events, {} rounds: {} beliefs, {} placements",
+        stats.inputs,
+        stats.rejected,
+        stats.other_level,
+        stats.robot_events,
+        stats.rounds,
+        stats.beliefs,
+        stats.placements
     );
     println!(
         "{:.1} s of recording in {:.3} s: {:.0}× real time",
@@ -176,6 +185,7 @@ fn counters(so_far: &ReplayStats, engine: &Engine) -> serde_json::Value {
     c["replay"] = serde_json::json!({
         "inputs": so_far.inputs,
         "rejected": so_far.rejected,
+        "other_level": so_far.other_level,
         "robot_events": so_far.robot_events,
         "rounds": so_far.rounds,
         "rounds_identical": so_far.rounds_identical,

@@ -68,9 +68,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         runtime.shutdown_background();
         return Ok(());
     };
-    let scenario = loaded.context("the scenario loader stopped")?.with_context(|| {
+    let loaded = loaded.context("the scenario loader stopped")?.with_context(|| {
         format!("scenario `{}` (from {})", config.scenario_source().display(), config.path.display())
     })?;
+    let scenario = loaded.scenario;
     tracing::info!(
         site = config.site,
         scenario = %config.scenario_source().display(),
@@ -78,7 +79,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         objects = scenario.objects.len(),
         "scenario loaded"
     );
-    let settings = config.node_settings(Arc::new(scenario))?;
+    let settings = config.node_settings(Arc::new(scenario), loaded.level.as_deref())?;
     let recorder = start_recorder(args.record, &config)?;
     let view = match args.foxglove.as_ref().or(config.foxglove.as_ref()) {
         Some(listen) => Some(super::live::start(listen, settings.scenario.clone())?),
@@ -105,15 +106,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(view) = view {
         super::live::finish(view);
     }
-    let rejected = stats.detections.rejected()
-        + stats.ranges.rejected()
-        + stats.interactions.rejected()
-        + stats.robot_states.rejected();
+    let topics = [&stats.detections, &stats.ranges, &stats.interactions, &stats.robot_states];
+    let rejected: u64 = topics.iter().map(|t| t.rejected()).sum();
+    let other_level: u64 = topics.iter().map(|t| t.other_level).sum();
     tracing::info!(
         detections = stats.detections.received,
         beliefs = stats.beliefs_published,
         placements = stats.placements_published,
         rejected,
+        other_level,
         unplaceable = stats.tracker.unplaceable,
         stale = stats.tracker.stale,
         "stopped"

@@ -77,7 +77,11 @@ pub async fn start_predictor(scenario: Arc<Scenario>, zenoh: ZenohSettings, para
 
 /// Starts a predictor on `scenario` with this Zenoh config.
 pub async fn start_predictor_with(scenario: Arc<Scenario>, zenoh: zenoh::Config, params: NodeParams) -> Running {
-    let settings = NodeSettings { site: SITE.into(), scenario, zenoh, params };
+    start_predictor_from(NodeSettings { site: SITE.into(), level: Default::default(), scenario, zenoh, params }).await
+}
+
+/// Starts a predictor with these settings.
+pub async fn start_predictor_from(settings: NodeSettings) -> Running {
     let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
     let stats = node.stats();
     let (tx, rx) = oneshot::channel::<()>();
@@ -148,6 +152,7 @@ pub fn detection(person: &str, stamp: f64, pose: Pose) -> proto::PersonDetection
         range: Some(pose.x.hypot(pose.y)),
         body_yaw: Some(pose.theta),
         confidence: 1.0,
+        level: String::new(),
     }
 }
 
@@ -159,6 +164,7 @@ pub fn interaction(person: &str, stamp: f64, object_id: &str) -> proto::Interact
         object_id: object_id.into(),
         object_class: String::new(),
         position: None,
+        level: String::new(),
     }
 }
 

@@ -1,6 +1,7 @@
 //! The service end to end: several Zenoh sessions in one process on loopback.
 mod cli;
 pub(crate) mod harness;
+mod levels;
 
 use foresight::core::geometry::Pose;
 use foresight::core::scenario::Scenario;
@@ -365,6 +366,7 @@ async fn the_demo_runs_people_and_two_robots_over_zenoh() {
         camera_period: Duration::from_millis(50),
         view_period: Duration::from_millis(500),
         listen: None,
+        level: Default::default(),
     };
     // Runs until a view shows both people with beliefs and both robots with distinct targets.
     let done = |v: &foresight::demo::demo::DemoView| {

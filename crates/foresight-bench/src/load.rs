@@ -101,6 +101,7 @@ pub async fn run_load(
                 robot_id: id.clone(),
                 pose: Some(proto::Pose2D { x: *x, y: *y, theta: 0.0 }),
                 available: true,
+                level: String::new(),
             };
             codec::put(&session, &keys.robot_state(id), &state).await.map_err(ze("put"))?;
         }

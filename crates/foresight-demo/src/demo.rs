@@ -14,7 +14,7 @@ use foresight_node::Keys;
 use foresight_node::NodeStats;
 use foresight_node::{Mode, NodeParams, ZenohSettings};
 use foresight_node::{NodeError, NodeSettings, Predictor};
-use foresight_wire::proto;
+use foresight_wire::{proto, SiteLevel};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::future::Future;
@@ -34,6 +34,9 @@ pub struct DemoOptions {
     /// The Zenoh endpoint the demo's node listens on, which other processes may connect
     /// to; loopback only (`tcp/127.0.0.1:PORT`). `None`: a free loopback port.
     pub listen: Option<String>,
+    /// The building level the scenario is (a building level's name, `DIR@LEVEL`), which the
+    /// node admits inputs on and names in its outputs.
+    pub level: SiteLevel,
 }
 
 impl Default for DemoOptions {
@@ -44,6 +47,7 @@ impl Default for DemoOptions {
             camera_period: Duration::from_millis(100),
             view_period: Duration::from_secs(1),
             listen: None,
+            level: SiteLevel::unnamed(),
         }
     }
 }
@@ -213,6 +217,7 @@ async fn start_predictor(
 ) -> Result<Predictor, NodeError> {
     let settings = NodeSettings {
         site: SITE.into(),
+        level: options.level.clone(),
         scenario,
         zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.to_owned()], vec![])
             .to_zenoh()

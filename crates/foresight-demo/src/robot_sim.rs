@@ -74,6 +74,7 @@ impl SimRobot {
             robot_id: self.id.clone(),
             pose: Some(self.pose.into()),
             available: self.available,
+            level: String::new(),
         }
     }
 }
@@ -141,6 +142,7 @@ mod tests {
             person_ids: vec![],
             epoch: 0,
             expected_latency_s: None,
+            level: String::new(),
         }
     }
 

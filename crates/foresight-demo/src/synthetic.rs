@@ -259,6 +259,7 @@ impl SyntheticPeople {
                 person_id: person_id.into(),
                 bearing,
                 range,
+                level: String::new(),
             });
         }
         frame.detections.push(proto::PersonDetection {
@@ -270,6 +271,7 @@ impl SyntheticPeople {
             range: (!s.laser).then_some(range),
             body_yaw: s.body_yaw.then_some(body_yaw),
             confidence: 0.9,
+            level: String::new(),
         });
     }
 
@@ -287,6 +289,7 @@ impl SyntheticPeople {
             object_id,
             object_class,
             position: Some(pose.into()),
+            level: String::new(),
         }
     }
 }

@@ -73,6 +73,9 @@ pub struct Loaded {
     /// The interaction model's counts as read (before smoothing): what a site that learns
     /// from its own walks takes as the Dirichlet prior.
     pub counts: foresight_core::model::TransitionCounts,
+    /// The building level the scenario is, by name ([`ScenarioFiles::level`]): what the
+    /// site's messages name as their `level`.
+    pub level: Option<String>,
 }
 
 /// The raw contents of a scenario, from disk or embedded.
@@ -82,6 +85,11 @@ pub struct ScenarioFiles {
     pub objects: (PathBuf, String),
     /// The scenario's own model, if it has one.
     pub model: Option<(PathBuf, String)>,
+    /// The building level the files are, by name as in the building file: the level's
+    /// name when they are one level of an Open-RMF building (`DIR@LEVEL`, or the first
+    /// level without `@LEVEL`), or the level a recording names for its scenario; `None` for
+    /// a plain map, which names no level.
+    pub level: Option<String>,
 }
 
 impl ScenarioFiles {
@@ -98,7 +106,13 @@ impl ScenarioFiles {
         let objects = read_text(&objects_path)?;
         let model_path = dir.join("interaction_model.csv");
         let model = if model_path.exists() { Some((model_path.clone(), read_text(&model_path)?)) } else { None };
-        Ok(Self { map_yaml: (yaml_path, yaml), image: (meta.image, image), objects: (objects_path, objects), model })
+        Ok(Self {
+            map_yaml: (yaml_path, yaml),
+            image: (meta.image, image),
+            objects: (objects_path, objects),
+            model,
+            level: None,
+        })
     }
 }
 
@@ -113,6 +127,7 @@ impl ScenarioFiles {
                 include_str!("../../../config/demo/objects.yaml").into(),
             ),
             model: None,
+            level: None,
         }
     }
 
@@ -171,6 +186,7 @@ impl ScenarioFiles {
             image: (dir.join(MAP_IMAGE), image),
             objects: (dir.join(OBJECTS_YAML), objects_yaml(&floor.floor)),
             model,
+            level: Some(level.to_owned()),
         })
     }
 }
@@ -212,6 +228,7 @@ pub fn load_generated(
         image: (dir.join(MAP_IMAGE), image),
         objects: (dir.join(OBJECTS_YAML), objects_yaml(floor)),
         model: None,
+        level: None,
     };
     build_scenario(files, options)
 }
@@ -219,6 +236,7 @@ pub fn load_generated(
 /// Validates and builds a scenario from its files. The model is, in this order: the
 /// `--model` file, the scenario's own, the built-in default.
 pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loaded, LoadError> {
+    let level = files.level.clone();
     let (yaml_path, yaml) = &files.map_yaml;
     let mut meta = parse_map_yaml(yaml_path, yaml)?;
     meta.image = files.image.0.clone();
@@ -241,7 +259,7 @@ pub fn build_scenario(files: ScenarioFiles, options: &LoadOptions) -> Result<Loa
     }
     let scenario = Scenario::build(grid, objects, model, options.settings)
         .map_err(|e| LoadError::invalid(objects_path, e.to_string()))?;
-    Ok(Loaded { scenario, model_source, counts })
+    Ok(Loaded { scenario, model_source, counts, level })
 }
 
 #[cfg(test)]
@@ -255,5 +273,36 @@ mod tests {
         let counts = default_model_counts();
         assert_eq!(counts.total(), 161);
         assert!(std::ptr::eq(counts, default_model_counts()), "parsed once");
+    }
+
+    /// A building of two 6 m × 4 m levels, `ground` and `upper`, each with a table and a
+    /// chair (classes from the built-in mapping).
+    const TWO_LEVELS: &str = "coordinate_system: cartesian_meters
+levels:
+  ground:
+    elevation: 0
+    vertices: [[0, 0, 0, ''], [6, 0, 0, ''], [6, 4, 0, ''], [0, 4, 0, '']]
+    floors: [{vertices: [0, 1, 2, 3]}]
+    models: [{model_name: OpenRobotics/Desk, x: 1.5, y: 2.0}, {model_name: OpenRobotics/Chair, x: 4.5, y: 2.0}]
+  upper:
+    elevation: 3
+    vertices: [[0, 0, 0, ''], [6, 0, 0, ''], [6, 4, 0, ''], [0, 4, 0, '']]
+    floors: [{vertices: [0, 1, 2, 3]}]
+    models: [{model_name: OpenRobotics/Desk, x: 1.5, y: 2.0}, {model_name: OpenRobotics/Chair, x: 4.5, y: 2.0}]
+";
+
+    #[test]
+    fn a_building_level_keeps_its_name_and_a_directory_names_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("two.building.yaml");
+        std::fs::write(&file, TWO_LEVELS).unwrap();
+        let at = |suffix: &str| PathBuf::from(format!("{}{suffix}", file.display()));
+        let options = LoadOptions::default();
+        assert_eq!(load_scenario(&at("@upper"), &options).unwrap().level.as_deref(), Some("upper"));
+        // Without `@LEVEL`, the first level of the file, by its name.
+        assert_eq!(load_scenario(&file, &options).unwrap().level.as_deref(), Some("ground"));
+        assert_eq!(ScenarioFiles::read_dir_or_builtin(&at("@ground")).unwrap().level.as_deref(), Some("ground"));
+        assert_eq!(ScenarioFiles::builtin_demo().level, None);
+        assert_eq!(load_scenario(Path::new(BUILTIN_DEMO), &options).unwrap().level, None, "a plain map");
     }
 }

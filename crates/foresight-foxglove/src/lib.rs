@@ -551,6 +551,7 @@ mod tests {
             robot_id: "r".into(),
             pose: Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.0 }),
             available: true,
+            level: String::new(),
         };
         h.robot_state(&state.encode_to_vec(), 1.0);
         h.robot_state(b"\xff\xff not protobuf", 1.0);

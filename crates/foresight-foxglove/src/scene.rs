@@ -324,6 +324,7 @@ mod tests {
                 .map(|&(region_id, probability)| proto::RegionProbability { region_id, probability })
                 .collect(),
             epoch: 1,
+            level: String::new(),
         }
     }
 
@@ -367,6 +368,7 @@ mod tests {
             person_ids: vec![],
             epoch: 1,
             expected_latency_s: None,
+            level: String::new(),
         };
         let at = proto::Pose2D { x: 1.0, y: 1.0, theta: 0.0 };
         let e = robot_entity("r", Some(&at), Some(&placement), 8.0, 10.0);

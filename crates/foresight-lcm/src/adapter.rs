@@ -5,8 +5,9 @@
 //! engine keeps), `detection_t`,
 //! `range_reading_t` and `interaction_t` of the configured sensors. Each is turned into
 //! its protobuf message and validated by the same checks as the Zenoh inputs
-//! (`foresight_wire`), then queued to the node. Out: each configured robot's
-//! `placement_t` and every changed belief as `goal_belief_t`. Everything that is not
+//! (`foresight_wire`), then queued to the node, `level` as sent (the node admits it on the
+//! site's level, as a Zenoh sample). Out: each configured robot's `placement_t` and every
+//! changed belief as `goal_belief_t`, each with the message's `level`. Everything that is not
 //! used is counted in [`LcmStats`] (also under `adapters.lcm` in the node's stats).
 
 use crate::config::{Channels, LcmConfig};
@@ -148,6 +149,7 @@ pub(crate) fn placement_of(p: &proto::Placement) -> types::Placement {
         target: pose(p.target.as_ref()),
         expected_distance_m: p.expected_distance_m,
         person_ids: p.person_ids.clone(),
+        level: p.level.clone(),
     }
 }
 
@@ -163,6 +165,7 @@ pub(crate) fn belief_of(b: &proto::GoalBelief) -> types::GoalBelief {
             .iter()
             .map(|r| types::RegionProbability { region_id: r.region_id as i32, probability: r.probability })
             .collect(),
+        level: b.level.clone(),
     }
 }
 
@@ -329,6 +332,7 @@ impl Receiver {
             robot_id: m.robot_id,
             pose: proto_pose(m.pose),
             available: m.available,
+            level: m.level,
         };
         self.forward(InputMessage::RobotState(state))?;
         self.stats.count(|s| s.robot_states += 1);
@@ -347,6 +351,7 @@ impl Receiver {
             range: m.range,
             body_yaw: m.body_yaw,
             confidence: m.confidence,
+            level: m.level,
         }))?;
         self.stats.count(|s| s.detections += 1);
         Ok(())
@@ -362,6 +367,7 @@ impl Receiver {
             person_id: m.person_id,
             bearing: m.bearing,
             range: m.range,
+            level: m.level,
         }))?;
         self.stats.count(|s| s.ranges += 1);
         Ok(())
@@ -377,8 +383,54 @@ impl Receiver {
             object_id: m.object_id,
             object_class: m.object_class,
             position: proto_pose(m.position),
+            level: m.level,
         }))?;
         self.stats.count(|s| s.interactions += 1);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_level_goes_through_both_ways() {
+        let (tx, mut rx) = mpsc::channel(4);
+        let mut receiver = Receiver {
+            channels: Channels::new("t"),
+            robots: ["r1".to_owned()].into(),
+            sensors: BTreeSet::new(),
+            inputs: tx,
+            stats: Shared::default(),
+            reassembly: Reassembly::default(),
+        };
+        let pose = types::Pose2d { x: 1.0, y: 2.0, theta: 0.0 };
+        let detection = types::Detection {
+            utime: 1_000_000,
+            sensor_id: "cam".into(),
+            sensor_pose: pose,
+            person_id: "p".into(),
+            range: Some(1.0),
+            level: "L2".into(),
+            ..Default::default()
+        };
+        receiver.on_message(&receiver.channels.detections(), &detection.encode());
+        let state =
+            types::RobotState { utime: 1_000_000, robot_id: "r1".into(), pose, available: true, level: "L1".into() };
+        receiver.on_message(&receiver.channels.robot_state(), &state.encode());
+        let levels: Vec<String> = std::iter::from_fn(|| match rx.try_recv() {
+            Ok(AdapterInput::Message(m)) => Some(m.level().to_owned()),
+            _ => None,
+        })
+        .collect();
+        // As sent: the node, not the adapter, decides what another level is.
+        assert_eq!(levels, ["L2", "L1"]);
+
+        let belief = proto::GoalBelief { person_id: "p".into(), level: "L1".into(), ..Default::default() };
+        assert_eq!(belief_of(&belief).level, "L1");
+        let placement = proto::Placement { robot_id: "r1".into(), level: "L1".into(), ..Default::default() };
+        assert_eq!(placement_of(&placement).level, "L1");
+        assert_eq!(belief_of(&proto::GoalBelief::default()).level, "");
     }
 }

@@ -69,6 +69,7 @@ fn lc03_both_ways_with_the_lcm_library() {
         person_pose: Pose2d { x: 1.0, y: 2.0, theta: 0.5 },
         last_region_id: None,
         regions: (0..500).map(|i| RegionProbability { region_id: i, probability: 1.0 / 500.0 }).collect(),
+        level: String::new(),
     };
     let payload = belief.encode();
     let datagrams = udpm::datagrams(1, "FORESIGHT_T_BELIEFS", &payload);

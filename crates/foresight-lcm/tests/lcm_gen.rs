@@ -29,14 +29,21 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         .unwrap();
     assert!(out.status.success(), "lcm-gen: {}", String::from_utf8_lossy(&out.stderr));
 
-    let robot =
-        RobotState { utime: 1_700_000_000_000_001, robot_id: "r1".into(), pose: pose(1.0, -2.5, 0.5), available: true };
+    // Each with a level (the detection's empty, as a sender's that names none).
+    let robot = RobotState {
+        utime: 1_700_000_000_000_001,
+        robot_id: "r1".into(),
+        pose: pose(1.0, -2.5, 0.5),
+        available: true,
+        level: "L1".into(),
+    };
     let placement = Placement {
         utime: 42,
         robot_id: "robot_b".into(),
         target: pose(3.25, 4.0, -1.0),
         expected_distance_m: 2.75,
         person_ids: vec!["alice".into(), "bob".into()],
+        level: "L2".into(),
     };
     let detection = Detection {
         utime: 7,
@@ -47,6 +54,7 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         range: Some(2.5),
         body_yaw: None,
         confidence: 0.75,
+        level: String::new(),
     };
     let range = RangeReading {
         utime: -3,
@@ -55,6 +63,7 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         person_id: "p".into(),
         bearing: 0.5,
         range: 1.5,
+        level: "B1".into(),
     };
     let interaction = Interaction {
         utime: 9,
@@ -63,6 +72,7 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         object_id: String::new(),
         object_class: "cup".into(),
         position: pose(2.0, 3.0, 0.0),
+        level: "L1".into(),
     };
     let belief = GoalBelief {
         utime: 11,
@@ -72,6 +82,7 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
         regions: (0..500)
             .map(|i| RegionProbability { region_id: i, probability: f64::from(500 - i) / 1024.0 })
             .collect(),
+        level: "level_3".into(),
     };
     let pose_only = pose(1.5, 2.5, 3.5);
     struct Case {
@@ -85,38 +96,39 @@ fn lcm_gen_decodes_and_re_encodes_every_type_identically() {
             name: "robot_state_t",
             fingerprint: RobotState::FINGERPRINT,
             bytes: robot.encode(),
-            fields: json!({"utime": robot.utime, "robot_id": "r1", "pose": p(robot.pose), "available": true}),
+            fields: json!({"utime": robot.utime, "robot_id": "r1", "pose": p(robot.pose), "available": true, "level": "L1"}),
         },
         Case {
             name: "placement_t",
             fingerprint: Placement::FINGERPRINT,
             bytes: placement.encode(),
-            fields: json!({"utime": 42, "robot_id": "robot_b", "target": p(placement.target), "expected_distance_m": 2.75, "num_people": 2, "person_ids": ["alice", "bob"]}),
+            fields: json!({"utime": 42, "robot_id": "robot_b", "target": p(placement.target), "expected_distance_m": 2.75, "num_people": 2, "person_ids": ["alice", "bob"], "level": "L2"}),
         },
         Case {
             name: "detection_t",
             fingerprint: Detection::FINGERPRINT,
             bytes: detection.encode(),
-            fields: json!({"utime": 7, "sensor_id": "cam1", "sensor_pose": p(detection.sensor_pose), "person_id": "p", "bearing": -0.125, "has_range": true, "range": 2.5, "has_body_yaw": false, "body_yaw": 0.0, "confidence": 0.75}),
+            fields: json!({"utime": 7, "sensor_id": "cam1", "sensor_pose": p(detection.sensor_pose), "person_id": "p", "bearing": -0.125, "has_range": true, "range": 2.5, "has_body_yaw": false, "body_yaw": 0.0, "confidence": 0.75, "level": ""}),
         },
         Case {
             name: "range_reading_t",
             fingerprint: RangeReading::FINGERPRINT,
             bytes: range.encode(),
-            fields: json!({"utime": -3, "sensor_id": "laser", "sensor_pose": p(range.sensor_pose), "person_id": "p", "bearing": 0.5, "range": 1.5}),
+            fields: json!({"utime": -3, "sensor_id": "laser", "sensor_pose": p(range.sensor_pose), "person_id": "p", "bearing": 0.5, "range": 1.5, "level": "B1"}),
         },
         Case {
             name: "interaction_t",
             fingerprint: Interaction::FINGERPRINT,
             bytes: interaction.encode(),
-            fields: json!({"utime": 9, "sensor_id": "cam", "person_id": "p", "object_id": "", "object_class": "cup", "position": p(interaction.position)}),
+            fields: json!({"utime": 9, "sensor_id": "cam", "person_id": "p", "object_id": "", "object_class": "cup", "position": p(interaction.position), "level": "L1"}),
         },
         Case {
             name: "goal_belief_t",
             fingerprint: GoalBelief::FINGERPRINT,
             bytes: belief.encode(),
             fields: json!({"utime": 11, "person_id": "p", "person_pose": p(belief.person_pose), "has_last_region": true, "last_region_id": 4, "num_regions": 500,
-                "regions": belief.regions.iter().map(|r| json!({"region_id": r.region_id, "probability": r.probability})).collect::<Vec<_>>()}),
+                "regions": belief.regions.iter().map(|r| json!({"region_id": r.region_id, "probability": r.probability})).collect::<Vec<_>>(),
+                "level": "level_3"}),
         },
         Case {
             name: "pose2d_t",

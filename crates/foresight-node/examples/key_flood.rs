@@ -122,7 +122,9 @@ async fn node(flood: Flood, seconds: f64) {
     let mut params = NodeParams { rounds: Rounds::Every(0.1), stats_interval_s: 3600.0, ..NodeParams::default() };
     params.tracker.person_ttl_s = 30.0;
     let zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let settings = NodeSettings { site: SITE.into(), scenario: Arc::new(foresight_testkit::room()), zenoh, params };
+    let scenario = Arc::new(foresight_testkit::room());
+    let settings =
+        NodeSettings { site: SITE.into(), level: foresight_wire::SiteLevel::unnamed(), scenario, zenoh, params };
     let mut predictor = Predictor::start(settings).await.unwrap();
     let taken = Arc::new(Mutex::new(Taken::default()));
     predictor.add_input_tap(Box::new(Tap(taken.clone())));
@@ -229,6 +231,7 @@ fn detection(sensor: &str, person: &str, x: f64, y: f64) -> proto::PersonDetecti
         range: Some(x.hypot(y)),
         body_yaw: Some(0.0),
         confidence: 1.0,
+        level: String::new(),
     }
 }
 
@@ -270,6 +273,7 @@ async fn publish(ep: &str, flood: Flood) {
             robot_id: id.clone(),
             pose: Some(proto::Pose2D { x: 6.0, y: 4.0, theta: 0.0 }),
             available: true,
+            level: String::new(),
         };
         session
             .put(k.robot_state(&id), codec::encode(&state))

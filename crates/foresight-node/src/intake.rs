@@ -14,6 +14,7 @@ use super::input_keys::{KeyRef, KeySightings};
 use super::stats::{PerTopic, StatsHandle, Topic};
 use foresight_core::tracking::Observation;
 use foresight_wire::keys::Keys;
+use foresight_wire::SiteLevel;
 use tokio::sync::mpsc;
 use tracing::debug;
 use zenoh::bytes::{Encoding, ZBytes};
@@ -59,9 +60,10 @@ pub(crate) fn message_name(topic: Topic) -> &'static str {
     topic.kind().schema()
 }
 
-/// Payload → validated observation of the topic's message.
-pub fn decode(topic: Topic, payload: &ZBytes) -> Result<Observation, DecodeError> {
-    topic.kind().decode(&payload.to_bytes())
+/// Payload → validated observation of the topic's message, admitted on the site's `level`
+/// ([`foresight_wire::InputMessage::admit`]).
+pub fn decode(topic: Topic, payload: &ZBytes, level: &SiteLevel) -> Result<Observation, DecodeError> {
+    topic.kind().decode(&payload.to_bytes(), level)
 }
 
 /// Each topic's encoding (`application/protobuf;foresight.v1.NAME`), built once.

@@ -16,6 +16,10 @@ pub struct TopicStats {
     pub invalid: u64,
     /// Samples dropped because the node's input queue was full.
     pub queue_full: u64,
+    /// Valid messages whose `level` names another building level than the site's: not
+    /// admitted (`foresight_wire::SiteLevel::admits`). Samples and the adapters' messages
+    /// alike (`received` counts samples only).
+    pub other_level: u64,
 }
 
 impl TopicStats {
@@ -25,9 +29,11 @@ impl TopicStats {
         self.decode_failed += other.decode_failed;
         self.invalid += other.invalid;
         self.queue_full += other.queue_full;
+        self.other_level += other.other_level;
     }
 
-    /// Every sample that did not get through decoding.
+    /// Every sample that did not get through decoding (those on other levels did, and
+    /// are counted apart: `other_level`).
     pub fn rejected(&self) -> u64 {
         self.decode_failed + self.invalid + self.queue_full
     }
@@ -97,6 +103,39 @@ pub struct NodeStats {
 }
 
 impl NodeStats {
+    /// The periodic stats line (after `stats: `): messages/s per topic over the `secs`
+    /// since `before`, drops, people, robots, outputs.
+    pub(super) fn line(&self, before: &NodeStats, secs: f64) -> String {
+        let secs = secs.max(1e-9);
+        let rates: Vec<String> = Topic::ALL
+            .iter()
+            .map(|&t| {
+                let (a, b) = (self.topic(t), before.topic(t));
+                let rate = (a.received - b.received) as f64 / secs;
+                format!("{} {rate:.1}/s ({} rejected, {} on other levels)", t.name(), a.rejected(), a.other_level)
+            })
+            .collect();
+        let tr = &self.tracker;
+        format!(
+            "{}; people {} (unplaceable {}, stale {}, refused {}, expired {}, unresolved interactions {}); \
+             robots {} live / {} available; beliefs {} (+{}), placements {} (+{}); publish failures {}",
+            rates.join(", "),
+            self.people,
+            tr.unplaceable,
+            tr.stale,
+            tr.refused,
+            tr.expired,
+            tr.unresolved,
+            self.robots_live,
+            self.robots_available,
+            self.beliefs_published,
+            self.beliefs_published - before.beliefs_published,
+            self.placements_published,
+            self.placements_published - before.placements_published,
+            self.publish_failed,
+        )
+    }
+
     pub(super) fn topic_mut(&mut self, topic: Topic) -> &mut TopicStats {
         match topic {
             Topic::Detections => &mut self.detections,
@@ -176,6 +215,16 @@ impl<T> std::ops::IndexMut<Topic> for PerTopic<T> {
 
 impl Topic {
     pub(super) const ALL: [Topic; 4] = [Topic::Detections, Topic::Ranges, Topic::Interactions, Topic::RobotStates];
+    /// The topic of a message kind.
+    pub(super) fn of_kind(kind: foresight_wire::InputKind) -> Topic {
+        use foresight_wire::InputKind;
+        match kind {
+            InputKind::Detection => Topic::Detections,
+            InputKind::Range => Topic::Ranges,
+            InputKind::Interaction => Topic::Interactions,
+            InputKind::RobotState => Topic::RobotStates,
+        }
+    }
     /// The message the topic carries.
     pub(super) fn kind(self) -> foresight_wire::InputKind {
         use foresight_wire::InputKind;
@@ -229,6 +278,15 @@ impl Topic {
 mod tests {
     use super::*;
     use zenoh::key_expr::KeyExpr;
+
+    #[test]
+    fn the_stats_line_shows_each_topics_rate_rejections_and_other_levels() {
+        let before = NodeStats::default();
+        let detections = TopicStats { received: 20, invalid: 1, queue_full: 2, other_level: 3, ..Default::default() };
+        let now = NodeStats { detections, ..Default::default() };
+        let line = now.line(&before, 2.0);
+        assert!(line.starts_with("detections 10.0/s (3 rejected, 3 on other levels), ranges 0.0/s"), "{line}");
+    }
 
     #[test]
     fn a_key_is_sorted_to_the_topic_whose_key_expression_matches_it() {

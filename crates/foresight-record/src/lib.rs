@@ -71,6 +71,9 @@ pub struct ScenarioFiles {
     /// The interaction model the node used (the configured file, the scenario's own or the
     /// built-in one).
     pub model_csv: String,
+    /// The site's building level, by name (metadata `level`); `None`: the site's map named
+    /// no level, as in a recording whose metadata has no `level`.
+    pub level: Option<String>,
 }
 
 /// Names of the header's metadata record and attachments.

@@ -247,6 +247,8 @@ fn read_header(
         image_name,
         objects_yaml: text(names::OBJECTS_YAML, take(names::OBJECTS_YAML)?)?,
         model_csv: text(names::MODEL_CSV, take(names::MODEL_CSV)?)?,
+        // Optional: a recording of a site whose map names no level has none.
+        level: meta.get("level").cloned(),
     };
     Ok(RecordingHeader { site: field("site")?, source: field("source")?, config_toml: field("config_toml")?, scenario })
 }

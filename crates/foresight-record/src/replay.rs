@@ -6,7 +6,7 @@
 
 use super::reader::Event;
 use foresight_engine::Engine;
-use foresight_wire::{proto, round_messages};
+use foresight_wire::{proto, round_messages, SiteLevel};
 use prost::Message as _;
 use std::time::{Duration, Instant};
 
@@ -33,6 +33,9 @@ pub struct ReplayStats {
     /// (dropped, as the node drops them).
     pub inputs: u64,
     pub rejected: u64,
+    /// Input samples on another building level than the site's (not admitted, as the node
+    /// does not admit them; not in `rejected`).
+    pub other_level: u64,
     pub robot_events: u64,
     pub rounds: u64,
     pub beliefs: u64,
@@ -58,20 +61,22 @@ impl ReplayStats {
     }
 }
 
-/// One round of `engine` at `now`, as the node's messages, published with `epoch` (the
-/// recorded round's: it names the publisher, it is not computed).
-pub fn round(engine: &mut Engine, now: f64, epoch: u64) -> ReplayRound {
-    let (beliefs, placements) = round_messages(&engine.round(now), epoch);
+/// One round of `engine` at `now`, as the node's messages on the site's `level`, published
+/// with `epoch` (the recorded round's: it names the publisher, it is not computed).
+pub fn round(engine: &mut Engine, now: f64, epoch: u64, level: &SiteLevel) -> ReplayRound {
+    let (beliefs, placements) = round_messages(&engine.round(now), epoch, level);
     ReplayRound { now, beliefs, placements }
 }
 
-/// Replays `events` (one recording's, or several in order) through `engine`, calling
+/// Replays `events` (one recording's, or several in order) through `engine` on the site's
+/// `level` (inputs admitted by its rule, as the node admits them: [`SiteLevel`]), calling
 /// `on_round` after each round with its outputs, the replay's counts so far (that round
 /// included; `wall_s` is set at the end) and the engine (its counters). `compare`: the
 /// recording holds the node's outputs, so compare each round's with them.
 pub fn replay(
     events: &[Event],
     engine: &mut Engine,
+    level: &SiteLevel,
     pacing: Pacing,
     compare: bool,
     mut on_round: impl FnMut(&ReplayRound, &ReplayStats, &Engine),
@@ -97,11 +102,12 @@ pub fn replay(
         match event {
             Event::Input { kind, payload, received, .. } => {
                 stats.inputs += 1;
-                match kind.decode(payload) {
+                match kind.decode(payload, level) {
                     // Admitted as the node admitted it: with the receive time it recorded.
                     Ok(o) => {
                         engine.observe_received(o, *received);
                     }
+                    Err(e) if e.is_other_level() => stats.other_level += 1,
                     Err(_) => stats.rejected += 1,
                 }
             }
@@ -114,7 +120,7 @@ pub fn replay(
                 engine.robot_lease(robot_id, *lease_s);
             }
             Event::Round { now, epoch } => {
-                let out = round(engine, *now, *epoch);
+                let out = round(engine, *now, *epoch, level);
                 stats.rounds += 1;
                 stats.beliefs += out.beliefs.len() as u64;
                 stats.placements += out.placements.len() as u64;

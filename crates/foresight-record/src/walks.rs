@@ -23,6 +23,7 @@ use foresight_core::tracking::{
     InteractionObs, InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerSettings,
 };
 use foresight_core::trajectory::{TimedPose, Trajectory};
+use foresight_wire::SiteLevel;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
@@ -54,6 +55,9 @@ pub struct Skipped {
     pub inputs_rejected: u64,
     /// The first of them: file, position among the file's events, key and error.
     pub first_rejected: Option<String>,
+    /// Valid input samples on another building level than the site's (not admitted, as the
+    /// node does not admit them: `foresight_wire::SiteLevel::admits`).
+    pub inputs_other_level: u64,
     /// Detections without depth and without a laser reading within the tracker's window.
     pub detections_unplaced: u64,
     /// Detections older than the person's newest placed one (the tracker ignores them).
@@ -92,6 +96,7 @@ impl fmt::Display for Skipped {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let parts: Vec<String> = [
             (self.inputs_rejected, "inputs that did not decode or validate"),
+            (self.inputs_other_level, "inputs on another level"),
             (self.detections_unplaced, "detections without depth or laser range"),
             (self.detections_stale, "stale detections"),
             (self.detections_refused, "detections refused (tracker full)"),
@@ -162,18 +167,19 @@ struct Fix {
 }
 
 /// The walks of `recordings` (in order: one recording's rotated files, or several) on
-/// `scenario` (the recorded one), placed with `tracker` (the recorded configuration's
-/// `[tracker]`). An error only when there is no walk at all.
+/// `scenario` (the recorded one, on the site's `level`), placed with `tracker` (the
+/// recorded configuration's `[tracker]`). An error only when there is no walk at all.
 pub fn reconstruct(
     recordings: &[Recording],
     scenario: &Scenario,
+    level: &SiteLevel,
     tracker: TrackerSettings,
 ) -> Result<Walks, WalkError> {
     let events = recordings.iter().flat_map(|r| {
         let file = r.path.display().to_string();
         r.events.iter().enumerate().map(move |(i, e)| (file.clone(), i, e))
     });
-    let walks = reconstruct_events(events, scenario, tracker);
+    let walks = reconstruct_events(events, scenario, level, tracker);
     if walks.walks.is_empty() {
         let files: Vec<String> = recordings.iter().map(|r| r.path.display().to_string()).collect();
         return Err(WalkError::NoWalks { files: files.join(", "), skipped: Box::new(walks.skipped) });
@@ -186,9 +192,10 @@ pub fn reconstruct(
 pub(crate) fn reconstruct_events<'a>(
     events: impl IntoIterator<Item = (String, usize, &'a Event)>,
     scenario: &Scenario,
+    level: &SiteLevel,
     settings: TrackerSettings,
 ) -> Walks {
-    let mut replay = Replay::new(scenario, settings);
+    let mut replay = Replay::new(scenario, level, settings);
     for (file, index, event) in events {
         match event {
             Event::Round { now, .. } => {
@@ -207,6 +214,7 @@ pub(crate) fn reconstruct_events<'a>(
 /// reading or an interaction may still arrive out of stamp order.
 struct Replay<'s> {
     scenario: &'s Scenario,
+    level: &'s SiteLevel,
     tracker: Tracker,
     skipped: Skipped,
     detections: u64,
@@ -220,9 +228,10 @@ struct Replay<'s> {
 }
 
 impl<'s> Replay<'s> {
-    fn new(scenario: &'s Scenario, settings: TrackerSettings) -> Replay<'s> {
+    fn new(scenario: &'s Scenario, level: &'s SiteLevel, settings: TrackerSettings) -> Replay<'s> {
         Replay {
             scenario,
+            level,
             tracker: Tracker::new(settings),
             skipped: Skipped::default(),
             detections: 0,
@@ -241,15 +250,19 @@ impl<'s> Replay<'s> {
         if kind == InputKind::RobotState {
             return;
         }
-        let observation = match kind.decode(payload) {
+        let observation = match kind.decode(payload, self.level) {
             Ok(o) => o,
             Err(e) => {
-                self.skipped.inputs_rejected += 1;
                 if kind == InputKind::Detection {
                     self.detections += 1;
                 } else if kind == InputKind::Interaction {
                     self.interactions += 1;
                 }
+                if e.is_other_level() {
+                    self.skipped.inputs_other_level += 1;
+                    return;
+                }
+                self.skipped.inputs_rejected += 1;
                 self.skipped.first_rejected.get_or_insert_with(|| format!("{file}: event {index} on `{key}`: {e}"));
                 return;
             }

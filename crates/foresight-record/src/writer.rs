@@ -92,7 +92,7 @@ impl McapSink {
             .calculate_attachment_crcs(true);
         let mut writer = options.create(file).map_err(mcap_error(path))?;
         let s = &header.scenario;
-        let metadata = BTreeMap::from([
+        let mut metadata = BTreeMap::from([
             ("format".to_owned(), names::FORMAT.to_owned()),
             ("site".to_owned(), header.site.clone()),
             ("source".to_owned(), header.source.clone()),
@@ -100,6 +100,9 @@ impl McapSink {
             ("image_name".to_owned(), s.image_name.clone()),
             ("foresight_version".to_owned(), env!("CARGO_PKG_VERSION").to_owned()),
         ]);
+        if let Some(level) = &s.level {
+            metadata.insert("level".to_owned(), level.clone());
+        }
         writer.write_metadata(&Metadata { name: names::METADATA.into(), metadata }).map_err(mcap_error(path))?;
         let image = format!("{}{}", names::IMAGE_PREFIX, s.image_name);
         for (name, media_type, data) in [

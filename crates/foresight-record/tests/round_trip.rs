@@ -19,6 +19,7 @@ fn header() -> RecordingHeader {
             image: vec![1, 2, 3, 255],
             objects_yaml: "objects: []\n".into(),
             model_csv: "from,to,count\n".into(),
+            level: Some("L2".into()),
         },
     }
 }
@@ -31,6 +32,7 @@ fn belief(person: &str) -> proto::GoalBelief {
         last_region_id: Some(3),
         regions: vec![proto::RegionProbability { region_id: 3, probability: 0.75 }],
         epoch: 1_700_000_000_000,
+        level: String::new(),
     }
 }
 
@@ -113,6 +115,24 @@ fn the_recorder_rotates_by_size_and_every_file_is_complete() {
     }
     assert_eq!(total, n as usize);
     assert_eq!(summary.messages, n as u64);
+}
+
+#[test]
+fn a_site_level_is_kept_in_the_metadata_and_a_recording_without_one_names_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let unnamed = RecordingHeader { scenario: ScenarioFiles { level: None, ..header().scenario }, ..header() };
+    for (name, h) in [("named.mcap", header()), ("unnamed.mcap", unnamed)] {
+        let path = dir.path().join(name);
+        McapSink::create(&path, &h, 1024).unwrap().finish(0, None).unwrap();
+        let r = Recording::open(&path).unwrap();
+        assert_eq!(r.header.scenario.level, h.scenario.level, "{name}");
+        // The metadata as the reader finds it (by the mcap crate's own reader).
+        let bytes = std::fs::read(&path).unwrap();
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let index = summary.metadata_indexes.iter().find(|m| m.name == names::METADATA).unwrap();
+        let meta = mcap::read::metadata(&bytes, index).unwrap().metadata;
+        assert_eq!(meta.get("level"), h.scenario.level.as_ref(), "{name}");
+    }
 }
 
 fn write_raw(path: &Path, f: impl FnOnce(&mut mcap::Writer<std::fs::File>)) {

@@ -356,6 +356,7 @@ pub(crate) fn goal_belief(b: &proto::GoalBelief) -> msgs::GoalBelief {
         last_region_id: b.last_region_id.unwrap_or(0),
         region_ids: b.regions.iter().map(|r| r.region_id).collect(),
         probabilities: b.regions.iter().map(|r| r.probability).collect(),
+        level: b.level.clone(),
     }
 }
 
@@ -473,6 +474,8 @@ impl Receiver {
             robot_id: self.ids[i].clone(),
             pose: Some(proto::Pose2D { x: p.position.x, y: p.position.y, theta: p.orientation.yaw() }),
             available: self.available(i),
+            // `amcl_pose` names no level: the pose is on the site's map.
+            level: String::new(),
         };
         if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
             debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");

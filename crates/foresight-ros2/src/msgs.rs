@@ -146,6 +146,8 @@ pub struct GoalBelief {
     pub last_region_id: u32,
     pub region_ids: Vec<u32>,
     pub probabilities: Vec<f64>,
+    /// The building level of `person_pose` (the protobuf message's `level`).
+    pub level: String,
 }
 
 /// Why a payload is not the expected message.

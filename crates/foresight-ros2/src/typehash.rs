@@ -98,6 +98,7 @@ pub static GOAL_BELIEF: TypeDescription = TypeDescription {
         f("last_region_id", id::UINT32),
         f("region_ids", id::UINT32 + id::SEQUENCE),
         f("probabilities", id::DOUBLE + id::SEQUENCE),
+        f("level", id::STRING),
     ],
 };
 
@@ -243,5 +244,12 @@ mod tests {
             "RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e"
         );
         assert_eq!(POSE_STAMPED.dds_name(), "geometry_msgs::msg::dds_::PoseStamped_");
+    }
+
+    #[test]
+    fn the_goal_beliefs_hash_is_the_one_rosbags_computes_from_the_msg_file() {
+        // rosbags 0.11.9 (`hash_rihs01`, Jazzy store) on ros2/foresight_msgs/msg/GoalBelief.msg;
+        // `tests/rosbags.rs` computes it again from the file.
+        assert_eq!(GOAL_BELIEF.type_hash(), "RIHS01_37f82c548950a1ef0f7267d0ff47ee508ff127438536bc5952f228bdb903b4f2");
     }
 }

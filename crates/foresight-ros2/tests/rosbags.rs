@@ -31,6 +31,7 @@ fn rosbags_agrees_on_hashes_and_bytes() {
         last_region_id: 3,
         region_ids: vec![4, 0, 7],
         probabilities: vec![0.5, 0.375, 0.125],
+        level: "L2".into(),
     };
     let mut covariance = [0.0; 36];
     covariance[0] = 0.25;
@@ -80,7 +81,8 @@ fn rosbags_agrees_on_hashes_and_bytes() {
             "foresight_msgs/msg/GoalBelief",
             encode(&belief),
             json!({"header": header_json, "person_id": "alice", "person_pose": {"x": 1.0, "y": 2.0, "theta": -0.5},
-                   "has_last_region": true, "last_region_id": 3, "region_ids": [4, 0, 7], "probabilities": [0.5, 0.375, 0.125]}),
+                   "has_last_region": true, "last_region_id": 3, "region_ids": [4, 0, 7], "probabilities": [0.5, 0.375, 0.125],
+                   "level": "L2"}),
         ),
         ("geometry_msgs/msg/PoseStamped", encode(&stamped), json!({"header": header_json, "pose": pose_json})),
         (

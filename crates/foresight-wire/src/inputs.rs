@@ -6,9 +6,16 @@
 //! every input goes through the same validation and reaches a recording as the same bytes:
 //! replaying a recording decodes exactly what the engine was given, whichever transport it
 //! came by.
+//!
+//! The level rule ([`SiteLevel`]) is applied here, in [`InputMessage::admit`], the one step
+//! from a message to an observation that the node's intake (Zenoh samples and the adapters'
+//! messages), `foresight replay` and the walks of a recording all take: the level is a
+//! field of the message, which the core's observation does not carry, and the site's
+//! level is known to each caller (the node's settings, a recording's header), so an input
+//! on another level is refused the same way live and in replay.
 
 use super::keys::Keys;
-use super::{decode_validated, proto, DecodeError, Schema};
+use super::{decode_bytes, proto, DecodeError, Schema, SiteLevel, MAX_INPUT_BYTES};
 use foresight_core::tracking::{InvalidMessage, Observation};
 use prost::Message;
 
@@ -40,13 +47,23 @@ impl InputKind {
         InputKind::ALL.into_iter().find(|k| k.schema() == name)
     }
 
-    /// A payload of this kind, decoded and validated.
-    pub fn decode(self, bytes: &[u8]) -> Result<Observation, DecodeError> {
+    /// A payload of this kind, decoded, validated and admitted on `site`'s level
+    /// ([`InputMessage::admit`]): what the node and replay give the engine.
+    pub fn decode(self, bytes: &[u8], site: &SiteLevel) -> Result<Observation, DecodeError> {
+        self.decode_message(bytes)?.admit(site)
+    }
+
+    /// A payload of this kind as its message, not yet validated (at most
+    /// [`MAX_INPUT_BYTES`]: decoding allocates what the payload's length fields claim).
+    pub fn decode_message(self, bytes: &[u8]) -> Result<InputMessage, DecodeError> {
+        if bytes.len() > MAX_INPUT_BYTES {
+            return Err(DecodeError::TooLarge { message: self.schema(), len: bytes.len(), max: MAX_INPUT_BYTES });
+        }
         Ok(match self {
-            InputKind::Detection => Observation::Detection(decode_validated::<proto::PersonDetection, _>(bytes)?),
-            InputKind::Range => Observation::Range(decode_validated::<proto::RangeReading, _>(bytes)?),
-            InputKind::Interaction => Observation::Interaction(decode_validated::<proto::Interaction, _>(bytes)?),
-            InputKind::RobotState => Observation::Robot(decode_validated::<proto::RobotState, _>(bytes)?),
+            InputKind::Detection => InputMessage::Detection(decode_bytes(bytes)?),
+            InputKind::Range => InputMessage::Range(decode_bytes(bytes)?),
+            InputKind::Interaction => InputMessage::Interaction(decode_bytes(bytes)?),
+            InputKind::RobotState => InputMessage::RobotState(decode_bytes(bytes)?),
         })
     }
 }
@@ -91,8 +108,34 @@ impl InputMessage {
         }
     }
 
+    /// The building level the message says its poses are on (empty: the site's).
+    pub fn level(&self) -> &str {
+        match self {
+            InputMessage::Detection(m) => &m.level,
+            InputMessage::Range(m) => &m.level,
+            InputMessage::Interaction(m) => &m.level,
+            InputMessage::RobotState(m) => &m.level,
+        }
+    }
+
+    /// The observation the engine is given: the message validated ([`Self::validate`]),
+    /// then refused when its `level` is another level than `site`
+    /// ([`SiteLevel::admits`]; [`DecodeError::OtherLevel`]). An invalid message is invalid
+    /// whatever its level. Every input of the node and of replay takes this step (module
+    /// docs).
+    pub fn admit(self, site: &SiteLevel) -> Result<Observation, DecodeError> {
+        let message = self.kind().schema();
+        let other = (!site.admits(self.level())).then(|| self.level().to_owned());
+        let observation = self.validate()?;
+        match other {
+            Some(level) => Err(DecodeError::OtherLevel { message, level, site: site.clone() }),
+            None => Ok(observation),
+        }
+    }
+
     /// The validated observation, by the same rules as a decoded payload's
-    /// ([`foresight_core::tracking::Check`]).
+    /// ([`foresight_core::tracking::Check`]): the fields only, whatever the `level` (an
+    /// adapter checks what it translates with this; the node admits with [`Self::admit`]).
     pub fn validate(self) -> Result<Observation, InvalidMessage> {
         Ok(match self {
             InputMessage::Detection(m) => Observation::Detection(m.try_into()?),
@@ -133,6 +176,7 @@ mod tests {
                 robot_id: "r1".into(),
                 pose,
                 available: true,
+                ..Default::default()
             }),
         ]
     }
@@ -145,7 +189,8 @@ mod tests {
             let (kind, bytes, key) = (m.kind(), m.encode(), m.key(&keys));
             assert_eq!(InputKind::of_schema(kind.schema()), Some(kind));
             let direct = m.clone().validate().unwrap();
-            assert_eq!(kind.decode(&bytes).unwrap(), direct, "{key}");
+            assert_eq!(kind.decode(&bytes, &SiteLevel::unnamed()).unwrap(), direct, "{key}");
+            assert_eq!(kind.decode_message(&bytes).unwrap(), m, "{key}");
         }
         let [d, i, r] = messages().try_into().unwrap();
         assert_eq!(d.key(&keys), "foresight/hq/detections/cam1");
@@ -159,7 +204,88 @@ mod tests {
         r.robot_id = "a/b".into();
         let bytes = InputMessage::RobotState(r.clone()).encode();
         assert!(InputMessage::RobotState(r).validate().is_err());
-        assert!(InputKind::RobotState.decode(&bytes).unwrap_err().is_invalid());
+        assert!(InputKind::RobotState.decode(&bytes, &SiteLevel::unnamed()).unwrap_err().is_invalid());
         assert_eq!(InputKind::of_schema("foresight.v1.Placement"), None);
+    }
+
+    /// `m` with its `level` field set.
+    fn on_level(m: &InputMessage, level: &str) -> InputMessage {
+        let mut m = m.clone();
+        match &mut m {
+            InputMessage::Detection(d) => d.level = level.into(),
+            InputMessage::Range(r) => r.level = level.into(),
+            InputMessage::Interaction(i) => i.level = level.into(),
+            InputMessage::RobotState(r) => r.level = level.into(),
+        }
+        m
+    }
+
+    #[test]
+    fn an_input_on_another_level_is_refused_and_one_on_the_sites_or_none_is_admitted_unchanged() {
+        let mut all = messages();
+        all.push(InputMessage::Range(proto::RangeReading {
+            stamp: Some(stamp_to_proto(2.0)),
+            sensor_id: "laser".into(),
+            sensor_pose: Some(proto::Pose2D { x: 0.0, y: 0.0, theta: 0.0 }),
+            person_id: "p1".into(),
+            bearing: 0.1,
+            range: 2.0,
+            ..Default::default()
+        }));
+        let (l1, unnamed) = (SiteLevel::named("L1"), SiteLevel::unnamed());
+        for m in all {
+            let kind = m.kind();
+            let plain = m.clone().validate().unwrap();
+            // (message's level, site, admitted): by the rule, written out case by case.
+            let cases =
+                [("", &l1, true), ("L1", &l1, true), ("L2", &l1, false), ("", &unnamed, true), ("L1", &unnamed, false)];
+            for (level, site, admitted) in cases {
+                let m = on_level(&m, level);
+                assert_eq!(m.level(), level);
+                let bytes = m.encode();
+                for got in [m.clone().admit(site), kind.decode(&bytes, site)] {
+                    match got {
+                        Ok(o) => {
+                            assert!(admitted, "{level:?} on {site}: admitted");
+                            assert_eq!(o, plain, "the level changes nothing else");
+                        }
+                        Err(e) => {
+                            assert!(!admitted, "{level:?} on {site}: {e}");
+                            assert!(e.is_other_level() && !e.is_invalid(), "{e}");
+                            let DecodeError::OtherLevel { message, level: got, site: s } = &e else { unreachable!() };
+                            assert_eq!((*message, got.as_str(), s), (kind.schema(), level, site));
+                        }
+                    }
+                }
+            }
+        }
+        // The errors name the message, its level and the site's.
+        let m = on_level(&messages()[0], "L2");
+        assert_eq!(
+            m.clone().admit(&l1).unwrap_err().to_string(),
+            "foresight.v1.PersonDetection is on level \"L2\", not the site's level \"L1\""
+        );
+        assert_eq!(
+            m.admit(&unnamed).unwrap_err().to_string(),
+            "foresight.v1.PersonDetection is on level \"L2\", not the site's level, which is unnamed"
+        );
+    }
+
+    #[test]
+    fn an_invalid_message_on_another_level_is_invalid() {
+        let InputMessage::RobotState(mut r) = messages().remove(2) else { unreachable!() };
+        r.pose = None;
+        r.level = "L2".into();
+        let m = InputMessage::RobotState(r);
+        assert!(m.clone().admit(&SiteLevel::named("L1")).unwrap_err().is_invalid());
+        assert!(InputKind::RobotState.decode(&m.encode(), &SiteLevel::named("L1")).unwrap_err().is_invalid());
+    }
+
+    #[test]
+    fn a_payload_over_the_limit_is_refused_before_it_is_decoded() {
+        let e = InputKind::Detection.decode(&vec![0u8; MAX_INPUT_BYTES + 1], &SiteLevel::unnamed()).unwrap_err();
+        assert!(matches!(e, DecodeError::TooLarge { message: "foresight.v1.PersonDetection", .. }), "{e}");
+        let garbage = InputKind::Interaction.decode(&[0xff, 0xff], &SiteLevel::unnamed()).unwrap_err();
+        assert!(garbage.to_string().starts_with("not a protobuf foresight.v1.Interaction"), "{garbage}");
     }
 }

@@ -6,6 +6,8 @@
 //! - [`decode_validated`]: payload bytes → message → the core's observation type, every
 //!   rejection naming the message and the field (`validate`).
 //! - `inputs`: the input messages as every path takes them (Zenoh, adapters, recordings).
+//! - [`SiteLevel`]: the building level of the site, by which an input's `level` is admitted
+//!   and which the outputs name (`level`).
 //! - `messages`: the core's beliefs, placements and regions as messages.
 //!
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
@@ -13,11 +15,13 @@
 mod epoch;
 mod inputs;
 pub mod keys;
+mod level;
 mod messages;
 mod validate;
 
 pub use epoch::EpochGate;
 pub use inputs::{InputKind, InputMessage};
+pub use level::SiteLevel;
 pub use messages::{belief_message, placement_message, region_map, round_messages, stamp_from_proto, stamp_to_proto};
 
 pub mod proto {
@@ -59,6 +63,18 @@ pub enum DecodeError {
     Invalid(#[from] InvalidMessage),
     #[error("{message} payload of {len} bytes is larger than {max}")]
     TooLarge { message: &'static str, len: usize, max: usize },
+    /// A valid input whose `level` names another building level than the site's
+    /// ([`SiteLevel::admits`]): its poses are not on the site's map.
+    #[error("{message} is on level {level:?}, not {}", site_phrase(.site))]
+    OtherLevel { message: &'static str, level: String, site: SiteLevel },
+}
+
+/// How an [`DecodeError::OtherLevel`] names the site's level.
+fn site_phrase(site: &SiteLevel) -> String {
+    match site.name() {
+        Some(name) => format!("the site's level {name:?}"),
+        None => "the site's level, which is unnamed".to_owned(),
+    }
 }
 
 /// The largest input payload [`decode_validated`] decodes, bytes: every input message is
@@ -69,6 +85,11 @@ impl DecodeError {
     /// Whether the payload decoded but made no sense (as opposed to not decoding at all).
     pub fn is_invalid(&self) -> bool {
         matches!(self, DecodeError::Invalid(_))
+    }
+
+    /// Whether the message was valid but on another building level than the site's.
+    pub fn is_other_level(&self) -> bool {
+        matches!(self, DecodeError::OtherLevel { .. })
     }
 }
 
@@ -89,7 +110,9 @@ pub fn decode_bytes<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
     M::decode(bytes).map_err(|source| DecodeError::Protobuf { message: M::NAME, source })
 }
 
-/// Decodes a payload into `M` and validates it into `T`.
+/// Decodes a payload into `M` and validates it into `T`: the fields' checks only. The
+/// site's intake takes its inputs through [`InputKind::decode`], which also applies the
+/// level rule ([`SiteLevel`]).
 pub fn decode_validated<M, T>(bytes: &[u8]) -> Result<T, DecodeError>
 where
     M: Schema,
@@ -117,6 +140,7 @@ mod tests {
             range: Some(1.0),
             body_yaw: None,
             confidence: 1.0,
+            level: String::new(),
         };
         let bytes = encode(&m);
         let back: proto::PersonDetection = decode_bytes(&bytes).unwrap();

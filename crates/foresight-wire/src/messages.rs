@@ -1,6 +1,7 @@
-//! The core's beliefs, placements and regions as protobuf messages, and stamps.
+//! The core's beliefs, placements and regions as protobuf messages, and stamps. Each
+//! names the site's building level ([`SiteLevel::wire_name`]).
 
-use crate::proto;
+use crate::{proto, SiteLevel};
 use foresight_core::belief::Belief;
 use foresight_core::geometry::Pose;
 use foresight_core::regions::RegionId;
@@ -20,8 +21,9 @@ pub fn stamp_from_proto(t: &prost_types::Timestamp) -> Stamp {
     t.seconds as f64 + f64::from(t.nanos) * 1e-9
 }
 
-/// The RegionMap answered on `foresight/SITE/regions`: every region of the scenario.
-pub fn region_map(site: &str, scenario: &Scenario) -> proto::RegionMap {
+/// The RegionMap answered on `foresight/SITE/regions`: every region of the scenario, on
+/// the site's `level`.
+pub fn region_map(site: &str, scenario: &Scenario, level: &SiteLevel) -> proto::RegionMap {
     let regions = scenario
         .regions
         .iter()
@@ -37,16 +39,18 @@ pub fn region_map(site: &str, scenario: &Scenario) -> proto::RegionMap {
             classes: r.classes.clone(),
         })
         .collect();
-    proto::RegionMap { site: site.to_owned(), regions }
+    proto::RegionMap { site: site.to_owned(), regions, level: level.wire_name().to_owned() }
 }
 
-/// GoalBelief for one person: regions sorted by probability, descending.
+/// GoalBelief for one person on the site's `level`: regions sorted by probability,
+/// descending.
 pub fn belief_message(
     person_id: &str,
     stamp: Stamp,
     pose: &Pose,
     last: Option<RegionId>,
     b: &Belief,
+    level: &SiteLevel,
 ) -> proto::GoalBelief {
     proto::GoalBelief {
         stamp: Some(stamp_to_proto(stamp)),
@@ -59,16 +63,19 @@ pub fn belief_message(
             .map(|r| proto::RegionProbability { region_id: r.region.0, probability: r.probability })
             .collect(),
         epoch: 0,
+        level: level.wire_name().to_owned(),
     }
 }
 
-/// Placement for one robot; the target faces the first person it serves.
+/// Placement for one robot on the site's `level`; the target faces the first person it
+/// serves.
 pub fn placement_message(
     robot_id: &str,
     stamp: Stamp,
     target: Point2<f64>,
     expected_distance_m: f64,
     people: &[(&str, Point2<f64>)],
+    level: &SiteLevel,
 ) -> proto::Placement {
     let theta = people.first().map_or(0.0, |(_, p)| (p.y - target.y).atan2(p.x - target.x));
     proto::Placement {
@@ -79,20 +86,25 @@ pub fn placement_message(
         person_ids: people.iter().map(|(id, _)| (*id).to_owned()).collect(),
         epoch: 0,
         expected_latency_s: None,
+        level: level.wire_name().to_owned(),
     }
 }
 
-/// The messages of one engine round, as a predictor publishes them with `epoch` (the
-/// node live, and replay from a recording): the beliefs that changed, then one placement
-/// per placed robot, in the round's order.
+/// The messages of one engine round, as a predictor publishes them with `epoch` on the
+/// site's `level` (the node live, and replay from a recording): the beliefs that changed,
+/// then one placement per placed robot, in the round's order.
 pub fn round_messages(
     round: &foresight_engine::Round<'_>,
     epoch: u64,
+    level: &SiteLevel,
 ) -> (Vec<proto::GoalBelief>, Vec<proto::Placement>) {
     let beliefs = round
         .beliefs
         .iter()
-        .map(|b| proto::GoalBelief { epoch, ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief) })
+        .map(|b| proto::GoalBelief {
+            epoch,
+            ..belief_message(b.person_id, b.stamp, &b.pose, b.last_region, b.belief, level)
+        })
         .collect();
     let placements = round
         .placements
@@ -100,7 +112,7 @@ pub fn round_messages(
         .map(|p| proto::Placement {
             epoch,
             expected_latency_s: p.expected_latency_s,
-            ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people)
+            ..placement_message(p.robot_id, p.stamp, p.target, p.expected_distance_m, &p.people, level)
         })
         .collect();
     (beliefs, placements)
@@ -115,7 +127,7 @@ mod tests {
     fn beliefs_go_out_sorted_with_their_stamp_and_last_region() {
         let obs = |l| Some(PathObservation { length_m: l, heading_error_rad: 0.0 });
         let b = Belief::from_parts(&[0.2, 0.3, 0.5], &[obs(1.0), obs(9.0), None]);
-        let m = belief_message("p1", 12.5, &Pose::new(1.0, 2.0, 0.5), Some(RegionId(2)), &b);
+        let m = belief_message("p1", 12.5, &Pose::new(1.0, 2.0, 0.5), Some(RegionId(2)), &b, &SiteLevel::unnamed());
         assert_eq!(m.person_id, "p1");
         assert_eq!(m.stamp, Some(prost_types::Timestamp { seconds: 12, nanos: 500_000_000 }));
         assert_eq!(m.person_pose, Some(proto::Pose2D { x: 1.0, y: 2.0, theta: 0.5 }));
@@ -125,19 +137,42 @@ mod tests {
         assert_eq!(m.regions[2].probability, 0.0);
         let total: f64 = m.regions.iter().map(|r| r.probability).sum();
         assert!((total - 1.0).abs() < 1e-12);
-        assert_eq!(belief_message("p", 0.0, &Pose::new(0.0, 0.0, 0.0), None, &b).last_region_id, None);
+        let origin = Pose::new(0.0, 0.0, 0.0);
+        assert_eq!(belief_message("p", 0.0, &origin, None, &b, &SiteLevel::unnamed()).last_region_id, None);
     }
 
     #[test]
     fn placements_face_the_first_person_served() {
-        let m = placement_message("r1", 3.0, Point2::new(1.0, 1.0), 4.5, &[("p", Point2::new(1.0, 3.0))]);
+        let people = [("p", Point2::new(1.0, 3.0))];
+        let m = placement_message("r1", 3.0, Point2::new(1.0, 1.0), 4.5, &people, &SiteLevel::unnamed());
         assert_eq!(m.robot_id, "r1");
         assert_eq!(m.person_ids, ["p"]);
         assert_eq!(m.expected_distance_m, 4.5);
         let t = m.target.unwrap();
         assert_eq!((t.x, t.y), (1.0, 1.0));
         assert!((t.theta - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
-        assert_eq!(placement_message("r1", 3.0, Point2::new(1.0, 1.0), 0.0, &[]).target.unwrap().theta, 0.0);
+        let alone = placement_message("r1", 3.0, Point2::new(1.0, 1.0), 0.0, &[], &SiteLevel::unnamed());
+        assert_eq!(alone.target.unwrap().theta, 0.0);
+    }
+
+    #[test]
+    fn every_output_names_the_sites_level_and_an_unnamed_one_leaves_the_bytes_as_without_the_field() {
+        use prost::Message as _;
+        let obs = |l| Some(PathObservation { length_m: l, heading_error_rad: 0.0 });
+        let b = Belief::from_parts(&[0.5, 0.5], &[obs(1.0), obs(2.0)]);
+        let pose = Pose::new(1.0, 2.0, 0.5);
+        let l1 = SiteLevel::named("L1");
+        assert_eq!(belief_message("p", 1.0, &pose, None, &b, &l1).level, "L1");
+        assert_eq!(placement_message("r", 1.0, Point2::new(0.0, 0.0), 1.0, &[], &l1).level, "L1");
+        let unnamed = belief_message("p", 1.0, &pose, None, &b, &SiteLevel::unnamed());
+        assert_eq!(unnamed.level, "");
+        // An empty string is not written (proto3): the bytes are those of a message
+        // without the field, field by field as prost writes them.
+        let without = proto::GoalBelief { level: String::new(), ..belief_message("p", 1.0, &pose, None, &b, &l1) };
+        assert_eq!(unnamed.encode_to_vec(), without.encode_to_vec());
+        let named = belief_message("p", 1.0, &pose, None, &b, &l1).encode_to_vec();
+        // Field 7, length-delimited (7 << 3 | 2 = 0x3a), 2 bytes, "L1": appended.
+        assert_eq!(named, [unnamed.encode_to_vec(), vec![0x3a, 2, b'L', b'1']].concat());
     }
 
     #[test]

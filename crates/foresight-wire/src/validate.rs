@@ -110,6 +110,7 @@ mod tests {
             range: Some(2.0),
             body_yaw: None,
             confidence: 0.9,
+            level: String::new(),
         }
     }
 
@@ -163,6 +164,7 @@ mod tests {
             person_id: "p".into(),
             bearing: 0.0,
             range: 1.5,
+            level: String::new(),
         };
         assert_eq!(RangeObs::try_from(ok.clone()).unwrap().range, 1.5);
         let e = RangeObs::try_from(proto::RangeReading { range: f64::NAN, ..ok.clone() }).unwrap_err();
@@ -181,6 +183,7 @@ mod tests {
             object_id: "cup_1".into(),
             object_class: String::new(),
             position: None,
+            level: String::new(),
         };
         let i = InteractionObs::try_from(base.clone()).unwrap();
         assert_eq!(i.target, InteractionTarget::Object("cup_1".into()));
@@ -208,8 +211,13 @@ mod tests {
 
     #[test]
     fn robot_state_fields_are_checked() {
-        let ok =
-            proto::RobotState { stamp: ts(1, 0), robot_id: "r1".into(), pose: pose(1.0, 1.0, 0.0), available: true };
+        let ok = proto::RobotState {
+            stamp: ts(1, 0),
+            robot_id: "r1".into(),
+            pose: pose(1.0, 1.0, 0.0),
+            available: true,
+            level: String::new(),
+        };
         assert!(RobotObs::try_from(ok.clone()).unwrap().available);
         assert_eq!(
             RobotObs::try_from(proto::RobotState { pose: pose(0.0, f64::NAN, 0.0), ..ok.clone() }).unwrap_err(),

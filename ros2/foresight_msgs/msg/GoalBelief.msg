@@ -11,3 +11,6 @@ uint32 last_region_id
 # The activity regions, sorted by probability, descending (same length).
 uint32[] region_ids
 float64[] probabilities
+# The building level of person_pose, by name as in the building file (e.g. "L1"): the
+# site's level; empty when the site's map names no level.
+string level

@@ -32,7 +32,7 @@ use foresight_core::scenario::Scenario;
 use foresight_node::{Keys, NodeSettings, Predictor, StatsHandle};
 use foresight_node::{Mode, NodeParams, ZenohSettings};
 use foresight_wire::proto;
-use foresight_wire::stamp_to_proto;
+use foresight_wire::{stamp_to_proto, SiteLevel};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -98,8 +98,8 @@ impl Rig {
         adapters: impl FnOnce(StatsHandle) -> Vec<Box<dyn Adapter>>,
     ) -> Result<Rig, BenchError> {
         let (node_ep, echo_ep) = (free_endpoint()?, free_endpoint()?);
-        let settings =
-            NodeSettings { site: SITE.into(), scenario, zenoh: config(vec![node_ep.clone()], vec![])?, params };
+        let zenoh = config(vec![node_ep.clone()], vec![])?;
+        let settings = NodeSettings { site: SITE.into(), level: SiteLevel::unnamed(), scenario, zenoh, params };
         let mut predictor = Predictor::start(settings).await.map_err(|e| BenchError::Zenoh(e.to_string()))?;
         let stats = predictor.stats();
         for adapter in adapters(stats.clone()) {
@@ -145,6 +145,7 @@ pub(super) fn detection(person: &str, k: u64, stamp: f64, centre: (f64, f64)) ->
         range: Some(1.0),
         body_yaw: Some(phi + std::f64::consts::FRAC_PI_2),
         confidence: 1.0,
+        level: String::new(),
     }
 }
 

@@ -18,13 +18,13 @@ fn every_fingerprint_is_lcm_gens() {
     // (`_get_packed_fingerprint()` of each generated class).
     let lcm_gen = [
         ("pose2d_t", 0xe923_820e_9820_8b26),
-        ("robot_state_t", 0x26fa_d436_93c8_c6da),
-        ("placement_t", 0xc1ae_e602_8f0c_c78c),
-        ("detection_t", 0xbb81_bf3b_724c_0a05),
-        ("range_reading_t", 0x9dca_52a7_97c2_d763),
-        ("interaction_t", 0x8b67_1754_463e_b11c),
+        ("robot_state_t", 0x2811_557b_31ac_c0bb),
+        ("placement_t", 0x42aa_19e8_6bab_cbcb),
+        ("detection_t", 0xc3f1_a7fd_036c_6e27),
+        ("range_reading_t", 0x478f_2f5a_b713_7a01),
+        ("interaction_t", 0xa904_e509_181e_a804),
         ("region_probability_t", 0xf788_d693_c593_f328),
-        ("goal_belief_t", 0x2697_007c_9935_a72b),
+        ("goal_belief_t", 0x795d_75af_398f_ac1c),
     ];
     assert_eq!(ALL, lcm_gen);
     assert_eq!((Placement::NAME, Placement::FINGERPRINT), lcm_gen[2]);
@@ -36,13 +36,14 @@ fn a_hand_written_snippet_has_lcm_gens_fingerprint() {
     // neither layout nor comments nor the package enter the fingerprint.
     let snippet = "package elsewhere;  // another package\n\
         struct placement_t { int64_t utime; string robot_id; pose2d_t target;\n\
-        double expected_distance_m; int32_t num_people; string person_ids [ num_people ] ; }\n\
+        double expected_distance_m; int32_t num_people; string person_ids [ num_people ] ;\n\
+        string level; }\n\
         struct pose2d_t {\n    double x;\n    double y;\n    double theta;\n}\n";
     let file = parse(snippet).unwrap();
     let placement = file.get("placement_t").unwrap();
     // Printed by lcm-gen 1.5.3 into the generated placement_t.py for lcm/foresight.lcm.
-    assert_eq!(placement.base_hash(), 0x77b3_f0f2_af65_d8a0);
-    assert_eq!(file.fingerprint(placement), 0xc1ae_e602_8f0c_c78c);
+    assert_eq!(placement.base_hash(), 0xb831_8ae5_9db5_5abf);
+    assert_eq!(file.fingerprint(placement), 0x42aa_19e8_6bab_cbcb);
     assert_eq!(file.fingerprint(file.get("pose2d_t").unwrap()), Pose2d::FINGERPRINT);
     // A member renamed is another type.
     let renamed = parse(&snippet.replace("double y;", "double why;")).unwrap();
@@ -85,10 +86,16 @@ fn a_message_round_trips_and_a_wrong_or_short_one_is_refused() {
         target: Pose2d { x: 1.5, y: -2.0, theta: 0.25 },
         expected_distance_m: 3.0,
         person_ids: vec!["p1".into(), "p2".into()],
+        level: "L1".into(),
     };
     let bytes = p.encode();
-    // fingerprint 8 + utime 8 + "r1" 4+3 + pose 24 + distance 8 + count 4 + 2 × (4+3)
-    assert_eq!(bytes.len(), 8 + 8 + 7 + 24 + 8 + 4 + 14);
+    // fingerprint 8 + utime 8 + "r1" 4+3 + pose 24 + distance 8 + count 4 + 2 × (4+3) + "L1" 4+3
+    assert_eq!(bytes.len(), 8 + 8 + 7 + 24 + 8 + 4 + 14 + 7);
+    // Encoded by lcm-gen 1.5.3's Python code for lcm/foresight.lcm, with the same values.
+    let python =
+        "42aa19e86babcbcb00060a2418202240000000037231003ff8000000000000c0000000000000003fd000000000000040080000\
+        00000000000000020000000370310000000003703200000000034c3100";
+    assert_eq!(hex(&bytes), python);
     assert_eq!(bytes[..8], Placement::FINGERPRINT.to_be_bytes());
     assert_eq!(Placement::decode(&bytes).unwrap(), p);
     assert!(matches!(RobotState::decode(&bytes), Err(DecodeError::Fingerprint { .. })));

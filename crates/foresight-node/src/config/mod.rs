@@ -12,6 +12,7 @@ use foresight_engine::{LeadershipSettings, LearningSettings};
 use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use foresight_wire::keys::Keys;
+use foresight_wire::SiteLevel;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -69,6 +70,9 @@ pub struct Config {
     pub scenario_dir: PathBuf,
     /// The interaction model file, resolved the same way.
     pub model_file: PathBuf,
+    /// `[scenario] level`: the building level a plain map is, by name (a key chunk); the
+    /// site's level when the scenario names none of its own ([`Config::site_level`]).
+    pub scenario_level: Option<String>,
     /// The keys `scenario.dir` and `model.file` were left at their documented defaults
     /// (`demo`, `interaction_model.csv`): where no such directory or file is beside the
     /// config, the built-in demo building and default model are used, so that a config
@@ -135,20 +139,43 @@ impl Config {
         }
     }
 
-    /// Loads the scenario directory (errors name the file and what is wrong).
-    pub fn load_scenario(&self) -> Result<Scenario, LoadError> {
-        Ok(load_scenario(&self.scenario_source(), &self.load_options())?.scenario)
+    /// Loads the scenario directory (errors name the file and what is wrong); the level
+    /// it is, when it is a building level, is in [`foresight_files::Loaded::level`].
+    pub fn load_scenario(&self) -> Result<foresight_files::Loaded, LoadError> {
+        load_scenario(&self.scenario_source(), &self.load_options())
     }
 
-    /// The node's settings, given the loaded scenario.
-    pub fn node_settings(&self, scenario: Arc<Scenario>) -> Result<NodeSettings, ConfigError> {
+    /// The site's level, given the level the loaded scenario is (`scenario_level`: a
+    /// building level's name, `DIR@LEVEL`, or the one a recording names): that level, else
+    /// `[scenario] level`, else unnamed. A `[scenario] level` that names another level than
+    /// the scenario's own is an error naming the key. The node and `foresight replay`
+    /// both take their level from here.
+    pub fn site_level(&self, scenario_level: Option<&str>) -> Result<SiteLevel, ConfigError> {
+        match (scenario_level, self.scenario_level.as_deref()) {
+            (Some(own), Some(key)) if own != key => Err(ConfigError::Invalid {
+                path: self.path.clone(),
+                key: "scenario.level".into(),
+                reason: format!("`{key}`, but the scenario is level `{own}` of its building"),
+            }),
+            (own, key) => Ok(SiteLevel::of(own.or(key))),
+        }
+    }
+
+    /// The node's settings, given the loaded scenario and the level it is
+    /// ([`Self::site_level`]).
+    pub fn node_settings(
+        &self,
+        scenario: Arc<Scenario>,
+        scenario_level: Option<&str>,
+    ) -> Result<NodeSettings, ConfigError> {
+        let level = self.site_level(scenario_level)?;
         let mut params = self.node.clone();
         params.learning = self.node_learning()?;
         let mut zenoh = self.zenoh.to_zenoh()?;
         if let Some(f) = &params.failover {
             failover_lease(&mut zenoh, f.lease_s)?;
         }
-        Ok(NodeSettings { site: self.site.clone(), scenario, zenoh, params })
+        Ok(NodeSettings { site: self.site.clone(), level, scenario, zenoh, params })
     }
 
     /// What the node learns with: `[learning]` and the configured model's counts (read
@@ -226,7 +253,7 @@ impl Config {
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
-        let (limits, fields) = raw.scenario.validate(&invalid)?;
+        let (limits, fields, scenario_level) = raw.scenario.validate(&invalid)?;
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
@@ -243,6 +270,7 @@ impl Config {
             site: raw.site,
             scenario_dir: base.join(&raw.scenario.dir),
             model_file: base.join(&raw.model.file),
+            scenario_level,
             defaults_fall_back_to_builtin: (
                 raw.scenario.dir == default_scenario_dir(),
                 raw.model.file == default_model_file(),

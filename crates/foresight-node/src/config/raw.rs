@@ -117,10 +117,12 @@ pub(crate) struct RawScenario {
     /// Bounds on the scenario's files ([`FileLimits`]).
     pub(crate) max_cells: Option<u64>,
     pub(crate) max_objects: Option<usize>,
+    /// The building level a plain map is, by name (`Config::scenario_level`).
+    pub(crate) level: Option<String>,
 }
 impl Default for RawScenario {
     fn default() -> Self {
-        Self { dir: default_scenario_dir(), fields: default_fields(), max_cells: None, max_objects: None }
+        Self { dir: default_scenario_dir(), fields: default_fields(), max_cells: None, max_objects: None, level: None }
     }
 }
 pub(crate) fn default_fields() -> String {

@@ -7,10 +7,24 @@ use super::*;
 pub(super) type Invalid<'a> = &'a dyn Fn(&str, String) -> ConfigError;
 
 impl RawScenario {
-    /// `[scenario]`: the file limits and when the distance fields are built.
-    pub(super) fn validate(&self, invalid: Invalid<'_>) -> Result<(FileLimits, FieldBuild), ConfigError> {
+    /// `[scenario]`: the file limits, when the distance fields are built, and the level a
+    /// plain map is (`level`: one key chunk, as the site's ids are).
+    pub(super) fn validate(
+        &self,
+        invalid: Invalid<'_>,
+    ) -> Result<(FileLimits, FieldBuild, Option<String>), ConfigError> {
         if self.dir.is_empty() {
             return Err(invalid("scenario.dir", "must not be empty".into()));
+        }
+        match self.level.as_deref() {
+            Some("") => return Err(invalid("scenario.level", "must not be empty".into())),
+            Some(l) if !foresight_core::tracking::is_key_chunk(l) => {
+                return Err(invalid(
+                    "scenario.level",
+                    format!("`{l}` is not one key chunk (no `/`, `*`, `$`, `?`, `#`)"),
+                ))
+            }
+            _ => {}
         }
         let mut limits = FileLimits::default();
         if let Some(n) = self.max_cells {
@@ -35,7 +49,7 @@ impl RawScenario {
                 ))
             }
         };
-        Ok((limits, fields))
+        Ok((limits, fields, self.level.clone()))
     }
 }
 

@@ -88,7 +88,7 @@ fn a_config_anywhere_falls_back_to_the_builtin_building_and_model() {
     let c = Config::from_file(&path).unwrap();
     assert_eq!(c.scenario_source(), Path::new("demo"));
     assert_eq!(c.load_options().model, None, "the built-in default model");
-    let scenario = c.load_scenario().unwrap();
+    let scenario = c.load_scenario().unwrap().scenario;
     assert!(scenario.regions.len() > 5, "the demo building");
     // A model named explicitly must exist: the error names it.
     std::fs::write(&path, "[model]\nfile = \"mine.csv\"").unwrap();
@@ -374,4 +374,26 @@ fn a_recorded_config_runs_no_transport_and_reads_no_file_of_theirs() {
     let other = "[lcm]\nkey_of_another_release = 1";
     assert!(Config::from_toml_without_transports(other, Path::new("r.toml")).is_ok());
     check_error(other, "key_of_another_release");
+}
+
+#[test]
+fn the_site_level_is_the_buildings_else_the_keys_else_unnamed() {
+    assert_eq!(parse("").unwrap().scenario_level, None);
+    let keyed = parse("[scenario]\nlevel = \"L1\"").unwrap();
+    assert_eq!(keyed.scenario_level.as_deref(), Some("L1"));
+    check_error("[scenario]\nlevel = \"\"", "scenario.level");
+    check_error("[scenario]\nlevel = \"L1/east\"", "scenario.level");
+    check_error("[scenario]\nlevel = \"L*\"", "not one key chunk");
+    // (the scenario's own level, `[scenario] level`) → the site's level.
+    let plain = parse("").unwrap();
+    assert_eq!(plain.site_level(None).unwrap(), SiteLevel::unnamed());
+    assert_eq!(plain.site_level(Some("L2")).unwrap(), SiteLevel::named("L2"));
+    assert_eq!(keyed.site_level(None).unwrap(), SiteLevel::named("L1"));
+    assert_eq!(keyed.site_level(Some("L1")).unwrap(), SiteLevel::named("L1"));
+    let e = keyed.site_level(Some("L2")).unwrap_err().to_string();
+    assert!(e.contains("scenario.level") && e.contains("`L1`") && e.contains("`L2`"), "{e}");
+    assert!(e.contains("/etc/foresight/foresight.toml"), "{e}");
+    // The node's settings carry it.
+    let settings = keyed.node_settings(Arc::new(foresight_testkit::room()), None).unwrap();
+    assert_eq!(settings.level, SiteLevel::named("L1"));
 }

@@ -28,7 +28,7 @@ use foresight_core::scenario::Scenario;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineCounters};
 use foresight_wire::keys::{BadSite, Keys};
-use foresight_wire::{proto, region_map, round_messages};
+use foresight_wire::{proto, region_map, round_messages, SiteLevel};
 use persist::restore_people;
 use std::future::Future;
 use std::sync::Arc;
@@ -41,6 +41,9 @@ use zenoh::sample::{Sample, SampleKind};
 /// Everything the node needs, validated.
 pub struct NodeSettings {
     pub site: String,
+    /// The building level the scenario is ([`crate::Config::site_level`]): inputs on
+    /// another level are refused (`other_level`), and every output names it.
+    pub level: SiteLevel,
     pub scenario: Arc<Scenario>,
     pub zenoh: zenoh::Config,
     pub params: NodeParams,
@@ -135,6 +138,8 @@ pub struct Predictor {
     input_taps: Vec<Box<dyn InputTap>>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
+    /// The site's building level: what inputs are admitted on and outputs name.
+    level: SiteLevel,
     region_map: zenoh::bytes::ZBytes,
     engine: Engine,
     /// The engine's counters when the stats were last synced (they are published as
@@ -202,8 +207,14 @@ impl Predictor {
             Wiring { data_tx, control_tx, stats: stats.clone(), sightings, large_queued: large_queued.clone() };
         let (declarations, lead) =
             Declarations::declare(&session, &keys, settings.params.failover.as_ref(), wiring).await?;
-        let region_map = codec::encode(&region_map(&settings.site, &settings.scenario));
-        info!(site = settings.site, zid, regions = settings.scenario.regions.len(), "predictor started");
+        let region_map = codec::encode(&region_map(&settings.site, &settings.scenario, &settings.level));
+        info!(
+            site = settings.site,
+            level = %settings.level,
+            zid,
+            regions = settings.scenario.regions.len(),
+            "predictor started"
+        );
         Ok(Predictor {
             keys,
             engine,
@@ -223,6 +234,7 @@ impl Predictor {
             input_taps: Vec::new(),
             control_rx,
             stats,
+            level: settings.level,
             region_map,
             logs: Default::default(),
             input_keys: InputKeys::new(max_declared_keys),
@@ -358,8 +370,13 @@ impl Predictor {
         }
         let counts = &mut self.unsynced[topic];
         counts.received += 1;
-        let observation = match payload.and_then(|p| intake::decode(topic, &p)) {
+        let observation = match payload.and_then(|p| intake::decode(topic, &p, &self.level)) {
             Ok(o) => o,
+            Err(e) if e.is_other_level() => {
+                counts.other_level += 1;
+                debug!(topic = topic.name(), key = self.input_keys.name(&key), "not admitted: {e}");
+                return;
+            }
             Err(e) => {
                 if e.is_invalid() {
                     counts.invalid += 1;
@@ -422,7 +439,8 @@ impl Predictor {
 
     /// An adapter's input message: told to the taps as the sample a native sender would
     /// have published (so a recording replays it), then validated and admitted as one,
-    /// with one receive time.
+    /// with one receive time; one on another level is counted under its topic's
+    /// `other_level`, as a sample would be.
     fn on_adapter_message(&mut self, message: InputMessage) {
         let received = super::now();
         if !self.input_taps.is_empty() {
@@ -431,11 +449,16 @@ impl Predictor {
                 tap.input(&key, schema, &bytes, received);
             }
         }
-        match message.validate() {
+        let topic = Topic::of_kind(message.kind());
+        match message.admit(&self.level) {
             // The same admission as Zenoh's inputs: id bounds and the stamp window around
             // the receive time.
             Ok(observation) => {
                 self.engine.observe_received(observation, received);
+            }
+            Err(e) if e.is_other_level() => {
+                self.unsynced[topic].other_level += 1;
+                debug!(topic = topic.name(), "an adapter's input message is not admitted: {e}");
             }
             Err(e) => {
                 self.stats.update(|s| s.adapter_messages_invalid += 1);
@@ -505,7 +528,7 @@ impl Predictor {
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
         let (belief_messages, placement_messages) = match epoch {
-            Some(epoch) => round_messages(&round, epoch),
+            Some(epoch) => round_messages(&round, epoch, &self.level),
             None => (Vec::new(), Vec::new()),
         };
         let (mut beliefs, mut placements) = (0, 0);
@@ -541,37 +564,11 @@ impl Predictor {
         self.sync_stats();
     }
 
-    /// The periodic stats line: messages/s per topic, drops, people, robots.
+    /// The periodic stats line ([`NodeStats::line`]).
     fn log_stats(&self, (since, before): (Instant, NodeStats)) -> (Instant, NodeStats) {
         let now = Instant::now();
         let stats = self.stats.snapshot();
-        let secs = now.duration_since(since).as_secs_f64().max(1e-9);
-        let rates: Vec<String> = Topic::ALL
-            .iter()
-            .map(|&t| {
-                let (a, b) = (stats.topic(t), before.topic(t));
-                format!("{} {:.1}/s ({} rejected)", t.name(), (a.received - b.received) as f64 / secs, a.rejected())
-            })
-            .collect();
-        let tr = &stats.tracker;
-        info!(
-            "stats: {}; people {} (unplaceable {}, stale {}, refused {}, expired {}, unresolved interactions {}); \
-             robots {} live / {} available; beliefs {} (+{}), placements {} (+{}); publish failures {}",
-            rates.join(", "),
-            stats.people,
-            tr.unplaceable,
-            tr.stale,
-            tr.refused,
-            tr.expired,
-            tr.unresolved,
-            stats.robots_live,
-            stats.robots_available,
-            stats.beliefs_published,
-            stats.beliefs_published - before.beliefs_published,
-            stats.placements_published,
-            stats.placements_published - before.placements_published,
-            stats.publish_failed,
-        );
+        info!("stats: {}", stats.line(&before, now.duration_since(since).as_secs_f64()));
         (now, stats)
     }
 }

@@ -27,6 +27,7 @@ fn seen(person: &str, t: f64, sensor: (f64, f64, f64), at: (f64, f64), theta: Op
         range: range.then(|| dx.hypot(dy)),
         body_yaw: theta.map(|th| th - sensor.2),
         confidence: 1.0,
+        level: String::new(),
     };
     input(InputKind::Detection, m.encode_to_vec(), t)
 }
@@ -43,6 +44,7 @@ fn touch(person: &str, t: f64, object: &str) -> Event {
         object_id: object.into(),
         object_class: String::new(),
         position: None,
+        level: String::new(),
     };
     input(InputKind::Interaction, m.encode_to_vec(), t)
 }
@@ -52,6 +54,7 @@ fn run(events: &[Event]) -> Walks {
     reconstruct_events(
         events.iter().enumerate().map(|(i, e)| ("rec.mcap".to_string(), i, e)),
         &scenario,
+        &SiteLevel::unnamed(),
         TrackerSettings::default(),
     )
 }
@@ -136,6 +139,7 @@ fn a_detection_without_depth_is_placed_by_a_laser_reading_as_the_tracker_places_
             person_id: "p".into(),
             bearing: y.atan2(x),
             range: x.hypot(y),
+            level: String::new(),
         };
         input(InputKind::Range, m.encode_to_vec(), t)
     };
@@ -243,6 +247,7 @@ fn a_recording_without_walks_is_an_error_naming_it() {
                 image: Vec::new(),
                 objects_yaml: String::new(),
                 model_csv: String::new(),
+                level: None,
             },
         },
         events: vec![touch("p", T0, "bed_1"), det("p", T0 + 1.0, 2.0, 6.0, 0.0)],
@@ -250,8 +255,48 @@ fn a_recording_without_walks_is_an_error_naming_it() {
         dropped: None,
         ignored: 0,
     };
-    let e = reconstruct(&[recording], &room(), TrackerSettings::default()).unwrap_err();
+    let e = reconstruct(&[recording], &room(), &SiteLevel::unnamed(), TrackerSettings::default()).unwrap_err();
     let text = e.to_string();
     assert!(text.starts_with("day.mcap: no walk to reconstruct"), "{text}");
     assert!(text.contains("1 people with one interaction"), "{text}");
+}
+
+/// `event`, an input, with its message's `level` set.
+fn with_level(event: Event, level: &str) -> Event {
+    let Event::Input { key, kind, payload, received } = event else { panic!("an input") };
+    let mut m = kind.decode_message(&payload).unwrap();
+    match &mut m {
+        foresight_wire::InputMessage::Detection(d) => d.level = level.into(),
+        foresight_wire::InputMessage::Interaction(i) => i.level = level.into(),
+        _ => unreachable!(),
+    }
+    Event::Input { key, kind, payload: m.encode(), received }
+}
+
+#[test]
+fn inputs_on_another_level_are_in_no_walk_and_counted() {
+    // The first test's walk on a site of level L1, one detection naming L1, and a
+    // detection and an interaction of the same id naming L2 (a camera of another floor).
+    let mut events = vec![touch("p", T0, "bed_1")];
+    for k in 1..=4 {
+        let level = if k == 2 { "L1" } else { "" };
+        events.push(with_level(det("p", T0 + k as f64, 1.6 + 2.0 * k as f64, 6.0, 0.0), level));
+    }
+    events.push(with_level(det("p", T0 + 2.5, 9.0, 1.0, 0.0), "L2"));
+    events.push(with_level(touch("p", T0 + 3.5, "table_1"), "L2"));
+    events.push(touch("p", T0 + 4.0, "sofa_1"));
+    let scenario = room();
+    let walks = |level: &SiteLevel| {
+        let named = events.iter().enumerate().map(|(i, e)| ("rec.mcap".to_string(), i, e));
+        reconstruct_events(named, &scenario, level, TrackerSettings::default())
+    };
+    let w = walks(&SiteLevel::named("L1"));
+    assert_eq!(w.walks.len(), 1, "{:?}", w.skipped);
+    assert_eq!(w.walks[0].trajectory.poses.len(), 4, "the L2 detection is in no walk");
+    assert_eq!(w.walks[0].trajectory.goal_object, index("sofa_1"), "the L2 interaction ends no walk");
+    assert_eq!((w.skipped.inputs_other_level, w.skipped.inputs_rejected), (2, 0));
+    assert_eq!((w.detections, w.interactions), (5, 3), "read, whatever their level");
+    assert!(w.skipped.to_string().contains("2 inputs on another level"), "{}", w.skipped);
+    // On an unnamed level, L1 is another level too.
+    assert_eq!(walks(&SiteLevel::unnamed()).skipped.inputs_other_level, 3);
 }

@@ -268,6 +268,10 @@ impl Worker {
             robot_id: id.clone(),
             pose: Some(proto::Pose2D { x: f64::from(l.x), y: f64::from(l.y), theta: f64::from(l.yaw) }),
             available,
+            // Empty, the site's level: which RMF levels reach foresight's map is `[rmf]
+            // level`'s (robots elsewhere are gone above), so that the RMF level names
+            // and the building file's need not be the same.
+            level: String::new(),
         };
         if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
             debug!(robot = id, "RMF robot state dropped: {e}");

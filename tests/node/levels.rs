@@ -1,0 +1,196 @@
+//! A site on a named building level (`[scenario] level`): an input on another level is
+//! counted `other_level` and not admitted, whether it comes over Zenoh or from an adapter;
+//! one on the site's level or on none is admitted; every output names the site's level;
+//! and the node's recording replays, in process and with `foresight replay`, to the same
+//! rounds, refusing the same inputs.
+
+use super::harness::*;
+use crate::util::{foresight, path_str, stderr, stdout};
+use foresight::adapter::{AdapterInput, InputMessage};
+use foresight::core::geometry::Pose;
+use foresight::engine::Engine;
+use foresight::files::scenario::ScenarioFiles as Files;
+use foresight::files::LoadOptions;
+use foresight::node::{codec, now, Config, Mode, NodeStats, Predictor, StatsHandle, ZenohSettings};
+use foresight::proto;
+use foresight::record::{replay, Pacing, Recorder, RecorderOptions, Recording, RecordingHeader};
+use foresight::recorder_tap::{recorded_building, recorder_hooks};
+use foresight::wire::{stamp_to_proto, SiteLevel};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The site's configuration: the room, on level `L1`, rounds every 0.1 s.
+fn config_text() -> String {
+    format!(
+        "site = \"{SITE}\"\n[scenario]\ndir = \".\"\nlevel = \"L1\"\n\
+         [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 30.0\nstats_interval_s = 1.0\n"
+    )
+}
+
+/// What `foresight run --record` writes as the header of a recording of `config` in `dir`.
+fn header(dir: &Path, config: &Config, level: &SiteLevel) -> RecordingHeader {
+    let files = Files::read_dir_or_builtin(dir).unwrap();
+    RecordingHeader {
+        site: SITE.into(),
+        source: "the levels test".into(),
+        config_toml: config_text(),
+        scenario: foresight::record::ScenarioFiles {
+            map_yaml: files.map_yaml.1,
+            image_name: "map.pgm".into(),
+            image: files.image.1,
+            objects_yaml: files.objects.1,
+            model_csv: std::fs::read_to_string(&config.model_file).unwrap(),
+            level: level.name().map(str::to_owned),
+        },
+    }
+}
+
+fn on_level(mut d: proto::PersonDetection, level: &str) -> proto::PersonDetection {
+    d.level = level.into();
+    d
+}
+
+/// Waits (bounded) until the node's counters satisfy `pred`.
+async fn counters(stats: &StatsHandle, what: &str, pred: impl Fn(&NodeStats) -> bool) -> NodeStats {
+    within(20.0, what, async {
+        loop {
+            let s = stats.snapshot();
+            if pred(&s) {
+                return s;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn inputs_on_another_level_are_counted_and_not_admitted_and_replay_refuses_them_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    foresight_testkit::write_room(dir.path());
+    let config = Config::from_toml(&config_text(), &dir.path().join("foresight.toml")).unwrap();
+    let loaded = config.load_scenario().unwrap();
+    assert_eq!(loaded.level, None, "a plain map: the level is the key's");
+    let mut settings = config.node_settings(Arc::new(loaded.scenario), loaded.level.as_deref()).unwrap();
+    assert_eq!(settings.level, SiteLevel::named("L1"));
+    let ep = endpoint(free_port());
+    settings.zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let file = dir.path().join("levels.mcap");
+    let recorder = Recorder::start(RecorderOptions::new(&file), header(dir.path(), &config, &settings.level)).unwrap();
+
+    let mut node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let (tap, adapter) = recorder_hooks(&recorder);
+    node.add_input_tap(tap);
+    node.add_adapter(adapter);
+    let (stats, adapter_inputs) = (node.stats(), node.adapter_inputs());
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
+
+    let client = session(Mode::Peer, &ep).await;
+    inputs_routed(&client).await;
+    let beliefs = within(5.0, "subscribe", client.declare_subscriber(keys().belief("*"))).await.unwrap();
+    settle().await;
+    let k = keys();
+    // `other` on L2 (over Zenoh, and once through an adapter), `same` on L1, `plain` on none.
+    let people = [
+        ("other", "L2", Pose::new(4.0, 3.0, 0.0)),
+        ("same", "L1", Pose::new(6.0, 4.0, 0.5)),
+        ("plain", "", Pose::new(8.0, 5.0, 1.0)),
+    ];
+    for step in 0..5 {
+        for (person, level, pose) in people {
+            let pose = Pose::new(pose.x + 0.1 * f64::from(step), pose.y, pose.theta);
+            put(&client, k.detections("cam"), &on_level(detection(person, now(), pose), level)).await;
+        }
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+    put(
+        &client,
+        k.interactions("cam"),
+        &proto::Interaction { level: "L2".into(), ..interaction("other", now(), "bed_1") },
+    )
+    .await;
+    let state = proto::RobotState {
+        stamp: Some(stamp_to_proto(now())),
+        robot_id: "r9".into(),
+        pose: Some(proto::Pose2D { x: 2.0, y: 4.0, theta: 0.0 }),
+        available: true,
+        level: "B1".into(),
+    };
+    put(&client, k.robot_state("r9"), &state).await;
+    let through_adapter = on_level(detection("other", now(), Pose::new(4.5, 3.0, 0.0)), "L2");
+    adapter_inputs.send(AdapterInput::Message(InputMessage::Detection(through_adapter))).await.unwrap();
+
+    // Every input reached the loop; the other level's were counted, nothing else dropped.
+    let s = counters(&stats, "every input in", |s| {
+        s.detections.received == 15
+            && s.interactions.received == 1
+            && s.robot_states.received == 1
+            && s.detections.other_level == 6
+    })
+    .await;
+    assert_eq!((s.detections.other_level, s.interactions.other_level, s.robot_states.other_level), (6, 1, 1));
+    assert_eq!((s.detections.rejected(), s.interactions.rejected(), s.robot_states.rejected()), (0, 0, 0));
+    assert_eq!(s.adapter_messages_invalid, 0);
+
+    assert_eq!(s.people, 2, "only the admitted people are tracked");
+    // Beliefs for the two admitted people at their last pose, from a round after every
+    // input (`other`'s last detection came before theirs), each naming L1; none ever for
+    // `other`.
+    let at_last = |b: &proto::GoalBelief| {
+        let (_, _, start) = people.iter().find(|p| p.0 == b.person_id).unwrap();
+        b.person_pose.is_some_and(|p| (p.x - (start.x + 0.4)).abs() < 1e-6 && (p.y - start.y).abs() < 1e-6)
+    };
+    let mut seen: BTreeMap<String, Vec<proto::GoalBelief>> = BTreeMap::new();
+    within(20.0, "beliefs of `same` and `plain` at their last poses", async {
+        while !["same", "plain"].iter().all(|p| seen.get(*p).is_some_and(|bs| bs.iter().any(at_last))) {
+            for (_, b) in drain::<proto::GoalBelief>(&beliefs) {
+                seen.entry(b.person_id.clone()).or_default().push(b);
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+    assert_eq!(seen.keys().collect::<Vec<_>>(), ["plain", "same"], "no belief for the person on L2");
+    assert!(seen.values().flatten().all(|b| b.level == "L1"), "{seen:?}");
+    // The regions name the level too.
+    let replies = within(5.0, "regions", client.get(k.regions())).await.unwrap();
+    let reply = within(5.0, "a regions reply", replies.recv_async()).await.unwrap();
+    let map: proto::RegionMap = codec::decode_bytes(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!((map.level.as_str(), map.regions.len()), ("L1", 4));
+    client.close().await.unwrap();
+    let _ = stop.send(());
+    within(10.0, "predictor shutdown", task).await.unwrap();
+    recorder.finish().unwrap();
+
+    // Replayed as `foresight replay` does: the recorded building's level, the recorded
+    // configuration's rule; the same rounds, and the same inputs refused.
+    let recording = Recording::open(&file).unwrap();
+    assert_eq!(recording.header.scenario.level.as_deref(), Some("L1"));
+    let recorded = Config::from_toml_without_transports(&recording.header.config_toml, &file).unwrap();
+    let loaded = recorded_building(&recording.header, &LoadOptions { model: None, ..recorded.load_options() }).unwrap();
+    let level = recorded.site_level(loaded.level.as_deref()).unwrap();
+    assert_eq!(level, SiteLevel::named("L1"));
+    let scenario = Arc::new(loaded.scenario);
+    let replay_on = |level: &SiteLevel| {
+        let mut engine = Engine::new(scenario.clone(), recorded.node.engine());
+        replay(&recording.events, &mut engine, level, Pacing::AsFastAsPossible, true, |_, _, _| {})
+    };
+    let r = replay_on(&level);
+    assert_eq!((r.inputs, r.rejected, r.other_level), (18, 0, 8), "{r:?}");
+    assert!(r.rounds >= 3 && r.beliefs > 0, "{r:?}");
+    assert_eq!((r.rounds_compared, r.rounds_identical), (r.rounds, r.rounds), "{r:?}");
+    // On an unnamed level the same recording admits nothing named, and gives other rounds.
+    let unnamed = replay_on(&SiteLevel::unnamed());
+    assert_eq!(unnamed.other_level, 8 + 5, "`same`'s L1 is another level there too");
+    assert!(unnamed.rounds_identical < unnamed.rounds, "{unnamed:?}");
+
+    let out = foresight(&["replay", &path_str(&file)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("replayed 18 inputs (0 rejected, 8 on other levels)"), "{text}");
+    let identical = format!("identical to the recording: {} of {}", r.rounds, r.rounds);
+    assert!(text.contains(&identical), "{text}");
+}
