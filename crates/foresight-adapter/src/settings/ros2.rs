@@ -173,21 +173,36 @@ impl Ros2Config {
 /// The robots of `robots` (the defaults) and of `[[ros2.robot]]` (which override or add),
 /// each listed once, their ids and topics checked.
 fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2ConfigError> {
+    let invalid = |key: String, reason| Ros2ConfigError::Invalid { key, reason };
+    if let Some((i, reason)) = super::unusable_id(ids) {
+        return Err(invalid(format!("robots[{i}]"), reason));
+    }
     let mut robots: Vec<Ros2Robot> = Vec::new();
-    for id in ids {
+    for (i, id) in ids.iter().enumerate() {
+        let robot = Ros2Robot::with_defaults(id, None);
+        // The topics the id's namespace gives: a key chunk need not be a topic name.
+        topic(format!("robots[{i}]"), &robot.placement_topic)?;
+        topic(format!("robots[{i}]"), &robot.pose_topic)?;
         if !robots.iter().any(|r| &r.id == id) {
-            robots.push(Ros2Robot::with_defaults(id, None));
+            robots.push(robot);
         }
     }
     for (i, r) in tables.into_iter().enumerate() {
         let key = |field: &str| format!("robot[{i}].{field}");
+        if let Some((_, reason)) = super::unusable_id([&r.id]) {
+            return Err(invalid(key("id"), reason));
+        }
         let mut robot = Ros2Robot::with_defaults(&r.id, r.namespace.as_deref());
-        if let Some(t) = r.placement_topic {
-            robot.placement_topic = topic(key("placement_topic"), &t)?;
-        }
-        if let Some(t) = r.pose_topic {
-            robot.pose_topic = topic(key("pose_topic"), &t)?;
-        }
+        // The namespace's topics, where no explicit topic replaces them.
+        let namespace_key = if r.namespace.is_some() { key("namespace") } else { key("id") };
+        robot.placement_topic = match r.placement_topic {
+            Some(t) => topic(key("placement_topic"), &t)?,
+            None => topic(namespace_key.clone(), &robot.placement_topic)?,
+        };
+        robot.pose_topic = match r.pose_topic {
+            Some(t) => topic(key("pose_topic"), &t)?,
+            None => topic(namespace_key, &robot.pose_topic)?,
+        };
         if let Some(t) = r.available_topic {
             robot.available_topic = Some(topic(key("available_topic"), &t)?);
         }
@@ -195,13 +210,6 @@ fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2C
             Some(existing) => *existing = robot,
             None => robots.push(robot),
         }
-    }
-    if let Some((i, reason)) = super::unusable_id(robots.iter().map(|r| &r.id)) {
-        return Err(Ros2ConfigError::Invalid { key: format!("robots[{i}]"), reason });
-    }
-    for (i, r) in robots.iter().enumerate() {
-        topic(format!("robots[{i}] (namespace)"), &r.placement_topic)?;
-        topic(format!("robots[{i}] (namespace)"), &r.pose_topic)?;
     }
     Ok(robots)
 }
@@ -266,5 +274,17 @@ available_topic = "/b/available"
         assert!(e("attachment = \"v0\"").contains("[ros2] attachment: `v0`"));
         assert_eq!(parse("attachment = \"legacy\"").unwrap().attachment, AttachmentFormat::Legacy);
         assert_eq!(parse("").unwrap().attachment, AttachmentFormat::V1);
+    }
+
+    #[test]
+    fn a_bad_robot_is_named_where_the_file_names_it() {
+        let e = |text: &str| parse(text).unwrap_err().to_string();
+        assert!(e("robots = [\"ok\", \"a/b\"]").contains("[ros2] robots[1]"), "{}", e("robots = [\"ok\", \"a/b\"]"));
+        let table = "robots = [\"ok\"]\n[[robot]]\nid = \"a/b\"";
+        assert!(e(table).contains("[ros2] robot[0].id"), "{}", e(table));
+        let namespace = "robots = [\"ok\"]\n[[robot]]\nid = \"r2\"\nnamespace = \"/bad ns\"";
+        assert!(e(namespace).contains("[ros2] robot[0].namespace"), "{}", e(namespace));
+        let replaced = "[[robot]]\nid = \"r2\"\nnamespace = \"/bad ns\"\nplacement_topic = \"/p\"\npose_topic = \"/q\"";
+        assert!(parse(replaced).is_ok(), "explicit topics replace the namespace's");
     }
 }
