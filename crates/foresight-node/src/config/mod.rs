@@ -148,17 +148,29 @@ impl Config {
     /// The site's level, given the level the loaded scenario is (`scenario_level`: a
     /// building level's name, `DIR@LEVEL`, or the one a recording names): that level, else
     /// `[scenario] level`, else unnamed. A `[scenario] level` that names another level than
-    /// the scenario's own is an error naming the key. The node and `foresight replay`
-    /// both take their level from here.
+    /// the scenario's own is an error naming the key, and so is an `[rmf] level` (the RMF
+    /// level whose robots are placed) other than a named site level: its robots would be
+    /// placed on another level's map. The node and `foresight replay` both take their level
+    /// from here.
     pub fn site_level(&self, scenario_level: Option<&str>) -> Result<SiteLevel, ConfigError> {
-        match (scenario_level, self.scenario_level.as_deref()) {
-            (Some(own), Some(key)) if own != key => Err(ConfigError::Invalid {
-                path: self.path.clone(),
-                key: "scenario.level".into(),
-                reason: format!("`{key}`, but the scenario is level `{own}` of its building"),
-            }),
-            (own, key) => Ok(SiteLevel::of(own.or(key))),
+        let invalid =
+            |key: &str, reason: String| ConfigError::Invalid { path: self.path.clone(), key: key.into(), reason };
+        let level = match (scenario_level, self.scenario_level.as_deref()) {
+            (Some(own), Some(key)) if own != key => {
+                return Err(invalid(
+                    "scenario.level",
+                    format!("`{key}`, but the scenario is level `{own}` of its building"),
+                ))
+            }
+            (own, key) => SiteLevel::of(own.or(key)),
+        };
+        let rmf_level = self.rmf.as_ref().and_then(|r| r.policy.level.as_deref());
+        if let (Some(rmf), Some(site)) = (rmf_level, level.name()) {
+            if rmf != site {
+                return Err(invalid("rmf.level", format!("`{rmf}`, but the site's map is level `{site}`")));
+            }
         }
+        Ok(level)
     }
 
     /// The node's settings, given the loaded scenario and the level it is

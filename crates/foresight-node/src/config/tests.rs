@@ -397,3 +397,24 @@ fn the_site_level_is_the_buildings_else_the_keys_else_unnamed() {
     let settings = keyed.node_settings(Arc::new(foresight_testkit::room()), None).unwrap();
     assert_eq!(settings.level, SiteLevel::named("L1"));
 }
+
+#[test]
+fn an_rmf_level_other_than_the_sites_is_an_error_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("foresight.toml");
+    std::fs::write(dir.path().join("w.csv"), "name,x,y,level\nlobby,1,2,L1\nlab,3,4,L2\n").unwrap();
+    let config = |text: &str| {
+        std::fs::write(&path, text).unwrap();
+        Config::from_file(&path).unwrap()
+    };
+    let l2 = config("[scenario]\nlevel = \"L2\"\n[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L2\"");
+    assert_eq!(l2.site_level(None).unwrap(), SiteLevel::named("L2"));
+    let e = l2.site_level(Some("L1")).unwrap_err().to_string();
+    assert!(e.contains("scenario.level"), "{e}");
+    let rmf_l1 = config("[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L1\"");
+    assert_eq!(rmf_l1.site_level(Some("L1")).unwrap(), SiteLevel::named("L1"));
+    let e = rmf_l1.site_level(Some("L2")).unwrap_err().to_string();
+    assert!(e.contains("rmf.level") && e.contains("`L1`") && e.contains("`L2`") && e.contains("foresight.toml"), "{e}");
+    // An unnamed site's map is whichever level [rmf] names.
+    assert_eq!(rmf_l1.site_level(None).unwrap(), SiteLevel::unnamed());
+}
