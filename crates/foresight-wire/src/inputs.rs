@@ -15,7 +15,7 @@
 //! on another level is refused the same way live and in replay.
 
 use super::keys::Keys;
-use super::{decode_bytes, proto, DecodeError, Schema, SiteLevel, MAX_INPUT_BYTES};
+use super::{decode_input, proto, DecodeError, Schema, SiteLevel};
 use foresight_core::tracking::{InvalidMessage, Observation};
 use prost::Message;
 
@@ -54,16 +54,13 @@ impl InputKind {
     }
 
     /// A payload of this kind as its message, not yet validated (at most
-    /// [`MAX_INPUT_BYTES`]: decoding allocates what the payload's length fields claim).
+    /// [`crate::MAX_INPUT_BYTES`]: decoding allocates what the payload's length fields claim).
     pub fn decode_message(self, bytes: &[u8]) -> Result<InputMessage, DecodeError> {
-        if bytes.len() > MAX_INPUT_BYTES {
-            return Err(DecodeError::TooLarge { message: self.schema(), len: bytes.len(), max: MAX_INPUT_BYTES });
-        }
         Ok(match self {
-            InputKind::Detection => InputMessage::Detection(decode_bytes(bytes)?),
-            InputKind::Range => InputMessage::Range(decode_bytes(bytes)?),
-            InputKind::Interaction => InputMessage::Interaction(decode_bytes(bytes)?),
-            InputKind::RobotState => InputMessage::RobotState(decode_bytes(bytes)?),
+            InputKind::Detection => InputMessage::Detection(decode_input(bytes)?),
+            InputKind::Range => InputMessage::Range(decode_input(bytes)?),
+            InputKind::Interaction => InputMessage::Interaction(decode_input(bytes)?),
+            InputKind::RobotState => InputMessage::RobotState(decode_input(bytes)?),
         })
     }
 }
@@ -283,7 +280,7 @@ mod tests {
 
     #[test]
     fn a_payload_over_the_limit_is_refused_before_it_is_decoded() {
-        let e = InputKind::Detection.decode(&vec![0u8; MAX_INPUT_BYTES + 1], &SiteLevel::unnamed()).unwrap_err();
+        let e = InputKind::Detection.decode(&vec![0u8; crate::MAX_INPUT_BYTES + 1], &SiteLevel::unnamed()).unwrap_err();
         assert!(matches!(e, DecodeError::TooLarge { message: "foresight.v1.PersonDetection", .. }), "{e}");
         let garbage = InputKind::Interaction.decode(&[0xff, 0xff], &SiteLevel::unnamed()).unwrap_err();
         assert!(garbage.to_string().starts_with("not a protobuf foresight.v1.Interaction"), "{garbage}");

@@ -110,6 +110,15 @@ pub fn decode_bytes<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
     M::decode(bytes).map_err(|source| DecodeError::Protobuf { message: M::NAME, source })
 }
 
+/// [`decode_bytes`] of an input payload of at most [`MAX_INPUT_BYTES`] (decoding allocates
+/// what the payload's length fields claim).
+pub(crate) fn decode_input<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
+    if bytes.len() > MAX_INPUT_BYTES {
+        return Err(DecodeError::TooLarge { message: M::NAME, len: bytes.len(), max: MAX_INPUT_BYTES });
+    }
+    decode_bytes(bytes)
+}
+
 /// Decodes a payload into `M` and validates it into `T`: the fields' checks only. The
 /// site's intake takes its inputs through [`InputKind::decode`], which also applies the
 /// level rule ([`SiteLevel`]).
@@ -118,10 +127,7 @@ where
     M: Schema,
     T: TryFrom<M, Error = InvalidMessage>,
 {
-    if bytes.len() > MAX_INPUT_BYTES {
-        return Err(DecodeError::TooLarge { message: M::NAME, len: bytes.len(), max: MAX_INPUT_BYTES });
-    }
-    Ok(T::try_from(decode_bytes::<M>(bytes)?)?)
+    Ok(T::try_from(decode_input::<M>(bytes)?)?)
 }
 
 #[cfg(test)]

@@ -41,7 +41,8 @@ pub struct RawLcm {
 }
 
 fn default_url() -> String {
-    "udpm://239.255.76.67:7667?ttl=0".into()
+    let UdpmUrl { group, port, ttl } = UdpmUrl::default();
+    format!("udpm://{group}:{port}?ttl={ttl}")
 }
 fn default_true() -> bool {
     true

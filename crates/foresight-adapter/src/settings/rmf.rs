@@ -58,15 +58,15 @@ pub struct RawRmf {
     task_api_responses_topic: String,
     #[serde(default = "super::default_robot_timeout_s")]
     robot_timeout_s: f64,
-    #[serde(default = "twenty")]
+    #[serde(default = "default_min_battery_percent")]
     min_battery_percent: f64,
-    #[serde(default = "one")]
+    #[serde(default = "default_redispatch_distance_m")]
     redispatch_distance_m: f64,
-    #[serde(default = "ten")]
+    #[serde(default = "default_min_redispatch_interval_s")]
     min_redispatch_interval_s: f64,
-    #[serde(default = "five")]
+    #[serde(default = "default_response_timeout_s")]
     response_timeout_s: f64,
-    #[serde(default = "requester")]
+    #[serde(default = "default_requester")]
     requester: String,
     #[serde(default = "v1")]
     attachment: String,
@@ -81,20 +81,21 @@ fn topic_requests() -> String {
 fn topic_responses() -> String {
     "/task_api_responses".into()
 }
-fn one() -> f64 {
-    1.0
+// The task policy's keys default to `TaskPolicy::default()`, its one home.
+fn default_min_battery_percent() -> f64 {
+    TaskPolicy::default().min_battery_percent
 }
-fn five() -> f64 {
-    5.0
+fn default_redispatch_distance_m() -> f64 {
+    TaskPolicy::default().redispatch_distance_m
 }
-fn ten() -> f64 {
-    10.0
+fn default_min_redispatch_interval_s() -> f64 {
+    TaskPolicy::default().min_redispatch_interval_s
 }
-fn twenty() -> f64 {
-    20.0
+fn default_response_timeout_s() -> f64 {
+    TaskPolicy::default().response_timeout_s
 }
-fn requester() -> String {
-    "foresight".into()
+fn default_requester() -> String {
+    TaskPolicy::default().requester
 }
 fn v1() -> String {
     "v1".into()
