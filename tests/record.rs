@@ -158,7 +158,10 @@ fn a_damaged_recording_is_an_error_naming_the_file_and_what_is_wrong() {
     let out = foresight(&["replay", &path_str(&corrupt)]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
-    assert!(err.contains("corrupt.mcap") && err.contains("CRC"), "{err}");
+    // Which of the two depends on where the byte falls: the demo records by the wall
+    // clock, so its chunks' layout differs from run to run.
+    let named = err.contains("CRC") || err.contains("Data corruption detected");
+    assert!(err.contains("corrupt.mcap") && named, "{err}");
 
     let not_mcap = dir.path().join("text.mcap");
     std::fs::write(&not_mcap, "hello").unwrap();
