@@ -1,9 +1,137 @@
-//! The commands on Open-RMF buildings (`../shared/maps/rmf_hotel`, `rmf_clinic`; skipped
-//! with a message where they are absent): one level as `DIR@LEVEL` wherever a scenario
-//! directory goes, the whole building for `regions` and `eval`.
+//! The commands on buildings: Open-RMF's (`../shared/maps/rmf_hotel`, `rmf_clinic`; skipped
+//! with a message where they are absent) and foresight's own `building.yaml` (made here):
+//! one level as `DIR@LEVEL` wherever a scenario directory goes, the whole building for
+//! `regions`, `predict` and `eval`.
 
-use crate::util::{foresight, path_str, shared_building, stderr, stdout};
+use crate::util::{foresight, path_str, shared_building, stderr, stdout, write_scenario};
 use serde_json::Value;
+use std::path::Path;
+
+/// Foresight's own building in `dir`: level L1 the little two-room scenario
+/// (`write_scenario`: table, cup, bed), level L2 four metres up the tests' room (bed,
+/// refrigerator, sofa, table), a lift at (1.5, 3.0) on both (10 s wait, 5 s a level:
+/// 12 m + 6 m of walking at 1.2 m/s), stairs in a corner (30 m a level). The room's model
+/// is the building's, beside `building.yaml`.
+fn write_own_building(dir: &Path) {
+    std::fs::create_dir_all(dir.join("small")).unwrap();
+    std::fs::create_dir_all(dir.join("room")).unwrap();
+    write_scenario(&dir.join("small"));
+    foresight_testkit::write_room(&dir.join("room"));
+    std::fs::rename(dir.join("room/interaction_model.csv"), dir.join("interaction_model.csv")).unwrap();
+    std::fs::write(
+        dir.join("building.yaml"),
+        "levels:
+  - {name: L1, elevation: 0.0, dir: small}
+  - {name: L2, elevation: 4.0, dir: room}
+portals:
+  - name: lift
+    kind: lift
+    stops: [{level: L1, x: 1.5, y: 3.0}, {level: L2, x: 1.5, y: 3.0}]
+    wait_s: 10
+    s_per_level: 5
+  - name: stairs
+    kind: stairs
+    stops: [{level: L1, x: 0.6, y: 0.6}, {level: L2, x: 0.6, y: 0.6}]
+    m_per_level: 30
+",
+    )
+    .unwrap();
+}
+
+#[test]
+fn foresights_own_building_yaml_is_a_building_its_paths_through_the_lift() {
+    let site = tempfile::tempdir().unwrap();
+    write_own_building(site.path());
+    let dir = path_str(site.path());
+    let json = |args: &[&str]| -> Value {
+        let out = foresight(args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        serde_json::from_str(&stdout(&out)).unwrap()
+    };
+    // regions: each level's regions in turn, named by level; each level alone (DIR@LEVEL)
+    // is its directory read as a scenario.
+    let whole = json(&["regions", &dir, "--json"]);
+    let regions = whole["regions"].as_array().unwrap();
+    for (level, alone) in [("L1", "small"), ("L2", "room")] {
+        let here: Vec<&Value> = regions.iter().filter(|r| r["level"] == level).collect();
+        let as_level = json(&["regions", &format!("{dir}@{level}"), "--json"]);
+        let as_dir = json(&["regions", &path_str(&site.path().join(alone)), "--json"]);
+        let objects = |v: &Value| -> Vec<Value> {
+            v["regions"].as_array().unwrap().iter().map(|r| r["objects"].clone()).collect()
+        };
+        assert_eq!(objects(&as_level), objects(&as_dir), "{level}");
+        assert_eq!(here.iter().map(|r| r["objects"].clone()).collect::<Vec<_>>(), objects(&as_dir), "{level}");
+        assert!(as_level["regions"].as_array().unwrap().iter().all(|r| r["level"] == level));
+    }
+    let portals: Vec<(&str, &str, f64, f64)> = whole["portals"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["name"].as_str().unwrap(),
+                p["kind"].as_str().unwrap(),
+                p["board_cost_m"].as_f64().unwrap(),
+                p["per_level_cost_m"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(portals, vec![("lift", "lift", 12.0, 6.0), ("stairs", "stairs", 0.0, 30.0)]);
+
+    // predict at the lift on L1: a region of L2 is the ride (12 m + 6 m) plus the walk from
+    // the lift on L2, which the room alone gives (the stairs are longer from here).
+    let building = json(&["predict", &dir, "--level", "L1", "--pose", "1.5,3.0,0.0", "--json"]);
+    let room = json(&["predict", &path_str(&site.path().join("room")), "--pose", "1.5,3.0,0.0", "--json"]);
+    let length = |v: &Value, id: u64| {
+        v["regions"].as_array().unwrap().iter().find(|r| r["id"] == id).unwrap()["path_length_m"].as_f64().unwrap()
+    };
+    let upstairs: Vec<&Value> = building["regions"].as_array().unwrap().iter().filter(|r| r["level"] == "L2").collect();
+    assert_eq!(upstairs.len(), room["regions"].as_array().unwrap().len());
+    for r in upstairs {
+        let local = r["level_region"].as_u64().unwrap();
+        let expected = 18.0 + length(&room, local);
+        assert!((r["path_length_m"].as_f64().unwrap() - expected).abs() < 1e-9, "{r} against {expected}");
+    }
+    let total: f64 = building["regions"].as_array().unwrap().iter().map(|r| r["probability"].as_f64().unwrap()).sum();
+    assert!((total - 1.0).abs() < 1e-9, "{building}");
+    // The last object may be on another level.
+    let after =
+        json(&["predict", &dir, "--level", "L1", "--pose", "1.5,3.0,0.0", "--last-object", "sofa_1@L2", "--json"]);
+    let sofa = regions.iter().find(|r| r["level"] == "L2" && r["objects"][0] == "sofa_1").unwrap();
+    assert_eq!(after["last_region"], sofa["id"]);
+
+    // eval: walks to the classes only L2 has ride the lift.
+    let out_json = site.path().join("eval.json");
+    let out = foresight(&["eval", &dir, "--walks", "40", "--json", &path_str(&out_json)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    assert!(v["buildings"][0]["report"]["cross_level_walks"].as_u64().unwrap() > 0, "{v}");
+}
+
+#[test]
+fn a_mistake_in_a_building_yaml_is_named_by_every_command_that_reads_it() {
+    let site = tempfile::tempdir().unwrap();
+    write_own_building(site.path());
+    let file = site.path().join("building.yaml");
+    let text = std::fs::read_to_string(&file).unwrap().replace("{level: L2, x: 0.6", "{level: L3, x: 0.6");
+    std::fs::write(&file, text).unwrap();
+    let dir = path_str(site.path());
+    for args in [
+        vec!["regions", dir.as_str()],
+        vec!["predict", dir.as_str(), "--pose", "1,1,0"],
+        vec!["render", dir.as_str(), "--out", "x.svg"],
+    ] {
+        let out = foresight(&args);
+        let err = stderr(&out);
+        assert!(!out.status.success(), "{args:?}");
+        assert!(err.contains("building.yaml: portals[1].stops[1].level: no level `L3` in levels"), "{args:?}: {err}");
+    }
+    // A level's own model is refused, not ignored.
+    std::fs::write(site.path().join("building.yaml"), "levels:\n  - {name: L1, dir: room}\n").unwrap();
+    std::fs::copy(site.path().join("interaction_model.csv"), site.path().join("room/interaction_model.csv")).unwrap();
+    let out = foresight(&["regions", &dir]);
+    assert!(!out.status.success() && stderr(&out).contains("has a model of its own"), "{}", stderr(&out));
+}
 
 #[test]
 fn a_whole_buildings_regions_are_every_levels_with_their_level_and_the_lifts() {

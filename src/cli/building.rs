@@ -1,7 +1,9 @@
-//! The commands on a whole Open-RMF building (a `.building.yaml`, or a directory holding
-//! one, without `@LEVEL`): `regions` lists every level's regions, `eval` runs the benchmark
+//! The commands on a whole building (an Open-RMF `.building.yaml` or foresight's own
+//! `building.yaml`, or a directory holding one, without `@LEVEL`): `regions` lists every level's regions, `eval` runs the benchmark
 //! across levels ([`foresight::eval::building`]).
 
+use foresight::core::building::PortalKind;
+use foresight::core::regions::RegionId;
 use foresight::eval::behaviour::Behaviour;
 use foresight::eval::building::{evaluate, sample_walks, BuildingReport, METHODS};
 use foresight::eval::metrics::top_k;
@@ -47,14 +49,14 @@ pub fn regions(file: &Path, options: &LoadOptions, as_json: bool) -> anyhow::Res
             .iter()
             .map(|p| {
                 let levels: Vec<&str> = p.stops.iter().map(|s| b.levels()[s.level].name.as_str()).collect();
-                json!({"name": p.name, "levels": levels, "board_cost_m": p.board_cost_m, "per_level_cost_m": p.per_level_cost_m})
+                json!({"name": p.name, "kind": kind_name(p.kind), "levels": levels, "board_cost_m": p.board_cost_m, "per_level_cost_m": p.per_level_cost_m})
             })
             .collect();
         println!("{}", serde_json::to_string_pretty(&json!({"regions": regions, "portals": portals}))?);
         return Ok(());
     }
     println!(
-        "{}: {} levels, {} regions, {} lifts",
+        "{}: {} levels, {} regions, {} lifts and stairs",
         file.display(),
         b.levels().len(),
         b.regions().len(),
@@ -75,7 +77,8 @@ pub fn regions(file: &Path, options: &LoadOptions, as_json: bool) -> anyhow::Res
     for p in b.portals() {
         let levels: Vec<&str> = p.stops.iter().map(|s| b.levels()[s.level].name.as_str()).collect();
         println!(
-            "lift {}: {} (a ride: {:.0} m + {:.0} m per level, as walking)",
+            "{} {}: {} (a ride: {:.0} m + {:.0} m per level, as walking)",
+            kind_name(p.kind),
             p.name,
             levels.join(", "),
             p.board_cost_m,
@@ -83,6 +86,71 @@ pub fn regions(file: &Path, options: &LoadOptions, as_json: bool) -> anyhow::Res
         );
     }
     Ok(())
+}
+
+/// `predict` on a building: the building-wide belief (Eq. 7/8 over every level's regions,
+/// paths through the portals) of a person on `--level`, as `predict --json` with each
+/// region's `level` and `level_region`.
+pub fn predict(file: &Path, args: &super::predict::Args) -> anyhow::Result<()> {
+    let loaded = load_building(file, &args.scenario.options(), PortalCosts::default())?;
+    let b = &loaded.building;
+    let level_index = |name: &str| {
+        b.levels().iter().position(|l| l.name == name).ok_or_else(|| {
+            let names: Vec<&str> = b.levels().iter().map(|l| l.name.as_str()).collect();
+            anyhow::anyhow!("no level `{name}` in {} (levels: {})", file.display(), names.join(", "))
+        })
+    };
+    let level = args.level.as_deref().map(level_index).transpose()?.unwrap_or(0);
+    let scenario = &b.levels()[level].scenario;
+    let pose = super::common::parse_pose(&args.pose, scenario)?;
+    let last = match args.last_object.as_deref() {
+        None => None,
+        Some(object) => {
+            let (id, on) = match object.rsplit_once('@') {
+                Some((id, name)) => (id, level_index(name)?),
+                None => (object, level),
+            };
+            let local = super::common::last_region(Some(id), &b.levels()[on].scenario)?;
+            local.map(|r| b.global_region(on, r))
+        }
+    };
+    let belief = b.belief(&scenario.settings.likelihood, level, &pose, last);
+    let mut doc = super::predict::predict_json(&pose, last, &belief);
+    doc["level"] = json!(b.levels()[level].name);
+    for region in doc["regions"].as_array_mut().expect("predict_json lists regions") {
+        let id = RegionId(region["id"].as_u64().expect("a region id") as u32);
+        let (on, local) = b.region_level(id);
+        region["level"] = json!(b.levels()[on].name);
+        region["level_region"] = json!(local.0);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+        return Ok(());
+    }
+    println!("on level {} of {}; L: the path through the lifts and stairs", b.levels()[level].name, file.display());
+    println!("{:>3}  {:>5}  {:>11}  {:>8}  {:>9}  classes", "id", "level", "probability", "L [m]", "Δa [rad]");
+    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+    for r in belief.ranked() {
+        let (on, _) = b.region_level(r.region);
+        println!(
+            "{:>3}  {:>5}  {:>11.4}  {:>8}  {:>9}  {}",
+            r.region.0,
+            b.levels()[on].name,
+            r.probability,
+            fmt(r.path_length_m),
+            fmt(r.heading_error_rad),
+            b.regions()[r.region.index()].classes.join(",")
+        );
+    }
+    Ok(())
+}
+
+/// A portal's kind as `regions` names it: `lift` or `stairs`.
+fn kind_name(kind: PortalKind) -> &'static str {
+    match kind {
+        PortalKind::Lift => "lift",
+        PortalKind::Stairs => "stairs",
+    }
 }
 
 /// `eval` on a building: the cross-level benchmark's table, and its JSON.

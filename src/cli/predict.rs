@@ -1,4 +1,5 @@
-//! `foresight predict DIR --pose X,Y,THETA [--last-object ID] [--json]`: one belief.
+//! `foresight predict DIR --pose X,Y,THETA [--last-object ID] [--json]`: one belief; on a
+//! whole building (`--level NAME`), the belief over every level's regions.
 
 use super::common::{last_region, parse_pose, ScenarioArgs};
 use foresight::core::belief::Belief;
@@ -13,9 +14,13 @@ pub struct Args {
     /// The person's pose in the map frame: X,Y,THETA (metres, radians).
     #[arg(long, allow_hyphen_values = true)]
     pub pose: String,
-    /// Id of the object the person last interacted with (Eq. 7); absent: Eq. 8.
+    /// Id of the object the person last interacted with (Eq. 7); absent: Eq. 8. On a whole
+    /// building, an object of the person's level, or `ID@LEVEL` for another level's.
     #[arg(long)]
     pub last_object: Option<String>,
+    /// On a whole building: the level the person is on (default: the building's first).
+    #[arg(long)]
+    pub level: Option<String>,
     #[arg(long)]
     pub json: bool,
 }
@@ -45,6 +50,14 @@ pub fn predict_json(pose: &Pose, last: Option<RegionId>, belief: &Belief) -> ser
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(file) = super::building::whole_building(&args.scenario.dir) {
+        return super::building::predict(&file, &args);
+    }
+    anyhow::ensure!(
+        args.level.is_none(),
+        "--level is for a whole building; {} is one map (DIR@LEVEL names a building's level alone)",
+        args.scenario.dir.display()
+    );
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
     let pose = parse_pose(&args.pose, s)?;

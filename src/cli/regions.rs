@@ -43,8 +43,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let loaded = args.scenario.load()?;
     let s = &loaded.scenario;
     if args.json {
-        let level = foresight::files::scenario::building_source(&args.scenario.dir).and_then(|(_, level)| level);
-        println!("{}", serde_json::to_string_pretty(&regions_json(s, level.as_deref()))?);
+        println!("{}", serde_json::to_string_pretty(&regions_json(s, loaded.level.as_deref()))?);
         return Ok(());
     }
     println!("{} objects in {} activity regions ({})", s.objects.len(), s.regions.len(), args.scenario.dir.display());

@@ -1,14 +1,28 @@
-//! An Open-RMF building as a foresight [`Building`]: each level a scenario
-//! (`ScenarioFiles::from_building`), each lift a portal that stops at its cabin on every
-//! level it serves, with ride costs from [`PortalCosts`].
+//! A building file as a foresight [`Building`]: an Open-RMF `.building.yaml` (each level
+//! rasterised into a scenario, each lift a portal that stops at its cabin on every level it
+//! serves) or foresight's own `building.yaml` ([`super::building_yaml`]: levels that are
+//! scenario directories, lifts and stairs). Lift costs the file does not give come from
+//! [`PortalCosts`].
 
+use super::building_yaml::{BuildingYaml, BUILDING_YAML};
 use super::error::LoadError;
-use super::rmf_building::RmfBuilding;
+use super::rmf_building::{file_named, is_rmf_file_name, RmfBuilding};
 use super::scenario::{build_scenario, LoadOptions, ScenarioFiles};
 use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
 use foresight_core::model::{InteractionModel, TransitionCounts};
 use nalgebra::Point2;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The building file of `path`, of either format: the file itself (`*.building.yaml` or
+/// `building.yaml`), or the only one in the directory `path` when that holds no `map.yaml`.
+pub fn building_file(path: &Path) -> Option<PathBuf> {
+    file_named(path, |name| name == BUILDING_YAML || is_rmf_file_name(name))
+}
+
+/// Whether `file` (a [`building_file`]) is foresight's own format rather than Open-RMF's.
+pub(crate) fn is_own_format(file: &Path) -> bool {
+    file.file_name().is_some_and(|n| n == BUILDING_YAML)
+}
 
 /// What a lift ride costs, as metres of walking: (wait + seconds per level × levels) ×
 /// walking speed.
@@ -28,29 +42,39 @@ impl Default for PortalCosts {
     }
 }
 
-/// A building loaded: the predictor's building, the file's contents, the model's counts.
+/// A building loaded: the predictor's building and the model's counts.
 #[derive(Debug)]
 pub struct LoadedBuilding {
     pub building: Building,
-    pub rmf: RmfBuilding,
     pub counts: TransitionCounts,
 }
 
-/// Loads every level of the `.building.yaml` at `file` as a scenario (with `options`, as
-/// `load_scenario` loads a directory) and joins them by its lifts.
+/// Loads every level of the building file `file` ([`building_file`]) as a scenario (with
+/// `options`, as `load_scenario` loads a directory) and joins them by its portals.
 pub fn load_building(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LoadedBuilding, LoadError> {
-    let rmf = RmfBuilding::load(file)?;
-    let mut levels = Vec::new();
-    let mut counts = None;
-    for level in &rmf.levels {
-        let loaded = build_scenario(ScenarioFiles::from_building_level(&rmf, &level.name)?, options)?;
-        counts.get_or_insert(loaded.counts);
-        levels.push(BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario: loaded.scenario });
-    }
-    let counts = counts.expect("a building has levels");
+    let (levels, portals) =
+        if is_own_format(file) { own_levels(file, options, costs)? } else { rmf_levels(file, options, costs)? };
+    let (levels, counts): (Vec<BuildingLevel>, Vec<TransitionCounts>) = levels.into_iter().unzip();
+    let counts = counts.into_iter().next().expect("a building has levels");
     let classes: Vec<String> = levels.iter().flat_map(|l| l.scenario.objects.iter().map(|o| o.class.clone())).collect();
     let model = InteractionModel::new(&counts, options.alpha, classes.iter().map(String::as_str))
         .map_err(|e| LoadError::invalid(file, e.to_string()))?;
+    let building = Building::new(levels, portals, &model).map_err(|e| LoadError::invalid(file, e.to_string()))?;
+    Ok(LoadedBuilding { building, counts })
+}
+
+/// Each level with the model counts it was loaded with (one model for the building: the
+/// same counts on every level), and the portals.
+type LevelsAndPortals = (Vec<(BuildingLevel, TransitionCounts)>, Vec<Portal>);
+
+fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
+    let rmf = RmfBuilding::load(file)?;
+    let mut levels = Vec::new();
+    for level in &rmf.levels {
+        let loaded = build_scenario(ScenarioFiles::from_building_level(&rmf, &level.name)?, options)?;
+        let scenario = loaded.scenario;
+        levels.push((BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario }, loaded.counts));
+    }
     let portals = rmf
         .lifts
         .iter()
@@ -67,6 +91,21 @@ pub fn load_building(file: &Path, options: &LoadOptions, costs: PortalCosts) -> 
             per_level_cost_m: costs.lift_s_per_level * costs.walking_speed_mps,
         })
         .collect();
-    let building = Building::new(levels, portals, &model).map_err(|e| LoadError::invalid(file, e.to_string()))?;
-    Ok(LoadedBuilding { building, rmf, counts })
+    Ok((levels, portals))
+}
+
+fn own_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
+    let yaml = BuildingYaml::load(file)?;
+    let mut levels = Vec::new();
+    for level in &yaml.levels {
+        let loaded = build_scenario(ScenarioFiles::from_building_yaml_level(&yaml, &level.name)?, options)?;
+        let scenario = loaded.scenario;
+        levels.push((BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario }, loaded.counts));
+    }
+    let portals = yaml
+        .portals
+        .iter()
+        .map(|p| p.portal(costs.lift_wait_s, costs.lift_s_per_level, costs.walking_speed_mps))
+        .collect();
+    Ok((levels, portals))
 }

@@ -2,6 +2,7 @@
 //! core types, with errors that name the file and the line, field or object; and the
 //! scenario writer for generated floors.
 pub mod building;
+pub mod building_yaml;
 pub mod csv_tables;
 mod error;
 pub mod map;

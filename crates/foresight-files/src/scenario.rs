@@ -149,10 +149,37 @@ impl ScenarioFiles {
     /// every command, recording and replay reads a level as it reads a directory. Models
     /// are mapped through `rmf_models.csv` beside the building file, else the built-in
     /// mapping; the scenario's model is `interaction_model.csv` beside it, if any.
+    /// Foresight's own `building.yaml` ([`super::building_yaml`]) gives its level's directory,
+    /// read as any scenario directory, with the building's model.
     pub(crate) fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
+        if super::building::is_own_format(file) {
+            let building = super::building_yaml::BuildingYaml::load(file)?;
+            let level = level.unwrap_or(&building.levels[0].name).to_owned();
+            return Self::from_building_yaml_level(&building, &level);
+        }
         let building = super::rmf_building::RmfBuilding::load(file)?;
         let level = level.unwrap_or(&building.levels[0].name).to_owned();
         Self::from_building_level(&building, &level)
+    }
+
+    /// Level `level` of foresight's own building file already read: its scenario directory,
+    /// named as the level, with the building's model (`interaction_model.csv` beside the
+    /// building file) in place of a level's own, which the building file refuses.
+    pub(crate) fn from_building_yaml_level(
+        building: &super::building_yaml::BuildingYaml,
+        level: &str,
+    ) -> Result<Self, LoadError> {
+        let entry = building.level(level).ok_or_else(|| {
+            let names: Vec<&str> = building.levels.iter().map(|l| l.name.as_str()).collect();
+            LoadError::invalid(&building.path, format!("no level `{level}` (levels: {})", names.join(", ")))
+        })?;
+        let mut files = Self::read_dir(&entry.dir)?;
+        files.model = match &building.model {
+            Some(p) => Some((p.clone(), read_text(p)?)),
+            None => None,
+        };
+        files.level = Some(level.to_owned());
+        Ok(files)
     }
 
     /// [`Self::from_building`] of a building already read (every level of one building is
@@ -191,16 +218,18 @@ impl ScenarioFiles {
     }
 }
 
-/// Where `path` names an Open-RMF building: the `.building.yaml` itself or a directory
-/// holding exactly one (and no `map.yaml`), optionally followed by `@LEVEL`
+/// Where `path` names a building: an Open-RMF `.building.yaml` or foresight's own
+/// `building.yaml` itself, or a directory holding exactly one (and no `map.yaml`)
+/// ([`super::building::building_file`]), optionally followed by `@LEVEL`
 /// (`../shared/maps/rmf_hotel@L2`). Returns the file and the level asked for.
 pub fn building_source(path: &Path) -> Option<(PathBuf, Option<String>)> {
+    use super::building::building_file;
     if path.exists() {
-        return super::rmf_building::building_file(path).map(|f| (f, None));
+        return building_file(path).map(|f| (f, None));
     }
     let text = path.to_str()?;
     let (base, level) = text.rsplit_once('@')?;
-    super::rmf_building::building_file(Path::new(base)).map(|f| (f, Some(level.to_owned())))
+    building_file(Path::new(base)).map(|f| (f, Some(level.to_owned())))
 }
 
 /// The name that stands for the built-in demo building.
