@@ -36,6 +36,9 @@ pub enum RenderError {
 pub struct Scene {
     /// Per region, the summed probability over the people (empty: regions unshaded).
     pub region_mass: Vec<f64>,
+    /// The mass shaded darkest; `None`: the largest of `region_mass` (pictures of a
+    /// building's levels side by side share the building's largest).
+    pub mass_scale: Option<f64>,
     pub people: Vec<PersonMark>,
     pub robots: Vec<RobotMark>,
     /// Ways drawn in green (the path to the most likely region).
@@ -72,6 +75,7 @@ impl Scene {
             robots: vec![],
             paths: path.map(|p| p.iter().map(|&c| s.grid.center(c)).collect()).into_iter().collect(),
             title: None,
+            mass_scale: None,
         }
     }
 
@@ -102,7 +106,7 @@ impl Scene {
                 target: placement.and_then(|p| p.target).map(|t| Point2::new(t.x, t.y)),
             })
             .collect();
-        Scene { region_mass, people, robots, paths: vec![], title: None }
+        Scene { region_mass, people, robots, paths: vec![], title: None, mass_scale: None }
     }
 }
 
@@ -153,6 +157,48 @@ pub fn render_svg(s: &Scenario, observation: Option<(&Pose, &Belief)>) -> String
     scene_svg(s, &scene, true)
 }
 
+/// Pixels between two levels drawn side by side.
+pub const LEVEL_GAP_PX: f64 = 20.0;
+
+/// Where pictures of the given sizes go side by side, left to right, [`LEVEL_GAP_PX`]
+/// apart, top-aligned: each one's x offset, and the whole picture's size.
+struct SideBySide {
+    offsets: Vec<f64>,
+    width: f64,
+    height: f64,
+}
+
+fn side_by_side(sizes: impl Iterator<Item = (f64, f64)>) -> SideBySide {
+    let mut placed = SideBySide { offsets: Vec::new(), width: 0.0, height: 0.0 };
+    for (w, h) in sizes {
+        if !placed.offsets.is_empty() {
+            placed.width += LEVEL_GAP_PX;
+        }
+        placed.offsets.push(placed.width);
+        placed.width += w;
+        placed.height = placed.height.max(h);
+    }
+    placed
+}
+
+/// Several levels side by side (a building's, each with its own scene), as one SVG: each
+/// level is [`scene_svg`]'s picture of it, nested at its offset.
+pub fn levels_svg(levels: &[(&Scenario, &Scene)]) -> String {
+    let placed = side_by_side(levels.iter().map(|(s, _)| picture_size(s)));
+    let (w, h) = (placed.width, placed.height);
+    let mut svg = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.1} {h:.1}\" font-family=\"sans-serif\">\n"
+    );
+    for (&(s, scene), x) in levels.iter().zip(&placed.offsets) {
+        let level = scene_svg(s, scene, true);
+        let nested =
+            level.strip_prefix("<svg ").map_or(level.clone(), |rest| format!("<svg x=\"{x:.1}\" y=\"0\" {rest}"));
+        svg.push_str(&nested);
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
+
 /// Draws the scenario and `scene`; `with_map` embeds the map as an image (the
 /// [`Rasterizer`] draws it itself).
 pub fn scene_svg(s: &Scenario, scene: &Scene, with_map: bool) -> String {
@@ -173,7 +219,7 @@ pub fn scene_svg(s: &Scenario, scene: &Scene, with_map: bool) -> String {
     }
     let shaded = !scene.region_mass.is_empty();
     let mass = |i: usize| scene.region_mass.get(i).copied().unwrap_or(0.0);
-    let max_m = (0..s.regions.len()).map(mass).fold(0.0, f64::max).max(1e-12);
+    let max_m = scene.mass_scale.unwrap_or_else(|| (0..s.regions.len()).map(mass).fold(0.0, f64::max)).max(1e-12);
     for r in &s.regions {
         let (x0, y1) = f.px(r.bbox.min);
         let (x1, y0) = f.px(r.bbox.max);
@@ -299,18 +345,31 @@ impl Rasterizer {
 
     /// The picture of `scene` as a PNG file's bytes ([`picture_size`], rounded).
     pub fn png(&self, s: &Scenario, scene: &Scene) -> Result<Vec<u8>, RenderError> {
-        let (w, h) = picture_size(s);
-        let (width, height) = (w.round() as u32, h.round() as u32);
-        let too_large = RenderError::TooLarge { width, height };
+        self.levels_png(&[(s, scene)])
+    }
+
+    /// The pictures of several levels side by side as one PNG, as [`levels_svg`] lays
+    /// them out: each level drawn as [`Self::png`] draws it, at its offset.
+    pub fn levels_png(&self, levels: &[(&Scenario, &Scene)]) -> Result<Vec<u8>, RenderError> {
+        let placed = side_by_side(levels.iter().map(|(s, _)| picture_size(s)));
+        let (width, height) = (placed.width.round() as u32, placed.height.round() as u32);
+        let too_large = || RenderError::TooLarge { width, height };
         if u64::from(width) * u64::from(height) > 400_000_000 {
-            return Err(too_large);
+            return Err(too_large());
         }
-        let mut pixmap = tiny_skia::Pixmap::new(width.max(1), height.max(1)).ok_or(too_large)?;
-        self.draw_map(s, &mut pixmap);
-        let tree = usvg::Tree::from_str(&scene_svg(s, scene, false), &self.options)
-            .map_err(|e| RenderError::Svg(e.to_string()))?;
-        resvg::render(&tree, tiny_skia::Transform::identity(), &mut pixmap.as_mut());
-        pixmap.encode_png().map_err(|e| RenderError::Png(e.to_string()))
+        let mut picture = tiny_skia::Pixmap::new(width.max(1), height.max(1)).ok_or_else(too_large)?;
+        for (&(s, scene), &x) in levels.iter().zip(&placed.offsets) {
+            let (w, h) = picture_size(s);
+            let mut pixmap =
+                tiny_skia::Pixmap::new((w.round() as u32).max(1), (h.round() as u32).max(1)).ok_or_else(too_large)?;
+            self.draw_map(s, &mut pixmap);
+            let tree = usvg::Tree::from_str(&scene_svg(s, scene, false), &self.options)
+                .map_err(|e| RenderError::Svg(e.to_string()))?;
+            resvg::render(&tree, tiny_skia::Transform::identity(), &mut pixmap.as_mut());
+            let paint = tiny_skia::PixmapPaint::default();
+            picture.draw_pixmap(x.round() as i32, 0, pixmap.as_ref(), &paint, tiny_skia::Transform::identity(), None);
+        }
+        picture.encode_png().map_err(|e| RenderError::Png(e.to_string()))
     }
 
     /// The map's cells, scaled without smoothing (as the SVG's pixelated image).

@@ -100,6 +100,30 @@ fn foresights_own_building_yaml_is_a_building_its_paths_through_the_lift() {
     let sofa = regions.iter().find(|r| r["level"] == "L2" && r["objects"][0] == "sofa_1").unwrap();
     assert_eq!(after["last_region"], sofa["id"]);
 
+    // render: both levels side by side, each as it is drawn alone, 20 px apart; the
+    // levels' shares of the belief add up to one.
+    let png_size = |args: &[&str]| {
+        let out = foresight(args);
+        assert!(out.status.success(), "{args:?}: {}", stderr(&out));
+        let bytes = std::fs::read(args[args.len() - 1]).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG"));
+        (u32::from_be_bytes(bytes[16..20].try_into().unwrap()), u32::from_be_bytes(bytes[20..24].try_into().unwrap()))
+    };
+    let picture = |name: &str| path_str(&site.path().join(name));
+    let both = png_size(&["render", &dir, "--level", "L1", "--pose", "1.5,3.0,0.0", "--out", &picture("both.png")]);
+    let l1 = png_size(&["render", &format!("{dir}@L1"), "--out", &picture("l1.png")]);
+    let l2 = png_size(&["render", &format!("{dir}@L2"), "--out", &picture("l2.png")]);
+    assert_eq!(both, (l1.0 + 20 + l2.0, l1.1.max(l2.1)));
+    let out = foresight(&["render", &dir, "--level", "L1", "--pose", "1.5,3.0,0.0", "--out", &picture("both.svg")]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(site.path().join("both.svg")).unwrap();
+    let share = |level: &str| -> f64 {
+        let title = format!("level {level}: ");
+        let at = svg.find(&title).unwrap_or_else(|| panic!("no title of {level}")) + title.len();
+        svg[at..].split(' ').next().unwrap().parse().unwrap()
+    };
+    assert!((share("L1") + share("L2") - 1.0).abs() <= 0.011, "{} + {}", share("L1"), share("L2"));
+
     // eval: walks to the classes only L2 has ride the lift.
     let out_json = site.path().join("eval.json");
     let out = foresight(&["eval", &dir, "--walks", "40", "--json", &path_str(&out_json)]);

@@ -2,14 +2,16 @@
 //! `building.yaml`, or a directory holding one, without `@LEVEL`): `regions` lists every level's regions, `eval` runs the benchmark
 //! across levels ([`foresight::eval::building`]).
 
-use foresight::core::building::PortalKind;
+use foresight::core::building::{Building, PortalKind};
 use foresight::core::regions::RegionId;
+use foresight::core::scenario::Scenario;
 use foresight::eval::behaviour::Behaviour;
 use foresight::eval::building::{evaluate, sample_walks, BuildingReport, METHODS};
 use foresight::eval::metrics::top_k;
 use foresight::files::building::{load_building, PortalCosts};
 use foresight::files::scenario::building_source;
 use foresight::files::LoadOptions;
+use foresight::render::{PersonMark, Rasterizer, Scene};
 use rand::SeedableRng;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -88,32 +90,54 @@ pub fn regions(file: &Path, options: &LoadOptions, as_json: bool) -> anyhow::Res
     Ok(())
 }
 
-/// `predict` on a building: the building-wide belief (Eq. 7/8 over every level's regions,
-/// paths through the portals) of a person on `--level`, as `predict --json` with each
-/// region's `level` and `level_region`.
-pub fn predict(file: &Path, args: &super::predict::Args) -> anyhow::Result<()> {
-    let loaded = load_building(file, &args.scenario.options(), PortalCosts::default())?;
-    let b = &loaded.building;
-    let level_index = |name: &str| {
-        b.levels().iter().position(|l| l.name == name).ok_or_else(|| {
-            let names: Vec<&str> = b.levels().iter().map(|l| l.name.as_str()).collect();
-            anyhow::anyhow!("no level `{name}` in {} (levels: {})", file.display(), names.join(", "))
-        })
-    };
-    let level = args.level.as_deref().map(level_index).transpose()?.unwrap_or(0);
-    let scenario = &b.levels()[level].scenario;
-    let pose = super::common::parse_pose(&args.pose, scenario)?;
-    let last = match args.last_object.as_deref() {
+/// A person of the building as the command line names them: their level (`--level`,
+/// default the first), pose, and last region (building-wide; `--last-object ID` on their
+/// level, `ID@LEVEL` on another).
+struct Person {
+    level: usize,
+    pose: foresight::core::geometry::Pose,
+    last: Option<RegionId>,
+}
+
+/// The index of the level named `name`, or an error listing the levels.
+fn level_index(b: &Building, file: &Path, name: &str) -> anyhow::Result<usize> {
+    b.levels().iter().position(|l| l.name == name).ok_or_else(|| {
+        let names: Vec<&str> = b.levels().iter().map(|l| l.name.as_str()).collect();
+        anyhow::anyhow!("no level `{name}` in {} (levels: {})", file.display(), names.join(", "))
+    })
+}
+
+fn person(
+    b: &Building,
+    file: &Path,
+    level: Option<&str>,
+    pose: &str,
+    last_object: Option<&str>,
+) -> anyhow::Result<Person> {
+    let level = level.map(|name| level_index(b, file, name)).transpose()?.unwrap_or(0);
+    let pose = super::common::parse_pose(pose, &b.levels()[level].scenario)?;
+    let last = match last_object {
         None => None,
         Some(object) => {
             let (id, on) = match object.rsplit_once('@') {
-                Some((id, name)) => (id, level_index(name)?),
+                Some((id, name)) => (id, level_index(b, file, name)?),
                 None => (object, level),
             };
             let local = super::common::last_region(Some(id), &b.levels()[on].scenario)?;
             local.map(|r| b.global_region(on, r))
         }
     };
+    Ok(Person { level, pose, last })
+}
+
+/// `predict` on a building: the building-wide belief (Eq. 7/8 over every level's regions,
+/// paths through the portals) of a person on `--level`, as `predict --json` with each
+/// region's `level` and `level_region`.
+pub fn predict(file: &Path, args: &super::predict::Args) -> anyhow::Result<()> {
+    let loaded = load_building(file, &args.scenario.options(), PortalCosts::default())?;
+    let b = &loaded.building;
+    let Person { level, pose, last } = person(b, file, args.level.as_deref(), &args.pose, args.last_object.as_deref())?;
+    let scenario = &b.levels()[level].scenario;
     let belief = b.belief(&scenario.settings.likelihood, level, &pose, last);
     let mut doc = super::predict::predict_json(&pose, last, &belief);
     doc["level"] = json!(b.levels()[level].name);
@@ -143,6 +167,45 @@ pub fn predict(file: &Path, args: &super::predict::Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// `render` on a building: every level side by side, left to right in the file's order;
+/// with `--pose`, the building-wide belief of a person on `--level` shaded on every level
+/// on one scale, the person and their path to the most likely region when it is on their
+/// level.
+pub fn render(file: &Path, args: &super::render::Args, options: &LoadOptions) -> anyhow::Result<Vec<u8>> {
+    let loaded = load_building(file, options, PortalCosts::default())?;
+    let b = &loaded.building;
+    let mut scenes: Vec<Scene> =
+        b.levels().iter().map(|l| Scene { title: Some(format!("level {}", l.name)), ..Scene::default() }).collect();
+    if let Some(pose) = &args.pose {
+        let Person { level, pose, last } = person(b, file, args.level.as_deref(), pose, args.last_object.as_deref())?;
+        let belief = b.belief(&b.levels()[level].scenario.settings.likelihood, level, &pose, last);
+        let scale = belief.regions.iter().map(|r| r.probability).fold(0.0, f64::max);
+        for (l, scene) in scenes.iter_mut().enumerate() {
+            let regions = b.levels()[l].scenario.regions.len();
+            scene.region_mass = (0..regions)
+                .map(|r| belief.regions[b.global_region(l, RegionId(r as u32)).index()].probability)
+                .collect();
+            scene.mass_scale = Some(scale);
+            let mass: f64 = scene.region_mass.iter().sum();
+            scene.title = Some(format!("level {}: {mass:.2} of the belief", b.levels()[l].name));
+        }
+        let s = &b.levels()[level].scenario;
+        let here = &mut scenes[level];
+        here.people.push(PersonMark { pose, goal: None });
+        let best = belief.most_likely().map(|r| b.region_level(r)).filter(|&(l, _)| l == level);
+        let path = best.and_then(|(_, r)| {
+            s.start_cell(pose.position()).and_then(|c| s.field(r)?.path(&s.grid, s.free_index(), c))
+        });
+        here.paths.extend(path.map(|p| p.iter().map(|&c| s.grid.center(c)).collect()));
+        here.title = here.title.take().map(|t| format!("{t} (the person)"));
+    } else {
+        anyhow::ensure!(args.level.is_none() && args.last_object.is_none(), "--level and --last-object need --pose");
+    }
+    let levels: Vec<(&Scenario, &Scene)> = b.levels().iter().map(|l| &l.scenario).zip(&scenes).collect();
+    let png = args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    Ok(if png { Rasterizer::new().levels_png(&levels)? } else { foresight::render::levels_svg(&levels).into_bytes() })
 }
 
 /// A portal's kind as `regions` names it: `lift` or `stairs`.

@@ -30,6 +30,10 @@ pub struct Args {
     pub pose: Option<String>,
     #[arg(long, conflicts_with = "from")]
     pub last_object: Option<String>,
+    /// On a whole building (every level drawn side by side): the level of `--pose`
+    /// (default: the building's first); `--last-object ID@LEVEL` names another level's.
+    #[arg(long, conflicts_with = "from")]
+    pub level: Option<String>,
     /// A recording (MCAP) to draw, one PNG per `--every` into the directory `--out`.
     #[arg(long)]
     pub from: Option<PathBuf>,
@@ -49,6 +53,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let dir = args.dir.clone().context("a scenario directory is needed")?;
     let scenario =
         ScenarioArgs { dir, model: args.model.clone(), alpha: 1.0, geodesic_regions: false, geodesic_placement: false };
+    let bytes = match super::building::whole_building(&scenario.dir) {
+        Some(file) => super::building::render(&file, &args, &scenario.options())?,
+        None => one_map(&args, &scenario)?,
+    };
+    std::fs::write(&args.out, bytes).with_context(|| format!("{}: cannot write", args.out.display()))?;
+    println!("wrote {}", args.out.display());
+    Ok(())
+}
+
+/// The picture of one map (a scenario directory, or a building's level alone).
+fn one_map(args: &Args, scenario: &ScenarioArgs) -> anyhow::Result<Vec<u8>> {
+    anyhow::ensure!(args.level.is_none(), "--level is for a whole building; DIR@LEVEL draws a building's level alone");
     let loaded = scenario.load()?;
     let s = &loaded.scenario;
     let last = last_region(args.last_object.as_deref(), s)?;
@@ -60,14 +76,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => Scene::default(),
     };
     let png = args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let bytes = if png {
-        Rasterizer::new().png(s, &scene)?
-    } else {
-        foresight::render::scene_svg(s, &scene, true).into_bytes()
-    };
-    std::fs::write(&args.out, bytes).with_context(|| format!("{}: cannot write", args.out.display()))?;
-    println!("wrote {}", args.out.display());
-    Ok(())
+    Ok(if png { Rasterizer::new().png(s, &scene)? } else { foresight::render::scene_svg(s, &scene, true).into_bytes() })
 }
 
 /// `1s`, `500ms`, `2.5s`, `2` (seconds): positive and at most a day.
