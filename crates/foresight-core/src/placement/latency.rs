@@ -261,6 +261,7 @@ pub fn place_for_latency(
     // current one. The top bound is recomputed when the person was served since, and
     // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
     let drives = goal_drives(&terms, &of_person, &waypoints, travel, settings.robot_speed_mps);
+    let v = settings.robot_speed_mps;
     // Robot `r` at person `k`'s waypoint `i`: the latency of each of the person's terms.
     let latencies = |r: usize, k: usize, i: usize| {
         let (w, robot, terms) = (waypoints[k][i], &at[r], &terms);
@@ -274,8 +275,22 @@ pub fn place_for_latency(
             .zip(drive)
             .map(move |(j, drive_s)| (j, latency_reached(robot, w, &terms[j], reach, drive_s, people, settings)))
     };
+    // The gain of [`latencies`] against `best`: the greedy's inner loop, with a goal
+    // waypoint's arrival time divided out once rather than per term (the same operations
+    // on the same values as `latency_reached`, so the same bits).
     let gain = |r: usize, k: usize, i: usize, best: &[f64]| -> f64 {
-        latencies(r, k, i).map(|(j, l)| terms[j].weight * (best[j] - l).max(0.0)).sum()
+        let of = |j: usize, l: f64| terms[j].weight * (best[j] - l).max(0.0);
+        match waypoints[k][i] {
+            Waypoint::Goal(h) => {
+                let arrive_s = at[r].to_goal[h] / v;
+                of_person[k]
+                    .clone()
+                    .zip(&drives[k][i])
+                    .map(|(j, &drive_s)| of(j, (drive_s + (arrive_s - terms[j].eta_s).max(0.0)).min(UNSERVED_S)))
+                    .sum()
+            }
+            _ => latencies(r, k, i).map(|(j, l)| of(j, l)).sum(),
+        }
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
     // on ties, as the plain greedy's scan), so the heap holds robots × people entries.
@@ -289,11 +304,21 @@ pub fn place_for_latency(
         }
         top
     };
+    // The first bounds need not be exact, only at least the exact gain (then the loop below
+    // evaluates a pair exactly when its bound comes to the top, as it does a stale one):
+    // [`gain_bound`], a few operations per term where the exact best waypoint takes one
+    // pass over the terms per waypoint. Most pairs never come to the top.
     let mut served_times = vec![0usize; people.len()];
     // Collected as a vector in (robot, person) order and heapified, as `BinaryHeap::from`.
+    let tables: Vec<BoundTables> =
+        (0..people.len()).map(|k| BoundTables::of(&waypoints[k], &terms[of_person[k].clone()], &drives[k])).collect();
     let mut heap: std::collections::BinaryHeap<Bound> = (0..robots.len())
         .flat_map(|r| (0..people.len()).map(move |k| (r, k)))
-        .filter_map(|(r, k)| best_waypoint(r, k, &best).map(|(gain, i)| Bound { gain, r, k, i, version: 0 }))
+        .filter_map(|(r, k)| {
+            let mine = &terms[of_person[k].clone()];
+            let gain = gain_bound(&at[r], &waypoints[k], mine, &tables[k], people, k, settings);
+            (gain > 0.0).then_some(Bound { gain, r, k, i: 0, version: UNEVALUATED })
+        })
         .collect();
     let mut left = robots.len();
     while left > 0 {
@@ -323,6 +348,72 @@ pub fn place_for_latency(
         .enumerate()
         .map(|(r, &position)| served.target(r, position, chosen[r], people, travel, settings))
         .collect()
+}
+
+/// The version of a [`Bound`] that was never evaluated exactly: unlike every person's
+/// count of assignments, so the loop evaluates it when it comes to the top.
+const UNEVALUATED: usize = usize::MAX;
+
+/// What [`gain_bound`] needs of a person's goal waypoints beyond the robot's arrival
+/// times, the same for every robot (built once a round, [`BoundTables::of`]): per term,
+/// the waypoint at the term's own goal, if there is one, and the shortest drive from any
+/// other goal waypoint to the term's goal.
+struct BoundTables {
+    own: Vec<Option<usize>>,
+    other_drive_s: Vec<f64>,
+}
+
+impl BoundTables {
+    fn of(waypoints: &[Waypoint], terms: &[Term], drives: &[Vec<f64>]) -> Self {
+        let own: Vec<Option<usize>> =
+            terms.iter().map(|t| waypoints.iter().position(|w| *w == Waypoint::Goal(t.goal))).collect();
+        let other_drive_s = (0..terms.len())
+            .map(|j| {
+                (0..waypoints.len())
+                    .filter(|&i| matches!(waypoints[i], Waypoint::Goal(_)) && own[j] != Some(i))
+                    .map(|i| drives[i][j])
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        Self { own, other_drive_s }
+    }
+}
+
+/// An upper bound of the best gain of robot `r` for person `k` (their `waypoints` and
+/// `terms`, no robot given to them yet: every term's best is [`UNSERVED_S`]), with a
+/// term's latency bounded below by its least over the waypoints: at the term's own goal,
+/// the latency there; at another goal, no less than the shortest drive from another goal
+/// plus the earliest arrival at any goal less the term's time; following, the latency
+/// itself. Every operation is monotone in its inputs and the terms are summed in the same
+/// order as the exact gain's, so the bound holds in floating point too, not only in the
+/// reals.
+fn gain_bound(
+    r: &RobotAt,
+    waypoints: &[Waypoint],
+    terms: &[Term],
+    tables: &BoundTables,
+    people: &[ArrivalForecast],
+    k: usize,
+    settings: &LatencySettings,
+) -> f64 {
+    let v = settings.robot_speed_mps;
+    let earliest_s = waypoints
+        .iter()
+        .filter_map(|w| if let Waypoint::Goal(h) = *w { Some(r.to_goal[h] / v) } else { None })
+        .fold(f64::INFINITY, f64::min);
+    let follow = waypoints.iter().find(|w| matches!(w, Waypoint::Follow(_))).copied();
+    let reach = follow.map_or(0.0, |_| reach_s(r, &people[k], settings));
+    terms
+        .iter()
+        .enumerate()
+        .map(|(j, t)| {
+            let elsewhere = (tables.other_drive_s[j] + (earliest_s - t.eta_s).max(0.0)).min(UNSERVED_S);
+            let here = tables.own[j]
+                .map_or(f64::INFINITY, |i| latency_reached(r, waypoints[i], t, 0.0, 0.0, people, settings));
+            let following = follow.map_or(f64::INFINITY, |w| latency_reached(r, w, t, reach, 0.0, people, settings));
+            t.weight * (UNSERVED_S - elsewhere.min(here).min(following)).max(0.0)
+        })
+        .sum()
 }
 
 /// Per person and goal waypoint, the drive from the waypoint to each of the person's goals

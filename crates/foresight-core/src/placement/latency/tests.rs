@@ -186,7 +186,12 @@ fn the_greedy_matches_exhaustive_search_on_one_robot() {
 
 /// The plain greedy the lazy one must agree with: every (robot, person, waypoint)
 /// re-evaluated at every pick. Returns each robot's waypoint.
-fn plain_greedy(people: &[ArrivalForecast], robots: &[Point2<f64>], line: &Line) -> Vec<Option<Waypoint>> {
+fn plain_greedy(
+    people: &[ArrivalForecast],
+    robots: &[Point2<f64>],
+    line: &impl TravelDistances,
+    goals: usize,
+) -> Vec<Option<Waypoint>> {
     let s = LatencySettings::default();
     let terms: Vec<Term> = people
         .iter()
@@ -202,8 +207,7 @@ fn plain_greedy(people: &[ArrivalForecast], robots: &[Point2<f64>], line: &Line)
             })
         })
         .collect();
-    let at: Vec<RobotAt> =
-        robots.iter().map(|&r| RobotAt::new(r, &(0..line.0.len()).collect::<Vec<_>>(), line)).collect();
+    let at: Vec<RobotAt> = robots.iter().map(|&r| RobotAt::new(r, &(0..goals).collect::<Vec<_>>(), line)).collect();
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut chosen = vec![None; robots.len()];
     for _ in 0..robots.len() {
@@ -234,35 +238,123 @@ fn plain_greedy(people: &[ArrivalForecast], robots: &[Point2<f64>], line: &Line)
     chosen
 }
 
+/// Random people on `line` (a third of them waiting at a goal, the rest walking to up to
+/// three goals) and robots near it: the instances the greedy's tests draw.
+fn random_instance(
+    rng: &mut impl rand::Rng,
+    line: &Line,
+    people: usize,
+    robots: usize,
+) -> (Vec<ArrivalForecast>, Vec<Point2<f64>>) {
+    let people: Vec<ArrivalForecast> = (0..rng.random_range(1..people))
+        .map(|_| {
+            if rng.random_bool(0.3) {
+                return waiting(rng.random_range(0..8), line);
+            }
+            let raw: Vec<f64> = (0..3).map(|_| rng.random_range(0.01..1.0)).collect();
+            let sum: f64 = raw.iter().sum();
+            let mut goals: Vec<(usize, f64)> = raw.iter().map(|r| (rng.random_range(0..8), r / sum)).collect();
+            goals.sort_by_key(|g| g.0);
+            goals.dedup_by_key(|g| g.0);
+            walker(rng.random_range(0.0..35.0), &goals, line, rng.random_range(0.6..1.4))
+        })
+        .collect();
+    let robots: Vec<Point2<f64>> = (0..rng.random_range(1..robots))
+        .map(|_| Point2::new(rng.random_range(0.0..35.0), rng.random_range(-2.0..2.0)))
+        .collect();
+    (people, robots)
+}
+
+/// [`Line`]'s goals with every drive between two goals free: distances that break the
+/// triangle inequality (as a site's quantised fields may, by a tolerance), so that the
+/// nearest way to a goal's arrival can be through another goal.
+struct Shortcuts(Line);
+
+impl TravelDistances for Shortcuts {
+    fn to_goal(&self, from: Point2<f64>, g: usize) -> f64 {
+        self.0.to_goal(from, g)
+    }
+    fn goal_to_goal(&self, _: usize, _: usize) -> f64 {
+        0.0
+    }
+    fn goal_point(&self, g: usize) -> Option<Point2<f64>> {
+        self.0.goal_point(g)
+    }
+}
+
+#[test]
+fn the_first_bound_of_a_pair_is_at_least_its_best_gain() {
+    let line = Line((0..8).map(|i| f64::from(i) * 5.0).collect());
+    bound_holds(&line, &line);
+    bound_holds(&line, &Shortcuts(Line(line.0.clone())));
+}
+
+fn bound_holds(line: &Line, travel: &impl TravelDistances) {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let s = LatencySettings::default();
+    let mut pairs = 0;
+    for _ in 0..300 {
+        let (people, robots) = random_instance(&mut rng, line, 7, 9);
+        let (terms, of_person) = terms_of(&people, &s);
+        let at = RobotAt::all(&robots, &terms, travel);
+        for r in &at {
+            for (k, person) in people.iter().enumerate() {
+                let goals = of_person[k].clone().map(|j| Waypoint::Goal(terms[j].goal));
+                let waypoints: Vec<Waypoint> = goals.chain(person.followable.then_some(Waypoint::Follow(k))).collect();
+                let mine = &terms[of_person[k].clone()];
+                // The exact gain of each waypoint, with the reference latency.
+                let best = waypoints
+                    .iter()
+                    .map(|&w| {
+                        mine.iter()
+                            .map(|t| t.weight * (UNSERVED_S - latency(r, w, t, &people, travel, &s)).max(0.0))
+                            .sum::<f64>()
+                    })
+                    .fold(0.0, f64::max);
+                let drives: Vec<Vec<f64>> = waypoints
+                    .iter()
+                    .map(|w| match *w {
+                        Waypoint::Goal(h) => {
+                            mine.iter().map(|t| travel.goal_to_goal(h, t.goal) / s.robot_speed_mps).collect()
+                        }
+                        _ => Vec::new(),
+                    })
+                    .collect();
+                let tables = BoundTables::of(&waypoints, mine, &drives);
+                let bound = gain_bound(r, &waypoints, mine, &tables, &people, k, &s);
+                assert!(bound >= best, "bound {bound} below the gain {best}");
+                pairs += 1;
+            }
+        }
+    }
+    assert!(pairs > 1000, "{pairs}");
+}
+
+/// The waypoint [`place_for_latency`] gives each robot (`None`: it stays).
+fn lazy_picks(
+    people: &[ArrivalForecast],
+    robots: &[Point2<f64>],
+    travel: &impl TravelDistances,
+) -> Vec<Option<Waypoint>> {
+    place_for_latency(people, robots, travel, &LatencySettings::default())
+        .iter()
+        .map(|t| (t.waypoint != Waypoint::Stay).then_some(t.waypoint))
+        .collect()
+}
+
 #[test]
 fn the_lazy_greedy_picks_what_the_plain_greedy_picks() {
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
     let line = Line((0..8).map(|i| f64::from(i) * 5.0).collect());
-    for _ in 0..200 {
-        let people: Vec<ArrivalForecast> = (0..rng.random_range(1..7))
-            .map(|_| {
-                if rng.random_bool(0.3) {
-                    return waiting(rng.random_range(0..8), &line);
-                }
-                let raw: Vec<f64> = (0..3).map(|_| rng.random_range(0.01..1.0)).collect();
-                let sum: f64 = raw.iter().sum();
-                let goals: Vec<(usize, f64)> =
-                    raw.iter().map(|r| (rng.random_range(0..8), r / sum)).collect::<Vec<_>>();
-                let mut goals = goals;
-                goals.sort_by_key(|g| g.0);
-                goals.dedup_by_key(|g| g.0);
-                walker(rng.random_range(0.0..35.0), &goals, &line, rng.random_range(0.6..1.4))
-            })
-            .collect();
-        let robots: Vec<Point2<f64>> = (0..rng.random_range(1..9))
-            .map(|_| Point2::new(rng.random_range(0.0..35.0), rng.random_range(-2.0..2.0)))
-            .collect();
-        let lazy: Vec<Option<Waypoint>> = place_for_latency(&people, &robots, &line, &LatencySettings::default())
-            .iter()
-            .map(|t| (t.waypoint != Waypoint::Stay).then_some(t.waypoint))
-            .collect();
-        assert_eq!(lazy, plain_greedy(&people, &robots, &line));
+    for n in 0..300 {
+        // Small instances and some with more people than robots and robots than people.
+        let (people, robots) =
+            if n < 200 { random_instance(&mut rng, &line, 7, 9) } else { random_instance(&mut rng, &line, 14, 16) };
+        assert_eq!(lazy_picks(&people, &robots, &line), plain_greedy(&people, &robots, &line, 8));
+        let shortcuts = Shortcuts(Line(line.0.clone()));
+        assert_eq!(lazy_picks(&people, &robots, &shortcuts), plain_greedy(&people, &robots, &shortcuts, 8));
     }
 }
 
