@@ -266,3 +266,21 @@ fn a_level_is_recorded_with_its_building_and_replays_to_identical_rounds() {
     let counts: Vec<&str> = line.split(": ").nth(1).unwrap().split(';').next().unwrap().split(" of ").collect();
     assert_eq!(counts[0].trim(), counts[1].trim(), "{line}");
 }
+
+#[test]
+fn the_shipped_two_floor_demo_is_the_demo_building_twice_joined_by_a_lift_and_stairs() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo_two_floors");
+    let out = foresight(&["regions", dir, "--json"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let whole: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let out = foresight(&["regions", "demo", "--json"]);
+    let demo: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    let objects = |regions: Vec<&Value>| -> Vec<Value> { regions.iter().map(|r| r["objects"].clone()).collect() };
+    let demo_objects = objects(demo["regions"].as_array().unwrap().iter().collect());
+    for level in ["G", "F1"] {
+        let here = whole["regions"].as_array().unwrap().iter().filter(|r| r["level"] == level).collect();
+        assert_eq!(objects(here), demo_objects, "{level}");
+    }
+    let kinds: Vec<&str> = whole["portals"].as_array().unwrap().iter().map(|p| p["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["lift", "stairs"]);
+}

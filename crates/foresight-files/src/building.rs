@@ -67,14 +67,24 @@ pub fn load_building(file: &Path, options: &LoadOptions, costs: PortalCosts) -> 
 /// same counts on every level), and the portals.
 type LevelsAndPortals = (Vec<(BuildingLevel, TransitionCounts)>, Vec<Portal>);
 
+/// One level of a building, loaded from its files.
+fn level(
+    name: &str,
+    elevation: f64,
+    files: ScenarioFiles,
+    options: &LoadOptions,
+) -> Result<(BuildingLevel, TransitionCounts), LoadError> {
+    let loaded = build_scenario(files, options)?;
+    Ok((BuildingLevel { name: name.to_owned(), elevation, scenario: loaded.scenario }, loaded.counts))
+}
+
 fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
     let rmf = RmfBuilding::load(file)?;
-    let mut levels = Vec::new();
-    for level in &rmf.levels {
-        let loaded = build_scenario(ScenarioFiles::from_building_level(&rmf, &level.name)?, options)?;
-        let scenario = loaded.scenario;
-        levels.push((BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario }, loaded.counts));
-    }
+    let levels = rmf
+        .levels
+        .iter()
+        .map(|l| level(&l.name, l.elevation, ScenarioFiles::from_building_level(&rmf, &l.name)?, options))
+        .collect::<Result<_, _>>()?;
     let portals = rmf
         .lifts
         .iter()
@@ -96,16 +106,11 @@ fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<
 
 fn own_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
     let yaml = BuildingYaml::load(file)?;
-    let mut levels = Vec::new();
-    for level in &yaml.levels {
-        let loaded = build_scenario(ScenarioFiles::from_building_yaml_level(&yaml, &level.name)?, options)?;
-        let scenario = loaded.scenario;
-        levels.push((BuildingLevel { name: level.name.clone(), elevation: level.elevation, scenario }, loaded.counts));
-    }
-    let portals = yaml
-        .portals
+    let levels = yaml
+        .levels
         .iter()
-        .map(|p| p.portal(costs.lift_wait_s, costs.lift_s_per_level, costs.walking_speed_mps))
-        .collect();
+        .map(|l| level(&l.name, l.elevation, ScenarioFiles::from_building_yaml_level(&yaml, &l.name)?, options))
+        .collect::<Result<_, _>>()?;
+    let portals = yaml.portals.iter().map(|p| p.portal(&costs)).collect();
     Ok((levels, portals))
 }

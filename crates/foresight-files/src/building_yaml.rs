@@ -27,6 +27,7 @@
 //! error names this file and the field (`portals[1].stops[0].level`); malformed YAML,
 //! unknown keys included, names the line.
 
+use super::building::PortalCosts;
 use super::error::{read_text, LoadError};
 use super::map::check_nesting;
 use foresight_core::building::{Portal, PortalKind, PortalStop};
@@ -109,14 +110,14 @@ pub struct PortalEntry {
 }
 
 impl PortalEntry {
-    /// The core's portal, a lift's unset costs taken from `lift_wait_s`, `lift_s_per_level`,
-    /// and seconds turned into metres of walking at `walking_speed_mps`.
-    pub fn portal(&self, lift_wait_s: f64, lift_s_per_level: f64, walking_speed_mps: f64) -> Portal {
+    /// The core's portal, a lift's unset costs taken from `costs`, and seconds turned into
+    /// metres of walking at its walking speed.
+    pub fn portal(&self, costs: &PortalCosts) -> Portal {
         let (kind, board_cost_m, per_level_cost_m) = match self.cost {
             RideCost::Lift { wait_s, s_per_level } => (
                 PortalKind::Lift,
-                wait_s.unwrap_or(lift_wait_s) * walking_speed_mps,
-                s_per_level.unwrap_or(lift_s_per_level) * walking_speed_mps,
+                wait_s.unwrap_or(costs.lift_wait_s) * costs.walking_speed_mps,
+                s_per_level.unwrap_or(costs.lift_s_per_level) * costs.walking_speed_mps,
             ),
             RideCost::Stairs { m_per_level } => (PortalKind::Stairs, 0.0, m_per_level),
         };
@@ -292,7 +293,8 @@ mod tests {
         );
         // The lift's wait from the file (10 s), its ride time from the command (5 s), at
         // 1.2 m/s: 12 m to board, 6 m per level.
-        let lift = b.portals[0].portal(20.0, 5.0, 1.2);
+        let costs = PortalCosts { lift_wait_s: 20.0, lift_s_per_level: 5.0, walking_speed_mps: 1.2 };
+        let lift = b.portals[0].portal(&costs);
         assert_eq!((lift.kind, lift.board_cost_m, lift.per_level_cost_m), (PortalKind::Lift, 12.0, 6.0));
         assert_eq!(
             lift.stops,
@@ -301,7 +303,7 @@ mod tests {
                 PortalStop { level: 0, position: Point2::new(1.5, 2.0) }
             ]
         );
-        let stairs = b.portals[1].portal(20.0, 5.0, 1.2);
+        let stairs = b.portals[1].portal(&costs);
         assert_eq!((stairs.kind, stairs.board_cost_m, stairs.per_level_cost_m), (PortalKind::Stairs, 0.0, 12.0));
     }
 

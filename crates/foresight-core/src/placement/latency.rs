@@ -258,8 +258,8 @@ pub fn place_for_latency(
     let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
     // Lazy greedy (Minoux): a (robot, person, waypoint)'s gain Σ ω p max(0, best − lat)
     // only shrinks as the person's `best` falls, so a gain computed earlier bounds the
-    // current one. The top bound is recomputed when the person was served since, and
-    // taken when fresh: the picks of the plain greedy, at about one evaluation per option.
+    // current one. The top bound is recomputed when the person was served since (or was
+    // never evaluated), and taken when fresh: the picks of the plain greedy.
     let drives = goal_drives(&terms, &of_person, &waypoints, travel, settings.robot_speed_mps);
     let v = settings.robot_speed_mps;
     // Robot `r` at person `k`'s waypoint `i`: the latency of each of the person's terms.
@@ -304,12 +304,12 @@ pub fn place_for_latency(
         }
         top
     };
+    let mut served_times = vec![0usize; people.len()];
     // The first bounds need not be exact, only at least the exact gain (then the loop below
     // evaluates a pair exactly when its bound comes to the top, as it does a stale one):
     // [`gain_bound`], a few operations per term where the exact best waypoint takes one
-    // pass over the terms per waypoint. Most pairs never come to the top.
-    let mut served_times = vec![0usize; people.len()];
-    // Collected as a vector in (robot, person) order and heapified, as `BinaryHeap::from`.
+    // pass over the terms per waypoint. Most pairs never come to the top. Collected as a
+    // vector in (robot, person) order and heapified, as `BinaryHeap::from`.
     let tables: Vec<BoundTables> =
         (0..people.len()).map(|k| BoundTables::of(&waypoints[k], &terms[of_person[k].clone()], &drives[k])).collect();
     let mut heap: std::collections::BinaryHeap<Bound> = (0..robots.len())
