@@ -41,6 +41,12 @@ pub const BUILDING_YAML: &str = "building.yaml";
 /// The model file of a building, beside its building file.
 const MODEL_FILE: &str = "interaction_model.csv";
 
+/// At most this many levels (the tallest buildings have about 160 floors) and portals:
+/// each level is a scenario loaded in full and each portal stop a distance field, so a
+/// file naming more would exhaust memory before saying what is wrong.
+pub const MAX_LEVELS: usize = 256;
+pub const MAX_PORTALS: usize = 1024;
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawFile {
@@ -178,6 +184,16 @@ impl BuildingYaml {
         let bad = |field: String, message: &str| LoadError::invalid(path, format!("{field}: {message}"));
         if raw.levels.is_empty() {
             return Err(bad("levels".into(), "a building needs at least one level"));
+        }
+        if raw.levels.len() > MAX_LEVELS {
+            return Err(bad(
+                "levels".into(),
+                &format!("{} levels is more than the limit of {MAX_LEVELS}", raw.levels.len()),
+            ));
+        }
+        if raw.portals.len() > MAX_PORTALS {
+            let message = format!("{} portals is more than the limit of {MAX_PORTALS}", raw.portals.len());
+            return Err(bad("portals".into(), &message));
         }
         let mut levels: Vec<LevelEntry> = Vec::new();
         for (i, l) in raw.levels.into_iter().enumerate() {
@@ -346,6 +362,10 @@ mod tests {
                 "portals[0].m_per_level: is a stair's walk",
             ),
             (portal("{name: p, kind: escalator, stops: []}"), "unknown variant `escalator`"),
+            (
+                format!("levels:\n{}", "  - {name: L, dir: a}\n".repeat(MAX_LEVELS + 1)),
+                "levels: 257 levels is more than the limit of 256",
+            ),
         ];
         for (text, expected) in cases {
             let error = parse(&text).expect_err(&text);
