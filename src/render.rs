@@ -7,6 +7,7 @@
 use base64::Engine;
 use foresight_core::belief::Belief;
 use foresight_core::geometry::Pose;
+use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use foresight_wire::proto;
 use nalgebra::Point2;
@@ -66,14 +67,11 @@ impl Scene {
     /// One person's belief, with the shortest path to the most likely region.
     pub fn of_belief(s: &Scenario, pose: &Pose, belief: &Belief) -> Scene {
         let region_mass = belief.regions.iter().map(|r| r.probability).collect();
-        let best = belief.most_likely();
-        let path =
-            best.and_then(|b| s.start_cell(pose.position()).and_then(|c| s.field(b)?.path(&s.grid, s.free_index(), c)));
         Scene {
             region_mass,
             people: vec![PersonMark { pose: *pose, goal: None }],
             robots: vec![],
-            paths: path.map(|p| p.iter().map(|&c| s.grid.center(c)).collect()).into_iter().collect(),
+            paths: belief.most_likely().and_then(|b| shortest_path(s, pose, b)).into_iter().collect(),
             title: None,
             mass_scale: None,
         }
@@ -108,6 +106,14 @@ impl Scene {
             .collect();
         Scene { region_mass, people, robots, paths: vec![], title: None, mass_scale: None }
     }
+}
+
+/// The shortest path from `pose` to `region`'s goal, as the points of its cells (`None`
+/// when the region has no goal or the person no free cell near them).
+pub fn shortest_path(s: &Scenario, pose: &Pose, region: RegionId) -> Option<Vec<Point2<f64>>> {
+    let start = s.start_cell(pose.position())?;
+    let cells = s.field(region)?.path(&s.grid, s.free_index(), start)?;
+    Some(cells.iter().map(|&c| s.grid.center(c)).collect())
 }
 
 struct Frame {

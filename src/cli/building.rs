@@ -1,6 +1,7 @@
 //! The commands on a whole building (an Open-RMF `.building.yaml` or foresight's own
-//! `building.yaml`, or a directory holding one, without `@LEVEL`): `regions` lists every level's regions, `eval` runs the benchmark
-//! across levels ([`foresight::eval::building`]).
+//! `building.yaml`, or a directory holding one, without `@LEVEL`): `regions` lists every
+//! level's regions, `predict` gives the building-wide belief, `render` draws the levels
+//! side by side, `eval` runs the benchmark across levels ([`foresight::eval::building`]).
 
 use foresight::core::building::{Building, PortalKind};
 use foresight::core::regions::RegionId;
@@ -11,7 +12,7 @@ use foresight::eval::metrics::top_k;
 use foresight::files::building::{load_building, PortalCosts};
 use foresight::files::scenario::building_source;
 use foresight::files::LoadOptions;
-use foresight::render::{PersonMark, Rasterizer, Scene};
+use foresight::render::{shortest_path, PersonMark, Rasterizer, Scene};
 use rand::SeedableRng;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -191,21 +192,21 @@ pub fn render(file: &Path, args: &super::render::Args, options: &LoadOptions) ->
             let mass: f64 = scene.region_mass.iter().sum();
             scene.title = Some(format!("level {}: {mass:.2} of the belief", b.levels()[l].name));
         }
-        let s = &b.levels()[level].scenario;
         let here = &mut scenes[level];
         here.people.push(PersonMark { pose, goal: None });
         let best = belief.most_likely().map(|r| b.region_level(r)).filter(|&(l, _)| l == level);
-        let path = best.and_then(|(_, r)| {
-            s.start_cell(pose.position()).and_then(|c| s.field(r)?.path(&s.grid, s.free_index(), c))
-        });
-        here.paths.extend(path.map(|p| p.iter().map(|&c| s.grid.center(c)).collect()));
+        let path = best.and_then(|(_, r)| shortest_path(&b.levels()[level].scenario, &pose, r));
+        here.paths.extend(path);
         here.title = here.title.take().map(|t| format!("{t} (the person)"));
     } else {
         anyhow::ensure!(args.level.is_none() && args.last_object.is_none(), "--level and --last-object need --pose");
     }
     let levels: Vec<(&Scenario, &Scene)> = b.levels().iter().map(|l| &l.scenario).zip(&scenes).collect();
-    let png = args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    Ok(if png { Rasterizer::new().levels_png(&levels)? } else { foresight::render::levels_svg(&levels).into_bytes() })
+    Ok(if super::render::is_png(&args.out) {
+        Rasterizer::new().levels_png(&levels)?
+    } else {
+        foresight::render::levels_svg(&levels).into_bytes()
+    })
 }
 
 /// A portal's kind as `regions` names it: `lift` or `stairs`.

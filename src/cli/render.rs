@@ -75,8 +75,16 @@ fn one_map(args: &Args, scenario: &ScenarioArgs) -> anyhow::Result<Vec<u8>> {
         }
         None => Scene::default(),
     };
-    let png = args.out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    Ok(if png { Rasterizer::new().png(s, &scene)? } else { foresight::render::scene_svg(s, &scene, true).into_bytes() })
+    Ok(if is_png(&args.out) {
+        Rasterizer::new().png(s, &scene)?
+    } else {
+        foresight::render::scene_svg(s, &scene, true).into_bytes()
+    })
+}
+
+/// Whether the picture `out` is a PNG (its name ends in `.png`); SVG otherwise.
+pub(super) fn is_png(out: &Path) -> bool {
+    out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"))
 }
 
 /// `1s`, `500ms`, `2.5s`, `2` (seconds): positive and at most a day.

@@ -280,16 +280,19 @@ pub fn place_for_latency(
     // on the same values as `latency_reached`, so the same bits).
     let gain = |r: usize, k: usize, i: usize, best: &[f64]| -> f64 {
         let of = |j: usize, l: f64| terms[j].weight * (best[j] - l).max(0.0);
+        let js = of_person[k].clone();
         match waypoints[k][i] {
             Waypoint::Goal(h) => {
                 let arrive_s = at[r].to_goal[h] / v;
-                of_person[k]
-                    .clone()
-                    .zip(&drives[k][i])
+                js.zip(&drives[k][i])
                     .map(|(j, &drive_s)| of(j, (drive_s + (arrive_s - terms[j].eta_s).max(0.0)).min(UNSERVED_S)))
                     .sum()
             }
-            _ => latencies(r, k, i).map(|(j, l)| of(j, l)).sum(),
+            Waypoint::Follow(f) => {
+                let (reach, keep) = (reach_s(&at[r], &people[f], settings), follow_keep_m(&people[f], settings));
+                js.map(|j| of(j, following_latency(reach, keep, &terms[j], v))).sum()
+            }
+            Waypoint::Stay => latencies(r, k, i).map(|(j, l)| of(j, l)).sum(),
         }
     };
     // One bound per (robot, person): the person's best waypoint for the robot (the lowest
@@ -382,7 +385,7 @@ impl BoundTables {
 /// An upper bound of the best gain of robot `r` for person `k` (their `waypoints` and
 /// `terms`, no robot given to them yet: every term's best is [`UNSERVED_S`]), with a
 /// term's latency bounded below by its least over the waypoints: at the term's own goal,
-/// the latency there; at another goal, no less than the shortest drive from another goal
+/// the latency there less the drive from that goal to itself (at least 0); at another goal, no less than the shortest drive from another goal
 /// plus the earliest arrival at any goal less the term's time; following, the latency
 /// itself. Every operation is monotone in its inputs and the terms are summed in the same
 /// order as the exact gain's, so the bound holds in floating point too, not only in the
@@ -401,16 +404,18 @@ fn gain_bound(
         .iter()
         .filter_map(|w| if let Waypoint::Goal(h) = *w { Some(r.to_goal[h] / v) } else { None })
         .fold(f64::INFINITY, f64::min);
-    let follow = waypoints.iter().find(|w| matches!(w, Waypoint::Follow(_))).copied();
-    let reach = follow.map_or(0.0, |_| reach_s(r, &people[k], settings));
+    // Following: the latency itself, with the robot's reach of the person found once.
+    let follows = waypoints.iter().any(|w| matches!(w, Waypoint::Follow(_)));
+    let follow = follows.then(|| (reach_s(r, &people[k], settings), follow_keep_m(&people[k], settings)));
     terms
         .iter()
         .enumerate()
         .map(|(j, t)| {
             let elsewhere = (tables.other_drive_s[j] + (earliest_s - t.eta_s).max(0.0)).min(UNSERVED_S);
-            let here = tables.own[j]
-                .map_or(f64::INFINITY, |i| latency_reached(r, waypoints[i], t, 0.0, 0.0, people, settings));
-            let following = follow.map_or(f64::INFINITY, |w| latency_reached(r, w, t, reach, 0.0, people, settings));
+            // At the term's own goal the drive is left out: at least 0.
+            let here =
+                tables.own[j].map_or(f64::INFINITY, |_| (r.to_goal[t.goal] / v - t.eta_s).clamp(0.0, UNSERVED_S));
+            let following = follow.map_or(f64::INFINITY, |(reach, keep)| following_latency(reach, keep, t, v));
             t.weight * (UNSERVED_S - elsewhere.min(here).min(following)).max(0.0)
         })
         .sum()
@@ -565,16 +570,30 @@ fn latency_reached(
     let v = settings.robot_speed_mps;
     match w {
         Waypoint::Goal(h) => (drive_s + (r.to_goal[h] / v - t.eta_s).max(0.0)).min(UNSERVED_S),
-        Waypoint::Follow(k) if k == t.person => {
-            let person = &people[k];
-            let keep = if person.walking { 0.0 } else { settings.follow_distance_m };
-            let at_goal = reach + (keep + t.path_m) / v;
-            (at_goal - t.eta_s).clamp(0.0, UNSERVED_S)
-        }
+        Waypoint::Follow(k) if k == t.person => following_latency(reach, follow_keep_m(&people[k], settings), t, v),
         // Never evaluated: a robot follows a person for their own arrival only, and staying
         // is what a robot does when no waypoint gains, not a waypoint of its own.
         Waypoint::Follow(_) | Waypoint::Stay => UNSERVED_S,
     }
+}
+
+/// How far behind a person a following robot keeps: at their side while they walk, at
+/// [`LatencySettings::follow_distance_m`] while they stand.
+fn follow_keep_m(person: &ArrivalForecast, settings: &LatencySettings) -> f64 {
+    if person.walking {
+        0.0
+    } else {
+        settings.follow_distance_m
+    }
+}
+
+/// The latency of term `t` for a robot following its person, which can set off behind
+/// them after `reach` seconds and keeps `keep` metres behind: it is at the goal after
+/// the person unless it outruns them.
+#[inline]
+fn following_latency(reach: f64, keep: f64, t: &Term, v: f64) -> f64 {
+    let at_goal = reach + (keep + t.path_m) / v;
+    (at_goal - t.eta_s).clamp(0.0, UNSERVED_S)
 }
 
 /// Distance from a robot to a person: no field starts at a person, so the larger of the
