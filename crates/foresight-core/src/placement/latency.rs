@@ -244,14 +244,7 @@ pub fn place_for_latency(
     settings: &LatencySettings,
 ) -> Vec<LatencyTarget> {
     let (terms, of_person) = terms_of(people, settings);
-    // The waypoints a robot may serve a person from: their goals (that have a goal
-    // point), and the person.
-    let waypoints: Vec<Vec<Waypoint>> = (0..people.len())
-        .map(|k| {
-            let goals = of_person[k].clone().map(|j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
-            goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
-        })
-        .collect();
+    let waypoints = waypoints_of(people, &terms, &of_person, travel);
     let at = RobotAt::all(robots, &terms, travel);
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut by: Vec<Option<usize>> = vec![None; terms.len()];
@@ -308,21 +301,7 @@ pub fn place_for_latency(
         top
     };
     let mut served_times = vec![0usize; people.len()];
-    // The first bounds need not be exact, only at least the exact gain (then the loop below
-    // evaluates a pair exactly when its bound comes to the top, as it does a stale one):
-    // [`gain_bound`], a few operations per term where the exact best waypoint takes one
-    // pass over the terms per waypoint. Most pairs never come to the top. Collected as a
-    // vector in (robot, person) order and heapified, as `BinaryHeap::from`.
-    let tables: Vec<BoundTables> =
-        (0..people.len()).map(|k| BoundTables::of(&waypoints[k], &terms[of_person[k].clone()], &drives[k])).collect();
-    let mut heap: std::collections::BinaryHeap<Bound> = (0..robots.len())
-        .flat_map(|r| (0..people.len()).map(move |k| (r, k)))
-        .filter_map(|(r, k)| {
-            let mine = &terms[of_person[k].clone()];
-            let gain = gain_bound(&at[r], &waypoints[k], mine, &tables[k], people, k, settings);
-            (gain > 0.0).then_some(Bound { gain, r, k, i: 0, version: UNEVALUATED })
-        })
-        .collect();
+    let mut heap = first_bounds(&at, people, &waypoints, &terms, &of_person, &drives, settings);
     let mut left = robots.len();
     while left > 0 {
         let Some(top) = heap.pop() else { break };
@@ -350,6 +329,49 @@ pub fn place_for_latency(
         .iter()
         .enumerate()
         .map(|(r, &position)| served.target(r, position, chosen[r], people, travel, settings))
+        .collect()
+}
+
+/// The waypoints a robot may serve each person from: their goals (that have a goal
+/// point), and the person.
+fn waypoints_of(
+    people: &[ArrivalForecast],
+    terms: &[Term],
+    of_person: &[std::ops::Range<usize>],
+    travel: &impl TravelDistances,
+) -> Vec<Vec<Waypoint>> {
+    (0..people.len())
+        .map(|k| {
+            let goals = of_person[k].clone().map(|j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
+            goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
+        })
+        .collect()
+}
+
+/// The lazy greedy's first heap: one entry per (robot, person) with a positive
+/// [`gain_bound`]. The first bounds need not be exact, only at least the exact gain (the
+/// greedy evaluates a pair exactly when its bound comes to the top, as it does a stale
+/// one); they take a few operations per term where the exact best waypoint takes one pass
+/// over the terms per waypoint, and most pairs never come to the top. Collected as a
+/// vector in (robot, person) order and heapified, as `BinaryHeap::from`.
+fn first_bounds(
+    at: &[RobotAt],
+    people: &[ArrivalForecast],
+    waypoints: &[Vec<Waypoint>],
+    terms: &[Term],
+    of_person: &[std::ops::Range<usize>],
+    drives: &[Vec<Vec<f64>>],
+    settings: &LatencySettings,
+) -> std::collections::BinaryHeap<Bound> {
+    let tables: Vec<BoundTables> =
+        (0..people.len()).map(|k| BoundTables::of(&waypoints[k], &terms[of_person[k].clone()], &drives[k])).collect();
+    (0..at.len())
+        .flat_map(|r| (0..people.len()).map(move |k| (r, k)))
+        .filter_map(|(r, k)| {
+            let mine = &terms[of_person[k].clone()];
+            let gain = gain_bound(&at[r], &waypoints[k], mine, &tables[k], people, k, settings);
+            (gain > 0.0).then_some(Bound { gain, r, k, i: 0, version: UNEVALUATED })
+        })
         .collect()
 }
 
