@@ -6,7 +6,7 @@
 
 use super::building_yaml::{BuildingYaml, BUILDING_YAML};
 use super::error::LoadError;
-use super::rmf_building::{file_named, is_rmf_file_name, RmfBuilding};
+use super::rmf_building::{is_rmf_file_name, RmfBuilding};
 use super::scenario::{build_scenario, LoadOptions, ScenarioFiles};
 use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
 use foresight_core::model::{InteractionModel, TransitionCounts};
@@ -17,6 +17,18 @@ use std::path::{Path, PathBuf};
 /// `building.yaml`), or the only one in the directory `path` when that holds no `map.yaml`.
 pub fn building_file(path: &Path) -> Option<PathBuf> {
     file_named(path, |name| name == BUILDING_YAML || is_rmf_file_name(name))
+}
+
+/// `path` itself when it is a file whose name `accept`s, or else the only such file in
+/// the directory `path` when that holds no `map.yaml` (a scenario directory's map wins).
+pub(crate) fn file_named(path: &Path, accept: impl Fn(&str) -> bool) -> Option<PathBuf> {
+    let accepted = |p: &Path| p.file_name().and_then(|n| n.to_str()).is_some_and(&accept);
+    if path.is_file() {
+        return accepted(path).then(|| path.to_owned());
+    }
+    let entries = std::fs::read_dir(path).ok()?;
+    let found: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| accepted(p)).collect();
+    (found.len() == 1 && !path.join("map.yaml").exists()).then(|| found[0].clone())
 }
 
 /// Whether `file` (a [`building_file`]) is foresight's own format rather than Open-RMF's.

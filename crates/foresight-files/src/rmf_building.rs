@@ -267,24 +267,12 @@ fn param<'a>(params: Option<&'a Value>, key: &str) -> Option<&'a Value> {
 
 /// The `.building.yaml` of `path`: the file itself, or the only one in the directory.
 pub fn building_file(path: &Path) -> Option<PathBuf> {
-    file_named(path, is_rmf_file_name)
+    super::building::file_named(path, is_rmf_file_name)
 }
 
 /// Whether a file name is an Open-RMF building's (`*.building.yaml`).
 pub(crate) fn is_rmf_file_name(name: &str) -> bool {
     name.ends_with(".building.yaml")
-}
-
-/// `path` itself when it is a file whose name `accept`s, or else the only such file in
-/// the directory `path` when that holds no `map.yaml` (a scenario directory's map wins).
-pub(crate) fn file_named(path: &Path, accept: impl Fn(&str) -> bool) -> Option<PathBuf> {
-    let accepted = |p: &Path| p.file_name().and_then(|n| n.to_str()).is_some_and(&accept);
-    if path.is_file() {
-        return accepted(path).then(|| path.to_owned());
-    }
-    let entries = std::fs::read_dir(path).ok()?;
-    let found: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| accepted(p)).collect();
-    (found.len() == 1 && !path.join("map.yaml").exists()).then(|| found[0].clone())
 }
 
 struct RawLevel<'a> {

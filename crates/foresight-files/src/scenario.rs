@@ -154,12 +154,10 @@ impl ScenarioFiles {
     pub(crate) fn from_building(file: &Path, level: Option<&str>) -> Result<Self, LoadError> {
         if super::building::is_own_format(file) {
             let building = super::building_yaml::BuildingYaml::load(file)?;
-            let level = level.unwrap_or(&building.levels[0].name).to_owned();
-            return Self::from_building_yaml_level(&building, &level);
+            return Self::from_building_yaml_level(&building, level.unwrap_or(&building.levels[0].name));
         }
         let building = super::rmf_building::RmfBuilding::load(file)?;
-        let level = level.unwrap_or(&building.levels[0].name).to_owned();
-        Self::from_building_level(&building, &level)
+        Self::from_building_level(&building, level.unwrap_or(&building.levels[0].name))
     }
 
     /// Level `level` of foresight's own building file already read: its scenario directory,
