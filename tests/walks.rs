@@ -130,12 +130,18 @@ async fn record_day(day: Day, file: &Path, header: RecordingHeader, route: Route
     params
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scores_them() {
+/// A temporary directory holding the tests' room as the scenario directory `site`.
+fn room_site() -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     let site = dir.path().join("site");
     std::fs::create_dir(&site).unwrap();
     foresight_testkit::write_room(&site);
+    (dir, site)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_day_recorded_through_the_node_gives_back_its_walks_and_eval_from_scores_them() {
+    let (dir, site) = room_site();
     let (header, files) = room_header(&site);
     let day = short_day_in(build_scenario(files, &LoadOptions::default()).unwrap().scenario);
     let (simulated, after_last) = simulated_walks(&day);
@@ -276,10 +282,7 @@ fn a_recording_without_walks_or_no_recording_at_all_is_an_error_naming_the_file(
     use foresight::proto;
     use foresight::wire::stamp_to_proto;
     use prost::Message as _;
-    let dir = tempfile::tempdir().unwrap();
-    let site = dir.path().join("site");
-    std::fs::create_dir(&site).unwrap();
-    foresight_testkit::write_room(&site);
+    let (dir, site) = room_site();
     let (header, _) = room_header(&site);
     // One person who interacts once and walks on: no walk ends.
     let file = dir.path().join("once.mcap");
@@ -411,10 +414,7 @@ fn the_rooms_directory_loads_as_the_room() {
 
 #[test]
 fn a_recording_of_a_site_with_transports_replays_without_their_files_or_their_keys() {
-    let dir = tempfile::tempdir().unwrap();
-    let site = dir.path().join("site");
-    std::fs::create_dir(&site).unwrap();
-    foresight_testkit::write_room(&site);
+    let (dir, site) = room_site();
     // The RMF waypoints file stayed on the site's machine, and `[ros2]` holds a key this
     // build does not know (a recording of another release).
     let config = format!(

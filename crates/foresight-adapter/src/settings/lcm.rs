@@ -132,3 +132,24 @@ impl std::str::FromStr for UdpmUrl {
         Ok(out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<LcmConfig, LcmConfigError> {
+        LcmConfig::from_table(toml::from_str(text).unwrap())
+    }
+
+    #[test]
+    fn defaults_and_errors() {
+        let c = parse("robots = [\"r1\"]").unwrap();
+        assert_eq!(c.url, UdpmUrl::default());
+        assert_eq!(c.robots, vec!["r1".to_string()]);
+        assert!(c.beliefs && c.sensors.is_empty());
+        assert!(parse("robot = []").unwrap_err().to_string().contains("unknown field `robot`"));
+        assert!(parse("url = \"udpm://1.2.3.4:7667\"").unwrap_err().to_string().contains("multicast"));
+        assert!(parse("robots = [\"a/b\"]").unwrap_err().to_string().contains("robots"));
+        assert!(parse("robot_timeout_s = 0").unwrap_err().to_string().contains("robot_timeout_s"));
+    }
+}
