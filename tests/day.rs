@@ -5,6 +5,7 @@
 
 use crate::node::harness::{endpoint, free_port, inputs_routed, keys, put, session, settle, within, SITE};
 use foresight::adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound};
+use foresight::core::building::Building;
 use foresight::core::filter::BeliefMethod;
 use foresight::core::model::TransitionCounts;
 use foresight::core::tracking::{InteractionTarget, Observation, Stamp};
@@ -17,7 +18,7 @@ use foresight::wire::{stamp_from_proto, stamp_to_proto};
 use foresight_day::sim::latency_objective;
 use foresight_day::{days, run, run_service, Day, DaySettings, EngineService, Outcome, Policy, Service};
 use nalgebra::Point2;
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
 use std::time::{Duration, Instant};
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::Subscriber;
@@ -233,8 +234,7 @@ pub async fn day_through_node(
     params.tracker.stamp_window_s = f64::INFINITY;
     let settings = NodeSettings {
         site: SITE.into(),
-        level: Default::default(),
-        scenario: day.scenario.clone(),
+        building: Arc::new(Building::single(day.scenario.clone())),
         zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap(),
         params,
     };

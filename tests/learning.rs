@@ -195,8 +195,7 @@ fn a_corrupt_state_file_stops_the_start_with_its_name_and_line() {
     let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(1).enable_all().build().unwrap();
     let settings = foresight::node::NodeSettings {
         site: SITE.into(),
-        level: Default::default(),
-        scenario: room(),
+        building: std::sync::Arc::new(foresight::core::building::Building::single(room())),
         zenoh: foresight::node::ZenohSettings::loopback(Mode::Peer, vec![endpoint(free_port())], vec![])
             .to_zenoh()
             .unwrap(),

@@ -222,8 +222,7 @@ async fn adapter_inputs_get_the_same_stamp_window_as_zenohs() {
         foresight::node::ZenohSettings::loopback(foresight::node::Mode::Peer, vec![endpoint(free_port())], vec![]);
     let settings = NodeSettings {
         site: SITE.into(),
-        level: Default::default(),
-        scenario: room(),
+        building: std::sync::Arc::new(foresight::core::building::Building::single(room())),
         zenoh: zenoh.to_zenoh().unwrap(),
         params: fast_params(),
     };

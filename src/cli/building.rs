@@ -201,7 +201,7 @@ pub fn render(file: &Path, args: &super::render::Args, options: &LoadOptions) ->
     } else {
         anyhow::ensure!(args.level.is_none() && args.last_object.is_none(), "--level and --last-object need --pose");
     }
-    let levels: Vec<(&Scenario, &Scene)> = b.levels().iter().map(|l| &l.scenario).zip(&scenes).collect();
+    let levels: Vec<(&Scenario, &Scene)> = b.levels().iter().map(|l| l.scenario.as_ref()).zip(&scenes).collect();
     Ok(if super::render::is_png(&args.out) {
         Rasterizer::new().levels_png(&levels)?
     } else {

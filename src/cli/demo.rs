@@ -9,7 +9,7 @@ use foresight::demo::synthetic::SyntheticSettings;
 use foresight::files::scenario::ScenarioFiles;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::node::DEFAULT_FOXGLOVE_LISTEN;
-use foresight::wire::SiteLevel;
+use foresight::wire::SiteLevels;
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -52,9 +52,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (scenario, level) = match &args.scenario {
         Some(dir) => {
             let loaded = load_scenario(dir, &LoadOptions::default())?;
-            (loaded.scenario, SiteLevel::of(loaded.level.as_deref()))
+            (loaded.scenario, SiteLevels::of(loaded.level.as_deref()))
         }
-        None => (demo_scenario().context("the built-in demo building")?, SiteLevel::unnamed()),
+        None => (demo_scenario().context("the built-in demo building")?, SiteLevels::unnamed()),
     };
     let recorder = match &args.record {
         Some(file) => {

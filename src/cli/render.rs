@@ -172,7 +172,7 @@ fn from_recording(file: &Path, every: f64, out: &Path) -> anyhow::Result<()> {
             Event::Input { kind: InputKind::RobotState, payload, received, .. } => {
                 if let Ok(state) = proto::RobotState::decode(&payload[..]) {
                     if let Ok(obs) = RobotObs::try_from(state.clone()) {
-                        let _ = leased.observe(obs, *received);
+                        let _ = leased.observe(obs, 0, *received);
                     }
                     seen.robots.entry(state.robot_id).or_default().0 = state.pose;
                 }

@@ -55,7 +55,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (loaded_tx, loaded_rx) = tokio::sync::oneshot::channel();
     let loading = config.clone();
     std::thread::spawn(move || {
-        let _ = loaded_tx.send(loading.load_scenario());
+        let _ = loaded_tx.send(loading.load_site());
     });
     let loaded = runtime.block_on(async {
         tokio::select! {
@@ -68,22 +68,34 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         runtime.shutdown_background();
         return Ok(());
     };
-    let loaded = loaded.context("the scenario loader stopped")?.with_context(|| {
+    let building = loaded.context("the scenario loader stopped")?.with_context(|| {
         format!("scenario `{}` (from {})", config.scenario_source().display(), config.path.display())
     })?;
-    let scenario = loaded.scenario;
     tracing::info!(
         site = config.site,
         scenario = %config.scenario_source().display(),
-        regions = scenario.regions.len(),
-        objects = scenario.objects.len(),
+        levels = building.levels().len(),
+        regions = building.regions().len(),
+        objects = building.levels().iter().map(|l| l.scenario.objects.len()).sum::<usize>(),
         "scenario loaded"
     );
-    let settings = config.node_settings(Arc::new(scenario), loaded.level.as_deref())?;
+    let settings = config.node_settings(Arc::new(building))?;
+    let one_level = match settings.building.levels() {
+        [level] => Some(level.scenario.clone()),
+        _ => None,
+    };
+    let records = args.record.is_some() || config.record.is_some();
+    let live = args.foxglove.or_else(|| config.foxglove.clone());
+    if one_level.is_none() {
+        // Both embed or draw one level's map and number its regions by it.
+        let one = "serve one level of the building (`[scenario] level`, DIR@LEVEL)";
+        anyhow::ensure!(!records, "a recording (--record, [record]) holds one level: {one} to record it");
+        anyhow::ensure!(live.is_none(), "the live view (--foxglove, [foxglove]) shows one level: {one} to view it");
+    }
     let recorder = start_recorder(args.record, &config)?;
-    let view = match args.foxglove.as_ref().or(config.foxglove.as_ref()) {
-        Some(listen) => Some(super::live::start(listen, settings.scenario.clone())?),
-        None => None,
+    let view = match (live, one_level) {
+        (Some(listen), Some(scenario)) => Some(super::live::start(&listen, scenario)?),
+        _ => None,
     };
     let stats = runtime.block_on(async {
         let mut predictor = node::Predictor::start(settings).await?;

@@ -2,6 +2,7 @@
 //! under a timeout. (Zenoh runs its own runtime, so `tokio::time::pause` cannot drive it:
 //! the node's intervals are set short instead.)
 
+use foresight::core::building::Building;
 use foresight::core::geometry::Pose;
 use foresight::core::scenario::Scenario;
 use foresight::node::codec;
@@ -77,7 +78,13 @@ pub async fn start_predictor(scenario: Arc<Scenario>, zenoh: ZenohSettings, para
 
 /// Starts a predictor on `scenario` with this Zenoh config.
 pub async fn start_predictor_with(scenario: Arc<Scenario>, zenoh: zenoh::Config, params: NodeParams) -> Running {
-    start_predictor_from(NodeSettings { site: SITE.into(), level: Default::default(), scenario, zenoh, params }).await
+    start_predictor_from(NodeSettings {
+        site: SITE.into(),
+        building: Arc::new(Building::single(scenario)),
+        zenoh,
+        params,
+    })
+    .await
 }
 
 /// Starts a predictor with these settings.

@@ -15,7 +15,7 @@ use foresight::node::{codec, now, Config, Mode, NodeStats, Predictor, StatsHandl
 use foresight::proto;
 use foresight::record::{replay, Pacing, Recorder, RecorderOptions, Recording, RecordingHeader};
 use foresight::recorder_tap::{recorded_building, recorder_hooks};
-use foresight::wire::{stamp_to_proto, SiteLevel};
+use foresight::wire::{stamp_to_proto, SiteLevels};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -30,7 +30,7 @@ fn config_text() -> String {
 }
 
 /// What `foresight run --record` writes as the header of a recording of `config` in `dir`.
-fn header(dir: &Path, config: &Config, level: &SiteLevel) -> RecordingHeader {
+fn header(dir: &Path, config: &Config, level: &SiteLevels) -> RecordingHeader {
     let files = Files::read_dir_or_builtin(dir).unwrap();
     RecordingHeader {
         site: SITE.into(),
@@ -73,12 +73,14 @@ async fn inputs_on_another_level_are_counted_and_not_admitted_and_replay_refuses
     let config = Config::from_toml(&config_text(), &dir.path().join("foresight.toml")).unwrap();
     let loaded = config.load_scenario().unwrap();
     assert_eq!(loaded.level, None, "a plain map: the level is the key's");
-    let mut settings = config.node_settings(Arc::new(loaded.scenario), loaded.level.as_deref()).unwrap();
-    assert_eq!(settings.level, SiteLevel::named("L1"));
+    let building = config.load_site().unwrap();
+    let mut settings = config.node_settings(Arc::new(building)).unwrap();
+    let level = SiteLevels::of_building(&settings.building);
+    assert_eq!(level, SiteLevels::named("L1"));
     let ep = endpoint(free_port());
     settings.zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
     let file = dir.path().join("levels.mcap");
-    let recorder = Recorder::start(RecorderOptions::new(&file), header(dir.path(), &config, &settings.level)).unwrap();
+    let recorder = Recorder::start(RecorderOptions::new(&file), header(dir.path(), &config, &level)).unwrap();
 
     let mut node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
     let (tap, adapter) = recorder_hooks(&recorder);
@@ -172,9 +174,9 @@ async fn inputs_on_another_level_are_counted_and_not_admitted_and_replay_refuses
     let recorded = Config::from_toml_without_transports(&recording.header.config_toml, &file).unwrap();
     let loaded = recorded_building(&recording.header, &LoadOptions { model: None, ..recorded.load_options() }).unwrap();
     let level = recorded.site_level(loaded.level.as_deref()).unwrap();
-    assert_eq!(level, SiteLevel::named("L1"));
+    assert_eq!(level, SiteLevels::named("L1"));
     let scenario = Arc::new(loaded.scenario);
-    let replay_on = |level: &SiteLevel| {
+    let replay_on = |level: &SiteLevels| {
         let mut engine = Engine::new(scenario.clone(), recorded.node.engine());
         replay(&recording.events, &mut engine, level, Pacing::AsFastAsPossible, true, |_, _, _| {})
     };
@@ -183,7 +185,7 @@ async fn inputs_on_another_level_are_counted_and_not_admitted_and_replay_refuses
     assert!(r.rounds >= 3 && r.beliefs > 0, "{r:?}");
     assert_eq!((r.rounds_compared, r.rounds_identical), (r.rounds, r.rounds), "{r:?}");
     // On an unnamed level the same recording admits nothing named, and gives other rounds.
-    let unnamed = replay_on(&SiteLevel::unnamed());
+    let unnamed = replay_on(&SiteLevels::unnamed());
     assert_eq!(unnamed.other_level, 8 + 5, "`same`'s L1 is another level there too");
     assert!(unnamed.rounds_identical < unnamed.rounds, "{unnamed:?}");
 
@@ -193,4 +195,126 @@ async fn inputs_on_another_level_are_counted_and_not_admitted_and_replay_refuses
     assert!(text.contains("replayed 18 inputs (0 rejected, 8 on other levels)"), "{text}");
     let identical = format!("identical to the recording: {} of {}", r.rounds, r.rounds);
     assert!(text.contains(&identical), "{text}");
+}
+
+/// Waits (bounded) until a belief that `pred` accepts has arrived on `sub`, keeping every
+/// belief taken in `seen`; returns that belief.
+async fn belief_seen(
+    sub: &zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>,
+    seen: &mut Vec<proto::GoalBelief>,
+    what: &str,
+    pred: impl Fn(&proto::GoalBelief) -> bool,
+) -> proto::GoalBelief {
+    within(20.0, what, async {
+        loop {
+            if let Some(b) = seen.iter().find(|b| pred(b)) {
+                return b.clone();
+            }
+            seen.extend(drain::<proto::GoalBelief>(sub).into_iter().map(|(_, b)| b));
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await
+}
+
+/// The shipped two-floor demo (`config/demo_two_floors`: the demo building as `G` and
+/// `F1`, a lift at (5, 5) and stairs at (1, 5)) served whole: `[scenario] levels = "all"`.
+fn whole_building_config(dir: &Path) -> Config {
+    let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let text = format!(
+        "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = \"all\"\n\
+         [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 30.0\nstats_interval_s = 1.0\n",
+        building.display()
+    );
+    Config::from_toml(&text, &dir.join("foresight.toml")).unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_belief() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = whole_building_config(dir.path());
+    let building = Arc::new(config.load_site().unwrap());
+    let per_level = building.levels()[0].scenario.regions.len();
+    assert_eq!((building.levels().len(), building.regions().len()), (2, 2 * per_level));
+    let mut settings = config.node_settings(building.clone()).unwrap();
+    let ep = endpoint(free_port());
+    settings.zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let stats = node.stats();
+    let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+    let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
+
+    let client = session(Mode::Peer, &ep).await;
+    inputs_routed(&client).await;
+    let k = keys();
+    let beliefs = within(5.0, "subscribe", client.declare_subscriber(k.belief("*"))).await.unwrap();
+    let placements = within(5.0, "subscribe", client.declare_subscriber(k.placement("*"))).await.unwrap();
+    let _token = within(5.0, "token", client.liveliness().declare_token(k.robot_alive("up"))).await.unwrap();
+    settle().await;
+
+    // The region map: every region of both levels, numbered across the building, each
+    // naming its level; the map itself names none.
+    let replies = within(5.0, "regions", client.get(k.regions())).await.unwrap();
+    let reply = within(5.0, "a regions reply", replies.recv_async()).await.unwrap();
+    let map: proto::RegionMap = codec::decode_bytes(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!((map.level.as_str(), map.regions.len()), ("", 2 * per_level));
+    for (i, r) in map.regions.iter().enumerate() {
+        assert_eq!((r.id as usize, r.level.as_str()), (i, if i < per_level { "G" } else { "F1" }));
+    }
+
+    // A robot upstairs; the person walks to the lift on G, then is seen on F1 by the
+    // same id (a camera on each floor, one person id across the hosts).
+    let robot = |t: f64| proto::RobotState {
+        stamp: Some(stamp_to_proto(t)),
+        robot_id: "up".into(),
+        pose: Some(proto::Pose2D { x: 8.0, y: 5.0, theta: 0.0 }),
+        available: true,
+        level: "F1".into(),
+    };
+    put(&client, k.robot_state("up"), &robot(now())).await;
+    for step in 0..4 {
+        let pose = Pose::new(3.5 + 0.3 * f64::from(step), 5.0, 0.0);
+        put(&client, k.detections("cam-g"), &on_level(detection("p", now(), pose), "G")).await;
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+    let on_g = |b: &proto::GoalBelief| b.level == "G" && b.person_pose.is_some_and(|p| (p.x - 4.4).abs() < 1e-6);
+    let mut seen: Vec<proto::GoalBelief> = Vec::new();
+    let g = belief_seen(&beliefs, &mut seen, "the belief on G at the last pose", on_g).await;
+    assert_eq!(g.regions.len(), 2 * per_level, "over both levels");
+    let upstairs: f64 = g.regions.iter().filter(|r| r.region_id as usize >= per_level).map(|r| r.probability).sum();
+    assert!(upstairs > 0.0 && upstairs < 1.0, "{upstairs}");
+
+    for step in 0..4 {
+        let pose = Pose::new(5.5 + 0.3 * f64::from(step), 5.0, 0.0);
+        put(&client, k.detections("cam-f1"), &on_level(detection("p", now(), pose), "F1")).await;
+        tokio::time::sleep(Duration::from_millis(30)).await;
+    }
+    // An input on a level the building lacks is counted, not admitted.
+    put(&client, k.detections("cam-b"), &on_level(detection("q", now(), Pose::new(4.0, 5.0, 0.0)), "B1")).await;
+    let on_f1 = |b: &proto::GoalBelief| b.level == "F1" && b.person_pose.is_some_and(|p| (p.x - 6.4).abs() < 1e-6);
+    belief_seen(&beliefs, &mut seen, "the belief on F1 at the last pose", on_f1).await;
+    assert!(seen.iter().all(|b| b.person_id == "p"), "no belief for the person on B1");
+    let s = counters(&stats, "every input in", |s| s.detections.received == 9).await;
+    assert_eq!((s.detections.other_level, s.detections.rejected(), s.people), (1, 0, 1), "one track for p");
+
+    // The robot on F1 is placed on F1 (by the site's default, the latency objective), on a
+    // free cell of F1's map.
+    let placed = within(20.0, "a placement of the robot upstairs", async {
+        loop {
+            if let Some((_, p)) = drain::<proto::Placement>(&placements).pop() {
+                return p;
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+    assert_eq!((placed.robot_id.as_str(), placed.level.as_str()), ("up", "F1"));
+    let target = placed.target.unwrap();
+    let f1 = &building.levels()[1].scenario;
+    let cell = f1.grid.cell_at(nalgebra::Point2::new(target.x, target.y)).unwrap();
+    assert!(f1.grid.is_free(cell), "{target:?}");
+
+    client.close().await.unwrap();
+    let _ = stop.send(());
+    within(10.0, "predictor shutdown", task).await.unwrap();
 }

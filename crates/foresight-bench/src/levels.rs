@@ -50,7 +50,7 @@ pub fn bench_levels(
     let mut levels = Vec::new();
     for (i, elevation) in [0.0, 4.0, 8.0].into_iter().enumerate() {
         let scenario = scenario_from_floor(generate(&spec)?, Settings::default())?;
-        levels.push(BuildingLevel { name: format!("L{}", i + 1), elevation, scenario });
+        levels.push(BuildingLevel { name: format!("L{}", i + 1), elevation, scenario: std::sync::Arc::new(scenario) });
     }
     let classes: Vec<String> = levels.iter().flat_map(|l| l.scenario.objects.iter().map(|o| o.class.clone())).collect();
     let counts = foresight_files::scenario::default_model_counts().clone();

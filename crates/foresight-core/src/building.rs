@@ -32,6 +32,8 @@ use super::model::InteractionModel;
 use super::regions::{ActivityRegion, RegionId};
 use super::scenario::{PriorTables, Scenario};
 use nalgebra::Point2;
+use std::ops::Range;
+use std::sync::Arc;
 
 /// What a portal is: a lift (board, wait, ride) or stairs (walk).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,12 +61,13 @@ pub struct Portal {
     pub per_level_cost_m: f64,
 }
 
-/// One level of a building.
+/// One level of a building. The scenario is shared: a service on one level of a building
+/// and its engine hold the same one.
 #[derive(Debug)]
 pub struct BuildingLevel {
     pub name: String,
     pub elevation: f64,
-    pub scenario: Scenario,
+    pub scenario: Arc<Scenario>,
 }
 
 /// Why a building cannot be assembled.
@@ -198,8 +201,64 @@ impl Building {
         Ok(Building { levels, portals, stops, walks, rides, to_region, regions, offsets, priors, all_regions })
     }
 
+    /// A plain map as a building of one unnamed level and no portals: every region,
+    /// path and belief is the scenario's own (the same values, bit for bit).
+    pub fn single(scenario: Arc<Scenario>) -> Building {
+        Building::single_named(scenario, "")
+    }
+
+    /// [`Self::single`] of a level named `name` (one level of a building served alone).
+    pub fn single_named(scenario: Arc<Scenario>, name: impl Into<String>) -> Building {
+        let level = BuildingLevel { name: name.into(), elevation: 0.0, scenario };
+        let priors = level.scenario.priors().clone();
+        let all_regions = level.scenario.regions.clone();
+        let regions = all_regions.iter().map(|r| (0, r.id)).collect();
+        Building {
+            levels: vec![level],
+            portals: Vec::new(),
+            stops: Vec::new(),
+            walks: Vec::new(),
+            rides: Vec::new(),
+            to_region: Vec::new(),
+            regions,
+            offsets: vec![0],
+            priors,
+            all_regions,
+        }
+    }
+
     pub fn levels(&self) -> &[BuildingLevel] {
         &self.levels
+    }
+
+    /// The index of the level named `name`.
+    pub fn level_named(&self, name: &str) -> Option<usize> {
+        self.levels.iter().position(|l| l.name == name)
+    }
+
+    /// The building-wide ids of a level's regions (a contiguous range).
+    pub fn level_regions(&self, level: usize) -> Range<usize> {
+        let start = self.offsets[level];
+        start..start + self.levels[level].scenario.regions.len()
+    }
+
+    /// The building-wide region of the object `object_id` on `level`.
+    pub fn region_of_object(&self, level: usize, object_id: &str) -> Option<RegionId> {
+        let local = self.levels.get(level)?.scenario.region_of_object(object_id)?;
+        Some(self.global_region(level, local))
+    }
+
+    /// The building-wide region of the nearest object of `class` on `level` within
+    /// `within_m` of `p`.
+    pub fn region_of_class_near(&self, level: usize, class: &str, p: Point2<f64>, within_m: f64) -> Option<RegionId> {
+        let scenario = &self.levels.get(level)?.scenario;
+        let object = scenario.nearest_object_of_class(class, p, within_m)?;
+        Some(self.global_region(level, scenario.region_of_object(&object.id)?))
+    }
+
+    /// Every level's objects' classes, level by level (what a learned model must cover).
+    pub fn object_classes(&self) -> impl Iterator<Item = &str> {
+        self.levels.iter().flat_map(|l| l.scenario.objects.iter().map(|o| o.class.as_str()))
     }
 
     pub fn portals(&self) -> &[Portal] {
@@ -223,6 +282,12 @@ impl Building {
 
     pub fn priors(&self) -> &PriorTables {
         &self.priors
+    }
+
+    /// The prior tables of another interaction model (a learned one) over every level's
+    /// regions, by the first level's prior settings as [`Self::new`] uses.
+    pub fn priors_for(&self, model: &InteractionModel) -> PriorTables {
+        PriorTables::new(model, &self.all_regions, self.levels[0].scenario.settings.prior)
     }
 
     /// The distance field to `portal`'s stop on `level`, if it stops there.
@@ -273,8 +338,11 @@ impl Building {
     /// L and Δa for every region of the building (building-wide ids) from `pose` on `level`.
     pub fn observe(&self, level: usize, pose: &Pose) -> Vec<Option<PathObservation>> {
         let scenario = &self.levels[level].scenario;
-        let mut out = vec![None; self.regions.len()];
         let here = scenario.observe(pose);
+        if self.levels.len() == 1 {
+            return here;
+        }
+        let mut out = vec![None; self.regions.len()];
         let Some(start) = scenario.start_cell(pose.position()) else { return out };
         let dist = self.stop_distances(level, start);
         // Δa towards a region on another level: along the path to the first stop walked
@@ -320,12 +388,49 @@ impl Building {
     /// The belief over every region of the building for a person at `pose` on `level` whose
     /// last region (building-wide id) is `last`: Eq. (7)/(8) over all levels' regions.
     pub fn belief(&self, params: &LikelihoodParams, level: usize, pose: &Pose, last: Option<RegionId>) -> Belief {
-        let centre = if params.centre_heading_exponent == 0.0 {
+        self.belief_from(params, &self.priors, pose, last, self.observe(level, pose))
+    }
+
+    /// [`Self::belief`] with other prior tables ([`Self::priors_for`]) and the likelihood
+    /// parameters of the person's level: for a one-level building, exactly
+    /// [`Scenario::belief_with`].
+    pub fn belief_with(&self, priors: &PriorTables, level: usize, pose: &Pose, last: Option<RegionId>) -> Belief {
+        let params = &self.levels[level].scenario.settings.likelihood;
+        self.belief_from(params, priors, pose, last, self.observe(level, pose))
+    }
+
+    /// The belief from observations already made ([`Self::observe`] at `pose`).
+    pub fn belief_observed(
+        &self,
+        priors: &PriorTables,
+        level: usize,
+        pose: &Pose,
+        last: Option<RegionId>,
+        observations: Vec<Option<PathObservation>>,
+    ) -> Belief {
+        let params = &self.levels[level].scenario.settings.likelihood;
+        self.belief_from(params, priors, pose, last, observations)
+    }
+
+    /// The angle from the person's heading to every region's centre (the centred heading
+    /// term), when `params` use it; empty otherwise.
+    pub fn centre_headings(&self, params: &LikelihoodParams, pose: &Pose) -> Vec<f64> {
+        if params.centre_heading_exponent == 0.0 {
             Vec::new()
         } else {
             super::belief::centre_heading_errors(pose, &self.all_regions)
-        };
-        Belief::from_parts_centred(params, self.priors.prior(last), &self.observe(level, pose), &centre)
+        }
+    }
+
+    fn belief_from(
+        &self,
+        params: &LikelihoodParams,
+        priors: &PriorTables,
+        pose: &Pose,
+        last: Option<RegionId>,
+        observations: Vec<Option<PathObservation>>,
+    ) -> Belief {
+        Belief::from_parts_centred(params, priors.prior(last), &observations, &self.centre_headings(params, pose))
     }
 }
 
@@ -365,7 +470,7 @@ mod tests {
             })
             .collect();
         let scenario = Scenario::build(grid, objects, model(), Settings::default()).unwrap();
-        BuildingLevel { name: name.into(), elevation: 0.0, scenario }
+        BuildingLevel { name: name.into(), elevation: 0.0, scenario: Arc::new(scenario) }
     }
 
     fn model() -> InteractionModel {

@@ -29,6 +29,7 @@
 //!   that anchor (the evidence before it was sound) and continues from the two.
 
 use super::belief::{centre_heading_errors, Belief, PathObservation, RegionBelief};
+use super::building::Building;
 use super::geometry::Pose;
 use super::model::normalized;
 use super::regions::RegionId;
@@ -152,6 +153,16 @@ impl GoalFilter {
         self.update_observed(pose, time_s, || {
             let centre = if centred { centre_heading_errors(pose, &scenario.regions) } else { Vec::new() };
             (scenario.observe(pose), centre)
+        })
+    }
+
+    /// [`Self::update`] for a person on `level` of a building: the paths to every level's
+    /// regions ([`Building::observe`]); on a one-level building, exactly [`Self::update`].
+    pub fn update_in_building(&mut self, building: &Building, level: usize, pose: &Pose, time_s: f64) -> UpdateOutcome {
+        let centred = self.params.centre_heading_exponent != 0.0;
+        self.update_observed(pose, time_s, || {
+            let centre = if centred { centre_heading_errors(pose, building.regions()) } else { Vec::new() };
+            (building.observe(level, pose), centre)
         })
     }
 
@@ -339,7 +350,7 @@ impl GoalFilter {
     }
 
     /// The filtered belief in the same shape as the paper's, for publishing and evaluation.
-    pub fn belief(&self, _scenario: &Scenario) -> Belief {
+    pub fn belief(&self) -> Belief {
         let prior = &self.prior;
         let obs = self.anchor.as_ref().map(|a| a.observations.clone()).unwrap_or_else(|| vec![None; prior.len()]);
         let published = self.probabilities();

@@ -513,8 +513,9 @@ fn decide(
         }
         Decider::Independent(engine) => {
             engine.round(stamp);
-            let goals = placement_goals(s, engine.tracker());
-            let people: Vec<(Point2<f64>, &[f64])> = goals.iter().map(|(_, p, q)| (*p, q.as_slice())).collect();
+            let goals = placement_goals(engine.building(), engine.tracker());
+            let people: Vec<(Point2<f64>, &[f64])> =
+                goals.iter().map(|g| (g.position, g.probabilities.as_slice())).collect();
             if people.is_empty() {
                 return vec![None; robots.len()];
             }

@@ -5,6 +5,7 @@
 use super::robot_sim::{run_robot, SimRobot};
 use super::synthetic::{publish_frame, SyntheticPeople, SyntheticSettings};
 use foresight_adapter::{Adapter, InputTap};
+use foresight_core::building::Building;
 use foresight_core::geometry::Pose;
 use foresight_core::scenario::Scenario;
 use foresight_files::scenario::{build_scenario, ScenarioFiles};
@@ -14,7 +15,7 @@ use foresight_node::Keys;
 use foresight_node::NodeStats;
 use foresight_node::{Mode, NodeParams, ZenohSettings};
 use foresight_node::{NodeError, NodeSettings, Predictor};
-use foresight_wire::{proto, SiteLevel};
+use foresight_wire::{proto, SiteLevels};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::future::Future;
@@ -36,7 +37,7 @@ pub struct DemoOptions {
     pub listen: Option<String>,
     /// The building level the scenario is (a building level's name, `DIR@LEVEL`), which the
     /// node admits inputs on and names in its outputs.
-    pub level: SiteLevel,
+    pub level: SiteLevels,
 }
 
 impl Default for DemoOptions {
@@ -47,7 +48,7 @@ impl Default for DemoOptions {
             camera_period: Duration::from_millis(100),
             view_period: Duration::from_secs(1),
             listen: None,
-            level: SiteLevel::unnamed(),
+            level: SiteLevels::unnamed(),
         }
     }
 }
@@ -217,8 +218,7 @@ async fn start_predictor(
 ) -> Result<Predictor, NodeError> {
     let settings = NodeSettings {
         site: SITE.into(),
-        level: options.level.clone(),
-        scenario,
+        building: Arc::new(Building::single_named(scenario, options.level.name().unwrap_or(""))),
         zenoh: ZenohSettings::loopback(Mode::Peer, vec![ep.to_owned()], vec![])
             .to_zenoh()
             .map_err(|e| NodeError::Zenoh { what: "configuration".into(), reason: e.to_string() })?,

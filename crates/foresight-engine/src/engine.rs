@@ -1,17 +1,29 @@
 //! [`Engine`]: tracker, per-person beliefs, robots and placement, in explicit time.
+//!
+//! The engine's site is a [`Building`]: a plain map is a building of one level
+//! ([`Building::single`], which changes no value). Every observation comes with the index
+//! of the level it is on (0 on a one-level site). A person is one track whatever level they
+//! are seen on: a detection on another level than their last moves them there (their
+//! motion starts afresh, since positions on two levels are not comparable), and their
+//! belief is over every level's regions, by the paths through the lifts and stairs
+//! ([`Building::observe`]). A robot is on the level of its newest state and is placed on
+//! that level's map, for the share of each person's belief on that level (Eq. 9: people on
+//! other levels come to it by a portal, so they exclude no place near them; the latency
+//! objective forecasts the people on the robot's level).
 
-use crate::latency::{LatencyObjective, PlacementObjective};
+use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
+use crate::placing::{place, place_for_latency, update_arrivals};
 use crate::robots::{RobotRejected, Robots};
 use foresight_core::belief::{Belief, PathObservation};
+use foresight_core::building::Building;
 use foresight_core::filter::{BeliefMethod, GoalFilter};
 use foresight_core::geometry::Pose;
-use foresight_core::placement::place_for_latency as latency_targets;
 use foresight_core::prior_choice::WalkScore;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::{PriorTables, Scenario};
 use foresight_core::tracking::{
-    InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerCounters, TrackerSettings,
+    InteractionTarget, Observation, Outcome, Semantics, Stamp, Tracker, TrackerCounters, TrackerSettings,
 };
 use nalgebra::Point2;
 use serde::Serialize;
@@ -62,6 +74,8 @@ impl Default for EngineSettings {
 struct Computed {
     revision: u64,
     last_region: Option<RegionId>,
+    /// The level and position of the fix it was computed from.
+    level: usize,
     position: Point2<f64>,
     /// `None`: no region was reachable from the person.
     belief: Option<Belief>,
@@ -70,6 +84,8 @@ struct Computed {
 /// What the engine keeps per person, inside the person's track (so it expires with it).
 #[derive(Debug, Clone, Default)]
 pub struct PersonState {
+    /// The level of the person's newest fix (0 until one is placed).
+    level: usize,
     computed: Option<Computed>,
     /// The recursive goal filter (only with [`BeliefMethod::Filter`]).
     filter: Option<GoalFilter>,
@@ -77,8 +93,8 @@ pub struct PersonState {
     last_class: Option<String>,
     /// The last region whose arrival was looked at, and whether the person still waits
     /// there for a robot (serving arrivals).
-    arrival: Option<RegionId>,
-    awaiting: Option<RegionId>,
+    pub(crate) arrival: Option<RegionId>,
+    pub(crate) awaiting: Option<RegionId>,
     /// The walk since the last interaction, scored for the prior choice, and the stamp
     /// of the fix it last scored.
     walk: Option<(WalkScore, Stamp)>,
@@ -95,9 +111,14 @@ impl PersonState {
         self.computed.as_ref()?.belief.as_ref()
     }
 
-    /// Where the person was when the newest belief was computed (with that belief).
-    pub(crate) fn computed_position(&self) -> Option<Point2<f64>> {
-        self.computed.as_ref().filter(|c| c.belief.is_some()).map(|c| c.position)
+    /// The level and position the newest belief was computed at (with that belief).
+    pub(crate) fn computed_at(&self) -> Option<(usize, Point2<f64>)> {
+        self.computed.as_ref().filter(|c| c.belief.is_some()).map(|c| (c.level, c.position))
+    }
+
+    /// The level of the person's newest fix (0 until one is placed, and on a one-level site).
+    pub fn level(&self) -> usize {
+        self.level
     }
 
     /// The region where the person arrived and waits for a robot (serving arrivals).
@@ -144,6 +165,9 @@ pub struct EngineCounters {
     pub robots_available: usize,
     /// Online learning of the interaction model (zeros when it is off).
     pub learning: LearningCounters,
+    /// Observations on a level the site does not have (an embedder's level index out of
+    /// range; the wire maps only the site's levels).
+    pub unknown_level: u64,
 }
 
 /// A belief given out by a round.
@@ -152,6 +176,8 @@ pub struct BeliefOut<'a> {
     pub person_id: &'a str,
     /// The stamp of the fix it was computed from.
     pub stamp: Stamp,
+    /// The level the pose is on.
+    pub level: usize,
     pub pose: Pose,
     pub last_region: Option<RegionId>,
     pub belief: &'a Belief,
@@ -163,12 +189,16 @@ pub struct PlacementOut<'a> {
     pub robot_id: &'a str,
     /// The round's time.
     pub stamp: Stamp,
+    /// The robot's level, which the target is on.
+    pub level: usize,
     pub target: Point2<f64>,
     pub expected_distance_m: f64,
     /// With the latency objective: this robot's share of the expected latency, seconds
     /// (`None` with Eq. 9).
     pub expected_latency_s: Option<f64>,
-    /// The people it serves, with their positions (the first one is the nearest goal's).
+    /// The people it serves, with their positions (the first one is the nearest goal's);
+    /// the people on the robot's level come first, then those on other levels (whose
+    /// positions are on their own level).
     pub people: Vec<(&'a str, Point2<f64>)>,
 }
 
@@ -192,7 +222,7 @@ pub struct Round<'a> {
 
 /// The service's state and decisions (module docs).
 pub struct Engine {
-    scenario: Arc<Scenario>,
+    building: Arc<Building>,
     settings: EngineSettings,
     tracker: Tracker<PersonState>,
     robots: Robots,
@@ -208,14 +238,20 @@ pub struct Engine {
 }
 
 impl Engine {
+    /// An engine on a plain map (a one-level site).
     pub fn new(scenario: Arc<Scenario>, settings: EngineSettings) -> Self {
-        let configured = Arc::new(scenario.priors().clone());
+        Self::on_building(Arc::new(Building::single(scenario)), settings)
+    }
+
+    /// An engine on a building: people and robots on any of its levels.
+    pub fn on_building(building: Arc<Building>, settings: EngineSettings) -> Self {
+        let configured = Arc::new(building.priors().clone());
         Self {
             tracker: Tracker::new(settings.tracker.clone()),
             robots: Robots::new(settings.max_robots),
             priors: configured.clone(),
             configured,
-            scenario,
+            building,
             settings,
             counters: EngineCounters::default(),
             candidates: None,
@@ -226,8 +262,8 @@ impl Engine {
     /// An engine that learns the site's interaction model online (`crate::learning`),
     /// starting from what `learning` holds (a reloaded state): its posterior is the prior
     /// of every belief from the start.
-    pub fn with_learning(scenario: Arc<Scenario>, settings: EngineSettings, learning: SiteLearning) -> Self {
-        let mut engine = Self::new(scenario, settings);
+    pub fn with_learning(building: Arc<Building>, settings: EngineSettings, learning: SiteLearning) -> Self {
+        let mut engine = Self::on_building(building, settings);
         engine.learning = Some(learning);
         engine.refresh_priors();
         engine
@@ -248,8 +284,8 @@ impl Engine {
     fn refresh_priors(&mut self) {
         if let Some(l) = &mut self.learning {
             l.take_changed();
-            let model = l.model(self.scenario.objects.iter().map(|o| o.class.as_str()));
-            let learned = Arc::new(self.scenario.priors_for(&model));
+            let model = l.model(self.building.object_classes());
+            let learned = Arc::new(self.building.priors_for(&model));
             let configured = self.configured.clone();
             self.priors = match l.prior_in_use() {
                 PriorInUse::Configured => configured.clone(),
@@ -259,16 +295,19 @@ impl Engine {
         }
     }
 
-    /// The class an interaction is with, as the scenario knows it.
-    fn interaction_class(&self, target: &InteractionTarget) -> Option<String> {
+    /// The class an interaction on `level` is with, as the level's map knows it.
+    fn interaction_class(&self, level: usize, target: &InteractionTarget) -> Option<String> {
         match target {
-            InteractionTarget::Object(id) => self.scenario.object(id).map(|(_, o)| o.class.clone()),
+            InteractionTarget::Object(id) => {
+                self.building.levels()[level].scenario.object(id).map(|(_, o)| o.class.clone())
+            }
             InteractionTarget::Class { class, .. } => Some(class.clone()),
         }
     }
 
-    pub fn scenario(&self) -> &Arc<Scenario> {
-        &self.scenario
+    /// The site: its levels, and every level's regions numbered across the building.
+    pub fn building(&self) -> &Arc<Building> {
+        &self.building
     }
 
     pub fn settings(&self) -> &EngineSettings {
@@ -302,10 +341,10 @@ impl Engine {
     }
 
     /// Restores people's last interactions at `now` (after a restart): those last seen
-    /// within the person TTL, with a region of this scenario, and not tracked already.
+    /// within the person TTL, with a region of this site, and not tracked already.
     /// Returns how many were restored.
     pub fn remember(&mut self, memory: &[PersonMemory], now: Stamp) -> usize {
-        let (ttl, regions) = (self.settings.tracker.person_ttl_s, self.scenario.regions.len());
+        let (ttl, regions) = (self.settings.tracker.person_ttl_s, self.building.regions().len());
         let mut restored = 0;
         for m in memory {
             let fresh = now - m.last_seen <= ttl && m.last_seen <= now + self.settings.tracker.stamp_window_s;
@@ -333,26 +372,43 @@ impl Engine {
         }
     }
 
-    /// Takes one observation, received when it was stamped (virtual time: simulations and
-    /// tests). Returns what became of it for people (`None` for a robot state, which is
-    /// taken or counted as refused or stale).
+    /// Takes one observation on the first level (a one-level site's only one), received
+    /// when it was stamped (virtual time: simulations and tests). Returns what became of it
+    /// for people (`None` for a robot state, which is taken or counted as refused or stale).
     pub fn observe(&mut self, observation: Observation) -> Option<Outcome> {
+        self.observe_on(0, observation)
+    }
+
+    /// [`Engine::observe`] of an observation on `level` (an index into the building's levels).
+    pub fn observe_on(&mut self, level: usize, observation: Observation) -> Option<Outcome> {
         let received = observation.stamp();
-        self.take(observation, received)
+        self.take(level, observation, received)
     }
 
     /// [`Engine::observe`] with the receive time (a robot's lease runs on it).
-    fn take(&mut self, observation: Observation, received: Stamp) -> Option<Outcome> {
+    fn take(&mut self, level: usize, observation: Observation, received: Stamp) -> Option<Outcome> {
+        if level >= self.building.levels().len() {
+            self.counters.unknown_level += 1;
+            return None;
+        }
         match observation {
-            Observation::Detection(d) => Some(self.tracker.observe_detection(d)),
-            Observation::Range(r) => Some(self.tracker.observe_range(r)),
+            Observation::Detection(d) => {
+                let person = self.arrives_on(&d.person_id, level, d.stamp);
+                let outcome = self.tracker.observe_detection(d);
+                Some(self.placed_on(person, level, outcome))
+            }
+            Observation::Range(r) => {
+                let person = self.arrives_on(&r.person_id, level, r.stamp);
+                let outcome = self.tracker.observe_range(r);
+                Some(self.placed_on(person, level, outcome))
+            }
             Observation::Interaction(i) => {
-                let learn = self
-                    .learning
-                    .is_some()
-                    .then(|| (self.interaction_class(&i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp));
+                let learn = self.learning.is_some().then(|| {
+                    (self.interaction_class(level, &i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp)
+                });
                 let region_before = learn.as_ref().and_then(|(_, person, _, _)| self.tracker.get(person)?.last_region);
-                let outcome = self.tracker.observe_interaction(i, self.scenario.as_ref());
+                let objects = LevelObjects { building: &self.building, level };
+                let outcome = self.tracker.observe_interaction(i, &objects);
                 if let (Outcome::Updated, Some((Some(class), person, sensor, stamp))) = (&outcome, learn) {
                     let learned = self.learn_transition(class, &person, &sensor, stamp);
                     self.end_walk(&person, region_before, learned);
@@ -360,7 +416,7 @@ impl Engine {
                 Some(outcome)
             }
             Observation::Robot(r) => {
-                if let Err(e) = self.robots.observe(r, received) {
+                if let Err(e) = self.robots.observe(r, level, received) {
                     self.count_robot_rejection(e);
                 }
                 None
@@ -372,10 +428,44 @@ impl Engine {
     /// admitted ([`Tracker::admit`]: id length, stamp window; refusals counted), then
     /// [`Engine::observe`]. `None` also for a refused one.
     pub fn observe_received(&mut self, observation: Observation, received: Stamp) -> Option<Outcome> {
+        self.observe_received_on(0, observation, received)
+    }
+
+    /// [`Engine::observe_received`] of an observation on `level`.
+    pub fn observe_received_on(&mut self, level: usize, observation: Observation, received: Stamp) -> Option<Outcome> {
         if !self.tracker.admit(&observation, received) {
             return None;
         }
-        self.take(observation, received)
+        self.take(level, observation, received)
+    }
+
+    /// Before a detection or range of `person` on `level` stamped `stamp`: when the person
+    /// is tracked on another level and the fix is not stale, their motion starts afresh
+    /// (positions on two levels are not comparable). Returns the person's id when the
+    /// level they are on has to be set once the fix is placed (a new person on a level
+    /// other than the first, or a change of level), `None` otherwise: the common case of
+    /// a person seen again on their level costs no allocation.
+    fn arrives_on(&mut self, person: &str, level: usize, stamp: Stamp) -> Option<String> {
+        match self.tracker.get(person) {
+            Some(track) if track.state.level == level => None,
+            Some(track) => {
+                if track.fix.is_none_or(|f| f.stamp <= stamp) {
+                    self.tracker.restart_motion(person);
+                }
+                Some(person.to_owned())
+            }
+            None => (level != 0).then(|| person.to_owned()),
+        }
+    }
+
+    /// After a detection or range: a placed fix puts the person on `level`.
+    fn placed_on(&mut self, person: Option<String>, level: usize, outcome: Outcome) -> Outcome {
+        if let (Outcome::Updated, Some(person)) = (outcome, person) {
+            if let Some(track) = self.tracker.get_mut(&person) {
+                track.state.level = level;
+            }
+        }
+        outcome
     }
 
     /// Declares that the robot has no liveliness token and is present while its states
@@ -457,12 +547,12 @@ impl Engine {
         }
         let changed = self.update_beliefs(now);
         if let Some(zone_m) = self.settings.serve_arrivals_m {
-            update_arrivals(&self.scenario, &mut self.tracker, &self.robots, zone_m);
+            update_arrivals(&self.building, &mut self.tracker, &self.robots, zone_m);
         }
         let placements = match self.settings.objective {
-            PlacementObjective::Eq9 => place(&self.scenario, &self.tracker, &self.robots, &mut self.counters, now),
+            PlacementObjective::Eq9 => place(&self.building, &self.tracker, &self.robots, &mut self.counters, now),
             PlacementObjective::Latency(objective) => {
-                place_for_latency(&objective, &self.scenario, &self.tracker, &self.robots, &mut self.counters, now)
+                place_for_latency(&objective, &self.building, &self.tracker, &self.robots, &mut self.counters, now)
             }
         };
         let unreachable = self.counters.beliefs_unreachable - before.0;
@@ -476,6 +566,7 @@ impl Engine {
                 Some(BeliefOut {
                     person_id: &track.person_id,
                     stamp: track.fix?.stamp,
+                    level: c.level,
                     pose: track.pose()?,
                     last_region: c.last_region,
                     belief: c.belief.as_ref()?,
@@ -488,7 +579,7 @@ impl Engine {
     /// Recomputes the beliefs of the visible people whose track changed since their last
     /// belief (moving, or a new last region). Returns their indices in id order.
     fn update_beliefs(&mut self, now: Stamp) -> Vec<usize> {
-        let (scenario, method, visible_s) = (&self.scenario, self.settings.method, self.settings.visible_s);
+        let (building, method, visible_s) = (&self.building, self.settings.method, self.settings.visible_s);
         let priors = self.priors.as_ref();
         let candidates = self.candidates.as_ref();
         let mut changed = Vec::new();
@@ -500,6 +591,7 @@ impl Engine {
             }
             let (revision, last_region) = (track.revision, track.last_region);
             let state = &mut track.state;
+            let level = state.level;
             let stale = state
                 .computed
                 .as_ref()
@@ -509,12 +601,12 @@ impl Engine {
             }
             // The walk's score and the paper's belief share the pose's path observations.
             let observed = candidates.and_then(|[configured, learned]| {
-                score_walk(&mut state.walk, scenario, [configured, learned], &pose, last_region, fix.stamp)
+                score_walk(&mut state.walk, building, level, [configured, learned], &pose, last_region, fix.stamp)
             });
             let belief = match method {
                 BeliefMethod::Paper => match observed {
-                    Some(observations) => Belief::from_parts(priors.prior(last_region), &observations),
-                    None => scenario.belief_with(priors, &pose, last_region),
+                    Some(observations) => building.belief_observed(priors, level, &pose, last_region, observations),
+                    None => building.belief_with(priors, level, &pose, last_region),
                 },
                 BeliefMethod::Filter(params) => {
                     let prior = || priors.prior(last_region).to_vec();
@@ -523,8 +615,8 @@ impl Engine {
                     if filter.last_region() != last_region {
                         filter.set_last_region_with_prior(last_region, prior());
                     }
-                    filter.update(scenario, &pose, fix.stamp);
-                    filter.belief(scenario)
+                    filter.update_in_building(building, level, &pose, fix.stamp);
+                    filter.belief()
                 }
             };
             computed += 1;
@@ -535,7 +627,7 @@ impl Engine {
                 unreachable += 1;
                 None
             };
-            state.computed = Some(Computed { revision, last_region, position: fix.position, belief });
+            state.computed = Some(Computed { revision, last_region, level, position: fix.position, belief });
         }
         self.counters.beliefs += computed - unreachable;
         self.counters.beliefs_unreachable += unreachable;
@@ -548,7 +640,8 @@ impl Engine {
 /// them (the paper's belief is made from the same).
 fn score_walk(
     walk: &mut Option<(WalkScore, Stamp)>,
-    scenario: &Scenario,
+    building: &Building,
+    level: usize,
     candidates: [&PriorTables; 2],
     pose: &Pose,
     last_region: Option<RegionId>,
@@ -557,129 +650,25 @@ fn score_walk(
     if walk.as_ref().is_some_and(|(_, at)| stamp - at < WALK_SCORE_INTERVAL_S) {
         return None;
     }
-    let (score, at) = walk.get_or_insert_with(|| (WalkScore::new(2, scenario.regions.len()), stamp));
+    let (score, at) = walk.get_or_insert_with(|| (WalkScore::new(2, building.regions().len()), stamp));
     let priors = candidates.map(|c| c.prior(last_region));
-    let observations = scenario.observe(pose);
+    let observations = building.observe(level, pose);
     score.observe(&priors, &observations);
     *at = stamp;
     Some(observations)
 }
 
-/// Coordinated placement of every available live robot for everyone's newest belief.
-fn place<'a>(
-    scenario: &Scenario,
-    tracker: &'a Tracker<PersonState>,
-    robots: &'a Robots,
-    counters: &mut EngineCounters,
-    now: Stamp,
-) -> Vec<PlacementOut<'a>> {
-    let people = placement_goals(scenario, tracker);
-    let robots = placeable(robots);
-    if people.is_empty() || robots.is_empty() {
-        return Vec::new();
+/// The objects of one level, as an interaction on it resolves them (building-wide regions).
+struct LevelObjects<'a> {
+    building: &'a Building,
+    level: usize,
+}
+
+impl Semantics for LevelObjects<'_> {
+    fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
+        self.building.region_of_object(self.level, object_id)
     }
-    let inputs: Vec<(Point2<f64>, &[f64])> = people.iter().map(|(_, p, q)| (*p, q.as_slice())).collect();
-    let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
-    let targets = scenario.place_probabilities(&inputs, &positions);
-    let mut out = Vec::with_capacity(robots.len());
-    for ((robot_id, _), target) in robots.iter().zip(targets) {
-        match target {
-            Some(t) => out.push(PlacementOut {
-                robot_id,
-                stamp: now,
-                target: t.target,
-                expected_distance_m: t.expected_distance_m,
-                expected_latency_s: None,
-                people: t.people.iter().map(|&i| (people[i].0, people[i].1)).collect(),
-            }),
-            None => counters.placements_unassigned += 1,
-        }
-    }
-    counters.placements += out.len() as u64;
-    out
-}
-
-/// Placement by the latency objective (docs/method.md §5b) of every available live robot.
-fn place_for_latency<'a>(
-    objective: &LatencyObjective,
-    scenario: &Scenario,
-    tracker: &'a Tracker<PersonState>,
-    robots: &'a Robots,
-    counters: &mut EngineCounters,
-    now: Stamp,
-) -> Vec<PlacementOut<'a>> {
-    let (ids, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(scenario, tracker, now).into_iter().unzip();
-    let robots = placeable(robots);
-    if forecasts.is_empty() || robots.is_empty() {
-        return Vec::new();
-    }
-    let positions: Vec<Point2<f64>> = robots.iter().map(|(_, p)| *p).collect();
-    let targets = latency_targets(&forecasts, &positions, scenario, &objective.placement);
-    let v = objective.placement.robot_speed_mps;
-    let out: Vec<PlacementOut<'a>> = robots
-        .iter()
-        .zip(targets)
-        .map(|((robot_id, _), t)| PlacementOut {
-            robot_id,
-            stamp: now,
-            target: t.target,
-            // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
-            expected_distance_m: t.expected_latency_s * v,
-            expected_latency_s: Some(t.expected_latency_s),
-            people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
-        })
-        .collect();
-    counters.placements += out.len() as u64;
-    out
-}
-
-/// The robots placement may send: live, with a state, available; id and position.
-fn placeable(robots: &Robots) -> Vec<(&str, Point2<f64>)> {
-    robots.iter().filter_map(|(id, r)| Some((id, r.eligible()?))).collect()
-}
-
-/// What placement is given per person: id, position, and the probability of each region
-/// being where the person needs a robot next. That is the newest belief, or, for a person
-/// awaiting a robot where they arrived (serving arrivals), that region for certain.
-pub fn placement_goals<'a>(
-    scenario: &Scenario,
-    tracker: &'a Tracker<PersonState>,
-) -> Vec<(&'a str, Point2<f64>, Vec<f64>)> {
-    tracker
-        .tracks()
-        .filter_map(|t| {
-            let c = t.state.computed.as_ref()?;
-            let belief = c.belief.as_ref()?;
-            let goals = match t.state.awaiting {
-                Some(region) => {
-                    let mut q = vec![0.0; scenario.regions.len()];
-                    q[region.index()] = 1.0;
-                    q
-                }
-                None => belief.probabilities(),
-            };
-            Some((t.person_id.as_str(), c.position, goals))
-        })
-        .collect()
-}
-
-/// Serving arrivals: a person whose last region changed has arrived there and awaits a
-/// robot unless one is within `zone_m` of the region already; they stop awaiting when one
-/// comes that near, or when their newest fix is farther than `zone_m` from the region
-/// (they walked on).
-fn update_arrivals(scenario: &Scenario, tracker: &mut Tracker<PersonState>, robots: &Robots, zone_m: f64) {
-    let positions: Vec<Point2<f64>> = robots.iter().filter_map(|(_, r)| r.eligible()).collect();
-    for track in tracker.tracks_mut() {
-        let Some(fix) = track.fix else { continue };
-        let state = &mut track.state;
-        if state.arrival != track.last_region {
-            state.arrival = track.last_region;
-            state.awaiting = track.last_region;
-        }
-        let Some(region) = state.awaiting else { continue };
-        let zone = &scenario.region(region).bbox;
-        if zone.distance_to(fix.position) > zone_m || positions.iter().any(|&p| zone.distance_to(p) <= zone_m) {
-            state.awaiting = None;
-        }
+    fn region_of_class_near(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<RegionId> {
+        self.building.region_of_class_near(self.level, class, p, within_m)
     }
 }

@@ -9,11 +9,13 @@
 //! robot (serving arrivals) is one certain goal with T = 0.
 
 use crate::engine::PersonState;
+use crate::placing::on_level;
 use foresight_core::belief::Belief;
 use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings};
 use foresight_core::scenario::Scenario;
 use foresight_core::tracking::{Stamp, Track, Tracker};
 use nalgebra::Point2;
+use std::ops::Range;
 
 /// Which objective places the robots.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,19 +70,26 @@ impl LatencyObjective {
         Ok(())
     }
 
-    /// Each person with a belief (as [`crate::placement_goals`] has them): id and next
-    /// arrival.
+    /// Each person on `level` with a belief (as [`crate::placement_goals`] has them): id
+    /// and next arrival on that level's map (`scenario`), over its regions (`regions`, the
+    /// building-wide ids of the level's regions).
     pub(crate) fn forecasts<'a>(
         &self,
         scenario: &Scenario,
         tracker: &'a Tracker<PersonState>,
         now: Stamp,
+        level: usize,
+        regions: Range<usize>,
     ) -> Vec<(&'a str, ArrivalForecast)> {
         tracker
             .tracks()
-            .filter_map(|track| Some((track, track.state.belief()?, track.state.computed_position()?)))
-            .map(|(track, belief, position)| {
-                (track.person_id.as_str(), self.forecast(scenario, track, belief, position, now))
+            .filter_map(|track| Some((track, track.state.belief()?, track.state.computed_at()?)))
+            .filter(|(_, _, (on, _))| *on == level)
+            .filter(|(track, _, _)| track.state.awaiting().is_none_or(|r| regions.contains(&r.index())))
+            .map(|(track, belief, (_, position))| {
+                let belief = on_level(belief, regions.clone());
+                let awaiting = track.state.awaiting().map(|r| r.index() - regions.start);
+                (track.person_id.as_str(), self.forecast(scenario, track, &belief, awaiting, position, now))
             })
             .collect()
     }
@@ -90,11 +99,12 @@ impl LatencyObjective {
         scenario: &Scenario,
         track: &Track<PersonState>,
         belief: &Belief,
+        awaiting: Option<usize>,
         position: Point2<f64>,
         now: Stamp,
     ) -> ArrivalForecast {
-        if let Some(region) = track.state.awaiting() {
-            return ArrivalForecast::arrived(position, region.index());
+        if let Some(region) = awaiting {
+            return ArrivalForecast::arrived(position, region);
         }
         let moving = track.fix.is_some_and(|f| f.moving);
         let speed = track.speed_mps().filter(|&v| moving && v >= MIN_WALKING_MPS).unwrap_or(self.walking_speed_mps);

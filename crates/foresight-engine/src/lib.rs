@@ -18,12 +18,12 @@ mod engine;
 mod latency;
 mod leadership;
 mod learning;
+mod placing;
 mod robots;
 
-pub use engine::{
-    placement_goals, BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round,
-};
+pub use engine::{BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round};
 pub use latency::{LatencyObjective, PlacementObjective};
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, PriorInUse, SiteLearning};
+pub use placing::{placement_goals, PlacementGoal};
 pub use robots::{Robot, Robots};

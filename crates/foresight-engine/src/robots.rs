@@ -20,12 +20,19 @@ pub struct Robot {
     pub lease_s: Option<f64>,
     /// Present by its states until then: the newest state's receive time plus the lease.
     pub heard_until: Option<Stamp>,
+    /// The building level of its newest state (0 on a one-level site).
+    level: usize,
 }
 
 impl Robot {
     /// Its token is up, or its states came within their lease.
     pub fn present(&self) -> bool {
         self.alive || self.heard_until.is_some()
+    }
+
+    /// The building level it is on: its newest state's.
+    pub fn level(&self) -> usize {
+        self.level
     }
 
     /// Where it is, when it may be placed: present, a state received, and available.
@@ -79,9 +86,9 @@ impl Robots {
         Ok(self.robots.get_mut(id).expect("inserted above"))
     }
 
-    /// A robot's state, received at `received`; an older one than the newest known is
-    /// stale. A robot with a lease is present until `received` plus the lease.
-    pub fn observe(&mut self, r: RobotObs, received: Stamp) -> Result<(), RobotRejected> {
+    /// A robot's state on `level`, received at `received`; an older one than the newest
+    /// known is stale. A robot with a lease is present until `received` plus the lease.
+    pub fn observe(&mut self, r: RobotObs, level: usize, received: Stamp) -> Result<(), RobotRejected> {
         let robot = self.entry(&r.robot_id)?;
         if robot.state.as_ref().is_some_and(|s| r.stamp < s.stamp) {
             return Err(RobotRejected::Stale);
@@ -90,6 +97,7 @@ impl Robots {
             robot.heard_until = Some(robot.heard_until.map_or(received + lease, |t| t.max(received + lease)));
         }
         robot.state = Some(r);
+        robot.level = level;
         Ok(())
     }
 
@@ -178,17 +186,17 @@ mod tests {
         let mut robots = Robots::new(3);
         // A flood of 100,000 ids that only publish states: memory stays at `max` entries.
         for i in 0..100_000 {
-            robots.observe(state(&format!("flood{i}"), f64::from(i)), f64::from(i)).unwrap();
+            robots.observe(state(&format!("flood{i}"), f64::from(i)), 0, f64::from(i)).unwrap();
             assert!(robots.len() <= 3);
         }
         // Real robots announce themselves and take the slots.
         for id in ["a", "b", "c"] {
             assert_eq!(robots.set_alive(id, true), Ok(true));
-            robots.observe(state(id, 1e6), 1e6).unwrap();
+            robots.observe(state(id, 1e6), 0, 1e6).unwrap();
         }
         assert_eq!((robots.live(), robots.available()), (3, 3));
         // Full of live robots: new ones are refused, by state or by token.
-        assert_eq!(robots.observe(state("late", 1e6), 1e6), Err(RobotRejected::Refused));
+        assert_eq!(robots.observe(state("late", 1e6), 0, 1e6), Err(RobotRejected::Refused));
         assert_eq!(robots.set_alive("late", true), Err(RobotRejected::Refused));
         // A robot that leaves frees its slot for a new one.
         assert_eq!(robots.set_alive("a", false), Ok(true));
@@ -202,7 +210,7 @@ mod tests {
     fn a_robot_whose_token_comes_back_is_placed_from_its_last_state() {
         let mut robots = Robots::new(4);
         robots.set_alive("r1", true).unwrap();
-        robots.observe(state("r1", 10.0), 10.0).unwrap();
+        robots.observe(state("r1", 10.0), 0, 10.0).unwrap();
         assert!(robots.get("r1").unwrap().eligible().is_some());
         // The router goes away: the token with it; the robot is not placed.
         assert_eq!(robots.set_alive("r1", false), Ok(true));
@@ -218,9 +226,9 @@ mod tests {
         robots.set_lease("r1", 2.0).unwrap();
         assert_eq!(robots.live(), 0, "declared, not heard");
         // Heard at receive times 100 and 101.5 (its own stamps are the robot's clock).
-        robots.observe(state("r1", 7.0), 100.0).unwrap();
+        robots.observe(state("r1", 7.0), 0, 100.0).unwrap();
         assert_eq!((robots.live(), robots.available()), (1, 1));
-        robots.observe(state("r1", 8.0), 101.5).unwrap();
+        robots.observe(state("r1", 8.0), 0, 101.5).unwrap();
         // Present until 103.5, the newest receive time plus the lease.
         assert!(robots.expire(103.5).is_empty());
         assert_eq!(robots.expire(103.6), vec!["r1".to_string()]);
@@ -228,26 +236,26 @@ mod tests {
         assert!(robots.expire(200.0).is_empty(), "gone once");
         // Its next state brings it back; a token that comes and goes leaves the lease as it
         // was; an ended lease ends its presence at once, until it is declared again.
-        robots.observe(state("r1", 9.0), 300.0).unwrap();
+        robots.observe(state("r1", 9.0), 0, 300.0).unwrap();
         assert_eq!(robots.live(), 1);
         assert_eq!(robots.set_alive("r1", true), Ok(true));
         assert_eq!(robots.set_alive("r1", false), Ok(true));
         assert_eq!(robots.live(), 1, "still within its lease");
         robots.set_lease("r1", 0.0).unwrap();
         assert_eq!(robots.live(), 0);
-        robots.observe(state("r1", 10.0), 301.0).unwrap();
+        robots.observe(state("r1", 10.0), 0, 301.0).unwrap();
         assert_eq!(robots.live(), 0, "no lease: its states alone do not make it present");
         robots.set_lease("r1", 2.0).unwrap();
-        robots.observe(state("r1", 11.0), 302.0).unwrap();
+        robots.observe(state("r1", 11.0), 0, 302.0).unwrap();
         assert_eq!(robots.live(), 1);
         // A robot without a lease is not made present by its states.
-        robots.observe(state("r2", 1.0), 301.0).unwrap();
+        robots.observe(state("r2", 1.0), 0, 301.0).unwrap();
         assert!(robots.get("r2").unwrap().eligible().is_none());
         // A present leased robot keeps its slot against state-only robots.
         let mut full = Robots::new(1);
         full.set_lease("r1", 2.0).unwrap();
-        full.observe(state("r1", 1.0), 10.0).unwrap();
-        assert_eq!(full.observe(state("flood", 1.0), 10.0), Err(RobotRejected::Refused));
+        full.observe(state("r1", 1.0), 0, 10.0).unwrap();
+        assert_eq!(full.observe(state("flood", 1.0), 0, 10.0), Err(RobotRejected::Refused));
         // A lease that is not a positive, finite time ends the declaration.
         full.set_lease("r1", f64::NAN).unwrap();
         assert_eq!(full.live(), 0);

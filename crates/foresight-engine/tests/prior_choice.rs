@@ -99,7 +99,11 @@ fn site(towards: impl Fn(usize) -> usize) -> (Site, (usize, usize, usize)) {
     }
     let mut learning = SiteLearning::new(TransitionCounts::new(), 1.0, LearningSettings::default()).unwrap();
     learning.set_observed(counts);
-    let engine = Engine::with_learning(scenario.clone(), EngineSettings::default(), learning);
+    let engine = Engine::with_learning(
+        Arc::new(foresight_core::building::Building::single(scenario.clone())),
+        EngineSettings::default(),
+        learning,
+    );
     let mut s = Site { engine, scenario, t: START };
     s.engine.observe(seen("p1", s.t, path(&s.scenario, a, b)[0], 0.0));
     s.used(a);

@@ -87,7 +87,10 @@ fn level(
     options: &LoadOptions,
 ) -> Result<(BuildingLevel, TransitionCounts), LoadError> {
     let loaded = build_scenario(files, options)?;
-    Ok((BuildingLevel { name: name.to_owned(), elevation, scenario: loaded.scenario }, loaded.counts))
+    Ok((
+        BuildingLevel { name: name.to_owned(), elevation, scenario: std::sync::Arc::new(loaded.scenario) },
+        loaded.counts,
+    ))
 }
 
 fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {

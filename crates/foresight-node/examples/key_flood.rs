@@ -22,6 +22,7 @@
 //! (its own session and link). The flood stops after SECONDS.
 
 use foresight_adapter::InputTap;
+use foresight_core::building::Building;
 use foresight_core::tracking::Stamp;
 use foresight_node::Rounds;
 use foresight_node::{codec, Keys, Mode, NodeParams, NodeSettings, Predictor, ZenohSettings};
@@ -123,8 +124,7 @@ async fn node(flood: Flood, seconds: f64) {
     params.tracker.person_ttl_s = 30.0;
     let zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
     let scenario = Arc::new(foresight_testkit::room());
-    let settings =
-        NodeSettings { site: SITE.into(), level: foresight_wire::SiteLevel::unnamed(), scenario, zenoh, params };
+    let settings = NodeSettings { site: SITE.into(), building: Arc::new(Building::single(scenario)), zenoh, params };
     let mut predictor = Predictor::start(settings).await.unwrap();
     let taken = Arc::new(Mutex::new(Taken::default()));
     predictor.add_input_tap(Box::new(Tap(taken.clone())));

@@ -14,7 +14,7 @@ use super::input_keys::{KeyRef, KeySightings};
 use super::stats::{PerTopic, StatsHandle, Topic};
 use foresight_core::tracking::Observation;
 use foresight_wire::keys::Keys;
-use foresight_wire::SiteLevel;
+use foresight_wire::SiteLevels;
 use tokio::sync::mpsc;
 use tracing::debug;
 use zenoh::bytes::{Encoding, ZBytes};
@@ -62,7 +62,7 @@ pub(crate) fn message_name(topic: Topic) -> &'static str {
 
 /// Payload → validated observation of the topic's message, admitted on the site's `level`
 /// ([`foresight_wire::InputMessage::admit`]).
-pub fn decode(topic: Topic, payload: &ZBytes, level: &SiteLevel) -> Result<Observation, DecodeError> {
+pub fn decode(topic: Topic, payload: &ZBytes, level: &SiteLevels) -> Result<(usize, Observation), DecodeError> {
     topic.kind().decode(&payload.to_bytes(), level)
 }
 

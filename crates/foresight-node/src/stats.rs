@@ -17,7 +17,7 @@ pub struct TopicStats {
     /// Samples dropped because the node's input queue was full.
     pub queue_full: u64,
     /// Valid messages whose `level` names another building level than the site's: not
-    /// admitted (`foresight_wire::SiteLevel::admits`). Samples and the adapters' messages
+    /// admitted (`foresight_wire::SiteLevels::admits`). Samples and the adapters' messages
     /// alike (`received` counts samples only).
     pub other_level: u64,
 }

@@ -6,7 +6,7 @@
 
 use super::reader::Event;
 use foresight_engine::Engine;
-use foresight_wire::{proto, round_messages, SiteLevel};
+use foresight_wire::{proto, round_messages, SiteLevels};
 use prost::Message as _;
 use std::time::{Duration, Instant};
 
@@ -63,20 +63,20 @@ impl ReplayStats {
 
 /// One round of `engine` at `now`, as the node's messages on the site's `level`, published
 /// with `epoch` (the recorded round's: it names the publisher, it is not computed).
-pub fn round(engine: &mut Engine, now: f64, epoch: u64, level: &SiteLevel) -> ReplayRound {
+pub fn round(engine: &mut Engine, now: f64, epoch: u64, level: &SiteLevels) -> ReplayRound {
     let (beliefs, placements) = round_messages(&engine.round(now), epoch, level);
     ReplayRound { now, beliefs, placements }
 }
 
 /// Replays `events` (one recording's, or several in order) through `engine` on the site's
-/// `level` (inputs admitted by its rule, as the node admits them: [`SiteLevel`]), calling
+/// `level` (inputs admitted by its rule, as the node admits them: [`SiteLevels`]), calling
 /// `on_round` after each round with its outputs, the replay's counts so far (that round
 /// included; `wall_s` is set at the end) and the engine (its counters). `compare`: the
 /// recording holds the node's outputs, so compare each round's with them.
 pub fn replay(
     events: &[Event],
     engine: &mut Engine,
-    level: &SiteLevel,
+    level: &SiteLevels,
     pacing: Pacing,
     compare: bool,
     mut on_round: impl FnMut(&ReplayRound, &ReplayStats, &Engine),
@@ -104,8 +104,8 @@ pub fn replay(
                 stats.inputs += 1;
                 match kind.decode(payload, level) {
                     // Admitted as the node admitted it: with the receive time it recorded.
-                    Ok(o) => {
-                        engine.observe_received(o, *received);
+                    Ok((level, o)) => {
+                        engine.observe_received_on(level, o, *received);
                     }
                     Err(e) if e.is_other_level() => stats.other_level += 1,
                     Err(_) => stats.rejected += 1,

@@ -23,7 +23,7 @@ use foresight_core::tracking::{
     InteractionObs, InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerSettings,
 };
 use foresight_core::trajectory::{TimedPose, Trajectory};
-use foresight_wire::SiteLevel;
+use foresight_wire::SiteLevels;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 
@@ -56,7 +56,7 @@ pub struct Skipped {
     /// The first of them: file, position among the file's events, key and error.
     pub first_rejected: Option<String>,
     /// Valid input samples on another building level than the site's (not admitted, as the
-    /// node does not admit them: `foresight_wire::SiteLevel::admits`).
+    /// node does not admit them: `foresight_wire::SiteLevels::admits`).
     pub inputs_other_level: u64,
     /// Detections without depth and without a laser reading within the tracker's window.
     pub detections_unplaced: u64,
@@ -172,7 +172,7 @@ struct Fix {
 pub fn reconstruct(
     recordings: &[Recording],
     scenario: &Scenario,
-    level: &SiteLevel,
+    level: &SiteLevels,
     tracker: TrackerSettings,
 ) -> Result<Walks, WalkError> {
     let events = recordings.iter().flat_map(|r| {
@@ -192,7 +192,7 @@ pub fn reconstruct(
 pub(crate) fn reconstruct_events<'a>(
     events: impl IntoIterator<Item = (String, usize, &'a Event)>,
     scenario: &Scenario,
-    level: &SiteLevel,
+    level: &SiteLevels,
     settings: TrackerSettings,
 ) -> Walks {
     let mut replay = Replay::new(scenario, level, settings);
@@ -214,7 +214,7 @@ pub(crate) fn reconstruct_events<'a>(
 /// reading or an interaction may still arrive out of stamp order.
 struct Replay<'s> {
     scenario: &'s Scenario,
-    level: &'s SiteLevel,
+    level: &'s SiteLevels,
     tracker: Tracker,
     skipped: Skipped,
     detections: u64,
@@ -228,7 +228,7 @@ struct Replay<'s> {
 }
 
 impl<'s> Replay<'s> {
-    fn new(scenario: &'s Scenario, level: &'s SiteLevel, settings: TrackerSettings) -> Replay<'s> {
+    fn new(scenario: &'s Scenario, level: &'s SiteLevels, settings: TrackerSettings) -> Replay<'s> {
         Replay {
             scenario,
             level,
@@ -250,8 +250,9 @@ impl<'s> Replay<'s> {
         if kind == InputKind::RobotState {
             return;
         }
+        // A recording is of one level: every admitted input is on it.
         let observation = match kind.decode(payload, self.level) {
-            Ok(o) => o,
+            Ok((_, o)) => o,
             Err(e) => {
                 if kind == InputKind::Detection {
                     self.detections += 1;

@@ -7,7 +7,7 @@
 //! replaying a recording decodes exactly what the engine was given, whichever transport it
 //! came by.
 //!
-//! The level rule ([`SiteLevel`]) is applied here, in [`InputMessage::admit`], the one step
+//! The level rule ([`SiteLevels`]) is applied here, in [`InputMessage::admit`], the one step
 //! from a message to an observation that the node's intake (Zenoh samples and the adapters'
 //! messages), `foresight replay` and the walks of a recording all take: the level is a
 //! field of the message, which the core's observation does not carry, and the site's
@@ -15,7 +15,7 @@
 //! on another level is refused the same way live and in replay.
 
 use super::keys::Keys;
-use super::{decode_input, proto, DecodeError, Schema, SiteLevel};
+use super::{decode_input, proto, DecodeError, Schema, SiteLevels};
 use foresight_core::tracking::{InvalidMessage, Observation};
 use prost::Message;
 
@@ -47,9 +47,10 @@ impl InputKind {
         InputKind::ALL.into_iter().find(|k| k.schema() == name)
     }
 
-    /// A payload of this kind, decoded, validated and admitted on `site`'s level
-    /// ([`InputMessage::admit`]): what the node and replay give the engine.
-    pub fn decode(self, bytes: &[u8], site: &SiteLevel) -> Result<Observation, DecodeError> {
+    /// A payload of this kind, decoded, validated and admitted on one of `site`'s levels
+    /// ([`InputMessage::admit`]): what the node and replay give the engine, with the
+    /// index of its level.
+    pub fn decode(self, bytes: &[u8], site: &SiteLevels) -> Result<(usize, Observation), DecodeError> {
         self.decode_message(bytes)?.admit(site)
     }
 
@@ -115,18 +116,18 @@ impl InputMessage {
         }
     }
 
-    /// The observation the engine is given: the message validated ([`Self::validate`]),
-    /// then refused when its `level` is another level than `site`
-    /// ([`SiteLevel::admits`]; [`DecodeError::OtherLevel`]). An invalid message is invalid
-    /// whatever its level. Every input of the node and of replay takes this step (module
-    /// docs).
-    pub fn admit(self, site: &SiteLevel) -> Result<Observation, DecodeError> {
+    /// The observation the engine is given, with the index of its level among the
+    /// site's: the message validated ([`Self::validate`]), then refused when its `level`
+    /// is none of `site`'s ([`SiteLevels::index_of`]; [`DecodeError::OtherLevel`]). An
+    /// invalid message is invalid whatever its level. Every input of the node and of
+    /// replay takes this step (module docs).
+    pub fn admit(self, site: &SiteLevels) -> Result<(usize, Observation), DecodeError> {
         let message = self.kind().schema();
-        let other = (!site.admits(self.level())).then(|| self.level().to_owned());
+        let level = site.index_of(self.level()).ok_or_else(|| self.level().to_owned());
         let observation = self.validate()?;
-        match other {
-            Some(level) => Err(DecodeError::OtherLevel { message, level, site: site.clone() }),
-            None => Ok(observation),
+        match level {
+            Err(level) => Err(DecodeError::OtherLevel { message, level, site: site.clone() }),
+            Ok(index) => Ok((index, observation)),
         }
     }
 
@@ -186,7 +187,7 @@ mod tests {
             let (kind, bytes, key) = (m.kind(), m.encode(), m.key(&keys));
             assert_eq!(InputKind::of_schema(kind.schema()), Some(kind));
             let direct = m.clone().validate().unwrap();
-            assert_eq!(kind.decode(&bytes, &SiteLevel::unnamed()).unwrap(), direct, "{key}");
+            assert_eq!(kind.decode(&bytes, &SiteLevels::unnamed()).unwrap(), (0, direct), "{key}");
             assert_eq!(kind.decode_message(&bytes).unwrap(), m, "{key}");
         }
         let [d, i, r] = messages().try_into().unwrap();
@@ -201,7 +202,7 @@ mod tests {
         r.robot_id = "a/b".into();
         let bytes = InputMessage::RobotState(r.clone()).encode();
         assert!(InputMessage::RobotState(r).validate().is_err());
-        assert!(InputKind::RobotState.decode(&bytes, &SiteLevel::unnamed()).unwrap_err().is_invalid());
+        assert!(InputKind::RobotState.decode(&bytes, &SiteLevels::unnamed()).unwrap_err().is_invalid());
         assert_eq!(InputKind::of_schema("foresight.v1.Placement"), None);
     }
 
@@ -229,7 +230,7 @@ mod tests {
             range: 2.0,
             ..Default::default()
         }));
-        let (l1, unnamed) = (SiteLevel::named("L1"), SiteLevel::unnamed());
+        let (l1, unnamed) = (SiteLevels::named("L1"), SiteLevels::unnamed());
         for m in all {
             let kind = m.kind();
             let plain = m.clone().validate().unwrap();
@@ -242,9 +243,9 @@ mod tests {
                 let bytes = m.encode();
                 for got in [m.clone().admit(site), kind.decode(&bytes, site)] {
                     match got {
-                        Ok(o) => {
+                        Ok((index, o)) => {
                             assert!(admitted, "{level:?} on {site}: admitted");
-                            assert_eq!(o, plain, "the level changes nothing else");
+                            assert_eq!((index, o), (0, plain.clone()), "the level changes nothing else");
                         }
                         Err(e) => {
                             assert!(!admitted, "{level:?} on {site}: {e}");
@@ -274,15 +275,16 @@ mod tests {
         r.pose = None;
         r.level = "L2".into();
         let m = InputMessage::RobotState(r);
-        assert!(m.clone().admit(&SiteLevel::named("L1")).unwrap_err().is_invalid());
-        assert!(InputKind::RobotState.decode(&m.encode(), &SiteLevel::named("L1")).unwrap_err().is_invalid());
+        assert!(m.clone().admit(&SiteLevels::named("L1")).unwrap_err().is_invalid());
+        assert!(InputKind::RobotState.decode(&m.encode(), &SiteLevels::named("L1")).unwrap_err().is_invalid());
     }
 
     #[test]
     fn a_payload_over_the_limit_is_refused_before_it_is_decoded() {
-        let e = InputKind::Detection.decode(&vec![0u8; crate::MAX_INPUT_BYTES + 1], &SiteLevel::unnamed()).unwrap_err();
+        let e =
+            InputKind::Detection.decode(&vec![0u8; crate::MAX_INPUT_BYTES + 1], &SiteLevels::unnamed()).unwrap_err();
         assert!(matches!(e, DecodeError::TooLarge { message: "foresight.v1.PersonDetection", .. }), "{e}");
-        let garbage = InputKind::Interaction.decode(&[0xff, 0xff], &SiteLevel::unnamed()).unwrap_err();
+        let garbage = InputKind::Interaction.decode(&[0xff, 0xff], &SiteLevels::unnamed()).unwrap_err();
         assert!(garbage.to_string().starts_with("not a protobuf foresight.v1.Interaction"), "{garbage}");
     }
 }

@@ -1,64 +1,107 @@
-//! The building level of a site, and the rule by which an input's `level` is admitted.
+//! The building levels of a site, and the rule by which an input's `level` is admitted.
 //!
-//! The level is a field of the wire messages, not of the core's observations: a core
-//! [`Scenario`](foresight_core::scenario::Scenario) is one level and names none. So the
-//! rule is applied here, where a message becomes an observation
+//! The level is a field of the wire messages, not of the core's observations: the engine
+//! takes an observation with the index of its level in the site's building. So the rule is
+//! applied here, where a message becomes an observation
 //! ([`InputMessage::admit`](crate::InputMessage::admit), which
 //! [`InputKind::decode`](crate::InputKind::decode) ends in), and the outputs are named
 //! here too ([`crate::round_messages`]).
 
+use foresight_core::building::Building;
 use std::fmt;
 
-/// The level the site's scenario is: a building level by name (`L1`, as in the building
-/// file), or unnamed (a plain map that names no level).
+/// The levels a site serves, by name as in the building file, in the building's order: one
+/// level (a building level, `L1`, or a plain map's, which may be unnamed), or every level
+/// of a building.
 ///
-/// What a message's `level` field means against it: empty is the site's level (what every
-/// sender that names no level means); the site's name is the site's level; any other name
-/// is another level, whose poses are not the site's map's ([`Self::admits`]). Outputs
-/// carry [`Self::wire_name`].
+/// What a message's `level` field means against it: empty is the site's first level (a
+/// one-level site's only one: what every sender that names no level means); a level's
+/// name is that level; any other name is another level, whose poses are on no map of the
+/// site ([`Self::index_of`]). Outputs carry [`Self::wire_name`] of their level.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
-pub struct SiteLevel(Option<String>);
+pub struct SiteLevels(Vec<String>);
 
-impl SiteLevel {
-    /// A site that names no level (every non-empty `level` is another level).
-    pub fn unnamed() -> SiteLevel {
-        SiteLevel(None)
+impl SiteLevels {
+    /// A site of one level that names none (every non-empty `level` is another level).
+    pub fn unnamed() -> SiteLevels {
+        SiteLevels(Vec::new())
     }
 
-    /// The level named `name`; an empty name names no level ([`Self::unnamed`]), since an
-    /// empty `level` on the wire means the site's level whatever it is.
-    pub fn named(name: impl Into<String>) -> SiteLevel {
-        SiteLevel(Some(name.into()).filter(|n| !n.is_empty()))
+    /// A site of the one level named `name`; an empty name names no level
+    /// ([`Self::unnamed`]), since an empty `level` on the wire means the site's level
+    /// whatever it is.
+    pub fn named(name: impl Into<String>) -> SiteLevels {
+        SiteLevels::building([name.into()])
     }
 
     /// [`Self::named`] when `name` is some, else [`Self::unnamed`].
-    pub fn of(name: Option<&str>) -> SiteLevel {
-        name.map_or_else(SiteLevel::unnamed, SiteLevel::named)
+    pub fn of(name: Option<&str>) -> SiteLevels {
+        name.map_or_else(SiteLevels::unnamed, SiteLevels::named)
     }
 
-    /// The level's name, `None` when unnamed.
+    /// A site of the levels `names`, in the building's order (one empty name: unnamed).
+    pub fn building(names: impl IntoIterator<Item = String>) -> SiteLevels {
+        let names: Vec<String> = names.into_iter().collect();
+        match names.as_slice() {
+            [one] if one.is_empty() => SiteLevels::unnamed(),
+            _ => SiteLevels(names),
+        }
+    }
+
+    /// The levels of `building`, as its levels are named.
+    pub fn of_building(building: &Building) -> SiteLevels {
+        SiteLevels::building(building.levels().iter().map(|l| l.name.clone()))
+    }
+
+    /// How many levels the site has (at least one).
+    pub fn count(&self) -> usize {
+        self.0.len().max(1)
+    }
+
+    /// The name of a one-level site's level, `None` when it is unnamed or the site has
+    /// several levels.
     pub fn name(&self) -> Option<&str> {
-        self.0.as_deref()
+        match self.0.as_slice() {
+            [one] => Some(one),
+            _ => None,
+        }
     }
 
-    /// What the outputs' `level` field carries: the name, or empty when unnamed.
-    pub fn wire_name(&self) -> &str {
-        self.0.as_deref().unwrap_or("")
+    /// The levels' names, in the building's order (none for an unnamed level).
+    pub fn names(&self) -> &[String] {
+        &self.0
     }
 
-    /// Whether a message whose `level` field is `level` is on the site's level: an empty
-    /// `level`, or the site's own name. With an unnamed site every non-empty `level` is
-    /// another level.
+    /// The index of the level a message's `level` field names: empty is the first level;
+    /// `None`: another level than the site's. Names are compared exactly, as the building
+    /// file spells them.
+    pub fn index_of(&self, level: &str) -> Option<usize> {
+        if level.is_empty() {
+            return Some(0);
+        }
+        self.0.iter().position(|n| n == level)
+    }
+
+    /// Whether a message whose `level` field is `level` is on one of the site's levels.
     pub fn admits(&self, level: &str) -> bool {
-        level.is_empty() || self.0.as_deref() == Some(level)
+        self.index_of(level).is_some()
+    }
+
+    /// What the outputs' `level` field carries for level `index`: its name, or empty when
+    /// unnamed.
+    pub fn wire_name(&self, index: usize) -> &str {
+        self.0.get(index).map_or("", String::as_str)
     }
 }
 
-impl fmt::Display for SiteLevel {
+impl fmt::Display for SiteLevels {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match &self.0 {
-            Some(name) => write!(f, "`{name}`"),
-            None => f.write_str("unnamed"),
+        match self.0.as_slice() {
+            [] => f.write_str("unnamed"),
+            names => {
+                let quoted: Vec<String> = names.iter().map(|n| format!("`{n}`")).collect();
+                f.write_str(&quoted.join(", "))
+            }
         }
     }
 }
@@ -69,20 +112,35 @@ mod tests {
 
     #[test]
     fn an_empty_level_or_the_sites_name_is_the_sites_level_and_nothing_else_is() {
-        let l1 = SiteLevel::named("L1");
+        let l1 = SiteLevels::named("L1");
         assert!(l1.admits(""));
         assert!(l1.admits("L1"));
         assert!(!l1.admits("L2"));
         assert!(!l1.admits("l1"), "names are compared exactly, as the building file spells them");
         assert!(!l1.admits("L1 "));
-        let unnamed = SiteLevel::unnamed();
+        let unnamed = SiteLevels::unnamed();
         assert!(unnamed.admits(""));
         assert!(!unnamed.admits("L1"), "an unnamed site has no level of that name");
-        assert_eq!((l1.wire_name(), unnamed.wire_name()), ("L1", ""));
+        assert_eq!((l1.wire_name(0), unnamed.wire_name(0)), ("L1", ""));
         assert_eq!((l1.name(), unnamed.name()), (Some("L1"), None));
-        assert_eq!(SiteLevel::named(""), unnamed, "an empty name names no level");
-        assert_eq!(SiteLevel::of(Some("L1")), l1);
-        assert_eq!(SiteLevel::of(None), SiteLevel::default());
+        assert_eq!(SiteLevels::named(""), unnamed, "an empty name names no level");
+        assert_eq!(SiteLevels::of(Some("L1")), l1);
+        assert_eq!(SiteLevels::of(None), SiteLevels::default());
         assert_eq!((l1.to_string(), unnamed.to_string()), ("`L1`".to_owned(), "unnamed".to_owned()));
+        assert_eq!((l1.count(), unnamed.count()), (1, 1));
+    }
+
+    #[test]
+    fn a_building_site_numbers_its_levels_in_order_and_an_empty_level_is_the_first() {
+        let site = SiteLevels::building(["L1", "L2", "L3"].map(String::from));
+        let cases = [("", Some(0)), ("L1", Some(0)), ("L2", Some(1)), ("L3", Some(2)), ("L4", None), ("l2", None)];
+        for (level, index) in cases {
+            assert_eq!(site.index_of(level), index, "{level:?}");
+            assert_eq!(site.admits(level), index.is_some(), "{level:?}");
+        }
+        assert_eq!((site.wire_name(1), site.wire_name(7)), ("L2", ""));
+        assert_eq!((site.count(), site.name()), (3, None));
+        assert_eq!(site.to_string(), "`L1`, `L2`, `L3`");
+        assert_eq!(SiteLevels::building([String::new()]), SiteLevels::unnamed());
     }
 }

@@ -6,7 +6,7 @@
 //! - [`decode_validated`]: payload bytes → message → the core's observation type, every
 //!   rejection naming the message and the field (`validate`).
 //! - `inputs`: the input messages as every path takes them (Zenoh, adapters, recordings).
-//! - [`SiteLevel`]: the building level of the site, by which an input's `level` is admitted
+//! - [`SiteLevels`]: the building level of the site, by which an input's `level` is admitted
 //!   and which the outputs name (`level`).
 //! - `messages`: the core's beliefs, placements and regions as messages.
 //!
@@ -21,7 +21,7 @@ mod validate;
 
 pub use epoch::EpochGate;
 pub use inputs::{InputKind, InputMessage};
-pub use level::SiteLevel;
+pub use level::SiteLevels;
 pub use messages::{belief_message, placement_message, region_map, round_messages, stamp_from_proto, stamp_to_proto};
 
 pub mod proto {
@@ -64,16 +64,17 @@ pub enum DecodeError {
     #[error("{message} payload of {len} bytes is larger than {max}")]
     TooLarge { message: &'static str, len: usize, max: usize },
     /// A valid input whose `level` names another building level than the site's
-    /// ([`SiteLevel::admits`]): its poses are not on the site's map.
+    /// ([`SiteLevels::admits`]): its poses are not on the site's map.
     #[error("{message} is on level {level:?}, not {}", site_phrase(.site))]
-    OtherLevel { message: &'static str, level: String, site: SiteLevel },
+    OtherLevel { message: &'static str, level: String, site: SiteLevels },
 }
 
 /// How an [`DecodeError::OtherLevel`] names the site's level.
-fn site_phrase(site: &SiteLevel) -> String {
-    match site.name() {
-        Some(name) => format!("the site's level {name:?}"),
-        None => "the site's level, which is unnamed".to_owned(),
+fn site_phrase(site: &SiteLevels) -> String {
+    match (site.names(), site.name()) {
+        (_, Some(name)) => format!("the site's level {name:?}"),
+        ([], None) => "the site's level, which is unnamed".to_owned(),
+        (names, None) => format!("one of the site's levels {names:?}"),
     }
 }
 
@@ -121,7 +122,7 @@ pub(crate) fn decode_input<M: Schema>(bytes: &[u8]) -> Result<M, DecodeError> {
 
 /// Decodes a payload into `M` and validates it into `T`: the fields' checks only. The
 /// site's intake takes its inputs through [`InputKind::decode`], which also applies the
-/// level rule ([`SiteLevel`]).
+/// level rule ([`SiteLevels`]).
 pub fn decode_validated<M, T>(bytes: &[u8]) -> Result<T, DecodeError>
 where
     M: Schema,

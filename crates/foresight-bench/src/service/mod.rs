@@ -28,11 +28,12 @@ pub use view::{bench_view_latency, ViewLatencyReport, ViewModeReport};
 
 use super::{median, BenchError};
 use foresight_adapter::Adapter;
+use foresight_core::building::Building;
 use foresight_core::scenario::Scenario;
 use foresight_node::{Keys, NodeSettings, Predictor, StatsHandle};
 use foresight_node::{Mode, NodeParams, ZenohSettings};
 use foresight_wire::proto;
-use foresight_wire::{stamp_to_proto, SiteLevel};
+use foresight_wire::stamp_to_proto;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -99,7 +100,8 @@ impl Rig {
     ) -> Result<Rig, BenchError> {
         let (node_ep, echo_ep) = (free_endpoint()?, free_endpoint()?);
         let zenoh = config(vec![node_ep.clone()], vec![])?;
-        let settings = NodeSettings { site: SITE.into(), level: SiteLevel::unnamed(), scenario, zenoh, params };
+        let settings =
+            NodeSettings { site: SITE.into(), building: Arc::new(Building::single(scenario)), zenoh, params };
         let mut predictor = Predictor::start(settings).await.map_err(|e| BenchError::Zenoh(e.to_string()))?;
         let stats = predictor.stats();
         for adapter in adapters(stats.clone()) {

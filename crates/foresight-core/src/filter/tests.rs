@@ -156,7 +156,7 @@ fn the_current_distance_term_weighs_what_is_published_and_never_accumulates() {
     }
     let near = s.region_of_object("a_near").unwrap().index();
     assert!(weighted.probabilities()[near] > plain.probabilities()[near] + 0.05);
-    assert_eq!(weighted.belief(&s).regions[near].probability, weighted.probabilities()[near]);
+    assert_eq!(weighted.belief().regions[near].probability, weighted.probabilities()[near]);
 }
 
 #[test]

@@ -222,7 +222,7 @@ fn prior_tables_of_another_model_match_a_scenario_built_with_it() {
     }
     a.set_last_region_with_prior(None, priors.prior(None).to_vec());
     b.set_last_region(&rebuilt, None);
-    assert_eq!(a.belief(&s), b.belief(&rebuilt));
+    assert_eq!(a.belief(), b.belief());
     // set_model swaps the model and its priors, keeping the fields.
     let mut swapped = corridor();
     let fields = swapped.fields_built();

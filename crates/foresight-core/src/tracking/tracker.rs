@@ -372,6 +372,15 @@ impl<S: Default> Tracker<S> {
         Some(track)
     }
 
+    /// Forgets the person's motion (the fixes of the motion window; the heading last
+    /// known stays): what their next fix is compared with starts afresh. For a person
+    /// seen next on another building level, whose positions are on another map.
+    pub fn restart_motion(&mut self, person_id: &str) {
+        if let Some(track) = self.tracks.get_mut(person_id) {
+            track.history.clear();
+        }
+    }
+
     /// Drops people unseen for `person_ttl_s` at `now`, detections that waited too long
     /// for a laser reading, and old laser readings. Returns the ids of the people dropped,
     /// in id order.

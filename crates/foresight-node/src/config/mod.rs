@@ -5,14 +5,16 @@
 pub use super::learning_state::NodeLearning;
 use super::predictor::NodeSettings;
 use foresight_adapter::settings::{LcmConfig, LcmConfigError, RmfConfig, RmfConfigError, Ros2Config, Ros2ConfigError};
+use foresight_core::building::Building;
 use foresight_core::filter::{BeliefMethod, FilterParams};
-use foresight_core::scenario::{FieldBuild, Scenario, Settings};
+use foresight_core::scenario::{FieldBuild, Settings};
 use foresight_core::tracking::TrackerSettings;
 use foresight_engine::{LeadershipSettings, LearningSettings};
+use foresight_files::building::{load_building, PortalCosts};
 use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use foresight_wire::keys::Keys;
-use foresight_wire::SiteLevel;
+use foresight_wire::SiteLevels;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -40,6 +42,9 @@ pub enum ConfigError {
     Zenoh { key: String, reason: String },
     #[error("interaction model: {0}")]
     Model(#[from] LoadError),
+    /// The site's map (`[scenario]`): its files, named by the error.
+    #[error("{0}")]
+    Site(LoadError),
     #[error("{0}")]
     Fit(#[from] crate::learning_state::StateError),
 }
@@ -73,6 +78,9 @@ pub struct Config {
     /// `[scenario] level`: the building level a plain map is, by name (a key chunk); the
     /// site's level when the scenario names none of its own ([`Config::site_level`]).
     pub scenario_level: Option<String>,
+    /// `[scenario] levels = "all"`: the site is every level of the scenario's building,
+    /// joined by its lifts and stairs ([`Config::load_site`]).
+    pub whole_building: bool,
     /// The keys `scenario.dir` and `model.file` were left at their documented defaults
     /// (`demo`, `interaction_model.csv`): where no such directory or file is beside the
     /// config, the built-in demo building and default model are used, so that a config
@@ -152,7 +160,7 @@ impl Config {
     /// level whose robots are placed) other than a named site level: its robots would be
     /// placed on another level's map. The node and `foresight replay` both take their level
     /// from here.
-    pub fn site_level(&self, scenario_level: Option<&str>) -> Result<SiteLevel, ConfigError> {
+    pub fn site_level(&self, scenario_level: Option<&str>) -> Result<SiteLevels, ConfigError> {
         let invalid =
             |key: &str, reason: String| ConfigError::Invalid { path: self.path.clone(), key: key.into(), reason };
         let level = match (scenario_level, self.scenario_level.as_deref()) {
@@ -162,7 +170,7 @@ impl Config {
                     format!("`{key}`, but the scenario is level `{own}` of its building"),
                 ))
             }
-            (own, key) => SiteLevel::of(own.or(key)),
+            (own, key) => SiteLevels::of(own.or(key)),
         };
         let rmf_level = self.rmf.as_ref().and_then(|r| r.policy.level.as_deref());
         if let (Some(rmf), Some(site)) = (rmf_level, level.name()) {
@@ -173,21 +181,49 @@ impl Config {
         Ok(level)
     }
 
-    /// The node's settings, given the loaded scenario and the level it is
-    /// ([`Self::site_level`]).
-    pub fn node_settings(
-        &self,
-        scenario: Arc<Scenario>,
-        scenario_level: Option<&str>,
-    ) -> Result<NodeSettings, ConfigError> {
-        let level = self.site_level(scenario_level)?;
+    /// The site's map, as the node serves it: the scenario's one level (a plain map, or
+    /// one level of a building, named by [`Self::site_level`]), or, with `[scenario] levels
+    /// = "all"`, every level of the scenario's building joined by its portals (an error
+    /// naming `scenario.levels` when the scenario is not a building).
+    pub fn load_site(&self) -> Result<Building, ConfigError> {
+        if !self.whole_building {
+            let loaded = self.load_scenario().map_err(ConfigError::Site)?;
+            let levels = self.site_level(loaded.level.as_deref())?;
+            return Ok(Building::single_named(Arc::new(loaded.scenario), levels.name().unwrap_or("")));
+        }
+        let source = self.scenario_source();
+        let file = foresight_files::building::building_file(&source).ok_or_else(|| ConfigError::Invalid {
+            path: self.path.clone(),
+            key: "scenario.levels".into(),
+            reason: format!(
+                "`all` needs a building (a directory holding one *.building.yaml or a building.yaml, or the file), not `{}`",
+                source.display()
+            ),
+        })?;
+        let loaded = load_building(&file, &self.load_options(), PortalCosts::default()).map_err(ConfigError::Site)?;
+        Ok(loaded.building)
+    }
+
+    /// The node's settings on the site's map ([`Self::load_site`]). With several levels,
+    /// an `[rmf] level` must be one of them (its robots are placed on that level's map).
+    pub fn node_settings(&self, building: Arc<Building>) -> Result<NodeSettings, ConfigError> {
+        let levels = SiteLevels::of_building(&building);
+        if let Some(rmf) = self.rmf.as_ref().and_then(|r| r.policy.level.as_deref()) {
+            if levels.count() > 1 && !levels.names().iter().any(|n| n == rmf) {
+                return Err(ConfigError::Invalid {
+                    path: self.path.clone(),
+                    key: "rmf.level".into(),
+                    reason: format!("`{rmf}`, but the site's levels are {levels}"),
+                });
+            }
+        }
         let mut params = self.node.clone();
         params.learning = self.node_learning()?;
         let mut zenoh = self.zenoh.to_zenoh()?;
         if let Some(f) = &params.failover {
             failover_lease(&mut zenoh, f.lease_s)?;
         }
-        Ok(NodeSettings { site: self.site.clone(), level, scenario, zenoh, params })
+        Ok(NodeSettings { site: self.site.clone(), building, zenoh, params })
     }
 
     /// What the node learns with: `[learning]` and the configured model's counts (read
@@ -265,7 +301,8 @@ impl Config {
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
-        let (limits, fields, scenario_level) = raw.scenario.validate(&invalid)?;
+        let sections::ScenarioSection { limits, fields, level: scenario_level, whole_building } =
+            raw.scenario.validate(&invalid)?;
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
@@ -283,6 +320,7 @@ impl Config {
             scenario_dir: base.join(&raw.scenario.dir),
             model_file: base.join(&raw.model.file),
             scenario_level,
+            whole_building,
             defaults_fall_back_to_builtin: (
                 raw.scenario.dir == default_scenario_dir(),
                 raw.model.file == default_model_file(),

@@ -119,10 +119,19 @@ pub(crate) struct RawScenario {
     pub(crate) max_objects: Option<usize>,
     /// The building level a plain map is, by name (`Config::scenario_level`).
     pub(crate) level: Option<String>,
+    /// "all": every level of the scenario's building (`Config::whole_building`).
+    pub(crate) levels: Option<String>,
 }
 impl Default for RawScenario {
     fn default() -> Self {
-        Self { dir: default_scenario_dir(), fields: default_fields(), max_cells: None, max_objects: None, level: None }
+        Self {
+            dir: default_scenario_dir(),
+            fields: default_fields(),
+            max_cells: None,
+            max_objects: None,
+            level: None,
+            levels: None,
+        }
     }
 }
 pub(crate) fn default_fields() -> String {

@@ -7,15 +7,29 @@ use super::*;
 pub(super) type Invalid<'a> = &'a dyn Fn(&str, String) -> ConfigError;
 
 impl RawScenario {
-    /// `[scenario]`: the file limits, when the distance fields are built, and the level a
-    /// plain map is (`level`: one key chunk, as the site's ids are).
-    pub(super) fn validate(
-        &self,
-        invalid: Invalid<'_>,
-    ) -> Result<(FileLimits, FieldBuild, Option<String>), ConfigError> {
+    /// `[scenario]`: the file limits, when the distance fields are built, the level a
+    /// plain map is (`level`: one key chunk, as the site's ids are), and whether the site
+    /// is every level of its building (`levels = "all"`).
+    pub(super) fn validate(&self, invalid: Invalid<'_>) -> Result<ScenarioSection, ConfigError> {
         if self.dir.is_empty() {
             return Err(invalid("scenario.dir", "must not be empty".into()));
         }
+        let whole_building = match (self.levels.as_deref(), &self.level) {
+            (None, _) => false,
+            (Some("all"), None) => true,
+            (Some("all"), Some(_)) => {
+                return Err(invalid(
+                    "scenario.levels",
+                    "`all` serves every level; `level` names the one level a site serves: give one of them".into(),
+                ))
+            }
+            (Some(other), _) => return Err(invalid(
+                "scenario.levels",
+                format!(
+                    "must be \"all\" (every level of the building), not \"{other}\"; one level is `level` or DIR@LEVEL"
+                ),
+            )),
+        };
         match self.level.as_deref() {
             Some("") => return Err(invalid("scenario.level", "must not be empty".into())),
             Some(l) if !foresight_core::tracking::is_key_chunk(l) => {
@@ -49,8 +63,16 @@ impl RawScenario {
                 ))
             }
         };
-        Ok((limits, fields, self.level.clone()))
+        Ok(ScenarioSection { limits, fields, level: self.level.clone(), whole_building })
     }
+}
+
+/// `[scenario]`, validated (what [`Config`] keeps of it).
+pub(super) struct ScenarioSection {
+    pub(super) limits: FileLimits,
+    pub(super) fields: FieldBuild,
+    pub(super) level: Option<String>,
+    pub(super) whole_building: bool,
 }
 
 /// `predictor` (with `[filter]`, validated by [`FilterParams::validate`]).

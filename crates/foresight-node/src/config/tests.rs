@@ -386,16 +386,36 @@ fn the_site_level_is_the_buildings_else_the_keys_else_unnamed() {
     check_error("[scenario]\nlevel = \"L*\"", "not one key chunk");
     // (the scenario's own level, `[scenario] level`) → the site's level.
     let plain = parse("").unwrap();
-    assert_eq!(plain.site_level(None).unwrap(), SiteLevel::unnamed());
-    assert_eq!(plain.site_level(Some("L2")).unwrap(), SiteLevel::named("L2"));
-    assert_eq!(keyed.site_level(None).unwrap(), SiteLevel::named("L1"));
-    assert_eq!(keyed.site_level(Some("L1")).unwrap(), SiteLevel::named("L1"));
+    assert_eq!(plain.site_level(None).unwrap(), SiteLevels::unnamed());
+    assert_eq!(plain.site_level(Some("L2")).unwrap(), SiteLevels::named("L2"));
+    assert_eq!(keyed.site_level(None).unwrap(), SiteLevels::named("L1"));
+    assert_eq!(keyed.site_level(Some("L1")).unwrap(), SiteLevels::named("L1"));
     let e = keyed.site_level(Some("L2")).unwrap_err().to_string();
     assert!(e.contains("scenario.level") && e.contains("`L1`") && e.contains("`L2`"), "{e}");
     assert!(e.contains("/etc/foresight/foresight.toml"), "{e}");
-    // The node's settings carry it.
-    let settings = keyed.node_settings(Arc::new(foresight_testkit::room()), None).unwrap();
-    assert_eq!(settings.level, SiteLevel::named("L1"));
+    // The site's map is named by it, and the node's settings carry that map.
+    let dir = tempfile::tempdir().unwrap();
+    foresight_testkit::write_room(dir.path());
+    let path = dir.path().join("foresight.toml");
+    std::fs::write(&path, "[scenario]\ndir = \".\"\nlevel = \"L1\"").unwrap();
+    let room = Config::from_file(&path).unwrap();
+    let settings = room.node_settings(Arc::new(room.load_site().unwrap())).unwrap();
+    assert_eq!(SiteLevels::of_building(&settings.building), SiteLevels::named("L1"));
+}
+
+#[test]
+fn levels_all_serves_a_whole_building_and_is_refused_beside_level_or_on_a_plain_map() {
+    assert!(!parse("").unwrap().whole_building);
+    assert!(parse("[scenario]\nlevels = \"all\"").unwrap().whole_building);
+    check_error("[scenario]\nlevels = \"L1\"", "scenario.levels");
+    check_error("[scenario]\nlevels = \"all\"\nlevel = \"L1\"", "scenario.levels");
+    // On a plain map: refused when the site is loaded, naming the key and the directory.
+    let dir = tempfile::tempdir().unwrap();
+    foresight_testkit::write_room(dir.path());
+    let path = dir.path().join("foresight.toml");
+    std::fs::write(&path, "[scenario]\ndir = \".\"\nlevels = \"all\"").unwrap();
+    let e = Config::from_file(&path).unwrap().load_site().unwrap_err().to_string();
+    assert!(e.contains("scenario.levels") && e.contains("needs a building"), "{e}");
 }
 
 #[test]
@@ -408,13 +428,13 @@ fn an_rmf_level_other_than_the_sites_is_an_error_naming_it() {
         Config::from_file(&path).unwrap()
     };
     let l2 = config("[scenario]\nlevel = \"L2\"\n[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L2\"");
-    assert_eq!(l2.site_level(None).unwrap(), SiteLevel::named("L2"));
+    assert_eq!(l2.site_level(None).unwrap(), SiteLevels::named("L2"));
     let e = l2.site_level(Some("L1")).unwrap_err().to_string();
     assert!(e.contains("scenario.level"), "{e}");
     let rmf_l1 = config("[rmf]\nwaypoints = \"w.csv\"\nlevel = \"L1\"");
-    assert_eq!(rmf_l1.site_level(Some("L1")).unwrap(), SiteLevel::named("L1"));
+    assert_eq!(rmf_l1.site_level(Some("L1")).unwrap(), SiteLevels::named("L1"));
     let e = rmf_l1.site_level(Some("L2")).unwrap_err().to_string();
     assert!(e.contains("rmf.level") && e.contains("`L1`") && e.contains("`L2`") && e.contains("foresight.toml"), "{e}");
     // An unnamed site's map is whichever level [rmf] names.
-    assert_eq!(rmf_l1.site_level(None).unwrap(), SiteLevel::unnamed());
+    assert_eq!(rmf_l1.site_level(None).unwrap(), SiteLevels::unnamed());
 }

@@ -24,11 +24,11 @@ use super::leader::{Latest, Lead};
 use super::stats::{NodeStats, PerTopic, StatsHandle, Topic, TopicStats};
 use declare::{Declarations, Wiring};
 use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, InputTap, PublishedRound, ADAPTER_QUEUE};
-use foresight_core::scenario::Scenario;
+use foresight_core::building::Building;
 use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineCounters};
 use foresight_wire::keys::{BadSite, Keys};
-use foresight_wire::{proto, region_map, round_messages, SiteLevel};
+use foresight_wire::{proto, region_map, round_messages, SiteLevels};
 use persist::restore_people;
 use std::future::Future;
 use std::sync::Arc;
@@ -41,10 +41,10 @@ use zenoh::sample::{Sample, SampleKind};
 /// Everything the node needs, validated.
 pub struct NodeSettings {
     pub site: String,
-    /// The building level the scenario is ([`crate::Config::site_level`]): inputs on
-    /// another level are refused (`other_level`), and every output names it.
-    pub level: SiteLevel,
-    pub scenario: Arc<Scenario>,
+    /// The site's map ([`crate::Config::load_site`]): one level, or several of a building.
+    /// Inputs name their level by the levels' names (an input on another level is refused,
+    /// `other_level`), and every output names its level.
+    pub building: Arc<Building>,
     pub zenoh: zenoh::Config,
     pub params: NodeParams,
 }
@@ -138,8 +138,8 @@ pub struct Predictor {
     input_taps: Vec<Box<dyn InputTap>>,
     control_rx: mpsc::Receiver<Event>,
     stats: StatsHandle,
-    /// The site's building level: what inputs are admitted on and outputs name.
-    level: SiteLevel,
+    /// The site's building levels: what inputs are admitted on and outputs name.
+    levels: SiteLevels,
     region_map: zenoh::bytes::ZBytes,
     engine: Engine,
     /// The engine's counters when the stats were last synced (they are published as
@@ -182,9 +182,9 @@ impl Predictor {
                     transitions = site.observed().total(),
                     "learned interaction counts loaded"
                 );
-                Engine::with_learning(settings.scenario.clone(), settings.params.engine(), site)
+                Engine::with_learning(settings.building.clone(), settings.params.engine(), site)
             }
-            None => Engine::new(settings.scenario.clone(), settings.params.engine()),
+            None => Engine::on_building(settings.building.clone(), settings.params.engine()),
         };
         let saved = engine
             .learning()
@@ -207,12 +207,13 @@ impl Predictor {
             Wiring { data_tx, control_tx, stats: stats.clone(), sightings, large_queued: large_queued.clone() };
         let (declarations, lead) =
             Declarations::declare(&session, &keys, settings.params.failover.as_ref(), wiring).await?;
-        let region_map = codec::encode(&region_map(&settings.site, &settings.scenario, &settings.level));
+        let levels = SiteLevels::of_building(&settings.building);
+        let region_map = codec::encode(&region_map(&settings.site, &settings.building, &levels));
         info!(
             site = settings.site,
-            level = %settings.level,
+            levels = %levels,
             zid,
-            regions = settings.scenario.regions.len(),
+            regions = settings.building.regions().len(),
             "predictor started"
         );
         Ok(Predictor {
@@ -234,7 +235,7 @@ impl Predictor {
             input_taps: Vec::new(),
             control_rx,
             stats,
-            level: settings.level,
+            levels,
             region_map,
             logs: Default::default(),
             input_keys: InputKeys::new(max_declared_keys),
@@ -370,7 +371,7 @@ impl Predictor {
         }
         let counts = &mut self.unsynced[topic];
         counts.received += 1;
-        let observation = match payload.and_then(|p| intake::decode(topic, &p, &self.level)) {
+        let (level, observation) = match payload.and_then(|p| intake::decode(topic, &p, &self.levels)) {
             Ok(o) => o,
             Err(e) if e.is_other_level() => {
                 counts.other_level += 1;
@@ -387,7 +388,7 @@ impl Predictor {
                 return;
             }
         };
-        self.engine.observe_received(observation, received);
+        self.engine.observe_received_on(level, observation, received);
     }
 
     /// Brings the published stats up to date with the loop's own counts (samples
@@ -450,11 +451,11 @@ impl Predictor {
             }
         }
         let topic = Topic::of_kind(message.kind());
-        match message.admit(&self.level) {
+        match message.admit(&self.levels) {
             // The same admission as Zenoh's inputs: id bounds and the stamp window around
             // the receive time.
-            Ok(observation) => {
-                self.engine.observe_received(observation, received);
+            Ok((level, observation)) => {
+                self.engine.observe_received_on(level, observation, received);
             }
             Err(e) if e.is_other_level() => {
                 self.unsynced[topic].other_level += 1;
@@ -528,7 +529,7 @@ impl Predictor {
         }
         // A standby computes the round (its engine stays warm) and publishes nothing.
         let (belief_messages, placement_messages) = match epoch {
-            Some(epoch) => round_messages(&round, epoch, &self.level),
+            Some(epoch) => round_messages(&round, epoch, &self.levels),
             None => (Vec::new(), Vec::new()),
         };
         let (mut beliefs, mut placements) = (0, 0);

@@ -24,7 +24,7 @@ impl Predictor {
         }
         let state = crate::people_state::PeopleState {
             site: self.keys.site().to_owned(),
-            regions: self.engine.scenario().regions.len(),
+            regions: self.engine.building().regions().len(),
             people,
         };
         match crate::people_state::save(path, &state) {
@@ -72,7 +72,7 @@ impl Predictor {
 /// the person TTL); a snapshot of another site or building is left alone, with a warning.
 pub(super) fn restore_people(engine: &mut Engine, path: &std::path::Path, site: &str) -> Result<(), NodeError> {
     let Some(state) = crate::people_state::load(path)? else { return Ok(()) };
-    let regions = engine.scenario().regions.len();
+    let regions = engine.building().regions().len();
     if state.site != site || state.regions != regions {
         warn!(
             file = %path.display(),

@@ -54,7 +54,7 @@ fn run(events: &[Event]) -> Walks {
     reconstruct_events(
         events.iter().enumerate().map(|(i, e)| ("rec.mcap".to_string(), i, e)),
         &scenario,
-        &SiteLevel::unnamed(),
+        &SiteLevels::unnamed(),
         TrackerSettings::default(),
     )
 }
@@ -255,7 +255,7 @@ fn a_recording_without_walks_is_an_error_naming_it() {
         dropped: None,
         ignored: 0,
     };
-    let e = reconstruct(&[recording], &room(), &SiteLevel::unnamed(), TrackerSettings::default()).unwrap_err();
+    let e = reconstruct(&[recording], &room(), &SiteLevels::unnamed(), TrackerSettings::default()).unwrap_err();
     let text = e.to_string();
     assert!(text.starts_with("day.mcap: no walk to reconstruct"), "{text}");
     assert!(text.contains("1 people with one interaction"), "{text}");
@@ -286,11 +286,11 @@ fn inputs_on_another_level_are_in_no_walk_and_counted() {
     events.push(with_level(touch("p", T0 + 3.5, "table_1"), "L2"));
     events.push(touch("p", T0 + 4.0, "sofa_1"));
     let scenario = room();
-    let walks = |level: &SiteLevel| {
+    let walks = |level: &SiteLevels| {
         let named = events.iter().enumerate().map(|(i, e)| ("rec.mcap".to_string(), i, e));
         reconstruct_events(named, &scenario, level, TrackerSettings::default())
     };
-    let w = walks(&SiteLevel::named("L1"));
+    let w = walks(&SiteLevels::named("L1"));
     assert_eq!(w.walks.len(), 1, "{:?}", w.skipped);
     assert_eq!(w.walks[0].trajectory.poses.len(), 4, "the L2 detection is in no walk");
     assert_eq!(w.walks[0].trajectory.goal_object, index("sofa_1"), "the L2 interaction ends no walk");
@@ -298,5 +298,5 @@ fn inputs_on_another_level_are_in_no_walk_and_counted() {
     assert_eq!((w.detections, w.interactions), (5, 3), "read, whatever their level");
     assert!(w.skipped.to_string().contains("2 inputs on another level"), "{}", w.skipped);
     // On an unnamed level, L1 is another level too.
-    assert_eq!(walks(&SiteLevel::unnamed()).skipped.inputs_other_level, 3);
+    assert_eq!(walks(&SiteLevels::unnamed()).skipped.inputs_other_level, 3);
 }

@@ -1,0 +1,217 @@
+//! A round's placement, level by level: who may be placed, what each robot's level sees of
+//! the people's beliefs, Eq. (9) or the latency objective on that level's map, and serving
+//! arrivals.
+//!
+//! A robot is placed on the map of the level it is on (the level of its newest state),
+//! among that level's candidates, for the share of every belief on that level's regions:
+//! with Eq. (9), a person on another level who may come up or down to this one counts with
+//! that share, and excludes no place near them (they are not on this map); the latency
+//! objective forecasts the people on the robot's level (its forecasts are walks on one
+//! map). On a one-level site this is the whole round, unchanged.
+
+use crate::engine::{EngineCounters, PersonState, PlacementOut};
+use crate::latency::LatencyObjective;
+use crate::robots::Robots;
+use foresight_core::belief::{Belief, RegionBelief};
+use foresight_core::building::Building;
+use foresight_core::placement::place_for_latency as latency_targets;
+use foresight_core::regions::RegionId;
+use foresight_core::tracking::{Stamp, Tracker};
+use nalgebra::Point2;
+use std::borrow::Cow;
+use std::ops::Range;
+
+/// Where a person on another level stands for Eq. (9)'s exclusion disc on this level: off
+/// every map, so that no candidate is too near them (finite, so that the discs' hash grid
+/// still buckets them).
+const ELSEWHERE: Point2<f64> = Point2::new(1.0e12, 1.0e12);
+
+/// The robots placement may send: live, with a state, available; id, level and position.
+fn placeable(robots: &Robots) -> Vec<(&str, usize, Point2<f64>)> {
+    robots.iter().filter_map(|(id, r)| Some((id, r.level(), r.eligible()?))).collect()
+}
+
+/// One person as placement sees them: id, level, position, and the probability of each
+/// region of the building (building-wide ids) being where they need a robot next.
+pub struct PlacementGoal<'a> {
+    pub person_id: &'a str,
+    pub level: usize,
+    pub position: Point2<f64>,
+    pub probabilities: Vec<f64>,
+}
+
+/// What placement is given per person: the newest belief, or, for a person awaiting a
+/// robot where they arrived (serving arrivals), that region for certain.
+pub fn placement_goals<'a>(building: &Building, tracker: &'a Tracker<PersonState>) -> Vec<PlacementGoal<'a>> {
+    tracker
+        .tracks()
+        .filter_map(|t| {
+            let belief = t.state.belief()?;
+            let (level, position) = t.state.computed_at()?;
+            let probabilities = match t.state.awaiting() {
+                Some(region) => {
+                    let mut q = vec![0.0; building.regions().len()];
+                    q[region.index()] = 1.0;
+                    q
+                }
+                None => belief.probabilities(),
+            };
+            Some(PlacementGoal { person_id: t.person_id.as_str(), level, position, probabilities })
+        })
+        .collect()
+}
+
+/// Coordinated placement (Eq. 9) of every available live robot, level by level.
+pub(crate) fn place<'a>(
+    building: &Building,
+    tracker: &'a Tracker<PersonState>,
+    robots: &'a Robots,
+    counters: &mut EngineCounters,
+    now: Stamp,
+) -> Vec<PlacementOut<'a>> {
+    let people = placement_goals(building, tracker);
+    let robots = placeable(robots);
+    let mut out = Vec::with_capacity(robots.len());
+    if people.is_empty() || robots.is_empty() {
+        return out;
+    }
+    for (level, floor) in building.levels().iter().enumerate() {
+        let here: Vec<(&str, Point2<f64>)> = robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect();
+        let range = building.level_regions(level);
+        // People on this level, and those elsewhere with some chance of coming here.
+        let inputs: Vec<(usize, Point2<f64>, &[f64])> = people
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let q = &p.probabilities[range.clone()];
+                if p.level == level {
+                    Some((i, p.position, q))
+                } else {
+                    q.iter().any(|&v| v > 0.0).then_some((i, ELSEWHERE, q))
+                }
+            })
+            .collect();
+        if here.is_empty() || inputs.is_empty() {
+            continue;
+        }
+        let goals: Vec<(Point2<f64>, &[f64])> = inputs.iter().map(|&(_, p, q)| (p, q)).collect();
+        let positions: Vec<Point2<f64>> = here.iter().map(|r| r.1).collect();
+        let targets = floor.scenario.place_probabilities(&goals, &positions);
+        for ((robot_id, _), target) in here.iter().zip(targets) {
+            match target {
+                Some(t) => out.push(PlacementOut {
+                    robot_id,
+                    stamp: now,
+                    level,
+                    target: t.target,
+                    expected_distance_m: t.expected_distance_m,
+                    expected_latency_s: None,
+                    people: served(t.people.iter().map(|&j| &people[inputs[j].0]), level),
+                }),
+                None => counters.placements_unassigned += 1,
+            }
+        }
+    }
+    finish(out, counters)
+}
+
+/// Placement by the latency objective (docs/method.md §5b) of every available live robot,
+/// level by level: the forecasts of the people on the robot's level, over that level's
+/// regions.
+pub(crate) fn place_for_latency<'a>(
+    objective: &LatencyObjective,
+    building: &Building,
+    tracker: &'a Tracker<PersonState>,
+    robots: &'a Robots,
+    counters: &mut EngineCounters,
+    now: Stamp,
+) -> Vec<PlacementOut<'a>> {
+    let robots = placeable(robots);
+    let mut out = Vec::with_capacity(robots.len());
+    if robots.is_empty() {
+        return out;
+    }
+    let v = objective.placement.robot_speed_mps;
+    for (level, floor) in building.levels().iter().enumerate() {
+        let here: Vec<(&str, Point2<f64>)> = robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect();
+        if here.is_empty() {
+            continue;
+        }
+        let range = building.level_regions(level);
+        let (ids, forecasts): (Vec<&str>, Vec<_>) =
+            objective.forecasts(&floor.scenario, tracker, now, level, range).into_iter().unzip();
+        if forecasts.is_empty() {
+            continue;
+        }
+        let positions: Vec<Point2<f64>> = here.iter().map(|r| r.1).collect();
+        let targets = latency_targets(&forecasts, &positions, floor.scenario.as_ref(), &objective.placement);
+        out.extend(here.iter().zip(targets).map(|((robot_id, _), t)| PlacementOut {
+            robot_id,
+            stamp: now,
+            level,
+            target: t.target,
+            // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
+            expected_distance_m: t.expected_latency_s * v,
+            expected_latency_s: Some(t.expected_latency_s),
+            people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
+        }));
+    }
+    finish(out, counters)
+}
+
+/// The people a robot on `level` serves, as (id, position): those on its level first.
+fn served<'a, 'b>(people: impl Iterator<Item = &'b PlacementGoal<'a>>, level: usize) -> Vec<(&'a str, Point2<f64>)>
+where
+    'a: 'b,
+{
+    let (mut here, elsewhere): (Vec<_>, Vec<_>) = people.partition(|p| p.level == level);
+    here.extend(elsewhere);
+    here.into_iter().map(|p| (p.person_id, p.position)).collect()
+}
+
+/// The round's placements in robot-id order (levels were placed one after another), counted.
+fn finish<'a>(mut out: Vec<PlacementOut<'a>>, counters: &mut EngineCounters) -> Vec<PlacementOut<'a>> {
+    out.sort_by(|a, b| a.robot_id.cmp(b.robot_id));
+    counters.placements += out.len() as u64;
+    out
+}
+
+/// A belief's share on the regions `range` of the building, as a belief over that level's
+/// regions (level-local ids, probabilities as they are: the rest of the mass is on other
+/// levels). The whole belief, borrowed, on a one-level site.
+pub(crate) fn on_level(belief: &Belief, range: Range<usize>) -> Cow<'_, Belief> {
+    if range.start == 0 && range.end == belief.regions.len() {
+        return Cow::Borrowed(belief);
+    }
+    let start = range.start;
+    let regions: Vec<RegionBelief> = belief.regions[range]
+        .iter()
+        .map(|r| RegionBelief { region: RegionId((r.region.index() - start) as u32), ..r.clone() })
+        .collect();
+    Cow::Owned(Belief { regions, reachable: belief.reachable })
+}
+
+/// Serving arrivals: a person whose last region changed has arrived there and awaits a
+/// robot unless one is within `zone_m` of the region already (on its level); they stop
+/// awaiting when one comes that near, or when their newest fix is farther than `zone_m`
+/// from the region or on another level (they walked on).
+pub(crate) fn update_arrivals(building: &Building, tracker: &mut Tracker<PersonState>, robots: &Robots, zone_m: f64) {
+    let positions: Vec<(usize, Point2<f64>)> =
+        robots.iter().filter_map(|(_, r)| Some((r.level(), r.eligible()?))).collect();
+    for track in tracker.tracks_mut() {
+        let Some(fix) = track.fix else { continue };
+        let on = track.state.level();
+        let state = &mut track.state;
+        if state.arrival != track.last_region {
+            state.arrival = track.last_region;
+            state.awaiting = track.last_region;
+        }
+        let Some(region) = state.awaiting else { continue };
+        let (level, local) = building.region_level(region);
+        let zone = &building.levels()[level].scenario.region(local).bbox;
+        let left = on != level || zone.distance_to(fix.position) > zone_m;
+        if left || positions.iter().any(|&(l, p)| l == level && zone.distance_to(p) <= zone_m) {
+            state.awaiting = None;
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! The engine on a building of two levels (the tests' room twice, joined by a lift in its
+//! middle): one track per person across levels, beliefs over both levels' regions, and
+//! robots placed on their own level.
+
+use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
+use foresight_core::geometry::Pose;
+use foresight_core::model::InteractionModel;
+use foresight_core::regions::RegionId;
+use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, Outcome, RobotObs, Stamp};
+use foresight_engine::{Engine, EngineSettings};
+use foresight_testkit::{every_pair_twice, room};
+use nalgebra::Point2;
+use std::sync::Arc;
+
+const LIFT: (f64, f64) = (6.0, 4.0);
+/// The lift's costs, metres of walking: a ride of one level is 10 + 5.
+const BOARD_M: f64 = 10.0;
+const PER_LEVEL_M: f64 = 5.0;
+
+fn building() -> Arc<Building> {
+    let scenario = Arc::new(room());
+    let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
+    let at = |level| PortalStop { level, position: Point2::new(LIFT.0, LIFT.1) };
+    let lift = Portal {
+        name: "lift".into(),
+        kind: PortalKind::Lift,
+        stops: vec![at(0), at(1)],
+        board_cost_m: BOARD_M,
+        per_level_cost_m: PER_LEVEL_M,
+    };
+    let classes = scenario.objects.iter().map(|o| o.class.as_str());
+    let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).unwrap();
+    Arc::new(Building::new(vec![level("L1", 0.0), level("L2", 4.0)], vec![lift], &model).unwrap())
+}
+
+/// A detection of `person` at (x, y), facing `heading`, by a camera at the origin facing +x.
+fn seen(person: &str, t: Stamp, x: f64, y: f64, heading: f64) -> Observation {
+    Observation::Detection(Detection {
+        stamp: t,
+        sensor_id: "cam".into(),
+        sensor_pose: Pose::new(0.0, 0.0, 0.0),
+        person_id: person.into(),
+        bearing: y.atan2(x),
+        range: Some(x.hypot(y)),
+        body_yaw: Some(heading),
+        confidence: 1.0,
+    })
+}
+
+fn used(person: &str, t: Stamp, object: &str) -> Observation {
+    Observation::Interaction(InteractionObs {
+        stamp: t,
+        sensor_id: "cam".into(),
+        person_id: person.into(),
+        target: InteractionTarget::Object(object.into()),
+    })
+}
+
+fn robot(id: &str, t: Stamp, x: f64, y: f64) -> Observation {
+    Observation::Robot(RobotObs { stamp: t, robot_id: id.into(), pose: Pose::new(x, y, 0.0), available: true })
+}
+
+#[test]
+fn a_person_who_rides_the_lift_keeps_one_track_and_a_belief_over_both_levels() {
+    let b = building();
+    let mut engine = Engine::on_building(b.clone(), EngineSettings::default());
+    let fridge = b.region_of_object(0, "fridge_1").unwrap();
+    let sofa_up = b.region_of_object(1, "sofa_1").unwrap();
+    assert_eq!(b.level_regions(1), 4..8);
+    assert_eq!(engine.observe_on(0, used("p", 0.0, "fridge_1")), Some(Outcome::Updated));
+    // On L1, from the fridge towards the lift.
+    let toward_lift = (LIFT.1 - 2.0).atan2(LIFT.0 - 2.5);
+    for (i, t) in (1..=4).enumerate() {
+        let s = i as f64 / 3.0;
+        let (x, y) = (2.5 + s * (LIFT.0 - 0.5 - 2.5), 2.0 + s * (LIFT.1 - 2.0));
+        engine.observe_on(0, seen("p", f64::from(t), x, y, toward_lift));
+    }
+    let round = engine.round(4.0);
+    let out = &round.beliefs[0];
+    assert_eq!((out.person_id, out.level, out.last_region), ("p", 0, Some(fridge)));
+    assert_eq!(out.belief.regions.len(), 8, "both levels' regions");
+    let upstairs: f64 = out.belief.regions[4..].iter().map(|r| r.probability).sum();
+    assert!(upstairs > 0.0 && upstairs < 1.0, "{upstairs}");
+    // L2's sofa is reached through the lift: the walk to it, a ride, the walk on L2.
+    let here = Point2::new(LIFT.0 - 0.5, LIFT.1);
+    let sofa = &b.levels()[1].scenario;
+    let sofa_local = sofa.region_of_object("sofa_1").unwrap();
+    let goal = sofa.grid.center(sofa.goal_cell(sofa_local).unwrap());
+    let lower_bound = nalgebra::distance(&here, &Point2::new(LIFT.0, LIFT.1))
+        + BOARD_M
+        + PER_LEVEL_M
+        + nalgebra::distance(&Point2::new(LIFT.0, LIFT.1), &goal);
+    let via_lift = out.belief.regions[sofa_up.index()].path_length_m.unwrap();
+    assert!(via_lift >= lower_bound - 0.2 && via_lift <= lower_bound + 3.0, "{via_lift} vs ≥ {lower_bound}");
+
+    // Seen next on L2 at the lift's door: the same track, now on L2; its motion starts
+    // there (the jump from L1's last fix is no walk).
+    engine.observe_on(1, seen("p", 6.0, LIFT.0 + 0.3, LIFT.1, 0.0));
+    assert_eq!(engine.tracker().len(), 1);
+    let track = engine.tracker().get("p").unwrap();
+    assert_eq!((track.state.level(), track.last_region), (1, Some(fridge)));
+    assert!(!track.fix.unwrap().moving, "no motion across levels");
+    let toward_sofa = (6.5 - LIFT.1).atan2(10.5 - LIFT.0);
+    for t in 7..=9 {
+        let s = f64::from(t - 6) / 4.0;
+        let (x, y) = (LIFT.0 + 0.3 + s * 3.0, LIFT.1 + s * 1.6);
+        engine.observe_on(1, seen("p", f64::from(t), x, y, toward_sofa));
+    }
+    let round = engine.round(9.0);
+    let out = &round.beliefs[0];
+    assert_eq!(out.level, 1);
+    let best = out.belief.regions.iter().max_by(|a, b| a.probability.total_cmp(&b.probability)).unwrap();
+    assert_eq!(best.region, sofa_up, "walking to L2's sofa on L2");
+    // An interaction on L2 resolves L2's object.
+    engine.observe_on(1, used("p", 10.0, "sofa_1"));
+    assert_eq!(engine.tracker().get("p").unwrap().last_region, Some(sofa_up));
+}
+
+#[test]
+fn robots_are_placed_on_their_own_level_for_that_levels_share_of_the_belief() {
+    let b = building();
+    let mut engine = Engine::on_building(b.clone(), EngineSettings::default());
+    for (id, level, x) in [("r1", 0, 3.0), ("r2", 1, 9.0)] {
+        assert!(engine.robot_alive(id, true));
+        engine.observe_on(level, robot(id, 0.0, x, 4.0));
+    }
+    engine.observe_on(0, used("p", 0.0, "fridge_1"));
+    let heading = (LIFT.1 - 2.0).atan2(LIFT.0 - 3.0);
+    engine.observe_on(0, seen("p", 1.0, 3.0, 2.0, heading));
+    engine.observe_on(0, seen("p", 2.0, 4.0, 2.7, heading));
+    let round = engine.round(2.0);
+    let q: Vec<f64> = round.beliefs[0].belief.probabilities();
+    let levels: Vec<(&str, usize)> = round.placements.iter().map(|p| (p.robot_id, p.level)).collect();
+    assert_eq!(levels, [("r1", 0), ("r2", 1)], "each robot on its level, in id order");
+    // r2, alone on L2, goes where Eq. 9 puts one robot for L2's share of the belief: the
+    // candidate of L2 minimising Σ q_i · |c − centre_i| over L2's regions (the default,
+    // Euclidean metric), found here by trying every candidate.
+    let up = &b.levels()[1].scenario;
+    let cost = |c: &Point2<f64>| -> f64 {
+        (0..4).map(|i| q[4 + i] * nalgebra::distance(c, &up.region(RegionId(i as u32)).center)).sum()
+    };
+    let best = up.placement_candidates().iter().min_by(|a, b| cost(a).total_cmp(&cost(b))).unwrap();
+    let r2 = &round.placements[1];
+    assert!((cost(&r2.target) - cost(best)).abs() < 1e-9, "{:?} vs {best:?}", r2.target);
+    assert!((r2.expected_distance_m - cost(best)).abs() < 1e-9);
+    // The robot on L1 may stand by the person; the one on L2 serves them from another level.
+    assert!(r2.people.iter().all(|(id, _)| *id == "p"));
+
+    // A robot whose state is next on L1 is placed on L1.
+    engine.observe_on(0, robot("r2", 3.0, 9.0, 4.0));
+    engine.observe_on(0, seen("p", 3.0, 4.5, 3.0, heading));
+    let round = engine.round(3.0);
+    assert!(round.placements.iter().all(|p| p.level == 0), "{:?}", round.placements);
+    assert_eq!(round.placements.len(), 2);
+}
+
+#[test]
+fn an_observation_on_a_level_the_site_lacks_is_counted_not_taken() {
+    let mut engine = Engine::on_building(building(), EngineSettings::default());
+    assert_eq!(engine.observe_on(2, seen("p", 1.0, 3.0, 3.0, 0.0)), None);
+    assert_eq!((engine.tracker().len(), engine.counters().unknown_level), (0, 1));
+}
