@@ -149,7 +149,7 @@ fn a_damaged_recording_is_an_error_naming_the_file_and_what_is_wrong() {
     let err = stderr(&out);
     assert!(err.contains("truncated.mcap") && err.contains("ended in the middle of a record"), "{err}");
 
-    // One byte changed in the middle of the data: a CRC (or the compressed stream) says so.
+    // One byte changed in the middle of the data: the reader says the file is damaged.
     let mut bad = bytes.clone();
     let at = bytes.len() / 2;
     bad[at] ^= 0x55;
@@ -158,10 +158,11 @@ fn a_damaged_recording_is_an_error_naming_the_file_and_what_is_wrong() {
     let out = foresight(&["replay", &path_str(&corrupt)]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     let err = stderr(&out);
-    // Which of the two depends on where the byte falls: the demo records by the wall
-    // clock, so its chunks' layout differs from run to run.
-    let named = err.contains("CRC") || err.contains("Data corruption detected");
-    assert!(err.contains("corrupt.mcap") && named, "{err}");
+    // What says so depends on where the byte falls (the demo records by the wall clock,
+    // so its layout differs from run to run): a chunk's CRC or its compressed stream, a
+    // record's length, the data section's CRC. The file is damaged, whatever its records
+    // seemed to say before the check that failed.
+    assert!(err.contains("corrupt.mcap") && err.contains("not a readable MCAP file"), "{err}");
 
     let not_mcap = dir.path().join("text.mcap");
     std::fs::write(&not_mcap, "hello").unwrap();

@@ -38,6 +38,7 @@ fn room_header(dir: &Path) -> (RecordingHeader, Files) {
             model_csv: files.model.as_ref().unwrap().1.clone(),
             level: None,
         },
+        building: None,
     };
     (header, files)
 }

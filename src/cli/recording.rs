@@ -9,27 +9,18 @@ use foresight::files::scenario::DEFAULT_MODEL_CSV;
 use foresight::files::{LoadOptions, Loaded};
 use foresight::node::Config;
 use foresight::record::{reconstruct, Walks};
-use foresight::record::{Recorder, RecorderOptions, Recording, RecordingHeader, ScenarioFiles};
+use foresight::record::{Recorder, RecorderOptions, Recording, RecordingHeader};
+use foresight::recorder_tap::recorded_files;
 use std::path::{Path, PathBuf};
 
 pub use foresight::recorder_tap::recorder_hooks as hooks;
 
-/// The recorded form of a scenario's files, with the model that is used.
-fn scenario_files(files: Files, model_csv: String) -> ScenarioFiles {
-    let image_name = files.image.0.file_name().map_or_else(|| "map.pgm".into(), |n| n.to_string_lossy().into_owned());
-    ScenarioFiles {
-        map_yaml: files.map_yaml.1,
-        image_name,
-        image: files.image.1,
-        objects_yaml: files.objects.1,
-        model_csv,
-        level: files.level,
-    }
-}
-
 /// What a recording of `foresight run` with `config` carries.
 pub fn header_for_config(config: &Config) -> anyhow::Result<RecordingHeader> {
     let text = std::fs::read_to_string(&config.path).with_context(|| format!("{}", config.path.display()))?;
+    if config.whole_building {
+        return header_for_building(config, text);
+    }
     let mut files = Files::read_dir_or_builtin(&config.scenario_dir)?;
     let model = std::fs::read_to_string(&config.model_file)
         .with_context(|| format!("{} (the configured model)", config.model_file.display()))?;
@@ -40,8 +31,21 @@ pub fn header_for_config(config: &Config) -> anyhow::Result<RecordingHeader> {
         site: config.site.clone(),
         source: "foresight run".into(),
         config_toml: text,
-        scenario: scenario_files(files, model),
+        scenario: recorded_files(files, model),
+        building: None,
     })
+}
+
+/// [`header_for_config`] of a whole building (`[scenario] levels = "all"`): every level's
+/// files as the node loads them, the model it uses (the configured file, else the
+/// building's, else the built-in one), and the levels' layout and portals.
+fn header_for_building(config: &Config, config_toml: String) -> anyhow::Result<RecordingHeader> {
+    let source = config.scenario_source();
+    let file = foresight::files::building::building_file(&source)
+        .with_context(|| format!("{}: no building to record", source.display()))?;
+    let model = config.load_options().model;
+    let header = foresight::recorder_tap::whole_building_header(&config.site, config_toml, &file, model.as_deref())?;
+    Ok(RecordingHeader { source: "foresight run".into(), ..header })
 }
 
 /// What a recording of `foresight demo` carries: the demo's scenario with its own model
@@ -52,7 +56,8 @@ pub fn header_for_demo(files: Files) -> RecordingHeader {
         site: "demo".into(),
         source: "foresight demo".into(),
         config_toml: "# foresight demo: the default configuration\nsite = \"demo\"\n".into(),
-        scenario: scenario_files(files, model),
+        scenario: recorded_files(files, model),
+        building: None,
     }
 }
 
@@ -67,6 +72,13 @@ pub fn scenario_of(
 
 /// [`scenario_of`] with the model's counts as read (what a fit learns the site's model from).
 pub fn loaded_of(header: &RecordingHeader, options: &LoadOptions) -> anyhow::Result<Loaded> {
+    if header.building.is_some() {
+        // `foresight replay` takes the whole building (recorded_whole_building).
+        anyhow::bail!(
+            "a recording of a whole building (`[scenario] levels = \"all\"`): the walks and the pictures of a \
+             recording are of one level (record a level, DIR@LEVEL, for them); `foresight replay` replays it"
+        );
+    }
     foresight::recorder_tap::recorded_building(header, options).context("the recorded scenario")
 }
 

@@ -11,11 +11,14 @@
 
 use super::recording::loaded_of;
 use anyhow::{bail, Context};
+use foresight::core::building::Building;
 use foresight::engine::Engine;
+use foresight::files::LoadOptions;
 use foresight::node::Config;
 use foresight::record::{
     replay, Event, InputKind, McapSink, Pacing, Recording, RecordingHeader, ReplayRound, ReplayStats,
 };
+use foresight::wire::SiteLevels;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -55,15 +58,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         // The recorded model, not whatever the recorded configuration's path names today.
         options.model = None;
     }
-    let loaded = loaded_of(&first.header, &options)?;
-    // The recorded site's level, which the node admitted the inputs on.
-    let level = config.site_level(loaded.level.as_deref())?;
-    let scenario = Arc::new(loaded.scenario);
-    let view = match &args.foxglove {
-        Some(listen) => Some(super::live::start(listen, scenario.clone())?),
-        None => None,
+    let site = recorded_site(&first.header, &config, &options)?;
+    // The recorded site's levels, which the node admitted the inputs on.
+    let level = SiteLevels::of_building(&site);
+    let view = match (&args.foxglove, site.levels()) {
+        (Some(listen), [one]) => Some(super::live::start(listen, one.scenario.clone())?),
+        (Some(_), _) => bail!("--foxglove: the live view shows one level, and this is a recording of a whole building"),
+        (None, _) => None,
     };
-    let mut engine = Engine::new(scenario, config.node.engine());
+    let mut engine = Engine::on_building(Arc::new(site), config.node.engine());
     let events: Vec<Event> = recordings.iter().flat_map(|r| r.events.iter().cloned()).collect();
     let compare = recordings.iter().all(|r| r.has_outputs);
     let mut rounds: Vec<ReplayRound> = Vec::new();
@@ -101,6 +104,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("wrote {}", out.display());
     }
     Ok(())
+}
+
+/// The site a recording was made on, as the node served it: a whole building (its levels
+/// and portals as recorded), or its one level named as the node named it (the building
+/// level's name, else `[scenario] level`).
+fn recorded_site(header: &RecordingHeader, config: &Config, options: &LoadOptions) -> anyhow::Result<Building> {
+    if let Some(building) = foresight::recorder_tap::recorded_whole_building(header, options) {
+        return building.context("the recorded building");
+    }
+    let loaded = loaded_of(header, options)?;
+    let level = config.site_level(loaded.level.as_deref())?;
+    Ok(Building::single_named(Arc::new(loaded.scenario), level.name().unwrap_or("")))
 }
 
 /// Opens the recordings to replay in order; they must be of one site. A recording whose

@@ -84,12 +84,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         [level] => Some(level.scenario.clone()),
         _ => None,
     };
-    let records = args.record.is_some() || config.record.is_some();
     let live = args.foxglove.or_else(|| config.foxglove.clone());
     if one_level.is_none() {
-        // Both embed or draw one level's map and number its regions by it.
+        // It draws one level's map and numbers its regions by it.
         let one = "serve one level of the building (`[scenario] level`, DIR@LEVEL)";
-        anyhow::ensure!(!records, "a recording (--record, [record]) holds one level: {one} to record it");
         anyhow::ensure!(live.is_none(), "the live view (--foxglove, [foxglove]) shows one level: {one} to view it");
     }
     let recorder = start_recorder(args.record, &config)?;
@@ -158,7 +156,9 @@ async fn start_adapters(config: &Config, predictor: &mut node::Predictor) -> any
         predictor.add_adapter(Box::new(adapter));
     }
     if let Some(rmf) = &config.rmf {
-        let adapter = RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), reports()).await?;
+        let levels = predictor.levels().clone();
+        let adapter =
+            RmfAdapter::start(rmf, predictor.session(), predictor.adapter_inputs(), reports(), &levels).await?;
         predictor.add_adapter(Box::new(adapter));
     }
     if let Some(lcm) = &config.lcm {

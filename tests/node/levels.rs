@@ -2,7 +2,10 @@
 //! counted `other_level` and not admitted, whether it comes over Zenoh or from an adapter;
 //! one on the site's level or on none is admitted; every output names the site's level;
 //! and the node's recording replays, in process and with `foresight replay`, to the same
-//! rounds, refusing the same inputs.
+//! rounds, refusing the same inputs. And one node serving a whole building
+//! (`[scenario] levels = "all"`): one track per person across levels, by id and by a
+//! lift's exit, beliefs over both levels, a robot placed on its own level, its recording
+//! replayed on the building it carries.
 
 use super::harness::*;
 use crate::util::{foresight, path_str, stderr, stdout};
@@ -14,7 +17,7 @@ use foresight::files::LoadOptions;
 use foresight::node::{codec, now, Config, Mode, NodeStats, Predictor, StatsHandle, ZenohSettings};
 use foresight::proto;
 use foresight::record::{replay, Pacing, Recorder, RecorderOptions, Recording, RecordingHeader};
-use foresight::recorder_tap::{recorded_building, recorder_hooks};
+use foresight::recorder_tap::{recorded_building, recorded_whole_building, recorder_hooks, whole_building_header};
 use foresight::wire::{stamp_to_proto, SiteLevels};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -44,6 +47,7 @@ fn header(dir: &Path, config: &Config, level: &SiteLevels) -> RecordingHeader {
             model_csv: std::fs::read_to_string(&config.model_file).unwrap(),
             level: level.name().map(str::to_owned),
         },
+        building: None,
     }
 }
 
@@ -218,28 +222,38 @@ async fn belief_seen(
 }
 
 /// The shipped two-floor demo (`config/demo_two_floors`: the demo building as `G` and
-/// `F1`, a lift at (5, 5) and stairs at (1, 5)) served whole: `[scenario] levels = "all"`.
-fn whole_building_config(dir: &Path) -> Config {
+/// `F1`, a lift at (5, 5) and stairs at (1, 5)) served whole: `[scenario] levels = "all"`;
+/// the configuration and its text.
+fn whole_building_config(dir: &Path) -> (Config, String) {
     let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
     let text = format!(
         "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = \"all\"\n\
          [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 30.0\nstats_interval_s = 1.0\n",
         building.display()
     );
-    Config::from_toml(&text, &dir.join("foresight.toml")).unwrap()
+    (Config::from_toml(&text, &dir.join("foresight.toml")).unwrap(), text)
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_belief() {
     let dir = tempfile::tempdir().unwrap();
-    let config = whole_building_config(dir.path());
+    let (config, config_toml) = whole_building_config(dir.path());
     let building = Arc::new(config.load_site().unwrap());
     let per_level = building.levels()[0].scenario.regions.len();
     assert_eq!((building.levels().len(), building.regions().len()), (2, 2 * per_level));
     let mut settings = config.node_settings(building.clone()).unwrap();
     let ep = endpoint(free_port());
     settings.zenoh = ZenohSettings::loopback(Mode::Peer, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    // Recorded as `foresight run --record` records a whole building.
+    let file = dir.path().join("building.mcap");
+    let building_file = foresight::files::building::building_file(&config.scenario_source()).unwrap();
+    let model = config.load_options().model;
+    let header = whole_building_header(SITE, config_toml, &building_file, model.as_deref()).unwrap();
+    let recorder = Recorder::start(RecorderOptions::new(&file), header).unwrap();
+    let mut node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    let (tap, adapter) = recorder_hooks(&recorder);
+    node.add_input_tap(tap);
+    node.add_adapter(adapter);
     let stats = node.stats();
     let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
     let task = tokio::spawn(async move { node.run(async move { stopped.await.ok() }).await.unwrap() });
@@ -297,6 +311,17 @@ async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_b
     let s = counters(&stats, "every input in", |s| s.detections.received == 9).await;
     assert_eq!((s.detections.other_level, s.detections.rejected(), s.people), (1, 0, 1), "one track for p");
 
+    // Another person, numbered by each floor's camera host: `g-5` is last seen at G's
+    // lift, then `f-9` steps out of it on F1: the same person, whose track is handed over.
+    put(&client, k.detections("cam-g"), &on_level(detection("g-5", now(), Pose::new(4.6, 5.0, 0.0)), "G")).await;
+    counters(&stats, "`g-5` tracked", |s| s.people == 2).await;
+    // Stamped a ride later (the demo's lift: 5 s per level), as the camera upstairs would.
+    let out_of_the_lift = now() + 6.0;
+    put(&client, k.detections("cam-f1"), &on_level(detection("f-9", out_of_the_lift, Pose::new(5.4, 5.2, 0.0)), "F1"))
+        .await;
+    let s = counters(&stats, "the hand-over", |s| s.tracker.handed_over == 1).await;
+    assert_eq!(s.people, 2, "`p` and `f-9`, once `g-5`");
+
     // The robot on F1 is placed on F1 (by the site's default, the latency objective), on a
     // free cell of F1's map.
     let placed = within(20.0, "a placement of the robot upstairs", async {
@@ -317,4 +342,29 @@ async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_b
     client.close().await.unwrap();
     let _ = stop.send(());
     within(10.0, "predictor shutdown", task).await.unwrap();
+    recorder.finish().unwrap();
+
+    // The recording replays to the same rounds on the building it carries, in process and
+    // with `foresight replay`, refusing the same input.
+    let recording = Recording::open(&file).unwrap();
+    let recorded = Config::from_toml_without_transports(&recording.header.config_toml, &file).unwrap();
+    let options = LoadOptions { model: None, ..recorded.load_options() };
+    let site = Arc::new(recorded_whole_building(&recording.header, &options).unwrap().unwrap());
+    assert_eq!(SiteLevels::of_building(&site), SiteLevels::of_building(&building));
+    let mut engine = Engine::on_building(site.clone(), recorded.node.engine());
+    let r = replay(
+        &recording.events,
+        &mut engine,
+        &SiteLevels::of_building(&site),
+        Pacing::AsFastAsPossible,
+        true,
+        |_, _, _| {},
+    );
+    assert_eq!((r.inputs, r.rejected, r.other_level), (12, 0, 1), "{r:?}");
+    assert!(r.rounds >= 3 && r.beliefs > 0 && r.placements > 0, "{r:?}");
+    assert_eq!((r.rounds_compared, r.rounds_identical), (r.rounds, r.rounds), "{r:?}");
+    let out = foresight(&["replay", &path_str(&file)]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains(&format!("identical to the recording: {} of {}", r.rounds, r.rounds)), "{text}");
 }

@@ -35,6 +35,10 @@ use nalgebra::Point2;
 use std::ops::Range;
 use std::sync::Arc;
 
+/// The walking speed a portal's times become metres at, by default (building files:
+/// a lift's wait and ride), m/s.
+pub const WALKING_SPEED_MPS: f64 = 1.2;
+
 /// What a portal is: a lift (board, wait, ride) or stairs (walk).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PortalKind {
@@ -300,6 +304,14 @@ impl Building {
         let i = self.stops.iter().position(|s| s.portal == portal && s.level == from)?;
         let j = self.stops.iter().position(|s| s.portal == portal && s.level == to)?;
         self.rides[i].iter().find(|(k, _)| *k == j).map(|(_, c)| *c)
+    }
+
+    /// The shortest time a ride of `portal` from `from` to `to` takes, seconds: its
+    /// per-level cost (a lift's ride, a stair's walk, without a lift's wait) at
+    /// [`WALKING_SPEED_MPS`]. `None` if it does not serve both.
+    pub fn shortest_ride_s(&self, portal: usize, from: usize, to: usize) -> Option<f64> {
+        let p = self.portals.get(portal)?;
+        Some((self.ride_cost_m(portal, from, to)? - p.board_cost_m).max(0.0) / WALKING_SPEED_MPS)
     }
 
     /// Shortest distance from the person's cell on `level` to every stop, through at least

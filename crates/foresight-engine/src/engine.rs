@@ -23,11 +23,15 @@ use foresight_core::prior_choice::WalkScore;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::{PriorTables, Scenario};
 use foresight_core::tracking::{
-    InteractionTarget, Observation, Outcome, Semantics, Stamp, Tracker, TrackerCounters, TrackerSettings,
+    InteractionTarget, Observation, Outcome, Stamp, Tracker, TrackerCounters, TrackerSettings,
 };
 use nalgebra::Point2;
 use serde::Serialize;
 use std::sync::Arc;
+
+mod levels;
+pub use levels::Handover;
+use levels::LevelObjects;
 
 /// What the engine decides with.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +52,10 @@ pub struct EngineSettings {
     /// latency of the next arrivals (a site's default: [`PlacementObjective::site_default`]).
     pub objective: PlacementObjective,
     pub tracker: TrackerSettings,
+    /// Tracking across levels by the lift's exit (`None`: only by person id): a new person
+    /// seen near a portal's stop is the person last seen at the same portal on another
+    /// level within the window ([`Handover`]).
+    pub handover: Option<Handover>,
 }
 
 impl EngineSettings {
@@ -65,6 +73,7 @@ impl Default for EngineSettings {
             serve_arrivals_m: Some(Self::SERVE_ARRIVALS_M),
             objective: PlacementObjective::Eq9,
             tracker: TrackerSettings::default(),
+            handover: Some(Handover::default()),
         }
     }
 }
@@ -207,6 +216,9 @@ pub struct PlacementOut<'a> {
 pub struct Round<'a> {
     /// Ids of the people dropped by this round (unseen for the TTL), in id order.
     pub expired: Vec<String>,
+    /// Tracks handed over at a portal since the last round (old id, new id), in the
+    /// order they were: the old ids are no longer tracked ([`Handover`]).
+    pub handed_over: Vec<(String, String)>,
     /// Ids of the robots no longer present since this round (no state within their
     /// lease), in id order.
     pub robots_timed_out: Vec<String>,
@@ -235,6 +247,8 @@ pub struct Engine {
     /// candidates of the prior choice ([`crate::learning`]).
     candidates: Option<[Arc<PriorTables>; 2]>,
     learning: Option<SiteLearning>,
+    /// Hand-overs at portals since the last round.
+    handed_over: Vec<(String, String)>,
 }
 
 impl Engine {
@@ -256,6 +270,7 @@ impl Engine {
             counters: EngineCounters::default(),
             candidates: None,
             learning: None,
+            handed_over: Vec::new(),
         }
     }
 
@@ -439,35 +454,6 @@ impl Engine {
         self.take(level, observation, received)
     }
 
-    /// Before a detection or range of `person` on `level` stamped `stamp`: when the person
-    /// is tracked on another level and the fix is not stale, their motion starts afresh
-    /// (positions on two levels are not comparable). Returns the person's id when the
-    /// level they are on has to be set once the fix is placed (a new person on a level
-    /// other than the first, or a change of level), `None` otherwise: the common case of
-    /// a person seen again on their level costs no allocation.
-    fn arrives_on(&mut self, person: &str, level: usize, stamp: Stamp) -> Option<String> {
-        match self.tracker.get(person) {
-            Some(track) if track.state.level == level => None,
-            Some(track) => {
-                if track.fix.is_none_or(|f| f.stamp <= stamp) {
-                    self.tracker.restart_motion(person);
-                }
-                Some(person.to_owned())
-            }
-            None => (level != 0).then(|| person.to_owned()),
-        }
-    }
-
-    /// After a detection or range: a placed fix puts the person on `level`.
-    fn placed_on(&mut self, person: Option<String>, level: usize, outcome: Outcome) -> Outcome {
-        if let (Outcome::Updated, Some(person)) = (outcome, person) {
-            if let Some(track) = self.tracker.get_mut(&person) {
-                track.state.level = level;
-            }
-        }
-        outcome
-    }
-
     /// Declares that the robot has no liveliness token and is present while its states
     /// come at most `lease_s` apart by their receive times ([`Robots::set_lease`]; how the
     /// ROS 2, LCM and Open-RMF adapters announce their robots). Returns whether it was
@@ -539,6 +525,7 @@ impl Engine {
     /// available present robot for everyone's newest belief (coordinated, §5).
     pub fn round(&mut self, now: Stamp) -> Round<'_> {
         let expired = self.tracker.expire(now);
+        let handed_over = std::mem::take(&mut self.handed_over);
         let robots_timed_out = self.robots.expire(now);
         self.counters.robots_timed_out += robots_timed_out.len() as u64;
         let before = (self.counters.beliefs_unreachable, self.counters.placements_unassigned);
@@ -573,7 +560,7 @@ impl Engine {
                 })
             })
             .collect();
-        Round { expired, robots_timed_out, beliefs, placements, unreachable, unassigned }
+        Round { expired, handed_over, robots_timed_out, beliefs, placements, unreachable, unassigned }
     }
 
     /// Recomputes the beliefs of the visible people whose track changed since their last
@@ -656,19 +643,4 @@ fn score_walk(
     score.observe(&priors, &observations);
     *at = stamp;
     Some(observations)
-}
-
-/// The objects of one level, as an interaction on it resolves them (building-wide regions).
-struct LevelObjects<'a> {
-    building: &'a Building,
-    level: usize,
-}
-
-impl Semantics for LevelObjects<'_> {
-    fn region_of_object(&self, object_id: &str) -> Option<RegionId> {
-        self.building.region_of_object(self.level, object_id)
-    }
-    fn region_of_class_near(&self, class: &str, p: Point2<f64>, within_m: f64) -> Option<RegionId> {
-        self.building.region_of_class_near(self.level, class, p, within_m)
-    }
 }

@@ -21,7 +21,9 @@ mod learning;
 mod placing;
 mod robots;
 
-pub use engine::{BeliefOut, Engine, EngineCounters, EngineSettings, PersonMemory, PersonState, PlacementOut, Round};
+pub use engine::{
+    BeliefOut, Engine, EngineCounters, EngineSettings, Handover, PersonMemory, PersonState, PlacementOut, Round,
+};
 pub use latency::{LatencyObjective, PlacementObjective};
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, PriorInUse, SiteLearning};

@@ -160,3 +160,50 @@ fn an_observation_on_a_level_the_site_lacks_is_counted_not_taken() {
     assert_eq!(engine.observe_on(2, seen("p", 1.0, 3.0, 3.0, 0.0)), None);
     assert_eq!((engine.tracker().len(), engine.counters().unknown_level), (0, 1));
 }
+
+#[test]
+fn a_new_id_at_the_lift_upstairs_takes_the_track_of_who_left_it_downstairs() {
+    let b = building();
+    let mut engine = Engine::on_building(b.clone(), EngineSettings::default());
+    let fridge = b.region_of_object(0, "fridge_1").unwrap();
+    // `a` uses the fridge on L1 and is last seen at the lift at t = 4; `x` stays on L1,
+    // last seen at the lift at t = 2 (an earlier leaver); `y` is at the lift but seen
+    // again after the new id appears upstairs.
+    engine.observe_on(0, used("a", 0.0, "fridge_1"));
+    engine.observe_on(0, seen("a", 3.0, 4.0, 3.0, 0.0));
+    engine.observe_on(0, seen("a", 4.0, LIFT.0 - 0.5, LIFT.1, 0.0));
+    engine.observe_on(0, seen("x", 2.0, LIFT.0 + 0.5, LIFT.1, 0.0));
+    engine.observe_on(0, seen("y", 4.5, LIFT.0, LIFT.1 - 0.5, 0.0));
+    engine.observe_on(0, seen("y", 40.0, LIFT.0, LIFT.1 - 0.5, 0.0));
+    // Upstairs at the lift 1 s after `a` left it, 3 s after `x`: quicker than the ride
+    // (5 m per level at 1.2 m/s, 4.2 s), so someone else.
+    engine.observe_on(1, seen("soon", 5.0, LIFT.0 + 0.2, LIFT.1 - 0.3, 0.0));
+    assert!(engine.round(5.0).handed_over.is_empty());
+    // Upstairs, far from the lift: a new person, no hand-over.
+    engine.observe_on(1, seen("far", 30.0, 10.0, 6.0, 0.0));
+    // Upstairs at the lift 26 s after `a` left it: `a`, under L2's id.
+    engine.observe_on(1, seen("L2-7", 30.0, LIFT.0 + 0.4, LIFT.1 + 0.3, 0.0));
+    let round = engine.round(30.5);
+    assert_eq!(round.handed_over, [("a".to_owned(), "L2-7".to_owned())]);
+    let ids: Vec<&str> = engine.tracker().tracks().map(|t| t.person_id.as_str()).collect();
+    assert_eq!(ids, ["L2-7", "far", "soon", "x", "y"], "`a` is `L2-7` now");
+    let t = engine.tracker().get("L2-7").unwrap();
+    assert_eq!((t.last_region, t.state.level()), (Some(fridge), 1));
+    assert_eq!(engine.tracker().get("far").unwrap().last_region, None);
+    assert_eq!(engine.counters().tracker.handed_over, 1);
+    // Past the window, nobody is waited for: `x` left the lift at t = 2.
+    engine.observe_on(1, seen("late", 200.0, LIFT.0, LIFT.1 + 0.5, 0.0));
+    assert!(engine.round(200.5).handed_over.is_empty());
+    assert!(engine.tracker().get("late").unwrap().last_region.is_none());
+}
+
+#[test]
+fn without_handover_a_new_id_upstairs_is_a_new_person() {
+    let settings = EngineSettings { handover: None, ..EngineSettings::default() };
+    let mut engine = Engine::on_building(building(), settings);
+    engine.observe_on(0, used("a", 0.0, "fridge_1"));
+    engine.observe_on(0, seen("a", 4.0, LIFT.0 - 0.5, LIFT.1, 0.0));
+    engine.observe_on(1, seen("b", 10.0, LIFT.0 + 0.4, LIFT.1, 0.0));
+    assert!(engine.round(10.5).handed_over.is_empty());
+    assert_eq!(engine.tracker().len(), 2);
+}

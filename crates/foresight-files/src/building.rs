@@ -8,7 +8,7 @@ use super::building_yaml::{BuildingYaml, BUILDING_YAML};
 use super::error::LoadError;
 use super::rmf_building::{is_rmf_file_name, RmfBuilding};
 use super::scenario::{build_scenario, LoadOptions, ScenarioFiles};
-use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
+use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop, WALKING_SPEED_MPS};
 use foresight_core::model::{InteractionModel, TransitionCounts};
 use nalgebra::Point2;
 use std::path::{Path, PathBuf};
@@ -50,7 +50,7 @@ pub struct PortalCosts {
 impl Default for PortalCosts {
     /// A 20 s wait, 5 s per level, 1.2 m/s: a ride of one level weighs as 30 m of walking.
     fn default() -> Self {
-        PortalCosts { lift_wait_s: 20.0, lift_s_per_level: 5.0, walking_speed_mps: 1.2 }
+        PortalCosts { lift_wait_s: 20.0, lift_s_per_level: 5.0, walking_speed_mps: WALKING_SPEED_MPS }
     }
 }
 
@@ -61,45 +61,72 @@ pub struct LoadedBuilding {
     pub counts: TransitionCounts,
 }
 
+/// A building's parts before they are built: each level's name, elevation and files, and
+/// the portals. What a recording of a whole building keeps, and rebuilds with
+/// [`assemble_building`] to the same building.
+pub struct BuildingSources {
+    pub levels: Vec<LevelSource>,
+    pub portals: Vec<Portal>,
+}
+
+/// One level's name, elevation and scenario files.
+pub struct LevelSource {
+    pub name: String,
+    pub elevation: f64,
+    pub files: ScenarioFiles,
+}
+
 /// Loads every level of the building file `file` ([`building_file`]) as a scenario (with
 /// `options`, as `load_scenario` loads a directory) and joins them by its portals.
 pub fn load_building(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LoadedBuilding, LoadError> {
-    let (levels, portals) =
-        if is_own_format(file) { own_levels(file, options, costs)? } else { rmf_levels(file, options, costs)? };
-    let (levels, counts): (Vec<BuildingLevel>, Vec<TransitionCounts>) = levels.into_iter().unzip();
-    let counts = counts.into_iter().next().expect("a building has levels");
+    assemble_building(building_sources(file, costs)?, options, file)
+}
+
+/// The parts of the building file `file`: every level's files read (an Open-RMF level
+/// rasterised), and the portals with `costs` where the file gives none.
+pub fn building_sources(file: &Path, costs: PortalCosts) -> Result<BuildingSources, LoadError> {
+    if is_own_format(file) {
+        own_sources(file, costs)
+    } else {
+        rmf_sources(file, costs)
+    }
+}
+
+/// The building of `sources`, every level built with `options` and one interaction model
+/// (the first level's counts: a building has one) over every level's classes; errors
+/// name `origin`.
+pub fn assemble_building(
+    sources: BuildingSources,
+    options: &LoadOptions,
+    origin: &Path,
+) -> Result<LoadedBuilding, LoadError> {
+    let mut levels = Vec::with_capacity(sources.levels.len());
+    let mut counts = None;
+    for level in sources.levels {
+        let loaded = build_scenario(level.files, options)?;
+        counts.get_or_insert(loaded.counts);
+        let scenario = std::sync::Arc::new(loaded.scenario);
+        levels.push(BuildingLevel { name: level.name, elevation: level.elevation, scenario });
+    }
+    let counts = counts.ok_or_else(|| LoadError::invalid(origin, "a building needs at least one level"))?;
     let classes: Vec<String> = levels.iter().flat_map(|l| l.scenario.objects.iter().map(|o| o.class.clone())).collect();
     let model = InteractionModel::new(&counts, options.alpha, classes.iter().map(String::as_str))
-        .map_err(|e| LoadError::invalid(file, e.to_string()))?;
-    let building = Building::new(levels, portals, &model).map_err(|e| LoadError::invalid(file, e.to_string()))?;
+        .map_err(|e| LoadError::invalid(origin, e.to_string()))?;
+    let building =
+        Building::new(levels, sources.portals, &model).map_err(|e| LoadError::invalid(origin, e.to_string()))?;
     Ok(LoadedBuilding { building, counts })
 }
 
-/// Each level with the model counts it was loaded with (one model for the building: the
-/// same counts on every level), and the portals.
-type LevelsAndPortals = (Vec<(BuildingLevel, TransitionCounts)>, Vec<Portal>);
-
-/// One level of a building, loaded from its files.
-fn level(
-    name: &str,
-    elevation: f64,
-    files: ScenarioFiles,
-    options: &LoadOptions,
-) -> Result<(BuildingLevel, TransitionCounts), LoadError> {
-    let loaded = build_scenario(files, options)?;
-    Ok((
-        BuildingLevel { name: name.to_owned(), elevation, scenario: std::sync::Arc::new(loaded.scenario) },
-        loaded.counts,
-    ))
-}
-
-fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
+fn rmf_sources(file: &Path, costs: PortalCosts) -> Result<BuildingSources, LoadError> {
     let rmf = RmfBuilding::load(file)?;
     let levels = rmf
         .levels
         .iter()
-        .map(|l| level(&l.name, l.elevation, ScenarioFiles::from_building_level(&rmf, &l.name)?, options))
-        .collect::<Result<_, _>>()?;
+        .map(|l| {
+            let files = ScenarioFiles::from_building_level(&rmf, &l.name)?;
+            Ok(LevelSource { name: l.name.clone(), elevation: l.elevation, files })
+        })
+        .collect::<Result<_, LoadError>>()?;
     let portals = rmf
         .lifts
         .iter()
@@ -116,16 +143,19 @@ fn rmf_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<
             per_level_cost_m: costs.lift_s_per_level * costs.walking_speed_mps,
         })
         .collect();
-    Ok((levels, portals))
+    Ok(BuildingSources { levels, portals })
 }
 
-fn own_levels(file: &Path, options: &LoadOptions, costs: PortalCosts) -> Result<LevelsAndPortals, LoadError> {
+fn own_sources(file: &Path, costs: PortalCosts) -> Result<BuildingSources, LoadError> {
     let yaml = BuildingYaml::load(file)?;
     let levels = yaml
         .levels
         .iter()
-        .map(|l| level(&l.name, l.elevation, ScenarioFiles::from_building_yaml_level(&yaml, &l.name)?, options))
-        .collect::<Result<_, _>>()?;
+        .map(|l| {
+            let files = ScenarioFiles::from_building_yaml_level(&yaml, &l.name)?;
+            Ok(LevelSource { name: l.name.clone(), elevation: l.elevation, files })
+        })
+        .collect::<Result<_, LoadError>>()?;
     let portals = yaml.portals.iter().map(|p| p.portal(&costs)).collect();
-    Ok((levels, portals))
+    Ok(BuildingSources { levels, portals })
 }

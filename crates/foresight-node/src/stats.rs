@@ -117,7 +117,7 @@ impl NodeStats {
             .collect();
         let tr = &self.tracker;
         format!(
-            "{}; people {} (unplaceable {}, stale {}, refused {}, expired {}, unresolved interactions {}); \
+            "{}; people {} (unplaceable {}, stale {}, refused {}, expired {}, handed over {}, unresolved interactions {}); \
              robots {} live / {} available; beliefs {} (+{}), placements {} (+{}); publish failures {}",
             rates.join(", "),
             self.people,
@@ -125,6 +125,7 @@ impl NodeStats {
             tr.stale,
             tr.refused,
             tr.expired,
+            tr.handed_over,
             tr.unresolved,
             self.robots_live,
             self.robots_available,

@@ -31,6 +31,8 @@ pub use replay::{replay, Pacing, ReplayRound, ReplayStats};
 pub use walks::{reconstruct, Skipped, Walk, WalkError, Walks};
 pub use writer::{McapSink, RecordError, Recorder, RecorderHandle, RecorderOptions, RecorderSummary};
 
+use foresight_core::building::{Portal, PortalKind, PortalStop};
+
 pub mod proto {
     //! The recording's own messages (`foresight.record.v1`): events of the node that are
     //! no message on Zenoh.
@@ -57,7 +59,94 @@ pub struct RecordingHeader {
     /// The node's configuration, as `foresight.toml` text: its scenario and model are
     /// [`Self::scenario`], whatever paths it names.
     pub config_toml: String,
+    /// The site's map: its only level, or a whole building's first level.
     pub scenario: ScenarioFiles,
+    /// A whole building's other levels and its portals (a site of `[scenario] levels =
+    /// "all"`); `None`: the site is one level.
+    pub building: Option<BuildingRecord>,
+}
+
+/// What a recording of a whole building holds beside its first level (the header's
+/// `scenario`): the other levels' files (their `model_csv` empty: a building has one
+/// model, the first level's), and the layout (attachment `building/layout.json`: every
+/// level's name, elevation and image file name, and the portals with their costs as the
+/// predictor had them, so that replay builds the same building).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BuildingRecord {
+    pub levels: Vec<ScenarioFiles>,
+    pub layout: BuildingLayout,
+}
+
+/// The levels' names and elevations and the portals of a building, as JSON in a recording.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BuildingLayout {
+    pub levels: Vec<LevelLayout>,
+    pub portals: Vec<PortalLayout>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LevelLayout {
+    pub name: String,
+    pub elevation: f64,
+}
+
+/// A portal as recorded: its costs in metres of walking (the core's, exactly).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PortalLayout {
+    pub name: String,
+    /// `lift` or `stairs`.
+    pub kind: String,
+    pub board_cost_m: f64,
+    pub per_level_cost_m: f64,
+    /// (level index, x, y) of each stop.
+    pub stops: Vec<(usize, f64, f64)>,
+}
+
+impl BuildingLayout {
+    /// The layout of levels named and raised as `levels` says, joined by `portals`.
+    pub fn new(levels: impl IntoIterator<Item = (String, f64)>, portals: &[Portal]) -> BuildingLayout {
+        let levels = levels.into_iter().map(|(name, elevation)| LevelLayout { name, elevation }).collect();
+        let portals = portals
+            .iter()
+            .map(|p| PortalLayout {
+                name: p.name.clone(),
+                kind: match p.kind {
+                    PortalKind::Lift => "lift".into(),
+                    PortalKind::Stairs => "stairs".into(),
+                },
+                board_cost_m: p.board_cost_m,
+                per_level_cost_m: p.per_level_cost_m,
+                stops: p.stops.iter().map(|s| (s.level, s.position.x, s.position.y)).collect(),
+            })
+            .collect();
+        BuildingLayout { levels, portals }
+    }
+
+    /// The portals as the core has them; `None` for a kind this foresight does not know.
+    pub fn portals(&self) -> Option<Vec<Portal>> {
+        self.portals
+            .iter()
+            .map(|p| {
+                let kind = match p.kind.as_str() {
+                    "lift" => PortalKind::Lift,
+                    "stairs" => PortalKind::Stairs,
+                    _ => return None,
+                };
+                let stops = p
+                    .stops
+                    .iter()
+                    .map(|&(level, x, y)| PortalStop { level, position: nalgebra::Point2::new(x, y) })
+                    .collect();
+                Some(Portal {
+                    name: p.name.clone(),
+                    kind,
+                    stops,
+                    board_cost_m: p.board_cost_m,
+                    per_level_cost_m: p.per_level_cost_m,
+                })
+            })
+            .collect()
+    }
 }
 
 /// The building's files and the interaction model that was used, verbatim.
@@ -84,6 +173,11 @@ pub mod names {
     pub const OBJECTS_YAML: &str = "scenario/objects.yaml";
     pub const IMAGE_PREFIX: &str = "scenario/";
     pub const MODEL_CSV: &str = "model/interaction_model.csv";
+    /// A whole building's layout ([`super::BuildingLayout`]), and the prefix of its other
+    /// levels' files (`levels/I/map.yaml`, `levels/I/objects.yaml`, `levels/I/IMAGE`,
+    /// I from 1, the image's name in metadata `level_I_image_name`).
+    pub const BUILDING_LAYOUT: &str = "building/layout.json";
+    pub const LEVELS_PREFIX: &str = "levels/";
     /// The version of the layout described here, in [`METADATA`] under `format`.
     pub const FORMAT: &str = "1";
 }

@@ -2,7 +2,10 @@
 //! attachments, data and summary sections), that every channel is protobuf with its schema, and that the
 //! header replay needs is there. Every error names the file and what is wrong.
 
-use super::{names, RecordingHeader, ScenarioFiles, MESSAGE_ENCODING, ROBOT_PRESENCE_SCHEMA, ROUND_SCHEMA};
+use super::{
+    names, BuildingLayout, BuildingRecord, RecordingHeader, ScenarioFiles, MESSAGE_ENCODING, ROBOT_PRESENCE_SCHEMA,
+    ROUND_SCHEMA,
+};
 use crate::proto::{RobotPresence, Round};
 use foresight_wire::{proto, Schema};
 use mcap::read::parse_record;
@@ -84,8 +87,17 @@ impl Recording {
     pub fn from_bytes(path: &Path, bytes: &[u8]) -> Result<Recording, ReadError> {
         let mcap_err = |error| ReadError::Mcap { path: path.to_owned(), error };
         let mut scan = Scan::default();
-        for record in records(bytes) {
-            scan.record(path, record.map_err(mcap_err)?)?;
+        let mut records = records(bytes);
+        while let Some(record) = records.next() {
+            if let Err(e) = scan.record(path, record.map_err(mcap_err)?) {
+                // A damaged file's records need not make sense before its CRCs are checked
+                // (a chunk's is checked once it is read through, the data section's at its
+                // end): when one fails further on, the damage is what is wrong.
+                if let Some(Err(damage)) = records.find(Result::is_err) {
+                    return Err(mcap_err(damage));
+                }
+                return Err(e);
+            }
         }
         if !scan.saw_footer {
             return Err(invalid(path, "truncated: the file ends before its footer".into()));
@@ -250,7 +262,35 @@ fn read_header(
         // Optional: a recording of a site whose map names no level has none.
         level: meta.get("level").cloned(),
     };
-    Ok(RecordingHeader { site: field("site")?, source: field("source")?, config_toml: field("config_toml")?, scenario })
+    let building = match take(names::BUILDING_LAYOUT).ok() {
+        None => None,
+        Some(bytes) => {
+            let layout: BuildingLayout = serde_json::from_slice(&bytes)
+                .map_err(|e| invalid(format!("attachment `{}`: {e}", names::BUILDING_LAYOUT)))?;
+            let mut levels = Vec::new();
+            for (i, level) in layout.levels.iter().enumerate().skip(1) {
+                let dir = format!("{}{i}/", names::LEVELS_PREFIX);
+                let image_name = field(&format!("level_{i}_image_name"))?;
+                let (map, objects) = (format!("{dir}map.yaml"), format!("{dir}objects.yaml"));
+                levels.push(ScenarioFiles {
+                    map_yaml: text(&map, take(&map)?)?,
+                    image: take(&format!("{dir}{image_name}"))?,
+                    image_name,
+                    objects_yaml: text(&objects, take(&objects)?)?,
+                    model_csv: String::new(),
+                    level: Some(level.name.clone()),
+                });
+            }
+            Some(BuildingRecord { levels, layout })
+        }
+    };
+    Ok(RecordingHeader {
+        site: field("site")?,
+        source: field("source")?,
+        config_toml: field("config_toml")?,
+        scenario,
+        building,
+    })
 }
 
 /// What a channel carries, from its schema's name.

@@ -103,21 +103,32 @@ impl McapSink {
         if let Some(level) = &s.level {
             metadata.insert("level".to_owned(), level.clone());
         }
+        let others = header.building.as_ref().map_or(&[][..], |b| &b.levels[..]);
+        for (i, level) in others.iter().enumerate() {
+            metadata.insert(format!("level_{}_image_name", i + 1), level.image_name.clone());
+        }
         writer.write_metadata(&Metadata { name: names::METADATA.into(), metadata }).map_err(mcap_error(path))?;
         let image = format!("{}{}", names::IMAGE_PREFIX, s.image_name);
-        for (name, media_type, data) in [
-            (names::MAP_YAML, "application/yaml", s.map_yaml.as_bytes()),
-            (image.as_str(), "application/octet-stream", &s.image[..]),
-            (names::OBJECTS_YAML, "application/yaml", s.objects_yaml.as_bytes()),
-            (names::MODEL_CSV, "text/csv", s.model_csv.as_bytes()),
-        ] {
-            let attachment = Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: name.into(),
-                media_type: media_type.into(),
-                data: Cow::Borrowed(data),
-            };
+        let mut attachments: Vec<(String, &str, Cow<'_, [u8]>)> = vec![
+            (names::MAP_YAML.into(), "application/yaml", Cow::Borrowed(s.map_yaml.as_bytes())),
+            (image, "application/octet-stream", Cow::Borrowed(&s.image[..])),
+            (names::OBJECTS_YAML.into(), "application/yaml", Cow::Borrowed(s.objects_yaml.as_bytes())),
+            (names::MODEL_CSV.into(), "text/csv", Cow::Borrowed(s.model_csv.as_bytes())),
+        ];
+        if let Some(building) = &header.building {
+            let layout = serde_json::to_vec(&building.layout).expect("a layout serialises");
+            attachments.push((names::BUILDING_LAYOUT.into(), "application/json", Cow::Owned(layout)));
+            for (i, level) in building.levels.iter().enumerate() {
+                let dir = format!("{}{}/", names::LEVELS_PREFIX, i + 1);
+                attachments.extend([
+                    (format!("{dir}map.yaml"), "application/yaml", Cow::Borrowed(level.map_yaml.as_bytes())),
+                    (format!("{dir}{}", level.image_name), "application/octet-stream", Cow::Borrowed(&level.image[..])),
+                    (format!("{dir}objects.yaml"), "application/yaml", Cow::Borrowed(level.objects_yaml.as_bytes())),
+                ]);
+            }
+        }
+        for (name, media_type, data) in attachments {
+            let attachment = Attachment { log_time: 0, create_time: 0, name, media_type: media_type.into(), data };
             writer.attach(&attachment).map_err(mcap_error(path))?;
         }
         Ok(McapSink {

@@ -21,6 +21,7 @@ fn header() -> RecordingHeader {
             model_csv: "from,to,count\n".into(),
             level: Some("L2".into()),
         },
+        building: None,
     }
 }
 
@@ -159,4 +160,68 @@ fn a_channel_without_a_schema_or_a_file_without_the_header_is_an_error_naming_it
     write_raw(&path, |_| {});
     let e = Recording::open(&path).unwrap_err().to_string();
     assert!(e.contains("plain.mcap") && e.contains(names::METADATA), "{e}");
+}
+
+#[test]
+fn a_whole_buildings_levels_and_layout_are_read_back_as_written() {
+    use foresight_core::building::{Portal, PortalKind, PortalStop};
+    use foresight_record::{BuildingLayout, BuildingRecord};
+    let lift = Portal {
+        name: "lift".into(),
+        kind: PortalKind::Lift,
+        stops: vec![
+            PortalStop { level: 0, position: nalgebra::Point2::new(1.5, 2.25) },
+            PortalStop { level: 1, position: nalgebra::Point2::new(1.5, 2.25) },
+        ],
+        // Not a round number in binary: the layout keeps it to the bit.
+        board_cost_m: 20.0 * 1.2,
+        per_level_cost_m: 0.1 + 0.2,
+    };
+    let stairs = Portal { name: "stairs".into(), kind: PortalKind::Stairs, board_cost_m: 0.0, ..lift.clone() };
+    let up = ScenarioFiles {
+        map_yaml: "image: up.png\n".into(),
+        image_name: "up.png".into(),
+        image: vec![9, 8, 7],
+        objects_yaml: "objects: [{id: a}]\n".into(),
+        model_csv: String::new(),
+        level: Some("L3".into()),
+    };
+    let layout = BuildingLayout::new([("L2".to_owned(), 0.0), ("L3".to_owned(), 3.5)], &[lift.clone(), stairs.clone()]);
+    let h = RecordingHeader { building: Some(BuildingRecord { levels: vec![up], layout }), ..header() };
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("building.mcap");
+    McapSink::create(&path, &h, 1024).unwrap().finish(0, None).unwrap();
+    let r = Recording::open(&path).unwrap();
+    assert_eq!(r.header, h);
+    let portals = r.header.building.unwrap().layout.portals().unwrap();
+    assert_eq!(portals, [lift, stairs]);
+    assert_eq!(portals[0].per_level_cost_m.to_bits(), (0.1f64 + 0.2).to_bits());
+    // A one-level recording has none.
+    let one = dir.path().join("one.mcap");
+    McapSink::create(&one, &header(), 1024).unwrap().finish(0, None).unwrap();
+    assert_eq!(Recording::open(&one).unwrap().header.building, None);
+}
+
+#[test]
+fn a_damaged_chunk_is_reported_as_damage_not_as_what_its_records_seem_to_say() {
+    // An uncompressed chunk whose one message has its channel id changed: read naively it
+    // is a message on a channel never defined; the chunk's CRC says the file is damaged.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("flipped.mcap");
+    let file = std::fs::File::create(&path).unwrap();
+    let mut w = mcap::WriteOptions::new().compression(None).calculate_chunk_crcs(true).create(file).unwrap();
+    let schema = w.add_schema("foresight.v1.Other", "protobuf", b"\x01").unwrap();
+    let channel = w.add_channel(schema, "foresight/lab/other", "protobuf", &BTreeMap::new()).unwrap();
+    let header = mcap::records::MessageHeader { channel_id: channel, sequence: 0, log_time: 0, publish_time: 0 };
+    w.write_to_known_channel(&header, b"xyz").unwrap();
+    w.finish().unwrap();
+    let mut bytes = std::fs::read(&path).unwrap();
+    // The message record: opcode 0x05, length 2 + 4 + 8 + 8 + 3 = 25, then the channel id.
+    let mut record = vec![0x05, 25, 0, 0, 0, 0, 0, 0, 0];
+    record.extend(channel.to_le_bytes());
+    let at = bytes.windows(record.len()).position(|w| w == record).expect("the message in the chunk");
+    bytes[at + 9] ^= 0x40;
+    let e = Recording::from_bytes(&path, &bytes).unwrap_err();
+    assert!(matches!(e, ReadError::Mcap { .. }), "{e}");
+    assert!(e.to_string().contains("flipped.mcap") && !e.to_string().contains("never defined"), "{e}");
 }

@@ -275,6 +275,7 @@ impl Ros2Adapter {
         ));
         let receiver = Receiver {
             ids: config.robots.iter().map(|r| r.id.clone()).collect(),
+            levels: config.robots.iter().map(|r| r.level.clone().unwrap_or_default()).collect(),
             pose_topics: config.robots.iter().map(|r| r.pose_topic.clone()).collect(),
             pose_publishers: vec![Default::default(); config.robots.len()],
             has_available_topic: config.robots.iter().map(|r| r.available_topic.is_some()).collect(),
@@ -425,6 +426,8 @@ struct RobotState {
 
 struct Receiver {
     ids: Vec<String>,
+    /// Per robot, the level its states name (`[[ros2.robot]] level`; empty: the site's).
+    levels: Vec<String>,
     pose_topics: Vec<String>,
     /// Per robot, the liveliness tokens of the publishers of its pose topic.
     pose_publishers: Vec<std::collections::BTreeSet<String>>,
@@ -474,8 +477,8 @@ impl Receiver {
             robot_id: self.ids[i].clone(),
             pose: Some(proto::Pose2D { x: p.position.x, y: p.position.y, theta: p.orientation.yaw() }),
             available: self.available(i),
-            // `amcl_pose` names no level: the pose is on the site's map.
-            level: String::new(),
+            // `amcl_pose` names no level: the configured one, else the site's.
+            level: self.levels[i].clone(),
         };
         if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
             debug!(robot = self.ids[i], "ROS 2 pose dropped: {e}");

@@ -26,8 +26,10 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
         .unwrap();
     let ros =
         zenoh::open(ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint]).to_zenoh().unwrap()).await.unwrap();
-    let table =
-        toml::from_str("robot_timeout_s = 0.5\n[[robot]]\nid = \"r1\"\navailable_topic = \"/r1/available\"\n").unwrap();
+    let table = toml::from_str(
+        "robot_timeout_s = 0.5\n[[robot]]\nid = \"r1\"\navailable_topic = \"/r1/available\"\nlevel = \"F1\"\n",
+    )
+    .unwrap();
     let config = Ros2Config::from_table(table).unwrap();
     let (tx, mut rx) = mpsc::channel(64);
     let adapter = Ros2Adapter::start(&config, &node, tx, None).await.unwrap();
@@ -101,9 +103,11 @@ async fn a_ros2_robot_appears_follows_its_availability_and_leaves() {
     assert!(rx.try_recv().is_err());
 }
 
-/// The robot state an adapter input carries, validated as the node validates it.
+/// The robot state an adapter input carries, validated as the node validates it; on the
+/// robot's configured level (`amcl_pose` names none).
 fn robot_state(input: AdapterInput) -> foresight_core::tracking::RobotObs {
     let AdapterInput::Message(message) = input else { panic!("a robot state, got {input:?}") };
+    assert_eq!(message.level(), "F1");
     let Ok(Observation::Robot(state)) = message.validate() else { panic!("a valid robot state") };
     state
 }

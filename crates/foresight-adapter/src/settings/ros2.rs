@@ -15,6 +15,7 @@
 //! placement_topic = "/robot1/goal_pose" # default <namespace>/foresight/wait_pose
 //! pose_topic = "/robot1/amcl_pose"      # default <namespace>/amcl_pose
 //! available_topic = "/robot1/available" # std_msgs/msg/Bool; default none: available while its pose arrives
+//! level = "L2"                          # the building level its map is; default: the site's (first) level
 //! ```
 
 use serde::Deserialize;
@@ -56,6 +57,7 @@ struct RawRobot {
     placement_topic: Option<String>,
     pose_topic: Option<String>,
     available_topic: Option<String>,
+    level: Option<String>,
 }
 
 fn default_beliefs() -> String {
@@ -108,6 +110,9 @@ pub struct Ros2Robot {
     pub placement_topic: String,
     pub pose_topic: String,
     pub available_topic: Option<String>,
+    /// The building level its poses are on (`amcl_pose` names none), by name; `None`: the
+    /// site's level (a one-level site's, a building's first).
+    pub level: Option<String>,
 }
 
 impl Ros2Robot {
@@ -121,6 +126,7 @@ impl Ros2Robot {
             pose_topic: under("amcl_pose"),
             namespace: ns,
             available_topic: None,
+            level: None,
         }
     }
 }
@@ -206,6 +212,12 @@ fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2C
         if let Some(t) = r.available_topic {
             robot.available_topic = Some(topic(key("available_topic"), &t)?);
         }
+        if let Some(level) = r.level {
+            if level.is_empty() || !foresight_core::tracking::is_key_chunk(&level) {
+                return Err(invalid(key("level"), format!("`{level}` is not a level name (one key chunk, not empty)")));
+            }
+            robot.level = Some(level);
+        }
         match robots.iter_mut().find(|x| x.id == robot.id) {
             Some(existing) => *existing = robot,
             None => robots.push(robot),
@@ -234,6 +246,7 @@ mod tests {
                 placement_topic: "/robot1/foresight/wait_pose".into(),
                 pose_topic: "/robot1/amcl_pose".into(),
                 available_topic: None,
+                level: None,
             }]
         );
         assert_eq!(c.beliefs_topic.as_deref(), Some("/foresight/beliefs"));
@@ -254,6 +267,7 @@ placement_topic = "/fleet/a/goal_pose"
 [[robot]]
 id = "b"
 available_topic = "/b/available"
+level = "L2"
 "#,
         )
         .unwrap();
@@ -261,6 +275,7 @@ available_topic = "/b/available"
         assert_eq!(c.robots[0].placement_topic, "/fleet/a/goal_pose");
         assert_eq!(c.robots[0].pose_topic, "/fleet/a/amcl_pose");
         assert_eq!(c.robots[1].available_topic.as_deref(), Some("/b/available"));
+        assert_eq!((c.robots[0].level.as_deref(), c.robots[1].level.as_deref()), (None, Some("L2")));
         assert_eq!(c.beliefs_topic, None);
     }
 
@@ -286,5 +301,9 @@ available_topic = "/b/available"
         assert!(e(namespace).contains("[ros2] robot[0].namespace"), "{}", e(namespace));
         let replaced = "[[robot]]\nid = \"r2\"\nnamespace = \"/bad ns\"\nplacement_topic = \"/p\"\npose_topic = \"/q\"";
         assert!(parse(replaced).is_ok(), "explicit topics replace the namespace's");
+        for bad in ["", "L/2", "L*"] {
+            let level = format!("[[robot]]\nid = \"r2\"\nlevel = \"{bad}\"");
+            assert!(e(&level).contains("[ros2] robot[0].level"), "{}", e(&level));
+        }
     }
 }

@@ -82,6 +82,9 @@ pub struct TrackerCounters {
     pub refused: u64,
     /// People dropped after `person_ttl_s` unseen.
     pub expired: u64,
+    /// Tracks handed over to another id (the same person, seen next under another id:
+    /// [`Tracker::hand_over`]).
+    pub handed_over: u64,
     /// Interactions whose region was resolved.
     pub interactions: u64,
     /// Interactions with an unknown object, or no object of the class nearby (ignored).
@@ -370,6 +373,28 @@ impl<S: Default> Tracker<S> {
         track.last_region = Some(last_region);
         track.last_interaction = Some(last_interaction);
         Some(track)
+    }
+
+    /// Hands the track of `from` over to `to`, the same person seen next under another id
+    /// (a camera host on another building level that numbers its people itself): `to`
+    /// takes `from`'s last interaction, unless its own is newer, and the owner's state; it
+    /// keeps its own fix and motion; `from` is dropped. Returns whether both were tracked
+    /// (nothing changes otherwise).
+    pub fn hand_over(&mut self, from: &str, to: &str) -> bool {
+        if from == to || !self.tracks.contains_key(to) {
+            return false;
+        }
+        let Some(old) = self.tracks.remove(from) else { return false };
+        let new = self.tracks.get_mut(to).expect("checked above");
+        if old.last_interaction.is_some_and(|o| new.last_interaction.is_none_or(|n| o > n)) {
+            new.last_interaction = old.last_interaction;
+            new.last_region = old.last_region;
+        }
+        new.state = old.state;
+        new.last_seen = new.last_seen.max(old.last_seen);
+        new.revision += 1;
+        self.counters.handed_over += 1;
+        true
     }
 
     /// Forgets the person's motion (the fixes of the motion window; the heading last

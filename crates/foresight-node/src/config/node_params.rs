@@ -16,6 +16,9 @@ pub struct NodeParams {
     pub max_robots: usize,
     /// Serving arrivals within this distance of the region (`serve_arrivals_m`; 0: off).
     pub serve_arrivals_m: Option<f64>,
+    /// Tracking across levels by a portal's exit (`handover_window_s`, 0: off;
+    /// `handover_radius_m`).
+    pub handover: Option<foresight_engine::Handover>,
     /// The stats line is logged this often.
     pub stats_interval_s: f64,
     /// At most this many input keys are numbered (the node's private `input_keys`); samples on further
@@ -74,6 +77,7 @@ impl NodeParams {
             serve_arrivals_m: self.serve_arrivals_m,
             objective: self.objective,
             tracker: self.tracker.clone(),
+            handover: self.handover,
         }
     }
 }
@@ -86,6 +90,7 @@ impl Default for NodeParams {
             visible_s: 2.0,
             max_robots: 64,
             serve_arrivals_m: Some(foresight_engine::EngineSettings::SERVE_ARRIVALS_M),
+            handover: Some(foresight_engine::Handover::default()),
             stats_interval_s: 10.0,
             max_input_keys: crate::input_keys::MAX_NUMBERED_INPUT_KEYS,
             max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,

@@ -187,6 +187,9 @@ pub(crate) struct RawNode {
     pub(crate) max_id_bytes: usize,
     pub(crate) stamp_window_s: f64,
     pub(crate) serve_arrivals_m: f64,
+    /// Tracking across levels by a portal's exit: the window (0: off) and the radius.
+    pub(crate) handover_window_s: f64,
+    pub(crate) handover_radius_m: f64,
     pub(crate) max_input_keys: usize,
     pub(crate) max_declared_keys: usize,
     /// Where people's last interactions are kept across restarts ("": nowhere).
@@ -208,6 +211,8 @@ impl Default for RawNode {
             max_id_bytes: p.tracker.max_id_bytes,
             stamp_window_s: p.tracker.stamp_window_s,
             serve_arrivals_m: p.serve_arrivals_m.unwrap_or(0.0),
+            handover_window_s: p.handover.map_or(0.0, |h| h.window_s),
+            handover_radius_m: p.handover.unwrap_or_default().radius_m,
             max_input_keys: p.max_input_keys,
             max_declared_keys: p.max_declared_keys,
             people_state_file: String::new(),

@@ -23,12 +23,14 @@ impl RawScenario {
                     "`all` serves every level; `level` names the one level a site serves: give one of them".into(),
                 ))
             }
-            (Some(other), _) => return Err(invalid(
-                "scenario.levels",
-                format!(
+            (Some(other), _) => {
+                return Err(invalid(
+                    "scenario.levels",
+                    format!(
                     "must be \"all\" (every level of the building), not \"{other}\"; one level is `level` or DIR@LEVEL"
                 ),
-            )),
+                ))
+            }
         };
         match self.level.as_deref() {
             Some("") => return Err(invalid("scenario.level", "must not be empty".into())),
@@ -105,6 +107,10 @@ impl RawNode {
             visible_s: self.visible_s,
             max_robots: self.max_robots,
             serve_arrivals_m: (self.serve_arrivals_m > 0.0).then_some(self.serve_arrivals_m),
+            handover: (self.handover_window_s > 0.0).then_some(foresight_engine::Handover {
+                radius_m: self.handover_radius_m,
+                window_s: self.handover_window_s,
+            }),
             stats_interval_s: self.stats_interval_s,
             max_input_keys: self.max_input_keys,
             max_declared_keys: self.max_declared_keys,
@@ -146,6 +152,18 @@ impl RawNode {
             return Err(invalid(
                 "node.serve_arrivals_m",
                 format!("must be 0 (off) or a distance ≤ 100 m, not {}", self.serve_arrivals_m),
+            ));
+        }
+        if !(0.0..=3600.0).contains(&self.handover_window_s) {
+            return Err(invalid(
+                "node.handover_window_s",
+                format!("must be 0 (off) or a time ≤ 3600 s, not {}", self.handover_window_s),
+            ));
+        }
+        if !(self.handover_radius_m > 0.0 && self.handover_radius_m <= 20.0) {
+            return Err(invalid(
+                "node.handover_radius_m",
+                format!("must be > 0 and ≤ 20 m, not {}", self.handover_radius_m),
             ));
         }
         let max_id = foresight_core::tracking::MAX_ID_BYTES;

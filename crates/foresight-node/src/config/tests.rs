@@ -438,3 +438,15 @@ fn an_rmf_level_other_than_the_sites_is_an_error_naming_it() {
     // An unnamed site's map is whichever level [rmf] names.
     assert_eq!(rmf_l1.site_level(None).unwrap(), SiteLevels::unnamed());
 }
+
+#[test]
+fn the_handover_at_portals_is_on_by_default_tunable_and_off_at_zero() {
+    let handover = |text: &str| parse(text).unwrap().node.engine().handover;
+    assert_eq!(handover(""), Some(foresight_engine::Handover::default()));
+    let tuned = foresight_engine::Handover { radius_m: 3.0, window_s: 300.0 };
+    assert_eq!(handover("[node]\nhandover_window_s = 300\nhandover_radius_m = 3"), Some(tuned));
+    assert_eq!(handover("[node]\nhandover_window_s = 0"), None);
+    check_error("[node]\nhandover_window_s = -1", "node.handover_window_s");
+    check_error("[node]\nhandover_radius_m = 0", "node.handover_radius_m");
+    check_error("[node]\nhandover_radius_m = 21", "node.handover_radius_m");
+}

@@ -243,6 +243,11 @@ impl Predictor {
         })
     }
 
+    /// The site's levels, by name: what inputs are admitted on and outputs name.
+    pub fn levels(&self) -> &SiteLevels {
+        &self.levels
+    }
+
     /// The node's counters, readable while it runs.
     pub fn stats(&self) -> StatsHandle {
         self.stats.clone()
@@ -523,6 +528,10 @@ impl Predictor {
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
             self.latest.forget_person(gone);
+        }
+        for (from, to) in &round.handed_over {
+            info!(person = to, from, "person came by a lift or stairs: their track is handed over");
+            self.latest.forget_person(from);
         }
         for gone in &round.robots_timed_out {
             info!(robot = gone, "robot gone (no state within its adapter's robot_timeout_s)");

@@ -249,6 +249,7 @@ fn a_recording_without_walks_is_an_error_naming_it() {
                 model_csv: String::new(),
                 level: None,
             },
+            building: None,
         },
         events: vec![touch("p", T0, "bed_1"), det("p", T0 + 1.0, 2.0, 6.0, 0.0)],
         has_outputs: false,

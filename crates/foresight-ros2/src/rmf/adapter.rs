@@ -26,7 +26,7 @@ use crate::graph::{self, EntityKind, NodeIdentity, Qos};
 use crate::msgs;
 use crate::typehash;
 use foresight_adapter::{Adapter, AdapterInput, AdapterInputs, InputMessage, PublishedRound, ReportSink};
-use foresight_wire::{proto, stamp_to_proto};
+use foresight_wire::{proto, stamp_to_proto, SiteLevels};
 use std::collections::BTreeMap;
 use std::time::Duration;
 use tokio::sync::mpsc;
@@ -83,11 +83,15 @@ const QUEUE: usize = 4096;
 impl RmfAdapter {
     /// Declares node `/foresight_rmf`, its publisher and subscribers, on `node_session` or,
     /// when `[rmf] connect` is given, on a client session of its own to that router.
+    /// `site` is the node's levels: with several (a whole building), RMF's level names are
+    /// the site's, so a robot's state names its RMF level and a placement's level picks the
+    /// waypoint's; with one, the site's level is `[rmf] level`'s (robots elsewhere are gone).
     pub async fn start(
         config: &RmfConfig,
         node_session: &zenoh::Session,
         inputs: AdapterInputs,
         node_stats: Option<ReportSink>,
+        site: &SiteLevels,
     ) -> Result<RmfAdapter, Ros2StartError> {
         let session = ros_session(&config.connect, node_session).await?;
         let identity = NodeIdentity::root(config.domain_id, session.zid().to_string(), "foresight_rmf");
@@ -141,6 +145,7 @@ impl RmfAdapter {
             config: config.clone(),
             dispatcher: Dispatcher::new(config.policy.clone(), config.waypoints.clone(), &identity.zid),
             robots: BTreeMap::new(),
+            levels_named: site.count() > 1,
             publisher,
             gid,
             sequence: 0,
@@ -180,6 +185,18 @@ impl Adapter for RmfAdapter {
     }
 }
 
+/// The level an RMF robot's state names: on a site of several levels its RMF level (the
+/// building's names); on one level, empty, the site's (which RMF levels reach foresight's
+/// map is `[rmf] level`'s, so that RMF's level names and the building file's need not be
+/// the same).
+fn state_level(levels_named: bool, rmf_level: &str) -> &str {
+    if levels_named {
+        rmf_level
+    } else {
+        ""
+    }
+}
+
 struct Worker {
     config: RmfConfig,
     dispatcher: Dispatcher,
@@ -187,6 +204,8 @@ struct Worker {
     /// (the adapter forgets a robot silent for `robot_timeout_s`; its presence is the
     /// engine's to decide).
     robots: BTreeMap<String, f64>,
+    /// The site has several levels, named as RMF names them ([`RmfAdapter::start`]).
+    levels_named: bool,
     publisher: zenoh_ext::AdvancedPublisher<'static>,
     gid: [u8; 16],
     sequence: i64,
@@ -268,10 +287,7 @@ impl Worker {
             robot_id: id.clone(),
             pose: Some(proto::Pose2D { x: f64::from(l.x), y: f64::from(l.y), theta: f64::from(l.yaw) }),
             available,
-            // Empty, the site's level: which RMF levels reach foresight's map is `[rmf]
-            // level`'s (robots elsewhere are gone above), so that the RMF level names
-            // and the building file's need not be the same.
-            level: String::new(),
+            level: state_level(self.levels_named, &l.level_name).to_owned(),
         };
         if let Err(e) = InputMessage::RobotState(state.clone()).validate() {
             debug!(robot = id, "RMF robot state dropped: {e}");
@@ -292,7 +308,13 @@ impl Worker {
                 continue;
             }
             let target = p.target.unwrap_or_default();
-            for request in self.dispatcher.placement(now, &p.robot_id, target.x, target.y, target.theta) {
+            let requests = match self.levels_named {
+                true => {
+                    self.dispatcher.placement_on(now, &p.robot_id, Some(&p.level), (target.x, target.y, target.theta))
+                }
+                false => self.dispatcher.placement(now, &p.robot_id, target.x, target.y, target.theta),
+            };
+            for request in requests {
                 self.put(&request).await;
             }
         }

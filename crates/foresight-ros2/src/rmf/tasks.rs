@@ -172,8 +172,21 @@ impl Dispatcher {
     }
 
     /// The requests a placement of `robot_id` at (x, y, θ) calls for at `now` (seconds):
-    /// none, a task, or a cancel and a task.
+    /// none, a task, or a cancel and a task. The waypoint is one of `[rmf] level`'s.
     pub fn placement(&mut self, now: f64, robot_id: &str, x: f64, y: f64, theta: f64) -> Vec<Request> {
+        let level = self.policy.level.clone();
+        self.placement_on(now, robot_id, level.as_deref(), (x, y, theta))
+    }
+
+    /// [`Self::placement`] of a target on the RMF level `level` (`None`: a waypoint of any
+    /// level): what a site of several levels asks, the placement's level being the robot's.
+    pub fn placement_on(
+        &mut self,
+        now: f64,
+        robot_id: &str,
+        level: Option<&str>,
+        (x, y, theta): (f64, f64, f64),
+    ) -> Vec<Request> {
         let policy = &self.policy;
         let Some(t) = self.robots.get_mut(robot_id) else { return vec![] };
         if let Some((_, _, deadline)) = &t.pending {
@@ -182,7 +195,7 @@ impl Dispatcher {
             }
             t.pending = None;
         }
-        let Some(w) = self.waypoints.nearest(policy.level.as_deref(), x, y) else { return vec![] };
+        let Some(w) = self.waypoints.nearest(level, x, y) else { return vec![] };
         let (name, wx, wy) = (w.name.clone(), w.x, w.y);
         let far = |(px, py): (f64, f64)| (px - x).hypot(py - y) > policy.redispatch_distance_m;
         if let Some((current, cx, cy)) = &t.waypoint {
@@ -374,6 +387,24 @@ mod tests {
         assert_eq!(cancelled, Answer::Cancelled { robot_id: "f.r1".into(), task_id: "task-7".into() });
         accepted(&mut d, 201.2, &out[1], "task-8");
         assert_eq!(d.task_of("f.r1"), Some("task-8"));
+    }
+
+    #[test]
+    fn a_placement_on_a_level_is_tasked_to_that_levels_waypoint() {
+        // The ward on L2 stands above L1's ward; a placement on L2 goes to L2's, however
+        // near L1's is, and one on a level without waypoints gets no task.
+        let w = |name: &str, x: f64, level: &str| Waypoint { name: name.into(), x, y: 0.0, level: Some(level.into()) };
+        let waypoints = Waypoints::new(vec![w("ward_1", 10.0, "L1"), w("ward_2", 12.0, "L2")]);
+        let mut d = Dispatcher::new(TaskPolicy::default(), waypoints, "fs");
+        d.robot_state("f.r1", "f", &state("", RobotMode::IDLE, 0.0));
+        let out = d.placement_on(0.0, "f.r1", Some("L2"), (10.0, 0.0, 0.0));
+        assert!(matches!(&out[..], [Request::Task { waypoint, .. }] if waypoint == "ward_2"), "{out:?}");
+        let mut d = Dispatcher::new(TaskPolicy::default(), Waypoints::new(vec![w("ward_1", 10.0, "L1")]), "fs");
+        d.robot_state("f.r1", "f", &state("", RobotMode::IDLE, 0.0));
+        assert!(d.placement_on(0.0, "f.r1", Some("L3"), (10.0, 0.0, 0.0)).is_empty());
+        // Without a level, the nearest of any level's ([rmf] level unset).
+        let out = d.placement_on(0.0, "f.r1", None, (10.0, 0.0, 0.0));
+        assert!(matches!(&out[..], [Request::Task { waypoint, .. }] if waypoint == "ward_1"), "{out:?}");
     }
 
     #[test]

@@ -264,3 +264,28 @@ fn revisions_grow_with_every_used_observation() {
     tr.observe_detection(seen("p", -1.0, 1.0, 1.0)); // stale: no change
     assert_eq!(tr.get("p").unwrap().revision, r0 + 1);
 }
+
+#[test]
+fn a_hand_over_moves_the_last_interaction_and_state_and_drops_the_old_id() {
+    let mut tr = Tracker::<u32>::new(TrackerSettings::default());
+    tr.observe_interaction(interaction("a", 1.0, InteractionTarget::Object("cup_1".into())), &Map);
+    tr.observe_detection(seen("a", 2.0, 3.0, 0.0));
+    tr.get_mut("a").unwrap().state = 7;
+    assert!(!tr.hand_over("a", "b"), "`b` is not tracked: nothing changes");
+    tr.observe_detection(seen("b", 9.0, 4.0, 1.0));
+    let revision = tr.get("b").unwrap().revision;
+    assert!(tr.hand_over("a", "b"));
+    assert!(tr.get("a").is_none());
+    let b = tr.get("b").unwrap();
+    assert_eq!((b.last_region, b.last_interaction(), b.state), (Some(RegionId(0)), Some(1.0), 7));
+    assert!(near(b.fix.unwrap().position, 4.0, 1.0), "its own fix");
+    assert!(b.revision > revision, "a belief is due");
+    assert_eq!((tr.len(), tr.counters().handed_over), (1, 1));
+    // A newer interaction of the new id is kept.
+    tr.observe_detection(seen("c", 10.0, 2.0, 0.0));
+    tr.observe_interaction(interaction("b", 11.0, InteractionTarget::Object("table_1".into())), &Map);
+    tr.observe_interaction(interaction("c", 10.5, InteractionTarget::Object("cup_1".into())), &Map);
+    assert!(tr.hand_over("b", "c"));
+    assert_eq!(tr.get("c").unwrap().last_region, Some(RegionId(1)), "b's interaction at 11 beats c's at 10.5");
+    assert!(!tr.hand_over("c", "c"));
+}
