@@ -3,9 +3,11 @@
 //! robots appearing and going) and adapter (each round's beliefs and placements, the
 //! counters once a second).
 
+use anyhow::Context;
 use foresight::adapter::{Adapter, InputTap, PublishedRound};
+use foresight::core::building::Building;
 use foresight::core::scenario::Scenario;
-use foresight::foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions};
+use foresight::foxglove::{Listen, LiveView, LiveViewHandle, LiveViewOptions, ViewedLevel};
 use foresight::node::StatsHandle;
 use foresight::wire::{proto, Schema as _};
 use std::sync::Arc;
@@ -57,11 +59,39 @@ pub fn hooks(view: &LiveView, stats: Option<StatsHandle>) -> (Box<dyn InputTap>,
 
 /// Starts the view on `listen` (`HOST:PORT`) for `scenario`.
 pub fn start(listen: &str, scenario: Arc<Scenario>) -> anyhow::Result<LiveView> {
+    start_with(listen, scenario, None)
+}
+
+/// Starts the view of the site `site`: its one level, or of a whole building the level
+/// named `level` (`[foxglove] level`; default the first), whose map, people, regions and
+/// robots the scene shows.
+pub fn start_on(listen: &str, site: &Building, level: Option<&str>) -> anyhow::Result<LiveView> {
+    if let [one] = site.levels() {
+        return start(listen, one.scenario.clone());
+    }
+    let index = match level {
+        None => 0,
+        Some(name) => site.level_named(name).with_context(|| {
+            let names: Vec<&str> = site.levels().iter().map(|l| l.name.as_str()).collect();
+            format!("[foxglove] level `{name}`: not a level of the building ({})", names.join(", "))
+        })?,
+    };
+    let range = site.level_regions(index);
+    let viewed = ViewedLevel {
+        name: site.levels()[index].name.clone(),
+        first: index == 0,
+        regions: range.start as u32..range.end as u32,
+    };
+    tracing::info!(level = viewed.name, "the live view shows one level of the building");
+    start_with(listen, site.levels()[index].scenario.clone(), Some(viewed))
+}
+
+fn start_with(listen: &str, scenario: Arc<Scenario>, level: Option<ViewedLevel>) -> anyhow::Result<LiveView> {
     let listen: Listen = listen.parse()?;
     if !is_loopback(&listen.host) {
         tracing::warn!(listen = %listen, "the foxglove view listens beyond loopback: anyone who reaches it sees the building, people and robots");
     }
-    let view = LiveView::start(LiveViewOptions::new(listen.clone()), scenario)?;
+    let view = LiveView::start(LiveViewOptions { level, ..LiveViewOptions::new(listen.clone()) }, scenario)?;
     println!(
         "foxglove live view: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket)",
         listen.host,

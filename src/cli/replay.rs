@@ -61,10 +61,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let site = recorded_site(&first.header, &config, &options)?;
     // The recorded site's levels, which the node admitted the inputs on.
     let level = SiteLevels::of_building(&site);
-    let view = match (&args.foxglove, site.levels()) {
-        (Some(listen), [one]) => Some(super::live::start(listen, one.scenario.clone())?),
-        (Some(_), _) => bail!("--foxglove: the live view shows one level, and this is a recording of a whole building"),
-        (None, _) => None,
+    let view = match &args.foxglove {
+        Some(listen) => Some(super::live::start_on(listen, &site, config.foxglove_level.as_deref())?),
+        None => None,
     };
     let mut engine = Engine::on_building(Arc::new(site), config.node.engine());
     let events: Vec<Event> = recordings.iter().flat_map(|r| r.events.iter().cloned()).collect();

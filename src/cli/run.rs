@@ -80,20 +80,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         "scenario loaded"
     );
     let settings = config.node_settings(Arc::new(building))?;
-    let one_level = match settings.building.levels() {
-        [level] => Some(level.scenario.clone()),
-        _ => None,
-    };
-    let live = args.foxglove.or_else(|| config.foxglove.clone());
-    if one_level.is_none() {
-        // It draws one level's map and numbers its regions by it.
-        let one = "serve one level of the building (`[scenario] level`, DIR@LEVEL)";
-        anyhow::ensure!(live.is_none(), "the live view (--foxglove, [foxglove]) shows one level: {one} to view it");
-    }
     let recorder = start_recorder(args.record, &config)?;
-    let view = match (live, one_level) {
-        (Some(listen), Some(scenario)) => Some(super::live::start(&listen, scenario)?),
-        _ => None,
+    let view = match args.foxglove.as_ref().or(config.foxglove.as_ref()) {
+        Some(listen) => Some(super::live::start_on(listen, &settings.building, config.foxglove_level.as_deref())?),
+        None => None,
     };
     let stats = runtime.block_on(async {
         let mut predictor = node::Predictor::start(settings).await?;

@@ -34,7 +34,10 @@
 //! foresight's channels carry the protobuf bytes with the contract's descriptor set
 //! ([`foresight_wire::FILE_DESCRIPTOR_SET`]) as schema, message encoding `protobuf`.
 
+mod level;
 mod scene;
+
+pub use level::ViewedLevel;
 
 use foresight_core::scenario::Scenario;
 use foresight_wire::{proto, Schema as _};
@@ -115,11 +118,21 @@ pub struct LiveViewOptions {
     pub person_lifetime_s: f64,
     /// A robot's entity disappears this long after its last state or placement (seconds).
     pub robot_lifetime_s: f64,
+    /// On a site of several levels, the one the scene shows (the scenario the view is
+    /// started with is its map); `None`: the site is one level.
+    pub level: Option<ViewedLevel>,
 }
 
 impl LiveViewOptions {
     pub fn new(listen: Listen) -> Self {
-        Self { listen, queue: 1024, map_every: Duration::from_secs(5), person_lifetime_s: 3.0, robot_lifetime_s: 10.0 }
+        Self {
+            listen,
+            queue: 1024,
+            map_every: Duration::from_secs(5),
+            person_lifetime_s: 3.0,
+            robot_lifetime_s: 10.0,
+            level: None,
+        }
     }
 }
 
@@ -352,6 +365,13 @@ fn view_loop(
             Frame::RobotState { payload, at } => {
                 latest = latest.max(at);
                 match proto::RobotState::decode(&payload[..]) {
+                    Ok(s) if options.level.as_ref().is_some_and(|l| !l.has_state(&s)) => {
+                        // On another level: off this level's scene.
+                        if state.robots.remove(&s.robot_id).is_some() {
+                            let id = format!("robot/{}", s.robot_id);
+                            view.robots.log_with_meta(&scene::deletions([id], at), nanos(at));
+                        }
+                    }
                     Ok(s) => {
                         let r = state.robots.entry(s.robot_id.clone()).or_default();
                         r.0 = s.pose;
@@ -402,14 +422,26 @@ fn round(
 ) {
     let meta = nanos(now);
     let mut people = SceneUpdate::default();
+    let mut left = Vec::new();
     for b in beliefs {
         if view.beliefs.has_sinks() {
             view.beliefs.log_with_meta(&b.encode_to_vec(), meta);
         }
-        if let Some(e) = scene::person_entity(scenario, b, options.person_lifetime_s) {
+        let shown = match &options.level {
+            None => Some(b.clone()),
+            Some(level) => level.belief(b),
+        };
+        let Some(b) = shown else {
+            // On another level: off this level's scene.
+            if state.people.remove(&b.person_id).is_some() {
+                left.push(format!("person/{}", b.person_id));
+            }
+            continue;
+        };
+        if let Some(e) = scene::person_entity(scenario, &b, options.person_lifetime_s) {
             people.entities.push(e);
         }
-        state.people.insert(b.person_id.clone(), (b.clone(), now));
+        state.people.insert(b.person_id.clone(), (b, now));
     }
     // People whose last belief is older than their entity's lifetime are gone.
     let gone: Vec<String> = state
@@ -421,7 +453,8 @@ fn round(
     for id in &gone {
         state.people.remove(id);
     }
-    people.deletions = scene::deletions(gone.into_iter().map(|id| format!("person/{id}")), now).deletions;
+    let gone = gone.into_iter().map(|id| format!("person/{id}")).chain(left);
+    people.deletions = scene::deletions(gone, now).deletions;
     if !people.entities.is_empty() || !people.deletions.is_empty() {
         view.people.log_with_meta(&people, meta);
     }
@@ -431,6 +464,9 @@ fn round(
     for p in placements {
         if view.placements.has_sinks() {
             view.placements.log_with_meta(&p.encode_to_vec(), meta);
+        }
+        if options.level.as_ref().is_some_and(|l| !l.has_placement(p)) {
+            continue;
         }
         let r = state.robots.entry(p.robot_id.clone()).or_default();
         r.1 = Some(p.clone());

@@ -107,6 +107,8 @@ pub struct Config {
     pub record: Option<RecordConfig>,
     /// `[foxglove] listen`: where the live view listens (`HOST:PORT`), when it is on.
     pub foxglove: Option<String>,
+    /// `[foxglove] level`: the level the view shows of a whole building (`None`: its first).
+    pub foxglove_level: Option<String>,
     /// Eq. 6's exponents: the paper's, or the site fit's beside the learning state.
     pub likelihood: foresight_core::belief::LikelihoodParams,
 }
@@ -312,7 +314,10 @@ impl Config {
         node.failover = raw.failover.validate(&invalid)?;
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;
         let record = raw.record.map(|r| r.validate(base, &invalid)).transpose()?;
-        let foxglove = raw.foxglove.map(|f| f.validate(&invalid)).transpose()?;
+        let (foxglove, foxglove_level) = match raw.foxglove.map(|f| f.validate(&invalid)).transpose()? {
+            Some((listen, level)) => (Some(listen), level),
+            None => (None, None),
+        };
         let zenoh = raw.zenoh.settings(base);
         Ok(Config {
             path: path.into(),
@@ -336,6 +341,7 @@ impl Config {
             learning,
             record,
             foxglove,
+            foxglove_level,
             likelihood: Default::default(),
         })
     }

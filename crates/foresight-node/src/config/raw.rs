@@ -72,6 +72,8 @@ impl Default for RawFailover {
 pub(crate) struct RawFoxglove {
     #[serde(default = "default_foxglove_listen")]
     pub(crate) listen: String,
+    /// The level the view shows of a whole building (default: its first).
+    pub(crate) level: Option<String>,
 }
 
 /// Where the Foxglove live view listens unless `[foxglove] listen` says otherwise.

@@ -224,10 +224,14 @@ impl RawRecord {
 }
 
 impl RawFoxglove {
-    /// `[foxglove]`: where the live view listens.
-    pub(super) fn validate(self, invalid: Invalid<'_>) -> Result<String, ConfigError> {
+    /// `[foxglove]`: where the live view listens, and the level it shows of a whole
+    /// building (`level`, by name; checked against the building when the view starts).
+    pub(super) fn validate(self, invalid: Invalid<'_>) -> Result<(String, Option<String>), ConfigError> {
+        if self.level.as_deref().is_some_and(|l| l.is_empty() || !foresight_core::tracking::is_key_chunk(l)) {
+            return Err(invalid("foxglove.level", "must be a level's name (one key chunk, not empty)".into()));
+        }
         if is_host_port(&self.listen) {
-            Ok(self.listen)
+            Ok((self.listen, self.level))
         } else {
             Err(invalid(
                 "foxglove.listen",

@@ -450,3 +450,11 @@ fn the_handover_at_portals_is_on_by_default_tunable_and_off_at_zero() {
     check_error("[node]\nhandover_radius_m = 0", "node.handover_radius_m");
     check_error("[node]\nhandover_radius_m = 21", "node.handover_radius_m");
 }
+
+#[test]
+fn the_live_views_level_is_a_level_name() {
+    assert_eq!(parse("[foxglove]\nlevel = \"F1\"").unwrap().foxglove_level.as_deref(), Some("F1"));
+    assert_eq!(parse("[foxglove]").unwrap().foxglove_level, None);
+    check_error("[foxglove]\nlevel = \"\"", "foxglove.level");
+    check_error("[foxglove]\nlevel = \"a/b\"", "foxglove.level");
+}
