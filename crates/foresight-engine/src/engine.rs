@@ -7,9 +7,9 @@
 //! motion starts afresh, since positions on two levels are not comparable), and their
 //! belief is over every level's regions, by the paths through the lifts and stairs
 //! ([`Building::observe`]). A robot is on the level of its newest state and is placed on
-//! that level's map, for the share of each person's belief on that level (Eq. 9: people on
-//! other levels come to it by a portal, so they exclude no place near them; the latency
-//! objective forecasts the people on the robot's level).
+//! that level's map, for the share of each person's belief on that level (people on other
+//! levels come to it by a portal: they exclude no place near them, with Eq. 9, and no
+//! robot of the level follows them, with the latency objective).
 
 use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
@@ -579,10 +579,10 @@ impl Engine {
             let (revision, last_region) = (track.revision, track.last_region);
             let state = &mut track.state;
             let level = state.level;
-            let stale = state
-                .computed
-                .as_ref()
-                .is_none_or(|c| c.revision != revision && (fix.moving || c.last_region != last_region));
+            // Due when the track changed by a move, a new last region, or a new level (the
+            // first fix after a ride is still: its motion starts afresh).
+            let moved = |c: &Computed| fix.moving || c.last_region != last_region || c.level != level;
+            let stale = state.computed.as_ref().is_none_or(|c| c.revision != revision && moved(c));
             if !stale {
                 continue;
             }

@@ -70,9 +70,13 @@ impl LatencyObjective {
         Ok(())
     }
 
-    /// Each person on `level` with a belief (as [`crate::placement_goals`] has them): id
-    /// and next arrival on that level's map (`scenario`), over its regions (`regions`, the
-    /// building-wide ids of the level's regions).
+    /// Each person with a belief (as [`crate::placement_goals`] has them) and a next
+    /// arrival on `level`: id and forecast on that level's map (`scenario`), over its
+    /// regions (`regions`, the building-wide ids of the level's regions). A person on the
+    /// level as on a one-level site; a person on another level for their share of
+    /// probability on this one, by the paths through the portals (the belief's L), whom
+    /// no robot of this level can follow (they are on another map); one who waits for a
+    /// robot on their level has no arrival here.
     pub(crate) fn forecasts<'a>(
         &self,
         scenario: &Scenario,
@@ -81,17 +85,30 @@ impl LatencyObjective {
         level: usize,
         regions: Range<usize>,
     ) -> Vec<(&'a str, ArrivalForecast)> {
-        tracker
-            .tracks()
-            .filter_map(|track| Some((track, track.state.belief()?, track.state.computed_at()?)))
-            .filter(|(_, _, (on, _))| *on == level)
-            .filter(|(track, _, _)| track.state.awaiting().is_none_or(|r| regions.contains(&r.index())))
-            .map(|(track, belief, (_, position))| {
-                let belief = on_level(belief, regions.clone());
-                let awaiting = track.state.awaiting().map(|r| r.index() - regions.start);
-                (track.person_id.as_str(), self.forecast(scenario, track, &belief, awaiting, position, now))
-            })
-            .collect()
+        let of = |track: &'a Track<PersonState>| {
+            let (belief, (on, position)) = (track.state.belief()?, track.state.computed_at()?);
+            let awaiting = track.state.awaiting();
+            let forecast = if on == level {
+                if awaiting.is_some_and(|r| !regions.contains(&r.index())) {
+                    return None;
+                }
+                let awaiting = awaiting.map(|r| r.index() - regions.start);
+                self.forecast(scenario, track, &on_level(belief, regions.clone()), awaiting, position, now)
+            } else {
+                if awaiting.is_some() {
+                    return None;
+                }
+                let mut here = on_level(belief, regions.clone()).into_owned();
+                // No path there: nothing of this level's map stands in for it.
+                for r in here.regions.iter_mut().filter(|r| r.path_length_m.is_none()) {
+                    r.probability = 0.0;
+                }
+                let forecast = self.forecast(scenario, track, &here, None, position, now);
+                ArrivalForecast { followable: false, ..forecast }
+            };
+            (!forecast.goals.is_empty() || on == level).then_some((track.person_id.as_str(), forecast))
+        };
+        tracker.tracks().filter_map(of).collect()
     }
 
     fn forecast(

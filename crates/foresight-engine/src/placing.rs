@@ -4,10 +4,11 @@
 //!
 //! A robot is placed on the map of the level it is on (the level of its newest state),
 //! among that level's candidates, for the share of every belief on that level's regions:
-//! with Eq. (9), a person on another level who may come up or down to this one counts with
-//! that share, and excludes no place near them (they are not on this map); the latency
-//! objective forecasts the people on the robot's level (its forecasts are walks on one
-//! map). On a one-level site this is the whole round, unchanged.
+//! a person on another level who may come up or down to this one counts with that share:
+//! with Eq. (9) they exclude no place near them (they are not on this map); with the
+//! latency objective their arrivals are forecast by the paths through the portals, and no
+//! robot of this level can follow them. On a one-level site this is the whole round,
+//! unchanged.
 
 use crate::engine::{EngineCounters, PersonState, PlacementOut};
 use crate::latency::LatencyObjective;
@@ -29,6 +30,11 @@ const ELSEWHERE: Point2<f64> = Point2::new(1.0e12, 1.0e12);
 /// The robots placement may send: live, with a state, available; id, level and position.
 fn placeable(robots: &Robots) -> Vec<(&str, usize, Point2<f64>)> {
     robots.iter().filter_map(|(id, r)| Some((id, r.level(), r.eligible()?))).collect()
+}
+
+/// The robots of `robots` on `level`: id and position.
+fn on_level_robots<'a>(robots: &[(&'a str, usize, Point2<f64>)], level: usize) -> Vec<(&'a str, Point2<f64>)> {
+    robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect()
 }
 
 /// One person as placement sees them: id, level, position, and the probability of each
@@ -76,7 +82,10 @@ pub(crate) fn place<'a>(
         return out;
     }
     for (level, floor) in building.levels().iter().enumerate() {
-        let here: Vec<(&str, Point2<f64>)> = robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect();
+        let here = on_level_robots(&robots, level);
+        if here.is_empty() {
+            continue;
+        }
         let range = building.level_regions(level);
         // People on this level, and those elsewhere with some chance of coming here.
         let inputs: Vec<(usize, Point2<f64>, &[f64])> = people
@@ -91,7 +100,7 @@ pub(crate) fn place<'a>(
                 }
             })
             .collect();
-        if here.is_empty() || inputs.is_empty() {
+        if inputs.is_empty() {
             continue;
         }
         let goals: Vec<(Point2<f64>, &[f64])> = inputs.iter().map(|&(_, p, q)| (p, q)).collect();
@@ -116,8 +125,8 @@ pub(crate) fn place<'a>(
 }
 
 /// Placement by the latency objective (docs/method.md §5b) of every available live robot,
-/// level by level: the forecasts of the people on the robot's level, over that level's
-/// regions.
+/// level by level: the forecasts of everyone's arrivals on the robot's level
+/// ([`LatencyObjective`]'s forecasts), over that level's regions.
 pub(crate) fn place_for_latency<'a>(
     objective: &LatencyObjective,
     building: &Building,
@@ -133,7 +142,7 @@ pub(crate) fn place_for_latency<'a>(
     }
     let v = objective.placement.robot_speed_mps;
     for (level, floor) in building.levels().iter().enumerate() {
-        let here: Vec<(&str, Point2<f64>)> = robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect();
+        let here = on_level_robots(&robots, level);
         if here.is_empty() {
             continue;
         }

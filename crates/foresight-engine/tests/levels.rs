@@ -100,6 +100,14 @@ fn a_person_who_rides_the_lift_keeps_one_track_and_a_belief_over_both_levels() {
     let track = engine.tracker().get("p").unwrap();
     assert_eq!((track.state.level(), track.last_region), (1, Some(fridge)));
     assert!(!track.fix.unwrap().moving, "no motion across levels");
+    // Standing at the lift's door upstairs: a belief from there, on L2, at once.
+    let round = engine.round(6.0);
+    let out = &round.beliefs[0];
+    assert_eq!((out.level, out.stamp), (1, 6.0));
+    assert_eq!(
+        out.belief.regions[sofa_up.index()].path_length_m,
+        b.levels()[1].scenario.observe(&out.pose)[sofa_up.index() - 4].map(|o| o.length_m)
+    );
     let toward_sofa = (6.5 - LIFT.1).atan2(10.5 - LIFT.0);
     for t in 7..=9 {
         let s = f64::from(t - 6) / 4.0;
@@ -206,4 +214,36 @@ fn without_handover_a_new_id_upstairs_is_a_new_person() {
     engine.observe_on(1, seen("b", 10.0, LIFT.0 + 0.4, LIFT.1, 0.0));
     assert!(engine.round(10.5).handed_over.is_empty());
     assert_eq!(engine.tracker().len(), 2);
+}
+
+#[test]
+fn with_the_latency_objective_a_robot_upstairs_waits_for_who_comes_up_by_the_lift() {
+    use foresight_engine::PlacementObjective;
+    let b = building();
+    let settings = EngineSettings { objective: PlacementObjective::site_default(), ..EngineSettings::default() };
+    let mut engine = Engine::on_building(b.clone(), settings);
+    assert!(engine.robot_alive("up", true));
+    engine.observe_on(1, robot("up", 0.0, 1.5, 1.0));
+    // `p` on L1 walks from the fridge to the lift: part of their belief is on L2.
+    engine.observe_on(0, used("p", 0.0, "fridge_1"));
+    let heading = (LIFT.1 - 2.0).atan2(LIFT.0 - 3.0);
+    engine.observe_on(0, seen("p", 1.0, 3.0, 2.0, heading));
+    engine.observe_on(0, seen("p", 2.0, 4.0, 2.7, heading));
+    let round = engine.round(2.0);
+    let q = round.beliefs[0].belief.probabilities();
+    let upstairs: f64 = q[4..].iter().sum();
+    assert!(upstairs > 0.05, "{upstairs}");
+    // The robot on L2 is placed, for `p`, at a goal of L2's (nobody is on L2 to follow):
+    // one of L2's regions' goals, the way the latency objective waits.
+    let up = &b.levels()[1].scenario;
+    let [placed] = &round.placements[..] else { panic!("{:?}", round.placements) };
+    assert_eq!((placed.robot_id, placed.level), ("up", 1));
+    assert_eq!(placed.people.iter().map(|(id, _)| *id).collect::<Vec<_>>(), ["p"]);
+    let latency = placed.expected_latency_s.unwrap();
+    assert!(latency.is_finite() && latency >= 0.0, "{latency}");
+    let cell = up.grid.cell_at(placed.target).unwrap();
+    assert!(up.grid.is_free(cell), "{:?}", placed.target);
+    let goals: Vec<Point2<f64>> = (0..4).map(|r| up.grid.center(up.goal_cell(RegionId(r)).unwrap())).collect();
+    let at_goal = goals.iter().any(|g| nalgebra::distance(g, &placed.target) < 1e-9);
+    assert!(at_goal, "{:?} is none of L2's goals {goals:?}", placed.target);
 }
