@@ -58,6 +58,9 @@ pub struct RmfStats {
     pub queue_full: u64,
     /// Puts that Zenoh refused.
     pub publish_failed: u64,
+    /// Placements on a level that has no waypoint (a whole building whose level names
+    /// are not RMF's): no task can be sent.
+    pub placements_without_waypoint: u64,
 }
 
 type Shared = foresight_adapter::Counters<RmfStats>;
@@ -308,6 +311,11 @@ impl Worker {
                 continue;
             }
             let target = p.target.unwrap_or_default();
+            if self.levels_named && self.config.waypoints.nearest(Some(&p.level), target.x, target.y).is_none() {
+                debug!(robot = p.robot_id, level = p.level, "no RMF waypoint on the placement's level: no task");
+                self.stats.count(|s| s.placements_without_waypoint += 1);
+                continue;
+            }
             let requests = match self.levels_named {
                 true => {
                     self.dispatcher.placement_on(now, &p.robot_id, Some(&p.level), (target.x, target.y, target.theta))
