@@ -279,3 +279,83 @@ fn a_taken_or_bad_address_is_an_error_naming_it() {
         assert!(e.contains(says), "{e}");
     }
 }
+
+/// The view of one level of a whole building (`config/demo_two_floors`, level F1), read by
+/// the Python client: the scene holds F1's regions and the people and robots on F1 only,
+/// while `/foresight/beliefs` carries every belief. The same frames are sent every 100 ms
+/// for as long as the client reads, so what it sees does not depend on when it connected.
+#[test]
+fn the_live_view_of_a_whole_building_shows_its_level_only() {
+    use foresight::core::building::Building;
+    use foresight::files::building::{building_file, load_building, PortalCosts};
+    use foresight::foxglove::{Listen, LiveView, LiveViewOptions, ViewedLevel};
+    let Some(python) = foresight_testkit::python() else { return };
+    let file = building_file(&foresight_testkit::workspace_root().join("config/demo_two_floors")).unwrap();
+    let options = foresight::files::LoadOptions::default();
+    let building: Building = load_building(&file, &options, PortalCosts::default()).unwrap().building;
+    let f1 = building.level_named("F1").unwrap();
+    let range = building.level_regions(f1);
+    let (start, end) = (range.start as u32, range.end as u32);
+    let port = foresight_testkit::free_port();
+    let listen: Listen = format!("127.0.0.1:{port}").parse().unwrap();
+    let viewed = ViewedLevel { name: "F1".into(), first: false, regions: start..end };
+    let options = LiveViewOptions { level: Some(viewed), ..LiveViewOptions::new(listen) };
+    let view = LiveView::start(options, building.levels()[f1].scenario.clone()).unwrap();
+    let handle = view.handle();
+    let belief = |person: &str, level: &str, regions: &[(u32, f64)], t: f64| proto::GoalBelief {
+        stamp: Some(foresight::wire::stamp_to_proto(t)),
+        person_id: person.into(),
+        person_pose: Some(proto::Pose2D { x: 5.0, y: 5.0, theta: 0.0 }),
+        regions: regions
+            .iter()
+            .map(|&(region_id, probability)| proto::RegionProbability { region_id, probability })
+            .collect(),
+        level: level.into(),
+        ..Default::default()
+    };
+    let placement = |robot: &str, level: &str, t: f64| proto::Placement {
+        stamp: Some(foresight::wire::stamp_to_proto(t)),
+        robot_id: robot.into(),
+        target: Some(proto::Pose2D { x: 4.0, y: 5.0, theta: 0.0 }),
+        level: level.into(),
+        ..Default::default()
+    };
+    let mut check = Command::new(&python)
+        .arg(CHECK)
+        .args([&port.to_string(), "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = 1.8e9;
+    let mut k = 0.0;
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while check.try_wait().unwrap().is_none() {
+        assert!(Instant::now() < deadline, "the client did not finish within 60 s");
+        let t = t0 + k;
+        let beliefs = [
+            belief("upstairs", "F1", &[(start + 2, 0.7), (1, 0.3)], t),
+            belief("downstairs", "G", &[(1, 0.9), (start, 0.1)], t),
+        ];
+        handle.round(t, &beliefs, &[placement("r_up", "F1", t), placement("r_down", "G", t)]);
+        k += 0.1;
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let out = check.wait_with_output().unwrap();
+    assert!(out.status.success(), "foxglove_check.py: {}", String::from_utf8_lossy(&out.stderr));
+    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
+    view.finish();
+    let people: std::collections::BTreeSet<&str> =
+        report["people_entities"].as_array().unwrap().iter().map(|e| e["id"].as_str().unwrap()).collect();
+    assert_eq!(people.into_iter().collect::<Vec<_>>(), ["person/upstairs"], "{report}");
+    let robots: std::collections::BTreeSet<&str> =
+        report["robot_targets"].as_array().unwrap().iter().map(|r| r["robot_id"].as_str().unwrap()).collect();
+    assert_eq!(robots.into_iter().collect::<Vec<_>>(), ["r_up"], "{report}");
+    // F1's regions, numbered as F1's own: the upstairs person's 0.7 on its region 2.
+    let regions = report["regions"].as_object().unwrap();
+    assert_eq!(regions.len(), (end - start) as usize, "{report}");
+    assert!((regions["region/2"].as_f64().unwrap() - 0.7).abs() < 1e-9, "{report}");
+    let raw: std::collections::BTreeSet<&str> =
+        report["belief_persons"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
+    assert_eq!(raw.into_iter().collect::<Vec<_>>(), ["downstairs", "upstairs"], "the raw channel carries every belief");
+}
