@@ -113,7 +113,7 @@ pub fn walks_from(files: &[PathBuf], options: &LoadOptions) -> anyhow::Result<(L
     )?;
     let options = LoadOptions { model: None, ..options.clone() };
     let loaded = loaded_of(&first.header, &options)?;
-    let level = config.site_level(loaded.level.as_deref())?;
+    let level = config.site_level(loaded.level.as_deref())?.with_senders(&config.node.sender_levels);
     let walks = reconstruct(&recordings, &loaded.scenario, &level, config.node.tracker.clone())?;
     let names: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     lines.push(format!(

@@ -60,7 +60,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let site = recorded_site(&first.header, &config, &options)?;
     // The recorded site's levels, which the node admitted the inputs on.
-    let level = SiteLevels::of_building(&site);
+    let level = SiteLevels::of_building(&site).with_senders(&config.node.sender_levels);
     let view = match &args.foxglove {
         Some(listen) => Some(super::live::start_on(listen, &site, config.foxglove_level.as_deref())?),
         None => None,

@@ -228,6 +228,7 @@ fn whole_building_config(dir: &Path) -> (Config, String) {
     let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
     let text = format!(
         "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = \"all\"\n\
+         [scenario.sender_levels]\ncam-old = \"F1\"\n\
          [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 30.0\nstats_interval_s = 1.0\n",
         building.display()
     );
@@ -339,6 +340,17 @@ async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_b
     let cell = f1.grid.cell_at(nalgebra::Point2::new(target.x, target.y)).unwrap();
     assert!(f1.grid.is_free(cell), "{target:?}");
 
+    // An older camera host that names no level, configured on F1
+    // (`[scenario.sender_levels]`): its person is on F1.
+    put(
+        &client,
+        k.detections("cam-old"),
+        &proto::PersonDetection { sensor_id: "cam-old".into(), ..detection("old", now(), Pose::new(8.0, 5.0, 0.0)) },
+    )
+    .await;
+    let old = belief_seen(&beliefs, &mut seen, "the older camera's person's belief", |b| b.person_id == "old").await;
+    assert_eq!(old.level, "F1");
+
     client.close().await.unwrap();
     let _ = stop.send(());
     within(10.0, "predictor shutdown", task).await.unwrap();
@@ -352,15 +364,10 @@ async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_b
     let site = Arc::new(recorded_whole_building(&recording.header, &options).unwrap().unwrap());
     assert_eq!(SiteLevels::of_building(&site), SiteLevels::of_building(&building));
     let mut engine = Engine::on_building(site.clone(), recorded.node.engine());
-    let r = replay(
-        &recording.events,
-        &mut engine,
-        &SiteLevels::of_building(&site),
-        Pacing::AsFastAsPossible,
-        true,
-        |_, _, _| {},
-    );
-    assert_eq!((r.inputs, r.rejected, r.other_level), (12, 0, 1), "{r:?}");
+    // The recorded configuration's senders' levels, as `foresight replay` takes them.
+    let levels = SiteLevels::of_building(&site).with_senders(&recorded.node.sender_levels);
+    let r = replay(&recording.events, &mut engine, &levels, Pacing::AsFastAsPossible, true, |_, _, _| {});
+    assert_eq!((r.inputs, r.rejected, r.other_level), (13, 0, 1), "{r:?}");
     assert!(r.rounds >= 3 && r.beliefs > 0 && r.placements > 0, "{r:?}");
     assert_eq!((r.rounds_compared, r.rounds_identical), (r.rounds, r.rounds), "{r:?}");
     let out = foresight(&["replay", &path_str(&file)]);

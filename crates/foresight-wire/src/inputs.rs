@@ -106,6 +106,16 @@ impl InputMessage {
         }
     }
 
+    /// Who sent it: the sensor's id, or the robot's.
+    pub fn sender(&self) -> &str {
+        match self {
+            InputMessage::Detection(m) => &m.sensor_id,
+            InputMessage::Range(m) => &m.sensor_id,
+            InputMessage::Interaction(m) => &m.sensor_id,
+            InputMessage::RobotState(m) => &m.robot_id,
+        }
+    }
+
     /// The building level the message says its poses are on (empty: the site's).
     pub fn level(&self) -> &str {
         match self {
@@ -118,12 +128,13 @@ impl InputMessage {
 
     /// The observation the engine is given, with the index of its level among the
     /// site's: the message validated ([`Self::validate`]), then refused when its `level`
-    /// is none of `site`'s ([`SiteLevels::index_of`]; [`DecodeError::OtherLevel`]). An
+    /// is none of `site`'s ([`SiteLevels::index_for`]; [`DecodeError::OtherLevel`]). An
     /// invalid message is invalid whatever its level. Every input of the node and of
     /// replay takes this step (module docs).
     pub fn admit(self, site: &SiteLevels) -> Result<(usize, Observation), DecodeError> {
         let message = self.kind().schema();
-        let level = site.index_of(self.level()).ok_or_else(|| self.level().to_owned());
+        let named = || site.sender_level(self.sender()).filter(|_| self.level().is_empty()).unwrap_or(self.level());
+        let level = site.index_for(self.level(), self.sender()).ok_or_else(|| named().to_owned());
         let observation = self.validate()?;
         match level {
             Err(level) => Err(DecodeError::OtherLevel { message, level, site: site.clone() }),

@@ -8,23 +8,26 @@
 //! here too ([`crate::round_messages`]).
 
 use foresight_core::building::Building;
+use std::collections::BTreeMap;
 use std::fmt;
 
 /// The levels a site serves, by name as in the building file, in the building's order: one
 /// level (a building level, `L1`, or a plain map's, which may be unnamed), or every level
 /// of a building.
 ///
-/// What a message's `level` field means against it: empty is the site's first level (a
-/// one-level site's only one: what every sender that names no level means); a level's
-/// name is that level; any other name is another level, whose poses are on no map of the
-/// site ([`Self::index_of`]). Outputs carry [`Self::wire_name`] of their level.
+/// What a message's `level` field means against it: empty is the level its sender is on
+/// by configuration ([`Self::with_senders`]: older camera hosts and robots that name no
+/// level), else the site's first level (a one-level site's only one); a level's name is
+/// that level; any other name is another level, whose poses are on no map of the site
+/// ([`Self::index_of`], [`Self::index_for`]). Outputs carry [`Self::wire_name`] of their
+/// level.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
-pub struct SiteLevels(Vec<String>);
+pub struct SiteLevels(Vec<String>, BTreeMap<String, (String, Option<usize>)>);
 
 impl SiteLevels {
     /// A site of one level that names none (every non-empty `level` is another level).
     pub fn unnamed() -> SiteLevels {
-        SiteLevels(Vec::new())
+        SiteLevels(Vec::new(), BTreeMap::new())
     }
 
     /// A site of the one level named `name`; an empty name names no level
@@ -44,8 +47,24 @@ impl SiteLevels {
         let names: Vec<String> = names.into_iter().collect();
         match names.as_slice() {
             [one] if one.is_empty() => SiteLevels::unnamed(),
-            _ => SiteLevels(names),
+            _ => SiteLevels(names, BTreeMap::new()),
         }
+    }
+
+    /// The site with each sender of `senders` (a sensor's or robot's id → a level's name)
+    /// on that level when its messages name none: one of the site's, or another level
+    /// (a floor another predictor serves), whose messages are not admitted.
+    pub fn with_senders(mut self, senders: &BTreeMap<String, String>) -> SiteLevels {
+        for (sender, level) in senders {
+            let index = self.0.iter().position(|n| n == level);
+            self.1.insert(sender.clone(), (level.clone(), index));
+        }
+        self
+    }
+
+    /// The level `sender` is configured on, by name, if it is ([`Self::with_senders`]).
+    pub fn sender_level(&self, sender: &str) -> Option<&str> {
+        self.1.get(sender).map(|(name, _)| name.as_str())
     }
 
     /// The levels of `building`, as its levels are named.
@@ -80,6 +99,16 @@ impl SiteLevels {
             return Some(0);
         }
         self.0.iter().position(|n| n == level)
+    }
+
+    /// [`Self::index_of`] for a message of `sender` (its sensor's or robot's id): an empty
+    /// `level` is the sender's configured level, if it has one (`None` when that is
+    /// another level than the site's).
+    pub fn index_for(&self, level: &str, sender: &str) -> Option<usize> {
+        match (level, self.1.get(sender)) {
+            ("", Some((_, index))) => *index,
+            _ => self.index_of(level),
+        }
     }
 
     /// Whether a message whose `level` field is `level` is on one of the site's levels.
@@ -142,5 +171,20 @@ mod tests {
         assert_eq!((site.count(), site.name()), (3, None));
         assert_eq!(site.to_string(), "`L1`, `L2`, `L3`");
         assert_eq!(SiteLevels::building([String::new()]), SiteLevels::unnamed());
+    }
+
+    #[test]
+    fn a_sender_configured_on_a_level_is_there_when_its_messages_name_none() {
+        let senders = BTreeMap::from([("cam-up".to_owned(), "L2".to_owned()), ("cam-3".to_owned(), "L3".to_owned())]);
+        let site = SiteLevels::building(["L1", "L2"].map(String::from)).with_senders(&senders);
+        assert_eq!(site.index_for("", "cam-up"), Some(1), "its configured level");
+        assert_eq!(site.index_for("L1", "cam-up"), Some(0), "a level the message names wins");
+        assert_eq!(site.index_for("", "cam-down"), Some(0), "others: the first level");
+        assert_eq!(site.index_for("L3", "cam-up"), None);
+        assert_eq!(site.index_for("", "cam-3"), None, "configured on a level the site does not serve");
+        assert_eq!((site.sender_level("cam-3"), site.sender_level("cam-down")), (Some("L3"), None));
+        // One floor served alone: another floor's old cameras are another level.
+        let floor = SiteLevels::named("L1").with_senders(&senders);
+        assert_eq!((floor.index_for("", "cam-up"), floor.index_for("", "cam-down")), (None, Some(0)));
     }
 }

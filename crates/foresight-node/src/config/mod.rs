@@ -207,9 +207,20 @@ impl Config {
     }
 
     /// The node's settings on the site's map ([`Self::load_site`]). With several levels,
-    /// an `[rmf] level` must be one of them (its robots are placed on that level's map).
+    /// an `[rmf] level` must be one of them (its robots are placed on that level's map),
+    /// and so must every level of `[scenario.sender_levels]` (on one level, another name is
+    /// a floor another predictor serves).
     pub fn node_settings(&self, building: Arc<Building>) -> Result<NodeSettings, ConfigError> {
         let levels = SiteLevels::of_building(&building);
+        if levels.count() > 1 {
+            if let Some((sender, level)) = self.node.sender_levels.iter().find(|(_, l)| !levels.admits(l)) {
+                return Err(ConfigError::Invalid {
+                    path: self.path.clone(),
+                    key: format!("scenario.sender_levels.{sender}"),
+                    reason: format!("`{level}`, but the site's levels are {levels}"),
+                });
+            }
+        }
         if let Some(rmf) = self.rmf.as_ref().and_then(|r| r.policy.level.as_deref()) {
             if levels.count() > 1 && !levels.names().iter().any(|n| n == rmf) {
                 return Err(ConfigError::Invalid {
@@ -303,7 +314,7 @@ impl Config {
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
-        let sections::ScenarioSection { limits, fields, level: scenario_level, whole_building } =
+        let sections::ScenarioSection { limits, fields, level: scenario_level, whole_building, sender_levels } =
             raw.scenario.validate(&invalid)?;
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
@@ -311,6 +322,7 @@ impl Config {
         let method = predictor(&raw.predictor, raw.filter, &invalid)?;
         let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
         let mut node = raw.node.validate(method, objective, base, &invalid)?;
+        node.sender_levels = sender_levels;
         node.failover = raw.failover.validate(&invalid)?;
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;
         let record = raw.record.map(|r| r.validate(base, &invalid)).transpose()?;

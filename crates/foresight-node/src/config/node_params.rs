@@ -39,6 +39,9 @@ pub struct NodeParams {
     /// People's last interactions are kept here across restarts (`people_state_file`,
     /// `crate::people_state`); `None`: a restart forgets them.
     pub people_state_file: Option<PathBuf>,
+    /// `[scenario.sender_levels]`: a sensor's or robot's id → the level its messages are
+    /// on when they name none ([`foresight_wire::SiteLevels::with_senders`]).
+    pub sender_levels: std::collections::BTreeMap<String, String>,
 }
 
 /// When the node runs a belief round (beliefs, then placements).
@@ -99,6 +102,7 @@ impl Default for NodeParams {
             learning: None,
             failover: None,
             people_state_file: None,
+            sender_levels: Default::default(),
         }
     }
 }

@@ -123,6 +123,9 @@ pub(crate) struct RawScenario {
     pub(crate) level: Option<String>,
     /// "all": every level of the scenario's building (`Config::whole_building`).
     pub(crate) levels: Option<String>,
+    /// Sensor or robot id → the level its messages are on when they name none.
+    #[serde(default)]
+    pub(crate) sender_levels: std::collections::BTreeMap<String, String>,
 }
 impl Default for RawScenario {
     fn default() -> Self {
@@ -133,6 +136,7 @@ impl Default for RawScenario {
             max_objects: None,
             level: None,
             levels: None,
+            sender_levels: Default::default(),
         }
     }
 }

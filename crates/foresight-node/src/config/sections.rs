@@ -65,7 +65,22 @@ impl RawScenario {
                 ))
             }
         };
-        Ok(ScenarioSection { limits, fields, level: self.level.clone(), whole_building })
+        for (sender, level) in &self.sender_levels {
+            let chunk = |s: &str| !s.is_empty() && foresight_core::tracking::is_key_chunk(s);
+            if !chunk(sender) || !chunk(level) {
+                return Err(invalid(
+                    &format!("scenario.sender_levels.{sender}"),
+                    "a sensor's or robot's id and a level's name, each one key chunk, not empty".into(),
+                ));
+            }
+        }
+        Ok(ScenarioSection {
+            limits,
+            fields,
+            level: self.level.clone(),
+            whole_building,
+            sender_levels: self.sender_levels.clone(),
+        })
     }
 }
 
@@ -75,6 +90,7 @@ pub(super) struct ScenarioSection {
     pub(super) fields: FieldBuild,
     pub(super) level: Option<String>,
     pub(super) whole_building: bool,
+    pub(super) sender_levels: std::collections::BTreeMap<String, String>,
 }
 
 /// `predictor` (with `[filter]`, validated by [`FilterParams::validate`]).
@@ -124,6 +140,8 @@ impl RawNode {
             learning: None,
             failover: None,
             people_state_file: (!self.people_state_file.is_empty()).then(|| base.join(&self.people_state_file)),
+            // `[scenario.sender_levels]`, set by `Config::read`.
+            sender_levels: Default::default(),
         })
     }
 

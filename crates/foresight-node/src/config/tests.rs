@@ -458,3 +458,24 @@ fn the_live_views_level_is_a_level_name() {
     check_error("[foxglove]\nlevel = \"\"", "foxglove.level");
     check_error("[foxglove]\nlevel = \"a/b\"", "foxglove.level");
 }
+
+#[test]
+fn senders_are_put_on_levels_by_name_and_a_whole_buildings_must_exist() {
+    let c = parse("[scenario.sender_levels]\ncam-up = \"F1\"\nrobot_b = \"G\"").unwrap();
+    let want: std::collections::BTreeMap<String, String> =
+        [("cam-up", "F1"), ("robot_b", "G")].map(|(a, b)| (a.to_owned(), b.to_owned())).into();
+    assert_eq!(c.node.sender_levels, want);
+    check_error("[scenario.sender_levels]\n\"a/b\" = \"F1\"", "scenario.sender_levels.a/b");
+    check_error("[scenario.sender_levels]\ncam = \"\"", "scenario.sender_levels.cam");
+    // On a whole building a level it lacks is an error naming the sender's key; on one
+    // level, another name is a floor another predictor serves.
+    let dir = tempfile::tempdir().unwrap();
+    let root = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let path = dir.path().join("foresight.toml");
+    let text =
+        format!("[scenario]\ndir = \"{}\"\nlevels = \"all\"\n[scenario.sender_levels]\ncam = \"F7\"", root.display());
+    std::fs::write(&path, text).unwrap();
+    let whole = Config::from_file(&path).unwrap();
+    let e = whole.node_settings(Arc::new(whole.load_site().unwrap())).err().unwrap().to_string();
+    assert!(e.contains("scenario.sender_levels.cam") && e.contains("`F7`") && e.contains("`G`, `F1`"), "{e}");
+}

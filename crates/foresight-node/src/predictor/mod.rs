@@ -207,7 +207,7 @@ impl Predictor {
             Wiring { data_tx, control_tx, stats: stats.clone(), sightings, large_queued: large_queued.clone() };
         let (declarations, lead) =
             Declarations::declare(&session, &keys, settings.params.failover.as_ref(), wiring).await?;
-        let levels = SiteLevels::of_building(&settings.building);
+        let levels = SiteLevels::of_building(&settings.building).with_senders(&settings.params.sender_levels);
         let region_map = codec::encode(&region_map(&settings.site, &settings.building, &levels));
         info!(
             site = settings.site,
