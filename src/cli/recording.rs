@@ -44,8 +44,7 @@ fn header_for_building(config: &Config, config_toml: String) -> anyhow::Result<R
     let file = foresight::files::building::building_file(&source)
         .with_context(|| format!("{}: no building to record", source.display()))?;
     let model = config.load_options().model;
-    let header = foresight::recorder_tap::whole_building_header(&config.site, config_toml, &file, model.as_deref())?;
-    Ok(RecordingHeader { source: "foresight run".into(), ..header })
+    Ok(foresight::recorder_tap::whole_building_header(&config.site, config_toml, &file, model.as_deref())?)
 }
 
 /// What a recording of `foresight demo` carries: the demo's scenario with its own model

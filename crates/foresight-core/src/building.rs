@@ -404,14 +404,8 @@ impl Building {
     }
 
     /// [`Self::belief`] with other prior tables ([`Self::priors_for`]) and the likelihood
-    /// parameters of the person's level: for a one-level building, exactly
-    /// [`Scenario::belief_with`].
-    pub fn belief_with(&self, priors: &PriorTables, level: usize, pose: &Pose, last: Option<RegionId>) -> Belief {
-        let params = &self.levels[level].scenario.settings.likelihood;
-        self.belief_from(params, priors, pose, last, self.observe(level, pose))
-    }
-
-    /// The belief from observations already made ([`Self::observe`] at `pose`).
+    /// parameters of the person's level, from observations already made ([`Self::observe`]
+    /// at `pose`): for a one-level building, exactly [`Scenario::belief_with`].
     pub fn belief_observed(
         &self,
         priors: &PriorTables,

@@ -5,7 +5,7 @@ use crate::plan::{robot_id, Day, PersonAt, Segment};
 use crate::route::{Robot, Router};
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::geometry::{Aabb, Pose};
-use foresight_core::placement::{place_for_latency, ArrivalForecast, LatencySettings, TravelDistances};
+use foresight_core::placement::{place_for_latency, ArrivalForecast, LatencySettings, TravelDistances, NOWHERE};
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, RobotObs, Stamp};
 use foresight_engine::{placement_goals, Engine, EngineSettings, LatencyObjective, PlacementObjective};
@@ -186,8 +186,7 @@ pub fn run_service(day: &Day, service: &mut dyn Service) -> Outcome {
 /// observation, so no person to keep clear of).
 pub(crate) fn static_targets(day: &Day) -> Vec<Point2<f64>> {
     let prior = day.scenario.prior(None);
-    let nowhere = Point2::new(f64::INFINITY, f64::INFINITY);
-    let targets = day.scenario.place_probabilities(&[(nowhere, prior)], &day.robot_starts);
+    let targets = day.scenario.place_probabilities(&[(NOWHERE, prior)], &day.robot_starts);
     targets.into_iter().zip(&day.robot_starts).map(|(t, &start)| t.map_or(start, |t| t.target)).collect()
 }
 

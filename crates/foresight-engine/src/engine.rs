@@ -591,10 +591,10 @@ impl Engine {
                 score_walk(&mut state.walk, building, level, [configured, learned], &pose, last_region, fix.stamp)
             });
             let belief = match method {
-                BeliefMethod::Paper => match observed {
-                    Some(observations) => building.belief_observed(priors, level, &pose, last_region, observations),
-                    None => building.belief_with(priors, level, &pose, last_region),
-                },
+                BeliefMethod::Paper => {
+                    let observations = observed.unwrap_or_else(|| building.observe(level, &pose));
+                    building.belief_observed(priors, level, &pose, last_region, observations)
+                }
                 BeliefMethod::Filter(params) => {
                     let prior = || priors.prior(last_region).to_vec();
                     let filter =

@@ -14,28 +14,13 @@ use crate::engine::{EngineCounters, PersonState, PlacementOut};
 use crate::latency::LatencyObjective;
 use crate::robots::Robots;
 use foresight_core::belief::{Belief, RegionBelief};
-use foresight_core::building::Building;
-use foresight_core::placement::place_for_latency as latency_targets;
+use foresight_core::building::{Building, BuildingLevel};
+use foresight_core::placement::{place_for_latency as latency_targets, NOWHERE};
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Stamp, Tracker};
 use nalgebra::Point2;
 use std::borrow::Cow;
 use std::ops::Range;
-
-/// Where a person on another level stands for Eq. (9)'s exclusion disc on this level: off
-/// every map, so that no candidate is too near them (finite, so that the discs' hash grid
-/// still buckets them).
-const ELSEWHERE: Point2<f64> = Point2::new(1.0e12, 1.0e12);
-
-/// The robots placement may send: live, with a state, available; id, level and position.
-fn placeable(robots: &Robots) -> Vec<(&str, usize, Point2<f64>)> {
-    robots.iter().filter_map(|(id, r)| Some((id, r.level(), r.eligible()?))).collect()
-}
-
-/// The robots of `robots` on `level`: id and position.
-fn on_level_robots<'a>(robots: &[(&'a str, usize, Point2<f64>)], level: usize) -> Vec<(&'a str, Point2<f64>)> {
-    robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).collect()
-}
 
 /// One person as placement sees them: id, level, position, and the probability of each
 /// region of the building (building-wide ids) being where they need a robot next.
@@ -76,52 +61,47 @@ pub(crate) fn place<'a>(
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let people = placement_goals(building, tracker);
-    let robots = placeable(robots);
-    let mut out = Vec::with_capacity(robots.len());
-    if people.is_empty() || robots.is_empty() {
-        return out;
+    if people.is_empty() {
+        return Vec::new();
     }
-    for (level, floor) in building.levels().iter().enumerate() {
-        let here = on_level_robots(&robots, level);
-        if here.is_empty() {
-            continue;
-        }
-        let range = building.level_regions(level);
+    level_by_level(building, robots, counters, |at, counters| {
+        let range = building.level_regions(at.level);
         // People on this level, and those elsewhere with some chance of coming here.
         let inputs: Vec<(usize, Point2<f64>, &[f64])> = people
             .iter()
             .enumerate()
             .filter_map(|(i, p)| {
                 let q = &p.probabilities[range.clone()];
-                if p.level == level {
+                if p.level == at.level {
                     Some((i, p.position, q))
                 } else {
-                    q.iter().any(|&v| v > 0.0).then_some((i, ELSEWHERE, q))
+                    // Not on this map: they exclude no candidate.
+                    q.iter().any(|&v| v > 0.0).then_some((i, NOWHERE, q))
                 }
             })
             .collect();
         if inputs.is_empty() {
-            continue;
+            return Vec::new();
         }
         let goals: Vec<(Point2<f64>, &[f64])> = inputs.iter().map(|&(_, p, q)| (p, q)).collect();
-        let positions: Vec<Point2<f64>> = here.iter().map(|r| r.1).collect();
-        let targets = floor.scenario.place_probabilities(&goals, &positions);
-        for ((robot_id, _), target) in here.iter().zip(targets) {
+        let targets = at.floor.scenario.place_probabilities(&goals, at.positions);
+        let mut out = Vec::with_capacity(at.ids.len());
+        for (robot_id, target) in at.ids.iter().zip(targets) {
             match target {
                 Some(t) => out.push(PlacementOut {
                     robot_id,
                     stamp: now,
-                    level,
+                    level: at.level,
                     target: t.target,
                     expected_distance_m: t.expected_distance_m,
                     expected_latency_s: None,
-                    people: served(t.people.iter().map(|&j| &people[inputs[j].0]), level),
+                    people: served(t.people.iter().map(|&j| &people[inputs[j].0]), at.level),
                 }),
                 None => counters.placements_unassigned += 1,
             }
         }
-    }
-    finish(out, counters)
+        out
+    })
 }
 
 /// Placement by the latency objective (docs/method.md §5b) of every available live robot,
@@ -135,37 +115,63 @@ pub(crate) fn place_for_latency<'a>(
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
-    let robots = placeable(robots);
-    let mut out = Vec::with_capacity(robots.len());
-    if robots.is_empty() {
-        return out;
-    }
     let v = objective.placement.robot_speed_mps;
-    for (level, floor) in building.levels().iter().enumerate() {
-        let here = on_level_robots(&robots, level);
-        if here.is_empty() {
-            continue;
-        }
-        let range = building.level_regions(level);
+    level_by_level(building, robots, counters, |at, _| {
+        let range = building.level_regions(at.level);
         let (ids, forecasts): (Vec<&str>, Vec<_>) =
-            objective.forecasts(&floor.scenario, tracker, now, level, range).into_iter().unzip();
+            objective.forecasts(&at.floor.scenario, tracker, now, at.level, range).into_iter().unzip();
         if forecasts.is_empty() {
-            continue;
+            return Vec::new();
         }
-        let positions: Vec<Point2<f64>> = here.iter().map(|r| r.1).collect();
-        let targets = latency_targets(&forecasts, &positions, floor.scenario.as_ref(), &objective.placement);
-        out.extend(here.iter().zip(targets).map(|((robot_id, _), t)| PlacementOut {
-            robot_id,
-            stamp: now,
-            level,
-            target: t.target,
-            // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
-            expected_distance_m: t.expected_latency_s * v,
-            expected_latency_s: Some(t.expected_latency_s),
-            people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
-        }));
+        let targets = latency_targets(&forecasts, at.positions, at.floor.scenario.as_ref(), &objective.placement);
+        at.ids
+            .iter()
+            .zip(targets)
+            .map(|(robot_id, t)| PlacementOut {
+                robot_id,
+                stamp: now,
+                level: at.level,
+                target: t.target,
+                // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
+                expected_distance_m: t.expected_latency_s * v,
+                expected_latency_s: Some(t.expected_latency_s),
+                people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
+            })
+            .collect()
+    })
+}
+
+/// One level with available robots on it, as a placement round sees it.
+struct LevelRobots<'l, 'a> {
+    level: usize,
+    floor: &'l BuildingLevel,
+    /// The robots on it: ids, and positions in the same order.
+    ids: &'l [&'a str],
+    positions: &'l [Point2<f64>],
+}
+
+/// A round's placements: `place_level` of every level that has available robots, in
+/// robot-id order, counted.
+fn level_by_level<'a>(
+    building: &Building,
+    robots: &'a Robots,
+    counters: &mut EngineCounters,
+    mut place_level: impl FnMut(&LevelRobots<'_, 'a>, &mut EngineCounters) -> Vec<PlacementOut<'a>>,
+) -> Vec<PlacementOut<'a>> {
+    let robots: Vec<(&str, usize, Point2<f64>)> =
+        robots.iter().filter_map(|(id, r)| Some((id, r.level(), r.eligible()?))).collect();
+    let mut out = Vec::with_capacity(robots.len());
+    for (level, floor) in building.levels().iter().enumerate() {
+        let (ids, positions): (Vec<&str>, Vec<Point2<f64>>) =
+            robots.iter().filter(|r| r.1 == level).map(|r| (r.0, r.2)).unzip();
+        if !ids.is_empty() {
+            out.extend(place_level(&LevelRobots { level, floor, ids: &ids, positions: &positions }, counters));
+        }
     }
-    finish(out, counters)
+    // Levels were placed one after another.
+    out.sort_by(|a, b| a.robot_id.cmp(b.robot_id));
+    counters.placements += out.len() as u64;
+    out
 }
 
 /// The people a robot on `level` serves, as (id, position): those on its level first.
@@ -176,13 +182,6 @@ where
     let (mut here, elsewhere): (Vec<_>, Vec<_>) = people.partition(|p| p.level == level);
     here.extend(elsewhere);
     here.into_iter().map(|p| (p.person_id, p.position)).collect()
-}
-
-/// The round's placements in robot-id order (levels were placed one after another), counted.
-fn finish<'a>(mut out: Vec<PlacementOut<'a>>, counters: &mut EngineCounters) -> Vec<PlacementOut<'a>> {
-    out.sort_by(|a, b| a.robot_id.cmp(b.robot_id));
-    counters.placements += out.len() as u64;
-    out
 }
 
 /// A belief's share on the regions `range` of the building, as a belief over that level's

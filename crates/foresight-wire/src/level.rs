@@ -105,8 +105,8 @@ impl SiteLevels {
     /// `level` is the sender's configured level, if it has one (`None` when that is
     /// another level than the site's).
     pub fn index_for(&self, level: &str, sender: &str) -> Option<usize> {
-        match (level, self.1.get(sender)) {
-            ("", Some((_, index))) => *index,
+        match level {
+            "" => self.1.get(sender).map_or(Some(0), |(_, index)| *index),
             _ => self.index_of(level),
         }
     }

@@ -213,7 +213,7 @@ fn robots(ids: &[String], tables: Vec<RawRobot>) -> Result<Vec<Ros2Robot>, Ros2C
             robot.available_topic = Some(topic(key("available_topic"), &t)?);
         }
         if let Some(level) = r.level {
-            if level.is_empty() || !foresight_core::tracking::is_key_chunk(&level) {
+            if !foresight_core::tracking::is_key_chunk(&level) {
                 return Err(invalid(key("level"), format!("`{level}` is not a level name (one key chunk, not empty)")));
             }
             robot.level = Some(level);

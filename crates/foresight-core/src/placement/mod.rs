@@ -43,8 +43,13 @@ impl Default for PlacementSettings {
 /// much of the person's probability.
 pub(crate) const SERVES_MASS: f64 = 0.2;
 
+/// Where a person stands who is on no candidate's map (a prior with no observation, a
+/// person on another building level): no candidate is too near them.
+pub const NOWHERE: Point2<f64> = Point2::new(f64::INFINITY, f64::INFINITY);
+
 /// One person's predicted goals: position, and (goal index, probability) pairs; goal
-/// indices refer to the distance function's goals (the regions).
+/// indices refer to the distance function's goals (the regions). A position that is not
+/// finite ([`NOWHERE`]) excludes no candidate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PersonGoals {
     pub position: Point2<f64>,
@@ -177,16 +182,15 @@ pub(crate) fn place_robots_with(
 /// People are bucketed in a hash grid of `radius` cells, so a candidate is checked against
 /// the people of the 3 × 3 buckets around it only (anyone within `radius` is there), not
 /// against everyone: 1000 people × 13,745 candidates was a tenth of a placement round.
+/// A person who is nowhere on the map (a position that is not finite) excludes nothing.
 fn admissible_candidates(candidates: &[Point2<f64>], people: &[PersonGoals], radius: f64) -> Vec<usize> {
     let clear = |c: &Point2<f64>, p: &PersonGoals| nalgebra::distance(c, &p.position) >= radius;
     let bucket = |p: &Point2<f64>| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
-    if !(radius > 0.0 && radius.is_finite())
-        || people.iter().any(|p| !(p.position.x.is_finite() && p.position.y.is_finite()))
-    {
+    if !(radius > 0.0 && radius.is_finite()) {
         return (0..candidates.len()).filter(|&c| people.iter().all(|p| clear(&candidates[c], p))).collect();
     }
     let mut grid: std::collections::HashMap<(i64, i64), Vec<&PersonGoals>> = Default::default();
-    for p in people {
+    for p in people.iter().filter(|p| p.position.x.is_finite() && p.position.y.is_finite()) {
         grid.entry(bucket(&p.position)).or_default().push(p);
     }
     (0..candidates.len())

@@ -66,8 +66,7 @@ impl RawScenario {
             }
         };
         for (sender, level) in &self.sender_levels {
-            let chunk = |s: &str| !s.is_empty() && foresight_core::tracking::is_key_chunk(s);
-            if !chunk(sender) || !chunk(level) {
+            if ![sender, level].into_iter().all(|s| foresight_core::tracking::is_key_chunk(s)) {
                 return Err(invalid(
                     &format!("scenario.sender_levels.{sender}"),
                     "a sensor's or robot's id and a level's name, each one key chunk, not empty".into(),
@@ -245,7 +244,7 @@ impl RawFoxglove {
     /// `[foxglove]`: where the live view listens, and the level it shows of a whole
     /// building (`level`, by name; checked against the building when the view starts).
     pub(super) fn validate(self, invalid: Invalid<'_>) -> Result<(String, Option<String>), ConfigError> {
-        if self.level.as_deref().is_some_and(|l| l.is_empty() || !foresight_core::tracking::is_key_chunk(l)) {
+        if self.level.as_deref().is_some_and(|l| !foresight_core::tracking::is_key_chunk(l)) {
             return Err(invalid("foxglove.level", "must be a level's name (one key chunk, not empty)".into()));
         }
         if is_host_port(&self.listen) {
