@@ -299,14 +299,16 @@ async fn one_node_serves_every_level_and_a_person_who_takes_the_lift_keeps_one_b
     let upstairs: f64 = g.regions.iter().filter(|r| r.region_id as usize >= per_level).map(|r| r.probability).sum();
     assert!(upstairs > 0.0 && upstairs < 1.0, "{upstairs}");
 
+    // Away from F1's lift, beyond the hand-over's 2 m: however long the steps below take on
+    // a loaded machine, `p` is never the one who left by the lift.
     for step in 0..4 {
-        let pose = Pose::new(5.5 + 0.3 * f64::from(step), 5.0, 0.0);
+        let pose = Pose::new(5.5 + 0.6 * f64::from(step), 5.0, 0.0);
         put(&client, k.detections("cam-f1"), &on_level(detection("p", now(), pose), "F1")).await;
         tokio::time::sleep(Duration::from_millis(30)).await;
     }
     // An input on a level the building lacks is counted, not admitted.
     put(&client, k.detections("cam-b"), &on_level(detection("q", now(), Pose::new(4.0, 5.0, 0.0)), "B1")).await;
-    let on_f1 = |b: &proto::GoalBelief| b.level == "F1" && b.person_pose.is_some_and(|p| (p.x - 6.4).abs() < 1e-6);
+    let on_f1 = |b: &proto::GoalBelief| b.level == "F1" && b.person_pose.is_some_and(|p| (p.x - 7.3).abs() < 1e-6);
     belief_seen(&beliefs, &mut seen, "the belief on F1 at the last pose", on_f1).await;
     assert!(seen.iter().all(|b| b.person_id == "p"), "no belief for the person on B1");
     let s = counters(&stats, "every input in", |s| s.detections.received == 9).await;
