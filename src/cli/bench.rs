@@ -43,6 +43,9 @@ pub enum Part {
     /// Not part of "all": the scale floor built twice (4 KiB and huge pages, ~2 × 3.3 GB)
     /// and the belief update timed on both in one run.
     Pages,
+    /// Not part of "all": the scale floor built twice (fields in 16 bits and in bytes,
+    /// ~3.3 + 1.7 GB) and the belief update timed on both in one run.
+    Storage,
     /// Not part of "all": three levels of part 2's floor joined by two lifts (~4 GB): start-up
     /// to the first building-wide belief, the memory the building adds, a belief across
     /// levels against one on a level.
@@ -220,7 +223,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let sz = sizes(args.quick, args.side);
     let machine = machine();
     eprintln!("machine: {machine}");
-    let want = |p: Part| (args.part.is_empty() && !matches!(p, Part::Pages | Part::Levels)) || args.part.contains(&p);
+    let want = |p: Part| {
+        (args.part.is_empty() && !matches!(p, Part::Pages | Part::Storage | Part::Levels)) || args.part.contains(&p)
+    };
     let demo = Demo::default();
     let mut doc = json!({ "machine": machine, "quick": args.quick });
     let lengths_agree = core_parts(&sz, &want, &demo, &mut doc)?;
@@ -233,7 +238,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => println!("{text}"),
     }
     if !same_beliefs {
-        anyhow::bail!("the beliefs differ between 4 KiB and huge pages (see the JSON)");
+        anyhow::bail!("the beliefs differ between 4 KiB and huge pages, or 16-bit and byte storage (see the JSON)");
     }
     if !lengths_agree {
         anyhow::bail!("distance fields and A* disagree on a path length (see the JSON)");
@@ -284,8 +289,8 @@ fn core_parts(
         if want(Part::Build) { Some(build::bench_field_build(name, spec, sz.build_runs, &probes())?) } else { None };
     if let Some(fb) = &fb {
         eprintln!(
-        "field build    {name:>18}  {:>4} regions  {} free cells  {:.2} s (median of {}; CPU {:.2} s)  {:.3} B/free cell/region held, RSS growth {:?} B/free cell/region, {} wide fields",
-        fb.regions, fb.free_cells, fb.seconds, fb.runs, fb.cpu_seconds.unwrap_or(f64::NAN), fb.bytes_per_free_cell_per_region, fb.rss_bytes_per_free_cell_per_region, fb.wide_fields
+        "field build    {name:>18}  {:>4} regions  {} free cells  {:.2} s (median of {}; CPU {:.2} s)  {:.3} B/free cell/region held, RSS growth {:?} B/free cell/region, {} byte and {} wide fields",
+        fb.regions, fb.free_cells, fb.seconds, fb.runs, fb.cpu_seconds.unwrap_or(f64::NAN), fb.bytes_per_free_cell_per_region, fb.rss_bytes_per_free_cell_per_region, fb.byte_fields, fb.wide_fields
     );
     }
 
@@ -408,8 +413,9 @@ fn service_parts(
     Ok(())
 }
 
-/// The parts run only when named: huge pages, and a building of three levels. Returns
-/// whether the beliefs were the same with and without huge pages.
+/// The parts run only when named: huge pages, byte storage, and a building of three
+/// levels. Returns whether the beliefs were the same with and without huge pages, and
+/// with and without byte storage.
 fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) -> anyhow::Result<bool> {
     let pages = if args.part.contains(&Part::Pages) {
         let (name, spec) = &sz.scale;
@@ -418,6 +424,21 @@ fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) ->
         eprintln!(
             "pages          {name}  {} regions  {} beliefs per round: 4 KiB pages {:.1} ms, huge pages {:.1} ms (median of {}), ratio {:.2}; builds {:.1} s / {:.1} s; same beliefs: {}",
             r.regions, r.poses, r.small_pages_ms, r.huge_pages_ms, r.rounds, r.ratio, r.small_pages_build_s, r.huge_pages_build_s, r.same_beliefs
+        );
+        Some(r)
+    } else {
+        None
+    };
+
+    let storage = if args.part.contains(&Part::Storage) {
+        let (name, spec) = &sz.scale;
+        let r = foresight::bench::pages::bench_storage(name, spec, sz.scale_people, 10, |what| {
+            eprintln!("storage: {what}")
+        })?;
+        eprintln!(
+            "storage        {name}  {} regions  {} beliefs per round: 16 bits {:.1} ms, bytes {:.1} ms (median of {}), ratio {:.2}; builds {:.1} s / {:.1} s; {:.3} / {:.3} B per free cell per region ({} byte fields); same beliefs: {}",
+            r.regions, r.poses, r.narrow_ms, r.byte_ms, r.rounds, r.ratio, r.narrow_build_s, r.byte_build_s,
+            r.narrow_bytes_per_free_cell_per_region, r.byte_bytes_per_free_cell_per_region, r.byte_fields, r.same_beliefs
         );
         Some(r)
     } else {
@@ -437,6 +458,7 @@ fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) ->
     };
 
     doc["pages"] = json!(pages);
+    doc["storage"] = json!(storage);
     doc["levels"] = json!(levels);
-    Ok(pages.as_ref().is_none_or(|p| p.same_beliefs))
+    Ok(pages.as_ref().is_none_or(|p| p.same_beliefs) && storage.as_ref().is_none_or(|s| s.same_beliefs))
 }

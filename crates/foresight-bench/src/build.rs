@@ -48,6 +48,7 @@ pub fn bench_field_build(
                 cpu_seconds: None,
                 runs: 0,
                 bytes_per_free_cell_per_region: bytes as f64 / denom,
+                byte_fields: fields.iter().filter(|f| f.is_byte()).count(),
                 wide_fields: fields.iter().filter(|f| f.is_wide()).count(),
                 rss_bytes_per_free_cell_per_region: before.zip(after).map(|(b, a)| a.saturating_sub(b) as f64 / denom),
                 rss_mb_after: after.map(|a| a as f64 / 1e6),

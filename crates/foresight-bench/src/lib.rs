@@ -95,6 +95,8 @@ pub struct FieldBuildReport {
     pub runs: usize,
     /// Bytes the fields hold / (free cells × regions).
     pub bytes_per_free_cell_per_region: f64,
+    /// Fields stored in a byte per free cell (their unit is `resolution / 16` or coarser).
+    pub byte_fields: usize,
     /// Fields that needed the wide (u32) storage.
     pub wide_fields: usize,
     /// Resident set size growth over building, bytes / (free cells × regions); `None`

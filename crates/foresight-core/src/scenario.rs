@@ -342,15 +342,18 @@ impl Scenario {
     /// [`Self::observe_fields`] from a known start cell, in two passes: every L first,
     /// then the look-ahead walks, in lockstep ([`DistanceField::lookahead_cells`]). On a
     /// large site each field's first read is a cache miss (hundreds of fields of megabytes
-    /// each); one loop of independent loads keeps many of them in flight at once, where
-    /// reading L at the start of each walk would wait for them one after another. Δa is 0
-    /// at the goal (L = 0).
+    /// each); a loop of prefetches, then one of independent loads, keeps many of them in
+    /// flight at once, where reading L at the start of each walk would wait for them one
+    /// after another. Δa is 0 at the goal (L = 0).
     fn observe_from(
         &self,
         pose: &Pose,
         start: Cell,
         fields: &[Option<&DistanceField>],
     ) -> Vec<Option<PathObservation>> {
+        if let Some(i) = self.index.get(start) {
+            fields.iter().flatten().for_each(|f| f.prefetch_at(&self.index, i));
+        }
         let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
         if self.settings.heading == HeadingTerm::SightRing {
             return self.observe_by_ring(pose, start, fields, &lengths);

@@ -8,8 +8,8 @@ use super::super::pages::PageBuffer;
 /// for walls and furniture; and holds each free cell's legal moves (bit `i` = `MOVES[i]`,
 /// corner rule applied) so that searches need no bounds or corner tests, and which cells
 /// are open (`OPEN_OFFSETS`). Shared by all fields of a scenario: computed once, 6 bytes
-/// and a bit per grid cell and 8 bytes per free cell (with the search's own numbering,
-/// `SearchLayout`).
+/// and a bit per grid cell and 12 bytes per free cell (with the search's own numbering,
+/// `SearchLayout`, and the blocks of the byte storage).
 ///
 /// Free cells are numbered tile by tile (`TILE` × `TILE` cells, row-major inside a
 /// tile and over the tiles), not row by row. A look-ahead walk (the hot loop of a belief
@@ -31,7 +31,17 @@ pub struct FreeIndex {
     pub(super) open: Vec<u64>,
     /// The field search's own numbering of the cells (see [`SearchLayout`]).
     pub(super) search: SearchLayout,
+    /// The block of [`BLOCK`] × [`BLOCK`] grid cells that each free cell is in, by free
+    /// index: blocks with a free cell numbered densely, in free-index order (the bases of
+    /// the byte storage, `storage::ByteStorage`).
+    pub(super) block_of_free: Vec<u32>,
+    /// How many blocks hold a free cell.
+    pub(super) blocks: usize,
 }
+
+/// Side of the square blocks of the byte storage (`storage::ByteStorage`): 8 × 8 cells,
+/// whose lengths span less than 256 units of `resolution / 16` on open floor.
+pub(super) const BLOCK: usize = 8;
 
 /// The numbering of the grid that the field search works in: blocks of 4 × 2 cells, one
 /// 64-byte cache line of `f64` distances each, row-major over the blocks.
@@ -101,6 +111,27 @@ impl SearchLayout {
 }
 
 pub(super) const NOT_FREE: u32 = u32::MAX;
+
+/// The [`BLOCK`]-square block of each of `free_cells` (grid cells of a `width` × `height`
+/// grid), blocks numbered in order of their first free cell; and how many there are.
+fn number_blocks(width: usize, height: usize, free_cells: &[u32]) -> (Vec<u32>, usize) {
+    let per_row = width.div_ceil(BLOCK);
+    let mut number = vec![NOT_FREE; per_row * height.div_ceil(BLOCK)];
+    let mut blocks = 0;
+    let of_free = free_cells
+        .iter()
+        .map(|&c| {
+            let (col, row) = (c as usize % width, c as usize / width);
+            let slot = &mut number[row / BLOCK * per_row + col / BLOCK];
+            if *slot == NOT_FREE {
+                *slot = blocks;
+                blocks += 1;
+            }
+            *slot
+        })
+        .collect();
+    (of_free, blocks as usize)
+}
 
 /// Free-number offsets of the eight neighbours, in [`MOVES`] order, of a cell whose three
 /// rows are free inside one [`TILE`]-wide tile: there the free cells are numbered
@@ -175,7 +206,8 @@ impl FreeIndex {
             open[c / 64] |= u64::from(is_open) << (c % 64);
         }
         let search = SearchLayout::new(grid.width(), grid.height(), &moves, &cells);
-        Self { compact, cells, moves, deltas, open, search }
+        let (block_of_free, blocks) = number_blocks(grid.width(), grid.height(), &cells);
+        Self { compact, cells, moves, deltas, open, search, block_of_free, blocks }
     }
     pub fn get(&self, c: Cell) -> Option<usize> {
         let i = self.compact[c];
@@ -183,6 +215,13 @@ impl FreeIndex {
     }
     pub fn free_count(&self) -> usize {
         self.cells.len()
+    }
+
+    /// Where free cell `i` is in its [`BLOCK`]-square block: row-major, 0 to 63.
+    pub(super) fn position_in_block(&self, i: usize) -> usize {
+        let c = self.cells[i] as usize;
+        let (col, row) = (c % self.search.width, c / self.search.width);
+        row % BLOCK * BLOCK + col % BLOCK
     }
 
     /// The tables as plain slices, borrowed once per walk or search rather than per

@@ -6,14 +6,19 @@
 //! the goal: one Dijkstra from the goal answers every start cell. [`super::astar`] is the
 //! per-query reference these fields are tested against.
 //!
-//! # Storage: 16-bit fixed point, checked, with a 32-bit fallback
+//! # Storage: fixed point in 16 bits, or in a byte against a base per block, checked, with a 32-bit fallback
 //!
 //! A building-scale site holds hundreds of fields over millions of free cells (10,000 m²
 //! at 0.05 m ≈ 3.2 M free cells; 200 regions), so the bytes per free cell per field decide
 //! whether the site fits in memory. A field stores, per free cell only, the path length in
-//! units of `resolution / K`, `K = 2^k`, as a `u16`; `k` is chosen per field as the largest
-//! in [`MIN_SCALE_BITS`]..=[`MAX_SCALE_BITS`] for which the field's longest finite path
-//! fits below the `u16::MAX` "unreachable" marker. A field whose range does not fit even
+//! units of `resolution / K`, `K = 2^k`; `k` is chosen per field as the largest in
+//! [`MIN_SCALE_BITS`]..=[`MAX_SCALE_BITS`] for which the field's longest finite path fits
+//! below the `u16::MAX` "unreachable" marker. Where that unit is `resolution / 16` or
+//! coarser (paths longer than 2,047 cells, 102 m at 0.05 m: the large floors, where memory
+//! counts), the units are held in a byte per free cell: the low byte of each cell's units
+//! and one 16-bit base per 8 × 8 block of cells (`storage::ByteStorage`), about 1.04 bytes
+//! a free cell on the benchmark's floor, every value the one 16 bits would hold. Otherwise
+//! they are a `u16` per free cell. A field whose range does not fit even
 //! at `K = 2^MIN_SCALE_BITS` (longer than 8191 cells, 409 m at 0.05 m) is stored as `u32`
 //! instead: values are never wrapped or clamped.
 //! The values are a `PageBuffer`: in transparent huge pages where the kernel gives them,
@@ -38,9 +43,11 @@
 //! # Layout
 //! - `index`: the free-cell numbering and move tables ([`FreeIndex`]).
 //! - `search`: the two-queue Dijkstra that builds a field.
-//! - `storage`: fixed-point storage and rounding.
+//! - `storage`: fixed-point storage (16 bits, bytes against block bases, 32 bits) and rounding.
 //! - `walk`: following a field, and the lockstep look-ahead walks.
 
+#[cfg(test)]
+mod exact_tests;
 mod index;
 mod search;
 mod storage;
@@ -55,12 +62,22 @@ use crate::grid::{Cell, OccupancyGrid};
 use index::Tables;
 use nalgebra::Point2;
 use search::{dijkstra_cells, Scratch, SCRATCH};
-use storage::{quantised, Storage, Stored, NARROW_UNREACHABLE, WIDE_UNREACHABLE};
+use storage::{quantise, quantised, ByteStorage, Storage, BYTE_MAX_BITS, NARROW_UNREACHABLE, WIDE_UNREACHABLE};
 use walk::{best_move_in, move_costs, prefetch, Walker};
 
 /// Smallest and largest `k` of the fixed-point unit `resolution / 2^k` (see module docs).
 pub const MIN_SCALE_BITS: u32 = 3;
 pub const MAX_SCALE_BITS: u32 = 12;
+
+/// Whether fields built from now on may be stored in bytes (the default) or always in
+/// 16 bits or more (see the module docs). Process-wide, like
+/// [`crate::pages::set_huge_pages`]: for the benchmark that compares the two storages in
+/// one run; the values are the same either way.
+pub fn set_byte_storage(enabled: bool) {
+    BYTE_STORAGE.store(enabled, std::sync::atomic::Ordering::Relaxed);
+}
+
+static BYTE_STORAGE: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
 
 /// How many free cells ahead the gather that ends a search prefetches a distance.
 const GATHER_AHEAD: usize = 32;
@@ -112,6 +129,11 @@ impl DistanceField {
         });
         let narrow_bits = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| fits(b, u32::from(NARROW_UNREACHABLE)));
         let (bits, storage) = match narrow_bits {
+            Some(bits) if bits <= BYTE_MAX_BITS && BYTE_STORAGE.load(std::sync::atomic::Ordering::Relaxed) => {
+                let k = f64::from(1u32 << bits);
+                let values = free_values.map(|d| quantise(d, k, NARROW_UNREACHABLE));
+                (bits, Storage::Byte(ByteStorage::new(values, index, &mut scratch.units)))
+            }
             Some(bits) => {
                 let k = f64::from(1u32 << bits);
                 (bits, Storage::Narrow(quantised(free_values, index.cells.len(), k, NARROW_UNREACHABLE)))
@@ -134,17 +156,30 @@ impl DistanceField {
     }
 
     /// The stored length of free cell number `i`, in units; `None` when unreachable.
-    fn units(&self, i: usize) -> Option<u32> {
+    fn units(&self, index: &FreeIndex, i: usize) -> Option<u32> {
+        let reachable = |u: u32, unreachable: u32| Some(u).filter(|&u| u != unreachable);
         match &self.storage {
-            Storage::Narrow(v) => v[i].reachable(),
-            Storage::Wide(v) => v[i].reachable(),
+            Storage::Narrow(v) => reachable(u32::from(v[i]), u32::from(NARROW_UNREACHABLE)),
+            Storage::Wide(v) => reachable(v[i], WIDE_UNREACHABLE),
+            Storage::Byte(v) => v.units(index, i),
         }
     }
 
     /// Path length L in metres from `c` to the goal; `None` when `c` is blocked or the goal
     /// is unreachable from it. Within [`Self::tolerance_m`] of the exact path cost.
     pub fn distance(&self, index: &FreeIndex, c: Cell) -> Option<f64> {
-        self.units(index.get(c)?).map(|u| f64::from(u) * self.unit_m)
+        self.units(index, index.get(c)?).map(|u| f64::from(u) * self.unit_m)
+    }
+
+    /// Hints the CPU to load what [`Self::distance`] at free cell `i` reads: a pass of
+    /// these over many fields before reading them keeps all their cache misses in flight
+    /// at once (a byte field's read is two: its cell's byte and its block's base).
+    pub(crate) fn prefetch_at(&self, index: &FreeIndex, i: usize) {
+        match &self.storage {
+            Storage::Narrow(v) => prefetch(v, i),
+            Storage::Wide(v) => prefetch(v, i),
+            Storage::Byte(v) => v.prefetch(index, i),
+        }
     }
 
     /// The next cell on a shortest path from `c` to the goal: the neighbour minimising
@@ -152,20 +187,22 @@ impl DistanceField {
     /// or when unreachable. Uses the grid's move table in `index`.
     pub fn next_step(&self, index: &FreeIndex, c: Cell) -> Option<Cell> {
         // Zero stored units only at a goal cell: one cell costs at least one unit per cell.
-        if c == self.goal || self.units(index.get(c)?)? == 0 {
+        let here = self.units(index, index.get(c)?)?;
+        if c == self.goal || here == 0 {
             return None;
         }
-        self.best_move(index.tables(), c).map(|(n, _, _)| n)
+        self.best_move(index.tables(), c, here).map(|(n, _, _)| n)
     }
 
-    /// The neighbour of free cell `c` (reachable) minimising move cost + stored remainder
-    /// (first in move order on ties), with its move index and stored units
+    /// The neighbour of free cell `c` (reachable, `here` units) minimising move cost +
+    /// stored remainder (first in move order on ties), with its move index and stored units
     /// ([`best_move_in`]). Illegal moves are skipped rather than evaluated with float
     /// selects: evaluating all eight is about 25 % slower on the demo building.
-    fn best_move(&self, tables: Tables, c: Cell) -> Option<(Cell, usize, u32)> {
+    fn best_move(&self, tables: Tables, c: Cell, here: u32) -> Option<(Cell, usize, u32)> {
         match &self.storage {
-            Storage::Narrow(v) => best_move_in(v, self.move_costs, tables, c),
-            Storage::Wide(v) => best_move_in(v, self.move_costs, tables, c),
+            Storage::Narrow(v) => best_move_in(v, self.move_costs, tables, c, here),
+            Storage::Wide(v) => best_move_in(v, self.move_costs, tables, c, here),
+            Storage::Byte(v) => best_move_in(v.low(), self.move_costs, tables, c, here),
         }
     }
 
@@ -226,8 +263,12 @@ impl DistanceField {
             steps: [grid.resolution(), grid.resolution() * std::f64::consts::SQRT_2],
             lookahead,
         };
-        let (wide, narrow): (Vec<usize>, Vec<usize>) = (0..walks.len()).partition(|&k| walks[k].0.is_wide());
+        let of_kind = |kind: fn(&Storage) -> bool| (0..walks.len()).filter(|&k| kind(&walks[k].0.storage)).collect();
+        let narrow: Vec<usize> = of_kind(|s| matches!(s, Storage::Narrow(_)));
+        let bytes: Vec<usize> = of_kind(|s| matches!(s, Storage::Byte(_)));
+        let wide: Vec<usize> = of_kind(|s| matches!(s, Storage::Wide(_)));
         walker.run::<u16>(walks, &narrow, &mut out);
+        walker.run::<u8>(walks, &bytes, &mut out);
         walker.run::<u32>(walks, &wide, &mut out);
         out
     }
@@ -243,11 +284,18 @@ impl DistanceField {
         matches!(self.storage, Storage::Wide(_))
     }
 
+    /// Whether this field is stored in a byte per free cell (its unit is
+    /// `resolution / 16` or coarser: module docs).
+    pub fn is_byte(&self) -> bool {
+        matches!(self.storage, Storage::Byte(_))
+    }
+
     /// Bytes held by this field (for the memory figures of the benchmarks).
     pub fn heap_bytes(&self) -> usize {
         match &self.storage {
             Storage::Narrow(v) => std::mem::size_of_val(&**v),
             Storage::Wide(v) => std::mem::size_of_val(&**v),
+            Storage::Byte(v) => v.heap_bytes(),
         }
     }
 }

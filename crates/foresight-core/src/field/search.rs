@@ -38,8 +38,10 @@ use crate::pages::PageBuffer;
 const AHEAD: usize = 16;
 
 /// The search's working memory, kept per thread and reused from one field to the next:
-/// allocating (and page-faulting) its ~50 MB (distances and queues) afresh per field on a
-/// 10,000 m² floor cost more than clearing it.
+/// allocating (and page-faulting) its ~70 MB (distances, queues, units) afresh per field
+/// on a 10,000 m² floor cost more than clearing it. All of it is `PageBuffer`s, mapped
+/// apart from the heap, so that it goes back to the system when the thread ends: in the
+/// heap, a build thread's arena kept it resident after the build.
 #[derive(Default)]
 pub(super) struct Scratch {
     pub(super) dist: PageBuffer<f64>,
@@ -48,7 +50,9 @@ pub(super) struct Scratch {
     /// not fill 32 MB first. False until a first fill, and while a search runs.
     pub(super) clean: bool,
     /// The two FIFO queues of [`dijkstra_cells`], one after the other.
-    pub(super) queues: Vec<u32>,
+    pub(super) queues: PageBuffer<u32>,
+    /// A field's units in 16 bits, by free index, on the way to its byte storage.
+    pub(super) units: PageBuffer<u16>,
 }
 
 thread_local! {
@@ -82,7 +86,7 @@ pub(super) fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut 
     // and `nd < dist[n]` is false for it, so a settled cell is never lowered again. The
     // slot past the cells is the queues' sentinel: +∞ for ever (no move leads to it).
     let sentinel = cells as u32;
-    let Scratch { dist, clean, queues } = scratch;
+    let Scratch { dist, clean, queues, .. } = scratch;
     if dist.len() != cells + 1 {
         *dist = PageBuffer::filled(cells + 1, f64::INFINITY);
     } else if !*clean {
@@ -98,7 +102,7 @@ pub(super) fn dijkstra_cells(index: &FreeIndex, sources: &[Cell], scratch: &mut 
     // pages, committed as far as the queues reach, kept for the next search.
     let room = cells + sources.len() + 1;
     if queues.len() < 2 * room {
-        *queues = vec![0; 2 * room];
+        *queues = PageBuffer::filled(2 * room, 0);
     }
     let queues: &mut [u32] = &mut queues[..2 * room];
     let deltas = &layout.deltas;

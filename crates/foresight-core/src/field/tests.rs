@@ -15,7 +15,7 @@ fn walled(sides: std::ops::Range<usize>, walls: f64) -> impl Strategy<Value = (u
     })
 }
 
-fn random_grid(w: usize, h: usize, walls: &[bool]) -> OccupancyGrid {
+pub(super) fn random_grid(w: usize, h: usize, walls: &[bool]) -> OccupancyGrid {
     let states: Vec<CellState> = walls.iter().map(|&b| if b { CellState::Occupied } else { CellState::Free }).collect();
     OccupancyGrid::new(w, h, 0.05, Point2::new(-1.0, 2.0), &states, 0.0).unwrap()
 }
@@ -209,7 +209,7 @@ fn free_cells_are_numbered_tile_by_tile_once_each() {
 
 /// The neighbour [`DistanceField::next_step`] must pick, computed independently: the
 /// grid's own legal moves and [`DistanceField::distance`] in metres, compared as floats.
-fn reference_next_step(grid: &OccupancyGrid, index: &FreeIndex, f: &DistanceField, c: Cell) -> Option<Cell> {
+pub(super) fn reference_next_step(grid: &OccupancyGrid, index: &FreeIndex, f: &DistanceField, c: Cell) -> Option<Cell> {
     if f.distance(index, c)? == 0.0 {
         return None;
     }
@@ -331,15 +331,19 @@ fn rounded_is_round_without_the_call() {
 }
 
 #[test]
-fn one_batch_walks_wide_and_narrow_fields_alike() {
-    // A 9000 × 3 corridor: fields whose goal is at an end need 32 bits, the one in
-    // the middle fits 16; the middle row is mostly open cells.
+fn one_batch_walks_wide_narrow_and_byte_fields_alike() {
+    // A 9000 × 3 corridor: fields whose goal is at an end need 32 bits, the one in the
+    // middle fits 16 at K = 8 (bytes), the one of goals every 1,500 cells at K = 64
+    // (16 bits); the middle row is mostly open cells.
     let (w, h) = (9000, 3);
     let grid = random_grid(w, h, &vec![false; w * h]);
     let index = FreeIndex::new(&grid);
-    let fields: Vec<DistanceField> =
+    let spread: Vec<Cell> = (0..6).map(|k| w + 750 + 1500 * k).collect();
+    let mut fields: Vec<DistanceField> =
         [w, w + 4500, 2 * w - 1].iter().map(|&g| DistanceField::compute(&grid, &index, g)).collect();
-    assert_eq!(fields.iter().map(DistanceField::is_wide).collect::<Vec<_>>(), [true, false, true]);
+    fields.push(DistanceField::compute_from(&grid, &index, &spread));
+    assert_eq!(fields.iter().map(DistanceField::is_wide).collect::<Vec<_>>(), [true, false, true, false]);
+    assert_eq!(fields.iter().map(DistanceField::is_byte).collect::<Vec<_>>(), [false, true, false, false]);
     let starts = [w + 10, 2 * w + 3000, 4499, w + 8990];
     let walks: Vec<(&DistanceField, Cell)> = starts.iter().flat_map(|&s| fields.iter().map(move |f| (f, s))).collect();
     for lookahead in [0.3, 1.0] {
@@ -432,201 +436,4 @@ fn walls_make_cells_unreachable() {
     let field = DistanceField::compute(&grid, &index, 2);
     assert_eq!(field.distance(&index, 0), None);
     assert_eq!(field.distance(&index, 1), None);
-}
-
-/// A path length `straight + diagonal·√2` in cells, compared exactly: no float anywhere.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Exact {
-    straight: u64,
-    diagonal: u64,
-}
-
-impl Exact {
-    /// The sign of `a + b·√2` for integers `a`, `b`, decided on squares.
-    fn sign(a: i128, b: i128) -> std::cmp::Ordering {
-        use std::cmp::Ordering::*;
-        match (a.cmp(&0), b.cmp(&0)) {
-            (Equal, o) | (o, Equal) => o,
-            (Greater, Greater) => Greater,
-            (Less, Less) => Less,
-            // Opposite signs: |a| against |b|·√2.
-            (Greater, Less) => (a * a).cmp(&(2 * b * b)),
-            (Less, Greater) => (2 * b * b).cmp(&(a * a)),
-        }
-    }
-
-    /// The length in units of `1 / 2^bits` cells, rounded to the nearest (halves up, as
-    /// [`rounded`]; a half is never hit, √2 being irrational): `k·s + round(k·d·√2)`,
-    /// where `round(x) = ⌊(⌊2x⌋ + 1) / 2⌋` and `⌊2x⌋ = isqrt(8·k²·d²)`.
-    fn units(self, bits: u32) -> u64 {
-        let k = 1u128 << bits;
-        let d = u128::from(self.diagonal);
-        let twice = (8 * k * k * d * d).isqrt();
-        (k * u128::from(self.straight) + twice.div_ceil(2)) as u64
-    }
-}
-
-impl Ord for Exact {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        Exact::sign(self.straight as i128 - other.straight as i128, self.diagonal as i128 - other.diagonal as i128)
-    }
-}
-
-impl PartialOrd for Exact {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-/// Every free cell's exact shortest length to the nearest of `sources` (by free index),
-/// from a textbook Dijkstra with a binary heap over the grid's own moves
-/// ([`OccupancyGrid::neighbors`]), in exact arithmetic.
-fn exact_lengths(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell]) -> Vec<Option<Exact>> {
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-    let mut best: Vec<Option<Exact>> = vec![None; grid.len()];
-    let mut heap = BinaryHeap::new();
-    for &g in sources {
-        best[g] = Some(Exact { straight: 0, diagonal: 0 });
-        heap.push(Reverse((Exact { straight: 0, diagonal: 0 }, g)));
-    }
-    while let Some(Reverse((e, c))) = heap.pop() {
-        if best[c] != Some(e) {
-            continue;
-        }
-        for (n, cost) in grid.neighbors(c) {
-            let diagonal = cost > grid.resolution() * 1.2;
-            let next = if diagonal {
-                Exact { diagonal: e.diagonal + 1, ..e }
-            } else {
-                Exact { straight: e.straight + 1, ..e }
-            };
-            if best[n].is_none_or(|b| next < b) {
-                best[n] = Some(next);
-                heap.push(Reverse((next, n)));
-            }
-        }
-    }
-    index.cells.iter().map(|&c| best[c as usize]).collect()
-}
-
-/// The stored field a search must give, from exact lengths: the finest `2^bits` of
-/// [`MIN_SCALE_BITS`]..=[`MAX_SCALE_BITS`] at which the longest rounds below
-/// `u16::MAX` (else 32-bit storage), and each length rounded in those units.
-fn expected_units(lengths: &[Option<Exact>]) -> (bool, u32, Vec<Option<u64>>) {
-    let longest = lengths.iter().flatten().max().copied().unwrap_or(Exact { straight: 0, diagonal: 0 });
-    let narrow = (MIN_SCALE_BITS..=MAX_SCALE_BITS).rev().find(|&b| longest.units(b) < u64::from(NARROW_UNREACHABLE));
-    let (wide, bits) = match narrow {
-        Some(b) => (false, b),
-        None => (true, (0..=MAX_SCALE_BITS).rev().find(|&b| longest.units(b) < u64::from(WIDE_UNREACHABLE)).unwrap()),
-    };
-    (wide, bits, lengths.iter().map(|l| l.map(|l| l.units(bits))).collect())
-}
-
-/// Asserts that the field of `sources` stores exactly [`expected_units`] of the exact
-/// lengths: the same storage, the same unit, every value digit for digit.
-fn assert_field_is_exact(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell]) {
-    let field = DistanceField::compute_from(grid, index, sources);
-    let (wide, bits, expected) = expected_units(&exact_lengths(grid, index, sources));
-    assert_eq!(field.is_wide(), wide, "storage, sources {sources:?}");
-    assert_eq!(field.unit_m, grid.resolution() / f64::from(1u32 << bits), "unit, sources {sources:?}");
-    for (i, e) in expected.iter().enumerate() {
-        assert_eq!(field.units(i).map(u64::from), *e, "free cell {i} ({}), sources {sources:?}", index.cells[i]);
-    }
-}
-
-#[test]
-fn exact_units_round_to_the_nearest() {
-    // 3 + 2·√2 = 5.828427…; ·16 = 93.2548…; ·4096 = 23873.24…
-    let e = Exact { straight: 3, diagonal: 2 };
-    assert_eq!(e.units(0), 6);
-    assert_eq!(e.units(4), 93);
-    assert_eq!(e.units(12), (5.828_427_124_746_19_f64 * 4096.0).round() as u64);
-    assert_eq!(Exact { straight: 7, diagonal: 0 }.units(3), 56);
-    assert!(Exact { straight: 3, diagonal: 0 } > Exact { straight: 0, diagonal: 2 });
-    assert!(Exact { straight: 1, diagonal: 2 } < Exact { straight: 4, diagonal: 0 });
-}
-
-/// A map with what the random ones lack: rooms with doorways one and two cells wide, a
-/// wall at 45° and one at a shallow slope (staircases of corner cuts), round pillars, a
-/// free border ring, and an enclosed pocket that no goal reaches.
-fn irregular_grid(w: usize, h: usize) -> OccupancyGrid {
-    let wall = |x: usize, y: usize| -> bool {
-        let (fx, fy) = (x as f64, y as f64);
-        let room_walls = (x.is_multiple_of(37) && y % 23 > 2) || (y.is_multiple_of(29) && x % 41 > 3 && x % 41 < 39);
-        let diagonal = x + 5 == y + w / 3 && y % 31 > 4;
-        let shallow = (fy - 0.37 * fx - h as f64 / 2.0).abs() < 0.6 && x % 17 > 2;
-        let pillar = ((fx - 0.7 * w as f64).powi(2) + (fy - 0.3 * h as f64).powi(2)).sqrt() < 6.5
-            || ((fx - 0.25 * w as f64).powi(2) + (fy - 0.75 * h as f64).powi(2)).sqrt() < 3.2;
-        let pocket_ring = {
-            let r = ((fx - 0.5 * w as f64).powi(2) + (fy - 0.5 * h as f64).powi(2)).sqrt();
-            (4.0..5.5).contains(&r)
-        };
-        let border = x == 0 || y == 0 || x == w - 1 || y == h - 1;
-        !border && (room_walls || diagonal || shallow || pillar || pocket_ring)
-    };
-    let state = |x, y| if wall(x, y) { CellState::Occupied } else { CellState::Free };
-    OccupancyGrid::from_fn(w, h, 0.05, Point2::new(-1.0, 2.0), 0.0, state).unwrap()
-}
-
-#[test]
-fn fields_store_the_exactly_rounded_lengths_on_irregular_maps() {
-    for (w, h) in [(211, 157), (64, 300)] {
-        let grid = irregular_grid(w, h);
-        let index = FreeIndex::new(&grid);
-        let free: Vec<Cell> = grid.free_cells().collect();
-        let pocket = grid.cell_at(grid.center(h / 2 * w + w / 2)).unwrap();
-        assert!(grid.is_free(pocket), "the pocket's centre is free");
-        for sources in
-            [vec![free[0]], vec![free[free.len() / 2]], vec![free[7], free[free.len() - 3], free[999]], vec![pocket]]
-        {
-            assert_field_is_exact(&grid, &index, &sources);
-        }
-    }
-}
-
-#[test]
-fn fields_store_the_exactly_rounded_lengths_on_random_maps() {
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-    for (w, h, p) in [(3, 3, 0.2), (37, 21, 0.3), (120, 80, 0.1), (200, 200, 0.35), (60, 60, 0.02), (500, 4, 0.2)] {
-        let walls: Vec<bool> = (0..w * h).map(|_| rng.random_bool(p)).collect();
-        let grid = random_grid(w, h, &walls);
-        let index = FreeIndex::new(&grid);
-        let free: Vec<Cell> = grid.free_cells().collect();
-        for n in [1, 1, 3] {
-            let sources: Vec<Cell> = (0..n).map(|_| free[rng.random_range(0..free.len())]).collect();
-            assert_field_is_exact(&grid, &index, &sources);
-        }
-    }
-}
-
-#[test]
-fn fields_store_the_exactly_rounded_lengths_at_the_coarsest_units() {
-    // Long maps whose longest path is close to where 16 bits stop sufficing at K = 8
-    // (65534.5 / 8 = 8191.81 cells): straight, staircase (diagonal moves) and a
-    // diagonal band; and corridors just past it (32-bit storage).
-    for n in [8190, 8192, 8193, 8194, 9000] {
-        let grid = random_grid(n, 1, &vec![false; n]);
-        let index = FreeIndex::new(&grid);
-        assert_field_is_exact(&grid, &index, &[0]);
-        assert_field_is_exact(&grid, &index, &[n / 3]);
-    }
-    // A band three cells wide along a triangle wave of slope 1, `w` columns: a path of
-    // about `w` diagonal moves, ≈ 8192 cells for `w` ≈ 5792.
-    for w in [5786usize, 5790, 5792, 5794, 5800] {
-        let h = 46;
-        let wave = |x: usize| 2 + 40 - (x % 80).abs_diff(40);
-        let walls: Vec<bool> = (0..w * h).map(|c| (c / w).abs_diff(wave(c % w)) > 1).collect();
-        let grid = random_grid(w, h, &walls);
-        let index = FreeIndex::new(&grid);
-        assert_field_is_exact(&grid, &index, &[grid.free_cells().next().unwrap()]);
-    }
-    // The coarse test map: three rows, the middle one free.
-    use rand::{Rng, SeedableRng};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-    let walls: Vec<bool> = (0..4200 * 3).map(|i| rng.random_bool(0.3) && i / 4200 != 1).collect();
-    let grid = random_grid(4200, 3, &walls);
-    let index = FreeIndex::new(&grid);
-    assert_field_is_exact(&grid, &index, &[grid.free_cells().next().unwrap()]);
 }

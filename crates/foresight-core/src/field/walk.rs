@@ -56,12 +56,13 @@ pub(super) fn prefetch_around<T>(values: &[T], tables: Tables, width: usize, c: 
 }
 
 /// [`DistanceField::best_move`] on the values of one field (`costs`: its
-/// [`DistanceField::move_costs`]).
+/// [`DistanceField::move_costs`]) from cell `c` of `here` units.
 ///
-/// Each candidate is one integer key, `((units << KEY_FRACTION_BITS) + move cost) << 3 |
-/// move index`, and the best is their minimum: no float conversion, and the running best
-/// is a conditional move, not a branch on the data (which neighbour wins changes from step
-/// to step, so the float form's `total < best` was hard to predict). The smallest key is
+/// Each candidate is one integer key, `((value << KEY_FRACTION_BITS) + move cost) << 3 |
+/// move index` (the value is the neighbour's [`Stored::relative`] one, which orders the
+/// neighbours as their units do), and the best is their minimum: no float conversion, and
+/// the running best is a conditional move, not a branch on the data (which neighbour wins
+/// changes from step to step, so the float form's `total < best` was hard to predict). The smallest key is
 /// the smallest total, then the first move in order, as the float comparison gave: see
 /// [`move_costs`] for why the order of totals is the same.
 ///
@@ -75,15 +76,17 @@ pub(super) fn best_move_in<T: Stored>(
     costs: [u64; 2],
     tables: Tables,
     c: Cell,
+    here: u32,
 ) -> Option<(Cell, usize, u32)> {
     let key = |u: u32, i: usize| (((u64::from(u) << KEY_FRACTION_BITS) + costs[usize::from(i >= 4)]) << 3) | i as u64;
+    let anchor = T::anchor(here);
     let mut best = u64::MAX;
     if tables.is_open(c) {
         const REACH: usize = TILE + 1;
         let own = tables.compact[c] as usize;
         let around = &values[own - REACH..=own + REACH];
         for (i, offset) in OPEN_OFFSETS.iter().enumerate() {
-            let u = around[REACH.wrapping_add_signed(*offset)].units();
+            let u = around[REACH.wrapping_add_signed(*offset)].relative(anchor);
             debug_assert_ne!(u, T::UNREACHABLE, "a legal move from a reachable cell");
             best = best.min(key(u, i));
         }
@@ -92,7 +95,7 @@ pub(super) fn best_move_in<T: Stored>(
         while mask != 0 {
             let i = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            let u = values[tables.compact[(c as isize + tables.deltas[i]) as usize] as usize].units();
+            let u = values[tables.compact[(c as isize + tables.deltas[i]) as usize] as usize].relative(anchor);
             if u != T::UNREACHABLE {
                 best = best.min(key(u, i));
             }
@@ -100,8 +103,8 @@ pub(super) fn best_move_in<T: Stored>(
     }
     (best != u64::MAX).then(|| {
         let i = (best & 7) as usize;
-        let units = ((best >> 3) - costs[usize::from(i >= 4)]) >> KEY_FRACTION_BITS;
-        ((c as isize + tables.deltas[i]) as Cell, i, units as u32)
+        let relative = ((best >> 3) - costs[usize::from(i >= 4)]) >> KEY_FRACTION_BITS;
+        ((c as isize + tables.deltas[i]) as Cell, i, T::absolute(relative as u32, here))
     })
 }
 
@@ -175,7 +178,7 @@ impl Walker<'_> {
                 let (f, start) = walks[number];
                 let values = values_of(number);
                 *w = Walk { number, values, costs: f.move_costs, goal: f.goal, cell: start, ..idle };
-                if let Some(units) = self.index.get(start).and_then(|i| values[i].reachable()) {
+                if let Some(units) = self.index.get(start).and_then(|i| f.units(self.index, i)) {
                     *w = Walk { units, reachable: true, walking: true, ..*w };
                 }
             }
@@ -184,7 +187,7 @@ impl Walker<'_> {
                 let mut any = false;
                 for w in group.iter_mut().filter(|w| w.walking) {
                     let step = (w.walked_m + 1e-9 < self.lookahead && w.cell != w.goal && w.units != 0)
-                        .then(|| best_move_in(w.values, w.costs, self.tables, w.cell))
+                        .then(|| best_move_in(w.values, w.costs, self.tables, w.cell, w.units))
                         .flatten();
                     let Some((n, i, units)) = step else {
                         w.walking = false;
