@@ -90,6 +90,11 @@ pub struct Config {
     pub alpha: f64,
     /// When the regions' distance fields are built (`scenario.fields`).
     pub fields: FieldBuild,
+    /// `scenario.compact_fields`: whether the fields of a large floor (paths over ~2,000
+    /// cells) are held in a byte per free cell (the default) or in 16 bits, about twice
+    /// the memory for beliefs about a fifth faster (BENCHMARKS.md); the same values either
+    /// way. Applied by [`Self::load_site`] ([`foresight_core::field::set_byte_storage`]).
+    pub compact_fields: bool,
     /// `scenario.max_cells`, `scenario.max_objects` (defaults: [`FileLimits`]).
     pub limits: FileLimits,
     pub zenoh: ZenohSettings,
@@ -186,8 +191,10 @@ impl Config {
     /// The site's map, as the node serves it: the scenario's one level (a plain map, or
     /// one level of a building, named by [`Self::site_level`]), or, with `[scenario] levels
     /// = "all"`, every level of the scenario's building joined by its portals (an error
-    /// naming `scenario.levels` when the scenario is not a building).
+    /// naming `scenario.levels` when the scenario is not a building). Its fields are built
+    /// in the storage [`Self::compact_fields`] says (a process-wide choice).
     pub fn load_site(&self) -> Result<Building, ConfigError> {
+        foresight_core::field::set_byte_storage(self.compact_fields);
         if !self.whole_building {
             let loaded = self.load_scenario().map_err(ConfigError::Site)?;
             let levels = self.site_level(loaded.level.as_deref())?;
@@ -344,6 +351,7 @@ impl Config {
             ),
             alpha: raw.model.alpha,
             fields,
+            compact_fields: raw.scenario.compact_fields,
             limits,
             zenoh,
             node,

@@ -116,6 +116,9 @@ pub(crate) struct RawScenario {
     /// "upfront" or "on_first_use" ([`FieldBuild`]).
     #[serde(default = "default_fields")]
     pub(crate) fields: String,
+    /// Fields of large floors in a byte per free cell (`Config::compact_fields`).
+    #[serde(default = "default_compact_fields")]
+    pub(crate) compact_fields: bool,
     /// Bounds on the scenario's files ([`FileLimits`]).
     pub(crate) max_cells: Option<u64>,
     pub(crate) max_objects: Option<usize>,
@@ -132,6 +135,7 @@ impl Default for RawScenario {
         Self {
             dir: default_scenario_dir(),
             fields: default_fields(),
+            compact_fields: default_compact_fields(),
             max_cells: None,
             max_objects: None,
             level: None,
@@ -139,6 +143,9 @@ impl Default for RawScenario {
             sender_levels: Default::default(),
         }
     }
+}
+pub(crate) fn default_compact_fields() -> bool {
+    true
 }
 pub(crate) fn default_fields() -> String {
     "upfront".into()

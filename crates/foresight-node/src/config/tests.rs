@@ -192,6 +192,14 @@ fn fields_are_built_upfront_unless_asked_on_first_use() {
 }
 
 #[test]
+fn fields_are_compact_unless_asked_for_16_bits() {
+    assert!(parse("").unwrap().compact_fields);
+    assert!(!parse("[scenario]\ncompact_fields = false").unwrap().compact_fields);
+    let e = parse("[scenario]\ncompact_fields = \"no\"").err().unwrap().to_string();
+    assert!(e.contains("compact_fields"), "{e}");
+}
+
+#[test]
 fn the_predictor_is_selectable_per_site() {
     assert_eq!(parse("").unwrap().node.method, BeliefMethod::Paper);
     let c = parse("predictor = \"filter\"\n[filter]\nrationality_per_m = 3.0").unwrap();
