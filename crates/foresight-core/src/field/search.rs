@@ -40,8 +40,8 @@ const AHEAD: usize = 16;
 /// The search's working memory, kept per thread and reused from one field to the next:
 /// allocating (and page-faulting) its ~70 MB (distances, queues, units) afresh per field
 /// on a 10,000 m² floor cost more than clearing it. All of it is `PageBuffer`s, mapped
-/// apart from the heap, so that it goes back to the system when the thread ends: in the
-/// heap, a build thread's arena kept it resident after the build.
+/// apart from the heap, so that it goes back to the system when the thread ends (in the
+/// heap, the ended thread's arena may keep it).
 #[derive(Default)]
 pub(super) struct Scratch {
     pub(super) dist: PageBuffer<f64>,

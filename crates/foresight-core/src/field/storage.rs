@@ -44,8 +44,8 @@ pub(super) enum Storage {
 ///
 /// The bases come first in the same buffer as the low bytes (2 bytes a block, then a byte
 /// a free cell): a belief's first read of a field needs both, and in one mapping they
-/// share its huge pages, where a heap array of bases beside each field cost a TLB miss per
-/// field per belief on top of the byte's cache miss.
+/// share its huge pages (an array of bases of its own, ~110 KB, would be a heap block in
+/// small pages).
 #[derive(Debug, Clone)]
 pub(super) struct ByteStorage {
     /// The bases (little-endian `u16`, [`Self::base`]), then the low bytes from `low_at`.
