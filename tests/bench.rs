@@ -75,6 +75,28 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
 }
 
 #[test]
+fn bench_storage_quick_gives_the_same_beliefs_in_about_half_the_memory() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("storage.json");
+    let o = foresight(&["bench", "--quick", "--part", "storage", "--json", &path_str(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let s = &v["storage"];
+    assert_eq!(s["same_beliefs"], true, "{s}");
+    assert_eq!(s["byte_fields"], s["regions"], "every field of the 220 m floor in bytes: {s}");
+    let (narrow, bytes) = (
+        s["narrow_bytes_per_free_cell_per_region"].as_f64().unwrap(),
+        s["byte_bytes_per_free_cell_per_region"].as_f64().unwrap(),
+    );
+    assert_eq!(narrow, 2.0, "{s}");
+    // A byte a free cell, and 2 bytes per 8 × 8 block of cells (some blocks part walls).
+    assert!((1.0..1.1).contains(&bytes), "{s}");
+    for key in ["narrow_ms", "byte_ms", "narrow_build_s", "byte_build_s"] {
+        assert!(s[key].is_number(), "storage.{key} missing: {s}");
+    }
+}
+
+#[test]
 fn bench_levels_quick_reports_the_building_and_its_small_overhead() {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("levels.json");

@@ -431,7 +431,10 @@ fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) ->
     };
 
     let storage = if args.part.contains(&Part::Storage) {
-        let (name, spec) = &sz.scale;
+        // Quick: a floor long enough (220 m: every path from a region's goal to the far end
+        // over 110 m) that all its fields are stored in bytes.
+        let quick_floor = FloorSpec { height_m: 20.0, ..FloorSpec::building(220.0, 12) };
+        let (name, spec) = if args.quick { ("floor 220 m × 20 m", &quick_floor) } else { (sz.scale.0, &sz.scale.1) };
         let r = foresight::bench::pages::bench_storage(name, spec, sz.scale_people, 10, |what| {
             eprintln!("storage: {what}")
         })?;
