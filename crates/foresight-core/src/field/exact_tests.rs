@@ -97,13 +97,15 @@ fn expected_units(lengths: &[Option<Exact>]) -> (bool, u32, Vec<Option<u64>>) {
 }
 
 /// Asserts that the field of `sources` stores exactly [`expected_units`] of the exact
-/// lengths: the same storage, the same unit, every value digit for digit; bytes exactly
-/// where the unit is `resolution / 16` or coarser. Returns the field.
+/// lengths: the same storage, the same unit, every value digit for digit; bytes only where
+/// the unit is `resolution / 16` or coarser, and then unless they would take more room
+/// than 16 bits. Returns the field.
 fn assert_field_is_exact(grid: &OccupancyGrid, index: &FreeIndex, sources: &[Cell]) -> DistanceField {
     let field = DistanceField::compute_from(grid, index, sources);
     let (wide, bits, expected) = expected_units(&exact_lengths(grid, index, sources));
     assert_eq!(field.is_wide(), wide, "storage, sources {sources:?}");
-    assert_eq!(field.is_byte(), !wide && bits <= 4, "byte storage, sources {sources:?}");
+    assert!(!field.is_byte() || (!wide && bits <= 4), "byte storage, sources {sources:?}");
+    assert!(field.heap_bytes() <= if wide { 4 } else { 2 } * index.free_count(), "sources {sources:?}");
     assert_eq!(field.unit_m, grid.resolution() / f64::from(1u32 << bits), "unit, sources {sources:?}");
     for (i, e) in expected.iter().enumerate() {
         assert_eq!(field.units(index, i).map(u64::from), *e, "free cell {i} ({}), sources {sources:?}", index.cells[i]);
@@ -218,6 +220,29 @@ fn byte_fields_store_the_exactly_rounded_lengths_and_walk_as_the_lengths_say() {
     }
 }
 
+/// A serpentine of one-cell walls two cells apart, each open at alternate ends: the cells
+/// either side of a wall are twenty cells apart along the path, so nearly every block spans
+/// more than 256 units and would be listed. The bytes would take more room than 16 bits,
+/// so the field keeps 16 bits, with the same values.
+#[test]
+fn a_map_of_thin_walls_keeps_16_bits_when_bytes_would_take_more() {
+    let (w, h) = (800, 10);
+    let wall = |x: usize, y: usize| x % 2 == 1 && y != if x % 4 == 1 { 0 } else { h - 1 };
+    let grid = OccupancyGrid::from_fn(w, h, 0.05, Point2::new(0.0, 0.0), 0.0, |x, y| {
+        if wall(x, y) {
+            CellState::Occupied
+        } else {
+            CellState::Free
+        }
+    })
+    .unwrap();
+    let index = FreeIndex::new(&grid);
+    let field = assert_field_is_exact(&grid, &index, &[0]);
+    assert!(field.tolerance_m() >= 0.05 / 32.0, "a unit of resolution/16 or coarser: bytes were possible");
+    assert!(!field.is_byte() && !field.is_wide());
+    assert_eq!(field.heap_bytes(), 2 * index.free_count());
+}
+
 #[test]
 fn blocks_are_eight_cells_square_numbered_in_free_order() {
     let (w, h) = (37, 21);
@@ -261,8 +286,10 @@ fn fields_store_the_exactly_rounded_lengths_at_the_coarsest_units() {
     for n in [8190, 8192, 8193, 8194, 9000] {
         let grid = random_grid(n, 1, &vec![false; n]);
         let index = FreeIndex::new(&grid);
-        assert_field_is_exact(&grid, &index, &[0]);
-        assert_field_is_exact(&grid, &index, &[n / 3]);
+        // A longest path of up to 8,191 cells fits 16 bits at K = 8, and so bytes (a
+        // corridor lists no block).
+        assert_eq!(assert_field_is_exact(&grid, &index, &[0]).is_byte(), n <= 8192);
+        assert!(assert_field_is_exact(&grid, &index, &[n / 3]).is_byte());
     }
     // A band three cells wide along a triangle wave of slope 1, `w` columns: a path of
     // about `w` diagonal moves, ≈ 8192 cells for `w` ≈ 5792.

@@ -17,8 +17,9 @@
 //! coarser (paths longer than 2,047 cells, 102 m at 0.05 m: the large floors, where memory
 //! counts), the units are held in a byte per free cell: the low byte of each cell's units
 //! and one 16-bit base per 8 × 8 block of cells (`storage::ByteStorage`), about 1.04 bytes
-//! a free cell on the benchmark's floor, every value the one 16 bits would hold. Otherwise
-//! they are a `u16` per free cell. A field whose range does not fit even
+//! a free cell on the benchmark's floor, every value the one 16 bits would hold (unless
+//! that takes more room than 16 bits, on a map of many thin walls). Otherwise they are a
+//! `u16` per free cell. A field whose range does not fit even
 //! at `K = 2^MIN_SCALE_BITS` (longer than 8191 cells, 409 m at 0.05 m) is stored as `u32`
 //! instead: values are never wrapped or clamped.
 //! The values are a `PageBuffer`: in transparent huge pages where the kernel gives them,
@@ -59,6 +60,7 @@ pub use index::FreeIndex;
 pub use walk::lookahead_along;
 
 use crate::grid::{Cell, OccupancyGrid};
+use crate::pages::PageBuffer;
 use index::Tables;
 use nalgebra::Point2;
 use search::{dijkstra_cells, Scratch, SCRATCH};
@@ -132,7 +134,16 @@ impl DistanceField {
             Some(bits) if bits <= BYTE_MAX_BITS && BYTE_STORAGE.load(std::sync::atomic::Ordering::Relaxed) => {
                 let k = f64::from(1u32 << bits);
                 let values = free_values.map(|d| quantise(d, k, NARROW_UNREACHABLE));
-                (bits, Storage::Byte(ByteStorage::new(values, index, &mut scratch.units)))
+                let bytes = ByteStorage::new(values, index, &mut scratch.units);
+                // A map of thin walls can list so many blocks that the bytes would take more
+                // room than 16 bits: then 16 bits (the same values).
+                if bytes.heap_bytes() <= 2 * index.cells.len() {
+                    (bits, Storage::Byte(bytes))
+                } else {
+                    let mut narrow = PageBuffer::filled(index.cells.len(), 0u16);
+                    narrow.copy_from_slice(&scratch.units);
+                    (bits, Storage::Narrow(narrow))
+                }
             }
             Some(bits) => {
                 let k = f64::from(1u32 << bits);
