@@ -2,7 +2,6 @@
 
 use super::floor::{generate, FloorSpec};
 use super::{median, scenario_from_floor, BenchError, FieldBuildReport, Probes};
-use foresight_core::regions::RegionId;
 use foresight_core::scenario::Settings;
 use std::time::Instant;
 
@@ -35,7 +34,7 @@ pub fn bench_field_build(
             let after = rss_bytes();
             let free = s.free_index().free_count();
             let regions = s.regions.len();
-            let fields: Vec<_> = (0..regions).filter_map(|r| s.field(RegionId(r as u32))).collect();
+            let fields = super::region_fields(&s);
             let bytes: usize = fields.iter().map(|f| f.heap_bytes()).sum();
             let denom = (free * regions) as f64;
             report = Some(FieldBuildReport {

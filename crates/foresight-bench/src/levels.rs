@@ -9,7 +9,6 @@ use foresight_core::belief::LikelihoodParams;
 use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
 use foresight_core::geometry::Pose;
 use foresight_core::model::InteractionModel;
-use foresight_core::regions::RegionId;
 use foresight_core::scenario::Settings;
 use nalgebra::Point2;
 use rand::{Rng, SeedableRng};
@@ -72,16 +71,7 @@ pub fn bench_levels(
     let _ = building.belief(&LikelihoodParams::default(), 0, &Pose::new(first.x, first.y, 0.0), None);
     let first_belief_s = t0.elapsed().as_secs_f64();
     let rss_mb_after = (probes.rss_bytes)().map(|b| b as f64 / 1e6);
-    let level_field_bytes: usize = building
-        .levels()
-        .iter()
-        .map(|l| {
-            (0..l.scenario.regions.len())
-                .filter_map(|r| l.scenario.field(RegionId(r as u32)))
-                .map(|f| f.heap_bytes())
-                .sum::<usize>()
-        })
-        .sum();
+    let level_field_bytes: usize = building.levels().iter().map(|l| super::region_field_bytes(&l.scenario)).sum();
     let stop_field_bytes: usize = (0..building.portals().len())
         .flat_map(|p| (0..3).map(move |l| (p, l)))
         .filter_map(|(p, l)| building.stop_field(p, l))

@@ -137,6 +137,18 @@ pub fn scenario_for(
     scenario_from_floor(floor, settings)
 }
 
+/// The bytes the region fields of `scenario` hold (those built).
+pub(crate) fn region_field_bytes(scenario: &foresight_core::scenario::Scenario) -> usize {
+    region_fields(scenario).iter().map(|f| f.heap_bytes()).sum()
+}
+
+/// The region fields of `scenario` that are built, in region order.
+pub(crate) fn region_fields(
+    scenario: &foresight_core::scenario::Scenario,
+) -> Vec<&foresight_core::field::DistanceField> {
+    (0..scenario.regions.len()).filter_map(|r| scenario.field(foresight_core::regions::RegionId(r as u32))).collect()
+}
+
 pub fn scenario_from_floor(
     floor: floor::SiteFloor,
     settings: foresight_core::scenario::Settings,

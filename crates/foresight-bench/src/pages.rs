@@ -5,9 +5,8 @@
 //! so that the machine's noise falls on both.
 
 use super::{median, BenchError};
-use foresight_core::field::{set_byte_storage, DistanceField};
+use foresight_core::field::set_byte_storage;
 use foresight_core::pages::set_huge_pages;
-use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use serde::Serialize;
 use std::time::Instant;
@@ -141,13 +140,8 @@ pub fn bench_storage(
     progress: impl FnMut(&str),
 ) -> Result<StorageReport, BenchError> {
     let t = two_builds(spec, poses, rounds, set_byte_storage, progress)?;
-    fn fields(s: &Scenario) -> Vec<&DistanceField> {
-        (0..s.regions.len()).filter_map(|r| s.field(RegionId(r as u32))).collect()
-    }
-    let per_cell = |s: &Scenario| {
-        let bytes: usize = fields(s).iter().map(|f| f.heap_bytes()).sum();
-        bytes as f64 / (s.free_index().free_count() * s.regions.len()) as f64
-    };
+    let per_cell =
+        |s: &Scenario| super::region_field_bytes(s) as f64 / (s.free_index().free_count() * s.regions.len()) as f64;
     Ok(StorageReport {
         map: map.into(),
         regions: t.off.regions.len(),
@@ -160,7 +154,7 @@ pub fn bench_storage(
         byte_build_s: t.on_build_s,
         narrow_bytes_per_free_cell_per_region: per_cell(&t.off),
         byte_bytes_per_free_cell_per_region: per_cell(&t.on),
-        byte_fields: fields(&t.on).iter().filter(|f| f.is_byte()).count(),
+        byte_fields: super::region_fields(&t.on).iter().filter(|f| f.is_byte()).count(),
         same_beliefs: t.same_beliefs,
     })
 }

@@ -351,10 +351,12 @@ impl Scenario {
         start: Cell,
         fields: &[Option<&DistanceField>],
     ) -> Vec<Option<PathObservation>> {
-        if let Some(i) = self.index.get(start) {
+        let free = self.index.get(start);
+        if let Some(i) = free {
             fields.iter().flatten().for_each(|f| f.prefetch_at(&self.index, i));
         }
-        let lengths: Vec<Option<f64>> = fields.iter().map(|f| f.and_then(|f| f.distance(&self.index, start))).collect();
+        let lengths: Vec<Option<f64>> =
+            fields.iter().map(|f| f.as_ref()?.distance_of_free(&self.index, free?)).collect();
         if self.settings.heading == HeadingTerm::SightRing {
             return self.observe_by_ring(pose, start, fields, &lengths);
         }

@@ -179,7 +179,13 @@ impl DistanceField {
     /// Path length L in metres from `c` to the goal; `None` when `c` is blocked or the goal
     /// is unreachable from it. Within [`Self::tolerance_m`] of the exact path cost.
     pub fn distance(&self, index: &FreeIndex, c: Cell) -> Option<f64> {
-        self.units(index, index.get(c)?).map(|u| f64::from(u) * self.unit_m)
+        self.distance_of_free(index, index.get(c)?)
+    }
+
+    /// [`Self::distance`] from free cell number `i` ([`FreeIndex::get`]): for a caller that
+    /// reads many fields at one cell and looks its number up once.
+    pub(crate) fn distance_of_free(&self, index: &FreeIndex, i: usize) -> Option<f64> {
+        self.units(index, i).map(|u| f64::from(u) * self.unit_m)
     }
 
     /// Hints the CPU to load what [`Self::distance`] at free cell `i` reads: a pass of
