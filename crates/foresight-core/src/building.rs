@@ -35,6 +35,9 @@ use nalgebra::Point2;
 use std::ops::Range;
 use std::sync::Arc;
 
+mod drives;
+pub use drives::BuildingDrives;
+
 /// The walking speed a portal's times become metres at, by default (building files:
 /// a lift's wait and ride), m/s.
 pub const WALKING_SPEED_MPS: f64 = 1.2;
@@ -315,18 +318,32 @@ impl Building {
     }
 
     /// Shortest distance from the person's cell on `level` to every stop, through at least
-    /// one ride when `ridden`; and for each stop, the stop of `level` it was left from.
+    /// one ride; and for each stop, the stop of `level` it was left from.
     fn stop_distances(&self, level: usize, start: Cell) -> Vec<(f64, usize)> {
+        self.stop_distances_by(level, start, |_, cost| Some(cost))
+    }
+
+    /// [`Self::stop_distances`] with each ride's cost given by `ride(portal, cost)`
+    /// (`None`: that portal is not taken): a robot rides lifts only, at its own speed.
+    fn stop_distances_by(
+        &self,
+        level: usize,
+        start: Cell,
+        ride: impl Fn(usize, f64) -> Option<f64>,
+    ) -> Vec<(f64, usize)> {
         let index = self.levels[level].scenario.free_index();
         let n = self.stops.len();
+        let ride = &ride;
+        let rides =
+            |i: usize| self.rides[i].iter().filter_map(move |&(j, c)| Some((j, ride(self.stops[i].portal, c)?)));
         // dist[i]: best with ≥ 1 ride; `first`: the stop of the person's level walked to first.
         let mut dist = vec![(f64::INFINITY, usize::MAX); n];
         let mut done = vec![false; n];
         for (i, s) in self.stops.iter().enumerate().filter(|(_, s)| s.level == level) {
             if let Some(d) = s.field.distance(index, start) {
-                for &(j, ride) in &self.rides[i] {
-                    if d + ride < dist[j].0 {
-                        dist[j] = (d + ride, i);
+                for (j, cost) in rides(i) {
+                    if d + cost < dist[j].0 {
+                        dist[j] = (d + cost, i);
                     }
                 }
             }
@@ -338,7 +355,7 @@ impl Building {
             let Some(i) = next else { break };
             done[i] = true;
             let (d, first) = dist[i];
-            for &(j, cost) in self.walks[i].iter().chain(&self.rides[i]) {
+            for (j, cost) in self.walks[i].iter().copied().chain(rides(i)) {
                 if d + cost < dist[j].0 {
                     dist[j] = (d + cost, first);
                 }
@@ -454,7 +471,7 @@ mod tests {
     /// A 10 m × 6 m level with a wall across x = 5 m that has a gap at y ∈ [0.5, 1.5] only
     /// on level 0: level 1's halves are joined only through level 0 (its objects are in its
     /// east half, which is therefore where its goals are).
-    fn level(name: &str, gap: bool, objects: &[(&str, &str, f64, f64)]) -> BuildingLevel {
+    pub(super) fn level(name: &str, gap: bool, objects: &[(&str, &str, f64, f64)]) -> BuildingLevel {
         let (w, h) = (100usize, 60usize);
         let grid = OccupancyGrid::from_fn(w, h, 0.1, Point2::new(0.0, 0.0), 0.0, |c, r| {
             let border = c == 0 || r == 0 || c == w - 1 || r == h - 1;
@@ -479,7 +496,7 @@ mod tests {
         BuildingLevel { name: name.into(), elevation: 0.0, scenario: Arc::new(scenario) }
     }
 
-    fn model() -> InteractionModel {
+    pub(super) fn model() -> InteractionModel {
         let mut counts = TransitionCounts::new();
         counts.add("bed", "sofa", 3);
         counts.add("sofa", "bed", 1);
@@ -487,7 +504,7 @@ mod tests {
         InteractionModel::new(&counts, 1.0, ["bed", "sofa", "table"]).unwrap()
     }
 
-    fn building() -> Building {
+    pub(super) fn building() -> Building {
         let mut l0 = level("L0", true, &[("bed_0", "bed", 2.0, 4.0)]);
         l0.elevation = 0.0;
         let mut l1 = level("L1", false, &[("sofa_1", "sofa", 8.0, 4.0), ("table_1", "table", 7.0, 2.0)]);
@@ -506,7 +523,7 @@ mod tests {
     }
 
     /// Dijkstra on the levels' grids stacked, joined by the lifts' edges: the reference.
-    fn reference(b: &Building, level: usize, from: Cell, to_level: usize, to: Cell) -> f64 {
+    pub(super) fn reference(b: &Building, level: usize, from: Cell, to_level: usize, to: Cell) -> f64 {
         let sizes: Vec<usize> = b.levels.iter().map(|l| l.scenario.grid.len()).collect();
         let base: Vec<usize> = sizes
             .iter()

@@ -556,7 +556,7 @@ fn schedule_forecasts(
                 Segment::Dwell { end_s, .. } => (false, (end_s - t).max(0.0)),
                 Segment::Walk { .. } => (true, 0.0),
             };
-            ArrivalForecast { position, goals, path_m, followable: true, walking, dwell_s }
+            ArrivalForecast { position, level: 0, goals, path_m, followable: true, walking, dwell_s }
         })
         .collect()
 }

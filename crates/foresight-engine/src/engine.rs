@@ -14,7 +14,7 @@
 use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
 use crate::placing::{place, place_for_latency, update_arrivals};
-use crate::robots::{RobotRejected, Robots};
+use crate::robots::{LiftRobots, RobotRejected, Robots};
 use foresight_core::belief::{Belief, PathObservation};
 use foresight_core::building::Building;
 use foresight_core::filter::{BeliefMethod, GoalFilter};
@@ -56,6 +56,9 @@ pub struct EngineSettings {
     /// seen near a portal's stop is the person last seen at the same portal on another
     /// level within the window ([`Handover`]).
     pub handover: Option<Handover>,
+    /// The robots that may ride lifts to other levels (latency objective; with Eq. 9 every
+    /// robot is placed on its own level).
+    pub lift_robots: LiftRobots,
 }
 
 impl EngineSettings {
@@ -74,6 +77,7 @@ impl Default for EngineSettings {
             objective: PlacementObjective::Eq9,
             tracker: TrackerSettings::default(),
             handover: Some(Handover::default()),
+            lift_robots: LiftRobots::Nobody,
         }
     }
 }
@@ -198,7 +202,8 @@ pub struct PlacementOut<'a> {
     pub robot_id: &'a str,
     /// The round's time.
     pub stamp: Stamp,
-    /// The robot's level, which the target is on.
+    /// The level the target is on: the robot's own, unless the robot may ride lifts and is
+    /// sent to another level (the latency objective, `EngineSettings::lift_robots`).
     pub level: usize,
     pub target: Point2<f64>,
     pub expected_distance_m: f64,
@@ -539,7 +544,9 @@ impl Engine {
         let placements = match self.settings.objective {
             PlacementObjective::Eq9 => place(&self.building, &self.tracker, &self.robots, &mut self.counters, now),
             PlacementObjective::Latency(objective) => {
-                place_for_latency(&objective, &self.building, &self.tracker, &self.robots, &mut self.counters, now)
+                let (tracker, robots) = (&self.tracker, &self.robots);
+                let riders = &self.settings.lift_robots;
+                place_for_latency(&objective, &self.building, tracker, robots, riders, &mut self.counters, now)
             }
         };
         let unreachable = self.counters.beliefs_unreachable - before.0;

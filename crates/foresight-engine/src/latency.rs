@@ -9,13 +9,12 @@
 //! robot (serving arrivals) is one certain goal with T = 0.
 
 use crate::engine::PersonState;
-use crate::placing::on_level;
 use foresight_core::belief::Belief;
-use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings};
-use foresight_core::scenario::Scenario;
+use foresight_core::building::{Building, BuildingDrives};
+use foresight_core::placement::{ArrivalForecast, InvalidLatencySetting, LatencySettings, SiteTravel, TravelDistances};
+use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Stamp, Track, Tracker};
 use nalgebra::Point2;
-use std::ops::Range;
 
 /// Which objective places the robots.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,58 +69,36 @@ impl LatencyObjective {
         Ok(())
     }
 
-    /// Each person with a belief (as [`crate::placement_goals`] has them) and a next
-    /// arrival on `level`: id and forecast on that level's map (`scenario`), over its
-    /// regions (`regions`, the building-wide ids of the level's regions). A person on the
-    /// level as on a one-level site; a person on another level for their share of
-    /// probability on this one, by the paths through the portals (the belief's L), whom
-    /// no robot of this level can follow (they are on another map); one who waits for a
-    /// robot on their level has no arrival here.
+    /// Each person with a belief (as [`crate::placement_goals`] has them): id and next
+    /// arrival over every level's regions (building-wide ids), on the level and at the
+    /// position the belief was computed at. The times to goals on other levels are along
+    /// the paths through the portals (the belief's L).
     pub(crate) fn forecasts<'a>(
         &self,
-        scenario: &Scenario,
+        building: &Building,
         tracker: &'a Tracker<PersonState>,
         now: Stamp,
-        level: usize,
-        regions: Range<usize>,
     ) -> Vec<(&'a str, ArrivalForecast)> {
         let of = |track: &'a Track<PersonState>| {
-            let (belief, (on, position)) = (track.state.belief()?, track.state.computed_at()?);
-            let awaiting = track.state.awaiting();
-            let forecast = if on == level {
-                if awaiting.is_some_and(|r| !regions.contains(&r.index())) {
-                    return None;
-                }
-                let awaiting = awaiting.map(|r| r.index() - regions.start);
-                self.forecast(scenario, track, &on_level(belief, regions.clone()), awaiting, position, now)
-            } else {
-                if awaiting.is_some() {
-                    return None;
-                }
-                let mut here = on_level(belief, regions.clone()).into_owned();
-                // No path there: nothing of this level's map stands in for it.
-                for r in here.regions.iter_mut().filter(|r| r.path_length_m.is_none()) {
-                    r.probability = 0.0;
-                }
-                let forecast = self.forecast(scenario, track, &here, None, position, now);
-                ArrivalForecast { followable: false, ..forecast }
-            };
-            (!forecast.goals.is_empty() || on == level).then_some((track.person_id.as_str(), forecast))
+            let (belief, (level, position)) = (track.state.belief()?, track.state.computed_at()?);
+            let walks = LevelWalks { building, level };
+            let forecast = self.forecast(&walks, track, belief, track.state.awaiting(), position, now);
+            Some((track.person_id.as_str(), ArrivalForecast { level, ..forecast }))
         };
         tracker.tracks().filter_map(of).collect()
     }
 
     fn forecast(
         &self,
-        scenario: &Scenario,
+        walks: &LevelWalks<'_>,
         track: &Track<PersonState>,
         belief: &Belief,
-        awaiting: Option<usize>,
+        awaiting: Option<RegionId>,
         position: Point2<f64>,
         now: Stamp,
     ) -> ArrivalForecast {
         if let Some(region) = awaiting {
-            return ArrivalForecast::arrived(position, region);
+            return ArrivalForecast::arrived(position, region.index());
         }
         let moving = track.fix.is_some_and(|f| f.moving);
         let speed = track.speed_mps().filter(|&v| moving && v >= MIN_WALKING_MPS).unwrap_or(self.walking_speed_mps);
@@ -131,6 +108,29 @@ impl LatencyObjective {
             let so_far = track.last_interaction().map_or(0.0, |t| (now - t).max(0.0));
             (self.mean_dwell_s - so_far).max(self.mean_dwell_s / 4.0)
         };
-        ArrivalForecast::toward(position, belief, dwell_left, speed, moving, scenario)
+        ArrivalForecast::toward(position, belief, dwell_left, speed, moving, walks)
+    }
+}
+
+/// A person's walks on `level` of a building, for the goals their belief has no path length
+/// to (building-wide ids): the level's own fields for its regions; no walk to another
+/// level's region is known without the belief's path.
+struct LevelWalks<'b> {
+    building: &'b Building,
+    level: usize,
+}
+
+impl TravelDistances for LevelWalks<'_> {
+    fn to_goal(&self, from: Point2<f64>, g: usize) -> f64 {
+        match self.building.region_level(RegionId(g as u32)) {
+            (l, local) if l == self.level => self.building.levels()[l].scenario.to_goal(from, local.index()),
+            _ => f64::INFINITY,
+        }
+    }
+    fn goal_to_goal(&self, h: usize, g: usize) -> f64 {
+        BuildingDrives::new(self.building, 1.0).goal_drive_m(h, g)
+    }
+    fn goal_point(&self, g: usize) -> Option<Point2<f64>> {
+        BuildingDrives::new(self.building, 1.0).wait_point(g)
     }
 }

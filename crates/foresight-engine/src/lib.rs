@@ -28,4 +28,4 @@ pub use latency::{LatencyObjective, PlacementObjective};
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};
 pub use learning::{Learned, LearningCounters, LearningSettings, PriorInUse, SiteLearning};
 pub use placing::{placement_goals, PlacementGoal};
-pub use robots::{Robot, Robots};
+pub use robots::{LiftRobots, Robot, Robots};

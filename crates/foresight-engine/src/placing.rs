@@ -1,26 +1,23 @@
-//! A round's placement, level by level: who may be placed, what each robot's level sees of
-//! the people's beliefs, Eq. (9) or the latency objective on that level's map, and serving
-//! arrivals.
+//! A round's placement: who may be placed, Eq. (9) level by level or the latency objective
+//! building-wide, and serving arrivals.
 //!
-//! A robot is placed on the map of the level it is on (the level of its newest state),
-//! among that level's candidates, for the share of every belief on that level's regions:
-//! a person on another level who may come up or down to this one counts with that share:
-//! with Eq. (9) they exclude no place near them (they are not on this map); with the
-//! latency objective their arrivals are forecast by the paths through the portals, and no
-//! robot of this level can follow them. On a one-level site this is the whole round,
-//! unchanged.
+//! With Eq. (9) a robot is placed on the map of the level it is on (the level of its newest
+//! state), among that level's candidates, for the share of every belief on that level's
+//! regions: a person on another level who may come up or down to this one counts with that
+//! share and excludes no place near them (they are not on this map). With the latency
+//! objective the round is one problem over the whole building: every person's next arrival
+//! over every level's regions, a robot driving on its own level, and a robot that may ride
+//! lifts reaching the others through them (so it is sent to another level when that serves
+//! best), while one that may not serves its own level only. On a one-level site either is
+//! the scenario's own placement, unchanged.
 
 use crate::engine::{EngineCounters, PersonState, PlacementOut};
 use crate::latency::LatencyObjective;
-use crate::robots::Robots;
-use foresight_core::belief::{Belief, RegionBelief};
-use foresight_core::building::{Building, BuildingLevel};
-use foresight_core::placement::{place_for_latency as latency_targets, NOWHERE};
-use foresight_core::regions::RegionId;
+use crate::robots::{LiftRobots, Robots};
+use foresight_core::building::{Building, BuildingDrives, BuildingLevel};
+use foresight_core::placement::{place_for_latency_on, RobotStart, NOWHERE};
 use foresight_core::tracking::{Stamp, Tracker};
 use nalgebra::Point2;
-use std::borrow::Cow;
-use std::ops::Range;
 
 /// One person as placement sees them: id, level, position, and the probability of each
 /// region of the building (building-wide ids) being where they need a robot next.
@@ -105,40 +102,52 @@ pub(crate) fn place<'a>(
 }
 
 /// Placement by the latency objective (docs/method.md §5b) of every available live robot,
-/// level by level: the forecasts of everyone's arrivals on the robot's level
-/// ([`LatencyObjective`]'s forecasts), over that level's regions.
+/// building-wide: everyone's next arrival ([`LatencyObjective`]'s forecasts) over every
+/// level's regions, each robot driving on its level, and one that may ride lifts
+/// (`lift_robots`) through them to the others ([`BuildingDrives`]), so it is sent to
+/// another level when that serves best. On a one-level site, the scenario's own placement.
 pub(crate) fn place_for_latency<'a>(
     objective: &LatencyObjective,
     building: &Building,
     tracker: &'a Tracker<PersonState>,
     robots: &'a Robots,
+    lift_robots: &LiftRobots,
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let v = objective.placement.robot_speed_mps;
-    level_by_level(building, robots, counters, |at, _| {
-        let range = building.level_regions(at.level);
-        let (ids, forecasts): (Vec<&str>, Vec<_>) =
-            objective.forecasts(&at.floor.scenario, tracker, now, at.level, range).into_iter().unzip();
-        if forecasts.is_empty() {
-            return Vec::new();
-        }
-        let targets = latency_targets(&forecasts, at.positions, at.floor.scenario.as_ref(), &objective.placement);
-        at.ids
-            .iter()
-            .zip(targets)
-            .map(|(robot_id, t)| PlacementOut {
-                robot_id,
-                stamp: now,
-                level: at.level,
-                target: t.target,
-                // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
-                expected_distance_m: t.expected_latency_s * v,
-                expected_latency_s: Some(t.expected_latency_s),
-                people: t.people.iter().map(|&i| (ids[i], forecasts[i].position)).collect(),
-            })
-            .collect()
-    })
+    let (ids, starts): (Vec<&str>, Vec<RobotStart>) = robots
+        .iter()
+        .filter_map(|(id, r)| {
+            let start = RobotStart { position: r.eligible()?, level: r.level(), rides_lifts: lift_robots.admits(id) };
+            Some((id, start))
+        })
+        .unzip();
+    if ids.is_empty() {
+        return Vec::new();
+    }
+    let (people, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(building, tracker, now).into_iter().unzip();
+    if forecasts.is_empty() {
+        return Vec::new();
+    }
+    let drives = BuildingDrives::new(building, v);
+    let targets = place_for_latency_on(&forecasts, &starts, &drives, &objective.placement);
+    let out: Vec<PlacementOut<'a>> = ids
+        .iter()
+        .zip(targets)
+        .map(|(robot_id, t)| PlacementOut {
+            robot_id,
+            stamp: now,
+            level: t.level,
+            target: t.target,
+            // The lateness in metres of driving: what Eq. (9)'s field holds, in its unit.
+            expected_distance_m: t.expected_latency_s * v,
+            expected_latency_s: Some(t.expected_latency_s),
+            people: t.people.iter().map(|&i| (people[i], forecasts[i].position)).collect(),
+        })
+        .collect();
+    counters.placements += out.len() as u64;
+    out
 }
 
 /// One level with available robots on it, as a placement round sees it.
@@ -182,21 +191,6 @@ where
     let (mut here, elsewhere): (Vec<_>, Vec<_>) = people.partition(|p| p.level == level);
     here.extend(elsewhere);
     here.into_iter().map(|p| (p.person_id, p.position)).collect()
-}
-
-/// A belief's share on the regions `range` of the building, as a belief over that level's
-/// regions (level-local ids, probabilities as they are: the rest of the mass is on other
-/// levels). The whole belief, borrowed, on a one-level site.
-pub(crate) fn on_level(belief: &Belief, range: Range<usize>) -> Cow<'_, Belief> {
-    if range.start == 0 && range.end == belief.regions.len() {
-        return Cow::Borrowed(belief);
-    }
-    let start = range.start;
-    let regions: Vec<RegionBelief> = belief.regions[range]
-        .iter()
-        .map(|r| RegionBelief { region: RegionId((r.region.index() - start) as u32), ..r.clone() })
-        .collect();
-    Cow::Owned(Belief { regions, reachable: belief.reachable })
 }
 
 /// Serving arrivals: a person whose last region changed has arrived there and awaits a

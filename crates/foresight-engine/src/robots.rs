@@ -42,6 +42,31 @@ impl Robot {
     }
 }
 
+/// Which robots may ride lifts to other levels (`[placement] lift_robots`): with the latency
+/// objective such a robot may be sent to any level a lift joins to its own; every other
+/// robot serves its own level only.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub enum LiftRobots {
+    /// None (the default: a robot rides a lift only where the site says so).
+    #[default]
+    Nobody,
+    /// Every robot.
+    Everyone,
+    /// The robots of these ids.
+    Named(std::collections::BTreeSet<String>),
+}
+
+impl LiftRobots {
+    /// Whether robot `id` may ride lifts.
+    pub fn admits(&self, id: &str) -> bool {
+        match self {
+            LiftRobots::Nobody => false,
+            LiftRobots::Everyone => true,
+            LiftRobots::Named(ids) => ids.contains(id),
+        }
+    }
+}
+
 /// The robots of a site, in id order, at most `max` of them.
 #[derive(Debug, Clone, Default)]
 pub struct Robots {

@@ -247,3 +247,72 @@ fn with_the_latency_objective_a_robot_upstairs_waits_for_who_comes_up_by_the_lif
     let at_goal = goals.iter().any(|g| nalgebra::distance(g, &placed.target) < 1e-9);
     assert!(at_goal, "{:?} is none of L2's goals {goals:?}", placed.target);
 }
+
+/// `p` has just used the fridge on L1 and waits for a robot there (serving arrivals); the
+/// only robot, `up`, is on L2 at the far end, and the building's portal between them is a
+/// `kind`. Returns the round's one placement.
+fn the_robot_upstairs_for_an_arrival_downstairs(
+    kind: PortalKind,
+    lift_robots: foresight_engine::LiftRobots,
+) -> (foresight_engine::PlacementOut<'static>, Arc<Building>) {
+    use foresight_engine::PlacementObjective;
+    let mut b = Arc::into_inner(building()).unwrap();
+    if kind != PortalKind::Lift {
+        let scenario = b.levels()[0].scenario.clone();
+        let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
+        let mut portal = b.portals()[0].clone();
+        portal.kind = kind;
+        let classes = scenario.objects.iter().map(|o| o.class.as_str());
+        let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).unwrap();
+        b = Building::new(vec![level("L1", 0.0), level("L2", 4.0)], vec![portal], &model).unwrap();
+    }
+    let b = Arc::new(b);
+    let settings =
+        EngineSettings { objective: PlacementObjective::site_default(), lift_robots, ..EngineSettings::default() };
+    // Leaked so that the placement (which borrows the engine's ids) outlives this function.
+    let engine: &'static mut Engine = Box::leak(Box::new(Engine::on_building(b.clone(), settings)));
+    assert!(engine.robot_alive("up", true));
+    engine.observe_on(1, robot("up", 0.0, 10.5, 4.0));
+    engine.observe_on(0, seen("p", 1.0, 2.2, 1.5, 0.0));
+    engine.observe_on(0, used("p", 1.0, "fridge_1"));
+    let round = engine.round(1.0);
+    let [placed] = &round.placements[..] else { panic!("{:?}", round.placements) };
+    (placed.clone(), b)
+}
+
+#[test]
+fn with_the_latency_objective_a_robot_that_may_ride_the_lift_comes_down_to_serve_an_arrival() {
+    use foresight_core::astar::astar;
+    use foresight_engine::LiftRobots;
+    let rider = LiftRobots::Named(["up".to_owned()].into());
+    let (placed, b) = the_robot_upstairs_for_an_arrival_downstairs(PortalKind::Lift, rider);
+    let down = &b.levels()[0].scenario;
+    let fridge = down.region_of_object("fridge_1").unwrap();
+    let goal = down.goal_cell(fridge).unwrap();
+    assert_eq!((placed.robot_id, placed.level), ("up", 0), "sent down to L1");
+    assert_eq!(placed.target, down.grid.center(goal), "to the fridge's region, where `p` waits");
+    assert_eq!(placed.people.iter().map(|(id, _)| *id).collect::<Vec<_>>(), ["p"]);
+    // Its latency is its drive there at 1 m/s: to the lift on L2, the ride (10 + 5 m of
+    // walking at 1.2 m/s: 12.5 s), and from the lift to the goal on L1. The drives by A*.
+    let lift = down.start_cell(Point2::new(LIFT.0, LIFT.1)).unwrap();
+    let start = down.start_cell(Point2::new(10.5, 4.0)).unwrap();
+    let drive_m = astar(&down.grid, start, lift).unwrap().0 + astar(&down.grid, lift, goal).unwrap().0;
+    let want_s = drive_m + (BOARD_M + PER_LEVEL_M) / foresight_core::building::WALKING_SPEED_MPS;
+    let got_s = placed.expected_latency_s.unwrap();
+    assert!((got_s - want_s).abs() < 0.01, "{got_s} s, by hand {want_s} s");
+}
+
+#[test]
+fn a_robot_that_may_not_ride_or_has_only_stairs_stays_on_its_level() {
+    use foresight_engine::LiftRobots;
+    for (kind, riders) in [
+        (PortalKind::Lift, LiftRobots::Nobody),
+        (PortalKind::Lift, LiftRobots::Named(["other".to_owned()].into())),
+        (PortalKind::Stairs, LiftRobots::Everyone),
+    ] {
+        let (placed, _) = the_robot_upstairs_for_an_arrival_downstairs(kind, riders.clone());
+        // Nothing it can serve: it keeps its place on L2, serving nobody.
+        assert_eq!((placed.level, placed.target), (1, Point2::new(10.5, 4.0)), "{kind:?}, {riders:?}");
+        assert!(placed.people.is_empty() && placed.expected_latency_s == Some(0.0), "{placed:?}");
+    }
+}

@@ -1,7 +1,7 @@
 //! `[placement]` of `foresight.toml`: which objective places the robots, and the latency
 //! objective's parameters (docs/method.md §5b). Each key defaults to the code's default.
 
-use foresight_engine::{LatencyObjective, PlacementObjective};
+use foresight_engine::{LatencyObjective, LiftRobots, PlacementObjective};
 use serde::Deserialize;
 
 /// `[placement]` as written in the file.
@@ -15,6 +15,8 @@ pub(crate) struct RawPlacement {
     follow_distance_m: f64,
     walking_speed_mps: f64,
     mean_dwell_s: f64,
+    /// The robots that may ride lifts between levels: ids, or `["*"]` for every robot.
+    lift_robots: Vec<String>,
 }
 
 impl Default for RawPlacement {
@@ -27,11 +29,27 @@ impl Default for RawPlacement {
             follow_distance_m: l.placement.follow_distance_m,
             walking_speed_mps: l.walking_speed_mps,
             mean_dwell_s: l.mean_dwell_s,
+            lift_robots: Vec::new(),
         }
     }
 }
 
 impl RawPlacement {
+    /// The robots that may ride lifts, or the key that is wrong and why.
+    pub(crate) fn lift_robots(&self) -> Result<LiftRobots, (String, String)> {
+        let key = || "placement.lift_robots".to_owned();
+        match self.lift_robots.as_slice() {
+            [] => Ok(LiftRobots::Nobody),
+            [all] if all == "*" => Ok(LiftRobots::Everyone),
+            ids => {
+                if let Some(bad) = ids.iter().find(|id| !foresight_core::tracking::is_key_chunk(id)) {
+                    return Err((key(), format!("holds robot ids (one key chunk each) or is [\"*\"], not `{bad}`")));
+                }
+                Ok(LiftRobots::Named(ids.iter().cloned().collect()))
+            }
+        }
+    }
+
     /// The objective, or the key (under `placement.`) that is wrong and why.
     pub(crate) fn objective(&self) -> Result<PlacementObjective, (String, String)> {
         let mut latency = LatencyObjective {
@@ -56,7 +74,7 @@ impl RawPlacement {
 #[cfg(test)]
 mod tests {
     use crate::config::{Config, ConfigError};
-    use foresight_engine::{LatencyObjective, PlacementObjective};
+    use foresight_engine::{LatencyObjective, LiftRobots, PlacementObjective};
     use std::path::Path;
 
     fn objective(placement: &str) -> Result<PlacementObjective, ConfigError> {
@@ -77,6 +95,25 @@ mod tests {
         let text = "site = \"lab\"\n[scenario]\ndir = \"demo\"\n[placement]\nobjective = \"latency\"\n";
         let c = Config::from_toml(text, Path::new("f.toml")).unwrap();
         assert_eq!(c.node.engine().objective, PlacementObjective::Latency(LatencyObjective::default()));
+    }
+
+    fn lift_robots(placement: &str) -> Result<LiftRobots, ConfigError> {
+        let text = format!("site = \"lab\"\n[scenario]\ndir = \"demo\"\n[placement]\n{placement}\n");
+        Ok(Config::from_toml(&text, Path::new("f.toml"))?.node.engine().lift_robots)
+    }
+
+    #[test]
+    fn lift_robots_are_nobody_by_default_everyone_or_named() {
+        assert_eq!(lift_robots("").unwrap(), LiftRobots::Nobody);
+        assert_eq!(lift_robots("lift_robots = []").unwrap(), LiftRobots::Nobody);
+        assert_eq!(lift_robots("lift_robots = [\"*\"]").unwrap(), LiftRobots::Everyone);
+        let named = lift_robots("lift_robots = [\"tiny.r1\", \"r2\"]").unwrap();
+        assert_eq!(named, LiftRobots::Named(["tiny.r1".to_owned(), "r2".to_owned()].into()));
+        assert!(named.admits("r2") && !named.admits("r3") && LiftRobots::Everyone.admits("r3"));
+        for bad in ["lift_robots = [\"a/b\"]", "lift_robots = [\"\"]", "lift_robots = [\"*\", \"r1\"]"] {
+            let e = lift_robots(bad).unwrap_err().to_string();
+            assert!(e.contains("placement.lift_robots") && e.contains("f.toml"), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -35,11 +35,17 @@
 
 use nalgebra::Point2;
 
+mod robots;
+use robots::RobotAt;
+pub use robots::{PersonReach, RobotStart, SiteTravel};
+
 /// One person's next arrival, as placement sees it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArrivalForecast {
     /// Where the person is now.
     pub position: Point2<f64>,
+    /// The level of the site `position` is on (0 on a site of one map).
+    pub level: usize,
     /// (goal, probability, seconds until the person arrives there). An arrival that has
     /// happened and waits for a robot is one goal with probability 1 and T = 0.
     pub goals: Vec<(usize, f64, f64)>,
@@ -91,7 +97,7 @@ impl ArrivalForecast {
                 path_m.push(length);
             }
         }
-        Self { position, goals, path_m, followable: true, walking, dwell_s: wait_s }
+        Self { position, level: 0, goals, path_m, followable: true, walking, dwell_s: wait_s }
     }
 
     /// A person who has arrived at `goal` and waits for a robot there: one certain goal,
@@ -99,6 +105,7 @@ impl ArrivalForecast {
     pub fn arrived(position: Point2<f64>, goal: usize) -> Self {
         Self {
             position,
+            level: 0,
             goals: vec![(goal, 1.0, 0.0)],
             path_m: vec![0.0],
             followable: false,
@@ -189,6 +196,9 @@ pub enum Waypoint {
 pub struct LatencyTarget {
     pub waypoint: Waypoint,
     pub target: Point2<f64>,
+    /// The level `target` is on: the goal's, the followed person's, or the robot's own when
+    /// it stays (0 on a site of one map).
+    pub level: usize,
     /// This robot's share of the objective: Σ over the terms it serves best of
     /// ω · p · latency, seconds.
     pub expected_latency_s: f64,
@@ -211,41 +221,29 @@ struct Term {
     path_m: f64,
 }
 
-/// A robot as the objective reads it: where it is, and its path length to every goal of
-/// the round (indexed by goal, ∞ for goals no term has), looked up once per round.
-struct RobotAt {
-    position: Point2<f64>,
-    to_goal: Vec<f64>,
-}
-
-impl RobotAt {
-    /// Every robot, with its path to each goal the terms name.
-    fn all(robots: &[Point2<f64>], terms: &[Term], travel: &impl TravelDistances) -> Vec<RobotAt> {
-        let mut goals: Vec<usize> = terms.iter().map(|t| t.goal).collect();
-        goals.sort_unstable();
-        goals.dedup();
-        robots.iter().map(|&r| RobotAt::new(r, &goals, travel)).collect()
-    }
-
-    fn new(position: Point2<f64>, goals: &[usize], travel: &impl TravelDistances) -> Self {
-        let mut to_goal = vec![f64::INFINITY; goals.iter().max().map_or(0, |g| g + 1)];
-        for (&g, d) in goals.iter().zip(travel.to_goals(position, goals)) {
-            to_goal[g] = d;
-        }
-        Self { position, to_goal }
-    }
-}
-
-/// Chooses a waypoint for every robot (same order as `robots`).
+/// Chooses a waypoint for every robot (same order as `robots`) on a site of one map.
 pub fn place_for_latency(
     people: &[ArrivalForecast],
     robots: &[Point2<f64>],
     travel: &impl TravelDistances,
     settings: &LatencySettings,
 ) -> Vec<LatencyTarget> {
+    let robots: Vec<RobotStart> = robots.iter().map(|&p| RobotStart::on_map(p)).collect();
+    place_for_latency_on(people, &robots, travel, settings)
+}
+
+/// [`place_for_latency`] on any site: robots and people on their levels, each robot
+/// driving where `travel` says it can (a robot that may not ride a lift serves its own
+/// level only, and a robot that may is sent to another level when that serves best).
+pub fn place_for_latency_on(
+    people: &[ArrivalForecast],
+    robots: &[RobotStart],
+    travel: &impl SiteTravel,
+    settings: &LatencySettings,
+) -> Vec<LatencyTarget> {
     let (terms, of_person) = terms_of(people, settings);
     let waypoints = waypoints_of(people, &terms, &of_person, travel);
-    let at = RobotAt::all(robots, &terms, travel);
+    let at = RobotAt::all(robots, &terms, people, travel);
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut by: Vec<Option<usize>> = vec![None; terms.len()];
     let mut chosen: Vec<Option<Waypoint>> = vec![None; robots.len()];
@@ -259,7 +257,7 @@ pub fn place_for_latency(
     let latencies = |r: usize, k: usize, i: usize| {
         let (w, robot, terms) = (waypoints[k][i], &at[r], &terms);
         let reach = match w {
-            Waypoint::Follow(f) => reach_s(robot, &people[f], settings),
+            Waypoint::Follow(f) => reach_s(robot, people, f, settings),
             _ => 0.0,
         };
         let drive = drives[k][i].iter().copied().chain(std::iter::repeat(0.0));
@@ -282,8 +280,8 @@ pub fn place_for_latency(
                     .sum()
             }
             Waypoint::Follow(f) => {
-                let (reach, keep) = (reach_s(&at[r], &people[f], settings), follow_keep_m(&people[f], settings));
-                js.map(|j| of(j, following_latency(reach, keep, &terms[j], v))).sum()
+                let (reach, keep) = (reach_s(&at[r], people, f, settings), follow_keep_m(&people[f], settings));
+                js.map(|j| of(j, at[r].following(reach, keep, &terms[j], v))).sum()
             }
             Waypoint::Stay => latencies(r, k, i).map(|(j, l)| of(j, l)).sum(),
         }
@@ -325,11 +323,7 @@ pub fn place_for_latency(
         }
     }
     let served = Served { terms: &terms, best: &best, by: &by };
-    robots
-        .iter()
-        .enumerate()
-        .map(|(r, &position)| served.target(r, position, chosen[r], people, travel, settings))
-        .collect()
+    (0..robots.len()).map(|r| served.target(r, &at[r], chosen[r], people, travel, settings)).collect()
 }
 
 /// The waypoints a robot may serve each person from: their goals (that have a goal
@@ -338,11 +332,11 @@ fn waypoints_of(
     people: &[ArrivalForecast],
     terms: &[Term],
     of_person: &[std::ops::Range<usize>],
-    travel: &impl TravelDistances,
+    travel: &impl SiteTravel,
 ) -> Vec<Vec<Waypoint>> {
     (0..people.len())
         .map(|k| {
-            let goals = of_person[k].clone().map(|j| terms[j].goal).filter(|&g| travel.goal_point(g).is_some());
+            let goals = of_person[k].clone().map(|j| terms[j].goal).filter(|&g| travel.wait_point(g).is_some());
             goals.map(Waypoint::Goal).chain(people[k].followable.then_some(Waypoint::Follow(k))).collect()
         })
         .collect()
@@ -428,7 +422,7 @@ fn gain_bound(
         .fold(f64::INFINITY, f64::min);
     // Following: the latency itself, with the robot's reach of the person found once.
     let follows = waypoints.iter().any(|w| matches!(w, Waypoint::Follow(_)));
-    let follow = follows.then(|| (reach_s(r, &people[k], settings), follow_keep_m(&people[k], settings)));
+    let follow = follows.then(|| (reach_s(r, people, k, settings), follow_keep_m(&people[k], settings)));
     terms
         .iter()
         .enumerate()
@@ -449,10 +443,10 @@ fn goal_drives(
     terms: &[Term],
     of_person: &[std::ops::Range<usize>],
     waypoints: &[Vec<Waypoint>],
-    travel: &impl TravelDistances,
+    travel: &impl SiteTravel,
     v: f64,
 ) -> Vec<Vec<Vec<f64>>> {
-    let to_goals = |k: usize, h| of_person[k].clone().map(|j| travel.goal_to_goal(h, terms[j].goal) / v).collect();
+    let to_goals = |k: usize, h| of_person[k].clone().map(|j| travel.goal_drive_m(h, terms[j].goal) / v).collect();
     (0..waypoints.len())
         .map(|k| {
             waypoints[k].iter().map(|w| if let Waypoint::Goal(h) = *w { to_goals(k, h) } else { Vec::new() }).collect()
@@ -489,12 +483,13 @@ impl Served<'_> {
     fn target(
         &self,
         r: usize,
-        position: Point2<f64>,
+        robot: &RobotAt,
         chosen: Option<Waypoint>,
         people: &[ArrivalForecast],
-        travel: &impl TravelDistances,
+        travel: &impl SiteTravel,
         settings: &LatencySettings,
     ) -> LatencyTarget {
+        let (position, own_level) = (robot.start.position, robot.start.level);
         let mut share = 0.0;
         let mut mass = vec![0.0; people.len()];
         for (j, t) in self.terms.iter().enumerate().filter(|(j, _)| self.by[*j] == Some(r)) {
@@ -502,15 +497,23 @@ impl Served<'_> {
             mass[t.person] += t.probability;
         }
         let served = (0..people.len()).filter(|&k| mass[k] >= super::SERVES_MASS).collect();
-        let (waypoint, target) = match chosen {
-            Some(Waypoint::Goal(g)) => (Waypoint::Goal(g), travel.goal_point(g).expect("goals with a point")),
+        let (waypoint, target, level) = match chosen {
+            Some(Waypoint::Goal(g)) => {
+                let point = travel.wait_point(g).expect("goals with a point");
+                (Waypoint::Goal(g), point, travel.goal_level(g).unwrap_or(own_level))
+            }
             Some(Waypoint::Follow(k)) => {
                 let keep = if people[k].walking { 0.0 } else { settings.follow_distance_m };
-                (Waypoint::Follow(k), behind(people[k].position, position, keep))
+                // From another level the robot comes out of the lift: it waits on that side.
+                let from = match robot.reach(k) {
+                    PersonReach::Via { landing, .. } => landing,
+                    _ => position,
+                };
+                (Waypoint::Follow(k), behind(people[k].position, from, keep), people[k].level)
             }
-            Some(Waypoint::Stay) | None => (Waypoint::Stay, position),
+            Some(Waypoint::Stay) | None => (Waypoint::Stay, position, own_level),
         };
-        LatencyTarget { waypoint, target, expected_latency_s: share, people: served }
+        LatencyTarget { waypoint, target, level, expected_latency_s: share, people: served }
     }
 }
 
@@ -559,12 +562,12 @@ fn latency(
     w: Waypoint,
     t: &Term,
     people: &[ArrivalForecast],
-    travel: &impl TravelDistances,
+    travel: &impl SiteTravel,
     settings: &LatencySettings,
 ) -> f64 {
     let (reach, drive_s) = match w {
-        Waypoint::Follow(k) => (reach_s(r, &people[k], settings), 0.0),
-        Waypoint::Goal(h) => (0.0, travel.goal_to_goal(h, t.goal) / settings.robot_speed_mps),
+        Waypoint::Follow(k) => (reach_s(r, people, k, settings), 0.0),
+        Waypoint::Goal(h) => (0.0, travel.goal_drive_m(h, t.goal) / settings.robot_speed_mps),
         Waypoint::Stay => (0.0, 0.0),
     };
     latency_reached(r, w, t, reach, drive_s, people, settings)
@@ -572,8 +575,8 @@ fn latency(
 
 /// When a following robot may set off behind the person: once it has reached them and
 /// they have ended their dwell, seconds from now.
-fn reach_s(r: &RobotAt, person: &ArrivalForecast, settings: &LatencySettings) -> f64 {
-    (person_distance(r, person) / settings.robot_speed_mps).max(person.dwell_s)
+fn reach_s(r: &RobotAt, people: &[ArrivalForecast], k: usize, settings: &LatencySettings) -> f64 {
+    (person_distance(r, people, k) / settings.robot_speed_mps).max(people[k].dwell_s)
 }
 
 /// The latency robot `r` gives term `t` at `w` with what the round looked up once: the
@@ -592,7 +595,7 @@ fn latency_reached(
     let v = settings.robot_speed_mps;
     match w {
         Waypoint::Goal(h) => (drive_s + (r.to_goal[h] / v - t.eta_s).max(0.0)).min(UNSERVED_S),
-        Waypoint::Follow(k) if k == t.person => following_latency(reach, follow_keep_m(&people[k], settings), t, v),
+        Waypoint::Follow(k) if k == t.person => r.following(reach, follow_keep_m(&people[k], settings), t, v),
         // Never evaluated: a robot follows a person for their own arrival only, and staying
         // is what a robot does when no waypoint gains, not a waypoint of its own.
         Waypoint::Follow(_) | Waypoint::Stay => UNSERVED_S,
@@ -618,12 +621,19 @@ fn following_latency(reach: f64, keep: f64, t: &Term, v: f64) -> f64 {
     (at_goal - t.eta_s).clamp(0.0, UNSERVED_S)
 }
 
-/// Distance from a robot to a person: no field starts at a person, so the larger of the
-/// straight line and the landmark bound max_g |d(r, g) − d(p, g)| over the person's goals
-/// (the triangle inequality through each goal: both are lower bounds of the path, and
-/// the landmark bound sees walls between them).
-fn person_distance(r: &RobotAt, person: &ArrivalForecast) -> f64 {
-    let straight = nalgebra::distance(&r.position, &person.position);
+/// Distance from a robot to person `k`. On another level, the path by lift the site gives
+/// (∞ when there is none). On the same map no field starts at a person, so the larger of
+/// the straight line and the landmark bound max_g |d(r, g) − d(p, g)| over the person's
+/// goals (the triangle inequality through each goal: both are lower bounds of the path,
+/// and the landmark bound sees walls between them).
+fn person_distance(r: &RobotAt, people: &[ArrivalForecast], k: usize) -> f64 {
+    let person = &people[k];
+    match r.reach(k) {
+        PersonReach::Via { length_m, .. } => return length_m,
+        PersonReach::Never => return f64::INFINITY,
+        PersonReach::SameMap => {}
+    }
+    let straight = nalgebra::distance(&r.start.position, &person.position);
     person
         .goals
         .iter()

@@ -16,8 +16,8 @@ mod latency;
 mod table;
 
 pub use latency::{
-    place_for_latency, ArrivalForecast, InvalidLatencySetting, LatencySettings, LatencyTarget, TravelDistances,
-    Waypoint,
+    place_for_latency, place_for_latency_on, ArrivalForecast, InvalidLatencySetting, LatencySettings, LatencyTarget,
+    PersonReach, RobotStart, SiteTravel, TravelDistances, Waypoint,
 };
 pub(crate) use table::DistanceTable;
 

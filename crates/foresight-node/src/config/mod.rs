@@ -329,6 +329,7 @@ impl Config {
         let method = predictor(&raw.predictor, raw.filter, &invalid)?;
         let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
         let mut node = raw.node.validate(method, objective, base, &invalid)?;
+        node.lift_robots = raw.placement.lift_robots().map_err(|(key, reason)| invalid(&key, reason))?;
         node.sender_levels = sender_levels;
         node.failover = raw.failover.validate(&invalid)?;
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;

@@ -30,6 +30,8 @@ pub struct NodeParams {
     pub tracker: TrackerSettings,
     /// What placement minimises (`[placement]`).
     pub objective: foresight_engine::PlacementObjective,
+    /// The robots that may ride lifts between levels (`[placement] lift_robots`).
+    pub lift_robots: foresight_engine::LiftRobots,
     /// Online learning of the interaction model (`[learning]`); `None`: off.
     pub learning: Option<NodeLearning>,
     /// Active/standby election among the site's predictors (`[failover]`); `None`: this
@@ -81,6 +83,7 @@ impl NodeParams {
             objective: self.objective,
             tracker: self.tracker.clone(),
             handover: self.handover,
+            lift_robots: self.lift_robots.clone(),
         }
     }
 }
@@ -99,6 +102,7 @@ impl Default for NodeParams {
             max_declared_keys: crate::input_keys::MAX_DECLARED_INPUT_KEYS,
             tracker: TrackerSettings::default(),
             objective: foresight_engine::PlacementObjective::site_default(),
+            lift_robots: foresight_engine::LiftRobots::Nobody,
             learning: None,
             failover: None,
             people_state_file: None,

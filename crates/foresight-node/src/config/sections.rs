@@ -139,8 +139,9 @@ impl RawNode {
             learning: None,
             failover: None,
             people_state_file: (!self.people_state_file.is_empty()).then(|| base.join(&self.people_state_file)),
-            // `[scenario.sender_levels]`, set by `Config::read`.
+            // `[scenario.sender_levels]` and `[placement] lift_robots`, set by `Config::read`.
             sender_levels: Default::default(),
+            lift_robots: Default::default(),
         })
     }
 

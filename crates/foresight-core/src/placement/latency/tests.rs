@@ -20,6 +20,7 @@ fn walker(x: f64, goals: &[(usize, f64)], line: &Line, speed: f64) -> ArrivalFor
     let path_m: Vec<f64> = goals.iter().map(|&(g, _)| line.to_goal(position, g)).collect();
     ArrivalForecast {
         position,
+        level: 0,
         goals: goals.iter().zip(&path_m).map(|(&(g, p), &d)| (g, p, d / speed)).collect(),
         path_m,
         followable: true,
@@ -29,7 +30,7 @@ fn walker(x: f64, goals: &[(usize, f64)], line: &Line, speed: f64) -> ArrivalFor
 }
 
 fn waiting(g: usize, line: &Line) -> ArrivalForecast {
-    ArrivalForecast::arrived(line.goal_point(g).unwrap(), g)
+    ArrivalForecast::arrived(TravelDistances::goal_point(line, g).unwrap(), g)
 }
 
 #[test]
@@ -156,7 +157,7 @@ fn the_greedy_matches_exhaustive_search_on_one_robot() {
         let robot = Point2::new(rng.random_range(0.0..35.0), rng.random_range(-3.0..3.0));
         let s = LatencySettings::default();
         let t = place_for_latency(&people, &[robot], &line, &s);
-        let at = RobotAt::new(robot, &(0..6).collect::<Vec<_>>(), &line);
+        let at = RobotAt::new(&RobotStart::on_map(robot), &(0..6).collect::<Vec<_>>(), &people, &line);
         // The decrease of the objective when the robot serves person k from w.
         let gain = |k: usize, w: Waypoint| -> f64 {
             let f = &people[k];
@@ -207,7 +208,10 @@ fn plain_greedy(
             })
         })
         .collect();
-    let at: Vec<RobotAt> = robots.iter().map(|&r| RobotAt::new(r, &(0..goals).collect::<Vec<_>>(), line)).collect();
+    let at: Vec<RobotAt> = robots
+        .iter()
+        .map(|&r| RobotAt::new(&RobotStart::on_map(r), &(0..goals).collect::<Vec<_>>(), people, line))
+        .collect();
     let mut best = vec![UNSERVED_S; terms.len()];
     let mut chosen = vec![None; robots.len()];
     for _ in 0..robots.len() {
@@ -278,7 +282,7 @@ impl TravelDistances for Shortcuts {
         0.0
     }
     fn goal_point(&self, g: usize) -> Option<Point2<f64>> {
-        self.0.goal_point(g)
+        TravelDistances::goal_point(&self.0, g)
     }
 }
 
@@ -297,7 +301,8 @@ fn bound_holds(line: &Line, travel: &impl TravelDistances) {
     for _ in 0..300 {
         let (people, robots) = random_instance(&mut rng, line, 7, 9);
         let (terms, of_person) = terms_of(&people, &s);
-        let at = RobotAt::all(&robots, &terms, travel);
+        let starts: Vec<RobotStart> = robots.iter().map(|&r| RobotStart::on_map(r)).collect();
+        let at = RobotAt::all(&starts, &terms, &people, travel);
         for r in &at {
             for (k, person) in people.iter().enumerate() {
                 let goals = of_person[k].clone().map(|j| Waypoint::Goal(terms[j].goal));
