@@ -248,13 +248,16 @@ fn with_the_latency_objective_a_robot_upstairs_waits_for_who_comes_up_by_the_lif
     assert!(at_goal, "{:?} is none of L2's goals {goals:?}", placed.target);
 }
 
+/// A round's placement of one robot, owned: robot, level, target, latency, people served.
+type Placed = (String, usize, Point2<f64>, Option<f64>, Vec<String>);
+
 /// `p` has just used the fridge on L1 and waits for a robot there (serving arrivals); the
 /// only robot, `up`, is on L2 at the far end, and the building's portal between them is a
 /// `kind`. Returns the round's one placement.
 fn the_robot_upstairs_for_an_arrival_downstairs(
     kind: PortalKind,
     lift_robots: foresight_engine::LiftRobots,
-) -> (foresight_engine::PlacementOut<'static>, Arc<Building>) {
+) -> (Placed, Arc<Building>) {
     use foresight_engine::PlacementObjective;
     let mut b = Arc::into_inner(building()).unwrap();
     if kind != PortalKind::Lift {
@@ -269,15 +272,15 @@ fn the_robot_upstairs_for_an_arrival_downstairs(
     let b = Arc::new(b);
     let settings =
         EngineSettings { objective: PlacementObjective::site_default(), lift_robots, ..EngineSettings::default() };
-    // Leaked so that the placement (which borrows the engine's ids) outlives this function.
-    let engine: &'static mut Engine = Box::leak(Box::new(Engine::on_building(b.clone(), settings)));
+    let mut engine = Engine::on_building(b.clone(), settings);
     assert!(engine.robot_alive("up", true));
     engine.observe_on(1, robot("up", 0.0, 10.5, 4.0));
     engine.observe_on(0, seen("p", 1.0, 2.2, 1.5, 0.0));
     engine.observe_on(0, used("p", 1.0, "fridge_1"));
     let round = engine.round(1.0);
-    let [placed] = &round.placements[..] else { panic!("{:?}", round.placements) };
-    (placed.clone(), b)
+    let [p] = &round.placements[..] else { panic!("{:?}", round.placements) };
+    let people = p.people.iter().map(|(id, _)| id.to_string()).collect();
+    ((p.robot_id.to_owned(), p.level, p.target, p.expected_latency_s, people), b)
 }
 
 #[test]
@@ -285,20 +288,21 @@ fn with_the_latency_objective_a_robot_that_may_ride_the_lift_comes_down_to_serve
     use foresight_core::astar::astar;
     use foresight_engine::LiftRobots;
     let rider = LiftRobots::Named(["up".to_owned()].into());
-    let (placed, b) = the_robot_upstairs_for_an_arrival_downstairs(PortalKind::Lift, rider);
+    let ((robot_id, level, target, latency, people), b) =
+        the_robot_upstairs_for_an_arrival_downstairs(PortalKind::Lift, rider);
     let down = &b.levels()[0].scenario;
     let fridge = down.region_of_object("fridge_1").unwrap();
     let goal = down.goal_cell(fridge).unwrap();
-    assert_eq!((placed.robot_id, placed.level), ("up", 0), "sent down to L1");
-    assert_eq!(placed.target, down.grid.center(goal), "to the fridge's region, where `p` waits");
-    assert_eq!(placed.people.iter().map(|(id, _)| *id).collect::<Vec<_>>(), ["p"]);
+    assert_eq!((robot_id.as_str(), level), ("up", 0), "sent down to L1");
+    assert_eq!(target, down.grid.center(goal), "to the fridge's region, where `p` waits");
+    assert_eq!(people, ["p"]);
     // Its latency is its drive there at 1 m/s: to the lift on L2, the ride (10 + 5 m of
     // walking at 1.2 m/s: 12.5 s), and from the lift to the goal on L1. The drives by A*.
     let lift = down.start_cell(Point2::new(LIFT.0, LIFT.1)).unwrap();
     let start = down.start_cell(Point2::new(10.5, 4.0)).unwrap();
     let drive_m = astar(&down.grid, start, lift).unwrap().0 + astar(&down.grid, lift, goal).unwrap().0;
     let want_s = drive_m + (BOARD_M + PER_LEVEL_M) / foresight_core::building::WALKING_SPEED_MPS;
-    let got_s = placed.expected_latency_s.unwrap();
+    let got_s = latency.unwrap();
     assert!((got_s - want_s).abs() < 0.01, "{got_s} s, by hand {want_s} s");
 }
 
@@ -310,9 +314,10 @@ fn a_robot_that_may_not_ride_or_has_only_stairs_stays_on_its_level() {
         (PortalKind::Lift, LiftRobots::Named(["other".to_owned()].into())),
         (PortalKind::Stairs, LiftRobots::Everyone),
     ] {
-        let (placed, _) = the_robot_upstairs_for_an_arrival_downstairs(kind, riders.clone());
+        let ((_, level, target, latency, people), _) =
+            the_robot_upstairs_for_an_arrival_downstairs(kind, riders.clone());
         // Nothing it can serve: it keeps its place on L2, serving nobody.
-        assert_eq!((placed.level, placed.target), (1, Point2::new(10.5, 4.0)), "{kind:?}, {riders:?}");
-        assert!(placed.people.is_empty() && placed.expected_latency_s == Some(0.0), "{placed:?}");
+        assert_eq!((level, target), (1, Point2::new(10.5, 4.0)), "{kind:?}, {riders:?}");
+        assert!(people.is_empty() && latency == Some(0.0), "{people:?} {latency:?}");
     }
 }

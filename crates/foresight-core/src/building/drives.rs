@@ -231,8 +231,9 @@ mod tests {
             ..from
         };
         let settings = LatencySettings::default();
-        let place =
-            |rides_lifts| place_for_latency_on(&[person.clone()], &[at(0, 6.0, 2.0, rides_lifts)], &drives, &settings);
+        let place = |rides_lifts| {
+            place_for_latency_on(std::slice::from_ref(&person), &[at(0, 6.0, 2.0, rides_lifts)], &drives, &settings)
+        };
         let [stays] = &place(false)[..] else { panic!() };
         assert_eq!((stays.waypoint, stays.level, stays.target), (Waypoint::Stay, 0, Point2::new(6.0, 2.0)));
         assert!(stays.people.is_empty());
