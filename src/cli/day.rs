@@ -1,6 +1,7 @@
 //! `foresight day [DIR...] [--people N]... [--robots M]... [--behaviour FILE] [--hours H]
 //! [--robot-speed V] [--seed S] [--json FILE] [--plots DIR]`: a day in the building, every
-//! policy on the same days, assistance latency per arrival.
+//! policy on the same days, assistance latency per arrival. On whole buildings (several
+//! levels), the building day (`day_building`).
 
 use anyhow::Context;
 use foresight::core::scenario::{PlacementMetric, Scenario};
@@ -10,7 +11,7 @@ use foresight::files::scenario::load_generated;
 use foresight::files::{load_scenario, LoadOptions};
 use foresight::sim::{builtin_floors, generate_floor};
 use foresight_day::report::{evaluate, latency_plot, table, targets};
-use foresight_day::{DaySettings, Policy};
+use foresight_day::{BuildingPolicy, DaySettings, Policy};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -106,6 +107,26 @@ impl From<PolicyArg> for Policy {
     }
 }
 
+/// The building day's policies for `--policy` (default: all four): `reactive` and
+/// `latency`, each with and without robots riding the lifts.
+fn building_policies(asked: &[PolicyArg]) -> anyhow::Result<Vec<BuildingPolicy>> {
+    if asked.is_empty() {
+        return Ok(BuildingPolicy::ALL.to_vec());
+    }
+    let mut out = Vec::new();
+    for p in asked {
+        match p {
+            PolicyArg::Reactive => out.extend([BuildingPolicy::Reactive, BuildingPolicy::ReactiveLifts]),
+            PolicyArg::Latency => out.extend([BuildingPolicy::Latency, BuildingPolicy::LatencyLifts]),
+            other => anyhow::bail!(
+                "--policy {}: on a whole building, `day` runs `reactive` and `latency` (each with and without lift riders)",
+                Policy::from(*other).name()
+            ),
+        }
+    }
+    Ok(out)
+}
+
 fn behaviour(file: Option<&PathBuf>) -> anyhow::Result<Behaviour> {
     let Some(path) = file else { return Ok(default_behaviour()) };
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
@@ -186,6 +207,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .map(|(people, robots)| DaySettings { people, robots, ..base.clone() })
         .collect();
     base.validate().context("day settings")?;
+    // Whole buildings: the building day, robots on their levels or riding the lifts.
+    let buildings: Vec<PathBuf> = args.dirs.iter().filter_map(|d| super::building::whole_building(d)).collect();
+    if !buildings.is_empty() {
+        anyhow::ensure!(
+            buildings.len() == args.dirs.len(),
+            "give either whole buildings or scenario directories (DIR@LEVEL for one level)"
+        );
+        let json = super::day_building::run(&buildings, &behaviour, &configs, &building_policies(&args.policies)?)?;
+        println!("run time: {:.1} s", started.elapsed().as_secs_f64());
+        if let Some(file) = &args.json {
+            let text = serde_json::to_string_pretty(&json)?;
+            std::fs::write(file, text + "\n").with_context(|| format!("cannot write {}", file.display()))?;
+        }
+        return Ok(());
+    }
     let scenarios = scenarios(&args);
     let count = scenarios.len();
     let bar = ProgressBar::new((count * configs.len() * policies.len()) as u64).with_style(

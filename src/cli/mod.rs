@@ -11,6 +11,7 @@ mod building;
 pub mod certs;
 mod common;
 pub mod day;
+mod day_building;
 pub mod demo;
 pub mod eval;
 mod live;

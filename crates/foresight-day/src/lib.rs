@@ -17,12 +17,16 @@
 //! - `route`: robots' shortest paths; a target in another connected component of the
 //!   free space costs no search.
 //! - [`report`]: statistics, bootstrap intervals, JSON shape, table, SVG.
+//! - [`building`]: the day in a building of several levels (lifts and stairs), with the
+//!   policies that ask whether robots should ride the lifts.
 
+pub mod building;
 pub mod plan;
 pub mod report;
 mod route;
 pub mod sim;
 
+pub use building::{run_building, BuildingDay, BuildingPolicy};
 pub use plan::{days, Day, DayError, DaySettings};
 pub use report::{DayReport, PolicySummary, Run};
 pub use sim::{run, run_service, Arrival, EngineService, Outcome, Policy, Service};
