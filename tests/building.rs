@@ -284,3 +284,30 @@ fn the_shipped_two_floor_demo_is_the_demo_building_twice_joined_by_a_lift_and_st
     let kinds: Vec<&str> = whole["portals"].as_array().unwrap().iter().map(|p| p["kind"].as_str().unwrap()).collect();
     assert_eq!(kinds, ["lift", "stairs"]);
 }
+
+#[test]
+fn day_on_a_whole_building_runs_each_policy_with_and_without_lift_riders() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo_two_floors");
+    let json = tempfile::NamedTempFile::new().unwrap();
+    let args = ["day", dir, "--people", "3", "--robots", "2", "--hours", "0.2", "--json", &path_str(json.path())];
+    let out = foresight(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(json.path()).unwrap()).unwrap();
+    let run = &v["buildings"][0]["runs"][0];
+    assert_eq!((run["people"].as_u64(), run["robots"].as_u64()), (Some(3), Some(2)));
+    let policies = run["policies"].as_object().unwrap();
+    let names: Vec<&str> = policies.keys().map(String::as_str).collect();
+    assert_eq!(names, ["latency", "latency-lifts", "reactive", "reactive-lifts"]);
+    for (name, summary) in policies {
+        // Every policy sees the same day: the same people's arrivals, give or take the ones
+        // still open at its end.
+        let closed = summary["arrivals"].as_u64().unwrap() + summary["open_at_end"].as_u64().unwrap();
+        assert!(closed > 5, "{name}: {summary}");
+        assert!(summary["unserved"].as_u64().unwrap() <= summary["arrivals"].as_u64().unwrap(), "{name}");
+    }
+    assert!(stdout(&out).contains("latency-lifts"), "the table names the policies");
+    // The one-level policies that have no building form are refused by name.
+    let out = foresight(&["day", dir, "--policy", "oracle", "--hours", "0.01"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--policy oracle") && stderr(&out).contains("reactive"), "{}", stderr(&out));
+}
