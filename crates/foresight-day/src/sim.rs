@@ -393,12 +393,7 @@ fn observe_people(
         decider.observe(Observation::Detection(detection(&person.id, stamp, position, at.pose.theta)));
         if last_segment[i] != Some(at.segment) {
             if let Segment::Dwell { object, .. } = &person.segments[at.segment] {
-                decider.observe(Observation::Interaction(InteractionObs {
-                    stamp,
-                    sensor_id: SENSOR_ID.into(),
-                    person_id: person.id.clone(),
-                    target: InteractionTarget::Object(s.objects[*object].id.clone()),
-                }));
+                decider.observe(interaction(&person.id, stamp, &s.objects[*object].id));
             }
         }
         last_segment[i] = Some(at.segment);
@@ -448,6 +443,16 @@ pub fn detection(person_id: &str, stamp: Stamp, position: Point2<f64>, heading: 
         body_yaw: Some(heading),
         confidence: 1.0,
     }
+}
+
+/// The interaction by [`SENSOR_ID`] of `person_id` with the object `object_id`.
+pub fn interaction(person_id: &str, stamp: Stamp, object_id: &str) -> Observation {
+    Observation::Interaction(InteractionObs {
+        stamp,
+        sensor_id: SENSOR_ID.into(),
+        person_id: person_id.into(),
+        target: InteractionTarget::Object(object_id.into()),
+    })
 }
 
 /// Each robot's target this round (`None`: keep going where it was going).

@@ -624,8 +624,8 @@ fn following_latency(reach: f64, keep: f64, t: &Term, v: f64) -> f64 {
 /// Distance from a robot to person `k`. On another level, the path by lift the site gives
 /// (∞ when there is none). On the same map no field starts at a person, so the larger of
 /// the straight line and the landmark bound max_g |d(r, g) − d(p, g)| over the person's
-/// goals (the triangle inequality through each goal: both are lower bounds of the path,
-/// and the landmark bound sees walls between them).
+/// goals on that map (the triangle inequality through each goal: both are lower bounds of
+/// the path, and the landmark bound sees walls between them).
 fn person_distance(r: &RobotAt, people: &[ArrivalForecast], k: usize) -> f64 {
     let person = &people[k];
     match r.reach(k) {
@@ -640,7 +640,7 @@ fn person_distance(r: &RobotAt, people: &[ArrivalForecast], k: usize) -> f64 {
         .zip(&person.path_m)
         .map(|(&(g, _, _), &p)| {
             let d = r.to_goal[g];
-            if d.is_finite() && p.is_finite() {
+            if d.is_finite() && p.is_finite() && !r.elsewhere(g) {
                 (d - p).abs()
             } else {
                 0.0

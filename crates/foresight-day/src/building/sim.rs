@@ -3,14 +3,14 @@
 
 use super::{route, BuildingDay, Traveller, Whereabouts};
 use crate::plan::robot_id;
-use crate::sim::{detection, Arrival, Outcome, DAY_START, SENSOR_ID};
+use crate::sim::{detection, interaction, Arrival, Outcome, DAY_START};
 use foresight_core::building::{Building, BuildingDrives};
 use foresight_core::filter::BeliefMethod;
 use foresight_core::geometry::{Aabb, Pose};
 use foresight_core::grid::Cell;
 use foresight_core::placement::{ArrivalForecast, PersonReach, RobotStart, SiteTravel};
 use foresight_core::regions::RegionId;
-use foresight_core::tracking::{InteractionObs, InteractionTarget, Observation, RobotObs};
+use foresight_core::tracking::{Observation, RobotObs};
 use foresight_engine::{Engine, EngineSettings, LatencyObjective, LiftRobots, PlacementObjective};
 use nalgebra::Point2;
 use serde::Serialize;
@@ -290,15 +290,7 @@ fn observe_people(
         if last_stretch[i] != Some(at.stretch) {
             if let super::Stretch::Dwell { object, .. } = &person.stretches[at.stretch] {
                 let s = &day.building.levels()[level].scenario;
-                engine.observe_on(
-                    level,
-                    Observation::Interaction(InteractionObs {
-                        stamp,
-                        sensor_id: SENSOR_ID.into(),
-                        person_id: person.id.clone(),
-                        target: InteractionTarget::Object(s.objects[*object].id.clone()),
-                    }),
-                );
+                engine.observe_on(level, interaction(&person.id, stamp, &s.objects[*object].id));
             }
         }
         last_stretch[i] = Some(at.stretch);

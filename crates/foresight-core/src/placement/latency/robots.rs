@@ -76,9 +76,11 @@ pub(super) struct RobotAt {
     pub(super) start: RobotStart,
     pub(super) to_goal: Vec<f64>,
     to_person: Vec<PersonReach>,
-    /// Per goal, whether the robot cannot follow a person there (a goal on another level,
-    /// and the robot may not ride); empty when it can follow to every goal.
-    stranded: Vec<bool>,
+    /// Per goal, whether it is on another level than the robot's (empty on a site of one
+    /// map): a robot that may not ride follows nobody there, and no landmark bound is taken
+    /// through it (a person's path there and the robot's are not of one metric: stairs, and
+    /// rides at walking speed).
+    elsewhere: Vec<bool>,
 }
 
 impl RobotAt {
@@ -109,23 +111,25 @@ impl RobotAt {
         if to_person.iter().all(|r| *r == PersonReach::SameMap) {
             to_person.clear();
         }
-        let elsewhere = |g: usize| travel.goal_level(g).is_some_and(|l| l != start.level);
-        let mut stranded = vec![false; to_goal.len()];
-        if !start.rides_lifts {
-            for &g in goals.iter().filter(|&&g| elsewhere(g)) {
-                stranded[g] = true;
-            }
+        let mut elsewhere = vec![false; to_goal.len()];
+        for &g in goals {
+            elsewhere[g] = travel.goal_level(g).is_some_and(|l| l != start.level);
         }
-        if !stranded.contains(&true) {
-            stranded.clear();
+        if !elsewhere.contains(&true) {
+            elsewhere.clear();
         }
-        Self { start: *start, to_goal, to_person, stranded }
+        Self { start: *start, to_goal, to_person, elsewhere }
+    }
+
+    /// Whether goal `g` is on another level than the robot's.
+    pub(super) fn elsewhere(&self, g: usize) -> bool {
+        self.elsewhere.get(g).copied().unwrap_or(false)
     }
 
     /// The latency of term `t` when the robot follows its person ([`following_latency`]),
     /// unless it cannot follow them to the term's goal.
     pub(super) fn following(&self, reach: f64, keep: f64, t: &Term, v: f64) -> f64 {
-        if self.stranded.get(t.goal).copied().unwrap_or(false) {
+        if !self.start.rides_lifts && self.elsewhere(t.goal) {
             UNSERVED_S
         } else {
             following_latency(reach, keep, t, v)
