@@ -68,15 +68,15 @@ robot_timeout_s = 30
     path
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
-    let Some(python) = python() else { return };
-    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+/// The Python fleet (`tests/python/rmf_fleet.py` with `mode`'s arguments) as the building's
+/// router on `endpoint`, ready; its stdout lines come through the receiver.
+fn start_fleet(python: &std::path::Path, endpoint: &str, mode: &[&str]) -> (Killed, std_mpsc::Receiver<String>) {
     let mut fleet = Killed(
-        Command::new(&python)
+        Command::new(python)
             .arg(workspace_root().join("tests/python/rmf_fleet.py"))
             .arg(workspace_root())
-            .arg(&endpoint)
+            .arg(endpoint)
+            .args(mode)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -92,23 +92,27 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
             }
         }
     });
-    let fleet_failed = |fleet: &mut Killed, why: &str| -> String {
-        let _ = fleet.0.kill();
-        let mut err = String::new();
-        if let Some(mut e) = fleet.0.stderr.take() {
-            let _ = std::io::Read::read_to_string(&mut e, &mut err);
-        }
-        format!("{why}; the fleet's stderr:\n{err}")
-    };
     let ready = lines
         .recv_timeout(Duration::from_secs(120))
         .unwrap_or_else(|_| panic!("{}", fleet_failed(&mut fleet, "no ready line")));
     assert!(ready.contains("\"ready\": true"), "{ready}");
+    (fleet, lines)
+}
 
-    let dir = tempfile::tempdir().unwrap();
-    let config = write_config(dir.path(), &endpoint);
-    let log = std::fs::File::create(dir.path().join("foresight.log")).unwrap();
-    let _service = Killed(
+/// Why the fleet failed, with its stderr (it is killed first).
+fn fleet_failed(fleet: &mut Killed, why: &str) -> String {
+    let _ = fleet.0.kill();
+    let mut err = String::new();
+    if let Some(mut e) = fleet.0.stderr.take() {
+        let _ = std::io::Read::read_to_string(&mut e, &mut err);
+    }
+    format!("{why}; the fleet's stderr:\n{err}")
+}
+
+/// `foresight run --config config`, logging into `dir/foresight.log`.
+fn start_service(dir: &std::path::Path, config: &std::path::Path) -> Killed {
+    let log = std::fs::File::create(dir.join("foresight.log")).unwrap();
+    Killed(
         Command::new(env!("CARGO_BIN_EXE_foresight"))
             .args(["run", "--config", config.to_str().unwrap()])
             .env("RUST_LOG", "foresight=info,foresight_node=info,foresight_ros2=debug")
@@ -116,12 +120,39 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
             .stderr(log)
             .spawn()
             .unwrap(),
-    );
-    let log_tail = || {
-        let log = std::fs::read_to_string(dir.path().join("foresight.log")).unwrap_or_default();
-        let lines: Vec<&str> = log.lines().collect();
-        lines[lines.len().saturating_sub(30)..].join("\n")
-    };
+    )
+}
+
+/// The last 30 lines of `dir/foresight.log`.
+fn log_tail(dir: &std::path::Path) -> String {
+    let log = std::fs::read_to_string(dir.join("foresight.log")).unwrap_or_default();
+    let lines: Vec<&str> = log.lines().collect();
+    lines[lines.len().saturating_sub(30)..].join("\n")
+}
+
+/// The fleet's summary line, once its stdin is closed.
+fn fleet_summary(fleet: &mut Killed, lines: &std_mpsc::Receiver<String>) -> Value {
+    drop(fleet.0.stdin.take());
+    loop {
+        let line = lines
+            .recv_timeout(Duration::from_secs(20))
+            .unwrap_or_else(|_| panic!("{}", fleet_failed(fleet, "no summary")));
+        let v: Value = serde_json::from_str(&line).unwrap();
+        if v["summary"] == true {
+            return v;
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
+    let Some(python) = python() else { return };
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let (mut fleet, lines) = start_fleet(&python, &endpoint, &[]);
+    let dir = tempfile::tempdir().unwrap();
+    let config = write_config(dir.path(), &endpoint);
+    let _service = start_service(dir.path(), &config);
+    let log_tail = || log_tail(dir.path());
 
     // The camera: a person walking the corridor east at 0.8 m/s, then back west, 10 Hz.
     let camera_config = ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint.clone()]).to_zenoh().unwrap();
@@ -161,16 +192,7 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
             stats = serde_json::from_slice(&sample.payload().to_bytes()).unwrap_or(Value::Null);
         }
     }
-    drop(fleet.0.stdin.take());
-    let summary = loop {
-        let line = lines
-            .recv_timeout(Duration::from_secs(20))
-            .unwrap_or_else(|_| panic!("{}", fleet_failed(&mut fleet, "no summary")));
-        let v: Value = serde_json::from_str(&line).unwrap();
-        if v["summary"] == true {
-            break v;
-        }
-    };
+    let summary = fleet_summary(&mut fleet, &lines);
     camera.close().await.unwrap();
     let log = log_tail();
     assert_eq!(summary["invalid"], Value::Array(vec![]), "requests RMF would refuse:\n{summary}\n{log}");
@@ -220,4 +242,89 @@ fn a_bad_rmf_table_stops_the_service_before_it_loads_naming_file_and_key() {
         "{err}"
     );
     assert!(!err.contains("scenario loaded"), "the table is checked before the scenario loads: {err}");
+}
+
+/// A whole building's RMF fleet (the two-floor demo): `tinyRobot.r1` may ride the lift,
+/// `tinyRobot.r2` may not; both are idle on G, and a person walks F1's corridor. The latency
+/// objective sends r1 up: its RMF tasks go to waypoints of F1 (RMF rides the lift), while r2,
+/// which can serve nobody on G, is never tasked off G (the fleet counts such a request as a
+/// violation). The test waits for r1's second task upstairs (its first replaced), not a time.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_whole_buildings_rmf_robot_that_may_ride_is_tasked_to_a_waypoint_upstairs() {
+    let Some(python) = python() else { return };
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let (mut fleet, lines) = start_fleet(&python, &endpoint, &["two_floors"]);
+    let dir = tempfile::tempdir().unwrap();
+    let root = workspace_root();
+    std::fs::copy(root.join("tests/fixtures/rmf/two_floors_waypoints.csv"), dir.path().join("waypoints.csv")).unwrap();
+    let config = dir.path().join("foresight.toml");
+    std::fs::write(
+        &config,
+        format!(
+            r#"site = "{SITE}"
+[scenario]
+dir = "{root}/config/demo_two_floors"
+levels = "all"
+[scenario.sender_levels]
+cam = "F1"
+[model]
+file = "{root}/config/interaction_model.csv"
+[zenoh]
+mode = "client"
+connect = ["{endpoint}"]
+listen = []
+multicast_scouting = false
+[node]
+belief_interval_s = 0.5
+stats_interval_s = 1
+[placement]
+lift_robots = ["tinyRobot.r1"]
+[rmf]
+fleets = ["tinyRobot"]
+waypoints = "waypoints.csv"
+min_redispatch_interval_s = {MIN_INTERVAL_S}
+robot_timeout_s = 30
+"#,
+            root = root.display()
+        ),
+    )
+    .unwrap();
+    let _service = start_service(dir.path(), &config);
+    let camera_config = ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint.clone()]).to_zenoh().unwrap();
+    let camera = within(10.0, "camera session", zenoh::open(camera_config)).await.unwrap();
+    let keys = Keys::new(SITE).unwrap();
+    let start = Instant::now();
+    let mut events: Vec<Value> = Vec::new();
+    let upstairs = |e: &Value| e["waypoint"].as_str().is_some_and(|w| w.starts_with("f1_"));
+    loop {
+        // The person on F1 (the camera's level), walking the corridor east at 0.8 m/s, 10 Hz.
+        let x = 3.0 + 0.8 * (start.elapsed().as_secs_f64() % 12.0);
+        let d = detection("alice", foresight::node::now(), Pose::new(x, 5.0, 0.0));
+        within(5.0, "put", codec::put(&camera, &keys.detections("cam"), &d)).await.unwrap();
+        while let Ok(line) = lines.try_recv() {
+            events.push(serde_json::from_str(&line).unwrap_or_else(|e| panic!("{line:?}: {e}")));
+        }
+        let r1_upstairs =
+            events.iter().filter(|e| e["type"] == "robot_task_request" && e["robot"] == "r1" && upstairs(e)).count();
+        if r1_upstairs >= 2 {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(150),
+            "within 150 s, r1 was not tasked upstairs twice; requests {events:?}\n--- foresight.log ---\n{}",
+            log_tail(dir.path())
+        );
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let summary = fleet_summary(&mut fleet, &lines);
+    camera.close().await.unwrap();
+    let log = log_tail(dir.path());
+    assert_eq!(summary["invalid"], Value::Array(vec![]), "requests RMF would refuse:\n{summary}\n{log}");
+    // r2 never sent off its level (the fleet's rule), r1 upstairs.
+    assert_eq!(summary["violations"], Value::Array(vec![]), "RMF's rules broken:\n{summary}\n{log}");
+    let requests = summary["requests"].as_array().unwrap();
+    let tasks =
+        |robot: &'static str| requests.iter().filter(move |e| e["type"] == "robot_task_request" && e["robot"] == robot);
+    assert!(tasks("r1").filter(|e| upstairs(e)).count() >= 2, "{requests:?}");
+    assert!(tasks("r2").all(|e| e["waypoint"].as_str().is_some_and(|w| w.starts_with("g_"))), "{requests:?}");
 }

@@ -4,8 +4,11 @@ rmf_internal_msgs), jsonschema (every JSON foresight sends, against the upstream
 rmf_api_msgs and rmf_fleet_adapter, as RMF's fleet adapter validates a request), and
 eclipse-zenoh (this process is the building's router, as rmw_zenohd).
 
-Arguments: REPO_ROOT ENDPOINT. Fleet `tinyRobot` (level L1): r1 and r2 idle, r3 busy with a
-task of another requester, r4 on level L2; fleet `cleaners`: c1 idle. Fleet states go out
+Arguments: REPO_ROOT ENDPOINT [two_floors]. Fleet `tinyRobot` (level L1): r1 and r2 idle, r3
+busy with a task of another requester, r4 on level L2; fleet `cleaners`: c1 idle. With
+`two_floors` (the two-floor demo, config/demo_two_floors): fleet `tinyRobot` with r1 and r2
+idle on level G, r1 alone allowed to ride the lift (sent to a waypoint of another level,
+RMF takes it there), r2 not (such a request is a violation). Fleet states go out
 every 0.2 s. Each robot_task_request is validated, answered as RMF answers it (a booking
 id), and the robot's task runs (it reports MOVING on it; it does not move, so no task
 ends by itself). Each
@@ -29,6 +32,7 @@ import zenoh
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 ROOT, ENDPOINT = sys.argv[1], sys.argv[2]
+TWO_FLOORS = sys.argv[3:] == ["two_floors"]
 FIXTURES = os.path.join(ROOT, "tests/fixtures/rmf")
 # The robots drive so slowly that no task ends during the test: every task runs until it is
 # cancelled, whatever the machine's speed, so a re-task must cancel the task it replaces.
@@ -70,7 +74,7 @@ def validate(instance, schema):
 
 
 WAYPOINTS = {}
-with open(os.path.join(FIXTURES, "demo_waypoints.csv")) as f:
+with open(os.path.join(FIXTURES, "two_floors_waypoints.csv" if TWO_FLOORS else "demo_waypoints.csv")) as f:
     for line in f.read().splitlines()[1:]:
         if line and not line.startswith("#"):
             name, x, y, level = [p.strip() for p in line.split(",")]
@@ -91,9 +95,14 @@ class Robot:
         self.task_id, self.mode, self.goal = task_id, mode, None
 
 
-robots = [Robot("tinyRobot", "r1", 3.0, 5.0), Robot("tinyRobot", "r2", 11.0, 5.0),
-          Robot("tinyRobot", "r3", 7.0, 5.0, task_id="patrol-1", mode=MOVING),
-          Robot("tinyRobot", "r4", 5.0, 5.0, level="L2"), Robot("cleaners", "c1", 9.0, 5.0)]
+if TWO_FLOORS:
+    robots = [Robot("tinyRobot", "r1", 3.0, 5.0, level="G"), Robot("tinyRobot", "r2", 11.0, 5.0, level="G")]
+    LIFT_RIDERS = {"r1"}
+else:
+    robots = [Robot("tinyRobot", "r1", 3.0, 5.0), Robot("tinyRobot", "r2", 11.0, 5.0),
+              Robot("tinyRobot", "r3", 7.0, 5.0, task_id="patrol-1", mode=MOVING),
+              Robot("tinyRobot", "r4", 5.0, 5.0, level="L2"), Robot("cleaners", "c1", 9.0, 5.0)]
+    LIFT_RIDERS = set()
 by_name = {(r.fleet, r.name): r for r in robots}
 lock = threading.Lock()
 requests, invalid, violations, booked = [], [], [], {}
@@ -162,7 +171,7 @@ def on_request(sample):
                     violations.append(f"{robot.name} tasked while busy with another requester's {robot.task_id}")
                 if robot.task_id and booked.get(robot.name) == robot.task_id:
                     violations.append(f"{robot.name} tasked while foresight's {robot.task_id} still runs (no cancel)")
-                if robot.level != WAYPOINTS[waypoint][2]:
+                if robot.level != WAYPOINTS[waypoint][2] and robot.name not in LIFT_RIDERS:
                     violations.append(f"{robot.name} on {robot.level} sent to {waypoint} on {WAYPOINTS[waypoint][2]}")
                 next_task[0] += 1
                 task_id = f"go_to_place-{next_task[0]}"
