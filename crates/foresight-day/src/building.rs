@@ -95,13 +95,19 @@ pub(crate) enum Traveller {
     Robot,
 }
 
-/// The cells from `from` to `goal` on `level`: down a field that ends at `goal` when the
-/// level has one (a region's goal, a portal's stop), else an A* (`None`: unreachable).
-fn cells_between(b: &Building, level: usize, from: Cell, goal: Cell) -> Option<Vec<Cell>> {
+/// The field of `level` that ends at `goal`: a region's (its goal cell) or a portal stop's.
+fn field_to(b: &Building, level: usize, goal: Cell) -> Option<&foresight_core::field::DistanceField> {
     let s = &b.levels()[level].scenario;
     let region = (0..s.regions.len()).map(|r| RegionId(r as u32)).find(|&r| s.goal_cell(r) == Some(goal));
-    let stop = (0..b.portals().len()).filter_map(|p| b.stop_field(p, level)).find(|f| f.goal() == goal);
-    match region.and_then(|r| s.field(r)).or(stop) {
+    let stop = || (0..b.portals().len()).filter_map(|p| b.stop_field(p, level)).find(|f| f.goal() == goal);
+    region.and_then(|r| s.field(r)).or_else(stop)
+}
+
+/// The cells from `from` to `goal` on `level`: down the field that ends at `goal` when the
+/// level has one ([`field_to`]), else an A* (`None`: unreachable).
+fn cells_between(b: &Building, level: usize, from: Cell, goal: Cell) -> Option<Vec<Cell>> {
+    let s = &b.levels()[level].scenario;
+    match field_to(b, level, goal) {
         Some(field) => field.path(&s.grid, s.free_index(), from),
         None if s.components().connected(from, goal) => foresight_core::astar::astar(&s.grid, from, goal).map(|p| p.1),
         None => None,
@@ -111,9 +117,7 @@ fn cells_between(b: &Building, level: usize, from: Cell, goal: Cell) -> Option<V
 /// The length of the path from `from` to `goal` on `level`, as [`cells_between`] finds it.
 fn length_between(b: &Building, level: usize, from: Cell, goal: Cell) -> Option<f64> {
     let s = &b.levels()[level].scenario;
-    let region = (0..s.regions.len()).map(|r| RegionId(r as u32)).find(|&r| s.goal_cell(r) == Some(goal));
-    let stop = (0..b.portals().len()).filter_map(|p| b.stop_field(p, level)).find(|f| f.goal() == goal);
-    match region.and_then(|r| s.field(r)).or(stop) {
+    match field_to(b, level, goal) {
         Some(field) => field.distance(s.free_index(), from),
         None => cells_between(b, level, from, goal).map(|cells| path_length(s, &cells)),
     }
@@ -194,7 +198,9 @@ impl BuildingPerson {
     pub fn at(&self, b: &Building, t: f64) -> Whereabouts {
         let stretch = self.stretches.partition_point(|s| s.start_s() <= t).saturating_sub(1);
         let seen = match &self.stretches[stretch] {
-            Stretch::Walk { start_s, route, .. } => walk_at(route, (t - start_s) * self.walking_speed_mps, self),
+            Stretch::Walk { start_s, route, .. } => {
+                walk_at(route, (t - start_s) * self.walking_speed_mps, self.walking_speed_mps)
+            }
             Stretch::Dwell { level, object, .. } => Some((*level, self.dwell_pose(b, stretch, *level, *object))),
         };
         Whereabouts { seen, stretch }
@@ -213,14 +219,14 @@ impl BuildingPerson {
     }
 }
 
-/// The pose `walked_m` metres into `route` at the person's speed (a ride counts as the
-/// metres they would have walked in its time), `None` while riding.
-fn walk_at(route: &Route, walked_m: f64, person: &BuildingPerson) -> Option<(usize, Pose)> {
+/// The pose `walked_m` metres into `route` for someone walking at `speed_mps` (a ride counts
+/// as the metres they would have walked in its time), `None` while riding.
+fn walk_at(route: &Route, walked_m: f64, speed_mps: f64) -> Option<(usize, Pose)> {
     let first = &route.legs[0];
     if walked_m <= first.length_m() || route.legs.len() == 1 {
         return Some((first.level, first.pose_at(walked_m)));
     }
-    let after_ride = walked_m - first.length_m() - route.ride_s * person.walking_speed_mps;
+    let after_ride = walked_m - first.length_m() - route.ride_s * speed_mps;
     let second = &route.legs[1];
     (after_ride >= 0.0).then(|| (second.level, second.pose_at(after_ride)))
 }
