@@ -38,6 +38,10 @@ impl RawPlacement {
     /// The robots that may ride lifts, or the key that is wrong and why.
     pub(crate) fn lift_robots(&self) -> Result<LiftRobots, (String, String)> {
         let key = || "placement.lift_robots".to_owned();
+        if !self.lift_robots.is_empty() && self.objective == "eq9" {
+            let why = "robots ride lifts with the latency objective only (objective = \"eq9\" places every robot on its own level)";
+            return Err((key(), why.into()));
+        }
         match self.lift_robots.as_slice() {
             [] => Ok(LiftRobots::Nobody),
             [all] if all == "*" => Ok(LiftRobots::Everyone),
@@ -110,7 +114,12 @@ mod tests {
         let named = lift_robots("lift_robots = [\"tiny.r1\", \"r2\"]").unwrap();
         assert_eq!(named, LiftRobots::Named(["tiny.r1".to_owned(), "r2".to_owned()].into()));
         assert!(named.admits("r2") && !named.admits("r3") && LiftRobots::Everyone.admits("r3"));
-        for bad in ["lift_robots = [\"a/b\"]", "lift_robots = [\"\"]", "lift_robots = [\"*\", \"r1\"]"] {
+        for bad in [
+            "lift_robots = [\"a/b\"]",
+            "lift_robots = [\"\"]",
+            "lift_robots = [\"*\", \"r1\"]",
+            "objective = \"eq9\"\nlift_robots = [\"r1\"]",
+        ] {
             let e = lift_robots(bad).unwrap_err().to_string();
             assert!(e.contains("placement.lift_robots") && e.contains("f.toml"), "{bad}: {e}");
         }
