@@ -310,4 +310,8 @@ fn day_on_a_whole_building_runs_each_policy_with_and_without_lift_riders() {
     let out = foresight(&["day", dir, "--policy", "oracle", "--hours", "0.01"]);
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--policy oracle") && stderr(&out).contains("reactive"), "{}", stderr(&out));
+    // So are the one-level days' flags.
+    let out = foresight(&["day", dir, "--false-rate", "0.1", "--hours", "0.01"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--false-rate"), "{}", stderr(&out));
 }

@@ -214,6 +214,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             buildings.len() == args.dirs.len(),
             "give either whole buildings or scenario directories (DIR@LEVEL for one level)"
         );
+        let one_level_only = [
+            ("--false-rate", args.false_rate != 0.0),
+            ("--plots", args.plots.is_some()),
+            ("--placement-metric", !matches!(args.placement_metric, MetricArg::Euclidean)),
+            ("--demo-building", args.demo_building),
+        ];
+        if let Some((flag, _)) = one_level_only.iter().find(|(_, given)| *given) {
+            anyhow::bail!("{flag}: the day on a whole building does not take it (one-level days only)");
+        }
         let json = super::day_building::run(&buildings, &behaviour, &configs, &building_policies(&args.policies)?)?;
         println!("run time: {:.1} s", started.elapsed().as_secs_f64());
         if let Some(file) = &args.json {
