@@ -330,6 +330,14 @@ impl Config {
         let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
         let mut node = raw.node.validate(method, objective, base, &invalid)?;
         node.lift_robots = raw.placement.lift_robots().map_err(|(key, reason)| invalid(&key, reason))?;
+        // A ROS 2 robot's `wait_pose` names no level: it cannot be sent to another one.
+        if let Some(r) = ros2.iter().flat_map(|r| &r.robots).find(|r| node.lift_robots.admits(&r.id)) {
+            let why = format!(
+                "ROS 2 robot `{}` cannot ride: its wait_pose names no level (frame `map`); list the robots that may ride by id",
+                r.id
+            );
+            return Err(invalid("placement.lift_robots", why));
+        }
         node.sender_levels = sender_levels;
         node.failover = raw.failover.validate(&invalid)?;
         let learning = raw.learning.validate(&raw.site, base, &invalid)?;

@@ -487,3 +487,16 @@ fn senders_are_put_on_levels_by_name_and_a_whole_buildings_must_exist() {
     let e = whole.node_settings(Arc::new(whole.load_site().unwrap())).err().unwrap().to_string();
     assert!(e.contains("scenario.sender_levels.cam") && e.contains("`F7`") && e.contains("`G`, `F1`"), "{e}");
 }
+
+#[test]
+fn a_ros2_robot_may_not_ride_lifts_its_wait_pose_names_no_level() {
+    let ros2 = "[ros2]\nrobots = [\"r1\", \"r2\"]";
+    check_error(&format!("[placement]\nlift_robots = [\"r2\"]\n{ros2}"), "placement.lift_robots");
+    let e = parse(&format!("[placement]\nlift_robots = [\"*\"]\n{ros2}")).unwrap_err().to_string();
+    assert!(e.contains("ROS 2 robot `r1`") && e.contains("by id"), "{e}");
+    // Robots of other transports may, and a recording's config (its transports unread) too.
+    let c = parse(&format!("[placement]\nlift_robots = [\"z1\", \"tinyRobot.r1\"]\n{ros2}")).unwrap();
+    assert!(c.node.lift_robots.admits("z1") && !c.node.lift_robots.admits("r1"));
+    let text = format!("[placement]\nlift_robots = [\"*\"]\n{ros2}");
+    assert!(Config::from_toml_without_transports(&text, Path::new("rec.toml")).is_ok());
+}
