@@ -109,7 +109,7 @@ fn cells_between(b: &Building, level: usize, from: Cell, goal: Cell) -> Option<V
     let s = &b.levels()[level].scenario;
     match field_to(b, level, goal) {
         Some(field) => field.path(&s.grid, s.free_index(), from),
-        None if s.components().connected(from, goal) => foresight_core::astar::astar(&s.grid, from, goal).map(|p| p.1),
+        None if s.components().connected(from, goal) => crate::route::search(&s.grid, from, goal).map(|p| p.1),
         None => None,
     }
 }

@@ -8,12 +8,13 @@
 //! once) is refused at once, with the same outcome as the failed search (the robot keeps
 //! going where it was going).
 
-use foresight_core::astar::astar;
+use foresight_core::astar::AStar;
 use foresight_core::components::Components;
 use foresight_core::grid::Cell;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::Scenario;
 use nalgebra::Point2;
+use std::cell::RefCell;
 
 /// A robot as the day moves it.
 pub(crate) struct Robot {
@@ -69,7 +70,7 @@ impl<'s> Router<'s> {
             .and_then(|g| s.field(RegionId(g as u32)));
         let cells = match field.and_then(|f| f.path(&s.grid, s.free_index(), from)) {
             Some(cells) => cells,
-            None => match astar(&s.grid, from, goal) {
+            None => match search(&s.grid, from, goal) {
                 Some((_, cells)) => cells,
                 None => return,
             },
@@ -77,6 +78,17 @@ impl<'s> Router<'s> {
         robot.route = cells.into_iter().map(|c| s.grid.center(c)).collect();
         robot.target = Some(goal);
     }
+}
+
+thread_local! {
+    /// The day's A*, its per-cell arrays kept: robots search every round, and zeroing
+    /// arrays the size of a building's level for each search was most of a day's time.
+    static SEARCH: RefCell<AStar> = RefCell::default();
+}
+
+/// The shortest path from `from` to `goal` on `grid` ([`foresight_core::astar::astar`]'s).
+pub(crate) fn search(grid: &foresight_core::grid::OccupancyGrid, from: Cell, goal: Cell) -> Option<(f64, Vec<Cell>)> {
+    SEARCH.with_borrow_mut(|s| s.search(grid, from, goal))
 }
 
 /// Moves `p` up to `step` metres along `route`, dropping the points it reaches; returns
