@@ -34,16 +34,25 @@ impl Drop for Killed {
     }
 }
 
-fn write_config(dir: &std::path::Path, endpoint: &str) -> std::path::PathBuf {
+/// The service's `foresight.toml` in `dir`, beside a copy of the waypoints fixture `waypoints`:
+/// the site's `[scenario]` tables (`scenario`), more tables (`tables`), and `[rmf]` with the
+/// lines `rmf` beside the common ones.
+fn write_config(
+    dir: &std::path::Path,
+    endpoint: &str,
+    waypoints: &str,
+    scenario: &str,
+    tables: &str,
+    rmf: &str,
+) -> std::path::PathBuf {
     let root = workspace_root();
-    std::fs::copy(root.join("tests/fixtures/rmf/demo_waypoints.csv"), dir.join("waypoints.csv")).unwrap();
+    std::fs::copy(root.join("tests/fixtures/rmf").join(waypoints), dir.join("waypoints.csv")).unwrap();
     let path = dir.join("foresight.toml");
     std::fs::write(
         &path,
         format!(
             r#"site = "{SITE}"
-[scenario]
-dir = "{root}/config/demo"
+{scenario}
 [model]
 file = "{root}/config/interaction_model.csv"
 [zenoh]
@@ -54,18 +63,25 @@ multicast_scouting = false
 [node]
 belief_interval_s = 0.5
 stats_interval_s = 1
+{tables}
 [rmf]
 fleets = ["tinyRobot"]
-level = "L1"
 waypoints = "waypoints.csv"
 min_redispatch_interval_s = {MIN_INTERVAL_S}
 robot_timeout_s = 30
+{rmf}
 "#,
             root = root.display()
         ),
     )
     .unwrap();
     path
+}
+
+/// [`write_config`] for the demo building, foresight's map being RMF's level L1.
+fn demo_config(dir: &std::path::Path, endpoint: &str) -> std::path::PathBuf {
+    let scenario = format!("[scenario]\ndir = \"{}/config/demo\"", workspace_root().display());
+    write_config(dir, endpoint, "demo_waypoints.csv", &scenario, "", "level = \"L1\"")
 }
 
 /// The Python fleet (`tests/python/rmf_fleet.py` with `mode`'s arguments) as the building's
@@ -150,7 +166,7 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let (mut fleet, lines) = start_fleet(&python, &endpoint, &[]);
     let dir = tempfile::tempdir().unwrap();
-    let config = write_config(dir.path(), &endpoint);
+    let config = demo_config(dir.path(), &endpoint);
     let _service = start_service(dir.path(), &config);
     let log_tail = || log_tail(dir.path());
 
@@ -229,7 +245,7 @@ async fn an_rmf_fleets_idle_robots_are_placed_through_rmf_tasks() {
 #[test]
 fn a_bad_rmf_table_stops_the_service_before_it_loads_naming_file_and_key() {
     let dir = tempfile::tempdir().unwrap();
-    let config = write_config(dir.path(), "tcp/127.0.0.1:9");
+    let config = demo_config(dir.path(), "tcp/127.0.0.1:9");
     std::fs::write(dir.path().join("waypoints.csv"), "name,x,y,level\nlobby,1.0,oops,L1\n").unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_foresight"))
         .args(["run", "--config", config.to_str().unwrap()])
@@ -255,40 +271,12 @@ async fn a_whole_buildings_rmf_robot_that_may_ride_is_tasked_to_a_waypoint_upsta
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
     let (mut fleet, lines) = start_fleet(&python, &endpoint, &["two_floors"]);
     let dir = tempfile::tempdir().unwrap();
-    let root = workspace_root();
-    std::fs::copy(root.join("tests/fixtures/rmf/two_floors_waypoints.csv"), dir.path().join("waypoints.csv")).unwrap();
-    let config = dir.path().join("foresight.toml");
-    std::fs::write(
-        &config,
-        format!(
-            r#"site = "{SITE}"
-[scenario]
-dir = "{root}/config/demo_two_floors"
-levels = "all"
-[scenario.sender_levels]
-cam = "F1"
-[model]
-file = "{root}/config/interaction_model.csv"
-[zenoh]
-mode = "client"
-connect = ["{endpoint}"]
-listen = []
-multicast_scouting = false
-[node]
-belief_interval_s = 0.5
-stats_interval_s = 1
-[placement]
-lift_robots = ["tinyRobot.r1"]
-[rmf]
-fleets = ["tinyRobot"]
-waypoints = "waypoints.csv"
-min_redispatch_interval_s = {MIN_INTERVAL_S}
-robot_timeout_s = 30
-"#,
-            root = root.display()
-        ),
-    )
-    .unwrap();
+    let scenario = format!(
+        "[scenario]\ndir = \"{}/config/demo_two_floors\"\nlevels = \"all\"\n[scenario.sender_levels]\ncam = \"F1\"",
+        workspace_root().display()
+    );
+    let riders = "[placement]\nlift_robots = [\"tinyRobot.r1\"]";
+    let config = write_config(dir.path(), &endpoint, "two_floors_waypoints.csv", &scenario, riders, "");
     let _service = start_service(dir.path(), &config);
     let camera_config = ZenohSettings::loopback(Mode::Client, vec![], vec![endpoint.clone()]).to_zenoh().unwrap();
     let camera = within(10.0, "camera session", zenoh::open(camera_config)).await.unwrap();
