@@ -6,10 +6,12 @@
 //! are seen on: a detection on another level than their last moves them there (their
 //! motion starts afresh, since positions on two levels are not comparable), and their
 //! belief is over every level's regions, by the paths through the lifts and stairs
-//! ([`Building::observe`]). A robot is on the level of its newest state and is placed on
-//! that level's map, for the share of each person's belief on that level (people on other
-//! levels come to it by a portal: they exclude no place near them, with Eq. 9, and no
-//! robot of the level follows them, with the latency objective).
+//! ([`Building::observe`]). A robot is on the level of its newest state. With Eq. 9 it is
+//! placed on that level's map, for the share of each person's belief on that level (people
+//! on other levels come to it by a portal and exclude no place near them). With the latency
+//! objective the whole building is one problem: a robot serves its own level, and one that
+//! may ride lifts ([`EngineSettings::lift_robots`]) is sent to another when that serves best
+//! (`placing`).
 
 use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};

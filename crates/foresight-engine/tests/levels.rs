@@ -1,6 +1,6 @@
 //! The engine on a building of two levels (the tests' room twice, joined by a lift in its
-//! middle): one track per person across levels, beliefs over both levels' regions, and
-//! robots placed on their own level.
+//! middle): one track per person across levels, beliefs over both levels' regions, robots
+//! placed on their own level, and robots that may ride the lift sent to the other.
 
 use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
 use foresight_core::geometry::Pose;
