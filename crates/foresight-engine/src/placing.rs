@@ -8,7 +8,10 @@
 //! objective the round is one problem over the whole building: every person's next arrival
 //! over every level's regions, a robot driving on its own level, and a robot that may ride
 //! lifts reaching the others through them (so it is sent to another level when that serves
-//! best), while one that may not serves its own level only. On a one-level site either is
+//! best), while one that may not serves its own level only. A level with people on it keeps
+//! one robot of its own: of its available robots, the one of lowest id does not ride this
+//! round (a floor left without a robot waits a lift trip and back for its next arrival,
+//! which the objective's horizon does not see; measured in EVALUATION.md). On a one-level site either is
 //! the scenario's own placement, unchanged.
 
 use crate::engine::{EngineCounters, PersonState, PlacementOut};
@@ -105,7 +108,8 @@ pub(crate) fn place<'a>(
 /// building-wide: everyone's next arrival ([`LatencyObjective`]'s forecasts) over every
 /// level's regions, each robot driving on its level, and one that may ride lifts
 /// (`lift_robots`) through them to the others ([`BuildingDrives`]), so it is sent to
-/// another level when that serves best. On a one-level site, the scenario's own placement.
+/// another level when that serves best; a level with people keeps one robot (module docs).
+/// On a one-level site, the scenario's own placement.
 pub(crate) fn place_for_latency<'a>(
     objective: &LatencyObjective,
     building: &Building,
@@ -116,11 +120,19 @@ pub(crate) fn place_for_latency<'a>(
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let v = objective.placement.robot_speed_mps;
+    // A level with people on it keeps one robot of its own (its available robot of lowest
+    // id): only the others may ride away.
+    let mut people_on = vec![false; building.levels().len()];
+    for t in tracker.tracks() {
+        people_on[t.state.level()] = true;
+    }
+    let mut kept = vec![false; building.levels().len()];
     let (ids, starts): (Vec<&str>, Vec<RobotStart>) = robots
         .iter()
         .filter_map(|(id, r)| {
-            let start = RobotStart { position: r.eligible()?, level: r.level(), rides_lifts: lift_robots.admits(id) };
-            Some((id, start))
+            let (position, level) = (r.eligible()?, r.level());
+            let keeper = people_on[level] && !std::mem::replace(&mut kept[level], true);
+            Some((id, RobotStart { position, level, rides_lifts: lift_robots.admits(id) && !keeper }))
         })
         .unzip();
     if ids.is_empty() {

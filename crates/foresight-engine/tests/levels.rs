@@ -321,3 +321,30 @@ fn a_robot_that_may_not_ride_or_has_only_stairs_stays_on_its_level() {
         assert!(people.is_empty() && latency == Some(0.0), "{people:?} {latency:?}");
     }
 }
+
+#[test]
+fn a_level_with_people_keeps_one_robot_the_others_may_ride_away() {
+    use foresight_engine::{LiftRobots, PlacementObjective};
+    // `p` waits at L1's fridge; `q` stands on L2. Every robot may ride.
+    let settings = EngineSettings {
+        objective: PlacementObjective::site_default(),
+        lift_robots: LiftRobots::Everyone,
+        ..EngineSettings::default()
+    };
+    let placed = |robots: &[&str]| {
+        let mut engine = Engine::on_building(building(), settings.clone());
+        for &id in robots {
+            assert!(engine.robot_alive(id, true));
+            engine.observe_on(1, robot(id, 0.0, 10.5, 4.0));
+        }
+        engine.observe_on(0, seen("p", 1.0, 2.2, 1.5, 0.0));
+        engine.observe_on(0, used("p", 1.0, "fridge_1"));
+        engine.observe_on(1, seen("q", 1.0, 9.0, 6.0, 0.0));
+        let round = engine.round(1.0);
+        round.placements.iter().map(|p| (p.robot_id.to_owned(), p.level)).collect::<Vec<_>>()
+    };
+    // Alone on L2, where `q` is, the robot stays on L2.
+    assert_eq!(placed(&["a"]), [("a".to_owned(), 1)]);
+    // With a second robot there, the first (lowest id) keeps L2 and the second goes down.
+    assert_eq!(placed(&["a", "b"]), [("a".to_owned(), 1), ("b".to_owned(), 0)]);
+}
