@@ -3,13 +3,22 @@
 
 use crate::util::*;
 
-#[test]
-fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
+/// `foresight bench --quick` with `args` (a part, or none), its JSON report.
+fn quick_bench(args: &[&str]) -> serde_json::Value {
     let d = tempfile::tempdir().unwrap();
     let out = d.path().join("bench.json");
-    let o = foresight(&["bench", "--quick", "--json", &path_str(&out)]);
+    let mut all = vec!["bench", "--quick"];
+    all.extend_from_slice(args);
+    let out_path = path_str(&out);
+    all.extend(["--json", &out_path]);
+    let o = foresight(&all);
     assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+}
+
+#[test]
+fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
+    let v = quick_bench(&[]);
     assert!(v["machine"]["cores"].as_u64().unwrap() >= 1);
     assert!(v["machine"]["cpu_model"].is_string());
 
@@ -76,11 +85,7 @@ fn bench_quick_has_the_issue_shape_and_fields_agree_with_astar() {
 
 #[test]
 fn bench_storage_quick_gives_the_same_beliefs_in_about_half_the_memory() {
-    let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("storage.json");
-    let o = foresight(&["bench", "--quick", "--part", "storage", "--json", &path_str(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = quick_bench(&["--part", "storage"]);
     let s = &v["storage"];
     assert_eq!(s["same_beliefs"], true, "{s}");
     assert_eq!(s["byte_fields"], s["regions"], "every field of the 220 m floor in bytes: {s}");
@@ -98,11 +103,7 @@ fn bench_storage_quick_gives_the_same_beliefs_in_about_half_the_memory() {
 
 #[test]
 fn bench_levels_quick_reports_the_building_and_its_small_overhead() {
-    let d = tempfile::tempdir().unwrap();
-    let out = d.path().join("levels.json");
-    let o = foresight(&["bench", "--quick", "--part", "levels", "--json", &path_str(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = quick_bench(&["--part", "levels"]);
     let l = &v["levels"];
     assert_eq!(l["levels"], 3, "{l}");
     assert_eq!(l["portals"], 2, "{l}");

@@ -27,7 +27,7 @@ mod sim;
 
 pub use sim::{run_building, BuildingPolicy};
 
-use crate::plan::{person_id, robot_id, DayError, DaySettings};
+use crate::plan::{person_id, DayError, DaySettings};
 use foresight_core::building::{Building, PortalKind, WALKING_SPEED_MPS};
 use foresight_core::geometry::Pose;
 use foresight_core::grid::Cell;
@@ -298,11 +298,6 @@ impl BuildingDay {
 
     pub(crate) fn person_hours(&self) -> f64 {
         self.people.len() as f64 * self.settings.duration_s / 3600.0
-    }
-
-    /// The ids of the robots, in order.
-    pub fn robot_ids(&self) -> Vec<String> {
-        (0..self.robot_starts.len()).map(robot_id).collect()
     }
 }
 

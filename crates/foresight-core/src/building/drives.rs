@@ -77,27 +77,36 @@ impl SiteTravel for BuildingDrives<'_> {
     }
 
     fn robot_to_person(&self, robot: &RobotStart, person: &ArrivalForecast) -> PersonReach {
-        if person.level == robot.level {
-            return PersonReach::SameMap;
-        }
+        self.robot_to_people(robot, std::slice::from_ref(person)).pop().unwrap_or(PersonReach::Never)
+    }
+
+    /// The robot's drives to the stops found once for all of `people` (none when everyone is
+    /// on its level).
+    fn robot_to_people(&self, robot: &RobotStart, people: &[ArrivalForecast]) -> Vec<PersonReach> {
         let b = self.building;
-        let scenario = &b.levels[person.level].scenario;
-        let Some(cell) = scenario.start_cell(person.position) else { return PersonReach::Never };
-        let dist = self.stop_distances(robot);
-        let best = b
-            .stops
-            .iter()
-            .enumerate()
-            .filter(|(i, s)| s.level == person.level && dist[*i].is_finite())
-            .filter_map(|(i, s)| Some((dist[i] + s.field.distance(scenario.free_index(), cell)?, i)))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        match best {
-            Some((length_m, i)) => {
-                let stop = &b.stops[i];
-                PersonReach::Via { length_m, landing: scenario.grid.center(stop.field.goal()) }
+        let elsewhere = people.iter().any(|p| p.level != robot.level);
+        let dist = if elsewhere { self.stop_distances(robot) } else { Vec::new() };
+        let reach = |person: &ArrivalForecast| {
+            if person.level == robot.level {
+                return PersonReach::SameMap;
             }
-            None => PersonReach::Never,
-        }
+            let scenario = &b.levels[person.level].scenario;
+            let Some(cell) = scenario.start_cell(person.position) else { return PersonReach::Never };
+            let best = b
+                .stops
+                .iter()
+                .enumerate()
+                .filter(|(i, s)| s.level == person.level && dist[*i].is_finite())
+                .filter_map(|(i, s)| Some((dist[i] + s.field.distance(scenario.free_index(), cell)?, i)))
+                .min_by(|a, c| a.0.total_cmp(&c.0));
+            match best {
+                Some((length_m, i)) => {
+                    PersonReach::Via { length_m, landing: scenario.grid.center(b.stops[i].field.goal()) }
+                }
+                None => PersonReach::Never,
+            }
+        };
+        people.iter().map(reach).collect()
     }
 
     fn goal_drive_m(&self, h: usize, g: usize) -> f64 {

@@ -43,6 +43,11 @@ pub trait SiteTravel {
     fn robot_to_goals(&self, robot: &RobotStart, goals: &[usize]) -> Vec<f64>;
     /// How the robot reaches the person.
     fn robot_to_person(&self, robot: &RobotStart, person: &ArrivalForecast) -> PersonReach;
+    /// [`Self::robot_to_person`] for each of `people` (a site whose robot paths need a search
+    /// of their own does it once for all of them).
+    fn robot_to_people(&self, robot: &RobotStart, people: &[ArrivalForecast]) -> Vec<PersonReach> {
+        people.iter().map(|p| self.robot_to_person(robot, p)).collect()
+    }
     /// The drive from goal `h`'s goal point to goal `g`'s, metres.
     fn goal_drive_m(&self, h: usize, g: usize) -> f64;
     /// Goal `g`'s goal point: where a robot sent to wait there goes.
@@ -107,7 +112,7 @@ impl RobotAt {
         for (&g, d) in goals.iter().zip(travel.robot_to_goals(start, goals)) {
             to_goal[g] = d;
         }
-        let mut to_person: Vec<PersonReach> = people.iter().map(|p| travel.robot_to_person(start, p)).collect();
+        let mut to_person = travel.robot_to_people(start, people);
         if to_person.iter().all(|r| *r == PersonReach::SameMap) {
             to_person.clear();
         }
