@@ -243,7 +243,7 @@ pub struct BuildingDay {
     pub building: Arc<Building>,
     pub settings: DaySettings,
     pub people: Vec<BuildingPerson>,
-    /// Where each robot starts: level and free cell centre; robot `i` is [`robot_id`]`(i)`.
+    /// Where each robot starts: level and free cell centre; robot `i` is [`crate::plan::robot_id`]`(i)`.
     pub robot_starts: Vec<(usize, Point2<f64>)>,
 }
 
