@@ -213,7 +213,7 @@ fn a_level_renders_and_predicts_like_a_scenario_directory() {
 }
 
 #[test]
-fn eval_across_the_hotels_levels_scores_the_building_belief_above_a_per_level_one() {
+fn eval_across_the_hotels_levels_scores_table_1_and_the_building_belief_above_a_per_level_one() {
     let Some(dir) = shared_building("rmf_hotel") else { return };
     let json = tempfile::NamedTempFile::new().unwrap();
     let out = foresight(&["eval", &path_str(&dir), "--walks", "120", "--json", &path_str(json.path())]);
@@ -236,6 +236,19 @@ fn eval_across_the_hotels_levels_scores_the_building_belief_above_a_per_level_on
     assert!(score("regions-building", "building", "accuracy") >= score("regions-level", "building", "accuracy"));
     assert!(score("regions-building", "building", "accuracy") > score("nearest-goal", "building", "accuracy"));
     assert!(score("regions-building", "building", "accuracy") > score("prior-only", "building", "accuracy"));
+    // Table 1's rows across levels: every method predicts at every pose of every walk.
+    let predictions = score("regions-building", "building", "predictions");
+    for method in ["objects-building", "objects-building-unobserved", "trajectory-hmm", "regions-building-last-object"]
+    {
+        assert_eq!(score(method, "building", "predictions"), predictions, "{method}");
+    }
+    assert_eq!(report["training_walks"], 90, "30 per level");
+    // The hotel's regions mix classes (a toilet and its basin): the prior given the last
+    // object's class names the goal more often than Eq. (1) given its whole region.
+    assert!(
+        score("regions-building-last-object", "building", "accuracy")
+            > score("regions-building", "building", "accuracy")
+    );
 }
 
 #[test]

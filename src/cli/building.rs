@@ -7,7 +7,7 @@ use foresight::core::building::{Building, PortalKind};
 use foresight::core::regions::RegionId;
 use foresight::core::scenario::Scenario;
 use foresight::eval::behaviour::Behaviour;
-use foresight::eval::building::{evaluate, sample_walks, BuildingReport, METHODS};
+use foresight::eval::building::{BuildingBench, BuildingReport, METHODS};
 use foresight::eval::metrics::top_k;
 use foresight::files::building::{load_building, PortalCosts};
 use foresight::files::scenario::building_source;
@@ -229,8 +229,7 @@ pub fn eval(
     let loaded = load_building(file, options, costs)?;
     let b = &loaded.building;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let (sampled, skipped) = sample_walks(b, behaviour, walks, &mut rng);
-    let report = evaluate(b, &sampled, skipped);
+    let report = BuildingBench::new(b).run(behaviour, walks, &mut rng);
     print_report(file, &report, b.levels().iter().map(|l| l.name.as_str()));
     Ok(json!({"building": file.display().to_string(), "seed": seed, "lift_wait_s": costs.lift_wait_s,
                "lift_s_per_level": costs.lift_s_per_level, "report": report}))
@@ -238,27 +237,34 @@ pub fn eval(
 
 fn print_report<'a>(file: &Path, report: &BuildingReport, levels: impl Iterator<Item = &'a str>) {
     println!(
-        "{}: {} walks ({} across levels, through a lift), {} skipped (more than one ride or no path)",
+        "{}: {} walks ({} across levels, through a lift), {} skipped (more than one ride or no path); \
+         trajectory-hmm trained on {} more",
         file.display(),
         report.walks,
         report.cross_level_walks,
-        report.skipped
+        report.skipped,
+        report.training_walks
     );
+    let commonest: Vec<String> = report.commonest_goals.iter().map(|(classes, n)| format!("{classes} {n}")).collect();
+    println!("the walks end in {} regions; the most walked to: {}", report.goal_regions, commonest.join(", "));
     let mut slices = vec!["building".to_owned()];
     slices.extend(levels.map(|l| format!("level {l}")));
     slices.extend(["same-level walks", "cross-level walks", "cross-level walks, before the ride"].map(String::from));
-    print!("{:<18}", "method");
+    print!("{:<28}", "method");
     for s in &slices {
         print!(" | {s}");
     }
     println!();
     println!(
-        "accuracy / top 5 % ({} of {} regions) / distance [m] of the predicted region to the true one; predictions",
+        "accuracy / top 5 % ({} of {} regions; objects- rows: {} of {} objects) / distance [m] of the predicted \
+         goal to the true one; predictions",
         top_k(report.regions),
-        report.regions
+        report.regions,
+        top_k(report.objects),
+        report.objects
     );
     for method in METHODS {
-        print!("{method:<18}");
+        print!("{method:<28}");
         for s in &slices {
             match report.scores.get(method).and_then(|m| m.get(s)) {
                 Some(t) => print!(" | {:.3} / {:.3} / {:.1}; {}", t.accuracy, t.top5, t.distance_m, t.predictions),
@@ -269,7 +275,7 @@ fn print_report<'a>(file: &Path, report: &BuildingReport, levels: impl Iterator<
     }
     println!("the level with the most probability is the goal's level:");
     for method in METHODS {
-        print!("{method:<18}");
+        print!("{method:<28}");
         for s in &slices {
             match report.level_accuracy.get(method).and_then(|m| m.get(s)) {
                 Some(a) => print!(" | {a:.3}"),

@@ -114,6 +114,8 @@ pub struct Building {
     regions: Vec<(usize, RegionId)>,
     /// Per level, its first global region index.
     offsets: Vec<usize>,
+    /// The interaction model over every level's classes, the priors' source.
+    model: InteractionModel,
     priors: PriorTables,
     all_regions: Vec<ActivityRegion>,
 }
@@ -205,7 +207,19 @@ impl Building {
         }
         let settings = levels[0].scenario.settings.prior;
         let priors = PriorTables::new(model, &all_regions, settings);
-        Ok(Building { levels, portals, stops, walks, rides, to_region, regions, offsets, priors, all_regions })
+        Ok(Building {
+            levels,
+            portals,
+            stops,
+            walks,
+            rides,
+            to_region,
+            regions,
+            offsets,
+            model: model.clone(),
+            priors,
+            all_regions,
+        })
     }
 
     /// A plain map as a building of one unnamed level and no portals: every region,
@@ -218,6 +232,7 @@ impl Building {
     pub fn single_named(scenario: Arc<Scenario>, name: impl Into<String>) -> Building {
         let level = BuildingLevel { name: name.into(), elevation: 0.0, scenario };
         let priors = level.scenario.priors().clone();
+        let model = level.scenario.model.clone();
         let all_regions = level.scenario.regions.clone();
         let regions = all_regions.iter().map(|r| (0, r.id)).collect();
         Building {
@@ -229,6 +244,7 @@ impl Building {
             to_region: Vec::new(),
             regions,
             offsets: vec![0],
+            model,
             priors,
             all_regions,
         }
@@ -270,6 +286,11 @@ impl Building {
 
     pub fn portals(&self) -> &[Portal] {
         &self.portals
+    }
+
+    /// The interaction model over every level's classes (the priors' source).
+    pub fn model(&self) -> &InteractionModel {
+        &self.model
     }
 
     /// Every region of every level, numbered across the building.
@@ -366,16 +387,75 @@ impl Building {
 
     /// L and Δa for every region of the building (building-wide ids) from `pose` on `level`.
     pub fn observe(&self, level: usize, pose: &Pose) -> Vec<Option<PathObservation>> {
-        let scenario = &self.levels[level].scenario;
-        let here = scenario.observe(pose);
+        let here = self.levels[level].scenario.observe(pose);
         if self.levels.len() == 1 {
             return here;
         }
-        let mut out = vec![None; self.regions.len()];
-        let Some(start) = scenario.start_cell(pose.position()) else { return out };
+        self.through_portals(
+            level,
+            pose,
+            self.regions.len(),
+            |g| {
+                let (l, r) = self.regions[g];
+                (l == level).then(|| here[r.index()]).flatten()
+            },
+            |g| self.regions[g].0,
+            |stop, g| self.to_region[stop][self.regions[g].1.index()],
+        )
+    }
+
+    /// L and Δa from `pose` on `level` towards any goals of the building, each a level and
+    /// the distance field towards its cell on that level: [`Self::observe`]'s computation
+    /// for goals other than the regions (single objects in the benchmark's object
+    /// baseline). A goal on another level is reached through the portals, each stop's
+    /// walk to the goal read from the goal's field (one lookup per stop).
+    pub fn observe_goals(
+        &self,
+        level: usize,
+        pose: &Pose,
+        goals: &[(usize, &DistanceField)],
+    ) -> Vec<Option<PathObservation>> {
+        let scenario = &self.levels[level].scenario;
+        let on_level: Vec<usize> = (0..goals.len()).filter(|&g| goals[g].0 == level).collect();
+        let fields: Vec<Option<&DistanceField>> = on_level.iter().map(|&g| Some(goals[g].1)).collect();
+        let mut here = vec![None; goals.len()];
+        for (&g, o) in on_level.iter().zip(scenario.observe_fields(pose, &fields)) {
+            here[g] = o;
+        }
+        if self.levels.len() == 1 {
+            return here;
+        }
+        self.through_portals(
+            level,
+            pose,
+            goals.len(),
+            |g| here[g],
+            |g| goals[g].0,
+            |stop, g| {
+                let (l, field) = goals[g];
+                field.distance(self.levels[l].scenario.free_index(), self.stops[stop].field.goal())
+            },
+        )
+    }
+
+    /// The shorter of the direct walk (`direct(goal)`, on the person's level) and the best
+    /// way through the stops of the goal's level (`goal_level(goal)`), whose walk from a
+    /// stop to the goal is `from_stop(stop, goal)`; Δa along the path to the first stop
+    /// walked to when the way through a portal is shorter.
+    fn through_portals(
+        &self,
+        level: usize,
+        pose: &Pose,
+        goals: usize,
+        direct: impl Fn(usize) -> Option<PathObservation>,
+        goal_level: impl Fn(usize) -> usize,
+        from_stop: impl Fn(usize, usize) -> Option<f64>,
+    ) -> Vec<Option<PathObservation>> {
+        let scenario = &self.levels[level].scenario;
+        let Some(start) = scenario.start_cell(pose.position()) else { return vec![None; goals] };
         let dist = self.stop_distances(level, start);
-        // Δa towards a region on another level: along the path to the first stop walked
-        // to, computed once per such stop (there are a handful), not per region.
+        // Δa towards a goal on another level: along the path to the first stop walked
+        // to, computed once per such stop (there are a handful), not per goal.
         let mut headings: Vec<Option<f64>> = vec![None; self.stops.len()];
         let mut heading_to = |first: usize| {
             *headings[first].get_or_insert_with(|| {
@@ -392,26 +472,27 @@ impl Building {
                 ends.first().copied().flatten().map_or(0.0, |c| pose.heading_error_to(scenario.grid.center(c)))
             })
         };
-        for (g, &(l, r)) in self.regions.iter().enumerate() {
-            // The best way through the stops of the region's level.
-            let via = self
-                .stops
-                .iter()
-                .enumerate()
-                .filter(|(i, s)| s.level == l && dist[*i].0.is_finite())
-                .filter_map(|(i, _)| self.to_region[i][r.index()].map(|d| (dist[i].0 + d, dist[i].1)))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            let direct = if l == level { here[r.index()] } else { None };
-            out[g] = match (direct, via) {
-                (Some(d), Some((v, _))) if d.length_m <= v => Some(d),
-                (Some(d), None) => Some(d),
-                (_, Some((length_m, first))) => {
-                    Some(PathObservation { length_m, heading_error_rad: heading_to(first) })
+        (0..goals)
+            .map(|g| {
+                let l = goal_level(g);
+                // The best way through the stops of the goal's level.
+                let via = self
+                    .stops
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, s)| s.level == l && dist[*i].0.is_finite())
+                    .filter_map(|(i, _)| from_stop(i, g).map(|d| (dist[i].0 + d, dist[i].1)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                match (direct(g), via) {
+                    (Some(d), Some((v, _))) if d.length_m <= v => Some(d),
+                    (Some(d), None) => Some(d),
+                    (_, Some((length_m, first))) => {
+                        Some(PathObservation { length_m, heading_error_rad: heading_to(first) })
+                    }
+                    (None, None) => None,
                 }
-                (None, None) => None,
-            };
-        }
-        out
+            })
+            .collect()
     }
 
     /// The belief over every region of the building for a person at `pose` on `level` whose
@@ -458,159 +539,4 @@ impl Building {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::geometry::Footprint;
-    use crate::grid::{CellState, OccupancyGrid};
-    use crate::model::TransitionCounts;
-    use crate::objects::SemanticObject;
-    use crate::scenario::Settings;
-    use std::cmp::Reverse;
-    use std::collections::BinaryHeap;
-
-    /// A 10 m × 6 m level with a wall across x = 5 m that has a gap at y ∈ [0.5, 1.5] only
-    /// on level 0: level 1's halves are joined only through level 0 (its objects are in its
-    /// east half, which is therefore where its goals are).
-    pub(super) fn level(name: &str, gap: bool, objects: &[(&str, &str, f64, f64)]) -> BuildingLevel {
-        let (w, h) = (100usize, 60usize);
-        let grid = OccupancyGrid::from_fn(w, h, 0.1, Point2::new(0.0, 0.0), 0.0, |c, r| {
-            let border = c == 0 || r == 0 || c == w - 1 || r == h - 1;
-            let wall = c == 50 && !(gap && (5..15).contains(&r));
-            if border || wall {
-                CellState::Occupied
-            } else {
-                CellState::Free
-            }
-        })
-        .unwrap();
-        let objects: Vec<SemanticObject> = objects
-            .iter()
-            .map(|&(id, class, x, y)| SemanticObject {
-                id: id.into(),
-                class: class.into(),
-                footprint: Footprint { center: Point2::new(x, y), yaw: 0.0, width: 0.4, depth: 0.4 },
-                z_range: None,
-            })
-            .collect();
-        let scenario = Scenario::build(grid, objects, model(), Settings::default()).unwrap();
-        BuildingLevel { name: name.into(), elevation: 0.0, scenario: Arc::new(scenario) }
-    }
-
-    pub(super) fn model() -> InteractionModel {
-        let mut counts = TransitionCounts::new();
-        counts.add("bed", "sofa", 3);
-        counts.add("sofa", "bed", 1);
-        counts.add("bed", "table", 1);
-        InteractionModel::new(&counts, 1.0, ["bed", "sofa", "table"]).unwrap()
-    }
-
-    pub(super) fn building() -> Building {
-        let mut l0 = level("L0", true, &[("bed_0", "bed", 2.0, 4.0)]);
-        l0.elevation = 0.0;
-        let mut l1 = level("L1", false, &[("sofa_1", "sofa", 8.0, 4.0), ("table_1", "table", 7.0, 2.0)]);
-        l1.elevation = 4.0;
-        let lift = |name: &str, x: f64, y: f64| Portal {
-            name: name.into(),
-            kind: PortalKind::Lift,
-            stops: vec![
-                PortalStop { level: 0, position: Point2::new(x, y) },
-                PortalStop { level: 1, position: Point2::new(x, y) },
-            ],
-            board_cost_m: 7.0,
-            per_level_cost_m: 2.0,
-        };
-        Building::new(vec![l0, l1], vec![lift("west", 1.0, 1.0), lift("east", 9.0, 1.0)], &model()).unwrap()
-    }
-
-    /// Dijkstra on the levels' grids stacked, joined by the lifts' edges: the reference.
-    pub(super) fn reference(b: &Building, level: usize, from: Cell, to_level: usize, to: Cell) -> f64 {
-        let sizes: Vec<usize> = b.levels.iter().map(|l| l.scenario.grid.len()).collect();
-        let base: Vec<usize> = sizes
-            .iter()
-            .scan(0, |acc, s| {
-                let v = *acc;
-                *acc += s;
-                Some(v)
-            })
-            .collect();
-        let mut dist = vec![f64::INFINITY; sizes.iter().sum()];
-        let mut heap = BinaryHeap::new();
-        dist[base[level] + from] = 0.0;
-        heap.push((Reverse(0f64.to_bits()), level, from));
-        while let Some((Reverse(d), l, c)) = heap.pop() {
-            let d = f64::from_bits(d);
-            if d > dist[base[l] + c] {
-                continue;
-            }
-            let grid = &b.levels[l].scenario.grid;
-            let mut next: Vec<(usize, Cell, f64)> = grid.neighbors(c).map(|(n, cost)| (l, n, cost)).collect();
-            for portal in &b.portals {
-                for s in &portal.stops {
-                    if s.level == l && b.levels[l].scenario.start_cell(s.position) == Some(c) {
-                        for t in portal.stops.iter().filter(|t| t.level != l) {
-                            let cell = b.levels[t.level].scenario.start_cell(t.position).unwrap();
-                            next.push((t.level, cell, portal.board_cost_m + portal.per_level_cost_m));
-                        }
-                    }
-                }
-            }
-            for (nl, n, cost) in next {
-                if d + cost < dist[base[nl] + n] {
-                    dist[base[nl] + n] = d + cost;
-                    heap.push((Reverse((d + cost).to_bits()), nl, n));
-                }
-            }
-        }
-        dist[base[to_level] + to]
-    }
-
-    #[test]
-    fn cross_level_paths_equal_a_search_of_the_stacked_levels() {
-        let b = building();
-        assert_eq!(b.regions().len(), 3);
-        for (level, x, y) in [(0usize, 3.0, 5.0), (0, 7.0, 2.0), (1, 3.0, 5.0), (1, 7.5, 5.5)] {
-            let pose = Pose::new(x, y, 0.0);
-            let obs = b.observe(level, &pose);
-            let start = b.levels[level].scenario.start_cell(pose.position()).unwrap();
-            for (g, o) in obs.iter().enumerate() {
-                let (l, r) = b.region_level(RegionId(g as u32));
-                let goal = b.levels[l].scenario.goal_cell(r).unwrap();
-                let want = reference(&b, level, start, l, goal);
-                let got = o.expect("every region is reachable").length_m;
-                let tol = 4.0 * b.levels.iter().map(|l| l.scenario.field_tolerance_m()).fold(0.0, f64::max) + 1e-9;
-                assert!((got - want).abs() <= tol, "level {level} ({x}, {y}) → region {g}: {got} vs {want}");
-            }
-        }
-        // From L1's west half, L1's own regions (east half) are two rides away: down the
-        // west lift, through L0's gap, up the east lift (2 × 9 m of rides alone).
-        let obs = b.observe(1, &Pose::new(3.0, 5.0, 0.0));
-        assert!(obs[1].unwrap().length_m > 2.0 * 9.0 + 8.0, "{:?}", obs[1]);
-        // On L1's west half, the sofa (east half of L1) is reached only down the west lift,
-        // through L0's gap, and up the east lift: two rides.
-        let obs = b.observe(1, &Pose::new(3.0, 5.0, 0.0));
-        let sofa = b.global_region(1, b.levels[1].scenario.region_of_object("sofa_1").unwrap());
-        assert!(obs[sofa.index()].unwrap().length_m > 2.0 * 9.0, "{:?}", obs[sofa.index()]);
-    }
-
-    #[test]
-    fn the_belief_spans_every_level_and_heads_for_the_lift() {
-        let b = building();
-        let bed = b.global_region(0, RegionId(0));
-        // Someone on L0 by the west lift after the bed: L1's regions (its east half) are
-        // reached by the east lift (the west one leads to L1's closed-off west half), so
-        // the heading term looks east, along the path to the east lift.
-        let east = Pose::new(2.0, 1.0, 0.0);
-        let west = Pose::new(2.0, 1.0, std::f64::consts::PI);
-        let belief = b.belief(&LikelihoodParams::default(), 0, &east, Some(bed));
-        let total: f64 = belief.regions.iter().map(|r| r.probability).sum();
-        assert!((total - 1.0).abs() < 1e-12);
-        let (to_east, to_west) = (b.observe(0, &east), b.observe(0, &west));
-        for g in 1..3 {
-            assert!(to_east[g].unwrap().heading_error_rad < 0.5, "region {g}: {:?}", to_east[g]);
-            assert!(to_west[g].unwrap().heading_error_rad > 2.5, "region {g}: {:?}", to_west[g]);
-            let facing_west = b.belief(&LikelihoodParams::default(), 0, &west, Some(bed));
-            assert!(belief.regions[g].likelihood > 2.0 * facing_west.regions[g].likelihood);
-        }
-        assert_eq!(belief.regions[bed.index()].prior, 0.0, "Eq. 1 gives the last region no mass");
-    }
-}
+mod tests;

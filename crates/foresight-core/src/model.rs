@@ -236,14 +236,42 @@ pub(crate) fn regional_prior_given_last(
     last: RegionId,
     settings: PriorSettings,
 ) -> Vec<f64> {
-    let from = &regions[last.index()].classes;
+    regional_prior_from(model, regions, &regions[last.index()].classes, last, settings)
+}
+
+/// Eq. (1) with the last region's types narrowed to the class of the object used last:
+/// I_R(R_b | τ_L) = η · Σ_{x∈T_b} I(x | τ_L), the region `last` that holds the object
+/// excluded as Eq. (1) excludes R_L. Beyond the paper: where a region mixes classes (a
+/// toilet and its hand basin, a bed and its cupboard), Eq. (1) sums the next-class rows of
+/// all its types, and who used the toilet is predicted as if they might have used the basin
+/// too; the interaction names the object, so its class alone can condition the prior. For
+/// a last region of one type it is Eq. (1) exactly.
+pub fn regional_prior_given_class(
+    model: &InteractionModel,
+    regions: &[ActivityRegion],
+    last_class: &str,
+    last: RegionId,
+    settings: PriorSettings,
+) -> Vec<f64> {
+    regional_prior_from(model, regions, std::slice::from_ref(&last_class), last, settings)
+}
+
+/// η · Σ_{x∈T_b} Σ_{y∈from} I(x | y) over the goal regions, `last` excluded when the
+/// settings say so.
+fn regional_prior_from(
+    model: &InteractionModel,
+    regions: &[ActivityRegion],
+    from: &[impl AsRef<str>],
+    last: RegionId,
+    settings: PriorSettings,
+) -> Vec<f64> {
     let raw: Vec<f64> = regions
         .iter()
         .map(|r| {
             if settings.exclude_last_region && r.id == last {
                 return 0.0;
             }
-            r.classes.iter().map(|x| from.iter().map(|y| model.transition(y, x)).sum::<f64>()).sum()
+            r.classes.iter().map(|x| from.iter().map(|y| model.transition(y.as_ref(), x)).sum::<f64>()).sum()
         })
         .collect();
     normalized(raw)
@@ -376,6 +404,30 @@ mod tests {
         // Not excluding: last region competes too (R0 → R0: I(cup|cup)+I(table|cup)+I(cup|table)+I(table|table) = 1.5).
         let incl = regional_prior_given_last(&m, &regions, RegionId(0), PriorSettings { exclude_last_region: false });
         assert!((incl[0] - 1.5 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_prior_given_the_last_objects_class_by_hand() {
+        // eq1_and_eq4_by_hand's model and regions. The person used the table of R0
+        // ({cup, table}): R1: I(bed|table) = 0; R2: I(cup|table) = 1 → 0, 1 (Eq. 1 gave
+        // 1/3, 2/3 by adding the cup's row). Used the cup of R0: R1: I(bed|cup) = 1/2, R2:
+        // I(cup|cup) = 0 → 1, 0.
+        let mut c = TransitionCounts::new();
+        c.add("cup", "bed", 1);
+        c.add("cup", "table", 1);
+        c.add("table", "cup", 1);
+        c.add("bed", "cup", 1);
+        let m = InteractionModel::new(&c, 0.0, []).unwrap();
+        let regions = [region(0, &["cup", "table"]), region(1, &["bed"]), region(2, &["cup"])];
+        let s = PriorSettings::default();
+        assert_eq!(regional_prior_given_class(&m, &regions, "table", RegionId(0), s), vec![0.0, 0.0, 1.0]);
+        assert_eq!(regional_prior_given_class(&m, &regions, "cup", RegionId(0), s), vec![0.0, 1.0, 0.0]);
+        // A last region of one type: Eq. (1) itself.
+        for last in [1, 2] {
+            let class = &regions[last].classes[0];
+            let got = regional_prior_given_class(&m, &regions, class, RegionId(last as u32), s);
+            assert_eq!(got, regional_prior_given_last(&m, &regions, RegionId(last as u32), s));
+        }
     }
 
     #[test]

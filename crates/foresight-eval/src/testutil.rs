@@ -11,6 +11,11 @@ use nalgebra::Point2;
 /// A free 30 m × 2 m corridor at 0.1 m (no inflation) with small objects on its centre
 /// line at the given x, ids `o0`, `o1`, ... in that order.
 pub fn corridor(objects: &[(&str, f64)]) -> Floor {
+    Floor::new("corridor", corridor_scenario(objects))
+}
+
+/// The scenario of [`corridor`], every class to every class once in its model.
+pub fn corridor_scenario(objects: &[(&str, f64)]) -> Scenario {
     let (w, h) = (300, 20);
     let grid = OccupancyGrid::new(w, h, 0.1, Point2::new(0.0, 0.0), &vec![CellState::Free; w * h], 0.0).unwrap();
     let objects: Vec<SemanticObject> = objects
@@ -30,5 +35,5 @@ pub fn corridor(objects: &[(&str, f64)]) -> Floor {
         }
     }
     let model = InteractionModel::new(&c, 1.0, []).unwrap();
-    Floor::new("corridor", Scenario::build(grid, objects, model, Settings::default()).unwrap())
+    Scenario::build(grid, objects, model, Settings::default()).unwrap()
 }
