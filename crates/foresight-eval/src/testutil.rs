@@ -16,6 +16,17 @@ pub fn corridor(objects: &[(&str, f64)]) -> Floor {
 
 /// The scenario of [`corridor`], every class to every class once in its model.
 pub fn corridor_scenario(objects: &[(&str, f64)]) -> Scenario {
+    let mut c = TransitionCounts::new();
+    for (a, _) in objects {
+        for (b, _) in objects {
+            c.add(a, b, 1);
+        }
+    }
+    corridor_with_model(objects, InteractionModel::new(&c, 1.0, []).unwrap())
+}
+
+/// The scenario of [`corridor`] with another interaction model.
+pub fn corridor_with_model(objects: &[(&str, f64)], model: InteractionModel) -> Scenario {
     let (w, h) = (300, 20);
     let grid = OccupancyGrid::new(w, h, 0.1, Point2::new(0.0, 0.0), &vec![CellState::Free; w * h], 0.0).unwrap();
     let objects: Vec<SemanticObject> = objects
@@ -28,12 +39,5 @@ pub fn corridor_scenario(objects: &[(&str, f64)]) -> Scenario {
             z_range: None,
         })
         .collect();
-    let mut c = TransitionCounts::new();
-    for a in objects.iter() {
-        for b in objects.iter() {
-            c.add(&a.class, &b.class, 1);
-        }
-    }
-    let model = InteractionModel::new(&c, 1.0, []).unwrap();
     Scenario::build(grid, objects, model, Settings::default()).unwrap()
 }

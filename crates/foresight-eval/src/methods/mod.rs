@@ -22,7 +22,7 @@ pub use learned::{Learned, SiteTrained};
 pub use objects::{ObjectsByRegion, ObjectsMethod};
 pub use oracle::BayesCeiling;
 pub use practical::LearnedCeiling;
-pub use regions::RegionsMethod;
+pub use regions::{RegionsLastObject, RegionsMethod};
 pub use rules::{rule_methods, Rule, RuleMethod};
 
 use super::floor::{Floor, GoalKind};
@@ -96,6 +96,7 @@ pub fn standard_methods(params: foresight_core::filter::FilterParams) -> Vec<Box
 /// walks (the filters from `params`): the rows that follow [`standard_methods`] in `eval`.
 pub fn reference_and_fitted_methods(params: foresight_core::filter::FilterParams) -> Vec<Box<dyn Method>> {
     let mut methods = rule_methods();
+    methods.push(Box::new(RegionsLastObject));
     methods.push(Box::new(FittedMethod::Belief));
     methods.push(Box::new(FittedMethod::Filter(params)));
     methods.push(Box::new(FittedMethod::NoisyFilter(params)));
