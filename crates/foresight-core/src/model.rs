@@ -373,18 +373,24 @@ mod tests {
         assert_eq!(InteractionModel::new(&c, -1.0, []).unwrap_err(), ModelError::BadAlpha(-1.0));
     }
 
-    #[test]
-    fn eq1_and_eq4_by_hand() {
-        // Three regions: R0 {cup, table}, R1 {bed}, R2 {cup}. α = 0 and counts:
-        // cup→bed 1, cup→table 1 (row cup: bed 1/2, table 1/2, cup 0)
-        // table→cup 1 (row table: cup 1); bed→cup 1 (row bed: cup 1).
+    /// R0 {cup, table}, R1 {bed}, R2 {cup}; α = 0 and the counts cup→bed 1, cup→table 1,
+    /// table→cup 1, bed→cup 1.
+    fn cup_table_bed() -> (InteractionModel, [ActivityRegion; 3]) {
         let mut c = TransitionCounts::new();
         c.add("cup", "bed", 1);
         c.add("cup", "table", 1);
         c.add("table", "cup", 1);
         c.add("bed", "cup", 1);
         let m = InteractionModel::new(&c, 0.0, []).unwrap();
-        let regions = [region(0, &["cup", "table"]), region(1, &["bed"]), region(2, &["cup"])];
+        (m, [region(0, &["cup", "table"]), region(1, &["bed"]), region(2, &["cup"])])
+    }
+
+    #[test]
+    fn eq1_and_eq4_by_hand() {
+        // Three regions: R0 {cup, table}, R1 {bed}, R2 {cup}. α = 0 and counts:
+        // cup→bed 1, cup→table 1 (row cup: bed 1/2, table 1/2, cup 0)
+        // table→cup 1 (row table: cup 1); bed→cup 1 (row bed: cup 1).
+        let (m, regions) = cup_table_bed();
         let s = PriorSettings::default();
         // Last = R0 (T_a = {cup, table}):
         //  R1: I(bed|cup) + I(bed|table) = 1/2 + 0 = 1/2
@@ -412,13 +418,7 @@ mod tests {
         // ({cup, table}): R1: I(bed|table) = 0; R2: I(cup|table) = 1 → 0, 1 (Eq. 1 gave
         // 1/3, 2/3 by adding the cup's row). Used the cup of R0: R1: I(bed|cup) = 1/2, R2:
         // I(cup|cup) = 0 → 1, 0.
-        let mut c = TransitionCounts::new();
-        c.add("cup", "bed", 1);
-        c.add("cup", "table", 1);
-        c.add("table", "cup", 1);
-        c.add("bed", "cup", 1);
-        let m = InteractionModel::new(&c, 0.0, []).unwrap();
-        let regions = [region(0, &["cup", "table"]), region(1, &["bed"]), region(2, &["cup"])];
+        let (m, regions) = cup_table_bed();
         let s = PriorSettings::default();
         assert_eq!(regional_prior_given_class(&m, &regions, "table", RegionId(0), s), vec![0.0, 0.0, 1.0]);
         assert_eq!(regional_prior_given_class(&m, &regions, "cup", RegionId(0), s), vec![0.0, 1.0, 0.0]);
