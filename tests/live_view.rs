@@ -359,3 +359,54 @@ fn the_live_view_of_a_whole_building_shows_its_level_only() {
         report["belief_persons"].as_array().unwrap().iter().map(|p| p.as_str().unwrap()).collect();
     assert_eq!(raw.into_iter().collect::<Vec<_>>(), ["downstairs", "upstairs"], "the raw channel carries every belief");
 }
+
+#[test]
+fn with_every_level_a_foxglove_client_sees_each_levels_scene_side_by_side() {
+    let Some(python) = foresight_testkit::python() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let (port, zenoh_port) = (foresight_testkit::free_port(), foresight_testkit::free_port());
+    let building = concat!(env!("CARGO_MANIFEST_DIR"), "/config/demo_two_floors");
+    let config = dir.path().join("foresight.toml");
+    std::fs::write(
+        &config,
+        format!(
+            "site = \"two_floors_view\"\n[scenario]\ndir = \"{building}\"\nlevels = \"all\"\n[zenoh]\nmode = \"peer\"\n\
+             listen = [\"tcp/127.0.0.1:{zenoh_port}\"]\nmulticast_scouting = false\n\
+             [foxglove]\nlisten = \"127.0.0.1:{port}\"\nlevel = \"all\"\n"
+        ),
+    )
+    .unwrap();
+    let mut run = Command::new(env!("CARGO_BIN_EXE_foresight"))
+        .args(["run", "--config", &path_str(&config)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_listening(port, &mut run);
+    // The maps are sent every 5 s: six seconds see each at least once.
+    let live = run_check(&python, &[&port.to_string(), "6"]);
+    let _ = run.kill();
+    let _ = run.wait();
+    let topics: Vec<&str> = live["channels"].as_array().unwrap().iter().map(|c| c["topic"].as_str().unwrap()).collect();
+    for level in ["G", "F1"] {
+        for topic in ["/map", "/scene/building", "/scene/regions", "/scene/people", "/scene/robots"] {
+            assert!(topics.contains(&format!("/{level}{topic}").as_str()), "/{level}{topic} not in {topics:?}");
+        }
+        // Each level's map and objects in the level's own frame.
+        assert_eq!(live["grids"][format!("/{level}/map")]["frame_id"], level, "{}", live["grids"]);
+        assert_eq!(live["object_frames"][format!("/{level}/scene/building")], serde_json::json!([level]));
+    }
+    for shared in ["/tf", "/foresight/beliefs", "/foresight/placements", "/foresight/stats"] {
+        assert!(topics.contains(&shared), "{shared} not in {topics:?}");
+    }
+    assert!(!topics.contains(&"/map"), "no plain /map with every level: {topics:?}");
+    // Both floors are the demo building: F1 lies its width plus the gap right of G.
+    let s = demo_scenario().unwrap();
+    let (lo, hi) = s.grid.bounds();
+    let tf = live["transforms"].as_array().expect("/tf heard");
+    let x = |child: &str| tf.iter().find(|t| t["child"] == child).unwrap()["x"].as_f64().unwrap();
+    assert!(tf.iter().all(|t| t["parent"] == "map" && t["y"] == 0.0), "{tf:?}");
+    assert_eq!(x("G"), 0.0);
+    let want = hi.x - lo.x + foresight::foxglove::SIDE_BY_SIDE_GAP_M;
+    assert!((x("F1") - want).abs() < 1e-9, "F1 at {} m, by hand {want} m", x("F1"));
+}

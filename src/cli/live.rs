@@ -64,40 +64,63 @@ pub fn start(listen: &str, scenario: Arc<Scenario>) -> anyhow::Result<LiveView> 
 
 /// Starts the view of the site `site`: its one level, or of a whole building the level
 /// named `level` (`[foxglove] level`; default the first), whose map, people, regions and
-/// robots the scene shows.
+/// robots the scene shows, or with `level = "all"` every level side by side.
 pub fn start_on(listen: &str, site: &Building, level: Option<&str>) -> anyhow::Result<LiveView> {
     if let [one] = site.levels() {
         return start(listen, one.scenario.clone());
+    }
+    let viewed = |index: usize| {
+        let range = site.level_regions(index);
+        ViewedLevel {
+            name: site.levels()[index].name.clone(),
+            first: index == 0,
+            regions: range.start as u32..range.end as u32,
+        }
+    };
+    if level == Some(ALL_LEVELS) {
+        let levels = (0..site.levels().len()).map(|i| (viewed(i), site.levels()[i].scenario.clone())).collect();
+        tracing::info!(levels = site.levels().len(), "the live view shows every level of the building side by side");
+        let listen = parse_listen(listen)?;
+        return announce(LiveView::start_side_by_side(LiveViewOptions::new(listen.clone()), levels)?, &listen);
     }
     let index = match level {
         None => 0,
         Some(name) => site.level_named(name).with_context(|| {
             let names: Vec<&str> = site.levels().iter().map(|l| l.name.as_str()).collect();
-            format!("[foxglove] level `{name}`: not a level of the building ({})", names.join(", "))
+            format!(
+                "[foxglove] level `{name}`: not a level of the building ({}, or \"{ALL_LEVELS}\")",
+                names.join(", ")
+            )
         })?,
     };
-    let range = site.level_regions(index);
-    let viewed = ViewedLevel {
-        name: site.levels()[index].name.clone(),
-        first: index == 0,
-        regions: range.start as u32..range.end as u32,
-    };
+    let viewed = viewed(index);
     tracing::info!(level = viewed.name, "the live view shows one level of the building");
     start_with(listen, site.levels()[index].scenario.clone(), Some(viewed))
 }
 
-fn start_with(listen: &str, scenario: Arc<Scenario>, level: Option<ViewedLevel>) -> anyhow::Result<LiveView> {
+/// `[foxglove] level` that shows every level of a building side by side.
+pub const ALL_LEVELS: &str = "all";
+
+fn parse_listen(listen: &str) -> anyhow::Result<Listen> {
     let listen: Listen = listen.parse()?;
     if !is_loopback(&listen.host) {
         tracing::warn!(listen = %listen, "the foxglove view listens beyond loopback: anyone who reaches it sees the building, people and robots");
     }
-    let view = LiveView::start(LiveViewOptions { level, ..LiveViewOptions::new(listen.clone()) }, scenario)?;
+    Ok(listen)
+}
+
+fn announce(view: LiveView, listen: &Listen) -> anyhow::Result<LiveView> {
     println!(
         "foxglove live view: ws://{}:{} (Foxglove: Open connection → Foxglove WebSocket)",
         listen.host,
         view.port()
     );
     Ok(view)
+}
+
+fn start_with(listen: &str, scenario: Arc<Scenario>, level: Option<ViewedLevel>) -> anyhow::Result<LiveView> {
+    let listen = parse_listen(listen)?;
+    announce(LiveView::start(LiveViewOptions { level, ..LiveViewOptions::new(listen.clone()) }, scenario)?, &listen)
 }
 
 fn is_loopback(host: &str) -> bool {

@@ -57,7 +57,7 @@ async def live(port, seconds):
     report = {
         "channels": [], "counts": {}, "belief_sums": [], "belief_persons": [], "regions": {},
         "robot_targets": [], "placements": [], "people_entities": [], "deletions": [],
-        "grid": None, "stats": None, "stats_log_time": None, "stats_messages": 0, "server": None,
+        "grid": None, "grids": {}, "transforms": None, "object_frames": {}, "stats": None, "stats_log_time": None, "stats_messages": 0, "server": None,
     }
     uri = f"ws://127.0.0.1:{port}"
     async with websockets.connect(uri, subprotocols=["foxglove.sdk.v1"], max_size=64 << 20) as ws:
@@ -97,6 +97,17 @@ async def live(port, seconds):
             payload = raw[13:]
             report["counts"][topic] = report["counts"].get(topic, 0) + 1
             m = decode(payload)
+            if topic.endswith("/map") and topic not in report["grids"]:
+                report["grids"][topic] = {
+                    "frame_id": m.frame_id, "columns": m.column_count, "origin": [m.pose.position.x, m.pose.position.y],
+                }
+            if topic == "/tf":
+                report["transforms"] = [
+                    {"parent": t.parent_frame_id, "child": t.child_frame_id, "x": t.translation.x, "y": t.translation.y}
+                    for t in m.transforms
+                ]
+            if topic.endswith("/scene/building") and topic not in report["object_frames"]:
+                report["object_frames"][topic] = sorted({e.frame_id for e in m.entities})
             if topic == "/map" and report["grid"] is None:
                 data = bytes(m.data)
                 rows = len(data) // m.row_stride

@@ -33,18 +33,27 @@
 //!
 //! foresight's channels carry the protobuf bytes with the contract's descriptor set
 //! ([`foresight_wire::FILE_DESCRIPTOR_SET`]) as schema, message encoding `protobuf`.
+//!
+//! Of a whole building the view shows one level on these topics ([`ViewedLevel`]), or every
+//! level side by side ([`LiveView::start_side_by_side`]): each level's five scene topics
+//! prefixed with its name (`/L2/map`, `/L2/scene/people`, ...) in a frame named after it,
+//! and `/tf` (`foxglove.FrameTransforms`) placing each level's frame in `map`, left to right,
+//! [`SIDE_BY_SIDE_GAP_M`] apart; the foresight channels are shared.
 
 mod level;
+mod panes;
 mod scene;
 
 pub use level::ViewedLevel;
+pub use panes::SIDE_BY_SIDE_GAP_M;
+use panes::{PaneSpec, PaneState};
+use scene::FRAME;
 
 use foresight_core::scenario::Scenario;
 use foresight_wire::{proto, Schema as _};
-use foxglove::messages::{Grid, SceneUpdate};
+use foxglove::messages::{FrameTransforms, Grid, SceneUpdate};
 use foxglove::{Channel, ChannelBuilder, Context, PartialMetadata, RawChannel, Schema};
 use prost::Message as _;
-use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError, SyncSender, TrySendError};
 use std::sync::Arc;
@@ -62,6 +71,8 @@ pub mod topics {
     pub const BELIEFS: &str = "/foresight/beliefs";
     pub const PLACEMENTS: &str = "/foresight/placements";
     pub const STATS: &str = "/foresight/stats";
+    /// With every level side by side: where each level's frame lies in `map`.
+    pub const TRANSFORMS: &str = "/tf";
 }
 
 /// Why the view could not start.
@@ -206,8 +217,34 @@ pub struct LiveView {
 }
 
 impl LiveView {
-    /// Binds the server (an error names the address) and starts the view's thread.
+    /// Binds the server (an error names the address) and starts the view's thread: the
+    /// scene of `scenario` (of a building, the level `options.level`) on the plain topics.
     pub fn start(options: LiveViewOptions, scenario: Arc<Scenario>) -> Result<LiveView, LiveViewError> {
+        let pane = PaneSpec { level: options.level.clone(), scenario, prefix: String::new(), frame: FRAME.into() };
+        Self::start_panes(options, vec![pane])
+    }
+
+    /// [`Self::start`] of every level of a building side by side (`[foxglove] level =
+    /// "all"`): each level's scene on topics of its own, prefixed by its name (`/L2/map`,
+    /// `/L2/scene/people`, ...), in a frame named after it, which `/tf` places in `map` to the
+    /// right of the previous level's (module docs). `options.level` is not read.
+    pub fn start_side_by_side(
+        options: LiveViewOptions,
+        levels: Vec<(ViewedLevel, Arc<Scenario>)>,
+    ) -> Result<LiveView, LiveViewError> {
+        let panes = levels
+            .into_iter()
+            .map(|(level, scenario)| PaneSpec {
+                prefix: format!("/{}", level.name),
+                frame: level.name.clone(),
+                level: Some(level),
+                scenario,
+            })
+            .collect();
+        Self::start_panes(options, panes)
+    }
+
+    fn start_panes(options: LiveViewOptions, panes: Vec<PaneSpec>) -> Result<LiveView, LiveViewError> {
         let (tx, rx) = mpsc::sync_channel(options.queue.max(1));
         let dropped = Arc::new(AtomicU64::new(0));
         let handle = LiveViewHandle { tx, dropped: dropped.clone() };
@@ -215,7 +252,7 @@ impl LiveView {
         let thread = std::thread::Builder::new()
             .name("foresight-foxglove".into())
             .spawn(move || {
-                let started = serve(&options);
+                let started = serve(&options, panes);
                 let (runtime, server, view) = match started {
                     Ok(ok) => ok,
                     Err(e) => {
@@ -224,7 +261,7 @@ impl LiveView {
                     }
                 };
                 let _ = ready_tx.send(Ok(server.port()));
-                let summary = view_loop(view, scenario, &options, rx, &dropped);
+                let summary = view_loop(view, &options, rx, &dropped);
                 runtime.block_on(server.stop().wait());
                 summary
             })
@@ -257,14 +294,23 @@ impl LiveView {
     }
 }
 
-/// The channels of the view, and their context (dropping it closes them).
-struct View {
-    _context: Arc<Context>,
+/// One pane's channels (module `panes`).
+struct PaneChannels {
+    spec: PaneSpec,
+    state: PaneState,
     map: Channel<Grid>,
     building: Channel<SceneUpdate>,
     regions: Channel<SceneUpdate>,
     people: Channel<SceneUpdate>,
     robots: Channel<SceneUpdate>,
+}
+
+/// The channels of the view, and their context (dropping it closes them).
+struct View {
+    _context: Arc<Context>,
+    panes: Vec<PaneChannels>,
+    /// With several panes: where their frames lie.
+    transforms: Option<Channel<FrameTransforms>>,
     beliefs: Arc<RawChannel>,
     placements: Arc<RawChannel>,
     stats: Arc<RawChannel>,
@@ -272,6 +318,7 @@ struct View {
 
 fn serve(
     options: &LiveViewOptions,
+    panes: Vec<PaneSpec>,
 ) -> Result<(tokio::runtime::Runtime, foxglove::WebSocketServerHandle, View), LiveViewError> {
     let listen = options.listen.to_string();
     let failed = |reason: String| LiveViewError::Server { listen: listen.clone(), reason };
@@ -290,13 +337,23 @@ fn serve(
             .build_raw()
             .map_err(|e| failed(format!("channel {topic}: {e}")))
     };
+    let transforms = (panes.len() > 1).then(|| ChannelBuilder::new(topics::TRANSFORMS).context(&ctx).build());
+    let panes = panes
+        .into_iter()
+        .map(|spec| PaneChannels {
+            map: ChannelBuilder::new(spec.topic(topics::MAP)).context(&ctx).build(),
+            building: ChannelBuilder::new(spec.topic(topics::BUILDING)).context(&ctx).build(),
+            regions: ChannelBuilder::new(spec.topic(topics::REGIONS)).context(&ctx).build(),
+            people: ChannelBuilder::new(spec.topic(topics::PEOPLE)).context(&ctx).build(),
+            robots: ChannelBuilder::new(spec.topic(topics::ROBOTS)).context(&ctx).build(),
+            spec,
+            state: PaneState::default(),
+        })
+        .collect();
     let view = View {
         _context: ctx.clone(),
-        map: ChannelBuilder::new(topics::MAP).context(&ctx).build(),
-        building: ChannelBuilder::new(topics::BUILDING).context(&ctx).build(),
-        regions: ChannelBuilder::new(topics::REGIONS).context(&ctx).build(),
-        people: ChannelBuilder::new(topics::PEOPLE).context(&ctx).build(),
-        robots: ChannelBuilder::new(topics::ROBOTS).context(&ctx).build(),
+        panes,
+        transforms,
         beliefs: own(topics::BELIEFS, proto::GoalBelief::NAME)?,
         placements: own(topics::PLACEMENTS, proto::Placement::NAME)?,
         stats: ChannelBuilder::new(topics::STATS)
@@ -319,35 +376,29 @@ fn nanos(t: f64) -> PartialMetadata {
     PartialMetadata { log_time: Some(scene::timestamp(t).total_nanos()) }
 }
 
-/// What the view's thread knows.
-struct State {
-    /// Latest belief per person, and when it came (its round's time).
-    people: BTreeMap<String, (proto::GoalBelief, f64)>,
-    /// Per robot: latest pose and placement.
-    robots: BTreeMap<String, (Option<proto::Pose2D>, Option<proto::Placement>)>,
-    bad_robot_states: u64,
-}
-
 fn view_loop(
-    view: View,
-    scenario: Arc<Scenario>,
+    mut view: View,
     options: &LiveViewOptions,
     rx: mpsc::Receiver<Frame>,
     dropped: &AtomicU64,
 ) -> LiveViewSummary {
-    let mut state = State { people: BTreeMap::new(), robots: BTreeMap::new(), bad_robot_states: 0 };
-    let mut frames = 0u64;
+    let (mut frames, mut bad_robot_states) = (0u64, 0u64);
     // The latest time seen (a round's, a sample's): the clock of the view, so that a
     // replay's view runs in the recording's time.
     let mut latest = 0.0f64;
     let mut last_map: Option<Instant> = None;
+    let lifetimes = (options.person_lifetime_s, options.robot_lifetime_s);
     loop {
         if last_map.is_none_or(|t| t.elapsed() >= options.map_every) {
             let at = if latest > 0.0 { latest } else { wall_now() };
-            view.map.log_with_meta(&scene::map_grid(&scenario, at), nanos(at));
-            view.building.log_with_meta(&scene::objects_scene(&scenario, at), nanos(at));
-            let mass = scene::region_mass(scenario.regions.len(), state.people.values().map(|(b, _)| b));
-            view.regions.log_with_meta(&scene::regions_scene(&scenario, &mass, at), nanos(at));
+            if let Some(tf) = &view.transforms {
+                tf.log_with_meta(&panes::side_by_side(view.panes.iter().map(|p| &p.spec), at), nanos(at));
+            }
+            for p in &view.panes {
+                p.map.log_with_meta(&p.spec.map(at), nanos(at));
+                p.building.log_with_meta(&p.spec.objects(at), nanos(at));
+                p.regions.log_with_meta(&p.spec.regions(&p.state, at), nanos(at));
+            }
             last_map = Some(Instant::now());
         }
         let frame = match rx.recv_timeout(options.map_every.min(Duration::from_secs(1))) {
@@ -360,38 +411,26 @@ fn view_loop(
             Frame::Stop => break,
             Frame::Round { now, beliefs, placements } => {
                 latest = latest.max(now);
-                round(&view, &scenario, options, &mut state, now, &beliefs, &placements);
+                round(&mut view, lifetimes, now, &beliefs, &placements);
             }
             Frame::RobotState { payload, at } => {
                 latest = latest.max(at);
                 match proto::RobotState::decode(&payload[..]) {
-                    Ok(s) if options.level.as_ref().is_some_and(|l| !l.has_state(&s)) => {
-                        // On another level: off this level's scene.
-                        if state.robots.remove(&s.robot_id).is_some() {
-                            let id = format!("robot/{}", s.robot_id);
-                            view.robots.log_with_meta(&scene::deletions([id], at), nanos(at));
-                        }
-                    }
-                    Ok(s) => {
-                        let r = state.robots.entry(s.robot_id.clone()).or_default();
-                        r.0 = s.pose;
-                        let e =
-                            scene::robot_entity(&s.robot_id, r.0.as_ref(), r.1.as_ref(), at, options.robot_lifetime_s);
-                        view.robots.log_with_meta(&SceneUpdate { deletions: vec![], entities: vec![e] }, nanos(at));
-                    }
-                    Err(_) => state.bad_robot_states += 1,
+                    Ok(s) => robot_state(&mut view, &s, at, options.robot_lifetime_s),
+                    Err(_) => bad_robot_states += 1,
                 }
             }
             Frame::RobotAlive { robot_id, alive, at } => {
-                if !alive && state.robots.remove(&robot_id).is_some() {
-                    view.robots.log_with_meta(&scene::deletions([format!("robot/{robot_id}")], at), nanos(at));
+                for p in view.panes.iter_mut().filter(|_| !alive) {
+                    if p.state.robots.remove(&robot_id).is_some() {
+                        p.robots.log_with_meta(&scene::deletions([format!("robot/{robot_id}")], at), nanos(at));
+                    }
                 }
             }
             Frame::Counters { json, at } => {
                 let own = format!(
-                    r#""view":{{"frames":{frames},"dropped":{},"bad_robot_states":{}}}"#,
+                    r#""view":{{"frames":{frames},"dropped":{},"bad_robot_states":{bad_robot_states}}}"#,
                     dropped.load(Ordering::Relaxed),
-                    state.bad_robot_states
                 );
                 let body = json.trim();
                 let merged = match body.strip_suffix('}') {
@@ -403,83 +442,58 @@ fn view_loop(
             }
         }
     }
-    let summary =
-        LiveViewSummary { frames, dropped: dropped.load(Ordering::Relaxed), bad_robot_states: state.bad_robot_states };
+    let summary = LiveViewSummary { frames, dropped: dropped.load(Ordering::Relaxed), bad_robot_states };
     if summary.dropped > 0 {
         warn!(dropped = summary.dropped, "the foxglove view's queue was full: frames dropped");
     }
     summary
 }
 
+/// A robot state: drawn on the pane of its level, taken off the others'.
+fn robot_state(view: &mut View, s: &proto::RobotState, at: f64, lifetime_s: f64) {
+    for p in &mut view.panes {
+        if !p.spec.has_state(s) {
+            if p.state.robots.remove(&s.robot_id).is_some() {
+                let id = format!("robot/{}", s.robot_id);
+                p.robots.log_with_meta(&scene::deletions([id], at), nanos(at));
+            }
+            continue;
+        }
+        let r = p.state.robots.entry(s.robot_id.clone()).or_default();
+        r.0 = s.pose;
+        let e = scene::robot_entity(&s.robot_id, r.0.as_ref(), r.1.as_ref(), at, lifetime_s);
+        p.robots.log_with_meta(&p.spec.framed(SceneUpdate { deletions: vec![], entities: vec![e] }), nanos(at));
+    }
+}
+
+/// A round: the node's messages as they are, and each pane's scene.
 fn round(
-    view: &View,
-    scenario: &Scenario,
-    options: &LiveViewOptions,
-    state: &mut State,
+    view: &mut View,
+    lifetimes: (f64, f64),
     now: f64,
     beliefs: &[proto::GoalBelief],
     placements: &[proto::Placement],
 ) {
     let meta = nanos(now);
-    let mut people = SceneUpdate::default();
-    let mut left = Vec::new();
-    for b in beliefs {
-        if view.beliefs.has_sinks() {
+    if view.beliefs.has_sinks() {
+        for b in beliefs {
             view.beliefs.log_with_meta(&b.encode_to_vec(), meta);
         }
-        let shown = match &options.level {
-            None => Some(b.clone()),
-            Some(level) => level.belief(b),
-        };
-        let Some(b) = shown else {
-            // On another level: off this level's scene.
-            if state.people.remove(&b.person_id).is_some() {
-                left.push(format!("person/{}", b.person_id));
-            }
-            continue;
-        };
-        if let Some(e) = scene::person_entity(scenario, &b, options.person_lifetime_s) {
-            people.entities.push(e);
-        }
-        state.people.insert(b.person_id.clone(), (b, now));
     }
-    // People whose last belief is older than their entity's lifetime are gone.
-    let gone: Vec<String> = state
-        .people
-        .iter()
-        .filter(|(_, (_, t))| now - t > options.person_lifetime_s)
-        .map(|(id, _)| id.clone())
-        .collect();
-    for id in &gone {
-        state.people.remove(id);
-    }
-    let gone = gone.into_iter().map(|id| format!("person/{id}")).chain(left);
-    people.deletions = scene::deletions(gone, now).deletions;
-    if !people.entities.is_empty() || !people.deletions.is_empty() {
-        view.people.log_with_meta(&people, meta);
-    }
-    let mass = scene::region_mass(scenario.regions.len(), state.people.values().map(|(b, _)| b));
-    view.regions.log_with_meta(&scene::regions_scene(scenario, &mass, now), meta);
-    let mut robots = SceneUpdate::default();
-    for p in placements {
-        if view.placements.has_sinks() {
+    if view.placements.has_sinks() {
+        for p in placements {
             view.placements.log_with_meta(&p.encode_to_vec(), meta);
         }
-        if options.level.as_ref().is_some_and(|l| !l.has_placement(p)) {
-            continue;
-        }
-        let r = state.robots.entry(p.robot_id.clone()).or_default();
-        r.1 = Some(p.clone());
-        robots.entities.push(scene::robot_entity(
-            &p.robot_id,
-            r.0.as_ref(),
-            r.1.as_ref(),
-            now,
-            options.robot_lifetime_s,
-        ));
     }
-    if !robots.entities.is_empty() {
-        view.robots.log_with_meta(&robots, meta);
+    for p in &mut view.panes {
+        let out = p.spec.round(&mut p.state, lifetimes, now, beliefs, placements);
+        if let Some(people) = &out.people {
+            p.people.log_with_meta(people, meta);
+        }
+        p.regions.log_with_meta(&out.regions, meta);
+        if let Some(robots) = &out.robots {
+            p.robots.log_with_meta(robots, meta);
+        }
     }
 }
 
