@@ -512,8 +512,20 @@ impl Building {
         last: Option<RegionId>,
         observations: Vec<Option<PathObservation>>,
     ) -> Belief {
+        self.belief_with_prior(level, pose, priors.prior(last), observations)
+    }
+
+    /// [`Self::belief_observed`] from a prior row as it is: a person's prior given the
+    /// class of the object they used last ([`PriorTables::prior_given_class`]).
+    pub fn belief_with_prior(
+        &self,
+        level: usize,
+        pose: &Pose,
+        prior: &[f64],
+        observations: Vec<Option<PathObservation>>,
+    ) -> Belief {
         let params = &self.levels[level].scenario.settings.likelihood;
-        self.belief_from(params, priors, pose, last, observations)
+        Belief::from_parts_centred(params, prior, &observations, &self.centre_headings(params, pose))
     }
 
     /// The angle from the person's heading to every region's centre (the centred heading

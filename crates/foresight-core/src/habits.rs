@@ -110,7 +110,8 @@ impl PriorTables {
                 normalized(raw)
             })
             .collect();
-        PriorTables::from_rows(rows)
+        // The class rows (a person whose last object's class is known) are the model's.
+        PriorTables::from_rows(rows).with_class_rows_of(self)
     }
 }
 

@@ -431,6 +431,31 @@ mod tests {
     }
 
     #[test]
+    fn tables_with_class_rows_give_the_prior_given_the_class_and_eq_1_otherwise() {
+        use crate::scenario::PriorTables;
+        let (m, regions) = cup_table_bed();
+        let s = PriorSettings::default();
+        let plain = PriorTables::new(&m, &regions, s);
+        let tables = plain.clone().with_class_rows(&m, &regions, s);
+        assert!(tables.has_class_rows() && !plain.has_class_rows());
+        for class in ["cup", "table", "bed"] {
+            for last in 0..3 {
+                let last = RegionId(last);
+                let want = regional_prior_given_class(&m, &regions, class, last, s);
+                let got = tables.prior_given_class(Some(last), Some(class));
+                assert!(got.iter().zip(&want).all(|(a, b)| (a - b).abs() < 1e-12), "{class} in {last:?}: {got:?}");
+                // Without class rows, or with no class or an unknown one: Eq. (1).
+                assert_eq!(&*plain.prior_given_class(Some(last), Some(class)), plain.prior(Some(last)));
+                assert_eq!(&*tables.prior_given_class(Some(last), None), plain.prior(Some(last)));
+                assert_eq!(&*tables.prior_given_class(Some(last), Some("lamp")), plain.prior(Some(last)));
+            }
+            // No last region: Eq. (4).
+            assert_eq!(&*tables.prior_given_class(None, Some(class)), plain.prior(None));
+        }
+        assert_eq!(&*tables.prior_given_class(Some(RegionId(0)), Some("table")), &[0.0, 0.0, 1.0]);
+    }
+
+    #[test]
     fn unique_types_count_once() {
         let mut c = TransitionCounts::new();
         c.add("bed", "chair", 1);

@@ -11,12 +11,16 @@ pub use super::heading::HeadingTerm;
 use super::heading::{ring_direction, sight_ring};
 #[cfg(doc)]
 use super::model::regional_prior_unobserved;
-use super::model::{normalized, regional_prior_given_last, InteractionModel, PriorSettings};
+use super::model::{
+    normalized, regional_prior_given_class, regional_prior_given_last, InteractionModel, PriorSettings,
+};
 use super::objects::{validate_objects, ObjectError, SemanticObject};
 use super::placement::{place_robots_with, DistanceTable, PersonGoals, PlacementSettings, RobotTarget};
 use super::regions::{identify_regions, ActivityRegion, RegionId, RegionSettings};
 use nalgebra::Point2;
-use std::sync::OnceLock;
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::sync::{Arc, OnceLock};
 
 /// How distances for placement are measured (Eq. 9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -96,6 +100,17 @@ pub enum ScenarioError {
 pub struct PriorTables {
     unobserved: Vec<f64>,
     given_last: Vec<Vec<f64>>,
+    /// With [`Self::with_class_rows`]: Eq. (1) given the last object's class.
+    given_class: Option<Arc<ClassRows>>,
+}
+
+/// Per class of a model, the regional prior given that class as the last object's
+/// ([`regional_prior_given_class`]) before the last region is excluded: Σ_{x∈T_b} I(x | c)
+/// over every region, normalised.
+#[derive(Debug, Clone, PartialEq)]
+struct ClassRows {
+    rows: HashMap<String, Vec<f64>>,
+    exclude_last_region: bool,
 }
 
 impl PriorTables {
@@ -114,7 +129,59 @@ impl PriorTables {
                 *s += p;
             }
         }
-        Self { unobserved: normalized(sum), given_last }
+        Self { unobserved: normalized(sum), given_last, given_class: None }
+    }
+
+    /// These tables (of `model` on `regions`) with the rows given the class of the object
+    /// used last, for [`Self::prior_given_class`]: beyond the paper, where a region mixes
+    /// classes ([`regional_prior_given_class`]).
+    pub fn with_class_rows(
+        mut self,
+        model: &InteractionModel,
+        regions: &[ActivityRegion],
+        settings: PriorSettings,
+    ) -> Self {
+        let all = PriorSettings { exclude_last_region: false };
+        let rows = model
+            .vocabulary()
+            .iter()
+            .map(|c| (c.clone(), regional_prior_given_class(model, regions, c, RegionId(0), all)))
+            .collect();
+        self.given_class = Some(Arc::new(ClassRows { rows, exclude_last_region: settings.exclude_last_region }));
+        self
+    }
+
+    /// `self` with `other`'s class rows (tables derived from `other`'s given-region rows).
+    pub(crate) fn with_class_rows_of(mut self, other: &PriorTables) -> Self {
+        self.given_class.clone_from(&other.given_class);
+        self
+    }
+
+    /// Whether the tables hold the rows given the last object's class.
+    pub fn has_class_rows(&self) -> bool {
+        self.given_class.is_some()
+    }
+
+    /// The prior of a person whose last interaction was with an object of `class` in
+    /// `last`: with class rows ([`Self::with_class_rows`]) and a class of the model, Eq. (1)
+    /// given that class ([`regional_prior_given_class`]); otherwise, or when that gives no
+    /// region any mass, [`Self::prior`].
+    pub fn prior_given_class(&self, last: Option<RegionId>, class: Option<&str>) -> Cow<'_, [f64]> {
+        let (Some(rows), Some(last), Some(class)) = (&self.given_class, last, class) else {
+            return Cow::Borrowed(self.prior(last));
+        };
+        let Some(row) = rows.rows.get(class) else { return Cow::Borrowed(self.prior(Some(last))) };
+        let mut row = row.clone();
+        if rows.exclude_last_region {
+            if let Some(p) = row.get_mut(last.index()) {
+                *p = 0.0;
+            }
+        }
+        let row = normalized(row);
+        if row.iter().all(|&p| p == 0.0) {
+            return Cow::Borrowed(self.prior(Some(last)));
+        }
+        Cow::Owned(row)
     }
 
     /// How many regions the tables are over.

@@ -61,6 +61,10 @@ pub struct EngineSettings {
     /// The robots that may ride lifts to other levels (latency objective; with Eq. 9 every
     /// robot is placed on its own level).
     pub lift_robots: LiftRobots,
+    /// Beyond the paper: a person's prior given the class of the object they used last
+    /// rather than every type of its region ([`PriorTables::prior_given_class`]; Eq. (1)
+    /// itself for a region of one type, and for a person whose class is not known).
+    pub prior_given_object: bool,
 }
 
 impl EngineSettings {
@@ -80,6 +84,7 @@ impl Default for EngineSettings {
             tracker: TrackerSettings::default(),
             handover: Some(Handover::default()),
             lift_robots: LiftRobots::Nobody,
+            prior_given_object: false,
         }
     }
 }
@@ -89,6 +94,8 @@ impl Default for EngineSettings {
 struct Computed {
     revision: u64,
     last_region: Option<RegionId>,
+    /// The class of the last interaction, when the prior is given it.
+    last_class: Option<String>,
     /// The level and position of the fix it was computed from.
     level: usize,
     position: Point2<f64>,
@@ -102,8 +109,10 @@ pub struct PersonState {
     /// The level of the person's newest fix (0 until one is placed).
     level: usize,
     computed: Option<Computed>,
-    /// The recursive goal filter (only with [`BeliefMethod::Filter`]).
+    /// The recursive goal filter (only with [`BeliefMethod::Filter`]), and the class its
+    /// prior was given (with [`EngineSettings::prior_given_object`]).
     filter: Option<GoalFilter>,
+    filter_class: Option<String>,
     /// The class of the person's last interaction (what a learned transition starts from).
     last_class: Option<String>,
     /// The last region whose arrival was looked at, and whether the person still waits
@@ -266,7 +275,7 @@ impl Engine {
 
     /// An engine on a building: people and robots on any of its levels.
     pub fn on_building(building: Arc<Building>, settings: EngineSettings) -> Self {
-        let configured = Arc::new(building.priors().clone());
+        let configured = Arc::new(prior_tables(&building, &settings, building.priors().clone(), building.model()));
         Self {
             tracker: Tracker::new(settings.tracker.clone()),
             robots: Robots::new(settings.max_robots),
@@ -307,7 +316,8 @@ impl Engine {
         if let Some(l) = &mut self.learning {
             l.take_changed();
             let model = l.model(self.building.object_classes());
-            let learned = Arc::new(self.building.priors_for(&model));
+            let learned =
+                Arc::new(prior_tables(&self.building, &self.settings, self.building.priors_for(&model), &model));
             let configured = self.configured.clone();
             self.priors = match l.prior_in_use() {
                 PriorInUse::Configured => configured.clone(),
@@ -425,7 +435,7 @@ impl Engine {
                 Some(self.placed_on(person, level, outcome))
             }
             Observation::Interaction(i) => {
-                let learn = self.learning.is_some().then(|| {
+                let learn = (self.learning.is_some() || self.settings.prior_given_object).then(|| {
                     (self.interaction_class(level, &i.target), i.person_id.clone(), i.sensor_id.clone(), i.stamp)
                 });
                 let region_before = learn.as_ref().and_then(|(_, person, _, _)| self.tracker.get(person)?.last_region);
@@ -588,28 +598,35 @@ impl Engine {
             let (revision, last_region) = (track.revision, track.last_region);
             let state = &mut track.state;
             let level = state.level;
-            // Due when the track changed by a move, a new last region, or a new level (the
-            // first fix after a ride is still: its motion starts afresh).
-            let moved = |c: &Computed| fix.moving || c.last_region != last_region || c.level != level;
+            let last_class = if priors.has_class_rows() { state.last_class.clone() } else { None };
+            // Due when the track changed by a move, a new last interaction, or a new level
+            // (the first fix after a ride is still: its motion starts afresh).
+            let moved = |c: &Computed| {
+                fix.moving || c.last_region != last_region || c.last_class != last_class || c.level != level
+            };
             let stale = state.computed.as_ref().is_none_or(|c| c.revision != revision && moved(c));
             if !stale {
                 continue;
             }
             // The walk's score and the paper's belief share the pose's path observations.
+            let class = last_class.as_deref();
             let observed = candidates.and_then(|[configured, learned]| {
-                score_walk(&mut state.walk, building, level, [configured, learned], &pose, last_region, fix.stamp)
+                let last = (last_region, class);
+                score_walk(&mut state.walk, building, level, [configured, learned], &pose, last, fix.stamp)
             });
             let belief = match method {
                 BeliefMethod::Paper => {
                     let observations = observed.unwrap_or_else(|| building.observe(level, &pose));
-                    building.belief_observed(priors, level, &pose, last_region, observations)
+                    let prior = priors.prior_given_class(last_region, class);
+                    building.belief_with_prior(level, &pose, &prior, observations)
                 }
                 BeliefMethod::Filter(params) => {
-                    let prior = || priors.prior(last_region).to_vec();
+                    let prior = || priors.prior_given_class(last_region, class).into_owned();
                     let filter =
                         state.filter.get_or_insert_with(|| GoalFilter::with_prior(last_region, prior(), params));
-                    if filter.last_region() != last_region {
+                    if filter.last_region() != last_region || state.filter_class != last_class {
                         filter.set_last_region_with_prior(last_region, prior());
+                        state.filter_class.clone_from(&last_class);
                     }
                     filter.update_in_building(building, level, &pose, fix.stamp);
                     filter.belief()
@@ -623,7 +640,8 @@ impl Engine {
                 unreachable += 1;
                 None
             };
-            state.computed = Some(Computed { revision, last_region, level, position: fix.position, belief });
+            state.computed =
+                Some(Computed { revision, last_region, last_class, level, position: fix.position, belief });
         }
         self.counters.beliefs += computed - unreachable;
         self.counters.beliefs_unreachable += unreachable;
@@ -640,16 +658,31 @@ fn score_walk(
     level: usize,
     candidates: [&PriorTables; 2],
     pose: &Pose,
-    last_region: Option<RegionId>,
+    (last_region, class): (Option<RegionId>, Option<&str>),
     stamp: Stamp,
 ) -> Option<Vec<Option<PathObservation>>> {
     if walk.as_ref().is_some_and(|(_, at)| stamp - at < WALK_SCORE_INTERVAL_S) {
         return None;
     }
     let (score, at) = walk.get_or_insert_with(|| (WalkScore::new(2, building.regions().len()), stamp));
-    let priors = candidates.map(|c| c.prior(last_region));
+    let priors = candidates.map(|c| c.prior_given_class(last_region, class));
     let observations = building.observe(level, pose);
-    score.observe(&priors, &observations);
+    score.observe(&[&*priors[0], &*priors[1]], &observations);
     *at = stamp;
     Some(observations)
+}
+
+/// `tables` (of `model` on the building's regions) with the rows given the last object's
+/// class when the settings ask for them ([`EngineSettings::prior_given_object`]).
+fn prior_tables(
+    building: &Building,
+    settings: &EngineSettings,
+    tables: PriorTables,
+    model: &foresight_core::model::InteractionModel,
+) -> PriorTables {
+    if !settings.prior_given_object {
+        return tables;
+    }
+    let prior_settings = building.levels()[0].scenario.settings.prior;
+    tables.with_class_rows(model, building.regions(), prior_settings)
 }

@@ -330,6 +330,11 @@ impl Config {
         let objective = raw.placement.objective().map_err(|(key, reason)| invalid(&key, reason))?;
         let mut node = raw.node.validate(method, objective, base, &invalid)?;
         node.lift_robots = raw.placement.lift_robots().map_err(|(key, reason)| invalid(&key, reason))?;
+        node.prior_given_object = match raw.prior.as_str() {
+            "region" => false,
+            "object" => true,
+            other => return Err(invalid("prior", format!("must be \"region\" or \"object\", not \"{other}\""))),
+        };
         // A ROS 2 robot's `wait_pose` names no level: it cannot be sent to another one.
         if let Some(r) = ros2.iter().flat_map(|r| &r.robots).find(|r| node.lift_robots.admits(&r.id)) {
             let why = format!(

@@ -32,6 +32,8 @@ pub struct NodeParams {
     pub objective: foresight_engine::PlacementObjective,
     /// The robots that may ride lifts between levels (`[placement] lift_robots`).
     pub lift_robots: foresight_engine::LiftRobots,
+    /// A person's prior given the class of the object they used last (`prior = "object"`).
+    pub prior_given_object: bool,
     /// Online learning of the interaction model (`[learning]`); `None`: off.
     pub learning: Option<NodeLearning>,
     /// Active/standby election among the site's predictors (`[failover]`); `None`: this
@@ -84,6 +86,7 @@ impl NodeParams {
             tracker: self.tracker.clone(),
             handover: self.handover,
             lift_robots: self.lift_robots.clone(),
+            prior_given_object: self.prior_given_object,
         }
     }
 }
@@ -103,6 +106,7 @@ impl Default for NodeParams {
             tracker: TrackerSettings::default(),
             objective: foresight_engine::PlacementObjective::site_default(),
             lift_robots: foresight_engine::LiftRobots::Nobody,
+            prior_given_object: false,
             learning: None,
             failover: None,
             people_state_file: None,

@@ -18,6 +18,10 @@ pub(crate) struct Raw {
     /// `paper` (Eq. 7/8) or `filter` (the recursive goal filter).
     #[serde(default = "default_predictor")]
     pub(crate) predictor: String,
+    /// `region` (Eq. 1 given the last interaction's region) or `object` (given the class
+    /// of the object used last).
+    #[serde(default = "default_prior")]
+    pub(crate) prior: String,
     /// Parameters of the goal filter: every field of `core::filter::FilterParams`, each
     /// defaulting to the code's default.
     #[serde(default)]
@@ -93,6 +97,10 @@ pub fn is_host_port(s: &str) -> bool {
 
 pub(crate) fn default_predictor() -> String {
     "paper".into()
+}
+
+pub(crate) fn default_prior() -> String {
+    "region".into()
 }
 
 #[derive(Debug, Deserialize)]

@@ -139,9 +139,10 @@ impl RawNode {
             learning: None,
             failover: None,
             people_state_file: (!self.people_state_file.is_empty()).then(|| base.join(&self.people_state_file)),
-            // `[scenario.sender_levels]` and `[placement] lift_robots`, set by `Config::read`.
+            // `[scenario.sender_levels]`, `[placement] lift_robots` and `prior`, set by `Config::read`.
             sender_levels: Default::default(),
             lift_robots: Default::default(),
+            prior_given_object: false,
         })
     }
 

@@ -500,3 +500,12 @@ fn a_ros2_robot_may_not_ride_lifts_its_wait_pose_names_no_level() {
     let text = format!("[placement]\nlift_robots = [\"*\"]\n{ros2}");
     assert!(Config::from_toml_without_transports(&text, Path::new("rec.toml")).is_ok());
 }
+
+#[test]
+fn the_prior_is_given_the_last_region_unless_the_object_is_asked_for() {
+    assert!(!parse("").unwrap().node.engine().prior_given_object);
+    assert!(!parse("prior = \"region\"").unwrap().node.engine().prior_given_object);
+    assert!(parse("prior = \"object\"").unwrap().node.engine().prior_given_object);
+    check_error("prior = \"class\"", "`prior`");
+    check_error("prior = \"class\"", "\"region\" or \"object\"");
+}
