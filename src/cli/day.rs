@@ -57,6 +57,11 @@ pub struct Args {
     /// Add the demo building to the built-in floors.
     #[arg(long)]
     pub demo_building: bool,
+    /// The engine's prior: `region` (Eq. 1 given the last interaction's region, the
+    /// service's default) or `object` (given the class of the object used; `prior` in
+    /// foresight.toml).
+    #[arg(long, value_enum, default_value_t = PriorArg::Region)]
+    pub prior: PriorArg,
     /// Only these policies (repeatable; default: all eight).
     #[arg(long = "policy", value_enum)]
     pub policies: Vec<PolicyArg>,
@@ -72,6 +77,12 @@ pub struct Args {
     /// Write `day_latency.svg` (mean latency against robots, per policy) into this directory.
     #[arg(long)]
     pub plots: Option<PathBuf>,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PriorArg {
+    Region,
+    Object,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -197,6 +208,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         false_rate: args.false_rate,
         serve_arrivals_m: (args.serve_arrivals_m > 0.0).then_some(args.serve_arrivals_m),
         filter: super::common::filter_params(&args.filter)?,
+        prior_given_object: args.prior == PriorArg::Object,
         seed: args.seed,
         ..DaySettings::default()
     };

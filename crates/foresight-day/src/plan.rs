@@ -40,6 +40,8 @@ pub struct DaySettings {
     pub walking_speed_mps: (f64, f64),
     /// The goal filter's parameters for the `filter` policy (`[filter]` of a site).
     pub filter: foresight_core::filter::FilterParams,
+    /// The engine's prior given the last object's class (the service's `prior = "object"`).
+    pub prior_given_object: bool,
     pub seed: u64,
 }
 
@@ -59,6 +61,7 @@ impl Default for DaySettings {
             walk: HumanLike::default(),
             walking_speed_mps: Self::WALKING_SPEED_MPS,
             filter: foresight_core::filter::FilterParams::default(),
+            prior_given_object: false,
             seed: 1,
         }
     }

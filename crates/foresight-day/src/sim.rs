@@ -104,6 +104,7 @@ impl EngineService {
             method,
             serve_arrivals_m: day.settings.serve_arrivals_m,
             objective,
+            prior_given_object: day.settings.prior_given_object,
             ..EngineSettings::default()
         };
         Self(Engine::new(day.scenario.clone(), settings))

@@ -269,6 +269,7 @@ fn engine_for(day: &BuildingDay, policy: BuildingPolicy) -> Engine {
         serve_arrivals_m: set.serve_arrivals_m,
         objective: if latency { PlacementObjective::Latency(objective) } else { PlacementObjective::Eq9 },
         lift_robots: if policy == BuildingPolicy::LatencyLifts { LiftRobots::Everyone } else { LiftRobots::Nobody },
+        prior_given_object: set.prior_given_object,
         ..EngineSettings::default()
     };
     Engine::on_building(day.building.clone(), settings)
