@@ -3,13 +3,15 @@
 //! holds a chair and a table (who used the chair goes to the sofa, who used the table to
 //! the bed), with the paper's belief and with the goal filter.
 
+mod common;
+
+use common::{seen, used};
 use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::geometry::Footprint;
 use foresight_core::grid::OccupancyGrid;
 use foresight_core::model::{regional_prior_given_class, InteractionModel, PriorSettings, TransitionCounts};
 use foresight_core::objects::SemanticObject;
 use foresight_core::scenario::{Scenario, Settings};
-use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, Stamp};
 use foresight_engine::{Engine, EngineSettings};
 use nalgebra::Point2;
 use std::sync::Arc;
@@ -39,29 +41,6 @@ fn room() -> Arc<Scenario> {
     Arc::new(Scenario::build(grid, objects, model, Settings::default()).unwrap())
 }
 
-/// A detection by a camera at the origin placing `person` at `at`, facing +x.
-fn seen(person: &str, stamp: Stamp, at: Point2<f64>) -> Observation {
-    Observation::Detection(Detection {
-        stamp,
-        sensor_id: "cam".into(),
-        sensor_pose: foresight_core::geometry::Pose::new(0.0, 0.0, 0.0),
-        person_id: person.into(),
-        bearing: at.y.atan2(at.x),
-        range: Some(at.x.hypot(at.y)),
-        body_yaw: Some(0.0),
-        confidence: 1.0,
-    })
-}
-
-fn used(person: &str, stamp: Stamp, object: &str) -> Observation {
-    Observation::Interaction(InteractionObs {
-        stamp,
-        sensor_id: "cam".into(),
-        person_id: person.into(),
-        target: InteractionTarget::Object(object.into()),
-    })
-}
-
 /// The priors of `p`'s belief, by region, after they used each of `objects` in turn at the
 /// desk and were seen standing beside it; `None` where the round computed no new belief.
 fn priors_after(settings: &EngineSettings, objects: &[&str]) -> Vec<Option<Vec<f64>>> {
@@ -70,7 +49,7 @@ fn priors_after(settings: &EngineSettings, objects: &[&str]) -> Vec<Option<Vec<f
     for (i, object) in objects.iter().enumerate() {
         let t = 1.0 + i as f64;
         engine.observe(used("p", t, object));
-        engine.observe(seen("p", t, Point2::new(3.0, 1.8)));
+        engine.observe(seen("p", t, Point2::new(3.0, 1.8), 0.0));
         let round = engine.round(t);
         assert!(round.beliefs.len() <= 1);
         out.push(round.beliefs.first().map(|b| b.belief.regions.iter().map(|r| r.prior).collect()));

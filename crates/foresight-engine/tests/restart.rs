@@ -4,22 +4,13 @@
 
 mod common;
 
-use common::{demo, seen};
+use common::{demo, seen, used};
 use foresight_core::scenario::Scenario;
-use foresight_core::tracking::{InteractionObs, InteractionTarget, Observation, Stamp};
+use foresight_core::tracking::Stamp;
 use foresight_engine::{Engine, EngineSettings, PersonMemory};
 use nalgebra::Point2;
 
 const START: Stamp = 1_800_000_000.0;
-
-fn used(person: &str, stamp: Stamp, object: &str) -> Observation {
-    Observation::Interaction(InteractionObs {
-        stamp,
-        sensor_id: "cam".into(),
-        person_id: person.into(),
-        target: InteractionTarget::Object(object.into()),
-    })
-}
 
 /// A free point near the object of the scenario's `i`-th region.
 fn near_region(scenario: &Scenario, i: usize) -> Point2<f64> {
