@@ -120,11 +120,13 @@ pub(crate) fn place_for_latency<'a>(
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let v = objective.placement.robot_speed_mps;
-    // A level with people on it keeps one robot of its own (its available robot of lowest
-    // id): only the others may ride away.
+    let (people, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(building, tracker, now).into_iter().unzip();
+    // A level with people on it (those placement serves: a forecast from their newest fix)
+    // keeps one robot of its own (its available robot of lowest id): only the others may
+    // ride away.
     let mut people_on = vec![false; building.levels().len()];
-    for t in tracker.tracks() {
-        people_on[t.state.level()] = true;
+    for f in &forecasts {
+        people_on[f.level] = true;
     }
     let mut kept = vec![false; building.levels().len()];
     let (ids, starts): (Vec<&str>, Vec<RobotStart>) = robots
@@ -135,11 +137,7 @@ pub(crate) fn place_for_latency<'a>(
             Some((id, RobotStart { position, level, rides_lifts: lift_robots.admits(id) && !keeper }))
         })
         .unzip();
-    if ids.is_empty() {
-        return Vec::new();
-    }
-    let (people, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(building, tracker, now).into_iter().unzip();
-    if forecasts.is_empty() {
+    if ids.is_empty() || forecasts.is_empty() {
         return Vec::new();
     }
     let drives = BuildingDrives::new(building, v);

@@ -348,3 +348,25 @@ fn a_level_with_people_keeps_one_robot_the_others_may_ride_away() {
     // With a second robot there, the first (lowest id) keeps L2 and the second goes down.
     assert_eq!(placed(&["a", "b"]), [("a".to_owned(), 1), ("b".to_owned(), 0)]);
 }
+
+#[test]
+fn a_person_known_only_by_an_interaction_keeps_no_robot_on_a_level() {
+    use foresight_engine::{LiftRobots, PlacementObjective};
+    // `p` waits at L2's fridge; `r` used L1's sofa and has not been seen (no fix: no
+    // forecast, and no level yet). The one robot, on L1, may ride: nobody on L1 needs it
+    // kept, so it goes up to `p`.
+    let settings = EngineSettings {
+        objective: PlacementObjective::site_default(),
+        lift_robots: LiftRobots::Everyone,
+        ..EngineSettings::default()
+    };
+    let mut engine = Engine::on_building(building(), settings);
+    assert!(engine.robot_alive("a", true));
+    engine.observe_on(0, robot("a", 0.0, 10.5, 4.0));
+    engine.observe_on(1, seen("p", 1.0, 2.2, 1.5, 0.0));
+    engine.observe_on(1, used("p", 1.0, "fridge_1"));
+    engine.observe_on(0, used("r", 1.0, "sofa_1"));
+    let round = engine.round(1.0);
+    let placed: Vec<(&str, usize)> = round.placements.iter().map(|p| (p.robot_id, p.level)).collect();
+    assert_eq!(placed, [("a", 1)]);
+}
