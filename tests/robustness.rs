@@ -259,8 +259,10 @@ async fn an_oversized_payload_is_refused_before_decoding() {
     // A detection whose sensor id is 1 MB: refused by size, counted as not decodable.
     let mut d = detection("p", now(), Pose::new(3.0, 3.0, 0.0));
     d.sensor_id = "s".repeat(1 << 20);
-    put(&client, k.detections("cam"), &d).await;
-    put(&client, k.detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
+    // Blocking puts: a megabyte in fragments must not be dropped by the sender's congestion
+    // control on a loaded machine, or the node would have nothing to refuse.
+    put_blocking(&client, k.detections("cam"), &d).await;
+    put_blocking(&client, k.detections("cam"), &detection("p", now(), Pose::new(3.0, 3.0, 0.0))).await;
     let s = node.wait_for(15.0, "both taken", |s| s.detections.received == 2 && s.people == 1).await;
     assert_eq!(s.detections.decode_failed, 1);
     node.stop().await;
