@@ -322,15 +322,20 @@ fn a_robot_that_may_not_ride_or_has_only_stairs_stays_on_its_level() {
     }
 }
 
-#[test]
-fn a_level_with_people_keeps_one_robot_the_others_may_ride_away() {
+/// The latency objective with every robot allowed to ride the lift.
+fn everyone_rides() -> EngineSettings {
     use foresight_engine::{LiftRobots, PlacementObjective};
-    // `p` waits at L1's fridge; `q` stands on L2. Every robot may ride.
-    let settings = EngineSettings {
+    EngineSettings {
         objective: PlacementObjective::site_default(),
         lift_robots: LiftRobots::Everyone,
         ..EngineSettings::default()
-    };
+    }
+}
+
+#[test]
+fn a_level_with_people_keeps_one_robot_the_others_may_ride_away() {
+    // `p` waits at L1's fridge; `q` stands on L2. Every robot may ride.
+    let settings = everyone_rides();
     let placed = |robots: &[&str]| {
         let mut engine = Engine::on_building(building(), settings.clone());
         for &id in robots {
@@ -351,15 +356,10 @@ fn a_level_with_people_keeps_one_robot_the_others_may_ride_away() {
 
 #[test]
 fn a_person_known_only_by_an_interaction_keeps_no_robot_on_a_level() {
-    use foresight_engine::{LiftRobots, PlacementObjective};
     // `p` waits at L2's fridge; `r` used L1's sofa and has not been seen (no fix: no
     // forecast, and no level yet). The one robot, on L1, may ride: nobody on L1 needs it
     // kept, so it goes up to `p`.
-    let settings = EngineSettings {
-        objective: PlacementObjective::site_default(),
-        lift_robots: LiftRobots::Everyone,
-        ..EngineSettings::default()
-    };
+    let settings = everyone_rides();
     let mut engine = Engine::on_building(building(), settings);
     assert!(engine.robot_alive("a", true));
     engine.observe_on(0, robot("a", 0.0, 10.5, 4.0));

@@ -30,7 +30,7 @@ use foresight_core::field::DistanceField;
 use foresight_core::geometry::Pose;
 use foresight_core::grid::Cell;
 use foresight_core::habits::RegionHabits;
-use foresight_core::model::{object_prior, regional_prior_given_class};
+use foresight_core::model::object_prior;
 use foresight_core::regions::RegionId;
 use foresight_core::scenario::PriorTables;
 use goals::{BuildingObjects, SideBySide};
@@ -58,7 +58,7 @@ impl BuildingWalk {
 }
 
 /// The methods compared: Table 1's five rows across levels (and, beyond the paper, the
-/// regional prior given the last object's class, [`regional_prior_given_class`]), the
+/// regional prior given the last object's class, [`PriorTables::prior_given_class`]), the
 /// object baseline scored by region, the building's prior with the training walks' region
 /// habits, then what a per-level deployment and the simple rules give.
 pub const METHODS: [&str; 11] = [
@@ -297,13 +297,14 @@ impl<'b> BuildingBench<'b> {
             let placed: Vec<Point2<f64>> = poses.iter().map(|(l, p)| plane.place(*l, p.position())).collect();
             let trajectory = chains.posteriors(&placed);
             let start_level = self.objects.objects[walk.start_object].level;
+            let priors = predictor.walk_priors(walk);
             for (&(level, pose), hmm) in poses.iter().zip(trajectory) {
                 let mut slices = vec!["building".to_owned(), format!("level {}", b.levels()[level].name)];
                 slices.push(if walk.cross_level { "cross-level walks".into() } else { "same-level walks".into() });
                 if walk.cross_level && level == start_level {
                     slices.push("cross-level walks, before the ride".into());
                 }
-                for (method, p) in METHODS.iter().zip(predictor.predict(walk, level, &pose, hmm)) {
+                for (method, p) in METHODS.iter().zip(predictor.predict(walk, &priors, level, &pose, hmm)) {
                     tally.add(self, method, &slices, walk, &p);
                 }
             }
@@ -353,6 +354,17 @@ struct Predictor<'a> {
     objects_unobserved: Vec<f64>,
     /// The building's prior with the training walks' region transitions as its habits.
     habits: PriorTables,
+    /// The building's prior with its rows given the last object's class (the service's
+    /// `prior = "object"`).
+    by_class: PriorTables,
+}
+
+/// The priors of one walk that do not change along it.
+struct WalkPriors {
+    /// The object baseline's, given the start object.
+    objects: Vec<f64>,
+    /// The regional prior given the start object's class.
+    last_object: Vec<f64>,
 }
 
 impl<'a> Predictor<'a> {
@@ -366,27 +378,36 @@ impl<'a> Predictor<'a> {
         }
         let settings = b.levels()[0].scenario.settings.prior;
         let habits = b.priors().with_habits(&counts, HABITS_CONCENTRATION, settings);
-        Self { bench, classes, objects_unobserved, habits }
+        let by_class = b.priors().clone().with_class_rows(b.model(), b.regions(), settings);
+        Self { bench, classes, objects_unobserved, habits, by_class }
     }
 
-    /// Every method's distribution at one pose of `walk`, in the order of [`METHODS`];
-    /// `hmm` is the trajectory baseline's posterior at this pose.
-    fn predict(&self, walk: &BuildingWalk, level: usize, pose: &Pose, hmm: Vec<f64>) -> [Vec<f64>; 11] {
+    /// `walk`'s priors, computed once for all its poses.
+    fn walk_priors(&self, walk: &BuildingWalk) -> WalkPriors {
+        let class = self.bench.objects.objects[walk.start_object].class.as_str();
+        WalkPriors {
+            objects: object_prior(self.bench.b.model(), &self.classes, Some(walk.start_object)),
+            last_object: self.by_class.prior_given_class(Some(walk.start_region), Some(class)).into_owned(),
+        }
+    }
+
+    /// Every method's distribution at one pose of `walk` (whose priors are `priors`), in
+    /// the order of [`METHODS`]; `hmm` is the trajectory baseline's posterior at this pose.
+    fn predict(
+        &self,
+        walk: &BuildingWalk,
+        priors: &WalkPriors,
+        level: usize,
+        pose: &Pose,
+        hmm: Vec<f64>,
+    ) -> [Vec<f64>; 11] {
         let b = self.bench.b;
         let n = b.regions().len();
         let observations = b.observe(level, pose);
-        let regions = |priors: &PriorTables, last: Option<RegionId>| {
-            let belief = b.belief_observed(priors, level, pose, last, observations.clone());
-            belief.regions.iter().map(|r| r.probability).collect::<Vec<f64>>()
-        };
-        let building = regions(b.priors(), Some(walk.start_region));
-        let params = &b.levels()[level].scenario.settings.likelihood;
-        let settings = b.levels()[0].scenario.settings.prior;
-        let start_class = &self.bench.objects.objects[walk.start_object].class;
-        let by_class = regional_prior_given_class(b.model(), b.regions(), start_class, walk.start_region, settings);
-        let region_likelihoods: Vec<f64> = observations.iter().map(|o| params.likelihood(*o)).collect();
-        let last_object = posterior(&by_class, &region_likelihoods).unwrap_or_else(|| vec![0.0; n]);
-        let unobserved = regions(b.priors(), None);
+        let regions = |prior: &[f64]| b.belief_with_prior(level, pose, prior, observations.clone()).probabilities();
+        let building = regions(b.priors().prior(Some(walk.start_region)));
+        let last_object = regions(&priors.last_object);
+        let unobserved = regions(b.priors().prior(None));
         let scenario = &b.levels()[level].scenario;
         let start = &self.bench.objects.objects[walk.start_object];
         let last_here = (level == start.level).then(|| b.region_level(walk.start_region).1);
@@ -406,8 +427,7 @@ impl<'a> Predictor<'a> {
         // The object baseline's likelihood is the paper's Eq. (6) towards each object.
         let lik: Vec<f64> = self.bench.objects.observe(b, level, pose).into_iter().map(likelihood).collect();
         let none = || vec![0.0; lik.len()];
-        let prior = object_prior(b.model(), &self.classes, Some(walk.start_object));
-        let objects = posterior(&prior, &lik).unwrap_or_else(none);
+        let objects = posterior(&priors.objects, &lik).unwrap_or_else(none);
         let objects_unobserved = posterior(&self.objects_unobserved, &lik).unwrap_or_else(none);
         let mut by_region = vec![0.0; n];
         for (o, object) in self.bench.objects.objects.iter().enumerate() {
@@ -421,7 +441,7 @@ impl<'a> Predictor<'a> {
             objects_unobserved,
             hmm,
             by_region,
-            regions(&self.habits, Some(walk.start_region)),
+            regions(self.habits.prior(Some(walk.start_region))),
             level_only,
             nearest,
             b.priors().prior(Some(walk.start_region)).to_vec(),

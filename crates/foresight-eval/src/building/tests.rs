@@ -51,7 +51,7 @@ fn on_one_level_the_baselines_across_levels_are_the_one_level_ones() {
         let want_hmm = hmm.predict(None, &observations);
         let placed: Vec<Point2<f64>> = walk.observed().iter().map(|(l, p)| plane.place(*l, p.position())).collect();
         for (i, ((level, pose), got_hmm)) in walk.observed().iter().zip(chains.posteriors(&placed)).enumerate() {
-            let got = predictor.predict(walk, *level, pose, got_hmm);
+            let got = predictor.predict(walk, &predictor.walk_priors(walk), *level, pose, got_hmm);
             let of = |method: &str| &got[METHODS.iter().position(|m| *m == method).expect("a method")];
             for (method, want) in [
                 ("objects-building", &want_objects[i]),

@@ -54,8 +54,8 @@ impl Prepared<'_> {
 }
 
 /// `regions-observed-last-object`: the paper's belief with the regional prior given the
-/// class of the object used last rather than every type of its region
-/// ([`foresight_core::model::regional_prior_given_class`]). Beyond the paper.
+/// class of the object used last rather than every type of its region (the service's
+/// `prior = "object"`, [`PriorTables::prior_given_class`]). Beyond the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RegionsLastObject;
 
@@ -67,27 +67,23 @@ impl Method for RegionsLastObject {
         GoalKind::Regions
     }
     fn prepare<'f>(&self, floor: &'f Floor, _training: &[Trajectory]) -> Box<dyn FloorPredictor + 'f> {
-        Box::new(LastObject { floor })
+        let s = &floor.scenario;
+        let priors = s.priors().clone().with_class_rows(&s.model, &s.regions, s.settings.prior);
+        Box::new(LastObject { floor, priors })
     }
 }
 
 struct LastObject<'f> {
     floor: &'f Floor,
+    /// The scenario's priors with their rows given the last object's class.
+    priors: PriorTables,
 }
 
 impl FloorPredictor for LastObject<'_> {
     fn predict(&self, start_object: Option<usize>, observations: &[Pose]) -> Vec<Vec<f64>> {
         let s = &self.floor.scenario;
-        let prior = match start_object {
-            Some(o) => foresight_core::model::regional_prior_given_class(
-                &s.model,
-                &s.regions,
-                &s.objects[o].class,
-                s.region_of_object_index(o),
-                s.settings.prior,
-            ),
-            None => s.prior(None).to_vec(),
-        };
+        let last = start_object.map(|o| (s.region_of_object_index(o), s.objects[o].class.as_str()));
+        let prior = self.priors.prior_given_class(last.map(|l| l.0), last.map(|l| l.1));
         observations
             .iter()
             .map(|pose| {
