@@ -36,7 +36,9 @@ use std::ops::Range;
 use std::sync::Arc;
 
 mod drives;
+mod partition;
 pub use drives::BuildingDrives;
+pub use partition::{LevelTables, StopTable, TablesError};
 
 /// The walking speed a portal's times become metres at, by default (building files:
 /// a lift's wait and ride), m/s.
@@ -88,14 +90,20 @@ pub enum BuildingError {
     StopBlocked { portal: String, level: String, x: f64, y: f64 },
     #[error("portal `{portal}`: costs must be finite and >= 0")]
     BadCost { portal: String },
+    #[error("a partition of the building owns level {level}, which the building does not have")]
+    NotOwnable { level: usize },
+    #[error("a partition of the building must own at least one level")]
+    OwnsNoLevel,
 }
 
-/// A stop as the search sees it: portal, level, its cell and field.
+/// A stop as the search sees it: portal, level, its cell and field (`None` on a level
+/// another predictor owns: [`Building::partition`]).
 #[derive(Debug)]
 struct Stop {
     portal: usize,
     level: usize,
-    field: DistanceField,
+    cell: Cell,
+    field: Option<DistanceField>,
 }
 
 /// A building: its levels, portals, and the tables that make cross-level paths lookups.
@@ -118,6 +126,11 @@ pub struct Building {
     model: InteractionModel,
     priors: PriorTables,
     all_regions: Vec<ActivityRegion>,
+    /// Per level: whether this building holds its fields (every level but in a
+    /// [`Building::partition`]), and whether its stops' tables are known (its own, or
+    /// another predictor's given by [`Building::add_tables`]).
+    owned: Vec<bool>,
+    tabled: Vec<bool>,
 }
 
 impl Building {
@@ -127,6 +140,16 @@ impl Building {
         levels: Vec<BuildingLevel>,
         portals: Vec<Portal>,
         model: &InteractionModel,
+    ) -> Result<Building, BuildingError> {
+        let every = vec![true; levels.len()];
+        Building::assemble(levels, portals, model, every)
+    }
+
+    fn assemble(
+        levels: Vec<BuildingLevel>,
+        portals: Vec<Portal>,
+        model: &InteractionModel,
+        owned: Vec<bool>,
     ) -> Result<Building, BuildingError> {
         if levels.is_empty() {
             return Err(BuildingError::NoLevels);
@@ -151,18 +174,15 @@ impl Building {
                     x: stop.position.x,
                     y: stop.position.y,
                 })?;
-                stops.push(Stop {
-                    portal: p,
-                    level: stop.level,
-                    field: DistanceField::compute(&s.grid, s.free_index(), cell),
-                });
+                let field = owned[stop.level].then(|| DistanceField::compute(&s.grid, s.free_index(), cell));
+                stops.push(Stop { portal: p, level: stop.level, cell, field });
             }
         }
         // Levels in the order of their elevations: a ride's length in levels.
         let mut order: Vec<usize> = (0..levels.len()).collect();
         order.sort_by(|&a, &b| levels[a].elevation.total_cmp(&levels[b].elevation));
         let rank: Vec<usize> = (0..levels.len()).map(|l| order.iter().position(|&o| o == l).unwrap_or(0)).collect();
-        let cell_of = |s: &Stop| s.field.goal();
+        let cell_of = |s: &Stop| s.cell;
         let mut walks = vec![Vec::new(); stops.len()];
         let mut rides = vec![Vec::new(); stops.len()];
         for (i, a) in stops.iter().enumerate() {
@@ -172,7 +192,7 @@ impl Building {
                     continue;
                 }
                 if a.level == b.level {
-                    if let Some(d) = a.field.distance(index, cell_of(b)) {
+                    if let Some(d) = a.field.as_ref().and_then(|f| f.distance(index, cell_of(b))) {
                         walks[i].push((j, d));
                     }
                 } else if a.portal == b.portal {
@@ -186,6 +206,9 @@ impl Building {
             .iter()
             .map(|s| {
                 let scenario = &levels[s.level].scenario;
+                if !owned[s.level] {
+                    return Vec::new(); // another predictor's table (`add_tables`)
+                }
                 (0..scenario.regions.len())
                     .map(|r| {
                         scenario.field(RegionId(r as u32)).and_then(|f| f.distance(scenario.free_index(), cell_of(s)))
@@ -219,6 +242,8 @@ impl Building {
             model: model.clone(),
             priors,
             all_regions,
+            tabled: owned.clone(),
+            owned,
         })
     }
 
@@ -247,6 +272,8 @@ impl Building {
             model,
             priors,
             all_regions,
+            owned: vec![true],
+            tabled: vec![true],
         }
     }
 
@@ -320,7 +347,7 @@ impl Building {
 
     /// The distance field to `portal`'s stop on `level`, if it stops there.
     pub fn stop_field(&self, portal: usize, level: usize) -> Option<&DistanceField> {
-        self.stops.iter().find(|s| s.portal == portal && s.level == level).map(|s| &s.field)
+        self.stops.iter().find(|s| s.portal == portal && s.level == level)?.field.as_ref()
     }
 
     /// The cost of riding `portal` from `from` to `to` (metres of walking), if it serves both.
@@ -361,7 +388,7 @@ impl Building {
         let mut dist = vec![(f64::INFINITY, usize::MAX); n];
         let mut done = vec![false; n];
         for (i, s) in self.stops.iter().enumerate().filter(|(_, s)| s.level == level) {
-            if let Some(d) = s.field.distance(index, start) {
+            if let Some(d) = s.field.as_ref().and_then(|f| f.distance(index, start)) {
                 for (j, cost) in rides(i) {
                     if d + cost < dist[j].0 {
                         dist[j] = (d + cost, i);
@@ -386,7 +413,11 @@ impl Building {
     }
 
     /// L and Δa for every region of the building (building-wide ids) from `pose` on `level`.
+    /// On a level of another predictor ([`Self::partition`]) nothing is reachable.
     pub fn observe(&self, level: usize, pose: &Pose) -> Vec<Option<PathObservation>> {
+        if !self.owned[level] {
+            return vec![None; self.regions.len()];
+        }
         let here = self.levels[level].scenario.observe(pose);
         if self.levels.len() == 1 {
             return here;
@@ -400,7 +431,7 @@ impl Building {
                 (l == level).then(|| here[r.index()]).flatten()
             },
             |g| self.regions[g].0,
-            |stop, g| self.to_region[stop][self.regions[g].1.index()],
+            |stop, g| self.to_region[stop].get(self.regions[g].1.index()).copied().flatten(),
         )
     }
 
@@ -433,7 +464,7 @@ impl Building {
             |g| goals[g].0,
             |stop, g| {
                 let (l, field) = goals[g];
-                field.distance(self.levels[l].scenario.free_index(), self.stops[stop].field.goal())
+                field.distance(self.levels[l].scenario.free_index(), self.stops[stop].cell)
             },
         )
     }
@@ -459,7 +490,7 @@ impl Building {
         let mut headings: Vec<Option<f64>> = vec![None; self.stops.len()];
         let mut heading_to = |first: usize| {
             *headings[first].get_or_insert_with(|| {
-                let field = &self.stops[first].field;
+                let Some(field) = &self.stops[first].field else { return 0.0 };
                 if field.distance(scenario.free_index(), start) == Some(0.0) {
                     return 0.0;
                 }

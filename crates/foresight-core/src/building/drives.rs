@@ -97,12 +97,10 @@ impl SiteTravel for BuildingDrives<'_> {
                 .iter()
                 .enumerate()
                 .filter(|(i, s)| s.level == person.level && dist[*i].is_finite())
-                .filter_map(|(i, s)| Some((dist[i] + s.field.distance(scenario.free_index(), cell)?, i)))
+                .filter_map(|(i, s)| Some((dist[i] + s.field.as_ref()?.distance(scenario.free_index(), cell)?, i)))
                 .min_by(|a, c| a.0.total_cmp(&c.0));
             match best {
-                Some((length_m, i)) => {
-                    PersonReach::Via { length_m, landing: scenario.grid.center(b.stops[i].field.goal()) }
-                }
+                Some((length_m, i)) => PersonReach::Via { length_m, landing: scenario.grid.center(b.stops[i].cell) },
                 None => PersonReach::Never,
             }
         };

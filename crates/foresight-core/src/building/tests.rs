@@ -188,3 +188,106 @@ fn the_belief_spans_every_level_and_heads_for_the_lift() {
     }
     assert_eq!(belief.regions[bed.index()].prior, 0.0, "Eq. 1 gives the last region no mass");
 }
+
+/// The test building's levels and portals, its scenarios shared: `building()` taken apart.
+fn parts() -> (Vec<BuildingLevel>, Vec<Portal>) {
+    let b = building();
+    let levels = b
+        .levels
+        .iter()
+        .map(|l| BuildingLevel { name: l.name.clone(), elevation: l.elevation, scenario: Arc::clone(&l.scenario) })
+        .collect();
+    (levels, b.portals.clone())
+}
+
+/// Each level's partition, with the other's tables added.
+fn partitions() -> Vec<Building> {
+    let owner = |l: usize| {
+        let (levels, portals) = parts();
+        Building::partition(levels, portals, &model(), &[l]).unwrap()
+    };
+    let mut split: Vec<Building> = (0..2).map(owner).collect();
+    for (l, other) in [(0, 1), (1, 0)] {
+        let tables = split[other].level_tables(other).unwrap();
+        split[l].add_tables(&tables).unwrap();
+        assert!(split[l].levels_without_tables().is_empty());
+    }
+    split
+}
+
+#[test]
+fn a_partition_with_the_others_tables_observes_what_the_whole_building_does_bit_for_bit() {
+    let whole = building();
+    let split = partitions();
+    for (level, part) in split.iter().enumerate() {
+        assert!(part.owns(level) && !part.owns(1 - level) && part.is_partition());
+        assert!(part.stop_field(0, 1 - level).is_none(), "no field of another's level");
+        for x in (1..10).map(|i| i as f64 + 0.3) {
+            for y in [1.2, 3.1, 5.4] {
+                for yaw in [0.0, 2.0, -2.5] {
+                    let pose = Pose::new(x, y, yaw);
+                    let (got, want) = (part.observe(level, &pose), whole.observe(level, &pose));
+                    assert_eq!(got, want, "level {level} at {x}, {y}, {yaw}");
+                    let params = LikelihoodParams::default();
+                    let (a, b) = (part.belief(&params, level, &pose, None), whole.belief(&params, level, &pose, None));
+                    assert_eq!(a.probabilities(), b.probabilities());
+                }
+            }
+        }
+        // L1's west half is reached only through L0: its tables carry that walk.
+        assert!(part.observe(level, &Pose::new(2.0, 4.0, 0.0)).iter().all(Option::is_some));
+    }
+}
+
+#[test]
+fn without_the_others_tables_a_partition_reaches_its_own_levels_only_and_refuses_tables_that_do_not_fit() {
+    let (levels, portals) = parts();
+    let mut part = Building::partition(levels, portals, &model(), &[0]).unwrap();
+    assert_eq!(part.levels_without_tables(), vec![1]);
+    let obs = part.observe(0, &Pose::new(3.0, 5.0, 0.0));
+    assert!(obs[part.level_regions(0)].iter().all(Option::is_some));
+    assert!(obs[part.level_regions(1)].iter().all(Option::is_none));
+    assert!(part.observe(1, &Pose::new(8.0, 3.0, 0.0)).iter().all(Option::is_none), "not its level");
+    assert!(part.level_tables(1).is_none());
+
+    let good = partitions().remove(1).level_tables(1).unwrap();
+    let own = part.level_tables(0).unwrap();
+    assert_eq!(part.add_tables(&own), Err(TablesError::Owned("L0".into())));
+    let mut t = good.clone();
+    t.level = "L9".into();
+    assert_eq!(part.add_tables(&t), Err(TablesError::NoSuchLevel("L9".into())));
+    let mut t = good.clone();
+    t.regions = 5;
+    assert_eq!(part.add_tables(&t), Err(TablesError::Regions { level: "L1".into(), regions: 5, expected: 2 }));
+    let mut t = good.clone();
+    t.stops[0].portal = "north".into();
+    assert_eq!(part.add_tables(&t), Err(TablesError::NoSuchStop { level: "L1".into(), portal: "north".into() }));
+    let mut t = good.clone();
+    assert!(t.stops[0].walks.is_empty(), "L1's halves are joined through L0 only");
+    t.stops[0].walks.push(("east".into(), f64::NAN));
+    assert!(matches!(part.add_tables(&t), Err(TablesError::Stop { .. })));
+    let mut t = good.clone();
+    t.stops[0].to_region.pop();
+    assert!(matches!(part.add_tables(&t), Err(TablesError::Stop { .. })));
+    assert_eq!(part.levels_without_tables(), vec![1], "nothing taken from tables that do not fit");
+    part.add_tables(&good).unwrap();
+    assert!(part.levels_without_tables().is_empty());
+    let (levels, portals) = parts();
+    assert_eq!(
+        Building::partition(levels, portals, &model(), &[2]).err(),
+        Some(BuildingError::NotOwnable { level: 2 })
+    );
+}
+
+#[test]
+fn a_partition_builds_no_field_of_a_level_it_does_not_own() {
+    let (mut levels, portals) = parts();
+    let lazy = Settings { fields: crate::scenario::FieldBuild::OnFirstUse, ..Settings::default() };
+    let s = &levels[1].scenario;
+    let other = Scenario::build(s.grid.clone(), s.objects.clone(), model(), lazy).unwrap();
+    levels[1].scenario = Arc::new(other);
+    let mut part = Building::partition(levels, portals, &model(), &[0]).unwrap();
+    part.add_tables(&partitions().remove(1).level_tables(1).unwrap()).unwrap();
+    let _ = part.observe(0, &Pose::new(3.0, 5.0, 0.0));
+    assert_eq!(part.levels()[1].scenario.fields_built(), 0);
+}
