@@ -15,7 +15,7 @@
 
 use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};
-use crate::placing::{place, place_for_latency, update_arrivals};
+use crate::placing::{place, place_for_latency, placement_goals, update_arrivals};
 use crate::robots::{LiftRobots, RobotRejected, Robots};
 use foresight_core::belief::{Belief, PathObservation};
 use foresight_core::building::Building;
@@ -32,8 +32,10 @@ use serde::Serialize;
 use std::sync::Arc;
 
 mod levels;
+mod partition;
 pub use levels::Handover;
 use levels::LevelObjects;
+pub use partition::{Claim, PeerPerson, PeerRound, PersonHandoff};
 
 /// What the engine decides with.
 #[derive(Debug, Clone, PartialEq)]
@@ -65,6 +67,9 @@ pub struct EngineSettings {
     /// rather than every type of its region ([`PriorTables::prior_given_class`]; Eq. (1)
     /// itself for a region of one type, and for a person whose class is not known).
     pub prior_given_object: bool,
+    /// On a building split over predictors: another predictor's people count for
+    /// placement this long after they came, seconds ([`Engine::set_peer_people`]).
+    pub peer_ttl_s: f64,
 }
 
 impl EngineSettings {
@@ -85,6 +90,7 @@ impl Default for EngineSettings {
             handover: Some(Handover::default()),
             lift_robots: LiftRobots::Nobody,
             prior_given_object: false,
+            peer_ttl_s: 3.0,
         }
     }
 }
@@ -192,6 +198,13 @@ pub struct EngineCounters {
     /// Observations on a level the site does not have (an embedder's level index out of
     /// range; the wire maps only the site's levels).
     pub unknown_level: u64,
+    /// Observations on a level another predictor of the building owns.
+    pub not_owned_level: u64,
+    /// Other predictors' hand-offs taken, and refused (a level of this one, a newer fix
+    /// here, a full tracker); tracks dropped because another predictor claimed them.
+    pub handoffs_taken: u64,
+    pub handoffs_refused: u64,
+    pub released: u64,
 }
 
 /// A belief given out by a round.
@@ -246,6 +259,8 @@ pub struct Round<'a> {
     pub unreachable: u64,
     /// Available live robots that got no target (fewer candidates than robots).
     pub unassigned: u64,
+    /// For the other predictors of a partitioned building ([`PeerRound`]; empty otherwise).
+    pub peers: PeerRound,
 }
 
 /// The service's state and decisions (module docs).
@@ -265,6 +280,8 @@ pub struct Engine {
     learning: Option<SiteLearning>,
     /// Hand-overs at portals since the last round.
     handed_over: Vec<(String, String)>,
+    /// What the other predictors of a partitioned building told, and what to tell them.
+    peers: partition::Peers,
 }
 
 impl Engine {
@@ -287,6 +304,7 @@ impl Engine {
             candidates: None,
             learning: None,
             handed_over: Vec::new(),
+            peers: Default::default(),
         }
     }
 
@@ -423,6 +441,10 @@ impl Engine {
             self.counters.unknown_level += 1;
             return None;
         }
+        if !self.building.owns(level) {
+            self.counters.not_owned_level += 1;
+            return None;
+        }
         match observation {
             Observation::Detection(d) => {
                 let person = self.arrives_on(&d.person_id, level, d.stamp);
@@ -553,14 +575,28 @@ impl Engine {
         if let Some(zone_m) = self.settings.serve_arrivals_m {
             update_arrivals(&self.building, &mut self.tracker, &self.robots, zone_m);
         }
+        let (handoffs, claims) = self.handoffs();
+        let building = &self.building;
+        let (tracker, robots, counters) = (&self.tracker, &self.robots, &mut self.counters);
+        let others = self.peers.current(now, self.settings.peer_ttl_s);
+        let mut people = Vec::new();
         let placements = match self.settings.objective {
-            PlacementObjective::Eq9 => place(&self.building, &self.tracker, &self.robots, &mut self.counters, now),
+            PlacementObjective::Eq9 => {
+                let own = placement_goals(building, tracker);
+                people = partition::people_for_peers(building, &own, None);
+                place(building, partition::with_peers(own, &others, building), robots, counters, now)
+            }
             PlacementObjective::Latency(objective) => {
-                let (tracker, robots) = (&self.tracker, &self.robots);
+                let own = objective.forecasts(building, tracker, now);
+                if building.is_partition() {
+                    people = partition::people_for_peers(building, &placement_goals(building, tracker), Some(&own));
+                }
+                let forecasts = partition::forecasts_with_peers(own, &others, building);
                 let riders = &self.settings.lift_robots;
-                place_for_latency(&objective, &self.building, tracker, robots, riders, &mut self.counters, now)
+                place_for_latency(&objective, building, forecasts, robots, riders, counters, now)
             }
         };
+        let peers = PeerRound { handoffs, claims, people };
         let unreachable = self.counters.beliefs_unreachable - before.0;
         let unassigned = self.counters.placements_unassigned - before.1;
         let people: Vec<_> = self.tracker.tracks().collect();
@@ -579,7 +615,7 @@ impl Engine {
                 })
             })
             .collect();
-        Round { expired, handed_over, robots_timed_out, beliefs, placements, unreachable, unassigned }
+        Round { expired, handed_over, robots_timed_out, beliefs, placements, unreachable, unassigned, peers }
     }
 
     /// Recomputes the beliefs of the visible people whose track changed since their last
@@ -592,7 +628,7 @@ impl Engine {
         let (mut computed, mut unreachable) = (0, 0);
         for (i, track) in self.tracker.tracks_mut().enumerate() {
             let (Some(fix), Some(pose)) = (track.fix, track.pose()) else { continue };
-            if now - fix.stamp > visible_s {
+            if now - fix.stamp > visible_s || !building.owns(track.state.level) {
                 continue;
             }
             let (revision, last_region) = (track.revision, track.last_region);

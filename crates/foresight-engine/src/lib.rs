@@ -22,7 +22,8 @@ mod placing;
 mod robots;
 
 pub use engine::{
-    BeliefOut, Engine, EngineCounters, EngineSettings, Handover, PersonMemory, PersonState, PlacementOut, Round,
+    BeliefOut, Claim, Engine, EngineCounters, EngineSettings, Handover, PeerPerson, PeerRound, PersonHandoff,
+    PersonMemory, PersonState, PlacementOut, Round,
 };
 pub use latency::{LatencyObjective, PlacementObjective};
 pub use leadership::{Leadership, LeadershipSettings, Role, StepDown, Transition};

@@ -18,7 +18,7 @@ use crate::engine::{EngineCounters, PersonState, PlacementOut};
 use crate::latency::LatencyObjective;
 use crate::robots::{LiftRobots, Robots};
 use foresight_core::building::{Building, BuildingDrives, BuildingLevel};
-use foresight_core::placement::{place_for_latency_on, RobotStart, NOWHERE};
+use foresight_core::placement::{place_for_latency_on, ArrivalForecast, RobotStart, NOWHERE};
 use foresight_core::tracking::{Stamp, Tracker};
 use nalgebra::Point2;
 
@@ -55,12 +55,11 @@ pub fn placement_goals<'a>(building: &Building, tracker: &'a Tracker<PersonState
 /// Coordinated placement (Eq. 9) of every available live robot, level by level.
 pub(crate) fn place<'a>(
     building: &Building,
-    tracker: &'a Tracker<PersonState>,
+    people: Vec<PlacementGoal<'a>>,
     robots: &'a Robots,
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
-    let people = placement_goals(building, tracker);
     if people.is_empty() {
         return Vec::new();
     }
@@ -113,14 +112,14 @@ pub(crate) fn place<'a>(
 pub(crate) fn place_for_latency<'a>(
     objective: &LatencyObjective,
     building: &Building,
-    tracker: &'a Tracker<PersonState>,
+    forecasts: Vec<(&'a str, ArrivalForecast)>,
     robots: &'a Robots,
     lift_robots: &LiftRobots,
     counters: &mut EngineCounters,
     now: Stamp,
 ) -> Vec<PlacementOut<'a>> {
     let v = objective.placement.robot_speed_mps;
-    let (people, forecasts): (Vec<&str>, Vec<_>) = objective.forecasts(building, tracker, now).into_iter().unzip();
+    let (people, forecasts): (Vec<&str>, Vec<_>) = forecasts.into_iter().unzip();
     // A level with people on it (those placement serves: a forecast from their newest fix)
     // keeps one robot of its own (its available robot of lowest id): only the others may
     // ride away.

@@ -10,6 +10,7 @@ use super::rmf_building::{is_rmf_file_name, RmfBuilding};
 use super::scenario::{build_scenario, LoadOptions, ScenarioFiles};
 use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop, WALKING_SPEED_MPS};
 use foresight_core::model::{InteractionModel, TransitionCounts};
+use foresight_core::scenario::{FieldBuild, Settings};
 use nalgebra::Point2;
 use std::path::{Path, PathBuf};
 
@@ -100,9 +101,49 @@ pub fn assemble_building(
     options: &LoadOptions,
     origin: &Path,
 ) -> Result<LoadedBuilding, LoadError> {
+    assemble(sources, options, origin, None)
+}
+
+/// [`load_building`] for the predictor of the levels named `owned`, the others served by
+/// other predictors ([`Building::partition`]): their scenarios are read (their regions
+/// are part of every belief) but build no distance field. An error names `origin` and a
+/// level the building lacks.
+pub fn load_partition(
+    file: &Path,
+    options: &LoadOptions,
+    costs: PortalCosts,
+    owned: &[String],
+) -> Result<LoadedBuilding, LoadError> {
+    let sources = building_sources(file, costs)?;
+    let names: Vec<&str> = sources.levels.iter().map(|l| l.name.as_str()).collect();
+    let mut indices = Vec::with_capacity(owned.len());
+    for name in owned {
+        let i = names.iter().position(|n| n == name).ok_or_else(|| {
+            LoadError::invalid(file, format!("no level `{name}` in the building (its levels: {})", names.join(", ")))
+        })?;
+        indices.push(i);
+    }
+    assemble(sources, options, file, Some(&indices))
+}
+
+fn assemble(
+    sources: BuildingSources,
+    options: &LoadOptions,
+    origin: &Path,
+    owned: Option<&[usize]>,
+) -> Result<LoadedBuilding, LoadError> {
     let mut levels = Vec::with_capacity(sources.levels.len());
     let mut counts = None;
-    for level in sources.levels {
+    for (i, level) in sources.levels.into_iter().enumerate() {
+        let lazy;
+        let options = match owned {
+            Some(owned) if !owned.contains(&i) => {
+                let settings = Settings { fields: FieldBuild::OnFirstUse, ..options.settings };
+                lazy = LoadOptions { settings, ..options.clone() };
+                &lazy
+            }
+            _ => options,
+        };
         let loaded = build_scenario(level.files, options)?;
         counts.get_or_insert(loaded.counts);
         let scenario = std::sync::Arc::new(loaded.scenario);
@@ -112,8 +153,11 @@ pub fn assemble_building(
     let classes: Vec<String> = levels.iter().flat_map(|l| l.scenario.objects.iter().map(|o| o.class.clone())).collect();
     let model = InteractionModel::new(&counts, options.alpha, classes.iter().map(String::as_str))
         .map_err(|e| LoadError::invalid(origin, e.to_string()))?;
-    let building =
-        Building::new(levels, sources.portals, &model).map_err(|e| LoadError::invalid(origin, e.to_string()))?;
+    let building = match owned {
+        None => Building::new(levels, sources.portals, &model),
+        Some(owned) => Building::partition(levels, sources.portals, &model, owned),
+    }
+    .map_err(|e| LoadError::invalid(origin, e.to_string()))?;
     Ok(LoadedBuilding { building, counts })
 }
 

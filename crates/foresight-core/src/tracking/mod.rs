@@ -19,4 +19,4 @@ pub use observation::{
     is_key_chunk, Check, Detection, InteractionObs, InteractionTarget, InvalidMessage, Observation, RangeObs, RobotObs,
     Stamp, MAX_ID_BYTES,
 };
-pub use tracker::{Outcome, Semantics, Track, Tracker, TrackerCounters, TrackerSettings};
+pub use tracker::{Fix, Outcome, Semantics, Track, Tracker, TrackerCounters, TrackerSettings};

@@ -397,6 +397,40 @@ impl<S: Default> Tracker<S> {
         true
     }
 
+    /// Takes a person from another predictor of the building (the levels it owns): their
+    /// newest fix there, last interaction and last seen. A person tracked here already
+    /// takes them when the fix is not older than their own (their motion starts afresh,
+    /// the fix being on another map; the newer last interaction is kept); a new person is
+    /// tracked from them. `None`: the person's own fix is newer, or the tracker is full
+    /// (counted as refused).
+    pub fn hand_in(
+        &mut self,
+        person_id: &str,
+        fix: Fix,
+        last: Option<(RegionId, Stamp)>,
+        last_seen: Stamp,
+    ) -> Option<&mut Track<S>> {
+        if self.tracks.get(person_id).and_then(|t| t.fix).is_some_and(|f| f.stamp > fix.stamp) {
+            return None;
+        }
+        let track = self.track_mut(person_id, last_seen)?;
+        track.fix = Some(fix);
+        track.history.clear();
+        if let Some((region, at)) = last {
+            if track.last_interaction.is_none_or(|t| at > t) {
+                track.last_region = Some(region);
+                track.last_interaction = Some(at);
+            }
+        }
+        track.touch(last_seen);
+        Some(track)
+    }
+
+    /// Drops the person's track (taken by another predictor of the building).
+    pub fn remove(&mut self, person_id: &str) -> Option<Track<S>> {
+        self.tracks.remove(person_id)
+    }
+
     /// Forgets the person's motion (the fixes of the motion window; the heading last
     /// known stays): what their next fix is compared with starts afresh. For a person
     /// seen next on another building level, whose positions are on another map.

@@ -2,6 +2,7 @@
 //! (their motion starts afresh), a new person who came by a lift or stairs ([`Handover`]),
 //! and the objects an interaction on a level resolves to.
 
+use super::partition::{claim_of, Claim};
 use super::{Engine, Outcome, Stamp};
 use foresight_core::building::Building;
 use foresight_core::regions::RegionId;
@@ -35,6 +36,8 @@ impl Default for Handover {
 pub(super) struct Arrival {
     person: String,
     new: bool,
+    /// The track was another predictor's hand-off: claimed once the fix is placed.
+    claim: Option<Claim>,
 }
 
 impl Engine {
@@ -52,14 +55,15 @@ impl Engine {
         match self.tracker.get(person) {
             Some(track) if track.state.level == level => None,
             Some(track) => {
+                let claim = claim_of(&self.building, Some(track));
                 if track.fix.is_none_or(|f| f.stamp <= stamp) {
                     self.tracker.restart_motion(person);
                 }
-                Some(Arrival { person: person.to_owned(), new: false })
+                Some(Arrival { person: person.to_owned(), new: false, claim })
             }
             None => {
                 let handover = self.settings.handover.is_some() && !self.building.portals().is_empty();
-                (level != 0 || handover).then(|| Arrival { person: person.to_owned(), new: true })
+                (level != 0 || handover).then(|| Arrival { person: person.to_owned(), new: true, claim: None })
             }
         }
     }
@@ -68,8 +72,10 @@ impl Engine {
     /// person there may be someone who came by a portal ([`Handover`]).
     pub(super) fn placed_on(&mut self, arrival: Option<Arrival>, level: usize, outcome: Outcome) -> Outcome {
         let (Outcome::Updated, Some(arrival)) = (outcome, arrival) else { return outcome };
+        self.claim(arrival.claim);
         if arrival.new {
             if let Some(from) = self.came_by_portal(&arrival.person, level) {
+                self.claim(claim_of(&self.building, self.tracker.get(&from)));
                 self.tracker.hand_over(&from, &arrival.person);
                 self.handed_over.push((from, arrival.person.clone()));
             }

@@ -10,7 +10,7 @@ use foresight_core::filter::{BeliefMethod, FilterParams};
 use foresight_core::scenario::{FieldBuild, Settings};
 use foresight_core::tracking::TrackerSettings;
 use foresight_engine::{LeadershipSettings, LearningSettings};
-use foresight_files::building::{load_building, PortalCosts};
+use foresight_files::building::{load_building, load_partition, PortalCosts};
 use foresight_files::map::FileLimits;
 use foresight_files::{load_scenario, LoadError, LoadOptions};
 use foresight_wire::keys::Keys;
@@ -81,6 +81,11 @@ pub struct Config {
     /// `[scenario] levels = "all"`: the site is every level of the scenario's building,
     /// joined by its lifts and stairs ([`Config::load_site`]).
     pub whole_building: bool,
+    /// `[scenario] levels = ["L2", "L3"]`: the site is the scenario's building, of which this
+    /// predictor serves the levels named (their cameras, people and robots); the others
+    /// are served by other predictors, with which it exchanges tables at start-up and its
+    /// people every round (docs/interfaces.md, "A building over several predictors").
+    pub owned_levels: Option<Vec<String>>,
     /// The keys `scenario.dir` and `model.file` were left at their documented defaults
     /// (`demo`, `interaction_model.csv`): where no such directory or file is beside the
     /// config, the built-in demo building and default model are used, so that a config
@@ -191,7 +196,8 @@ impl Config {
     /// The site's map, as the node serves it: the scenario's one level (a plain map, or
     /// one level of a building, named by [`Self::site_level`]), or, with `[scenario] levels
     /// = "all"`, every level of the scenario's building joined by its portals (an error
-    /// naming `scenario.levels` when the scenario is not a building). Its fields are built
+    /// naming `scenario.levels` when the scenario is not a building), or with a list of
+    /// levels the partition of the building that owns them ([`Building::partition`]). Its fields are built
     /// in the storage [`Self::compact_fields`] says (a process-wide choice).
     pub fn load_site(&self) -> Result<Building, ConfigError> {
         foresight_core::field::set_byte_storage(self.compact_fields);
@@ -209,7 +215,11 @@ impl Config {
                 source.display()
             ),
         })?;
-        let loaded = load_building(&file, &self.load_options(), PortalCosts::default()).map_err(ConfigError::Site)?;
+        let loaded = match &self.owned_levels {
+            None => load_building(&file, &self.load_options(), PortalCosts::default()),
+            Some(owned) => load_partition(&file, &self.load_options(), PortalCosts::default(), owned),
+        }
+        .map_err(ConfigError::Site)?;
         Ok(loaded.building)
     }
 
@@ -321,8 +331,14 @@ impl Config {
         if let Err(e) = Keys::new(&raw.site) {
             return Err(invalid("site", e.to_string()));
         }
-        let sections::ScenarioSection { limits, fields, level: scenario_level, whole_building, sender_levels } =
-            raw.scenario.validate(&invalid)?;
+        let sections::ScenarioSection {
+            limits,
+            fields,
+            level: scenario_level,
+            whole_building,
+            owned_levels,
+            sender_levels,
+        } = raw.scenario.validate(&invalid)?;
         if !(raw.model.alpha.is_finite() && raw.model.alpha >= 0.0) {
             return Err(invalid("model.alpha", format!("must be a finite number ≥ 0, not {}", raw.model.alpha)));
         }
@@ -359,6 +375,7 @@ impl Config {
             model_file: base.join(&raw.model.file),
             scenario_level,
             whole_building,
+            owned_levels,
             defaults_fall_back_to_builtin: (
                 raw.scenario.dir == default_scenario_dir(),
                 raw.model.file == default_model_file(),

@@ -87,6 +87,11 @@ impl NodeParams {
             handover: self.handover,
             lift_robots: self.lift_robots.clone(),
             prior_given_object: self.prior_given_object,
+            // Another predictor's people count for three of its rounds (at least 3 s).
+            peer_ttl_s: match self.rounds {
+                Rounds::Every(period_s) => (3.0 * period_s).max(3.0),
+                Rounds::Immediate | Rounds::OnRequest => 3.0,
+            },
         }
     }
 }

@@ -116,6 +116,14 @@ pub(crate) fn default_site() -> String {
     "demo".into()
 }
 
+/// `[scenario] levels`: a word (`"all"`) or a list of level names.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum RawLevels {
+    Word(String),
+    Names(Vec<String>),
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawScenario {
@@ -132,8 +140,10 @@ pub(crate) struct RawScenario {
     pub(crate) max_objects: Option<usize>,
     /// The building level a plain map is, by name (`Config::scenario_level`).
     pub(crate) level: Option<String>,
-    /// "all": every level of the scenario's building (`Config::whole_building`).
-    pub(crate) levels: Option<String>,
+    /// "all": every level of the scenario's building (`Config::whole_building`); a list
+    /// of level names: those levels of it, the others served by other predictors
+    /// (`Config::owned_levels`).
+    pub(crate) levels: Option<RawLevels>,
     /// Sensor or robot id → the level its messages are on when they name none.
     #[serde(default)]
     pub(crate) sender_levels: std::collections::BTreeMap<String, String>,

@@ -14,23 +14,24 @@ impl RawScenario {
         if self.dir.is_empty() {
             return Err(invalid("scenario.dir", "must not be empty".into()));
         }
-        let whole_building = match (self.levels.as_deref(), &self.level) {
-            (None, _) => false,
-            (Some("all"), None) => true,
-            (Some("all"), Some(_)) => {
+        let (whole_building, owned_levels) = match (&self.levels, &self.level) {
+            (None, _) => (false, None),
+            (Some(_), Some(_)) => {
                 return Err(invalid(
                     "scenario.levels",
-                    "`all` serves every level; `level` names the one level a site serves: give one of them".into(),
+                    "`levels` serves several levels of a building; `level` names the one level a site serves: give one of them".into(),
                 ))
             }
-            (Some(other), _) => {
+            (Some(RawLevels::Word(w)), None) if w == "all" => (true, None),
+            (Some(RawLevels::Word(other)), None) => {
                 return Err(invalid(
                     "scenario.levels",
                     format!(
-                    "must be \"all\" (every level of the building), not \"{other}\"; one level is `level` or DIR@LEVEL"
-                ),
+                        "must be \"all\" (every level of the building) or a list of level names (this predictor's), not \"{other}\"; one level is `level` or DIR@LEVEL"
+                    ),
                 ))
             }
+            (Some(RawLevels::Names(names)), None) => (true, Some(owned_levels(names, invalid)?)),
         };
         match self.level.as_deref() {
             Some("") => return Err(invalid("scenario.level", "must not be empty".into())),
@@ -78,9 +79,29 @@ impl RawScenario {
             fields,
             level: self.level.clone(),
             whole_building,
+            owned_levels,
             sender_levels: self.sender_levels.clone(),
         })
     }
+}
+
+/// `[scenario] levels = [...]`: at least one name, each one key chunk, none twice.
+fn owned_levels(names: &[String], invalid: Invalid<'_>) -> Result<Vec<String>, ConfigError> {
+    if names.is_empty() {
+        return Err(invalid("scenario.levels", "a list of this predictor's levels must name at least one".into()));
+    }
+    for (i, name) in names.iter().enumerate() {
+        if !foresight_core::tracking::is_key_chunk(name) {
+            return Err(invalid(
+                &format!("scenario.levels[{i}]"),
+                format!("`{name}` is not a level name (one key chunk)"),
+            ));
+        }
+        if names[..i].contains(name) {
+            return Err(invalid(&format!("scenario.levels[{i}]"), format!("`{name}` is listed twice")));
+        }
+    }
+    Ok(names.to_vec())
 }
 
 /// `[scenario]`, validated (what [`Config`] keeps of it).
@@ -89,6 +110,7 @@ pub(super) struct ScenarioSection {
     pub(super) fields: FieldBuild,
     pub(super) level: Option<String>,
     pub(super) whole_building: bool,
+    pub(super) owned_levels: Option<Vec<String>>,
     pub(super) sender_levels: std::collections::BTreeMap<String, String>,
 }
 

@@ -427,6 +427,32 @@ fn levels_all_serves_a_whole_building_and_is_refused_beside_level_or_on_a_plain_
 }
 
 #[test]
+fn a_list_of_levels_is_this_predictors_share_of_the_building() {
+    let c = parse("[scenario]\nlevels = [\"L2\", \"L3\"]").unwrap();
+    assert!(c.whole_building);
+    assert_eq!(c.owned_levels, Some(vec!["L2".to_owned(), "L3".to_owned()]));
+    assert_eq!(parse("[scenario]\nlevels = \"all\"").unwrap().owned_levels, None);
+    check_error("[scenario]\nlevels = []", "scenario.levels");
+    check_error("[scenario]\nlevels = [\"L2\", \"L2\"]", "scenario.levels[1]");
+    check_error("[scenario]\nlevels = [\"a/b\"]", "scenario.levels[0]");
+    check_error("[scenario]\nlevels = [\"L2\"]\nlevel = \"L1\"", "scenario.levels");
+    // A level the building lacks: refused when the site is loaded, naming it and the file.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("foresight.toml");
+    let demo = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let text = format!("[scenario]\ndir = \"{}\"\nlevels = [\"F9\"]", demo.display());
+    std::fs::write(&path, text).unwrap();
+    let e = Config::from_file(&path).unwrap().load_site().unwrap_err().to_string();
+    assert!(e.contains("no level `F9`") && e.contains("building.yaml"), "{e}");
+    let text = format!("[scenario]\ndir = \"{}\"\nlevels = [\"F1\"]", demo.display());
+    std::fs::write(&path, text).unwrap();
+    let part = Config::from_file(&path).unwrap().load_site().unwrap();
+    let f1 = part.level_named("F1").unwrap();
+    assert!(part.is_partition() && part.owns(f1) && !part.owns(1 - f1));
+    assert_eq!(part.levels_without_tables(), vec![1 - f1]);
+}
+
+#[test]
 fn an_rmf_level_other_than_the_sites_is_an_error_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("foresight.toml");
