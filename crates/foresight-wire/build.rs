@@ -5,7 +5,12 @@ use prost::Message;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = "../../proto";
-    let files = ["foresight/v1/geometry.proto", "foresight/v1/sensing.proto", "foresight/v1/prediction.proto"];
+    let files = [
+        "foresight/v1/geometry.proto",
+        "foresight/v1/sensing.proto",
+        "foresight/v1/prediction.proto",
+        "foresight/v1/partition.proto",
+    ];
     for f in &files {
         println!("cargo:rerun-if-changed={root}/{f}");
     }

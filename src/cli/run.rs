@@ -86,7 +86,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => None,
     };
     let stats = runtime.block_on(async {
-        let mut predictor = node::Predictor::start(settings).await?;
+        // A partition of a building waits at start-up for the other levels' tables: a
+        // signal meanwhile stops it.
+        let started = tokio::select! {
+            predictor = node::Predictor::start(settings) => Some(predictor?),
+            () = wait_signal(signalled.clone()) => None,
+        };
+        let Some(mut predictor) = started else { return anyhow::Ok(None) };
         if let Some(recorder) = &recorder {
             let (tap, adapter) = super::recording::hooks(recorder);
             predictor.add_input_tap(tap);
@@ -98,7 +104,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             predictor.add_adapter(adapter);
         }
         start_adapters(&config, &mut predictor).await?;
-        anyhow::Ok(predictor.run(wait_signal(signalled)).await?)
+        anyhow::Ok(Some(predictor.run(wait_signal(signalled)).await?))
     })?;
     if let Some(recorder) = recorder {
         super::recording::finish(recorder)?;
@@ -106,6 +112,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(view) = view {
         super::live::finish(view);
     }
+    let Some(stats) = stats else {
+        tracing::info!("stopped during start-up (waiting for the other predictors' tables): nothing was served");
+        return Ok(());
+    };
     let topics = [&stats.detections, &stats.ranges, &stats.interactions, &stats.robot_states];
     let rejected: u64 = topics.iter().map(|t| t.rejected()).sum();
     let other_level: u64 = topics.iter().map(|t| t.other_level).sum();

@@ -107,6 +107,9 @@ pub fn callback(
         let key = key_expr.as_str();
         let known = sightings.known(key);
         let Some(topic) = known.map(|(topic, _)| topic).or_else(|| Topic::of_key(&keys, key)) else {
+            if keys.relative(key).is_some_and(|k| k.starts_with("partition/")) {
+                return; // the predictors' own exchange, which a subscription of its own takes
+            }
             debug!(key, "not an input key: ignored");
             stats.update(|s| s.other_keys += 1);
             return;

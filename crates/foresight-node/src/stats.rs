@@ -98,6 +98,17 @@ pub struct NodeStats {
     /// Adapters' input messages that did not validate (dropped; an adapter validates what
     /// it translates, so this counts adapter bugs).
     pub adapter_messages_invalid: u64,
+    /// On a building split over several predictors: the other partitions' rounds taken,
+    /// those that were no valid round of this building (dropped), and those of an epoch
+    /// below the newest seen of their partition (a superseded predictor's; dropped).
+    pub partition_rounds_received: u64,
+    pub partition_rounds_invalid: u64,
+    pub partition_rounds_superseded: u64,
+    /// The engine's hand-offs from other partitions taken and refused, and its people
+    /// released because another partition claimed them.
+    pub handoffs_taken: u64,
+    pub handoffs_refused: u64,
+    pub people_released: u64,
     /// The adapters' own counters (ROS 2, LCM, ...), by adapter name, as each reports them.
     pub adapters: std::collections::BTreeMap<String, serde_json::Value>,
 }

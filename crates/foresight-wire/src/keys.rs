@@ -12,6 +12,9 @@ pub struct BadSite(pub String);
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Keys {
     prefix: String,
+    /// Where the predictors' election runs: the site (`foresight/SITE`), or one
+    /// partition's predictors (`foresight/SITE/partition/NAME`, [`Keys::in_partition`]).
+    election: String,
 }
 
 impl Keys {
@@ -19,7 +22,27 @@ impl Keys {
         if !is_key_chunk(site) {
             return Err(BadSite(site.to_owned()));
         }
-        Ok(Self { prefix: format!("foresight/{site}") })
+        let prefix = format!("foresight/{site}");
+        Ok(Self { election: prefix.clone(), prefix })
+    }
+
+    /// The keys of the predictor of the partition `name` of a building split over several
+    /// (a key chunk: the first of its levels): the same site keys, and its failover
+    /// election among that partition's predictors only (`predictor_alive`, `leader`
+    /// under `foresight/SITE/partition/NAME`).
+    pub fn in_partition(&self, name: &str) -> Keys {
+        Keys { prefix: self.prefix.clone(), election: format!("{}/partition/{name}", self.prefix) }
+    }
+
+    /// `foresight/SITE/partition/tables/LEVEL`: the queryable of a level's tables, by the
+    /// predictor that owns the level.
+    pub fn partition_tables(&self, level: &str) -> String {
+        format!("{}/partition/tables/{level}", self.prefix)
+    }
+    /// `foresight/SITE/partition/rounds/NAME` (`*`: every partition's): what a partition's
+    /// predictor tells the others after a round.
+    pub fn partition_rounds(&self, name: &str) -> String {
+        format!("{}/partition/rounds/{name}", self.prefix)
     }
 
     /// `foresight/SITE/detections/SENSOR_ID` (`*` for all sensors).
@@ -58,9 +81,9 @@ impl Keys {
     pub fn stats(&self, zid: &str) -> String {
         format!("{}/stats/predictor/{zid}", self.prefix)
     }
-    /// `foresight/SITE/alive/predictor/ZID`.
+    /// `foresight/SITE/alive/predictor/ZID` (in a partition, under its election prefix).
     pub fn predictor_alive(&self, zid: &str) -> String {
-        format!("{}/alive/predictor/{zid}", self.prefix)
+        format!("{}/alive/predictor/{zid}", self.election)
     }
     /// `foresight/SITE/alive/robot/ROBOT_ID`.
     pub fn robot_alive(&self, robot_id: &str) -> String {
@@ -69,7 +92,7 @@ impl Keys {
     /// `foresight/SITE/leader/ZID/EPOCH`: the liveliness token of the active predictor
     /// (with `[failover]`), which publishes with that epoch.
     pub fn leader(&self, zid: &str, epoch: &str) -> String {
-        format!("{}/leader/{zid}/{epoch}", self.prefix)
+        format!("{}/leader/{zid}/{epoch}", self.election)
     }
     /// `foresight/SITE/beliefs/**`: every person's belief (the late joiners' queryable).
     pub fn all_beliefs(&self) -> String {
@@ -105,7 +128,7 @@ impl Keys {
     }
     /// The predictor id and epoch of a leader token `foresight/SITE/leader/ZID/EPOCH`.
     pub fn leader_of_key<'k>(&self, key: &'k str) -> Option<(&'k str, u64)> {
-        let rest = key.strip_prefix(&self.prefix)?.strip_prefix("/leader/")?;
+        let rest = key.strip_prefix(&self.election)?.strip_prefix("/leader/")?;
         let (zid, epoch) = rest.split_once('/')?;
         Some((zid, epoch.parse().ok()?)).filter(|(zid, _)| is_key_chunk(zid))
     }
@@ -148,6 +171,21 @@ mod tests {
         assert_eq!(k.leader_of_key(&k.leader("ab12", "1700000000123")), Some(("ab12", 1_700_000_000_123)));
         assert_eq!(k.leader_of_key("foresight/lab/leader/ab12/x"), None);
         assert_eq!(k.leader_of_key("foresight/lab/leader/ab12"), None);
+    }
+
+    #[test]
+    fn a_partitions_election_is_its_own_and_its_other_keys_the_sites() {
+        let site = Keys::new("lab").unwrap();
+        let k = site.in_partition("L2");
+        assert_eq!(k.predictor_alive("ab"), "foresight/lab/partition/L2/alive/predictor/ab");
+        assert_eq!(k.leader("ab", "7"), "foresight/lab/partition/L2/leader/ab/7");
+        assert_eq!(k.leader_of_key(&k.leader("ab", "7")), Some(("ab", 7)));
+        assert_eq!(k.leader_of_key(&site.leader("ab", "7")), None, "another election's leader");
+        assert_eq!(site.leader_of_key(&k.leader("ab", "7")), None);
+        assert_eq!(k.predictor_of_alive_key(&site.predictor_alive("ab")), None);
+        assert_eq!(k.belief("p"), site.belief("p"));
+        assert_eq!(k.partition_tables("L1"), "foresight/lab/partition/tables/L1");
+        assert_eq!(k.partition_rounds("*"), "foresight/lab/partition/rounds/*");
     }
 
     #[test]

@@ -9,6 +9,7 @@
 //! - [`SiteLevels`]: the building level of the site, by which an input's `level` is admitted
 //!   and which the outputs name (`level`).
 //! - `messages`: the core's beliefs, placements and regions as messages.
+//! - [`partition`]: what the predictors of a building split over several tell each other.
 //!
 //! Transports (Zenoh, MCAP, Foxglove) carry these bytes; this crate knows none of them.
 
@@ -17,6 +18,7 @@ mod inputs;
 pub mod keys;
 mod level;
 mod messages;
+pub mod partition;
 mod validate;
 
 pub use epoch::EpochGate;
@@ -49,7 +51,19 @@ macro_rules! schema {
         }
     )*};
 }
-schema!(Pose2D, PersonDetection, RangeReading, Interaction, RobotState, GoalBelief, Placement, RegionMap, Region);
+schema!(
+    Pose2D,
+    PersonDetection,
+    RangeReading,
+    Interaction,
+    RobotState,
+    GoalBelief,
+    Placement,
+    RegionMap,
+    Region,
+    LevelTables,
+    PartitionRound
+);
 
 /// Why a payload was dropped.
 #[derive(Debug, thiserror::Error)]

@@ -142,7 +142,7 @@ impl Control<'_> {
 
 /// A callback that queues `event(item)` for the loop; a full control queue drops it and
 /// counts it (`control_queue_full`).
-fn forward<T: 'static>(
+pub(super) fn forward<T: 'static>(
     tx: &mpsc::Sender<Event>,
     stats: &StatsHandle,
     event: fn(T) -> Event,

@@ -14,6 +14,7 @@
 //! answered to a `get` (the late joiners' queryables), by the active predictor only.
 
 mod declare;
+mod peers;
 mod persist;
 
 use super::codec::{self, DecodeError};
@@ -60,6 +61,9 @@ pub enum NodeError {
     Learning(#[from] super::learning_state::StateError),
     #[error(transparent)]
     People(#[from] super::people_state::PeopleStateError),
+    /// A building split over several predictors that cannot be completed.
+    #[error("partitioned building: {why}")]
+    Partition { why: String },
 }
 
 fn zenoh_error(what: impl Into<String>) -> impl FnOnce(zenoh::Error) -> NodeError {
@@ -90,6 +94,8 @@ enum Event {
     PredictorLiveliness(Sample),
     /// A leader token `leader/ZID/EPOCH` (with `[failover]`).
     LeaderLiveliness(Sample),
+    /// Another partition's round, on a building split over several predictors (`peers`).
+    PeerRound(Sample),
     /// Time to apply the election rules (with `[failover]`).
     LeadershipTick,
     /// Time for a belief round.
@@ -164,6 +170,8 @@ pub struct Predictor {
     /// People's last interactions as last written to `people_state_file`, and when they were
     /// last looked at (at most once a second).
     people_saved: (Instant, Vec<foresight_engine::PersonMemory>),
+    /// On a building split over several predictors: this one's partition (`peers`).
+    partition: Option<peers::Partition>,
 }
 
 const CONTROL_QUEUE: usize = 1024;
@@ -171,10 +179,13 @@ const CONTROL_QUEUE: usize = 1024;
 impl Predictor {
     /// Opens the Zenoh session and declares subscribers, the regions queryable, the
     /// liveliness token `alive/predictor/ZID` and the watch on `alive/robot/*`.
-    pub async fn start(settings: NodeSettings) -> Result<Predictor, NodeError> {
-        let keys = Keys::new(&settings.site)?;
+    pub async fn start(mut settings: NodeSettings) -> Result<Predictor, NodeError> {
+        let site_keys = Keys::new(&settings.site)?;
+        let partition = peers::partition_name(&settings.building);
+        // A partition's election is its own (an active/standby pair per partition).
+        let keys = partition.as_ref().map_or_else(|| site_keys.clone(), |name| site_keys.in_partition(name));
         // The learned counts first: a corrupt state file stops the start with its name and line.
-        let mut engine = match &settings.params.learning {
+        let learning = match &settings.params.learning {
             Some(l) => {
                 let site = super::learning_state::open(l)?;
                 info!(
@@ -182,8 +193,30 @@ impl Predictor {
                     transitions = site.observed().total(),
                     "learned interaction counts loaded"
                 );
-                Engine::with_learning(settings.building.clone(), settings.params.engine(), site)
+                Some(site)
             }
+            None => None,
+        };
+        let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
+        let stats = StatsHandle::default();
+        let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
+        let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
+        let (adapter_tx, adapter_rx) = mpsc::channel(ADAPTER_QUEUE);
+        // A partition serves its tables and takes the others' before its engine starts:
+        // every belief is over the whole building from the first.
+        let partition = match partition {
+            None => None,
+            Some(name) => {
+                let building = Arc::get_mut(&mut settings.building).ok_or_else(|| NodeError::Partition {
+                    why: "its building is shared before the other levels' tables came".into(),
+                })?;
+                let declared = peers::declare(&session, &keys, building, name, &control_tx, &stats).await?;
+                peers::complete_tables(&session, &keys, building).await?;
+                Some(declared)
+            }
+        };
+        let mut engine = match learning {
+            Some(site) => Engine::with_learning(settings.building.clone(), settings.params.engine(), site),
             None => Engine::on_building(settings.building.clone(), settings.params.engine()),
         };
         let saved = engine
@@ -193,11 +226,6 @@ impl Predictor {
         if let Some(path) = &settings.params.people_state_file {
             restore_people(&mut engine, path, &settings.site)?;
         }
-        let session = zenoh::open(settings.zenoh).await.map_err(zenoh_error("opening the session"))?;
-        let stats = StatsHandle::default();
-        let (data_tx, data_rx) = mpsc::channel(INPUT_QUEUE);
-        let (control_tx, control_rx) = mpsc::channel(CONTROL_QUEUE);
-        let (adapter_tx, adapter_rx) = mpsc::channel(ADAPTER_QUEUE);
 
         let sightings = KeySightings::new(settings.params.max_input_keys);
         let large_queued = intake::LargeQueued::default();
@@ -227,6 +255,7 @@ impl Predictor {
             lead,
             latest: Latest::default(),
             people_saved: (Instant::now(), Vec::new()),
+            partition,
             large_queued,
             data_rx,
             adapter_rx,
@@ -344,6 +373,7 @@ impl Predictor {
                 }
                 Event::PredictorLiveliness(sample) => self.lead.on_predictor(&self.keys, &sample),
                 Event::LeaderLiveliness(sample) => self.lead.on_leader(&self.keys, &sample),
+                Event::PeerRound(sample) => self.on_peer_round(&sample, super::now()),
                 Event::LeadershipTick => {
                     self.lead.tick(&self.session, &self.keys, &self.stats, super::now()).await;
                 }
@@ -393,6 +423,11 @@ impl Predictor {
                 return;
             }
         };
+        if !self.engine.building().owns(level) {
+            counts.other_level += 1;
+            debug!(topic = topic.name(), key = self.input_keys.name(&key), "not admitted: another predictor's level");
+            return;
+        }
         self.engine.observe_received_on(level, observation, received);
     }
 
@@ -418,6 +453,9 @@ impl Predictor {
             s.robots_timed_out += engine.robots_timed_out - before.robots_timed_out;
             s.beliefs_unreachable += engine.beliefs_unreachable - before.beliefs_unreachable;
             s.placements_unassigned += engine.placements_unassigned - before.placements_unassigned;
+            s.handoffs_taken += engine.handoffs_taken - before.handoffs_taken;
+            s.handoffs_refused += engine.handoffs_refused - before.handoffs_refused;
+            s.people_released += engine.released - before.released;
             s.input_keys_numbered = keys.numbered;
             s.input_keys_declared = keys.declared;
             s.input_keys_undeclared = keys.undeclared;
@@ -459,8 +497,12 @@ impl Predictor {
         match message.admit(&self.levels) {
             // The same admission as Zenoh's inputs: id bounds and the stamp window around
             // the receive time.
-            Ok((level, observation)) => {
+            Ok((level, observation)) if self.engine.building().owns(level) => {
                 self.engine.observe_received_on(level, observation, received);
+            }
+            Ok(_) => {
+                self.unsynced[topic].other_level += 1;
+                debug!(topic = topic.name(), "an adapter's input message is on another predictor's level");
             }
             Err(e) if e.is_other_level() => {
                 self.unsynced[topic].other_level += 1;
@@ -524,7 +566,8 @@ impl Predictor {
     async fn belief_round(&mut self, now: Stamp) {
         // The election first: a predictor that stalled steps down before it publishes.
         let epoch = self.lead.tick(&self.session, &self.keys, &self.stats, now).await;
-        let round = self.engine.round(now);
+        let mut round = self.engine.round(now);
+        let peer_round = std::mem::take(&mut round.peers);
         for gone in &round.expired {
             info!(person = gone, "person dropped (unseen for person_ttl_s)");
             self.latest.forget_person(gone);
@@ -569,6 +612,9 @@ impl Predictor {
             s.beliefs_published += beliefs;
             s.placements_published += placements;
         });
+        if let Some(epoch) = epoch {
+            self.publish_peer_round(&peer_round, epoch, now).await;
+        }
         self.save_learning();
         self.save_people(false);
         self.sync_stats();
