@@ -328,3 +328,21 @@ fn day_on_a_whole_building_runs_each_policy_with_and_without_lift_riders() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("--false-rate"), "{}", stderr(&out));
 }
+
+#[test]
+fn a_predictor_of_part_of_a_building_refuses_to_record_saying_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let config = dir.path().join("foresight.toml");
+    let text = format!(
+        "[scenario]\ndir = \"{}\"\nlevels = [\"F1\"]\n[zenoh]\nlisten = [\"tcp/127.0.0.1:0\"]\n",
+        building.display()
+    );
+    std::fs::write(&config, text).unwrap();
+    let record = dir.path().join("f1.mcap");
+    let out = foresight(&["run", "--config", &path_str(&config), "--record", &path_str(&record)]);
+    assert!(!out.status.success());
+    let e = stderr(&out);
+    assert!(e.contains("serves part of a building") && e.contains("foresight.toml"), "{e}");
+    assert!(!record.exists());
+}

@@ -140,6 +140,13 @@ fn start_recorder(flag: Option<PathBuf>, config: &Config) -> anyhow::Result<Opti
         (None, Some(r)) => Some((r.file.clone(), r.rotate_bytes)),
         (None, None) => None,
     };
+    if let (Some(_), Some(levels)) = (&record, &config.owned_levels) {
+        anyhow::bail!(
+            "{}: scenario.levels = {levels:?} serves part of a building, whose rounds depend on the other predictors' \
+             messages, which a recording does not hold: record a predictor of the whole building (`levels = \"all\"`) or of one level",
+            config.path.display()
+        );
+    }
     record
         .map(|(file, rotate)| super::recording::start(&file, rotate, super::recording::header_for_config(config)?))
         .transpose()

@@ -89,7 +89,13 @@ pub async fn start_predictor_with(scenario: Arc<Scenario>, zenoh: zenoh::Config,
 
 /// Starts a predictor with these settings.
 pub async fn start_predictor_from(settings: NodeSettings) -> Running {
-    let node = within(10.0, "predictor start", Predictor::start(settings)).await.unwrap();
+    start_predictor_within(settings, 10.0).await
+}
+
+/// [`start_predictor_from`], the start bounded by `secs` (a large building, or a partition
+/// that waits for the other predictors' tables).
+pub async fn start_predictor_within(settings: NodeSettings, secs: f64) -> Running {
+    let node = within(secs, "predictor start", Predictor::start(settings)).await.unwrap();
     let stats = node.stats();
     let (tx, rx) = oneshot::channel::<()>();
     let task = tokio::spawn(async move { node.run(async move { rx.await.ok() }).await.unwrap() });

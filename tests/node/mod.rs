@@ -2,6 +2,7 @@
 mod cli;
 pub(crate) mod harness;
 mod levels;
+mod partition;
 
 use foresight::core::geometry::Pose;
 use foresight::core::scenario::Scenario;

@@ -23,7 +23,11 @@ pub struct PeerMessageError {
 pub fn tables_message(t: &LevelTables) -> proto::LevelTables {
     let stop = |s: &StopTable| proto::StopTable {
         portal: s.portal.clone(),
-        walks: s.walks.iter().map(|(portal, length_m)| proto::StopWalk { portal: portal.clone(), length_m: *length_m }).collect(),
+        walks: s
+            .walks
+            .iter()
+            .map(|(portal, length_m)| proto::StopWalk { portal: portal.clone(), length_m: *length_m })
+            .collect(),
         to_region: s.to_region.iter().map(|&length_m| proto::RegionWalk { length_m }).collect(),
     };
     proto::LevelTables { level: t.level.clone(), regions: t.regions as u32, stops: t.stops.iter().map(stop).collect() }
@@ -65,13 +69,18 @@ pub fn peer_round_message(
         last_class: h.last_class.clone().unwrap_or_default(),
         awaiting_region_id: h.awaiting.map(|r| r.0),
     };
-    let claim = |c: &Claim| proto::PersonClaim { person_id: c.person_id.clone(), level: level(c.level), fix_stamp_s: c.stamp };
+    let claim =
+        |c: &Claim| proto::PersonClaim { person_id: c.person_id.clone(), level: level(c.level), fix_stamp_s: c.stamp };
     let person = |p: &PeerPerson| proto::PeerPerson {
         person_id: p.person_id.clone(),
         level: level(p.level),
         x: p.position.x,
         y: p.position.y,
-        shares: p.shares.iter().map(|&(r, probability)| proto::RegionProbability { region_id: r.0, probability }).collect(),
+        shares: p
+            .shares
+            .iter()
+            .map(|&(r, probability)| proto::RegionProbability { region_id: r.0, probability })
+            .collect(),
         forecast: p.forecast.as_ref().map(|f| proto::ArrivalForecast {
             goals: f
                 .goals
@@ -110,7 +119,11 @@ pub fn peer_round_from_message(building: &Building, m: proto::PartitionRound) ->
         .map(|c| {
             const M: &str = "PersonClaim";
             let person_id = check.id(M, "person_id", c.person_id)?;
-            Ok(Claim { person_id, level: check.level(M, &c.level)?, stamp: check.number(M, "fix_stamp_s", c.fix_stamp_s)? })
+            Ok(Claim {
+                person_id,
+                level: check.level(M, &c.level)?,
+                stamp: check.number(M, "fix_stamp_s", c.fix_stamp_s)?,
+            })
         })
         .collect::<Result<_, _>>()?;
     let people = m.people.into_iter().map(|p| check.person(p)).collect::<Result<_, _>>()?;
@@ -128,12 +141,16 @@ impl Checks<'_> {
     }
 
     fn level(&self, message: &'static str, name: &str) -> Result<usize, PeerMessageError> {
-        self.building.level_named(name).ok_or_else(|| Self::error(message, format!("level `{name}` is not one of the building's")))
+        self.building
+            .level_named(name)
+            .ok_or_else(|| Self::error(message, format!("level `{name}` is not one of the building's")))
     }
 
     fn region(&self, message: &'static str, field: &str, id: u32) -> Result<RegionId, PeerMessageError> {
         let n = self.building.regions().len();
-        (id < n as u32).then_some(RegionId(id)).ok_or_else(|| Self::error(message, format!("{field} {id}: the building has {n} regions")))
+        (id < n as u32)
+            .then_some(RegionId(id))
+            .ok_or_else(|| Self::error(message, format!("{field} {id}: the building has {n} regions")))
     }
 
     fn number(&self, message: &'static str, field: &str, v: f64) -> Result<f64, PeerMessageError> {
@@ -150,7 +167,8 @@ impl Checks<'_> {
         let heading = h.heading.map(|v| self.number(M, "heading", v)).transpose()?;
         let position = Point2::new(self.number(M, "x", h.x)?, self.number(M, "y", h.y)?);
         let source = if h.laser { RangeSource::Laser } else { RangeSource::Depth };
-        let fix = Fix { stamp: self.number(M, "fix_stamp_s", h.fix_stamp_s)?, position, heading, moving: h.moving, source };
+        let fix =
+            Fix { stamp: self.number(M, "fix_stamp_s", h.fix_stamp_s)?, position, heading, moving: h.moving, source };
         let last_region = h.last_region_id.map(|r| self.region(M, "last_region_id", r)).transpose()?;
         let last_interaction =
             last_region.map(|_| self.number(M, "last_interaction_s", h.last_interaction_s)).transpose()?;
@@ -171,7 +189,12 @@ impl Checks<'_> {
         let shares = p
             .shares
             .iter()
-            .map(|s| Ok((self.region(M, "shares.region_id", s.region_id)?, self.number(M, "shares.probability", s.probability)?)))
+            .map(|s| {
+                Ok((
+                    self.region(M, "shares.region_id", s.region_id)?,
+                    self.number(M, "shares.probability", s.probability)?,
+                ))
+            })
             .collect::<Result<_, _>>()?;
         let level = self.level(M, &p.level)?;
         let position = Point2::new(self.number(M, "x", p.x)?, self.number(M, "y", p.y)?);
@@ -187,7 +210,15 @@ impl Checks<'_> {
                     path_m.push(self.number(M, "forecast.goals.path_m", g.path_m)?);
                 }
                 let dwell_s = self.number(M, "forecast.dwell_s", f.dwell_s)?;
-                Some(ArrivalForecast { position, level, goals, path_m, followable: f.followable, walking: f.walking, dwell_s })
+                Some(ArrivalForecast {
+                    position,
+                    level,
+                    goals,
+                    path_m,
+                    followable: f.followable,
+                    walking: f.walking,
+                    dwell_s,
+                })
             }
         };
         Ok(PeerPerson { person_id: self.id(M, "person_id", p.person_id)?, level, position, shares, forecast })

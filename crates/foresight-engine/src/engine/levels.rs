@@ -55,7 +55,7 @@ impl Engine {
         match self.tracker.get(person) {
             Some(track) if track.state.level == level => None,
             Some(track) => {
-                let claim = claim_of(&self.building, Some(track));
+                let claim = claim_of(&self.building, Some(track), stamp);
                 if track.fix.is_none_or(|f| f.stamp <= stamp) {
                     self.tracker.restart_motion(person);
                 }
@@ -75,7 +75,8 @@ impl Engine {
         self.claim(arrival.claim);
         if arrival.new {
             if let Some(from) = self.came_by_portal(&arrival.person, level) {
-                self.claim(claim_of(&self.building, self.tracker.get(&from)));
+                let stamp = self.tracker.get(&arrival.person).and_then(|t| t.fix).map(|f| f.stamp);
+                self.claim(stamp.and_then(|s| claim_of(&self.building, self.tracker.get(&from), s)));
                 self.tracker.hand_over(&from, &arrival.person);
                 self.handed_over.push((from, arrival.person.clone()));
             }

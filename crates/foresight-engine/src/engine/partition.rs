@@ -50,7 +50,7 @@ pub struct PersonHandoff {
 }
 
 /// A person handed off by another predictor and now seen on a level of this one: the
-/// id they had there, the level, and the stamp of the fix that was handed off.
+/// id they had there, the level, and the stamp of the fix that took them over here.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Claim {
     pub person_id: String,
@@ -139,7 +139,8 @@ impl Engine {
     }
 
     /// Another predictor took over a person this engine handed off: their track is
-    /// dropped, unless it is on another level or has a newer fix than the one handed off.
+    /// dropped, unless it is on another level or has a fix newer than the one that took
+    /// them over there.
     /// Returns whether it was dropped.
     pub fn release(&mut self, claim: &Claim) -> bool {
         let Some(track) = self.tracker.get(&claim.person_id) else { return false };
@@ -213,12 +214,12 @@ impl Engine {
     }
 }
 
-/// The claim of a person taken over from `track`, when its fix is on another predictor's
-/// level (a hand-off).
-pub(super) fn claim_of(building: &Building, track: Option<&Track<PersonState>>) -> Option<Claim> {
+/// The claim of a person taken over from `track` by a fix stamped `stamp`, when the
+/// track's fix is on another predictor's level (a hand-off).
+pub(super) fn claim_of(building: &Building, track: Option<&Track<PersonState>>, stamp: Stamp) -> Option<Claim> {
     // A track without a fix (an interaction alone) is on no level yet.
-    let t = track.filter(|t| !building.owns(t.state.level))?;
-    Some(Claim { person_id: t.person_id.clone(), level: t.state.level, stamp: t.fix?.stamp })
+    let t = track.filter(|t| t.fix.is_some() && !building.owns(t.state.level))?;
+    Some(Claim { person_id: t.person_id.clone(), level: t.state.level, stamp })
 }
 
 /// Whether `p` on `level` is within `radius_m` of a stop of a portal that also stops on a

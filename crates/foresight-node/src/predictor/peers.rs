@@ -100,7 +100,11 @@ pub(super) async fn declare(
 /// Asks the other partitions' predictors for the tables of every level this building
 /// lacks, until all have come (logging which it waits for every few seconds). Tables that
 /// do not fit the building (another building file) stop the start with the reason.
-pub(super) async fn complete_tables(session: &zenoh::Session, keys: &Keys, building: &mut Building) -> Result<(), NodeError> {
+pub(super) async fn complete_tables(
+    session: &zenoh::Session,
+    keys: &Keys,
+    building: &mut Building,
+) -> Result<(), NodeError> {
     const ASK_EVERY: Duration = Duration::from_millis(500);
     const LOG_EVERY: Duration = Duration::from_secs(5);
     let started = Instant::now();
@@ -114,11 +118,8 @@ pub(super) async fn complete_tables(session: &zenoh::Session, keys: &Keys, build
         for level in missing {
             let name = building.levels()[level].name.clone();
             let key = keys.partition_tables(&name);
-            let replies = session
-                .get(&key)
-                .timeout(ASK_EVERY)
-                .await
-                .map_err(zenoh_error(format!("asking for {key}")))?;
+            let replies =
+                session.get(&key).timeout(ASK_EVERY).await.map_err(zenoh_error(format!("asking for {key}")))?;
             while let Ok(reply) = replies.recv_async().await {
                 let Ok(sample) = reply.result() else { continue };
                 let message: proto::LevelTables = match codec::decode_bytes(&sample.payload().to_bytes()) {

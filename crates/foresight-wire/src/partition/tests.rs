@@ -11,14 +11,26 @@ fn building() -> Building {
     let scenario = Arc::new(foresight_testkit::room());
     let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
     let at = |level| PortalStop { level, position: Point2::new(6.0, 4.0) };
-    let lift = Portal { name: "lift".into(), kind: PortalKind::Lift, stops: vec![at(0), at(1)], board_cost_m: 10.0, per_level_cost_m: 5.0 };
+    let lift = Portal {
+        name: "lift".into(),
+        kind: PortalKind::Lift,
+        stops: vec![at(0), at(1)],
+        board_cost_m: 10.0,
+        per_level_cost_m: 5.0,
+    };
     let classes = scenario.objects.iter().map(|o| o.class.as_str());
     let model = InteractionModel::new(&foresight_testkit::every_pair_twice(), 1.0, classes).unwrap();
     Building::partition(vec![level("L1", 0.0), level("L2", 4.0)], vec![lift], &model, &[0]).unwrap()
 }
 
 fn round() -> PeerRound {
-    let fix = Fix { stamp: 1.0 / 3.0, position: Point2::new(5.9, 4.1), heading: Some(0.1), moving: true, source: RangeSource::Depth };
+    let fix = Fix {
+        stamp: 1.0 / 3.0,
+        position: Point2::new(5.9, 4.1),
+        heading: Some(0.1),
+        moving: true,
+        source: RangeSource::Depth,
+    };
     let forecast = ArrivalForecast {
         position: Point2::new(5.9, 4.1),
         level: 0,
@@ -77,9 +89,15 @@ fn a_peers_message_off_the_building_is_refused_naming_the_message_and_field() {
         edit(&mut m);
         peer_round_from_message(&b, m).unwrap_err().to_string()
     };
-    assert_eq!(refused(&|m| m.handoffs[0].level = "L7".into()), "PersonHandoff: level `L7` is not one of the building's");
+    assert_eq!(
+        refused(&|m| m.handoffs[0].level = "L7".into()),
+        "PersonHandoff: level `L7` is not one of the building's"
+    );
     assert_eq!(refused(&|m| m.handoffs[0].x = f64::NAN), "PersonHandoff: x is not a finite number");
-    assert_eq!(refused(&|m| m.handoffs[0].person_id = "a/b".into()), "PersonHandoff: person_id is not an id (one key chunk)");
+    assert_eq!(
+        refused(&|m| m.handoffs[0].person_id = "a/b".into()),
+        "PersonHandoff: person_id is not an id (one key chunk)"
+    );
     assert_eq!(refused(&|m| m.claims[0].level = String::new()), "PersonClaim: level `` is not one of the building's");
     assert_eq!(
         refused(&|m| m.people[0].shares[0].region_id = 8),

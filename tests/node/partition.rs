@@ -1,0 +1,284 @@
+//! The Open-RMF hotel (`../shared/maps/rmf_hotel`: L1, L2, L3 and two lifts; skipped with a
+//! message where it is absent) served by one predictor (`levels = "all"`, site `one`) and
+//! by two (`levels = ["L1"]` and `["L2", "L3"]`, site `two`), every one a client of one
+//! router: the same inputs, put to both sites, give the same beliefs bit for bit, and the
+//! same placements (Eq. 9: placements made from beliefs and positions only; the latency
+//! objective's forecasts depend on each round's time, which differs between processes,
+//! and are compared in the engine's tests). A person who rides a lift is handed over
+//! between the two predictors by id and, under a new id, by the lift's exit.
+
+use super::harness::*;
+use crate::util::shared_building;
+use foresight::core::building::Building;
+use foresight::core::geometry::Pose;
+use foresight::node::{now, Config, Keys, Mode, NodeStats, StatsHandle, ZenohSettings};
+use foresight::proto;
+use foresight::wire::stamp_to_proto;
+use nalgebra::Point2;
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+type Sub = zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// The configuration of a predictor of the hotel on `site` serving `levels`.
+fn hotel_config(dir: &Path, site: &str, levels: &str) -> Config {
+    let text = format!(
+        "site = \"{site}\"\n[scenario]\ndir = \"{}\"\nlevels = {levels}\n[placement]\nobjective = \"eq9\"\n\
+         [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 60.0\nstats_interval_s = 1.0\n",
+        dir.display()
+    );
+    Config::from_toml(&text, &dir.join("foresight.toml")).unwrap()
+}
+
+/// Starts a predictor of `config` on `building`, a client of the router at `ep`.
+async fn start_on(config: &Config, building: Arc<Building>, ep: &str) -> Running {
+    let mut settings = config.node_settings(building).unwrap();
+    settings.zenoh = ZenohSettings::loopback(Mode::Client, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();
+    start_predictor_within(settings, 120.0).await
+}
+
+/// The partitions' predictors, started side by side: each waits at start-up for the
+/// other's tables.
+async fn two_partitions(dir: &Path, ep: &str) -> (Running, Running) {
+    let (a, b) = (hotel_config(dir, "two", "[\"L1\"]"), hotel_config(dir, "two", "[\"L2\", \"L3\"]"));
+    let (pa, pb) = (Arc::new(a.load_site().unwrap()), Arc::new(b.load_site().unwrap()));
+    assert!(pa.is_partition() && pb.is_partition());
+    tokio::join!(start_on(&a, pa, ep), start_on(&b, pb, ep))
+}
+
+/// Cells along the shortest path from `from` to portal `portal`'s stop on `level`, about a
+/// metre apart, ending at the stop.
+fn walk_to_lift(b: &Building, level: usize, portal: usize, from: Point2<f64>) -> Vec<Point2<f64>> {
+    let s = &b.levels()[level].scenario;
+    let field = b.stop_field(portal, level).unwrap();
+    let start = s.start_cell(from).unwrap();
+    let path = field.path(&s.grid, s.free_index(), start).unwrap();
+    let every = (1.0 / s.grid.resolution()).round() as usize;
+    let mut points: Vec<Point2<f64>> = path.iter().step_by(every).map(|&c| s.grid.center(c)).collect();
+    points.push(s.grid.center(*path.last().unwrap()));
+    points
+}
+
+/// What the test puts and what it hears, on both sites.
+struct Sites {
+    client: zenoh::Session,
+    keys: [Keys; 2],
+    beliefs: [Sub; 2],
+    placements: [Sub; 2],
+    heard: [Vec<proto::GoalBelief>; 2],
+    latest: [BTreeMap<String, proto::Placement>; 2],
+}
+
+impl Sites {
+    async fn detection(&self, person: &str, stamp: f64, level: &str, at: Point2<f64>, yaw: f64) {
+        let mut d = detection(person, stamp, Pose::new(at.x, at.y, yaw));
+        d.level = level.into();
+        for k in &self.keys {
+            put(&self.client, k.detections("cam"), &d).await;
+        }
+    }
+
+    async fn interaction(&self, person: &str, stamp: f64, level: &str, object: &str) {
+        let mut i = interaction(person, stamp, object);
+        i.level = level.into();
+        for k in &self.keys {
+            put(&self.client, k.interactions("cam"), &i).await;
+        }
+    }
+
+    /// Waits for both sites' belief of `person` at `stamp`, asserts they are the same
+    /// (but for the publisher's epoch) and returns it.
+    async fn same_belief(&mut self, person: &str, stamp: f64) -> proto::GoalBelief {
+        let at = Some(stamp_to_proto(stamp));
+        let mut found: [Option<proto::GoalBelief>; 2] = [None, None];
+        within(30.0, &format!("both sites' belief of {person} at {stamp}"), async {
+            loop {
+                for i in 0..2 {
+                    self.heard[i].extend(drain::<proto::GoalBelief>(&self.beliefs[i]).into_iter().map(|(_, b)| b));
+                    found[i] = self.heard[i].iter().find(|b| b.person_id == person && b.stamp == at).cloned();
+                }
+                if found.iter().all(Option::is_some) {
+                    return;
+                }
+                tokio::time::sleep(Duration::from_millis(20)).await;
+            }
+        })
+        .await;
+        let [Some(mut one), Some(mut two)] = found else { unreachable!() };
+        (one.epoch, two.epoch) = (0, 0);
+        assert_eq!(one, two, "the belief of {person} at {stamp}");
+        one
+    }
+
+    /// Waits until both sites' newest placements of every robot are the same (but for
+    /// their stamps and epochs). The split site's follow the other partition's people a
+    /// round later, so they are compared once they have settled.
+    async fn same_placements(&mut self, robots: usize, what: &str) {
+        let strip = |p: &proto::Placement| proto::Placement { stamp: None, epoch: 0, ..p.clone() };
+        let mut last = (Vec::new(), Vec::new());
+        let settled = tokio::time::timeout(Duration::from_secs(30), async {
+            loop {
+                for i in 0..2 {
+                    for (_, p) in drain::<proto::Placement>(&self.placements[i]) {
+                        self.latest[i].insert(p.robot_id.clone(), p);
+                    }
+                }
+                let [one, two] = &self.latest;
+                last = (one.values().map(strip).collect(), two.values().map(strip).collect());
+                if last.0.len() == robots && last.0 == last.1 {
+                    return;
+                }
+                tokio::time::sleep(Duration::from_millis(50)).await;
+            }
+        })
+        .await;
+        assert!(settled.is_ok(), "placements {what}: one predictor {:?}, two {:?}", last.0, last.1);
+    }
+}
+
+/// Waits until `pred` holds of each predictor's counters.
+async fn all(nodes: &[&StatsHandle], what: &str, pred: impl Fn(&NodeStats) -> bool) {
+    within(60.0, what, async {
+        while !nodes.iter().all(|s| pred(&s.snapshot())) {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
+    let Some(dir) = shared_building("rmf_hotel") else { return };
+    let ep = endpoint(free_port());
+    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let started = Instant::now();
+    let whole = hotel_config(&dir, "one", "\"all\"");
+    let b = Arc::new(whole.load_site().unwrap());
+    let (one, (a, bb)) = tokio::join!(start_on(&whole, b.clone(), &ep), two_partitions(&dir, &ep));
+    eprintln!("three predictors of the hotel started in {:.1} s", started.elapsed().as_secs_f64());
+    let (l1, l2, l3) = (b.level_named("L1").unwrap(), b.level_named("L2").unwrap(), b.level_named("L3").unwrap());
+    let lift = (0..b.portals().len())
+        .find(|&p| [l1, l2].iter().all(|&l| b.portals()[p].stops.iter().any(|s| s.level == l)))
+        .expect("a lift between L1 and L2");
+
+    let client = session(Mode::Client, &ep).await;
+    let keys = [Keys::new("one").unwrap(), Keys::new("two").unwrap()];
+    let subscribe = |key: String| within(5.0, "subscribe", client.declare_subscriber(key));
+    let beliefs = [subscribe(keys[0].belief("*")).await.unwrap(), subscribe(keys[1].belief("*")).await.unwrap()];
+    let placements =
+        [subscribe(keys[0].placement("*")).await.unwrap(), subscribe(keys[1].placement("*")).await.unwrap()];
+    let mut tokens = Vec::new();
+    for k in &keys {
+        for r in ["r1", "r2", "r3"] {
+            tokens.push(within(5.0, "token", client.liveliness().declare_token(k.robot_alive(r))).await.unwrap());
+        }
+    }
+    // A robot on each level, at a region's goal; put until every predictor has heard all
+    // three (the routes from the client to each exist then), and the partitions each other.
+    let goal_of = |level: usize, i: usize| {
+        let s = &b.levels()[level].scenario;
+        s.grid.center(s.goal_cell(s.regions[i].id).unwrap())
+    };
+    let robots = [("r1", "L1", goal_of(l1, 1)), ("r2", "L2", goal_of(l2, 2)), ("r3", "L3", goal_of(l3, 3))];
+    let (s1, sa, sb) = (one.stats.clone(), a.stats.clone(), bb.stats.clone());
+    within(60.0, "every predictor hears the robots", async {
+        loop {
+            for k in &keys {
+                for (id, level, at) in robots {
+                    let state = proto::RobotState {
+                        stamp: Some(stamp_to_proto(now())),
+                        robot_id: id.into(),
+                        pose: Some(proto::Pose2D { x: at.x, y: at.y, theta: 0.0 }),
+                        available: true,
+                        level: level.into(),
+                    };
+                    put(&client, k.robot_state(id), &state).await;
+                }
+            }
+            let available = |s: &StatsHandle| s.snapshot().robots_available;
+            if (available(&s1), available(&sa), available(&sb)) == (3, 1, 2) {
+                return;
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    })
+    .await;
+    all(&[&sa, &sb], "each partition hears the other's rounds", |s| s.partition_rounds_received > 0).await;
+    let mut sites = Sites {
+        client,
+        keys,
+        beliefs,
+        placements,
+        heard: [Vec::new(), Vec::new()],
+        latest: [BTreeMap::new(), BTreeMap::new()],
+    };
+
+    // p uses an object on L1 and walks to the lift; L2's predictor is handed p.
+    let s1s = &b.levels()[l1].scenario;
+    let object = &s1s.objects[0];
+    let t0 = now();
+    sites.interaction("p", t0, "L1", &object.id).await;
+    let region = s1s.region_of_object(&object.id).unwrap();
+    let walk = walk_to_lift(&b, l1, lift, goal_of(l1, region.index()));
+    let steps: Vec<Point2<f64>> = walk.iter().rev().take(4).rev().copied().collect();
+    let mut t = t0;
+    for (i, at) in steps.iter().enumerate() {
+        t = now().max(t + 0.01);
+        let next = steps.get(i + 1).unwrap_or(at);
+        sites.detection("p", t, "L1", *at, (next.y - at.y).atan2(next.x - at.x)).await;
+        let belief = sites.same_belief("p", t).await;
+        assert_eq!((belief.level.as_str(), belief.last_region_id), ("L1", Some(region.0)));
+    }
+    all(&[&sb], "L2's predictor takes p's hand-off", |s| s.handoffs_taken > 0).await;
+    sites.same_placements(3, "with p by the lift on L1").await;
+
+    // p comes out of the lift on L2 by the same id and walks off: their last interaction
+    // came with the hand-off.
+    let l2_walk: Vec<Point2<f64>> = walk_to_lift(&b, l2, lift, goal_of(l2, 0)).into_iter().rev().take(5).collect();
+    let released_before = sa.snapshot().people_released;
+    for at in &l2_walk {
+        t = now().max(t + 0.01);
+        sites.detection("p", t, "L2", *at, 0.0).await;
+        let belief = sites.same_belief("p", t).await;
+        assert_eq!((belief.level.as_str(), belief.last_region_id), ("L2", Some(region.0)));
+    }
+    all(&[&sa], "L1's predictor releases p", |s| s.people_released > released_before).await;
+    sites.same_placements(3, "with p on L2").await;
+
+    // u uses an object on L2, walks to the lift, and comes out on L1 under a new id.
+    let s2s = &b.levels()[l2].scenario;
+    let object = &s2s.objects[s2s.objects.len() / 2];
+    let taken = sa.snapshot().handoffs_taken;
+    let t1 = now().max(t + 0.01);
+    sites.interaction("u2", t1, "L2", &object.id).await;
+    let region_u = b.global_region(l2, s2s.region_of_object(&object.id).unwrap());
+    let walk = walk_to_lift(&b, l2, lift, goal_of(l2, s2s.region_of_object(&object.id).unwrap().index()));
+    let mut t = t1;
+    for at in walk.iter().rev().take(3).rev() {
+        t = now().max(t + 0.01);
+        sites.detection("u2", t, "L2", *at, 0.0).await;
+        sites.same_belief("u2", t).await;
+    }
+    all(&[&sa], "L1's predictor takes u2's hand-off", |s| s.handoffs_taken > taken).await;
+    // Out of the lift on L1 after the ride's shortest time (stamped ahead of the clock,
+    // within the admission window: nothing waits for the ride).
+    let ride = b.shortest_ride_s(lift, l2, l1).unwrap();
+    let mut t = t + ride + 0.5;
+    let out: Vec<Point2<f64>> = walk_to_lift(&b, l1, lift, goal_of(l1, 0)).into_iter().rev().take(3).collect();
+    for at in &out {
+        sites.detection("u1", t, "L1", *at, 0.0).await;
+        let belief = sites.same_belief("u1", t).await;
+        assert_eq!((belief.level.as_str(), belief.last_region_id), ("L1", Some(region_u.0)), "u1 is u2");
+        t += 0.5;
+    }
+    all(&[&s1, &sa], "u2 handed over to u1", |s| s.tracker.handed_over > 0).await;
+    sites.same_placements(3, "with u on L1").await;
+
+    for node in [one, a, bb] {
+        node.stop().await;
+    }
+    router.close().await.unwrap();
+}
