@@ -50,6 +50,9 @@ pub enum Part {
     /// to the first building-wide belief, the memory the building adds, a belief across
     /// levels against one on a level.
     Levels,
+    /// Not part of "all": two predictors of two floors behind a router, the cost of
+    /// handing a person from one to the other.
+    Handover,
 }
 
 /// Resident set size of this process, from `/proc/self/status` (`VmRSS`).
@@ -149,6 +152,8 @@ struct Sizes {
     placement_people: usize,
     placement_budget: Duration,
     latency_rounds: usize,
+    /// People handed over in part 9.
+    handovers: usize,
     /// Part 7: measured detections per mode and repetition, the warm-up, the repetitions.
     view_rounds: usize,
     view_warmup: usize,
@@ -178,6 +183,7 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_people: 5,
             placement_budget: Duration::from_millis(50),
             latency_rounds: 100,
+            handovers: 20,
             view_rounds: 100,
             view_warmup: 30,
             view_repetitions: 1,
@@ -205,6 +211,7 @@ fn sizes(quick: bool, side: f64) -> Sizes {
             placement_people: 100,
             placement_budget: Duration::from_secs(3),
             latency_rounds: 2000,
+            handovers: 200,
             view_rounds: 1000,
             view_warmup: 500,
             view_repetitions: 2,
@@ -224,7 +231,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let machine = machine();
     eprintln!("machine: {machine}");
     let want = |p: Part| {
-        (args.part.is_empty() && !matches!(p, Part::Pages | Part::Storage | Part::Levels)) || args.part.contains(&p)
+        (args.part.is_empty() && !matches!(p, Part::Pages | Part::Storage | Part::Levels | Part::Handover))
+            || args.part.contains(&p)
     };
     let demo = Demo::default();
     let mut doc = json!({ "machine": machine, "quick": args.quick });
@@ -316,8 +324,8 @@ fn core_parts(
     Ok(belief_rows.iter().all(|r| r.lengths_agree))
 }
 
-/// Parts 3, 4, 5 and 7, the node over Zenoh: latency (with and without the live view),
-/// ingest, and a building's scale.
+/// Parts 3, 4, 5, 7 and 9, the node over Zenoh: latency (with and without the live view),
+/// ingest, a building's scale, and a hand-over between two predictors.
 fn service_parts(
     sz: &Sizes,
     want: &dyn Fn(Part) -> bool,
@@ -406,10 +414,22 @@ fn service_parts(
         None
     };
 
+    let handover = if want(Part::Handover) {
+        let r = rt.block_on(service::bench_handover(demo.get()?, sz.handovers))?;
+        eprintln!(
+            "handover       two predictors (G; F1) behind a router: detection on the new level → its first belief p50 {:.0} µs p99 {:.0} µs max {:.0} µs; the next detection there p50 {:.0} µs p99 {:.0} µs; hand-off taken {:.0} µs p50 {:.0} µs p99 after the detection by the lift; {} hand-overs, lost {}",
+            r.handover_p50_us, r.handover_p99_us, r.handover_max_us, r.same_level_p50_us, r.same_level_p99_us, r.exchange_p50_us, r.exchange_p99_us, r.handovers, r.lost
+        );
+        Some(r)
+    } else {
+        None
+    };
+
     doc["zenoh_latency"] = json!(zenoh_latency);
     doc["view_latency"] = json!(view);
     doc["ingest"] = json!(ingest);
     doc["scale"] = json!(scale);
+    doc["handover"] = json!(handover);
     Ok(())
 }
 

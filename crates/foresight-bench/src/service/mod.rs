@@ -11,15 +11,18 @@
 //! - `scale`: part 5, the building-scale load (a child process) and the node's CPU share.
 //! - `view`: part 7, part 3's detection → belief latency with the Foxglove live view off,
 //!   on with a viewer that reads everything, and on with one that never reads.
+//! - `handover`: part 9, a person handed from one predictor of a building to another.
 //!
 //! This module holds what they share: the loopback sessions, the probe/echo rig, the
 //! synthetic detections and the clock.
 
+mod handover;
 mod ingest;
 mod latency;
 mod scale;
 mod view;
 
+pub use handover::{bench_handover, HandoverReport};
 pub(crate) use ingest::count_into;
 pub use ingest::{bench_ingest, IngestReport, PacedPoint, INGEST_RATES};
 pub use latency::{bench_latency, LatencyReport};

@@ -188,6 +188,7 @@ impl Predictor {
         }
         self.engine.set_peer_people(&peer, people, now);
         self.stats.update(|s| s.partition_rounds_received += 1);
+        self.sync_stats();
     }
 
     /// Tells the other partitions what this round gave them (the active predictor only).
