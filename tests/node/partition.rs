@@ -95,9 +95,9 @@ impl Sites {
         let mut found: [Option<proto::GoalBelief>; 2] = [None, None];
         within(30.0, &format!("both sites' belief of {person} at {stamp}"), async {
             loop {
-                for i in 0..2 {
-                    self.heard[i].extend(drain::<proto::GoalBelief>(&self.beliefs[i]).into_iter().map(|(_, b)| b));
-                    found[i] = self.heard[i].iter().find(|b| b.person_id == person && b.stamp == at).cloned();
+                for ((heard, sub), found) in self.heard.iter_mut().zip(&self.beliefs).zip(found.iter_mut()) {
+                    heard.extend(drain::<proto::GoalBelief>(sub).into_iter().map(|(_, b)| b));
+                    *found = heard.iter().find(|b| b.person_id == person && b.stamp == at).cloned();
                 }
                 if found.iter().all(Option::is_some) {
                     return;
@@ -278,6 +278,69 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
     sites.same_placements(3, "with u on L1").await;
 
     for node in [one, a, bb] {
+        node.stop().await;
+    }
+    router.close().await.unwrap();
+}
+
+/// A predictor of `config/demo_two_floors` on `levels`, with `[failover]`, a client of the
+/// router at `ep`.
+async fn two_floors_with_failover(levels: &str, ep: &str) -> Running {
+    let dir = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let text = format!(
+        "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = {levels}\n\
+         [node]\nbelief_interval_s = 0.1\nstats_interval_s = 1.0\n\
+         [failover]\nenabled = true\nlease_s = 1.0\nsettle_s = 0.5\n",
+        dir.display()
+    );
+    let config = Config::from_toml(&text, &dir.join("foresight.toml")).unwrap();
+    start_on(&config, Arc::new(config.load_site().unwrap()), ep).await
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
+    let ep = endpoint(free_port());
+    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    // G's partition has an active/standby pair; F1's one predictor, whose election is its
+    // own: it leads F1 while one of G's leads G.
+    let (g1, g2, f1) = tokio::join!(
+        two_floors_with_failover("[\"G\"]", &ep),
+        two_floors_with_failover("[\"G\"]", &ep),
+        two_floors_with_failover("[\"F1\"]", &ep)
+    );
+    let leads = |r: &Running| r.stats.snapshot().leadership_claims > 0;
+    all(&[&f1.stats], "F1's predictor leads its partition", |s| s.leadership_claims > 0).await;
+    within(30.0, "one of G's predictors leads G's partition", async {
+        while !(leads(&g1) || leads(&g2)) {
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+    })
+    .await;
+    assert!(!(leads(&g1) && leads(&g2)), "one leader per partition");
+    all(&[&f1.stats], "F1's predictor hears G's rounds", |s| s.partition_rounds_received > 0).await;
+    let (active, standby) = if leads(&g1) { (g1, g2) } else { (g2, g1) };
+    all(&[&standby.stats], "G's standby hears F1's rounds", |s| s.partition_rounds_received > 0).await;
+
+    // G's leader stops: its standby takes over, and F1's predictor takes the new leader's
+    // rounds (a higher epoch) and hand-offs.
+    active.stop().await;
+    all(&[&standby.stats], "G's standby takes over", |s| s.leadership_claims > 0).await;
+    let client = session(Mode::Client, &ep).await;
+    let taken = f1.stats.snapshot().handoffs_taken;
+    let mut d = detection("p", now(), Pose::new(5.0, 5.0, 0.0));
+    d.level = "G".into();
+    within(30.0, "F1's predictor takes a hand-off from G's new leader", async {
+        while f1.stats.snapshot().handoffs_taken == taken {
+            d.stamp = Some(stamp_to_proto(now()));
+            put(&client, keys().detections("cam"), &d).await;
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    })
+    .await;
+    assert_eq!(f1.stats.snapshot().partition_rounds_superseded, 0, "the new leader's epoch is higher");
+    client.close().await.unwrap();
+    for node in [standby, f1] {
         node.stop().await;
     }
     router.close().await.unwrap();
