@@ -154,30 +154,7 @@ impl Building {
         if levels.is_empty() {
             return Err(BuildingError::NoLevels);
         }
-        let mut stops = Vec::new();
-        for (p, portal) in portals.iter().enumerate() {
-            if !(portal.board_cost_m.is_finite()
-                && portal.board_cost_m >= 0.0
-                && portal.per_level_cost_m.is_finite()
-                && portal.per_level_cost_m >= 0.0)
-            {
-                return Err(BuildingError::BadCost { portal: portal.name.clone() });
-            }
-            for stop in &portal.stops {
-                let level = levels
-                    .get(stop.level)
-                    .ok_or(BuildingError::NoSuchLevel { portal: portal.name.clone(), level: stop.level })?;
-                let s = &level.scenario;
-                let cell = s.start_cell(stop.position).ok_or_else(|| BuildingError::StopBlocked {
-                    portal: portal.name.clone(),
-                    level: level.name.clone(),
-                    x: stop.position.x,
-                    y: stop.position.y,
-                })?;
-                let field = owned[stop.level].then(|| DistanceField::compute(&s.grid, s.free_index(), cell));
-                stops.push(Stop { portal: p, level: stop.level, cell, field });
-            }
-        }
+        let stops = stops_of(&levels, &portals, &owned)?;
         // Levels in the order of their elevations: a ride's length in levels.
         let mut order: Vec<usize> = (0..levels.len()).collect();
         order.sort_by(|&a, &b| levels[a].elevation.total_cmp(&levels[b].elevation));
@@ -579,6 +556,36 @@ impl Building {
     ) -> Belief {
         Belief::from_parts_centred(params, priors.prior(last), &observations, &self.centre_headings(params, pose))
     }
+}
+
+/// Every portal's stops, checked (costs, levels, a free cell near each), each with its
+/// distance field on the levels `owned` holds.
+fn stops_of(levels: &[BuildingLevel], portals: &[Portal], owned: &[bool]) -> Result<Vec<Stop>, BuildingError> {
+    let mut stops = Vec::new();
+    for (p, portal) in portals.iter().enumerate() {
+        if !(portal.board_cost_m.is_finite()
+            && portal.board_cost_m >= 0.0
+            && portal.per_level_cost_m.is_finite()
+            && portal.per_level_cost_m >= 0.0)
+        {
+            return Err(BuildingError::BadCost { portal: portal.name.clone() });
+        }
+        for stop in &portal.stops {
+            let level = levels
+                .get(stop.level)
+                .ok_or(BuildingError::NoSuchLevel { portal: portal.name.clone(), level: stop.level })?;
+            let s = &level.scenario;
+            let cell = s.start_cell(stop.position).ok_or_else(|| BuildingError::StopBlocked {
+                portal: portal.name.clone(),
+                level: level.name.clone(),
+                x: stop.position.x,
+                y: stop.position.y,
+            })?;
+            let field = owned[stop.level].then(|| DistanceField::compute(&s.grid, s.free_index(), cell));
+            stops.push(Stop { portal: p, level: stop.level, cell, field });
+        }
+    }
+    Ok(stops)
 }
 
 #[cfg(test)]
