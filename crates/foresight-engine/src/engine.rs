@@ -11,7 +11,9 @@
 //! on other levels come to it by a portal and exclude no place near them). With the latency
 //! objective the whole building is one problem: a robot serves its own level, and one that
 //! may ride lifts ([`EngineSettings::lift_robots`]) is sent to another when that serves best
-//! (`placing`).
+//! (`placing`). On a building split over several predictors ([`Building::partition`]) the
+//! engine serves its own levels and exchanges hand-offs, claims and people with the others
+//! (`partition`, [`Round::peers`]).
 
 use crate::latency::PlacementObjective;
 use crate::learning::{Learned, LearningCounters, PriorInUse, SiteLearning};

@@ -52,7 +52,8 @@ pub fn placement_goals<'a>(building: &Building, tracker: &'a Tracker<PersonState
         .collect()
 }
 
-/// Coordinated placement (Eq. 9) of every available live robot, level by level.
+/// Coordinated placement (Eq. 9) of every available live robot, level by level, for
+/// `people` (the engine's own and, on a partitioned building, the other predictors').
 pub(crate) fn place<'a>(
     building: &Building,
     people: Vec<PlacementGoal<'a>>,
@@ -104,8 +105,9 @@ pub(crate) fn place<'a>(
 }
 
 /// Placement by the latency objective (docs/method.md §5b) of every available live robot,
-/// building-wide: everyone's next arrival ([`LatencyObjective`]'s forecasts) over every
-/// level's regions, each robot driving on its level, and one that may ride lifts
+/// building-wide: the next arrivals `forecasts` gives ([`LatencyObjective`]'s forecasts of
+/// the engine's people, and on a partitioned building the other predictors' people's, each
+/// with the arrivals on this predictor's levels) over every level's regions, each robot driving on its level, and one that may ride lifts
 /// (`lift_robots`) through them to the others ([`BuildingDrives`]), so it is sent to
 /// another level when that serves best; a level with people keeps one robot (module docs).
 /// On a one-level site, the scenario's own placement.

@@ -2,13 +2,12 @@
 //! middle): one track per person across levels, beliefs over both levels' regions, robots
 //! placed on their own level, and robots that may ride the lift sent to the other.
 
-use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
+use foresight_core::building::{Building, PortalKind};
 use foresight_core::geometry::Pose;
-use foresight_core::model::InteractionModel;
 use foresight_core::regions::RegionId;
 use foresight_core::tracking::{Detection, InteractionObs, InteractionTarget, Observation, Outcome, RobotObs, Stamp};
 use foresight_engine::{Engine, EngineSettings};
-use foresight_testkit::{every_pair_twice, room};
+use foresight_testkit::room_building;
 use nalgebra::Point2;
 use std::sync::Arc;
 
@@ -18,19 +17,9 @@ const BOARD_M: f64 = 10.0;
 const PER_LEVEL_M: f64 = 5.0;
 
 fn building() -> Arc<Building> {
-    let scenario = Arc::new(room());
-    let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
-    let at = |level| PortalStop { level, position: Point2::new(LIFT.0, LIFT.1) };
-    let lift = Portal {
-        name: "lift".into(),
-        kind: PortalKind::Lift,
-        stops: vec![at(0), at(1)],
-        board_cost_m: BOARD_M,
-        per_level_cost_m: PER_LEVEL_M,
-    };
-    let classes = scenario.objects.iter().map(|o| o.class.as_str());
-    let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).unwrap();
-    Arc::new(Building::new(vec![level("L1", 0.0), level("L2", 4.0)], vec![lift], &model).unwrap())
+    let (levels, portals, model) =
+        room_building(&[("L1", 0.0), ("L2", 4.0)], Point2::new(LIFT.0, LIFT.1), (BOARD_M, PER_LEVEL_M));
+    Arc::new(Building::new(levels, portals, &model).unwrap())
 }
 
 /// A detection of `person` at (x, y), facing `heading`, by a camera at the origin facing +x.
@@ -259,17 +248,10 @@ fn the_robot_upstairs_for_an_arrival_downstairs(
     lift_robots: foresight_engine::LiftRobots,
 ) -> (Placed, Arc<Building>) {
     use foresight_engine::PlacementObjective;
-    let mut b = Arc::into_inner(building()).unwrap();
-    if kind != PortalKind::Lift {
-        let scenario = b.levels()[0].scenario.clone();
-        let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
-        let mut portal = b.portals()[0].clone();
-        portal.kind = kind;
-        let classes = scenario.objects.iter().map(|o| o.class.as_str());
-        let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).unwrap();
-        b = Building::new(vec![level("L1", 0.0), level("L2", 4.0)], vec![portal], &model).unwrap();
-    }
-    let b = Arc::new(b);
+    let (levels, mut portals, model) =
+        room_building(&[("L1", 0.0), ("L2", 4.0)], Point2::new(LIFT.0, LIFT.1), (BOARD_M, PER_LEVEL_M));
+    portals[0].kind = kind;
+    let b = Arc::new(Building::new(levels, portals, &model).unwrap());
     let settings =
         EngineSettings { objective: PlacementObjective::site_default(), lift_robots, ..EngineSettings::default() };
     let mut engine = Engine::on_building(b.clone(), settings);

@@ -7,12 +7,12 @@
 mod common;
 
 use common::{seen, used};
-use foresight_core::building::{Building, BuildingLevel, Portal, PortalKind, PortalStop};
+use foresight_core::building::{Building, BuildingLevel, Portal};
 use foresight_core::geometry::Pose;
 use foresight_core::model::InteractionModel;
 use foresight_core::tracking::{Observation, RobotObs, Stamp};
 use foresight_engine::{Engine, EngineSettings, LatencyObjective, PeerRound, PlacementObjective, Round};
-use foresight_testkit::{every_pair_twice, room};
+use foresight_testkit::room_building;
 use nalgebra::Point2;
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -20,19 +20,7 @@ use std::sync::Arc;
 const LIFT: Point2<f64> = Point2::new(6.0, 4.0);
 
 fn parts() -> (Vec<BuildingLevel>, Vec<Portal>, InteractionModel) {
-    let scenario = Arc::new(room());
-    let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
-    let at = |level| PortalStop { level, position: LIFT };
-    let lift = Portal {
-        name: "lift".into(),
-        kind: PortalKind::Lift,
-        stops: vec![at(0), at(1), at(2)],
-        board_cost_m: 10.0,
-        per_level_cost_m: 5.0,
-    };
-    let classes = scenario.objects.iter().map(|o| o.class.as_str());
-    let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).unwrap();
-    (vec![level("L1", 0.0), level("L2", 4.0), level("L3", 8.0)], vec![lift], model)
+    room_building(&[("L1", 0.0), ("L2", 4.0), ("L3", 8.0)], LIFT, (10.0, 5.0))
 }
 
 fn whole() -> Arc<Building> {

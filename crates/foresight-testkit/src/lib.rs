@@ -16,7 +16,7 @@
 
 mod room;
 
-pub use room::{every_pair_twice, room, room_objects, room_with, write_room};
+pub use room::{every_pair_twice, room, room_building, room_objects, room_with, write_room};
 use std::fs::File;
 use std::net::TcpListener;
 use std::path::{Path, PathBuf};

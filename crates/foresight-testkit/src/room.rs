@@ -6,6 +6,7 @@
 //! directory ([`write_room`]), so the node's, the recorder's and the walks' tests stand in
 //! the same room.
 
+use foresight_core::building::{BuildingLevel, Portal, PortalKind, PortalStop};
 use foresight_core::geometry::Footprint;
 use foresight_core::grid::OccupancyGrid;
 use foresight_core::model::{InteractionModel, TransitionCounts};
@@ -13,6 +14,7 @@ use foresight_core::objects::SemanticObject;
 use foresight_core::scenario::{Scenario, Settings};
 use nalgebra::Point2;
 use std::path::Path;
+use std::sync::Arc;
 
 /// Cells across and up.
 const CELLS: (usize, usize) = (120, 80);
@@ -127,4 +129,31 @@ mod tests {
         assert_eq!(csv.lines().count(), 1 + 12, "header and the 12 ordered pairs");
         std::fs::remove_dir_all(&dir).unwrap();
     }
+}
+
+/// A building of the room on each of `levels` (name, elevation), a lift at `lift` on every
+/// level (a ride costing `costs_m`: boarding, and per level travelled, metres of walking),
+/// and the room's model of [`every_pair_twice`] over its classes: the parts
+/// `Building::new` and `Building::partition` take. The room is shared by every level.
+pub fn room_building(
+    levels: &[(&str, f64)],
+    lift: Point2<f64>,
+    costs_m: (f64, f64),
+) -> (Vec<BuildingLevel>, Vec<Portal>, InteractionModel) {
+    let scenario = Arc::new(room());
+    let stops = (0..levels.len()).map(|level| PortalStop { level, position: lift }).collect();
+    let lift = Portal {
+        name: "lift".into(),
+        kind: PortalKind::Lift,
+        stops,
+        board_cost_m: costs_m.0,
+        per_level_cost_m: costs_m.1,
+    };
+    let classes = scenario.objects.iter().map(|o| o.class.as_str());
+    let model = InteractionModel::new(&every_pair_twice(), 1.0, classes).expect("the room's classes");
+    let levels = levels
+        .iter()
+        .map(|&(name, elevation)| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() })
+        .collect();
+    (levels, vec![lift], model)
 }

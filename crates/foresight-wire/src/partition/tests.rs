@@ -2,25 +2,12 @@
 
 use super::*;
 use crate::{decode_bytes, encode};
-use foresight_core::building::{BuildingLevel, Portal, PortalKind, PortalStop};
-use foresight_core::model::InteractionModel;
-use std::sync::Arc;
 
 /// The tests' room twice, a lift between; L1 owned.
 fn building() -> Building {
-    let scenario = Arc::new(foresight_testkit::room());
-    let level = |name: &str, elevation| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() };
-    let at = |level| PortalStop { level, position: Point2::new(6.0, 4.0) };
-    let lift = Portal {
-        name: "lift".into(),
-        kind: PortalKind::Lift,
-        stops: vec![at(0), at(1)],
-        board_cost_m: 10.0,
-        per_level_cost_m: 5.0,
-    };
-    let classes = scenario.objects.iter().map(|o| o.class.as_str());
-    let model = InteractionModel::new(&foresight_testkit::every_pair_twice(), 1.0, classes).unwrap();
-    Building::partition(vec![level("L1", 0.0), level("L2", 4.0)], vec![lift], &model, &[0]).unwrap()
+    let (levels, portals, model) =
+        foresight_testkit::room_building(&[("L1", 0.0), ("L2", 4.0)], Point2::new(6.0, 4.0), (10.0, 5.0));
+    Building::partition(levels, portals, &model, &[0]).unwrap()
 }
 
 fn round() -> PeerRound {
