@@ -107,30 +107,6 @@ pub fn write_room(dir: &Path) {
     std::fs::write(dir.join("interaction_model.csv"), model).unwrap();
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_room_and_its_directory_are_one_room() {
-        let s = room();
-        assert_eq!(s.regions.len(), 4, "one region per object");
-        let dir = std::env::temp_dir().join(format!("foresight-room-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        write_room(&dir);
-        let yaml = std::fs::read_to_string(dir.join("objects.yaml")).unwrap();
-        for o in room_objects() {
-            assert!(yaml.contains(&format!(
-                "id: {}\n    class: {}\n    x: {}\n    y: {}",
-                o.id, o.class, o.footprint.center.x, o.footprint.center.y
-            )));
-        }
-        let csv = std::fs::read_to_string(dir.join("interaction_model.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 1 + 12, "header and the 12 ordered pairs");
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-}
-
 /// A building of the room on each of `levels` (name, elevation), a lift at `lift` on every
 /// level (a ride costing `costs_m`: boarding, and per level travelled, metres of walking),
 /// and the room's model of [`every_pair_twice`] over its classes: the parts
@@ -156,4 +132,28 @@ pub fn room_building(
         .map(|&(name, elevation)| BuildingLevel { name: name.into(), elevation, scenario: scenario.clone() })
         .collect();
     (levels, vec![lift], model)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_room_and_its_directory_are_one_room() {
+        let s = room();
+        assert_eq!(s.regions.len(), 4, "one region per object");
+        let dir = std::env::temp_dir().join(format!("foresight-room-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        write_room(&dir);
+        let yaml = std::fs::read_to_string(dir.join("objects.yaml")).unwrap();
+        for o in room_objects() {
+            assert!(yaml.contains(&format!(
+                "id: {}\n    class: {}\n    x: {}\n    y: {}",
+                o.id, o.class, o.footprint.center.x, o.footprint.center.y
+            )));
+        }
+        let csv = std::fs::read_to_string(dir.join("interaction_model.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 1 + 12, "header and the 12 ordered pairs");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
