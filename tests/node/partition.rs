@@ -22,30 +22,35 @@ use std::time::{Duration, Instant};
 
 type Sub = zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
 
-/// The configuration of a predictor of the hotel on `site` serving `levels`.
-fn hotel_config(dir: &Path, site: &str, levels: &str) -> Config {
+/// `[zenoh]` of a client of the router at `ep` (loopback, scouting off).
+fn client_of(ep: &str) -> String {
+    format!("[zenoh]\nmode = \"client\"\nconnect = [\"{ep}\"]\nmulticast_scouting = false\n")
+}
+
+/// The configuration of a predictor of the hotel on `site` serving `levels`, a client of
+/// the router at `ep`.
+fn hotel_config(dir: &Path, site: &str, levels: &str, ep: &str) -> Config {
     let text = format!(
         "site = \"{site}\"\n[scenario]\ndir = \"{}\"\nlevels = {levels}\n[placement]\nobjective = \"eq9\"\n\
-         [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 60.0\nstats_interval_s = 1.0\n",
-        dir.display()
+         [node]\nbelief_interval_s = 0.1\nperson_ttl_s = 60.0\nstats_interval_s = 1.0\n{}",
+        dir.display(),
+        client_of(ep)
     );
     Config::from_toml(&text, &dir.join("foresight.toml")).unwrap()
 }
 
-/// Starts a predictor of `config` on `building`, a client of the router at `ep`.
-async fn start_on(config: &Config, building: Arc<Building>, ep: &str) -> Running {
-    let mut settings = config.node_settings(building).unwrap();
-    settings.zenoh = ZenohSettings::loopback(Mode::Client, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();
-    start_predictor_within(settings, 120.0).await
+/// Starts a predictor of `config` on `building`.
+async fn start_on(config: &Config, building: Arc<Building>) -> Running {
+    start_predictor_within(config.node_settings(building).unwrap(), 120.0).await
 }
 
 /// The partitions' predictors, started side by side: each waits at start-up for the
 /// other's tables.
 async fn two_partitions(dir: &Path, ep: &str) -> (Running, Running) {
-    let (a, b) = (hotel_config(dir, "two", "[\"L1\"]"), hotel_config(dir, "two", "[\"L2\", \"L3\"]"));
+    let (a, b) = (hotel_config(dir, "two", "[\"L1\"]", ep), hotel_config(dir, "two", "[\"L2\", \"L3\"]", ep));
     let (pa, pb) = (Arc::new(a.load_site().unwrap()), Arc::new(b.load_site().unwrap()));
     assert!(pa.is_partition() && pb.is_partition());
-    tokio::join!(start_on(&a, pa, ep), start_on(&b, pb, ep))
+    tokio::join!(start_on(&a, pa), start_on(&b, pb))
 }
 
 /// Cells along the shortest path from `from` to portal `portal`'s stop on `level`, about a
@@ -155,9 +160,9 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
     let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
     let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
     let started = Instant::now();
-    let whole = hotel_config(&dir, "one", "\"all\"");
+    let whole = hotel_config(&dir, "one", "\"all\"", &ep);
     let b = Arc::new(whole.load_site().unwrap());
-    let (one, (a, bb)) = tokio::join!(start_on(&whole, b.clone(), &ep), two_partitions(&dir, &ep));
+    let (one, (a, bb)) = tokio::join!(start_on(&whole, b.clone()), two_partitions(&dir, &ep));
     eprintln!("three predictors of the hotel started in {:.1} s", started.elapsed().as_secs_f64());
     let (l1, l2, l3) = (b.level_named("L1").unwrap(), b.level_named("L2").unwrap(), b.level_named("L3").unwrap());
     let lift = (0..b.portals().len())
@@ -290,11 +295,12 @@ async fn two_floors_with_failover(levels: &str, ep: &str) -> Running {
     let text = format!(
         "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = {levels}\n\
          [node]\nbelief_interval_s = 0.1\nstats_interval_s = 1.0\n\
-         [failover]\nenabled = true\nlease_s = 1.0\nsettle_s = 0.5\n",
-        dir.display()
+         [failover]\nenabled = true\nlease_s = 1.0\nsettle_s = 0.5\n{}",
+        dir.display(),
+        client_of(ep)
     );
     let config = Config::from_toml(&text, &dir.join("foresight.toml")).unwrap();
-    start_on(&config, Arc::new(config.load_site().unwrap()), ep).await
+    start_on(&config, Arc::new(config.load_site().unwrap())).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -341,6 +347,36 @@ async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
     assert_eq!(f1.stats.snapshot().partition_rounds_superseded, 0, "the new leader's epoch is higher");
     client.close().await.unwrap();
     for node in [standby, f1] {
+        node.stop().await;
+    }
+    router.close().await.unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
+    let ep = endpoint(free_port());
+    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let (g, f1) = tokio::join!(two_floors_with_failover("[\"G\"]", &ep), two_floors_with_failover("[\"F1\"]", &ep));
+    all(&[&g.stats], "G's predictor hears F1's rounds", |s| s.partition_rounds_received > 0).await;
+    let client = session(Mode::Client, &ep).await;
+    let key = keys().partition_rounds("F1");
+    // Not a PartitionRound; a partition that is no level of the building; a hand-off on a
+    // level it lacks.
+    within(5.0, "put", client.put(&key, vec![0xffu8, 0xff, 0xff])).await.unwrap();
+    let round =
+        |partition: &str| proto::PartitionRound { partition: partition.into(), epoch: u64::MAX, ..Default::default() };
+    put(&client, key.clone(), &round("X9")).await;
+    let mut off = round("F1");
+    off.handoffs.push(proto::PersonHandoff { person_id: "p".into(), level: "L9".into(), ..Default::default() });
+    put(&client, key.clone(), &off).await;
+    all(&[&g.stats], "three rounds refused", |s| s.partition_rounds_invalid >= 3).await;
+    // F1's own rounds still come and are taken.
+    let before = g.stats.snapshot().partition_rounds_received;
+    all(&[&g.stats], "F1's rounds go on", |s| s.partition_rounds_received > before + 3).await;
+    assert_eq!(g.stats.snapshot().handoffs_taken, 0);
+    client.close().await.unwrap();
+    for node in [g, f1] {
         node.stop().await;
     }
     router.close().await.unwrap();

@@ -164,18 +164,26 @@ impl Predictor {
         if message.partition == partition.name {
             return; // its twin's (a standby and its active one share the name)
         }
-        if !partition.gates.entry(message.partition.clone()).or_default().admit(message.epoch) {
-            self.stats.update(|s| s.partition_rounds_superseded += 1);
-            return;
+        // A partition is named after its first level: another predictor's level, so that
+        // what is kept per partition is bounded by the building's levels.
+        let building = self.engine.building();
+        if building.level_named(&message.partition).is_none_or(|l| building.owns(l)) {
+            self.stats.update(|s| s.partition_rounds_invalid += 1);
+            return refused(format!("partition `{}` is not another predictor's level", message.partition));
         }
-        let peer = message.partition.clone();
-        let round = match peer_round_from_message(self.engine.building(), message) {
+        let (peer, epoch) = (message.partition.clone(), message.epoch);
+        // Checked whole before its epoch counts: a round that is refused supersedes nothing.
+        let round = match peer_round_from_message(building, message) {
             Ok(r) => r,
             Err(e) => {
                 self.stats.update(|s| s.partition_rounds_invalid += 1);
                 return refused(e.to_string());
             }
         };
+        if !partition.gates.entry(peer.clone()).or_default().admit(epoch) {
+            self.stats.update(|s| s.partition_rounds_superseded += 1);
+            return;
+        }
         let PeerRound { handoffs, claims, people } = round;
         for claim in &claims {
             if self.engine.release(claim) {
