@@ -300,7 +300,8 @@ async fn two_floors_with_failover(levels: &str, ep: &str) -> Running {
         client_of(ep)
     );
     let config = Config::from_toml(&text, &dir.join("foresight.toml")).unwrap();
-    start_on(&config, Arc::new(config.load_site().unwrap())).await
+    let site = Arc::new(config.load_site().unwrap());
+    start_on(&config, site).await
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -379,5 +380,123 @@ async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
     for node in [g, f1] {
         node.stop().await;
     }
+    router.close().await.unwrap();
+}
+
+/// A `foresight run` process; killed when dropped.
+struct Process(std::process::Child);
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Process {
+    /// `foresight run --config CONFIG`, logging at info.
+    fn run(config: &Path) -> Process {
+        Process(
+            std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
+                .args(["run", "--config", config.to_str().unwrap()])
+                .env("RUST_LOG", "info")
+                .stderr(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .unwrap(),
+        )
+    }
+
+    /// Stops it (SIGINT) and returns its standard error.
+    fn stop(mut self) -> String {
+        let pid = self.0.id().to_string();
+        assert!(std::process::Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
+        let _ = self.0.wait();
+        let mut err = String::new();
+        std::io::Read::read_to_string(self.0.stderr.as_mut().unwrap(), &mut err).unwrap();
+        err
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn two_foresight_run_processes_serve_the_two_floors_and_hand_a_person_over() {
+    let ep = endpoint(free_port());
+    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
+    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
+    let config = |levels: &str| {
+        let path = dir.path().join(format!("{}.toml", levels.trim_matches(|c: char| !c.is_alphanumeric())));
+        let text = format!(
+            "site = \"{SITE}\"\n[scenario]\ndir = \"{}\"\nlevels = {levels}\n[node]\nbelief_interval_s = 0.1\n{}",
+            building.display(),
+            client_of(&ep)
+        );
+        std::fs::write(&path, &text).unwrap();
+        (path, Config::from_toml(&text, &dir.path().join("x.toml")).unwrap())
+    };
+    let ((g_path, g_config), (f1_path, _)) = (config("[\"G\"]"), config("[\"F1\"]"));
+    let (g, f1) = (Process::run(&g_path), Process::run(&f1_path));
+    let site = g_config.load_site().unwrap();
+    let (gl, object) = (site.level_named("G").unwrap(), "office_1_desk_1");
+    let region = site.region_of_object(gl, object).unwrap();
+
+    let client = session(Mode::Client, &ep).await;
+    let beliefs: Sub = within(5.0, "subscribe", client.declare_subscriber(keys().belief("*"))).await.unwrap();
+    let on = |level: &str, t: f64| {
+        let mut d = detection("p", t, Pose::new(5.0, 5.0, 0.0));
+        d.level = level.into();
+        d
+    };
+    let mut used = interaction("p", now(), object);
+    used.level = "G".into();
+    // Until G's process answers (both have started: each waits for the other's tables).
+    let first = |level: &'static str| {
+        let (client, beliefs, used, on) = (&client, &beliefs, &used, &on);
+        async move {
+            within(120.0, &format!("a belief of p on {level}"), async {
+                loop {
+                    if level == "G" {
+                        put(client, keys().interactions("cam"), used).await;
+                    }
+                    put(client, keys().detections("cam"), &on(level, now())).await;
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                    if let Some((_, b)) =
+                        drain::<proto::GoalBelief>(beliefs).into_iter().find(|(_, b)| b.level == level)
+                    {
+                        return b;
+                    }
+                }
+            })
+            .await
+        }
+    };
+    let on_g = first("G").await;
+    assert_eq!(on_g.last_region_id, Some(region.0));
+    // Once F1's process holds p's hand-off (its counters, as its stats queryable answers
+    // them), p is seen on F1: F1's process believes with p's last interaction on G.
+    within(30.0, "F1's process takes p's hand-off", async {
+        loop {
+            let replies = within(5.0, "get stats", client.get(keys().stats("*"))).await.unwrap();
+            while let Ok(reply) = replies.recv_async().await {
+                let Ok(sample) = reply.result() else { continue };
+                let stats: serde_json::Value = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+                if stats["handoffs_taken"].as_u64() > Some(0) {
+                    return;
+                }
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    })
+    .await;
+    let on_f1 = first("F1").await;
+    assert_eq!(on_f1.last_region_id, Some(region.0), "the hand-off carried p's last interaction");
+    assert_eq!(on_f1.regions.len(), site.regions().len());
+    client.close().await.unwrap();
+    let (err_g, err_f1) = (g.stop(), f1.stop());
+    for err in [&err_g, &err_f1] {
+        assert!(err.contains("every level's tables have come"), "{err}");
+    }
+    assert!(err_g.contains("person taken over by another level's predictor"), "{err_g}");
     router.close().await.unwrap();
 }

@@ -18,7 +18,7 @@ use super::declare::forward;
 use super::{zenoh_error, Event, NodeError, Predictor};
 use crate::codec;
 use crate::stats::StatsHandle;
-use foresight_core::building::Building;
+use foresight_core::building::{Building, LevelTables};
 use foresight_core::tracking::Stamp;
 use foresight_engine::PeerRound;
 use foresight_wire::keys::Keys;
@@ -105,7 +105,6 @@ pub(super) async fn complete_tables(
     keys: &Keys,
     building: &mut Building,
 ) -> Result<(), NodeError> {
-    const ASK_EVERY: Duration = Duration::from_millis(500);
     const LOG_EVERY: Duration = Duration::from_secs(5);
     let started = Instant::now();
     let mut logged: Option<Instant> = None;
@@ -117,22 +116,13 @@ pub(super) async fn complete_tables(
         }
         for level in missing {
             let name = building.levels()[level].name.clone();
-            let key = keys.partition_tables(&name);
-            let replies =
-                session.get(&key).timeout(ASK_EVERY).await.map_err(zenoh_error(format!("asking for {key}")))?;
-            while let Ok(reply) = replies.recv_async().await {
-                let Ok(sample) = reply.result() else { continue };
-                let message: proto::LevelTables = match codec::decode_bytes(&sample.payload().to_bytes()) {
-                    Ok(m) => m,
-                    Err(e) => {
-                        warn!(key, "a tables reply is not a LevelTables: {e}");
-                        continue;
-                    }
-                };
-                building.add_tables(&tables_from_message(message)).map_err(|e| NodeError::Partition {
+            // Bounded here as well as by the query's own timeout: a start never waits on
+            // one query.
+            let asked = tokio::time::timeout(2 * ASK_EVERY, ask_tables(session, keys, &name)).await;
+            if let Some(tables) = asked.unwrap_or(Ok(None))? {
+                building.add_tables(&tables).map_err(|e| NodeError::Partition {
                     why: format!("the tables of level `{name}` from its predictor do not fit this building: {e}"),
                 })?;
-                break;
             }
         }
         let waiting: Vec<String> =
@@ -145,6 +135,24 @@ pub(super) async fn complete_tables(
             tokio::time::sleep(ASK_EVERY / 5).await;
         }
     }
+}
+
+/// How long a query for a level's tables waits for an answer.
+const ASK_EVERY: Duration = Duration::from_millis(500);
+
+/// One query for the tables of the level `name`: the first reply that is a `LevelTables`
+/// (`None`: no predictor answered).
+async fn ask_tables(session: &zenoh::Session, keys: &Keys, name: &str) -> Result<Option<LevelTables>, NodeError> {
+    let key = keys.partition_tables(name);
+    let replies = session.get(&key).timeout(ASK_EVERY).await.map_err(zenoh_error(format!("asking for {key}")))?;
+    while let Ok(reply) = replies.recv_async().await {
+        let Ok(sample) = reply.result() else { continue };
+        match codec::decode_bytes::<proto::LevelTables>(&sample.payload().to_bytes()) {
+            Ok(m) => return Ok(Some(tables_from_message(m))),
+            Err(e) => warn!(key, "a tables reply is not a LevelTables: {e}"),
+        }
+    }
+    Ok(None)
 }
 
 impl Predictor {
