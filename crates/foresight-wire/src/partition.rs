@@ -157,8 +157,12 @@ impl Checks<'_> {
         v.is_finite().then_some(v).ok_or_else(|| Self::error(message, format!("{field} is not a finite number")))
     }
 
+    /// An id as an input's (`Check::id`): one key chunk, not `@...`, at most
+    /// [`foresight_core::tracking::MAX_ID_BYTES`].
     fn id(&self, message: &'static str, field: &str, id: String) -> Result<String, PeerMessageError> {
-        let ok = foresight_core::tracking::is_key_chunk(&id) && !id.starts_with('@');
+        let ok = foresight_core::tracking::is_key_chunk(&id)
+            && !id.starts_with('@')
+            && id.len() <= foresight_core::tracking::MAX_ID_BYTES;
         ok.then_some(id).ok_or_else(|| Self::error(message, format!("{field} is not an id (one key chunk)")))
     }
 

@@ -87,6 +87,10 @@ fn a_peers_message_off_the_building_is_refused_naming_the_message_and_field() {
     );
     assert_eq!(refused(&|m| m.claims[0].level = String::new()), "PersonClaim: level `` is not one of the building's");
     assert_eq!(
+        refused(&|m| m.people[0].person_id = "p".repeat(1025)),
+        "PeerPerson: person_id is not an id (one key chunk)"
+    );
+    assert_eq!(
         refused(&|m| m.people[0].shares[0].region_id = 8),
         "PeerPerson: shares.region_id 8: the building has 8 regions"
     );
