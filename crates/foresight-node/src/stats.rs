@@ -145,6 +145,23 @@ impl NodeStats {
             self.placements_published,
             self.placements_published - before.placements_published,
             self.publish_failed,
+        ) + &self.partition_line()
+    }
+
+    /// The stats line's part for a predictor of part of a building (empty otherwise: no
+    /// other partition's round came).
+    fn partition_line(&self) -> String {
+        if self.partition_rounds_received + self.partition_rounds_invalid == 0 {
+            return String::new();
+        }
+        format!(
+            "; other partitions' rounds {} ({} invalid, {} superseded), hand-offs taken {} (refused {}), people released {}",
+            self.partition_rounds_received,
+            self.partition_rounds_invalid,
+            self.partition_rounds_superseded,
+            self.handoffs_taken,
+            self.handoffs_refused,
+            self.people_released
         )
     }
 
@@ -298,6 +315,13 @@ mod tests {
         let now = NodeStats { detections, ..Default::default() };
         let line = now.line(&before, 2.0);
         assert!(line.starts_with("detections 10.0/s (3 rejected, 3 on other levels), ranges 0.0/s"), "{line}");
+        assert!(!line.contains("partitions"), "{line}");
+        let partition = NodeStats { partition_rounds_received: 7, handoffs_taken: 2, people_released: 1, ..now };
+        let line = partition.line(&before, 2.0);
+        assert!(
+            line.ends_with("; other partitions' rounds 7 (0 invalid, 0 superseded), hand-offs taken 2 (refused 0), people released 1"),
+            "{line}"
+        );
     }
 
     #[test]
