@@ -475,6 +475,10 @@ fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) ->
             "levels         3 × {side} m × {side} m, {} regions, {} lifts: first belief after {:.1} s (lifts {:.2} s); fields {:.0} MB, stops' fields {:.1} MB; belief {:.0} µs across levels vs {:.0} µs on one level (median of {})",
             r.regions, r.portals, r.first_belief_s, r.building_s, r.level_field_bytes as f64 / 1e6, r.stop_field_bytes as f64 / 1e6, r.building_belief_us, r.level_belief_us, r.poses
         );
+        eprintln!(
+            "levels         the predictor of L1 alone: first belief after {:.1} s, fields {:.0} MB (of the other levels' regions: {} built); same beliefs as the whole building: {}",
+            r.partition_first_belief_s, r.partition_field_bytes as f64 / 1e6, r.partition_other_fields_built, r.partition_same_beliefs
+        );
         Some(r)
     } else {
         None
@@ -483,5 +487,7 @@ fn large_building_parts(args: &Args, sz: &Sizes, doc: &mut serde_json::Value) ->
     doc["pages"] = json!(pages);
     doc["storage"] = json!(storage);
     doc["levels"] = json!(levels);
-    Ok(pages.as_ref().is_none_or(|p| p.same_beliefs) && storage.as_ref().is_none_or(|s| s.same_beliefs))
+    Ok(pages.as_ref().is_none_or(|p| p.same_beliefs)
+        && storage.as_ref().is_none_or(|s| s.same_beliefs)
+        && levels.as_ref().is_none_or(|l| l.partition_same_beliefs))
 }
