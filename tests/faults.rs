@@ -3,7 +3,7 @@
 //! ports, multicast scouting off; every wait bounded.
 
 use crate::node::harness::*;
-use crate::util::write_scenario;
+use crate::util::{write_scenario, Process};
 use foresight::core::geometry::Pose;
 use foresight::demo::robot_sim::{run_robot, SimRobot};
 use foresight::node::{now, Mode, ZenohSettings};
@@ -281,45 +281,6 @@ async fn a_node_started_while_its_router_is_down_waits_for_it() {
 
 // ---- active/standby: two `foresight run` processes --------------------------------
 
-/// A `foresight run` process; killed when dropped.
-struct Process(std::process::Child);
-
-impl Drop for Process {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-impl Process {
-    fn signal(&self, name: &str) {
-        let ok =
-            std::process::Command::new("kill").args([&format!("-{name}"), &self.0.id().to_string()]).status().unwrap();
-        assert!(ok.success(), "kill -{name}");
-    }
-
-    /// Its standard error so far, once it has exited.
-    fn stderr(mut self) -> String {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-        let mut err = String::new();
-        std::io::Read::read_to_string(self.0.stderr.as_mut().unwrap(), &mut err).unwrap();
-        err
-    }
-}
-
-fn predictor_process(config: &std::path::Path) -> Process {
-    Process(
-        std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
-            .args(["run", "--config", config.to_str().unwrap()])
-            .env("RUST_LOG", "info")
-            .stderr(std::process::Stdio::piped())
-            .stdout(std::process::Stdio::null())
-            .spawn()
-            .unwrap(),
-    )
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_standby_takes_over_within_a_second_and_a_resumed_old_leader_steps_down() {
     let dir = tempfile::tempdir().unwrap();
@@ -341,10 +302,10 @@ async fn a_standby_takes_over_within_a_second_and_a_resumed_old_leader_steps_dow
     let stop = Arc::new(Mutex::new(false));
     pace(humans.clone(), "p1", (0.5, 2.0), (2.0, 2.0), stop.clone());
 
-    let a = predictor_process(&config);
+    let a = Process::run(&config);
     let (_, first_a) = first::<proto::GoalBelief>(30.0, "the first predictor's beliefs", &beliefs, |_| true).await;
     let epoch_a = first_a.epoch;
-    let b = predictor_process(&config);
+    let b = Process::run(&config);
     // b watches and stays standby: for 2 s every belief is still a's.
     tokio::time::sleep(Duration::from_secs(2)).await;
     let meanwhile = drain_timed::<proto::GoalBelief>(&beliefs);
@@ -363,7 +324,7 @@ async fn a_standby_takes_over_within_a_second_and_a_resumed_old_leader_steps_dow
     drop(a);
 
     // a restarted is the standby now; b is paused beyond the lease, then resumed.
-    let c = predictor_process(&config);
+    let c = Process::run(&config);
     tokio::time::sleep(Duration::from_secs(2)).await;
     drain_timed::<proto::GoalBelief>(&beliefs);
     b.signal("STOP");

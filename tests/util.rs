@@ -9,6 +9,53 @@ pub fn foresight(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_foresight")).args(args).output().expect("the foresight binary runs")
 }
 
+/// A `foresight run --config CONFIG` process logging at info, its standard error piped;
+/// killed when dropped.
+pub struct Process(std::process::Child);
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Process {
+    pub fn run(config: &Path) -> Process {
+        Process(
+            Command::new(env!("CARGO_BIN_EXE_foresight"))
+                .args(["run", "--config", config.to_str().unwrap()])
+                .env("RUST_LOG", "info")
+                .stderr(std::process::Stdio::piped())
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .unwrap(),
+        )
+    }
+
+    /// Sends it the signal `name` (`KILL`, `STOP`, `CONT`, `INT`).
+    pub fn signal(&self, name: &str) {
+        let ok = Command::new("kill").args([&format!("-{name}"), &self.0.id().to_string()]).status().unwrap();
+        assert!(ok.success(), "kill -{name}");
+    }
+
+    /// Its standard error so far, once it has exited (it is killed first).
+    pub fn stderr(mut self) -> String {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+        let mut err = String::new();
+        std::io::Read::read_to_string(self.0.stderr.as_mut().unwrap(), &mut err).unwrap();
+        err
+    }
+
+    /// Stops it as a signal from the terminal would (`INT`), and returns its standard error.
+    pub fn stop(mut self) -> String {
+        self.signal("INT");
+        let _ = self.0.wait();
+        self.stderr()
+    }
+}
+
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }

@@ -8,7 +8,7 @@
 //! between the two predictors by id and, under a new id, by the lift's exit.
 
 use super::harness::*;
-use crate::util::shared_building;
+use crate::util::{shared_building, Process};
 use foresight::core::building::Building;
 use foresight::core::geometry::Pose;
 use foresight::node::{now, Config, Keys, Mode, NodeStats, StatsHandle, ZenohSettings};
@@ -381,41 +381,6 @@ async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
         node.stop().await;
     }
     router.close().await.unwrap();
-}
-
-/// A `foresight run` process; killed when dropped.
-struct Process(std::process::Child);
-
-impl Drop for Process {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-impl Process {
-    /// `foresight run --config CONFIG`, logging at info.
-    fn run(config: &Path) -> Process {
-        Process(
-            std::process::Command::new(env!("CARGO_BIN_EXE_foresight"))
-                .args(["run", "--config", config.to_str().unwrap()])
-                .env("RUST_LOG", "info")
-                .stderr(std::process::Stdio::piped())
-                .stdout(std::process::Stdio::null())
-                .spawn()
-                .unwrap(),
-        )
-    }
-
-    /// Stops it (SIGINT) and returns its standard error.
-    fn stop(mut self) -> String {
-        let pid = self.0.id().to_string();
-        assert!(std::process::Command::new("kill").args(["-INT", &pid]).status().unwrap().success());
-        let _ = self.0.wait();
-        let mut err = String::new();
-        std::io::Read::read_to_string(self.0.stderr.as_mut().unwrap(), &mut err).unwrap();
-        err
-    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
