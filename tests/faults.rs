@@ -34,11 +34,6 @@ const CLIENT_RETRY: [(&str, &str); 3] = [
     ("connect/retry", "{ period_init_ms: 100, period_max_ms: 250, period_increase_factor: 1.5 }"),
 ];
 
-async fn router(ep: &str) -> zenoh::Session {
-    let c = ZenohSettings::loopback(Mode::Router, vec![ep.to_owned()], vec![]).to_zenoh().unwrap();
-    within(10.0, "router open", zenoh::open(c)).await.unwrap()
-}
-
 async fn client(ep: &str) -> zenoh::Session {
     within(10.0, "client open", zenoh::open(client_config(ep))).await.unwrap()
 }

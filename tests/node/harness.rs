@@ -134,6 +134,12 @@ pub async fn inputs_routed(client: &zenoh::Session) {
     }
 }
 
+/// A Zenoh router listening on `ep` (loopback, scouting off).
+pub async fn router(ep: &str) -> zenoh::Session {
+    let c = ZenohSettings::loopback(Mode::Router, vec![ep.to_owned()], vec![]).to_zenoh().unwrap();
+    within(10.0, "router open", zenoh::open(c)).await.unwrap()
+}
+
 /// A session connecting to `ep`.
 pub async fn session(mode: Mode, ep: &str) -> zenoh::Session {
     let config = ZenohSettings::loopback(mode, vec![], vec![ep.to_owned()]).to_zenoh().unwrap();

@@ -179,8 +179,7 @@ async fn with_predictor_filter_the_beliefs_come_from_the_goal_filter() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_same_flow_through_a_router_with_clients() {
     let ep = endpoint(free_port());
-    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let router = router(&ep).await;
     let node =
         start_predictor(room(), ZenohSettings::loopback(Mode::Client, vec![], vec![ep.clone()]), fast_params()).await;
     full_flow(&node, Mode::Client, &ep).await;

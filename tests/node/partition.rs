@@ -11,7 +11,7 @@ use super::harness::*;
 use crate::util::{shared_building, Process};
 use foresight::core::building::Building;
 use foresight::core::geometry::Pose;
-use foresight::node::{now, Config, Keys, Mode, NodeStats, StatsHandle, ZenohSettings};
+use foresight::node::{now, Config, Keys, Mode};
 use foresight::proto;
 use foresight::wire::stamp_to_proto;
 use nalgebra::Point2;
@@ -143,22 +143,11 @@ impl Sites {
     }
 }
 
-/// Waits until `pred` holds of each predictor's counters.
-async fn all(nodes: &[&StatsHandle], what: &str, pred: impl Fn(&NodeStats) -> bool) {
-    within(60.0, what, async {
-        while !nodes.iter().all(|s| pred(&s.snapshot())) {
-            tokio::time::sleep(Duration::from_millis(20)).await;
-        }
-    })
-    .await;
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
     let Some(dir) = shared_building("rmf_hotel") else { return };
     let ep = endpoint(free_port());
-    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let router = router(&ep).await;
     let started = Instant::now();
     let whole = hotel_config(&dir, "one", "\"all\"", &ep);
     let b = Arc::new(whole.load_site().unwrap());
@@ -188,7 +177,6 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
         s.grid.center(s.goal_cell(s.regions[i].id).unwrap())
     };
     let robots = [("r1", "L1", goal_of(l1, 1)), ("r2", "L2", goal_of(l2, 2)), ("r3", "L3", goal_of(l3, 3))];
-    let (s1, sa, sb) = (one.stats.clone(), a.stats.clone(), bb.stats.clone());
     within(60.0, "every predictor hears the robots", async {
         loop {
             for k in &keys {
@@ -203,15 +191,17 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
                     put(&client, k.robot_state(id), &state).await;
                 }
             }
-            let available = |s: &StatsHandle| s.snapshot().robots_available;
-            if (available(&s1), available(&sa), available(&sb)) == (3, 1, 2) {
+            let available = |r: &Running| r.stats.snapshot().robots_available;
+            if (available(&one), available(&a), available(&bb)) == (3, 1, 2) {
                 return;
             }
             tokio::time::sleep(Duration::from_millis(100)).await;
         }
     })
     .await;
-    all(&[&sa, &sb], "each partition hears the other's rounds", |s| s.partition_rounds_received > 0).await;
+    for node in [&a, &bb] {
+        node.wait_for(60.0, "each partition hears the other's rounds", |s| s.partition_rounds_received > 0).await;
+    }
     let mut sites = Sites {
         client,
         keys,
@@ -237,26 +227,26 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
         let belief = sites.same_belief("p", t).await;
         assert_eq!((belief.level.as_str(), belief.last_region_id), ("L1", Some(region.0)));
     }
-    all(&[&sb], "L2's predictor takes p's hand-off", |s| s.handoffs_taken > 0).await;
+    bb.wait_for(60.0, "L2's predictor takes p's hand-off", |s| s.handoffs_taken > 0).await;
     sites.same_placements(3, "with p by the lift on L1").await;
 
     // p comes out of the lift on L2 by the same id and walks off: their last interaction
     // came with the hand-off.
     let l2_walk: Vec<Point2<f64>> = walk_to_lift(&b, l2, lift, goal_of(l2, 0)).into_iter().rev().take(5).collect();
-    let released_before = sa.snapshot().people_released;
+    let released_before = a.stats.snapshot().people_released;
     for at in &l2_walk {
         t = now().max(t + 0.01);
         sites.detection("p", t, "L2", *at, 0.0).await;
         let belief = sites.same_belief("p", t).await;
         assert_eq!((belief.level.as_str(), belief.last_region_id), ("L2", Some(region.0)));
     }
-    all(&[&sa], "L1's predictor releases p", |s| s.people_released > released_before).await;
+    a.wait_for(60.0, "L1's predictor releases p", |s| s.people_released > released_before).await;
     sites.same_placements(3, "with p on L2").await;
 
     // u uses an object on L2, walks to the lift, and comes out on L1 under a new id.
     let s2s = &b.levels()[l2].scenario;
     let object = &s2s.objects[s2s.objects.len() / 2];
-    let taken = sa.snapshot().handoffs_taken;
+    let taken = a.stats.snapshot().handoffs_taken;
     let t1 = now().max(t + 0.01);
     sites.interaction("u2", t1, "L2", &object.id).await;
     let region_u = b.global_region(l2, s2s.region_of_object(&object.id).unwrap());
@@ -267,7 +257,7 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
         sites.detection("u2", t, "L2", *at, 0.0).await;
         sites.same_belief("u2", t).await;
     }
-    all(&[&sa], "L1's predictor takes u2's hand-off", |s| s.handoffs_taken > taken).await;
+    a.wait_for(60.0, "L1's predictor takes u2's hand-off", |s| s.handoffs_taken > taken).await;
     // Out of the lift on L1 after the ride's shortest time (stamped ahead of the clock,
     // within the admission window: nothing waits for the ride).
     let ride = b.shortest_ride_s(lift, l2, l1).unwrap();
@@ -279,7 +269,9 @@ async fn the_hotel_over_two_predictors_believes_and_places_as_one() {
         assert_eq!((belief.level.as_str(), belief.last_region_id), ("L1", Some(region_u.0)), "u1 is u2");
         t += 0.5;
     }
-    all(&[&s1, &sa], "u2 handed over to u1", |s| s.tracker.handed_over > 0).await;
+    for node in [&one, &a] {
+        node.wait_for(60.0, "u2 handed over to u1", |s| s.tracker.handed_over > 0).await;
+    }
     sites.same_placements(3, "with u on L1").await;
 
     for node in [one, a, bb] {
@@ -307,8 +299,7 @@ async fn two_floors_with_failover(levels: &str, ep: &str) -> Running {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
     let ep = endpoint(free_port());
-    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let router = router(&ep).await;
     // G's partition has an active/standby pair; F1's one predictor, whose election is its
     // own: it leads F1 while one of G's leads G.
     let (g1, g2, f1) = tokio::join!(
@@ -317,7 +308,7 @@ async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
         two_floors_with_failover("[\"F1\"]", &ep)
     );
     let leads = |r: &Running| r.stats.snapshot().leadership_claims > 0;
-    all(&[&f1.stats], "F1's predictor leads its partition", |s| s.leadership_claims > 0).await;
+    f1.wait_for(60.0, "F1's predictor leads its partition", |s| s.leadership_claims > 0).await;
     within(30.0, "one of G's predictors leads G's partition", async {
         while !(leads(&g1) || leads(&g2)) {
             tokio::time::sleep(Duration::from_millis(20)).await;
@@ -325,14 +316,14 @@ async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
     })
     .await;
     assert!(!(leads(&g1) && leads(&g2)), "one leader per partition");
-    all(&[&f1.stats], "F1's predictor hears G's rounds", |s| s.partition_rounds_received > 0).await;
+    f1.wait_for(60.0, "F1's predictor hears G's rounds", |s| s.partition_rounds_received > 0).await;
     let (active, standby) = if leads(&g1) { (g1, g2) } else { (g2, g1) };
-    all(&[&standby.stats], "G's standby hears F1's rounds", |s| s.partition_rounds_received > 0).await;
+    standby.wait_for(60.0, "G's standby hears F1's rounds", |s| s.partition_rounds_received > 0).await;
 
     // G's leader stops: its standby takes over, and F1's predictor takes the new leader's
     // rounds (a higher epoch) and hand-offs.
     active.stop().await;
-    all(&[&standby.stats], "G's standby takes over", |s| s.leadership_claims > 0).await;
+    standby.wait_for(60.0, "G's standby takes over", |s| s.leadership_claims > 0).await;
     let client = session(Mode::Client, &ep).await;
     let taken = f1.stats.snapshot().handoffs_taken;
     let mut d = detection("p", now(), Pose::new(5.0, 5.0, 0.0));
@@ -356,10 +347,9 @@ async fn failover_runs_per_partition_and_the_others_follow_the_new_leader() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
     let ep = endpoint(free_port());
-    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let router = router(&ep).await;
     let (g, f1) = tokio::join!(two_floors_with_failover("[\"G\"]", &ep), two_floors_with_failover("[\"F1\"]", &ep));
-    all(&[&g.stats], "G's predictor hears F1's rounds", |s| s.partition_rounds_received > 0).await;
+    g.wait_for(60.0, "G's predictor hears F1's rounds", |s| s.partition_rounds_received > 0).await;
     let client = session(Mode::Client, &ep).await;
     let key = keys().partition_rounds("F1");
     // Not a PartitionRound; a partition that is no level of the building; a hand-off on a
@@ -371,10 +361,10 @@ async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
     let mut off = round("F1");
     off.handoffs.push(proto::PersonHandoff { person_id: "p".into(), level: "L9".into(), ..Default::default() });
     put(&client, key.clone(), &off).await;
-    all(&[&g.stats], "three rounds refused", |s| s.partition_rounds_invalid >= 3).await;
+    g.wait_for(60.0, "three rounds refused", |s| s.partition_rounds_invalid >= 3).await;
     // F1's own rounds still come and are taken.
     let before = g.stats.snapshot().partition_rounds_received;
-    all(&[&g.stats], "F1's rounds go on", |s| s.partition_rounds_received > before + 3).await;
+    g.wait_for(60.0, "F1's rounds go on", |s| s.partition_rounds_received > before + 3).await;
     assert_eq!(g.stats.snapshot().handoffs_taken, 0);
     client.close().await.unwrap();
     for node in [g, f1] {
@@ -386,8 +376,7 @@ async fn a_partition_counts_and_drops_rounds_that_are_not_of_its_building() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_foresight_run_processes_serve_the_two_floors_and_hand_a_person_over() {
     let ep = endpoint(free_port());
-    let router_config = ZenohSettings::loopback(Mode::Router, vec![ep.clone()], vec![]).to_zenoh().unwrap();
-    let router = within(10.0, "router open", zenoh::open(router_config)).await.unwrap();
+    let router = router(&ep).await;
     let dir = tempfile::tempdir().unwrap();
     let building = foresight_testkit::workspace_root().join("config/demo_two_floors");
     let config = |levels: &str| {

@@ -19,15 +19,19 @@ use std::fmt;
 /// by configuration ([`Self::with_senders`]: older camera hosts and robots that name no
 /// level), else the site's first level (a one-level site's only one); a level's name is
 /// that level; any other name is another level, whose poses are on no map of the site
-/// ([`Self::index_of`], [`Self::index_for`]). Outputs carry [`Self::wire_name`] of their
-/// level.
+/// ([`Self::index_of`], [`Self::index_for`]); so is a level of the building that another
+/// predictor serves (a partition's, [`Self::of_building`]). Outputs carry
+/// [`Self::wire_name`] of their level.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
-pub struct SiteLevels(Vec<String>, BTreeMap<String, (String, Option<usize>)>);
+pub struct SiteLevels(Vec<String>, BTreeMap<String, (String, Option<usize>)>, Served);
+
+/// Which of the levels this predictor serves: every one (empty), or per level.
+type Served = Vec<bool>;
 
 impl SiteLevels {
     /// A site of one level that names none (every non-empty `level` is another level).
     pub fn unnamed() -> SiteLevels {
-        SiteLevels(Vec::new(), BTreeMap::new())
+        SiteLevels(Vec::new(), BTreeMap::new(), Served::new())
     }
 
     /// A site of the one level named `name`; an empty name names no level
@@ -47,7 +51,7 @@ impl SiteLevels {
         let names: Vec<String> = names.into_iter().collect();
         match names.as_slice() {
             [one] if one.is_empty() => SiteLevels::unnamed(),
-            _ => SiteLevels(names, BTreeMap::new()),
+            _ => SiteLevels(names, BTreeMap::new(), Served::new()),
         }
     }
 
@@ -56,7 +60,7 @@ impl SiteLevels {
     /// (a floor another predictor serves), whose messages are not admitted.
     pub fn with_senders(mut self, senders: &BTreeMap<String, String>) -> SiteLevels {
         for (sender, level) in senders {
-            let index = self.0.iter().position(|n| n == level);
+            let index = self.served(self.0.iter().position(|n| n == level));
             self.1.insert(sender.clone(), (level.clone(), index));
         }
         self
@@ -67,9 +71,25 @@ impl SiteLevels {
         self.1.get(sender).map(|(name, _)| name.as_str())
     }
 
-    /// The levels of `building`, as its levels are named.
+    /// The levels of `building`, as its levels are named; of a partition
+    /// ([`Building::partition`]), the levels other predictors serve are not admitted.
     pub fn of_building(building: &Building) -> SiteLevels {
-        SiteLevels::building(building.levels().iter().map(|l| l.name.clone()))
+        let site = SiteLevels::building(building.levels().iter().map(|l| l.name.clone()));
+        match building.is_partition() {
+            true => site.serving((0..building.levels().len()).map(|l| building.owns(l)).collect()),
+            false => site,
+        }
+    }
+
+    /// The site serving only the levels `served` marks (set before [`Self::with_senders`]).
+    fn serving(mut self, served: Served) -> SiteLevels {
+        self.2 = served;
+        self
+    }
+
+    /// `index` if this predictor serves that level.
+    fn served(&self, index: Option<usize>) -> Option<usize> {
+        index.filter(|&i| self.2.get(i).copied().unwrap_or(true))
     }
 
     /// How many levels the site has (at least one).
@@ -92,13 +112,13 @@ impl SiteLevels {
     }
 
     /// The index of the level a message's `level` field names: empty is the first level;
-    /// `None`: another level than the site's. Names are compared exactly, as the building
-    /// file spells them.
+    /// `None`: another level than the site's, or one another predictor serves. Names are
+    /// compared exactly, as the building file spells them.
     pub fn index_of(&self, level: &str) -> Option<usize> {
         if level.is_empty() {
-            return Some(0);
+            return self.served(Some(0));
         }
-        self.0.iter().position(|n| n == level)
+        self.served(self.0.iter().position(|n| n == level))
     }
 
     /// [`Self::index_of`] for a message of `sender` (its sensor's or robot's id): an empty
@@ -106,7 +126,7 @@ impl SiteLevels {
     /// another level than the site's).
     pub fn index_for(&self, level: &str, sender: &str) -> Option<usize> {
         match level {
-            "" => self.1.get(sender).map_or(Some(0), |(_, index)| *index),
+            "" => self.1.get(sender).map_or(self.served(Some(0)), |(_, index)| *index),
             _ => self.index_of(level),
         }
     }
@@ -183,6 +203,13 @@ mod tests {
         assert_eq!(site.index_for("L3", "cam-up"), None);
         assert_eq!(site.index_for("", "cam-3"), None, "configured on a level the site does not serve");
         assert_eq!((site.sender_level("cam-3"), site.sender_level("cam-down")), (Some("L3"), None));
+        // A partition of the building: the other predictor's level, named or by its
+        // senders, is another level; its names stay the building's.
+        let part =
+            SiteLevels::building(["L1", "L2"].map(String::from)).serving(vec![false, true]).with_senders(&senders);
+        assert_eq!((part.index_of("L2"), part.index_of("L1"), part.index_of("")), (Some(1), None, None));
+        assert_eq!((part.index_for("", "cam-up"), part.index_for("", "cam-down")), (Some(1), None));
+        assert_eq!((part.names().len(), part.wire_name(0)), (2, "L1"));
         // One floor served alone: another floor's old cameras are another level.
         let floor = SiteLevels::named("L1").with_senders(&senders);
         assert_eq!((floor.index_for("", "cam-up"), floor.index_for("", "cam-down")), (None, Some(0)));

@@ -286,6 +286,9 @@ pub(super) fn with_peers<'a>(
     others: &[&'a PeerPerson],
     building: &Building,
 ) -> Vec<PlacementGoal<'a>> {
+    if others.is_empty() {
+        return own; // every round of a whole building's predictor: nothing to merge
+    }
     let n = building.regions().len();
     let mine: Vec<&str> = own.iter().map(|p| p.person_id).collect();
     let theirs: Vec<PlacementGoal<'a>> = others

@@ -230,7 +230,7 @@ impl Config {
     pub fn node_settings(&self, building: Arc<Building>) -> Result<NodeSettings, ConfigError> {
         let levels = SiteLevels::of_building(&building);
         if levels.count() > 1 {
-            if let Some((sender, level)) = self.node.sender_levels.iter().find(|(_, l)| !levels.admits(l)) {
+            if let Some((sender, level)) = self.node.sender_levels.iter().find(|(_, l)| !levels.names().contains(l)) {
                 return Err(ConfigError::Invalid {
                     path: self.path.clone(),
                     key: format!("scenario.sender_levels.{sender}"),

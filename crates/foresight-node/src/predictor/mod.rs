@@ -423,11 +423,6 @@ impl Predictor {
                 return;
             }
         };
-        if !self.engine.building().owns(level) {
-            counts.other_level += 1;
-            debug!(topic = topic.name(), key = self.input_keys.name(&key), "not admitted: another predictor's level");
-            return;
-        }
         self.engine.observe_received_on(level, observation, received);
     }
 
@@ -497,12 +492,8 @@ impl Predictor {
         match message.admit(&self.levels) {
             // The same admission as Zenoh's inputs: id bounds and the stamp window around
             // the receive time.
-            Ok((level, observation)) if self.engine.building().owns(level) => {
+            Ok((level, observation)) => {
                 self.engine.observe_received_on(level, observation, received);
-            }
-            Ok(_) => {
-                self.unsynced[topic].other_level += 1;
-                debug!(topic = topic.name(), "an adapter's input message is on another predictor's level");
             }
             Err(e) if e.is_other_level() => {
                 self.unsynced[topic].other_level += 1;
